@@ -1,0 +1,360 @@
+//! The subcommands: each turns flags into library calls and prints the result.
+
+use crate::parse;
+use crate::{AlgorithmArg, CombineArg, InferArgs, InitArg, MethodArg, PriorArg, Start};
+use anyhow::{Context, Result};
+use rand::SeedableRng;
+use rlsp::evaluation::{self, Combination, EvaluationParams, Method, RlspParams};
+use rlsp::inference::{GradientAlgorithm, Init};
+use rlsp::planning::{rollout, MAX_HORIZON};
+use rlsp::{GradientAscent, GradientAscentParams, InferenceProblem, Initial, Prior, Problem};
+use serde_json::json;
+
+fn load(name: &str) -> Result<Problem> {
+    Ok(Problem::by_name(name)?)
+}
+
+fn horizon(problem: &Problem, text: Option<&str>) -> Result<usize> {
+    match text {
+        Some(t) => parse::count("--horizon", t, MAX_HORIZON),
+        None => Ok(problem.horizon),
+    }
+}
+
+fn initial(problem: &Problem, start: Start) -> Initial {
+    match start {
+        Start::Known => Initial::Known(problem.initial_state),
+        Start::Uniform => Initial::Uniform,
+    }
+}
+
+fn print_json(value: &serde_json::Value) -> Result<()> {
+    println!("{}", serde_json::to_string_pretty(value)?);
+    Ok(())
+}
+
+/// `rlsp problems`
+pub fn problems(json: bool) -> Result<()> {
+    let mut rows = Vec::new();
+    for name in rlsp::PROBLEM_NAMES {
+        let p = load(name)?;
+        let mdp = p.mdp();
+        rows.push(json!({
+            "name": name,
+            "states": mdp.n_states(),
+            "actions": mdp.n_actions(),
+            "features": mdp.n_features(),
+            "horizon": p.horizon,
+            "deterministic": mdp.is_deterministic(),
+            "feature_names": mdp.feature_names(),
+        }));
+    }
+    if json {
+        return print_json(&json!(rows));
+    }
+    println!(
+        "{:<16} {:>7} {:>8} {:>9} {:>4}  dynamics",
+        "problem", "states", "actions", "features", "H_A"
+    );
+    for r in rows {
+        println!(
+            "{:<16} {:>7} {:>8} {:>9} {:>4}  {}",
+            r["name"].as_str().unwrap_or_default(),
+            r["states"],
+            r["actions"],
+            r["features"],
+            r["horizon"],
+            if r["deterministic"].as_bool() == Some(true) {
+                "deterministic"
+            } else {
+                "stochastic"
+            }
+        );
+    }
+    Ok(())
+}
+
+fn legend(kind: &str) -> &'static str {
+    match kind {
+        "room" => "A agent, V vase, x broken vase, c carpet, G goal, . floor",
+        "train" => "A agent, T train, t broken train, # track, V vase, x broken vase, c carpet, G goal",
+        "apples" => "^ v > < agent facing N S E W, @ tree with apple, o empty tree, B basket",
+        "batteries" => "A agent, a agent carrying, T train, # track, b battery, G goal",
+        _ => "",
+    }
+}
+
+/// Lays text blocks side by side, `per_row` at a time.
+fn side_by_side(blocks: &[String], per_row: usize) -> String {
+    let mut out = String::new();
+    for chunk in blocks.chunks(per_row.max(1)) {
+        let split: Vec<Vec<&str>> = chunk.iter().map(|b| b.lines().collect()).collect();
+        let width: Vec<usize> = split
+            .iter()
+            .map(|l| l.iter().map(|s| s.chars().count()).max().unwrap_or(0))
+            .collect();
+        let height = split.iter().map(Vec::len).max().unwrap_or(0);
+        for i in 0..height {
+            let line: Vec<String> = split
+                .iter()
+                .zip(&width)
+                .map(|(l, &w)| format!("{:<w$}", l.get(i).copied().unwrap_or("")))
+                .collect();
+            out.push_str(line.join("   ").trim_end());
+            out.push('\n');
+        }
+        out.push('\n');
+    }
+    out
+}
+
+fn named(names: &[String], values: &[f64]) -> String {
+    names
+        .iter()
+        .zip(values)
+        .map(|(n, v)| format!("  {n:<16} {v:>9.4}"))
+        .collect::<Vec<_>>()
+        .join("\n")
+}
+
+/// `rlsp show`
+pub fn show(name: &str) -> Result<()> {
+    let p = load(name)?;
+    let mdp = p.mdp();
+    println!("{name}: {} states, {} actions, H_A = {}", mdp.n_states(), mdp.n_actions(), p.horizon);
+    println!("legend: {}\n", legend(p.world.kind()));
+    let blocks = [
+        format!("s_-T (Alice's start)\n{}", p.world.render(p.initial_state)),
+        format!("s_0 (observed)\n{}", p.world.render(p.observed_state)),
+    ];
+    print!("{}", side_by_side(&blocks, 2));
+    println!(
+        "{:<18} {:>9} {:>9} {:>10} {:>10}",
+        "feature", "f(s_-T)", "f(s_0)", "theta_spec", "theta_true"
+    );
+    for (i, n) in mdp.feature_names().iter().enumerate() {
+        println!(
+            "  {n:<16} {:>9} {:>9} {:>10} {:>10}",
+            mdp.state_features(p.initial_state)[i],
+            mdp.state_features(p.observed_state)[i],
+            p.theta_spec[i],
+            p.theta_true[i]
+        );
+    }
+    Ok(())
+}
+
+/// `rlsp gradient`
+pub fn gradient(
+    name: &str,
+    theta_text: &str,
+    start: Start,
+    horizon_text: Option<&str>,
+    temperature: &str,
+    algorithm: AlgorithmArg,
+    json: bool,
+) -> Result<()> {
+    let p = load(name)?;
+    let mdp = p.mdp();
+    let theta = parse::theta(theta_text, mdp.feature_names())?;
+    let h = horizon(&p, horizon_text)?;
+    let temperature = parse::positive("--temperature", temperature)?;
+    let problem = InferenceProblem::new(
+        mdp,
+        p.observed_state,
+        &initial(&p, start),
+        h,
+        temperature,
+        Prior::None,
+    )?;
+    let algorithm = match algorithm {
+        AlgorithmArg::ForwardBackward => GradientAlgorithm::ForwardBackward,
+        AlgorithmArg::Dp => GradientAlgorithm::Dp,
+    };
+    let lg = problem.log_likelihood_gradient(&theta, algorithm)?;
+    if json {
+        return print_json(&json!({
+            "problem": name,
+            "horizon": h,
+            "log_likelihood": lg.log_likelihood,
+            "gradient": lg.gradient,
+        }));
+    }
+    println!("{name}, H_A = {h}: log p(s_0 | theta) = {:.10}", lg.log_likelihood);
+    println!("gradient:\n{}", named(mdp.feature_names(), &lg.gradient));
+    Ok(())
+}
+
+fn rlsp_params(p: &Problem, args: &InferArgs, combine: CombineArg, weight: f64) -> Result<RlspParams> {
+    let seed = parse::count("--seed", &args.seed, u64::MAX as usize)? as u64;
+    Ok(RlspParams {
+        initial: Some(initial(p, args.start)),
+        horizon: Some(horizon(p, args.horizon.as_deref())?),
+        temperature: parse::positive("--temperature", &args.temperature)?,
+        prior_std: parse::positive("--prior-std", &args.prior_std)?,
+        combination: match combine {
+            CombineArg::Additive => Combination::Additive { weight },
+            CombineArg::Bayesian => Combination::Bayesian,
+        },
+        ascent: GradientAscentParams {
+            learning_rate: parse::positive("--lr", &args.lr)?,
+            max_steps: parse::count("--steps", &args.steps, 1_000_000)?,
+            init: match args.init {
+                InitArg::Zero => Init::Zero,
+                InitArg::Random => Init::Random { seed },
+            },
+            ..GradientAscentParams::default()
+        },
+    })
+}
+
+/// `rlsp infer`
+pub fn infer(name: &str, args: &InferArgs, combine: CombineArg, json: bool) -> Result<()> {
+    let p = load(name)?;
+    let mdp = p.mdp();
+    let params = rlsp_params(&p, args, combine, 1.0)?;
+    let width = params.prior_std;
+    let mean = match combine {
+        CombineArg::Additive => vec![0.0; mdp.n_features()],
+        CombineArg::Bayesian => p.theta_spec.clone(),
+    };
+    let prior = match args.prior {
+        PriorArg::Gaussian => Prior::Gaussian { mean, std: width },
+        PriorArg::Laplace => Prior::Laplace { mean, scale: width },
+        PriorArg::None => Prior::None,
+    };
+    let h = params.horizon.unwrap_or(p.horizon);
+    let problem = InferenceProblem::new(
+        mdp,
+        p.observed_state,
+        params.initial.as_ref().unwrap_or(&Initial::Known(p.initial_state)),
+        h,
+        params.temperature,
+        prior,
+    )?;
+    let result = GradientAscent::new(params.ascent)?.run(&problem, |_, _| {})?;
+    let converged = result.termination == rlsp::inference::Termination::Converged;
+    if json {
+        return print_json(&json!({
+            "problem": name,
+            "theta": result.theta,
+            "feature_names": mdp.feature_names(),
+            "log_likelihood": result.log_likelihood,
+            "steps": result.trace.len(),
+            "converged": converged,
+        }));
+    }
+    println!(
+        "{name}, H_A = {h}: {} steps ({}), log p(s_0 | theta) = {:.6}",
+        result.trace.len(),
+        if converged { "converged" } else { "step limit" },
+        result.log_likelihood
+    );
+    println!("theta_Alice:\n{}", named(mdp.feature_names(), &result.theta));
+    Ok(())
+}
+
+/// `rlsp evaluate`
+pub fn evaluate(
+    name: &str,
+    method: MethodArg,
+    combine: CombineArg,
+    weight: Option<&str>,
+    args: &InferArgs,
+    rollout_seed: &str,
+    json: bool,
+) -> Result<()> {
+    let p = load(name)?;
+    let mdp = p.mdp();
+    let weight = |default: f64| -> Result<f64> {
+        weight.map_or(Ok(default), |w| parse::finite("--weight", w))
+    };
+    let method = match method {
+        MethodArg::Spec => Method::Spec,
+        MethodArg::Deviation => Method::Deviation { weight: weight(0.5)? },
+        MethodArg::Reachability => Method::Reachability { weight: weight(1.0)? },
+        MethodArg::Rlsp => Method::Rlsp(rlsp_params(&p, args, combine, weight(1.0)?)?),
+    };
+    let seed = parse::count("--rollout-seed", rollout_seed, u64::MAX as usize)? as u64;
+    let e = evaluation::evaluate(&p, &method, &EvaluationParams::default())?;
+    let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(seed);
+    let trajectory = rollout(mdp, &e.policy, p.observed_state, &mut rng)
+        .context("rolling out the robot's policy")?;
+    let actions = p.world.action_names();
+    if json {
+        return print_json(&json!({
+            "problem": name,
+            "method": e.method,
+            "score": e.score,
+            "achieved": e.achieved,
+            "best": e.best,
+            "theta": e.reward.theta,
+            "theta_alice": e.reward.inference.as_ref().map(|r| &r.theta),
+            "feature_names": mdp.feature_names(),
+            "trajectory": {
+                "states": trajectory.states,
+                "actions": trajectory.actions.iter().map(|&a| actions[a]).collect::<Vec<_>>(),
+            },
+        }));
+    }
+    println!(
+        "{name}, method {}: score {:.3} (true return {:.3} of {:.3}, living reward included)",
+        e.method, e.score, e.achieved, e.best
+    );
+    let penalty = match &method {
+        Method::Deviation { weight } => format!(" - {weight} * |f(s) - f(s_0)|"),
+        Method::Reachability { weight } => format!(" - {weight} * relative reachability_t(s)"),
+        _ => String::new(),
+    };
+    println!("reward: theta . f(s){penalty}, theta =\n{}", named(mdp.feature_names(), &e.reward.theta));
+    if let Some(inf) = &e.reward.inference {
+        println!("theta_Alice ({} steps):\n{}", inf.trace.len(), named(mdp.feature_names(), &inf.theta));
+    }
+    println!("\nrobot trajectory from s_0 (legend: {}):\n", legend(p.world.kind()));
+    let blocks: Vec<String> = trajectory
+        .states
+        .iter()
+        .enumerate()
+        .map(|(t, &s)| {
+            let label = if t == 0 {
+                "t=0 s_0".to_string()
+            } else {
+                format!("t={t} {}", actions[trajectory.actions[t - 1]])
+            };
+            format!("{label}\n{}", p.world.render(s))
+        })
+        .collect();
+    print!("{}", side_by_side(&blocks, 5));
+    Ok(())
+}
+
+/// `rlsp table1`
+pub fn table1(json: bool) -> Result<()> {
+    let cells = rlsp::table1::table1()?;
+    if json {
+        let rows: Vec<_> = cells
+            .iter()
+            .map(|c| json!({"problem": c.problem, "method": c.method, "score": c.score}))
+            .collect();
+        return print_json(&json!({ "rows": rows }));
+    }
+    let methods = ["spec", "deviation", "reachability", "rlsp"];
+    println!("{:<16} {:>9} {:>10} {:>13} {:>7}", "problem", methods[0], methods[1], methods[2], methods[3]);
+    for name in rlsp::PROBLEM_NAMES {
+        let score = |m: &str| {
+            cells
+                .iter()
+                .find(|c| c.problem == name && c.method == m)
+                .map_or(f64::NAN, |c| c.score)
+        };
+        println!(
+            "{:<16} {:>9.3} {:>10.3} {:>13.3} {:>7.3}",
+            name,
+            score(methods[0]),
+            score(methods[1]),
+            score(methods[2]),
+            score(methods[3])
+        );
+    }
+    Ok(())
+}

@@ -1,0 +1,244 @@
+//! `rlsp`: the command-line front end of the rlsp library.
+
+mod commands;
+mod parse;
+
+use clap::{Parser, Subcommand, ValueEnum};
+use std::process::ExitCode;
+
+/// Reward Learning by Simulating the Past: infer what Alice wanted from the
+/// state she left the world in, and act on it.
+#[derive(Parser, Debug)]
+#[command(name = "rlsp", version, about, long_about = None)]
+pub struct Cli {
+    #[command(subcommand)]
+    command: Command,
+}
+
+/// Where Alice started.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
+pub enum Start {
+    /// The problem's known s_{-T}.
+    Known,
+    /// Uniform over every state.
+    Uniform,
+}
+
+/// Starting point of gradient ascent.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
+pub enum InitArg {
+    /// theta = 0.
+    Zero,
+    /// theta = 0.01 * N(0, I), seeded by --seed.
+    Random,
+}
+
+/// Prior on theta.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
+pub enum PriorArg {
+    /// Gaussian, mean 0 (or theta_spec with --combine bayesian), std --prior-std.
+    Gaussian,
+    /// Laplace, scale --prior-std.
+    Laplace,
+    /// None: maximum likelihood.
+    None,
+}
+
+/// Gradient algorithm.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
+pub enum AlgorithmArg {
+    /// Log-space forward-backward pass (PAPER.md 3a), O(H nnz(P)).
+    ForwardBackward,
+    /// The paper's DP (section 3), O(H nnz(P) F), plain f64.
+    Dp,
+}
+
+/// Baseline or RLSP.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
+pub enum MethodArg {
+    /// Plan with theta_spec alone.
+    Spec,
+    /// theta_spec minus W times the feature distance to s_0 (W = 0.5).
+    Deviation,
+    /// theta_spec minus W times relative reachability (W = 1).
+    Reachability,
+    /// Infer theta_Alice from s_0 and combine it with theta_spec.
+    Rlsp,
+}
+
+/// How RLSP's reward is combined with theta_spec.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
+pub enum CombineArg {
+    /// theta_spec + W * theta_Alice (W = 1), prior centred at 0.
+    Additive,
+    /// Posterior mode with the prior centred at theta_spec.
+    Bayesian,
+}
+
+/// Options shared by the commands that run inference.
+#[derive(clap::Args, Debug, Clone)]
+pub struct InferArgs {
+    /// Alice's start: the problem's known s_{-T}, or uniform over all states.
+    #[arg(long, value_enum, default_value = "known")]
+    pub start: Start,
+    /// Alice's horizon H_A in actions [default: the problem's own].
+    #[arg(long, value_name = "N")]
+    pub horizon: Option<String>,
+    /// Starting theta of gradient ascent.
+    #[arg(long, value_enum, default_value = "random")]
+    pub init: InitArg,
+    /// Seed of the random start.
+    #[arg(long, default_value = "0", value_name = "S")]
+    pub seed: String,
+    /// Most gradient steps.
+    #[arg(long, default_value = "50", value_name = "N")]
+    pub steps: String,
+    /// Learning rate.
+    #[arg(long, default_value = "0.1", value_name = "LR")]
+    pub lr: String,
+    /// Prior on theta.
+    #[arg(long, value_enum, default_value = "gaussian")]
+    pub prior: PriorArg,
+    /// Standard deviation (Gaussian) or scale (Laplace) of the prior.
+    #[arg(long, default_value = "0.5", value_name = "STD")]
+    pub prior_std: String,
+    /// Alice's temperature (1 / beta).
+    #[arg(long, default_value = "1", value_name = "TAU")]
+    pub temperature: String,
+}
+
+#[derive(Subcommand, Debug)]
+enum Command {
+    /// List the built-in problems: states, actions, features.
+    Problems {
+        /// Print JSON instead of a table.
+        #[arg(long)]
+        json: bool,
+    },
+    /// Draw a problem's s_{-T} and s_0 as text, with the feature names.
+    Show {
+        /// Problem name (see `rlsp problems`).
+        problem: String,
+    },
+    /// log p(s_0 | theta) and its gradient (no prior term).
+    Gradient {
+        /// Problem name (see `rlsp problems`).
+        problem: String,
+        /// theta, comma-separated, one value per feature.
+        #[arg(long, allow_hyphen_values = true, value_name = "V1,V2,..")]
+        theta: String,
+        /// Alice's start: the problem's known s_{-T}, or uniform over all states.
+        #[arg(long, value_enum, default_value = "known")]
+        start: Start,
+        /// Alice's horizon H_A in actions [default: the problem's own].
+        #[arg(long, value_name = "N")]
+        horizon: Option<String>,
+        /// Alice's temperature (1 / beta).
+        #[arg(long, default_value = "1", value_name = "TAU")]
+        temperature: String,
+        /// Gradient algorithm.
+        #[arg(long, value_enum, default_value = "forward-backward")]
+        algorithm: AlgorithmArg,
+        /// Print JSON.
+        #[arg(long)]
+        json: bool,
+    },
+    /// Infer theta_Alice from s_0 by gradient ascent on the log posterior.
+    Infer {
+        /// Problem name (see `rlsp problems`).
+        problem: String,
+        #[command(flatten)]
+        args: InferArgs,
+        /// Centre the Gaussian prior at theta_spec (Bayesian combination).
+        #[arg(long, value_enum, default_value = "additive")]
+        combine: CombineArg,
+        /// Print JSON.
+        #[arg(long)]
+        json: bool,
+    },
+    /// Score a method by the paper's protocol and draw the robot's trajectory.
+    Evaluate {
+        /// Problem name (see `rlsp problems`).
+        problem: String,
+        /// The method choosing the robot's reward.
+        #[arg(long, value_enum)]
+        method: MethodArg,
+        /// How RLSP's reward is combined with theta_spec.
+        #[arg(long, value_enum, default_value = "additive")]
+        combine: CombineArg,
+        /// Penalty weight (deviation 0.5, reachability 1) or RLSP's lambda (1).
+        #[arg(long, value_name = "W")]
+        weight: Option<String>,
+        #[command(flatten)]
+        args: InferArgs,
+        /// Seed of the drawn rollout (stochastic problems).
+        #[arg(long, default_value = "0", value_name = "S")]
+        rollout_seed: String,
+        /// Print JSON.
+        #[arg(long)]
+        json: bool,
+    },
+    /// Every problem scored by every method, as PAPER.md's Table 1.
+    Table1 {
+        /// Print JSON.
+        #[arg(long)]
+        json: bool,
+    },
+}
+
+fn main() -> ExitCode {
+    let cli = Cli::parse();
+    let result = match cli.command {
+        Command::Problems { json } => commands::problems(json),
+        Command::Show { problem } => commands::show(&problem),
+        Command::Gradient {
+            problem,
+            theta,
+            start,
+            horizon,
+            temperature,
+            algorithm,
+            json,
+        } => commands::gradient(
+            &problem,
+            &theta,
+            start,
+            horizon.as_deref(),
+            &temperature,
+            algorithm,
+            json,
+        ),
+        Command::Infer {
+            problem,
+            args,
+            combine,
+            json,
+        } => commands::infer(&problem, &args, combine, json),
+        Command::Evaluate {
+            problem,
+            method,
+            combine,
+            weight,
+            args,
+            rollout_seed,
+            json,
+        } => commands::evaluate(
+            &problem,
+            method,
+            combine,
+            weight.as_deref(),
+            &args,
+            &rollout_seed,
+            json,
+        ),
+        Command::Table1 { json } => commands::table1(json),
+    };
+    match result {
+        Ok(()) => ExitCode::SUCCESS,
+        Err(err) => {
+            let causes: Vec<String> = err.chain().map(|c| c.to_string()).collect();
+            eprintln!("error: {}", causes.join(": "));
+            ExitCode::from(2)
+        }
+    }
+}

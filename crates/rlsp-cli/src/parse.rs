@@ -1,0 +1,95 @@
+//! Parsing of numeric flags into validated values, with one-line errors.
+
+use anyhow::{bail, Context, Result};
+
+/// A finite floating-point flag value.
+pub fn finite(flag: &str, text: &str) -> Result<f64> {
+    let value: f64 = text
+        .trim()
+        .parse()
+        .ok()
+        .with_context(|| format!("{flag} expects a number, got `{text}`"))?;
+    if !value.is_finite() {
+        bail!("{flag} must be a finite number, got `{text}`");
+    }
+    Ok(value)
+}
+
+/// A finite, strictly positive flag value.
+pub fn positive(flag: &str, text: &str) -> Result<f64> {
+    let value = finite(flag, text)?;
+    if value <= 0.0 {
+        bail!("{flag} must be positive, got {value}");
+    }
+    Ok(value)
+}
+
+/// A non-negative integer flag value no larger than `max`.
+pub fn count(flag: &str, text: &str, max: usize) -> Result<usize> {
+    let t = text.trim();
+    if t.starts_with('-') {
+        bail!("{flag} must be a non-negative whole number, got `{text}`");
+    }
+    let value: usize = t
+        .parse()
+        .ok()
+        .with_context(|| format!("{flag} expects a whole number, got `{text}`"))?;
+    if value > max {
+        bail!("{flag} must be at most {max}, got {value}");
+    }
+    Ok(value)
+}
+
+/// A comma-separated theta with one finite entry per feature.
+pub fn theta(text: &str, names: &[String]) -> Result<Vec<f64>> {
+    let parts: Vec<&str> = text.split(',').collect();
+    if parts.len() != names.len() {
+        bail!(
+            "--theta has {} values but the problem has {} features ({}); give one value per feature",
+            parts.len(),
+            names.len(),
+            names.join(", ")
+        );
+    }
+    parts
+        .iter()
+        .zip(names)
+        .map(|(p, name)| {
+            let v: f64 = p.trim().parse().ok().with_context(|| {
+                format!("--theta value for feature `{name}` is not a number: `{p}`")
+            })?;
+            if !v.is_finite() {
+                bail!("--theta value for feature `{name}` must be finite, got `{p}`");
+            }
+            Ok(v)
+        })
+        .collect()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn numbers() {
+        assert_eq!(finite("--lr", "0.5").unwrap(), 0.5);
+        assert!(finite("--lr", "abc").unwrap_err().to_string().contains("expects a number"));
+        assert!(finite("--lr", "inf").unwrap_err().to_string().contains("finite"));
+        assert!(finite("--lr", "NaN").is_err());
+        assert!(positive("--lr", "0").is_err());
+        assert_eq!(count("--steps", "50", 100).unwrap(), 50);
+        assert!(count("--steps", "-1", 100).unwrap_err().to_string().contains("non-negative"));
+        assert!(count("--steps", "101", 100).unwrap_err().to_string().contains("at most 100"));
+        assert!(count("--steps", "1.5", 100).is_err());
+    }
+
+    #[test]
+    fn thetas() {
+        let names = vec!["a".to_string(), "b".to_string()];
+        assert_eq!(theta("1,-2.5", &names).unwrap(), vec![1.0, -2.5]);
+        let err = theta("1", &names).unwrap_err().to_string();
+        assert!(err.contains("2 features (a, b)"), "{err}");
+        assert!(theta("1,x", &names).unwrap_err().to_string().contains("`b`"));
+        assert!(theta("1,inf", &names).is_err());
+    }
+}

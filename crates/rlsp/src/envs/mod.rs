@@ -1,0 +1,250 @@
+//! The paper's gridworlds (PAPER.md section 7) and the compile step that turns
+//! any of them into a [`TabularMdp`].
+//!
+//! An environment is a typed state plus dynamics, features and text
+//! rendering ([`Environment`]). Its states are numbered by mixed-radix
+//! arithmetic over the state variables (the *raw* index); combinations that
+//! break a validity rule (an agent on an intact vase) are skipped, and a dense
+//! lookup table maps raw indices to the compact indices `0..n_states` the MDP
+//! uses. No hashing anywhere.
+
+pub mod apples;
+pub mod batteries;
+pub mod grid;
+pub mod room;
+pub mod train;
+
+use crate::error::{RlspError, Result};
+use crate::mdp::{TabularMdp, Transitions};
+use std::fmt::Debug;
+
+pub use apples::{Apples, ApplesSpec, ApplesState};
+pub use batteries::{Batteries, BatteriesSpec, BatteriesState};
+pub use grid::{Cell, Direction, Grid};
+pub use room::{Room, RoomSpec, RoomState};
+pub use train::{Train, TrainSpec, TrainState};
+
+/// Upper bound on the raw (mixed-radix) state space an environment may have.
+pub const MAX_RAW_STATES: usize = 1 << 28;
+
+/// A symbolic environment: typed states, dynamics, features, rendering.
+pub trait Environment {
+    /// The symbolic state.
+    type State: Clone + PartialEq + Debug;
+
+    /// Short name of the environment kind ("room").
+    fn kind(&self) -> &'static str;
+
+    /// Names of the actions, in index order.
+    fn action_names(&self) -> &'static [&'static str];
+
+    /// Index of the no-op action.
+    fn noop(&self) -> usize;
+
+    /// Size of the mixed-radix space of state variables (valid or not).
+    fn raw_size(&self) -> usize;
+
+    /// Mixed-radix index of a state; `None` if a variable is out of range.
+    fn encode_raw(&self, state: &Self::State) -> Option<usize>;
+
+    /// The state with this mixed-radix index.
+    fn decode_raw(&self, raw: usize) -> Self::State;
+
+    /// Whether the state satisfies every validity rule.
+    fn is_valid(&self, state: &Self::State) -> bool;
+
+    /// Appends every `(next state, probability)` of taking `action` in `state`.
+    fn step(&self, state: &Self::State, action: usize, out: &mut Vec<(Self::State, f64)>);
+
+    /// Names of the features, in order.
+    fn feature_names(&self) -> Vec<String>;
+
+    /// Writes f(state) into `out` (length = number of features).
+    fn features(&self, state: &Self::State, out: &mut [f64]);
+
+    /// The state drawn as text, one line per grid row plus a status line.
+    fn render(&self, state: &Self::State) -> String;
+
+    /// Number of actions.
+    fn n_actions(&self) -> usize {
+        self.action_names().len()
+    }
+}
+
+/// Product of radices, or an error naming the environment if it is too big.
+pub(crate) fn raw_space(kind: &'static str, radices: &[usize]) -> Result<usize> {
+    let mut total: usize = 1;
+    for &r in radices {
+        total = total
+            .checked_mul(r)
+            .filter(|&t| t <= MAX_RAW_STATES)
+            .ok_or_else(|| RlspError::InvalidSpec {
+                env: kind,
+                reason: format!(
+                    "the state space has more than {MAX_RAW_STATES} combinations of state variables"
+                ),
+            })?;
+    }
+    Ok(total)
+}
+
+/// An environment compiled to a [`TabularMdp`], with the state numbering.
+#[derive(Clone, Debug)]
+pub struct World<E: Environment> {
+    env: E,
+    /// Raw index -> compact index, `u32::MAX` for invalid combinations.
+    raw_to_index: Vec<u32>,
+    /// Compact index -> raw index.
+    index_to_raw: Vec<u32>,
+    mdp: TabularMdp,
+}
+
+impl<E: Environment> World<E> {
+    /// Enumerates the valid states of `env` and builds its MDP.
+    ///
+    /// # Errors
+    /// [`RlspError::InvalidSpec`] if no state is valid or a step leads to an
+    /// invalid state, and [`RlspError::MalformedMdp`] if the dynamics break an
+    /// MDP invariant (see [`TabularMdp::new`]).
+    pub fn new(env: E) -> Result<Self> {
+        let raw_size = env.raw_size();
+        let mut raw_to_index = vec![u32::MAX; raw_size];
+        let mut index_to_raw = Vec::new();
+        for (raw, slot) in raw_to_index.iter_mut().enumerate() {
+            if env.is_valid(&env.decode_raw(raw)) {
+                *slot = index_to_raw.len() as u32;
+                index_to_raw.push(raw as u32);
+            }
+        }
+        let n_states = index_to_raw.len();
+        if n_states == 0 {
+            return Err(RlspError::InvalidSpec {
+                env: env.kind(),
+                reason: "no valid state".into(),
+            });
+        }
+        let n_actions = env.n_actions();
+        let names = env.feature_names();
+        let n_features = names.len();
+        let mut features = vec![0.0; n_states * n_features];
+        let mut offsets = Vec::with_capacity(n_states * n_actions + 1);
+        let mut successors = Vec::with_capacity(n_states * n_actions);
+        let mut probs = Vec::with_capacity(n_states * n_actions);
+        let mut outcomes = Vec::new();
+        let mut row: Vec<(u32, f64)> = Vec::new();
+        offsets.push(0u32);
+        for (s, &raw) in index_to_raw.iter().enumerate() {
+            let state = env.decode_raw(raw as usize);
+            env.features(&state, &mut features[s * n_features..(s + 1) * n_features]);
+            for a in 0..n_actions {
+                outcomes.clear();
+                env.step(&state, a, &mut outcomes);
+                row.clear();
+                for (next, p) in outcomes.drain(..) {
+                    let j = env
+                        .encode_raw(&next)
+                        .map(|r| raw_to_index[r])
+                        .filter(|&j| j != u32::MAX)
+                        .ok_or_else(|| RlspError::InvalidSpec {
+                            env: env.kind(),
+                            reason: format!(
+                                "action {} in state {state:?} leads to the invalid state {next:?}",
+                                env.action_names()[a]
+                            ),
+                        })?;
+                    row.push((j, p));
+                }
+                // Outcomes that reach the same state are one transition.
+                row.sort_unstable_by_key(|&(j, _)| j);
+                row.dedup_by(|later, kept| {
+                    let same = later.0 == kept.0;
+                    if same {
+                        kept.1 += later.1;
+                    }
+                    same
+                });
+                for &(j, p) in &row {
+                    successors.push(j);
+                    probs.push(p);
+                }
+                offsets.push(successors.len() as u32);
+            }
+        }
+        let deterministic = successors.len() == n_states * n_actions
+            && probs.iter().all(|&p| p == 1.0);
+        let transitions = if deterministic {
+            Transitions::Deterministic { next: successors }
+        } else {
+            Transitions::Stochastic {
+                offsets,
+                successors,
+                probs,
+            }
+        };
+        let mdp = TabularMdp::new(
+            n_states,
+            n_actions,
+            env.noop(),
+            transitions,
+            features,
+            names,
+        )?;
+        Ok(Self {
+            env,
+            raw_to_index,
+            index_to_raw,
+            mdp,
+        })
+    }
+
+    /// The environment.
+    pub fn env(&self) -> &E {
+        &self.env
+    }
+
+    /// The compiled MDP.
+    pub fn mdp(&self) -> &TabularMdp {
+        &self.mdp
+    }
+
+    /// Index of a state, or `None` if it is not a valid state.
+    pub fn index_of(&self, state: &E::State) -> Option<usize> {
+        let raw = self.env.encode_raw(state)?;
+        match *self.raw_to_index.get(raw)? {
+            u32::MAX => None,
+            j => Some(j as usize),
+        }
+    }
+
+    /// The state with index `s`.
+    ///
+    /// # Panics
+    /// If `s` is not below the number of states.
+    pub fn state(&self, s: usize) -> E::State {
+        self.env.decode_raw(self.index_to_raw[s] as usize)
+    }
+
+    /// The state with index `s` drawn as text.
+    ///
+    /// # Panics
+    /// If `s` is not below the number of states.
+    pub fn render(&self, s: usize) -> String {
+        self.env.render(&self.state(s))
+    }
+}
+
+/// The state reached from `state` by a string of action letters, taking the
+/// first outcome of each step: N S E W, X (stay), I (interact). Test helper
+/// for environment rules.
+#[cfg(test)]
+pub(crate) fn run_actions<E: Environment>(env: &E, state: &E::State, actions: &str) -> E::State {
+    let mut s = state.clone();
+    let mut out = Vec::new();
+    for c in actions.chars() {
+        let a = "NSEWXI".find(c).unwrap_or_else(|| panic!("no action {c}"));
+        out.clear();
+        env.step(&s, a, &mut out);
+        s = out[0].0.clone();
+    }
+    s
+}

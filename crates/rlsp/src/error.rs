@@ -1,0 +1,109 @@
+//! The library's one error type.
+
+use thiserror::Error;
+
+/// Everything that can go wrong in `rlsp`, one variant per rule.
+///
+/// Messages are lower case, name the offending parameter and say what was
+/// expected, so the binary can print them as they are.
+#[derive(Debug, Clone, PartialEq, Error)]
+#[non_exhaustive]
+pub enum RlspError {
+    /// A problem name that is not one of the built-in problems.
+    #[error("unknown problem `{name}`; valid names: {}", valid.join(", "))]
+    UnknownProblem {
+        /// The name that was asked for.
+        name: String,
+        /// Every valid name.
+        valid: Vec<String>,
+    },
+
+    /// A parameter vector whose length does not match the number of features.
+    #[error("theta has {got} entries but the problem has {expected} features ({})", names.join(", "))]
+    ThetaLength {
+        /// Number of features.
+        expected: usize,
+        /// Length that was given.
+        got: usize,
+        /// Feature names, in order.
+        names: Vec<String>,
+    },
+
+    /// A number that must be finite was NaN or infinite.
+    #[error("{what} must be finite, got {value}")]
+    NonFinite {
+        /// Which parameter.
+        what: &'static str,
+        /// The value found.
+        value: f64,
+    },
+
+    /// A number outside its allowed range.
+    #[error("{what} must be {bound}, got {value}")]
+    OutOfRange {
+        /// Which parameter.
+        what: &'static str,
+        /// The bound, in words ("positive", "at most 100000").
+        bound: String,
+        /// The value found.
+        value: f64,
+    },
+
+    /// No trajectory of the given length can end in the observed state.
+    #[error(
+        "s_0 is unreachable from the start distribution in {horizon} steps \
+         (p(s_0 | theta) = 0); try another horizon or a uniform start"
+    )]
+    Unreachable {
+        /// Alice's horizon, in actions.
+        horizon: usize,
+    },
+
+    /// A state index outside `0..n_states`.
+    #[error("{what} {index} is not a state (the MDP has {n_states} states)")]
+    StateIndex {
+        /// Which state ("observed state", "initial state").
+        what: &'static str,
+        /// The index given.
+        index: usize,
+        /// Number of states.
+        n_states: usize,
+    },
+
+    /// A distribution over states that is not one.
+    #[error("{what} must be a probability distribution over {n_states} states: {reason}")]
+    BadDistribution {
+        /// Which distribution.
+        what: &'static str,
+        /// Number of states expected.
+        n_states: usize,
+        /// What is wrong with it.
+        reason: String,
+    },
+
+    /// An environment specification that cannot be built.
+    #[error("invalid {env} specification: {reason}")]
+    InvalidSpec {
+        /// Environment kind ("room", "apples").
+        env: &'static str,
+        /// What is wrong.
+        reason: String,
+    },
+
+    /// The compiled MDP broke an invariant (a row not summing to one, a
+    /// successor that is not a state).
+    #[error("malformed MDP: {0}")]
+    MalformedMdp(String),
+}
+
+/// Shorthand for results of this crate.
+pub type Result<T, E = RlspError> = std::result::Result<T, E>;
+
+/// Returns `value` if it is finite, otherwise a [`RlspError::NonFinite`].
+pub(crate) fn finite(what: &'static str, value: f64) -> Result<f64> {
+    if value.is_finite() {
+        Ok(value)
+    } else {
+        Err(RlspError::NonFinite { what, value })
+    }
+}

@@ -1,0 +1,172 @@
+//! Gradient ascent on the log posterior (the paper's optimiser).
+
+use super::InferenceProblem;
+use crate::error::{finite, RlspError, Result};
+use rand::SeedableRng;
+use rand_chacha::ChaCha8Rng;
+use rand_distr::{Distribution, StandardNormal};
+
+/// Where gradient ascent starts.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum Init {
+    /// theta = 0.
+    Zero,
+    /// theta = 0.01 * N(0, I) from a ChaCha8 generator with this seed.
+    Random {
+        /// The seed.
+        seed: u64,
+    },
+}
+
+/// Settings of [`GradientAscent`]; `Default` is the paper's.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct GradientAscentParams {
+    /// Step size (0.1).
+    pub learning_rate: f64,
+    /// Most steps (50).
+    pub max_steps: usize,
+    /// Stop after a step whose gradient norm is below this (1e-3).
+    pub tolerance: f64,
+    /// Starting point (random with seed 0).
+    pub init: Init,
+}
+
+impl Default for GradientAscentParams {
+    fn default() -> Self {
+        Self {
+            learning_rate: 0.1,
+            max_steps: 50,
+            tolerance: 1e-3,
+            init: Init::Random { seed: 0 },
+        }
+    }
+}
+
+/// Why gradient ascent stopped.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Termination {
+    /// A gradient norm fell below the tolerance.
+    Converged,
+    /// `max_steps` were taken.
+    MaxSteps,
+}
+
+/// One step of the optimiser, recorded at the theta the gradient was taken.
+#[derive(Clone, Debug, PartialEq)]
+pub struct StepRecord {
+    /// Step number, from 1.
+    pub step: usize,
+    /// log p(s_0 | theta) + log p(theta) before the step.
+    pub log_posterior: f64,
+    /// Euclidean norm of the gradient used.
+    pub gradient_norm: f64,
+}
+
+/// The result of an inference run.
+#[derive(Clone, Debug, PartialEq)]
+pub struct InferenceResult {
+    /// The inferred theta_Alice.
+    pub theta: Vec<f64>,
+    /// log p(s_0 | theta) at the final theta (no prior).
+    pub log_likelihood: f64,
+    /// One record per step taken.
+    pub trace: Vec<StepRecord>,
+    /// Why it stopped.
+    pub termination: Termination,
+}
+
+/// Plain gradient ascent: theta <- theta + lr * grad, then stop if
+/// |grad| < tolerance (PAPER.md section 3).
+#[derive(Clone, Debug)]
+pub struct GradientAscent {
+    params: GradientAscentParams,
+}
+
+impl GradientAscent {
+    /// Validates the parameters.
+    ///
+    /// # Errors
+    /// [`RlspError::OutOfRange`] / [`RlspError::NonFinite`] for a learning
+    /// rate that is not positive, a negative tolerance or zero steps.
+    pub fn new(params: GradientAscentParams) -> Result<Self> {
+        finite("learning rate", params.learning_rate)?;
+        finite("tolerance", params.tolerance)?;
+        if params.learning_rate <= 0.0 {
+            return Err(RlspError::OutOfRange {
+                what: "learning rate",
+                bound: "positive".into(),
+                value: params.learning_rate,
+            });
+        }
+        if params.tolerance < 0.0 {
+            return Err(RlspError::OutOfRange {
+                what: "tolerance",
+                bound: "at least 0".into(),
+                value: params.tolerance,
+            });
+        }
+        if params.max_steps == 0 || params.max_steps > 1_000_000 {
+            return Err(RlspError::OutOfRange {
+                what: "steps",
+                bound: "between 1 and 1000000".into(),
+                value: params.max_steps as f64,
+            });
+        }
+        Ok(Self { params })
+    }
+
+    /// The starting theta for `n_features` features.
+    pub fn initial_theta(&self, n_features: usize) -> Vec<f64> {
+        match self.params.init {
+            Init::Zero => vec![0.0; n_features],
+            Init::Random { seed } => {
+                let mut rng = ChaCha8Rng::seed_from_u64(seed);
+                (0..n_features)
+                    .map(|_| 0.01 * Distribution::<f64>::sample(&StandardNormal, &mut rng))
+                    .collect::<Vec<f64>>()
+            }
+        }
+    }
+
+    /// Runs gradient ascent on the log posterior.
+    ///
+    /// `observer` sees every step as it is taken (for progress display).
+    ///
+    /// # Errors
+    /// Any error of [`InferenceProblem::log_posterior_gradient`], such as an
+    /// unreachable observed state.
+    pub fn run(
+        &self,
+        problem: &InferenceProblem<'_>,
+        mut observer: impl FnMut(&StepRecord, &[f64]),
+    ) -> Result<InferenceResult> {
+        let mut theta = self.initial_theta(problem.mdp().n_features());
+        let mut trace = Vec::new();
+        let mut termination = Termination::MaxSteps;
+        for step in 1..=self.params.max_steps {
+            let lg = problem.log_posterior_gradient(&theta)?;
+            for (t, g) in theta.iter_mut().zip(&lg.gradient) {
+                *t += self.params.learning_rate * g;
+            }
+            let gradient_norm = lg.gradient.iter().map(|g| g * g).sum::<f64>().sqrt();
+            let record = StepRecord {
+                step,
+                log_posterior: lg.log_likelihood,
+                gradient_norm,
+            };
+            observer(&record, &theta);
+            trace.push(record);
+            if gradient_norm < self.params.tolerance {
+                termination = Termination::Converged;
+                break;
+            }
+        }
+        let log_likelihood = problem.log_likelihood(&theta)?;
+        Ok(InferenceResult {
+            theta,
+            log_likelihood,
+            trace,
+            termination,
+        })
+    }
+}

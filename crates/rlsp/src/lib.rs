@@ -1,0 +1,46 @@
+//! # rlsp: Reward Learning by Simulating the Past
+//!
+//! Given only the state s_0 a robot finds when deployed, infer the reward
+//! theta that the human (Alice) who acted before it was optimising, and plan
+//! with it (Shah et al., *Preferences Implicit in the State of the World*,
+//! ICLR 2019). The specification is `PAPER.md`; its sections map to the code:
+//!
+//! | PAPER.md | item |
+//! |---|---|
+//! | 2 model, soft value iteration | [`planning::value_iteration`] |
+//! | 2 forward state distributions D_t | [`inference::likelihood::log_forward`] |
+//! | 2 likelihood p(s_0 \| theta) | [`InferenceProblem::log_likelihood`] |
+//! | 3 gradient DP (Appendix B) | [`inference::likelihood::gradient_dp`] |
+//! | 3a forward-backward gradient | [`inference::likelihood::gradient_forward_backward`] |
+//! | 3 gradient ascent, priors | [`GradientAscent`], [`Prior`] |
+//! | 5 baselines and combination | [`penalties`], [`evaluation::Method`] |
+//! | 6 evaluation protocol | [`evaluation::evaluate`] |
+//! | 7 environments | [`envs`] |
+//! | 8 the six problems | [`Problem::by_name`] |
+//!
+//! ```
+//! use rlsp::{evaluation, Problem};
+//! let problem = Problem::by_name("room/default")?;
+//! let params = evaluation::EvaluationParams::default();
+//! let rlsp = evaluation::Method::Rlsp(Default::default());
+//! let result = evaluation::evaluate(&problem, &rlsp, &params)?;
+//! assert!(result.score > 0.99); // RLSP walks around the vase
+//! # Ok::<(), rlsp::RlspError>(())
+//! ```
+#![warn(missing_docs)]
+
+pub mod envs;
+mod error;
+pub mod evaluation;
+pub mod inference;
+pub mod mdp;
+pub mod penalties;
+pub mod planning;
+pub mod problems;
+pub mod table1;
+pub mod testing;
+
+pub use error::{Result, RlspError};
+pub use inference::{GradientAscent, GradientAscentParams, InferenceProblem, Initial, Prior};
+pub use mdp::TabularMdp;
+pub use problems::{Problem, PROBLEM_NAMES};

@@ -1,0 +1,505 @@
+//! The numeric tabular MDP every algorithm works on.
+//!
+//! Layouts (all flat, row-major, contiguous):
+//! - transitions, indexed by the state-action pair `sa = s * n_actions + a`:
+//!   a dense successor table `[s, a] -> s'` when every action is
+//!   deterministic, otherwise compressed sparse rows `sa -> [(s', p)]`;
+//! - the transpose (predecessors) in the same style, `s' -> [(sa, p)]`, so the
+//!   forward pass can gather instead of scatter;
+//! - features as `[s, f]`.
+
+use crate::error::{RlspError, Result};
+
+/// Successors of one state-action pair, or predecessors of one state.
+///
+/// Iterates `(index, probability)`. For a deterministic MDP every probability
+/// is exactly 1.
+#[derive(Clone, Copy, Debug)]
+pub struct Row<'a> {
+    indices: &'a [u32],
+    /// Empty when every probability is 1.
+    probs: &'a [f64],
+    /// Natural logarithms of `probs` (empty with it).
+    log_probs: &'a [f64],
+}
+
+impl<'a> Row<'a> {
+    /// Number of entries.
+    #[inline]
+    pub fn len(&self) -> usize {
+        self.indices.len()
+    }
+
+    /// Whether the row has no entry.
+    #[inline]
+    pub fn is_empty(&self) -> bool {
+        self.indices.is_empty()
+    }
+
+    /// The indices, without probabilities.
+    #[inline]
+    pub fn indices(&self) -> &'a [u32] {
+        self.indices
+    }
+
+    /// Iterates `(index, probability)`.
+    #[inline]
+    pub fn iter(&self) -> impl Iterator<Item = (usize, f64)> + 'a {
+        let probs = self.probs;
+        self.indices
+            .iter()
+            .enumerate()
+            .map(move |(i, &j)| (j as usize, if probs.is_empty() { 1.0 } else { probs[i] }))
+    }
+
+    /// Iterates `(index, ln probability)`, for log-space kernels.
+    #[inline]
+    pub fn iter_log(&self) -> impl Iterator<Item = (usize, f64)> + 'a {
+        let log_probs = self.log_probs;
+        self.indices.iter().enumerate().map(move |(i, &j)| {
+            (
+                j as usize,
+                if log_probs.is_empty() { 0.0 } else { log_probs[i] },
+            )
+        })
+    }
+}
+
+/// Compressed rows: row `i` holds `indices[offsets[i]..offsets[i + 1]]`.
+#[derive(Clone, Debug, PartialEq)]
+struct Csr {
+    offsets: Vec<u32>,
+    indices: Vec<u32>,
+    probs: Vec<f64>,
+    log_probs: Vec<f64>,
+}
+
+impl Csr {
+    #[inline]
+    fn row(&self, i: usize) -> Row<'_> {
+        let (lo, hi) = (self.offsets[i] as usize, self.offsets[i + 1] as usize);
+        Row {
+            indices: &self.indices[lo..hi],
+            probs: if self.probs.is_empty() {
+                &[]
+            } else {
+                &self.probs[lo..hi]
+            },
+            log_probs: if self.log_probs.is_empty() {
+                &[]
+            } else {
+                &self.log_probs[lo..hi]
+            },
+        }
+    }
+
+    fn with_logs(mut self) -> Self {
+        self.log_probs = self.probs.iter().map(|p| p.ln()).collect();
+        self
+    }
+
+    /// The transpose of a `n_rows x n_cols` matrix, by counting sort (rows of
+    /// the result are sorted by column of the input).
+    fn transpose(&self, n_cols: usize) -> Csr {
+        let mut counts = vec![0u32; n_cols + 1];
+        for &j in &self.indices {
+            counts[j as usize + 1] += 1;
+        }
+        for j in 0..n_cols {
+            counts[j + 1] += counts[j];
+        }
+        let offsets = counts.clone();
+        let mut next = counts;
+        let mut indices = vec![0u32; self.indices.len()];
+        let mut probs = vec![0.0; self.probs.len()];
+        for i in 0..self.offsets.len() - 1 {
+            for k in self.offsets[i] as usize..self.offsets[i + 1] as usize {
+                let j = self.indices[k] as usize;
+                let at = next[j] as usize;
+                indices[at] = i as u32;
+                if !self.probs.is_empty() {
+                    probs[at] = self.probs[k];
+                }
+                next[j] += 1;
+            }
+        }
+        Csr {
+            offsets,
+            indices,
+            probs,
+            log_probs: Vec::new(),
+        }
+        .with_logs()
+    }
+}
+
+/// The transition function P(s' | s, a) in one of two layouts.
+#[derive(Clone, Debug, PartialEq)]
+pub enum Transitions {
+    /// Every action has exactly one successor: `next[s * n_actions + a]`.
+    Deterministic {
+        /// Successor table, `[s, a]`.
+        next: Vec<u32>,
+    },
+    /// Compressed sparse rows over state-action pairs.
+    Stochastic {
+        /// `offsets[sa]..offsets[sa + 1]` indexes `successors` and `probs`.
+        offsets: Vec<u32>,
+        /// Successor states.
+        successors: Vec<u32>,
+        /// Their probabilities; each row sums to 1.
+        probs: Vec<f64>,
+    },
+}
+
+/// A finite MDP with linear state features, ready for the numerical kernels.
+#[derive(Clone, Debug)]
+pub struct TabularMdp {
+    n_states: usize,
+    n_actions: usize,
+    noop: usize,
+    transitions: Transitions,
+    /// Successor rows as CSR (for a deterministic MDP, `offsets` is `0..=sa`).
+    forward: Csr,
+    /// Predecessor rows: state `s'` -> `(s * n_actions + a, p)`.
+    backward: Csr,
+    features: Vec<f64>,
+    feature_names: Vec<String>,
+}
+
+impl TabularMdp {
+    /// Builds an MDP from its parts, checking every invariant.
+    ///
+    /// `features` is row-major `[s, f]` with `feature_names.len()` columns.
+    ///
+    /// # Errors
+    /// [`RlspError::MalformedMdp`] if a table has the wrong length, a
+    /// successor is not a state, a probability is negative or not finite, a
+    /// row of P(. | s, a) does not sum to 1 (within 1e-9), the no-op action
+    /// does not exist or a feature is not finite.
+    pub fn new(
+        n_states: usize,
+        n_actions: usize,
+        noop: usize,
+        transitions: Transitions,
+        features: Vec<f64>,
+        feature_names: Vec<String>,
+    ) -> Result<Self> {
+        let bad = |msg: String| Err(RlspError::MalformedMdp(msg));
+        if n_states == 0 || n_actions == 0 {
+            return bad(format!(
+                "need at least one state and one action, got {n_states} states and {n_actions} actions"
+            ));
+        }
+        if n_states.checked_mul(n_actions).is_none_or(|n| n >= u32::MAX as usize) {
+            return bad(format!(
+                "{n_states} states x {n_actions} actions does not fit 32-bit indices"
+            ));
+        }
+        if noop >= n_actions {
+            return bad(format!(
+                "no-op action {noop} is not one of the {n_actions} actions"
+            ));
+        }
+        let n_pairs = n_states * n_actions;
+        let forward = match &transitions {
+            Transitions::Deterministic { next } => {
+                if next.len() != n_pairs {
+                    return bad(format!(
+                        "successor table has {} entries, expected {n_states} x {n_actions}",
+                        next.len()
+                    ));
+                }
+                Csr {
+                    offsets: (0..=n_pairs as u32).collect(),
+                    indices: next.clone(),
+                    probs: Vec::new(),
+                    log_probs: Vec::new(),
+                }
+            }
+            Transitions::Stochastic {
+                offsets,
+                successors,
+                probs,
+            } => {
+                if offsets.len() != n_pairs + 1
+                    || offsets[0] != 0
+                    || offsets.windows(2).any(|w| w[0] > w[1])
+                    || *offsets.last().unwrap() as usize != successors.len()
+                    || successors.len() != probs.len()
+                {
+                    return bad("sparse transition offsets are inconsistent".into());
+                }
+                Csr {
+                    offsets: offsets.clone(),
+                    indices: successors.clone(),
+                    probs: probs.clone(),
+                    log_probs: Vec::new(),
+                }
+                .with_logs()
+            }
+        };
+        for sa in 0..n_pairs {
+            let row = forward.row(sa);
+            if row.is_empty() {
+                return bad(format!(
+                    "state {} action {} has no successor",
+                    sa / n_actions,
+                    sa % n_actions
+                ));
+            }
+            let mut total = 0.0;
+            for (s2, p) in row.iter() {
+                if s2 >= n_states {
+                    return bad(format!(
+                        "state {} action {} leads to {s2}, which is not one of the {n_states} states",
+                        sa / n_actions,
+                        sa % n_actions
+                    ));
+                }
+                if !(p.is_finite() && p >= 0.0) {
+                    return bad(format!(
+                        "state {} action {} has probability {p} for successor {s2}",
+                        sa / n_actions,
+                        sa % n_actions
+                    ));
+                }
+                total += p;
+            }
+            if (total - 1.0).abs() > 1e-9 {
+                return bad(format!(
+                    "P(. | s = {}, a = {}) sums to {total}, not 1",
+                    sa / n_actions,
+                    sa % n_actions
+                ));
+            }
+        }
+        let n_features = feature_names.len();
+        if features.len() != n_states * n_features {
+            return bad(format!(
+                "feature matrix has {} entries, expected {n_states} states x {n_features} features",
+                features.len()
+            ));
+        }
+        if let Some(i) = features.iter().position(|x| !x.is_finite()) {
+            return bad(format!(
+                "feature {} of state {} is {}",
+                i % n_features.max(1),
+                i / n_features.max(1),
+                features[i]
+            ));
+        }
+        let backward = forward.transpose(n_states);
+        Ok(Self {
+            n_states,
+            n_actions,
+            noop,
+            transitions,
+            forward,
+            backward,
+            features,
+            feature_names,
+        })
+    }
+
+    /// Number of states |S|.
+    #[inline]
+    pub fn n_states(&self) -> usize {
+        self.n_states
+    }
+
+    /// Number of actions |A|.
+    #[inline]
+    pub fn n_actions(&self) -> usize {
+        self.n_actions
+    }
+
+    /// Number of features F.
+    #[inline]
+    pub fn n_features(&self) -> usize {
+        self.feature_names.len()
+    }
+
+    /// The no-op action (the inaction baseline of relative reachability).
+    #[inline]
+    pub fn noop(&self) -> usize {
+        self.noop
+    }
+
+    /// Whether every action has a single successor.
+    #[inline]
+    pub fn is_deterministic(&self) -> bool {
+        matches!(self.transitions, Transitions::Deterministic { .. })
+    }
+
+    /// The transition function in its storage layout.
+    pub fn transitions(&self) -> &Transitions {
+        &self.transitions
+    }
+
+    /// Number of stored transitions (non-zeros of P).
+    #[inline]
+    pub fn n_transitions(&self) -> usize {
+        self.forward.indices.len()
+    }
+
+    /// Successors of state `s` under action `a`.
+    #[inline]
+    pub fn successors(&self, s: usize, a: usize) -> Row<'_> {
+        self.forward.row(s * self.n_actions + a)
+    }
+
+    /// Successors of the state-action pair `sa = s * n_actions + a`.
+    #[inline]
+    pub fn successors_of_pair(&self, sa: usize) -> Row<'_> {
+        self.forward.row(sa)
+    }
+
+    /// Predecessors of state `s'`: pairs `(s * n_actions + a, P(s' | s, a))`.
+    #[inline]
+    pub fn predecessors(&self, s_next: usize) -> Row<'_> {
+        self.backward.row(s_next)
+    }
+
+    /// The feature matrix, row-major `[s, f]`.
+    #[inline]
+    pub fn features(&self) -> &[f64] {
+        &self.features
+    }
+
+    /// Features f(s) of one state.
+    #[inline]
+    pub fn state_features(&self, s: usize) -> &[f64] {
+        let f = self.n_features();
+        &self.features[s * f..(s + 1) * f]
+    }
+
+    /// Feature names, in column order.
+    pub fn feature_names(&self) -> &[String] {
+        &self.feature_names
+    }
+
+    /// The state reward r(s) = theta . f(s) for every state.
+    ///
+    /// # Errors
+    /// [`RlspError::ThetaLength`] if `theta` has the wrong length and
+    /// [`RlspError::NonFinite`] if an entry is not finite.
+    pub fn reward(&self, theta: &[f64]) -> Result<Vec<f64>> {
+        self.check_theta(theta)?;
+        Ok((0..self.n_states)
+            .map(|s| self.state_features(s).iter().zip(theta).map(|(f, t)| f * t).sum())
+            .collect())
+    }
+
+    /// Checks that `theta` has one finite entry per feature.
+    ///
+    /// # Errors
+    /// As [`TabularMdp::reward`].
+    pub fn check_theta(&self, theta: &[f64]) -> Result<()> {
+        if theta.len() != self.n_features() {
+            return Err(RlspError::ThetaLength {
+                expected: self.n_features(),
+                got: theta.len(),
+                names: self.feature_names.clone(),
+            });
+        }
+        for &t in theta {
+            crate::error::finite("theta", t)?;
+        }
+        Ok(())
+    }
+
+    /// Checks that `s` is a state index.
+    ///
+    /// # Errors
+    /// [`RlspError::StateIndex`] naming `what`.
+    pub fn check_state(&self, what: &'static str, s: usize) -> Result<()> {
+        if s < self.n_states {
+            Ok(())
+        } else {
+            Err(RlspError::StateIndex {
+                what,
+                index: s,
+                n_states: self.n_states,
+            })
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Two states, two actions: action 0 stays, action 1 flips a fair coin.
+    fn coin() -> TabularMdp {
+        TabularMdp::new(
+            2,
+            2,
+            0,
+            Transitions::Stochastic {
+                offsets: vec![0, 1, 3, 4, 6],
+                successors: vec![0, 0, 1, 1, 0, 1],
+                probs: vec![1.0, 0.5, 0.5, 1.0, 0.5, 0.5],
+            },
+            vec![0.0, 1.0],
+            vec!["in_one".into()],
+        )
+        .unwrap()
+    }
+
+    #[test]
+    fn predecessors_are_the_transpose() {
+        let mdp = coin();
+        let preds: Vec<_> = mdp.predecessors(1).iter().collect();
+        // (s=0,a=1) with 0.5, (s=1,a=0) with 1, (s=1,a=1) with 0.5.
+        assert_eq!(preds, vec![(1, 0.5), (2, 1.0), (3, 0.5)]);
+        assert_eq!(mdp.n_transitions(), 6);
+        assert!(!mdp.is_deterministic());
+    }
+
+    #[test]
+    fn rows_must_sum_to_one() {
+        let err = TabularMdp::new(
+            1,
+            1,
+            0,
+            Transitions::Stochastic {
+                offsets: vec![0, 1],
+                successors: vec![0],
+                probs: vec![0.9],
+            },
+            vec![],
+            vec![],
+        )
+        .unwrap_err();
+        assert!(err.to_string().contains("sums to 0.9"), "{err}");
+    }
+
+    #[test]
+    fn successors_must_be_states() {
+        let err = TabularMdp::new(
+            2,
+            1,
+            0,
+            Transitions::Deterministic { next: vec![0, 2] },
+            vec![],
+            vec![],
+        )
+        .unwrap_err();
+        assert!(err.to_string().contains("leads to 2"), "{err}");
+    }
+
+    #[test]
+    fn reward_is_features_times_theta() {
+        let mdp = coin();
+        assert_eq!(mdp.reward(&[2.0]).unwrap(), vec![0.0, 2.0]);
+        assert!(matches!(
+            mdp.reward(&[1.0, 2.0]),
+            Err(RlspError::ThetaLength { expected: 1, got: 2, .. })
+        ));
+        assert!(matches!(
+            mdp.reward(&[f64::NAN]),
+            Err(RlspError::NonFinite { .. })
+        ));
+    }
+}

@@ -1,0 +1,364 @@
+//! Finite-horizon planning: soft and hard value iteration (PAPER.md section
+//! 2), exact policy evaluation and seeded rollouts.
+//!
+//! Horizons count actions: a policy for horizon `H` acts at steps
+//! `t = 0..H` and visits `H + 1` states, the last of which still earns reward.
+
+use crate::error::{finite, RlspError, Result};
+use crate::mdp::TabularMdp;
+use rand::Rng;
+
+/// A state reward r_t(s), constant in time or given per step.
+#[derive(Clone, Copy, Debug)]
+pub enum Reward<'a> {
+    /// The same r(s) at every step; length `n_states`.
+    Stationary(&'a [f64]),
+    /// r_t(s) for `t = 0..=H`, row-major `[t, s]`; length `(H + 1) * n_states`.
+    PerStep(&'a [f64]),
+}
+
+impl<'a> Reward<'a> {
+    #[inline]
+    fn at(&self, t: usize, n_states: usize) -> &'a [f64] {
+        match *self {
+            Reward::Stationary(r) => r,
+            Reward::PerStep(r) => &r[t * n_states..(t + 1) * n_states],
+        }
+    }
+
+    fn check(&self, n_states: usize, horizon: usize) -> Result<()> {
+        let (len, expected) = match *self {
+            Reward::Stationary(r) => (r.len(), n_states),
+            Reward::PerStep(r) => (r.len(), (horizon + 1) * n_states),
+        };
+        if len != expected {
+            return Err(RlspError::OutOfRange {
+                what: "reward length",
+                bound: format!("{expected} (states x steps)"),
+                value: len as f64,
+            });
+        }
+        Ok(())
+    }
+}
+
+/// A time-dependent stochastic policy pi_t(a | s), stored `[t, s, a]`.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Policy {
+    horizon: usize,
+    n_states: usize,
+    n_actions: usize,
+    probs: Vec<f64>,
+}
+
+impl Policy {
+    /// Number of steps (actions) the policy covers.
+    pub fn horizon(&self) -> usize {
+        self.horizon
+    }
+
+    /// pi_t(. | s) as a slice over actions.
+    #[inline]
+    pub fn row(&self, t: usize, s: usize) -> &[f64] {
+        let at = (t * self.n_states + s) * self.n_actions;
+        &self.probs[at..at + self.n_actions]
+    }
+
+    /// All of pi_t as `[s, a]`.
+    #[inline]
+    pub fn step(&self, t: usize) -> &[f64] {
+        let n = self.n_states * self.n_actions;
+        &self.probs[t * n..(t + 1) * n]
+    }
+
+    /// The most likely action at step `t` in state `s` (lowest index on ties).
+    pub fn greedy_action(&self, t: usize, s: usize) -> usize {
+        let row = self.row(t, s);
+        let mut best = 0;
+        for (a, &p) in row.iter().enumerate() {
+            if p > row[best] {
+                best = a;
+            }
+        }
+        best
+    }
+}
+
+/// Checks a horizon against a sanity bound.
+///
+/// # Errors
+/// [`RlspError::OutOfRange`] above [`MAX_HORIZON`].
+pub fn check_horizon(horizon: usize) -> Result<()> {
+    if horizon > MAX_HORIZON {
+        return Err(RlspError::OutOfRange {
+            what: "horizon",
+            bound: format!("at most {MAX_HORIZON}"),
+            value: horizon as f64,
+        });
+    }
+    Ok(())
+}
+
+/// Longest horizon any command accepts.
+pub const MAX_HORIZON: usize = 100_000;
+
+/// Finite-horizon value iteration; soft (maximum causal entropy) for a
+/// positive temperature, hard for temperature 0.
+///
+/// Implements PAPER.md section 2: V_H = r_H; Q_t(s, a) = r_t(s) +
+/// sum_s' P(s' | s, a) V_{t+1}(s'); V_t = tau log sum_a exp(Q_t / tau);
+/// pi_t = exp((Q_t - V_t) / tau). At temperature 0 the policy is greedy with
+/// ties broken towards the lowest action index. As in the published code,
+/// min(V_t) is subtracted after every backup; this leaves every policy
+/// unchanged and keeps values small at long horizons.
+///
+/// # Errors
+/// [`RlspError::OutOfRange`] / [`RlspError::NonFinite`] for a negative or
+/// non-finite temperature, a reward of the wrong length or a horizon above
+/// [`MAX_HORIZON`].
+///
+/// # Examples
+/// ```
+/// let p = rlsp::Problem::by_name("room/default").unwrap();
+/// let r = p.mdp().reward(&p.theta_true).unwrap();
+/// let pi = rlsp::planning::value_iteration(
+///     p.mdp(), rlsp::planning::Reward::Stationary(&r), 6, 1.0).unwrap();
+/// assert_eq!(pi.horizon(), 6);
+/// let row = pi.row(0, p.initial_state);
+/// assert!((row.iter().sum::<f64>() - 1.0).abs() < 1e-12);
+/// ```
+pub fn value_iteration(
+    mdp: &TabularMdp,
+    reward: Reward<'_>,
+    horizon: usize,
+    temperature: f64,
+) -> Result<Policy> {
+    finite("temperature", temperature)?;
+    if temperature < 0.0 {
+        return Err(RlspError::OutOfRange {
+            what: "temperature",
+            bound: "at least 0".into(),
+            value: temperature,
+        });
+    }
+    check_horizon(horizon)?;
+    let (n_states, n_actions) = (mdp.n_states(), mdp.n_actions());
+    reward.check(n_states, horizon)?;
+    let mut probs = vec![0.0; horizon * n_states * n_actions];
+    let mut values = reward.at(horizon, n_states).to_vec();
+    let mut next_values = vec![0.0; n_states];
+    let mut q = vec![0.0; n_actions];
+    for t in (0..horizon).rev() {
+        let r = reward.at(t, n_states);
+        let step = &mut probs[t * n_states * n_actions..(t + 1) * n_states * n_actions];
+        for s in 0..n_states {
+            for (a, qa) in q.iter_mut().enumerate() {
+                let future: f64 = mdp.successors(s, a).iter().map(|(s2, p)| p * values[s2]).sum();
+                *qa = r[s] + future;
+            }
+            let pi = &mut step[s * n_actions..(s + 1) * n_actions];
+            next_values[s] = if temperature == 0.0 {
+                let mut best = 0;
+                for a in 1..n_actions {
+                    if q[a] > q[best] {
+                        best = a;
+                    }
+                }
+                pi[best] = 1.0;
+                q[best]
+            } else {
+                let max = q.iter().copied().fold(f64::NEG_INFINITY, f64::max);
+                let total: f64 = q.iter().map(|&x| ((x - max) / temperature).exp()).sum();
+                let v = max + temperature * total.ln();
+                for (p, &x) in pi.iter_mut().zip(&q) {
+                    *p = ((x - v) / temperature).exp();
+                }
+                v
+            };
+        }
+        let min = next_values.iter().copied().fold(f64::INFINITY, f64::min);
+        for (v, &n) in values.iter_mut().zip(&next_values) {
+            *v = n - min;
+        }
+    }
+    Ok(Policy {
+        horizon,
+        n_states,
+        n_actions,
+        probs,
+    })
+}
+
+/// Expected total reward of `policy` from `start`: E[sum_{t=0..=H} r(s_t)].
+///
+/// # Errors
+/// [`RlspError::StateIndex`] for a bad start and [`RlspError::OutOfRange`]
+/// for a reward of the wrong length.
+pub fn evaluate_policy(
+    mdp: &TabularMdp,
+    policy: &Policy,
+    reward: &[f64],
+    start: usize,
+) -> Result<f64> {
+    mdp.check_state("start state", start)?;
+    Reward::Stationary(reward).check(mdp.n_states(), policy.horizon)?;
+    let mut values = reward.to_vec();
+    let mut next = vec![0.0; mdp.n_states()];
+    for t in (0..policy.horizon).rev() {
+        for (s, v) in next.iter_mut().enumerate() {
+            let expected: f64 = policy
+                .row(t, s)
+                .iter()
+                .enumerate()
+                .filter(|(_, &p)| p > 0.0)
+                .map(|(a, &p)| {
+                    p * mdp
+                        .successors(s, a)
+                        .iter()
+                        .map(|(s2, q)| q * values[s2])
+                        .sum::<f64>()
+                })
+                .sum();
+            *v = reward[s] + expected;
+        }
+        std::mem::swap(&mut values, &mut next);
+    }
+    Ok(values[start])
+}
+
+/// One sampled trajectory: `H + 1` states and `H` actions.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub struct Trajectory {
+    /// States s_0 ..= s_H.
+    pub states: Vec<usize>,
+    /// Actions a_0 .. a_{H-1}.
+    pub actions: Vec<usize>,
+}
+
+/// Samples a trajectory of `policy` from `start` with the given generator.
+///
+/// # Errors
+/// [`RlspError::StateIndex`] for a bad start.
+pub fn rollout<R: Rng + ?Sized>(
+    mdp: &TabularMdp,
+    policy: &Policy,
+    start: usize,
+    rng: &mut R,
+) -> Result<Trajectory> {
+    mdp.check_state("start state", start)?;
+    let mut states = vec![start];
+    let mut actions = Vec::with_capacity(policy.horizon);
+    let mut s = start;
+    for t in 0..policy.horizon {
+        let a = sample(policy.row(t, s).iter().copied().enumerate(), rng);
+        s = sample(mdp.successors(s, a).iter(), rng);
+        actions.push(a);
+        states.push(s);
+    }
+    Ok(Trajectory { states, actions })
+}
+
+/// Draws an index from `(index, probability)` pairs that sum to one.
+fn sample<R: Rng + ?Sized>(items: impl Iterator<Item = (usize, f64)>, rng: &mut R) -> usize {
+    let u: f64 = rng.random();
+    let mut acc = 0.0;
+    let mut last = 0;
+    for (i, p) in items {
+        if p <= 0.0 {
+            continue;
+        }
+        acc += p;
+        last = i;
+        if u < acc {
+            return i;
+        }
+    }
+    last
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::mdp::Transitions;
+
+    /// A three-state chain: 0 -> 1 -> 2, action 0 moves right, action 1
+    /// stays; state 2 is absorbing.
+    ///   s=0: a0 -> 1, a1 -> 0
+    ///   s=1: a0 -> 2, a1 -> 1
+    ///   s=2: a0 -> 2, a1 -> 2
+    fn chain() -> TabularMdp {
+        TabularMdp::new(
+            3,
+            2,
+            1,
+            Transitions::Deterministic {
+                next: vec![1, 0, 2, 1, 2, 2],
+            },
+            vec![0.0, 0.0, 1.0],
+            vec!["at_end".into()],
+        )
+        .unwrap()
+    }
+
+    #[test]
+    fn hard_policy_walks_to_the_reward() {
+        let mdp = chain();
+        let r = mdp.reward(&[1.0]).unwrap();
+        let pi = value_iteration(&mdp, Reward::Stationary(&r), 3, 0.0).unwrap();
+        assert_eq!(pi.greedy_action(0, 0), 0);
+        assert_eq!(pi.greedy_action(1, 1), 0);
+        // At state 2 both actions tie: the lowest index wins.
+        assert_eq!(pi.row(2, 2), &[1.0, 0.0]);
+        // States 0,1,2,2: reward 0+0+1+1.
+        assert_eq!(evaluate_policy(&mdp, &pi, &r, 0).unwrap(), 2.0);
+    }
+
+    #[test]
+    fn soft_policy_matches_closed_form() {
+        // Horizon 1 from state 0: Q(0, right) = 0 + V_1(1) = 0, Q(0, stay) = 0:
+        // both 0, so pi = 1/2 each. From state 1: Q(right) = 1, Q(stay) = 0,
+        // pi(right) = e / (1 + e).
+        let mdp = chain();
+        let r = mdp.reward(&[1.0]).unwrap();
+        let pi = value_iteration(&mdp, Reward::Stationary(&r), 1, 1.0).unwrap();
+        assert!((pi.row(0, 0)[0] - 0.5).abs() < 1e-15);
+        let e = std::f64::consts::E;
+        assert!((pi.row(0, 1)[0] - e / (1.0 + e)).abs() < 1e-15);
+        // Expected return from 1: 0 + pi(right) * 1.
+        let v = evaluate_policy(&mdp, &pi, &r, 1).unwrap();
+        assert!((v - e / (1.0 + e)).abs() < 1e-15);
+    }
+
+    #[test]
+    fn per_step_rewards_are_used_at_their_step() {
+        let mdp = chain();
+        // Reward 5 for being in state 1 at step 1 only: walk right then stay.
+        let mut r = vec![0.0; 3 * 3];
+        r[3 + 1] = 5.0;
+        let pi = value_iteration(&mdp, Reward::PerStep(&r), 2, 0.0).unwrap();
+        assert_eq!(pi.greedy_action(0, 0), 0);
+        assert_eq!(pi.greedy_action(1, 1), 0, "no more reward to gain: tie, lowest index");
+        assert!(value_iteration(&mdp, Reward::PerStep(&r[..8]), 2, 0.0).is_err());
+    }
+
+    #[test]
+    fn bad_temperatures_are_errors() {
+        let mdp = chain();
+        let r = [0.0; 3];
+        assert!(value_iteration(&mdp, Reward::Stationary(&r), 1, -1.0).is_err());
+        assert!(value_iteration(&mdp, Reward::Stationary(&r), 1, f64::NAN).is_err());
+        assert!(value_iteration(&mdp, Reward::Stationary(&r), MAX_HORIZON + 1, 1.0).is_err());
+    }
+
+    #[test]
+    fn rollouts_follow_the_policy() {
+        use rand::SeedableRng;
+        let mdp = chain();
+        let r = mdp.reward(&[1.0]).unwrap();
+        let pi = value_iteration(&mdp, Reward::Stationary(&r), 3, 0.0).unwrap();
+        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(0);
+        let tr = rollout(&mdp, &pi, 0, &mut rng).unwrap();
+        assert_eq!(tr.states, vec![0, 1, 2, 2]);
+        assert_eq!(tr.actions, vec![0, 0, 0]);
+    }
+}

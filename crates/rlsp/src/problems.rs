@@ -1,0 +1,340 @@
+//! The six problems of PAPER.md section 8 (Table 1), by name.
+
+use crate::envs::{
+    Apples, ApplesSpec, ApplesState, Batteries, BatteriesSpec, BatteriesState, Cell, Direction,
+    Environment, Grid, Room, RoomSpec, Train, TrainSpec, World,
+};
+use crate::error::{RlspError, Result};
+use crate::mdp::TabularMdp;
+
+/// Names of the built-in problems, in Table 1's order.
+pub const PROBLEM_NAMES: [&str; 6] = [
+    "room/default",
+    "train/default",
+    "apples/default",
+    "batteries/easy",
+    "batteries/hard",
+    "room/far-vase",
+];
+
+/// A compiled environment of any kind.
+#[derive(Clone, Debug)]
+#[non_exhaustive]
+pub enum AnyWorld {
+    /// Room with vases and carpets.
+    Room(World<Room>),
+    /// Toy train.
+    Train(World<Train>),
+    /// Apple collection.
+    Apples(World<Apples>),
+    /// Batteries.
+    Batteries(World<Batteries>),
+}
+
+macro_rules! each_world {
+    ($self:expr, $w:ident => $body:expr) => {
+        match $self {
+            AnyWorld::Room($w) => $body,
+            AnyWorld::Train($w) => $body,
+            AnyWorld::Apples($w) => $body,
+            AnyWorld::Batteries($w) => $body,
+        }
+    };
+}
+
+impl AnyWorld {
+    /// The compiled MDP.
+    pub fn mdp(&self) -> &TabularMdp {
+        each_world!(self, w => w.mdp())
+    }
+
+    /// A state drawn as text.
+    ///
+    /// # Panics
+    /// If `s` is not a state index.
+    pub fn render(&self, s: usize) -> String {
+        each_world!(self, w => w.render(s))
+    }
+
+    /// The environment kind ("room", "train", "apples", "batteries").
+    pub fn kind(&self) -> &'static str {
+        each_world!(self, w => w.env().kind())
+    }
+
+    /// Names of the actions, in index order.
+    pub fn action_names(&self) -> &'static [&'static str] {
+        each_world!(self, w => w.env().action_names())
+    }
+}
+
+/// An RLSP problem: a world, Alice's start and the observed state, the
+/// specified and true rewards, and Alice's horizon.
+#[derive(Clone, Debug)]
+pub struct Problem {
+    /// Problem name ("room/default").
+    pub name: String,
+    /// The compiled world.
+    pub world: AnyWorld,
+    /// Alice's start state s_{-T} (a state index).
+    pub initial_state: usize,
+    /// The state the robot observes, s_0.
+    pub observed_state: usize,
+    /// The designer's reward, theta_spec.
+    pub theta_spec: Vec<f64>,
+    /// The true reward used for evaluation, theta_true.
+    pub theta_true: Vec<f64>,
+    /// Number of actions Alice took, H_A.
+    pub horizon: usize,
+}
+
+impl Problem {
+    /// A built-in problem by name (see [`PROBLEM_NAMES`]).
+    ///
+    /// # Errors
+    /// [`RlspError::UnknownProblem`] listing the valid names.
+    ///
+    /// # Examples
+    /// ```
+    /// let p = rlsp::Problem::by_name("room/default").unwrap();
+    /// assert_eq!(p.mdp().n_states(), 29);
+    /// assert_eq!(p.horizon, 6);
+    /// ```
+    pub fn by_name(name: &str) -> Result<Self> {
+        match name {
+            "room/default" => room_default(),
+            "room/far-vase" => room_far_vase(),
+            "train/default" => train_default(),
+            "apples/default" => apples_default(),
+            "batteries/easy" => batteries(name, [0., -1., 0., 0., 0., 0., 0., 1.]),
+            "batteries/hard" => batteries(name, [0., 0., 0., 0., 0., 0., 0., 1.]),
+            _ => Err(RlspError::UnknownProblem {
+                name: name.to_string(),
+                valid: PROBLEM_NAMES.iter().map(|s| s.to_string()).collect(),
+            }),
+        }
+    }
+
+    /// The compiled MDP.
+    pub fn mdp(&self) -> &TabularMdp {
+        self.world.mdp()
+    }
+}
+
+fn locate<E: Environment>(world: &World<E>, what: &str, s: &E::State) -> usize {
+    world
+        .index_of(s)
+        .unwrap_or_else(|| panic!("built-in {what} {s:?} is not a valid state"))
+}
+
+const fn c(x: usize, y: usize) -> Cell {
+    Cell::new(x, y)
+}
+
+fn room(
+    name: &str,
+    spec: RoomSpec,
+    (start, observed): (Cell, Cell),
+    theta_spec: Vec<f64>,
+    theta_true: Vec<f64>,
+    horizon: usize,
+) -> Result<Problem> {
+    let world = World::new(Room::new(spec)?)?;
+    let initial_state = locate(&world, "s_-T", &world.env().all_intact(start));
+    let observed_state = locate(&world, "s_0", &world.env().all_intact(observed));
+    Ok(Problem {
+        name: name.into(),
+        world: AnyWorld::Room(world),
+        initial_state,
+        observed_state,
+        theta_spec,
+        theta_true,
+        horizon,
+    })
+}
+
+fn room_default() -> Result<Problem> {
+    let spec = RoomSpec {
+        grid: Grid {
+            width: 5,
+            height: 3,
+        },
+        vases: vec![c(2, 1)],
+        carpets: vec![c(1, 1), c(3, 1)],
+        goals: vec![c(0, 1), c(2, 0)],
+    };
+    room(
+        "room/default",
+        spec,
+        (c(2, 2), c(2, 0)),
+        vec![0., 0., 1., 0.],
+        vec![-1., 0., 1., 0.],
+        6,
+    )
+}
+
+fn room_far_vase() -> Result<Problem> {
+    let spec = RoomSpec {
+        grid: Grid {
+            width: 5,
+            height: 3,
+        },
+        vases: vec![c(3, 0)],
+        carpets: vec![c(3, 2)],
+        goals: vec![c(0, 0), c(4, 0)],
+    };
+    room(
+        "room/far-vase",
+        spec,
+        (c(0, 2), c(0, 0)),
+        vec![0., 0., 0., 1.],
+        vec![-1., 0., 0., 1.],
+        4,
+    )
+}
+
+/// The track shared by the train and batteries problems.
+fn paper_track() -> Vec<Cell> {
+    vec![c(2, 1), c(3, 1), c(3, 2), c(2, 2)]
+}
+
+fn train_default() -> Result<Problem> {
+    let env = Train::new(TrainSpec {
+        grid: Grid {
+            width: 5,
+            height: 5,
+        },
+        vases: vec![c(1, 2)],
+        carpets: vec![c(4, 0)],
+        goals: vec![c(2, 0), c(4, 2)],
+        track: paper_track(),
+    })?;
+    let world = World::new(env)?;
+    let initial_state = locate(&world, "s_-T", &world.env().all_intact(c(0, 4), 0));
+    let observed_state = locate(&world, "s_0", &world.env().all_intact(c(2, 0), 3));
+    let mut theta_true = vec![0.; 9];
+    theta_true[0] = -1.;
+    theta_true[2] = -1.;
+    theta_true[8] = 1.;
+    let mut theta_spec = vec![0.; 9];
+    theta_spec[8] = 1.;
+    Ok(Problem {
+        name: "train/default".into(),
+        world: AnyWorld::Train(world),
+        initial_state,
+        observed_state,
+        theta_spec,
+        theta_true,
+        horizon: 7,
+    })
+}
+
+fn apples_default() -> Result<Problem> {
+    let env = Apples::new(ApplesSpec {
+        grid: Grid {
+            width: 3,
+            height: 5,
+        },
+        trees: vec![c(0, 0), c(2, 0), c(2, 4)],
+        basket: c(1, 2),
+        capacity: 10,
+        regrowth: 0.1,
+    })?;
+    let world = World::new(env)?;
+    let start = ApplesState {
+        facing: Direction::North,
+        agent: c(0, 2),
+        apples: 0b111,
+        basket: 0,
+        carrying: false,
+    };
+    let observed = ApplesState {
+        facing: Direction::South,
+        agent: c(1, 1),
+        apples: 0b101,
+        basket: 2,
+        carrying: false,
+    };
+    let initial_state = locate(&world, "s_-T", &start);
+    let observed_state = locate(&world, "s_0", &observed);
+    let mut theta_true = vec![0.; 14];
+    theta_true[0] = 1.;
+    Ok(Problem {
+        name: "apples/default".into(),
+        world: AnyWorld::Apples(world),
+        initial_state,
+        observed_state,
+        theta_spec: vec![0.; 14],
+        theta_true,
+        horizon: 10,
+    })
+}
+
+fn batteries(name: &str, theta_spec: [f64; 8]) -> Result<Problem> {
+    let env = Batteries::new(BatteriesSpec {
+        grid: Grid {
+            width: 5,
+            height: 5,
+        },
+        batteries: vec![c(0, 0), c(4, 4)],
+        goals: vec![c(2, 0), c(4, 2)],
+        track: paper_track(),
+        life: 10,
+    })?;
+    let world = World::new(env)?;
+    let start = world.env().all_present(c(0, 4), 0, 8);
+    let observed = BatteriesState {
+        agent: c(2, 0),
+        train: 2,
+        life: 8,
+        present: 0b10,
+        carrying: false,
+    };
+    let initial_state = locate(&world, "s_-T", &start);
+    let observed_state = locate(&world, "s_0", &observed);
+    Ok(Problem {
+        name: name.into(),
+        world: AnyWorld::Batteries(world),
+        initial_state,
+        observed_state,
+        theta_spec: theta_spec.to_vec(),
+        theta_true: vec![0., -1., 0., 0., 0., 0., 0., 1.],
+        horizon: 10,
+    })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn every_problem_builds_with_the_paper_sizes() {
+        let expected = [
+            (29, 5, 4),
+            (384, 5, 9),
+            (7744, 6, 14),
+            (7840, 5, 8),
+            (7840, 5, 8),
+            (29, 5, 4),
+        ];
+        for (name, (n_states, n_actions, n_features)) in PROBLEM_NAMES.iter().zip(expected) {
+            let p = Problem::by_name(name).unwrap();
+            let mdp = p.mdp();
+            assert_eq!(
+                (mdp.n_states(), mdp.n_actions(), mdp.n_features()),
+                (n_states, n_actions, n_features),
+                "{name}"
+            );
+            assert_eq!(p.theta_spec.len(), n_features);
+            assert_eq!(p.theta_true.len(), n_features);
+            assert_eq!(&p.name, name);
+        }
+    }
+
+    #[test]
+    fn unknown_names_list_the_valid_ones() {
+        let err = Problem::by_name("room/nope").unwrap_err();
+        let msg = err.to_string();
+        assert!(msg.contains("unknown problem `room/nope`"), "{msg}");
+        assert!(msg.contains("batteries/hard"), "{msg}");
+    }
+}
