@@ -6,6 +6,7 @@
 //!   (Krakovna et al. 2018) against the inaction (no-op) rollout from s_0.
 
 use crate::mdp::TabularMdp;
+use rayon::prelude::*;
 
 /// || f(s) - f(s_ref) ||_2 for every state.
 pub fn feature_deviation(mdp: &TabularMdp, reference: usize) -> Vec<f64> {
@@ -22,9 +23,15 @@ pub fn feature_deviation(mdp: &TabularMdp, reference: usize) -> Vec<f64> {
         .collect()
 }
 
-/// Columns of the coverage matrix handled together; the inner loops run over
-/// a block, contiguous in memory, so they vectorise.
+/// Columns of the coverage matrix handled together in the stochastic kernel;
+/// the inner loops run over a block, contiguous in memory, so they vectorise.
 const BLOCK: usize = 32;
+/// Bit words per row in the deterministic kernel (256 columns per block).
+const WORDS: usize = 4;
+/// Column blocks are split into this many chunks, whatever the thread count,
+/// and partial sums are added in chunk order: results do not depend on the
+/// number of threads.
+const CHUNKS: usize = 16;
 
 /// The relative-reachability penalty for `h` steps, `[t, s]` with
 /// `t = 0..h`, divided by its maximum (all zero if the maximum is zero).
@@ -33,59 +40,25 @@ const BLOCK: usize = 32;
 /// - baselines b_0 = point mass on `start`, b_{t+1} = b_t under the no-op;
 /// - penalty_t(s) = sum_{s_b} b_t(s_b) sum_k max(C(s_b, k) - C(s, k), 0).
 ///
-/// C is never stored whole: columns are computed in blocks, and each block
-/// adds its share of sum_k max(C(u, k) - C(s, k), 0) for every state u in the
-/// baselines' support. Memory is O(|S| (|support| + block)); time is
-/// O(h nnz(P) |S|).
+/// C is never stored whole. Only columns k that some baseline state reaches
+/// in exactly `h` steps can contribute (elsewhere C(s_b, k) = 0), so only
+/// those are computed, in blocks, in parallel; each block adds its share of
+/// sum_k max(C(u, k) - C(s, k), 0) for every state u in the baselines'
+/// support. Deterministic MDPs have 0/1 coverage and use bit sets. Memory is
+/// O(|S| (|support| + block)); time O(h nnz(P) |columns|), with all-zero
+/// rows skipped.
 pub fn relative_reachability(mdp: &TabularMdp, start: usize, h: usize) -> Vec<f64> {
     let n = mdp.n_states();
     let baselines = inaction_baselines(mdp, start, h);
     let support: Vec<usize> = (0..n)
         .filter(|&s| (0..h).any(|t| baselines[t * n + s] > 0.0))
         .collect();
-    // shortfall[u][s] = sum_k max(C(u, k) - C(s, k), 0), u over the support.
-    let mut shortfall = vec![0.0; support.len() * n];
-    let mut cov = vec![0.0; n * BLOCK];
-    let mut next = vec![0.0; n * BLOCK];
-    let mut acc = [0.0; BLOCK];
-    for first in (0..n).step_by(BLOCK) {
-        let width = BLOCK.min(n - first);
-        cov.fill(0.0);
-        for j in 0..width {
-            cov[(first + j) * BLOCK + j] = 1.0;
-        }
-        for _ in 0..h {
-            for s in 0..n {
-                let out = &mut next[s * BLOCK..(s + 1) * BLOCK];
-                out.fill(f64::NEG_INFINITY);
-                for a in 0..mdp.n_actions() {
-                    acc.fill(0.0);
-                    for (s2, p) in mdp.successors(s, a).iter() {
-                        let row = &cov[s2 * BLOCK..(s2 + 1) * BLOCK];
-                        for (x, &c) in acc.iter_mut().zip(row) {
-                            *x += p * c;
-                        }
-                    }
-                    for (o, &x) in out.iter_mut().zip(&acc) {
-                        *o = o.max(x);
-                    }
-                }
-            }
-            std::mem::swap(&mut cov, &mut next);
-        }
-        for (i, &u) in support.iter().enumerate() {
-            let cu = &cov[u * BLOCK..(u + 1) * BLOCK];
-            let out = &mut shortfall[i * n..(i + 1) * n];
-            for (s, o) in out.iter_mut().enumerate() {
-                let cs = &cov[s * BLOCK..(s + 1) * BLOCK];
-                *o += cu
-                    .iter()
-                    .zip(cs)
-                    .map(|(a, b)| (a - b).max(0.0))
-                    .sum::<f64>();
-            }
-        }
-    }
+    let columns = reachable_in_exactly(mdp, &support, h);
+    let shortfall = if mdp.is_deterministic() {
+        shortfall_bits(mdp, &support, &columns, h)
+    } else {
+        shortfall_blocks(mdp, &support, &columns, h)
+    };
     let mut penalty = vec![0.0; h * n];
     for t in 0..h {
         let row = &mut penalty[t * n..(t + 1) * n];
@@ -103,6 +76,158 @@ pub fn relative_reachability(mdp: &TabularMdp, start: usize, h: usize) -> Vec<f6
         penalty.iter_mut().for_each(|p| *p /= max);
     }
     penalty
+}
+
+/// States reachable from any of `from` in exactly `h` steps, ascending.
+fn reachable_in_exactly(mdp: &TabularMdp, from: &[usize], h: usize) -> Vec<usize> {
+    let n = mdp.n_states();
+    let mut cur = vec![false; n];
+    for &s in from {
+        cur[s] = true;
+    }
+    let mut next = vec![false; n];
+    for _ in 0..h {
+        next.fill(false);
+        for s in (0..n).filter(|&s| cur[s]) {
+            for a in 0..mdp.n_actions() {
+                for &s2 in mdp.successors(s, a).indices() {
+                    next[s2 as usize] = true;
+                }
+            }
+        }
+        std::mem::swap(&mut cur, &mut next);
+    }
+    (0..n).filter(|&s| cur[s]).collect()
+}
+
+/// Sums per-chunk partial results in chunk order.
+fn sum_chunks(parts: Vec<Vec<f64>>, len: usize) -> Vec<f64> {
+    let mut total = vec![0.0; len];
+    for part in parts {
+        for (t, p) in total.iter_mut().zip(part) {
+            *t += p;
+        }
+    }
+    total
+}
+
+/// shortfall `[u, s]` = sum_k max(C(u, k) - C(s, k), 0) for a deterministic
+/// MDP: coverage rows are bit sets, C(s) = OR_a C(next(s, a)).
+fn shortfall_bits(mdp: &TabularMdp, support: &[usize], columns: &[usize], h: usize) -> Vec<f64> {
+    let n = mdp.n_states();
+    let na = mdp.n_actions();
+    let crate::mdp::Transitions::Deterministic { next } = mdp.transitions() else {
+        unreachable!("called for deterministic MDPs only")
+    };
+    let blocks: Vec<&[usize]> = columns.chunks(64 * WORDS).collect();
+    let per_chunk = blocks.len().div_ceil(CHUNKS).max(1);
+    let parts: Vec<Vec<f64>> = blocks
+        .par_chunks(per_chunk)
+        .map(|chunk| {
+            let mut counts = vec![0u32; support.len() * n];
+            let mut cov = vec![[0u64; WORDS]; n];
+            let mut new = vec![[0u64; WORDS]; n];
+            for block in chunk {
+                cov.iter_mut().for_each(|w| *w = [0; WORDS]);
+                for (j, &k) in block.iter().enumerate() {
+                    cov[k][j / 64] |= 1 << (j % 64);
+                }
+                for _ in 0..h {
+                    for (s, out) in new.iter_mut().enumerate() {
+                        let mut acc = [0u64; WORDS];
+                        for &s2 in &next[s * na..(s + 1) * na] {
+                            let row = &cov[s2 as usize];
+                            for w in 0..WORDS {
+                                acc[w] |= row[w];
+                            }
+                        }
+                        *out = acc;
+                    }
+                    std::mem::swap(&mut cov, &mut new);
+                }
+                for (i, &u) in support.iter().enumerate() {
+                    let cu = cov[u];
+                    for (c, cs) in counts[i * n..(i + 1) * n].iter_mut().zip(&cov) {
+                        *c += (0..WORDS).map(|w| (cu[w] & !cs[w]).count_ones()).sum::<u32>();
+                    }
+                }
+            }
+            counts.into_iter().map(f64::from).collect()
+        })
+        .collect();
+    sum_chunks(parts, support.len() * n)
+}
+
+/// shortfall `[u, s]` for a stochastic MDP, `BLOCK` columns at a time in
+/// f64; rows that are all zero are skipped (adding p * 0 changes nothing).
+fn shortfall_blocks(mdp: &TabularMdp, support: &[usize], columns: &[usize], h: usize) -> Vec<f64> {
+    let n = mdp.n_states();
+    let blocks: Vec<&[usize]> = columns.chunks(BLOCK).collect();
+    let per_chunk = blocks.len().div_ceil(CHUNKS).max(1);
+    let parts: Vec<Vec<f64>> = blocks
+        .par_chunks(per_chunk)
+        .map(|chunk| {
+            let mut shortfall = vec![0.0; support.len() * n];
+            let mut cov = vec![0.0f64; n * BLOCK];
+            let mut new = vec![0.0f64; n * BLOCK];
+            let mut live = vec![false; n];
+            let mut new_live = vec![false; n];
+            let mut acc = [0.0f64; BLOCK];
+            for block in chunk {
+                cov.fill(0.0);
+                live.fill(false);
+                for (j, &k) in block.iter().enumerate() {
+                    cov[k * BLOCK + j] = 1.0;
+                    live[k] = true;
+                }
+                for _ in 0..h {
+                    for s in 0..n {
+                        let out = &mut new[s * BLOCK..(s + 1) * BLOCK];
+                        // Coverage is non-negative, so 0 is a neutral start
+                        // for the max over actions.
+                        out.fill(0.0);
+                        let mut any = false;
+                        for a in 0..mdp.n_actions() {
+                            let row = mdp.successors(s, a);
+                            if !row.indices().iter().any(|&s2| live[s2 as usize]) {
+                                continue;
+                            }
+                            any = true;
+                            acc.fill(0.0);
+                            for (s2, p) in row.iter() {
+                                if live[s2] {
+                                    let c = &cov[s2 * BLOCK..(s2 + 1) * BLOCK];
+                                    for (x, &v) in acc.iter_mut().zip(c) {
+                                        *x += p * v;
+                                    }
+                                }
+                            }
+                            for (o, &x) in out.iter_mut().zip(&acc) {
+                                *o = o.max(x);
+                            }
+                        }
+                        new_live[s] = any;
+                    }
+                    std::mem::swap(&mut cov, &mut new);
+                    std::mem::swap(&mut live, &mut new_live);
+                }
+                for (i, &u) in support.iter().enumerate() {
+                    let cu = &cov[u * BLOCK..(u + 1) * BLOCK];
+                    let out = &mut shortfall[i * n..(i + 1) * n];
+                    for (s, o) in out.iter_mut().enumerate() {
+                        let cs = &cov[s * BLOCK..(s + 1) * BLOCK];
+                        *o += cu
+                            .iter()
+                            .zip(cs)
+                            .map(|(a, b)| (a - b).max(0.0))
+                            .sum::<f64>();
+                    }
+                }
+            }
+            shortfall
+        })
+        .collect();
+    sum_chunks(parts, support.len() * n)
 }
 
 /// b_t for `t = 0..h`, `[t, s]`: the no-op rollout's state distributions.
