@@ -102,6 +102,32 @@ pub fn check_horizon(horizon: usize) -> Result<()> {
 /// Longest horizon any command accepts.
 pub const MAX_HORIZON: usize = 100_000;
 
+/// Most policy entries (H x |S| x |A|) one run may store: 2^27 f64, 1 GiB
+/// per array.
+pub const MAX_POLICY_ENTRIES: usize = 1 << 27;
+
+/// Checks that a policy for `horizon` steps on `mdp` fits in memory.
+///
+/// # Errors
+/// [`RlspError::OutOfRange`] naming the largest horizon that fits.
+pub fn check_policy_size(mdp: &TabularMdp, horizon: usize) -> Result<()> {
+    check_horizon(horizon)?;
+    let per_step = mdp.n_states() * mdp.n_actions();
+    if horizon.saturating_mul(per_step) > MAX_POLICY_ENTRIES {
+        return Err(RlspError::OutOfRange {
+            what: "horizon",
+            bound: format!(
+                "at most {} for {} states x {} actions (the policy keeps H x S x A = at most {MAX_POLICY_ENTRIES} numbers)",
+                MAX_POLICY_ENTRIES / per_step,
+                mdp.n_states(),
+                mdp.n_actions()
+            ),
+            value: horizon as f64,
+        });
+    }
+    Ok(())
+}
+
 /// Finite-horizon value iteration; soft (maximum causal entropy) for a
 /// positive temperature, hard for temperature 0.
 ///
@@ -141,7 +167,7 @@ pub fn value_iteration(
             value: temperature,
         });
     }
-    check_horizon(horizon)?;
+    check_policy_size(mdp, horizon)?;
     let (n_states, n_actions) = (mdp.n_states(), mdp.n_actions());
     reward.check(n_states, horizon)?;
     let mut probs = vec![0.0; horizon * n_states * n_actions];

@@ -14,7 +14,7 @@ pub use prior::Prior;
 
 use crate::error::{finite, RlspError, Result};
 use crate::mdp::TabularMdp;
-use crate::planning::{check_horizon, value_iteration, Reward};
+use crate::planning::{check_policy_size, value_iteration, Reward};
 
 /// The distribution over Alice's first state s_{-T}.
 #[derive(Clone, Debug, PartialEq)]
@@ -118,7 +118,7 @@ impl<'a> InferenceProblem<'a> {
         prior: Prior,
     ) -> Result<Self> {
         mdp.check_state("observed state", observed_state)?;
-        check_horizon(horizon)?;
+        check_policy_size(mdp, horizon)?;
         finite("temperature", temperature)?;
         if temperature <= 0.0 {
             return Err(RlspError::OutOfRange {

@@ -1,0 +1,177 @@
+//! Property tests of the numerical core on seeded random MDPs.
+
+use proptest::prelude::*;
+use rlsp::inference::likelihood::{log_backward, log_forward, log_policy};
+use rlsp::inference::GradientAlgorithm;
+use rlsp::mdp::{TabularMdp, Transitions};
+use rlsp::planning::{evaluate_policy, value_iteration, Reward};
+use rlsp::testing::{finite_difference, random_mdp, relative_error};
+use rlsp::{InferenceProblem, Initial, Prior};
+
+fn theta_for(seed: u64, n: usize) -> Vec<f64> {
+    (0..n).map(|i| ((seed as f64 + 1.0) * (i as f64 + 0.5)).sin()).collect()
+}
+
+/// The same deterministic dynamics stored as sparse rows with probability 1.
+fn as_sparse(mdp: &TabularMdp) -> TabularMdp {
+    let n_pairs = mdp.n_states() * mdp.n_actions();
+    let successors: Vec<u32> = (0..n_pairs)
+        .map(|sa| mdp.successors_of_pair(sa).indices()[0])
+        .collect();
+    TabularMdp::new(
+        mdp.n_states(),
+        mdp.n_actions(),
+        mdp.noop(),
+        Transitions::Stochastic {
+            offsets: (0..=n_pairs as u32).collect(),
+            successors,
+            probs: vec![1.0; n_pairs],
+        },
+        mdp.features().to_vec(),
+        mdp.feature_names().to_vec(),
+    )
+    .unwrap()
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig::with_cases(48))]
+
+    #[test]
+    fn policies_and_state_distributions_are_normalised(
+        seed in 0u64..1000, n in 2usize..30, na in 1usize..5, k in 1usize..4, h in 0usize..12,
+        tau in 0.1f64..3.0,
+    ) {
+        let mdp = random_mdp(seed, n, na, 3, k);
+        let r = mdp.reward(&theta_for(seed, 3)).unwrap();
+        let pi = value_iteration(&mdp, Reward::Stationary(&r), h, tau).unwrap();
+        for t in 0..h {
+            for s in 0..n {
+                let total: f64 = pi.row(t, s).iter().sum();
+                prop_assert!((total - 1.0).abs() < 1e-12);
+            }
+        }
+        let log_init = Initial::Uniform.log_probabilities(n).unwrap();
+        let alpha = log_forward(&mdp, &log_policy(&pi), h, &log_init);
+        for t in 0..=h {
+            let total: f64 = alpha[t * n..(t + 1) * n].iter().map(|x| x.exp()).sum();
+            prop_assert!((total - 1.0).abs() < 1e-10, "step {} sums to {}", t, total);
+        }
+        // sum_s D_t(s) beta_t(s) = p(s_H = s_0) at every t.
+        let back = log_backward(&mdp, &log_policy(&pi), h, 0);
+        let p = alpha[h * n].exp();
+        for t in 0..=h {
+            let q: f64 = (0..n).map(|s| (alpha[t * n + s] + back.log_beta[t * n + s]).exp()).sum();
+            prop_assert!((q - p).abs() <= 1e-10 * p.max(1e-300));
+        }
+    }
+
+    #[test]
+    fn soft_value_iteration_approaches_hard(seed in 0u64..1000, n in 2usize..20, na in 2usize..5) {
+        let mdp = random_mdp(seed, n, na, 2, 3);
+        let r = mdp.reward(&theta_for(seed, 2)).unwrap();
+        let hard = value_iteration(&mdp, Reward::Stationary(&r), 4, 0.0).unwrap();
+        let soft = value_iteration(&mdp, Reward::Stationary(&r), 4, 1e-4).unwrap();
+        // Hard VI is optimal; the soft policy at a low temperature loses at
+        // most about H |A| tau of expected return against it.
+        for s in 0..n {
+            let v_hard = evaluate_policy(&mdp, &hard, &r, s).unwrap();
+            let v_soft = evaluate_policy(&mdp, &soft, &r, s).unwrap();
+            // exp((Q - V) / tau) amplifies rounding by 1/tau: allow 1e-9.
+            prop_assert!(v_soft <= v_hard + 1e-9, "soft beats optimal at {}", s);
+            prop_assert!(v_soft >= v_hard - 1e-2, "state {}: soft {} hard {}", s, v_soft, v_hard);
+        }
+        let warm = value_iteration(&mdp, Reward::Stationary(&r), 4, 5.0).unwrap();
+        let worst = (0..n).map(|s| evaluate_policy(&mdp, &hard, &r, s).unwrap() - evaluate_policy(&mdp, &warm, &r, s).unwrap()).fold(0.0, f64::max);
+        prop_assert!(worst >= -1e-12);
+    }
+
+    #[test]
+    fn gradient_matches_finite_differences_and_dp(
+        seed in 0u64..1000, n in 2usize..25, na in 1usize..4, k in 1usize..4, h in 1usize..8,
+        tau in 0.3f64..2.0, uniform in any::<bool>(),
+    ) {
+        let mdp = random_mdp(seed, n, na, 3, k);
+        let initial = if uniform { Initial::Uniform } else { Initial::Known(1) };
+        let ip = InferenceProblem::new(&mdp, 0, &initial, h, tau, Prior::None).unwrap();
+        let theta = theta_for(seed, 3);
+        let fb = match ip.log_likelihood_gradient(&theta, GradientAlgorithm::ForwardBackward) {
+            Ok(g) => g,
+            // s_0 = 0 may be unreachable from state 1 in h steps.
+            Err(rlsp::RlspError::Unreachable { .. }) => return Ok(()),
+            Err(e) => return Err(TestCaseError::fail(e.to_string())),
+        };
+        let dp = ip.log_likelihood_gradient(&theta, GradientAlgorithm::Dp).unwrap();
+        let fd = finite_difference(&theta, 1e-5, |t| ip.log_likelihood(t).unwrap());
+        prop_assert!(relative_error(&fb.gradient, &fd, 1e-3) < 1e-5, "{:?} vs fd {:?}", fb.gradient, fd);
+        prop_assert!(relative_error(&fb.gradient, &dp.gradient, 1e-3) < 1e-8, "{:?} vs dp {:?}", fb.gradient, dp.gradient);
+    }
+
+    #[test]
+    fn dense_and_sparse_layouts_agree(seed in 0u64..1000, n in 2usize..25, na in 1usize..4, h in 1usize..8) {
+        let dense = random_mdp(seed, n, na, 2, 1);
+        prop_assert!(dense.is_deterministic());
+        let sparse = as_sparse(&dense);
+        prop_assert!(!sparse.is_deterministic());
+        let theta = theta_for(seed, 2);
+        let result = |mdp: &TabularMdp| {
+            InferenceProblem::new(mdp, 0, &Initial::Uniform, h, 1.0, Prior::None)
+                .unwrap()
+                .log_likelihood_gradient(&theta, GradientAlgorithm::ForwardBackward)
+        };
+        match (result(&dense), result(&sparse)) {
+            (Ok(a), Ok(b)) => {
+                prop_assert!((a.log_likelihood - b.log_likelihood).abs() < 1e-12);
+                prop_assert!(relative_error(&a.gradient, &b.gradient, 1e-3) < 1e-12);
+            }
+            (Err(a), Err(b)) => prop_assert_eq!(a, b),
+            (a, b) => prop_assert!(false, "{:?} vs {:?}", a, b),
+        }
+        let pen_dense = rlsp::penalties::relative_reachability(&dense, 0, 5);
+        let pen_sparse = rlsp::penalties::relative_reachability(&sparse, 0, 5);
+        prop_assert!(relative_error(&pen_dense, &pen_sparse, 1.0) < 1e-12);
+    }
+
+    #[test]
+    fn reachability_matches_dense_coverage(seed in 0u64..1000, n in 2usize..40, na in 1usize..4, k in 1usize..4, h in 1usize..6) {
+        let mdp = random_mdp(seed, n, na, 1, k);
+        let pen = rlsp::penalties::relative_reachability(&mdp, 0, h);
+        prop_assert_eq!(pen.len(), h * n);
+        // Naive dense coverage, C(s, k), and the baselines.
+        let mut cov = vec![0.0; n * n];
+        for s in 0..n { cov[s * n + s] = 1.0; }
+        for _ in 0..h {
+            let mut new = vec![0.0; n * n];
+            for s in 0..n {
+                for a in 0..na {
+                    for j in 0..n {
+                        let x: f64 = mdp.successors(s, a).iter().map(|(s2, p)| p * cov[s2 * n + j]).sum();
+                        new[s * n + j] = f64::max(new[s * n + j], x);
+                    }
+                }
+            }
+            cov = new;
+        }
+        let mut b = vec![0.0; n];
+        b[0] = 1.0;
+        let mut raw = Vec::new();
+        for _ in 0..h {
+            for s in 0..n {
+                let mut v = 0.0;
+                for u in 0..n {
+                    if b[u] > 0.0 {
+                        v += b[u] * (0..n).map(|j| (cov[u * n + j] - cov[s * n + j]).max(0.0)).sum::<f64>();
+                    }
+                }
+                raw.push(v);
+            }
+            let mut nb = vec![0.0; n];
+            for u in 0..n {
+                for (s2, p) in mdp.successors(u, mdp.noop()).iter() { nb[s2] += b[u] * p; }
+            }
+            b = nb;
+        }
+        let max = raw.iter().copied().fold(0.0, f64::max);
+        if max > 0.0 { raw.iter_mut().for_each(|x| *x /= max); }
+        prop_assert!(relative_error(&pen, &raw, 1.0) < 1e-12, "{:?} vs {:?}", pen, raw);
+    }
+}
