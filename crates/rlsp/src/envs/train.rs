@@ -324,14 +324,19 @@ mod tests {
     #[test]
     fn swapping_cells_with_the_train_does_not_break_it() {
         let env = paper_train();
-        // Train at (2,1) moves east to (3,1); agent at (3,1) moves west.
+        // Train at (2,1) moves east to (3,1) while the agent at (3,1) moves
+        // west to (2,1): they swap cells and the train survives.
         let start = env.all_intact(Cell::new(3, 1), 0);
-        assert!(!env.is_valid(&start), "agent on the intact train's cell");
-        let start = env.all_intact(Cell::new(2, 0), 0);
+        let s = run_actions(&env, &start, "W");
+        assert!(s.train_intact);
+        assert_eq!((s.agent, s.train), (Cell::new(2, 1), 1));
         // Agent steps south onto (2,1), the cell the train just left.
+        let start = env.all_intact(Cell::new(2, 0), 0);
         let s = run_actions(&env, &start, "S");
         assert!(s.train_intact);
         assert_eq!(s.agent, Cell::new(2, 1));
+        // Standing on the intact train's cell is not a state.
+        assert!(!env.is_valid(&env.all_intact(Cell::new(2, 1), 0)));
     }
 
     #[test]
