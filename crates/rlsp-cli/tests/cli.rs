@@ -1,0 +1,166 @@
+//! The `rlsp` binary: outputs and every error path.
+
+use std::process::{Command, Output};
+
+fn rlsp(args: &[&str]) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_rlsp"))
+        .args(args)
+        .output()
+        .expect("the binary runs")
+}
+
+/// Runs a command expected to fail; returns its one-line stderr.
+fn fails(args: &[&str]) -> String {
+    let out = rlsp(args);
+    assert!(!out.status.success(), "{args:?} succeeded");
+    assert!(out.stdout.is_empty(), "{args:?} printed to stdout");
+    let err = String::from_utf8(out.stderr).unwrap();
+    assert_eq!(err.trim_end().lines().count(), 1, "{args:?}: not one line: {err}");
+    assert!(!err.contains("panicked"), "{err}");
+    err
+}
+
+fn json(args: &[&str]) -> serde_json::Value {
+    let out = rlsp(args);
+    assert!(out.status.success(), "{args:?}: {}", String::from_utf8_lossy(&out.stderr));
+    serde_json::from_slice(&out.stdout).expect("valid JSON")
+}
+
+#[test]
+fn problems_lists_sizes() {
+    let v = json(&["problems", "--json"]);
+    let rows = v.as_array().unwrap();
+    assert_eq!(rows.len(), 6);
+    let apples = rows.iter().find(|r| r["name"] == "apples/default").unwrap();
+    assert_eq!(apples["states"], 7744);
+    assert_eq!(apples["actions"], 6);
+    assert_eq!(apples["features"], 14);
+    let text = String::from_utf8(rlsp(&["problems"]).stdout).unwrap();
+    assert!(text.contains("batteries/hard") && text.contains("7840"));
+}
+
+#[test]
+fn show_draws_both_states() {
+    let out = rlsp(&["show", "room/default"]);
+    assert!(out.status.success());
+    let text = String::from_utf8(out.stdout).unwrap();
+    assert!(text.contains("s_-T") && text.contains("s_0"));
+    assert!(text.contains("broken_vases") && text.contains("at_goal(2,0)"));
+    assert!(text.contains('V') && text.contains('A'));
+}
+
+#[test]
+fn gradient_json_has_the_documented_fields() {
+    let v = json(&["gradient", "room/default", "--theta", "-1,0,1,0", "--json"]);
+    assert_eq!(v["problem"], "room/default");
+    assert_eq!(v["horizon"], 6);
+    assert!(v["log_likelihood"].as_f64().unwrap() < 0.0);
+    assert_eq!(v["gradient"].as_array().unwrap().len(), 4);
+    let dp = json(&["gradient", "room/default", "--theta", "-1,0,1,0", "--algorithm", "dp", "--json"]);
+    for (a, b) in v["gradient"].as_array().unwrap().iter().zip(dp["gradient"].as_array().unwrap()) {
+        assert!((a.as_f64().unwrap() - b.as_f64().unwrap()).abs() < 1e-9);
+    }
+    let u = json(&["gradient", "apples/default", "--theta", "1,0,0,0,0,0,0,0,0,0,0,0,0,0", "--start", "uniform", "--horizon", "20", "--json"]);
+    assert_eq!(u["horizon"], 20);
+}
+
+#[test]
+fn infer_returns_theta_with_names() {
+    let v = json(&["infer", "room/default", "--json"]);
+    assert_eq!(v["theta"].as_array().unwrap().len(), 4);
+    assert!(v["theta"][0].as_f64().unwrap() < 0.0, "vases matter: {v}");
+    let steps = v["steps"].as_u64().unwrap();
+    assert!((1..=50).contains(&steps));
+    let zero = json(&["infer", "room/default", "--init", "zero", "--json"]);
+    let diff = (zero["theta"][0].as_f64().unwrap() - v["theta"][0].as_f64().unwrap()).abs();
+    assert!(diff < 1e-3, "the start barely matters (PAPER.md section 3)");
+    let text = String::from_utf8(rlsp(&["infer", "room/default", "--prior", "laplace"]).stdout).unwrap();
+    assert!(text.contains("broken_vases"));
+}
+
+#[test]
+fn evaluate_scores_and_draws_the_trajectory() {
+    let v = json(&["evaluate", "room/default", "--method", "spec", "--json"]);
+    assert!((v["score"].as_f64().unwrap() - 0.486).abs() < 0.005);
+    assert_eq!(v["trajectory"]["states"].as_array().unwrap().len(), 20);
+    let out = rlsp(&["evaluate", "room/default", "--method", "rlsp"]);
+    assert!(out.status.success());
+    let text = String::from_utf8(out.stdout).unwrap();
+    assert!(text.contains("score 1.000"), "{text}");
+    assert!(text.contains("t=19"));
+    let b = json(&["evaluate", "room/default", "--method", "rlsp", "--combine", "bayesian", "--json"]);
+    assert!(b["score"].as_f64().unwrap() > 0.0);
+}
+
+#[test]
+fn table1_json_has_24_rows() {
+    let v = json(&["table1", "--json"]);
+    let rows = v["rows"].as_array().unwrap();
+    assert_eq!(rows.len(), 24);
+    assert!(rows.iter().all(|r| r["score"].as_f64().unwrap() > 0.4));
+}
+
+#[test]
+fn unknown_problem_lists_the_valid_names() {
+    let err = fails(&["show", "room/nope"]);
+    assert!(err.contains("unknown problem `room/nope`"), "{err}");
+    assert!(err.contains("room/default") && err.contains("batteries/hard"), "{err}");
+}
+
+#[test]
+fn wrong_theta_length_names_the_features() {
+    let err = fails(&["gradient", "room/default", "--theta", "1,2"]);
+    assert!(
+        err.contains("--theta has 2 values but the problem has 4 features (broken_vases, on_carpet, at_goal(0,1), at_goal(2,0))"),
+        "{err}"
+    );
+}
+
+#[test]
+fn bad_numbers_are_named() {
+    let err = fails(&["gradient", "room/default", "--theta", "1,x,0,0"]);
+    assert!(err.contains("feature `on_carpet` is not a number: `x`"), "{err}");
+    let err = fails(&["gradient", "room/default", "--theta", "1,inf,0,0"]);
+    assert!(err.contains("must be finite"), "{err}");
+    let err = fails(&["gradient", "room/default", "--theta", "NaN,0,0,0"]);
+    assert!(err.contains("must be finite"), "{err}");
+    let err = fails(&["infer", "room/default", "--lr", "fast"]);
+    assert!(err.contains("--lr expects a number, got `fast`"), "{err}");
+    let err = fails(&["infer", "room/default", "--lr", "-0.1"]);
+    assert!(err.contains("--lr must be positive"), "{err}");
+    let err = fails(&["infer", "room/default", "--prior-std", "0"]);
+    assert!(err.contains("--prior-std must be positive"), "{err}");
+    let err = fails(&["infer", "room/default", "--steps", "1e9"]);
+    assert!(err.contains("--steps expects a whole number"), "{err}");
+    let err = fails(&["evaluate", "room/default", "--method", "deviation", "--weight", "inf"]);
+    assert!(err.contains("--weight must be a finite number"), "{err}");
+}
+
+#[test]
+fn bad_horizons_are_refused() {
+    let err = fails(&["gradient", "room/default", "--theta", "0,0,0,0", "--horizon", "-3"]);
+    assert!(err.contains("--horizon must be a non-negative whole number"), "{err}");
+    let err = fails(&["gradient", "room/default", "--theta", "0,0,0,0", "--horizon", "10000000"]);
+    assert!(err.contains("--horizon must be at most 100000"), "{err}");
+    let err = fails(&["infer", "apples/default", "--horizon", "90000"]);
+    assert!(err.contains("horizon must be at most 2888"), "{err}");
+}
+
+#[test]
+fn unreachable_observed_state_says_so() {
+    let err = fails(&["gradient", "room/default", "--theta", "0,0,0,0", "--horizon", "1"]);
+    assert!(err.contains("s_0 is unreachable from the start distribution in 1 steps"), "{err}");
+    let err = fails(&["infer", "room/default", "--horizon", "2"]);
+    assert!(err.contains("s_0 is unreachable"), "{err}");
+}
+
+#[test]
+fn usage_errors_exit_non_zero() {
+    assert!(!rlsp(&["frobnicate"]).status.success());
+    assert!(!rlsp(&["evaluate", "room/default"]).status.success(), "--method is required");
+    assert!(!rlsp(&["evaluate", "room/default", "--method", "magic"]).status.success());
+    let help = String::from_utf8(rlsp(&["--help"]).stdout).unwrap();
+    for cmd in ["problems", "show", "gradient", "infer", "evaluate", "table1"] {
+        assert!(help.contains(cmd), "--help mentions {cmd}");
+    }
+}
