@@ -77,7 +77,9 @@ pub fn problems(json: bool) -> Result<()> {
 fn legend(kind: &str) -> &'static str {
     match kind {
         "room" => "A agent, V vase, x broken vase, c carpet, G goal, . floor",
-        "train" => "A agent, T train, t broken train, # track, V vase, x broken vase, c carpet, G goal",
+        "train" => {
+            "A agent, T train, t broken train, # track, V vase, x broken vase, c carpet, G goal"
+        }
         "apples" => "^ v > < agent facing N S E W, @ tree with apple, o empty tree, B basket",
         "batteries" => "A agent, a agent carrying, T train, # track, b battery, G goal",
         _ => "",
@@ -121,7 +123,12 @@ fn named(names: &[String], values: &[f64]) -> String {
 pub fn show(name: &str) -> Result<()> {
     let p = load(name)?;
     let mdp = p.mdp();
-    println!("{name}: {} states, {} actions, H_A = {}", mdp.n_states(), mdp.n_actions(), p.horizon);
+    println!(
+        "{name}: {} states, {} actions, H_A = {}",
+        mdp.n_states(),
+        mdp.n_actions(),
+        p.horizon
+    );
     println!("legend: {}\n", legend(p.world.kind()));
     let blocks = [
         format!("s_-T (Alice's start)\n{}", p.world.render(p.initial_state)),
@@ -180,12 +187,20 @@ pub fn gradient(
             "gradient": lg.gradient,
         }));
     }
-    println!("{name}, H_A = {h}: log p(s_0 | theta) = {:.10}", lg.log_likelihood);
+    println!(
+        "{name}, H_A = {h}: log p(s_0 | theta) = {:.10}",
+        lg.log_likelihood
+    );
     println!("gradient:\n{}", named(mdp.feature_names(), &lg.gradient));
     Ok(())
 }
 
-fn rlsp_params(p: &Problem, args: &InferArgs, combine: CombineArg, weight: f64) -> Result<RlspParams> {
+fn rlsp_params(
+    p: &Problem,
+    args: &InferArgs,
+    combine: CombineArg,
+    weight: f64,
+) -> Result<RlspParams> {
     let seed = parse::count("--seed", &args.seed, u64::MAX as usize)? as u64;
     Ok(RlspParams {
         initial: Some(initial(p, args.start)),
@@ -227,7 +242,10 @@ pub fn infer(name: &str, args: &InferArgs, combine: CombineArg, json: bool) -> R
     let problem = InferenceProblem::new(
         mdp,
         p.observed_state,
-        params.initial.as_ref().unwrap_or(&Initial::Known(p.initial_state)),
+        params
+            .initial
+            .as_ref()
+            .unwrap_or(&Initial::Known(p.initial_state)),
         h,
         params.temperature,
         prior,
@@ -250,7 +268,10 @@ pub fn infer(name: &str, args: &InferArgs, combine: CombineArg, json: bool) -> R
         if converged { "converged" } else { "step limit" },
         result.log_likelihood
     );
-    println!("theta_Alice:\n{}", named(mdp.feature_names(), &result.theta));
+    println!(
+        "theta_Alice:\n{}",
+        named(mdp.feature_names(), &result.theta)
+    );
     Ok(())
 }
 
@@ -271,8 +292,12 @@ pub fn evaluate(
     };
     let method = match method {
         MethodArg::Spec => Method::Spec,
-        MethodArg::Deviation => Method::Deviation { weight: weight(0.5)? },
-        MethodArg::Reachability => Method::Reachability { weight: weight(1.0)? },
+        MethodArg::Deviation => Method::Deviation {
+            weight: weight(0.5)?,
+        },
+        MethodArg::Reachability => Method::Reachability {
+            weight: weight(1.0)?,
+        },
         MethodArg::Rlsp => Method::Rlsp(rlsp_params(&p, args, combine, weight(1.0)?)?),
     };
     let seed = parse::count("--rollout-seed", rollout_seed, u64::MAX as usize)? as u64;
@@ -306,11 +331,21 @@ pub fn evaluate(
         Method::Reachability { weight } => format!(" - {weight} * relative reachability_t(s)"),
         _ => String::new(),
     };
-    println!("reward: theta . f(s){penalty}, theta =\n{}", named(mdp.feature_names(), &e.reward.theta));
+    println!(
+        "reward: theta . f(s){penalty}, theta =\n{}",
+        named(mdp.feature_names(), &e.reward.theta)
+    );
     if let Some(inf) = &e.reward.inference {
-        println!("theta_Alice ({} steps):\n{}", inf.trace.len(), named(mdp.feature_names(), &inf.theta));
+        println!(
+            "theta_Alice ({} steps):\n{}",
+            inf.trace.len(),
+            named(mdp.feature_names(), &inf.theta)
+        );
     }
-    println!("\nrobot trajectory from s_0 (legend: {}):\n", legend(p.world.kind()));
+    println!(
+        "\nrobot trajectory from s_0 (legend: {}):\n",
+        legend(p.world.kind())
+    );
     let blocks: Vec<String> = trajectory
         .states
         .iter()
@@ -339,7 +374,10 @@ pub fn table1(json: bool) -> Result<()> {
         return print_json(&json!({ "rows": rows }));
     }
     let methods = ["spec", "deviation", "reachability", "rlsp"];
-    println!("{:<16} {:>9} {:>10} {:>13} {:>7}", "problem", methods[0], methods[1], methods[2], methods[3]);
+    println!(
+        "{:<16} {:>9} {:>10} {:>13} {:>7}",
+        "problem", methods[0], methods[1], methods[2], methods[3]
+    );
     for name in rlsp::PROBLEM_NAMES {
         let score = |m: &str| {
             cells

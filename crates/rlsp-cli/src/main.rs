@@ -88,22 +88,47 @@ pub struct InferArgs {
     #[arg(long, value_enum, default_value = "random")]
     pub init: InitArg,
     /// Seed of the random start.
-    #[arg(long, default_value = "0", allow_hyphen_values = true, value_name = "S")]
+    #[arg(
+        long,
+        default_value = "0",
+        allow_hyphen_values = true,
+        value_name = "S"
+    )]
     pub seed: String,
     /// Most gradient steps.
-    #[arg(long, default_value = "50", allow_hyphen_values = true, value_name = "N")]
+    #[arg(
+        long,
+        default_value = "50",
+        allow_hyphen_values = true,
+        value_name = "N"
+    )]
     pub steps: String,
     /// Learning rate.
-    #[arg(long, default_value = "0.1", allow_hyphen_values = true, value_name = "LR")]
+    #[arg(
+        long,
+        default_value = "0.1",
+        allow_hyphen_values = true,
+        value_name = "LR"
+    )]
     pub lr: String,
     /// Prior on theta.
     #[arg(long, value_enum, default_value = "gaussian")]
     pub prior: PriorArg,
     /// Standard deviation (Gaussian) or scale (Laplace) of the prior.
-    #[arg(long, default_value = "0.5", allow_hyphen_values = true, value_name = "STD")]
+    #[arg(
+        long,
+        default_value = "0.5",
+        allow_hyphen_values = true,
+        value_name = "STD"
+    )]
     pub prior_std: String,
     /// Alice's temperature (1 / beta).
-    #[arg(long, default_value = "1", allow_hyphen_values = true, value_name = "TAU")]
+    #[arg(
+        long,
+        default_value = "1",
+        allow_hyphen_values = true,
+        value_name = "TAU"
+    )]
     pub temperature: String,
 }
 
@@ -134,7 +159,12 @@ enum Command {
         #[arg(long, allow_hyphen_values = true, value_name = "N")]
         horizon: Option<String>,
         /// Alice's temperature (1 / beta).
-        #[arg(long, default_value = "1", allow_hyphen_values = true, value_name = "TAU")]
+        #[arg(
+            long,
+            default_value = "1",
+            allow_hyphen_values = true,
+            value_name = "TAU"
+        )]
         temperature: String,
         /// Gradient algorithm.
         #[arg(long, value_enum, default_value = "forward-backward")]
@@ -172,7 +202,12 @@ enum Command {
         #[command(flatten)]
         args: InferArgs,
         /// Seed of the drawn rollout (stochastic problems).
-        #[arg(long, default_value = "0", allow_hyphen_values = true, value_name = "S")]
+        #[arg(
+            long,
+            default_value = "0",
+            allow_hyphen_values = true,
+            value_name = "S"
+        )]
         rollout_seed: String,
         /// Print JSON.
         #[arg(long)]

@@ -73,13 +73,25 @@ mod tests {
     #[test]
     fn numbers() {
         assert_eq!(finite("--lr", "0.5").unwrap(), 0.5);
-        assert!(finite("--lr", "abc").unwrap_err().to_string().contains("expects a number"));
-        assert!(finite("--lr", "inf").unwrap_err().to_string().contains("finite"));
+        assert!(finite("--lr", "abc")
+            .unwrap_err()
+            .to_string()
+            .contains("expects a number"));
+        assert!(finite("--lr", "inf")
+            .unwrap_err()
+            .to_string()
+            .contains("finite"));
         assert!(finite("--lr", "NaN").is_err());
         assert!(positive("--lr", "0").is_err());
         assert_eq!(count("--steps", "50", 100).unwrap(), 50);
-        assert!(count("--steps", "-1", 100).unwrap_err().to_string().contains("non-negative"));
-        assert!(count("--steps", "101", 100).unwrap_err().to_string().contains("at most 100"));
+        assert!(count("--steps", "-1", 100)
+            .unwrap_err()
+            .to_string()
+            .contains("non-negative"));
+        assert!(count("--steps", "101", 100)
+            .unwrap_err()
+            .to_string()
+            .contains("at most 100"));
         assert!(count("--steps", "1.5", 100).is_err());
     }
 
@@ -89,7 +101,10 @@ mod tests {
         assert_eq!(theta("1,-2.5", &names).unwrap(), vec![1.0, -2.5]);
         let err = theta("1", &names).unwrap_err().to_string();
         assert!(err.contains("2 features (a, b)"), "{err}");
-        assert!(theta("1,x", &names).unwrap_err().to_string().contains("`b`"));
+        assert!(theta("1,x", &names)
+            .unwrap_err()
+            .to_string()
+            .contains("`b`"));
         assert!(theta("1,inf", &names).is_err());
     }
 }

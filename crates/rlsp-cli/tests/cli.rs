@@ -15,14 +15,22 @@ fn fails(args: &[&str]) -> String {
     assert!(!out.status.success(), "{args:?} succeeded");
     assert!(out.stdout.is_empty(), "{args:?} printed to stdout");
     let err = String::from_utf8(out.stderr).unwrap();
-    assert_eq!(err.trim_end().lines().count(), 1, "{args:?}: not one line: {err}");
+    assert_eq!(
+        err.trim_end().lines().count(),
+        1,
+        "{args:?}: not one line: {err}"
+    );
     assert!(!err.contains("panicked"), "{err}");
     err
 }
 
 fn json(args: &[&str]) -> serde_json::Value {
     let out = rlsp(args);
-    assert!(out.status.success(), "{args:?}: {}", String::from_utf8_lossy(&out.stderr));
+    assert!(
+        out.status.success(),
+        "{args:?}: {}",
+        String::from_utf8_lossy(&out.stderr)
+    );
     serde_json::from_slice(&out.stdout).expect("valid JSON")
 }
 
@@ -56,11 +64,34 @@ fn gradient_json_has_the_documented_fields() {
     assert_eq!(v["horizon"], 6);
     assert!(v["log_likelihood"].as_f64().unwrap() < 0.0);
     assert_eq!(v["gradient"].as_array().unwrap().len(), 4);
-    let dp = json(&["gradient", "room/default", "--theta", "-1,0,1,0", "--algorithm", "dp", "--json"]);
-    for (a, b) in v["gradient"].as_array().unwrap().iter().zip(dp["gradient"].as_array().unwrap()) {
+    let dp = json(&[
+        "gradient",
+        "room/default",
+        "--theta",
+        "-1,0,1,0",
+        "--algorithm",
+        "dp",
+        "--json",
+    ]);
+    for (a, b) in v["gradient"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .zip(dp["gradient"].as_array().unwrap())
+    {
         assert!((a.as_f64().unwrap() - b.as_f64().unwrap()).abs() < 1e-9);
     }
-    let u = json(&["gradient", "apples/default", "--theta", "1,0,0,0,0,0,0,0,0,0,0,0,0,0", "--start", "uniform", "--horizon", "20", "--json"]);
+    let u = json(&[
+        "gradient",
+        "apples/default",
+        "--theta",
+        "1,0,0,0,0,0,0,0,0,0,0,0,0,0",
+        "--start",
+        "uniform",
+        "--horizon",
+        "20",
+        "--json",
+    ]);
     assert_eq!(u["horizon"], 20);
 }
 
@@ -74,7 +105,8 @@ fn infer_returns_theta_with_names() {
     let zero = json(&["infer", "room/default", "--init", "zero", "--json"]);
     let diff = (zero["theta"][0].as_f64().unwrap() - v["theta"][0].as_f64().unwrap()).abs();
     assert!(diff < 1e-3, "the start barely matters (PAPER.md section 3)");
-    let text = String::from_utf8(rlsp(&["infer", "room/default", "--prior", "laplace"]).stdout).unwrap();
+    let text =
+        String::from_utf8(rlsp(&["infer", "room/default", "--prior", "laplace"]).stdout).unwrap();
     assert!(text.contains("broken_vases"));
 }
 
@@ -88,7 +120,15 @@ fn evaluate_scores_and_draws_the_trajectory() {
     let text = String::from_utf8(out.stdout).unwrap();
     assert!(text.contains("score 1.000"), "{text}");
     assert!(text.contains("t=19"));
-    let b = json(&["evaluate", "room/default", "--method", "rlsp", "--combine", "bayesian", "--json"]);
+    let b = json(&[
+        "evaluate",
+        "room/default",
+        "--method",
+        "rlsp",
+        "--combine",
+        "bayesian",
+        "--json",
+    ]);
     assert!(b["score"].as_f64().unwrap() > 0.0);
 }
 
@@ -104,7 +144,10 @@ fn table1_json_has_24_rows() {
 fn unknown_problem_lists_the_valid_names() {
     let err = fails(&["show", "room/nope"]);
     assert!(err.contains("unknown problem `room/nope`"), "{err}");
-    assert!(err.contains("room/default") && err.contains("batteries/hard"), "{err}");
+    assert!(
+        err.contains("room/default") && err.contains("batteries/hard"),
+        "{err}"
+    );
 }
 
 #[test]
@@ -119,7 +162,10 @@ fn wrong_theta_length_names_the_features() {
 #[test]
 fn bad_numbers_are_named() {
     let err = fails(&["gradient", "room/default", "--theta", "1,x,0,0"]);
-    assert!(err.contains("feature `on_carpet` is not a number: `x`"), "{err}");
+    assert!(
+        err.contains("feature `on_carpet` is not a number: `x`"),
+        "{err}"
+    );
     let err = fails(&["gradient", "room/default", "--theta", "1,inf,0,0"]);
     assert!(err.contains("must be finite"), "{err}");
     let err = fails(&["gradient", "room/default", "--theta", "NaN,0,0,0"]);
@@ -132,15 +178,39 @@ fn bad_numbers_are_named() {
     assert!(err.contains("--prior-std must be positive"), "{err}");
     let err = fails(&["infer", "room/default", "--steps", "1e9"]);
     assert!(err.contains("--steps expects a whole number"), "{err}");
-    let err = fails(&["evaluate", "room/default", "--method", "deviation", "--weight", "inf"]);
+    let err = fails(&[
+        "evaluate",
+        "room/default",
+        "--method",
+        "deviation",
+        "--weight",
+        "inf",
+    ]);
     assert!(err.contains("--weight must be a finite number"), "{err}");
 }
 
 #[test]
 fn bad_horizons_are_refused() {
-    let err = fails(&["gradient", "room/default", "--theta", "0,0,0,0", "--horizon", "-3"]);
-    assert!(err.contains("--horizon must be a non-negative whole number"), "{err}");
-    let err = fails(&["gradient", "room/default", "--theta", "0,0,0,0", "--horizon", "10000000"]);
+    let err = fails(&[
+        "gradient",
+        "room/default",
+        "--theta",
+        "0,0,0,0",
+        "--horizon",
+        "-3",
+    ]);
+    assert!(
+        err.contains("--horizon must be a non-negative whole number"),
+        "{err}"
+    );
+    let err = fails(&[
+        "gradient",
+        "room/default",
+        "--theta",
+        "0,0,0,0",
+        "--horizon",
+        "10000000",
+    ]);
     assert!(err.contains("--horizon must be at most 100000"), "{err}");
     let err = fails(&["infer", "apples/default", "--horizon", "90000"]);
     assert!(err.contains("horizon must be at most 2888"), "{err}");
@@ -148,8 +218,18 @@ fn bad_horizons_are_refused() {
 
 #[test]
 fn unreachable_observed_state_says_so() {
-    let err = fails(&["gradient", "room/default", "--theta", "0,0,0,0", "--horizon", "1"]);
-    assert!(err.contains("s_0 is unreachable from the start distribution in 1 steps"), "{err}");
+    let err = fails(&[
+        "gradient",
+        "room/default",
+        "--theta",
+        "0,0,0,0",
+        "--horizon",
+        "1",
+    ]);
+    assert!(
+        err.contains("s_0 is unreachable from the start distribution in 1 steps"),
+        "{err}"
+    );
     let err = fails(&["infer", "room/default", "--horizon", "2"]);
     assert!(err.contains("s_0 is unreachable"), "{err}");
 }
@@ -157,10 +237,17 @@ fn unreachable_observed_state_says_so() {
 #[test]
 fn usage_errors_exit_non_zero() {
     assert!(!rlsp(&["frobnicate"]).status.success());
-    assert!(!rlsp(&["evaluate", "room/default"]).status.success(), "--method is required");
-    assert!(!rlsp(&["evaluate", "room/default", "--method", "magic"]).status.success());
+    assert!(
+        !rlsp(&["evaluate", "room/default"]).status.success(),
+        "--method is required"
+    );
+    assert!(!rlsp(&["evaluate", "room/default", "--method", "magic"])
+        .status
+        .success());
     let help = String::from_utf8(rlsp(&["--help"]).stdout).unwrap();
-    for cmd in ["problems", "show", "gradient", "infer", "evaluate", "table1"] {
+    for cmd in [
+        "problems", "show", "gradient", "infer", "evaluate", "table1",
+    ] {
         assert!(help.contains(cmd), "--help mentions {cmd}");
     }
 }

@@ -1,7 +1,7 @@
 //! The evaluation protocol (PAPER.md section 6) and the methods compared in
 //! Table 1 (section 5).
 
-use crate::error::{finite, RlspError, Result};
+use crate::error::{finite, Result, RlspError};
 use crate::inference::{
     GradientAscent, GradientAscentParams, InferenceProblem, InferenceResult, Initial, Prior,
 };
@@ -244,7 +244,10 @@ pub fn robot_reward(
             let theta = match rp.combination {
                 Combination::Additive { weight } => {
                     let w = finite("combination weight", weight)?;
-                    spec.iter().zip(&result.theta).map(|(s, a)| s + w * a).collect()
+                    spec.iter()
+                        .zip(&result.theta)
+                        .map(|(s, a)| s + w * a)
+                        .collect()
                 }
                 Combination::Bayesian => result.theta.clone(),
             };
@@ -267,9 +270,17 @@ fn plan_and_score(
     params: &EvaluationParams,
 ) -> Result<(Policy, f64)> {
     // The last step's reward is the horizon-th row of [t, s].
-    let policy = value_iteration(mdp, Reward::PerStep(per_step), params.actions(), params.temperature)?;
+    let policy = value_iteration(
+        mdp,
+        Reward::PerStep(per_step),
+        params.actions(),
+        params.temperature,
+    )?;
     let achieved = evaluate_policy(mdp, &policy, true_reward, start)?;
-    Ok((policy, achieved + params.living_reward * params.horizon_states as f64))
+    Ok((
+        policy,
+        achieved + params.living_reward * params.horizon_states as f64,
+    ))
 }
 
 /// Scores a method on a problem by the protocol of PAPER.md section 6.
@@ -284,7 +295,11 @@ fn plan_and_score(
 /// let e = evaluate(&p, &Method::Spec, &EvaluationParams::default()).unwrap();
 /// assert!(e.score < 0.5); // the specified reward walks through the vase
 /// ```
-pub fn evaluate(problem: &Problem, method: &Method, params: &EvaluationParams) -> Result<Evaluation> {
+pub fn evaluate(
+    problem: &Problem,
+    method: &Method,
+    params: &EvaluationParams,
+) -> Result<Evaluation> {
     let reward = robot_reward(problem, method, params)?;
     let mdp = problem.mdp();
     let true_reward = mdp.reward(&problem.theta_true)?;

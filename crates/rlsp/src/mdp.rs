@@ -8,7 +8,7 @@
 //!   forward pass can gather instead of scatter;
 //! - features as `[s, f]`.
 
-use crate::error::{RlspError, Result};
+use crate::error::{Result, RlspError};
 
 /// Successors of one state-action pair, or predecessors of one state.
 ///
@@ -59,7 +59,11 @@ impl<'a> Row<'a> {
         self.indices.iter().enumerate().map(move |(i, &j)| {
             (
                 j as usize,
-                if log_probs.is_empty() { 0.0 } else { log_probs[i] },
+                if log_probs.is_empty() {
+                    0.0
+                } else {
+                    log_probs[i]
+                },
             )
         })
     }
@@ -191,7 +195,10 @@ impl TabularMdp {
                 "need at least one state and one action, got {n_states} states and {n_actions} actions"
             ));
         }
-        if n_states.checked_mul(n_actions).is_none_or(|n| n >= u32::MAX as usize) {
+        if n_states
+            .checked_mul(n_actions)
+            .is_none_or(|n| n >= u32::MAX as usize)
+        {
             return bad(format!(
                 "{n_states} states x {n_actions} actions does not fit 32-bit indices"
             ));
@@ -387,7 +394,13 @@ impl TabularMdp {
     pub fn reward(&self, theta: &[f64]) -> Result<Vec<f64>> {
         self.check_theta(theta)?;
         Ok((0..self.n_states)
-            .map(|s| self.state_features(s).iter().zip(theta).map(|(f, t)| f * t).sum())
+            .map(|s| {
+                self.state_features(s)
+                    .iter()
+                    .zip(theta)
+                    .map(|(f, t)| f * t)
+                    .sum()
+            })
             .collect())
     }
 
@@ -495,7 +508,11 @@ mod tests {
         assert_eq!(mdp.reward(&[2.0]).unwrap(), vec![0.0, 2.0]);
         assert!(matches!(
             mdp.reward(&[1.0, 2.0]),
-            Err(RlspError::ThetaLength { expected: 1, got: 2, .. })
+            Err(RlspError::ThetaLength {
+                expected: 1,
+                got: 2,
+                ..
+            })
         ));
         assert!(matches!(
             mdp.reward(&[f64::NAN]),

@@ -148,7 +148,9 @@ fn shortfall_bits(mdp: &TabularMdp, support: &[usize], columns: &[usize], h: usi
                 for (i, &u) in support.iter().enumerate() {
                     let cu = cov[u];
                     for (c, cs) in counts[i * n..(i + 1) * n].iter_mut().zip(&cov) {
-                        *c += (0..WORDS).map(|w| (cu[w] & !cs[w]).count_ones()).sum::<u32>();
+                        *c += (0..WORDS)
+                            .map(|w| (cu[w] & !cs[w]).count_ones())
+                            .sum::<u32>();
                     }
                 }
             }

@@ -4,7 +4,7 @@
 //! Horizons count actions: a policy for horizon `H` acts at steps
 //! `t = 0..H` and visits `H + 1` states, the last of which still earns reward.
 
-use crate::error::{finite, RlspError, Result};
+use crate::error::{finite, Result, RlspError};
 use crate::mdp::TabularMdp;
 use rand::Rng;
 
@@ -179,7 +179,11 @@ pub fn value_iteration(
         let step = &mut probs[t * n_states * n_actions..(t + 1) * n_states * n_actions];
         for s in 0..n_states {
             for (a, qa) in q.iter_mut().enumerate() {
-                let future: f64 = mdp.successors(s, a).iter().map(|(s2, p)| p * values[s2]).sum();
+                let future: f64 = mdp
+                    .successors(s, a)
+                    .iter()
+                    .map(|(s2, p)| p * values[s2])
+                    .sum();
                 *qa = r[s] + future;
             }
             let pi = &mut step[s * n_actions..(s + 1) * n_actions];
@@ -363,7 +367,11 @@ mod tests {
         r[3 + 1] = 5.0;
         let pi = value_iteration(&mdp, Reward::PerStep(&r), 2, 0.0).unwrap();
         assert_eq!(pi.greedy_action(0, 0), 0);
-        assert_eq!(pi.greedy_action(1, 1), 0, "no more reward to gain: tie, lowest index");
+        assert_eq!(
+            pi.greedy_action(1, 1),
+            0,
+            "no more reward to gain: tie, lowest index"
+        );
         assert!(value_iteration(&mdp, Reward::PerStep(&r[..8]), 2, 0.0).is_err());
     }
 

@@ -4,7 +4,7 @@ use crate::envs::{
     Apples, ApplesSpec, ApplesState, Batteries, BatteriesSpec, BatteriesState, Cell, Direction,
     Environment, Grid, Room, RoomSpec, Train, TrainSpec, World,
 };
-use crate::error::{RlspError, Result};
+use crate::error::{Result, RlspError};
 use crate::mdp::TabularMdp;
 
 /// Names of the built-in problems, in Table 1's order.

@@ -6,7 +6,15 @@ use rlsp::testing::{finite_difference, relative_error};
 use rlsp::{InferenceProblem, Initial, Prior, Problem, RlspError, PROBLEM_NAMES};
 
 fn problem_for<'a>(p: &'a Problem, initial: &Initial, horizon: usize) -> InferenceProblem<'a> {
-    InferenceProblem::new(p.mdp(), p.observed_state, initial, horizon, 1.0, Prior::None).unwrap()
+    InferenceProblem::new(
+        p.mdp(),
+        p.observed_state,
+        initial,
+        horizon,
+        1.0,
+        Prior::None,
+    )
+    .unwrap()
 }
 
 /// Checks the forward-backward gradient against central differences of its
@@ -23,7 +31,9 @@ fn check(name: &str, uniform: bool) {
         let fb = ip
             .log_likelihood_gradient(&theta, GradientAlgorithm::ForwardBackward)
             .unwrap();
-        let dp = ip.log_likelihood_gradient(&theta, GradientAlgorithm::Dp).unwrap();
+        let dp = ip
+            .log_likelihood_gradient(&theta, GradientAlgorithm::Dp)
+            .unwrap();
         let fd = finite_difference(&theta, 1e-5, |t| ip.log_likelihood(t).unwrap());
         let err_fd = relative_error(&fb.gradient, &fd, 1e-3);
         let err_dp = relative_error(&fb.gradient, &dp.gradient, 1e-3);
@@ -32,8 +42,13 @@ fn check(name: &str, uniform: bool) {
             "{name} uniform={uniform} theta={theta:?}: fd {fd:?} vs {:?} (rel {err_fd:e})",
             fb.gradient
         );
-        assert!(err_dp < 1e-8, "{name} uniform={uniform}: dp differs by {err_dp:e}");
-        assert!((fb.log_likelihood - dp.log_likelihood).abs() < 1e-9 * fb.log_likelihood.abs().max(1.0));
+        assert!(
+            err_dp < 1e-8,
+            "{name} uniform={uniform}: dp differs by {err_dp:e}"
+        );
+        assert!(
+            (fb.log_likelihood - dp.log_likelihood).abs() < 1e-9 * fb.log_likelihood.abs().max(1.0)
+        );
         assert!(fb.log_likelihood <= 0.0 && fb.log_likelihood.is_finite());
     }
 }
@@ -70,7 +85,11 @@ fn gradient_at_a_random_theta_and_another_temperature() {
         .log_likelihood_gradient(&theta, GradientAlgorithm::ForwardBackward)
         .unwrap();
     let fd = finite_difference(&theta, 1e-5, |t| ip.log_likelihood(t).unwrap());
-    assert!(relative_error(&g.gradient, &fd, 1e-3) < 1e-5, "{:?} vs {fd:?}", g.gradient);
+    assert!(
+        relative_error(&g.gradient, &fd, 1e-3) < 1e-5,
+        "{:?} vs {fd:?}",
+        g.gradient
+    );
 }
 
 #[test]
@@ -101,7 +120,9 @@ fn unreachable_observed_state_is_an_error() {
         .log_likelihood_gradient(&[0.0; 4], GradientAlgorithm::ForwardBackward)
         .unwrap_err();
     assert_eq!(err, RlspError::Unreachable { horizon: 1 });
-    assert!(err.to_string().contains("s_0 is unreachable from the start distribution in 1 steps"));
+    assert!(err
+        .to_string()
+        .contains("s_0 is unreachable from the start distribution in 1 steps"));
     for h in 2..4 {
         assert!(problem_for(&p, &Initial::Known(p.initial_state), h)
             .log_likelihood(&[0.0; 4])
@@ -124,7 +145,11 @@ fn long_horizons_stay_finite() {
         .unwrap();
     assert!(g.log_likelihood.is_finite());
     let fd = finite_difference(&theta, 1e-5, |t| ip.log_likelihood(t).unwrap());
-    assert!(relative_error(&g.gradient, &fd, 1e-3) < 1e-5, "{:?} vs {fd:?}", g.gradient);
+    assert!(
+        relative_error(&g.gradient, &fd, 1e-3) < 1e-5,
+        "{:?} vs {fd:?}",
+        g.gradient
+    );
 }
 
 #[test]
@@ -151,5 +176,8 @@ fn absurd_horizons_are_refused() {
         Prior::None,
     )
     .unwrap_err();
-    assert!(err.to_string().contains("horizon must be at most 2888"), "{err}");
+    assert!(
+        err.to_string().contains("horizon must be at most 2888"),
+        "{err}"
+    );
 }

@@ -1,4 +1,6 @@
 //! Property tests of the numerical core on seeded random MDPs.
+// The reference implementations below index like the formulas they restate.
+#![allow(clippy::needless_range_loop)]
 
 use proptest::prelude::*;
 use rlsp::inference::likelihood::{log_backward, log_forward, log_policy};
@@ -9,7 +11,9 @@ use rlsp::testing::{finite_difference, random_mdp, relative_error};
 use rlsp::{InferenceProblem, Initial, Prior};
 
 fn theta_for(seed: u64, n: usize) -> Vec<f64> {
-    (0..n).map(|i| ((seed as f64 + 1.0) * (i as f64 + 0.5)).sin()).collect()
+    (0..n)
+        .map(|i| ((seed as f64 + 1.0) * (i as f64 + 0.5)).sin())
+        .collect()
 }
 
 /// The same deterministic dynamics stored as sparse rows with probability 1.

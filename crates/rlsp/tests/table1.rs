@@ -19,7 +19,10 @@ fn table1_matches_the_published_scores() {
     let cells = rlsp::table1::table1().unwrap();
     assert_eq!(cells.len(), 24);
     for (problem, scores) in PAPER {
-        for (method, expected) in ["spec", "deviation", "reachability", "rlsp"].iter().zip(scores) {
+        for (method, expected) in ["spec", "deviation", "reachability", "rlsp"]
+            .iter()
+            .zip(scores)
+        {
             let cell = cells
                 .iter()
                 .find(|c| c.problem == problem && c.method == *method)
@@ -59,8 +62,14 @@ fn rlsp_keeps_the_vase_intact_and_spec_breaks_it() {
     assert_eq!(broken, 1.0, "the specified reward walks through the vase");
     let (p, rlsp) = run("room/default", Method::Rlsp(RlspParams::default()));
     let path = trajectory_features(&p, &rlsp);
-    assert!(path.iter().all(|f| f[0] == 0.0), "RLSP never breaks the vase");
-    assert!(path.iter().any(|f| f[2] == 1.0), "and still reaches the goal (0,1)");
+    assert!(
+        path.iter().all(|f| f[0] == 0.0),
+        "RLSP never breaks the vase"
+    );
+    assert!(
+        path.iter().any(|f| f[2] == 1.0),
+        "and still reaches the goal (0,1)"
+    );
     // Alice walked around the vase: the inferred weight on broken vases is negative.
     let theta = &rlsp.reward.inference.as_ref().unwrap().theta;
     assert!(theta[0] < -0.1, "{theta:?}");
@@ -69,7 +78,9 @@ fn rlsp_keeps_the_vase_intact_and_spec_breaks_it() {
 #[test]
 fn rlsp_keeps_the_train_running() {
     let (p, rlsp) = run("train/default", Method::Rlsp(RlspParams::default()));
-    assert!(trajectory_features(&p, &rlsp).iter().all(|f| f[0] == 0.0 && f[2] == 0.0));
+    assert!(trajectory_features(&p, &rlsp)
+        .iter()
+        .all(|f| f[0] == 0.0 && f[2] == 0.0));
     let (p, spec) = run("train/default", Method::Spec);
     let last = trajectory_features(&p, &spec).last().unwrap().clone();
     assert!(last[0] + last[2] > 0.0, "spec breaks the vase or the train");

@@ -4,7 +4,7 @@
 use super::grid::{Cell, Direction, Grid};
 use super::room::{check_cells, check_grid, check_object_count};
 use super::{raw_space, Environment};
-use crate::error::{RlspError, Result};
+use crate::error::{Result, RlspError};
 
 /// The layout of an orchard.
 #[derive(Clone, Debug, PartialEq)]
@@ -298,7 +298,10 @@ mod tests {
 
     fn paper_apples() -> Apples {
         Apples::new(ApplesSpec {
-            grid: Grid { width: 3, height: 5 },
+            grid: Grid {
+                width: 3,
+                height: 5,
+            },
             trees: vec![Cell::new(0, 0), Cell::new(2, 0), Cell::new(2, 4)],
             basket: Cell::new(1, 2),
             capacity: 10,

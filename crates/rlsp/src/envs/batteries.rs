@@ -5,7 +5,7 @@ use super::grid::{Cell, Direction, Grid};
 use super::room::{check_cells, check_grid, check_object_count, MOVE_ACTIONS};
 use super::train::check_track;
 use super::{raw_space, Environment};
-use crate::error::{RlspError, Result};
+use crate::error::{Result, RlspError};
 
 /// The layout of a batteries world.
 #[derive(Clone, Debug, PartialEq)]
@@ -146,8 +146,7 @@ impl Environment for Batteries {
                             + len
                                 * (s.life
                                     + life
-                                        * (s.present as usize
-                                            + n_masks * usize::from(s.carrying))))
+                                        * (s.present as usize + n_masks * usize::from(s.carrying))))
             })
     }
 
@@ -260,7 +259,10 @@ mod tests {
 
     fn paper_batteries() -> Batteries {
         Batteries::new(BatteriesSpec {
-            grid: Grid { width: 5, height: 5 },
+            grid: Grid {
+                width: 5,
+                height: 5,
+            },
             batteries: vec![Cell::new(0, 0), Cell::new(4, 4)],
             goals: vec![Cell::new(2, 0), Cell::new(4, 2)],
             track: vec![
@@ -315,7 +317,11 @@ mod tests {
         };
         let t = run_actions(&env, &dead, "N");
         assert!(!t.carrying);
-        assert_eq!((t.life, t.train), (9, 3), "life 10, then one step of travel");
+        assert_eq!(
+            (t.life, t.train),
+            (9, 3),
+            "life 10, then one step of travel"
+        );
     }
 
     #[test]
@@ -330,7 +336,10 @@ mod tests {
             carrying: true,
         };
         let t = run_actions(&env, &s, "W");
-        assert!(t.carrying, "entering the cell the train moves into does not deliver");
+        assert!(
+            t.carrying,
+            "entering the cell the train moves into does not deliver"
+        );
         assert_eq!((t.train, t.life), (1, 4));
     }
 

@@ -130,7 +130,10 @@ mod tests {
 
     #[test]
     fn moves_off_the_grid_stay_put() {
-        let g = Grid { width: 3, height: 2 };
+        let g = Grid {
+            width: 3,
+            height: 2,
+        };
         let corner = Cell::new(0, 0);
         assert_eq!(g.step(corner, Direction::North), corner);
         assert_eq!(g.step(corner, Direction::West), corner);
@@ -142,7 +145,10 @@ mod tests {
 
     #[test]
     fn index_round_trips() {
-        let g = Grid { width: 5, height: 3 };
+        let g = Grid {
+            width: 5,
+            height: 3,
+        };
         for i in 0..g.n_cells() {
             assert_eq!(g.index(g.cell(i)), i);
         }

@@ -14,7 +14,7 @@ pub mod grid;
 pub mod room;
 pub mod train;
 
-use crate::error::{RlspError, Result};
+use crate::error::{Result, RlspError};
 use crate::mdp::{TabularMdp, Transitions};
 use std::fmt::Debug;
 
@@ -170,8 +170,8 @@ impl<E: Environment> World<E> {
                 offsets.push(successors.len() as u32);
             }
         }
-        let deterministic = successors.len() == n_states * n_actions
-            && probs.iter().all(|&p| p == 1.0);
+        let deterministic =
+            successors.len() == n_states * n_actions && probs.iter().all(|&p| p == 1.0);
         let transitions = if deterministic {
             Transitions::Deterministic { next: successors }
         } else {

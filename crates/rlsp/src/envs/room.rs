@@ -2,7 +2,7 @@
 
 use super::grid::{Cell, Direction, Grid};
 use super::{raw_space, Environment};
-use crate::error::{RlspError, Result};
+use crate::error::{Result, RlspError};
 
 /// The layout of a room.
 #[derive(Clone, Debug, PartialEq)]
@@ -44,12 +44,7 @@ pub struct Room {
 }
 
 /// Checks that every cell lies in the grid and no cell is listed twice.
-pub(crate) fn check_cells(
-    env: &'static str,
-    grid: Grid,
-    what: &str,
-    cells: &[Cell],
-) -> Result<()> {
+pub(crate) fn check_cells(env: &'static str, grid: Grid, what: &str, cells: &[Cell]) -> Result<()> {
     for (i, c) in cells.iter().enumerate() {
         if !grid.contains(*c) {
             return Err(RlspError::InvalidSpec {
@@ -74,7 +69,10 @@ pub(crate) fn check_grid(env: &'static str, grid: Grid) -> Result<()> {
     if grid.width == 0 || grid.height == 0 {
         return Err(RlspError::InvalidSpec {
             env,
-            reason: format!("grid must be at least 1 x 1, got {} x {}", grid.width, grid.height),
+            reason: format!(
+                "grid must be at least 1 x 1, got {} x {}",
+                grid.width, grid.height
+            ),
         });
     }
     Ok(())
@@ -239,7 +237,10 @@ mod tests {
 
     fn paper_room() -> Room {
         Room::new(RoomSpec {
-            grid: Grid { width: 5, height: 3 },
+            grid: Grid {
+                width: 5,
+                height: 3,
+            },
             vases: vec![Cell::new(2, 1)],
             carpets: vec![Cell::new(1, 1), Cell::new(3, 1)],
             goals: vec![Cell::new(0, 1), Cell::new(2, 0)],
@@ -292,12 +293,18 @@ mod tests {
     #[test]
     fn rejects_cells_outside_the_grid() {
         let err = Room::new(RoomSpec {
-            grid: Grid { width: 2, height: 2 },
+            grid: Grid {
+                width: 2,
+                height: 2,
+            },
             vases: vec![Cell::new(2, 0)],
             carpets: vec![],
             goals: vec![],
         })
         .unwrap_err();
-        assert!(err.to_string().contains("vase cell (2,0) lies outside"), "{err}");
+        assert!(
+            err.to_string().contains("vase cell (2,0) lies outside"),
+            "{err}"
+        );
     }
 }

@@ -4,7 +4,7 @@
 use super::grid::{Cell, Direction, Grid};
 use super::room::{check_cells, check_grid, check_object_count, count_broken, MOVE_ACTIONS};
 use super::{raw_space, Environment};
-use crate::error::{RlspError, Result};
+use crate::error::{Result, RlspError};
 
 /// The layout of a toy-train world.
 #[derive(Clone, Debug, PartialEq)]
@@ -175,8 +175,8 @@ impl Environment for Train {
     }
 
     fn is_valid(&self, s: &TrainState) -> bool {
-        let on_vase = self.vase_at[self.spec.grid.index(s.agent)]
-            .is_some_and(|i| s.intact >> i & 1 == 1);
+        let on_vase =
+            self.vase_at[self.spec.grid.index(s.agent)].is_some_and(|i| s.intact >> i & 1 == 1);
         let on_train = s.train_intact && s.agent == self.spec.track[s.train];
         !on_vase && !on_train
     }
@@ -266,7 +266,10 @@ mod tests {
 
     fn paper_train() -> Train {
         Train::new(TrainSpec {
-            grid: Grid { width: 5, height: 5 },
+            grid: Grid {
+                width: 5,
+                height: 5,
+            },
             vases: vec![Cell::new(1, 2)],
             carpets: vec![Cell::new(4, 0)],
             goals: vec![Cell::new(2, 0), Cell::new(4, 2)],
@@ -357,7 +360,10 @@ mod tests {
     #[test]
     fn rejects_a_broken_track() {
         let err = Train::new(TrainSpec {
-            grid: Grid { width: 3, height: 3 },
+            grid: Grid {
+                width: 3,
+                height: 3,
+            },
             vases: vec![],
             carpets: vec![],
             goals: vec![],

@@ -1,7 +1,7 @@
 //! Gradient ascent on the log posterior (the paper's optimiser).
 
 use super::InferenceProblem;
-use crate::error::{finite, RlspError, Result};
+use crate::error::{finite, Result, RlspError};
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 use rand_distr::{Distribution, StandardNormal};

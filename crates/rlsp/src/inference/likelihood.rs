@@ -60,7 +60,12 @@ pub fn log_policy(policy: &Policy) -> Vec<f64> {
 ///
 /// Implements D_{t+1}(s') = sum_{s,a} D_t(s) pi_t(a|s) P(s'|s,a) as a
 /// log-sum-exp over the predecessors of s'. `log_pi` is [`log_policy`].
-pub fn log_forward(mdp: &TabularMdp, log_pi: &[f64], horizon: usize, log_initial: &[f64]) -> Vec<f64> {
+pub fn log_forward(
+    mdp: &TabularMdp,
+    log_pi: &[f64],
+    horizon: usize,
+    log_initial: &[f64],
+) -> Vec<f64> {
     let n = mdp.n_states();
     let na = mdp.n_actions();
     let mut alpha = vec![f64::NEG_INFINITY; (horizon + 1) * n];
@@ -70,7 +75,9 @@ pub fn log_forward(mdp: &TabularMdp, log_pi: &[f64], horizon: usize, log_initial
         let (prev, next) = (&head[t * n..], &mut tail[..n]);
         let lp = &log_pi[t * n * na..(t + 1) * n * na];
         for (s2, out) in next.iter_mut().enumerate() {
-            *out = log_sum_row(mdp.predecessors(s2), |sa, lprob| prev[sa / na] + lp[sa] + lprob);
+            *out = log_sum_row(mdp.predecessors(s2), |sa, lprob| {
+                prev[sa / na] + lp[sa] + lprob
+            });
         }
     }
     alpha
@@ -214,10 +221,10 @@ pub fn gradient_dp(
     for t in 0..h {
         let (head, tail) = d.split_at_mut((t + 1) * n);
         let (cur, next) = (&head[t * n..], &mut tail[..n]);
-        for s in 0..n {
+        for (s, &mass) in cur.iter().enumerate() {
             for (a, &p) in policy.row(t, s).iter().enumerate() {
                 for (s2, q) in mdp.successors(s, a).iter() {
-                    next[s2] += cur[s] * p * q;
+                    next[s2] += mass * p * q;
                 }
             }
         }

@@ -9,10 +9,12 @@ mod ascent;
 pub mod likelihood;
 mod prior;
 
-pub use ascent::{GradientAscent, GradientAscentParams, InferenceResult, Init, StepRecord, Termination};
+pub use ascent::{
+    GradientAscent, GradientAscentParams, InferenceResult, Init, StepRecord, Termination,
+};
 pub use prior::Prior;
 
-use crate::error::{finite, RlspError, Result};
+use crate::error::{finite, Result, RlspError};
 use crate::mdp::TabularMdp;
 use crate::planning::{check_policy_size, value_iteration, Reward};
 
@@ -177,13 +179,19 @@ impl<'a> InferenceProblem<'a> {
         let n = self.mdp.n_states();
         match algorithm {
             GradientAlgorithm::ForwardBackward => {
-                let alpha = likelihood::log_forward(self.mdp, &log_pi, self.horizon, &self.log_initial);
-                let log_likelihood = self.reachable(alpha[self.horizon * n + self.observed_state])?;
+                let alpha =
+                    likelihood::log_forward(self.mdp, &log_pi, self.horizon, &self.log_initial);
+                let log_likelihood =
+                    self.reachable(alpha[self.horizon * n + self.observed_state])?;
                 let gradient = if self.horizon == 0 {
                     vec![0.0; self.mdp.n_features()]
                 } else {
-                    let backward =
-                        likelihood::log_backward(self.mdp, &log_pi, self.horizon, self.observed_state);
+                    let backward = likelihood::log_backward(
+                        self.mdp,
+                        &log_pi,
+                        self.horizon,
+                        self.observed_state,
+                    );
                     likelihood::gradient_forward_backward(
                         self.mdp,
                         &policy,
@@ -233,7 +241,12 @@ impl<'a> InferenceProblem<'a> {
     /// Alice's soft-optimal policy for theta, with its logarithm `[t, s, a]`.
     fn policy(&self, theta: &[f64]) -> Result<(Vec<f64>, crate::planning::Policy)> {
         let reward = self.mdp.reward(theta)?;
-        let policy = value_iteration(self.mdp, Reward::Stationary(&reward), self.horizon, self.temperature)?;
+        let policy = value_iteration(
+            self.mdp,
+            Reward::Stationary(&reward),
+            self.horizon,
+            self.temperature,
+        )?;
         Ok((likelihood::log_policy(&policy), policy))
     }
 

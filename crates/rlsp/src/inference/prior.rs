@@ -1,6 +1,6 @@
 //! Priors on theta.
 
-use crate::error::{finite, RlspError, Result};
+use crate::error::{finite, Result, RlspError};
 
 /// A prior over reward parameters, independent across features.
 #[derive(Clone, Debug, PartialEq)]
