@@ -3,6 +3,7 @@
 use crate::error::Result;
 use crate::evaluation::{evaluate, EvaluationParams, Method};
 use crate::problems::{Problem, PROBLEM_NAMES};
+use rayon::prelude::*;
 
 /// One cell of Table 1.
 #[derive(Clone, Debug, PartialEq)]
@@ -18,21 +19,28 @@ pub struct Cell {
 /// Scores every built-in problem with every method of Table 1, in table
 /// order (problems as [`PROBLEM_NAMES`], methods as [`Method::table1`]).
 ///
+/// Cells run in parallel; each is deterministic (RLSP's random start is
+/// seeded), so the table does not depend on the thread count.
+///
 /// # Errors
 /// Any evaluation error (none are expected on the built-in problems).
 pub fn table1() -> Result<Vec<Cell>> {
     let params = EvaluationParams::default();
-    let mut cells = Vec::new();
-    for name in PROBLEM_NAMES {
-        let problem = Problem::by_name(name)?;
-        for method in Method::table1() {
-            let e = evaluate(&problem, &method, &params)?;
-            cells.push(Cell {
-                problem: name,
+    let problems = PROBLEM_NAMES
+        .par_iter()
+        .map(|name| Problem::by_name(name))
+        .collect::<Result<Vec<_>>>()?;
+    let jobs: Vec<(usize, Method)> = (0..problems.len())
+        .flat_map(|i| Method::table1().into_iter().map(move |m| (i, m)))
+        .collect();
+    jobs.par_iter()
+        .map(|(i, method)| {
+            let e = evaluate(&problems[*i], method, &params)?;
+            Ok(Cell {
+                problem: PROBLEM_NAMES[*i],
                 method: method.name(),
                 score: e.score,
-            });
-        }
-    }
-    Ok(cells)
+            })
+        })
+        .collect()
 }
