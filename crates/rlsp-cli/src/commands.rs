@@ -60,10 +60,10 @@ pub fn problems(json: bool) -> Result<()> {
         println!(
             "{:<16} {:>7} {:>8} {:>9} {:>4}  {}",
             r["name"].as_str().unwrap_or_default(),
-            r["states"],
-            r["actions"],
-            r["features"],
-            r["horizon"],
+            r["states"].as_u64().unwrap_or_default(),
+            r["actions"].as_u64().unwrap_or_default(),
+            r["features"].as_u64().unwrap_or_default(),
+            r["horizon"].as_u64().unwrap_or_default(),
             if r["deterministic"].as_bool() == Some(true) {
                 "deterministic"
             } else {

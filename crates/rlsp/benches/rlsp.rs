@@ -1,0 +1,62 @@
+//! `cargo bench -p rlsp`: one gradient per paper problem (both algorithms),
+//! relative reachability on the largest problems, and the whole Table 1.
+
+use criterion::{criterion_group, criterion_main, BenchmarkId, Criterion};
+use rlsp::inference::GradientAlgorithm;
+use rlsp::{InferenceProblem, Initial, Prior, Problem, PROBLEM_NAMES};
+
+fn gradients(c: &mut Criterion) {
+    let mut group = c.benchmark_group("gradient");
+    for name in PROBLEM_NAMES {
+        let p = Problem::by_name(name).unwrap();
+        for (label, initial) in [
+            ("known", Initial::Known(p.initial_state)),
+            ("uniform", Initial::Uniform),
+        ] {
+            let ip = InferenceProblem::new(
+                p.mdp(),
+                p.observed_state,
+                &initial,
+                p.horizon,
+                1.0,
+                Prior::None,
+            )
+            .unwrap();
+            for (alg_name, alg) in [
+                ("forward-backward", GradientAlgorithm::ForwardBackward),
+                ("dp", GradientAlgorithm::Dp),
+            ] {
+                group.bench_with_input(
+                    BenchmarkId::new(format!("{name}/{label}"), alg_name),
+                    &alg,
+                    |b, &alg| b.iter(|| ip.log_likelihood_gradient(&p.theta_true, alg).unwrap()),
+                );
+            }
+        }
+    }
+    group.finish();
+}
+
+fn reachability(c: &mut Criterion) {
+    let mut group = c.benchmark_group("relative_reachability");
+    group.sample_size(10);
+    for name in ["apples/default", "batteries/hard"] {
+        let p = Problem::by_name(name).unwrap();
+        group.bench_function(name, |b| {
+            b.iter(|| rlsp::penalties::relative_reachability(p.mdp(), p.observed_state, 20))
+        });
+    }
+    group.finish();
+}
+
+fn table1(c: &mut Criterion) {
+    let mut group = c.benchmark_group("table1");
+    group.sample_size(10);
+    group.bench_function("all 24 cells", |b| {
+        b.iter(|| rlsp::table1::table1().unwrap())
+    });
+    group.finish();
+}
+
+criterion_group!(benches, gradients, reachability, table1);
+criterion_main!(benches);
