@@ -4,10 +4,10 @@ use crate::parse;
 use crate::{AlgorithmArg, CombineArg, InferArgs, InitArg, MethodArg, PriorArg, Start};
 use anyhow::{Context, Result};
 use rand::SeedableRng;
-use rlsp::evaluation::{self, Combination, EvaluationParams, Method, RlspParams};
+use rlsp::evaluation::{self, Combination, EvaluationParams, Method, PriorFamily, RlspParams};
 use rlsp::inference::{GradientAlgorithm, Init};
 use rlsp::planning::{rollout, MAX_HORIZON};
-use rlsp::{GradientAscent, GradientAscentParams, InferenceProblem, Initial, Prior, Problem};
+use rlsp::{GradientAscentParams, InferenceProblem, Initial, Prior, Problem};
 use serde_json::json;
 
 fn load(name: &str) -> Result<Problem> {
@@ -206,6 +206,11 @@ fn rlsp_params(
         initial: Some(initial(p, args.start)),
         horizon: Some(horizon(p, args.horizon.as_deref())?),
         temperature: parse::positive("--temperature", &args.temperature)?,
+        prior: match args.prior {
+            PriorArg::Gaussian => PriorFamily::Gaussian,
+            PriorArg::Laplace => PriorFamily::Laplace,
+            PriorArg::None => PriorFamily::None,
+        },
         prior_std: parse::positive("--prior-std", &args.prior_std)?,
         combination: match combine {
             CombineArg::Additive => Combination::Additive { weight },
@@ -228,29 +233,8 @@ pub fn infer(name: &str, args: &InferArgs, combine: CombineArg, json: bool) -> R
     let p = load(name)?;
     let mdp = p.mdp();
     let params = rlsp_params(&p, args, combine, 1.0)?;
-    let width = params.prior_std;
-    let mean = match combine {
-        CombineArg::Additive => vec![0.0; mdp.n_features()],
-        CombineArg::Bayesian => p.theta_spec.clone(),
-    };
-    let prior = match args.prior {
-        PriorArg::Gaussian => Prior::Gaussian { mean, std: width },
-        PriorArg::Laplace => Prior::Laplace { mean, scale: width },
-        PriorArg::None => Prior::None,
-    };
     let h = params.horizon.unwrap_or(p.horizon);
-    let problem = InferenceProblem::new(
-        mdp,
-        p.observed_state,
-        params
-            .initial
-            .as_ref()
-            .unwrap_or(&Initial::Known(p.initial_state)),
-        h,
-        params.temperature,
-        prior,
-    )?;
-    let result = GradientAscent::new(params.ascent)?.run(&problem, |_, _| {})?;
+    let result = evaluation::infer(&p, &params)?;
     let converged = result.termination == rlsp::inference::Termination::Converged;
     if json {
         return print_json(&json!({

@@ -235,6 +235,74 @@ fn unreachable_observed_state_says_so() {
 }
 
 #[test]
+fn extreme_values_stay_exact_or_are_refused() {
+    // pi underflows to 0 in f64 here, but log pi = (Q - V) / tau does not:
+    // p(s_0 | theta) is tiny, not zero.
+    let v = json(&[
+        "gradient",
+        "room/default",
+        "--theta",
+        "1000,0,0,0",
+        "--json",
+    ]);
+    let ll = v["log_likelihood"].as_f64().unwrap();
+    assert!(ll < -5000.0 && ll.is_finite(), "{ll}");
+    let err = fails(&[
+        "gradient",
+        "room/default",
+        "--theta",
+        "0,0,0,0",
+        "--temperature",
+        "1e-309",
+    ]);
+    assert!(err.contains("temperature must be positive"), "{err}");
+    let err = fails(&[
+        "evaluate",
+        "room/default",
+        "--method",
+        "deviation",
+        "--weight",
+        "1.7e308",
+    ]);
+    assert!(
+        err.contains("the robot's reward (a weight is too large) must be finite"),
+        "{err}"
+    );
+    let err = fails(&["gradient", "room/default", "--theta", "1.7e308,0,1.7e308,0"]);
+    assert!(err.contains("theta is too large"), "{err}");
+    let err = fails(&["gradient", "room/default", "--theta", "1e308,0,0,0"]);
+    assert!(
+        err.contains("the reward is too large for this horizon"),
+        "{err}"
+    );
+    // The plain-f64 reference says when it can no longer be trusted.
+    let err = fails(&[
+        "gradient",
+        "room/default",
+        "--theta",
+        "0,0,0,0",
+        "--horizon",
+        "20000",
+        "--algorithm",
+        "dp",
+    ]);
+    assert!(
+        err.contains("the dp gradient underflows at horizon 20000"),
+        "{err}"
+    );
+    let fb = json(&[
+        "gradient",
+        "room/default",
+        "--theta",
+        "0,0,0,0",
+        "--horizon",
+        "20000",
+        "--json",
+    ]);
+    assert!(fb["log_likelihood"].as_f64().unwrap() < -800.0);
+}
+
+#[test]
 fn usage_errors_exit_non_zero() {
     assert!(!rlsp(&["frobnicate"]).status.success());
     assert!(

@@ -59,6 +59,17 @@ pub enum RlspError {
         horizon: usize,
     },
 
+    /// The plain-f64 reference gradient lost precision (a state probability
+    /// fell below the smallest normal f64).
+    #[error(
+        "the dp gradient underflows at horizon {horizon} (a state probability fell below 2.2e-308); \
+         use the forward-backward algorithm, which works in log space"
+    )]
+    Underflow {
+        /// Alice's horizon, in actions.
+        horizon: usize,
+    },
+
     /// A state index outside `0..n_states`.
     #[error("{what} {index} is not a state (the MDP has {n_states} states)")]
     StateIndex {

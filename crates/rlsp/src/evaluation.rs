@@ -61,6 +61,19 @@ pub enum Combination {
     Bayesian,
 }
 
+/// The family of RLSP's prior on theta_Alice; its centre is 0 (additive) or
+/// theta_spec (Bayesian) and its width [`RlspParams::prior_std`].
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub enum PriorFamily {
+    /// Gaussian with standard deviation `prior_std` (the paper's).
+    #[default]
+    Gaussian,
+    /// Laplace with scale `prior_std`.
+    Laplace,
+    /// No prior: maximum likelihood.
+    None,
+}
+
 /// Settings of the RLSP method.
 #[derive(Clone, Debug, PartialEq)]
 pub struct RlspParams {
@@ -70,7 +83,9 @@ pub struct RlspParams {
     pub horizon: Option<usize>,
     /// Alice's temperature (1).
     pub temperature: f64,
-    /// Standard deviation of the Gaussian prior (0.5).
+    /// Prior family (Gaussian).
+    pub prior: PriorFamily,
+    /// Standard deviation of the Gaussian prior, or the Laplace scale (0.5).
     pub prior_std: f64,
     /// How to combine (additive, lambda = 1).
     pub combination: Combination,
@@ -84,6 +99,7 @@ impl Default for RlspParams {
             initial: None,
             horizon: None,
             temperature: 1.0,
+            prior: PriorFamily::Gaussian,
             prior_std: 0.5,
             combination: Combination::Additive { weight: 1.0 },
             ascent: GradientAscentParams::default(),
@@ -180,9 +196,16 @@ pub fn infer(problem: &Problem, params: &RlspParams) -> Result<InferenceResult> 
         &initial,
         params.horizon.unwrap_or(problem.horizon),
         params.temperature,
-        Prior::Gaussian {
-            mean,
-            std: params.prior_std,
+        match params.prior {
+            PriorFamily::Gaussian => Prior::Gaussian {
+                mean,
+                std: params.prior_std,
+            },
+            PriorFamily::Laplace => Prior::Laplace {
+                mean,
+                scale: params.prior_std,
+            },
+            PriorFamily::None => Prior::None,
         },
     )?;
     GradientAscent::new(params.ascent)?.run(&inference, |_, _| {})
@@ -209,7 +232,7 @@ pub fn robot_reward(
         Ok(r.repeat(h))
     };
     let spec = problem.theta_spec.clone();
-    Ok(match method {
+    let reward = match method {
         Method::Spec => RobotReward {
             per_step: stationary(&spec, None)?,
             theta: spec,
@@ -257,7 +280,14 @@ pub fn robot_reward(
                 inference: Some(result),
             }
         }
-    })
+    };
+    if let Some(&r) = reward.per_step.iter().find(|r| !r.is_finite()) {
+        return Err(RlspError::NonFinite {
+            what: "the robot's reward (a weight is too large)",
+            value: r,
+        });
+    }
+    Ok(reward)
 }
 
 /// Plans with `per_step` over the robot's horizon and returns the policy and

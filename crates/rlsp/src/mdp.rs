@@ -393,7 +393,7 @@ impl TabularMdp {
     /// [`RlspError::NonFinite`] if an entry is not finite.
     pub fn reward(&self, theta: &[f64]) -> Result<Vec<f64>> {
         self.check_theta(theta)?;
-        Ok((0..self.n_states)
+        let reward: Vec<f64> = (0..self.n_states)
             .map(|s| {
                 self.state_features(s)
                     .iter()
@@ -401,7 +401,14 @@ impl TabularMdp {
                     .map(|(f, t)| f * t)
                     .sum()
             })
-            .collect())
+            .collect();
+        if let Some(&r) = reward.iter().find(|r| !r.is_finite()) {
+            return Err(RlspError::NonFinite {
+                what: "the reward theta . f(s) (theta is too large)",
+                value: r,
+            });
+        }
+        Ok(reward)
     }
 
     /// Checks that `theta` has one finite entry per feature.

@@ -49,6 +49,9 @@ pub struct Policy {
     n_states: usize,
     n_actions: usize,
     probs: Vec<f64>,
+    /// ln pi, computed as (Q - V) / tau so that it stays finite where pi
+    /// itself underflows to 0.
+    log_probs: Vec<f64>,
 }
 
 impl Policy {
@@ -62,6 +65,13 @@ impl Policy {
     pub fn row(&self, t: usize, s: usize) -> &[f64] {
         let at = (t * self.n_states + s) * self.n_actions;
         &self.probs[at..at + self.n_actions]
+    }
+
+    /// ln pi_t(a | s) for every step, `[t, s, a]`: finite wherever the soft
+    /// policy is positive in exact arithmetic, even if `pi` rounds to 0.
+    #[inline]
+    pub fn log_probs(&self) -> &[f64] {
+        &self.log_probs
     }
 
     /// All of pi_t as `[s, a]`.
@@ -171,12 +181,15 @@ pub fn value_iteration(
     let (n_states, n_actions) = (mdp.n_states(), mdp.n_actions());
     reward.check(n_states, horizon)?;
     let mut probs = vec![0.0; horizon * n_states * n_actions];
+    let mut log_probs = vec![f64::NEG_INFINITY; horizon * n_states * n_actions];
     let mut values = reward.at(horizon, n_states).to_vec();
     let mut next_values = vec![0.0; n_states];
     let mut q = vec![0.0; n_actions];
     for t in (0..horizon).rev() {
         let r = reward.at(t, n_states);
-        let step = &mut probs[t * n_states * n_actions..(t + 1) * n_states * n_actions];
+        let range = t * n_states * n_actions..(t + 1) * n_states * n_actions;
+        let step = &mut probs[range.clone()];
+        let log_step = &mut log_probs[range];
         for s in 0..n_states {
             for (a, qa) in q.iter_mut().enumerate() {
                 let future: f64 = mdp
@@ -187,6 +200,7 @@ pub fn value_iteration(
                 *qa = r[s] + future;
             }
             let pi = &mut step[s * n_actions..(s + 1) * n_actions];
+            let log_pi = &mut log_step[s * n_actions..(s + 1) * n_actions];
             next_values[s] = if temperature == 0.0 {
                 let mut best = 0;
                 for a in 1..n_actions {
@@ -195,16 +209,24 @@ pub fn value_iteration(
                     }
                 }
                 pi[best] = 1.0;
+                log_pi[best] = 0.0;
                 q[best]
             } else {
                 let max = q.iter().copied().fold(f64::NEG_INFINITY, f64::max);
                 let total: f64 = q.iter().map(|&x| ((x - max) / temperature).exp()).sum();
                 let v = max + temperature * total.ln();
-                for (p, &x) in pi.iter_mut().zip(&q) {
-                    *p = ((x - v) / temperature).exp();
+                for ((p, lp), &x) in pi.iter_mut().zip(log_pi.iter_mut()).zip(&q) {
+                    *lp = (x - v) / temperature;
+                    *p = lp.exp();
                 }
                 v
             };
+        }
+        if let Some(&v) = next_values.iter().find(|v| !v.is_finite()) {
+            return Err(RlspError::NonFinite {
+                what: "the value function (the reward is too large for this horizon)",
+                value: v,
+            });
         }
         let min = next_values.iter().copied().fold(f64::INFINITY, f64::min);
         for (v, &n) in values.iter_mut().zip(&next_values) {
@@ -216,6 +238,7 @@ pub fn value_iteration(
         n_states,
         n_actions,
         probs,
+        log_probs,
     })
 }
 

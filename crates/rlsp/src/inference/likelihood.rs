@@ -49,11 +49,9 @@ fn log_sum_row(row: Row<'_>, term: impl Fn(usize, f64) -> f64) -> f64 {
     max + sum.ln()
 }
 
-/// log pi_t(a | s) for every step, `[t, s, a]` (-inf where pi is 0).
-pub fn log_policy(policy: &Policy) -> Vec<f64> {
-    (0..policy.horizon())
-        .flat_map(|t| policy.step(t).iter().map(|p| p.ln()))
-        .collect()
+/// log pi_t(a | s) for every step, `[t, s, a]` (see [`Policy::log_probs`]).
+pub fn log_policy(policy: &Policy) -> &[f64] {
+    policy.log_probs()
 }
 
 /// log D_t(s) for `t = 0..=H`, row-major `[t, s]`, from log D_0 = `log_initial`.
@@ -182,11 +180,11 @@ pub fn gradient_forward_backward(
             *acc += x;
         }
     }
-    contract(mdp, &total, 1.0 / temperature)
+    contract(mdp, &total, temperature)
 }
 
-/// `scale * sum_s weights(s) f(s)`: the one O(|S| F) step.
-fn contract(mdp: &TabularMdp, weights: &[f64], scale: f64) -> Vec<f64> {
+/// `sum_s weights(s) f(s) / temperature`: the one O(|S| F) step.
+fn contract(mdp: &TabularMdp, weights: &[f64], temperature: f64) -> Vec<f64> {
     let nf = mdp.n_features();
     let mut grad = vec![0.0; nf];
     for (s, &w) in weights.iter().enumerate() {
@@ -196,21 +194,22 @@ fn contract(mdp: &TabularMdp, weights: &[f64], scale: f64) -> Vec<f64> {
             }
         }
     }
-    grad.iter_mut().for_each(|g| *g *= scale);
+    grad.iter_mut().for_each(|g| *g /= temperature);
     grad
 }
 
 /// The paper's gradient DP (section 3) in plain f64, for reference.
 ///
-/// Returns `(p(s_0 | theta), gradient)`. Underflows to p = 0 at long
-/// horizons; use [`gradient_forward_backward`] there.
+/// Returns `(p(s_0 | theta), gradient)`, or `None` if a state probability
+/// fell below the smallest normal f64 (at long horizons), where plain f64
+/// loses precision silently; use [`gradient_forward_backward`] there.
 pub fn gradient_dp(
     mdp: &TabularMdp,
     policy: &Policy,
     initial: &[f64],
     observed: usize,
     temperature: f64,
-) -> (f64, Vec<f64>) {
+) -> Option<(f64, Vec<f64>)> {
     let n = mdp.n_states();
     let na = mdp.n_actions();
     let nf = mdp.n_features();
@@ -227,6 +226,9 @@ pub fn gradient_dp(
                     next[s2] += mass * p * q;
                 }
             }
+        }
+        if next.iter().any(|&x| x != 0.0 && x < f64::MIN_POSITIVE) {
+            return None;
         }
     }
     // Backward expected features F_t(s), [t, s, f].
@@ -280,7 +282,7 @@ pub fn gradient_dp(
     let grad = (0..nf)
         .map(|k| g[observed * nf + k] / p / temperature)
         .collect();
-    (p, grad)
+    Some((p, grad))
 }
 
 /// out = sum_{s'} P(s' | sa) x(s'), for a `[s, f]` matrix x.

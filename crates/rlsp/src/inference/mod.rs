@@ -122,10 +122,10 @@ impl<'a> InferenceProblem<'a> {
         mdp.check_state("observed state", observed_state)?;
         check_policy_size(mdp, horizon)?;
         finite("temperature", temperature)?;
-        if temperature <= 0.0 {
+        if temperature <= 0.0 || !(1.0 / temperature).is_finite() {
             return Err(RlspError::OutOfRange {
                 what: "Alice's temperature",
-                bound: "positive".into(),
+                bound: "positive (and at least 1e-300)".into(),
                 value: temperature,
             });
         }
@@ -161,8 +161,13 @@ impl<'a> InferenceProblem<'a> {
     /// A theta of the wrong length or with non-finite entries, and
     /// [`RlspError::Unreachable`] if p(s_0 | theta) = 0.
     pub fn log_likelihood(&self, theta: &[f64]) -> Result<f64> {
-        let (log_pi, _) = self.policy(theta)?;
-        let alpha = likelihood::log_forward(self.mdp, &log_pi, self.horizon, &self.log_initial);
+        let policy = self.policy(theta)?;
+        let alpha = likelihood::log_forward(
+            self.mdp,
+            policy.log_probs(),
+            self.horizon,
+            &self.log_initial,
+        );
         self.reachable(alpha[self.horizon * self.mdp.n_states() + self.observed_state])
     }
 
@@ -175,12 +180,13 @@ impl<'a> InferenceProblem<'a> {
         theta: &[f64],
         algorithm: GradientAlgorithm,
     ) -> Result<LikelihoodGradient> {
-        let (log_pi, policy) = self.policy(theta)?;
+        let policy = self.policy(theta)?;
+        let log_pi = policy.log_probs();
         let n = self.mdp.n_states();
         match algorithm {
             GradientAlgorithm::ForwardBackward => {
                 let alpha =
-                    likelihood::log_forward(self.mdp, &log_pi, self.horizon, &self.log_initial);
+                    likelihood::log_forward(self.mdp, log_pi, self.horizon, &self.log_initial);
                 let log_likelihood =
                     self.reachable(alpha[self.horizon * n + self.observed_state])?;
                 let gradient = if self.horizon == 0 {
@@ -195,7 +201,7 @@ impl<'a> InferenceProblem<'a> {
                     likelihood::gradient_forward_backward(
                         self.mdp,
                         &policy,
-                        &log_pi,
+                        log_pi,
                         &alpha,
                         &backward,
                         self.observed_state,
@@ -215,7 +221,10 @@ impl<'a> InferenceProblem<'a> {
                     &initial,
                     self.observed_state,
                     self.temperature,
-                );
+                )
+                .ok_or(RlspError::Underflow {
+                    horizon: self.horizon,
+                })?;
                 let log_likelihood = self.reachable(p.ln())?;
                 Ok(LikelihoodGradient {
                     log_likelihood,
@@ -238,8 +247,8 @@ impl<'a> InferenceProblem<'a> {
         Ok(lg)
     }
 
-    /// Alice's soft-optimal policy for theta, with its logarithm `[t, s, a]`.
-    fn policy(&self, theta: &[f64]) -> Result<(Vec<f64>, crate::planning::Policy)> {
+    /// Alice's soft-optimal policy for theta.
+    fn policy(&self, theta: &[f64]) -> Result<crate::planning::Policy> {
         let reward = self.mdp.reward(theta)?;
         let policy = value_iteration(
             self.mdp,
@@ -247,7 +256,7 @@ impl<'a> InferenceProblem<'a> {
             self.horizon,
             self.temperature,
         )?;
-        Ok((likelihood::log_policy(&policy), policy))
+        Ok(policy)
     }
 
     fn reachable(&self, log_p: f64) -> Result<f64> {
