@@ -194,7 +194,7 @@ impl<'a> InferenceProblem<'a> {
                 } else {
                     let backward = likelihood::log_backward(
                         self.mdp,
-                        &log_pi,
+                        log_pi,
                         self.horizon,
                         self.observed_state,
                     );
