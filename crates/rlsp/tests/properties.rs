@@ -3,7 +3,7 @@
 #![allow(clippy::needless_range_loop)]
 
 use proptest::prelude::*;
-use rlsp::inference::likelihood::{log_backward, log_forward, log_policy};
+use rlsp::inference::likelihood::{log_backward, log_forward};
 use rlsp::inference::GradientAlgorithm;
 use rlsp::mdp::{TabularMdp, Transitions};
 use rlsp::planning::{evaluate_policy, value_iteration, Reward};
@@ -55,13 +55,13 @@ proptest! {
             }
         }
         let log_init = Initial::Uniform.log_probabilities(n).unwrap();
-        let alpha = log_forward(&mdp, log_policy(&pi), h, &log_init);
+        let alpha = log_forward(&mdp, pi.log_probs(), h, &log_init);
         for t in 0..=h {
             let total: f64 = alpha[t * n..(t + 1) * n].iter().map(|x| x.exp()).sum();
             prop_assert!((total - 1.0).abs() < 1e-10, "step {} sums to {}", t, total);
         }
         // sum_s D_t(s) beta_t(s) = p(s_H = s_0) at every t.
-        let back = log_backward(&mdp, log_policy(&pi), h, 0);
+        let back = log_backward(&mdp, pi.log_probs(), h, 0);
         let p = alpha[h * n].exp();
         for t in 0..=h {
             let q: f64 = (0..n).map(|s| (alpha[t * n + s] + back.log_beta[t * n + s]).exp()).sum();

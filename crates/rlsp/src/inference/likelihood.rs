@@ -12,19 +12,6 @@
 use crate::mdp::{Row, TabularMdp};
 use crate::planning::Policy;
 
-/// log(exp(a) + exp(b)) without overflow, exact for -inf inputs.
-#[cfg(test)]
-fn log_add(a: f64, b: f64) -> f64 {
-    if a == f64::NEG_INFINITY {
-        return b;
-    }
-    if b == f64::NEG_INFINITY {
-        return a;
-    }
-    let (hi, lo) = if a > b { (a, b) } else { (b, a) };
-    hi + (lo - hi).exp().ln_1p()
-}
-
 /// log sum_i exp(term(i)) over a row, in two passes (max, then sum), so it
 /// costs one `exp` per finite term and one `ln` per row.
 #[inline]
@@ -49,15 +36,10 @@ fn log_sum_row(row: Row<'_>, term: impl Fn(usize, f64) -> f64) -> f64 {
     max + sum.ln()
 }
 
-/// log pi_t(a | s) for every step, `[t, s, a]` (see [`Policy::log_probs`]).
-pub fn log_policy(policy: &Policy) -> &[f64] {
-    policy.log_probs()
-}
-
 /// log D_t(s) for `t = 0..=H`, row-major `[t, s]`, from log D_0 = `log_initial`.
 ///
 /// Implements D_{t+1}(s') = sum_{s,a} D_t(s) pi_t(a|s) P(s'|s,a) as a
-/// log-sum-exp over the predecessors of s'. `log_pi` is [`log_policy`].
+/// log-sum-exp over the predecessors of s'. `log_pi` is [`Policy::log_probs`].
 pub fn log_forward(
     mdp: &TabularMdp,
     log_pi: &[f64],
@@ -124,7 +106,7 @@ pub fn log_backward(mdp: &TabularMdp, log_pi: &[f64], horizon: usize, observed: 
 }
 
 /// The gradient of log p(s_0 | theta) by the forward-backward pass of
-/// PAPER.md section 3a, from [`log_policy`], [`log_forward`] and
+/// PAPER.md section 3a, from the policy, [`log_forward`] and
 /// [`log_backward`].
 ///
 /// With q_t(s, a) the posterior state-action marginals and
@@ -134,7 +116,6 @@ pub fn log_backward(mdp: &TabularMdp, log_pi: &[f64], horizon: usize, observed: 
 pub fn gradient_forward_backward(
     mdp: &TabularMdp,
     policy: &Policy,
-    log_pi: &[f64],
     log_alpha: &[f64],
     backward: &Backward,
     observed: usize,
@@ -143,6 +124,7 @@ pub fn gradient_forward_backward(
     let n = mdp.n_states();
     let na = mdp.n_actions();
     let h = policy.horizon();
+    let log_pi = policy.log_probs();
     let log_p = log_alpha[h * n + observed];
     let mut nu = vec![0.0; n];
     let mut next = vec![0.0; n];
@@ -294,18 +276,5 @@ fn expected_next(mdp: &TabularMdp, x: &[f64], sa: usize, out: &mut [f64]) {
         for (o, v) in out.iter_mut().zip(&x[s2 * nf..(s2 + 1) * nf]) {
             *o += q * v;
         }
-    }
-}
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-
-    #[test]
-    fn log_add_is_exact_at_the_edges() {
-        assert_eq!(log_add(f64::NEG_INFINITY, 2.0), 2.0);
-        assert_eq!(log_add(2.0, f64::NEG_INFINITY), 2.0);
-        assert!((log_add(0.0, 0.0) - 2f64.ln()).abs() < 1e-15);
-        assert!((log_add(-1000.0, -1000.0) - (-1000.0 + 2f64.ln())).abs() < 1e-12);
     }
 }

@@ -201,7 +201,6 @@ impl<'a> InferenceProblem<'a> {
                     likelihood::gradient_forward_backward(
                         self.mdp,
                         &policy,
-                        log_pi,
                         &alpha,
                         &backward,
                         self.observed_state,
