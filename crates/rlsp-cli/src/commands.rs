@@ -175,7 +175,7 @@ pub fn gradient(
         Prior::None,
     )?;
     let algorithm = match algorithm {
-        AlgorithmArg::ForwardBackward => GradientAlgorithm::ForwardBackward,
+        AlgorithmArg::Adjoint => GradientAlgorithm::Adjoint,
         AlgorithmArg::Dp => GradientAlgorithm::Dp,
     };
     let lg = problem.log_likelihood_gradient(&theta, algorithm)?;

@@ -47,8 +47,8 @@ pub enum PriorArg {
 /// Gradient algorithm.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
 pub enum AlgorithmArg {
-    /// Log-space forward-backward pass (PAPER.md 3a), O(H nnz(P)).
-    ForwardBackward,
+    /// Adjoint (reverse-mode) pass, O(H nnz(P)) time, O(H |S|) memory.
+    Adjoint,
     /// The paper's DP (section 3), O(H nnz(P) F), plain f64.
     Dp,
 }
@@ -167,7 +167,7 @@ enum Command {
         )]
         temperature: String,
         /// Gradient algorithm.
-        #[arg(long, value_enum, default_value = "forward-backward")]
+        #[arg(long, value_enum, default_value = "adjoint")]
         algorithm: AlgorithmArg,
         /// Print JSON.
         #[arg(long)]

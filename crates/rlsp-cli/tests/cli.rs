@@ -213,7 +213,7 @@ fn bad_horizons_are_refused() {
     ]);
     assert!(err.contains("--horizon must be at most 100000"), "{err}");
     let err = fails(&["infer", "apples/default", "--horizon", "90000"]);
-    assert!(err.contains("horizon must be at most 2888"), "{err}");
+    assert!(err.contains("horizon must be at most 34662"), "{err}");
 }
 
 #[test]

@@ -23,7 +23,7 @@ fn gradients(c: &mut Criterion) {
             )
             .unwrap();
             for (alg_name, alg) in [
-                ("forward-backward", GradientAlgorithm::ForwardBackward),
+                ("adjoint", GradientAlgorithm::Adjoint),
                 ("dp", GradientAlgorithm::Dp),
             ] {
                 group.bench_with_input(

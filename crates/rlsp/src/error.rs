@@ -63,7 +63,7 @@ pub enum RlspError {
     /// fell below the smallest normal f64).
     #[error(
         "the dp gradient underflows at horizon {horizon} (a state probability fell below 2.2e-308); \
-         use the forward-backward algorithm, which works in log space"
+         use the adjoint algorithm, which works in log space"
     )]
     Underflow {
         /// Alice's horizon, in actions.

@@ -11,7 +11,7 @@
 //! | 2 forward state distributions D_t | [`inference::likelihood::log_forward`] |
 //! | 2 likelihood p(s_0 \| theta) | [`InferenceProblem::log_likelihood`] |
 //! | 3 gradient DP (Appendix B) | [`inference::likelihood::gradient_dp`] |
-//! | 3a forward-backward gradient | [`inference::likelihood::gradient_forward_backward`] |
+//! | 3a adjoint (forward-backward) gradient | [`inference::adjoint`] |
 //! | 3 gradient ascent, priors | [`GradientAscent`], [`Prior`] |
 //! | 5 baselines and combination | [`penalties`], [`evaluation::Method`] |
 //! | 6 evaluation protocol | [`evaluation::evaluate`] |

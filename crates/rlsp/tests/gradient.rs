@@ -17,7 +17,7 @@ fn problem_for<'a>(p: &'a Problem, initial: &Initial, horizon: usize) -> Inferen
     .unwrap()
 }
 
-/// Checks the forward-backward gradient against central differences of its
+/// Checks the adjoint gradient against central differences of its
 /// own log-likelihood and against the DP, at theta = 0 and theta_true.
 fn check(name: &str, uniform: bool) {
     let p = Problem::by_name(name).unwrap();
@@ -29,7 +29,7 @@ fn check(name: &str, uniform: bool) {
     let ip = problem_for(&p, &initial, p.horizon);
     for theta in [vec![0.0; p.mdp().n_features()], p.theta_true.clone()] {
         let fb = ip
-            .log_likelihood_gradient(&theta, GradientAlgorithm::ForwardBackward)
+            .log_likelihood_gradient(&theta, GradientAlgorithm::Adjoint)
             .unwrap();
         let dp = ip
             .log_likelihood_gradient(&theta, GradientAlgorithm::Dp)
@@ -82,7 +82,7 @@ fn gradient_at_a_random_theta_and_another_temperature() {
     )
     .unwrap();
     let g = ip
-        .log_likelihood_gradient(&theta, GradientAlgorithm::ForwardBackward)
+        .log_likelihood_gradient(&theta, GradientAlgorithm::Adjoint)
         .unwrap();
     let fd = finite_difference(&theta, 1e-5, |t| ip.log_likelihood(t).unwrap());
     assert!(
@@ -98,7 +98,7 @@ fn horizon_zero_is_the_start_probability() {
     let n = p.mdp().n_states() as f64;
     let ip = problem_for(&p, &Initial::Uniform, 0);
     let g = ip
-        .log_likelihood_gradient(&[0.0; 4], GradientAlgorithm::ForwardBackward)
+        .log_likelihood_gradient(&[0.0; 4], GradientAlgorithm::Adjoint)
         .unwrap();
     assert!((g.log_likelihood + n.ln()).abs() < 1e-12);
     assert_eq!(g.gradient, vec![0.0; 4]);
@@ -117,7 +117,7 @@ fn unreachable_observed_state_is_an_error() {
     let p = Problem::by_name("room/default").unwrap();
     let ip = problem_for(&p, &Initial::Known(p.initial_state), 1);
     let err = ip
-        .log_likelihood_gradient(&[0.0; 4], GradientAlgorithm::ForwardBackward)
+        .log_likelihood_gradient(&[0.0; 4], GradientAlgorithm::Adjoint)
         .unwrap_err();
     assert_eq!(err, RlspError::Unreachable { horizon: 1 });
     assert!(err
@@ -141,7 +141,7 @@ fn long_horizons_stay_finite() {
     let ip = problem_for(&p, &Initial::Uniform, 100);
     let theta = p.theta_true.clone();
     let g = ip
-        .log_likelihood_gradient(&theta, GradientAlgorithm::ForwardBackward)
+        .log_likelihood_gradient(&theta, GradientAlgorithm::Adjoint)
         .unwrap();
     assert!(g.log_likelihood.is_finite());
     let fd = finite_difference(&theta, 1e-5, |t| ip.log_likelihood(t).unwrap());
@@ -177,7 +177,7 @@ fn absurd_horizons_are_refused() {
     )
     .unwrap_err();
     assert!(
-        err.to_string().contains("horizon must be at most 2888"),
+        err.to_string().contains("horizon must be at most 34662"),
         "{err}"
     );
 }

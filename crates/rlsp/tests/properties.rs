@@ -3,7 +3,7 @@
 #![allow(clippy::needless_range_loop)]
 
 use proptest::prelude::*;
-use rlsp::inference::likelihood::{log_backward, log_forward};
+use rlsp::inference::likelihood::log_forward;
 use rlsp::inference::GradientAlgorithm;
 use rlsp::mdp::{TabularMdp, Transitions};
 use rlsp::planning::{evaluate_policy, value_iteration, Reward};
@@ -60,12 +60,12 @@ proptest! {
             let total: f64 = alpha[t * n..(t + 1) * n].iter().map(|x| x.exp()).sum();
             prop_assert!((total - 1.0).abs() < 1e-10, "step {} sums to {}", t, total);
         }
-        // sum_s D_t(s) beta_t(s) = p(s_H = s_0) at every t.
-        let back = log_backward(&mdp, pi.log_probs(), h, 0);
-        let p = alpha[h * n].exp();
-        for t in 0..=h {
-            let q: f64 = (0..n).map(|s| (alpha[t * n + s] + back.log_beta[t * n + s]).exp()).sum();
-            prop_assert!((q - p).abs() <= 1e-10 * p.max(1e-300));
+        // The adjoint pass gets p(s_H = s_0) from the backward message,
+        // sum_s D_0(s) beta_0(s); it must equal the forward D_H(s_0).
+        let ip = InferenceProblem::new(&mdp, 0, &Initial::Uniform, h, tau, Prior::None).unwrap();
+        if alpha[h * n] > f64::NEG_INFINITY {
+            let log_p = ip.log_likelihood(&theta_for(seed, 3)).unwrap();
+            prop_assert!((log_p - alpha[h * n]).abs() <= 1e-10 * (1.0 + log_p.abs()));
         }
     }
 
@@ -98,7 +98,7 @@ proptest! {
         let initial = if uniform { Initial::Uniform } else { Initial::Known(1) };
         let ip = InferenceProblem::new(&mdp, 0, &initial, h, tau, Prior::None).unwrap();
         let theta = theta_for(seed, 3);
-        let fb = match ip.log_likelihood_gradient(&theta, GradientAlgorithm::ForwardBackward) {
+        let fb = match ip.log_likelihood_gradient(&theta, GradientAlgorithm::Adjoint) {
             Ok(g) => g,
             // s_0 = 0 may be unreachable from state 1 in h steps.
             Err(rlsp::RlspError::Unreachable { .. }) => return Ok(()),
@@ -120,7 +120,7 @@ proptest! {
         let result = |mdp: &TabularMdp| {
             InferenceProblem::new(mdp, 0, &Initial::Uniform, h, 1.0, Prior::None)
                 .unwrap()
-                .log_likelihood_gradient(&theta, GradientAlgorithm::ForwardBackward)
+                .log_likelihood_gradient(&theta, GradientAlgorithm::Adjoint)
         };
         match (result(&dense), result(&sparse)) {
             (Ok(a), Ok(b)) => {

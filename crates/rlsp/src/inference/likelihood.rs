@@ -1,13 +1,10 @@
-//! Kernels for log p(s_0 | theta) and its gradient, given Alice's policy.
+//! Reference kernels for log p(s_0 | theta) and its gradient, given Alice's
+//! stored policy.
 //!
 //! - [`log_forward`]: alpha_t = D_t in log space (PAPER.md section 2), `[t, s]`.
-//! - [`log_backward`]: beta_t(s) = p(s_H = s_0 | s_t = s), log space, `[t, s]`.
-//! - [`gradient_forward_backward`]: the exact gradient of PAPER.md section 3a,
-//!   about four O(H nnz(P)) passes plus one O(|S| F) contraction; it never
-//!   underflows because alpha and beta stay in log space and every other
-//!   quantity is a posterior probability.
 //! - [`gradient_dp`]: the paper's dynamic program (section 3, Appendix B) in
-//!   plain f64, O(H nnz(P) F); the reference the fast path is tested against.
+//!   plain f64, O(H nnz(P) F); the reference the adjoint pass
+//!   ([`super::adjoint`]) is tested against.
 
 use crate::mdp::{Row, TabularMdp};
 use crate::planning::Policy;
@@ -15,7 +12,7 @@ use crate::planning::Policy;
 /// log sum_i exp(term(i)) over a row, in two passes (max, then sum), so it
 /// costs one `exp` per finite term and one `ln` per row.
 #[inline]
-fn log_sum_row(row: Row<'_>, term: impl Fn(usize, f64) -> f64) -> f64 {
+pub(crate) fn log_sum_row(row: Row<'_>, term: impl Fn(usize, f64) -> f64) -> f64 {
     if row.len() == 1 {
         let (j, lp) = row.iter_log().next().unwrap();
         return term(j, lp);
@@ -63,128 +60,14 @@ pub fn log_forward(
     alpha
 }
 
-/// The backward messages: log beta_t(s) = log p(s_H = s_0 | s_t = s) as
-/// `[t, s]` for `t = 0..=H`, and log [P beta_{t+1}](s, a) as `[t, s, a]` for
-/// `t = 0..H`.
-pub struct Backward {
-    /// log beta, `[t, s]`.
-    pub log_beta: Vec<f64>,
-    /// log sum_{s'} P(s'|s,a) beta_{t+1}(s'), `[t, s, a]`.
-    pub log_to_go: Vec<f64>,
-}
-
-/// Computes [`Backward`] for the observed state.
-pub fn log_backward(mdp: &TabularMdp, log_pi: &[f64], horizon: usize, observed: usize) -> Backward {
-    let n = mdp.n_states();
-    let na = mdp.n_actions();
-    let mut log_beta = vec![f64::NEG_INFINITY; (horizon + 1) * n];
-    let mut log_to_go = vec![f64::NEG_INFINITY; horizon * n * na];
-    log_beta[horizon * n + observed] = 0.0;
-    for t in (0..horizon).rev() {
-        let (head, tail) = log_beta.split_at_mut((t + 1) * n);
-        let (cur, next) = (&mut head[t * n..], &tail[..n]);
-        let to_go = &mut log_to_go[t * n * na..(t + 1) * n * na];
-        let lp = &log_pi[t * n * na..(t + 1) * n * na];
-        for (sa, x) in to_go.iter_mut().enumerate() {
-            *x = log_sum_row(mdp.successors_of_pair(sa), |s2, lprob| lprob + next[s2]);
-        }
-        for (s, b) in cur.iter_mut().enumerate() {
-            let (lo, hi) = (s * na, (s + 1) * na);
-            let terms = lp[lo..hi].iter().zip(&to_go[lo..hi]).map(|(a, b)| a + b);
-            let max = terms.clone().fold(f64::NEG_INFINITY, f64::max);
-            *b = if max == f64::NEG_INFINITY {
-                max
-            } else {
-                max + terms.map(|x| (x - max).exp()).sum::<f64>().ln()
-            };
-        }
-    }
-    Backward {
-        log_beta,
-        log_to_go,
-    }
-}
-
-/// The gradient of log p(s_0 | theta) by the forward-backward pass of
-/// PAPER.md section 3a, from the policy, [`log_forward`] and
-/// [`log_backward`].
-///
-/// With q_t(s, a) the posterior state-action marginals and
-/// c_t(s, a) = q_t(s, a) - q_t(s) pi_t(a | s):
-/// nu_{t+1}(s') = sum_{s,a} P(s'|s,a) [pi_t(a|s) nu_t(s) + c_t(s,a)], and the
-/// gradient is (1 / tau) sum_s f(s) sum_{k=1..H} nu_k(s).
-pub fn gradient_forward_backward(
-    mdp: &TabularMdp,
-    policy: &Policy,
-    log_alpha: &[f64],
-    backward: &Backward,
-    observed: usize,
-    temperature: f64,
-) -> Vec<f64> {
-    let n = mdp.n_states();
-    let na = mdp.n_actions();
-    let h = policy.horizon();
-    let log_pi = policy.log_probs();
-    let log_p = log_alpha[h * n + observed];
-    let mut nu = vec![0.0; n];
-    let mut next = vec![0.0; n];
-    let mut total = vec![0.0; n];
-    let mut q = vec![0.0; na];
-    for t in 0..h {
-        let la = &log_alpha[t * n..(t + 1) * n];
-        let lp = &log_pi[t * n * na..(t + 1) * n * na];
-        let to_go = &backward.log_to_go[t * n * na..(t + 1) * n * na];
-        next.fill(0.0);
-        for s in 0..n {
-            // Nothing flows from a state Alice cannot be in with no mass to push.
-            if la[s] == f64::NEG_INFINITY && nu[s] == 0.0 {
-                continue;
-            }
-            let pi = policy.row(t, s);
-            let mut q_state = 0.0;
-            for a in 0..na {
-                let x = la[s] + lp[s * na + a] + to_go[s * na + a] - log_p;
-                q[a] = if x > f64::NEG_INFINITY { x.exp() } else { 0.0 };
-                q_state += q[a];
-            }
-            for a in 0..na {
-                let weight = pi[a] * nu[s] + (q[a] - q_state * pi[a]);
-                if weight == 0.0 {
-                    continue;
-                }
-                for (s2, p) in mdp.successors(s, a).iter() {
-                    next[s2] += p * weight;
-                }
-            }
-        }
-        std::mem::swap(&mut nu, &mut next);
-        for (acc, &x) in total.iter_mut().zip(&nu) {
-            *acc += x;
-        }
-    }
-    contract(mdp, &total, temperature)
-}
-
-/// `sum_s weights(s) f(s) / temperature`: the one O(|S| F) step.
-fn contract(mdp: &TabularMdp, weights: &[f64], temperature: f64) -> Vec<f64> {
-    let nf = mdp.n_features();
-    let mut grad = vec![0.0; nf];
-    for (s, &w) in weights.iter().enumerate() {
-        if w != 0.0 {
-            for (g, &f) in grad.iter_mut().zip(mdp.state_features(s)) {
-                *g += w * f;
-            }
-        }
-    }
-    grad.iter_mut().for_each(|g| *g /= temperature);
-    grad
-}
-
 /// The paper's gradient DP (section 3) in plain f64, for reference.
 ///
 /// Returns `(p(s_0 | theta), gradient)`, or `None` if a state probability
 /// fell below the smallest normal f64 (at long horizons), where plain f64
-/// loses precision silently; use [`gradient_forward_backward`] there.
+/// loses precision silently; use the adjoint pass there.
+///
+/// Features are processed in blocks so the `[H+1, S, block]` table of
+/// expected features stays under [`DP_BLOCK_ENTRIES`] numbers.
 pub fn gradient_dp(
     mdp: &TabularMdp,
     policy: &Policy,
@@ -193,7 +76,6 @@ pub fn gradient_dp(
     temperature: f64,
 ) -> Option<(f64, Vec<f64>)> {
     let n = mdp.n_states();
-    let na = mdp.n_actions();
     let nf = mdp.n_features();
     let h = policy.horizon();
     // Forward: D_t, [t, s].
@@ -213,16 +95,46 @@ pub fn gradient_dp(
             return None;
         }
     }
+    let per_feature = (h + 1) * n;
+    let block = (DP_BLOCK_ENTRIES / per_feature).clamp(1, nf.max(1));
+    let mut grad = Vec::with_capacity(nf);
+    for k0 in (0..nf).step_by(block) {
+        let k1 = (k0 + block).min(nf);
+        grad.extend(dp_block(mdp, policy, &d, observed, k0..k1));
+    }
+    let p = d[h * n + observed];
+    grad.iter_mut().for_each(|g| *g /= p * temperature);
+    Some((p, grad))
+}
+
+/// Largest `[H+1, S, block]` table [`gradient_dp`] allocates: 2^25 f64.
+pub const DP_BLOCK_ENTRIES: usize = 1 << 25;
+
+/// G_H(s_0) for the features in `range`, given D_t.
+fn dp_block(
+    mdp: &TabularMdp,
+    policy: &Policy,
+    d: &[f64],
+    observed: usize,
+    range: std::ops::Range<usize>,
+) -> Vec<f64> {
+    let n = mdp.n_states();
+    let na = mdp.n_actions();
+    let h = policy.horizon();
+    let nf = range.len();
+    let f_of = |s: usize| &mdp.state_features(s)[range.clone()];
     // Backward expected features F_t(s), [t, s, f].
     let mut big_f = vec![0.0; (h + 1) * n * nf];
-    big_f[h * n * nf..].copy_from_slice(mdp.features());
+    for s in 0..n {
+        big_f[(h * n + s) * nf..(h * n + s + 1) * nf].copy_from_slice(f_of(s));
+    }
     let mut pf = vec![0.0; nf];
     for t in (0..h).rev() {
         let (head, tail) = big_f.split_at_mut((t + 1) * n * nf);
         let (cur, next) = (&mut head[t * n * nf..], &tail[..n * nf]);
         for s in 0..n {
             let row = &mut cur[s * nf..(s + 1) * nf];
-            row.copy_from_slice(mdp.state_features(s));
+            row.copy_from_slice(f_of(s));
             for (a, &p) in policy.row(t, s).iter().enumerate() {
                 expected_next(mdp, next, s * na + a, &mut pf);
                 for (r, x) in row.iter_mut().zip(&pf) {
@@ -248,7 +160,7 @@ pub fn gradient_dp(
                 // g_t(s, a) = f(s) + sum_s'' P(s''|s,a) F_{t+1}(s'') - F_t(s)
                 expected_next(mdp, f_next, s * na + a, &mut pf);
                 for k in 0..nf {
-                    let gk = mdp.state_features(s)[k] + pf[k] - f_t[s * nf + k];
+                    let gk = f_of(s)[k] + pf[k] - f_t[s * nf + k];
                     term[k] = p * (dt[s] * gk + g[s * nf + k]);
                 }
                 for (s2, q) in mdp.successors(s, a).iter() {
@@ -260,11 +172,7 @@ pub fn gradient_dp(
         }
         std::mem::swap(&mut g, &mut g_next);
     }
-    let p = d[h * n + observed];
-    let grad = (0..nf)
-        .map(|k| g[observed * nf + k] / p / temperature)
-        .collect();
-    Some((p, grad))
+    g[observed * nf..(observed + 1) * nf].to_vec()
 }
 
 /// out = sum_{s'} P(s' | sa) x(s'), for a `[s, f]` matrix x.

@@ -5,6 +5,7 @@
 //! log p(s_0 | theta) + log p(theta) and its gradient. Solvers such as
 //! [`GradientAscent`] only decide how to explore it.
 
+pub mod adjoint;
 mod ascent;
 pub mod likelihood;
 mod prior;
@@ -16,7 +17,36 @@ pub use prior::Prior;
 
 use crate::error::{finite, Result, RlspError};
 use crate::mdp::TabularMdp;
-use crate::planning::{check_policy_size, value_iteration, Reward};
+use crate::planning::{check_horizon, check_policy_size, value_iteration, Reward};
+
+/// Most numbers (H + 1) x |S| one table of the adjoint pass may hold: 2^28
+/// f64, 2 GiB.
+pub const MAX_VALUE_ENTRIES: usize = 1 << 28;
+
+/// Checks that the adjoint pass's `[H + 1, |S|]` tables fit in memory.
+fn check_value_size(mdp: &TabularMdp, horizon: usize) -> Result<()> {
+    check_horizon(horizon)?;
+    let n = mdp.n_states();
+    if (horizon + 1).saturating_mul(n) > MAX_VALUE_ENTRIES {
+        return Err(RlspError::OutOfRange {
+            what: "horizon",
+            bound: format!(
+                "at most {} for {n} states (the gradient keeps (H + 1) x S = at most {MAX_VALUE_ENTRIES} numbers per table)",
+                MAX_VALUE_ENTRIES / n - 1
+            ),
+            value: horizon as f64,
+        });
+    }
+    Ok(())
+}
+
+/// The error for a value function that overflowed.
+fn overflow(value: f64) -> RlspError {
+    RlspError::NonFinite {
+        what: "the value function (the reward is too large for this horizon)",
+        value,
+    }
+}
 
 /// The distribution over Alice's first state s_{-T}.
 #[derive(Clone, Debug, PartialEq)]
@@ -76,9 +106,10 @@ impl Initial {
 /// How to compute the gradient of log p(s_0 | theta).
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
 pub enum GradientAlgorithm {
-    /// The log-space forward-backward pass of PAPER.md section 3a.
+    /// The adjoint (reverse-mode) pass of [`adjoint`] (PAPER.md section 3a),
+    /// O(H nnz(P)) plus one O(|S| F) contraction, memory O(H |S|).
     #[default]
-    ForwardBackward,
+    Adjoint,
     /// The paper's dynamic program (section 3), plain f64: a reference.
     Dp,
 }
@@ -101,6 +132,7 @@ pub struct InferenceProblem<'a> {
     horizon: usize,
     temperature: f64,
     prior: Prior,
+    layers: adjoint::Layers,
 }
 
 impl<'a> InferenceProblem<'a> {
@@ -120,7 +152,7 @@ impl<'a> InferenceProblem<'a> {
         prior: Prior,
     ) -> Result<Self> {
         mdp.check_state("observed state", observed_state)?;
-        check_policy_size(mdp, horizon)?;
+        check_value_size(mdp, horizon)?;
         finite("temperature", temperature)?;
         if temperature <= 0.0 || !(1.0 / temperature).is_finite() {
             return Err(RlspError::OutOfRange {
@@ -130,10 +162,12 @@ impl<'a> InferenceProblem<'a> {
             });
         }
         prior.check(mdp.n_features())?;
+        let log_initial = initial.log_probabilities(mdp.n_states())?;
         Ok(Self {
             mdp,
             observed_state,
-            log_initial: initial.log_probabilities(mdp.n_states())?,
+            layers: adjoint::Layers::new(mdp, &log_initial, horizon),
+            log_initial,
             horizon,
             temperature,
             prior,
@@ -155,64 +189,51 @@ impl<'a> InferenceProblem<'a> {
         self.horizon
     }
 
-    /// log p(s_0 | theta), in log space throughout (never underflows).
+    /// log p(s_0 | theta), in log space throughout (never underflows), by
+    /// one backward pass (soft value iteration fused with the backward
+    /// message; memory O(|S|)).
     ///
     /// # Errors
-    /// A theta of the wrong length or with non-finite entries, and
-    /// [`RlspError::Unreachable`] if p(s_0 | theta) = 0.
+    /// A theta of the wrong length or with non-finite entries, a value
+    /// function that overflows, and [`RlspError::Unreachable`] if
+    /// p(s_0 | theta) = 0.
     pub fn log_likelihood(&self, theta: &[f64]) -> Result<f64> {
-        let policy = self.policy(theta)?;
-        let alpha = likelihood::log_forward(
-            self.mdp,
-            policy.log_probs(),
-            self.horizon,
-            &self.log_initial,
-        );
-        self.reachable(alpha[self.horizon * self.mdp.n_states() + self.observed_state])
+        let reward = self.mdp.reward(theta)?;
+        let log_p = adjoint::log_likelihood(&self.setup(&reward)).map_err(overflow)?;
+        self.reachable(log_p)
     }
 
     /// log p(s_0 | theta) and its exact gradient (no prior term).
     ///
     /// # Errors
-    /// As [`InferenceProblem::log_likelihood`].
+    /// As [`InferenceProblem::log_likelihood`]; with
+    /// [`GradientAlgorithm::Dp`] also [`RlspError::Underflow`] where plain
+    /// f64 runs out of range and [`RlspError::OutOfRange`] if its H x |S| x
+    /// |A| policy does not fit in memory.
     pub fn log_likelihood_gradient(
         &self,
         theta: &[f64],
         algorithm: GradientAlgorithm,
     ) -> Result<LikelihoodGradient> {
-        let policy = self.policy(theta)?;
-        let log_pi = policy.log_probs();
-        let n = self.mdp.n_states();
+        let reward = self.mdp.reward(theta)?;
         match algorithm {
-            GradientAlgorithm::ForwardBackward => {
-                let alpha =
-                    likelihood::log_forward(self.mdp, log_pi, self.horizon, &self.log_initial);
-                let log_likelihood =
-                    self.reachable(alpha[self.horizon * n + self.observed_state])?;
-                let gradient = if self.horizon == 0 {
-                    vec![0.0; self.mdp.n_features()]
-                } else {
-                    let backward = likelihood::log_backward(
-                        self.mdp,
-                        log_pi,
-                        self.horizon,
-                        self.observed_state,
-                    );
-                    likelihood::gradient_forward_backward(
-                        self.mdp,
-                        &policy,
-                        &alpha,
-                        &backward,
-                        self.observed_state,
-                        self.temperature,
-                    )
-                };
+            GradientAlgorithm::Adjoint => {
+                let (log_p, weights) =
+                    adjoint::log_likelihood_adjoint(&self.setup(&reward)).map_err(overflow)?;
+                let log_likelihood = self.reachable(log_p)?;
                 Ok(LikelihoodGradient {
                     log_likelihood,
-                    gradient,
+                    gradient: adjoint::contract(self.mdp, &weights, self.temperature),
                 })
             }
             GradientAlgorithm::Dp => {
+                check_policy_size(self.mdp, self.horizon)?;
+                let policy = value_iteration(
+                    self.mdp,
+                    Reward::Stationary(&reward),
+                    self.horizon,
+                    self.temperature,
+                )?;
                 let initial: Vec<f64> = self.log_initial.iter().map(|x| x.exp()).collect();
                 let (p, gradient) = likelihood::gradient_dp(
                     self.mdp,
@@ -238,7 +259,7 @@ impl<'a> InferenceProblem<'a> {
     /// # Errors
     /// As [`InferenceProblem::log_likelihood`].
     pub fn log_posterior_gradient(&self, theta: &[f64]) -> Result<LikelihoodGradient> {
-        let mut lg = self.log_likelihood_gradient(theta, GradientAlgorithm::ForwardBackward)?;
+        let mut lg = self.log_likelihood_gradient(theta, GradientAlgorithm::Adjoint)?;
         lg.log_likelihood += self.prior.log_density(theta);
         for (g, p) in lg.gradient.iter_mut().zip(self.prior.gradient(theta)) {
             *g += p;
@@ -246,16 +267,16 @@ impl<'a> InferenceProblem<'a> {
         Ok(lg)
     }
 
-    /// Alice's soft-optimal policy for theta.
-    fn policy(&self, theta: &[f64]) -> Result<crate::planning::Policy> {
-        let reward = self.mdp.reward(theta)?;
-        let policy = value_iteration(
-            self.mdp,
-            Reward::Stationary(&reward),
-            self.horizon,
-            self.temperature,
-        )?;
-        Ok(policy)
+    fn setup<'b>(&'b self, reward: &'b [f64]) -> adjoint::Setup<'b> {
+        adjoint::Setup {
+            mdp: self.mdp,
+            reward,
+            log_initial: &self.log_initial,
+            layers: &self.layers,
+            horizon: self.horizon,
+            temperature: self.temperature,
+            observed: self.observed_state,
+        }
     }
 
     fn reachable(&self, log_p: f64) -> Result<f64> {
