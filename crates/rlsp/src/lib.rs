@@ -17,6 +17,7 @@
 //! | 6 evaluation protocol | [`evaluation::evaluate`] |
 //! | 7 environments | [`envs`] |
 //! | 8 the six problems | [`Problem::by_name`] |
+//! | scalable families (not in the paper) | [`families`] |
 //!
 //! ```
 //! use rlsp::{evaluation, Problem};
@@ -32,6 +33,7 @@
 pub mod envs;
 mod error;
 pub mod evaluation;
+pub mod families;
 pub mod inference;
 pub mod mdp;
 pub mod penalties;
@@ -43,4 +45,4 @@ pub mod testing;
 pub use error::{Result, RlspError};
 pub use inference::{GradientAscent, GradientAscentParams, InferenceProblem, Initial, Prior};
 pub use mdp::TabularMdp;
-pub use problems::{Problem, PROBLEM_NAMES};
+pub use problems::{Problem, FAMILY_PATTERNS, PROBLEM_NAMES};

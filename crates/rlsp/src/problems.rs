@@ -17,6 +17,9 @@ pub const PROBLEM_NAMES: [&str; 6] = [
     "room/far-vase",
 ];
 
+/// The generated families' name patterns (see [`crate::families`]).
+pub const FAMILY_PATTERNS: [&str; 2] = ["room/grid-<N>-<K>[-onehot]", "apples/grid-<N>-<K>"];
+
 /// A compiled environment of any kind.
 #[derive(Clone, Debug)]
 #[non_exhaustive]
@@ -88,7 +91,8 @@ pub struct Problem {
 }
 
 impl Problem {
-    /// A built-in problem by name (see [`PROBLEM_NAMES`]).
+    /// A built-in problem by name: one of [`PROBLEM_NAMES`] or a generated
+    /// family ([`FAMILY_PATTERNS`], documented in [`crate::families`]).
     ///
     /// # Errors
     /// [`RlspError::UnknownProblem`] listing the valid names.
@@ -100,6 +104,9 @@ impl Problem {
     /// assert_eq!(p.horizon, 6);
     /// ```
     pub fn by_name(name: &str) -> Result<Self> {
+        if let Some(problem) = crate::families::by_name(name) {
+            return problem;
+        }
         match name {
             "room/default" => room_default(),
             "room/far-vase" => room_far_vase(),
@@ -109,7 +116,11 @@ impl Problem {
             "batteries/hard" => batteries(name, [0., 0., 0., 0., 0., 0., 0., 1.]),
             _ => Err(RlspError::UnknownProblem {
                 name: name.to_string(),
-                valid: PROBLEM_NAMES.iter().map(|s| s.to_string()).collect(),
+                valid: PROBLEM_NAMES
+                    .iter()
+                    .map(|s| s.to_string())
+                    .chain(FAMILY_PATTERNS.iter().map(|s| s.to_string()))
+                    .collect(),
             }),
         }
     }
@@ -161,6 +172,7 @@ fn room_default() -> Result<Problem> {
         vases: vec![c(2, 1)],
         carpets: vec![c(1, 1), c(3, 1)],
         goals: vec![c(0, 1), c(2, 0)],
+        cell_features: false,
     };
     room(
         "room/default",
@@ -181,6 +193,7 @@ fn room_far_vase() -> Result<Problem> {
         vases: vec![c(3, 0)],
         carpets: vec![c(3, 2)],
         goals: vec![c(0, 0), c(4, 0)],
+        cell_features: false,
     };
     room(
         "room/far-vase",

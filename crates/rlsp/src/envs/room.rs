@@ -15,6 +15,9 @@ pub struct RoomSpec {
     pub carpets: Vec<Cell>,
     /// Goal cells, one indicator feature each, in this order.
     pub goals: Vec<Cell>,
+    /// Adds one indicator feature per cell, `agent_at(x,y)`, ordered by x
+    /// then y (F = 2 + goals + cells).
+    pub cell_features: bool,
 }
 
 /// A room state: where the agent is and which vases are intact.
@@ -192,14 +195,28 @@ impl Environment for Room {
     fn feature_names(&self) -> Vec<String> {
         let mut names = vec!["broken_vases".to_string(), "on_carpet".to_string()];
         names.extend(self.spec.goals.iter().map(|g| format!("at_goal{g}")));
+        if self.spec.cell_features {
+            let g = self.spec.grid;
+            for x in 0..g.width {
+                for y in 0..g.height {
+                    names.push(format!("agent_at{}", Cell::new(x, y)));
+                }
+            }
+        }
         names
     }
 
     fn features(&self, s: &RoomState, out: &mut [f64]) {
         out[0] = count_broken(self.spec.vases.len(), s.intact);
         out[1] = f64::from(u8::from(self.carpet[self.spec.grid.index(s.agent)]));
-        for (o, g) in out[2..].iter_mut().zip(&self.spec.goals) {
+        let n_goals = self.spec.goals.len();
+        for (o, g) in out[2..2 + n_goals].iter_mut().zip(&self.spec.goals) {
             *o = f64::from(u8::from(s.agent == *g));
+        }
+        if self.spec.cell_features {
+            let cells = &mut out[2 + n_goals..];
+            cells.fill(0.0);
+            cells[s.agent.x * self.spec.grid.height + s.agent.y] = 1.0;
         }
     }
 
@@ -244,6 +261,7 @@ mod tests {
             vases: vec![Cell::new(2, 1)],
             carpets: vec![Cell::new(1, 1), Cell::new(3, 1)],
             goals: vec![Cell::new(0, 1), Cell::new(2, 0)],
+            cell_features: false,
         })
         .unwrap()
     }
@@ -300,6 +318,7 @@ mod tests {
             vases: vec![Cell::new(2, 0)],
             carpets: vec![],
             goals: vec![],
+            cell_features: false,
         })
         .unwrap_err();
         assert!(

@@ -9,6 +9,7 @@ pub mod adjoint;
 mod ascent;
 pub mod likelihood;
 mod prior;
+pub mod reachable;
 
 pub use ascent::{
     GradientAscent, GradientAscentParams, InferenceResult, Init, StepRecord, Termination,
@@ -133,6 +134,8 @@ pub struct InferenceProblem<'a> {
     temperature: f64,
     prior: Prior,
     layers: adjoint::Layers,
+    /// The MDP restricted to what Alice can reach, when that is much smaller.
+    restriction: Option<reachable::Restriction>,
 }
 
 impl<'a> InferenceProblem<'a> {
@@ -163,10 +166,13 @@ impl<'a> InferenceProblem<'a> {
         }
         prior.check(mdp.n_features())?;
         let log_initial = initial.log_probabilities(mdp.n_states())?;
+        let layers = adjoint::Layers::new(mdp, &log_initial, horizon);
+        let restriction = reachable::restrict(mdp, &layers, &log_initial, horizon, observed_state)?;
         Ok(Self {
             mdp,
             observed_state,
-            layers: adjoint::Layers::new(mdp, &log_initial, horizon),
+            layers,
+            restriction,
             log_initial,
             horizon,
             temperature,
@@ -198,8 +204,11 @@ impl<'a> InferenceProblem<'a> {
     /// function that overflows, and [`RlspError::Unreachable`] if
     /// p(s_0 | theta) = 0.
     pub fn log_likelihood(&self, theta: &[f64]) -> Result<f64> {
-        let reward = self.mdp.reward(theta)?;
-        let log_p = adjoint::log_likelihood(&self.setup(&reward)).map_err(overflow)?;
+        let reward = self.numeric_mdp().reward(theta)?;
+        let Some(setup) = self.setup(&reward) else {
+            return self.reachable(f64::NEG_INFINITY);
+        };
+        let log_p = adjoint::log_likelihood(&setup).map_err(overflow)?;
         self.reachable(log_p)
     }
 
@@ -215,18 +224,21 @@ impl<'a> InferenceProblem<'a> {
         theta: &[f64],
         algorithm: GradientAlgorithm,
     ) -> Result<LikelihoodGradient> {
-        let reward = self.mdp.reward(theta)?;
         match algorithm {
             GradientAlgorithm::Adjoint => {
-                let (log_p, weights) =
-                    adjoint::log_likelihood_adjoint(&self.setup(&reward)).map_err(overflow)?;
+                let reward = self.numeric_mdp().reward(theta)?;
+                let Some(setup) = self.setup(&reward) else {
+                    return Err(self.reachable(f64::NEG_INFINITY).unwrap_err());
+                };
+                let (log_p, weights) = adjoint::log_likelihood_adjoint(&setup).map_err(overflow)?;
                 let log_likelihood = self.reachable(log_p)?;
                 Ok(LikelihoodGradient {
                     log_likelihood,
-                    gradient: adjoint::contract(self.mdp, &weights, self.temperature),
+                    gradient: adjoint::contract(setup.mdp, &weights, self.temperature),
                 })
             }
             GradientAlgorithm::Dp => {
+                let reward = self.mdp.reward(theta)?;
                 check_policy_size(self.mdp, self.horizon)?;
                 let policy = value_iteration(
                     self.mdp,
@@ -267,16 +279,39 @@ impl<'a> InferenceProblem<'a> {
         Ok(lg)
     }
 
-    fn setup<'b>(&'b self, reward: &'b [f64]) -> adjoint::Setup<'b> {
-        adjoint::Setup {
-            mdp: self.mdp,
-            reward,
-            log_initial: &self.log_initial,
-            layers: &self.layers,
-            horizon: self.horizon,
-            temperature: self.temperature,
-            observed: self.observed_state,
-        }
+    /// Number of states the adjoint pass works on: those Alice can reach
+    /// within the horizon when that restriction pays, else all.
+    pub fn n_active_states(&self) -> usize {
+        self.numeric_mdp().n_states()
+    }
+
+    /// The MDP the adjoint pass runs on (restricted or full).
+    fn numeric_mdp(&self) -> &TabularMdp {
+        self.restriction.as_ref().map_or(self.mdp, |r| &r.mdp)
+    }
+
+    /// The adjoint pass's inputs, or `None` if s_0 is not even reachable.
+    fn setup<'b>(&'b self, reward: &'b [f64]) -> Option<adjoint::Setup<'b>> {
+        Some(match &self.restriction {
+            None => adjoint::Setup {
+                mdp: self.mdp,
+                reward,
+                log_initial: &self.log_initial,
+                layers: &self.layers,
+                horizon: self.horizon,
+                temperature: self.temperature,
+                observed: self.observed_state,
+            },
+            Some(r) => adjoint::Setup {
+                mdp: &r.mdp,
+                reward,
+                log_initial: &r.log_initial,
+                layers: &r.layers,
+                horizon: self.horizon,
+                temperature: self.temperature,
+                observed: r.observed?,
+            },
+        })
     }
 
     fn reachable(&self, log_p: f64) -> Result<f64> {

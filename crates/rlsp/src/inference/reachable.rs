@@ -1,0 +1,121 @@
+//! The part of an MDP Alice can reach in H steps, as an MDP of its own.
+//!
+//! Every quantity of the likelihood at step t lives on the states reachable
+//! from the start's support in exactly t steps ([`Layers`]), so restricting
+//! the MDP to their union R is exact. A state of R whose successors leave R
+//! can only be reached at the last step, where its transitions are never
+//! used; it gets a self-loop so that the restriction is a valid MDP. With a
+//! known start on a large MDP R is tiny (a few thousand states of the
+//! million of `room/grid-64-8` at H = 20); with a uniform start it is
+//! everything and no copy is made.
+
+use super::adjoint::Layers;
+use crate::error::Result;
+use crate::mdp::{TabularMdp, Transitions};
+
+/// Restrict when R holds at most this fraction of the states; above it the
+/// copy costs more than it saves.
+const RESTRICT_BELOW: f64 = 0.5;
+
+/// The MDP restricted to the states reachable within H steps.
+#[derive(Clone, Debug)]
+pub struct Restriction {
+    /// The restricted MDP; state i is `states[i]` of the full MDP.
+    pub mdp: TabularMdp,
+    /// Full index of each restricted state, increasing.
+    pub states: Vec<u32>,
+    /// ln p(s_{-T}) over the restricted states.
+    pub log_initial: Vec<f64>,
+    /// Reachable layers on the restricted MDP.
+    pub layers: Layers,
+    /// s_0 in the restricted numbering, `None` if unreachable.
+    pub observed: Option<usize>,
+}
+
+/// Restricts `mdp` to the states reachable within `horizon` steps from the
+/// support of `log_initial`, or returns `None` when that is most of the MDP.
+///
+/// # Errors
+/// Only if the restricted MDP fails [`TabularMdp::new`]'s checks, which
+/// would be a bug.
+pub fn restrict(
+    mdp: &TabularMdp,
+    layers: &Layers,
+    log_initial: &[f64],
+    horizon: usize,
+    observed: usize,
+) -> Result<Option<Restriction>> {
+    let n = mdp.n_states();
+    let na = mdp.n_actions();
+    let states: Vec<u32> = (0..n)
+        .filter(|&s| (0..=horizon).any(|t| layers.contains(t, s)))
+        .map(|s| s as u32)
+        .collect();
+    if states.len() as f64 > RESTRICT_BELOW * n as f64 {
+        return Ok(None);
+    }
+    let mut index = vec![u32::MAX; n];
+    for (i, &s) in states.iter().enumerate() {
+        index[s as usize] = i as u32;
+    }
+    let m = states.len();
+    let mut offsets = Vec::with_capacity(m * na + 1);
+    let mut successors = Vec::with_capacity(m * na);
+    let mut probs = Vec::with_capacity(m * na);
+    offsets.push(0u32);
+    for (i, &s) in states.iter().enumerate() {
+        let s = s as usize;
+        let leaves = (0..na).any(|a| {
+            mdp.successors(s, a)
+                .indices()
+                .iter()
+                .any(|&j| index[j as usize] == u32::MAX)
+        });
+        for a in 0..na {
+            if leaves {
+                successors.push(i as u32);
+                probs.push(1.0);
+            } else {
+                for (j, p) in mdp.successors(s, a).iter() {
+                    successors.push(index[j]);
+                    probs.push(p);
+                }
+            }
+            offsets.push(successors.len() as u32);
+        }
+    }
+    let transitions = if mdp.is_deterministic() {
+        Transitions::Deterministic { next: successors }
+    } else {
+        Transitions::Stochastic {
+            offsets,
+            successors,
+            probs,
+        }
+    };
+    let features = states
+        .iter()
+        .flat_map(|&s| mdp.state_features(s as usize).iter().copied())
+        .collect();
+    let sub = TabularMdp::new(
+        m,
+        na,
+        mdp.noop(),
+        transitions,
+        features,
+        mdp.feature_names().to_vec(),
+    )?;
+    let log_initial: Vec<f64> = states.iter().map(|&s| log_initial[s as usize]).collect();
+    let layers = Layers::new(&sub, &log_initial, horizon);
+    let observed = match index[observed] {
+        u32::MAX => None,
+        i => Some(i as usize),
+    };
+    Ok(Some(Restriction {
+        mdp: sub,
+        states,
+        log_initial,
+        layers,
+        observed,
+    }))
+}
