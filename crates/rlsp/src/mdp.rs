@@ -69,7 +69,8 @@ impl<'a> Row<'a> {
     }
 }
 
-/// Compressed rows: row `i` holds `indices[offsets[i]..offsets[i + 1]]`.
+/// Compressed rows: row `i` holds `indices[offsets[i]..offsets[i + 1]]`, or
+/// just `indices[i]` when `offsets` is empty (one entry per row).
 #[derive(Clone, Debug, PartialEq)]
 struct Csr {
     offsets: Vec<u32>,
@@ -81,7 +82,11 @@ struct Csr {
 impl Csr {
     #[inline]
     fn row(&self, i: usize) -> Row<'_> {
-        let (lo, hi) = (self.offsets[i] as usize, self.offsets[i + 1] as usize);
+        let (lo, hi) = if self.offsets.is_empty() {
+            (i, i + 1)
+        } else {
+            (self.offsets[i] as usize, self.offsets[i + 1] as usize)
+        };
         Row {
             indices: &self.indices[lo..hi],
             probs: if self.probs.is_empty() {
@@ -94,6 +99,14 @@ impl Csr {
             } else {
                 &self.log_probs[lo..hi]
             },
+        }
+    }
+
+    fn n_rows(&self) -> usize {
+        if self.offsets.is_empty() {
+            self.indices.len()
+        } else {
+            self.offsets.len() - 1
         }
     }
 
@@ -116,8 +129,13 @@ impl Csr {
         let mut next = counts;
         let mut indices = vec![0u32; self.indices.len()];
         let mut probs = vec![0.0; self.probs.len()];
-        for i in 0..self.offsets.len() - 1 {
-            for k in self.offsets[i] as usize..self.offsets[i + 1] as usize {
+        for i in 0..self.n_rows() {
+            let (lo, hi) = if self.offsets.is_empty() {
+                (i, i + 1)
+            } else {
+                (self.offsets[i] as usize, self.offsets[i + 1] as usize)
+            };
+            for k in lo..hi {
                 let j = self.indices[k] as usize;
                 let at = next[j] as usize;
                 indices[at] = i as u32;
@@ -162,8 +180,8 @@ pub struct TabularMdp {
     n_states: usize,
     n_actions: usize,
     noop: usize,
-    transitions: Transitions,
-    /// Successor rows as CSR (for a deterministic MDP, `offsets` is `0..=sa`).
+    /// Successor rows as CSR (for a deterministic MDP, without offsets: the
+    /// successor table itself).
     forward: Csr,
     /// Predecessor rows: state `s'` -> `(s * n_actions + a, p)`.
     backward: Csr,
@@ -209,7 +227,7 @@ impl TabularMdp {
             ));
         }
         let n_pairs = n_states * n_actions;
-        let forward = match &transitions {
+        let forward = match transitions {
             Transitions::Deterministic { next } => {
                 if next.len() != n_pairs {
                     return bad(format!(
@@ -218,8 +236,8 @@ impl TabularMdp {
                     ));
                 }
                 Csr {
-                    offsets: (0..=n_pairs as u32).collect(),
-                    indices: next.clone(),
+                    offsets: Vec::new(),
+                    indices: next,
                     probs: Vec::new(),
                     log_probs: Vec::new(),
                 }
@@ -238,9 +256,9 @@ impl TabularMdp {
                     return bad("sparse transition offsets are inconsistent".into());
                 }
                 Csr {
-                    offsets: offsets.clone(),
-                    indices: successors.clone(),
-                    probs: probs.clone(),
+                    offsets,
+                    indices: successors,
+                    probs,
                     log_probs: Vec::new(),
                 }
                 .with_logs()
@@ -301,7 +319,6 @@ impl TabularMdp {
             n_states,
             n_actions,
             noop,
-            transitions,
             forward,
             backward,
             features,
@@ -336,12 +353,28 @@ impl TabularMdp {
     /// Whether every action has a single successor.
     #[inline]
     pub fn is_deterministic(&self) -> bool {
-        matches!(self.transitions, Transitions::Deterministic { .. })
+        self.forward.offsets.is_empty()
     }
 
-    /// The transition function in its storage layout.
-    pub fn transitions(&self) -> &Transitions {
-        &self.transitions
+    /// The successor table `[s, a] -> s'` of a deterministic MDP.
+    pub fn deterministic_successors(&self) -> Option<&[u32]> {
+        self.is_deterministic().then_some(&self.forward.indices[..])
+    }
+
+    /// The transition function in the layout [`TabularMdp::new`] takes (a
+    /// copy).
+    pub fn transitions(&self) -> Transitions {
+        if self.is_deterministic() {
+            Transitions::Deterministic {
+                next: self.forward.indices.clone(),
+            }
+        } else {
+            Transitions::Stochastic {
+                offsets: self.forward.offsets.clone(),
+                successors: self.forward.indices.clone(),
+                probs: self.forward.probs.clone(),
+            }
+        }
     }
 
     /// Number of stored transitions (non-zeros of P).

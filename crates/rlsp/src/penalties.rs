@@ -116,9 +116,9 @@ fn sum_chunks(parts: Vec<Vec<f64>>, len: usize) -> Vec<f64> {
 fn shortfall_bits(mdp: &TabularMdp, support: &[usize], columns: &[usize], h: usize) -> Vec<f64> {
     let n = mdp.n_states();
     let na = mdp.n_actions();
-    let crate::mdp::Transitions::Deterministic { next } = mdp.transitions() else {
-        unreachable!("called for deterministic MDPs only")
-    };
+    let next = mdp
+        .deterministic_successors()
+        .expect("called for deterministic MDPs only");
     let blocks: Vec<&[usize]> = columns.chunks(64 * WORDS).collect();
     let per_chunk = blocks.len().div_ceil(CHUNKS).max(1);
     let parts: Vec<Vec<f64>> = blocks

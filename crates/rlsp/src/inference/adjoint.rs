@@ -31,14 +31,16 @@
 //!   action: all H steps when 3 H m <= [`STORED_POLICY_ENTRIES`] (the paper's
 //!   problems), otherwise a single step, recomputed in pass 2 from the
 //!   stored values (large problems);
-//! - the per-step flows of pass 2, `[n, 3 |A|]`;
+//! - the per-step flows of pass 2, `[n, 2 |A|]` (`[n, 3 |A|]` for stochastic
+//!   dynamics);
 //! - four vectors of length n: q_t, nu_t, their successors; one for the sum
 //!   of nu;
 //! - [`Layers`]: one bit per state and step, `[H+1, ceil(n / 64)]` `u64`.
 //!
-//! With recomputation that is 2 (H+1) n + 6 m + 5 n numbers: 0.57 GB for
-//! a million states with 5 actions at H = 20, where storing H policies would
-//! take H m per array (0.8 GB each).
+//! With recomputation on deterministic dynamics that is
+//! 2 (H+1) n + 2 m + 5 n numbers: 0.46 GB for a million states with 5
+//! actions at H = 20, where storing H policies would take H m numbers per
+//! array (0.8 GB each).
 //!
 //! Only states reachable from the start's support in exactly t steps (the
 //! [`Layers`]) matter at step t; the others are skipped, which is exact and
@@ -141,6 +143,29 @@ fn for_each_state(
             .zip(b.chunks_mut(BLOCK * wb))
             .enumerate()
             .for_each(block);
+    }
+}
+
+/// [`for_each_state`] with a single output.
+fn for_each_row(
+    out: &mut [f64],
+    width: usize,
+    scratch_len: usize,
+    f: impl Fn(usize, &mut [f64], &mut [f64]) + Sync,
+) {
+    let n = out.len() / width;
+    let block = |(k, chunk): (usize, &mut [f64])| {
+        let mut scratch = vec![0.0; scratch_len];
+        for (i, row) in chunk.chunks_mut(width).enumerate() {
+            f(k * BLOCK + i, row, &mut scratch);
+        }
+    };
+    if n >= PARALLEL_MIN {
+        out.par_chunks_mut(BLOCK * width)
+            .enumerate()
+            .for_each(block);
+    } else {
+        out.chunks_mut(BLOCK * width).enumerate().for_each(block);
     }
 }
 
@@ -299,18 +324,23 @@ fn backward_pass(setup: &Setup<'_>, keep: Keep) -> std::result::Result<Backward,
             values: next_values,
             shift: shifts[slot(t + 1)],
         };
-        let step = if keep == Keep::Policy {
-            &mut policy[t * n * width..(t + 1) * n * width]
-        } else {
-            &mut policy[..]
-        };
-        for_each_state(cur, 2, step, width, mdp.n_actions(), |s, out, row, q| {
-            if setup.layers.contains(t, s) {
-                (out[0], out[1]) = backup(mdp, s, setup.reward[s], tau, &next, row, q);
+        let state = |s: usize, out: &mut [f64], row: &mut [f64], q: &mut [f64]| {
+            (out[0], out[1]) = if setup.layers.contains(t, s) {
+                backup(mdp, s, setup.reward[s], tau, &next, row, q)
             } else {
-                (out[0], out[1]) = (0.0, f64::NEG_INFINITY);
-            }
-        });
+                (0.0, f64::NEG_INFINITY)
+            };
+        };
+        if keep == Keep::Policy {
+            let step = &mut policy[t * n * width..(t + 1) * n * width];
+            for_each_state(cur, 2, step, width, mdp.n_actions(), state);
+        } else {
+            // The policy rows are only scratch here.
+            for_each_row(cur, 2, width + mdp.n_actions(), |s, out, scratch| {
+                let (row, q) = scratch.split_at_mut(width);
+                state(s, out, row, q);
+            });
+        }
         if let Some(v) = cur.iter().step_by(2).copied().find(|v| !v.is_finite()) {
             return Err(v);
         }
@@ -394,57 +424,43 @@ pub fn log_likelihood_adjoint(setup: &Setup<'_>) -> std::result::Result<(f64, Ve
     let mut nu = vec![0.0; n];
     let mut next_post = vec![0.0; n];
     let mut next_nu = vec![0.0; n];
-    // Per state: [weight w_t(s,a), posterior flow z_t(s,a), ln [P beta](s,a)].
-    let mut flows = vec![0.0; n * width];
-    let mut scratch_policy = if stored {
-        Vec::new()
-    } else {
-        vec![0.0; n * width]
-    };
+    // Per state: [weight w_t(s,a), posterior flow z_t(s,a)] and, for
+    // stochastic dynamics, ln [P beta_{t+1}](s,a).
+    let flow_width = if deterministic { 2 * na } else { 3 * na };
+    let mut flows = vec![0.0; n * flow_width];
     for t in 0..h {
-        let policy: &[f64] = if stored {
-            &back.policy[t * n * width..(t + 1) * n * width]
-        } else {
-            let next = Next {
-                values: &back.values[(t + 1) * 2 * n..(t + 2) * 2 * n],
-                shift: back.shifts[t + 1],
-            };
-            let (post, nu) = (&post, &nu);
-            let mut unused = vec![0.0; n];
-            for_each_state(
-                &mut unused,
-                1,
-                &mut scratch_policy,
-                width,
-                na,
-                |s, _, row, q| {
-                    if setup.layers.contains(t, s) && (post[s] != 0.0 || nu[s] != 0.0) {
-                        backup(mdp, s, setup.reward[s], tau, &next, row, q);
-                    }
-                },
-            );
-            &scratch_policy
+        let stored_step = stored.then(|| &back.policy[t * n * width..(t + 1) * n * width]);
+        let next = Next {
+            values: &back.values[(t + 1) * 2 * n..(t + 2) * 2 * n],
+            shift: back.shifts[t + 1],
         };
         let (post_t, nu_t) = (&post, &nu);
-        let mut unused = vec![0.0; n];
-        for_each_state(&mut unused, 1, &mut flows, width, 0, |s, _, out, _| {
+        for_each_row(&mut flows, flow_width, width + na, |s, out, scratch| {
             if !setup.layers.contains(t, s) || (post_t[s] == 0.0 && nu_t[s] == 0.0) {
                 out[..2 * na].fill(0.0);
                 return;
             }
-            let row = &policy[s * width..(s + 1) * width];
+            let row: &[f64] = match stored_step {
+                Some(step) => &step[s * width..(s + 1) * width],
+                None => {
+                    let (row, q) = scratch.split_at_mut(width);
+                    backup(mdp, s, setup.reward[s], tau, &next, row, q);
+                    row
+                }
+            };
             let (pi, rest) = row.split_at(na);
             let (rho, to_go) = rest.split_at(na);
             for a in 0..na {
                 // pi_t(a|s) nu_t(s) + c_t(s,a), c_t = q_t(s) (rho_t - pi_t)
                 out[a] = pi[a] * nu_t[s] + post_t[s] * (rho[a] - pi[a]);
                 out[na + a] = post_t[s] * rho[a];
-                out[2 * na + a] = to_go[a];
+            }
+            if !deterministic {
+                out[2 * na..].copy_from_slice(to_go);
             }
         });
         let flows = &flows;
         let next_beta = &back.values[(t + 1) * 2 * n..(t + 2) * 2 * n];
-        // The values table of a non-stored run holds every step too.
         for_each_state(
             &mut next_post,
             1,
@@ -462,7 +478,7 @@ pub fn log_likelihood_adjoint(setup: &Setup<'_>) -> std::result::Result<(f64, Ve
                     .iter()
                     .zip(mdp.predecessors(s2).iter_log())
                 {
-                    let at = (sa / na) * width + sa % na;
+                    let at = (sa / na) * flow_width + sa % na;
                     flow += p * flows[at];
                     let z = flows[at + na];
                     if z != 0.0 {
