@@ -28,7 +28,7 @@ fn initial(problem: &Problem, start: Start) -> Initial {
     }
 }
 
-fn print_json(value: &serde_json::Value) -> Result<()> {
+pub(crate) fn print_json(value: &serde_json::Value) -> Result<()> {
     println!("{}", serde_json::to_string_pretty(value)?);
     Ok(())
 }

@@ -1,7 +1,12 @@
 //! `rlsp`: the command-line front end of the rlsp library.
 
+mod alloc;
+mod bench;
 mod commands;
 mod parse;
+
+#[global_allocator]
+static ALLOCATOR: alloc::Counting = alloc::Counting;
 
 use clap::{Parser, Subcommand, ValueEnum};
 use std::process::ExitCode;
@@ -219,6 +224,19 @@ enum Command {
         #[arg(long)]
         json: bool,
     },
+    /// Time one gradient (adjoint and the paper's DP) on the paper's problems
+    /// and the scalable families; peak heap and memory bandwidth.
+    Bench {
+        /// Small cases only (seconds instead of about a minute).
+        #[arg(long)]
+        quick: bool,
+        /// Skip the paper's DP (slow on large F).
+        #[arg(long)]
+        no_dp: bool,
+        /// Print JSON.
+        #[arg(long)]
+        json: bool,
+    },
 }
 
 fn main() -> ExitCode {
@@ -275,6 +293,7 @@ fn main() -> ExitCode {
             json,
         ),
         Command::Table1 { json } => commands::table1(json),
+        Command::Bench { quick, no_dp, json } => bench::bench(quick, !no_dp, json),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

@@ -19,23 +19,52 @@ pub fn random_mdp(
     n_features: usize,
     max_successors: usize,
 ) -> TabularMdp {
+    random_mdp_within(
+        seed,
+        n_states,
+        n_actions,
+        n_features,
+        max_successors,
+        n_states,
+    )
+}
+
+/// Like [`random_mdp`], but every successor of state s lies in
+/// `s - band ..= s + band` (clamped to the states), so that little of a
+/// large MDP is reachable in a few steps from one state.
+///
+/// # Panics
+/// If a size is zero.
+pub fn random_mdp_within(
+    seed: u64,
+    n_states: usize,
+    n_actions: usize,
+    n_features: usize,
+    max_successors: usize,
+    band: usize,
+) -> TabularMdp {
     assert!(n_states > 0 && n_actions > 0 && max_successors > 0);
     let mut rng = ChaCha8Rng::seed_from_u64(seed);
+    let window = |sa: usize| {
+        let s = sa / n_actions;
+        s.saturating_sub(band)..(s + band + 1).min(n_states)
+    };
     let transitions = if max_successors == 1 {
         Transitions::Deterministic {
             next: (0..n_states * n_actions)
-                .map(|_| rng.random_range(0..n_states) as u32)
+                .map(|sa| rng.random_range(window(sa)) as u32)
                 .collect(),
         }
     } else {
         let mut offsets = vec![0u32];
         let mut successors = Vec::new();
         let mut probs = Vec::new();
-        for _ in 0..n_states * n_actions {
-            let k = rng.random_range(1..=max_successors.min(n_states));
+        for sa in 0..n_states * n_actions {
+            let range = window(sa);
+            let k = rng.random_range(1..=max_successors.min(range.len()));
             let mut chosen: Vec<u32> = Vec::with_capacity(k);
             while chosen.len() < k {
-                let s = rng.random_range(0..n_states) as u32;
+                let s = rng.random_range(range.clone()) as u32;
                 if !chosen.contains(&s) {
                     chosen.push(s);
                 }

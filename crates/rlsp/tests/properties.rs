@@ -179,3 +179,30 @@ proptest! {
         prop_assert!(relative_error(&pen, &raw, 1.0) < 1e-12, "{:?} vs {:?}", pen, raw);
     }
 }
+
+proptest! {
+    #![proptest_config(ProptestConfig::with_cases(32))]
+
+    /// A known start on a large banded MDP reaches a small part of it, so the
+    /// adjoint pass runs on the restricted MDP; the DP runs on the full one.
+    #[test]
+    fn restricted_adjoint_matches_full_dp(
+        seed in 0u64..1000, n in 60usize..200, na in 1usize..4, k in 1usize..4, h in 1usize..6,
+        tau in 0.3f64..2.0,
+    ) {
+        let mdp = rlsp::testing::random_mdp_within(seed, n, na, 3, k, 2);
+        let start = n / 2;
+        let theta = theta_for(seed, 3);
+        // Observe whatever state the first action path reaches, so s_0 is reachable.
+        let mut observed = start;
+        for _ in 0..h {
+            observed = mdp.successors(observed, 0).indices()[0] as usize;
+        }
+        let ip = InferenceProblem::new(&mdp, observed, &Initial::Known(start), h, tau, Prior::None).unwrap();
+        prop_assert!(ip.n_active_states() < n, "{} of {} states active", ip.n_active_states(), n);
+        let adjoint = ip.log_likelihood_gradient(&theta, GradientAlgorithm::Adjoint).unwrap();
+        let dp = ip.log_likelihood_gradient(&theta, GradientAlgorithm::Dp).unwrap();
+        prop_assert!((adjoint.log_likelihood - dp.log_likelihood).abs() < 1e-10 * (1.0 + dp.log_likelihood.abs()));
+        prop_assert!(relative_error(&adjoint.gradient, &dp.gradient, 1e-3) < 1e-8, "{:?} vs dp {:?}", adjoint.gradient, dp.gradient);
+    }
+}

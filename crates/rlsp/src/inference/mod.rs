@@ -204,7 +204,7 @@ impl<'a> InferenceProblem<'a> {
     /// function that overflows, and [`RlspError::Unreachable`] if
     /// p(s_0 | theta) = 0.
     pub fn log_likelihood(&self, theta: &[f64]) -> Result<f64> {
-        let reward = self.numeric_mdp().reward(theta)?;
+        let reward = self.active_mdp().reward(theta)?;
         let Some(setup) = self.setup(&reward) else {
             return self.reachable(f64::NEG_INFINITY);
         };
@@ -226,7 +226,7 @@ impl<'a> InferenceProblem<'a> {
     ) -> Result<LikelihoodGradient> {
         match algorithm {
             GradientAlgorithm::Adjoint => {
-                let reward = self.numeric_mdp().reward(theta)?;
+                let reward = self.active_mdp().reward(theta)?;
                 let Some(setup) = self.setup(&reward) else {
                     return Err(self.reachable(f64::NEG_INFINITY).unwrap_err());
                 };
@@ -282,11 +282,13 @@ impl<'a> InferenceProblem<'a> {
     /// Number of states the adjoint pass works on: those Alice can reach
     /// within the horizon when that restriction pays, else all.
     pub fn n_active_states(&self) -> usize {
-        self.numeric_mdp().n_states()
+        self.active_mdp().n_states()
     }
 
-    /// The MDP the adjoint pass runs on (restricted or full).
-    fn numeric_mdp(&self) -> &TabularMdp {
+    /// The MDP the adjoint pass runs on: the states Alice can reach within
+    /// the horizon ([`reachable`]) when that restriction pays, else the full
+    /// MDP.
+    pub fn active_mdp(&self) -> &TabularMdp {
         self.restriction.as_ref().map_or(self.mdp, |r| &r.mdp)
     }
 

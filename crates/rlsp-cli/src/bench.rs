@@ -1,0 +1,242 @@
+//! `rlsp bench`: seconds per gradient (adjoint and the paper's DP), peak
+//! heap, and the adjoint pass's effective memory bandwidth next to the
+//! machine's own streaming bandwidth.
+
+use crate::alloc;
+use crate::Start;
+use anyhow::Result;
+use rlsp::inference::{adjoint, GradientAlgorithm};
+use rlsp::planning::MAX_POLICY_ENTRIES;
+use rlsp::{InferenceProblem, Initial, Prior, Problem, TabularMdp};
+use serde_json::json;
+use std::time::Instant;
+
+/// One benchmark case: a problem, Alice's start and horizon.
+struct Case {
+    problem: &'static str,
+    start: Start,
+    horizon: Option<usize>,
+}
+
+const fn case(problem: &'static str, start: Start, horizon: Option<usize>) -> Case {
+    Case {
+        problem,
+        start,
+        horizon,
+    }
+}
+
+/// The default table: the paper's problems, long horizons, and the
+/// scalable families at H_A = 20.
+const CASES: &[Case] = &[
+    case("room/default", Start::Known, None),
+    case("train/default", Start::Known, None),
+    case("apples/default", Start::Known, None),
+    case("apples/default", Start::Uniform, None),
+    case("apples/default", Start::Uniform, Some(99)),
+    case("batteries/hard", Start::Uniform, Some(99)),
+    case("apples/grid-8-4", Start::Uniform, None),
+    case("room/grid-32-6-onehot", Start::Known, None),
+    case("room/grid-32-6-onehot", Start::Uniform, None),
+    case("room/grid-64-8", Start::Known, None),
+    case("room/grid-64-8", Start::Uniform, None),
+];
+
+/// `--quick`: small cases only (for CI smoke runs).
+const QUICK: &[Case] = &[
+    case("room/default", Start::Known, None),
+    case("apples/default", Start::Uniform, None),
+    case("room/grid-16-4-onehot", Start::Uniform, None),
+];
+
+/// Median wall time of `f` over enough repetitions to fill about
+/// `budget` seconds (at least one, at most nine).
+fn time<T>(budget: f64, mut f: impl FnMut() -> Result<T>) -> Result<(f64, T)> {
+    let mut times = Vec::new();
+    let mut out;
+    let started = Instant::now();
+    loop {
+        let t = Instant::now();
+        out = f()?;
+        times.push(t.elapsed().as_secs_f64());
+        if started.elapsed().as_secs_f64() >= budget || times.len() == 9 {
+            break;
+        }
+    }
+    times.sort_by(f64::total_cmp);
+    Ok((times[times.len() / 2], out))
+}
+
+/// Bytes one adjoint gradient must move at the least, by the layout of
+/// [`rlsp::inference::adjoint`]: every table entry read or written once per
+/// use, a gathered value counted as 8 bytes. Pass 1 reads each transition's
+/// index, probabilities and the successor's (V, ln beta) and writes
+/// (V, ln beta); pass 2 reads the same again when it recomputes the
+/// policy (or the stored policy rows), writes the per-pair flows, then
+/// gathers them over the predecessors and updates five vectors.
+fn bytes_touched(mdp: &TabularMdp, horizon: usize) -> f64 {
+    let n = mdp.n_states() as f64;
+    let m = (mdp.n_states() * mdp.n_actions()) as f64;
+    let nnz = mdp.n_transitions() as f64;
+    let (per_transition, flow_width) = if mdp.is_deterministic() {
+        (4.0 + 16.0, 2.0)
+    } else {
+        (4.0 + 16.0 + 16.0, 3.0)
+    };
+    let stored = 3 * horizon * mdp.n_states() * mdp.n_actions() <= adjoint::STORED_POLICY_ENTRIES;
+    let pass1 = nnz * per_transition + 16.0 * n + if stored { 24.0 * m } else { 0.0 };
+    let policy = if stored {
+        24.0 * m
+    } else {
+        nnz * per_transition
+    };
+    let pass2 = policy + 8.0 * flow_width * m + nnz * (per_transition + 8.0) + 48.0 * n;
+    horizon as f64 * (pass1 + pass2)
+}
+
+/// Streaming copy bandwidth (bytes read plus written per second) over
+/// 256 MiB buffers, best of five.
+fn stream_bandwidth() -> f64 {
+    let len = (256 << 20) / 8;
+    let src: Vec<f64> = (0..len).map(|i| i as f64).collect();
+    let mut dst = vec![0.0; len];
+    let mut best = f64::INFINITY;
+    for _ in 0..5 {
+        let t = Instant::now();
+        dst.copy_from_slice(&src);
+        best = best.min(t.elapsed().as_secs_f64());
+        std::hint::black_box(&mut dst);
+    }
+    2.0 * (len * 8) as f64 / best
+}
+
+fn relative_difference(a: &[f64], b: &[f64]) -> f64 {
+    let scale = a.iter().chain(b).fold(1e-300_f64, |m, x| m.max(x.abs()));
+    a.iter()
+        .zip(b)
+        .map(|(x, y)| (x - y).abs() / scale)
+        .fold(0.0, f64::max)
+}
+
+/// `rlsp bench`
+pub fn bench(quick: bool, with_dp: bool, json_out: bool) -> Result<()> {
+    let stream = stream_bandwidth();
+    let threads = rayon::current_num_threads();
+    let mut rows = Vec::new();
+    for c in if quick { QUICK } else { CASES } {
+        let before = alloc::live();
+        let t = Instant::now();
+        let problem = Problem::by_name(c.problem)?;
+        let build = t.elapsed().as_secs_f64();
+        let mdp = problem.mdp();
+        let horizon = c.horizon.unwrap_or(problem.horizon);
+        let initial = match c.start {
+            Start::Known => Initial::Known(problem.initial_state),
+            Start::Uniform => Initial::Uniform,
+        };
+        let t = Instant::now();
+        let ip = InferenceProblem::new(
+            mdp,
+            problem.observed_state,
+            &initial,
+            horizon,
+            1.0,
+            Prior::None,
+        )?;
+        let setup = t.elapsed().as_secs_f64();
+        let theta = &problem.theta_true;
+        alloc::reset_peak();
+        let (adjoint_s, adjoint) = time(1.0, || {
+            Ok(ip.log_likelihood_gradient(theta, GradientAlgorithm::Adjoint)?)
+        })?;
+        let peak = alloc::peak().saturating_sub(before);
+        let dp_fits = horizon * mdp.n_states() * mdp.n_actions() <= MAX_POLICY_ENTRIES;
+        let dp = if with_dp && dp_fits {
+            let (s, g) = time(0.0, || {
+                Ok(ip.log_likelihood_gradient(theta, GradientAlgorithm::Dp)?)
+            })?;
+            Some((s, relative_difference(&g.gradient, &adjoint.gradient)))
+        } else {
+            None
+        };
+        let bytes = bytes_touched(ip.active_mdp(), horizon);
+        rows.push(json!({
+            "problem": c.problem,
+            "start": match c.start { Start::Known => "known", Start::Uniform => "uniform" },
+            "states": mdp.n_states(),
+            "active_states": ip.n_active_states(),
+            "actions": mdp.n_actions(),
+            "features": mdp.n_features(),
+            "horizon": horizon,
+            "build_seconds": build,
+            "setup_seconds": setup,
+            "adjoint_seconds": adjoint_s,
+            "dp_seconds": dp.map(|d| d.0),
+            "dp_relative_difference": dp.map(|d| d.1),
+            "peak_heap_bytes": peak,
+            "bytes_touched": bytes,
+            "bandwidth_bytes_per_second": bytes / adjoint_s,
+            "stream_fraction": bytes / adjoint_s / stream,
+            "log_likelihood": adjoint.log_likelihood,
+        }));
+    }
+    if json_out {
+        return crate::commands::print_json(&json!({
+            "threads": threads,
+            "stream_bytes_per_second": stream,
+            "rows": rows,
+        }));
+    }
+    println!(
+        "streaming copy: {:.1} GB/s; {threads} threads; theta = theta_true; times are medians",
+        stream / 1e9
+    );
+    println!(
+        "{:<22} {:<7} {:>9} {:>9} {:>2} {:>5} {:>5} {:>8} {:>10} {:>10} {:>8} {:>8} {:>7} {:>6}",
+        "problem",
+        "start",
+        "|S|",
+        "active",
+        "A",
+        "F",
+        "H",
+        "build s",
+        "adjoint s",
+        "dp s",
+        "dp/adj",
+        "peak MB",
+        "GB/s",
+        "stream"
+    );
+    for r in &rows {
+        let dp = r["dp_seconds"].as_f64();
+        println!(
+            "{:<22} {:<7} {:>9} {:>9} {:>2} {:>5} {:>5} {:>8.3} {:>10.5} {:>10} {:>8} {:>8.1} {:>7.2} {:>5.0}%",
+            r["problem"].as_str().unwrap_or_default(),
+            r["start"].as_str().unwrap_or_default(),
+            r["states"].as_u64().unwrap_or_default(),
+            r["active_states"].as_u64().unwrap_or_default(),
+            r["actions"].as_u64().unwrap_or_default(),
+            r["features"].as_u64().unwrap_or_default(),
+            r["horizon"].as_u64().unwrap_or_default(),
+            r["build_seconds"].as_f64().unwrap_or_default(),
+            r["adjoint_seconds"].as_f64().unwrap_or_default(),
+            dp.map_or("-".into(), |d| format!("{d:.4}")),
+            dp.map_or("-".into(), |d| format!(
+                "{:.0}x",
+                d / r["adjoint_seconds"].as_f64().unwrap_or(1.0)
+            )),
+            r["peak_heap_bytes"].as_f64().unwrap_or_default() / 1e6,
+            r["bandwidth_bytes_per_second"].as_f64().unwrap_or_default() / 1e9,
+            100.0 * r["stream_fraction"].as_f64().unwrap_or_default(),
+        );
+    }
+    if let Some(worst) = rows
+        .iter()
+        .filter_map(|r| r["dp_relative_difference"].as_f64())
+        .reduce(f64::max)
+    {
+        println!("largest adjoint-vs-dp difference (relative to the largest entry): {worst:.1e}");
+    }
+    Ok(())
+}
