@@ -71,6 +71,16 @@ pub fn problems(json: bool) -> Result<()> {
             }
         );
     }
+    println!();
+    println!("Generated families (any command takes these names too):");
+    println!("  room/grid-<N>-<K>          N x N room (5 <= N <= 4096), K vases (K <= 20), one on");
+    println!(
+        "                             Alice's path; H_A 20; room/grid-64-8 has 1,047,552 states"
+    );
+    println!("  room/grid-<N>-<K>-onehot   the same with one agent_at(x,y) feature per cell (F = N^2 + 4)");
+    println!("  apples/grid-<N>-<K>        N x N orchard (4 <= N <= 256), K trees (1 <= K <= 10),");
+    println!("                             one basket; H_A 10");
+    println!("Placement rules: `cargo doc --open -p rlsp`, module `families`.");
     Ok(())
 }
 

@@ -319,3 +319,30 @@ fn usage_errors_exit_non_zero() {
         assert!(help.contains(cmd), "--help mentions {cmd}");
     }
 }
+
+#[test]
+fn families_work_by_name_in_every_command() {
+    let text = String::from_utf8(rlsp(&["problems"]).stdout).unwrap();
+    assert!(text.contains("room/grid-<N>-<K>-onehot") && text.contains("apples/grid-<N>-<K>"));
+    let out = rlsp(&["show", "room/grid-8-2"]);
+    assert!(out.status.success());
+    let v = json(&["infer", "room/grid-8-2-onehot", "--steps", "3", "--json"]);
+    assert_eq!(v["theta"].as_array().unwrap().len(), 68);
+    let err = fails(&["show", "room/grid-4-2"]);
+    assert!(err.contains("N must be in 5..=4096, got 4"), "{err}");
+    let err = fails(&["show", "room/nope"]);
+    assert!(err.contains("room/grid-<N>-<K>[-onehot]"), "{err}");
+}
+
+#[test]
+fn bench_prints_its_table() {
+    let v = json(&["bench", "--quick", "--json"]);
+    let rows = v["rows"].as_array().unwrap();
+    assert_eq!(rows.len(), 3);
+    for r in rows {
+        assert!(r["adjoint_seconds"].as_f64().unwrap() > 0.0);
+        assert!(r["dp_relative_difference"].as_f64().unwrap() < 1e-8, "{r}");
+        assert!(r["peak_heap_bytes"].as_u64().unwrap() > 0);
+    }
+    assert!(v["stream_bytes_per_second"].as_f64().unwrap() > 1e8);
+}

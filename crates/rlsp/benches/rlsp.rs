@@ -1,4 +1,5 @@
 //! `cargo bench -p rlsp`: one gradient per paper problem (both algorithms),
+//! the scalable families (building the MDP and one adjoint gradient),
 //! relative reachability on the largest problems, and the whole Table 1.
 
 use criterion::{criterion_group, criterion_main, BenchmarkId, Criterion};
@@ -37,6 +38,38 @@ fn gradients(c: &mut Criterion) {
     group.finish();
 }
 
+fn families(c: &mut Criterion) {
+    let mut group = c.benchmark_group("family");
+    group.sample_size(10);
+    group.bench_function("room/grid-64-8/build", |b| {
+        b.iter(|| Problem::by_name("room/grid-64-8").unwrap())
+    });
+    for name in ["room/grid-64-8", "room/grid-32-6-onehot", "apples/grid-8-4"] {
+        let p = Problem::by_name(name).unwrap();
+        for (label, initial) in [
+            ("known", Initial::Known(p.initial_state)),
+            ("uniform", Initial::Uniform),
+        ] {
+            let ip = InferenceProblem::new(
+                p.mdp(),
+                p.observed_state,
+                &initial,
+                p.horizon,
+                1.0,
+                Prior::None,
+            )
+            .unwrap();
+            group.bench_function(format!("{name}/{label}/adjoint"), |b| {
+                b.iter(|| {
+                    ip.log_likelihood_gradient(&p.theta_true, GradientAlgorithm::Adjoint)
+                        .unwrap()
+                })
+            });
+        }
+    }
+    group.finish();
+}
+
 fn reachability(c: &mut Criterion) {
     let mut group = c.benchmark_group("relative_reachability");
     group.sample_size(10);
@@ -58,5 +91,5 @@ fn table1(c: &mut Criterion) {
     group.finish();
 }
 
-criterion_group!(benches, gradients, reachability, table1);
+criterion_group!(benches, gradients, families, reachability, table1);
 criterion_main!(benches);

@@ -47,6 +47,16 @@ const CHUNKS: usize = 16;
 /// support. Deterministic MDPs have 0/1 coverage and use bit sets. Memory is
 /// O(|S| (|support| + block)); time O(h nnz(P) |columns|), with all-zero
 /// rows skipped.
+///
+/// # Where it stops being usable
+/// The cost grows with the state count times the number of columns the
+/// baselines reach in `h` steps, and that number grows with the state count
+/// too. Measured (release build, 2 cores, h = 20): `apples/default` (7,744
+/// states, stochastic) 0.35 s; `apples/grid-8-4` (83,072 states, up to 16
+/// outcomes per pair) 53 s; `room/grid-64-8` (a million states, but
+/// deterministic, so 64 columns per machine word) 2 s. Stochastic problems
+/// beyond about 10^5 states are impractical; RLSP's gradient on them takes
+/// well under a second.
 pub fn relative_reachability(mdp: &TabularMdp, start: usize, h: usize) -> Vec<f64> {
     let n = mdp.n_states();
     let baselines = inaction_baselines(mdp, start, h);

@@ -297,14 +297,11 @@ fn backward_pass(setup: &Setup<'_>, keep: Keep) -> std::result::Result<Backward,
     let slot = |t: usize| if all { t } else { t % 2 };
     let mut values = vec![0.0; kept * n * 2];
     let mut shifts = vec![0.0; kept];
-    let mut policy = vec![
-        0.0;
-        if keep == Keep::Policy {
-            h * n * width
-        } else {
-            n * width
-        }
-    ];
+    let mut policy = if keep == Keep::Policy {
+        vec![0.0; h * n * width]
+    } else {
+        Vec::new()
+    };
     {
         let last = &mut values[slot(h) * 2 * n..(slot(h) + 1) * 2 * n];
         for s in 0..n {
