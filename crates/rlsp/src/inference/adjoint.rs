@@ -81,6 +81,13 @@ impl Layers {
         for t in 0..horizon {
             let (head, tail) = bits.split_at_mut((t + 1) * words);
             let (cur, next) = (&head[t * words..], &mut tail[..words]);
+            // Layer t + 1 is a function of layer t alone, so once a layer
+            // repeats (a uniform start: every state, then the MDP's image
+            // each step) the rest are copies.
+            if t > 0 && cur == &head[(t - 1) * words..t * words] {
+                next.copy_from_slice(cur);
+                continue;
+            }
             for s in 0..n {
                 if cur[s / 64] >> (s % 64) & 1 == 1 {
                     for a in 0..mdp.n_actions() {
@@ -225,12 +232,20 @@ fn backup(
     let (rho, to_go) = rest.split_at_mut(na);
     let v_next = |s2: usize| next.values[2 * s2] - next.shift;
     let lb_next = |s2: usize| next.values[2 * s2 + 1];
-    for a in 0..na {
-        let succ = mdp.successors(s, a);
-        // Q_t(s,a) = r(s) + sum_s' P(s'|s,a) V_{t+1}(s')
-        q[a] = reward + succ.iter().map(|(s2, p)| p * v_next(s2)).sum::<f64>();
-        // ln [P beta_{t+1}](s,a)
-        to_go[a] = log_sum_row(succ, |s2, lp| lp + lb_next(s2));
+    if let Some(table) = mdp.deterministic_successors() {
+        // The same numbers as the general loop below, without its rows.
+        for (a, &s2) in table[s * na..(s + 1) * na].iter().enumerate() {
+            q[a] = reward + v_next(s2 as usize);
+            to_go[a] = lb_next(s2 as usize);
+        }
+    } else {
+        for a in 0..na {
+            let succ = mdp.successors(s, a);
+            // Q_t(s,a) = r(s) + sum_s' P(s'|s,a) V_{t+1}(s')
+            q[a] = reward + succ.iter().map(|(s2, p)| p * v_next(s2)).sum::<f64>();
+            // ln [P beta_{t+1}](s,a)
+            to_go[a] = log_sum_row(succ, |s2, lp| lp + lb_next(s2));
+        }
     }
     // V_t(s) = tau ln sum_a exp(Q_t(s,a) / tau); pi_t = exp((Q_t - V_t) / tau)
     let max = q.iter().copied().fold(f64::NEG_INFINITY, f64::max);
