@@ -1,13 +1,20 @@
 //! The subcommands: each turns flags into library calls and prints the result.
 
 use crate::parse;
-use crate::{AlgorithmArg, CombineArg, InferArgs, InitArg, MethodArg, PriorArg, Start};
+use crate::{
+    AlgorithmArg, CombineArg, InferArgs, InferenceArg, InitArg, MethodArg, PriorArg, Start,
+};
 use anyhow::{Context, Result};
 use rand::SeedableRng;
-use rlsp::evaluation::{self, Combination, EvaluationParams, Method, PriorFamily, RlspParams};
-use rlsp::inference::{GradientAlgorithm, Init};
+use rlsp::evaluation::{
+    self, Combination, EvaluationParams, Inference, Method, PriorFamily, RlspParams,
+    SOFT_TEMPERATURES,
+};
+use rlsp::inference::{GradientAlgorithm, Init, MetropolisHastings, MAX_SAMPLES};
 use rlsp::planning::{rollout, MAX_HORIZON};
-use rlsp::{GradientAscentParams, InferenceProblem, Initial, Prior, Problem};
+use rlsp::{
+    GradientAscentParams, InferenceProblem, Initial, MetropolisHastingsParams, Prior, Problem,
+};
 use serde_json::json;
 
 fn load(name: &str) -> Result<Problem> {
@@ -198,10 +205,42 @@ pub fn gradient(
 fn rlsp_params(
     p: &Problem,
     args: &InferArgs,
+    inference: InferenceArg,
     combine: CombineArg,
     weight: f64,
 ) -> Result<RlspParams> {
     let seed = parse::count("--seed", &args.seed, u64::MAX as usize)? as u64;
+    let inference = match inference {
+        InferenceArg::GradientAscent => Inference::GradientAscent(GradientAscentParams {
+            learning_rate: parse::positive("--lr", &args.lr)?,
+            max_steps: parse::count("--steps", &args.steps, 1_000_000)?,
+            init: match args.init {
+                InitArg::Zero => Init::Zero,
+                InitArg::Random => Init::Random { seed },
+            },
+            ..GradientAscentParams::default()
+        }),
+        InferenceArg::Sampling => {
+            let samples = parse::count("--samples", &args.samples, MAX_SAMPLES)?;
+            let burn_in = parse::count("--burn-in", &args.burn_in, MAX_SAMPLES)?;
+            if samples == 0 {
+                anyhow::bail!("--samples must be at least 1, got 0");
+            }
+            if burn_in >= samples {
+                anyhow::bail!(
+                    "--burn-in must be less than --samples ({samples}) so that some samples are kept, got {burn_in}"
+                );
+            }
+            let params = MetropolisHastingsParams {
+                samples,
+                burn_in,
+                step_size: parse::positive("--step-size", &args.step_size)?,
+                seed,
+            };
+            MetropolisHastings::new(params)?;
+            Inference::Sampling(params)
+        }
+    };
     Ok(RlspParams {
         initial: Some(initial(p, args.start)),
         horizon: Some(horizon(p, args.horizon.as_deref())?),
@@ -216,65 +255,125 @@ fn rlsp_params(
             CombineArg::Additive => Combination::Additive { weight },
             CombineArg::Bayesian => Combination::Bayesian,
         },
-        ascent: GradientAscentParams {
-            learning_rate: parse::positive("--lr", &args.lr)?,
-            max_steps: parse::count("--steps", &args.steps, 1_000_000)?,
-            init: match args.init {
-                InitArg::Zero => Init::Zero,
-                InitArg::Random => Init::Random { seed },
-            },
-            ..GradientAscentParams::default()
-        },
+        inference,
     })
 }
 
 /// `rlsp infer`
-pub fn infer(name: &str, args: &InferArgs, combine: CombineArg, json: bool) -> Result<()> {
-    let p = load(name)?;
-    let mdp = p.mdp();
-    let params = rlsp_params(&p, args, combine, 1.0)?;
-    let h = params.horizon.unwrap_or(p.horizon);
-    let result = evaluation::infer(&p, &params)?;
-    let converged = result.termination == rlsp::inference::Termination::Converged;
-    if json {
-        return print_json(&json!({
-            "problem": name,
-            "theta": result.theta,
-            "feature_names": mdp.feature_names(),
-            "log_likelihood": result.log_likelihood,
-            "steps": result.trace.len(),
-            "converged": converged,
-        }));
-    }
-    println!(
-        "{name}, H_A = {h}: {} steps ({}), log p(s_0 | theta) = {:.6}",
-        result.trace.len(),
-        if converged { "converged" } else { "step limit" },
-        result.log_likelihood
-    );
-    println!(
-        "theta_Alice:\n{}",
-        named(mdp.feature_names(), &result.theta)
-    );
-    Ok(())
-}
-
-/// `rlsp evaluate`
-pub fn evaluate(
+pub fn infer(
     name: &str,
-    method: MethodArg,
-    combine: CombineArg,
-    weight: Option<&str>,
+    method: InferenceArg,
     args: &InferArgs,
-    rollout_seed: &str,
+    combine: CombineArg,
     json: bool,
 ) -> Result<()> {
     let p = load(name)?;
     let mdp = p.mdp();
-    let weight = |default: f64| -> Result<f64> {
-        weight.map_or(Ok(default), |w| parse::finite("--weight", w))
+    let params = rlsp_params(&p, args, method, combine, 1.0)?;
+    let h = params.horizon.unwrap_or(p.horizon);
+    let outcome = evaluation::infer(&p, &params)?;
+    let names = mdp.feature_names();
+    if let Some(result) = &outcome.ascent {
+        let converged = result.termination == rlsp::inference::Termination::Converged;
+        if json {
+            return print_json(&json!({
+                "problem": name,
+                "method": "gradient-ascent",
+                "theta": result.theta,
+                "feature_names": names,
+                "log_likelihood": result.log_likelihood,
+                "steps": result.trace.len(),
+                "converged": converged,
+            }));
+        }
+        println!(
+            "{name}, H_A = {h}: {} steps ({}), log p(s_0 | theta) = {:.6}",
+            result.trace.len(),
+            if converged { "converged" } else { "step limit" },
+            result.log_likelihood
+        );
+        println!("theta_Alice:\n{}", named(names, &result.theta));
+        return Ok(());
+    }
+    let samples = outcome
+        .samples
+        .as_ref()
+        .context("the sampler returned no samples")?;
+    let Inference::Sampling(mh) = params.inference else {
+        anyhow::bail!("internal: sampling outcome without sampling parameters");
     };
-    let method = match method {
+    let (mean, std, ess) = (
+        samples.mean(),
+        samples.std(),
+        samples.effective_sample_size(),
+    );
+    let log_likelihood = evaluation::posterior(&p, &params)?.log_likelihood(&mean)?;
+    if json {
+        return print_json(&json!({
+            "problem": name,
+            "method": "sampling",
+            "theta": mean,
+            "std": std,
+            "ess": ess,
+            "acceptance_rate": samples.acceptance_rate(),
+            "samples": mh.samples,
+            "burn_in": mh.burn_in,
+            "kept": samples.n_samples(),
+            "step_size": mh.step_size,
+            "seed": mh.seed,
+            "feature_names": names,
+            "log_likelihood": log_likelihood,
+        }));
+    }
+    println!(
+        "{name}, H_A = {h}: Metropolis-Hastings, {} samples ({} burn-in), step size {}, seed {}",
+        mh.samples, mh.burn_in, mh.step_size, mh.seed
+    );
+    println!(
+        "acceptance rate {:.4} (all proposals, burn-in included); log p(s_0 | mean) = {:.6}",
+        samples.acceptance_rate(),
+        log_likelihood
+    );
+    println!(
+        "theta_Alice = posterior mean over {} samples:",
+        samples.n_samples()
+    );
+    println!(
+        "  {:<16} {:>9} {:>9} {:>9}",
+        "feature", "mean", "std", "ESS"
+    );
+    for (i, n) in names.iter().enumerate() {
+        println!("  {n:<16} {:>9.4} {:>9.4} {:>9.1}", mean[i], std[i], ess[i]);
+    }
+    Ok(())
+}
+
+/// The flags of `rlsp evaluate` beyond the inference ones.
+pub struct EvaluateArgs<'a> {
+    /// The method choosing the robot's reward.
+    pub method: MethodArg,
+    /// RLSP's combination.
+    pub combine: CombineArg,
+    /// `--weight`, if given.
+    pub weight: Option<&'a str>,
+    /// RLSP's inference.
+    pub inference: InferenceArg,
+    /// `--robot-temperature`.
+    pub robot_temperature: &'a str,
+    /// `--rollout-seed`.
+    pub rollout_seed: &'a str,
+}
+
+/// `rlsp evaluate`
+pub fn evaluate(name: &str, e_args: EvaluateArgs<'_>, args: &InferArgs, json: bool) -> Result<()> {
+    let p = load(name)?;
+    let mdp = p.mdp();
+    let weight = |default: f64| -> Result<f64> {
+        e_args
+            .weight
+            .map_or(Ok(default), |w| parse::finite("--weight", w))
+    };
+    let method = match e_args.method {
         MethodArg::Spec => Method::Spec,
         MethodArg::Deviation => Method::Deviation {
             weight: weight(0.5)?,
@@ -282,23 +381,47 @@ pub fn evaluate(
         MethodArg::Reachability => Method::Reachability {
             weight: weight(1.0)?,
         },
-        MethodArg::Rlsp => Method::Rlsp(rlsp_params(&p, args, combine, weight(1.0)?)?),
+        MethodArg::Rlsp => Method::Rlsp(rlsp_params(
+            &p,
+            args,
+            e_args.inference,
+            e_args.combine,
+            weight(1.0)?,
+        )?),
     };
-    let seed = parse::count("--rollout-seed", rollout_seed, u64::MAX as usize)? as u64;
-    let e = evaluation::evaluate(&p, &method, &EvaluationParams::default())?;
+    let seed = parse::count("--rollout-seed", e_args.rollout_seed, u64::MAX as usize)? as u64;
+    let temperatures = parse::temperatures(
+        "--robot-temperature",
+        e_args.robot_temperature,
+        &SOFT_TEMPERATURES,
+    )?;
+    let evaluations = evaluation::evaluate_temperatures(
+        &p,
+        &method,
+        &EvaluationParams::default(),
+        &temperatures,
+    )?;
+    if evaluations.len() > 1 {
+        return evaluate_sweep(name, &p, &evaluations, &temperatures, json);
+    }
+    let e = &evaluations[0];
+    let temperature = temperatures[0];
     let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(seed);
     let trajectory = rollout(mdp, &e.policy, p.observed_state, &mut rng)
         .context("rolling out the robot's policy")?;
     let actions = p.world.action_names();
+    let inference = e.reward.inference.as_ref();
     if json {
         return print_json(&json!({
             "problem": name,
             "method": e.method,
+            "robot_temperature": temperature,
             "score": e.score,
             "achieved": e.achieved,
             "best": e.best,
             "theta": e.reward.theta,
-            "theta_alice": e.reward.inference.as_ref().map(|r| &r.theta),
+            "theta_alice": inference.map(|r| &r.theta),
+            "acceptance_rate": inference.and_then(|r| r.samples.as_ref()).map(|s| s.acceptance_rate()),
             "feature_names": mdp.feature_names(),
             "trajectory": {
                 "states": trajectory.states,
@@ -306,8 +429,13 @@ pub fn evaluate(
             },
         }));
     }
+    let soft = if temperature > 0.0 {
+        format!(", robot temperature {temperature}")
+    } else {
+        String::new()
+    };
     println!(
-        "{name}, method {}: score {:.3} (true return {:.3} of {:.3}, living reward included)",
+        "{name}, method {}{soft}: score {:.3} (true return {:.3} of {:.3}, living reward included)",
         e.method, e.score, e.achieved, e.best
     );
     let penalty = match &method {
@@ -319,10 +447,18 @@ pub fn evaluate(
         "reward: theta . f(s){penalty}, theta =\n{}",
         named(mdp.feature_names(), &e.reward.theta)
     );
-    if let Some(inf) = &e.reward.inference {
+    if let Some(inf) = inference {
+        let how = match (&inf.ascent, &inf.samples) {
+            (Some(a), _) => format!("{} steps", a.trace.len()),
+            (None, Some(s)) => format!(
+                "posterior mean of {} samples, acceptance rate {:.4}",
+                s.n_samples(),
+                s.acceptance_rate()
+            ),
+            (None, None) => String::new(),
+        };
         println!(
-            "theta_Alice ({} steps):\n{}",
-            inf.trace.len(),
+            "theta_Alice ({how}):\n{}",
             named(mdp.feature_names(), &inf.theta)
         );
     }
@@ -344,6 +480,49 @@ pub fn evaluate(
         })
         .collect();
     print!("{}", side_by_side(&blocks, 5));
+    Ok(())
+}
+
+/// `rlsp evaluate` at several robot temperatures: one score per line.
+fn evaluate_sweep(
+    name: &str,
+    p: &Problem,
+    evaluations: &[evaluation::Evaluation],
+    temperatures: &[f64],
+    json: bool,
+) -> Result<()> {
+    let e0 = &evaluations[0];
+    if json {
+        let scores: Vec<_> = evaluations
+            .iter()
+            .zip(temperatures)
+            .map(|(e, t)| {
+                json!({"robot_temperature": t, "score": e.score, "achieved": e.achieved, "best": e.best})
+            })
+            .collect();
+        return print_json(&json!({
+            "problem": name,
+            "method": e0.method,
+            "scores": scores,
+            "theta": e0.reward.theta,
+            "theta_alice": e0.reward.inference.as_ref().map(|r| &r.theta),
+            "feature_names": p.mdp().feature_names(),
+        }));
+    }
+    println!(
+        "{name}, method {}: score by robot temperature (the theta_true policy plans at the same temperature)",
+        e0.method
+    );
+    println!(
+        "{:>11} {:>7} {:>9} {:>9}",
+        "temperature", "score", "achieved", "best"
+    );
+    for (e, t) in evaluations.iter().zip(temperatures) {
+        println!(
+            "{:>11} {:>7.3} {:>9.3} {:>9.3}",
+            t, e.score, e.achieved, e.best
+        );
+    }
     Ok(())
 }
 

@@ -66,6 +66,15 @@ pub enum MethodArg {
     Rlsp,
 }
 
+/// How RLSP explores the posterior over theta_Alice.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
+pub enum InferenceArg {
+    /// The posterior mode by gradient ascent (the paper's Table 1).
+    GradientAscent,
+    /// The posterior mean of a Metropolis-Hastings chain (Appendix C).
+    Sampling,
+}
+
 /// How RLSP's reward is combined with theta_spec.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
 pub enum CombineArg {
@@ -87,7 +96,7 @@ pub struct InferArgs {
     /// Starting theta of gradient ascent.
     #[arg(long, value_enum, default_value = "random")]
     pub init: InitArg,
-    /// Seed of the random start.
+    /// Seed of the random start, and of the sampler's chain.
     #[arg(
         long,
         default_value = "0",
@@ -130,6 +139,30 @@ pub struct InferArgs {
         value_name = "TAU"
     )]
     pub temperature: String,
+    /// Sampling: proposals, burn-in included (one sample per proposal).
+    #[arg(
+        long,
+        default_value = "10000",
+        allow_hyphen_values = true,
+        value_name = "N"
+    )]
+    pub samples: String,
+    /// Sampling: leading samples discarded.
+    #[arg(
+        long,
+        default_value = "1000",
+        allow_hyphen_values = true,
+        value_name = "N"
+    )]
+    pub burn_in: String,
+    /// Sampling: standard deviation of the random-walk move per coordinate.
+    #[arg(
+        long,
+        default_value = "0.01",
+        allow_hyphen_values = true,
+        value_name = "S"
+    )]
+    pub step_size: String,
 }
 
 #[derive(Subcommand, Debug)]
@@ -173,10 +206,14 @@ enum Command {
         #[arg(long)]
         json: bool,
     },
-    /// Infer theta_Alice from s_0 by gradient ascent on the log posterior.
+    /// Infer theta_Alice from s_0: gradient ascent on the log posterior, or
+    /// Metropolis-Hastings sampling of it.
     Infer {
         /// Problem name (see `rlsp problems`).
         problem: String,
+        /// Posterior mode (gradient ascent) or posterior mean (sampling).
+        #[arg(long, value_enum, default_value = "gradient-ascent")]
+        method: InferenceArg,
         #[command(flatten)]
         args: InferArgs,
         /// Centre the Gaussian prior at theta_spec (Bayesian combination).
@@ -199,6 +236,20 @@ enum Command {
         /// Penalty weight (deviation 0.5, reachability 1) or RLSP's lambda (1).
         #[arg(long, allow_hyphen_values = true, value_name = "W")]
         weight: Option<String>,
+        /// RLSP's inference: posterior mode (gradient ascent) or posterior
+        /// mean (sampling).
+        #[arg(long, value_enum, default_value = "gradient-ascent")]
+        inference: InferenceArg,
+        /// The robot's planning temperature (0 = hard), a comma-separated
+        /// list, or `sweep` for 0,0.1,0.5,1,5,10; the reference policy for
+        /// theta_true plans at the same temperature.
+        #[arg(
+            long,
+            default_value = "0",
+            allow_hyphen_values = true,
+            value_name = "T|T1,T2,..|sweep"
+        )]
+        robot_temperature: String,
         #[command(flatten)]
         args: InferArgs,
         /// Seed of the drawn rollout (stochastic problems).
@@ -253,25 +304,32 @@ fn main() -> ExitCode {
         ),
         Command::Infer {
             problem,
+            method,
             args,
             combine,
             json,
-        } => commands::infer(&problem, &args, combine, json),
+        } => commands::infer(&problem, method, &args, combine, json),
         Command::Evaluate {
             problem,
             method,
             combine,
             weight,
+            inference,
+            robot_temperature,
             args,
             rollout_seed,
             json,
         } => commands::evaluate(
             &problem,
-            method,
-            combine,
-            weight.as_deref(),
+            commands::EvaluateArgs {
+                method,
+                combine,
+                weight: weight.as_deref(),
+                inference,
+                robot_temperature: &robot_temperature,
+                rollout_seed: &rollout_seed,
+            },
             &args,
-            &rollout_seed,
             json,
         ),
         Command::Table1 { json } => commands::table1(json),

@@ -40,6 +40,23 @@ pub fn count(flag: &str, text: &str, max: usize) -> Result<usize> {
     Ok(value)
 }
 
+/// The robot temperatures of `--robot-temperature`: one value, a
+/// comma-separated list, or `sweep` for `sweep` (each at least 0, finite).
+pub fn temperatures(flag: &str, text: &str, sweep: &[f64]) -> Result<Vec<f64>> {
+    if text.trim() == "sweep" {
+        return Ok(sweep.to_vec());
+    }
+    text.split(',')
+        .map(|t| {
+            let value = finite(flag, t)?;
+            if value < 0.0 {
+                bail!("{flag} must be at least 0 (0 is hard planning), got {value}");
+            }
+            Ok(value)
+        })
+        .collect()
+}
+
 /// A comma-separated theta with one finite entry per feature.
 pub fn theta(text: &str, names: &[String]) -> Result<Vec<f64>> {
     let parts: Vec<&str> = text.split(',').collect();
@@ -93,6 +110,23 @@ mod tests {
             .to_string()
             .contains("at most 100"));
         assert!(count("--steps", "1.5", 100).is_err());
+    }
+
+    #[test]
+    fn temperature_lists() {
+        let sweep = [0.0, 0.1];
+        assert_eq!(temperatures("--t", "sweep", &sweep).unwrap(), sweep);
+        assert_eq!(temperatures("--t", "0.5", &sweep).unwrap(), [0.5]);
+        assert_eq!(
+            temperatures("--t", "0, 1,5", &sweep).unwrap(),
+            [0.0, 1.0, 5.0]
+        );
+        assert!(temperatures("--t", "-1", &sweep)
+            .unwrap_err()
+            .to_string()
+            .contains("at least 0"));
+        assert!(temperatures("--t", "1,inf", &sweep).is_err());
+        assert!(temperatures("--t", "1,,2", &sweep).is_err());
     }
 
     #[test]

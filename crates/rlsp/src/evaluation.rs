@@ -3,7 +3,8 @@
 
 use crate::error::{finite, Result, RlspError};
 use crate::inference::{
-    GradientAscent, GradientAscentParams, InferenceProblem, InferenceResult, Initial, Prior,
+    GradientAscent, GradientAscentParams, InferenceProblem, InferenceResult, Initial,
+    MetropolisHastings, MetropolisHastingsParams, PosteriorSamples, Prior,
 };
 use crate::mdp::TabularMdp;
 use crate::penalties::{feature_deviation, relative_reachability};
@@ -17,9 +18,15 @@ pub struct EvaluationParams {
     pub horizon_states: usize,
     /// Living reward added per state (1).
     pub living_reward: f64,
-    /// Planning temperature; 0 is hard value iteration.
+    /// The robot's planning temperature; 0 is hard value iteration (the
+    /// paper's Table 1). A positive value is PAPER.md section 6's soft
+    /// evaluation: both the method's policy and the reference policy for
+    /// theta_true are soft at this temperature.
     pub temperature: f64,
 }
+
+/// The robot temperatures of the paper's soft evaluation (Appendix D).
+pub const SOFT_TEMPERATURES: [f64; 6] = [0.0, 0.1, 0.5, 1.0, 5.0, 10.0];
 
 impl Default for EvaluationParams {
     fn default() -> Self {
@@ -41,6 +48,16 @@ impl EvaluationParams {
             });
         }
         finite("living reward", self.living_reward)?;
+        finite("robot temperature", self.temperature)?;
+        if self.temperature < 0.0
+            || (self.temperature > 0.0 && !(1.0 / self.temperature).is_finite())
+        {
+            return Err(RlspError::OutOfRange {
+                what: "robot temperature",
+                bound: "0 (hard) or positive (and at least 1e-300)".into(),
+                value: self.temperature,
+            });
+        }
         Ok(())
     }
 
@@ -74,6 +91,34 @@ pub enum PriorFamily {
     None,
 }
 
+/// How RLSP turns the posterior over theta_Alice into one theta.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum Inference {
+    /// The posterior mode, by gradient ascent (the paper's Table 1).
+    GradientAscent(GradientAscentParams),
+    /// The posterior mean of a Metropolis-Hastings chain (PAPER.md section 4,
+    /// the paper's Appendix C).
+    Sampling(MetropolisHastingsParams),
+}
+
+impl Default for Inference {
+    fn default() -> Self {
+        Inference::GradientAscent(GradientAscentParams::default())
+    }
+}
+
+/// What RLSP's inference produced.
+#[derive(Clone, Debug, PartialEq)]
+pub struct InferenceOutcome {
+    /// theta_Alice: the final theta of gradient ascent, or the posterior mean
+    /// of the kept samples.
+    pub theta: Vec<f64>,
+    /// The gradient-ascent run, if that was the method.
+    pub ascent: Option<InferenceResult>,
+    /// The posterior samples, if sampling was the method.
+    pub samples: Option<PosteriorSamples>,
+}
+
 /// Settings of the RLSP method.
 #[derive(Clone, Debug, PartialEq)]
 pub struct RlspParams {
@@ -89,8 +134,8 @@ pub struct RlspParams {
     pub prior_std: f64,
     /// How to combine (additive, lambda = 1).
     pub combination: Combination,
-    /// The optimiser.
-    pub ascent: GradientAscentParams,
+    /// Gradient ascent (the paper's defaults) or sampling.
+    pub inference: Inference,
 }
 
 impl Default for RlspParams {
@@ -102,7 +147,7 @@ impl Default for RlspParams {
             prior: PriorFamily::Gaussian,
             prior_std: 0.5,
             combination: Combination::Additive { weight: 1.0 },
-            ascent: GradientAscentParams::default(),
+            inference: Inference::default(),
         }
     }
 }
@@ -156,7 +201,7 @@ pub struct RobotReward {
     /// The full reward, `[t, s]` over the robot's horizon.
     pub per_step: Vec<f64>,
     /// RLSP's inference run, if the method is RLSP.
-    pub inference: Option<InferenceResult>,
+    pub inference: Option<InferenceOutcome>,
 }
 
 /// What an evaluation measured.
@@ -176,11 +221,39 @@ pub struct Evaluation {
     pub score: f64,
 }
 
-/// Runs RLSP on a problem: infers theta_Alice by gradient ascent.
+/// Runs RLSP on a problem: infers theta_Alice by gradient ascent or
+/// sampling, as `params.inference` says.
 ///
 /// # Errors
 /// Any inference error (an unreachable observed state, bad parameters).
-pub fn infer(problem: &Problem, params: &RlspParams) -> Result<InferenceResult> {
+pub fn infer(problem: &Problem, params: &RlspParams) -> Result<InferenceOutcome> {
+    let inference = posterior(problem, params)?;
+    Ok(match params.inference {
+        Inference::GradientAscent(a) => {
+            let run = GradientAscent::new(a)?.run(&inference, |_, _| {})?;
+            InferenceOutcome {
+                theta: run.theta.clone(),
+                ascent: Some(run),
+                samples: None,
+            }
+        }
+        Inference::Sampling(m) => {
+            let samples = MetropolisHastings::new(m)?.run(&inference, |_| {})?;
+            InferenceOutcome {
+                theta: samples.mean(),
+                ascent: None,
+                samples: Some(samples),
+            }
+        }
+    })
+}
+
+/// The posterior RLSP explores on a problem: start distribution, horizon,
+/// temperature and prior from `params` (`params.inference` is not used).
+///
+/// # Errors
+/// Bad parameters (see [`InferenceProblem::new`]).
+pub fn posterior<'a>(problem: &'a Problem, params: &RlspParams) -> Result<InferenceProblem<'a>> {
     let mdp = problem.mdp();
     let mean = match params.combination {
         Combination::Additive { .. } => vec![0.0; mdp.n_features()],
@@ -190,7 +263,7 @@ pub fn infer(problem: &Problem, params: &RlspParams) -> Result<InferenceResult> 
         .initial
         .clone()
         .unwrap_or(Initial::Known(problem.initial_state));
-    let inference = InferenceProblem::new(
+    InferenceProblem::new(
         mdp,
         problem.observed_state,
         &initial,
@@ -207,8 +280,7 @@ pub fn infer(problem: &Problem, params: &RlspParams) -> Result<InferenceResult> 
             },
             PriorFamily::None => Prior::None,
         },
-    )?;
-    GradientAscent::new(params.ascent)?.run(&inference, |_, _| {})
+    )
 }
 
 /// The robot's reward for a method.
@@ -264,15 +336,13 @@ pub fn robot_reward(
         }
         Method::Rlsp(rp) => {
             let result = infer(problem, rp)?;
+            let alice = result.theta.clone();
             let theta = match rp.combination {
                 Combination::Additive { weight } => {
                     let w = finite("combination weight", weight)?;
-                    spec.iter()
-                        .zip(&result.theta)
-                        .map(|(s, a)| s + w * a)
-                        .collect()
+                    spec.iter().zip(&alice).map(|(s, a)| s + w * a).collect()
                 }
-                Combination::Bayesian => result.theta.clone(),
+                Combination::Bayesian => alice,
             };
             RobotReward {
                 per_step: stationary(&theta, None)?,
@@ -331,6 +401,55 @@ pub fn evaluate(
     params: &EvaluationParams,
 ) -> Result<Evaluation> {
     let reward = robot_reward(problem, method, params)?;
+    score(problem, method.name(), reward, params)
+}
+
+/// Scores one method at several robot temperatures (the soft evaluation of
+/// PAPER.md section 6), choosing the robot's reward once: RLSP's inference
+/// runs once, not once per temperature. `params.temperature` is replaced by
+/// each of `temperatures` in turn (see [`SOFT_TEMPERATURES`]).
+///
+/// # Errors
+/// As [`evaluate`], and a negative or non-finite temperature.
+///
+/// # Examples
+/// ```
+/// use rlsp::evaluation::{evaluate_temperatures, EvaluationParams, Method, SOFT_TEMPERATURES};
+/// let p = rlsp::Problem::by_name("room/default").unwrap();
+/// let params = EvaluationParams::default();
+/// let e = evaluate_temperatures(&p, &Method::Spec, &params, &SOFT_TEMPERATURES).unwrap();
+/// assert_eq!(e.len(), 6);
+/// assert!((e[0].score - 0.486).abs() < 0.005); // temperature 0 is Table 1's score
+/// ```
+pub fn evaluate_temperatures(
+    problem: &Problem,
+    method: &Method,
+    params: &EvaluationParams,
+    temperatures: &[f64],
+) -> Result<Vec<Evaluation>> {
+    let with = |temperature: f64| EvaluationParams {
+        temperature,
+        ..*params
+    };
+    for &t in temperatures {
+        with(t).check()?;
+    }
+    let reward = robot_reward(problem, method, params)?;
+    temperatures
+        .iter()
+        .map(|&t| score(problem, method.name(), reward.clone(), &with(t)))
+        .collect()
+}
+
+/// Plans with a chosen reward and scores the policy against the one planned
+/// with theta_true at the same temperature.
+fn score(
+    problem: &Problem,
+    method: &'static str,
+    reward: RobotReward,
+    params: &EvaluationParams,
+) -> Result<Evaluation> {
+    params.check()?;
     let mdp = problem.mdp();
     let true_reward = mdp.reward(&problem.theta_true)?;
     let start = problem.observed_state;
@@ -343,7 +462,7 @@ pub fn evaluate(
         params,
     )?;
     Ok(Evaluation {
-        method: method.name(),
+        method,
         reward,
         policy,
         achieved,

@@ -13,8 +13,9 @@
 //! | 3 gradient DP (Appendix B) | [`inference::likelihood::gradient_dp`] |
 //! | 3a forward-backward gradient | [`inference::likelihood::gradient_forward_backward`] |
 //! | 3 gradient ascent, priors | [`GradientAscent`], [`Prior`] |
+//! | 4 MCMC posterior (Appendix C) | [`MetropolisHastings`], [`PosteriorSamples`] |
 //! | 5 baselines and combination | [`penalties`], [`evaluation::Method`] |
-//! | 6 evaluation protocol | [`evaluation::evaluate`] |
+//! | 6 evaluation protocol, soft evaluation | [`evaluation::evaluate`], [`evaluation::EvaluationParams`] |
 //! | 7 environments | [`envs`] |
 //! | 8 the six problems | [`Problem::by_name`] |
 //!
@@ -41,6 +42,9 @@ pub mod table1;
 pub mod testing;
 
 pub use error::{Result, RlspError};
-pub use inference::{GradientAscent, GradientAscentParams, InferenceProblem, Initial, Prior};
+pub use inference::{
+    GradientAscent, GradientAscentParams, InferenceProblem, Initial, MetropolisHastings,
+    MetropolisHastingsParams, PosteriorSamples, Prior,
+};
 pub use mdp::TabularMdp;
 pub use problems::{Problem, PROBLEM_NAMES};

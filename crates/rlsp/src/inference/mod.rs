@@ -3,16 +3,19 @@
 //! An [`InferenceProblem`] holds what defines the posterior (MDP, observed
 //! state, start distribution, horizon, temperature, prior) and evaluates
 //! log p(s_0 | theta) + log p(theta) and its gradient. Solvers such as
-//! [`GradientAscent`] only decide how to explore it.
+//! [`GradientAscent`] (the posterior mode) and [`MetropolisHastings`]
+//! (posterior samples, PAPER.md section 4) only decide how to explore it.
 
 mod ascent;
 pub mod likelihood;
 mod prior;
+mod sampling;
 
 pub use ascent::{
     GradientAscent, GradientAscentParams, InferenceResult, Init, StepRecord, Termination,
 };
 pub use prior::Prior;
+pub use sampling::{MetropolisHastings, MetropolisHastingsParams, PosteriorSamples, MAX_SAMPLES};
 
 use crate::error::{finite, Result, RlspError};
 use crate::mdp::TabularMdp;
@@ -231,6 +234,31 @@ impl<'a> InferenceProblem<'a> {
                 })
             }
         }
+    }
+
+    /// log p(s_0 | theta) + log p(theta), in log space throughout.
+    ///
+    /// Costs one soft value iteration and one forward pass (no backward pass,
+    /// no gradient): this is what [`MetropolisHastings`] evaluates per
+    /// proposal. [`Prior::None`] contributes 0.
+    ///
+    /// # Errors
+    /// As [`InferenceProblem::log_likelihood`].
+    ///
+    /// # Examples
+    /// ```
+    /// use rlsp::{InferenceProblem, Initial, Prior, Problem};
+    /// let p = Problem::by_name("room/default")?;
+    /// let prior = Prior::Gaussian { mean: vec![0.0; 4], std: 0.5 };
+    /// let ip = InferenceProblem::new(
+    ///     p.mdp(), p.observed_state, &Initial::Known(p.initial_state), p.horizon, 1.0, prior.clone())?;
+    /// let theta = [-1.0, 0.0, 1.0, 0.0];
+    /// let lp = ip.log_posterior(&theta)?;
+    /// assert!((lp - ip.log_likelihood(&theta)? - prior.log_density(&theta)).abs() < 1e-12);
+    /// # Ok::<(), rlsp::RlspError>(())
+    /// ```
+    pub fn log_posterior(&self, theta: &[f64]) -> Result<f64> {
+        Ok(self.log_likelihood(theta)? + self.prior.log_density(theta))
     }
 
     /// log p(s_0 | theta) + log p(theta) and its gradient.

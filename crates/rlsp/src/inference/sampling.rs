@@ -1,0 +1,471 @@
+//! Metropolis-Hastings sampling of the posterior over theta (PAPER.md
+//! section 4, the paper's Appendix C).
+//!
+//! The target is p(theta | s_0) ∝ p(s_0 | theta) p(theta), evaluated by
+//! [`InferenceProblem::log_posterior`]; the proposal is a Gaussian random walk.
+//! Each log-posterior costs one soft value iteration and one log-space
+//! forward pass: no backward pass and no gradient.
+//!
+//! Warm starts: Alice's finite-horizon soft value iteration is an exact
+//! H-step backward recursion from V_H = r, not an iteration to a fixed point,
+//! so the previous sample's values cannot shorten it; nothing is warm-started.
+
+use super::{InferenceProblem, Prior};
+use crate::error::{finite, Result, RlspError};
+use rand::{Rng, SeedableRng};
+use rand_chacha::ChaCha8Rng;
+use rand_distr::{Distribution, StandardNormal};
+
+/// Most proposals one run may make (bounds the memory of the kept samples).
+pub const MAX_SAMPLES: usize = 100_000_000;
+
+/// Settings of [`MetropolisHastings`]; `Default` is the paper's.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct MetropolisHastingsParams {
+    /// Number of proposals, burn-in included (10,000). One sample is recorded
+    /// per proposal.
+    pub samples: usize,
+    /// Leading samples discarded (1,000); `samples - burn_in` are kept.
+    pub burn_in: usize,
+    /// Standard deviation of the independent Gaussian move of each
+    /// coordinate (0.01).
+    pub step_size: f64,
+    /// Seed of the ChaCha8 generator that draws the start, the moves and the
+    /// acceptance tests (0).
+    pub seed: u64,
+}
+
+impl Default for MetropolisHastingsParams {
+    fn default() -> Self {
+        Self {
+            samples: 10_000,
+            burn_in: 1_000,
+            step_size: 0.01,
+            seed: 0,
+        }
+    }
+}
+
+/// Random-walk Metropolis-Hastings on the log posterior (PAPER.md section 4).
+///
+/// - Start: 0.1 times one draw from the prior (for [`Prior::None`], as in the
+///   published code, 0.01 * N(0, I)).
+/// - Proposal: theta' = theta + `step_size` * N(0, I).
+/// - Accept iff ln u < log p(theta' | s_0) - log p(theta | s_0), u ~ U[0, 1);
+///   the difference is never exponentiated, so large jumps cannot overflow.
+/// - A sample is recorded after every proposal; a rejection repeats the
+///   current theta. The first `burn_in` samples are dropped.
+/// - A proposal under which s_0 is unreachable (p(s_0 | theta') = 0,
+///   [`RlspError::Unreachable`]) has log posterior -inf and is rejected; it
+///   is not an error. If s_0 is unreachable at the *start*, the run fails
+///   with that error, since no theta can then be compared with it.
+///
+/// The draws come from one ChaCha8 stream in a fixed order (start, then per
+/// proposal the move's coordinates and the uniform), and the likelihood is
+/// computed single-threaded, so a seed gives byte-identical samples on any
+/// machine and any thread count.
+#[derive(Clone, Debug)]
+pub struct MetropolisHastings {
+    params: MetropolisHastingsParams,
+}
+
+impl MetropolisHastings {
+    /// Validates the parameters.
+    ///
+    /// # Errors
+    /// - [`RlspError::OutOfRange`] for `samples` of 0 or above
+    ///   [`MAX_SAMPLES`], for `burn_in >= samples` (nothing would be kept)
+    ///   and for a step size that is not positive;
+    /// - [`RlspError::NonFinite`] for a NaN or infinite step size.
+    ///
+    /// # Examples
+    /// ```
+    /// use rlsp::inference::{MetropolisHastings, MetropolisHastingsParams};
+    /// assert!(MetropolisHastings::new(MetropolisHastingsParams::default()).is_ok());
+    /// let bad = MetropolisHastingsParams { samples: 100, burn_in: 100, ..Default::default() };
+    /// assert!(MetropolisHastings::new(bad).is_err());
+    /// ```
+    pub fn new(params: MetropolisHastingsParams) -> Result<Self> {
+        if params.samples == 0 || params.samples > MAX_SAMPLES {
+            return Err(RlspError::OutOfRange {
+                what: "number of samples",
+                bound: format!("between 1 and {MAX_SAMPLES}"),
+                value: params.samples as f64,
+            });
+        }
+        if params.burn_in >= params.samples {
+            return Err(RlspError::OutOfRange {
+                what: "burn-in",
+                bound: format!(
+                    "less than the number of samples ({}), so that some are kept",
+                    params.samples
+                ),
+                value: params.burn_in as f64,
+            });
+        }
+        finite("step size", params.step_size)?;
+        if params.step_size <= 0.0 {
+            return Err(RlspError::OutOfRange {
+                what: "step size",
+                bound: "positive".into(),
+                value: params.step_size,
+            });
+        }
+        Ok(Self { params })
+    }
+
+    /// The validated parameters.
+    pub fn params(&self) -> &MetropolisHastingsParams {
+        &self.params
+    }
+
+    /// Runs the chain.
+    ///
+    /// `observer` is called after every proposal with the number of samples
+    /// recorded so far, burn-in included (1 to `samples`), for progress
+    /// display.
+    ///
+    /// # Errors
+    /// [`RlspError::Unreachable`] if s_0 is unreachable at the starting theta,
+    /// and any other error of [`InferenceProblem::log_posterior`] (such as a
+    /// value function that overflows for an enormous theta).
+    pub fn run(
+        &self,
+        problem: &InferenceProblem<'_>,
+        mut observer: impl FnMut(usize),
+    ) -> Result<PosteriorSamples> {
+        let p = &self.params;
+        let n_features = problem.mdp().n_features();
+        let mut rng = ChaCha8Rng::seed_from_u64(p.seed);
+        let mut theta = initial_theta(problem.prior(), n_features, &mut rng);
+        let mut current = problem.log_posterior(&theta)?;
+        let kept = p.samples - p.burn_in;
+        let mut values = Vec::with_capacity(kept * n_features);
+        let mut log_posteriors = Vec::with_capacity(kept);
+        let mut proposal = vec![0.0; n_features];
+        let mut accepted = 0usize;
+        for i in 0..p.samples {
+            for (x, t) in proposal.iter_mut().zip(&theta) {
+                let z: f64 = StandardNormal.sample(&mut rng);
+                *x = t + p.step_size * z;
+            }
+            let u: f64 = rng.random();
+            let candidate = match problem.log_posterior(&proposal) {
+                Ok(lp) => lp,
+                Err(RlspError::Unreachable { .. }) => f64::NEG_INFINITY,
+                Err(e) => return Err(e),
+            };
+            // ln u < delta: the Metropolis rule for a symmetric proposal, in
+            // log space (delta = -inf rejects, ln 0 = -inf accepts any finite
+            // delta).
+            if u.ln() < candidate - current {
+                std::mem::swap(&mut theta, &mut proposal);
+                current = candidate;
+                accepted += 1;
+            }
+            if i >= p.burn_in {
+                values.extend_from_slice(&theta);
+                log_posteriors.push(current);
+            }
+            observer(i + 1);
+        }
+        Ok(PosteriorSamples {
+            n_features,
+            values,
+            log_posteriors,
+            accepted,
+            proposals: p.samples,
+        })
+    }
+}
+
+/// 0.1 times one draw from the prior; 0.01 * N(0, I) without one.
+fn initial_theta(prior: &Prior, n_features: usize, rng: &mut ChaCha8Rng) -> Vec<f64> {
+    match prior {
+        Prior::None => (0..n_features)
+            .map(|_| {
+                let z: f64 = StandardNormal.sample(rng);
+                0.01 * z
+            })
+            .collect(),
+        Prior::Gaussian { mean, std } => mean
+            .iter()
+            .map(|m| {
+                let z: f64 = StandardNormal.sample(rng);
+                0.1 * (m + std * z)
+            })
+            .collect(),
+        Prior::Laplace { mean, scale } => mean
+            .iter()
+            .map(|m| {
+                // Inverse CDF: for v ~ U(-1/2, 1/2),
+                // m - b sgn(v) ln(1 - 2|v|) ~ Laplace(m, b).
+                let v: f64 = rng.random::<f64>() - 0.5;
+                0.1 * (m - scale * v.signum() * (1.0 - 2.0 * v.abs()).ln())
+            })
+            .collect(),
+    }
+}
+
+/// The samples a [`MetropolisHastings`] run kept, after burn-in.
+#[derive(Clone, Debug, PartialEq)]
+pub struct PosteriorSamples {
+    n_features: usize,
+    /// Row-major `[i, f]`.
+    values: Vec<f64>,
+    /// log p(s_0 | theta_i) + log p(theta_i), one per kept sample.
+    log_posteriors: Vec<f64>,
+    accepted: usize,
+    proposals: usize,
+}
+
+impl PosteriorSamples {
+    /// Number of kept samples (`samples - burn_in`).
+    pub fn n_samples(&self) -> usize {
+        self.log_posteriors.len()
+    }
+
+    /// Number of features (the length of each sample).
+    pub fn n_features(&self) -> usize {
+        self.n_features
+    }
+
+    /// The `i`-th kept sample.
+    ///
+    /// # Panics
+    /// If `i >= n_samples()`.
+    pub fn sample(&self, i: usize) -> &[f64] {
+        assert!(i < self.n_samples(), "sample {i} of {}", self.n_samples());
+        &self.values[i * self.n_features..(i + 1) * self.n_features]
+    }
+
+    /// All kept samples, row-major `[i, f]`.
+    pub fn values(&self) -> &[f64] {
+        &self.values
+    }
+
+    /// log p(s_0 | theta_i) + log p(theta_i) of each kept sample.
+    pub fn log_posteriors(&self) -> &[f64] {
+        &self.log_posteriors
+    }
+
+    /// The kept samples of feature `f`, in chain order.
+    fn column(&self, f: usize) -> impl Iterator<Item = f64> + '_ {
+        self.values.iter().skip(f).step_by(self.n_features).copied()
+    }
+
+    /// The posterior mean over the kept samples, per feature (the paper's
+    /// theta_Alice).
+    pub fn mean(&self) -> Vec<f64> {
+        let n = self.n_samples() as f64;
+        (0..self.n_features)
+            .map(|f| self.column(f).sum::<f64>() / n)
+            .collect()
+    }
+
+    /// The sample standard deviation over the kept samples, per feature
+    /// (denominator n - 1; 0 for a single sample).
+    pub fn std(&self) -> Vec<f64> {
+        let n = self.n_samples();
+        if n < 2 {
+            return vec![0.0; self.n_features];
+        }
+        self.mean()
+            .iter()
+            .enumerate()
+            .map(|(f, m)| {
+                let ss: f64 = self.column(f).map(|x| (x - m) * (x - m)).sum();
+                (ss / (n - 1) as f64).sqrt()
+            })
+            .collect()
+    }
+
+    /// Accepted proposals / all proposals, burn-in included.
+    pub fn acceptance_rate(&self) -> f64 {
+        self.accepted as f64 / self.proposals as f64
+    }
+
+    /// The effective sample size of each feature's kept chain, by Geyer's
+    /// (1992) initial monotone sequence estimator.
+    ///
+    /// With the autocovariances gamma_k (denominator n) and the pair sums
+    /// Gamma_m = gamma_{2m} + gamma_{2m+1}, the sum stops before the first
+    /// m with Gamma_m <= 0 (initial positive sequence), each Gamma_m is
+    /// lowered to the minimum of those before it (monotone), and
+    /// ESS = n / tau with tau = (2 sum_m Gamma_m - gamma_0) / gamma_0. Not
+    /// capped: an anticorrelated chain can exceed n. A feature that never
+    /// moved (gamma_0 = 0) reports 1: the chain holds one value.
+    pub fn effective_sample_size(&self) -> Vec<f64> {
+        (0..self.n_features)
+            .map(|f| {
+                let x: Vec<f64> = self.column(f).collect();
+                effective_sample_size(&x)
+            })
+            .collect()
+    }
+}
+
+/// Geyer's initial monotone sequence ESS of one chain (see
+/// [`PosteriorSamples::effective_sample_size`]).
+fn effective_sample_size(x: &[f64]) -> f64 {
+    let n = x.len();
+    let mean = x.iter().sum::<f64>() / n as f64;
+    let d: Vec<f64> = x.iter().map(|v| v - mean).collect();
+    let autocov = |k: usize| -> f64 {
+        d[..n - k]
+            .iter()
+            .zip(&d[k..])
+            .map(|(a, b)| a * b)
+            .sum::<f64>()
+            / n as f64
+    };
+    let gamma0 = autocov(0);
+    if gamma0 <= 0.0 || n < 2 {
+        return 1.0;
+    }
+    let mut sum = 0.0;
+    let mut previous = f64::INFINITY;
+    let mut m = 0;
+    while 2 * m + 1 < n {
+        let pair = if m == 0 { gamma0 } else { autocov(2 * m) } + autocov(2 * m + 1);
+        if pair <= 0.0 {
+            break;
+        }
+        previous = previous.min(pair);
+        sum += previous;
+        m += 1;
+    }
+    let tau = (2.0 * sum - gamma0) / gamma0;
+    n as f64 / tau
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn params(samples: usize, burn_in: usize, step_size: f64) -> MetropolisHastingsParams {
+        MetropolisHastingsParams {
+            samples,
+            burn_in,
+            step_size,
+            seed: 0,
+        }
+    }
+
+    #[test]
+    fn defaults_are_the_papers() {
+        // PAPER.md section 4: 10,000 samples, 1,000 burn-in, step 0.01.
+        let p = MetropolisHastingsParams::default();
+        assert_eq!(
+            (p.samples, p.burn_in, p.step_size, p.seed),
+            (10_000, 1_000, 0.01, 0)
+        );
+        assert!(MetropolisHastings::new(p).is_ok());
+    }
+
+    #[test]
+    fn zero_samples_are_rejected() {
+        let e = MetropolisHastings::new(params(0, 0, 0.01)).unwrap_err();
+        assert!(
+            matches!(
+                e,
+                RlspError::OutOfRange {
+                    what: "number of samples",
+                    ..
+                }
+            ),
+            "{e}"
+        );
+        let e = MetropolisHastings::new(params(MAX_SAMPLES + 1, 0, 0.01)).unwrap_err();
+        assert!(
+            matches!(
+                e,
+                RlspError::OutOfRange {
+                    what: "number of samples",
+                    ..
+                }
+            ),
+            "{e}"
+        );
+    }
+
+    #[test]
+    fn burn_in_must_leave_samples() {
+        let e = MetropolisHastings::new(params(100, 20_000, 0.01)).unwrap_err();
+        assert!(
+            matches!(
+                e,
+                RlspError::OutOfRange {
+                    what: "burn-in",
+                    ..
+                }
+            ),
+            "{e}"
+        );
+        assert!(
+            e.to_string()
+                .contains("less than the number of samples (100)"),
+            "{e}"
+        );
+        assert!(MetropolisHastings::new(params(100, 100, 0.01)).is_err());
+        assert!(MetropolisHastings::new(params(100, 99, 0.01)).is_ok());
+    }
+
+    #[test]
+    fn step_size_must_be_positive() {
+        for s in [0.0, -1.0] {
+            let e = MetropolisHastings::new(params(10, 0, s)).unwrap_err();
+            assert!(
+                matches!(
+                    e,
+                    RlspError::OutOfRange {
+                        what: "step size",
+                        ..
+                    }
+                ),
+                "{e}"
+            );
+        }
+    }
+
+    #[test]
+    fn step_size_must_be_finite() {
+        for s in [f64::NAN, f64::INFINITY] {
+            let e = MetropolisHastings::new(params(10, 0, s)).unwrap_err();
+            assert!(
+                matches!(
+                    e,
+                    RlspError::NonFinite {
+                        what: "step size",
+                        ..
+                    }
+                ),
+                "{e}"
+            );
+        }
+    }
+
+    #[test]
+    fn ess_of_independent_draws_is_about_n() {
+        let mut rng = ChaCha8Rng::seed_from_u64(3);
+        let x: Vec<f64> = (0..4000).map(|_| StandardNormal.sample(&mut rng)).collect();
+        let ess = effective_sample_size(&x);
+        assert!((3000.0..5000.0).contains(&ess), "{ess}");
+        assert_eq!(effective_sample_size(&[2.0; 10]), 1.0);
+    }
+
+    #[test]
+    fn ess_of_an_ar1_chain_matches_its_closed_form() {
+        // AR(1) with coefficient phi has integrated autocorrelation time
+        // (1 + phi) / (1 - phi): 19 for phi = 0.9.
+        let mut rng = ChaCha8Rng::seed_from_u64(5);
+        let phi: f64 = 0.9;
+        let mut x = vec![0.0f64; 200_000];
+        for i in 1..x.len() {
+            let z: f64 = StandardNormal.sample(&mut rng);
+            x[i] = phi * x[i - 1] + z;
+        }
+        let tau = x.len() as f64 / effective_sample_size(&x);
+        assert!((tau - 19.0).abs() < 2.0, "tau = {tau}");
+    }
+}
