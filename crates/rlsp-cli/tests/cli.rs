@@ -303,6 +303,215 @@ fn extreme_values_stay_exact_or_are_refused() {
 }
 
 #[test]
+fn gradient_at_a_long_horizon() {
+    // PAPER.md section 9.3: p(s_0 | theta) at H_A = 1000 with a uniform start
+    // (apples takes about 12 s and 1.2 GB, so the cheaper batteries here).
+    let v = json(&[
+        "gradient",
+        "batteries/hard",
+        "--theta",
+        "0,-1,0,0,0,0,0,1",
+        "--start",
+        "uniform",
+        "--horizon",
+        "1000",
+        "--json",
+    ]);
+    assert_eq!(v["horizon"], 1000);
+    let ll = v["log_likelihood"].as_f64().unwrap();
+    assert!(ll.is_finite() && ll < 0.0, "{ll}");
+    assert!(v["gradient"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .all(|g| g.as_f64().unwrap().is_finite()));
+}
+
+#[test]
+fn infer_by_sampling_reports_the_chain() {
+    let v = json(&[
+        "infer",
+        "room/default",
+        "--method",
+        "sampling",
+        "--samples",
+        "3000",
+        "--burn-in",
+        "500",
+        "--seed",
+        "3",
+        "--json",
+    ]);
+    assert_eq!(v["method"], "sampling");
+    assert_eq!(v["kept"], 2500);
+    assert_eq!(v["seed"], 3);
+    for key in ["theta", "std", "ess"] {
+        assert_eq!(v[key].as_array().unwrap().len(), 4, "{key}");
+    }
+    let rate = v["acceptance_rate"].as_f64().unwrap();
+    assert!(rate > 0.0 && rate < 1.0, "{rate}");
+    let again = json(&[
+        "infer",
+        "room/default",
+        "--method",
+        "sampling",
+        "--samples",
+        "3000",
+        "--burn-in",
+        "500",
+        "--seed",
+        "3",
+        "--json",
+    ]);
+    assert_eq!(v, again, "a seed fixes the chain");
+    let out = rlsp(&["infer", "room/default", "--method", "sampling"]);
+    assert!(out.status.success());
+    let text = String::from_utf8(out.stdout).unwrap();
+    assert!(
+        text.contains("acceptance rate") && text.contains("ESS"),
+        "{text}"
+    );
+    assert!(text.contains("posterior mean over 9000 samples"), "{text}");
+    let g = json(&["infer", "room/default", "--json"]);
+    assert_eq!(g["method"], "gradient-ascent");
+}
+
+#[test]
+fn bad_sampler_settings_are_refused() {
+    let sampling = |extra: &[&str]| {
+        let mut args = vec!["infer", "room/default", "--method", "sampling"];
+        args.extend_from_slice(extra);
+        fails(&args)
+    };
+    let err = sampling(&["--burn-in", "20000", "--samples", "100"]);
+    assert!(
+        err.contains("--burn-in must be less than --samples (100)"),
+        "{err}"
+    );
+    let err = sampling(&["--step-size", "-1"]);
+    assert!(
+        err.contains("--step-size must be positive, got -1"),
+        "{err}"
+    );
+    let err = sampling(&["--step-size", "nan"]);
+    assert!(err.contains("--step-size must be a finite number"), "{err}");
+    let err = sampling(&["--samples", "0", "--burn-in", "0"]);
+    assert!(err.contains("--samples must be at least 1"), "{err}");
+    let err = sampling(&["--samples", "many"]);
+    assert!(err.contains("--samples expects a whole number"), "{err}");
+    let err = sampling(&["--burn-in", "-5"]);
+    assert!(err.contains("--burn-in must be a non-negative"), "{err}");
+    for args in [
+        vec![
+            "infer",
+            "room/default",
+            "--method",
+            "sampling",
+            "--samples",
+            "100",
+            "--burn-in",
+            "100",
+        ],
+        vec![
+            "infer",
+            "room/default",
+            "--method",
+            "sampling",
+            "--step-size",
+            "0",
+        ],
+    ] {
+        assert_eq!(rlsp(&args).status.code(), Some(2), "{args:?}");
+    }
+}
+
+#[test]
+fn evaluate_sweeps_robot_temperatures() {
+    let v = json(&[
+        "evaluate",
+        "room/default",
+        "--method",
+        "spec",
+        "--robot-temperature",
+        "sweep",
+        "--json",
+    ]);
+    let scores = v["scores"].as_array().unwrap();
+    let temps: Vec<f64> = scores
+        .iter()
+        .map(|s| s["robot_temperature"].as_f64().unwrap())
+        .collect();
+    assert_eq!(temps, [0.0, 0.1, 0.5, 1.0, 5.0, 10.0]);
+    // Temperature 0 is Table 1's hard score.
+    assert!((scores[0]["score"].as_f64().unwrap() - 0.486).abs() < 0.005);
+    let one = json(&[
+        "evaluate",
+        "room/default",
+        "--method",
+        "spec",
+        "--robot-temperature",
+        "0.5",
+        "--json",
+    ]);
+    assert_eq!(one["robot_temperature"], 0.5);
+    assert_eq!(one["score"], scores[2]["score"]);
+    let text = String::from_utf8(
+        rlsp(&[
+            "evaluate",
+            "room/default",
+            "--method",
+            "rlsp",
+            "--robot-temperature",
+            "0,1",
+        ])
+        .stdout,
+    )
+    .unwrap();
+    assert_eq!(
+        text.lines().count(),
+        4,
+        "a header and one line each: {text}"
+    );
+    let s = json(&[
+        "evaluate",
+        "room/default",
+        "--method",
+        "rlsp",
+        "--inference",
+        "sampling",
+        "--samples",
+        "2000",
+        "--burn-in",
+        "200",
+        "--json",
+    ]);
+    let rate = s["acceptance_rate"].as_f64().unwrap();
+    assert!(rate > 0.0 && rate < 1.0);
+    assert!(s["score"].as_f64().unwrap() > 0.0);
+}
+
+#[test]
+fn bad_robot_temperatures_are_refused() {
+    for (value, message) in [
+        ("-1", "--robot-temperature must be at least 0"),
+        ("inf", "--robot-temperature must be a finite number"),
+        ("hot", "--robot-temperature expects a number, got `hot`"),
+        ("0,,1", "--robot-temperature expects a number"),
+        ("0,-0.5", "--robot-temperature must be at least 0"),
+    ] {
+        let err = fails(&[
+            "evaluate",
+            "room/default",
+            "--method",
+            "spec",
+            "--robot-temperature",
+            value,
+        ]);
+        assert!(err.contains(message), "{value}: {err}");
+    }
+}
+
+#[test]
 fn usage_errors_exit_non_zero() {
     assert!(!rlsp(&["frobnicate"]).status.success());
     assert!(
