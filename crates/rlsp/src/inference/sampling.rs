@@ -16,8 +16,9 @@ use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use rand_distr::{Distribution, StandardNormal};
 
-/// Most proposals one run may make (bounds the memory of the kept samples).
-pub const MAX_SAMPLES: usize = 100_000_000;
+/// Most proposals one run may make: bounds the memory of the kept samples
+/// (8 bytes per feature per sample, so 1.1 GB for 14 features).
+pub const MAX_SAMPLES: usize = 10_000_000;
 
 /// Settings of [`MetropolisHastings`]; `Default` is the paper's.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -443,6 +444,41 @@ mod tests {
                 "{e}"
             );
         }
+    }
+
+    #[test]
+    fn the_chain_starts_at_a_tenth_of_a_prior_draw() {
+        // Moments of 0.1 X: Gaussian(m, s): mean 0.1 m, variance 0.01 s^2;
+        // Laplace(m, b): mean 0.1 m, variance 0.01 * 2 b^2.
+        let n = 20_000;
+        let moments = |prior: &Prior| {
+            let mut rng = ChaCha8Rng::seed_from_u64(9);
+            let x: Vec<f64> = (0..n)
+                .map(|_| initial_theta(prior, 1, &mut rng)[0])
+                .collect();
+            let mean = x.iter().sum::<f64>() / n as f64;
+            let var = x.iter().map(|v| (v - mean) * (v - mean)).sum::<f64>() / n as f64;
+            (mean, var)
+        };
+        let (m, v) = moments(&Prior::Gaussian {
+            mean: vec![2.0],
+            std: 0.5,
+        });
+        assert!(
+            (m - 0.2).abs() < 0.002 && (v / 0.0025 - 1.0).abs() < 0.05,
+            "{m} {v}"
+        );
+        let (m, v) = moments(&Prior::Laplace {
+            mean: vec![2.0],
+            scale: 0.5,
+        });
+        assert!(
+            (m - 0.2).abs() < 0.002 && (v / 0.005 - 1.0).abs() < 0.08,
+            "{m} {v}"
+        );
+        // No prior: the published code's 0.01 * N(0, I).
+        let (m, v) = moments(&Prior::None);
+        assert!(m.abs() < 0.0005 && (v / 1e-4 - 1.0).abs() < 0.05, "{m} {v}");
     }
 
     #[test]
