@@ -187,6 +187,7 @@ pub struct TabularMdp {
     backward: Csr,
     features: Vec<f64>,
     feature_names: Vec<String>,
+    min_probability: f64,
 }
 
 impl TabularMdp {
@@ -315,7 +316,9 @@ impl TabularMdp {
             ));
         }
         let backward = forward.transpose(n_states);
+        let min_probability = forward.probs.iter().copied().fold(1.0, f64::min);
         Ok(Self {
+            min_probability,
             n_states,
             n_actions,
             noop,
@@ -375,6 +378,12 @@ impl TabularMdp {
                 probs: self.forward.probs.clone(),
             }
         }
+    }
+
+    /// The smallest stored transition probability (1 for a deterministic
+    /// MDP).
+    pub fn min_probability(&self) -> f64 {
+        self.min_probability
     }
 
     /// Number of stored transitions (non-zeros of P).

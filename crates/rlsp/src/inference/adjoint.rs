@@ -211,6 +211,85 @@ struct Next<'a> {
     /// min V_{t+1}, subtracted from every V_{t+1} (leaves pi unchanged and
     /// keeps numbers small at long horizons, as in the published code).
     shift: f64,
+    /// beta_{t+1} in linear scale for stochastic dynamics (empty otherwise).
+    scaled: &'a ScaledBeta,
+}
+
+/// beta_{t+1}(s) / exp(c) with c = max_s ln beta_{t+1}(s), so that
+/// ln [P beta_{t+1}](s, a) = c + ln sum_s' P(s'|s,a) b(s') costs one `ln`
+/// per pair instead of an `exp` per transition. Entries whose ln beta lies
+/// more than [`SCALED_RANGE`] below c would lose precision in linear scale;
+/// they are marked [`UNSCALED`] and every row touching one takes the exact
+/// log-sum-exp path instead.
+struct ScaledBeta {
+    values: Vec<f64>,
+    scale: f64,
+}
+
+/// How far below the largest ln beta a linear-scale entry may lie: with
+/// transition probabilities of at least [`MIN_SCALED_PROBABILITY`] every
+/// product p b stays above 1e-290, far from subnormal numbers.
+const SCALED_RANGE: f64 = 600.0;
+const MIN_SCALED_PROBABILITY: f64 = 1e-30;
+/// Marks an entry of [`ScaledBeta`] too small for linear scale.
+const UNSCALED: f64 = -1.0;
+
+impl ScaledBeta {
+    fn empty() -> Self {
+        Self {
+            values: Vec::new(),
+            scale: 0.0,
+        }
+    }
+
+    /// From the `[n, 2]` (V, ln beta) rows of one step.
+    fn new(values: &[f64]) -> Self {
+        let log_beta = || values.iter().skip(1).step_by(2);
+        let scale = log_beta().copied().fold(f64::NEG_INFINITY, f64::max);
+        let values = log_beta()
+            .map(|&lb| {
+                if lb == f64::NEG_INFINITY {
+                    0.0
+                } else if lb < scale - SCALED_RANGE {
+                    UNSCALED
+                } else {
+                    (lb - scale).exp()
+                }
+            })
+            .collect();
+        Self { values, scale }
+    }
+
+    /// For stochastic MDPs whose probabilities all allow linear scale.
+    fn for_step(mdp: &TabularMdp, values: &[f64]) -> Self {
+        if mdp.is_deterministic() || mdp.min_probability() < MIN_SCALED_PROBABILITY {
+            Self::empty()
+        } else {
+            Self::new(values)
+        }
+    }
+
+    /// ln sum_s' P(s'|s,a) beta(s') for one row, or `None` if the row
+    /// touches an entry too small for linear scale.
+    #[inline]
+    fn log_row(&self, row: crate::mdp::Row<'_>) -> Option<f64> {
+        if self.values.is_empty() {
+            return None;
+        }
+        let mut total = 0.0;
+        for (s2, p) in row.iter() {
+            let b = self.values[s2];
+            if b == UNSCALED {
+                return None;
+            }
+            total += p * b;
+        }
+        Some(if total > 0.0 {
+            self.scale + total.ln()
+        } else {
+            f64::NEG_INFINITY
+        })
+    }
 }
 
 /// One state's backup at step t (PAPER.md section 2 and the passes above):
@@ -244,7 +323,10 @@ fn backup(
             // Q_t(s,a) = r(s) + sum_s' P(s'|s,a) V_{t+1}(s')
             q[a] = reward + succ.iter().map(|(s2, p)| p * v_next(s2)).sum::<f64>();
             // ln [P beta_{t+1}](s,a)
-            to_go[a] = log_sum_row(succ, |s2, lp| lp + lb_next(s2));
+            to_go[a] = next
+                .scaled
+                .log_row(succ)
+                .unwrap_or_else(|| log_sum_row(succ, |s2, lp| lp + lb_next(s2)));
         }
     }
     // V_t(s) = tau ln sum_a exp(Q_t(s,a) / tau); pi_t = exp((Q_t - V_t) / tau)
@@ -332,9 +414,11 @@ fn backward_pass(setup: &Setup<'_>, keep: Keep) -> std::result::Result<Backward,
     }
     for t in (0..h).rev() {
         let (cur, next_values) = split_rows(&mut values, slot(t), slot(t + 1), 2 * n);
+        let scaled = ScaledBeta::for_step(mdp, next_values);
         let next = Next {
             values: next_values,
             shift: shifts[slot(t + 1)],
+            scaled: &scaled,
         };
         let state = |s: usize, out: &mut [f64], row: &mut [f64], q: &mut [f64]| {
             (out[0], out[1]) = if setup.layers.contains(t, s) {
@@ -437,14 +521,19 @@ pub fn log_likelihood_adjoint(setup: &Setup<'_>) -> std::result::Result<(f64, Ve
     let mut next_post = vec![0.0; n];
     let mut next_nu = vec![0.0; n];
     // Per state: [weight w_t(s,a), posterior flow z_t(s,a)] and, for
-    // stochastic dynamics, ln [P beta_{t+1}](s,a).
-    let flow_width = if deterministic { 2 * na } else { 3 * na };
+    // stochastic dynamics, [ln [P beta_{t+1}](s,a), z_t(s,a) / [P b](s,a)]
+    // (the last in the linear scale of [`ScaledBeta`], NaN where it does
+    // not apply).
+    let flow_width = if deterministic { 2 * na } else { 4 * na };
     let mut flows = vec![0.0; n * flow_width];
     for t in 0..h {
         let stored_step = stored.then(|| &back.policy[t * n * width..(t + 1) * n * width]);
+        let next_values = &back.values[(t + 1) * 2 * n..(t + 2) * 2 * n];
+        let scaled = ScaledBeta::for_step(mdp, next_values);
         let next = Next {
-            values: &back.values[(t + 1) * 2 * n..(t + 2) * 2 * n],
+            values: next_values,
             shift: back.shifts[t + 1],
+            scaled: &scaled,
         };
         let (post_t, nu_t) = (&post, &nu);
         for_each_row(&mut flows, flow_width, width + na, |s, out, scratch| {
@@ -468,7 +557,15 @@ pub fn log_likelihood_adjoint(setup: &Setup<'_>) -> std::result::Result<(f64, Ve
                 out[na + a] = post_t[s] * rho[a];
             }
             if !deterministic {
-                out[2 * na..].copy_from_slice(to_go);
+                for a in 0..na {
+                    out[2 * na + a] = to_go[a];
+                    let gap = scaled.scale - to_go[a];
+                    out[3 * na + a] = if !scaled.values.is_empty() && gap <= SCALED_RANGE {
+                        out[na + a] * gap.exp()
+                    } else {
+                        f64::NAN
+                    };
+                }
             }
         });
         let flows = &flows;
@@ -493,13 +590,21 @@ pub fn log_likelihood_adjoint(setup: &Setup<'_>) -> std::result::Result<(f64, Ve
                     let at = (sa / na) * flow_width + sa % na;
                     flow += p * flows[at];
                     let z = flows[at + na];
-                    if z != 0.0 {
-                        q += if deterministic {
-                            z
-                        } else {
-                            z * (lp + next_beta[2 * s2 + 1] - flows[at + 2 * na]).exp()
-                        };
+                    if z == 0.0 {
+                        continue;
                     }
+                    // q_t(s) rho_t(a|s) P(s'|s,a) beta_{t+1}(s') / [P beta_{t+1}](s,a)
+                    q += if deterministic {
+                        z
+                    } else {
+                        let g = flows[at + 3 * na];
+                        let b = scaled.values.get(s2).copied().unwrap_or(UNSCALED);
+                        if g.is_nan() || b == UNSCALED {
+                            z * (lp + next_beta[2 * s2 + 1] - flows[at + 2 * na]).exp()
+                        } else {
+                            p * b * g
+                        }
+                    };
                 }
                 (q_out[0], nu_out[0]) = (q, flow);
             },
