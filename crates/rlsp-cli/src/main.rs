@@ -2,6 +2,7 @@
 
 mod commands;
 mod parse;
+mod problem_file;
 
 use clap::{Parser, Subcommand, ValueEnum};
 use std::process::ExitCode;
