@@ -131,7 +131,7 @@ mod tests {
         assert_eq!(Position::of_offset(text, 0), Position { line: 1, col: 1 });
         assert_eq!(Position::of_offset(text, 3), Position { line: 2, col: 1 });
         // 'é' is two bytes; 'f' follows on line 3.
-        assert_eq!(Position::of_offset(text, 9), Position { line: 3, col: 1 });
+        assert_eq!(Position::of_offset(text, 8), Position { line: 3, col: 1 });
         assert_eq!(Position::of_offset(text, 7), Position { line: 2, col: 4 });
         assert_eq!(Position::of_offset(text, 99), Position { line: 3, col: 2 });
     }
