@@ -1,8 +1,9 @@
 //! The subcommands: each turns flags into library calls and prints the result.
 
 use crate::parse;
-use crate::{AlgorithmArg, CombineArg, InferArgs, InitArg, MethodArg, PriorArg, Start};
-use anyhow::{Context, Result};
+use crate::problem_file;
+use crate::{AlgorithmArg, CombineArg, InferArgs, InitArg, MethodArg, PriorArg, ProblemArg, Start};
+use anyhow::{bail, Context, Result};
 use rand::SeedableRng;
 use rlsp::evaluation::{self, Combination, EvaluationParams, Method, PriorFamily, RlspParams};
 use rlsp::inference::{GradientAlgorithm, Init};
@@ -10,8 +11,56 @@ use rlsp::planning::{rollout, MAX_HORIZON};
 use rlsp::{GradientAscentParams, InferenceProblem, Initial, Prior, Problem};
 use serde_json::json;
 
-fn load(name: &str) -> Result<Problem> {
-    Ok(Problem::by_name(name)?)
+/// A problem with what its source says about the start and temperature.
+struct Loaded {
+    problem: Problem,
+    /// The problem file says `start = "uniform"`.
+    uniform_start: bool,
+    /// The problem file's temperature.
+    temperature: Option<f64>,
+}
+
+impl From<Problem> for Loaded {
+    fn from(problem: Problem) -> Self {
+        Self {
+            problem,
+            uniform_start: false,
+            temperature: None,
+        }
+    }
+}
+
+/// Whether a PROBLEM argument names a file rather than a built-in problem.
+fn is_path(arg: &str) -> bool {
+    !rlsp::PROBLEM_NAMES.contains(&arg)
+        && (arg.ends_with(".toml") || std::path::Path::new(arg).is_file())
+}
+
+fn load_file(path: &str) -> Result<Loaded> {
+    let f = problem_file::load(path)?;
+    Ok(Loaded {
+        problem: f.problem,
+        uniform_start: f.uniform_start,
+        temperature: f.temperature,
+    })
+}
+
+fn load(arg: &ProblemArg) -> Result<Loaded> {
+    match (&arg.problem, &arg.problem_file) {
+        (_, Some(path)) => load_file(path),
+        (Some(name), None) if is_path(name) => load_file(name),
+        (Some(name), None) => Ok(Problem::by_name(name)
+            .context("give a built-in problem name or a path to a .toml problem file")?
+            .into()),
+        (None, None) => bail!("give a problem name or --problem-file PATH"),
+    }
+}
+
+fn temperature(p: &Loaded, text: Option<&str>) -> Result<f64> {
+    match text {
+        Some(t) => parse::positive("--temperature", t),
+        None => Ok(p.temperature.unwrap_or(1.0)),
+    }
 }
 
 fn horizon(problem: &Problem, text: Option<&str>) -> Result<usize> {
@@ -21,10 +70,19 @@ fn horizon(problem: &Problem, text: Option<&str>) -> Result<usize> {
     }
 }
 
-fn initial(problem: &Problem, start: Start) -> Initial {
-    match start {
-        Start::Known => Initial::Known(problem.initial_state),
-        Start::Uniform => Initial::Uniform,
+fn initial(p: &Loaded, start: Option<Start>) -> Result<Initial> {
+    let uniform = if p.uniform_start {
+        Start::Uniform
+    } else {
+        Start::Known
+    };
+    match start.unwrap_or(uniform) {
+        Start::Known if p.uniform_start => bail!(
+            "--start known: {} has start = \"uniform\" and no known s_-T",
+            p.problem.name
+        ),
+        Start::Known => Ok(Initial::Known(p.problem.initial_state)),
+        Start::Uniform => Ok(Initial::Uniform),
     }
 }
 
@@ -37,7 +95,7 @@ fn print_json(value: &serde_json::Value) -> Result<()> {
 pub fn problems(json: bool) -> Result<()> {
     let mut rows = Vec::new();
     for name in rlsp::PROBLEM_NAMES {
-        let p = load(name)?;
+        let p = Problem::by_name(name)?;
         let mdp = p.mdp();
         rows.push(json!({
             "name": name,
@@ -120,8 +178,10 @@ fn named(names: &[String], values: &[f64]) -> String {
 }
 
 /// `rlsp show`
-pub fn show(name: &str) -> Result<()> {
-    let p = load(name)?;
+pub fn show(arg: &ProblemArg) -> Result<()> {
+    let loaded = load(arg)?;
+    let p = &loaded.problem;
+    let name = &p.name;
     let mdp = p.mdp();
     println!(
         "{name}: {} states, {} actions, H_A = {}",
@@ -130,8 +190,13 @@ pub fn show(name: &str) -> Result<()> {
         p.horizon
     );
     println!("legend: {}\n", legend(p.world.kind()));
+    let start = if loaded.uniform_start {
+        "uniform over every state\n".to_string()
+    } else {
+        p.world.render(p.initial_state)
+    };
     let blocks = [
-        format!("s_-T (Alice's start)\n{}", p.world.render(p.initial_state)),
+        format!("s_-T (Alice's start)\n{start}"),
         format!("s_0 (observed)\n{}", p.world.render(p.observed_state)),
     ];
     print!("{}", side_by_side(&blocks, 2));
@@ -153,23 +218,25 @@ pub fn show(name: &str) -> Result<()> {
 
 /// `rlsp gradient`
 pub fn gradient(
-    name: &str,
+    arg: &ProblemArg,
     theta_text: &str,
-    start: Start,
+    start: Option<Start>,
     horizon_text: Option<&str>,
-    temperature: &str,
+    temperature_text: Option<&str>,
     algorithm: AlgorithmArg,
     json: bool,
 ) -> Result<()> {
-    let p = load(name)?;
+    let loaded = load(arg)?;
+    let p = &loaded.problem;
+    let name = &p.name;
     let mdp = p.mdp();
     let theta = parse::theta(theta_text, mdp.feature_names())?;
-    let h = horizon(&p, horizon_text)?;
-    let temperature = parse::positive("--temperature", temperature)?;
+    let h = horizon(p, horizon_text)?;
+    let temperature = temperature(&loaded, temperature_text)?;
     let problem = InferenceProblem::new(
         mdp,
         p.observed_state,
-        &initial(&p, start),
+        &initial(&loaded, start)?,
         h,
         temperature,
         Prior::None,
@@ -196,16 +263,16 @@ pub fn gradient(
 }
 
 fn rlsp_params(
-    p: &Problem,
+    loaded: &Loaded,
     args: &InferArgs,
     combine: CombineArg,
     weight: f64,
 ) -> Result<RlspParams> {
     let seed = parse::count("--seed", &args.seed, u64::MAX as usize)? as u64;
     Ok(RlspParams {
-        initial: Some(initial(p, args.start)),
-        horizon: Some(horizon(p, args.horizon.as_deref())?),
-        temperature: parse::positive("--temperature", &args.temperature)?,
+        initial: Some(initial(loaded, args.start)?),
+        horizon: Some(horizon(&loaded.problem, args.horizon.as_deref())?),
+        temperature: temperature(loaded, args.temperature.as_deref())?,
         prior: match args.prior {
             PriorArg::Gaussian => PriorFamily::Gaussian,
             PriorArg::Laplace => PriorFamily::Laplace,
@@ -229,12 +296,14 @@ fn rlsp_params(
 }
 
 /// `rlsp infer`
-pub fn infer(name: &str, args: &InferArgs, combine: CombineArg, json: bool) -> Result<()> {
-    let p = load(name)?;
+pub fn infer(arg: &ProblemArg, args: &InferArgs, combine: CombineArg, json: bool) -> Result<()> {
+    let loaded = load(arg)?;
+    let p = &loaded.problem;
+    let name = &p.name;
     let mdp = p.mdp();
-    let params = rlsp_params(&p, args, combine, 1.0)?;
+    let params = rlsp_params(&loaded, args, combine, 1.0)?;
     let h = params.horizon.unwrap_or(p.horizon);
-    let result = evaluation::infer(&p, &params)?;
+    let result = evaluation::infer(p, &params)?;
     let converged = result.termination == rlsp::inference::Termination::Converged;
     if json {
         return print_json(&json!({
@@ -261,7 +330,7 @@ pub fn infer(name: &str, args: &InferArgs, combine: CombineArg, json: bool) -> R
 
 /// `rlsp evaluate`
 pub fn evaluate(
-    name: &str,
+    arg: &ProblemArg,
     method: MethodArg,
     combine: CombineArg,
     weight: Option<&str>,
@@ -269,7 +338,9 @@ pub fn evaluate(
     rollout_seed: &str,
     json: bool,
 ) -> Result<()> {
-    let p = load(name)?;
+    let loaded = load(arg)?;
+    let p = &loaded.problem;
+    let name = &p.name;
     let mdp = p.mdp();
     let weight = |default: f64| -> Result<f64> {
         weight.map_or(Ok(default), |w| parse::finite("--weight", w))
@@ -282,10 +353,10 @@ pub fn evaluate(
         MethodArg::Reachability => Method::Reachability {
             weight: weight(1.0)?,
         },
-        MethodArg::Rlsp => Method::Rlsp(rlsp_params(&p, args, combine, weight(1.0)?)?),
+        MethodArg::Rlsp => Method::Rlsp(rlsp_params(&loaded, args, combine, weight(1.0)?)?),
     };
     let seed = parse::count("--rollout-seed", rollout_seed, u64::MAX as usize)? as u64;
-    let e = evaluation::evaluate(&p, &method, &EvaluationParams::default())?;
+    let e = evaluation::evaluate(p, &method, &EvaluationParams::default())?;
     let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(seed);
     let trajectory = rollout(mdp, &e.policy, p.observed_state, &mut rng)
         .context("rolling out the robot's policy")?;
@@ -344,6 +415,54 @@ pub fn evaluate(
         })
         .collect();
     print!("{}", side_by_side(&blocks, 5));
+    Ok(())
+}
+
+/// `rlsp check`
+pub fn check(path: &str, json: bool) -> Result<()> {
+    let f = problem_file::load(path)?;
+    let p = &f.problem;
+    let mdp = p.mdp();
+    let start = if f.uniform_start { "uniform" } else { "known" };
+    if json {
+        return print_json(&json!({
+            "file": path,
+            "name": p.name,
+            "kind": p.world.kind(),
+            "states": mdp.n_states(),
+            "actions": mdp.n_actions(),
+            "features": mdp.n_features(),
+            "transitions": mdp.n_transitions(),
+            "horizon": p.horizon,
+            "start": start,
+            "deterministic": mdp.is_deterministic(),
+            "feature_names": mdp.feature_names(),
+            "goal_names": f.goal_names,
+            "theta_spec": p.theta_spec,
+            "theta_true": p.theta_true,
+        }));
+    }
+    println!(
+        "{path}: ok: {} ({}), {} states, {} actions, {} features, H_A = {}, start {start}, {}",
+        p.name,
+        p.world.kind(),
+        mdp.n_states(),
+        mdp.n_actions(),
+        mdp.n_features(),
+        p.horizon,
+        if mdp.is_deterministic() {
+            "deterministic"
+        } else {
+            "stochastic"
+        }
+    );
+    println!(
+        "{:<18} {:>10} {:>10}",
+        "feature", "theta_spec", "theta_true"
+    );
+    for (i, n) in mdp.feature_names().iter().enumerate() {
+        println!("  {n:<16} {:>10} {:>10}", p.theta_spec[i], p.theta_true[i]);
+    }
     Ok(())
 }
 

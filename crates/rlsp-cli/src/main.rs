@@ -79,9 +79,10 @@ pub enum CombineArg {
 /// Options shared by the commands that run inference.
 #[derive(clap::Args, Debug, Clone)]
 pub struct InferArgs {
-    /// Alice's start: the problem's known s_{-T}, or uniform over all states.
-    #[arg(long, value_enum, default_value = "known")]
-    pub start: Start,
+    /// Alice's start: the problem's known s_{-T}, or uniform over all states
+    /// [default: known, or the problem file's `start`].
+    #[arg(long, value_enum)]
+    pub start: Option<Start>,
     /// Alice's horizon H_A in actions [default: the problem's own].
     #[arg(long, allow_hyphen_values = true, value_name = "N")]
     pub horizon: Option<String>,
@@ -123,14 +124,20 @@ pub struct InferArgs {
         value_name = "STD"
     )]
     pub prior_std: String,
-    /// Alice's temperature (1 / beta).
-    #[arg(
-        long,
-        default_value = "1",
-        allow_hyphen_values = true,
-        value_name = "TAU"
-    )]
-    pub temperature: String,
+    /// Alice's temperature (1 / beta) [default: 1, or the problem file's].
+    #[arg(long, allow_hyphen_values = true, value_name = "TAU")]
+    pub temperature: Option<String>,
+}
+
+/// The problem a command works on: a built-in name or a problem file.
+#[derive(clap::Args, Debug, Clone)]
+pub struct ProblemArg {
+    /// Problem name (see `rlsp problems`) or path to a problem file (.toml).
+    #[arg(required_unless_present = "problem_file", value_name = "PROBLEM")]
+    pub problem: Option<String>,
+    /// A problem file (see docs/problem-files.md), instead of PROBLEM.
+    #[arg(long, value_name = "PATH", conflicts_with = "problem")]
+    pub problem_file: Option<String>,
 }
 
 #[derive(Subcommand, Debug)]
@@ -143,30 +150,26 @@ enum Command {
     },
     /// Draw a problem's s_{-T} and s_0 as text, with the feature names.
     Show {
-        /// Problem name (see `rlsp problems`).
-        problem: String,
+        #[command(flatten)]
+        problem: ProblemArg,
     },
     /// log p(s_0 | theta) and its gradient (no prior term).
     Gradient {
-        /// Problem name (see `rlsp problems`).
-        problem: String,
+        #[command(flatten)]
+        problem: ProblemArg,
         /// theta, comma-separated, one value per feature.
         #[arg(long, allow_hyphen_values = true, value_name = "V1,V2,..")]
         theta: String,
-        /// Alice's start: the problem's known s_{-T}, or uniform over all states.
-        #[arg(long, value_enum, default_value = "known")]
-        start: Start,
+        /// Alice's start: the problem's known s_{-T}, or uniform over all
+        /// states [default: known, or the problem file's `start`].
+        #[arg(long, value_enum)]
+        start: Option<Start>,
         /// Alice's horizon H_A in actions [default: the problem's own].
         #[arg(long, allow_hyphen_values = true, value_name = "N")]
         horizon: Option<String>,
-        /// Alice's temperature (1 / beta).
-        #[arg(
-            long,
-            default_value = "1",
-            allow_hyphen_values = true,
-            value_name = "TAU"
-        )]
-        temperature: String,
+        /// Alice's temperature (1 / beta) [default: 1, or the problem file's].
+        #[arg(long, allow_hyphen_values = true, value_name = "TAU")]
+        temperature: Option<String>,
         /// Gradient algorithm.
         #[arg(long, value_enum, default_value = "forward-backward")]
         algorithm: AlgorithmArg,
@@ -176,8 +179,8 @@ enum Command {
     },
     /// Infer theta_Alice from s_0 by gradient ascent on the log posterior.
     Infer {
-        /// Problem name (see `rlsp problems`).
-        problem: String,
+        #[command(flatten)]
+        problem: ProblemArg,
         #[command(flatten)]
         args: InferArgs,
         /// Centre the Gaussian prior at theta_spec (Bayesian combination).
@@ -189,8 +192,8 @@ enum Command {
     },
     /// Score a method by the paper's protocol and draw the robot's trajectory.
     Evaluate {
-        /// Problem name (see `rlsp problems`).
-        problem: String,
+        #[command(flatten)]
+        problem: ProblemArg,
         /// The method choosing the robot's reward.
         #[arg(long, value_enum)]
         method: MethodArg,
@@ -210,6 +213,14 @@ enum Command {
             value_name = "S"
         )]
         rollout_seed: String,
+        /// Print JSON.
+        #[arg(long)]
+        json: bool,
+    },
+    /// Validate a problem file; print its size and features.
+    Check {
+        /// The problem file (see docs/problem-files.md).
+        path: String,
         /// Print JSON.
         #[arg(long)]
         json: bool,
@@ -248,7 +259,7 @@ fn main() -> ExitCode {
             &theta,
             start,
             horizon.as_deref(),
-            &temperature,
+            temperature.as_deref(),
             algorithm,
             json,
         ),
@@ -275,6 +286,7 @@ fn main() -> ExitCode {
             &rollout_seed,
             json,
         ),
+        Command::Check { path, json } => commands::check(&path, json),
         Command::Table1 { json } => commands::table1(json),
     };
     match result {

@@ -289,10 +289,16 @@ fn train(map: &Map, track: &[Cell], what: &str) -> Result<(usize, super::map::Tr
         }
     }
     let (c, mark) = found.ok_or_else(|| {
-        Located::new(map.start, format!("the {what} map has no train (write T on a track cell)"))
+        Located::new(
+            map.start,
+            format!("the {what} map has no train (write T on a track cell)"),
+        )
     })?;
     let pos = track.iter().position(|&t| t == c).ok_or_else(|| {
-        Located::new(map.position(c), format!("the train at {c} is not on the track"))
+        Located::new(
+            map.position(c),
+            format!("the train at {c} is not on the track"),
+        )
     })?;
     Ok((pos, mark))
 }
@@ -301,8 +307,18 @@ fn lib_error(at: Position, err: rlsp::RlspError) -> Located {
     Located::new(at, err.to_string())
 }
 
-fn locate<S: std::fmt::Debug>(index: Option<usize>, map: &Map, what: &str, s: &S) -> Result<usize, Located> {
-    index.ok_or_else(|| Located::new(map.start, format!("the {what} map is not a valid state: {s:?}")))
+fn locate<S: std::fmt::Debug>(
+    index: Option<usize>,
+    map: &Map,
+    what: &str,
+    s: &S,
+) -> Result<usize, Located> {
+    index.ok_or_else(|| {
+        Located::new(
+            map.start,
+            format!("the {what} map is not a valid state: {s:?}"),
+        )
+    })
 }
 
 /// Builds the world and locates both states.
@@ -311,7 +327,12 @@ fn locate<S: std::fmt::Debug>(index: Option<usize>, map: &Map, what: &str, s: &S
 /// Maps that disagree on fixed objects, goal numbering, a track that is not a
 /// cycle, missing or extra trains and baskets, out-of-range counts, a state
 /// space over the limits, and anything the environment itself refuses.
-pub fn build(kind: Kind, initial: Option<&Map>, observed: &Map, s: &Scalars) -> Result<Built, Located> {
+pub fn build(
+    kind: Kind,
+    initial: Option<&Map>,
+    observed: &Map,
+    s: &Scalars,
+) -> Result<Built, Located> {
     if let Some(init) = initial {
         check_fixed(init, observed)?;
     }
@@ -379,7 +400,10 @@ pub fn build(kind: Kind, initial: Option<&Map>, observed: &Map, s: &Scalars) -> 
                 }
             }
             let basket = basket.ok_or_else(|| {
-                Located::new(at, "the apples map has no basket (write B followed by its apple count, e.g. B0)")
+                Located::new(
+                    at,
+                    "the apples map has no basket (write B followed by its apple count, e.g. B0)",
+                )
             })?;
             let spec = ApplesSpec {
                 grid: l.grid,

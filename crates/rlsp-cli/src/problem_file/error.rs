@@ -58,16 +58,6 @@ pub enum ProblemFileError {
     },
 }
 
-impl ProblemFileError {
-    /// The reason, without the file and position (for tests and JSON).
-    pub fn reason(&self) -> String {
-        match self {
-            Self::Read { source, .. } => source.to_string(),
-            Self::Invalid { reason, .. } => reason.clone(),
-        }
-    }
-}
-
 /// An error found while building, before the file name is attached.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Located {

@@ -225,7 +225,9 @@ fn put<T>(
     if let Some((_, prev)) = slot {
         return Err(Located::new(
             at,
-            format!("'{glyph}' cannot share cell {cell} with '{prev}': a cell holds at most one {what}"),
+            format!(
+                "'{glyph}' cannot share cell {cell} with '{prev}': a cell holds at most one {what}"
+            ),
         ));
     }
     *slot = Some((value, glyph));
@@ -367,7 +369,10 @@ fn rows(value: &str) -> Vec<(usize, Vec<(usize, &str)>)> {
     for line in value.split('\n') {
         let mut tokens = Vec::new();
         let mut start = None;
-        for (i, c) in line.char_indices().chain(std::iter::once((line.len(), ' '))) {
+        for (i, c) in line
+            .char_indices()
+            .chain(std::iter::once((line.len(), ' ')))
+        {
             match (c.is_whitespace(), start) {
                 (true, Some(s)) => {
                     tokens.push((offset + s, &line[s..i]));
@@ -416,9 +421,7 @@ pub fn parse(kind: Kind, text: &MapText, what: &str) -> Result<Map, Located> {
     let mut agent: Option<Cell> = None;
     for (y, (line_offset, tokens)) in rows.iter().enumerate() {
         if tokens.len() != width {
-            let at = tokens
-                .first()
-                .map_or(*line_offset, |t| t.0);
+            let at = tokens.first().map_or(*line_offset, |t| t.0);
             return Err(Located::new(
                 text.position(at),
                 format!(

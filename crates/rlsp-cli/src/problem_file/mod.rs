@@ -112,19 +112,36 @@ fn count(text: &str, what: &str, v: &Spanned<i64>, min: i64, max: usize) -> Resu
         } else {
             format!("a whole number of at least {min}")
         };
-        return Err(Located::new(at(text, v.span()), format!("{what} must be {bound}, got {value}")));
+        return Err(Located::new(
+            at(text, v.span()),
+            format!("{what} must be {bound}, got {value}"),
+        ));
     }
     usize::try_from(value)
         .ok()
         .filter(|&u| u <= max)
-        .ok_or_else(|| Located::new(at(text, v.span()), format!("{what} must be at most {max}, got {value}")))
+        .ok_or_else(|| {
+            Located::new(
+                at(text, v.span()),
+                format!("{what} must be at most {max}, got {value}"),
+            )
+        })
 }
 
-fn wrong_kind<T>(text: &str, key: &str, v: &Option<Spanned<T>>, kind: Kind, for_kinds: &str) -> Result<(), Located> {
+fn wrong_kind<T>(
+    text: &str,
+    key: &str,
+    v: &Option<Spanned<T>>,
+    kind: Kind,
+    for_kinds: &str,
+) -> Result<(), Located> {
     match v {
         Some(v) => Err(Located::new(
             at(text, v.span()),
-            format!("`{key}` applies to {for_kinds} problems, not {}", kind.name()),
+            format!(
+                "`{key}` applies to {for_kinds} problems, not {}",
+                kind.name()
+            ),
         )),
         None => Ok(()),
     }
@@ -141,7 +158,13 @@ fn scalars(text: &str, raw: &RawFile, kind: Kind) -> Result<Scalars, Located> {
         wrong_kind(text, "life", &raw.life, kind, "batteries")?;
     }
     if !trains {
-        wrong_kind(text, "track_start", &raw.track_start, kind, "train and batteries")?;
+        wrong_kind(
+            text,
+            "track_start",
+            &raw.track_start,
+            kind,
+            "train and batteries",
+        )?;
     }
     let capacity = match &raw.capacity {
         Some(v) => count(text, "capacity", v, 0, map::MAX_MAP_NUMBER)?,
@@ -189,7 +212,9 @@ fn scalars(text: &str, raw: &RawFile, kind: Kind) -> Result<Scalars, Located> {
 
 fn parse_located(file: &str, text: &str) -> Result<FileProblem, Located> {
     let raw: RawFile = toml::from_str(text).map_err(|e| {
-        let pos = e.span().map_or(Position { line: 1, col: 1 }, |s| at(text, s));
+        let pos = e
+            .span()
+            .map_or(Position { line: 1, col: 1 }, |s| at(text, s));
         Located::new(pos, e.message().trim().to_string())
     })?;
     let kind = *raw.kind.get_ref();
@@ -250,7 +275,10 @@ fn parse_located(file: &str, text: &str) -> Result<FileProblem, Located> {
             if g.get_ref().len() != n_goals {
                 return Err(Located::new(
                     at(text, g.span()),
-                    format!("`goals` names {} goals but the map numbers {n_goals}", g.get_ref().len()),
+                    format!(
+                        "`goals` names {} goals but the map numbers {n_goals}",
+                        g.get_ref().len()
+                    ),
                 ));
             }
             g.get_ref().clone()
@@ -258,7 +286,10 @@ fn parse_located(file: &str, text: &str) -> Result<FileProblem, Located> {
         None => Vec::new(),
     };
     let aliases = aliases(&names, &goal_names);
-    let theta_at = raw.theta.as_ref().map_or(observed.start, |t| at(text, t.span()));
+    let theta_at = raw
+        .theta
+        .as_ref()
+        .map_or(observed.start, |t| at(text, t.span()));
     let theta = raw.theta.map(Spanned::into_inner);
     let (spec, truth) = theta.map_or((None, None), |t| (t.spec, t.truth));
     let theta_spec = theta_vector(text, "theta.spec", spec.as_ref(), &aliases, names.len())?;
@@ -268,8 +299,13 @@ fn parse_located(file: &str, text: &str) -> Result<FileProblem, Located> {
     let theta_true = theta_vector(text, "theta.true", Some(&truth), &aliases, names.len())?;
     let initial_state = built.initial_state.unwrap_or(built.observed_state);
     if !uniform_start {
-        check_reachable(built.world.mdp(), initial_state, built.observed_state, horizon)
-            .map_err(|reason| Located::new(observed.start, reason))?;
+        check_reachable(
+            built.world.mdp(),
+            initial_state,
+            built.observed_state,
+            horizon,
+        )
+        .map_err(|reason| Located::new(observed.start, reason))?;
     }
     Ok(FileProblem {
         problem: Problem {
@@ -291,7 +327,9 @@ fn parse_located(file: &str, text: &str) -> Result<FileProblem, Located> {
 /// `goal:N` and `goal:NAME` for each goal.
 fn aliases(names: &[String], goal_names: &[String]) -> Vec<(String, usize)> {
     let mut out: Vec<(String, usize)> = names.iter().cloned().zip(0..).collect();
-    let goals: Vec<usize> = (0..names.len()).filter(|&i| names[i].starts_with("at_goal")).collect();
+    let goals: Vec<usize> = (0..names.len())
+        .filter(|&i| names[i].starts_with("at_goal"))
+        .collect();
     for (g, &i) in goals.iter().enumerate() {
         out.push((format!("goal:{g}"), i));
         if let Some(n) = goal_names.get(g) {
@@ -317,10 +355,14 @@ fn theta_vector(
         let name = key.get_ref();
         let Some(&(_, i)) = aliases.iter().find(|(a, _)| a == name) else {
             let valid: Vec<String> = aliases.iter().map(|(a, _)| a.clone()).collect();
-            let hint = nearest(name, &valid).map_or(String::new(), |v| format!(" (did you mean `{v}`?)"));
+            let hint =
+                nearest(name, &valid).map_or(String::new(), |v| format!(" (did you mean `{v}`?)"));
             return Err(Located::new(
                 at(text, key.span()),
-                format!("unknown feature `{name}` in {what}{hint}; valid names: {}", valid.join(", ")),
+                format!(
+                    "unknown feature `{name}` in {what}{hint}; valid names: {}",
+                    valid.join(", ")
+                ),
             ));
         };
         if let Some(prev) = set[i] {
@@ -349,7 +391,12 @@ const CYCLE_MEMORY: usize = 64 << 20;
 ///
 /// The support of D_t evolves deterministically, so once a set repeats the
 /// sequence is periodic and the check stops early.
-fn check_reachable(mdp: &rlsp::TabularMdp, start: usize, goal: usize, horizon: usize) -> Result<(), String> {
+fn check_reachable(
+    mdp: &rlsp::TabularMdp,
+    start: usize,
+    goal: usize,
+    horizon: usize,
+) -> Result<(), String> {
     let n = mdp.n_states();
     let words = n.div_ceil(64);
     let mut cur = vec![0u64; words];
@@ -363,7 +410,10 @@ fn check_reachable(mdp: &rlsp::TabularMdp, start: usize, goal: usize, horizon: u
                 let period = t - first;
                 let remaining = (horizon - t) % period;
                 let target = first + remaining;
-                let set = seen.iter().find(|(_, &u)| u == target).map(|(s, _)| s.clone());
+                let set = seen
+                    .iter()
+                    .find(|(_, &u)| u == target)
+                    .map(|(s, _)| s.clone());
                 if let Some(s) = set {
                     cur = s;
                     t = horizon;
