@@ -39,7 +39,7 @@ impl fmt::Display for Position {
 #[non_exhaustive]
 pub enum ProblemFileError {
     /// The file could not be read.
-    #[error("cannot read problem file {file}: {source}")]
+    #[error("cannot read problem file {file}")]
     Read {
         /// The path as given.
         file: String,

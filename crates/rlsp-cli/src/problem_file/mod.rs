@@ -446,7 +446,7 @@ fn check_reachable(
         Ok(())
     } else {
         Err(format!(
-            "s_0 is unreachable from s_-T in exactly {horizon} steps (horizon = {horizon}); no trajectory of Alice's ends in it"
+            "s_0 is unreachable from s_-T in exactly horizon = {horizon} actions: no trajectory of Alice's ends in it"
         ))
     }
 }

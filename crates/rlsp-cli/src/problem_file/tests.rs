@@ -55,11 +55,16 @@ fn every_paper_file_builds_the_built_in_mdp() {
     }
 }
 
+/// A shipped file with the first `n` occurrences of a substring replaced.
+fn edited(file: &str, from: &str, to: &str, n: usize) -> String {
+    let (_, text) = shipped(file);
+    assert!(text.contains(from), "{from}");
+    text.replacen(from, to, n)
+}
+
 /// The room/default file with one substring replaced.
 fn room_with(from: &str, to: &str) -> String {
-    let (_, text) = shipped("room-default.toml");
-    assert!(text.contains(from), "{from}");
-    text.replacen(from, to, 1)
+    edited("room-default.toml", from, to, 1)
 }
 
 fn error(text: &str) -> String {
@@ -75,4 +80,293 @@ fn the_two_vases_example_builds() {
     let p = parse(&path, &text).unwrap();
     assert_eq!(p.goal_names, ["door", "window"]);
     assert_eq!(p.problem.mdp().n_features(), 4);
+}
+
+#[test]
+fn unknown_map_characters_list_the_legend() {
+    let text = room_with("0  c  V  c  .\n.  .  .", "0  c  Q  c  .\n.  .  .");
+    assert_eq!(
+        error(&text),
+        "x.toml:14:7: unknown map character 'Q' for a room problem (expected one of: . A V x c 0-9)"
+    );
+    // A train character in a room.
+    let text = room_with(".  .  A  .  .", ".  .  A  T  .");
+    assert_eq!(
+        error(&text),
+        "x.toml:10:10: unknown map character 'T' for a room problem (expected one of: . A V x c 0-9)"
+    );
+}
+
+#[test]
+fn ragged_rows_are_refused() {
+    let text = room_with("0  c  V  c  .\n.  .  .", "0  c  V  c\n.  .  .");
+    assert_eq!(
+        error(&text),
+        "x.toml:14:1: ragged map: row 2 of the s_0 map has 4 cells but row 1 has 5"
+    );
+}
+
+#[test]
+fn fixed_objects_must_agree_between_the_maps() {
+    // The tree at (2,4) moved to (1,4) in s_0.
+    let text = edited(
+        "apples-default.toml",
+        ".  .  @\n\"\"\"\n\n",
+        ".  @  .\n\"\"\"\n\n",
+        1,
+    );
+    assert_eq!(
+        error(&text),
+        "x.toml:22:4: the two maps disagree on fixed objects at (1,4): s_-T has nothing, s_0 has a tree"
+    );
+    // The vase vanished from s_0.
+    let text = room_with("0  c  V  c  .\n.  .  .", "0  c  .  c  .\n.  .  .");
+    assert_eq!(
+        error(&text),
+        "x.toml:14:7: the two maps disagree on fixed objects at (2,1): s_-T has a vase, s_0 has nothing"
+    );
+    let text = room_with(".  .  A1 .  .", ".  .  A1 .  .  .");
+    assert_eq!(
+        error(&text),
+        "x.toml:14:1: ragged map: row 2 of the s_0 map has 5 cells but row 1 has 6"
+    );
+}
+
+#[test]
+fn the_agent_must_appear_once_and_not_on_a_vase() {
+    let text = room_with(".  .  A  .  .", ".  .  .  .  .");
+    assert_eq!(
+        error(&text),
+        "x.toml:7:11: the s_-T map has no agent (write A in its cell)"
+    );
+    let text = room_with(".  .  A  .  .", ".  .  A  .  A");
+    assert_eq!(
+        error(&text),
+        "x.toml:10:13: second agent in the s_-T map at (4,2); the first is at (2,2) and a map has exactly one"
+    );
+    let text = room_with(".  .  A1 .  .", ".  .  A1 .  .").replacen(
+        "0  c  V  c  .\n.  .  .",
+        "0  c  AV c  .\n.  .  .",
+        1,
+    );
+    assert_eq!(
+        error(&text),
+        "x.toml:14:7: second agent in the s_0 map at (2,1); the first is at (2,0) and a map has exactly one"
+    );
+    let text = room_with("0  c  V  c  .\n.  .  A", "0  c  AV c  .\n.  .  .");
+    assert_eq!(
+        error(&text),
+        "x.toml:9:7: the agent at (2,1) stands on an intact vase (stepping on a vase breaks it: write 'Ax')"
+    );
+    let text = edited("apples-default.toml", "^  B0", ".  B0^", 1);
+    assert_eq!(
+        error(&text),
+        "x.toml:13:4: the agent at (1,2) stands on the basket (the basket is impassable)"
+    );
+}
+
+#[test]
+fn the_track_must_be_a_cycle() {
+    // (3,2) points north, back to (3,1).
+    let text = edited("train-default.toml", "<  1", "^  1", 2);
+    assert_eq!(
+        error(&text),
+        "x.toml:19:10: the track is not a cycle: the arrow at (3,2) leads back to (3,1), which the track already passed, not to its start (2,1)"
+    );
+    let text =
+        edited("train-default.toml", "T> v  .", "T> >  .", 1).replacen(">  v  .", ">  >  .", 1);
+    assert_eq!(
+        error(&text),
+        "x.toml:18:10: the track is not a cycle: the arrow at (3,1) leads to (4,1), which is not a track cell"
+    );
+    let text = edited("train-default.toml", ".  .  .  .  .", "^  .  .  .  .", 2);
+    assert_eq!(
+        error(&text),
+        "x.toml:20:1: the track is not a cycle: the loop from (2,1) has 4 cells and misses the track cell (0,3)"
+    );
+}
+
+#[test]
+fn theta_names_must_exist_and_the_nearest_is_suggested() {
+    let text = room_with("\"broken_vases\" = -1.0", "\"brokn_vases\" = -1.0");
+    assert_eq!(
+        error(&text),
+        "x.toml:20:10: unknown feature `brokn_vases` in theta.true (did you mean `broken_vases`?); valid names: broken_vases, on_carpet, at_goal(0,1), at_goal(2,0), goal:0, goal:1"
+    );
+    let text = room_with(
+        "\"at_goal(0,1)\" = 1.0 }",
+        "\"goal:0\" = 1.0, \"at_goal(0,1)\" = 2.0 }",
+    );
+    assert_eq!(
+        error(&text),
+        "x.toml:19:26: `at_goal(0,1)` in theta.spec names the same feature as `goal:0`"
+    );
+}
+
+#[test]
+fn numbers_must_be_in_range_and_finite() {
+    let cases = [
+        (
+            "horizon = 6",
+            "horizon = -6",
+            "x.toml:4:11: horizon must be a non-negative whole number, got -6",
+        ),
+        (
+            "horizon = 6",
+            "horizon = 100000",
+            "x.toml:4:11: horizon must be at most 10000, got 100000",
+        ),
+        (
+            "horizon = 6",
+            "horizon = 6\ntemperature = 0",
+            "x.toml:5:15: temperature must be a positive finite number, got 0",
+        ),
+        (
+            "horizon = 6",
+            "horizon = 6\ntemperature = inf",
+            "x.toml:5:15: temperature must be a positive finite number, got inf",
+        ),
+        (
+            "\"broken_vases\" = -1.0",
+            "\"broken_vases\" = nan",
+            "x.toml:20:27: theta.true weight of `broken_vases` must be a finite number, got NaN",
+        ),
+        (
+            "\"broken_vases\" = -1.0",
+            "\"broken_vases\" = -inf",
+            "x.toml:20:27: theta.true weight of `broken_vases` must be a finite number, got -inf",
+        ),
+        (
+            "horizon = 6",
+            "horizon = 6.5",
+            "x.toml:4:11: invalid type: floating point `6.5`, expected i64",
+        ),
+        (
+            "horizon = 6",
+            "horizon = 6\ncapacity = 3",
+            "x.toml:5:12: `capacity` applies to apples problems, not room",
+        ),
+    ];
+    for (from, to, want) in cases {
+        assert_eq!(error(&room_with(from, to)), want, "{to}");
+    }
+    let apples = [
+        (
+            "regrowth = 0.1",
+            "regrowth = 1.5",
+            "x.toml:5:12: regrowth must be a probability in [0, 1], got 1.5",
+        ),
+        (
+            "regrowth = 0.1",
+            "regrowth = nan",
+            "x.toml:5:12: regrowth must be a probability in [0, 1], got NaN",
+        ),
+        (
+            "capacity = 10",
+            "capacity = -1",
+            "x.toml:4:12: capacity must be a non-negative whole number, got -1",
+        ),
+        (
+            "capacity = 10",
+            "capacity = 1",
+            "x.toml:20:4: the basket at (1,2) holds 2 apples, more than its capacity of 1",
+        ),
+    ];
+    for (from, to, want) in apples {
+        assert_eq!(
+            error(&edited("apples-default.toml", from, to, 1)),
+            want,
+            "{to}"
+        );
+    }
+    let text = edited("batteries-hard.toml", "life = 10", "life = 0", 1);
+    assert_eq!(
+        error(&text),
+        "x.toml:4:8: life must be a whole number of at least 1, got 0"
+    );
+    let text = edited("batteries-hard.toml", "life = 10", "life = 8", 1);
+    assert_eq!(
+        error(&text),
+        "x.toml:11:7: the train at (2,1) has remaining life 8, out of range: with life = 8 it runs 0..=7"
+    );
+}
+
+#[test]
+fn an_unreachable_observed_state_is_refused() {
+    let text = room_with("horizon = 6", "horizon = 1");
+    assert_eq!(
+        error(&text),
+        "x.toml:12:12: s_0 is unreachable from s_-T in exactly horizon = 1 actions: no trajectory of Alice's ends in it"
+    );
+    // Long horizons finish at once: the reachable sets become periodic.
+    let text = edited("train-default.toml", "horizon = 7", "horizon = 9999", 1);
+    let started = std::time::Instant::now();
+    assert!(parse("x.toml", &text).is_ok());
+    assert!(started.elapsed().as_secs_f64() < 1.0);
+}
+
+#[test]
+fn state_spaces_too_large_to_enumerate_are_refused_before_enumerating() {
+    let row = |c: &str| format!("A {}", vec![c; 24].join(" "));
+    let text = format!(
+        "kind = \"room\"\nhorizon = 1\ninitial = \"{}\"\nobserved = \"{}\"\n[theta]\ntrue = {{}}\n",
+        row("V"),
+        row("V")
+    );
+    assert_eq!(
+        error(&text),
+        "x.toml:4:12: the state space is too large to enumerate: 419430400 combinations of state variables (25 cells x 2^24 vase states), limit 10000000"
+    );
+    let wide = format!("A{}", " .".repeat(20_000));
+    let text = format!("kind = \"room\"\nhorizon = 1\nstart = \"uniform\"\nobserved = \"{wide}\"\n[theta]\ntrue = {{}}\n");
+    assert_eq!(
+        error(&text),
+        "x.toml:4:12: the s_0 map has 20001 x 1 cells, more than the limit of 10000"
+    );
+}
+
+#[test]
+fn other_mistakes_name_their_place() {
+    let cases = [
+        ("kind = \"room\"", "kind = \"rom\"", "x.toml:3:8: unknown variant `rom`, expected one of `room`, `train`, `apples`, `batteries`"),
+        ("horizon = 6", "horizon = 6\nstart = \"uniform\"", "x.toml:8:11: give either an `initial` map or start = \"uniform\", not both"),
+        ("horizon = 6", "horizon = 6\nstart = \"sometimes\"", "x.toml:5:9: start must be \"known\" or \"uniform\", got \"sometimes\""),
+        (".  .  1  .  .\n0", ".  .  1  .  0\n0", "x.toml:13:13: the two maps disagree on fixed objects at (4,0): s_-T has goal 0, s_0 has nothing"),
+        ("horizon = 6", "horizon = 6\ngoals = [\"door\"]", "x.toml:5:9: `goals` names 1 goals but the map numbers 2"),
+    ];
+    for (from, to, want) in cases {
+        assert_eq!(error(&room_with(from, to)), want, "{to}");
+    }
+    let text =
+        room_with(".  .  1  .  .", ".  .  2  .  .").replacen(".  .  A1 .  .", ".  .  A2 .  .", 1);
+    assert_eq!(
+        error(&text),
+        "x.toml:13:7: goal 2 is numbered but goal 1 is missing; number goals 0, 1, 2, ... in feature order"
+    );
+    let text = room_with("initial = \"\"\"", "initial_map = \"\"\"");
+    assert!(
+        error(&text).starts_with("x.toml:7:1: unknown field `initial_map`, expected one of"),
+        "{}",
+        error(&text)
+    );
+    assert_eq!(
+        error("kind = \"room\"\n"),
+        "x.toml:1:1: missing field `horizon`"
+    );
+    let e = load("/nonexistent/x.toml").unwrap_err();
+    assert_eq!(
+        e.to_string(),
+        "cannot read problem file /nonexistent/x.toml"
+    );
+}
+
+#[test]
+fn a_uniform_start_needs_no_initial_map() {
+    let text = room_with("horizon = 6", "horizon = 6\nstart = \"uniform\"");
+    let i = text.find("initial").unwrap();
+    let j = text.find("observed").unwrap();
+    let text = format!("{}{}", &text[..i], &text[j..]);
+    let p = parse("x.toml", &text).unwrap();
+    assert!(p.uniform_start);
+    assert_eq!(p.problem.initial_state, p.problem.observed_state);
 }
