@@ -130,6 +130,8 @@ fn track(map: &Map, start: Option<(Cell, Position)>) -> Result<Vec<Cell>, Locate
         width: map.width,
         height: map.height,
     };
+    let mut on_loop = vec![false; grid.n_cells()];
+    on_loop[grid.index(first)] = true;
     let mut order = vec![first];
     let mut cur = first;
     loop {
@@ -151,15 +153,16 @@ fn track(map: &Map, start: Option<(Cell, Position)>) -> Result<Vec<Cell>, Locate
         if next == first {
             break;
         }
-        if order.contains(&next) {
+        if on_loop[grid.index(next)] {
             return not_cycle(format!(
                 "the arrow at {cur} leads back to {next}, which the track already passed, not to its start {first}"
             ));
         }
+        on_loop[grid.index(next)] = true;
         order.push(next);
         cur = next;
     }
-    if let Some(&off) = cells.iter().find(|c| !order.contains(c)) {
+    if let Some(&off) = cells.iter().find(|&&c| !on_loop[grid.index(c)]) {
         return Err(Located::new(
             map.position(off),
             format!(
