@@ -452,4 +452,6 @@ fn check_reachable(
 }
 
 #[cfg(test)]
+mod fuzz;
+#[cfg(test)]
 mod tests;

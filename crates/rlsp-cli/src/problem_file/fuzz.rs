@@ -1,0 +1,177 @@
+//! Fuzzing the parser and builder with `proptest`: arbitrary text and
+//! mutations of the shipped files. No input may panic, take long, or give an
+//! error that is not one line naming the file; a bounded number of cases runs
+//! in every `cargo test` (set `PROPTEST_CASES` to run more).
+
+use super::tests::{shipped, PAPER_FILES};
+use super::*;
+use proptest::prelude::*;
+use std::time::{Duration, Instant};
+
+/// The longest one case may take (generous: CI machines are shared).
+const CASE_LIMIT: Duration = Duration::from_secs(5);
+
+/// Characters that matter to the format, to make mutations near-valid.
+const ALPHABET: &[char] = &[
+    '.', 'A', 'V', 'x', 'c', '0', '1', '2', '9', '^', 'v', '>', '<', 'T', 't', '+', '@', 'o', 'B',
+    'b', '-', ' ', '\n', '"', '=', '[', ']', '{', '}', ',', '#', '\\', 'é', '\t', '\r',
+];
+
+/// One edit of a file's text.
+#[derive(Clone, Debug)]
+enum Mutation {
+    Delete(usize),
+    Insert(usize, char),
+    Replace(usize, char),
+    SwapLines(usize, usize),
+    DuplicateLine(usize),
+    /// Replaces a digit with a long number.
+    Grow(usize, u64),
+}
+
+fn mutation() -> impl Strategy<Value = Mutation> {
+    let ch = proptest::sample::select(ALPHABET);
+    prop_oneof![
+        any::<usize>().prop_map(Mutation::Delete),
+        (any::<usize>(), ch.clone()).prop_map(|(i, c)| Mutation::Insert(i, c)),
+        (any::<usize>(), ch).prop_map(|(i, c)| Mutation::Replace(i, c)),
+        (any::<usize>(), any::<usize>()).prop_map(|(i, j)| Mutation::SwapLines(i, j)),
+        any::<usize>().prop_map(Mutation::DuplicateLine),
+        (any::<usize>(), any::<u64>()).prop_map(|(i, n)| Mutation::Grow(i, n)),
+    ]
+}
+
+fn apply(text: &str, m: &Mutation) -> String {
+    let chars: Vec<char> = text.chars().collect();
+    let at = |i: usize| if chars.is_empty() { 0 } else { i % chars.len() };
+    let mut out = chars.clone();
+    match *m {
+        Mutation::Delete(i) if !chars.is_empty() => {
+            out.remove(at(i));
+        }
+        Mutation::Insert(i, c) => out.insert(at(i), c),
+        Mutation::Replace(i, c) if !chars.is_empty() => out[at(i)] = c,
+        Mutation::SwapLines(i, j) | Mutation::DuplicateLine(i @ j) => {
+            let mut lines: Vec<&str> = text.split('\n').collect();
+            let (i, j) = (i % lines.len(), j % lines.len());
+            if matches!(m, Mutation::DuplicateLine(_)) {
+                lines.insert(i, lines[i]);
+            } else {
+                lines.swap(i, j);
+            }
+            return lines.join("\n");
+        }
+        Mutation::Grow(i, n) => {
+            let digits: Vec<usize> = (0..chars.len())
+                .filter(|&k| chars[k].is_ascii_digit())
+                .collect();
+            if let Some(&k) = digits.get(i % digits.len().max(1)) {
+                out.splice(k..=k, n.to_string().chars());
+            }
+        }
+        _ => {}
+    }
+    out.into_iter().collect()
+}
+
+/// Parses and checks the outcome's shape; panics propagate to proptest.
+/// Returns whether the text built a problem.
+fn check(text: &str) -> bool {
+    let started = Instant::now();
+    let result = parse("fuzz.toml", text);
+    let elapsed = started.elapsed();
+    assert!(elapsed < CASE_LIMIT, "took {elapsed:?} on:\n{text}");
+    match result {
+        Ok(p) => {
+            let mdp = p.problem.mdp();
+            assert_eq!(p.problem.theta_spec.len(), mdp.n_features());
+            assert_eq!(p.problem.theta_true.len(), mdp.n_features());
+            assert!(p.problem.observed_state < mdp.n_states());
+            assert!(p.problem.initial_state < mdp.n_states());
+            true
+        }
+        Err(e) => {
+            let msg = e.to_string();
+            assert!(msg.starts_with("fuzz.toml:"), "{msg}");
+            assert!(!msg.contains('\n'), "{msg}");
+            false
+        }
+    }
+}
+
+/// 256 cases per property, or `PROPTEST_CASES`.
+fn config() -> ProptestConfig {
+    let cases = std::env::var("PROPTEST_CASES")
+        .ok()
+        .and_then(|c| c.parse().ok())
+        .unwrap_or(256);
+    ProptestConfig {
+        cases,
+        failure_persistence: None,
+        ..ProptestConfig::default()
+    }
+}
+
+fn shipped_files() -> Vec<String> {
+    let mut files: Vec<String> = PAPER_FILES.iter().map(|(_, f)| shipped(f).1).collect();
+    files.push(shipped("two-vases.toml").1);
+    files
+}
+
+proptest! {
+    #![proptest_config(config())]
+
+    #[test]
+    fn arbitrary_text_never_panics(text in any::<String>()) {
+        check(&text);
+    }
+
+    #[test]
+    fn text_over_the_format_alphabet_never_panics(
+        chars in proptest::collection::vec(proptest::sample::select(ALPHABET), 0..400)
+    ) {
+        let text: String = chars.into_iter().collect();
+        check(&format!("kind = \"room\"\nhorizon = 3\nobserved = \"\"\"\n{text}\n\"\"\"\n"));
+        check(&format!("kind = \"batteries\"\nhorizon = 3\nstart = \"uniform\"\nobserved = '''\n{text}\n'''\n[theta]\ntrue = {{}}\n"));
+    }
+
+    #[test]
+    fn mutated_shipped_files_never_panic(
+        file in 0usize..7,
+        edits in proptest::collection::vec(mutation(), 1..6)
+    ) {
+        let files = shipped_files();
+        let mut text = files[file].clone();
+        for m in &edits {
+            text = apply(&text, m);
+        }
+        check(&text);
+    }
+}
+
+#[test]
+fn mutations_apply() {
+    assert_eq!(apply("abc", &Mutation::Delete(4)), "ac");
+    assert_eq!(apply("abc", &Mutation::Insert(0, 'x')), "xabc");
+    assert_eq!(apply("a\nb", &Mutation::SwapLines(0, 1)), "b\na");
+    assert_eq!(apply("a\nb", &Mutation::DuplicateLine(1)), "a\nb\nb");
+    assert_eq!(apply("h = 6", &Mutation::Grow(0, 123)), "h = 123");
+}
+
+/// The mutations reach the builder: many single edits still build a problem
+/// (so the fuzzing covers more than the TOML parser).
+#[test]
+fn single_edits_often_still_build() {
+    use proptest::strategy::ValueTree;
+    use proptest::test_runner::{RngAlgorithm, TestRng, TestRunner};
+    let rng = TestRng::from_seed(RngAlgorithm::ChaCha, &[7; 32]);
+    let mut runner = TestRunner::new_with_rng(ProptestConfig::default(), rng);
+    let files = shipped_files();
+    let strategy = (0usize..7, mutation());
+    let (mut built, n) = (0, 400);
+    for _ in 0..n {
+        let (file, m) = strategy.new_tree(&mut runner).unwrap().current();
+        built += usize::from(check(&apply(&files[file], &m)));
+    }
+    assert!(built * 5 > n, "only {built} of {n} mutated files built");
+}
