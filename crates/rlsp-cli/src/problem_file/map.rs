@@ -3,6 +3,7 @@
 //! on a track cell leading east). The legend depends on the environment kind.
 
 use super::error::{Located, Position};
+use super::text::{rows, MapText};
 use rlsp::envs::{Cell, Direction};
 
 /// The environment kind of a problem file.
@@ -43,57 +44,6 @@ impl Kind {
 
 /// The largest count written in a map (basket apples, train life).
 pub const MAX_MAP_NUMBER: usize = 1_000_000;
-
-/// A map string and where its characters lie in the file.
-#[derive(Clone, Copy, Debug)]
-pub struct MapText<'a> {
-    /// The decoded string.
-    pub value: &'a str,
-    /// Byte offset in the file of `value[0]`, when the string has no escapes.
-    pub base: Option<usize>,
-    /// Position of the string literal in the file.
-    pub start: Position,
-    /// The whole file text (to turn offsets into positions).
-    pub file_text: &'a str,
-}
-
-impl<'a> MapText<'a> {
-    /// Locates a decoded TOML string whose literal spans `span` in `file_text`.
-    pub fn new(file_text: &'a str, span: std::ops::Range<usize>, value: &'a str) -> Self {
-        let start = Position::of_offset(file_text, span.start);
-        let raw = file_text.get(span.clone()).unwrap_or("");
-        let quotes = if raw.starts_with("\"\"\"") || raw.starts_with("'''") {
-            3
-        } else {
-            1
-        };
-        let mut prefix = quotes.min(raw.len());
-        if quotes == 3 {
-            if raw[prefix..].starts_with("\r\n") {
-                prefix += 2;
-            } else if raw[prefix..].starts_with('\n') {
-                prefix += 1;
-            }
-        }
-        let exact = raw
-            .get(prefix..prefix + value.len())
-            .is_some_and(|inner| inner == value);
-        Self {
-            value,
-            base: exact.then_some(span.start + prefix),
-            start,
-            file_text,
-        }
-    }
-
-    /// Position of byte `i` of the value (the literal's start if unknown).
-    pub fn position(&self, i: usize) -> Position {
-        match self.base {
-            Some(b) => Position::of_offset(self.file_text, b + i),
-            None => self.start,
-        }
-    }
-}
 
 /// What a train mark says.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -288,8 +238,9 @@ fn square(
 ) -> Result<Square, Located> {
     let mut s = Slots::default();
     let mut i = 0;
+    let mut ci = 0;
     while let Some(c) = token[i..].chars().next() {
-        let at = pos(i);
+        let at = pos(ci);
         let mut len = c.len_utf8();
         let rooms = matches!(kind, Kind::Room | Kind::Train);
         match c {
@@ -344,6 +295,7 @@ fn square(
                 ))
             }
         }
+        ci += token[i..i + len].chars().count();
         i += len;
     }
     let first = |o: Option<((), char)>| o.is_some();
@@ -359,38 +311,6 @@ fn square(
         basket: s.basket.map(|b| b.0),
         battery: s.battery.map(|b| b.0),
     })
-}
-
-/// Splits a map into rows of `(byte offset, token)`, dropping blank lines
-/// before the first row and after the last.
-fn rows(value: &str) -> Vec<(usize, Vec<(usize, &str)>)> {
-    let mut out = Vec::new();
-    let mut offset = 0;
-    for line in value.split('\n') {
-        let mut tokens = Vec::new();
-        let mut start = None;
-        for (i, c) in line
-            .char_indices()
-            .chain(std::iter::once((line.len(), ' ')))
-        {
-            match (c.is_whitespace(), start) {
-                (true, Some(s)) => {
-                    tokens.push((offset + s, &line[s..i]));
-                    start = None;
-                }
-                (false, None) => start = Some(i),
-                _ => {}
-            }
-        }
-        out.push((offset, tokens));
-        offset += line.len() + 1;
-    }
-    while out.last().is_some_and(|r| r.1.is_empty()) {
-        out.pop();
-    }
-    let leading = out.iter().take_while(|r| r.1.is_empty()).count();
-    out.drain(..leading);
-    out
 }
 
 /// The largest map accepted, in cells.
@@ -419,11 +339,11 @@ pub fn parse(kind: Kind, text: &MapText, what: &str) -> Result<Map, Located> {
     let mut squares = Vec::with_capacity(width * height);
     let mut positions = Vec::with_capacity(width * height);
     let mut agent: Option<Cell> = None;
-    for (y, (line_offset, tokens)) in rows.iter().enumerate() {
+    for (y, (line, tokens)) in rows.iter().enumerate() {
         if tokens.len() != width {
-            let at = tokens.first().map_or(*line_offset, |t| t.0);
+            let ci = tokens.first().map_or(0, |t| t.char_index);
             return Err(Located::new(
-                text.position(at),
+                text.position(*line, ci),
                 format!(
                     "ragged map: row {} of the {what} map has {} cells but row 1 has {width}",
                     y + 1,
@@ -431,10 +351,12 @@ pub fn parse(kind: Kind, text: &MapText, what: &str) -> Result<Map, Located> {
                 ),
             ));
         }
-        for (x, &(offset, token)) in tokens.iter().enumerate() {
+        for (x, token) in tokens.iter().enumerate() {
             let cell = Cell::new(x, y);
-            let sq = square(kind, token, cell, |i| text.position(offset + i))?;
-            let at = text.position(offset);
+            let at = text.position(token.line, token.char_index);
+            let sq = square(kind, token.text, cell, |ci| {
+                text.position(token.line, token.char_index + ci)
+            })?;
             if sq.agent.is_some() {
                 if let Some(first) = agent {
                     return Err(Located::new(
@@ -509,9 +431,8 @@ mod tests {
     fn text(s: &str) -> MapText<'_> {
         MapText {
             value: s,
-            base: Some(0),
+            value_start: Some(Position { line: 1, col: 1 }),
             start: Position { line: 1, col: 1 },
-            file_text: s,
         }
     }
 

@@ -9,15 +9,19 @@
 pub mod build;
 pub mod error;
 pub mod map;
+mod reach;
+pub mod text;
+mod theta;
 
 use build::Scalars;
 pub use error::ProblemFileError;
-use error::{nearest, Located, Position};
-use map::{Kind, MapText};
+use error::{Located, Position};
+use map::Kind;
 use rlsp::envs::Cell;
 use rlsp::Problem;
 use serde::Deserialize;
-use std::collections::BTreeMap;
+use text::MapText;
+use theta::{aliases, theta_vector, Theta};
 use toml::Spanned;
 
 /// The largest problem file read, in bytes.
@@ -38,8 +42,6 @@ pub struct FileProblem {
     /// Goal names, in goal order (`goals = [..]`), if given.
     pub goal_names: Vec<String>,
 }
-
-type Theta = BTreeMap<Spanned<String>, Spanned<f64>>;
 
 #[derive(Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -97,10 +99,17 @@ pub fn load(path: &str) -> Result<FileProblem, ProblemFileError> {
 /// [`ProblemFileError::Invalid`] naming the line and column, for every
 /// malformed file (see `docs/problem-files.md`).
 pub fn parse(file: &str, text: &str) -> Result<FileProblem, ProblemFileError> {
+    if text.len() as u64 > MAX_FILE_BYTES {
+        let reason = format!(
+            "the file has {} bytes, more than the limit of {MAX_FILE_BYTES}",
+            text.len()
+        );
+        return Err(Located::new(Position { line: 1, col: 1 }, reason).in_file(file));
+    }
     parse_located(file, text).map_err(|e| e.in_file(file))
 }
 
-fn at(text: &str, span: std::ops::Range<usize>) -> Position {
+pub(crate) fn at(text: &str, span: std::ops::Range<usize>) -> Position {
     Position::of_offset(text, span.start)
 }
 
@@ -299,7 +308,7 @@ fn parse_located(file: &str, text: &str) -> Result<FileProblem, Located> {
     let theta_true = theta_vector(text, "theta.true", Some(&truth), &aliases, names.len())?;
     let initial_state = built.initial_state.unwrap_or(built.observed_state);
     if !uniform_start {
-        check_reachable(
+        reach::check_reachable(
             built.world.mdp(),
             initial_state,
             built.observed_state,
@@ -321,134 +330,6 @@ fn parse_located(file: &str, text: &str) -> Result<FileProblem, Located> {
         temperature,
         goal_names,
     })
-}
-
-/// Every name a theta may use, with its feature index: the feature names,
-/// `goal:N` and `goal:NAME` for each goal.
-fn aliases(names: &[String], goal_names: &[String]) -> Vec<(String, usize)> {
-    let mut out: Vec<(String, usize)> = names.iter().cloned().zip(0..).collect();
-    let goals: Vec<usize> = (0..names.len())
-        .filter(|&i| names[i].starts_with("at_goal"))
-        .collect();
-    for (g, &i) in goals.iter().enumerate() {
-        out.push((format!("goal:{g}"), i));
-        if let Some(n) = goal_names.get(g) {
-            out.push((format!("goal:{n}"), i));
-        }
-    }
-    out
-}
-
-fn theta_vector(
-    text: &str,
-    what: &str,
-    theta: Option<&Theta>,
-    aliases: &[(String, usize)],
-    n: usize,
-) -> Result<Vec<f64>, Located> {
-    let mut out = vec![0.0; n];
-    let Some(theta) = theta else { return Ok(out) };
-    let mut entries: Vec<_> = theta.iter().collect();
-    entries.sort_by_key(|(k, _)| k.span().start);
-    let mut set: Vec<Option<&str>> = vec![None; n];
-    for (key, value) in entries {
-        let name = key.get_ref();
-        let Some(&(_, i)) = aliases.iter().find(|(a, _)| a == name) else {
-            let valid: Vec<String> = aliases.iter().map(|(a, _)| a.clone()).collect();
-            let hint =
-                nearest(name, &valid).map_or(String::new(), |v| format!(" (did you mean `{v}`?)"));
-            return Err(Located::new(
-                at(text, key.span()),
-                format!(
-                    "unknown feature `{name}` in {what}{hint}; valid names: {}",
-                    valid.join(", ")
-                ),
-            ));
-        };
-        if let Some(prev) = set[i] {
-            return Err(Located::new(
-                at(text, key.span()),
-                format!("`{name}` in {what} names the same feature as `{prev}`"),
-            ));
-        }
-        set[i] = Some(name);
-        let v = *value.get_ref();
-        if !v.is_finite() {
-            return Err(Located::new(
-                at(text, value.span()),
-                format!("{what} weight of `{name}` must be a finite number, got {v}"),
-            ));
-        }
-        out[i] = v;
-    }
-    Ok(out)
-}
-
-/// The most stored state sets while looking for a cycle, in bytes.
-const CYCLE_MEMORY: usize = 64 << 20;
-
-/// Checks that s_0 can be reached from s_{-T} in exactly `horizon` steps.
-///
-/// The support of D_t evolves deterministically, so once a set repeats the
-/// sequence is periodic and the check stops early.
-fn check_reachable(
-    mdp: &rlsp::TabularMdp,
-    start: usize,
-    goal: usize,
-    horizon: usize,
-) -> Result<(), String> {
-    let n = mdp.n_states();
-    let words = n.div_ceil(64);
-    let mut cur = vec![0u64; words];
-    cur[start / 64] |= 1 << (start % 64);
-    let mut seen: std::collections::HashMap<Vec<u64>, usize> = std::collections::HashMap::new();
-    let mut stored = 0usize;
-    let mut t = 0;
-    while t < horizon {
-        if stored + words * 8 <= CYCLE_MEMORY {
-            if let Some(&first) = seen.get(&cur) {
-                let period = t - first;
-                let remaining = (horizon - t) % period;
-                let target = first + remaining;
-                let set = seen
-                    .iter()
-                    .find(|(_, &u)| u == target)
-                    .map(|(s, _)| s.clone());
-                if let Some(s) = set {
-                    cur = s;
-                    t = horizon;
-                    break;
-                }
-            }
-            stored += words * 8;
-            seen.insert(cur.clone(), t);
-        }
-        let mut next = vec![0u64; words];
-        for (w, &word) in cur.iter().enumerate() {
-            let mut bitsleft = word;
-            while bitsleft != 0 {
-                let s = w * 64 + bitsleft.trailing_zeros() as usize;
-                bitsleft &= bitsleft - 1;
-                for a in 0..mdp.n_actions() {
-                    for (j, p) in mdp.successors(s, a).iter() {
-                        if p > 0.0 {
-                            next[j / 64] |= 1 << (j % 64);
-                        }
-                    }
-                }
-            }
-        }
-        cur = next;
-        t += 1;
-    }
-    debug_assert_eq!(t, horizon);
-    if cur[goal / 64] >> (goal % 64) & 1 == 1 {
-        Ok(())
-    } else {
-        Err(format!(
-            "s_0 is unreachable from s_-T in exactly horizon = {horizon} actions: no trajectory of Alice's ends in it"
-        ))
-    }
 }
 
 #[cfg(test)]

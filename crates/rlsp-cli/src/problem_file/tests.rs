@@ -370,3 +370,28 @@ fn a_uniform_start_needs_no_initial_map() {
     assert!(p.uniform_start);
     assert_eq!(p.problem.initial_state, p.problem.observed_state);
 }
+
+#[test]
+fn the_largest_maps_parse_in_linear_time() {
+    // 100 x 100 cells, the map limit; the agent walks 99 cells east.
+    let row = |first: &str| format!("{first}{}\n", " .".repeat(99));
+    let body = |first: &str| format!("{}{}", row(first), row(".").repeat(99));
+    let init = body("A");
+    let obs = format!("{}{}", ". ".repeat(99) + "A\n", row(".").repeat(99));
+    let text = format!(
+        "kind = \"room\"\nhorizon = 99\ninitial = \"\"\"\n{init}\"\"\"\nobserved = \"\"\"\n{obs}\"\"\"\n[theta]\ntrue = {{}}\n"
+    );
+    let started = std::time::Instant::now();
+    let p = parse("x.toml", &text).unwrap_or_else(|e| panic!("{e}"));
+    assert_eq!(p.problem.mdp().n_states(), 10_000);
+    assert!(
+        started.elapsed().as_secs_f64() < 2.0,
+        "{:?}",
+        started.elapsed()
+    );
+    let huge = format!("# {}\n", "x".repeat(1 << 20));
+    assert_eq!(
+        error(&huge),
+        "x.toml:1:1: the file has 1048579 bytes, more than the limit of 1048576"
+    );
+}

@@ -1,0 +1,104 @@
+//! Whether s_0 can be reached from s_{-T} in exactly the horizon.
+
+use rlsp::TabularMdp;
+use std::collections::HashMap;
+use std::hash::{Hash, Hasher};
+
+/// A 128-bit fingerprint of a state set (two independent SipHash runs).
+fn fingerprint(set: &[u64]) -> u128 {
+    let mut a = std::collections::hash_map::DefaultHasher::new();
+    let mut b = std::collections::hash_map::DefaultHasher::new();
+    0x5eed_u64.hash(&mut b);
+    set.hash(&mut a);
+    set.hash(&mut b);
+    u128::from(a.finish()) << 64 | u128::from(b.finish())
+}
+
+/// The support of the next step's state distribution.
+fn step(mdp: &TabularMdp, cur: &[u64]) -> Vec<u64> {
+    let mut next = vec![0u64; cur.len()];
+    for (w, &word) in cur.iter().enumerate() {
+        let mut left = word;
+        while left != 0 {
+            let s = w * 64 + left.trailing_zeros() as usize;
+            left &= left - 1;
+            for a in 0..mdp.n_actions() {
+                for (j, p) in mdp.successors(s, a).iter() {
+                    if p > 0.0 {
+                        next[j / 64] |= 1 << (j % 64);
+                    }
+                }
+            }
+        }
+    }
+    next
+}
+
+/// Checks that some trajectory of exactly `horizon` actions leads from
+/// `start` to `goal`.
+///
+/// The support of D_t is a function of the support of D_{t-1}, so the
+/// sequence of supports is eventually periodic: once a set repeats (by its
+/// 128-bit fingerprint) the remaining steps reduce modulo the period, and
+/// long horizons cost no more than the preperiod plus two periods.
+///
+/// # Errors
+/// A message saying that s_0 is unreachable.
+pub fn check_reachable(
+    mdp: &TabularMdp,
+    start: usize,
+    goal: usize,
+    horizon: usize,
+) -> Result<(), String> {
+    let mut cur = vec![0u64; mdp.n_states().div_ceil(64)];
+    cur[start / 64] |= 1 << (start % 64);
+    let mut seen: HashMap<u128, usize> = HashMap::new();
+    let mut t = 0;
+    let mut remaining = horizon;
+    while remaining > 0 {
+        if let Some(first) = seen.insert(fingerprint(&cur), t) {
+            remaining %= t - first;
+            seen.clear();
+            for _ in 0..remaining {
+                cur = step(mdp, &cur);
+            }
+            break;
+        }
+        cur = step(mdp, &cur);
+        t += 1;
+        remaining -= 1;
+    }
+    if cur[goal / 64] >> (goal % 64) & 1 == 1 {
+        Ok(())
+    } else {
+        Err(format!(
+            "s_0 is unreachable from s_-T in exactly horizon = {horizon} actions: no trajectory of Alice's ends in it"
+        ))
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use rlsp::Problem;
+
+    #[test]
+    fn reachability_follows_the_exact_horizon() {
+        let p = Problem::by_name("train/default").unwrap();
+        let mdp = p.mdp();
+        // The train circles a 4-cell track, so s_0 (train 3 cells on) needs
+        // a horizon of 3 modulo 4, and the agent needs at least 6 moves.
+        for h in [7, 11, 15, 9999] {
+            assert!(
+                check_reachable(mdp, p.initial_state, p.observed_state, h).is_ok(),
+                "{h}"
+            );
+        }
+        for h in [0, 3, 6, 8, 9, 10, 10000] {
+            assert!(
+                check_reachable(mdp, p.initial_state, p.observed_state, h).is_err(),
+                "{h}"
+            );
+        }
+    }
+}
