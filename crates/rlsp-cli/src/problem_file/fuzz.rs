@@ -1,5 +1,5 @@
-//! Fuzzing the parser and builder with `proptest`: arbitrary text and
-//! mutations of the shipped files. No input may panic, take long, or give an
+//! Fuzzing the parser and builder with `proptest`: arbitrary text, random
+//! well-formed maps of every kind, and mutations of the shipped files. No input may panic, take long, or give an
 //! error that is not one line naming the file; a bounded number of cases runs
 //! in every `cargo test` (set `PROPTEST_CASES` to run more).
 
@@ -145,6 +145,108 @@ proptest! {
         for m in &edits {
             text = apply(&text, m);
         }
+        check(&text);
+    }
+}
+
+/// Plausible cell tokens per kind (no agent, track or basket: those are
+/// placed once each by [`random_map`]).
+fn tokens(kind: usize) -> &'static [&'static str] {
+    match kind {
+        0 | 1 => &[".", ".", ".", ".", "V", "x", "c", "0", "c0"],
+        2 => &[".", ".", ".", ".", "@", "o"],
+        _ => &[".", ".", ".", ".", "b", "-", "0"],
+    }
+}
+
+/// A random map of a kind with one agent, one basket (apples) and a
+/// four-cell track with its train (train, batteries): mostly valid layouts,
+/// so the builder and the environments get exercised, not only the parser.
+fn random_map(kind: usize) -> impl Strategy<Value = String> {
+    (2usize..6, 2usize..6).prop_flat_map(move |(w, h)| {
+        (
+            proptest::collection::vec(proptest::sample::select(tokens(kind)), w * h),
+            0..w * h,
+            0..w * h,
+            (0..w - 1, 0..h - 1, 0usize..4, 0usize..10),
+        )
+            .prop_map(move |(cells, agent, basket, (tx, ty, ti, n))| {
+                let mut cells: Vec<String> = cells.into_iter().map(String::from).collect();
+                if kind == 2 {
+                    cells[basket] = format!("B{}", n % 4);
+                }
+                if kind == 1 || kind == 3 {
+                    let ring = [
+                        (tx, ty, ">"),
+                        (tx + 1, ty, "v"),
+                        (tx + 1, ty + 1, "<"),
+                        (tx, ty + 1, "^"),
+                    ];
+                    for (k, &(x, y, arrow)) in ring.iter().enumerate() {
+                        let train = match (k == ti, kind) {
+                            (false, _) => String::new(),
+                            (true, 1) => "T".to_string(),
+                            (true, _) => format!("T{n}"),
+                        };
+                        cells[y * w + x] = format!("{train}{arrow}");
+                    }
+                }
+                let glyph = if kind == 2 {
+                    ["^", "v", ">", "<"][n % 4]
+                } else {
+                    "A"
+                };
+                cells[agent].push_str(glyph);
+                cells
+                    .chunks(w)
+                    .map(|row| row.join(" "))
+                    .collect::<Vec<_>>()
+                    .join("\n")
+            })
+    })
+}
+
+/// Swaps the state parts of a map's tokens, keeping it close to the other.
+fn perturb(map: &str, seed: u64) -> String {
+    let mut x = seed | 1;
+    map.chars()
+        .map(|c| {
+            x ^= x << 13;
+            x ^= x >> 7;
+            x ^= x << 17;
+            match (c, x % 4) {
+                ('V', 0) => 'x',
+                ('@', 0) => 'o',
+                ('o', 0) => '@',
+                ('b', 0) => '-',
+                ('T', 0) => 't',
+                _ => c,
+            }
+        })
+        .collect()
+}
+
+proptest! {
+    #![proptest_config(config())]
+
+    #[test]
+    fn random_well_formed_maps_never_panic(
+        (kind, maps) in (0usize..4).prop_flat_map(|k| (Just(k), (random_map(k), random_map(k)))),
+        same_layout in any::<bool>(),
+        seed in any::<u64>(),
+        horizon in 0usize..12,
+    ) {
+        let name = ["room", "train", "apples", "batteries"][kind];
+        let observed = if same_layout { perturb(&maps.0, seed) } else { maps.1.clone() };
+        let extra = match kind {
+            2 => "capacity = 3\n",
+            3 => "life = 10\n",
+            _ => "",
+        };
+        let text = format!(
+            "kind = \"{name}\"\nhorizon = {horizon}\n{extra}initial = \"\"\"\n{}\n\"\"\"\nobserved = \"\"\"\n{observed}\n\"\"\"\n[theta]\ntrue = {{}}\n",
+            maps.0
+        );
         check(&text);
     }
 }
