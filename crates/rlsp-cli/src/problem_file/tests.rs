@@ -395,3 +395,64 @@ fn the_largest_maps_parse_in_linear_time() {
         "x.toml:1:1: the file has 1048579 bytes, more than the limit of 1048576"
     );
 }
+
+#[test]
+fn state_marks_reach_the_states() {
+    // The agent on the broken vase.
+    let text = room_with(".  .  A1 .  .\n0  c  V", ".  .  1  .  .\n0  c  Ax");
+    let p = parse("x.toml", &text).unwrap_or_else(|e| panic!("{e}"));
+    let mdp = p.problem.mdp();
+    assert_eq!(mdp.state_features(p.problem.observed_state)[0], 1.0);
+    assert_eq!(mdp.state_features(p.problem.initial_state)[0], 0.0);
+    // Alice carrying the apple she picked from (0,0), facing it.
+    let text = edited(
+        "apples-default.toml",
+        "@  .  o\n.  v  .\n.  B2 .",
+        "o  .  @\n^+ .  .\n.  B0 .",
+        1,
+    );
+    let p = parse("x.toml", &text).unwrap_or_else(|e| panic!("{e}"));
+    let f = p.problem.mdp().state_features(p.problem.observed_state);
+    assert_eq!((f[0], f[1], f[2]), (0.0, 2.0, 1.0));
+    // Alice stepped in front of the train at (3,2) on step 6; it stays there.
+    let text = edited("train-default.toml", ".  .  A0 .  c", ".  .  0  .  c", 1).replacen(
+        ".  V  T^ <  1",
+        ".  V  ^  At< 1",
+        1,
+    );
+    let p = parse("x.toml", &text).unwrap_or_else(|e| panic!("{e}"));
+    let f = p.problem.mdp().state_features(p.problem.observed_state);
+    // train_broken, then the train's one-hot cell (3,2), third on the track.
+    assert_eq!((f[2], f[5]), (1.0, 1.0));
+}
+
+#[test]
+fn track_start_sets_the_track_order() {
+    let text = edited(
+        "train-default.toml",
+        "horizon = 7",
+        "horizon = 7\ntrack_start = [3, 1]",
+        1,
+    );
+    let p = parse("x.toml", &text).unwrap_or_else(|e| panic!("{e}"));
+    let names = p.problem.mdp().feature_names();
+    assert_eq!(
+        names[3..7],
+        [
+            "train_at(3,1)",
+            "train_at(3,2)",
+            "train_at(2,2)",
+            "train_at(2,1)"
+        ]
+    );
+    let text = edited(
+        "train-default.toml",
+        "horizon = 7",
+        "horizon = 7\ntrack_start = [0, 0]",
+        1,
+    );
+    assert_eq!(
+        error(&text),
+        "x.toml:4:15: track_start (0,0) is not a track cell"
+    );
+}
