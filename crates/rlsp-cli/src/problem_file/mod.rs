@@ -290,7 +290,23 @@ fn parse_located(file: &str, text: &str) -> Result<FileProblem, Located> {
                     ),
                 ));
             }
-            g.get_ref().clone()
+            let list = g.get_ref();
+            for (i, n) in list.iter().enumerate() {
+                let bad = if n.is_empty() || n.chars().all(|c| c.is_ascii_digit()) {
+                    Some("must be a non-empty name that is not a number")
+                } else if list[..i].contains(n) {
+                    Some("is given twice")
+                } else {
+                    None
+                };
+                if let Some(why) = bad {
+                    return Err(Located::new(
+                        at(text, g.span()),
+                        format!("goal name \"{n}\" in `goals` {why}"),
+                    ));
+                }
+            }
+            list.clone()
         }
         None => Vec::new(),
     };

@@ -333,6 +333,8 @@ fn other_mistakes_name_their_place() {
         ("horizon = 6", "horizon = 6\nstart = \"sometimes\"", "x.toml:5:9: start must be \"known\" or \"uniform\", got \"sometimes\""),
         (".  .  1  .  .\n0", ".  .  1  .  0\n0", "x.toml:13:13: the two maps disagree on fixed objects at (4,0): s_-T has goal 0, s_0 has nothing"),
         ("horizon = 6", "horizon = 6\ngoals = [\"door\"]", "x.toml:5:9: `goals` names 1 goals but the map numbers 2"),
+        ("horizon = 6", "horizon = 6\ngoals = [\"door\", \"door\"]", "x.toml:5:9: goal name \"door\" in `goals` is given twice"),
+        ("horizon = 6", "horizon = 6\ngoals = [\"door\", \"1\"]", "x.toml:5:9: goal name \"1\" in `goals` must be a non-empty name that is not a number"),
     ];
     for (from, to, want) in cases {
         assert_eq!(error(&room_with(from, to)), want, "{to}");
