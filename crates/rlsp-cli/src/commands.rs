@@ -1,10 +1,12 @@
 //! The subcommands: each turns flags into library calls and prints the result.
 
 use crate::parse;
+use crate::problem_file;
 use crate::{
-    AlgorithmArg, CombineArg, InferArgs, InferenceArg, InitArg, MethodArg, PriorArg, Start,
+    AlgorithmArg, CombineArg, InferArgs, InferenceArg, InitArg, MethodArg, PriorArg, ProblemArg,
+    Start,
 };
-use anyhow::{Context, Result};
+use anyhow::{bail, Context, Result};
 use rand::SeedableRng;
 use rlsp::evaluation::{
     self, Combination, EvaluationParams, Inference, Method, PriorFamily, RlspParams,
@@ -17,8 +19,56 @@ use rlsp::{
 };
 use serde_json::json;
 
-fn load(name: &str) -> Result<Problem> {
-    Ok(Problem::by_name(name)?)
+/// A problem with what its source says about the start and temperature.
+struct Loaded {
+    problem: Problem,
+    /// The problem file says `start = "uniform"`.
+    uniform_start: bool,
+    /// The problem file's temperature.
+    temperature: Option<f64>,
+}
+
+impl From<Problem> for Loaded {
+    fn from(problem: Problem) -> Self {
+        Self {
+            problem,
+            uniform_start: false,
+            temperature: None,
+        }
+    }
+}
+
+/// Whether a PROBLEM argument names a file rather than a built-in problem.
+fn is_path(arg: &str) -> bool {
+    !rlsp::PROBLEM_NAMES.contains(&arg)
+        && (arg.ends_with(".toml") || std::path::Path::new(arg).is_file())
+}
+
+fn load_file(path: &str) -> Result<Loaded> {
+    let f = problem_file::load(path)?;
+    Ok(Loaded {
+        problem: f.problem,
+        uniform_start: f.uniform_start,
+        temperature: f.temperature,
+    })
+}
+
+fn load(arg: &ProblemArg) -> Result<Loaded> {
+    match (&arg.problem, &arg.problem_file) {
+        (_, Some(path)) => load_file(path),
+        (Some(name), None) if is_path(name) => load_file(name),
+        (Some(name), None) => Ok(Problem::by_name(name)
+            .context("give a built-in problem name or a path to a .toml problem file")?
+            .into()),
+        (None, None) => bail!("give a problem name or --problem-file PATH"),
+    }
+}
+
+fn temperature(p: &Loaded, text: Option<&str>) -> Result<f64> {
+    match text {
+        Some(t) => parse::positive("--temperature", t),
+        None => Ok(p.temperature.unwrap_or(1.0)),
+    }
 }
 
 fn horizon(problem: &Problem, text: Option<&str>) -> Result<usize> {
@@ -28,10 +78,19 @@ fn horizon(problem: &Problem, text: Option<&str>) -> Result<usize> {
     }
 }
 
-fn initial(problem: &Problem, start: Start) -> Initial {
-    match start {
-        Start::Known => Initial::Known(problem.initial_state),
-        Start::Uniform => Initial::Uniform,
+fn initial(p: &Loaded, start: Option<Start>) -> Result<Initial> {
+    let default = if p.uniform_start {
+        Start::Uniform
+    } else {
+        Start::Known
+    };
+    match start.unwrap_or(default) {
+        Start::Known if p.uniform_start => bail!(
+            "--start known: {} has start = \"uniform\" and no known s_-T",
+            p.problem.name
+        ),
+        Start::Known => Ok(Initial::Known(p.problem.initial_state)),
+        Start::Uniform => Ok(Initial::Uniform),
     }
 }
 
@@ -44,7 +103,7 @@ pub(crate) fn print_json(value: &serde_json::Value) -> Result<()> {
 pub fn problems(json: bool) -> Result<()> {
     let mut rows = Vec::new();
     for name in rlsp::PROBLEM_NAMES {
-        let p = load(name)?;
+        let p = Problem::by_name(name)?;
         let mdp = p.mdp();
         rows.push(json!({
             "name": name,
@@ -137,8 +196,10 @@ fn named(names: &[String], values: &[f64]) -> String {
 }
 
 /// `rlsp show`
-pub fn show(name: &str) -> Result<()> {
-    let p = load(name)?;
+pub fn show(arg: &ProblemArg) -> Result<()> {
+    let loaded = load(arg)?;
+    let p = &loaded.problem;
+    let name = &p.name;
     let mdp = p.mdp();
     println!(
         "{name}: {} states, {} actions, H_A = {}",
@@ -147,8 +208,13 @@ pub fn show(name: &str) -> Result<()> {
         p.horizon
     );
     println!("legend: {}\n", legend(p.world.kind()));
+    let start = if loaded.uniform_start {
+        "uniform over every state\n".to_string()
+    } else {
+        p.world.render(p.initial_state)
+    };
     let blocks = [
-        format!("s_-T (Alice's start)\n{}", p.world.render(p.initial_state)),
+        format!("s_-T (Alice's start)\n{start}"),
         format!("s_0 (observed)\n{}", p.world.render(p.observed_state)),
     ];
     print!("{}", side_by_side(&blocks, 2));
@@ -170,23 +236,25 @@ pub fn show(name: &str) -> Result<()> {
 
 /// `rlsp gradient`
 pub fn gradient(
-    name: &str,
+    arg: &ProblemArg,
     theta_text: &str,
-    start: Start,
+    start: Option<Start>,
     horizon_text: Option<&str>,
-    temperature: &str,
+    temperature_text: Option<&str>,
     algorithm: AlgorithmArg,
     json: bool,
 ) -> Result<()> {
-    let p = load(name)?;
+    let loaded = load(arg)?;
+    let p = &loaded.problem;
+    let name = &p.name;
     let mdp = p.mdp();
     let theta = parse::theta(theta_text, mdp.feature_names())?;
-    let h = horizon(&p, horizon_text)?;
-    let temperature = parse::positive("--temperature", temperature)?;
+    let h = horizon(p, horizon_text)?;
+    let temperature = temperature(&loaded, temperature_text)?;
     let problem = InferenceProblem::new(
         mdp,
         p.observed_state,
-        &initial(&p, start),
+        &initial(&loaded, start)?,
         h,
         temperature,
         Prior::None,
@@ -213,7 +281,7 @@ pub fn gradient(
 }
 
 fn rlsp_params(
-    p: &Problem,
+    loaded: &Loaded,
     args: &InferArgs,
     inference: InferenceArg,
     combine: CombineArg,
@@ -252,9 +320,9 @@ fn rlsp_params(
         }
     };
     Ok(RlspParams {
-        initial: Some(initial(p, args.start)),
-        horizon: Some(horizon(p, args.horizon.as_deref())?),
-        temperature: parse::positive("--temperature", &args.temperature)?,
+        initial: Some(initial(loaded, args.start)?),
+        horizon: Some(horizon(&loaded.problem, args.horizon.as_deref())?),
+        temperature: temperature(loaded, args.temperature.as_deref())?,
         prior: match args.prior {
             PriorArg::Gaussian => PriorFamily::Gaussian,
             PriorArg::Laplace => PriorFamily::Laplace,
@@ -271,17 +339,19 @@ fn rlsp_params(
 
 /// `rlsp infer`
 pub fn infer(
-    name: &str,
+    arg: &ProblemArg,
     method: InferenceArg,
     args: &InferArgs,
     combine: CombineArg,
     json: bool,
 ) -> Result<()> {
-    let p = load(name)?;
+    let loaded = load(arg)?;
+    let p = &loaded.problem;
+    let name = &p.name;
     let mdp = p.mdp();
-    let params = rlsp_params(&p, args, method, combine, 1.0)?;
+    let params = rlsp_params(&loaded, args, method, combine, 1.0)?;
     let h = params.horizon.unwrap_or(p.horizon);
-    let outcome = evaluation::infer(&p, &params)?;
+    let outcome = evaluation::infer(p, &params)?;
     let names = mdp.feature_names();
     if let Some(result) = &outcome.ascent {
         let converged = result.termination == rlsp::inference::Termination::Converged;
@@ -317,7 +387,7 @@ pub fn infer(
         samples.std(),
         samples.effective_sample_size(),
     );
-    let log_likelihood = evaluation::posterior(&p, &params)?.log_likelihood(&mean)?;
+    let log_likelihood = evaluation::posterior(p, &params)?.log_likelihood(&mean)?;
     if json {
         return print_json(&json!({
             "problem": name,
@@ -375,8 +445,15 @@ pub struct EvaluateArgs<'a> {
 }
 
 /// `rlsp evaluate`
-pub fn evaluate(name: &str, e_args: EvaluateArgs<'_>, args: &InferArgs, json: bool) -> Result<()> {
-    let p = load(name)?;
+pub fn evaluate(
+    arg: &ProblemArg,
+    e_args: EvaluateArgs<'_>,
+    args: &InferArgs,
+    json: bool,
+) -> Result<()> {
+    let loaded = load(arg)?;
+    let p = &loaded.problem;
+    let name = &p.name;
     let mdp = p.mdp();
     let weight = |default: f64| -> Result<f64> {
         e_args
@@ -392,7 +469,7 @@ pub fn evaluate(name: &str, e_args: EvaluateArgs<'_>, args: &InferArgs, json: bo
             weight: weight(1.0)?,
         },
         MethodArg::Rlsp => Method::Rlsp(rlsp_params(
-            &p,
+            &loaded,
             args,
             e_args.inference,
             e_args.combine,
@@ -405,14 +482,10 @@ pub fn evaluate(name: &str, e_args: EvaluateArgs<'_>, args: &InferArgs, json: bo
         e_args.robot_temperature,
         &SOFT_TEMPERATURES,
     )?;
-    let evaluations = evaluation::evaluate_temperatures(
-        &p,
-        &method,
-        &EvaluationParams::default(),
-        &temperatures,
-    )?;
+    let evaluations =
+        evaluation::evaluate_temperatures(p, &method, &EvaluationParams::default(), &temperatures)?;
     if evaluations.len() > 1 {
-        return evaluate_sweep(name, &p, &evaluations, &temperatures, json);
+        return evaluate_sweep(name, p, &evaluations, &temperatures, json);
     }
     let e = &evaluations[0];
     let temperature = temperatures[0];
@@ -532,6 +605,54 @@ fn evaluate_sweep(
             "{:>11} {:>7.3} {:>9.3} {:>9.3}",
             t, e.score, e.achieved, e.best
         );
+    }
+    Ok(())
+}
+
+/// `rlsp check`
+pub fn check(path: &str, json: bool) -> Result<()> {
+    let f = problem_file::load(path)?;
+    let p = &f.problem;
+    let mdp = p.mdp();
+    let start = if f.uniform_start { "uniform" } else { "known" };
+    if json {
+        return print_json(&json!({
+            "file": path,
+            "name": p.name,
+            "kind": p.world.kind(),
+            "states": mdp.n_states(),
+            "actions": mdp.n_actions(),
+            "features": mdp.n_features(),
+            "transitions": mdp.n_transitions(),
+            "horizon": p.horizon,
+            "start": start,
+            "deterministic": mdp.is_deterministic(),
+            "feature_names": mdp.feature_names(),
+            "goal_names": f.goal_names,
+            "theta_spec": p.theta_spec,
+            "theta_true": p.theta_true,
+        }));
+    }
+    println!(
+        "{path}: ok: {} ({}), {} states, {} actions, {} features, H_A = {}, start {start}, {}",
+        p.name,
+        p.world.kind(),
+        mdp.n_states(),
+        mdp.n_actions(),
+        mdp.n_features(),
+        p.horizon,
+        if mdp.is_deterministic() {
+            "deterministic"
+        } else {
+            "stochastic"
+        }
+    );
+    println!(
+        "{:<18} {:>10} {:>10}",
+        "feature", "theta_spec", "theta_true"
+    );
+    for (i, n) in mdp.feature_names().iter().enumerate() {
+        println!("  {n:<16} {:>10} {:>10}", p.theta_spec[i], p.theta_true[i]);
     }
     Ok(())
 }

@@ -4,6 +4,7 @@ mod alloc;
 mod bench;
 mod commands;
 mod parse;
+mod problem_file;
 
 #[global_allocator]
 static ALLOCATOR: alloc::Counting = alloc::Counting;
@@ -92,9 +93,10 @@ pub enum CombineArg {
 /// Options shared by the commands that run inference.
 #[derive(clap::Args, Debug, Clone)]
 pub struct InferArgs {
-    /// Alice's start: the problem's known s_{-T}, or uniform over all states.
-    #[arg(long, value_enum, default_value = "known")]
-    pub start: Start,
+    /// Alice's start: the problem's known s_{-T}, or uniform over all states
+    /// [default: known, or the problem file's `start`].
+    #[arg(long, value_enum)]
+    pub start: Option<Start>,
     /// Alice's horizon H_A in actions [default: the problem's own].
     #[arg(long, allow_hyphen_values = true, value_name = "N")]
     pub horizon: Option<String>,
@@ -136,14 +138,9 @@ pub struct InferArgs {
         value_name = "STD"
     )]
     pub prior_std: String,
-    /// Alice's temperature (1 / beta).
-    #[arg(
-        long,
-        default_value = "1",
-        allow_hyphen_values = true,
-        value_name = "TAU"
-    )]
-    pub temperature: String,
+    /// Alice's temperature (1 / beta) [default: 1, or the problem file's].
+    #[arg(long, allow_hyphen_values = true, value_name = "TAU")]
+    pub temperature: Option<String>,
     /// Sampling: proposals, burn-in included (one sample per proposal).
     #[arg(
         long,
@@ -170,6 +167,17 @@ pub struct InferArgs {
     pub step_size: String,
 }
 
+/// The problem a command works on: a built-in name or a problem file.
+#[derive(clap::Args, Debug, Clone)]
+pub struct ProblemArg {
+    /// Problem name (see `rlsp problems`) or path to a problem file (.toml).
+    #[arg(required_unless_present = "problem_file", value_name = "PROBLEM")]
+    pub problem: Option<String>,
+    /// A problem file (see docs/problem-files.md), instead of PROBLEM.
+    #[arg(long, value_name = "PATH", conflicts_with = "problem")]
+    pub problem_file: Option<String>,
+}
+
 #[derive(Subcommand, Debug)]
 enum Command {
     /// List the built-in problems: states, actions, features.
@@ -180,30 +188,26 @@ enum Command {
     },
     /// Draw a problem's s_{-T} and s_0 as text, with the feature names.
     Show {
-        /// Problem name (see `rlsp problems`).
-        problem: String,
+        #[command(flatten)]
+        problem: ProblemArg,
     },
     /// log p(s_0 | theta) and its gradient (no prior term).
     Gradient {
-        /// Problem name (see `rlsp problems`).
-        problem: String,
+        #[command(flatten)]
+        problem: ProblemArg,
         /// theta, comma-separated, one value per feature.
         #[arg(long, allow_hyphen_values = true, value_name = "V1,V2,..")]
         theta: String,
-        /// Alice's start: the problem's known s_{-T}, or uniform over all states.
-        #[arg(long, value_enum, default_value = "known")]
-        start: Start,
+        /// Alice's start: the problem's known s_{-T}, or uniform over all
+        /// states [default: known, or the problem file's `start`].
+        #[arg(long, value_enum)]
+        start: Option<Start>,
         /// Alice's horizon H_A in actions [default: the problem's own].
         #[arg(long, allow_hyphen_values = true, value_name = "N")]
         horizon: Option<String>,
-        /// Alice's temperature (1 / beta).
-        #[arg(
-            long,
-            default_value = "1",
-            allow_hyphen_values = true,
-            value_name = "TAU"
-        )]
-        temperature: String,
+        /// Alice's temperature (1 / beta) [default: 1, or the problem file's].
+        #[arg(long, allow_hyphen_values = true, value_name = "TAU")]
+        temperature: Option<String>,
         /// Gradient algorithm.
         #[arg(long, value_enum, default_value = "adjoint")]
         algorithm: AlgorithmArg,
@@ -214,8 +218,8 @@ enum Command {
     /// Infer theta_Alice from s_0: gradient ascent on the log posterior, or
     /// Metropolis-Hastings sampling of it.
     Infer {
-        /// Problem name (see `rlsp problems`).
-        problem: String,
+        #[command(flatten)]
+        problem: ProblemArg,
         /// Posterior mode (gradient ascent) or posterior mean (sampling).
         #[arg(long, value_enum, default_value = "gradient-ascent")]
         method: InferenceArg,
@@ -230,8 +234,8 @@ enum Command {
     },
     /// Score a method by the paper's protocol and draw the robot's trajectory.
     Evaluate {
-        /// Problem name (see `rlsp problems`).
-        problem: String,
+        #[command(flatten)]
+        problem: ProblemArg,
         /// The method choosing the robot's reward.
         #[arg(long, value_enum)]
         method: MethodArg,
@@ -265,6 +269,14 @@ enum Command {
             value_name = "S"
         )]
         rollout_seed: String,
+        /// Print JSON.
+        #[arg(long)]
+        json: bool,
+    },
+    /// Validate a problem file; print its size and features.
+    Check {
+        /// The problem file (see docs/problem-files.md).
+        path: String,
         /// Print JSON.
         #[arg(long)]
         json: bool,
@@ -316,7 +328,7 @@ fn main() -> ExitCode {
             &theta,
             start,
             horizon.as_deref(),
-            &temperature,
+            temperature.as_deref(),
             algorithm,
             json,
         ),
@@ -350,6 +362,7 @@ fn main() -> ExitCode {
             &args,
             json,
         ),
+        Command::Check { path, json } => commands::check(&path, json),
         Command::Table1 { json } => commands::table1(json),
         Command::Bench { quick, no_dp, json } => bench::bench(quick, !no_dp, json),
     };

@@ -1,0 +1,354 @@
+//! Problem files: an RLSP problem posed as TOML with ASCII maps
+//! (`docs/problem-files.md` documents the format).
+//!
+//! [`parse`] turns file text into a [`FileProblem`] or a
+//! [`ProblemFileError`] naming the file, line and column; it never panics
+//! and refuses, before enumerating anything, state spaces over
+//! [`build::MAX_FILE_STATES`].
+
+pub mod build;
+pub mod error;
+pub mod map;
+mod reach;
+pub mod text;
+mod theta;
+
+use build::Scalars;
+pub use error::ProblemFileError;
+use error::{Located, Position};
+use map::Kind;
+use rlsp::envs::Cell;
+use rlsp::Problem;
+use serde::Deserialize;
+use text::MapText;
+use theta::{aliases, theta_vector, Theta};
+use toml::Spanned;
+
+/// The largest problem file read, in bytes.
+pub const MAX_FILE_BYTES: u64 = 1 << 20;
+/// The longest horizon a problem file may give Alice.
+pub const MAX_FILE_HORIZON: usize = 10_000;
+
+/// A problem read from a file.
+#[derive(Clone, Debug)]
+pub struct FileProblem {
+    /// The problem. With a uniform start its `initial_state` is a
+    /// placeholder equal to `observed_state`: use [`FileProblem::uniform_start`].
+    pub problem: Problem,
+    /// The file says `start = "uniform"`: s_{-T} is uniform over all states.
+    pub uniform_start: bool,
+    /// Alice's temperature, if the file sets one.
+    pub temperature: Option<f64>,
+    /// Goal names, in goal order (`goals = [..]`), if given.
+    pub goal_names: Vec<String>,
+}
+
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct RawTheta {
+    spec: Option<Theta>,
+    #[serde(rename = "true")]
+    truth: Option<Theta>,
+}
+
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct RawFile {
+    kind: Spanned<Kind>,
+    name: Option<String>,
+    #[allow(dead_code)]
+    description: Option<String>,
+    horizon: Spanned<i64>,
+    temperature: Option<Spanned<f64>>,
+    start: Option<Spanned<String>>,
+    initial: Option<Spanned<String>>,
+    observed: Spanned<String>,
+    goals: Option<Spanned<Vec<String>>>,
+    track_start: Option<Spanned<Vec<i64>>>,
+    capacity: Option<Spanned<i64>>,
+    regrowth: Option<Spanned<f64>>,
+    life: Option<Spanned<i64>>,
+    theta: Option<Spanned<RawTheta>>,
+}
+
+/// Reads and parses a problem file.
+///
+/// # Errors
+/// [`ProblemFileError::Read`] if the file cannot be read or is larger than
+/// [`MAX_FILE_BYTES`], otherwise as [`parse`].
+pub fn load(path: &str) -> Result<FileProblem, ProblemFileError> {
+    let read = |source| ProblemFileError::Read {
+        file: path.to_string(),
+        source,
+    };
+    let meta = std::fs::metadata(path).map_err(read)?;
+    if meta.len() > MAX_FILE_BYTES {
+        return Err(read(std::io::Error::other(format!(
+            "the file has {} bytes, more than the limit of {MAX_FILE_BYTES}",
+            meta.len()
+        ))));
+    }
+    let text = std::fs::read_to_string(path).map_err(read)?;
+    parse(path, &text)
+}
+
+/// Parses problem-file text; `file` names it in errors and is the problem's
+/// name unless the file sets `name`.
+///
+/// # Errors
+/// [`ProblemFileError::Invalid`] naming the line and column, for every
+/// malformed file (see `docs/problem-files.md`).
+pub fn parse(file: &str, text: &str) -> Result<FileProblem, ProblemFileError> {
+    if text.len() as u64 > MAX_FILE_BYTES {
+        let reason = format!(
+            "the file has {} bytes, more than the limit of {MAX_FILE_BYTES}",
+            text.len()
+        );
+        return Err(Located::new(Position { line: 1, col: 1 }, reason).in_file(file));
+    }
+    parse_located(file, text).map_err(|e| e.in_file(file))
+}
+
+pub(crate) fn at(text: &str, span: std::ops::Range<usize>) -> Position {
+    Position::of_offset(text, span.start)
+}
+
+fn count(text: &str, what: &str, v: &Spanned<i64>, min: i64, max: usize) -> Result<usize, Located> {
+    let value = *v.get_ref();
+    if value < min {
+        let bound = if min == 0 {
+            "a non-negative whole number".to_string()
+        } else {
+            format!("a whole number of at least {min}")
+        };
+        return Err(Located::new(
+            at(text, v.span()),
+            format!("{what} must be {bound}, got {value}"),
+        ));
+    }
+    usize::try_from(value)
+        .ok()
+        .filter(|&u| u <= max)
+        .ok_or_else(|| {
+            Located::new(
+                at(text, v.span()),
+                format!("{what} must be at most {max}, got {value}"),
+            )
+        })
+}
+
+fn wrong_kind<T>(
+    text: &str,
+    key: &str,
+    v: &Option<Spanned<T>>,
+    kind: Kind,
+    for_kinds: &str,
+) -> Result<(), Located> {
+    match v {
+        Some(v) => Err(Located::new(
+            at(text, v.span()),
+            format!(
+                "`{key}` applies to {for_kinds} problems, not {}",
+                kind.name()
+            ),
+        )),
+        None => Ok(()),
+    }
+}
+
+fn scalars(text: &str, raw: &RawFile, kind: Kind) -> Result<Scalars, Located> {
+    let apples = kind == Kind::Apples;
+    let trains = matches!(kind, Kind::Train | Kind::Batteries);
+    if !apples {
+        wrong_kind(text, "capacity", &raw.capacity, kind, "apples")?;
+        wrong_kind(text, "regrowth", &raw.regrowth, kind, "apples")?;
+    }
+    if kind != Kind::Batteries {
+        wrong_kind(text, "life", &raw.life, kind, "batteries")?;
+    }
+    if !trains {
+        wrong_kind(
+            text,
+            "track_start",
+            &raw.track_start,
+            kind,
+            "train and batteries",
+        )?;
+    }
+    let capacity = match &raw.capacity {
+        Some(v) => count(text, "capacity", v, 0, map::MAX_MAP_NUMBER)?,
+        None => 10,
+    };
+    let regrowth = match &raw.regrowth {
+        Some(v) => {
+            let r = *v.get_ref();
+            if !(0.0..=1.0).contains(&r) {
+                return Err(Located::new(
+                    at(text, v.span()),
+                    format!("regrowth must be a probability in [0, 1], got {r}"),
+                ));
+            }
+            r
+        }
+        None => 0.1,
+    };
+    let life = match &raw.life {
+        Some(v) => count(text, "life", v, 1, 1000)?,
+        None => 10,
+    };
+    let track_start = match &raw.track_start {
+        Some(v) => {
+            let p = at(text, v.span());
+            match v.get_ref().as_slice() {
+                &[x, y] if x >= 0 && y >= 0 => Some((Cell::new(x as usize, y as usize), p)),
+                other => {
+                    return Err(Located::new(
+                        p,
+                        format!("track_start must be a cell [x, y] of two non-negative whole numbers, got {other:?}"),
+                    ))
+                }
+            }
+        }
+        None => None,
+    };
+    Ok(Scalars {
+        capacity,
+        regrowth,
+        life,
+        track_start,
+    })
+}
+
+fn parse_located(file: &str, text: &str) -> Result<FileProblem, Located> {
+    let raw: RawFile = toml::from_str(text).map_err(|e| {
+        let pos = e
+            .span()
+            .map_or(Position { line: 1, col: 1 }, |s| at(text, s));
+        Located::new(pos, e.message().trim().to_string())
+    })?;
+    let kind = *raw.kind.get_ref();
+    let horizon = count(text, "horizon", &raw.horizon, 0, MAX_FILE_HORIZON)?;
+    let temperature = match &raw.temperature {
+        Some(v) => {
+            let t = *v.get_ref();
+            if !(t.is_finite() && t > 0.0) {
+                return Err(Located::new(
+                    at(text, v.span()),
+                    format!("temperature must be a positive finite number, got {t}"),
+                ));
+            }
+            Some(t)
+        }
+        None => None,
+    };
+    let scalars = scalars(text, &raw, kind)?;
+    let uniform_start = match &raw.start {
+        None => false,
+        Some(s) => match s.get_ref().as_str() {
+            "known" => false,
+            "uniform" => true,
+            other => {
+                return Err(Located::new(
+                    at(text, s.span()),
+                    format!("start must be \"known\" or \"uniform\", got \"{other}\""),
+                ))
+            }
+        },
+    };
+    let observed_text = MapText::new(text, raw.observed.span(), raw.observed.get_ref());
+    let observed = map::parse(kind, &observed_text, "s_0")?;
+    let initial = match (&raw.initial, uniform_start) {
+        (Some(m), false) => {
+            let t = MapText::new(text, m.span(), m.get_ref());
+            Some(map::parse(kind, &t, "s_-T")?)
+        }
+        (Some(m), true) => {
+            return Err(Located::new(
+                at(text, m.span()),
+                "give either an `initial` map or start = \"uniform\", not both",
+            ))
+        }
+        (None, false) => {
+            return Err(Located::new(
+                at(text, raw.observed.span()),
+                "missing the `initial` map of s_-T (or write start = \"uniform\")",
+            ))
+        }
+        (None, true) => None,
+    };
+    let built = build::build(kind, initial.as_ref(), &observed, &scalars)?;
+    let names = built.world.mdp().feature_names().to_vec();
+    let goal_names = match &raw.goals {
+        Some(g) => {
+            let n_goals = names.iter().filter(|n| n.starts_with("at_goal")).count();
+            if g.get_ref().len() != n_goals {
+                return Err(Located::new(
+                    at(text, g.span()),
+                    format!(
+                        "`goals` names {} goals but the map numbers {n_goals}",
+                        g.get_ref().len()
+                    ),
+                ));
+            }
+            let list = g.get_ref();
+            for (i, n) in list.iter().enumerate() {
+                let bad = if n.is_empty() || n.chars().all(|c| c.is_ascii_digit()) {
+                    Some("must be a non-empty name that is not a number")
+                } else if list[..i].contains(n) {
+                    Some("is given twice")
+                } else {
+                    None
+                };
+                if let Some(why) = bad {
+                    return Err(Located::new(
+                        at(text, g.span()),
+                        format!("goal name \"{n}\" in `goals` {why}"),
+                    ));
+                }
+            }
+            list.clone()
+        }
+        None => Vec::new(),
+    };
+    let aliases = aliases(&names, &goal_names);
+    let theta_at = raw
+        .theta
+        .as_ref()
+        .map_or(observed.start, |t| at(text, t.span()));
+    let theta = raw.theta.map(Spanned::into_inner);
+    let (spec, truth) = theta.map_or((None, None), |t| (t.spec, t.truth));
+    let theta_spec = theta_vector(text, "theta.spec", spec.as_ref(), &aliases, names.len())?;
+    let truth = truth.ok_or_else(|| {
+        Located::new(theta_at, "missing theta.true: the true reward is needed to evaluate (write [theta] true = { .. })")
+    })?;
+    let theta_true = theta_vector(text, "theta.true", Some(&truth), &aliases, names.len())?;
+    let initial_state = built.initial_state.unwrap_or(built.observed_state);
+    if !uniform_start {
+        reach::check_reachable(
+            built.world.mdp(),
+            initial_state,
+            built.observed_state,
+            horizon,
+        )
+        .map_err(|reason| Located::new(observed.start, reason))?;
+    }
+    Ok(FileProblem {
+        problem: Problem {
+            name: raw.name.unwrap_or_else(|| file.to_string()),
+            world: built.world,
+            initial_state,
+            observed_state: built.observed_state,
+            theta_spec,
+            theta_true,
+            horizon,
+        },
+        uniform_start,
+        temperature,
+        goal_names,
+    })
+}
+
+#[cfg(test)]
+mod fuzz;
+#[cfg(test)]
+mod tests;
