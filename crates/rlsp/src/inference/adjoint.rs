@@ -14,11 +14,11 @@
 //! 1. backward, t = H-1..0: soft value iteration fused with the backward
 //!    message ln beta_t(s) = ln p(s_H = s_0 | s_t = s). Each state also
 //!    yields Alice's policy pi_t(a|s) and the *posterior* policy
-//!    rho_t(a|s) = pi_t(a|s) [P beta_{t+1}](s,a) / beta_t(s).
+//!    rho_t(a|s) = pi_t(a|s) \[P beta_{t+1}\](s,a) / beta_t(s).
 //! 2. forward, t = 0..H-1: the posterior marginals q_t(s) (O(1) numbers that
 //!    sum to 1, so nothing can underflow) move along the posterior chain,
 //!    q_{t+1}(s') = sum_{s,a} q_t(s) rho_t(a|s) P(s'|s,a) beta_{t+1}(s') /
-//!    [P beta_{t+1}](s,a) (the last ratio is 1 for deterministic dynamics), and
+//!    \[P beta_{t+1}\](s,a) (the last ratio is 1 for deterministic dynamics), and
 //!    c_t(s,a) = q_t(s) (rho_t(a|s) - pi_t(a|s)).
 //!
 //! Only ln beta is a log-space quantity; it costs one `exp` per action and per
