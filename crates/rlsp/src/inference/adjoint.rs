@@ -27,8 +27,9 @@
 //! Arrays kept (n = |S|, m = |S| |A|, H = horizon), all `f64` unless noted:
 //! - `values`: V_{t} and ln beta_t interleaved, `[H+1, n, 2]`, plus the
 //!   per-step shift min V_t;
-//! - the policy table `[t, s, 3 |A|]` holding pi, rho and ln [P beta] per
-//!   action: all H steps when 3 H m <= [`STORED_POLICY_ENTRIES`] (the paper's
+//! - the policy table `[t, s, 4 |A|]` holding pi, rho, ln [P beta] and its
+//!   linear-scale value per action: all H steps when 4 H m <=
+//!   [`STORED_POLICY_ENTRIES`] (the paper's
 //!   problems), otherwise a single step, recomputed in pass 2 from the
 //!   stored values (large problems);
 //! - the per-step flows of pass 2, `[n, 2 |A|]` (`[n, 3 |A|]` for stochastic
@@ -116,7 +117,10 @@ impl Layers {
     }
 }
 
-/// Most numbers the stored policy table may hold (3 H |S| |A|): 2^25 f64,
+/// Numbers per action in a policy row: pi, rho, ln [P beta], [P b].
+pub const ROW: usize = 4;
+
+/// Most numbers the stored policy table may hold (4 H |S| |A|): 2^25 f64,
 /// 256 MiB. Larger problems recompute each step's policy in pass 2.
 pub const STORED_POLICY_ENTRIES: usize = 1 << 25;
 
@@ -215,9 +219,10 @@ struct Next<'a> {
     scaled: &'a ScaledBeta,
 }
 
-/// beta_{t+1}(s) / exp(c) with c = max_s ln beta_{t+1}(s), so that
-/// ln [P beta_{t+1}](s, a) = c + ln sum_s' P(s'|s,a) b(s') costs one `ln`
-/// per pair instead of an `exp` per transition. Entries whose ln beta lies
+/// b(s) = beta_{t+1}(s) / exp(c) with c = max_s ln beta_{t+1}(s), so that
+/// [P beta_{t+1}](s, a) = exp(c) sum_s' P(s'|s,a) b(s') and the posterior
+/// policy rho_t(a|s) = pi_t(a|s) [P b](s,a) / sum_a' pi_t(a'|s) [P b](s,a')
+/// need no `exp` or `ln` per pair or per transition. Entries whose ln beta lies
 /// more than [`SCALED_RANGE`] below c would lose precision in linear scale;
 /// they are marked [`UNSCALED`] and every row touching one takes the exact
 /// log-sum-exp path instead.
@@ -260,19 +265,19 @@ impl ScaledBeta {
         Self { values, scale }
     }
 
-    /// For stochastic MDPs whose probabilities all allow linear scale.
+    /// For MDPs whose probabilities all allow linear scale.
     fn for_step(mdp: &TabularMdp, values: &[f64]) -> Self {
-        if mdp.is_deterministic() || mdp.min_probability() < MIN_SCALED_PROBABILITY {
+        if mdp.min_probability() < MIN_SCALED_PROBABILITY {
             Self::empty()
         } else {
             Self::new(values)
         }
     }
 
-    /// ln sum_s' P(s'|s,a) beta(s') for one row, or `None` if the row
-    /// touches an entry too small for linear scale.
+    /// sum_s' P(s'|s,a) b(s') for one row, or `None` if the row touches an
+    /// entry too small for linear scale.
     #[inline]
-    fn log_row(&self, row: crate::mdp::Row<'_>) -> Option<f64> {
+    fn linear_row(&self, row: crate::mdp::Row<'_>) -> Option<f64> {
         if self.values.is_empty() {
             return None;
         }
@@ -284,17 +289,15 @@ impl ScaledBeta {
             }
             total += p * b;
         }
-        Some(if total > 0.0 {
-            self.scale + total.ln()
-        } else {
-            f64::NEG_INFINITY
-        })
+        Some(total)
     }
 }
 
 /// One state's backup at step t (PAPER.md section 2 and the passes above):
 /// writes pi_t(.|s), rho_t(.|s) and ln [P beta_{t+1}](s, .) into `row`
-/// (`3 |A|` entries) and returns (V_t(s), ln beta_t(s)). `q` is scratch of
+/// (`4 |A|` entries: pi, rho, ln [P beta], [P b] with b of [`ScaledBeta`];
+/// one of the last two is NaN) and returns (V_t(s), ln beta_t(s)). `q` is
+/// scratch of
 /// `|A|` entries.
 #[inline]
 fn backup(
@@ -308,25 +311,30 @@ fn backup(
 ) -> (f64, f64) {
     let na = mdp.n_actions();
     let (pi, rest) = row.split_at_mut(na);
-    let (rho, to_go) = rest.split_at_mut(na);
+    let (rho, rest) = rest.split_at_mut(na);
+    let (to_go, linear) = rest.split_at_mut(na);
     let v_next = |s2: usize| next.values[2 * s2] - next.shift;
     let lb_next = |s2: usize| next.values[2 * s2 + 1];
+    let scaled = next.scaled;
     if let Some(table) = mdp.deterministic_successors() {
         // The same numbers as the general loop below, without its rows.
         for (a, &s2) in table[s * na..(s + 1) * na].iter().enumerate() {
             q[a] = reward + v_next(s2 as usize);
-            to_go[a] = lb_next(s2 as usize);
+            match scaled.values.get(s2 as usize) {
+                Some(&b) if b != UNSCALED => (to_go[a], linear[a]) = (f64::NAN, b),
+                _ => (to_go[a], linear[a]) = (lb_next(s2 as usize), f64::NAN),
+            }
         }
     } else {
         for a in 0..na {
             let succ = mdp.successors(s, a);
             // Q_t(s,a) = r(s) + sum_s' P(s'|s,a) V_{t+1}(s')
             q[a] = reward + succ.iter().map(|(s2, p)| p * v_next(s2)).sum::<f64>();
-            // ln [P beta_{t+1}](s,a)
-            to_go[a] = next
-                .scaled
-                .log_row(succ)
-                .unwrap_or_else(|| log_sum_row(succ, |s2, lp| lp + lb_next(s2)));
+            // [P beta_{t+1}](s,a), in linear scale where that is exact enough
+            (to_go[a], linear[a]) = match scaled.linear_row(succ) {
+                Some(x) => (f64::NAN, x),
+                None => (log_sum_row(succ, |s2, lp| lp + lb_next(s2)), f64::NAN),
+            };
         }
     }
     // V_t(s) = tau ln sum_a exp(Q_t(s,a) / tau); pi_t = exp((Q_t - V_t) / tau)
@@ -337,11 +345,35 @@ fn backup(
         total += pi[a];
     }
     let value = max + temperature * total.ln();
-    // ln beta_t(s) = ln sum_a pi_t(a|s) [P beta_{t+1}](s,a); rho_t is the
+    for p in pi.iter_mut() {
+        *p /= total;
+    }
+    // beta_t(s) = sum_a pi_t(a|s) [P beta_{t+1}](s,a); rho_t is the
     // normalised summand.
+    if linear.iter().all(|x| !x.is_nan()) {
+        // Every row in linear scale: no exp, one ln for the state.
+        let mass: f64 = pi.iter().zip(linear.iter()).map(|(p, x)| p * x).sum();
+        if mass == 0.0 {
+            rho.fill(0.0);
+            return (value, f64::NEG_INFINITY);
+        }
+        for a in 0..na {
+            rho[a] = pi[a] * linear[a] / mass;
+        }
+        return (value, scaled.scale + mass.ln());
+    }
+    for a in 0..na {
+        if to_go[a].is_nan() {
+            to_go[a] = if linear[a] > 0.0 {
+                scaled.scale + linear[a].ln()
+            } else {
+                f64::NEG_INFINITY
+            };
+            linear[a] = f64::NAN;
+        }
+    }
     let mut best = f64::NEG_INFINITY;
     for a in 0..na {
-        pi[a] /= total;
         q[a] = (q[a] - value) / temperature + to_go[a];
         best = best.max(q[a]);
     }
@@ -364,7 +396,7 @@ struct Backward {
     values: Vec<f64>,
     /// min V_t over the layer, per kept step.
     shifts: Vec<f64>,
-    /// `[H, n, 3 |A|]` when stored, else empty.
+    /// `[H, n, 4 |A|]` when stored, else empty.
     policy: Vec<f64>,
     /// ln p(s_0 | theta) = ln sum_s alpha_0(s) beta_0(s).
     log_likelihood: f64,
@@ -388,7 +420,7 @@ enum Keep {
 fn backward_pass(setup: &Setup<'_>, keep: Keep) -> std::result::Result<Backward, f64> {
     let (mdp, h, tau) = (setup.mdp, setup.horizon, setup.temperature);
     let n = mdp.n_states();
-    let width = 3 * mdp.n_actions();
+    let width = ROW * mdp.n_actions();
     let all = keep != Keep::Nothing;
     let kept = if all { h + 1 } else { 2 };
     let slot = |t: usize| if all { t } else { t % 2 };
@@ -504,8 +536,8 @@ pub fn log_likelihood_adjoint(setup: &Setup<'_>) -> std::result::Result<(f64, Ve
     let (mdp, h, tau) = (setup.mdp, setup.horizon, setup.temperature);
     let n = mdp.n_states();
     let na = mdp.n_actions();
-    let width = 3 * na;
-    let stored = 3 * h * n * na <= STORED_POLICY_ENTRIES;
+    let width = ROW * na;
+    let stored = ROW * h * n * na <= STORED_POLICY_ENTRIES;
     let back = backward_pass(setup, if stored { Keep::Policy } else { Keep::Values })?;
     let log_p = back.log_likelihood;
     let mut total = vec![0.0; n];
@@ -550,7 +582,8 @@ pub fn log_likelihood_adjoint(setup: &Setup<'_>) -> std::result::Result<(f64, Ve
                 }
             };
             let (pi, rest) = row.split_at(na);
-            let (rho, to_go) = rest.split_at(na);
+            let (rho, rest) = rest.split_at(na);
+            let (to_go, linear) = rest.split_at(na);
             for a in 0..na {
                 // pi_t(a|s) nu_t(s) + c_t(s,a), c_t = q_t(s) (rho_t - pi_t)
                 out[a] = pi[a] * nu_t[s] + post_t[s] * (rho[a] - pi[a]);
@@ -558,10 +591,18 @@ pub fn log_likelihood_adjoint(setup: &Setup<'_>) -> std::result::Result<(f64, Ve
             }
             if !deterministic {
                 for a in 0..na {
+                    let z = out[na + a];
                     out[2 * na + a] = to_go[a];
                     let gap = scaled.scale - to_go[a];
-                    out[3 * na + a] = if !scaled.values.is_empty() && gap <= SCALED_RANGE {
-                        out[na + a] * gap.exp()
+                    // z_t(s,a) / [P b](s,a), from whichever form the row has
+                    out[3 * na + a] = if !linear[a].is_nan() {
+                        if z == 0.0 {
+                            0.0
+                        } else {
+                            z / linear[a]
+                        }
+                    } else if !scaled.values.is_empty() && gap <= SCALED_RANGE {
+                        z * gap.exp()
                     } else {
                         f64::NAN
                     };
