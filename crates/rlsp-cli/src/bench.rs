@@ -78,19 +78,19 @@ fn bytes_touched(mdp: &TabularMdp, horizon: usize) -> f64 {
     let n = mdp.n_states() as f64;
     let m = (mdp.n_states() * mdp.n_actions()) as f64;
     let nnz = mdp.n_transitions() as f64;
+    // Index, then (V, ln beta) and the linear-scale beta of the successor;
+    // stochastic rows also read the probability.
     let (per_transition, flow_width) = if mdp.is_deterministic() {
-        (4.0 + 16.0, 2.0)
+        (4.0 + 24.0, 2.0)
     } else {
-        (4.0 + 16.0 + 16.0, 3.0)
+        (4.0 + 24.0 + 8.0, 4.0)
     };
-    let stored = 3 * horizon * mdp.n_states() * mdp.n_actions() <= adjoint::STORED_POLICY_ENTRIES;
-    let pass1 = nnz * per_transition + 16.0 * n + if stored { 24.0 * m } else { 0.0 };
-    let policy = if stored {
-        24.0 * m
-    } else {
-        nnz * per_transition
-    };
-    let pass2 = policy + 8.0 * flow_width * m + nnz * (per_transition + 8.0) + 48.0 * n;
+    let row = (adjoint::ROW * 8) as f64;
+    let stored = adjoint::ROW * horizon * mdp.n_states() * mdp.n_actions()
+        <= adjoint::STORED_POLICY_ENTRIES;
+    let pass1 = nnz * per_transition + 24.0 * n + if stored { row * m } else { 0.0 };
+    let policy = if stored { row * m } else { nnz * per_transition };
+    let pass2 = policy + 8.0 * flow_width * m + nnz * (per_transition + 8.0) + 56.0 * n;
     horizon as f64 * (pass1 + pass2)
 }
 
