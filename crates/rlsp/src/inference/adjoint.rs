@@ -21,8 +21,14 @@
 //!    \[P beta_{t+1}\](s,a) (the last ratio is 1 for deterministic dynamics), and
 //!    c_t(s,a) = q_t(s) (rho_t(a|s) - pi_t(a|s)).
 //!
-//! Only ln beta is a log-space quantity; it costs one `exp` per action and per
-//! stochastic successor, the soft maximum one per action.
+//! Only ln beta is stored in log space. Each step rescales it by its maximum
+//! into linear numbers ([`ScaledBeta`], one `exp` per state), so rho and the
+//! posterior chain cost multiplications only; rows touching a state whose
+//! beta lies more than e^600 below the maximum fall back to exact
+//! log-sum-exp, so nothing underflows at any horizon. What remains is the
+//! soft maximum's one `exp` per state-action pair and two `ln` per state, and
+//! the memory traffic of the gathers: `rlsp bench` reports the effective
+//! bandwidth next to the machine's.
 //!
 //! Arrays kept (n = |S|, m = |S| |A|, H = horizon), all `f64` unless noted:
 //! - `values`: V_{t} and ln beta_t interleaved, `[H+1, n, 2]`, plus the
