@@ -22,7 +22,7 @@
 //!    c_t(s,a) = q_t(s) (rho_t(a|s) - pi_t(a|s)).
 //!
 //! Only ln beta is stored in log space. Each step rescales it by its maximum
-//! into linear numbers ([`ScaledBeta`], one `exp` per state), so rho and the
+//! into linear numbers (one `exp` per state), so rho and the
 //! posterior chain cost multiplications only; rows touching a state whose
 //! beta lies more than e^600 below the maximum fall back to exact
 //! log-sum-exp, so nothing underflows at any horizon. What remains is the
