@@ -86,10 +86,14 @@ fn bytes_touched(mdp: &TabularMdp, horizon: usize) -> f64 {
         (4.0 + 24.0 + 8.0, 4.0)
     };
     let row = (adjoint::ROW * 8) as f64;
-    let stored = adjoint::ROW * horizon * mdp.n_states() * mdp.n_actions()
-        <= adjoint::STORED_POLICY_ENTRIES;
+    let stored =
+        adjoint::ROW * horizon * mdp.n_states() * mdp.n_actions() <= adjoint::STORED_POLICY_ENTRIES;
     let pass1 = nnz * per_transition + 24.0 * n + if stored { row * m } else { 0.0 };
-    let policy = if stored { row * m } else { nnz * per_transition };
+    let policy = if stored {
+        row * m
+    } else {
+        nnz * per_transition
+    };
     let pass2 = policy + 8.0 * flow_width * m + nnz * (per_transition + 8.0) + 56.0 * n;
     horizon as f64 * (pass1 + pass2)
 }

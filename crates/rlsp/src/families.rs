@@ -27,7 +27,7 @@
 //! No cell is placed twice: a placement that lands on a taken cell moves to
 //! the next free cell in row-major order.
 
-use crate::envs::{Apples, ApplesSpec, ApplesState, Cell, Direction, Grid, Room, RoomSpec, World};
+use crate::envs::{Apples, ApplesSpec, ApplesState, Cell, Direction, Grid, RoomSpec, World};
 use crate::error::{Result, RlspError};
 use crate::problems::{AnyWorld, Problem};
 
@@ -159,27 +159,12 @@ fn room_grid(name: &str, n: usize, k: usize, onehot: bool) -> Result<Problem> {
         goals: vec![goal, far],
         cell_features: onehot,
     };
-    let world = World::new(Room::new(spec)?)?;
-    let locate = |agent: Cell| {
-        world
-            .index_of(&world.env().all_intact(agent))
-            .expect("family start and goal cells hold no vase")
-    };
-    let (initial_state, observed_state) = (locate(start), locate(goal));
-    let nf = world.mdp().n_features();
+    let nf = 4 + if onehot { n * n } else { 0 };
     let mut theta_spec = vec![0.0; nf];
     theta_spec[2] = 1.0;
     let mut theta_true = theta_spec.clone();
     theta_true[0] = -1.0;
-    Ok(Problem {
-        name: name.into(),
-        world: AnyWorld::Room(world),
-        initial_state,
-        observed_state,
-        theta_spec,
-        theta_true,
-        horizon: 20,
-    })
+    crate::problems::room(name, spec, (start, goal), theta_spec, theta_true, 20)
 }
 
 fn apples_grid(name: &str, n: usize, k: usize) -> Result<Problem> {

@@ -141,7 +141,8 @@ const fn c(x: usize, y: usize) -> Cell {
     Cell::new(x, y)
 }
 
-fn room(
+/// A room problem with every vase intact in s_{-T} and s_0.
+pub(crate) fn room(
     name: &str,
     spec: RoomSpec,
     (start, observed): (Cell, Cell),
