@@ -37,6 +37,7 @@ pub mod evaluation;
 pub mod families;
 pub mod inference;
 pub mod mdp;
+mod parallel;
 pub mod penalties;
 pub mod planning;
 pub mod problems;

@@ -6,6 +6,7 @@
 
 use crate::error::{finite, Result, RlspError};
 use crate::mdp::TabularMdp;
+use crate::parallel::{for_each_row, for_each_state};
 use rand::Rng;
 
 /// A state reward r_t(s), constant in time or given per step.
@@ -184,44 +185,46 @@ pub fn value_iteration(
     let mut log_probs = vec![f64::NEG_INFINITY; horizon * n_states * n_actions];
     let mut values = reward.at(horizon, n_states).to_vec();
     let mut next_values = vec![0.0; n_states];
-    let mut q = vec![0.0; n_actions];
     for t in (0..horizon).rev() {
         let r = reward.at(t, n_states);
         let range = t * n_states * n_actions..(t + 1) * n_states * n_actions;
-        let step = &mut probs[range.clone()];
-        let log_step = &mut log_probs[range];
-        for s in 0..n_states {
-            for (a, qa) in q.iter_mut().enumerate() {
-                let future: f64 = mdp
-                    .successors(s, a)
-                    .iter()
-                    .map(|(s2, p)| p * values[s2])
-                    .sum();
-                *qa = r[s] + future;
-            }
-            let pi = &mut step[s * n_actions..(s + 1) * n_actions];
-            let log_pi = &mut log_step[s * n_actions..(s + 1) * n_actions];
-            next_values[s] = if temperature == 0.0 {
-                let mut best = 0;
-                for a in 1..n_actions {
-                    if q[a] > q[best] {
-                        best = a;
+        let log_step = &mut log_probs[range.clone()];
+        let future = &values;
+        for_each_state(
+            log_step,
+            n_actions,
+            &mut next_values,
+            1,
+            n_actions,
+            |s, log_pi, v, q| {
+                for (a, qa) in q.iter_mut().enumerate() {
+                    let expected: f64 = mdp
+                        .successors(s, a)
+                        .iter()
+                        .map(|(s2, p)| p * future[s2])
+                        .sum();
+                    *qa = r[s] + expected;
+                }
+                v[0] = if temperature == 0.0 {
+                    let mut best = 0;
+                    for a in 1..n_actions {
+                        if q[a] > q[best] {
+                            best = a;
+                        }
                     }
-                }
-                pi[best] = 1.0;
-                log_pi[best] = 0.0;
-                q[best]
-            } else {
-                let max = q.iter().copied().fold(f64::NEG_INFINITY, f64::max);
-                let total: f64 = q.iter().map(|&x| ((x - max) / temperature).exp()).sum();
-                let v = max + temperature * total.ln();
-                for ((p, lp), &x) in pi.iter_mut().zip(log_pi.iter_mut()).zip(&q) {
-                    *lp = (x - v) / temperature;
-                    *p = lp.exp();
-                }
-                v
-            };
-        }
+                    log_pi[best] = 0.0;
+                    q[best]
+                } else {
+                    let max = q.iter().copied().fold(f64::NEG_INFINITY, f64::max);
+                    let total: f64 = q.iter().map(|&x| ((x - max) / temperature).exp()).sum();
+                    let value = max + temperature * total.ln();
+                    for (lp, &x) in log_pi.iter_mut().zip(q.iter()) {
+                        *lp = (x - value) / temperature;
+                    }
+                    value
+                };
+            },
+        );
         if let Some(&v) = next_values.iter().find(|v| !v.is_finite()) {
             return Err(RlspError::NonFinite {
                 what: "the value function (the reward is too large for this horizon)",
@@ -233,6 +236,15 @@ pub fn value_iteration(
             *v = n - min;
         }
     }
+    // pi = exp(ln pi), elementwise, in the same blocks.
+    for_each_row(&mut probs, n_actions, 0, |i, row, _| {
+        for (p, lp) in row
+            .iter_mut()
+            .zip(&log_probs[i * n_actions..(i + 1) * n_actions])
+        {
+            *p = lp.exp();
+        }
+    });
     Ok(Policy {
         horizon,
         n_states,
@@ -258,7 +270,8 @@ pub fn evaluate_policy(
     let mut values = reward.to_vec();
     let mut next = vec![0.0; mdp.n_states()];
     for t in (0..policy.horizon).rev() {
-        for (s, v) in next.iter_mut().enumerate() {
+        let future = &values;
+        for_each_row(&mut next, 1, 0, |s, v, _| {
             let expected: f64 = policy
                 .row(t, s)
                 .iter()
@@ -268,12 +281,12 @@ pub fn evaluate_policy(
                     p * mdp
                         .successors(s, a)
                         .iter()
-                        .map(|(s2, q)| q * values[s2])
+                        .map(|(s2, q)| q * future[s2])
                         .sum::<f64>()
                 })
                 .sum();
-            *v = reward[s] + expected;
-        }
+            v[0] = reward[s] + expected;
+        });
         std::mem::swap(&mut values, &mut next);
     }
     Ok(values[start])

@@ -181,3 +181,37 @@ fn absurd_horizons_are_refused() {
         "{err}"
     );
 }
+
+#[test]
+fn rewards_that_underflow_pi_keep_the_likelihood_exact() {
+    // theta = 1000 per broken vase: every path that keeps the vase, the only
+    // way to s_0, needs actions whose pi is below 1e-308 in f64.
+    let p = Problem::by_name("room/default").unwrap();
+    let theta = [1000.0, 0.0, 0.0, 0.0];
+    let initial = Initial::Known(p.initial_state);
+    let ip = problem_for(&p, &initial, p.horizon);
+    let r = p.mdp().reward(&theta).unwrap();
+    let pi = rlsp::planning::value_iteration(
+        p.mdp(),
+        rlsp::planning::Reward::Stationary(&r),
+        p.horizon,
+        1.0,
+    )
+    .unwrap();
+    let log_init = initial.log_probabilities(p.mdp().n_states()).unwrap();
+    let n = p.mdp().n_states();
+    let reference =
+        rlsp::inference::likelihood::log_forward(p.mdp(), pi.log_probs(), p.horizon, &log_init)
+            [p.horizon * n + p.observed_state];
+    let g = ip
+        .log_likelihood_gradient(&theta, GradientAlgorithm::Adjoint)
+        .unwrap();
+    assert!(reference < -1000.0, "{reference}");
+    assert!((g.log_likelihood - reference).abs() < 1e-9 * reference.abs());
+    let fd = finite_difference(&theta, 1e-3, |t| ip.log_likelihood(t).unwrap());
+    assert!(
+        relative_error(&g.gradient, &fd, 1e-2) < 1e-6,
+        "{:?} vs {fd:?}",
+        g.gradient
+    );
+}

@@ -206,3 +206,35 @@ proptest! {
         prop_assert!(relative_error(&adjoint.gradient, &dp.gradient, 1e-3) < 1e-8, "{:?} vs dp {:?}", adjoint.gradient, dp.gradient);
     }
 }
+
+proptest! {
+    #![proptest_config(ProptestConfig::with_cases(48))]
+
+    /// Large rewards make pi underflow to 0 in f64 on the only paths to s_0;
+    /// the likelihood must still equal the log-space forward pass over the
+    /// stored ln pi, and the gradient its finite differences.
+    #[test]
+    fn extreme_rewards_keep_the_likelihood_exact(
+        seed in 0u64..1000, n in 2usize..20, na in 2usize..4, k in 1usize..3, h in 1usize..6,
+        scale in 1.0f64..2000.0, uniform in any::<bool>(),
+    ) {
+        let mdp = random_mdp(seed, n, na, 3, k);
+        let theta: Vec<f64> = theta_for(seed, 3).iter().map(|t| t * scale).collect();
+        let initial = if uniform { Initial::Uniform } else { Initial::Known(1) };
+        let ip = InferenceProblem::new(&mdp, 0, &initial, h, 1.0, Prior::None).unwrap();
+        let r = mdp.reward(&theta).unwrap();
+        let pi = value_iteration(&mdp, Reward::Stationary(&r), h, 1.0).unwrap();
+        let log_init = initial.log_probabilities(n).unwrap();
+        let reference = log_forward(&mdp, pi.log_probs(), h, &log_init)[h * n];
+        match ip.log_likelihood_gradient(&theta, GradientAlgorithm::Adjoint) {
+            Ok(g) => {
+                prop_assert!((g.log_likelihood - reference).abs() <= 1e-9 * (1.0 + reference.abs()),
+                    "{} vs forward {}", g.log_likelihood, reference);
+                let fd = finite_difference(&theta, 1e-6 * scale, |t| ip.log_likelihood(t).unwrap());
+                prop_assert!(relative_error(&g.gradient, &fd, 1e-2) < 1e-4, "{:?} vs fd {:?}", g.gradient, fd);
+            }
+            Err(rlsp::RlspError::Unreachable { .. }) => prop_assert_eq!(reference, f64::NEG_INFINITY),
+            Err(e) => return Err(TestCaseError::fail(e.to_string())),
+        }
+    }
+}

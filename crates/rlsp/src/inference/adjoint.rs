@@ -57,14 +57,8 @@
 
 use super::likelihood::log_sum_row;
 use crate::mdp::TabularMdp;
+use crate::parallel::{for_each_row, for_each_state, BLOCK, PARALLEL_MIN};
 use rayon::prelude::*;
-
-/// States per parallel task: large enough to amortise scheduling, small
-/// enough to balance two cores on the paper's 7,840-state problems.
-const BLOCK: usize = 1024;
-
-/// Below this many states everything runs on the calling thread.
-const PARALLEL_MIN: usize = 4096;
 
 /// For each step t = 0..=H, the states reachable from the support of the
 /// start distribution in exactly t steps (a bit set per step).
@@ -130,62 +124,6 @@ pub const ROW: usize = 4;
 /// 256 MiB. Larger problems recompute each step's policy in pass 2.
 pub const STORED_POLICY_ENTRIES: usize = 1 << 25;
 
-/// Runs `f(s, row_a, row_b, scratch)` for every state, where `row_a` and
-/// `row_b` are state `s`'s rows of `a` and `b` (`wa` and `wb` entries per
-/// state), in parallel blocks for large MDPs; each block allocates its
-/// scratch space once.
-fn for_each_state(
-    a: &mut [f64],
-    wa: usize,
-    b: &mut [f64],
-    wb: usize,
-    scratch_len: usize,
-    f: impl Fn(usize, &mut [f64], &mut [f64], &mut [f64]) + Sync,
-) {
-    let n = a.len() / wa;
-    debug_assert_eq!(b.len(), n * wb);
-    let block = |(k, (ca, cb)): (usize, (&mut [f64], &mut [f64]))| {
-        let mut scratch = vec![0.0; scratch_len];
-        for (i, (ra, rb)) in ca.chunks_mut(wa).zip(cb.chunks_mut(wb)).enumerate() {
-            f(k * BLOCK + i, ra, rb, &mut scratch);
-        }
-    };
-    if n >= PARALLEL_MIN {
-        a.par_chunks_mut(BLOCK * wa)
-            .zip(b.par_chunks_mut(BLOCK * wb))
-            .enumerate()
-            .for_each(block);
-    } else {
-        a.chunks_mut(BLOCK * wa)
-            .zip(b.chunks_mut(BLOCK * wb))
-            .enumerate()
-            .for_each(block);
-    }
-}
-
-/// [`for_each_state`] with a single output.
-fn for_each_row(
-    out: &mut [f64],
-    width: usize,
-    scratch_len: usize,
-    f: impl Fn(usize, &mut [f64], &mut [f64]) + Sync,
-) {
-    let n = out.len() / width;
-    let block = |(k, chunk): (usize, &mut [f64])| {
-        let mut scratch = vec![0.0; scratch_len];
-        for (i, row) in chunk.chunks_mut(width).enumerate() {
-            f(k * BLOCK + i, row, &mut scratch);
-        }
-    };
-    if n >= PARALLEL_MIN {
-        out.par_chunks_mut(BLOCK * width)
-            .enumerate()
-            .for_each(block);
-    } else {
-        out.chunks_mut(BLOCK * width).enumerate().for_each(block);
-    }
-}
-
 /// ln sum_i exp(x_i), from the largest term.
 #[inline]
 fn log_sum(xs: impl Iterator<Item = f64> + Clone) -> f64 {
@@ -242,6 +180,8 @@ struct ScaledBeta {
 /// product p b stays above 1e-290, far from subnormal numbers.
 const SCALED_RANGE: f64 = 600.0;
 const MIN_SCALED_PROBABILITY: f64 = 1e-30;
+/// The smallest sum_a pi(a|s) [P b](s,a) the linear path accepts.
+const MIN_LINEAR_MASS: f64 = 1e-280;
 /// Marks an entry of [`ScaledBeta`] too small for linear scale.
 const UNSCALED: f64 = -1.0;
 
@@ -357,16 +297,22 @@ fn backup(
     // beta_t(s) = sum_a pi_t(a|s) [P beta_{t+1}](s,a); rho_t is the
     // normalised summand.
     if linear.iter().all(|x| !x.is_nan()) {
-        // Every row in linear scale: no exp, one ln for the state.
+        // Every row in linear scale: no exp, one ln for the state. A term
+        // lost to underflow (pi below 1e-308, or pi [P b] below the smallest
+        // normal number) is below 1e-27 of a mass of at least 1e-280; a
+        // smaller mass, or none (an s_0 reachable only through actions whose
+        // pi underflows), takes the log-space path with ln pi exact.
         let mass: f64 = pi.iter().zip(linear.iter()).map(|(p, x)| p * x).sum();
-        if mass == 0.0 {
+        if mass >= MIN_LINEAR_MASS {
+            for a in 0..na {
+                rho[a] = pi[a] * linear[a] / mass;
+            }
+            return (value, scaled.scale + mass.ln());
+        }
+        if linear.iter().all(|&x| x == 0.0) {
             rho.fill(0.0);
             return (value, f64::NEG_INFINITY);
         }
-        for a in 0..na {
-            rho[a] = pi[a] * linear[a] / mass;
-        }
-        return (value, scaled.scale + mass.ln());
     }
     for a in 0..na {
         if to_go[a].is_nan() {
