@@ -42,6 +42,13 @@ impl<'a> Row<'a> {
         self.indices
     }
 
+    /// The indices, probabilities and their logarithms as slices (the last
+    /// two empty when every probability is 1), for tight loops.
+    #[inline]
+    pub fn parts(&self) -> (&'a [u32], &'a [f64], &'a [f64]) {
+        (self.indices, self.probs, self.log_probs)
+    }
+
     /// Iterates `(index, probability)`.
     #[inline]
     pub fn iter(&self) -> impl Iterator<Item = (usize, f64)> + 'a {
@@ -80,7 +87,7 @@ struct Csr {
 }
 
 impl Csr {
-    #[inline]
+    #[inline(always)]
     fn row(&self, i: usize) -> Row<'_> {
         let (lo, hi) = if self.offsets.is_empty() {
             (i, i + 1)

@@ -124,6 +124,33 @@ pub const ROW: usize = 4;
 /// 256 MiB. Larger problems recompute each step's policy in pass 2.
 pub const STORED_POLICY_ENTRIES: usize = 1 << 25;
 
+/// Exact division of 32-bit numbers by a fixed divisor, by one 128-bit
+/// multiplication and a shift (Granlund and Montgomery's round-up method):
+/// the gather turns each predecessor pair index into its state this way
+/// instead of a hardware division per transition.
+#[derive(Clone, Copy)]
+struct Divisor {
+    magic: u128,
+    shift: u32,
+}
+
+impl Divisor {
+    fn new(d: u32) -> Self {
+        assert!(d > 0);
+        let ell = 32 - (d - 1).leading_zeros();
+        let shift = 32 + ell;
+        Self {
+            magic: (1u128 << shift) / u128::from(d) + 1,
+            shift,
+        }
+    }
+
+    #[inline(always)]
+    fn quotient(&self, x: u32) -> usize {
+        ((u128::from(x) * self.magic) >> self.shift) as usize
+    }
+}
+
 /// ln sum_i exp(x_i), from the largest term.
 #[inline]
 fn log_sum(xs: impl Iterator<Item = f64> + Clone) -> f64 {
@@ -219,24 +246,6 @@ impl ScaledBeta {
             Self::new(values)
         }
     }
-
-    /// sum_s' P(s'|s,a) b(s') for one row, or `None` if the row touches an
-    /// entry too small for linear scale.
-    #[inline]
-    fn linear_row(&self, row: crate::mdp::Row<'_>) -> Option<f64> {
-        if self.values.is_empty() {
-            return None;
-        }
-        let mut total = 0.0;
-        for (s2, p) in row.iter() {
-            let b = self.values[s2];
-            if b == UNSCALED {
-                return None;
-            }
-            total += p * b;
-        }
-        Some(total)
-    }
 }
 
 /// One state's backup at step t (PAPER.md section 2 and the passes above):
@@ -272,14 +281,27 @@ fn backup(
             }
         }
     } else {
+        let scaled_ok = !scaled.values.is_empty();
         for a in 0..na {
             let succ = mdp.successors(s, a);
-            // Q_t(s,a) = r(s) + sum_s' P(s'|s,a) V_{t+1}(s')
-            q[a] = reward + succ.iter().map(|(s2, p)| p * v_next(s2)).sum::<f64>();
-            // [P beta_{t+1}](s,a), in linear scale where that is exact enough
-            (to_go[a], linear[a]) = match scaled.linear_row(succ) {
-                Some(x) => (f64::NAN, x),
-                None => (log_sum_row(succ, |s2, lp| lp + lb_next(s2)), f64::NAN),
+            let (indices, probs, _) = succ.parts();
+            // Q_t(s,a) = r(s) + sum_s' P(s'|s,a) V_{t+1}(s') and, in linear
+            // scale where that is exact enough, [P b](s,a)
+            let (mut expected, mut linear_sum, mut ok) = (0.0, 0.0, scaled_ok);
+            for (&s2, &p) in indices.iter().zip(probs) {
+                let s2 = s2 as usize;
+                expected += p * v_next(s2);
+                if ok {
+                    let b = scaled.values[s2];
+                    ok = b != UNSCALED;
+                    linear_sum += p * b;
+                }
+            }
+            q[a] = reward + expected;
+            (to_go[a], linear[a]) = if ok {
+                (f64::NAN, linear_sum)
+            } else {
+                (log_sum_row(succ, |s2, lp| lp + lb_next(s2)), f64::NAN)
             };
         }
     }
@@ -509,6 +531,7 @@ pub fn log_likelihood_adjoint(setup: &Setup<'_>) -> std::result::Result<(f64, Ve
     // (the last in the linear scale of [`ScaledBeta`], NaN where it does
     // not apply).
     let flow_width = if deterministic { 2 * na } else { 4 * na };
+    let divide = Divisor::new(na as u32);
     let mut flows = vec![0.0; n * flow_width];
     for t in 0..h {
         let stored_step = stored.then(|| &back.policy[t * n * width..(t + 1) * n * width]);
@@ -563,6 +586,11 @@ pub fn log_likelihood_adjoint(setup: &Setup<'_>) -> std::result::Result<(f64, Ve
         });
         let flows = &flows;
         let next_beta = &back.values[(t + 1) * 2 * n..(t + 2) * 2 * n];
+        // Where pair sa's flows start: state row, then action column.
+        let pair_row = |sa: u32| {
+            let s = divide.quotient(sa);
+            s * flow_width + (sa as usize - s * na)
+        };
         for_each_state(
             &mut next_post,
             1,
@@ -575,29 +603,32 @@ pub fn log_likelihood_adjoint(setup: &Setup<'_>) -> std::result::Result<(f64, Ve
                     return;
                 }
                 let (mut q, mut flow) = (0.0, 0.0);
-                for ((sa, p), (_, lp)) in mdp
-                    .predecessors(s2)
-                    .iter()
-                    .zip(mdp.predecessors(s2).iter_log())
-                {
-                    let at = (sa / na) * flow_width + sa % na;
-                    flow += p * flows[at];
-                    let z = flows[at + na];
-                    if z == 0.0 {
-                        continue;
+                let (indices, probs, log_probs) = mdp.predecessors(s2).parts();
+                if deterministic {
+                    for &sa in indices {
+                        let at = pair_row(sa);
+                        flow += flows[at];
+                        q += flows[at + na];
                     }
-                    // q_t(s) rho_t(a|s) P(s'|s,a) beta_{t+1}(s') / [P beta_{t+1}](s,a)
-                    q += if deterministic {
-                        z
-                    } else {
+                } else {
+                    let b = scaled.values.get(s2).copied().unwrap_or(UNSCALED);
+                    let lb = next_beta[2 * s2 + 1];
+                    for (k, &sa) in indices.iter().enumerate() {
+                        let at = pair_row(sa);
+                        let p = probs[k];
+                        flow += p * flows[at];
+                        let z = flows[at + na];
+                        if z == 0.0 {
+                            continue;
+                        }
+                        // q_t(s) rho_t(a|s) P(s'|s,a) beta_{t+1}(s') / [P beta_{t+1}](s,a)
                         let g = flows[at + 3 * na];
-                        let b = scaled.values.get(s2).copied().unwrap_or(UNSCALED);
-                        if g.is_nan() || b == UNSCALED {
-                            z * (lp + next_beta[2 * s2 + 1] - flows[at + 2 * na]).exp()
+                        q += if g.is_nan() || b == UNSCALED {
+                            z * (log_probs[k] + lb - flows[at + 2 * na]).exp()
                         } else {
                             p * b * g
-                        }
-                    };
+                        };
+                    }
                 }
                 (q_out[0], nu_out[0]) = (q, flow);
             },
@@ -645,4 +676,22 @@ pub fn contract(mdp: &TabularMdp, weights: &[f64], temperature: f64) -> Vec<f64>
     }
     grad.iter_mut().for_each(|g| *g /= temperature);
     grad
+}
+
+#[cfg(test)]
+mod tests {
+    use super::Divisor;
+
+    #[test]
+    fn divisor_is_exact_for_every_32_bit_numerator_shape() {
+        for d in 1..=64u32 {
+            let div = Divisor::new(d);
+            let probes = (0..5000u32)
+                .chain((0..5000u32).map(|k| u32::MAX - k))
+                .chain((1..2000u32).flat_map(|k| [k * d - 1, k * d, k * d + 1]));
+            for x in probes {
+                assert_eq!(div.quotient(x), (x / d) as usize, "{x} / {d}");
+            }
+        }
+    }
 }
