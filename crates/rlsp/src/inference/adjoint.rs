@@ -55,67 +55,12 @@
 //! states run by rayon; each state's result depends only on the previous
 //! step, so any thread count gives bit-identical results.
 
+pub use super::layers::Layers;
 use super::likelihood::log_sum_row;
+use super::scaled::{Divisor, ScaledBeta, MIN_LINEAR_MASS, SCALED_RANGE, UNSCALED};
 use crate::mdp::TabularMdp;
 use crate::parallel::{for_each_row, for_each_state, BLOCK, PARALLEL_MIN};
 use rayon::prelude::*;
-
-/// For each step t = 0..=H, the states reachable from the support of the
-/// start distribution in exactly t steps (a bit set per step).
-#[derive(Clone, Debug)]
-pub struct Layers {
-    words: usize,
-    bits: Vec<u64>,
-}
-
-impl Layers {
-    /// Computes the layers from ln p(s_{-T}) (support: finite entries).
-    pub fn new(mdp: &TabularMdp, log_initial: &[f64], horizon: usize) -> Self {
-        let n = mdp.n_states();
-        let words = n.div_ceil(64);
-        let mut bits = vec![0u64; (horizon + 1) * words];
-        for (s, &x) in log_initial.iter().enumerate() {
-            if x > f64::NEG_INFINITY {
-                bits[s / 64] |= 1 << (s % 64);
-            }
-        }
-        for t in 0..horizon {
-            let (head, tail) = bits.split_at_mut((t + 1) * words);
-            let (cur, next) = (&head[t * words..], &mut tail[..words]);
-            // Layer t + 1 is a function of layer t alone, so once a layer
-            // repeats (a uniform start: every state, then the MDP's image
-            // each step) the rest are copies.
-            if t > 0 && cur == &head[(t - 1) * words..t * words] {
-                next.copy_from_slice(cur);
-                continue;
-            }
-            for s in 0..n {
-                if cur[s / 64] >> (s % 64) & 1 == 1 {
-                    for a in 0..mdp.n_actions() {
-                        for &s2 in mdp.successors(s, a).indices() {
-                            next[s2 as usize / 64] |= 1 << (s2 % 64);
-                        }
-                    }
-                }
-            }
-        }
-        Self { words, bits }
-    }
-
-    /// Whether state `s` can be occupied at step `t`.
-    #[inline]
-    pub fn contains(&self, t: usize, s: usize) -> bool {
-        self.bits[t * self.words + s / 64] >> (s % 64) & 1 == 1
-    }
-
-    /// Number of states that can be occupied at step `t`.
-    pub fn count(&self, t: usize) -> usize {
-        self.bits[t * self.words..(t + 1) * self.words]
-            .iter()
-            .map(|w| w.count_ones() as usize)
-            .sum()
-    }
-}
 
 /// Numbers per action in a policy row: pi, rho, ln [P beta], [P b].
 pub const ROW: usize = 4;
@@ -123,33 +68,6 @@ pub const ROW: usize = 4;
 /// Most numbers the stored policy table may hold (4 H |S| |A|): 2^25 f64,
 /// 256 MiB. Larger problems recompute each step's policy in pass 2.
 pub const STORED_POLICY_ENTRIES: usize = 1 << 25;
-
-/// Exact division of 32-bit numbers by a fixed divisor, by one 128-bit
-/// multiplication and a shift (Granlund and Montgomery's round-up method):
-/// the gather turns each predecessor pair index into its state this way
-/// instead of a hardware division per transition.
-#[derive(Clone, Copy)]
-struct Divisor {
-    magic: u128,
-    shift: u32,
-}
-
-impl Divisor {
-    fn new(d: u32) -> Self {
-        assert!(d > 0);
-        let ell = 32 - (d - 1).leading_zeros();
-        let shift = 32 + ell;
-        Self {
-            magic: (1u128 << shift) / u128::from(d) + 1,
-            shift,
-        }
-    }
-
-    #[inline(always)]
-    fn quotient(&self, x: u32) -> usize {
-        ((u128::from(x) * self.magic) >> self.shift) as usize
-    }
-}
 
 /// ln sum_i exp(x_i), from the largest term.
 #[inline]
@@ -190,70 +108,11 @@ struct Next<'a> {
     scaled: &'a ScaledBeta,
 }
 
-/// b(s) = beta_{t+1}(s) / exp(c) with c = max_s ln beta_{t+1}(s), so that
-/// [P beta_{t+1}](s, a) = exp(c) sum_s' P(s'|s,a) b(s') and the posterior
-/// policy rho_t(a|s) = pi_t(a|s) [P b](s,a) / sum_a' pi_t(a'|s) [P b](s,a')
-/// need no `exp` or `ln` per pair or per transition. Entries whose ln beta lies
-/// more than [`SCALED_RANGE`] below c would lose precision in linear scale;
-/// they are marked [`UNSCALED`] and every row touching one takes the exact
-/// log-sum-exp path instead.
-struct ScaledBeta {
-    values: Vec<f64>,
-    scale: f64,
-}
-
-/// How far below the largest ln beta a linear-scale entry may lie: with
-/// transition probabilities of at least [`MIN_SCALED_PROBABILITY`] every
-/// product p b stays above 1e-290, far from subnormal numbers.
-const SCALED_RANGE: f64 = 600.0;
-const MIN_SCALED_PROBABILITY: f64 = 1e-30;
-/// The smallest sum_a pi(a|s) [P b](s,a) the linear path accepts.
-const MIN_LINEAR_MASS: f64 = 1e-280;
-/// Marks an entry of [`ScaledBeta`] too small for linear scale.
-const UNSCALED: f64 = -1.0;
-
-impl ScaledBeta {
-    fn empty() -> Self {
-        Self {
-            values: Vec::new(),
-            scale: 0.0,
-        }
-    }
-
-    /// From the `[n, 2]` (V, ln beta) rows of one step.
-    fn new(values: &[f64]) -> Self {
-        let log_beta = || values.iter().skip(1).step_by(2);
-        let scale = log_beta().copied().fold(f64::NEG_INFINITY, f64::max);
-        let values = log_beta()
-            .map(|&lb| {
-                if lb == f64::NEG_INFINITY {
-                    0.0
-                } else if lb < scale - SCALED_RANGE {
-                    UNSCALED
-                } else {
-                    (lb - scale).exp()
-                }
-            })
-            .collect();
-        Self { values, scale }
-    }
-
-    /// For MDPs whose probabilities all allow linear scale.
-    fn for_step(mdp: &TabularMdp, values: &[f64]) -> Self {
-        if mdp.min_probability() < MIN_SCALED_PROBABILITY {
-            Self::empty()
-        } else {
-            Self::new(values)
-        }
-    }
-}
-
 /// One state's backup at step t (PAPER.md section 2 and the passes above):
 /// writes pi_t(.|s), rho_t(.|s) and ln [P beta_{t+1}](s, .) into `row`
-/// (`4 |A|` entries: pi, rho, ln [P beta], [P b] with b of [`ScaledBeta`];
+/// (`4 |A|` entries: pi, rho, ln [P beta], [P b] with b the linear-scale beta;
 /// one of the last two is NaN) and returns (V_t(s), ln beta_t(s)). `q` is
-/// scratch of
-/// `|A|` entries.
+/// scratch of `|A|` entries.
 #[inline]
 fn backup(
     mdp: &TabularMdp,
@@ -676,22 +535,4 @@ pub fn contract(mdp: &TabularMdp, weights: &[f64], temperature: f64) -> Vec<f64>
     }
     grad.iter_mut().for_each(|g| *g /= temperature);
     grad
-}
-
-#[cfg(test)]
-mod tests {
-    use super::Divisor;
-
-    #[test]
-    fn divisor_is_exact_for_every_32_bit_numerator_shape() {
-        for d in 1..=64u32 {
-            let div = Divisor::new(d);
-            let probes = (0..5000u32)
-                .chain((0..5000u32).map(|k| u32::MAX - k))
-                .chain((1..2000u32).flat_map(|k| [k * d - 1, k * d, k * d + 1]));
-            for x in probes {
-                assert_eq!(div.quotient(x), (x / d) as usize, "{x} / {d}");
-            }
-        }
-    }
 }

@@ -8,10 +8,12 @@
 
 pub mod adjoint;
 mod ascent;
+mod layers;
 pub mod likelihood;
 mod prior;
 pub mod reachable;
 mod sampling;
+mod scaled;
 
 pub use ascent::{
     GradientAscent, GradientAscentParams, InferenceResult, Init, StepRecord, Termination,
