@@ -32,6 +32,7 @@
 pub mod envs;
 mod error;
 pub mod evaluation;
+pub mod experiments;
 pub mod inference;
 pub mod mdp;
 pub mod penalties;

@@ -1,0 +1,200 @@
+//! The cells of each experiment, with the settings of PAPER.md section 9.
+
+use super::{Cell, Experiment, Scale};
+use crate::evaluation::{Combination, EvaluationParams, Method, RlspParams};
+use crate::inference::{GradientAscentParams, Init, Initial};
+use crate::problems::PROBLEM_NAMES;
+
+/// Alice's horizons H_A of Section 5.4 (the scripts' T = H_A + 1 states in
+/// {1, 2, 3, 5, 10, 20, 30, 50, 100}).
+pub const HORIZON_VALUES: [usize; 9] = [0, 1, 2, 4, 9, 19, 29, 49, 99];
+
+/// The problems of the Section 5.4 figure.
+pub const HORIZON_PROBLEMS: [&str; 4] = [
+    "room/default",
+    "train/default",
+    "apples/default",
+    "batteries/hard",
+];
+
+/// Prior standard deviations of Appendix D.
+pub const COMBINATION_STDS: [f64; 10] = [0.05, 0.1, 0.2, 0.3, 0.5, 1.0, 2.0, 3.0, 5.0, 10.0];
+
+/// The problems of Appendix D with Alice's horizon H_A there (room 9, not
+/// Table 1's 6).
+pub const COMBINATION_PROBLEMS: [(&str, usize); 3] = [
+    ("room/default", 9),
+    ("train/default", 7),
+    ("batteries/hard", 10),
+];
+
+/// The robot temperatures of the published soft evaluation.
+pub const SOFT_TEMPERATURES: [f64; 6] = [0.0, 0.1, 0.5, 1.0, 5.0, 10.0];
+
+/// Seeds of the Appendix C chains.
+pub const SAMPLING_SEEDS: [u64; 5] = [0, 1, 2, 3, 4];
+
+/// Gradient ascent of the Section 5.4 and Appendix D figures: lr 0.001,
+/// 1000 steps, random start from seed 0.
+fn slow_ascent() -> GradientAscentParams {
+    GradientAscentParams {
+        learning_rate: 0.001,
+        max_steps: 1000,
+        init: Init::Random { seed: 0 },
+        ..GradientAscentParams::default()
+    }
+}
+
+fn scaled(mut method: Method, scale: Scale) -> Method {
+    if let (Scale::Smoke, Method::Rlsp(p)) = (scale, &mut method) {
+        p.ascent.max_steps = p.ascent.max_steps.min(3);
+    }
+    method
+}
+
+/// Every cell of an experiment, in the order its results are reported.
+///
+/// # Examples
+/// ```
+/// use rlsp::experiments::{cells, Experiment, Scale};
+/// assert_eq!(cells(Experiment::Table1, Scale::Published).len(), 24);
+/// assert_eq!(cells(Experiment::Horizon, Scale::Published).len(), 36);
+/// assert_eq!(cells(Experiment::Combination, Scale::Published).len(), 60);
+/// ```
+pub fn cells(experiment: Experiment, scale: Scale) -> Vec<Cell> {
+    let hard = vec![0.0];
+    let cell = |problem: &'static str, method: Method, evaluation, temperatures: &[f64]| Cell {
+        experiment,
+        problem,
+        method: scaled(method, scale),
+        evaluation,
+        temperatures: temperatures.to_vec(),
+        trajectory: experiment == Experiment::Figure2,
+    };
+    let default_eval = EvaluationParams::default();
+    match experiment {
+        Experiment::Table1 => PROBLEM_NAMES
+            .iter()
+            .flat_map(|&p| {
+                Method::table1()
+                    .into_iter()
+                    .map(move |m| (p, m))
+                    .collect::<Vec<_>>()
+            })
+            .map(|(p, m)| cell(p, m, default_eval, &hard))
+            .collect(),
+        Experiment::Figure2 => PROBLEM_NAMES
+            .iter()
+            .flat_map(|&p| {
+                [Method::Spec, Method::Rlsp(RlspParams::default())]
+                    .into_iter()
+                    .map(move |m| (p, m))
+            })
+            .map(|(p, m)| cell(p, m, default_eval, &hard))
+            .collect(),
+        Experiment::UniformPrior => PROBLEM_NAMES
+            .iter()
+            .flat_map(|&p| {
+                [None, Some(Initial::Uniform)].into_iter().map(move |initial| {
+                    (
+                        p,
+                        Method::Rlsp(RlspParams {
+                            initial,
+                            ..RlspParams::default()
+                        }),
+                    )
+                })
+            })
+            .map(|(p, m)| cell(p, m, default_eval, &hard))
+            .collect(),
+        Experiment::Horizon => HORIZON_PROBLEMS
+            .iter()
+            .flat_map(|&p| {
+                HORIZON_VALUES.iter().map(move |&h| {
+                    (
+                        p,
+                        Method::Rlsp(RlspParams {
+                            initial: Some(Initial::Uniform),
+                            horizon: Some(h),
+                            ascent: slow_ascent(),
+                            ..RlspParams::default()
+                        }),
+                    )
+                })
+            })
+            .map(|(p, m)| cell(p, m, default_eval, &SOFT_TEMPERATURES))
+            .collect(),
+        Experiment::Combination => {
+            let mut out = Vec::new();
+            for (p, h) in COMBINATION_PROBLEMS {
+                // The robot plans over Alice's H_A + 1 states, with a living
+                // reward of 1 per state (H_A + 1 in all).
+                let evaluation = EvaluationParams {
+                    horizon_states: h + 1,
+                    ..EvaluationParams::default()
+                };
+                for combination in [Combination::Additive { weight: 1.0 }, Combination::Bayesian] {
+                    for std in COMBINATION_STDS {
+                        let method = Method::Rlsp(RlspParams {
+                            horizon: Some(h),
+                            prior_std: std,
+                            combination,
+                            ascent: slow_ascent(),
+                            ..RlspParams::default()
+                        });
+                        out.push(cell(p, method, evaluation, &SOFT_TEMPERATURES));
+                    }
+                }
+            }
+            out
+        }
+        // The sampler lives on another branch; until it is merged the
+        // experiment has no cells and front ends report it as unavailable.
+        Experiment::Sampling => Vec::new(),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn every_experiment_has_its_published_grid() {
+        let n = |e| cells(e, Scale::Published).len();
+        assert_eq!(n(Experiment::Table1), 24);
+        assert_eq!(n(Experiment::Figure2), 12);
+        assert_eq!(n(Experiment::UniformPrior), 12);
+        assert_eq!(n(Experiment::Horizon), 36);
+        assert_eq!(n(Experiment::Combination), 60);
+    }
+
+    #[test]
+    fn combination_uses_the_appendix_d_settings() {
+        for c in cells(Experiment::Combination, Scale::Published) {
+            let Method::Rlsp(p) = &c.method else {
+                panic!("not RLSP")
+            };
+            let h = p.horizon.unwrap();
+            assert_eq!(c.evaluation.horizon_states, h + 1);
+            assert_eq!(c.evaluation.living_reward, 1.0);
+            assert_eq!(p.ascent.learning_rate, 0.001);
+            assert_eq!(p.ascent.max_steps, 1000);
+            assert_eq!(p.initial, None);
+            assert_eq!(c.temperatures, SOFT_TEMPERATURES);
+        }
+    }
+
+    #[test]
+    fn smoke_caps_steps_only() {
+        let a = cells(Experiment::Horizon, Scale::Published);
+        let b = cells(Experiment::Horizon, Scale::Smoke);
+        assert_eq!(a.len(), b.len());
+        for (a, b) in a.iter().zip(&b) {
+            let (Method::Rlsp(pa), Method::Rlsp(pb)) = (&a.method, &b.method) else {
+                panic!("not RLSP")
+            };
+            assert_eq!(pb.ascent.max_steps, 3);
+            assert_eq!(pa.horizon, pb.horizon);
+        }
+    }
+}

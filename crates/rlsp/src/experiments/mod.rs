@@ -1,0 +1,365 @@
+//! The paper's experiments (PAPER.md section 9) as plain data: each
+//! experiment is a list of independent [`Cell`]s, and [`run_cell`] turns one
+//! cell into [`Record`]s (one per robot temperature). Writing CSV, plotting
+//! and reporting belong to front ends; [`claims`] checks the paper's
+//! statements against the records.
+//!
+//! | PAPER.md section 9 | experiment | cells |
+//! |---|---|---|
+//! | 1 Table 1 | [`Experiment::Table1`] | 6 problems x 4 methods |
+//! | 1 Figure 2 | [`Experiment::Figure2`] | 6 problems x {spec, RLSP}, with trajectories |
+//! | 2 Section 5.3 | [`Experiment::UniformPrior`] | 6 problems x {known, uniform} s_{-T} |
+//! | 3 Section 5.4 | [`Experiment::Horizon`] | 4 problems x 9 horizons |
+//! | 4 Appendix C | [`Experiment::Sampling`] | 6 problems x 5 seeds |
+//! | 5 Appendix D | [`Experiment::Combination`] | 3 problems x 2 combinations x 10 stds, 6 temperatures |
+
+pub mod claims;
+mod definitions;
+
+pub use definitions::{
+    cells, COMBINATION_PROBLEMS, COMBINATION_STDS, HORIZON_PROBLEMS, HORIZON_VALUES,
+    SAMPLING_SEEDS, SOFT_TEMPERATURES,
+};
+
+use crate::error::Result;
+use crate::evaluation::{robot_reward, Combination, EvaluationParams, Method};
+use crate::inference::{Init, Initial, Termination};
+use crate::planning::{evaluate_policy, rollout, value_iteration, Reward};
+use crate::problems::Problem;
+use rand::SeedableRng;
+use rand_chacha::ChaCha8Rng;
+
+/// One experiment of PAPER.md section 9.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub enum Experiment {
+    /// Table 1: every problem x every method, hard evaluation.
+    Table1,
+    /// Figure 2: s_{-T}, s_0 and the robot's trajectories under pi_spec and pi_RLSP.
+    Figure2,
+    /// Section 5.3: known s_{-T} versus a uniform prior over s_{-T}.
+    UniformPrior,
+    /// Section 5.4: robustness to Alice's assumed horizon.
+    Horizon,
+    /// Appendix C: the MCMC sampler's posterior mean, seeds 0-4.
+    Sampling,
+    /// Appendix D: Additive versus Bayesian combination over prior widths.
+    Combination,
+}
+
+impl Experiment {
+    /// Every experiment, in the order `all` runs them.
+    pub const ALL: [Experiment; 6] = [
+        Experiment::Table1,
+        Experiment::Figure2,
+        Experiment::UniformPrior,
+        Experiment::Horizon,
+        Experiment::Sampling,
+        Experiment::Combination,
+    ];
+
+    /// The command-line name ("table1", "uniform-prior", ..).
+    pub fn name(self) -> &'static str {
+        match self {
+            Experiment::Table1 => "table1",
+            Experiment::Figure2 => "figure2",
+            Experiment::UniformPrior => "uniform-prior",
+            Experiment::Horizon => "horizon",
+            Experiment::Sampling => "sampling",
+            Experiment::Combination => "combination",
+        }
+    }
+
+    /// The paper's section the experiment reproduces.
+    pub fn section(self) -> &'static str {
+        match self {
+            Experiment::Table1 => "Table 1 (Section 5.2)",
+            Experiment::Figure2 => "Figure 2 (Section 5.2)",
+            Experiment::UniformPrior => "Section 5.3",
+            Experiment::Horizon => "Section 5.4 (Figure 3)",
+            Experiment::Sampling => "Appendix C",
+            Experiment::Combination => "Appendix D (Figure 4)",
+        }
+    }
+
+    /// An experiment by its command-line name, `None` if there is none.
+    pub fn by_name(name: &str) -> Option<Self> {
+        Self::ALL.into_iter().find(|e| e.name() == name)
+    }
+}
+
+/// How much work each cell does.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub enum Scale {
+    /// The published settings (PAPER.md section 9).
+    #[default]
+    Published,
+    /// Every cell of the published grid, but at most 3 gradient steps and a
+    /// 300-sample chain: for tests of the plumbing only, never for results.
+    Smoke,
+}
+
+/// One independent run of an experiment: a problem, a method with all its
+/// settings, and how the robot is evaluated.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Cell {
+    /// The experiment the cell belongs to.
+    pub experiment: Experiment,
+    /// Problem name (see [`crate::PROBLEM_NAMES`]).
+    pub problem: &'static str,
+    /// The method choosing the robot's reward, with its settings.
+    pub method: Method,
+    /// The robot's horizon (states) and living reward; its temperature is
+    /// replaced by each of `temperatures`.
+    pub evaluation: EvaluationParams,
+    /// Robot planning temperatures to score at (0 = hard); one record each.
+    pub temperatures: Vec<f64>,
+    /// Whether to record the robot's trajectory (Figure 2).
+    pub trajectory: bool,
+}
+
+impl Cell {
+    /// Alice's horizon H_A this cell assumes.
+    pub fn alice_horizon(&self, problem: &Problem) -> usize {
+        match &self.method {
+            Method::Rlsp(p) => p.horizon.unwrap_or(problem.horizon),
+            _ => problem.horizon,
+        }
+    }
+
+    /// A rough cost (states x horizon x steps) used to start the longest
+    /// cells first.
+    pub fn cost(&self, problem: &Problem) -> f64 {
+        let states = problem.mdp().n_states() as f64;
+        let robot = states * self.evaluation.horizon_states as f64 * self.temperatures.len() as f64;
+        match &self.method {
+            Method::Rlsp(p) => {
+                let h = self.alice_horizon(problem).max(1) as f64;
+                states * h * p.ascent.max_steps as f64 + robot
+            }
+            // Reachability computes a coverage table over the robot's horizon.
+            Method::Reachability { .. } => 50.0 * robot,
+            _ => robot,
+        }
+    }
+}
+
+/// One row of an experiment's results: every setting of the run and every
+/// number it produced.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Record {
+    /// Experiment name.
+    pub experiment: &'static str,
+    /// Problem name.
+    pub problem: &'static str,
+    /// Method name ("spec", "deviation", "reachability", "rlsp", "sampling").
+    pub method: &'static str,
+    /// Alice's start for inference: "known" or "uniform" ("" for baselines).
+    pub start: &'static str,
+    /// Alice's horizon H_A in actions.
+    pub horizon: usize,
+    /// Learning rate of gradient ascent (RLSP only).
+    pub learning_rate: Option<f64>,
+    /// Most gradient steps (RLSP only).
+    pub steps: Option<usize>,
+    /// Prior standard deviation (RLSP only).
+    pub prior_std: Option<f64>,
+    /// "additive" or "bayesian" (RLSP only).
+    pub combination: Option<&'static str>,
+    /// Seed of the random start or of the chain.
+    pub seed: Option<u64>,
+    /// Penalty weight (deviation, reachability) or lambda (additive RLSP).
+    pub weight: Option<f64>,
+    /// The robot's horizon in states.
+    pub robot_horizon: usize,
+    /// Living reward per state.
+    pub living_reward: f64,
+    /// The robot's planning temperature (0 = hard value iteration).
+    pub robot_temperature: f64,
+    /// Gradient steps taken (RLSP only).
+    pub steps_taken: Option<usize>,
+    /// Whether the early stop fired (RLSP only).
+    pub converged: Option<bool>,
+    /// log p(s_0 | theta_Alice) at the result (RLSP only).
+    pub log_likelihood: Option<f64>,
+    /// The chain's acceptance rate (sampling only).
+    pub acceptance_rate: Option<f64>,
+    /// The inferred theta_Alice (empty for baselines).
+    pub theta_alice: Vec<f64>,
+    /// The theta the robot plans with (theta_spec for baselines).
+    pub theta_final: Vec<f64>,
+    /// Expected true return of the robot's policy plus living reward.
+    pub achieved: f64,
+    /// The same for the policy planned with theta_true.
+    pub best: f64,
+    /// achieved / best.
+    pub score: f64,
+    /// The robot's trajectory (state indices, s_0 first), if the cell asked.
+    pub trajectory: Vec<usize>,
+}
+
+/// Expected true return (plus living reward) of planning with `per_step`
+/// (`[t, s]` over `params.horizon_states` states), and of planning with
+/// theta_true at the same temperature: PAPER.md section 6, including the
+/// soft rule (the denominator is the soft policy for theta_true).
+fn score(
+    problem: &Problem,
+    per_step: &[f64],
+    params: &EvaluationParams,
+) -> Result<(crate::planning::Policy, f64, f64)> {
+    let mdp = problem.mdp();
+    let true_reward = mdp.reward(&problem.theta_true)?;
+    let actions = params.horizon_states - 1;
+    let living = params.living_reward * params.horizon_states as f64;
+    let start = problem.observed_state;
+    let policy = value_iteration(mdp, Reward::PerStep(per_step), actions, params.temperature)?;
+    let achieved = evaluate_policy(mdp, &policy, &true_reward, start)? + living;
+    let best_policy = value_iteration(
+        mdp,
+        Reward::Stationary(&true_reward),
+        actions,
+        params.temperature,
+    )?;
+    let best = evaluate_policy(mdp, &best_policy, &true_reward, start)? + living;
+    Ok((policy, achieved, best))
+}
+
+/// Runs one cell: computes the method's reward once (RLSP infers once) and
+/// scores it at each of the cell's temperatures, in order.
+///
+/// Deterministic: every random choice is seeded by the cell.
+///
+/// # Errors
+/// Any error of [`robot_reward`] or of planning.
+///
+/// # Panics
+/// If `problem` is not the cell's problem.
+pub fn run_cell(cell: &Cell, problem: &Problem) -> Result<Vec<Record>> {
+    assert_eq!(problem.name, cell.problem, "run_cell: wrong problem");
+    let reward = robot_reward(problem, &cell.method, &cell.evaluation)?;
+    let horizon = cell.alice_horizon(problem);
+    let mut base = Record {
+        experiment: cell.experiment.name(),
+        problem: cell.problem,
+        method: cell.method.name(),
+        start: "",
+        horizon,
+        learning_rate: None,
+        steps: None,
+        prior_std: None,
+        combination: None,
+        seed: None,
+        weight: None,
+        robot_horizon: cell.evaluation.horizon_states,
+        living_reward: cell.evaluation.living_reward,
+        robot_temperature: 0.0,
+        steps_taken: None,
+        converged: None,
+        log_likelihood: None,
+        acceptance_rate: None,
+        theta_alice: Vec::new(),
+        theta_final: reward.theta.clone(),
+        achieved: 0.0,
+        best: 0.0,
+        score: 0.0,
+        trajectory: Vec::new(),
+    };
+    match &cell.method {
+        Method::Spec => {}
+        Method::Deviation { weight } | Method::Reachability { weight } => {
+            base.weight = Some(*weight);
+        }
+        Method::Rlsp(p) => {
+            base.start = match p.initial {
+                None | Some(Initial::Known(_)) => "known",
+                Some(Initial::Uniform) => "uniform",
+                Some(Initial::Distribution(_)) => "distribution",
+            };
+            base.learning_rate = Some(p.ascent.learning_rate);
+            base.steps = Some(p.ascent.max_steps);
+            base.prior_std = Some(p.prior_std);
+            let (name, weight) = match p.combination {
+                Combination::Additive { weight } => ("additive", Some(weight)),
+                Combination::Bayesian => ("bayesian", None),
+            };
+            base.combination = Some(name);
+            base.weight = weight;
+            base.seed = match p.ascent.init {
+                Init::Random { seed } => Some(seed),
+                Init::Zero => None,
+            };
+            if let Some(result) = &reward.inference {
+                base.steps_taken = Some(result.trace.len());
+                base.converged = Some(result.termination == Termination::Converged);
+                base.log_likelihood = Some(result.log_likelihood);
+                base.theta_alice = result.theta.clone();
+            }
+        }
+    }
+    let mut records = Vec::with_capacity(cell.temperatures.len());
+    for &temperature in &cell.temperatures {
+        let params = EvaluationParams {
+            temperature,
+            ..cell.evaluation
+        };
+        let (policy, achieved, best) = score(problem, &reward.per_step, &params)?;
+        let mut record = base.clone();
+        record.robot_temperature = temperature;
+        record.achieved = achieved;
+        record.best = best;
+        record.score = achieved / best;
+        if cell.trajectory {
+            // Hard policies are deterministic; the seed only draws the
+            // apples' regrowth.
+            let mut rng = ChaCha8Rng::seed_from_u64(0);
+            record.trajectory = rollout(problem.mdp(), &policy, problem.observed_state, &mut rng)?
+                .states;
+        }
+        records.push(record);
+    }
+    Ok(records)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::evaluation::evaluate;
+
+    #[test]
+    fn a_cell_scores_as_evaluate_does() {
+        // The experiments score through their own helper so RLSP infers once
+        // per cell; it must agree with the library's protocol.
+        for name in ["room/default", "batteries/hard"] {
+            let p = Problem::by_name(name).unwrap();
+            for method in Method::table1() {
+                for t in [0.0, 0.5] {
+                    let eval = EvaluationParams {
+                        temperature: t,
+                        ..Default::default()
+                    };
+                    let cell = Cell {
+                        experiment: Experiment::Table1,
+                        problem: crate::PROBLEM_NAMES
+                            .iter()
+                            .find(|n| **n == name)
+                            .unwrap(),
+                        method: method.clone(),
+                        evaluation: eval,
+                        temperatures: vec![t],
+                        trajectory: false,
+                    };
+                    let r = &run_cell(&cell, &p).unwrap()[0];
+                    let e = evaluate(&p, &method, &eval).unwrap();
+                    assert_eq!(r.score, e.score, "{name} {} t={t}", method.name());
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn names_round_trip() {
+        for e in Experiment::ALL {
+            assert_eq!(Experiment::by_name(e.name()).unwrap(), e);
+        }
+        assert!(Experiment::by_name("nope").is_none());
+    }
+}
