@@ -2,6 +2,7 @@
 
 mod commands;
 mod parse;
+mod reproduce;
 
 use clap::{Parser, Subcommand, ValueEnum};
 use std::process::ExitCode;
@@ -219,6 +220,24 @@ enum Command {
         #[arg(long)]
         json: bool,
     },
+    /// Run one of the paper's experiments (or all) and write its CSV, figures
+    /// and report under DIR/<experiment>/.
+    Reproduce {
+        /// table1, figure2, uniform-prior, horizon, sampling, combination or all.
+        experiment: String,
+        /// Output directory.
+        #[arg(long, default_value = "results", value_name = "DIR")]
+        out: std::path::PathBuf,
+        /// No progress bar and no summary lines.
+        #[arg(long)]
+        quiet: bool,
+        /// Worker threads [default: one per core].
+        #[arg(long, value_name = "N")]
+        threads: Option<String>,
+        /// Test-only: every cell, but at most 3 gradient steps (not results).
+        #[arg(long, hide = true)]
+        smoke: bool,
+    },
 }
 
 fn main() -> ExitCode {
@@ -275,6 +294,31 @@ fn main() -> ExitCode {
             json,
         ),
         Command::Table1 { json } => commands::table1(json),
+        Command::Reproduce {
+            experiment,
+            out,
+            quiet,
+            threads,
+            smoke,
+        } => threads
+            .as_deref()
+            .map(|t| parse::count("--threads", t, 1024))
+            .transpose()
+            .and_then(|threads| {
+                reproduce::run(
+                    &experiment,
+                    &reproduce::Options {
+                        out,
+                        quiet,
+                        threads,
+                        scale: if smoke {
+                            rlsp::experiments::Scale::Smoke
+                        } else {
+                            rlsp::experiments::Scale::Published
+                        },
+                    },
+                )
+            }),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

@@ -1,0 +1,411 @@
+//! Figure 2: for each problem, s_{-T}, s_0 and the robot's 20-state
+//! trajectories under pi_spec and pi_RLSP, drawn on the grid.
+
+use super::plots::{save, short_name, Draw, Figure, FONT};
+use anyhow::{bail, Result};
+use plotters::coord::Shift;
+use plotters::prelude::*;
+use rlsp::envs::{Cell, Direction};
+use rlsp::experiments::Record;
+use rlsp::problems::AnyWorld;
+use rlsp::Problem;
+use std::collections::HashMap;
+use std::path::Path;
+
+/// Pixels per grid cell.
+const CELL: i32 = 46;
+/// Width of one panel (a 5-wide grid plus padding).
+const PANEL_W: i32 = 5 * CELL + 40;
+/// Height of one panel: title, grid, status line.
+const PANEL_H: i32 = 5 * CELL + 80;
+/// Width of the problem-name column.
+const LABEL_W: i32 = 170;
+const HEADER_H: i32 = 50;
+const LEGEND_H: i32 = 110;
+
+const CARPET: RGBColor = RGBColor(222, 196, 150);
+const GOAL: RGBColor = RGBColor(196, 170, 232);
+const TRACK: RGBColor = RGBColor(215, 215, 215);
+const VASE: RGBColor = RGBColor(0, 114, 178);
+const BROKEN: RGBColor = RGBColor(200, 30, 30);
+const TRAIN: RGBColor = RGBColor(213, 94, 0);
+const TREE: RGBColor = RGBColor(0, 140, 90);
+const APPLE: RGBColor = RGBColor(220, 20, 40);
+const BASKET: RGBColor = RGBColor(139, 90, 43);
+const BATTERY: RGBColor = RGBColor(240, 180, 0);
+const AGENT: RGBColor = RGBColor(30, 30, 30);
+const SPEC_PATH: RGBColor = RGBColor(213, 94, 0);
+const RLSP_PATH: RGBColor = RGBColor(0, 114, 178);
+
+/// A cell's background.
+#[derive(Clone, Copy)]
+enum Floor {
+    Carpet,
+    Goal,
+    Track,
+}
+
+/// Something drawn in a cell.
+#[derive(Clone, Copy)]
+enum Object {
+    Vase { broken: bool },
+    Train { broken: bool, life: Option<usize> },
+    Tree { apple: bool },
+    Basket { count: usize },
+    Battery,
+    Agent { facing: Option<Direction>, carrying: Option<RGBColor> },
+}
+
+/// One state in drawable form, independent of the environment kind.
+struct Scene {
+    width: usize,
+    height: usize,
+    floor: Vec<(Cell, Floor)>,
+    objects: Vec<(Cell, Object)>,
+    agent: Cell,
+    status: String,
+}
+
+/// The drawable form of state `s` of `problem`.
+fn scene(problem: &Problem, s: usize) -> Result<Scene> {
+    let mut floor = Vec::new();
+    let mut objects = Vec::new();
+    let (grid, agent, status) = match &problem.world {
+        AnyWorld::Room(w) => {
+            let (st, spec) = (w.state(s), w.env().spec());
+            floor.extend(spec.carpets.iter().map(|&c| (c, Floor::Carpet)));
+            floor.extend(spec.goals.iter().map(|&c| (c, Floor::Goal)));
+            for (i, &c) in spec.vases.iter().enumerate() {
+                objects.push((c, Object::Vase { broken: !st.is_intact(i) }));
+            }
+            (spec.grid, st.agent, String::new())
+        }
+        AnyWorld::Train(w) => {
+            let (st, spec) = (w.state(s), w.env().spec());
+            floor.extend(spec.track.iter().map(|&c| (c, Floor::Track)));
+            floor.extend(spec.carpets.iter().map(|&c| (c, Floor::Carpet)));
+            floor.extend(spec.goals.iter().map(|&c| (c, Floor::Goal)));
+            for (i, &c) in spec.vases.iter().enumerate() {
+                objects.push((c, Object::Vase { broken: st.intact >> i & 1 == 0 }));
+            }
+            objects.push((
+                spec.track[st.train],
+                Object::Train { broken: !st.train_intact, life: None },
+            ));
+            let status = if st.train_intact { "train intact" } else { "train broken" };
+            (spec.grid, st.agent, status.to_string())
+        }
+        AnyWorld::Apples(w) => {
+            let (st, spec) = (w.state(s), w.env().spec());
+            for (i, &c) in spec.trees.iter().enumerate() {
+                objects.push((c, Object::Tree { apple: st.apples >> i & 1 == 1 }));
+            }
+            objects.push((spec.basket, Object::Basket { count: st.basket }));
+            objects.push((
+                st.agent,
+                Object::Agent {
+                    facing: Some(st.facing),
+                    carrying: st.carrying.then_some(APPLE),
+                },
+            ));
+            let status = format!(
+                "basket {}/{}, carrying: {}",
+                st.basket,
+                spec.capacity,
+                if st.carrying { "yes" } else { "no" }
+            );
+            (spec.grid, st.agent, status)
+        }
+        AnyWorld::Batteries(w) => {
+            let (st, spec) = (w.state(s), w.env().spec());
+            floor.extend(spec.track.iter().map(|&c| (c, Floor::Track)));
+            floor.extend(spec.goals.iter().map(|&c| (c, Floor::Goal)));
+            for (i, &c) in spec.batteries.iter().enumerate() {
+                if st.present >> i & 1 == 1 {
+                    objects.push((c, Object::Battery));
+                }
+            }
+            objects.push((
+                spec.track[st.train],
+                Object::Train { broken: st.life == 0, life: Some(st.life) },
+            ));
+            objects.push((
+                st.agent,
+                Object::Agent {
+                    facing: None,
+                    carrying: st.carrying.then_some(BATTERY),
+                },
+            ));
+            let status = format!(
+                "train life {}{}",
+                st.life,
+                if st.carrying { ", carrying a battery" } else { "" }
+            );
+            (spec.grid, st.agent, status)
+        }
+        _ => bail!("figure 2 cannot draw the world of {}", problem.name),
+    };
+    if !objects.iter().any(|(_, o)| matches!(o, Object::Agent { .. })) {
+        objects.push((agent, Object::Agent { facing: None, carrying: None }));
+    }
+    Ok(Scene {
+        width: grid.width,
+        height: grid.height,
+        floor,
+        objects,
+        agent,
+        status,
+    })
+}
+
+/// One panel's content.
+struct Panel {
+    title: String,
+    scene: Scene,
+    /// Agent cells along a trajectory, and the path colour.
+    path: Option<(Vec<Cell>, RGBColor)>,
+}
+
+struct Figure2 {
+    rows: Vec<(String, Vec<Panel>)>,
+}
+
+/// Draws Figure 2 from the figure2 experiment's records.
+pub fn draw(dir: &Path, records: &[Record], problems: &HashMap<&'static str, Problem>) -> Result<Figure> {
+    let mut rows = Vec::new();
+    for name in rlsp::PROBLEM_NAMES {
+        let problem = &problems[name];
+        let mut panels = vec![
+            Panel {
+                title: "s_-T (Alice's start)".into(),
+                scene: scene(problem, problem.initial_state)?,
+                path: None,
+            },
+            Panel {
+                title: "s_0 (observed)".into(),
+                scene: scene(problem, problem.observed_state)?,
+                path: None,
+            },
+        ];
+        for (method, label, colour) in [("spec", "pi_spec", SPEC_PATH), ("rlsp", "pi_RLSP", RLSP_PATH)] {
+            let Some(r) = records.iter().find(|r| r.problem == name && r.method == method) else {
+                bail!("figure2: no {method} record for {name}");
+            };
+            let Some(&last) = r.trajectory.last() else {
+                bail!("figure2: the {method} record for {name} has no trajectory");
+            };
+            let path = r
+                .trajectory
+                .iter()
+                .map(|&s| Ok(scene(problem, s)?.agent))
+                .collect::<Result<Vec<_>>>()?;
+            panels.push(Panel {
+                title: format!("{label}: score {:.3}", r.score),
+                scene: scene(problem, last)?,
+                path: Some((path, colour)),
+            });
+        }
+        rows.push((name.to_string(), panels));
+    }
+    let width = (LABEL_W + 4 * PANEL_W + 20) as u32;
+    let height = (HEADER_H + 6 * PANEL_H + LEGEND_H) as u32;
+    save(
+        dir,
+        "figure2",
+        "Figure 2: s_-T, s_0 and the robot's trajectories under pi_spec and pi_RLSP",
+        (width, height),
+        &Figure2 { rows },
+    )
+}
+
+fn centre(c: Cell, origin: (i32, i32)) -> (i32, i32) {
+    (
+        origin.0 + c.x as i32 * CELL + CELL / 2,
+        origin.1 + c.y as i32 * CELL + CELL / 2,
+    )
+}
+
+impl Draw for Figure2 {
+    fn draw<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>) -> Result<()>
+    where
+        DB::ErrorType: 'static,
+    {
+        let title = (FONT, 26).into_font().style(FontStyle::Bold);
+        root.draw(&Text::new(
+            "Figure 2: Alice's start s_-T, the observed s_0, and the robot's 20 states under pi_spec and pi_RLSP",
+            (20, 12),
+            title,
+        ))?;
+        for (row, (name, panels)) in self.rows.iter().enumerate() {
+            let y0 = HEADER_H + row as i32 * PANEL_H;
+            root.draw(&Text::new(
+                short_name(name),
+                (12, y0 + PANEL_H / 2 - 20),
+                (FONT, 22).into_font().style(FontStyle::Bold),
+            ))?;
+            root.draw(&Text::new(name.as_str(), (12, y0 + PANEL_H / 2 + 8), (FONT, 15)))?;
+            for (col, panel) in panels.iter().enumerate() {
+                let x0 = LABEL_W + col as i32 * PANEL_W;
+                draw_panel(root, panel, (x0, y0))?;
+            }
+        }
+        draw_legend(root, HEADER_H + 6 * PANEL_H + 10)
+    }
+}
+
+fn draw_panel<DB: DrawingBackend>(root: &DrawingArea<DB, Shift>, panel: &Panel, (x0, y0): (i32, i32)) -> Result<()>
+where
+    DB::ErrorType: 'static,
+{
+    let s = &panel.scene;
+    root.draw(&Text::new(panel.title.as_str(), (x0, y0 + 4), (FONT, 17)))?;
+    let origin = (x0, y0 + 30);
+    for y in 0..s.height {
+        for x in 0..s.width {
+            let c = Cell::new(x, y);
+            let fill = s.floor.iter().rev().find(|(fc, _)| *fc == c).map(|(_, f)| *f);
+            let colour = match fill {
+                Some(Floor::Carpet) => CARPET,
+                Some(Floor::Goal) => GOAL,
+                Some(Floor::Track) => TRACK,
+                None => WHITE,
+            };
+            let (px, py) = (origin.0 + x as i32 * CELL, origin.1 + y as i32 * CELL);
+            root.draw(&Rectangle::new([(px, py), (px + CELL, py + CELL)], colour.filled()))?;
+            root.draw(&Rectangle::new([(px, py), (px + CELL, py + CELL)], BLACK.mix(0.5)))?;
+            if matches!(fill, Some(Floor::Goal)) {
+                root.draw(&Text::new("goal", (px + 3, py + 2), (FONT, 11)))?;
+            }
+        }
+    }
+    for &(c, object) in &s.objects {
+        draw_object(root, centre(c, origin), object)?;
+    }
+    if let Some((path, colour)) = &panel.path {
+        let points: Vec<(i32, i32)> = path.iter().map(|&c| centre(c, origin)).collect();
+        root.draw(&PathElement::new(points.clone(), colour.stroke_width(4)))?;
+        for &p in &points {
+            root.draw(&Circle::new(p, 4, colour.filled()))?;
+        }
+        root.draw(&Circle::new(points[0], 9, colour.stroke_width(3)))?;
+    }
+    let status_y = origin.1 + s.height as i32 * CELL + 6;
+    root.draw(&Text::new(s.status.as_str(), (x0, status_y), (FONT, 15)))?;
+    Ok(())
+}
+
+fn draw_object<DB: DrawingBackend>(root: &DrawingArea<DB, Shift>, (cx, cy): (i32, i32), object: Object) -> Result<()>
+where
+    DB::ErrorType: 'static,
+{
+    let r = CELL / 2 - 6;
+    match object {
+        Object::Vase { broken: false } => {
+            root.draw(&Circle::new((cx, cy), r - 4, VASE.filled()))?;
+        }
+        Object::Vase { broken: true } => {
+            let d = r - 4;
+            root.draw(&PathElement::new(vec![(cx - d, cy - d), (cx + d, cy + d)], BROKEN.stroke_width(4)))?;
+            root.draw(&PathElement::new(vec![(cx - d, cy + d), (cx + d, cy - d)], BROKEN.stroke_width(4)))?;
+        }
+        Object::Train { broken, life } => {
+            let rect = [(cx - r, cy - r + 6), (cx + r, cy + r - 6)];
+            if broken && life.is_none() {
+                root.draw(&Rectangle::new(rect, TRAIN.stroke_width(3)))?;
+                root.draw(&PathElement::new(vec![rect[0], rect[1]], BROKEN.stroke_width(3)))?;
+            } else {
+                let colour = if broken { RGBColor(130, 130, 130) } else { TRAIN };
+                root.draw(&Rectangle::new(rect, colour.filled()))?;
+            }
+            if let Some(life) = life {
+                root.draw(&Text::new(
+                    format!("{life}"),
+                    (cx - 5, cy - 9),
+                    (FONT, 16).into_font().color(&WHITE),
+                ))?;
+            }
+        }
+        Object::Tree { apple } => {
+            root.draw(&Circle::new((cx, cy), r, TREE.filled()))?;
+            if apple {
+                root.draw(&Circle::new((cx + 5, cy - 4), 7, APPLE.filled()))?;
+            }
+        }
+        Object::Basket { count } => {
+            root.draw(&Rectangle::new([(cx - r, cy - r), (cx + r, cy + r)], BASKET.filled()))?;
+            root.draw(&Text::new(
+                format!("{count}"),
+                (cx - 6, cy - 10),
+                (FONT, 18).into_font().color(&WHITE),
+            ))?;
+        }
+        Object::Battery => {
+            root.draw(&Rectangle::new([(cx - 9, cy - 14), (cx + 9, cy + 14)], BATTERY.filled()))?;
+            root.draw(&Rectangle::new([(cx - 4, cy - 18), (cx + 4, cy - 14)], BATTERY.filled()))?;
+        }
+        Object::Agent { facing, carrying } => {
+            root.draw(&Circle::new((cx, cy), r - 6, AGENT.filled()))?;
+            if let Some(d) = facing {
+                let (dx, dy) = match d {
+                    Direction::North => (0, -1),
+                    Direction::South => (0, 1),
+                    Direction::East => (1, 0),
+                    Direction::West => (-1, 0),
+                    Direction::Stay => (0, 0),
+                };
+                let tip = (cx + dx * (r + 2), cy + dy * (r + 2));
+                root.draw(&PathElement::new(vec![(cx, cy), tip], AGENT.stroke_width(4)))?;
+            }
+            if let Some(colour) = carrying {
+                root.draw(&Circle::new((cx, cy), 6, colour.filled()))?;
+            }
+        }
+    }
+    Ok(())
+}
+
+fn draw_legend<DB: DrawingBackend>(root: &DrawingArea<DB, Shift>, y: i32) -> Result<()>
+where
+    DB::ErrorType: 'static,
+{
+    let items: [(&str, Object, Option<RGBColor>); 8] = [
+        ("agent", Object::Agent { facing: None, carrying: None }, None),
+        ("vase", Object::Vase { broken: false }, None),
+        ("broken vase", Object::Vase { broken: true }, None),
+        ("train (battery life)", Object::Train { broken: false, life: None }, Some(TRACK)),
+        ("broken train", Object::Train { broken: true, life: None }, Some(TRACK)),
+        ("tree with apple", Object::Tree { apple: true }, None),
+        ("basket (apples)", Object::Basket { count: 2 }, None),
+        ("battery", Object::Battery, None),
+    ];
+    let font = (FONT, 16);
+    for (i, (label, object, floor)) in items.iter().enumerate() {
+        let x = 30 + (i % 6) as i32 * 200;
+        let yy = y + (i / 6) as i32 * 50;
+        if let Some(f) = floor {
+            root.draw(&Rectangle::new([(x, yy), (x + CELL, yy + CELL)], f.filled()))?;
+        }
+        draw_object(root, (x + CELL / 2, yy + CELL / 2), *object)?;
+        root.draw(&Text::new(*label, (x + CELL + 8, yy + CELL / 2 - 8), font))?;
+    }
+    let swatches = [
+        ("carpet", CARPET),
+        ("goal (door)", GOAL),
+        ("track", TRACK),
+    ];
+    for (i, (label, colour)) in swatches.iter().enumerate() {
+        let k = i + items.len();
+        let x = 30 + (k % 6) as i32 * 200;
+        let yy = y + (k / 6) as i32 * 50;
+        root.draw(&Rectangle::new([(x + 8, yy + 8), (x + CELL - 8, yy + CELL - 8)], colour.filled()))?;
+        root.draw(&Text::new(*label, (x + CELL + 8, yy + CELL / 2 - 8), font))?;
+    }
+    let x = 30 + 200 * 5;
+    let yy = y + 50;
+    for (k, (label, colour)) in [("pi_spec path", SPEC_PATH), ("pi_RLSP path", RLSP_PATH)].iter().enumerate() {
+        let yk = yy + k as i32 * 24;
+        root.draw(&PathElement::new(vec![(x, yk + 10), (x + 40, yk + 10)], colour.stroke_width(4)))?;
+        root.draw(&Text::new(*label, (x + 48, yk + 2), font))?;
+    }
+    Ok(())
+}

@@ -1,0 +1,211 @@
+//! `rlsp reproduce`: runs the paper's experiments (the library's
+//! `rlsp::experiments`) in parallel and writes, per experiment, a CSV of
+//! every record, the figures as SVG and PNG, and a Markdown report.
+
+mod csv;
+mod figure2;
+mod plots;
+mod report;
+
+use anyhow::{bail, Context, Result};
+use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
+use rlsp::experiments::{self, Cell, Experiment, Record, Scale};
+use rlsp::Problem;
+use std::collections::HashMap;
+use std::io::IsTerminal;
+use std::path::{Path, PathBuf};
+use std::sync::atomic::{AtomicUsize, Ordering};
+use std::sync::Mutex;
+use std::time::Instant;
+
+/// Settings of one `rlsp reproduce` invocation.
+#[derive(Clone, Debug)]
+pub struct Options {
+    /// Output directory; each experiment writes into `out/<name>/`.
+    pub out: PathBuf,
+    /// No progress bar.
+    pub quiet: bool,
+    /// Worker threads (rayon's default: one per core).
+    pub threads: Option<usize>,
+    /// Published settings, or the test-only reduced grid.
+    pub scale: Scale,
+}
+
+/// What one experiment produced, for the summary and the index.
+struct Outcome {
+    experiment: Experiment,
+    cells: usize,
+    seconds: f64,
+    report: PathBuf,
+}
+
+/// Runs `name` (an experiment or `all`).
+pub fn run(name: &str, options: &Options) -> Result<()> {
+    let chosen: Vec<Experiment> = if name == "all" {
+        Experiment::ALL.to_vec()
+    } else {
+        match Experiment::by_name(name) {
+            Some(e) => vec![e],
+            None => bail!(
+                "unknown experiment `{name}`; valid: {}, all",
+                Experiment::ALL.map(|e| e.name()).join(", ")
+            ),
+        }
+    };
+    let mut builder = rayon::ThreadPoolBuilder::new();
+    if let Some(n) = options.threads {
+        if n == 0 {
+            bail!("--threads must be at least 1, got 0");
+        }
+        builder = builder.num_threads(n);
+    }
+    let pool = builder.build().context("starting the worker threads")?;
+    plots::register_fonts()?;
+    let problems: HashMap<&'static str, Problem> = pool.install(|| {
+        use rayon::prelude::*;
+        rlsp::PROBLEM_NAMES
+            .par_iter()
+            .map(|&n| Ok((n, Problem::by_name(n)?)))
+            .collect::<Result<_>>()
+    })?;
+    let mut outcomes = Vec::new();
+    for experiment in chosen {
+        let dir = options.out.join(experiment.name());
+        std::fs::create_dir_all(&dir)
+            .with_context(|| format!("creating the output directory {}", dir.display()))?;
+        let cells = experiments::cells(experiment, options.scale);
+        let start = Instant::now();
+        let records = run_cells(experiment, &cells, &problems, &pool, options)?;
+        let seconds = start.elapsed().as_secs_f64();
+        let report = write(experiment, &dir, &records, &problems, seconds, &pool, options)?;
+        if !options.quiet {
+            eprintln!(
+                "{:<14} {:>3} cells  {:>7.2} s  {}",
+                experiment.name(),
+                cells.len(),
+                seconds,
+                report.display()
+            );
+        }
+        outcomes.push(Outcome {
+            experiment,
+            cells: cells.len(),
+            seconds,
+            report,
+        });
+    }
+    if outcomes.len() > 1 {
+        report::index(&options.out, &outcomes_summary(&outcomes, &options.out))?;
+    }
+    Ok(())
+}
+
+fn outcomes_summary(outcomes: &[Outcome], root: &Path) -> Vec<(Experiment, usize, f64, String)> {
+    outcomes
+        .iter()
+        .map(|o| {
+            let rel = o
+                .report
+                .strip_prefix(root)
+                .unwrap_or(&o.report)
+                .display()
+                .to_string();
+            (o.experiment, o.cells, o.seconds, rel)
+        })
+        .collect()
+}
+
+/// Runs the cells on the pool, longest first so both cores stay busy to the
+/// end, and returns their records in cell order (so the output does not
+/// depend on the thread count).
+fn run_cells(
+    experiment: Experiment,
+    cells: &[Cell],
+    problems: &HashMap<&'static str, Problem>,
+    pool: &rayon::ThreadPool,
+    options: &Options,
+) -> Result<Vec<Record>> {
+    let bar = progress(experiment, cells.len(), options.quiet);
+    let mut order: Vec<usize> = (0..cells.len()).collect();
+    let cost = |i: usize| cells[i].cost(&problems[cells[i].problem]);
+    // Stable sort: equal costs keep cell order.
+    order.sort_by(|&a, &b| cost(b).total_cmp(&cost(a)));
+    let results: Mutex<Vec<Option<rlsp::Result<Vec<Record>>>>> =
+        Mutex::new((0..cells.len()).map(|_| None).collect());
+    let next = AtomicUsize::new(0);
+    pool.scope(|scope| {
+        for _ in 0..pool.current_num_threads() {
+            scope.spawn(|_| loop {
+                let k = next.fetch_add(1, Ordering::Relaxed);
+                let Some(&i) = order.get(k) else { break };
+                let cell = &cells[i];
+                let out = experiments::run_cell(cell, &problems[cell.problem]);
+                results.lock().expect("no worker panicked")[i] = Some(out);
+                bar.inc(1);
+            });
+        }
+    });
+    bar.finish_and_clear();
+    let mut records = Vec::new();
+    for (cell, result) in cells.iter().zip(results.into_inner().expect("no worker panicked")) {
+        let rows = result
+            .expect("every cell ran")
+            .with_context(|| format!("{}: {} on {}", experiment.name(), cell.method.name(), cell.problem))?;
+        records.extend(rows);
+    }
+    Ok(records)
+}
+
+fn progress(experiment: Experiment, n: usize, quiet: bool) -> ProgressBar {
+    let bar = ProgressBar::new(n as u64);
+    if quiet || !std::io::stderr().is_terminal() {
+        bar.set_draw_target(ProgressDrawTarget::hidden());
+    } else {
+        bar.set_style(
+            ProgressStyle::with_template("{prefix:>14} [{bar:30}] {pos}/{len} cells  {elapsed}")
+                .expect("a valid template")
+                .progress_chars("=> "),
+        );
+        bar.set_prefix(experiment.name());
+    }
+    bar
+}
+
+/// Writes the CSV, the figures and the report of one experiment; returns the
+/// report's path.
+fn write(
+    experiment: Experiment,
+    dir: &Path,
+    records: &[Record],
+    problems: &HashMap<&'static str, Problem>,
+    seconds: f64,
+    pool: &rayon::ThreadPool,
+    options: &Options,
+) -> Result<PathBuf> {
+    let name = experiment.name();
+    csv::write(&dir.join(format!("{name}.csv")), records, problems)?;
+    let figures = if records.is_empty() {
+        Vec::new()
+    } else {
+        match experiment {
+            Experiment::Figure2 => vec![figure2::draw(dir, records, problems)?],
+            _ => plots::draw(experiment, dir, records)?,
+        }
+    };
+    let claims = experiments::claims::check(experiment, records);
+    let path = dir.join("report.md");
+    report::write(
+        &path,
+        &report::Context {
+            experiment,
+            records,
+            problems,
+            claims: &claims,
+            figures: &figures,
+            seconds,
+            threads: pool.current_num_threads(),
+            smoke: options.scale == Scale::Smoke,
+        },
+    )?;
+    Ok(path)
+}

@@ -1,0 +1,479 @@
+//! The experiments' charts, drawn with `plotters` to SVG and PNG.
+
+use anyhow::{bail, Context, Result};
+use plotters::coord::Shift;
+use plotters::prelude::*;
+use rlsp::experiments::{
+    Experiment, Record, COMBINATION_PROBLEMS, HORIZON_PROBLEMS, HORIZON_VALUES,
+};
+use std::path::Path;
+
+/// Where the DejaVu fonts live on Debian; `RLSP_FONT` overrides.
+const FONT_PATHS: [&str; 3] = [
+    "/usr/share/fonts/truetype/dejavu/DejaVuSans.ttf",
+    "/usr/share/fonts/dejavu/DejaVuSans.ttf",
+    "/usr/share/fonts/TTF/DejaVuSans.ttf",
+];
+
+/// Font family every chart uses.
+pub const FONT: &str = "sans-serif";
+
+/// Registers a TrueType font for plotters' text (the `ab_glyph` backend has
+/// no system font lookup): `$RLSP_FONT` if set, else DejaVu Sans.
+///
+/// # Errors
+/// When no font file is found or it does not parse.
+pub fn register_fonts() -> Result<()> {
+    let candidates: Vec<String> = std::env::var("RLSP_FONT")
+        .into_iter()
+        .chain(FONT_PATHS.iter().map(|p| p.to_string()))
+        .collect();
+    let Some(path) = candidates.iter().find(|p| Path::new(p).is_file()) else {
+        bail!(
+            "no font for the figures: install fonts-dejavu-core (apt-get install fonts-dejavu-core) or set RLSP_FONT to a .ttf file; looked in {}",
+            candidates.join(", ")
+        );
+    };
+    let bytes = std::fs::read(path).with_context(|| format!("reading the font {path}"))?;
+    // plotters keeps fonts for the life of the program.
+    let bytes: &'static [u8] = Box::leak(bytes.into_boxed_slice());
+    for style in [FontStyle::Normal, FontStyle::Bold] {
+        plotters::style::register_font(FONT, style, bytes)
+            .map_err(|_| anyhow::anyhow!("the font {path} is not a valid TrueType font"))?;
+    }
+    Ok(())
+}
+
+/// A figure written as `<stem>.svg` and `<stem>.png`.
+#[derive(Clone, Debug)]
+pub struct Figure {
+    /// What it shows.
+    pub title: String,
+    /// File name of the PNG (beside the report).
+    pub png: String,
+    /// File name of the SVG.
+    pub svg: String,
+}
+
+/// Something drawable on any plotters backend.
+pub trait Draw {
+    /// Draws onto `root` (already sized).
+    fn draw<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>) -> Result<()>
+    where
+        DB::ErrorType: 'static;
+}
+
+/// Draws `figure` twice, to SVG and to PNG.
+pub fn save(dir: &Path, stem: &str, title: &str, size: (u32, u32), figure: &impl Draw) -> Result<Figure> {
+    let svg = format!("{stem}.svg");
+    let png = format!("{stem}.png");
+    {
+        let path = dir.join(&svg);
+        let root = SVGBackend::new(&path, size).into_drawing_area();
+        root.fill(&WHITE)?;
+        figure.draw(&root)?;
+        root.present().with_context(|| format!("writing {svg}"))?;
+    }
+    {
+        let path = dir.join(&png);
+        let root = BitMapBackend::new(&path, size).into_drawing_area();
+        root.fill(&WHITE)?;
+        figure.draw(&root)?;
+        root.present().with_context(|| format!("writing {png}"))?;
+    }
+    Ok(Figure {
+        title: title.to_string(),
+        png,
+        svg,
+    })
+}
+
+/// The charts of an experiment other than Figure 2.
+pub fn draw(experiment: Experiment, dir: &Path, records: &[Record]) -> Result<Vec<Figure>> {
+    Ok(match experiment {
+        Experiment::Table1 => vec![save(
+            dir,
+            "table1",
+            "Table 1: score of each method on each problem",
+            (1200, 650),
+            &Bars {
+                title: "Table 1: fraction of the true reward's return, per method",
+                groups: ["spec", "deviation", "reachability", "rlsp"]
+                    .map(|m| {
+                        (
+                            format!("pi_{m}"),
+                            scores(records, |r| r.method == m),
+                        )
+                    })
+                    .to_vec(),
+            },
+        )?],
+        Experiment::UniformPrior => vec![save(
+            dir,
+            "uniform-prior",
+            "RLSP with known s_{-T} versus a uniform prior over s_{-T}",
+            (1200, 650),
+            &Bars {
+                title: "RLSP score: known s_-T versus a uniform prior over s_-T",
+                groups: ["known", "uniform"]
+                    .map(|s| {
+                        (
+                            format!("{s} s_-T"),
+                            scores(records, |r| r.start == s),
+                        )
+                    })
+                    .to_vec(),
+            },
+        )?],
+        Experiment::Horizon => vec![save(
+            dir,
+            "horizon",
+            "RLSP score against Alice's assumed horizon",
+            (1100, 700),
+            &HorizonChart { records },
+        )?],
+        Experiment::Combination => vec![save(
+            dir,
+            "combination",
+            "Additive versus Bayesian combination",
+            (1800, 650),
+            &CombinationChart { records },
+        )?],
+        Experiment::Sampling => vec![save(
+            dir,
+            "sampling",
+            "MCMC posterior mean versus gradient RLSP, seeds 0-4",
+            (1200, 650),
+            &SamplingChart { records },
+        )?],
+        Experiment::Figure2 => Vec::new(),
+    })
+}
+
+/// Short axis labels for the six problems.
+pub fn short_name(problem: &str) -> &'static str {
+    match problem {
+        "room/default" => "room",
+        "train/default" => "train",
+        "apples/default" => "apples",
+        "batteries/easy" => "batteries easy",
+        "batteries/hard" => "batteries hard",
+        "room/far-vase" => "far-away vase",
+        _ => "?",
+    }
+}
+
+/// Scores of the records that `keep` selects, one per problem in
+/// `PROBLEM_NAMES` order (NaN where absent).
+fn scores(records: &[Record], keep: impl Fn(&Record) -> bool) -> Vec<f64> {
+    rlsp::PROBLEM_NAMES
+        .iter()
+        .map(|p| {
+            records
+                .iter()
+                .find(|r| r.problem == *p && r.robot_temperature == 0.0 && keep(r))
+                .map_or(f64::NAN, |r| r.score)
+        })
+        .collect()
+}
+
+fn color(i: usize) -> RGBColor {
+    // Colour-blind-safe (Okabe-Ito).
+    const C: [RGBColor; 7] = [
+        RGBColor(0, 114, 178),
+        RGBColor(213, 94, 0),
+        RGBColor(0, 158, 115),
+        RGBColor(204, 121, 167),
+        RGBColor(230, 159, 0),
+        RGBColor(86, 180, 233),
+        RGBColor(0, 0, 0),
+    ];
+    C[i % C.len()]
+}
+
+fn caption_font() -> TextStyle<'static> {
+    (FONT, 26).into_font().style(FontStyle::Bold).into()
+}
+
+/// Range of a set of scores, padded, always containing [0, 1].
+fn score_range(values: impl Iterator<Item = f64>) -> std::ops::Range<f64> {
+    let (lo, hi) = values
+        .filter(|v| v.is_finite())
+        .fold((0.0f64, 1.0f64), |(lo, hi), v| (lo.min(v), hi.max(v)));
+    (lo - 0.05 * (hi - lo)).min(0.0)..hi + 0.08 * (hi - lo)
+}
+
+/// Grouped bars: for each problem, one bar per group.
+struct Bars {
+    title: &'static str,
+    groups: Vec<(String, Vec<f64>)>,
+}
+
+impl Draw for Bars {
+    fn draw<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>) -> Result<()>
+    where
+        DB::ErrorType: 'static,
+    {
+        let y = score_range(self.groups.iter().flat_map(|g| g.1.iter().copied()));
+        let mut chart = ChartBuilder::on(root)
+            .caption(self.title, caption_font())
+            .margin(20)
+            .x_label_area_size(60)
+            .y_label_area_size(80)
+            .build_cartesian_2d(-0.5f64..5.5f64, y)?;
+        chart
+            .configure_mesh()
+            .disable_x_mesh()
+            .x_labels(7)
+            .x_label_formatter(&|x| {
+                let i = x.round();
+                if (x - i).abs() < 1e-6 && (0.0..6.0).contains(&i) {
+                    short_name(rlsp::PROBLEM_NAMES[i as usize]).to_string()
+                } else {
+                    String::new()
+                }
+            })
+            .y_desc("score (1 = as good as knowing the true reward)")
+            .x_desc("problem")
+            .axis_desc_style((FONT, 20))
+            .label_style((FONT, 18))
+            .draw()?;
+        let n = self.groups.len() as f64;
+        let width = 0.8 / n;
+        for (g, (name, values)) in self.groups.iter().enumerate() {
+            let c = color(g);
+            let x0 = -0.4 + g as f64 * width;
+            chart
+                .draw_series(values.iter().enumerate().filter(|(_, v)| v.is_finite()).map(|(i, &v)| {
+                    let x = i as f64 + x0;
+                    Rectangle::new([(x, 0.0), (x + width * 0.92, v)], c.filled())
+                }))?
+                .label(name.clone())
+                .legend(move |(x, y)| Rectangle::new([(x, y - 7), (x + 16, y + 7)], c.filled()));
+            chart.draw_series(values.iter().enumerate().filter(|(_, v)| v.is_finite()).map(|(i, &v)| {
+                Text::new(
+                    format!("{v:.2}"),
+                    (i as f64 + x0 + 0.01, v + 0.035),
+                    (FONT, 13).into_font(),
+                )
+            }))?;
+        }
+        chart
+            .configure_series_labels()
+            .position(SeriesLabelPosition::LowerRight)
+            .background_style(WHITE.mix(0.9))
+            .border_style(BLACK)
+            .label_font((FONT, 18))
+            .draw()?;
+        Ok(())
+    }
+}
+
+/// Section 5.4: hard score against T = H_A + 1, log scale.
+struct HorizonChart<'a> {
+    records: &'a [Record],
+}
+
+impl Draw for HorizonChart<'_> {
+    fn draw<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>) -> Result<()>
+    where
+        DB::ErrorType: 'static,
+    {
+        let hard: Vec<&Record> = self
+            .records
+            .iter()
+            .filter(|r| r.robot_temperature == 0.0)
+            .collect();
+        let y = score_range(hard.iter().map(|r| r.score));
+        let mut chart = ChartBuilder::on(root)
+            .caption(
+                "RLSP with a uniform prior over s_-T: score against Alice's assumed horizon",
+                caption_font(),
+            )
+            .margin(20)
+            .x_label_area_size(60)
+            .y_label_area_size(80)
+            .build_cartesian_2d((0.9f64..110f64).log_scale(), y)?;
+        chart
+            .configure_mesh()
+            .x_desc("assumed horizon T = H_A + 1 (states, log scale)")
+            .y_desc("score (hard evaluation, 20 states)")
+            .axis_desc_style((FONT, 20))
+            .label_style((FONT, 18))
+            .draw()?;
+        for (i, p) in HORIZON_PROBLEMS.iter().enumerate() {
+            let c = color(i);
+            let points: Vec<(f64, f64)> = HORIZON_VALUES
+                .iter()
+                .filter_map(|&h| {
+                    hard.iter()
+                        .find(|r| r.problem == *p && r.horizon == h)
+                        .map(|r| ((h + 1) as f64, r.score))
+                })
+                .collect();
+            chart
+                .draw_series(LineSeries::new(points.clone(), c.stroke_width(3)))?
+                .label(*p)
+                .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 24, y)], c.stroke_width(3)));
+            chart.draw_series(points.iter().map(|&pt| Circle::new(pt, 5, c.filled())))?;
+        }
+        chart
+            .configure_series_labels()
+            .position(SeriesLabelPosition::LowerLeft)
+            .background_style(WHITE.mix(0.9))
+            .border_style(BLACK)
+            .label_font((FONT, 18))
+            .draw()?;
+        Ok(())
+    }
+}
+
+/// Appendix D: three panels (temperatures 0, 0.1, 0.5), score against the
+/// prior std (log scale), Additive solid and Bayesian dashed.
+struct CombinationChart<'a> {
+    records: &'a [Record],
+}
+
+impl Draw for CombinationChart<'_> {
+    fn draw<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>) -> Result<()>
+    where
+        DB::ErrorType: 'static,
+    {
+        let panels = root.split_evenly((1, 3));
+        for (panel, temperature) in panels.iter().zip([0.0, 0.1, 0.5]) {
+            let rows: Vec<&Record> = self
+                .records
+                .iter()
+                .filter(|r| r.robot_temperature == temperature)
+                .collect();
+            let y = score_range(rows.iter().map(|r| r.score));
+            let mut chart = ChartBuilder::on(panel)
+                .caption(format!("robot temperature {temperature}"), caption_font())
+                .margin(15)
+                .x_label_area_size(55)
+                .y_label_area_size(70)
+                .build_cartesian_2d((0.04f64..12f64).log_scale(), y)?;
+            chart
+                .configure_mesh()
+                .x_desc("prior standard deviation (log scale)")
+                .y_desc("score")
+                .axis_desc_style((FONT, 18))
+                .label_style((FONT, 16))
+                .draw()?;
+            for (i, (p, _)) in COMBINATION_PROBLEMS.iter().enumerate() {
+                let c = color(i);
+                for combination in ["additive", "bayesian"] {
+                    let points: Vec<(f64, f64)> = rows
+                        .iter()
+                        .filter(|r| r.problem == *p && r.combination == Some(combination))
+                        .filter_map(|r| Some((r.prior_std?, r.score)))
+                        .collect();
+                    let label = format!("{} {combination}", short_name(p));
+                    if combination == "additive" {
+                        chart
+                            .draw_series(LineSeries::new(points.clone(), c.stroke_width(3)))?
+                            .label(label)
+                            .legend(move |(x, y)| {
+                                PathElement::new(vec![(x, y), (x + 24, y)], c.stroke_width(3))
+                            });
+                        chart.draw_series(points.iter().map(|&pt| Circle::new(pt, 4, c.filled())))?;
+                    } else {
+                        chart
+                            .draw_series(DashedLineSeries::new(
+                                points.clone(),
+                                8,
+                                6,
+                                c.stroke_width(2),
+                            ))?
+                            .label(label)
+                            .legend(move |(x, y)| {
+                                PathElement::new(vec![(x, y), (x + 10, y)], c.stroke_width(2))
+                            });
+                        chart.draw_series(
+                            points
+                                .iter()
+                                .map(|&pt| TriangleMarker::new(pt, 5, c.stroke_width(2))),
+                        )?;
+                    }
+                }
+            }
+            chart
+                .configure_series_labels()
+                .position(SeriesLabelPosition::LowerRight)
+                .background_style(WHITE.mix(0.9))
+                .border_style(BLACK)
+                .label_font((FONT, 15))
+                .draw()?;
+        }
+        Ok(())
+    }
+}
+
+/// Appendix C: per problem, the score of each seed for the sampler and for
+/// gradient RLSP.
+struct SamplingChart<'a> {
+    records: &'a [Record],
+}
+
+impl Draw for SamplingChart<'_> {
+    fn draw<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>) -> Result<()>
+    where
+        DB::ErrorType: 'static,
+    {
+        let y = score_range(self.records.iter().map(|r| r.score));
+        let mut chart = ChartBuilder::on(root)
+            .caption("Posterior mean (MCMC) versus gradient RLSP, seeds 0-4", caption_font())
+            .margin(20)
+            .x_label_area_size(60)
+            .y_label_area_size(80)
+            .build_cartesian_2d(-0.5f64..5.5f64, y)?;
+        chart
+            .configure_mesh()
+            .disable_x_mesh()
+            .x_labels(7)
+            .x_label_formatter(&|x| {
+                let i = x.round();
+                if (x - i).abs() < 1e-6 && (0.0..6.0).contains(&i) {
+                    short_name(rlsp::PROBLEM_NAMES[i as usize]).to_string()
+                } else {
+                    String::new()
+                }
+            })
+            .x_desc("problem")
+            .y_desc("score (hard evaluation)")
+            .axis_desc_style((FONT, 20))
+            .label_style((FONT, 18))
+            .draw()?;
+        for (k, (method, label, offset)) in [
+            ("sampling", "MCMC posterior mean", -0.15),
+            ("rlsp", "gradient RLSP", 0.15),
+        ]
+        .into_iter()
+        .enumerate()
+        {
+            let c = color(k);
+            let points: Vec<(f64, f64)> = self
+                .records
+                .iter()
+                .filter(|r| r.method == method)
+                .filter_map(|r| {
+                    let i = rlsp::PROBLEM_NAMES.iter().position(|p| *p == r.problem)?;
+                    let jitter = (r.seed.unwrap_or(0) as f64 - 2.0) * 0.03;
+                    Some((i as f64 + offset + jitter, r.score))
+                })
+                .collect();
+            chart
+                .draw_series(points.iter().map(|&pt| Circle::new(pt, 6, c.filled())))?
+                .label(label)
+                .legend(move |(x, y)| Circle::new((x + 8, y), 6, c.filled()));
+        }
+        chart
+            .configure_series_labels()
+            .position(SeriesLabelPosition::LowerRight)
+            .background_style(WHITE.mix(0.9))
+            .border_style(BLACK)
+            .label_font((FONT, 18))
+            .draw()?;
+        Ok(())
+    }
+}

@@ -1,0 +1,199 @@
+//! The Markdown report of an experiment: settings, figures, one line per
+//! claim of the paper, and the numbers.
+
+use super::plots::Figure;
+use anyhow::{Context as _, Result};
+use rlsp::experiments::claims::Claim;
+use rlsp::experiments::{
+    Experiment, Record, COMBINATION_PROBLEMS, COMBINATION_STDS, HORIZON_PROBLEMS, HORIZON_VALUES,
+};
+use rlsp::Problem;
+use std::collections::HashMap;
+use std::fmt::Write as _;
+use std::path::Path;
+
+/// What a report is made of.
+pub struct Context<'a> {
+    pub experiment: Experiment,
+    pub records: &'a [Record],
+    pub problems: &'a HashMap<&'static str, Problem>,
+    pub claims: &'a [Claim],
+    pub figures: &'a [Figure],
+    pub seconds: f64,
+    pub threads: usize,
+    pub smoke: bool,
+}
+
+/// The settings of each experiment, as PAPER.md section 9 states them.
+fn settings(experiment: Experiment) -> &'static str {
+    match experiment {
+        Experiment::Table1 => "Every problem x {spec, deviation (w 0.5), relative reachability (w 1), RLSP}. RLSP: known s_{-T}, Gaussian prior std 0.5, gradient ascent lr 0.1, at most 50 steps (early stop at gradient norm < 1e-3), random start from seed 0, additive combination with lambda 1. Robot: hard value iteration over 20 states from s_0, living reward 1 per state.",
+        Experiment::Figure2 => "Table 1's settings. For each problem: Alice's start s_{-T}, the observed s_0, and the robot's 20-state hard plan from s_0 under pi_spec and pi_RLSP (its path, drawn over the last state it reaches).",
+        Experiment::UniformPrior => "Table 1's RLSP settings, once with the known s_{-T} and once with a uniform prior over all states of the enumeration; hard evaluation over 20 states.",
+        Experiment::Horizon => "Uniform prior over s_{-T}; Alice's assumed horizon H_A in {0, 1, 2, 4, 9, 19, 29, 49, 99} (the scripts' T = H_A + 1 states); lr 0.001, 1000 steps, prior std 0.5, seed 0; the robot plans over 20 states and is scored at temperatures 0, 0.1, 0.5, 1, 5, 10; the figure plots the hard (temperature 0) score, as the published one does.",
+        Experiment::Sampling => "Metropolis-Hastings on p(s_0 | theta) p(theta): Gaussian random walk of step 0.01 per coordinate, 10,000 samples, 1,000 burn-in, posterior mean as theta_Alice, seeds 0-4, known s_{-T}, prior std 0.5, additive combination; gradient RLSP at Table 1's settings with the same seeds for comparison; hard evaluation over 20 states.",
+        Experiment::Combination => "Additive (lambda 1, zero-mean prior) versus Bayesian (prior centred at theta_spec, result used as theta_final) for prior std in {0.05, 0.1, 0.2, 0.3, 0.5, 1, 2, 3, 5, 10}; room/default (H_A 9), train/default (H_A 7), batteries/hard (H_A 10); known s_{-T}; lr 0.001, 1000 steps, seed 0. The robot plans over H_A + 1 states with living reward 1 per state, scored at temperatures 0, 0.1, 0.5, 1, 5, 10 (the soft score's denominator is the soft policy for theta_true at the same temperature); the figure shows 0, 0.1 and 0.5.",
+    }
+}
+
+fn verdict(claim: &Claim) -> &'static str {
+    match claim.supported {
+        Some(true) => "**yes**",
+        Some(false) => "**no**",
+        None => "**not measured**",
+    }
+}
+
+/// Writes the report of one experiment.
+pub fn write(path: &Path, cx: &Context<'_>) -> Result<()> {
+    let e = cx.experiment;
+    let mut md = String::new();
+    writeln!(md, "# {}: `rlsp reproduce {}`\n", e.section(), e.name())?;
+    writeln!(md, "{}\n", settings(e))?;
+    let cells = cx.records.len();
+    writeln!(
+        md,
+        "{cells} records in {:.2} s on {} threads. Every number is in [`{}.csv`]({}.csv).\n",
+        cx.seconds,
+        cx.threads,
+        e.name(),
+        e.name()
+    )?;
+    if cx.smoke {
+        writeln!(
+            md,
+            "> **Smoke run** (at most 3 gradient steps per cell): these numbers test the plumbing and are not results.\n"
+        )?;
+    }
+    for f in cx.figures {
+        writeln!(md, "![{}]({})\n\n([SVG]({}))\n", f.title, f.png, f.svg)?;
+    }
+    writeln!(md, "## The paper's claims\n")?;
+    for c in cx.claims {
+        writeln!(md, "- {} — {}, {}", c.text, verdict(c), c.evidence)?;
+    }
+    writeln!(md, "\n## Numbers\n")?;
+    if cx.records.is_empty() {
+        writeln!(
+            md,
+            "No records: the MCMC sampler is not available in this build, so this experiment has nothing to report."
+        )?;
+    } else {
+        md.push_str(&numbers(cx)?);
+    }
+    std::fs::write(path, md).with_context(|| format!("writing {}", path.display()))
+}
+
+fn theta_text(problem: &Problem, theta: &[f64]) -> String {
+    problem
+        .mdp()
+        .feature_names()
+        .iter()
+        .zip(theta)
+        .filter(|(_, v)| v.abs() >= 0.0005)
+        .map(|(n, v)| format!("{n} {v:+.3}"))
+        .collect::<Vec<_>>()
+        .join(", ")
+}
+
+fn numbers(cx: &Context<'_>) -> Result<String> {
+    let mut md = String::new();
+    let rec = cx.records;
+    let find = |keep: &dyn Fn(&Record) -> bool| rec.iter().find(|r| keep(r));
+    match cx.experiment {
+        Experiment::Table1 => {
+            writeln!(md, "| problem | spec | deviation | reachability | rlsp |\n|---|---|---|---|---|")?;
+            for p in rlsp::PROBLEM_NAMES {
+                let cells: Vec<String> = ["spec", "deviation", "reachability", "rlsp"]
+                    .iter()
+                    .map(|m| {
+                        find(&|r| r.problem == p && r.method == *m)
+                            .map_or("-".into(), |r| format!("{:.3}", r.score))
+                    })
+                    .collect();
+                writeln!(md, "| {p} | {} |", cells.join(" | "))?;
+            }
+        }
+        Experiment::Figure2 => {
+            writeln!(md, "| problem | method | score | theta_final (non-zero) |\n|---|---|---|---|")?;
+            for r in rec {
+                let theta = theta_text(&cx.problems[r.problem], &r.theta_final);
+                writeln!(md, "| {} | {} | {:.3} | {theta} |", r.problem, r.method, r.score)?;
+            }
+        }
+        Experiment::UniformPrior | Experiment::Sampling => {
+            writeln!(md, "| problem | method | start | seed | score | theta_Alice (non-zero) |\n|---|---|---|---|---|---|")?;
+            for r in rec {
+                let theta = theta_text(&cx.problems[r.problem], &r.theta_alice);
+                let seed = r.seed.map_or(String::new(), |s| s.to_string());
+                let acc = r
+                    .acceptance_rate
+                    .map_or(String::new(), |a| format!(" (acceptance {a:.2})"));
+                writeln!(
+                    md,
+                    "| {} | {}{acc} | {} | {seed} | {:.3} | {theta} |",
+                    r.problem, r.method, r.start, r.score
+                )?;
+            }
+        }
+        Experiment::Horizon => {
+            for t in [0.0, 0.1, 0.5, 1.0, 5.0, 10.0] {
+                writeln!(md, "Robot temperature {t}:\n")?;
+                let head: Vec<String> = HORIZON_VALUES.iter().map(|h| format!("H_A {h}")).collect();
+                writeln!(md, "| problem | {} |", head.join(" | "))?;
+                writeln!(md, "|---|{}", "---|".repeat(HORIZON_VALUES.len()))?;
+                for p in HORIZON_PROBLEMS {
+                    let cells: Vec<String> = HORIZON_VALUES
+                        .iter()
+                        .map(|&h| {
+                            find(&|r| r.problem == p && r.horizon == h && r.robot_temperature == t)
+                                .map_or("-".into(), |r| format!("{:.3}", r.score))
+                        })
+                        .collect();
+                    writeln!(md, "| {p} | {} |", cells.join(" | "))?;
+                }
+                writeln!(md)?;
+            }
+        }
+        Experiment::Combination => {
+            for t in [0.0, 0.1, 0.5, 1.0, 5.0, 10.0] {
+                writeln!(md, "Robot temperature {t}:\n")?;
+                let head: Vec<String> = COMBINATION_STDS.iter().map(|s| format!("std {s}")).collect();
+                writeln!(md, "| problem | combination | {} |", head.join(" | "))?;
+                writeln!(md, "|---|---|{}", "---|".repeat(COMBINATION_STDS.len()))?;
+                for (p, _) in COMBINATION_PROBLEMS {
+                    for c in ["additive", "bayesian"] {
+                        let cells: Vec<String> = COMBINATION_STDS
+                            .iter()
+                            .map(|&s| {
+                                find(&|r| {
+                                    r.problem == p
+                                        && r.combination == Some(c)
+                                        && r.prior_std == Some(s)
+                                        && r.robot_temperature == t
+                                })
+                                .map_or("-".into(), |r| format!("{:.3}", r.score))
+                            })
+                            .collect();
+                        writeln!(md, "| {p} | {c} | {} |", cells.join(" | "))?;
+                    }
+                }
+                writeln!(md)?;
+            }
+        }
+    }
+    Ok(md)
+}
+
+/// `DIR/README.md` after `reproduce all`: one line per experiment.
+pub fn index(root: &Path, outcomes: &[(Experiment, usize, f64, String)]) -> Result<()> {
+    let mut md = String::from("# `rlsp reproduce all`\n\n| experiment | paper | cells | seconds | report |\n|---|---|---|---|---|\n");
+    let mut total = 0.0;
+    for (e, cells, seconds, report) in outcomes {
+        total += seconds;
+        writeln!(md, "| {} | {} | {cells} | {seconds:.2} | [{report}]({report}) |", e.name(), e.section())?;
+    }
+    writeln!(md, "\nTotal: {total:.2} s.")?;
+    let path = root.join("README.md");
+    std::fs::write(&path, md).with_context(|| format!("writing {}", path.display()))
+}
