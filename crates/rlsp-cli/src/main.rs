@@ -234,7 +234,7 @@ enum Command {
         /// Worker threads [default: one per core].
         #[arg(long, value_name = "N")]
         threads: Option<String>,
-        /// Test-only: every cell, but at most 3 gradient steps (not results).
+        /// Test-only: every cell, but one gradient step each (not results).
         #[arg(long, hide = true)]
         smoke: bool,
     },

@@ -214,7 +214,9 @@ impl Draw for Bars {
     where
         DB::ErrorType: 'static,
     {
+        // Head room above the bars for the legend.
         let y = score_range(self.groups.iter().flat_map(|g| g.1.iter().copied()));
+        let y = y.start..y.end.max(1.0) + 0.4;
         let mut chart = ChartBuilder::on(root)
             .caption(self.title, caption_font())
             .margin(20)
@@ -260,7 +262,7 @@ impl Draw for Bars {
         }
         chart
             .configure_series_labels()
-            .position(SeriesLabelPosition::LowerRight)
+            .position(SeriesLabelPosition::UpperRight)
             .background_style(WHITE.mix(0.9))
             .border_style(BLACK)
             .label_font((FONT, 18))

@@ -62,7 +62,7 @@ pub fn write(path: &Path, cx: &Context<'_>) -> Result<()> {
     if cx.smoke {
         writeln!(
             md,
-            "> **Smoke run** (at most 3 gradient steps per cell): these numbers test the plumbing and are not results.\n"
+            "> **Smoke run** (one gradient step per cell): these numbers test the plumbing and are not results.\n"
         )?;
     }
     for f in cx.figures {

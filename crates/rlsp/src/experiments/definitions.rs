@@ -47,7 +47,7 @@ fn slow_ascent() -> GradientAscentParams {
 
 fn scaled(mut method: Method, scale: Scale) -> Method {
     if let (Scale::Smoke, Method::Rlsp(p)) = (scale, &mut method) {
-        p.ascent.max_steps = p.ascent.max_steps.min(3);
+        p.ascent.max_steps = 1;
     }
     method
 }
@@ -193,7 +193,7 @@ mod tests {
             let (Method::Rlsp(pa), Method::Rlsp(pb)) = (&a.method, &b.method) else {
                 panic!("not RLSP")
             };
-            assert_eq!(pb.ascent.max_steps, 3);
+            assert_eq!(pb.ascent.max_steps, 1);
             assert_eq!(pa.horizon, pb.horizon);
         }
     }

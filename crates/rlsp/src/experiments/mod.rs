@@ -93,8 +93,8 @@ pub enum Scale {
     /// The published settings (PAPER.md section 9).
     #[default]
     Published,
-    /// Every cell of the published grid, but at most 3 gradient steps and a
-    /// 300-sample chain: for tests of the plumbing only, never for results.
+    /// Every cell of the published grid, but one gradient step (and a short
+    /// chain): for tests of the plumbing only, never for results.
     Smoke,
 }
 
