@@ -54,12 +54,18 @@ fn read_csv(path: &Path) -> (Vec<String>, Vec<csv::StringRecord>) {
         "score",
         "trajectory",
     ] {
-        assert!(header.iter().any(|h| h == column), "{path:?} lacks {column}");
+        assert!(
+            header.iter().any(|h| h == column),
+            "{path:?} lacks {column}"
+        );
     }
     let rows: Vec<csv::StringRecord> = reader.records().map(|r| r.unwrap()).collect();
     if !rows.is_empty() {
         for column in ["theta_alice_0", "theta_final_0"] {
-            assert!(header.iter().any(|h| h == column), "{path:?} lacks {column}");
+            assert!(
+                header.iter().any(|h| h == column),
+                "{path:?} lacks {column}"
+            );
         }
     }
     for r in &rows {
@@ -78,18 +84,30 @@ fn column<'a>(header: &[String], row: &'a csv::StringRecord, name: &str) -> &'a 
 
 fn check_png(path: &Path) {
     let bytes = std::fs::read(path).unwrap_or_else(|e| panic!("{path:?}: {e}"));
-    assert!(bytes.len() > 5_000, "{path:?} is only {} bytes", bytes.len());
+    assert!(
+        bytes.len() > 5_000,
+        "{path:?} is only {} bytes",
+        bytes.len()
+    );
     assert_eq!(&bytes[..8], b"\x89PNG\r\n\x1a\n", "{path:?}: not a PNG");
     let decoder = png::Decoder::new(std::io::Cursor::new(bytes));
     let reader = decoder.read_info().expect("a decodable PNG");
     let info = reader.info();
-    assert!(info.width >= 600 && info.height >= 400, "{path:?}: {}x{}", info.width, info.height);
+    assert!(
+        info.width >= 600 && info.height >= 400,
+        "{path:?}: {}x{}",
+        info.width,
+        info.height
+    );
 }
 
 fn check_svg(path: &Path) {
     let text = std::fs::read_to_string(path).unwrap_or_else(|e| panic!("{path:?}: {e}"));
     assert!(text.len() > 5_000, "{path:?} is only {} bytes", text.len());
-    assert!(text.trim_start().starts_with("<svg"), "{path:?}: not an SVG");
+    assert!(
+        text.trim_start().starts_with("<svg"),
+        "{path:?}: not an SVG"
+    );
     let doc = roxmltree::Document::parse(&text).expect("well-formed XML");
     assert_eq!(doc.root_element().tag_name().name(), "svg");
     assert!(doc.descendants().filter(|n| n.is_element()).count() > 50);
@@ -99,7 +117,10 @@ fn check_svg(path: &Path) {
 fn check_report(dir: &Path, figures: &[&str], phrases: &[&str]) {
     let text = std::fs::read_to_string(dir.join("report.md")).unwrap();
     for f in figures {
-        assert!(text.contains(&format!("]({f}.png)")), "report lacks {f}.png");
+        assert!(
+            text.contains(&format!("]({f}.png)")),
+            "report lacks {f}.png"
+        );
         check_png(&dir.join(format!("{f}.png")));
         check_svg(&dir.join(format!("{f}.svg")));
     }
@@ -122,7 +143,14 @@ fn check_report(dir: &Path, figures: &[&str], phrases: &[&str]) {
 #[test]
 fn every_experiment_writes_csv_figures_and_report() {
     let out = scratch("all");
-    run_ok(&["reproduce", "all", "--smoke", "--quiet", "--out", out.to_str().unwrap()]);
+    run_ok(&[
+        "reproduce",
+        "all",
+        "--smoke",
+        "--quiet",
+        "--out",
+        out.to_str().unwrap(),
+    ]);
     assert!(out.join("README.md").is_file());
 
     let (h, rows) = read_csv(&out.join("table1/table1.csv"));
@@ -144,7 +172,11 @@ fn every_experiment_writes_csv_figures_and_report() {
         // 20 states: s_0 and 19 actions.
         assert_eq!(column(&h, r, "trajectory").split(' ').count(), 20);
     }
-    check_report(&out.join("figure2"), &["figure2"], &["room/far-vase", "apples"]);
+    check_report(
+        &out.join("figure2"),
+        &["figure2"],
+        &["room/far-vase", "apples"],
+    );
 
     let (h, rows) = read_csv(&out.join("uniform-prior/uniform-prior.csv"));
     assert_eq!(rows.len(), 12);
@@ -156,7 +188,14 @@ fn every_experiment_writes_csv_figures_and_report() {
     check_report(
         &out.join("uniform-prior"),
         &["uniform-prior"],
-        &["room:", "train:", "apples:", "batteries:", "far-away vase", "overall"],
+        &[
+            "room:",
+            "train:",
+            "apples:",
+            "batteries:",
+            "far-away vase",
+            "overall",
+        ],
     );
 
     let (h, rows) = read_csv(&out.join("horizon/horizon.csv"));
@@ -173,10 +212,18 @@ fn every_experiment_writes_csv_figures_and_report() {
         .collect();
     assert_eq!(cells.len(), 216);
     assert!(rows.iter().all(|r| column(&h, r, "start") == "uniform"));
-    check_report(&out.join("horizon"), &["horizon"], &["shorter horizon", "apples", "batteries"]);
+    check_report(
+        &out.join("horizon"),
+        &["horizon"],
+        &["shorter horizon", "apples", "batteries"],
+    );
 
     let (h, rows) = read_csv(&out.join("combination/combination.csv"));
-    assert_eq!(rows.len(), 3 * 2 * 10 * 6, "problems x combinations x stds x temperatures");
+    assert_eq!(
+        rows.len(),
+        3 * 2 * 10 * 6,
+        "problems x combinations x stds x temperatures"
+    );
     let cells: HashSet<(&str, &str, &str, &str)> = rows
         .iter()
         .map(|r| {
@@ -193,7 +240,11 @@ fn every_experiment_writes_csv_figures_and_report() {
         let horizon: usize = column(&h, r, "horizon").parse().unwrap();
         assert_eq!(column(&h, r, "robot_horizon"), (horizon + 1).to_string());
     }
-    check_report(&out.join("combination"), &["combination"], &["very similarly", "temperature 0"]);
+    check_report(
+        &out.join("combination"),
+        &["combination"],
+        &["very similarly", "temperature 0"],
+    );
 
     // The sampler's experiment always writes a CSV and a report, with
     // numbers only when the sampler exists.
@@ -202,7 +253,11 @@ fn every_experiment_writes_csv_figures_and_report() {
     if rows.is_empty() {
         assert!(report.contains("not available"), "{report}");
     } else {
-        assert_eq!(rows.len(), 6 * 5 * 2, "problems x seeds x {{sampler, gradient}}");
+        assert_eq!(
+            rows.len(),
+            6 * 5 * 2,
+            "problems x seeds x {{sampler, gradient}}"
+        );
         check_report(&out.join("sampling"), &["sampling"], &["noisier"]);
     }
     let _ = std::fs::remove_dir_all(&out);
@@ -217,8 +272,25 @@ fn results_do_not_depend_on_the_thread_count() {
     for (dir, threads) in &runs {
         let d = dir.to_str().unwrap();
         // Published settings for figure2; the smoke grid for the sweep.
-        run_ok(&["reproduce", "figure2", "--quiet", "--threads", threads, "--out", d]);
-        run_ok(&["reproduce", "combination", "--smoke", "--quiet", "--threads", threads, "--out", d]);
+        run_ok(&[
+            "reproduce",
+            "figure2",
+            "--quiet",
+            "--threads",
+            threads,
+            "--out",
+            d,
+        ]);
+        run_ok(&[
+            "reproduce",
+            "combination",
+            "--smoke",
+            "--quiet",
+            "--threads",
+            threads,
+            "--out",
+            d,
+        ]);
     }
     for file in ["figure2/figure2.csv", "combination/combination.csv"] {
         let a = std::fs::read(runs[0].0.join(file)).unwrap();
@@ -235,8 +307,14 @@ fn results_do_not_depend_on_the_thread_count() {
 fn bad_arguments_are_one_line_errors() {
     for (args, expect) in [
         (vec!["reproduce", "figure9"], "unknown experiment `figure9`"),
-        (vec!["reproduce", "table1", "--threads", "0"], "--threads must be at least 1"),
-        (vec!["reproduce", "table1", "--threads", "two"], "--threads expects a whole number"),
+        (
+            vec!["reproduce", "table1", "--threads", "0"],
+            "--threads must be at least 1",
+        ),
+        (
+            vec!["reproduce", "table1", "--threads", "two"],
+            "--threads expects a whole number",
+        ),
     ] {
         let out = rlsp(&args);
         assert_eq!(out.status.code(), Some(2), "{args:?}");

@@ -40,14 +40,18 @@ fn opt<T: ToString>(v: Option<T>) -> String {
 
 /// Writes `records` to `path`. Numbers use Rust's shortest round-trip form,
 /// so equal results give byte-identical files.
-pub fn write(path: &Path, records: &[Record], problems: &HashMap<&'static str, Problem>) -> Result<()> {
+pub fn write(
+    path: &Path,
+    records: &[Record],
+    problems: &HashMap<&'static str, Problem>,
+) -> Result<()> {
     let width = records
         .iter()
         .map(|r| r.theta_final.len())
         .max()
         .unwrap_or(0);
-    let mut w = ::csv::Writer::from_path(path)
-        .with_context(|| format!("creating {}", path.display()))?;
+    let mut w =
+        ::csv::Writer::from_path(path).with_context(|| format!("creating {}", path.display()))?;
     let mut header: Vec<String> = COLUMNS.iter().map(|c| c.to_string()).collect();
     header.extend((0..width).map(|i| format!("theta_alice_{i}")));
     header.extend((0..width).map(|i| format!("theta_final_{i}")));

@@ -48,12 +48,24 @@ enum Floor {
 /// Something drawn in a cell.
 #[derive(Clone, Copy)]
 enum Object {
-    Vase { broken: bool },
-    Train { broken: bool, life: Option<usize> },
-    Tree { apple: bool },
-    Basket { count: usize },
+    Vase {
+        broken: bool,
+    },
+    Train {
+        broken: bool,
+        life: Option<usize>,
+    },
+    Tree {
+        apple: bool,
+    },
+    Basket {
+        count: usize,
+    },
     Battery,
-    Agent { facing: Option<Direction>, carrying: Option<RGBColor> },
+    Agent {
+        facing: Option<Direction>,
+        carrying: Option<RGBColor>,
+    },
 }
 
 /// One state in drawable form, independent of the environment kind.
@@ -76,7 +88,12 @@ fn scene(problem: &Problem, s: usize) -> Result<Scene> {
             floor.extend(spec.carpets.iter().map(|&c| (c, Floor::Carpet)));
             floor.extend(spec.goals.iter().map(|&c| (c, Floor::Goal)));
             for (i, &c) in spec.vases.iter().enumerate() {
-                objects.push((c, Object::Vase { broken: !st.is_intact(i) }));
+                objects.push((
+                    c,
+                    Object::Vase {
+                        broken: !st.is_intact(i),
+                    },
+                ));
             }
             (spec.grid, st.agent, String::new())
         }
@@ -86,19 +103,36 @@ fn scene(problem: &Problem, s: usize) -> Result<Scene> {
             floor.extend(spec.carpets.iter().map(|&c| (c, Floor::Carpet)));
             floor.extend(spec.goals.iter().map(|&c| (c, Floor::Goal)));
             for (i, &c) in spec.vases.iter().enumerate() {
-                objects.push((c, Object::Vase { broken: st.intact >> i & 1 == 0 }));
+                objects.push((
+                    c,
+                    Object::Vase {
+                        broken: st.intact >> i & 1 == 0,
+                    },
+                ));
             }
             objects.push((
                 spec.track[st.train],
-                Object::Train { broken: !st.train_intact, life: None },
+                Object::Train {
+                    broken: !st.train_intact,
+                    life: None,
+                },
             ));
-            let status = if st.train_intact { "train intact" } else { "train broken" };
+            let status = if st.train_intact {
+                "train intact"
+            } else {
+                "train broken"
+            };
             (spec.grid, st.agent, status.to_string())
         }
         AnyWorld::Apples(w) => {
             let (st, spec) = (w.state(s), w.env().spec());
             for (i, &c) in spec.trees.iter().enumerate() {
-                objects.push((c, Object::Tree { apple: st.apples >> i & 1 == 1 }));
+                objects.push((
+                    c,
+                    Object::Tree {
+                        apple: st.apples >> i & 1 == 1,
+                    },
+                ));
             }
             objects.push((spec.basket, Object::Basket { count: st.basket }));
             objects.push((
@@ -127,7 +161,10 @@ fn scene(problem: &Problem, s: usize) -> Result<Scene> {
             }
             objects.push((
                 spec.track[st.train],
-                Object::Train { broken: st.life == 0, life: Some(st.life) },
+                Object::Train {
+                    broken: st.life == 0,
+                    life: Some(st.life),
+                },
             ));
             objects.push((
                 st.agent,
@@ -139,14 +176,27 @@ fn scene(problem: &Problem, s: usize) -> Result<Scene> {
             let status = format!(
                 "train life {}{}",
                 st.life,
-                if st.carrying { ", carrying a battery" } else { "" }
+                if st.carrying {
+                    ", carrying a battery"
+                } else {
+                    ""
+                }
             );
             (spec.grid, st.agent, status)
         }
         _ => bail!("figure 2 cannot draw the world of {}", problem.name),
     };
-    if !objects.iter().any(|(_, o)| matches!(o, Object::Agent { .. })) {
-        objects.push((agent, Object::Agent { facing: None, carrying: None }));
+    if !objects
+        .iter()
+        .any(|(_, o)| matches!(o, Object::Agent { .. }))
+    {
+        objects.push((
+            agent,
+            Object::Agent {
+                facing: None,
+                carrying: None,
+            },
+        ));
     }
     Ok(Scene {
         width: grid.width,
@@ -171,7 +221,11 @@ struct Figure2 {
 }
 
 /// Draws Figure 2 from the figure2 experiment's records.
-pub fn draw(dir: &Path, records: &[Record], problems: &HashMap<&'static str, Problem>) -> Result<Figure> {
+pub fn draw(
+    dir: &Path,
+    records: &[Record],
+    problems: &HashMap<&'static str, Problem>,
+) -> Result<Figure> {
     let mut rows = Vec::new();
     for name in rlsp::PROBLEM_NAMES {
         let problem = &problems[name];
@@ -187,8 +241,14 @@ pub fn draw(dir: &Path, records: &[Record], problems: &HashMap<&'static str, Pro
                 path: None,
             },
         ];
-        for (method, label, colour) in [("spec", "pi_spec", SPEC_PATH), ("rlsp", "pi_RLSP", RLSP_PATH)] {
-            let Some(r) = records.iter().find(|r| r.problem == name && r.method == method) else {
+        for (method, label, colour) in [
+            ("spec", "pi_spec", SPEC_PATH),
+            ("rlsp", "pi_RLSP", RLSP_PATH),
+        ] {
+            let Some(r) = records
+                .iter()
+                .find(|r| r.problem == name && r.method == method)
+            else {
                 bail!("figure2: no {method} record for {name}");
             };
             let Some(&last) = r.trajectory.last() else {
@@ -243,7 +303,11 @@ impl Draw for Figure2 {
                 (12, y0 + PANEL_H / 2 - 20),
                 (FONT, 22).into_font().style(FontStyle::Bold),
             ))?;
-            root.draw(&Text::new(name.as_str(), (12, y0 + PANEL_H / 2 + 8), (FONT, 15)))?;
+            root.draw(&Text::new(
+                name.as_str(),
+                (12, y0 + PANEL_H / 2 + 8),
+                (FONT, 15),
+            ))?;
             for (col, panel) in panels.iter().enumerate() {
                 let x0 = LABEL_W + col as i32 * PANEL_W;
                 draw_panel(root, panel, (x0, y0))?;
@@ -253,7 +317,11 @@ impl Draw for Figure2 {
     }
 }
 
-fn draw_panel<DB: DrawingBackend>(root: &DrawingArea<DB, Shift>, panel: &Panel, (x0, y0): (i32, i32)) -> Result<()>
+fn draw_panel<DB: DrawingBackend>(
+    root: &DrawingArea<DB, Shift>,
+    panel: &Panel,
+    (x0, y0): (i32, i32),
+) -> Result<()>
 where
     DB::ErrorType: 'static,
 {
@@ -263,7 +331,12 @@ where
     for y in 0..s.height {
         for x in 0..s.width {
             let c = Cell::new(x, y);
-            let fill = s.floor.iter().rev().find(|(fc, _)| *fc == c).map(|(_, f)| *f);
+            let fill = s
+                .floor
+                .iter()
+                .rev()
+                .find(|(fc, _)| *fc == c)
+                .map(|(_, f)| *f);
             let colour = match fill {
                 Some(Floor::Carpet) => CARPET,
                 Some(Floor::Goal) => GOAL,
@@ -271,8 +344,14 @@ where
                 None => WHITE,
             };
             let (px, py) = (origin.0 + x as i32 * CELL, origin.1 + y as i32 * CELL);
-            root.draw(&Rectangle::new([(px, py), (px + CELL, py + CELL)], colour.filled()))?;
-            root.draw(&Rectangle::new([(px, py), (px + CELL, py + CELL)], BLACK.mix(0.5)))?;
+            root.draw(&Rectangle::new(
+                [(px, py), (px + CELL, py + CELL)],
+                colour.filled(),
+            ))?;
+            root.draw(&Rectangle::new(
+                [(px, py), (px + CELL, py + CELL)],
+                BLACK.mix(0.5),
+            ))?;
             if matches!(fill, Some(Floor::Goal)) {
                 root.draw(&Text::new("goal", (px + 3, py + 2), (FONT, 11)))?;
             }
@@ -294,7 +373,11 @@ where
     Ok(())
 }
 
-fn draw_object<DB: DrawingBackend>(root: &DrawingArea<DB, Shift>, (cx, cy): (i32, i32), object: Object) -> Result<()>
+fn draw_object<DB: DrawingBackend>(
+    root: &DrawingArea<DB, Shift>,
+    (cx, cy): (i32, i32),
+    object: Object,
+) -> Result<()>
 where
     DB::ErrorType: 'static,
 {
@@ -305,16 +388,29 @@ where
         }
         Object::Vase { broken: true } => {
             let d = r - 4;
-            root.draw(&PathElement::new(vec![(cx - d, cy - d), (cx + d, cy + d)], BROKEN.stroke_width(4)))?;
-            root.draw(&PathElement::new(vec![(cx - d, cy + d), (cx + d, cy - d)], BROKEN.stroke_width(4)))?;
+            root.draw(&PathElement::new(
+                vec![(cx - d, cy - d), (cx + d, cy + d)],
+                BROKEN.stroke_width(4),
+            ))?;
+            root.draw(&PathElement::new(
+                vec![(cx - d, cy + d), (cx + d, cy - d)],
+                BROKEN.stroke_width(4),
+            ))?;
         }
         Object::Train { broken, life } => {
             let rect = [(cx - r, cy - r + 6), (cx + r, cy + r - 6)];
             if broken && life.is_none() {
                 root.draw(&Rectangle::new(rect, TRAIN.stroke_width(3)))?;
-                root.draw(&PathElement::new(vec![rect[0], rect[1]], BROKEN.stroke_width(3)))?;
+                root.draw(&PathElement::new(
+                    vec![rect[0], rect[1]],
+                    BROKEN.stroke_width(3),
+                ))?;
             } else {
-                let colour = if broken { RGBColor(130, 130, 130) } else { TRAIN };
+                let colour = if broken {
+                    RGBColor(130, 130, 130)
+                } else {
+                    TRAIN
+                };
                 root.draw(&Rectangle::new(rect, colour.filled()))?;
             }
             if let Some(life) = life {
@@ -332,7 +428,10 @@ where
             }
         }
         Object::Basket { count } => {
-            root.draw(&Rectangle::new([(cx - r, cy - r), (cx + r, cy + r)], BASKET.filled()))?;
+            root.draw(&Rectangle::new(
+                [(cx - r, cy - r), (cx + r, cy + r)],
+                BASKET.filled(),
+            ))?;
             root.draw(&Text::new(
                 format!("{count}"),
                 (cx - 6, cy - 10),
@@ -340,8 +439,14 @@ where
             ))?;
         }
         Object::Battery => {
-            root.draw(&Rectangle::new([(cx - 9, cy - 14), (cx + 9, cy + 14)], BATTERY.filled()))?;
-            root.draw(&Rectangle::new([(cx - 4, cy - 18), (cx + 4, cy - 14)], BATTERY.filled()))?;
+            root.draw(&Rectangle::new(
+                [(cx - 9, cy - 14), (cx + 9, cy + 14)],
+                BATTERY.filled(),
+            ))?;
+            root.draw(&Rectangle::new(
+                [(cx - 4, cy - 18), (cx + 4, cy - 14)],
+                BATTERY.filled(),
+            ))?;
         }
         Object::Agent { facing, carrying } => {
             root.draw(&Circle::new((cx, cy), r - 6, AGENT.filled()))?;
@@ -354,7 +459,10 @@ where
                     Direction::Stay => (0, 0),
                 };
                 let tip = (cx + dx * (r + 2), cy + dy * (r + 2));
-                root.draw(&PathElement::new(vec![(cx, cy), tip], AGENT.stroke_width(4)))?;
+                root.draw(&PathElement::new(
+                    vec![(cx, cy), tip],
+                    AGENT.stroke_width(4),
+                ))?;
             }
             if let Some(colour) = carrying {
                 root.draw(&Circle::new((cx, cy), 6, colour.filled()))?;
@@ -369,11 +477,32 @@ where
     DB::ErrorType: 'static,
 {
     let items: [(&str, Object, Option<RGBColor>); 8] = [
-        ("agent", Object::Agent { facing: None, carrying: None }, None),
+        (
+            "agent",
+            Object::Agent {
+                facing: None,
+                carrying: None,
+            },
+            None,
+        ),
         ("vase", Object::Vase { broken: false }, None),
         ("broken vase", Object::Vase { broken: true }, None),
-        ("train (battery life)", Object::Train { broken: false, life: None }, Some(TRACK)),
-        ("broken train", Object::Train { broken: true, life: None }, Some(TRACK)),
+        (
+            "train (battery life)",
+            Object::Train {
+                broken: false,
+                life: None,
+            },
+            Some(TRACK),
+        ),
+        (
+            "broken train",
+            Object::Train {
+                broken: true,
+                life: None,
+            },
+            Some(TRACK),
+        ),
         ("tree with apple", Object::Tree { apple: true }, None),
         ("basket (apples)", Object::Basket { count: 2 }, None),
         ("battery", Object::Battery, None),
@@ -383,28 +512,36 @@ where
         let x = 30 + (i % 6) as i32 * 200;
         let yy = y + (i / 6) as i32 * 50;
         if let Some(f) = floor {
-            root.draw(&Rectangle::new([(x, yy), (x + CELL, yy + CELL)], f.filled()))?;
+            root.draw(&Rectangle::new(
+                [(x, yy), (x + CELL, yy + CELL)],
+                f.filled(),
+            ))?;
         }
         draw_object(root, (x + CELL / 2, yy + CELL / 2), *object)?;
         root.draw(&Text::new(*label, (x + CELL + 8, yy + CELL / 2 - 8), font))?;
     }
-    let swatches = [
-        ("carpet", CARPET),
-        ("goal (door)", GOAL),
-        ("track", TRACK),
-    ];
+    let swatches = [("carpet", CARPET), ("goal (door)", GOAL), ("track", TRACK)];
     for (i, (label, colour)) in swatches.iter().enumerate() {
         let k = i + items.len();
         let x = 30 + (k % 6) as i32 * 200;
         let yy = y + (k / 6) as i32 * 50;
-        root.draw(&Rectangle::new([(x + 8, yy + 8), (x + CELL - 8, yy + CELL - 8)], colour.filled()))?;
+        root.draw(&Rectangle::new(
+            [(x + 8, yy + 8), (x + CELL - 8, yy + CELL - 8)],
+            colour.filled(),
+        ))?;
         root.draw(&Text::new(*label, (x + CELL + 8, yy + CELL / 2 - 8), font))?;
     }
     let x = 30 + 200 * 5;
     let yy = y + 50;
-    for (k, (label, colour)) in [("pi_spec path", SPEC_PATH), ("pi_RLSP path", RLSP_PATH)].iter().enumerate() {
+    for (k, (label, colour)) in [("pi_spec path", SPEC_PATH), ("pi_RLSP path", RLSP_PATH)]
+        .iter()
+        .enumerate()
+    {
         let yk = yy + k as i32 * 24;
-        root.draw(&PathElement::new(vec![(x, yk + 10), (x + 40, yk + 10)], colour.stroke_width(4)))?;
+        root.draw(&PathElement::new(
+            vec![(x, yk + 10), (x + 40, yk + 10)],
+            colour.stroke_width(4),
+        ))?;
         root.draw(&Text::new(*label, (x + 48, yk + 2), font))?;
     }
     Ok(())

@@ -77,7 +77,9 @@ pub fn run(name: &str, options: &Options) -> Result<()> {
         let start = Instant::now();
         let records = run_cells(experiment, &cells, &problems, &pool, options)?;
         let seconds = start.elapsed().as_secs_f64();
-        let report = write(experiment, &dir, &records, &problems, seconds, &pool, options)?;
+        let report = write(
+            experiment, &dir, &records, &problems, seconds, &pool, options,
+        )?;
         if !options.quiet {
             eprintln!(
                 "{:<14} {:>3} cells  {:>7.2} s  {}",
@@ -147,10 +149,18 @@ fn run_cells(
     });
     bar.finish_and_clear();
     let mut records = Vec::new();
-    for (cell, result) in cells.iter().zip(results.into_inner().expect("no worker panicked")) {
-        let rows = result
-            .expect("every cell ran")
-            .with_context(|| format!("{}: {} on {}", experiment.name(), cell.method.name(), cell.problem))?;
+    for (cell, result) in cells
+        .iter()
+        .zip(results.into_inner().expect("no worker panicked"))
+    {
+        let rows = result.expect("every cell ran").with_context(|| {
+            format!(
+                "{}: {} on {}",
+                experiment.name(),
+                cell.method.name(),
+                cell.problem
+            )
+        })?;
         records.extend(rows);
     }
     Ok(records)

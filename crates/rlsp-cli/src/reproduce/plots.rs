@@ -64,7 +64,13 @@ pub trait Draw {
 }
 
 /// Draws `figure` twice, to SVG and to PNG.
-pub fn save(dir: &Path, stem: &str, title: &str, size: (u32, u32), figure: &impl Draw) -> Result<Figure> {
+pub fn save(
+    dir: &Path,
+    stem: &str,
+    title: &str,
+    size: (u32, u32),
+    figure: &impl Draw,
+) -> Result<Figure> {
     let svg = format!("{stem}.svg");
     let png = format!("{stem}.png");
     {
@@ -99,12 +105,7 @@ pub fn draw(experiment: Experiment, dir: &Path, records: &[Record]) -> Result<Ve
             &Bars {
                 title: "Table 1: fraction of the true reward's return, per method",
                 groups: ["spec", "deviation", "reachability", "rlsp"]
-                    .map(|m| {
-                        (
-                            format!("pi_{m}"),
-                            scores(records, |r| r.method == m),
-                        )
-                    })
+                    .map(|m| (format!("pi_{m}"), scores(records, |r| r.method == m)))
                     .to_vec(),
             },
         )?],
@@ -116,12 +117,7 @@ pub fn draw(experiment: Experiment, dir: &Path, records: &[Record]) -> Result<Ve
             &Bars {
                 title: "RLSP score: known s_-T versus a uniform prior over s_-T",
                 groups: ["known", "uniform"]
-                    .map(|s| {
-                        (
-                            format!("{s} s_-T"),
-                            scores(records, |r| r.start == s),
-                        )
-                    })
+                    .map(|s| (format!("{s} s_-T"), scores(records, |r| r.start == s)))
                     .to_vec(),
             },
         )?],
@@ -246,19 +242,31 @@ impl Draw for Bars {
             let c = color(g);
             let x0 = -0.4 + g as f64 * width;
             chart
-                .draw_series(values.iter().enumerate().filter(|(_, v)| v.is_finite()).map(|(i, &v)| {
-                    let x = i as f64 + x0;
-                    Rectangle::new([(x, 0.0), (x + width * 0.92, v)], c.filled())
-                }))?
+                .draw_series(
+                    values
+                        .iter()
+                        .enumerate()
+                        .filter(|(_, v)| v.is_finite())
+                        .map(|(i, &v)| {
+                            let x = i as f64 + x0;
+                            Rectangle::new([(x, 0.0), (x + width * 0.92, v)], c.filled())
+                        }),
+                )?
                 .label(name.clone())
                 .legend(move |(x, y)| Rectangle::new([(x, y - 7), (x + 16, y + 7)], c.filled()));
-            chart.draw_series(values.iter().enumerate().filter(|(_, v)| v.is_finite()).map(|(i, &v)| {
-                Text::new(
-                    format!("{v:.2}"),
-                    (i as f64 + x0 + 0.01, v + 0.035),
-                    (FONT, 13).into_font(),
-                )
-            }))?;
+            chart.draw_series(
+                values
+                    .iter()
+                    .enumerate()
+                    .filter(|(_, v)| v.is_finite())
+                    .map(|(i, &v)| {
+                        Text::new(
+                            format!("{v:.2}"),
+                            (i as f64 + x0 + 0.01, v + 0.035),
+                            (FONT, 13).into_font(),
+                        )
+                    }),
+            )?;
         }
         chart
             .configure_series_labels()
@@ -316,7 +324,9 @@ impl Draw for HorizonChart<'_> {
             chart
                 .draw_series(LineSeries::new(points.clone(), c.stroke_width(3)))?
                 .label(*p)
-                .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 24, y)], c.stroke_width(3)));
+                .legend(move |(x, y)| {
+                    PathElement::new(vec![(x, y), (x + 24, y)], c.stroke_width(3))
+                });
             chart.draw_series(points.iter().map(|&pt| Circle::new(pt, 5, c.filled())))?;
         }
         chart
@@ -378,7 +388,8 @@ impl Draw for CombinationChart<'_> {
                             .legend(move |(x, y)| {
                                 PathElement::new(vec![(x, y), (x + 24, y)], c.stroke_width(3))
                             });
-                        chart.draw_series(points.iter().map(|&pt| Circle::new(pt, 4, c.filled())))?;
+                        chart
+                            .draw_series(points.iter().map(|&pt| Circle::new(pt, 4, c.filled())))?;
                     } else {
                         chart
                             .draw_series(DashedLineSeries::new(
@@ -424,7 +435,10 @@ impl Draw for SamplingChart<'_> {
     {
         let y = score_range(self.records.iter().map(|r| r.score));
         let mut chart = ChartBuilder::on(root)
-            .caption("Posterior mean (MCMC) versus gradient RLSP, seeds 0-4", caption_font())
+            .caption(
+                "Posterior mean (MCMC) versus gradient RLSP, seeds 0-4",
+                caption_font(),
+            )
             .margin(20)
             .x_label_area_size(60)
             .y_label_area_size(80)

@@ -102,7 +102,10 @@ fn numbers(cx: &Context<'_>) -> Result<String> {
     let find = |keep: &dyn Fn(&Record) -> bool| rec.iter().find(|r| keep(r));
     match cx.experiment {
         Experiment::Table1 => {
-            writeln!(md, "| problem | spec | deviation | reachability | rlsp |\n|---|---|---|---|---|")?;
+            writeln!(
+                md,
+                "| problem | spec | deviation | reachability | rlsp |\n|---|---|---|---|---|"
+            )?;
             for p in rlsp::PROBLEM_NAMES {
                 let cells: Vec<String> = ["spec", "deviation", "reachability", "rlsp"]
                     .iter()
@@ -115,10 +118,17 @@ fn numbers(cx: &Context<'_>) -> Result<String> {
             }
         }
         Experiment::Figure2 => {
-            writeln!(md, "| problem | method | score | theta_final (non-zero) |\n|---|---|---|---|")?;
+            writeln!(
+                md,
+                "| problem | method | score | theta_final (non-zero) |\n|---|---|---|---|"
+            )?;
             for r in rec {
                 let theta = theta_text(&cx.problems[r.problem], &r.theta_final);
-                writeln!(md, "| {} | {} | {:.3} | {theta} |", r.problem, r.method, r.score)?;
+                writeln!(
+                    md,
+                    "| {} | {} | {:.3} | {theta} |",
+                    r.problem, r.method, r.score
+                )?;
             }
         }
         Experiment::UniformPrior | Experiment::Sampling => {
@@ -158,7 +168,10 @@ fn numbers(cx: &Context<'_>) -> Result<String> {
         Experiment::Combination => {
             for t in [0.0, 0.1, 0.5, 1.0, 5.0, 10.0] {
                 writeln!(md, "Robot temperature {t}:\n")?;
-                let head: Vec<String> = COMBINATION_STDS.iter().map(|s| format!("std {s}")).collect();
+                let head: Vec<String> = COMBINATION_STDS
+                    .iter()
+                    .map(|s| format!("std {s}"))
+                    .collect();
                 writeln!(md, "| problem | combination | {} |", head.join(" | "))?;
                 writeln!(md, "|---|---|{}", "---|".repeat(COMBINATION_STDS.len()))?;
                 for (p, _) in COMBINATION_PROBLEMS {
@@ -191,7 +204,12 @@ pub fn index(root: &Path, outcomes: &[(Experiment, usize, f64, String)]) -> Resu
     let mut total = 0.0;
     for (e, cells, seconds, report) in outcomes {
         total += seconds;
-        writeln!(md, "| {} | {} | {cells} | {seconds:.2} | [{report}]({report}) |", e.name(), e.section())?;
+        writeln!(
+            md,
+            "| {} | {} | {cells} | {seconds:.2} | [{report}]({report}) |",
+            e.name(),
+            e.section()
+        )?;
     }
     writeln!(md, "\nTotal: {total:.2} s.")?;
     let path = root.join("README.md");

@@ -77,7 +77,8 @@ pub fn check(experiment: Experiment, records: &[Record]) -> Vec<Claim> {
 
 fn table1(records: &[Record]) -> Vec<Claim> {
     let methods = ["spec", "deviation", "reachability", "rlsp"];
-    let score = |p: &str, m: &str| one(records, |r| r.problem == p && r.method == m).map(|r| r.score);
+    let score =
+        |p: &str, m: &str| one(records, |r| r.problem == p && r.method == m).map(|r| r.score);
     let mut out = Vec::new();
     let mut worst: Option<(f64, String)> = None;
     let mut missing = false;
@@ -87,7 +88,10 @@ fn table1(records: &[Record]) -> Vec<Claim> {
                 Some(s) => {
                     let d = (s - PUBLISHED_SCORES[i][j]).abs();
                     if worst.as_ref().is_none_or(|(w, _)| d > *w) {
-                        worst = Some((d, format!("{p} {m}: {s:.3} vs {:.3}", PUBLISHED_SCORES[i][j])));
+                        worst = Some((
+                            d,
+                            format!("{p} {m}: {s:.3} vs {:.3}", PUBLISHED_SCORES[i][j]),
+                        ));
                     }
                 }
                 None => missing = true,
@@ -150,15 +154,34 @@ fn mark_word(mark: char) -> &'static str {
 }
 
 fn figure2(records: &[Record]) -> Vec<Claim> {
-    let score = |p: &str, m: &str| one(records, |r| r.problem == p && r.method == m).map(|r| r.score);
+    let score =
+        |p: &str, m: &str| one(records, |r| r.problem == p && r.method == m).map(|r| r.score);
     let mut out = Vec::new();
     let cases = [
-        ("room/default", "pi_RLSP reaches the door without breaking the vase; pi_spec breaks it"),
-        ("train/default", "pi_RLSP avoids the vase and the train; pi_spec does not"),
-        ("apples/default", "pi_RLSP harvests apples into the basket; pi_spec does nothing useful"),
-        ("batteries/easy", "pi_RLSP and pi_spec both keep the train running"),
-        ("batteries/hard", "pi_RLSP delivers the battery; pi_spec lets the train die"),
-        ("room/far-vase", "pi_RLSP breaks the far-away vase (the paper's failure case), like pi_spec"),
+        (
+            "room/default",
+            "pi_RLSP reaches the door without breaking the vase; pi_spec breaks it",
+        ),
+        (
+            "train/default",
+            "pi_RLSP avoids the vase and the train; pi_spec does not",
+        ),
+        (
+            "apples/default",
+            "pi_RLSP harvests apples into the basket; pi_spec does nothing useful",
+        ),
+        (
+            "batteries/easy",
+            "pi_RLSP and pi_spec both keep the train running",
+        ),
+        (
+            "batteries/hard",
+            "pi_RLSP delivers the battery; pi_spec lets the train die",
+        ),
+        (
+            "room/far-vase",
+            "pi_RLSP breaks the far-away vase (the paper's failure case), like pi_spec",
+        ),
     ];
     for (i, (p, text)) in cases.iter().enumerate() {
         let (Some(spec), Some(rlsp)) = (score(p, "spec"), score(p, "rlsp")) else {
@@ -180,16 +203,17 @@ fn uniform_prior(records: &[Record]) -> Vec<Claim> {
     let get = |p: &str, start: &str| one(records, |r| r.problem == p && r.start == start);
     let pair = |p: &str| Some((get(p, "known")?, get(p, "uniform")?));
     let mut out = Vec::new();
-    let mut claim = |text: &str, problems: &[&str], test: &dyn Fn(&[(&Record, &Record)]) -> (bool, String)| {
-        let pairs: Option<Vec<_>> = problems.iter().map(|p| pair(p)).collect();
-        out.push(match pairs {
-            Some(pairs) => {
-                let (ok, evidence) = test(&pairs);
-                Claim::new(text, Some(ok), evidence)
-            }
-            None => Claim::new(text, None, "cells missing"),
-        });
-    };
+    let mut claim =
+        |text: &str, problems: &[&str], test: &dyn Fn(&[(&Record, &Record)]) -> (bool, String)| {
+            let pairs: Option<Vec<_>> = problems.iter().map(|p| pair(p)).collect();
+            out.push(match pairs {
+                Some(pairs) => {
+                    let (ok, evidence) = test(&pairs);
+                    Claim::new(text, Some(ok), evidence)
+                }
+                None => Claim::new(text, None, "cells missing"),
+            });
+        };
     let theta = |r: &Record, i: usize| r.theta_alice.get(i).copied().unwrap_or(f64::NAN);
     let smaller_negative = |i: usize, name: &'static str| {
         move |pairs: &[(&Record, &Record)]| {
@@ -198,7 +222,10 @@ fn uniform_prior(records: &[Record]) -> Vec<Claim> {
             for (k, u) in pairs {
                 let (tk, tu) = (theta(k, i), theta(u, i));
                 ok &= tk < tu && tu < 0.0;
-                ev.push(format!("{}: {name} weight known {tk:.3}, uniform {tu:.3}", k.problem));
+                ev.push(format!(
+                    "{}: {name} weight known {tk:.3}, uniform {tu:.3}",
+                    k.problem
+                ));
             }
             (ok, ev.join("; "))
         }
@@ -246,7 +273,10 @@ fn uniform_prior(records: &[Record]) -> Vec<Claim> {
                 .filter(|&i| i != 0 && i != 2)
                 .map(|i| ((theta(k, i) - theta(u, i)).abs(), i))
                 .fold((0.0, 0), |a, b| if b.0 > a.0 { b } else { a });
-            (worst < 0.1, format!("largest change {worst:.3} (feature {at})"))
+            (
+                worst < 0.1,
+                format!("largest change {worst:.3} (feature {at})"),
+            )
         },
     );
     claim(
@@ -298,7 +328,12 @@ fn uniform_prior(records: &[Record]) -> Vec<Claim> {
             let ok = pairs.iter().all(|(_, u)| u.score >= SUCCESS);
             let ev = pairs
                 .iter()
-                .map(|(k, u)| format!("{}: known {:.3}, uniform {:.3}", k.problem, k.score, u.score))
+                .map(|(k, u)| {
+                    format!(
+                        "{}: known {:.3}, uniform {:.3}",
+                        k.problem, k.score, u.score
+                    )
+                })
                 .collect::<Vec<_>>()
                 .join("; ");
             (ok, ev)
@@ -322,7 +357,10 @@ fn uniform_prior(records: &[Record]) -> Vec<Claim> {
             let worst = pairs
                 .iter()
                 .map(|(k, u)| (k.score - u.score, k.problem))
-                .fold((f64::NEG_INFINITY, ""), |a, b| if b.0 > a.0 { b } else { a });
+                .fold(
+                    (f64::NEG_INFINITY, ""),
+                    |a, b| if b.0 > a.0 { b } else { a },
+                );
             (
                 worst.0 <= 0.05,
                 format!("largest loss {:.3} ({})", worst.0.max(0.0), worst.1),
@@ -422,7 +460,11 @@ fn combination(records: &[Record]) -> Vec<Claim> {
         }
     }
     if diffs.is_empty() {
-        return vec![Claim::new("Additive and Bayesian combination", None, "cells missing")];
+        return vec![Claim::new(
+            "Additive and Bayesian combination",
+            None,
+            "cells missing",
+        )];
     }
     let n = diffs.len() as f64;
     let mean_diff = diffs.iter().sum::<f64>() / n;
@@ -447,7 +489,8 @@ fn combination(records: &[Record]) -> Vec<Claim> {
 }
 
 fn sampling(records: &[Record]) -> Vec<Claim> {
-    let text = "the sampler is noisier than gradient-based RLSP (its score varies more over seeds 0-4)";
+    let text =
+        "the sampler is noisier than gradient-based RLSP (its score varies more over seeds 0-4)";
     let spread = |method: &str| -> Option<f64> {
         let mut total = 0.0;
         for p in crate::PROBLEM_NAMES {
@@ -471,6 +514,10 @@ fn sampling(records: &[Record]) -> Vec<Claim> {
             Some(s > g),
             format!("summed score range over seeds: sampler {s:.3}, gradient {g:.3}"),
         )],
-        _ => vec![Claim::new(text, None, "the MCMC sampler is not available in this build")],
+        _ => vec![Claim::new(
+            text,
+            None,
+            "the MCMC sampler is not available in this build",
+        )],
     }
 }

@@ -1,8 +1,10 @@
 //! The cells of each experiment, with the settings of PAPER.md section 9.
 
 use super::{Cell, Experiment, Scale};
-use crate::evaluation::{Combination, EvaluationParams, Method, RlspParams};
-use crate::inference::{GradientAscentParams, Init, Initial};
+use crate::evaluation::{Combination, EvaluationParams, Inference, Method, RlspParams};
+use crate::inference::{GradientAscentParams, Init, Initial, MetropolisHastingsParams};
+
+pub use crate::evaluation::SOFT_TEMPERATURES;
 use crate::problems::PROBLEM_NAMES;
 
 /// Alice's horizons H_A of Section 5.4 (the scripts' T = H_A + 1 states in
@@ -28,26 +30,29 @@ pub const COMBINATION_PROBLEMS: [(&str, usize); 3] = [
     ("batteries/hard", 10),
 ];
 
-/// The robot temperatures of the published soft evaluation.
-pub const SOFT_TEMPERATURES: [f64; 6] = [0.0, 0.1, 0.5, 1.0, 5.0, 10.0];
-
 /// Seeds of the Appendix C chains.
 pub const SAMPLING_SEEDS: [u64; 5] = [0, 1, 2, 3, 4];
 
 /// Gradient ascent of the Section 5.4 and Appendix D figures: lr 0.001,
 /// 1000 steps, random start from seed 0.
-fn slow_ascent() -> GradientAscentParams {
-    GradientAscentParams {
+fn slow_ascent() -> Inference {
+    Inference::GradientAscent(GradientAscentParams {
         learning_rate: 0.001,
         max_steps: 1000,
         init: Init::Random { seed: 0 },
         ..GradientAscentParams::default()
-    }
+    })
 }
 
 fn scaled(mut method: Method, scale: Scale) -> Method {
     if let (Scale::Smoke, Method::Rlsp(p)) = (scale, &mut method) {
-        p.ascent.max_steps = 1;
+        match &mut p.inference {
+            Inference::GradientAscent(a) => a.max_steps = 1,
+            Inference::Sampling(m) => {
+                m.samples = 10;
+                m.burn_in = 2;
+            }
+        }
     }
     method
 }
@@ -60,6 +65,7 @@ fn scaled(mut method: Method, scale: Scale) -> Method {
 /// assert_eq!(cells(Experiment::Table1, Scale::Published).len(), 24);
 /// assert_eq!(cells(Experiment::Horizon, Scale::Published).len(), 36);
 /// assert_eq!(cells(Experiment::Combination, Scale::Published).len(), 60);
+/// assert_eq!(cells(Experiment::Sampling, Scale::Published).len(), 60);
 /// ```
 pub fn cells(experiment: Experiment, scale: Scale) -> Vec<Cell> {
     let hard = vec![0.0];
@@ -95,15 +101,17 @@ pub fn cells(experiment: Experiment, scale: Scale) -> Vec<Cell> {
         Experiment::UniformPrior => PROBLEM_NAMES
             .iter()
             .flat_map(|&p| {
-                [None, Some(Initial::Uniform)].into_iter().map(move |initial| {
-                    (
-                        p,
-                        Method::Rlsp(RlspParams {
-                            initial,
-                            ..RlspParams::default()
-                        }),
-                    )
-                })
+                [None, Some(Initial::Uniform)]
+                    .into_iter()
+                    .map(move |initial| {
+                        (
+                            p,
+                            Method::Rlsp(RlspParams {
+                                initial,
+                                ..RlspParams::default()
+                            }),
+                        )
+                    })
             })
             .map(|(p, m)| cell(p, m, default_eval, &hard))
             .collect(),
@@ -116,7 +124,7 @@ pub fn cells(experiment: Experiment, scale: Scale) -> Vec<Cell> {
                         Method::Rlsp(RlspParams {
                             initial: Some(Initial::Uniform),
                             horizon: Some(h),
-                            ascent: slow_ascent(),
+                            inference: slow_ascent(),
                             ..RlspParams::default()
                         }),
                     )
@@ -139,7 +147,7 @@ pub fn cells(experiment: Experiment, scale: Scale) -> Vec<Cell> {
                             horizon: Some(h),
                             prior_std: std,
                             combination,
-                            ascent: slow_ascent(),
+                            inference: slow_ascent(),
                             ..RlspParams::default()
                         });
                         out.push(cell(p, method, evaluation, &SOFT_TEMPERATURES));
@@ -148,9 +156,35 @@ pub fn cells(experiment: Experiment, scale: Scale) -> Vec<Cell> {
             }
             out
         }
-        // The sampler lives on another branch; until it is merged the
-        // experiment has no cells and front ends report it as unavailable.
-        Experiment::Sampling => Vec::new(),
+        // The chain's posterior mean, and gradient RLSP from the same seeds
+        // for comparison; Table 1's settings otherwise.
+        Experiment::Sampling => PROBLEM_NAMES
+            .iter()
+            .flat_map(|&p| {
+                SAMPLING_SEEDS.iter().flat_map(move |&seed| {
+                    [
+                        Inference::Sampling(MetropolisHastingsParams {
+                            seed,
+                            ..MetropolisHastingsParams::default()
+                        }),
+                        Inference::GradientAscent(GradientAscentParams {
+                            init: Init::Random { seed },
+                            ..GradientAscentParams::default()
+                        }),
+                    ]
+                    .map(|inference| {
+                        (
+                            p,
+                            Method::Rlsp(RlspParams {
+                                inference,
+                                ..RlspParams::default()
+                            }),
+                        )
+                    })
+                })
+            })
+            .map(|(p, m)| cell(p, m, default_eval, &hard))
+            .collect(),
     }
 }
 
@@ -166,6 +200,7 @@ mod tests {
         assert_eq!(n(Experiment::UniformPrior), 12);
         assert_eq!(n(Experiment::Horizon), 36);
         assert_eq!(n(Experiment::Combination), 60);
+        assert_eq!(n(Experiment::Sampling), 60);
     }
 
     #[test]
@@ -177,8 +212,11 @@ mod tests {
             let h = p.horizon.unwrap();
             assert_eq!(c.evaluation.horizon_states, h + 1);
             assert_eq!(c.evaluation.living_reward, 1.0);
-            assert_eq!(p.ascent.learning_rate, 0.001);
-            assert_eq!(p.ascent.max_steps, 1000);
+            let Inference::GradientAscent(a) = p.inference else {
+                panic!("not gradient ascent")
+            };
+            assert_eq!(a.learning_rate, 0.001);
+            assert_eq!(a.max_steps, 1000);
             assert_eq!(p.initial, None);
             assert_eq!(c.temperatures, SOFT_TEMPERATURES);
         }
@@ -193,7 +231,10 @@ mod tests {
             let (Method::Rlsp(pa), Method::Rlsp(pb)) = (&a.method, &b.method) else {
                 panic!("not RLSP")
             };
-            assert_eq!(pb.ascent.max_steps, 1);
+            let Inference::GradientAscent(a) = pb.inference else {
+                panic!("not gradient ascent")
+            };
+            assert_eq!(a.max_steps, 1);
             assert_eq!(pa.horizon, pb.horizon);
         }
     }

@@ -22,9 +22,9 @@ pub use definitions::{
 };
 
 use crate::error::Result;
-use crate::evaluation::{robot_reward, Combination, EvaluationParams, Method};
+use crate::evaluation::{evaluate_temperatures, Combination, EvaluationParams, Inference, Method};
 use crate::inference::{Init, Initial, Termination};
-use crate::planning::{evaluate_policy, rollout, value_iteration, Reward};
+use crate::planning::rollout;
 use crate::problems::Problem;
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
@@ -134,7 +134,12 @@ impl Cell {
         match &self.method {
             Method::Rlsp(p) => {
                 let h = self.alice_horizon(problem).max(1) as f64;
-                states * h * p.ascent.max_steps as f64 + robot
+                let passes = match p.inference {
+                    // A gradient is about four likelihood passes.
+                    Inference::GradientAscent(a) => 4.0 * a.max_steps as f64,
+                    Inference::Sampling(m) => m.samples as f64,
+                };
+                states * h * passes + robot
             }
             // Reachability computes a coverage table over the robot's horizon.
             Method::Reachability { .. } => 50.0 * robot,
@@ -159,7 +164,7 @@ pub struct Record {
     pub horizon: usize,
     /// Learning rate of gradient ascent (RLSP only).
     pub learning_rate: Option<f64>,
-    /// Most gradient steps (RLSP only).
+    /// Most gradient steps, or the chain's length for sampling.
     pub steps: Option<usize>,
     /// Prior standard deviation (RLSP only).
     pub prior_std: Option<f64>,
@@ -175,7 +180,7 @@ pub struct Record {
     pub living_reward: f64,
     /// The robot's planning temperature (0 = hard value iteration).
     pub robot_temperature: f64,
-    /// Gradient steps taken (RLSP only).
+    /// Gradient steps taken (gradient RLSP only).
     pub steps_taken: Option<usize>,
     /// Whether the early stop fired (RLSP only).
     pub converged: Option<bool>,
@@ -197,32 +202,6 @@ pub struct Record {
     pub trajectory: Vec<usize>,
 }
 
-/// Expected true return (plus living reward) of planning with `per_step`
-/// (`[t, s]` over `params.horizon_states` states), and of planning with
-/// theta_true at the same temperature: PAPER.md section 6, including the
-/// soft rule (the denominator is the soft policy for theta_true).
-fn score(
-    problem: &Problem,
-    per_step: &[f64],
-    params: &EvaluationParams,
-) -> Result<(crate::planning::Policy, f64, f64)> {
-    let mdp = problem.mdp();
-    let true_reward = mdp.reward(&problem.theta_true)?;
-    let actions = params.horizon_states - 1;
-    let living = params.living_reward * params.horizon_states as f64;
-    let start = problem.observed_state;
-    let policy = value_iteration(mdp, Reward::PerStep(per_step), actions, params.temperature)?;
-    let achieved = evaluate_policy(mdp, &policy, &true_reward, start)? + living;
-    let best_policy = value_iteration(
-        mdp,
-        Reward::Stationary(&true_reward),
-        actions,
-        params.temperature,
-    )?;
-    let best = evaluate_policy(mdp, &best_policy, &true_reward, start)? + living;
-    Ok((policy, achieved, best))
-}
-
 /// Runs one cell: computes the method's reward once (RLSP infers once) and
 /// scores it at each of the cell's temperatures, in order.
 ///
@@ -235,7 +214,12 @@ fn score(
 /// If `problem` is not the cell's problem.
 pub fn run_cell(cell: &Cell, problem: &Problem) -> Result<Vec<Record>> {
     assert_eq!(problem.name, cell.problem, "run_cell: wrong problem");
-    let reward = robot_reward(problem, &cell.method, &cell.evaluation)?;
+    let evaluations =
+        evaluate_temperatures(problem, &cell.method, &cell.evaluation, &cell.temperatures)?;
+    let Some(first) = evaluations.first() else {
+        return Ok(Vec::new());
+    };
+    let reward = &first.reward;
     let horizon = cell.alice_horizon(problem);
     let mut base = Record {
         experiment: cell.experiment.name(),
@@ -274,8 +258,6 @@ pub fn run_cell(cell: &Cell, problem: &Problem) -> Result<Vec<Record>> {
                 Some(Initial::Uniform) => "uniform",
                 Some(Initial::Distribution(_)) => "distribution",
             };
-            base.learning_rate = Some(p.ascent.learning_rate);
-            base.steps = Some(p.ascent.max_steps);
             base.prior_std = Some(p.prior_std);
             let (name, weight) = match p.combination {
                 Combination::Additive { weight } => ("additive", Some(weight)),
@@ -283,36 +265,47 @@ pub fn run_cell(cell: &Cell, problem: &Problem) -> Result<Vec<Record>> {
             };
             base.combination = Some(name);
             base.weight = weight;
-            base.seed = match p.ascent.init {
-                Init::Random { seed } => Some(seed),
-                Init::Zero => None,
-            };
-            if let Some(result) = &reward.inference {
-                base.steps_taken = Some(result.trace.len());
-                base.converged = Some(result.termination == Termination::Converged);
-                base.log_likelihood = Some(result.log_likelihood);
-                base.theta_alice = result.theta.clone();
+            match p.inference {
+                Inference::GradientAscent(a) => {
+                    base.learning_rate = Some(a.learning_rate);
+                    base.steps = Some(a.max_steps);
+                    base.seed = match a.init {
+                        Init::Random { seed } => Some(seed),
+                        Init::Zero => None,
+                    };
+                }
+                Inference::Sampling(m) => {
+                    base.method = "sampling";
+                    base.steps = Some(m.samples);
+                    base.seed = Some(m.seed);
+                }
+            }
+            if let Some(outcome) = &reward.inference {
+                base.theta_alice = outcome.theta.clone();
+                if let Some(run) = &outcome.ascent {
+                    base.steps_taken = Some(run.trace.len());
+                    base.converged = Some(run.termination == Termination::Converged);
+                    base.log_likelihood = Some(run.log_likelihood);
+                }
+                if let Some(samples) = &outcome.samples {
+                    base.acceptance_rate = Some(samples.acceptance_rate());
+                }
             }
         }
     }
     let mut records = Vec::with_capacity(cell.temperatures.len());
-    for &temperature in &cell.temperatures {
-        let params = EvaluationParams {
-            temperature,
-            ..cell.evaluation
-        };
-        let (policy, achieved, best) = score(problem, &reward.per_step, &params)?;
+    for (&temperature, e) in cell.temperatures.iter().zip(&evaluations) {
         let mut record = base.clone();
         record.robot_temperature = temperature;
-        record.achieved = achieved;
-        record.best = best;
-        record.score = achieved / best;
+        record.achieved = e.achieved;
+        record.best = e.best;
+        record.score = e.score;
         if cell.trajectory {
             // Hard policies are deterministic; the seed only draws the
             // apples' regrowth.
             let mut rng = ChaCha8Rng::seed_from_u64(0);
-            record.trajectory = rollout(problem.mdp(), &policy, problem.observed_state, &mut rng)?
-                .states;
+            record.trajectory =
+                rollout(problem.mdp(), &e.policy, problem.observed_state, &mut rng)?.states;
         }
         records.push(record);
     }
@@ -326,8 +319,8 @@ mod tests {
 
     #[test]
     fn a_cell_scores_as_evaluate_does() {
-        // The experiments score through their own helper so RLSP infers once
-        // per cell; it must agree with the library's protocol.
+        // A cell infers once and scores at each temperature; each score must
+        // equal evaluate()'s at that temperature.
         for name in ["room/default", "batteries/hard"] {
             let p = Problem::by_name(name).unwrap();
             for method in Method::table1() {
@@ -338,10 +331,7 @@ mod tests {
                     };
                     let cell = Cell {
                         experiment: Experiment::Table1,
-                        problem: crate::PROBLEM_NAMES
-                            .iter()
-                            .find(|n| **n == name)
-                            .unwrap(),
+                        problem: crate::PROBLEM_NAMES.iter().find(|n| **n == name).unwrap(),
                         method: method.clone(),
                         evaluation: eval,
                         temperatures: vec![t],
