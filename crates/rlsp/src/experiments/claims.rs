@@ -9,6 +9,14 @@
 
 use super::{Experiment, Record, HORIZON_PROBLEMS};
 
+/// Component `i` of a record's theta_Alice (NaN if absent).
+fn theta(r: &Record, i: usize) -> f64 {
+    r.theta_alice.get(i).copied().unwrap_or(f64::NAN)
+}
+
+/// A test on (known, uniform) record pairs: verdict and evidence.
+type PairTest = dyn Fn(&[(&Record, &Record)]) -> (bool, String);
+
 /// One statement of the paper and whether our run supports it.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Claim {
@@ -58,7 +66,7 @@ pub const PAPER_MARKS: [[char; 4]; 6] = [
     ['n', 'y', 'y', 'n'],
 ];
 
-fn one<'a>(records: &'a [Record], keep: impl Fn(&Record) -> bool) -> Option<&'a Record> {
+fn one(records: &[Record], keep: impl Fn(&Record) -> bool) -> Option<&Record> {
     records.iter().find(|r| keep(r))
 }
 
@@ -203,18 +211,16 @@ fn uniform_prior(records: &[Record]) -> Vec<Claim> {
     let get = |p: &str, start: &str| one(records, |r| r.problem == p && r.start == start);
     let pair = |p: &str| Some((get(p, "known")?, get(p, "uniform")?));
     let mut out = Vec::new();
-    let mut claim =
-        |text: &str, problems: &[&str], test: &dyn Fn(&[(&Record, &Record)]) -> (bool, String)| {
-            let pairs: Option<Vec<_>> = problems.iter().map(|p| pair(p)).collect();
-            out.push(match pairs {
-                Some(pairs) => {
-                    let (ok, evidence) = test(&pairs);
-                    Claim::new(text, Some(ok), evidence)
-                }
-                None => Claim::new(text, None, "cells missing"),
-            });
-        };
-    let theta = |r: &Record, i: usize| r.theta_alice.get(i).copied().unwrap_or(f64::NAN);
+    let mut claim = |text: &str, problems: &[&str], test: &PairTest| {
+        let pairs: Option<Vec<_>> = problems.iter().map(|p| pair(p)).collect();
+        out.push(match pairs {
+            Some(pairs) => {
+                let (ok, evidence) = test(&pairs);
+                Claim::new(text, Some(ok), evidence)
+            }
+            None => Claim::new(text, None, "cells missing"),
+        });
+    };
     let smaller_negative = |i: usize, name: &'static str| {
         move |pairs: &[(&Record, &Record)]| {
             let mut ok = true;
