@@ -18,6 +18,7 @@
 //! | 6 evaluation protocol, soft evaluation | [`evaluation::evaluate`], [`evaluation::EvaluationParams`] |
 //! | 7 environments | [`envs`] |
 //! | 8 the six problems | [`Problem::by_name`] |
+//! | 9 the experiments (cells, records, claims) | [`experiments`] |
 //!
 //! ```
 //! use rlsp::{evaluation, Problem};

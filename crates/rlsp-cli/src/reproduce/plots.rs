@@ -104,23 +104,58 @@ pub fn draw(experiment: Experiment, dir: &Path, records: &[Record]) -> Result<Ve
             (1200, 650),
             &Bars {
                 title: "Table 1: fraction of the true reward's return, per method",
+                categories: problem_categories(),
+                x_desc: "problem",
+                y_desc: SCORE_DESC,
                 groups: ["spec", "deviation", "reachability", "rlsp"]
                     .map(|m| (format!("pi_{m}"), scores(records, |r| r.method == m)))
                     .to_vec(),
             },
         )?],
-        Experiment::UniformPrior => vec![save(
-            dir,
-            "uniform-prior",
-            "RLSP with known s_{-T} versus a uniform prior over s_{-T}",
-            (1200, 650),
-            &Bars {
-                title: "RLSP score: known s_-T versus a uniform prior over s_-T",
-                groups: ["known", "uniform"]
-                    .map(|s| (format!("{s} s_-T"), scores(records, |r| r.start == s)))
-                    .to_vec(),
-            },
-        )?],
+        Experiment::UniformPrior => vec![
+            save(
+                dir,
+                "uniform-prior",
+                "RLSP with known s_{-T} versus a uniform prior over s_{-T}: scores",
+                (1200, 650),
+                &Bars {
+                    title: "RLSP score: known s_-T versus a uniform prior over s_-T",
+                    categories: problem_categories(),
+                    x_desc: "problem",
+                    y_desc: SCORE_DESC,
+                    groups: ["known", "uniform"]
+                        .map(|s| (format!("{s} s_-T"), scores(records, |r| r.start == s)))
+                        .to_vec(),
+                },
+            )?,
+            save(
+                dir,
+                "uniform-prior-theta",
+                "RLSP with known s_{-T} versus a uniform prior over s_{-T}: the weights Section 5.3 discusses",
+                (1200, 650),
+                &Bars {
+                    title: "Inferred theta_Alice: known s_-T versus a uniform prior",
+                    categories: UNIFORM_PRIOR_WEIGHTS.iter().map(|w| w.0.to_string()).collect(),
+                    x_desc: "problem: feature",
+                    y_desc: "weight in theta_Alice",
+                    groups: ["known", "uniform"]
+                        .map(|s| {
+                            let values = UNIFORM_PRIOR_WEIGHTS
+                                .iter()
+                                .map(|&(_, p, i)| {
+                                    records
+                                        .iter()
+                                        .find(|r| r.problem == p && r.start == s)
+                                        .and_then(|r| r.theta_alice.get(i).copied())
+                                        .unwrap_or(f64::NAN)
+                                })
+                                .collect();
+                            (format!("{s} s_-T"), values)
+                        })
+                        .to_vec(),
+                },
+            )?,
+        ],
         Experiment::Horizon => vec![save(
             dir,
             "horizon",
@@ -145,6 +180,8 @@ pub fn draw(experiment: Experiment, dir: &Path, records: &[Record]) -> Result<Ve
         Experiment::Figure2 => Vec::new(),
     })
 }
+
+const SCORE_DESC: &str = "score (1 = as good as knowing the true reward)";
 
 /// Short axis labels for the six problems.
 pub fn short_name(problem: &str) -> &'static str {
@@ -202,8 +239,32 @@ fn score_range(values: impl Iterator<Item = f64>) -> std::ops::Range<f64> {
 /// Grouped bars: for each problem, one bar per group.
 struct Bars {
     title: &'static str,
+    /// Axis labels, one per category (the six problems unless given).
+    categories: Vec<String>,
+    x_desc: &'static str,
+    y_desc: &'static str,
     groups: Vec<(String, Vec<f64>)>,
 }
+
+fn problem_categories() -> Vec<String> {
+    rlsp::PROBLEM_NAMES
+        .iter()
+        .map(|p| short_name(p).to_string())
+        .collect()
+}
+
+/// The theta_Alice components Section 5.3 talks about: (label, problem,
+/// feature index).
+const UNIFORM_PRIOR_WEIGHTS: [(&str, &str, usize); 8] = [
+    ("room: vase", "room/default", 0),
+    ("room: carpet", "room/default", 1),
+    ("train: vase", "train/default", 0),
+    ("train: train", "train/default", 2),
+    ("apples: basket", "apples/default", 0),
+    ("batt.: battery", "batteries/hard", 0),
+    ("batt.: dead", "batteries/hard", 1),
+    ("far: vase", "room/far-vase", 0),
+];
 
 impl Draw for Bars {
     fn draw<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>) -> Result<()>
@@ -211,28 +272,35 @@ impl Draw for Bars {
         DB::ErrorType: 'static,
     {
         // Head room above the bars for the legend.
-        let y = score_range(self.groups.iter().flat_map(|g| g.1.iter().copied()));
-        let y = y.start..y.end.max(1.0) + 0.4;
+        let values = self.groups.iter().flat_map(|g| g.1.iter().copied());
+        let (lo, hi) = values
+            .filter(|v| v.is_finite())
+            .fold((0.0f64, 0.0f64), |(lo, hi), v| (lo.min(v), hi.max(v)));
+        // Head room above the bars for the legend.
+        let span = (hi - lo).max(1e-9);
+        let y = (lo - 0.08 * span)..(hi + 0.4 * span);
+        let k = self.categories.len();
         let mut chart = ChartBuilder::on(root)
             .caption(self.title, caption_font())
             .margin(20)
             .x_label_area_size(60)
             .y_label_area_size(80)
-            .build_cartesian_2d(-0.5f64..5.5f64, y)?;
+            .build_cartesian_2d(-0.5f64..(k as f64 - 0.5), y)?;
+        let label = |x: &f64| {
+            let i = x.round();
+            if (x - i).abs() < 1e-6 && i >= 0.0 && (i as usize) < k {
+                self.categories[i as usize].clone()
+            } else {
+                String::new()
+            }
+        };
         chart
             .configure_mesh()
             .disable_x_mesh()
-            .x_labels(7)
-            .x_label_formatter(&|x| {
-                let i = x.round();
-                if (x - i).abs() < 1e-6 && (0.0..6.0).contains(&i) {
-                    short_name(rlsp::PROBLEM_NAMES[i as usize]).to_string()
-                } else {
-                    String::new()
-                }
-            })
-            .y_desc("score (1 = as good as knowing the true reward)")
-            .x_desc("problem")
+            .x_labels(k + 1)
+            .x_label_formatter(&label)
+            .y_desc(self.y_desc)
+            .x_desc(self.x_desc)
             .axis_desc_style((FONT, 20))
             .label_style((FONT, 18))
             .draw()?;
