@@ -208,7 +208,7 @@ pub struct Record {
 /// Deterministic: every random choice is seeded by the cell.
 ///
 /// # Errors
-/// Any error of [`robot_reward`] or of planning.
+/// Any error of [`evaluate_temperatures`] (inference, planning).
 ///
 /// # Panics
 /// If `problem` is not the cell's problem.
