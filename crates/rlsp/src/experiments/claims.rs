@@ -201,7 +201,7 @@ fn figure2(records: &[Record]) -> Vec<Claim> {
         out.push(Claim::new(
             format!("{p}: {text}"),
             Some(spec_ok && rlsp_ok),
-            format!("score pi_spec {spec:.3}, pi_RLSP {rlsp:.3}"),
+            format!("score pi_spec {spec:.3}, pi_RLSP {rlsp:.3} (judged by score: success = >= {SUCCESS}; the drawn paths show the behaviour)"),
         ));
     }
     out
