@@ -1,8 +1,13 @@
 //! `rlsp`: the command-line front end of the rlsp library.
 
+mod alloc;
+mod bench;
 mod commands;
 mod parse;
 mod reproduce;
+
+#[global_allocator]
+static ALLOCATOR: alloc::Counting = alloc::Counting;
 
 use clap::{Parser, Subcommand, ValueEnum};
 use std::process::ExitCode;
@@ -48,8 +53,8 @@ pub enum PriorArg {
 /// Gradient algorithm.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
 pub enum AlgorithmArg {
-    /// Log-space forward-backward pass (PAPER.md 3a), O(H nnz(P)).
-    ForwardBackward,
+    /// Adjoint (reverse-mode) pass, O(H nnz(P)) time, O(H |S|) memory.
+    Adjoint,
     /// The paper's DP (section 3), O(H nnz(P) F), plain f64.
     Dp,
 }
@@ -201,7 +206,7 @@ enum Command {
         )]
         temperature: String,
         /// Gradient algorithm.
-        #[arg(long, value_enum, default_value = "forward-backward")]
+        #[arg(long, value_enum, default_value = "adjoint")]
         algorithm: AlgorithmArg,
         /// Print JSON.
         #[arg(long)]
@@ -288,6 +293,19 @@ enum Command {
         /// Test-only: every cell, but one gradient step each (not results).
         #[arg(long, hide = true)]
         smoke: bool,
+    },
+    /// Time one gradient (adjoint and the paper's DP) on the paper's problems
+    /// and the scalable families; peak heap and memory bandwidth.
+    Bench {
+        /// Small cases only (seconds instead of about a minute).
+        #[arg(long)]
+        quick: bool,
+        /// Skip the paper's DP (slow on large F).
+        #[arg(long)]
+        no_dp: bool,
+        /// Print JSON.
+        #[arg(long)]
+        json: bool,
     },
 }
 
@@ -377,6 +395,7 @@ fn main() -> ExitCode {
                     },
                 )
             }),
+        Command::Bench { quick, no_dp, json } => bench::bench(quick, !no_dp, json),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

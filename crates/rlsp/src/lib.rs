@@ -11,7 +11,7 @@
 //! | 2 forward state distributions D_t | [`inference::likelihood::log_forward`] |
 //! | 2 likelihood p(s_0 \| theta) | [`InferenceProblem::log_likelihood`] |
 //! | 3 gradient DP (Appendix B) | [`inference::likelihood::gradient_dp`] |
-//! | 3a forward-backward gradient | [`inference::likelihood::gradient_forward_backward`] |
+//! | 3a adjoint (forward-backward) gradient | [`inference::adjoint`] |
 //! | 3 gradient ascent, priors | [`GradientAscent`], [`Prior`] |
 //! | 4 MCMC posterior (Appendix C) | [`MetropolisHastings`], [`PosteriorSamples`] |
 //! | 5 baselines and combination | [`penalties`], [`evaluation::Method`] |
@@ -19,6 +19,7 @@
 //! | 7 environments | [`envs`] |
 //! | 8 the six problems | [`Problem::by_name`] |
 //! | 9 the experiments (cells, records, claims) | [`experiments`] |
+//! | scalable families (not in the paper) | [`families`] |
 //!
 //! ```
 //! use rlsp::{evaluation, Problem};
@@ -35,6 +36,7 @@ pub mod envs;
 mod error;
 pub mod evaluation;
 pub mod experiments;
+pub mod families;
 pub mod inference;
 pub mod mdp;
 pub mod penalties;
@@ -49,4 +51,4 @@ pub use inference::{
     MetropolisHastingsParams, PosteriorSamples, Prior,
 };
 pub use mdp::TabularMdp;
-pub use problems::{Problem, PROBLEM_NAMES};
+pub use problems::{Problem, FAMILY_PATTERNS, PROBLEM_NAMES};

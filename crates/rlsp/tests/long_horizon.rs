@@ -50,7 +50,7 @@ fn check(name: &str, horizon: usize, theta: &[f64], direction: &[f64]) -> f64 {
     )
     .unwrap();
     let lg = problem
-        .log_likelihood_gradient(theta, GradientAlgorithm::ForwardBackward)
+        .log_likelihood_gradient(theta, GradientAlgorithm::Adjoint)
         .unwrap();
     let ll = lg.log_likelihood;
     assert!(ll.is_finite() && ll < 0.0, "{name} H={horizon}: {ll}");

@@ -6,9 +6,11 @@
 //! [`GradientAscent`] (the posterior mode) and [`MetropolisHastings`]
 //! (posterior samples, PAPER.md section 4) only decide how to explore it.
 
+pub mod adjoint;
 mod ascent;
 pub mod likelihood;
 mod prior;
+pub mod reachable;
 mod sampling;
 
 pub use ascent::{
@@ -19,7 +21,36 @@ pub use sampling::{MetropolisHastings, MetropolisHastingsParams, PosteriorSample
 
 use crate::error::{finite, Result, RlspError};
 use crate::mdp::TabularMdp;
-use crate::planning::{check_policy_size, value_iteration, Reward};
+use crate::planning::{check_horizon, check_policy_size, value_iteration, Reward};
+
+/// Most numbers (H + 1) x |S| one table of the adjoint pass may hold: 2^28
+/// f64, 2 GiB.
+pub const MAX_VALUE_ENTRIES: usize = 1 << 28;
+
+/// Checks that the adjoint pass's `[H + 1, |S|]` tables fit in memory.
+fn check_value_size(mdp: &TabularMdp, horizon: usize) -> Result<()> {
+    check_horizon(horizon)?;
+    let n = mdp.n_states();
+    if (horizon + 1).saturating_mul(n) > MAX_VALUE_ENTRIES {
+        return Err(RlspError::OutOfRange {
+            what: "horizon",
+            bound: format!(
+                "at most {} for {n} states (the gradient keeps (H + 1) x S = at most {MAX_VALUE_ENTRIES} numbers per table)",
+                MAX_VALUE_ENTRIES / n - 1
+            ),
+            value: horizon as f64,
+        });
+    }
+    Ok(())
+}
+
+/// The error for a value function that overflowed.
+fn overflow(value: f64) -> RlspError {
+    RlspError::NonFinite {
+        what: "the value function (the reward is too large for this horizon)",
+        value,
+    }
+}
 
 /// The distribution over Alice's first state s_{-T}.
 #[derive(Clone, Debug, PartialEq)]
@@ -79,9 +110,10 @@ impl Initial {
 /// How to compute the gradient of log p(s_0 | theta).
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
 pub enum GradientAlgorithm {
-    /// The log-space forward-backward pass of PAPER.md section 3a.
+    /// The adjoint (reverse-mode) pass of [`adjoint`] (PAPER.md section 3a),
+    /// O(H nnz(P)) plus one O(|S| F) contraction, memory O(H |S|).
     #[default]
-    ForwardBackward,
+    Adjoint,
     /// The paper's dynamic program (section 3), plain f64: a reference.
     Dp,
 }
@@ -104,6 +136,9 @@ pub struct InferenceProblem<'a> {
     horizon: usize,
     temperature: f64,
     prior: Prior,
+    layers: adjoint::Layers,
+    /// The MDP restricted to what Alice can reach, when that is much smaller.
+    restriction: Option<reachable::Restriction>,
 }
 
 impl<'a> InferenceProblem<'a> {
@@ -123,7 +158,7 @@ impl<'a> InferenceProblem<'a> {
         prior: Prior,
     ) -> Result<Self> {
         mdp.check_state("observed state", observed_state)?;
-        check_policy_size(mdp, horizon)?;
+        check_value_size(mdp, horizon)?;
         finite("temperature", temperature)?;
         if temperature <= 0.0 || !(1.0 / temperature).is_finite() {
             return Err(RlspError::OutOfRange {
@@ -133,10 +168,15 @@ impl<'a> InferenceProblem<'a> {
             });
         }
         prior.check(mdp.n_features())?;
+        let log_initial = initial.log_probabilities(mdp.n_states())?;
+        let layers = adjoint::Layers::new(mdp, &log_initial, horizon);
+        let restriction = reachable::restrict(mdp, &layers, &log_initial, horizon, observed_state)?;
         Ok(Self {
             mdp,
             observed_state,
-            log_initial: initial.log_probabilities(mdp.n_states())?,
+            layers,
+            restriction,
+            log_initial,
             horizon,
             temperature,
             prior,
@@ -158,64 +198,57 @@ impl<'a> InferenceProblem<'a> {
         self.horizon
     }
 
-    /// log p(s_0 | theta), in log space throughout (never underflows).
+    /// log p(s_0 | theta), in log space throughout (never underflows), by
+    /// one backward pass (soft value iteration fused with the backward
+    /// message; memory O(|S|)).
     ///
     /// # Errors
-    /// A theta of the wrong length or with non-finite entries, and
-    /// [`RlspError::Unreachable`] if p(s_0 | theta) = 0.
+    /// A theta of the wrong length or with non-finite entries, a value
+    /// function that overflows, and [`RlspError::Unreachable`] if
+    /// p(s_0 | theta) = 0.
     pub fn log_likelihood(&self, theta: &[f64]) -> Result<f64> {
-        let policy = self.policy(theta)?;
-        let alpha = likelihood::log_forward(
-            self.mdp,
-            policy.log_probs(),
-            self.horizon,
-            &self.log_initial,
-        );
-        self.reachable(alpha[self.horizon * self.mdp.n_states() + self.observed_state])
+        let reward = self.active_mdp().reward(theta)?;
+        let Some(setup) = self.setup(&reward) else {
+            return self.reachable(f64::NEG_INFINITY);
+        };
+        let log_p = adjoint::log_likelihood(&setup).map_err(overflow)?;
+        self.reachable(log_p)
     }
 
     /// log p(s_0 | theta) and its exact gradient (no prior term).
     ///
     /// # Errors
-    /// As [`InferenceProblem::log_likelihood`].
+    /// As [`InferenceProblem::log_likelihood`]; with
+    /// [`GradientAlgorithm::Dp`] also [`RlspError::Underflow`] where plain
+    /// f64 runs out of range and [`RlspError::OutOfRange`] if its H x |S| x
+    /// |A| policy does not fit in memory.
     pub fn log_likelihood_gradient(
         &self,
         theta: &[f64],
         algorithm: GradientAlgorithm,
     ) -> Result<LikelihoodGradient> {
-        let policy = self.policy(theta)?;
-        let log_pi = policy.log_probs();
-        let n = self.mdp.n_states();
         match algorithm {
-            GradientAlgorithm::ForwardBackward => {
-                let alpha =
-                    likelihood::log_forward(self.mdp, log_pi, self.horizon, &self.log_initial);
-                let log_likelihood =
-                    self.reachable(alpha[self.horizon * n + self.observed_state])?;
-                let gradient = if self.horizon == 0 {
-                    vec![0.0; self.mdp.n_features()]
-                } else {
-                    let backward = likelihood::log_backward(
-                        self.mdp,
-                        log_pi,
-                        self.horizon,
-                        self.observed_state,
-                    );
-                    likelihood::gradient_forward_backward(
-                        self.mdp,
-                        &policy,
-                        &alpha,
-                        &backward,
-                        self.observed_state,
-                        self.temperature,
-                    )
+            GradientAlgorithm::Adjoint => {
+                let reward = self.active_mdp().reward(theta)?;
+                let Some(setup) = self.setup(&reward) else {
+                    return Err(self.reachable(f64::NEG_INFINITY).unwrap_err());
                 };
+                let (log_p, weights) = adjoint::log_likelihood_adjoint(&setup).map_err(overflow)?;
+                let log_likelihood = self.reachable(log_p)?;
                 Ok(LikelihoodGradient {
                     log_likelihood,
-                    gradient,
+                    gradient: adjoint::contract(setup.mdp, &weights, self.temperature),
                 })
             }
             GradientAlgorithm::Dp => {
+                let reward = self.mdp.reward(theta)?;
+                check_policy_size(self.mdp, self.horizon)?;
+                let policy = value_iteration(
+                    self.mdp,
+                    Reward::Stationary(&reward),
+                    self.horizon,
+                    self.temperature,
+                )?;
                 let initial: Vec<f64> = self.log_initial.iter().map(|x| x.exp()).collect();
                 let (p, gradient) = likelihood::gradient_dp(
                     self.mdp,
@@ -266,7 +299,7 @@ impl<'a> InferenceProblem<'a> {
     /// # Errors
     /// As [`InferenceProblem::log_likelihood`].
     pub fn log_posterior_gradient(&self, theta: &[f64]) -> Result<LikelihoodGradient> {
-        let mut lg = self.log_likelihood_gradient(theta, GradientAlgorithm::ForwardBackward)?;
+        let mut lg = self.log_likelihood_gradient(theta, GradientAlgorithm::Adjoint)?;
         lg.log_likelihood += self.prior.log_density(theta);
         for (g, p) in lg.gradient.iter_mut().zip(self.prior.gradient(theta)) {
             *g += p;
@@ -274,16 +307,41 @@ impl<'a> InferenceProblem<'a> {
         Ok(lg)
     }
 
-    /// Alice's soft-optimal policy for theta.
-    fn policy(&self, theta: &[f64]) -> Result<crate::planning::Policy> {
-        let reward = self.mdp.reward(theta)?;
-        let policy = value_iteration(
-            self.mdp,
-            Reward::Stationary(&reward),
-            self.horizon,
-            self.temperature,
-        )?;
-        Ok(policy)
+    /// Number of states the adjoint pass works on: those Alice can reach
+    /// within the horizon when that restriction pays, else all.
+    pub fn n_active_states(&self) -> usize {
+        self.active_mdp().n_states()
+    }
+
+    /// The MDP the adjoint pass runs on: the states Alice can reach within
+    /// the horizon ([`reachable`]) when that restriction pays, else the full
+    /// MDP.
+    pub fn active_mdp(&self) -> &TabularMdp {
+        self.restriction.as_ref().map_or(self.mdp, |r| &r.mdp)
+    }
+
+    /// The adjoint pass's inputs, or `None` if s_0 is not even reachable.
+    fn setup<'b>(&'b self, reward: &'b [f64]) -> Option<adjoint::Setup<'b>> {
+        Some(match &self.restriction {
+            None => adjoint::Setup {
+                mdp: self.mdp,
+                reward,
+                log_initial: &self.log_initial,
+                layers: &self.layers,
+                horizon: self.horizon,
+                temperature: self.temperature,
+                observed: self.observed_state,
+            },
+            Some(r) => adjoint::Setup {
+                mdp: &r.mdp,
+                reward,
+                log_initial: &r.log_initial,
+                layers: &r.layers,
+                horizon: self.horizon,
+                temperature: self.temperature,
+                observed: r.observed?,
+            },
+        })
     }
 
     fn reachable(&self, log_p: f64) -> Result<f64> {
