@@ -5,6 +5,7 @@ mod bench;
 mod commands;
 mod parse;
 mod problem_file;
+mod reproduce;
 
 #[global_allocator]
 static ALLOCATOR: alloc::Counting = alloc::Counting;
@@ -287,6 +288,24 @@ enum Command {
         #[arg(long)]
         json: bool,
     },
+    /// Run one of the paper's experiments (or all) and write its CSV, figures
+    /// and report under DIR/<experiment>/.
+    Reproduce {
+        /// table1, figure2, uniform-prior, horizon, sampling, combination or all.
+        experiment: String,
+        /// Output directory.
+        #[arg(long, default_value = "results", value_name = "DIR")]
+        out: std::path::PathBuf,
+        /// No progress bar and no summary lines.
+        #[arg(long)]
+        quiet: bool,
+        /// Worker threads [default: one per core].
+        #[arg(long, value_name = "N")]
+        threads: Option<String>,
+        /// Test-only: every cell, but one gradient step each (not results).
+        #[arg(long, hide = true)]
+        smoke: bool,
+    },
     /// Time one gradient (adjoint and the paper's DP) on the paper's problems
     /// and the scalable families; peak heap and memory bandwidth.
     Bench {
@@ -364,6 +383,31 @@ fn main() -> ExitCode {
         ),
         Command::Check { path, json } => commands::check(&path, json),
         Command::Table1 { json } => commands::table1(json),
+        Command::Reproduce {
+            experiment,
+            out,
+            quiet,
+            threads,
+            smoke,
+        } => threads
+            .as_deref()
+            .map(|t| parse::count("--threads", t, 1024))
+            .transpose()
+            .and_then(|threads| {
+                reproduce::run(
+                    &experiment,
+                    &reproduce::Options {
+                        out,
+                        quiet,
+                        threads,
+                        scale: if smoke {
+                            rlsp::experiments::Scale::Smoke
+                        } else {
+                            rlsp::experiments::Scale::Published
+                        },
+                    },
+                )
+            }),
         Command::Bench { quick, no_dp, json } => bench::bench(quick, !no_dp, json),
     };
     match result {

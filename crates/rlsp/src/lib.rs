@@ -18,6 +18,7 @@
 //! | 6 evaluation protocol, soft evaluation | [`evaluation::evaluate`], [`evaluation::EvaluationParams`] |
 //! | 7 environments | [`envs`] |
 //! | 8 the six problems | [`Problem::by_name`] |
+//! | 9 the experiments (cells, records, claims) | [`experiments`] |
 //! | scalable families (not in the paper) | [`families`] |
 //!
 //! ```
@@ -34,6 +35,7 @@
 pub mod envs;
 mod error;
 pub mod evaluation;
+pub mod experiments;
 pub mod families;
 pub mod inference;
 pub mod mdp;
