@@ -223,6 +223,36 @@ fn backup(
     (value, best + mass.ln())
 }
 
+/// The large buffers of one gradient, kept between calls: allocating them
+/// afresh costs a page fault per 4 KiB on every call (at H_A = 99 on the
+/// paper's problems that was a third of the run time).
+#[derive(Default)]
+pub struct Workspace {
+    values: Vec<f64>,
+    policy: Vec<f64>,
+    flows: Vec<f64>,
+}
+
+impl Workspace {
+    fn give_back(&mut self, back: Backward, flows: Vec<f64>) {
+        self.values = back.values;
+        self.policy = back.policy;
+        if !flows.is_empty() {
+            self.flows = flows;
+        }
+    }
+}
+
+/// A buffer of at least `len` numbers, taken from `pool` (contents
+/// unspecified).
+fn reuse(pool: &mut Vec<f64>, len: usize) -> Vec<f64> {
+    let mut v = std::mem::take(pool);
+    if v.len() < len {
+        v.resize(len, 0.0);
+    }
+    v
+}
+
 /// What pass 1 leaves for pass 2.
 struct Backward {
     /// `[H+1, n, 2]`: V_t, ln beta_t (only two steps when not kept).
@@ -250,20 +280,29 @@ enum Keep {
 ///
 /// Returns `Err(value)` with the first non-finite value of V if value
 /// iteration overflowed.
-fn backward_pass(setup: &Setup<'_>, keep: Keep) -> std::result::Result<Backward, f64> {
+fn backward_pass(
+    setup: &Setup<'_>,
+    keep: Keep,
+    workspace: &mut Workspace,
+) -> std::result::Result<Backward, f64> {
     let (mdp, h, tau) = (setup.mdp, setup.horizon, setup.temperature);
     let n = mdp.n_states();
     let width = ROW * mdp.n_actions();
     let all = keep != Keep::Nothing;
     let kept = if all { h + 1 } else { 2 };
     let slot = |t: usize| if all { t } else { t % 2 };
-    let mut values = vec![0.0; kept * n * 2];
+    // Every entry read below is written first, so reused buffers need no
+    // clearing.
+    let mut values = reuse(&mut workspace.values, kept * n * 2);
     let mut shifts = vec![0.0; kept];
-    let mut policy = if keep == Keep::Policy {
-        vec![0.0; h * n * width]
-    } else {
-        Vec::new()
-    };
+    let mut policy = reuse(
+        &mut workspace.policy,
+        if keep == Keep::Policy {
+            h * n * width
+        } else {
+            0
+        },
+    );
     {
         let last = &mut values[slot(h) * 2 * n..(slot(h) + 1) * 2 * n];
         for s in 0..n {
@@ -355,8 +394,14 @@ fn layer_min(values: &[f64], layers: &Layers, t: usize) -> f64 {
 ///
 /// Returns `Err(value)` with a non-finite value of V if value iteration
 /// overflowed; -inf means s_0 is unreachable.
-pub fn log_likelihood(setup: &Setup<'_>) -> std::result::Result<f64, f64> {
-    Ok(backward_pass(setup, Keep::Nothing)?.log_likelihood)
+pub fn log_likelihood(
+    setup: &Setup<'_>,
+    workspace: &mut Workspace,
+) -> std::result::Result<f64, f64> {
+    let back = backward_pass(setup, Keep::Nothing, workspace)?;
+    let log_p = back.log_likelihood;
+    workspace.give_back(back, Vec::new());
+    Ok(log_p)
 }
 
 /// ln p(s_0 | theta) and sum_{k=1..H} nu_k(s), the value adjoint summed over
@@ -365,16 +410,24 @@ pub fn log_likelihood(setup: &Setup<'_>) -> std::result::Result<f64, f64> {
 ///
 /// Returns `Err(value)` with a non-finite value of V if value iteration
 /// overflowed; a log-likelihood of -inf means s_0 is unreachable.
-pub fn log_likelihood_adjoint(setup: &Setup<'_>) -> std::result::Result<(f64, Vec<f64>), f64> {
+pub fn log_likelihood_adjoint(
+    setup: &Setup<'_>,
+    workspace: &mut Workspace,
+) -> std::result::Result<(f64, Vec<f64>), f64> {
     let (mdp, h, tau) = (setup.mdp, setup.horizon, setup.temperature);
     let n = mdp.n_states();
     let na = mdp.n_actions();
     let width = ROW * na;
     let stored = ROW * h * n * na <= STORED_POLICY_ENTRIES;
-    let back = backward_pass(setup, if stored { Keep::Policy } else { Keep::Values })?;
+    let back = backward_pass(
+        setup,
+        if stored { Keep::Policy } else { Keep::Values },
+        workspace,
+    )?;
     let log_p = back.log_likelihood;
     let mut total = vec![0.0; n];
     if log_p == f64::NEG_INFINITY {
+        workspace.give_back(back, Vec::new());
         return Ok((log_p, total));
     }
     let deterministic = mdp.is_deterministic();
@@ -391,7 +444,7 @@ pub fn log_likelihood_adjoint(setup: &Setup<'_>) -> std::result::Result<(f64, Ve
     // not apply).
     let flow_width = if deterministic { 2 * na } else { 4 * na };
     let divide = Divisor::new(na as u32);
-    let mut flows = vec![0.0; n * flow_width];
+    let mut flows = reuse(&mut workspace.flows, n * flow_width);
     for t in 0..h {
         let stored_step = stored.then(|| &back.policy[t * n * width..(t + 1) * n * width]);
         let next_values = &back.values[(t + 1) * 2 * n..(t + 2) * 2 * n];
@@ -504,6 +557,7 @@ pub fn log_likelihood_adjoint(setup: &Setup<'_>) -> std::result::Result<(f64, Ve
         "{}",
         post[setup.observed]
     );
+    workspace.give_back(back, flows);
     Ok((log_p, total))
 }
 

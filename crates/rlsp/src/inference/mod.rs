@@ -141,6 +141,34 @@ pub struct InferenceProblem<'a> {
     layers: adjoint::Layers,
     /// The MDP restricted to what Alice can reach, when that is much smaller.
     restriction: Option<reachable::Restriction>,
+    /// Buffers reused from one evaluation to the next.
+    workspace: WorkspaceCell,
+}
+
+/// A [`adjoint::Workspace`] behind a lock; a call that finds it taken (the
+/// same problem evaluated on two threads at once) allocates its own.
+#[derive(Default)]
+struct WorkspaceCell(std::sync::Mutex<adjoint::Workspace>);
+
+impl WorkspaceCell {
+    fn with<T>(&self, f: impl FnOnce(&mut adjoint::Workspace) -> T) -> T {
+        match self.0.try_lock() {
+            Ok(mut ws) => f(&mut ws),
+            Err(_) => f(&mut adjoint::Workspace::default()),
+        }
+    }
+}
+
+impl Clone for WorkspaceCell {
+    fn clone(&self) -> Self {
+        Self::default()
+    }
+}
+
+impl std::fmt::Debug for WorkspaceCell {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str("WorkspaceCell")
+    }
 }
 
 impl<'a> InferenceProblem<'a> {
@@ -178,6 +206,7 @@ impl<'a> InferenceProblem<'a> {
             observed_state,
             layers,
             restriction,
+            workspace: WorkspaceCell::default(),
             log_initial,
             horizon,
             temperature,
@@ -213,7 +242,10 @@ impl<'a> InferenceProblem<'a> {
         let Some(setup) = self.setup(&reward) else {
             return self.reachable(f64::NEG_INFINITY);
         };
-        let log_p = adjoint::log_likelihood(&setup).map_err(overflow)?;
+        let log_p = self
+            .workspace
+            .with(|ws| adjoint::log_likelihood(&setup, ws))
+            .map_err(overflow)?;
         self.reachable(log_p)
     }
 
@@ -235,7 +267,10 @@ impl<'a> InferenceProblem<'a> {
                 let Some(setup) = self.setup(&reward) else {
                     return Err(self.reachable(f64::NEG_INFINITY).unwrap_err());
                 };
-                let (log_p, weights) = adjoint::log_likelihood_adjoint(&setup).map_err(overflow)?;
+                let (log_p, weights) = self
+                    .workspace
+                    .with(|ws| adjoint::log_likelihood_adjoint(&setup, ws))
+                    .map_err(overflow)?;
                 let log_likelihood = self.reachable(log_p)?;
                 Ok(LikelihoodGradient {
                     log_likelihood,
