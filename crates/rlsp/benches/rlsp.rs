@@ -6,6 +6,19 @@ use criterion::{criterion_group, criterion_main, BenchmarkId, Criterion};
 use rlsp::inference::GradientAlgorithm;
 use rlsp::{InferenceProblem, Initial, Prior, Problem, PROBLEM_NAMES};
 
+/// The posterior of `p` from a known or a uniform start, no prior.
+fn posterior<'a>(p: &'a Problem, initial: &Initial) -> InferenceProblem<'a> {
+    InferenceProblem::new(
+        p.mdp(),
+        p.observed_state,
+        initial,
+        p.horizon,
+        1.0,
+        Prior::None,
+    )
+    .unwrap()
+}
+
 fn gradients(c: &mut Criterion) {
     let mut group = c.benchmark_group("gradient");
     for name in PROBLEM_NAMES {
@@ -14,15 +27,7 @@ fn gradients(c: &mut Criterion) {
             ("known", Initial::Known(p.initial_state)),
             ("uniform", Initial::Uniform),
         ] {
-            let ip = InferenceProblem::new(
-                p.mdp(),
-                p.observed_state,
-                &initial,
-                p.horizon,
-                1.0,
-                Prior::None,
-            )
-            .unwrap();
+            let ip = posterior(&p, &initial);
             for (alg_name, alg) in [
                 ("adjoint", GradientAlgorithm::Adjoint),
                 ("dp", GradientAlgorithm::Dp),
@@ -50,15 +55,7 @@ fn families(c: &mut Criterion) {
             ("known", Initial::Known(p.initial_state)),
             ("uniform", Initial::Uniform),
         ] {
-            let ip = InferenceProblem::new(
-                p.mdp(),
-                p.observed_state,
-                &initial,
-                p.horizon,
-                1.0,
-                Prior::None,
-            )
-            .unwrap();
+            let ip = posterior(&p, &initial);
             group.bench_function(format!("{name}/{label}/adjoint"), |b| {
                 b.iter(|| {
                     ip.log_likelihood_gradient(&p.theta_true, GradientAlgorithm::Adjoint)

@@ -17,6 +17,16 @@ fn problem_for<'a>(p: &'a Problem, initial: &Initial, horizon: usize) -> Inferen
     .unwrap()
 }
 
+/// Asserts `gradient` equals central differences of `ip`'s log-likelihood
+/// at `theta` to 1e-5 relative.
+fn assert_matches_finite_differences(ip: &InferenceProblem<'_>, theta: &[f64], gradient: &[f64]) {
+    let fd = finite_difference(theta, 1e-5, |t| ip.log_likelihood(t).unwrap());
+    assert!(
+        relative_error(gradient, &fd, 1e-3) < 1e-5,
+        "{gradient:?} vs {fd:?}"
+    );
+}
+
 /// Checks the adjoint gradient against central differences of its
 /// own log-likelihood and against the DP, at theta = 0 and theta_true.
 fn check(name: &str, uniform: bool) {
@@ -84,12 +94,7 @@ fn gradient_at_a_random_theta_and_another_temperature() {
     let g = ip
         .log_likelihood_gradient(&theta, GradientAlgorithm::Adjoint)
         .unwrap();
-    let fd = finite_difference(&theta, 1e-5, |t| ip.log_likelihood(t).unwrap());
-    assert!(
-        relative_error(&g.gradient, &fd, 1e-3) < 1e-5,
-        "{:?} vs {fd:?}",
-        g.gradient
-    );
+    assert_matches_finite_differences(&ip, &theta, &g.gradient);
 }
 
 #[test]
@@ -144,12 +149,7 @@ fn long_horizons_stay_finite() {
         .log_likelihood_gradient(&theta, GradientAlgorithm::Adjoint)
         .unwrap();
     assert!(g.log_likelihood.is_finite());
-    let fd = finite_difference(&theta, 1e-5, |t| ip.log_likelihood(t).unwrap());
-    assert!(
-        relative_error(&g.gradient, &fd, 1e-3) < 1e-5,
-        "{:?} vs {fd:?}",
-        g.gradient
-    );
+    assert_matches_finite_differences(&ip, &theta, &g.gradient);
 }
 
 #[test]

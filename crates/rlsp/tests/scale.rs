@@ -47,6 +47,27 @@ fn directional_difference(ip: &InferenceProblem<'_>, theta: &[f64], direction: &
     (at(1.0) - at(-1.0)) / (2.0 * eps)
 }
 
+/// The adjoint gradient at `theta`, after checking it and log p against the
+/// paper's DP.
+fn adjoint_matching_dp(ip: &InferenceProblem<'_>, theta: &[f64], what: &str) -> Vec<f64> {
+    let adjoint = ip
+        .log_likelihood_gradient(theta, GradientAlgorithm::Adjoint)
+        .unwrap();
+    let dp = ip
+        .log_likelihood_gradient(theta, GradientAlgorithm::Dp)
+        .unwrap();
+    assert!(
+        relative_error(&adjoint.gradient, &dp.gradient, 1e-3) < 1e-8,
+        "{what}"
+    );
+    assert!(
+        (adjoint.log_likelihood - dp.log_likelihood).abs()
+            < 1e-10 * (1.0 + dp.log_likelihood.abs()),
+        "{what}"
+    );
+    adjoint.gradient
+}
+
 #[test]
 fn family_gradients_match_dp_and_finite_differences() {
     // One-hot room (F = 68), a stochastic orchard, each from both starts.
@@ -55,27 +76,9 @@ fn family_gradients_match_dp_and_finite_differences() {
         for initial in [Initial::Known(p.initial_state), Initial::Uniform] {
             let ip = inference(&p, &initial);
             let th = theta(p.mdp().n_features());
-            let adjoint = ip
-                .log_likelihood_gradient(&th, GradientAlgorithm::Adjoint)
-                .unwrap();
-            let dp = ip
-                .log_likelihood_gradient(&th, GradientAlgorithm::Dp)
-                .unwrap();
-            assert!(
-                relative_error(&adjoint.gradient, &dp.gradient, 1e-3) < 1e-8,
-                "{name} {initial:?}"
-            );
-            assert!(
-                (adjoint.log_likelihood - dp.log_likelihood).abs()
-                    < 1e-10 * (1.0 + dp.log_likelihood.abs())
-            );
+            let gradient = adjoint_matching_dp(&ip, &th, &format!("{name} {initial:?}"));
             let direction: Vec<f64> = (0..th.len()).map(|i| ((i * 7 % 5) as f64) - 2.0).collect();
-            let along: f64 = adjoint
-                .gradient
-                .iter()
-                .zip(&direction)
-                .map(|(g, d)| g * d)
-                .sum();
+            let along: f64 = gradient.iter().zip(&direction).map(|(g, d)| g * d).sum();
             let fd = directional_difference(&ip, &th, &direction);
             assert!(
                 (along - fd).abs() < 1e-6 * (1.0 + fd.abs()),
@@ -91,14 +94,7 @@ fn known_starts_run_on_the_reachable_part() {
     let ip = inference(&p, &Initial::Known(p.initial_state));
     // Within 20 steps of (1, 1) lie at most 231 cells of the 1,600.
     assert!(ip.n_active_states() * 10 < p.mdp().n_states());
-    let th = theta(p.mdp().n_features());
-    let adjoint = ip
-        .log_likelihood_gradient(&th, GradientAlgorithm::Adjoint)
-        .unwrap();
-    let dp = ip
-        .log_likelihood_gradient(&th, GradientAlgorithm::Dp)
-        .unwrap();
-    assert!(relative_error(&adjoint.gradient, &dp.gradient, 1e-3) < 1e-8);
+    adjoint_matching_dp(&ip, &theta(p.mdp().n_features()), "room/grid-40-6");
 }
 
 #[test]

@@ -30,22 +30,22 @@
 //! the memory traffic of the gathers: `rlsp bench` reports the effective
 //! bandwidth next to the machine's.
 //!
-//! Arrays kept (n = |S|, m = |S| |A|, H = horizon), all `f64` unless noted:
+//! Arrays kept (n = |S|, m = |S| |A|, H = horizon), all `f64` unless noted;
+//! the large ones live in a [`Workspace`] reused from call to call:
 //! - `values`: V_{t} and ln beta_t interleaved, `[H+1, n, 2]`, plus the
 //!   per-step shift min V_t;
 //! - the policy table `[t, s, 4 |A|]` holding pi, rho, ln [P beta] and its
 //!   linear-scale value per action: all H steps when 4 H m <=
-//!   [`STORED_POLICY_ENTRIES`] (the paper's
-//!   problems), otherwise a single step, recomputed in pass 2 from the
-//!   stored values (large problems);
-//! - the per-step flows of pass 2, `[n, 2 |A|]` (`[n, 3 |A|]` for stochastic
+//!   [`STORED_POLICY_ENTRIES`] (the paper's problems), otherwise a single
+//!   step, recomputed in pass 2 from the stored values (large problems);
+//! - the per-step flows of pass 2, `[n, 2 |A|]` (`[n, 4 |A|]` for stochastic
 //!   dynamics);
-//! - four vectors of length n: q_t, nu_t, their successors; one for the sum
-//!   of nu;
+//! - six vectors of length n: the step's linear-scale beta, q_t, nu_t, their
+//!   successors, and the sum of nu;
 //! - [`Layers`]: one bit per state and step, `[H+1, ceil(n / 64)]` `u64`.
 //!
 //! With recomputation on deterministic dynamics that is
-//! 2 (H+1) n + 2 m + 5 n numbers: 0.46 GB for a million states with 5
+//! 2 (H+1) n + 2 m + 6 n numbers: 0.47 GB for a million states with 5
 //! actions at H = 20, where storing H policies would take H m numbers per
 //! array (0.8 GB each).
 //!
@@ -104,7 +104,8 @@ struct Next<'a> {
     /// min V_{t+1}, subtracted from every V_{t+1} (leaves pi unchanged and
     /// keeps numbers small at long horizons, as in the published code).
     shift: f64,
-    /// beta_{t+1} in linear scale for stochastic dynamics (empty otherwise).
+    /// beta_{t+1} in linear scale (empty when the MDP's probabilities do
+    /// not allow it).
     scaled: &'a ScaledBeta,
 }
 
@@ -231,6 +232,9 @@ pub struct Workspace {
     values: Vec<f64>,
     policy: Vec<f64>,
     flows: Vec<f64>,
+    scaled: ScaledBeta,
+    /// q_t, nu_t and their successors.
+    vectors: [Vec<f64>; 4],
 }
 
 impl Workspace {
@@ -250,6 +254,13 @@ fn reuse(pool: &mut Vec<f64>, len: usize) -> Vec<f64> {
     if v.len() < len {
         v.resize(len, 0.0);
     }
+    v
+}
+
+/// `v` resized to exactly `len` (contents unspecified).
+fn reuse_exact(mut v: Vec<f64>, len: usize) -> Vec<f64> {
+    v.resize(len, 0.0);
+    v.truncate(len);
     v
 }
 
@@ -316,9 +327,10 @@ fn backward_pass(
         last[2 * setup.observed + 1] = 0.0;
         shifts[slot(h)] = layer_min(last, setup.layers, h);
     }
+    let mut scaled = std::mem::take(&mut workspace.scaled);
     for t in (0..h).rev() {
         let (cur, next_values) = split_rows(&mut values, slot(t), slot(t + 1), 2 * n);
-        let scaled = ScaledBeta::for_step(mdp, next_values);
+        scaled.refill(mdp, next_values);
         let next = Next {
             values: next_values,
             shift: shifts[slot(t + 1)],
@@ -346,6 +358,7 @@ fn backward_pass(
         }
         shifts[slot(t)] = layer_min(cur, setup.layers, t);
     }
+    workspace.scaled = scaled;
     let first = &values[slot(0) * 2 * n..(slot(0) + 1) * 2 * n];
     let log_likelihood = log_sum(
         setup
@@ -431,13 +444,14 @@ pub fn log_likelihood_adjoint(
         return Ok((log_p, total));
     }
     let deterministic = mdp.is_deterministic();
+    let [mut post, mut nu, mut next_post, mut next_nu] =
+        std::mem::take(&mut workspace.vectors).map(|v| reuse_exact(v, n));
     // q_0(s) = alpha_0(s) beta_0(s) / p
-    let mut post: Vec<f64> = (0..n)
-        .map(|s| (setup.log_initial[s] + back.values[2 * s + 1] - log_p).exp())
-        .collect();
-    let mut nu = vec![0.0; n];
-    let mut next_post = vec![0.0; n];
-    let mut next_nu = vec![0.0; n];
+    for (s, q) in post.iter_mut().enumerate() {
+        *q = (setup.log_initial[s] + back.values[2 * s + 1] - log_p).exp();
+    }
+    nu.fill(0.0);
+    let mut scaled = std::mem::take(&mut workspace.scaled);
     // Per state: [weight w_t(s,a), posterior flow z_t(s,a)] and, for
     // stochastic dynamics, [ln [P beta_{t+1}](s,a), z_t(s,a) / [P b](s,a)]
     // (the last in the linear scale of [`ScaledBeta`], NaN where it does
@@ -448,11 +462,12 @@ pub fn log_likelihood_adjoint(
     for t in 0..h {
         let stored_step = stored.then(|| &back.policy[t * n * width..(t + 1) * n * width]);
         let next_values = &back.values[(t + 1) * 2 * n..(t + 2) * 2 * n];
-        let scaled = ScaledBeta::for_step(mdp, next_values);
+        scaled.refill(mdp, next_values);
+        let scaled = &scaled;
         let next = Next {
             values: next_values,
             shift: back.shifts[t + 1],
-            scaled: &scaled,
+            scaled,
         };
         let (post_t, nu_t) = (&post, &nu);
         for_each_row(&mut flows, flow_width, width + na, |s, out, scratch| {
@@ -497,7 +512,6 @@ pub fn log_likelihood_adjoint(
             }
         });
         let flows = &flows;
-        let next_beta = &back.values[(t + 1) * 2 * n..(t + 2) * 2 * n];
         // Where pair sa's flows start: state row, then action column.
         let pair_row = |sa: u32| {
             let s = divide.quotient(sa);
@@ -524,7 +538,7 @@ pub fn log_likelihood_adjoint(
                     }
                 } else {
                     let b = scaled.values.get(s2).copied().unwrap_or(UNSCALED);
-                    let lb = next_beta[2 * s2 + 1];
+                    let lb = next_values[2 * s2 + 1];
                     for (k, &sa) in indices.iter().enumerate() {
                         let at = pair_row(sa);
                         let p = probs[k];
@@ -558,6 +572,8 @@ pub fn log_likelihood_adjoint(
         post[setup.observed]
     );
     workspace.give_back(back, flows);
+    workspace.scaled = scaled;
+    workspace.vectors = [post, nu, next_post, next_nu];
     Ok((log_p, total))
 }
 

@@ -49,12 +49,4 @@ impl Layers {
     pub fn contains(&self, t: usize, s: usize) -> bool {
         self.bits[t * self.words + s / 64] >> (s % 64) & 1 == 1
     }
-
-    /// Number of states that can be occupied at step `t`.
-    pub fn count(&self, t: usize) -> usize {
-        self.bits[t * self.words..(t + 1) * self.words]
-            .iter()
-            .map(|w| w.count_ones() as usize)
-            .sum()
-    }
 }

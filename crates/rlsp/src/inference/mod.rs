@@ -138,11 +138,19 @@ pub struct InferenceProblem<'a> {
     horizon: usize,
     temperature: f64,
     prior: Prior,
-    layers: adjoint::Layers,
-    /// The MDP restricted to what Alice can reach, when that is much smaller.
-    restriction: Option<reachable::Restriction>,
+    /// Where the adjoint pass runs.
+    active: Active,
     /// Buffers reused from one evaluation to the next.
     workspace: WorkspaceCell,
+}
+
+/// The MDP the adjoint pass runs on, with its reachable layers.
+#[derive(Clone, Debug)]
+enum Active {
+    /// The full MDP.
+    Full(adjoint::Layers),
+    /// The part Alice can reach within the horizon.
+    Restricted(Box<reachable::Restriction>),
 }
 
 /// A [`adjoint::Workspace`] behind a lock; a call that finds it taken (the
@@ -200,12 +208,15 @@ impl<'a> InferenceProblem<'a> {
         prior.check(mdp.n_features())?;
         let log_initial = initial.log_probabilities(mdp.n_states())?;
         let layers = adjoint::Layers::new(mdp, &log_initial, horizon);
-        let restriction = reachable::restrict(mdp, &layers, &log_initial, horizon, observed_state)?;
+        let active = match reachable::restrict(mdp, &layers, &log_initial, horizon, observed_state)?
+        {
+            Some(r) => Active::Restricted(Box::new(r)),
+            None => Active::Full(layers),
+        };
         Ok(Self {
             mdp,
             observed_state,
-            layers,
-            restriction,
+            active,
             workspace: WorkspaceCell::default(),
             log_initial,
             horizon,
@@ -354,22 +365,25 @@ impl<'a> InferenceProblem<'a> {
     /// the horizon ([`reachable`]) when that restriction pays, else the full
     /// MDP.
     pub fn active_mdp(&self) -> &TabularMdp {
-        self.restriction.as_ref().map_or(self.mdp, |r| &r.mdp)
+        match &self.active {
+            Active::Full(_) => self.mdp,
+            Active::Restricted(r) => &r.mdp,
+        }
     }
 
     /// The adjoint pass's inputs, or `None` if s_0 is not even reachable.
     fn setup<'b>(&'b self, reward: &'b [f64]) -> Option<adjoint::Setup<'b>> {
-        Some(match &self.restriction {
-            None => adjoint::Setup {
+        Some(match &self.active {
+            Active::Full(layers) => adjoint::Setup {
                 mdp: self.mdp,
                 reward,
                 log_initial: &self.log_initial,
-                layers: &self.layers,
+                layers,
                 horizon: self.horizon,
                 temperature: self.temperature,
                 observed: self.observed_state,
             },
-            Some(r) => adjoint::Setup {
+            Active::Restricted(r) => adjoint::Setup {
                 mdp: &r.mdp,
                 reward,
                 log_initial: &r.log_initial,

@@ -10,6 +10,7 @@ use crate::mdp::TabularMdp;
 /// more than [`SCALED_RANGE`] below c would lose precision in linear scale;
 /// they are marked [`UNSCALED`] and every row touching one takes the exact
 /// log-sum-exp path instead.
+#[derive(Default)]
 pub(crate) struct ScaledBeta {
     pub(crate) values: Vec<f64>,
     pub(crate) scale: f64,
@@ -26,38 +27,26 @@ pub(crate) const MIN_LINEAR_MASS: f64 = 1e-280;
 pub(crate) const UNSCALED: f64 = -1.0;
 
 impl ScaledBeta {
-    fn empty() -> Self {
-        Self {
-            values: Vec::new(),
-            scale: 0.0,
+    /// Refills from the `[n, 2]` (V, ln beta) rows of one step, reusing the
+    /// buffer; left empty (every row on the log-space path) when some
+    /// transition probability is below [`MIN_SCALED_PROBABILITY`].
+    pub(crate) fn refill(&mut self, mdp: &TabularMdp, values: &[f64]) {
+        self.values.clear();
+        if mdp.min_probability() < MIN_SCALED_PROBABILITY {
+            return;
         }
-    }
-
-    /// From the `[n, 2]` (V, ln beta) rows of one step.
-    fn new(values: &[f64]) -> Self {
         let log_beta = || values.iter().skip(1).step_by(2);
         let scale = log_beta().copied().fold(f64::NEG_INFINITY, f64::max);
-        let values = log_beta()
-            .map(|&lb| {
-                if lb == f64::NEG_INFINITY {
-                    0.0
-                } else if lb < scale - SCALED_RANGE {
-                    UNSCALED
-                } else {
-                    (lb - scale).exp()
-                }
-            })
-            .collect();
-        Self { values, scale }
-    }
-
-    /// For MDPs whose probabilities all allow linear scale.
-    pub(crate) fn for_step(mdp: &TabularMdp, values: &[f64]) -> Self {
-        if mdp.min_probability() < MIN_SCALED_PROBABILITY {
-            Self::empty()
-        } else {
-            Self::new(values)
-        }
+        self.scale = scale;
+        self.values.extend(log_beta().map(|&lb| {
+            if lb == f64::NEG_INFINITY {
+                0.0
+            } else if lb < scale - SCALED_RANGE {
+                UNSCALED
+            } else {
+                (lb - scale).exp()
+            }
+        }));
     }
 }
 
