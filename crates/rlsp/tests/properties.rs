@@ -38,6 +38,41 @@ fn as_sparse(mdp: &TabularMdp) -> TabularMdp {
 }
 
 proptest! {
+    #![proptest_config(ProptestConfig::with_cases(32))]
+
+    /// A start spread over a window that contains s_0: only the starts that
+    /// can end at s_0 in H steps may keep their mass in the restriction, or
+    /// s_0's self-loop there (its successors leave the active states) would
+    /// add paths that sit on s_0.
+    #[test]
+    fn spread_start_restriction_matches_full_dp(
+        seed in 0u64..1000, n in 60usize..200, na in 1usize..4, k in 1usize..4, h in 1usize..6,
+    ) {
+        let mdp = rlsp::testing::random_mdp_within(seed, n, na, 3, k, 2);
+        let start = n / 2;
+        let mut observed = start;
+        for _ in 0..h {
+            observed = mdp.successors(observed, 0).indices()[0] as usize;
+        }
+        let window = observed.saturating_sub(4)..(observed + 5).min(n);
+        let mut initial = vec![0.0; n];
+        for s in window.clone().chain(start..start + 1) {
+            initial[s] = 1.0;
+        }
+        let total: f64 = initial.iter().sum();
+        initial.iter_mut().for_each(|p| *p /= total);
+        let ip = InferenceProblem::new(&mdp, observed, &Initial::Distribution(initial), h, 1.0, Prior::None).unwrap();
+        prop_assert!(ip.n_active_states() < n, "{} of {} states active", ip.n_active_states(), n);
+        let theta = theta_for(seed, 3);
+        let adjoint = ip.log_likelihood_gradient(&theta, GradientAlgorithm::Adjoint).unwrap();
+        let dp = ip.log_likelihood_gradient(&theta, GradientAlgorithm::Dp).unwrap();
+        prop_assert!((adjoint.log_likelihood - dp.log_likelihood).abs() < 1e-10 * (1.0 + dp.log_likelihood.abs()),
+            "{} vs dp {}", adjoint.log_likelihood, dp.log_likelihood);
+        prop_assert!(relative_error(&adjoint.gradient, &dp.gradient, 1e-3) < 1e-8, "{:?} vs dp {:?}", adjoint.gradient, dp.gradient);
+    }
+}
+
+proptest! {
     #![proptest_config(ProptestConfig::with_cases(48))]
 
     #[test]

@@ -49,9 +49,9 @@
 //! actions at H = 20, where storing H policies would take H m numbers per
 //! array (0.8 GB each).
 //!
-//! Only states reachable from the start's support in exactly t steps (the
-//! [`Layers`]) matter at step t; the others are skipped, which is exact and
-//! makes a known start cheap. Per-state work is split into fixed blocks of
+//! Only the states of [`Layers`] at step t (reachable in exactly t steps
+//! from a start that can end at s_0) matter at step t; the others are
+//! skipped, which is exact and makes a known start cheap. Per-state work is split into fixed blocks of
 //! states run by rayon; each state's result depends only on the previous
 //! step, so any thread count gives bit-identical results.
 

@@ -1,52 +1,117 @@
-//! The states Alice can occupy at each step.
+//! The states that matter at each step.
 
 use crate::mdp::TabularMdp;
 
-/// For each step t = 0..=H, the states reachable from the support of the
-/// start distribution in exactly t steps (a bit set per step).
+/// For each step t = 0..=H, the states whose quantities the likelihood and
+/// its gradient read at step t, and among them those that still reach s_0
+/// (bit sets per step).
+///
+/// With R_t the states that reach s_0 in exactly H - t steps (for some
+/// actions and outcomes), only starts in B_0 = supp p(s_{-T}) and R_0 carry
+/// probability to s_0, so at step t only A_t, the states reachable from B_0
+/// in exactly t steps, are read: the posterior q_t lives on
+/// B_t = A_t and R_t, the value adjoint nu_t moves forward from there, and
+/// pi_t at a state of A_t reads V_{t+1} on its successors, which lie in
+/// A_{t+1}. Skipping everything else is exact.
+///
+/// With a uniform start A_t is much smaller than the MDP: on
+/// `apples/default` at H = 99 the A_t hold 66% of the states on average and
+/// the B_t 25%; with a known start A_t is the part of the start's forward
+/// cone that can still end at s_0.
 #[derive(Clone, Debug)]
 pub struct Layers {
     words: usize,
-    bits: Vec<u64>,
+    /// A_t.
+    active: Vec<u64>,
+    /// R_t.
+    reaching: Vec<u64>,
+}
+
+/// Whether bit `s` of a bit set is on.
+#[inline]
+fn bit(set: &[u64], s: usize) -> bool {
+    set[s / 64] >> (s % 64) & 1 == 1
+}
+
+#[inline]
+fn set_bit(set: &mut [u64], s: usize) {
+    set[s / 64] |= 1 << (s % 64);
 }
 
 impl Layers {
-    /// Computes the layers from ln p(s_{-T}) (support: finite entries).
-    pub fn new(mdp: &TabularMdp, log_initial: &[f64], horizon: usize) -> Self {
+    /// Computes the layers from ln p(s_{-T}) (support: finite entries), the
+    /// horizon and s_0 (`None`: unreachable, every layer empty).
+    pub fn new(
+        mdp: &TabularMdp,
+        log_initial: &[f64],
+        horizon: usize,
+        observed: Option<usize>,
+    ) -> Self {
         let n = mdp.n_states();
         let words = n.div_ceil(64);
-        let mut bits = vec![0u64; (horizon + 1) * words];
-        for (s, &x) in log_initial.iter().enumerate() {
-            if x > f64::NEG_INFINITY {
-                bits[s / 64] |= 1 << (s % 64);
+        let (h, na) = (horizon, mdp.n_actions());
+        let successors = |s: usize| (0..na).flat_map(move |a| mdp.successors(s, a).indices());
+        // R_t, backward from s_0. Each is a function of the next alone, so
+        // once one repeats the rest are copies.
+        let mut reaching = vec![0u64; (h + 1) * words];
+        if let Some(s0) = observed {
+            set_bit(&mut reaching[h * words..], s0);
+        }
+        for t in (0..h).rev() {
+            let (head, tail) = reaching.split_at_mut((t + 1) * words);
+            let (cur, next) = (&mut head[t * words..], &tail[..words]);
+            if t + 2 <= h && next == &tail[words..2 * words] {
+                cur.copy_from_slice(next);
+                continue;
+            }
+            for s in 0..n {
+                if successors(s).any(|s2| bit(next, *s2 as usize)) {
+                    set_bit(cur, s);
+                }
             }
         }
-        for t in 0..horizon {
-            let (head, tail) = bits.split_at_mut((t + 1) * words);
+        // A_t, forward from B_0.
+        let mut active = vec![0u64; (h + 1) * words];
+        for (s, &x) in log_initial.iter().enumerate() {
+            if x > f64::NEG_INFINITY && bit(&reaching, s) {
+                set_bit(&mut active, s);
+            }
+        }
+        for t in 0..h {
+            let (head, tail) = active.split_at_mut((t + 1) * words);
             let (cur, next) = (&head[t * words..], &mut tail[..words]);
-            // Layer t + 1 is a function of layer t alone, so once a layer
-            // repeats (a uniform start: every state, then the MDP's image
-            // each step) the rest are copies.
             if t > 0 && cur == &head[(t - 1) * words..t * words] {
                 next.copy_from_slice(cur);
                 continue;
             }
-            for s in 0..n {
-                if cur[s / 64] >> (s % 64) & 1 == 1 {
-                    for a in 0..mdp.n_actions() {
-                        for &s2 in mdp.successors(s, a).indices() {
-                            next[s2 as usize / 64] |= 1 << (s2 % 64);
-                        }
-                    }
+            for s in (0..n).filter(|&s| bit(cur, s)) {
+                for &s2 in successors(s) {
+                    set_bit(next, s2 as usize);
                 }
             }
         }
-        Self { words, bits }
+        Self {
+            words,
+            active,
+            reaching,
+        }
     }
 
-    /// Whether state `s` can be occupied at step `t`.
+    /// Whether state `s` is read at step `t` (A_t).
     #[inline]
     pub fn contains(&self, t: usize, s: usize) -> bool {
-        self.bits[t * self.words + s / 64] >> (s % 64) & 1 == 1
+        bit(&self.active[t * self.words..], s)
+    }
+
+    /// Whether state `s` can be occupied at step `t` and still reach s_0
+    /// (B_t: beta_t(s) > 0 for some theta).
+    #[inline]
+    pub fn reaches(&self, t: usize, s: usize) -> bool {
+        self.contains(t, s) && bit(&self.reaching[t * self.words..], s)
+    }
+
+    /// Whether no state is read at any step (s_0 unreachable).
+    pub fn is_empty(&self) -> bool {
+        self.active.iter().all(|&w| w == 0)
     }
 }

@@ -207,7 +207,7 @@ impl<'a> InferenceProblem<'a> {
         }
         prior.check(mdp.n_features())?;
         let log_initial = initial.log_probabilities(mdp.n_states())?;
-        let layers = adjoint::Layers::new(mdp, &log_initial, horizon);
+        let layers = adjoint::Layers::new(mdp, &log_initial, horizon, Some(observed_state));
         let active = match reachable::restrict(mdp, &layers, &log_initial, horizon, observed_state)?
         {
             Some(r) => Active::Restricted(Box::new(r)),

@@ -1,8 +1,8 @@
 //! The part of an MDP Alice can reach in H steps, as an MDP of its own.
 //!
-//! Every quantity of the likelihood at step t lives on the states reachable
-//! from the start's support in exactly t steps ([`Layers`]), so restricting
-//! the MDP to their union R is exact. A state of R whose successors leave R
+//! Every quantity of the likelihood at step t lives on the states of
+//! [`Layers`] at t (reachable in exactly t steps from a start that can end
+//! at s_0), so restricting the MDP to their union R is exact. A state of R whose successors leave R
 //! can only be reached at the last step, where its transitions are never
 //! used; it gets a self-loop so that the restriction is a valid MDP. With a
 //! known start on a large MDP R is tiny (a few thousand states of the
@@ -51,7 +51,7 @@ pub fn restrict(
         .filter(|&s| (0..=horizon).any(|t| layers.contains(t, s)))
         .map(|s| s as u32)
         .collect();
-    if states.len() as f64 > RESTRICT_BELOW * n as f64 {
+    if states.is_empty() || states.len() as f64 > RESTRICT_BELOW * n as f64 {
         return Ok(None);
     }
     let mut index = vec![u32::MAX; n];
@@ -105,12 +105,24 @@ pub fn restrict(
         features,
         mdp.feature_names().to_vec(),
     )?;
-    let log_initial: Vec<f64> = states.iter().map(|&s| log_initial[s as usize]).collect();
-    let layers = Layers::new(&sub, &log_initial, horizon);
+    // Only starts in B_0 reach s_0; dropping the others from the support
+    // keeps every path of the restriction one of the full MDP (a self-loop
+    // state, s_0 included, is then first entered at step H).
+    let log_initial: Vec<f64> = states
+        .iter()
+        .map(|&s| {
+            if layers.reaches(0, s as usize) {
+                log_initial[s as usize]
+            } else {
+                f64::NEG_INFINITY
+            }
+        })
+        .collect();
     let observed = match index[observed] {
         u32::MAX => None,
         i => Some(i as usize),
     };
+    let layers = Layers::new(&sub, &log_initial, horizon, observed);
     Ok(Some(Restriction {
         mdp: sub,
         states,
