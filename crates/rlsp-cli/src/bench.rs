@@ -69,32 +69,34 @@ fn time<T>(budget: f64, mut f: impl FnMut() -> Result<T>) -> Result<(f64, T)> {
 
 /// Bytes one adjoint gradient must move at the least, by the layout of
 /// [`rlsp::inference::adjoint`]: every table entry read or written once per
-/// use, a gathered value counted as 8 bytes. Pass 1 reads each transition's
-/// index, probabilities and the successor's (V, ln beta) and writes
-/// (V, ln beta); pass 2 reads the same again when it recomputes the
-/// policy (or the stored policy rows), writes the per-pair flows, then
-/// gathers them over the predecessors and updates five vectors.
+/// use, a gathered value counted as 8 bytes. Each pass computes, per step,
+/// the outcome table (reading the next step's (V, ln beta) and, for
+/// stochastic dynamics, nature's rows), then every pair's gather of it;
+/// pass 1 writes (V, ln beta), pass 2 writes the per-pair flows, gathers
+/// them per outcome (and through nature's rows for stochastic dynamics) and
+/// updates five vectors.
 fn bytes_touched(mdp: &TabularMdp, horizon: usize) -> f64 {
     let n = mdp.n_states() as f64;
     let m = (mdp.n_states() * mdp.n_actions()) as f64;
-    let nnz = mdp.n_transitions() as f64;
-    // Index, then (V, ln beta) and the linear-scale beta of the successor;
-    // stochastic rows also read the probability.
-    let (per_transition, flow_width) = if mdp.is_deterministic() {
-        (4.0 + 24.0, 2.0)
+    let outcomes = adjoint::Outcomes::new(mdp);
+    let k = outcomes.len() as f64;
+    // Stage 1: (V, ln beta) read and b written per state, the table row
+    // written per outcome, plus nature's entries (index, p, V, b).
+    let nature = if mdp.is_deterministic() {
+        0.0
     } else {
-        (4.0 + 24.0 + 8.0, 4.0)
+        28.0 * outcomes.n_nature_entries() as f64
     };
-    let row = (adjoint::ROW * 8) as f64;
-    let stored =
-        adjoint::ROW * horizon * mdp.n_states() * mdp.n_actions() <= adjoint::STORED_POLICY_ENTRIES;
-    let pass1 = nnz * per_transition + 24.0 * n + if stored { row * m } else { 0.0 };
-    let policy = if stored {
-        row * m
+    let stage1 = 24.0 * n + 32.0 * k + nature;
+    // Stage 2: the outcome index and (E, [N b]) per pair, the reward per state.
+    let stage2 = 20.0 * m + 8.0 * n;
+    let pass1 = stage1 + stage2 + 16.0 * n;
+    let gathers = if mdp.is_deterministic() {
+        20.0 * m
     } else {
-        nnz * per_transition
+        20.0 * m + 24.0 * k + 36.0 * outcomes.n_nature_entries() as f64
     };
-    let pass2 = policy + 8.0 * flow_width * m + nnz * (per_transition + 8.0) + 56.0 * n;
+    let pass2 = stage1 + stage2 + 16.0 * m + gathers + 40.0 * n;
     horizon as f64 * (pass1 + pass2)
 }
 

@@ -10,10 +10,11 @@ pub mod adjoint;
 mod ascent;
 mod layers;
 pub mod likelihood;
+mod outcomes;
 mod prior;
 pub mod reachable;
 mod sampling;
-mod scaled;
+mod step;
 
 pub use ascent::{
     GradientAscent, GradientAscentParams, InferenceResult, Init, StepRecord, Termination,
@@ -148,9 +149,16 @@ pub struct InferenceProblem<'a> {
 #[derive(Clone, Debug)]
 enum Active {
     /// The full MDP.
-    Full(adjoint::Layers),
+    Full(Box<Plan>),
     /// The part Alice can reach within the horizon.
     Restricted(Box<reachable::Restriction>),
+}
+
+/// The full MDP's layers and outcomes.
+#[derive(Clone, Debug)]
+struct Plan {
+    layers: adjoint::Layers,
+    outcomes: adjoint::Outcomes,
 }
 
 /// A [`adjoint::Workspace`] behind a lock; a call that finds it taken (the
@@ -211,7 +219,10 @@ impl<'a> InferenceProblem<'a> {
         let active = match reachable::restrict(mdp, &layers, &log_initial, horizon, observed_state)?
         {
             Some(r) => Active::Restricted(Box::new(r)),
-            None => Active::Full(layers),
+            None => Active::Full(Box::new(Plan {
+                outcomes: adjoint::Outcomes::new(mdp),
+                layers,
+            })),
         };
         Ok(Self {
             mdp,
@@ -374,17 +385,19 @@ impl<'a> InferenceProblem<'a> {
     /// The adjoint pass's inputs, or `None` if s_0 is not even reachable.
     fn setup<'b>(&'b self, reward: &'b [f64]) -> Option<adjoint::Setup<'b>> {
         Some(match &self.active {
-            Active::Full(layers) => adjoint::Setup {
+            Active::Full(plan) => adjoint::Setup {
                 mdp: self.mdp,
+                outcomes: &plan.outcomes,
                 reward,
                 log_initial: &self.log_initial,
-                layers,
+                layers: &plan.layers,
                 horizon: self.horizon,
                 temperature: self.temperature,
                 observed: self.observed_state,
             },
             Active::Restricted(r) => adjoint::Setup {
                 mdp: &r.mdp,
+                outcomes: &r.outcomes,
                 reward,
                 log_initial: &r.log_initial,
                 layers: &r.layers,

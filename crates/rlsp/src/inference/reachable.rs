@@ -9,7 +9,7 @@
 //! million of `room/grid-64-8` at H = 20); with a uniform start it is
 //! everything and no copy is made.
 
-use super::adjoint::Layers;
+use super::adjoint::{Layers, Outcomes};
 use crate::error::Result;
 use crate::mdp::{TabularMdp, Transitions};
 
@@ -28,6 +28,8 @@ pub struct Restriction {
     pub log_initial: Vec<f64>,
     /// Reachable layers on the restricted MDP.
     pub layers: Layers,
+    /// The restricted MDP's pairs grouped by successor row.
+    pub outcomes: Outcomes,
     /// s_0 in the restricted numbering, `None` if unreachable.
     pub observed: Option<usize>,
 }
@@ -123,11 +125,13 @@ pub fn restrict(
         i => Some(i as usize),
     };
     let layers = Layers::new(&sub, &log_initial, horizon, observed);
+    let outcomes = Outcomes::new(&sub);
     Ok(Some(Restriction {
         mdp: sub,
         states,
         log_initial,
         layers,
+        outcomes,
         observed,
     }))
 }

@@ -1,0 +1,278 @@
+//! One step of the backward recursion, shared by both adjoint passes.
+//!
+//! Step t reads step t + 1's (V_{t+1}, ln beta_{t+1}) in two stages:
+//! 1. per outcome i of [`Outcomes`] (a successor state, for deterministic
+//!    dynamics): W(i) = E_N[V_{t+1}], its linear-scale soft-max weight
+//!    E(i) = exp((W(i) - c) / tau) with c = max V_{t+1}, and
+//!    [N beta_{t+1}](i), in linear scale b = beta / exp(max ln beta) where
+//!    that is exact enough, else as a logarithm;
+//! 2. per state: pi_t(a|s) = E(m(s,a)) / sum_a' E(m(s,a')),
+//!    V_t(s) = r(s) + c + tau ln sum_a E(m(s,a)), and where s can still
+//!    reach s_0 the posterior policy
+//!    rho_t(a|s) = pi_t(a|s) [P beta_{t+1}](s,a) / beta_t(s) and ln beta_t(s).
+//!
+//! So the only `exp` are one per outcome and one per state, and every pair
+//! costs a gather and a few multiplications. A weight more than e^600 below
+//! the step's maximum would lose precision (or underflow) in linear scale:
+//! it is marked [`UNSCALED`] and every state touching one takes the exact
+//! log-sum-exp path, which also computes ln pi = (Q - V) / tau exactly, so
+//! nothing underflows at any horizon or reward scale.
+
+use super::layers::Layers;
+use super::outcomes::Outcomes;
+use crate::mdp::TabularMdp;
+
+/// How far below the step's maximum a linear-scale number may lie: with
+/// transition probabilities of at least [`MIN_SCALED_PROBABILITY`], every
+/// product stays above 1e-290, far from subnormal numbers.
+const SCALED_RANGE: f64 = 600.0;
+/// Below this transition probability beta stays in log space throughout.
+const MIN_SCALED_PROBABILITY: f64 = 1e-30;
+/// The smallest sum_a pi(a|s) [P b](s,a) the linear path accepts: a term
+/// lost to underflow is then below 1e-27 of the sum.
+const MIN_LINEAR_MASS: f64 = 1e-280;
+/// Marks a number too small for linear scale.
+const UNSCALED: f64 = -1.0;
+
+/// Numbers per outcome in the step table: E, [N b], W, ln [N beta].
+pub(crate) const OUTCOME_ROW: usize = 4;
+
+/// The per-step shifts of the linear scales, kept by pass 1 so that pass 2
+/// recomputes bit-identical numbers.
+#[derive(Clone, Copy, Debug, Default)]
+pub(crate) struct Scales {
+    /// c = max V_{t+1} over the states read at t + 1.
+    pub(crate) value: f64,
+    /// max ln beta_{t+1} over the same states.
+    pub(crate) beta: f64,
+}
+
+/// What one step needs besides the next step's numbers.
+pub(crate) struct StepInput<'a> {
+    pub(crate) mdp: &'a TabularMdp,
+    pub(crate) outcomes: &'a Outcomes,
+    pub(crate) layers: &'a Layers,
+    pub(crate) reward: &'a [f64],
+    pub(crate) temperature: f64,
+}
+
+impl StepInput<'_> {
+    /// The linear-scale shifts for step `t` from step t + 1's `[n, 2]`
+    /// (V, ln beta) rows.
+    pub(crate) fn scales(&self, t: usize, next: &[f64]) -> Scales {
+        let (mut value, mut beta) = (f64::NEG_INFINITY, f64::NEG_INFINITY);
+        for s in 0..self.mdp.n_states() {
+            if self.layers.contains(t + 1, s) {
+                value = value.max(next[2 * s]);
+                beta = beta.max(next[2 * s + 1]);
+            }
+        }
+        Scales {
+            value: if value.is_finite() { value } else { 0.0 },
+            beta: if beta.is_finite() { beta } else { 0.0 },
+        }
+    }
+
+    /// Stage 1 for step `t`: b(s) for the states of step t + 1 into
+    /// `linear` (`[n]`), then the outcome table (`[outcomes, 4]`: E, [N b]
+    /// (NaN where not linear), W, ln [N beta]). Entries no state of step t
+    /// reads are left zero.
+    pub(crate) fn expectations(
+        &self,
+        t: usize,
+        next: &[f64],
+        scales: Scales,
+        linear: &mut [f64],
+        table: &mut [f64],
+    ) {
+        let scaled = self.mdp.min_probability() >= MIN_SCALED_PROBABILITY;
+        let layers = self.layers;
+        crate::parallel::for_each_row(linear, 1, 0, |s, out, _| {
+            let lb = next[2 * s + 1];
+            out[0] = if !layers.contains(t + 1, s) || lb == f64::NEG_INFINITY {
+                0.0
+            } else if scaled && lb >= scales.beta - SCALED_RANGE {
+                (lb - scales.beta).exp()
+            } else {
+                UNSCALED
+            };
+        });
+        let linear = &*linear;
+        let tau = self.temperature;
+        let weight = |w: f64| {
+            let x = (w - scales.value) / tau;
+            if x < -SCALED_RANGE {
+                UNSCALED
+            } else {
+                x.exp()
+            }
+        };
+        match &self.outcomes.nature {
+            None => crate::parallel::for_each_row(table, OUTCOME_ROW, 0, |i, out, _| {
+                if !layers.contains(t + 1, i) {
+                    out.fill(0.0);
+                    return;
+                }
+                let (v, lb, b) = (next[2 * i], next[2 * i + 1], linear[i]);
+                out[0] = weight(v);
+                out[1] = if b == UNSCALED { f64::NAN } else { b };
+                out[2] = v;
+                out[3] = lb;
+            }),
+            Some(nature) => crate::parallel::for_each_row(table, OUTCOME_ROW, 0, |i, out, _| {
+                let (index, probs, log_probs) = nature.forward.row(i);
+                // Outcomes of step t's states lead into step t + 1's
+                // states only; any other row is never read.
+                if !layers.contains(t + 1, index[0] as usize) {
+                    out.fill(0.0);
+                    return;
+                }
+                let (mut v, mut b, mut ok) = (0.0, 0.0, true);
+                for (&s2, &p) in index.iter().zip(probs) {
+                    let s2 = s2 as usize;
+                    v += p * next[2 * s2];
+                    let x = linear[s2];
+                    ok &= x != UNSCALED;
+                    b += p * x;
+                }
+                out[0] = weight(v);
+                out[2] = v;
+                if ok {
+                    out[1] = b;
+                    out[3] = f64::NAN;
+                } else {
+                    out[1] = f64::NAN;
+                    out[3] = log_sum(
+                        index
+                            .iter()
+                            .zip(log_probs)
+                            .map(|(&s2, &lp)| lp + next[2 * s2 as usize + 1]),
+                    );
+                }
+            }),
+        }
+    }
+
+    /// Stage 2 for state `s` at step `t`: writes pi_t(.|s) and rho_t(.|s)
+    /// into the first two thirds of `rows` (`3 |A|` numbers, the last third
+    /// scratch) and returns (V_t(s), ln beta_t(s)).
+    #[inline]
+    pub(crate) fn policy(
+        &self,
+        t: usize,
+        s: usize,
+        scales: Scales,
+        table: &[f64],
+        rows: &mut [f64],
+    ) -> (f64, f64) {
+        let na = self.mdp.n_actions();
+        let (pi, rest) = rows.split_at_mut(na);
+        let (rho, terms) = rest.split_at_mut(na);
+        let tau = self.temperature;
+        let moves = &self.outcomes.moves[s * na..(s + 1) * na];
+        let reward = self.reward[s];
+        let at = |a: usize, k: usize| table[OUTCOME_ROW * moves[a] as usize + k];
+        let mut z = 0.0;
+        let mut linear = true;
+        for (a, p) in pi.iter_mut().enumerate() {
+            let e = at(a, 0);
+            linear &= e != UNSCALED;
+            *p = e;
+            z += e;
+        }
+        let value = if linear {
+            for p in pi.iter_mut() {
+                *p /= z;
+            }
+            reward + scales.value + tau * z.ln()
+        } else {
+            // V_t(s) = tau ln sum_a exp(Q_t(s,a) / tau), from the largest Q
+            let max = (0..na).map(|a| at(a, 2)).fold(f64::NEG_INFINITY, f64::max);
+            let mut total = 0.0;
+            for (a, p) in pi.iter_mut().enumerate() {
+                *p = ((at(a, 2) - max) / tau).exp();
+                total += *p;
+            }
+            for p in pi.iter_mut() {
+                *p /= total;
+            }
+            reward + max + tau * total.ln()
+        };
+        if !self.layers.reaches(t, s) {
+            rho.fill(0.0);
+            return (value, f64::NEG_INFINITY);
+        }
+        // beta_t(s) = sum_a pi_t(a|s) [P beta_{t+1}](s,a); rho_t is the
+        // normalised summand.
+        let mut mass = 0.0;
+        let mut linear = true;
+        for a in 0..na {
+            let b = at(a, 1);
+            linear &= !b.is_nan();
+            rho[a] = pi[a] * b;
+            mass += rho[a];
+        }
+        if linear && mass >= MIN_LINEAR_MASS {
+            for r in rho.iter_mut() {
+                *r /= mass;
+            }
+            return (value, scales.beta + mass.ln());
+        }
+        // Log space, with ln pi = (Q - V) / tau exact even where pi
+        // underflows (an s_0 reachable only through such actions).
+        let mut best = f64::NEG_INFINITY;
+        for (a, term) in terms.iter_mut().enumerate() {
+            let b = at(a, 1);
+            let to_go = if b.is_nan() {
+                at(a, 3)
+            } else if b > 0.0 {
+                scales.beta + b.ln()
+            } else {
+                f64::NEG_INFINITY
+            };
+            *term = (reward + at(a, 2) - value) / tau + to_go;
+            best = best.max(*term);
+        }
+        if best == f64::NEG_INFINITY {
+            rho.fill(0.0);
+            return (value, best);
+        }
+        let mut sum = 0.0;
+        for (r, &term) in rho.iter_mut().zip(terms.iter()) {
+            *r = (term - best).exp();
+            sum += *r;
+        }
+        for r in rho.iter_mut() {
+            *r /= sum;
+        }
+        (value, best + sum.ln())
+    }
+
+    /// ln [N beta_{t+1}](i) of an outcome row of the table, from whichever
+    /// form it holds.
+    #[inline]
+    pub(crate) fn log_expected_beta(row: &[f64], scales: Scales) -> f64 {
+        if row[1].is_nan() {
+            row[3]
+        } else if row[1] > 0.0 {
+            scales.beta + row[1].ln()
+        } else {
+            f64::NEG_INFINITY
+        }
+    }
+
+    /// Whether a b(s) of stage 1 is in linear scale.
+    #[inline]
+    pub(crate) fn is_linear(b: f64) -> bool {
+        b != UNSCALED
+    }
+}
+
+/// ln sum_i exp(x_i), from the largest term.
+pub(crate) fn log_sum(xs: impl Iterator<Item = f64> + Clone) -> f64 {
+    let max = xs.clone().fold(f64::NEG_INFINITY, f64::max);
+    if max == f64::NEG_INFINITY {
+        return max;
+    }
+    max + xs.map(|x| (x - max).exp()).sum::<f64>().ln()
+}
