@@ -44,7 +44,7 @@
 
 pub use super::layers::Layers;
 pub use super::outcomes::Outcomes;
-use super::step::{log_sum, Scales, StepInput, OUTCOME_ROW};
+use super::step::{log_sum, Backup, Scales, StepInput, OUTCOME_ROW};
 use crate::mdp::TabularMdp;
 use crate::parallel::{for_each_row, for_each_state, BLOCK, PARALLEL_MIN};
 use rayon::prelude::*;
@@ -91,8 +91,18 @@ pub struct Workspace {
     linear: Vec<f64>,
     flows: Vec<f64>,
     sums: Vec<f64>,
+    tables: Vec<f64>,
+    norms: Vec<f64>,
     /// q_t, nu_t and their successors.
     vectors: [Vec<f64>; 4],
+}
+
+impl Workspace {
+    fn give_back(&mut self, back: Backward) {
+        self.values = back.values;
+        self.tables = back.tables;
+        self.norms = back.norms;
+    }
 }
 
 /// `v` resized to exactly `len` (contents unspecified).
@@ -103,30 +113,57 @@ fn reuse(v: &mut Vec<f64>, len: usize) -> Vec<f64> {
     v
 }
 
+/// Most numbers the replay tables of pass 1 may hold (H (2 M + 2 n)):
+/// 2^25 f64, 256 MiB. Larger problems recompute each step in pass 2.
+pub const STORED_ENTRIES: usize = 1 << 25;
+
+/// How much of pass 1 to keep.
+#[derive(Clone, Copy, PartialEq, Eq)]
+enum Keep {
+    /// Two steps of values: the likelihood alone.
+    Nothing,
+    /// Every step's values, for pass 2 to recompute each step.
+    Values,
+    /// Also every step's (E, [N b]) columns and per-state normalisers, for
+    /// pass 2 to replay the steps that stayed in linear scale.
+    Replay,
+}
+
 /// What pass 1 leaves for pass 2.
 struct Backward {
     /// `[H+1, n, 2]`: V_t, ln beta_t (only two steps when not kept).
     values: Vec<f64>,
     /// The linear scales of each step t = 0..H-1.
     scales: Vec<Scales>,
+    /// `[H, M, 2]`: E and [N b] per outcome (with [`Keep::Replay`]).
+    tables: Vec<f64>,
+    /// `[H, n, 2]`: 1 / sum E and 1 / sum pi [N b] per state.
+    norms: Vec<f64>,
+    /// Whether step t stayed in linear scale throughout (replayable).
+    linear: Vec<bool>,
     /// ln p(s_0 | theta) = ln sum_s alpha_0(s) beta_0(s).
     log_likelihood: f64,
 }
 
-/// Pass 1: soft value iteration fused with ln beta, backwards in time,
-/// keeping every step's values if `keep`, else two.
+/// Pass 1: soft value iteration fused with ln beta, backwards in time.
 ///
 /// Returns `Err(value)` with the first non-finite value of V if value
 /// iteration overflowed.
 fn backward_pass(
     setup: &Setup<'_>,
-    keep: bool,
+    keep: Keep,
     workspace: &mut Workspace,
 ) -> std::result::Result<Backward, f64> {
     let (mdp, h) = (setup.mdp, setup.horizon);
     let (n, na) = (mdp.n_states(), mdp.n_actions());
-    let kept = if keep { h + 1 } else { 2 };
-    let slot = |t: usize| if keep { t } else { t % 2 };
+    let all = keep != Keep::Nothing;
+    let kept = if all { h + 1 } else { 2 };
+    let slot = |t: usize| if all { t } else { t % 2 };
+    let n_outcomes = setup.outcomes.len();
+    let replay = keep == Keep::Replay;
+    let mut tables = reuse(&mut workspace.tables, if replay { h * n_outcomes * 2 } else { 0 });
+    let mut norms = reuse(&mut workspace.norms, if replay { h * n * 2 } else { 0 });
+    let mut linear_steps = vec![false; h];
     let mut values = reuse(&mut workspace.values, kept * n * 2);
     let mut table = reuse(&mut workspace.table, setup.outcomes.len() * OUTCOME_ROW);
     let mut linear = reuse(&mut workspace.linear, n);
@@ -147,19 +184,47 @@ fn backward_pass(
     for t in (0..h).rev() {
         let (cur, next) = split_rows(&mut values, slot(t), slot(t + 1), 2 * n);
         scales[t] = step.scales(t, next);
-        step.expectations(t, next, scales[t], &mut linear, &mut table);
+        let all_linear = step.expectations(t, next, scales[t], &mut linear, &mut table);
         let table_ref = &table;
-        for_each_row(cur, 2, 3 * na, |s, out, scratch| {
-            (out[0], out[1]) = if setup.layers.contains(t, s) {
+        let layers = setup.layers;
+        let backup = |s: usize, out: &mut [f64], scratch: &mut [f64]| {
+            if layers.contains(t, s) {
                 step.policy(t, s, scales[t], table_ref, scratch)
             } else {
-                (0.0, f64::NEG_INFINITY)
-            };
-        });
+                Backup {
+                    value: 0.0,
+                    log_beta: f64::NEG_INFINITY,
+                    inverse_z: 0.0,
+                    inverse_mass: 0.0,
+                }
+            }
+            .write(out)
+        };
+        if replay {
+            let step_norms = &mut norms[t * n * 2..(t + 1) * n * 2];
+            for_each_state(cur, 2, step_norms, 2, 3 * na, |s, out, norm, scratch| {
+                let b = backup(s, out, scratch);
+                (norm[0], norm[1]) = (b.inverse_z, b.inverse_mass);
+            });
+            let step_table = &mut tables[t * n_outcomes * 2..(t + 1) * n_outcomes * 2];
+            for (dst, src) in step_table
+                .chunks_exact_mut(2)
+                .zip(table.chunks_exact(OUTCOME_ROW))
+            {
+                dst.copy_from_slice(&src[..2]);
+            }
+            linear_steps[t] = all_linear && !step_norms.iter().any(|x| x.is_nan());
+        } else {
+            for_each_row(cur, 2, 3 * na, |s, out, scratch| {
+                backup(s, out, scratch);
+            });
+        }
         if let Some(v) = cur.iter().step_by(2).copied().find(|v| !v.is_finite()) {
             workspace.table = table;
             workspace.linear = linear;
             workspace.values = values;
+            workspace.tables = tables;
+            workspace.norms = norms;
             return Err(v);
         }
     }
@@ -176,6 +241,9 @@ fn backward_pass(
     Ok(Backward {
         values,
         scales,
+        tables,
+        norms,
+        linear: linear_steps,
         log_likelihood,
     })
 }
@@ -200,9 +268,10 @@ pub fn log_likelihood(
     setup: &Setup<'_>,
     workspace: &mut Workspace,
 ) -> std::result::Result<f64, f64> {
-    let back = backward_pass(setup, false, workspace)?;
-    workspace.values = back.values;
-    Ok(back.log_likelihood)
+    let back = backward_pass(setup, Keep::Nothing, workspace)?;
+    let log_p = back.log_likelihood;
+    workspace.give_back(back);
+    Ok(log_p)
 }
 
 /// ln p(s_0 | theta) and sum_{k=1..H} nu_k(s), the value adjoint summed over
@@ -217,11 +286,17 @@ pub fn log_likelihood_adjoint(
 ) -> std::result::Result<(f64, Vec<f64>), f64> {
     let (mdp, h) = (setup.mdp, setup.horizon);
     let (n, na) = (mdp.n_states(), mdp.n_actions());
-    let back = backward_pass(setup, true, workspace)?;
+    let n_outcomes = setup.outcomes.len();
+    let replay = h * (2 * n_outcomes + 2 * n) <= STORED_ENTRIES;
+    let back = backward_pass(
+        setup,
+        if replay { Keep::Replay } else { Keep::Values },
+        workspace,
+    )?;
     let log_p = back.log_likelihood;
     let mut total = vec![0.0; n];
     if log_p == f64::NEG_INFINITY {
-        workspace.values = back.values;
+        workspace.give_back(back);
         return Ok((log_p, total));
     }
     let layers = setup.layers;
@@ -250,16 +325,43 @@ pub fn log_likelihood_adjoint(
     for t in 0..h {
         let scales = back.scales[t];
         let next_values = &back.values[(t + 1) * 2 * n..(t + 2) * 2 * n];
-        step.expectations(t, next_values, scales, &mut linear, &mut table);
+        // A step that stayed in linear scale is replayed from pass 1's
+        // columns (no exp, no ln); any other is recomputed.
+        let replayed = back.linear[t];
+        if replayed {
+            // The posterior chain through nature reads b and [N b].
+            if outcomes.nature.is_some() {
+                step.fill_linear(t, next_values, scales, &mut linear);
+                let step_table = &back.tables[t * n_outcomes * 2..(t + 1) * n_outcomes * 2];
+                for (dst, src) in table
+                    .chunks_exact_mut(OUTCOME_ROW)
+                    .zip(step_table.chunks_exact(2))
+                {
+                    dst[1] = src[1];
+                }
+            }
+        } else {
+            step.expectations(t, next_values, scales, &mut linear, &mut table);
+        }
         let (table, linear) = (&table, &linear);
         let (post_t, nu_t) = (&post, &nu);
+        let step_table = replayed.then(|| &back.tables[t * n_outcomes * 2..(t + 1) * n_outcomes * 2]);
+        let step_norms = &back.norms[..];
         for_each_row(&mut flows, 2 * na, 3 * na, |s, out, scratch| {
             let (q, v) = (post_t[s], nu_t[s]);
             if !layers.contains(t, s) || (q == 0.0 && v == 0.0) {
                 out.fill(0.0);
                 return;
             }
-            step.policy(t, s, scales, table, scratch);
+            match step_table {
+                Some(table2) => {
+                    let at = (t * n + s) * 2;
+                    step.replay(s, table2, (step_norms[at], step_norms[at + 1]), scratch)
+                }
+                None => {
+                    step.policy(t, s, scales, table, scratch);
+                }
+            }
             let (pi, rho) = scratch.split_at(na);
             for a in 0..na {
                 // pi_t(a|s) nu_t(s) + c_t(s,a), c_t = q_t(s) (rho_t - pi_t)
@@ -353,7 +455,7 @@ pub fn log_likelihood_adjoint(
         "{}",
         post[setup.observed]
     );
-    workspace.values = back.values;
+    workspace.give_back(back);
     workspace.table = table;
     workspace.linear = linear;
     workspace.flows = flows;

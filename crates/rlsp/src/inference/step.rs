@@ -47,6 +47,29 @@ pub(crate) struct Scales {
     pub(crate) beta: f64,
 }
 
+/// One state's backup.
+#[derive(Clone, Copy, Debug)]
+pub(crate) struct Backup {
+    /// V_t(s).
+    pub(crate) value: f64,
+    /// ln beta_t(s).
+    pub(crate) log_beta: f64,
+    /// 1 / sum_a E(m(s,a)), NaN if V_t(s) took the log path.
+    pub(crate) inverse_z: f64,
+    /// 1 / sum_a pi [N b], 0 where s cannot reach s_0, NaN if ln beta took
+    /// the log path.
+    pub(crate) inverse_mass: f64,
+}
+
+impl Backup {
+    /// Writes (V, ln beta) into a `[2]` row and returns itself.
+    #[inline]
+    pub(crate) fn write(self, out: &mut [f64]) -> Self {
+        (out[0], out[1]) = (self.value, self.log_beta);
+        self
+    }
+}
+
 /// What one step needs besides the next step's numbers.
 pub(crate) struct StepInput<'a> {
     pub(crate) mdp: &'a TabularMdp,
@@ -73,18 +96,15 @@ impl StepInput<'_> {
         }
     }
 
-    /// Stage 1 for step `t`: b(s) for the states of step t + 1 into
-    /// `linear` (`[n]`), then the outcome table (`[outcomes, 4]`: E, [N b]
-    /// (NaN where not linear), W, ln [N beta]). Entries no state of step t
-    /// reads are left zero.
-    pub(crate) fn expectations(
+    /// Stage 1a for step `t`: b(s) for the states of step t + 1 into
+    /// `linear` (`[n]`); returns whether every one is in linear scale.
+    pub(crate) fn fill_linear(
         &self,
         t: usize,
         next: &[f64],
         scales: Scales,
         linear: &mut [f64],
-        table: &mut [f64],
-    ) {
+    ) -> bool {
         let scaled = self.mdp.min_probability() >= MIN_SCALED_PROBABILITY;
         let layers = self.layers;
         crate::parallel::for_each_row(linear, 1, 0, |s, out, _| {
@@ -97,6 +117,23 @@ impl StepInput<'_> {
                 UNSCALED
             };
         });
+        !linear.contains(&UNSCALED)
+    }
+
+    /// Stage 1 for step `t`: [`StepInput::fill_linear`], then the outcome
+    /// table (`[outcomes, 4]`: E, [N b] (NaN where not linear), W,
+    /// ln [N beta]). Entries no state of step t reads are left zero.
+    /// Returns whether every number is in linear scale.
+    pub(crate) fn expectations(
+        &self,
+        t: usize,
+        next: &[f64],
+        scales: Scales,
+        linear: &mut [f64],
+        table: &mut [f64],
+    ) -> bool {
+        let layers = self.layers;
+        let all_linear = self.fill_linear(t, next, scales, linear);
         let linear = &*linear;
         let tau = self.temperature;
         let weight = |w: f64| {
@@ -151,11 +188,15 @@ impl StepInput<'_> {
                 }
             }),
         }
+        all_linear
+            && table
+                .chunks_exact(OUTCOME_ROW)
+                .all(|row| row[0] != UNSCALED && !row[1].is_nan())
     }
 
     /// Stage 2 for state `s` at step `t`: writes pi_t(.|s) and rho_t(.|s)
     /// into the first two thirds of `rows` (`3 |A|` numbers, the last third
-    /// scratch) and returns (V_t(s), ln beta_t(s)).
+    /// scratch).
     #[inline]
     pub(crate) fn policy(
         &self,
@@ -164,7 +205,7 @@ impl StepInput<'_> {
         scales: Scales,
         table: &[f64],
         rows: &mut [f64],
-    ) -> (f64, f64) {
+    ) -> Backup {
         let na = self.mdp.n_actions();
         let (pi, rest) = rows.split_at_mut(na);
         let (rho, terms) = rest.split_at_mut(na);
@@ -180,9 +221,13 @@ impl StepInput<'_> {
             *p = e;
             z += e;
         }
+        let mut inverse_z = f64::NAN;
         let value = if linear {
+            // One division per state: the divides were half of this
+            // function's time.
+            inverse_z = 1.0 / z;
             for p in pi.iter_mut() {
-                *p /= z;
+                *p *= inverse_z;
             }
             reward + scales.value + tau * z.ln()
         } else {
@@ -200,7 +245,12 @@ impl StepInput<'_> {
         };
         if !self.layers.reaches(t, s) {
             rho.fill(0.0);
-            return (value, f64::NEG_INFINITY);
+            return Backup {
+                value,
+                log_beta: f64::NEG_INFINITY,
+                inverse_z,
+                inverse_mass: 0.0,
+            };
         }
         // beta_t(s) = sum_a pi_t(a|s) [P beta_{t+1}](s,a); rho_t is the
         // normalised summand.
@@ -213,10 +263,16 @@ impl StepInput<'_> {
             mass += rho[a];
         }
         if linear && mass >= MIN_LINEAR_MASS {
+            let inverse_mass = 1.0 / mass;
             for r in rho.iter_mut() {
-                *r /= mass;
+                *r *= inverse_mass;
             }
-            return (value, scales.beta + mass.ln());
+            return Backup {
+                value,
+                log_beta: scales.beta + mass.ln(),
+                inverse_z,
+                inverse_mass,
+            };
         }
         // Log space, with ln pi = (Q - V) / tau exact even where pi
         // underflows (an s_0 reachable only through such actions).
@@ -233,9 +289,15 @@ impl StepInput<'_> {
             *term = (reward + at(a, 2) - value) / tau + to_go;
             best = best.max(*term);
         }
+        let log_path = |log_beta| Backup {
+            value,
+            log_beta,
+            inverse_z: f64::NAN,
+            inverse_mass: f64::NAN,
+        };
         if best == f64::NEG_INFINITY {
             rho.fill(0.0);
-            return (value, best);
+            return log_path(best);
         }
         let mut sum = 0.0;
         for (r, &term) in rho.iter_mut().zip(terms.iter()) {
@@ -245,7 +307,23 @@ impl StepInput<'_> {
         for r in rho.iter_mut() {
             *r /= sum;
         }
-        (value, best + sum.ln())
+        log_path(best + sum.ln())
+    }
+
+    /// pi_t(.|s) and rho_t(.|s) again, from stage 1's (E, [N b]) columns
+    /// (`table2`, `[outcomes, 2]`) and the normalisers of a linear-path
+    /// [`Backup`]: the same operations as [`StepInput::policy`], so the same
+    /// numbers.
+    #[inline]
+    pub(crate) fn replay(&self, s: usize, table2: &[f64], inverse: (f64, f64), rows: &mut [f64]) {
+        let na = self.mdp.n_actions();
+        let moves = &self.outcomes.moves[s * na..(s + 1) * na];
+        let (pi, rest) = rows.split_at_mut(na);
+        for ((p, r), &m) in pi.iter_mut().zip(rest.iter_mut()).zip(moves) {
+            let (e, b) = (table2[2 * m as usize], table2[2 * m as usize + 1]);
+            *p = e * inverse.0;
+            *r = *p * b * inverse.1;
+        }
     }
 
     /// ln [N beta_{t+1}](i) of an outcome row of the table, from whichever
