@@ -67,3 +67,95 @@ pub(crate) fn for_each_row(
         out.chunks_mut(BLOCK * width).enumerate().for_each(block);
     }
 }
+
+/// The states whose bit is set in `bits` among `BLOCK` rows starting at
+/// row `first` (a multiple of 64).
+#[inline]
+fn set_rows(bits: &[u64], first: usize, rows: usize) -> impl Iterator<Item = usize> + Clone + '_ {
+    let words = &bits[first / 64..(first + rows).div_ceil(64)];
+    words.iter().enumerate().flat_map(move |(w, &word)| {
+        let base = first + 64 * w;
+        let mut word = word;
+        std::iter::from_fn(move || {
+            (word != 0).then(|| {
+                let bit = word.trailing_zeros() as usize;
+                word &= word - 1;
+                base + bit
+            })
+        })
+    })
+}
+
+/// [`for_each_row`] for the rows whose bit is set in `bits` (one bit per
+/// row); the other rows are left as they are. Skipping a whole 64-row word
+/// costs one comparison.
+pub(crate) fn for_each_set_row(
+    out: &mut [f64],
+    width: usize,
+    bits: &[u64],
+    scratch_len: usize,
+    f: impl Fn(usize, &mut [f64], &mut [f64]) + Sync,
+) {
+    let n = out.len() / width;
+    let block = |(k, chunk): (usize, &mut [f64])| {
+        let mut scratch = vec![0.0; scratch_len];
+        let first = k * BLOCK;
+        for s in set_rows(bits, first, chunk.len() / width) {
+            f(
+                s,
+                &mut chunk[(s - first) * width..(s - first + 1) * width],
+                &mut scratch,
+            );
+        }
+    };
+    if n >= PARALLEL_MIN {
+        out.par_chunks_mut(BLOCK * width)
+            .enumerate()
+            .for_each(block);
+    } else {
+        out.chunks_mut(BLOCK * width).enumerate().for_each(block);
+    }
+}
+
+/// [`for_each_state`] for the states whose bit is set in `bits`.
+pub(crate) fn for_each_set_state(
+    a: &mut [f64],
+    wa: usize,
+    b: &mut [f64],
+    wb: usize,
+    bits: &[u64],
+    scratch_len: usize,
+    f: impl Fn(usize, &mut [f64], &mut [f64], &mut [f64]) + Sync,
+) {
+    let n = a.len() / wa;
+    debug_assert_eq!(b.len(), n * wb);
+    let block = |(k, (ca, cb)): (usize, (&mut [f64], &mut [f64]))| {
+        let mut scratch = vec![0.0; scratch_len];
+        let first = k * BLOCK;
+        for s in set_rows(bits, first, ca.len() / wa) {
+            let i = s - first;
+            f(
+                s,
+                &mut ca[i * wa..(i + 1) * wa],
+                &mut cb[i * wb..(i + 1) * wb],
+                &mut scratch,
+            );
+        }
+    };
+    if n >= PARALLEL_MIN {
+        a.par_chunks_mut(BLOCK * wa)
+            .zip(b.par_chunks_mut(BLOCK * wb))
+            .enumerate()
+            .for_each(block);
+    } else {
+        a.chunks_mut(BLOCK * wa)
+            .zip(b.chunks_mut(BLOCK * wb))
+            .enumerate()
+            .for_each(block);
+    }
+}
+
+/// Every index whose bit is set, in increasing order.
+pub(crate) fn set_bits(bits: &[u64]) -> impl Iterator<Item = usize> + Clone + '_ {
+    set_rows(bits, 0, bits.len() * 64)
+}

@@ -44,9 +44,12 @@
 
 pub use super::layers::Layers;
 pub use super::outcomes::Outcomes;
-use super::step::{log_sum, Backup, Scales, StepInput, OUTCOME_ROW};
+use super::step::{log_sum, Scales, StepInput, OUTCOME_ROW};
 use crate::mdp::TabularMdp;
-use crate::parallel::{for_each_row, for_each_state, BLOCK, PARALLEL_MIN};
+use crate::parallel::{
+    for_each_row, for_each_set_row, for_each_set_state, for_each_state, set_bits, BLOCK,
+    PARALLEL_MIN,
+};
 use rayon::prelude::*;
 
 /// The problem one gradient is taken on.
@@ -161,7 +164,10 @@ fn backward_pass(
     let slot = |t: usize| if all { t } else { t % 2 };
     let n_outcomes = setup.outcomes.len();
     let replay = keep == Keep::Replay;
-    let mut tables = reuse(&mut workspace.tables, if replay { h * n_outcomes * 2 } else { 0 });
+    let mut tables = reuse(
+        &mut workspace.tables,
+        if replay { h * n_outcomes * 2 } else { 0 },
+    );
     let mut norms = reuse(&mut workspace.norms, if replay { h * n * 2 } else { 0 });
     let mut linear_steps = vec![false; h];
     let mut values = reuse(&mut workspace.values, kept * n * 2);
@@ -188,24 +194,24 @@ fn backward_pass(
         let table_ref = &table;
         let layers = setup.layers;
         let backup = |s: usize, out: &mut [f64], scratch: &mut [f64]| {
-            if layers.contains(t, s) {
-                step.policy(t, s, scales[t], table_ref, scratch)
-            } else {
-                Backup {
-                    value: 0.0,
-                    log_beta: f64::NEG_INFINITY,
-                    inverse_z: 0.0,
-                    inverse_mass: 0.0,
-                }
-            }
-            .write(out)
+            step.policy(t, s, scales[t], table_ref, scratch).write(out)
         };
+        // Rows of states not in A_t are left as they are: nothing reads them.
+        let bits = layers.active_bits(t);
         if replay {
             let step_norms = &mut norms[t * n * 2..(t + 1) * n * 2];
-            for_each_state(cur, 2, step_norms, 2, 3 * na, |s, out, norm, scratch| {
-                let b = backup(s, out, scratch);
-                (norm[0], norm[1]) = (b.inverse_z, b.inverse_mass);
-            });
+            for_each_set_state(
+                cur,
+                2,
+                step_norms,
+                2,
+                bits,
+                3 * na,
+                |s, out, norm, scratch| {
+                    let b = backup(s, out, scratch);
+                    (norm[0], norm[1]) = (b.inverse_z, b.inverse_mass);
+                },
+            );
             let step_table = &mut tables[t * n_outcomes * 2..(t + 1) * n_outcomes * 2];
             for (dst, src) in step_table
                 .chunks_exact_mut(2)
@@ -213,13 +219,14 @@ fn backward_pass(
             {
                 dst.copy_from_slice(&src[..2]);
             }
-            linear_steps[t] = all_linear && !step_norms.iter().any(|x| x.is_nan());
+            linear_steps[t] = all_linear
+                && set_bits(bits).all(|s| !(step_norms[2 * s] + step_norms[2 * s + 1]).is_nan());
         } else {
-            for_each_row(cur, 2, 3 * na, |s, out, scratch| {
+            for_each_set_row(cur, 2, bits, 3 * na, |s, out, scratch| {
                 backup(s, out, scratch);
             });
         }
-        if let Some(v) = cur.iter().step_by(2).copied().find(|v| !v.is_finite()) {
+        if let Some(v) = set_bits(bits).map(|s| cur[2 * s]).find(|v| !v.is_finite()) {
             workspace.table = table;
             workspace.linear = linear;
             workspace.values = values;
@@ -232,11 +239,7 @@ fn backward_pass(
     workspace.linear = linear;
     let first = &values[slot(0) * 2 * n..(slot(0) + 1) * 2 * n];
     let log_likelihood = log_sum(
-        setup
-            .log_initial
-            .iter()
-            .zip(first.iter().skip(1).step_by(2))
-            .map(|(a, b)| a + b),
+        set_bits(setup.layers.active_bits(0)).map(|s| setup.log_initial[s] + first[2 * s + 1]),
     );
     Ok(Backward {
         values,
@@ -304,8 +307,9 @@ pub fn log_likelihood_adjoint(
     let [mut post, mut nu, mut next_post, mut next_nu] =
         std::mem::take(&mut workspace.vectors).map(|mut v| reuse(&mut v, n));
     // q_0(s) = alpha_0(s) beta_0(s) / p
-    for (s, q) in post.iter_mut().enumerate() {
-        *q = (setup.log_initial[s] + back.values[2 * s + 1] - log_p).exp();
+    post.fill(0.0);
+    for s in set_bits(layers.active_bits(0)) {
+        post[s] = (setup.log_initial[s] + back.values[2 * s + 1] - log_p).exp();
     }
     nu.fill(0.0);
     let mut table = reuse(&mut workspace.table, outcomes.len() * OUTCOME_ROW);
@@ -345,7 +349,8 @@ pub fn log_likelihood_adjoint(
         }
         let (table, linear) = (&table, &linear);
         let (post_t, nu_t) = (&post, &nu);
-        let step_table = replayed.then(|| &back.tables[t * n_outcomes * 2..(t + 1) * n_outcomes * 2]);
+        let step_table =
+            replayed.then(|| &back.tables[t * n_outcomes * 2..(t + 1) * n_outcomes * 2]);
         let step_norms = &back.norms[..];
         for_each_row(&mut flows, 2 * na, 3 * na, |s, out, scratch| {
             let (q, v) = (post_t[s], nu_t[s]);
@@ -388,8 +393,7 @@ pub fn log_likelihood_adjoint(
             }),
             Some(nature) => {
                 for_each_row(&mut sums, 3, 0, |i, out, _| {
-                    let first = nature.forward.row(i).0[0] as usize;
-                    if !layers.contains(t + 1, first) {
+                    if !layers.reads_outcome(t, i) {
                         out.fill(0.0);
                         return;
                     }

@@ -1,5 +1,6 @@
 //! The states that matter at each step.
 
+use super::outcomes::Outcomes;
 use crate::mdp::TabularMdp;
 
 /// For each step t = 0..=H, the states whose quantities the likelihood and
@@ -25,6 +26,10 @@ pub struct Layers {
     active: Vec<u64>,
     /// R_t.
     reaching: Vec<u64>,
+    /// For stochastic dynamics, O_t = m(A_t), the outcomes step t reads
+    /// (for deterministic ones that is A_{t+1}).
+    outcomes: Vec<u64>,
+    outcome_words: usize,
 }
 
 /// Whether bit `s` of a bit set is on.
@@ -94,7 +99,49 @@ impl Layers {
             words,
             active,
             reaching,
+            outcomes: Vec::new(),
+            outcome_words: 0,
         }
+    }
+
+    /// Adds the outcome layers O_t = m(A_t) for stochastic dynamics.
+    pub(crate) fn with_outcomes(mut self, mdp: &TabularMdp, outcomes: &Outcomes) -> Self {
+        if outcomes.nature.is_none() {
+            return self;
+        }
+        let na = mdp.n_actions();
+        let h = self.active.len() / self.words.max(1) - 1;
+        let words = outcomes.len().div_ceil(64);
+        let mut bits = vec![0u64; h.max(1) * words];
+        for t in 0..h {
+            let layer = &mut bits[t * words..(t + 1) * words];
+            for s in crate::parallel::set_bits(self.active_bits(t)) {
+                for &m in &outcomes.moves[s * na..(s + 1) * na] {
+                    set_bit(layer, m as usize);
+                }
+            }
+        }
+        self.outcomes = bits;
+        self.outcome_words = words;
+        self
+    }
+
+    /// A_t as a bit set.
+    #[inline]
+    pub(crate) fn active_bits(&self, t: usize) -> &[u64] {
+        &self.active[t * self.words..(t + 1) * self.words]
+    }
+
+    /// The outcomes step t reads, as a bit set (stochastic dynamics only).
+    #[inline]
+    pub(crate) fn outcome_bits(&self, t: usize) -> &[u64] {
+        &self.outcomes[t * self.outcome_words..(t + 1) * self.outcome_words]
+    }
+
+    /// Whether outcome `i` is read at step `t` (stochastic dynamics only).
+    #[inline]
+    pub(crate) fn reads_outcome(&self, t: usize, i: usize) -> bool {
+        bit(self.outcome_bits(t), i)
     }
 
     /// Whether state `s` is read at step `t` (A_t).

@@ -219,10 +219,13 @@ impl<'a> InferenceProblem<'a> {
         let active = match reachable::restrict(mdp, &layers, &log_initial, horizon, observed_state)?
         {
             Some(r) => Active::Restricted(Box::new(r)),
-            None => Active::Full(Box::new(Plan {
-                outcomes: adjoint::Outcomes::new(mdp),
-                layers,
-            })),
+            None => {
+                let outcomes = adjoint::Outcomes::new(mdp);
+                Active::Full(Box::new(Plan {
+                    layers: layers.with_outcomes(mdp, &outcomes),
+                    outcomes,
+                }))
+            }
         };
         Ok(Self {
             mdp,

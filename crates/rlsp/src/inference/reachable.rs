@@ -124,8 +124,8 @@ pub fn restrict(
         u32::MAX => None,
         i => Some(i as usize),
     };
-    let layers = Layers::new(&sub, &log_initial, horizon, observed);
     let outcomes = Outcomes::new(&sub);
+    let layers = Layers::new(&sub, &log_initial, horizon, observed).with_outcomes(&sub, &outcomes);
     Ok(Some(Restriction {
         mdp: sub,
         states,

@@ -21,6 +21,7 @@
 use super::layers::Layers;
 use super::outcomes::Outcomes;
 use crate::mdp::TabularMdp;
+use crate::parallel::{for_each_set_row, set_bits};
 
 /// How far below the step's maximum a linear-scale number may lie: with
 /// transition probabilities of at least [`MIN_SCALED_PROBABILITY`], every
@@ -84,11 +85,9 @@ impl StepInput<'_> {
     /// (V, ln beta) rows.
     pub(crate) fn scales(&self, t: usize, next: &[f64]) -> Scales {
         let (mut value, mut beta) = (f64::NEG_INFINITY, f64::NEG_INFINITY);
-        for s in 0..self.mdp.n_states() {
-            if self.layers.contains(t + 1, s) {
-                value = value.max(next[2 * s]);
-                beta = beta.max(next[2 * s + 1]);
-            }
+        for s in set_bits(self.layers.active_bits(t + 1)) {
+            value = value.max(next[2 * s]);
+            beta = beta.max(next[2 * s + 1]);
         }
         Scales {
             value: if value.is_finite() { value } else { 0.0 },
@@ -97,7 +96,8 @@ impl StepInput<'_> {
     }
 
     /// Stage 1a for step `t`: b(s) for the states of step t + 1 into
-    /// `linear` (`[n]`); returns whether every one is in linear scale.
+    /// `linear` (`[n]`, other entries untouched); returns whether every one
+    /// is in linear scale.
     pub(crate) fn fill_linear(
         &self,
         t: usize,
@@ -106,10 +106,10 @@ impl StepInput<'_> {
         linear: &mut [f64],
     ) -> bool {
         let scaled = self.mdp.min_probability() >= MIN_SCALED_PROBABILITY;
-        let layers = self.layers;
-        crate::parallel::for_each_row(linear, 1, 0, |s, out, _| {
+        let bits = self.layers.active_bits(t + 1);
+        for_each_set_row(linear, 1, bits, 0, |s, out, _| {
             let lb = next[2 * s + 1];
-            out[0] = if !layers.contains(t + 1, s) || lb == f64::NEG_INFINITY {
+            out[0] = if lb == f64::NEG_INFINITY {
                 0.0
             } else if scaled && lb >= scales.beta - SCALED_RANGE {
                 (lb - scales.beta).exp()
@@ -117,12 +117,12 @@ impl StepInput<'_> {
                 UNSCALED
             };
         });
-        !linear.contains(&UNSCALED)
+        set_bits(bits).all(|s| linear[s] != UNSCALED)
     }
 
     /// Stage 1 for step `t`: [`StepInput::fill_linear`], then the outcome
     /// table (`[outcomes, 4]`: E, [N b] (NaN where not linear), W,
-    /// ln [N beta]). Entries no state of step t reads are left zero.
+    /// ln [N beta]). Rows no state of step t reads are left untouched.
     /// Returns whether every number is in linear scale.
     pub(crate) fn expectations(
         &self,
@@ -132,7 +132,6 @@ impl StepInput<'_> {
         linear: &mut [f64],
         table: &mut [f64],
     ) -> bool {
-        let layers = self.layers;
         let all_linear = self.fill_linear(t, next, scales, linear);
         let linear = &*linear;
         let tau = self.temperature;
@@ -144,54 +143,49 @@ impl StepInput<'_> {
                 x.exp()
             }
         };
+        let linear_row = |row: &[f64]| row[0] != UNSCALED && !row[1].is_nan();
         match &self.outcomes.nature {
-            None => crate::parallel::for_each_row(table, OUTCOME_ROW, 0, |i, out, _| {
-                if !layers.contains(t + 1, i) {
-                    out.fill(0.0);
-                    return;
-                }
-                let (v, lb, b) = (next[2 * i], next[2 * i + 1], linear[i]);
-                out[0] = weight(v);
-                out[1] = if b == UNSCALED { f64::NAN } else { b };
-                out[2] = v;
-                out[3] = lb;
-            }),
-            Some(nature) => crate::parallel::for_each_row(table, OUTCOME_ROW, 0, |i, out, _| {
-                let (index, probs, log_probs) = nature.forward.row(i);
-                // Outcomes of step t's states lead into step t + 1's
-                // states only; any other row is never read.
-                if !layers.contains(t + 1, index[0] as usize) {
-                    out.fill(0.0);
-                    return;
-                }
-                let (mut v, mut b, mut ok) = (0.0, 0.0, true);
-                for (&s2, &p) in index.iter().zip(probs) {
-                    let s2 = s2 as usize;
-                    v += p * next[2 * s2];
-                    let x = linear[s2];
-                    ok &= x != UNSCALED;
-                    b += p * x;
-                }
-                out[0] = weight(v);
-                out[2] = v;
-                if ok {
-                    out[1] = b;
-                    out[3] = f64::NAN;
-                } else {
-                    out[1] = f64::NAN;
-                    out[3] = log_sum(
-                        index
-                            .iter()
-                            .zip(log_probs)
-                            .map(|(&s2, &lp)| lp + next[2 * s2 as usize + 1]),
-                    );
-                }
-            }),
+            None => {
+                let bits = self.layers.active_bits(t + 1);
+                for_each_set_row(table, OUTCOME_ROW, bits, 0, |i, out, _| {
+                    let (v, lb, b) = (next[2 * i], next[2 * i + 1], linear[i]);
+                    out[0] = weight(v);
+                    out[1] = if b == UNSCALED { f64::NAN } else { b };
+                    out[2] = v;
+                    out[3] = lb;
+                });
+                all_linear && set_bits(bits).all(|i| linear_row(&table[OUTCOME_ROW * i..][..2]))
+            }
+            Some(nature) => {
+                let bits = self.layers.outcome_bits(t);
+                for_each_set_row(table, OUTCOME_ROW, bits, 0, |i, out, _| {
+                    let (index, probs, log_probs) = nature.forward.row(i);
+                    let (mut v, mut b, mut ok) = (0.0, 0.0, true);
+                    for (&s2, &p) in index.iter().zip(probs) {
+                        let s2 = s2 as usize;
+                        v += p * next[2 * s2];
+                        let x = linear[s2];
+                        ok &= x != UNSCALED;
+                        b += p * x;
+                    }
+                    out[0] = weight(v);
+                    out[2] = v;
+                    if ok {
+                        out[1] = b;
+                        out[3] = f64::NAN;
+                    } else {
+                        out[1] = f64::NAN;
+                        out[3] = log_sum(
+                            index
+                                .iter()
+                                .zip(log_probs)
+                                .map(|(&s2, &lp)| lp + next[2 * s2 as usize + 1]),
+                        );
+                    }
+                });
+                all_linear && set_bits(bits).all(|i| linear_row(&table[OUTCOME_ROW * i..][..2]))
+            }
         }
-        all_linear
-            && table
-                .chunks_exact(OUTCOME_ROW)
-                .all(|row| row[0] != UNSCALED && !row[1].is_nan())
     }
 
     /// Stage 2 for state `s` at step `t`: writes pi_t(.|s) and rho_t(.|s)
