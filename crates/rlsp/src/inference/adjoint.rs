@@ -47,8 +47,7 @@ pub use super::outcomes::Outcomes;
 use super::step::{log_sum, Scales, StepInput, OUTCOME_ROW};
 use crate::mdp::TabularMdp;
 use crate::parallel::{
-    for_each_row, for_each_set_row, for_each_set_state, for_each_state, set_bits, BLOCK,
-    PARALLEL_MIN,
+    for_each_row, for_each_set_row, for_each_set_state, set_bits, BLOCK, PARALLEL_MIN,
 };
 use rayon::prelude::*;
 
@@ -316,6 +315,9 @@ pub fn log_likelihood_adjoint(
     let mut linear = reuse(&mut workspace.linear, n);
     // Per pair: [w_t(s,a) = pi_t nu_t + c_t, z_t(s,a) = q_t(s) rho_t(a|s)].
     let mut flows = reuse(&mut workspace.flows, n * na * 2);
+    // Every row not written at a step must read as zero; afterwards only
+    // rows that leave the active set are cleared.
+    flows.fill(0.0);
     // Per outcome (stochastic dynamics): [sum w, sum z, sum z / [N b]].
     let mut sums = reuse(
         &mut workspace.sums,
@@ -352,28 +354,45 @@ pub fn log_likelihood_adjoint(
         let step_table =
             replayed.then(|| &back.tables[t * n_outcomes * 2..(t + 1) * n_outcomes * 2]);
         let step_norms = &back.norms[..];
-        for_each_row(&mut flows, 2 * na, 3 * na, |s, out, scratch| {
-            let (q, v) = (post_t[s], nu_t[s]);
-            if !layers.contains(t, s) || (q == 0.0 && v == 0.0) {
-                out.fill(0.0);
-                return;
-            }
-            match step_table {
-                Some(table2) => {
-                    let at = (t * n + s) * 2;
-                    step.replay(s, table2, (step_norms[at], step_norms[at + 1]), scratch)
-                }
-                None => {
-                    step.policy(t, s, scales, table, scratch);
+        if t > 0 {
+            let (before, now) = (layers.active_bits(t - 1), layers.active_bits(t));
+            for (w, (&b, &a)) in before.iter().zip(now).enumerate() {
+                let mut gone = b & !a;
+                while gone != 0 {
+                    let s = 64 * w + gone.trailing_zeros() as usize;
+                    flows[s * 2 * na..(s + 1) * 2 * na].fill(0.0);
+                    gone &= gone - 1;
                 }
             }
-            let (pi, rho) = scratch.split_at(na);
-            for a in 0..na {
-                // pi_t(a|s) nu_t(s) + c_t(s,a), c_t = q_t(s) (rho_t - pi_t)
-                out[2 * a] = pi[a] * v + q * (rho[a] - pi[a]);
-                out[2 * a + 1] = q * rho[a];
-            }
-        });
+        }
+        for_each_set_row(
+            &mut flows,
+            2 * na,
+            layers.active_bits(t),
+            3 * na,
+            |s, out, scratch| {
+                let (q, v) = (post_t[s], nu_t[s]);
+                if q == 0.0 && v == 0.0 {
+                    out.fill(0.0);
+                    return;
+                }
+                match step_table {
+                    Some(table2) => {
+                        let at = (t * n + s) * 2;
+                        step.replay(s, table2, (step_norms[at], step_norms[at + 1]), scratch)
+                    }
+                    None => {
+                        step.policy(t, s, scales, table, scratch);
+                    }
+                }
+                let (pi, rho) = scratch.split_at(na);
+                for a in 0..na {
+                    // pi_t(a|s) nu_t(s) + c_t(s,a), c_t = q_t(s) (rho_t - pi_t)
+                    out[2 * a] = pi[a] * v + q * (rho[a] - pi[a]);
+                    out[2 * a + 1] = q * rho[a];
+                }
+            },
+        );
         let flows = &flows;
         let gather = |i: usize| {
             let (mut w, mut z) = (0.0, 0.0);
@@ -384,13 +403,20 @@ pub fn log_likelihood_adjoint(
             (w, z)
         };
         match &outcomes.nature {
-            None => for_each_state(&mut next_post, 1, &mut next_nu, 1, 0, |s2, q, v, _| {
-                (v[0], q[0]) = if layers.contains(t + 1, s2) {
-                    gather(s2)
-                } else {
-                    (0.0, 0.0)
-                };
-            }),
+            None => {
+                let bits = layers.active_bits(t + 1);
+                for_each_set_state(
+                    &mut next_post,
+                    1,
+                    &mut next_nu,
+                    1,
+                    bits,
+                    0,
+                    |s2, q, v, _| {
+                        (v[0], q[0]) = gather(s2);
+                    },
+                );
+            }
             Some(nature) => {
                 for_each_row(&mut sums, 3, 0, |i, out, _| {
                     if !layers.reads_outcome(t, i) {
@@ -411,17 +437,14 @@ pub fn log_likelihood_adjoint(
                     (out[0], out[1], out[2]) = (w, z, ratio);
                 });
                 let sums = &sums;
-                for_each_state(
+                for_each_set_state(
                     &mut next_post,
                     1,
                     &mut next_nu,
                     1,
+                    layers.active_bits(t + 1),
                     0,
                     |s2, q_out, v_out, _| {
-                        (q_out[0], v_out[0]) = (0.0, 0.0);
-                        if !layers.contains(t + 1, s2) {
-                            return;
-                        }
                         let (index, probs, log_probs) = nature.backward.row(s2);
                         let b = linear[s2];
                         let (mut q, mut v) = (0.0, 0.0);
@@ -447,10 +470,12 @@ pub fn log_likelihood_adjoint(
                 );
             }
         }
+        // Rows of q_{t+1} and nu_{t+1} outside A_{t+1} are stale and never
+        // read.
         std::mem::swap(&mut post, &mut next_post);
         std::mem::swap(&mut nu, &mut next_nu);
-        for (acc, &x) in total.iter_mut().zip(&nu) {
-            *acc += x;
+        for s in set_bits(layers.active_bits(t + 1)) {
+            total[s] += nu[s];
         }
     }
     // The posterior chain must end on s_0 with all its mass.

@@ -207,13 +207,15 @@ impl StepInput<'_> {
         let moves = &self.outcomes.moves[s * na..(s + 1) * na];
         let reward = self.reward[s];
         let at = |a: usize, k: usize| table[OUTCOME_ROW * moves[a] as usize + k];
+        // One gather per pair: E into pi, [N b] into rho until they are
+        // normalised.
         let mut z = 0.0;
         let mut linear = true;
-        for (a, p) in pi.iter_mut().enumerate() {
-            let e = at(a, 0);
-            linear &= e != UNSCALED;
-            *p = e;
-            z += e;
+        for ((p, r), &m) in pi.iter_mut().zip(rho.iter_mut()).zip(moves) {
+            let row = &table[OUTCOME_ROW * m as usize..][..2];
+            linear &= row[0] != UNSCALED;
+            (*p, *r) = (row[0], row[1]);
+            z += row[0];
         }
         let mut inverse_z = f64::NAN;
         let value = if linear {
@@ -250,16 +252,14 @@ impl StepInput<'_> {
         // normalised summand.
         let mut mass = 0.0;
         let mut linear = true;
-        for a in 0..na {
-            let b = at(a, 1);
+        for (&p, &b) in pi.iter().zip(rho.iter()) {
             linear &= !b.is_nan();
-            rho[a] = pi[a] * b;
-            mass += rho[a];
+            mass += p * b;
         }
         if linear && mass >= MIN_LINEAR_MASS {
             let inverse_mass = 1.0 / mass;
-            for r in rho.iter_mut() {
-                *r *= inverse_mass;
+            for (&p, r) in pi.iter().zip(rho.iter_mut()) {
+                *r = p * *r * inverse_mass;
             }
             return Backup {
                 value,
