@@ -376,20 +376,32 @@ pub fn log_likelihood_adjoint(
                     out.fill(0.0);
                     return;
                 }
+                let write = |pair: &mut [f64], pi: f64, rho: f64| {
+                    // pi_t(a|s) nu_t(s) + c_t(s,a), c_t = q_t(s) (rho_t - pi_t)
+                    pair[0] = pi * v + q * (rho - pi);
+                    pair[1] = q * rho;
+                };
                 match step_table {
                     Some(table2) => {
+                        // The replay of pass 1's linear-scale backup fused
+                        // with the flows (the operations of
+                        // StepInput::policy, so the same numbers).
                         let at = (t * n + s) * 2;
-                        step.replay(s, table2, (step_norms[at], step_norms[at + 1]), scratch)
+                        let (inverse_z, inverse_mass) = (step_norms[at], step_norms[at + 1]);
+                        let moves = &outcomes.moves[s * na..(s + 1) * na];
+                        for (pair, &m) in out.chunks_exact_mut(2).zip(moves) {
+                            let row = &table2[2 * m as usize..][..2];
+                            let pi = row[0] * inverse_z;
+                            write(pair, pi, pi * row[1] * inverse_mass);
+                        }
                     }
                     None => {
                         step.policy(t, s, scales, table, scratch);
+                        let (pi, rho) = scratch.split_at(na);
+                        for (pair, (&pi, &rho)) in out.chunks_exact_mut(2).zip(pi.iter().zip(rho)) {
+                            write(pair, pi, rho);
+                        }
                     }
-                }
-                let (pi, rho) = scratch.split_at(na);
-                for a in 0..na {
-                    // pi_t(a|s) nu_t(s) + c_t(s,a), c_t = q_t(s) (rho_t - pi_t)
-                    out[2 * a] = pi[a] * v + q * (rho[a] - pi[a]);
-                    out[2 * a + 1] = q * rho[a];
                 }
             },
         );

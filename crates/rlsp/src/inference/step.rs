@@ -304,22 +304,6 @@ impl StepInput<'_> {
         log_path(best + sum.ln())
     }
 
-    /// pi_t(.|s) and rho_t(.|s) again, from stage 1's (E, [N b]) columns
-    /// (`table2`, `[outcomes, 2]`) and the normalisers of a linear-path
-    /// [`Backup`]: the same operations as [`StepInput::policy`], so the same
-    /// numbers.
-    #[inline]
-    pub(crate) fn replay(&self, s: usize, table2: &[f64], inverse: (f64, f64), rows: &mut [f64]) {
-        let na = self.mdp.n_actions();
-        let moves = &self.outcomes.moves[s * na..(s + 1) * na];
-        let (pi, rest) = rows.split_at_mut(na);
-        for ((p, r), &m) in pi.iter_mut().zip(rest.iter_mut()).zip(moves) {
-            let (e, b) = (table2[2 * m as usize], table2[2 * m as usize + 1]);
-            *p = e * inverse.0;
-            *r = *p * b * inverse.1;
-        }
-    }
-
     /// ln [N beta_{t+1}](i) of an outcome row of the table, from whichever
     /// form it holds.
     #[inline]
