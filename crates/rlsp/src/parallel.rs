@@ -10,7 +10,7 @@ use rayon::prelude::*;
 pub(crate) const BLOCK: usize = 1024;
 
 /// Below this many states everything runs on the calling thread.
-pub(crate) const PARALLEL_MIN: usize = 1 << 20;
+pub(crate) const PARALLEL_MIN: usize = 1 << 16;
 
 /// Runs `f(s, row_a, row_b, scratch)` for every state, where `row_a` and
 /// `row_b` are state `s`'s rows of `a` and `b` (`wa` and `wb` entries per

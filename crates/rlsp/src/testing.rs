@@ -90,6 +90,62 @@ pub fn random_mdp_within(
         .expect("random MDPs are valid by construction")
 }
 
+/// A random stochastic MDP whose pairs share `n_outcomes` random successor
+/// rows ("post-decision states", as in the apples problems), each row with
+/// 1 to `max_successors` states.
+///
+/// # Panics
+/// If a size is zero.
+pub fn random_shared_rows_mdp(
+    seed: u64,
+    n_states: usize,
+    n_actions: usize,
+    n_features: usize,
+    n_outcomes: usize,
+    max_successors: usize,
+) -> TabularMdp {
+    assert!(n_states > 0 && n_actions > 0 && n_outcomes > 0 && max_successors > 0);
+    let mut rng = ChaCha8Rng::seed_from_u64(seed);
+    let rows: Vec<Vec<(u32, f64)>> = (0..n_outcomes)
+        .map(|_| {
+            let k = rng.random_range(1..=max_successors.min(n_states));
+            let mut chosen: Vec<u32> = Vec::with_capacity(k);
+            while chosen.len() < k {
+                let s = rng.random_range(0..n_states) as u32;
+                if !chosen.contains(&s) {
+                    chosen.push(s);
+                }
+            }
+            chosen.sort_unstable();
+            let weights: Vec<f64> = (0..k).map(|_| rng.random_range(0.05..1.0)).collect();
+            let total: f64 = weights.iter().sum();
+            chosen
+                .into_iter()
+                .zip(weights.iter().map(|w| w / total))
+                .collect()
+        })
+        .collect();
+    let (mut offsets, mut successors, mut probs) = (vec![0u32], Vec::new(), Vec::new());
+    for _ in 0..n_states * n_actions {
+        for &(s, p) in &rows[rng.random_range(0..n_outcomes)] {
+            successors.push(s);
+            probs.push(p);
+        }
+        offsets.push(successors.len() as u32);
+    }
+    let features = (0..n_states * n_features)
+        .map(|_| rng.random_range(-1.0..1.0))
+        .collect();
+    let names = (0..n_features).map(|i| format!("f{i}")).collect();
+    let transitions = Transitions::Stochastic {
+        offsets,
+        successors,
+        probs,
+    };
+    TabularMdp::new(n_states, n_actions, 0, transitions, features, names)
+        .expect("random MDPs are valid by construction")
+}
+
 /// Central finite differences of `f` at `x` with step `eps`.
 pub fn finite_difference(x: &[f64], eps: f64, mut f: impl FnMut(&[f64]) -> f64) -> Vec<f64> {
     let mut point = x.to_vec();

@@ -73,6 +73,35 @@ proptest! {
 }
 
 proptest! {
+    #![proptest_config(ProptestConfig::with_cases(64))]
+
+    /// Pairs sharing successor rows are grouped into one outcome by the
+    /// adjoint pass (one expectation per outcome); the DP sees every pair.
+    #[test]
+    fn shared_successor_rows_match_dp(
+        seed in 0u64..1000, n in 2usize..20, na in 1usize..5, outcomes in 1usize..12,
+        k in 1usize..4, h in 1usize..8, tau in 0.3f64..2.0, uniform in any::<bool>(),
+    ) {
+        let mdp = rlsp::testing::random_shared_rows_mdp(seed, n, na, 3, outcomes, k);
+        let theta = theta_for(seed, 3);
+        let initial = if uniform { Initial::Uniform } else { Initial::Known(n / 2) };
+        let ip = InferenceProblem::new(&mdp, 0, &initial, h, tau, Prior::None).unwrap();
+        let dp = ip.log_likelihood_gradient(&theta, GradientAlgorithm::Dp);
+        match ip.log_likelihood_gradient(&theta, GradientAlgorithm::Adjoint) {
+            Ok(adjoint) => {
+                let dp = dp.unwrap();
+                prop_assert!((adjoint.log_likelihood - dp.log_likelihood).abs() < 1e-10 * (1.0 + dp.log_likelihood.abs()),
+                    "{} vs dp {}", adjoint.log_likelihood, dp.log_likelihood);
+                prop_assert!(relative_error(&adjoint.gradient, &dp.gradient, 1e-3) < 1e-8,
+                    "{:?} vs dp {:?}", adjoint.gradient, dp.gradient);
+            }
+            Err(rlsp::RlspError::Unreachable { .. }) => prop_assert!(dp.is_err()),
+            Err(e) => return Err(TestCaseError::fail(e.to_string())),
+        }
+    }
+}
+
+proptest! {
     #![proptest_config(ProptestConfig::with_cases(48))]
 
     #[test]

@@ -95,6 +95,9 @@ pub struct Workspace {
     sums: Vec<f64>,
     tables: Vec<f64>,
     norms: Vec<f64>,
+    /// Recompute every step in pass 2 even where replay would fit (tests
+    /// compare the two paths).
+    pub(crate) never_replay: bool,
     /// q_t, nu_t and their successors.
     vectors: [Vec<f64>; 4],
 }
@@ -289,7 +292,7 @@ pub fn log_likelihood_adjoint(
     let (mdp, h) = (setup.mdp, setup.horizon);
     let (n, na) = (mdp.n_states(), mdp.n_actions());
     let n_outcomes = setup.outcomes.len();
-    let replay = h * (2 * n_outcomes + 2 * n) <= STORED_ENTRIES;
+    let replay = !workspace.never_replay && h * (2 * n_outcomes + 2 * n) <= STORED_ENTRIES;
     let back = backward_pass(
         setup,
         if replay { Keep::Replay } else { Keep::Values },

@@ -421,3 +421,38 @@ impl<'a> InferenceProblem<'a> {
         }
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::testing::{random_mdp, random_shared_rows_mdp};
+
+    /// Pass 2 replays pass 1's linear-scale steps when they fit in memory
+    /// and recomputes them otherwise; both must give the same numbers.
+    #[test]
+    fn replayed_and_recomputed_steps_agree() {
+        for seed in 0..40 {
+            let mdp = if seed % 2 == 0 {
+                random_mdp(seed, 30, 3, 3, 1 + seed as usize % 3)
+            } else {
+                random_shared_rows_mdp(seed, 30, 4, 3, 12, 3)
+            };
+            let ip =
+                InferenceProblem::new(&mdp, 0, &Initial::Uniform, 12, 0.7, Prior::None).unwrap();
+            let theta = [0.4, -0.3, 0.2];
+            let reward = ip.active_mdp().reward(&theta).unwrap();
+            let Some(setup) = ip.setup(&reward) else {
+                continue;
+            };
+            let mut replayed = adjoint::Workspace::default();
+            let mut recomputed = adjoint::Workspace::default();
+            recomputed.never_replay = true;
+            let a = adjoint::log_likelihood_adjoint(&setup, &mut replayed).unwrap();
+            let b = adjoint::log_likelihood_adjoint(&setup, &mut recomputed).unwrap();
+            assert_eq!(a.0, b.0, "seed {seed}");
+            if a.0 > f64::NEG_INFINITY {
+                assert_eq!(a.1, b.1, "seed {seed}");
+            }
+        }
+    }
+}
