@@ -68,22 +68,20 @@ pub(crate) fn for_each_row(
     }
 }
 
-/// The states whose bit is set in `bits` among `BLOCK` rows starting at
-/// row `first` (a multiple of 64).
-#[inline]
-fn set_rows(bits: &[u64], first: usize, rows: usize) -> impl Iterator<Item = usize> + Clone + '_ {
+/// Calls `f(s)` for every set bit `s` of `bits` in rows `first..first +
+/// rows` (`first` a multiple of 64), in increasing order: a plain loop over
+/// words, since an iterator chain here cost more than the work it fed.
+#[inline(always)]
+fn for_set_rows(bits: &[u64], first: usize, rows: usize, mut f: impl FnMut(usize)) {
     let words = &bits[first / 64..(first + rows).div_ceil(64)];
-    words.iter().enumerate().flat_map(move |(w, &word)| {
-        let base = first + 64 * w;
+    for (w, &word) in words.iter().enumerate() {
         let mut word = word;
-        std::iter::from_fn(move || {
-            (word != 0).then(|| {
-                let bit = word.trailing_zeros() as usize;
-                word &= word - 1;
-                base + bit
-            })
-        })
-    })
+        let base = first + 64 * w;
+        while word != 0 {
+            f(base + word.trailing_zeros() as usize);
+            word &= word - 1;
+        }
+    }
 }
 
 /// [`for_each_row`] for the rows whose bit is set in `bits` (one bit per
@@ -100,13 +98,10 @@ pub(crate) fn for_each_set_row(
     let block = |(k, chunk): (usize, &mut [f64])| {
         let mut scratch = vec![0.0; scratch_len];
         let first = k * BLOCK;
-        for s in set_rows(bits, first, chunk.len() / width) {
-            f(
-                s,
-                &mut chunk[(s - first) * width..(s - first + 1) * width],
-                &mut scratch,
-            );
-        }
+        for_set_rows(bits, first, chunk.len() / width, |s| {
+            let i = s - first;
+            f(s, &mut chunk[i * width..(i + 1) * width], &mut scratch);
+        });
     };
     if n >= PARALLEL_MIN {
         out.par_chunks_mut(BLOCK * width)
@@ -132,7 +127,7 @@ pub(crate) fn for_each_set_state(
     let block = |(k, (ca, cb)): (usize, (&mut [f64], &mut [f64]))| {
         let mut scratch = vec![0.0; scratch_len];
         let first = k * BLOCK;
-        for s in set_rows(bits, first, ca.len() / wa) {
+        for_set_rows(bits, first, ca.len() / wa, |s| {
             let i = s - first;
             f(
                 s,
@@ -140,7 +135,7 @@ pub(crate) fn for_each_set_state(
                 &mut cb[i * wb..(i + 1) * wb],
                 &mut scratch,
             );
-        }
+        });
     };
     if n >= PARALLEL_MIN {
         a.par_chunks_mut(BLOCK * wa)
@@ -155,7 +150,22 @@ pub(crate) fn for_each_set_state(
     }
 }
 
+/// A set bit iterator over a whole bit set, for the short scans outside the
+/// hot loops.
+fn set_rows(bits: &[u64]) -> impl Iterator<Item = usize> + Clone + '_ {
+    bits.iter().enumerate().flat_map(move |(w, &word)| {
+        let mut word = word;
+        std::iter::from_fn(move || {
+            (word != 0).then(|| {
+                let bit = word.trailing_zeros() as usize;
+                word &= word - 1;
+                64 * w + bit
+            })
+        })
+    })
+}
+
 /// Every index whose bit is set, in increasing order.
 pub(crate) fn set_bits(bits: &[u64]) -> impl Iterator<Item = usize> + Clone + '_ {
-    set_rows(bits, 0, bits.len() * 64)
+    set_rows(bits)
 }
