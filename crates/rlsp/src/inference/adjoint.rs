@@ -392,8 +392,9 @@ pub fn log_likelihood_adjoint(
                         let at = (t * n + s) * 2;
                         let (inverse_z, inverse_mass) = (step_norms[at], step_norms[at + 1]);
                         let moves = &outcomes.moves[s * na..(s + 1) * na];
+                        let (rows, _) = table2.as_chunks::<2>();
                         for (pair, &m) in out.chunks_exact_mut(2).zip(moves) {
-                            let row = &table2[2 * m as usize..][..2];
+                            let row = &rows[m as usize];
                             let pi = row[0] * inverse_z;
                             write(pair, pi, pi * row[1] * inverse_mass);
                         }

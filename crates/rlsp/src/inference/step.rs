@@ -206,13 +206,14 @@ impl StepInput<'_> {
         let tau = self.temperature;
         let moves = &self.outcomes.moves[s * na..(s + 1) * na];
         let reward = self.reward[s];
-        let at = |a: usize, k: usize| table[OUTCOME_ROW * moves[a] as usize + k];
+        let (rows, _) = table.as_chunks::<OUTCOME_ROW>();
+        let at = |a: usize, k: usize| rows[moves[a] as usize][k];
         // One gather per pair: E into pi, [N b] into rho until they are
         // normalised.
         let mut z = 0.0;
         let mut linear = true;
         for ((p, r), &m) in pi.iter_mut().zip(rho.iter_mut()).zip(moves) {
-            let row = &table[OUTCOME_ROW * m as usize..][..2];
+            let row = &rows[m as usize];
             linear &= row[0] != UNSCALED;
             (*p, *r) = (row[0], row[1]);
             z += row[0];
