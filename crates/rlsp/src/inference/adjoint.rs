@@ -93,6 +93,7 @@ pub struct Workspace {
     linear: Vec<f64>,
     flows: Vec<f64>,
     sums: Vec<f64>,
+    weights: Vec<f64>,
     tables: Vec<f64>,
     norms: Vec<f64>,
     /// Recompute every step in pass 2 even where replay would fit (tests
@@ -196,7 +197,9 @@ fn backward_pass(
         let table_ref = &table;
         let layers = setup.layers;
         let backup = |s: usize, out: &mut [f64], scratch: &mut [f64]| {
-            step.policy(t, s, scales[t], table_ref, scratch).write(out)
+            step.fast_backup(t, s, scales[t], table_ref)
+                .unwrap_or_else(|| step.policy(t, s, scales[t], table_ref, scratch))
+                .write(out)
         };
         // Rows of states not in A_t are left as they are: nothing reads them.
         let bits = layers.active_bits(t);
@@ -251,6 +254,22 @@ fn backward_pass(
         linear: linear_steps,
         log_likelihood,
     })
+}
+
+/// Zeroes the `width`-wide rows of `buffer` that were active in `before`
+/// but are not in `now`, so that rows outside `now` read as zero.
+fn clear_left(buffer: &mut [f64], width: usize, before: Option<&[u64]>, now: &[u64]) {
+    let Some(before) = before else {
+        return;
+    };
+    for (w, (&b, &a)) in before.iter().zip(now).enumerate() {
+        let mut gone = b & !a;
+        while gone != 0 {
+            let s = 64 * w + gone.trailing_zeros() as usize;
+            buffer[s * width..(s + 1) * width].fill(0.0);
+            gone &= gone - 1;
+        }
+    }
 }
 
 /// Two distinct rows of a `[rows, width]` table, the first mutable.
@@ -331,110 +350,134 @@ pub fn log_likelihood_adjoint(
         },
     );
     let step = setup.step();
+    // Per state, on replayed steps: [alpha_s, beta_s] (below).
+    let mut weights = reuse(&mut workspace.weights, n * 2);
+    weights.fill(0.0);
+    // The step whose active rows `flows` and `weights` hold.
+    let (mut flows_step, mut weights_step) = (None, None);
     for t in 0..h {
         let scales = back.scales[t];
         let next_values = &back.values[(t + 1) * 2 * n..(t + 2) * 2 * n];
-        // A step that stayed in linear scale is replayed from pass 1's
-        // columns (no exp, no ln); any other is recomputed.
-        let replayed = back.linear[t];
-        if replayed {
-            // The posterior chain through nature reads b and [N b].
-            if outcomes.nature.is_some() {
-                step.fill_linear(t, next_values, scales, &mut linear);
-                let step_table = &back.tables[t * n_outcomes * 2..(t + 1) * n_outcomes * 2];
-                for (dst, src) in table
-                    .chunks_exact_mut(OUTCOME_ROW)
-                    .zip(step_table.chunks_exact(2))
-                {
-                    dst[1] = src[1];
+        let (post_t, nu_t) = (&post, &nu);
+        if outcomes.nature.is_some() {
+            // The posterior chain through nature reads b(s').
+            step.fill_linear(t, next_values, scales, &mut linear);
+        }
+        if back.linear[t] {
+            // Replayed from pass 1: pi = E z_s^-1 and rho = pi [N b] / mass_s
+            // for every pair, so pair (s, a) sends into its outcome
+            // i = m(s, a) the flows w = pi nu + q (rho - pi) =
+            // E_i (alpha_s + [N b]_i beta_s) and z = q rho = E_i [N b]_i beta_s
+            // with alpha_s = (nu_s - q_s) / z_s and beta_s = q_s / (z_s mass_s):
+            // two numbers per state, summed per outcome. No exp, no ln, no
+            // per-pair array.
+            clear_left(
+                &mut weights,
+                2,
+                weights_step.map(|t| layers.active_bits(t)),
+                layers.active_bits(t),
+            );
+            weights_step = Some(t);
+            let norms = &back.norms[t * n * 2..(t + 1) * n * 2];
+            for_each_set_row(&mut weights, 2, layers.active_bits(t), 0, |s, out, _| {
+                let (q, v) = (post_t[s], nu_t[s]);
+                let (inverse_z, inverse_mass) = (norms[2 * s], norms[2 * s + 1]);
+                out[0] = (v - q) * inverse_z;
+                out[1] = q * inverse_z * inverse_mass;
+            });
+            let (rows, _) =
+                back.tables[t * n_outcomes * 2..(t + 1) * n_outcomes * 2].as_chunks::<2>();
+            let weights = &weights;
+            // (sum w, sum z, sum z / [N b]) of outcome i
+            let gather = |i: usize| {
+                let (mut alpha, mut beta) = (0.0, 0.0);
+                for &s in outcomes.states_into(i) {
+                    alpha += weights[2 * s as usize];
+                    beta += weights[2 * s as usize + 1];
                 }
+                let [e, b] = rows[i];
+                (e * (alpha + b * beta), e * b * beta, e * beta)
+            };
+            match &outcomes.nature {
+                None => {
+                    let bits = layers.active_bits(t + 1);
+                    for_each_set_state(
+                        &mut next_post,
+                        1,
+                        &mut next_nu,
+                        1,
+                        bits,
+                        0,
+                        |s2, q, v, _| {
+                            let (w, z, _) = gather(s2);
+                            (v[0], q[0]) = (w, z);
+                        },
+                    );
+                }
+                Some(_) => for_each_row(&mut sums, 3, 0, |i, out, _| {
+                    (out[0], out[1], out[2]) = if layers.reads_outcome(t, i) {
+                        gather(i)
+                    } else {
+                        (0.0, 0.0, 0.0)
+                    };
+                }),
             }
         } else {
+            // Recomputed: the full backup per state and the flows per pair.
             step.expectations(t, next_values, scales, &mut linear, &mut table);
-        }
-        let (table, linear) = (&table, &linear);
-        let (post_t, nu_t) = (&post, &nu);
-        let step_table =
-            replayed.then(|| &back.tables[t * n_outcomes * 2..(t + 1) * n_outcomes * 2]);
-        let step_norms = &back.norms[..];
-        if t > 0 {
-            let (before, now) = (layers.active_bits(t - 1), layers.active_bits(t));
-            for (w, (&b, &a)) in before.iter().zip(now).enumerate() {
-                let mut gone = b & !a;
-                while gone != 0 {
-                    let s = 64 * w + gone.trailing_zeros() as usize;
-                    flows[s * 2 * na..(s + 1) * 2 * na].fill(0.0);
-                    gone &= gone - 1;
-                }
-            }
-        }
-        for_each_set_row(
-            &mut flows,
-            2 * na,
-            layers.active_bits(t),
-            3 * na,
-            |s, out, scratch| {
-                let (q, v) = (post_t[s], nu_t[s]);
-                if q == 0.0 && v == 0.0 {
-                    out.fill(0.0);
-                    return;
-                }
-                let write = |pair: &mut [f64], pi: f64, rho: f64| {
-                    // pi_t(a|s) nu_t(s) + c_t(s,a), c_t = q_t(s) (rho_t - pi_t)
-                    pair[0] = pi * v + q * (rho - pi);
-                    pair[1] = q * rho;
-                };
-                match step_table {
-                    Some(table2) => {
-                        // The replay of pass 1's linear-scale backup fused
-                        // with the flows (the operations of
-                        // StepInput::policy, so the same numbers).
-                        let at = (t * n + s) * 2;
-                        let (inverse_z, inverse_mass) = (step_norms[at], step_norms[at + 1]);
-                        let moves = &outcomes.moves[s * na..(s + 1) * na];
-                        let (rows, _) = table2.as_chunks::<2>();
-                        for (pair, &m) in out.chunks_exact_mut(2).zip(moves) {
-                            let row = &rows[m as usize];
-                            let pi = row[0] * inverse_z;
-                            write(pair, pi, pi * row[1] * inverse_mass);
-                        }
+            clear_left(
+                &mut flows,
+                2 * na,
+                flows_step.map(|t| layers.active_bits(t)),
+                layers.active_bits(t),
+            );
+            flows_step = Some(t);
+            let table = &table;
+            for_each_set_row(
+                &mut flows,
+                2 * na,
+                layers.active_bits(t),
+                3 * na,
+                |s, out, scratch| {
+                    let (q, v) = (post_t[s], nu_t[s]);
+                    if q == 0.0 && v == 0.0 {
+                        out.fill(0.0);
+                        return;
                     }
-                    None => {
-                        step.policy(t, s, scales, table, scratch);
-                        let (pi, rho) = scratch.split_at(na);
-                        for (pair, (&pi, &rho)) in out.chunks_exact_mut(2).zip(pi.iter().zip(rho)) {
-                            write(pair, pi, rho);
-                        }
+                    step.policy(t, s, scales, table, scratch);
+                    let (pi, rho) = scratch.split_at(na);
+                    for (pair, (&pi, &rho)) in out.chunks_exact_mut(2).zip(pi.iter().zip(rho)) {
+                        // pi_t(a|s) nu_t(s) + c_t(s,a), c_t = q_t(s) (rho_t - pi_t)
+                        pair[0] = pi * v + q * (rho - pi);
+                        pair[1] = q * rho;
                     }
+                },
+            );
+            let flows = &flows;
+            let gather = |i: usize| {
+                let (mut w, mut z) = (0.0, 0.0);
+                for &sa in outcomes.pairs_into(i) {
+                    w += flows[2 * sa as usize];
+                    z += flows[2 * sa as usize + 1];
                 }
-            },
-        );
-        let flows = &flows;
-        let gather = |i: usize| {
-            let (mut w, mut z) = (0.0, 0.0);
-            for &sa in outcomes.pairs_into(i) {
-                w += flows[2 * sa as usize];
-                z += flows[2 * sa as usize + 1];
-            }
-            (w, z)
-        };
-        match &outcomes.nature {
-            None => {
-                let bits = layers.active_bits(t + 1);
-                for_each_set_state(
-                    &mut next_post,
-                    1,
-                    &mut next_nu,
-                    1,
-                    bits,
-                    0,
-                    |s2, q, v, _| {
-                        (v[0], q[0]) = gather(s2);
-                    },
-                );
-            }
-            Some(nature) => {
-                for_each_row(&mut sums, 3, 0, |i, out, _| {
+                (w, z)
+            };
+            match &outcomes.nature {
+                None => {
+                    let bits = layers.active_bits(t + 1);
+                    for_each_set_state(
+                        &mut next_post,
+                        1,
+                        &mut next_nu,
+                        1,
+                        bits,
+                        0,
+                        |s2, q, v, _| {
+                            (v[0], q[0]) = gather(s2);
+                        },
+                    );
+                }
+                Some(_) => for_each_row(&mut sums, 3, 0, |i, out, _| {
                     if !layers.reads_outcome(t, i) {
                         out.fill(0.0);
                         return;
@@ -451,40 +494,46 @@ pub fn log_likelihood_adjoint(
                         f64::NAN
                     };
                     (out[0], out[1], out[2]) = (w, z, ratio);
-                });
-                let sums = &sums;
-                for_each_set_state(
-                    &mut next_post,
-                    1,
-                    &mut next_nu,
-                    1,
-                    layers.active_bits(t + 1),
-                    0,
-                    |s2, q_out, v_out, _| {
-                        let (index, probs, log_probs) = nature.backward.row(s2);
-                        let b = linear[s2];
-                        let (mut q, mut v) = (0.0, 0.0);
-                        for k in 0..index.len() {
-                            let i = index[k] as usize;
-                            let (w, z, ratio) = (sums[3 * i], sums[3 * i + 1], sums[3 * i + 2]);
-                            v += probs[k] * w;
-                            if z == 0.0 {
-                                continue;
-                            }
-                            // q_t rho_t P(s'|s,a) beta_{t+1}(s') / [P beta_{t+1}](s,a)
-                            q += if !ratio.is_nan() && StepInput::is_linear(b) {
-                                probs[k] * b * ratio
-                            } else {
-                                let row = &table[OUTCOME_ROW * i..OUTCOME_ROW * (i + 1)];
-                                z * (log_probs[k] + next_values[2 * s2 + 1]
-                                    - StepInput::log_expected_beta(row, scales))
-                                .exp()
-                            };
-                        }
-                        (q_out[0], v_out[0]) = (q, v);
-                    },
-                );
+                }),
             }
+        }
+        if let Some(nature) = &outcomes.nature {
+            // Through nature's rows to the next states.
+            let (sums, linear, table) = (&sums, &linear, &table);
+            let bits = layers.active_bits(t + 1);
+            for_each_set_state(
+                &mut next_post,
+                1,
+                &mut next_nu,
+                1,
+                bits,
+                0,
+                |s2, q_out, v_out, _| {
+                    let (index, probs, log_probs) = nature.backward.row(s2);
+                    let b = linear[s2];
+                    let (mut q, mut v) = (0.0, 0.0);
+                    for k in 0..index.len() {
+                        let i = index[k] as usize;
+                        let (w, z, ratio) = (sums[3 * i], sums[3 * i + 1], sums[3 * i + 2]);
+                        v += probs[k] * w;
+                        if z == 0.0 {
+                            continue;
+                        }
+                        // q_t rho_t P(s'|s,a) beta_{t+1}(s') / [P beta_{t+1}](s,a);
+                        // replayed steps are linear throughout, so never take
+                        // the log form (whose table row they do not compute).
+                        q += if !ratio.is_nan() && StepInput::is_linear(b) {
+                            probs[k] * b * ratio
+                        } else {
+                            let row = &table[OUTCOME_ROW * i..OUTCOME_ROW * (i + 1)];
+                            z * (log_probs[k] + next_values[2 * s2 + 1]
+                                - StepInput::log_expected_beta(row, scales))
+                            .exp()
+                        };
+                    }
+                    (q_out[0], v_out[0]) = (q, v);
+                },
+            );
         }
         // Rows of q_{t+1} and nu_{t+1} outside A_{t+1} are stale and never
         // read.
@@ -504,6 +553,7 @@ pub fn log_likelihood_adjoint(
     workspace.table = table;
     workspace.linear = linear;
     workspace.flows = flows;
+    workspace.weights = weights;
     workspace.sums = sums;
     workspace.vectors = [post, nu, next_post, next_nu];
     Ok((log_p, total))

@@ -427,8 +427,9 @@ mod tests {
     use super::*;
     use crate::testing::{random_mdp, random_shared_rows_mdp};
 
-    /// Pass 2 replays pass 1's linear-scale steps when they fit in memory
-    /// and recomputes them otherwise; both must give the same numbers.
+    /// Pass 2 replays pass 1's linear-scale steps with per-state sums when
+    /// they fit in memory and recomputes them per pair otherwise; both must
+    /// give the same numbers up to rounding.
     #[test]
     fn replayed_and_recomputed_steps_agree() {
         for seed in 0..40 {
@@ -449,9 +450,14 @@ mod tests {
             recomputed.never_replay = true;
             let a = adjoint::log_likelihood_adjoint(&setup, &mut replayed).unwrap();
             let b = adjoint::log_likelihood_adjoint(&setup, &mut recomputed).unwrap();
+            // Same likelihood (pass 1 is shared); the weights differ only by
+            // the rounding of the factored sums.
             assert_eq!(a.0, b.0, "seed {seed}");
             if a.0 > f64::NEG_INFINITY {
-                assert_eq!(a.1, b.1, "seed {seed}");
+                let scale = b.1.iter().fold(1e-3_f64, |m, x| m.max(x.abs()));
+                for (x, y) in a.1.iter().zip(&b.1) {
+                    assert!((x - y).abs() <= 1e-12 * scale, "seed {seed}: {x} vs {y}");
+                }
             }
         }
     }

@@ -83,6 +83,8 @@ pub struct Outcomes {
     pub(crate) moves: Vec<u32>,
     /// Outcome -> the pairs whose outcome it is (`offsets`, pair indices).
     pub(crate) into: (Vec<u32>, Vec<u32>),
+    /// The state of each pair of `into`, in the same order.
+    into_states: Vec<u32>,
     /// `None` for a deterministic MDP: outcome i is state i.
     pub(crate) nature: Option<Nature>,
 }
@@ -132,9 +134,12 @@ impl Outcomes {
             pairs[next[m as usize] as usize] = sa as u32;
             next[m as usize] += 1;
         }
+        let na = mdp.n_actions() as u32;
+        let into_states = pairs.iter().map(|&sa| sa / na).collect();
         Self {
             moves,
             into: (offsets, pairs),
+            into_states,
             nature,
         }
     }
@@ -152,6 +157,14 @@ impl Outcomes {
     /// Entries of nature's rows (0 for a deterministic MDP).
     pub fn n_nature_entries(&self) -> usize {
         self.nature.as_ref().map_or(0, |n| n.forward.index.len())
+    }
+
+    /// The states of the pairs whose outcome is `i` (a state appears once
+    /// per action leading there).
+    #[inline(always)]
+    pub(crate) fn states_into(&self, i: usize) -> &[u32] {
+        let offsets = &self.into.0;
+        &self.into_states[offsets[i] as usize..offsets[i + 1] as usize]
     }
 
     /// The pairs whose outcome is `i`.

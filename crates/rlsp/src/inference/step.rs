@@ -188,6 +188,52 @@ impl StepInput<'_> {
         }
     }
 
+    /// Stage 2 for state `s` at step `t` without the per-pair policy: where
+    /// every weight is in linear scale, V_t(s) and ln beta_t(s) need only
+    /// z = sum_a E(m(s,a)) and y = sum_a E(m(s,a)) [N b](m(s,a)), since
+    /// pi = E / z and rho = pi [N b] / (y / z). `None` where some number is
+    /// not in linear scale: [`StepInput::policy`] then takes the log path.
+    #[inline]
+    pub(crate) fn fast_backup(
+        &self,
+        t: usize,
+        s: usize,
+        scales: Scales,
+        table: &[f64],
+    ) -> Option<Backup> {
+        let na = self.mdp.n_actions();
+        let (rows, _) = table.as_chunks::<OUTCOME_ROW>();
+        let (mut z, mut y) = (0.0, 0.0);
+        let (mut weights_ok, mut betas_ok) = (true, true);
+        for &m in &self.outcomes.moves[s * na..(s + 1) * na] {
+            let row = &rows[m as usize];
+            weights_ok &= row[0] != UNSCALED;
+            betas_ok &= !row[1].is_nan();
+            z += row[0];
+            y += row[0] * row[1];
+        }
+        if !weights_ok {
+            return None;
+        }
+        let inverse_z = 1.0 / z;
+        let value = self.reward[s] + scales.value + self.temperature * z.ln();
+        if !self.layers.reaches(t, s) {
+            return Some(Backup {
+                value,
+                log_beta: f64::NEG_INFINITY,
+                inverse_z,
+                inverse_mass: 0.0,
+            });
+        }
+        let mass = y * inverse_z;
+        (betas_ok && mass >= MIN_LINEAR_MASS).then(|| Backup {
+            value,
+            log_beta: scales.beta + mass.ln(),
+            inverse_z,
+            inverse_mass: 1.0 / mass,
+        })
+    }
+
     /// Stage 2 for state `s` at step `t`: writes pi_t(.|s) and rho_t(.|s)
     /// into the first two thirds of `rows` (`3 |A|` numbers, the last third
     /// scratch).
