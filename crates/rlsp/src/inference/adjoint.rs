@@ -497,7 +497,24 @@ pub fn log_likelihood_adjoint(
                 }),
             }
         }
-        if let Some(nature) = &outcomes.nature {
+        if let (Some(nature), true) = (&outcomes.nature, back.linear[t]) {
+            // Through nature's rows to the next states; a replayed step is
+            // linear throughout, so q_{t+1}(s') = b(s') sum_i N(s'|i) z_i /
+            // [N b]_i without branches.
+            let (rows, _) = sums.as_chunks::<3>();
+            let linear = &linear;
+            let bits = layers.active_bits(t + 1);
+            for_each_set_state(&mut next_post, 1, &mut next_nu, 1, bits, 0, |s2, q_out, v_out, _| {
+                let (index, probs, _) = nature.backward.row(s2);
+                let (mut q, mut v) = (0.0, 0.0);
+                for (&i, &p) in index.iter().zip(probs) {
+                    let row = &rows[i as usize];
+                    v += p * row[0];
+                    q += p * row[2];
+                }
+                (q_out[0], v_out[0]) = (linear[s2] * q, v);
+            });
+        } else if let Some(nature) = &outcomes.nature {
             // Through nature's rows to the next states.
             let (sums, linear, table) = (&sums, &linear, &table);
             let bits = layers.active_bits(t + 1);
