@@ -96,6 +96,7 @@ pub struct Workspace {
     weights: Vec<f64>,
     tables: Vec<f64>,
     norms: Vec<f64>,
+    betas: Vec<f64>,
     /// Recompute every step in pass 2 even where replay would fit (tests
     /// compare the two paths).
     pub(crate) never_replay: bool,
@@ -108,6 +109,7 @@ impl Workspace {
         self.values = back.values;
         self.tables = back.tables;
         self.norms = back.norms;
+        self.betas = back.betas;
     }
 }
 
@@ -119,7 +121,8 @@ fn reuse(v: &mut Vec<f64>, len: usize) -> Vec<f64> {
     v
 }
 
-/// Most numbers the replay tables of pass 1 may hold (H (2 M + 2 n)):
+/// Most numbers the replay tables of pass 1 may hold (H (2 M + 2 n), plus
+/// H n for stochastic dynamics):
 /// 2^25 f64, 256 MiB. Larger problems recompute each step in pass 2.
 pub const STORED_ENTRIES: usize = 1 << 25;
 
@@ -145,6 +148,8 @@ struct Backward {
     tables: Vec<f64>,
     /// `[H, n, 2]`: 1 / sum E and 1 / sum pi [N b] per state.
     norms: Vec<f64>,
+    /// `[H, n]`: b(s) of step t + 1 per step t (stochastic dynamics).
+    betas: Vec<f64>,
     /// Whether step t stayed in linear scale throughout (replayable).
     linear: Vec<bool>,
     /// ln p(s_0 | theta) = ln sum_s alpha_0(s) beta_0(s).
@@ -172,6 +177,11 @@ fn backward_pass(
         if replay { h * n_outcomes * 2 } else { 0 },
     );
     let mut norms = reuse(&mut workspace.norms, if replay { h * n * 2 } else { 0 });
+    let stochastic = setup.outcomes.nature.is_some();
+    let mut betas = reuse(
+        &mut workspace.betas,
+        if replay && stochastic { h * n } else { 0 },
+    );
     let mut linear_steps = vec![false; h];
     let mut values = reuse(&mut workspace.values, kept * n * 2);
     let mut table = reuse(&mut workspace.table, setup.outcomes.len() * OUTCOME_ROW);
@@ -194,6 +204,9 @@ fn backward_pass(
         let (cur, next) = split_rows(&mut values, slot(t), slot(t + 1), 2 * n);
         scales[t] = step.scales(t, next);
         let all_linear = step.expectations(t, next, scales[t], &mut linear, &mut table);
+        if replay && stochastic {
+            betas[t * n..(t + 1) * n].copy_from_slice(&linear);
+        }
         let table_ref = &table;
         let layers = setup.layers;
         let backup = |s: usize, out: &mut [f64], scratch: &mut [f64]| {
@@ -237,6 +250,7 @@ fn backward_pass(
             workspace.values = values;
             workspace.tables = tables;
             workspace.norms = norms;
+            workspace.betas = betas;
             return Err(v);
         }
     }
@@ -251,6 +265,7 @@ fn backward_pass(
         scales,
         tables,
         norms,
+        betas,
         linear: linear_steps,
         log_likelihood,
     })
@@ -311,7 +326,14 @@ pub fn log_likelihood_adjoint(
     let (mdp, h) = (setup.mdp, setup.horizon);
     let (n, na) = (mdp.n_states(), mdp.n_actions());
     let n_outcomes = setup.outcomes.len();
-    let replay = !workspace.never_replay && h * (2 * n_outcomes + 2 * n) <= STORED_ENTRIES;
+    let per_step = 2 * n_outcomes
+        + 2 * n
+        + if setup.outcomes.nature.is_some() {
+            n
+        } else {
+            0
+        };
+    let replay = !workspace.never_replay && h * per_step <= STORED_ENTRIES;
     let back = backward_pass(
         setup,
         if replay { Keep::Replay } else { Keep::Values },
@@ -359,10 +381,6 @@ pub fn log_likelihood_adjoint(
         let scales = back.scales[t];
         let next_values = &back.values[(t + 1) * 2 * n..(t + 2) * 2 * n];
         let (post_t, nu_t) = (&post, &nu);
-        if outcomes.nature.is_some() {
-            // The posterior chain through nature reads b(s').
-            step.fill_linear(t, next_values, scales, &mut linear);
-        }
         if back.linear[t] {
             // Replayed from pass 1: pi = E z_s^-1 and rho = pi [N b] / mass_s
             // for every pair, so pair (s, a) sends into its outcome
@@ -502,18 +520,26 @@ pub fn log_likelihood_adjoint(
             // linear throughout, so q_{t+1}(s') = b(s') sum_i N(s'|i) z_i /
             // [N b]_i without branches.
             let (rows, _) = sums.as_chunks::<3>();
-            let linear = &linear;
+            let linear = &back.betas[t * n..(t + 1) * n];
             let bits = layers.active_bits(t + 1);
-            for_each_set_state(&mut next_post, 1, &mut next_nu, 1, bits, 0, |s2, q_out, v_out, _| {
-                let (index, probs, _) = nature.backward.row(s2);
-                let (mut q, mut v) = (0.0, 0.0);
-                for (&i, &p) in index.iter().zip(probs) {
-                    let row = &rows[i as usize];
-                    v += p * row[0];
-                    q += p * row[2];
-                }
-                (q_out[0], v_out[0]) = (linear[s2] * q, v);
-            });
+            for_each_set_state(
+                &mut next_post,
+                1,
+                &mut next_nu,
+                1,
+                bits,
+                0,
+                |s2, q_out, v_out, _| {
+                    let (index, probs, _) = nature.backward.row(s2);
+                    let (mut q, mut v) = (0.0, 0.0);
+                    for (&i, &p) in index.iter().zip(probs) {
+                        let row = &rows[i as usize];
+                        v += p * row[0];
+                        q += p * row[2];
+                    }
+                    (q_out[0], v_out[0]) = (linear[s2] * q, v);
+                },
+            );
         } else if let Some(nature) = &outcomes.nature {
             // Through nature's rows to the next states.
             let (sums, linear, table) = (&sums, &linear, &table);
