@@ -46,9 +46,7 @@ pub use super::layers::Layers;
 pub use super::outcomes::Outcomes;
 use super::step::{log_sum, Scales, StepInput, OUTCOME_ROW};
 use crate::mdp::TabularMdp;
-use crate::parallel::{
-    for_each_row, for_each_set_row, for_each_set_state, set_bits, BLOCK, PARALLEL_MIN,
-};
+use crate::parallel::{for_each_set_row, for_each_set_state, set_bits, BLOCK, PARALLEL_MIN};
 use rayon::prelude::*;
 
 /// The problem one gradient is taken on.
@@ -376,7 +374,9 @@ pub fn log_likelihood_adjoint(
     let mut weights = reuse(&mut workspace.weights, n * 2);
     weights.fill(0.0);
     // The step whose active rows `flows` and `weights` hold.
-    let (mut flows_step, mut weights_step) = (None, None);
+    let (mut flows_step, mut weights_step, mut sums_step) = (None, None, None);
+    // Rows of `sums` outside the step's outcomes must read as zero.
+    sums.fill(0.0);
     for t in 0..h {
         let scales = back.scales[t];
         let next_values = &back.values[(t + 1) * 2 * n..(t + 2) * 2 * n];
@@ -432,13 +432,18 @@ pub fn log_likelihood_adjoint(
                         },
                     );
                 }
-                Some(_) => for_each_row(&mut sums, 3, 0, |i, out, _| {
-                    (out[0], out[1], out[2]) = if layers.reads_outcome(t, i) {
-                        gather(i)
-                    } else {
-                        (0.0, 0.0, 0.0)
-                    };
-                }),
+                Some(_) => {
+                    clear_left(
+                        &mut sums,
+                        3,
+                        sums_step.map(|t| layers.outcome_bits(t)),
+                        layers.outcome_bits(t),
+                    );
+                    sums_step = Some(t);
+                    for_each_set_row(&mut sums, 3, layers.outcome_bits(t), 0, |i, out, _| {
+                        (out[0], out[1], out[2]) = gather(i);
+                    });
+                }
             }
         } else {
             // Recomputed: the full backup per state and the flows per pair.
@@ -495,24 +500,29 @@ pub fn log_likelihood_adjoint(
                         },
                     );
                 }
-                Some(_) => for_each_row(&mut sums, 3, 0, |i, out, _| {
-                    if !layers.reads_outcome(t, i) {
-                        out.fill(0.0);
-                        return;
-                    }
-                    let (w, z) = gather(i);
-                    let b = table[OUTCOME_ROW * i + 1];
-                    // z / [N b], the share of each next state being
-                    // P b(s') times this (NaN: not in linear scale)
-                    let ratio = if z == 0.0 {
-                        0.0
-                    } else if b > 0.0 {
-                        z / b
-                    } else {
-                        f64::NAN
-                    };
-                    (out[0], out[1], out[2]) = (w, z, ratio);
-                }),
+                Some(_) => {
+                    clear_left(
+                        &mut sums,
+                        3,
+                        sums_step.map(|t| layers.outcome_bits(t)),
+                        layers.outcome_bits(t),
+                    );
+                    sums_step = Some(t);
+                    for_each_set_row(&mut sums, 3, layers.outcome_bits(t), 0, |i, out, _| {
+                        let (w, z) = gather(i);
+                        let b = table[OUTCOME_ROW * i + 1];
+                        // z / [N b], the share of each next state being
+                        // P b(s') times this (NaN: not in linear scale)
+                        let ratio = if z == 0.0 {
+                            0.0
+                        } else if b > 0.0 {
+                            z / b
+                        } else {
+                            f64::NAN
+                        };
+                        (out[0], out[1], out[2]) = (w, z, ratio);
+                    });
+                }
             }
         }
         if let (Some(nature), true) = (&outcomes.nature, back.linear[t]) {

@@ -138,12 +138,6 @@ impl Layers {
         &self.outcomes[t * self.outcome_words..(t + 1) * self.outcome_words]
     }
 
-    /// Whether outcome `i` is read at step `t` (stochastic dynamics only).
-    #[inline]
-    pub(crate) fn reads_outcome(&self, t: usize, i: usize) -> bool {
-        bit(self.outcome_bits(t), i)
-    }
-
     /// Whether state `s` is read at step `t` (A_t).
     #[inline]
     pub fn contains(&self, t: usize, s: usize) -> bool {
