@@ -67,36 +67,38 @@ fn time<T>(budget: f64, mut f: impl FnMut() -> Result<T>) -> Result<(f64, T)> {
     Ok((times[times.len() / 2], out))
 }
 
-/// Bytes one adjoint gradient must move at the least, by the layout of
-/// [`rlsp::inference::adjoint`]: every table entry read or written once per
-/// use, a gathered value counted as 8 bytes. Each pass computes, per step,
-/// the outcome table (reading the next step's (V, ln beta) and, for
-/// stochastic dynamics, nature's rows), then every pair's gather of it;
-/// pass 1 writes (V, ln beta), pass 2 writes the per-pair flows, gathers
-/// them per outcome (and through nature's rows for stochastic dynamics) and
-/// updates five vectors.
+/// Bytes one adjoint gradient moves, by the layout of
+/// [`rlsp::inference::adjoint`] with every state active at every step (an
+/// upper bound where the layers are smaller) and every step replayed: every
+/// table entry read or written once per use, a gathered value counted as
+/// its own bytes. Pass 1 computes, per step, the outcome table (reading the
+/// next step's (V, ln beta) and, for stochastic dynamics, nature's rows),
+/// then gathers it per pair, writes (V, ln beta) and the replay columns;
+/// pass 2 writes two weights per state, gathers them per outcome (and
+/// through nature's rows for stochastic dynamics) and updates the vectors.
 fn bytes_touched(mdp: &TabularMdp, horizon: usize) -> f64 {
     let n = mdp.n_states() as f64;
     let m = (mdp.n_states() * mdp.n_actions()) as f64;
     let outcomes = adjoint::Outcomes::new(mdp);
     let k = outcomes.len() as f64;
-    // Stage 1: (V, ln beta) read and b written per state, the table row
-    // written per outcome, plus nature's entries (index, p, V, b).
-    let nature = if mdp.is_deterministic() {
-        0.0
-    } else {
-        28.0 * outcomes.n_nature_entries() as f64
-    };
-    let stage1 = 24.0 * n + 32.0 * k + nature;
-    // Stage 2: the outcome index and (E, [N b]) per pair, the reward per state.
-    let stage2 = 20.0 * m + 8.0 * n;
-    let pass1 = stage1 + stage2 + 16.0 * n;
-    let gathers = if mdp.is_deterministic() {
-        20.0 * m
-    } else {
-        20.0 * m + 24.0 * k + 36.0 * outcomes.n_nature_entries() as f64
-    };
-    let pass2 = stage1 + stage2 + 16.0 * m + gathers + 40.0 * n;
+    let entries = outcomes.n_nature_entries() as f64;
+    let stochastic = !mdp.is_deterministic();
+    // (V, ln beta) read and b written per state, the table row written per
+    // outcome, nature's entries (index, p, V, b).
+    let stage1 = 24.0 * n + 32.0 * k + if stochastic { 28.0 * entries } else { 0.0 };
+    // The outcome index and (E, [N b]) per pair; reward, (V, ln beta) and
+    // the two normalisers per state; (E, [N b]) per outcome and b per state
+    // kept for pass 2.
+    let backup = 20.0 * m + 40.0 * n + 16.0 * k + if stochastic { 8.0 * n } else { 0.0 };
+    let pass1 = stage1 + backup;
+    // q, nu and the normalisers read and two weights written per state;
+    // per outcome its states' weights (index and two numbers) and its
+    // (E, [N b]); the next q and nu, and the sum of nu.
+    let mut pass2 = 48.0 * n + 20.0 * m + 16.0 * k + 32.0 * n;
+    if stochastic {
+        // The outcome sums, then nature's entries (index, p, two sums) and b.
+        pass2 += 24.0 * k + 28.0 * entries + 8.0 * n;
+    }
     horizon as f64 * (pass1 + pass2)
 }
 
