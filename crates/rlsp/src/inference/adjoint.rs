@@ -12,31 +12,38 @@
 //!
 //! Two passes:
 //! 1. backward, t = H-1..0: soft value iteration fused with the backward
-//!    message ln beta_t(s) = ln p(s_H = s_0 | s_t = s) ([`super::step`]:
-//!    one `exp` per outcome and per state, a gather per pair). Only the
-//!    values (V_t, ln beta_t) are kept.
-//! 2. forward, t = 0..H-1: each step's pi_t and posterior policy rho_t are
-//!    recomputed from the kept values (bit-identical to pass 1's), and the
-//!    posterior marginals q_t(s) (O(1) numbers that sum to 1, so nothing can
-//!    underflow) move along the posterior chain,
+//!    message ln beta_t(s) = ln p(s_H = s_0 | s_t = s) (`inference::step`:
+//!    one `exp` per outcome and per state, a gather per pair). It keeps
+//!    every step's values (V_t, ln beta_t) and, when they fit
+//!    ([`STORED_ENTRIES`]), each step's (E, [N b]) columns, two normalisers
+//!    per state and, for stochastic dynamics, b.
+//! 2. forward, t = 0..H-1: the posterior marginals q_t(s) (O(1) numbers that
+//!    sum to 1, so nothing can underflow) move along the posterior chain,
 //!    q_{t+1}(s') = sum_{s,a} q_t(s) rho_t(a|s) P(s'|s,a) beta_{t+1}(s') /
-//!    \[P beta_{t+1}\](s,a), together with nu. The flows of both go from
-//!    pairs to their outcome and, for stochastic dynamics, through nature's
-//!    rows to the next states, each as a gather (no scatter, so blocks of
-//!    states run in parallel and any thread count gives bit-identical
-//!    results).
+//!    \[P beta_{t+1}\](s,a), together with nu. A step that stayed in linear
+//!    scale is replayed from pass 1's columns with two weights per state
+//!    summed per outcome; any other step recomputes pi_t and rho_t per pair
+//!    (the log-space path) and sends per-pair flows. The two agree to
+//!    rounding. Flows go from pairs to their outcome and, for stochastic
+//!    dynamics, through nature's rows to the next states, each as a gather
+//!    (no scatter, so blocks of states run in parallel and any thread count
+//!    gives bit-identical results).
 //!
 //! Arrays (n = |S|, m = |S| |A|, M outcomes, H = horizon), `f64`, all in a
 //! [`Workspace`] reused from call to call:
 //! - `values`: V_t and ln beta_t interleaved, `[H+1, n, 2]`;
 //! - the step's outcome table `[M, 4]` and linear-scale beta `[n]`;
-//! - the step's flows `[n, 2 |A|]` and, for stochastic dynamics, their sums
-//!   per outcome `[M, 3]`;
+//! - the replay columns `[H, M, 2]`, `[H, n, 2]` (and `[H, n]` for
+//!   stochastic dynamics) when they fit in [`STORED_ENTRIES`];
+//! - the step's per-pair flows `[n, 2 |A|]`, per-state weights `[n, 2]` and,
+//!   for stochastic dynamics, their sums per outcome `[M, 3]`;
 //! - five vectors of length n: q_t, nu_t, their successors, the sum of nu;
-//! - [`Layers`]: two bits per state and step.
+//! - [`Layers`]: two bits per state and step (and one per outcome and step
+//!   for stochastic dynamics).
 //!
-//! That is 2 (H+1) n + 2 m + 9 n numbers for deterministic dynamics: 0.46 GB
-//! for a million states with 5 actions at H = 20.
+//! Without the replay columns that is 2 (H+1) n + 2 m + 12 n numbers for
+//! deterministic dynamics (M = n): 0.51 GB for a million states with 5
+//! actions at H = 20, all of them active.
 //!
 //! Only the states of [`Layers`] at step t (reachable in exactly t steps
 //! from a start that can end at s_0) matter at step t; the others are
@@ -50,23 +57,23 @@ use crate::parallel::{for_each_set_row, for_each_set_state, set_bits, BLOCK, PAR
 use rayon::prelude::*;
 
 /// The problem one gradient is taken on.
-pub struct Setup<'a> {
+pub(crate) struct Setup<'a> {
     /// The MDP.
-    pub mdp: &'a TabularMdp,
+    pub(crate) mdp: &'a TabularMdp,
     /// Its pairs grouped by successor row.
-    pub outcomes: &'a Outcomes,
+    pub(crate) outcomes: &'a Outcomes,
     /// r(s) = theta . f(s).
-    pub reward: &'a [f64],
+    pub(crate) reward: &'a [f64],
     /// ln p(s_{-T}).
-    pub log_initial: &'a [f64],
+    pub(crate) log_initial: &'a [f64],
     /// The layers for `log_initial`, `horizon` and `observed`.
-    pub layers: &'a Layers,
+    pub(crate) layers: &'a Layers,
     /// H, in actions.
-    pub horizon: usize,
+    pub(crate) horizon: usize,
     /// Alice's temperature tau (positive).
-    pub temperature: f64,
+    pub(crate) temperature: f64,
     /// s_0.
-    pub observed: usize,
+    pub(crate) observed: usize,
 }
 
 impl Setup<'_> {
@@ -236,7 +243,7 @@ fn backward_pass(
                 dst.copy_from_slice(&src[..2]);
             }
             linear_steps[t] = all_linear
-                && set_bits(bits).all(|s| !(step_norms[2 * s] + step_norms[2 * s + 1]).is_nan());
+                && set_bits(bits).all(|s| (step_norms[2 * s] * step_norms[2 * s + 1]).is_finite());
         } else {
             for_each_set_row(cur, 2, bits, 3 * na, |s, out, scratch| {
                 backup(s, out, scratch);
@@ -301,7 +308,7 @@ fn split_rows(table: &mut [f64], a: usize, b: usize, width: usize) -> (&mut [f64
 ///
 /// Returns `Err(value)` with a non-finite value of V if value iteration
 /// overflowed; -inf means s_0 is unreachable.
-pub fn log_likelihood(
+pub(crate) fn log_likelihood(
     setup: &Setup<'_>,
     workspace: &mut Workspace,
 ) -> std::result::Result<f64, f64> {
@@ -317,7 +324,7 @@ pub fn log_likelihood(
 ///
 /// Returns `Err(value)` with a non-finite value of V if value iteration
 /// overflowed; a log-likelihood of -inf means s_0 is unreachable.
-pub fn log_likelihood_adjoint(
+pub(crate) fn log_likelihood_adjoint(
     setup: &Setup<'_>,
     workspace: &mut Workspace,
 ) -> std::result::Result<(f64, Vec<f64>), f64> {
@@ -572,9 +579,7 @@ pub fn log_likelihood_adjoint(
                         if z == 0.0 {
                             continue;
                         }
-                        // q_t rho_t P(s'|s,a) beta_{t+1}(s') / [P beta_{t+1}](s,a);
-                        // replayed steps are linear throughout, so never take
-                        // the log form (whose table row they do not compute).
+                        // q_t rho_t P(s'|s,a) beta_{t+1}(s') / [P beta_{t+1}](s,a)
                         q += if !ratio.is_nan() && StepInput::is_linear(b) {
                             probs[k] * b * ratio
                         } else {

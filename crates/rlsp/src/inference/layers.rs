@@ -15,7 +15,7 @@ use crate::mdp::TabularMdp;
 /// pi_t at a state of A_t reads V_{t+1} on its successors, which lie in
 /// A_{t+1}. Skipping everything else is exact.
 ///
-/// With a uniform start A_t is much smaller than the MDP: on
+/// With a uniform start A_t is smaller than the MDP: on
 /// `apples/default` at H = 99 the A_t hold 66% of the states on average and
 /// the B_t 25%; with a known start A_t is the part of the start's forward
 /// cone that can still end at s_0.
@@ -104,7 +104,8 @@ impl Layers {
         }
     }
 
-    /// Adds the outcome layers O_t = m(A_t) for stochastic dynamics.
+    /// Adds the outcome layers O_t = m(A_t), which the adjoint pass needs for
+    /// stochastic dynamics.
     pub(crate) fn with_outcomes(mut self, mdp: &TabularMdp, outcomes: &Outcomes) -> Self {
         if outcomes.nature.is_none() {
             return self;
@@ -149,10 +150,5 @@ impl Layers {
     #[inline]
     pub fn reaches(&self, t: usize, s: usize) -> bool {
         self.contains(t, s) && bit(&self.reaching[t * self.words..], s)
-    }
-
-    /// Whether no state is read at any step (s_0 unreachable).
-    pub fn is_empty(&self) -> bool {
-        self.active.iter().all(|&w| w == 0)
     }
 }

@@ -1,13 +1,14 @@
-//! The part of an MDP Alice can reach in H steps, as an MDP of its own.
+//! The part of an MDP that matters within H steps, as an MDP of its own.
 //!
 //! Every quantity of the likelihood at step t lives on the states of
 //! [`Layers`] at t (reachable in exactly t steps from a start that can end
-//! at s_0), so restricting the MDP to their union R is exact. A state of R whose successors leave R
-//! can only be reached at the last step, where its transitions are never
-//! used; it gets a self-loop so that the restriction is a valid MDP. With a
-//! known start on a large MDP R is tiny (a few thousand states of the
-//! million of `room/grid-64-8` at H = 20); with a uniform start it is
-//! everything and no copy is made.
+//! at s_0), so restricting the MDP to their union R is exact. A state of R
+//! whose successors leave R can only be reached at the last step, where its
+//! transitions are never used; it gets a self-loop so that the restriction
+//! is a valid MDP. With a known start on a large MDP R is tiny (741 of the
+//! 1,047,552 states of `room/grid-64-8` at H = 20), and so is it with a
+//! uniform start when few states can reach s_0 (2,639 there); when R is
+//! most of the MDP no copy is made.
 
 use super::adjoint::{Layers, Outcomes};
 use crate::error::Result;
@@ -34,8 +35,9 @@ pub struct Restriction {
     pub observed: Option<usize>,
 }
 
-/// Restricts `mdp` to the states reachable within `horizon` steps from the
-/// support of `log_initial`, or returns `None` when that is most of the MDP.
+/// Restricts `mdp` to the states of `layers` (reachable within `horizon`
+/// steps from a start that can end at s_0), with the prior kept on B_0's
+/// starts only, or returns `None` when that is most of the MDP (or empty).
 ///
 /// # Errors
 /// Only if the restricted MDP fails [`TabularMdp::new`]'s checks, which

@@ -192,7 +192,8 @@ impl StepInput<'_> {
     /// every weight is in linear scale, V_t(s) and ln beta_t(s) need only
     /// z = sum_a E(m(s,a)) and y = sum_a E(m(s,a)) [N b](m(s,a)), since
     /// pi = E / z and rho = pi [N b] / (y / z). `None` where some number is
-    /// not in linear scale: [`StepInput::policy`] then takes the log path.
+    /// not in linear scale or y falls below [`MIN_LINEAR_MASS`]:
+    /// [`StepInput::policy`] then takes the log path.
     #[inline]
     pub(crate) fn fast_backup(
         &self,
@@ -225,8 +226,9 @@ impl StepInput<'_> {
                 inverse_mass: 0.0,
             });
         }
+        // y itself must be a normal number: the replay divides q by it.
         let mass = y * inverse_z;
-        (betas_ok && mass >= MIN_LINEAR_MASS).then(|| Backup {
+        (betas_ok && y >= MIN_LINEAR_MASS && mass >= MIN_LINEAR_MASS).then(|| Backup {
             value,
             log_beta: scales.beta + mass.ln(),
             inverse_z,
