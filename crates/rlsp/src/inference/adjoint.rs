@@ -276,6 +276,19 @@ fn backward_pass(
     })
 }
 
+/// q_{t+1} and nu_{t+1} on the states of `bits` from `flow(s') = (nu, q)`
+/// (deterministic dynamics: outcome s' is state s').
+fn next_states(
+    post: &mut [f64],
+    nu: &mut [f64],
+    bits: &[u64],
+    flow: impl Fn(usize) -> (f64, f64) + Sync,
+) {
+    for_each_set_state(post, 1, nu, 1, bits, 0, |s2, q, v, _| {
+        (v[0], q[0]) = flow(s2);
+    });
+}
+
 /// Zeroes the `width`-wide rows of `buffer` that were active in `before`
 /// but are not in `now`, so that rows outside `now` read as zero.
 fn clear_left(buffer: &mut [f64], width: usize, before: Option<&[u64]>, now: &[u64]) {
@@ -424,21 +437,15 @@ pub(crate) fn log_likelihood_adjoint(
                 (e * (alpha + b * beta), e * b * beta, e * beta)
             };
             match &outcomes.nature {
-                None => {
-                    let bits = layers.active_bits(t + 1);
-                    for_each_set_state(
-                        &mut next_post,
-                        1,
-                        &mut next_nu,
-                        1,
-                        bits,
-                        0,
-                        |s2, q, v, _| {
-                            let (w, z, _) = gather(s2);
-                            (v[0], q[0]) = (w, z);
-                        },
-                    );
-                }
+                None => next_states(
+                    &mut next_post,
+                    &mut next_nu,
+                    layers.active_bits(t + 1),
+                    |s2| {
+                        let (w, z, _) = gather(s2);
+                        (w, z)
+                    },
+                ),
                 Some(_) => {
                     clear_left(
                         &mut sums,
@@ -493,20 +500,12 @@ pub(crate) fn log_likelihood_adjoint(
                 (w, z)
             };
             match &outcomes.nature {
-                None => {
-                    let bits = layers.active_bits(t + 1);
-                    for_each_set_state(
-                        &mut next_post,
-                        1,
-                        &mut next_nu,
-                        1,
-                        bits,
-                        0,
-                        |s2, q, v, _| {
-                            (v[0], q[0]) = gather(s2);
-                        },
-                    );
-                }
+                None => next_states(
+                    &mut next_post,
+                    &mut next_nu,
+                    layers.active_bits(t + 1),
+                    gather,
+                ),
                 Some(_) => {
                     clear_left(
                         &mut sums,
