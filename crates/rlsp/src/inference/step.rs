@@ -11,8 +11,11 @@
 //!    reach s_0 the posterior policy
 //!    rho_t(a|s) = pi_t(a|s) [P beta_{t+1}](s,a) / beta_t(s) and ln beta_t(s).
 //!
-//! So the only `exp` are one per outcome and one per state, and every pair
-//! costs a gather and a few multiplications. A weight more than e^600 below
+//! Where everything is in linear scale, stage 2 needs only two sums per
+//! state, z = sum_a E and y = sum_a E [N b] ([`StepInput::fast_backup`]);
+//! pi and rho follow from them and are formed only where the second pass
+//! recomputes a step. So the only `exp` are one per outcome and one per
+//! state, and every pair costs a gather and a few multiplications. A weight more than e^600 below
 //! the step's maximum would lose precision (or underflow) in linear scale:
 //! it is marked [`UNSCALED`] and every state touching one takes the exact
 //! log-sum-exp path, which also computes ln pi = (Q - V) / tau exactly, so
@@ -29,8 +32,8 @@ use crate::parallel::{for_each_set_row, set_bits};
 const SCALED_RANGE: f64 = 600.0;
 /// Below this transition probability beta stays in log space throughout.
 const MIN_SCALED_PROBABILITY: f64 = 1e-30;
-/// The smallest sum_a pi(a|s) [P b](s,a) the linear path accepts: a term
-/// lost to underflow is then below 1e-27 of the sum.
+/// The smallest sum_a pi(a|s) [P b](s,a) (and sum_a E [P b]) the linear
+/// path accepts: a term lost to underflow is then below 1e-27 of the sum.
 const MIN_LINEAR_MASS: f64 = 1e-280;
 /// Marks a number too small for linear scale.
 const UNSCALED: f64 = -1.0;
