@@ -205,9 +205,11 @@ fn backward_pass(
         last[2 * setup.observed + 1] = 0.0;
     }
     let step = setup.step();
+    // The shifts of step t - 1, found by step t's closing scan.
+    let mut found = None;
     for t in (0..h).rev() {
         let (cur, next) = split_rows(&mut values, slot(t), slot(t + 1), 2 * n);
-        scales[t] = step.scales(t, next);
+        scales[t] = found.take().unwrap_or_else(|| step.scales(t, next));
         let all_linear = step.expectations(t, next, scales[t], &mut linear, &mut table);
         if replay && stochastic {
             betas[t * n..(t + 1) * n].copy_from_slice(&linear);
@@ -235,21 +237,42 @@ fn backward_pass(
                     (norm[0], norm[1]) = (b.inverse_z, b.inverse_mass);
                 },
             );
-            let step_table = &mut tables[t * n_outcomes * 2..(t + 1) * n_outcomes * 2];
-            for (dst, src) in step_table
-                .chunks_exact_mut(2)
-                .zip(table.chunks_exact(OUTCOME_ROW))
-            {
-                dst.copy_from_slice(&src[..2]);
+            // Only the rows step t reads.
+            let (step_table, _) =
+                tables[t * n_outcomes * 2..(t + 1) * n_outcomes * 2].as_chunks_mut::<2>();
+            let (rows, _) = table.as_chunks::<OUTCOME_ROW>();
+            let read = if stochastic {
+                layers.outcome_bits(t)
+            } else {
+                layers.active_bits(t + 1)
+            };
+            for i in set_bits(read) {
+                step_table[i] = [rows[i][0], rows[i][1]];
             }
-            linear_steps[t] = all_linear
-                && set_bits(bits).all(|s| (step_norms[2 * s] * step_norms[2 * s + 1]).is_finite());
         } else {
             for_each_set_row(cur, 2, bits, 3 * na, |s, out, scratch| {
                 backup(s, out, scratch);
             });
         }
-        if let Some(v) = set_bits(bits).map(|s| cur[2 * s]).find(|v| !v.is_finite()) {
+        // One scan of the step's states: overflow, whether the replay
+        // columns hold (finite normalisers), and step t - 1's shifts.
+        let (mut bad, mut normal) = (None, true);
+        let (mut max_value, mut max_beta) = (f64::NEG_INFINITY, f64::NEG_INFINITY);
+        for s in set_bits(bits) {
+            let (v, lb) = (cur[2 * s], cur[2 * s + 1]);
+            if !v.is_finite() && bad.is_none() {
+                bad = Some(v);
+            }
+            max_value = max_value.max(v);
+            max_beta = max_beta.max(lb);
+            if replay {
+                let at = (t * n + s) * 2;
+                normal &= (norms[at] * norms[at + 1]).is_finite();
+            }
+        }
+        linear_steps[t] = replay && all_linear && normal;
+        found = Some(Scales::from_maxima(max_value, max_beta));
+        if let Some(v) = bad {
             workspace.table = table;
             workspace.linear = linear;
             workspace.values = values;

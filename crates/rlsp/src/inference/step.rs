@@ -51,6 +51,17 @@ pub(crate) struct Scales {
     pub(crate) beta: f64,
 }
 
+impl Scales {
+    /// The shifts from the maxima of V and ln beta over a step's states (0
+    /// where there is none).
+    pub(crate) fn from_maxima(value: f64, beta: f64) -> Self {
+        Self {
+            value: if value.is_finite() { value } else { 0.0 },
+            beta: if beta.is_finite() { beta } else { 0.0 },
+        }
+    }
+}
+
 /// One state's backup.
 #[derive(Clone, Copy, Debug)]
 pub(crate) struct Backup {
@@ -92,10 +103,7 @@ impl StepInput<'_> {
             value = value.max(next[2 * s]);
             beta = beta.max(next[2 * s + 1]);
         }
-        Scales {
-            value: if value.is_finite() { value } else { 0.0 },
-            beta: if beta.is_finite() { beta } else { 0.0 },
-        }
+        Scales::from_maxima(value, beta)
     }
 
     /// Stage 1a for step `t`: b(s) for the states of step t + 1 into
