@@ -329,7 +329,7 @@ fn gradient_at_a_long_horizon() {
 
 #[test]
 fn infer_by_sampling_reports_the_chain() {
-    let v = json(&[
+    let args = [
         "infer",
         "room/default",
         "--method",
@@ -341,7 +341,8 @@ fn infer_by_sampling_reports_the_chain() {
         "--seed",
         "3",
         "--json",
-    ]);
+    ];
+    let v = json(&args);
     assert_eq!(v["method"], "sampling");
     assert_eq!(v["kept"], 2500);
     assert_eq!(v["seed"], 3);
@@ -350,20 +351,7 @@ fn infer_by_sampling_reports_the_chain() {
     }
     let rate = v["acceptance_rate"].as_f64().unwrap();
     assert!(rate > 0.0 && rate < 1.0, "{rate}");
-    let again = json(&[
-        "infer",
-        "room/default",
-        "--method",
-        "sampling",
-        "--samples",
-        "3000",
-        "--burn-in",
-        "500",
-        "--seed",
-        "3",
-        "--json",
-    ]);
-    assert_eq!(v, again, "a seed fixes the chain");
+    assert_eq!(v, json(&args), "a seed fixes the chain");
     let out = rlsp(&["infer", "room/default", "--method", "sampling"]);
     assert!(out.status.success());
     let text = String::from_utf8(out.stdout).unwrap();

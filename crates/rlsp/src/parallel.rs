@@ -9,116 +9,50 @@ use rayon::prelude::*;
 /// enough to balance two cores on the paper's 7,840-state problems.
 pub(crate) const BLOCK: usize = 1024;
 
-/// Below this many states everything runs on the calling thread.
+/// Below this many states everything runs on the calling thread: under it
+/// the hand-off to a second thread per loop cost more than it saved.
 pub(crate) const PARALLEL_MIN: usize = 1 << 16;
 
-/// Runs `f(s, row_a, row_b, scratch)` for every state, where `row_a` and
-/// `row_b` are state `s`'s rows of `a` and `b` (`wa` and `wb` entries per
-/// state), in parallel blocks for large MDPs; each block allocates its
-/// scratch space once.
-pub(crate) fn for_each_state(
+/// The rows a kernel visits: all of them, or those whose bit is set (the
+/// others are left as they are; skipping a 64-row word costs one
+/// comparison).
+#[derive(Clone, Copy)]
+enum Rows<'a> {
+    All,
+    Set(&'a [u64]),
+}
+
+impl Rows<'_> {
+    /// Calls `f(s)` for the visited rows among `first..first + len`
+    /// (`first` a multiple of 64), in increasing order; set bits by a plain
+    /// loop over words, since an iterator chain here cost more than the
+    /// work it fed.
+    #[inline(always)]
+    fn visit(self, first: usize, len: usize, mut f: impl FnMut(usize)) {
+        match self {
+            Rows::All => (first..first + len).for_each(f),
+            Rows::Set(bits) => {
+                let words = &bits[first / 64..(first + len).div_ceil(64)];
+                for (w, &word) in words.iter().enumerate() {
+                    let mut word = word;
+                    while word != 0 {
+                        f(first + 64 * w + word.trailing_zeros() as usize);
+                        word &= word - 1;
+                    }
+                }
+            }
+        }
+    }
+}
+
+/// The two-output kernel behind [`for_each_state`] and
+/// [`for_each_set_state`].
+fn rows_of_two(
     a: &mut [f64],
     wa: usize,
     b: &mut [f64],
     wb: usize,
-    scratch_len: usize,
-    f: impl Fn(usize, &mut [f64], &mut [f64], &mut [f64]) + Sync,
-) {
-    let n = a.len() / wa;
-    debug_assert_eq!(b.len(), n * wb);
-    let block = |(k, (ca, cb)): (usize, (&mut [f64], &mut [f64]))| {
-        let mut scratch = vec![0.0; scratch_len];
-        for (i, (ra, rb)) in ca.chunks_mut(wa).zip(cb.chunks_mut(wb)).enumerate() {
-            f(k * BLOCK + i, ra, rb, &mut scratch);
-        }
-    };
-    if n >= PARALLEL_MIN {
-        a.par_chunks_mut(BLOCK * wa)
-            .zip(b.par_chunks_mut(BLOCK * wb))
-            .enumerate()
-            .for_each(block);
-    } else {
-        a.chunks_mut(BLOCK * wa)
-            .zip(b.chunks_mut(BLOCK * wb))
-            .enumerate()
-            .for_each(block);
-    }
-}
-
-/// [`for_each_state`] with a single output.
-pub(crate) fn for_each_row(
-    out: &mut [f64],
-    width: usize,
-    scratch_len: usize,
-    f: impl Fn(usize, &mut [f64], &mut [f64]) + Sync,
-) {
-    let n = out.len() / width;
-    let block = |(k, chunk): (usize, &mut [f64])| {
-        let mut scratch = vec![0.0; scratch_len];
-        for (i, row) in chunk.chunks_mut(width).enumerate() {
-            f(k * BLOCK + i, row, &mut scratch);
-        }
-    };
-    if n >= PARALLEL_MIN {
-        out.par_chunks_mut(BLOCK * width)
-            .enumerate()
-            .for_each(block);
-    } else {
-        out.chunks_mut(BLOCK * width).enumerate().for_each(block);
-    }
-}
-
-/// Calls `f(s)` for every set bit `s` of `bits` in rows `first..first +
-/// rows` (`first` a multiple of 64), in increasing order: a plain loop over
-/// words, since an iterator chain here cost more than the work it fed.
-#[inline(always)]
-fn for_set_rows(bits: &[u64], first: usize, rows: usize, mut f: impl FnMut(usize)) {
-    let words = &bits[first / 64..(first + rows).div_ceil(64)];
-    for (w, &word) in words.iter().enumerate() {
-        let mut word = word;
-        let base = first + 64 * w;
-        while word != 0 {
-            f(base + word.trailing_zeros() as usize);
-            word &= word - 1;
-        }
-    }
-}
-
-/// [`for_each_row`] for the rows whose bit is set in `bits` (one bit per
-/// row); the other rows are left as they are. Skipping a whole 64-row word
-/// costs one comparison.
-pub(crate) fn for_each_set_row(
-    out: &mut [f64],
-    width: usize,
-    bits: &[u64],
-    scratch_len: usize,
-    f: impl Fn(usize, &mut [f64], &mut [f64]) + Sync,
-) {
-    let n = out.len() / width;
-    let block = |(k, chunk): (usize, &mut [f64])| {
-        let mut scratch = vec![0.0; scratch_len];
-        let first = k * BLOCK;
-        for_set_rows(bits, first, chunk.len() / width, |s| {
-            let i = s - first;
-            f(s, &mut chunk[i * width..(i + 1) * width], &mut scratch);
-        });
-    };
-    if n >= PARALLEL_MIN {
-        out.par_chunks_mut(BLOCK * width)
-            .enumerate()
-            .for_each(block);
-    } else {
-        out.chunks_mut(BLOCK * width).enumerate().for_each(block);
-    }
-}
-
-/// [`for_each_state`] for the states whose bit is set in `bits`.
-pub(crate) fn for_each_set_state(
-    a: &mut [f64],
-    wa: usize,
-    b: &mut [f64],
-    wb: usize,
-    bits: &[u64],
+    rows: Rows<'_>,
     scratch_len: usize,
     f: impl Fn(usize, &mut [f64], &mut [f64], &mut [f64]) + Sync,
 ) {
@@ -127,7 +61,7 @@ pub(crate) fn for_each_set_state(
     let block = |(k, (ca, cb)): (usize, (&mut [f64], &mut [f64]))| {
         let mut scratch = vec![0.0; scratch_len];
         let first = k * BLOCK;
-        for_set_rows(bits, first, ca.len() / wa, |s| {
+        rows.visit(first, ca.len() / wa, |s| {
             let i = s - first;
             f(
                 s,
@@ -150,9 +84,85 @@ pub(crate) fn for_each_set_state(
     }
 }
 
-/// A set bit iterator over a whole bit set, for the short scans outside the
-/// hot loops.
-fn set_rows(bits: &[u64]) -> impl Iterator<Item = usize> + Clone + '_ {
+/// The one-output kernel behind [`for_each_row`] and [`for_each_set_row`].
+fn rows_of_one(
+    out: &mut [f64],
+    width: usize,
+    rows: Rows<'_>,
+    scratch_len: usize,
+    f: impl Fn(usize, &mut [f64], &mut [f64]) + Sync,
+) {
+    let n = out.len() / width;
+    let block = |(k, chunk): (usize, &mut [f64])| {
+        let mut scratch = vec![0.0; scratch_len];
+        let first = k * BLOCK;
+        rows.visit(first, chunk.len() / width, |s| {
+            let i = s - first;
+            f(s, &mut chunk[i * width..(i + 1) * width], &mut scratch);
+        });
+    };
+    if n >= PARALLEL_MIN {
+        out.par_chunks_mut(BLOCK * width)
+            .enumerate()
+            .for_each(block);
+    } else {
+        out.chunks_mut(BLOCK * width).enumerate().for_each(block);
+    }
+}
+
+/// Runs `f(s, row_a, row_b, scratch)` for every state, where `row_a` and
+/// `row_b` are state `s`'s rows of `a` and `b` (`wa` and `wb` entries per
+/// state), in parallel blocks for large MDPs; each block allocates its
+/// scratch space once.
+pub(crate) fn for_each_state(
+    a: &mut [f64],
+    wa: usize,
+    b: &mut [f64],
+    wb: usize,
+    scratch_len: usize,
+    f: impl Fn(usize, &mut [f64], &mut [f64], &mut [f64]) + Sync,
+) {
+    rows_of_two(a, wa, b, wb, Rows::All, scratch_len, f);
+}
+
+/// [`for_each_state`] for the states whose bit is set in `bits`.
+pub(crate) fn for_each_set_state(
+    a: &mut [f64],
+    wa: usize,
+    b: &mut [f64],
+    wb: usize,
+    bits: &[u64],
+    scratch_len: usize,
+    f: impl Fn(usize, &mut [f64], &mut [f64], &mut [f64]) + Sync,
+) {
+    rows_of_two(a, wa, b, wb, Rows::Set(bits), scratch_len, f);
+}
+
+/// [`for_each_state`] with a single output.
+pub(crate) fn for_each_row(
+    out: &mut [f64],
+    width: usize,
+    scratch_len: usize,
+    f: impl Fn(usize, &mut [f64], &mut [f64]) + Sync,
+) {
+    rows_of_one(out, width, Rows::All, scratch_len, f);
+}
+
+/// [`for_each_row`] for the rows whose bit is set in `bits` (one bit per
+/// row).
+pub(crate) fn for_each_set_row(
+    out: &mut [f64],
+    width: usize,
+    bits: &[u64],
+    scratch_len: usize,
+    f: impl Fn(usize, &mut [f64], &mut [f64]) + Sync,
+) {
+    rows_of_one(out, width, Rows::Set(bits), scratch_len, f);
+}
+
+/// Every index whose bit is set, in increasing order (for the short scans
+/// outside the hot loops).
+pub(crate) fn set_bits(bits: &[u64]) -> impl Iterator<Item = usize> + Clone + '_ {
     bits.iter().enumerate().flat_map(move |(w, &word)| {
         let mut word = word;
         std::iter::from_fn(move || {
@@ -163,9 +173,4 @@ fn set_rows(bits: &[u64]) -> impl Iterator<Item = usize> + Clone + '_ {
             })
         })
     })
-}
-
-/// Every index whose bit is set, in increasing order.
-pub(crate) fn set_bits(bits: &[u64]) -> impl Iterator<Item = usize> + Clone + '_ {
-    set_rows(bits)
 }

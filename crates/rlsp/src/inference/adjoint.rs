@@ -126,9 +126,9 @@ fn reuse(v: &mut Vec<f64>, len: usize) -> Vec<f64> {
     v
 }
 
-/// Most numbers the replay tables of pass 1 may hold (H (2 M + 2 n), plus
-/// H n for stochastic dynamics):
-/// 2^25 f64, 256 MiB. Larger problems recompute each step in pass 2.
+/// Most numbers the replay columns of pass 1 may hold, H (2 M + 2 n) plus
+/// H n for stochastic dynamics: 2^25 f64, 256 MiB. Larger problems
+/// recompute each step in pass 2.
 pub const STORED_ENTRIES: usize = 1 << 25;
 
 /// How much of pass 1 to keep.
@@ -299,8 +299,7 @@ fn backward_pass(
     })
 }
 
-/// q_{t+1} and nu_{t+1} on the states of `bits` from `flow(s') = (nu, q)`
-/// (deterministic dynamics: outcome s' is state s').
+/// q_{t+1} and nu_{t+1} on the states of `bits` from `flow(s') = (nu, q)`.
 fn next_states(
     post: &mut [f64],
     nu: &mut [f64],
@@ -312,19 +311,37 @@ fn next_states(
     });
 }
 
-/// Zeroes the `width`-wide rows of `buffer` that were active in `before`
-/// but are not in `now`, so that rows outside `now` read as zero.
-fn clear_left(buffer: &mut [f64], width: usize, before: Option<&[u64]>, now: &[u64]) {
-    let Some(before) = before else {
-        return;
-    };
-    for (w, (&b, &a)) in before.iter().zip(now).enumerate() {
-        let mut gone = b & !a;
-        while gone != 0 {
-            let s = 64 * w + gone.trailing_zeros() as usize;
-            buffer[s * width..(s + 1) * width].fill(0.0);
-            gone &= gone - 1;
+/// Tracks which step's rows a buffer holds, for a buffer whose rows outside
+/// the step's set must read as zero: it is zeroed on first use in a
+/// gradient (never, if no step uses it), then only the rows that left the
+/// set are cleared.
+struct Cleared {
+    last: Option<usize>,
+    bits: for<'a> fn(&'a Layers, usize) -> &'a [u64],
+}
+
+impl Cleared {
+    fn new(bits: for<'a> fn(&'a Layers, usize) -> &'a [u64]) -> Self {
+        Self { last: None, bits }
+    }
+
+    /// Makes `buffer` (rows of `width`) ready for step `t`.
+    fn prepare(&mut self, buffer: &mut [f64], width: usize, layers: &Layers, t: usize) {
+        match self.last {
+            None => buffer.fill(0.0),
+            Some(before) => {
+                let (before, now) = ((self.bits)(layers, before), (self.bits)(layers, t));
+                for (w, (&b, &a)) in before.iter().zip(now).enumerate() {
+                    let mut gone = b & !a;
+                    while gone != 0 {
+                        let s = 64 * w + gone.trailing_zeros() as usize;
+                        buffer[s * width..(s + 1) * width].fill(0.0);
+                        gone &= gone - 1;
+                    }
+                }
+            }
         }
+        self.last = Some(t);
     }
 }
 
@@ -400,9 +417,6 @@ pub(crate) fn log_likelihood_adjoint(
     let mut linear = reuse(&mut workspace.linear, n);
     // Per pair: [w_t(s,a) = pi_t nu_t + c_t, z_t(s,a) = q_t(s) rho_t(a|s)].
     let mut flows = reuse(&mut workspace.flows, n * na * 2);
-    // Every row not written at a step must read as zero; afterwards only
-    // rows that leave the active set are cleared.
-    flows.fill(0.0);
     // Per outcome (stochastic dynamics): [sum w, sum z, sum z / [N b]].
     let mut sums = reuse(
         &mut workspace.sums,
@@ -415,11 +429,11 @@ pub(crate) fn log_likelihood_adjoint(
     let step = setup.step();
     // Per state, on replayed steps: [alpha_s, beta_s] (below).
     let mut weights = reuse(&mut workspace.weights, n * 2);
-    weights.fill(0.0);
-    // The step whose active rows `flows` and `weights` hold.
-    let (mut flows_step, mut weights_step, mut sums_step) = (None, None, None);
-    // Rows of `sums` outside the step's outcomes must read as zero.
-    sums.fill(0.0);
+    // Rows of these outside the step's states (outcomes, for `sums`) are
+    // gathered too, so they must read as zero.
+    let mut flows_rows = Cleared::new(Layers::active_bits);
+    let mut weights_rows = Cleared::new(Layers::active_bits);
+    let mut sums_rows = Cleared::new(Layers::outcome_bits);
     for t in 0..h {
         let scales = back.scales[t];
         let next_values = &back.values[(t + 1) * 2 * n..(t + 2) * 2 * n];
@@ -432,13 +446,7 @@ pub(crate) fn log_likelihood_adjoint(
             // with alpha_s = (nu_s - q_s) / z_s and beta_s = q_s / (z_s mass_s):
             // two numbers per state, summed per outcome. No exp, no ln, no
             // per-pair array.
-            clear_left(
-                &mut weights,
-                2,
-                weights_step.map(|t| layers.active_bits(t)),
-                layers.active_bits(t),
-            );
-            weights_step = Some(t);
+            weights_rows.prepare(&mut weights, 2, layers, t);
             let norms = &back.norms[t * n * 2..(t + 1) * n * 2];
             for_each_set_row(&mut weights, 2, layers.active_bits(t), 0, |s, out, _| {
                 let (q, v) = (post_t[s], nu_t[s]);
@@ -470,13 +478,7 @@ pub(crate) fn log_likelihood_adjoint(
                     },
                 ),
                 Some(_) => {
-                    clear_left(
-                        &mut sums,
-                        3,
-                        sums_step.map(|t| layers.outcome_bits(t)),
-                        layers.outcome_bits(t),
-                    );
-                    sums_step = Some(t);
+                    sums_rows.prepare(&mut sums, 3, layers, t);
                     for_each_set_row(&mut sums, 3, layers.outcome_bits(t), 0, |i, out, _| {
                         (out[0], out[1], out[2]) = gather(i);
                     });
@@ -485,13 +487,7 @@ pub(crate) fn log_likelihood_adjoint(
         } else {
             // Recomputed: the full backup per state and the flows per pair.
             step.expectations(t, next_values, scales, &mut linear, &mut table);
-            clear_left(
-                &mut flows,
-                2 * na,
-                flows_step.map(|t| layers.active_bits(t)),
-                layers.active_bits(t),
-            );
-            flows_step = Some(t);
+            flows_rows.prepare(&mut flows, 2 * na, layers, t);
             let table = &table;
             for_each_set_row(
                 &mut flows,
@@ -530,13 +526,7 @@ pub(crate) fn log_likelihood_adjoint(
                     gather,
                 ),
                 Some(_) => {
-                    clear_left(
-                        &mut sums,
-                        3,
-                        sums_step.map(|t| layers.outcome_bits(t)),
-                        layers.outcome_bits(t),
-                    );
-                    sums_step = Some(t);
+                    sums_rows.prepare(&mut sums, 3, layers, t);
                     for_each_set_row(&mut sums, 3, layers.outcome_bits(t), 0, |i, out, _| {
                         let (w, z) = gather(i);
                         let b = table[OUTCOME_ROW * i + 1];
@@ -560,15 +550,11 @@ pub(crate) fn log_likelihood_adjoint(
             // [N b]_i without branches.
             let (rows, _) = sums.as_chunks::<3>();
             let linear = &back.betas[t * n..(t + 1) * n];
-            let bits = layers.active_bits(t + 1);
-            for_each_set_state(
+            next_states(
                 &mut next_post,
-                1,
                 &mut next_nu,
-                1,
-                bits,
-                0,
-                |s2, q_out, v_out, _| {
+                layers.active_bits(t + 1),
+                |s2| {
                     let (index, probs, _) = nature.backward.row(s2);
                     let (mut q, mut v) = (0.0, 0.0);
                     for (&i, &p) in index.iter().zip(probs) {
@@ -576,21 +562,17 @@ pub(crate) fn log_likelihood_adjoint(
                         v += p * row[0];
                         q += p * row[2];
                     }
-                    (q_out[0], v_out[0]) = (linear[s2] * q, v);
+                    (v, linear[s2] * q)
                 },
             );
         } else if let Some(nature) = &outcomes.nature {
             // Through nature's rows to the next states.
             let (sums, linear, table) = (&sums, &linear, &table);
-            let bits = layers.active_bits(t + 1);
-            for_each_set_state(
+            next_states(
                 &mut next_post,
-                1,
                 &mut next_nu,
-                1,
-                bits,
-                0,
-                |s2, q_out, v_out, _| {
+                layers.active_bits(t + 1),
+                |s2| {
                     let (index, probs, log_probs) = nature.backward.row(s2);
                     let b = linear[s2];
                     let (mut q, mut v) = (0.0, 0.0);
@@ -611,7 +593,7 @@ pub(crate) fn log_likelihood_adjoint(
                             .exp()
                         };
                     }
-                    (q_out[0], v_out[0]) = (q, v);
+                    (v, q)
                 },
             );
         }
