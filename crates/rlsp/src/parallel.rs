@@ -13,33 +13,40 @@ pub(crate) const BLOCK: usize = 1024;
 /// the hand-off to a second thread per loop cost more than it saved.
 pub(crate) const PARALLEL_MIN: usize = 1 << 16;
 
-/// The rows a kernel visits: all of them, or those whose bit is set (the
-/// others are left as they are; skipping a 64-row word costs one
-/// comparison).
-#[derive(Clone, Copy)]
-enum Rows<'a> {
-    All,
-    Set(&'a [u64]),
+/// The rows a kernel visits: all of them ([`AllRows`]) or those whose bit
+/// is set ([`SetRows`]; the others are left as they are, and skipping a
+/// 64-row word costs one comparison). A type, not a value, so that each
+/// kernel is compiled with one loop and its closure inlined there.
+trait RowSet: Copy + Sync {
+    /// Calls `f(s)` for the visited rows among `first..first + len`
+    /// (`first` a multiple of 64), in increasing order.
+    fn visit(self, first: usize, len: usize, f: impl FnMut(usize));
 }
 
-impl Rows<'_> {
-    /// Calls `f(s)` for the visited rows among `first..first + len`
-    /// (`first` a multiple of 64), in increasing order; set bits by a plain
-    /// loop over words, since an iterator chain here cost more than the
+#[derive(Clone, Copy)]
+struct AllRows;
+
+impl RowSet for AllRows {
+    #[inline(always)]
+    fn visit(self, first: usize, len: usize, f: impl FnMut(usize)) {
+        (first..first + len).for_each(f);
+    }
+}
+
+#[derive(Clone, Copy)]
+struct SetRows<'a>(&'a [u64]);
+
+impl RowSet for SetRows<'_> {
+    /// A plain loop over words: an iterator chain here cost more than the
     /// work it fed.
     #[inline(always)]
     fn visit(self, first: usize, len: usize, mut f: impl FnMut(usize)) {
-        match self {
-            Rows::All => (first..first + len).for_each(f),
-            Rows::Set(bits) => {
-                let words = &bits[first / 64..(first + len).div_ceil(64)];
-                for (w, &word) in words.iter().enumerate() {
-                    let mut word = word;
-                    while word != 0 {
-                        f(first + 64 * w + word.trailing_zeros() as usize);
-                        word &= word - 1;
-                    }
-                }
+        let words = &self.0[first / 64..(first + len).div_ceil(64)];
+        for (w, &word) in words.iter().enumerate() {
+            let mut word = word;
+            while word != 0 {
+                f(first + 64 * w + word.trailing_zeros() as usize);
+                word &= word - 1;
             }
         }
     }
@@ -52,7 +59,7 @@ fn rows_of_two(
     wa: usize,
     b: &mut [f64],
     wb: usize,
-    rows: Rows<'_>,
+    rows: impl RowSet,
     scratch_len: usize,
     f: impl Fn(usize, &mut [f64], &mut [f64], &mut [f64]) + Sync,
 ) {
@@ -88,7 +95,7 @@ fn rows_of_two(
 fn rows_of_one(
     out: &mut [f64],
     width: usize,
-    rows: Rows<'_>,
+    rows: impl RowSet,
     scratch_len: usize,
     f: impl Fn(usize, &mut [f64], &mut [f64]) + Sync,
 ) {
@@ -122,7 +129,7 @@ pub(crate) fn for_each_state(
     scratch_len: usize,
     f: impl Fn(usize, &mut [f64], &mut [f64], &mut [f64]) + Sync,
 ) {
-    rows_of_two(a, wa, b, wb, Rows::All, scratch_len, f);
+    rows_of_two(a, wa, b, wb, AllRows, scratch_len, f);
 }
 
 /// [`for_each_state`] for the states whose bit is set in `bits`.
@@ -135,7 +142,7 @@ pub(crate) fn for_each_set_state(
     scratch_len: usize,
     f: impl Fn(usize, &mut [f64], &mut [f64], &mut [f64]) + Sync,
 ) {
-    rows_of_two(a, wa, b, wb, Rows::Set(bits), scratch_len, f);
+    rows_of_two(a, wa, b, wb, SetRows(bits), scratch_len, f);
 }
 
 /// [`for_each_state`] with a single output.
@@ -145,7 +152,7 @@ pub(crate) fn for_each_row(
     scratch_len: usize,
     f: impl Fn(usize, &mut [f64], &mut [f64]) + Sync,
 ) {
-    rows_of_one(out, width, Rows::All, scratch_len, f);
+    rows_of_one(out, width, AllRows, scratch_len, f);
 }
 
 /// [`for_each_row`] for the rows whose bit is set in `bits` (one bit per
@@ -157,7 +164,7 @@ pub(crate) fn for_each_set_row(
     scratch_len: usize,
     f: impl Fn(usize, &mut [f64], &mut [f64]) + Sync,
 ) {
-    rows_of_one(out, width, Rows::Set(bits), scratch_len, f);
+    rows_of_one(out, width, SetRows(bits), scratch_len, f);
 }
 
 /// Every index whose bit is set, in increasing order (for the short scans
