@@ -13,8 +13,8 @@
 //! Two passes:
 //! 1. backward, t = H-1..0: soft value iteration fused with the backward
 //!    message ln beta_t(s) = ln p(s_H = s_0 | s_t = s) (`inference::step`:
-//!    one `exp` per outcome and per state, a gather per pair). It keeps
-//!    every step's values (V_t, ln beta_t) and, when they fit
+//!    one `exp` per outcome, one `ln` per state, a gather per pair). It
+//!    keeps every step's values (V_t, beta_t) and, when they fit
 //!    ([`STORED_ENTRIES`]), each step's (E, [N b]) columns, two normalisers
 //!    per state and, for stochastic dynamics, b.
 //! 2. forward, t = 0..H-1: the posterior marginals q_t(s) (O(1) numbers that
@@ -31,7 +31,8 @@
 //!
 //! Arrays (n = |S|, m = |S| |A|, M outcomes, H = horizon), `f64`, all in a
 //! [`Workspace`] reused from call to call:
-//! - `values`: V_t and ln beta_t interleaved, `[H+1, n, 2]`;
+//! - `values`: V_t and beta_t (as `step::log_beta` reads it) interleaved,
+//!   `[H+1, n, 2]`;
 //! - the step's outcome table `[M, 4]` and linear-scale beta `[n]`;
 //! - the replay columns `[H, M, 2]`, `[H, n, 2]` (and `[H, n]` for
 //!   stochastic dynamics) when they fit in [`STORED_ENTRIES`];
@@ -51,7 +52,7 @@
 
 pub use super::layers::Layers;
 pub use super::outcomes::Outcomes;
-use super::step::{log_sum, Scales, StepInput, OUTCOME_ROW};
+use super::step::{log_beta, log_sum, Scales, StepInput, OUTCOME_ROW};
 use crate::mdp::TabularMdp;
 use crate::parallel::{for_each_set_row, for_each_set_state, set_bits, BLOCK, PARALLEL_MIN};
 use rayon::prelude::*;
@@ -145,7 +146,7 @@ enum Keep {
 
 /// What pass 1 leaves for pass 2.
 struct Backward {
-    /// `[H+1, n, 2]`: V_t, ln beta_t (only two steps when not kept).
+    /// `[H+1, n, 2]`: V_t, beta_t (only two steps when not kept).
     values: Vec<f64>,
     /// The linear scales of each step t = 0..H-1.
     scales: Vec<Scales>,
@@ -200,16 +201,17 @@ fn backward_pass(
             } else {
                 0.0
             };
-            last[2 * s + 1] = f64::NEG_INFINITY;
+            last[2 * s + 1] = 0.0;
         }
-        last[2 * setup.observed + 1] = 0.0;
+        // beta_H = [s = s_0], in linear form with shift 0.
+        last[2 * setup.observed + 1] = 1.0;
     }
     let step = setup.step();
     // The shifts of step t - 1, found by step t's closing scan.
     let mut found = None;
     for t in (0..h).rev() {
         let (cur, next) = split_rows(&mut values, slot(t), slot(t + 1), 2 * n);
-        scales[t] = found.take().unwrap_or_else(|| step.scales(t, next));
+        scales[t] = found.take().unwrap_or_else(|| step.scales(t, next, 0.0));
         let all_linear = step.expectations(t, next, scales[t], &mut linear, &mut table);
         if replay && stochastic {
             betas[t * n..(t + 1) * n].copy_from_slice(&linear);
@@ -257,21 +259,31 @@ fn backward_pass(
         // One scan of the step's states: overflow, whether the replay
         // columns hold (finite normalisers), and step t - 1's shifts.
         let (mut bad, mut normal) = (None, true);
-        let (mut max_value, mut max_beta) = (f64::NEG_INFINITY, f64::NEG_INFINITY);
+        let (mut max_value, mut max_linear, mut max_log) =
+            (f64::NEG_INFINITY, 0.0_f64, f64::NEG_INFINITY);
         for s in set_bits(bits) {
-            let (v, lb) = (cur[2 * s], cur[2 * s + 1]);
+            let (v, beta) = (cur[2 * s], cur[2 * s + 1]);
             if !v.is_finite() && bad.is_none() {
                 bad = Some(v);
             }
             max_value = max_value.max(v);
-            max_beta = max_beta.max(lb);
+            if beta < 0.0 {
+                max_log = max_log.max(log_beta(beta, 0.0));
+            } else {
+                max_linear = max_linear.max(beta);
+            }
             if replay {
                 let at = (t * n + s) * 2;
                 normal &= (norms[at] * norms[at + 1]).is_finite();
             }
         }
         linear_steps[t] = replay && all_linear && normal;
-        found = Some(Scales::from_maxima(max_value, max_beta));
+        let shift = scales[t].beta;
+        found = Some(Scales::new(
+            max_value,
+            log_beta(max_linear, shift).max(max_log),
+            shift,
+        ));
         if let Some(v) = bad {
             workspace.table = table;
             workspace.linear = linear;
@@ -285,8 +297,10 @@ fn backward_pass(
     workspace.table = table;
     workspace.linear = linear;
     let first = &values[slot(0) * 2 * n..(slot(0) + 1) * 2 * n];
+    let shift = first_shift(&scales);
     let log_likelihood = log_sum(
-        set_bits(setup.layers.active_bits(0)).map(|s| setup.log_initial[s] + first[2 * s + 1]),
+        set_bits(setup.layers.active_bits(0))
+            .map(|s| setup.log_initial[s] + log_beta(first[2 * s + 1], shift)),
     );
     Ok(Backward {
         values,
@@ -297,6 +311,11 @@ fn backward_pass(
         linear: linear_steps,
         log_likelihood,
     })
+}
+
+/// The shift of step 0's beta numbers.
+fn first_shift(scales: &[Scales]) -> f64 {
+    scales.first().map_or(0.0, |s| s.beta)
 }
 
 /// q_{t+1} and nu_{t+1} on the states of `bits` from `flow(s') = (nu, q)`.
@@ -409,8 +428,9 @@ pub(crate) fn log_likelihood_adjoint(
         std::mem::take(&mut workspace.vectors).map(|mut v| reuse(&mut v, n));
     // q_0(s) = alpha_0(s) beta_0(s) / p
     post.fill(0.0);
+    let shift = first_shift(&back.scales);
     for s in set_bits(layers.active_bits(0)) {
-        post[s] = (setup.log_initial[s] + back.values[2 * s + 1] - log_p).exp();
+        post[s] = (setup.log_initial[s] + log_beta(back.values[2 * s + 1], shift) - log_p).exp();
     }
     nu.fill(0.0);
     let mut table = reuse(&mut workspace.table, outcomes.len() * OUTCOME_ROW);
@@ -588,7 +608,7 @@ pub(crate) fn log_likelihood_adjoint(
                             probs[k] * b * ratio
                         } else {
                             let row = &table[OUTCOME_ROW * i..OUTCOME_ROW * (i + 1)];
-                            z * (log_probs[k] + next_values[2 * s2 + 1]
+                            z * (log_probs[k] + log_beta(next_values[2 * s2 + 1], scales.next)
                                 - StepInput::log_expected_beta(row, scales))
                             .exp()
                         };

@@ -14,9 +14,11 @@
 //! Where everything is in linear scale, stage 2 needs only two sums per
 //! state, z = sum_a E and y = sum_a E [N b] ([`StepInput::fast_backup`]);
 //! pi and rho follow from them and are formed only where the second pass
-//! recomputes a step. So the only `exp` are one per outcome and one per
-//! state, and every pair costs a gather and a few multiplications. A weight more than e^600 below
-//! the step's maximum would lose precision (or underflow) in linear scale:
+//! recomputes a step. beta_t(s) is then kept as the linear number y / z
+//! ([`log_beta`]), which the next step only rescales. So the only `exp`
+//! are one per outcome, the only `ln` one per state, and every pair costs
+//! a gather and a few multiplications. A weight more than e^600 below the
+//! step's maximum would lose precision (or underflow) in linear scale:
 //! it is marked [`UNSCALED`] and every state touching one takes the exact
 //! log-sum-exp path, which also computes ln pi = (Q - V) / tau exactly, so
 //! nothing underflows at any horizon or reward scale.
@@ -47,19 +49,49 @@ pub(crate) const OUTCOME_ROW: usize = 4;
 pub(crate) struct Scales {
     /// c = max V_{t+1} over the states read at t + 1.
     pub(crate) value: f64,
-    /// max ln beta_{t+1} over the same states.
+    /// max ln beta_{t+1} over the same states: b = beta_{t+1} / exp(beta),
+    /// and the shift of step t's beta numbers ([`log_beta`]).
     pub(crate) beta: f64,
+    /// The shift of step t + 1's beta numbers (its `beta`; 0 at t + 1 = H).
+    pub(crate) next: f64,
 }
 
 impl Scales {
     /// The shifts from the maxima of V and ln beta over a step's states (0
-    /// where there is none).
-    pub(crate) fn from_maxima(value: f64, beta: f64) -> Self {
+    /// where there is none) and the shift of that step's beta numbers.
+    pub(crate) fn new(value: f64, beta: f64, next: f64) -> Self {
         Self {
             value: if value.is_finite() { value } else { 0.0 },
             beta: if beta.is_finite() { beta } else { 0.0 },
+            next,
         }
     }
+}
+
+/// ln beta_t(s) from the number a row holds for it, `lambda`, and the
+/// step's shift: beta is kept as one number per state, linear where the
+/// step stayed in linear scale, so that the common case needs no `ln` per
+/// state and the next step no `exp`:
+/// - lambda >= 0: beta = exp(shift) lambda (lambda = 0: s cannot reach s_0);
+/// - lambda < 0: ln beta = lambda + 1 (the log path's result; beta is a
+///   probability, so ln beta - 1 is negative).
+#[inline]
+pub(crate) fn log_beta(lambda: f64, shift: f64) -> f64 {
+    if lambda < 0.0 {
+        lambda + 1.0
+    } else {
+        shift + lambda.ln()
+    }
+}
+
+/// The row number of a ln beta from the log path (see [`log_beta`]).
+#[inline]
+fn log_form(log_beta: f64) -> f64 {
+    debug_assert!(
+        log_beta < 1.0 || log_beta.is_nan(),
+        "ln beta = {log_beta} is not a log probability"
+    );
+    log_beta - 1.0
 }
 
 /// One state's backup.
@@ -67,8 +99,8 @@ impl Scales {
 pub(crate) struct Backup {
     /// V_t(s).
     pub(crate) value: f64,
-    /// ln beta_t(s).
-    pub(crate) log_beta: f64,
+    /// beta_t(s), as a row holds it ([`log_beta`]).
+    pub(crate) beta: f64,
     /// 1 / sum_a E(m(s,a)), NaN if V_t(s) took the log path.
     pub(crate) inverse_z: f64,
     /// 1 / sum_a pi [N b], 0 where s cannot reach s_0, NaN if ln beta took
@@ -77,10 +109,10 @@ pub(crate) struct Backup {
 }
 
 impl Backup {
-    /// Writes (V, ln beta) into a `[2]` row and returns itself.
+    /// Writes (V, beta) into a `[2]` row and returns itself.
     #[inline]
     pub(crate) fn write(self, out: &mut [f64]) -> Self {
-        (out[0], out[1]) = (self.value, self.log_beta);
+        (out[0], out[1]) = (self.value, self.beta);
         self
     }
 }
@@ -96,14 +128,14 @@ pub(crate) struct StepInput<'a> {
 
 impl StepInput<'_> {
     /// The linear-scale shifts for step `t` from step t + 1's `[n, 2]`
-    /// (V, ln beta) rows.
-    pub(crate) fn scales(&self, t: usize, next: &[f64]) -> Scales {
+    /// (V, beta) rows, whose beta numbers have shift `shift`.
+    pub(crate) fn scales(&self, t: usize, next: &[f64], shift: f64) -> Scales {
         let (mut value, mut beta) = (f64::NEG_INFINITY, f64::NEG_INFINITY);
         for s in set_bits(self.layers.active_bits(t + 1)) {
             value = value.max(next[2 * s]);
-            beta = beta.max(next[2 * s + 1]);
+            beta = beta.max(log_beta(next[2 * s + 1], shift));
         }
-        Scales::from_maxima(value, beta)
+        Scales::new(value, beta, shift)
     }
 
     /// Stage 1a for step `t`: b(s) for the states of step t + 1 into
@@ -118,14 +150,29 @@ impl StepInput<'_> {
     ) -> bool {
         let scaled = self.mdp.min_probability() >= MIN_SCALED_PROBABILITY;
         let bits = self.layers.active_bits(t + 1);
+        // Linear numbers only change scale: one multiplication each.
+        let factor = (scales.next - scales.beta).exp();
+        let smallest = (-SCALED_RANGE).exp();
         for_each_set_row(linear, 1, bits, 0, |s, out, _| {
-            let lb = next[2 * s + 1];
-            out[0] = if lb == f64::NEG_INFINITY {
+            let lambda = next[2 * s + 1];
+            out[0] = if lambda == 0.0 || lambda == f64::NEG_INFINITY {
                 0.0
-            } else if scaled && lb >= scales.beta - SCALED_RANGE {
-                (lb - scales.beta).exp()
-            } else {
+            } else if !scaled {
                 UNSCALED
+            } else if lambda > 0.0 {
+                let b = lambda * factor;
+                if b >= smallest {
+                    b
+                } else {
+                    UNSCALED
+                }
+            } else {
+                let x = log_beta(lambda, scales.next) - scales.beta;
+                if x >= -SCALED_RANGE {
+                    x.exp()
+                } else {
+                    UNSCALED
+                }
             };
         });
         set_bits(bits).all(|s| linear[s] != UNSCALED)
@@ -163,7 +210,12 @@ impl StepInput<'_> {
                     out[0] = weight(v);
                     out[1] = if b == UNSCALED { f64::NAN } else { b };
                     out[2] = v;
-                    out[3] = lb;
+                    // Read only where b is not linear.
+                    out[3] = if b == UNSCALED {
+                        log_beta(lb, scales.next)
+                    } else {
+                        f64::NAN
+                    };
                 });
                 all_linear && set_bits(bits).all(|i| linear_row(&table[OUTCOME_ROW * i..][..2]))
             }
@@ -186,12 +238,9 @@ impl StepInput<'_> {
                         out[3] = f64::NAN;
                     } else {
                         out[1] = f64::NAN;
-                        out[3] = log_sum(
-                            index
-                                .iter()
-                                .zip(log_probs)
-                                .map(|(&s2, &lp)| lp + next[2 * s2 as usize + 1]),
-                        );
+                        out[3] = log_sum(index.iter().zip(log_probs).map(|(&s2, &lp)| {
+                            lp + log_beta(next[2 * s2 as usize + 1], scales.next)
+                        }));
                     }
                 });
                 all_linear && set_bits(bits).all(|i| linear_row(&table[OUTCOME_ROW * i..][..2]))
@@ -232,7 +281,7 @@ impl StepInput<'_> {
         if !self.layers.reaches(t, s) {
             return Some(Backup {
                 value,
-                log_beta: f64::NEG_INFINITY,
+                beta: 0.0,
                 inverse_z,
                 inverse_mass: 0.0,
             });
@@ -241,7 +290,7 @@ impl StepInput<'_> {
         let mass = y * inverse_z;
         (betas_ok && y >= MIN_LINEAR_MASS && mass >= MIN_LINEAR_MASS).then(|| Backup {
             value,
-            log_beta: scales.beta + mass.ln(),
+            beta: mass,
             inverse_z,
             inverse_mass: 1.0 / mass,
         })
@@ -303,7 +352,7 @@ impl StepInput<'_> {
             rho.fill(0.0);
             return Backup {
                 value,
-                log_beta: f64::NEG_INFINITY,
+                beta: 0.0,
                 inverse_z,
                 inverse_mass: 0.0,
             };
@@ -323,7 +372,7 @@ impl StepInput<'_> {
             }
             return Backup {
                 value,
-                log_beta: scales.beta + mass.ln(),
+                beta: mass,
                 inverse_z,
                 inverse_mass,
             };
@@ -345,7 +394,7 @@ impl StepInput<'_> {
         }
         let log_path = |log_beta| Backup {
             value,
-            log_beta,
+            beta: log_form(log_beta),
             inverse_z: f64::NAN,
             inverse_mass: f64::NAN,
         };
