@@ -43,6 +43,7 @@ mod parallel;
 pub mod penalties;
 pub mod planning;
 pub mod problems;
+mod simd_math;
 pub mod table1;
 pub mod testing;
 

@@ -52,32 +52,19 @@ impl RowSet for SetRows<'_> {
     }
 }
 
-/// The two-output kernel behind [`for_each_state`] and
-/// [`for_each_set_state`].
-fn rows_of_two(
+/// Runs `f(first, block_a, block_b)` for consecutive blocks of [`BLOCK`]
+/// rows of `a` and `b` (`wa` and `wb` numbers per row), `first` being the
+/// block's first row: in parallel for large MDPs, else on this thread.
+pub(crate) fn blocks_of_two(
     a: &mut [f64],
     wa: usize,
     b: &mut [f64],
     wb: usize,
-    rows: impl RowSet,
-    scratch_len: usize,
-    f: impl Fn(usize, &mut [f64], &mut [f64], &mut [f64]) + Sync,
+    f: impl Fn(usize, &mut [f64], &mut [f64]) + Sync,
 ) {
     let n = a.len() / wa;
     debug_assert_eq!(b.len(), n * wb);
-    let block = |(k, (ca, cb)): (usize, (&mut [f64], &mut [f64]))| {
-        let mut scratch = vec![0.0; scratch_len];
-        let first = k * BLOCK;
-        rows.visit(first, ca.len() / wa, |s| {
-            let i = s - first;
-            f(
-                s,
-                &mut ca[i * wa..(i + 1) * wa],
-                &mut cb[i * wb..(i + 1) * wb],
-                &mut scratch,
-            );
-        });
-    };
+    let block = |(k, (ca, cb)): (usize, (&mut [f64], &mut [f64]))| f(k * BLOCK, ca, cb);
     if n >= PARALLEL_MIN {
         a.par_chunks_mut(BLOCK * wa)
             .zip(b.par_chunks_mut(BLOCK * wb))
@@ -91,6 +78,44 @@ fn rows_of_two(
     }
 }
 
+/// [`blocks_of_two`] with one output.
+pub(crate) fn blocks_of_one(out: &mut [f64], width: usize, f: impl Fn(usize, &mut [f64]) + Sync) {
+    let n = out.len() / width;
+    let block = |(k, chunk): (usize, &mut [f64])| f(k * BLOCK, chunk);
+    if n >= PARALLEL_MIN {
+        out.par_chunks_mut(BLOCK * width)
+            .enumerate()
+            .for_each(block);
+    } else {
+        out.chunks_mut(BLOCK * width).enumerate().for_each(block);
+    }
+}
+
+/// The two-output kernel behind [`for_each_state`] and
+/// [`for_each_set_state`].
+fn rows_of_two(
+    a: &mut [f64],
+    wa: usize,
+    b: &mut [f64],
+    wb: usize,
+    rows: impl RowSet,
+    scratch_len: usize,
+    f: impl Fn(usize, &mut [f64], &mut [f64], &mut [f64]) + Sync,
+) {
+    blocks_of_two(a, wa, b, wb, |first, ca, cb| {
+        let mut scratch = vec![0.0; scratch_len];
+        rows.visit(first, ca.len() / wa, |s| {
+            let i = s - first;
+            f(
+                s,
+                &mut ca[i * wa..(i + 1) * wa],
+                &mut cb[i * wb..(i + 1) * wb],
+                &mut scratch,
+            );
+        });
+    });
+}
+
 /// The one-output kernel behind [`for_each_row`] and [`for_each_set_row`].
 fn rows_of_one(
     out: &mut [f64],
@@ -99,21 +124,53 @@ fn rows_of_one(
     scratch_len: usize,
     f: impl Fn(usize, &mut [f64], &mut [f64]) + Sync,
 ) {
-    let n = out.len() / width;
-    let block = |(k, chunk): (usize, &mut [f64])| {
+    blocks_of_one(out, width, |first, chunk| {
         let mut scratch = vec![0.0; scratch_len];
-        let first = k * BLOCK;
         rows.visit(first, chunk.len() / width, |s| {
             let i = s - first;
             f(s, &mut chunk[i * width..(i + 1) * width], &mut scratch);
         });
-    };
-    if n >= PARALLEL_MIN {
-        out.par_chunks_mut(BLOCK * width)
-            .enumerate()
-            .for_each(block);
-    } else {
-        out.chunks_mut(BLOCK * width).enumerate().for_each(block);
+    });
+}
+
+/// Visits the rows `first..first + len` (`first` a multiple of 64) whose
+/// bit is set, 64 rows at a time: `prepare(ctx, s)` for each returns an
+/// argument and what `finish` needs; `batch` then maps the arguments to
+/// values in one call (a vectorised `exp` or `ln`), and `finish(ctx, s,
+/// kept, value)` completes each row.
+#[inline(always)]
+pub(crate) fn batched<C: ?Sized, T: Copy + Default>(
+    ctx: &mut C,
+    bits: &[u64],
+    first: usize,
+    len: usize,
+    batch: fn(&[f64], &mut [f64]),
+    mut prepare: impl FnMut(&mut C, usize) -> (f64, T),
+    mut finish: impl FnMut(&mut C, usize, T, f64),
+) {
+    let (mut args, mut values, mut kept) = ([0.0; 64], [0.0; 64], [T::default(); 64]);
+    let words = &bits[first / 64..(first + len).div_ceil(64)];
+    for (w, &word) in words.iter().enumerate() {
+        if word == 0 {
+            continue;
+        }
+        let base = first + 64 * w;
+        let mut j = 0;
+        let mut rest = word;
+        while rest != 0 {
+            let s = base + rest.trailing_zeros() as usize;
+            (args[j], kept[j]) = prepare(ctx, s);
+            j += 1;
+            rest &= rest - 1;
+        }
+        batch(&args[..j], &mut values[..j]);
+        let (mut j, mut rest) = (0, word);
+        while rest != 0 {
+            let s = base + rest.trailing_zeros() as usize;
+            finish(ctx, s, kept[j], values[j]);
+            j += 1;
+            rest &= rest - 1;
+        }
     }
 }
 

@@ -54,7 +54,10 @@ pub use super::layers::Layers;
 pub use super::outcomes::Outcomes;
 use super::step::{log_beta, log_sum, Scales, StepInput, OUTCOME_ROW};
 use crate::mdp::TabularMdp;
-use crate::parallel::{for_each_set_row, for_each_set_state, set_bits, BLOCK, PARALLEL_MIN};
+use crate::parallel::{
+    blocks_of_one, blocks_of_two, for_each_set_row, for_each_set_state, set_bits, BLOCK,
+    PARALLEL_MIN,
+};
 use rayon::prelude::*;
 
 /// The problem one gradient is taken on.
@@ -216,29 +219,23 @@ fn backward_pass(
         if replay && stochastic {
             betas[t * n..(t + 1) * n].copy_from_slice(&linear);
         }
-        let table_ref = &table;
-        let layers = setup.layers;
-        let backup = |s: usize, out: &mut [f64], scratch: &mut [f64]| {
-            step.fast_backup(t, s, scales[t], table_ref)
-                .unwrap_or_else(|| step.policy(t, s, scales[t], table_ref, scratch))
-                .write(out)
-        };
+        let (table_ref, layers, step_scales) = (&table, setup.layers, scales[t]);
         // Rows of states not in A_t are left as they are: nothing reads them.
         let bits = layers.active_bits(t);
         if replay {
             let step_norms = &mut norms[t * n * 2..(t + 1) * n * 2];
-            for_each_set_state(
-                cur,
-                2,
-                step_norms,
-                2,
-                bits,
-                3 * na,
-                |s, out, norm, scratch| {
-                    let b = backup(s, out, scratch);
-                    (norm[0], norm[1]) = (b.inverse_z, b.inverse_mass);
-                },
-            );
+            blocks_of_two(cur, 2, step_norms, 2, |first, rows, norms| {
+                let mut scratch = vec![0.0; 3 * na];
+                let block = (bits, first, rows.len() / 2);
+                let mut out = (rows, norms);
+                step.backups(t, step_scales, table_ref, block, &mut out, &mut scratch, {
+                    |(rows, norms), s, b| {
+                        let i = 2 * (s - first);
+                        b.write(&mut rows[i..i + 2]);
+                        (norms[i], norms[i + 1]) = (b.inverse_z, b.inverse_mass);
+                    }
+                });
+            });
             // Only the rows step t reads.
             let (step_table, _) =
                 tables[t * n_outcomes * 2..(t + 1) * n_outcomes * 2].as_chunks_mut::<2>();
@@ -252,8 +249,14 @@ fn backward_pass(
                 step_table[i] = [rows[i][0], rows[i][1]];
             }
         } else {
-            for_each_set_row(cur, 2, bits, 3 * na, |s, out, scratch| {
-                backup(s, out, scratch);
+            blocks_of_one(cur, 2, |first, rows| {
+                let mut scratch = vec![0.0; 3 * na];
+                let block = (bits, first, rows.len() / 2);
+                step.backups(t, step_scales, table_ref, block, rows, &mut scratch, {
+                    |rows, s, b| {
+                        b.write(&mut rows[2 * (s - first)..][..2]);
+                    }
+                });
             });
         }
         // One scan of the step's states: overflow, whether the replay

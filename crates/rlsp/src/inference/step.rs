@@ -26,7 +26,8 @@
 use super::layers::Layers;
 use super::outcomes::Outcomes;
 use crate::mdp::TabularMdp;
-use crate::parallel::{for_each_set_row, set_bits};
+use crate::parallel::{batched, blocks_of_one, for_each_set_row, set_bits};
+use crate::simd_math::{exp_into, ln_into};
 
 /// How far below the step's maximum a linear-scale number may lie: with
 /// transition probabilities of at least [`MIN_SCALED_PROBABILITY`], every
@@ -92,6 +93,19 @@ fn log_form(log_beta: f64) -> f64 {
         "ln beta = {log_beta} is not a log probability"
     );
     log_beta - 1.0
+}
+
+/// The two sums of stage 2 for one state ([`StepInput::sums`]).
+#[derive(Clone, Copy, Debug, Default)]
+pub(crate) struct Sums {
+    /// sum_a E(m(s,a)).
+    z: f64,
+    /// sum_a E(m(s,a)) [N b](m(s,a)).
+    y: f64,
+    /// Whether every E is in linear scale.
+    weights: bool,
+    /// Whether every [N b] is.
+    betas: bool,
 }
 
 /// One state's backup.
@@ -192,22 +206,12 @@ impl StepInput<'_> {
     ) -> bool {
         let all_linear = self.fill_linear(t, next, scales, linear);
         let linear = &*linear;
-        let tau = self.temperature;
-        let weight = |w: f64| {
-            let x = (w - scales.value) / tau;
-            if x < -SCALED_RANGE {
-                UNSCALED
-            } else {
-                x.exp()
-            }
-        };
         let linear_row = |row: &[f64]| row[0] != UNSCALED && !row[1].is_nan();
         match &self.outcomes.nature {
             None => {
                 let bits = self.layers.active_bits(t + 1);
-                for_each_set_row(table, OUTCOME_ROW, bits, 0, |i, out, _| {
+                self.fill_table(table, bits, scales, |i, out| {
                     let (v, lb, b) = (next[2 * i], next[2 * i + 1], linear[i]);
-                    out[0] = weight(v);
                     out[1] = if b == UNSCALED { f64::NAN } else { b };
                     out[2] = v;
                     // Read only where b is not linear.
@@ -216,12 +220,13 @@ impl StepInput<'_> {
                     } else {
                         f64::NAN
                     };
+                    v
                 });
                 all_linear && set_bits(bits).all(|i| linear_row(&table[OUTCOME_ROW * i..][..2]))
             }
             Some(nature) => {
                 let bits = self.layers.outcome_bits(t);
-                for_each_set_row(table, OUTCOME_ROW, bits, 0, |i, out, _| {
+                self.fill_table(table, bits, scales, |i, out| {
                     let (index, probs, log_probs) = nature.forward.row(i);
                     let (mut v, mut b, mut ok) = (0.0, 0.0, true);
                     for (&s2, &p) in index.iter().zip(probs) {
@@ -231,7 +236,6 @@ impl StepInput<'_> {
                         ok &= x != UNSCALED;
                         b += p * x;
                     }
-                    out[0] = weight(v);
                     out[2] = v;
                     if ok {
                         out[1] = b;
@@ -242,42 +246,87 @@ impl StepInput<'_> {
                             lp + log_beta(next[2 * s2 as usize + 1], scales.next)
                         }));
                     }
+                    v
                 });
                 all_linear && set_bits(bits).all(|i| linear_row(&table[OUTCOME_ROW * i..][..2]))
             }
         }
     }
 
-    /// Stage 2 for state `s` at step `t` without the per-pair policy: where
-    /// every weight is in linear scale, V_t(s) and ln beta_t(s) need only
-    /// z = sum_a E(m(s,a)) and y = sum_a E(m(s,a)) [N b](m(s,a)), since
-    /// pi = E / z and rho = pi [N b] / (y / z). `None` where some number is
-    /// not in linear scale or y falls below [`MIN_LINEAR_MASS`]:
-    /// [`StepInput::policy`] then takes the log path.
+    /// The outcome rows of `bits`: `row(i, out)` writes [N b], W and
+    /// ln [N beta] (`out[1..4]`) and returns W; the weights
+    /// E = exp((W - c) / tau) then go through one vectorised `exp` per 64
+    /// rows.
+    fn fill_table(
+        &self,
+        table: &mut [f64],
+        bits: &[u64],
+        scales: Scales,
+        row: impl Fn(usize, &mut [f64]) -> f64 + Sync,
+    ) {
+        let (c, tau) = (scales.value, self.temperature);
+        let smallest = (-SCALED_RANGE).exp();
+        blocks_of_one(table, OUTCOME_ROW, |first, chunk| {
+            let len = chunk.len() / OUTCOME_ROW;
+            let at = |i: usize| (i - first) * OUTCOME_ROW;
+            batched(
+                chunk,
+                bits,
+                first,
+                len,
+                exp_into,
+                |chunk, i| {
+                    let w = row(i, &mut chunk[at(i)..at(i) + OUTCOME_ROW]);
+                    ((w - c) / tau, ())
+                },
+                |chunk, i, (), e| chunk[at(i)] = if e < smallest { UNSCALED } else { e },
+            );
+        });
+    }
+
+    /// Stage 2a for state `s`: z = sum_a E(m(s,a)) and
+    /// y = sum_a E(m(s,a)) [N b](m(s,a)), from which, where every weight is
+    /// in linear scale, V_t(s) and beta_t(s) follow ([`StepInput::backup`])
+    /// without the per-pair policy, since pi = E / z and
+    /// rho = pi [N b] / (y / z).
     #[inline]
-    pub(crate) fn fast_backup(
+    pub(crate) fn sums(&self, s: usize, table: &[f64]) -> Sums {
+        let na = self.mdp.n_actions();
+        let (rows, _) = table.as_chunks::<OUTCOME_ROW>();
+        let (mut z, mut y) = (0.0, 0.0);
+        let (mut weights, mut betas) = (true, true);
+        for &m in &self.outcomes.moves[s * na..(s + 1) * na] {
+            let row = &rows[m as usize];
+            weights &= row[0] != UNSCALED;
+            betas &= !row[1].is_nan();
+            z += row[0];
+            y += row[0] * row[1];
+        }
+        Sums {
+            z,
+            y,
+            weights,
+            betas,
+        }
+    }
+
+    /// Stage 2b for state `s` at step `t` from its [`Sums`] and ln z.
+    /// `None` where some number is not in linear scale or y falls below
+    /// [`MIN_LINEAR_MASS`]: [`StepInput::policy`] then takes the log path.
+    #[inline]
+    pub(crate) fn backup(
         &self,
         t: usize,
         s: usize,
         scales: Scales,
-        table: &[f64],
+        sums: Sums,
+        ln_z: f64,
     ) -> Option<Backup> {
-        let na = self.mdp.n_actions();
-        let (rows, _) = table.as_chunks::<OUTCOME_ROW>();
-        let (mut z, mut y) = (0.0, 0.0);
-        let (mut weights_ok, mut betas_ok) = (true, true);
-        for &m in &self.outcomes.moves[s * na..(s + 1) * na] {
-            let row = &rows[m as usize];
-            weights_ok &= row[0] != UNSCALED;
-            betas_ok &= !row[1].is_nan();
-            z += row[0];
-            y += row[0] * row[1];
-        }
-        if !weights_ok {
+        if !sums.weights {
             return None;
         }
-        let inverse_z = 1.0 / z;
-        let value = self.reward[s] + scales.value + self.temperature * z.ln();
+        let inverse_z = 1.0 / sums.z;
+        let value = self.reward[s] + scales.value + self.temperature * ln_z;
         if !self.layers.reaches(t, s) {
             return Some(Backup {
                 value,
@@ -287,13 +336,51 @@ impl StepInput<'_> {
             });
         }
         // y itself must be a normal number: the replay divides q by it.
-        let mass = y * inverse_z;
-        (betas_ok && y >= MIN_LINEAR_MASS && mass >= MIN_LINEAR_MASS).then(|| Backup {
+        let mass = sums.y * inverse_z;
+        (sums.betas && sums.y >= MIN_LINEAR_MASS && mass >= MIN_LINEAR_MASS).then(|| Backup {
             value,
             beta: mass,
             inverse_z,
             inverse_mass: 1.0 / mass,
         })
+    }
+
+    /// Stage 2 for the states of `bits` among rows `first..first + len`:
+    /// `write(s, backup, out)` stores each state's [`Backup`] through
+    /// `out`, with one vectorised `ln` per 64 states for V and the log path
+    /// ([`StepInput::policy`], using `scratch`) where [`StepInput::backup`]
+    /// declines.
+    #[allow(clippy::too_many_arguments)]
+    #[inline]
+    pub(crate) fn backups<C: ?Sized>(
+        &self,
+        t: usize,
+        scales: Scales,
+        table: &[f64],
+        (bits, first, len): (&[u64], usize, usize),
+        out: &mut C,
+        scratch: &mut [f64],
+        write: impl Fn(&mut C, usize, Backup),
+    ) {
+        let mut ctx = (out, scratch);
+        batched(
+            &mut ctx,
+            bits,
+            first,
+            len,
+            ln_into,
+            |_, s| {
+                let sums = self.sums(s, table);
+                // ln 1 where the sum is not used, to keep the batch in range
+                (if sums.weights { sums.z } else { 1.0 }, sums)
+            },
+            |(out, scratch), s, sums, ln_z| {
+                let backup = self
+                    .backup(t, s, scales, sums, ln_z)
+                    .unwrap_or_else(|| self.policy(t, s, scales, table, scratch));
+                write(out, s, backup);
+            },
+        );
     }
 
     /// Stage 2 for state `s` at step `t`: writes pi_t(.|s) and rho_t(.|s)
