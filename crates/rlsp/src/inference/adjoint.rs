@@ -33,7 +33,8 @@
 //! [`Workspace`] reused from call to call:
 //! - `values`: V_t and beta_t (as `step::log_beta` reads it) interleaved,
 //!   `[H+1, n, 2]`;
-//! - the step's outcome table `[M, 4]` and linear-scale beta `[n]`;
+//! - the step's outcome table, two halves `[M, 2]`, and linear-scale beta
+//!   `[n]`;
 //! - the replay columns `[H, M, 2]`, `[H, n, 2]` (and `[H, n]` for
 //!   stochastic dynamics) when they fit in [`STORED_ENTRIES`];
 //! - the step's per-pair flows `[n, 2 |A|]`, per-state weights `[n, 2]` and,
@@ -52,7 +53,7 @@
 
 pub use super::layers::Layers;
 pub use super::outcomes::Outcomes;
-use super::step::{log_beta, log_sum, Scales, StepInput, OUTCOME_ROW};
+use super::step::{log_beta, log_sum, Scales, StepInput, Table};
 use crate::mdp::TabularMdp;
 use crate::parallel::{
     blocks_of_one, blocks_of_two, for_each_set_row, for_each_set_state, set_bits, BLOCK,
@@ -98,7 +99,8 @@ impl Setup<'_> {
 #[derive(Default)]
 pub struct Workspace {
     values: Vec<f64>,
-    table: Vec<f64>,
+    hot: Vec<f64>,
+    cold: Vec<f64>,
     linear: Vec<f64>,
     flows: Vec<f64>,
     sums: Vec<f64>,
@@ -193,7 +195,10 @@ fn backward_pass(
     );
     let mut linear_steps = vec![false; h];
     let mut values = reuse(&mut workspace.values, kept * n * 2);
-    let mut table = reuse(&mut workspace.table, setup.outcomes.len() * OUTCOME_ROW);
+    // The outcome table's halves; a replayed gradient writes each step's
+    // hot half straight into `tables` instead (pass 2 recomputes into this).
+    let mut hot = reuse(&mut workspace.hot, 2 * n_outcomes);
+    let mut cold = reuse(&mut workspace.cold, 2 * n_outcomes);
     let mut linear = reuse(&mut workspace.linear, n);
     let mut scales = vec![Scales::default(); h];
     {
@@ -215,11 +220,20 @@ fn backward_pass(
     for t in (0..h).rev() {
         let (cur, next) = split_rows(&mut values, slot(t), slot(t + 1), 2 * n);
         scales[t] = found.take().unwrap_or_else(|| step.scales(t, next, 0.0));
-        let all_linear = step.expectations(t, next, scales[t], &mut linear, &mut table);
+        let step_hot = if replay {
+            &mut tables[t * n_outcomes * 2..(t + 1) * n_outcomes * 2]
+        } else {
+            &mut hot[..]
+        };
+        let all_linear = step.expectations(t, next, scales[t], &mut linear, step_hot, &mut cold);
         if replay && stochastic {
             betas[t * n..(t + 1) * n].copy_from_slice(&linear);
         }
-        let (table_ref, layers, step_scales) = (&table, setup.layers, scales[t]);
+        let table_ref = Table {
+            hot: step_hot,
+            cold: &cold,
+        };
+        let (layers, step_scales) = (setup.layers, scales[t]);
         // Rows of states not in A_t are left as they are: nothing reads them.
         let bits = layers.active_bits(t);
         if replay {
@@ -236,18 +250,6 @@ fn backward_pass(
                     }
                 });
             });
-            // Only the rows step t reads.
-            let (step_table, _) =
-                tables[t * n_outcomes * 2..(t + 1) * n_outcomes * 2].as_chunks_mut::<2>();
-            let (rows, _) = table.as_chunks::<OUTCOME_ROW>();
-            let read = if stochastic {
-                layers.outcome_bits(t)
-            } else {
-                layers.active_bits(t + 1)
-            };
-            for i in set_bits(read) {
-                step_table[i] = [rows[i][0], rows[i][1]];
-            }
         } else {
             blocks_of_one(cur, 2, |first, rows| {
                 let mut scratch = vec![0.0; 3 * na];
@@ -288,7 +290,8 @@ fn backward_pass(
             shift,
         ));
         if let Some(v) = bad {
-            workspace.table = table;
+            workspace.hot = hot;
+            workspace.cold = cold;
             workspace.linear = linear;
             workspace.values = values;
             workspace.tables = tables;
@@ -297,7 +300,8 @@ fn backward_pass(
             return Err(v);
         }
     }
-    workspace.table = table;
+    workspace.hot = hot;
+    workspace.cold = cold;
     workspace.linear = linear;
     let first = &values[slot(0) * 2 * n..(slot(0) + 1) * 2 * n];
     let shift = first_shift(&scales);
@@ -436,7 +440,8 @@ pub(crate) fn log_likelihood_adjoint(
         post[s] = (setup.log_initial[s] + log_beta(back.values[2 * s + 1], shift) - log_p).exp();
     }
     nu.fill(0.0);
-    let mut table = reuse(&mut workspace.table, outcomes.len() * OUTCOME_ROW);
+    let mut hot = reuse(&mut workspace.hot, outcomes.len() * 2);
+    let mut cold = reuse(&mut workspace.cold, outcomes.len() * 2);
     let mut linear = reuse(&mut workspace.linear, n);
     // Per pair: [w_t(s,a) = pi_t nu_t + c_t, z_t(s,a) = q_t(s) rho_t(a|s)].
     let mut flows = reuse(&mut workspace.flows, n * na * 2);
@@ -509,9 +514,12 @@ pub(crate) fn log_likelihood_adjoint(
             }
         } else {
             // Recomputed: the full backup per state and the flows per pair.
-            step.expectations(t, next_values, scales, &mut linear, &mut table);
+            step.expectations(t, next_values, scales, &mut linear, &mut hot, &mut cold);
             flows_rows.prepare(&mut flows, 2 * na, layers, t);
-            let table = &table;
+            let table = Table {
+                hot: &hot,
+                cold: &cold,
+            };
             for_each_set_row(
                 &mut flows,
                 2 * na,
@@ -552,7 +560,7 @@ pub(crate) fn log_likelihood_adjoint(
                     sums_rows.prepare(&mut sums, 3, layers, t);
                     for_each_set_row(&mut sums, 3, layers.outcome_bits(t), 0, |i, out, _| {
                         let (w, z) = gather(i);
-                        let b = table[OUTCOME_ROW * i + 1];
+                        let b = table.hot[2 * i + 1];
                         // z / [N b], the share of each next state being
                         // P b(s') times this (NaN: not in linear scale)
                         let ratio = if z == 0.0 {
@@ -590,7 +598,11 @@ pub(crate) fn log_likelihood_adjoint(
             );
         } else if let Some(nature) = &outcomes.nature {
             // Through nature's rows to the next states.
-            let (sums, linear, table) = (&sums, &linear, &table);
+            let (sums, linear) = (&sums, &linear);
+            let table = Table {
+                hot: &hot,
+                cold: &cold,
+            };
             next_states(
                 &mut next_post,
                 &mut next_nu,
@@ -610,9 +622,8 @@ pub(crate) fn log_likelihood_adjoint(
                         q += if !ratio.is_nan() && StepInput::is_linear(b) {
                             probs[k] * b * ratio
                         } else {
-                            let row = &table[OUTCOME_ROW * i..OUTCOME_ROW * (i + 1)];
                             z * (log_probs[k] + log_beta(next_values[2 * s2 + 1], scales.next)
-                                - StepInput::log_expected_beta(row, scales))
+                                - table.log_expected_beta(i, scales))
                             .exp()
                         };
                     }
@@ -635,7 +646,8 @@ pub(crate) fn log_likelihood_adjoint(
         post[setup.observed]
     );
     workspace.give_back(back);
-    workspace.table = table;
+    workspace.hot = hot;
+    workspace.cold = cold;
     workspace.linear = linear;
     workspace.flows = flows;
     workspace.weights = weights;

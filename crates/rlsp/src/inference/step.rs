@@ -26,7 +26,7 @@
 use super::layers::Layers;
 use super::outcomes::Outcomes;
 use crate::mdp::TabularMdp;
-use crate::parallel::{batched, blocks_of_one, for_each_set_row, set_bits};
+use crate::parallel::{batched, blocks_of_two, for_each_set_row, set_bits};
 use crate::simd_math::{exp_into, ln_into};
 
 /// How far below the step's maximum a linear-scale number may lie: with
@@ -41,8 +41,33 @@ const MIN_LINEAR_MASS: f64 = 1e-280;
 /// Marks a number too small for linear scale.
 const UNSCALED: f64 = -1.0;
 
-/// Numbers per outcome in the step table: E, [N b], W, ln [N beta].
-pub(crate) const OUTCOME_ROW: usize = 4;
+/// A step's outcome table, in two `[M, 2]` halves: (E, [N b]) per
+/// outcome, which every pair reads, and (W, ln [N beta]), which only the
+/// log path reads, so that the gathers of the linear path touch half as
+/// many cache lines. [N b] is NaN where not linear; ln [N beta] is read
+/// only there.
+#[derive(Clone, Copy)]
+pub(crate) struct Table<'a> {
+    /// `[M, 2]`: E, [N b].
+    pub(crate) hot: &'a [f64],
+    /// `[M, 2]`: W, ln [N beta].
+    pub(crate) cold: &'a [f64],
+}
+
+impl Table<'_> {
+    /// ln [N beta_{t+1}](i), from whichever form the table holds.
+    #[inline]
+    pub(crate) fn log_expected_beta(&self, i: usize, scales: Scales) -> f64 {
+        let b = self.hot[2 * i + 1];
+        if b.is_nan() {
+            self.cold[2 * i + 1]
+        } else if b > 0.0 {
+            scales.beta + b.ln()
+        } else {
+            f64::NEG_INFINITY
+        }
+    }
+}
 
 /// The per-step shifts of the linear scales, kept by pass 1 so that pass 2
 /// recomputes bit-identical numbers.
@@ -193,8 +218,7 @@ impl StepInput<'_> {
     }
 
     /// Stage 1 for step `t`: [`StepInput::fill_linear`], then the outcome
-    /// table (`[outcomes, 4]`: E, [N b] (NaN where not linear), W,
-    /// ln [N beta]). Rows no state of step t reads are left untouched.
+    /// [`Table`]'s halves. Rows no state of step t reads are left untouched.
     /// Returns whether every number is in linear scale.
     pub(crate) fn expectations(
         &self,
@@ -202,31 +226,28 @@ impl StepInput<'_> {
         next: &[f64],
         scales: Scales,
         linear: &mut [f64],
-        table: &mut [f64],
+        hot: &mut [f64],
+        cold: &mut [f64],
     ) -> bool {
         let all_linear = self.fill_linear(t, next, scales, linear);
         let linear = &*linear;
-        let linear_row = |row: &[f64]| row[0] != UNSCALED && !row[1].is_nan();
+        let linear_row = |hot: &[f64], i: usize| hot[2 * i] != UNSCALED && !hot[2 * i + 1].is_nan();
         match &self.outcomes.nature {
             None => {
                 let bits = self.layers.active_bits(t + 1);
-                self.fill_table(table, bits, scales, |i, out| {
+                self.fill_table(hot, cold, bits, scales, |i| {
                     let (v, lb, b) = (next[2 * i], next[2 * i + 1], linear[i]);
-                    out[1] = if b == UNSCALED { f64::NAN } else { b };
-                    out[2] = v;
-                    // Read only where b is not linear.
-                    out[3] = if b == UNSCALED {
-                        log_beta(lb, scales.next)
+                    if b == UNSCALED {
+                        (f64::NAN, v, log_beta(lb, scales.next))
                     } else {
-                        f64::NAN
-                    };
-                    v
+                        (b, v, f64::NAN)
+                    }
                 });
-                all_linear && set_bits(bits).all(|i| linear_row(&table[OUTCOME_ROW * i..][..2]))
+                all_linear && set_bits(bits).all(|i| linear_row(hot, i))
             }
             Some(nature) => {
                 let bits = self.layers.outcome_bits(t);
-                self.fill_table(table, bits, scales, |i, out| {
+                self.fill_table(hot, cold, bits, scales, |i| {
                     let (index, probs, log_probs) = nature.forward.row(i);
                     let (mut v, mut b, mut ok) = (0.0, 0.0, true);
                     for (&s2, &p) in index.iter().zip(probs) {
@@ -236,50 +257,49 @@ impl StepInput<'_> {
                         ok &= x != UNSCALED;
                         b += p * x;
                     }
-                    out[2] = v;
                     if ok {
-                        out[1] = b;
-                        out[3] = f64::NAN;
+                        (b, v, f64::NAN)
                     } else {
-                        out[1] = f64::NAN;
-                        out[3] = log_sum(index.iter().zip(log_probs).map(|(&s2, &lp)| {
+                        let log_b = log_sum(index.iter().zip(log_probs).map(|(&s2, &lp)| {
                             lp + log_beta(next[2 * s2 as usize + 1], scales.next)
                         }));
+                        (f64::NAN, v, log_b)
                     }
-                    v
                 });
-                all_linear && set_bits(bits).all(|i| linear_row(&table[OUTCOME_ROW * i..][..2]))
+                all_linear && set_bits(bits).all(|i| linear_row(hot, i))
             }
         }
     }
 
-    /// The outcome rows of `bits`: `row(i, out)` writes [N b], W and
-    /// ln [N beta] (`out[1..4]`) and returns W; the weights
-    /// E = exp((W - c) / tau) then go through one vectorised `exp` per 64
-    /// rows.
+    /// The outcome rows of `bits`: `row(i)` returns ([N b], W,
+    /// ln [N beta]); the weights E = exp((W - c) / tau) then go through one
+    /// vectorised `exp` per 64 rows.
     fn fill_table(
         &self,
-        table: &mut [f64],
+        hot: &mut [f64],
+        cold: &mut [f64],
         bits: &[u64],
         scales: Scales,
-        row: impl Fn(usize, &mut [f64]) -> f64 + Sync,
+        row: impl Fn(usize) -> (f64, f64, f64) + Sync,
     ) {
         let (c, tau) = (scales.value, self.temperature);
         let smallest = (-SCALED_RANGE).exp();
-        blocks_of_one(table, OUTCOME_ROW, |first, chunk| {
-            let len = chunk.len() / OUTCOME_ROW;
-            let at = |i: usize| (i - first) * OUTCOME_ROW;
+        blocks_of_two(hot, 2, cold, 2, |first, hot, cold| {
+            let len = hot.len() / 2;
+            let mut out = (hot, cold);
             batched(
-                chunk,
+                &mut out,
                 bits,
                 first,
                 len,
                 exp_into,
-                |chunk, i| {
-                    let w = row(i, &mut chunk[at(i)..at(i) + OUTCOME_ROW]);
+                |(hot, cold), i| {
+                    let (b, w, log_b) = row(i);
+                    let k = 2 * (i - first);
+                    (hot[k + 1], cold[k], cold[k + 1]) = (b, w, log_b);
                     ((w - c) / tau, ())
                 },
-                |chunk, i, (), e| chunk[at(i)] = if e < smallest { UNSCALED } else { e },
+                |(hot, _), i, (), e| hot[2 * (i - first)] = if e < smallest { UNSCALED } else { e },
             );
         });
     }
@@ -290,9 +310,9 @@ impl StepInput<'_> {
     /// without the per-pair policy, since pi = E / z and
     /// rho = pi [N b] / (y / z).
     #[inline]
-    pub(crate) fn sums(&self, s: usize, table: &[f64]) -> Sums {
+    pub(crate) fn sums(&self, s: usize, hot: &[f64]) -> Sums {
         let na = self.mdp.n_actions();
-        let (rows, _) = table.as_chunks::<OUTCOME_ROW>();
+        let (rows, _) = hot.as_chunks::<2>();
         let (mut z, mut y) = (0.0, 0.0);
         let (mut weights, mut betas) = (true, true);
         for &m in &self.outcomes.moves[s * na..(s + 1) * na] {
@@ -356,7 +376,7 @@ impl StepInput<'_> {
         &self,
         t: usize,
         scales: Scales,
-        table: &[f64],
+        table: Table<'_>,
         (bits, first, len): (&[u64], usize, usize),
         out: &mut C,
         scratch: &mut [f64],
@@ -370,7 +390,7 @@ impl StepInput<'_> {
             len,
             ln_into,
             |_, s| {
-                let sums = self.sums(s, table);
+                let sums = self.sums(s, table.hot);
                 // ln 1 where the sum is not used, to keep the batch in range
                 (if sums.weights { sums.z } else { 1.0 }, sums)
             },
@@ -392,7 +412,7 @@ impl StepInput<'_> {
         t: usize,
         s: usize,
         scales: Scales,
-        table: &[f64],
+        table: Table<'_>,
         rows: &mut [f64],
     ) -> Backup {
         let na = self.mdp.n_actions();
@@ -401,8 +421,8 @@ impl StepInput<'_> {
         let tau = self.temperature;
         let moves = &self.outcomes.moves[s * na..(s + 1) * na];
         let reward = self.reward[s];
-        let (rows, _) = table.as_chunks::<OUTCOME_ROW>();
-        let at = |a: usize, k: usize| rows[moves[a] as usize][k];
+        let (rows, _) = table.hot.as_chunks::<2>();
+        let value_of = |a: usize| table.cold[2 * moves[a] as usize];
         // One gather per pair: E into pi, [N b] into rho until they are
         // normalised.
         let mut z = 0.0;
@@ -424,10 +444,10 @@ impl StepInput<'_> {
             reward + scales.value + tau * z.ln()
         } else {
             // V_t(s) = tau ln sum_a exp(Q_t(s,a) / tau), from the largest Q
-            let max = (0..na).map(|a| at(a, 2)).fold(f64::NEG_INFINITY, f64::max);
+            let max = (0..na).map(value_of).fold(f64::NEG_INFINITY, f64::max);
             let mut total = 0.0;
             for (a, p) in pi.iter_mut().enumerate() {
-                *p = ((at(a, 2) - max) / tau).exp();
+                *p = ((value_of(a) - max) / tau).exp();
                 total += *p;
             }
             for p in pi.iter_mut() {
@@ -468,15 +488,8 @@ impl StepInput<'_> {
         // underflows (an s_0 reachable only through such actions).
         let mut best = f64::NEG_INFINITY;
         for (a, term) in terms.iter_mut().enumerate() {
-            let b = at(a, 1);
-            let to_go = if b.is_nan() {
-                at(a, 3)
-            } else if b > 0.0 {
-                scales.beta + b.ln()
-            } else {
-                f64::NEG_INFINITY
-            };
-            *term = (reward + at(a, 2) - value) / tau + to_go;
+            let to_go = table.log_expected_beta(moves[a] as usize, scales);
+            *term = (reward + value_of(a) - value) / tau + to_go;
             best = best.max(*term);
         }
         let log_path = |log_beta| Backup {
@@ -498,19 +511,6 @@ impl StepInput<'_> {
             *r /= sum;
         }
         log_path(best + sum.ln())
-    }
-
-    /// ln [N beta_{t+1}](i) of an outcome row of the table, from whichever
-    /// form it holds.
-    #[inline]
-    pub(crate) fn log_expected_beta(row: &[f64], scales: Scales) -> f64 {
-        if row[1].is_nan() {
-            row[3]
-        } else if row[1] > 0.0 {
-            scales.beta + row[1].ln()
-        } else {
-            f64::NEG_INFINITY
-        }
     }
 
     /// Whether a b(s) of stage 1 is in linear scale.
