@@ -55,13 +55,16 @@ impl RowSet for SetRows<'_> {
 /// Runs `f(first, block_a, block_b)` for consecutive blocks of [`BLOCK`]
 /// rows of `a` and `b` (`wa` and `wb` numbers per row), `first` being the
 /// block's first row: in parallel for large MDPs, else on this thread.
-pub(crate) fn blocks_of_two(
+/// Returns the blocks' results merged in block order, starting from
+/// `R::default()`.
+pub(crate) fn fold_blocks_of_two<R: Default + Send>(
     a: &mut [f64],
     wa: usize,
     b: &mut [f64],
     wb: usize,
-    f: impl Fn(usize, &mut [f64], &mut [f64]) + Sync,
-) {
+    f: impl Fn(usize, &mut [f64], &mut [f64]) -> R + Sync,
+    merge: impl Fn(R, R) -> R + Sync + Send,
+) -> R {
     let n = a.len() / wa;
     debug_assert_eq!(b.len(), n * wb);
     let block = |(k, (ca, cb)): (usize, (&mut [f64], &mut [f64]))| f(k * BLOCK, ca, cb);
@@ -69,26 +72,53 @@ pub(crate) fn blocks_of_two(
         a.par_chunks_mut(BLOCK * wa)
             .zip(b.par_chunks_mut(BLOCK * wb))
             .enumerate()
-            .for_each(block);
+            .map(block)
+            .reduce(R::default, &merge)
     } else {
         a.chunks_mut(BLOCK * wa)
             .zip(b.chunks_mut(BLOCK * wb))
             .enumerate()
-            .for_each(block);
+            .map(block)
+            .fold(R::default(), &merge)
     }
 }
 
-/// [`blocks_of_two`] with one output.
-pub(crate) fn blocks_of_one(out: &mut [f64], width: usize, f: impl Fn(usize, &mut [f64]) + Sync) {
+/// [`fold_blocks_of_two`] with one output.
+pub(crate) fn fold_blocks_of_one<R: Default + Send>(
+    out: &mut [f64],
+    width: usize,
+    f: impl Fn(usize, &mut [f64]) -> R + Sync,
+    merge: impl Fn(R, R) -> R + Sync + Send,
+) -> R {
     let n = out.len() / width;
     let block = |(k, chunk): (usize, &mut [f64])| f(k * BLOCK, chunk);
     if n >= PARALLEL_MIN {
         out.par_chunks_mut(BLOCK * width)
             .enumerate()
-            .for_each(block);
+            .map(block)
+            .reduce(R::default, &merge)
     } else {
-        out.chunks_mut(BLOCK * width).enumerate().for_each(block);
+        out.chunks_mut(BLOCK * width)
+            .enumerate()
+            .map(block)
+            .fold(R::default(), &merge)
     }
+}
+
+/// [`fold_blocks_of_two`] without a result.
+pub(crate) fn blocks_of_two(
+    a: &mut [f64],
+    wa: usize,
+    b: &mut [f64],
+    wb: usize,
+    f: impl Fn(usize, &mut [f64], &mut [f64]) + Sync,
+) {
+    fold_blocks_of_two(a, wa, b, wb, f, |(), ()| ());
+}
+
+/// [`fold_blocks_of_one`] without a result.
+pub(crate) fn blocks_of_one(out: &mut [f64], width: usize, f: impl Fn(usize, &mut [f64]) + Sync) {
+    fold_blocks_of_one(out, width, f, |(), ()| ());
 }
 
 /// The two-output kernel behind [`for_each_state`] and

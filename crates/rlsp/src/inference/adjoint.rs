@@ -53,10 +53,10 @@
 
 pub use super::layers::Layers;
 pub use super::outcomes::Outcomes;
-use super::step::{log_beta, log_sum, Scales, StepInput, Table};
+use super::step::{log_beta, log_sum, Backup, Scales, StepInput, Table};
 use crate::mdp::TabularMdp;
 use crate::parallel::{
-    blocks_of_one, blocks_of_two, for_each_set_row, for_each_set_state, set_bits, BLOCK,
+    fold_blocks_of_one, fold_blocks_of_two, for_each_set_row, for_each_set_state, set_bits, BLOCK,
     PARALLEL_MIN,
 };
 use rayon::prelude::*;
@@ -167,6 +167,62 @@ struct Backward {
     log_likelihood: f64,
 }
 
+/// What pass 1 learns of a step while writing it.
+#[derive(Clone, Copy, Debug)]
+struct Closing {
+    /// The first non-finite value of V (value iteration overflowed).
+    bad: Option<f64>,
+    /// Whether every state's normalisers are finite (the replay holds).
+    normal: bool,
+    /// max V_t.
+    max_value: f64,
+    /// The largest linear beta number and the largest ln beta of the log
+    /// path (`step::log_beta`), which give max ln beta_t.
+    max_linear: f64,
+    max_log: f64,
+}
+
+impl Default for Closing {
+    fn default() -> Self {
+        Self {
+            bad: None,
+            normal: true,
+            max_value: f64::NEG_INFINITY,
+            max_linear: 0.0,
+            max_log: f64::NEG_INFINITY,
+        }
+    }
+}
+
+impl Closing {
+    #[inline]
+    fn add(&mut self, b: &Backup, norms: bool) {
+        if !b.value.is_finite() && self.bad.is_none() {
+            self.bad = Some(b.value);
+        }
+        self.max_value = self.max_value.max(b.value);
+        if b.beta < 0.0 {
+            self.max_log = self.max_log.max(log_beta(b.beta, 0.0));
+        } else {
+            self.max_linear = self.max_linear.max(b.beta);
+        }
+        if norms {
+            self.normal &= (b.inverse_z * b.inverse_mass).is_finite();
+        }
+    }
+
+    /// Two blocks' findings, `self` the earlier block's.
+    fn merge(self, later: Self) -> Self {
+        Self {
+            bad: self.bad.or(later.bad),
+            normal: self.normal && later.normal,
+            max_value: self.max_value.max(later.max_value),
+            max_linear: self.max_linear.max(later.max_linear),
+            max_log: self.max_log.max(later.max_log),
+        }
+    }
+}
+
 /// Pass 1: soft value iteration fused with ln beta, backwards in time.
 ///
 /// Returns `Err(value)` with the first non-finite value of V if value
@@ -236,60 +292,48 @@ fn backward_pass(
         let (layers, step_scales) = (setup.layers, scales[t]);
         // Rows of states not in A_t are left as they are: nothing reads them.
         let bits = layers.active_bits(t);
-        if replay {
+        // Each block also gathers what closes the step: overflow, whether
+        // the replay columns hold, and step t - 1's shifts.
+        let closing = if replay {
             let step_norms = &mut norms[t * n * 2..(t + 1) * n * 2];
-            blocks_of_two(cur, 2, step_norms, 2, |first, rows, norms| {
+            let block = |first: usize, rows: &mut [f64], norms: &mut [f64]| {
                 let mut scratch = vec![0.0; 3 * na];
                 let block = (bits, first, rows.len() / 2);
-                let mut out = (rows, norms);
+                let mut out = (rows, norms, Closing::default());
                 step.backups(t, step_scales, table_ref, block, &mut out, &mut scratch, {
-                    |(rows, norms), s, b| {
+                    |(rows, norms, closing), s, b| {
                         let i = 2 * (s - first);
                         b.write(&mut rows[i..i + 2]);
                         (norms[i], norms[i + 1]) = (b.inverse_z, b.inverse_mass);
+                        closing.add(&b, true);
                     }
                 });
-            });
+                out.2
+            };
+            fold_blocks_of_two(cur, 2, step_norms, 2, block, Closing::merge)
         } else {
-            blocks_of_one(cur, 2, |first, rows| {
+            let block = |first: usize, rows: &mut [f64]| {
                 let mut scratch = vec![0.0; 3 * na];
                 let block = (bits, first, rows.len() / 2);
-                step.backups(t, step_scales, table_ref, block, rows, &mut scratch, {
-                    |rows, s, b| {
+                let mut out = (rows, Closing::default());
+                step.backups(t, step_scales, table_ref, block, &mut out, &mut scratch, {
+                    |(rows, closing), s, b| {
                         b.write(&mut rows[2 * (s - first)..][..2]);
+                        closing.add(&b, false);
                     }
                 });
-            });
-        }
-        // One scan of the step's states: overflow, whether the replay
-        // columns hold (finite normalisers), and step t - 1's shifts.
-        let (mut bad, mut normal) = (None, true);
-        let (mut max_value, mut max_linear, mut max_log) =
-            (f64::NEG_INFINITY, 0.0_f64, f64::NEG_INFINITY);
-        for s in set_bits(bits) {
-            let (v, beta) = (cur[2 * s], cur[2 * s + 1]);
-            if !v.is_finite() && bad.is_none() {
-                bad = Some(v);
-            }
-            max_value = max_value.max(v);
-            if beta < 0.0 {
-                max_log = max_log.max(log_beta(beta, 0.0));
-            } else {
-                max_linear = max_linear.max(beta);
-            }
-            if replay {
-                let at = (t * n + s) * 2;
-                normal &= (norms[at] * norms[at + 1]).is_finite();
-            }
-        }
-        linear_steps[t] = replay && all_linear && normal;
+                out.1
+            };
+            fold_blocks_of_one(cur, 2, block, Closing::merge)
+        };
+        linear_steps[t] = replay && all_linear && closing.normal;
         let shift = scales[t].beta;
         found = Some(Scales::new(
-            max_value,
-            log_beta(max_linear, shift).max(max_log),
+            closing.max_value,
+            log_beta(closing.max_linear, shift).max(closing.max_log),
             shift,
         ));
-        if let Some(v) = bad {
+        if let Some(v) = closing.bad {
             workspace.hot = hot;
             workspace.cold = cold;
             workspace.linear = linear;
