@@ -38,8 +38,9 @@ const MIN_SCALED_PROBABILITY: f64 = 1e-30;
 /// The smallest sum_a pi(a|s) [P b](s,a) (and sum_a E [P b]) the linear
 /// path accepts: a term lost to underflow is then below 1e-27 of the sum.
 const MIN_LINEAR_MASS: f64 = 1e-280;
-/// Marks a number too small for linear scale.
-const UNSCALED: f64 = -1.0;
+/// Marks a number too small for linear scale: NaN, which every sum it
+/// enters carries, so one check per sum finds it.
+const UNSCALED: f64 = f64::NAN;
 
 /// A step's outcome table, in two `[M, 2]` halves: (E, [N b]) per
 /// outcome, which every pair reads, and (W, ln [N beta]), which only the
@@ -123,14 +124,10 @@ fn log_form(log_beta: f64) -> f64 {
 /// The two sums of stage 2 for one state ([`StepInput::sums`]).
 #[derive(Clone, Copy, Debug, Default)]
 pub(crate) struct Sums {
-    /// sum_a E(m(s,a)).
+    /// sum_a E(m(s,a)); NaN if some E is not in linear scale.
     z: f64,
-    /// sum_a E(m(s,a)) [N b](m(s,a)).
+    /// sum_a E(m(s,a)) [N b](m(s,a)); NaN if some number is not.
     y: f64,
-    /// Whether every E is in linear scale.
-    weights: bool,
-    /// Whether every [N b] is.
-    betas: bool,
 }
 
 /// One state's backup.
@@ -214,7 +211,7 @@ impl StepInput<'_> {
                 }
             };
         });
-        set_bits(bits).all(|s| linear[s] != UNSCALED)
+        set_bits(bits).all(|s| !linear[s].is_nan())
     }
 
     /// Stage 1 for step `t`: [`StepInput::fill_linear`], then the outcome
@@ -231,14 +228,14 @@ impl StepInput<'_> {
     ) -> bool {
         let all_linear = self.fill_linear(t, next, scales, linear);
         let linear = &*linear;
-        let linear_row = |hot: &[f64], i: usize| hot[2 * i] != UNSCALED && !hot[2 * i + 1].is_nan();
+        let linear_row = |hot: &[f64], i: usize| !hot[2 * i].is_nan() && !hot[2 * i + 1].is_nan();
         match &self.outcomes.nature {
             None => {
                 let bits = self.layers.active_bits(t + 1);
                 self.fill_table(hot, cold, bits, scales, |i| {
                     let (v, lb, b) = (next[2 * i], next[2 * i + 1], linear[i]);
-                    if b == UNSCALED {
-                        (f64::NAN, v, log_beta(lb, scales.next))
+                    if b.is_nan() {
+                        (UNSCALED, v, log_beta(lb, scales.next))
                     } else {
                         (b, v, f64::NAN)
                     }
@@ -249,21 +246,19 @@ impl StepInput<'_> {
                 let bits = self.layers.outcome_bits(t);
                 self.fill_table(hot, cold, bits, scales, |i| {
                     let (index, probs, log_probs) = nature.forward.row(i);
-                    let (mut v, mut b, mut ok) = (0.0, 0.0, true);
+                    let (mut v, mut b) = (0.0, 0.0);
                     for (&s2, &p) in index.iter().zip(probs) {
                         let s2 = s2 as usize;
                         v += p * next[2 * s2];
-                        let x = linear[s2];
-                        ok &= x != UNSCALED;
-                        b += p * x;
+                        b += p * linear[s2];
                     }
-                    if ok {
+                    if !b.is_nan() {
                         (b, v, f64::NAN)
                     } else {
                         let log_b = log_sum(index.iter().zip(log_probs).map(|(&s2, &lp)| {
                             lp + log_beta(next[2 * s2 as usize + 1], scales.next)
                         }));
-                        (f64::NAN, v, log_b)
+                        (UNSCALED, v, log_b)
                     }
                 });
                 all_linear && set_bits(bits).all(|i| linear_row(hot, i))
@@ -314,20 +309,12 @@ impl StepInput<'_> {
         let na = self.mdp.n_actions();
         let (rows, _) = hot.as_chunks::<2>();
         let (mut z, mut y) = (0.0, 0.0);
-        let (mut weights, mut betas) = (true, true);
         for &m in &self.outcomes.moves[s * na..(s + 1) * na] {
-            let row = &rows[m as usize];
-            weights &= row[0] != UNSCALED;
-            betas &= !row[1].is_nan();
-            z += row[0];
-            y += row[0] * row[1];
+            let [e, b] = rows[m as usize];
+            z += e;
+            y += e * b;
         }
-        Sums {
-            z,
-            y,
-            weights,
-            betas,
-        }
+        Sums { z, y }
     }
 
     /// Stage 2b for state `s` at step `t` from its [`Sums`] and ln z.
@@ -342,7 +329,7 @@ impl StepInput<'_> {
         sums: Sums,
         ln_z: f64,
     ) -> Option<Backup> {
-        if !sums.weights {
+        if sums.z.is_nan() {
             return None;
         }
         let inverse_z = 1.0 / sums.z;
@@ -355,9 +342,10 @@ impl StepInput<'_> {
                 inverse_mass: 0.0,
             });
         }
-        // y itself must be a normal number: the replay divides q by it.
+        // y itself must be a normal number: the replay divides q by it. (A
+        // NaN y fails the test too.)
         let mass = sums.y * inverse_z;
-        (sums.betas && sums.y >= MIN_LINEAR_MASS && mass >= MIN_LINEAR_MASS).then(|| Backup {
+        (sums.y >= MIN_LINEAR_MASS && mass >= MIN_LINEAR_MASS).then(|| Backup {
             value,
             beta: mass,
             inverse_z,
@@ -392,7 +380,7 @@ impl StepInput<'_> {
             |_, s| {
                 let sums = self.sums(s, table.hot);
                 // ln 1 where the sum is not used, to keep the batch in range
-                (if sums.weights { sums.z } else { 1.0 }, sums)
+                (if sums.z.is_nan() { 1.0 } else { sums.z }, sums)
             },
             |(out, scratch), s, sums, ln_z| {
                 let backup = self
@@ -429,7 +417,7 @@ impl StepInput<'_> {
         let mut linear = true;
         for ((p, r), &m) in pi.iter_mut().zip(rho.iter_mut()).zip(moves) {
             let row = &rows[m as usize];
-            linear &= row[0] != UNSCALED;
+            linear &= !row[0].is_nan();
             (*p, *r) = (row[0], row[1]);
             z += row[0];
         }
@@ -516,7 +504,7 @@ impl StepInput<'_> {
     /// Whether a b(s) of stage 1 is in linear scale.
     #[inline]
     pub(crate) fn is_linear(b: f64) -> bool {
-        b != UNSCALED
+        !b.is_nan()
     }
 }
 
