@@ -281,10 +281,14 @@ fn backward_pass(
         } else {
             &mut hot[..]
         };
-        let all_linear = step.expectations(t, next, scales[t], &mut linear, step_hot, &mut cold);
-        if replay && stochastic {
-            betas[t * n..(t + 1) * n].copy_from_slice(&linear);
-        }
+        // Likewise b for stochastic dynamics (deterministic ones keep it in
+        // the table).
+        let step_linear = if replay && stochastic {
+            &mut betas[t * n..(t + 1) * n]
+        } else {
+            &mut linear[..]
+        };
+        let all_linear = step.expectations(t, next, scales[t], step_linear, step_hot, &mut cold);
         let table_ref = Table {
             hot: step_hot,
             cold: &cold,
