@@ -56,14 +56,14 @@ impl RowSet for SetRows<'_> {
 /// rows of `a` and `b` (`wa` and `wb` numbers per row), `first` being the
 /// block's first row: in parallel for large MDPs, else on this thread.
 /// Returns the blocks' results merged in block order, starting from
-/// `R::default()`.
-pub(crate) fn fold_blocks_of_two<R: Default + Send>(
+/// `identity` (which `merge` must leave unchanged).
+pub(crate) fn fold_blocks_of_two<R: Copy + Send + Sync>(
     a: &mut [f64],
     wa: usize,
     b: &mut [f64],
     wb: usize,
     f: impl Fn(usize, &mut [f64], &mut [f64]) -> R + Sync,
-    merge: impl Fn(R, R) -> R + Sync + Send,
+    (identity, merge): (R, impl Fn(R, R) -> R + Sync + Send),
 ) -> R {
     let n = a.len() / wa;
     debug_assert_eq!(b.len(), n * wb);
@@ -73,22 +73,22 @@ pub(crate) fn fold_blocks_of_two<R: Default + Send>(
             .zip(b.par_chunks_mut(BLOCK * wb))
             .enumerate()
             .map(block)
-            .reduce(R::default, &merge)
+            .reduce(|| identity, &merge)
     } else {
         a.chunks_mut(BLOCK * wa)
             .zip(b.chunks_mut(BLOCK * wb))
             .enumerate()
             .map(block)
-            .fold(R::default(), &merge)
+            .fold(identity, &merge)
     }
 }
 
 /// [`fold_blocks_of_two`] with one output.
-pub(crate) fn fold_blocks_of_one<R: Default + Send>(
+pub(crate) fn fold_blocks_of_one<R: Copy + Send + Sync>(
     out: &mut [f64],
     width: usize,
     f: impl Fn(usize, &mut [f64]) -> R + Sync,
-    merge: impl Fn(R, R) -> R + Sync + Send,
+    (identity, merge): (R, impl Fn(R, R) -> R + Sync + Send),
 ) -> R {
     let n = out.len() / width;
     let block = |(k, chunk): (usize, &mut [f64])| f(k * BLOCK, chunk);
@@ -96,12 +96,12 @@ pub(crate) fn fold_blocks_of_one<R: Default + Send>(
         out.par_chunks_mut(BLOCK * width)
             .enumerate()
             .map(block)
-            .reduce(R::default, &merge)
+            .reduce(|| identity, &merge)
     } else {
         out.chunks_mut(BLOCK * width)
             .enumerate()
             .map(block)
-            .fold(R::default(), &merge)
+            .fold(identity, &merge)
     }
 }
 
@@ -113,12 +113,12 @@ pub(crate) fn blocks_of_two(
     wb: usize,
     f: impl Fn(usize, &mut [f64], &mut [f64]) + Sync,
 ) {
-    fold_blocks_of_two(a, wa, b, wb, f, |(), ()| ());
+    fold_blocks_of_two(a, wa, b, wb, f, ((), |(), ()| ()));
 }
 
 /// [`fold_blocks_of_one`] without a result.
 pub(crate) fn blocks_of_one(out: &mut [f64], width: usize, f: impl Fn(usize, &mut [f64]) + Sync) {
-    fold_blocks_of_one(out, width, f, |(), ()| ());
+    fold_blocks_of_one(out, width, f, ((), |(), ()| ()));
 }
 
 /// The two-output kernel behind [`for_each_state`] and
@@ -161,6 +161,13 @@ fn rows_of_one(
             f(s, &mut chunk[i * width..(i + 1) * width], &mut scratch);
         });
     });
+}
+
+/// Calls `f(s)` for the rows `s` in `first..first + len` (`first` a
+/// multiple of 64) whose bit is set, in increasing order.
+#[inline(always)]
+pub(crate) fn visit_set_rows(bits: &[u64], first: usize, len: usize, f: impl FnMut(usize)) {
+    SetRows(bits).visit(first, len, f);
 }
 
 /// Visits the rows `first..first + len` (`first` a multiple of 64) whose

@@ -111,6 +111,9 @@ pub struct Workspace {
     /// Recompute every step in pass 2 even where replay would fit (tests
     /// compare the two paths).
     pub(crate) never_replay: bool,
+    /// How many steps the last gradient replayed (tests check that the
+    /// fast path is taken).
+    pub(crate) replayed_steps: usize,
     /// q_t, nu_t and their successors.
     vectors: [Vec<f64>; 4],
 }
@@ -314,7 +317,14 @@ fn backward_pass(
                 });
                 out.2
             };
-            fold_blocks_of_two(cur, 2, step_norms, 2, block, Closing::merge)
+            fold_blocks_of_two(
+                cur,
+                2,
+                step_norms,
+                2,
+                block,
+                (Closing::default(), Closing::merge),
+            )
         } else {
             let block = |first: usize, rows: &mut [f64]| {
                 let mut scratch = vec![0.0; 3 * na];
@@ -328,7 +338,7 @@ fn backward_pass(
                 });
                 out.1
             };
-            fold_blocks_of_one(cur, 2, block, Closing::merge)
+            fold_blocks_of_one(cur, 2, block, (Closing::default(), Closing::merge))
         };
         linear_steps[t] = replay && all_linear && closing.normal;
         let shift = scales[t].beta;
@@ -472,6 +482,7 @@ pub(crate) fn log_likelihood_adjoint(
         workspace,
     )?;
     let log_p = back.log_likelihood;
+    workspace.replayed_steps = back.linear.iter().filter(|&&l| l).count();
     let mut total = vec![0.0; n];
     if log_p == f64::NEG_INFINITY {
         workspace.give_back(back);

@@ -462,6 +462,31 @@ mod tests {
     }
 
     #[test]
+    fn paper_problems_replay_every_step() {
+        // At moderate rewards every step stays in linear scale, so pass 2
+        // must replay all of them: a broken replay check would only show as
+        // lost speed.
+        for name in ["apples/default", "batteries/hard", "train/default"] {
+            let p = crate::Problem::by_name(name).unwrap();
+            let ip = InferenceProblem::new(
+                p.mdp(),
+                p.observed_state,
+                &Initial::Uniform,
+                30,
+                1.0,
+                Prior::None,
+            )
+            .unwrap();
+            let theta = vec![0.1; p.mdp().n_features()];
+            let reward = ip.active_mdp().reward(&theta).unwrap();
+            let setup = ip.setup(&reward).unwrap();
+            let mut workspace = adjoint::Workspace::default();
+            adjoint::log_likelihood_adjoint(&setup, &mut workspace).unwrap();
+            assert_eq!(workspace.replayed_steps, 30, "{name}");
+        }
+    }
+
+    #[test]
     fn replayed_and_recomputed_steps_agree() {
         // Small temperatures with large rewards push some steps out of
         // linear scale, so replayed and recomputed steps mix in one pass.

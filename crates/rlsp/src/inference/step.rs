@@ -26,7 +26,7 @@
 use super::layers::Layers;
 use super::outcomes::Outcomes;
 use crate::mdp::TabularMdp;
-use crate::parallel::{batched, blocks_of_two, for_each_set_row, set_bits};
+use crate::parallel::{batched, fold_blocks_of_one, fold_blocks_of_two, set_bits, visit_set_rows};
 use crate::simd_math::{exp_into, ln_into};
 
 /// How far below the step's maximum a linear-scale number may lie: with
@@ -121,6 +121,17 @@ fn log_form(log_beta: f64) -> f64 {
     log_beta - 1.0
 }
 
+/// How step t + 1's beta numbers become step t's linear b.
+#[derive(Clone, Copy)]
+struct Rescale {
+    /// Whether the MDP's probabilities allow linear scale at all.
+    scaled: bool,
+    /// exp(shift_{t+1} - max ln beta_{t+1}).
+    factor: f64,
+    /// e^-600: anything smaller is [`UNSCALED`].
+    smallest: f64,
+}
+
 /// The two sums of stage 2 for one state ([`StepInput::sums`]).
 #[derive(Clone, Copy, Debug, Default)]
 pub(crate) struct Sums {
@@ -174,49 +185,37 @@ impl StepInput<'_> {
         Scales::new(value, beta, shift)
     }
 
-    /// Stage 1a for step `t`: b(s) for the states of step t + 1 into
-    /// `linear` (`[n]`, other entries untouched); returns whether every one
-    /// is in linear scale.
-    pub(crate) fn fill_linear(
-        &self,
-        t: usize,
-        next: &[f64],
-        scales: Scales,
-        linear: &mut [f64],
-    ) -> bool {
-        let scaled = self.mdp.min_probability() >= MIN_SCALED_PROBABILITY;
-        let bits = self.layers.active_bits(t + 1);
-        // Linear numbers only change scale: one multiplication each.
-        let factor = (scales.next - scales.beta).exp();
-        let smallest = (-SCALED_RANGE).exp();
-        for_each_set_row(linear, 1, bits, 0, |s, out, _| {
-            let lambda = next[2 * s + 1];
-            out[0] = if lambda == 0.0 || lambda == f64::NEG_INFINITY {
-                0.0
-            } else if !scaled {
-                UNSCALED
-            } else if lambda > 0.0 {
-                let b = lambda * factor;
-                if b >= smallest {
-                    b
-                } else {
-                    UNSCALED
-                }
+    /// b = beta_{t+1} / exp(max ln beta_{t+1}) for step `t` from the
+    /// number a row of step t + 1 holds ([`log_beta`]), or [`UNSCALED`].
+    #[inline]
+    fn linear_beta(&self, lambda: f64, scales: Scales, rescale: Rescale) -> f64 {
+        if lambda == 0.0 || lambda == f64::NEG_INFINITY {
+            0.0
+        } else if !rescale.scaled {
+            UNSCALED
+        } else if lambda > 0.0 {
+            // Linear numbers only change scale: one multiplication each.
+            let b = lambda * rescale.factor;
+            if b >= rescale.smallest {
+                b
             } else {
-                let x = log_beta(lambda, scales.next) - scales.beta;
-                if x >= -SCALED_RANGE {
-                    x.exp()
-                } else {
-                    UNSCALED
-                }
-            };
-        });
-        set_bits(bits).all(|s| !linear[s].is_nan())
+                UNSCALED
+            }
+        } else {
+            let x = log_beta(lambda, scales.next) - scales.beta;
+            if x >= -SCALED_RANGE {
+                x.exp()
+            } else {
+                UNSCALED
+            }
+        }
     }
 
-    /// Stage 1 for step `t`: [`StepInput::fill_linear`], then the outcome
-    /// [`Table`]'s halves. Rows no state of step t reads are left untouched.
-    /// Returns whether every number is in linear scale.
+    /// Stage 1 for step `t`: the outcome [`Table`]'s halves and, for
+    /// stochastic dynamics, b(s) for the states of step t + 1 into `linear`
+    /// (`[n]`, other entries untouched; deterministic dynamics keep b in the
+    /// table). Rows no state of step t reads are left untouched. Returns
+    /// whether every number is in linear scale.
     pub(crate) fn expectations(
         &self,
         t: usize,
@@ -226,25 +225,43 @@ impl StepInput<'_> {
         hot: &mut [f64],
         cold: &mut [f64],
     ) -> bool {
-        let all_linear = self.fill_linear(t, next, scales, linear);
-        let linear = &*linear;
-        let linear_row = |hot: &[f64], i: usize| !hot[2 * i].is_nan() && !hot[2 * i + 1].is_nan();
+        let rescale = Rescale {
+            scaled: self.mdp.min_probability() >= MIN_SCALED_PROBABILITY,
+            factor: (scales.next - scales.beta).exp(),
+            smallest: (-SCALED_RANGE).exp(),
+        };
         match &self.outcomes.nature {
             None => {
                 let bits = self.layers.active_bits(t + 1);
                 self.fill_table(hot, cold, bits, scales, |i| {
-                    let (v, lb, b) = (next[2 * i], next[2 * i + 1], linear[i]);
+                    let (v, lambda) = (next[2 * i], next[2 * i + 1]);
+                    let b = self.linear_beta(lambda, scales, rescale);
                     if b.is_nan() {
-                        (UNSCALED, v, log_beta(lb, scales.next))
+                        (UNSCALED, v, log_beta(lambda, scales.next))
                     } else {
                         (b, v, f64::NAN)
                     }
-                });
-                all_linear && set_bits(bits).all(|i| linear_row(hot, i))
+                })
             }
             Some(nature) => {
+                let bits = self.layers.active_bits(t + 1);
+                let all_linear = fold_blocks_of_one(
+                    linear,
+                    1,
+                    |first, chunk| {
+                        let mut all = true;
+                        visit_set_rows(bits, first, chunk.len(), |s| {
+                            let b = self.linear_beta(next[2 * s + 1], scales, rescale);
+                            chunk[s - first] = b;
+                            all &= !b.is_nan();
+                        });
+                        all
+                    },
+                    (true, |a, b| a && b),
+                );
+                let linear = &*linear;
                 let bits = self.layers.outcome_bits(t);
-                self.fill_table(hot, cold, bits, scales, |i| {
+                let table_linear = self.fill_table(hot, cold, bits, scales, |i| {
                     let (index, probs, log_probs) = nature.forward.row(i);
                     let (mut v, mut b) = (0.0, 0.0);
                     for (&s2, &p) in index.iter().zip(probs) {
@@ -261,14 +278,15 @@ impl StepInput<'_> {
                         (UNSCALED, v, log_b)
                     }
                 });
-                all_linear && set_bits(bits).all(|i| linear_row(hot, i))
+                all_linear && table_linear
             }
         }
     }
 
     /// The outcome rows of `bits`: `row(i)` returns ([N b], W,
     /// ln [N beta]); the weights E = exp((W - c) / tau) then go through one
-    /// vectorised `exp` per 64 rows.
+    /// vectorised `exp` per 64 rows. Returns whether every E and [N b] is
+    /// in linear scale.
     fn fill_table(
         &self,
         hot: &mut [f64],
@@ -276,27 +294,33 @@ impl StepInput<'_> {
         bits: &[u64],
         scales: Scales,
         row: impl Fn(usize) -> (f64, f64, f64) + Sync,
-    ) {
+    ) -> bool {
         let (c, tau) = (scales.value, self.temperature);
         let smallest = (-SCALED_RANGE).exp();
-        blocks_of_two(hot, 2, cold, 2, |first, hot, cold| {
+        let block = |first: usize, hot: &mut [f64], cold: &mut [f64]| {
             let len = hot.len() / 2;
-            let mut out = (hot, cold);
+            let mut out = (hot, cold, true);
             batched(
                 &mut out,
                 bits,
                 first,
                 len,
                 exp_into,
-                |(hot, cold), i| {
+                |(hot, cold, _), i| {
                     let (b, w, log_b) = row(i);
                     let k = 2 * (i - first);
                     (hot[k + 1], cold[k], cold[k + 1]) = (b, w, log_b);
-                    ((w - c) / tau, ())
+                    ((w - c) / tau, !b.is_nan())
                 },
-                |(hot, _), i, (), e| hot[2 * (i - first)] = if e < smallest { UNSCALED } else { e },
+                |(hot, _, all), i, b_linear, e| {
+                    let e = if e < smallest { UNSCALED } else { e };
+                    hot[2 * (i - first)] = e;
+                    *all &= b_linear & !e.is_nan();
+                },
             );
-        });
+            out.2
+        };
+        fold_blocks_of_two(hot, 2, cold, 2, block, (true, |a, b| a && b))
     }
 
     /// Stage 2a for state `s`: z = sum_a E(m(s,a)) and
