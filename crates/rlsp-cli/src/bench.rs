@@ -71,9 +71,10 @@ fn time<T>(budget: f64, mut f: impl FnMut() -> Result<T>) -> Result<(f64, T)> {
 /// [`rlsp::inference::adjoint`] with every state active at every step (an
 /// upper bound where the layers are smaller) and every step replayed: every
 /// table entry read or written once per use, a gathered value counted as
-/// its own bytes. Pass 1 computes, per step, the outcome table (reading the
-/// next step's (V, ln beta) and, for stochastic dynamics, nature's rows),
-/// then gathers it per pair, writes (V, ln beta) and the replay columns;
+/// its own bytes. Pass 1 computes, per step, the outcome table's two halves
+/// (reading the next step's (V, beta) rows and, for stochastic dynamics,
+/// nature's rows), the hot half straight into the replay columns, then
+/// gathers it per pair and writes (V, beta) and two normalisers per state;
 /// pass 2 writes two weights per state, gathers them per outcome (and
 /// through nature's rows for stochastic dynamics) and updates the vectors.
 fn bytes_touched(mdp: &TabularMdp, horizon: usize) -> f64 {
@@ -83,13 +84,19 @@ fn bytes_touched(mdp: &TabularMdp, horizon: usize) -> f64 {
     let k = outcomes.len() as f64;
     let entries = outcomes.n_nature_entries() as f64;
     let stochastic = !mdp.is_deterministic();
-    // (V, ln beta) read and b written per state, the table row written per
-    // outcome, nature's entries (index, p, V, b).
-    let stage1 = 24.0 * n + 32.0 * k + if stochastic { 28.0 * entries } else { 0.0 };
-    // The outcome index and (E, [N b]) per pair; reward, (V, ln beta) and
-    // the two normalisers per state; (E, [N b]) per outcome and b per state
-    // kept for pass 2.
-    let backup = 20.0 * m + 40.0 * n + 16.0 * k + if stochastic { 8.0 * n } else { 0.0 };
+    // (V, beta) read per state, both halves of the table row written per
+    // outcome; for stochastic dynamics b written per state (into its replay
+    // column) and nature's entries (index, p, V, b).
+    let stage1 = 16.0 * n
+        + 32.0 * k
+        + if stochastic {
+            8.0 * n + 28.0 * entries
+        } else {
+            0.0
+        };
+    // The outcome index and (E, [N b]) per pair; reward, (V, beta) and the
+    // two normalisers per state.
+    let backup = 20.0 * m + 40.0 * n;
     let pass1 = stage1 + backup;
     // q, nu and the normalisers read and two weights written per state;
     // per outcome its states' weights (index and two numbers) and its

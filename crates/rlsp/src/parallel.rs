@@ -13,6 +13,22 @@ pub(crate) const BLOCK: usize = 1024;
 /// the hand-off to a second thread per loop cost more than it saved.
 pub(crate) const PARALLEL_MIN: usize = 1 << 16;
 
+/// Unit tests lower the threshold to run the parallel paths on small
+/// problems (results are identical either way, so tests running at the
+/// same time are unaffected).
+#[cfg(test)]
+pub(crate) static TEST_PARALLEL_MIN: std::sync::atomic::AtomicUsize =
+    std::sync::atomic::AtomicUsize::new(PARALLEL_MIN);
+
+/// Whether `n` rows are worth splitting across threads.
+#[inline]
+pub(crate) fn in_parallel(n: usize) -> bool {
+    #[cfg(test)]
+    return n >= TEST_PARALLEL_MIN.load(std::sync::atomic::Ordering::Relaxed);
+    #[cfg(not(test))]
+    return n >= PARALLEL_MIN;
+}
+
 /// The rows a kernel visits: all of them ([`AllRows`]) or those whose bit
 /// is set ([`SetRows`]; the others are left as they are, and skipping a
 /// 64-row word costs one comparison). A type, not a value, so that each
@@ -68,7 +84,7 @@ pub(crate) fn fold_blocks_of_two<R: Copy + Send + Sync>(
     let n = a.len() / wa;
     debug_assert_eq!(b.len(), n * wb);
     let block = |(k, (ca, cb)): (usize, (&mut [f64], &mut [f64]))| f(k * BLOCK, ca, cb);
-    if n >= PARALLEL_MIN {
+    if in_parallel(n) {
         a.par_chunks_mut(BLOCK * wa)
             .zip(b.par_chunks_mut(BLOCK * wb))
             .enumerate()
@@ -92,7 +108,7 @@ pub(crate) fn fold_blocks_of_one<R: Copy + Send + Sync>(
 ) -> R {
     let n = out.len() / width;
     let block = |(k, chunk): (usize, &mut [f64])| f(k * BLOCK, chunk);
-    if n >= PARALLEL_MIN {
+    if in_parallel(n) {
         out.par_chunks_mut(BLOCK * width)
             .enumerate()
             .map(block)

@@ -6,8 +6,9 @@
 //! reduction and a polynomial) on whole slices, compiled twice: for AVX2,
 //! chosen at run time where the processor has it, and for the baseline.
 //! Neither version uses fused multiply-adds, so both give bit-identical
-//! results. Inputs outside the kernels' range (non-finite, subnormal,
-//! beyond +-700 for `exp`) are redone by the standard library.
+//! results. Inputs outside the kernels' range (beyond +-700 or NaN for
+//! `exp`; zero, negative, subnormal or non-finite for `ln`) are redone by
+//! the standard library.
 //!
 //! Accuracy: within 1 ulp of `f64::exp` and `f64::ln` on 200,000 random
 //! inputs each over the ranges the kernels cover (the tests below).
@@ -113,11 +114,19 @@ fn dispatch(
     baseline(xs, out)
 }
 
+/// [`exp_kernel`] compiled for AVX2.
+///
+/// # Safety
+/// The processor must support AVX2.
 #[cfg_attr(target_arch = "x86_64", target_feature(enable = "avx2"))]
 unsafe fn exp_avx2(xs: &[f64], out: &mut [f64]) -> bool {
     exp_kernel(xs, out)
 }
 
+/// [`ln_kernel`] compiled for AVX2.
+///
+/// # Safety
+/// The processor must support AVX2.
 #[cfg_attr(target_arch = "x86_64", target_feature(enable = "avx2"))]
 unsafe fn ln_avx2(xs: &[f64], out: &mut [f64]) -> bool {
     ln_kernel(xs, out)
@@ -181,14 +190,15 @@ mod tests {
         (a.to_bits() as i64).abs_diff(b.to_bits() as i64)
     }
 
-    fn worst(xs: &[f64], ours: fn(&[f64], &mut [f64]), std: fn(f64) -> f64) -> u64 {
+    /// The largest distance from libm, in ulp, of the dispatched function
+    /// and of the baseline kernel (which this test calls directly).
+    fn worst(xs: &[f64], ours: fn(&[f64], &mut [f64]), kernel: Kernel, std: fn(f64) -> f64) -> u64 {
         let mut out = vec![0.0; xs.len()];
         ours(xs, &mut out);
-        xs.iter()
-            .zip(&out)
-            .map(|(&x, &y)| ulps(y, std(x)))
-            .max()
-            .unwrap()
+        let dispatched = xs.iter().zip(&out).map(|(&x, &y)| ulps(y, std(x))).max();
+        assert!(kernel(xs, &mut out), "inputs outside the kernel's range");
+        let baseline = xs.iter().zip(&out).map(|(&x, &y)| ulps(y, std(x))).max();
+        dispatched.unwrap().max(baseline.unwrap())
     }
 
     #[test]
@@ -206,7 +216,7 @@ mod tests {
             .collect();
         xs.extend((0..100_000).map(|_| rng.random_range(-1.0..1.0)));
         xs.extend([0.0, -0.0, 1e-300, -1e-300, 0.5 * std::f64::consts::LN_2]);
-        assert!(worst(&xs, exp_into, f64::exp) <= 1);
+        assert!(worst(&xs, exp_into, exp_kernel, f64::exp) <= 1);
     }
 
     #[test]
@@ -222,7 +232,7 @@ mod tests {
             f64::MAX,
             std::f64::consts::FRAC_1_SQRT_2,
         ]);
-        assert!(worst(&xs, ln_into, f64::ln) <= 1);
+        assert!(worst(&xs, ln_into, ln_kernel, f64::ln) <= 1);
     }
 
     #[test]
@@ -252,6 +262,11 @@ mod tests {
 
     #[test]
     fn both_builds_agree_bit_for_bit() {
+        #[cfg(target_arch = "x86_64")]
+        if !std::arch::is_x86_feature_detected!("avx2") {
+            eprintln!("no AVX2 here: only the baseline build exists to test");
+            return;
+        }
         let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(3);
         let xs: Vec<f64> = (0..10_000)
             .map(|_| rng.random_range(-700.0..700.0))

@@ -99,7 +99,9 @@ fn known_starts_run_on_the_reachable_part() {
 
 #[test]
 fn thread_count_does_not_change_the_numbers() {
-    // Both are above the size where the kernels split work across threads.
+    // Sweeps and the reachability penalty split work across threads at
+    // any size; the gradient's kernels only from 65,536 states, which the
+    // unit test `parallel_blocks_give_identical_numbers` forces lower.
     for name in ["room/grid-20-4-onehot", "apples/grid-6-3"] {
         let p = Problem::by_name(name).unwrap();
         assert!(p.mdp().n_states() > 4096);

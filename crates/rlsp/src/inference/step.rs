@@ -1,23 +1,26 @@
 //! One step of the backward recursion, shared by both adjoint passes.
 //!
-//! Step t reads step t + 1's (V_{t+1}, ln beta_{t+1}) in two stages:
+//! Step t reads step t + 1's (V_{t+1}, beta_{t+1}) rows (beta as one
+//! number, see [`log_beta`]) in two stages:
 //! 1. per outcome i of [`Outcomes`] (a successor state, for deterministic
 //!    dynamics): W(i) = E_N[V_{t+1}], its linear-scale soft-max weight
 //!    E(i) = exp((W(i) - c) / tau) with c = max V_{t+1}, and
-//!    [N beta_{t+1}](i), in linear scale b = beta / exp(max ln beta) where
+//!    \[N beta_{t+1}\](i), in linear scale b = beta / exp(max ln beta) where
 //!    that is exact enough, else as a logarithm;
 //! 2. per state: pi_t(a|s) = E(m(s,a)) / sum_a' E(m(s,a')),
 //!    V_t(s) = r(s) + c + tau ln sum_a E(m(s,a)), and where s can still
 //!    reach s_0 the posterior policy
-//!    rho_t(a|s) = pi_t(a|s) [P beta_{t+1}](s,a) / beta_t(s) and ln beta_t(s).
+//!    rho_t(a|s) = pi_t(a|s) \[P beta_{t+1}\](s,a) / beta_t(s) and beta_t(s).
 //!
 //! Where everything is in linear scale, stage 2 needs only two sums per
-//! state, z = sum_a E and y = sum_a E [N b] ([`StepInput::fast_backup`]);
+//! state, z = sum_a E and y = sum_a E [N b] ([`StepInput::sums`],
+//! [`StepInput::backup`]);
 //! pi and rho follow from them and are formed only where the second pass
 //! recomputes a step. beta_t(s) is then kept as the linear number y / z
 //! ([`log_beta`]), which the next step only rescales. So the only `exp`
-//! are one per outcome, the only `ln` one per state, and every pair costs
-//! a gather and a few multiplications. A weight more than e^600 below the
+//! are one per outcome, the only `ln` one per state, both vectorised 64 at
+//! a time ([`crate::simd_math`]), and every pair costs a gather, an add and
+//! a multiply. A weight more than e^600 below the
 //! step's maximum would lose precision (or underflow) in linear scale:
 //! it is marked [`UNSCALED`] and every state touching one takes the exact
 //! log-sum-exp path, which also computes ln pi = (Q - V) / tau exactly, so
@@ -35,7 +38,7 @@ use crate::simd_math::{exp_into, ln_into};
 const SCALED_RANGE: f64 = 600.0;
 /// Below this transition probability beta stays in log space throughout.
 const MIN_SCALED_PROBABILITY: f64 = 1e-30;
-/// The smallest sum_a pi(a|s) [P b](s,a) (and sum_a E [P b]) the linear
+/// The smallest sum_a pi(a|s) \[P b\](s,a) (and sum_a E [P b]) the linear
 /// path accepts: a term lost to underflow is then below 1e-27 of the sum.
 const MIN_LINEAR_MASS: f64 = 1e-280;
 /// Marks a number too small for linear scale: NaN, which every sum it
@@ -56,7 +59,7 @@ pub(crate) struct Table<'a> {
 }
 
 impl Table<'_> {
-    /// ln [N beta_{t+1}](i), from whichever form the table holds.
+    /// ln \[N beta_{t+1}\](i), from whichever form the table holds.
     #[inline]
     pub(crate) fn log_expected_beta(&self, i: usize, scales: Scales) -> f64 {
         let b = self.hot[2 * i + 1];
@@ -105,20 +108,27 @@ impl Scales {
 #[inline]
 pub(crate) fn log_beta(lambda: f64, shift: f64) -> f64 {
     if lambda < 0.0 {
-        lambda + 1.0
+        log_of_log_form(lambda)
     } else {
         shift + lambda.ln()
     }
 }
 
 /// The row number of a ln beta from the log path (see [`log_beta`]).
+/// beta is a probability, but ln pi = (Q - V) / tau is formed from
+/// separately rounded Q and V, so at huge |V| / tau the sum can round
+/// above 0: it is clamped there (NaN stays NaN) so that the number stays
+/// negative and is never read as linear.
 #[inline]
-fn log_form(log_beta: f64) -> f64 {
-    debug_assert!(
-        log_beta < 1.0 || log_beta.is_nan(),
-        "ln beta = {log_beta} is not a log probability"
-    );
+pub(crate) fn log_form(log_beta: f64) -> f64 {
+    let log_beta = if log_beta > 0.0 { 0.0 } else { log_beta };
     log_beta - 1.0
+}
+
+/// ln beta of a row number below zero (the inverse of [`log_form`]).
+#[inline]
+pub(crate) fn log_of_log_form(lambda: f64) -> f64 {
+    lambda + 1.0
 }
 
 /// How step t + 1's beta numbers become step t's linear b.
@@ -539,4 +549,28 @@ pub(crate) fn log_sum(xs: impl Iterator<Item = f64> + Clone) -> f64 {
         return max;
     }
     max + xs.map(|x| (x - max).exp()).sum::<f64>().ln()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn beta_numbers_decode_to_their_logarithm() {
+        for x in [-1e300, -745.2, -1.0, -1e-20, 0.0] {
+            // Exact to the rounding of x - 1.
+            assert_eq!(log_beta(log_form(x), 123.0), x - 1.0 + 1.0);
+            assert!(log_form(x) < 0.0, "{x}");
+        }
+        // Rounding above ln 1 is clamped, so the number still reads as a
+        // logarithm.
+        assert_eq!(log_beta(log_form(3e-16), 5.0), 0.0);
+        assert!(log_beta(log_form(f64::NAN), 0.0).is_nan());
+        // Linear numbers carry the step's shift; 0 means unreachable.
+        assert_eq!(log_beta(1.0, -7.5), -7.5);
+        assert_eq!(log_beta(0.5, 2.0), 2.0 + 0.5f64.ln());
+        for zero in [0.0, -0.0, f64::NEG_INFINITY] {
+            assert_eq!(log_beta(zero, 3.0), f64::NEG_INFINITY, "{zero}");
+        }
+    }
 }

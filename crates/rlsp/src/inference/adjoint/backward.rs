@@ -2,7 +2,7 @@
 //! backward message, t = H-1..0 (see the parent module).
 
 use super::{reuse, Setup, Workspace};
-use crate::inference::step::{log_beta, log_sum, Backup, Scales, Table};
+use crate::inference::step::{log_beta, log_of_log_form, log_sum, Backup, Scales, Table};
 use crate::parallel::{fold_blocks_of_one, fold_blocks_of_two, set_bits};
 
 /// How much of pass 1 to keep.
@@ -44,9 +44,10 @@ struct Closing {
     normal: bool,
     /// max V_t.
     max_value: f64,
-    /// The largest linear beta number and the largest ln beta of the log
-    /// path (`step::log_beta`), which give max ln beta_t.
+    /// The largest linear beta number (`step::log_beta`).
     max_linear: f64,
+    /// The largest ln beta of a state that took the log path; with
+    /// `max_linear` it gives max ln beta_t.
     max_log: f64,
 }
 
@@ -63,18 +64,20 @@ impl Default for Closing {
 }
 
 impl Closing {
+    /// Takes in one state's backup, and whether its replay normalisers are
+    /// finite where they are kept.
     #[inline]
-    fn add(&mut self, b: &Backup, norms: bool) {
+    fn add(&mut self, b: &Backup, replayed: bool) {
         if !b.value.is_finite() && self.bad.is_none() {
             self.bad = Some(b.value);
         }
         self.max_value = self.max_value.max(b.value);
         if b.beta < 0.0 {
-            self.max_log = self.max_log.max(log_beta(b.beta, 0.0));
+            self.max_log = self.max_log.max(log_of_log_form(b.beta));
         } else {
             self.max_linear = self.max_linear.max(b.beta);
         }
-        if norms {
+        if replayed {
             self.normal &= (b.inverse_z * b.inverse_mass).is_finite();
         }
     }
@@ -91,7 +94,8 @@ impl Closing {
     }
 }
 
-/// Pass 1: soft value iteration fused with ln beta, backwards in time.
+/// Pass 1: soft value iteration fused with the backward message beta,
+/// backwards in time.
 ///
 /// Returns `Err(value)` with the first non-finite value of V if value
 /// iteration overflowed.
@@ -139,8 +143,9 @@ pub(super) fn backward_pass(
         last[2 * setup.observed + 1] = 1.0;
     }
     let step = setup.step();
-    // The shifts of step t - 1, found by step t's closing scan.
+    // The shifts of step t - 1, found by step t's kernel.
     let mut found = None;
+    let mut overflow = None;
     for t in (0..h).rev() {
         let (cur, next) = split_rows(&mut values, slot(t), slot(t + 1), 2 * n);
         scales[t] = found.take().unwrap_or_else(|| step.scales(t, next, 0.0));
@@ -164,46 +169,39 @@ pub(super) fn backward_pass(
         let (layers, step_scales) = (setup.layers, scales[t]);
         // Rows of states not in A_t are left as they are: nothing reads them.
         let bits = layers.active_bits(t);
-        // Each block also gathers what closes the step: overflow, whether
-        // the replay columns hold, and step t - 1's shifts.
-        let closing = if replay {
-            let step_norms = &mut norms[t * n * 2..(t + 1) * n * 2];
-            let block = |first: usize, rows: &mut [f64], norms: &mut [f64]| {
-                let mut scratch = vec![0.0; 3 * na];
-                let block = (bits, first, rows.len() / 2);
-                let mut out = (rows, norms, Closing::default());
-                step.backups(t, step_scales, table_ref, block, &mut out, &mut scratch, {
+        // Each block also gathers what closes the step (`Closing`).
+        let block = |first: usize, rows: &mut [f64], norms: Option<&mut [f64]>| {
+            let mut scratch = vec![0.0; 3 * na];
+            let rows_here = (bits, first, rows.len() / 2);
+            let mut out = (rows, norms, Closing::default());
+            step.backups(
+                t,
+                step_scales,
+                table_ref,
+                rows_here,
+                &mut out,
+                &mut scratch,
+                {
                     |(rows, norms, closing), s, b| {
                         let i = 2 * (s - first);
                         b.write(&mut rows[i..i + 2]);
-                        (norms[i], norms[i + 1]) = (b.inverse_z, b.inverse_mass);
-                        closing.add(&b, true);
+                        if let Some(norms) = norms {
+                            (norms[i], norms[i + 1]) = (b.inverse_z, b.inverse_mass);
+                        }
+                        closing.add(&b, norms.is_some());
                     }
-                });
-                out.2
-            };
-            fold_blocks_of_two(
-                cur,
-                2,
-                step_norms,
-                2,
-                block,
-                (Closing::default(), Closing::merge),
-            )
+                },
+            );
+            out.2
+        };
+        let identity = (Closing::default(), Closing::merge);
+        let closing = if replay {
+            let step_norms = &mut norms[t * n * 2..(t + 1) * n * 2];
+            let block =
+                |first, rows: &mut [f64], norms: &mut [f64]| block(first, rows, Some(norms));
+            fold_blocks_of_two(cur, 2, step_norms, 2, block, identity)
         } else {
-            let block = |first: usize, rows: &mut [f64]| {
-                let mut scratch = vec![0.0; 3 * na];
-                let block = (bits, first, rows.len() / 2);
-                let mut out = (rows, Closing::default());
-                step.backups(t, step_scales, table_ref, block, &mut out, &mut scratch, {
-                    |(rows, closing), s, b| {
-                        b.write(&mut rows[2 * (s - first)..][..2]);
-                        closing.add(&b, false);
-                    }
-                });
-                out.1
-            };
-            fold_blocks_of_one(cur, 2, block, (Closing::default(), Closing::merge))
+            fold_blocks_of_one(cur, 2, |first, rows| block(first, rows, None), identity)
         };
         linear_steps[t] = replay && all_linear && closing.normal;
         let shift = scales[t].beta;
@@ -212,35 +210,34 @@ pub(super) fn backward_pass(
             log_beta(closing.max_linear, shift).max(closing.max_log),
             shift,
         ));
-        if let Some(v) = closing.bad {
-            workspace.hot = hot;
-            workspace.cold = cold;
-            workspace.linear = linear;
-            workspace.values = values;
-            workspace.tables = tables;
-            workspace.norms = norms;
-            workspace.betas = betas;
-            return Err(v);
+        if closing.bad.is_some() {
+            overflow = closing.bad;
+            break;
         }
     }
     workspace.hot = hot;
     workspace.cold = cold;
     workspace.linear = linear;
-    let first = &values[slot(0) * 2 * n..(slot(0) + 1) * 2 * n];
-    let shift = first_shift(&scales);
-    let log_likelihood = log_sum(
-        set_bits(setup.layers.active_bits(0))
-            .map(|s| setup.log_initial[s] + log_beta(first[2 * s + 1], shift)),
-    );
-    Ok(Backward {
+    let mut back = Backward {
         values,
         scales,
         tables,
         norms,
         betas,
         linear: linear_steps,
-        log_likelihood,
-    })
+        log_likelihood: f64::NAN,
+    };
+    if let Some(v) = overflow {
+        workspace.give_back(back);
+        return Err(v);
+    }
+    let first = &back.values[slot(0) * 2 * n..(slot(0) + 1) * 2 * n];
+    let shift = first_shift(&back.scales);
+    back.log_likelihood = log_sum(
+        set_bits(setup.layers.active_bits(0))
+            .map(|s| setup.log_initial[s] + log_beta(first[2 * s + 1], shift)),
+    );
+    Ok(back)
 }
 
 /// The shift of step 0's beta numbers.
@@ -256,5 +253,33 @@ fn split_rows(table: &mut [f64], a: usize, b: usize, width: usize) -> (&mut [f64
     } else {
         let (head, tail) = table.split_at_mut(a * width);
         (&mut tail[..width], &head[b * width..(b + 1) * width])
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn closing_merges_in_block_order_from_its_identity() {
+        let backup = |value: f64, beta: f64, inverse_z: f64| Backup {
+            value,
+            beta,
+            inverse_z,
+            inverse_mass: 1.0,
+        };
+        let mut a = Closing::default();
+        a.add(&backup(1.0, 0.25, 1.0), true);
+        a.add(&backup(f64::INFINITY, -3.0, 1.0), true);
+        let mut b = Closing::default();
+        b.add(&backup(f64::NAN, 0.5, f64::NAN), true);
+        let show = |c: Closing| format!("{c:?}");
+        assert_eq!(show(Closing::default().merge(a)), show(a));
+        assert_eq!(show(a.merge(Closing::default())), show(a));
+        let both = a.merge(b);
+        assert_eq!(both.bad, Some(f64::INFINITY), "the earlier block's");
+        assert!(!both.normal);
+        assert_eq!((both.max_linear, both.max_log), (0.5, -2.0));
+        assert_eq!(both.max_value, f64::INFINITY);
     }
 }
