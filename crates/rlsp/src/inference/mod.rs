@@ -14,6 +14,7 @@ mod outcomes;
 mod prior;
 pub mod reachable;
 mod sampling;
+mod scales;
 mod step;
 
 pub use ascent::{

@@ -2,7 +2,8 @@
 //! backward message, t = H-1..0 (see the parent module).
 
 use super::{reuse, Setup, Workspace};
-use crate::inference::step::{log_beta, log_of_log_form, log_sum, Backup, Scales, Table};
+use crate::inference::scales::{log_beta, log_of_log_form, Scales, Table};
+use crate::inference::step::{log_sum, Backup};
 use crate::parallel::{fold_blocks_of_one, fold_blocks_of_two, set_bits};
 
 /// How much of pass 1 to keep.
