@@ -303,7 +303,7 @@ impl StepInput<'_> {
     }
 
     /// Stage 2 for the states of `bits` among rows `first..first + len`:
-    /// `write(s, backup, out)` stores each state's [`Backup`] through
+    /// `write(out, s, backup)` stores each state's [`Backup`] through
     /// `out`, with one vectorised `ln` per 64 states for V and the log path
     /// ([`StepInput::policy`], using `scratch`) where [`StepInput::backup`]
     /// declines.
