@@ -4,7 +4,7 @@
 //! agent's move is deterministic and the trees then regrow whatever it did,
 //! so the 46,464 pairs have only 8,008 distinct rows (26,730 entries
 //! instead of 156,816). The adjoint pass works on those outcome rows
-//! ("post-decision states"): the expectations E_N[V], E_N[beta] cost one
+//! ("post-decision states"): the expectations E_N\[V\], E_N\[beta\] cost one
 //! evaluation per outcome, after which each pair is a single gather, and
 //! the soft maximum needs one `exp` per outcome instead of one per pair.
 //! For a deterministic MDP the outcome of a pair is its successor state and
