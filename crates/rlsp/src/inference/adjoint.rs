@@ -282,11 +282,13 @@ pub(crate) fn log_likelihood_adjoint(
             // per-pair array.
             weights_rows.prepare(&mut weights, 2, layers, t);
             let norms = &back.norms[t * n * 2..(t + 1) * n * 2];
-            for_each_set_row(&mut weights, 2, layers.active_bits(t), 0, |s, out, _| {
+            let bits = layers.active_bits(t);
+            for_each_set_state(&mut weights, 2, &mut total, 1, bits, 0, |s, out, sum, _| {
                 let (q, v) = (post_t[s], nu_t[s]);
                 let (inverse_z, inverse_mass) = (norms[2 * s], norms[2 * s + 1]);
                 out[0] = (v - q) * inverse_z;
                 out[1] = q * inverse_z * inverse_mass;
+                sum[0] += v;
             });
             let (rows, _) =
                 back.tables[t * n_outcomes * 2..(t + 1) * n_outcomes * 2].as_chunks::<2>();
@@ -326,13 +328,16 @@ pub(crate) fn log_likelihood_adjoint(
                 hot: &hot,
                 cold: &cold,
             };
-            for_each_set_row(
+            for_each_set_state(
                 &mut flows,
                 2 * na,
+                &mut total,
+                1,
                 layers.active_bits(t),
                 3 * na,
-                |s, out, scratch| {
+                |s, out, sum, scratch| {
                     let (q, v) = (post_t[s], nu_t[s]);
+                    sum[0] += v;
                     if q == 0.0 && v == 0.0 {
                         out.fill(0.0);
                         return;
@@ -441,9 +446,11 @@ pub(crate) fn log_likelihood_adjoint(
         // read.
         std::mem::swap(&mut post, &mut next_post);
         std::mem::swap(&mut nu, &mut next_nu);
-        for s in set_bits(layers.active_bits(t + 1)) {
-            total[s] += nu[s];
-        }
+    }
+    // Each step's kernel above added nu_t into `total` (nu_0 = 0); the last
+    // one is left.
+    for s in set_bits(layers.active_bits(h)) {
+        total[s] += nu[s];
     }
     // The posterior chain must end on s_0 with all its mass.
     debug_assert!(
