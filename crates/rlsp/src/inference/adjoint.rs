@@ -59,7 +59,7 @@ use super::scales::{log_beta, Table};
 use super::step::StepInput;
 use crate::mdp::TabularMdp;
 use crate::parallel::{for_each_set_row, for_each_set_state, in_parallel, set_bits, BLOCK};
-use backward::{backward_pass, first_shift, Backward, Keep};
+use backward::{backward_pass, first_shift, replay_sizes, Backward, Keep};
 use rayon::prelude::*;
 
 /// The problem one gradient is taken on.
@@ -153,6 +153,32 @@ fn next_states(
     });
 }
 
+/// Where step `t`'s per-outcome flows `flow(i)` = (sum w, sum z,
+/// sum z / [N b]) go: for deterministic dynamics an outcome is the next
+/// state, so (w, z) are nu_{t+1} and q_{t+1} there; for stochastic ones
+/// they fill `sums` for nature's rows.
+fn send_to_outcomes(
+    setup: &Setup<'_>,
+    t: usize,
+    (next_post, next_nu): (&mut [f64], &mut [f64]),
+    (sums, sums_rows): (&mut [f64], &mut Cleared),
+    flow: impl Fn(usize) -> (f64, f64, f64) + Sync,
+) {
+    let layers = setup.layers;
+    match &setup.outcomes.nature {
+        None => next_states(next_post, next_nu, layers.active_bits(t + 1), |s2| {
+            let (w, z, _) = flow(s2);
+            (w, z)
+        }),
+        Some(_) => {
+            sums_rows.prepare(sums, 3, layers, t);
+            for_each_set_row(sums, 3, layers.outcome_bits(t), 0, |i, out, _| {
+                (out[0], out[1], out[2]) = flow(i);
+            });
+        }
+    }
+}
+
 /// Tracks which step's rows a buffer holds, for a buffer whose rows outside
 /// the step's set must read as zero: it is zeroed on first use in a
 /// gradient (never, if no step uses it), then only the rows that left the
@@ -215,14 +241,8 @@ pub(crate) fn log_likelihood_adjoint(
     let (mdp, h) = (setup.mdp, setup.horizon);
     let (n, na) = (mdp.n_states(), mdp.n_actions());
     let n_outcomes = setup.outcomes.len();
-    let per_step = 2 * n_outcomes
-        + 2 * n
-        + if setup.outcomes.nature.is_some() {
-            n
-        } else {
-            0
-        };
-    let replay = !workspace.never_replay && h * per_step <= STORED_ENTRIES;
+    let replay =
+        !workspace.never_replay && replay_sizes(setup).iter().sum::<usize>() <= STORED_ENTRIES;
     let back = backward_pass(
         setup,
         if replay { Keep::Replay } else { Keep::Values },
@@ -303,22 +323,29 @@ pub(crate) fn log_likelihood_adjoint(
                 let [e, b] = rows[i];
                 (e * (alpha + b * beta), e * b * beta, e * beta)
             };
-            match &outcomes.nature {
-                None => next_states(
+            let next = (&mut next_post[..], &mut next_nu[..]);
+            send_to_outcomes(setup, t, next, (&mut sums, &mut sums_rows), gather);
+            if let Some(nature) = &outcomes.nature {
+                // Through nature's rows to the next states; a replayed step
+                // is linear throughout, so q_{t+1}(s') = b(s') sum_i N(s'|i)
+                // z_i / [N b]_i without branches.
+                let (rows, _) = sums.as_chunks::<3>();
+                let linear = &back.betas[t * n..(t + 1) * n];
+                next_states(
                     &mut next_post,
                     &mut next_nu,
                     layers.active_bits(t + 1),
                     |s2| {
-                        let (w, z, _) = gather(s2);
-                        (w, z)
+                        let (index, probs, _) = nature.backward.row(s2);
+                        let (mut q, mut v) = (0.0, 0.0);
+                        for (&i, &p) in index.iter().zip(probs) {
+                            let row = &rows[i as usize];
+                            v += p * row[0];
+                            q += p * row[2];
+                        }
+                        (v, linear[s2] * q)
                     },
-                ),
-                Some(_) => {
-                    sums_rows.prepare(&mut sums, 3, layers, t);
-                    for_each_set_row(&mut sums, 3, layers.outcome_bits(t), 0, |i, out, _| {
-                        (out[0], out[1], out[2]) = gather(i);
-                    });
-                }
+                );
             }
         } else {
             // Recomputed: the full backup per state and the flows per pair.
@@ -358,89 +385,51 @@ pub(crate) fn log_likelihood_adjoint(
                     w += flows[2 * sa as usize];
                     z += flows[2 * sa as usize + 1];
                 }
-                (w, z)
+                // z / [N b], the share of each next state being P b(s')
+                // times this (NaN: not in linear scale)
+                let b = table.hot[2 * i + 1];
+                let ratio = if z == 0.0 {
+                    0.0
+                } else if b > 0.0 {
+                    z / b
+                } else {
+                    f64::NAN
+                };
+                (w, z, ratio)
             };
-            match &outcomes.nature {
-                None => next_states(
+            let next = (&mut next_post[..], &mut next_nu[..]);
+            send_to_outcomes(setup, t, next, (&mut sums, &mut sums_rows), gather);
+            if let Some(nature) = &outcomes.nature {
+                // Through nature's rows to the next states.
+                let (sums, linear) = (&sums, &linear);
+                next_states(
                     &mut next_post,
                     &mut next_nu,
                     layers.active_bits(t + 1),
-                    gather,
-                ),
-                Some(_) => {
-                    sums_rows.prepare(&mut sums, 3, layers, t);
-                    for_each_set_row(&mut sums, 3, layers.outcome_bits(t), 0, |i, out, _| {
-                        let (w, z) = gather(i);
-                        let b = table.hot[2 * i + 1];
-                        // z / [N b], the share of each next state being
-                        // P b(s') times this (NaN: not in linear scale)
-                        let ratio = if z == 0.0 {
-                            0.0
-                        } else if b > 0.0 {
-                            z / b
-                        } else {
-                            f64::NAN
-                        };
-                        (out[0], out[1], out[2]) = (w, z, ratio);
-                    });
-                }
-            }
-        }
-        if let (Some(nature), true) = (&outcomes.nature, back.linear[t]) {
-            // Through nature's rows to the next states; a replayed step is
-            // linear throughout, so q_{t+1}(s') = b(s') sum_i N(s'|i) z_i /
-            // [N b]_i without branches.
-            let (rows, _) = sums.as_chunks::<3>();
-            let linear = &back.betas[t * n..(t + 1) * n];
-            next_states(
-                &mut next_post,
-                &mut next_nu,
-                layers.active_bits(t + 1),
-                |s2| {
-                    let (index, probs, _) = nature.backward.row(s2);
-                    let (mut q, mut v) = (0.0, 0.0);
-                    for (&i, &p) in index.iter().zip(probs) {
-                        let row = &rows[i as usize];
-                        v += p * row[0];
-                        q += p * row[2];
-                    }
-                    (v, linear[s2] * q)
-                },
-            );
-        } else if let Some(nature) = &outcomes.nature {
-            // Through nature's rows to the next states.
-            let (sums, linear) = (&sums, &linear);
-            let table = Table {
-                hot: &hot,
-                cold: &cold,
-            };
-            next_states(
-                &mut next_post,
-                &mut next_nu,
-                layers.active_bits(t + 1),
-                |s2| {
-                    let (index, probs, log_probs) = nature.backward.row(s2);
-                    let b = linear[s2];
-                    let (mut q, mut v) = (0.0, 0.0);
-                    for k in 0..index.len() {
-                        let i = index[k] as usize;
-                        let (w, z, ratio) = (sums[3 * i], sums[3 * i + 1], sums[3 * i + 2]);
-                        v += probs[k] * w;
-                        if z == 0.0 {
-                            continue;
+                    |s2| {
+                        let (index, probs, log_probs) = nature.backward.row(s2);
+                        let b = linear[s2];
+                        let (mut q, mut v) = (0.0, 0.0);
+                        for k in 0..index.len() {
+                            let i = index[k] as usize;
+                            let (w, z, ratio) = (sums[3 * i], sums[3 * i + 1], sums[3 * i + 2]);
+                            v += probs[k] * w;
+                            if z == 0.0 {
+                                continue;
+                            }
+                            // q_t rho_t P(s'|s,a) beta_{t+1}(s') / [P beta_{t+1}](s,a)
+                            q += if !ratio.is_nan() && StepInput::is_linear(b) {
+                                probs[k] * b * ratio
+                            } else {
+                                z * (log_probs[k] + log_beta(next_values[2 * s2 + 1], scales.next)
+                                    - table.log_expected_beta(i, scales))
+                                .exp()
+                            };
                         }
-                        // q_t rho_t P(s'|s,a) beta_{t+1}(s') / [P beta_{t+1}](s,a)
-                        q += if !ratio.is_nan() && StepInput::is_linear(b) {
-                            probs[k] * b * ratio
-                        } else {
-                            z * (log_probs[k] + log_beta(next_values[2 * s2 + 1], scales.next)
-                                - table.log_expected_beta(i, scales))
-                            .exp()
-                        };
-                    }
-                    (v, q)
-                },
-            );
+                        (v, q)
+                    },
+                );
+            }
         }
         // Rows of q_{t+1} and nu_{t+1} outside A_{t+1} are stale and never
         // read.

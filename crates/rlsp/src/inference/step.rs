@@ -53,7 +53,7 @@ struct Rescale {
     scaled: bool,
     /// exp(shift_{t+1} - max ln beta_{t+1}).
     factor: f64,
-    /// e^-600: anything smaller is [`UNSCALED`].
+    /// e^-600: a b or weight E below it is [`UNSCALED`].
     smallest: f64,
 }
 
@@ -158,7 +158,7 @@ impl StepInput<'_> {
         match &self.outcomes.nature {
             None => {
                 let bits = self.layers.active_bits(t + 1);
-                self.fill_table(hot, cold, bits, scales, |i| {
+                self.fill_table(hot, cold, bits, (scales, rescale), |i| {
                     let (v, lambda) = (next[2 * i], next[2 * i + 1]);
                     let b = self.linear_beta(lambda, scales, rescale);
                     if b.is_nan() {
@@ -186,7 +186,7 @@ impl StepInput<'_> {
                 );
                 let linear = &*linear;
                 let bits = self.layers.outcome_bits(t);
-                let table_linear = self.fill_table(hot, cold, bits, scales, |i| {
+                let table_linear = self.fill_table(hot, cold, bits, (scales, rescale), |i| {
                     let (index, probs, log_probs) = nature.forward.row(i);
                     let (mut v, mut b) = (0.0, 0.0);
                     for (&s2, &p) in index.iter().zip(probs) {
@@ -217,11 +217,10 @@ impl StepInput<'_> {
         hot: &mut [f64],
         cold: &mut [f64],
         bits: &[u64],
-        scales: Scales,
+        (scales, rescale): (Scales, Rescale),
         row: impl Fn(usize) -> (f64, f64, f64) + Sync,
     ) -> bool {
-        let (c, tau) = (scales.value, self.temperature);
-        let smallest = (-SCALED_RANGE).exp();
+        let (c, tau, smallest) = (scales.value, self.temperature, rescale.smallest);
         let block = |first: usize, hot: &mut [f64], cold: &mut [f64]| {
             let len = hot.len() / 2;
             let mut out = (hot, cold, true);

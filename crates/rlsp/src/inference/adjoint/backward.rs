@@ -65,10 +65,9 @@ impl Default for Closing {
 }
 
 impl Closing {
-    /// Takes in one state's backup, and whether its replay normalisers are
-    /// finite where they are kept.
+    /// Takes in one state's backup.
     #[inline]
-    fn add(&mut self, b: &Backup, replayed: bool) {
+    fn add(&mut self, b: &Backup) {
         if !b.value.is_finite() && self.bad.is_none() {
             self.bad = Some(b.value);
         }
@@ -78,9 +77,12 @@ impl Closing {
         } else {
             self.max_linear = self.max_linear.max(b.beta);
         }
-        if replayed {
-            self.normal &= (b.inverse_z * b.inverse_mass).is_finite();
-        }
+    }
+
+    /// Takes in whether one state's replay normalisers are finite.
+    #[inline]
+    fn add_normalisers(&mut self, b: &Backup) {
+        self.normal &= (b.inverse_z * b.inverse_mass).is_finite();
     }
 
     /// Two blocks' findings, `self` the earlier block's.
@@ -93,6 +95,19 @@ impl Closing {
             max_log: self.max_log.max(later.max_log),
         }
     }
+}
+
+/// The lengths of the replay columns [`Keep::Replay`] keeps: (E, [N b])
+/// per outcome, two normalisers per state and, for stochastic dynamics, b
+/// per state, for each of the H steps.
+pub(super) fn replay_sizes(setup: &Setup<'_>) -> [usize; 3] {
+    let (h, n) = (setup.horizon, setup.mdp.n_states());
+    let betas = if setup.outcomes.nature.is_some() {
+        h * n
+    } else {
+        0
+    };
+    [h * setup.outcomes.len() * 2, h * n * 2, betas]
 }
 
 /// Pass 1: soft value iteration fused with the backward message beta,
@@ -112,16 +127,11 @@ pub(super) fn backward_pass(
     let slot = |t: usize| if all { t } else { t % 2 };
     let n_outcomes = setup.outcomes.len();
     let replay = keep == Keep::Replay;
-    let mut tables = reuse(
-        &mut workspace.tables,
-        if replay { h * n_outcomes * 2 } else { 0 },
-    );
-    let mut norms = reuse(&mut workspace.norms, if replay { h * n * 2 } else { 0 });
     let stochastic = setup.outcomes.nature.is_some();
-    let mut betas = reuse(
-        &mut workspace.betas,
-        if replay && stochastic { h * n } else { 0 },
-    );
+    let [tables_len, norms_len, betas_len] = if replay { replay_sizes(setup) } else { [0; 3] };
+    let mut tables = reuse(&mut workspace.tables, tables_len);
+    let mut norms = reuse(&mut workspace.norms, norms_len);
+    let mut betas = reuse(&mut workspace.betas, betas_len);
     let mut linear_steps = vec![false; h];
     let mut values = reuse(&mut workspace.values, kept * n * 2);
     // The outcome table's halves; a replayed gradient writes each step's
@@ -188,8 +198,9 @@ pub(super) fn backward_pass(
                         b.write(&mut rows[i..i + 2]);
                         if let Some(norms) = norms {
                             (norms[i], norms[i + 1]) = (b.inverse_z, b.inverse_mass);
+                            closing.add_normalisers(&b);
                         }
-                        closing.add(&b, norms.is_some());
+                        closing.add(&b);
                     }
                 },
             );
@@ -269,11 +280,15 @@ mod tests {
             inverse_z,
             inverse_mass: 1.0,
         };
+        let take = |closing: &mut Closing, b: Backup| {
+            closing.add(&b);
+            closing.add_normalisers(&b);
+        };
         let mut a = Closing::default();
-        a.add(&backup(1.0, 0.25, 1.0), true);
-        a.add(&backup(f64::INFINITY, -3.0, 1.0), true);
+        take(&mut a, backup(1.0, 0.25, 1.0));
+        take(&mut a, backup(f64::INFINITY, -3.0, 1.0));
         let mut b = Closing::default();
-        b.add(&backup(f64::NAN, 0.5, f64::NAN), true);
+        take(&mut b, backup(f64::NAN, 0.5, f64::NAN));
         let show = |c: Closing| format!("{c:?}");
         assert_eq!(show(Closing::default().merge(a)), show(a));
         assert_eq!(show(a.merge(Closing::default())), show(a));

@@ -94,8 +94,12 @@ fn parallel_blocks_give_identical_numbers() {
         )
         .unwrap();
         let theta = vec![0.2; p.mdp().n_features()];
-        ip.log_likelihood_gradient(&theta, GradientAlgorithm::Adjoint)
-            .unwrap()
+        // The gradient keeps pass 1's replay columns; the likelihood alone
+        // runs pass 1's other kernels.
+        let gradient = ip
+            .log_likelihood_gradient(&theta, GradientAlgorithm::Adjoint)
+            .unwrap();
+        (gradient, ip.log_likelihood(&theta).unwrap().to_bits())
     };
     let on = |threads: usize, f: &(dyn Fn() -> Vec<String> + Sync)| {
         rayon::ThreadPoolBuilder::new()
