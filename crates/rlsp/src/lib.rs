@@ -33,6 +33,7 @@
 //! ```
 #![warn(missing_docs)]
 
+mod bitset;
 pub mod envs;
 mod error;
 pub mod evaluation;

@@ -3,6 +3,7 @@
 //! depends only on its inputs, so any thread count gives bit-identical
 //! results.
 
+use crate::bitset;
 use rayon::prelude::*;
 
 /// States per parallel task: large enough to amortise scheduling, small
@@ -53,18 +54,9 @@ impl RowSet for AllRows {
 struct SetRows<'a>(&'a [u64]);
 
 impl RowSet for SetRows<'_> {
-    /// A plain loop over words: an iterator chain here cost more than the
-    /// work it fed.
     #[inline(always)]
-    fn visit(self, first: usize, len: usize, mut f: impl FnMut(usize)) {
-        let words = &self.0[first / 64..(first + len).div_ceil(64)];
-        for (w, &word) in words.iter().enumerate() {
-            let mut word = word;
-            while word != 0 {
-                f(first + 64 * w + word.trailing_zeros() as usize);
-                word &= word - 1;
-            }
-        }
+    fn visit(self, first: usize, len: usize, f: impl FnMut(usize)) {
+        bitset::for_each_in(self.0, first, len, f);
     }
 }
 
@@ -179,13 +171,6 @@ fn rows_of_one(
     });
 }
 
-/// Calls `f(s)` for the rows `s` in `first..first + len` (`first` a
-/// multiple of 64) whose bit is set, in increasing order.
-#[inline(always)]
-pub(crate) fn visit_set_rows(bits: &[u64], first: usize, len: usize, f: impl FnMut(usize)) {
-    SetRows(bits).visit(first, len, f);
-}
-
 /// Visits the rows `first..first + len` (`first` a multiple of 64) whose
 /// bit is set, 64 rows at a time: `prepare(ctx, s)` for each returns an
 /// argument and what `finish` needs; `batch` then maps the arguments to
@@ -207,23 +192,17 @@ pub(crate) fn batched<C: ?Sized, T: Copy + Default>(
         if word == 0 {
             continue;
         }
-        let base = first + 64 * w;
         let mut j = 0;
-        let mut rest = word;
-        while rest != 0 {
-            let s = base + rest.trailing_zeros() as usize;
+        bitset::for_each_in_word(first + 64 * w, word, |s| {
             (args[j], kept[j]) = prepare(ctx, s);
             j += 1;
-            rest &= rest - 1;
-        }
+        });
         batch(&args[..j], &mut values[..j]);
-        let (mut j, mut rest) = (0, word);
-        while rest != 0 {
-            let s = base + rest.trailing_zeros() as usize;
+        let mut j = 0;
+        bitset::for_each_in_word(first + 64 * w, word, |s| {
             finish(ctx, s, kept[j], values[j]);
             j += 1;
-            rest &= rest - 1;
-        }
+        });
     }
 }
 
@@ -275,19 +254,4 @@ pub(crate) fn for_each_set_row(
     f: impl Fn(usize, &mut [f64], &mut [f64]) + Sync,
 ) {
     rows_of_one(out, width, SetRows(bits), scratch_len, f);
-}
-
-/// Every index whose bit is set, in increasing order (for the short scans
-/// outside the hot loops).
-pub(crate) fn set_bits(bits: &[u64]) -> impl Iterator<Item = usize> + Clone + '_ {
-    bits.iter().enumerate().flat_map(move |(w, &word)| {
-        let mut word = word;
-        std::iter::from_fn(move || {
-            (word != 0).then(|| {
-                let bit = word.trailing_zeros() as usize;
-                word &= word - 1;
-                64 * w + bit
-            })
-        })
-    })
 }

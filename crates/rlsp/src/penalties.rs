@@ -5,6 +5,7 @@
 //! - [`relative_reachability`]: undiscounted relative reachability
 //!   (Krakovna et al. 2018) against the inaction (no-op) rollout from s_0.
 
+use crate::bitset;
 use crate::error::Result;
 use crate::mdp::TabularMdp;
 use rayon::prelude::*;
@@ -92,24 +93,16 @@ pub fn relative_reachability(mdp: &TabularMdp, start: usize, h: usize) -> Result
 
 /// States reachable from any of `from` in exactly `h` steps, ascending.
 fn reachable_in_exactly(mdp: &TabularMdp, from: &[usize], h: usize) -> Vec<usize> {
-    let n = mdp.n_states();
-    let mut cur = vec![false; n];
+    let mut cur = bitset::empty(mdp.n_states());
     for &s in from {
-        cur[s] = true;
+        bitset::insert(&mut cur, s);
     }
-    let mut next = vec![false; n];
     for _ in 0..h {
-        next.fill(false);
-        for s in (0..n).filter(|&s| cur[s]) {
-            for a in 0..mdp.n_actions() {
-                for &s2 in mdp.successors(s, a).indices() {
-                    next[s2 as usize] = true;
-                }
-            }
-        }
-        std::mem::swap(&mut cur, &mut next);
+        let mut next = bitset::empty(mdp.n_states());
+        bitset::add_successors(mdp, &cur, &mut next);
+        cur = next;
     }
-    (0..n).filter(|&s| cur[s]).collect()
+    bitset::ones(&cur).collect()
 }
 
 /// Sums per-chunk partial results in chunk order.
@@ -142,7 +135,7 @@ fn shortfall_bits(mdp: &TabularMdp, support: &[usize], columns: &[usize], h: usi
             for block in chunk {
                 cov.iter_mut().for_each(|w| *w = [0; WORDS]);
                 for (j, &k) in block.iter().enumerate() {
-                    cov[k][j / 64] |= 1 << (j % 64);
+                    bitset::insert(&mut cov[k], j);
                 }
                 for _ in 0..h {
                     for (s, out) in new.iter_mut().enumerate() {

@@ -1,6 +1,7 @@
 //! The states that matter at each step.
 
 use super::outcomes::Outcomes;
+use crate::bitset::{self, add_predecessors, add_successors, contains, insert};
 use crate::mdp::TabularMdp;
 
 /// For each step t = 0..=H, the states whose quantities the likelihood and
@@ -32,17 +33,6 @@ pub struct Layers {
     outcome_words: usize,
 }
 
-/// Whether bit `s` of a bit set is on.
-#[inline]
-fn bit(set: &[u64], s: usize) -> bool {
-    set[s / 64] >> (s % 64) & 1 == 1
-}
-
-#[inline]
-fn set_bit(set: &mut [u64], s: usize) {
-    set[s / 64] |= 1 << (s % 64);
-}
-
 impl Layers {
     /// Computes the layers from ln p(s_{-T}) (support: finite entries), the
     /// horizon and s_0 (`None`: unreachable, every layer empty).
@@ -53,33 +43,27 @@ impl Layers {
         observed: Option<usize>,
     ) -> Self {
         let n = mdp.n_states();
-        let words = n.div_ceil(64);
-        let (h, na) = (horizon, mdp.n_actions());
-        let successors = |s: usize| (0..na).flat_map(move |a| mdp.successors(s, a).indices());
+        let (words, h) = (bitset::words_for(n), horizon);
         // R_t, backward from s_0. Each is a function of the next alone, so
         // once one repeats the rest are copies.
         let mut reaching = vec![0u64; (h + 1) * words];
         if let Some(s0) = observed {
-            set_bit(&mut reaching[h * words..], s0);
+            insert(&mut reaching[h * words..], s0);
         }
         for t in (0..h).rev() {
             let (head, tail) = reaching.split_at_mut((t + 1) * words);
             let (cur, next) = (&mut head[t * words..], &tail[..words]);
             if t + 2 <= h && next == &tail[words..2 * words] {
                 cur.copy_from_slice(next);
-                continue;
-            }
-            for s in 0..n {
-                if successors(s).any(|s2| bit(next, *s2 as usize)) {
-                    set_bit(cur, s);
-                }
+            } else {
+                add_predecessors(mdp, next, cur);
             }
         }
         // A_t, forward from B_0.
         let mut active = vec![0u64; (h + 1) * words];
         for (s, &x) in log_initial.iter().enumerate() {
-            if x > f64::NEG_INFINITY && bit(&reaching, s) {
-                set_bit(&mut active, s);
+            if x > f64::NEG_INFINITY && contains(&reaching, s) {
+                insert(&mut active, s);
             }
         }
         for t in 0..h {
@@ -87,12 +71,8 @@ impl Layers {
             let (cur, next) = (&head[t * words..], &mut tail[..words]);
             if t > 0 && cur == &head[(t - 1) * words..t * words] {
                 next.copy_from_slice(cur);
-                continue;
-            }
-            for s in (0..n).filter(|&s| bit(cur, s)) {
-                for &s2 in successors(s) {
-                    set_bit(next, s2 as usize);
-                }
+            } else {
+                add_successors(mdp, cur, next);
             }
         }
         Self {
@@ -112,13 +92,13 @@ impl Layers {
         }
         let na = mdp.n_actions();
         let h = self.active.len() / self.words.max(1) - 1;
-        let words = outcomes.len().div_ceil(64);
+        let words = bitset::words_for(outcomes.len());
         let mut bits = vec![0u64; h.max(1) * words];
         for t in 0..h {
             let layer = &mut bits[t * words..(t + 1) * words];
-            for s in crate::parallel::set_bits(self.active_bits(t)) {
+            for s in bitset::ones(self.active_bits(t)) {
                 for &m in &outcomes.moves[s * na..(s + 1) * na] {
-                    set_bit(layer, m as usize);
+                    insert(layer, m as usize);
                 }
             }
         }
@@ -142,13 +122,13 @@ impl Layers {
     /// Whether state `s` is read at step `t` (A_t).
     #[inline]
     pub fn contains(&self, t: usize, s: usize) -> bool {
-        bit(&self.active[t * self.words..], s)
+        contains(&self.active[t * self.words..], s)
     }
 
     /// Whether state `s` can be occupied at step `t` and still reach s_0
     /// (B_t: beta_t(s) > 0 for some theta).
     #[inline]
     pub fn reaches(&self, t: usize, s: usize) -> bool {
-        self.contains(t, s) && bit(&self.reaching[t * self.words..], s)
+        self.contains(t, s) && contains(&self.reaching[t * self.words..], s)
     }
 }

@@ -11,69 +11,16 @@
 //! nature is the identity. Rows are shared only when bit-identical, so the
 //! factorisation is exact.
 
-use crate::mdp::TabularMdp;
+use crate::mdp::{Csr, TabularMdp};
 use std::collections::HashMap;
-
-/// Compressed rows with probabilities: row `i` is
-/// `index[offsets[i]..offsets[i + 1]]`.
-#[derive(Clone, Debug)]
-pub(crate) struct Rows {
-    pub(crate) offsets: Vec<u32>,
-    pub(crate) index: Vec<u32>,
-    pub(crate) probs: Vec<f64>,
-    pub(crate) log_probs: Vec<f64>,
-}
-
-impl Rows {
-    /// Row `i`: (indices, probabilities, their logarithms).
-    #[inline(always)]
-    pub(crate) fn row(&self, i: usize) -> (&[u32], &[f64], &[f64]) {
-        let (lo, hi) = (self.offsets[i] as usize, self.offsets[i + 1] as usize);
-        (
-            &self.index[lo..hi],
-            &self.probs[lo..hi],
-            &self.log_probs[lo..hi],
-        )
-    }
-
-    /// The transpose, for `n_cols` columns (rows of the result sorted by
-    /// row of the input).
-    fn transpose(&self, n_cols: usize) -> Rows {
-        let n_rows = self.offsets.len() - 1;
-        let mut offsets = vec![0u32; n_cols + 1];
-        for &j in &self.index {
-            offsets[j as usize + 1] += 1;
-        }
-        for j in 0..n_cols {
-            offsets[j + 1] += offsets[j];
-        }
-        let mut next = offsets.clone();
-        let len = self.index.len();
-        let (mut index, mut probs, mut log_probs) = (vec![0; len], vec![0.0; len], vec![0.0; len]);
-        for i in 0..n_rows {
-            for k in self.offsets[i] as usize..self.offsets[i + 1] as usize {
-                let at = next[self.index[k] as usize] as usize;
-                (index[at], probs[at], log_probs[at]) =
-                    (i as u32, self.probs[k], self.log_probs[k]);
-                next[self.index[k] as usize] += 1;
-            }
-        }
-        Rows {
-            offsets,
-            index,
-            probs,
-            log_probs,
-        }
-    }
-}
 
 /// Nature's part of a stochastic MDP.
 #[derive(Clone, Debug)]
 pub(crate) struct Nature {
     /// Outcome -> successor states.
-    pub(crate) forward: Rows,
+    pub(crate) forward: Csr,
     /// State -> the outcomes leading to it.
-    pub(crate) backward: Rows,
+    pub(crate) backward: Csr,
 }
 
 /// The factorisation P(s' | s, a) = N(s' | m(s, a)).
@@ -97,9 +44,9 @@ impl Outcomes {
             Some(table) => (table.to_vec(), mdp.n_states(), None),
             None => {
                 let mut ids: HashMap<(&[u32], Vec<u64>), u32> = HashMap::new();
-                let mut forward = Rows {
+                let mut forward = Csr {
                     offsets: vec![0],
-                    index: Vec::new(),
+                    indices: Vec::new(),
                     probs: Vec::new(),
                     log_probs: Vec::new(),
                 };
@@ -109,10 +56,10 @@ impl Outcomes {
                         let key = (index, probs.iter().map(|p| p.to_bits()).collect());
                         let next = ids.len() as u32;
                         *ids.entry(key).or_insert_with(|| {
-                            forward.index.extend_from_slice(index);
+                            forward.indices.extend_from_slice(index);
                             forward.probs.extend_from_slice(probs);
                             forward.log_probs.extend_from_slice(log_probs);
-                            forward.offsets.push(forward.index.len() as u32);
+                            forward.offsets.push(forward.indices.len() as u32);
                             next
                         })
                     })
@@ -121,19 +68,20 @@ impl Outcomes {
                 (moves, ids.len(), Some(Nature { forward, backward }))
             }
         };
-        let mut offsets = vec![0u32; n_outcomes + 1];
-        for &m in &moves {
-            offsets[m as usize + 1] += 1;
-        }
-        for i in 0..n_outcomes {
-            offsets[i + 1] += offsets[i];
-        }
-        let mut next = offsets.clone();
-        let mut pairs = vec![0u32; n_pairs];
-        for (sa, &m) in moves.iter().enumerate() {
-            pairs[next[m as usize] as usize] = sa as u32;
-            next[m as usize] += 1;
-        }
+        // Grouping the pairs by outcome is the transpose of m, a matrix of
+        // one entry per row.
+        let m = Csr {
+            offsets: Vec::new(),
+            indices: moves,
+            probs: Vec::new(),
+            log_probs: Vec::new(),
+        };
+        let Csr {
+            offsets,
+            indices: pairs,
+            ..
+        } = m.transpose(n_outcomes);
+        let moves = m.indices;
         let na = mdp.n_actions() as u32;
         let into_states = pairs.iter().map(|&sa| sa / na).collect();
         Self {
@@ -156,7 +104,7 @@ impl Outcomes {
 
     /// Entries of nature's rows (0 for a deterministic MDP).
     pub fn n_nature_entries(&self) -> usize {
-        self.nature.as_ref().map_or(0, |n| n.forward.index.len())
+        self.nature.as_ref().map_or(0, |n| n.forward.indices.len())
     }
 
     /// The states of the pairs whose outcome is `i` (a state appears once
@@ -191,7 +139,7 @@ mod tests {
                 match &o.nature {
                     None => assert_eq!(index, [m]),
                     Some(nature) => {
-                        let (i2, p2, _) = nature.forward.row(m as usize);
+                        let (i2, p2, _) = nature.forward.row(m as usize).parts();
                         assert_eq!((index, probs), (i2, p2), "{name} pair {sa}");
                     }
                 }

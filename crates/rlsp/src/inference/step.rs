@@ -30,7 +30,8 @@ use super::layers::Layers;
 use super::outcomes::Outcomes;
 use super::scales::{log_beta, log_form, Scales, Table};
 use crate::mdp::TabularMdp;
-use crate::parallel::{batched, fold_blocks_of_one, fold_blocks_of_two, set_bits, visit_set_rows};
+use crate::bitset;
+use crate::parallel::{batched, fold_blocks_of_one, fold_blocks_of_two};
 use crate::simd_math::{exp_into, ln_into};
 
 /// How far below the step's maximum a linear-scale number may lie: with
@@ -103,7 +104,7 @@ impl StepInput<'_> {
     /// (V, beta) rows, whose beta numbers have shift `shift`.
     pub(crate) fn scales(&self, t: usize, next: &[f64], shift: f64) -> Scales {
         let (mut value, mut beta) = (f64::NEG_INFINITY, f64::NEG_INFINITY);
-        for s in set_bits(self.layers.active_bits(t + 1)) {
+        for s in bitset::ones(self.layers.active_bits(t + 1)) {
             value = value.max(next[2 * s]);
             beta = beta.max(log_beta(next[2 * s + 1], shift));
         }
@@ -175,7 +176,7 @@ impl StepInput<'_> {
                     1,
                     |first, chunk| {
                         let mut all = true;
-                        visit_set_rows(bits, first, chunk.len(), |s| {
+                        bitset::for_each_in(bits, first, chunk.len(), |s| {
                             let b = self.linear_beta(next[2 * s + 1], scales, rescale);
                             chunk[s - first] = b;
                             all &= !b.is_nan();
@@ -187,7 +188,7 @@ impl StepInput<'_> {
                 let linear = &*linear;
                 let bits = self.layers.outcome_bits(t);
                 let table_linear = self.fill_table(hot, cold, bits, (scales, rescale), |i| {
-                    let (index, probs, log_probs) = nature.forward.row(i);
+                    let (index, probs, log_probs) = nature.forward.row(i).parts();
                     let (mut v, mut b) = (0.0, 0.0);
                     for (&s2, &p) in index.iter().zip(probs) {
                         let s2 = s2 as usize;

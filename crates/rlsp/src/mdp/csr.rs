@@ -69,16 +69,16 @@ impl<'a> Row<'a> {
 /// Compressed rows: row `i` holds `indices[offsets[i]..offsets[i + 1]]`, or
 /// just `indices[i]` when `offsets` is empty (one entry per row).
 #[derive(Clone, Debug, PartialEq)]
-pub(super) struct Csr {
-    pub(super) offsets: Vec<u32>,
-    pub(super) indices: Vec<u32>,
-    pub(super) probs: Vec<f64>,
-    pub(super) log_probs: Vec<f64>,
+pub(crate) struct Csr {
+    pub(crate) offsets: Vec<u32>,
+    pub(crate) indices: Vec<u32>,
+    pub(crate) probs: Vec<f64>,
+    pub(crate) log_probs: Vec<f64>,
 }
 
 impl Csr {
     #[inline(always)]
-    pub(super) fn row(&self, i: usize) -> Row<'_> {
+    pub(crate) fn row(&self, i: usize) -> Row<'_> {
         let (lo, hi) = if self.offsets.is_empty() {
             (i, i + 1)
         } else {
@@ -99,7 +99,7 @@ impl Csr {
         }
     }
 
-    pub(super) fn n_rows(&self) -> usize {
+    pub(crate) fn n_rows(&self) -> usize {
         if self.offsets.is_empty() {
             self.indices.len()
         } else {
@@ -107,14 +107,14 @@ impl Csr {
         }
     }
 
-    pub(super) fn with_logs(mut self) -> Self {
+    pub(crate) fn with_logs(mut self) -> Self {
         self.log_probs = self.probs.iter().map(|p| p.ln()).collect();
         self
     }
 
     /// The transpose of a `n_rows x n_cols` matrix, by counting sort (rows of
     /// the result are sorted by column of the input).
-    pub(super) fn transpose(&self, n_cols: usize) -> Csr {
+    pub(crate) fn transpose(&self, n_cols: usize) -> Csr {
         let mut counts = vec![0u32; n_cols + 1];
         for &j in &self.indices {
             counts[j as usize + 1] += 1;

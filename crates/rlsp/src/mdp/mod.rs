@@ -11,7 +11,7 @@
 use crate::error::{Result, RlspError};
 
 mod csr;
-use csr::Csr;
+pub(crate) use csr::Csr;
 pub use csr::Row;
 
 /// The transition function P(s' | s, a) in one of two layouts.

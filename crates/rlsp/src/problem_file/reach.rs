@@ -1,5 +1,6 @@
 //! Whether s_0 can be reached from s_{-T} in exactly the horizon.
 
+use crate::bitset::{add_successors, contains, empty, insert};
 use crate::TabularMdp;
 use std::collections::HashMap;
 use std::hash::{Hash, Hasher};
@@ -17,20 +18,7 @@ fn fingerprint(set: &[u64]) -> u128 {
 /// The support of the next step's state distribution.
 fn step(mdp: &TabularMdp, cur: &[u64]) -> Vec<u64> {
     let mut next = vec![0u64; cur.len()];
-    for (w, &word) in cur.iter().enumerate() {
-        let mut left = word;
-        while left != 0 {
-            let s = w * 64 + left.trailing_zeros() as usize;
-            left &= left - 1;
-            for a in 0..mdp.n_actions() {
-                for (j, p) in mdp.successors(s, a).iter() {
-                    if p > 0.0 {
-                        next[j / 64] |= 1 << (j % 64);
-                    }
-                }
-            }
-        }
-    }
+    add_successors(mdp, cur, &mut next);
     next
 }
 
@@ -50,8 +38,8 @@ pub fn check_reachable(
     goal: usize,
     horizon: usize,
 ) -> Result<(), String> {
-    let mut cur = vec![0u64; mdp.n_states().div_ceil(64)];
-    cur[start / 64] |= 1 << (start % 64);
+    let mut cur = empty(mdp.n_states());
+    insert(&mut cur, start);
     let mut seen: HashMap<u128, usize> = HashMap::new();
     let mut t = 0;
     let mut remaining = horizon;
@@ -68,7 +56,7 @@ pub fn check_reachable(
         t += 1;
         remaining -= 1;
     }
-    if cur[goal / 64] >> (goal % 64) & 1 == 1 {
+    if contains(&cur, goal) {
         Ok(())
     } else {
         Err(format!(

@@ -4,7 +4,8 @@
 use super::workspace::{reuse, Setup, Workspace};
 use crate::inference::scales::{log_beta, log_of_log_form, Scales, Table};
 use crate::inference::step::{log_sum, Backup};
-use crate::parallel::{fold_blocks_of_one, fold_blocks_of_two, set_bits};
+use crate::bitset;
+use crate::parallel::{fold_blocks_of_one, fold_blocks_of_two};
 
 /// How much of pass 1 to keep.
 #[derive(Clone, Copy, PartialEq, Eq)]
@@ -246,7 +247,7 @@ pub(super) fn backward_pass(
     let first = &back.values[slot(0) * 2 * n..(slot(0) + 1) * 2 * n];
     let shift = first_shift(&back.scales);
     back.log_likelihood = log_sum(
-        set_bits(setup.layers.active_bits(0))
+        bitset::ones(setup.layers.active_bits(0))
             .map(|s| setup.log_initial[s] + log_beta(first[2 * s + 1], shift)),
     );
     Ok(back)

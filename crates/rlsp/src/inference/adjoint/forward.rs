@@ -19,7 +19,8 @@ use super::workspace::{reuse, Setup, Workspace};
 use crate::inference::layers::Layers;
 use crate::inference::scales::{log_beta, Scales, Table};
 use crate::inference::step::StepInput;
-use crate::parallel::{for_each_set_row, for_each_set_state, set_bits};
+use crate::bitset;
+use crate::parallel::{for_each_set_row, for_each_set_state};
 
 /// Pass 2 in progress: q_t and nu_t, their next-step buffers, the step's
 /// scratch and the running sum of nu, all taken from (and, by
@@ -68,7 +69,7 @@ impl<'a, 'b> Forward<'a, 'b> {
         post.fill(0.0);
         let shift = first_shift(&back.scales);
         let log_p = back.log_likelihood;
-        for s in set_bits(setup.layers.active_bits(0)) {
+        for s in bitset::ones(setup.layers.active_bits(0)) {
             post[s] =
                 (setup.log_initial[s] + log_beta(back.values[2 * s + 1], shift) - log_p).exp();
         }
@@ -153,7 +154,7 @@ impl<'a, 'b> Forward<'a, 'b> {
             let (rows, _) = sums.as_chunks::<3>();
             let linear = &back.betas[t * n..(t + 1) * n];
             next_states(next_post, next_nu, layers.active_bits(t + 1), |s2| {
-                let (index, probs, _) = nature.backward.row(s2);
+                let (index, probs, _) = nature.backward.row(s2).parts();
                 let (mut q, mut v) = (0.0, 0.0);
                 for (&i, &p) in index.iter().zip(probs) {
                     let row = &rows[i as usize];
@@ -242,7 +243,7 @@ impl<'a, 'b> Forward<'a, 'b> {
             // Through nature's rows to the next states.
             let (sums, linear) = (&*sums, &*linear);
             next_states(next_post, next_nu, layers.active_bits(t + 1), |s2| {
-                let (index, probs, log_probs) = nature.backward.row(s2);
+                let (index, probs, log_probs) = nature.backward.row(s2).parts();
                 let b = linear[s2];
                 let (mut q, mut v) = (0.0, 0.0);
                 for k in 0..index.len() {
@@ -291,7 +292,7 @@ impl<'a, 'b> Forward<'a, 'b> {
             ..
         } = self;
         // Each step added nu_t into `total` (nu_0 = 0); the last one is left.
-        for s in set_bits(setup.layers.active_bits(setup.horizon)) {
+        for s in bitset::ones(setup.layers.active_bits(setup.horizon)) {
             total[s] += nu[s];
         }
         // The posterior chain must end on s_0 with all its mass.
@@ -369,12 +370,9 @@ impl Cleared {
             Some(before) => {
                 let (before, now) = ((self.bits)(layers, before), (self.bits)(layers, t));
                 for (w, (&b, &a)) in before.iter().zip(now).enumerate() {
-                    let mut gone = b & !a;
-                    while gone != 0 {
-                        let s = 64 * w + gone.trailing_zeros() as usize;
+                    bitset::for_each_in_word(64 * w, b & !a, |s| {
                         buffer[s * width..(s + 1) * width].fill(0.0);
-                        gone &= gone - 1;
-                    }
+                    });
                 }
             }
         }
