@@ -7,7 +7,7 @@ use crate::Start;
 use anyhow::Result;
 use rlsp::inference::{adjoint, GradientAlgorithm};
 use rlsp::planning::MAX_POLICY_ENTRIES;
-use rlsp::{InferenceProblem, Initial, Prior, Problem, TabularMdp};
+use rlsp::{InferenceProblem, Initial, Prior, Problem};
 use serde_json::json;
 use std::time::Instant;
 
@@ -67,48 +67,6 @@ fn time<T>(budget: f64, mut f: impl FnMut() -> Result<T>) -> Result<(f64, T)> {
     Ok((times[times.len() / 2], out))
 }
 
-/// Bytes one adjoint gradient moves, by the layout of
-/// [`rlsp::inference::adjoint`] with every state active at every step (an
-/// upper bound where the layers are smaller) and every step replayed: every
-/// table entry read or written once per use, a gathered value counted as
-/// its own bytes. Pass 1 computes, per step, the outcome table's two halves
-/// (reading the next step's (V, beta) rows and, for stochastic dynamics,
-/// nature's rows), the hot half straight into the replay columns, then
-/// gathers it per pair and writes (V, beta) and two normalisers per state;
-/// pass 2 writes two weights per state, gathers them per outcome (and
-/// through nature's rows for stochastic dynamics) and updates the vectors.
-fn bytes_touched(mdp: &TabularMdp, horizon: usize) -> f64 {
-    let n = mdp.n_states() as f64;
-    let m = (mdp.n_states() * mdp.n_actions()) as f64;
-    let outcomes = adjoint::Outcomes::new(mdp);
-    let k = outcomes.len() as f64;
-    let entries = outcomes.n_nature_entries() as f64;
-    let stochastic = !mdp.is_deterministic();
-    // (V, beta) read per state, both halves of the table row written per
-    // outcome; for stochastic dynamics b written per state (into its replay
-    // column) and nature's entries (index, p, V, b).
-    let stage1 = 16.0 * n
-        + 32.0 * k
-        + if stochastic {
-            8.0 * n + 28.0 * entries
-        } else {
-            0.0
-        };
-    // The outcome index and (E, [N b]) per pair; reward, (V, beta) and the
-    // two normalisers per state.
-    let backup = 20.0 * m + 40.0 * n;
-    let pass1 = stage1 + backup;
-    // q, nu and the normalisers read and two weights written per state;
-    // per outcome its states' weights (index and two numbers) and its
-    // (E, [N b]); the next q and nu, and the sum of nu.
-    let mut pass2 = 48.0 * n + 20.0 * m + 16.0 * k + 32.0 * n;
-    if stochastic {
-        // The outcome sums, then nature's entries (index, p, two sums) and b.
-        pass2 += 24.0 * k + 28.0 * entries + 8.0 * n;
-    }
-    horizon as f64 * (pass1 + pass2)
-}
-
 /// Streaming copy bandwidth (bytes read plus written per second) over
 /// 256 MiB buffers, best of five.
 fn stream_bandwidth() -> f64 {
@@ -133,68 +91,73 @@ fn relative_difference(a: &[f64], b: &[f64]) -> f64 {
         .fold(0.0, f64::max)
 }
 
+/// Builds, sets up and times one case; its JSON row.
+fn measure(c: &Case, with_dp: bool, stream: f64) -> Result<serde_json::Value> {
+    let before = alloc::live();
+    let t = Instant::now();
+    let problem = Problem::by_name(c.problem)?;
+    let build = t.elapsed().as_secs_f64();
+    let mdp = problem.mdp();
+    let horizon = c.horizon.unwrap_or(problem.horizon);
+    let initial = match c.start {
+        Start::Known => problem.start.clone(),
+        Start::Uniform => Initial::Uniform,
+    };
+    let t = Instant::now();
+    let ip = InferenceProblem::new(
+        mdp,
+        problem.observed_state,
+        &initial,
+        horizon,
+        1.0,
+        Prior::None,
+    )?;
+    let setup = t.elapsed().as_secs_f64();
+    let theta = problem.true_theta()?;
+    alloc::reset_peak();
+    let (adjoint_s, adjoint) = time(1.0, || {
+        Ok(ip.log_likelihood_gradient(theta, GradientAlgorithm::Adjoint)?)
+    })?;
+    let peak = alloc::peak().saturating_sub(before);
+    let dp_fits = horizon * mdp.n_states() * mdp.n_actions() <= MAX_POLICY_ENTRIES;
+    let dp = if with_dp && dp_fits {
+        let (s, g) = time(0.0, || {
+            Ok(ip.log_likelihood_gradient(theta, GradientAlgorithm::Dp)?)
+        })?;
+        Some((s, relative_difference(&g.gradient, &adjoint.gradient)))
+    } else {
+        None
+    };
+    let bytes = adjoint::bytes_touched(ip.active_mdp(), horizon);
+    Ok(json!({
+        "problem": c.problem,
+        "start": match c.start { Start::Known => "known", Start::Uniform => "uniform" },
+        "states": mdp.n_states(),
+        "active_states": ip.n_active_states(),
+        "actions": mdp.n_actions(),
+        "features": mdp.n_features(),
+        "horizon": horizon,
+        "build_seconds": build,
+        "setup_seconds": setup,
+        "adjoint_seconds": adjoint_s,
+        "dp_seconds": dp.map(|d| d.0),
+        "dp_relative_difference": dp.map(|d| d.1),
+        "peak_heap_bytes": peak,
+        "bytes_touched": bytes,
+        "bandwidth_bytes_per_second": bytes / adjoint_s,
+        "stream_fraction": bytes / adjoint_s / stream,
+        "log_likelihood": adjoint.log_likelihood,
+    }))
+}
+
 /// `rlsp bench`
 pub fn bench(quick: bool, with_dp: bool, json_out: bool) -> Result<()> {
     let stream = stream_bandwidth();
     let threads = rayon::current_num_threads();
-    let mut rows = Vec::new();
-    for c in if quick { QUICK } else { CASES } {
-        let before = alloc::live();
-        let t = Instant::now();
-        let problem = Problem::by_name(c.problem)?;
-        let build = t.elapsed().as_secs_f64();
-        let mdp = problem.mdp();
-        let horizon = c.horizon.unwrap_or(problem.horizon);
-        let initial = match c.start {
-            Start::Known => problem.start.clone(),
-            Start::Uniform => Initial::Uniform,
-        };
-        let t = Instant::now();
-        let ip = InferenceProblem::new(
-            mdp,
-            problem.observed_state,
-            &initial,
-            horizon,
-            1.0,
-            Prior::None,
-        )?;
-        let setup = t.elapsed().as_secs_f64();
-        let theta = problem.true_theta()?;
-        alloc::reset_peak();
-        let (adjoint_s, adjoint) = time(1.0, || {
-            Ok(ip.log_likelihood_gradient(theta, GradientAlgorithm::Adjoint)?)
-        })?;
-        let peak = alloc::peak().saturating_sub(before);
-        let dp_fits = horizon * mdp.n_states() * mdp.n_actions() <= MAX_POLICY_ENTRIES;
-        let dp = if with_dp && dp_fits {
-            let (s, g) = time(0.0, || {
-                Ok(ip.log_likelihood_gradient(theta, GradientAlgorithm::Dp)?)
-            })?;
-            Some((s, relative_difference(&g.gradient, &adjoint.gradient)))
-        } else {
-            None
-        };
-        let bytes = bytes_touched(ip.active_mdp(), horizon);
-        rows.push(json!({
-            "problem": c.problem,
-            "start": match c.start { Start::Known => "known", Start::Uniform => "uniform" },
-            "states": mdp.n_states(),
-            "active_states": ip.n_active_states(),
-            "actions": mdp.n_actions(),
-            "features": mdp.n_features(),
-            "horizon": horizon,
-            "build_seconds": build,
-            "setup_seconds": setup,
-            "adjoint_seconds": adjoint_s,
-            "dp_seconds": dp.map(|d| d.0),
-            "dp_relative_difference": dp.map(|d| d.1),
-            "peak_heap_bytes": peak,
-            "bytes_touched": bytes,
-            "bandwidth_bytes_per_second": bytes / adjoint_s,
-            "stream_fraction": bytes / adjoint_s / stream,
-            "log_likelihood": adjoint.log_likelihood,
-        }));
-    }
+    let rows = (if quick { QUICK } else { CASES })
+        .iter()
+        .map(|c| measure(c, with_dp, stream))
+        .collect::<Result<Vec<_>>>()?;
     if json_out {
         return crate::commands::print_json(&json!({
             "threads": threads,
@@ -202,6 +165,12 @@ pub fn bench(quick: bool, with_dp: bool, json_out: bool) -> Result<()> {
             "rows": rows,
         }));
     }
+    print_table(&rows, stream, threads);
+    Ok(())
+}
+
+/// The text table of `rlsp bench`.
+fn print_table(rows: &[serde_json::Value], stream: f64, threads: usize) {
     println!(
         "streaming copy: {:.1} GB/s; {threads} threads; theta = theta_true; times are medians",
         stream / 1e9
@@ -223,7 +192,7 @@ pub fn bench(quick: bool, with_dp: bool, json_out: bool) -> Result<()> {
         "GB/s",
         "stream"
     );
-    for r in &rows {
+    for r in rows {
         let dp = r["dp_seconds"].as_f64();
         println!(
             "{:<22} {:<7} {:>9} {:>9} {:>2} {:>5} {:>5} {:>8.3} {:>10.5} {:>10} {:>8} {:>8.1} {:>7.2} {:>5.0}%",
@@ -253,5 +222,4 @@ pub fn bench(quick: bool, with_dp: bool, json_out: bool) -> Result<()> {
     {
         println!("largest adjoint-vs-dp difference (relative to the largest entry): {worst:.1e}");
     }
-    Ok(())
 }

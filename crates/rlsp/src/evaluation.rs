@@ -74,7 +74,8 @@ pub enum Combination {
         /// lambda (1 in the paper).
         weight: f64,
     },
-    /// The posterior mode with the prior centred at theta_spec.
+    /// RLSP's answer itself (the posterior mode or mean, as [`Inference`]
+    /// chooses) with the prior centred at theta_spec.
     Bayesian,
 }
 

@@ -17,8 +17,9 @@
 //!    keeps every step's values (V_t, beta_t) and, when they fit
 //!    ([`STORED_ENTRIES`]), each step's (E, [N b]) columns, two normalisers
 //!    per state and, for stochastic dynamics, b.
-//! 2. forward, t = 0..H-1: the posterior marginals q_t(s) (O(1) numbers that
-//!    sum to 1, so nothing can underflow) move along the posterior chain,
+//! 2. forward, t = 0..H-1: the posterior marginals q_t(s) (probabilities
+//!    that sum to 1, so they need no rescaling: one that rounds to zero is
+//!    below 1e-308 of the total) move along the posterior chain,
 //!    q_{t+1}(s') = sum_{s,a} q_t(s) rho_t(a|s) P(s'|s,a) beta_{t+1}(s') /
 //!    \[P beta_{t+1}\](s,a), together with nu. A step that stayed in linear
 //!    scale is replayed from pass 1's columns with two weights per state
@@ -53,6 +54,7 @@
 
 mod backward;
 mod forward;
+mod traffic;
 mod workspace;
 
 pub use super::layers::Layers;
@@ -63,6 +65,7 @@ use backward::{backward_pass, replay_sizes, Keep};
 use forward::Forward;
 use rayon::prelude::*;
 pub(crate) use workspace::Setup;
+pub use traffic::bytes_touched;
 pub use workspace::Workspace;
 
 /// Most numbers the replay columns of pass 1 may hold, H (2 M + 2 n) plus

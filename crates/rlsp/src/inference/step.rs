@@ -23,8 +23,10 @@
 //! a multiply. A weight more than e^600 below the
 //! step's maximum would lose precision (or underflow) in linear scale:
 //! it is marked [`UNSCALED`] and every state touching one takes the exact
-//! log-sum-exp path, which also computes ln pi = (Q - V) / tau exactly, so
-//! nothing underflows at any horizon or reward scale.
+//! log-sum-exp path, which forms rho from ln pi = (Q - V) / tau, so beta
+//! and rho keep full precision at any horizon or reward scale (pi itself
+//! may round to zero there, which changes no sum it enters by more than
+//! 1e-308 of that sum).
 
 use super::layers::Layers;
 use super::outcomes::Outcomes;
@@ -188,7 +190,7 @@ impl StepInput<'_> {
                 let linear = &*linear;
                 let bits = self.layers.outcome_bits(t);
                 let table_linear = self.fill_table(hot, cold, bits, (scales, rescale), |i| {
-                    let (index, probs, log_probs) = nature.forward.row(i).parts();
+                    let (index, probs, log_probs) = nature.forward.full_row(i);
                     let (mut v, mut b) = (0.0, 0.0);
                     for (&s2, &p) in index.iter().zip(probs) {
                         let s2 = s2 as usize;

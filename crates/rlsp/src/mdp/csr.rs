@@ -99,6 +99,21 @@ impl Csr {
         }
     }
 
+    /// Row `i` of rows that all have offsets and probabilities (nature's
+    /// rows): (indices, probabilities, their logarithms), without
+    /// [`Csr::row`]'s layout tests, which the adjoint pass's per-outcome
+    /// loops would pay for on every row.
+    #[inline(always)]
+    pub(crate) fn full_row(&self, i: usize) -> (&[u32], &[f64], &[f64]) {
+        debug_assert!(!self.offsets.is_empty() && self.probs.len() == self.indices.len());
+        let (lo, hi) = (self.offsets[i] as usize, self.offsets[i + 1] as usize);
+        (
+            &self.indices[lo..hi],
+            &self.probs[lo..hi],
+            &self.log_probs[lo..hi],
+        )
+    }
+
     pub(crate) fn n_rows(&self) -> usize {
         if self.offsets.is_empty() {
             self.indices.len()

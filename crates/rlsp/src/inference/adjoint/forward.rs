@@ -154,7 +154,7 @@ impl<'a, 'b> Forward<'a, 'b> {
             let (rows, _) = sums.as_chunks::<3>();
             let linear = &back.betas[t * n..(t + 1) * n];
             next_states(next_post, next_nu, layers.active_bits(t + 1), |s2| {
-                let (index, probs, _) = nature.backward.row(s2).parts();
+                let (index, probs, _) = nature.backward.full_row(s2);
                 let (mut q, mut v) = (0.0, 0.0);
                 for (&i, &p) in index.iter().zip(probs) {
                     let row = &rows[i as usize];
@@ -243,7 +243,7 @@ impl<'a, 'b> Forward<'a, 'b> {
             // Through nature's rows to the next states.
             let (sums, linear) = (&*sums, &*linear);
             next_states(next_post, next_nu, layers.active_bits(t + 1), |s2| {
-                let (index, probs, log_probs) = nature.backward.row(s2).parts();
+                let (index, probs, log_probs) = nature.backward.full_row(s2);
                 let b = linear[s2];
                 let (mut q, mut v) = (0.0, 0.0);
                 for k in 0..index.len() {
