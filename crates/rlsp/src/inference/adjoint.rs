@@ -32,7 +32,7 @@
 //!
 //! Arrays (n = |S|, m = |S| |A|, M outcomes, H = horizon), `f64`, all in a
 //! [`Workspace`] reused from call to call:
-//! - `values`: V_t and beta_t (as `scales::log_beta` reads it) interleaved,
+//! - `values`: V_t and beta_t (as a `scales::BetaCode`) interleaved,
 //!   `[H+1, n, 2]`;
 //! - the step's outcome table, two halves `[M, 2]`, and linear-scale beta
 //!   `[n]`;
@@ -64,8 +64,8 @@ use crate::parallel::{in_parallel, BLOCK};
 use backward::{backward_pass, replay_sizes, Keep};
 use forward::Forward;
 use rayon::prelude::*;
-pub(crate) use workspace::Setup;
 pub use traffic::bytes_touched;
+pub(crate) use workspace::Setup;
 pub use workspace::Workspace;
 
 /// Most numbers the replay columns of pass 1 may hold, H (2 M + 2 n) plus

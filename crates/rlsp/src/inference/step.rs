@@ -1,7 +1,7 @@
 //! One step of the backward recursion, shared by both adjoint passes.
 //!
 //! Step t reads step t + 1's (V_{t+1}, beta_{t+1}) rows (beta as one
-//! number, see [`log_beta`]) in two stages:
+//! [`BetaCode`]) in two stages:
 //! 1. per outcome i of [`Outcomes`] (a successor state, for deterministic
 //!    dynamics): W(i) = E_N[V_{t+1}], its linear-scale soft-max weight
 //!    E(i) = exp((W(i) - c) / tau) with c = max V_{t+1}, and
@@ -17,12 +17,12 @@
 //! [`StepInput::backup`]);
 //! pi and rho follow from them and are formed only where the second pass
 //! recomputes a step. beta_t(s) is then kept as the linear number y / z
-//! ([`log_beta`]), which the next step only rescales. So the only `exp`
+//! ([`BetaCode::linear`]), which the next step only rescales. So the only `exp`
 //! are one per outcome, the only `ln` one per state, both vectorised 64 at
 //! a time ([`crate::simd_math`]), and every pair costs a gather, an add and
 //! a multiply. A weight more than e^600 below the
 //! step's maximum would lose precision (or underflow) in linear scale:
-//! it is marked [`UNSCALED`] and every state touching one takes the exact
+//! it is marked [`Scaled::UNSCALED`] and every state touching one takes the exact
 //! log-sum-exp path, which forms rho from ln pi = (Q - V) / tau, so beta
 //! and rho keep full precision at any horizon or reward scale (pi itself
 //! may round to zero there, which changes no sum it enters by more than
@@ -30,9 +30,9 @@
 
 use super::layers::Layers;
 use super::outcomes::Outcomes;
-use super::scales::{log_beta, log_form, Scales, Table};
-use crate::mdp::TabularMdp;
+use super::scales::{BetaCode, Scaled, Scales, Table};
 use crate::bitset;
+use crate::mdp::TabularMdp;
 use crate::parallel::{batched, fold_blocks_of_one, fold_blocks_of_two};
 use crate::simd_math::{exp_into, ln_into};
 
@@ -45,28 +45,25 @@ const MIN_SCALED_PROBABILITY: f64 = 1e-30;
 /// The smallest sum_a pi(a|s) \[P b\](s,a) (and sum_a E [P b]) the linear
 /// path accepts: a term lost to underflow is then below 1e-27 of the sum.
 const MIN_LINEAR_MASS: f64 = 1e-280;
-/// Marks a number too small for linear scale: NaN, which every sum it
-/// enters carries, so one check per sum finds it.
-const UNSCALED: f64 = f64::NAN;
 
-/// How step t + 1's beta numbers become step t's linear b.
+/// How step t + 1's beta codes become step t's linear b.
 #[derive(Clone, Copy)]
 struct Rescale {
     /// Whether the MDP's probabilities allow linear scale at all.
     scaled: bool,
     /// exp(shift_{t+1} - max ln beta_{t+1}).
     factor: f64,
-    /// e^-600: a b or weight E below it is [`UNSCALED`].
+    /// e^-600: a b or weight E below it is [`Scaled::UNSCALED`].
     smallest: f64,
 }
 
 /// The two sums of stage 2 for one state ([`StepInput::sums`]).
 #[derive(Clone, Copy, Debug, Default)]
 pub(crate) struct Sums {
-    /// sum_a E(m(s,a)); NaN if some E is not in linear scale.
-    z: f64,
-    /// sum_a E(m(s,a)) [N b](m(s,a)); NaN if some number is not.
-    y: f64,
+    /// sum_a E(m(s,a)); unscaled if some E is.
+    z: Scaled,
+    /// sum_a E(m(s,a)) [N b](m(s,a)); unscaled if some number is.
+    y: Scaled,
 }
 
 /// One state's backup.
@@ -74,8 +71,8 @@ pub(crate) struct Sums {
 pub(crate) struct Backup {
     /// V_t(s).
     pub(crate) value: f64,
-    /// beta_t(s), as a row holds it ([`log_beta`]).
-    pub(crate) beta: f64,
+    /// beta_t(s), as a row holds it.
+    pub(crate) beta: BetaCode,
     /// 1 / sum_a E(m(s,a)), NaN if V_t(s) took the log path.
     pub(crate) inverse_z: f64,
     /// 1 / sum_a pi [N b], 0 where s cannot reach s_0, NaN if ln beta took
@@ -87,7 +84,7 @@ impl Backup {
     /// Writes (V, beta) into a `[2]` row and returns itself.
     #[inline]
     pub(crate) fn write(self, out: &mut [f64]) -> Self {
-        (out[0], out[1]) = (self.value, self.beta);
+        (out[0], out[1]) = (self.value, self.beta.to_row());
         self
     }
 }
@@ -103,38 +100,34 @@ pub(crate) struct StepInput<'a> {
 
 impl StepInput<'_> {
     /// The linear-scale shifts for step `t` from step t + 1's `[n, 2]`
-    /// (V, beta) rows, whose beta numbers have shift `shift`.
+    /// (V, beta) rows, whose beta codes have shift `shift`.
     pub(crate) fn scales(&self, t: usize, next: &[f64], shift: f64) -> Scales {
         let (mut value, mut beta) = (f64::NEG_INFINITY, f64::NEG_INFINITY);
         for s in bitset::ones(self.layers.active_bits(t + 1)) {
             value = value.max(next[2 * s]);
-            beta = beta.max(log_beta(next[2 * s + 1], shift));
+            beta = beta.max(BetaCode::read(next[2 * s + 1]).ln(shift));
         }
         Scales::new(value, beta, shift)
     }
 
-    /// b = beta_{t+1} / exp(max ln beta_{t+1}) for step `t` from the
-    /// number a row of step t + 1 holds ([`log_beta`]), or [`UNSCALED`].
+    /// b = beta_{t+1} / exp(max ln beta_{t+1}) for step `t` from the code
+    /// a row of step t + 1 holds, or [`Scaled::UNSCALED`].
     #[inline]
-    fn linear_beta(&self, lambda: f64, scales: Scales, rescale: Rescale) -> f64 {
-        if lambda == 0.0 || lambda == f64::NEG_INFINITY {
-            0.0
+    fn linear_beta(&self, code: BetaCode, scales: Scales, rescale: Rescale) -> Scaled {
+        let raw = code.to_row();
+        if raw == 0.0 || raw == f64::NEG_INFINITY {
+            Scaled::new(0.0)
         } else if !rescale.scaled {
-            UNSCALED
-        } else if lambda > 0.0 {
-            // Linear numbers only change scale: one multiplication each.
-            let b = lambda * rescale.factor;
-            if b >= rescale.smallest {
-                b
-            } else {
-                UNSCALED
-            }
+            Scaled::UNSCALED
+        } else if !code.is_log() {
+            // Linear codes only change scale: one multiplication each.
+            Scaled::at_least(code.linear_part() * rescale.factor, rescale.smallest)
         } else {
-            let x = log_beta(lambda, scales.next) - scales.beta;
+            let x = code.ln(scales.next) - scales.beta;
             if x >= -SCALED_RANGE {
-                x.exp()
+                Scaled::new(x.exp())
             } else {
-                UNSCALED
+                Scaled::UNSCALED
             }
         }
     }
@@ -162,10 +155,10 @@ impl StepInput<'_> {
             None => {
                 let bits = self.layers.active_bits(t + 1);
                 self.fill_table(hot, cold, bits, (scales, rescale), |i| {
-                    let (v, lambda) = (next[2 * i], next[2 * i + 1]);
-                    let b = self.linear_beta(lambda, scales, rescale);
-                    if b.is_nan() {
-                        (UNSCALED, v, log_beta(lambda, scales.next))
+                    let (v, code) = (next[2 * i], BetaCode::read(next[2 * i + 1]));
+                    let b = self.linear_beta(code, scales, rescale);
+                    if !b.is_linear() {
+                        (Scaled::UNSCALED, v, code.ln(scales.next))
                     } else {
                         (b, v, f64::NAN)
                     }
@@ -179,9 +172,10 @@ impl StepInput<'_> {
                     |first, chunk| {
                         let mut all = true;
                         bitset::for_each_in(bits, first, chunk.len(), |s| {
-                            let b = self.linear_beta(next[2 * s + 1], scales, rescale);
-                            chunk[s - first] = b;
-                            all &= !b.is_nan();
+                            let b =
+                                self.linear_beta(BetaCode::read(next[2 * s + 1]), scales, rescale);
+                            chunk[s - first] = b.get();
+                            all &= b.is_linear();
                         });
                         all
                     },
@@ -197,13 +191,14 @@ impl StepInput<'_> {
                         v += p * next[2 * s2];
                         b += p * linear[s2];
                     }
-                    if !b.is_nan() {
+                    let b = Scaled::read(b);
+                    if b.is_linear() {
                         (b, v, f64::NAN)
                     } else {
                         let log_b = log_sum(index.iter().zip(log_probs).map(|(&s2, &lp)| {
-                            lp + log_beta(next[2 * s2 as usize + 1], scales.next)
+                            lp + BetaCode::read(next[2 * s2 as usize + 1]).ln(scales.next)
                         }));
-                        (UNSCALED, v, log_b)
+                        (Scaled::UNSCALED, v, log_b)
                     }
                 });
                 all_linear && table_linear
@@ -221,7 +216,7 @@ impl StepInput<'_> {
         cold: &mut [f64],
         bits: &[u64],
         (scales, rescale): (Scales, Rescale),
-        row: impl Fn(usize) -> (f64, f64, f64) + Sync,
+        row: impl Fn(usize) -> (Scaled, f64, f64) + Sync,
     ) -> bool {
         let (c, tau, smallest) = (scales.value, self.temperature, rescale.smallest);
         let block = |first: usize, hot: &mut [f64], cold: &mut [f64]| {
@@ -236,13 +231,13 @@ impl StepInput<'_> {
                 |(hot, cold, _), i| {
                     let (b, w, log_b) = row(i);
                     let k = 2 * (i - first);
-                    (hot[k + 1], cold[k], cold[k + 1]) = (b, w, log_b);
-                    ((w - c) / tau, !b.is_nan())
+                    (hot[k + 1], cold[k], cold[k + 1]) = (b.get(), w, log_b);
+                    ((w - c) / tau, b.is_linear())
                 },
                 |(hot, _, all), i, b_linear, e| {
-                    let e = if e < smallest { UNSCALED } else { e };
-                    hot[2 * (i - first)] = e;
-                    *all &= b_linear & !e.is_nan();
+                    let e = Scaled::at_least(e, smallest);
+                    hot[2 * (i - first)] = e.get();
+                    *all &= b_linear & e.is_linear();
                 },
             );
             out.2
@@ -265,7 +260,10 @@ impl StepInput<'_> {
             z += e;
             y += e * b;
         }
-        Sums { z, y }
+        Sums {
+            z: Scaled::read(z),
+            y: Scaled::read(y),
+        }
     }
 
     /// Stage 2b for state `s` at step `t` from its [`Sums`] and ln z.
@@ -280,25 +278,25 @@ impl StepInput<'_> {
         sums: Sums,
         ln_z: f64,
     ) -> Option<Backup> {
-        if sums.z.is_nan() {
+        if !sums.z.is_linear() {
             return None;
         }
-        let inverse_z = 1.0 / sums.z;
+        let inverse_z = 1.0 / sums.z.get();
         let value = self.reward[s] + scales.value + self.temperature * ln_z;
         if !self.layers.reaches(t, s) {
             return Some(Backup {
                 value,
-                beta: 0.0,
+                beta: BetaCode::UNREACHABLE,
                 inverse_z,
                 inverse_mass: 0.0,
             });
         }
         // y itself must be a normal number: the replay divides q by it. (A
         // NaN y fails the test too.)
-        let mass = sums.y * inverse_z;
-        (sums.y >= MIN_LINEAR_MASS && mass >= MIN_LINEAR_MASS).then(|| Backup {
+        let (y, mass) = (sums.y.get(), sums.y.get() * inverse_z);
+        (y >= MIN_LINEAR_MASS && mass >= MIN_LINEAR_MASS).then(|| Backup {
             value,
-            beta: mass,
+            beta: BetaCode::linear(mass),
             inverse_z,
             inverse_mass: 1.0 / mass,
         })
@@ -331,7 +329,14 @@ impl StepInput<'_> {
             |_, s| {
                 let sums = self.sums(s, table.hot);
                 // ln 1 where the sum is not used, to keep the batch in range
-                (if sums.z.is_nan() { 1.0 } else { sums.z }, sums)
+                (
+                    if sums.z.is_linear() {
+                        sums.z.get()
+                    } else {
+                        1.0
+                    },
+                    sums,
+                )
             },
             |(out, scratch), s, sums, ln_z| {
                 let backup = self
@@ -368,7 +373,7 @@ impl StepInput<'_> {
         let mut linear = true;
         for ((p, r), &m) in pi.iter_mut().zip(rho.iter_mut()).zip(moves) {
             let row = &rows[m as usize];
-            linear &= !row[0].is_nan();
+            linear &= Scaled::read(row[0]).is_linear();
             (*p, *r) = (row[0], row[1]);
             z += row[0];
         }
@@ -398,7 +403,7 @@ impl StepInput<'_> {
             rho.fill(0.0);
             return Backup {
                 value,
-                beta: 0.0,
+                beta: BetaCode::UNREACHABLE,
                 inverse_z,
                 inverse_mass: 0.0,
             };
@@ -408,7 +413,7 @@ impl StepInput<'_> {
         let mut mass = 0.0;
         let mut linear = true;
         for (&p, &b) in pi.iter().zip(rho.iter()) {
-            linear &= !b.is_nan();
+            linear &= Scaled::read(b).is_linear();
             mass += p * b;
         }
         if linear && mass >= MIN_LINEAR_MASS {
@@ -418,7 +423,7 @@ impl StepInput<'_> {
             }
             return Backup {
                 value,
-                beta: mass,
+                beta: BetaCode::linear(mass),
                 inverse_z,
                 inverse_mass,
             };
@@ -433,7 +438,7 @@ impl StepInput<'_> {
         }
         let log_path = |log_beta| Backup {
             value,
-            beta: log_form(log_beta),
+            beta: BetaCode::from_log(log_beta),
             inverse_z: f64::NAN,
             inverse_mass: f64::NAN,
         };
@@ -450,12 +455,6 @@ impl StepInput<'_> {
             *r /= sum;
         }
         log_path(best + sum.ln())
-    }
-
-    /// Whether a b(s) of stage 1 is in linear scale.
-    #[inline]
-    pub(crate) fn is_linear(b: f64) -> bool {
-        !b.is_nan()
     }
 }
 

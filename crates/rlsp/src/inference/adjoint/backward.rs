@@ -2,9 +2,9 @@
 //! backward message, t = H-1..0 (see the parent module).
 
 use super::workspace::{reuse, Setup, Workspace};
-use crate::inference::scales::{log_beta, log_of_log_form, Scales, Table};
-use crate::inference::step::{log_sum, Backup};
 use crate::bitset;
+use crate::inference::scales::{BetaCode, Scales, Table};
+use crate::inference::step::{log_sum, Backup};
 use crate::parallel::{fold_blocks_of_one, fold_blocks_of_two};
 
 /// How much of pass 1 to keep.
@@ -46,7 +46,7 @@ struct Closing {
     normal: bool,
     /// max V_t.
     max_value: f64,
-    /// The largest linear beta number (`scales::log_beta`).
+    /// The largest linear beta code ([`BetaCode::linear_part`]).
     max_linear: f64,
     /// The largest ln beta of a state that took the log path; with
     /// `max_linear` it gives max ln beta_t.
@@ -73,10 +73,10 @@ impl Closing {
             self.bad = Some(b.value);
         }
         self.max_value = self.max_value.max(b.value);
-        if b.beta < 0.0 {
-            self.max_log = self.max_log.max(log_of_log_form(b.beta));
+        if b.beta.is_log() {
+            self.max_log = self.max_log.max(b.beta.log_part());
         } else {
-            self.max_linear = self.max_linear.max(b.beta);
+            self.max_linear = self.max_linear.max(b.beta.linear_part());
         }
     }
 
@@ -149,10 +149,10 @@ pub(super) fn backward_pass(
             } else {
                 0.0
             };
-            last[2 * s + 1] = 0.0;
+            last[2 * s + 1] = BetaCode::UNREACHABLE.to_row();
         }
         // beta_H = [s = s_0], in linear form with shift 0.
-        last[2 * setup.observed + 1] = 1.0;
+        last[2 * setup.observed + 1] = BetaCode::linear(1.0).to_row();
     }
     let step = setup.step();
     // The shifts of step t - 1, found by step t's kernel.
@@ -220,7 +220,9 @@ pub(super) fn backward_pass(
         let shift = scales[t].beta;
         found = Some(Scales::new(
             closing.max_value,
-            log_beta(closing.max_linear, shift).max(closing.max_log),
+            BetaCode::linear(closing.max_linear)
+                .ln(shift)
+                .max(closing.max_log),
             shift,
         ));
         if closing.bad.is_some() {
@@ -248,12 +250,12 @@ pub(super) fn backward_pass(
     let shift = first_shift(&back.scales);
     back.log_likelihood = log_sum(
         bitset::ones(setup.layers.active_bits(0))
-            .map(|s| setup.log_initial[s] + log_beta(first[2 * s + 1], shift)),
+            .map(|s| setup.log_initial[s] + BetaCode::read(first[2 * s + 1]).ln(shift)),
     );
     Ok(back)
 }
 
-/// The shift of step 0's beta numbers.
+/// The shift of step 0's beta codes.
 pub(super) fn first_shift(scales: &[Scales]) -> f64 {
     scales.first().map_or(0.0, |s| s.beta)
 }
@@ -286,7 +288,7 @@ mod tests {
     fn closing_merges_in_block_order_from_its_identity() {
         let backup = |value: f64, beta: f64, inverse_z: f64| Backup {
             value,
-            beta,
+            beta: BetaCode::read(beta),
             inverse_z,
             inverse_mass: 1.0,
         };

@@ -16,10 +16,9 @@
 
 use super::backward::{first_shift, Backward};
 use super::workspace::{reuse, Setup, Workspace};
-use crate::inference::layers::Layers;
-use crate::inference::scales::{log_beta, Scales, Table};
-use crate::inference::step::StepInput;
 use crate::bitset;
+use crate::inference::layers::Layers;
+use crate::inference::scales::{BetaCode, Scaled, Scales, Table};
 use crate::parallel::{for_each_set_row, for_each_set_state};
 
 /// Pass 2 in progress: q_t and nu_t, their next-step buffers, the step's
@@ -70,8 +69,9 @@ impl<'a, 'b> Forward<'a, 'b> {
         let shift = first_shift(&back.scales);
         let log_p = back.log_likelihood;
         for s in bitset::ones(setup.layers.active_bits(0)) {
-            post[s] =
-                (setup.log_initial[s] + log_beta(back.values[2 * s + 1], shift) - log_p).exp();
+            post[s] = (setup.log_initial[s] + BetaCode::read(back.values[2 * s + 1]).ln(shift)
+                - log_p)
+                .exp();
         }
         nu.fill(0.0);
         let sums_len = if outcomes.nature.is_some() {
@@ -254,10 +254,10 @@ impl<'a, 'b> Forward<'a, 'b> {
                         continue;
                     }
                     // q_t rho_t P(s'|s,a) beta_{t+1}(s') / [P beta_{t+1}](s,a)
-                    q += if !ratio.is_nan() && StepInput::is_linear(b) {
+                    q += if !ratio.is_nan() && Scaled::read(b).is_linear() {
                         probs[k] * b * ratio
                     } else {
-                        z * (log_probs[k] + log_beta(next_values[2 * s2 + 1], scales.next)
+                        z * (log_probs[k] + BetaCode::read(next_values[2 * s2 + 1]).ln(scales.next)
                             - table.log_expected_beta(i, scales))
                         .exp()
                     };

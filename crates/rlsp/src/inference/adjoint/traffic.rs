@@ -46,4 +46,3 @@ pub fn bytes_touched(mdp: &TabularMdp, horizon: usize) -> f64 {
     }
     horizon as f64 * (pass1 + pass2)
 }
-
