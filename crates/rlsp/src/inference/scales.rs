@@ -123,7 +123,10 @@ impl BetaCode {
     /// A linear number (beta / exp(shift), at least 0).
     #[inline]
     pub(crate) fn linear(b: f64) -> Self {
-        debug_assert!(b >= 0.0 || b.is_nan(), "linear beta codes are not negative: {b}");
+        debug_assert!(
+            b >= 0.0 || b.is_nan(),
+            "linear beta codes are not negative: {b}"
+        );
         Self(b)
     }
 

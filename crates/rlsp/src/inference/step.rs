@@ -81,6 +81,31 @@ pub(crate) struct Backup {
 }
 
 impl Backup {
+    /// A state that cannot reach s_0 from step t: beta = 0.
+    #[inline]
+    fn unreachable(value: f64, inverse_z: f64) -> Self {
+        Self {
+            value,
+            beta: BetaCode::UNREACHABLE,
+            inverse_z,
+            inverse_mass: 0.0,
+        }
+    }
+
+    /// The linear path's result, beta_t(s) = `mass` (sum_a pi [N b], in
+    /// the step's scale), or `None` where the mass is too small for linear
+    /// scale ([`MIN_LINEAR_MASS`]). Both [`StepInput::backup`] and
+    /// [`StepInput::policy`] end here, so they accept and encode alike.
+    #[inline]
+    fn linear(value: f64, inverse_z: f64, mass: f64) -> Option<Self> {
+        (mass >= MIN_LINEAR_MASS).then(|| Self {
+            value,
+            beta: BetaCode::linear(mass),
+            inverse_z,
+            inverse_mass: 1.0 / mass,
+        })
+    }
+
     /// Writes (V, beta) into a `[2]` row and returns itself.
     #[inline]
     pub(crate) fn write(self, out: &mut [f64]) -> Self {
@@ -282,24 +307,25 @@ impl StepInput<'_> {
             return None;
         }
         let inverse_z = 1.0 / sums.z.get();
-        let value = self.reward[s] + scales.value + self.temperature * ln_z;
+        let value = self.soft_value(s, scales.value, ln_z);
         if !self.layers.reaches(t, s) {
-            return Some(Backup {
-                value,
-                beta: BetaCode::UNREACHABLE,
-                inverse_z,
-                inverse_mass: 0.0,
-            });
+            return Some(Backup::unreachable(value, inverse_z));
         }
-        // y itself must be a normal number: the replay divides q by it. (A
-        // NaN y fails the test too.)
-        let (y, mass) = (sums.y.get(), sums.y.get() * inverse_z);
-        (y >= MIN_LINEAR_MASS && mass >= MIN_LINEAR_MASS).then(|| Backup {
-            value,
-            beta: BetaCode::linear(mass),
-            inverse_z,
-            inverse_mass: 1.0 / mass,
-        })
+        // y itself must be a normal number: the replay divides q by it.
+        let y = sums.y.get();
+        if y.is_nan() || y < MIN_LINEAR_MASS {
+            return None;
+        }
+        Backup::linear(value, inverse_z, y * inverse_z)
+    }
+
+    /// V_t(s) = r(s) + shift + tau ln sum, the soft maximum over actions of
+    /// Q_t(s, .) with `sum` = sum_a exp((Q_t(s, a) - r(s) - shift) / tau):
+    /// the linear path's shift is max V_{t+1}, the log path's the largest
+    /// E[V_{t+1}] of s's actions.
+    #[inline]
+    fn soft_value(&self, s: usize, shift: f64, ln_sum: f64) -> f64 {
+        self.reward[s] + shift + self.temperature * ln_sum
     }
 
     /// Stage 2 for the states of `bits` among rows `first..first + len`:
@@ -385,7 +411,7 @@ impl StepInput<'_> {
             for p in pi.iter_mut() {
                 *p *= inverse_z;
             }
-            reward + scales.value + tau * z.ln()
+            self.soft_value(s, scales.value, z.ln())
         } else {
             // V_t(s) = tau ln sum_a exp(Q_t(s,a) / tau), from the largest Q
             let max = (0..na).map(value_of).fold(f64::NEG_INFINITY, f64::max);
@@ -397,16 +423,11 @@ impl StepInput<'_> {
             for p in pi.iter_mut() {
                 *p /= total;
             }
-            reward + max + tau * total.ln()
+            self.soft_value(s, max, total.ln())
         };
         if !self.layers.reaches(t, s) {
             rho.fill(0.0);
-            return Backup {
-                value,
-                beta: BetaCode::UNREACHABLE,
-                inverse_z,
-                inverse_mass: 0.0,
-            };
+            return Backup::unreachable(value, inverse_z);
         }
         // beta_t(s) = sum_a pi_t(a|s) [P beta_{t+1}](s,a); rho_t is the
         // normalised summand.
@@ -416,17 +437,14 @@ impl StepInput<'_> {
             linear &= Scaled::read(b).is_linear();
             mass += p * b;
         }
-        if linear && mass >= MIN_LINEAR_MASS {
-            let inverse_mass = 1.0 / mass;
+        if let Some(backup) = linear
+            .then(|| Backup::linear(value, inverse_z, mass))
+            .flatten()
+        {
             for (&p, r) in pi.iter().zip(rho.iter_mut()) {
-                *r = p * *r * inverse_mass;
+                *r = p * *r * backup.inverse_mass;
             }
-            return Backup {
-                value,
-                beta: BetaCode::linear(mass),
-                inverse_z,
-                inverse_mass,
-            };
+            return backup;
         }
         // Log space, with ln pi = (Q - V) / tau exact even where pi
         // underflows (an s_0 reachable only through such actions).
