@@ -4,7 +4,7 @@
 use super::workspace::{reuse, Setup, Workspace};
 use crate::bitset;
 use crate::inference::scales::{BetaCode, Scales, Table};
-use crate::inference::step::{log_sum, Backup};
+use crate::inference::step::{log_sum, Backup, StepInput};
 use crate::parallel::{fold_blocks_of_one, fold_blocks_of_two};
 
 /// How much of pass 1 to keep.
@@ -121,103 +121,49 @@ pub(super) fn backward_pass(
     keep: Keep,
     workspace: &mut Workspace,
 ) -> std::result::Result<Backward, f64> {
-    let (mdp, h) = (setup.mdp, setup.horizon);
-    let (n, na) = (mdp.n_states(), mdp.n_actions());
+    let (h, n) = (setup.horizon, setup.mdp.n_states());
     let all = keep != Keep::Nothing;
-    let kept = if all { h + 1 } else { 2 };
     let slot = |t: usize| if all { t } else { t % 2 };
-    let n_outcomes = setup.outcomes.len();
     let replay = keep == Keep::Replay;
-    let stochastic = setup.outcomes.nature.is_some();
     let [tables_len, norms_len, betas_len] = if replay { replay_sizes(setup) } else { [0; 3] };
-    let mut tables = reuse(&mut workspace.tables, tables_len);
-    let mut norms = reuse(&mut workspace.norms, norms_len);
-    let mut betas = reuse(&mut workspace.betas, betas_len);
-    let mut linear_steps = vec![false; h];
-    let mut values = reuse(&mut workspace.values, kept * n * 2);
+    let mut back = Backward {
+        values: reuse(&mut workspace.values, if all { h + 1 } else { 2 } * n * 2),
+        scales: vec![Scales::default(); h],
+        tables: reuse(&mut workspace.tables, tables_len),
+        norms: reuse(&mut workspace.norms, norms_len),
+        betas: reuse(&mut workspace.betas, betas_len),
+        linear: vec![false; h],
+        log_likelihood: f64::NAN,
+    };
     // The outcome table's halves; a replayed gradient writes each step's
     // hot half straight into `tables` instead (pass 2 recomputes into this).
-    let mut hot = reuse(&mut workspace.hot, 2 * n_outcomes);
-    let mut cold = reuse(&mut workspace.cold, 2 * n_outcomes);
-    let mut linear = reuse(&mut workspace.linear, n);
-    let mut scales = vec![Scales::default(); h];
-    {
-        let last = &mut values[slot(h) * 2 * n..(slot(h) + 1) * 2 * n];
-        for s in 0..n {
-            last[2 * s] = if setup.layers.contains(h, s) {
-                setup.reward[s]
-            } else {
-                0.0
-            };
-            last[2 * s + 1] = BetaCode::UNREACHABLE.to_row();
-        }
-        // beta_H = [s = s_0], in linear form with shift 0.
-        last[2 * setup.observed + 1] = BetaCode::linear(1.0).to_row();
-    }
-    let step = setup.step();
-    // The shifts of step t - 1, found by step t's kernel.
+    let mut buffers = StepBuffers {
+        hot: reuse(&mut workspace.hot, 2 * setup.outcomes.len()),
+        cold: reuse(&mut workspace.cold, 2 * setup.outcomes.len()),
+        linear: reuse(&mut workspace.linear, n),
+    };
+    write_last_step(
+        setup,
+        &mut back.values[slot(h) * 2 * n..(slot(h) + 1) * 2 * n],
+    );
+    // The shifts of step t - 1, found by step t's closing.
     let mut found = None;
     let mut overflow = None;
     for t in (0..h).rev() {
-        let (cur, next) = split_rows(&mut values, slot(t), slot(t + 1), 2 * n);
-        scales[t] = found.take().unwrap_or_else(|| step.scales(t, next, 0.0));
-        let step_hot = if replay {
-            &mut tables[t * n_outcomes * 2..(t + 1) * n_outcomes * 2]
-        } else {
-            &mut hot[..]
-        };
-        // Likewise b for stochastic dynamics (deterministic ones keep it in
-        // the table).
-        let step_linear = if replay && stochastic {
-            &mut betas[t * n..(t + 1) * n]
-        } else {
-            &mut linear[..]
-        };
-        let all_linear = step.expectations(t, next, scales[t], step_linear, step_hot, &mut cold);
-        let table_ref = Table {
-            hot: step_hot,
-            cold: &cold,
-        };
-        let (layers, step_scales) = (setup.layers, scales[t]);
-        // Rows of states not in A_t are left as they are: nothing reads them.
-        let bits = layers.active_bits(t);
-        // Each block also gathers what closes the step (`Closing`).
-        let block = |first: usize, rows: &mut [f64], norms: Option<&mut [f64]>| {
-            let mut scratch = vec![0.0; 3 * na];
-            let rows_here = (bits, first, rows.len() / 2);
-            let mut out = (rows, norms, Closing::default());
-            step.backups(
-                t,
-                step_scales,
-                table_ref,
-                rows_here,
-                &mut out,
-                &mut scratch,
-                {
-                    |(rows, norms, closing), s, b| {
-                        let i = 2 * (s - first);
-                        b.write(&mut rows[i..i + 2]);
-                        if let Some(norms) = norms {
-                            (norms[i], norms[i + 1]) = (b.inverse_z, b.inverse_mass);
-                            closing.add_normalisers(&b);
-                        }
-                        closing.add(&b);
-                    }
-                },
-            );
-            out.2
-        };
-        let identity = (Closing::default(), Closing::merge);
-        let closing = if replay {
-            let step_norms = &mut norms[t * n * 2..(t + 1) * n * 2];
-            let block =
-                |first, rows: &mut [f64], norms: &mut [f64]| block(first, rows, Some(norms));
-            fold_blocks_of_two(cur, 2, step_norms, 2, block, identity)
-        } else {
-            fold_blocks_of_one(cur, 2, |first, rows| block(first, rows, None), identity)
-        };
-        linear_steps[t] = replay && all_linear && closing.normal;
-        let shift = scales[t].beta;
+        let (cur, next) = split_rows(&mut back.values, slot(t), slot(t + 1), 2 * n);
+        back.scales[t] = found
+            .take()
+            .unwrap_or_else(|| setup.step().scales(t, next, 0.0));
+        let columns = [
+            &mut back.tables[..],
+            &mut back.norms[..],
+            &mut back.betas[..],
+        ];
+        let replayed = replay.then(|| ReplayColumns::of_step(setup, t, columns));
+        let (closing, all_linear) =
+            backward_step(setup, t, back.scales[t], next, cur, replayed, &mut buffers);
+        back.linear[t] = replay && all_linear && closing.normal;
+        let shift = back.scales[t].beta;
         found = Some(Scales::new(
             closing.max_value,
             BetaCode::linear(closing.max_linear)
@@ -230,18 +176,7 @@ pub(super) fn backward_pass(
             break;
         }
     }
-    workspace.hot = hot;
-    workspace.cold = cold;
-    workspace.linear = linear;
-    let mut back = Backward {
-        values,
-        scales,
-        tables,
-        norms,
-        betas,
-        linear: linear_steps,
-        log_likelihood: f64::NAN,
-    };
+    (workspace.hot, workspace.cold, workspace.linear) = (buffers.hot, buffers.cold, buffers.linear);
     if let Some(v) = overflow {
         workspace.give_back(back);
         return Err(v);
@@ -253,6 +188,171 @@ pub(super) fn backward_pass(
             .map(|s| setup.log_initial[s] + BetaCode::read(first[2 * s + 1]).ln(shift)),
     );
     Ok(back)
+}
+
+/// Step H's rows: V_H = r on A_H (0 elsewhere, never read) and beta_H =
+/// [s = s_0], in linear form with shift 0.
+fn write_last_step(setup: &Setup<'_>, last: &mut [f64]) {
+    let h = setup.horizon;
+    for (s, row) in last.chunks_exact_mut(2).enumerate() {
+        row[0] = if setup.layers.contains(h, s) {
+            setup.reward[s]
+        } else {
+            0.0
+        };
+        row[1] = BetaCode::UNREACHABLE.to_row();
+    }
+    last[2 * setup.observed + 1] = BetaCode::linear(1.0).to_row();
+}
+
+/// The buffers a step computes into when it is not kept for the replay.
+struct StepBuffers {
+    /// `[M, 2]`: E, [N b].
+    hot: Vec<f64>,
+    /// `[M, 2]`: W, ln [N beta].
+    cold: Vec<f64>,
+    /// `[n]`: b of step t + 1 (stochastic dynamics).
+    linear: Vec<f64>,
+}
+
+/// Step t's slices of the replay columns: (E, [N b]) per outcome, the two
+/// normalisers per state, b per state (empty for deterministic dynamics).
+struct ReplayColumns<'a> {
+    hot: &'a mut [f64],
+    norms: &'a mut [f64],
+    linear: &'a mut [f64],
+}
+
+impl<'a> ReplayColumns<'a> {
+    /// Step t's slices of [`Backward`]'s tables, norms and betas.
+    fn of_step(setup: &Setup<'_>, t: usize, [tables, norms, betas]: [&'a mut [f64]; 3]) -> Self {
+        let (n, m) = (setup.mdp.n_states(), setup.outcomes.len());
+        let linear = if setup.outcomes.nature.is_some() {
+            &mut betas[t * n..(t + 1) * n]
+        } else {
+            &mut []
+        };
+        Self {
+            hot: &mut tables[t * m * 2..(t + 1) * m * 2],
+            norms: &mut norms[t * n * 2..(t + 1) * n * 2],
+            linear,
+        }
+    }
+}
+
+/// One step of pass 1: stage 1 into the table (the replay column's or the
+/// step buffer's), then every state's backup into `cur` (and its
+/// normalisers into the replay column). Returns the step's [`Closing`] and
+/// whether stage 1 stayed in linear scale.
+fn backward_step(
+    setup: &Setup<'_>,
+    t: usize,
+    scales: Scales,
+    next: &[f64],
+    cur: &mut [f64],
+    replayed: Option<ReplayColumns<'_>>,
+    buffers: &mut StepBuffers,
+) -> (Closing, bool) {
+    let step = setup.step();
+    let stochastic = setup.outcomes.nature.is_some();
+    let (hot, linear, norms) = match replayed {
+        Some(columns) => (
+            columns.hot,
+            if stochastic {
+                columns.linear
+            } else {
+                &mut buffers.linear[..]
+            },
+            Some(columns.norms),
+        ),
+        None => (&mut buffers.hot[..], &mut buffers.linear[..], None),
+    };
+    let all_linear = step.expectations(t, next, scales, linear, hot, &mut buffers.cold);
+    let kernel = BackupKernel {
+        step: &step,
+        t,
+        scales,
+        table: Table {
+            hot,
+            cold: &buffers.cold,
+        },
+        // Rows of states not in A_t are left as they are: nothing reads them.
+        bits: setup.layers.active_bits(t),
+        scratch_len: 3 * setup.mdp.n_actions(),
+    };
+    let identity = (Closing::default(), Closing::merge);
+    let closing = match norms {
+        Some(norms) => fold_blocks_of_two(
+            cur,
+            2,
+            norms,
+            2,
+            |first, rows, norms| kernel.block(first, rows, Some(norms)),
+            identity,
+        ),
+        None => fold_blocks_of_one(
+            cur,
+            2,
+            |first, rows| kernel.block(first, rows, None),
+            identity,
+        ),
+    };
+    (closing, all_linear)
+}
+
+/// Stage 2 of pass 1 for one block of states.
+struct BackupKernel<'a> {
+    step: &'a StepInput<'a>,
+    t: usize,
+    scales: Scales,
+    table: Table<'a>,
+    bits: &'a [u64],
+    scratch_len: usize,
+}
+
+impl BackupKernel<'_> {
+    /// Writes the backups of the block's states of A_t into `rows` (and
+    /// their normalisers into `norms`), gathering what closes the step.
+    fn block(&self, first: usize, rows: &mut [f64], norms: Option<&mut [f64]>) -> Closing {
+        let mut scratch = vec![0.0; self.scratch_len];
+        let range = (self.bits, first, rows.len() / 2);
+        let mut out = BlockOut {
+            rows,
+            norms,
+            closing: Closing::default(),
+        };
+        let (t, scales, table) = (self.t, self.scales, self.table);
+        self.step.backups(
+            t,
+            scales,
+            table,
+            range,
+            &mut out,
+            &mut scratch,
+            |out, s, b| out.take(s - first, &b),
+        );
+        out.closing
+    }
+}
+
+/// Where one block's backups go.
+struct BlockOut<'a> {
+    rows: &'a mut [f64],
+    norms: Option<&'a mut [f64]>,
+    closing: Closing,
+}
+
+impl BlockOut<'_> {
+    /// Stores the backup of the block's `i`-th state.
+    #[inline]
+    fn take(&mut self, i: usize, b: &Backup) {
+        b.write(&mut self.rows[2 * i..2 * i + 2]);
+        if let Some(norms) = &mut self.norms {
+            (norms[2 * i], norms[2 * i + 1]) = (b.inverse_z, b.inverse_mass);
+            self.closing.add_normalisers(b);
+        }
+        self.closing.add(b);
+    }
 }
 
 /// The shift of step 0's beta codes.
