@@ -313,6 +313,7 @@ struct BackupKernel<'a> {
 impl BackupKernel<'_> {
     /// Writes the backups of the block's states of A_t into `rows` (and
     /// their normalisers into `norms`), gathering what closes the step.
+    #[inline(always)]
     fn block(&self, first: usize, rows: &mut [f64], norms: Option<&mut [f64]>) -> Closing {
         let mut scratch = vec![0.0; self.scratch_len];
         let range = (self.bits, first, rows.len() / 2);
@@ -344,7 +345,7 @@ struct BlockOut<'a> {
 
 impl BlockOut<'_> {
     /// Stores the backup of the block's `i`-th state.
-    #[inline]
+    #[inline(always)]
     fn take(&mut self, i: usize, b: &Backup) {
         b.write(&mut self.rows[2 * i..2 * i + 2]);
         if let Some(norms) = &mut self.norms {
