@@ -68,113 +68,10 @@ impl TabularMdp {
         feature_names: Vec<String>,
     ) -> Result<Self> {
         let noop = noop.into();
-        let bad = |msg: String| Err(RlspError::MalformedMdp(msg));
-        if n_states == 0 || n_actions == 0 {
-            return bad(format!(
-                "need at least one state and one action, got {n_states} states and {n_actions} actions"
-            ));
-        }
-        if n_states
-            .checked_mul(n_actions)
-            .is_none_or(|n| n >= u32::MAX as usize)
-        {
-            return bad(format!(
-                "{n_states} states x {n_actions} actions does not fit 32-bit indices"
-            ));
-        }
-        if let Some(noop) = noop.filter(|&a| a >= n_actions) {
-            return bad(format!(
-                "no-op action {noop} is not one of the {n_actions} actions"
-            ));
-        }
-        let n_pairs = n_states * n_actions;
-        let forward = match transitions {
-            Transitions::Deterministic { next } => {
-                if next.len() != n_pairs {
-                    return bad(format!(
-                        "successor table has {} entries, expected {n_states} x {n_actions}",
-                        next.len()
-                    ));
-                }
-                Csr {
-                    offsets: Vec::new(),
-                    indices: next,
-                    probs: Vec::new(),
-                    log_probs: Vec::new(),
-                }
-            }
-            Transitions::Stochastic {
-                offsets,
-                successors,
-                probs,
-            } => {
-                if offsets.len() != n_pairs + 1
-                    || offsets[0] != 0
-                    || offsets.windows(2).any(|w| w[0] > w[1])
-                    || *offsets.last().unwrap() as usize != successors.len()
-                    || successors.len() != probs.len()
-                {
-                    return bad("sparse transition offsets are inconsistent".into());
-                }
-                Csr {
-                    offsets,
-                    indices: successors,
-                    probs,
-                    log_probs: Vec::new(),
-                }
-                .with_logs()
-            }
-        };
-        for sa in 0..n_pairs {
-            let row = forward.row(sa);
-            if row.is_empty() {
-                return bad(format!(
-                    "state {} action {} has no successor",
-                    sa / n_actions,
-                    sa % n_actions
-                ));
-            }
-            let mut total = 0.0;
-            for (s2, p) in row.iter() {
-                if s2 >= n_states {
-                    return bad(format!(
-                        "state {} action {} leads to {s2}, which is not one of the {n_states} states",
-                        sa / n_actions,
-                        sa % n_actions
-                    ));
-                }
-                if !(p.is_finite() && p >= 0.0) {
-                    return bad(format!(
-                        "state {} action {} has probability {p} for successor {s2}",
-                        sa / n_actions,
-                        sa % n_actions
-                    ));
-                }
-                total += p;
-            }
-            if (total - 1.0).abs() > 1e-9 {
-                return bad(format!(
-                    "P(. | s = {}, a = {}) sums to {total}, not 1",
-                    sa / n_actions,
-                    sa % n_actions
-                ));
-            }
-        }
-        let n_features = feature_names.len();
-        if features.len() != n_states * n_features {
-            return bad(format!(
-                "feature matrix has {} entries, expected {n_states} states x {n_features} features",
-                features.len()
-            ));
-        }
-        if let Some(i) = features.iter().position(|x| !x.is_finite()) {
-            return bad(format!(
-                "feature {} of state {} is {}",
-                i % n_features.max(1),
-                i / n_features.max(1),
-                features[i]
-            ));
-        }
+        check_sizes(n_states, n_actions, noop)?;
+        let forward = forward_rows(transitions, n_states, n_actions)?;
+        check_rows(&forward, n_states, n_actions)?;
+        check_features(&features, n_states, feature_names.len())?;
         let backward = forward.transpose(n_states);
         let min_probability = forward.probs.iter().copied().fold(1.0, f64::min);
         Ok(Self {
@@ -358,6 +255,126 @@ impl TabularMdp {
 }
 
 pub(crate) mod rows;
+
+/// A [`RlspError::MalformedMdp`] with `msg`.
+fn bad<T>(msg: String) -> Result<T> {
+    Err(RlspError::MalformedMdp(msg))
+}
+
+/// At least one state and action, pairs that fit 32-bit indices, and a
+/// no-op among the actions.
+fn check_sizes(n_states: usize, n_actions: usize, noop: Option<usize>) -> Result<()> {
+    if n_states == 0 || n_actions == 0 {
+        return bad(format!(
+            "need at least one state and one action, got {n_states} states and {n_actions} actions"
+        ));
+    }
+    if n_states
+        .checked_mul(n_actions)
+        .is_none_or(|n| n >= u32::MAX as usize)
+    {
+        return bad(format!(
+            "{n_states} states x {n_actions} actions does not fit 32-bit indices"
+        ));
+    }
+    if let Some(noop) = noop.filter(|&a| a >= n_actions) {
+        return bad(format!(
+            "no-op action {noop} is not one of the {n_actions} actions"
+        ));
+    }
+    Ok(())
+}
+
+/// The successor rows of `transitions`, their layout checked.
+fn forward_rows(transitions: Transitions, n_states: usize, n_actions: usize) -> Result<Csr> {
+    let n_pairs = n_states * n_actions;
+    Ok(match transitions {
+        Transitions::Deterministic { next } => {
+            if next.len() != n_pairs {
+                return bad(format!(
+                    "successor table has {} entries, expected {n_states} x {n_actions}",
+                    next.len()
+                ));
+            }
+            Csr {
+                offsets: Vec::new(),
+                indices: next,
+                probs: Vec::new(),
+                log_probs: Vec::new(),
+            }
+        }
+        Transitions::Stochastic {
+            offsets,
+            successors,
+            probs,
+        } => {
+            if offsets.len() != n_pairs + 1
+                || offsets[0] != 0
+                || offsets.windows(2).any(|w| w[0] > w[1])
+                || *offsets.last().unwrap() as usize != successors.len()
+                || successors.len() != probs.len()
+            {
+                return bad("sparse transition offsets are inconsistent".into());
+            }
+            Csr {
+                offsets,
+                indices: successors,
+                probs,
+                log_probs: Vec::new(),
+            }
+            .with_logs()
+        }
+    })
+}
+
+/// Every row non-empty, into the states, with finite non-negative
+/// probabilities that sum to 1 (within 1e-9).
+fn check_rows(forward: &Csr, n_states: usize, n_actions: usize) -> Result<()> {
+    for sa in 0..n_states * n_actions {
+        let (s, a) = (sa / n_actions, sa % n_actions);
+        let row = forward.row(sa);
+        if row.is_empty() {
+            return bad(format!("state {s} action {a} has no successor"));
+        }
+        let mut total = 0.0;
+        for (s2, p) in row.iter() {
+            if s2 >= n_states {
+                return bad(format!(
+                    "state {s} action {a} leads to {s2}, which is not one of the {n_states} states"
+                ));
+            }
+            if !(p.is_finite() && p >= 0.0) {
+                return bad(format!(
+                    "state {s} action {a} has probability {p} for successor {s2}"
+                ));
+            }
+            total += p;
+        }
+        if (total - 1.0).abs() > 1e-9 {
+            return bad(format!("P(. | s = {s}, a = {a}) sums to {total}, not 1"));
+        }
+    }
+    Ok(())
+}
+
+/// A finite `[n_states, n_features]` feature matrix.
+fn check_features(features: &[f64], n_states: usize, n_features: usize) -> Result<()> {
+    if features.len() != n_states * n_features {
+        return bad(format!(
+            "feature matrix has {} entries, expected {n_states} states x {n_features} features",
+            features.len()
+        ));
+    }
+    if let Some(i) = features.iter().position(|x| !x.is_finite()) {
+        return bad(format!(
+            "feature {} of state {} is {}",
+            i % n_features.max(1),
+            i / n_features.max(1),
+            features[i]
+        ));
+    }
+    Ok(())
+}
 
 #[cfg(test)]
 mod tests;

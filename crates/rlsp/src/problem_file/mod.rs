@@ -238,94 +238,15 @@ fn parse_located(file: &str, text: &str) -> Result<FileProblem, Located> {
     })?;
     let kind = *raw.kind.get_ref();
     let horizon = count(text, "horizon", &raw.horizon, 0, MAX_FILE_HORIZON)?;
-    let temperature = match &raw.temperature {
-        Some(v) => {
-            let t = *v.get_ref();
-            if !(t.is_finite() && t > 0.0) {
-                return Err(Located::new(
-                    at(text, v.span()),
-                    format!("temperature must be a positive finite number, got {t}"),
-                ));
-            }
-            if !(1.0 / t).is_finite() {
-                return Err(Located::new(
-                    at(text, v.span()),
-                    format!("temperature must be at least 1e-300, got {t:e}"),
-                ));
-            }
-            Some(t)
-        }
-        None => None,
-    };
+    let temperature = temperature(text, raw.temperature.as_ref())?;
     let scalars = scalars(text, &raw, kind)?;
-    let uniform_start = match &raw.start {
-        None => false,
-        Some(s) => match s.get_ref().as_str() {
-            "known" => false,
-            "uniform" => true,
-            other => {
-                return Err(Located::new(
-                    at(text, s.span()),
-                    format!("start must be \"known\" or \"uniform\", got \"{other}\""),
-                ))
-            }
-        },
-    };
+    let uniform_start = uniform_start(text, raw.start.as_ref())?;
     let observed_text = MapText::new(text, raw.observed.span(), raw.observed.get_ref());
     let observed = map::parse(kind, &observed_text, "s_0")?;
-    let initial = match (&raw.initial, uniform_start) {
-        (Some(m), false) => {
-            let t = MapText::new(text, m.span(), m.get_ref());
-            Some(map::parse(kind, &t, "s_-T")?)
-        }
-        (Some(m), true) => {
-            return Err(Located::new(
-                at(text, m.span()),
-                "give either an `initial` map or start = \"uniform\", not both",
-            ))
-        }
-        (None, false) => {
-            return Err(Located::new(
-                at(text, raw.observed.span()),
-                "missing the `initial` map of s_-T (or write start = \"uniform\")",
-            ))
-        }
-        (None, true) => None,
-    };
+    let initial = initial_map(text, &raw, kind, uniform_start)?;
     let built = build::build(kind, initial.as_ref(), &observed, &scalars)?;
     let names = built.world.mdp().feature_names().to_vec();
-    let goal_names = match &raw.goals {
-        Some(g) => {
-            let n_goals = names.iter().filter(|n| n.starts_with("at_goal")).count();
-            if g.get_ref().len() != n_goals {
-                return Err(Located::new(
-                    at(text, g.span()),
-                    format!(
-                        "`goals` names {} goals but the map numbers {n_goals}",
-                        g.get_ref().len()
-                    ),
-                ));
-            }
-            let list = g.get_ref();
-            for (i, n) in list.iter().enumerate() {
-                let bad = if n.is_empty() || n.chars().all(|c| c.is_ascii_digit()) {
-                    Some("must be a non-empty name that is not a number")
-                } else if list[..i].contains(n) {
-                    Some("is given twice")
-                } else {
-                    None
-                };
-                if let Some(why) = bad {
-                    return Err(Located::new(
-                        at(text, g.span()),
-                        format!("goal name \"{n}\" in `goals` {why}"),
-                    ));
-                }
-            }
-            list.clone()
-        }
-        None => Vec::new(),
-    };
+    let goal_names = goal_names(text, raw.goals.as_ref(), &names)?;
     let aliases = aliases(&names, &goal_names);
     let theta_at = raw
         .theta
@@ -364,6 +285,101 @@ fn parse_located(file: &str, text: &str) -> Result<FileProblem, Located> {
         },
         goal_names,
     })
+}
+
+/// `temperature`, if given: positive, finite, with a finite inverse.
+fn temperature(text: &str, value: Option<&Spanned<f64>>) -> Result<Option<f64>, Located> {
+    let Some(v) = value else { return Ok(None) };
+    let t = *v.get_ref();
+    if !(t.is_finite() && t > 0.0) {
+        return Err(Located::new(
+            at(text, v.span()),
+            format!("temperature must be a positive finite number, got {t}"),
+        ));
+    }
+    if !(1.0 / t).is_finite() {
+        return Err(Located::new(
+            at(text, v.span()),
+            format!("temperature must be at least 1e-300, got {t:e}"),
+        ));
+    }
+    Ok(Some(t))
+}
+
+/// Whether `start` asks for a uniform prior over s_-T (absent: known).
+fn uniform_start(text: &str, start: Option<&Spanned<String>>) -> Result<bool, Located> {
+    let Some(s) = start else { return Ok(false) };
+    match s.get_ref().as_str() {
+        "known" => Ok(false),
+        "uniform" => Ok(true),
+        other => Err(Located::new(
+            at(text, s.span()),
+            format!("start must be \"known\" or \"uniform\", got \"{other}\""),
+        )),
+    }
+}
+
+/// The `initial` map of s_-T: required with a known start, refused with a
+/// uniform one.
+fn initial_map(
+    text: &str,
+    raw: &RawFile,
+    kind: Kind,
+    uniform_start: bool,
+) -> Result<Option<map::Map>, Located> {
+    match (&raw.initial, uniform_start) {
+        (Some(m), false) => {
+            let t = MapText::new(text, m.span(), m.get_ref());
+            Ok(Some(map::parse(kind, &t, "s_-T")?))
+        }
+        (Some(m), true) => Err(Located::new(
+            at(text, m.span()),
+            "give either an `initial` map or start = \"uniform\", not both",
+        )),
+        (None, false) => Err(Located::new(
+            at(text, raw.observed.span()),
+            "missing the `initial` map of s_-T (or write start = \"uniform\")",
+        )),
+        (None, true) => Ok(None),
+    }
+}
+
+/// `goals`: one distinct, non-numeric name per goal the map numbers.
+fn goal_names(
+    text: &str,
+    goals: Option<&Spanned<Vec<String>>>,
+    names: &[String],
+) -> Result<Vec<String>, Located> {
+    let Some(g) = goals else {
+        return Ok(Vec::new());
+    };
+    let n_goals = names.iter().filter(|n| n.starts_with("at_goal")).count();
+    let list = g.get_ref();
+    if list.len() != n_goals {
+        return Err(Located::new(
+            at(text, g.span()),
+            format!(
+                "`goals` names {} goals but the map numbers {n_goals}",
+                list.len()
+            ),
+        ));
+    }
+    for (i, n) in list.iter().enumerate() {
+        let bad = if n.is_empty() || n.chars().all(|c| c.is_ascii_digit()) {
+            Some("must be a non-empty name that is not a number")
+        } else if list[..i].contains(n) {
+            Some("is given twice")
+        } else {
+            None
+        };
+        if let Some(why) = bad {
+            return Err(Located::new(
+                at(text, g.span()),
+                format!("goal name \"{n}\" in `goals` {why}"),
+            ));
+        }
+    }
+    Ok(list.clone())
 }
 
 #[cfg(test)]

@@ -17,9 +17,6 @@ fn theta(r: &Record, i: usize) -> f64 {
     r.theta_alice.get(i).copied().unwrap_or(f64::NAN)
 }
 
-/// A test on (known, uniform) record pairs: verdict and evidence.
-type PairTest = dyn Fn(&[(&Record, &Record)]) -> (bool, String);
-
 /// One statement of the paper and whether our run supports it.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Claim {
