@@ -68,124 +68,145 @@ fn scaled(mut method: Method, scale: Scale) -> Method {
 /// assert_eq!(cells(Experiment::Sampling, Scale::Published).len(), 60);
 /// ```
 pub fn cells(experiment: Experiment, scale: Scale) -> Vec<Cell> {
-    let hard = vec![0.0];
-    let cell = |problem: &'static str, method: Method, evaluation, temperatures: &[f64]| Cell {
-        experiment,
-        problem,
-        method: scaled(method, scale),
-        evaluation,
-        temperatures: temperatures.to_vec(),
-        trajectory: experiment == Experiment::Figure2,
+    let plan = match experiment {
+        Experiment::Table1 => table1_plan(),
+        Experiment::Figure2 => figure2_plan(),
+        Experiment::UniformPrior => uniform_prior_plan(),
+        Experiment::Horizon => horizon_plan(),
+        Experiment::Combination => combination_plan(),
+        Experiment::Sampling => sampling_plan(),
     };
-    let default_eval = EvaluationParams::default();
-    match experiment {
-        Experiment::Table1 => PROBLEM_NAMES
-            .iter()
-            .flat_map(|&p| {
-                Method::table1()
-                    .into_iter()
-                    .map(move |m| (p, m))
-                    .collect::<Vec<_>>()
+    plan.into_iter()
+        .map(|(problem, method, evaluation, temperatures)| Cell {
+            experiment,
+            problem,
+            method: scaled(method, scale),
+            evaluation,
+            temperatures: temperatures.to_vec(),
+            trajectory: experiment == Experiment::Figure2,
+        })
+        .collect()
+}
+
+/// One cell before scaling: problem, method, evaluation settings and the
+/// temperatures it is scored at.
+type Planned = (&'static str, Method, EvaluationParams, &'static [f64]);
+
+/// Hard evaluation only.
+const HARD: &[f64] = &[0.0];
+
+/// A cell with the default evaluation, scored hard.
+fn hard(problem: &'static str, method: Method) -> Planned {
+    (problem, method, EvaluationParams::default(), HARD)
+}
+
+fn table1_plan() -> Vec<Planned> {
+    PROBLEM_NAMES
+        .iter()
+        .flat_map(|&p| Method::table1().into_iter().map(move |m| hard(p, m)))
+        .collect()
+}
+
+fn figure2_plan() -> Vec<Planned> {
+    PROBLEM_NAMES
+        .iter()
+        .flat_map(|&p| [Method::Spec, Method::Rlsp(RlspParams::default())].map(|m| hard(p, m)))
+        .collect()
+}
+
+fn uniform_prior_plan() -> Vec<Planned> {
+    PROBLEM_NAMES
+        .iter()
+        .flat_map(|&p| {
+            [None, Some(Initial::Uniform)].map(|initial| {
+                hard(
+                    p,
+                    Method::Rlsp(RlspParams {
+                        initial,
+                        ..RlspParams::default()
+                    }),
+                )
             })
-            .map(|(p, m)| cell(p, m, default_eval, &hard))
-            .collect(),
-        Experiment::Figure2 => PROBLEM_NAMES
-            .iter()
-            .flat_map(|&p| {
-                [Method::Spec, Method::Rlsp(RlspParams::default())]
-                    .into_iter()
-                    .map(move |m| (p, m))
+        })
+        .collect()
+}
+
+fn horizon_plan() -> Vec<Planned> {
+    HORIZON_PROBLEMS
+        .iter()
+        .flat_map(|&p| {
+            HORIZON_VALUES.iter().map(move |&h| {
+                let method = Method::Rlsp(RlspParams {
+                    initial: Some(Initial::Uniform),
+                    horizon: Some(h),
+                    inference: slow_ascent(),
+                    ..RlspParams::default()
+                });
+                (
+                    p,
+                    method,
+                    EvaluationParams::default(),
+                    &SOFT_TEMPERATURES[..],
+                )
             })
-            .map(|(p, m)| cell(p, m, default_eval, &hard))
-            .collect(),
-        Experiment::UniformPrior => PROBLEM_NAMES
-            .iter()
-            .flat_map(|&p| {
-                [None, Some(Initial::Uniform)]
-                    .into_iter()
-                    .map(move |initial| {
-                        (
-                            p,
-                            Method::Rlsp(RlspParams {
-                                initial,
-                                ..RlspParams::default()
-                            }),
-                        )
-                    })
-            })
-            .map(|(p, m)| cell(p, m, default_eval, &hard))
-            .collect(),
-        Experiment::Horizon => HORIZON_PROBLEMS
-            .iter()
-            .flat_map(|&p| {
-                HORIZON_VALUES.iter().map(move |&h| {
-                    (
+        })
+        .collect()
+}
+
+fn combination_plan() -> Vec<Planned> {
+    let mut out = Vec::new();
+    for (p, h) in COMBINATION_PROBLEMS {
+        // The robot plans over Alice's H_A + 1 states, with a living
+        // reward of 1 per state (H_A + 1 in all).
+        let evaluation = EvaluationParams {
+            horizon_states: h + 1,
+            ..EvaluationParams::default()
+        };
+        for combination in [Combination::Additive { weight: 1.0 }, Combination::Bayesian] {
+            for std in COMBINATION_STDS {
+                let method = Method::Rlsp(RlspParams {
+                    horizon: Some(h),
+                    prior_std: std,
+                    combination,
+                    inference: slow_ascent(),
+                    ..RlspParams::default()
+                });
+                out.push((p, method, evaluation, &SOFT_TEMPERATURES[..]));
+            }
+        }
+    }
+    out
+}
+
+/// The chain's posterior mean, and gradient RLSP from the same seeds for
+/// comparison; Table 1's settings otherwise.
+fn sampling_plan() -> Vec<Planned> {
+    PROBLEM_NAMES
+        .iter()
+        .flat_map(|&p| {
+            SAMPLING_SEEDS.iter().flat_map(move |&seed| {
+                [
+                    Inference::Sampling(MetropolisHastingsParams {
+                        seed,
+                        ..MetropolisHastingsParams::default()
+                    }),
+                    Inference::GradientAscent(GradientAscentParams {
+                        init: Init::Random { seed },
+                        ..GradientAscentParams::default()
+                    }),
+                ]
+                .map(|inference| {
+                    hard(
                         p,
                         Method::Rlsp(RlspParams {
-                            initial: Some(Initial::Uniform),
-                            horizon: Some(h),
-                            inference: slow_ascent(),
+                            inference,
                             ..RlspParams::default()
                         }),
                     )
                 })
             })
-            .map(|(p, m)| cell(p, m, default_eval, &SOFT_TEMPERATURES))
-            .collect(),
-        Experiment::Combination => {
-            let mut out = Vec::new();
-            for (p, h) in COMBINATION_PROBLEMS {
-                // The robot plans over Alice's H_A + 1 states, with a living
-                // reward of 1 per state (H_A + 1 in all).
-                let evaluation = EvaluationParams {
-                    horizon_states: h + 1,
-                    ..EvaluationParams::default()
-                };
-                for combination in [Combination::Additive { weight: 1.0 }, Combination::Bayesian] {
-                    for std in COMBINATION_STDS {
-                        let method = Method::Rlsp(RlspParams {
-                            horizon: Some(h),
-                            prior_std: std,
-                            combination,
-                            inference: slow_ascent(),
-                            ..RlspParams::default()
-                        });
-                        out.push(cell(p, method, evaluation, &SOFT_TEMPERATURES));
-                    }
-                }
-            }
-            out
-        }
-        // The chain's posterior mean, and gradient RLSP from the same seeds
-        // for comparison; Table 1's settings otherwise.
-        Experiment::Sampling => PROBLEM_NAMES
-            .iter()
-            .flat_map(|&p| {
-                SAMPLING_SEEDS.iter().flat_map(move |&seed| {
-                    [
-                        Inference::Sampling(MetropolisHastingsParams {
-                            seed,
-                            ..MetropolisHastingsParams::default()
-                        }),
-                        Inference::GradientAscent(GradientAscentParams {
-                            init: Init::Random { seed },
-                            ..GradientAscentParams::default()
-                        }),
-                    ]
-                    .map(|inference| {
-                        (
-                            p,
-                            Method::Rlsp(RlspParams {
-                                inference,
-                                ..RlspParams::default()
-                            }),
-                        )
-                    })
-                })
-            })
-            .map(|(p, m)| cell(p, m, default_eval, &hard))
-            .collect(),
-    }
+        })
+        .collect()
 }
 
 #[cfg(test)]
