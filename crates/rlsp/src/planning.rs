@@ -237,27 +237,7 @@ pub fn value_iteration(
                         .sum();
                     *qa = r[s] + expected;
                 }
-                v[0] = if temperature == 0.0 {
-                    let mut best = 0;
-                    for a in 1..n_actions {
-                        if q[a] > q[best] {
-                            best = a;
-                        }
-                    }
-                    log_pi[best] = 0.0;
-                    q[best]
-                } else {
-                    let max = q.iter().copied().fold(f64::NEG_INFINITY, f64::max);
-                    let total: f64 = q.iter().map(|&x| ((x - max) / temperature).exp()).sum();
-                    let ln_total = total.ln();
-                    // ln pi = (Q - max) / tau - ln total, not (Q - V) / tau:
-                    // where tau ln total is below the rounding step of max,
-                    // V rounds to max and tied actions would each get 1.
-                    for (lp, &x) in log_pi.iter_mut().zip(q.iter()) {
-                        *lp = (x - max) / temperature - ln_total;
-                    }
-                    max + temperature * ln_total
-                };
+                v[0] = backup(q, temperature, log_pi);
             },
         );
         if let Some(&v) = next_values.iter().find(|v| !v.is_finite()) {
@@ -295,6 +275,34 @@ pub fn value_iteration(
         log_probs,
         values: true_values,
     })
+}
+
+/// One state's backup from its Q-values: writes ln pi(.|s) into `log_pi`
+/// (all -inf on entry) and returns V(s), the soft maximum at temperature
+/// `tau` or, at tau = 0, the maximum with the first best action chosen.
+#[inline]
+fn backup(q: &[f64], tau: f64, log_pi: &mut [f64]) -> f64 {
+    if tau == 0.0 {
+        let mut best = 0;
+        for a in 1..q.len() {
+            if q[a] > q[best] {
+                best = a;
+            }
+        }
+        log_pi[best] = 0.0;
+        q[best]
+    } else {
+        let max = q.iter().copied().fold(f64::NEG_INFINITY, f64::max);
+        let total: f64 = q.iter().map(|&x| ((x - max) / tau).exp()).sum();
+        let ln_total = total.ln();
+        // ln pi = (Q - max) / tau - ln total, not (Q - V) / tau: where
+        // tau ln total is below the rounding step of max, V rounds to max
+        // and tied actions would each get 1.
+        for (lp, &x) in log_pi.iter_mut().zip(q.iter()) {
+            *lp = (x - max) / tau - ln_total;
+        }
+        max + tau * ln_total
+    }
 }
 
 /// Expected total reward of `policy` from `start`: E[sum_{t=0..=H} r(s_t)].

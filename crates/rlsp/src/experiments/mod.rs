@@ -22,7 +22,10 @@ pub use definitions::{
 };
 
 use crate::error::Result;
-use crate::evaluation::{evaluate_temperatures, Combination, EvaluationParams, Inference, Method};
+use crate::evaluation::{
+    evaluate_temperatures, Combination, EvaluationParams, Inference, InferenceOutcome, Method,
+    RlspParams,
+};
 use crate::inference::{Init, Initial, Termination};
 use crate::planning::rollout;
 use crate::problems::Problem;
@@ -247,50 +250,13 @@ pub fn run_cell(cell: &Cell, problem: &Problem) -> Result<Vec<Record>> {
         score: 0.0,
         trajectory: Vec::new(),
     };
-    match &cell.method {
-        Method::Spec => {}
-        Method::Deviation { weight } | Method::Reachability { weight } => {
-            base.weight = Some(*weight);
-        }
-        Method::Rlsp(p) => {
-            base.start = match p.initial {
-                None | Some(Initial::Known(_)) => "known",
-                Some(Initial::Uniform) => "uniform",
-                Some(Initial::Distribution(_)) => "distribution",
-            };
-            base.prior_std = Some(p.prior_std);
-            let (name, weight) = match p.combination {
-                Combination::Additive { weight } => ("additive", Some(weight)),
-                Combination::Bayesian => ("bayesian", None),
-            };
-            base.combination = Some(name);
-            base.weight = weight;
-            match p.inference {
-                Inference::GradientAscent(a) => {
-                    base.learning_rate = Some(a.learning_rate);
-                    base.steps = Some(a.max_steps);
-                    base.seed = match a.init {
-                        Init::Random { seed } => Some(seed),
-                        Init::Zero => None,
-                    };
-                }
-                Inference::Sampling(m) => {
-                    base.method = "sampling";
-                    base.steps = Some(m.samples);
-                    base.seed = Some(m.seed);
-                }
-            }
-            if let Some(outcome) = &reward.inference {
-                base.theta_alice = outcome.theta.clone();
-                if let Some(run) = &outcome.ascent {
-                    base.steps_taken = Some(run.trace.len());
-                    base.converged = Some(run.termination == Termination::Converged);
-                    base.log_likelihood = Some(run.log_likelihood);
-                }
-                if let Some(samples) = &outcome.samples {
-                    base.acceptance_rate = Some(samples.acceptance_rate());
-                }
-            }
+    if let Method::Deviation { weight } | Method::Reachability { weight } = &cell.method {
+        base.weight = Some(*weight);
+    }
+    if let Method::Rlsp(p) = &cell.method {
+        record_rlsp_settings(&mut base, p);
+        if let Some(outcome) = &reward.inference {
+            record_inference(&mut base, outcome);
         }
     }
     let mut records = Vec::with_capacity(cell.temperatures.len());
@@ -310,6 +276,51 @@ pub fn run_cell(cell: &Cell, problem: &Problem) -> Result<Vec<Record>> {
         records.push(record);
     }
     Ok(records)
+}
+
+/// RLSP's settings into a record: start, prior, combination, inference.
+fn record_rlsp_settings(base: &mut Record, p: &RlspParams) {
+    base.start = match p.initial {
+        None | Some(Initial::Known(_)) => "known",
+        Some(Initial::Uniform) => "uniform",
+        Some(Initial::Distribution(_)) => "distribution",
+    };
+    base.prior_std = Some(p.prior_std);
+    let (name, weight) = match p.combination {
+        Combination::Additive { weight } => ("additive", Some(weight)),
+        Combination::Bayesian => ("bayesian", None),
+    };
+    base.combination = Some(name);
+    base.weight = weight;
+    match p.inference {
+        Inference::GradientAscent(a) => {
+            base.learning_rate = Some(a.learning_rate);
+            base.steps = Some(a.max_steps);
+            base.seed = match a.init {
+                Init::Random { seed } => Some(seed),
+                Init::Zero => None,
+            };
+        }
+        Inference::Sampling(m) => {
+            base.method = "sampling";
+            base.steps = Some(m.samples);
+            base.seed = Some(m.seed);
+        }
+    }
+}
+
+/// What RLSP's inference found into a record: theta_Alice and the ascent's
+/// or the chain's diagnostics.
+fn record_inference(base: &mut Record, outcome: &InferenceOutcome) {
+    base.theta_alice = outcome.theta.clone();
+    if let Some(run) = &outcome.ascent {
+        base.steps_taken = Some(run.trace.len());
+        base.converged = Some(run.termination == Termination::Converged);
+        base.log_likelihood = Some(run.log_likelihood);
+    }
+    if let Some(samples) = &outcome.samples {
+        base.acceptance_rate = Some(samples.acceptance_rate());
+    }
 }
 
 #[cfg(test)]
