@@ -19,6 +19,7 @@ use super::workspace::{reuse, Setup, Workspace};
 use crate::bitset;
 use crate::inference::layers::Layers;
 use crate::inference::scales::{BetaCode, Scaled, Scales, Table};
+use crate::inference::step::StepInput;
 use crate::parallel::{for_each_set_row, for_each_set_state};
 
 /// Pass 2 in progress: q_t and nu_t, their next-step buffers, the step's
@@ -195,31 +196,14 @@ impl<'a, 'b> Forward<'a, 'b> {
         let step = setup.step();
         step.expectations(t, next_values, scales, linear, hot, cold);
         flows_rows.prepare(flows, 2 * na, layers, t);
-        let table = Table { hot, cold };
-        for_each_set_state(
-            flows,
-            2 * na,
-            total,
-            1,
-            layers.active_bits(t),
-            3 * na,
-            |s, out, sum, scratch| {
-                let (q, v) = (post_t[s], nu_t[s]);
-                sum[0] += v;
-                if q == 0.0 && v == 0.0 {
-                    out.fill(0.0);
-                    return;
-                }
-                step.policy(t, s, scales, table, scratch);
-                let (pi, rho) = scratch.split_at(na);
-                for (pair, (&pi, &rho)) in out.chunks_exact_mut(2).zip(pi.iter().zip(rho)) {
-                    // pi_t(a|s) nu_t(s) + c_t(s,a), c_t = q_t(s) (rho_t - pi_t)
-                    pair[0] = pi * v + q * (rho - pi);
-                    pair[1] = q * rho;
-                }
-            },
-        );
-        let flows = &*flows;
+        let recompute = Recompute {
+            step,
+            t,
+            scales,
+            table: Table { hot, cold },
+        };
+        recompute.pair_flows(post_t, nu_t, flows, total);
+        let (flows, table) = (&*flows, recompute.table);
         let gather = |i: usize| {
             let (mut w, mut z) = (0.0, 0.0);
             for &sa in outcomes.pairs_into(i) {
@@ -239,31 +223,8 @@ impl<'a, 'b> Forward<'a, 'b> {
             (w, z, ratio)
         };
         send_to_outcomes(setup, t, (next_post, next_nu), (sums, sums_rows), gather);
-        if let Some(nature) = &outcomes.nature {
-            // Through nature's rows to the next states.
-            let (sums, linear) = (&*sums, &*linear);
-            next_states(next_post, next_nu, layers.active_bits(t + 1), |s2| {
-                let (index, probs, log_probs) = nature.backward.full_row(s2);
-                let b = linear[s2];
-                let (mut q, mut v) = (0.0, 0.0);
-                for k in 0..index.len() {
-                    let i = index[k] as usize;
-                    let (w, z, ratio) = (sums[3 * i], sums[3 * i + 1], sums[3 * i + 2]);
-                    v += probs[k] * w;
-                    if z == 0.0 {
-                        continue;
-                    }
-                    // q_t rho_t P(s'|s,a) beta_{t+1}(s') / [P beta_{t+1}](s,a)
-                    q += if !ratio.is_nan() && Scaled::read(b).is_linear() {
-                        probs[k] * b * ratio
-                    } else {
-                        z * (log_probs[k] + BetaCode::read(next_values[2 * s2 + 1]).ln(scales.next)
-                            - table.log_expected_beta(i, scales))
-                        .exp()
-                    };
-                }
-                (v, q)
-            });
+        if outcomes.nature.is_some() {
+            recompute.through_nature(sums, linear, next_values, (next_post, next_nu));
         }
     }
 
@@ -377,5 +338,86 @@ impl Cleared {
             }
         }
         self.last = Some(t);
+    }
+}
+
+/// A recomputed step of pass 2: stage 1 done into `table`, the per-pair
+/// policy formed again per state.
+struct Recompute<'a> {
+    step: StepInput<'a>,
+    t: usize,
+    scales: Scales,
+    table: Table<'a>,
+}
+
+impl Recompute<'_> {
+    /// Per pair of A_t's states, into `flows` (`[n, 2 |A|]`):
+    /// pi_t(a|s) nu_t(s) + c_t(s,a) with c_t = q_t(s) (rho_t - pi_t), and
+    /// q_t(s) rho_t(a|s); adds nu_t into `total`.
+    fn pair_flows(&self, post: &[f64], nu: &[f64], flows: &mut [f64], total: &mut [f64]) {
+        let (t, scales, table) = (self.t, self.scales, self.table);
+        let na = self.step.mdp.n_actions();
+        let bits = self.step.layers.active_bits(t);
+        for_each_set_state(
+            flows,
+            2 * na,
+            total,
+            1,
+            bits,
+            3 * na,
+            |s, out, sum, scratch| {
+                let (q, v) = (post[s], nu[s]);
+                sum[0] += v;
+                if q == 0.0 && v == 0.0 {
+                    out.fill(0.0);
+                    return;
+                }
+                self.step.policy(t, s, scales, table, scratch);
+                let (pi, rho) = scratch.split_at(na);
+                for (pair, (&pi, &rho)) in out.chunks_exact_mut(2).zip(pi.iter().zip(rho)) {
+                    pair[0] = pi * v + q * (rho - pi);
+                    pair[1] = q * rho;
+                }
+            },
+        );
+    }
+
+    /// Stochastic dynamics: the outcome `sums` (w, z, z / [N b]) through
+    /// nature's rows into q_{t+1} and nu_{t+1}, in linear scale where b
+    /// and the ratio are, else from ln beta.
+    fn through_nature(
+        &self,
+        sums: &[f64],
+        linear: &[f64],
+        next_values: &[f64],
+        (next_post, next_nu): (&mut [f64], &mut [f64]),
+    ) {
+        let Some(nature) = &self.step.outcomes.nature else {
+            return;
+        };
+        let (scales, table) = (self.scales, self.table);
+        let bits = self.step.layers.active_bits(self.t + 1);
+        next_states(next_post, next_nu, bits, |s2| {
+            let (index, probs, log_probs) = nature.backward.full_row(s2);
+            let b = linear[s2];
+            let (mut q, mut v) = (0.0, 0.0);
+            for k in 0..index.len() {
+                let i = index[k] as usize;
+                let (w, z, ratio) = (sums[3 * i], sums[3 * i + 1], sums[3 * i + 2]);
+                v += probs[k] * w;
+                if z == 0.0 {
+                    continue;
+                }
+                // q_t rho_t P(s'|s,a) beta_{t+1}(s') / [P beta_{t+1}](s,a)
+                q += if !ratio.is_nan() && Scaled::read(b).is_linear() {
+                    probs[k] * b * ratio
+                } else {
+                    z * (log_probs[k] + BetaCode::read(next_values[2 * s2 + 1]).ln(scales.next)
+                        - table.log_expected_beta(i, scales))
+                    .exp()
+                };
+            }
+            (v, q)
+        });
     }
 }
