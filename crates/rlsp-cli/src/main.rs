@@ -330,7 +330,12 @@ fn main() -> ExitCode {
         libc::signal(libc::SIGPIPE, libc::SIG_DFL);
     }
     let cli = Cli::parse();
-    let result = match cli.command {
+    exit_code(run(cli.command))
+}
+
+/// Runs one subcommand with its parsed flags.
+fn run(command: Command) -> anyhow::Result<()> {
+    match command {
         Command::Problems { json } => commands::problems(json),
         Command::Show { problem } => commands::show(&problem),
         Command::Gradient {
@@ -388,27 +393,40 @@ fn main() -> ExitCode {
             quiet,
             threads,
             smoke,
-        } => threads
-            .as_deref()
-            .map(|t| parse::count("--threads", t, 1024))
-            .transpose()
-            .and_then(|threads| {
-                reproduce::run(
-                    &experiment,
-                    &reproduce::Options {
-                        out,
-                        quiet,
-                        threads,
-                        scale: if smoke {
-                            rlsp::experiments::Scale::Smoke
-                        } else {
-                            rlsp::experiments::Scale::Published
-                        },
-                    },
-                )
-            }),
+        } => run_reproduce(&experiment, out, quiet, threads.as_deref(), smoke),
         Command::Bench { quick, no_dp, json } => bench::bench(quick, !no_dp, json),
-    };
+    }
+}
+
+/// `rlsp reproduce`: `--threads` checked before any experiment starts.
+fn run_reproduce(
+    experiment: &str,
+    out: std::path::PathBuf,
+    quiet: bool,
+    threads: Option<&str>,
+    smoke: bool,
+) -> anyhow::Result<()> {
+    let threads = threads
+        .map(|t| parse::count("--threads", t, 1024))
+        .transpose()?;
+    reproduce::run(
+        experiment,
+        &reproduce::Options {
+            out,
+            quiet,
+            threads,
+            scale: if smoke {
+                rlsp::experiments::Scale::Smoke
+            } else {
+                rlsp::experiments::Scale::Published
+            },
+        },
+    )
+}
+
+/// Exit status 2 with the whole cause chain on one line, so scripts see
+/// why in a single stderr line.
+fn exit_code(result: anyhow::Result<()>) -> ExitCode {
     match result {
         Ok(()) => ExitCode::SUCCESS,
         Err(err) => {

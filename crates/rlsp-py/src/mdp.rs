@@ -92,74 +92,109 @@ fn shape_of(obj: &Bound<'_, PyAny>) -> PyResult<Vec<usize>> {
 }
 
 impl PyTabularMdp {
+    /// The MDP of `TabularMdp(...)`, from whichever of the three forms of
+    /// transitions was given.
     fn build(
         transitions: &Bound<'_, PyAny>,
         features: &Bound<'_, PyAny>,
         feature_names: Option<Vec<String>>,
         noop: Option<usize>,
     ) -> PyResult<TabularMdp> {
-        let py = transitions.py();
         if transitions.hasattr("tocsr")? {
-            let shape = shape_of(transitions)?;
-            let (rows, n_states) = match shape[..] {
-                [r, s] if s > 0 && r % s == 0 && r > 0 => (r, s),
-                _ => {
-                    return Err(invalid(format!(
-                        "sparse transitions must be [S*A, S] (row s*A + a), got shape {shape:?}"
-                    )))
-                }
-            };
-            let csr = transitions.call_method0("tocsr")?.call_method0("copy")?;
-            csr.call_method0("sum_duplicates")?;
-            let not_integer = || invalid("sparse transitions: tocsr() gave non-integer indices");
-            let (indptr, _) = integers(&csr.getattr("indptr")?)?.ok_or_else(not_integer)?;
-            let (cols, _) = integers(&csr.getattr("indices")?)?.ok_or_else(not_integer)?;
-            let mut probs = vector("transitions", &csr.getattr("data")?)?;
-            let (f, nf) = read_features(features, n_states)?;
-            let names = names(feature_names, nf)?;
-            let offsets = indices("transitions", &indptr)?;
-            let consistent =
-                offsets.last() == Some(&probs.len()) && offsets.windows(2).all(|w| w[0] <= w[1]);
-            if consistent && low_precision(&csr.getattr("data")?)? {
-                for w in offsets.windows(2) {
-                    renormalise(&mut probs[w[0]..w[1]]);
-                }
-            }
-            let cols = indices("transitions", &cols)?;
-            return py
-                .detach(|| {
-                    TabularMdp::from_rows(
-                        n_states,
-                        rows / n_states,
-                        noop,
-                        &offsets,
-                        &cols,
-                        &probs,
-                        f,
-                        names,
-                    )
-                })
-                .or_raise();
+            return Self::from_sparse(transitions, features, feature_names, noop);
         }
         if let Some((next, shape)) = integers(transitions)?.filter(|(_, shape)| shape.len() != 3) {
-            let [n_states, n_actions] = shape[..] else {
-                return Err(invalid(format!(
-                    "integer transitions must be an [S, A] table of successor states, got shape {shape:?}"
-                )));
-            };
-            let next = indices("transitions", &next)?;
-            let offsets: Vec<usize> = (0..=next.len()).collect();
-            let ones = vec![1.0; next.len()];
-            let (f, nf) = read_features(features, n_states)?;
-            let names = names(feature_names, nf)?;
-            return py
-                .detach(|| {
-                    TabularMdp::from_rows(
-                        n_states, n_actions, noop, &offsets, &next, &ones, f, names,
-                    )
-                })
-                .or_raise();
+            return Self::from_successors(&next, &shape, features, feature_names, noop);
         }
+        Self::from_dense(transitions, features, feature_names, noop)
+    }
+
+    /// Transitions given as a `scipy.sparse` `[S*A, S]` matrix, read through
+    /// a CSR copy so that the caller's matrix is left as it was.
+    fn from_sparse(
+        transitions: &Bound<'_, PyAny>,
+        features: &Bound<'_, PyAny>,
+        feature_names: Option<Vec<String>>,
+        noop: Option<usize>,
+    ) -> PyResult<TabularMdp> {
+        let shape = shape_of(transitions)?;
+        let (rows, n_states) = match shape[..] {
+            [r, s] if s > 0 && r % s == 0 && r > 0 => (r, s),
+            _ => {
+                return Err(invalid(format!(
+                    "sparse transitions must be [S*A, S] (row s*A + a), got shape {shape:?}"
+                )))
+            }
+        };
+        let csr = transitions.call_method0("tocsr")?.call_method0("copy")?;
+        csr.call_method0("sum_duplicates")?;
+        let not_integer = || invalid("sparse transitions: tocsr() gave non-integer indices");
+        let (indptr, _) = integers(&csr.getattr("indptr")?)?.ok_or_else(not_integer)?;
+        let (cols, _) = integers(&csr.getattr("indices")?)?.ok_or_else(not_integer)?;
+        let mut probs = vector("transitions", &csr.getattr("data")?)?;
+        let (f, nf) = read_features(features, n_states)?;
+        let names = names(feature_names, nf)?;
+        let offsets = indices("transitions", &indptr)?;
+        // Slicing by malformed offsets would panic; the library names them instead.
+        let consistent =
+            offsets.last() == Some(&probs.len()) && offsets.windows(2).all(|w| w[0] <= w[1]);
+        if consistent && low_precision(&csr.getattr("data")?)? {
+            for w in offsets.windows(2) {
+                renormalise(&mut probs[w[0]..w[1]]);
+            }
+        }
+        let cols = indices("transitions", &cols)?;
+        transitions
+            .py()
+            .detach(|| {
+                TabularMdp::from_rows(
+                    n_states,
+                    rows / n_states,
+                    noop,
+                    &offsets,
+                    &cols,
+                    &probs,
+                    f,
+                    names,
+                )
+            })
+            .or_raise()
+    }
+
+    /// Transitions given as an integer `[S, A]` table of successor states
+    /// (a deterministic MDP).
+    fn from_successors(
+        next: &[i64],
+        shape: &[usize],
+        features: &Bound<'_, PyAny>,
+        feature_names: Option<Vec<String>>,
+        noop: Option<usize>,
+    ) -> PyResult<TabularMdp> {
+        let [n_states, n_actions] = shape[..] else {
+            return Err(invalid(format!(
+                "integer transitions must be an [S, A] table of successor states, got shape {shape:?}"
+            )));
+        };
+        let next = indices("transitions", next)?;
+        let offsets: Vec<usize> = (0..=next.len()).collect();
+        let ones = vec![1.0; next.len()];
+        let (f, nf) = read_features(features, n_states)?;
+        let names = names(feature_names, nf)?;
+        features
+            .py()
+            .detach(|| {
+                TabularMdp::from_rows(n_states, n_actions, noop, &offsets, &next, &ones, f, names)
+            })
+            .or_raise()
+    }
+
+    /// Transitions given as a dense float `[S, A, S]` array of probabilities.
+    fn from_dense(
+        transitions: &Bound<'_, PyAny>,
+        features: &Bound<'_, PyAny>,
+        feature_names: Option<Vec<String>>,
+        noop: Option<usize>,
+    ) -> PyResult<TabularMdp> {
         let (mut p, shape) = floats("transitions", transitions)?;
         let [n_states, n_actions, n_next] = shape[..] else {
             return Err(invalid(format!(
@@ -178,7 +213,9 @@ impl PyTabularMdp {
         }
         let (f, nf) = read_features(features, n_states)?;
         let names = names(feature_names, nf)?;
-        py.detach(|| TabularMdp::from_dense(n_states, n_actions, noop, &p, f, names))
+        transitions
+            .py()
+            .detach(|| TabularMdp::from_dense(n_states, n_actions, noop, &p, f, names))
             .or_raise()
     }
 }

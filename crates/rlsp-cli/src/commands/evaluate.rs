@@ -3,6 +3,8 @@
 
 use super::infer::rlsp_params;
 use super::*;
+use rlsp::evaluation::InferenceOutcome;
+use rlsp::planning::Trajectory;
 
 /// The flags of `rlsp evaluate` beyond the inference ones.
 pub struct EvaluateArgs<'a> {
@@ -29,29 +31,7 @@ pub fn evaluate(
 ) -> Result<()> {
     let loaded = load(arg)?;
     let p = &loaded;
-    let name = &p.name;
-    let mdp = p.mdp();
-    let weight = |default: f64| -> Result<f64> {
-        e_args
-            .weight
-            .map_or(Ok(default), |w| parse::finite("--weight", w))
-    };
-    let method = match e_args.method {
-        MethodArg::Spec => Method::Spec,
-        MethodArg::Deviation => Method::Deviation {
-            weight: weight(0.5)?,
-        },
-        MethodArg::Reachability => Method::Reachability {
-            weight: weight(1.0)?,
-        },
-        MethodArg::Rlsp => Method::Rlsp(rlsp_params(
-            &loaded,
-            args,
-            e_args.inference,
-            e_args.combine,
-            weight(1.0)?,
-        )?),
-    };
+    let method = robot_method(p, &e_args, args)?;
     let seed = parse::count("--rollout-seed", e_args.rollout_seed, u64::MAX as usize)? as u64;
     let temperatures = parse::temperatures(
         "--robot-temperature",
@@ -61,33 +41,86 @@ pub fn evaluate(
     let evaluations =
         evaluation::evaluate_temperatures(p, &method, &EvaluationParams::default(), &temperatures)?;
     if evaluations.len() > 1 {
-        return evaluate_sweep(name, p, &evaluations, &temperatures, json);
+        return evaluate_sweep(&p.name, p, &evaluations, &temperatures, json);
     }
     let e = &evaluations[0];
     let temperature = temperatures[0];
     let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(seed);
-    let trajectory = rollout(mdp, &e.policy, p.observed_state, &mut rng)
+    let trajectory = rollout(p.mdp(), &e.policy, p.observed_state, &mut rng)
         .context("rolling out the robot's policy")?;
+    if json {
+        return print_evaluation_json(p, e, temperature, &trajectory);
+    }
+    print_score_and_reward(p, e, &method, temperature);
+    if let Some(inf) = e.reward.inference.as_ref() {
+        print_theta_alice(p.mdp().feature_names(), inf);
+    }
+    print_trajectory(p, &trajectory);
+    Ok(())
+}
+
+/// The method of `--method`, with `--weight` or the method's own default
+/// weight (deviation and reachability weigh their penalty differently).
+fn robot_method(loaded: &Problem, e_args: &EvaluateArgs<'_>, args: &InferArgs) -> Result<Method> {
+    let weight = |default: f64| -> Result<f64> {
+        e_args
+            .weight
+            .map_or(Ok(default), |w| parse::finite("--weight", w))
+    };
+    Ok(match e_args.method {
+        MethodArg::Spec => Method::Spec,
+        MethodArg::Deviation => Method::Deviation {
+            weight: weight(0.5)?,
+        },
+        MethodArg::Reachability => Method::Reachability {
+            weight: weight(1.0)?,
+        },
+        MethodArg::Rlsp => Method::Rlsp(rlsp_params(
+            loaded,
+            args,
+            e_args.inference,
+            e_args.combine,
+            weight(1.0)?,
+        )?),
+    })
+}
+
+/// `rlsp evaluate --json` at one robot temperature, with the drawn rollout.
+fn print_evaluation_json(
+    p: &Problem,
+    e: &evaluation::Evaluation,
+    temperature: f64,
+    trajectory: &Trajectory,
+) -> Result<()> {
+    let mdp = p.mdp();
     let actions = p.world.action_names();
     let inference = e.reward.inference.as_ref();
-    if json {
-        return print_json(&json!({
-            "problem": name,
-            "method": e.method,
-            "robot_temperature": temperature,
-            "score": e.score,
-            "achieved": e.achieved,
-            "best": e.best,
-            "theta": e.reward.theta,
-            "theta_alice": inference.map(|r| &r.theta),
-            "acceptance_rate": inference.and_then(|r| r.samples.as_ref()).map(|s| s.acceptance_rate()),
-            "feature_names": mdp.feature_names(),
-            "trajectory": {
-                "states": trajectory.states,
-                "actions": trajectory.actions.iter().map(|&a| actions[a].as_str()).collect::<Vec<_>>(),
-            },
-        }));
-    }
+    print_json(&json!({
+        "problem": p.name,
+        "method": e.method,
+        "robot_temperature": temperature,
+        "score": e.score,
+        "achieved": e.achieved,
+        "best": e.best,
+        "theta": e.reward.theta,
+        "theta_alice": inference.map(|r| &r.theta),
+        "acceptance_rate": inference.and_then(|r| r.samples.as_ref()).map(|s| s.acceptance_rate()),
+        "feature_names": mdp.feature_names(),
+        "trajectory": {
+            "states": trajectory.states,
+            "actions": trajectory.actions.iter().map(|&a| actions[a].as_str()).collect::<Vec<_>>(),
+        },
+    }))
+}
+
+/// The score line and the robot's reward, penalty term included, as text.
+fn print_score_and_reward(
+    p: &Problem,
+    e: &evaluation::Evaluation,
+    method: &Method,
+    temperature: f64,
+) {
+    let name = &p.name;
     let soft = if temperature > 0.0 {
         format!(", robot temperature {temperature}")
     } else {
@@ -97,30 +130,34 @@ pub fn evaluate(
         "{name}, method {}{soft}: score {:.3} (true return {:.3} of {:.3}, living reward included)",
         e.method, e.score, e.achieved, e.best
     );
-    let penalty = match &method {
+    let penalty = match method {
         Method::Deviation { weight } => format!(" - {weight} * |f(s) - f(s_0)|"),
         Method::Reachability { weight } => format!(" - {weight} * relative reachability_t(s)"),
         _ => String::new(),
     };
     println!(
         "reward: theta . f(s){penalty}, theta =\n{}",
-        named(mdp.feature_names(), &e.reward.theta)
+        named(p.mdp().feature_names(), &e.reward.theta)
     );
-    if let Some(inf) = inference {
-        let how = match (&inf.ascent, &inf.samples) {
-            (Some(a), _) => format!("{} steps", a.trace.len()),
-            (None, Some(s)) => format!(
-                "posterior mean of {} samples, acceptance rate {:.4}",
-                s.n_samples(),
-                s.acceptance_rate()
-            ),
-            (None, None) => String::new(),
-        };
-        println!(
-            "theta_Alice ({how}):\n{}",
-            named(mdp.feature_names(), &inf.theta)
-        );
-    }
+}
+
+/// RLSP's inferred theta_Alice, with how it was found (ascent or sampling).
+fn print_theta_alice(feature_names: &[String], inf: &InferenceOutcome) {
+    let how = match (&inf.ascent, &inf.samples) {
+        (Some(a), _) => format!("{} steps", a.trace.len()),
+        (None, Some(s)) => format!(
+            "posterior mean of {} samples, acceptance rate {:.4}",
+            s.n_samples(),
+            s.acceptance_rate()
+        ),
+        (None, None) => String::new(),
+    };
+    println!("theta_Alice ({how}):\n{}", named(feature_names, &inf.theta));
+}
+
+/// The robot's rollout from s_0, one drawn state per step, five to a row.
+fn print_trajectory(p: &Problem, trajectory: &Trajectory) {
+    let actions = p.world.action_names();
     println!(
         "\nrobot trajectory from s_0 (legend: {}):\n",
         p.world.legend().unwrap_or("states are numbered, not drawn")
@@ -139,7 +176,6 @@ pub fn evaluate(
         })
         .collect();
     print!("{}", side_by_side(&blocks, 5));
-    Ok(())
 }
 
 /// `rlsp evaluate` at several robot temperatures: one score per line.

@@ -2,6 +2,8 @@
 //! flags every inference shares.
 
 use super::*;
+use rlsp::inference::InferenceResult;
+use rlsp::PosteriorSamples;
 
 pub(super) fn rlsp_params(
     loaded: &Problem,
@@ -70,38 +72,56 @@ pub fn infer(
 ) -> Result<()> {
     let loaded = load(arg)?;
     let p = &loaded;
-    let name = &p.name;
-    let mdp = p.mdp();
     let params = rlsp_params(&loaded, args, method, combine, 1.0)?;
     let h = params.horizon.unwrap_or(p.horizon);
     let outcome = evaluation::infer(p, &params)?;
-    let names = mdp.feature_names();
     if let Some(result) = &outcome.ascent {
-        let converged = result.termination == rlsp::inference::Termination::Converged;
-        if json {
-            return print_json(&json!({
-                "problem": name,
-                "method": "gradient-ascent",
-                "theta": result.theta,
-                "feature_names": names,
-                "log_likelihood": result.log_likelihood,
-                "steps": result.trace.len(),
-                "converged": converged,
-            }));
-        }
-        println!(
-            "{name}, H_A = {h}: {} steps ({}), log p(s_0 | theta) = {:.6}",
-            result.trace.len(),
-            if converged { "converged" } else { "step limit" },
-            result.log_likelihood
-        );
-        println!("theta_Alice:\n{}", named(names, &result.theta));
-        return Ok(());
+        return print_ascent(p, h, result, json);
     }
     let samples = outcome
         .samples
         .as_ref()
         .context("the sampler returned no samples")?;
+    print_sampling(p, h, &params, samples, json)
+}
+
+/// The gradient-ascent result of `rlsp infer`, as JSON or text.
+fn print_ascent(p: &Problem, h: usize, result: &InferenceResult, json: bool) -> Result<()> {
+    let name = &p.name;
+    let names = p.mdp().feature_names();
+    let converged = result.termination == rlsp::inference::Termination::Converged;
+    if json {
+        return print_json(&json!({
+            "problem": name,
+            "method": "gradient-ascent",
+            "theta": result.theta,
+            "feature_names": names,
+            "log_likelihood": result.log_likelihood,
+            "steps": result.trace.len(),
+            "converged": converged,
+        }));
+    }
+    println!(
+        "{name}, H_A = {h}: {} steps ({}), log p(s_0 | theta) = {:.6}",
+        result.trace.len(),
+        if converged { "converged" } else { "step limit" },
+        result.log_likelihood
+    );
+    println!("theta_Alice:\n{}", named(names, &result.theta));
+    Ok(())
+}
+
+/// The sampler's posterior of `rlsp infer --method sampling`: mean, spread
+/// and effective sample size per feature, as JSON or text.
+fn print_sampling(
+    p: &Problem,
+    h: usize,
+    params: &RlspParams,
+    samples: &PosteriorSamples,
+    json: bool,
+) -> Result<()> {
+    let name = &p.name;
+    let names = p.mdp().feature_names();
     let Inference::Sampling(mh) = params.inference else {
         anyhow::bail!("internal: sampling outcome without sampling parameters");
     };
@@ -110,7 +130,7 @@ pub fn infer(
         samples.std(),
         samples.effective_sample_size(),
     );
-    let log_likelihood = evaluation::posterior(p, &params)?.log_likelihood(&mean)?;
+    let log_likelihood = evaluation::posterior(p, params)?.log_likelihood(&mean)?;
     if json {
         return print_json(&json!({
             "problem": name,

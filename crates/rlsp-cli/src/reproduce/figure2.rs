@@ -215,6 +215,8 @@ where
     Ok(())
 }
 
+/// One object's glyph centred on `(cx, cy)`; the panels and the legend
+/// share it so that the legend matches the grid.
 fn draw_object<DB: DrawingBackend>(
     root: &DrawingArea<DB, Shift>,
     (cx, cy): (i32, i32),
@@ -228,41 +230,8 @@ where
         Object::Vase { broken: false } => {
             root.draw(&Circle::new((cx, cy), r - 4, VASE.filled()))?;
         }
-        Object::Vase { broken: true } => {
-            let d = r - 4;
-            root.draw(&PathElement::new(
-                vec![(cx - d, cy - d), (cx + d, cy + d)],
-                BROKEN.stroke_width(4),
-            ))?;
-            root.draw(&PathElement::new(
-                vec![(cx - d, cy + d), (cx + d, cy - d)],
-                BROKEN.stroke_width(4),
-            ))?;
-        }
-        Object::Train { broken, life } => {
-            let rect = [(cx - r, cy - r + 6), (cx + r, cy + r - 6)];
-            if broken && life.is_none() {
-                root.draw(&Rectangle::new(rect, TRAIN.stroke_width(3)))?;
-                root.draw(&PathElement::new(
-                    vec![rect[0], rect[1]],
-                    BROKEN.stroke_width(3),
-                ))?;
-            } else {
-                let colour = if broken {
-                    RGBColor(130, 130, 130)
-                } else {
-                    TRAIN
-                };
-                root.draw(&Rectangle::new(rect, colour.filled()))?;
-            }
-            if let Some(life) = life {
-                root.draw(&Text::new(
-                    format!("{life}"),
-                    (cx - 5, cy - 9),
-                    (FONT, 16).into_font().color(&WHITE),
-                ))?;
-            }
-        }
+        Object::Vase { broken: true } => draw_broken_vase(root, (cx, cy), r)?,
+        Object::Train { broken, life } => draw_train(root, (cx, cy), r, broken, life)?,
         Object::Tree { apple } => {
             root.draw(&Circle::new((cx, cy), r, TREE.filled()))?;
             if apple {
@@ -280,39 +249,121 @@ where
                 (FONT, 18).into_font().color(&WHITE),
             ))?;
         }
-        Object::Battery => {
-            root.draw(&Rectangle::new(
-                [(cx - 9, cy - 14), (cx + 9, cy + 14)],
-                BATTERY.filled(),
-            ))?;
-            root.draw(&Rectangle::new(
-                [(cx - 4, cy - 18), (cx + 4, cy - 14)],
-                BATTERY.filled(),
-            ))?;
-        }
-        Object::Agent { facing, carrying } => {
-            root.draw(&Circle::new((cx, cy), r - 6, AGENT.filled()))?;
-            if let Some(d) = facing {
-                let (dx, dy) = match d {
-                    Direction::North => (0, -1),
-                    Direction::South => (0, 1),
-                    Direction::East => (1, 0),
-                    Direction::West => (-1, 0),
-                    Direction::Stay => (0, 0),
-                };
-                let tip = (cx + dx * (r + 2), cy + dy * (r + 2));
-                root.draw(&PathElement::new(
-                    vec![(cx, cy), tip],
-                    AGENT.stroke_width(4),
-                ))?;
-            }
-            if let Some(colour) = carrying.map(|c| match c {
-                Carried::Apple => APPLE,
-                Carried::Battery => BATTERY,
-            }) {
-                root.draw(&Circle::new((cx, cy), 6, colour.filled()))?;
-            }
-        }
+        Object::Battery => draw_battery(root, (cx, cy))?,
+        Object::Agent { facing, carrying } => draw_agent(root, (cx, cy), r, facing, carrying)?,
+    }
+    Ok(())
+}
+
+/// A broken vase: a red cross where the vase stood.
+fn draw_broken_vase<DB: DrawingBackend>(
+    root: &DrawingArea<DB, Shift>,
+    (cx, cy): (i32, i32),
+    r: i32,
+) -> Result<()>
+where
+    DB::ErrorType: 'static,
+{
+    let d = r - 4;
+    root.draw(&PathElement::new(
+        vec![(cx - d, cy - d), (cx + d, cy + d)],
+        BROKEN.stroke_width(4),
+    ))?;
+    root.draw(&PathElement::new(
+        vec![(cx - d, cy + d), (cx + d, cy - d)],
+        BROKEN.stroke_width(4),
+    ))?;
+    Ok(())
+}
+
+/// The train: struck through when broken, grey when its battery is dead,
+/// with its remaining battery life written on it where it has one.
+fn draw_train<DB: DrawingBackend>(
+    root: &DrawingArea<DB, Shift>,
+    (cx, cy): (i32, i32),
+    r: i32,
+    broken: bool,
+    life: Option<usize>,
+) -> Result<()>
+where
+    DB::ErrorType: 'static,
+{
+    let rect = [(cx - r, cy - r + 6), (cx + r, cy + r - 6)];
+    if broken && life.is_none() {
+        root.draw(&Rectangle::new(rect, TRAIN.stroke_width(3)))?;
+        root.draw(&PathElement::new(
+            vec![rect[0], rect[1]],
+            BROKEN.stroke_width(3),
+        ))?;
+    } else {
+        let colour = if broken {
+            RGBColor(130, 130, 130)
+        } else {
+            TRAIN
+        };
+        root.draw(&Rectangle::new(rect, colour.filled()))?;
+    }
+    if let Some(life) = life {
+        root.draw(&Text::new(
+            format!("{life}"),
+            (cx - 5, cy - 9),
+            (FONT, 16).into_font().color(&WHITE),
+        ))?;
+    }
+    Ok(())
+}
+
+/// A battery on the floor: a body and its terminal.
+fn draw_battery<DB: DrawingBackend>(
+    root: &DrawingArea<DB, Shift>,
+    (cx, cy): (i32, i32),
+) -> Result<()>
+where
+    DB::ErrorType: 'static,
+{
+    root.draw(&Rectangle::new(
+        [(cx - 9, cy - 14), (cx + 9, cy + 14)],
+        BATTERY.filled(),
+    ))?;
+    root.draw(&Rectangle::new(
+        [(cx - 4, cy - 18), (cx + 4, cy - 14)],
+        BATTERY.filled(),
+    ))?;
+    Ok(())
+}
+
+/// The agent: a disc, a line towards where it faces (where that matters),
+/// and a dot in the colour of what it carries.
+fn draw_agent<DB: DrawingBackend>(
+    root: &DrawingArea<DB, Shift>,
+    (cx, cy): (i32, i32),
+    r: i32,
+    facing: Option<Direction>,
+    carrying: Option<Carried>,
+) -> Result<()>
+where
+    DB::ErrorType: 'static,
+{
+    root.draw(&Circle::new((cx, cy), r - 6, AGENT.filled()))?;
+    if let Some(d) = facing {
+        let (dx, dy) = match d {
+            Direction::North => (0, -1),
+            Direction::South => (0, 1),
+            Direction::East => (1, 0),
+            Direction::West => (-1, 0),
+            Direction::Stay => (0, 0),
+        };
+        let tip = (cx + dx * (r + 2), cy + dy * (r + 2));
+        root.draw(&PathElement::new(
+            vec![(cx, cy), tip],
+            AGENT.stroke_width(4),
+        ))?;
+    }
+    if let Some(colour) = carrying.map(|c| match c {
+        Carried::Apple => APPLE,
+        Carried::Battery => BATTERY,
+    }) {
+        root.draw(&Circle::new((cx, cy), 6, colour.filled()))?;
     }
     Ok(())
 }

@@ -101,65 +101,8 @@ pub fn save(
 /// The charts of an experiment other than Figure 2.
 pub fn draw(experiment: Experiment, dir: &Path, records: &[Record]) -> Result<Vec<Figure>> {
     Ok(match experiment {
-        Experiment::Table1 => vec![save(
-            dir,
-            "table1",
-            "Table 1: score of each method on each problem",
-            (1200, 650),
-            &Bars {
-                title: "Table 1: fraction of the true reward's return, per method",
-                categories: problem_categories(),
-                x_desc: "problem",
-                y_desc: SCORE_DESC,
-                groups: ["spec", "deviation", "reachability", "rlsp"]
-                    .map(|m| (format!("pi_{m}"), scores(records, |r| r.method == m)))
-                    .to_vec(),
-            },
-        )?],
-        Experiment::UniformPrior => vec![
-            save(
-                dir,
-                "uniform-prior",
-                "RLSP with known s_{-T} versus a uniform prior over s_{-T}: scores",
-                (1200, 650),
-                &Bars {
-                    title: "RLSP score: known s_-T versus a uniform prior over s_-T",
-                    categories: problem_categories(),
-                    x_desc: "problem",
-                    y_desc: SCORE_DESC,
-                    groups: ["known", "uniform"]
-                        .map(|s| (format!("{s} s_-T"), scores(records, |r| r.start == s)))
-                        .to_vec(),
-                },
-            )?,
-            save(
-                dir,
-                "uniform-prior-theta",
-                "RLSP with known s_{-T} versus a uniform prior over s_{-T}: the weights Section 5.3 discusses",
-                (1200, 650),
-                &Bars {
-                    title: "Inferred theta_Alice: known s_-T versus a uniform prior",
-                    categories: UNIFORM_PRIOR_WEIGHTS.iter().map(|w| w.0.to_string()).collect(),
-                    x_desc: "problem: feature",
-                    y_desc: "weight in theta_Alice",
-                    groups: ["known", "uniform"]
-                        .map(|s| {
-                            let values = UNIFORM_PRIOR_WEIGHTS
-                                .iter()
-                                .map(|&(_, p, i)| {
-                                    records
-                                        .iter()
-                                        .find(|r| r.problem == p && r.start == s)
-                                        .and_then(|r| r.theta_alice.get(i).copied())
-                                        .unwrap_or(f64::NAN)
-                                })
-                                .collect();
-                            (format!("{s} s_-T"), values)
-                        })
-                        .to_vec(),
-                },
-            )?,
-        ],
+        Experiment::Table1 => vec![table1_chart(dir, records)?],
+        Experiment::UniformPrior => uniform_prior_charts(dir, records)?,
         Experiment::Horizon => vec![save(
             dir,
             "horizon",
@@ -183,6 +126,77 @@ pub fn draw(experiment: Experiment, dir: &Path, records: &[Record]) -> Result<Ve
         )?],
         Experiment::Figure2 => Vec::new(),
     })
+}
+
+/// Table 1 as grouped bars: each method's score on each problem.
+fn table1_chart(dir: &Path, records: &[Record]) -> Result<Figure> {
+    save(
+        dir,
+        "table1",
+        "Table 1: score of each method on each problem",
+        (1200, 650),
+        &Bars {
+            title: "Table 1: fraction of the true reward's return, per method",
+            categories: problem_categories(),
+            x_desc: "problem",
+            y_desc: SCORE_DESC,
+            groups: ["spec", "deviation", "reachability", "rlsp"]
+                .map(|m| (format!("pi_{m}"), scores(records, |r| r.method == m)))
+                .to_vec(),
+        },
+    )
+}
+
+/// The uniform-prior experiment's two charts: the scores, and the weights
+/// of theta_Alice that Section 5.3 discusses.
+fn uniform_prior_charts(dir: &Path, records: &[Record]) -> Result<Vec<Figure>> {
+    Ok(vec![
+        save(
+            dir,
+            "uniform-prior",
+            "RLSP with known s_{-T} versus a uniform prior over s_{-T}: scores",
+            (1200, 650),
+            &Bars {
+                title: "RLSP score: known s_-T versus a uniform prior over s_-T",
+                categories: problem_categories(),
+                x_desc: "problem",
+                y_desc: SCORE_DESC,
+                groups: ["known", "uniform"]
+                    .map(|s| (format!("{s} s_-T"), scores(records, |r| r.start == s)))
+                    .to_vec(),
+            },
+        )?,
+        save(
+            dir,
+            "uniform-prior-theta",
+            "RLSP with known s_{-T} versus a uniform prior over s_{-T}: the weights Section 5.3 discusses",
+            (1200, 650),
+            &Bars {
+                title: "Inferred theta_Alice: known s_-T versus a uniform prior",
+                categories: UNIFORM_PRIOR_WEIGHTS.iter().map(|w| w.0.to_string()).collect(),
+                x_desc: "problem: feature",
+                y_desc: "weight in theta_Alice",
+                groups: ["known", "uniform"]
+                    .map(|s| (format!("{s} s_-T"), uniform_prior_weights(records, s)))
+                    .to_vec(),
+            },
+        )?,
+    ])
+}
+
+/// The `UNIFORM_PRIOR_WEIGHTS` components of theta_Alice for one start
+/// (NaN where a run is missing, so its bar is left out).
+fn uniform_prior_weights(records: &[Record], start: &str) -> Vec<f64> {
+    UNIFORM_PRIOR_WEIGHTS
+        .iter()
+        .map(|&(_, p, i)| {
+            records
+                .iter()
+                .find(|r| r.problem == p && r.start == start)
+                .and_then(|r| r.theta_alice.get(i).copied())
+                .unwrap_or(f64::NAN)
+        })
+        .collect()
 }
 
 const SCORE_DESC: &str = "score (1 = as good as knowing the true reward)";

@@ -96,106 +96,134 @@ fn theta_text(problem: &Problem, theta: &[f64]) -> String {
         .join(", ")
 }
 
+/// The "Numbers" section: one Markdown table (or one per robot temperature)
+/// in the layout of the experiment's figure or table in the paper.
 fn numbers(cx: &Context<'_>) -> Result<String> {
     let mut md = String::new();
     let rec = cx.records;
-    let find = |keep: &dyn Fn(&Record) -> bool| rec.iter().find(|r| keep(r));
     match cx.experiment {
-        Experiment::Table1 => {
-            writeln!(
-                md,
-                "| problem | spec | deviation | reachability | rlsp |\n|---|---|---|---|---|"
-            )?;
-            for p in rlsp::PROBLEM_NAMES {
-                let cells: Vec<String> = ["spec", "deviation", "reachability", "rlsp"]
-                    .iter()
-                    .map(|m| {
-                        find(&|r| r.problem == p && r.method == *m)
-                            .map_or("-".into(), |r| format!("{:.3}", r.score))
-                    })
-                    .collect();
-                writeln!(md, "| {p} | {} |", cells.join(" | "))?;
-            }
-        }
-        Experiment::Figure2 => {
-            writeln!(
-                md,
-                "| problem | method | score | theta_final (non-zero) |\n|---|---|---|---|"
-            )?;
-            for r in rec {
-                let theta = theta_text(&cx.problems[r.problem], &r.theta_final);
-                writeln!(
-                    md,
-                    "| {} | {} | {:.3} | {theta} |",
-                    r.problem, r.method, r.score
-                )?;
-            }
-        }
-        Experiment::UniformPrior | Experiment::Sampling => {
-            writeln!(md, "| problem | method | start | seed | score | theta_Alice (non-zero) |\n|---|---|---|---|---|---|")?;
-            for r in rec {
-                let theta = theta_text(&cx.problems[r.problem], &r.theta_alice);
-                let seed = r.seed.map_or(String::new(), |s| s.to_string());
-                let acc = r
-                    .acceptance_rate
-                    .map_or(String::new(), |a| format!(" (acceptance {a:.2})"));
-                writeln!(
-                    md,
-                    "| {} | {}{acc} | {} | {seed} | {:.3} | {theta} |",
-                    r.problem, r.method, r.start, r.score
-                )?;
-            }
-        }
-        Experiment::Horizon => {
-            for t in [0.0, 0.1, 0.5, 1.0, 5.0, 10.0] {
-                writeln!(md, "Robot temperature {t}:\n")?;
-                let head: Vec<String> = HORIZON_VALUES.iter().map(|h| format!("H_A {h}")).collect();
-                writeln!(md, "| problem | {} |", head.join(" | "))?;
-                writeln!(md, "|---|{}", "---|".repeat(HORIZON_VALUES.len()))?;
-                for p in HORIZON_PROBLEMS {
-                    let cells: Vec<String> = HORIZON_VALUES
-                        .iter()
-                        .map(|&h| {
-                            find(&|r| r.problem == p && r.horizon == h && r.robot_temperature == t)
-                                .map_or("-".into(), |r| format!("{:.3}", r.score))
-                        })
-                        .collect();
-                    writeln!(md, "| {p} | {} |", cells.join(" | "))?;
-                }
-                writeln!(md)?;
-            }
-        }
-        Experiment::Combination => {
-            for t in [0.0, 0.1, 0.5, 1.0, 5.0, 10.0] {
-                writeln!(md, "Robot temperature {t}:\n")?;
-                let head: Vec<String> = COMBINATION_STDS
-                    .iter()
-                    .map(|s| format!("std {s}"))
-                    .collect();
-                writeln!(md, "| problem | combination | {} |", head.join(" | "))?;
-                writeln!(md, "|---|---|{}", "---|".repeat(COMBINATION_STDS.len()))?;
-                for (p, _) in COMBINATION_PROBLEMS {
-                    for c in ["additive", "bayesian"] {
-                        let cells: Vec<String> = COMBINATION_STDS
-                            .iter()
-                            .map(|&s| {
-                                find(&|r| {
-                                    r.problem == p
-                                        && r.combination == Some(c)
-                                        && r.prior_std == Some(s)
-                                        && r.robot_temperature == t
-                                })
-                                .map_or("-".into(), |r| format!("{:.3}", r.score))
-                            })
-                            .collect();
-                        writeln!(md, "| {p} | {c} | {} |", cells.join(" | "))?;
-                    }
-                }
-                writeln!(md)?;
-            }
-        }
+        Experiment::Table1 => table1_numbers(&mut md, rec)?,
+        Experiment::Figure2 => figure2_numbers(&mut md, cx)?,
+        Experiment::UniformPrior | Experiment::Sampling => run_numbers(&mut md, cx)?,
+        Experiment::Horizon => horizon_numbers(&mut md, rec)?,
+        Experiment::Combination => combination_numbers(&mut md, rec)?,
     }
     Ok(md)
+}
+
+/// The score of the first record `keep` selects, `-` where none does.
+fn score_cell(records: &[Record], keep: impl Fn(&Record) -> bool) -> String {
+    records
+        .iter()
+        .find(|r| keep(r))
+        .map_or("-".into(), |r| format!("{:.3}", r.score))
+}
+
+/// Table 1: problems by methods.
+fn table1_numbers(md: &mut String, rec: &[Record]) -> Result<()> {
+    writeln!(
+        md,
+        "| problem | spec | deviation | reachability | rlsp |\n|---|---|---|---|---|"
+    )?;
+    for p in rlsp::PROBLEM_NAMES {
+        let cells: Vec<String> = ["spec", "deviation", "reachability", "rlsp"]
+            .iter()
+            .map(|m| score_cell(rec, |r| r.problem == p && r.method == *m))
+            .collect();
+        writeln!(md, "| {p} | {} |", cells.join(" | "))?;
+    }
+    Ok(())
+}
+
+/// Figure 2: one row per record, with the robot's final theta.
+fn figure2_numbers(md: &mut String, cx: &Context<'_>) -> Result<()> {
+    writeln!(
+        md,
+        "| problem | method | score | theta_final (non-zero) |\n|---|---|---|---|"
+    )?;
+    for r in cx.records {
+        let theta = theta_text(&cx.problems[r.problem], &r.theta_final);
+        writeln!(
+            md,
+            "| {} | {} | {:.3} | {theta} |",
+            r.problem, r.method, r.score
+        )?;
+    }
+    Ok(())
+}
+
+/// The uniform-prior and sampling experiments: one row per run, with its
+/// start, seed and theta_Alice.
+fn run_numbers(md: &mut String, cx: &Context<'_>) -> Result<()> {
+    writeln!(md, "| problem | method | start | seed | score | theta_Alice (non-zero) |\n|---|---|---|---|---|---|")?;
+    for r in cx.records {
+        let theta = theta_text(&cx.problems[r.problem], &r.theta_alice);
+        let seed = r.seed.map_or(String::new(), |s| s.to_string());
+        let acc = r
+            .acceptance_rate
+            .map_or(String::new(), |a| format!(" (acceptance {a:.2})"));
+        writeln!(
+            md,
+            "| {} | {}{acc} | {} | {seed} | {:.3} | {theta} |",
+            r.problem, r.method, r.start, r.score
+        )?;
+    }
+    Ok(())
+}
+
+/// The horizon experiment: per robot temperature, problems by H_A.
+fn horizon_numbers(md: &mut String, rec: &[Record]) -> Result<()> {
+    for t in [0.0, 0.1, 0.5, 1.0, 5.0, 10.0] {
+        writeln!(md, "Robot temperature {t}:\n")?;
+        let head: Vec<String> = HORIZON_VALUES.iter().map(|h| format!("H_A {h}")).collect();
+        writeln!(md, "| problem | {} |", head.join(" | "))?;
+        writeln!(md, "|---|{}", "---|".repeat(HORIZON_VALUES.len()))?;
+        for p in HORIZON_PROBLEMS {
+            let cells: Vec<String> = HORIZON_VALUES
+                .iter()
+                .map(|&h| {
+                    score_cell(rec, |r| {
+                        r.problem == p && r.horizon == h && r.robot_temperature == t
+                    })
+                })
+                .collect();
+            writeln!(md, "| {p} | {} |", cells.join(" | "))?;
+        }
+        writeln!(md)?;
+    }
+    Ok(())
+}
+
+/// The combination experiment: per robot temperature, (problem,
+/// combination) by prior std.
+fn combination_numbers(md: &mut String, rec: &[Record]) -> Result<()> {
+    for t in [0.0, 0.1, 0.5, 1.0, 5.0, 10.0] {
+        writeln!(md, "Robot temperature {t}:\n")?;
+        let head: Vec<String> = COMBINATION_STDS
+            .iter()
+            .map(|s| format!("std {s}"))
+            .collect();
+        writeln!(md, "| problem | combination | {} |", head.join(" | "))?;
+        writeln!(md, "|---|---|{}", "---|".repeat(COMBINATION_STDS.len()))?;
+        for (p, _) in COMBINATION_PROBLEMS {
+            for c in ["additive", "bayesian"] {
+                let cells: Vec<String> = COMBINATION_STDS
+                    .iter()
+                    .map(|&s| {
+                        score_cell(rec, |r| {
+                            r.problem == p
+                                && r.combination == Some(c)
+                                && r.prior_std == Some(s)
+                                && r.robot_temperature == t
+                        })
+                    })
+                    .collect();
+                writeln!(md, "| {p} | {c} | {} |", cells.join(" | "))?;
+            }
+        }
+        writeln!(md)?;
+    }
+    Ok(())
 }
 
 /// `DIR/README.md` after `reproduce all`: one line per experiment.

@@ -9,9 +9,9 @@ use crate::results::{Evaluation, InferenceResult, PosteriorSamples};
 use pyo3::prelude::*;
 use pyo3::types::PyTuple;
 use rand::SeedableRng;
-use rlsp::evaluation::{self, EvaluationParams, Method};
+use rlsp::evaluation::{self, EvaluationParams, Method, RlspParams};
 use rlsp::inference::GradientAlgorithm;
-use rlsp::planning::rollout;
+use rlsp::planning::{rollout, Trajectory};
 
 #[pymethods]
 impl PyProblem {
@@ -247,35 +247,13 @@ impl PyProblem {
             weight: weight.unwrap_or(1.0),
         };
         let rlsp_params = posterior.params(&self.inner, solver)?;
-        let method = match method {
-            "spec" => Method::Spec,
-            "deviation" => Method::Deviation {
-                weight: weight.unwrap_or(0.5),
-            },
-            "reachability" => Method::Reachability {
-                weight: weight.unwrap_or(1.0),
-            },
-            "rlsp" => Method::Rlsp(rlsp_params),
-            other => {
-                return Err(invalid(format!(
-                    "method must be \"spec\", \"deviation\", \"reachability\" or \"rlsp\", got \"{other}\""
-                )))
-            }
-        };
+        let method = method_arg(method, weight, rlsp_params)?;
         let params = EvaluationParams {
             horizon_states: robot_horizon,
             living_reward,
             temperature: robot_temperature,
         };
-        let p = &self.inner;
-        let (e, trajectory) = py
-            .detach(|| -> rlsp::Result<_> {
-                let e = evaluation::evaluate(p, &method, &params)?;
-                let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(rollout_seed);
-                let t = rollout(p.mdp(), &e.policy, p.observed_state, &mut rng)?;
-                Ok((e, t))
-            })
-            .or_raise()?;
+        let (e, trajectory) = self.evaluate_and_roll_out(py, &method, &params, rollout_seed)?;
         Evaluation::new(py, &e, &trajectory)
     }
 
@@ -296,4 +274,43 @@ impl PyProblem {
         let t = temperature.unwrap_or(self.inner.temperature);
         crate::mdp::plan(py, mdp, &r, false, horizon, t)
     }
+}
+
+impl PyProblem {
+    /// Scores `method` and draws the robot's trajectory from s_0, both
+    /// without the GIL.
+    fn evaluate_and_roll_out(
+        &self,
+        py: Python<'_>,
+        method: &Method,
+        params: &EvaluationParams,
+        rollout_seed: u64,
+    ) -> PyResult<(evaluation::Evaluation, Trajectory)> {
+        let p = &self.inner;
+        py.detach(|| -> rlsp::Result<_> {
+            let e = evaluation::evaluate(p, method, params)?;
+            let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(rollout_seed);
+            let t = rollout(p.mdp(), &e.policy, p.observed_state, &mut rng)?;
+            Ok((e, t))
+        })
+        .or_raise()
+    }
+}
+
+/// `method=` with `weight=`, or the method's own default weight (the
+/// deviation and reachability penalties are weighed differently).
+fn method_arg(method: &str, weight: Option<f64>, rlsp_params: RlspParams) -> PyResult<Method> {
+    Ok(match method {
+        "spec" => Method::Spec,
+        "deviation" => Method::Deviation {
+            weight: weight.unwrap_or(0.5),
+        },
+        "reachability" => Method::Reachability {
+            weight: weight.unwrap_or(1.0),
+        },
+        "rlsp" => Method::Rlsp(rlsp_params),
+        other => return Err(invalid(format!(
+            "method must be \"spec\", \"deviation\", \"reachability\" or \"rlsp\", got \"{other}\""
+        ))),
+    })
 }
