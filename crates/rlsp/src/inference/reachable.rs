@@ -62,47 +62,13 @@ pub fn restrict(
     for (i, &s) in states.iter().enumerate() {
         index[s as usize] = i as u32;
     }
-    let m = states.len();
-    let mut offsets = Vec::with_capacity(m * na + 1);
-    let mut successors = Vec::with_capacity(m * na);
-    let mut probs = Vec::with_capacity(m * na);
-    offsets.push(0u32);
-    for (i, &s) in states.iter().enumerate() {
-        let s = s as usize;
-        let leaves = (0..na).any(|a| {
-            mdp.successors(s, a)
-                .indices()
-                .iter()
-                .any(|&j| index[j as usize] == u32::MAX)
-        });
-        for a in 0..na {
-            if leaves {
-                successors.push(i as u32);
-                probs.push(1.0);
-            } else {
-                for (j, p) in mdp.successors(s, a).iter() {
-                    successors.push(index[j]);
-                    probs.push(p);
-                }
-            }
-            offsets.push(successors.len() as u32);
-        }
-    }
-    let transitions = if mdp.is_deterministic() {
-        Transitions::Deterministic { next: successors }
-    } else {
-        Transitions::Stochastic {
-            offsets,
-            successors,
-            probs,
-        }
-    };
+    let transitions = restricted_transitions(mdp, &states, &index);
     let features = states
         .iter()
         .flat_map(|&s| mdp.state_features(s as usize).iter().copied())
         .collect();
     let sub = TabularMdp::new(
-        m,
+        states.len(),
         na,
         mdp.noop(),
         transitions,
@@ -136,4 +102,45 @@ pub fn restrict(
         outcomes,
         observed,
     }))
+}
+
+/// The transitions among `states` (`index`: full -> restricted number,
+/// `u32::MAX` outside), with a self-loop for every action of a state whose
+/// successors leave them.
+fn restricted_transitions(mdp: &TabularMdp, states: &[u32], index: &[u32]) -> Transitions {
+    let (m, na) = (states.len(), mdp.n_actions());
+    let mut offsets = Vec::with_capacity(m * na + 1);
+    let mut successors = Vec::with_capacity(m * na);
+    let mut probs = Vec::with_capacity(m * na);
+    offsets.push(0u32);
+    for (i, &s) in states.iter().enumerate() {
+        let s = s as usize;
+        let leaves = (0..na).any(|a| {
+            mdp.successors(s, a)
+                .indices()
+                .iter()
+                .any(|&j| index[j as usize] == u32::MAX)
+        });
+        for a in 0..na {
+            if leaves {
+                successors.push(i as u32);
+                probs.push(1.0);
+            } else {
+                for (j, p) in mdp.successors(s, a).iter() {
+                    successors.push(index[j]);
+                    probs.push(p);
+                }
+            }
+            offsets.push(successors.len() as u32);
+        }
+    }
+    if mdp.is_deterministic() {
+        Transitions::Deterministic { next: successors }
+    } else {
+        Transitions::Stochastic {
+            offsets,
+            successors,
+            probs,
+        }
+    }
 }

@@ -390,7 +390,6 @@ impl StepInput<'_> {
         let (rho, terms) = rest.split_at_mut(na);
         let tau = self.temperature;
         let moves = &self.outcomes.moves[s * na..(s + 1) * na];
-        let reward = self.reward[s];
         let (rows, _) = table.hot.as_chunks::<2>();
         let value_of = |a: usize| table.cold[2 * moves[a] as usize];
         // One gather per pair: E into pi, [N b] into rho until they are
@@ -446,23 +445,40 @@ impl StepInput<'_> {
             }
             return backup;
         }
-        // Log space, with ln pi = (Q - V) / tau exact even where pi
-        // underflows (an s_0 reachable only through such actions).
-        let mut best = f64::NEG_INFINITY;
-        for (a, term) in terms.iter_mut().enumerate() {
-            let to_go = table.log_expected_beta(moves[a] as usize, scales);
-            *term = (reward + value_of(a) - value) / tau + to_go;
-            best = best.max(*term);
-        }
-        let log_path = |log_beta| Backup {
+        let ln_beta = self.log_rho(s, value, scales, table, rho, terms);
+        Backup {
             value,
-            beta: BetaCode::from_log(log_beta),
+            beta: BetaCode::from_log(ln_beta),
             inverse_z: f64::NAN,
             inverse_mass: f64::NAN,
-        };
+        }
+    }
+
+    /// The log path of [`StepInput::policy`] for state `s` with value V_t(s):
+    /// rho_t(.|s) into `rho` from ln pi = (Q - V) / tau, exact even where pi
+    /// underflows (an s_0 reachable only through such actions), `terms`
+    /// scratch; returns ln beta_t(s).
+    fn log_rho(
+        &self,
+        s: usize,
+        value: f64,
+        scales: Scales,
+        table: Table<'_>,
+        rho: &mut [f64],
+        terms: &mut [f64],
+    ) -> f64 {
+        let na = self.mdp.n_actions();
+        let moves = &self.outcomes.moves[s * na..(s + 1) * na];
+        let (reward, tau) = (self.reward[s], self.temperature);
+        let mut best = f64::NEG_INFINITY;
+        for (term, &m) in terms.iter_mut().zip(moves) {
+            let to_go = table.log_expected_beta(m as usize, scales);
+            *term = (reward + table.cold[2 * m as usize] - value) / tau + to_go;
+            best = best.max(*term);
+        }
         if best == f64::NEG_INFINITY {
             rho.fill(0.0);
-            return log_path(best);
+            return best;
         }
         let mut sum = 0.0;
         for (r, &term) in rho.iter_mut().zip(terms.iter()) {
@@ -472,7 +488,7 @@ impl StepInput<'_> {
         for r in rho.iter_mut() {
             *r /= sum;
         }
-        log_path(best + sum.ln())
+        best + sum.ln()
     }
 }
 
