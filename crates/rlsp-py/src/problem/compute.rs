@@ -309,8 +309,10 @@ fn method_arg(method: &str, weight: Option<f64>, rlsp_params: RlspParams) -> PyR
             weight: weight.unwrap_or(1.0),
         },
         "rlsp" => Method::Rlsp(rlsp_params),
-        other => return Err(invalid(format!(
+        other => {
+            return Err(invalid(format!(
             "method must be \"spec\", \"deviation\", \"reachability\" or \"rlsp\", got \"{other}\""
-        ))),
+        )))
+        }
     })
 }
