@@ -2,7 +2,7 @@
 //! benchmark's effective-bandwidth column. It lives next to the kernels
 //! because it describes their layout; a change of layout changes it.
 
-use super::Outcomes;
+use crate::inference::outcomes::Outcomes;
 use crate::mdp::TabularMdp;
 
 /// Bytes one adjoint gradient moves, by the layout of
