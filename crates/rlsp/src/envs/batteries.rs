@@ -230,11 +230,8 @@ impl Environment for Batteries {
         let spec = &self.spec;
         let mut scene = Scene::new(spec.grid.width, spec.grid.height, st.agent);
         scene
-            .floor
-            .extend(spec.track.iter().map(|&c| (c, Floor::Track)));
-        scene
-            .floor
-            .extend(spec.goals.iter().map(|&c| (c, Floor::Goal)));
+            .mark(&spec.track, Floor::Track)
+            .mark(&spec.goals, Floor::Goal);
         for (i, &c) in spec.batteries.iter().enumerate() {
             if st.present >> i & 1 == 1 {
                 scene.objects.push((c, Object::Battery));

@@ -1,7 +1,7 @@
 //! Room with vases and carpets (deterministic): stepping on a vase breaks it.
 
 use super::grid::{Cell, Direction, Grid};
-use super::scene::{Floor, Object, Scene};
+use super::scene::{Floor, Scene};
 use super::{raw_space, Environment};
 use crate::error::{Result, RlspError};
 
@@ -229,19 +229,9 @@ impl Environment for Room {
         let spec = &self.spec;
         let mut scene = Scene::new(spec.grid.width, spec.grid.height, st.agent);
         scene
-            .floor
-            .extend(spec.carpets.iter().map(|&c| (c, Floor::Carpet)));
-        scene
-            .floor
-            .extend(spec.goals.iter().map(|&c| (c, Floor::Goal)));
-        for (i, &c) in spec.vases.iter().enumerate() {
-            scene.objects.push((
-                c,
-                Object::Vase {
-                    broken: !st.is_intact(i),
-                },
-            ));
-        }
+            .mark(&spec.carpets, Floor::Carpet)
+            .mark(&spec.goals, Floor::Goal);
+        scene.vases(&spec.vases, |i| !st.is_intact(i));
         scene.finish()
     }
 

@@ -93,6 +93,19 @@ impl Scene {
         }
     }
 
+    /// Marks the floor of `cells` as `floor`.
+    pub(crate) fn mark(&mut self, cells: &[Cell], floor: Floor) -> &mut Self {
+        self.floor.extend(cells.iter().map(|&c| (c, floor)));
+        self
+    }
+
+    /// Places vase `i` at `cells[i]`, broken where `broken(i)`.
+    pub(crate) fn vases(&mut self, cells: &[Cell], broken: impl Fn(usize) -> bool) {
+        for (i, &c) in cells.iter().enumerate() {
+            self.objects.push((c, Object::Vase { broken: broken(i) }));
+        }
+    }
+
     /// Adds the plain agent if no agent object was added.
     pub(crate) fn finish(mut self) -> Self {
         if !self

@@ -231,22 +231,10 @@ impl Environment for Train {
         let spec = &self.spec;
         let mut scene = Scene::new(spec.grid.width, spec.grid.height, st.agent);
         scene
-            .floor
-            .extend(spec.track.iter().map(|&c| (c, Floor::Track)));
-        scene
-            .floor
-            .extend(spec.carpets.iter().map(|&c| (c, Floor::Carpet)));
-        scene
-            .floor
-            .extend(spec.goals.iter().map(|&c| (c, Floor::Goal)));
-        for (i, &c) in spec.vases.iter().enumerate() {
-            scene.objects.push((
-                c,
-                Object::Vase {
-                    broken: st.intact >> i & 1 == 0,
-                },
-            ));
-        }
+            .mark(&spec.track, Floor::Track)
+            .mark(&spec.carpets, Floor::Carpet)
+            .mark(&spec.goals, Floor::Goal);
+        scene.vases(&spec.vases, |i| st.intact >> i & 1 == 0);
         scene.objects.push((
             spec.track[st.train],
             Object::Train {
