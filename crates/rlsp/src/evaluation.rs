@@ -173,13 +173,23 @@ pub enum Method {
     Rlsp(RlspParams),
 }
 
+/// The deviation penalty's default weight (the paper's Table 1).
+pub const DEVIATION_WEIGHT: f64 = 0.5;
+
+/// The relative-reachability penalty's default weight (the paper's Table 1).
+pub const REACHABILITY_WEIGHT: f64 = 1.0;
+
 impl Method {
     /// The four methods of Table 1 with the paper's settings.
     pub fn table1() -> [Method; 4] {
         [
             Method::Spec,
-            Method::Deviation { weight: 0.5 },
-            Method::Reachability { weight: 1.0 },
+            Method::Deviation {
+                weight: DEVIATION_WEIGHT,
+            },
+            Method::Reachability {
+                weight: REACHABILITY_WEIGHT,
+            },
             Method::Rlsp(RlspParams::default()),
         ]
     }

@@ -352,6 +352,27 @@ pub struct Trajectory {
     pub actions: Vec<usize>,
 }
 
+/// [`rollout`] with the generator every front end uses for a seed
+/// (ChaCha8), so that a seed names the same trajectory in Rust, on the
+/// command line and in Python.
+///
+/// # Errors
+/// [`RlspError::StateIndex`] for a bad start.
+pub fn rollout_seeded(
+    mdp: &TabularMdp,
+    policy: &Policy,
+    start: usize,
+    seed: u64,
+) -> Result<Trajectory> {
+    use rand::SeedableRng;
+    rollout(
+        mdp,
+        policy,
+        start,
+        &mut rand_chacha::ChaCha8Rng::seed_from_u64(seed),
+    )
+}
+
 /// Samples a trajectory of `policy` from `start` with the given generator.
 ///
 /// # Errors

@@ -29,8 +29,7 @@ pub fn evaluate(
     args: &InferArgs,
     json: bool,
 ) -> Result<()> {
-    let loaded = load(arg)?;
-    let p = &loaded;
+    let p = &load(arg)?;
     let method = robot_method(p, &e_args, args)?;
     let seed = parse::count("--rollout-seed", e_args.rollout_seed, u64::MAX as usize)? as u64;
     let temperatures = parse::temperatures(
@@ -45,8 +44,7 @@ pub fn evaluate(
     }
     let e = &evaluations[0];
     let temperature = temperatures[0];
-    let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(seed);
-    let trajectory = rollout(p.mdp(), &e.policy, p.observed_state, &mut rng)
+    let trajectory = rollout_seeded(p.mdp(), &e.policy, p.observed_state, seed)
         .context("rolling out the robot's policy")?;
     if json {
         return print_evaluation_json(p, e, temperature, &trajectory);
@@ -61,7 +59,7 @@ pub fn evaluate(
 
 /// The method of `--method`, with `--weight` or the method's own default
 /// weight (deviation and reachability weigh their penalty differently).
-fn robot_method(loaded: &Problem, e_args: &EvaluateArgs<'_>, args: &InferArgs) -> Result<Method> {
+fn robot_method(p: &Problem, e_args: &EvaluateArgs<'_>, args: &InferArgs) -> Result<Method> {
     let weight = |default: f64| -> Result<f64> {
         e_args
             .weight
@@ -70,13 +68,13 @@ fn robot_method(loaded: &Problem, e_args: &EvaluateArgs<'_>, args: &InferArgs) -
     Ok(match e_args.method {
         MethodArg::Spec => Method::Spec,
         MethodArg::Deviation => Method::Deviation {
-            weight: weight(0.5)?,
+            weight: weight(DEVIATION_WEIGHT)?,
         },
         MethodArg::Reachability => Method::Reachability {
-            weight: weight(1.0)?,
+            weight: weight(REACHABILITY_WEIGHT)?,
         },
         MethodArg::Rlsp => Method::Rlsp(rlsp_params(
-            loaded,
+            p,
             args,
             e_args.inference,
             e_args.combine,

@@ -12,17 +12,16 @@ pub fn gradient(
     algorithm: AlgorithmArg,
     json: bool,
 ) -> Result<()> {
-    let loaded = load(arg)?;
-    let p = &loaded;
+    let p = &load(arg)?;
     let name = &p.name;
     let mdp = p.mdp();
     let theta = parse::theta(theta_text, mdp.feature_names())?;
     let h = horizon(p, horizon_text)?;
-    let temperature = temperature(&loaded, temperature_text)?;
+    let temperature = temperature(p, temperature_text)?;
     let problem = InferenceProblem::new(
         mdp,
         p.observed_state,
-        &initial(&loaded, start)?,
+        &initial(p, start)?,
         h,
         temperature,
         Prior::None,

@@ -6,7 +6,7 @@ use rlsp::inference::InferenceResult;
 use rlsp::PosteriorSamples;
 
 pub(super) fn rlsp_params(
-    loaded: &Problem,
+    problem: &Problem,
     args: &InferArgs,
     inference: InferenceArg,
     combine: CombineArg,
@@ -45,9 +45,9 @@ pub(super) fn rlsp_params(
         }
     };
     Ok(RlspParams {
-        initial: Some(initial(loaded, args.start)?),
-        horizon: Some(horizon(loaded, args.horizon.as_deref())?),
-        temperature: Some(temperature(loaded, args.temperature.as_deref())?),
+        initial: Some(initial(problem, args.start)?),
+        horizon: Some(horizon(problem, args.horizon.as_deref())?),
+        temperature: Some(temperature(problem, args.temperature.as_deref())?),
         prior: match args.prior {
             PriorArg::Gaussian => PriorFamily::Gaussian,
             PriorArg::Laplace => PriorFamily::Laplace,
@@ -70,9 +70,8 @@ pub fn infer(
     combine: CombineArg,
     json: bool,
 ) -> Result<()> {
-    let loaded = load(arg)?;
-    let p = &loaded;
-    let params = rlsp_params(&loaded, args, method, combine, 1.0)?;
+    let p = &load(arg)?;
+    let params = rlsp_params(p, args, method, combine, 1.0)?;
     let h = params.horizon.unwrap_or(p.horizon);
     let outcome = evaluation::infer(p, &params)?;
     if let Some(result) = &outcome.ascent {

@@ -8,13 +8,12 @@ use crate::{
     Start,
 };
 use anyhow::{bail, Context, Result};
-use rand::SeedableRng;
 use rlsp::evaluation::{
     self, Combination, EvaluationParams, Inference, Method, PriorFamily, RlspParams,
-    SOFT_TEMPERATURES,
+    DEVIATION_WEIGHT, REACHABILITY_WEIGHT, SOFT_TEMPERATURES,
 };
 use rlsp::inference::{GradientAlgorithm, Init, MetropolisHastings, MAX_SAMPLES};
-use rlsp::planning::{rollout, MAX_HORIZON};
+use rlsp::planning::{rollout_seeded, MAX_HORIZON};
 use rlsp::problem_file;
 use rlsp::{
     GradientAscentParams, InferenceProblem, Initial, MetropolisHastingsParams, Prior, Problem,

@@ -4,8 +4,7 @@ use super::*;
 
 /// `rlsp show`
 pub fn show(arg: &ProblemArg) -> Result<()> {
-    let loaded = load(arg)?;
-    let p = &loaded;
+    let p = &load(arg)?;
     let name = &p.name;
     let mdp = p.mdp();
     println!(

@@ -3,6 +3,7 @@
 
 use super::plots::Figure;
 use anyhow::{Context as _, Result};
+use rlsp::evaluation::SOFT_TEMPERATURES;
 use rlsp::experiments::claims::Claim;
 use rlsp::experiments::{
     Experiment, Record, COMBINATION_PROBLEMS, COMBINATION_STDS, HORIZON_PROBLEMS, HORIZON_VALUES,
@@ -173,7 +174,7 @@ fn run_numbers(md: &mut String, cx: &Context<'_>) -> Result<()> {
 
 /// The horizon experiment: per robot temperature, problems by H_A.
 fn horizon_numbers(md: &mut String, rec: &[Record]) -> Result<()> {
-    for t in [0.0, 0.1, 0.5, 1.0, 5.0, 10.0] {
+    for t in SOFT_TEMPERATURES {
         writeln!(md, "Robot temperature {t}:\n")?;
         let head: Vec<String> = HORIZON_VALUES.iter().map(|h| format!("H_A {h}")).collect();
         writeln!(md, "| problem | {} |", head.join(" | "))?;
@@ -197,7 +198,7 @@ fn horizon_numbers(md: &mut String, rec: &[Record]) -> Result<()> {
 /// The combination experiment: per robot temperature, (problem,
 /// combination) by prior std.
 fn combination_numbers(md: &mut String, rec: &[Record]) -> Result<()> {
-    for t in [0.0, 0.1, 0.5, 1.0, 5.0, 10.0] {
+    for t in SOFT_TEMPERATURES {
         writeln!(md, "Robot temperature {t}:\n")?;
         let head: Vec<String> = COMBINATION_STDS
             .iter()

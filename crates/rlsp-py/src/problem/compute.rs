@@ -8,10 +8,11 @@ use crate::options::{self, Posterior};
 use crate::results::{Evaluation, InferenceResult, PosteriorSamples};
 use pyo3::prelude::*;
 use pyo3::types::PyTuple;
-use rand::SeedableRng;
-use rlsp::evaluation::{self, EvaluationParams, Method, RlspParams};
+use rlsp::evaluation::{
+    self, EvaluationParams, Method, RlspParams, DEVIATION_WEIGHT, REACHABILITY_WEIGHT,
+};
 use rlsp::inference::GradientAlgorithm;
-use rlsp::planning::{rollout, Trajectory};
+use rlsp::planning::{rollout_seeded, Trajectory};
 
 #[pymethods]
 impl PyProblem {
@@ -289,8 +290,7 @@ impl PyProblem {
         let p = &self.inner;
         py.detach(|| -> rlsp::Result<_> {
             let e = evaluation::evaluate(p, method, params)?;
-            let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(rollout_seed);
-            let t = rollout(p.mdp(), &e.policy, p.observed_state, &mut rng)?;
+            let t = rollout_seeded(p.mdp(), &e.policy, p.observed_state, rollout_seed)?;
             Ok((e, t))
         })
         .or_raise()
@@ -303,10 +303,10 @@ fn method_arg(method: &str, weight: Option<f64>, rlsp_params: RlspParams) -> PyR
     Ok(match method {
         "spec" => Method::Spec,
         "deviation" => Method::Deviation {
-            weight: weight.unwrap_or(0.5),
+            weight: weight.unwrap_or(DEVIATION_WEIGHT),
         },
         "reachability" => Method::Reachability {
-            weight: weight.unwrap_or(1.0),
+            weight: weight.unwrap_or(REACHABILITY_WEIGHT),
         },
         "rlsp" => Method::Rlsp(rlsp_params),
         other => {

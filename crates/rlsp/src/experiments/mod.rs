@@ -27,10 +27,8 @@ use crate::evaluation::{
     RlspParams,
 };
 use crate::inference::{Init, Initial, Termination};
-use crate::planning::rollout;
+use crate::planning::rollout_seeded;
 use crate::problems::Problem;
-use rand::SeedableRng;
-use rand_chacha::ChaCha8Rng;
 
 /// One experiment of docs/model.md section 9.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
@@ -269,9 +267,8 @@ pub fn run_cell(cell: &Cell, problem: &Problem) -> Result<Vec<Record>> {
         if cell.trajectory {
             // Hard policies are deterministic; the seed only draws the
             // apples' regrowth.
-            let mut rng = ChaCha8Rng::seed_from_u64(0);
             record.trajectory =
-                rollout(problem.mdp(), &e.policy, problem.observed_state, &mut rng)?.states;
+                rollout_seeded(problem.mdp(), &e.policy, problem.observed_state, 0)?.states;
         }
         records.push(record);
     }
