@@ -71,31 +71,42 @@ pub(crate) fn ones(set: &[u64]) -> impl Iterator<Item = usize> + Clone + '_ {
     })
 }
 
-/// Adds to `to` every state some action leads to (with positive
-/// probability) from a state of `from`: one step of forward reachability.
+/// Adds to `to` every stored successor of a state of `from`: one step of
+/// forward reachability.
+///
+/// A successor stored with probability 0 counts: the layers of the adjoint
+/// pass must hold every state whose row a step reads, and the expectations
+/// read every stored entry.
 pub(crate) fn add_successors(mdp: &TabularMdp, from: &[u64], to: &mut [u64]) {
     for (w, &word) in from.iter().enumerate() {
         for_each_in_word(64 * w, word, |s| {
             for a in 0..mdp.n_actions() {
-                for (s2, p) in mdp.successors(s, a).iter() {
-                    if p > 0.0 {
-                        insert(to, s2);
-                    }
+                for &s2 in mdp.successors(s, a).indices() {
+                    insert(to, s2 as usize);
                 }
             }
         });
     }
 }
 
-/// Adds to `to` every state with an action that can lead into `into` (with
-/// positive probability): one step of backward reachability.
+/// The stored successors of the states of `from` ([`add_successors`] into
+/// an empty set).
+pub(crate) fn successors(mdp: &TabularMdp, from: &[u64]) -> Vec<u64> {
+    let mut next = vec![0; from.len()];
+    add_successors(mdp, from, &mut next);
+    next
+}
+
+/// Adds to `to` every state with a stored successor in `into`: one step of
+/// backward reachability (stored zeros count, as in [`add_successors`]).
 pub(crate) fn add_predecessors(mdp: &TabularMdp, into: &[u64], to: &mut [u64]) {
     let na = mdp.n_actions();
     for s in 0..mdp.n_states() {
         if (0..na).any(|a| {
             mdp.successors(s, a)
+                .indices()
                 .iter()
-                .any(|(s2, p)| p > 0.0 && contains(into, s2))
+                .any(|&s2| contains(into, s2 as usize))
         }) {
             insert(to, s);
         }
@@ -123,6 +134,32 @@ mod tests {
     }
 
     #[test]
+    fn successors_stored_with_probability_zero_count() {
+        // 0 -> {1 (p = 1), 2 (p = 0)}; 1 and 2 stay.
+        let mdp = TabularMdp::new(
+            3,
+            1,
+            None,
+            crate::mdp::Transitions::Stochastic {
+                offsets: vec![0, 2, 3, 4],
+                successors: vec![1, 2, 1, 2],
+                probs: vec![1.0, 0.0, 1.0, 1.0],
+            },
+            vec![0.0; 3],
+            vec!["f".into()],
+        )
+        .unwrap();
+        let mut from = empty(3);
+        insert(&mut from, 0);
+        assert_eq!(ones(&successors(&mdp, &from)).collect::<Vec<_>>(), [1, 2]);
+        let mut into = empty(3);
+        insert(&mut into, 2);
+        let mut back = empty(3);
+        add_predecessors(&mdp, &into, &mut back);
+        assert_eq!(ones(&back).collect::<Vec<_>>(), [0, 2]);
+    }
+
+    #[test]
     fn one_step_of_reachability_matches_the_transitions() {
         for seed in 0..20 {
             let mdp = random_mdp(seed, 37, 3, 2, 1 + seed as usize % 3);
@@ -134,7 +171,7 @@ mod tests {
             add_successors(&mdp, &from, &mut forward);
             add_predecessors(&mdp, &from, &mut backward);
             let step = |s: usize, s2: usize| {
-                (0..3).any(|a| mdp.successors(s, a).iter().any(|(j, p)| j == s2 && p > 0.0))
+                (0..3).any(|a| mdp.successors(s, a).iter().any(|(j, _)| j == s2))
             };
             for s2 in 0..37 {
                 let expected = (0..37).any(|s| contains(&from, s) && step(s, s2));

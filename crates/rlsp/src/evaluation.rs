@@ -410,6 +410,9 @@ pub fn evaluate(
     method: &Method,
     params: &EvaluationParams,
 ) -> Result<Evaluation> {
+    // What scoring needs is checked before the inference it would follow.
+    params.check()?;
+    problem.true_theta()?;
     let reward = robot_reward(problem, method, params)?;
     score(problem, method.name(), reward, params)
 }
@@ -444,6 +447,7 @@ pub fn evaluate_temperatures(
     for &t in temperatures {
         with(t).check()?;
     }
+    problem.true_theta()?;
     let reward = robot_reward(problem, method, params)?;
     temperatures
         .iter()

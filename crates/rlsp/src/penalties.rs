@@ -98,9 +98,7 @@ fn reachable_in_exactly(mdp: &TabularMdp, from: &[usize], h: usize) -> Vec<usize
         bitset::insert(&mut cur, s);
     }
     for _ in 0..h {
-        let mut next = bitset::empty(mdp.n_states());
-        bitset::add_successors(mdp, &cur, &mut next);
-        cur = next;
+        cur = bitset::successors(mdp, &cur);
     }
     bitset::ones(&cur).collect()
 }

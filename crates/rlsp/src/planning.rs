@@ -50,8 +50,8 @@ pub struct Policy {
     n_states: usize,
     n_actions: usize,
     probs: Vec<f64>,
-    /// ln pi, computed as (Q - V) / tau so that it stays finite where pi
-    /// itself underflows to 0.
+    /// ln pi, computed as (Q - max Q) / tau - ln sum exp((Q - max Q) / tau)
+    /// so that it stays finite where pi itself underflows to 0.
     log_probs: Vec<f64>,
     /// V_t(s) for `t = 0..=H`, `[t, s]`.
     values: Vec<f64>,

@@ -106,11 +106,10 @@ impl Backup {
         })
     }
 
-    /// Writes (V, beta) into a `[2]` row and returns itself.
+    /// Writes (V, beta) into a `[2]` row.
     #[inline]
-    pub(crate) fn write(self, out: &mut [f64]) -> Self {
+    pub(crate) fn write(self, out: &mut [f64]) {
         (out[0], out[1]) = (self.value, self.beta.to_row());
-        self
     }
 }
 

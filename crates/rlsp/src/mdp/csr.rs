@@ -141,6 +141,10 @@ impl Csr {
         let mut next = counts;
         let mut indices = vec![0u32; self.indices.len()];
         let mut probs = vec![0.0; self.probs.len()];
+        // The logarithms move with their probabilities (or are formed once
+        // where the input has none).
+        let copy_logs = self.log_probs.len() == self.probs.len();
+        let mut log_probs = vec![0.0; if copy_logs { self.probs.len() } else { 0 }];
         for i in 0..self.n_rows() {
             let (lo, hi) = if self.offsets.is_empty() {
                 (i, i + 1)
@@ -153,16 +157,23 @@ impl Csr {
                 indices[at] = i as u32;
                 if !self.probs.is_empty() {
                     probs[at] = self.probs[k];
+                    if copy_logs {
+                        log_probs[at] = self.log_probs[k];
+                    }
                 }
                 next[j] += 1;
             }
         }
-        Csr {
+        let transposed = Csr {
             offsets,
             indices,
             probs,
-            log_probs: Vec::new(),
+            log_probs,
+        };
+        if copy_logs {
+            transposed
+        } else {
+            transposed.with_logs()
         }
-        .with_logs()
     }
 }

@@ -1,6 +1,6 @@
 //! Whether s_0 can be reached from s_{-T} in exactly the horizon.
 
-use crate::bitset::{add_successors, contains, empty, insert};
+use crate::bitset::{contains, empty, insert, successors};
 use crate::TabularMdp;
 use std::collections::HashMap;
 use std::hash::{Hash, Hasher};
@@ -13,13 +13,6 @@ fn fingerprint(set: &[u64]) -> u128 {
     set.hash(&mut a);
     set.hash(&mut b);
     u128::from(a.finish()) << 64 | u128::from(b.finish())
-}
-
-/// The support of the next step's state distribution.
-fn step(mdp: &TabularMdp, cur: &[u64]) -> Vec<u64> {
-    let mut next = vec![0u64; cur.len()];
-    add_successors(mdp, cur, &mut next);
-    next
 }
 
 /// Checks that some trajectory of exactly `horizon` actions leads from
@@ -48,11 +41,11 @@ pub fn check_reachable(
             remaining %= t - first;
             seen.clear();
             for _ in 0..remaining {
-                cur = step(mdp, &cur);
+                cur = successors(mdp, &cur);
             }
             break;
         }
-        cur = step(mdp, &cur);
+        cur = successors(mdp, &cur);
         t += 1;
         remaining -= 1;
     }

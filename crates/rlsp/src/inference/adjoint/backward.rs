@@ -254,17 +254,10 @@ fn backward_step(
     buffers: &mut StepBuffers,
 ) -> (Closing, bool) {
     let step = setup.step();
-    let stochastic = setup.outcomes.nature.is_some();
+    // Deterministic dynamics keep b in the table: their `linear` is empty
+    // in the replay columns and unread in the buffers.
     let (hot, linear, norms) = match replayed {
-        Some(columns) => (
-            columns.hot,
-            if stochastic {
-                columns.linear
-            } else {
-                &mut buffers.linear[..]
-            },
-            Some(columns.norms),
-        ),
+        Some(columns) => (columns.hot, columns.linear, Some(columns.norms)),
         None => (&mut buffers.hot[..], &mut buffers.linear[..], None),
     };
     let all_linear = step.expectations(t, next, scales, linear, hot, &mut buffers.cold);
@@ -278,7 +271,6 @@ fn backward_step(
         },
         // Rows of states not in A_t are left as they are: nothing reads them.
         bits: setup.layers.active_bits(t),
-        scratch_len: 3 * setup.mdp.n_actions(),
     };
     let identity = (Closing::default(), Closing::merge);
     let closing = match norms {
@@ -307,7 +299,6 @@ struct BackupKernel<'a> {
     scales: Scales,
     table: Table<'a>,
     bits: &'a [u64],
-    scratch_len: usize,
 }
 
 impl BackupKernel<'_> {
@@ -315,7 +306,8 @@ impl BackupKernel<'_> {
     /// their normalisers into `norms`), gathering what closes the step.
     #[inline(always)]
     fn block(&self, first: usize, rows: &mut [f64], norms: Option<&mut [f64]>) -> Closing {
-        let mut scratch = vec![0.0; self.scratch_len];
+        // pi, rho and the log path's terms per action (`StepInput::policy`).
+        let mut scratch = vec![0.0; 3 * self.step.mdp.n_actions()];
         let range = (self.bits, first, rows.len() / 2);
         let mut out = BlockOut {
             rows,

@@ -223,9 +223,7 @@ impl<'a, 'b> Forward<'a, 'b> {
             (w, z, ratio)
         };
         send_to_outcomes(setup, t, (next_post, next_nu), (sums, sums_rows), gather);
-        if outcomes.nature.is_some() {
-            recompute.through_nature(sums, linear, next_values, (next_post, next_nu));
-        }
+        recompute.through_nature(sums, linear, next_values, (next_post, next_nu));
     }
 
     /// Makes step t + 1's vectors the current ones. Rows of q_{t+1} and
@@ -384,7 +382,8 @@ impl Recompute<'_> {
 
     /// Stochastic dynamics: the outcome `sums` (w, z, z / [N b]) through
     /// nature's rows into q_{t+1} and nu_{t+1}, in linear scale where b
-    /// and the ratio are, else from ln beta.
+    /// and the ratio are, else from ln beta. Nothing to do for
+    /// deterministic dynamics, whose outcomes are the next states.
     fn through_nature(
         &self,
         sums: &[f64],
