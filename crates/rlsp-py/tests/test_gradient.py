@@ -35,10 +35,7 @@ def test_gradient_matches_finite_differences(seed, start):
         kwargs["start"] = d / d.sum()
     temperature = [0.5, 1.0, 2.0][seed % 3]
     theta = rng.normal(size=n_features)
-    try:
-        log_p, grad = problem.log_likelihood_gradient(theta, temperature=temperature, **kwargs)
-    except rlsp.InferenceError:
-        pytest.skip("s_0 unreachable from this known start")
+    log_p, grad = problem.log_likelihood_gradient(theta, temperature=temperature, **kwargs)
     assert log_p == pytest.approx(problem.log_likelihood(theta, temperature=temperature, **kwargs), abs=1e-12)
     fd = central_differences(lambda t: problem.log_likelihood(t, temperature=temperature, **kwargs), theta)
     np.testing.assert_allclose(grad, fd, rtol=1e-5, atol=1e-7)

@@ -16,6 +16,13 @@ def identity_mdp(n=3):
     return p
 
 
+def negative_entry_mdp():
+    # Row (0, 0) sums to 1 but holds a negative probability.
+    p = identity_mdp()
+    p[0, 0, :] = [1.5, -0.5, 0.0]
+    return p
+
+
 def raises_invalid(match, f, *args, **kwargs):
     with pytest.raises(rlsp.InvalidInputError, match=match) as info:
         f(*args, **kwargs)
@@ -32,7 +39,7 @@ def raises_invalid(match, f, *args, **kwargs):
         (np.ones((3, 2, 4)) / 4, np.eye(3), r"\[S, A, S\] with the same S twice"),
         (np.ones((3,)), np.eye(3), r"dense transitions must be an \[S, A, S\] array"),
         (identity_mdp() * 0.9, np.eye(3), r"P\(\. \| s = 0, a = 0\) sums to 0\.9"),
-        (identity_mdp() - 0.5 * np.eye(3)[:, None, :], np.eye(3), r"sums to|probability -0\.5"),
+        (negative_entry_mdp(), np.eye(3), r"state 0 action 0 has probability -0\.5 for successor 1"),
         (np.where(identity_mdp() == 1, np.nan, 0.0), np.eye(3), r"probability NaN"),
         (identity_mdp(), np.eye(4), r"features must be an \[S, F\] array with S = 3"),
         (identity_mdp(), np.array([[np.inf], [0.0], [0.0]]), r"feature 0 of state 0 is inf"),
@@ -56,7 +63,7 @@ def test_other_array_kinds():
     assert (a.transitions != b.transitions).nnz == 0 and (a.transitions != c.transitions).nnz == 0
     raises_invalid(r"index 9223372036854775808 is far beyond any state",
                    rlsp.TabularMdp, np.array([[0, 1], [1, 2], [2, 2**63]], dtype=np.uint64), np.eye(3))
-    raises_invalid(r"needs at least one state|need at least one state", rlsp.TabularMdp, np.zeros((0, 0, 0)), np.zeros((0, 0)))
+    raises_invalid(r"need at least one state and one action, got 0 states and 0 actions", rlsp.TabularMdp, np.zeros((0, 0, 0)), np.zeros((0, 0)))
     raises_invalid(r"from_seals needs a seals tabular environment", rlsp.TabularMdp.from_seals, 42)
 
 
@@ -120,8 +127,9 @@ def test_methods_that_need_a_noop_say_so():
     problem = rlsp.Problem(mdp, 1, 2, np.zeros(3), theta_true=np.array([0.0, 1.0, 0.0]), initial_state=0)
     raises_invalid(r"relative reachability compares with doing nothing, and this MDP has no no-op action",
                    problem.evaluate, method="reachability")
-    # Deviation does not need one.
-    assert 0.0 <= problem.evaluate(method="deviation").score <= 1.0
+    # Deviation does not need one. Staying at s_0 = 1 is what the penalty
+    # asks for and also the best the true reward allows.
+    assert problem.evaluate(method="deviation").score == 1.0
 
 
 def test_unreachable_observed_states_raise_inference_error():
@@ -134,7 +142,7 @@ def test_unreachable_observed_states_raise_inference_error():
 
 def test_unknown_problems_and_bad_files():
     raises_invalid(r"unknown problem `room/defualt`; valid names: room/default", rlsp.Problem.by_name, "room/defualt")
-    with pytest.raises(rlsp.ProblemFileError, match=r"cannot read|No such file"):
+    with pytest.raises(rlsp.ProblemFileError, match=r"cannot read problem file .*missing\.toml: No such file"):
         rlsp.Problem.from_file(ROOT / "problems" / "missing.toml")
 
 
@@ -164,7 +172,10 @@ def test_scores_need_a_positive_best_return():
     m = rlsp.TabularMdp(np.array([[1, 0], [2, 1], [2, 2]]), np.eye(3), noop=1)
     p = rlsp.Problem(m, 0, 2, np.array([0, 0, 1.0]), theta_true=np.array([-0.1, -0.1, -1.0]))
     raises_invalid(r"meaningful only when best > 0", p.evaluate, method="spec", living_reward=0, robot_horizon=5)
-    assert p.evaluate(method="spec", living_reward=1.0, robot_horizon=5).score <= 1.0
+    # pi_spec walks 0 -> 1 -> 2 and stays: 5 - 0.1 - 0.1 - 3 = 1.8; staying
+    # at 0 earns 5 (1 - 0.1) = 4.5.
+    e = p.evaluate(method="spec", living_reward=1.0, robot_horizon=5)
+    assert (e.achieved, e.best, e.score) == pytest.approx((1.8, 4.5, 0.4), abs=1e-12)
 
 
 def test_unbounded_files_are_refused():
