@@ -336,10 +336,8 @@ fn families_work_by_name_in_every_command() {
     assert!(out.status.success());
     let v = json(&["infer", "room/grid-8-2-onehot", "--steps", "3", "--json"]);
     assert_eq!(v["theta"].as_array().unwrap().len(), 68);
-    let err = fails(&["show", "room/grid-4-2"]);
-    assert!(err.contains("N must be in 5..=4096, got 4"), "{err}");
-    let err = fails(&["show", "room/nope"]);
-    assert!(err.contains("room/grid-<N>-<K>[-onehot]"), "{err}");
+    refuses("show room/grid-4-2", "N must be in 5..=4096, got 4");
+    refuses("show room/nope", "room/grid-<N>-<K>[-onehot]");
 }
 
 #[test]

@@ -89,8 +89,7 @@ fn bad_problem_files_give_one_line_with_file_line_and_column() {
         err.starts_with(&format!("error: cannot read problem file {missing}: ")),
         "{err}"
     );
-    let err = fails(&["infer", "room/nope"]);
-    assert!(err.contains("a path to a .toml problem file"), "{err}");
+    refuses("infer room/nope", "a path to a .toml problem file");
 }
 
 #[test]

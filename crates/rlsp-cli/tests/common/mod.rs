@@ -26,6 +26,14 @@ pub fn fails(args: &[&str]) -> String {
     err
 }
 
+/// Runs `command` (arguments separated by spaces) expecting it to fail
+/// with one line on stderr that says `expected`.
+pub fn refuses(command: &str, expected: &str) {
+    let args: Vec<&str> = command.split_whitespace().collect();
+    let err = fails(&args);
+    assert!(err.contains(expected), "{command}: {err}");
+}
+
 pub fn json(args: &[&str]) -> serde_json::Value {
     let out = rlsp(args);
     assert!(
