@@ -59,7 +59,7 @@ struct Rescale {
 
 /// The two sums of stage 2 for one state ([`StepInput::sums`]).
 #[derive(Clone, Copy, Debug, Default)]
-pub(crate) struct Sums {
+struct Sums {
     /// sum_a E(m(s,a)); unscaled if some E is.
     z: Scaled,
     /// sum_a E(m(s,a)) [N b](m(s,a)); unscaled if some number is.
@@ -275,7 +275,7 @@ impl StepInput<'_> {
     /// without the per-pair policy, since pi = E / z and
     /// rho = pi [N b] / (y / z).
     #[inline]
-    pub(crate) fn sums(&self, s: usize, hot: &[f64]) -> Sums {
+    fn sums(&self, s: usize, hot: &[f64]) -> Sums {
         let na = self.mdp.n_actions();
         let (rows, _) = hot.as_chunks::<2>();
         let (mut z, mut y) = (0.0, 0.0);
@@ -294,7 +294,7 @@ impl StepInput<'_> {
     /// `None` where some number is not in linear scale or y falls below
     /// [`MIN_LINEAR_MASS`]: [`StepInput::policy`] then takes the log path.
     #[inline]
-    pub(crate) fn backup(
+    fn backup(
         &self,
         t: usize,
         s: usize,
