@@ -68,8 +68,52 @@ pub enum MethodArg {
     Deviation,
     /// theta_spec minus W times relative reachability (W = 1).
     Reachability,
+    /// theta_spec minus W times the attainable-utility (AUP) penalty (W = 1).
+    Aup,
     /// Infer theta_Alice from s_0 and combine it with theta_spec.
     Rlsp,
+}
+
+/// What an impact penalty compares the robot's state with.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
+pub enum BaselineArg {
+    /// s_0, at every step.
+    Start,
+    /// The state after t no-ops from s_0 (the paper's, for reachability).
+    Inaction,
+    /// The state one no-op after the robot's previous state (AUP's).
+    Stepwise,
+}
+
+/// AUP's auxiliary rewards.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
+pub enum AuxiliaryArg {
+    /// --auxiliary-count random state rewards, uniform in [0, 1).
+    Random,
+    /// One per feature of the problem.
+    Features,
+}
+
+/// Options of the impact penalties (reachability, AUP).
+#[derive(clap::Args, Debug, Clone)]
+pub struct ImpactArgs {
+    /// What reachability and AUP compare with [default: inaction for
+    /// reachability, stepwise for aup].
+    #[arg(long, value_enum)]
+    pub baseline: Option<BaselineArg>,
+    /// AUP's auxiliary rewards [default: random].
+    #[arg(long, value_enum)]
+    pub auxiliary: Option<AuxiliaryArg>,
+    /// AUP: number of random auxiliary rewards [default: 10].
+    #[arg(long, allow_hyphen_values = true, value_name = "N")]
+    pub auxiliary_count: Option<String>,
+    /// AUP: seed of the random auxiliary rewards [default: 0].
+    #[arg(long, allow_hyphen_values = true, value_name = "S")]
+    pub auxiliary_seed: Option<String>,
+    /// AUP: discount of the auxiliary rewards' values, in (0, 0.999]
+    /// [default: 0.99].
+    #[arg(long, allow_hyphen_values = true, value_name = "G")]
+    pub auxiliary_discount: Option<String>,
 }
 
 /// How RLSP explores the posterior over theta_Alice.
@@ -242,7 +286,8 @@ enum Command {
         /// How RLSP's reward is combined with theta_spec.
         #[arg(long, value_enum, default_value = "additive")]
         combine: CombineArg,
-        /// Penalty weight (deviation 0.5, reachability 1) or RLSP's lambda (1).
+        /// Penalty weight (deviation 0.5, reachability 1, aup 1) or RLSP's
+        /// lambda (1).
         #[arg(long, allow_hyphen_values = true, value_name = "W")]
         weight: Option<String>,
         /// RLSP's inference: posterior mode (gradient ascent) or posterior
@@ -259,6 +304,8 @@ enum Command {
             value_name = "T|T1,T2,..|sweep"
         )]
         robot_temperature: String,
+        #[command(flatten)]
+        impact: ImpactArgs,
         #[command(flatten)]
         args: InferArgs,
         /// Seed of the drawn rollout (stochastic problems).
@@ -283,6 +330,14 @@ enum Command {
     },
     /// Every problem scored by every method, as the paper's Table 1 (docs/model.md section 8).
     Table1 {
+        /// The methods (columns), comma-separated, any of
+        /// spec,deviation,reachability,aup,rlsp; printed in that order.
+        #[arg(
+            long,
+            value_name = "M1,M2,..",
+            default_value = "spec,deviation,reachability,rlsp"
+        )]
+        methods: String,
         /// Print JSON.
         #[arg(long)]
         json: bool,
@@ -369,6 +424,7 @@ fn run(command: Command) -> anyhow::Result<()> {
             weight,
             inference,
             robot_temperature,
+            impact,
             args,
             rollout_seed,
             json,
@@ -381,12 +437,13 @@ fn run(command: Command) -> anyhow::Result<()> {
                 inference,
                 robot_temperature: &robot_temperature,
                 rollout_seed: &rollout_seed,
+                impact: &impact,
             },
             &args,
             json,
         ),
         Command::Check { path, json } => commands::check(&path, json),
-        Command::Table1 { json } => commands::table1(json),
+        Command::Table1 { methods, json } => commands::table1(&methods, json),
         Command::Reproduce {
             experiment,
             out,

@@ -1,7 +1,8 @@
 //! Table 1: every problem scored by every method (docs/model.md section 8).
 
 use crate::error::Result;
-use crate::experiments::{self, Experiment, Scale};
+use crate::evaluation::Method;
+use crate::experiments::{self, Scale};
 use crate::problems::{Problem, PROBLEM_NAMES};
 use rayon::prelude::*;
 
@@ -27,11 +28,21 @@ pub struct Cell {
 /// # Errors
 /// Any evaluation error (none are expected on the built-in problems).
 pub fn table1() -> Result<Vec<Cell>> {
+    table1_of(&Method::table1())
+}
+
+/// [`table1`] with other columns: every built-in problem scored by each of
+/// `methods`, problem by problem and in the order given (for instance
+/// [`Method::all`], the paper's four and AUP).
+///
+/// # Errors
+/// Any evaluation error.
+pub fn table1_of(methods: &[Method]) -> Result<Vec<Cell>> {
     let problems = PROBLEM_NAMES
         .par_iter()
         .map(|name| Problem::by_name(name))
         .collect::<Result<Vec<_>>>()?;
-    let cells = experiments::cells(Experiment::Table1, Scale::Published);
+    let cells = experiments::table1_cells(methods, Scale::Published);
     cells
         .par_iter()
         .map(|cell| {

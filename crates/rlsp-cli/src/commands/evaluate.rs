@@ -3,7 +3,10 @@
 
 use super::infer::rlsp_params;
 use super::*;
+use crate::{AuxiliaryArg, BaselineArg, ImpactArgs};
 use rlsp::evaluation::InferenceOutcome;
+use rlsp::evaluation::{AupParams, AUP_WEIGHT};
+use rlsp::penalties::{Auxiliary, Baseline, AUXILIARY_COUNT, AUXILIARY_DISCOUNT};
 use rlsp::planning::Trajectory;
 
 /// The flags of `rlsp evaluate` beyond the inference ones.
@@ -20,6 +23,8 @@ pub struct EvaluateArgs<'a> {
     pub robot_temperature: &'a str,
     /// `--rollout-seed`.
     pub rollout_seed: &'a str,
+    /// `--baseline` and AUP's auxiliary rewards.
+    pub impact: &'a ImpactArgs,
 }
 
 /// `rlsp evaluate`
@@ -57,9 +62,67 @@ pub fn evaluate(
     Ok(())
 }
 
+/// `--baseline`, or the method's own default.
+fn baseline(arg: Option<BaselineArg>, default: Baseline) -> Baseline {
+    match arg {
+        None => default,
+        Some(BaselineArg::Start) => Baseline::Start,
+        Some(BaselineArg::Inaction) => Baseline::Inaction,
+        Some(BaselineArg::Stepwise) => Baseline::Stepwise,
+    }
+}
+
+/// AUP's auxiliary rewards from `--auxiliary`, `--auxiliary-count` and
+/// `--auxiliary-seed`.
+fn auxiliary(impact: &ImpactArgs) -> Result<Auxiliary> {
+    let count = impact.auxiliary_count.as_deref();
+    let seed = impact.auxiliary_seed.as_deref();
+    match impact.auxiliary.unwrap_or(AuxiliaryArg::Random) {
+        AuxiliaryArg::Features => {
+            if let Some(flag) = [("--auxiliary-count", count), ("--auxiliary-seed", seed)]
+                .iter()
+                .find_map(|(f, v)| v.map(|_| f))
+            {
+                bail!("{flag} applies to --auxiliary random only; drop it or drop --auxiliary features");
+            }
+            Ok(Auxiliary::Features)
+        }
+        AuxiliaryArg::Random => Ok(Auxiliary::Random {
+            count: match count {
+                Some(c) => parse::count("--auxiliary-count", c, 1 << 20)?,
+                None => AUXILIARY_COUNT,
+            },
+            seed: match seed {
+                Some(s) => parse::count("--auxiliary-seed", s, u64::MAX as usize)? as u64,
+                None => 0,
+            },
+        }),
+    }
+}
+
+/// Refuses the impact flags on methods they do not apply to.
+fn check_impact_flags(method: MethodArg, impact: &ImpactArgs) -> Result<()> {
+    if impact.baseline.is_some() && !matches!(method, MethodArg::Reachability | MethodArg::Aup) {
+        bail!("--baseline applies to --method reachability or aup only; drop it");
+    }
+    let aux = [
+        ("--auxiliary", impact.auxiliary.is_some()),
+        ("--auxiliary-count", impact.auxiliary_count.is_some()),
+        ("--auxiliary-seed", impact.auxiliary_seed.is_some()),
+        ("--auxiliary-discount", impact.auxiliary_discount.is_some()),
+    ];
+    if let Some((flag, _)) = aux.iter().find(|(_, given)| *given) {
+        if method != MethodArg::Aup {
+            bail!("{flag} applies to --method aup only; drop it");
+        }
+    }
+    Ok(())
+}
+
 /// The method of `--method`, with `--weight` or the method's own default
 /// weight (deviation and reachability weigh their penalty differently).
 fn robot_method(p: &Problem, e_args: &EvaluateArgs<'_>, args: &InferArgs) -> Result<Method> {
+    check_impact_flags(e_args.method, e_args.impact)?;
     let weight = |default: f64| -> Result<f64> {
         e_args
             .weight
@@ -72,7 +135,20 @@ fn robot_method(p: &Problem, e_args: &EvaluateArgs<'_>, args: &InferArgs) -> Res
         },
         MethodArg::Reachability => Method::Reachability {
             weight: weight(REACHABILITY_WEIGHT)?,
+            baseline: baseline(e_args.impact.baseline, Baseline::Inaction),
         },
+        MethodArg::Aup => Method::Aup(AupParams {
+            weight: weight(AUP_WEIGHT)?,
+            auxiliary: auxiliary(e_args.impact)?,
+            discount: e_args
+                .impact
+                .auxiliary_discount
+                .as_deref()
+                .map_or(Ok(AUXILIARY_DISCOUNT), |g| {
+                    parse::finite("--auxiliary-discount", g)
+                })?,
+            baseline: baseline(e_args.impact.baseline, Baseline::Stepwise),
+        }),
         MethodArg::Rlsp => Method::Rlsp(rlsp_params(
             p,
             args,
@@ -130,7 +206,21 @@ fn print_score_and_reward(
     );
     let penalty = match method {
         Method::Deviation { weight } => format!(" - {weight} * |f(s) - f(s_0)|"),
-        Method::Reachability { weight } => format!(" - {weight} * relative reachability_t(s)"),
+        Method::Reachability { weight, baseline } => format!(
+            " - {weight} * relative reachability (against the {} baseline)",
+            baseline.name()
+        ),
+        Method::Aup(a) => format!(
+            " - {} * AUP penalty (against the {} baseline, discount {}, {})",
+            a.weight,
+            a.baseline.name(),
+            a.discount,
+            match a.auxiliary {
+                Auxiliary::Random { count, seed } =>
+                    format!("{count} random auxiliary rewards, seed {seed}"),
+                Auxiliary::Features => "the features as auxiliary rewards".into(),
+            }
+        ),
         _ => String::new(),
     };
     println!(

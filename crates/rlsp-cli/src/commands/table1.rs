@@ -1,10 +1,36 @@
 //! `rlsp table1`: every problem scored by every method.
 
 use super::*;
+use rlsp::evaluation::METHOD_NAMES;
+
+/// The methods of `--methods`: known names, no repeats, put in the order of
+/// [`METHOD_NAMES`].
+pub fn table1_methods(flag: &str, list: &str) -> Result<Vec<Method>> {
+    let mut chosen = [false; METHOD_NAMES.len()];
+    for name in list.split(',').map(str::trim) {
+        let Some(i) = METHOD_NAMES.iter().position(|&m| m == name) else {
+            bail!(
+                "{flag}: unknown method `{name}`; give a comma-separated subset of {}",
+                METHOD_NAMES.join(",")
+            );
+        };
+        if chosen[i] {
+            bail!("{flag}: `{name}` is listed twice");
+        }
+        chosen[i] = true;
+    }
+    Ok(METHOD_NAMES
+        .iter()
+        .zip(chosen)
+        .filter(|(_, c)| *c)
+        .filter_map(|(name, _)| Method::by_name(name))
+        .collect())
+}
 
 /// `rlsp table1`
-pub fn table1(json: bool) -> Result<()> {
-    let cells = rlsp::table1::table1()?;
+pub fn table1(methods: &str, json: bool) -> Result<()> {
+    let methods = table1_methods("--methods", methods)?;
+    let cells = rlsp::table1::table1_of(&methods)?;
     if json {
         let rows: Vec<_> = cells
             .iter()
@@ -12,26 +38,28 @@ pub fn table1(json: bool) -> Result<()> {
             .collect();
         return print_json(&json!({ "rows": rows }));
     }
-    let methods = ["spec", "deviation", "reachability", "rlsp"];
-    println!(
-        "{:<16} {:>9} {:>10} {:>13} {:>7}",
-        "problem", methods[0], methods[1], methods[2], methods[3]
-    );
+    let names: Vec<&str> = methods.iter().map(Method::name).collect();
+    // A column is one wider than its name, at least 7 (spec's 9 kept from
+    // the four-method table the command has always printed).
+    let width = |m: &str| match m {
+        "spec" => 9,
+        _ => m.len().max(6) + 1,
+    };
+    let mut header = format!("{:<16}", "problem");
+    for m in &names {
+        header += &format!(" {:>w$}", m, w = width(m));
+    }
+    println!("{}", header.trim_end());
     for name in rlsp::PROBLEM_NAMES {
-        let score = |m: &str| {
-            cells
+        let mut line = format!("{name:<16}");
+        for m in &names {
+            let score = cells
                 .iter()
-                .find(|c| c.problem == name && c.method == m)
-                .map_or(f64::NAN, |c| c.score)
-        };
-        println!(
-            "{:<16} {:>9.3} {:>10.3} {:>13.3} {:>7.3}",
-            name,
-            score(methods[0]),
-            score(methods[1]),
-            score(methods[2]),
-            score(methods[3])
-        );
+                .find(|c| c.problem == name && c.method == *m)
+                .map_or(f64::NAN, |c| c.score);
+            line += &format!(" {:>w$.3}", score, w = width(m));
+        }
+        println!("{line}");
     }
     Ok(())
 }

@@ -69,13 +69,34 @@ fn scaled(mut method: Method, scale: Scale) -> Method {
 /// ```
 pub fn cells(experiment: Experiment, scale: Scale) -> Vec<Cell> {
     let plan = match experiment {
-        Experiment::Table1 => table1_plan(),
+        Experiment::Table1 => table1_plan(&Method::table1()),
         Experiment::Figure2 => figure2_plan(),
         Experiment::UniformPrior => uniform_prior_plan(),
         Experiment::Horizon => horizon_plan(),
         Experiment::Combination => combination_plan(),
         Experiment::Sampling => sampling_plan(),
     };
+    to_cells(experiment, plan, scale)
+}
+
+/// The cells of Table 1 for the given methods (columns), problem by
+/// problem: [`cells`]`(Experiment::Table1, ..)` with other methods than the
+/// paper's four, AUP for instance.
+///
+/// # Examples
+/// ```
+/// use rlsp::evaluation::Method;
+/// use rlsp::experiments::{table1_cells, Scale};
+/// let cells = table1_cells(&Method::all(), Scale::Published);
+/// assert_eq!(cells.len(), 30);
+/// assert_eq!(cells[3].method.name(), "aup");
+/// ```
+pub fn table1_cells(methods: &[Method], scale: Scale) -> Vec<Cell> {
+    to_cells(Experiment::Table1, table1_plan(methods), scale)
+}
+
+/// Scales the planned cells of `experiment`.
+fn to_cells(experiment: Experiment, plan: Vec<Planned>, scale: Scale) -> Vec<Cell> {
     plan.into_iter()
         .map(|(problem, method, evaluation, temperatures)| Cell {
             experiment,
@@ -100,10 +121,10 @@ fn hard(problem: &'static str, method: Method) -> Planned {
     (problem, method, EvaluationParams::default(), HARD)
 }
 
-fn table1_plan() -> Vec<Planned> {
+fn table1_plan(methods: &[Method]) -> Vec<Planned> {
     PROBLEM_NAMES
         .iter()
-        .flat_map(|&p| Method::table1().into_iter().map(move |m| hard(p, m)))
+        .flat_map(|&p| methods.iter().map(move |m| hard(p, m.clone())))
         .collect()
 }
 

@@ -17,7 +17,7 @@ pub mod claims;
 mod definitions;
 
 pub use definitions::{
-    cells, COMBINATION_PROBLEMS, COMBINATION_STDS, HORIZON_PROBLEMS, HORIZON_VALUES,
+    cells, table1_cells, COMBINATION_PROBLEMS, COMBINATION_STDS, HORIZON_PROBLEMS, HORIZON_VALUES,
     SAMPLING_SEEDS, SOFT_TEMPERATURES,
 };
 
@@ -157,7 +157,8 @@ pub struct Record {
     pub experiment: &'static str,
     /// Problem name.
     pub problem: &'static str,
-    /// Method name ("spec", "deviation", "reachability", "rlsp", "sampling").
+    /// Method name ("spec", "deviation", "reachability", "aup", "rlsp",
+    /// "sampling").
     pub method: &'static str,
     /// Alice's start for inference: "known" or "uniform" ("" for baselines).
     pub start: &'static str,
@@ -248,8 +249,12 @@ pub fn run_cell(cell: &Cell, problem: &Problem) -> Result<Vec<Record>> {
         score: 0.0,
         trajectory: Vec::new(),
     };
-    if let Method::Deviation { weight } | Method::Reachability { weight } = &cell.method {
-        base.weight = Some(*weight);
+    match &cell.method {
+        Method::Deviation { weight } | Method::Reachability { weight, .. } => {
+            base.weight = Some(*weight)
+        }
+        Method::Aup(a) => base.weight = Some(a.weight),
+        _ => {}
     }
     if let Method::Rlsp(p) = &cell.method {
         record_rlsp_settings(&mut base, p);

@@ -294,14 +294,7 @@ impl StepInput<'_> {
     /// `None` where some number is not in linear scale or y falls below
     /// [`MIN_LINEAR_MASS`]: [`StepInput::policy`] then takes the log path.
     #[inline]
-    fn backup(
-        &self,
-        t: usize,
-        s: usize,
-        scales: Scales,
-        sums: Sums,
-        ln_z: f64,
-    ) -> Option<Backup> {
+    fn backup(&self, t: usize, s: usize, scales: Scales, sums: Sums, ln_z: f64) -> Option<Backup> {
         if !sums.z.is_linear() {
             return None;
         }

@@ -11,13 +11,24 @@ use crate::parallel::{for_each_row, for_each_state};
 mod rollout;
 pub use rollout::{rollout, rollout_seeded, Trajectory};
 
-/// A state reward r_t(s), constant in time or given per step.
+/// A reward: r_t(s) for being in s at step t, constant in time or given per
+/// step, and optionally r(s, a) for taking a in s.
 #[derive(Clone, Copy, Debug)]
 pub enum Reward<'a> {
     /// The same r(s) at every step; length `n_states`.
     Stationary(&'a [f64]),
     /// r_t(s) for `t = 0..=H`, row-major `[t, s]`; length `(H + 1) * n_states`.
     PerStep(&'a [f64]),
+    /// r_t(s) as [`Reward::PerStep`] plus r(s, a), `[s, a]`, earned for
+    /// taking a in s at any step `t < H`: Q_t(s, a) = r_t(s) + r(s, a) +
+    /// E V_{t+1}(s'). Impact penalties that compare an action with the
+    /// no-op take this form.
+    WithActions {
+        /// r_t(s), `[t, s]`, length `(H + 1) * n_states`.
+        per_step: &'a [f64],
+        /// r(s, a), `[s, a]`, length `n_states * n_actions`.
+        per_action: &'a [f64],
+    },
 }
 
 impl<'a> Reward<'a> {
@@ -25,23 +36,46 @@ impl<'a> Reward<'a> {
     fn at(&self, t: usize, n_states: usize) -> &'a [f64] {
         match *self {
             Reward::Stationary(r) => r,
-            Reward::PerStep(r) => &r[t * n_states..(t + 1) * n_states],
+            Reward::PerStep(r) | Reward::WithActions { per_step: r, .. } => {
+                &r[t * n_states..(t + 1) * n_states]
+            }
         }
     }
 
-    fn check(&self, n_states: usize, horizon: usize) -> Result<()> {
-        let (len, expected) = match *self {
-            Reward::Stationary(r) => (r.len(), n_states),
-            Reward::PerStep(r) => (r.len(), (horizon + 1) * n_states),
-        };
-        if len != expected {
-            return Err(RlspError::OutOfRange {
-                what: "reward length",
-                bound: format!("{expected} (states x steps)"),
-                value: len as f64,
-            });
+    /// r(s, .) over actions, if there is an action reward.
+    #[inline]
+    fn actions(&self, s: usize, n_actions: usize) -> Option<&'a [f64]> {
+        match *self {
+            Reward::WithActions { per_action, .. } => {
+                Some(&per_action[s * n_actions..(s + 1) * n_actions])
+            }
+            _ => None,
         }
-        Ok(())
+    }
+
+    fn check(&self, n_states: usize, n_actions: usize, horizon: usize) -> Result<()> {
+        let length = |len: usize, expected: usize, what: &str| {
+            if len == expected {
+                Ok(())
+            } else {
+                Err(RlspError::OutOfRange {
+                    what: "reward length",
+                    bound: format!("{expected} ({what})"),
+                    value: len as f64,
+                })
+            }
+        };
+        match *self {
+            Reward::Stationary(r) => length(r.len(), n_states, "states"),
+            Reward::PerStep(r) => length(r.len(), (horizon + 1) * n_states, "states x steps"),
+            Reward::WithActions {
+                per_step,
+                per_action,
+            } => {
+                length(per_step.len(), (horizon + 1) * n_states, "states x steps")?;
+                length(per_action.len(), n_states * n_actions, "states x actions")
+            }
+        }
     }
 }
 
@@ -208,7 +242,7 @@ pub fn value_iteration(
     }
     check_policy_size(mdp, horizon)?;
     let (n_states, n_actions) = (mdp.n_states(), mdp.n_actions());
-    reward.check(n_states, horizon)?;
+    reward.check(n_states, n_actions, horizon)?;
     let mut probs = vec![0.0; horizon * n_states * n_actions];
     let mut log_probs = vec![f64::NEG_INFINITY; horizon * n_states * n_actions];
     let mut values = reward.at(horizon, n_states).to_vec();
@@ -231,14 +265,7 @@ pub fn value_iteration(
             1,
             n_actions,
             |s, log_pi, v, q| {
-                for (a, qa) in q.iter_mut().enumerate() {
-                    let expected: f64 = mdp
-                        .successors(s, a)
-                        .iter()
-                        .map(|(s2, p)| p * future[s2])
-                        .sum();
-                    *qa = r[s] + expected;
-                }
+                q_values(mdp, s, r[s], reward.actions(s, n_actions), future, q);
                 v[0] = backup(q, temperature, log_pi);
             },
         );
@@ -277,6 +304,32 @@ pub fn value_iteration(
         log_probs,
         values: true_values,
     })
+}
+
+/// Q(s, a) = r + r(s, a) + sum_s' P(s'|s,a) V(s') for every action, into
+/// `q`.
+#[inline]
+fn q_values(
+    mdp: &TabularMdp,
+    s: usize,
+    r: f64,
+    per_action: Option<&[f64]>,
+    future: &[f64],
+    q: &mut [f64],
+) {
+    for (a, qa) in q.iter_mut().enumerate() {
+        let expected: f64 = mdp
+            .successors(s, a)
+            .iter()
+            .map(|(s2, p)| p * future[s2])
+            .sum();
+        *qa = r + expected;
+    }
+    // Added after, not inside the sum above, so that the rewards without
+    // an action part keep their rounding.
+    if let Some(ra) = per_action {
+        q.iter_mut().zip(ra).for_each(|(q, r)| *q += r);
+    }
 }
 
 /// One state's backup from its Q-values: writes ln pi(.|s) into `log_pi`
@@ -319,7 +372,7 @@ pub fn evaluate_policy(
     start: usize,
 ) -> Result<f64> {
     mdp.check_state("start state", start)?;
-    Reward::Stationary(reward).check(mdp.n_states(), policy.horizon)?;
+    Reward::Stationary(reward).check(mdp.n_states(), mdp.n_actions(), policy.horizon)?;
     let mut values = reward.to_vec();
     let mut next = vec![0.0; mdp.n_states()];
     for t in (0..policy.horizon).rev() {

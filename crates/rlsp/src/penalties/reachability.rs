@@ -1,29 +1,11 @@
-//! Side-effect penalties of the baselines (docs/model.md section 5): a deviation
-//! measure against a baseline, times a weight.
-//!
-//! - [`feature_deviation`]: || f(s) - f(s_0) ||_2 against the start state.
-//! - [`relative_reachability`]: undiscounted relative reachability
-//!   (Krakovna et al. 2018) against the inaction (no-op) rollout from s_0.
+//! Relative reachability (Krakovna et al. 2018), undiscounted, against any
+//! [`Baseline`]; the paper's is the inaction baseline.
 
+use super::{acting_states, baseline_distributions, normalize, Baseline, Penalty};
 use crate::bitset;
 use crate::error::Result;
 use crate::mdp::TabularMdp;
 use rayon::prelude::*;
-
-/// || f(s) - f(s_ref) ||_2 for every state.
-pub fn feature_deviation(mdp: &TabularMdp, reference: usize) -> Vec<f64> {
-    let f_ref = mdp.state_features(reference);
-    (0..mdp.n_states())
-        .map(|s| {
-            mdp.state_features(s)
-                .iter()
-                .zip(f_ref)
-                .map(|(a, b)| (a - b) * (a - b))
-                .sum::<f64>()
-                .sqrt()
-        })
-        .collect()
-}
 
 /// Columns of the coverage matrix handled together in the stochastic kernel;
 /// the inner loops run over a block, contiguous in memory, so they vectorise.
@@ -35,8 +17,9 @@ const WORDS: usize = 4;
 /// number of threads.
 const CHUNKS: usize = 16;
 
-/// The relative-reachability penalty for `h` steps, `[t, s]` with
-/// `t = 0..h`, divided by its maximum (all zero if the maximum is zero).
+/// The relative-reachability penalty for `h` steps against the inaction
+/// baseline (the paper's), `[t, s]` with `t = 0..h`, divided by its maximum
+/// (all zero if the maximum is zero).
 ///
 /// - coverage C = I, then `h` times C(s, k) <- max_a sum_s' P(s'|s,a) C(s', k);
 /// - baselines b_0 = point mass on `start`, b_{t+1} = b_t under the no-op;
@@ -59,19 +42,51 @@ const CHUNKS: usize = 16;
 /// deterministic, so 64 columns per machine word) 2 s. Stochastic problems
 /// beyond about 10^5 states are impractical; RLSP's gradient on them takes
 /// well under a second.
+///
+/// # Errors
+/// [`crate::RlspError::NoNoop`] if the MDP has no no-op action.
 pub fn relative_reachability(mdp: &TabularMdp, start: usize, h: usize) -> Result<Vec<f64>> {
-    let noop = mdp.require_noop("relative reachability")?;
+    per_step(mdp, Baseline::Inaction, start, h)
+}
+
+/// Relative reachability over `h` steps against `baseline`, divided by its
+/// maximum:
+///
+/// - [`Baseline::Start`] and [`Baseline::Inaction`]: as
+///   [`relative_reachability`] with b_t the baseline's distributions;
+/// - [`Baseline::Stepwise`]: penalty(s, a) = sum_s' P(s'|s,a) sum_b
+///   P(b|s,no-op) sum_k max(C(b, k) - C(s', k), 0), the reachability lost by
+///   taking a instead of the no-op in s, for every state s the robot can act
+///   in (reachable from `start` within h - 2 steps; 0 elsewhere), normalised
+///   over those.
+///
+/// # Errors
+/// [`crate::RlspError::NoNoop`] for the inaction and stepwise baselines of
+/// an MDP without a no-op.
+pub fn relative_reachability_with(
+    mdp: &TabularMdp,
+    start: usize,
+    h: usize,
+    baseline: Baseline,
+) -> Result<Penalty> {
+    Ok(match baseline {
+        Baseline::Start | Baseline::Inaction => {
+            Penalty::PerStep(per_step(mdp, baseline, start, h)?)
+        }
+        Baseline::Stepwise => Penalty::PerAction(per_action(mdp, start, h)?).normalized(),
+    })
+}
+
+/// The per-step penalty against the start or inaction baseline.
+fn per_step(mdp: &TabularMdp, baseline: Baseline, start: usize, h: usize) -> Result<Vec<f64>> {
+    mdp.check_state("start state", start)?;
     let n = mdp.n_states();
-    let baselines = inaction_baselines(mdp, noop, start, h);
+    let baselines = baseline_distributions(mdp, baseline, start, h, "relative reachability")?;
     let support: Vec<usize> = (0..n)
         .filter(|&s| (0..h).any(|t| baselines[t * n + s] > 0.0))
         .collect();
     let columns = reachable_in_exactly(mdp, &support, h);
-    let shortfall = if mdp.is_deterministic() {
-        shortfall_bits(mdp, &support, &columns, h)
-    } else {
-        shortfall_blocks(mdp, &support, &columns, h)
-    };
+    let shortfall = shortfalls(mdp, &support, Targets::All, &columns, h);
     let mut penalty = vec![0.0; h * n];
     for t in 0..h {
         let row = &mut penalty[t * n..(t + 1) * n];
@@ -84,11 +99,87 @@ pub fn relative_reachability(mdp: &TabularMdp, start: usize, h: usize) -> Result
             }
         }
     }
-    let max = penalty.iter().copied().fold(0.0, f64::max);
-    if max > 0.0 {
-        penalty.iter_mut().for_each(|p| *p /= max);
+    normalize(&mut penalty);
+    Ok(penalty)
+}
+
+/// The stepwise penalty `[s, a]`, not yet normalised. Only the pairs
+/// (no-op outcome, action outcome) of states the robot can act in are
+/// computed.
+fn per_action(mdp: &TabularMdp, start: usize, h: usize) -> Result<Vec<f64>> {
+    mdp.check_state("start state", start)?;
+    let noop = mdp.require_noop("relative reachability")?;
+    let (n, na) = (mdp.n_states(), mdp.n_actions());
+    let acting: Vec<usize> = bitset::ones(&acting_states(mdp, start, h)).collect();
+    let mut pairs = Vec::new();
+    for &s in &acting {
+        for a in 0..na {
+            for (s2, _) in mdp.successors(s, a).iter() {
+                for (b, _) in mdp.successors(s, noop).iter() {
+                    pairs.push((b as u32, s2 as u32));
+                }
+            }
+        }
+    }
+    pairs.sort_unstable();
+    pairs.dedup();
+    let mut support: Vec<usize> = pairs.iter().map(|&(b, _)| b as usize).collect();
+    support.dedup();
+    let columns = reachable_in_exactly(mdp, &support, h);
+    let shortfall = shortfalls(mdp, &support, Targets::Pairs(&pairs), &columns, h);
+    let lookup = |b: usize, s2: usize| {
+        let i = pairs
+            .binary_search(&(b as u32, s2 as u32))
+            .expect("every pair was listed");
+        shortfall[i]
+    };
+    let mut penalty = vec![0.0; n * na];
+    for &s in &acting {
+        for a in 0..na {
+            let mut total = 0.0;
+            for (s2, p) in mdp.successors(s, a).iter() {
+                for (b, q) in mdp.successors(s, noop).iter() {
+                    total += p * q * lookup(b, s2);
+                }
+            }
+            penalty[s * na + a] = total;
+        }
     }
     Ok(penalty)
+}
+
+/// Which shortfalls sum_k max(C(u, k) - C(v, k), 0) a kernel adds up.
+#[derive(Clone, Copy)]
+enum Targets<'a> {
+    /// Every (support[i], v), `[i, v]`.
+    All,
+    /// The listed (u, v) state pairs, one entry each.
+    Pairs(&'a [(u32, u32)]),
+}
+
+impl Targets<'_> {
+    fn len(self, support: usize, n: usize) -> usize {
+        match self {
+            Targets::All => support * n,
+            Targets::Pairs(p) => p.len(),
+        }
+    }
+}
+
+/// The shortfalls `targets` asks for, by the bit-set kernel on
+/// deterministic MDPs and the f64 one otherwise.
+fn shortfalls(
+    mdp: &TabularMdp,
+    support: &[usize],
+    targets: Targets<'_>,
+    columns: &[usize],
+    h: usize,
+) -> Vec<f64> {
+    if mdp.is_deterministic() {
+        shortfall_bits(mdp, support, targets, columns, h)
+    } else {
+        shortfall_blocks(mdp, support, targets, columns, h)
+    }
 }
 
 /// States reachable from any of `from` in exactly `h` steps, ascending.
@@ -114,9 +205,15 @@ fn sum_chunks(parts: Vec<Vec<f64>>, len: usize) -> Vec<f64> {
     total
 }
 
-/// shortfall `[u, s]` = sum_k max(C(u, k) - C(s, k), 0) for a deterministic
-/// MDP: coverage rows are bit sets, C(s) = OR_a C(next(s, a)).
-fn shortfall_bits(mdp: &TabularMdp, support: &[usize], columns: &[usize], h: usize) -> Vec<f64> {
+/// The shortfalls sum_k max(C(u, k) - C(v, k), 0) of `targets` for a
+/// deterministic MDP: coverage rows are bit sets, C(s) = OR_a C(next(s, a)).
+fn shortfall_bits(
+    mdp: &TabularMdp,
+    support: &[usize],
+    targets: Targets<'_>,
+    columns: &[usize],
+    h: usize,
+) -> Vec<f64> {
     let n = mdp.n_states();
     let na = mdp.n_actions();
     let next = mdp
@@ -127,7 +224,7 @@ fn shortfall_bits(mdp: &TabularMdp, support: &[usize], columns: &[usize], h: usi
     let parts: Vec<Vec<f64>> = blocks
         .par_chunks(per_chunk)
         .map(|chunk| {
-            let mut counts = vec![0u32; support.len() * n];
+            let mut counts = vec![0u32; targets.len(support.len(), n)];
             let mut cov = vec![[0u64; WORDS]; n];
             let mut new = vec![[0u64; WORDS]; n];
             for block in chunk {
@@ -148,31 +245,50 @@ fn shortfall_bits(mdp: &TabularMdp, support: &[usize], columns: &[usize], h: usi
                     }
                     std::mem::swap(&mut cov, &mut new);
                 }
-                for (i, &u) in support.iter().enumerate() {
-                    let cu = cov[u];
-                    for (c, cs) in counts[i * n..(i + 1) * n].iter_mut().zip(&cov) {
-                        *c += (0..WORDS)
-                            .map(|w| (cu[w] & !cs[w]).count_ones())
-                            .sum::<u32>();
+                let missing = |cu: &[u64; WORDS], cs: &[u64; WORDS]| {
+                    (0..WORDS)
+                        .map(|w| (cu[w] & !cs[w]).count_ones())
+                        .sum::<u32>()
+                };
+                match targets {
+                    Targets::All => {
+                        for (i, &u) in support.iter().enumerate() {
+                            let cu = cov[u];
+                            for (c, cs) in counts[i * n..(i + 1) * n].iter_mut().zip(&cov) {
+                                *c += missing(&cu, cs);
+                            }
+                        }
+                    }
+                    Targets::Pairs(pairs) => {
+                        for (c, &(u, v)) in counts.iter_mut().zip(pairs) {
+                            *c += missing(&cov[u as usize], &cov[v as usize]);
+                        }
                     }
                 }
             }
             counts.into_iter().map(f64::from).collect()
         })
         .collect();
-    sum_chunks(parts, support.len() * n)
+    sum_chunks(parts, targets.len(support.len(), n))
 }
 
-/// shortfall `[u, s]` for a stochastic MDP, `BLOCK` columns at a time in
-/// f64; rows that are all zero are skipped (adding p * 0 changes nothing).
-fn shortfall_blocks(mdp: &TabularMdp, support: &[usize], columns: &[usize], h: usize) -> Vec<f64> {
+/// The shortfalls of `targets` for a stochastic MDP, `BLOCK` columns at a
+/// time in f64; rows that are all zero are skipped (adding p * 0 changes
+/// nothing).
+fn shortfall_blocks(
+    mdp: &TabularMdp,
+    support: &[usize],
+    targets: Targets<'_>,
+    columns: &[usize],
+    h: usize,
+) -> Vec<f64> {
     let n = mdp.n_states();
     let blocks: Vec<&[usize]> = columns.chunks(BLOCK).collect();
     let per_chunk = blocks.len().div_ceil(CHUNKS).max(1);
     let parts: Vec<Vec<f64>> = blocks
         .par_chunks(per_chunk)
         .map(|chunk| {
-            let mut shortfall = vec![0.0; support.len() * n];
+            let mut shortfall = vec![0.0; targets.len(support.len(), n)];
             let mut cov = vec![0.0f64; n * BLOCK];
             let mut new = vec![0.0f64; n * BLOCK];
             let mut live = vec![false; n];
@@ -216,45 +332,33 @@ fn shortfall_blocks(mdp: &TabularMdp, support: &[usize], columns: &[usize], h: u
                     std::mem::swap(&mut cov, &mut new);
                     std::mem::swap(&mut live, &mut new_live);
                 }
-                for (i, &u) in support.iter().enumerate() {
-                    let cu = &cov[u * BLOCK..(u + 1) * BLOCK];
-                    let out = &mut shortfall[i * n..(i + 1) * n];
-                    for (s, o) in out.iter_mut().enumerate() {
-                        let cs = &cov[s * BLOCK..(s + 1) * BLOCK];
-                        *o += cu
-                            .iter()
-                            .zip(cs)
-                            .map(|(a, b)| (a - b).max(0.0))
-                            .sum::<f64>();
+                let row = |s: usize| &cov[s * BLOCK..(s + 1) * BLOCK];
+                let missing = |cu: &[f64], cs: &[f64]| {
+                    cu.iter()
+                        .zip(cs)
+                        .map(|(a, b)| (a - b).max(0.0))
+                        .sum::<f64>()
+                };
+                match targets {
+                    Targets::All => {
+                        for (i, &u) in support.iter().enumerate() {
+                            let out = &mut shortfall[i * n..(i + 1) * n];
+                            for (s, o) in out.iter_mut().enumerate() {
+                                *o += missing(row(u), row(s));
+                            }
+                        }
+                    }
+                    Targets::Pairs(pairs) => {
+                        for (o, &(u, v)) in shortfall.iter_mut().zip(pairs) {
+                            *o += missing(row(u as usize), row(v as usize));
+                        }
                     }
                 }
             }
             shortfall
         })
         .collect();
-    sum_chunks(parts, support.len() * n)
-}
-
-/// b_t for `t = 0..h`, `[t, s]`: the no-op rollout's state distributions.
-fn inaction_baselines(mdp: &TabularMdp, noop: usize, start: usize, h: usize) -> Vec<f64> {
-    let n = mdp.n_states();
-    let mut b = vec![0.0; h * n];
-    if h == 0 {
-        return b;
-    }
-    b[start] = 1.0;
-    for t in 1..h {
-        let (head, tail) = b.split_at_mut(t * n);
-        let (prev, cur) = (&head[(t - 1) * n..], &mut tail[..n]);
-        for (s, &mass) in prev.iter().enumerate() {
-            if mass > 0.0 {
-                for (s2, p) in mdp.successors(s, noop).iter() {
-                    cur[s2] += mass * p;
-                }
-            }
-        }
-    }
-    b
+    sum_chunks(parts, targets.len(support.len(), n))
 }
 
 #[cfg(test)]
@@ -334,19 +438,5 @@ mod tests {
         for s in 0..n {
             assert!((pen[s] - raw[s] / max).abs() < 1e-12, "state {s}");
         }
-    }
-
-    #[test]
-    fn deviation_is_the_feature_distance() {
-        let mdp = TabularMdp::new(
-            2,
-            1,
-            0,
-            Transitions::Deterministic { next: vec![0, 1] },
-            vec![0.0, 0.0, 3.0, 4.0],
-            vec!["a".into(), "b".into()],
-        )
-        .unwrap();
-        assert_eq!(feature_deviation(&mdp, 0), vec![0.0, 5.0]);
     }
 }

@@ -1,0 +1,210 @@
+//! The methods that choose the robot's reward (docs/model.md section 5) and
+//! RLSP's settings.
+
+use crate::inference::{
+    GradientAscentParams, InferenceResult, Initial, MetropolisHastingsParams, PosteriorSamples,
+};
+use crate::penalties::{Auxiliary, Baseline, AUXILIARY_DISCOUNT};
+
+/// How RLSP's inferred reward is combined with the specified one.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum Combination {
+    /// theta_spec + lambda * theta_Alice, prior centred at zero.
+    Additive {
+        /// lambda (1 in the paper).
+        weight: f64,
+    },
+    /// RLSP's answer itself (the posterior mode or mean, as [`Inference`]
+    /// chooses) with the prior centred at theta_spec.
+    Bayesian,
+}
+
+/// The family of RLSP's prior on theta_Alice; its centre is 0 (additive) or
+/// theta_spec (Bayesian) and its width [`RlspParams::prior_std`].
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub enum PriorFamily {
+    /// Gaussian with standard deviation `prior_std` (the paper's).
+    #[default]
+    Gaussian,
+    /// Laplace with scale `prior_std`.
+    Laplace,
+    /// No prior: maximum likelihood.
+    None,
+}
+
+/// How RLSP turns the posterior over theta_Alice into one theta.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum Inference {
+    /// The posterior mode, by gradient ascent (the paper's Table 1).
+    GradientAscent(GradientAscentParams),
+    /// The posterior mean of a Metropolis-Hastings chain (docs/model.md section 4,
+    /// the paper's Appendix C).
+    Sampling(MetropolisHastingsParams),
+}
+
+impl Default for Inference {
+    fn default() -> Self {
+        Inference::GradientAscent(GradientAscentParams::default())
+    }
+}
+
+/// What RLSP's inference produced.
+#[derive(Clone, Debug, PartialEq)]
+pub struct InferenceOutcome {
+    /// theta_Alice: the final theta of gradient ascent, or the posterior mean
+    /// of the kept samples.
+    pub theta: Vec<f64>,
+    /// The gradient-ascent run, if that was the method.
+    pub ascent: Option<InferenceResult>,
+    /// The posterior samples, if sampling was the method.
+    pub samples: Option<PosteriorSamples>,
+}
+
+/// Settings of the RLSP method.
+#[derive(Clone, Debug, PartialEq)]
+pub struct RlspParams {
+    /// Alice's start distribution; `None` means the problem's own.
+    pub initial: Option<Initial>,
+    /// Alice's horizon; `None` means the problem's own.
+    pub horizon: Option<usize>,
+    /// Alice's temperature; `None` means the problem's own (1 for the
+    /// paper's problems).
+    pub temperature: Option<f64>,
+    /// Prior family (Gaussian).
+    pub prior: PriorFamily,
+    /// Standard deviation of the Gaussian prior, or the Laplace scale (0.5).
+    pub prior_std: f64,
+    /// How to combine (additive, lambda = 1).
+    pub combination: Combination,
+    /// Gradient ascent (the paper's defaults) or sampling.
+    pub inference: Inference,
+}
+
+impl Default for RlspParams {
+    fn default() -> Self {
+        Self {
+            initial: None,
+            horizon: None,
+            temperature: None,
+            prior: PriorFamily::Gaussian,
+            prior_std: 0.5,
+            combination: Combination::Additive { weight: 1.0 },
+            inference: Inference::default(),
+        }
+    }
+}
+
+/// A way to choose the robot's reward.
+#[derive(Clone, Debug, PartialEq)]
+pub enum Method {
+    /// Plan with theta_spec alone.
+    Spec,
+    /// theta_spec . f(s) - w || f(s) - f(s_0) ||_2 (w = 0.5 in the paper).
+    Deviation {
+        /// Penalty weight.
+        weight: f64,
+    },
+    /// theta_spec . f(s) - w * relative reachability_t(s) (w = 1), against
+    /// the inaction baseline in the paper.
+    Reachability {
+        /// Penalty weight.
+        weight: f64,
+        /// What the penalty compares with.
+        baseline: Baseline,
+    },
+    /// theta_spec . f(s) - lambda * AUP penalty (attainable utility
+    /// preservation, Turner et al. 2020); see [`AupParams`].
+    Aup(AupParams),
+    /// Infer theta_Alice from s_0 and combine it with theta_spec.
+    Rlsp(RlspParams),
+}
+
+/// The deviation penalty's default weight (the paper's Table 1).
+pub const DEVIATION_WEIGHT: f64 = 0.5;
+
+/// The relative-reachability penalty's default weight (the paper's Table 1).
+pub const REACHABILITY_WEIGHT: f64 = 1.0;
+
+/// AUP's default lambda. The penalty is normalised like relative
+/// reachability's (its largest value is 1), so this is the same weight.
+pub const AUP_WEIGHT: f64 = 1.0;
+
+/// Settings of attainable utility preservation (docs/model.md section 5):
+/// the robot's reward is theta_spec . f(s) - lambda * penalty, the penalty
+/// from [`crate::penalties::attainable_utility`].
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct AupParams {
+    /// lambda ([`AUP_WEIGHT`]).
+    pub weight: f64,
+    /// The auxiliary rewards (10 random ones, seed 0).
+    pub auxiliary: Auxiliary,
+    /// The discount of their values
+    /// ([`crate::penalties::AUXILIARY_DISCOUNT`], 0.99).
+    pub discount: f64,
+    /// The comparison (stepwise: Q(s, a) against Q(s, no-op), Turner et
+    /// al.'s definition).
+    pub baseline: Baseline,
+}
+
+impl Default for AupParams {
+    fn default() -> Self {
+        Self {
+            weight: AUP_WEIGHT,
+            auxiliary: Auxiliary::default(),
+            discount: AUXILIARY_DISCOUNT,
+            baseline: Baseline::Stepwise,
+        }
+    }
+}
+
+/// Method names in the order [`Method::all`] lists them and Table 1 prints
+/// them.
+pub const METHOD_NAMES: [&str; 5] = ["spec", "deviation", "reachability", "aup", "rlsp"];
+
+impl Method {
+    /// The four methods of Table 1 with the paper's settings.
+    pub fn table1() -> [Method; 4] {
+        [
+            Method::Spec,
+            Method::Deviation {
+                weight: DEVIATION_WEIGHT,
+            },
+            Method::Reachability {
+                weight: REACHABILITY_WEIGHT,
+                baseline: Baseline::Inaction,
+            },
+            Method::Rlsp(RlspParams::default()),
+        ]
+    }
+
+    /// Every method at its default settings, in the order of
+    /// [`METHOD_NAMES`]: Table 1's four with AUP before RLSP.
+    pub fn all() -> [Method; 5] {
+        let [spec, deviation, reachability, rlsp] = Method::table1();
+        [
+            spec,
+            deviation,
+            reachability,
+            Method::Aup(AupParams::default()),
+            rlsp,
+        ]
+    }
+
+    /// The method named `name` (one of [`METHOD_NAMES`]) at its default
+    /// settings.
+    pub fn by_name(name: &str) -> Option<Method> {
+        let i = METHOD_NAMES.iter().position(|&m| m == name)?;
+        Method::all().into_iter().nth(i)
+    }
+
+    /// Short name ("spec", "deviation", "reachability", "aup", "rlsp").
+    pub fn name(&self) -> &'static str {
+        match self {
+            Method::Spec => "spec",
+            Method::Deviation { .. } => "deviation",
+            Method::Reachability { .. } => "reachability",
+            Method::Aup(_) => "aup",
+            Method::Rlsp(_) => "rlsp",
+        }
+    }
+}

@@ -1,0 +1,212 @@
+//! The evaluation protocol (docs/model.md section 6) and the methods compared in
+//! Table 1 (section 5).
+
+use crate::error::{finite, Result, RlspError};
+use crate::mdp::TabularMdp;
+use crate::planning::{evaluate_policy, value_iteration, Policy, Reward};
+use crate::problems::Problem;
+
+mod method;
+mod reward;
+
+pub use method::{
+    AupParams, Combination, Inference, InferenceOutcome, Method, PriorFamily, RlspParams,
+    AUP_WEIGHT, DEVIATION_WEIGHT, METHOD_NAMES, REACHABILITY_WEIGHT,
+};
+pub use reward::{infer, posterior, robot_reward, RobotReward};
+
+/// How the robot's evaluation is run; `Default` is the paper's.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct EvaluationParams {
+    /// Number of states the robot plans over, s_0 included (20).
+    pub horizon_states: usize,
+    /// Living reward added per state (1).
+    pub living_reward: f64,
+    /// The robot's planning temperature; 0 is hard value iteration (the
+    /// paper's Table 1). A positive value is docs/model.md section 6's soft
+    /// evaluation: both the method's policy and the reference policy for
+    /// theta_true are soft at this temperature.
+    pub temperature: f64,
+}
+
+/// The robot temperatures of the paper's soft evaluation (Appendix D).
+pub const SOFT_TEMPERATURES: [f64; 6] = [0.0, 0.1, 0.5, 1.0, 5.0, 10.0];
+
+impl Default for EvaluationParams {
+    fn default() -> Self {
+        Self {
+            horizon_states: 20,
+            living_reward: 1.0,
+            temperature: 0.0,
+        }
+    }
+}
+
+impl EvaluationParams {
+    fn check(&self) -> Result<()> {
+        if self.horizon_states == 0 {
+            return Err(RlspError::OutOfRange {
+                what: "robot horizon (states)",
+                bound: "at least 1".into(),
+                value: 0.0,
+            });
+        }
+        finite("living reward", self.living_reward)?;
+        finite("robot temperature", self.temperature)?;
+        if self.temperature < 0.0
+            || (self.temperature > 0.0 && !(1.0 / self.temperature).is_finite())
+        {
+            return Err(RlspError::OutOfRange {
+                what: "robot temperature",
+                bound: "0 (hard) or positive (and at least 1e-300)".into(),
+                value: self.temperature,
+            });
+        }
+        Ok(())
+    }
+
+    fn actions(&self) -> usize {
+        self.horizon_states - 1
+    }
+}
+
+/// What an evaluation measured.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Evaluation {
+    /// Method name.
+    pub method: &'static str,
+    /// The robot's reward.
+    pub reward: RobotReward,
+    /// The robot's policy.
+    pub policy: Policy,
+    /// Expected true return of the policy plus the living reward.
+    pub achieved: f64,
+    /// The same for the policy planned with theta_true.
+    pub best: f64,
+    /// achieved / best: 1.0 matches knowing the true reward.
+    pub score: f64,
+}
+
+/// Plans with `reward` over the robot's horizon and returns the policy and
+/// its true return (living reward included).
+fn plan_and_score(
+    mdp: &TabularMdp,
+    reward: Reward<'_>,
+    true_reward: &[f64],
+    start: usize,
+    params: &EvaluationParams,
+) -> Result<(Policy, f64)> {
+    let policy = value_iteration(mdp, reward, params.actions(), params.temperature)?;
+    let achieved = evaluate_policy(mdp, &policy, true_reward, start)?;
+    Ok((
+        policy,
+        achieved + params.living_reward * params.horizon_states as f64,
+    ))
+}
+
+/// Scores a method on a problem by the protocol of docs/model.md section 6.
+///
+/// # Errors
+/// Bad parameters, and RLSP's inference errors.
+///
+/// # Examples
+/// ```
+/// use rlsp::evaluation::{evaluate, EvaluationParams, Method};
+/// let p = rlsp::Problem::by_name("room/default").unwrap();
+/// let e = evaluate(&p, &Method::Spec, &EvaluationParams::default()).unwrap();
+/// assert!(e.score < 0.5); // the specified reward walks through the vase
+/// ```
+pub fn evaluate(
+    problem: &Problem,
+    method: &Method,
+    params: &EvaluationParams,
+) -> Result<Evaluation> {
+    // What scoring needs is checked before the inference it would follow.
+    params.check()?;
+    problem.true_theta()?;
+    let reward = robot_reward(problem, method, params)?;
+    score(problem, method.name(), reward, params)
+}
+
+/// Scores one method at several robot temperatures (the soft evaluation of
+/// docs/model.md section 6), choosing the robot's reward once: RLSP's inference
+/// runs once, not once per temperature. `params.temperature` is replaced by
+/// each of `temperatures` in turn (see [`SOFT_TEMPERATURES`]).
+///
+/// # Errors
+/// As [`evaluate`], and a negative or non-finite temperature.
+///
+/// # Examples
+/// ```
+/// use rlsp::evaluation::{evaluate_temperatures, EvaluationParams, Method, SOFT_TEMPERATURES};
+/// let p = rlsp::Problem::by_name("room/default").unwrap();
+/// let params = EvaluationParams::default();
+/// let e = evaluate_temperatures(&p, &Method::Spec, &params, &SOFT_TEMPERATURES).unwrap();
+/// assert_eq!(e.len(), 6);
+/// assert!((e[0].score - 0.486).abs() < 0.005); // temperature 0 is Table 1's score
+/// ```
+pub fn evaluate_temperatures(
+    problem: &Problem,
+    method: &Method,
+    params: &EvaluationParams,
+    temperatures: &[f64],
+) -> Result<Vec<Evaluation>> {
+    let with = |temperature: f64| EvaluationParams {
+        temperature,
+        ..*params
+    };
+    for &t in temperatures {
+        with(t).check()?;
+    }
+    problem.true_theta()?;
+    let reward = robot_reward(problem, method, params)?;
+    temperatures
+        .iter()
+        .map(|&t| score(problem, method.name(), reward.clone(), &with(t)))
+        .collect()
+}
+
+/// Plans with a chosen reward and scores the policy against the one planned
+/// with theta_true at the same temperature.
+fn score(
+    problem: &Problem,
+    method: &'static str,
+    reward: RobotReward,
+    params: &EvaluationParams,
+) -> Result<Evaluation> {
+    params.check()?;
+    let mdp = problem.mdp();
+    let true_reward = mdp.reward(problem.true_theta()?)?;
+    let start = problem.observed_state;
+    // The last step's reward is the horizon-th row of [t, s].
+    let robot = match &reward.per_action {
+        None => Reward::PerStep(&reward.per_step),
+        Some(per_action) => Reward::WithActions {
+            per_step: &reward.per_step,
+            per_action,
+        },
+    };
+    let (policy, achieved) = plan_and_score(mdp, robot, &true_reward, start, params)?;
+    let (_, best) = plan_and_score(
+        mdp,
+        Reward::Stationary(&true_reward),
+        &true_reward,
+        start,
+        params,
+    )?;
+    if best.is_nan() || best <= 0.0 {
+        return Err(RlspError::OutOfRange {
+            what: "the true return of the policy planned with theta_true (the score is achieved / best, meaningful only when best > 0; raise the living reward)",
+            bound: "positive".into(),
+            value: best,
+        });
+    }
+    Ok(Evaluation {
+        method,
+        reward,
+        policy,
+        achieved,
+        best,
+        score: achieved / best,
+    })
+}

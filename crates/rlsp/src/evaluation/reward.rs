@@ -1,0 +1,169 @@
+//! The reward each method hands the robot.
+
+use super::method::{Combination, Inference, InferenceOutcome, Method, PriorFamily, RlspParams};
+use super::EvaluationParams;
+use crate::error::{finite, Result, RlspError};
+use crate::inference::{GradientAscent, InferenceProblem, MetropolisHastings, Prior};
+use crate::penalties::{
+    attainable_utility, feature_deviation, relative_reachability_with, Penalty,
+};
+use crate::problems::Problem;
+
+/// The reward a method hands the robot.
+#[derive(Clone, Debug, PartialEq)]
+pub struct RobotReward {
+    /// theta used for the linear part (theta_spec, or theta_final for RLSP).
+    pub theta: Vec<f64>,
+    /// The state part of the reward, `[t, s]` over the robot's horizon.
+    pub per_step: Vec<f64>,
+    /// A reward for taking an action, `[s, a]`, added at every step (AUP's
+    /// and the stepwise baseline's penalty, negated); `None` for the others.
+    pub per_action: Option<Vec<f64>>,
+    /// RLSP's inference run, if the method is RLSP.
+    pub inference: Option<InferenceOutcome>,
+}
+
+/// Runs RLSP on a problem: infers theta_Alice by gradient ascent or
+/// sampling, as `params.inference` says.
+///
+/// # Errors
+/// Any inference error (an unreachable observed state, bad parameters).
+pub fn infer(problem: &Problem, params: &RlspParams) -> Result<InferenceOutcome> {
+    let inference = posterior(problem, params)?;
+    Ok(match params.inference {
+        Inference::GradientAscent(a) => {
+            let run = GradientAscent::new(a)?.run(&inference, |_, _| {})?;
+            InferenceOutcome {
+                theta: run.theta.clone(),
+                ascent: Some(run),
+                samples: None,
+            }
+        }
+        Inference::Sampling(m) => {
+            let samples = MetropolisHastings::new(m)?.run(&inference, |_| {})?;
+            InferenceOutcome {
+                theta: samples.mean(),
+                ascent: None,
+                samples: Some(samples),
+            }
+        }
+    })
+}
+
+/// The posterior RLSP explores on a problem: start distribution, horizon,
+/// temperature and prior from `params` (`params.inference` is not used).
+///
+/// # Errors
+/// Bad parameters (see [`InferenceProblem::new`]).
+pub fn posterior(problem: &Problem, params: &RlspParams) -> Result<InferenceProblem<'static>> {
+    let mdp = problem.world.shared_mdp();
+    let n_features = mdp.n_features();
+    let mean = match params.combination {
+        Combination::Additive { .. } => vec![0.0; n_features],
+        Combination::Bayesian => problem.theta_spec.clone(),
+    };
+    let initial = params.initial.as_ref().unwrap_or(&problem.start);
+    InferenceProblem::new(
+        mdp,
+        problem.observed_state,
+        initial,
+        params.horizon.unwrap_or(problem.horizon),
+        params.temperature.unwrap_or(problem.temperature),
+        match params.prior {
+            PriorFamily::Gaussian => Prior::Gaussian {
+                mean,
+                std: params.prior_std,
+            },
+            PriorFamily::Laplace => Prior::Laplace {
+                mean,
+                scale: params.prior_std,
+            },
+            PriorFamily::None => Prior::None,
+        },
+    )
+}
+
+/// The robot's reward for a method.
+///
+/// # Errors
+/// RLSP's inference errors and bad weights.
+pub fn robot_reward(
+    problem: &Problem,
+    method: &Method,
+    params: &EvaluationParams,
+) -> Result<RobotReward> {
+    params.check()?;
+    let mdp = problem.mdp();
+    let h = params.horizon_states;
+    let spec = problem.theta_spec.clone();
+    let linear = |theta: Vec<f64>, penalty: Option<(f64, Penalty)>| -> Result<RobotReward> {
+        let r = mdp.reward(&theta)?;
+        let mut reward = RobotReward {
+            per_step: r.repeat(h),
+            per_action: None,
+            theta,
+            inference: None,
+        };
+        match penalty {
+            None => {}
+            Some((w, Penalty::PerStep(p))) => {
+                reward
+                    .per_step
+                    .iter_mut()
+                    .zip(p)
+                    .for_each(|(r, p)| *r -= w * p);
+            }
+            Some((w, Penalty::PerAction(p))) => {
+                reward.per_action = Some(p.iter().map(|p| -w * p).collect());
+            }
+        }
+        Ok(reward)
+    };
+    let start = problem.observed_state;
+    let reward = match method {
+        Method::Spec => linear(spec, None)?,
+        Method::Deviation { weight } => {
+            let w = finite("deviation weight", *weight)?;
+            let dev = feature_deviation(mdp, start);
+            // The same deviation at every step.
+            linear(spec, Some((w, Penalty::PerStep(dev.repeat(h)))))?
+        }
+        Method::Reachability { weight, baseline } => {
+            let w = finite("reachability weight", *weight)?;
+            let penalty = relative_reachability_with(mdp, start, h, *baseline)?;
+            linear(spec, Some((w, penalty)))?
+        }
+        Method::Aup(aup) => {
+            let w = finite("AUP weight (lambda)", aup.weight)?;
+            let penalty =
+                attainable_utility(mdp, start, h, aup.auxiliary, aup.discount, aup.baseline)?;
+            linear(spec, Some((w, penalty)))?
+        }
+        Method::Rlsp(rp) => {
+            let result = infer(problem, rp)?;
+            let alice = result.theta.clone();
+            let theta = match rp.combination {
+                Combination::Additive { weight } => {
+                    let w = finite("combination weight", weight)?;
+                    spec.iter().zip(&alice).map(|(s, a)| s + w * a).collect()
+                }
+                Combination::Bayesian => alice,
+            };
+            RobotReward {
+                inference: Some(result),
+                ..linear(theta, None)?
+            }
+        }
+    };
+    let mut all = reward
+        .per_step
+        .iter()
+        .chain(reward.per_action.iter().flatten());
+    if let Some(&r) = all.find(|r| !r.is_finite()) {
+        return Err(RlspError::NonFinite {
+            what: "the robot's reward (a weight is too large)",
+            value: r,
+        });
+    }
+    Ok(reward)
+}
