@@ -21,14 +21,16 @@ use crate::bitset;
 use crate::error::Result;
 use crate::mdp::TabularMdp;
 
+mod auxiliary;
 mod reachability;
 mod utility;
 
-pub use reachability::{relative_reachability, relative_reachability_with};
-pub use utility::{
-    attainable_utilities, attainable_utility, Auxiliary, AUXILIARY_COUNT, AUXILIARY_DISCOUNT,
+pub use auxiliary::{
+    attainable_utilities, Auxiliary, AUXILIARY_COUNT, AUXILIARY_DISCOUNT, EVALUATION_SWEEPS,
     MAX_AUXILIARY_DISCOUNT,
 };
+pub use reachability::{relative_reachability, relative_reachability_with};
+pub use utility::attainable_utility;
 
 /// What a penalty compares the robot's state with.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
