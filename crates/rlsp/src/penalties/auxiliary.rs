@@ -187,6 +187,10 @@ pub(super) fn rollout_values(
 /// last move), well below the differences the penalty compares.
 const TOLERANCE: f64 = 1e-10;
 
+/// One task of a sweep: its index, its rows of the next iterate and of the
+/// actions, and its scratch row.
+type Chunk<'c> = (usize, ((&'c mut [f64], &'c mut [u32]), &'c mut [f64]));
+
 /// Rows per parallel task of a sweep: a multiple of 64 (bit-set words).
 const CHUNK_ROWS: usize = 256;
 
@@ -275,20 +279,19 @@ impl<'a> Sweeps<'a> {
     ) -> f64 {
         let (m, rows) = (self.m, self.rows);
         let current: &[f64] = x;
-        let chunk =
-            |(k, ((out, actions), scratch)): (usize, ((&mut [f64], &mut [u32]), &mut [f64]))| {
-                let first = k * CHUNK_ROWS;
-                let mut moved = 0.0f64;
-                bitset::for_each_in(rows, first, out.len() / m, |s| {
-                    let at = (s - first) * m..(s - first + 1) * m;
-                    let (o, a) = (&mut out[at.clone()], &mut actions[at]);
-                    backup(s, current, o, a, scratch);
-                    for (o, &c) in o.iter().zip(&current[s * m..(s + 1) * m]) {
-                        moved = moved.max((o - c).abs());
-                    }
-                });
-                moved
-            };
+        let chunk = |(k, ((out, actions), scratch)): Chunk<'_>| {
+            let first = k * CHUNK_ROWS;
+            let mut moved = 0.0f64;
+            bitset::for_each_in(rows, first, out.len() / m, |s| {
+                let at = (s - first) * m..(s - first + 1) * m;
+                let (o, a) = (&mut out[at.clone()], &mut actions[at]);
+                backup(s, current, o, a, scratch);
+                for (o, &c) in o.iter().zip(&current[s * m..(s + 1) * m]) {
+                    moved = moved.max((o - c).abs());
+                }
+            });
+            moved
+        };
         let width = CHUNK_ROWS * m;
         let moved = if current.len() * m >= PARALLEL_MIN {
             self.next
