@@ -350,6 +350,10 @@ enum Command {
         /// Output directory.
         #[arg(long, default_value = "results", value_name = "DIR")]
         out: std::path::PathBuf,
+        /// The methods of the table1 experiment, comma-separated, any of
+        /// spec,deviation,reachability,aup,rlsp [default: the paper's four].
+        #[arg(long, value_name = "M1,M2,..")]
+        methods: Option<String>,
         /// No progress bar and no summary lines.
         #[arg(long)]
         quiet: bool,
@@ -447,18 +451,28 @@ fn run(command: Command) -> anyhow::Result<()> {
         Command::Reproduce {
             experiment,
             out,
+            methods,
             quiet,
             threads,
             smoke,
-        } => run_reproduce(&experiment, out, quiet, threads.as_deref(), smoke),
+        } => run_reproduce(
+            &experiment,
+            out,
+            methods.as_deref(),
+            quiet,
+            threads.as_deref(),
+            smoke,
+        ),
         Command::Bench { quick, no_dp, json } => bench::bench(quick, !no_dp, json),
     }
 }
 
-/// `rlsp reproduce`: `--threads` checked before any experiment starts.
+/// `rlsp reproduce`: `--threads` and `--methods` checked before any
+/// experiment starts.
 fn run_reproduce(
     experiment: &str,
     out: std::path::PathBuf,
+    methods: Option<&str>,
     quiet: bool,
     threads: Option<&str>,
     smoke: bool,
@@ -466,12 +480,19 @@ fn run_reproduce(
     let threads = threads
         .map(|t| parse::count("--threads", t, 1024))
         .transpose()?;
+    if methods.is_some() && !matches!(experiment, "table1" | "all") {
+        anyhow::bail!("--methods applies to the table1 experiment (or all) only; drop it");
+    }
+    let methods = methods
+        .map(|m| commands::table1_methods("--methods", m))
+        .transpose()?;
     reproduce::run(
         experiment,
         &reproduce::Options {
             out,
             quiet,
             threads,
+            methods,
             scale: if smoke {
                 rlsp::experiments::Scale::Smoke
             } else {

@@ -182,4 +182,4 @@ pub use evaluate::{evaluate, EvaluateArgs};
 pub use gradient::gradient;
 pub use infer::infer;
 pub use show::show;
-pub use table1::table1;
+pub use table1::{table1, table1_methods};

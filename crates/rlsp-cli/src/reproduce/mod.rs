@@ -29,6 +29,8 @@ pub struct Options {
     pub threads: Option<usize>,
     /// Published settings, or the test-only reduced grid.
     pub scale: Scale,
+    /// The methods of the table1 experiment; `None` for the paper's four.
+    pub methods: Option<Vec<rlsp::evaluation::Method>>,
 }
 
 /// What one experiment produced, for the summary and the index.
@@ -73,7 +75,12 @@ pub fn run(name: &str, options: &Options) -> Result<()> {
         let dir = options.out.join(experiment.name());
         std::fs::create_dir_all(&dir)
             .with_context(|| format!("creating the output directory {}", dir.display()))?;
-        let cells = experiments::cells(experiment, options.scale);
+        let cells = match (experiment, &options.methods) {
+            (Experiment::Table1, Some(methods)) => {
+                experiments::table1_cells(methods, options.scale)
+            }
+            _ => experiments::cells(experiment, options.scale),
+        };
         let start = Instant::now();
         let records = run_cells(experiment, &cells, &problems, &pool, options)?;
         let seconds = start.elapsed().as_secs_f64();

@@ -140,9 +140,11 @@ fn table1_chart(dir: &Path, records: &[Record]) -> Result<Figure> {
             categories: problem_categories(),
             x_desc: "problem",
             y_desc: SCORE_DESC,
-            groups: ["spec", "deviation", "reachability", "rlsp"]
-                .map(|m| (format!("pi_{m}"), scores(records, |r| r.method == m)))
-                .to_vec(),
+            groups: rlsp::evaluation::METHOD_NAMES
+                .iter()
+                .filter(|&&m| records.iter().any(|r| r.method == m))
+                .map(|&m| (format!("pi_{m}"), scores(records, |r| r.method == m)))
+                .collect(),
         },
     )
 }

@@ -37,6 +37,10 @@ fn settings(experiment: Experiment) -> &'static str {
     }
 }
 
+/// The settings of AUP, when an experiment includes it (docs/model.md
+/// section 5).
+const AUP_SETTINGS: &str = "AUP (attainable utility preservation, Turner et al. 2020): theta_spec . f(s) - lambda * penalty(s, a) with lambda 1; penalty(s, a) = mean over 10 random auxiliary state rewards (uniform in [0, 1), seed 0) of |Q_i(s, a) - Q_i(s, no-op)| with the discounted (0.99) optimal values compared after inaction rollouts (the stepwise baseline), divided by its largest value over the states the robot can act in.";
+
 fn verdict(claim: &Claim) -> &'static str {
     match claim.supported {
         Some(true) => "**yes**",
@@ -51,6 +55,9 @@ pub fn write(path: &Path, cx: &Context<'_>) -> Result<()> {
     let mut md = String::new();
     writeln!(md, "# {}: `rlsp reproduce {}`\n", e.section(), e.name())?;
     writeln!(md, "{}\n", settings(e))?;
+    if cx.records.iter().any(|r| r.method == "aup") {
+        writeln!(md, "{AUP_SETTINGS}\n")?;
+    }
     let cells = cx.records.len();
     writeln!(
         md,
@@ -122,12 +129,18 @@ fn score_cell(records: &[Record], keep: impl Fn(&Record) -> bool) -> String {
 
 /// Table 1: problems by methods.
 fn table1_numbers(md: &mut String, rec: &[Record]) -> Result<()> {
+    let methods: Vec<&str> = rlsp::evaluation::METHOD_NAMES
+        .into_iter()
+        .filter(|&m| rec.iter().any(|r| r.method == m))
+        .collect();
     writeln!(
         md,
-        "| problem | spec | deviation | reachability | rlsp |\n|---|---|---|---|---|"
+        "| problem | {} |\n|---{}|",
+        methods.join(" | "),
+        "|---".repeat(methods.len())
     )?;
     for p in rlsp::PROBLEM_NAMES {
-        let cells: Vec<String> = ["spec", "deviation", "reachability", "rlsp"]
+        let cells: Vec<String> = methods
             .iter()
             .map(|m| score_cell(rec, |r| r.problem == p && r.method == *m))
             .collect();

@@ -10,6 +10,7 @@
 use super::{Experiment, Record, HORIZON_PROBLEMS};
 use uniform_prior::uniform_prior;
 
+mod aup;
 mod uniform_prior;
 
 /// Component `i` of a record's theta_Alice (NaN if absent).
@@ -74,7 +75,11 @@ fn one(records: &[Record], keep: impl Fn(&Record) -> bool) -> Option<&Record> {
 /// (the experiment's records, in any order).
 pub fn check(experiment: Experiment, records: &[Record]) -> Vec<Claim> {
     match experiment {
-        Experiment::Table1 => table1(records),
+        Experiment::Table1 => {
+            let mut claims = table1(records);
+            claims.extend(aup::aup(records));
+            claims
+        }
         Experiment::Figure2 => figure2(records),
         Experiment::UniformPrior => uniform_prior(records),
         Experiment::Horizon => horizon(records),
