@@ -14,10 +14,17 @@ use pyo3::types::PyDict;
 
 /// Table 1 of the paper: every built-in problem scored by every method, as
 /// the rows of ``rlsp table1 --json`` (dicts with ``problem``, ``method``
-/// and ``score``).
+/// and ``score``). ``methods``: a list of names among "spec", "deviation",
+/// "reachability", "aup" and "rlsp" (default: the paper's four), ordered as
+/// that list is.
 #[pyfunction]
-fn table1(py: Python<'_>) -> PyResult<Vec<Bound<'_, PyDict>>> {
-    let cells = py.detach(rlsp::table1::table1).or_raise()?;
+#[pyo3(signature = (methods=None))]
+fn table1(py: Python<'_>, methods: Option<Vec<String>>) -> PyResult<Vec<Bound<'_, PyDict>>> {
+    let methods = match methods {
+        None => rlsp::evaluation::Method::table1().to_vec(),
+        Some(names) => table1_methods(&names)?,
+    };
+    let cells = py.detach(|| rlsp::table1::table1_of(&methods)).or_raise()?;
     cells
         .iter()
         .map(|c| {
@@ -28,6 +35,32 @@ fn table1(py: Python<'_>) -> PyResult<Vec<Bound<'_, PyDict>>> {
             Ok(row)
         })
         .collect()
+}
+
+/// The methods of ``table1(methods=...)``: known, distinct, at least one,
+/// in the order of `rlsp::evaluation::METHOD_NAMES`.
+fn table1_methods(names: &[String]) -> PyResult<Vec<rlsp::evaluation::Method>> {
+    use rlsp::evaluation::{Method, METHOD_NAMES};
+    for (i, name) in names.iter().enumerate() {
+        if !METHOD_NAMES.contains(&name.as_str()) {
+            return Err(convert::invalid(format!(
+                "methods: unknown method \"{name}\"; give a list drawn from {METHOD_NAMES:?}"
+            )));
+        }
+        if names[..i].contains(name) {
+            return Err(convert::invalid(format!(
+                "methods: \"{name}\" is listed twice"
+            )));
+        }
+    }
+    if names.is_empty() {
+        return Err(convert::invalid("methods: give at least one method"));
+    }
+    Ok(METHOD_NAMES
+        .iter()
+        .filter(|m| names.iter().any(|n| n == *m))
+        .filter_map(|m| Method::by_name(m))
+        .collect())
 }
 
 #[pymodule]

@@ -107,7 +107,7 @@ def test_bad_computation_arguments():
     raises_invalid(r"learning rate must be positive", problem.infer, learning_rate=-1.0)
     raises_invalid(r'prior must be "gaussian"', problem.infer, prior="flat")
     raises_invalid(r"burn-in must be less than the number of samples", problem.sample, samples=10, burn_in=10)
-    raises_invalid(r'method must be "spec"', problem.evaluate, method="aup")
+    raises_invalid(r'method must be "spec", "deviation", "reachability", "aup" or "rlsp", got "mcmc"', problem.evaluate, method="mcmc")
     raises_invalid(r"has no true reward theta_true", problem.evaluate, method="spec")
     raises_invalid(r"is a tabular MDP and has no picture", problem.render, 0)
     raises_invalid(r"state 7 is not a state", problem.render, 7)

@@ -13,14 +13,17 @@ IntArray = npt.NDArray[np.int64]
 Start = Union[None, Literal["known", "uniform"], ArrayLike]
 Prior = Literal["gaussian", "laplace", "none"]
 Combine = Literal["additive", "bayesian"]
+Method = Literal["spec", "deviation", "reachability", "aup", "rlsp"]
 
 PROBLEM_NAMES: List[str]
 FAMILY_PATTERNS: List[str]
 __version__: str
 
-def table1() -> List[Dict[str, Any]]:
+def table1(methods: Optional[List[Method]] = None) -> List[Dict[str, Any]]:
     """Table 1 of the paper as the rows of ``rlsp table1 --json``: dicts with
-    ``problem``, ``method`` and ``score``."""
+    ``problem``, ``method`` and ``score``. ``methods``: any of "spec",
+    "deviation", "reachability", "aup", "rlsp" (default: the paper's four),
+    in that order."""
 
 class TabularMdp:
     """A finite MDP with linear state features.
@@ -199,7 +202,7 @@ class Problem:
     ) -> PosteriorSamples: ...
     def evaluate(
         self,
-        method: Literal["spec", "deviation", "reachability", "rlsp"] = "rlsp",
+        method: Method = "rlsp",
         weight: Optional[float] = None,
         inference: Literal["gradient", "sampling"] = "gradient",
         robot_temperature: float = 0.0,
@@ -220,6 +223,11 @@ class Problem:
         samples: int = 10000,
         burn_in: int = 1000,
         step_size: float = 0.01,
+        baseline: Optional[Literal["start", "inaction", "stepwise"]] = None,
+        auxiliary: Optional[Literal["random", "features"]] = None,
+        auxiliary_count: Optional[int] = None,
+        auxiliary_seed: Optional[int] = None,
+        auxiliary_discount: Optional[float] = None,
     ) -> Evaluation: ...
     def value_iteration(
         self, theta: ArrayLike, horizon: Optional[int] = None, temperature: Optional[float] = None

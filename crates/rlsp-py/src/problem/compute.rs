@@ -9,9 +9,11 @@ use crate::results::{Evaluation, InferenceResult, PosteriorSamples};
 use pyo3::prelude::*;
 use pyo3::types::PyTuple;
 use rlsp::evaluation::{
-    self, EvaluationParams, Method, RlspParams, DEVIATION_WEIGHT, REACHABILITY_WEIGHT,
+    self, AupParams, EvaluationParams, Method, RlspParams, AUP_WEIGHT, DEVIATION_WEIGHT,
+    REACHABILITY_WEIGHT,
 };
 use rlsp::inference::GradientAlgorithm;
+use rlsp::penalties::{Auxiliary, Baseline, AUXILIARY_COUNT, AUXILIARY_DISCOUNT};
 use rlsp::planning::{rollout_seeded, Trajectory};
 
 #[pymethods]
@@ -191,12 +193,22 @@ impl PyProblem {
     ///     robot_horizon: states the robot plans over, s_0 included (20).
     ///     living_reward: reward per state (1).
     ///     rollout_seed: seed of the trajectory drawn from the policy (0).
+    ///     baseline: what "reachability" and "aup" compare with: "start",
+    ///         "inaction" or "stepwise" (default: "inaction" for
+    ///         reachability, the paper's; "stepwise" for aup, Turner et
+    ///         al.'s).
+    ///     auxiliary: AUP's auxiliary rewards, "random" (default) or
+    ///         "features" (one per feature).
+    ///     auxiliary_count: AUP, number of random auxiliary rewards (10).
+    ///     auxiliary_seed: AUP, seed of the random auxiliary rewards (0).
+    ///     auxiliary_discount: AUP, discount of their values, in (0, 0.999]
+    ///         (0.99).
     ///     Other arguments: as ``infer`` and ``sample``.
     ///
     /// Returns:
     ///     Evaluation with ``score``, ``achieved``, ``best``, ``theta``,
     ///     ``theta_alice``, the trajectory and the robot's policy.
-    #[pyo3(signature = (method="rlsp", weight=None, inference="gradient", robot_temperature=0.0, robot_horizon=20, living_reward=1.0, rollout_seed=0, start=None, horizon=None, temperature=None, prior="gaussian", prior_std=0.5, combine="additive", learning_rate=0.1, steps=50, tolerance=1e-3, init="random", seed=0, samples=10000, burn_in=1000, step_size=0.01))]
+    #[pyo3(signature = (method="rlsp", weight=None, inference="gradient", robot_temperature=0.0, robot_horizon=20, living_reward=1.0, rollout_seed=0, start=None, horizon=None, temperature=None, prior="gaussian", prior_std=0.5, combine="additive", learning_rate=0.1, steps=50, tolerance=1e-3, init="random", seed=0, samples=10000, burn_in=1000, step_size=0.01, baseline=None, auxiliary=None, auxiliary_count=None, auxiliary_seed=None, auxiliary_discount=None))]
     #[allow(clippy::too_many_arguments)]
     fn evaluate(
         &self,
@@ -222,6 +234,11 @@ impl PyProblem {
         samples: i64,
         burn_in: i64,
         step_size: f64,
+        baseline: Option<&str>,
+        auxiliary: Option<&str>,
+        auxiliary_count: Option<i64>,
+        auxiliary_seed: Option<i64>,
+        auxiliary_discount: Option<f64>,
     ) -> PyResult<Evaluation> {
         let horizon = count_opt("horizon", horizon)?;
         let (steps, seed) = (count("steps", steps)?, seed_arg("seed", seed)?);
@@ -248,7 +265,14 @@ impl PyProblem {
             weight: weight.unwrap_or(1.0),
         };
         let rlsp_params = posterior.params(&self.inner, solver)?;
-        let method = method_arg(method, weight, rlsp_params)?;
+        let impact = Impact {
+            baseline,
+            auxiliary,
+            count: auxiliary_count,
+            seed: auxiliary_seed,
+            discount: auxiliary_discount,
+        };
+        let method = method_arg(method, weight, &impact, rlsp_params)?;
         let params = EvaluationParams {
             horizon_states: robot_horizon,
             living_reward,
@@ -297,9 +321,99 @@ impl PyProblem {
     }
 }
 
+/// The impact penalties' arguments of ``evaluate``, as given (None when
+/// not).
+struct Impact<'a> {
+    baseline: Option<&'a str>,
+    auxiliary: Option<&'a str>,
+    count: Option<i64>,
+    seed: Option<i64>,
+    discount: Option<f64>,
+}
+
+impl Impact<'_> {
+    /// ``baseline=``, or `default`.
+    fn baseline(&self, default: Baseline) -> PyResult<Baseline> {
+        Ok(match self.baseline {
+            None => default,
+            Some("start") => Baseline::Start,
+            Some("inaction") => Baseline::Inaction,
+            Some("stepwise") => Baseline::Stepwise,
+            Some(other) => {
+                return Err(invalid(format!(
+                    "baseline must be \"start\", \"inaction\" or \"stepwise\", got \"{other}\""
+                )))
+            }
+        })
+    }
+
+    /// AUP's settings from ``auxiliary=`` and its companions.
+    fn aup(&self, weight: f64) -> PyResult<AupParams> {
+        let random = || -> PyResult<Auxiliary> {
+            Ok(Auxiliary::Random {
+                count: match self.count {
+                    Some(c) => count("auxiliary_count", c)?,
+                    None => AUXILIARY_COUNT,
+                },
+                seed: self.seed.map_or(Ok(0), |s| seed_arg("auxiliary_seed", s))?,
+            })
+        };
+        let auxiliary = match self.auxiliary {
+            None | Some("random") => random()?,
+            Some("features") => {
+                if self.count.is_some() || self.seed.is_some() {
+                    return Err(invalid(
+                        "auxiliary_count and auxiliary_seed apply to auxiliary=\"random\" only",
+                    ));
+                }
+                Auxiliary::Features
+            }
+            Some(other) => {
+                return Err(invalid(format!(
+                    "auxiliary must be \"random\" or \"features\", got \"{other}\""
+                )))
+            }
+        };
+        Ok(AupParams {
+            weight,
+            auxiliary,
+            discount: self.discount.unwrap_or(AUXILIARY_DISCOUNT),
+            baseline: self.baseline(Baseline::Stepwise)?,
+        })
+    }
+
+    /// Refuses the arguments a method does not use.
+    fn check(&self, method: &str) -> PyResult<()> {
+        if self.baseline.is_some() && !matches!(method, "reachability" | "aup") {
+            return Err(invalid(format!(
+                "baseline applies to method=\"reachability\" or \"aup\" only, not \"{method}\""
+            )));
+        }
+        let aux = self.auxiliary.is_some()
+            || self.count.is_some()
+            || self.seed.is_some()
+            || self.discount.is_some();
+        if aux && method != "aup" {
+            return Err(invalid(format!(
+                "auxiliary, auxiliary_count, auxiliary_seed and auxiliary_discount apply to method=\"aup\" only, not \"{method}\""
+            )));
+        }
+        Ok(())
+    }
+}
+
 /// `method=` with `weight=`, or the method's own default weight (the
-/// deviation and reachability penalties are weighed differently).
-fn method_arg(method: &str, weight: Option<f64>, rlsp_params: RlspParams) -> PyResult<Method> {
+/// penalties are weighed differently).
+fn method_arg(
+    method: &str,
+    weight: Option<f64>,
+    impact: &Impact<'_>,
+    rlsp_params: RlspParams,
+) -> PyResult<Method> {
+    let known = ["spec", "deviation", "reachability", "aup", "rlsp"];
+    if known.contains(&method) {
+        impact.check(method)?;
+    }
     Ok(match method {
         "spec" => Method::Spec,
         "deviation" => Method::Deviation {
@@ -307,12 +421,14 @@ fn method_arg(method: &str, weight: Option<f64>, rlsp_params: RlspParams) -> PyR
         },
         "reachability" => Method::Reachability {
             weight: weight.unwrap_or(REACHABILITY_WEIGHT),
+            baseline: impact.baseline(Baseline::Inaction)?,
         },
+        "aup" => Method::Aup(impact.aup(weight.unwrap_or(AUP_WEIGHT))?),
         "rlsp" => Method::Rlsp(rlsp_params),
         other => {
             return Err(invalid(format!(
-            "method must be \"spec\", \"deviation\", \"reachability\" or \"rlsp\", got \"{other}\""
-        )))
+                "method must be \"spec\", \"deviation\", \"reachability\", \"aup\" or \"rlsp\", got \"{other}\""
+            )))
         }
     })
 }
