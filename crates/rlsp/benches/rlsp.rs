@@ -66,15 +66,36 @@ fn families(c: &mut Criterion) {
     group.finish();
 }
 
-fn reachability(c: &mut Criterion) {
-    let mut group = c.benchmark_group("relative_reachability");
+/// The impact penalties side by side on the paper's two large problems:
+/// relative reachability against the inaction (the paper's) and stepwise
+/// baselines, AUP against the stepwise (its default) and inaction baselines,
+/// and AUP's whole evaluation (penalty, planning, scoring).
+fn impact_penalties(c: &mut Criterion) {
+    use rlsp::evaluation::{evaluate, AupParams, EvaluationParams, Method};
+    use rlsp::penalties::{
+        attainable_utility, relative_reachability_with, Auxiliary, Baseline, AUXILIARY_DISCOUNT,
+    };
+    let mut group = c.benchmark_group("impact_penalties");
     group.sample_size(10);
     for name in ["apples/default", "batteries/hard"] {
         let p = Problem::by_name(name).unwrap();
-        group.bench_function(name, |b| {
-            b.iter(|| {
-                rlsp::penalties::relative_reachability(p.mdp(), p.observed_state, 20).unwrap()
-            })
+        let (mdp, s0) = (p.mdp(), p.observed_state);
+        for baseline in [Baseline::Inaction, Baseline::Stepwise] {
+            group.bench_function(format!("{name} reachability {}", baseline.name()), |b| {
+                b.iter(|| relative_reachability_with(mdp, s0, 20, baseline).unwrap())
+            });
+        }
+        for baseline in [Baseline::Stepwise, Baseline::Inaction] {
+            group.bench_function(format!("{name} aup {}", baseline.name()), |b| {
+                b.iter(|| {
+                    let aux = Auxiliary::default();
+                    attainable_utility(mdp, s0, 20, aux, AUXILIARY_DISCOUNT, baseline).unwrap()
+                })
+            });
+        }
+        group.bench_function(format!("{name} evaluate aup"), |b| {
+            let method = Method::Aup(AupParams::default());
+            b.iter(|| evaluate(&p, &method, &EvaluationParams::default()).unwrap())
         });
     }
     group.finish();
@@ -89,5 +110,5 @@ fn table1(c: &mut Criterion) {
     group.finish();
 }
 
-criterion_group!(benches, gradients, families, reachability, table1);
+criterion_group!(benches, gradients, families, impact_penalties, table1);
 criterion_main!(benches);
