@@ -32,6 +32,23 @@ fn aup_avoids_the_vase_and_says_what_it_penalised() {
     let e = json(&["evaluate", "room/default", "--method", "aup", "--json"]);
     assert_eq!(e["method"], "aup");
     assert!(e["score"].as_f64().unwrap() >= 0.99);
+    let penalty = &e["penalty"];
+    assert_eq!(penalty["weight"], 1.0);
+    assert_eq!(penalty["baseline"], "stepwise");
+    assert_eq!(penalty["auxiliary"], "random");
+    assert_eq!(penalty["auxiliary_count"], 10);
+    assert_eq!(penalty["auxiliary_seed"], 0);
+    assert_eq!(penalty["auxiliary_discount"], 0.99);
+    let rr = json(&[
+        "evaluate",
+        "room/default",
+        "--method",
+        "reachability",
+        "--json",
+    ]);
+    assert_eq!(rr["penalty"]["baseline"], "inaction");
+    let spec = json(&["evaluate", "room/default", "--method", "spec", "--json"]);
+    assert!(spec["penalty"].is_null());
 }
 
 #[test]

@@ -52,7 +52,7 @@ pub fn evaluate(
     let trajectory = rollout_seeded(p.mdp(), &e.policy, p.observed_state, seed)
         .context("rolling out the robot's policy")?;
     if json {
-        return print_evaluation_json(p, e, temperature, &trajectory);
+        return print_evaluation_json(p, e, &method, temperature, &trajectory);
     }
     print_score_and_reward(p, e, &method, temperature);
     if let Some(inf) = e.reward.inference.as_ref() {
@@ -163,6 +163,7 @@ fn robot_method(p: &Problem, e_args: &EvaluateArgs<'_>, args: &InferArgs) -> Res
 fn print_evaluation_json(
     p: &Problem,
     e: &evaluation::Evaluation,
+    method: &Method,
     temperature: f64,
     trajectory: &Trajectory,
 ) -> Result<()> {
@@ -180,11 +181,37 @@ fn print_evaluation_json(
         "theta_alice": inference.map(|r| &r.theta),
         "acceptance_rate": inference.and_then(|r| r.samples.as_ref()).map(|s| s.acceptance_rate()),
         "feature_names": mdp.feature_names(),
+        "penalty": penalty_json(method),
         "trajectory": {
             "states": trajectory.states,
             "actions": trajectory.actions.iter().map(|&a| actions[a].as_str()).collect::<Vec<_>>(),
         },
     }))
+}
+
+/// The settings of a penalty method (null for spec and RLSP).
+fn penalty_json(method: &Method) -> serde_json::Value {
+    match method {
+        Method::Deviation { weight } => json!({"weight": weight}),
+        Method::Reachability { weight, baseline } => {
+            json!({"weight": weight, "baseline": baseline.name()})
+        }
+        Method::Aup(a) => {
+            let (auxiliary, count, seed) = match a.auxiliary {
+                Auxiliary::Random { count, seed } => ("random", Some(count), Some(seed)),
+                Auxiliary::Features => ("features", None, None),
+            };
+            json!({
+                "weight": a.weight,
+                "baseline": a.baseline.name(),
+                "auxiliary": auxiliary,
+                "auxiliary_count": count,
+                "auxiliary_seed": seed,
+                "auxiliary_discount": a.discount,
+            })
+        }
+        Method::Spec | Method::Rlsp(_) => serde_json::Value::Null,
+    }
 }
 
 /// The score line and the robot's reward, penalty term included, as text.
