@@ -71,3 +71,4 @@ def test_aup_needs_a_noop_except_against_the_start():
     problem = rlsp.Problem(mdp, 1, 2, np.zeros(3), theta_true=np.array([0.0, 1.0, 0.0]), initial_state=0)
     raises_invalid(r"attainable utility preservation compares with doing nothing", problem.evaluate, method="aup")
     assert problem.evaluate(method="aup", baseline="start").score == 1.0
+    assert problem.evaluate(method="reachability", baseline="start").score == 1.0
