@@ -5,7 +5,7 @@ use crate::convert::{array, index_array};
 use pyo3::prelude::*;
 use rlsp::evaluation::Evaluation as LibEvaluation;
 use rlsp::inference::{
-    InferenceResult as LibInference, PosteriorSamples as LibSamples, Termination,
+    diagnostics, InferenceResult as LibInference, PosteriorSamples as LibSamples, Termination,
 };
 use rlsp::planning::Trajectory;
 
@@ -31,10 +31,14 @@ pub struct InferenceResult {
     pub trace_log_posterior: Py<PyAny>,
     /// Gradient norm at each step, ``[steps]``.
     pub trace_gradient_norm: Py<PyAny>,
+    /// Why the answer may not be the posterior mode (the command line's
+    /// warnings): empty, or one sentence if the step limit stopped the
+    /// ascent with a gradient norm above 10 times the tolerance.
+    pub warnings: Vec<String>,
 }
 
 impl InferenceResult {
-    pub fn new(py: Python<'_>, r: &LibInference) -> PyResult<Self> {
+    pub fn new(py: Python<'_>, r: &LibInference, tolerance: f64) -> PyResult<Self> {
         let converged = r.termination == Termination::Converged;
         Ok(Self {
             theta: vec1(py, r.theta.clone())?,
@@ -44,6 +48,7 @@ impl InferenceResult {
             termination: if converged { "converged" } else { "max_steps" }.into(),
             trace_log_posterior: vec1(py, r.trace.iter().map(|s| s.log_posterior).collect())?,
             trace_gradient_norm: vec1(py, r.trace.iter().map(|s| s.gradient_norm).collect())?,
+            warnings: diagnostics::ascent_warnings(r, tolerance),
         })
     }
 }
@@ -73,10 +78,14 @@ pub struct PosteriorSamples {
     pub ess: Py<PyAny>,
     /// Fraction of proposals accepted, burn-in included.
     pub acceptance_rate: f64,
+    /// Why the posterior mean may not be reliable (the command line's
+    /// warnings): features with an effective sample size below 100, an
+    /// acceptance rate outside [0.1, 0.7].
+    pub warnings: Vec<String>,
 }
 
 impl PosteriorSamples {
-    pub fn new(py: Python<'_>, s: &LibSamples) -> PyResult<Self> {
+    pub fn new(py: Python<'_>, s: &LibSamples, feature_names: &[String]) -> PyResult<Self> {
         Ok(Self {
             samples: array(py, s.values().to_vec(), &[s.n_samples(), s.n_features()])?.unbind(),
             log_posteriors: vec1(py, s.log_posteriors().to_vec())?,
@@ -84,6 +93,7 @@ impl PosteriorSamples {
             std: vec1(py, s.std())?,
             ess: vec1(py, s.effective_sample_size())?,
             acceptance_rate: s.acceptance_rate(),
+            warnings: diagnostics::sampling_warnings(s, feature_names),
         })
     }
 }

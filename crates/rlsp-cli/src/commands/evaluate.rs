@@ -1,7 +1,7 @@
 //! `rlsp evaluate`: a method scored by the paper's protocol, at one robot
 //! temperature or several.
 
-use super::infer::rlsp_params;
+use super::infer::{inference_warnings, rlsp_params, warn};
 use super::*;
 use crate::{AuxiliaryArg, BaselineArg, ImpactArgs};
 use rlsp::evaluation::InferenceOutcome;
@@ -44,15 +44,20 @@ pub fn evaluate(
     )?;
     let evaluations =
         evaluation::evaluate_temperatures(p, &method, &EvaluationParams::default(), &temperatures)?;
+    let warnings = match (&method, &evaluations[0].reward.inference) {
+        (Method::Rlsp(params), Some(outcome)) => inference_warnings(p, params, outcome),
+        _ => Vec::new(),
+    };
+    warn(&warnings);
     if evaluations.len() > 1 {
-        return evaluate_sweep(&p.name, p, &evaluations, &temperatures, json);
+        return evaluate_sweep(&p.name, p, &evaluations, &temperatures, &warnings, json);
     }
     let e = &evaluations[0];
     let temperature = temperatures[0];
     let trajectory = rollout_seeded(p.mdp(), &e.policy, p.observed_state, seed)
         .context("rolling out the robot's policy")?;
     if json {
-        return print_evaluation_json(p, e, &method, temperature, &trajectory);
+        return print_evaluation_json(p, e, &method, temperature, &trajectory, &warnings);
     }
     print_score_and_reward(p, e, &method, temperature);
     if let Some(inf) = e.reward.inference.as_ref() {
@@ -166,6 +171,7 @@ fn print_evaluation_json(
     method: &Method,
     temperature: f64,
     trajectory: &Trajectory,
+    warnings: &[String],
 ) -> Result<()> {
     let mdp = p.mdp();
     let actions = p.world.action_names();
@@ -182,6 +188,7 @@ fn print_evaluation_json(
         "acceptance_rate": inference.and_then(|r| r.samples.as_ref()).map(|s| s.acceptance_rate()),
         "feature_names": mdp.feature_names(),
         "penalty": penalty_json(method),
+        "warnings": warnings,
         "trajectory": {
             "states": trajectory.states,
             "actions": trajectory.actions.iter().map(|&a| actions[a].as_str()).collect::<Vec<_>>(),
@@ -299,6 +306,7 @@ fn evaluate_sweep(
     p: &Problem,
     evaluations: &[evaluation::Evaluation],
     temperatures: &[f64],
+    warnings: &[String],
     json: bool,
 ) -> Result<()> {
     let e0 = &evaluations[0];
@@ -317,6 +325,7 @@ fn evaluate_sweep(
             "theta": e0.reward.theta,
             "theta_alice": e0.reward.inference.as_ref().map(|r| &r.theta),
             "feature_names": p.mdp().feature_names(),
+            "warnings": warnings,
         }));
     }
     println!(

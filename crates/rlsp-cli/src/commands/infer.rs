@@ -2,8 +2,33 @@
 //! flags every inference shares.
 
 use super::*;
-use rlsp::inference::InferenceResult;
+use rlsp::evaluation::InferenceOutcome;
+use rlsp::inference::{diagnostics, InferenceResult};
 use rlsp::PosteriorSamples;
+
+/// Why an inference's answer may not be trusted (docs: the thresholds of
+/// `rlsp::inference::diagnostics`), one sentence each.
+pub(super) fn inference_warnings(
+    p: &Problem,
+    params: &RlspParams,
+    outcome: &InferenceOutcome,
+) -> Vec<String> {
+    let names = p.mdp().feature_names();
+    match (&params.inference, &outcome.ascent, &outcome.samples) {
+        (Inference::GradientAscent(a), Some(run), _) => {
+            diagnostics::ascent_warnings(run, a.tolerance)
+        }
+        (_, _, Some(samples)) => diagnostics::sampling_warnings(samples, names),
+        _ => Vec::new(),
+    }
+}
+
+/// Prints each warning on stderr, one line each.
+pub(super) fn warn(warnings: &[String]) {
+    for w in warnings {
+        eprintln!("warning: {w}");
+    }
+}
 
 pub(super) fn rlsp_params(
     problem: &Problem,
@@ -74,18 +99,26 @@ pub fn infer(
     let params = rlsp_params(p, args, method, combine, 1.0)?;
     let h = params.horizon.unwrap_or(p.horizon);
     let outcome = evaluation::infer(p, &params)?;
+    let warnings = inference_warnings(p, &params, &outcome);
+    warn(&warnings);
     if let Some(result) = &outcome.ascent {
-        return print_ascent(p, h, result, json);
+        return print_ascent(p, h, result, &warnings, json);
     }
     let samples = outcome
         .samples
         .as_ref()
         .context("the sampler returned no samples")?;
-    print_sampling(p, h, &params, samples, json)
+    print_sampling(p, h, &params, samples, &warnings, json)
 }
 
 /// The gradient-ascent result of `rlsp infer`, as JSON or text.
-fn print_ascent(p: &Problem, h: usize, result: &InferenceResult, json: bool) -> Result<()> {
+fn print_ascent(
+    p: &Problem,
+    h: usize,
+    result: &InferenceResult,
+    warnings: &[String],
+    json: bool,
+) -> Result<()> {
     let name = &p.name;
     let names = p.mdp().feature_names();
     let converged = result.termination == rlsp::inference::Termination::Converged;
@@ -98,6 +131,7 @@ fn print_ascent(p: &Problem, h: usize, result: &InferenceResult, json: bool) -> 
             "log_likelihood": result.log_likelihood,
             "steps": result.trace.len(),
             "converged": converged,
+            "warnings": warnings,
         }));
     }
     println!(
@@ -117,6 +151,7 @@ fn print_sampling(
     h: usize,
     params: &RlspParams,
     samples: &PosteriorSamples,
+    warnings: &[String],
     json: bool,
 ) -> Result<()> {
     let name = &p.name;
@@ -145,6 +180,7 @@ fn print_sampling(
             "seed": mh.seed,
             "feature_names": names,
             "log_likelihood": log_likelihood,
+            "warnings": warnings,
         }));
     }
     println!(

@@ -81,6 +81,8 @@ class InferenceResult:
     termination: Literal["converged", "max_steps"]
     trace_log_posterior: FloatArray
     trace_gradient_norm: FloatArray
+    #: why theta may not be the posterior mode (empty if none)
+    warnings: List[str]
 
 class PosteriorSamples:
     """A Metropolis-Hastings chain's kept samples (Problem.sample)."""
@@ -91,6 +93,8 @@ class PosteriorSamples:
     std: FloatArray
     ess: FloatArray
     acceptance_rate: float
+    #: why the posterior mean may not be reliable (low ESS, acceptance outside [0.1, 0.7])
+    warnings: List[str]
 
 class Evaluation:
     """A method scored by the paper's protocol (Problem.evaluate)."""

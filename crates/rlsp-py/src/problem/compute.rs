@@ -126,7 +126,8 @@ impl PyProblem {
             options::ascent(learning_rate, steps, tolerance, init, seed)?,
         )?;
         let outcome = self.run(py, &params)?;
-        InferenceResult::new(py, outcome.ascent.as_ref().expect("gradient ascent ran"))
+        let ascent = outcome.ascent.as_ref().expect("gradient ascent ran");
+        InferenceResult::new(py, ascent, tolerance)
     }
 
     /// Samples the posterior over theta_Alice with the paper's random-walk
@@ -175,7 +176,8 @@ impl PyProblem {
             options::sampling(samples, burn_in, step_size, seed),
         )?;
         let outcome = self.run(py, &params)?;
-        PosteriorSamples::new(py, outcome.samples.as_ref().expect("sampling ran"))
+        let samples = outcome.samples.as_ref().expect("sampling ran");
+        PosteriorSamples::new(py, samples, self.inner.mdp().feature_names())
     }
 
     /// Scores a method by the paper's protocol: the robot plans from s_0

@@ -8,6 +8,7 @@
 
 pub mod adjoint;
 mod ascent;
+pub mod diagnostics;
 mod layers;
 pub mod likelihood;
 mod outcomes;
