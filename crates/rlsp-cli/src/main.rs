@@ -3,13 +3,14 @@
 mod alloc;
 mod bench;
 mod commands;
+mod given;
 mod parse;
 mod reproduce;
 
 #[global_allocator]
 static ALLOCATOR: alloc::Counting = alloc::Counting;
 
-use clap::{Parser, Subcommand, ValueEnum};
+use clap::{CommandFactory, FromArgMatches, Parser, Subcommand, ValueEnum};
 use std::process::ExitCode;
 
 /// Reward Learning by Simulating the Past: infer what Alice wanted from the
@@ -388,12 +389,14 @@ fn main() -> ExitCode {
     unsafe {
         libc::signal(libc::SIGPIPE, libc::SIG_DFL);
     }
-    let cli = Cli::parse();
-    exit_code(run(cli.command))
+    let matches = Cli::command().get_matches();
+    let cli = Cli::from_arg_matches(&matches).unwrap_or_else(|e| e.exit());
+    exit_code(run(cli.command, &given::Given::from_matches(&matches)))
 }
 
-/// Runs one subcommand with its parsed flags.
-fn run(command: Command) -> anyhow::Result<()> {
+/// Runs one subcommand with its parsed flags; `given` says which of them
+/// the user typed.
+fn run(command: Command, given: &given::Given) -> anyhow::Result<()> {
     match command {
         Command::Problems { json } => commands::problems(json),
         Command::Show { problem } => commands::show(&problem),
@@ -420,7 +423,7 @@ fn run(command: Command) -> anyhow::Result<()> {
             args,
             combine,
             json,
-        } => commands::infer(&problem, method, &args, combine, json),
+        } => commands::infer(&problem, method, &args, combine, given, json),
         Command::Evaluate {
             problem,
             method,
@@ -442,6 +445,7 @@ fn run(command: Command) -> anyhow::Result<()> {
                 robot_temperature: &robot_temperature,
                 rollout_seed: &rollout_seed,
                 impact: &impact,
+                given,
             },
             &args,
             json,

@@ -1,8 +1,9 @@
 //! `rlsp evaluate`: a method scored by the paper's protocol, at one robot
 //! temperature or several.
 
-use super::infer::{inference_warnings, rlsp_params, warn};
+use super::infer::{check_inference_flags, inference_warnings, rlsp_params, warn};
 use super::*;
+use crate::given::{Given, RLSP_ONLY};
 use crate::{AuxiliaryArg, BaselineArg, ImpactArgs};
 use rlsp::evaluation::InferenceOutcome;
 use rlsp::evaluation::{AupParams, AUP_WEIGHT};
@@ -25,6 +26,8 @@ pub struct EvaluateArgs<'a> {
     pub rollout_seed: &'a str,
     /// `--baseline` and AUP's auxiliary rewards.
     pub impact: &'a ImpactArgs,
+    /// The flags the user typed.
+    pub given: &'a Given,
 }
 
 /// `rlsp evaluate`
@@ -124,14 +127,50 @@ fn check_impact_flags(method: MethodArg, impact: &ImpactArgs) -> Result<()> {
     Ok(())
 }
 
+/// Refuses the flags that do nothing for the chosen method.
+fn check_method_flags(e_args: &EvaluateArgs<'_>, args: &InferArgs) -> Result<()> {
+    let given = e_args.given;
+    check_impact_flags(e_args.method, e_args.impact)?;
+    match e_args.method {
+        MethodArg::Rlsp => {
+            check_inference_flags(given, e_args.inference, "--inference", args, e_args.combine)?;
+            if e_args.combine == CombineArg::Bayesian {
+                given.refuse(
+                    &["weight"],
+                    "is the additive combination's lambda; --combine bayesian uses RLSP's answer itself",
+                )?;
+            }
+        }
+        MethodArg::Spec => {
+            given.refuse(
+                &["weight"],
+                "applies to the penalties and RLSP; spec has no weight",
+            )?;
+            given.refuse(
+                &RLSP_ONLY,
+                "applies to --method rlsp only (RLSP's inference)",
+            )?;
+        }
+        _ => given.refuse(
+            &RLSP_ONLY,
+            "applies to --method rlsp only (RLSP's inference)",
+        )?,
+    }
+    Ok(())
+}
+
 /// The method of `--method`, with `--weight` or the method's own default
 /// weight (deviation and reachability weigh their penalty differently).
 fn robot_method(p: &Problem, e_args: &EvaluateArgs<'_>, args: &InferArgs) -> Result<Method> {
-    check_impact_flags(e_args.method, e_args.impact)?;
+    check_method_flags(e_args, args)?;
     let weight = |default: f64| -> Result<f64> {
-        e_args
+        let w = e_args
             .weight
-            .map_or(Ok(default), |w| parse::finite("--weight", w))
+            .map_or(Ok(default), |w| parse::finite("--weight", w))?;
+        if w < 0.0 {
+            bail!("--weight must be at least 0 (it multiplies a penalty or theta_Alice), got {w}");
+        }
+        Ok(w)
     };
     Ok(match e_args.method {
         MethodArg::Spec => Method::Spec,

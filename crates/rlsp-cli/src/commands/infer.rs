@@ -2,6 +2,7 @@
 //! flags every inference shares.
 
 use super::*;
+use crate::given::{Given, ASCENT_ONLY, SAMPLING_ONLY};
 use rlsp::evaluation::InferenceOutcome;
 use rlsp::inference::{diagnostics, InferenceResult};
 use rlsp::PosteriorSamples;
@@ -87,14 +88,54 @@ pub(super) fn rlsp_params(
     })
 }
 
+/// Refuses inference flags that do nothing with the chosen settings
+/// (`method_flag` names the flag that chose the inference: `--method` for
+/// infer, `--inference` for evaluate).
+pub(super) fn check_inference_flags(
+    given: &Given,
+    method: InferenceArg,
+    method_flag: &str,
+    args: &InferArgs,
+    combine: CombineArg,
+) -> Result<()> {
+    match method {
+        InferenceArg::Sampling => given.refuse(
+            &ASCENT_ONLY,
+            &format!("applies to gradient ascent, not {method_flag} sampling"),
+        )?,
+        InferenceArg::GradientAscent => given.refuse(
+            &SAMPLING_ONLY,
+            &format!("applies to {method_flag} sampling only"),
+        )?,
+    }
+    if method == InferenceArg::GradientAscent && args.init == InitArg::Zero {
+        given.refuse(
+            &["seed"],
+            "seeds the random start (--init random) and the sampler; with --init zero it does nothing",
+        )?;
+    }
+    if args.prior == PriorArg::None {
+        given.refuse(
+            &["prior_std"],
+            "sets the prior's width, and --prior none has no prior",
+        )?;
+        if combine == CombineArg::Bayesian {
+            bail!("--combine bayesian centres the prior at theta_spec, and --prior none drops it (and theta_spec with it); use --prior gaussian or laplace, or --combine additive");
+        }
+    }
+    Ok(())
+}
+
 /// `rlsp infer`
 pub fn infer(
     arg: &ProblemArg,
     method: InferenceArg,
     args: &InferArgs,
     combine: CombineArg,
+    given: &Given,
     json: bool,
 ) -> Result<()> {
+    check_inference_flags(given, method, "--method", args, combine)?;
     let p = &load(arg)?;
     let params = rlsp_params(p, args, method, combine, 1.0)?;
     let h = params.horizon.unwrap_or(p.horizon);
