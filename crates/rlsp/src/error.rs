@@ -101,6 +101,13 @@ pub enum RlspError {
         reason: String,
     },
 
+    /// A written theta that cannot be read (see [`crate::theta::parse_theta`]).
+    #[error("{reason}")]
+    BadTheta {
+        /// What is wrong, and how to fix it.
+        reason: String,
+    },
+
     /// The compiled MDP broke an invariant (a row not summing to one, a
     /// successor that is not a state).
     #[error("malformed MDP: {0}")]

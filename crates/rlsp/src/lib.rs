@@ -50,6 +50,7 @@ pub mod problems;
 mod simd_math;
 pub mod table1;
 pub mod testing;
+pub mod theta;
 
 pub use error::{Result, RlspError};
 pub use inference::{

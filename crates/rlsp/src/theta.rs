@@ -1,0 +1,206 @@
+//! Rewards as people write them: one weight per feature in order
+//! (`-1,0,1,0`), weights by feature name with the rest 0
+//! (`broken_vases=-1,at_goal(0,1)=1`), or the problem's own `true` or
+//! `spec`.
+
+use crate::error::{Result, RlspError};
+use crate::problem::Problem;
+
+/// theta from its written form (see the module docs) for `problem`.
+///
+/// Commas inside parentheses belong to a feature name (`at_goal(0,1)`), so
+/// entries are split on the commas outside them.
+///
+/// # Errors
+/// [`RlspError::BadTheta`] naming what is wrong: an empty text, a wrong
+/// number of positional values, an unknown feature name (with the closest
+/// name), a name given twice, a value that is not a finite number, and
+/// `true` for a problem without theta_true.
+///
+/// # Examples
+/// ```
+/// let p = rlsp::Problem::by_name("room/default").unwrap();
+/// let t = rlsp::theta::parse_theta("broken_vases=-1, at_goal(0,1)=1", &p).unwrap();
+/// assert_eq!(t, vec![-1.0, 0.0, 1.0, 0.0]);
+/// assert_eq!(rlsp::theta::parse_theta("spec", &p).unwrap(), p.theta_spec);
+/// ```
+pub fn parse_theta(text: &str, problem: &Problem) -> Result<Vec<f64>> {
+    let names = problem.mdp().feature_names();
+    let bad = |reason: String| RlspError::BadTheta { reason };
+    match text.trim() {
+        "" => {
+            return Err(bad(format!(
+                "is empty; give one value per feature ({}), name=value pairs, `true` or `spec`",
+                names.join(", ")
+            )))
+        }
+        "spec" => return Ok(problem.theta_spec.clone()),
+        "true" => {
+            return problem.theta_true.clone().ok_or_else(|| {
+                bad(format!(
+                    "`true`: problem `{}` has no true reward theta_true",
+                    problem.name
+                ))
+            })
+        }
+        _ => {}
+    }
+    let parts = split_entries(text);
+    if parts.iter().any(|p| p.contains('=')) {
+        by_name(&parts, names)
+    } else {
+        positional(&parts, names)
+    }
+}
+
+/// The comma-separated entries of `text`, commas inside parentheses kept.
+fn split_entries(text: &str) -> Vec<&str> {
+    let (mut parts, mut depth, mut start) = (Vec::new(), 0i32, 0);
+    for (i, c) in text.char_indices() {
+        match c {
+            '(' => depth += 1,
+            ')' => depth -= 1,
+            ',' if depth == 0 => {
+                parts.push(text[start..i].trim());
+                start = i + 1;
+            }
+            _ => {}
+        }
+    }
+    parts.push(text[start..].trim());
+    parts
+}
+
+fn number(text: &str, name: &str) -> Result<f64> {
+    let v: f64 = text.trim().parse().map_err(|_| RlspError::BadTheta {
+        reason: format!("value for feature `{name}` is not a number: `{text}`"),
+    })?;
+    if !v.is_finite() {
+        return Err(RlspError::BadTheta {
+            reason: format!("value for feature `{name}` must be finite, got `{text}`"),
+        });
+    }
+    Ok(v)
+}
+
+fn positional(parts: &[&str], names: &[String]) -> Result<Vec<f64>> {
+    if parts.len() != names.len() {
+        return Err(RlspError::BadTheta {
+            reason: format!(
+                "has {} values but the problem has {} features ({}); give one value per feature, or name=value pairs",
+                parts.len(),
+                names.len(),
+                names.join(", ")
+            ),
+        });
+    }
+    parts.iter().zip(names).map(|(p, n)| number(p, n)).collect()
+}
+
+fn by_name(parts: &[&str], names: &[String]) -> Result<Vec<f64>> {
+    let mut theta = vec![0.0; names.len()];
+    let mut seen = vec![false; names.len()];
+    for part in parts {
+        let Some((name, value)) = part.rsplit_once('=') else {
+            return Err(RlspError::BadTheta {
+                reason: format!(
+                    "`{part}` is not name=value (mix no positional values with named ones)"
+                ),
+            });
+        };
+        let name = name.trim();
+        let Some(i) = names.iter().position(|n| n == name) else {
+            return Err(RlspError::BadTheta {
+                reason: format!(
+                    "`{name}` is not a feature{}; the features are {}",
+                    closest(name, names).map_or(String::new(), |c| format!(" (did you mean `{c}`?)")),
+                    names.join(", ")
+                ),
+            });
+        };
+        if seen[i] {
+            return Err(RlspError::BadTheta {
+                reason: format!("feature `{name}` is given twice"),
+            });
+        }
+        seen[i] = true;
+        theta[i] = number(value, name)?;
+    }
+    Ok(theta)
+}
+
+/// The name closest to `name` by edit distance, if it is close (at most a
+/// third of its length).
+pub fn closest<'a>(name: &str, names: &'a [String]) -> Option<&'a str> {
+    names
+        .iter()
+        .map(|n| (edit_distance(name, n), n))
+        .min_by_key(|(d, _)| *d)
+        .filter(|(d, _)| *d <= name.chars().count().div_ceil(3).max(1))
+        .map(|(_, n)| n.as_str())
+}
+
+/// Levenshtein distance over characters.
+fn edit_distance(a: &str, b: &str) -> usize {
+    let b: Vec<char> = b.chars().collect();
+    let mut row: Vec<usize> = (0..=b.len()).collect();
+    for (i, ca) in a.chars().enumerate() {
+        let mut diagonal = row[0];
+        row[0] = i + 1;
+        for (j, &cb) in b.iter().enumerate() {
+            let next = (diagonal + usize::from(ca != cb))
+                .min(row[j] + 1)
+                .min(row[j + 1] + 1);
+            diagonal = row[j + 1];
+            row[j + 1] = next;
+        }
+    }
+    row[b.len()]
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn room() -> Problem {
+        Problem::by_name("room/default").unwrap()
+    }
+
+    #[test]
+    fn every_written_form() {
+        let p = room();
+        assert_eq!(parse_theta("1,-2.5,0,3", &p).unwrap(), vec![1.0, -2.5, 0.0, 3.0]);
+        assert_eq!(
+            parse_theta("at_goal(2,0)=2,broken_vases=-1", &p).unwrap(),
+            vec![-1.0, 0.0, 0.0, 2.0]
+        );
+        assert_eq!(parse_theta(" true ", &p).unwrap(), p.theta_true.clone().unwrap());
+        assert_eq!(parse_theta("spec", &p).unwrap(), p.theta_spec);
+    }
+
+    #[test]
+    fn mistakes_say_what_is_wrong() {
+        let p = room();
+        let err = |t: &str| parse_theta(t, &p).unwrap_err().to_string();
+        assert!(err("").contains("is empty"), "{}", err(""));
+        assert!(err("1,2").contains("has 2 values but the problem has 4 features"));
+        assert!(err("broken_vase=-1").contains("did you mean `broken_vases`?"), "{}", err("broken_vase=-1"));
+        assert!(err("walls=1").contains("`walls` is not a feature; the features are"));
+        assert!(err("broken_vases=1,broken_vases=2").contains("given twice"));
+        assert!(err("broken_vases=x").contains("not a number: `x`"));
+        assert!(err("broken_vases=inf").contains("must be finite"));
+        assert!(err("broken_vases=1,2").contains("`2` is not name=value"));
+        let mut no_truth = room();
+        no_truth.theta_true = None;
+        assert!(parse_theta("true", &no_truth).unwrap_err().to_string().contains("has no true reward"));
+    }
+
+    #[test]
+    fn edit_distances() {
+        assert_eq!(edit_distance("kitten", "sitting"), 3);
+        assert_eq!(edit_distance("", "ab"), 2);
+        let names = vec!["broken_vases".to_string(), "on_carpet".to_string()];
+        assert_eq!(closest("on_carpt", &names), Some("on_carpet"));
+        assert_eq!(closest("zzz", &names), None);
+    }
+}
