@@ -4,6 +4,9 @@ use anyhow::{bail, Context, Result};
 
 /// A finite floating-point flag value.
 pub fn finite(flag: &str, text: &str) -> Result<f64> {
+    if text.trim().is_empty() {
+        bail!("{flag} is empty; give a number");
+    }
     let value: f64 = text
         .trim()
         .parse()
@@ -27,6 +30,9 @@ pub fn positive(flag: &str, text: &str) -> Result<f64> {
 /// A non-negative integer flag value no larger than `max`.
 pub fn count(flag: &str, text: &str, max: usize) -> Result<usize> {
     let t = text.trim();
+    if t.is_empty() {
+        bail!("{flag} is empty; give a whole number");
+    }
     if t.starts_with('-') {
         bail!("{flag} must be a non-negative whole number, got `{text}`");
     }
@@ -48,6 +54,9 @@ pub fn temperatures(flag: &str, text: &str, sweep: &[f64]) -> Result<Vec<f64>> {
     }
     text.split(',')
         .map(|t| {
+            if t.trim().is_empty() {
+                bail!("{flag} expects a number, got an empty entry in `{text}`");
+            }
             let value = finite(flag, t)?;
             if value < 0.0 {
                 bail!("{flag} must be at least 0 (0 is hard planning), got {value}");
@@ -59,6 +68,13 @@ pub fn temperatures(flag: &str, text: &str, sweep: &[f64]) -> Result<Vec<f64>> {
 
 /// A comma-separated theta with one finite entry per feature.
 pub fn theta(text: &str, names: &[String]) -> Result<Vec<f64>> {
+    if text.trim().is_empty() {
+        bail!(
+            "--theta is empty; give one comma-separated value per feature ({}), e.g. --theta {}",
+            names.join(", "),
+            vec!["0"; names.len()].join(",")
+        );
+    }
     let parts: Vec<&str> = text.split(',').collect();
     if parts.len() != names.len() {
         bail!(
@@ -140,5 +156,15 @@ mod tests {
             .to_string()
             .contains("`b`"));
         assert!(theta("1,inf", &names).is_err());
+        let err = theta(" ", &names).unwrap_err().to_string();
+        assert!(err.starts_with("--theta is empty"), "{err}");
+        assert!(finite("--lr", "")
+            .unwrap_err()
+            .to_string()
+            .contains("empty"));
+        assert!(count("--steps", "", 9)
+            .unwrap_err()
+            .to_string()
+            .contains("empty"));
     }
 }

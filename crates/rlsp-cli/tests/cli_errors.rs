@@ -116,3 +116,109 @@ fn extreme_values_stay_exact_or_are_refused() {
     ]);
     assert!(fb["log_likelihood"].as_f64().unwrap() < -800.0);
 }
+
+#[test]
+fn usage_errors_are_one_line_with_what_to_do() {
+    refuses(
+        "infr room/default",
+        "unknown command `infr` (did you mean `infer`?); commands: problems, show,",
+    );
+    refuses(
+        "infer room/default --lrr 3",
+        "`rlsp infer` has no flag `--lrr` (did you mean `--lr`?); its flags: --problem-file,",
+    );
+    refuses(
+        "infer room/default --method foo",
+        "--method does not take `foo`; give one of: gradient-ascent, sampling",
+    );
+    refuses(
+        "infer",
+        "`rlsp infer` needs PROBLEM (a built-in name from `rlsp problems`, or a .toml problem file; or --problem-file PATH)",
+    );
+    refuses(
+        "gradient room/default",
+        "`rlsp gradient` needs --theta; usage: rlsp gradient --theta <V1,V2,..> <PROBLEM>",
+    );
+    refuses(
+        "infer room/default extra",
+        "unexpected extra argument `extra` to `rlsp infer`",
+    );
+    refuses(
+        "infer room/default --problem-file x.toml",
+        "PROBLEM cannot be used with --problem-file",
+    );
+    refuses("", "`rlsp` needs a command: problems, show,");
+    refuses(
+        "--bogus",
+        "`rlsp` has no flag `--bogus`; give a command first",
+    );
+    // No tip about `-- --json`: the flag is simply not one of the command's.
+    let err = fails(&["problems", "--toml"]);
+    assert!(
+        err.contains("`rlsp problems` has no flag `--toml`; its flags: --json, --help"),
+        "{err}"
+    );
+    assert!(!err.contains("-- --"), "{err}");
+}
+
+#[test]
+fn help_and_version_still_print_in_full() {
+    for args in [&["--help"][..], &["infer", "--help"], &["--version"]] {
+        let out = rlsp(args);
+        assert_eq!(out.status.code(), Some(0), "{args:?}");
+        assert!(out.stderr.is_empty(), "{args:?}");
+        let text = String::from_utf8(out.stdout).unwrap();
+        assert!(text.contains("rlsp"), "{args:?}: {text}");
+    }
+    let help = String::from_utf8(rlsp(&["infer", "--help"]).stdout).unwrap();
+    assert!(help.lines().count() > 20, "{help}");
+}
+
+#[test]
+fn mistyped_problem_names_get_a_suggestion() {
+    refuses(
+        "show room/defualt",
+        "unknown problem `room/defualt` (did you mean `room/default`?)",
+    );
+    refuses(
+        "infer room/gird-8-2",
+        "unknown problem `room/gird-8-2` (did you mean `room/grid-8-2`?)",
+    );
+    refuses("show far-vase", "(did you mean `room/far-vase`?)");
+}
+
+#[test]
+fn a_directory_is_named_as_one() {
+    let dir = format!("{}/../../problems", env!("CARGO_MANIFEST_DIR"));
+    for args in [
+        vec!["infer", dir.as_str()],
+        vec!["show", "--problem-file", dir.as_str()],
+    ] {
+        let err = fails(&args);
+        assert!(
+            err.contains("is a directory, not a problem: give a problem file such as "),
+            "{err}"
+        );
+        assert!(err.contains("apples-default.toml"), "{err}");
+    }
+}
+
+#[test]
+fn a_learning_rate_that_diverges_says_so() {
+    refuses(
+        "infer room/default --lr 1e6",
+        "--lr 1e6: gradient ascent diverged after",
+    );
+    refuses("infer room/default --lr 1e6", "use a smaller learning rate");
+}
+
+#[test]
+fn empty_values_are_named_as_empty() {
+    let err = fails(&["gradient", "room/default", "--theta", ""]);
+    assert!(
+        err.contains("--theta is empty; give one comma-separated value per feature (broken_vases, on_carpet, at_goal(0,1), at_goal(2,0)), e.g. --theta 0,0,0,0"),
+        "{err}"
+    );
+    let err = fails(&["infer", "room/default", "--lr", ""]);
+    assert!(err.contains("--lr is empty; give a number"), "{err}");
+}

@@ -10,10 +10,16 @@ use thiserror::Error;
 #[non_exhaustive]
 pub enum RlspError {
     /// A problem name that is not one of the built-in problems.
-    #[error("unknown problem `{name}`; valid names: {}", valid.join(", "))]
+    #[error(
+        "unknown problem `{name}`{}; valid names: {}",
+        suggestion.as_ref().map_or(String::new(), |s| format!(" (did you mean `{s}`?)")),
+        valid.join(", ")
+    )]
     UnknownProblem {
         /// The name that was asked for.
         name: String,
+        /// The valid name nearest to it, if one is close.
+        suggestion: Option<String>,
         /// Every valid name.
         valid: Vec<String>,
     },
@@ -110,6 +116,22 @@ pub enum RlspError {
     NoNoop {
         /// The method that needs it.
         method: &'static str,
+    },
+
+    /// Gradient ascent left the range where the posterior can be computed:
+    /// each step overshot by more than the last (too large a learning rate).
+    #[error(
+        "gradient ascent diverged after {steps} steps: with learning rate {learning_rate} theta grew \
+         to norm {norm:.3e} and the posterior can no longer be computed; use a smaller \
+         learning rate (the default is 0.1)"
+    )]
+    Diverged {
+        /// Steps taken before the posterior could not be computed.
+        steps: usize,
+        /// The learning rate used.
+        learning_rate: f64,
+        /// Euclidean norm of theta when it stopped (may be infinite).
+        norm: f64,
     },
 
     /// Evaluation needs theta_true and the problem has none.

@@ -50,6 +50,7 @@ impl Problem {
             "batteries/hard" => batteries(name, [0., 0., 0., 0., 0., 0., 0., 1.]),
             _ => Err(RlspError::UnknownProblem {
                 name: name.to_string(),
+                suggestion: suggest(name),
                 valid: PROBLEM_NAMES
                     .iter()
                     .map(|s| s.to_string())
@@ -58,6 +59,55 @@ impl Problem {
             }),
         }
     }
+}
+
+/// The built-in name a mistyped one most likely meant, if one is close:
+/// a paper problem within a third of its length in edits (`room/defualt`),
+/// the one paper problem whose name ends in `/<name>` (`far-vase`), or a
+/// family name with its prefix corrected and its numbers kept
+/// (`room/gird-8-2` -> `room/grid-8-2`).
+pub fn suggest(name: &str) -> Option<String> {
+    use crate::problem_file::error::edit_distance;
+    if let Some(family) = suggest_family(name) {
+        return Some(family);
+    }
+    let (best, distance) = PROBLEM_NAMES
+        .iter()
+        .map(|p| (*p, edit_distance(name, p)))
+        .min_by_key(|&(_, d)| d)?;
+    if distance > 0 && distance <= (best.len() / 3).max(1) {
+        return Some(best.to_string());
+    }
+    let suffix = format!("/{name}");
+    let mut ends: Vec<&str> = PROBLEM_NAMES
+        .iter()
+        .copied()
+        .filter(|p| p.ends_with(&suffix))
+        .collect();
+    // Two problems ending alike (`default`) leave nothing to suggest.
+    (ends.len() == 1).then(|| ends.remove(0).to_string())
+}
+
+/// `room/gird-8-2` -> `room/grid-8-2`: a family prefix within two edits,
+/// followed by `-<N>-<K>` (and `-onehot` for rooms).
+fn suggest_family(name: &str) -> Option<String> {
+    use crate::problem_file::error::edit_distance;
+    let cut = name
+        .char_indices()
+        .find(|&(i, c)| c == '-' && name[i + 1..].starts_with(|d: char| d.is_ascii_digit()))?
+        .0;
+    let (prefix, rest) = name.split_at(cut);
+    let numbers = rest.trim_end_matches("-onehot");
+    let parts: Vec<&str> = numbers[1..].split('-').collect();
+    if parts.len() != 2 || !parts.iter().all(|p| p.parse::<usize>().is_ok()) {
+        return None;
+    }
+    let onehot = rest.len() != numbers.len();
+    ["room/grid", "apples/grid"]
+        .into_iter()
+        .filter(|f| !onehot || *f == "room/grid")
+        .find(|f| *f != prefix && edit_distance(prefix, f) <= 2)
+        .map(|f| format!("{f}{rest}"))
 }
 
 fn room_default() -> Result<Problem> {
@@ -241,6 +291,32 @@ mod tests {
             assert_eq!(p.true_theta().unwrap().len(), n_features);
             assert_eq!(&p.name, name);
         }
+    }
+
+    #[test]
+    fn near_misses_get_the_name_they_meant() {
+        assert_eq!(suggest("room/defualt").as_deref(), Some("room/default"));
+        assert_eq!(suggest("batteries/eazy").as_deref(), Some("batteries/easy"));
+        assert_eq!(suggest("far-vase").as_deref(), Some("room/far-vase"));
+        assert_eq!(suggest("room/gird-8-2").as_deref(), Some("room/grid-8-2"));
+        assert_eq!(
+            suggest("rooms/grid-8-2-onehot").as_deref(),
+            Some("room/grid-8-2-onehot")
+        );
+        assert_eq!(
+            suggest("aples/grid-6-2").as_deref(),
+            Some("apples/grid-6-2")
+        );
+        // Too far from anything, or ambiguous: no guess.
+        assert_eq!(suggest("room/nope"), None);
+        assert_eq!(suggest("default"), None);
+        assert_eq!(suggest("problems"), None);
+        assert_eq!(suggest("room/gird-8"), None);
+        let err = Problem::by_name("room/defualt").unwrap_err().to_string();
+        assert!(
+            err.starts_with("unknown problem `room/defualt` (did you mean `room/default`?); valid names: room/default,"),
+            "{err}"
+        );
     }
 
     #[test]

@@ -73,7 +73,11 @@ pub fn infer(
     let p = &load(arg)?;
     let params = rlsp_params(p, args, method, combine, 1.0)?;
     let h = params.horizon.unwrap_or(p.horizon);
-    let outcome = evaluation::infer(p, &params)?;
+    let outcome = evaluation::infer(p, &params).map_err(|e| match e {
+        // Name the flag that sets the learning rate.
+        rlsp::RlspError::Diverged { .. } => anyhow::anyhow!("--lr {}: {e}", args.lr.trim()),
+        other => other.into(),
+    })?;
     if let Some(result) = &outcome.ascent {
         return print_ascent(p, h, result, json);
     }

@@ -15,6 +15,7 @@ use rlsp::evaluation::{
 use rlsp::inference::{GradientAlgorithm, Init, MetropolisHastings, MAX_SAMPLES};
 use rlsp::planning::{rollout_seeded, MAX_HORIZON};
 use rlsp::problem_file;
+use rlsp::FileProblem;
 use rlsp::{
     GradientAscentParams, InferenceProblem, Initial, MetropolisHastingsParams, Prior, Problem,
 };
@@ -26,18 +27,59 @@ fn is_path(arg: &str) -> bool {
         && (arg.ends_with(".toml") || std::path::Path::new(arg).is_file())
 }
 
-fn load_file(path: &str) -> Result<Problem> {
-    Ok(problem_file::load(path)?.problem)
+/// Refuses a directory before it is read as a file or looked up as a name,
+/// naming a few of the problem files inside it.
+fn refuse_directory(path: &str) -> Result<()> {
+    let dir = std::path::Path::new(path);
+    if !dir.is_dir() {
+        return Ok(());
+    }
+    let mut files: Vec<String> = std::fs::read_dir(dir)
+        .map(|entries| {
+            entries
+                .filter_map(|e| e.ok().map(|e| e.path()))
+                .filter(|p| p.extension().is_some_and(|x| x == "toml"))
+                .map(|p| p.to_string_lossy().into_owned())
+                .collect()
+        })
+        .unwrap_or_default();
+    files.sort();
+    let example = match files.as_slice() {
+        [] => String::new(),
+        [one] => format!(" such as {one}"),
+        [a, b, ..] => format!(" such as {a} or {b}"),
+    };
+    bail!(
+        "`{path}` is a directory, not a problem: give a problem file{example}, or a built-in name (see `rlsp problems`)"
+    )
 }
 
-fn load(arg: &ProblemArg) -> Result<Problem> {
+fn load_file(path: &str) -> Result<FileProblem> {
+    refuse_directory(path)?;
+    Ok(problem_file::load(path)?)
+}
+
+/// The problem an argument names, with the goal names its file gives (none
+/// for a built-in problem).
+fn load_named(arg: &ProblemArg) -> Result<FileProblem> {
     match (&arg.problem, &arg.problem_file) {
         (_, Some(path)) => load_file(path),
         (Some(name), None) if is_path(name) => load_file(name),
-        (Some(name), None) => Ok(Problem::by_name(name)
-            .context("give a built-in problem name or a path to a .toml problem file")?),
+        (Some(name), None) => {
+            refuse_directory(name)?;
+            let problem = Problem::by_name(name)
+                .map_err(|e| anyhow::anyhow!("{e}; or give a path to a .toml problem file"))?;
+            Ok(FileProblem {
+                problem,
+                goal_names: Vec::new(),
+            })
+        }
         (None, None) => bail!("give a problem name or --problem-file PATH"),
     }
+}
+
+fn load(arg: &ProblemArg) -> Result<Problem> {
+    Ok(load_named(arg)?.problem)
 }
 
 fn temperature(p: &Problem, text: Option<&str>) -> Result<f64> {

@@ -15,6 +15,7 @@ pub fn rlsp(args: &[&str]) -> Output {
 pub fn fails(args: &[&str]) -> String {
     let out = rlsp(args);
     assert!(!out.status.success(), "{args:?} succeeded");
+    assert_eq!(out.status.code(), Some(2), "{args:?}: exit status");
     assert!(out.stdout.is_empty(), "{args:?} printed to stdout");
     let err = String::from_utf8(out.stderr).unwrap();
     assert_eq!(

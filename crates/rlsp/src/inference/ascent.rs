@@ -144,7 +144,9 @@ impl GradientAscent {
         let mut trace = Vec::new();
         let mut termination = Termination::MaxSteps;
         for step in 1..=self.params.max_steps {
-            let lg = problem.log_posterior_gradient(&theta)?;
+            let lg = problem
+                .log_posterior_gradient(&theta)
+                .map_err(|e| self.diverged(step - 1, &theta, e))?;
             for (t, g) in theta.iter_mut().zip(&lg.gradient) {
                 *t += self.params.learning_rate * g;
             }
@@ -161,12 +163,69 @@ impl GradientAscent {
                 break;
             }
         }
-        let log_likelihood = problem.log_likelihood(&theta)?;
+        let log_likelihood = problem
+            .log_likelihood(&theta)
+            .map_err(|e| self.diverged(trace.len(), &theta, e))?;
         Ok(InferenceResult {
             theta,
             log_likelihood,
             trace,
             termination,
         })
+    }
+
+    /// `err`, raised at a theta reached after `steps` steps, as
+    /// [`RlspError::Diverged`] when it is a numeric failure. The starting
+    /// theta was evaluated without error, so a value that overflows later
+    /// comes from steps that overshoot (theta grows each step until the
+    /// reward, the value function or theta itself is no longer finite),
+    /// and the fix is a smaller learning rate, not a finite theta.
+    fn diverged(&self, steps: usize, theta: &[f64], err: RlspError) -> RlspError {
+        match err {
+            RlspError::NonFinite { .. } | RlspError::OutOfRange { .. } if steps > 0 => {
+                RlspError::Diverged {
+                    steps,
+                    learning_rate: self.params.learning_rate,
+                    norm: theta.iter().map(|t| t * t).sum::<f64>().sqrt(),
+                }
+            }
+            other => other,
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::{InferenceProblem, Prior, Problem};
+
+    #[test]
+    fn a_learning_rate_that_overshoots_is_reported_as_divergence() {
+        let p = Problem::by_name("room/default").unwrap();
+        let prior = Prior::Gaussian {
+            mean: vec![0.0; 4],
+            std: 0.5,
+        };
+        let ip = InferenceProblem::new(p.mdp(), p.observed_state, &p.start, p.horizon, 1.0, prior)
+            .unwrap();
+        let params = GradientAscentParams {
+            learning_rate: 1e6,
+            ..GradientAscentParams::default()
+        };
+        let err = GradientAscent::new(params)
+            .unwrap()
+            .run(&ip, |_, _| {})
+            .unwrap_err();
+        assert!(
+            matches!(err, RlspError::Diverged { steps, .. } if steps >= 1),
+            "{err:?}"
+        );
+        let text = err.to_string();
+        assert!(text.contains("use a smaller learning rate"), "{text}");
+        // The paper's learning rate on the same problem converges.
+        let ok = GradientAscent::new(GradientAscentParams::default())
+            .unwrap()
+            .run(&ip, |_, _| {});
+        assert!(ok.is_ok());
     }
 }

@@ -1,0 +1,191 @@
+//! clap's usage errors as one line: what was wrong and what to do.
+//!
+//! clap prints five to seven lines (the error, a tip, the usage, a pointer
+//! to `--help`), and some of its tips do not fit this program (`to pass
+//! '--json' as a value, use '-- --json'` for a flag a command lacks). Scripts
+//! read one stderr line, as for every other error of `rlsp`, so the error is
+//! rebuilt here from clap's structured context.
+
+use clap::error::{ContextKind, ContextValue, ErrorKind};
+use clap::CommandFactory;
+
+/// Every string in one context entry of `err`.
+fn strings(err: &clap::Error, kind: ContextKind) -> Vec<String> {
+    match err.get(kind) {
+        Some(ContextValue::String(s)) => vec![s.clone()],
+        Some(ContextValue::Strings(v)) => v.clone(),
+        Some(ContextValue::StyledStr(s)) => vec![s.to_string()],
+        Some(ContextValue::StyledStrs(v)) => v.iter().map(ToString::to_string).collect(),
+        _ => Vec::new(),
+    }
+}
+
+/// The first string of one context entry, or "".
+fn first(err: &clap::Error, kind: ContextKind) -> String {
+    strings(err, kind).into_iter().next().unwrap_or_default()
+}
+
+/// `--lr <LR>` as `--lr`, `<PROBLEM>` as `PROBLEM`: the name a user types
+/// or reads in the help, without clap's value placeholder.
+fn bare(arg: &str) -> String {
+    let name = arg.split_whitespace().next().unwrap_or(arg);
+    name.trim_start_matches(['<', '['])
+        .trim_end_matches(['>', ']'])
+        .trim_end_matches("...")
+        .to_string()
+}
+
+/// The subcommand the command line names (the first argument that is one),
+/// if any.
+fn subcommand(args: &[String]) -> Option<clap::Command> {
+    let cli = crate::Cli::command();
+    args.iter()
+        .skip(1)
+        .find_map(|a| cli.find_subcommand(a).cloned())
+}
+
+/// `rlsp show`, or `rlsp` when no subcommand was recognised.
+fn command_name(sub: Option<&clap::Command>) -> String {
+    sub.map_or("rlsp".to_string(), |c| format!("rlsp {}", c.get_name()))
+}
+
+/// The visible long flags of a command, `--json, --toml, ...`.
+fn flags(sub: &clap::Command) -> String {
+    let mut out: Vec<String> = sub
+        .get_arguments()
+        .filter(|a| !a.is_hide_set())
+        .filter_map(|a| a.get_long().map(|l| format!("--{l}")))
+        .collect();
+    out.push("--help".into());
+    out.join(", ")
+}
+
+/// The visible subcommands, `problems, show, ...`.
+fn subcommands() -> String {
+    crate::Cli::command()
+        .get_subcommands()
+        .filter(|c| !c.is_hide_set())
+        .map(|c| c.get_name().to_string())
+        .collect::<Vec<_>>()
+        .join(", ")
+}
+
+/// clap's one-line usage, `rlsp infer [OPTIONS] [PROBLEM]`.
+fn usage(err: &clap::Error) -> String {
+    let text = first(err, ContextKind::Usage);
+    text.lines()
+        .map(|l| l.trim().trim_start_matches("Usage:").trim())
+        .find(|l| !l.is_empty())
+        .unwrap_or("")
+        .to_string()
+}
+
+/// An unknown flag or an extra positional argument.
+fn unknown_argument(err: &clap::Error, sub: Option<&clap::Command>) -> String {
+    let arg = first(err, ContextKind::InvalidArg);
+    let name = command_name(sub);
+    if !arg.starts_with('-') {
+        return format!(
+            "unexpected extra argument `{arg}` to `{name}`; usage: {}",
+            usage(err)
+        );
+    }
+    let flag = arg.split('=').next().unwrap_or(&arg);
+    let hint = match strings(err, ContextKind::SuggestedArg).first() {
+        Some(s) => format!(" (did you mean `{}`?)", bare(s)),
+        None => String::new(),
+    };
+    match sub {
+        Some(s) => format!(
+            "`{name}` has no flag `{flag}`{hint}; its flags: {}",
+            flags(s)
+        ),
+        None => format!(
+            "`rlsp` has no flag `{flag}`{hint}; give a command first ({})",
+            subcommands()
+        ),
+    }
+}
+
+/// The one-line message for a usage error; `args` is the command line.
+pub fn one_line(err: &clap::Error, args: &[String]) -> String {
+    let sub = subcommand(args);
+    let name = command_name(sub.as_ref());
+    let help = format!("see `{name} --help`");
+    match err.kind() {
+        ErrorKind::InvalidSubcommand => {
+            let given = first(err, ContextKind::InvalidSubcommand);
+            let hint = match strings(err, ContextKind::SuggestedSubcommand).first() {
+                Some(s) => format!(" (did you mean `{s}`?)"),
+                None => String::new(),
+            };
+            format!(
+                "unknown command `{given}`{hint}; commands: {}",
+                subcommands()
+            )
+        }
+        ErrorKind::UnknownArgument => unknown_argument(err, sub.as_ref()),
+        ErrorKind::InvalidValue => {
+            let arg = bare(&first(err, ContextKind::InvalidArg));
+            let value = first(err, ContextKind::InvalidValue);
+            let valid = strings(err, ContextKind::ValidValue);
+            let hint = match strings(err, ContextKind::SuggestedValue).first() {
+                Some(s) => format!(" (did you mean `{s}`?)"),
+                None => String::new(),
+            };
+            if valid.is_empty() {
+                format!("{arg} needs a value, got `{value}`{hint}; {help}")
+            } else {
+                format!(
+                    "{arg} does not take `{value}`{hint}; give one of: {}",
+                    valid.join(", ")
+                )
+            }
+        }
+        ErrorKind::MissingRequiredArgument => {
+            let missing: Vec<String> = strings(err, ContextKind::InvalidArg)
+                .iter()
+                .map(|a| bare(a))
+                .collect();
+            let what = if missing.iter().any(|m| m == "PROBLEM") {
+                " (a built-in name from `rlsp problems`, or a .toml problem file; or --problem-file PATH)"
+            } else {
+                ""
+            };
+            format!(
+                "`{name}` needs {}{what}; usage: {}",
+                missing.join(" and "),
+                usage(err)
+            )
+        }
+        ErrorKind::ArgumentConflict => {
+            let arg = bare(&first(err, ContextKind::InvalidArg));
+            let prior: Vec<String> = strings(err, ContextKind::PriorArg)
+                .iter()
+                .map(|a| bare(a))
+                .collect();
+            format!(
+                "{arg} cannot be used with {}; give one of them",
+                prior.join(", ")
+            )
+        }
+        ErrorKind::MissingSubcommand | ErrorKind::DisplayHelpOnMissingArgumentOrSubcommand => {
+            format!(
+                "`{name}` needs a command: {}; see `rlsp --help`",
+                subcommands()
+            )
+        }
+        _ => {
+            // Kinds this program's flags do not produce (value counts,
+            // invalid UTF-8, ...): clap's own first line, which says what
+            // was wrong, with the pointer to the help.
+            let text = err.render().to_string();
+            let line = text
+                .lines()
+                .map(str::trim)
+                .find(|l| !l.is_empty())
+                .unwrap_or("invalid arguments");
+            format!("{}; {help}", line.trim_start_matches("error:").trim())
+        }
+    }
+}
