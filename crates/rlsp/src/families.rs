@@ -15,11 +15,12 @@
 //!   has 1,047,552 states.
 //! - `apples/grid-<N>-<K>`: an N x N orchard (4 <= N <= 256) with K trees
 //!   (1 <= K <= 10), one basket of capacity 10 at (N/2, N/2), regrowth 0.1.
-//!   Tree 0 stands west of the basket; tree i >= 1 takes the first free cell
-//!   at or after row-major index floor(i N^2 / K). Alice starts south of the
-//!   basket facing north, every tree full, basket empty; in s_0 she has
-//!   picked tree 0 and put the apple in the basket (W N I E N I: six
-//!   actions), so s_0 has basket 1, tree 0 empty, Alice back south of the
+//!   The first tree placed stands west of the basket; tree i >= 1 takes the
+//!   first free cell at or after row-major index floor(i N^2 / K); trees are
+//!   then numbered in reading order. Alice starts south of the basket
+//!   facing north, every tree full, basket empty; in s_0 she has picked the
+//!   tree west of the basket and put the apple in the basket (W N I E N I:
+//!   six actions), so s_0 has basket 1, that tree empty, Alice back south of the
 //!   basket facing north; H_A = 10. Features as in `apples/default`;
 //!   theta_true rewards apples in the basket. |S| = 4 (N^2 - K - 1) 2^K 11 x 2,
 //!   and each state-action pair has up to 2^K outcomes.
@@ -152,6 +153,9 @@ fn room_grid(name: &str, n: usize, k: usize, onehot: bool) -> Result<Problem> {
         vases.push(vase);
         carpets.push(placer.take_from(grid.index(vase) + 1));
     }
+    // Numbered in reading order, as a problem file numbers them, so that
+    // every instance has a file that builds the same states.
+    vases.sort_by_key(|c| (c.y, c.x));
     let spec = RoomSpec {
         grid,
         vases,
@@ -178,10 +182,15 @@ fn apples_grid(name: &str, n: usize, k: usize) -> Result<Problem> {
     for c in [basket, start, Cell::new(bx - 1, by + 1)] {
         placer.take(c);
     }
-    let mut trees = vec![placer.take(Cell::new(bx - 1, by))];
+    let picked = placer.take(Cell::new(bx - 1, by));
+    let mut trees = vec![picked];
     for i in 1..k {
         trees.push(placer.take_from(i * n * n / k));
     }
+    // Reading order, as in a problem file (see `room_grid`); the tree
+    // Alice picked keeps its bit through the renumbering.
+    trees.sort_by_key(|c| (c.y, c.x));
+    let picked_bit = 1u64 << trees.iter().position(|&t| t == picked).unwrap_or(0);
     let world = World::new(Apples::new(ApplesSpec {
         grid,
         trees,
@@ -198,7 +207,8 @@ fn apples_grid(name: &str, n: usize, k: usize) -> Result<Problem> {
         carrying: false,
     };
     let locate = |s: ApplesState| world.index_of(&s).expect("family states are valid");
-    let (initial_state, observed_state) = (locate(state(all, 0)), locate(state(all & !1, 1)));
+    let (initial_state, observed_state) =
+        (locate(state(all, 0)), locate(state(all & !picked_bit, 1)));
     let nf = world.mdp().n_features();
     let mut theta_true = vec![0.0; nf];
     theta_true[0] = 1.0;

@@ -29,6 +29,8 @@ pub struct Scalars {
     pub life: usize,
     /// The first track cell, and where `track_start` is written.
     pub track_start: Option<(Cell, Position)>,
+    /// One `agent_at(x,y)` feature per cell (room).
+    pub cell_features: bool,
 }
 
 /// A compiled world with the two states located in it.
@@ -217,7 +219,7 @@ fn check_size(kind: Kind, l: &Layout, s: &Scalars, at: Position) -> Result<(), L
         Kind::Room => (
             vec![cells, pow2(l.vases.len())],
             format!("{cells} cells x 2^{} vase states", l.vases.len()),
-            2 + goals,
+            2 + goals + if s.cell_features { cells } else { 0 },
             1,
         ),
         Kind::Train => (

@@ -13,6 +13,7 @@ pub mod map;
 mod reach;
 pub mod text;
 mod theta;
+pub mod write;
 
 use crate::envs::Cell;
 use crate::{Initial, Problem};
@@ -65,6 +66,7 @@ struct RawFile {
     capacity: Option<Spanned<i64>>,
     regrowth: Option<Spanned<f64>>,
     life: Option<Spanned<i64>>,
+    cell_features: Option<Spanned<bool>>,
     theta: Option<Spanned<RawTheta>>,
 }
 
@@ -176,6 +178,9 @@ fn scalars(text: &str, raw: &RawFile, kind: Kind) -> Result<Scalars, Located> {
     if kind != Kind::Batteries {
         wrong_kind(text, "life", &raw.life, kind, "batteries")?;
     }
+    if kind != Kind::Room {
+        wrong_kind(text, "cell_features", &raw.cell_features, kind, "room")?;
+    }
     if !trains {
         wrong_kind(
             text,
@@ -226,6 +231,7 @@ fn scalars(text: &str, raw: &RawFile, kind: Kind) -> Result<Scalars, Located> {
         regrowth,
         life,
         track_start,
+        cell_features: raw.cell_features.as_ref().is_some_and(|c| *c.get_ref()),
     })
 }
 

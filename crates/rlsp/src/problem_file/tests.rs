@@ -20,38 +20,46 @@ pub(crate) const PAPER_FILES: [(&str, &str); 6] = [
     ("room/far-vase", "room-far-vase.toml"),
 ];
 
+/// Asserts that two problems are the same problem: world kind, states and
+/// their numbering, transitions, features, s_{-T}, s_0, thetas, horizon,
+/// temperature, and the drawing of s_0.
+pub(crate) fn assert_same_problem(a: &Problem, b: &Problem, what: &str) {
+    assert_eq!(a.world.kind(), b.world.kind(), "{what}");
+    let (ma, mb) = (a.mdp(), b.mdp());
+    assert_eq!(ma.n_states(), mb.n_states(), "{what}");
+    assert_eq!(ma.n_actions(), mb.n_actions(), "{what}");
+    assert_eq!(ma.noop(), mb.noop(), "{what}");
+    assert_eq!(ma.is_deterministic(), mb.is_deterministic(), "{what}");
+    assert_eq!(ma.n_transitions(), mb.n_transitions(), "{what}");
+    for s in 0..ma.n_states() {
+        for act in 0..ma.n_actions() {
+            let ra: Vec<_> = ma.successors(s, act).iter().collect();
+            let rb: Vec<_> = mb.successors(s, act).iter().collect();
+            assert_eq!(ra, rb, "{what}: state {s} action {act}");
+        }
+    }
+    assert_eq!(ma.features(), mb.features(), "{what}");
+    assert_eq!(ma.feature_names(), mb.feature_names(), "{what}");
+    assert_eq!(a.start, b.start, "{what}");
+    assert_eq!(a.observed_state, b.observed_state, "{what}");
+    assert_eq!(a.theta_spec, b.theta_spec, "{what}");
+    assert_eq!(a.theta_true, b.theta_true, "{what}");
+    assert_eq!(a.horizon, b.horizon, "{what}");
+    assert_eq!(a.temperature, b.temperature, "{what}");
+    assert_eq!(
+        a.world.render(a.observed_state),
+        b.world.render(b.observed_state),
+        "{what}"
+    );
+}
+
 #[test]
 fn every_paper_file_builds_the_built_in_mdp() {
     for (name, file) in PAPER_FILES {
         let (path, text) = shipped(file);
         let got = parse(&path, &text).unwrap_or_else(|e| panic!("{e}"));
         assert_eq!(got.problem.temperature, 1.0, "{file}");
-        let (a, b) = (&got.problem, &Problem::by_name(name).unwrap());
-        assert_eq!(a.world.kind(), b.world.kind(), "{file}");
-        let (ma, mb) = (a.mdp(), b.mdp());
-        assert_eq!(ma.n_states(), mb.n_states(), "{file}");
-        assert_eq!(ma.n_actions(), mb.n_actions(), "{file}");
-        assert_eq!(ma.noop(), mb.noop(), "{file}");
-        assert_eq!(ma.is_deterministic(), mb.is_deterministic(), "{file}");
-        assert_eq!(ma.n_transitions(), mb.n_transitions(), "{file}");
-        for s in 0..ma.n_states() {
-            for act in 0..ma.n_actions() {
-                let ra: Vec<_> = ma.successors(s, act).iter().collect();
-                let rb: Vec<_> = mb.successors(s, act).iter().collect();
-                assert_eq!(ra, rb, "{file}: state {s} action {act}");
-            }
-        }
-        assert_eq!(ma.features(), mb.features(), "{file}");
-        assert_eq!(ma.feature_names(), mb.feature_names(), "{file}");
-        assert_eq!(a.start, b.start, "{file}");
-        assert_eq!(a.observed_state, b.observed_state, "{file}");
-        assert_eq!(a.theta_spec, b.theta_spec, "{file}");
-        assert_eq!(a.theta_true, b.theta_true, "{file}");
-        assert_eq!(a.horizon, b.horizon, "{file}");
-        assert_eq!(
-            a.world.render(a.observed_state),
-            b.world.render(b.observed_state)
-        );
+        assert_same_problem(&got.problem, &Problem::by_name(name).unwrap(), file);
     }
 }
 

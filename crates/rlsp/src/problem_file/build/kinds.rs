@@ -28,13 +28,13 @@ where
 }
 
 /// The room world and its located states.
-pub(super) fn build_room(l: Layout, maps: &[(&Map, &str)], observed: &Map, _: &Scalars) -> Placed {
+pub(super) fn build_room(l: Layout, maps: &[(&Map, &str)], observed: &Map, s: &Scalars) -> Placed {
     let spec = RoomSpec {
         grid: l.grid,
         vases: l.vases.clone(),
         carpets: l.carpets,
         goals: l.goals,
-        cell_features: false,
+        cell_features: s.cell_features,
     };
     place(Room::new(spec), maps, observed.start, |m, _| {
         Ok(RoomState {
