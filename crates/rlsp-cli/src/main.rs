@@ -45,7 +45,7 @@ pub enum InitArg {
 pub enum PriorArg {
     /// Gaussian, mean 0 (or theta_spec with --combine bayesian), std --prior-std.
     Gaussian,
-    /// Laplace, scale --prior-std.
+    /// Laplace, scale --prior-std, centred as the Gaussian is.
     Laplace,
     /// None: maximum likelihood.
     None,
@@ -187,10 +187,18 @@ enum Command {
         #[arg(long)]
         json: bool,
     },
-    /// Draw a problem's s_{-T} and s_0 as text, with the feature names.
+    /// Draw a problem's s_{-T} and s_0 in the problem-file legend, with the
+    /// features; or print its problem file (--toml).
     Show {
         #[command(flatten)]
         problem: ProblemArg,
+        /// Print a problem file that builds exactly this problem (see
+        /// docs/problem-files.md), to start a new problem from.
+        #[arg(long, conflicts_with = "json")]
+        toml: bool,
+        /// Print JSON.
+        #[arg(long)]
+        json: bool,
     },
     /// log p(s_0 | theta) and its gradient (no prior term).
     Gradient {
@@ -221,12 +229,21 @@ enum Command {
     Infer {
         #[command(flatten)]
         problem: ProblemArg,
-        /// Posterior mode (gradient ascent) or posterior mean (sampling).
-        #[arg(long, value_enum, default_value = "gradient-ascent")]
+        /// How the posterior is explored: its mode (gradient ascent) or its
+        /// mean (sampling); the same choice as `evaluate --inference`.
+        #[arg(
+            long = "inference",
+            visible_alias = "method",
+            value_name = "INFERENCE",
+            value_enum,
+            default_value = "gradient-ascent"
+        )]
         method: InferenceArg,
         #[command(flatten)]
         args: InferArgs,
-        /// Centre the Gaussian prior at theta_spec (Bayesian combination).
+        /// How theta_Alice meets theta_spec: additive (prior centred at 0;
+        /// the robot would plan with theta_spec + theta_Alice) or bayesian
+        /// (prior centred at theta_spec).
         #[arg(long, value_enum, default_value = "additive")]
         combine: CombineArg,
         /// Print JSON.
@@ -240,14 +257,16 @@ enum Command {
         /// The method choosing the robot's reward.
         #[arg(long, value_enum)]
         method: MethodArg,
-        /// How RLSP's reward is combined with theta_spec.
+        /// How RLSP's reward is combined with theta_spec: additive
+        /// (theta_spec + W * theta_Alice, prior centred at 0) or bayesian
+        /// (the posterior mode with the prior centred at theta_spec).
         #[arg(long, value_enum, default_value = "additive")]
         combine: CombineArg,
         /// Penalty weight (deviation 0.5, reachability 1) or RLSP's lambda (1).
         #[arg(long, allow_hyphen_values = true, value_name = "W")]
         weight: Option<String>,
         /// RLSP's inference: posterior mode (gradient ascent) or posterior
-        /// mean (sampling).
+        /// mean (sampling); the same choice as `infer --inference`.
         #[arg(long, value_enum, default_value = "gradient-ascent")]
         inference: InferenceArg,
         /// The robot's planning temperature (0 = hard), a comma-separated
@@ -274,10 +293,11 @@ enum Command {
         #[arg(long)]
         json: bool,
     },
-    /// Validate a problem file; print its size and features.
+    /// Validate a problem file (or build a built-in problem); print its size
+    /// and features.
     Check {
-        /// The problem file (see docs/problem-files.md).
-        path: String,
+        #[command(flatten)]
+        problem: ProblemArg,
         /// Print JSON.
         #[arg(long)]
         json: bool,
@@ -340,7 +360,11 @@ fn main() -> ExitCode {
 fn run(command: Command) -> anyhow::Result<()> {
     match command {
         Command::Problems { json } => commands::problems(json),
-        Command::Show { problem } => commands::show(&problem),
+        Command::Show {
+            problem,
+            toml,
+            json,
+        } => commands::show(&problem, toml, json),
         Command::Gradient {
             problem,
             theta,
@@ -388,7 +412,7 @@ fn run(command: Command) -> anyhow::Result<()> {
             &args,
             json,
         ),
-        Command::Check { path, json } => commands::check(&path, json),
+        Command::Check { problem, json } => commands::check(&problem, json),
         Command::Table1 { json } => commands::table1(json),
         Command::Reproduce {
             experiment,

@@ -35,6 +35,26 @@ fn bare(arg: &str) -> String {
         .to_string()
 }
 
+/// `flag` as the user typed it: one of its aliases (`infer --method` for
+/// `--inference`) if the command line uses that one.
+fn as_typed(sub: Option<&clap::Command>, flag: &str, args: &[String]) -> String {
+    let Some(long) = flag.strip_prefix("--") else {
+        return flag.to_string();
+    };
+    let aliases = sub
+        .and_then(|s| s.get_arguments().find(|a| a.get_long() == Some(long)))
+        .and_then(|a| a.get_all_aliases())
+        .unwrap_or_default();
+    aliases
+        .into_iter()
+        .map(|a| format!("--{a}"))
+        .find(|a| {
+            args.iter()
+                .any(|x| x == a || x.starts_with(&format!("{a}=")))
+        })
+        .unwrap_or_else(|| flag.to_string())
+}
+
 /// The subcommand the command line names (the first argument that is one),
 /// if any.
 fn subcommand(args: &[String]) -> Option<clap::Command> {
@@ -126,7 +146,11 @@ pub fn one_line(err: &clap::Error, args: &[String]) -> String {
         }
         ErrorKind::UnknownArgument => unknown_argument(err, sub.as_ref()),
         ErrorKind::InvalidValue => {
-            let arg = bare(&first(err, ContextKind::InvalidArg));
+            let arg = as_typed(
+                sub.as_ref(),
+                &bare(&first(err, ContextKind::InvalidArg)),
+                args,
+            );
             let value = first(err, ContextKind::InvalidValue);
             let valid = strings(err, ContextKind::ValidValue);
             let hint = match strings(err, ContextKind::SuggestedValue).first() {

@@ -1,11 +1,19 @@
-//! `rlsp check`: a problem file validated and summarised.
+//! `rlsp check`: a problem file validated and summarised; a built-in
+//! problem built and summarised the same way.
 
 use super::*;
 
 /// `rlsp check`
-pub fn check(path: &str, json: bool) -> Result<()> {
-    let f = problem_file::load(path)?;
+pub fn check(arg: &ProblemArg, json: bool) -> Result<()> {
+    let f = load_named(arg)?;
     let p = &f.problem;
+    // The file's path as given, or the built-in name.
+    let file = match (&arg.problem_file, &arg.problem) {
+        (Some(path), _) => Some(path.as_str()),
+        (None, Some(name)) if is_path(name) => Some(name.as_str()),
+        _ => None,
+    };
+    let path = file.unwrap_or(&p.name);
     let mdp = p.mdp();
     let start = if p.initial_state().is_some() {
         "known"
@@ -14,7 +22,7 @@ pub fn check(path: &str, json: bool) -> Result<()> {
     };
     if json {
         return print_json(&json!({
-            "file": path,
+            "file": file,
             "name": p.name,
             "kind": p.world.kind(),
             "states": mdp.n_states(),

@@ -69,7 +69,16 @@ pub fn legend(kind: &str) -> Option<&'static str> {
 /// # Panics
 /// If `s` is not a state index.
 pub fn map(problem: &Problem, s: usize) -> Option<String> {
-    maps::drawer(problem).ok().map(|d| d.map(s))
+    maps(problem, &[s]).map(|mut m| m.remove(0))
+}
+
+/// States of `problem` drawn as [`map`] does, in columns of one width
+/// across all of them, so that they line up side by side.
+///
+/// # Panics
+/// If a state is not a state index.
+pub fn maps(problem: &Problem, states: &[usize]) -> Option<Vec<String>> {
+    maps::drawer(problem).ok().map(|d| d.maps(states))
 }
 
 /// A TOML basic string: quoted, with `"`, `\` and control characters
@@ -151,9 +160,13 @@ fn maps_text(p: &Problem, d: &maps::Drawer<'_>) -> Result<String, Unwritable> {
     }
     let mut out = String::new();
     let _ = writeln!(out, "\n# Legend: {}.", legend(d.kind).unwrap_or(""));
+    let start = p.initial_state();
+    let states: Vec<usize> = start.into_iter().chain([p.observed_state]).collect();
+    let mut drawn = d.maps(&states);
+    let observed = drawn.pop().unwrap_or_default();
     match &p.start {
-        Initial::Known(s) => {
-            let _ = writeln!(out, "initial = \"\"\"\n{}\"\"\"", d.map(*s));
+        Initial::Known(_) => {
+            let _ = writeln!(out, "initial = \"\"\"\n{}\"\"\"", drawn.concat());
         }
         Initial::Uniform => out.push_str("start = \"uniform\"\n"),
         Initial::Distribution(_) => {
@@ -162,7 +175,7 @@ fn maps_text(p: &Problem, d: &maps::Drawer<'_>) -> Result<String, Unwritable> {
             ))
         }
     }
-    let _ = writeln!(out, "observed = \"\"\"\n{}\"\"\"", d.map(p.observed_state));
+    let _ = writeln!(out, "observed = \"\"\"\n{observed}\"\"\"");
     Ok(out)
 }
 

@@ -96,23 +96,43 @@ pub(super) struct Drawer<'a> {
 }
 
 impl Drawer<'_> {
-    /// State `s` as map rows, tokens padded into columns.
-    pub fn map(&self, s: usize) -> String {
-        let rows: Vec<Vec<String>> = (0..self.grid.height)
-            .map(|y| {
-                (0..self.grid.width)
-                    .map(|x| (self.token)(s, Cell::new(x, y)))
+    /// States as map rows, tokens padded into columns of one width across
+    /// all of them so that the maps line up with each other.
+    pub fn maps(&self, states: &[usize]) -> Vec<String> {
+        let tokens: Vec<Vec<Vec<String>>> = states
+            .iter()
+            .map(|&s| {
+                (0..self.grid.height)
+                    .map(|y| {
+                        (0..self.grid.width)
+                            .map(|x| (self.token)(s, Cell::new(x, y)))
+                            .collect()
+                    })
                     .collect()
             })
             .collect();
-        let width = rows.iter().flatten().map(String::len).max().unwrap_or(1);
-        let mut out = String::new();
-        for row in rows {
-            let line: Vec<String> = row.iter().map(|t| format!("{t:<width$}")).collect();
-            out.push_str(line.join("  ").trim_end());
-            out.push('\n');
-        }
-        out
+        // At least two characters, so single-character maps read as the
+        // shipped files do (`.  .  A1 .`).
+        let width = tokens
+            .iter()
+            .flatten()
+            .flatten()
+            .map(String::len)
+            .max()
+            .unwrap_or(1)
+            .max(2);
+        tokens
+            .iter()
+            .map(|rows| {
+                let mut out = String::new();
+                for row in rows {
+                    let line: Vec<String> = row.iter().map(|t| format!("{t:<width$}")).collect();
+                    out.push_str(line.join(" ").trim_end());
+                    out.push('\n');
+                }
+                out
+            })
+            .collect()
     }
 }
 
