@@ -352,7 +352,7 @@ fn main() -> ExitCode {
     }
     match Cli::try_parse() {
         Ok(cli) => exit_code(run(cli.command)),
-        Err(err) => usage_error(&err),
+        Err(err) => usage::report(&err),
     }
 }
 
@@ -449,25 +449,6 @@ fn run_reproduce(
             },
         },
     )
-}
-
-/// `--help` and `--version` as clap prints them (exit 0); every usage
-/// error as one line on stderr with exit status 2, like the other errors.
-fn usage_error(err: &clap::Error) -> ExitCode {
-    use clap::error::ErrorKind;
-    if matches!(
-        err.kind(),
-        ErrorKind::DisplayHelp | ErrorKind::DisplayVersion
-    ) {
-        // A closed stdout (`rlsp --help | head -0`) is not worth reporting.
-        let _ = err.print();
-        return ExitCode::SUCCESS;
-    }
-    let args: Vec<String> = std::env::args_os()
-        .map(|a| a.to_string_lossy().into_owned())
-        .collect();
-    eprintln!("error: {}", usage::one_line(err, &args));
-    ExitCode::from(2)
 }
 
 /// Exit status 2 with the whole cause chain on one line, so scripts see

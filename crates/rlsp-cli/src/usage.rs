@@ -8,6 +8,7 @@
 
 use clap::error::{ContextKind, ContextValue, ErrorKind};
 use clap::CommandFactory;
+use std::process::ExitCode;
 
 /// Every string in one context entry of `err`.
 fn strings(err: &clap::Error, kind: ContextKind) -> Vec<String> {
@@ -212,4 +213,23 @@ pub fn one_line(err: &clap::Error, args: &[String]) -> String {
             format!("{}; {help}", line.trim_start_matches("error:").trim())
         }
     }
+}
+
+/// `--help` and `--version` as clap prints them (exit 0); every usage
+/// error as one line on stderr with exit status 2, like the other errors.
+pub fn report(err: &clap::Error) -> ExitCode {
+    use clap::error::ErrorKind;
+    if matches!(
+        err.kind(),
+        ErrorKind::DisplayHelp | ErrorKind::DisplayVersion
+    ) {
+        // A closed stdout (`rlsp --help | head -0`) is not worth reporting.
+        let _ = err.print();
+        return ExitCode::SUCCESS;
+    }
+    let args: Vec<String> = std::env::args_os()
+        .map(|a| a.to_string_lossy().into_owned())
+        .collect();
+    eprintln!("error: {}", one_line(err, &args));
+    ExitCode::from(2)
 }

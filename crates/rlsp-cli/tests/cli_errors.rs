@@ -222,3 +222,14 @@ fn empty_values_are_named_as_empty() {
     let err = fails(&["infer", "room/default", "--lr", ""]);
     assert!(err.contains("--lr is empty; give a number"), "{err}");
 }
+
+#[test]
+fn a_family_too_large_for_its_horizon_fails_before_building() {
+    let t = std::time::Instant::now();
+    refuses(
+        "gradient room/grid-4096-2 --theta 0,0,0,0",
+        "`room/grid-4096-2`: 67108860 states is too many: a gradient at the family's horizon H_A = 20 keeps (H_A + 1) x |S| numbers per table, at most 268435456, so |S| <= 12782640; choose a smaller N or K",
+    );
+    refuses("infer apples/grid-256-10", "states is too many");
+    assert!(t.elapsed().as_secs_f64() < 5.0, "{:?}", t.elapsed());
+}

@@ -141,7 +141,7 @@ def test_unreachable_observed_states_raise_inference_error():
 
 
 def test_unknown_problems_and_bad_files():
-    raises_invalid(r"unknown problem `room/defualt`; valid names: room/default", rlsp.Problem.by_name, "room/defualt")
+    raises_invalid(r"unknown problem `room/defualt` \(did you mean `room/default`\?\); valid names: room/default", rlsp.Problem.by_name, "room/defualt")
     with pytest.raises(rlsp.ProblemFileError, match=r"cannot read problem file .*missing\.toml: No such file"):
         rlsp.Problem.from_file(ROOT / "problems" / "missing.toml")
 

@@ -25,12 +25,26 @@
 //!   theta_true rewards apples in the basket. |S| = 4 (N^2 - K - 1) 2^K 11 x 2,
 //!   and each state-action pair has up to 2^K outcomes.
 //!
+//! Every instance must also fit a gradient at its own horizon: the adjoint
+//! pass keeps (H_A + 1) x |S| numbers per table, at most 2^28
+//! ([`MAX_VALUE_ENTRIES`]), and the family checks |S| by the formulas above
+//! before building anything. So the room families reach N = 3575 with no
+//! vase, 2528 with K = 1, 1787 with K = 2, 223 with K = 8 and 5 with
+//! K = 19 (K = 20 never fits); the apples families reach N = 256 with
+//! K <= 2, 33 with K = 8 and 16 with K = 10.
+//!
 //! No cell is placed twice: a placement that lands on a taken cell moves to
 //! the next free cell in row-major order.
 
 use crate::envs::{Apples, ApplesSpec, ApplesState, Cell, Direction, Grid, RoomSpec, World};
 use crate::error::{Result, RlspError};
+use crate::inference::MAX_VALUE_ENTRIES;
 use crate::problem::Problem;
+
+/// Alice's horizon in the room families.
+const ROOM_HORIZON: usize = 20;
+/// Alice's horizon in the apples families.
+const APPLES_HORIZON: usize = 10;
 
 /// The naming scheme, for error messages.
 const FAMILY_NAMES: &str = "families are room/grid-<N>-<K>[-onehot] and apples/grid-<N>-<K>";
@@ -121,6 +135,24 @@ impl Placer {
     }
 }
 
+/// Refuses, before anything is built, an instance whose gradient at its
+/// own horizon would not fit: the adjoint pass keeps (H_A + 1) x |S|
+/// numbers per table, at most [`MAX_VALUE_ENTRIES`]. Without this the
+/// largest instances took a long build (gigabytes of transitions) only to
+/// fail on their first gradient.
+fn check_fits(name: &str, states: u128, horizon: usize) -> Result<()> {
+    let limit = (MAX_VALUE_ENTRIES / (horizon + 1)) as u128;
+    if states > limit {
+        return Err(bad(
+            name,
+            format!(
+                "{states} states is too many: a gradient at the family's horizon H_A = {horizon} keeps (H_A + 1) x |S| numbers per table, at most {MAX_VALUE_ENTRIES}, so |S| <= {limit}; choose a smaller N or K"
+            ),
+        ));
+    }
+    Ok(())
+}
+
 fn square(n: usize) -> Grid {
     Grid {
         width: n,
@@ -131,6 +163,13 @@ fn square(n: usize) -> Grid {
 fn room_grid(name: &str, n: usize, k: usize, onehot: bool) -> Result<Problem> {
     check_range(name, "N", n, 5, 4096)?;
     check_range(name, "K", k, 0, 20)?;
+    let (cells, vases) = ((n * n) as u128, k as u32);
+    let states = if k == 0 {
+        cells
+    } else {
+        (1u128 << (vases - 1)) * (2 * cells - k as u128)
+    };
+    check_fits(name, states, ROOM_HORIZON)?;
     let grid = square(n);
     let d = (n - 3).min(8);
     let (start, goal, far) = (
@@ -168,12 +207,22 @@ fn room_grid(name: &str, n: usize, k: usize, onehot: bool) -> Result<Problem> {
     theta_spec[2] = 1.0;
     let mut theta_true = theta_spec.clone();
     theta_true[0] = -1.0;
-    crate::problem::room(name, spec, (start, goal), theta_spec, theta_true, 20)
+    crate::problem::room(
+        name,
+        spec,
+        (start, goal),
+        theta_spec,
+        theta_true,
+        ROOM_HORIZON,
+    )
 }
 
 fn apples_grid(name: &str, n: usize, k: usize) -> Result<Problem> {
     check_range(name, "N", n, 4, 256)?;
     check_range(name, "K", k, 1, 10)?;
+    // Facings x free cells x tree states x basket counts x carrying.
+    let states = 4 * ((n * n - k - 1) as u128) * (1u128 << k) * 11 * 2;
+    check_fits(name, states, APPLES_HORIZON)?;
     let grid = square(n);
     let (bx, by) = (n / 2, n / 2);
     let basket = Cell::new(bx, by);
@@ -219,7 +268,7 @@ fn apples_grid(name: &str, n: usize, k: usize) -> Result<Problem> {
         observed_state,
         theta_spec: vec![0.0; nf],
         theta_true: Some(theta_true),
-        horizon: 10,
+        horizon: APPLES_HORIZON,
         temperature: 1.0,
     })
 }
@@ -298,6 +347,15 @@ mod tests {
             ),
             ("room/grid-8-1-2", "unexpected `-2`"),
             ("apples/grid-8-11", "K must be in 1..=10, got 11"),
+            // Too large for a gradient at the family's own horizon: refused
+            // before the build (which would take gigabytes).
+            (
+                "room/grid-4096-2",
+                "67108860 states is too many: a gradient at the family's horizon H_A = 20 keeps (H_A + 1) x |S| numbers per table, at most 268435456, so |S| <= 12782640",
+            ),
+            ("room/grid-1788-2", "states is too many"),
+            ("room/grid-5-20", "states is too many"),
+            ("apples/grid-17-10", "states is too many"),
         ];
         for (name, expected) in cases {
             let err = Problem::by_name(name).unwrap_err().to_string();

@@ -67,8 +67,12 @@ fn load_named(arg: &ProblemArg) -> Result<FileProblem> {
         (Some(name), None) if is_path(name) => load_file(name),
         (Some(name), None) => {
             refuse_directory(name)?;
-            let problem = Problem::by_name(name)
-                .map_err(|e| anyhow::anyhow!("{e}; or give a path to a .toml problem file"))?;
+            let problem = Problem::by_name(name).map_err(|e| match e {
+                rlsp::RlspError::UnknownProblem { .. } => {
+                    anyhow::anyhow!("{e}; or give a path to a .toml problem file")
+                }
+                other => other.into(),
+            })?;
             Ok(FileProblem {
                 problem,
                 goal_names: Vec::new(),
@@ -168,13 +172,19 @@ pub fn problems(json: bool) -> Result<()> {
     }
     println!();
     println!("Generated families (any command takes these names too):");
-    println!("  room/grid-<N>-<K>          N x N room (5 <= N <= 4096), K vases (K <= 20), one on");
     println!(
-        "                             Alice's path; H_A 20; room/grid-64-8 has 1,047,552 states"
+        "  room/grid-<N>-<K>          N x N room (N >= 5), K vases (K <= 19), one on Alice's path;"
     );
+    println!("                             H_A 20; room/grid-64-8 has 1,047,552 states");
     println!("  room/grid-<N>-<K>-onehot   the same with one agent_at(x,y) feature per cell (F = N^2 + 4)");
     println!("  apples/grid-<N>-<K>        N x N orchard (4 <= N <= 256), K trees (1 <= K <= 10),");
     println!("                             one basket; H_A 10");
+    println!(
+        "Each instance must fit a gradient at its horizon, (H_A + 1) x |S| <= 2^28: N <= 3575"
+    );
+    println!(
+        "with K = 0, 1787 with K = 2, 223 with K = 8; apples N <= 256 with K <= 2, 16 with K = 10."
+    );
     println!("Placement rules: `cargo doc --open -p rlsp`, module `families`.");
     Ok(())
 }

@@ -124,6 +124,12 @@ class Problem:
     @staticmethod
     def from_file(path: Union[str, "PathLike[str]"]) -> "Problem":
         """A problem file (docs/problem-files.md); ProblemFileError on failure."""
+    @staticmethod
+    def from_toml(text: str, path: str = "<toml>") -> "Problem":
+        """Problem-file text; path names it in errors and is the default name."""
+    def to_toml(self) -> str:
+        """A problem file that builds exactly this problem (``rlsp show --toml``);
+        InvalidInputError for a problem the format cannot hold."""
     @property
     def name(self) -> str: ...
     @property

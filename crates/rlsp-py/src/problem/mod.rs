@@ -45,6 +45,8 @@ struct Cached {
 pub struct PyProblem {
     inner: rlsp::Problem,
     source: Source,
+    /// The file's goal names (`goals = [..]`), so that `to_toml` keeps them.
+    goal_names: Vec<String>,
     cache: Mutex<Option<Cached>>,
 }
 
@@ -53,6 +55,7 @@ impl PyProblem {
         Self {
             inner,
             source,
+            goal_names: Vec::new(),
             cache: Mutex::new(None),
         }
     }
@@ -179,6 +182,25 @@ impl PyProblem {
             )
         })?;
         Self::from_text(py, path, text)
+    }
+
+    /// Problem-file text (TOML with ASCII maps); ``path`` names it in errors
+    /// and is the problem's name unless the text sets ``name``. Raises
+    /// ``ProblemFileError`` with the line and column.
+    #[staticmethod]
+    #[pyo3(signature = (text, path="<toml>".to_string()))]
+    fn from_toml(py: Python<'_>, text: String, path: String) -> PyResult<Self> {
+        Self::from_text(py, path, text)
+    }
+
+    /// The text of a problem file that builds exactly this problem (what
+    /// ``rlsp show PROBLEM --toml`` prints), with the file's goal names.
+    /// Raises ``InvalidInputError`` saying why for a problem the format
+    /// cannot hold (a user's MDP, a grid over the map limit, ...).
+    fn to_toml(&self, py: Python<'_>) -> PyResult<String> {
+        let (p, goals) = (&self.inner, &self.goal_names);
+        py.detach(|| problem_file::write::to_toml(p, goals))
+            .map_err(|e| invalid(e.to_string()))
     }
 
     /// The problem's name.
@@ -347,7 +369,9 @@ impl PyProblem {
         let parsed = py
             .detach(|| problem_file::parse(&path, &text))
             .map_err(|e| error(Kind::ProblemFile, e.to_string()))?;
-        Ok(Self::wrap(parsed.problem, Source::File { path, text }))
+        let mut problem = Self::wrap(parsed.problem, Source::File { path, text });
+        problem.goal_names = parsed.goal_names;
+        Ok(problem)
     }
 
     /// Runs RLSP's inference without the GIL.
