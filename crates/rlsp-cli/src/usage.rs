@@ -158,8 +158,15 @@ pub fn one_line(err: &clap::Error, args: &[String]) -> String {
                 Some(s) => format!(" (did you mean `{s}`?)"),
                 None => String::new(),
             };
-            if valid.is_empty() {
-                format!("{arg} needs a value, got `{value}`{hint}; {help}")
+            if value.is_empty() {
+                let of = if valid.is_empty() {
+                    String::new()
+                } else {
+                    format!(": one of {}", valid.join(", "))
+                };
+                format!("{arg} needs a value{of}; {help}")
+            } else if valid.is_empty() {
+                format!("{arg} does not take `{value}`{hint}; {help}")
             } else {
                 format!(
                     "{arg} does not take `{value}`{hint}; give one of: {}",
@@ -189,10 +196,14 @@ pub fn one_line(err: &clap::Error, args: &[String]) -> String {
                 .iter()
                 .map(|a| bare(a))
                 .collect();
-            format!(
-                "{arg} cannot be used with {}; give one of them",
-                prior.join(", ")
-            )
+            if prior == [arg.clone()] {
+                format!("{arg} is given twice; give it once")
+            } else {
+                format!(
+                    "{arg} cannot be used with {}; give one of them",
+                    prior.join(", ")
+                )
+            }
         }
         ErrorKind::MissingSubcommand | ErrorKind::DisplayHelpOnMissingArgumentOrSubcommand => {
             format!(

@@ -233,3 +233,19 @@ fn a_family_too_large_for_its_horizon_fails_before_building() {
     refuses("infer apples/grid-256-10", "states is too many");
     assert!(t.elapsed().as_secs_f64() < 5.0, "{:?}", t.elapsed());
 }
+
+#[test]
+fn missing_and_repeated_values_say_so() {
+    refuses(
+        "infer room/default --inference",
+        "--inference needs a value: one of gradient-ascent, sampling; see `rlsp infer --help`",
+    );
+    refuses(
+        "infer room/default --lr",
+        "--lr needs a value; see `rlsp infer --help`",
+    );
+    refuses(
+        "infer room/default --json --json",
+        "--json is given twice; give it once",
+    );
+}

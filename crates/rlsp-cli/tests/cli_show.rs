@@ -51,7 +51,7 @@ fn show_toml_round_trips_through_infer() {
     for name in names {
         let text = stdout(&["show", name, "--toml"]);
         let file = temp_file(&format!("{}.toml", name.replace('/', "-")), &text);
-        assert_eq!(stdout(&["check", &file]).lines().count() > 1, true);
+        assert!(stdout(&["check", &file]).contains(": ok: "), "{name}");
         let from_name = json(&["infer", name, "--json"]);
         let from_file = json(&["infer", &file, "--json"]);
         assert_eq!(from_name["theta"], from_file["theta"], "{name}");
