@@ -301,7 +301,8 @@ impl PyProblem {
         crate::mdp::features_array(py, self.inner.mdp())
     }
 
-    /// State ``state`` drawn as text (what ``rlsp show`` draws); raises
+    /// State ``state`` drawn as text, the environment's own drawing (``rlsp
+    /// show`` draws the problem-file maps of ``to_toml`` instead); raises
     /// ``InvalidInputError`` for a user's MDP, which has no picture.
     fn render(&self, state: i64) -> PyResult<String> {
         let state = count("state", state)?;

@@ -64,7 +64,9 @@ pub fn legend(kind: &str) -> Option<&'static str> {
 
 /// State `s` of `problem` drawn as a problem-file map (one row per line,
 /// the legend of [`legend`]), or `None` where the world has no map (a
-/// user's MDP) or its layout has none (see the module documentation).
+/// user's MDP) or the legend cannot draw its layout (more than ten goals,
+/// a track whose consecutive cells are not neighbours). Objects numbered
+/// out of reading order are drawn, though [`to_toml`] refuses them.
 ///
 /// # Panics
 /// If `s` is not a state index.
@@ -205,7 +207,10 @@ fn maps_text(p: &Problem, d: &maps::Drawer<'_>) -> Result<String, Unwritable> {
 /// ```
 pub fn to_toml(problem: &Problem, goal_names: &[String]) -> Result<String, WriteError> {
     let p = problem;
-    let d = maps::drawer(p).map_err(|e| e.of(p))?;
+    let mut d = maps::drawer(p).map_err(|e| e.of(p))?;
+    if let Some(why) = d.unwritable.take() {
+        return Err(why.of(p));
+    }
     let truth = p.theta_true.as_deref().ok_or_else(|| {
         Unwritable("it has no theta_true, which a problem file requires".into()).of(p)
     })?;

@@ -55,17 +55,20 @@ fn track_arrows(grid: Grid, track: &[Cell]) -> Result<Vec<Option<char>>, Unwrita
     Ok(out)
 }
 
-/// Refuses objects numbered other than in reading order: a file numbers
-/// its vases, trees and batteries row by row, and that numbering is the
-/// order of the state variables, hence of the state indices.
-pub(super) fn check_reading_order(what: &str, cells: &[Cell]) -> Result<(), Unwritable> {
-    match cells.windows(2).find(|w| (w[0].y, w[0].x) >= (w[1].y, w[1].x)) {
-        Some(w) => Err(Unwritable(format!(
-            "its {what} are numbered {} before {}, not in reading order (row by row, west to east) as a problem file numbers them",
-            w[0], w[1]
-        ))),
-        None => Ok(()),
-    }
+/// Why objects numbered other than in reading order have no file: a file
+/// numbers its vases, trees and batteries row by row, and that numbering
+/// is the order of the state variables, hence of the state indices. Such
+/// a layout still draws; only its file would number the states otherwise.
+pub(super) fn reading_order(what: &str, cells: &[Cell]) -> Option<Unwritable> {
+    cells
+        .windows(2)
+        .find(|w| (w[0].y, w[0].x) >= (w[1].y, w[1].x))
+        .map(|w| {
+            Unwritable(format!(
+                "its {what} are numbered {} before {}, not in reading order (row by row, west to east) as a problem file numbers them",
+                w[0], w[1]
+            ))
+        })
 }
 
 /// The goal digit of each cell, refusing more goals than digits.
@@ -93,6 +96,8 @@ pub(super) struct Drawer<'a> {
     pub token: Box<dyn Fn(usize, Cell) -> String + 'a>,
     /// `key = value` lines beyond the common ones (capacity, life, ...).
     pub scalars: Vec<String>,
+    /// Why the maps, though drawn, make no file of the same problem.
+    pub unwritable: Option<Unwritable>,
 }
 
 impl Drawer<'_> {
@@ -147,7 +152,7 @@ fn or_dot(t: String) -> String {
 
 fn room(w: &World<Room>) -> Result<Drawer<'_>, Unwritable> {
     let spec = w.env().spec();
-    check_reading_order("vases", &spec.vases)?;
+    let unwritable = reading_order("vases", &spec.vases);
     let goals = goal_digits(spec.grid, &spec.goals)?;
     let world = w;
     let grid = spec.grid;
@@ -176,6 +181,7 @@ fn room(w: &World<Room>) -> Result<Drawer<'_>, Unwritable> {
         kind: "room",
         token: Box::new(token),
         scalars,
+        unwritable,
     })
 }
 
@@ -193,7 +199,7 @@ fn track_start(track: &[Cell]) -> Vec<String> {
 
 fn train(w: &World<Train>) -> Result<Drawer<'_>, Unwritable> {
     let spec = w.env().spec();
-    check_reading_order("vases", &spec.vases)?;
+    let unwritable = reading_order("vases", &spec.vases);
     let goals = goal_digits(spec.grid, &spec.goals)?;
     let arrows = track_arrows(spec.grid, &spec.track)?;
     let (world, grid) = (w, spec.grid);
@@ -222,12 +228,13 @@ fn train(w: &World<Train>) -> Result<Drawer<'_>, Unwritable> {
         kind: "train",
         token: Box::new(token),
         scalars,
+        unwritable,
     })
 }
 
 fn apples(w: &World<Apples>) -> Result<Drawer<'_>, Unwritable> {
     let spec = w.env().spec();
-    check_reading_order("trees", &spec.trees)?;
+    let unwritable = reading_order("trees", &spec.trees);
     let (world, grid) = (w, spec.grid);
     let scalars = vec![
         format!("capacity = {}", spec.capacity),
@@ -255,12 +262,13 @@ fn apples(w: &World<Apples>) -> Result<Drawer<'_>, Unwritable> {
         kind: "apples",
         token: Box::new(token),
         scalars,
+        unwritable,
     })
 }
 
 fn batteries(w: &World<Batteries>) -> Result<Drawer<'_>, Unwritable> {
     let spec = w.env().spec();
-    check_reading_order("batteries", &spec.batteries)?;
+    let unwritable = reading_order("batteries", &spec.batteries);
     let goals = goal_digits(spec.grid, &spec.goals)?;
     let arrows = track_arrows(spec.grid, &spec.track)?;
     let (world, grid) = (w, spec.grid);
@@ -290,6 +298,7 @@ fn batteries(w: &World<Batteries>) -> Result<Drawer<'_>, Unwritable> {
         kind: "batteries",
         token: Box::new(token),
         scalars,
+        unwritable,
     })
 }
 

@@ -107,3 +107,38 @@ fn what_a_file_cannot_hold_is_refused_in_one_line() {
     );
     assert!(!err.contains('\n'));
 }
+
+#[test]
+fn objects_out_of_reading_order_are_refused() {
+    use crate::envs::{Cell, Grid, Room, RoomSpec, World};
+    let spec = RoomSpec {
+        grid: Grid {
+            width: 3,
+            height: 1,
+        },
+        vases: vec![Cell::new(2, 0), Cell::new(0, 0)],
+        carpets: vec![],
+        goals: vec![],
+        cell_features: false,
+    };
+    let world = World::new(Room::new(spec).unwrap()).unwrap();
+    let s = world
+        .index_of(&world.env().all_intact(Cell::new(1, 0)))
+        .unwrap();
+    let p = Problem {
+        name: "shuffled".into(),
+        world: std::sync::Arc::new(world),
+        start: Initial::Known(s),
+        observed_state: s,
+        theta_spec: vec![0.0; 2],
+        theta_true: Some(vec![0.0; 2]),
+        horizon: 0,
+        temperature: 1.0,
+    };
+    assert_eq!(
+        to_toml(&p, &[]).unwrap_err().to_string(),
+        "shuffled cannot be written as a problem file: its vases are numbered (2,0) before (0,0), not in reading order (row by row, west to east) as a problem file numbers them"
+    );
+    // Its maps are still drawn, for `rlsp show`.
+    assert_eq!(map(&p, s).unwrap(), "V  A  V\n");
+}
