@@ -112,10 +112,7 @@ fn unknown_argument(err: &clap::Error, sub: Option<&clap::Command>) -> String {
         );
     }
     let flag = arg.split('=').next().unwrap_or(&arg);
-    let hint = match strings(err, ContextKind::SuggestedArg).first() {
-        Some(s) => format!(" (did you mean `{}`?)", bare(s)),
-        None => String::new(),
-    };
+    let hint = did_you_mean(err, ContextKind::SuggestedArg);
     match sub {
         Some(s) => format!(
             "`{name}` has no flag `{flag}`{hint}; its flags: {}",
@@ -128,86 +125,86 @@ fn unknown_argument(err: &clap::Error, sub: Option<&clap::Command>) -> String {
     }
 }
 
+/// `(did you mean `x`?)` from one suggestion entry of `err`, or "".
+fn did_you_mean(err: &clap::Error, kind: ContextKind) -> String {
+    match strings(err, kind).first() {
+        Some(s) => format!(" (did you mean `{}`?)", bare(s)),
+        None => String::new(),
+    }
+}
+
+/// A flag value that is missing, or not one the flag takes.
+fn invalid_value(err: &clap::Error, sub: Option<&clap::Command>, args: &[String]) -> String {
+    let arg = as_typed(sub, &bare(&first(err, ContextKind::InvalidArg)), args);
+    let value = first(err, ContextKind::InvalidValue);
+    let valid = strings(err, ContextKind::ValidValue);
+    let help = format!("see `{} --help`", command_name(sub));
+    let hint = did_you_mean(err, ContextKind::SuggestedValue);
+    match (value.is_empty(), valid.is_empty()) {
+        (true, true) => format!("{arg} needs a value; {help}"),
+        (true, false) => format!("{arg} needs a value: one of {}; {help}", valid.join(", ")),
+        (false, true) => format!("{arg} does not take `{value}`{hint}; {help}"),
+        (false, false) => format!(
+            "{arg} does not take `{value}`{hint}; give one of: {}",
+            valid.join(", ")
+        ),
+    }
+}
+
+/// Required arguments that were not given.
+fn missing_argument(err: &clap::Error, sub: Option<&clap::Command>) -> String {
+    let missing: Vec<String> = strings(err, ContextKind::InvalidArg)
+        .iter()
+        .map(|a| bare(a))
+        .collect();
+    let what = if missing.iter().any(|m| m == "PROBLEM") {
+        " (a built-in name from `rlsp problems`, or a .toml problem file; or --problem-file PATH)"
+    } else {
+        ""
+    };
+    format!(
+        "`{}` needs {}{what}; usage: {}",
+        command_name(sub),
+        missing.join(" and "),
+        usage(err)
+    )
+}
+
+/// Two flags that exclude each other, or one flag given twice.
+fn conflict(err: &clap::Error) -> String {
+    let arg = bare(&first(err, ContextKind::InvalidArg));
+    let prior: Vec<String> = strings(err, ContextKind::PriorArg)
+        .iter()
+        .map(|a| bare(a))
+        .collect();
+    if prior == [arg.clone()] {
+        format!("{arg} is given twice; give it once")
+    } else {
+        format!(
+            "{arg} cannot be used with {}; give one of them",
+            prior.join(", ")
+        )
+    }
+}
+
 /// The one-line message for a usage error; `args` is the command line.
 pub fn one_line(err: &clap::Error, args: &[String]) -> String {
     let sub = subcommand(args);
-    let name = command_name(sub.as_ref());
-    let help = format!("see `{name} --help`");
     match err.kind() {
-        ErrorKind::InvalidSubcommand => {
-            let given = first(err, ContextKind::InvalidSubcommand);
-            let hint = match strings(err, ContextKind::SuggestedSubcommand).first() {
-                Some(s) => format!(" (did you mean `{s}`?)"),
-                None => String::new(),
-            };
-            format!(
-                "unknown command `{given}`{hint}; commands: {}",
-                subcommands()
-            )
-        }
+        ErrorKind::InvalidSubcommand => format!(
+            "unknown command `{}`{}; commands: {}",
+            first(err, ContextKind::InvalidSubcommand),
+            did_you_mean(err, ContextKind::SuggestedSubcommand),
+            subcommands()
+        ),
         ErrorKind::UnknownArgument => unknown_argument(err, sub.as_ref()),
-        ErrorKind::InvalidValue => {
-            let arg = as_typed(
-                sub.as_ref(),
-                &bare(&first(err, ContextKind::InvalidArg)),
-                args,
-            );
-            let value = first(err, ContextKind::InvalidValue);
-            let valid = strings(err, ContextKind::ValidValue);
-            let hint = match strings(err, ContextKind::SuggestedValue).first() {
-                Some(s) => format!(" (did you mean `{s}`?)"),
-                None => String::new(),
-            };
-            if value.is_empty() {
-                let of = if valid.is_empty() {
-                    String::new()
-                } else {
-                    format!(": one of {}", valid.join(", "))
-                };
-                format!("{arg} needs a value{of}; {help}")
-            } else if valid.is_empty() {
-                format!("{arg} does not take `{value}`{hint}; {help}")
-            } else {
-                format!(
-                    "{arg} does not take `{value}`{hint}; give one of: {}",
-                    valid.join(", ")
-                )
-            }
-        }
-        ErrorKind::MissingRequiredArgument => {
-            let missing: Vec<String> = strings(err, ContextKind::InvalidArg)
-                .iter()
-                .map(|a| bare(a))
-                .collect();
-            let what = if missing.iter().any(|m| m == "PROBLEM") {
-                " (a built-in name from `rlsp problems`, or a .toml problem file; or --problem-file PATH)"
-            } else {
-                ""
-            };
-            format!(
-                "`{name}` needs {}{what}; usage: {}",
-                missing.join(" and "),
-                usage(err)
-            )
-        }
-        ErrorKind::ArgumentConflict => {
-            let arg = bare(&first(err, ContextKind::InvalidArg));
-            let prior: Vec<String> = strings(err, ContextKind::PriorArg)
-                .iter()
-                .map(|a| bare(a))
-                .collect();
-            if prior == [arg.clone()] {
-                format!("{arg} is given twice; give it once")
-            } else {
-                format!(
-                    "{arg} cannot be used with {}; give one of them",
-                    prior.join(", ")
-                )
-            }
-        }
+        ErrorKind::InvalidValue => invalid_value(err, sub.as_ref(), args),
+        ErrorKind::MissingRequiredArgument => missing_argument(err, sub.as_ref()),
+        ErrorKind::ArgumentConflict => conflict(err),
         ErrorKind::MissingSubcommand | ErrorKind::DisplayHelpOnMissingArgumentOrSubcommand => {
             format!(
-                "`{name}` needs a command: {}; see `rlsp --help`",
+                "`{}` needs a command: {}; see `rlsp --help`",
+                command_name(sub.as_ref()),
                 subcommands()
             )
         }
@@ -221,7 +218,11 @@ pub fn one_line(err: &clap::Error, args: &[String]) -> String {
                 .map(str::trim)
                 .find(|l| !l.is_empty())
                 .unwrap_or("invalid arguments");
-            format!("{}; {help}", line.trim_start_matches("error:").trim())
+            format!(
+                "{}; see `{} --help`",
+                line.trim_start_matches("error:").trim(),
+                command_name(sub.as_ref())
+            )
         }
     }
 }
