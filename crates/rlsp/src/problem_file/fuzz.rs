@@ -74,8 +74,9 @@ fn apply(text: &str, m: &Mutation) -> String {
     out.into_iter().collect()
 }
 
-/// Parses and checks the outcome's shape; panics propagate to proptest.
-/// Returns whether the text built a problem.
+/// Parses and checks the outcome's shape, and that a problem that builds
+/// is written back to a file that builds it again; panics propagate to
+/// proptest. Returns whether the text built a problem.
 fn check(text: &str) -> bool {
     let started = Instant::now();
     let result = parse("fuzz.toml", text);
@@ -88,6 +89,14 @@ fn check(text: &str) -> bool {
             assert_eq!(p.problem.true_theta().unwrap().len(), mdp.n_features());
             assert!(p.problem.observed_state < mdp.n_states());
             assert!(p.problem.initial_state().is_none_or(|s| s < mdp.n_states()));
+            // Every file's problem has a file, and the written one builds
+            // the same problem.
+            let written = super::write::to_toml(&p.problem, &p.goal_names)
+                .unwrap_or_else(|e| panic!("{e}\n{text}"));
+            let back = parse("written.toml", &written)
+                .unwrap_or_else(|e| panic!("{e}\n{written}\nfrom\n{text}"));
+            super::tests::assert_same_problem(&back.problem, &p.problem, text);
+            assert_eq!(back.goal_names, p.goal_names);
             true
         }
         Err(e) => {
