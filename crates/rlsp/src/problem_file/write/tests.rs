@@ -142,3 +142,21 @@ fn objects_out_of_reading_order_are_refused() {
     // Its maps are still drawn, for `rlsp show`.
     assert_eq!(map(&p, s).unwrap(), "V  A  V\n");
 }
+
+#[test]
+fn cell_features_is_a_room_key() {
+    let (_, text) = shipped("train-default.toml");
+    let text = text.replacen("horizon = 7", "horizon = 7\ncell_features = true", 1);
+    let err = super::super::parse("x.toml", &text)
+        .unwrap_err()
+        .to_string();
+    assert_eq!(
+        err,
+        "x.toml:4:17: `cell_features` applies to room problems, not train"
+    );
+    let (_, text) = shipped("room-default.toml");
+    let text = text.replacen("horizon = 6", "horizon = 6\ncell_features = true", 1);
+    let p = super::super::parse("x.toml", &text).unwrap().problem;
+    assert_eq!(p.mdp().n_features(), 4 + 15);
+    assert_eq!(p.mdp().feature_names()[4], "agent_at(0,0)");
+}
