@@ -160,7 +160,8 @@ class Problem:
     @property
     def features(self) -> FloatArray: ...
     def render(self, state: int) -> str:
-        """The state drawn as text (built-in kinds)."""
+        """The state drawn as text by its environment (built-in kinds);
+        to_toml() has the problem-file maps that ``rlsp show`` draws."""
     def log_likelihood(
         self,
         theta: ArrayLike,
