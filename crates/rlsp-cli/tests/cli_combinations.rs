@@ -45,11 +45,11 @@ fn inference_flags_on_methods_without_inference() {
 fn flags_of_the_other_optimiser() {
     refused(
         "infer room/default --method sampling --steps 3 --lr 9",
-        "--steps applies to gradient ascent, not --method sampling",
+        "--steps applies to gradient ascent, not --inference sampling",
     );
     refused(
         "infer room/default --samples 5",
-        "--samples applies to --method sampling only",
+        "--samples applies to --inference sampling only",
     );
     refused(
         "evaluate room/default --method rlsp --inference sampling --lr 3",

@@ -113,7 +113,8 @@ fn by_name(parts: &[&str], names: &[String]) -> Result<Vec<f64>> {
             return Err(RlspError::BadTheta {
                 reason: format!(
                     "`{name}` is not a feature{}; the features are {}",
-                    closest(name, names).map_or(String::new(), |c| format!(" (did you mean `{c}`?)")),
+                    closest(name, names)
+                        .map_or(String::new(), |c| format!(" (did you mean `{c}`?)")),
                     names.join(", ")
                 ),
             });
@@ -169,12 +170,18 @@ mod tests {
     #[test]
     fn every_written_form() {
         let p = room();
-        assert_eq!(parse_theta("1,-2.5,0,3", &p).unwrap(), vec![1.0, -2.5, 0.0, 3.0]);
+        assert_eq!(
+            parse_theta("1,-2.5,0,3", &p).unwrap(),
+            vec![1.0, -2.5, 0.0, 3.0]
+        );
         assert_eq!(
             parse_theta("at_goal(2,0)=2,broken_vases=-1", &p).unwrap(),
             vec![-1.0, 0.0, 0.0, 2.0]
         );
-        assert_eq!(parse_theta(" true ", &p).unwrap(), p.theta_true.clone().unwrap());
+        assert_eq!(
+            parse_theta(" true ", &p).unwrap(),
+            p.theta_true.clone().unwrap()
+        );
         assert_eq!(parse_theta("spec", &p).unwrap(), p.theta_spec);
     }
 
@@ -184,7 +191,11 @@ mod tests {
         let err = |t: &str| parse_theta(t, &p).unwrap_err().to_string();
         assert!(err("").contains("is empty"), "{}", err(""));
         assert!(err("1,2").contains("has 2 values but the problem has 4 features"));
-        assert!(err("broken_vase=-1").contains("did you mean `broken_vases`?"), "{}", err("broken_vase=-1"));
+        assert!(
+            err("broken_vase=-1").contains("did you mean `broken_vases`?"),
+            "{}",
+            err("broken_vase=-1")
+        );
         assert!(err("walls=1").contains("`walls` is not a feature; the features are"));
         assert!(err("broken_vases=1,broken_vases=2").contains("given twice"));
         assert!(err("broken_vases=x").contains("not a number: `x`"));
@@ -192,7 +203,10 @@ mod tests {
         assert!(err("broken_vases=1,2").contains("`2` is not name=value"));
         let mut no_truth = room();
         no_truth.theta_true = None;
-        assert!(parse_theta("true", &no_truth).unwrap_err().to_string().contains("has no true reward"));
+        assert!(parse_theta("true", &no_truth)
+            .unwrap_err()
+            .to_string()
+            .contains("has no true reward"));
     }
 
     #[test]

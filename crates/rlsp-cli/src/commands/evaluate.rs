@@ -1,7 +1,7 @@
 //! `rlsp evaluate`: a method scored by the paper's protocol, at one robot
 //! temperature or several.
 
-use super::infer::{check_inference_flags, inference_warnings, rlsp_params, warn};
+use super::infer::{check_inference_flags, diverged, inference_warnings, rlsp_params, warn};
 use super::*;
 use crate::given::{Given, RLSP_ONLY};
 use crate::{AuxiliaryArg, BaselineArg, ImpactArgs};
@@ -46,7 +46,8 @@ pub fn evaluate(
         &SOFT_TEMPERATURES,
     )?;
     let evaluations =
-        evaluation::evaluate_temperatures(p, &method, &EvaluationParams::default(), &temperatures)?;
+        evaluation::evaluate_temperatures(p, &method, &EvaluationParams::default(), &temperatures)
+            .map_err(|e| diverged(e, args))?;
     let warnings = match (&method, &evaluations[0].reward.inference) {
         (Method::Rlsp(params), Some(outcome)) => inference_warnings(p, params, outcome),
         _ => Vec::new(),

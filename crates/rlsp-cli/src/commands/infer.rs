@@ -24,6 +24,15 @@ pub(super) fn inference_warnings(
     }
 }
 
+/// Names the flag that sets the learning rate when gradient ascent
+/// diverged.
+pub(super) fn diverged(e: rlsp::RlspError, args: &InferArgs) -> anyhow::Error {
+    match e {
+        rlsp::RlspError::Diverged { .. } => anyhow::anyhow!("--lr {}: {e}", args.lr.trim()),
+        other => other.into(),
+    }
+}
+
 /// Prints each warning on stderr, one line each.
 pub(super) fn warn(warnings: &[String]) {
     for w in warnings {
@@ -89,8 +98,7 @@ pub(super) fn rlsp_params(
 }
 
 /// Refuses inference flags that do nothing with the chosen settings
-/// (`method_flag` names the flag that chose the inference: `--method` for
-/// infer, `--inference` for evaluate).
+/// (`method_flag` names the flag that chose the inference, `--inference`).
 pub(super) fn check_inference_flags(
     given: &Given,
     method: InferenceArg,
@@ -135,11 +143,11 @@ pub fn infer(
     given: &Given,
     json: bool,
 ) -> Result<()> {
-    check_inference_flags(given, method, "--method", args, combine)?;
+    check_inference_flags(given, method, "--inference", args, combine)?;
     let p = &load(arg)?;
     let params = rlsp_params(p, args, method, combine, 1.0)?;
     let h = params.horizon.unwrap_or(p.horizon);
-    let outcome = evaluation::infer(p, &params)?;
+    let outcome = evaluation::infer(p, &params).map_err(|e| diverged(e, args))?;
     let warnings = inference_warnings(p, &params, &outcome);
     warn(&warnings);
     if let Some(result) = &outcome.ascent {
