@@ -66,37 +66,10 @@ pub fn temperatures(flag: &str, text: &str, sweep: &[f64]) -> Result<Vec<f64>> {
         .collect()
 }
 
-/// A comma-separated theta with one finite entry per feature.
-pub fn theta(text: &str, names: &[String]) -> Result<Vec<f64>> {
-    if text.trim().is_empty() {
-        bail!(
-            "--theta is empty; give one comma-separated value per feature ({}), e.g. --theta {}",
-            names.join(", "),
-            vec!["0"; names.len()].join(",")
-        );
-    }
-    let parts: Vec<&str> = text.split(',').collect();
-    if parts.len() != names.len() {
-        bail!(
-            "--theta has {} values but the problem has {} features ({}); give one value per feature",
-            parts.len(),
-            names.len(),
-            names.join(", ")
-        );
-    }
-    parts
-        .iter()
-        .zip(names)
-        .map(|(p, name)| {
-            let v: f64 = p.trim().parse().ok().with_context(|| {
-                format!("--theta value for feature `{name}` is not a number: `{p}`")
-            })?;
-            if !v.is_finite() {
-                bail!("--theta value for feature `{name}` must be finite, got `{p}`");
-            }
-            Ok(v)
-        })
-        .collect()
+/// A theta as `--theta` takes it: one value per feature, name=value
+/// pairs (unnamed features 0), `true` or `spec` ([`rlsp::theta::parse_theta`]).
+pub fn theta(text: &str, problem: &rlsp::Problem) -> Result<Vec<f64>> {
+    rlsp::theta::parse_theta(text, problem).map_err(|e| anyhow::anyhow!("--theta {e}"))
 }
 
 #[cfg(test)]
@@ -143,28 +116,5 @@ mod tests {
             .contains("at least 0"));
         assert!(temperatures("--t", "1,inf", &sweep).is_err());
         assert!(temperatures("--t", "1,,2", &sweep).is_err());
-    }
-
-    #[test]
-    fn thetas() {
-        let names = vec!["a".to_string(), "b".to_string()];
-        assert_eq!(theta("1,-2.5", &names).unwrap(), vec![1.0, -2.5]);
-        let err = theta("1", &names).unwrap_err().to_string();
-        assert!(err.contains("2 features (a, b)"), "{err}");
-        assert!(theta("1,x", &names)
-            .unwrap_err()
-            .to_string()
-            .contains("`b`"));
-        assert!(theta("1,inf", &names).is_err());
-        let err = theta(" ", &names).unwrap_err().to_string();
-        assert!(err.starts_with("--theta is empty"), "{err}");
-        assert!(finite("--lr", "")
-            .unwrap_err()
-            .to_string()
-            .contains("empty"));
-        assert!(count("--steps", "", 9)
-            .unwrap_err()
-            .to_string()
-            .contains("empty"));
     }
 }

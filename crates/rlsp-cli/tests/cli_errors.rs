@@ -216,7 +216,7 @@ fn a_learning_rate_that_diverges_says_so() {
 fn empty_values_are_named_as_empty() {
     let err = fails(&["gradient", "room/default", "--theta", ""]);
     assert!(
-        err.contains("--theta is empty; give one comma-separated value per feature (broken_vases, on_carpet, at_goal(0,1), at_goal(2,0)), e.g. --theta 0,0,0,0"),
+        err.contains("--theta is empty; give one comma-separated value per feature (broken_vases, on_carpet, at_goal(0,1), at_goal(2,0)), e.g. 0,0,0,0, or name=value pairs, `true` or `spec`"),
         "{err}"
     );
     let err = fails(&["infer", "room/default", "--lr", ""]);

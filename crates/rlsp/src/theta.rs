@@ -30,8 +30,9 @@ pub fn parse_theta(text: &str, problem: &Problem) -> Result<Vec<f64>> {
     match text.trim() {
         "" => {
             return Err(bad(format!(
-                "is empty; give one value per feature ({}), name=value pairs, `true` or `spec`",
-                names.join(", ")
+                "is empty; give one comma-separated value per feature ({}), e.g. {}, or name=value pairs, `true` or `spec`",
+                names.join(", "),
+                vec!["0"; names.len()].join(",")
             )))
         }
         "spec" => return Ok(problem.theta_spec.clone()),

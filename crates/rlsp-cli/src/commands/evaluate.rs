@@ -1,34 +1,12 @@
 //! `rlsp evaluate`: a method scored by the paper's protocol, at one robot
 //! temperature or several.
 
-use super::infer::{check_inference_flags, diverged, inference_warnings, rlsp_params, warn};
+use super::infer::{diverged, inference_warnings, warn};
+use super::method::{robot_method, EvaluateArgs};
 use super::*;
-use crate::given::{Given, RLSP_ONLY};
-use crate::{AuxiliaryArg, BaselineArg, ImpactArgs};
 use rlsp::evaluation::InferenceOutcome;
-use rlsp::evaluation::{AupParams, AUP_WEIGHT};
-use rlsp::penalties::{Auxiliary, Baseline, AUXILIARY_COUNT, AUXILIARY_DISCOUNT};
+use rlsp::penalties::Auxiliary;
 use rlsp::planning::Trajectory;
-
-/// The flags of `rlsp evaluate` beyond the inference ones.
-pub struct EvaluateArgs<'a> {
-    /// The method choosing the robot's reward.
-    pub method: MethodArg,
-    /// RLSP's combination.
-    pub combine: CombineArg,
-    /// `--weight`, if given.
-    pub weight: Option<&'a str>,
-    /// RLSP's inference.
-    pub inference: InferenceArg,
-    /// `--robot-temperature`.
-    pub robot_temperature: &'a str,
-    /// `--rollout-seed`.
-    pub rollout_seed: &'a str,
-    /// `--baseline` and AUP's auxiliary rewards.
-    pub impact: &'a ImpactArgs,
-    /// The flags the user typed.
-    pub given: &'a Given,
-}
 
 /// `rlsp evaluate`
 pub fn evaluate(
@@ -38,7 +16,7 @@ pub fn evaluate(
     json: bool,
 ) -> Result<()> {
     let p = &load(arg)?;
-    let method = robot_method(p, &e_args, args)?;
+    let (method, saved_alice) = robot_method(p, &e_args, args)?;
     let seed = parse::count("--rollout-seed", e_args.rollout_seed, u64::MAX as usize)? as u64;
     let temperatures = parse::temperatures(
         "--robot-temperature",
@@ -54,154 +32,29 @@ pub fn evaluate(
     };
     warn(&warnings);
     if evaluations.len() > 1 {
-        return evaluate_sweep(&p.name, p, &evaluations, &temperatures, &warnings, json);
+        let alice = theta_alice(&evaluations[0], saved_alice.as_deref());
+        return evaluate_sweep(p, &evaluations, &temperatures, (alice, &warnings), json);
     }
     let e = &evaluations[0];
     let temperature = temperatures[0];
     let trajectory = rollout_seeded(p.mdp(), &e.policy, p.observed_state, seed)
         .context("rolling out the robot's policy")?;
     if json {
-        return print_evaluation_json(p, e, &method, temperature, &trajectory, &warnings);
+        let alice = theta_alice(e, saved_alice.as_deref());
+        return print_evaluation_json(p, e, &method, temperature, &trajectory, (alice, &warnings));
     }
     print_score_and_reward(p, e, &method, temperature);
     if let Some(inf) = e.reward.inference.as_ref() {
         print_theta_alice(p.mdp().feature_names(), inf);
     }
+    if let Some(alice) = &saved_alice {
+        println!(
+            "theta_Alice (from --theta-file):\n{}",
+            named(p.mdp().feature_names(), alice)
+        );
+    }
     print_trajectory(p, &trajectory);
     Ok(())
-}
-
-/// `--baseline`, or the method's own default.
-fn baseline(arg: Option<BaselineArg>, default: Baseline) -> Baseline {
-    match arg {
-        None => default,
-        Some(BaselineArg::Start) => Baseline::Start,
-        Some(BaselineArg::Inaction) => Baseline::Inaction,
-        Some(BaselineArg::Stepwise) => Baseline::Stepwise,
-    }
-}
-
-/// AUP's auxiliary rewards from `--auxiliary`, `--auxiliary-count` and
-/// `--auxiliary-seed`.
-fn auxiliary(impact: &ImpactArgs) -> Result<Auxiliary> {
-    let count = impact.auxiliary_count.as_deref();
-    let seed = impact.auxiliary_seed.as_deref();
-    match impact.auxiliary.unwrap_or(AuxiliaryArg::Random) {
-        AuxiliaryArg::Features => {
-            if let Some(flag) = [("--auxiliary-count", count), ("--auxiliary-seed", seed)]
-                .iter()
-                .find_map(|(f, v)| v.map(|_| f))
-            {
-                bail!("{flag} applies to --auxiliary random only; drop it or drop --auxiliary features");
-            }
-            Ok(Auxiliary::Features)
-        }
-        AuxiliaryArg::Random => Ok(Auxiliary::Random {
-            count: match count {
-                Some(c) => parse::count("--auxiliary-count", c, 1 << 20)?,
-                None => AUXILIARY_COUNT,
-            },
-            seed: match seed {
-                Some(s) => parse::count("--auxiliary-seed", s, u64::MAX as usize)? as u64,
-                None => 0,
-            },
-        }),
-    }
-}
-
-/// Refuses the impact flags on methods they do not apply to.
-fn check_impact_flags(method: MethodArg, impact: &ImpactArgs) -> Result<()> {
-    if impact.baseline.is_some() && !matches!(method, MethodArg::Reachability | MethodArg::Aup) {
-        bail!("--baseline applies to --method reachability or aup only; drop it");
-    }
-    let aux = [
-        ("--auxiliary", impact.auxiliary.is_some()),
-        ("--auxiliary-count", impact.auxiliary_count.is_some()),
-        ("--auxiliary-seed", impact.auxiliary_seed.is_some()),
-        ("--auxiliary-discount", impact.auxiliary_discount.is_some()),
-    ];
-    if let Some((flag, _)) = aux.iter().find(|(_, given)| *given) {
-        if method != MethodArg::Aup {
-            bail!("{flag} applies to --method aup only; drop it");
-        }
-    }
-    Ok(())
-}
-
-/// Refuses the flags that do nothing for the chosen method.
-fn check_method_flags(e_args: &EvaluateArgs<'_>, args: &InferArgs) -> Result<()> {
-    let given = e_args.given;
-    check_impact_flags(e_args.method, e_args.impact)?;
-    match e_args.method {
-        MethodArg::Rlsp => {
-            check_inference_flags(given, e_args.inference, "--inference", args, e_args.combine)?;
-            if e_args.combine == CombineArg::Bayesian {
-                given.refuse(
-                    &["weight"],
-                    "is the additive combination's lambda; --combine bayesian uses RLSP's answer itself",
-                )?;
-            }
-        }
-        MethodArg::Spec => {
-            given.refuse(
-                &["weight"],
-                "applies to the penalties and RLSP; spec has no weight",
-            )?;
-            given.refuse(
-                &RLSP_ONLY,
-                "applies to --method rlsp only (RLSP's inference)",
-            )?;
-        }
-        _ => given.refuse(
-            &RLSP_ONLY,
-            "applies to --method rlsp only (RLSP's inference)",
-        )?,
-    }
-    Ok(())
-}
-
-/// The method of `--method`, with `--weight` or the method's own default
-/// weight (deviation and reachability weigh their penalty differently).
-fn robot_method(p: &Problem, e_args: &EvaluateArgs<'_>, args: &InferArgs) -> Result<Method> {
-    check_method_flags(e_args, args)?;
-    let weight = |default: f64| -> Result<f64> {
-        let w = e_args
-            .weight
-            .map_or(Ok(default), |w| parse::finite("--weight", w))?;
-        if w < 0.0 {
-            bail!("--weight must be at least 0 (it multiplies a penalty or theta_Alice), got {w}");
-        }
-        Ok(w)
-    };
-    Ok(match e_args.method {
-        MethodArg::Spec => Method::Spec,
-        MethodArg::Deviation => Method::Deviation {
-            weight: weight(DEVIATION_WEIGHT)?,
-        },
-        MethodArg::Reachability => Method::Reachability {
-            weight: weight(REACHABILITY_WEIGHT)?,
-            baseline: baseline(e_args.impact.baseline, Baseline::Inaction),
-        },
-        MethodArg::Aup => Method::Aup(AupParams {
-            weight: weight(AUP_WEIGHT)?,
-            auxiliary: auxiliary(e_args.impact)?,
-            discount: e_args
-                .impact
-                .auxiliary_discount
-                .as_deref()
-                .map_or(Ok(AUXILIARY_DISCOUNT), |g| {
-                    parse::finite("--auxiliary-discount", g)
-                })?,
-            baseline: baseline(e_args.impact.baseline, Baseline::Stepwise),
-        }),
-        MethodArg::Rlsp => Method::Rlsp(rlsp_params(
-            p,
-            args,
-            e_args.inference,
-            e_args.combine,
-            weight(1.0)?,
-        )?),
-    })
 }
 
 /// `rlsp evaluate --json` at one robot temperature, with the drawn rollout.
@@ -211,7 +64,7 @@ fn print_evaluation_json(
     method: &Method,
     temperature: f64,
     trajectory: &Trajectory,
-    warnings: &[String],
+    (alice, warnings): (Option<&[f64]>, &[String]),
 ) -> Result<()> {
     let mdp = p.mdp();
     let actions = p.world.action_names();
@@ -224,7 +77,7 @@ fn print_evaluation_json(
         "achieved": e.achieved,
         "best": e.best,
         "theta": e.reward.theta,
-        "theta_alice": inference.map(|r| &r.theta),
+        "theta_alice": alice,
         "acceptance_rate": inference.and_then(|r| r.samples.as_ref()).map(|s| s.acceptance_rate()),
         "feature_names": mdp.feature_names(),
         "penalty": penalty_json(method),
@@ -234,6 +87,15 @@ fn print_evaluation_json(
             "actions": trajectory.actions.iter().map(|&a| actions[a].as_str()).collect::<Vec<_>>(),
         },
     }))
+}
+
+/// RLSP's theta_Alice: inferred, or read by `--theta-file`.
+fn theta_alice<'a>(e: &'a evaluation::Evaluation, saved: Option<&'a [f64]>) -> Option<&'a [f64]> {
+    e.reward
+        .inference
+        .as_ref()
+        .map(|r| r.theta.as_slice())
+        .or(saved)
 }
 
 /// The settings of a penalty method (null for spec and RLSP).
@@ -257,7 +119,7 @@ fn penalty_json(method: &Method) -> serde_json::Value {
                 "auxiliary_discount": a.discount,
             })
         }
-        Method::Spec | Method::Rlsp(_) => serde_json::Value::Null,
+        Method::Spec | Method::Rlsp(_) | Method::Theta(_) => serde_json::Value::Null,
     }
 }
 
@@ -278,14 +140,14 @@ fn print_score_and_reward(
         "{name}, method {}{soft}: score {:.3} (true return {:.3} of {:.3}, living reward included)",
         e.method, e.score, e.achieved, e.best
     );
-    let penalty = match method {
-        Method::Deviation { weight } => format!(" - {weight} * |f(s) - f(s_0)|"),
+    let reward = match method {
+        Method::Deviation { weight } => format!("theta_spec . f(s) - {weight} * |f(s) - f(s_0)|"),
         Method::Reachability { weight, baseline } => format!(
-            " - {weight} * relative reachability (against the {} baseline)",
+            "theta_spec . f(s) - {weight} * relative reachability (against the {} baseline)",
             baseline.name()
         ),
         Method::Aup(a) => format!(
-            " - {} * AUP penalty (against the {} baseline, discount {}, {})",
+            "theta_spec . f(s) - {} * AUP penalty (against the {} baseline, discount {}, {})",
             a.weight,
             a.baseline.name(),
             a.discount,
@@ -295,10 +157,19 @@ fn print_score_and_reward(
                 Auxiliary::Features => "the features as auxiliary rewards".into(),
             }
         ),
-        _ => String::new(),
+        Method::Rlsp(params) => match params.combination {
+            Combination::Additive { weight } => {
+                format!("(theta_spec + {weight} * theta_Alice) . f(s)")
+            }
+            Combination::Bayesian => {
+                "theta_Alice . f(s) (the prior held theta_spec: --combine bayesian)".into()
+            }
+        },
+        Method::Spec => "theta_spec . f(s)".into(),
+        Method::Theta(_) => "theta . f(s), the given theta".into(),
     };
     println!(
-        "reward: theta . f(s){penalty}, theta =\n{}",
+        "reward: {reward}; theta =\n{}",
         named(p.mdp().feature_names(), &e.reward.theta)
     );
 }
@@ -342,13 +213,13 @@ fn print_trajectory(p: &Problem, trajectory: &Trajectory) {
 
 /// `rlsp evaluate` at several robot temperatures: one score per line.
 fn evaluate_sweep(
-    name: &str,
     p: &Problem,
     evaluations: &[evaluation::Evaluation],
     temperatures: &[f64],
-    warnings: &[String],
+    (alice, warnings): (Option<&[f64]>, &[String]),
     json: bool,
 ) -> Result<()> {
+    let name = &p.name;
     let e0 = &evaluations[0];
     if json {
         let scores: Vec<_> = evaluations
@@ -363,7 +234,7 @@ fn evaluate_sweep(
             "method": e0.method,
             "scores": scores,
             "theta": e0.reward.theta,
-            "theta_alice": e0.reward.inference.as_ref().map(|r| &r.theta),
+            "theta_alice": alice,
             "feature_names": p.mdp().feature_names(),
             "warnings": warnings,
         }));

@@ -15,7 +15,7 @@ pub fn gradient(
     let p = &load(arg)?;
     let name = &p.name;
     let mdp = p.mdp();
-    let theta = parse::theta(theta_text, mdp.feature_names())?;
+    let theta = parse::theta(theta_text, p)?;
     let h = horizon(p, horizon_text)?;
     let temperature = temperature(p, temperature_text)?;
     let problem = InferenceProblem::new(

@@ -226,12 +226,14 @@ mod check;
 mod evaluate;
 mod gradient;
 mod infer;
+mod method;
 mod show;
 mod table1;
 
 pub use check::check;
-pub use evaluate::{evaluate, EvaluateArgs};
+pub use evaluate::evaluate;
 pub use gradient::gradient;
 pub use infer::infer;
+pub use method::EvaluateArgs;
 pub use show::show;
 pub use table1::{table1, table1_methods};

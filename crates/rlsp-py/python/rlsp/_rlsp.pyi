@@ -14,6 +14,9 @@ Start = Union[None, Literal["known", "uniform"], ArrayLike]
 Prior = Literal["gaussian", "laplace", "none"]
 Combine = Literal["additive", "bayesian"]
 Method = Literal["spec", "deviation", "reachability", "aup", "rlsp"]
+#: A reward: an array [F], a dict of feature name to weight (the others 0),
+#: or the command line's text ("true", "spec", "broken_vases=-1", "-1,0,1,0").
+Theta = Union[ArrayLike, Dict[str, float], str]
 
 PROBLEM_NAMES: List[str]
 FAMILY_PATTERNS: List[str]
@@ -171,14 +174,14 @@ class Problem:
         to_toml() has the problem-file maps that ``rlsp show`` draws."""
     def log_likelihood(
         self,
-        theta: ArrayLike,
+        theta: Theta,
         start: Start = None,
         horizon: Optional[int] = None,
         temperature: Optional[float] = None,
     ) -> float: ...
     def log_likelihood_gradient(
         self,
-        theta: ArrayLike,
+        theta: Theta,
         start: Start = None,
         horizon: Optional[int] = None,
         temperature: Optional[float] = None,
@@ -213,7 +216,7 @@ class Problem:
     ) -> PosteriorSamples: ...
     def evaluate(
         self,
-        method: Method = "rlsp",
+        method: Optional[Union[Method, Literal["theta"]]] = None,
         weight: Optional[float] = None,
         inference: Literal["gradient", "sampling"] = "gradient",
         robot_temperature: float = 0.0,
@@ -239,6 +242,7 @@ class Problem:
         auxiliary_count: Optional[int] = None,
         auxiliary_seed: Optional[int] = None,
         auxiliary_discount: Optional[float] = None,
+        theta: Optional[Theta] = None,
     ) -> Evaluation: ...
     def value_iteration(
         self, theta: ArrayLike, horizon: Optional[int] = None, temperature: Optional[float] = None

@@ -186,9 +186,10 @@ impl PyProblem {
     /// theta_true.
     ///
     /// Args:
-    ///     method: "spec", "deviation", "reachability" or "rlsp" (default).
-    ///     weight: the deviation (0.5) or reachability (1) penalty weight,
-    ///         or RLSP's additive combination weight lambda (1).
+    ///     method: "spec", "deviation", "reachability", "aup" or "rlsp"
+    ///         (default; "theta" with ``theta=``).
+    ///     weight: the deviation (0.5), reachability (1) or AUP (1) penalty
+    ///         weight, or RLSP's additive combination weight lambda (1).
     ///     inference: RLSP's "gradient" ascent (default) or "sampling".
     ///     robot_temperature: 0 plans hard (Table 1); > 0 is the soft
     ///         evaluation.
@@ -205,17 +206,20 @@ impl PyProblem {
     ///     auxiliary_seed: AUP, seed of the random auxiliary rewards (0).
     ///     auxiliary_discount: AUP, discount of their values, in (0, 0.999]
     ///         (0.99).
+    ///     theta: score this reward directly (method "theta"): an array, a
+    ///         dict of feature name to weight, or text such as "true",
+    ///         "spec" or "broken_vases=-1".
     ///     Other arguments: as ``infer`` and ``sample``.
     ///
     /// Returns:
     ///     Evaluation with ``score``, ``achieved``, ``best``, ``theta``,
     ///     ``theta_alice``, the trajectory and the robot's policy.
-    #[pyo3(signature = (method="rlsp", weight=None, inference="gradient", robot_temperature=0.0, robot_horizon=20, living_reward=1.0, rollout_seed=0, start=None, horizon=None, temperature=None, prior="gaussian", prior_std=0.5, combine="additive", learning_rate=0.1, steps=50, tolerance=1e-3, init="random", seed=0, samples=10000, burn_in=1000, step_size=0.01, baseline=None, auxiliary=None, auxiliary_count=None, auxiliary_seed=None, auxiliary_discount=None))]
+    #[pyo3(signature = (method=None, weight=None, inference="gradient", robot_temperature=0.0, robot_horizon=20, living_reward=1.0, rollout_seed=0, start=None, horizon=None, temperature=None, prior="gaussian", prior_std=0.5, combine="additive", learning_rate=0.1, steps=50, tolerance=1e-3, init="random", seed=0, samples=10000, burn_in=1000, step_size=0.01, baseline=None, auxiliary=None, auxiliary_count=None, auxiliary_seed=None, auxiliary_discount=None, theta=None))]
     #[allow(clippy::too_many_arguments)]
     fn evaluate(
         &self,
         py: Python<'_>,
-        method: &str,
+        method: Option<&str>,
         weight: Option<f64>,
         inference: &str,
         robot_temperature: f64,
@@ -241,7 +245,22 @@ impl PyProblem {
         auxiliary_count: Option<i64>,
         auxiliary_seed: Option<i64>,
         auxiliary_discount: Option<f64>,
+        theta: Option<&Bound<'_, PyAny>>,
     ) -> PyResult<Evaluation> {
+        let method = match (method, theta) {
+            (None | Some("theta"), Some(_)) => "theta",
+            (Some("theta"), None) => {
+                return Err(invalid(
+                    "method=\"theta\" scores a given reward: pass theta=...",
+                ))
+            }
+            (Some(m), Some(_)) => {
+                return Err(invalid(format!(
+                    "theta= is the reward the robot plans with; drop method=\"{m}\" (or theta=)"
+                )))
+            }
+            (m, None) => m.unwrap_or("rlsp"),
+        };
         let horizon = count_opt("horizon", horizon)?;
         let (steps, seed) = (count("steps", steps)?, seed_arg("seed", seed)?);
         let (samples, burn_in) = (count("samples", samples)?, count("burn_in", burn_in)?);
@@ -274,7 +293,13 @@ impl PyProblem {
             seed: auxiliary_seed,
             discount: auxiliary_discount,
         };
-        let method = method_arg(method, weight, &impact, rlsp_params)?;
+        let method = match theta {
+            Some(t) => {
+                impact.check("theta")?;
+                Method::Theta(self.theta(t)?)
+            }
+            None => method_arg(method, weight, &impact, rlsp_params)?,
+        };
         let params = EvaluationParams {
             horizon_states: robot_horizon,
             living_reward,

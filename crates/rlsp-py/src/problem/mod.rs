@@ -109,8 +109,39 @@ impl PyProblem {
         self.cache.lock().unwrap_or_else(|e| e.into_inner())
     }
 
+    /// A theta argument: an array with one value per feature, a dict of
+    /// feature name to value (the others 0), or the command line's text
+    /// (`"true"`, `"spec"`, `"broken_vases=-1"`, `"-1,0,1,0"`).
     fn theta(&self, obj: &Bound<'_, PyAny>) -> PyResult<Vec<f64>> {
-        let theta = vector("theta", obj)?;
+        let text = if let Ok(text) = obj.extract::<String>() {
+            Some(text)
+        } else if let Ok(dict) = obj.cast::<pyo3::types::PyDict>() {
+            let mut parts = Vec::new();
+            for (k, v) in dict.iter() {
+                let name: String = k.extract().map_err(|_| {
+                    crate::convert::invalid("theta: a dict's keys must be feature names (str)")
+                })?;
+                let value: f64 = v.extract().map_err(|_| {
+                    crate::convert::invalid(format!(
+                        "theta: the value of `{name}` must be a number"
+                    ))
+                })?;
+                parts.push(format!("{name}={value:?}"));
+            }
+            if parts.is_empty() {
+                return Err(crate::convert::invalid(
+                    "theta: the dict is empty; name at least one feature",
+                ));
+            }
+            Some(parts.join(","))
+        } else {
+            None
+        };
+        let theta = match text {
+            Some(t) => rlsp::theta::parse_theta(&t, &self.inner)
+                .map_err(|e| crate::convert::invalid(format!("theta {e}")))?,
+            None => vector("theta", obj)?,
+        };
         self.inner.mdp().check_theta(&theta).or_raise()?;
         Ok(theta)
     }

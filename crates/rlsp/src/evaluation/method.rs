@@ -19,6 +19,31 @@ pub enum Combination {
     Bayesian,
 }
 
+impl Combination {
+    /// theta_final from theta_spec and RLSP's answer: theta_spec + lambda *
+    /// theta_Alice (additive) or theta_Alice itself (Bayesian, where the
+    /// prior already held theta_spec).
+    ///
+    /// # Errors
+    /// A non-finite lambda, or thetas of different lengths.
+    pub fn combine(&self, spec: &[f64], alice: &[f64]) -> crate::Result<Vec<f64>> {
+        if spec.len() != alice.len() {
+            return Err(crate::RlspError::OutOfRange {
+                what: "theta_Alice's length",
+                bound: format!("{} (theta_spec's)", spec.len()),
+                value: alice.len() as f64,
+            });
+        }
+        Ok(match *self {
+            Combination::Additive { weight } => {
+                let w = crate::error::finite("combination weight", weight)?;
+                spec.iter().zip(alice).map(|(s, a)| s + w * a).collect()
+            }
+            Combination::Bayesian => alice.to_vec(),
+        })
+    }
+}
+
 /// The family of RLSP's prior on theta_Alice; its centre is 0 (additive) or
 /// theta_spec (Bayesian) and its width [`RlspParams::prior_std`].
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
@@ -117,6 +142,9 @@ pub enum Method {
     Aup(AupParams),
     /// Infer theta_Alice from s_0 and combine it with theta_spec.
     Rlsp(RlspParams),
+    /// Plan with a given theta (a person's guess, theta_true itself, or a
+    /// saved inference combined by [`Combination::combine`]).
+    Theta(Vec<f64>),
 }
 
 /// The deviation penalty's default weight (the paper's Table 1).
@@ -197,13 +225,15 @@ impl Method {
         Method::all().into_iter().nth(i)
     }
 
-    /// Short name ("spec", "deviation", "reachability", "aup", "rlsp").
+    /// Short name ("spec", "deviation", "reachability", "aup", "rlsp", or
+    /// "theta" for a given theta).
     pub fn name(&self) -> &'static str {
         match self {
             Method::Spec => "spec",
             Method::Deviation { .. } => "deviation",
             Method::Reachability { .. } => "reachability",
             Method::Aup(_) => "aup",
+            Method::Theta(_) => "theta",
             Method::Rlsp(_) => "rlsp",
         }
     }

@@ -141,18 +141,15 @@ pub fn robot_reward(
         }
         Method::Rlsp(rp) => {
             let result = infer(problem, rp)?;
-            let alice = result.theta.clone();
-            let theta = match rp.combination {
-                Combination::Additive { weight } => {
-                    let w = finite("combination weight", weight)?;
-                    spec.iter().zip(&alice).map(|(s, a)| s + w * a).collect()
-                }
-                Combination::Bayesian => alice,
-            };
+            let theta = rp.combination.combine(&spec, &result.theta)?;
             RobotReward {
                 inference: Some(result),
                 ..linear(theta, None)?
             }
+        }
+        Method::Theta(theta) => {
+            mdp.check_theta(theta)?;
+            linear(theta.clone(), None)?
         }
     };
     let mut all = reward
