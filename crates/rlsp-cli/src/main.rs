@@ -25,6 +25,9 @@ pub struct Cli {
     command: Command,
 }
 
+// One value per run, parsed once: the size of its largest variant costs
+// nothing worth boxing for.
+#[allow(clippy::large_enum_variant)]
 #[derive(Subcommand, Debug)]
 enum Command {
     /// List the built-in problems: states, actions, features.
