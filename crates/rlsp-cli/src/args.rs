@@ -137,6 +137,10 @@ pub struct InferArgs {
         value_name = "S"
     )]
     pub seed: String,
+    /// Several seeds, `A-B` (inclusive) or `A,B,..`: one run per seed, then
+    /// the mean and spread over them.
+    #[arg(long, value_name = "A-B|A,B,..", conflicts_with = "seed")]
+    pub seeds: Option<String>,
     /// Most gradient steps.
     #[arg(
         long,

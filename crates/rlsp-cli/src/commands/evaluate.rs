@@ -17,6 +17,15 @@ pub fn evaluate(
 ) -> Result<()> {
     let p = &load(arg)?;
     let (method, saved_alice) = robot_method(p, &e_args, args)?;
+    if let (Some(text), Method::Rlsp(params)) = (&args.seeds, &method) {
+        if e_args.robot_temperature.trim() != "0" {
+            bail!("--seeds scores at one robot temperature; drop --robot-temperature or --seeds");
+        }
+        let seeds = super::seeds::parse_seeds(text)?;
+        let eval = EvaluationParams::default();
+        return super::seeds::evaluate_seeds(p, params, &seeds, &eval, json)
+            .map_err(|e| e.context("scoring the seeds"));
+    }
     let seed = parse::count("--rollout-seed", e_args.rollout_seed, u64::MAX as usize)? as u64;
     let temperatures = parse::temperatures(
         "--robot-temperature",

@@ -118,7 +118,7 @@ pub(super) fn check_inference_flags(
     }
     if method == InferenceArg::GradientAscent && args.init == InitArg::Zero {
         given.refuse(
-            &["seed"],
+            &["seed", "seeds"],
             "seeds the random start (--init random) and the sampler; with --init zero it does nothing",
         )?;
     }
@@ -146,6 +146,10 @@ pub fn infer(
     check_inference_flags(given, method, "--inference", args, combine)?;
     let p = &load(arg)?;
     let params = rlsp_params(p, args, method, combine, 1.0)?;
+    if let Some(text) = &args.seeds {
+        let seeds = super::seeds::parse_seeds(text)?;
+        return super::seeds::infer_seeds(p, &params, &seeds, json);
+    }
     let h = params.horizon.unwrap_or(p.horizon);
     let outcome = evaluation::infer(p, &params).map_err(|e| diverged(e, args))?;
     let warnings = inference_warnings(p, &params, &outcome);

@@ -227,6 +227,7 @@ mod evaluate;
 mod gradient;
 mod infer;
 mod method;
+mod seeds;
 mod show;
 mod table1;
 
