@@ -3,6 +3,7 @@
 
 use super::infer::{diverged, inference_warnings, warn};
 use super::method::{robot_method, EvaluateArgs};
+use super::trajectory::{print_trajectory, score_note, trajectory_json};
 use super::*;
 use rlsp::evaluation::InferenceOutcome;
 use rlsp::penalties::Auxiliary;
@@ -42,7 +43,14 @@ pub fn evaluate(
     warn(&warnings);
     if evaluations.len() > 1 {
         let alice = theta_alice(&evaluations[0], saved_alice.as_deref());
-        return evaluate_sweep(p, &evaluations, &temperatures, (alice, &warnings), json);
+        return evaluate_sweep(
+            p,
+            &method,
+            &evaluations,
+            &temperatures,
+            (alice, &warnings),
+            json,
+        );
     }
     let e = &evaluations[0];
     let temperature = temperatures[0];
@@ -50,7 +58,8 @@ pub fn evaluate(
         .context("rolling out the robot's policy")?;
     if json {
         let alice = theta_alice(e, saved_alice.as_deref());
-        return print_evaluation_json(p, e, &method, temperature, &trajectory, (alice, &warnings));
+        let extra = (alice, &warnings[..], seed);
+        return print_evaluation_json(p, e, &method, temperature, &trajectory, extra);
     }
     print_score_and_reward(p, e, &method, temperature);
     if let Some(inf) = e.reward.inference.as_ref() {
@@ -73,10 +82,9 @@ fn print_evaluation_json(
     method: &Method,
     temperature: f64,
     trajectory: &Trajectory,
-    (alice, warnings): (Option<&[f64]>, &[String]),
+    (alice, warnings, seed): (Option<&[f64]>, &[String], u64),
 ) -> Result<()> {
     let mdp = p.mdp();
-    let actions = p.world.action_names();
     let inference = e.reward.inference.as_ref();
     print_json(&json!({
         "problem": p.name,
@@ -90,12 +98,32 @@ fn print_evaluation_json(
         "acceptance_rate": inference.and_then(|r| r.samples.as_ref()).map(|s| s.acceptance_rate()),
         "feature_names": mdp.feature_names(),
         "penalty": penalty_json(method),
+        "settings": method_settings(p, method),
+        "robot": robot_json(temperature, seed),
         "warnings": warnings,
-        "trajectory": {
-            "states": trajectory.states,
-            "actions": trajectory.actions.iter().map(|&a| actions[a].as_str()).collect::<Vec<_>>(),
-        },
+        "score_note": score_note(e.score, temperature),
+        "trajectory": trajectory_json(p, trajectory),
     }))
+}
+
+/// RLSP's inference settings (null for the other methods).
+fn method_settings(p: &Problem, method: &Method) -> serde_json::Value {
+    match method {
+        Method::Rlsp(params) => super::infer::settings_json(p, params),
+        _ => serde_json::Value::Null,
+    }
+}
+
+/// The robot's side of the protocol: horizon, living reward, temperature
+/// and the drawn rollout's seed.
+fn robot_json(temperature: f64, rollout_seed: u64) -> serde_json::Value {
+    let e = EvaluationParams::default();
+    json!({
+        "horizon_states": e.horizon_states,
+        "living_reward": e.living_reward,
+        "temperature": temperature,
+        "rollout_seed": rollout_seed,
+    })
 }
 
 /// RLSP's theta_Alice: inferred, or read by `--theta-file`.
@@ -149,6 +177,9 @@ fn print_score_and_reward(
         "{name}, method {}{soft}: score {:.3} (true return {:.3} of {:.3}, living reward included)",
         e.method, e.score, e.achieved, e.best
     );
+    if let Some(note) = score_note(e.score, temperature) {
+        println!("({note})");
+    }
     let reward = match method {
         Method::Deviation { weight } => format!("theta_spec . f(s) - {weight} * |f(s) - f(s_0)|"),
         Method::Reachability { weight, baseline } => format!(
@@ -197,32 +228,10 @@ fn print_theta_alice(feature_names: &[String], inf: &InferenceOutcome) {
     println!("theta_Alice ({how}):\n{}", named(feature_names, &inf.theta));
 }
 
-/// The robot's rollout from s_0, one drawn state per step, five to a row.
-fn print_trajectory(p: &Problem, trajectory: &Trajectory) {
-    let actions = p.world.action_names();
-    println!(
-        "\nrobot trajectory from s_0 (legend: {}):\n",
-        p.world.legend().unwrap_or("states are numbered, not drawn")
-    );
-    let blocks: Vec<String> = trajectory
-        .states
-        .iter()
-        .enumerate()
-        .map(|(t, &s)| {
-            let label = if t == 0 {
-                "t=0 s_0".to_string()
-            } else {
-                format!("t={t} {}", actions[trajectory.actions[t - 1]])
-            };
-            format!("{label}\n{}", draw(p, s))
-        })
-        .collect();
-    print!("{}", side_by_side(&blocks, 5));
-}
-
 /// `rlsp evaluate` at several robot temperatures: one score per line.
 fn evaluate_sweep(
     p: &Problem,
+    method: &Method,
     evaluations: &[evaluation::Evaluation],
     temperatures: &[f64],
     (alice, warnings): (Option<&[f64]>, &[String]),
@@ -235,7 +244,7 @@ fn evaluate_sweep(
             .iter()
             .zip(temperatures)
             .map(|(e, t)| {
-                json!({"robot_temperature": t, "score": e.score, "achieved": e.achieved, "best": e.best})
+                json!({"robot_temperature": t, "score": e.score, "achieved": e.achieved, "best": e.best, "score_note": score_note(e.score, *t)})
             })
             .collect();
         return print_json(&json!({
@@ -245,6 +254,7 @@ fn evaluate_sweep(
             "theta": e0.reward.theta,
             "theta_alice": alice,
             "feature_names": p.mdp().feature_names(),
+            "settings": method_settings(p, method),
             "warnings": warnings,
         }));
     }
@@ -261,6 +271,11 @@ fn evaluate_sweep(
             "{:>11} {:>7.3} {:>9.3} {:>9.3}",
             t, e.score, e.achieved, e.best
         );
+    }
+    for (e, &t) in evaluations.iter().zip(temperatures) {
+        if let Some(note) = score_note(e.score, t) {
+            println!("temperature {t}: {note}");
+        }
     }
     Ok(())
 }

@@ -18,14 +18,9 @@ pub fn gradient(
     let theta = parse::theta(theta_text, p)?;
     let h = horizon(p, horizon_text)?;
     let temperature = temperature(p, temperature_text)?;
-    let problem = InferenceProblem::new(
-        mdp,
-        p.observed_state,
-        &initial(p, start)?,
-        h,
-        temperature,
-        Prior::None,
-    )?;
+    let start = initial(p, start)?;
+    let problem =
+        InferenceProblem::new(mdp, p.observed_state, &start, h, temperature, Prior::None)?;
     let algorithm = match algorithm {
         AlgorithmArg::Adjoint => GradientAlgorithm::Adjoint,
         AlgorithmArg::Dp => GradientAlgorithm::Dp,
@@ -37,6 +32,14 @@ pub fn gradient(
             "horizon": h,
             "log_likelihood": lg.log_likelihood,
             "gradient": lg.gradient,
+            "theta": theta,
+            "feature_names": mdp.feature_names(),
+            "start": super::infer::start_json(&start),
+            "temperature": temperature,
+            "algorithm": match algorithm {
+                GradientAlgorithm::Adjoint => "adjoint",
+                GradientAlgorithm::Dp => "dp",
+            },
         }));
     }
     println!(

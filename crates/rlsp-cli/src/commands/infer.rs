@@ -24,6 +24,62 @@ pub(super) fn inference_warnings(
     }
 }
 
+/// Alice's start as JSON: `"known"` with the state, `"uniform"`, or
+/// `"distribution"`.
+pub(super) fn start_json(start: &Initial) -> serde_json::Value {
+    match start {
+        Initial::Known(s) => json!({"kind": "known", "state": s}),
+        Initial::Uniform => json!({"kind": "uniform"}),
+        Initial::Distribution(_) => json!({"kind": "distribution"}),
+    }
+}
+
+/// Every setting of an RLSP inference, for the JSON outputs: a reader can
+/// rerun it from these alone.
+pub(super) fn settings_json(p: &Problem, params: &RlspParams) -> serde_json::Value {
+    let start = params.initial.as_ref().unwrap_or(&p.start);
+    let mut settings = json!({
+        "start": start_json(start),
+        "horizon": params.horizon.unwrap_or(p.horizon),
+        "temperature": params.temperature.unwrap_or(p.temperature),
+        "prior": match params.prior {
+            PriorFamily::Gaussian => "gaussian",
+            PriorFamily::Laplace => "laplace",
+            PriorFamily::None => "none",
+        },
+        "prior_std": params.prior_std,
+        "combine": match params.combination {
+            Combination::Additive { .. } => "additive",
+            Combination::Bayesian => "bayesian",
+        },
+        "combination_weight": match params.combination {
+            Combination::Additive { weight } => Some(weight),
+            Combination::Bayesian => None,
+        },
+    });
+    let inference = match params.inference {
+        Inference::GradientAscent(a) => json!({
+            "inference": "gradient-ascent",
+            "learning_rate": a.learning_rate,
+            "max_steps": a.max_steps,
+            "tolerance": a.tolerance,
+            "init": match a.init { Init::Zero => "zero", Init::Random { .. } => "random" },
+            "seed": match a.init { Init::Zero => None, Init::Random { seed } => Some(seed) },
+        }),
+        Inference::Sampling(m) => json!({
+            "inference": "sampling",
+            "samples": m.samples,
+            "burn_in": m.burn_in,
+            "step_size": m.step_size,
+            "seed": m.seed,
+        }),
+    };
+    if let (Some(all), Some(more)) = (settings.as_object_mut(), inference.as_object()) {
+        all.extend(more.clone());
+    }
+    settings
+}
+
 /// Names the flag that sets the learning rate when gradient ascent
 /// diverged.
 pub(super) fn diverged(e: rlsp::RlspError, args: &InferArgs) -> anyhow::Error {
@@ -155,7 +211,8 @@ pub fn infer(
     let warnings = inference_warnings(p, &params, &outcome);
     warn(&warnings);
     if let Some(result) = &outcome.ascent {
-        return print_ascent(p, h, result, &warnings, json);
+        let settings = settings_json(p, &params);
+        return print_ascent(p, h, result, (&warnings, settings), json);
     }
     let samples = outcome
         .samples
@@ -169,7 +226,7 @@ fn print_ascent(
     p: &Problem,
     h: usize,
     result: &InferenceResult,
-    warnings: &[String],
+    (warnings, settings): (&[String], serde_json::Value),
     json: bool,
 ) -> Result<()> {
     let name = &p.name;
@@ -185,6 +242,7 @@ fn print_ascent(
             "steps": result.trace.len(),
             "converged": converged,
             "warnings": warnings,
+            "settings": settings,
         }));
     }
     println!(
@@ -234,6 +292,7 @@ fn print_sampling(
             "feature_names": names,
             "log_likelihood": log_likelihood,
             "warnings": warnings,
+            "settings": settings_json(p, params),
         }));
     }
     println!(

@@ -230,6 +230,7 @@ mod method;
 mod seeds;
 mod show;
 mod table1;
+mod trajectory;
 
 pub use check::check;
 pub use evaluate::evaluate;

@@ -92,6 +92,7 @@ pub fn infer_seeds(p: &Problem, params: &RlspParams, seeds: &[u64], json: bool) 
             "mean": mean,
             "std": std,
             "feature_names": names,
+            "settings": super::infer::settings_json(p, params),
         }));
     }
     println!("{}: theta_Alice for {} seeds", p.name, seeds.len());
@@ -151,6 +152,7 @@ pub fn evaluate_seeds(
             "mean_score": mean,
             "std_score": std,
             "feature_names": p.mdp().feature_names(),
+            "settings": super::infer::settings_json(p, params),
         }));
     }
     println!("{}, method rlsp: score for {} seeds", p.name, seeds.len());
