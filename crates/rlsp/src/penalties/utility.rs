@@ -21,7 +21,7 @@ use crate::mdp::TabularMdp;
 ///   sum_b b_t(b) (1/m) sum_i |V_i(s) - V_i(b)|, Krakovna et al.'s
 ///   attainable-utility deviation from the baseline state.
 ///
-/// V_i are the discounted [`attainable_utilities`] at `discount`; h is the
+/// V_i are the discounted [`super::attainable_utilities`] at `discount`; h is the
 /// robot's horizon in states, which sets the baseline's steps and the
 /// states the robot can act in.
 ///
