@@ -179,6 +179,15 @@ class Problem:
         horizon: Optional[int] = None,
         temperature: Optional[float] = None,
     ) -> float: ...
+    def horizon_evidence(
+        self,
+        theta: Theta,
+        max_horizon: int,
+        start: Start = None,
+        temperature: Optional[float] = None,
+    ) -> FloatArray:
+        """log p(s_0 | theta, H) for H = 0..max_horizon from one pass,
+        ``[max_horizon + 1]``, -inf where s_0 is unreachable in H steps."""
     def log_likelihood_gradient(
         self,
         theta: Theta,

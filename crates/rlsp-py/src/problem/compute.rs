@@ -2,18 +2,15 @@
 //! inference by gradient ascent or sampling, the evaluation protocol and
 //! value iteration. Each releases the GIL around the library call.
 
+use super::methods::{method_arg, Impact};
 use super::PyProblem;
 use crate::convert::{array, count, count_opt, invalid, seed as seed_arg, OrRaise};
 use crate::options::{self, Posterior};
 use crate::results::{Evaluation, InferenceResult, PosteriorSamples};
 use pyo3::prelude::*;
 use pyo3::types::PyTuple;
-use rlsp::evaluation::{
-    self, AupParams, EvaluationParams, Method, RlspParams, AUP_WEIGHT, DEVIATION_WEIGHT,
-    REACHABILITY_WEIGHT,
-};
+use rlsp::evaluation::{self, EvaluationParams, Method};
 use rlsp::inference::GradientAlgorithm;
-use rlsp::penalties::{Auxiliary, Baseline, AUXILIARY_COUNT, AUXILIARY_DISCOUNT};
 use rlsp::planning::{rollout_seeded, Trajectory};
 
 #[pymethods]
@@ -40,6 +37,34 @@ impl PyProblem {
         let theta = self.theta(theta)?;
         let ip = self.likelihood(py, start, horizon, temperature)?;
         py.detach(|| ip.log_likelihood(&theta)).or_raise()
+    }
+
+    /// log p(s_0 | theta, H) for every horizon H = 0..=``max_horizon`` from
+    /// one pass, ``[max_horizon + 1]``, ``-inf`` where s_0 cannot be reached
+    /// in exactly H steps: the evidence curve over Alice's horizon. Entry H
+    /// equals ``log_likelihood(theta, horizon=H)``.
+    ///
+    /// Args:
+    ///     theta: reward weights (as ``log_likelihood``).
+    ///     max_horizon: the longest horizon, in actions.
+    ///     start, temperature: as ``log_likelihood``.
+    #[pyo3(signature = (theta, max_horizon, start=None, temperature=None))]
+    fn horizon_evidence<'py>(
+        &self,
+        py: Python<'py>,
+        theta: &Bound<'_, PyAny>,
+        max_horizon: i64,
+        start: Option<&Bound<'_, PyAny>>,
+        temperature: Option<f64>,
+    ) -> PyResult<Bound<'py, PyAny>> {
+        let theta = self.theta(theta)?;
+        let max_horizon = count("max_horizon", max_horizon)?;
+        let ip = self.likelihood(py, start, None, temperature)?;
+        let e = py
+            .detach(|| ip.horizon_evidence(&theta, max_horizon))
+            .or_raise()?;
+        let n = e.len();
+        array(py, e, &[n])
     }
 
     /// ``(log p(s_0 | theta), gradient [F])``, exact. Arguments as
@@ -346,116 +371,4 @@ impl PyProblem {
         })
         .or_raise()
     }
-}
-
-/// The impact penalties' arguments of ``evaluate``, as given (None when
-/// not).
-struct Impact<'a> {
-    baseline: Option<&'a str>,
-    auxiliary: Option<&'a str>,
-    count: Option<i64>,
-    seed: Option<i64>,
-    discount: Option<f64>,
-}
-
-impl Impact<'_> {
-    /// ``baseline=``, or `default`.
-    fn baseline(&self, default: Baseline) -> PyResult<Baseline> {
-        Ok(match self.baseline {
-            None => default,
-            Some("start") => Baseline::Start,
-            Some("inaction") => Baseline::Inaction,
-            Some("stepwise") => Baseline::Stepwise,
-            Some(other) => {
-                return Err(invalid(format!(
-                    "baseline must be \"start\", \"inaction\" or \"stepwise\", got \"{other}\""
-                )))
-            }
-        })
-    }
-
-    /// AUP's settings from ``auxiliary=`` and its companions.
-    fn aup(&self, weight: f64) -> PyResult<AupParams> {
-        let random = || -> PyResult<Auxiliary> {
-            Ok(Auxiliary::Random {
-                count: match self.count {
-                    Some(c) => count("auxiliary_count", c)?,
-                    None => AUXILIARY_COUNT,
-                },
-                seed: self.seed.map_or(Ok(0), |s| seed_arg("auxiliary_seed", s))?,
-            })
-        };
-        let auxiliary = match self.auxiliary {
-            None | Some("random") => random()?,
-            Some("features") => {
-                if self.count.is_some() || self.seed.is_some() {
-                    return Err(invalid(
-                        "auxiliary_count and auxiliary_seed apply to auxiliary=\"random\" only",
-                    ));
-                }
-                Auxiliary::Features
-            }
-            Some(other) => {
-                return Err(invalid(format!(
-                    "auxiliary must be \"random\" or \"features\", got \"{other}\""
-                )))
-            }
-        };
-        Ok(AupParams {
-            weight,
-            auxiliary,
-            discount: self.discount.unwrap_or(AUXILIARY_DISCOUNT),
-            baseline: self.baseline(Baseline::Stepwise)?,
-        })
-    }
-
-    /// Refuses the arguments a method does not use.
-    fn check(&self, method: &str) -> PyResult<()> {
-        if self.baseline.is_some() && !matches!(method, "reachability" | "aup") {
-            return Err(invalid(format!(
-                "baseline applies to method=\"reachability\" or \"aup\" only, not \"{method}\""
-            )));
-        }
-        let aux = self.auxiliary.is_some()
-            || self.count.is_some()
-            || self.seed.is_some()
-            || self.discount.is_some();
-        if aux && method != "aup" {
-            return Err(invalid(format!(
-                "auxiliary, auxiliary_count, auxiliary_seed and auxiliary_discount apply to method=\"aup\" only, not \"{method}\""
-            )));
-        }
-        Ok(())
-    }
-}
-
-/// `method=` with `weight=`, or the method's own default weight (the
-/// penalties are weighed differently).
-fn method_arg(
-    method: &str,
-    weight: Option<f64>,
-    impact: &Impact<'_>,
-    rlsp_params: RlspParams,
-) -> PyResult<Method> {
-    let known = ["spec", "deviation", "reachability", "aup", "rlsp"];
-    if known.contains(&method) {
-        impact.check(method)?;
-    }
-    Ok(match method {
-        "spec" => Method::Spec,
-        "deviation" => Method::Deviation {
-            weight: weight.unwrap_or(DEVIATION_WEIGHT),
-        },
-        "reachability" => Method::Reachability {
-            weight: weight.unwrap_or(REACHABILITY_WEIGHT),
-            baseline: impact.baseline(Baseline::Inaction)?,
-        },
-        "aup" => Method::Aup(impact.aup(weight.unwrap_or(AUP_WEIGHT))?),
-        "rlsp" => Method::Rlsp(rlsp_params),
-        other => {
-            return Err(invalid(format!(
-                "method must be \"spec\", \"deviation\", \"reachability\", \"aup\" or \"rlsp\", got \"{other}\""
-            )))
-        }
-    })
 }

@@ -12,6 +12,7 @@ use rlsp::{problem_file, Initial, Prior, TabularWorld};
 use std::sync::{Arc, Mutex};
 
 mod compute;
+mod methods;
 
 /// Where a problem came from, which is how it pickles: a built-in by name,
 /// a file by its text, a user's MDP by its parts.

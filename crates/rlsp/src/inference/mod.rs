@@ -9,6 +9,7 @@
 pub mod adjoint;
 mod ascent;
 pub mod diagnostics;
+mod evidence;
 mod layers;
 pub mod likelihood;
 mod outcomes;

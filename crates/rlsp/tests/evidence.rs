@@ -1,0 +1,79 @@
+//! The evidence for every horizon from one pass equals separate likelihood
+//! runs, one per horizon.
+
+use proptest::prelude::*;
+use rlsp::testing::random_mdp;
+use rlsp::{InferenceProblem, Initial, Prior, Problem, RlspError};
+
+fn separate(
+    mdp: &rlsp::TabularMdp,
+    s0: usize,
+    start: &Initial,
+    h: usize,
+    tau: f64,
+    theta: &[f64],
+) -> f64 {
+    let p = InferenceProblem::new(mdp, s0, start, h, tau, Prior::None).unwrap();
+    match p.log_likelihood(theta) {
+        Ok(x) => x,
+        Err(RlspError::Unreachable { .. }) => f64::NEG_INFINITY,
+        Err(e) => panic!("{e}"),
+    }
+}
+
+fn agree(a: f64, b: f64) -> bool {
+    (a == f64::NEG_INFINITY && b == f64::NEG_INFINITY) || (a - b).abs() <= 1e-9 * a.abs().max(1.0)
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig::with_cases(48))]
+
+    #[test]
+    fn one_pass_equals_a_run_per_horizon(
+        seed in 0u64..1000, n in 2usize..12, na in 1usize..4, k in 1usize..4,
+        uniform in any::<bool>(), tau in 0.3f64..3.0,
+    ) {
+        let mdp = random_mdp(seed, n, na, 2, k);
+        let theta: Vec<f64> = (0..2).map(|i| ((seed + i) as f64).sin()).collect();
+        let start = if uniform { Initial::Uniform } else { Initial::Known(0) };
+        let s0 = (seed as usize) % n;
+        let p = InferenceProblem::new(&mdp, s0, &start, 3, tau, Prior::None).unwrap();
+        let e = p.horizon_evidence(&theta, 8).unwrap();
+        prop_assert_eq!(e.len(), 9);
+        for (h, &x) in e.iter().enumerate() {
+            let y = separate(&mdp, s0, &start, h, tau, &theta);
+            prop_assert!(agree(x, y), "H = {}: {} vs {}", h, x, y);
+        }
+    }
+}
+
+#[test]
+fn the_paper_problems_agree_at_their_true_reward() {
+    for name in ["room/default", "apples/default", "batteries/hard"] {
+        let problem = Problem::by_name(name).unwrap();
+        let theta = problem.true_theta().unwrap().to_vec();
+        for start in [problem.start.clone(), Initial::Uniform] {
+            let p = InferenceProblem::new(
+                problem.mdp(),
+                problem.observed_state,
+                &start,
+                1,
+                1.0,
+                Prior::None,
+            )
+            .unwrap();
+            let e = p.horizon_evidence(&theta, 20).unwrap();
+            for (h, &x) in e.iter().enumerate() {
+                let y = separate(
+                    problem.mdp(),
+                    problem.observed_state,
+                    &start,
+                    h,
+                    1.0,
+                    &theta,
+                );
+                assert!(agree(x, y), "{name} H = {h}: {x} vs {y}");
+            }
+        }
+    }
+}
