@@ -5,6 +5,7 @@
 
 use crate::error::{Result, RlspError};
 use crate::problem::Problem;
+use crate::problem_file::error::edit_distance;
 
 /// theta from its written form (see the module docs) for `problem`.
 ///
@@ -142,24 +143,6 @@ pub fn closest<'a>(name: &str, names: &'a [String]) -> Option<&'a str> {
         .map(|(_, n)| n.as_str())
 }
 
-/// Levenshtein distance over characters.
-fn edit_distance(a: &str, b: &str) -> usize {
-    let b: Vec<char> = b.chars().collect();
-    let mut row: Vec<usize> = (0..=b.len()).collect();
-    for (i, ca) in a.chars().enumerate() {
-        let mut diagonal = row[0];
-        row[0] = i + 1;
-        for (j, &cb) in b.iter().enumerate() {
-            let next = (diagonal + usize::from(ca != cb))
-                .min(row[j] + 1)
-                .min(row[j + 1] + 1);
-            diagonal = row[j + 1];
-            row[j + 1] = next;
-        }
-    }
-    row[b.len()]
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -211,9 +194,7 @@ mod tests {
     }
 
     #[test]
-    fn edit_distances() {
-        assert_eq!(edit_distance("kitten", "sitting"), 3);
-        assert_eq!(edit_distance("", "ab"), 2);
+    fn near_names() {
         let names = vec!["broken_vases".to_string(), "on_carpet".to_string()];
         assert_eq!(closest("on_carpt", &names), Some("on_carpet"));
         assert_eq!(closest("zzz", &names), None);
