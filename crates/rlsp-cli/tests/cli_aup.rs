@@ -141,6 +141,10 @@ fn impact_flags_that_do_not_apply_are_refused() {
         "number of auxiliary rewards",
     );
     refused(
+        "evaluate apples/default --method aup --auxiliary-count 10000",
+        "number of auxiliary rewards must be at most 4332 for 7744 states",
+    );
+    refused(
         "evaluate room/default --method aup --auxiliary-discount 1",
         "discount of the auxiliary rewards",
     );

@@ -85,7 +85,7 @@ fn settings_that_cancel_out() {
     );
     refused(
         "evaluate room/default --method deviation --weight -1",
-        "--weight must be at least 0",
+        "--weight must be at least 0 for a penalty",
     );
 }
 
@@ -96,6 +96,8 @@ fn flags_that_do_apply_still_run() {
     runs("infer room/default --prior none --steps 5");
     runs("evaluate room/default --method rlsp --lr 0.05 --combine additive --weight 2");
     runs("evaluate room/default --method deviation --weight 0.25");
+    // A negative lambda is an experiment (theta_spec - theta_Alice).
+    runs("evaluate room/default --method rlsp --weight -1");
     // Typing a flag's default is still typing it: the same rules apply.
     refused(
         "evaluate room/default --method spec --combine additive",

@@ -93,7 +93,7 @@ fn bad_theta_sources_are_refused() {
     let file = temp_file("room.json", &room);
     refused(
         &["evaluate", "apples/default", "--theta-file", &file],
-        "is for the features (broken_vases, on_carpet, at_goal(0,1), at_goal(2,0)) but apples/default has",
+        "was written for room/default, not apples/default",
     );
     let junk = temp_file("junk.json", "not json");
     refused(
@@ -166,5 +166,23 @@ fn bad_theta_sources_are_refused() {
     refused(
         &["evaluate", "room/default", "--theta", ""],
         "--theta is empty",
+    );
+    let other = temp_file("other.json", "{\"feature_names\": [\"a\"], \"theta\": [1]}");
+    refused(
+        &["evaluate", "room/default", "--theta-file", &other],
+        "is for the features (a) but room/default has (broken_vases, on_carpet, at_goal(0,1), at_goal(2,0))",
+    );
+    // The JSON of a method without inference holds no theta_Alice.
+    let spec = rlsp(&["evaluate", "room/default", "--method", "spec", "--json"]).stdout;
+    let spec = temp_file("spec.json", &String::from_utf8(spec).unwrap());
+    refused(
+        &["evaluate", "room/default", "--theta-file", &spec],
+        "has no theta_Alice (it is the output of `evaluate --method spec`, not of RLSP)",
+    );
+    let far = rlsp(&["infer", "room/far-vase", "--json"]).stdout;
+    let far = temp_file("far.json", &String::from_utf8(far).unwrap());
+    refused(
+        &["evaluate", "room/default", "--theta-file", &far],
+        "was written for room/far-vase, not room/default",
     );
 }

@@ -15,8 +15,9 @@ use pyo3::types::PyDict;
 /// Table 1 of the paper: every built-in problem scored by every method, as
 /// the rows of ``rlsp table1 --json`` (dicts with ``problem``, ``method``
 /// and ``score``). ``methods``: a list of names among "spec", "deviation",
-/// "reachability", "aup" and "rlsp" (default: the paper's four), ordered as
-/// that list is.
+/// "reachability", "aup" and "rlsp" (default: the paper's four); the rows
+/// follow that canonical order whatever the list's order, as
+/// ``rlsp table1 --methods`` does.
 #[pyfunction]
 #[pyo3(signature = (methods=None))]
 fn table1(py: Python<'_>, methods: Option<Vec<String>>) -> PyResult<Vec<Bound<'_, PyDict>>> {

@@ -60,6 +60,7 @@ def test_bad_impact_arguments_raise():
     raises_invalid(r'apply to auxiliary="random" only', p.evaluate, method="aup", auxiliary="features",
                    auxiliary_count=3)
     raises_invalid(r"number of auxiliary rewards", p.evaluate, method="aup", auxiliary_count=0)
+    raises_invalid(r"number of auxiliary rewards must be at most", p.evaluate, method="aup", auxiliary_count=2**56)
     raises_invalid(r"discount of the auxiliary rewards", p.evaluate, method="aup", auxiliary_discount=1.0)
     raises_invalid(r'methods: unknown method "foo"', rlsp.table1, methods=["foo"])
     raises_invalid(r'methods: "spec" is listed twice', rlsp.table1, methods=["spec", "spec"])

@@ -86,6 +86,14 @@ fn number(text: &str, name: &str) -> Result<f64> {
 }
 
 fn positional(parts: &[&str], names: &[String]) -> Result<Vec<f64>> {
+    if let Some(i) = parts.iter().position(|p| p.is_empty()) {
+        return Err(RlspError::BadTheta {
+            reason: format!(
+                "has an empty entry at position {}; give one value per feature",
+                i + 1
+            ),
+        });
+    }
     if parts.len() != names.len() {
         return Err(RlspError::BadTheta {
             reason: format!(
@@ -106,7 +114,7 @@ fn by_name(parts: &[&str], names: &[String]) -> Result<Vec<f64>> {
         let Some((name, value)) = part.rsplit_once('=') else {
             return Err(RlspError::BadTheta {
                 reason: format!(
-                    "`{part}` is not name=value (mix no positional values with named ones)"
+                    "`{part}` is not name=value (do not mix positional values with name=value pairs)"
                 ),
             });
         };
@@ -185,6 +193,12 @@ mod tests {
         assert!(err("broken_vases=x").contains("not a number: `x`"));
         assert!(err("broken_vases=inf").contains("must be finite"));
         assert!(err("broken_vases=1,2").contains("`2` is not name=value"));
+        assert!(
+            err(",,,").contains("has an empty entry at position 1"),
+            "{}",
+            err(",,,")
+        );
+        assert!(err("1,,2,3").contains("empty entry at position 2"));
         let mut no_truth = room();
         no_truth.theta_true = None;
         assert!(parse_theta("true", &no_truth)

@@ -197,13 +197,19 @@ pub(super) fn robot_method(
     Ok((method, None))
 }
 
-/// `--weight`, or `default`; at least 0.
+/// `--weight`, or `default`; at least 0 for the penalties.
 fn weight_or(e_args: &EvaluateArgs<'_>, default: f64) -> Result<f64> {
     let w = e_args
         .weight
         .map_or(Ok(default), |w| parse::finite("--weight", w))?;
-    if w < 0.0 {
-        bail!("--weight must be at least 0 (it multiplies a penalty or theta_Alice), got {w}");
+    // A negative lambda (theta_spec - theta_Alice) is an experiment one may
+    // run; a negative penalty weight rewards the side effect it measures.
+    let penalty = matches!(
+        e_args.method,
+        Some(MethodArg::Deviation | MethodArg::Reachability | MethodArg::Aup)
+    );
+    if penalty && w < 0.0 {
+        bail!("--weight must be at least 0 for a penalty (a negative weight rewards the side effect), got {w}");
     }
     Ok(w)
 }
@@ -241,6 +247,14 @@ fn saved_theta(path: &std::path::Path, p: &Problem) -> Result<Vec<f64>> {
     let value: serde_json::Value = serde_json::from_str(&text).with_context(|| {
         format!("--theta-file {shown} is not JSON (write it with `rlsp infer ... --json`)")
     })?;
+    if let Some(written) = value["problem"].as_str() {
+        if written != p.name {
+            bail!(
+                "--theta-file {shown} was written for {written}, not {}; score it on {written}",
+                p.name
+            );
+        }
+    }
     let names = p.mdp().feature_names();
     let saved: Option<Vec<String>> = serde_json::from_value(value["feature_names"].clone()).ok();
     match saved {
@@ -253,10 +267,15 @@ fn saved_theta(path: &std::path::Path, p: &Problem) -> Result<Vec<f64>> {
         ),
         Some(_) => {}
     }
-    let field = if value["theta_alice"].is_array() {
-        "theta_alice"
-    } else {
-        "theta"
+    // `evaluate` writes the robot's theta as `theta` and RLSP's answer as
+    // `theta_alice`; `infer` writes its answer as `theta`.
+    let field = match value.get("theta_alice") {
+        None => "theta",
+        Some(v) if v.is_array() => "theta_alice",
+        Some(_) => bail!(
+            "--theta-file {shown} has no theta_Alice (it is the output of `evaluate --method {}`, not of RLSP); write it with `rlsp infer ... --json`",
+            value["method"].as_str().unwrap_or("?")
+        ),
     };
     let theta: Vec<f64> = serde_json::from_value(value[field].clone())
         .ok()

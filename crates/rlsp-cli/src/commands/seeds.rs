@@ -17,7 +17,7 @@ pub fn parse_seeds(text: &str) -> Result<Vec<u64>> {
                 bail!("--seeds {text}: the range runs from {a} down to {b}; write {b}-{a}");
             }
             if b - a >= MAX_SEEDS as u64 {
-                bail!("--seeds {text}: {} seeds, more than {MAX_SEEDS}", b - a + 1);
+                bail!("--seeds {text}: more than {MAX_SEEDS} seeds");
             }
             (a..=b).collect()
         }
@@ -185,6 +185,10 @@ mod tests {
             .to_string()
             .contains("more than 1000"));
         assert!(parse_seeds("-3").is_err());
+        let huge = parse_seeds("0-18446744073709551615")
+            .unwrap_err()
+            .to_string();
+        assert!(huge.contains("more than 1000 seeds"), "{huge}");
         assert!(parse_seeds("a-b").is_err());
         assert_eq!(mean_std(&[1.0, 3.0]), (2.0, 2f64.sqrt()));
     }

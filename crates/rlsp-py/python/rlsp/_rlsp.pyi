@@ -25,8 +25,8 @@ __version__: str
 def table1(methods: Optional[List[Method]] = None) -> List[Dict[str, Any]]:
     """Table 1 of the paper as the rows of ``rlsp table1 --json``: dicts with
     ``problem``, ``method`` and ``score``. ``methods``: any of "spec",
-    "deviation", "reachability", "aup", "rlsp" (default: the paper's four),
-    in that order."""
+    "deviation", "reachability", "aup", "rlsp" (default: the paper's four);
+    rows follow that order whatever the list's order."""
 
 class TabularMdp:
     """A finite MDP with linear state features.

@@ -38,8 +38,27 @@ impl Default for Auxiliary {
     }
 }
 
+/// Most auxiliary values (states x auxiliary rewards) one penalty may hold:
+/// 2^25 f64, 256 MiB per array; the solver keeps about four such arrays.
+pub const MAX_AUXILIARY_VALUES: usize = 1 << 25;
+
 /// The auxiliary rewards `[s, i]` and their number.
 fn auxiliary_rewards(mdp: &TabularMdp, auxiliary: Auxiliary) -> Result<(Vec<f64>, usize)> {
+    let n = mdp.n_states();
+    let count = match auxiliary {
+        Auxiliary::Random { count, .. } => count,
+        Auxiliary::Features => mdp.n_features(),
+    };
+    if n.saturating_mul(count) > MAX_AUXILIARY_VALUES {
+        return Err(RlspError::OutOfRange {
+            what: "number of auxiliary rewards",
+            bound: format!(
+                "at most {} for {n} states (AUP keeps states x auxiliary rewards = at most {MAX_AUXILIARY_VALUES} values per array)",
+                MAX_AUXILIARY_VALUES / n.max(1)
+            ),
+            value: count as f64,
+        });
+    }
     match auxiliary {
         Auxiliary::Random { count, seed } => {
             if count == 0 {
@@ -50,15 +69,7 @@ fn auxiliary_rewards(mdp: &TabularMdp, auxiliary: Auxiliary) -> Result<(Vec<f64>
                 });
             }
             let mut rng = ChaCha8Rng::seed_from_u64(seed);
-            let len = mdp
-                .n_states()
-                .checked_mul(count)
-                .ok_or(RlspError::OutOfRange {
-                    what: "number of auxiliary rewards",
-                    bound: "at most 2^64 / states".into(),
-                    value: count as f64,
-                })?;
-            Ok(((0..len).map(|_| rng.random::<f64>()).collect(), count))
+            Ok(((0..n * count).map(|_| rng.random::<f64>()).collect(), count))
         }
         Auxiliary::Features => {
             let f = mdp.n_features();
@@ -152,6 +163,13 @@ pub(super) fn utilities_on(
         }
         for _ in 0..EVALUATION_SWEEPS {
             sweeps.evaluate(&mut values, &u, discount);
+        }
+    }
+    // Rows outside the set were never swept (their buffers hold the
+    // start); nothing reads them, but they are documented as 0.
+    for (s, row) in values.chunks_mut(m).enumerate() {
+        if !bitset::contains(rows, s) {
+            row.fill(0.0);
         }
     }
     values.iter_mut().for_each(|v| *v *= 1.0 - discount);
@@ -293,7 +311,7 @@ impl<'a> Sweeps<'a> {
             moved
         };
         let width = CHUNK_ROWS * m;
-        let moved = if current.len() * m >= PARALLEL_MIN {
+        let moved = if current.len() >= PARALLEL_MIN {
             self.next
                 .par_chunks_mut(width)
                 .zip(self.actions.par_chunks_mut(width))

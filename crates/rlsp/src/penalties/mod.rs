@@ -27,7 +27,7 @@ mod utility;
 
 pub use auxiliary::{
     attainable_utilities, Auxiliary, AUXILIARY_COUNT, AUXILIARY_DISCOUNT, EVALUATION_SWEEPS,
-    MAX_AUXILIARY_DISCOUNT,
+    MAX_AUXILIARY_DISCOUNT, MAX_AUXILIARY_VALUES,
 };
 pub use reachability::{relative_reachability, relative_reachability_with};
 pub use utility::attainable_utility;

@@ -60,6 +60,12 @@ pub fn relative_reachability(mdp: &TabularMdp, start: usize, h: usize) -> Result
 ///   in (reachable from `start` within h - 2 steps; 0 elsewhere), normalised
 ///   over those.
 ///
+/// The stepwise baseline needs the coverage of every no-op outcome of every
+/// state the robot can act in, not of one no-op rollout: about twice the
+/// inaction baseline's time on `apples/default` (1.4 s against 0.7 s on a
+/// loaded machine), and 118 s on `apples/grid-8-4` (83,072 states, against
+/// 53 s).
+///
 /// # Errors
 /// [`crate::RlspError::NoNoop`] for the inaction and stepwise baselines of
 /// an MDP without a no-op.
