@@ -114,6 +114,12 @@ fn bad_theta_sources_are_refused() {
         ],
         "--theta-file /nonexistent/t.json",
     );
+}
+
+#[test]
+fn a_reward_and_a_method_are_one_choice() {
+    let room = String::from_utf8(rlsp(&["infer", "room/default", "--json"]).stdout).unwrap();
+    let file = temp_file("room-choice.json", &room);
     refused(&["evaluate", "room/default"], "give --method spec|deviation|reachability|aup|rlsp, or a reward with --theta or --theta-file");
     refused(
         &[

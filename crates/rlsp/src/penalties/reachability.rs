@@ -338,33 +338,39 @@ fn shortfall_blocks(
                     std::mem::swap(&mut cov, &mut new);
                     std::mem::swap(&mut live, &mut new_live);
                 }
-                let row = |s: usize| &cov[s * BLOCK..(s + 1) * BLOCK];
-                let missing = |cu: &[f64], cs: &[f64]| {
-                    cu.iter()
-                        .zip(cs)
-                        .map(|(a, b)| (a - b).max(0.0))
-                        .sum::<f64>()
-                };
-                match targets {
-                    Targets::All => {
-                        for (i, &u) in support.iter().enumerate() {
-                            let out = &mut shortfall[i * n..(i + 1) * n];
-                            for (s, o) in out.iter_mut().enumerate() {
-                                *o += missing(row(u), row(s));
-                            }
-                        }
-                    }
-                    Targets::Pairs(pairs) => {
-                        for (o, &(u, v)) in shortfall.iter_mut().zip(pairs) {
-                            *o += missing(row(u as usize), row(v as usize));
-                        }
-                    }
-                }
+                add_block_shortfalls(&cov, support, targets, &mut shortfall);
             }
             shortfall
         })
         .collect();
     sum_chunks(parts, targets.len(support.len(), n))
+}
+
+/// Adds one block's share of the shortfalls to `out`: `cov` holds the
+/// coverage of every state for the block's columns, `[s, j]`.
+fn add_block_shortfalls(cov: &[f64], support: &[usize], targets: Targets<'_>, out: &mut [f64]) {
+    let n = cov.len() / BLOCK;
+    let row = |s: usize| &cov[s * BLOCK..(s + 1) * BLOCK];
+    let missing = |cu: &[f64], cs: &[f64]| {
+        cu.iter()
+            .zip(cs)
+            .map(|(a, b)| (a - b).max(0.0))
+            .sum::<f64>()
+    };
+    match targets {
+        Targets::All => {
+            for (i, &u) in support.iter().enumerate() {
+                for (s, o) in out[i * n..(i + 1) * n].iter_mut().enumerate() {
+                    *o += missing(row(u), row(s));
+                }
+            }
+        }
+        Targets::Pairs(pairs) => {
+            for (o, &(u, v)) in out.iter_mut().zip(pairs) {
+                *o += missing(row(u as usize), row(v as usize));
+            }
+        }
+    }
 }
 
 #[cfg(test)]
