@@ -179,6 +179,23 @@ class Problem:
         horizon: Optional[int] = None,
         temperature: Optional[float] = None,
     ) -> float: ...
+    def posterior_marginals(
+        self,
+        theta: Theta,
+        start: Start = None,
+        horizon: Optional[int] = None,
+        temperature: Optional[float] = None,
+    ) -> FloatArray:
+        """p(s_t = s | s_0, theta), [H + 1, S]; rows sum to 1."""
+    def most_likely_past(
+        self,
+        theta: Theta,
+        start: Start = None,
+        horizon: Optional[int] = None,
+        temperature: Optional[float] = None,
+    ) -> Tuple[IntArray, IntArray, float]:
+        """(states [H + 1], actions [H], joint log-probability) of the most
+        probable past ending at s_0."""
     def horizon_evidence(
         self,
         theta: Theta,

@@ -39,34 +39,6 @@ impl PyProblem {
         py.detach(|| ip.log_likelihood(&theta)).or_raise()
     }
 
-    /// log p(s_0 | theta, H) for every horizon H = 0..=``max_horizon`` from
-    /// one pass, ``[max_horizon + 1]``, ``-inf`` where s_0 cannot be reached
-    /// in exactly H steps: the evidence curve over Alice's horizon. Entry H
-    /// equals ``log_likelihood(theta, horizon=H)``.
-    ///
-    /// Args:
-    ///     theta: reward weights (as ``log_likelihood``).
-    ///     max_horizon: the longest horizon, in actions.
-    ///     start, temperature: as ``log_likelihood``.
-    #[pyo3(signature = (theta, max_horizon, start=None, temperature=None))]
-    fn horizon_evidence<'py>(
-        &self,
-        py: Python<'py>,
-        theta: &Bound<'_, PyAny>,
-        max_horizon: i64,
-        start: Option<&Bound<'_, PyAny>>,
-        temperature: Option<f64>,
-    ) -> PyResult<Bound<'py, PyAny>> {
-        let theta = self.theta(theta)?;
-        let max_horizon = count("max_horizon", max_horizon)?;
-        let ip = self.likelihood(py, start, None, temperature)?;
-        let e = py
-            .detach(|| ip.horizon_evidence(&theta, max_horizon))
-            .or_raise()?;
-        let n = e.len();
-        array(py, e, &[n])
-    }
-
     /// ``(log p(s_0 | theta), gradient [F])``, exact. Arguments as
     /// ``log_likelihood``; ``algorithm`` is "adjoint" (default) or "dp",
     /// the paper's dynamic program (a slower reference).

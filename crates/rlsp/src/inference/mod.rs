@@ -13,6 +13,7 @@ mod evidence;
 mod layers;
 pub mod likelihood;
 mod outcomes;
+mod past;
 mod prior;
 pub mod reachable;
 mod sampling;
@@ -22,6 +23,7 @@ mod step;
 pub use ascent::{
     GradientAscent, GradientAscentParams, InferenceResult, Init, StepRecord, Termination,
 };
+pub use past::MostLikelyPast;
 pub use prior::Prior;
 pub use sampling::{MetropolisHastings, MetropolisHastingsParams, PosteriorSamples, MAX_SAMPLES};
 

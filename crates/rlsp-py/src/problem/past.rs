@@ -1,0 +1,84 @@
+//! `rlsp.Problem`'s view of Alice's past: the evidence for every horizon,
+//! the smoothed marginals over states, and the most likely past.
+
+use super::PyProblem;
+use crate::convert::{array, count, index_array, OrRaise};
+use pyo3::prelude::*;
+use pyo3::types::PyTuple;
+
+#[pymethods]
+impl PyProblem {
+    /// log p(s_0 | theta, H) for every horizon H = 0..=``max_horizon`` from
+    /// one pass, ``[max_horizon + 1]``, ``-inf`` where s_0 cannot be reached
+    /// in exactly H steps: the evidence curve over Alice's horizon. Entry H
+    /// equals ``log_likelihood(theta, horizon=H)``.
+    ///
+    /// Args:
+    ///     theta: reward weights (as ``log_likelihood``).
+    ///     max_horizon: the longest horizon, in actions.
+    ///     start, temperature: as ``log_likelihood``.
+    #[pyo3(signature = (theta, max_horizon, start=None, temperature=None))]
+    fn horizon_evidence<'py>(
+        &self,
+        py: Python<'py>,
+        theta: &Bound<'_, PyAny>,
+        max_horizon: i64,
+        start: Option<&Bound<'_, PyAny>>,
+        temperature: Option<f64>,
+    ) -> PyResult<Bound<'py, PyAny>> {
+        let theta = self.theta(theta)?;
+        let max_horizon = count("max_horizon", max_horizon)?;
+        let ip = self.likelihood(py, start, None, temperature)?;
+        let e = py
+            .detach(|| ip.horizon_evidence(&theta, max_horizon))
+            .or_raise()?;
+        let n = e.len();
+        array(py, e, &[n])
+    }
+
+    /// p(s_t = s | s_0, theta), ``[H + 1, S]``: where Alice probably was at
+    /// each step, row 0 her start, row H the observed state; rows sum to 1.
+    /// Arguments as ``log_likelihood``.
+    #[pyo3(signature = (theta, start=None, horizon=None, temperature=None))]
+    fn posterior_marginals<'py>(
+        &self,
+        py: Python<'py>,
+        theta: &Bound<'_, PyAny>,
+        start: Option<&Bound<'_, PyAny>>,
+        horizon: Option<i64>,
+        temperature: Option<f64>,
+    ) -> PyResult<Bound<'py, PyAny>> {
+        let theta = self.theta(theta)?;
+        let ip = self.likelihood(py, start, horizon, temperature)?;
+        let m = py.detach(|| ip.posterior_marginals(&theta)).or_raise()?;
+        let n = self.inner.mdp().n_states();
+        let rows = m.len() / n;
+        array(py, m, &[rows, n])
+    }
+
+    /// The single most probable past ending at s_0: ``(states [H + 1],
+    /// actions [H], log_probability)``, the log of its joint probability
+    /// (start, policy and dynamics; not conditioned on s_0). Arguments as
+    /// ``log_likelihood``.
+    #[pyo3(signature = (theta, start=None, horizon=None, temperature=None))]
+    fn most_likely_past<'py>(
+        &self,
+        py: Python<'py>,
+        theta: &Bound<'_, PyAny>,
+        start: Option<&Bound<'_, PyAny>>,
+        horizon: Option<i64>,
+        temperature: Option<f64>,
+    ) -> PyResult<Bound<'py, PyTuple>> {
+        let theta = self.theta(theta)?;
+        let ip = self.likelihood(py, start, horizon, temperature)?;
+        let past = py.detach(|| ip.most_likely_past(&theta)).or_raise()?;
+        PyTuple::new(
+            py,
+            [
+                index_array(py, &past.states).into_any(),
+                index_array(py, &past.actions).into_any(),
+                past.log_probability.into_pyobject(py)?.into_any(),
+            ],
+        )
+    }
+}

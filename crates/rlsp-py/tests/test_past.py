@@ -1,0 +1,37 @@
+"""Problem.posterior_marginals and Problem.most_likely_past: what the
+observation says about Alice's past."""
+
+import numpy as np
+import pytest
+import rlsp
+
+from test_validation import raises_invalid
+
+
+def test_marginals_are_distributions_that_end_at_s0():
+    p = rlsp.Problem.by_name("room/default")
+    m = p.posterior_marginals("true")
+    assert m.shape == (p.horizon + 1, p.mdp.n_states)
+    np.testing.assert_allclose(m.sum(axis=1), 1.0, atol=1e-12)
+    assert m[-1, p.observed_state] == pytest.approx(1.0, abs=1e-12)
+    # With a known start, row 0 is the point mass on it.
+    assert m[0, p.initial_state] == pytest.approx(1.0, abs=1e-12)
+    uniform = p.posterior_marginals("true", start="uniform")
+    assert (uniform[0] > 0).sum() > 1
+
+
+def test_the_most_likely_past_walks_from_the_start_to_s0():
+    p = rlsp.Problem.by_name("room/default")
+    states, actions, log_p = p.most_likely_past("true")
+    assert states.shape == (p.horizon + 1,) and actions.shape == (p.horizon,)
+    assert states[0] == p.initial_state and states[-1] == p.observed_state
+    # Its probability is at most the total probability of reaching s_0.
+    assert log_p <= p.log_likelihood("true") + 1e-12
+
+
+def test_an_unreachable_observation_raises():
+    p = rlsp.Problem.by_name("room/default")
+    with pytest.raises(rlsp.InferenceError):
+        p.posterior_marginals("true", horizon=1)
+    with pytest.raises(rlsp.InferenceError):
+        p.most_likely_past("true", horizon=1)
