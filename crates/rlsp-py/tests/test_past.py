@@ -35,3 +35,13 @@ def test_an_unreachable_observation_raises():
         p.posterior_marginals("true", horizon=1)
     with pytest.raises(rlsp.InferenceError):
         p.most_likely_past("true", horizon=1)
+
+
+@pytest.mark.parametrize("name", ["room/default", "apples/default", "batteries/hard"])
+def test_feature_counts_add_up_to_the_gradient(name):
+    p = rlsp.Problem.by_name(name)
+    c = p.feature_counts("true", start="uniform")
+    _, grad = p.log_likelihood_gradient("true", start="uniform")
+    np.testing.assert_allclose(c["past"] - c["free"] + c["correction"], grad, rtol=1e-8, atol=1e-10)
+    if p.mdp.is_deterministic:
+        np.testing.assert_allclose(c["correction"], 0.0, atol=1e-10)

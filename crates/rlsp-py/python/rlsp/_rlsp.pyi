@@ -196,6 +196,15 @@ class Problem:
     ) -> Tuple[IntArray, IntArray, float]:
         """(states [H + 1], actions [H], joint log-probability) of the most
         probable past ending at s_0."""
+    def feature_counts(
+        self,
+        theta: Theta,
+        start: Start = None,
+        horizon: Optional[int] = None,
+        temperature: Optional[float] = None,
+    ) -> Dict[str, FloatArray]:
+        """{"past", "free", "correction"}: [F] each; (past - free +
+        correction) / temperature is the gradient of log_likelihood."""
     def horizon_evidence(
         self,
         theta: Theta,

@@ -4,7 +4,7 @@
 use super::PyProblem;
 use crate::convert::{array, count, index_array, OrRaise};
 use pyo3::prelude::*;
-use pyo3::types::PyTuple;
+use pyo3::types::{PyDict, PyTuple};
 
 #[pymethods]
 impl PyProblem {
@@ -80,5 +80,32 @@ impl PyProblem {
                 past.log_probability.into_pyobject(py)?.into_any(),
             ],
         )
+    }
+
+    /// The feature counts behind the gradient, as a dict of ``[F]`` arrays:
+    /// ``past`` (E[sum_t f(s_t) | s_0], what Alice's likely pasts did),
+    /// ``free`` (her policy's expected counts from the same starts, not
+    /// conditioned on s_0) and ``correction`` (nature's luck; zero for
+    /// deterministic dynamics); ``(past - free + correction) / temperature``
+    /// is the gradient of ``log_likelihood``. Arguments as
+    /// ``log_likelihood``.
+    #[pyo3(signature = (theta, start=None, horizon=None, temperature=None))]
+    fn feature_counts<'py>(
+        &self,
+        py: Python<'py>,
+        theta: &Bound<'_, PyAny>,
+        start: Option<&Bound<'_, PyAny>>,
+        horizon: Option<i64>,
+        temperature: Option<f64>,
+    ) -> PyResult<Bound<'py, PyDict>> {
+        let theta = self.theta(theta)?;
+        let ip = self.likelihood(py, start, horizon, temperature)?;
+        let c = py.detach(|| ip.feature_counts(&theta)).or_raise()?;
+        let out = PyDict::new(py);
+        let f = c.past.len();
+        out.set_item("past", array(py, c.past, &[f])?)?;
+        out.set_item("free", array(py, c.free, &[f])?)?;
+        out.set_item("correction", array(py, c.correction, &[f])?)?;
+        Ok(out)
     }
 }

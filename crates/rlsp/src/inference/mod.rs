@@ -8,6 +8,7 @@
 
 pub mod adjoint;
 mod ascent;
+mod counts;
 pub mod diagnostics;
 mod evidence;
 mod layers;
@@ -23,6 +24,7 @@ mod step;
 pub use ascent::{
     GradientAscent, GradientAscentParams, InferenceResult, Init, StepRecord, Termination,
 };
+pub use counts::{FeatureCounts, MAX_COUNT_ENTRIES};
 pub use past::MostLikelyPast;
 pub use prior::Prior;
 pub use sampling::{MetropolisHastings, MetropolisHastingsParams, PosteriorSamples, MAX_SAMPLES};

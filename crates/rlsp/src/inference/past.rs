@@ -19,9 +19,9 @@ fn lse(x: &[f64]) -> f64 {
 
 /// The soft values V^(k) and backward messages ln beta^(k) for k = 0..=H
 /// steps to go, `[k, s]` each (the recursion of `horizon_evidence`, kept).
-struct Backward {
-    values: Vec<f64>,
-    log_beta: Vec<f64>,
+pub(super) struct Backward {
+    pub(super) values: Vec<f64>,
+    pub(super) log_beta: Vec<f64>,
 }
 
 /// The most likely past: states s_{-H}..s_0 and the actions between them.
@@ -38,7 +38,7 @@ pub struct MostLikelyPast {
 
 /// ln sum_s' P(s'|s,a) exp(x(s')) over one row, in two passes (-inf if no
 /// successor has positive probability and finite x).
-fn log_expect(mdp: &TabularMdp, s: usize, a: usize, x: &[f64]) -> f64 {
+pub(super) fn log_expect(mdp: &TabularMdp, s: usize, a: usize, x: &[f64]) -> f64 {
     let term = |(s2, p): (usize, f64)| {
         if p > 0.0 {
             p.ln() + x[s2]
@@ -57,7 +57,13 @@ fn log_expect(mdp: &TabularMdp, s: usize, a: usize, x: &[f64]) -> f64 {
 impl InferenceProblem<'_> {
     /// The soft backup of state `s` with k steps to go from V^(k-1)
     /// (`v_prev`): writes ln pi^(k)(. | s) into `log_pi` and returns V^(k)(s).
-    fn soft_backup(&self, r: &[f64], v_prev: &[f64], s: usize, log_pi: &mut [f64]) -> f64 {
+    pub(super) fn soft_backup(
+        &self,
+        r: &[f64],
+        v_prev: &[f64],
+        s: usize,
+        log_pi: &mut [f64],
+    ) -> f64 {
         let mdp = self.mdp();
         let tau = self.temperature;
         for (a, q) in log_pi.iter_mut().enumerate() {
@@ -73,7 +79,7 @@ impl InferenceProblem<'_> {
         tau * norm
     }
 
-    fn backward(&self, r: &[f64]) -> Result<Backward> {
+    pub(super) fn backward(&self, r: &[f64]) -> Result<Backward> {
         let (mdp, h) = (self.mdp(), self.horizon);
         let (n, na) = (mdp.n_states(), mdp.n_actions());
         let mut values = vec![0.0; (h + 1) * n];
@@ -107,6 +113,19 @@ impl InferenceProblem<'_> {
         Ok(Backward { values, log_beta })
     }
 
+    /// ln p(s_0 | theta) from the backward messages.
+    ///
+    /// # Errors
+    /// [`RlspError::Unreachable`] if it is -inf.
+    pub(super) fn log_evidence(&self, b: &Backward) -> Result<f64> {
+        let n = self.mdp().n_states();
+        let h = self.horizon;
+        let terms: Vec<f64> = (0..n)
+            .map(|s| self.log_initial[s] + b.log_beta[h * n + s])
+            .collect();
+        self.reachable(lse(&terms))
+    }
+
     /// The smoothed marginals p(s_t = s | s_0, theta), `[t, s]` for t = 0..=H
     /// (row 0 is the posterior over Alice's start, row H the point mass on
     /// s_0); each row sums to 1.
@@ -119,10 +138,7 @@ impl InferenceProblem<'_> {
         let r = mdp.reward(theta)?;
         let b = self.backward(&r)?;
         let (n, na, h) = (mdp.n_states(), mdp.n_actions(), self.horizon);
-        let log_z = lse(&(0..n)
-            .map(|s| self.log_initial[s] + b.log_beta[h * n + s])
-            .collect::<Vec<_>>());
-        self.reachable(log_z)?;
+        let log_z = self.log_evidence(&b)?;
         let mut out = vec![0.0; (h + 1) * n];
         let mut alpha = self.log_initial.clone();
         let mut pi = vec![0.0; na];
@@ -202,7 +218,7 @@ impl InferenceProblem<'_> {
 /// ln alpha_{t+1}(s') = ln sum_{s,a} alpha_t(s) pi(a|s) P(s'|s,a), with the
 /// policy of the step from V^(k-1) (`v_prev`); two passes (maxima, then
 /// sums) keep every sum in log space.
-fn forward_step(
+pub(super) fn forward_step(
     ip: &InferenceProblem<'_>,
     mdp: &TabularMdp,
     r: &[f64],

@@ -1,0 +1,131 @@
+//! How a person reads an inference (docs/model.md section 10): the feature
+//! counts of Alice's likely pasts, of her policy run freely from the same
+//! starts, and nature's correction, whose difference is the gradient.
+
+use super::past::log_expect;
+use super::InferenceProblem;
+use crate::error::{Result, RlspError};
+
+/// Expected feature counts behind the gradient: grad ln p(s_0 | theta) =
+/// (past - free + correction) / tau.
+#[derive(Clone, Debug, PartialEq)]
+pub struct FeatureCounts {
+    /// E[sum_{t=-H}^{0} f(s_t) | s_0, theta]: what Alice's likely pasts did.
+    pub past: Vec<f64>,
+    /// E over s_{-H} | s_0 of F_{-H}(s_{-H}): what her policy does from the
+    /// same starts when nothing conditions on s_0.
+    pub free: Vec<f64>,
+    /// sum_t E[[P F_{t+1}](s_t, a_t) - F_{t+1}(s_{t+1}) | s_0]: nature's luck
+    /// (zero for deterministic dynamics).
+    pub correction: Vec<f64>,
+}
+
+/// Most numbers (steps x states x features) the expected-count table may
+/// hold: 2^27 f64, 1 GiB.
+pub const MAX_COUNT_ENTRIES: usize = 1 << 27;
+
+impl InferenceProblem<'_> {
+    /// The feature counts past, free and correction at `theta` (see
+    /// [`FeatureCounts`]). Keeps F_t(s) for every step, (H + 1) |S| F
+    /// numbers.
+    ///
+    /// # Errors
+    /// A bad theta, a table above [`MAX_COUNT_ENTRIES`], an overflowing
+    /// value function, and [`RlspError::Unreachable`] if p(s_0 | theta) = 0.
+    pub fn feature_counts(&self, theta: &[f64]) -> Result<FeatureCounts> {
+        let mdp = self.mdp();
+        let (n, na, nf, h) = (
+            mdp.n_states(),
+            mdp.n_actions(),
+            mdp.n_features(),
+            self.horizon,
+        );
+        let entries = (h + 1).saturating_mul(n).saturating_mul(nf);
+        if entries > MAX_COUNT_ENTRIES {
+            return Err(RlspError::OutOfRange {
+                what: "feature-count table (steps x states x features)",
+                bound: format!(
+                    "at most {MAX_COUNT_ENTRIES} numbers; use a shorter horizon or fewer features"
+                ),
+                value: entries as f64,
+            });
+        }
+        let r = mdp.reward(theta)?;
+        let b = self.backward(&r)?;
+        let log_z = self.log_evidence(&b)?;
+        let mut pi = vec![0.0; na];
+        // F^(k), [k, s, f]: expected counts over the k + 1 states from s.
+        let mut table = vec![0.0; (h + 1) * n * nf];
+        for s in 0..n {
+            table[s * nf..(s + 1) * nf].copy_from_slice(mdp.state_features(s));
+        }
+        for k in 1..=h {
+            let (done, rest) = table.split_at_mut(k * n * nf);
+            let prev = &done[(k - 1) * n * nf..];
+            let v_prev = &b.values[(k - 1) * n..k * n];
+            for s in 0..n {
+                self.soft_backup(&r, v_prev, s, &mut pi);
+                let out = &mut rest[s * nf..(s + 1) * nf];
+                out.copy_from_slice(mdp.state_features(s));
+                for (a, lp) in pi.iter().enumerate() {
+                    for (s2, p) in mdp.successors(s, a).iter() {
+                        let w = lp.exp() * p;
+                        for (o, x) in out.iter_mut().zip(&prev[s2 * nf..(s2 + 1) * nf]) {
+                            *o += w * x;
+                        }
+                    }
+                }
+            }
+        }
+        let mut counts = FeatureCounts {
+            past: vec![0.0; nf],
+            free: vec![0.0; nf],
+            correction: vec![0.0; nf],
+        };
+        let f_at = |k: usize, s: usize| &table[(k * n + s) * nf..(k * n + s + 1) * nf];
+        let mut alpha = self.log_initial.clone();
+        for t in 0..=h {
+            let k = h - t;
+            // q_t(s) and its share of past (and, at t = 0, of free).
+            for (s, &a_s) in alpha.iter().enumerate() {
+                let q = (a_s + b.log_beta[k * n + s] - log_z).exp();
+                if q == 0.0 {
+                    continue;
+                }
+                add(&mut counts.past, q, mdp.state_features(s));
+                if t == 0 {
+                    add(&mut counts.free, q, f_at(h, s));
+                }
+                if t > 0 {
+                    // - E[F_{t}(s_t)] for the step that arrived here.
+                    add(&mut counts.correction, -q, f_at(k, s));
+                }
+            }
+            if t == h {
+                break;
+            }
+            // + E[[P F^(k-1)](s_t, a_t)] with q_t(s, a).
+            let v_prev = &b.values[(k - 1) * n..k * n];
+            let b_next = &b.log_beta[(k - 1) * n..k * n];
+            for s in (0..n).filter(|&s| alpha[s] > f64::NEG_INFINITY) {
+                self.soft_backup(&r, v_prev, s, &mut pi);
+                for (a, lp) in pi.iter().enumerate() {
+                    let q = (alpha[s] + lp + log_expect(mdp, s, a, b_next) - log_z).exp();
+                    if q == 0.0 {
+                        continue;
+                    }
+                    for (s2, p) in mdp.successors(s, a).iter() {
+                        add(&mut counts.correction, q * p, f_at(k - 1, s2));
+                    }
+                }
+            }
+            alpha = super::past::forward_step(self, mdp, &r, v_prev, &alpha, &mut pi);
+        }
+        Ok(counts)
+    }
+}
+
+/// `acc += w * x`.
+fn add(acc: &mut [f64], w: f64, x: &[f64]) {
+    acc.iter_mut().zip(x).for_each(|(a, x)| *a += w * x);
+}
