@@ -224,6 +224,7 @@ fn named(names: &[String], values: &[f64]) -> String {
 
 mod check;
 mod evaluate;
+mod explain;
 mod gradient;
 mod infer;
 mod method;
@@ -234,6 +235,7 @@ mod trajectory;
 
 pub use check::check;
 pub use evaluate::evaluate;
+pub use explain::{explain, ExplainArgs};
 pub use gradient::gradient;
 pub use infer::infer;
 pub use method::EvaluateArgs;

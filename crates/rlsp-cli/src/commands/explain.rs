@@ -1,0 +1,211 @@
+//! `rlsp explain`: why RLSP inferred what it did. Alice's likely pasts
+//! (their feature counts against her policy's from the same starts, the
+//! single most likely past, the posterior over her start) and the evidence
+//! for every horizon, all from the library's exact passes.
+
+use super::infer::{check_inference_flags, diverged, inference_warnings, rlsp_params, warn};
+use super::*;
+use crate::given::{Given, RLSP_ONLY};
+
+/// The flags of `rlsp explain` beyond the inference ones.
+pub struct ExplainArgs<'a> {
+    /// `--theta`: explain this reward instead of inferring theta_Alice.
+    pub theta: Option<&'a str>,
+    /// `--max-horizon`.
+    pub max_horizon: Option<&'a str>,
+    /// `--top`.
+    pub top: &'a str,
+    /// RLSP's inference when `--theta` is not given.
+    pub inference: InferenceArg,
+    /// The flags the user typed.
+    pub given: &'a Given,
+}
+
+/// `rlsp explain`
+pub fn explain(arg: &ProblemArg, e: ExplainArgs<'_>, args: &InferArgs, json: bool) -> Result<()> {
+    let p = &load(arg)?;
+    let params = rlsp_params(p, args, e.inference, CombineArg::Additive, 1.0)?;
+    let h = params.horizon.unwrap_or(p.horizon);
+    let top = parse::count("--top", e.top, 1 << 20)?;
+    if top == 0 {
+        bail!("--top must be at least 1 (the number of start states to list)");
+    }
+    let max_horizon = match e.max_horizon {
+        Some(m) => parse::count("--max-horizon", m, MAX_HORIZON)?,
+        None => (2 * h).max(h + 5).min(MAX_HORIZON),
+    };
+    if max_horizon < h {
+        bail!("--max-horizon {max_horizon} is below the horizon {h}; the evidence curve must include it");
+    }
+    let (theta, warnings) = match e.theta {
+        Some(text) => {
+            let why = "does nothing with --theta: the given reward is explained";
+            let inference_only: Vec<&str> = RLSP_ONLY
+                .iter()
+                .copied()
+                .filter(|f| !matches!(*f, "start" | "horizon" | "temperature" | "combine"))
+                .collect();
+            e.given.refuse(&inference_only, why)?;
+            (parse::theta(text, p)?, Vec::new())
+        }
+        None => {
+            check_inference_flags(
+                e.given,
+                e.inference,
+                "--inference",
+                args,
+                CombineArg::Additive,
+            )?;
+            let outcome = evaluation::infer(p, &params).map_err(|err| diverged(err, args))?;
+            let w = inference_warnings(p, &params, &outcome);
+            warn(&w);
+            (outcome.theta, w)
+        }
+    };
+    let ip = evaluation::posterior(p, &params)?;
+    let n = p.mdp().n_states();
+    let log_likelihood = ip.log_likelihood(&theta).context("explaining theta")?;
+    let grad = ip.log_likelihood_gradient(&theta, rlsp::inference::GradientAlgorithm::Adjoint)?;
+    let counts = ip.feature_counts(&theta)?;
+    let past = ip.most_likely_past(&theta)?;
+    let marginals = ip.posterior_marginals(&theta)?;
+    let evidence = ip.horizon_evidence(&theta, max_horizon)?;
+    let mut starts: Vec<(usize, f64)> = marginals[..n]
+        .iter()
+        .copied()
+        .enumerate()
+        .filter(|&(_, q)| q > 0.0)
+        .collect();
+    starts.sort_by(|a, b| b.1.total_cmp(&a.1).then(a.0.cmp(&b.0)));
+    starts.truncate(top);
+    let explained = Explained {
+        theta: &theta,
+        h,
+        log_likelihood,
+        gradient: &grad.gradient,
+        counts: &counts,
+        past: &past,
+        starts: &starts,
+        evidence: &evidence,
+    };
+    if json {
+        return print_json(&explained.json(p, &warnings));
+    }
+    explained.print(p);
+    Ok(())
+}
+
+/// Everything `explain` reports.
+struct Explained<'a> {
+    theta: &'a [f64],
+    h: usize,
+    log_likelihood: f64,
+    gradient: &'a [f64],
+    counts: &'a rlsp::inference::FeatureCounts,
+    past: &'a rlsp::inference::MostLikelyPast,
+    starts: &'a [(usize, f64)],
+    evidence: &'a [f64],
+}
+
+impl Explained<'_> {
+    /// The horizon with the largest evidence.
+    fn best_horizon(&self) -> Option<usize> {
+        (0..self.evidence.len())
+            .filter(|&k| self.evidence[k].is_finite())
+            .max_by(|&a, &b| self.evidence[a].total_cmp(&self.evidence[b]))
+    }
+
+    fn json(&self, p: &Problem, warnings: &[String]) -> serde_json::Value {
+        let actions = p.world.action_names();
+        json!({
+            "problem": p.name,
+            "theta": self.theta,
+            "feature_names": p.mdp().feature_names(),
+            "horizon": self.h,
+            "log_likelihood": self.log_likelihood,
+            "initial_state": p.initial_state(),
+            "observed_state": p.observed_state,
+            "past_feature_counts": self.counts.past,
+            "free_feature_counts": self.counts.free,
+            "stochastic_correction": self.counts.correction,
+            "gradient": self.gradient,
+            "most_likely_past": {
+                "states": self.past.states,
+                "actions": self.past.actions.iter().map(|&a| actions[a].as_str()).collect::<Vec<_>>(),
+                "log_probability": self.past.log_probability,
+            },
+            "start_posterior": self.starts.iter().map(|&(s, q)| json!({"state": s, "probability": q})).collect::<Vec<_>>(),
+            "horizon_evidence": self.evidence.iter().enumerate().map(|(k, &e)| {
+                json!({"horizon": k, "log_likelihood": e.is_finite().then_some(e)})
+            }).collect::<Vec<_>>(),
+            "best_horizon": self.best_horizon(),
+            "warnings": warnings,
+        })
+    }
+
+    fn print(&self, p: &Problem) {
+        let names = p.mdp().feature_names();
+        println!(
+            "{}, H_A = {}: log p(s_0 | theta) = {:.6}",
+            p.name, self.h, self.log_likelihood
+        );
+        println!("\nwhat Alice's likely pasts did, against her policy from the same starts:");
+        println!(
+            "  {:<16} {:>9} {:>9} {:>10} {:>9} {:>9}",
+            "feature", "past", "free", "correction", "gradient", "theta"
+        );
+        for (i, n) in names.iter().enumerate() {
+            println!(
+                "  {n:<16} {:>9.4} {:>9.4} {:>10.4} {:>9.4} {:>9.4}",
+                // + 0.0 prints -0 as 0.
+                self.counts.past[i] + 0.0,
+                self.counts.free[i] + 0.0,
+                self.counts.correction[i] + 0.0,
+                self.gradient[i] + 0.0,
+                self.theta[i] + 0.0
+            );
+        }
+        println!("(gradient = (past - free + correction) / temperature)");
+        let actions = p.world.action_names();
+        println!(
+            "\nthe most likely past (log probability {:.4}):\n",
+            self.past.log_probability
+        );
+        let blocks: Vec<String> = self
+            .past
+            .states
+            .iter()
+            .enumerate()
+            .map(|(t, &s)| {
+                let label = match t {
+                    0 if self.h == 0 => "t=0 s_0".to_string(),
+                    0 => format!("t=-{} start", self.h),
+                    _ if t == self.h => format!("t=0 s_0 ({})", actions[self.past.actions[t - 1]]),
+                    _ => format!("t=-{} {}", self.h - t, actions[self.past.actions[t - 1]]),
+                };
+                format!("{label}\n{}", draw(p, s))
+            })
+            .collect();
+        print!("{}", side_by_side(&blocks, 5));
+        println!("where Alice most likely started:");
+        for &(s, q) in self.starts {
+            println!("  state {s:>7}  probability {q:.4}");
+        }
+        println!("\nevidence log p(s_0 | theta, H) by Alice's horizon H:");
+        let best = self.best_horizon();
+        for (k, e) in self.evidence.iter().enumerate() {
+            let mark = if Some(k) == best {
+                "  <- largest"
+            } else if k == self.h {
+                "  <- the horizon used"
+            } else {
+                ""
+            };
+            if e.is_finite() {
+                println!("  H = {k:>4}  {e:>12.4}{mark}");
+            } else {
+                println!("  H = {k:>4}  {:>12}{mark}", "unreachable");
+            }
+        }
+    }
+}
