@@ -207,3 +207,31 @@ pub struct ProblemArg {
     #[arg(long, value_name = "PATH", conflicts_with = "problem")]
     pub problem_file: Option<String>,
 }
+
+/// The flags of `rlsp explain` beyond the inference ones.
+#[derive(clap::Args, Debug, Clone)]
+pub struct ExplainFlags {
+    /// Explain this reward (one value per feature, name=value pairs,
+    /// `true` or `spec`) instead of inferring theta_Alice.
+    #[arg(
+        long,
+        allow_hyphen_values = true,
+        value_name = "V1,..|NAME=V,..|true|spec"
+    )]
+    pub theta: Option<String>,
+    /// The longest horizon of the evidence curve [default: the larger of
+    /// 2 H and H + 5].
+    #[arg(long, allow_hyphen_values = true, value_name = "M")]
+    pub max_horizon: Option<String>,
+    /// How many of Alice's most likely start states to list.
+    #[arg(
+        long,
+        default_value = "5",
+        allow_hyphen_values = true,
+        value_name = "K"
+    )]
+    pub top: String,
+    /// How theta_Alice is inferred when --theta is not given.
+    #[arg(long, value_enum, default_value = "gradient-ascent")]
+    pub inference: InferenceArg,
+}

@@ -166,29 +166,8 @@ enum Command {
     Explain {
         #[command(flatten)]
         problem: ProblemArg,
-        /// Explain this reward (one value per feature, name=value pairs,
-        /// `true` or `spec`) instead of inferring theta_Alice.
-        #[arg(
-            long,
-            allow_hyphen_values = true,
-            value_name = "V1,..|NAME=V,..|true|spec"
-        )]
-        theta: Option<String>,
-        /// The longest horizon of the evidence curve [default: the larger of
-        /// 2 H and H + 5].
-        #[arg(long, allow_hyphen_values = true, value_name = "M")]
-        max_horizon: Option<String>,
-        /// How many of Alice's most likely start states to list.
-        #[arg(
-            long,
-            default_value = "5",
-            allow_hyphen_values = true,
-            value_name = "K"
-        )]
-        top: String,
-        /// How theta_Alice is inferred when --theta is not given.
-        #[arg(long, value_enum, default_value = "gradient-ascent")]
-        inference: InferenceArg,
+        #[command(flatten)]
+        flags: ExplainFlags,
         #[command(flatten)]
         args: InferArgs,
         /// Print JSON.
@@ -309,24 +288,10 @@ fn run(command: Command, given: &given::Given) -> anyhow::Result<()> {
         } => commands::infer(&problem, method, &args, combine, given, json),
         Command::Explain {
             problem,
-            theta,
-            max_horizon,
-            top,
-            inference,
+            flags,
             args,
             json,
-        } => commands::explain(
-            &problem,
-            commands::ExplainArgs {
-                theta: theta.as_deref(),
-                max_horizon: max_horizon.as_deref(),
-                top: &top,
-                inference,
-                given,
-            },
-            &args,
-            json,
-        ),
+        } => commands::explain(&problem, &flags, given, &args, json),
         Command::Evaluate {
             problem,
             method,

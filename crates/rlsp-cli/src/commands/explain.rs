@@ -6,38 +6,31 @@
 use super::infer::{check_inference_flags, diverged, inference_warnings, rlsp_params, warn};
 use super::*;
 use crate::given::{Given, RLSP_ONLY};
-
-/// The flags of `rlsp explain` beyond the inference ones.
-pub struct ExplainArgs<'a> {
-    /// `--theta`: explain this reward instead of inferring theta_Alice.
-    pub theta: Option<&'a str>,
-    /// `--max-horizon`.
-    pub max_horizon: Option<&'a str>,
-    /// `--top`.
-    pub top: &'a str,
-    /// RLSP's inference when `--theta` is not given.
-    pub inference: InferenceArg,
-    /// The flags the user typed.
-    pub given: &'a Given,
-}
+use crate::ExplainFlags;
 
 /// `rlsp explain`
-pub fn explain(arg: &ProblemArg, e: ExplainArgs<'_>, args: &InferArgs, json: bool) -> Result<()> {
+pub fn explain(
+    arg: &ProblemArg,
+    e: &ExplainFlags,
+    given: &Given,
+    args: &InferArgs,
+    json: bool,
+) -> Result<()> {
     let p = &load(arg)?;
     let params = rlsp_params(p, args, e.inference, CombineArg::Additive, 1.0)?;
     let h = params.horizon.unwrap_or(p.horizon);
-    let top = parse::count("--top", e.top, 1 << 20)?;
+    let top = parse::count("--top", &e.top, 1 << 20)?;
     if top == 0 {
         bail!("--top must be at least 1 (the number of start states to list)");
     }
-    let max_horizon = match e.max_horizon {
+    let max_horizon = match e.max_horizon.as_deref() {
         Some(m) => parse::count("--max-horizon", m, MAX_HORIZON)?,
         None => (2 * h).max(h + 5).min(MAX_HORIZON),
     };
     if max_horizon < h {
         bail!("--max-horizon {max_horizon} is below the horizon {h}; the evidence curve must include it");
     }
-    let (theta, warnings) = match e.theta {
+    let (theta, warnings) = match e.theta.as_deref() {
         Some(text) => {
             let why = "does nothing with --theta: the given reward is explained";
             let inference_only: Vec<&str> = RLSP_ONLY
@@ -45,12 +38,12 @@ pub fn explain(arg: &ProblemArg, e: ExplainArgs<'_>, args: &InferArgs, json: boo
                 .copied()
                 .filter(|f| !matches!(*f, "start" | "horizon" | "temperature" | "combine"))
                 .collect();
-            e.given.refuse(&inference_only, why)?;
+            given.refuse(&inference_only, why)?;
             (parse::theta(text, p)?, Vec::new())
         }
         None => {
             check_inference_flags(
-                e.given,
+                given,
                 e.inference,
                 "--inference",
                 args,

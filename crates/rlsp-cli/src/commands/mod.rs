@@ -235,7 +235,7 @@ mod trajectory;
 
 pub use check::check;
 pub use evaluate::evaluate;
-pub use explain::{explain, ExplainArgs};
+pub use explain::explain;
 pub use gradient::gradient;
 pub use infer::infer;
 pub use method::EvaluateArgs;

@@ -53,30 +53,8 @@ impl InferenceProblem<'_> {
         let r = mdp.reward(theta)?;
         let b = self.backward(&r)?;
         let log_z = self.log_evidence(&b)?;
+        let table = self.count_table(&r, &b);
         let mut pi = vec![0.0; na];
-        // F^(k), [k, s, f]: expected counts over the k + 1 states from s.
-        let mut table = vec![0.0; (h + 1) * n * nf];
-        for s in 0..n {
-            table[s * nf..(s + 1) * nf].copy_from_slice(mdp.state_features(s));
-        }
-        for k in 1..=h {
-            let (done, rest) = table.split_at_mut(k * n * nf);
-            let prev = &done[(k - 1) * n * nf..];
-            let v_prev = &b.values[(k - 1) * n..k * n];
-            for s in 0..n {
-                self.soft_backup(&r, v_prev, s, &mut pi);
-                let out = &mut rest[s * nf..(s + 1) * nf];
-                out.copy_from_slice(mdp.state_features(s));
-                for (a, lp) in pi.iter().enumerate() {
-                    for (s2, p) in mdp.successors(s, a).iter() {
-                        let w = lp.exp() * p;
-                        for (o, x) in out.iter_mut().zip(&prev[s2 * nf..(s2 + 1) * nf]) {
-                            *o += w * x;
-                        }
-                    }
-                }
-            }
-        }
         let mut counts = FeatureCounts {
             past: vec![0.0; nf],
             free: vec![0.0; nf],
@@ -122,6 +100,43 @@ impl InferenceProblem<'_> {
             alpha = super::past::forward_step(self, mdp, &r, v_prev, &alpha, &mut pi);
         }
         Ok(counts)
+    }
+
+    /// F^(k)(s), `[k, s, f]` for k = 0..=H: Alice's expected feature counts
+    /// over the k + 1 states from s with k steps to go.
+    fn count_table(&self, r: &[f64], b: &super::past::Backward) -> Vec<f64> {
+        let mdp = self.mdp();
+        let (n, na, nf, h) = (
+            mdp.n_states(),
+            mdp.n_actions(),
+            mdp.n_features(),
+            self.horizon,
+        );
+        let mut pi = vec![0.0; na];
+        // F^(k), [k, s, f]: expected counts over the k + 1 states from s.
+        let mut table = vec![0.0; (h + 1) * n * nf];
+        for s in 0..n {
+            table[s * nf..(s + 1) * nf].copy_from_slice(mdp.state_features(s));
+        }
+        for k in 1..=h {
+            let (done, rest) = table.split_at_mut(k * n * nf);
+            let prev = &done[(k - 1) * n * nf..];
+            let v_prev = &b.values[(k - 1) * n..k * n];
+            for s in 0..n {
+                self.soft_backup(r, v_prev, s, &mut pi);
+                let out = &mut rest[s * nf..(s + 1) * nf];
+                out.copy_from_slice(mdp.state_features(s));
+                for (a, lp) in pi.iter().enumerate() {
+                    for (s2, p) in mdp.successors(s, a).iter() {
+                        let w = lp.exp() * p;
+                        for (o, x) in out.iter_mut().zip(&prev[s2 * nf..(s2 + 1) * nf]) {
+                            *o += w * x;
+                        }
+                    }
+                }
+            }
+        }
+        table
     }
 }
 
