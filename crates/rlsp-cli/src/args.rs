@@ -234,4 +234,8 @@ pub struct ExplainFlags {
     /// How theta_Alice is inferred when --theta is not given.
     #[arg(long, value_enum, default_value = "gradient-ascent")]
     pub inference: InferenceArg,
+    /// Write explain.svg and explain.png here: where Alice probably was, the
+    /// most likely path over it, and the evidence curve.
+    #[arg(long, value_name = "DIR")]
+    pub out: Option<std::path::PathBuf>,
 }

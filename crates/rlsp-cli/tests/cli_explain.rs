@@ -172,3 +172,19 @@ fn bad_input_is_one_line_and_exit_2() {
         assert!(err.contains(expected), "{args:?}: {err}");
     }
 }
+
+#[test]
+fn out_writes_the_figure() {
+    let dir = std::env::temp_dir().join(format!("rlsp-explain-{}", std::process::id()));
+    let d = dir.to_string_lossy().into_owned();
+    let e = json(&["explain", "apples/default", "--out", &d, "--json"]);
+    let png = e["figure"].as_str().unwrap();
+    assert!(png.ends_with("explain.png"), "{png}");
+    for f in ["explain.png", "explain.svg"] {
+        let len = std::fs::metadata(dir.join(f)).unwrap().len();
+        assert!(len > 1000, "{f}: {len} bytes");
+    }
+    let svg = std::fs::read_to_string(dir.join("explain.svg")).unwrap();
+    assert!(svg.contains("where Alice probably was"));
+    assert!(json(&["explain", "room/default", "--json"])["figure"].is_null());
+}

@@ -81,10 +81,34 @@ pub fn explain(
         starts: &starts,
         evidence: &evidence,
     };
+    let figure = match &e.out {
+        Some(dir) => {
+            let figure = crate::reproduce::explain_figure::write(
+                dir,
+                &crate::reproduce::explain_figure::Explanation {
+                    problem: p,
+                    marginals: &marginals,
+                    past: &past.states,
+                    evidence: &evidence,
+                    horizon: h,
+                },
+            )?;
+            Some(dir.join(&figure.png).display().to_string())
+        }
+        None => None,
+    };
     if json {
-        return print_json(&explained.json(p, &warnings));
+        let mut out = explained.json(p, &warnings);
+        out["figure"] = json!(figure);
+        return print_json(&out);
     }
     explained.print(p);
+    if let Some(f) = figure {
+        println!(
+            "
+figure: {f} (and .svg)"
+        );
+    }
     Ok(())
 }
 

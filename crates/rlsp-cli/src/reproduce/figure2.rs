@@ -217,7 +217,7 @@ where
 
 /// One object's glyph centred on `(cx, cy)`; the panels and the legend
 /// share it so that the legend matches the grid.
-fn draw_object<DB: DrawingBackend>(
+pub(super) fn draw_object<DB: DrawingBackend>(
     root: &DrawingArea<DB, Shift>,
     (cx, cy): (i32, i32),
     object: Object,

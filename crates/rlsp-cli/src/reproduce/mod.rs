@@ -3,6 +3,7 @@
 //! every record, the figures as SVG and PNG, and a Markdown report.
 
 mod csv;
+pub mod explain_figure;
 mod figure2;
 mod plots;
 mod report;
