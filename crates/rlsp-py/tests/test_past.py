@@ -45,3 +45,16 @@ def test_feature_counts_add_up_to_the_gradient(name):
     np.testing.assert_allclose(c["past"] - c["free"] + c["correction"], grad, rtol=1e-8, atol=1e-10)
     if p.mdp.is_deterministic:
         np.testing.assert_allclose(c["correction"], 0.0, atol=1e-10)
+
+
+def test_choose_horizon_matches_the_command_line(rlsp_binary):
+    import json
+    import subprocess
+    p = rlsp.Problem.by_name("batteries/hard")
+    h, evidence = p.choose_horizon(20)
+    assert evidence.shape == (20,)
+    assert evidence[h - 1] == np.nanmax(evidence)
+    out = subprocess.run([str(rlsp_binary), "infer", "batteries/hard", "--horizon", "auto", "--json"],
+                         check=True, capture_output=True, text=True)
+    assert json.loads(out.stdout)["settings"]["horizon"] == h
+    raises_invalid(r"prior for choosing the horizon", p.choose_horizon, 5, prior="none")

@@ -135,9 +135,13 @@ pub(super) fn rlsp_params(
             Inference::Sampling(params)
         }
     };
-    Ok(RlspParams {
+    let auto = args.horizon.as_deref().map(str::trim) == Some("auto");
+    let params = RlspParams {
         initial: Some(initial(problem, args.start)?),
-        horizon: Some(horizon(problem, args.horizon.as_deref())?),
+        horizon: Some(match auto {
+            true => problem.horizon,
+            false => horizon(problem, args.horizon.as_deref())?,
+        }),
         temperature: Some(temperature(problem, args.temperature.as_deref())?),
         prior: match args.prior {
             PriorArg::Gaussian => PriorFamily::Gaussian,
@@ -150,6 +154,20 @@ pub(super) fn rlsp_params(
             CombineArg::Bayesian => Combination::Bayesian,
         },
         inference,
+    };
+    if !auto {
+        return Ok(params);
+    }
+    let max = (2 * problem.horizon).max(20);
+    let choice = evaluation::choose_horizon(problem, &params, max).context("--horizon auto")?;
+    let best = choice.log_evidence[choice.horizon - 1].unwrap_or(f64::NAN);
+    eprintln!(
+        "--horizon auto: H_A = {} (largest Laplace evidence, ln p(s_0 | H) = {best:.4}, over H = 1..={max})",
+        choice.horizon
+    );
+    Ok(RlspParams {
+        horizon: Some(choice.horizon),
+        ..params
     })
 }
 

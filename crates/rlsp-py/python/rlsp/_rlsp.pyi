@@ -205,6 +205,16 @@ class Problem:
     ) -> Dict[str, FloatArray]:
         """{"past", "free", "correction"}: [F] each; (past - free +
         correction) / temperature is the gradient of log_likelihood."""
+    def choose_horizon(
+        self,
+        max_horizon: int,
+        start: Start = None,
+        temperature: Optional[float] = None,
+        prior: Prior = "gaussian",
+        prior_std: float = 0.5,
+    ) -> Tuple[int, FloatArray]:
+        """(H with the largest Laplace evidence, ln evidence [max_horizon] for
+        H = 1..max_horizon, NaN where s_0 is unreachable)."""
     def horizon_evidence(
         self,
         theta: Theta,

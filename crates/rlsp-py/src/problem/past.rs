@@ -108,4 +108,47 @@ impl PyProblem {
         out.set_item("correction", array(py, c.correction, &[f])?)?;
         Ok(out)
     }
+
+    /// Chooses Alice's horizon: the H in 1..=``max_horizon`` whose Laplace
+    /// approximation of the evidence p(s_0 | H) (theta integrated over the
+    /// prior, around each horizon's posterior mode found by gradient ascent
+    /// with ``infer``'s defaults) is largest. Returns ``(horizon,
+    /// log_evidence [max_horizon])`` with entry H - 1 for horizon H, NaN
+    /// where s_0 is unreachable or the posterior is not concave at the mode.
+    #[pyo3(signature = (max_horizon, start=None, temperature=None, prior="gaussian", prior_std=0.5))]
+    fn choose_horizon<'py>(
+        &self,
+        py: Python<'py>,
+        max_horizon: i64,
+        start: Option<&Bound<'_, PyAny>>,
+        temperature: Option<f64>,
+        prior: &str,
+        prior_std: f64,
+    ) -> PyResult<Bound<'py, PyTuple>> {
+        let max_horizon = count("max_horizon", max_horizon)?;
+        let params = rlsp::evaluation::RlspParams {
+            initial: Some(crate::options::start(&self.inner, start)?),
+            temperature,
+            prior: crate::options::prior(prior)?,
+            prior_std,
+            ..Default::default()
+        };
+        let problem = &self.inner;
+        let choice = py
+            .detach(|| rlsp::evaluation::choose_horizon(problem, &params, max_horizon))
+            .or_raise()?;
+        let evidence: Vec<f64> = choice
+            .log_evidence
+            .iter()
+            .map(|e| e.unwrap_or(f64::NAN))
+            .collect();
+        let n = evidence.len();
+        PyTuple::new(
+            py,
+            [
+                choice.horizon.into_pyobject(py)?.into_any(),
+                array(py, evidence, &[n])?,
+            ],
+        )
+    }
 }

@@ -6,8 +6,11 @@ use crate::mdp::TabularMdp;
 use crate::planning::{evaluate_policy, value_iteration, Policy, Reward};
 use crate::problems::Problem;
 
+mod horizon;
 mod method;
 mod reward;
+
+pub use horizon::{choose_horizon, laplace_log_evidence, HorizonChoice};
 
 pub use method::{
     AupParams, Combination, Inference, InferenceOutcome, Method, PriorFamily, RlspParams,
