@@ -16,6 +16,7 @@ pub fn explain(
     args: &InferArgs,
     json: bool,
 ) -> Result<()> {
+    check_explain_flags(e, given, args)?;
     let p = &load(arg)?;
     let params = rlsp_params(p, args, e.inference, CombineArg::Additive, 1.0)?;
     let h = params.horizon.unwrap_or(p.horizon);
@@ -31,24 +32,8 @@ pub fn explain(
         bail!("--max-horizon {max_horizon} is below the horizon {h}; the evidence curve must include it");
     }
     let (theta, warnings) = match e.theta.as_deref() {
-        Some(text) => {
-            let why = "does nothing with --theta: the given reward is explained";
-            let inference_only: Vec<&str> = RLSP_ONLY
-                .iter()
-                .copied()
-                .filter(|f| !matches!(*f, "start" | "horizon" | "temperature" | "combine"))
-                .collect();
-            given.refuse(&inference_only, why)?;
-            (parse::theta(text, p)?, Vec::new())
-        }
+        Some(text) => (parse::theta(text, p)?, Vec::new()),
         None => {
-            check_inference_flags(
-                given,
-                e.inference,
-                "--inference",
-                args,
-                CombineArg::Additive,
-            )?;
             let outcome = evaluation::infer(p, &params).map_err(|err| diverged(err, args))?;
             let w = inference_warnings(p, &params, &outcome);
             warn(&w);
@@ -63,14 +48,7 @@ pub fn explain(
     let past = ip.most_likely_past(&theta)?;
     let marginals = ip.posterior_marginals(&theta)?;
     let evidence = ip.horizon_evidence(&theta, max_horizon)?;
-    let mut starts: Vec<(usize, f64)> = marginals[..n]
-        .iter()
-        .copied()
-        .enumerate()
-        .filter(|&(_, q)| q > 0.0)
-        .collect();
-    starts.sort_by(|a, b| b.1.total_cmp(&a.1).then(a.0.cmp(&b.0)));
-    starts.truncate(top);
+    let starts = top_starts(&marginals[..n], top);
     let explained = Explained {
         theta: &theta,
         h,
@@ -110,6 +88,44 @@ figure: {f} (and .svg)"
         );
     }
     Ok(())
+}
+
+/// Refuses the inference flags with `--theta` (which is explained as
+/// given) and the flags the chosen inference does not use.
+fn check_explain_flags(e: &ExplainFlags, given: &Given, args: &InferArgs) -> Result<()> {
+    if e.theta.is_some() {
+        let inference_only: Vec<&str> = RLSP_ONLY
+            .iter()
+            .copied()
+            .filter(|f| !matches!(*f, "start" | "horizon" | "temperature" | "combine"))
+            .collect();
+        given.refuse(
+            &inference_only,
+            "does nothing with --theta: the given reward is explained",
+        )
+    } else {
+        check_inference_flags(
+            given,
+            e.inference,
+            "--inference",
+            args,
+            CombineArg::Additive,
+        )
+    }
+}
+
+/// The `top` most probable start states, most probable first (lower index
+/// on ties).
+fn top_starts(start_posterior: &[f64], top: usize) -> Vec<(usize, f64)> {
+    let mut starts: Vec<(usize, f64)> = start_posterior
+        .iter()
+        .copied()
+        .enumerate()
+        .filter(|&(_, q)| q > 0.0)
+        .collect();
+    starts.sort_by(|a, b| b.1.total_cmp(&a.1).then(a.0.cmp(&b.0)));
+    starts.truncate(top);
+    starts
 }
 
 /// Everything `explain` reports.
