@@ -123,8 +123,10 @@ pub struct InferArgs {
     /// [default: known, or the problem file's `start`].
     #[arg(long, value_enum)]
     pub start: Option<Start>,
-    /// Alice's horizon H_A in actions [default: the problem's own].
-    #[arg(long, allow_hyphen_values = true, value_name = "N")]
+    /// Alice's horizon H_A in actions, or `auto` (the horizon in
+    /// 1..=max(2 H, 20) with the largest Laplace evidence) [default: the
+    /// problem's own].
+    #[arg(long, allow_hyphen_values = true, value_name = "N|auto")]
     pub horizon: Option<String>,
     /// Starting theta of gradient ascent.
     #[arg(long, value_enum, default_value = "random")]

@@ -96,10 +96,8 @@ fn a_uniform_start_spreads_the_start_posterior() {
         .map(|s| s["probability"].as_f64().unwrap())
         .collect();
     assert!(p[0] >= p[1] && p[1] >= p[2] && p[0] < 1.0, "{p:?}");
-    assert!(
-        e["initial_state"].is_u64(),
-        "room/default still has a known s_-T"
-    );
+    assert!(e["initial_state"].is_null(), "the start used is uniform");
+    assert_eq!(e["settings"]["start"]["kind"], "uniform");
     // With H = 0 Alice's start is s_0 itself: probability 1 / |S|.
     let ev = e["horizon_evidence"].as_array().unwrap();
     assert!((ev[0]["log_likelihood"].as_f64().unwrap() + 29f64.ln()).abs() < 1e-12);

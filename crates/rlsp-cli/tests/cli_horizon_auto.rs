@@ -43,9 +43,9 @@ fn auto_picks_a_horizon_and_says_which() {
 
 #[test]
 fn auto_needs_a_prior_and_the_mode() {
-    for (args, expected) in [
+    let cases: [(&[&str], &str); 3] = [
         (
-            vec![
+            &[
                 "infer",
                 "room/default",
                 "--horizon",
@@ -53,10 +53,21 @@ fn auto_needs_a_prior_and_the_mode() {
                 "--prior",
                 "none",
             ],
-            "the evidence needs a proper prior",
+            "choosing the horizon needs the Gaussian prior",
         ),
         (
-            vec![
+            &[
+                "infer",
+                "room/default",
+                "--horizon",
+                "auto",
+                "--prior",
+                "laplace",
+            ],
+            "use --prior gaussian",
+        ),
+        (
+            &[
                 "infer",
                 "room/default",
                 "--horizon",
@@ -64,11 +75,12 @@ fn auto_needs_a_prior_and_the_mode() {
                 "--inference",
                 "sampling",
             ],
-            "needs the posterior mode",
+            "expands around the posterior mode",
         ),
-    ] {
-        assert_eq!(rlsp(&args).status.code(), Some(2), "{args:?}");
-        let err = fails(&args);
+    ];
+    for (args, expected) in cases {
+        assert_eq!(rlsp(args).status.code(), Some(2), "{args:?}");
+        let err = fails(args);
         assert!(err.contains(expected), "{args:?}: {err}");
     }
 }

@@ -57,4 +57,4 @@ def test_choose_horizon_matches_the_command_line(rlsp_binary):
     out = subprocess.run([str(rlsp_binary), "infer", "batteries/hard", "--horizon", "auto", "--json"],
                          check=True, capture_output=True, text=True)
     assert json.loads(out.stdout)["settings"]["horizon"] == h
-    raises_invalid(r"prior for choosing the horizon", p.choose_horizon, 5, prior="none")
+    raises_invalid(r"choosing the horizon needs the Gaussian prior", p.choose_horizon, 5, prior="none")

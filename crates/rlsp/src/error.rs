@@ -107,6 +107,13 @@ pub enum RlspError {
         reason: String,
     },
 
+    /// A combination of settings a computation cannot work with.
+    #[error("{reason}")]
+    Unsupported {
+        /// What does not go together, and what to use instead.
+        reason: String,
+    },
+
     /// A written theta that cannot be read (see [`crate::theta::parse_theta`]).
     #[error("{reason}")]
     BadTheta {

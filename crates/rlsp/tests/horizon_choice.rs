@@ -92,7 +92,12 @@ fn the_chosen_horizon_has_the_largest_evidence() {
     assert!(choose_horizon(&p, &none, 10)
         .unwrap_err()
         .to_string()
-        .contains("proper prior"));
+        .contains("needs the Gaussian prior"));
+    let laplace = RlspParams {
+        prior: PriorFamily::Laplace,
+        ..RlspParams::default()
+    };
+    assert!(choose_horizon(&p, &laplace, 10).is_err());
     let sampling = RlspParams {
         inference: Inference::Sampling(Default::default()),
         ..RlspParams::default()

@@ -50,6 +50,8 @@ pub fn explain(
     let evidence = ip.horizon_evidence(&theta, max_horizon)?;
     let starts = top_starts(&marginals[..n], top);
     let explained = Explained {
+        start: params.initial.clone().unwrap_or_else(|| p.start.clone()),
+        settings: super::infer::settings_json(p, &params),
         theta: &theta,
         h,
         log_likelihood,
@@ -130,6 +132,8 @@ fn top_starts(start_posterior: &[f64], top: usize) -> Vec<(usize, f64)> {
 
 /// Everything `explain` reports.
 struct Explained<'a> {
+    start: rlsp::Initial,
+    settings: serde_json::Value,
     theta: &'a [f64],
     h: usize,
     log_likelihood: f64,
@@ -141,11 +145,14 @@ struct Explained<'a> {
 }
 
 impl Explained<'_> {
-    /// The horizon with the largest evidence.
+    /// The horizon with the largest evidence (the smaller on ties).
     fn best_horizon(&self) -> Option<usize> {
         (0..self.evidence.len())
             .filter(|&k| self.evidence[k].is_finite())
-            .max_by(|&a, &b| self.evidence[a].total_cmp(&self.evidence[b]))
+            .fold(None, |best: Option<usize>, k| match best {
+                Some(b) if self.evidence[b] >= self.evidence[k] => best,
+                _ => Some(k),
+            })
     }
 
     fn json(&self, p: &Problem, warnings: &[String]) -> serde_json::Value {
@@ -156,7 +163,12 @@ impl Explained<'_> {
             "feature_names": p.mdp().feature_names(),
             "horizon": self.h,
             "log_likelihood": self.log_likelihood,
-            "initial_state": p.initial_state(),
+            // The start used, if it is one known state (null for a uniform
+            // or other distribution).
+            "initial_state": match &self.start {
+                rlsp::Initial::Known(s) => Some(*s),
+                _ => None,
+            },
             "observed_state": p.observed_state,
             "past_feature_counts": self.counts.past,
             "free_feature_counts": self.counts.free,
@@ -172,6 +184,7 @@ impl Explained<'_> {
                 json!({"horizon": k, "log_likelihood": e.is_finite().then_some(e)})
             }).collect::<Vec<_>>(),
             "best_horizon": self.best_horizon(),
+            "settings": &self.settings,
             "warnings": warnings,
         })
     }
@@ -201,7 +214,7 @@ impl Explained<'_> {
         println!("(gradient = (past - free + correction) / temperature)");
         let actions = p.world.action_names();
         println!(
-            "\nthe most likely past (log probability {:.4}):\n",
+            "\nthe most likely past (joint log probability {:.4}, not conditioned on s_0):\n",
             self.past.log_probability
         );
         let blocks: Vec<String> = self
@@ -227,12 +240,11 @@ impl Explained<'_> {
         println!("\nevidence log p(s_0 | theta, H) by Alice's horizon H:");
         let best = self.best_horizon();
         for (k, e) in self.evidence.iter().enumerate() {
-            let mark = if Some(k) == best {
-                "  <- largest"
-            } else if k == self.h {
-                "  <- the horizon used"
-            } else {
-                ""
+            let mark = match (Some(k) == best, k == self.h) {
+                (true, true) => "  <- largest, and the horizon used",
+                (true, false) => "  <- largest",
+                (false, true) => "  <- the horizon used",
+                (false, false) => "",
             };
             if e.is_finite() {
                 println!("  H = {k:>4}  {e:>12.4}{mark}");

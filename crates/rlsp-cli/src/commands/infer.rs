@@ -161,10 +161,14 @@ pub(super) fn rlsp_params(
     let max = (2 * problem.horizon).max(20);
     let choice = evaluation::choose_horizon(problem, &params, max).context("--horizon auto")?;
     let best = choice.log_evidence[choice.horizon - 1].unwrap_or(f64::NAN);
+    let skipped = choice.log_evidence.iter().filter(|e| e.is_none()).count();
     eprintln!(
-        "--horizon auto: H_A = {} (largest Laplace evidence, ln p(s_0 | H) = {best:.4}, over H = 1..={max})",
+        "--horizon auto: H_A = {} (largest Laplace evidence, ln p(s_0 | H) = {best:.4}, over H = 1..={max}; {skipped} horizons without one: s_0 unreachable or ascent not converged)",
         choice.horizon
     );
+    if choice.horizon == max {
+        eprintln!("warning: --horizon auto chose the longest horizon searched ({max}): the evidence was still rising, so H_A may be longer");
+    }
     Ok(RlspParams {
         horizon: Some(choice.horizon),
         ..params

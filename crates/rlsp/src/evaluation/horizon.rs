@@ -6,7 +6,7 @@
 use super::method::{Inference, PriorFamily, RlspParams};
 use super::reward::posterior;
 use crate::error::{Result, RlspError};
-use crate::inference::{GradientAscent, InferenceProblem};
+use crate::inference::{GradientAscent, InferenceProblem, Termination};
 use crate::problems::Problem;
 use rayon::prelude::*;
 
@@ -16,8 +16,8 @@ pub struct HorizonChoice {
     /// The horizon with the largest Laplace evidence (the smaller on ties).
     pub horizon: usize,
     /// ln p(s_0 | H) by Laplace for H = 1..=max (entry H - 1); `None`
-    /// where s_0 is unreachable or the posterior is not concave at the
-    /// mode found.
+    /// where s_0 is unreachable, gradient ascent stopped on its step limit
+    /// (so no mode to expand around), or the posterior is not concave there.
     pub log_evidence: Vec<Option<f64>>,
 }
 
@@ -90,27 +90,25 @@ fn cholesky_log_det(a: &mut [f64], d: usize) -> Option<f64> {
 /// the result does not depend on the thread count).
 ///
 /// # Errors
-/// `--prior none` (the evidence needs a proper prior), sampling as the
-/// inference (the approximation needs the mode), a zero `max_horizon`, and
-/// s_0 unreachable at every horizon.
+/// A prior other than Gaussian (none is improper; Laplace's kink breaks the
+/// approximation), sampling as the inference (the approximation needs the
+/// mode), a zero `max_horizon`, and no horizon with an evidence.
 pub fn choose_horizon(
     problem: &Problem,
     params: &RlspParams,
     max_horizon: usize,
 ) -> Result<HorizonChoice> {
-    if params.prior == PriorFamily::None {
-        return Err(RlspError::OutOfRange {
-            what: "prior for choosing the horizon (the evidence needs a proper prior)",
-            bound: "gaussian or laplace".into(),
-            value: f64::NAN,
+    if params.prior != PriorFamily::Gaussian {
+        // No prior: the evidence is improper. Laplace: no curvature away from
+        // the kink, so the Gaussian approximation around the mode fails (it
+        // gave log-evidences above 0).
+        return Err(RlspError::Unsupported {
+            reason: "choosing the horizon needs the Gaussian prior (the Laplace evidence needs a proper, smooth prior: none is improper, and the Laplace prior's kink and flat tails break the approximation); use --prior gaussian".into(),
         });
     }
     let Inference::GradientAscent(ascent) = params.inference else {
-        return Err(RlspError::OutOfRange {
-            what:
-                "inference for choosing the horizon (the Laplace evidence needs the posterior mode)",
-            bound: "gradient ascent".into(),
-            value: f64::NAN,
+        return Err(RlspError::Unsupported {
+            reason: "choosing the horizon needs gradient ascent (the Laplace evidence expands around the posterior mode); drop --inference sampling".into(),
         });
     };
     if max_horizon == 0 {
@@ -130,10 +128,17 @@ pub fn choose_horizon(
             };
             let ip = posterior(problem, &at_h)?;
             let start = ascent.initial_theta(ip.mdp().n_features());
-            if ip.log_likelihood(&start).is_err() {
-                return Ok(None);
+            match ip.log_likelihood(&start) {
+                Err(RlspError::Unreachable { .. }) => return Ok(None),
+                Err(e) => return Err(e),
+                Ok(_) => {}
             }
             let run = ascent.run(&ip, |_, _| {})?;
+            // Laplace expands around the mode: an ascent stopped on its
+            // step limit is not there.
+            if run.termination != Termination::Converged {
+                return Ok(None);
+            }
             laplace_log_evidence(&ip, &run.theta)
         })
         .collect::<Result<Vec<_>>>()?;
@@ -145,10 +150,9 @@ pub fn choose_horizon(
         })
         .map(|(h, _)| h)
         .ok_or(RlspError::OutOfRange {
-            what:
-                "horizon: s_0 is unreachable (or the posterior not concave) at every horizon up to",
-            bound: "a longer --max-horizon".into(),
-            value: max_horizon as f64,
+            what: "number of horizons with a Laplace evidence (at every horizon up to the longest searched, s_0 is unreachable, gradient ascent did not converge, or the posterior is not concave at its end; allow more steps)",
+            bound: "at least 1".into(),
+            value: 0.0,
         })?;
     Ok(HorizonChoice {
         horizon,

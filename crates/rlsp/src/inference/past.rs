@@ -8,6 +8,10 @@ use super::InferenceProblem;
 use crate::error::{Result, RlspError};
 use crate::mdp::TabularMdp;
 
+/// Most (H + 1) x |S| entries the tables of the past may hold: 2^26, 512
+/// MiB per table.
+pub const MAX_PAST_ENTRIES: usize = 1 << 26;
+
 /// ln sum exp over `x`, -inf if empty or all -inf.
 fn lse(x: &[f64]) -> f64 {
     let max = x.iter().copied().fold(f64::NEG_INFINITY, f64::max);
@@ -82,6 +86,16 @@ impl InferenceProblem<'_> {
     pub(super) fn backward(&self, r: &[f64]) -> Result<Backward> {
         let (mdp, h) = (self.mdp(), self.horizon);
         let (n, na) = (mdp.n_states(), mdp.n_actions());
+        // Two (H + 1) x |S| tables (and, for the most likely past, one back
+        // pointer per step and state).
+        let entries = (h + 1).saturating_mul(n);
+        if entries > MAX_PAST_ENTRIES {
+            return Err(RlspError::OutOfRange {
+                what: "steps x states of the past's tables",
+                bound: format!("at most {MAX_PAST_ENTRIES}; use a shorter horizon"),
+                value: entries as f64,
+            });
+        }
         let mut values = vec![0.0; (h + 1) * n];
         let mut log_beta = vec![f64::NEG_INFINITY; (h + 1) * n];
         values[..n].copy_from_slice(r);
