@@ -5,7 +5,7 @@
 
 use crate::error::{Result, RlspError};
 use crate::problem::Problem;
-use crate::problem_file::error::edit_distance;
+use crate::problem_file::error::{edit_distance, nearest};
 
 /// theta from its written form (see the module docs) for `problem`.
 ///
@@ -143,12 +143,8 @@ fn by_name(parts: &[&str], names: &[String]) -> Result<Vec<f64>> {
 /// The name closest to `name` by edit distance, if it is close (at most a
 /// third of its length).
 pub fn closest<'a>(name: &str, names: &'a [String]) -> Option<&'a str> {
-    names
-        .iter()
-        .map(|n| (edit_distance(name, n), n))
-        .min_by_key(|(d, _)| *d)
-        .filter(|(d, _)| *d <= name.chars().count().div_ceil(3).max(1))
-        .map(|(_, n)| n.as_str())
+    nearest(name, names)
+        .filter(|n| edit_distance(name, n) <= name.chars().count().div_ceil(3).max(1))
 }
 
 #[cfg(test)]

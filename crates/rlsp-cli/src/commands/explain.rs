@@ -42,8 +42,11 @@ pub fn explain(
     };
     let ip = evaluation::posterior(p, &params)?;
     let n = p.mdp().n_states();
-    let log_likelihood = ip.log_likelihood(&theta).context("explaining theta")?;
-    let grad = ip.log_likelihood_gradient(&theta, rlsp::inference::GradientAlgorithm::Adjoint)?;
+    // The gradient's pass also gives log p(s_0 | theta).
+    let grad = ip
+        .log_likelihood_gradient(&theta, rlsp::inference::GradientAlgorithm::Adjoint)
+        .context("explaining theta")?;
+    let log_likelihood = grad.log_likelihood;
     let counts = ip.feature_counts(&theta)?;
     let past = ip.most_likely_past(&theta)?;
     let marginals = ip.posterior_marginals(&theta)?;

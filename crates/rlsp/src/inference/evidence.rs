@@ -11,18 +11,10 @@
 //! p(s_0 | theta, H) = sum_s p_start(s) beta^(H)(s). V^(k) and beta^(k)
 //! both run forward in k, so the pass keeps two vectors of each.
 
+use super::past::lse;
 use super::InferenceProblem;
 use crate::error::{Result, RlspError};
 use crate::parallel::for_each_state;
-
-/// ln sum exp of `x` (-inf for an empty or all -inf slice).
-fn log_sum_exp(x: impl Iterator<Item = f64> + Clone) -> f64 {
-    let max = x.clone().fold(f64::NEG_INFINITY, f64::max);
-    if max == f64::NEG_INFINITY {
-        return max;
-    }
-    max + x.map(|v| (v - max).exp()).sum::<f64>().ln()
-}
 
 impl InferenceProblem<'_> {
     /// log p(s_0 | theta, H) for H = 0..=`max_horizon`, with this problem's
@@ -39,9 +31,13 @@ impl InferenceProblem<'_> {
         crate::planning::check_horizon(max_horizon)?;
         let mdp = self.mdp();
         let r = mdp.reward(theta)?;
-        let (n, na, tau) = (mdp.n_states(), mdp.n_actions(), self.temperature);
-        let evidence = |log_beta: &[f64]| {
-            log_sum_exp(self.log_initial.iter().zip(log_beta).map(|(p, b)| p + b))
+        let (n, na) = (mdp.n_states(), mdp.n_actions());
+        let mut terms = vec![0.0; n];
+        let mut evidence = |log_beta: &[f64]| {
+            for ((t, p), b) in terms.iter_mut().zip(&self.log_initial).zip(log_beta) {
+                *t = p + b;
+            }
+            lse(&terms)
         };
         let mut values = r.clone();
         let mut log_beta: Vec<f64> = (0..n)
@@ -63,34 +59,9 @@ impl InferenceProblem<'_> {
                 1,
                 &mut next_beta,
                 1,
-                2 * na,
+                na,
                 |s, v_out, b_out, scratch| {
-                    let (q, reach) = scratch.split_at_mut(na);
-                    for a in 0..na {
-                        let row = mdp.successors(s, a);
-                        q[a] = r[s] + row.iter().map(|(s2, p)| p * v[s2]).sum::<f64>();
-                        // ln sum_s' P(s'|s,a) beta(s'), in two passes over the row.
-                        let term = |(s2, p): (usize, f64)| {
-                            if p > 0.0 {
-                                p.ln() + b[s2]
-                            } else {
-                                f64::NEG_INFINITY
-                            }
-                        };
-                        let max = row.iter().map(term).fold(f64::NEG_INFINITY, f64::max);
-                        reach[a] = if max == f64::NEG_INFINITY {
-                            max
-                        } else {
-                            max + row.iter().map(|e| (term(e) - max).exp()).sum::<f64>().ln()
-                        };
-                    }
-                    let value = tau * log_sum_exp(q.iter().map(|x| x / tau));
-                    v_out[0] = value;
-                    b_out[0] = log_sum_exp(
-                        q.iter()
-                            .zip(reach.iter())
-                            .map(|(qa, ra)| (qa - value) / tau + ra),
-                    );
+                    (v_out[0], b_out[0]) = self.backward_state(&r, (v, b), s, scratch);
                 },
             );
             if let Some(&bad) = next_values.iter().find(|v| !v.is_finite()) {

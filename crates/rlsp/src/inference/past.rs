@@ -13,7 +13,7 @@ use crate::mdp::TabularMdp;
 pub const MAX_PAST_ENTRIES: usize = 1 << 26;
 
 /// ln sum exp over `x`, -inf if empty or all -inf.
-fn lse(x: &[f64]) -> f64 {
+pub(super) fn lse(x: &[f64]) -> f64 {
     let max = x.iter().copied().fold(f64::NEG_INFINITY, f64::max);
     if max == f64::NEG_INFINITY {
         return max;
@@ -83,6 +83,24 @@ impl InferenceProblem<'_> {
         tau * norm
     }
 
+    /// One step of the backward recursion for state `s`: returns (V^(k)(s),
+    /// ln beta^(k)(s)) from V^(k-1) and ln beta^(k-1); `scratch` holds |A|
+    /// numbers. Shared by [`Self::backward`] (which keeps every step) and
+    /// `horizon_evidence` (which keeps two).
+    pub(super) fn backward_state(
+        &self,
+        r: &[f64],
+        (v_prev, b_prev): (&[f64], &[f64]),
+        s: usize,
+        scratch: &mut [f64],
+    ) -> (f64, f64) {
+        let value = self.soft_backup(r, v_prev, s, scratch);
+        for (a, lp) in scratch.iter_mut().enumerate() {
+            *lp += log_expect(self.mdp(), s, a, b_prev);
+        }
+        (value, lse(scratch))
+    }
+
     pub(super) fn backward(&self, r: &[f64]) -> Result<Backward> {
         let (mdp, h) = (self.mdp(), self.horizon);
         let (n, na) = (mdp.n_states(), mdp.n_actions());
@@ -107,11 +125,7 @@ impl InferenceProblem<'_> {
             let (b_done, b_rest) = log_beta.split_at_mut(k * n);
             let b_prev = &b_done[(k - 1) * n..];
             for s in 0..n {
-                rest[s] = self.soft_backup(r, v_prev, s, &mut pi);
-                for (a, lp) in pi.iter_mut().enumerate() {
-                    *lp += log_expect(mdp, s, a, b_prev);
-                }
-                b_rest[s] = lse(&pi);
+                (rest[s], b_rest[s]) = self.backward_state(r, (v_prev, b_prev), s, &mut pi);
             }
             // A constant shift of V leaves every policy unchanged and keeps
             // the numbers small.
@@ -230,8 +244,9 @@ impl InferenceProblem<'_> {
 }
 
 /// ln alpha_{t+1}(s') = ln sum_{s,a} alpha_t(s) pi(a|s) P(s'|s,a), with the
-/// policy of the step from V^(k-1) (`v_prev`); two passes (maxima, then
-/// sums) keep every sum in log space.
+/// policy of the step from V^(k-1) (`v_prev`), accumulated in log space in
+/// one pass (a running maximum per successor, the sum rescaled when it
+/// rises).
 pub(super) fn forward_step(
     ip: &InferenceProblem<'_>,
     mdp: &TabularMdp,
@@ -243,17 +258,16 @@ pub(super) fn forward_step(
     let n = mdp.n_states();
     let mut max = vec![f64::NEG_INFINITY; n];
     let mut sum = vec![0.0; n];
-    for pass in 0..2 {
-        for s in (0..n).filter(|&s| alpha[s] > f64::NEG_INFINITY) {
-            ip.soft_backup(r, v_prev, s, pi);
-            for (a, lp) in pi.iter().enumerate() {
-                for (s2, p) in mdp.successors(s, a).iter().filter(|&(_, p)| p > 0.0) {
-                    let x = alpha[s] + lp + p.ln();
-                    if pass == 0 {
-                        max[s2] = max[s2].max(x);
-                    } else {
-                        sum[s2] += (x - max[s2]).exp();
-                    }
+    for s in (0..n).filter(|&s| alpha[s] > f64::NEG_INFINITY) {
+        ip.soft_backup(r, v_prev, s, pi);
+        for (a, lp) in pi.iter().enumerate() {
+            for (s2, p) in mdp.successors(s, a).iter().filter(|&(_, p)| p > 0.0) {
+                let x = alpha[s] + lp + p.ln();
+                if x > max[s2] {
+                    sum[s2] = sum[s2] * (max[s2] - x).exp() + 1.0;
+                    max[s2] = x;
+                } else {
+                    sum[s2] += (x - max[s2]).exp();
                 }
             }
         }
