@@ -77,3 +77,38 @@ fn the_paper_problems_agree_at_their_true_reward() {
         }
     }
 }
+
+/// On a larger world the pass runs on the part within reach of a start that
+/// can end at s_0 (known start) and, with a uniform start, on the states
+/// near s_0: both must still equal the separate runs, stochastic dynamics
+/// included.
+#[test]
+fn families_agree_on_their_reachable_part() {
+    for name in ["room/grid-16-3", "apples/grid-6-2"] {
+        let problem = Problem::by_name(name).unwrap();
+        let theta = problem.true_theta().unwrap().to_vec();
+        for start in [problem.start.clone(), Initial::Uniform] {
+            let p = InferenceProblem::new(
+                problem.mdp(),
+                problem.observed_state,
+                &start,
+                1,
+                1.0,
+                Prior::None,
+            )
+            .unwrap();
+            let e = p.horizon_evidence(&theta, 14).unwrap();
+            for (h, &x) in e.iter().enumerate() {
+                let y = separate(
+                    problem.mdp(),
+                    problem.observed_state,
+                    &start,
+                    h,
+                    1.0,
+                    &theta,
+                );
+                assert!(agree(x, y), "{name} H = {h}: {x} vs {y}");
+            }
+        }
+    }
+}

@@ -41,17 +41,18 @@ pub fn explain(
         }
     };
     let ip = evaluation::posterior(p, &params)?;
-    let n = p.mdp().n_states();
-    // The gradient's pass also gives log p(s_0 | theta).
     let grad = ip
         .log_likelihood_gradient(&theta, rlsp::inference::GradientAlgorithm::Adjoint)
         .context("explaining theta")?;
-    let log_likelihood = grad.log_likelihood;
-    let counts = ip.feature_counts(&theta)?;
-    let past = ip.most_likely_past(&theta)?;
-    let marginals = ip.posterior_marginals(&theta)?;
+    // One backward pass serves the counts, the most likely past and the
+    // marginals.
+    let alice = ip.past(&theta)?;
+    let log_likelihood = alice.log_likelihood();
+    let counts = alice.feature_counts()?;
+    let past = alice.most_likely_past()?;
+    let marginals = alice.marginals();
     let evidence = ip.horizon_evidence(&theta, max_horizon)?;
-    let starts = top_starts(&marginals[..n], top);
+    let starts = top_starts(&marginals, top);
     let explained = Explained {
         start: params.initial.clone().unwrap_or_else(|| p.start.clone()),
         settings: super::infer::settings_json(p, &params),
@@ -121,13 +122,8 @@ fn check_explain_flags(e: &ExplainFlags, given: &Given, args: &InferArgs) -> Res
 
 /// The `top` most probable start states, most probable first (lower index
 /// on ties).
-fn top_starts(start_posterior: &[f64], top: usize) -> Vec<(usize, f64)> {
-    let mut starts: Vec<(usize, f64)> = start_posterior
-        .iter()
-        .copied()
-        .enumerate()
-        .filter(|&(_, q)| q > 0.0)
-        .collect();
+fn top_starts(marginals: &rlsp::inference::Marginals, top: usize) -> Vec<(usize, f64)> {
+    let mut starts: Vec<(usize, f64)> = marginals.step(0).collect();
     starts.sort_by(|a, b| b.1.total_cmp(&a.1).then(a.0.cmp(&b.0)));
     starts.truncate(top);
     starts

@@ -19,8 +19,8 @@ const PATH: RGBColor = RGBColor(120, 40, 160);
 pub struct Explanation<'a> {
     /// The problem explained.
     pub problem: &'a Problem,
-    /// p(s_t = s | s_0), `[t, s]`.
-    pub marginals: &'a [f64],
+    /// p(s_t = s | s_0) on the states the past can occupy.
+    pub marginals: &'a rlsp::inference::Marginals,
     /// The most likely past's states.
     pub past: &'a [usize],
     /// ln p(s_0 | theta, H) for H = 0..=M.
@@ -51,11 +51,12 @@ pub fn write(dir: &Path, e: &Explanation<'_>) -> Result<Figure> {
             .with_context(|| format!("--out draws the grid, and {} has no pictures", p.name))
     };
     let scene = scene_of(p.observed_state)?;
-    let n = p.mdp().n_states();
+    let m = &e.marginals;
     let mut occupancy = vec![0.0; scene.width * scene.height];
-    for (i, &q) in e.marginals.iter().enumerate() {
+    for (j, &s) in m.states.iter().enumerate() {
+        let q: f64 = m.probabilities[j..].iter().step_by(m.states.len()).sum();
         if q > 0.0 {
-            let agent = scene_of(i % n)?.agent;
+            let agent = scene_of(s)?.agent;
             occupancy[agent.y * scene.width + agent.x] += q;
         }
     }

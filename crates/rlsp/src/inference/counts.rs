@@ -2,7 +2,7 @@
 //! counts of Alice's likely pasts, of her policy run freely from the same
 //! starts, and nature's correction, whose difference is the gradient.
 
-use super::past::log_expect;
+use super::past::{forward_step, log_expect, Past};
 use super::InferenceProblem;
 use crate::error::{Result, RlspError};
 
@@ -25,20 +25,30 @@ pub struct FeatureCounts {
 pub const MAX_COUNT_ENTRIES: usize = 1 << 27;
 
 impl InferenceProblem<'_> {
-    /// The feature counts past, free and correction at `theta` (see
-    /// [`FeatureCounts`]). Keeps F_t(s) for every step, (H + 1) |S| F
-    /// numbers.
+    /// The feature counts past, free and correction at `theta`
+    /// ([`Past::feature_counts`]).
     ///
     /// # Errors
-    /// A bad theta, a table above [`MAX_COUNT_ENTRIES`], an overflowing
-    /// value function, and [`RlspError::Unreachable`] if p(s_0 | theta) = 0.
+    /// As [`InferenceProblem::past`] and [`Past::feature_counts`].
     pub fn feature_counts(&self, theta: &[f64]) -> Result<FeatureCounts> {
-        let mdp = self.mdp();
+        self.past(theta)?.feature_counts()
+    }
+}
+
+impl Past<'_> {
+    /// The feature counts past, free and correction (see [`FeatureCounts`]).
+    /// Keeps F_t(s) for every step, (H + 1) |S'| F numbers.
+    ///
+    /// # Errors
+    /// A table above [`MAX_COUNT_ENTRIES`].
+    pub fn feature_counts(&self) -> Result<FeatureCounts> {
+        let view = &self.view;
+        let mdp = view.mdp;
         let (n, na, nf, h) = (
             mdp.n_states(),
             mdp.n_actions(),
             mdp.n_features(),
-            self.horizon,
+            view.horizon,
         );
         let entries = (h + 1).saturating_mul(n).saturating_mul(nf);
         if entries > MAX_COUNT_ENTRIES {
@@ -50,10 +60,7 @@ impl InferenceProblem<'_> {
                 value: entries as f64,
             });
         }
-        let r = mdp.reward(theta)?;
-        let b = self.backward(&r)?;
-        let log_z = self.log_evidence(&b)?;
-        let table = self.count_table(&r, &b);
+        let table = self.count_table();
         let mut pi = vec![0.0; na];
         let mut counts = FeatureCounts {
             past: vec![0.0; nf],
@@ -61,12 +68,12 @@ impl InferenceProblem<'_> {
             correction: vec![0.0; nf],
         };
         let f_at = |k: usize, s: usize| &table[(k * n + s) * nf..(k * n + s + 1) * nf];
-        let mut alpha = self.log_initial.clone();
+        let mut alpha = view.log_initial.to_vec();
         for t in 0..=h {
             let k = h - t;
             // q_t(s) and its share of past (and, at t = 0, of free).
             for (s, &a_s) in alpha.iter().enumerate() {
-                let q = (a_s + b.log_beta[k * n + s] - log_z).exp();
+                let q = (a_s + self.log_beta[k * n + s] - self.log_z).exp();
                 if q == 0.0 {
                     continue;
                 }
@@ -83,12 +90,11 @@ impl InferenceProblem<'_> {
                 break;
             }
             // + E[[P F^(k-1)](s_t, a_t)] with q_t(s, a).
-            let v_prev = &b.values[(k - 1) * n..k * n];
-            let b_next = &b.log_beta[(k - 1) * n..k * n];
+            let (v_prev, b_next) = self.next_rows(k);
             for s in (0..n).filter(|&s| alpha[s] > f64::NEG_INFINITY) {
-                self.soft_backup(&r, v_prev, s, &mut pi);
+                view.soft_backup(&self.reward, v_prev, s, &mut pi);
                 for (a, lp) in pi.iter().enumerate() {
-                    let q = (alpha[s] + lp + log_expect(mdp, s, a, b_next) - log_z).exp();
+                    let q = (alpha[s] + lp + log_expect(mdp, s, a, b_next) - self.log_z).exp();
                     if q == 0.0 {
                         continue;
                     }
@@ -97,23 +103,23 @@ impl InferenceProblem<'_> {
                     }
                 }
             }
-            alpha = super::past::forward_step(self, mdp, &r, v_prev, &alpha, &mut pi);
+            alpha = forward_step(view, &self.reward, v_prev, &alpha, &mut pi);
         }
         Ok(counts)
     }
 
     /// F^(k)(s), `[k, s, f]` for k = 0..=H: Alice's expected feature counts
     /// over the k + 1 states from s with k steps to go.
-    fn count_table(&self, r: &[f64], b: &super::past::Backward) -> Vec<f64> {
-        let mdp = self.mdp();
+    fn count_table(&self) -> Vec<f64> {
+        let view = &self.view;
+        let mdp = view.mdp;
         let (n, na, nf, h) = (
             mdp.n_states(),
             mdp.n_actions(),
             mdp.n_features(),
-            self.horizon,
+            view.horizon,
         );
         let mut pi = vec![0.0; na];
-        // F^(k), [k, s, f]: expected counts over the k + 1 states from s.
         let mut table = vec![0.0; (h + 1) * n * nf];
         for s in 0..n {
             table[s * nf..(s + 1) * nf].copy_from_slice(mdp.state_features(s));
@@ -121,9 +127,9 @@ impl InferenceProblem<'_> {
         for k in 1..=h {
             let (done, rest) = table.split_at_mut(k * n * nf);
             let prev = &done[(k - 1) * n * nf..];
-            let v_prev = &b.values[(k - 1) * n..k * n];
+            let v_prev = self.next_rows(k).0;
             for s in 0..n {
-                self.soft_backup(r, v_prev, s, &mut pi);
+                view.soft_backup(&self.reward, v_prev, s, &mut pi);
                 let out = &mut rest[s * nf..(s + 1) * nf];
                 out.copy_from_slice(mdp.state_features(s));
                 for (a, lp) in pi.iter().enumerate() {

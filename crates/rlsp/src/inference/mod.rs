@@ -25,7 +25,7 @@ pub use ascent::{
     GradientAscent, GradientAscentParams, InferenceResult, Init, StepRecord, Termination,
 };
 pub use counts::{FeatureCounts, MAX_COUNT_ENTRIES};
-pub use past::{MostLikelyPast, MAX_PAST_ENTRIES};
+pub use past::{Marginals, MostLikelyPast, Past, MAX_PAST_ENTRIES};
 pub use prior::Prior;
 pub use sampling::{MetropolisHastings, MetropolisHastingsParams, PosteriorSamples, MAX_SAMPLES};
 

@@ -11,6 +11,7 @@
 //! most of the MDP no copy is made.
 
 use super::adjoint::{Layers, Outcomes};
+use crate::bitset;
 use crate::error::Result;
 use crate::mdp::{TabularMdp, Transitions};
 
@@ -50,7 +51,6 @@ pub fn restrict(
     observed: usize,
 ) -> Result<Option<Restriction>> {
     let n = mdp.n_states();
-    let na = mdp.n_actions();
     let states: Vec<u32> = (0..n)
         .filter(|&s| (0..=horizon).any(|t| layers.contains(t, s)))
         .map(|s| s as u32)
@@ -58,23 +58,7 @@ pub fn restrict(
     if states.is_empty() || states.len() as f64 > RESTRICT_BELOW * n as f64 {
         return Ok(None);
     }
-    let mut index = vec![u32::MAX; n];
-    for (i, &s) in states.iter().enumerate() {
-        index[s as usize] = i as u32;
-    }
-    let transitions = restricted_transitions(mdp, &states, &index);
-    let features = states
-        .iter()
-        .flat_map(|&s| mdp.state_features(s as usize).iter().copied())
-        .collect();
-    let sub = TabularMdp::new(
-        states.len(),
-        na,
-        mdp.noop(),
-        transitions,
-        features,
-        mdp.feature_names().to_vec(),
-    )?;
+    let (sub, index) = sub_mdp(mdp, &states)?;
     // Only starts in B_0 reach s_0; dropping the others from the support
     // keeps every path of the restriction one of the full MDP (a self-loop
     // state, s_0 included, is then first entered at step H).
@@ -102,6 +86,124 @@ pub fn restrict(
         outcomes,
         observed,
     }))
+}
+
+/// The states that reach `observed` within `steps` steps (for some actions
+/// and outcomes with stored transitions), as a bit set: a breadth-first
+/// search over the predecessor rows, so it costs the size of the cone.
+fn backward_cone(mdp: &TabularMdp, observed: usize, steps: usize) -> Vec<u64> {
+    let na = mdp.n_actions();
+    let mut cone = bitset::empty(mdp.n_states());
+    bitset::insert(&mut cone, observed);
+    let mut frontier = vec![observed];
+    for _ in 0..steps {
+        let mut next = Vec::new();
+        for &s2 in &frontier {
+            for &sa in mdp.predecessors(s2).indices() {
+                let s = sa as usize / na;
+                if !bitset::contains(&cone, s) {
+                    bitset::insert(&mut cone, s);
+                    next.push(s);
+                }
+            }
+        }
+        if next.is_empty() {
+            break;
+        }
+        frontier = next;
+    }
+    cone
+}
+
+/// The states a computation of log p(s_0 | H) for every H <= `steps` reads:
+/// those reachable within `steps` steps from a start (a finite entry of
+/// `log_initial`) that reaches `observed` within `steps` steps (no other
+/// start contributes), increasing. `None` when they are more than half of
+/// the MDP (then the copy costs more than it saves). A state of the cone
+/// whose successors leave it is first reached at step `steps`. Returns the
+/// states and ln p(s_{-T}) over them with only those starts kept (another
+/// start inside the cone may be one step from its edge, where its
+/// messages are not exact).
+pub(super) fn evidence_cone(
+    mdp: &TabularMdp,
+    log_initial: &[f64],
+    observed: usize,
+    steps: usize,
+) -> Option<(Vec<u32>, Vec<f64>)> {
+    let n = mdp.n_states();
+    let limit = (RESTRICT_BELOW * n as f64) as usize;
+    let reaching = backward_cone(mdp, observed, steps);
+    let mut cone = bitset::empty(n);
+    let mut frontier = Vec::new();
+    for s in bitset::ones(&reaching) {
+        if log_initial[s] > f64::NEG_INFINITY {
+            bitset::insert(&mut cone, s);
+            frontier.push(s);
+        }
+    }
+    let mut size = frontier.len();
+    for _ in 0..steps {
+        let mut next = Vec::new();
+        for &s in &frontier {
+            for a in 0..mdp.n_actions() {
+                for &s2 in mdp.successors(s, a).indices() {
+                    if !bitset::contains(&cone, s2 as usize) {
+                        bitset::insert(&mut cone, s2 as usize);
+                        next.push(s2 as usize);
+                    }
+                }
+            }
+        }
+        size += next.len();
+        if size > limit {
+            return None;
+        }
+        if next.is_empty() {
+            break;
+        }
+        frontier = next;
+    }
+    let states: Vec<u32> = bitset::ones(&cone).map(|s| s as u32).collect();
+    let starts = states
+        .iter()
+        .map(|&s| {
+            let s = s as usize;
+            if bitset::contains(&reaching, s) {
+                log_initial[s]
+            } else {
+                f64::NEG_INFINITY
+            }
+        })
+        .collect();
+    Some((states, starts))
+}
+
+/// The MDP on `states` (increasing full indices) and the map from full to
+/// restricted index (`u32::MAX` outside): transitions among them, with a
+/// self-loop for every action of a state whose successors leave them.
+///
+/// # Errors
+/// Only if the result fails [`TabularMdp::new`]'s checks, which would be a
+/// bug.
+pub(super) fn sub_mdp(mdp: &TabularMdp, states: &[u32]) -> Result<(TabularMdp, Vec<u32>)> {
+    let mut index = vec![u32::MAX; mdp.n_states()];
+    for (i, &s) in states.iter().enumerate() {
+        index[s as usize] = i as u32;
+    }
+    let transitions = restricted_transitions(mdp, states, &index);
+    let features = states
+        .iter()
+        .flat_map(|&s| mdp.state_features(s as usize).iter().copied())
+        .collect();
+    let sub = TabularMdp::new(
+        states.len(),
+        mdp.n_actions(),
+        mdp.noop(),
+        transitions,
+        features,
+        mdp.feature_names().to_vec(),
+    )?;
+    Ok((sub, index))
 }
 
 /// The transitions among `states` (`index`: full -> restricted number,
