@@ -1,6 +1,7 @@
 //! `cargo bench -p rlsp`: one gradient per paper problem (both algorithms),
 //! the scalable families (building the MDP and one adjoint gradient),
-//! relative reachability on the largest problems, and the whole Table 1.
+//! relative reachability on the largest problems, the passes of `rlsp
+//! explain`, and the whole Table 1.
 
 use criterion::{criterion_group, criterion_main, BenchmarkId, Criterion};
 use rlsp::inference::GradientAlgorithm;
@@ -101,6 +102,33 @@ fn impact_penalties(c: &mut Criterion) {
     group.finish();
 }
 
+/// The passes `rlsp explain` runs after the inference, at the true reward:
+/// the past (one backward pass: counts, most likely past, marginals) and
+/// the evidence up to 2 H, on every paper problem and the million-state
+/// room.
+fn explain(c: &mut Criterion) {
+    let mut group = c.benchmark_group("explain");
+    group.sample_size(10);
+    for name in PROBLEM_NAMES.iter().copied().chain(["room/grid-64-8"]) {
+        let p = Problem::by_name(name).unwrap();
+        let theta = p.true_theta().unwrap();
+        for (label, initial) in [("known", p.start.clone()), ("uniform", Initial::Uniform)] {
+            let ip = posterior(&p, &initial);
+            group.bench_function(format!("{name}/{label}"), |b| {
+                b.iter(|| {
+                    let past = ip.past(theta).unwrap();
+                    let counts = past.feature_counts().unwrap();
+                    let most_likely = past.most_likely_past().unwrap();
+                    let marginals = past.marginals();
+                    let evidence = ip.horizon_evidence(theta, 2 * p.horizon).unwrap();
+                    (counts, most_likely, marginals, evidence)
+                })
+            });
+        }
+    }
+    group.finish();
+}
+
 fn table1(c: &mut Criterion) {
     let mut group = c.benchmark_group("table1");
     group.sample_size(10);
@@ -110,5 +138,12 @@ fn table1(c: &mut Criterion) {
     group.finish();
 }
 
-criterion_group!(benches, gradients, families, impact_penalties, table1);
+criterion_group!(
+    benches,
+    gradients,
+    families,
+    impact_penalties,
+    explain,
+    table1
+);
 criterion_main!(benches);
