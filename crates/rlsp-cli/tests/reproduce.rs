@@ -254,6 +254,27 @@ fn every_experiment_writes_csv_figures_and_report() {
         "problems x seeds x {{sampler, gradient}}"
     );
     check_report(&out.join("sampling"), &["sampling"], &["noisier"]);
+
+    // The horizon choice: every problem x start x {true, chosen} H_A, the
+    // chosen one searched at full ascent even in the smoke grid.
+    let (h, rows) = read_csv(&out.join("horizon-choice/horizon-choice.csv"));
+    assert_eq!(
+        rows.len(),
+        6 * 2 * 2,
+        "problems x starts x {{true, chosen}}"
+    );
+    for r in rows
+        .iter()
+        .filter(|r| column(&h, r, "method") == "rlsp-auto-horizon")
+    {
+        let chosen: usize = column(&h, r, "horizon").parse().unwrap();
+        assert!((1..=20).contains(&chosen), "{chosen}");
+    }
+    check_report(
+        &out.join("horizon-choice"),
+        &["horizon-choice", "horizon-choice-scores"],
+        &["known start", "uniform start", "true H_A"],
+    );
     let _ = std::fs::remove_dir_all(&out);
 }
 

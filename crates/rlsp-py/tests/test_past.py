@@ -58,3 +58,11 @@ def test_choose_horizon_matches_the_command_line(rlsp_binary):
                          check=True, capture_output=True, text=True)
     assert json.loads(out.stdout)["settings"]["horizon"] == h
     raises_invalid(r"choosing the horizon needs the Gaussian prior", p.choose_horizon, 5, prior="none")
+
+
+def test_choose_horizon_searches_as_the_command_line_by_default():
+    # room/far-vase's H_A is 4: the search runs up to max(2 * 4, 20) = 20.
+    p = rlsp.Problem.by_name("room/far-vase")
+    h, evidence = p.choose_horizon()
+    assert evidence.shape == (20,)
+    assert (h, evidence[h - 1]) == (p.choose_horizon(20)[0], np.nanmax(evidence))

@@ -158,7 +158,7 @@ pub(super) fn rlsp_params(
     if !auto {
         return Ok(params);
     }
-    let max = (2 * problem.horizon).max(20);
+    let max = evaluation::horizon_search_limit(problem.horizon);
     let choice = evaluation::choose_horizon(problem, &params, max).context("--horizon auto")?;
     let best = choice.log_evidence[choice.horizon - 1].unwrap_or(f64::NAN);
     let skipped = choice.log_evidence.iter().filter(|e| e.is_none()).count();

@@ -124,8 +124,70 @@ pub fn draw(experiment: Experiment, dir: &Path, records: &[Record]) -> Result<Ve
             (1200, 650),
             &SamplingChart { records },
         )?],
+        Experiment::HorizonChoice => horizon_choice_charts(dir, records)?,
         Experiment::Figure2 => Vec::new(),
     })
+}
+
+/// The horizon-choice experiment's two charts: the chosen horizons against
+/// the true H_A, and the scores at each.
+fn horizon_choice_charts(dir: &Path, records: &[Record]) -> Result<Vec<Figure>> {
+    let pick =
+        |m: &'static str, start: &'static str| move |r: &Record| r.method == m && r.start == start;
+    let horizons = |keep: &dyn Fn(&Record) -> bool| -> Vec<f64> {
+        rlsp::PROBLEM_NAMES
+            .iter()
+            .map(|p| {
+                records
+                    .iter()
+                    .find(|r| r.problem == *p && keep(r))
+                    .map_or(f64::NAN, |r| r.horizon as f64)
+            })
+            .collect()
+    };
+    let auto = "rlsp-auto-horizon";
+    Ok(vec![
+        save(
+            dir,
+            "horizon-choice",
+            "Alice's horizon chosen by the Laplace evidence against the true H_A",
+            (1200, 650),
+            &Bars {
+                title: "Alice's horizon: the true H_A and the one of largest Laplace evidence",
+                categories: problem_categories(),
+                x_desc: "problem",
+                y_desc: "H_A (actions)",
+                groups: vec![
+                    ("true H_A".into(), horizons(&pick("rlsp", "known"))),
+                    ("chosen, known s_-T".into(), horizons(&pick(auto, "known"))),
+                    (
+                        "chosen, uniform s_-T".into(),
+                        horizons(&pick(auto, "uniform")),
+                    ),
+                ],
+            },
+        )?,
+        save(
+            dir,
+            "horizon-choice-scores",
+            "RLSP score at the true H_A and at the chosen horizon",
+            (1200, 650),
+            &Bars {
+                title: "RLSP score at the true H_A and at the chosen horizon",
+                categories: problem_categories(),
+                x_desc: "problem",
+                y_desc: SCORE_DESC,
+                groups: [
+                    ("true H_A, known s_-T", "rlsp", "known"),
+                    ("chosen, known s_-T", auto, "known"),
+                    ("true H_A, uniform s_-T", "rlsp", "uniform"),
+                    ("chosen, uniform s_-T", auto, "uniform"),
+                ]
+                .map(|(label, m, s)| (label.to_string(), scores(records, pick(m, s))))
+                .to_vec(),
+            },
+        )?,
+    ])
 }
 
 /// Table 1 as grouped bars: each method's score on each problem.

@@ -34,6 +34,7 @@ fn settings(experiment: Experiment) -> &'static str {
         Experiment::Horizon => "Uniform prior over s_{-T}; Alice's assumed horizon H_A in {0, 1, 2, 4, 9, 19, 29, 49, 99} (the scripts' T = H_A + 1 states); lr 0.001, 1000 steps, prior std 0.5, seed 0; the robot plans over 20 states and is scored at temperatures 0, 0.1, 0.5, 1, 5, 10; the figure plots the hard (temperature 0) score, as the published one does.",
         Experiment::Sampling => "Metropolis-Hastings on p(s_0 | theta) p(theta): Gaussian random walk of step 0.01 per coordinate, 10,000 samples, 1,000 burn-in, posterior mean as theta_Alice, seeds 0-4, known s_{-T}, prior std 0.5, additive combination; gradient RLSP at Table 1's settings with the same seeds for comparison; hard evaluation over 20 states.",
         Experiment::Combination => "Additive (lambda 1, zero-mean prior) versus Bayesian (prior centred at theta_spec, result used as theta_final) for prior std in {0.05, 0.1, 0.2, 0.3, 0.5, 1, 2, 3, 5, 10}; room/default (H_A 9), train/default (H_A 7), batteries/hard (H_A 10); known s_{-T}; lr 0.001, 1000 steps, seed 0. The robot plans over H_A + 1 states with living reward 1 per state, scored at temperatures 0, 0.1, 0.5, 1, 5, 10 (the soft score's denominator is the soft policy for theta_true at the same temperature); the figure shows 0, 0.1 and 0.5.",
+        Experiment::HorizonChoice => "Table 1's RLSP (Gaussian prior std 0.5, gradient ascent lr 0.1, at most 50 steps, seed 0, additive combination with lambda 1) from the known s_{-T} and from a uniform prior over s_{-T}, each once at the true H_A and once with H_A chosen from s_0 as `--horizon auto` does: the H in 1..=max(2 H_A, 20) with the largest Laplace approximation of the evidence ln p(s_0 | H), theta integrated over the prior (docs/model.md section 10). Hard evaluation over 20 states.",
     }
 }
 
@@ -76,7 +77,13 @@ pub fn write(path: &Path, cx: &Context<'_>) -> Result<()> {
     for f in cx.figures {
         writeln!(md, "![{}]({})\n\n([SVG]({}))\n", f.title, f.png, f.svg)?;
     }
-    writeln!(md, "## The paper's claims\n")?;
+    // The paper offers no criterion for H_A, so that experiment's claims
+    // are what any criterion must do.
+    let heading = match cx.experiment {
+        Experiment::HorizonChoice => "What a choice of H_A must do (the paper has no criterion)",
+        _ => "The paper's claims",
+    };
+    writeln!(md, "## {heading}\n")?;
     for c in cx.claims {
         writeln!(md, "- {} — {}, {}", c.text, verdict(c), c.evidence)?;
     }
@@ -115,6 +122,7 @@ fn numbers(cx: &Context<'_>) -> Result<String> {
         Experiment::UniformPrior | Experiment::Sampling => run_numbers(&mut md, cx)?,
         Experiment::Horizon => horizon_numbers(&mut md, rec)?,
         Experiment::Combination => combination_numbers(&mut md, rec)?,
+        Experiment::HorizonChoice => horizon_choice_numbers(&mut md, rec)?,
     }
     Ok(md)
 }
@@ -236,6 +244,30 @@ fn combination_numbers(md: &mut String, rec: &[Record]) -> Result<()> {
             }
         }
         writeln!(md)?;
+    }
+    Ok(())
+}
+
+/// The horizon-choice experiment: per problem, the true H_A and, for each
+/// start, the chosen horizon and the scores at it and at H_A.
+fn horizon_choice_numbers(md: &mut String, rec: &[Record]) -> Result<()> {
+    writeln!(md, "| problem | true H_A | known start: chosen H | score at chosen H (at H_A) | uniform start: chosen H | score at chosen H (at H_A) |\n|---|---|---|---|---|---|")?;
+    for p in rlsp::PROBLEM_NAMES {
+        let find = |start: &str, m: &str| {
+            rec.iter()
+                .find(|r| r.problem == p && r.start == start && r.method == m)
+        };
+        let truth = find("known", "rlsp").map_or("-".into(), |r| r.horizon.to_string());
+        let mut row = format!("| {p} | {truth} |");
+        for start in ["known", "uniform"] {
+            match (find(start, "rlsp-auto-horizon"), find(start, "rlsp")) {
+                (Some(c), Some(t)) => {
+                    write!(row, " {} | {:.3} ({:.3}) |", c.horizon, c.score, t.score)?
+                }
+                _ => row.push_str(" - | - |"),
+            }
+        }
+        writeln!(md, "{row}")?;
     }
     Ok(())
 }

@@ -207,14 +207,15 @@ class Problem:
         correction) / temperature is the gradient of log_likelihood."""
     def choose_horizon(
         self,
-        max_horizon: int,
+        max_horizon: Optional[int] = None,
         start: Start = None,
         temperature: Optional[float] = None,
         prior: Prior = "gaussian",
         prior_std: float = 0.5,
     ) -> Tuple[int, FloatArray]:
         """(H with the largest Laplace evidence, ln evidence [max_horizon] for
-        H = 1..max_horizon, NaN where s_0 is unreachable)."""
+        H = 1..max_horizon, NaN where s_0 is unreachable); max_horizon
+        defaults to max(2 H, 20) as ``--horizon auto`` searches."""
     def horizon_evidence(
         self,
         theta: Theta,

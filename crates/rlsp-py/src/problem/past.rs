@@ -115,17 +115,22 @@ impl PyProblem {
     /// with ``infer``'s defaults) is largest. Returns ``(horizon,
     /// log_evidence [max_horizon])`` with entry H - 1 for horizon H, NaN
     /// where s_0 is unreachable or the posterior is not concave at the mode.
-    #[pyo3(signature = (max_horizon, start=None, temperature=None, prior="gaussian", prior_std=0.5))]
+    /// Without ``max_horizon`` it searches as ``--horizon auto`` does, up to
+    /// max(2 H, 20) for the problem's own H.
+    #[pyo3(signature = (max_horizon=None, start=None, temperature=None, prior="gaussian", prior_std=0.5))]
     fn choose_horizon<'py>(
         &self,
         py: Python<'py>,
-        max_horizon: i64,
+        max_horizon: Option<i64>,
         start: Option<&Bound<'_, PyAny>>,
         temperature: Option<f64>,
         prior: &str,
         prior_std: f64,
     ) -> PyResult<Bound<'py, PyTuple>> {
-        let max_horizon = count("max_horizon", max_horizon)?;
+        let max_horizon = match max_horizon {
+            Some(m) => count("max_horizon", m)?,
+            None => rlsp::evaluation::horizon_search_limit(self.inner.horizon),
+        };
         let params = rlsp::evaluation::RlspParams {
             initial: Some(crate::options::start(&self.inner, start)?),
             temperature,

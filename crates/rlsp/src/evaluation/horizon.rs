@@ -85,6 +85,13 @@ fn cholesky_log_det(a: &mut [f64], d: usize) -> Option<f64> {
     Some(log_det)
 }
 
+/// The longest horizon `--horizon auto` searches for a problem whose own
+/// horizon is `horizon`: twice it, at least 20 (a guess off by a factor of
+/// two is found), at most [`crate::planning::MAX_HORIZON`].
+pub fn horizon_search_limit(horizon: usize) -> usize {
+    (2 * horizon).clamp(20, crate::planning::MAX_HORIZON)
+}
+
 /// The horizon in 1..=`max_horizon` with the largest Laplace evidence,
 /// each horizon's mode found by `params`' gradient ascent (in parallel;
 /// the result does not depend on the thread count).

@@ -10,7 +10,7 @@ mod horizon;
 mod method;
 mod reward;
 
-pub use horizon::{choose_horizon, laplace_log_evidence, HorizonChoice};
+pub use horizon::{choose_horizon, horizon_search_limit, laplace_log_evidence, HorizonChoice};
 
 pub use method::{
     AupParams, Combination, Inference, InferenceOutcome, Method, PriorFamily, RlspParams,

@@ -75,8 +75,39 @@ pub fn cells(experiment: Experiment, scale: Scale) -> Vec<Cell> {
         Experiment::Horizon => horizon_plan(),
         Experiment::Combination => combination_plan(),
         Experiment::Sampling => sampling_plan(),
+        Experiment::HorizonChoice => return horizon_choice_cells(scale),
     };
     to_cells(experiment, plan, scale)
+}
+
+/// Table 1's RLSP from the known and from a uniform start, each at the true
+/// H_A and with H_A chosen by [`crate::evaluation::choose_horizon`] (the
+/// second of each pair). The search needs converged modes, so its cells
+/// keep Table 1's 50 ascent steps at the smoke scale too.
+fn horizon_choice_cells(scale: Scale) -> Vec<Cell> {
+    let mut out = Vec::new();
+    for &p in PROBLEM_NAMES.iter() {
+        for initial in [None, Some(Initial::Uniform)] {
+            let method = Method::Rlsp(RlspParams {
+                initial,
+                ..RlspParams::default()
+            });
+            for choose in [false, true] {
+                let mut cell = to_cells(
+                    Experiment::HorizonChoice,
+                    vec![hard(p, method.clone())],
+                    scale,
+                )
+                .remove(0);
+                if choose {
+                    cell.method = method.clone();
+                    cell.choose_horizon = true;
+                }
+                out.push(cell);
+            }
+        }
+    }
+    out
 }
 
 /// The cells of Table 1 for the given methods (columns), problem by
@@ -105,6 +136,7 @@ fn to_cells(experiment: Experiment, plan: Vec<Planned>, scale: Scale) -> Vec<Cel
             evaluation,
             temperatures: temperatures.to_vec(),
             trajectory: experiment == Experiment::Figure2,
+            choose_horizon: false,
         })
         .collect()
 }
@@ -243,6 +275,26 @@ mod tests {
         assert_eq!(n(Experiment::Horizon), 36);
         assert_eq!(n(Experiment::Combination), 60);
         assert_eq!(n(Experiment::Sampling), 60);
+        assert_eq!(n(Experiment::HorizonChoice), 24);
+    }
+
+    #[test]
+    fn horizon_choice_pairs_the_true_and_the_chosen_horizon() {
+        for scale in [Scale::Published, Scale::Smoke] {
+            let cells = cells(Experiment::HorizonChoice, scale);
+            for pair in cells.chunks(2) {
+                assert!(!pair[0].choose_horizon && pair[1].choose_horizon);
+                assert_eq!(pair[0].problem, pair[1].problem);
+                let Method::Rlsp(p) = &pair[1].method else {
+                    panic!("not RLSP")
+                };
+                let Inference::GradientAscent(a) = p.inference else {
+                    panic!("not gradient ascent")
+                };
+                // The search keeps its converging ascent at every scale.
+                assert_eq!(a.max_steps, 50);
+            }
+        }
     }
 
     #[test]

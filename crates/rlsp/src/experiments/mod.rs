@@ -12,6 +12,7 @@
 //! | 3 Section 5.4 | [`Experiment::Horizon`] | 4 problems x 9 horizons |
 //! | 4 Appendix C | [`Experiment::Sampling`] | 6 problems x 5 seeds |
 //! | 5 Appendix D | [`Experiment::Combination`] | 3 problems x 2 combinations x 10 stds, 6 temperatures |
+//! | 10 (beyond the paper) | [`Experiment::HorizonChoice`] | 6 problems x {known, uniform} x {true, chosen H_A} |
 
 pub mod claims;
 mod definitions;
@@ -23,8 +24,8 @@ pub use definitions::{
 
 use crate::error::Result;
 use crate::evaluation::{
-    evaluate_temperatures, Combination, EvaluationParams, Inference, InferenceOutcome, Method,
-    RlspParams,
+    choose_horizon, evaluate_temperatures, horizon_search_limit, Combination, EvaluationParams,
+    Inference, InferenceOutcome, Method, RlspParams,
 };
 use crate::inference::{Init, Initial, Termination};
 use crate::planning::rollout_seeded;
@@ -45,17 +46,21 @@ pub enum Experiment {
     Sampling,
     /// Appendix D: Additive versus Bayesian combination over prior widths.
     Combination,
+    /// Beyond the paper: Alice's horizon chosen from s_0 by the Laplace
+    /// evidence, against the true H_A.
+    HorizonChoice,
 }
 
 impl Experiment {
     /// Every experiment, in the order `all` runs them.
-    pub const ALL: [Experiment; 6] = [
+    pub const ALL: [Experiment; 7] = [
         Experiment::Table1,
         Experiment::Figure2,
         Experiment::UniformPrior,
         Experiment::Horizon,
         Experiment::Sampling,
         Experiment::Combination,
+        Experiment::HorizonChoice,
     ];
 
     /// The command-line name ("table1", "uniform-prior", ..).
@@ -67,6 +72,7 @@ impl Experiment {
             Experiment::Horizon => "horizon",
             Experiment::Sampling => "sampling",
             Experiment::Combination => "combination",
+            Experiment::HorizonChoice => "horizon-choice",
         }
     }
 
@@ -79,6 +85,7 @@ impl Experiment {
             Experiment::Horizon => "Section 5.4 (Figure 3)",
             Experiment::Sampling => "Appendix C",
             Experiment::Combination => "Appendix D (Figure 4)",
+            Experiment::HorizonChoice => "Section 6's open problem of choosing H_A",
         }
     }
 
@@ -116,6 +123,11 @@ pub struct Cell {
     pub temperatures: Vec<f64>,
     /// Whether to record the robot's trajectory (Figure 2).
     pub trajectory: bool,
+    /// Whether Alice's horizon is chosen from s_0 first
+    /// ([`crate::evaluation::choose_horizon`] over
+    /// 1..=[`crate::evaluation::horizon_search_limit`]), replacing the
+    /// method's; the records then name the method `rlsp-auto-horizon`.
+    pub choose_horizon: bool,
 }
 
 impl Cell {
@@ -158,7 +170,7 @@ pub struct Record {
     /// Problem name.
     pub problem: &'static str,
     /// Method name ("spec", "deviation", "reachability", "aup", "rlsp",
-    /// "sampling").
+    /// "sampling", "rlsp-auto-horizon").
     pub method: &'static str,
     /// Alice's start for inference: "known" or "uniform" ("" for baselines).
     pub start: &'static str,
@@ -216,6 +228,22 @@ pub struct Record {
 /// If `problem` is not the cell's problem.
 pub fn run_cell(cell: &Cell, problem: &Problem) -> Result<Vec<Record>> {
     assert_eq!(problem.name, cell.problem, "run_cell: wrong problem");
+    let chosen;
+    let cell = match (&cell.method, cell.choose_horizon) {
+        (Method::Rlsp(p), true) => {
+            let max = horizon_search_limit(problem.horizon);
+            let choice = choose_horizon(problem, p, max)?;
+            chosen = Cell {
+                method: Method::Rlsp(RlspParams {
+                    horizon: Some(choice.horizon),
+                    ..p.clone()
+                }),
+                ..cell.clone()
+            };
+            &chosen
+        }
+        _ => cell,
+    };
     let evaluations =
         evaluate_temperatures(problem, &cell.method, &cell.evaluation, &cell.temperatures)?;
     let Some(first) = evaluations.first() else {
@@ -258,6 +286,9 @@ pub fn run_cell(cell: &Cell, problem: &Problem) -> Result<Vec<Record>> {
     }
     if let Method::Rlsp(p) = &cell.method {
         record_rlsp_settings(&mut base, p);
+        if cell.choose_horizon {
+            base.method = "rlsp-auto-horizon";
+        }
         if let Some(outcome) = &reward.inference {
             record_inference(&mut base, outcome);
         }
@@ -349,6 +380,7 @@ mod tests {
                         evaluation: eval,
                         temperatures: vec![t],
                         trajectory: false,
+                        choose_horizon: false,
                     };
                     let r = &run_cell(&cell, &p).unwrap()[0];
                     let e = evaluate(&p, &method, &eval).unwrap();

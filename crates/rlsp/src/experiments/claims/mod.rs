@@ -8,9 +8,11 @@
 //! dead, ..]`.
 
 use super::{Experiment, Record, HORIZON_PROBLEMS};
+use horizon_choice::horizon_choice;
 use uniform_prior::uniform_prior;
 
 mod aup;
+mod horizon_choice;
 mod uniform_prior;
 
 /// Component `i` of a record's theta_Alice (NaN if absent).
@@ -85,6 +87,7 @@ pub fn check(experiment: Experiment, records: &[Record]) -> Vec<Claim> {
         Experiment::Horizon => horizon(records),
         Experiment::Sampling => sampling(records),
         Experiment::Combination => combination(records),
+        Experiment::HorizonChoice => horizon_choice(records),
     }
 }
 
