@@ -29,6 +29,25 @@ def test_the_most_likely_past_walks_from_the_start_to_s0():
     assert log_p <= p.log_likelihood("true") + 1e-12
 
 
+def test_the_start_posterior_is_row_0_of_the_marginals_sorted(rlsp_binary):
+    import json
+    import subprocess
+    p = rlsp.Problem.by_name("apples/default")
+    row = p.posterior_marginals("true", start="uniform")[0]
+    states, probs = p.start_posterior("true", top=7, start="uniform")
+    assert states.shape == probs.shape == (7,)
+    np.testing.assert_allclose(probs, row[states], rtol=0, atol=0)
+    assert np.all(np.diff(probs) <= 0)
+    assert probs[0] == row.max()
+    # The command line lists the same starts.
+    out = subprocess.run([str(rlsp_binary), "explain", "apples/default", "--theta", "true",
+                          "--start", "uniform", "--top", "7", "--json"],
+                         check=True, capture_output=True, text=True)
+    listed = json.loads(out.stdout)["start_posterior"]
+    assert [e["state"] for e in listed] == states.tolist()
+    raises_invalid(r"top must be at least 1", p.start_posterior, "true", top=0)
+
+
 def test_an_unreachable_observation_raises():
     p = rlsp.Problem.by_name("room/default")
     with pytest.raises(rlsp.InferenceError):

@@ -52,7 +52,7 @@ pub fn explain(
     let past = alice.most_likely_past()?;
     let marginals = alice.marginals();
     let evidence = ip.horizon_evidence(&theta, max_horizon)?;
-    let starts = top_starts(&marginals, top);
+    let starts = marginals.most_likely(0, top);
     let explained = Explained {
         start: params.initial.clone().unwrap_or_else(|| p.start.clone()),
         settings: super::infer::settings_json(p, &params),
@@ -118,15 +118,6 @@ fn check_explain_flags(e: &ExplainFlags, given: &Given, args: &InferArgs) -> Res
             CombineArg::Additive,
         )
     }
-}
-
-/// The `top` most probable start states, most probable first (lower index
-/// on ties).
-fn top_starts(marginals: &rlsp::inference::Marginals, top: usize) -> Vec<(usize, f64)> {
-    let mut starts: Vec<(usize, f64)> = marginals.step(0).collect();
-    starts.sort_by(|a, b| b.1.total_cmp(&a.1).then(a.0.cmp(&b.0)));
-    starts.truncate(top);
-    starts
 }
 
 /// Everything `explain` reports.

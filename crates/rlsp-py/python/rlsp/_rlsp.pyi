@@ -187,6 +187,16 @@ class Problem:
         temperature: Optional[float] = None,
     ) -> FloatArray:
         """p(s_t = s | s_0, theta), [H + 1, S]; rows sum to 1."""
+    def start_posterior(
+        self,
+        theta: Theta,
+        top: int = 5,
+        start: Start = None,
+        horizon: Optional[int] = None,
+        temperature: Optional[float] = None,
+    ) -> Tuple[IntArray, FloatArray]:
+        """(states [k], probabilities [k]) of the top most probable starts
+        p(s_{-H} | s_0, theta), most probable first."""
     def most_likely_past(
         self,
         theta: Theta,

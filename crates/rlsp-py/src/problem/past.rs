@@ -56,6 +56,42 @@ impl PyProblem {
         array(py, m, &[rows, n])
     }
 
+    /// The posterior over Alice's start p(s_{-H} | s_0, theta), its ``top``
+    /// most probable states: ``(states [k], probabilities [k])``, most
+    /// probable first (lower index on ties), k = min(top, the number of
+    /// possible starts). Arguments as ``log_likelihood``.
+    #[pyo3(signature = (theta, top=5, start=None, horizon=None, temperature=None))]
+    fn start_posterior<'py>(
+        &self,
+        py: Python<'py>,
+        theta: &Bound<'_, PyAny>,
+        top: i64,
+        start: Option<&Bound<'_, PyAny>>,
+        horizon: Option<i64>,
+        temperature: Option<f64>,
+    ) -> PyResult<Bound<'py, PyTuple>> {
+        let theta = self.theta(theta)?;
+        let top = count("top", top)?;
+        if top == 0 {
+            return Err(crate::convert::invalid(
+                "top must be at least 1 (the number of start states to list)",
+            ));
+        }
+        let ip = self.likelihood(py, start, horizon, temperature)?;
+        let best = py
+            .detach(|| ip.past(&theta).map(|p| p.marginals().most_likely(0, top)))
+            .or_raise()?;
+        let states: Vec<usize> = best.iter().map(|b| b.0).collect();
+        let k = best.len();
+        PyTuple::new(
+            py,
+            [
+                index_array(py, &states).into_any(),
+                array(py, best.into_iter().map(|b| b.1).collect(), &[k])?,
+            ],
+        )
+    }
+
     /// The single most probable past ending at s_0: ``(states [H + 1],
     /// actions [H], log_probability)``, the log of its joint probability
     /// (start, policy and dynamics; not conditioned on s_0). Arguments as

@@ -168,6 +168,16 @@ impl Marginals {
             .map(|(&s, &q)| (s, q))
     }
 
+    /// The `k` most probable states at step `t` with their probabilities,
+    /// most probable first (the lower state index on ties); at t = 0 the
+    /// posterior over Alice's start.
+    pub fn most_likely(&self, t: usize, k: usize) -> Vec<(usize, f64)> {
+        let mut states: Vec<(usize, f64)> = self.step(t).collect();
+        states.sort_by(|a, b| b.1.total_cmp(&a.1).then(a.0.cmp(&b.0)));
+        states.truncate(k);
+        states
+    }
+
     /// The marginals as a dense `[t, s]` table over all `n_states` states.
     pub fn dense(&self, n_states: usize) -> Vec<f64> {
         let m = self.states.len();
@@ -231,8 +241,12 @@ impl InferenceProblem<'_> {
     /// A bad theta, tables above [`MAX_PAST_ENTRIES`], an overflowing value
     /// function, and [`RlspError::Unreachable`] if p(s_0 | theta) = 0.
     pub fn past(&self, theta: &[f64]) -> Result<Past<'_>> {
+        self.past_on(self.past_view()?, theta)
+    }
+
+    /// [`InferenceProblem::past`] on a given view of the MDP.
+    pub(super) fn past_on<'b>(&self, view: View<'b>, theta: &[f64]) -> Result<Past<'b>> {
         self.mdp().check_theta(theta)?;
-        let view = self.past_view()?;
         let (n, h) = (view.mdp.n_states(), view.horizon);
         // Two (H + 1) x |S'| tables (and, for the most likely past, one back
         // pointer per step and state).

@@ -92,3 +92,80 @@ fn replayed_and_recomputed_steps_agree() {
         }
     }
 }
+
+/// The past computed on the likelihood's restriction (the states of some
+/// past that ends at s_0) equals the past computed on the whole MDP:
+/// marginals, the most likely past and the feature counts, deterministic
+/// and stochastic dynamics, known and uniform starts.
+#[test]
+fn the_past_on_the_restriction_equals_the_past_on_the_whole_mdp() {
+    for (name, uniform) in [
+        ("room/grid-32-3", false),
+        ("room/grid-32-3", true),
+        ("apples/grid-8-2", false),
+        ("apples/grid-8-2", true),
+    ] {
+        let p = crate::Problem::by_name(name).unwrap();
+        let start = if uniform {
+            Initial::Uniform
+        } else {
+            p.start.clone()
+        };
+        let h = p.horizon;
+        let ip =
+            InferenceProblem::new(p.mdp(), p.observed_state, &start, h, 1.0, Prior::None).unwrap();
+        assert!(
+            matches!(ip.active, Active::Restricted(_)),
+            "{name}: not restricted"
+        );
+        let theta = p.true_theta().unwrap();
+        let restricted = ip.past(theta).unwrap();
+        let full_view = past::View {
+            mdp: p.mdp(),
+            log_initial: &ip.log_initial,
+            observed: p.observed_state,
+            horizon: p.horizon,
+            temperature: 1.0,
+            states: None,
+        };
+        let full = ip.past_on(full_view, theta).unwrap();
+        let close = |a: f64, b: f64| (a - b).abs() <= 1e-10 * a.abs().max(1.0);
+        assert!(
+            close(restricted.log_likelihood(), full.log_likelihood()),
+            "{name}"
+        );
+        let n = p.mdp().n_states();
+        let (a, b) = (restricted.marginals().dense(n), full.marginals().dense(n));
+        assert!(
+            a.iter().zip(&b).all(|(x, y)| (x - y).abs() < 1e-12),
+            "{name}: marginals"
+        );
+        assert_eq!(
+            restricted.most_likely_past().unwrap().states,
+            full.most_likely_past().unwrap().states,
+            "{name}"
+        );
+        let (ca, cb) = (
+            restricted.feature_counts().unwrap(),
+            full.feature_counts().unwrap(),
+        );
+        for (x, y) in [
+            (&ca.past, &cb.past),
+            (&ca.free, &cb.free),
+            (&ca.correction, &cb.correction),
+        ] {
+            assert!(
+                x.iter().zip(y).all(|(u, v)| (u - v).abs() < 1e-9),
+                "{name}: {x:?} vs {y:?}"
+            );
+        }
+        // The top starts come sorted from the posterior over the start.
+        let top = restricted.marginals().most_likely(0, 3);
+        assert!(top.windows(2).all(|w| w[0].1 >= w[1].1), "{name}");
+        assert_eq!(
+            top[0].1,
+            a[..n].iter().copied().fold(0.0, f64::max),
+            "{name}"
+        );
+    }
+}
