@@ -47,9 +47,10 @@ proptest! {
     }
 }
 
-#[test]
-fn the_paper_problems_agree_at_their_true_reward() {
-    for name in ["room/default", "apples/default", "batteries/hard"] {
+/// Every entry of one pass up to `max` against separate runs, at the true
+/// reward, from the problem's start and from a uniform one.
+fn agree_with_separate_runs(names: &[&str], max: usize) {
+    for &name in names {
         let problem = Problem::by_name(name).unwrap();
         let theta = problem.true_theta().unwrap().to_vec();
         for start in [problem.start.clone(), Initial::Uniform] {
@@ -62,20 +63,19 @@ fn the_paper_problems_agree_at_their_true_reward() {
                 Prior::None,
             )
             .unwrap();
-            let e = p.horizon_evidence(&theta, 20).unwrap();
+            let e = p.horizon_evidence(&theta, max).unwrap();
             for (h, &x) in e.iter().enumerate() {
-                let y = separate(
-                    problem.mdp(),
-                    problem.observed_state,
-                    &start,
-                    h,
-                    1.0,
-                    &theta,
-                );
+                let (mdp, s0) = (problem.mdp(), problem.observed_state);
+                let y = separate(mdp, s0, &start, h, 1.0, &theta);
                 assert!(agree(x, y), "{name} H = {h}: {x} vs {y}");
             }
         }
     }
+}
+
+#[test]
+fn the_paper_problems_agree_at_their_true_reward() {
+    agree_with_separate_runs(&["room/default", "apples/default", "batteries/hard"], 20);
 }
 
 /// On a larger world the pass runs on the part within reach of a start that
@@ -84,31 +84,5 @@ fn the_paper_problems_agree_at_their_true_reward() {
 /// included.
 #[test]
 fn families_agree_on_their_reachable_part() {
-    for name in ["room/grid-16-3", "apples/grid-6-2"] {
-        let problem = Problem::by_name(name).unwrap();
-        let theta = problem.true_theta().unwrap().to_vec();
-        for start in [problem.start.clone(), Initial::Uniform] {
-            let p = InferenceProblem::new(
-                problem.mdp(),
-                problem.observed_state,
-                &start,
-                1,
-                1.0,
-                Prior::None,
-            )
-            .unwrap();
-            let e = p.horizon_evidence(&theta, 14).unwrap();
-            for (h, &x) in e.iter().enumerate() {
-                let y = separate(
-                    problem.mdp(),
-                    problem.observed_state,
-                    &start,
-                    h,
-                    1.0,
-                    &theta,
-                );
-                assert!(agree(x, y), "{name} H = {h}: {x} vs {y}");
-            }
-        }
-    }
+    agree_with_separate_runs(&["room/grid-16-3", "apples/grid-6-2"], 14);
 }
