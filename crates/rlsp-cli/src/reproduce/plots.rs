@@ -388,6 +388,13 @@ impl Draw for Bars {
             .draw()?;
         let n = self.groups.len() as f64;
         let width = 0.8 / n;
+        // Whole numbers (horizons) are labelled as such, others to 0.01.
+        let whole = self
+            .groups
+            .iter()
+            .flat_map(|g| g.1.iter())
+            .all(|v| !v.is_finite() || v.fract() == 0.0);
+        let decimals = if whole { 0 } else { 2 };
         for (g, (name, values)) in self.groups.iter().enumerate() {
             let c = color(g);
             let x0 = -0.4 + g as f64 * width;
@@ -411,7 +418,7 @@ impl Draw for Bars {
                     .filter(|(_, v)| v.is_finite())
                     .map(|(i, &v)| {
                         Text::new(
-                            format!("{v:.2}"),
+                            format!("{v:.decimals$}"),
                             (i as f64 + x0 + 0.01, v + 0.035),
                             (FONT, 13).into_font(),
                         )
