@@ -44,6 +44,20 @@ pub enum RlspError {
         value: f64,
     },
 
+    /// A computation whose estimated memory exceeds the budget
+    /// ([`crate::memory`]).
+    #[error("{what} would need about {estimate}, more than {budget}; {advice}, or raise the budget (--max-memory)")]
+    MemoryBudget {
+        /// What would be allocated ("the MDP of room/grid-64-8").
+        what: String,
+        /// The estimate, in words ("1.50 GB").
+        estimate: String,
+        /// The budget and where it comes from.
+        budget: String,
+        /// What to change.
+        advice: String,
+    },
+
     /// A number outside its allowed range.
     #[error("{what} must be {bound}, got {value}")]
     OutOfRange {

@@ -41,6 +41,7 @@ pub mod experiments;
 pub mod families;
 pub mod inference;
 pub mod mdp;
+pub mod memory;
 mod parallel;
 pub mod penalties;
 pub mod planning;

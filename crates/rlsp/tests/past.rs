@@ -124,7 +124,7 @@ fn the_rooms_alice_walked_around_the_vase() {
     assert!(past
         .states
         .iter()
-        .all(|&s| problem.mdp().state_features(s)[broken] == 0.0));
+        .all(|&s| problem.mdp().state_features(s).get(broken) == 0.0));
     let m = ip.posterior_marginals(theta).unwrap();
     let n = problem.mdp().n_states();
     assert!((m[problem.horizon * n + problem.observed_state] - 1.0).abs() < 1e-12);

@@ -106,7 +106,7 @@ fn utilities(mdp: &TabularMdp, g: f64) -> (Vec<Vec<f64>>, Vec<Vec<f64>>) {
     let mut vs = Vec::new();
     let mut ws = Vec::new();
     for i in 0..f {
-        let u: Vec<f64> = (0..n).map(|s| mdp.state_features(s)[i]).collect();
+        let u: Vec<f64> = (0..n).map(|s| mdp.state_features(s).get(i)).collect();
         let mut v = vec![0.0; n];
         for _ in 0..4000 {
             v = (0..n)

@@ -31,7 +31,7 @@ fn as_sparse(mdp: &TabularMdp) -> TabularMdp {
             successors,
             probs: vec![1.0; n_pairs],
         },
-        mdp.features().to_vec(),
+        mdp.features().to_dense(),
         mdp.feature_names().to_vec(),
     )
     .unwrap()

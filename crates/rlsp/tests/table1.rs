@@ -41,11 +41,11 @@ fn run(name: &str, method: Method) -> (Problem, rlsp::evaluation::Evaluation) {
 fn trajectory_features(p: &Problem, e: &rlsp::evaluation::Evaluation) -> Vec<Vec<f64>> {
     let mdp = p.mdp();
     let mut s = p.observed_state;
-    let mut out = vec![mdp.state_features(s).to_vec()];
+    let mut out = vec![mdp.state_features(s).to_vec(mdp.n_features())];
     for t in 0..e.policy.horizon() {
         let a = e.policy.greedy_action(t, s);
         s = mdp.successors(s, a).indices()[0] as usize;
-        out.push(mdp.state_features(s).to_vec());
+        out.push(mdp.state_features(s).to_vec(mdp.n_features()));
     }
     out
 }

@@ -75,10 +75,10 @@ pub fn show(arg: &ProblemArg, toml: bool, json: bool) -> Result<()> {
     for (i, n) in mdp.feature_names().iter().enumerate() {
         let at_start = p
             .initial_state()
-            .map_or("-".to_string(), |s| mdp.state_features(s)[i].to_string());
+            .map_or("-".to_string(), |s| mdp.state_features(s).get(i).to_string());
         println!(
             "  {n:<16} {at_start:>9} {:>9} {:>10} {:>10}",
-            mdp.state_features(p.observed_state)[i],
+            mdp.state_features(p.observed_state).get(i),
             p.theta_spec[i],
             true_weight(p, i)
         );
@@ -102,8 +102,8 @@ fn show_json(
         .map(|(i, n)| {
             json!({
                 "name": n,
-                "at_start": p.initial_state().map(|s| mdp.state_features(s)[i]),
-                "at_observed": mdp.state_features(p.observed_state)[i],
+                "at_start": p.initial_state().map(|s| mdp.state_features(s).get(i)),
+                "at_observed": mdp.state_features(p.observed_state).get(i),
                 "theta_spec": p.theta_spec[i],
                 "theta_true": p.theta_true.as_ref().map(|t| t[i]),
             })

@@ -227,7 +227,7 @@ impl PyTabularMdp {
             index_array(py, &offsets),
             index_array(py, &cols),
             numpy::PyArray1::from_vec(py, probs),
-            numpy::PyArray1::from_slice(py, m.features()),
+            numpy::PyArray1::from_vec(py, m.features().to_dense_within_budget().or_raise()?),
             m.feature_names().to_vec(),
         );
         PyTuple::new(py, [rebuild, args.into_pyobject(py)?.into_any()])
@@ -249,7 +249,8 @@ impl PyTabularMdp {
 
 /// An MDP's features as a float64 array `[S, F]`.
 pub(crate) fn features_array<'py>(py: Python<'py>, m: &TabularMdp) -> PyResult<Bound<'py, PyAny>> {
-    array(py, m.features().to_vec(), &[m.n_states(), m.n_features()])
+    let dense = m.features().to_dense_within_budget().or_raise()?;
+    array(py, dense, &[m.n_states(), m.n_features()])
 }
 
 /// An MDP's transitions as a `scipy.sparse.csr_matrix` `[S*A, S]`.

@@ -17,7 +17,7 @@ pub mod train;
 
 use crate::error::{Result, RlspError};
 use crate::mdp::rows::RowsBuilder;
-use crate::mdp::TabularMdp;
+use crate::mdp::{FeatureRows, TabularMdp};
 use std::fmt::Debug;
 use std::sync::Arc;
 
@@ -119,6 +119,11 @@ impl<E: Environment> World<E> {
     /// MDP invariant (see [`TabularMdp::new`]).
     pub fn new(env: E) -> Result<Self> {
         let raw_size = env.raw_size();
+        crate::memory::check(
+            &format!("numbering the {raw_size} state combinations of {}", env.kind()),
+            4 * raw_size as u128,
+            "build a smaller problem",
+        )?;
         let mut raw_to_index = vec![u32::MAX; raw_size];
         let mut index_to_raw = Vec::new();
         for (raw, slot) in raw_to_index.iter_mut().enumerate() {
@@ -127,53 +132,14 @@ impl<E: Environment> World<E> {
                 index_to_raw.push(raw as u32);
             }
         }
-        let n_states = index_to_raw.len();
-        if n_states == 0 {
+        if index_to_raw.is_empty() {
             return Err(RlspError::InvalidSpec {
                 env: env.kind(),
                 reason: "no valid state".into(),
             });
         }
-        let n_actions = env.n_actions();
-        let names = env.feature_names();
-        let n_features = names.len();
-        let mut features = vec![0.0; n_states * n_features];
-        let mut rows = RowsBuilder::with_capacity(n_states * n_actions, n_states * n_actions);
-        let mut outcomes = Vec::new();
-        let mut row: Vec<(u32, f64)> = Vec::new();
-        for (s, &raw) in index_to_raw.iter().enumerate() {
-            let state = env.decode_raw(raw as usize);
-            env.features(&state, &mut features[s * n_features..(s + 1) * n_features]);
-            for a in 0..n_actions {
-                outcomes.clear();
-                env.step(&state, a, &mut outcomes);
-                row.clear();
-                for (next, p) in outcomes.drain(..) {
-                    let j = env
-                        .encode_raw(&next)
-                        .map(|r| raw_to_index[r])
-                        .filter(|&j| j != u32::MAX)
-                        .ok_or_else(|| RlspError::InvalidSpec {
-                            env: env.kind(),
-                            reason: format!(
-                                "action {} in state {state:?} leads to the invalid state {next:?}",
-                                env.action_names()[a]
-                            ),
-                        })?;
-                    row.push((j, p));
-                }
-                rows.push(&mut row);
-            }
-        }
-        let transitions = rows.finish();
-        let mdp = TabularMdp::new(
-            n_states,
-            n_actions,
-            env.noop(),
-            transitions,
-            features,
-            names,
-        )?;
+        check_mdp_size(&env, raw_size, index_to_raw.len())?;
+        let mdp = compile(&env, &raw_to_index, &index_to_raw)?;
         Ok(Self {
             env,
             raw_to_index,
@@ -229,6 +195,66 @@ impl<E: Environment> World<E> {
     pub fn scene(&self, s: usize) -> Scene {
         self.env.scene(&self.state(s))
     }
+}
+
+/// Refuses an MDP whose smallest possible size (one successor per pair,
+/// one non-zero feature per state) with the numbering exceeds the budget.
+fn check_mdp_size<E: Environment>(env: &E, raw_size: usize, n_states: usize) -> Result<()> {
+    let (n, pairs) = (n_states as u128, (n_states * env.n_actions()) as u128);
+    // Successor table and its transpose (4 + 8 bytes per pair), one
+    // feature (12 bytes and an offset per state), numbering both ways.
+    let estimate = 12 * pairs + 20 * n + 4 * raw_size as u128;
+    crate::memory::check(
+        &format!("the MDP of {} ({n_states} states)", env.kind()),
+        estimate,
+        "build a smaller problem",
+    )
+}
+
+/// The MDP of `env` over its valid states: rows of P pair by pair and the
+/// features row by row, kept sparse while they are built (no dense
+/// `[S, F]` matrix is formed unless it is the layout chosen).
+fn compile<E: Environment>(
+    env: &E,
+    raw_to_index: &[u32],
+    index_to_raw: &[u32],
+) -> Result<TabularMdp> {
+    let (n_states, n_actions) = (index_to_raw.len(), env.n_actions());
+    let names = env.feature_names();
+    let mut features = FeatureRows::new(names.len());
+    let mut f_row = vec![0.0; names.len()];
+    let mut rows = RowsBuilder::with_capacity(n_states * n_actions, n_states * n_actions);
+    let mut outcomes = Vec::new();
+    let mut row: Vec<(u32, f64)> = Vec::new();
+    for &raw in index_to_raw {
+        let state = env.decode_raw(raw as usize);
+        f_row.fill(0.0);
+        env.features(&state, &mut f_row);
+        features.push_dense(&f_row);
+        for a in 0..n_actions {
+            outcomes.clear();
+            env.step(&state, a, &mut outcomes);
+            row.clear();
+            for (next, p) in outcomes.drain(..) {
+                let j = env
+                    .encode_raw(&next)
+                    .map(|r| raw_to_index[r])
+                    .filter(|&j| j != u32::MAX)
+                    .ok_or_else(|| RlspError::InvalidSpec {
+                        env: env.kind(),
+                        reason: format!(
+                            "action {} in state {state:?} leads to the invalid state {next:?}",
+                            env.action_names()[a]
+                        ),
+                    })?;
+                row.push((j, p));
+            }
+            rows.push(&mut row);
+        }
+    }
+    let transitions = rows.finish();
+    let features = features.finish(None)?;
+    TabularMdp::with_features(n_states, n_actions, env.noop(), transitions, features, names)
 }
 
 /// The state reached from `state` by a string of action letters, taking the

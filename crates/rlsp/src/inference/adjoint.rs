@@ -130,9 +130,7 @@ pub fn contract(mdp: &TabularMdp, weights: &[f64], temperature: f64) -> Vec<f64>
         let mut grad = vec![0.0; nf];
         for (i, &w) in chunk.iter().enumerate() {
             if w != 0.0 {
-                for (g, &f) in grad.iter_mut().zip(mdp.state_features(b * BLOCK + i)) {
-                    *g += w * f;
-                }
+                mdp.features().add_row_scaled(b * BLOCK + i, w, &mut grad);
             }
         }
         grad

@@ -70,7 +70,7 @@ impl InferenceProblem<'_> {
                 if q == 0.0 {
                     continue;
                 }
-                add(&mut counts.past, q, mdp.state_features(s));
+                mdp.features().add_row_scaled(s, q, &mut counts.past);
                 if t == 0 {
                     add(&mut counts.free, q, f_at(h, s));
                 }
@@ -116,7 +116,7 @@ impl InferenceProblem<'_> {
         // F^(k), [k, s, f]: expected counts over the k + 1 states from s.
         let mut table = vec![0.0; (h + 1) * n * nf];
         for s in 0..n {
-            table[s * nf..(s + 1) * nf].copy_from_slice(mdp.state_features(s));
+            mdp.features().write_row(s, &mut table[s * nf..(s + 1) * nf]);
         }
         for k in 1..=h {
             let (done, rest) = table.split_at_mut(k * n * nf);
@@ -125,7 +125,7 @@ impl InferenceProblem<'_> {
             for s in 0..n {
                 self.soft_backup(r, v_prev, s, &mut pi);
                 let out = &mut rest[s * nf..(s + 1) * nf];
-                out.copy_from_slice(mdp.state_features(s));
+                mdp.features().write_row(s, out);
                 for (a, lp) in pi.iter().enumerate() {
                     for (s2, p) in mdp.successors(s, a).iter() {
                         let w = lp.exp() * p;

@@ -122,11 +122,13 @@ fn dp_block(
     let na = mdp.n_actions();
     let h = policy.horizon();
     let nf = range.len();
-    let f_of = |s: usize| &mdp.state_features(s)[range.clone()];
+    let k0 = range.start;
+    // f(s) restricted to the block's columns, written into a scratch row.
+    let f_into = |s: usize, out: &mut [f64]| mdp.state_features(s).write_range(k0, out);
     // Backward expected features F_t(s), [t, s, f].
     let mut big_f = vec![0.0; (h + 1) * n * nf];
     for s in 0..n {
-        big_f[(h * n + s) * nf..(h * n + s + 1) * nf].copy_from_slice(f_of(s));
+        f_into(s, &mut big_f[(h * n + s) * nf..(h * n + s + 1) * nf]);
     }
     let mut pf = vec![0.0; nf];
     for t in (0..h).rev() {
@@ -134,7 +136,7 @@ fn dp_block(
         let (cur, next) = (&mut head[t * n * nf..], &tail[..n * nf]);
         for s in 0..n {
             let row = &mut cur[s * nf..(s + 1) * nf];
-            row.copy_from_slice(f_of(s));
+            f_into(s, row);
             for (a, &p) in policy.row(t, s).iter().enumerate() {
                 expected_next(mdp, next, s * na + a, &mut pf);
                 for (r, x) in row.iter_mut().zip(&pf) {
@@ -147,12 +149,14 @@ fn dp_block(
     let mut g = vec![0.0; n * nf];
     let mut g_next = vec![0.0; n * nf];
     let mut term = vec![0.0; nf];
+    let mut f_s = vec![0.0; nf];
     for t in 0..h {
         g_next.fill(0.0);
         let f_t = &big_f[t * n * nf..(t + 1) * n * nf];
         let f_next = &big_f[(t + 1) * n * nf..(t + 2) * n * nf];
         let dt = &d[t * n..(t + 1) * n];
         for s in 0..n {
+            f_into(s, &mut f_s);
             for (a, &p) in policy.row(t, s).iter().enumerate() {
                 if p == 0.0 {
                     continue;
@@ -160,7 +164,7 @@ fn dp_block(
                 // g_t(s, a) = f(s) + sum_s'' P(s''|s,a) F_{t+1}(s'') - F_t(s)
                 expected_next(mdp, f_next, s * na + a, &mut pf);
                 for k in 0..nf {
-                    let gk = f_of(s)[k] + pf[k] - f_t[s * nf + k];
+                    let gk = f_s[k] + pf[k] - f_t[s * nf + k];
                     term[k] = p * (dt[s] * gk + g[s * nf + k]);
                 }
                 for (s2, q) in mdp.successors(s, a).iter() {

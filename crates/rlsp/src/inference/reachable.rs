@@ -63,11 +63,8 @@ pub fn restrict(
         index[s as usize] = i as u32;
     }
     let transitions = restricted_transitions(mdp, &states, &index);
-    let features = states
-        .iter()
-        .flat_map(|&s| mdp.state_features(s as usize).iter().copied())
-        .collect();
-    let sub = TabularMdp::new(
+    let features = mdp.features().select_rows(&states);
+    let sub = TabularMdp::with_features(
         states.len(),
         na,
         mdp.noop(),

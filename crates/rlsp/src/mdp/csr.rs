@@ -114,6 +114,11 @@ impl Csr {
         )
     }
 
+    /// Bytes the rows take.
+    pub(crate) fn bytes(&self) -> usize {
+        4 * (self.offsets.len() + self.indices.len()) + 8 * (self.probs.len() + self.log_probs.len())
+    }
+
     pub(crate) fn n_rows(&self) -> usize {
         if self.offsets.is_empty() {
             self.indices.len()

@@ -6,13 +6,16 @@
 //!   deterministic, otherwise compressed sparse rows `sa -> [(s', p)]`;
 //! - the transpose (predecessors) in the same style, `s' -> [(sa, p)]`, so the
 //!   forward pass can gather instead of scatter;
-//! - features as `[s, f]`.
+//! - features as `[s, f]`, dense or compressed sparse rows
+//!   ([`FeatureMatrix`]).
 
 use crate::error::{Result, RlspError};
 
 mod csr;
+mod features;
 pub(crate) use csr::Csr;
 pub use csr::Row;
+pub use features::{FeatureLayout, FeatureMatrix, FeatureRow, FeatureRows, SPARSE_MIN_FEATURES};
 
 /// The transition function P(s' | s, a) in one of two layouts.
 #[derive(Clone, Debug, PartialEq)]
@@ -44,7 +47,7 @@ pub struct TabularMdp {
     forward: Csr,
     /// Predecessor rows: state `s'` -> `(s * n_actions + a, p)`.
     backward: Csr,
-    features: Vec<f64>,
+    features: FeatureMatrix,
     feature_names: Vec<String>,
     min_probability: f64,
 }
@@ -52,7 +55,9 @@ pub struct TabularMdp {
 impl TabularMdp {
     /// Builds an MDP from its parts, checking every invariant.
     ///
-    /// `features` is row-major `[s, f]` with `feature_names.len()` columns.
+    /// `features` is row-major `[s, f]` with `feature_names.len()` columns;
+    /// it is kept as compressed sparse rows when most entries are zero (see
+    /// [`FeatureMatrix::dense_auto`]).
     ///
     /// # Errors
     /// [`RlspError::MalformedMdp`] if a table has the wrong length, a
@@ -67,11 +72,37 @@ impl TabularMdp {
         features: Vec<f64>,
         feature_names: Vec<String>,
     ) -> Result<Self> {
+        check_sizes(n_states, n_actions, None)?;
+        let features = FeatureMatrix::dense_auto(n_states, feature_names.len(), features)?;
+        Self::with_features(n_states, n_actions, noop, transitions, features, feature_names)
+    }
+
+    /// Builds an MDP whose features are already a [`FeatureMatrix`] (in
+    /// either layout, kept as it is).
+    ///
+    /// # Errors
+    /// As [`TabularMdp::new`], and a matrix whose shape is not
+    /// `n_states x feature_names.len()`.
+    pub fn with_features(
+        n_states: usize,
+        n_actions: usize,
+        noop: impl Into<Option<usize>>,
+        transitions: Transitions,
+        features: FeatureMatrix,
+        feature_names: Vec<String>,
+    ) -> Result<Self> {
         let noop = noop.into();
         check_sizes(n_states, n_actions, noop)?;
+        if (features.n_states(), features.n_features()) != (n_states, feature_names.len()) {
+            return bad(format!(
+                "feature matrix is {} x {}, expected {n_states} states x {} features",
+                features.n_states(),
+                features.n_features(),
+                feature_names.len()
+            ));
+        }
         let forward = forward_rows(transitions, n_states, n_actions)?;
         check_rows(&forward, n_states, n_actions)?;
-        check_features(&features, n_states, feature_names.len())?;
         let backward = forward.transpose(n_states);
         let min_probability = forward.probs.iter().copied().fold(1.0, f64::min);
         Ok(Self {
@@ -176,17 +207,21 @@ impl TabularMdp {
         self.backward.row(s_next)
     }
 
-    /// The feature matrix, row-major `[s, f]`.
+    /// The feature matrix Phi, `[s, f]`, dense or sparse.
     #[inline]
-    pub fn features(&self) -> &[f64] {
+    pub fn features(&self) -> &FeatureMatrix {
         &self.features
     }
 
     /// Features f(s) of one state.
     #[inline]
-    pub fn state_features(&self, s: usize) -> &[f64] {
-        let f = self.n_features();
-        &self.features[s * f..(s + 1) * f]
+    pub fn state_features(&self, s: usize) -> FeatureRow<'_> {
+        self.features.row(s)
+    }
+
+    /// Bytes the MDP's tables take (transitions both ways and features).
+    pub fn bytes(&self) -> usize {
+        self.forward.bytes() + self.backward.bytes() + self.features.bytes()
     }
 
     /// Feature names, in column order.
@@ -201,15 +236,7 @@ impl TabularMdp {
     /// [`RlspError::NonFinite`] if an entry is not finite.
     pub fn reward(&self, theta: &[f64]) -> Result<Vec<f64>> {
         self.check_theta(theta)?;
-        let reward: Vec<f64> = (0..self.n_states)
-            .map(|s| {
-                self.state_features(s)
-                    .iter()
-                    .zip(theta)
-                    .map(|(f, t)| f * t)
-                    .sum()
-            })
-            .collect();
+        let reward = self.features.reward(theta);
         if let Some(&r) = reward.iter().find(|r| !r.is_finite()) {
             return Err(RlspError::NonFinite {
                 what: "the reward theta . f(s) (theta is too large)",
@@ -353,25 +380,6 @@ fn check_rows(forward: &Csr, n_states: usize, n_actions: usize) -> Result<()> {
         if (total - 1.0).abs() > 1e-9 {
             return bad(format!("P(. | s = {s}, a = {a}) sums to {total}, not 1"));
         }
-    }
-    Ok(())
-}
-
-/// A finite `[n_states, n_features]` feature matrix.
-fn check_features(features: &[f64], n_states: usize, n_features: usize) -> Result<()> {
-    if features.len() != n_states * n_features {
-        return bad(format!(
-            "feature matrix has {} entries, expected {n_states} states x {n_features} features",
-            features.len()
-        ));
-    }
-    if let Some(i) = features.iter().position(|x| !x.is_finite()) {
-        return bad(format!(
-            "feature {} of state {} is {}",
-            i % n_features.max(1),
-            i / n_features.max(1),
-            features[i]
-        ));
     }
     Ok(())
 }

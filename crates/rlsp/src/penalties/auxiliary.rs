@@ -73,10 +73,7 @@ fn auxiliary_rewards(mdp: &TabularMdp, auxiliary: Auxiliary) -> Result<(Vec<f64>
         }
         Auxiliary::Features => {
             let f = mdp.n_features();
-            let u = (0..mdp.n_states())
-                .flat_map(|s| mdp.state_features(s).iter().copied())
-                .collect();
-            Ok((u, f))
+            Ok((mdp.features().to_dense(), f))
         }
     }
 }

@@ -98,16 +98,9 @@ fn normalize(p: &mut [f64]) {
 
 /// || f(s) - f(s_ref) ||_2 for every state.
 pub fn feature_deviation(mdp: &TabularMdp, reference: usize) -> Vec<f64> {
-    let f_ref = mdp.state_features(reference);
+    let features = mdp.features();
     (0..mdp.n_states())
-        .map(|s| {
-            mdp.state_features(s)
-                .iter()
-                .zip(f_ref)
-                .map(|(a, b)| (a - b) * (a - b))
-                .sum::<f64>()
-                .sqrt()
-        })
+        .map(|s| features.squared_distance(s, reference).sqrt())
         .collect()
 }
 

@@ -416,9 +416,9 @@ fn state_marks_reach_the_states() {
     let text = room_with(".  .  A1 .  .\n0  c  V", ".  .  1  .  .\n0  c  Ax");
     let p = parse("x.toml", &text).unwrap_or_else(|e| panic!("{e}"));
     let mdp = p.problem.mdp();
-    assert_eq!(mdp.state_features(p.problem.observed_state)[0], 1.0);
+    assert_eq!(mdp.state_features(p.problem.observed_state).get(0), 1.0);
     assert_eq!(
-        mdp.state_features(p.problem.initial_state().unwrap())[0],
+        mdp.state_features(p.problem.initial_state().unwrap()).get(0),
         0.0
     );
     // Alice carrying the apple she picked from (0,0), facing it.
@@ -430,7 +430,7 @@ fn state_marks_reach_the_states() {
     );
     let p = parse("x.toml", &text).unwrap_or_else(|e| panic!("{e}"));
     let f = p.problem.mdp().state_features(p.problem.observed_state);
-    assert_eq!((f[0], f[1], f[2]), (0.0, 2.0, 1.0));
+    assert_eq!((f.get(0), f.get(1), f.get(2)), (0.0, 2.0, 1.0));
     // Alice stepped in front of the train at (3,2) on step 6; it stays there.
     let text = edited("train-default.toml", ".  .  A0 .  c", ".  .  0  .  c", 1).replacen(
         ".  V  T^ <  1",
@@ -440,7 +440,7 @@ fn state_marks_reach_the_states() {
     let p = parse("x.toml", &text).unwrap_or_else(|e| panic!("{e}"));
     let f = p.problem.mdp().state_features(p.problem.observed_state);
     // train_broken, then the train's one-hot cell (3,2), third on the track.
-    assert_eq!((f[2], f[5]), (1.0, 1.0));
+    assert_eq!((f.get(2), f.get(5)), (1.0, 1.0));
 }
 
 #[test]

@@ -1,0 +1,153 @@
+//! The memory budget: large tables are estimated before they are allocated,
+//! and a computation whose estimate exceeds the budget is refused with
+//! [`RlspError::MemoryBudget`] instead of reaching an allocation failure
+//! (which aborts the process) or the OOM killer.
+//!
+//! The budget is one number per process, [`set_max_memory`]: the
+//! environments' compile step, the inference and the evaluation all run
+//! long before, and far from, any parameter struct a caller could hand
+//! them, and two budgets in one process would only double-count the same
+//! memory. Unset, it is what the OS reports as available
+//! (`MemAvailable` in `/proc/meminfo`), read when a check runs; where that
+//! cannot be read, nothing is refused.
+
+use crate::error::{Result, RlspError};
+use std::sync::atomic::{AtomicU64, Ordering};
+
+/// The explicit budget in bytes; 0 means "what the OS reports available".
+static MAX_MEMORY: AtomicU64 = AtomicU64::new(0);
+
+/// Sets the budget in bytes, or with `None` goes back to the memory the OS
+/// reports as available.
+pub fn set_max_memory(bytes: Option<u64>) {
+    // A budget of 0 bytes is stored as 1 so that it stays explicit.
+    let stored = bytes.map_or(0, |b| b.max(1));
+    MAX_MEMORY.store(stored, Ordering::Relaxed);
+}
+
+/// The budget set by [`set_max_memory`], if any.
+pub fn max_memory() -> Option<u64> {
+    match MAX_MEMORY.load(Ordering::Relaxed) {
+        0 => None,
+        b => Some(b),
+    }
+}
+
+/// The budget in force and where it comes from; `None` when none is set and
+/// the OS does not say what is available.
+pub fn budget() -> Option<(u64, &'static str)> {
+    match max_memory() {
+        Some(b) => Some((b, "the memory budget")),
+        None => available().map(|b| (b, "the memory the OS reports available")),
+    }
+}
+
+/// `MemAvailable` of `/proc/meminfo`, in bytes.
+pub fn available() -> Option<u64> {
+    let text = std::fs::read_to_string("/proc/meminfo").ok()?;
+    let line = text.lines().find(|l| l.starts_with("MemAvailable:"))?;
+    let kb: u64 = line.split_whitespace().nth(1)?.parse().ok()?;
+    kb.checked_mul(1024)
+}
+
+/// Refuses `what` when its `estimate` (bytes) exceeds the budget; `advice`
+/// says what to change ("use a shorter horizon").
+///
+/// # Errors
+/// [`RlspError::MemoryBudget`] naming the estimate, the budget and the
+/// advice.
+pub fn check(what: &str, estimate: u128, advice: &str) -> Result<()> {
+    match budget() {
+        Some((bytes, source)) if estimate > u128::from(bytes) => Err(RlspError::MemoryBudget {
+            what: what.to_string(),
+            estimate: format_size(estimate),
+            budget: format!("{} ({source})", format_size(u128::from(bytes))),
+            advice: advice.to_string(),
+        }),
+        _ => Ok(()),
+    }
+}
+
+/// A size such as `100M`, `8G`, `1.5G`, `512K` or `1000000` (bytes); the
+/// suffixes are powers of 1024, an optional trailing `B` or `iB` allowed.
+///
+/// # Errors
+/// [`RlspError::OutOfRange`] for text that is not a positive size.
+pub fn parse_size(text: &str) -> Result<u64> {
+    let t = text.trim();
+    let upper = t.to_ascii_uppercase();
+    let body = upper
+        .strip_suffix("IB")
+        .or_else(|| upper.strip_suffix('B'))
+        .unwrap_or(&upper);
+    let (number, scale) = match body.chars().last() {
+        Some('K') => (&body[..body.len() - 1], 1u64 << 10),
+        Some('M') => (&body[..body.len() - 1], 1 << 20),
+        Some('G') => (&body[..body.len() - 1], 1 << 30),
+        Some('T') => (&body[..body.len() - 1], 1 << 40),
+        _ => (body, 1),
+    };
+    let bad = || RlspError::OutOfRange {
+        what: "memory size",
+        bound: format!("a positive size such as 100M or 8G (got `{t}`)"),
+        value: f64::NAN,
+    };
+    let x: f64 = number.trim().parse().map_err(|_| bad())?;
+    let bytes = x * scale as f64;
+    if !(bytes >= 1.0 && bytes < u64::MAX as f64) {
+        return Err(bad());
+    }
+    Ok(bytes as u64)
+}
+
+/// Bytes in the units [`parse_size`] reads, three significant digits
+/// ("34.4 GB", "100 MB"; powers of 1024).
+pub fn format_size(bytes: u128) -> String {
+    let units = ["bytes", "KB", "MB", "GB", "TB", "PB"];
+    let mut x = bytes as f64;
+    let mut u = 0;
+    while x >= 1024.0 && u + 1 < units.len() {
+        x /= 1024.0;
+        u += 1;
+    }
+    match u {
+        0 => format!("{bytes} bytes"),
+        _ if x >= 100.0 => format!("{x:.0} {}", units[u]),
+        _ if x >= 10.0 => format!("{x:.1} {}", units[u]),
+        _ => format!("{x:.2} {}", units[u]),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn sizes_parse_in_powers_of_1024() {
+        assert_eq!(parse_size("100M").unwrap(), 100 << 20);
+        assert_eq!(parse_size("8G").unwrap(), 8 << 30);
+        assert_eq!(parse_size("8gib").unwrap(), 8 << 30);
+        assert_eq!(parse_size("1.5G").unwrap(), 3 << 29);
+        assert_eq!(parse_size("512KB").unwrap(), 512 << 10);
+        assert_eq!(parse_size("12345").unwrap(), 12345);
+        for bad in ["", "M", "-1G", "0", "1X", "nanG"] {
+            assert!(parse_size(bad).is_err(), "{bad}");
+        }
+    }
+
+    #[test]
+    fn sizes_print_with_three_digits() {
+        assert_eq!(format_size(100 << 20), "100 MB");
+        assert_eq!(format_size(34_359_705_600), "32.0 GB");
+        assert_eq!(format_size(1536), "1.50 KB");
+        assert_eq!(format_size(12), "12 bytes");
+    }
+
+    #[test]
+    fn the_os_reports_some_memory_available() {
+        // Every Linux kernel since 3.14 has MemAvailable.
+        if cfg!(target_os = "linux") {
+            assert!(available().is_some_and(|b| b > 0));
+        }
+    }
+}
