@@ -66,6 +66,17 @@ pub trait Environment {
     /// Writes f(state) into `out` (length = number of features).
     fn features(&self, state: &Self::State, out: &mut [f64]);
 
+    /// Appends the non-zeros of f(state) to `out` as `(feature, value)`,
+    /// features ascending; `scratch` has one entry per feature. The default
+    /// goes through [`Environment::features`]; environments with many
+    /// features (one-hot cells) override it so that the compile step costs
+    /// the non-zeros of a row, not its length.
+    fn feature_nonzeros(&self, state: &Self::State, scratch: &mut [f64], out: &mut Vec<(u32, f64)>) {
+        scratch.fill(0.0);
+        self.features(state, scratch);
+        push_nonzeros(scratch, 0, out);
+    }
+
     /// The state drawn as text, one line per grid row plus a status line.
     fn render(&self, state: &Self::State) -> String;
 
@@ -78,6 +89,15 @@ pub trait Environment {
     /// Number of actions.
     fn n_actions(&self) -> usize {
         self.action_names().len()
+    }
+}
+
+/// Appends the non-zeros of `row` as `(offset + column, value)`.
+pub(crate) fn push_nonzeros(row: &[f64], offset: usize, out: &mut Vec<(u32, f64)>) {
+    for (c, &v) in row.iter().enumerate() {
+        if v != 0.0 {
+            out.push(((offset + c) as u32, v));
+        }
     }
 }
 
@@ -222,15 +242,16 @@ fn compile<E: Environment>(
     let (n_states, n_actions) = (index_to_raw.len(), env.n_actions());
     let names = env.feature_names();
     let mut features = FeatureRows::new(names.len());
-    let mut f_row = vec![0.0; names.len()];
+    let mut scratch = vec![0.0; names.len()];
+    let mut f_row = Vec::new();
     let mut rows = RowsBuilder::with_capacity(n_states * n_actions, n_states * n_actions);
     let mut outcomes = Vec::new();
     let mut row: Vec<(u32, f64)> = Vec::new();
     for &raw in index_to_raw {
         let state = env.decode_raw(raw as usize);
-        f_row.fill(0.0);
-        env.features(&state, &mut f_row);
-        features.push_dense(&f_row);
+        f_row.clear();
+        env.feature_nonzeros(&state, &mut scratch, &mut f_row);
+        features.push_sparse(&f_row);
         for a in 0..n_actions {
             outcomes.clear();
             env.step(&state, a, &mut outcomes);

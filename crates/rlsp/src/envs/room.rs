@@ -100,6 +100,15 @@ pub(crate) fn count_broken(n_vases: usize, intact: u64) -> f64 {
 pub(crate) const MOVE_ACTIONS: &[&str] = &["north", "south", "east", "west", "stay"];
 
 impl Room {
+    /// The features before the one-hot cells: broken vases, carpet, goals.
+    fn head_features(&self, s: &RoomState, out: &mut [f64]) {
+        out[0] = count_broken(self.spec.vases.len(), s.intact);
+        out[1] = f64::from(u8::from(self.carpet[self.spec.grid.index(s.agent)]));
+        for (o, g) in out[2..].iter_mut().zip(&self.spec.goals) {
+            *o = f64::from(u8::from(s.agent == *g));
+        }
+    }
+
     /// Builds a room from its layout.
     ///
     /// # Errors
@@ -208,16 +217,24 @@ impl Environment for Room {
     }
 
     fn features(&self, s: &RoomState, out: &mut [f64]) {
-        out[0] = count_broken(self.spec.vases.len(), s.intact);
-        out[1] = f64::from(u8::from(self.carpet[self.spec.grid.index(s.agent)]));
         let n_goals = self.spec.goals.len();
-        for (o, g) in out[2..2 + n_goals].iter_mut().zip(&self.spec.goals) {
-            *o = f64::from(u8::from(s.agent == *g));
-        }
+        self.head_features(s, &mut out[..2 + n_goals]);
         if self.spec.cell_features {
             let cells = &mut out[2 + n_goals..];
             cells.fill(0.0);
             cells[s.agent.x * self.spec.grid.height + s.agent.y] = 1.0;
+        }
+    }
+
+    fn feature_nonzeros(&self, s: &RoomState, scratch: &mut [f64], out: &mut Vec<(u32, f64)>) {
+        // The first 2 + goals features as usual, then the agent's one-hot
+        // cell directly: a one-hot row of thousands of cells is one entry.
+        let head = 2 + self.spec.goals.len();
+        self.head_features(s, &mut scratch[..head]);
+        super::push_nonzeros(&scratch[..head], 0, out);
+        if self.spec.cell_features {
+            let cell = s.agent.x * self.spec.grid.height + s.agent.y;
+            out.push(((head + cell) as u32, 1.0));
         }
     }
 

@@ -432,6 +432,16 @@ impl FeatureRows {
         self.offsets.push(self.cols.len());
     }
 
+    /// Appends the next state's non-zeros, `(feature, value)`, features
+    /// ascending.
+    pub fn push_sparse(&mut self, row: &[(u32, f64)]) {
+        for &(c, v) in row {
+            self.cols.push(c);
+            self.values.push(v);
+        }
+        self.offsets.push(self.cols.len());
+    }
+
     fn push_row(&mut self, row: FeatureRow<'_>) {
         for (c, v) in row.iter() {
             if v != 0.0 {
