@@ -241,3 +241,17 @@ pub struct ExplainFlags {
     #[arg(long, value_name = "DIR")]
     pub out: Option<std::path::PathBuf>,
 }
+
+/// The memory budget, on every command.
+#[derive(clap::Args, Debug, Clone)]
+pub struct MemoryArg {
+    /// Refuse work estimated to need more memory than SIZE (100M, 8G)
+    /// [default: the memory the OS reports available]
+    #[arg(long, value_name = "SIZE", global = true, value_parser = parse_memory)]
+    pub max_memory: Option<u64>,
+}
+
+/// `--max-memory`'s value, in bytes.
+fn parse_memory(text: &str) -> Result<u64, String> {
+    rlsp::memory::parse_size(text).map_err(|e| e.to_string())
+}

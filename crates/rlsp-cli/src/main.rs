@@ -23,6 +23,8 @@ use std::process::ExitCode;
 pub struct Cli {
     #[command(subcommand)]
     command: Command,
+    #[command(flatten)]
+    memory: args::MemoryArg,
 }
 
 // One value per run, parsed once: the size of its largest variant costs
@@ -247,7 +249,10 @@ fn main() -> ExitCode {
         .try_get_matches()
         .and_then(|m| Cli::from_arg_matches(&m).map(|cli| (cli, m)));
     match parsed {
-        Ok((cli, matches)) => exit_code(run(cli.command, &given::Given::from_matches(&matches))),
+        Ok((cli, matches)) => {
+            rlsp::memory::set_max_memory(cli.memory.max_memory);
+            exit_code(run(cli.command, &given::Given::from_matches(&matches)))
+        }
         Err(err) => usage::report(&err),
     }
 }

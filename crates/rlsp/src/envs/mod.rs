@@ -217,13 +217,14 @@ impl<E: Environment> World<E> {
     }
 }
 
-/// Refuses an MDP whose smallest possible size (one successor per pair,
-/// one non-zero feature per state) with the numbering exceeds the budget.
+/// Refuses an MDP whose build would exceed the budget even at its
+/// smallest (one successor per pair, features without a non-zero).
 fn check_mdp_size<E: Environment>(env: &E, raw_size: usize, n_states: usize) -> Result<()> {
     let (n, pairs) = (n_states as u128, (n_states * env.n_actions()) as u128);
-    // Successor table and its transpose (4 + 8 bytes per pair), one
-    // feature (12 bytes and an offset per state), numbering both ways.
-    let estimate = 12 * pairs + 20 * n + 4 * raw_size as u128;
+    // While the rows are assembled each pair holds a successor, its
+    // probability and an offset (16 bytes); each state a feature offset
+    // and its numbering both ways.
+    let estimate = 16 * pairs + 12 * n + 4 * raw_size as u128;
     crate::memory::check(
         &format!("the MDP of {} ({n_states} states)", env.kind()),
         estimate,
@@ -273,6 +274,12 @@ fn compile<E: Environment>(
             rows.push(&mut row);
         }
     }
+    let (held, added) = rows.bytes(n_states);
+    crate::memory::check(
+        &format!("the MDP of {} ({n_states} states)", env.kind()),
+        (held + added + features.bytes() + 4 * (raw_to_index.len() + n_states)) as u128,
+        "build a smaller problem",
+    )?;
     let transitions = rows.finish();
     let features = features.finish(None)?;
     TabularMdp::with_features(n_states, n_actions, env.noop(), transitions, features, names)

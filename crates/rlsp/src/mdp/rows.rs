@@ -45,6 +45,17 @@ impl RowsBuilder {
         self.offsets.push(self.successors.len() as u32);
     }
 
+    /// Bytes held now, and bytes the finished MDP's transpose and
+    /// logarithms will add (what [`TabularMdp::new`] allocates from these
+    /// rows).
+    pub(crate) fn bytes(&self, n_states: usize) -> (usize, usize) {
+        let entries = self.successors.len();
+        let held = 4 * (self.offsets.len() + entries) + 8 * self.probs.len();
+        let deterministic = entries + 1 == self.offsets.len();
+        let added = 4 * (n_states + 1) + if deterministic { 4 * entries } else { 28 * entries };
+        (held, added)
+    }
+
     /// The rows in the layout the kernels run fastest on: a successor
     /// table when every row is one certain successor (one entry per row: a
     /// row of two entries next to an empty row has the same total count),
