@@ -149,7 +149,7 @@ impl Evaluation {
             trajectory_actions: index_array(py, &trajectory.actions).into_any().unbind(),
             policy: array(
                 py,
-                p.probs().to_vec(),
+                p.probs().into_owned(),
                 &[p.horizon(), p.n_states(), p.n_actions()],
             )?
             .unbind(),

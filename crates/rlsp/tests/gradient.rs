@@ -204,7 +204,7 @@ fn rewards_that_underflow_pi_keep_the_likelihood_exact() {
     let log_init = initial.log_probabilities(p.mdp().n_states()).unwrap();
     let n = p.mdp().n_states();
     let reference =
-        rlsp::inference::likelihood::log_forward(p.mdp(), pi.log_probs(), p.horizon, &log_init)
+        rlsp::inference::likelihood::log_forward(p.mdp(), &pi.log_probs(), p.horizon, &log_init)
             [p.horizon * n + p.observed_state];
     let g = ip
         .log_likelihood_gradient(&theta, GradientAlgorithm::Adjoint)

@@ -119,7 +119,7 @@ proptest! {
             }
         }
         let log_init = Initial::Uniform.log_probabilities(n).unwrap();
-        let alpha = log_forward(&mdp, pi.log_probs(), h, &log_init);
+        let alpha = log_forward(&mdp, &pi.log_probs(), h, &log_init);
         for t in 0..=h {
             let total: f64 = alpha[t * n..(t + 1) * n].iter().map(|x| x.exp()).sum();
             prop_assert!((total - 1.0).abs() < 1e-10, "step {} sums to {}", t, total);
@@ -289,7 +289,7 @@ proptest! {
         let r = mdp.reward(&theta).unwrap();
         let pi = value_iteration(&mdp, Reward::Stationary(&r), h, 1.0).unwrap();
         let log_init = initial.log_probabilities(n).unwrap();
-        let reference = log_forward(&mdp, pi.log_probs(), h, &log_init)[h * n];
+        let reference = log_forward(&mdp, &pi.log_probs(), h, &log_init)[h * n];
         match ip.log_likelihood_gradient(&theta, GradientAlgorithm::Adjoint) {
             Ok(g) => {
                 prop_assert!((g.log_likelihood - reference).abs() <= 1e-9 * (1.0 + reference.abs()),

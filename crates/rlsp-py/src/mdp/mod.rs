@@ -289,7 +289,7 @@ pub(crate) fn plan<'py>(
         .or_raise()?;
     let (n, a) = (m.n_states(), m.n_actions());
     let values = array(py, policy.values().to_vec(), &[horizon + 1, n])?;
-    let probs = array(py, policy.probs().to_vec(), &[horizon, n, a])?;
+    let probs = array(py, policy.probs().into_owned(), &[horizon, n, a])?;
     PyTuple::new(py, [values, probs])
 }
 

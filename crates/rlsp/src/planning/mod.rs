@@ -7,6 +7,7 @@
 use crate::error::{finite, Result, RlspError};
 use crate::mdp::TabularMdp;
 use crate::parallel::{for_each_row, for_each_state};
+use std::borrow::Cow;
 
 mod rollout;
 pub use rollout::{rollout, rollout_seeded, Trajectory};
@@ -79,19 +80,40 @@ impl<'a> Reward<'a> {
     }
 }
 
-/// A time-dependent stochastic policy pi_t(a | s), stored `[t, s, a]`.
+/// A time-dependent policy pi_t(a | s): soft ones stored `[t, s, a]`,
+/// hard ones (temperature 0) as one action per step and state, `[t, s]`.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Policy {
     horizon: usize,
     n_states: usize,
     n_actions: usize,
-    probs: Vec<f64>,
-    /// ln pi, computed as (Q - max Q) / tau - ln sum exp((Q - max Q) / tau)
-    /// so that it stays finite where pi itself underflows to 0.
-    log_probs: Vec<f64>,
+    table: Table,
     /// V_t(s) for `t = 0..=H`, `[t, s]`.
     values: Vec<f64>,
 }
+
+/// How a [`Policy`] stores pi.
+#[derive(Clone, Debug, PartialEq)]
+enum Table {
+    /// Every probability.
+    Soft {
+        probs: Vec<f64>,
+        /// ln pi, computed as (Q - max Q) / tau - ln sum exp((Q - max Q) /
+        /// tau) so that it stays finite where pi itself underflows to 0.
+        log_probs: Vec<f64>,
+    },
+    /// The chosen action of each step and state, `[t, s]`: 1 byte instead
+    /// of 16 |A| (the robot's policies on a million states are 19 MB, not
+    /// 1.6 GB). Rows are read from the unit vectors `[a, a']`.
+    Hard {
+        actions: Vec<u8>,
+        units: Vec<f64>,
+        log_units: Vec<f64>,
+    },
+}
+
+/// Most actions a hard policy stores one byte per choice for.
+const HARD_MAX_ACTIONS: usize = 256;
 
 impl Policy {
     /// Number of steps (actions) the policy covers.
@@ -102,15 +124,59 @@ impl Policy {
     /// pi_t(. | s) as a slice over actions.
     #[inline]
     pub fn row(&self, t: usize, s: usize) -> &[f64] {
-        let at = (t * self.n_states + s) * self.n_actions;
-        &self.probs[at..at + self.n_actions]
+        let na = self.n_actions;
+        match &self.table {
+            Table::Soft { probs, .. } => {
+                let at = (t * self.n_states + s) * na;
+                &probs[at..at + na]
+            }
+            Table::Hard { actions, units, .. } => {
+                let a = actions[t * self.n_states + s] as usize;
+                &units[a * na..(a + 1) * na]
+            }
+        }
+    }
+
+    /// The action a hard policy takes at step `t` in state `s` (`None` for
+    /// a soft policy).
+    #[inline]
+    pub fn action(&self, t: usize, s: usize) -> Option<usize> {
+        match &self.table {
+            Table::Soft { .. } => None,
+            Table::Hard { actions, .. } => Some(actions[t * self.n_states + s] as usize),
+        }
+    }
+
+    /// Bytes the policy's tables take (values included).
+    pub fn bytes(&self) -> usize {
+        8 * self.values.len()
+            + match &self.table {
+                Table::Soft { probs, log_probs } => 8 * (probs.len() + log_probs.len()),
+                Table::Hard { actions, .. } => actions.len(),
+            }
     }
 
     /// ln pi_t(a | s) for every step, `[t, s, a]`: finite wherever the soft
-    /// policy is positive in exact arithmetic, even if `pi` rounds to 0.
+    /// policy is positive in exact arithmetic, even if `pi` rounds to 0
+    /// (formed on the call for a hard policy).
     #[inline]
-    pub fn log_probs(&self) -> &[f64] {
-        &self.log_probs
+    pub fn log_probs(&self) -> Cow<'_, [f64]> {
+        match &self.table {
+            Table::Soft { log_probs, .. } => Cow::Borrowed(log_probs),
+            Table::Hard { log_units, .. } => Cow::Owned(self.expand(log_units)),
+        }
+    }
+
+    /// A hard policy's `[t, s, a]` table with rows from `units`.
+    fn expand(&self, units: &[f64]) -> Vec<f64> {
+        let na = self.n_actions;
+        let mut out = Vec::with_capacity(self.horizon * self.n_states * na);
+        if let Table::Hard { actions, .. } = &self.table {
+            for &a in actions {
+                out.extend_from_slice(&units[a as usize * na..(a as usize + 1) * na]);
+            }
+        }
+        out
     }
 
     /// The values V_t(s) the policy was planned with, `[t, s]` for
@@ -131,21 +197,35 @@ impl Policy {
         self.n_actions
     }
 
-    /// pi_t(a | s) for every step, `[t, s, a]`.
+    /// pi_t(a | s) for every step, `[t, s, a]` (formed on the call for a
+    /// hard policy).
     #[inline]
-    pub fn probs(&self) -> &[f64] {
-        &self.probs
+    pub fn probs(&self) -> Cow<'_, [f64]> {
+        match &self.table {
+            Table::Soft { probs, .. } => Cow::Borrowed(probs),
+            Table::Hard { units, .. } => Cow::Owned(self.expand(units)),
+        }
     }
 
     /// All of pi_t as `[s, a]`.
     #[inline]
-    pub fn step(&self, t: usize) -> &[f64] {
+    pub fn step(&self, t: usize) -> Cow<'_, [f64]> {
         let n = self.n_states * self.n_actions;
-        &self.probs[t * n..(t + 1) * n]
+        match &self.table {
+            Table::Soft { probs, .. } => Cow::Borrowed(&probs[t * n..(t + 1) * n]),
+            Table::Hard { .. } => Cow::Owned(
+                (0..self.n_states)
+                    .flat_map(|s| self.row(t, s).iter().copied())
+                    .collect(),
+            ),
+        }
     }
 
     /// The most likely action at step `t` in state `s` (lowest index on ties).
     pub fn greedy_action(&self, t: usize, s: usize) -> usize {
+        if let Some(a) = self.action(t, s) {
+            return a;
+        }
         let row = self.row(t, s);
         let mut best = 0;
         for (a, &p) in row.iter().enumerate() {
@@ -243,8 +323,18 @@ pub fn value_iteration(
     check_policy_size(mdp, horizon)?;
     let (n_states, n_actions) = (mdp.n_states(), mdp.n_actions());
     reward.check(n_states, n_actions, horizon)?;
-    let mut probs = vec![0.0; horizon * n_states * n_actions];
-    let mut log_probs = vec![f64::NEG_INFINITY; horizon * n_states * n_actions];
+    let hard = temperature == 0.0 && n_actions <= HARD_MAX_ACTIONS;
+    let (steps, entries) = (horizon * n_states, horizon * n_states * n_actions);
+    let table_bytes = if hard { steps + 8 * n_states * n_actions } else { 16 * entries };
+    crate::memory::check(
+        &format!("a {horizon}-step policy on {n_states} states"),
+        (table_bytes + 8 * (steps + 3 * n_states)) as u128,
+        "use a shorter horizon or a smaller problem",
+    )?;
+    // A hard policy keeps one step's ln pi at a time and then only the
+    // chosen actions.
+    let mut log_probs = vec![f64::NEG_INFINITY; if hard { n_states * n_actions } else { entries }];
+    let mut actions = vec![0u8; if hard { steps } else { 0 }];
     let mut values = reward.at(horizon, n_states).to_vec();
     let mut next_values = vec![0.0; n_states];
     // `values` holds V_{t+1} less `shift`: each step subtracts its minimum
@@ -255,8 +345,13 @@ pub fn value_iteration(
     true_values[horizon * n_states..].copy_from_slice(&values);
     for t in (0..horizon).rev() {
         let r = reward.at(t, n_states);
-        let range = t * n_states * n_actions..(t + 1) * n_states * n_actions;
-        let log_step = &mut log_probs[range.clone()];
+        let range = if hard {
+            log_probs.fill(f64::NEG_INFINITY);
+            0..n_states * n_actions
+        } else {
+            t * n_states * n_actions..(t + 1) * n_states * n_actions
+        };
+        let log_step = &mut log_probs[range];
         let future = &values;
         for_each_state(
             log_step,
@@ -275,6 +370,15 @@ pub fn value_iteration(
                 value: v,
             });
         }
+        if hard {
+            // The backup set ln pi = 0 on the one action it chose.
+            for (a, row) in actions[t * n_states..(t + 1) * n_states]
+                .iter_mut()
+                .zip(log_probs.chunks_exact(n_actions))
+            {
+                *a = row.iter().position(|&lp| lp == 0.0).unwrap_or(0) as u8;
+            }
+        }
         for (v, &n) in true_values[t * n_states..(t + 1) * n_states]
             .iter_mut()
             .zip(&next_values)
@@ -287,7 +391,23 @@ pub fn value_iteration(
         }
         shift += min;
     }
-    // pi = exp(ln pi), elementwise, in the same blocks.
+    let table = if hard {
+        hard_table(actions, n_actions)
+    } else {
+        soft_table(log_probs, n_actions)
+    };
+    Ok(Policy {
+        horizon,
+        n_states,
+        n_actions,
+        table,
+        values: true_values,
+    })
+}
+
+/// pi = exp(ln pi), elementwise, in the blocks of the backups.
+fn soft_table(log_probs: Vec<f64>, n_actions: usize) -> Table {
+    let mut probs = vec![0.0; log_probs.len()];
     for_each_row(&mut probs, n_actions, 0, |i, row, _| {
         for (p, lp) in row
             .iter_mut()
@@ -296,14 +416,23 @@ pub fn value_iteration(
             *p = lp.exp();
         }
     });
-    Ok(Policy {
-        horizon,
-        n_states,
-        n_actions,
-        probs,
-        log_probs,
-        values: true_values,
-    })
+    Table::Soft { probs, log_probs }
+}
+
+/// The chosen actions with the unit rows pi and ln pi read from (1 and
+/// exp(-inf) = 0, as the soft table would hold them).
+fn hard_table(actions: Vec<u8>, n_actions: usize) -> Table {
+    let mut units = vec![0.0; n_actions * n_actions];
+    let mut log_units = vec![f64::NEG_INFINITY; n_actions * n_actions];
+    for a in 0..n_actions {
+        units[a * n_actions + a] = 1.0;
+        log_units[a * n_actions + a] = 0.0;
+    }
+    Table::Hard {
+        actions,
+        units,
+        log_units,
+    }
 }
 
 /// Q(s, a) = r + r(s, a) + sum_s' P(s'|s,a) V(s') for every action, into
