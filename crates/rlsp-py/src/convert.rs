@@ -17,6 +17,8 @@ pub enum Kind {
     /// A computation that cannot be done for valid inputs: s_0 unreachable,
     /// an underflow of the plain-f64 reference.
     Inference,
+    /// Work whose estimated memory exceeds the budget (a `MemoryError`).
+    MemoryBudget,
 }
 
 /// A Python exception of `kind` with a one-line message.
@@ -25,6 +27,7 @@ pub fn error(kind: Kind, message: impl Into<String>) -> PyErr {
         Kind::InvalidInput => "InvalidInputError",
         Kind::ProblemFile => "ProblemFileError",
         Kind::Inference => "InferenceError",
+        Kind::MemoryBudget => "MemoryBudgetError",
     };
     let message = message.into();
     Python::attach(|py| {
@@ -50,6 +53,7 @@ pub fn lib_error(e: rlsp::RlspError) -> PyErr {
     use rlsp::RlspError as E;
     let kind = match e {
         E::Unreachable { .. } | E::Underflow { .. } => Kind::Inference,
+        E::MemoryBudget { .. } => Kind::MemoryBudget,
         _ => Kind::InvalidInput,
     };
     error(kind, e.to_string())

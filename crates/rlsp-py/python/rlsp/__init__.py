@@ -22,9 +22,17 @@ from rlsp._rlsp import (
     Problem,
     TabularMdp,
     __version__,
+    max_memory,
+    set_max_memory,
     table1,
 )
-from rlsp.errors import InferenceError, InvalidInputError, ProblemFileError, RlspError
+from rlsp.errors import (
+    InferenceError,
+    InvalidInputError,
+    MemoryBudgetError,
+    ProblemFileError,
+    RlspError,
+)
 
 __all__ = [
     "FAMILY_PATTERNS",
@@ -33,11 +41,14 @@ __all__ = [
     "InferenceError",
     "InferenceResult",
     "InvalidInputError",
+    "MemoryBudgetError",
     "PosteriorSamples",
     "Problem",
     "ProblemFileError",
     "RlspError",
     "TabularMdp",
     "__version__",
+    "max_memory",
+    "set_max_memory",
     "table1",
 ]

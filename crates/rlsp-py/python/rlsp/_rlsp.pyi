@@ -22,6 +22,12 @@ PROBLEM_NAMES: List[str]
 FAMILY_PATTERNS: List[str]
 __version__: str
 
+def set_max_memory(size: Union[None, int, str]) -> None:
+    """Sets the memory budget (bytes, "100M", "8G"; None: what the OS reports available)."""
+
+def max_memory() -> Optional[int]:
+    """The budget set by set_max_memory, or None."""
+
 def table1(methods: Optional[List[Method]] = None) -> List[Dict[str, Any]]:
     """Table 1 of the paper as the rows of ``rlsp table1 --json``: dicts with
     ``problem``, ``method`` and ``score``. ``methods``: any of "spec",
@@ -53,6 +59,8 @@ class TabularMdp:
     def n_actions(self) -> int: ...
     @property
     def n_features(self) -> int: ...
+    @property
+    def feature_layout(self) -> Literal["dense", "sparse"]: ...
     @property
     def noop(self) -> Optional[int]: ...
     @property

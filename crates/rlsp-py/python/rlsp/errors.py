@@ -24,4 +24,10 @@ class InferenceError(RlspError):
     state that Alice cannot reach in the horizon (p(s_0 | theta) = 0)."""
 
 
-__all__ = ["RlspError", "InvalidInputError", "ProblemFileError", "InferenceError"]
+class MemoryBudgetError(RlspError, MemoryError):
+    """Work whose estimated memory exceeds the budget (``rlsp.set_max_memory``,
+    by default the memory the OS reports available); refused before it
+    allocates."""
+
+
+__all__ = ["RlspError", "InvalidInputError", "ProblemFileError", "InferenceError", "MemoryBudgetError"]

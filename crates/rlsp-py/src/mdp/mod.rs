@@ -116,6 +116,16 @@ impl PyTabularMdp {
         self.inner.n_actions()
     }
 
+    /// How the features are stored: "dense" or "sparse" (compressed rows,
+    /// chosen when most entries are zero); ``features`` is dense either way.
+    #[getter]
+    fn feature_layout(&self) -> &'static str {
+        match self.inner.features().layout() {
+            rlsp::mdp::FeatureLayout::Dense => "dense",
+            rlsp::mdp::FeatureLayout::Sparse => "sparse",
+        }
+    }
+
     /// Number of features F.
     #[getter]
     fn n_features(&self) -> usize {

@@ -265,6 +265,19 @@ impl Environment for Apples {
         }
     }
 
+    fn feature_nonzeros(&self, s: &ApplesState, _: &mut [f64], out: &mut Vec<(u32, f64)>) {
+        // The counts, then the agent's one-hot cell as one entry.
+        let head = [
+            s.basket as f64,
+            f64::from(s.apples.count_ones()),
+            f64::from(u8::from(s.carrying)),
+        ];
+        super::push_nonzeros(&head, 0, out);
+        if let Some(i) = self.free_index[self.spec.grid.index(s.agent)] {
+            out.push(((3 + i) as u32, 1.0));
+        }
+    }
+
     fn legend(&self) -> &'static str {
         "^ v > < agent facing N S E W, @ tree with apple, o empty tree, B basket"
     }

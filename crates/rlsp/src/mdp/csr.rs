@@ -49,17 +49,20 @@ impl<'a> Row<'a> {
             .map(move |(i, &j)| (j as usize, if probs.is_empty() { 1.0 } else { probs[i] }))
     }
 
-    /// Iterates `(index, ln probability)`, for log-space kernels.
+    /// Iterates `(index, ln probability)`, for log-space kernels (the
+    /// logarithm taken here for rows stored without it).
     #[inline]
     pub fn iter_log(&self) -> impl Iterator<Item = (usize, f64)> + 'a {
-        let log_probs = self.log_probs;
+        let (probs, log_probs) = (self.probs, self.log_probs);
         self.indices.iter().enumerate().map(move |(i, &j)| {
             (
                 j as usize,
-                if log_probs.is_empty() {
+                if !log_probs.is_empty() {
+                    log_probs[i]
+                } else if probs.is_empty() {
                     0.0
                 } else {
-                    log_probs[i]
+                    probs[i].ln()
                 },
             )
         })
@@ -135,6 +138,14 @@ impl Csr {
     /// The transpose of a `n_rows x n_cols` matrix, by counting sort (rows of
     /// the result are sorted by column of the input).
     pub(crate) fn transpose(&self, n_cols: usize) -> Csr {
+        self.transpose_with(n_cols, true)
+    }
+
+    /// [`Csr::transpose`], with the logarithms of the probabilities only if
+    /// `logs` (the MDP's predecessor rows do without: only reference
+    /// kernels read them, and on large stochastic MDPs they would take 8
+    /// bytes per transition).
+    pub(crate) fn transpose_with(&self, n_cols: usize, logs: bool) -> Csr {
         let mut counts = vec![0u32; n_cols + 1];
         for &j in &self.indices {
             counts[j as usize + 1] += 1;
@@ -148,7 +159,7 @@ impl Csr {
         let mut probs = vec![0.0; self.probs.len()];
         // The logarithms move with their probabilities (or are formed once
         // where the input has none).
-        let copy_logs = self.log_probs.len() == self.probs.len();
+        let copy_logs = logs && self.log_probs.len() == self.probs.len();
         let mut log_probs = vec![0.0; if copy_logs { self.probs.len() } else { 0 }];
         for i in 0..self.n_rows() {
             let (lo, hi) = if self.offsets.is_empty() {
@@ -175,7 +186,7 @@ impl Csr {
             probs,
             log_probs,
         };
-        if copy_logs {
+        if copy_logs || !logs {
             transposed
         } else {
             transposed.with_logs()

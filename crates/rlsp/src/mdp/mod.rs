@@ -103,7 +103,7 @@ impl TabularMdp {
         }
         let forward = forward_rows(transitions, n_states, n_actions)?;
         check_rows(&forward, n_states, n_actions)?;
-        let backward = forward.transpose(n_states);
+        let backward = forward.transpose_with(n_states, false);
         let min_probability = forward.probs.iter().copied().fold(1.0, f64::min);
         Ok(Self {
             min_probability,

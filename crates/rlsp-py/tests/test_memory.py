@@ -1,0 +1,66 @@
+"""Sparse features and the memory budget, seen from Python."""
+
+import numpy as np
+import pytest
+
+import rlsp
+
+
+@pytest.fixture
+def budget():
+    """Restores the default budget (what the OS reports available) after a test."""
+    yield
+    rlsp.set_max_memory(None)
+
+
+def test_one_hot_features_are_stored_sparse_and_read_dense():
+    onehot = rlsp.Problem.by_name("room/grid-10-2-onehot").mdp
+    plain = rlsp.Problem.by_name("room/grid-10-2").mdp
+    assert onehot.feature_layout == "sparse"
+    assert plain.feature_layout == "dense"
+    f = onehot.features
+    assert f.shape == (onehot.n_states, onehot.n_features)
+    # The one-hot columns follow the room's own features: one cell per state.
+    np.testing.assert_array_equal(f[:, 4:].sum(axis=1), np.ones(onehot.n_states))
+    np.testing.assert_array_equal(f[:, :4], plain.features)
+
+
+def test_sparse_and_dense_features_give_the_same_gradient():
+    p = rlsp.Problem.by_name("room/grid-10-2-onehot")
+    dense = rlsp.TabularMdp(
+        p.mdp.transitions,
+        p.mdp.features,
+        feature_names=p.mdp.feature_names,
+        noop=p.mdp.noop,
+    )
+    assert dense.feature_layout == "sparse"  # the same automatic choice
+    theta = np.linspace(-1.0, 1.0, p.mdp.n_features)
+    np.testing.assert_array_equal(dense.reward(theta), p.mdp.reward(theta))
+
+
+def test_a_budget_too_small_refuses_with_one_line(budget):
+    rlsp.set_max_memory("1M")
+    assert rlsp.max_memory() == 1 << 20
+    with pytest.raises(rlsp.MemoryBudgetError) as e:
+        rlsp.Problem.by_name("room/grid-64-8")
+    assert isinstance(e.value, MemoryError)
+    message = str(e.value)
+    assert "\n" not in message
+    assert "1.00 MB" in message and "the memory budget" in message
+
+
+def test_dense_features_are_refused_over_the_budget(budget):
+    mdp = rlsp.Problem.by_name("room/grid-32-6-onehot").mdp
+    rlsp.set_max_memory(mdp.n_states * 8 * 100)
+    with pytest.raises(rlsp.MemoryBudgetError, match="dense 65344 x 1028 feature matrix"):
+        mdp.features
+
+
+def test_bad_sizes_are_value_errors(budget):
+    for bad in ["lots", "-1G", 1.5]:
+        with pytest.raises(rlsp.InvalidInputError):
+            rlsp.set_max_memory(bad)
+    rlsp.set_max_memory(8 << 30)
+    assert rlsp.max_memory() == 8 << 30
+    rlsp.set_max_memory(None)
+    assert rlsp.max_memory() is None
