@@ -52,13 +52,13 @@ impl Outcomes {
                 };
                 let moves: Vec<u32> = (0..n_pairs)
                     .map(|sa| {
-                        let (index, probs, log_probs) = mdp.successors_of_pair(sa).parts();
+                        let (index, probs, _) = mdp.successors_of_pair(sa).parts();
                         let key = (index, probs.iter().map(|p| p.to_bits()).collect());
                         let next = ids.len() as u32;
                         *ids.entry(key).or_insert_with(|| {
                             forward.indices.extend_from_slice(index);
                             forward.probs.extend_from_slice(probs);
-                            forward.log_probs.extend_from_slice(log_probs);
+                            forward.log_probs.extend(probs.iter().map(|p| p.ln()));
                             forward.offsets.push(forward.indices.len() as u32);
                             next
                         })

@@ -33,7 +33,9 @@ impl<'a> Row<'a> {
     }
 
     /// The indices, probabilities and their logarithms as slices (the last
-    /// two empty when every probability is 1), for tight loops.
+    /// two empty when every probability is 1; the logarithms also empty
+    /// for an MDP's own rows, which are stored without them), for tight
+    /// loops.
     #[inline]
     pub fn parts(&self) -> (&'a [u32], &'a [f64], &'a [f64]) {
         (self.indices, self.probs, self.log_probs)

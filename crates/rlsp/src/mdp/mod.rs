@@ -343,13 +343,16 @@ fn forward_rows(transitions: Transitions, n_states: usize, n_actions: usize) -> 
             {
                 return bad("sparse transition offsets are inconsistent".into());
             }
+            // No logarithms: the adjoint pass forms them once per distinct
+            // row (`inference::Outcomes`), the reference kernels on the
+            // fly; on large stochastic MDPs they would take 8 bytes per
+            // transition.
             Csr {
                 offsets,
                 indices: successors,
                 probs,
                 log_probs: Vec::new(),
             }
-            .with_logs()
         }
     })
 }
