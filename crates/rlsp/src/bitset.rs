@@ -100,16 +100,15 @@ pub(crate) fn successors(mdp: &TabularMdp, from: &[u64]) -> Vec<u64> {
 /// Adds to `to` every state with a stored successor in `into`: one step of
 /// backward reachability (stored zeros count, as in [`add_successors`]).
 pub(crate) fn add_predecessors(mdp: &TabularMdp, into: &[u64], to: &mut [u64]) {
+    // Through the predecessor rows of `into`'s members only: a set near s_0
+    // costs its in-degree, not a scan of every transition.
     let na = mdp.n_actions();
-    for s in 0..mdp.n_states() {
-        if (0..na).any(|a| {
-            mdp.successors(s, a)
-                .indices()
-                .iter()
-                .any(|&s2| contains(into, s2 as usize))
-        }) {
-            insert(to, s);
-        }
+    for (w, &word) in into.iter().enumerate() {
+        for_each_in_word(64 * w, word, |s2| {
+            for &sa in mdp.predecessors(s2).indices() {
+                insert(to, sa as usize / na);
+            }
+        });
     }
 }
 
