@@ -16,6 +16,8 @@ struct Case {
     problem: &'static str,
     start: Start,
     horizon: Option<usize>,
+    /// Whether the DP column is run (not where it would take hours).
+    dp: bool,
 }
 
 const fn case(problem: &'static str, start: Start, horizon: Option<usize>) -> Case {
@@ -23,6 +25,16 @@ const fn case(problem: &'static str, start: Start, horizon: Option<usize>) -> Ca
         problem,
         start,
         horizon,
+        dp: true,
+    }
+}
+
+/// A case without the DP column: the paper's DP is O(H nnz(P) F), hours
+/// on a million one-hot states or 32 million stochastic transitions.
+const fn adjoint_only(problem: &'static str, start: Start) -> Case {
+    Case {
+        dp: false,
+        ..case(problem, start, None)
     }
 }
 
@@ -40,6 +52,9 @@ const CASES: &[Case] = &[
     case("room/grid-32-6-onehot", Start::Uniform, None),
     case("room/grid-64-8", Start::Known, None),
     case("room/grid-64-8", Start::Uniform, None),
+    adjoint_only("room/grid-64-8-onehot", Start::Known),
+    adjoint_only("room/grid-64-8-onehot", Start::Uniform),
+    adjoint_only("apples/grid-16-5", Start::Uniform),
 ];
 
 /// `--quick`: small cases only (for CI smoke runs).
@@ -120,7 +135,7 @@ fn measure(c: &Case, with_dp: bool, stream: f64) -> Result<serde_json::Value> {
     })?;
     let peak = alloc::peak().saturating_sub(before);
     let dp_fits = horizon * mdp.n_states() * mdp.n_actions() <= MAX_POLICY_ENTRIES;
-    let dp = if with_dp && dp_fits {
+    let dp = if with_dp && c.dp && dp_fits {
         let (s, g) = time(0.0, || {
             Ok(ip.log_likelihood_gradient(theta, GradientAlgorithm::Dp)?)
         })?;
@@ -136,6 +151,8 @@ fn measure(c: &Case, with_dp: bool, stream: f64) -> Result<serde_json::Value> {
         "active_states": ip.n_active_states(),
         "actions": mdp.n_actions(),
         "features": mdp.n_features(),
+        "feature_layout": format!("{:?}", mdp.features().layout()).to_lowercase(),
+        "mdp_bytes": mdp.bytes(),
         "horizon": horizon,
         "build_seconds": build,
         "setup_seconds": setup,

@@ -77,9 +77,9 @@ fn set_max_memory(size: Option<&Bound<'_, PyAny>>) -> PyResult<()> {
         Some(v) => match v.extract::<u64>() {
             Ok(b) => Some(b),
             Err(_) => {
-                let text: String = v
-                    .extract()
-                    .map_err(|_| convert::invalid("max_memory: give bytes, a size such as \"8G\", or None"))?;
+                let text: String = v.extract().map_err(|_| {
+                    convert::invalid("max_memory: give bytes, a size such as \"8G\", or None")
+                })?;
                 Some(rlsp::memory::parse_size(&text).or_raise()?)
             }
         },

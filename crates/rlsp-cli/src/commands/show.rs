@@ -73,9 +73,9 @@ pub fn show(arg: &ProblemArg, toml: bool, json: bool) -> Result<()> {
         "feature", "f(s_-T)", "f(s_0)", "theta_spec", "theta_true"
     );
     for (i, n) in mdp.feature_names().iter().enumerate() {
-        let at_start = p
-            .initial_state()
-            .map_or("-".to_string(), |s| mdp.state_features(s).get(i).to_string());
+        let at_start = p.initial_state().map_or("-".to_string(), |s| {
+            mdp.state_features(s).get(i).to_string()
+        });
         println!(
             "  {n:<16} {at_start:>9} {:>9} {:>10} {:>10}",
             mdp.state_features(p.observed_state).get(i),

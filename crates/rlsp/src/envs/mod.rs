@@ -71,7 +71,12 @@ pub trait Environment {
     /// goes through [`Environment::features`]; environments with many
     /// features (one-hot cells) override it so that the compile step costs
     /// the non-zeros of a row, not its length.
-    fn feature_nonzeros(&self, state: &Self::State, scratch: &mut [f64], out: &mut Vec<(u32, f64)>) {
+    fn feature_nonzeros(
+        &self,
+        state: &Self::State,
+        scratch: &mut [f64],
+        out: &mut Vec<(u32, f64)>,
+    ) {
         scratch.fill(0.0);
         self.features(state, scratch);
         push_nonzeros(scratch, 0, out);
@@ -140,7 +145,10 @@ impl<E: Environment> World<E> {
     pub fn new(env: E) -> Result<Self> {
         let raw_size = env.raw_size();
         crate::memory::check(
-            &format!("numbering the {raw_size} state combinations of {}", env.kind()),
+            &format!(
+                "numbering the {raw_size} state combinations of {}",
+                env.kind()
+            ),
             4 * raw_size as u128,
             "build a smaller problem",
         )?;
@@ -282,7 +290,14 @@ fn compile<E: Environment>(
     )?;
     let transitions = rows.finish();
     let features = features.finish(None)?;
-    TabularMdp::with_features(n_states, n_actions, env.noop(), transitions, features, names)
+    TabularMdp::with_features(
+        n_states,
+        n_actions,
+        env.noop(),
+        transitions,
+        features,
+        names,
+    )
 }
 
 /// The state reached from `state` by a string of action letters, taking the

@@ -116,7 +116,8 @@ impl InferenceProblem<'_> {
         // F^(k), [k, s, f]: expected counts over the k + 1 states from s.
         let mut table = vec![0.0; (h + 1) * n * nf];
         for s in 0..n {
-            mdp.features().write_row(s, &mut table[s * nf..(s + 1) * nf]);
+            mdp.features()
+                .write_row(s, &mut table[s * nf..(s + 1) * nf]);
         }
         for k in 1..=h {
             let (done, rest) = table.split_at_mut(k * n * nf);

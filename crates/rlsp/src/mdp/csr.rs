@@ -121,7 +121,8 @@ impl Csr {
 
     /// Bytes the rows take.
     pub(crate) fn bytes(&self) -> usize {
-        4 * (self.offsets.len() + self.indices.len()) + 8 * (self.probs.len() + self.log_probs.len())
+        4 * (self.offsets.len() + self.indices.len())
+            + 8 * (self.probs.len() + self.log_probs.len())
     }
 
     pub(crate) fn n_rows(&self) -> usize {

@@ -59,9 +59,9 @@ impl FeatureRow<'_> {
     pub fn get(&self, f: usize) -> f64 {
         match *self {
             FeatureRow::Dense(x) => x[f],
-            FeatureRow::Sparse(cols, values) => cols
-                .binary_search(&(f as u32))
-                .map_or(0.0, |i| values[i]),
+            FeatureRow::Sparse(cols, values) => {
+                cols.binary_search(&(f as u32)).map_or(0.0, |i| values[i])
+            }
         }
     }
 
@@ -197,8 +197,13 @@ impl FeatureMatrix {
             return bad("sparse feature offsets are inconsistent".into());
         }
         for s in 0..n_states {
-            let (c, v) = (&cols[offsets[s]..offsets[s + 1]], &values[offsets[s]..offsets[s + 1]]);
-            if c.windows(2).any(|w| w[0] >= w[1]) || c.last().is_some_and(|&x| x as usize >= n_features) {
+            let (c, v) = (
+                &cols[offsets[s]..offsets[s + 1]],
+                &values[offsets[s]..offsets[s + 1]],
+            );
+            if c.windows(2).any(|w| w[0] >= w[1])
+                || c.last().is_some_and(|&x| x as usize >= n_features)
+            {
                 return bad(format!(
                     "sparse feature columns of state {s} are not ascending below {n_features}"
                 ));
@@ -476,11 +481,13 @@ impl FeatureRows {
     /// [`crate::RlspError::MalformedMdp`] if a value is not finite.
     pub fn finish(self, layout: impl Into<Option<FeatureLayout>>) -> Result<FeatureMatrix> {
         let (n, nf) = (self.offsets.len() - 1, self.n_features);
-        let layout = layout.into().unwrap_or(if prefers_sparse(n, nf, self.cols.len()) {
-            FeatureLayout::Sparse
-        } else {
-            FeatureLayout::Dense
-        });
+        let layout = layout
+            .into()
+            .unwrap_or(if prefers_sparse(n, nf, self.cols.len()) {
+                FeatureLayout::Sparse
+            } else {
+                FeatureLayout::Dense
+            });
         let sparse = self.into_sparse();
         match layout {
             FeatureLayout::Sparse => match sparse.storage {

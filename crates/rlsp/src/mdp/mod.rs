@@ -74,7 +74,14 @@ impl TabularMdp {
     ) -> Result<Self> {
         check_sizes(n_states, n_actions, None)?;
         let features = FeatureMatrix::dense_auto(n_states, feature_names.len(), features)?;
-        Self::with_features(n_states, n_actions, noop, transitions, features, feature_names)
+        Self::with_features(
+            n_states,
+            n_actions,
+            noop,
+            transitions,
+            features,
+            feature_names,
+        )
     }
 
     /// Builds an MDP whose features are already a [`FeatureMatrix`] (in

@@ -52,7 +52,12 @@ impl RowsBuilder {
         let entries = self.successors.len();
         let held = 4 * (self.offsets.len() + entries) + 8 * self.probs.len();
         let deterministic = entries + 1 == self.offsets.len();
-        let added = 4 * (n_states + 1) + if deterministic { 4 * entries } else { 12 * entries };
+        let added = 4 * (n_states + 1)
+            + if deterministic {
+                4 * entries
+            } else {
+                12 * entries
+            };
         (held, added)
     }
 

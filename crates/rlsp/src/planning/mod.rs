@@ -325,7 +325,11 @@ pub fn value_iteration(
     reward.check(n_states, n_actions, horizon)?;
     let hard = temperature == 0.0 && n_actions <= HARD_MAX_ACTIONS;
     let (steps, entries) = (horizon * n_states, horizon * n_states * n_actions);
-    let table_bytes = if hard { steps + 8 * n_states * n_actions } else { 16 * entries };
+    let table_bytes = if hard {
+        steps + 8 * n_states * n_actions
+    } else {
+        16 * entries
+    };
     crate::memory::check(
         &format!("a {horizon}-step policy on {n_states} states"),
         (table_bytes + 8 * (steps + 3 * n_states)) as u128,

@@ -418,7 +418,8 @@ fn state_marks_reach_the_states() {
     let mdp = p.problem.mdp();
     assert_eq!(mdp.state_features(p.problem.observed_state).get(0), 1.0);
     assert_eq!(
-        mdp.state_features(p.problem.initial_state().unwrap()).get(0),
+        mdp.state_features(p.problem.initial_state().unwrap())
+            .get(0),
         0.0
     );
     // Alice carrying the apple she picked from (0,0), facing it.
