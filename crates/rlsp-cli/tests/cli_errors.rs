@@ -249,3 +249,32 @@ fn missing_and_repeated_values_say_so() {
         "--json is given twice; give it once",
     );
 }
+
+#[test]
+fn a_memory_budget_too_small_names_the_estimate_and_the_budget() {
+    // The one-hot room's MDP is about 10 MB while it is built (65,344
+    // states x 5 actions, one successor each): over a 2 MB budget.
+    let err = fails(&[
+        "gradient",
+        "room/grid-32-6-onehot",
+        "--theta",
+        "true",
+        "--max-memory",
+        "2M",
+    ]);
+    assert!(
+        err.contains("the MDP of room (65344 states) would need about"),
+        "{err}"
+    );
+    assert!(
+        err.contains("more than 2.00 MB (the memory budget)"),
+        "{err}"
+    );
+    assert!(err.contains("build a smaller problem"), "{err}");
+    // The flag is global: it may come before the command too.
+    refuses(
+        "--max-memory 1K evaluate room/grid-32-6 --method spec",
+        "more than 1.00 KB",
+    );
+    refuses("problems --max-memory lots", "--max-memory");
+}

@@ -280,6 +280,17 @@ impl<'a> InferenceProblem<'a> {
                     }))
                 }
             };
+        let n_active = match &active {
+            Active::Full(_) => mdp.n_states(),
+            Active::Restricted(r) => r.mdp.n_states(),
+        };
+        // The adjoint pass keeps (V_t, beta_t) for every step on the active
+        // states (its replay columns are capped at 256 MiB on their own).
+        crate::memory::check(
+            &format!("the gradient's tables ({horizon} steps x {n_active} states)"),
+            16 * (horizon as u128 + 1) * n_active as u128,
+            "use a shorter horizon, a known start or a smaller problem",
+        )?;
         Ok(Self {
             mdp,
             observed_state,
