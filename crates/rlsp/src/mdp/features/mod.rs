@@ -11,6 +11,9 @@
 use super::bad;
 use crate::error::Result;
 
+mod row;
+pub use row::FeatureRow;
+
 /// How a [`FeatureMatrix`] stores its entries.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum FeatureLayout {
@@ -42,93 +45,6 @@ enum Storage {
         cols: Vec<u32>,
         values: Vec<f64>,
     },
-}
-
-/// One state's features, f(s), in the layout of its matrix.
-#[derive(Clone, Copy, Debug)]
-pub enum FeatureRow<'a> {
-    /// Every entry.
-    Dense(&'a [f64]),
-    /// Columns (ascending) and values of the non-zeros.
-    Sparse(&'a [u32], &'a [f64]),
-}
-
-impl FeatureRow<'_> {
-    /// Entry `f` of the row.
-    #[inline]
-    pub fn get(&self, f: usize) -> f64 {
-        match *self {
-            FeatureRow::Dense(x) => x[f],
-            FeatureRow::Sparse(cols, values) => {
-                cols.binary_search(&(f as u32)).map_or(0.0, |i| values[i])
-            }
-        }
-    }
-
-    /// Iterates `(column, value)` over the stored entries, columns ascending
-    /// (every column for a dense row).
-    #[inline]
-    pub fn iter(&self) -> impl Iterator<Item = (usize, f64)> + '_ {
-        let (dense, cols, values): (&[f64], &[u32], &[f64]) = match *self {
-            FeatureRow::Dense(x) => (x, &[], &[]),
-            FeatureRow::Sparse(c, v) => (&[], c, v),
-        };
-        let d = dense.iter().copied().enumerate();
-        let s = cols.iter().zip(values).map(|(&c, &v)| (c as usize, v));
-        d.chain(s)
-    }
-
-    /// theta . f(s), summed in column order.
-    #[inline]
-    pub fn dot(&self, theta: &[f64]) -> f64 {
-        match *self {
-            FeatureRow::Dense(x) => x.iter().zip(theta).map(|(f, t)| f * t).sum(),
-            FeatureRow::Sparse(cols, values) => cols
-                .iter()
-                .zip(values)
-                .map(|(&c, v)| v * theta[c as usize])
-                .sum(),
-        }
-    }
-
-    /// `out += w * f(s)`.
-    #[inline]
-    pub fn add_scaled(&self, w: f64, out: &mut [f64]) {
-        match *self {
-            FeatureRow::Dense(x) => out.iter_mut().zip(x).for_each(|(o, f)| *o += w * f),
-            FeatureRow::Sparse(cols, values) => {
-                for (&c, &v) in cols.iter().zip(values) {
-                    out[c as usize] += w * v;
-                }
-            }
-        }
-    }
-
-    /// Writes columns `lo..lo + out.len()` of f(s) into `out` (zeros
-    /// included).
-    #[inline]
-    pub fn write_range(&self, lo: usize, out: &mut [f64]) {
-        match *self {
-            FeatureRow::Dense(x) => out.copy_from_slice(&x[lo..lo + out.len()]),
-            FeatureRow::Sparse(cols, values) => {
-                out.fill(0.0);
-                let hi = lo + out.len();
-                for (&c, &v) in cols.iter().zip(values) {
-                    let c = c as usize;
-                    if (lo..hi).contains(&c) {
-                        out[c - lo] = v;
-                    }
-                }
-            }
-        }
-    }
-
-    /// The row as a dense vector.
-    pub fn to_vec(&self, n_features: usize) -> Vec<f64> {
-        let mut out = vec![0.0; n_features];
-        self.write_range(0, &mut out);
-        out
-    }
 }
 
 impl FeatureMatrix {
@@ -508,63 +424,4 @@ impl FeatureRows {
 }
 
 #[cfg(test)]
-mod tests {
-    use super::*;
-
-    fn example() -> Vec<f64> {
-        // 3 states x 4 features; state 1 has no non-zero.
-        vec![1.0, 0.0, 0.0, 2.5, 0.0, 0.0, 0.0, 0.0, 0.0, -1.0, 3.0, 0.0]
-    }
-
-    #[test]
-    fn both_layouts_agree_on_every_operation() {
-        let dense = FeatureMatrix::dense(3, 4, example()).unwrap();
-        let mut rows = FeatureRows::new(4);
-        for r in example().chunks(4) {
-            rows.push_dense(r);
-        }
-        let sparse = rows.finish(FeatureLayout::Sparse).unwrap();
-        assert_eq!(sparse.layout(), FeatureLayout::Sparse);
-        assert_eq!(sparse.nnz(), 4);
-        let theta = [0.5, -2.0, 4.0, 1.0];
-        assert_eq!(dense.reward(&theta), sparse.reward(&theta));
-        assert_eq!(sparse.reward(&theta), vec![3.0, 0.0, 14.0]);
-        assert_eq!(dense.to_dense(), sparse.to_dense());
-        for s in 0..3 {
-            let (mut a, mut b) = (vec![1.0; 4], vec![1.0; 4]);
-            dense.add_row_scaled(s, 2.0, &mut a);
-            sparse.add_row_scaled(s, 2.0, &mut b);
-            assert_eq!(a, b);
-            for f in 0..4 {
-                assert_eq!(dense.get(s, f), sparse.get(s, f));
-            }
-            let (mut a, mut b) = (vec![9.0; 2], vec![9.0; 2]);
-            dense.row(s).write_range(2, &mut a);
-            sparse.row(s).write_range(2, &mut b);
-            assert_eq!(a, b);
-        }
-        assert_eq!(
-            dense.select_rows(&[2, 0]).to_dense(),
-            sparse.select_rows(&[2, 0]).to_dense()
-        );
-    }
-
-    #[test]
-    fn the_automatic_choice_needs_many_columns_and_mostly_zeros() {
-        assert!(!prefers_sparse(1000, 4, 0));
-        assert!(prefers_sparse(1000, 100, 1000));
-        assert!(!prefers_sparse(1000, 100, 50_000));
-        let onehot: Vec<f64> = (0..20 * 20).map(|i| f64::from(i % 21 == 0)).collect();
-        let m = FeatureMatrix::dense_auto(20, 20, onehot).unwrap();
-        assert_eq!(m.layout(), FeatureLayout::Sparse);
-    }
-
-    #[test]
-    fn bad_sparse_input_is_an_error() {
-        assert!(FeatureMatrix::sparse(2, 3, vec![0, 1], vec![0], vec![1.0]).is_err());
-        assert!(FeatureMatrix::sparse(1, 3, vec![0, 2], vec![2, 1], vec![1.0, 1.0]).is_err());
-        assert!(FeatureMatrix::sparse(1, 3, vec![0, 1], vec![3], vec![1.0]).is_err());
-        assert!(FeatureMatrix::sparse(1, 3, vec![0, 1], vec![0], vec![f64::NAN]).is_err());
-        assert!(FeatureMatrix::dense(1, 2, vec![0.0, f64::INFINITY]).is_err());
-    }
-}
+mod tests;

@@ -1,0 +1,208 @@
+//! How a policy is stored: every probability for a soft one, one action
+//! per step and state for a hard one.
+
+use crate::parallel::for_each_row;
+use std::borrow::Cow;
+
+/// A time-dependent policy pi_t(a | s): soft ones stored `[t, s, a]`,
+/// hard ones (temperature 0) as one action per step and state, `[t, s]`.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Policy {
+    pub(super) horizon: usize,
+    n_states: usize,
+    n_actions: usize,
+    table: Table,
+    /// V_t(s) for `t = 0..=H`, `[t, s]`.
+    values: Vec<f64>,
+}
+
+/// How a [`Policy`] stores pi.
+#[derive(Clone, Debug, PartialEq)]
+pub(super) enum Table {
+    /// Every probability.
+    Soft {
+        probs: Vec<f64>,
+        /// ln pi, computed as (Q - max Q) / tau - ln sum exp((Q - max Q) /
+        /// tau) so that it stays finite where pi itself underflows to 0.
+        log_probs: Vec<f64>,
+    },
+    /// The chosen action of each step and state, `[t, s]`: 1 byte instead
+    /// of 16 |A| (the robot's policies on a million states are 19 MB, not
+    /// 1.6 GB). Rows are read from the unit vectors `[a, a']`.
+    Hard {
+        actions: Vec<u8>,
+        units: Vec<f64>,
+        log_units: Vec<f64>,
+    },
+}
+
+/// Most actions a hard policy stores one byte per choice for.
+pub(super) const HARD_MAX_ACTIONS: usize = 256;
+
+impl Policy {
+    pub(super) fn new(
+        horizon: usize,
+        n_states: usize,
+        n_actions: usize,
+        table: Table,
+        values: Vec<f64>,
+    ) -> Self {
+        Self {
+            horizon,
+            n_states,
+            n_actions,
+            table,
+            values,
+        }
+    }
+
+    /// Number of steps (actions) the policy covers.
+    pub fn horizon(&self) -> usize {
+        self.horizon
+    }
+
+    /// pi_t(. | s) as a slice over actions.
+    #[inline]
+    pub fn row(&self, t: usize, s: usize) -> &[f64] {
+        let na = self.n_actions;
+        match &self.table {
+            Table::Soft { probs, .. } => {
+                let at = (t * self.n_states + s) * na;
+                &probs[at..at + na]
+            }
+            Table::Hard { actions, units, .. } => {
+                let a = actions[t * self.n_states + s] as usize;
+                &units[a * na..(a + 1) * na]
+            }
+        }
+    }
+
+    /// The action a hard policy takes at step `t` in state `s` (`None` for
+    /// a soft policy).
+    #[inline]
+    pub fn action(&self, t: usize, s: usize) -> Option<usize> {
+        match &self.table {
+            Table::Soft { .. } => None,
+            Table::Hard { actions, .. } => Some(actions[t * self.n_states + s] as usize),
+        }
+    }
+
+    /// Bytes the policy's tables take (values included).
+    pub fn bytes(&self) -> usize {
+        8 * self.values.len()
+            + match &self.table {
+                Table::Soft { probs, log_probs } => 8 * (probs.len() + log_probs.len()),
+                Table::Hard { actions, .. } => actions.len(),
+            }
+    }
+
+    /// ln pi_t(a | s) for every step, `[t, s, a]`: finite wherever the soft
+    /// policy is positive in exact arithmetic, even if `pi` rounds to 0
+    /// (formed on the call for a hard policy).
+    #[inline]
+    pub fn log_probs(&self) -> Cow<'_, [f64]> {
+        match &self.table {
+            Table::Soft { log_probs, .. } => Cow::Borrowed(log_probs),
+            Table::Hard { log_units, .. } => Cow::Owned(self.expand(log_units)),
+        }
+    }
+
+    /// A hard policy's `[t, s, a]` table with rows from `units`.
+    fn expand(&self, units: &[f64]) -> Vec<f64> {
+        let na = self.n_actions;
+        let mut out = Vec::with_capacity(self.horizon * self.n_states * na);
+        if let Table::Hard { actions, .. } = &self.table {
+            for &a in actions {
+                out.extend_from_slice(&units[a as usize * na..(a as usize + 1) * na]);
+            }
+        }
+        out
+    }
+
+    /// The values V_t(s) the policy was planned with, `[t, s]` for
+    /// `t = 0..=H` (V_H = r_H): the soft maximum over actions of Q_t at a
+    /// positive temperature, the maximum at temperature 0.
+    #[inline]
+    pub fn values(&self) -> &[f64] {
+        &self.values
+    }
+
+    /// Number of states.
+    pub fn n_states(&self) -> usize {
+        self.n_states
+    }
+
+    /// Number of actions.
+    pub fn n_actions(&self) -> usize {
+        self.n_actions
+    }
+
+    /// pi_t(a | s) for every step, `[t, s, a]` (formed on the call for a
+    /// hard policy).
+    #[inline]
+    pub fn probs(&self) -> Cow<'_, [f64]> {
+        match &self.table {
+            Table::Soft { probs, .. } => Cow::Borrowed(probs),
+            Table::Hard { units, .. } => Cow::Owned(self.expand(units)),
+        }
+    }
+
+    /// All of pi_t as `[s, a]`.
+    #[inline]
+    pub fn step(&self, t: usize) -> Cow<'_, [f64]> {
+        let n = self.n_states * self.n_actions;
+        match &self.table {
+            Table::Soft { probs, .. } => Cow::Borrowed(&probs[t * n..(t + 1) * n]),
+            Table::Hard { .. } => Cow::Owned(
+                (0..self.n_states)
+                    .flat_map(|s| self.row(t, s).iter().copied())
+                    .collect(),
+            ),
+        }
+    }
+
+    /// The most likely action at step `t` in state `s` (lowest index on ties).
+    pub fn greedy_action(&self, t: usize, s: usize) -> usize {
+        if let Some(a) = self.action(t, s) {
+            return a;
+        }
+        let row = self.row(t, s);
+        let mut best = 0;
+        for (a, &p) in row.iter().enumerate() {
+            if p > row[best] {
+                best = a;
+            }
+        }
+        best
+    }
+}
+
+/// pi = exp(ln pi), elementwise, in the blocks of the backups.
+pub(super) fn soft_table(log_probs: Vec<f64>, n_actions: usize) -> Table {
+    let mut probs = vec![0.0; log_probs.len()];
+    for_each_row(&mut probs, n_actions, 0, |i, row, _| {
+        for (p, lp) in row
+            .iter_mut()
+            .zip(&log_probs[i * n_actions..(i + 1) * n_actions])
+        {
+            *p = lp.exp();
+        }
+    });
+    Table::Soft { probs, log_probs }
+}
+
+/// The chosen actions with the unit rows pi and ln pi read from (1 and
+/// exp(-inf) = 0, as the soft table would hold them).
+pub(super) fn hard_table(actions: Vec<u8>, n_actions: usize) -> Table {
+    let mut units = vec![0.0; n_actions * n_actions];
+    let mut log_units = vec![f64::NEG_INFINITY; n_actions * n_actions];
+    for a in 0..n_actions {
+        units[a * n_actions + a] = 1.0;
+        log_units[a * n_actions + a] = 0.0;
+    }
+    Table::Hard {
+        actions,
+        units,
+        log_units,
+    }
+}
