@@ -11,7 +11,7 @@ use crate::parallel::{for_each_row, for_each_state};
 mod policy;
 mod rollout;
 pub use policy::Policy;
-use policy::{hard_table, soft_table, HARD_MAX_ACTIONS};
+use policy::{hard_table, record_choices, soft_table, HARD_MAX_ACTIONS};
 pub use rollout::{rollout, rollout_seeded, Trajectory};
 
 /// A reward: r_t(s) for being in s at step t, constant in time or given per
@@ -157,29 +157,9 @@ pub fn value_iteration(
     horizon: usize,
     temperature: f64,
 ) -> Result<Policy> {
-    finite("temperature", temperature)?;
-    if temperature < 0.0 || (temperature > 0.0 && !(1.0 / temperature).is_finite()) {
-        return Err(RlspError::OutOfRange {
-            what: "temperature",
-            bound: "0 (hard) or positive (and at least 1e-300)".into(),
-            value: temperature,
-        });
-    }
-    check_policy_size(mdp, horizon)?;
+    let hard = check_planning(mdp, &reward, horizon, temperature)?;
     let (n_states, n_actions) = (mdp.n_states(), mdp.n_actions());
-    reward.check(n_states, n_actions, horizon)?;
-    let hard = temperature == 0.0 && n_actions <= HARD_MAX_ACTIONS;
     let (steps, entries) = (horizon * n_states, horizon * n_states * n_actions);
-    let table_bytes = if hard {
-        steps + 8 * n_states * n_actions
-    } else {
-        16 * entries
-    };
-    crate::memory::check(
-        &format!("a {horizon}-step policy on {n_states} states"),
-        (table_bytes + 8 * (steps + 3 * n_states)) as u128,
-        "use a shorter horizon or a smaller problem",
-    )?;
     // A hard policy keeps one step's ln pi at a time and then only the
     // chosen actions.
     let mut log_probs = vec![f64::NEG_INFINITY; if hard { n_states * n_actions } else { entries }];
@@ -220,13 +200,11 @@ pub fn value_iteration(
             });
         }
         if hard {
-            // The backup set ln pi = 0 on the one action it chose.
-            for (a, row) in actions[t * n_states..(t + 1) * n_states]
-                .iter_mut()
-                .zip(log_probs.chunks_exact(n_actions))
-            {
-                *a = row.iter().position(|&lp| lp == 0.0).unwrap_or(0) as u8;
-            }
+            record_choices(
+                &log_probs,
+                n_actions,
+                &mut actions[t * n_states..(t + 1) * n_states],
+            );
         }
         for (v, &n) in true_values[t * n_states..(t + 1) * n_states]
             .iter_mut()
@@ -252,6 +230,42 @@ pub fn value_iteration(
         table,
         true_values,
     ))
+}
+
+/// Checks value iteration's inputs and its tables against the memory
+/// budget; whether the policy is stored hard (one action per step and
+/// state).
+fn check_planning(
+    mdp: &TabularMdp,
+    reward: &Reward<'_>,
+    horizon: usize,
+    temperature: f64,
+) -> Result<bool> {
+    finite("temperature", temperature)?;
+    if temperature < 0.0 || (temperature > 0.0 && !(1.0 / temperature).is_finite()) {
+        return Err(RlspError::OutOfRange {
+            what: "temperature",
+            bound: "0 (hard) or positive (and at least 1e-300)".into(),
+            value: temperature,
+        });
+    }
+    check_policy_size(mdp, horizon)?;
+    let (n_states, n_actions) = (mdp.n_states(), mdp.n_actions());
+    reward.check(n_states, n_actions, horizon)?;
+    let hard = temperature == 0.0 && n_actions <= HARD_MAX_ACTIONS;
+    let steps = horizon * n_states;
+    // Hard: the chosen actions and one step's ln pi; soft: pi and ln pi.
+    let table_bytes = if hard {
+        steps + 8 * n_states * n_actions
+    } else {
+        16 * steps * n_actions
+    };
+    crate::memory::check(
+        &format!("a {horizon}-step policy on {n_states} states"),
+        (table_bytes + 8 * (steps + 3 * n_states)) as u128,
+        "use a shorter horizon or a smaller problem",
+    )?;
+    Ok(hard)
 }
 
 /// Q(s, a) = r + r(s, a) + sum_s' P(s'|s,a) V(s') for every action, into
