@@ -75,7 +75,9 @@ impl FeatureMatrix {
         })
     }
 
-    /// A dense matrix in the layout [`FeatureMatrix::auto`] picks.
+    /// A dense matrix, kept dense or turned into compressed sparse rows
+    /// when those take under half the memory and there are at least
+    /// [`SPARSE_MIN_FEATURES`] columns ("most entries are zero").
     ///
     /// # Errors
     /// As [`FeatureMatrix::dense`].
