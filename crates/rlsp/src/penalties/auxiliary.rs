@@ -73,7 +73,7 @@ fn auxiliary_rewards(mdp: &TabularMdp, auxiliary: Auxiliary) -> Result<(Vec<f64>
         }
         Auxiliary::Features => {
             let f = mdp.n_features();
-            Ok((mdp.features().to_dense(), f))
+            Ok((mdp.features().to_dense_within_budget()?, f))
         }
     }
 }
