@@ -3,7 +3,7 @@
 
 use crate::error::{finite, Result, RlspError};
 use crate::mdp::TabularMdp;
-use crate::planning::{evaluate_policy, value_iteration, Policy, Reward};
+use crate::planning::{evaluate_policy, planned_return, value_iteration, Policy, Reward};
 use crate::problems::Problem;
 
 mod horizon;
@@ -190,13 +190,16 @@ fn score(
         },
     };
     let (policy, achieved) = plan_and_score(mdp, robot, &true_reward, start, params)?;
-    let (_, best) = plan_and_score(
+    // The reference policy is only scored, so it is planned and evaluated
+    // step by step and never stored.
+    let best = planned_return(
         mdp,
         Reward::Stationary(&true_reward),
+        params.actions(),
+        params.temperature,
         &true_reward,
         start,
-        params,
-    )?;
+    )? + params.living_reward * params.horizon_states as f64;
     if best.is_nan() || best <= 0.0 {
         return Err(RlspError::OutOfRange {
             what: "the true return of the policy planned with theta_true (the score is achieved / best, meaningful only when best > 0; raise the living reward)",

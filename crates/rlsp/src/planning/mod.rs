@@ -8,8 +8,10 @@ use crate::error::{finite, Result, RlspError};
 use crate::mdp::TabularMdp;
 use crate::parallel::{for_each_row, for_each_state};
 
+mod planned;
 mod policy;
 mod rollout;
+pub use planned::planned_return;
 pub use policy::Policy;
 use policy::{hard_table, record_choices, soft_table, HARD_MAX_ACTIONS};
 pub use rollout::{rollout, rollout_seeded, Trajectory};
@@ -241,18 +243,8 @@ fn check_planning(
     horizon: usize,
     temperature: f64,
 ) -> Result<bool> {
-    finite("temperature", temperature)?;
-    if temperature < 0.0 || (temperature > 0.0 && !(1.0 / temperature).is_finite()) {
-        return Err(RlspError::OutOfRange {
-            what: "temperature",
-            bound: "0 (hard) or positive (and at least 1e-300)".into(),
-            value: temperature,
-        });
-    }
-    check_policy_size(mdp, horizon)?;
+    let hard = check_inputs(mdp, reward, horizon, temperature)?;
     let (n_states, n_actions) = (mdp.n_states(), mdp.n_actions());
-    reward.check(n_states, n_actions, horizon)?;
-    let hard = temperature == 0.0 && n_actions <= HARD_MAX_ACTIONS;
     let steps = horizon * n_states;
     // Hard: the chosen actions and one step's ln pi; soft: pi and ln pi.
     let table_bytes = if hard {
@@ -266,6 +258,27 @@ fn check_planning(
         "use a shorter horizon or a smaller problem",
     )?;
     Ok(hard)
+}
+
+/// Value iteration's parameter checks; whether the policy is hard (stored
+/// as one action per step and state).
+fn check_inputs(
+    mdp: &TabularMdp,
+    reward: &Reward<'_>,
+    horizon: usize,
+    temperature: f64,
+) -> Result<bool> {
+    finite("temperature", temperature)?;
+    if temperature < 0.0 || (temperature > 0.0 && !(1.0 / temperature).is_finite()) {
+        return Err(RlspError::OutOfRange {
+            what: "temperature",
+            bound: "0 (hard) or positive (and at least 1e-300)".into(),
+            value: temperature,
+        });
+    }
+    check_policy_size(mdp, horizon)?;
+    reward.check(mdp.n_states(), mdp.n_actions(), horizon)?;
+    Ok(temperature == 0.0 && mdp.n_actions() <= HARD_MAX_ACTIONS)
 }
 
 /// Q(s, a) = r + r(s, a) + sum_s' P(s'|s,a) V(s') for every action, into
@@ -322,6 +335,32 @@ fn backup(q: &[f64], tau: f64, log_pi: &mut [f64]) -> f64 {
     }
 }
 
+/// One step of policy evaluation: next(s) = r(s) + sum_a pi(a|s) sum_s'
+/// P(s'|s,a) future(s'), with pi's rows from `row`.
+fn evaluation_step<'p>(
+    mdp: &TabularMdp,
+    row: impl Fn(usize) -> &'p [f64] + Sync,
+    reward: &[f64],
+    future: &[f64],
+    next: &mut [f64],
+) {
+    for_each_row(next, 1, 0, |s, v, _| {
+        let expected: f64 = row(s)
+            .iter()
+            .enumerate()
+            .filter(|(_, &p)| p > 0.0)
+            .map(|(a, &p)| {
+                p * mdp
+                    .successors(s, a)
+                    .iter()
+                    .map(|(s2, q)| q * future[s2])
+                    .sum::<f64>()
+            })
+            .sum();
+        v[0] = reward[s] + expected;
+    });
+}
+
 /// Expected total reward of `policy` from `start`: E[sum_{t=0..=H} r(s_t)].
 ///
 /// # Errors
@@ -338,23 +377,7 @@ pub fn evaluate_policy(
     let mut values = reward.to_vec();
     let mut next = vec![0.0; mdp.n_states()];
     for t in (0..policy.horizon).rev() {
-        let future = &values;
-        for_each_row(&mut next, 1, 0, |s, v, _| {
-            let expected: f64 = policy
-                .row(t, s)
-                .iter()
-                .enumerate()
-                .filter(|(_, &p)| p > 0.0)
-                .map(|(a, &p)| {
-                    p * mdp
-                        .successors(s, a)
-                        .iter()
-                        .map(|(s2, q)| q * future[s2])
-                        .sum::<f64>()
-                })
-                .sum();
-            v[0] = reward[s] + expected;
-        });
+        evaluation_step(mdp, |s| policy.row(t, s), reward, &values, &mut next);
         std::mem::swap(&mut values, &mut next);
     }
     Ok(values[start])
