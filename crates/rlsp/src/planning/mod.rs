@@ -11,7 +11,7 @@ use crate::parallel::{for_each_row, for_each_state};
 mod planned;
 mod policy;
 mod rollout;
-pub use planned::planned_return;
+pub(crate) use planned::planned_return;
 pub use policy::Policy;
 use policy::{hard_table, record_choices, soft_table, HARD_MAX_ACTIONS};
 pub use rollout::{rollout, rollout_seeded, Trajectory};
