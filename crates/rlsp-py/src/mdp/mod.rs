@@ -116,6 +116,16 @@ impl PyTabularMdp {
         self.inner.n_actions()
     }
 
+    /// How the features are stored: "dense" or "sparse" (compressed rows,
+    /// chosen when most entries are zero); ``features`` is dense either way.
+    #[getter]
+    fn feature_layout(&self) -> &'static str {
+        match self.inner.features().layout() {
+            rlsp::mdp::FeatureLayout::Dense => "dense",
+            rlsp::mdp::FeatureLayout::Sparse => "sparse",
+        }
+    }
+
     /// Number of features F.
     #[getter]
     fn n_features(&self) -> usize {
@@ -227,7 +237,7 @@ impl PyTabularMdp {
             index_array(py, &offsets),
             index_array(py, &cols),
             numpy::PyArray1::from_vec(py, probs),
-            numpy::PyArray1::from_slice(py, m.features()),
+            numpy::PyArray1::from_vec(py, m.features().to_dense_within_budget().or_raise()?),
             m.feature_names().to_vec(),
         );
         PyTuple::new(py, [rebuild, args.into_pyobject(py)?.into_any()])
@@ -249,7 +259,8 @@ impl PyTabularMdp {
 
 /// An MDP's features as a float64 array `[S, F]`.
 pub(crate) fn features_array<'py>(py: Python<'py>, m: &TabularMdp) -> PyResult<Bound<'py, PyAny>> {
-    array(py, m.features().to_vec(), &[m.n_states(), m.n_features()])
+    let dense = m.features().to_dense_within_budget().or_raise()?;
+    array(py, dense, &[m.n_states(), m.n_features()])
 }
 
 /// An MDP's transitions as a `scipy.sparse.csr_matrix` `[S*A, S]`.
@@ -288,7 +299,7 @@ pub(crate) fn plan<'py>(
         .or_raise()?;
     let (n, a) = (m.n_states(), m.n_actions());
     let values = array(py, policy.values().to_vec(), &[horizon + 1, n])?;
-    let probs = array(py, policy.probs().to_vec(), &[horizon, n, a])?;
+    let probs = array(py, policy.probs().into_owned(), &[horizon, n, a])?;
     PyTuple::new(py, [values, probs])
 }
 

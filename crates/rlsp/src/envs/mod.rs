@@ -17,7 +17,7 @@ pub mod train;
 
 use crate::error::{Result, RlspError};
 use crate::mdp::rows::RowsBuilder;
-use crate::mdp::TabularMdp;
+use crate::mdp::{FeatureRows, TabularMdp};
 use std::fmt::Debug;
 use std::sync::Arc;
 
@@ -66,6 +66,22 @@ pub trait Environment {
     /// Writes f(state) into `out` (length = number of features).
     fn features(&self, state: &Self::State, out: &mut [f64]);
 
+    /// Appends the non-zeros of f(state) to `out` as `(feature, value)`,
+    /// features ascending; `scratch` has one entry per feature. The default
+    /// goes through [`Environment::features`]; environments with many
+    /// features (one-hot cells) override it so that the compile step costs
+    /// the non-zeros of a row, not its length.
+    fn feature_nonzeros(
+        &self,
+        state: &Self::State,
+        scratch: &mut [f64],
+        out: &mut Vec<(u32, f64)>,
+    ) {
+        scratch.fill(0.0);
+        self.features(state, scratch);
+        push_nonzeros(scratch, 0, out);
+    }
+
     /// The state drawn as text, one line per grid row plus a status line.
     fn render(&self, state: &Self::State) -> String;
 
@@ -78,6 +94,15 @@ pub trait Environment {
     /// Number of actions.
     fn n_actions(&self) -> usize {
         self.action_names().len()
+    }
+}
+
+/// Appends the non-zeros of `row` as `(offset + column, value)`.
+pub(crate) fn push_nonzeros(row: &[f64], offset: usize, out: &mut Vec<(u32, f64)>) {
+    for (c, &v) in row.iter().enumerate() {
+        if v != 0.0 {
+            out.push(((offset + c) as u32, v));
+        }
     }
 }
 
@@ -119,6 +144,14 @@ impl<E: Environment> World<E> {
     /// MDP invariant (see [`TabularMdp::new`]).
     pub fn new(env: E) -> Result<Self> {
         let raw_size = env.raw_size();
+        crate::memory::check(
+            &format!(
+                "numbering the {raw_size} state combinations of {}",
+                env.kind()
+            ),
+            4 * raw_size as u128,
+            "build a smaller problem",
+        )?;
         let mut raw_to_index = vec![u32::MAX; raw_size];
         let mut index_to_raw = Vec::new();
         for (raw, slot) in raw_to_index.iter_mut().enumerate() {
@@ -127,53 +160,14 @@ impl<E: Environment> World<E> {
                 index_to_raw.push(raw as u32);
             }
         }
-        let n_states = index_to_raw.len();
-        if n_states == 0 {
+        if index_to_raw.is_empty() {
             return Err(RlspError::InvalidSpec {
                 env: env.kind(),
                 reason: "no valid state".into(),
             });
         }
-        let n_actions = env.n_actions();
-        let names = env.feature_names();
-        let n_features = names.len();
-        let mut features = vec![0.0; n_states * n_features];
-        let mut rows = RowsBuilder::with_capacity(n_states * n_actions, n_states * n_actions);
-        let mut outcomes = Vec::new();
-        let mut row: Vec<(u32, f64)> = Vec::new();
-        for (s, &raw) in index_to_raw.iter().enumerate() {
-            let state = env.decode_raw(raw as usize);
-            env.features(&state, &mut features[s * n_features..(s + 1) * n_features]);
-            for a in 0..n_actions {
-                outcomes.clear();
-                env.step(&state, a, &mut outcomes);
-                row.clear();
-                for (next, p) in outcomes.drain(..) {
-                    let j = env
-                        .encode_raw(&next)
-                        .map(|r| raw_to_index[r])
-                        .filter(|&j| j != u32::MAX)
-                        .ok_or_else(|| RlspError::InvalidSpec {
-                            env: env.kind(),
-                            reason: format!(
-                                "action {} in state {state:?} leads to the invalid state {next:?}",
-                                env.action_names()[a]
-                            ),
-                        })?;
-                    row.push((j, p));
-                }
-                rows.push(&mut row);
-            }
-        }
-        let transitions = rows.finish();
-        let mdp = TabularMdp::new(
-            n_states,
-            n_actions,
-            env.noop(),
-            transitions,
-            features,
-            names,
-        )?;
+        check_mdp_size(&env, raw_size, index_to_raw.len())?;
+        let mdp = compile(&env, &raw_to_index, &index_to_raw)?;
         Ok(Self {
             env,
             raw_to_index,
@@ -229,6 +223,81 @@ impl<E: Environment> World<E> {
     pub fn scene(&self, s: usize) -> Scene {
         self.env.scene(&self.state(s))
     }
+}
+
+/// Refuses an MDP whose build would exceed the budget even at its
+/// smallest (one successor per pair, features without a non-zero).
+fn check_mdp_size<E: Environment>(env: &E, raw_size: usize, n_states: usize) -> Result<()> {
+    let (n, pairs) = (n_states as u128, (n_states * env.n_actions()) as u128);
+    // While the rows are assembled each pair holds a successor, its
+    // probability and an offset (16 bytes); each state a feature offset
+    // and its numbering both ways.
+    let estimate = 16 * pairs + 12 * n + 4 * raw_size as u128;
+    crate::memory::check(
+        &format!("the MDP of {} ({n_states} states)", env.kind()),
+        estimate,
+        "build a smaller problem",
+    )
+}
+
+/// The MDP of `env` over its valid states: rows of P pair by pair and the
+/// features row by row, kept sparse while they are built (no dense
+/// `[S, F]` matrix is formed unless it is the layout chosen).
+fn compile<E: Environment>(
+    env: &E,
+    raw_to_index: &[u32],
+    index_to_raw: &[u32],
+) -> Result<TabularMdp> {
+    let (n_states, n_actions) = (index_to_raw.len(), env.n_actions());
+    let names = env.feature_names();
+    let mut features = FeatureRows::new(names.len());
+    let mut scratch = vec![0.0; names.len()];
+    let mut f_row = Vec::new();
+    let mut rows = RowsBuilder::with_capacity(n_states * n_actions, n_states * n_actions);
+    let mut outcomes = Vec::new();
+    let mut row: Vec<(u32, f64)> = Vec::new();
+    for &raw in index_to_raw {
+        let state = env.decode_raw(raw as usize);
+        f_row.clear();
+        env.feature_nonzeros(&state, &mut scratch, &mut f_row);
+        features.push_sparse(&f_row);
+        for a in 0..n_actions {
+            outcomes.clear();
+            env.step(&state, a, &mut outcomes);
+            row.clear();
+            for (next, p) in outcomes.drain(..) {
+                let j = env
+                    .encode_raw(&next)
+                    .map(|r| raw_to_index[r])
+                    .filter(|&j| j != u32::MAX)
+                    .ok_or_else(|| RlspError::InvalidSpec {
+                        env: env.kind(),
+                        reason: format!(
+                            "action {} in state {state:?} leads to the invalid state {next:?}",
+                            env.action_names()[a]
+                        ),
+                    })?;
+                row.push((j, p));
+            }
+            rows.push(&mut row);
+        }
+    }
+    let (held, added) = rows.bytes(n_states);
+    crate::memory::check(
+        &format!("the MDP of {} ({n_states} states)", env.kind()),
+        (held + added + features.bytes() + 4 * (raw_to_index.len() + n_states)) as u128,
+        "build a smaller problem",
+    )?;
+    let transitions = rows.finish();
+    let features = features.finish(None)?;
+    TabularMdp::with_features(
+        n_states,
+        n_actions,
+        env.noop(),
+        transitions,
+        features,
+        names,
+    )
 }
 
 /// The state reached from `state` by a string of action letters, taking the

@@ -77,7 +77,7 @@ impl Past<'_> {
                 if q == 0.0 {
                     continue;
                 }
-                add(&mut counts.past, q, mdp.state_features(s));
+                mdp.features().add_row_scaled(s, q, &mut counts.past);
                 if t == 0 {
                     add(&mut counts.free, q, f_at(h, s));
                 }
@@ -122,7 +122,8 @@ impl Past<'_> {
         let mut pi = vec![0.0; na];
         let mut table = vec![0.0; (h + 1) * n * nf];
         for s in 0..n {
-            table[s * nf..(s + 1) * nf].copy_from_slice(mdp.state_features(s));
+            mdp.features()
+                .write_row(s, &mut table[s * nf..(s + 1) * nf]);
         }
         for k in 1..=h {
             let (done, rest) = table.split_at_mut(k * n * nf);
@@ -131,7 +132,7 @@ impl Past<'_> {
             for s in 0..n {
                 view.soft_backup(&self.reward, v_prev, s, &mut pi);
                 let out = &mut rest[s * nf..(s + 1) * nf];
-                out.copy_from_slice(mdp.state_features(s));
+                mdp.features().write_row(s, out);
                 for (a, lp) in pi.iter().enumerate() {
                     for (s2, p) in mdp.successors(s, a).iter() {
                         let w = lp.exp() * p;

@@ -191,11 +191,8 @@ pub(super) fn sub_mdp(mdp: &TabularMdp, states: &[u32]) -> Result<(TabularMdp, V
         index[s as usize] = i as u32;
     }
     let transitions = restricted_transitions(mdp, states, &index);
-    let features = states
-        .iter()
-        .flat_map(|&s| mdp.state_features(s as usize).iter().copied())
-        .collect();
-    let sub = TabularMdp::new(
+    let features = mdp.features().select_rows(states);
+    let sub = TabularMdp::with_features(
         states.len(),
         mdp.n_actions(),
         mdp.noop(),

@@ -8,7 +8,12 @@ use crate::error::{finite, Result, RlspError};
 use crate::mdp::TabularMdp;
 use crate::parallel::{for_each_row, for_each_state};
 
+mod planned;
+mod policy;
 mod rollout;
+pub(crate) use planned::planned_return;
+pub use policy::Policy;
+use policy::{hard_table, record_choices, soft_table, HARD_MAX_ACTIONS};
 pub use rollout::{rollout, rollout_seeded, Trajectory};
 
 /// A reward: r_t(s) for being in s at step t, constant in time or given per
@@ -76,84 +81,6 @@ impl<'a> Reward<'a> {
                 length(per_action.len(), n_states * n_actions, "states x actions")
             }
         }
-    }
-}
-
-/// A time-dependent stochastic policy pi_t(a | s), stored `[t, s, a]`.
-#[derive(Clone, Debug, PartialEq)]
-pub struct Policy {
-    horizon: usize,
-    n_states: usize,
-    n_actions: usize,
-    probs: Vec<f64>,
-    /// ln pi, computed as (Q - max Q) / tau - ln sum exp((Q - max Q) / tau)
-    /// so that it stays finite where pi itself underflows to 0.
-    log_probs: Vec<f64>,
-    /// V_t(s) for `t = 0..=H`, `[t, s]`.
-    values: Vec<f64>,
-}
-
-impl Policy {
-    /// Number of steps (actions) the policy covers.
-    pub fn horizon(&self) -> usize {
-        self.horizon
-    }
-
-    /// pi_t(. | s) as a slice over actions.
-    #[inline]
-    pub fn row(&self, t: usize, s: usize) -> &[f64] {
-        let at = (t * self.n_states + s) * self.n_actions;
-        &self.probs[at..at + self.n_actions]
-    }
-
-    /// ln pi_t(a | s) for every step, `[t, s, a]`: finite wherever the soft
-    /// policy is positive in exact arithmetic, even if `pi` rounds to 0.
-    #[inline]
-    pub fn log_probs(&self) -> &[f64] {
-        &self.log_probs
-    }
-
-    /// The values V_t(s) the policy was planned with, `[t, s]` for
-    /// `t = 0..=H` (V_H = r_H): the soft maximum over actions of Q_t at a
-    /// positive temperature, the maximum at temperature 0.
-    #[inline]
-    pub fn values(&self) -> &[f64] {
-        &self.values
-    }
-
-    /// Number of states.
-    pub fn n_states(&self) -> usize {
-        self.n_states
-    }
-
-    /// Number of actions.
-    pub fn n_actions(&self) -> usize {
-        self.n_actions
-    }
-
-    /// pi_t(a | s) for every step, `[t, s, a]`.
-    #[inline]
-    pub fn probs(&self) -> &[f64] {
-        &self.probs
-    }
-
-    /// All of pi_t as `[s, a]`.
-    #[inline]
-    pub fn step(&self, t: usize) -> &[f64] {
-        let n = self.n_states * self.n_actions;
-        &self.probs[t * n..(t + 1) * n]
-    }
-
-    /// The most likely action at step `t` in state `s` (lowest index on ties).
-    pub fn greedy_action(&self, t: usize, s: usize) -> usize {
-        let row = self.row(t, s);
-        let mut best = 0;
-        for (a, &p) in row.iter().enumerate() {
-            if p > row[best] {
-                best = a;
-            }
-        }
-        best
     }
 }
 
@@ -232,19 +159,13 @@ pub fn value_iteration(
     horizon: usize,
     temperature: f64,
 ) -> Result<Policy> {
-    finite("temperature", temperature)?;
-    if temperature < 0.0 || (temperature > 0.0 && !(1.0 / temperature).is_finite()) {
-        return Err(RlspError::OutOfRange {
-            what: "temperature",
-            bound: "0 (hard) or positive (and at least 1e-300)".into(),
-            value: temperature,
-        });
-    }
-    check_policy_size(mdp, horizon)?;
+    let hard = check_planning(mdp, &reward, horizon, temperature)?;
     let (n_states, n_actions) = (mdp.n_states(), mdp.n_actions());
-    reward.check(n_states, n_actions, horizon)?;
-    let mut probs = vec![0.0; horizon * n_states * n_actions];
-    let mut log_probs = vec![f64::NEG_INFINITY; horizon * n_states * n_actions];
+    let (steps, entries) = (horizon * n_states, horizon * n_states * n_actions);
+    // A hard policy keeps one step's ln pi at a time and then only the
+    // chosen actions.
+    let mut log_probs = vec![f64::NEG_INFINITY; if hard { n_states * n_actions } else { entries }];
+    let mut actions = vec![0u8; if hard { steps } else { 0 }];
     let mut values = reward.at(horizon, n_states).to_vec();
     let mut next_values = vec![0.0; n_states];
     // `values` holds V_{t+1} less `shift`: each step subtracts its minimum
@@ -255,8 +176,13 @@ pub fn value_iteration(
     true_values[horizon * n_states..].copy_from_slice(&values);
     for t in (0..horizon).rev() {
         let r = reward.at(t, n_states);
-        let range = t * n_states * n_actions..(t + 1) * n_states * n_actions;
-        let log_step = &mut log_probs[range.clone()];
+        let range = if hard {
+            log_probs.fill(f64::NEG_INFINITY);
+            0..n_states * n_actions
+        } else {
+            t * n_states * n_actions..(t + 1) * n_states * n_actions
+        };
+        let log_step = &mut log_probs[range];
         let future = &values;
         for_each_state(
             log_step,
@@ -275,6 +201,13 @@ pub fn value_iteration(
                 value: v,
             });
         }
+        if hard {
+            record_choices(
+                &log_probs,
+                n_actions,
+                &mut actions[t * n_states..(t + 1) * n_states],
+            );
+        }
         for (v, &n) in true_values[t * n_states..(t + 1) * n_states]
             .iter_mut()
             .zip(&next_values)
@@ -287,23 +220,65 @@ pub fn value_iteration(
         }
         shift += min;
     }
-    // pi = exp(ln pi), elementwise, in the same blocks.
-    for_each_row(&mut probs, n_actions, 0, |i, row, _| {
-        for (p, lp) in row
-            .iter_mut()
-            .zip(&log_probs[i * n_actions..(i + 1) * n_actions])
-        {
-            *p = lp.exp();
-        }
-    });
-    Ok(Policy {
+    let table = if hard {
+        hard_table(actions, n_actions)
+    } else {
+        soft_table(log_probs, n_actions)
+    };
+    Ok(Policy::new(
         horizon,
         n_states,
         n_actions,
-        probs,
-        log_probs,
-        values: true_values,
-    })
+        table,
+        true_values,
+    ))
+}
+
+/// Checks value iteration's inputs and its tables against the memory
+/// budget; whether the policy is stored hard (one action per step and
+/// state).
+fn check_planning(
+    mdp: &TabularMdp,
+    reward: &Reward<'_>,
+    horizon: usize,
+    temperature: f64,
+) -> Result<bool> {
+    let hard = check_inputs(mdp, reward, horizon, temperature)?;
+    let (n_states, n_actions) = (mdp.n_states(), mdp.n_actions());
+    let steps = horizon * n_states;
+    // Hard: the chosen actions and one step's ln pi; soft: pi and ln pi.
+    let table_bytes = if hard {
+        steps + 8 * n_states * n_actions
+    } else {
+        16 * steps * n_actions
+    };
+    crate::memory::check(
+        &format!("a {horizon}-step policy on {n_states} states"),
+        (table_bytes + 8 * (steps + 3 * n_states)) as u128,
+        "use a shorter horizon or a smaller problem",
+    )?;
+    Ok(hard)
+}
+
+/// Value iteration's parameter checks; whether the policy is hard (stored
+/// as one action per step and state).
+fn check_inputs(
+    mdp: &TabularMdp,
+    reward: &Reward<'_>,
+    horizon: usize,
+    temperature: f64,
+) -> Result<bool> {
+    finite("temperature", temperature)?;
+    if temperature < 0.0 || (temperature > 0.0 && !(1.0 / temperature).is_finite()) {
+        return Err(RlspError::OutOfRange {
+            what: "temperature",
+            bound: "0 (hard) or positive (and at least 1e-300)".into(),
+            value: temperature,
+        });
+    }
+    check_policy_size(mdp, horizon)?;
+    reward.check(mdp.n_states(), mdp.n_actions(), horizon)?;
+    Ok(temperature == 0.0 && mdp.n_actions() <= HARD_MAX_ACTIONS)
 }
 
 /// Q(s, a) = r + r(s, a) + sum_s' P(s'|s,a) V(s') for every action, into
@@ -360,6 +335,32 @@ fn backup(q: &[f64], tau: f64, log_pi: &mut [f64]) -> f64 {
     }
 }
 
+/// One step of policy evaluation: next(s) = r(s) + sum_a pi(a|s) sum_s'
+/// P(s'|s,a) future(s'), with pi's rows from `row`.
+fn evaluation_step<'p>(
+    mdp: &TabularMdp,
+    row: impl Fn(usize) -> &'p [f64] + Sync,
+    reward: &[f64],
+    future: &[f64],
+    next: &mut [f64],
+) {
+    for_each_row(next, 1, 0, |s, v, _| {
+        let expected: f64 = row(s)
+            .iter()
+            .enumerate()
+            .filter(|(_, &p)| p > 0.0)
+            .map(|(a, &p)| {
+                p * mdp
+                    .successors(s, a)
+                    .iter()
+                    .map(|(s2, q)| q * future[s2])
+                    .sum::<f64>()
+            })
+            .sum();
+        v[0] = reward[s] + expected;
+    });
+}
+
 /// Expected total reward of `policy` from `start`: E[sum_{t=0..=H} r(s_t)].
 ///
 /// # Errors
@@ -376,23 +377,7 @@ pub fn evaluate_policy(
     let mut values = reward.to_vec();
     let mut next = vec![0.0; mdp.n_states()];
     for t in (0..policy.horizon).rev() {
-        let future = &values;
-        for_each_row(&mut next, 1, 0, |s, v, _| {
-            let expected: f64 = policy
-                .row(t, s)
-                .iter()
-                .enumerate()
-                .filter(|(_, &p)| p > 0.0)
-                .map(|(a, &p)| {
-                    p * mdp
-                        .successors(s, a)
-                        .iter()
-                        .map(|(s2, q)| q * future[s2])
-                        .sum::<f64>()
-                })
-                .sum();
-            v[0] = reward[s] + expected;
-        });
+        evaluation_step(mdp, |s| policy.row(t, s), reward, &values, &mut next);
         std::mem::swap(&mut values, &mut next);
     }
     Ok(values[start])
