@@ -64,3 +64,15 @@ def test_bad_sizes_are_value_errors(budget):
     assert rlsp.max_memory() == 8 << 30
     rlsp.set_max_memory(None)
     assert rlsp.max_memory() is None
+
+
+def test_dense_marginals_are_refused_over_the_budget(budget):
+    # The past itself runs on the 741 states a past can occupy; only the
+    # dense [H + 1, S] table of posterior_marginals needs the whole MDP
+    # (21 x 1,047,552 numbers, 176 MB).
+    p = rlsp.Problem.by_name("room/grid-64-8")
+    states, _ = p.start_posterior("true")
+    rlsp.set_max_memory("10M")
+    assert p.start_posterior("true")[0].tolist() == states.tolist()
+    with pytest.raises(rlsp.MemoryBudgetError, match="dense marginals"):
+        p.posterior_marginals("true")

@@ -60,6 +60,11 @@ impl Past<'_> {
                 value: entries as f64,
             });
         }
+        crate::memory::check(
+            &format!("the feature-count table ({h} steps x {n} states x {nf} features)"),
+            8 * entries as u128,
+            "use a shorter horizon, a known start or fewer features",
+        )?;
         let table = self.count_table();
         let mut pi = vec![0.0; na];
         let mut counts = FeatureCounts {

@@ -258,6 +258,12 @@ impl InferenceProblem<'_> {
                 value: entries as f64,
             });
         }
+        // V and ln beta, and the back pointers of the most likely past.
+        crate::memory::check(
+            &format!("the past's tables ({h} steps x {n} states)"),
+            24 * entries as u128,
+            "use a shorter horizon or a known start",
+        )?;
         let reward = view.mdp.reward(theta)?;
         let mut values = vec![0.0; (h + 1) * n];
         let mut log_beta = vec![f64::NEG_INFINITY; (h + 1) * n];
@@ -300,6 +306,14 @@ impl InferenceProblem<'_> {
                 value: entries as f64,
             });
         }
+        crate::memory::check(
+            &format!(
+                "the dense marginals ({} steps x {n} states)",
+                self.horizon + 1
+            ),
+            8 * entries as u128,
+            "use a shorter horizon, or Past::marginals for the states the past can occupy",
+        )?;
         Ok(self.past(theta)?.marginals().dense(n))
     }
 
