@@ -154,6 +154,27 @@ pub enum RlspError {
         /// The problem's name.
         problem: String,
     },
+
+    /// A sampler chain that kept its first draw throughout: every
+    /// trajectory diverged or was rejected, so its draws say nothing.
+    #[error(
+        "nuts chain {chain} never left its start in {draws} draws (every trajectory diverged); \
+         the posterior is too narrow or too rough for the adapted step size: use more warm-up \
+         draws (--tune) or a wider prior"
+    )]
+    StuckChain {
+        /// The chain's index, from 0.
+        chain: usize,
+        /// Kept draws it made.
+        draws: usize,
+    },
+
+    /// A failure inside the `nuts-rs` sampler that is not the posterior's.
+    #[error("the nuts sampler failed: {message}")]
+    Sampler {
+        /// Its message.
+        message: String,
+    },
 }
 
 /// Shorthand for results of this crate.

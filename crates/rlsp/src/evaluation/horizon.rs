@@ -6,7 +6,7 @@
 use super::method::{Inference, PriorFamily, RlspParams};
 use super::reward::posterior;
 use crate::error::{Result, RlspError};
-use crate::inference::{GradientAscent, InferenceProblem, Termination};
+use crate::inference::{laplace_log_evidence, GradientAscent, Termination};
 use crate::problems::Problem;
 use rayon::prelude::*;
 
@@ -19,70 +19,6 @@ pub struct HorizonChoice {
     /// where s_0 is unreachable, gradient ascent stopped on its step limit
     /// (so no mode to expand around), or the posterior is not concave there.
     pub log_evidence: Vec<Option<f64>>,
-}
-
-/// ln of the Laplace evidence at the mode `theta`: ln p(s_0 | theta) + ln
-/// p(theta) + (d/2) ln 2 pi - (1/2) ln det(-Hessian), the Hessian of the log
-/// posterior by central differences of its exact gradient. `None` if the
-/// negated Hessian is not positive definite.
-///
-/// # Errors
-/// Any likelihood error.
-pub fn laplace_log_evidence(ip: &InferenceProblem<'_>, theta: &[f64]) -> Result<Option<f64>> {
-    let d = theta.len();
-    let mut hessian = vec![0.0; d * d];
-    let mut shifted = theta.to_vec();
-    for j in 0..d {
-        let eps = 1e-4 * theta[j].abs().max(1.0);
-        shifted[j] = theta[j] + eps;
-        let up = ip.log_posterior_gradient(&shifted)?.gradient;
-        shifted[j] = theta[j] - eps;
-        let down = ip.log_posterior_gradient(&shifted)?.gradient;
-        shifted[j] = theta[j];
-        for i in 0..d {
-            hessian[i * d + j] = (up[i] - down[i]) / (2.0 * eps);
-        }
-    }
-    // -H, symmetrised, and its Cholesky factor's log-determinant.
-    let mut a = vec![0.0; d * d];
-    for i in 0..d {
-        for j in 0..d {
-            a[i * d + j] = -0.5 * (hessian[i * d + j] + hessian[j * d + i]);
-        }
-    }
-    let Some(log_det) = cholesky_log_det(&mut a, d) else {
-        return Ok(None);
-    };
-    let log_post = ip.log_posterior(theta)?;
-    Ok(Some(
-        log_post + 0.5 * d as f64 * (2.0 * std::f64::consts::PI).ln() - 0.5 * log_det,
-    ))
-}
-
-/// ln det of a symmetric positive definite `d` x `d` matrix by Cholesky
-/// (in place); `None` if it is not positive definite.
-fn cholesky_log_det(a: &mut [f64], d: usize) -> Option<f64> {
-    let mut log_det = 0.0;
-    for j in 0..d {
-        let mut diag = a[j * d + j];
-        for k in 0..j {
-            diag -= a[j * d + k] * a[j * d + k];
-        }
-        if diag <= 0.0 || !diag.is_finite() {
-            return None;
-        }
-        let l = diag.sqrt();
-        a[j * d + j] = l;
-        log_det += 2.0 * l.ln();
-        for i in j + 1..d {
-            let mut x = a[i * d + j];
-            for k in 0..j {
-                x -= a[i * d + k] * a[j * d + k];
-            }
-            a[i * d + j] = x / l;
-        }
-    }
-    Some(log_det)
 }
 
 /// The horizon in 1..=`max_horizon` with the largest Laplace evidence,
@@ -158,18 +94,4 @@ pub fn choose_horizon(
         horizon,
         log_evidence,
     })
-}
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-
-    #[test]
-    fn cholesky_log_determinants() {
-        let mut a = vec![4.0, 2.0, 2.0, 3.0];
-        let ld = cholesky_log_det(&mut a, 2).unwrap();
-        assert!((ld - 8f64.ln()).abs() < 1e-12);
-        let mut b = vec![1.0, 2.0, 2.0, 1.0];
-        assert!(cholesky_log_det(&mut b, 2).is_none());
-    }
 }

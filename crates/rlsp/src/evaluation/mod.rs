@@ -10,7 +10,8 @@ mod horizon;
 mod method;
 mod reward;
 
-pub use horizon::{choose_horizon, laplace_log_evidence, HorizonChoice};
+pub use crate::inference::laplace_log_evidence;
+pub use horizon::{choose_horizon, HorizonChoice};
 
 pub use method::{
     AupParams, Combination, Inference, InferenceOutcome, Method, PriorFamily, RlspParams,

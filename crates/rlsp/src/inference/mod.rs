@@ -8,11 +8,14 @@
 
 pub mod adjoint;
 mod ascent;
+mod convergence;
 mod counts;
 pub mod diagnostics;
 mod evidence;
+mod laplace;
 mod layers;
 pub mod likelihood;
+mod nuts;
 mod outcomes;
 mod past;
 mod prior;
@@ -27,6 +30,9 @@ pub use ascent::{
 pub use counts::{FeatureCounts, MAX_COUNT_ENTRIES};
 pub use past::{MostLikelyPast, MAX_PAST_ENTRIES};
 pub use prior::Prior;
+pub use convergence::{ess, ess_bulk, ess_tail, normal_quantile, quantile, rhat, PosteriorSummary};
+pub use laplace::{hessian, laplace, laplace_log_evidence, LaplaceApproximation};
+pub use nuts::{Nuts, NutsParams, NutsSamples, MAX_CHAINS, MAX_TREE_DEPTH};
 pub use sampling::{MetropolisHastings, MetropolisHastingsParams, PosteriorSamples, MAX_SAMPLES};
 
 use crate::error::{finite, Result, RlspError};

@@ -1,0 +1,478 @@
+//! The No-U-Turn sampler (Hoffman and Gelman 2014) of the `nuts-rs` crate on
+//! the posterior over theta (docs/model.md section 4b), driven by
+//! [`InferenceProblem::log_posterior_gradient`], the exact adjoint gradient.
+//!
+//! Each chain warms up for `tune` draws, adapting the step size (dual
+//! averaging towards an acceptance statistic of 0.8) and a diagonal mass
+//! matrix (from the draws' and gradients' variances), then keeps `draws`
+//! draws. Chains run in parallel, one per rayon task; each owns its
+//! generator, seeded from (`seed`, chain index), and its copy of the
+//! problem, so the draws do not depend on the thread count.
+
+use super::convergence::PosteriorSummary;
+use super::{InferenceProblem, Prior};
+use crate::error::{Result, RlspError};
+#[cfg(test)]
+use super::MAX_SAMPLES;
+use nuts_rs::rand::SeedableRng as _;
+use nuts_rs::{Chain, CpuLogpFunc, CpuMath, DiagNutsSettings, HasDims, LogpError, Settings};
+use rand::{Rng, SeedableRng};
+use rand_chacha::ChaCha8Rng;
+use rand_distr::{Distribution, StandardNormal};
+use rayon::prelude::*;
+use std::collections::HashMap;
+use std::sync::{Arc, Mutex};
+
+/// Most chains one run may have.
+pub const MAX_CHAINS: usize = 256;
+
+/// Most tree depth allowed: a tree of depth d costs up to 2^d gradients.
+pub const MAX_TREE_DEPTH: u64 = 20;
+
+/// Settings of [`Nuts`]; `Default` is 4 chains of 1000 warm-up and 1000
+/// kept draws, tree depth at most 10, seed 0 (the defaults of Stan and
+/// nutpie).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct NutsParams {
+    /// Kept draws per chain (1000).
+    pub draws: usize,
+    /// Warm-up draws per chain, used to adapt the step size and mass matrix
+    /// and then discarded (1000).
+    pub tune: usize,
+    /// Number of chains (4).
+    pub chains: usize,
+    /// Seed of the chains' generators and starting points (0).
+    pub seed: u64,
+    /// Largest tree depth (10): at most 2^depth - 1 leapfrog steps a draw.
+    pub max_depth: u64,
+}
+
+impl Default for NutsParams {
+    fn default() -> Self {
+        Self {
+            draws: 1000,
+            tune: 1000,
+            chains: 4,
+            seed: 0,
+            max_depth: 10,
+        }
+    }
+}
+
+/// The No-U-Turn sampler over an [`InferenceProblem`].
+#[derive(Clone, Debug)]
+pub struct Nuts {
+    params: NutsParams,
+}
+
+impl Nuts {
+    /// Validates the parameters.
+    ///
+    /// # Errors
+    /// [`RlspError::OutOfRange`] for zero draws, more than
+    /// [`super::MAX_SAMPLES`] draws in all, zero chains or more than
+    /// [`MAX_CHAINS`], and a tree depth outside 1..=[`MAX_TREE_DEPTH`].
+    ///
+    /// # Examples
+    /// ```
+    /// use rlsp::inference::{Nuts, NutsParams};
+    /// assert!(Nuts::new(NutsParams::default()).is_ok());
+    /// assert!(Nuts::new(NutsParams { draws: 0, ..Default::default() }).is_err());
+    /// ```
+    pub fn new(params: NutsParams) -> Result<Self> {
+        let range = |what: &'static str, bound: String, value: f64| RlspError::OutOfRange {
+            what,
+            bound,
+            value,
+        };
+        if params.draws == 0 {
+            return Err(range("number of draws", "at least 1".into(), 0.0));
+        }
+        if params.chains == 0 || params.chains > MAX_CHAINS {
+            return Err(range(
+                "number of chains",
+                format!("between 1 and {MAX_CHAINS}"),
+                params.chains as f64,
+            ));
+        }
+        let total = params.draws.saturating_mul(params.chains);
+        if total > super::MAX_SAMPLES {
+            return Err(range(
+                "draws times chains",
+                format!("at most {}", super::MAX_SAMPLES),
+                total as f64,
+            ));
+        }
+        if params.tune > super::MAX_SAMPLES {
+            return Err(range(
+                "number of warm-up draws",
+                format!("at most {}", super::MAX_SAMPLES),
+                params.tune as f64,
+            ));
+        }
+        if params.max_depth == 0 || params.max_depth > MAX_TREE_DEPTH {
+            return Err(range(
+                "tree depth",
+                format!("between 1 and {MAX_TREE_DEPTH}"),
+                params.max_depth as f64,
+            ));
+        }
+        Ok(Self { params })
+    }
+
+    /// The validated parameters.
+    pub fn params(&self) -> &NutsParams {
+        &self.params
+    }
+
+    /// Runs the chains in parallel on rayon's pool.
+    ///
+    /// # Errors
+    /// [`RlspError::Unreachable`] if s_0 is unreachable at a chain's start,
+    /// [`RlspError::StuckChain`] if a chain kept its first draw throughout,
+    /// [`RlspError::Sampler`] for a failure inside `nuts-rs`, and any other
+    /// error of [`InferenceProblem::log_posterior_gradient`]. A theta under
+    /// which s_0 is unreachable inside a trajectory counts as a divergence,
+    /// not an error.
+    pub fn run(&self, problem: &InferenceProblem<'_>) -> Result<NutsSamples> {
+        let n_features = problem.mdp().n_features();
+        self.run_target(n_features, |chain| {
+            let start = start_theta(problem.prior(), n_features, self.params.seed, chain);
+            (Posterior(problem.clone()), start)
+        })
+    }
+
+    /// Runs one chain per index on any target; `make` gives chain `c` its
+    /// density and starting point.
+    fn run_target<T: Target>(
+        &self,
+        n_features: usize,
+        make: impl Fn(usize) -> (T, Vec<f64>) + Sync,
+    ) -> Result<NutsSamples> {
+        let p = self.params;
+        let runs: Vec<ChainRun> = (0..p.chains)
+            .into_par_iter()
+            .map(|c| {
+                let (target, start) = make(c);
+                run_chain(&p, c, target, &start)
+            })
+            .collect::<Result<_>>()?;
+        let mut values = Vec::with_capacity(p.chains * p.draws * n_features);
+        let mut out = NutsSamples {
+            n_features,
+            n_chains: p.chains,
+            n_draws: p.draws,
+            values: Vec::new(),
+            divergences: Vec::with_capacity(p.chains),
+            tree_depths: Vec::with_capacity(p.chains * p.draws),
+            step_sizes: Vec::with_capacity(p.chains),
+            gradient_evaluations: 0,
+            max_depth: p.max_depth,
+        };
+        for run in runs {
+            values.extend_from_slice(&run.values);
+            out.divergences.push(run.divergences);
+            out.tree_depths.extend_from_slice(&run.tree_depths);
+            out.step_sizes.push(run.step_size);
+            out.gradient_evaluations += run.gradients;
+        }
+        out.values = values;
+        Ok(out)
+    }
+}
+
+/// A log density with its gradient: the posterior, or a test's stand-in.
+pub(crate) trait Target: Send {
+    /// log density at `theta`, its gradient written to `gradient`.
+    fn log_density(&mut self, theta: &[f64], gradient: &mut [f64]) -> Result<f64>;
+}
+
+/// The log posterior of one chain's own copy of the problem (its own
+/// workspace, so chains never contend for one).
+struct Posterior<'p>(InferenceProblem<'p>);
+
+impl Target for Posterior<'_> {
+    fn log_density(&mut self, theta: &[f64], gradient: &mut [f64]) -> Result<f64> {
+        let lg = self.0.log_posterior_gradient(theta)?;
+        gradient.copy_from_slice(&lg.gradient);
+        Ok(lg.log_likelihood)
+    }
+}
+
+/// What a [`Target`] error means to `nuts-rs`: an unreachable s_0 (log
+/// posterior -inf) is recoverable, a divergence that ends the trajectory;
+/// anything else stops the run and is kept to be returned as it is.
+#[derive(Debug, thiserror::Error)]
+#[error("{0}")]
+struct DensityError(RlspError);
+
+impl LogpError for DensityError {
+    fn is_recoverable(&self) -> bool {
+        matches!(self.0, RlspError::Unreachable { .. })
+    }
+}
+
+/// The adapter from a [`Target`] to `nuts-rs`: counts gradient evaluations
+/// and keeps the first unrecoverable error.
+struct Density<T> {
+    target: T,
+    dim: usize,
+    counters: Arc<Mutex<Counters>>,
+}
+
+/// What a chain's density saw: shared with the driver, which cannot reach
+/// the density once `nuts-rs` owns it.
+#[derive(Default)]
+struct Counters {
+    gradients: u64,
+    /// The first error that is not an unreachable s_0.
+    fatal: Option<RlspError>,
+    /// The latest error of any kind.
+    last: Option<RlspError>,
+}
+
+impl<T> HasDims for Density<T> {
+    fn dim_sizes(&self) -> HashMap<String, u64> {
+        HashMap::from([("unconstrained_parameter".to_string(), self.dim as u64)])
+    }
+}
+
+impl<T: Target> CpuLogpFunc for Density<T> {
+    type LogpError = DensityError;
+    type FlowParameters = ();
+    type ExpandedVector = Vec<f64>;
+
+    fn dim(&self) -> usize {
+        self.dim
+    }
+
+    fn logp(&mut self, position: &[f64], gradient: &mut [f64]) -> std::result::Result<f64, DensityError> {
+        let result = self.target.log_density(position, gradient);
+        let mut state = self.counters.lock().unwrap_or_else(|e| e.into_inner());
+        state.gradients += 1;
+        match result {
+            Ok(lp) => Ok(lp),
+            Err(e) => {
+                if !matches!(e, RlspError::Unreachable { .. }) && state.fatal.is_none() {
+                    state.fatal = Some(e.clone());
+                }
+                state.last = Some(e.clone());
+                Err(DensityError(e))
+            }
+        }
+    }
+
+    fn expand_vector<R>(
+        &mut self,
+        _rng: &mut R,
+        array: &[f64],
+    ) -> std::result::Result<Vec<f64>, nuts_rs::CpuMathError>
+    where
+        R: nuts_rs::rand::Rng + ?Sized,
+    {
+        Ok(array.to_vec())
+    }
+}
+
+/// One chain's kept draws and statistics.
+struct ChainRun {
+    values: Vec<f64>,
+    divergences: usize,
+    tree_depths: Vec<u8>,
+    step_size: f64,
+    gradients: u64,
+}
+
+/// The 32-byte seed of chain `chain`: `seed` and the chain index side by
+/// side, so every (seed, chain) pair has its own ChaCha stream.
+fn chain_seed(seed: u64, chain: usize, purpose: u8) -> [u8; 32] {
+    let mut bytes = [0u8; 32];
+    bytes[..8].copy_from_slice(&seed.to_le_bytes());
+    bytes[8..16].copy_from_slice(&(chain as u64).to_le_bytes());
+    bytes[16] = purpose;
+    bytes
+}
+
+/// The depth of a NUTS tree from its number of leapfrog steps: a tree of
+/// depth d has at most 2^d - 1 steps (fewer when its last doubling stops
+/// early), so d = ceil(log2(steps + 1)).
+fn tree_depth(steps: u64) -> u8 {
+    (u64::BITS - steps.leading_zeros()) as u8
+}
+
+fn sampler_error(chain: usize, e: impl std::fmt::Display) -> RlspError {
+    // nuts-rs formats some errors with their backtrace: keep one line.
+    let text = e.to_string();
+    RlspError::Sampler {
+        message: format!("chain {chain}: {}", text.lines().next().unwrap_or_default()),
+    }
+}
+
+/// Warm-up then `draws` kept draws of one chain.
+fn run_chain<T: Target>(p: &NutsParams, chain: usize, target: T, start: &[f64]) -> Result<ChainRun> {
+    let dim = start.len();
+    let state = Arc::new(Mutex::new(Counters::default()));
+    let density = Density {
+        target,
+        dim,
+        counters: state.clone(),
+    };
+    let settings = DiagNutsSettings {
+        num_tune: p.tune as u64,
+        num_draws: p.draws as u64,
+        maxdepth: p.max_depth,
+        num_chains: p.chains,
+        seed: p.seed,
+        ..Default::default()
+    };
+    let fatal = |e| -> RlspError {
+        let kept = state.lock().unwrap_or_else(|e| e.into_inner()).fatal.clone();
+        kept.unwrap_or_else(|| sampler_error(chain, e))
+    };
+    let mut rng = nuts_rs::rand::rngs::ChaCha8Rng::from_seed(chain_seed(p.seed, chain, 1));
+    let mut sampler = settings
+        .new_chain(chain as u64, CpuMath::new(density), &mut rng)
+        .map_err(fatal)?;
+    // A start where s_0 is unreachable cannot be recovered from: its
+    // error, recoverable inside a trajectory, is the run's error here.
+    sampler.set_position(start).map_err(|e| {
+        let s = state.lock().unwrap_or_else(|e| e.into_inner());
+        s.fatal
+            .clone()
+            .or_else(|| s.last.clone())
+            .unwrap_or_else(|| sampler_error(chain, e))
+    })?;
+    let mut run = ChainRun {
+        values: Vec::with_capacity(p.draws * dim),
+        divergences: 0,
+        tree_depths: Vec::with_capacity(p.draws),
+        step_size: 0.0,
+        gradients: 0,
+    };
+    for i in 0..p.tune + p.draws {
+        let (draw, progress) = sampler.draw().map_err(fatal)?;
+        if i >= p.tune {
+            run.values.extend_from_slice(&draw);
+            run.divergences += usize::from(progress.diverging);
+            run.tree_depths.push(tree_depth(progress.num_steps));
+            run.step_size = progress.step_size;
+        }
+    }
+    run.gradients = state.lock().unwrap_or_else(|e| e.into_inner()).gradients;
+    let first = &run.values[..dim];
+    if run.values.chunks(dim).all(|d| d == first) && p.draws > 1 {
+        return Err(RlspError::StuckChain {
+            chain,
+            draws: p.draws,
+        });
+    }
+    Ok(run)
+}
+
+/// Chain `chain`'s start: one draw from the prior (overdispersed against
+/// the posterior, so that R-hat can see chains that have not met); N(0, I)
+/// without a prior.
+fn start_theta(prior: &Prior, n_features: usize, seed: u64, chain: usize) -> Vec<f64> {
+    let mut rng = ChaCha8Rng::from_seed(chain_seed(seed, chain, 0));
+    let mut normal = || -> f64 { StandardNormal.sample(&mut rng) };
+    match prior {
+        Prior::None => (0..n_features).map(|_| normal()).collect(),
+        Prior::Gaussian { mean, std } => mean.iter().map(|m| m + std * normal()).collect(),
+        Prior::Laplace { mean, scale } => {
+            let mut rng = ChaCha8Rng::from_seed(chain_seed(seed, chain, 0));
+            mean.iter()
+                .map(|m| {
+                    let v: f64 = rng.random::<f64>() - 0.5;
+                    m - scale * v.signum() * (1.0 - 2.0 * v.abs()).ln()
+                })
+                .collect()
+        }
+    }
+}
+
+/// The kept draws of a [`Nuts`] run and its sampler statistics.
+#[derive(Clone, Debug, PartialEq)]
+pub struct NutsSamples {
+    n_features: usize,
+    n_chains: usize,
+    n_draws: usize,
+    /// `[c, d, f]`: chain, draw, feature.
+    values: Vec<f64>,
+    divergences: Vec<usize>,
+    /// `[c, d]`.
+    tree_depths: Vec<u8>,
+    step_sizes: Vec<f64>,
+    gradient_evaluations: u64,
+    max_depth: u64,
+}
+
+impl NutsSamples {
+    /// Number of chains.
+    pub fn n_chains(&self) -> usize {
+        self.n_chains
+    }
+
+    /// Kept draws per chain.
+    pub fn n_draws(&self) -> usize {
+        self.n_draws
+    }
+
+    /// Number of features.
+    pub fn n_features(&self) -> usize {
+        self.n_features
+    }
+
+    /// All kept draws, `[c, d, f]` (chain, draw, feature) row-major.
+    pub fn values(&self) -> &[f64] {
+        &self.values
+    }
+
+    /// Divergent transitions among each chain's kept draws.
+    pub fn divergences(&self) -> &[usize] {
+        &self.divergences
+    }
+
+    /// The tree depth of each kept draw, `[c, d]`.
+    pub fn tree_depths(&self) -> &[u8] {
+        &self.tree_depths
+    }
+
+    /// Kept draws whose tree reached the largest depth allowed (their
+    /// trajectories were cut before they turned).
+    pub fn max_depth_hits(&self) -> usize {
+        self.tree_depths
+            .iter()
+            .filter(|&&d| u64::from(d) >= self.max_depth)
+            .count()
+    }
+
+    /// Each chain's adapted step size.
+    pub fn step_sizes(&self) -> &[f64] {
+        &self.step_sizes
+    }
+
+    /// Log-posterior gradients evaluated in all, warm-up included.
+    pub fn gradient_evaluations(&self) -> u64 {
+        self.gradient_evaluations
+    }
+
+    /// Mean, sd, quantiles, ESS and R-hat per feature.
+    pub fn summary(&self) -> PosteriorSummary {
+        PosteriorSummary::from_draws(&self.values, self.n_chains, self.n_draws, self.n_features)
+    }
+
+    /// The posterior mean over every kept draw, per feature.
+    pub fn mean(&self) -> Vec<f64> {
+        let n = (self.n_chains * self.n_draws) as f64;
+        let mut out = vec![0.0; self.n_features];
+        for d in self.values.chunks(self.n_features) {
+            for (o, x) in out.iter_mut().zip(d) {
+                *o += x;
+            }
+        }
+        out.iter().map(|s| s / n).collect()
+    }
+}
+
+#[cfg(test)]
+mod tests;
