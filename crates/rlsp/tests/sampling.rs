@@ -3,6 +3,7 @@
 //! RLSP's theta_Alice in the evaluation protocol.
 
 use rlsp::evaluation::{evaluate, EvaluationParams, Inference, Method, RlspParams};
+use rlsp::inference::{Nuts, NutsParams};
 use rlsp::mdp::Transitions;
 use rlsp::{
     InferenceProblem, Initial, MetropolisHastings, MetropolisHastingsParams, PosteriorSamples,
@@ -132,6 +133,41 @@ fn posterior_mean_matches_quadrature() {
     assert!(exact_mean[0] > 0.0 && exact_mean[1] < exact_mean[0]);
     let rate = samples.acceptance_rate();
     assert!(rate > 0.2 && rate < 0.9, "{rate}");
+}
+
+#[test]
+fn nuts_matches_quadrature() {
+    // The same posterior through the No-U-Turn sampler at its defaults (4
+    // chains of 1000 draws after 1000 of warm-up).
+    let mdp = corridor();
+    let problem = corridor_posterior(&mdp);
+    let (exact_mean, exact_std) = quadrature(&problem);
+    let s = Nuts::new(NutsParams::default())
+        .unwrap()
+        .run(&problem)
+        .unwrap();
+    assert_eq!((s.n_chains(), s.n_draws(), s.n_features()), (4, 1000, 2));
+    let sum = s.summary();
+    for k in 0..2 {
+        let mc_error = sum.std[k] / sum.ess_bulk[k].sqrt();
+        assert!(
+            (sum.mean[k] - exact_mean[k]).abs() < 4.0 * mc_error,
+            "feature {k}: mean {} vs quadrature {} (MC error {mc_error})",
+            sum.mean[k],
+            exact_mean[k]
+        );
+        // The sd's Monte-Carlo error is about sd / sqrt(2 ESS): 4 of them.
+        let sd_error = exact_std[k] / (2.0 * sum.ess_tail[k].min(sum.ess_bulk[k])).sqrt();
+        assert!(
+            (sum.std[k] - exact_std[k]).abs() < 4.0 * sd_error,
+            "feature {k}: std {} vs quadrature {}",
+            sum.std[k],
+            exact_std[k]
+        );
+        assert!(sum.rhat[k] < 1.01, "{sum:?}");
+        assert!(sum.ess_bulk[k] > 1000.0, "{sum:?}");
+    }
+    assert_eq!(s.divergences().iter().sum::<usize>(), 0);
 }
 
 #[test]

@@ -222,7 +222,13 @@ fn ess_of(chains: &[Vec<f64>]) -> f64 {
     let mean_acov = |t: usize| -> f64 {
         centred
             .iter()
-            .map(|d| d[..n - t].iter().zip(&d[t..]).map(|(a, b)| a * b).sum::<f64>())
+            .map(|d| {
+                d[..n - t]
+                    .iter()
+                    .zip(&d[t..])
+                    .map(|(a, b)| a * b)
+                    .sum::<f64>()
+            })
             .sum::<f64>()
             / (n * m) as f64
     };

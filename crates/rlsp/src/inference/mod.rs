@@ -27,12 +27,12 @@ mod step;
 pub use ascent::{
     GradientAscent, GradientAscentParams, InferenceResult, Init, StepRecord, Termination,
 };
-pub use counts::{FeatureCounts, MAX_COUNT_ENTRIES};
-pub use past::{MostLikelyPast, MAX_PAST_ENTRIES};
-pub use prior::Prior;
 pub use convergence::{ess, ess_bulk, ess_tail, normal_quantile, quantile, rhat, PosteriorSummary};
+pub use counts::{FeatureCounts, MAX_COUNT_ENTRIES};
 pub use laplace::{hessian, laplace, laplace_log_evidence, LaplaceApproximation};
 pub use nuts::{Nuts, NutsParams, NutsSamples, MAX_CHAINS, MAX_TREE_DEPTH};
+pub use past::{MostLikelyPast, MAX_PAST_ENTRIES};
+pub use prior::Prior;
 pub use sampling::{MetropolisHastings, MetropolisHastingsParams, PosteriorSamples, MAX_SAMPLES};
 
 use crate::error::{finite, Result, RlspError};

@@ -10,10 +10,10 @@
 //! problem, so the draws do not depend on the thread count.
 
 use super::convergence::PosteriorSummary;
-use super::{InferenceProblem, Prior};
-use crate::error::{Result, RlspError};
 #[cfg(test)]
 use super::MAX_SAMPLES;
+use super::{InferenceProblem, Prior};
+use crate::error::{Result, RlspError};
 use nuts_rs::rand::SeedableRng as _;
 use nuts_rs::{Chain, CpuLogpFunc, CpuMath, DiagNutsSettings, HasDims, LogpError, Settings};
 use rand::{Rng, SeedableRng};
@@ -246,7 +246,11 @@ impl<T: Target> CpuLogpFunc for Density<T> {
         self.dim
     }
 
-    fn logp(&mut self, position: &[f64], gradient: &mut [f64]) -> std::result::Result<f64, DensityError> {
+    fn logp(
+        &mut self,
+        position: &[f64],
+        gradient: &mut [f64],
+    ) -> std::result::Result<f64, DensityError> {
         let result = self.target.log_density(position, gradient);
         let mut state = self.counters.lock().unwrap_or_else(|e| e.into_inner());
         state.gradients += 1;
@@ -309,7 +313,12 @@ fn sampler_error(chain: usize, e: impl std::fmt::Display) -> RlspError {
 }
 
 /// Warm-up then `draws` kept draws of one chain.
-fn run_chain<T: Target>(p: &NutsParams, chain: usize, target: T, start: &[f64]) -> Result<ChainRun> {
+fn run_chain<T: Target>(
+    p: &NutsParams,
+    chain: usize,
+    target: T,
+    start: &[f64],
+) -> Result<ChainRun> {
     let dim = start.len();
     let state = Arc::new(Mutex::new(Counters::default()));
     let density = Density {
@@ -326,7 +335,11 @@ fn run_chain<T: Target>(p: &NutsParams, chain: usize, target: T, start: &[f64]) 
         ..Default::default()
     };
     let fatal = |e| -> RlspError {
-        let kept = state.lock().unwrap_or_else(|e| e.into_inner()).fatal.clone();
+        let kept = state
+            .lock()
+            .unwrap_or_else(|e| e.into_inner())
+            .fatal
+            .clone();
         kept.unwrap_or_else(|| sampler_error(chain, e))
     };
     let mut rng = nuts_rs::rand::rngs::ChaCha8Rng::from_seed(chain_seed(p.seed, chain, 1));

@@ -101,7 +101,13 @@ fn a_chain_that_never_leaves_its_start_is_an_error() {
         .run_target(2, |_| (OnlyTheStart, vec![0.5; 2]))
         .unwrap_err();
     assert!(
-        matches!(e, RlspError::StuckChain { chain: 0, draws: 500 }),
+        matches!(
+            e,
+            RlspError::StuckChain {
+                chain: 0,
+                draws: 500
+            }
+        ),
         "{e}"
     );
     assert!(e.to_string().contains("never left its start"), "{e}");
