@@ -105,6 +105,12 @@ pub enum InferenceArg {
     GradientAscent,
     /// The posterior mean of a Metropolis-Hastings chain (Appendix C).
     Sampling,
+    /// The posterior mean of the No-U-Turn sampler's chains (exact
+    /// gradients; mean, sd, quantiles, ESS, R-hat per feature).
+    Nuts,
+    /// The mode by gradient ascent and the Laplace approximation around it
+    /// (sd, correlations, log evidence).
+    Laplace,
 }
 
 /// How RLSP's reward is combined with theta_spec.
@@ -197,6 +203,31 @@ pub struct InferArgs {
         value_name = "S"
     )]
     pub step_size: String,
+    /// NUTS: kept draws per chain.
+    #[arg(
+        long,
+        default_value = "1000",
+        allow_hyphen_values = true,
+        value_name = "N"
+    )]
+    pub draws: String,
+    /// NUTS: warm-up draws per chain (step size and mass matrix adapted,
+    /// then discarded).
+    #[arg(
+        long,
+        default_value = "1000",
+        allow_hyphen_values = true,
+        value_name = "N"
+    )]
+    pub tune: String,
+    /// NUTS: number of chains, run in parallel.
+    #[arg(
+        long,
+        default_value = "4",
+        allow_hyphen_values = true,
+        value_name = "N"
+    )]
+    pub chains: String,
 }
 
 /// The problem a command works on: a built-in name or a problem file.

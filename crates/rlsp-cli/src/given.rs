@@ -50,9 +50,15 @@ pub const ASCENT_ONLY: [&str; 3] = ["steps", "lr", "init"];
 /// The flags only the sampler uses.
 pub const SAMPLING_ONLY: [&str; 3] = ["samples", "burn_in", "step_size"];
 
+/// The flags only the No-U-Turn sampler uses.
+pub const NUTS_ONLY: [&str; 3] = ["draws", "tune", "chains"];
+
 /// The flags only RLSP's inference uses (evaluate's other methods ignore
 /// them).
-pub const RLSP_ONLY: [&str; 15] = [
+pub const RLSP_ONLY: [&str; 18] = [
+    "draws",
+    "tune",
+    "chains",
     "combine",
     "inference",
     "start",

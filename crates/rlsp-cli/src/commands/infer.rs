@@ -2,7 +2,7 @@
 //! flags every inference shares.
 
 use super::*;
-use crate::given::{Given, ASCENT_ONLY, SAMPLING_ONLY};
+use crate::given::{Given, ASCENT_ONLY, NUTS_ONLY, SAMPLING_ONLY};
 use rlsp::evaluation::InferenceOutcome;
 use rlsp::inference::{diagnostics, InferenceResult};
 use rlsp::PosteriorSamples;
@@ -20,7 +20,10 @@ pub(super) fn inference_warnings(
             diagnostics::ascent_warnings(run, a.tolerance)
         }
         (_, _, Some(samples)) => diagnostics::sampling_warnings(samples, names),
-        _ => Vec::new(),
+        _ => match &outcome.nuts {
+            Some(chains) => diagnostics::nuts_warnings(chains, names, params.prior),
+            None => Vec::new(),
+        },
     }
 }
 
@@ -73,6 +76,22 @@ pub(super) fn settings_json(p: &Problem, params: &RlspParams) -> serde_json::Val
             "step_size": m.step_size,
             "seed": m.seed,
         }),
+        Inference::Nuts(n) => json!({
+            "inference": "nuts",
+            "draws": n.draws,
+            "tune": n.tune,
+            "chains": n.chains,
+            "max_depth": n.max_depth,
+            "seed": n.seed,
+        }),
+        Inference::Laplace(a) => json!({
+            "inference": "laplace",
+            "learning_rate": a.learning_rate,
+            "max_steps": a.max_steps,
+            "tolerance": a.tolerance,
+            "init": match a.init { Init::Zero => "zero", Init::Random { .. } => "random" },
+            "seed": match a.init { Init::Zero => None, Init::Random { seed } => Some(seed) },
+        }),
     };
     if let (Some(all), Some(more)) = (settings.as_object_mut(), inference.as_object()) {
         all.extend(more.clone());
@@ -104,8 +123,8 @@ pub(super) fn rlsp_params(
     weight: f64,
 ) -> Result<RlspParams> {
     let seed = parse::count("--seed", &args.seed, u64::MAX as usize)? as u64;
-    let inference = match inference {
-        InferenceArg::GradientAscent => Inference::GradientAscent(GradientAscentParams {
+    let ascent = || -> Result<GradientAscentParams> {
+        Ok(GradientAscentParams {
             learning_rate: parse::positive("--lr", &args.lr)?,
             max_steps: parse::count("--steps", &args.steps, 1_000_000)?,
             init: match args.init {
@@ -113,7 +132,12 @@ pub(super) fn rlsp_params(
                 InitArg::Random => Init::Random { seed },
             },
             ..GradientAscentParams::default()
-        }),
+        })
+    };
+    let inference = match inference {
+        InferenceArg::GradientAscent => Inference::GradientAscent(ascent()?),
+        InferenceArg::Laplace => Inference::Laplace(ascent()?),
+        InferenceArg::Nuts => Inference::Nuts(super::posterior::nuts_params(args, seed)?),
         InferenceArg::Sampling => {
             let samples = parse::count("--samples", &args.samples, MAX_SAMPLES)?;
             let burn_in = parse::count("--burn-in", &args.burn_in, MAX_SAMPLES)?;
@@ -184,17 +208,29 @@ pub(super) fn check_inference_flags(
     args: &InferArgs,
     combine: CombineArg,
 ) -> Result<()> {
-    match method {
-        InferenceArg::Sampling => given.refuse(
+    let name = match method {
+        InferenceArg::GradientAscent => "gradient-ascent",
+        InferenceArg::Sampling => "sampling",
+        InferenceArg::Nuts => "nuts",
+        InferenceArg::Laplace => "laplace",
+    };
+    let ascent = matches!(method, InferenceArg::GradientAscent | InferenceArg::Laplace);
+    if !ascent {
+        given.refuse(
             &ASCENT_ONLY,
-            &format!("applies to gradient ascent, not {method_flag} sampling"),
-        )?,
-        InferenceArg::GradientAscent => given.refuse(
+            &format!("applies to gradient ascent (and laplace), not {method_flag} {name}"),
+        )?;
+    }
+    if method != InferenceArg::Sampling {
+        given.refuse(
             &SAMPLING_ONLY,
             &format!("applies to {method_flag} sampling only"),
-        )?,
+        )?;
     }
-    if method == InferenceArg::GradientAscent && args.init == InitArg::Zero {
+    if method != InferenceArg::Nuts {
+        given.refuse(&NUTS_ONLY, &format!("applies to {method_flag} nuts only"))?;
+    }
+    if ascent && args.init == InitArg::Zero {
         given.refuse(
             &["seed", "seeds"],
             "seeds the random start (--init random) and the sampler; with --init zero it does nothing",
@@ -232,9 +268,22 @@ pub fn infer(
     let outcome = evaluation::infer(p, &params).map_err(|e| diverged(e, args))?;
     let warnings = inference_warnings(p, &params, &outcome);
     warn(&warnings);
+    if let (Some(result), Some(approximation)) = (&outcome.ascent, &outcome.laplace) {
+        let settings = settings_json(p, &params);
+        return super::posterior::print_laplace(
+            p,
+            h,
+            (result, approximation),
+            (&warnings, settings),
+            json,
+        );
+    }
     if let Some(result) = &outcome.ascent {
         let settings = settings_json(p, &params);
         return print_ascent(p, h, result, (&warnings, settings), json);
+    }
+    if let Some(chains) = &outcome.nuts {
+        return super::posterior::print_nuts(p, h, &params, chains, &warnings, json);
     }
     let samples = outcome
         .samples

@@ -228,6 +228,7 @@ mod explain;
 mod gradient;
 mod infer;
 mod method;
+mod posterior;
 mod seeds;
 mod show;
 mod table1;

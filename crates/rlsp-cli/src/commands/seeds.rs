@@ -45,6 +45,12 @@ pub fn with_seed(params: &RlspParams, seed: u64) -> RlspParams {
             }
         }
         Inference::Sampling(m) => m.seed = seed,
+        Inference::Nuts(n) => n.seed = seed,
+        Inference::Laplace(a) => {
+            if let Init::Random { seed: s } = &mut a.init {
+                *s = seed;
+            }
+        }
     }
     p
 }

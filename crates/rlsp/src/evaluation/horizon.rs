@@ -42,7 +42,7 @@ pub fn choose_horizon(
             reason: "choosing the horizon needs the Gaussian prior (the Laplace evidence needs a proper, smooth prior: none is improper, and the Laplace prior's kink and flat tails break the approximation); use --prior gaussian".into(),
         });
     }
-    let Inference::GradientAscent(ascent) = params.inference else {
+    let (Inference::GradientAscent(ascent) | Inference::Laplace(ascent)) = params.inference else {
         return Err(RlspError::Unsupported {
             reason: "choosing the horizon needs gradient ascent (the Laplace evidence expands around the posterior mode); drop --inference sampling".into(),
         });

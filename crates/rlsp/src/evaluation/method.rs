@@ -2,7 +2,8 @@
 //! RLSP's settings.
 
 use crate::inference::{
-    GradientAscentParams, InferenceResult, Initial, MetropolisHastingsParams, PosteriorSamples,
+    GradientAscentParams, InferenceResult, Initial, LaplaceApproximation, MetropolisHastingsParams,
+    NutsParams, NutsSamples, PosteriorSamples,
 };
 use crate::penalties::{Auxiliary, Baseline, AUXILIARY_DISCOUNT};
 
@@ -65,6 +66,12 @@ pub enum Inference {
     /// The posterior mean of a Metropolis-Hastings chain (docs/model.md section 4,
     /// the paper's Appendix C).
     Sampling(MetropolisHastingsParams),
+    /// The posterior mean of the No-U-Turn sampler's chains (docs/model.md
+    /// section 4b).
+    Nuts(NutsParams),
+    /// The mode by gradient ascent and the Laplace approximation around it
+    /// (docs/model.md section 4c); theta_Alice is the mode.
+    Laplace(GradientAscentParams),
 }
 
 impl Default for Inference {
@@ -83,6 +90,11 @@ pub struct InferenceOutcome {
     pub ascent: Option<InferenceResult>,
     /// The posterior samples, if sampling was the method.
     pub samples: Option<PosteriorSamples>,
+    /// The No-U-Turn sampler's chains, if that was the method.
+    pub nuts: Option<NutsSamples>,
+    /// The Laplace approximation, if that was the method (`ascent` then
+    /// holds the run that found its mode).
+    pub laplace: Option<LaplaceApproximation>,
 }
 
 /// Settings of the RLSP method.

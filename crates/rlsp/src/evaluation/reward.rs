@@ -3,7 +3,9 @@
 use super::method::{Combination, Inference, InferenceOutcome, Method, PriorFamily, RlspParams};
 use super::EvaluationParams;
 use crate::error::{finite, Result, RlspError};
-use crate::inference::{GradientAscent, InferenceProblem, MetropolisHastings, Prior};
+use crate::inference::{
+    laplace, GradientAscent, InferenceProblem, MetropolisHastings, Nuts, Prior,
+};
 use crate::penalties::{
     attainable_utility, feature_deviation, relative_reachability_with, Penalty,
 };
@@ -23,8 +25,8 @@ pub struct RobotReward {
     pub inference: Option<InferenceOutcome>,
 }
 
-/// Runs RLSP on a problem: infers theta_Alice by gradient ascent or
-/// sampling, as `params.inference` says.
+/// Runs RLSP on a problem: infers theta_Alice by gradient ascent,
+/// sampling, NUTS or Laplace, as `params.inference` says.
 ///
 /// # Errors
 /// Any inference error (an unreachable observed state, bad parameters).
@@ -37,6 +39,29 @@ pub fn infer(problem: &Problem, params: &RlspParams) -> Result<InferenceOutcome>
                 theta: run.theta.clone(),
                 ascent: Some(run),
                 samples: None,
+                nuts: None,
+                laplace: None,
+            }
+        }
+        Inference::Nuts(n) => {
+            let chains = Nuts::new(n)?.run(&inference)?;
+            InferenceOutcome {
+                theta: chains.mean(),
+                ascent: None,
+                samples: None,
+                nuts: Some(chains),
+                laplace: None,
+            }
+        }
+        Inference::Laplace(a) => {
+            let run = GradientAscent::new(a)?.run(&inference, |_, _| {})?;
+            let approximation = laplace(&inference, &run.theta)?;
+            InferenceOutcome {
+                theta: run.theta.clone(),
+                ascent: Some(run),
+                samples: None,
+                nuts: None,
+                laplace: Some(approximation),
             }
         }
         Inference::Sampling(m) => {
@@ -45,6 +70,8 @@ pub fn infer(problem: &Problem, params: &RlspParams) -> Result<InferenceOutcome>
                 theta: samples.mean(),
                 ascent: None,
                 samples: Some(samples),
+                nuts: None,
+                laplace: None,
             }
         }
     })

@@ -52,6 +52,11 @@ fn scaled(mut method: Method, scale: Scale) -> Method {
                 m.samples = 10;
                 m.burn_in = 2;
             }
+            Inference::Nuts(n) => {
+                n.draws = 10;
+                n.tune = 10;
+            }
+            Inference::Laplace(a) => a.max_steps = 1,
         }
     }
     method

@@ -139,6 +139,10 @@ impl Cell {
                     // A gradient is about four likelihood passes.
                     Inference::GradientAscent(a) => 4.0 * a.max_steps as f64,
                     Inference::Sampling(m) => m.samples as f64,
+                    // A NUTS draw costs its tree: about 2^3 gradients here.
+                    Inference::Nuts(n) => 32.0 * ((n.tune + n.draws) * n.chains) as f64,
+                    // The ascent, then two gradients per feature.
+                    Inference::Laplace(a) => 4.0 * a.max_steps as f64,
                 };
                 states * h * passes + robot
             }
@@ -307,6 +311,20 @@ fn record_rlsp_settings(base: &mut Record, p: &RlspParams) {
             base.method = "sampling";
             base.steps = Some(m.samples);
             base.seed = Some(m.seed);
+        }
+        Inference::Nuts(n) => {
+            base.method = "nuts";
+            base.steps = Some(n.draws);
+            base.seed = Some(n.seed);
+        }
+        Inference::Laplace(a) => {
+            base.method = "laplace";
+            base.learning_rate = Some(a.learning_rate);
+            base.steps = Some(a.max_steps);
+            base.seed = match a.init {
+                Init::Random { seed } => Some(seed),
+                Init::Zero => None,
+            };
         }
     }
 }

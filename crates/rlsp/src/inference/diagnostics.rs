@@ -2,7 +2,12 @@
 //! not mixed, gradient ascent stopped far from a stationary point. The
 //! inference still returns its answer; these say why it may be wrong.
 
-use super::{InferenceResult, PosteriorSamples, Termination};
+use super::{InferenceResult, NutsSamples, PosteriorSamples, Termination};
+use crate::evaluation::PriorFamily;
+
+/// Largest rank-normalised split R-hat without a warning (Vehtari et al.
+/// 2021 recommend 1.01).
+pub const MAX_RHAT: f64 = 1.01;
 
 /// Smallest per-feature effective sample size without a warning. With ESS
 /// n, the Monte-Carlo standard error of a posterior mean is sd / sqrt(n):
@@ -48,6 +53,64 @@ pub fn sampling_warnings(samples: &PosteriorSamples, feature_names: &[String]) -
     } else if rate > hi {
         out.push(format!(
             "acceptance rate {rate:.4} is above {hi}: the chain moves by tiny steps; use a larger step size"
+        ));
+    }
+    out
+}
+
+/// The warnings about NUTS chains: divergent transitions (with what the
+/// Laplace prior's kink has to do with them), features with R-hat above
+/// [`MAX_RHAT`] or bulk ESS below [`MIN_ESS`], and trajectories cut at the
+/// largest tree depth.
+pub fn nuts_warnings(
+    chains: &NutsSamples,
+    feature_names: &[String],
+    prior: PriorFamily,
+) -> Vec<String> {
+    let mut out = Vec::new();
+    let divergences: usize = chains.divergences().iter().sum();
+    if divergences > 0 {
+        let kink = if prior == PriorFamily::Laplace {
+            " the Laplace prior's log density has a kink at theta_f = 0 (its gradient jumps by 2/b there), where the leapfrog integrator's energy error grows, so divergences there are expected; the draws near 0 may be biased: compare with --prior gaussian"
+        } else {
+            " the posterior has regions of high curvature that the adapted step size cannot follow; the draws may be biased there"
+        };
+        out.push(format!(
+            "{divergences} of {} kept draws ended in a divergent transition ({}):{kink}",
+            chains.n_chains() * chains.n_draws(),
+            chains
+                .divergences()
+                .iter()
+                .enumerate()
+                .map(|(c, d)| format!("chain {c}: {d}"))
+                .collect::<Vec<_>>()
+                .join(", ")
+        ));
+    }
+    let summary = chains.summary();
+    let bad: Vec<String> = feature_names
+        .iter()
+        .enumerate()
+        .filter(|&(f, _)| !(summary.rhat[f] <= MAX_RHAT) || summary.ess_bulk[f] < MIN_ESS)
+        .map(|(f, n)| {
+            format!(
+                "{n} (R-hat {:.3}, bulk ESS {:.0})",
+                summary.rhat[f], summary.ess_bulk[f]
+            )
+        })
+        .collect();
+    if !bad.is_empty() {
+        out.push(format!(
+            "{} of {} features have R-hat above {MAX_RHAT} or bulk ESS below {MIN_ESS}: {}; the chains have not converged: use more --tune and --draws",
+            bad.len(),
+            feature_names.len(),
+            bad.join(", ")
+        ));
+    }
+    let hits = chains.max_depth_hits();
+    if hits > 0 {
+        out.push(format!(
+            "{hits} kept draws reached the largest tree depth: their trajectories were cut before turning, so the chains explore slowly"
         ));
     }
     out
