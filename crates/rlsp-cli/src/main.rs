@@ -174,6 +174,34 @@ enum Command {
         #[arg(long)]
         json: bool,
     },
+    /// Which of Alice's inferred preferences conflict with theta_spec, agree
+    /// with it, are learned where it is silent, or are uncertain; and how
+    /// often the robot's plan stays optimal under the posterior.
+    Conflicts {
+        #[command(flatten)]
+        problem: ProblemArg,
+        /// The posterior read: NUTS draws, the Laplace Gaussian, or the
+        /// random-walk chain.
+        #[arg(long, value_enum, default_value = "nuts")]
+        method: commands::ConflictMethodArg,
+        /// Probability a verdict needs, and each interval's mass; in (0.5, 1).
+        #[arg(
+            long,
+            default_value = "0.9",
+            allow_hyphen_values = true,
+            value_name = "C"
+        )]
+        confidence: String,
+        #[command(flatten)]
+        args: InferArgs,
+        /// Write conflicts.svg and conflicts.png here: each feature's
+        /// marginal posterior with theta_spec marked.
+        #[arg(long, value_name = "DIR")]
+        out: Option<std::path::PathBuf>,
+        /// Print JSON.
+        #[arg(long)]
+        json: bool,
+    },
     /// Validate a problem file (or build a built-in problem); print its size
     /// and features.
     Check {
@@ -321,6 +349,20 @@ fn run(command: Command, given: &given::Given) -> anyhow::Result<()> {
             },
             &args,
             json,
+        ),
+        Command::Conflicts {
+            problem,
+            method,
+            confidence,
+            args,
+            out,
+            json,
+        } => commands::conflicts(
+            &problem,
+            method,
+            &confidence,
+            &args,
+            (given, json, out.as_deref()),
         ),
         Command::Check { problem, json } => commands::check(&problem, json),
         Command::Table1 { methods, json } => commands::table1(&methods, json),

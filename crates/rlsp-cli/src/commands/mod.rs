@@ -223,6 +223,7 @@ fn named(names: &[String], values: &[f64]) -> String {
 }
 
 mod check;
+mod conflicts;
 mod evaluate;
 mod explain;
 mod gradient;
@@ -235,6 +236,7 @@ mod table1;
 mod trajectory;
 
 pub use check::check;
+pub use conflicts::{conflicts, ConflictMethodArg};
 pub use evaluate::evaluate;
 pub use explain::explain;
 pub use gradient::gradient;

@@ -2,6 +2,7 @@
 //! `rlsp::experiments`) in parallel and writes, per experiment, a CSV of
 //! every record, the figures as SVG and PNG, and a Markdown report.
 
+pub mod conflicts_figure;
 mod csv;
 pub mod explain_figure;
 mod figure2;

@@ -6,11 +6,15 @@ use crate::mdp::TabularMdp;
 use crate::planning::{evaluate_policy, value_iteration, Policy, Reward};
 use crate::problems::Problem;
 
+mod conflicts;
 mod horizon;
 mod method;
 mod reward;
 
 pub use crate::inference::laplace_log_evidence;
+pub use conflicts::{
+    conflicts, posterior_draws, ConflictParams, ConflictReport, FeatureConflict, PlanCheck, Verdict,
+};
 pub use horizon::{choose_horizon, HorizonChoice};
 
 pub use method::{
