@@ -49,7 +49,9 @@ pub fn invalid(message: impl Into<String>) -> PyErr {
 pub fn lib_error(e: rlsp::RlspError) -> PyErr {
     use rlsp::RlspError as E;
     let kind = match e {
-        E::Unreachable { .. } | E::Underflow { .. } => Kind::Inference,
+        E::Unreachable { .. } | E::Underflow { .. } | E::StuckChain { .. } | E::Sampler { .. } => {
+            Kind::Inference
+        }
         _ => Kind::InvalidInput,
     };
     error(kind, e.to_string())

@@ -5,6 +5,7 @@
 mod convert;
 mod mdp;
 mod options;
+mod posterior_results;
 mod problem;
 mod results;
 
@@ -71,6 +72,8 @@ fn _rlsp(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<results::InferenceResult>()?;
     m.add_class::<results::PosteriorSamples>()?;
     m.add_class::<results::Evaluation>()?;
+    m.add_class::<posterior_results::NutsSamples>()?;
+    m.add_class::<posterior_results::LaplaceApproximation>()?;
     m.add_function(wrap_pyfunction!(table1, m)?)?;
     m.add_function(wrap_pyfunction!(mdp::_mdp_from_rows, m)?)?;
     m.add_function(wrap_pyfunction!(problem::_problem_by_name, m)?)?;

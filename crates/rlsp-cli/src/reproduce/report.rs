@@ -32,7 +32,7 @@ fn settings(experiment: Experiment) -> &'static str {
         Experiment::Figure2 => "Table 1's settings. For each problem: Alice's start s_{-T}, the observed s_0, and the robot's 20-state hard plan from s_0 under pi_spec and pi_RLSP (its path, drawn over the last state it reaches).",
         Experiment::UniformPrior => "Table 1's RLSP settings, once with the known s_{-T} and once with a uniform prior over all states of the enumeration; hard evaluation over 20 states.",
         Experiment::Horizon => "Uniform prior over s_{-T}; Alice's assumed horizon H_A in {0, 1, 2, 4, 9, 19, 29, 49, 99} (the scripts' T = H_A + 1 states); lr 0.001, 1000 steps, prior std 0.5, seed 0; the robot plans over 20 states and is scored at temperatures 0, 0.1, 0.5, 1, 5, 10; the figure plots the hard (temperature 0) score, as the published one does.",
-        Experiment::Sampling => "Metropolis-Hastings on p(s_0 | theta) p(theta): Gaussian random walk of step 0.01 per coordinate, 10,000 samples, 1,000 burn-in, posterior mean as theta_Alice, seeds 0-4, known s_{-T}, prior std 0.5, additive combination; gradient RLSP at Table 1's settings with the same seeds for comparison; hard evaluation over 20 states.",
+        Experiment::Sampling => "Metropolis-Hastings on p(s_0 | theta) p(theta): Gaussian random walk of step 0.01 per coordinate, 10,000 samples, 1,000 burn-in, posterior mean as theta_Alice, seeds 0-4, known s_{-T}, prior std 0.5, additive combination; gradient RLSP at Table 1's settings with the same seeds for comparison; and the No-U-Turn sampler (exact gradients) at its defaults: 4 chains of 1000 draws after 1000 warm-up, seed 0, posterior mean as theta_Alice; hard evaluation over 20 states.",
         Experiment::Combination => "Additive (lambda 1, zero-mean prior) versus Bayesian (prior centred at theta_spec, result used as theta_final) for prior std in {0.05, 0.1, 0.2, 0.3, 0.5, 1, 2, 3, 5, 10}; room/default (H_A 9), train/default (H_A 7), batteries/hard (H_A 10); known s_{-T}; lr 0.001, 1000 steps, seed 0. The robot plans over H_A + 1 states with living reward 1 per state, scored at temperatures 0, 0.1, 0.5, 1, 5, 10 (the soft score's denominator is the soft policy for theta_true at the same temperature); the figure shows 0, 0.1 and 0.5.",
     }
 }
@@ -112,7 +112,11 @@ fn numbers(cx: &Context<'_>) -> Result<String> {
     match cx.experiment {
         Experiment::Table1 => table1_numbers(&mut md, rec)?,
         Experiment::Figure2 => figure2_numbers(&mut md, cx)?,
-        Experiment::UniformPrior | Experiment::Sampling => run_numbers(&mut md, cx)?,
+        Experiment::UniformPrior => run_numbers(&mut md, cx)?,
+        Experiment::Sampling => {
+            run_numbers(&mut md, cx)?;
+            nuts_numbers(&mut md, rec)?;
+        }
         Experiment::Horizon => horizon_numbers(&mut md, rec)?,
         Experiment::Combination => combination_numbers(&mut md, rec)?,
     }
@@ -180,6 +184,63 @@ fn run_numbers(md: &mut String, cx: &Context<'_>) -> Result<()> {
             md,
             "| {} | {}{acc} | {} | {seed} | {:.3} | {theta} |",
             r.problem, r.method, r.start, r.score
+        )?;
+    }
+    Ok(())
+}
+
+/// The sampling experiment's comparison of the random walk with NUTS:
+/// smallest bulk ESS, ESS per second and largest R-hat per problem, and
+/// whether NUTS's posterior mean scores like Table 1's MAP (gradient RLSP
+/// from seed 0).
+fn nuts_numbers(md: &mut String, rec: &[Record]) -> Result<()> {
+    writeln!(md, "\nConvergence (rank-normalised split R-hat and bulk ESS of Vehtari et al. 2021; the random walk's single chain split in two; ESS/s over the cell's wall-clock time, evaluation included):\n")?;
+    writeln!(md, "| problem | sampler | seed | score | min bulk ESS | ESS/s | max R-hat |\n|---|---|---|---|---|---|---|")?;
+    let mut alike = Vec::new();
+    for p in rlsp::PROBLEM_NAMES {
+        for r in rec
+            .iter()
+            .filter(|r| r.problem == p && r.ess_bulk_min.is_some())
+        {
+            let ess = r.ess_bulk_min.unwrap_or(f64::NAN);
+            let per_second = r.seconds.map_or(f64::NAN, |s| ess / s.max(1e-9));
+            writeln!(
+                md,
+                "| {p} | {} | {} | {:.3} | {ess:.1} | {per_second:.1} | {:.3} |",
+                r.method,
+                r.seed.map_or(String::new(), |s| s.to_string()),
+                r.score,
+                r.rhat_max.unwrap_or(f64::NAN)
+            )?;
+        }
+        let nuts = rec.iter().find(|r| r.problem == p && r.method == "nuts");
+        let map = rec
+            .iter()
+            .find(|r| r.problem == p && r.method == "rlsp" && r.seed == Some(0));
+        if let (Some(n), Some(m)) = (nuts, map) {
+            alike.push((p, n.score, m.score, n.rhat_max.unwrap_or(f64::NAN)));
+        }
+    }
+    if !alike.is_empty() {
+        let same: Vec<String> = alike
+            .iter()
+            .filter(|(_, n, m, _)| (n - m).abs() < 0.005)
+            .map(|(p, ..)| p.to_string())
+            .collect();
+        let differ: Vec<String> = alike
+            .iter()
+            .filter(|(_, n, m, _)| (n - m).abs() >= 0.005)
+            .map(|(p, n, m, _)| format!("{p} (NUTS {n:.3}, MAP {m:.3})"))
+            .collect();
+        let converged = alike.iter().filter(|(.., r)| *r < 1.01).count();
+        writeln!(
+            md,
+            "\nNUTS converged (max R-hat < 1.01) on {converged} of {} problems. Its posterior mean scores like Table 1's MAP (within 0.005) on {} of {}{}{}.",
+            alike.len(),
+            same.len(),
+            alike.len(),
+            if same.is_empty() { String::new() } else { format!(": {}", same.join(", ")) },
+            if differ.is_empty() { String::new() } else { format!("; it differs on {}", differ.join(", ")) },
         )?;
     }
     Ok(())

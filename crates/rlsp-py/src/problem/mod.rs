@@ -14,6 +14,7 @@ use std::sync::{Arc, Mutex};
 mod compute;
 mod methods;
 mod past;
+mod posterior;
 
 /// Where a problem came from, which is how it pickles: a built-in by name,
 /// a file by its text, a user's MDP by its parts.

@@ -157,7 +157,7 @@ pub fn conflicts(
     }
     let mdp = problem.mdp();
     let d = mdp.n_features();
-    if draws.is_empty() || draws.len() % d != 0 {
+    if draws.is_empty() || !draws.len().is_multiple_of(d) {
         return Err(RlspError::OutOfRange {
             what: "number of posterior draws' entries",
             bound: format!("a positive multiple of the {d} features"),

@@ -2,7 +2,7 @@
 
 use super::{Cell, Experiment, Scale};
 use crate::evaluation::{Combination, EvaluationParams, Inference, Method, RlspParams};
-use crate::inference::{GradientAscentParams, Init, Initial, MetropolisHastingsParams};
+use crate::inference::{GradientAscentParams, Init, Initial, MetropolisHastingsParams, NutsParams};
 
 pub use crate::evaluation::SOFT_TEMPERATURES;
 use crate::problems::PROBLEM_NAMES;
@@ -70,7 +70,7 @@ fn scaled(mut method: Method, scale: Scale) -> Method {
 /// assert_eq!(cells(Experiment::Table1, Scale::Published).len(), 24);
 /// assert_eq!(cells(Experiment::Horizon, Scale::Published).len(), 36);
 /// assert_eq!(cells(Experiment::Combination, Scale::Published).len(), 60);
-/// assert_eq!(cells(Experiment::Sampling, Scale::Published).len(), 60);
+/// assert_eq!(cells(Experiment::Sampling, Scale::Published).len(), 66);
 /// ```
 pub fn cells(experiment: Experiment, scale: Scale) -> Vec<Cell> {
     let plan = match experiment {
@@ -210,27 +210,37 @@ fn sampling_plan() -> Vec<Planned> {
     PROBLEM_NAMES
         .iter()
         .flat_map(|&p| {
-            SAMPLING_SEEDS.iter().flat_map(move |&seed| {
-                [
-                    Inference::Sampling(MetropolisHastingsParams {
-                        seed,
-                        ..MetropolisHastingsParams::default()
-                    }),
-                    Inference::GradientAscent(GradientAscentParams {
-                        init: Init::Random { seed },
-                        ..GradientAscentParams::default()
-                    }),
-                ]
-                .map(|inference| {
-                    hard(
-                        p,
-                        Method::Rlsp(RlspParams {
-                            inference,
-                            ..RlspParams::default()
+            SAMPLING_SEEDS
+                .iter()
+                .flat_map(move |&seed| {
+                    [
+                        Inference::Sampling(MetropolisHastingsParams {
+                            seed,
+                            ..MetropolisHastingsParams::default()
                         }),
-                    )
+                        Inference::GradientAscent(GradientAscentParams {
+                            init: Init::Random { seed },
+                            ..GradientAscentParams::default()
+                        }),
+                    ]
+                    .map(|inference| {
+                        hard(
+                            p,
+                            Method::Rlsp(RlspParams {
+                                inference,
+                                ..RlspParams::default()
+                            }),
+                        )
+                    })
                 })
-            })
+                // NUTS at its defaults (4 chains, seed 0): one run per problem.
+                .chain(std::iter::once(hard(
+                    p,
+                    Method::Rlsp(RlspParams {
+                        inference: Inference::Nuts(NutsParams::default()),
+                        ..RlspParams::default()
+                    }),
+                )))
         })
         .collect()
 }
@@ -247,7 +257,7 @@ mod tests {
         assert_eq!(n(Experiment::UniformPrior), 12);
         assert_eq!(n(Experiment::Horizon), 36);
         assert_eq!(n(Experiment::Combination), 60);
-        assert_eq!(n(Experiment::Sampling), 60);
+        assert_eq!(n(Experiment::Sampling), 66);
     }
 
     #[test]

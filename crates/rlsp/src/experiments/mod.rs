@@ -194,6 +194,15 @@ pub struct Record {
     pub log_likelihood: Option<f64>,
     /// The chain's acceptance rate (sampling only).
     pub acceptance_rate: Option<f64>,
+    /// The smallest bulk effective sample size over the features (sampling
+    /// and NUTS only; the random walk's single chain counts as one).
+    pub ess_bulk_min: Option<f64>,
+    /// The largest rank-normalised split R-hat over the features (sampling
+    /// and NUTS only).
+    pub rhat_max: Option<f64>,
+    /// Wall-clock seconds of the cell (sampling and NUTS only, for ESS per
+    /// second; not written to the CSV, which stays the same on every run).
+    pub seconds: Option<f64>,
     /// The inferred theta_Alice (empty for baselines).
     pub theta_alice: Vec<f64>,
     /// The theta the robot plans with (theta_spec for baselines).
@@ -220,8 +229,10 @@ pub struct Record {
 /// If `problem` is not the cell's problem.
 pub fn run_cell(cell: &Cell, problem: &Problem) -> Result<Vec<Record>> {
     assert_eq!(problem.name, cell.problem, "run_cell: wrong problem");
+    let started = std::time::Instant::now();
     let evaluations =
         evaluate_temperatures(problem, &cell.method, &cell.evaluation, &cell.temperatures)?;
+    let seconds = started.elapsed().as_secs_f64();
     let Some(first) = evaluations.first() else {
         return Ok(Vec::new());
     };
@@ -246,6 +257,9 @@ pub fn run_cell(cell: &Cell, problem: &Problem) -> Result<Vec<Record>> {
         converged: None,
         log_likelihood: None,
         acceptance_rate: None,
+        ess_bulk_min: None,
+        rhat_max: None,
+        seconds: None,
         theta_alice: Vec::new(),
         theta_final: reward.theta.clone(),
         achieved: 0.0,
@@ -264,6 +278,9 @@ pub fn run_cell(cell: &Cell, problem: &Problem) -> Result<Vec<Record>> {
         record_rlsp_settings(&mut base, p);
         if let Some(outcome) = &reward.inference {
             record_inference(&mut base, outcome);
+            if base.ess_bulk_min.is_some() {
+                base.seconds = Some(seconds);
+            }
         }
     }
     let mut records = Vec::with_capacity(cell.temperatures.len());
@@ -338,8 +355,26 @@ fn record_inference(base: &mut Record, outcome: &InferenceOutcome) {
         base.converged = Some(run.termination == Termination::Converged);
         base.log_likelihood = Some(run.log_likelihood);
     }
+    let worst = |s: &crate::inference::PosteriorSummary| {
+        (
+            s.ess_bulk.iter().copied().fold(f64::INFINITY, f64::min),
+            s.rhat.iter().copied().fold(f64::NEG_INFINITY, f64::max),
+        )
+    };
     if let Some(samples) = &outcome.samples {
         base.acceptance_rate = Some(samples.acceptance_rate());
+        let s = crate::inference::PosteriorSummary::from_draws(
+            samples.values(),
+            1,
+            samples.n_samples(),
+            samples.n_features(),
+        );
+        let (ess, rhat) = worst(&s);
+        (base.ess_bulk_min, base.rhat_max) = (Some(ess), Some(rhat));
+    }
+    if let Some(chains) = &outcome.nuts {
+        let (ess, rhat) = worst(&chains.summary());
+        (base.ess_bulk_min, base.rhat_max) = (Some(ess), Some(rhat));
     }
 }
 

@@ -240,7 +240,7 @@ fn ess_of(chains: &[Vec<f64>]) -> f64 {
         let grand = means.iter().sum::<f64>() / m as f64;
         var_plus += means.iter().map(|x| (x - grand) * (x - grand)).sum::<f64>() / (m - 1) as f64;
     }
-    if !(var_plus > 0.0) {
+    if var_plus.is_nan() || var_plus <= 0.0 {
         // The draws never vary: they hold one value's worth of information.
         return 1.0;
     }
@@ -271,7 +271,7 @@ pub fn normal_quantile(p: f64) -> f64 {
         -3.969683028665376e1,
         2.209460984245205e2,
         -2.759285104469687e2,
-        1.383577518672690e2,
+        1.38357751867269e2,
         -3.066479806614716e1,
         2.506628277459239,
     ];

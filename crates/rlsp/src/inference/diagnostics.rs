@@ -91,7 +91,9 @@ pub fn nuts_warnings(
     let bad: Vec<String> = feature_names
         .iter()
         .enumerate()
-        .filter(|&(f, _)| !(summary.rhat[f] <= MAX_RHAT) || summary.ess_bulk[f] < MIN_ESS)
+        .filter(|&(f, _)| {
+            summary.rhat[f].is_nan() || summary.rhat[f] > MAX_RHAT || summary.ess_bulk[f] < MIN_ESS
+        })
         .map(|(f, n)| {
             format!(
                 "{n} (R-hat {:.3}, bulk ESS {:.0})",

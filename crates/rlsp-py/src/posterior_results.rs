@@ -1,0 +1,149 @@
+//! What `nuts`, `laplace` and `conflicts` return: plain attributes, arrays
+//! as numpy.
+
+use crate::convert::array;
+use pyo3::prelude::*;
+use pyo3::types::PyDict;
+use rlsp::evaluation::{ConflictReport, PriorFamily};
+use rlsp::inference::{diagnostics, LaplaceApproximation as LibLaplace, NutsSamples as LibNuts};
+
+/// The No-U-Turn sampler's chains (``Problem.nuts``).
+#[pyclass(module = "rlsp", frozen, get_all)]
+pub struct NutsSamples {
+    /// The kept draws, ``[chains, draws, F]``.
+    pub draws: Py<PyAny>,
+    /// Posterior mean, ``[F]``.
+    pub mean: Py<PyAny>,
+    /// Posterior standard deviation, ``[F]``.
+    pub std: Py<PyAny>,
+    /// The 5%, 50% and 95% quantiles, ``[F, 3]``.
+    pub quantiles: Py<PyAny>,
+    /// Bulk effective sample size, ``[F]``.
+    pub ess_bulk: Py<PyAny>,
+    /// Tail effective sample size, ``[F]``.
+    pub ess_tail: Py<PyAny>,
+    /// Rank-normalised split R-hat, ``[F]``.
+    pub rhat: Py<PyAny>,
+    /// Divergent transitions among each chain's kept draws.
+    pub divergences: Vec<usize>,
+    /// Tree depth of each kept draw, ``[chains, draws]``.
+    pub tree_depths: Py<PyAny>,
+    /// Log-posterior gradients evaluated, warm-up included.
+    pub gradient_evaluations: u64,
+    /// The command line's warnings (divergences, R-hat, ESS, tree depth).
+    pub warnings: Vec<String>,
+}
+
+impl NutsSamples {
+    pub fn new(
+        py: Python<'_>,
+        s: &LibNuts,
+        feature_names: &[String],
+        prior: PriorFamily,
+    ) -> PyResult<Self> {
+        let (c, d, f) = (s.n_chains(), s.n_draws(), s.n_features());
+        let sum = s.summary();
+        let v = |x: Vec<f64>| -> PyResult<Py<PyAny>> { Ok(array(py, x, &[f])?.unbind()) };
+        let depths: Vec<f64> = s.tree_depths().iter().map(|&x| f64::from(x)).collect();
+        Ok(Self {
+            draws: array(py, s.values().to_vec(), &[c, d, f])?.unbind(),
+            mean: v(sum.mean)?,
+            std: v(sum.std)?,
+            quantiles: array(py, sum.quantiles.concat(), &[f, 3])?.unbind(),
+            ess_bulk: v(sum.ess_bulk)?,
+            ess_tail: v(sum.ess_tail)?,
+            rhat: v(sum.rhat)?,
+            divergences: s.divergences().to_vec(),
+            tree_depths: array(py, depths, &[c, d])?.unbind(),
+            gradient_evaluations: s.gradient_evaluations(),
+            warnings: diagnostics::nuts_warnings(s, feature_names, prior),
+        })
+    }
+}
+
+#[pymethods]
+impl NutsSamples {
+    fn __repr__(&self) -> String {
+        format!(
+            "NutsSamples(chains={}, divergences={}, gradient_evaluations={})",
+            self.divergences.len(),
+            self.divergences.iter().sum::<usize>(),
+            self.gradient_evaluations
+        )
+    }
+}
+
+/// The Laplace approximation at the posterior mode (``Problem.laplace``).
+#[pyclass(module = "rlsp", frozen, get_all)]
+pub struct LaplaceApproximation {
+    /// The mode (the MAP), ``[F]``.
+    pub mean: Py<PyAny>,
+    /// Marginal standard deviations, ``[F]``.
+    pub std: Py<PyAny>,
+    /// Covariance (-H)^-1, ``[F, F]``.
+    pub covariance: Py<PyAny>,
+    /// Correlations, ``[F, F]``.
+    pub correlations: Py<PyAny>,
+    /// Hessian of the log posterior at the mode, ``[F, F]``.
+    pub hessian: Py<PyAny>,
+    /// ln p(s_0) by Laplace.
+    pub log_evidence: f64,
+}
+
+impl LaplaceApproximation {
+    pub fn new(py: Python<'_>, a: &LibLaplace) -> PyResult<Self> {
+        let f = a.mean.len();
+        let m = |x: &[f64]| -> PyResult<Py<PyAny>> { Ok(array(py, x.to_vec(), &[f, f])?.unbind()) };
+        Ok(Self {
+            mean: array(py, a.mean.clone(), &[f])?.unbind(),
+            std: array(py, a.std.clone(), &[f])?.unbind(),
+            covariance: m(&a.covariance)?,
+            correlations: m(&a.correlations)?,
+            hessian: m(&a.hessian)?,
+            log_evidence: a.log_evidence,
+        })
+    }
+}
+
+#[pymethods]
+impl LaplaceApproximation {
+    fn __repr__(&self) -> String {
+        format!("LaplaceApproximation(log_evidence={})", self.log_evidence)
+    }
+}
+
+/// A conflict report as a dict shaped like ``rlsp conflicts --json``:
+/// ``features`` (a list of dicts) and ``plan``.
+pub fn conflicts_dict<'py>(
+    py: Python<'py>,
+    r: &ConflictReport,
+    names: &[String],
+) -> PyResult<Bound<'py, PyDict>> {
+    let features = pyo3::types::PyList::empty(py);
+    for f in &r.features {
+        let d = PyDict::new(py);
+        d.set_item("feature", &f.feature)?;
+        d.set_item("theta_spec", f.theta_spec)?;
+        d.set_item("mean", f.mean)?;
+        d.set_item("std", f.std)?;
+        d.set_item("lower", f.lower)?;
+        d.set_item("upper", f.upper)?;
+        d.set_item("p_opposite", f.p_opposite)?;
+        d.set_item("verdict", f.verdict.name())?;
+        features.append(d)?;
+    }
+    let plan = PyDict::new(py);
+    plan.set_item("samples", r.plan.samples)?;
+    plan.set_item("stays_optimal", r.plan.stays_optimal)?;
+    plan.set_item("expected_regret", r.plan.expected_regret)?;
+    plan.set_item("regret_by_feature", r.plan.regret_by_feature.clone())?;
+    plan.set_item(
+        "most_plan_changing",
+        r.plan.most_plan_changing.map(|f| names[f].clone()),
+    )?;
+    let out = PyDict::new(py);
+    out.set_item("confidence", r.confidence)?;
+    out.set_item("features", features)?;
+    out.set_item("plan", plan)?;
+    Ok(out)
+}
