@@ -3,6 +3,7 @@
 mod alloc;
 mod args;
 mod bench;
+mod bench_samplers;
 mod commands;
 mod given;
 mod parse;
@@ -256,6 +257,11 @@ enum Command {
         /// Skip the paper's DP (slow on large F).
         #[arg(long)]
         no_dp: bool,
+        /// Instead: NUTS against the random-walk chain (steps 0.05, 0.1,
+        /// 0.2), smallest bulk ESS per second, on room/grid-8-2-onehot and
+        /// apples/default.
+        #[arg(long, conflicts_with_all = ["quick", "no_dp"])]
+        samplers: bool,
         /// Print JSON.
         #[arg(long)]
         json: bool,
@@ -381,7 +387,14 @@ fn run(command: Command, given: &given::Given) -> anyhow::Result<()> {
             threads.as_deref(),
             smoke,
         ),
-        Command::Bench { quick, no_dp, json } => bench::bench(quick, !no_dp, json),
+        Command::Bench {
+            samplers: true,
+            json,
+            ..
+        } => bench_samplers::bench_samplers(json),
+        Command::Bench {
+            quick, no_dp, json, ..
+        } => bench::bench(quick, !no_dp, json),
     }
 }
 

@@ -99,6 +99,38 @@ class PosteriorSamples:
     #: why the posterior mean may not be reliable (low ESS, acceptance outside [0.1, 0.7])
     warnings: List[str]
 
+class NutsSamples:
+    """The No-U-Turn sampler's chains (Problem.nuts)."""
+
+    #: kept draws, [chains, draws, F]
+    draws: FloatArray
+    mean: FloatArray
+    std: FloatArray
+    #: 5%, 50% and 95% quantiles, [F, 3]
+    quantiles: FloatArray
+    ess_bulk: FloatArray
+    ess_tail: FloatArray
+    rhat: FloatArray
+    #: divergent transitions per chain
+    divergences: List[int]
+    #: tree depth of each kept draw, [chains, draws]
+    tree_depths: FloatArray
+    gradient_evaluations: int
+    warnings: List[str]
+
+class LaplaceApproximation:
+    """The Laplace approximation at the posterior mode (Problem.laplace)."""
+
+    mean: FloatArray
+    std: FloatArray
+    #: [F, F]
+    covariance: FloatArray
+    #: [F, F]
+    correlations: FloatArray
+    #: [F, F]
+    hessian: FloatArray
+    log_evidence: float
+
 class Evaluation:
     """A method scored by the paper's protocol (Problem.evaluate)."""
 
@@ -259,6 +291,36 @@ class Problem:
         prior_std: float = 0.5,
         combine: Combine = "additive",
     ) -> PosteriorSamples: ...
+    def nuts(
+        self,
+        draws: int = 1000,
+        tune: int = 1000,
+        chains: int = 4,
+        seed: int = 0,
+        prior: Prior = "gaussian",
+        prior_std: float = 0.5,
+    ) -> NutsSamples: ...
+    def laplace(
+        self,
+        learning_rate: float = 0.1,
+        steps: int = 50,
+        tolerance: float = 1e-3,
+        init: Literal["zero", "random"] = "random",
+        seed: int = 0,
+        prior: Prior = "gaussian",
+        prior_std: float = 0.5,
+    ) -> LaplaceApproximation: ...
+    def conflicts(
+        self,
+        method: Literal["nuts", "laplace", "sampling"] = "nuts",
+        confidence: float = 0.9,
+        draws: int = 1000,
+        tune: int = 1000,
+        chains: int = 4,
+        seed: int = 0,
+        prior: Prior = "gaussian",
+        prior_std: float = 0.5,
+    ) -> Dict[str, Any]: ...
     def evaluate(
         self,
         method: Optional[Union[Method, Literal["theta"]]] = None,
