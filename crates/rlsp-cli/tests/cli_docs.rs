@@ -42,6 +42,7 @@ fn every_command_the_readme_lists_has_help_and_json_where_it_says() {
         "infer",
         "evaluate",
         "explain",
+        "conflicts",
         "table1",
         "bench",
         "check",
