@@ -15,11 +15,14 @@
 //! | 3a adjoint (forward-backward) gradient | [`inference::adjoint`] |
 //! | 3 gradient ascent, priors | [`GradientAscent`], [`Prior`] |
 //! | 4 MCMC posterior (Appendix C) | [`MetropolisHastings`], [`PosteriorSamples`] |
+//! | 4b NUTS, R-hat and ESS | [`inference::Nuts`], [`inference::PosteriorSummary`] |
+//! | 4c Laplace approximation | [`inference::laplace()`], [`inference::LaplaceApproximation`] |
 //! | 5 baselines and combination | [`penalties`], [`evaluation::Method`] |
 //! | 6 evaluation protocol, soft evaluation | [`evaluation::evaluate`], [`evaluation::EvaluationParams`] |
 //! | 7 environments | [`envs`] |
 //! | 8 the six problems | [`Problem::by_name`] |
 //! | 9 the experiments (cells, records, claims) | [`experiments`] |
+//! | 11 uncertain and conflicting preferences | [`evaluation::conflicts()`] |
 //! | scalable families (not in the paper) | [`families`] |
 //!
 //! ```

@@ -218,7 +218,7 @@ pub(super) fn check_inference_flags(
     if !ascent {
         given.refuse(
             &ASCENT_ONLY,
-            &format!("applies to gradient ascent (and laplace), not {method_flag} {name}"),
+            &format!("applies to gradient ascent, not {method_flag} {name}"),
         )?;
     }
     if method != InferenceArg::Sampling {
