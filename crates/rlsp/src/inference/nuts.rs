@@ -150,13 +150,16 @@ impl Nuts {
         make: impl Fn(usize) -> (T, Vec<f64>) + Sync,
     ) -> Result<NutsSamples> {
         let p = self.params;
-        let runs: Vec<ChainRun> = (0..p.chains)
+        // Every chain runs to its end and the first error in chain order is
+        // returned, so which error is reported does not depend on timing.
+        let runs: Vec<Result<ChainRun>> = (0..p.chains)
             .into_par_iter()
             .map(|c| {
                 let (target, start) = make(c);
                 run_chain(&p, c, target, &start)
             })
-            .collect::<Result<_>>()?;
+            .collect();
+        let runs: Vec<ChainRun> = runs.into_iter().collect::<Result<_>>()?;
         let mut values = Vec::with_capacity(p.chains * p.draws * n_features);
         let mut out = NutsSamples {
             n_features,
