@@ -238,7 +238,7 @@ fn a_family_too_large_for_its_horizon_fails_before_building() {
 fn missing_and_repeated_values_say_so() {
     refuses(
         "infer room/default --inference",
-        "--inference needs a value: one of gradient-ascent, sampling; see `rlsp infer --help`",
+        "--inference needs a value: one of gradient-ascent, sampling, nuts, laplace; see `rlsp infer --help`",
     );
     refuses(
         "infer room/default --lr",
