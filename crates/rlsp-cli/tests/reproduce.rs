@@ -246,12 +246,19 @@ fn every_experiment_writes_csv_figures_and_report() {
         &["very similarly", "temperature 0"],
     );
 
-    // The sampler's experiment: every problem x seed x {sampler, gradient}.
-    let (_, rows) = read_csv(&out.join("sampling/sampling.csv"));
+    // The sampler's experiment: every problem x seed x {sampler, gradient},
+    // plus one NUTS run per problem.
+    let (h, rows) = read_csv(&out.join("sampling/sampling.csv"));
     assert_eq!(
         rows.len(),
-        6 * 5 * 2,
-        "problems x seeds x {{sampler, gradient}}"
+        6 * 5 * 2 + 6,
+        "problems x seeds x {{sampler, gradient}} + NUTS per problem"
+    );
+    assert_eq!(
+        rows.iter()
+            .filter(|r| column(&h, r, "method") == "nuts")
+            .count(),
+        6
     );
     check_report(&out.join("sampling"), &["sampling"], &["noisier"]);
     let _ = std::fs::remove_dir_all(&out);
