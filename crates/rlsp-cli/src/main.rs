@@ -3,6 +3,7 @@
 mod alloc;
 mod args;
 mod bench;
+mod bench_samplers;
 mod commands;
 mod given;
 mod parse;
@@ -176,6 +177,34 @@ enum Command {
         #[arg(long)]
         json: bool,
     },
+    /// Which of Alice's inferred preferences conflict with theta_spec, agree
+    /// with it, are learned where it is silent, or are uncertain; and how
+    /// often the robot's plan stays optimal under the posterior.
+    Conflicts {
+        #[command(flatten)]
+        problem: ProblemArg,
+        /// The posterior read: NUTS draws, the Laplace Gaussian, or the
+        /// random-walk chain.
+        #[arg(long, value_enum, default_value = "nuts")]
+        method: commands::ConflictMethodArg,
+        /// Probability a verdict needs, and each interval's mass; in (0.5, 1).
+        #[arg(
+            long,
+            default_value = "0.9",
+            allow_hyphen_values = true,
+            value_name = "C"
+        )]
+        confidence: String,
+        #[command(flatten)]
+        args: InferArgs,
+        /// Write conflicts.svg and conflicts.png here: each feature's
+        /// marginal posterior with theta_spec marked.
+        #[arg(long, value_name = "DIR")]
+        out: Option<std::path::PathBuf>,
+        /// Print JSON.
+        #[arg(long)]
+        json: bool,
+    },
     /// Validate a problem file (or build a built-in problem); print its size
     /// and features.
     Check {
@@ -230,6 +259,11 @@ enum Command {
         /// Skip the paper's DP (slow on large F).
         #[arg(long)]
         no_dp: bool,
+        /// Instead: NUTS against the random-walk chain (steps 0.05, 0.1,
+        /// 0.2), smallest bulk ESS per second, on room/grid-8-2-onehot and
+        /// apples/default.
+        #[arg(long, conflicts_with_all = ["quick", "no_dp"])]
+        samplers: bool,
         /// Print JSON.
         #[arg(long)]
         json: bool,
@@ -327,6 +361,20 @@ fn run(command: Command, given: &given::Given) -> anyhow::Result<()> {
             &args,
             json,
         ),
+        Command::Conflicts {
+            problem,
+            method,
+            confidence,
+            args,
+            out,
+            json,
+        } => commands::conflicts(
+            &problem,
+            method,
+            &confidence,
+            &args,
+            (given, json, out.as_deref()),
+        ),
         Command::Check { problem, json } => commands::check(&problem, json),
         Command::Table1 { methods, json } => commands::table1(&methods, json),
         Command::Reproduce {
@@ -344,7 +392,14 @@ fn run(command: Command, given: &given::Given) -> anyhow::Result<()> {
             threads.as_deref(),
             smoke,
         ),
-        Command::Bench { quick, no_dp, json } => bench::bench(quick, !no_dp, json),
+        Command::Bench {
+            samplers: true,
+            json,
+            ..
+        } => bench_samplers::bench_samplers(json),
+        Command::Bench {
+            quick, no_dp, json, ..
+        } => bench::bench(quick, !no_dp, json),
     }
 }
 

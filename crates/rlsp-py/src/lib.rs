@@ -5,6 +5,7 @@
 mod convert;
 mod mdp;
 mod options;
+mod posterior_results;
 mod problem;
 mod results;
 
@@ -102,6 +103,8 @@ fn _rlsp(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<results::InferenceResult>()?;
     m.add_class::<results::PosteriorSamples>()?;
     m.add_class::<results::Evaluation>()?;
+    m.add_class::<posterior_results::NutsSamples>()?;
+    m.add_class::<posterior_results::LaplaceApproximation>()?;
     m.add_function(wrap_pyfunction!(table1, m)?)?;
     m.add_function(wrap_pyfunction!(set_max_memory, m)?)?;
     m.add_function(wrap_pyfunction!(max_memory, m)?)?;

@@ -223,17 +223,20 @@ fn named(names: &[String], values: &[f64]) -> String {
 }
 
 mod check;
+mod conflicts;
 mod evaluate;
 mod explain;
 mod gradient;
 mod infer;
 mod method;
+mod posterior;
 mod seeds;
 mod show;
 mod table1;
 mod trajectory;
 
 pub use check::check;
+pub use conflicts::{conflicts, ConflictMethodArg};
 pub use evaluate::evaluate;
 pub use explain::explain;
 pub use gradient::gradient;

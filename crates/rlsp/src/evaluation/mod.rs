@@ -6,11 +6,16 @@ use crate::mdp::TabularMdp;
 use crate::planning::{evaluate_policy, planned_return, value_iteration, Policy, Reward};
 use crate::problems::Problem;
 
+mod conflicts;
 mod horizon;
 mod method;
 mod reward;
 
-pub use horizon::{choose_horizon, horizon_search_limit, laplace_log_evidence, HorizonChoice};
+pub use crate::inference::laplace_log_evidence;
+pub use conflicts::{
+    conflicts, posterior_draws, ConflictParams, ConflictReport, FeatureConflict, PlanCheck, Verdict,
+};
+pub use horizon::{choose_horizon, horizon_search_limit, HorizonChoice};
 
 pub use method::{
     AupParams, Combination, Inference, InferenceOutcome, Method, PriorFamily, RlspParams,

@@ -151,6 +151,10 @@ impl Cell {
                     // A gradient is about four likelihood passes.
                     Inference::GradientAscent(a) => 4.0 * a.max_steps as f64,
                     Inference::Sampling(m) => m.samples as f64,
+                    // A NUTS draw costs its tree: about 2^3 gradients here.
+                    Inference::Nuts(n) => 32.0 * ((n.tune + n.draws) * n.chains) as f64,
+                    // The ascent, then two gradients per feature.
+                    Inference::Laplace(a) => 4.0 * a.max_steps as f64,
                 };
                 states * h * passes + robot
             }
@@ -202,6 +206,15 @@ pub struct Record {
     pub log_likelihood: Option<f64>,
     /// The chain's acceptance rate (sampling only).
     pub acceptance_rate: Option<f64>,
+    /// The smallest bulk effective sample size over the features (sampling
+    /// and NUTS only; the random walk's single chain counts as one).
+    pub ess_bulk_min: Option<f64>,
+    /// The largest rank-normalised split R-hat over the features (sampling
+    /// and NUTS only).
+    pub rhat_max: Option<f64>,
+    /// Wall-clock seconds of the cell (sampling and NUTS only, for ESS per
+    /// second; not written to the CSV, which stays the same on every run).
+    pub seconds: Option<f64>,
     /// The inferred theta_Alice (empty for baselines).
     pub theta_alice: Vec<f64>,
     /// The theta the robot plans with (theta_spec for baselines).
@@ -244,8 +257,10 @@ pub fn run_cell(cell: &Cell, problem: &Problem) -> Result<Vec<Record>> {
         }
         _ => cell,
     };
+    let started = std::time::Instant::now();
     let evaluations =
         evaluate_temperatures(problem, &cell.method, &cell.evaluation, &cell.temperatures)?;
+    let seconds = started.elapsed().as_secs_f64();
     let Some(first) = evaluations.first() else {
         return Ok(Vec::new());
     };
@@ -270,6 +285,9 @@ pub fn run_cell(cell: &Cell, problem: &Problem) -> Result<Vec<Record>> {
         converged: None,
         log_likelihood: None,
         acceptance_rate: None,
+        ess_bulk_min: None,
+        rhat_max: None,
+        seconds: None,
         theta_alice: Vec::new(),
         theta_final: reward.theta.clone(),
         achieved: 0.0,
@@ -291,6 +309,9 @@ pub fn run_cell(cell: &Cell, problem: &Problem) -> Result<Vec<Record>> {
         }
         if let Some(outcome) = &reward.inference {
             record_inference(&mut base, outcome);
+            if base.ess_bulk_min.is_some() {
+                base.seconds = Some(seconds);
+            }
         }
     }
     let mut records = Vec::with_capacity(cell.temperatures.len());
@@ -339,6 +360,20 @@ fn record_rlsp_settings(base: &mut Record, p: &RlspParams) {
             base.steps = Some(m.samples);
             base.seed = Some(m.seed);
         }
+        Inference::Nuts(n) => {
+            base.method = "nuts";
+            base.steps = Some(n.draws);
+            base.seed = Some(n.seed);
+        }
+        Inference::Laplace(a) => {
+            base.method = "laplace";
+            base.learning_rate = Some(a.learning_rate);
+            base.steps = Some(a.max_steps);
+            base.seed = match a.init {
+                Init::Random { seed } => Some(seed),
+                Init::Zero => None,
+            };
+        }
     }
 }
 
@@ -351,8 +386,26 @@ fn record_inference(base: &mut Record, outcome: &InferenceOutcome) {
         base.converged = Some(run.termination == Termination::Converged);
         base.log_likelihood = Some(run.log_likelihood);
     }
+    let worst = |s: &crate::inference::PosteriorSummary| {
+        (
+            s.ess_bulk.iter().copied().fold(f64::INFINITY, f64::min),
+            s.rhat.iter().copied().fold(f64::NEG_INFINITY, f64::max),
+        )
+    };
     if let Some(samples) = &outcome.samples {
         base.acceptance_rate = Some(samples.acceptance_rate());
+        let s = crate::inference::PosteriorSummary::from_draws(
+            samples.values(),
+            1,
+            samples.n_samples(),
+            samples.n_features(),
+        );
+        let (ess, rhat) = worst(&s);
+        (base.ess_bulk_min, base.rhat_max) = (Some(ess), Some(rhat));
+    }
+    if let Some(chains) = &outcome.nuts {
+        let (ess, rhat) = worst(&chains.summary());
+        (base.ess_bulk_min, base.rhat_max) = (Some(ess), Some(rhat));
     }
 }
 
