@@ -231,7 +231,8 @@ enum Command {
     /// Run one of the paper's experiments (or all) and write its CSV, figures
     /// and report under DIR/<experiment>/.
     Reproduce {
-        /// table1, figure2, uniform-prior, horizon, sampling, combination or all.
+        /// table1, figure2, uniform-prior, horizon, sampling, combination,
+        /// horizon-choice or all.
         experiment: String,
         /// Output directory.
         #[arg(long, default_value = "results", value_name = "DIR")]
@@ -301,6 +302,39 @@ fn run(command: Command, given: &given::Given) -> anyhow::Result<()> {
             toml,
             json,
         } => commands::show(&problem, toml, json),
+        Command::Check { problem, json } => commands::check(&problem, json),
+        Command::Table1 { methods, json } => commands::table1(&methods, json),
+        Command::Reproduce {
+            experiment,
+            out,
+            methods,
+            quiet,
+            threads,
+            smoke,
+        } => run_reproduce(
+            &experiment,
+            out,
+            methods.as_deref(),
+            quiet,
+            threads.as_deref(),
+            smoke,
+        ),
+        Command::Bench {
+            samplers: true,
+            json,
+            ..
+        } => bench_samplers::bench_samplers(json),
+        Command::Bench {
+            quick, no_dp, json, ..
+        } => bench::bench(quick, !no_dp, json),
+        inference => run_inference(inference, given),
+    }
+}
+
+/// The commands that compute on Alice's posterior: gradient, infer,
+/// explain, evaluate and conflicts.
+fn run_inference(command: Command, given: &given::Given) -> anyhow::Result<()> {
+    match command {
         Command::Gradient {
             problem,
             theta,
@@ -375,31 +409,7 @@ fn run(command: Command, given: &given::Given) -> anyhow::Result<()> {
             &args,
             (given, json, out.as_deref()),
         ),
-        Command::Check { problem, json } => commands::check(&problem, json),
-        Command::Table1 { methods, json } => commands::table1(&methods, json),
-        Command::Reproduce {
-            experiment,
-            out,
-            methods,
-            quiet,
-            threads,
-            smoke,
-        } => run_reproduce(
-            &experiment,
-            out,
-            methods.as_deref(),
-            quiet,
-            threads.as_deref(),
-            smoke,
-        ),
-        Command::Bench {
-            samplers: true,
-            json,
-            ..
-        } => bench_samplers::bench_samplers(json),
-        Command::Bench {
-            quick, no_dp, json, ..
-        } => bench::bench(quick, !no_dp, json),
+        _ => unreachable!("run dispatches every other command"),
     }
 }
 

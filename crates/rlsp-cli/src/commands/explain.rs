@@ -66,19 +66,7 @@ pub fn explain(
         evidence: &evidence,
     };
     let figure = match &e.out {
-        Some(dir) => {
-            let figure = crate::reproduce::explain_figure::write(
-                dir,
-                &crate::reproduce::explain_figure::Explanation {
-                    problem: p,
-                    marginals: &marginals,
-                    past: &past.states,
-                    evidence: &evidence,
-                    horizon: h,
-                },
-            )?;
-            Some(dir.join(&figure.png).display().to_string())
-        }
+        Some(dir) => Some(figure(dir, p, &marginals, &past.states, &evidence, h)?),
         None => None,
     };
     if json {
@@ -94,6 +82,29 @@ figure: {f} (and .svg)"
         );
     }
     Ok(())
+}
+
+/// Writes `explain.svg` and `explain.png` under `dir`; returns the PNG's
+/// path.
+fn figure(
+    dir: &std::path::Path,
+    problem: &Problem,
+    marginals: &rlsp::inference::Marginals,
+    past: &[usize],
+    evidence: &[f64],
+    horizon: usize,
+) -> Result<String> {
+    let figure = crate::reproduce::explain_figure::write(
+        dir,
+        &crate::reproduce::explain_figure::Explanation {
+            problem,
+            marginals,
+            past,
+            evidence,
+            horizon,
+        },
+    )?;
+    Ok(dir.join(&figure.png).display().to_string())
 }
 
 /// Refuses the inference flags with `--theta` (which is explained as

@@ -241,22 +241,8 @@ pub struct Record {
 /// If `problem` is not the cell's problem.
 pub fn run_cell(cell: &Cell, problem: &Problem) -> Result<Vec<Record>> {
     assert_eq!(problem.name, cell.problem, "run_cell: wrong problem");
-    let chosen;
-    let cell = match (&cell.method, cell.choose_horizon) {
-        (Method::Rlsp(p), true) => {
-            let max = horizon_search_limit(problem.horizon);
-            let choice = choose_horizon(problem, p, max)?;
-            chosen = Cell {
-                method: Method::Rlsp(RlspParams {
-                    horizon: Some(choice.horizon),
-                    ..p.clone()
-                }),
-                ..cell.clone()
-            };
-            &chosen
-        }
-        _ => cell,
-    };
+    let chosen = with_chosen_horizon(cell, problem)?;
+    let cell = chosen.as_ref().unwrap_or(cell);
     let started = std::time::Instant::now();
     let evaluations =
         evaluate_temperatures(problem, &cell.method, &cell.evaluation, &cell.temperatures)?;
@@ -330,6 +316,22 @@ pub fn run_cell(cell: &Cell, problem: &Problem) -> Result<Vec<Record>> {
         records.push(record);
     }
     Ok(records)
+}
+
+/// The cell with Alice's horizon chosen from s_0 where it asks for that
+/// ([`Cell::choose_horizon`]), else `None`.
+fn with_chosen_horizon(cell: &Cell, problem: &Problem) -> Result<Option<Cell>> {
+    let (Method::Rlsp(p), true) = (&cell.method, cell.choose_horizon) else {
+        return Ok(None);
+    };
+    let choice = choose_horizon(problem, p, horizon_search_limit(problem.horizon))?;
+    Ok(Some(Cell {
+        method: Method::Rlsp(RlspParams {
+            horizon: Some(choice.horizon),
+            ..p.clone()
+        }),
+        ..cell.clone()
+    }))
 }
 
 /// RLSP's settings into a record: start, prior, combination, inference.
