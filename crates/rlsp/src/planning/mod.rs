@@ -183,24 +183,14 @@ pub fn value_iteration(
             t * n_states * n_actions..(t + 1) * n_states * n_actions
         };
         let log_step = &mut log_probs[range];
-        let future = &values;
-        for_each_state(
+        backup_step(
+            mdp,
+            (&reward, r),
+            &values,
+            temperature,
             log_step,
-            n_actions,
             &mut next_values,
-            1,
-            n_actions,
-            |s, log_pi, v, q| {
-                q_values(mdp, s, r[s], reward.actions(s, n_actions), future, q);
-                v[0] = backup(q, temperature, log_pi);
-            },
-        );
-        if let Some(&v) = next_values.iter().find(|v| !v.is_finite()) {
-            return Err(RlspError::NonFinite {
-                what: "the value function (the reward is too large for this horizon)",
-                value: v,
-            });
-        }
+        )?;
         if hard {
             record_choices(
                 &log_probs,
@@ -381,6 +371,42 @@ pub fn evaluate_policy(
         std::mem::swap(&mut values, &mut next);
     }
     Ok(values[start])
+}
+
+/// One step of soft (or hard) value iteration: ln pi_t into `log_step`
+/// (`[s, a]`) and V_t into `next_values` from V_{t+1} (`future`), with the
+/// step's state rewards `r`; shared by [`value_iteration`] and the
+/// one-pass return of `planned.rs`.
+///
+/// # Errors
+/// [`RlspError::NonFinite`] if a value overflows.
+pub(super) fn backup_step(
+    mdp: &TabularMdp,
+    (reward, r): (&Reward<'_>, &[f64]),
+    future: &[f64],
+    temperature: f64,
+    log_step: &mut [f64],
+    next_values: &mut [f64],
+) -> Result<()> {
+    let n_actions = mdp.n_actions();
+    for_each_state(
+        log_step,
+        n_actions,
+        next_values,
+        1,
+        n_actions,
+        |s, log_pi, v, q| {
+            q_values(mdp, s, r[s], reward.actions(s, n_actions), future, q);
+            v[0] = backup(q, temperature, log_pi);
+        },
+    );
+    match next_values.iter().find(|v| !v.is_finite()) {
+        Some(&v) => Err(RlspError::NonFinite {
+            what: "the value function (the reward is too large for this horizon)",
+            value: v,
+        }),
+        None => Ok(()),
+    }
 }
 
 #[cfg(test)]

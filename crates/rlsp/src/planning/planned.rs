@@ -2,10 +2,9 @@
 //! iteration and policy evaluation both run backward in time, so each step
 //! of the policy is evaluated as soon as it is planned and then dropped.
 
-use super::{backup, check_inputs, evaluation_step, q_values, Reward};
-use crate::error::{Result, RlspError};
+use super::{backup_step, check_inputs, evaluation_step, Reward};
+use crate::error::Result;
 use crate::mdp::TabularMdp;
-use crate::parallel::for_each_state;
 
 /// E[sum_{t=0..=H} true_reward(s_t) | s_0 = start] for the policy
 /// [`super::value_iteration`] plans for `reward`: the same number as
@@ -37,24 +36,14 @@ pub(crate) fn planned_return(
     for t in (0..horizon).rev() {
         let r = reward.at(t, n_states);
         log_step.fill(f64::NEG_INFINITY);
-        let future = &values;
-        for_each_state(
+        backup_step(
+            mdp,
+            (&reward, r),
+            &values,
+            temperature,
             &mut log_step,
-            n_actions,
             &mut next_values,
-            1,
-            n_actions,
-            |s, log_pi, v, q| {
-                q_values(mdp, s, r[s], reward.actions(s, n_actions), future, q);
-                v[0] = backup(q, temperature, log_pi);
-            },
-        );
-        if let Some(&v) = next_values.iter().find(|v| !v.is_finite()) {
-            return Err(RlspError::NonFinite {
-                what: "the value function (the reward is too large for this horizon)",
-                value: v,
-            });
-        }
+        )?;
         for (p, lp) in probs.iter_mut().zip(&log_step) {
             *p = lp.exp();
         }
