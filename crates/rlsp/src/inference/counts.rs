@@ -42,14 +42,8 @@ impl Past<'_> {
     /// # Errors
     /// A table above [`MAX_COUNT_ENTRIES`].
     pub fn feature_counts(&self) -> Result<FeatureCounts> {
-        let view = &self.view;
-        let mdp = view.mdp;
-        let (n, na, nf, h) = (
-            mdp.n_states(),
-            mdp.n_actions(),
-            mdp.n_features(),
-            view.horizon,
-        );
+        let (view, mdp) = (&self.view, self.view.mdp);
+        let (n, na, nf, h) = self.sizes();
         let entries = (h + 1).saturating_mul(n).saturating_mul(nf);
         if entries > MAX_COUNT_ENTRIES {
             return Err(RlspError::OutOfRange {
@@ -116,14 +110,8 @@ impl Past<'_> {
     /// F^(k)(s), `[k, s, f]` for k = 0..=H: Alice's expected feature counts
     /// over the k + 1 states from s with k steps to go.
     fn count_table(&self) -> Vec<f64> {
-        let view = &self.view;
-        let mdp = view.mdp;
-        let (n, na, nf, h) = (
-            mdp.n_states(),
-            mdp.n_actions(),
-            mdp.n_features(),
-            view.horizon,
-        );
+        let (view, mdp) = (&self.view, self.view.mdp);
+        let (n, na, nf, h) = self.sizes();
         let mut pi = vec![0.0; na];
         let mut table = vec![0.0; (h + 1) * n * nf];
         for s in 0..n {
@@ -149,6 +137,15 @@ impl Past<'_> {
             }
         }
         table
+    }
+}
+
+impl Past<'_> {
+    /// (|S'|, |A|, F, H) of the MDP the past runs on.
+    fn sizes(&self) -> (usize, usize, usize, usize) {
+        let mdp = self.view.mdp;
+        let f = mdp.n_features();
+        (mdp.n_states(), mdp.n_actions(), f, self.view.horizon)
     }
 }
 

@@ -88,31 +88,38 @@ pub fn restrict(
     }))
 }
 
-/// The states that reach `observed` within `steps` steps (for some actions
-/// and outcomes with stored transitions), as a bit set: a breadth-first
-/// search over the predecessor rows, so it costs the size of the cone.
-fn backward_cone(mdp: &TabularMdp, observed: usize, steps: usize) -> Vec<u64> {
-    let na = mdp.n_actions();
-    let mut cone = bitset::empty(mdp.n_states());
-    bitset::insert(&mut cone, observed);
-    let mut frontier = vec![observed];
+/// Grows `cone` (a bit set holding `frontier`) by at most `steps`
+/// breadth-first rounds, `neighbours(s, add)` calling `add` on each
+/// neighbour of s; stops early when a round adds nothing. Returns `false`
+/// (and stops) once the cone would hold more than `limit` states.
+fn breadth_first(
+    cone: &mut [u64],
+    mut frontier: Vec<usize>,
+    steps: usize,
+    limit: usize,
+    neighbours: impl Fn(usize, &mut dyn FnMut(usize)),
+) -> bool {
+    let mut size = frontier.len();
     for _ in 0..steps {
         let mut next = Vec::new();
-        for &s2 in &frontier {
-            for &sa in mdp.predecessors(s2).indices() {
-                let s = sa as usize / na;
-                if !bitset::contains(&cone, s) {
-                    bitset::insert(&mut cone, s);
-                    next.push(s);
+        for &s in &frontier {
+            neighbours(s, &mut |s2| {
+                if !bitset::contains(cone, s2) {
+                    bitset::insert(cone, s2);
+                    next.push(s2);
                 }
-            }
+            });
+        }
+        size += next.len();
+        if size > limit {
+            return false;
         }
         if next.is_empty() {
             break;
         }
         frontier = next;
     }
-    cone
+    true
 }
 
 /// The states a computation of log p(s_0 | H) for every H <= `steps` reads:
@@ -130,38 +137,37 @@ pub(super) fn evidence_cone(
     observed: usize,
     steps: usize,
 ) -> Option<(Vec<u32>, Vec<f64>)> {
-    let n = mdp.n_states();
-    let limit = (RESTRICT_BELOW * n as f64) as usize;
-    let reaching = backward_cone(mdp, observed, steps);
+    let (n, na) = (mdp.n_states(), mdp.n_actions());
+    // Backward from s_0 over the predecessor rows (it costs the size of
+    // the cone, not of the MDP), then forward from the starts found.
+    let mut reaching = bitset::empty(n);
+    bitset::insert(&mut reaching, observed);
+    breadth_first(&mut reaching, vec![observed], steps, n, |s2, add| {
+        for &sa in mdp.predecessors(s2).indices() {
+            add(sa as usize / na);
+        }
+    });
     let mut cone = bitset::empty(n);
-    let mut frontier = Vec::new();
+    let mut starts = Vec::new();
     for s in bitset::ones(&reaching) {
         if log_initial[s] > f64::NEG_INFINITY {
             bitset::insert(&mut cone, s);
-            frontier.push(s);
+            starts.push(s);
         }
     }
-    let mut size = frontier.len();
-    for _ in 0..steps {
-        let mut next = Vec::new();
-        for &s in &frontier {
-            for a in 0..mdp.n_actions() {
-                for &s2 in mdp.successors(s, a).indices() {
-                    if !bitset::contains(&cone, s2 as usize) {
-                        bitset::insert(&mut cone, s2 as usize);
-                        next.push(s2 as usize);
-                    }
-                }
+    let limit = (RESTRICT_BELOW * n as f64) as usize;
+    if starts.len() > limit {
+        return None;
+    }
+    let within = breadth_first(&mut cone, starts, steps, limit, |s, add| {
+        for a in 0..na {
+            for &s2 in mdp.successors(s, a).indices() {
+                add(s2 as usize);
             }
         }
-        size += next.len();
-        if size > limit {
-            return None;
-        }
-        if next.is_empty() {
-            break;
-        }
-        frontier = next;
+    });
+    if !within {
+        return None;
     }
     let states: Vec<u32> = bitset::ones(&cone).map(|s| s as u32).collect();
     let starts = states
