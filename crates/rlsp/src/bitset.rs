@@ -105,8 +105,8 @@ pub(crate) fn add_predecessors(mdp: &TabularMdp, into: &[u64], to: &mut [u64]) {
     let na = mdp.n_actions();
     for (w, &word) in into.iter().enumerate() {
         for_each_in_word(64 * w, word, |s2| {
-            for &sa in mdp.predecessors(s2).indices() {
-                insert(to, sa as usize / na);
+            for (sa, _) in mdp.predecessors(s2) {
+                insert(to, sa / na);
             }
         });
     }

@@ -122,6 +122,40 @@ impl Apples {
     fn is_free(&self, c: Cell) -> bool {
         self.free_index[self.spec.grid.index(c)].is_some()
     }
+
+    /// The agent's part of a step: the move, the pick or the drop, before
+    /// the trees regrow.
+    fn decide(&self, s: &ApplesState, action: usize) -> ApplesState {
+        let g = self.spec.grid;
+        let mut next = *s;
+        match Direction::from_index(action) {
+            Some(Direction::Stay) => {}
+            Some(dir) => {
+                // A blocked move still turns the agent.
+                next.facing = dir;
+                if let Some(c) = g.neighbour(s.agent, dir).filter(|&c| self.is_free(c)) {
+                    next.agent = c;
+                }
+            }
+            None => {
+                debug_assert_eq!(action, INTERACT);
+                let front = g.neighbour(s.agent, s.facing);
+                if s.carrying {
+                    // The apple is always dropped; only the basket keeps it.
+                    next.carrying = false;
+                    if front == Some(self.spec.basket) {
+                        next.basket = (s.basket + 1).min(self.spec.capacity);
+                    }
+                } else if let Some(i) = front.and_then(|c| self.tree_at[g.index(c)]) {
+                    if s.apples >> i & 1 == 1 {
+                        next.apples &= !(1 << i);
+                        next.carrying = true;
+                    }
+                }
+            }
+        }
+        next
+    }
 }
 
 impl Environment for Apples {
@@ -191,34 +225,7 @@ impl Environment for Apples {
     }
 
     fn step(&self, s: &ApplesState, action: usize, out: &mut Vec<(ApplesState, f64)>) {
-        let g = self.spec.grid;
-        let mut next = *s;
-        match Direction::from_index(action) {
-            Some(Direction::Stay) => {}
-            Some(dir) => {
-                // A blocked move still turns the agent.
-                next.facing = dir;
-                if let Some(c) = g.neighbour(s.agent, dir).filter(|&c| self.is_free(c)) {
-                    next.agent = c;
-                }
-            }
-            None => {
-                debug_assert_eq!(action, INTERACT);
-                let front = g.neighbour(s.agent, s.facing);
-                if s.carrying {
-                    // The apple is always dropped; only the basket keeps it.
-                    next.carrying = false;
-                    if front == Some(self.spec.basket) {
-                        next.basket = (s.basket + 1).min(self.spec.capacity);
-                    }
-                } else if let Some(i) = front.and_then(|c| self.tree_at[g.index(c)]) {
-                    if s.apples >> i & 1 == 1 {
-                        next.apples &= !(1 << i);
-                        next.carrying = true;
-                    }
-                }
-            }
-        }
+        let next = self.decide(s, action);
         // Trees empty before the step regrow independently; one outcome per
         // subset of them.
         let all = (1u64 << self.spec.trees.len()) - 1;
@@ -242,6 +249,23 @@ impl Environment for Apples {
                 break;
             }
             subset = (subset - 1) & empty;
+        }
+    }
+
+    /// Every raw state: a step that picks no apple leads, before the
+    /// regrowth, to a state whose empty trees are the ones that were empty
+    /// before, so nature's outcomes depend on that state alone (a pick is
+    /// the one pair of its post-decision state, and gets no key).
+    fn post_decision_space(&self) -> usize {
+        self.raw_size
+    }
+
+    fn post_decision(&self, s: &ApplesState, action: usize) -> Option<usize> {
+        let next = self.decide(s, action);
+        if next.apples == s.apples {
+            self.encode_raw(&next)
+        } else {
+            None
         }
     }
 
@@ -343,6 +367,7 @@ impl Environment for Apples {
 mod tests {
     use super::*;
     use crate::envs::{run_actions, World};
+    use crate::inference::adjoint::Outcomes;
 
     fn paper_apples() -> Apples {
         Apples::new(ApplesSpec {
@@ -365,6 +390,32 @@ mod tests {
             apples,
             basket: 0,
             carrying: false,
+        }
+    }
+
+    #[test]
+    fn rows_stepped_once_per_post_decision_state_equal_rows_stepped_per_pair() {
+        for regrowth in [0.1, 0.5, 0.0, 1.0] {
+            let env = Apples::new(ApplesSpec {
+                capacity: 2,
+                regrowth,
+                ..paper_apples().spec
+            })
+            .unwrap();
+            let world = World::new(env.clone()).unwrap();
+            let keyed = world.mdp();
+            let every_pair =
+                super::super::compile(&env, &world.raw_to_index, &world.index_to_raw, false)
+                    .unwrap();
+            assert_eq!(keyed.to_rows(), every_pair.to_rows(), "regrowth {regrowth}");
+            assert_eq!(keyed.is_deterministic(), every_pair.is_deterministic());
+            // The keys group the pairs exactly as bit-identical rows do, in
+            // the same order, so the kernels' sums run in the same order.
+            let (a, b) = (Outcomes::new(keyed), Outcomes::new(&every_pair));
+            assert_eq!(a.moves(), b.moves(), "regrowth {regrowth}");
+            if (0.0..1.0).contains(&regrowth) && regrowth > 0.0 {
+                assert!(keyed.n_rows() * 4 < keyed.n_states() * keyed.n_actions());
+            }
         }
     }
 

@@ -60,6 +60,22 @@ pub trait Environment {
     /// Appends every `(next state, probability)` of taking `action` in `state`.
     fn step(&self, state: &Self::State, action: usize, out: &mut Vec<(Self::State, f64)>);
 
+    /// Number of keys [`Environment::post_decision`] returns; 0 (the
+    /// default) when the environment gives none.
+    fn post_decision_space(&self) -> usize {
+        0
+    }
+
+    /// A key below [`Environment::post_decision_space`] for the agent's
+    /// part of a step, when the dynamics factor into it and nature's
+    /// outcomes (P(s' | s, a) = N(s' | m(s, a))): pairs with the same key
+    /// must have the same [`Environment::step`] outcomes. The compile step
+    /// then steps one pair per key and stores that row once for all of
+    /// them (an orchard's 4.2 million pairs share 0.7 million rows).
+    fn post_decision(&self, _state: &Self::State, _action: usize) -> Option<usize> {
+        None
+    }
+
     /// Names of the features, in order.
     fn feature_names(&self) -> Vec<String>;
 
@@ -167,7 +183,7 @@ impl<E: Environment> World<E> {
             });
         }
         check_mdp_size(&env, raw_size, index_to_raw.len())?;
-        let mdp = compile(&env, &raw_to_index, &index_to_raw)?;
+        let mdp = compile(&env, &raw_to_index, &index_to_raw, true)?;
         Ok(Self {
             env,
             raw_to_index,
@@ -240,55 +256,73 @@ fn check_mdp_size<E: Environment>(env: &E, raw_size: usize, n_states: usize) -> 
     )
 }
 
-/// The MDP of `env` over its valid states: rows of P pair by pair and the
-/// features row by row, kept sparse while they are built (no dense
-/// `[S, F]` matrix is formed unless it is the layout chosen).
+/// The MDP of `env` over its valid states: rows of P pair by pair (once
+/// per post-decision key when the environment gives them) and the features
+/// row by row, kept sparse while they are built (no dense `[S, F]` matrix
+/// is formed unless it is the layout chosen).
+/// `keyed: false` steps every pair (tests compare the two).
 fn compile<E: Environment>(
     env: &E,
     raw_to_index: &[u32],
     index_to_raw: &[u32],
+    keyed: bool,
 ) -> Result<TabularMdp> {
     let (n_states, n_actions) = (index_to_raw.len(), env.n_actions());
     let names = env.feature_names();
     let mut features = FeatureRows::new(names.len());
     let mut scratch = vec![0.0; names.len()];
     let mut f_row = Vec::new();
+    let keys = if keyed { env.post_decision_space() } else { 0 };
+    crate::memory::check(
+        &format!("the post-decision table of {} ({keys} keys)", env.kind()),
+        4 * keys as u128,
+        "build a smaller problem",
+    )?;
+    // Key -> row (u32::MAX: not stepped yet), and pair -> row.
+    let mut row_of_key = vec![u32::MAX; keys];
+    let mut moves = Vec::with_capacity(if keys > 0 { n_states * n_actions } else { 0 });
     let mut rows = RowsBuilder::with_capacity(n_states * n_actions, n_states * n_actions);
-    let mut outcomes = Vec::new();
-    let mut row: Vec<(u32, f64)> = Vec::new();
+    let mut stepper = Stepper {
+        env,
+        raw_to_index,
+        outcomes: Vec::new(),
+        row: Vec::new(),
+    };
     for &raw in index_to_raw {
         let state = env.decode_raw(raw as usize);
         f_row.clear();
         env.feature_nonzeros(&state, &mut scratch, &mut f_row);
         features.push_sparse(&f_row);
         for a in 0..n_actions {
-            outcomes.clear();
-            env.step(&state, a, &mut outcomes);
-            row.clear();
-            for (next, p) in outcomes.drain(..) {
-                let j = env
-                    .encode_raw(&next)
-                    .map(|r| raw_to_index[r])
-                    .filter(|&j| j != u32::MAX)
-                    .ok_or_else(|| RlspError::InvalidSpec {
-                        env: env.kind(),
-                        reason: format!(
-                            "action {} in state {state:?} leads to the invalid state {next:?}",
-                            env.action_names()[a]
-                        ),
-                    })?;
-                row.push((j, p));
+            let key = env.post_decision(&state, a).filter(|&k| k < keys);
+            match key.map(|k| row_of_key[k]) {
+                Some(row) if row != u32::MAX => moves.push(row),
+                _ => {
+                    let row = rows.len() as u32;
+                    stepper.push(&state, a, &mut rows)?;
+                    if let Some(k) = key {
+                        row_of_key[k] = row;
+                    }
+                    if keys > 0 {
+                        moves.push(row);
+                    }
+                }
             }
-            rows.push(&mut row);
         }
     }
-    let (held, added) = rows.bytes(n_states);
+    drop(row_of_key);
+    let (held, added) = rows.bytes(n_states, n_states * n_actions);
     crate::memory::check(
         &format!("the MDP of {} ({n_states} states)", env.kind()),
-        (held + added + features.bytes() + 4 * (raw_to_index.len() + n_states)) as u128,
+        (held + added + 4 * moves.len() + features.bytes() + 4 * (raw_to_index.len() + n_states))
+            as u128,
         "build a smaller problem",
     )?;
-    let transitions = rows.finish();
+    let transitions = if keys > 0 {
+        rows.finish_factored(moves)
+    } else {
+        rows.finish()
+    };
     let features = features.finish(None)?;
     TabularMdp::with_features(
         n_states,
@@ -298,6 +332,39 @@ fn compile<E: Environment>(
         features,
         names,
     )
+}
+
+/// Steps one pair and appends its row, the successors numbered.
+struct Stepper<'a, E: Environment> {
+    env: &'a E,
+    raw_to_index: &'a [u32],
+    outcomes: Vec<(E::State, f64)>,
+    row: Vec<(u32, f64)>,
+}
+
+impl<E: Environment> Stepper<'_, E> {
+    fn push(&mut self, state: &E::State, a: usize, rows: &mut RowsBuilder) -> Result<()> {
+        let env = self.env;
+        self.outcomes.clear();
+        env.step(state, a, &mut self.outcomes);
+        self.row.clear();
+        for (next, p) in self.outcomes.drain(..) {
+            let j = env
+                .encode_raw(&next)
+                .map(|r| self.raw_to_index[r])
+                .filter(|&j| j != u32::MAX)
+                .ok_or_else(|| RlspError::InvalidSpec {
+                    env: env.kind(),
+                    reason: format!(
+                        "action {} in state {state:?} leads to the invalid state {next:?}",
+                        env.action_names()[a]
+                    ),
+                })?;
+            self.row.push((j, p));
+        }
+        rows.push(&mut self.row);
+        Ok(())
+    }
 }
 
 /// The state reached from `state` by a string of action letters, taking the

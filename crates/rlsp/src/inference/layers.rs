@@ -87,7 +87,7 @@ impl Layers {
     /// Adds the outcome layers O_t = m(A_t), which the adjoint pass needs for
     /// stochastic dynamics.
     pub(crate) fn with_outcomes(mut self, mdp: &TabularMdp, outcomes: &Outcomes) -> Self {
-        if outcomes.nature.is_none() {
+        if outcomes.nature().is_none() {
             return self;
         }
         let na = mdp.n_actions();
@@ -97,7 +97,7 @@ impl Layers {
         for t in 0..h {
             let layer = &mut bits[t * words..(t + 1) * words];
             for s in bitset::ones(self.active_bits(t)) {
-                for &m in &outcomes.moves[s * na..(s + 1) * na] {
+                for &m in &outcomes.moves()[s * na..(s + 1) * na] {
                     insert(layer, m as usize);
                 }
             }

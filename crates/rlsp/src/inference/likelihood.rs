@@ -6,27 +6,18 @@
 //!   plain f64, O(H nnz(P) F); the reference the adjoint pass
 //!   ([`super::adjoint`]) is tested against.
 
-use crate::mdp::{Row, TabularMdp};
+use crate::mdp::TabularMdp;
 use crate::planning::Policy;
 
-/// log sum_i exp(term(i)) over a row, in two passes (max, then sum), so it
-/// costs one `exp` per finite term and one `ln` per row.
+/// log sum_i exp(x_i) over the terms of a row, in two passes (max, then
+/// sum), so it costs one `exp` per finite term and one `ln` per row.
 #[inline]
-pub(crate) fn log_sum_row(row: Row<'_>, term: impl Fn(usize, f64) -> f64) -> f64 {
-    if row.len() == 1 {
-        let (j, lp) = row.iter_log().next().unwrap();
-        return term(j, lp);
-    }
-    let max = row
-        .iter_log()
-        .map(|(j, lp)| term(j, lp))
-        .fold(f64::NEG_INFINITY, f64::max);
+pub(crate) fn log_sum_row(terms: impl Iterator<Item = f64> + Clone) -> f64 {
+    let max = terms.clone().fold(f64::NEG_INFINITY, f64::max);
     if max == f64::NEG_INFINITY {
         return max;
     }
-    let sum: f64 = row
-        .iter_log()
-        .map(|(j, lp)| term(j, lp))
+    let sum: f64 = terms
         .filter(|&x| x > f64::NEG_INFINITY)
         .map(|x| (x - max).exp())
         .sum();
@@ -52,9 +43,10 @@ pub fn log_forward(
         let (prev, next) = (&head[t * n..], &mut tail[..n]);
         let lp = &log_pi[t * n * na..(t + 1) * n * na];
         for (s2, out) in next.iter_mut().enumerate() {
-            *out = log_sum_row(mdp.predecessors(s2), |sa, lprob| {
-                prev[sa / na] + lp[sa] + lprob
-            });
+            *out = log_sum_row(
+                mdp.predecessors(s2)
+                    .map(|(sa, p)| prev[sa / na] + lp[sa] + p.ln()),
+            );
         }
     }
     alpha

@@ -143,8 +143,8 @@ pub(super) fn evidence_cone(
     let mut reaching = bitset::empty(n);
     bitset::insert(&mut reaching, observed);
     breadth_first(&mut reaching, vec![observed], steps, n, |s2, add| {
-        for &sa in mdp.predecessors(s2).indices() {
-            add(sa as usize / na);
+        for (sa, _) in mdp.predecessors(s2) {
+            add(sa / na);
         }
     });
     let mut cone = bitset::empty(n);

@@ -175,7 +175,7 @@ impl StepInput<'_> {
             factor: (scales.next - scales.beta).exp(),
             smallest: (-SCALED_RANGE).exp(),
         };
-        match &self.outcomes.nature {
+        match self.outcomes.nature() {
             None => {
                 let bits = self.layers.active_bits(t + 1);
                 self.fill_table(hot, cold, bits, (scales, rescale), |i| {
@@ -279,7 +279,7 @@ impl StepInput<'_> {
         let na = self.mdp.n_actions();
         let (rows, _) = hot.as_chunks::<2>();
         let (mut z, mut y) = (0.0, 0.0);
-        for &m in &self.outcomes.moves[s * na..(s + 1) * na] {
+        for &m in &self.outcomes.moves()[s * na..(s + 1) * na] {
             let [e, b] = rows[m as usize];
             z += e;
             y += e * b;
@@ -381,7 +381,7 @@ impl StepInput<'_> {
         let (pi, rest) = rows.split_at_mut(na);
         let (rho, terms) = rest.split_at_mut(na);
         let tau = self.temperature;
-        let moves = &self.outcomes.moves[s * na..(s + 1) * na];
+        let moves = &self.outcomes.moves()[s * na..(s + 1) * na];
         let (rows, _) = table.hot.as_chunks::<2>();
         let value_of = |a: usize| table.cold[2 * moves[a] as usize];
         // One gather per pair: E into pi, [N b] into rho until they are
@@ -460,7 +460,7 @@ impl StepInput<'_> {
         terms: &mut [f64],
     ) -> f64 {
         let na = self.mdp.n_actions();
-        let moves = &self.outcomes.moves[s * na..(s + 1) * na];
+        let moves = &self.outcomes.moves()[s * na..(s + 1) * na];
         let (reward, tau) = (self.reward[s], self.temperature);
         let mut best = f64::NEG_INFINITY;
         for (term, &m) in terms.iter_mut().zip(moves) {

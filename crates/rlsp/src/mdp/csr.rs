@@ -82,6 +82,16 @@ pub(crate) struct Csr {
 }
 
 impl Csr {
+    /// No rows.
+    pub(crate) fn empty() -> Self {
+        Self {
+            offsets: Vec::new(),
+            indices: Vec::new(),
+            probs: Vec::new(),
+            log_probs: Vec::new(),
+        }
+    }
+
     #[inline(always)]
     pub(crate) fn row(&self, i: usize) -> Row<'_> {
         let (lo, hi) = if self.offsets.is_empty() {

@@ -3,19 +3,25 @@
 //! Layouts (all flat, row-major, contiguous):
 //! - transitions, indexed by the state-action pair `sa = s * n_actions + a`:
 //!   a dense successor table `[s, a] -> s'` when every action is
-//!   deterministic, otherwise compressed sparse rows `sa -> [(s', p)]`;
-//! - the transpose (predecessors) in the same style, `s' -> [(sa, p)]`, so the
-//!   forward pass can gather instead of scatter;
+//!   deterministic, otherwise a map `sa -> row` into compressed sparse
+//!   rows `row -> [(s', p)]` that holds each distinct row once (see
+//!   `factor`);
+//! - the transpose (predecessors), `s' -> [sa]` or `s' -> [(row, p)]` with
+//!   `row -> [sa]`, so the forward pass can gather instead of scatter;
 //! - features as `[s, f]`, dense or compressed sparse rows
 //!   ([`FeatureMatrix`]).
 
 use crate::error::{Result, RlspError};
 
 mod csr;
+mod factor;
 mod features;
 pub(crate) use csr::Csr;
 pub use csr::Row;
+pub use factor::Predecessors;
+pub(crate) use factor::{Factorisation, Nature};
 pub use features::{FeatureLayout, FeatureMatrix, FeatureRow, FeatureRows, SPARSE_MIN_FEATURES};
+use std::sync::Arc;
 
 /// The transition function P(s' | s, a) in one of two layouts.
 #[derive(Clone, Debug, PartialEq)]
@@ -34,6 +40,20 @@ pub enum Transitions {
         /// Their probabilities; each row sums to 1.
         probs: Vec<f64>,
     },
+    /// Each distinct successor row once: pair `sa` has row `moves[sa]` of
+    /// the compressed sparse rows (what an environment whose steps factor
+    /// into the agent's move and nature's outcomes builds; pairs may also
+    /// share a row that is not bit-identical to another's).
+    Factored {
+        /// Pair -> row, `[s, a]`.
+        moves: Vec<u32>,
+        /// `offsets[row]..offsets[row + 1]` indexes `successors` and `probs`.
+        offsets: Vec<u32>,
+        /// Successor states.
+        successors: Vec<u32>,
+        /// Their probabilities; each row sums to 1.
+        probs: Vec<f64>,
+    },
 }
 
 /// A finite MDP with linear state features, ready for the numerical kernels.
@@ -42,11 +62,17 @@ pub struct TabularMdp {
     n_states: usize,
     n_actions: usize,
     noop: Option<usize>,
-    /// Successor rows as CSR (for a deterministic MDP, without offsets: the
-    /// successor table itself).
+    /// A deterministic MDP's successor table (as rows without offsets);
+    /// empty for a stochastic one.
     forward: Csr,
-    /// Predecessor rows: state `s'` -> `(s * n_actions + a, p)`.
+    /// A deterministic MDP's predecessor rows, state `s'` -> pairs
+    /// `s * n_actions + a`; empty for a stochastic one.
     backward: Csr,
+    /// A stochastic MDP's rows, each distinct row once (shared with the
+    /// adjoint pass's outcomes).
+    stochastic: Option<Arc<Factorisation>>,
+    /// Non-zeros of P, counted per pair.
+    n_transitions: usize,
     features: FeatureMatrix,
     feature_names: Vec<String>,
     min_probability: f64,
@@ -108,17 +134,64 @@ impl TabularMdp {
                 feature_names.len()
             ));
         }
-        let forward = forward_rows(transitions, n_states, n_actions)?;
-        check_rows(&forward, n_states, n_actions)?;
-        let backward = forward.transpose_with(n_states, false);
-        let min_probability = forward.probs.iter().copied().fold(1.0, f64::min);
+        let n_pairs = n_states * n_actions;
+        let (moves, rows) = match transitions {
+            Transitions::Deterministic { next } => {
+                let forward = deterministic_rows(next, n_states, n_actions)?;
+                check_rows(&forward, None, n_states, n_actions)?;
+                return Ok(Self {
+                    min_probability: 1.0,
+                    n_states,
+                    n_actions,
+                    noop,
+                    backward: forward.transpose_with(n_states, false),
+                    forward,
+                    stochastic: None,
+                    n_transitions: n_pairs,
+                    features,
+                    feature_names,
+                });
+            }
+            Transitions::Stochastic {
+                offsets,
+                successors,
+                probs,
+            } => {
+                let rows = stochastic_rows(n_pairs, offsets, successors, probs)?;
+                check_rows(&rows, None, n_states, n_actions)?;
+                factor::distinct_rows(&rows)
+            }
+            Transitions::Factored {
+                moves,
+                offsets,
+                successors,
+                probs,
+            } => {
+                if moves.len() != n_pairs {
+                    return bad(format!(
+                        "the map from pairs to rows has {} entries, expected {n_states} x {n_actions}",
+                        moves.len()
+                    ));
+                }
+                let n_rows = offsets.len().saturating_sub(1);
+                let rows = stochastic_rows(n_rows, offsets, successors, probs)?;
+                check_rows(&rows, Some(&moves), n_states, n_actions)?;
+                (moves, rows)
+            }
+        };
+        let min_probability = rows.probs.iter().copied().fold(1.0, f64::min);
+        let lengths =
+            |sa: &u32| (rows.offsets[*sa as usize + 1] - rows.offsets[*sa as usize]) as usize;
+        let n_transitions = moves.iter().map(lengths).sum();
         Ok(Self {
             min_probability,
             n_states,
             n_actions,
             noop,
-            forward,
-            backward,
+            forward: Csr::empty(),
+            backward: Csr::empty(),
+            stochastic: Some(Arc::new(Factorisation::from_moves(moves, rows, n_states))),
+            n_transitions,
             features,
             feature_names,
         })
@@ -160,7 +233,7 @@ impl TabularMdp {
     /// Whether every action has a single successor.
     #[inline]
     pub fn is_deterministic(&self) -> bool {
-        self.forward.offsets.is_empty()
+        self.stochastic.is_none()
     }
 
     /// The successor table `[s, a] -> s'` of a deterministic MDP.
@@ -171,17 +244,38 @@ impl TabularMdp {
     /// The transition function in the layout [`TabularMdp::new`] takes (a
     /// copy).
     pub fn transitions(&self) -> Transitions {
-        if self.is_deterministic() {
-            Transitions::Deterministic {
+        match self.nature() {
+            None => Transitions::Deterministic {
                 next: self.forward.indices.clone(),
-            }
-        } else {
-            Transitions::Stochastic {
-                offsets: self.forward.offsets.clone(),
-                successors: self.forward.indices.clone(),
-                probs: self.forward.probs.clone(),
-            }
+            },
+            Some((f, nature)) => Transitions::Factored {
+                moves: f.moves.clone(),
+                offsets: nature.forward.offsets.clone(),
+                successors: nature.forward.indices.clone(),
+                probs: nature.forward.probs.clone(),
+            },
         }
+    }
+
+    /// A stochastic MDP's factorisation and nature's rows.
+    #[inline(always)]
+    fn nature(&self) -> Option<(&Factorisation, &Nature)> {
+        let f = self.stochastic.as_deref()?;
+        Some((f, f.nature.as_ref()?))
+    }
+
+    /// A stochastic MDP's rows, each distinct row once (the adjoint pass's
+    /// outcomes share them).
+    pub(crate) fn factorisation(&self) -> Option<&Arc<Factorisation>> {
+        self.stochastic.as_ref()
+    }
+
+    /// Number of distinct successor rows a stochastic MDP stores (the
+    /// number of pairs for a deterministic one).
+    pub fn n_rows(&self) -> usize {
+        self.stochastic
+            .as_ref()
+            .map_or(self.n_states * self.n_actions, |f| f.len())
     }
 
     /// The smallest stored transition probability (1 for a deterministic
@@ -190,28 +284,39 @@ impl TabularMdp {
         self.min_probability
     }
 
-    /// Number of stored transitions (non-zeros of P).
+    /// Number of transitions (non-zeros of P, counted per pair however
+    /// many pairs share a stored row).
     #[inline]
     pub fn n_transitions(&self) -> usize {
-        self.forward.indices.len()
+        self.n_transitions
     }
 
     /// Successors of state `s` under action `a`.
     #[inline]
     pub fn successors(&self, s: usize, a: usize) -> Row<'_> {
-        self.forward.row(s * self.n_actions + a)
+        self.successors_of_pair(s * self.n_actions + a)
     }
 
     /// Successors of the state-action pair `sa = s * n_actions + a`.
     #[inline]
     pub fn successors_of_pair(&self, sa: usize) -> Row<'_> {
-        self.forward.row(sa)
+        match self.nature() {
+            None => self.forward.row(sa),
+            Some((f, nature)) => nature.forward.row(f.moves[sa] as usize),
+        }
     }
 
-    /// Predecessors of state `s'`: pairs `(s * n_actions + a, P(s' | s, a))`.
+    /// Predecessors of state `s'`: pairs `(s * n_actions + a, P(s' | s, a))`,
+    /// grouped by the row they share (pairs ascending within a row).
     #[inline]
-    pub fn predecessors(&self, s_next: usize) -> Row<'_> {
-        self.backward.row(s_next)
+    pub fn predecessors(&self, s_next: usize) -> Predecessors<'_> {
+        match self.nature() {
+            None => Predecessors::new(self.backward.row(s_next).indices(), &[], None),
+            Some((f, nature)) => {
+                let (index, probs, _) = nature.backward.row(s_next).parts();
+                Predecessors::new(index, probs, Some((&f.into.0, &f.into.1)))
+            }
+        }
     }
 
     /// The feature matrix Phi, `[s, f]`, dense or sparse.
@@ -228,7 +333,10 @@ impl TabularMdp {
 
     /// Bytes the MDP's tables take (transitions both ways and features).
     pub fn bytes(&self) -> usize {
-        self.forward.bytes() + self.backward.bytes() + self.features.bytes()
+        self.forward.bytes()
+            + self.backward.bytes()
+            + self.stochastic.as_ref().map_or(0, |f| f.bytes())
+            + self.features.bytes()
     }
 
     /// Feature names, in column order.
@@ -319,57 +427,82 @@ fn check_sizes(n_states: usize, n_actions: usize, noop: Option<usize>) -> Result
     Ok(())
 }
 
-/// The successor rows of `transitions`, their layout checked.
-fn forward_rows(transitions: Transitions, n_states: usize, n_actions: usize) -> Result<Csr> {
-    let n_pairs = n_states * n_actions;
-    Ok(match transitions {
-        Transitions::Deterministic { next } => {
-            if next.len() != n_pairs {
-                return bad(format!(
-                    "successor table has {} entries, expected {n_states} x {n_actions}",
-                    next.len()
-                ));
-            }
-            Csr {
-                offsets: Vec::new(),
-                indices: next,
-                probs: Vec::new(),
-                log_probs: Vec::new(),
-            }
-        }
-        Transitions::Stochastic {
-            offsets,
-            successors,
-            probs,
-        } => {
-            if offsets.len() != n_pairs + 1
-                || offsets[0] != 0
-                || offsets.windows(2).any(|w| w[0] > w[1])
-                || *offsets.last().unwrap() as usize != successors.len()
-                || successors.len() != probs.len()
-            {
-                return bad("sparse transition offsets are inconsistent".into());
-            }
-            // No logarithms: the adjoint pass forms them once per distinct
-            // row (`inference::Outcomes`), the reference kernels on the
-            // fly; on large stochastic MDPs they would take 8 bytes per
-            // transition.
-            Csr {
-                offsets,
-                indices: successors,
-                probs,
-                log_probs: Vec::new(),
-            }
-        }
+/// A successor table as rows, its length checked.
+fn deterministic_rows(next: Vec<u32>, n_states: usize, n_actions: usize) -> Result<Csr> {
+    if next.len() != n_states * n_actions {
+        return bad(format!(
+            "successor table has {} entries, expected {n_states} x {n_actions}",
+            next.len()
+        ));
+    }
+    Ok(Csr {
+        offsets: Vec::new(),
+        indices: next,
+        probs: Vec::new(),
+        log_probs: Vec::new(),
+    })
+}
+
+/// `n_rows` compressed sparse rows, their layout checked.
+fn stochastic_rows(
+    n_rows: usize,
+    offsets: Vec<u32>,
+    successors: Vec<u32>,
+    probs: Vec<f64>,
+) -> Result<Csr> {
+    if offsets.len() != n_rows + 1
+        || offsets[0] != 0
+        || offsets.windows(2).any(|w| w[0] > w[1])
+        || *offsets.last().unwrap() as usize != successors.len()
+        || successors.len() != probs.len()
+    {
+        return bad("sparse transition offsets are inconsistent".into());
+    }
+    // No logarithms yet: they are formed once per distinct row.
+    Ok(Csr {
+        offsets,
+        indices: successors,
+        probs,
+        log_probs: Vec::new(),
     })
 }
 
 /// Every row non-empty, into the states, with finite non-negative
-/// probabilities that sum to 1 (within 1e-9).
-fn check_rows(forward: &Csr, n_states: usize, n_actions: usize) -> Result<()> {
-    for sa in 0..n_states * n_actions {
+/// probabilities that sum to 1 (within 1e-9). With `moves` the rows are
+/// shared (each checked once, named by its first pair) and every pair must
+/// name a row, every row be some pair's.
+fn check_rows(
+    forward: &Csr,
+    moves: Option<&[u32]>,
+    n_states: usize,
+    n_actions: usize,
+) -> Result<()> {
+    let n_rows = forward.n_rows();
+    let mut first_pair: Vec<u32> = Vec::new();
+    if let Some(moves) = moves {
+        first_pair = vec![u32::MAX; n_rows];
+        for (sa, &m) in moves.iter().enumerate() {
+            let Some(first) = first_pair.get_mut(m as usize) else {
+                return bad(format!(
+                    "state {} action {} has row {m}, but there are {n_rows} rows",
+                    sa / n_actions,
+                    sa % n_actions
+                ));
+            };
+            *first = (*first).min(sa as u32);
+        }
+        if let Some(r) = first_pair.iter().position(|&sa| sa == u32::MAX) {
+            return bad(format!("row {r} is not the row of any state and action"));
+        }
+    }
+    for i in 0..n_rows {
+        let sa = if moves.is_some() {
+            first_pair[i] as usize
+        } else {
+            i
+        };
         let (s, a) = (sa / n_actions, sa % n_actions);
-        let row = forward.row(sa);
+        let row = forward.row(i);
         if row.is_empty() {
             return bad(format!("state {s} action {a} has no successor"));
         }

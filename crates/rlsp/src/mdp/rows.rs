@@ -45,10 +45,18 @@ impl RowsBuilder {
         self.offsets.push(self.successors.len() as u32);
     }
 
-    /// Bytes held now, and bytes the finished MDP's transpose and
-    /// logarithms will add (what [`TabularMdp::new`] allocates from these
-    /// rows).
-    pub(crate) fn bytes(&self, n_states: usize) -> (usize, usize) {
+    /// Number of rows pushed.
+    pub(crate) fn len(&self) -> usize {
+        self.offsets.len() - 1
+    }
+
+    /// Bytes held now, and at most the bytes the finished MDP of
+    /// `n_pairs` pairs will add to them (what [`TabularMdp::new`]
+    /// allocates from these rows: a deterministic MDP's transpose; a
+    /// stochastic one's logarithms, transpose with logarithms and the
+    /// groups of pairs by row, plus a copy of the distinct rows when the
+    /// rows still have to be grouped).
+    pub(crate) fn bytes(&self, n_states: usize, n_pairs: usize) -> (usize, usize) {
         let entries = self.successors.len();
         let held = 4 * (self.offsets.len() + entries) + 8 * self.probs.len();
         let deterministic = entries + 1 == self.offsets.len();
@@ -56,7 +64,7 @@ impl RowsBuilder {
             + if deterministic {
                 4 * entries
             } else {
-                12 * entries
+                40 * entries + 12 * n_pairs
             };
         (held, added)
     }
@@ -78,6 +86,34 @@ impl RowsBuilder {
                 successors: self.successors,
                 probs: self.probs,
             }
+        }
+    }
+}
+
+impl RowsBuilder {
+    /// The rows as rows shared by pairs, pair `sa` having row `moves[sa]`:
+    /// a successor table when every row is one certain successor.
+    pub(crate) fn finish_factored(self, moves: Vec<u32>) -> Transitions {
+        match self.finish() {
+            Transitions::Deterministic { next } => Transitions::Deterministic {
+                next: moves.iter().map(|&m| next[m as usize]).collect(),
+            },
+            Transitions::Stochastic {
+                offsets,
+                successors,
+                probs,
+            }
+            | Transitions::Factored {
+                offsets,
+                successors,
+                probs,
+                ..
+            } => Transitions::Factored {
+                moves,
+                offsets,
+                successors,
+                probs,
+            },
         }
     }
 }

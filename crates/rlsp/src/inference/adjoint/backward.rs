@@ -103,7 +103,7 @@ impl Closing {
 /// per state, for each of the H steps.
 pub(super) fn replay_sizes(setup: &Setup<'_>) -> [usize; 3] {
     let (h, n) = (setup.horizon, setup.mdp.n_states());
-    let betas = if setup.outcomes.nature.is_some() {
+    let betas = if setup.outcomes.nature().is_some() {
         h * n
     } else {
         0
@@ -227,7 +227,7 @@ impl<'a> ReplayColumns<'a> {
     /// Step t's slices of [`Backward`]'s tables, norms and betas.
     fn of_step(setup: &Setup<'_>, t: usize, [tables, norms, betas]: [&'a mut [f64]; 3]) -> Self {
         let (n, m) = (setup.mdp.n_states(), setup.outcomes.len());
-        let linear = if setup.outcomes.nature.is_some() {
+        let linear = if setup.outcomes.nature().is_some() {
             &mut betas[t * n..(t + 1) * n]
         } else {
             &mut []

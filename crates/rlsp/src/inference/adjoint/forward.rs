@@ -75,7 +75,7 @@ impl<'a, 'b> Forward<'a, 'b> {
                 .exp();
         }
         nu.fill(0.0);
-        let sums_len = if outcomes.nature.is_some() {
+        let sums_len = if outcomes.nature().is_some() {
             outcomes.len() * 3
         } else {
             0
@@ -148,7 +148,7 @@ impl<'a, 'b> Forward<'a, 'b> {
             (e * (alpha + b * beta), e * b * beta, e * beta)
         };
         send_to_outcomes(setup, t, (next_post, next_nu), (sums, sums_rows), gather);
-        if let Some(nature) = &outcomes.nature {
+        if let Some(nature) = outcomes.nature() {
             // Through nature's rows to the next states; a replayed step is
             // linear throughout, so q_{t+1}(s') = b(s') sum_i N(s'|i) z_i /
             // [N b]_i without branches.
@@ -294,7 +294,7 @@ fn send_to_outcomes(
     flow: impl Fn(usize) -> (f64, f64, f64) + Sync,
 ) {
     let layers = setup.layers;
-    match &setup.outcomes.nature {
+    match setup.outcomes.nature() {
         None => next_states(next_post, next_nu, layers.active_bits(t + 1), |s2| {
             let (w, z, _) = flow(s2);
             (w, z)
@@ -391,7 +391,7 @@ impl Recompute<'_> {
         next_values: &[f64],
         (next_post, next_nu): (&mut [f64], &mut [f64]),
     ) {
-        let Some(nature) = &self.step.outcomes.nature else {
+        let Some(nature) = self.step.outcomes.nature() else {
             return;
         };
         let (scales, table) = (self.scales, self.table);
