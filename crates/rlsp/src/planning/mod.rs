@@ -236,11 +236,12 @@ fn check_planning(
     let hard = check_inputs(mdp, reward, horizon, temperature)?;
     let (n_states, n_actions) = (mdp.n_states(), mdp.n_actions());
     let steps = horizon * n_states;
-    // Hard: the chosen actions and one step's ln pi; soft: pi and ln pi.
+    // Hard: the chosen actions and one step's ln pi; soft: ln pi, turned
+    // into pi in place (the few ln pi whose pi underflows are not counted).
     let table_bytes = if hard {
         steps + 8 * n_states * n_actions
     } else {
-        16 * steps * n_actions
+        8 * steps * n_actions
     };
     crate::memory::check(
         &format!("a {horizon}-step policy on {n_states} states"),

@@ -19,12 +19,16 @@ pub struct Policy {
 /// How a [`Policy`] stores pi.
 #[derive(Clone, Debug, PartialEq)]
 pub(super) enum Table {
-    /// Every probability.
+    /// Every probability, and ln pi where pi alone cannot give it.
     Soft {
         probs: Vec<f64>,
-        /// ln pi, computed as (Q - max Q) / tau - ln sum exp((Q - max Q) /
-        /// tau) so that it stays finite where pi itself underflows to 0.
-        log_probs: Vec<f64>,
+        /// ln pi is computed as (Q - max Q) / tau - ln sum exp((Q - max Q)
+        /// / tau) so that it stays finite where pi itself underflows to 0;
+        /// those entries (positions in `probs`, ascending, and their ln pi)
+        /// are kept, and every other ln pi is ln of its pi. Keeping all of
+        /// ln pi would double the table (0.8 GB more on a million states
+        /// over 20 steps) for the reference kernels alone.
+        underflow: (Vec<u32>, Vec<f64>),
     },
     /// The chosen action of each step and state, `[t, s]`: 1 byte instead
     /// of 16 |A| (the robot's policies on a million states are 19 MB, not
@@ -91,18 +95,24 @@ impl Policy {
     pub fn bytes(&self) -> usize {
         8 * self.values.len()
             + match &self.table {
-                Table::Soft { probs, log_probs } => 8 * (probs.len() + log_probs.len()),
+                Table::Soft { probs, underflow } => 8 * probs.len() + 12 * underflow.0.len(),
                 Table::Hard { actions, .. } => actions.len(),
             }
     }
 
-    /// ln pi_t(a | s) for every step, `[t, s, a]`: finite wherever the soft
-    /// policy is positive in exact arithmetic, even if `pi` rounds to 0
-    /// (formed on the call for a hard policy).
-    #[inline]
+    /// ln pi_t(a | s) for every step, `[t, s, a]`, formed on the call:
+    /// finite wherever the soft policy is positive in exact arithmetic,
+    /// even if `pi` rounds to 0 (there the planner's ln pi, elsewhere ln
+    /// of the stored pi).
     pub fn log_probs(&self) -> Cow<'_, [f64]> {
         match &self.table {
-            Table::Soft { log_probs, .. } => Cow::Borrowed(log_probs),
+            Table::Soft { probs, underflow } => {
+                let mut logs: Vec<f64> = probs.iter().map(|p| p.ln()).collect();
+                for (&i, &lp) in underflow.0.iter().zip(&underflow.1) {
+                    logs[i as usize] = lp;
+                }
+                Cow::Owned(logs)
+            }
             Table::Hard { log_units, .. } => Cow::Owned(self.expand(log_units)),
         }
     }
@@ -177,18 +187,26 @@ impl Policy {
     }
 }
 
-/// pi = exp(ln pi), elementwise, in the blocks of the backups.
-pub(super) fn soft_table(log_probs: Vec<f64>, n_actions: usize) -> Table {
-    let mut probs = vec![0.0; log_probs.len()];
-    for_each_row(&mut probs, n_actions, 0, |i, row, _| {
-        for (p, lp) in row
-            .iter_mut()
-            .zip(&log_probs[i * n_actions..(i + 1) * n_actions])
-        {
-            *p = lp.exp();
+/// pi = exp(ln pi), elementwise and in place, in the blocks of the
+/// backups; the finite ln pi whose pi rounds to 0 are kept aside first.
+pub(super) fn soft_table(mut log_probs: Vec<f64>, n_actions: usize) -> Table {
+    // exp(x) is 0 only below about -745.
+    let mut underflow = (Vec::new(), Vec::new());
+    for (i, &lp) in log_probs.iter().enumerate() {
+        if lp < -700.0 && lp > f64::NEG_INFINITY && lp.exp() == 0.0 {
+            underflow.0.push(i as u32);
+            underflow.1.push(lp);
+        }
+    }
+    for_each_row(&mut log_probs, n_actions, 0, |_, row, _| {
+        for x in row.iter_mut() {
+            *x = x.exp();
         }
     });
-    Table::Soft { probs, log_probs }
+    Table::Soft {
+        probs: log_probs,
+        underflow,
+    }
 }
 
 /// The chosen actions with the unit rows pi and ln pi read from (1 and
@@ -212,5 +230,37 @@ pub(super) fn hard_table(actions: Vec<u8>, n_actions: usize) -> Table {
 pub(super) fn record_choices(log_step: &[f64], n_actions: usize, out: &mut [u8]) {
     for (a, row) in out.iter_mut().zip(log_step.chunks_exact(n_actions)) {
         *a = row.iter().position(|&lp| lp == 0.0).unwrap_or(0) as u8;
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use crate::mdp::{TabularMdp, Transitions};
+    use crate::planning::{value_iteration, Reward};
+
+    #[test]
+    fn a_soft_policy_keeps_ln_pi_where_pi_underflows() {
+        // From state 0, action 0 stays (reward 0) and action 1 reaches
+        // state 1 (reward 1000): pi(0 | 0) = exp(-1000) rounds to 0.
+        let mdp = TabularMdp::new(
+            2,
+            2,
+            0,
+            Transitions::Deterministic {
+                next: vec![0, 1, 1, 1],
+            },
+            vec![0.0, 1.0],
+            vec!["r".into()],
+        )
+        .unwrap();
+        let reward = [0.0, 1000.0];
+        let pi = value_iteration(&mdp, Reward::Stationary(&reward), 1, 1.0).unwrap();
+        assert_eq!(pi.row(0, 0), &[0.0, 1.0]);
+        let logs = pi.log_probs();
+        assert!((logs[0] + 1000.0).abs() < 1e-9, "{}", logs[0]);
+        assert_eq!(logs[1], 0.0);
+        // State 1: both actions stay, ln pi = ln 1/2 from the stored pi.
+        assert_eq!(&logs[2..], &[0.5f64.ln(), 0.5f64.ln()]);
+        assert_eq!(pi.bytes(), 8 * 4 + 12 + 8 * 4);
     }
 }
