@@ -104,3 +104,20 @@ def test_float32_rows_are_renormalised_and_integer_dense_arrays_read():
     assert (sparse32.transitions != mdp.transitions).nnz == 0
     dense_int = rlsp.TabularMdp(np.eye(2, dtype=int).reshape(2, 1, 2), np.eye(2))
     assert dense_int.is_deterministic
+
+
+def test_pairs_that_share_a_successor_row_store_it_once(rng):
+    # Every action of every state is one of three rows: the MDP keeps three,
+    # and the transitions read back unchanged.
+    n_states, n_actions = 6, 4
+    rows = rng.dirichlet(np.ones(n_states), size=3)
+    which = rng.integers(0, 3, size=(n_states, n_actions))
+    which[:3, 0] = [0, 1, 2]
+    p = rows[which]
+    mdp = rlsp.TabularMdp(p, rng.normal(size=(n_states, 2)))
+    assert not mdp.is_deterministic
+    assert mdp.n_rows == 3
+    assert mdp.n_transitions == n_states * n_actions * n_states
+    np.testing.assert_array_equal(mdp.transitions.toarray(), p.reshape(-1, n_states))
+    table = rlsp.TabularMdp(rng.integers(0, n_states, size=(n_states, n_actions)), np.zeros((n_states, 1)))
+    assert (table.n_rows, table.n_transitions) == (n_states * n_actions, n_states * n_actions)

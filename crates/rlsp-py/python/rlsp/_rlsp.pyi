@@ -66,6 +66,12 @@ class TabularMdp:
     @property
     def is_deterministic(self) -> bool: ...
     @property
+    def n_transitions(self) -> int:
+        """Non-zeros of P, counted per state and action."""
+    @property
+    def n_rows(self) -> int:
+        """Successor rows stored: each distinct row of P once."""
+    @property
     def feature_names(self) -> List[str]: ...
     @property
     def features(self) -> FloatArray:

@@ -144,6 +144,21 @@ impl PyTabularMdp {
         self.inner.is_deterministic()
     }
 
+    /// Number of transitions: the non-zeros of P, counted per state and
+    /// action.
+    #[getter]
+    fn n_transitions(&self) -> usize {
+        self.inner.n_transitions()
+    }
+
+    /// Number of successor rows stored: a stochastic MDP keeps each
+    /// distinct row of P once, however many state-action pairs share it
+    /// (S x A for a deterministic MDP).
+    #[getter]
+    fn n_rows(&self) -> usize {
+        self.inner.n_rows()
+    }
+
     /// The feature names, in column order.
     #[getter]
     fn feature_names(&self) -> Vec<String> {
