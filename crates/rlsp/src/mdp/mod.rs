@@ -134,64 +134,16 @@ impl TabularMdp {
                 feature_names.len()
             ));
         }
-        let n_pairs = n_states * n_actions;
-        let (moves, rows) = match transitions {
-            Transitions::Deterministic { next } => {
-                let forward = deterministic_rows(next, n_states, n_actions)?;
-                check_rows(&forward, None, n_states, n_actions)?;
-                return Ok(Self {
-                    min_probability: 1.0,
-                    n_states,
-                    n_actions,
-                    noop,
-                    backward: forward.transpose_with(n_states, false),
-                    forward,
-                    stochastic: None,
-                    n_transitions: n_pairs,
-                    features,
-                    feature_names,
-                });
-            }
-            Transitions::Stochastic {
-                offsets,
-                successors,
-                probs,
-            } => {
-                let rows = stochastic_rows(n_pairs, offsets, successors, probs)?;
-                check_rows(&rows, None, n_states, n_actions)?;
-                factor::distinct_rows(&rows)
-            }
-            Transitions::Factored {
-                moves,
-                offsets,
-                successors,
-                probs,
-            } => {
-                if moves.len() != n_pairs {
-                    return bad(format!(
-                        "the map from pairs to rows has {} entries, expected {n_states} x {n_actions}",
-                        moves.len()
-                    ));
-                }
-                let n_rows = offsets.len().saturating_sub(1);
-                let rows = stochastic_rows(n_rows, offsets, successors, probs)?;
-                check_rows(&rows, Some(&moves), n_states, n_actions)?;
-                (moves, rows)
-            }
-        };
-        let min_probability = rows.probs.iter().copied().fold(1.0, f64::min);
-        let lengths =
-            |sa: &u32| (rows.offsets[*sa as usize + 1] - rows.offsets[*sa as usize]) as usize;
-        let n_transitions = moves.iter().map(lengths).sum();
+        let stored = Stored::new(transitions, n_states, n_actions)?;
         Ok(Self {
-            min_probability,
+            min_probability: stored.min_probability,
             n_states,
             n_actions,
             noop,
-            forward: Csr::empty(),
-            backward: Csr::empty(),
-            stochastic: Some(Arc::new(Factorisation::from_moves(moves, rows, n_states))),
-            n_transitions,
+            forward: stored.forward,
+            backward: stored.backward,
+            stochastic: stored.stochastic,
+            n_transitions: stored.n_transitions,
             features,
             feature_names,
         })
@@ -270,6 +222,23 @@ impl TabularMdp {
         self.stochastic.as_ref()
     }
 
+    /// A stochastic MDP's map from pairs to stored rows (`None` for a
+    /// deterministic one, whose pairs are their own rows).
+    #[inline(always)]
+    pub(crate) fn pair_rows(&self) -> Option<&[u32]> {
+        self.stochastic.as_deref().map(|f| &f.moves[..])
+    }
+
+    /// Stored row `i` of a stochastic MDP (pair `i` of a deterministic
+    /// one).
+    #[inline(always)]
+    pub(crate) fn stored_row(&self, i: usize) -> Row<'_> {
+        match self.nature() {
+            None => self.forward.row(i),
+            Some((_, nature)) => nature.forward.row(i),
+        }
+    }
+
     /// Number of distinct successor rows a stochastic MDP stores (the
     /// number of pairs for a deterministic one).
     pub fn n_rows(&self) -> usize {
@@ -292,13 +261,13 @@ impl TabularMdp {
     }
 
     /// Successors of state `s` under action `a`.
-    #[inline]
+    #[inline(always)]
     pub fn successors(&self, s: usize, a: usize) -> Row<'_> {
         self.successors_of_pair(s * self.n_actions + a)
     }
 
     /// Successors of the state-action pair `sa = s * n_actions + a`.
-    #[inline]
+    #[inline(always)]
     pub fn successors_of_pair(&self, sa: usize) -> Row<'_> {
         match self.nature() {
             None => self.forward.row(sa),
@@ -308,7 +277,7 @@ impl TabularMdp {
 
     /// Predecessors of state `s'`: pairs `(s * n_actions + a, P(s' | s, a))`,
     /// grouped by the row they share (pairs ascending within a row).
-    #[inline]
+    #[inline(always)]
     pub fn predecessors(&self, s_next: usize) -> Predecessors<'_> {
         match self.nature() {
             None => Predecessors::new(self.backward.row(s_next).indices(), &[], None),
@@ -397,6 +366,8 @@ impl TabularMdp {
 }
 
 pub(crate) mod rows;
+mod store;
+use store::Stored;
 
 /// A [`RlspError::MalformedMdp`] with `msg`.
 fn bad<T>(msg: String) -> Result<T> {
@@ -423,106 +394,6 @@ fn check_sizes(n_states: usize, n_actions: usize, noop: Option<usize>) -> Result
         return bad(format!(
             "no-op action {noop} is not one of the {n_actions} actions"
         ));
-    }
-    Ok(())
-}
-
-/// A successor table as rows, its length checked.
-fn deterministic_rows(next: Vec<u32>, n_states: usize, n_actions: usize) -> Result<Csr> {
-    if next.len() != n_states * n_actions {
-        return bad(format!(
-            "successor table has {} entries, expected {n_states} x {n_actions}",
-            next.len()
-        ));
-    }
-    Ok(Csr {
-        offsets: Vec::new(),
-        indices: next,
-        probs: Vec::new(),
-        log_probs: Vec::new(),
-    })
-}
-
-/// `n_rows` compressed sparse rows, their layout checked.
-fn stochastic_rows(
-    n_rows: usize,
-    offsets: Vec<u32>,
-    successors: Vec<u32>,
-    probs: Vec<f64>,
-) -> Result<Csr> {
-    if offsets.len() != n_rows + 1
-        || offsets[0] != 0
-        || offsets.windows(2).any(|w| w[0] > w[1])
-        || *offsets.last().unwrap() as usize != successors.len()
-        || successors.len() != probs.len()
-    {
-        return bad("sparse transition offsets are inconsistent".into());
-    }
-    // No logarithms yet: they are formed once per distinct row.
-    Ok(Csr {
-        offsets,
-        indices: successors,
-        probs,
-        log_probs: Vec::new(),
-    })
-}
-
-/// Every row non-empty, into the states, with finite non-negative
-/// probabilities that sum to 1 (within 1e-9). With `moves` the rows are
-/// shared (each checked once, named by its first pair) and every pair must
-/// name a row, every row be some pair's.
-fn check_rows(
-    forward: &Csr,
-    moves: Option<&[u32]>,
-    n_states: usize,
-    n_actions: usize,
-) -> Result<()> {
-    let n_rows = forward.n_rows();
-    let mut first_pair: Vec<u32> = Vec::new();
-    if let Some(moves) = moves {
-        first_pair = vec![u32::MAX; n_rows];
-        for (sa, &m) in moves.iter().enumerate() {
-            let Some(first) = first_pair.get_mut(m as usize) else {
-                return bad(format!(
-                    "state {} action {} has row {m}, but there are {n_rows} rows",
-                    sa / n_actions,
-                    sa % n_actions
-                ));
-            };
-            *first = (*first).min(sa as u32);
-        }
-        if let Some(r) = first_pair.iter().position(|&sa| sa == u32::MAX) {
-            return bad(format!("row {r} is not the row of any state and action"));
-        }
-    }
-    for i in 0..n_rows {
-        let sa = if moves.is_some() {
-            first_pair[i] as usize
-        } else {
-            i
-        };
-        let (s, a) = (sa / n_actions, sa % n_actions);
-        let row = forward.row(i);
-        if row.is_empty() {
-            return bad(format!("state {s} action {a} has no successor"));
-        }
-        let mut total = 0.0;
-        for (s2, p) in row.iter() {
-            if s2 >= n_states {
-                return bad(format!(
-                    "state {s} action {a} leads to {s2}, which is not one of the {n_states} states"
-                ));
-            }
-            if !(p.is_finite() && p >= 0.0) {
-                return bad(format!(
-                    "state {s} action {a} has probability {p} for successor {s2}"
-                ));
-            }
-            total += p;
-        }
-        if (total - 1.0).abs() > 1e-9 {
-            return bad(format!("P(. | s = {s}, a = {a}) sums to {total}, not 1"));
-        }
     }
     Ok(())
 }

@@ -299,7 +299,7 @@ fn shortfall_blocks(
             let mut new = vec![0.0f64; n * BLOCK];
             let mut live = vec![false; n];
             let mut new_live = vec![false; n];
-            let mut acc = [0.0f64; BLOCK];
+            let mut by_row = (Vec::new(), Vec::new());
             for block in chunk {
                 cov.fill(0.0);
                 live.fill(false);
@@ -308,33 +308,7 @@ fn shortfall_blocks(
                     live[k] = true;
                 }
                 for _ in 0..h {
-                    for s in 0..n {
-                        let out = &mut new[s * BLOCK..(s + 1) * BLOCK];
-                        // Coverage is non-negative, so 0 is a neutral start
-                        // for the max over actions.
-                        out.fill(0.0);
-                        let mut any = false;
-                        for a in 0..mdp.n_actions() {
-                            let row = mdp.successors(s, a);
-                            if !row.indices().iter().any(|&s2| live[s2 as usize]) {
-                                continue;
-                            }
-                            any = true;
-                            acc.fill(0.0);
-                            for (s2, p) in row.iter() {
-                                if live[s2] {
-                                    let c = &cov[s2 * BLOCK..(s2 + 1) * BLOCK];
-                                    for (x, &v) in acc.iter_mut().zip(c) {
-                                        *x += p * v;
-                                    }
-                                }
-                            }
-                            for (o, &x) in out.iter_mut().zip(&acc) {
-                                *o = o.max(x);
-                            }
-                        }
-                        new_live[s] = any;
-                    }
+                    coverage_step(mdp, (&cov, &live), (&mut new, &mut new_live), &mut by_row);
                     std::mem::swap(&mut cov, &mut new);
                     std::mem::swap(&mut live, &mut new_live);
                 }
@@ -344,6 +318,77 @@ fn shortfall_blocks(
         })
         .collect();
     sum_chunks(parts, targets.len(support.len(), n))
+}
+
+/// One step of a block's coverage, C(s, .) <- max_a sum_s' P(s'|s,a)
+/// C(s', .) over the live states (those with a non-zero column), into
+/// `new`. A stochastic MDP's sums are formed once per stored row
+/// (`by_row`: the sums and whether the row reaches a live state), in the
+/// row's order, so every pair gets the number its own row would give.
+fn coverage_step(
+    mdp: &TabularMdp,
+    (cov, live): (&[f64], &[bool]),
+    (new, new_live): (&mut [f64], &mut [bool]),
+    by_row: &mut (Vec<f64>, Vec<bool>),
+) {
+    let row_sum = |row: crate::mdp::Row<'_>, acc: &mut [f64]| {
+        if !row.indices().iter().any(|&s2| live[s2 as usize]) {
+            return false;
+        }
+        acc.fill(0.0);
+        for (s2, p) in row.iter() {
+            if live[s2] {
+                let c = &cov[s2 * BLOCK..(s2 + 1) * BLOCK];
+                for (x, &v) in acc.iter_mut().zip(c) {
+                    *x += p * v;
+                }
+            }
+        }
+        true
+    };
+    let moves = mdp.pair_rows();
+    if moves.is_some() {
+        let (sums, reaches) = by_row;
+        sums.resize(mdp.n_rows() * BLOCK, 0.0);
+        reaches.resize(mdp.n_rows(), false);
+        for (i, (acc, r)) in sums
+            .chunks_exact_mut(BLOCK)
+            .zip(reaches.iter_mut())
+            .enumerate()
+        {
+            *r = row_sum(mdp.stored_row(i), acc);
+        }
+    }
+    let na = mdp.n_actions();
+    let mut acc = [0.0f64; BLOCK];
+    for (s, out) in new.chunks_exact_mut(BLOCK).enumerate() {
+        // Coverage is non-negative, so 0 is a neutral start for the max
+        // over actions.
+        out.fill(0.0);
+        let mut any = false;
+        for a in 0..na {
+            let sums = match moves {
+                Some(moves) => {
+                    let i = moves[s * na + a] as usize;
+                    if !by_row.1[i] {
+                        continue;
+                    }
+                    &by_row.0[i * BLOCK..(i + 1) * BLOCK]
+                }
+                None => {
+                    if !row_sum(mdp.successors(s, a), &mut acc) {
+                        continue;
+                    }
+                    &acc[..]
+                }
+            };
+            any = true;
+            for (o, &x) in out.iter_mut().zip(sums) {
+                *o = o.max(x);
+            }
+        }
+        new_live[s] = any;
+    }
 }
 
 /// Adds one block's share of the shortfalls to `out`: `cov` holds the

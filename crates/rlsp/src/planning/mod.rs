@@ -6,8 +6,9 @@
 
 use crate::error::{finite, Result, RlspError};
 use crate::mdp::TabularMdp;
-use crate::parallel::{for_each_row, for_each_state};
+use backup::{backup_step, evaluation_step};
 
+mod backup;
 mod planned;
 mod policy;
 mod rollout;
@@ -168,6 +169,7 @@ pub fn value_iteration(
     let mut actions = vec![0u8; if hard { steps } else { 0 }];
     let mut values = reward.at(horizon, n_states).to_vec();
     let mut next_values = vec![0.0; n_states];
+    let mut scratch = Vec::new();
     // `values` holds V_{t+1} less `shift`: each step subtracts its minimum
     // so that long horizons do not grow the numbers; the true values are
     // recorded with the shift added back.
@@ -190,6 +192,7 @@ pub fn value_iteration(
             temperature,
             log_step,
             &mut next_values,
+            &mut scratch,
         )?;
         if hard {
             record_choices(
@@ -272,86 +275,6 @@ fn check_inputs(
     Ok(temperature == 0.0 && mdp.n_actions() <= HARD_MAX_ACTIONS)
 }
 
-/// Q(s, a) = r + r(s, a) + sum_s' P(s'|s,a) V(s') for every action, into
-/// `q`.
-#[inline]
-fn q_values(
-    mdp: &TabularMdp,
-    s: usize,
-    r: f64,
-    per_action: Option<&[f64]>,
-    future: &[f64],
-    q: &mut [f64],
-) {
-    for (a, qa) in q.iter_mut().enumerate() {
-        let expected: f64 = mdp
-            .successors(s, a)
-            .iter()
-            .map(|(s2, p)| p * future[s2])
-            .sum();
-        *qa = r + expected;
-    }
-    // Added after, not inside the sum above, so that the rewards without
-    // an action part keep their rounding.
-    if let Some(ra) = per_action {
-        q.iter_mut().zip(ra).for_each(|(q, r)| *q += r);
-    }
-}
-
-/// One state's backup from its Q-values: writes ln pi(.|s) into `log_pi`
-/// (all -inf on entry) and returns V(s), the soft maximum at temperature
-/// `tau` or, at tau = 0, the maximum with the first best action chosen.
-#[inline]
-fn backup(q: &[f64], tau: f64, log_pi: &mut [f64]) -> f64 {
-    if tau == 0.0 {
-        let mut best = 0;
-        for a in 1..q.len() {
-            if q[a] > q[best] {
-                best = a;
-            }
-        }
-        log_pi[best] = 0.0;
-        q[best]
-    } else {
-        let max = q.iter().copied().fold(f64::NEG_INFINITY, f64::max);
-        let total: f64 = q.iter().map(|&x| ((x - max) / tau).exp()).sum();
-        let ln_total = total.ln();
-        // ln pi = (Q - max) / tau - ln total, not (Q - V) / tau: where
-        // tau ln total is below the rounding step of max, V rounds to max
-        // and tied actions would each get 1.
-        for (lp, &x) in log_pi.iter_mut().zip(q.iter()) {
-            *lp = (x - max) / tau - ln_total;
-        }
-        max + tau * ln_total
-    }
-}
-
-/// One step of policy evaluation: next(s) = r(s) + sum_a pi(a|s) sum_s'
-/// P(s'|s,a) future(s'), with pi's rows from `row`.
-fn evaluation_step<'p>(
-    mdp: &TabularMdp,
-    row: impl Fn(usize) -> &'p [f64] + Sync,
-    reward: &[f64],
-    future: &[f64],
-    next: &mut [f64],
-) {
-    for_each_row(next, 1, 0, |s, v, _| {
-        let expected: f64 = row(s)
-            .iter()
-            .enumerate()
-            .filter(|(_, &p)| p > 0.0)
-            .map(|(a, &p)| {
-                p * mdp
-                    .successors(s, a)
-                    .iter()
-                    .map(|(s2, q)| q * future[s2])
-                    .sum::<f64>()
-            })
-            .sum();
-        v[0] = reward[s] + expected;
-    });
-}
-
 /// Expected total reward of `policy` from `start`: E[sum_{t=0..=H} r(s_t)].
 ///
 /// # Errors
@@ -367,47 +290,19 @@ pub fn evaluate_policy(
     Reward::Stationary(reward).check(mdp.n_states(), mdp.n_actions(), policy.horizon)?;
     let mut values = reward.to_vec();
     let mut next = vec![0.0; mdp.n_states()];
+    let mut scratch = Vec::new();
     for t in (0..policy.horizon).rev() {
-        evaluation_step(mdp, |s| policy.row(t, s), reward, &values, &mut next);
+        evaluation_step(
+            mdp,
+            |s| policy.row(t, s),
+            reward,
+            &values,
+            &mut next,
+            &mut scratch,
+        );
         std::mem::swap(&mut values, &mut next);
     }
     Ok(values[start])
-}
-
-/// One step of soft (or hard) value iteration: ln pi_t into `log_step`
-/// (`[s, a]`) and V_t into `next_values` from V_{t+1} (`future`), with the
-/// step's state rewards `r`; shared by [`value_iteration`] and the
-/// one-pass return of `planned.rs`.
-///
-/// # Errors
-/// [`RlspError::NonFinite`] if a value overflows.
-pub(super) fn backup_step(
-    mdp: &TabularMdp,
-    (reward, r): (&Reward<'_>, &[f64]),
-    future: &[f64],
-    temperature: f64,
-    log_step: &mut [f64],
-    next_values: &mut [f64],
-) -> Result<()> {
-    let n_actions = mdp.n_actions();
-    for_each_state(
-        log_step,
-        n_actions,
-        next_values,
-        1,
-        n_actions,
-        |s, log_pi, v, q| {
-            q_values(mdp, s, r[s], reward.actions(s, n_actions), future, q);
-            v[0] = backup(q, temperature, log_pi);
-        },
-    );
-    match next_values.iter().find(|v| !v.is_finite()) {
-        Some(&v) => Err(RlspError::NonFinite {
-            what: "the value function (the reward is too large for this horizon)",
-            value: v,
-        }),
-        None => Ok(()),
-    }
 }
 
 #[cfg(test)]

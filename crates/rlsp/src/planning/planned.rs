@@ -33,6 +33,7 @@ pub(crate) fn planned_return(
     let mut next_values = vec![0.0; n_states];
     let mut evaluated = true_reward.to_vec();
     let mut evaluated_next = vec![0.0; n_states];
+    let mut scratch = Vec::new();
     for t in (0..horizon).rev() {
         let r = reward.at(t, n_states);
         log_step.fill(f64::NEG_INFINITY);
@@ -43,12 +44,20 @@ pub(crate) fn planned_return(
             temperature,
             &mut log_step,
             &mut next_values,
+            &mut scratch,
         )?;
         for (p, lp) in probs.iter_mut().zip(&log_step) {
             *p = lp.exp();
         }
         let row = |s: usize| &probs[s * n_actions..(s + 1) * n_actions];
-        evaluation_step(mdp, row, true_reward, &evaluated, &mut evaluated_next);
+        evaluation_step(
+            mdp,
+            row,
+            true_reward,
+            &evaluated,
+            &mut evaluated_next,
+            &mut scratch,
+        );
         std::mem::swap(&mut evaluated, &mut evaluated_next);
         let min = next_values.iter().copied().fold(f64::INFINITY, f64::min);
         for (v, &n) in values.iter_mut().zip(&next_values) {
