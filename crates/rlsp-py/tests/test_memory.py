@@ -76,3 +76,20 @@ def test_dense_marginals_are_refused_over_the_budget(budget):
     assert p.start_posterior("true")[0].tolist() == states.tolist()
     with pytest.raises(rlsp.MemoryBudgetError, match="dense marginals"):
         p.posterior_marginals("true")
+
+
+def test_grouping_a_users_stochastic_rows_is_checked_against_the_budget(budget):
+    # 2,000 states x 2 actions, each row spread over 50 states: the matrix
+    # itself is about 3 MB, grouping its rows needs more than 2 MB.
+    rng = np.random.default_rng(0)
+    n, a, k = 2000, 2, 50
+    cols = rng.integers(0, n, size=(n * a, k))
+    import scipy.sparse as sp
+
+    p = sp.csr_matrix((np.full(n * a * k, 1.0 / k), (np.repeat(np.arange(n * a), k), cols.ravel())), shape=(n * a, n))
+    features = np.zeros((n, 1))
+    rlsp.set_max_memory("2M")
+    with pytest.raises(rlsp.MemoryBudgetError, match="storing the transitions of an MDP of 2000 states"):
+        rlsp.TabularMdp(p, features)
+    rlsp.set_max_memory(None)
+    assert not rlsp.TabularMdp(p, features).is_deterministic

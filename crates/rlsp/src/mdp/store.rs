@@ -39,6 +39,9 @@ impl Stored {
             } => {
                 let rows = stochastic_rows(n_pairs, offsets, successors, probs)?;
                 check_rows(&rows, None, n_states, n_actions)?;
+                // Grouping copies the distinct rows (12 bytes an entry at
+                // most) and hashes each pair's row (about 24 bytes a pair).
+                check_memory(n_states, 40 * rows.indices.len() + 36 * n_pairs)?;
                 factor::distinct_rows(&rows)
             }
             Transitions::Factored {
@@ -56,6 +59,7 @@ impl Stored {
                 let n_rows = offsets.len().saturating_sub(1);
                 let rows = stochastic_rows(n_rows, offsets, successors, probs)?;
                 check_rows(&rows, Some(&moves), n_states, n_actions)?;
+                check_memory(n_states, 28 * rows.indices.len() + 12 * n_pairs)?;
                 (moves, rows)
             }
         };
@@ -68,6 +72,17 @@ impl Stored {
             stochastic: Some(Arc::new(Factorisation::from_moves(moves, rows, n_states))),
         })
     }
+}
+
+/// Refuses to store the transitions of an MDP of `n_states` states when
+/// the tables still to be built (`bytes`: the logarithms, the transposes,
+/// the groups of pairs by row) exceed the memory budget.
+fn check_memory(n_states: usize, bytes: usize) -> Result<()> {
+    crate::memory::check(
+        &format!("storing the transitions of an MDP of {n_states} states"),
+        bytes as u128 + 4 * (n_states as u128 + 1),
+        "build a smaller problem",
+    )
 }
 
 /// A successor table as rows, its length checked.
