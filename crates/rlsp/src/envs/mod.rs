@@ -281,7 +281,13 @@ fn compile<E: Environment>(
     // Key -> row (u32::MAX: not stepped yet), and pair -> row.
     let mut row_of_key = vec![u32::MAX; keys];
     let mut moves = Vec::with_capacity(if keys > 0 { n_states * n_actions } else { 0 });
-    let mut rows = RowsBuilder::with_capacity(n_states * n_actions, n_states * n_actions);
+    // With keys, about one row per key is stepped.
+    let n_rows = if keys > 0 {
+        keys.min(n_states * n_actions)
+    } else {
+        n_states * n_actions
+    };
+    let mut rows = RowsBuilder::with_capacity(n_rows, n_rows);
     let mut stepper = Stepper {
         env,
         raw_to_index,

@@ -27,7 +27,9 @@ pub(crate) fn log_sum_row(terms: impl Iterator<Item = f64> + Clone) -> f64 {
 /// log D_t(s) for `t = 0..=H`, row-major `[t, s]`, from log D_0 = `log_initial`.
 ///
 /// Implements D_{t+1}(s') = sum_{s,a} D_t(s) pi_t(a|s) P(s'|s,a) as a
-/// log-sum-exp over the predecessors of s'. `log_pi` is [`Policy::log_probs`].
+/// log-sum-exp over the predecessors of s' (in the order
+/// [`TabularMdp::predecessors`] gives them: by shared row for stochastic
+/// dynamics). `log_pi` is [`Policy::log_probs`].
 pub fn log_forward(
     mdp: &TabularMdp,
     log_pi: &[f64],

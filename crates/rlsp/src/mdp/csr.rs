@@ -155,9 +155,8 @@ impl Csr {
     }
 
     /// [`Csr::transpose`], with the logarithms of the probabilities only if
-    /// `logs` (the MDP's predecessor rows do without: only reference
-    /// kernels read them, and on large stochastic MDPs they would take 8
-    /// bytes per transition).
+    /// `logs` (rows without probabilities, a successor table or a map from
+    /// pairs to rows, have none to move).
     pub(crate) fn transpose_with(&self, n_cols: usize, logs: bool) -> Csr {
         let mut counts = vec![0u32; n_cols + 1];
         for &j in &self.indices {

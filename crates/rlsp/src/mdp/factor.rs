@@ -8,8 +8,11 @@
 //! about 0.7 million. The MDP keeps the map m from pairs to rows
 //! ("outcomes", post-decision states) and each row once; every kernel
 //! reads P through it, and the adjoint pass works on the outcomes directly
-//! (`inference::Outcomes` shares these tables). Rows are merged only when
-//! bit-identical, so the factorisation is exact.
+//! (`inference::Outcomes` shares these tables). Rows given per pair are
+//! merged only when bit-identical ([`distinct_rows`]); rows given already
+//! shared (`Transitions::Factored`, an environment's post-decision keys)
+//! are taken as given, each pair reading exactly its row, so the
+//! factorisation is exact either way.
 
 use super::csr::Csr;
 use std::collections::hash_map::{Entry, HashMap};

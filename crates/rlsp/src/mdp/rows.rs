@@ -58,7 +58,8 @@ impl RowsBuilder {
     /// rows still have to be grouped).
     pub(crate) fn bytes(&self, n_states: usize, n_pairs: usize) -> (usize, usize) {
         let entries = self.successors.len();
-        let held = 4 * (self.offsets.len() + entries) + 8 * self.probs.len();
+        let held =
+            4 * (self.offsets.capacity() + self.successors.capacity()) + 8 * self.probs.capacity();
         let deterministic = entries + 1 == self.offsets.len();
         let added = 4 * (n_states + 1)
             + if deterministic {

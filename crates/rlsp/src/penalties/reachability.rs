@@ -37,8 +37,8 @@ const CHUNKS: usize = 16;
 /// The cost grows with the state count times the number of columns the
 /// baselines reach in `h` steps, and that number grows with the state count
 /// too. Measured (release build, 2 cores, h = 20): `apples/default` (7,744
-/// states, stochastic) 0.35 s; `apples/grid-8-4` (83,072 states, up to 16
-/// outcomes per pair) 53 s; `room/grid-64-8` (a million states, but
+/// states, stochastic) 0.22 s; `apples/grid-8-4` (83,072 states, up to 16
+/// outcomes per pair) 28 s; `room/grid-64-8` (a million states, but
 /// deterministic, so 64 columns per machine word) 2 s. Stochastic problems
 /// beyond about 10^5 states are impractical; RLSP's gradient on them takes
 /// well under a second.
@@ -92,7 +92,7 @@ fn per_step(mdp: &TabularMdp, baseline: Baseline, start: usize, h: usize) -> Res
         .filter(|&s| (0..h).any(|t| baselines[t * n + s] > 0.0))
         .collect();
     let columns = reachable_in_exactly(mdp, &support, h);
-    let shortfall = shortfalls(mdp, &support, Targets::All, &columns, h);
+    let shortfall = shortfalls(mdp, &support, Targets::All, &columns, h)?;
     let mut penalty = vec![0.0; h * n];
     for t in 0..h {
         let row = &mut penalty[t * n..(t + 1) * n];
@@ -132,7 +132,7 @@ fn per_action(mdp: &TabularMdp, start: usize, h: usize) -> Result<Vec<f64>> {
     let mut support: Vec<usize> = pairs.iter().map(|&(b, _)| b as usize).collect();
     support.dedup();
     let columns = reachable_in_exactly(mdp, &support, h);
-    let shortfall = shortfalls(mdp, &support, Targets::Pairs(&pairs), &columns, h);
+    let shortfall = shortfalls(mdp, &support, Targets::Pairs(&pairs), &columns, h)?;
     let lookup = |b: usize, s2: usize| {
         let i = pairs
             .binary_search(&(b as u32, s2 as u32))
@@ -173,19 +173,53 @@ impl Targets<'_> {
 }
 
 /// The shortfalls `targets` asks for, by the bit-set kernel on
-/// deterministic MDPs and the f64 one otherwise.
+/// deterministic MDPs and the f64 one otherwise, after a check of their
+/// tables against the memory budget.
+///
+/// # Errors
+/// [`crate::RlspError::MemoryBudget`] when the kernel's tables exceed it.
 fn shortfalls(
     mdp: &TabularMdp,
     support: &[usize],
     targets: Targets<'_>,
     columns: &[usize],
     h: usize,
-) -> Vec<f64> {
-    if mdp.is_deterministic() {
+) -> Result<Vec<f64>> {
+    let n = mdp.n_states() as u128;
+    let len = targets.len(support.len(), mdp.n_states()) as u128;
+    // Each chunk in flight holds its shortfalls and two coverage tables
+    // (and, stochastic, the sums per stored row); every chunk's shortfalls
+    // are kept until they are added in order.
+    let per_chunk = if mdp.is_deterministic() {
+        2 * n * 8 * WORDS as u128
+    } else {
+        2 * n * (8 * BLOCK as u128 + 1)
+            + by_rows(mdp).map_or(0, |_| mdp.n_rows() as u128 * (8 * BLOCK as u128 + 1))
+    };
+    let threads = rayon::current_num_threads().min(CHUNKS) as u128;
+    crate::memory::check(
+        &format!(
+            "relative reachability's coverage on {} states ({} target states)",
+            mdp.n_states(),
+            support.len()
+        ),
+        threads * per_chunk + CHUNKS as u128 * 8 * len,
+        "use a shorter horizon or a smaller problem",
+    )?;
+    Ok(if mdp.is_deterministic() {
         shortfall_bits(mdp, support, targets, columns, h)
     } else {
         shortfall_blocks(mdp, support, targets, columns, h)
-    }
+    })
+}
+
+/// A stochastic MDP's map from pairs to stored rows, when summing each
+/// stored row once per step pays: at most two rows per state (an
+/// orchard's pairs share about one row per state), so that the sums take
+/// no more room than the two coverage tables.
+fn by_rows(mdp: &TabularMdp) -> Option<&[u32]> {
+    mdp.pair_rows()
+        .filter(|_| mdp.n_rows() <= 2 * mdp.n_states())
 }
 
 /// States reachable from any of `from` in exactly `h` steps, ascending.
@@ -346,7 +380,7 @@ fn coverage_step(
         }
         true
     };
-    let moves = mdp.pair_rows();
+    let moves = by_rows(mdp);
     if moves.is_some() {
         let (sums, reaches) = by_row;
         sums.resize(mdp.n_rows() * BLOCK, 0.0);

@@ -20,9 +20,17 @@ struct Future<'a> {
 }
 
 impl<'a> Future<'a> {
-    /// Sums each stored row of a stochastic `mdp` once into `scratch`.
-    fn new(mdp: &'a TabularMdp, values: &'a [f64], scratch: &'a mut Vec<f64>) -> Self {
-        let by_row = mdp.pair_rows().map(|moves| {
+    /// Sums each stored row of a stochastic `mdp` once into `scratch`
+    /// when there are at most `max_rows` (otherwise each pair that is read
+    /// sums its own row: fewer sums when few pairs share a row).
+    fn new(
+        mdp: &'a TabularMdp,
+        values: &'a [f64],
+        scratch: &'a mut Vec<f64>,
+        max_rows: usize,
+    ) -> Self {
+        let shared = mdp.pair_rows().filter(|_| mdp.n_rows() <= max_rows);
+        let by_row = shared.map(|moves| {
             scratch.resize(mdp.n_rows(), 0.0);
             for_each_row(scratch, 1, 0, |i, e, _| {
                 e[0] = expectation(mdp.stored_row(i), values);
@@ -110,7 +118,10 @@ pub(super) fn evaluation_step<'p>(
     scratch: &mut Vec<f64>,
 ) {
     let na = mdp.n_actions();
-    let future = Future::new(mdp, future, scratch);
+    // A hard policy reads one pair per state: with up to two rows per
+    // state the shared sums cost it at most twice its own, and save a
+    // soft policy up to |A| / 2 of them.
+    let future = Future::new(mdp, future, scratch, 2 * mdp.n_states());
     for_each_row(next, 1, 0, |s, v, _| {
         let expected: f64 = row(s)
             .iter()
@@ -140,7 +151,7 @@ pub(super) fn backup_step(
     scratch: &mut Vec<f64>,
 ) -> Result<()> {
     let n_actions = mdp.n_actions();
-    let future = Future::new(mdp, future, scratch);
+    let future = Future::new(mdp, future, scratch, mdp.n_states() * n_actions);
     for_each_state(
         log_step,
         n_actions,

@@ -216,7 +216,7 @@ pub fn value_iteration(
     let table = if hard {
         hard_table(actions, n_actions)
     } else {
-        soft_table(log_probs, n_actions)
+        soft_table(log_probs, n_actions)?
     };
     Ok(Policy::new(
         horizon,
@@ -240,7 +240,8 @@ fn check_planning(
     let (n_states, n_actions) = (mdp.n_states(), mdp.n_actions());
     let steps = horizon * n_states;
     // Hard: the chosen actions and one step's ln pi; soft: ln pi, turned
-    // into pi in place (the few ln pi whose pi underflows are not counted).
+    // into pi in place (the ln pi whose pi underflows are checked when
+    // they are counted, `soft_table`).
     let table_bytes = if hard {
         steps + 8 * n_states * n_actions
     } else {

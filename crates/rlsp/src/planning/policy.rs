@@ -1,6 +1,7 @@
 //! How a policy is stored: every probability for a soft one, one action
 //! per step and state for a hard one.
 
+use crate::error::Result;
 use crate::parallel::for_each_row;
 use std::borrow::Cow;
 
@@ -23,9 +24,10 @@ pub(super) enum Table {
     Soft {
         probs: Vec<f64>,
         /// ln pi is computed as (Q - max Q) / tau - ln sum exp((Q - max Q)
-        /// / tau) so that it stays finite where pi itself underflows to 0;
-        /// those entries (positions in `probs`, ascending, and their ln pi)
-        /// are kept, and every other ln pi is ln of its pi. Keeping all of
+        /// / tau) so that it stays finite where pi itself underflows; the
+        /// entries whose pi is below the smallest normal f64 (positions in
+        /// `probs`, ascending, and their ln pi) are kept, and every other
+        /// ln pi is ln of its pi (exact to rounding). Keeping all of
         /// ln pi would double the table (0.8 GB more on a million states
         /// over 20 steps) for the reference kernels alone.
         underflow: (Vec<u32>, Vec<f64>),
@@ -102,8 +104,9 @@ impl Policy {
 
     /// ln pi_t(a | s) for every step, `[t, s, a]`, formed on the call:
     /// finite wherever the soft policy is positive in exact arithmetic,
-    /// even if `pi` rounds to 0 (there the planner's ln pi, elsewhere ln
-    /// of the stored pi).
+    /// even if `pi` rounds to 0 (there, and wherever pi is subnormal, the
+    /// planner's ln pi; elsewhere ln of the stored pi, within rounding of
+    /// the planner's).
     pub fn log_probs(&self) -> Cow<'_, [f64]> {
         match &self.table {
             Table::Soft { probs, underflow } => {
@@ -188,14 +191,30 @@ impl Policy {
 }
 
 /// pi = exp(ln pi), elementwise and in place, in the blocks of the
-/// backups; the finite ln pi whose pi rounds to 0 are kept aside first.
-pub(super) fn soft_table(mut log_probs: Vec<f64>, n_actions: usize) -> Table {
-    // exp(x) is 0 only below about -745.
-    let mut underflow = (Vec::new(), Vec::new());
-    for (i, &lp) in log_probs.iter().enumerate() {
-        if lp < -700.0 && lp > f64::NEG_INFINITY && lp.exp() == 0.0 {
-            underflow.0.push(i as u32);
-            underflow.1.push(lp);
+/// backups; the finite ln pi whose pi is below the smallest normal f64
+/// (rounded to 0, or subnormal with too few bits to give ln pi back) are
+/// kept aside first, after a check of their memory.
+///
+/// # Errors
+/// [`crate::RlspError::MemoryBudget`] if so many entries underflow (a low
+/// temperature) that keeping them exceeds the budget.
+pub(super) fn soft_table(mut log_probs: Vec<f64>, n_actions: usize) -> Result<Table> {
+    // exp(x) is below f64::MIN_POSITIVE exactly for x below about -708.4.
+    let tiny = |lp: f64| lp < -700.0 && lp > f64::NEG_INFINITY && lp.exp() < f64::MIN_POSITIVE;
+    let count = log_probs.iter().filter(|&&lp| tiny(lp)).count();
+    crate::memory::check(
+        &format!("the {count} log-probabilities of a soft policy whose probabilities underflow"),
+        12 * count as u128,
+        "use a higher temperature or a shorter horizon",
+    )?;
+    // Positions fit u32: a policy has at most MAX_POLICY_ENTRIES (2^27).
+    let mut underflow = (Vec::with_capacity(count), Vec::with_capacity(count));
+    if count > 0 {
+        for (i, &lp) in log_probs.iter().enumerate() {
+            if tiny(lp) {
+                underflow.0.push(i as u32);
+                underflow.1.push(lp);
+            }
         }
     }
     for_each_row(&mut log_probs, n_actions, 0, |_, row, _| {
@@ -203,10 +222,10 @@ pub(super) fn soft_table(mut log_probs: Vec<f64>, n_actions: usize) -> Table {
             *x = x.exp();
         }
     });
-    Table::Soft {
+    Ok(Table::Soft {
         probs: log_probs,
         underflow,
-    }
+    })
 }
 
 /// The chosen actions with the unit rows pi and ln pi read from (1 and
@@ -253,14 +272,19 @@ mod tests {
             vec!["r".into()],
         )
         .unwrap();
-        let reward = [0.0, 1000.0];
-        let pi = value_iteration(&mdp, Reward::Stationary(&reward), 1, 1.0).unwrap();
-        assert_eq!(pi.row(0, 0), &[0.0, 1.0]);
-        let logs = pi.log_probs();
-        assert!((logs[0] + 1000.0).abs() < 1e-9, "{}", logs[0]);
-        assert_eq!(logs[1], 0.0);
-        // State 1: both actions stay, ln pi = ln 1/2 from the stored pi.
-        assert_eq!(&logs[2..], &[0.5f64.ln(), 0.5f64.ln()]);
+        // 744: pi(0 | 0) = exp(-744) is subnormal, with too few bits for
+        // ln pi (ln of it is -743.75).
+        for gap in [1000.0, 744.0] {
+            let reward = [0.0, gap];
+            let pi = value_iteration(&mdp, Reward::Stationary(&reward), 1, 1.0).unwrap();
+            assert!(pi.row(0, 0)[0] < f64::MIN_POSITIVE);
+            let logs = pi.log_probs();
+            assert!((logs[0] + gap).abs() < 1e-9, "{gap}: {}", logs[0]);
+            assert_eq!(logs[1], 0.0);
+            // State 1: both actions stay, ln pi = ln 1/2 from the stored pi.
+            assert_eq!(&logs[2..], &[0.5f64.ln(), 0.5f64.ln()]);
+        }
+        let pi = value_iteration(&mdp, Reward::Stationary(&[0.0, 1000.0]), 1, 1.0).unwrap();
         assert_eq!(pi.bytes(), 8 * 4 + 12 + 8 * 4);
     }
 }
