@@ -23,7 +23,7 @@ pub(crate) use factor::{Factorisation, Nature};
 pub use features::{FeatureLayout, FeatureMatrix, FeatureRow, FeatureRows, SPARSE_MIN_FEATURES};
 use std::sync::Arc;
 
-/// The transition function P(s' | s, a) in one of two layouts.
+/// The transition function P(s' | s, a) in one of three layouts.
 #[derive(Clone, Debug, PartialEq)]
 pub enum Transitions {
     /// Every action has exactly one successor: `next[s * n_actions + a]`.
@@ -40,10 +40,10 @@ pub enum Transitions {
         /// Their probabilities; each row sums to 1.
         probs: Vec<f64>,
     },
-    /// Each distinct successor row once: pair `sa` has row `moves[sa]` of
+    /// Successor rows shared by pairs: pair `sa` has row `moves[sa]` of
     /// the compressed sparse rows (what an environment whose steps factor
-    /// into the agent's move and nature's outcomes builds; pairs may also
-    /// share a row that is not bit-identical to another's).
+    /// into the agent's move and nature's outcomes builds). Rows are kept
+    /// as given: two rows with the same content stay two.
     Factored {
         /// Pair -> row, `[s, a]`.
         moves: Vec<u32>,

@@ -63,7 +63,9 @@ impl RowsBuilder {
         let deterministic = entries + 1 == self.offsets.len();
         let added = 4 * (n_states + 1)
             + if deterministic {
-                4 * entries
+                // The transpose, and the successor table itself when the
+                // rows were shared (`finish_factored` expands them).
+                4 * n_pairs + 4 * n_pairs.saturating_sub(entries)
             } else {
                 40 * entries + 12 * n_pairs
             };
