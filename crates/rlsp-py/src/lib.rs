@@ -4,6 +4,7 @@
 
 mod convert;
 mod mdp;
+mod memory;
 mod options;
 mod posterior_results;
 mod problem;
@@ -65,37 +66,6 @@ fn table1_methods(names: &[String]) -> PyResult<Vec<rlsp::evaluation::Method>> {
         .collect())
 }
 
-/// Sets the memory budget: work estimated to need more is refused with
-/// ``rlsp.MemoryBudgetError`` before it allocates. ``size``: bytes (int),
-/// a size such as ``"100M"`` or ``"8G"``, or None for the memory the OS
-/// reports available (the default). One budget per process, as
-/// ``rlsp --max-memory``.
-#[pyfunction]
-#[pyo3(signature = (size))]
-fn set_max_memory(size: Option<&Bound<'_, PyAny>>) -> PyResult<()> {
-    let bytes = match size {
-        None => None,
-        Some(v) => match v.extract::<u64>() {
-            Ok(b) => Some(b),
-            Err(_) => {
-                let text: String = v.extract().map_err(|_| {
-                    convert::invalid("max_memory: give bytes, a size such as \"8G\", or None")
-                })?;
-                Some(rlsp::memory::parse_size(&text).or_raise()?)
-            }
-        },
-    };
-    rlsp::memory::set_max_memory(bytes);
-    Ok(())
-}
-
-/// The memory budget set by ``set_max_memory`` in bytes, or None when it is
-/// the memory the OS reports available.
-#[pyfunction]
-fn max_memory() -> Option<u64> {
-    rlsp::memory::max_memory()
-}
-
 #[pymodule]
 fn _rlsp(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<mdp::PyTabularMdp>()?;
@@ -106,8 +76,9 @@ fn _rlsp(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<posterior_results::NutsSamples>()?;
     m.add_class::<posterior_results::LaplaceApproximation>()?;
     m.add_function(wrap_pyfunction!(table1, m)?)?;
-    m.add_function(wrap_pyfunction!(set_max_memory, m)?)?;
-    m.add_function(wrap_pyfunction!(max_memory, m)?)?;
+    m.add_function(wrap_pyfunction!(memory::set_max_memory, m)?)?;
+    m.add_function(wrap_pyfunction!(memory::max_memory, m)?)?;
+    m.add_class::<memory::MemoryBudget>()?;
     m.add_function(wrap_pyfunction!(mdp::_mdp_from_rows, m)?)?;
     m.add_function(wrap_pyfunction!(problem::_problem_by_name, m)?)?;
     m.add_function(wrap_pyfunction!(problem::_bench_gradient, m)?)?;

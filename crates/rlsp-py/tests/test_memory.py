@@ -93,3 +93,21 @@ def test_grouping_a_users_stochastic_rows_is_checked_against_the_budget(budget):
         rlsp.TabularMdp(p, features)
     rlsp.set_max_memory(None)
     assert not rlsp.TabularMdp(p, features).is_deterministic
+
+
+def test_a_budget_for_one_block_or_one_evaluation_is_restored_after_it(budget):
+    p = rlsp.Problem.by_name("room/grid-32-6")
+    with rlsp.memory_budget("1M") as b:
+        assert b.bytes == 1 << 20
+        with pytest.raises(rlsp.MemoryBudgetError, match=r"1\.00 MB \(the memory budget\)"):
+            p.evaluate(method="spec")
+        with pytest.raises(rlsp.MemoryBudgetError):
+            rlsp.Problem.by_name("room/grid-64-8")
+    # The process's budget (none set) is back, and the block did not set it.
+    assert rlsp.max_memory() is None
+    assert p.evaluate(method="spec").score > 0
+    with pytest.raises(rlsp.MemoryBudgetError, match=r"1\.00 MB"):
+        p.evaluate(method="spec", max_memory="1M")
+    assert p.evaluate(method="spec", max_memory=1 << 30).score == p.evaluate(method="spec").score
+    with pytest.raises(rlsp.InvalidInputError):
+        rlsp.memory_budget("lots")

@@ -3,16 +3,25 @@
 //! [`RlspError::MemoryBudget`] instead of reaching an allocation failure
 //! (which aborts the process) or the OOM killer.
 //!
-//! The budget is one number per process, [`set_max_memory`]: the
-//! environments' compile step, the inference and the evaluation all run
-//! long before, and far from, any parameter struct a caller could hand
-//! them, and two budgets in one process would only double-count the same
-//! memory. Unset, it is what the OS reports as available
+//! The budget is one number per process, [`set_max_memory`] (the command
+//! line's `--max-memory`), which a caller can replace for one computation
+//! on its thread: [`with_max_memory`], or the `max_memory` field of
+//! `evaluation::EvaluationParams`. The scope follows the calling thread
+//! because the checks run there, before the parallel kernels they guard
+//! are started (a check made on another thread sees the process's
+//! budget). Unset, the budget is what the OS reports as available
 //! (`MemAvailable` in `/proc/meminfo`), read when a check runs; where that
 //! cannot be read, nothing is refused.
 
 use crate::error::{Result, RlspError};
+use std::cell::Cell;
 use std::sync::atomic::{AtomicU64, Ordering};
+
+thread_local! {
+    /// The budget of the computation running on this thread, 0 for none
+    /// (then the process's applies).
+    static SCOPED: Cell<u64> = const { Cell::new(0) };
+}
 
 /// The explicit budget in bytes; 0 means "what the OS reports available".
 static MAX_MEMORY: AtomicU64 = AtomicU64::new(0);
@@ -33,9 +42,43 @@ pub fn max_memory() -> Option<u64> {
     }
 }
 
+/// Sets this thread's budget in bytes (`None`: the process's applies
+/// again) and returns the one it replaces; [`with_max_memory`] is the
+/// scoped form. Front ends whose scopes are not closures (a Python `with`
+/// block) use this pair.
+pub fn set_thread_max_memory(bytes: Option<u64>) -> Option<u64> {
+    let stored = bytes.map_or(0, |b| b.max(1));
+    match SCOPED.with(|c| c.replace(stored)) {
+        0 => None,
+        b => Some(b),
+    }
+}
+
+/// Runs `f` with a budget of `bytes` for the checks made on this thread
+/// (`None`: the budget already in force), restoring the previous one
+/// afterwards, also when `f` panics.
+pub fn with_max_memory<T>(bytes: Option<u64>, f: impl FnOnce() -> T) -> T {
+    /// Restores the replaced budget when dropped.
+    struct Restore(Option<u64>);
+    impl Drop for Restore {
+        fn drop(&mut self) {
+            set_thread_max_memory(self.0);
+        }
+    }
+    let Some(bytes) = bytes else {
+        return f();
+    };
+    let _restore = Restore(set_thread_max_memory(Some(bytes)));
+    f()
+}
+
 /// The budget in force and where it comes from; `None` when none is set and
 /// the OS does not say what is available.
 pub fn budget() -> Option<(u64, &'static str)> {
+    match SCOPED.with(Cell::get) {
+        0 => {}
+        b => return Some((b, "the memory budget")),
+    }
     match max_memory() {
         Some(b) => Some((b, "the memory budget")),
         None => available().map(|b| (b, "the memory the OS reports available")),
@@ -141,6 +184,32 @@ mod tests {
         assert_eq!(format_size(34_359_705_600), "32.0 GB");
         assert_eq!(format_size(1536), "1.50 KB");
         assert_eq!(format_size(12), "12 bytes");
+    }
+
+    #[test]
+    fn a_scoped_budget_holds_on_its_thread_and_is_restored() {
+        let refused = || check("a test table", 2 << 20, "use less").is_err();
+        let outer = with_max_memory(Some(1 << 20), || {
+            let inner = with_max_memory(Some(4 << 20), refused);
+            // The outer scope is back after the inner one.
+            (inner, refused())
+        });
+        assert_eq!(outer, (false, true));
+        // Other threads keep the process's budget.
+        with_max_memory(Some(1), || {
+            assert!(
+                std::thread::spawn(|| SCOPED.with(Cell::get))
+                    .join()
+                    .unwrap()
+                    == 0
+            );
+        });
+        assert_eq!(SCOPED.with(Cell::get), 0);
+        let err = with_max_memory(Some(1 << 20), || check("a test table", 2 << 20, "use less"));
+        assert!(err
+            .unwrap_err()
+            .to_string()
+            .contains("1.00 MB (the memory budget)"));
     }
 
     #[test]

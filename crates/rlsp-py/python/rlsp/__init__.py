@@ -25,6 +25,7 @@ from rlsp._rlsp import (
     TabularMdp,
     __version__,
     max_memory,
+    memory_budget,
     set_max_memory,
     table1,
 )
@@ -53,6 +54,7 @@ __all__ = [
     "TabularMdp",
     "__version__",
     "max_memory",
+    "memory_budget",
     "set_max_memory",
     "table1",
 ]

@@ -28,6 +28,15 @@ def set_max_memory(size: Union[None, int, str]) -> None:
 def max_memory() -> Optional[int]:
     """The budget set by set_max_memory, or None."""
 
+class memory_budget:
+    """``with memory_budget("2G"):`` a budget for this thread's computations
+    inside the block; the previous one is back after it."""
+    def __init__(self, size: Union[int, str]) -> None: ...
+    def __enter__(self) -> "memory_budget": ...
+    def __exit__(self, *exc: Any) -> bool: ...
+    @property
+    def bytes(self) -> int: ...
+
 def table1(methods: Optional[List[Method]] = None) -> List[Dict[str, Any]]:
     """Table 1 of the paper as the rows of ``rlsp table1 --json``: dicts with
     ``problem``, ``method`` and ``score``. ``methods``: any of "spec",
@@ -375,6 +384,7 @@ class Problem:
         auxiliary_seed: Optional[int] = None,
         auxiliary_discount: Optional[float] = None,
         theta: Optional[Theta] = None,
+        max_memory: Optional[Union[int, str]] = None,
     ) -> Evaluation: ...
     def value_iteration(
         self, theta: ArrayLike, horizon: Optional[int] = None, temperature: Optional[float] = None

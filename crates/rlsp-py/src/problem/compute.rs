@@ -206,12 +206,14 @@ impl PyProblem {
     ///     theta: score this reward directly (method "theta"): an array, a
     ///         dict of feature name to weight, or text such as "true",
     ///         "spec" or "broken_vases=-1".
+    ///     max_memory: a memory budget for this evaluation (bytes or a
+    ///         size such as "2G"; default: the one in force).
     ///     Other arguments: as ``infer`` and ``sample``.
     ///
     /// Returns:
     ///     Evaluation with ``score``, ``achieved``, ``best``, ``theta``,
     ///     ``theta_alice``, the trajectory and the robot's policy.
-    #[pyo3(signature = (method=None, weight=None, inference="gradient", robot_temperature=0.0, robot_horizon=20, living_reward=1.0, rollout_seed=0, start=None, horizon=None, temperature=None, prior="gaussian", prior_std=0.5, combine="additive", learning_rate=0.1, steps=50, tolerance=1e-3, init="random", seed=0, samples=10000, burn_in=1000, step_size=0.01, baseline=None, auxiliary=None, auxiliary_count=None, auxiliary_seed=None, auxiliary_discount=None, theta=None))]
+    #[pyo3(signature = (method=None, weight=None, inference="gradient", robot_temperature=0.0, robot_horizon=20, living_reward=1.0, rollout_seed=0, start=None, horizon=None, temperature=None, prior="gaussian", prior_std=0.5, combine="additive", learning_rate=0.1, steps=50, tolerance=1e-3, init="random", seed=0, samples=10000, burn_in=1000, step_size=0.01, baseline=None, auxiliary=None, auxiliary_count=None, auxiliary_seed=None, auxiliary_discount=None, theta=None, max_memory=None))]
     #[allow(clippy::too_many_arguments)]
     fn evaluate(
         &self,
@@ -243,7 +245,9 @@ impl PyProblem {
         auxiliary_seed: Option<i64>,
         auxiliary_discount: Option<f64>,
         theta: Option<&Bound<'_, PyAny>>,
+        max_memory: Option<&Bound<'_, PyAny>>,
     ) -> PyResult<Evaluation> {
+        let max_memory = crate::memory::size_arg("max_memory", max_memory)?;
         let method = match (method, theta) {
             (None | Some("theta"), Some(_)) => "theta",
             (Some("theta"), None) => {
@@ -301,6 +305,7 @@ impl PyProblem {
             horizon_states: robot_horizon,
             living_reward,
             temperature: robot_temperature,
+            max_memory,
         };
         let (e, trajectory) = self.evaluate_and_roll_out(py, &method, &params, rollout_seed)?;
         Evaluation::new(py, &e, &trajectory)

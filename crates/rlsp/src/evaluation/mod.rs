@@ -35,6 +35,10 @@ pub struct EvaluationParams {
     /// evaluation: both the method's policy and the reference policy for
     /// theta_true are soft at this temperature.
     pub temperature: f64,
+    /// A memory budget in bytes for this evaluation's tables (the
+    /// inference, the impact penalties, the policies); `None` (the
+    /// default) keeps the budget in force (`rlsp::memory`).
+    pub max_memory: Option<u64>,
 }
 
 /// The robot temperatures of the paper's soft evaluation (Appendix D).
@@ -46,6 +50,7 @@ impl Default for EvaluationParams {
             horizon_states: 20,
             living_reward: 1.0,
             temperature: 0.0,
+            max_memory: None,
         }
     }
 }
@@ -129,11 +134,13 @@ pub fn evaluate(
     method: &Method,
     params: &EvaluationParams,
 ) -> Result<Evaluation> {
-    // What scoring needs is checked before the inference it would follow.
-    params.check()?;
-    problem.true_theta()?;
-    let reward = robot_reward(problem, method, params)?;
-    score(problem, method.name(), reward, params)
+    crate::memory::with_max_memory(params.max_memory, || {
+        // What scoring needs is checked before the inference it would follow.
+        params.check()?;
+        problem.true_theta()?;
+        let reward = robot_reward(problem, method, params)?;
+        score(problem, method.name(), reward, params)
+    })
 }
 
 /// Scores one method at several robot temperatures (the soft evaluation of
@@ -163,15 +170,17 @@ pub fn evaluate_temperatures(
         temperature,
         ..*params
     };
-    for &t in temperatures {
-        with(t).check()?;
-    }
-    problem.true_theta()?;
-    let reward = robot_reward(problem, method, params)?;
-    temperatures
-        .iter()
-        .map(|&t| score(problem, method.name(), reward.clone(), &with(t)))
-        .collect()
+    crate::memory::with_max_memory(params.max_memory, || {
+        for &t in temperatures {
+            with(t).check()?;
+        }
+        problem.true_theta()?;
+        let reward = robot_reward(problem, method, params)?;
+        temperatures
+            .iter()
+            .map(|&t| score(problem, method.name(), reward.clone(), &with(t)))
+            .collect()
+    })
 }
 
 /// Plans with a chosen reward and scores the policy against the one planned
@@ -220,4 +229,38 @@ fn score(
         best,
         score: achieved / best,
     })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn an_evaluation_keeps_to_its_own_memory_budget() {
+        let p = Problem::by_name("room/grid-16-3").unwrap();
+        let small = EvaluationParams {
+            max_memory: Some(1 << 10),
+            ..EvaluationParams::default()
+        };
+        for method in [Method::Spec, Method::table1()[3].clone()] {
+            let err = evaluate(&p, &method, &small).unwrap_err();
+            assert!(matches!(err, RlspError::MemoryBudget { .. }), "{err}");
+            assert!(
+                err.to_string().contains("1.00 KB (the memory budget)"),
+                "{err}"
+            );
+            let err = evaluate_temperatures(&p, &method, &small, &[0.0, 1.0]).unwrap_err();
+            assert!(matches!(err, RlspError::MemoryBudget { .. }), "{err}");
+        }
+        // The budget ends with the call, and a large one changes nothing.
+        let large = EvaluationParams {
+            max_memory: Some(1 << 40),
+            ..EvaluationParams::default()
+        };
+        let (a, b) = (
+            evaluate(&p, &Method::Spec, &large).unwrap(),
+            evaluate(&p, &Method::Spec, &EvaluationParams::default()).unwrap(),
+        );
+        assert_eq!(a.score, b.score);
+    }
 }

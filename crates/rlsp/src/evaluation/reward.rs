@@ -119,6 +119,17 @@ pub fn robot_reward(
     method: &Method,
     params: &EvaluationParams,
 ) -> Result<RobotReward> {
+    crate::memory::with_max_memory(params.max_memory, || {
+        robot_reward_within(problem, method, params)
+    })
+}
+
+/// [`robot_reward`] under the budget in force.
+fn robot_reward_within(
+    problem: &Problem,
+    method: &Method,
+    params: &EvaluationParams,
+) -> Result<RobotReward> {
     params.check()?;
     let mdp = problem.mdp();
     let h = params.horizon_states;
