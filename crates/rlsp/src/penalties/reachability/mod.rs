@@ -7,6 +7,9 @@ use crate::error::Result;
 use crate::mdp::TabularMdp;
 use rayon::prelude::*;
 
+mod blocks;
+use blocks::{by_rows, shortfall_blocks};
+
 /// Columns of the coverage matrix handled together in the stochastic kernel;
 /// the inner loops run over a block, contiguous in memory, so they vectorise.
 const BLOCK: usize = 32;
@@ -38,7 +41,7 @@ const CHUNKS: usize = 16;
 /// baselines reach in `h` steps, and that number grows with the state count
 /// too. Measured (release build, 2 cores, h = 20): `apples/default` (7,744
 /// states, stochastic) 0.22 s; `apples/grid-8-4` (83,072 states, up to 16
-/// outcomes per pair) 28 s; `room/grid-64-8` (a million states, but
+/// outcomes per pair) 22 s; `room/grid-64-8` (a million states, but
 /// deterministic, so 64 columns per machine word) 2 s. Stochastic problems
 /// beyond about 10^5 states are impractical; RLSP's gradient on them takes
 /// well under a second.
@@ -63,8 +66,8 @@ pub fn relative_reachability(mdp: &TabularMdp, start: usize, h: usize) -> Result
 /// The stepwise baseline needs the coverage of every no-op outcome of every
 /// state the robot can act in, not of one no-op rollout: about twice the
 /// inaction baseline's time on `apples/default` (1.4 s against 0.7 s on a
-/// loaded machine), and 118 s on `apples/grid-8-4` (83,072 states, against
-/// 53 s).
+/// loaded machine), and 67 s on `apples/grid-8-4` (83,072 states, against
+/// 23 s).
 ///
 /// # Errors
 /// [`crate::RlspError::NoNoop`] for the inaction and stepwise baselines of
@@ -213,15 +216,6 @@ fn shortfalls(
     })
 }
 
-/// A stochastic MDP's map from pairs to stored rows, when summing each
-/// stored row once per step pays: at most two rows per state (an
-/// orchard's pairs share about one row per state), so that the sums take
-/// no more room than the two coverage tables.
-fn by_rows(mdp: &TabularMdp) -> Option<&[u32]> {
-    mdp.pair_rows()
-        .filter(|_| mdp.n_rows() <= 2 * mdp.n_states())
-}
-
 /// States reachable from any of `from` in exactly `h` steps, ascending.
 fn reachable_in_exactly(mdp: &TabularMdp, from: &[usize], h: usize) -> Vec<usize> {
     let mut cur = bitset::empty(mdp.n_states());
@@ -310,146 +304,6 @@ fn shortfall_bits(
         })
         .collect();
     sum_chunks(parts, targets.len(support.len(), n))
-}
-
-/// The shortfalls of `targets` for a stochastic MDP, `BLOCK` columns at a
-/// time in f64; rows that are all zero are skipped (adding p * 0 changes
-/// nothing).
-fn shortfall_blocks(
-    mdp: &TabularMdp,
-    support: &[usize],
-    targets: Targets<'_>,
-    columns: &[usize],
-    h: usize,
-) -> Vec<f64> {
-    let n = mdp.n_states();
-    let blocks: Vec<&[usize]> = columns.chunks(BLOCK).collect();
-    let per_chunk = blocks.len().div_ceil(CHUNKS).max(1);
-    let parts: Vec<Vec<f64>> = blocks
-        .par_chunks(per_chunk)
-        .map(|chunk| {
-            let mut shortfall = vec![0.0; targets.len(support.len(), n)];
-            let mut cov = vec![0.0f64; n * BLOCK];
-            let mut new = vec![0.0f64; n * BLOCK];
-            let mut live = vec![false; n];
-            let mut new_live = vec![false; n];
-            let mut by_row = (Vec::new(), Vec::new());
-            for block in chunk {
-                cov.fill(0.0);
-                live.fill(false);
-                for (j, &k) in block.iter().enumerate() {
-                    cov[k * BLOCK + j] = 1.0;
-                    live[k] = true;
-                }
-                for _ in 0..h {
-                    coverage_step(mdp, (&cov, &live), (&mut new, &mut new_live), &mut by_row);
-                    std::mem::swap(&mut cov, &mut new);
-                    std::mem::swap(&mut live, &mut new_live);
-                }
-                add_block_shortfalls(&cov, support, targets, &mut shortfall);
-            }
-            shortfall
-        })
-        .collect();
-    sum_chunks(parts, targets.len(support.len(), n))
-}
-
-/// One step of a block's coverage, C(s, .) <- max_a sum_s' P(s'|s,a)
-/// C(s', .) over the live states (those with a non-zero column), into
-/// `new`. A stochastic MDP's sums are formed once per stored row
-/// (`by_row`: the sums and whether the row reaches a live state), in the
-/// row's order, so every pair gets the number its own row would give.
-fn coverage_step(
-    mdp: &TabularMdp,
-    (cov, live): (&[f64], &[bool]),
-    (new, new_live): (&mut [f64], &mut [bool]),
-    by_row: &mut (Vec<f64>, Vec<bool>),
-) {
-    let row_sum = |row: crate::mdp::Row<'_>, acc: &mut [f64]| {
-        if !row.indices().iter().any(|&s2| live[s2 as usize]) {
-            return false;
-        }
-        acc.fill(0.0);
-        for (s2, p) in row.iter() {
-            if live[s2] {
-                let c = &cov[s2 * BLOCK..(s2 + 1) * BLOCK];
-                for (x, &v) in acc.iter_mut().zip(c) {
-                    *x += p * v;
-                }
-            }
-        }
-        true
-    };
-    let moves = by_rows(mdp);
-    if moves.is_some() {
-        let (sums, reaches) = by_row;
-        sums.resize(mdp.n_rows() * BLOCK, 0.0);
-        reaches.resize(mdp.n_rows(), false);
-        for (i, (acc, r)) in sums
-            .chunks_exact_mut(BLOCK)
-            .zip(reaches.iter_mut())
-            .enumerate()
-        {
-            *r = row_sum(mdp.stored_row(i), acc);
-        }
-    }
-    let na = mdp.n_actions();
-    let mut acc = [0.0f64; BLOCK];
-    for (s, out) in new.chunks_exact_mut(BLOCK).enumerate() {
-        // Coverage is non-negative, so 0 is a neutral start for the max
-        // over actions.
-        out.fill(0.0);
-        let mut any = false;
-        for a in 0..na {
-            let sums = match moves {
-                Some(moves) => {
-                    let i = moves[s * na + a] as usize;
-                    if !by_row.1[i] {
-                        continue;
-                    }
-                    &by_row.0[i * BLOCK..(i + 1) * BLOCK]
-                }
-                None => {
-                    if !row_sum(mdp.successors(s, a), &mut acc) {
-                        continue;
-                    }
-                    &acc[..]
-                }
-            };
-            any = true;
-            for (o, &x) in out.iter_mut().zip(sums) {
-                *o = o.max(x);
-            }
-        }
-        new_live[s] = any;
-    }
-}
-
-/// Adds one block's share of the shortfalls to `out`: `cov` holds the
-/// coverage of every state for the block's columns, `[s, j]`.
-fn add_block_shortfalls(cov: &[f64], support: &[usize], targets: Targets<'_>, out: &mut [f64]) {
-    let n = cov.len() / BLOCK;
-    let row = |s: usize| &cov[s * BLOCK..(s + 1) * BLOCK];
-    let missing = |cu: &[f64], cs: &[f64]| {
-        cu.iter()
-            .zip(cs)
-            .map(|(a, b)| (a - b).max(0.0))
-            .sum::<f64>()
-    };
-    match targets {
-        Targets::All => {
-            for (i, &u) in support.iter().enumerate() {
-                for (s, o) in out[i * n..(i + 1) * n].iter_mut().enumerate() {
-                    *o += missing(row(u), row(s));
-                }
-            }
-        }
-        Targets::Pairs(pairs) => {
-            for (o, &(u, v)) in out.iter_mut().zip(pairs) {
-                *o += missing(row(u as usize), row(v as usize));
-            }
-        }
-    }
 }
 
 #[cfg(test)]
