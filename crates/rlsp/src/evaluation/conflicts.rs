@@ -7,7 +7,7 @@ use super::method::{Combination, InferenceOutcome};
 use super::EvaluationParams;
 use crate::error::{finite, Result, RlspError};
 use crate::inference::quantile;
-use crate::planning::{evaluate_policy, value_iteration, Policy, Reward};
+use crate::planning::{evaluate_policy, planned_return, value_iteration, Policy, Reward};
 use crate::problems::Problem;
 use rayon::prelude::*;
 
@@ -246,14 +246,12 @@ fn feature_row(name: &str, spec: f64, mut column: Vec<f64>, c: f64) -> FeatureCo
     }
 }
 
-/// The robot's hard plan for theta_Alice = `alice` and the reward it plans
-/// with.
-fn plan(problem: &Problem, alice: &[f64], params: &ConflictParams) -> Result<(Policy, Vec<f64>)> {
+/// The robot's hard plan for theta_Alice = `alice`.
+fn plan(problem: &Problem, alice: &[f64], params: &ConflictParams) -> Result<Policy> {
     let theta = params.combination.combine(&problem.theta_spec, alice)?;
     let reward = problem.mdp().reward(&theta)?;
     let horizon = params.evaluation.horizon_states.saturating_sub(1);
-    let policy = value_iteration(problem.mdp(), Reward::Stationary(&reward), horizon, 0.0)?;
-    Ok((policy, reward))
+    value_iteration(problem.mdp(), Reward::Stationary(&reward), horizon, 0.0)
 }
 
 /// Regret at s_0 of `policy` under theta_Alice = `alice`.
@@ -263,10 +261,21 @@ fn regret(
     alice: &[f64],
     params: &ConflictParams,
 ) -> Result<f64> {
-    let (best, reward) = plan(problem, alice, params)?;
-    let s0 = problem.observed_state;
-    let optimal = evaluate_policy(problem.mdp(), &best, &reward, s0)?;
-    let achieved = evaluate_policy(problem.mdp(), policy, &reward, s0)?;
+    let theta = params.combination.combine(&problem.theta_spec, alice)?;
+    let reward = problem.mdp().reward(&theta)?;
+    let (mdp, s0) = (problem.mdp(), problem.observed_state);
+    // The optimal plan is only evaluated, so it is planned and evaluated
+    // in one pass without storing it (the same number as planning it and
+    // then evaluating it).
+    let optimal = planned_return(
+        mdp,
+        Reward::Stationary(&reward),
+        policy.horizon(),
+        0.0,
+        &reward,
+        s0,
+    )?;
+    let achieved = evaluate_policy(mdp, policy, &reward, s0)?;
     // Ties between optimal plans leave rounding-level differences.
     let r = optimal - achieved;
     Ok(if r <= 1e-9 * optimal.abs().max(1.0) {
@@ -282,7 +291,7 @@ fn plan_check(
     draws: &[&[f64]],
     params: &ConflictParams,
 ) -> Result<PlanCheck> {
-    let (policy, _) = plan(problem, mean, params)?;
+    let policy = plan(problem, mean, params)?;
     // In parallel over draws; collect keeps their order, and each sum runs
     // in that order, so the result does not depend on the thread count.
     let regrets: Vec<f64> = draws

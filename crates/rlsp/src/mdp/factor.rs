@@ -47,18 +47,20 @@ impl Factorisation {
         let n_rows = rows.n_rows();
         let forward = rows.with_logs();
         let backward = forward.transpose(n_states);
+        let (moves, into) = group(moves, n_rows);
         Self {
-            into: group(&moves, n_rows),
             moves,
+            into,
             nature: Some(Nature { forward, backward }),
         }
     }
 
     /// The outcomes of a deterministic MDP: its successor table.
     pub(crate) fn deterministic(table: &[u32], n_states: usize) -> Self {
+        let (moves, into) = group(table.to_vec(), n_states);
         Self {
-            into: group(table, n_states),
-            moves: table.to_vec(),
+            moves,
+            into,
             nature: None,
         }
     }
@@ -78,16 +80,17 @@ impl Factorisation {
     }
 }
 
-/// Outcome -> pairs: the transpose of m, a matrix of one entry per row.
-fn group(moves: &[u32], n_outcomes: usize) -> (Vec<u32>, Vec<u32>) {
+/// Outcome -> pairs: the transpose of m, a matrix of one entry per row
+/// (`moves` handed back, not copied).
+fn group(moves: Vec<u32>, n_outcomes: usize) -> (Vec<u32>, (Vec<u32>, Vec<u32>)) {
     let m = Csr {
         offsets: Vec::new(),
-        indices: moves.to_vec(),
+        indices: moves,
         probs: Vec::new(),
         log_probs: Vec::new(),
     };
     let t = m.transpose_with(n_outcomes, false);
-    (t.offsets, t.indices)
+    (m.indices, (t.offsets, t.indices))
 }
 
 /// Groups the rows of `forward` (one per pair) by bit-identical content,

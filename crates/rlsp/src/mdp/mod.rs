@@ -222,11 +222,17 @@ impl TabularMdp {
         self.stochastic.as_ref()
     }
 
-    /// A stochastic MDP's map from pairs to stored rows (`None` for a
-    /// deterministic one, whose pairs are their own rows).
+    /// A stochastic MDP's map from pairs to stored rows when it stores at
+    /// most `max_rows` rows (`None` otherwise, and for a deterministic MDP,
+    /// whose pairs are their own rows): what a kernel that sums each
+    /// stored row once per step reads, where that is cheaper than summing
+    /// the rows of the pairs it reads.
     #[inline(always)]
-    pub(crate) fn pair_rows(&self) -> Option<&[u32]> {
-        self.stochastic.as_deref().map(|f| &f.moves[..])
+    pub(crate) fn pair_rows_within(&self, max_rows: usize) -> Option<&[u32]> {
+        self.stochastic
+            .as_deref()
+            .filter(|f| f.len() <= max_rows)
+            .map(|f| &f.moves[..])
     }
 
     /// Stored row `i` of a stochastic MDP (pair `i` of a deterministic

@@ -60,9 +60,8 @@ impl RowsBuilder {
         let entries = self.successors.len();
         let held =
             4 * (self.offsets.capacity() + self.successors.capacity()) + 8 * self.probs.capacity();
-        let deterministic = entries + 1 == self.offsets.len();
         let added = 4 * (n_states + 1)
-            + if deterministic {
+            + if self.is_deterministic() {
                 // The transpose, and the successor table itself when the
                 // rows were shared (`finish_factored` expands them).
                 4 * n_pairs + 4 * n_pairs.saturating_sub(entries)
@@ -72,14 +71,17 @@ impl RowsBuilder {
         (held, added)
     }
 
+    /// Whether every row is one certain successor (one entry per row: a
+    /// row of two entries next to an empty row has the same total count).
+    fn is_deterministic(&self) -> bool {
+        self.offsets.windows(2).all(|w| w[1] - w[0] == 1) && self.probs.iter().all(|&p| p == 1.0)
+    }
+
     /// The rows in the layout the kernels run fastest on: a successor
-    /// table when every row is one certain successor (one entry per row: a
-    /// row of two entries next to an empty row has the same total count),
-    /// compressed sparse rows otherwise.
+    /// table when every row is one certain successor, compressed sparse
+    /// rows otherwise.
     pub(crate) fn finish(self) -> Transitions {
-        let deterministic = self.offsets.windows(2).all(|w| w[1] - w[0] == 1)
-            && self.probs.iter().all(|&p| p == 1.0);
-        if deterministic {
+        if self.is_deterministic() {
             Transitions::Deterministic {
                 next: self.successors,
             }
@@ -91,32 +93,21 @@ impl RowsBuilder {
             }
         }
     }
-}
 
-impl RowsBuilder {
     /// The rows as rows shared by pairs, pair `sa` having row `moves[sa]`:
     /// a successor table when every row is one certain successor.
     pub(crate) fn finish_factored(self, moves: Vec<u32>) -> Transitions {
-        match self.finish() {
-            Transitions::Deterministic { next } => Transitions::Deterministic {
-                next: moves.iter().map(|&m| next[m as usize]).collect(),
-            },
-            Transitions::Stochastic {
-                offsets,
-                successors,
-                probs,
+        if self.is_deterministic() {
+            Transitions::Deterministic {
+                next: moves.iter().map(|&m| self.successors[m as usize]).collect(),
             }
-            | Transitions::Factored {
-                offsets,
-                successors,
-                probs,
-                ..
-            } => Transitions::Factored {
+        } else {
+            Transitions::Factored {
                 moves,
-                offsets,
-                successors,
-                probs,
-            },
+                offsets: self.offsets,
+                successors: self.successors,
+                probs: self.probs,
+            }
         }
     }
 }

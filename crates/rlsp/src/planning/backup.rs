@@ -29,8 +29,7 @@ impl<'a> Future<'a> {
         scratch: &'a mut Vec<f64>,
         max_rows: usize,
     ) -> Self {
-        let shared = mdp.pair_rows().filter(|_| mdp.n_rows() <= max_rows);
-        let by_row = shared.map(|moves| {
+        let by_row = mdp.pair_rows_within(max_rows).map(|moves| {
             scratch.resize(mdp.n_rows(), 0.0);
             for_each_row(scratch, 1, 0, |i, e, _| {
                 e[0] = expectation(mdp.stored_row(i), values);

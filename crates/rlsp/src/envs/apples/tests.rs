@@ -47,7 +47,7 @@ fn rows_stepped_once_per_post_decision_state_equal_rows_stepped_per_pair() {
         // the same order, so the kernels' sums run in the same order.
         let (a, b) = (Outcomes::new(keyed), Outcomes::new(&every_pair));
         assert_eq!(a.moves(), b.moves(), "regrowth {regrowth}");
-        if (0.0..1.0).contains(&regrowth) && regrowth > 0.0 {
+        if regrowth > 0.0 && regrowth < 1.0 {
             assert!(keyed.n_rows() * 4 < keyed.n_states() * keyed.n_actions());
         }
     }

@@ -10,8 +10,7 @@ use rayon::prelude::*;
 /// orchard's pairs share about one row per state), so that the sums take
 /// no more room than the two coverage tables.
 pub(super) fn by_rows(mdp: &TabularMdp) -> Option<&[u32]> {
-    mdp.pair_rows()
-        .filter(|_| mdp.n_rows() <= 2 * mdp.n_states())
+    mdp.pair_rows_within(2 * mdp.n_states())
 }
 
 /// The shortfalls of `targets` for a stochastic MDP, `BLOCK` columns at a
@@ -133,12 +132,6 @@ fn add_block_shortfalls(cov: &[f64], support: &[usize], targets: Targets<'_>, ou
     const LANES: usize = 8;
     let n = cov.len() / BLOCK;
     let row = |s: usize| &cov[s * BLOCK..(s + 1) * BLOCK];
-    let missing = |cu: &[f64], cs: &[f64]| {
-        cu.iter()
-            .zip(cs)
-            .map(|(a, b)| (a - b).max(0.0))
-            .sum::<f64>()
-    };
     match targets {
         Targets::All => {
             for (i, &u) in support.iter().enumerate() {
@@ -148,28 +141,29 @@ fn add_block_shortfalls(cov: &[f64], support: &[usize], targets: Targets<'_>, ou
                 // added in column order (the same bits as one at a time),
                 // which the processor overlaps instead of waiting on one
                 // chain of additions.
-                let mut blocks = out.chunks_exact_mut(LANES);
-                for (k, o) in blocks.by_ref().enumerate() {
-                    let cs = &cov[LANES * k * BLOCK..(LANES * k + LANES) * BLOCK];
+                for (k, o) in out.chunks_mut(LANES).enumerate() {
+                    let cs = &cov[LANES * k * BLOCK..(LANES * k + o.len()) * BLOCK];
                     let mut acc = [0.0f64; LANES];
+                    let acc = &mut acc[..o.len()];
                     for (j, &a) in cu.iter().enumerate() {
                         for (l, x) in acc.iter_mut().enumerate() {
                             *x += (a - cs[l * BLOCK + j]).max(0.0);
                         }
                     }
                     for (o, x) in o.iter_mut().zip(acc) {
-                        *o += x;
+                        *o += *x;
                     }
-                }
-                let done = n - blocks.into_remainder().len();
-                for (s, o) in out[done..].iter_mut().enumerate() {
-                    *o += missing(cu, row(done + s));
                 }
             }
         }
         Targets::Pairs(pairs) => {
             for (o, &(u, v)) in out.iter_mut().zip(pairs) {
-                *o += missing(row(u as usize), row(v as usize));
+                let (cu, cv) = (row(u as usize), row(v as usize));
+                *o += cu
+                    .iter()
+                    .zip(cv)
+                    .map(|(a, b)| (a - b).max(0.0))
+                    .sum::<f64>();
             }
         }
     }
