@@ -41,7 +41,7 @@ const CHUNKS: usize = 16;
 /// baselines reach in `h` steps, and that number grows with the state count
 /// too. Measured (release build, 2 cores, h = 20): `apples/default` (7,744
 /// states, stochastic) 0.22 s; `apples/grid-8-4` (83,072 states, up to 16
-/// outcomes per pair) 22 s; `room/grid-64-8` (a million states, but
+/// outcomes per pair) 17 s; `room/grid-64-8` (a million states, but
 /// deterministic, so 64 columns per machine word) 2 s. Stochastic problems
 /// beyond about 10^5 states are impractical; RLSP's gradient on them takes
 /// well under a second.
