@@ -1,4 +1,4 @@
-//! `cargo bench -p rlsp`: one gradient per paper problem (both algorithms),
+//! `cargo bench -p rlsp-bench`: one gradient per paper problem (both algorithms),
 //! the scalable families (building the MDP and one adjoint gradient),
 //! relative reachability on the largest problems, the passes of `rlsp
 //! explain`, and the whole Table 1.
