@@ -285,8 +285,9 @@ fn main() -> ExitCode {
         .and_then(|m| Cli::from_arg_matches(&m).map(|cli| (cli, m)));
     match parsed {
         Ok((cli, matches)) => {
-            rlsp::memory::set_max_memory(cli.memory.max_memory);
-            exit_code(run(cli.command, &given::Given::from_matches(&matches)))
+            let budget = rlsp::memory::set_max_memory(cli.memory.max_memory)
+                .map_err(|e| anyhow::anyhow!("--max-memory: {e}"));
+            exit_code(budget.and_then(|()| run(cli.command, &given::Given::from_matches(&matches))))
         }
         Err(err) => usage::report(&err),
     }

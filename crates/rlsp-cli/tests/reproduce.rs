@@ -141,6 +141,7 @@ fn check_report(dir: &Path, figures: &[&str], phrases: &[&str]) {
 }
 
 #[test]
+#[ignore = "slow (smoke reproductions, about 20 s): ./test.sh runs it"]
 fn every_experiment_writes_csv_figures_and_report() {
     let out = scratch("all");
     run_ok(&[
@@ -286,6 +287,7 @@ fn every_experiment_writes_csv_figures_and_report() {
 }
 
 #[test]
+#[ignore = "slow (smoke reproductions, about 20 s): ./test.sh runs it"]
 fn results_do_not_depend_on_the_thread_count() {
     let runs: Vec<(PathBuf, &str)> = ["1", "2"]
         .iter()

@@ -80,8 +80,36 @@ impl<T> OrRaise<T> for rlsp::Result<T> {
 pub fn floats(what: &str, obj: &Bound<'_, PyAny>) -> PyResult<(Vec<f64>, Vec<usize>)> {
     let py = obj.py();
     let np = py.import("numpy")?;
+    if obj.is_none() {
+        return Err(invalid(format!(
+            "{what} must be an array of numbers, got None"
+        )));
+    }
+    let arr = np.call_method1("asarray", (obj,)).map_err(|e| {
+        invalid(format!(
+            "{what} must be an array of numbers: {}",
+            e.value(py)
+        ))
+    })?;
+    // numpy would turn complex numbers into their real parts (with a
+    // warning) and strings into the numbers they spell; both are refused.
+    let kind: String = arr.getattr("dtype")?.getattr("kind")?.extract()?;
+    match kind.as_str() {
+        "c" => {
+            return Err(invalid(format!(
+                "{what} must be real numbers, got a complex array (take .real if the imaginary parts are 0)"
+            )))
+        }
+        "U" | "S" | "V" | "M" | "m" => {
+            let dtype: String = arr.getattr("dtype")?.str()?.extract()?;
+            return Err(invalid(format!(
+                "{what} must be an array of numbers, got dtype {dtype}"
+            )));
+        }
+        _ => {}
+    }
     let arr = np
-        .call_method1("ascontiguousarray", (obj, "float64"))
+        .call_method1("ascontiguousarray", (arr, "float64"))
         .map_err(|e| {
             invalid(format!(
                 "{what} must be an array of numbers: {}",

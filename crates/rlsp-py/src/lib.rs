@@ -6,6 +6,7 @@ mod convert;
 mod mdp;
 mod memory;
 mod options;
+mod pickle;
 mod posterior_results;
 mod problem;
 mod results;

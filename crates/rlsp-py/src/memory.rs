@@ -10,8 +10,13 @@ pub(crate) fn size_arg(what: &str, size: Option<&Bound<'_, PyAny>>) -> PyResult<
     let Some(v) = size else {
         return Ok(None);
     };
+    if v.is_instance_of::<pyo3::types::PyBool>() {
+        return Err(convert::invalid(format!(
+            "{what}: give bytes, a size such as \"8G\", or None, not a bool"
+        )));
+    }
     if let Ok(b) = v.extract::<u64>() {
-        return Ok(Some(b));
+        return Ok(Some(rlsp::memory::check_budget(b).or_raise()?));
     }
     let text: String = v.extract().map_err(|_| {
         convert::invalid(format!(
@@ -29,8 +34,7 @@ pub(crate) fn size_arg(what: &str, size: Option<&Bound<'_, PyAny>>) -> PyResult<
 #[pyfunction]
 #[pyo3(signature = (size))]
 pub(crate) fn set_max_memory(size: Option<&Bound<'_, PyAny>>) -> PyResult<()> {
-    rlsp::memory::set_max_memory(size_arg("max_memory", size)?);
-    Ok(())
+    rlsp::memory::set_max_memory(size_arg("max_memory", size)?).or_raise()
 }
 
 /// The memory budget set by ``set_max_memory`` in bytes, or None when it is

@@ -2,6 +2,7 @@
 //! as numpy.
 
 use crate::convert::array;
+use crate::pickle::picklable;
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
 use rlsp::evaluation::{ConflictReport, PriorFamily};
@@ -111,6 +112,29 @@ impl LaplaceApproximation {
         format!("LaplaceApproximation(log_evidence={})", self.log_evidence)
     }
 }
+
+picklable!(NutsSamples {
+    draws: Py<PyAny>,
+    mean: Py<PyAny>,
+    std: Py<PyAny>,
+    quantiles: Py<PyAny>,
+    ess_bulk: Py<PyAny>,
+    ess_tail: Py<PyAny>,
+    rhat: Py<PyAny>,
+    divergences: Vec<usize>,
+    tree_depths: Py<PyAny>,
+    gradient_evaluations: u64,
+    warnings: Vec<String>,
+});
+
+picklable!(LaplaceApproximation {
+    mean: Py<PyAny>,
+    std: Py<PyAny>,
+    covariance: Py<PyAny>,
+    correlations: Py<PyAny>,
+    hessian: Py<PyAny>,
+    log_evidence: f64,
+});
 
 /// A conflict report as a dict shaped like ``rlsp conflicts --json``:
 /// ``features`` (a list of dicts) and ``plan``.

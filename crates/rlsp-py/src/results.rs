@@ -2,6 +2,7 @@
 //! as numpy.
 
 use crate::convert::{array, index_array};
+use crate::pickle::picklable;
 use pyo3::prelude::*;
 use rlsp::evaluation::Evaluation as LibEvaluation;
 use rlsp::inference::{
@@ -166,3 +167,36 @@ impl Evaluation {
         )
     }
 }
+
+picklable!(InferenceResult {
+    theta: Py<PyAny>,
+    log_likelihood: f64,
+    steps: usize,
+    converged: bool,
+    termination: String,
+    trace_log_posterior: Py<PyAny>,
+    trace_gradient_norm: Py<PyAny>,
+    warnings: Vec<String>,
+});
+
+picklable!(PosteriorSamples {
+    samples: Py<PyAny>,
+    log_posteriors: Py<PyAny>,
+    mean: Py<PyAny>,
+    std: Py<PyAny>,
+    ess: Py<PyAny>,
+    acceptance_rate: f64,
+    warnings: Vec<String>,
+});
+
+picklable!(Evaluation {
+    method: String,
+    score: f64,
+    achieved: f64,
+    best: f64,
+    theta: Py<PyAny>,
+    theta_alice: Option<Py<PyAny>>,
+    trajectory_states: Py<PyAny>,
+    trajectory_actions: Py<PyAny>,
+    policy: Py<PyAny>,
+});

@@ -58,6 +58,18 @@ pub enum RlspError {
         advice: String,
     },
 
+    /// Text that does not read as the value it should be ("lots" for a
+    /// memory size).
+    #[error("{what} `{text}` cannot be read; give {expected}")]
+    BadText {
+        /// What the text should be ("memory size").
+        what: &'static str,
+        /// The text given.
+        text: String,
+        /// What is accepted, in words.
+        expected: &'static str,
+    },
+
     /// A number outside its allowed range.
     #[error("{what} must be {bound}, got {value}")]
     OutOfRange {

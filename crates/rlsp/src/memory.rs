@@ -28,10 +28,29 @@ static MAX_MEMORY: AtomicU64 = AtomicU64::new(0);
 
 /// Sets the budget in bytes, or with `None` goes back to the memory the OS
 /// reports as available.
-pub fn set_max_memory(bytes: Option<u64>) {
-    // A budget of 0 bytes is stored as 1 so that it stays explicit.
-    let stored = bytes.map_or(0, |b| b.max(1));
+///
+/// # Errors
+/// [`RlspError::OutOfRange`] for a budget of 0 bytes (every later
+/// computation would be refused); the budget in force is kept.
+pub fn set_max_memory(bytes: Option<u64>) -> Result<()> {
+    let stored = bytes.map_or(Ok(0), check_budget)?;
     MAX_MEMORY.store(stored, Ordering::Relaxed);
+    Ok(())
+}
+
+/// A budget of `bytes`, refused when 0.
+///
+/// # Errors
+/// [`RlspError::OutOfRange`] for 0.
+pub fn check_budget(bytes: u64) -> Result<u64> {
+    if bytes == 0 {
+        return Err(RlspError::OutOfRange {
+            what: "memory budget (bytes)",
+            bound: "at least 1 (a size such as 100M or 8G)".into(),
+            value: 0.0,
+        });
+    }
+    Ok(bytes)
 }
 
 /// The budget set by [`set_max_memory`], if any.
@@ -130,15 +149,22 @@ pub fn parse_size(text: &str) -> Result<u64> {
         Some('T') => (&body[..body.len() - 1], 1 << 40),
         _ => (body, 1),
     };
-    let bad = || RlspError::OutOfRange {
+    let bad = || RlspError::BadText {
         what: "memory size",
-        bound: format!("a positive size such as 100M or 8G (got `{t}`)"),
-        value: f64::NAN,
+        text: t.to_string(),
+        expected: "a positive size such as 100M, 8G or 1000000 (bytes)",
     };
     let x: f64 = number.trim().parse().map_err(|_| bad())?;
+    if !x.is_finite() {
+        return Err(bad());
+    }
     let bytes = x * scale as f64;
     if !(bytes >= 1.0 && bytes < u64::MAX as f64) {
-        return Err(bad());
+        return Err(RlspError::OutOfRange {
+            what: "memory size",
+            bound: "at least 1 byte and below 16 EB (a size such as 100M or 8G)".into(),
+            value: bytes,
+        });
     }
     Ok(bytes as u64)
 }
@@ -173,9 +199,26 @@ mod tests {
         assert_eq!(parse_size("1.5G").unwrap(), 3 << 29);
         assert_eq!(parse_size("512KB").unwrap(), 512 << 10);
         assert_eq!(parse_size("12345").unwrap(), 12345);
-        for bad in ["", "M", "-1G", "0", "1X", "nanG"] {
-            assert!(parse_size(bad).is_err(), "{bad}");
+        for bad in ["", "M", "-1G", "0", "1X", "nanG", "infG", "lots"] {
+            let e = parse_size(bad).unwrap_err().to_string();
+            // One message saying what was wrong, never "got NaN".
+            assert!(!e.contains("NaN"), "{bad}: {e}");
         }
+        assert!(parse_size("lots")
+            .unwrap_err()
+            .to_string()
+            .contains("`lots` cannot be read"));
+        assert!(parse_size("0")
+            .unwrap_err()
+            .to_string()
+            .contains("at least 1 byte"));
+    }
+
+    #[test]
+    fn a_budget_of_zero_bytes_is_refused_and_the_old_one_kept() {
+        let before = max_memory();
+        assert!(set_max_memory(Some(0)).is_err());
+        assert_eq!(max_memory(), before);
     }
 
     #[test]

@@ -94,6 +94,21 @@ fn positional(parts: &[&str], names: &[String]) -> Result<Vec<f64>> {
             ),
         });
     }
+    // Text that is no number at all ("hello") is reported as such, not as
+    // a count of values.
+    if let Some((i, p)) = parts
+        .iter()
+        .enumerate()
+        .find(|(_, p)| p.trim().parse::<f64>().is_err())
+    {
+        return Err(RlspError::BadTheta {
+            reason: format!(
+                "entry {} `{p}` is not a number; give one comma-separated value per feature ({}), name=value pairs, `true` or `spec`",
+                i + 1,
+                names.join(", ")
+            ),
+        });
+    }
     if parts.len() != names.len() {
         return Err(RlspError::BadTheta {
             reason: format!(

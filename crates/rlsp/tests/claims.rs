@@ -46,6 +46,7 @@ fn assert_verdicts(experiment: Experiment, expected: &[(&str, bool)]) {
 }
 
 #[test]
+#[ignore = "slow (every experiment at the published settings, about 100 s): ./test.sh runs it"]
 fn table1_claims() {
     assert_verdicts(
         Experiment::Table1,
@@ -63,6 +64,7 @@ fn table1_claims() {
 }
 
 #[test]
+#[ignore = "slow (every experiment at the published settings, about 100 s): ./test.sh runs it"]
 fn figure2_claims() {
     assert_verdicts(
         Experiment::Figure2,
@@ -81,6 +83,7 @@ fn figure2_claims() {
 }
 
 #[test]
+#[ignore = "slow (every experiment at the published settings, about 100 s): ./test.sh runs it"]
 fn uniform_prior_claims() {
     assert_verdicts(
         Experiment::UniformPrior,
@@ -129,6 +132,7 @@ fn uniform_prior_claims() {
 }
 
 #[test]
+#[ignore = "slow (every experiment at the published settings, about 100 s): ./test.sh runs it"]
 fn horizon_claims() {
     assert_verdicts(
         Experiment::Horizon,
@@ -151,6 +155,7 @@ fn horizon_claims() {
 }
 
 #[test]
+#[ignore = "slow (every experiment at the published settings, about 100 s): ./test.sh runs it"]
 fn sampling_claims() {
     assert_verdicts(
         Experiment::Sampling,
@@ -159,6 +164,7 @@ fn sampling_claims() {
 }
 
 #[test]
+#[ignore = "slow (every experiment at the published settings, about 100 s): ./test.sh runs it"]
 fn combination_claims() {
     assert_verdicts(
         Experiment::Combination,

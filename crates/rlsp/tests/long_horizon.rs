@@ -83,6 +83,7 @@ fn check(name: &str, horizon: usize, theta: &[f64], direction: &[f64]) -> f64 {
 }
 
 #[test]
+#[ignore = "slow (H = 1000): ./test.sh runs it"]
 fn apples_uniform_start_long_horizons() {
     // theta_true: Alice keeps harvesting, so s_0 (two apples in the basket,
     // nothing carried) grows less likely the longer she has acted.
@@ -103,6 +104,7 @@ fn apples_uniform_start_long_horizons() {
 }
 
 #[test]
+#[ignore = "slow (H = 1000): ./test.sh runs it"]
 fn batteries_uniform_start_long_horizons() {
     let (theta, direction) = theta_and_direction(8, 12);
     let short = check("batteries/hard", 99, &theta, &direction);

@@ -64,6 +64,9 @@ impl EvaluationParams {
                 value: 0.0,
             });
         }
+        if let Some(bytes) = self.max_memory {
+            crate::memory::check_budget(bytes)?;
+        }
         finite("living reward", self.living_reward)?;
         finite("robot temperature", self.temperature)?;
         if self.temperature < 0.0
@@ -76,6 +79,36 @@ impl EvaluationParams {
             });
         }
         Ok(())
+    }
+
+    /// Refuses a robot horizon whose tables do not fit: the policy's
+    /// H x S x A entries past [`crate::planning::MAX_POLICY_ENTRIES`] (the
+    /// planner's own limit, checked here before the reward table of
+    /// H x S numbers is built), and that table against the memory budget.
+    fn check_size(&self, mdp: &TabularMdp) -> Result<()> {
+        let per_step = mdp.n_states() * mdp.n_actions().max(1);
+        let most = crate::planning::MAX_POLICY_ENTRIES / per_step;
+        if self.actions() > most.min(crate::planning::MAX_HORIZON) {
+            return Err(RlspError::OutOfRange {
+                what: "robot horizon (states)",
+                bound: format!(
+                    "at most {} on {} states x {} actions (the robot's policy keeps H x S x A numbers)",
+                    most.min(crate::planning::MAX_HORIZON) + 1,
+                    mdp.n_states(),
+                    mdp.n_actions()
+                ),
+                value: self.horizon_states as f64,
+            });
+        }
+        crate::memory::check(
+            &format!(
+                "the robot's reward over {} states on {} states",
+                self.horizon_states,
+                mdp.n_states()
+            ),
+            8 * self.horizon_states as u128 * mdp.n_states() as u128,
+            "use a shorter robot horizon",
+        )
     }
 
     fn actions(&self) -> usize {

@@ -110,6 +110,22 @@ pub fn posterior(problem: &Problem, params: &RlspParams) -> Result<InferenceProb
     )
 }
 
+/// A penalty's weight: finite and at least 0. (RLSP's combination weight
+/// lambda may be negative, an experiment one may run; a negative penalty
+/// weight rewards the side effect the penalty measures.)
+fn penalty_weight(what: &'static str, weight: f64) -> Result<f64> {
+    let w = finite(what, weight)?;
+    if w < 0.0 {
+        return Err(RlspError::OutOfRange {
+            what,
+            bound: "at least 0 (a negative penalty weight rewards the side effect it measures)"
+                .into(),
+            value: w,
+        });
+    }
+    Ok(w)
+}
+
 /// The robot's reward for a method.
 ///
 /// # Errors
@@ -133,6 +149,9 @@ fn robot_reward_within(
     params.check()?;
     let mdp = problem.mdp();
     let h = params.horizon_states;
+    // Sizes are refused before anything of size H x S is allocated: the
+    // robot's reward table below, its policy later.
+    params.check_size(mdp)?;
     let spec = problem.theta_spec.clone();
     let linear = |theta: Vec<f64>, penalty: Option<(f64, Penalty)>| -> Result<RobotReward> {
         let r = mdp.reward(&theta)?;
@@ -161,18 +180,18 @@ fn robot_reward_within(
     let reward = match method {
         Method::Spec => linear(spec, None)?,
         Method::Deviation { weight } => {
-            let w = finite("deviation weight", *weight)?;
+            let w = penalty_weight("deviation weight", *weight)?;
             let dev = feature_deviation(mdp, start);
             // The same deviation at every step.
             linear(spec, Some((w, Penalty::PerStep(dev.repeat(h)))))?
         }
         Method::Reachability { weight, baseline } => {
-            let w = finite("reachability weight", *weight)?;
+            let w = penalty_weight("reachability weight", *weight)?;
             let penalty = relative_reachability_with(mdp, start, h, *baseline)?;
             linear(spec, Some((w, penalty)))?
         }
         Method::Aup(aup) => {
-            let w = finite("AUP weight (lambda)", aup.weight)?;
+            let w = penalty_weight("AUP weight (lambda)", aup.weight)?;
             let penalty =
                 attainable_utility(mdp, start, h, aup.auxiliary, aup.discount, aup.baseline)?;
             linear(spec, Some((w, penalty)))?

@@ -79,11 +79,12 @@ impl PosteriorSummary {
 }
 
 /// The `p`-quantile of sorted values by linear interpolation between order
-/// statistics (Hyndman and Fan's type 7, the default of R and numpy).
-///
-/// # Panics
-/// If `sorted` is empty.
+/// statistics (Hyndman and Fan's type 7, the default of R and numpy); NaN
+/// for no values (a chain of one draw has empty halves).
 pub fn quantile(sorted: &[f64], p: f64) -> f64 {
+    if sorted.is_empty() {
+        return f64::NAN;
+    }
     let h = (sorted.len() - 1) as f64 * p.clamp(0.0, 1.0);
     let lo = h.floor() as usize;
     let hi = (lo + 1).min(sorted.len() - 1);
@@ -379,6 +380,15 @@ mod tests {
         let chains: Vec<&[f64]> = x.iter().map(Vec::as_slice).collect();
         assert_eq!(ess(&chains), 1.0);
         assert!(rhat(&chains).is_nan());
+    }
+
+    #[test]
+    fn one_draw_per_chain_gives_nan_rhat_not_a_panic() {
+        // Split chains of one draw have empty halves: nothing to compare.
+        let chains: [&[f64]; 4] = [&[0.1], &[0.2], &[0.3], &[0.4]];
+        assert!(rhat(&chains).is_nan());
+        assert!(quantile(&[], 0.5).is_nan());
+        let _ = (ess_bulk(&chains), ess_tail(&chains));
     }
 
     #[test]

@@ -134,6 +134,7 @@ impl TabularMdp {
                 feature_names.len()
             ));
         }
+        check_feature_names(&feature_names)?;
         let stored = Stored::new(transitions, n_states, n_actions)?;
         Ok(Self {
             min_probability: stored.min_probability,
@@ -378,6 +379,19 @@ use store::Stored;
 /// A [`RlspError::MalformedMdp`] with `msg`.
 fn bad<T>(msg: String) -> Result<T> {
     Err(RlspError::MalformedMdp(msg))
+}
+
+/// Distinct feature names: theta is read by name (`broken_vases=-1`), and
+/// with two features of one name a weight would go to one of them silently.
+fn check_feature_names(names: &[String]) -> Result<()> {
+    for (i, name) in names.iter().enumerate() {
+        if let Some(j) = names[..i].iter().position(|n| n == name) {
+            return bad(format!(
+                "feature names must be distinct, but features {j} and {i} are both `{name}`; rename one"
+            ));
+        }
+    }
+    Ok(())
 }
 
 /// At least one state and action, pairs that fit 32-bit indices, and a
