@@ -7,6 +7,7 @@ mod bench_samplers;
 mod commands;
 mod given;
 mod parse;
+mod progress;
 mod reproduce;
 mod usage;
 
@@ -26,6 +27,10 @@ pub struct Cli {
     command: Command,
     #[command(flatten)]
     memory: args::MemoryArg,
+    /// No progress bars (they are drawn only on a terminal anyway) and no
+    /// summary lines.
+    #[arg(long, global = true)]
+    quiet: bool,
 }
 
 // One value per run, parsed once: the size of its largest variant costs
@@ -241,15 +246,20 @@ enum Command {
         /// spec,deviation,reachability,aup,rlsp [default: the paper's four].
         #[arg(long, value_name = "M1,M2,..")]
         methods: Option<String>,
-        /// No progress bar and no summary lines.
+        /// Keep the experiments' CSV files already written in --out (by a
+        /// run that was cut short) and run only the cells missing there.
         #[arg(long)]
-        quiet: bool,
+        resume: bool,
         /// Worker threads [default: one per core].
         #[arg(long, value_name = "N")]
         threads: Option<String>,
         /// Test-only: every cell, but one gradient step each (not results).
         #[arg(long, hide = true)]
         smoke: bool,
+        /// Test-only: exit (code 3) once this many cells were computed and
+        /// kept, as a killed run would.
+        #[arg(long, hide = true, value_name = "N")]
+        stop_after: Option<usize>,
     },
     /// Time one gradient (adjoint and the paper's DP) on the paper's problems
     /// and the scalable families; peak heap and memory bandwidth.
@@ -287,7 +297,12 @@ fn main() -> ExitCode {
         Ok((cli, matches)) => {
             let budget = rlsp::memory::set_max_memory(cli.memory.max_memory)
                 .map_err(|e| anyhow::anyhow!("--max-memory: {e}"));
-            exit_code(budget.and_then(|()| run(cli.command, &given::Given::from_matches(&matches))))
+            let quiet = cli.quiet;
+            exit_code(budget.and_then(|()| {
+                progress::with_bar(quiet, || {
+                    run(cli.command, quiet, &given::Given::from_matches(&matches))
+                })
+            }))
         }
         Err(err) => usage::report(&err),
     }
@@ -295,7 +310,7 @@ fn main() -> ExitCode {
 
 /// Runs one subcommand with its parsed flags; `given` says which of them
 /// the user typed.
-fn run(command: Command, given: &given::Given) -> anyhow::Result<()> {
+fn run(command: Command, quiet: bool, given: &given::Given) -> anyhow::Result<()> {
     match command {
         Command::Problems { json } => commands::problems(json),
         Command::Show {
@@ -309,16 +324,21 @@ fn run(command: Command, given: &given::Given) -> anyhow::Result<()> {
             experiment,
             out,
             methods,
-            quiet,
+            resume,
             threads,
             smoke,
+            stop_after,
         } => run_reproduce(
             &experiment,
             out,
             methods.as_deref(),
-            quiet,
+            Flags {
+                quiet,
+                resume,
+                smoke,
+                stop_after,
+            },
             threads.as_deref(),
-            smoke,
         ),
         Command::Bench {
             samplers: true,
@@ -414,16 +434,34 @@ fn run_inference(command: Command, given: &given::Given) -> anyhow::Result<()> {
     }
 }
 
+/// `rlsp reproduce`'s switches.
+#[derive(Clone, Copy)]
+struct Flags {
+    /// `--quiet`.
+    quiet: bool,
+    /// `--resume`.
+    resume: bool,
+    /// `--smoke`.
+    smoke: bool,
+    /// `--stop-after`.
+    stop_after: Option<usize>,
+}
+
 /// `rlsp reproduce`: `--threads` and `--methods` checked before any
 /// experiment starts.
 fn run_reproduce(
     experiment: &str,
     out: std::path::PathBuf,
     methods: Option<&str>,
-    quiet: bool,
+    flags: Flags,
     threads: Option<&str>,
-    smoke: bool,
 ) -> anyhow::Result<()> {
+    let Flags {
+        quiet,
+        resume,
+        smoke,
+        stop_after,
+    } = flags;
     let threads = threads
         .map(|t| parse::count("--threads", t, 1024))
         .transpose()?;
@@ -438,6 +476,8 @@ fn run_reproduce(
         &reproduce::Options {
             out,
             quiet,
+            resume,
+            stop_after,
             threads,
             methods,
             scale: if smoke {

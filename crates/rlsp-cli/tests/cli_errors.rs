@@ -278,3 +278,32 @@ fn a_memory_budget_too_small_names_the_estimate_and_the_budget() {
     );
     refuses("problems --max-memory lots", "--max-memory");
 }
+
+#[test]
+fn memory_budgets_that_are_no_size_say_so() {
+    for (size, expected) in [
+        ("0", "memory size must be at least 1 byte"),
+        ("foo", "memory size `foo` cannot be read"),
+        ("-1G", "memory size `-1G` cannot be read"),
+    ] {
+        let err = fails(&["--max-memory", size, "table1"]);
+        assert!(err.contains(expected), "{size}: {err}");
+        assert!(!err.contains("NaN"), "{size}: {err}");
+    }
+}
+
+#[test]
+fn one_draw_per_chain_is_no_panic() {
+    // Split R-hat has nothing to compare with one draw a chain: NaN, not
+    // an index out of bounds.
+    for command in [
+        "infer room/default --inference nuts --draws 1 --tune 20 --chains 2",
+        "conflicts room/default --draws 1 --tune 20 --chains 2",
+    ] {
+        let args: Vec<&str> = command.split_whitespace().collect();
+        let out = rlsp(&args);
+        let err = String::from_utf8_lossy(&out.stderr);
+        assert!(out.status.success(), "{command}: {err}");
+        assert!(!err.contains("panicked"), "{command}: {err}");
+    }
+}

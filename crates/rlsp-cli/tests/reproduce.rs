@@ -347,3 +347,66 @@ fn bad_arguments_are_one_line_errors() {
         assert!(err.contains(expect), "{args:?}: {err}");
     }
 }
+
+#[test]
+fn a_run_cut_short_leaves_no_output_and_resume_finishes_it() {
+    let whole = scratch("whole");
+    let cut = scratch("cut");
+    let (w, c) = (whole.to_str().unwrap(), cut.to_str().unwrap());
+    run_ok(&["reproduce", "table1", "--smoke", "--quiet", "--out", w]);
+    // Killed (exit 3, no cleanup) after five cells: nothing that looks
+    // finished is left, only the kept cells.
+    let out = rlsp(&[
+        "reproduce",
+        "table1",
+        "--smoke",
+        "--quiet",
+        "--out",
+        c,
+        "--stop-after",
+        "5",
+    ]);
+    assert_eq!(out.status.code(), Some(3));
+    let visible: Vec<String> = std::fs::read_dir(cut.join("table1"))
+        .unwrap()
+        .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+        .filter(|n| !n.starts_with('.'))
+        .collect();
+    assert!(visible.is_empty(), "{visible:?}");
+    let kept = std::fs::read_dir(cut.join("table1/.cells"))
+        .unwrap()
+        .count();
+    assert_eq!(kept, 5);
+    // --resume runs the other cells and writes the same bytes.
+    let out = rlsp(&["reproduce", "table1", "--smoke", "--out", c, "--resume"]);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let said = String::from_utf8_lossy(&out.stderr);
+    assert!(said.contains("(5 kept from the earlier run)"), "{said}");
+    for file in ["table1.csv", "report.md"] {
+        let a = std::fs::read(whole.join("table1").join(file)).unwrap();
+        let b = std::fs::read(cut.join("table1").join(file)).unwrap();
+        if file == "table1.csv" {
+            assert_eq!(a, b, "{file}");
+        } else {
+            assert!(!b.is_empty());
+        }
+    }
+    assert!(!cut.join("table1/.cells").exists());
+    // Without --resume an earlier run's kept cells are not used.
+    let out = rlsp(&[
+        "reproduce",
+        "table1",
+        "--smoke",
+        "--out",
+        c,
+        "--stop-after",
+        "2",
+    ]);
+    assert_eq!(out.status.code(), Some(3));
+    let out = rlsp(&["reproduce", "table1", "--smoke", "--out", c]);
+    assert!(!String::from_utf8_lossy(&out.stderr).contains("kept from"));
+}

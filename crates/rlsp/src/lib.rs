@@ -51,6 +51,7 @@ pub mod planning;
 pub mod problem;
 pub mod problem_file;
 pub mod problems;
+pub mod progress;
 mod simd_math;
 pub mod table1;
 pub mod testing;

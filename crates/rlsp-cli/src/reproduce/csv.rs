@@ -50,6 +50,16 @@ pub fn write(
         .map(|r| r.theta_final.len())
         .max()
         .unwrap_or(0);
+    super::atomic::write_with(path, |temp| write_rows(temp, records, problems, width))
+}
+
+/// The rows of [`write`], to the file `path`.
+fn write_rows(
+    path: &Path,
+    records: &[Record],
+    problems: &HashMap<&'static str, Problem>,
+    width: usize,
+) -> Result<()> {
     let mut w =
         ::csv::Writer::from_path(path).with_context(|| format!("creating {}", path.display()))?;
     let mut header: Vec<String> = COLUMNS.iter().map(|c| c.to_string()).collect();

@@ -2,12 +2,14 @@
 //! `rlsp::experiments`) in parallel and writes, per experiment, a CSV of
 //! every record, the figures as SVG and PNG, and a Markdown report.
 
+mod atomic;
 pub mod conflicts_figure;
 mod csv;
 pub mod explain_figure;
 mod figure2;
 mod plots;
 mod report;
+mod resume;
 
 use anyhow::{bail, Context, Result};
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
@@ -27,6 +29,11 @@ pub struct Options {
     pub out: PathBuf,
     /// No progress bar.
     pub quiet: bool,
+    /// Keep the cells a run cut short had finished (`--resume`).
+    pub resume: bool,
+    /// Test-only: exit after this many cells were computed and kept,
+    /// as a killed run would (`--stop-after`).
+    pub stop_after: Option<usize>,
     /// Worker threads (rayon's default: one per core).
     pub threads: Option<usize>,
     /// Published settings, or the test-only reduced grid.
@@ -84,14 +91,22 @@ pub fn run(name: &str, options: &Options) -> Result<()> {
             _ => experiments::cells(experiment, options.scale),
         };
         let start = Instant::now();
-        let records = run_cells(experiment, &cells, &problems, &pool, options)?;
+        let checkpoint = resume::Checkpoint::open(&dir, options.resume)?;
+        let (records, resumed) =
+            run_cells(experiment, &cells, &problems, &pool, options, &checkpoint)?;
         let seconds = start.elapsed().as_secs_f64();
         let report = write(
             experiment, &dir, &records, &problems, seconds, &pool, options,
         )?;
+        checkpoint.clear()?;
         if !options.quiet {
+            let kept = if resumed > 0 {
+                format!(" ({resumed} kept from the earlier run)")
+            } else {
+                String::new()
+            };
             eprintln!(
-                "{:<14} {:>3} cells  {:>7.2} s  {}",
+                "{:<14} {:>3} cells  {:>7.2} s  {}{kept}",
                 experiment.name(),
                 cells.len(),
                 seconds,
@@ -128,31 +143,51 @@ fn outcomes_summary(outcomes: &[Outcome], root: &Path) -> Vec<(Experiment, usize
 
 /// Runs the cells on the pool, longest first so both cores stay busy to the
 /// end, and returns their records in cell order (so the output does not
-/// depend on the thread count).
+/// depend on the thread count) with the number of cells taken from the
+/// checkpoint instead of run. Each finished cell is kept there at once.
 fn run_cells(
     experiment: Experiment,
     cells: &[Cell],
     problems: &HashMap<&'static str, Problem>,
     pool: &rayon::ThreadPool,
     options: &Options,
-) -> Result<Vec<Record>> {
+    checkpoint: &resume::Checkpoint,
+) -> Result<(Vec<Record>, usize)> {
     let bar = progress(experiment, cells.len(), options.quiet);
-    let mut order: Vec<usize> = (0..cells.len()).collect();
+    let kept: Vec<Option<Vec<Record>>> = cells
+        .iter()
+        .enumerate()
+        .map(|(i, c)| checkpoint.load(i, c))
+        .collect();
+    let resumed = kept.iter().filter(|k| k.is_some()).count();
+    bar.inc(resumed as u64);
+    let mut order: Vec<usize> = (0..cells.len()).filter(|&i| kept[i].is_none()).collect();
     let cost = |i: usize| cells[i].cost(&problems[cells[i].problem]);
     // Stable sort: equal costs keep cell order.
     order.sort_by(|&a, &b| cost(b).total_cmp(&cost(a)));
-    let results: Mutex<Vec<Option<rlsp::Result<Vec<Record>>>>> =
-        Mutex::new((0..cells.len()).map(|_| None).collect());
+    let results: Mutex<Vec<Option<Result<Vec<Record>>>>> =
+        Mutex::new(kept.into_iter().map(|k| k.map(Ok)).collect());
     let next = AtomicUsize::new(0);
+    let computed = AtomicUsize::new(0);
     pool.scope(|scope| {
         for _ in 0..pool.current_num_threads() {
             scope.spawn(|_| loop {
                 let k = next.fetch_add(1, Ordering::Relaxed);
                 let Some(&i) = order.get(k) else { break };
                 let cell = &cells[i];
-                let out = experiments::run_cell(cell, &problems[cell.problem]);
+                let out = experiments::run_cell(cell, &problems[cell.problem])
+                    .map_err(anyhow::Error::from)
+                    .and_then(|records| {
+                        checkpoint.save(i, cell, &records)?;
+                        Ok(records)
+                    });
                 results.lock().expect("no worker panicked")[i] = Some(out);
                 bar.inc(1);
+                let n = computed.fetch_add(1, Ordering::SeqCst) + 1;
+                if options.stop_after == Some(n) {
+                    // As if killed: no cleanup, no outputs.
+                    std::process::exit(3);
+                }
             });
         }
     });
@@ -172,7 +207,7 @@ fn run_cells(
         })?;
         records.extend(rows);
     }
-    Ok(records)
+    Ok((records, resumed))
 }
 
 fn progress(experiment: Experiment, n: usize, quiet: bool) -> ProgressBar {

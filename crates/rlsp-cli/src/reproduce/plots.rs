@@ -77,20 +77,18 @@ pub fn save(
 ) -> Result<Figure> {
     let svg = format!("{stem}.svg");
     let png = format!("{stem}.png");
-    {
-        let path = dir.join(&svg);
-        let root = SVGBackend::new(&path, size).into_drawing_area();
+    super::atomic::write_with(&dir.join(&svg), |path| {
+        let root = SVGBackend::new(path, size).into_drawing_area();
         root.fill(&WHITE)?;
         figure.draw(&root)?;
-        root.present().with_context(|| format!("writing {svg}"))?;
-    }
-    {
-        let path = dir.join(&png);
-        let root = BitMapBackend::new(&path, size).into_drawing_area();
+        root.present().with_context(|| format!("writing {svg}"))
+    })?;
+    super::atomic::write_with(&dir.join(&png), |path| {
+        let root = BitMapBackend::new(path, size).into_drawing_area();
         root.fill(&WHITE)?;
         figure.draw(&root)?;
-        root.present().with_context(|| format!("writing {png}"))?;
-    }
+        root.present().with_context(|| format!("writing {png}"))
+    })?;
     Ok(Figure {
         title: title.to_string(),
         png,

@@ -2,7 +2,7 @@
 //! claim of the paper, and the numbers.
 
 use super::plots::Figure;
-use anyhow::{Context as _, Result};
+use anyhow::Result;
 use rlsp::evaluation::SOFT_TEMPERATURES;
 use rlsp::experiments::claims::Claim;
 use rlsp::experiments::{
@@ -96,7 +96,7 @@ pub fn write(path: &Path, cx: &Context<'_>) -> Result<()> {
     } else {
         md.push_str(&numbers(cx)?);
     }
-    std::fs::write(path, md).with_context(|| format!("writing {}", path.display()))
+    super::atomic::write(path, md)
 }
 
 fn theta_text(problem: &Problem, theta: &[f64]) -> String {
@@ -348,5 +348,5 @@ pub fn index(root: &Path, outcomes: &[(Experiment, usize, f64, String)]) -> Resu
     }
     writeln!(md, "\nTotal: {total:.2} s.")?;
     let path = root.join("README.md");
-    std::fs::write(&path, md).with_context(|| format!("writing {}", path.display()))
+    super::atomic::write(&path, md)
 }

@@ -294,9 +294,18 @@ fn plan_check(
     let policy = plan(problem, mean, params)?;
     // In parallel over draws; collect keeps their order, and each sum runs
     // in that order, so the result does not depend on the thread count.
+    // Every draw's regret, then each feature's alone: (F + 1) x draws.
+    let task = crate::progress::Task::start(
+        "plan check (regrets over posterior draws)",
+        ((mean.len() + 1) * draws.len()) as u64,
+    );
     let regrets: Vec<f64> = draws
         .par_iter()
-        .map(|d| regret(problem, &policy, d, params))
+        .map(|d| {
+            let r = regret(problem, &policy, d, params);
+            task.advance(1);
+            r
+        })
         .collect::<Result<_>>()?;
     let n = draws.len() as f64;
     let mut regret_by_feature = Vec::with_capacity(mean.len());
@@ -306,7 +315,9 @@ fn plan_check(
             .map(|d| {
                 let mut alice = mean.to_vec();
                 alice[f] = d[f];
-                regret(problem, &policy, &alice, params)
+                let r = regret(problem, &policy, &alice, params);
+                task.advance(1);
+                r
             })
             .collect::<Result<_>>()?;
         regret_by_feature.push(alone.iter().sum::<f64>() / n);

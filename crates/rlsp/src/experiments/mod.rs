@@ -165,19 +165,30 @@ impl Cell {
     }
 }
 
+/// A name from a small fixed set (an experiment, a problem, a method).
+/// (An alias, so that serde reads it through [`Record`]'s own reader
+/// instead of borrowing it from the input.)
+pub type Name = &'static str;
+
 /// One row of an experiment's results: every setting of the run and every
-/// number it produced.
-#[derive(Clone, Debug, PartialEq)]
+/// number it produced. Serialisable (a front end may keep each finished
+/// cell's records, to resume a run cut short); reading one back interns
+/// its names.
+#[derive(Clone, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct Record {
     /// Experiment name.
-    pub experiment: &'static str,
+    #[serde(deserialize_with = "static_str")]
+    pub experiment: Name,
     /// Problem name.
-    pub problem: &'static str,
+    #[serde(deserialize_with = "static_str")]
+    pub problem: Name,
     /// Method name ("spec", "deviation", "reachability", "aup", "rlsp",
     /// "sampling", "rlsp-auto-horizon").
-    pub method: &'static str,
+    #[serde(deserialize_with = "static_str")]
+    pub method: Name,
     /// Alice's start for inference: "known" or "uniform" ("" for baselines).
-    pub start: &'static str,
+    #[serde(deserialize_with = "static_str")]
+    pub start: Name,
     /// Alice's horizon H_A in actions.
     pub horizon: usize,
     /// Learning rate of gradient ascent (RLSP only).
@@ -187,7 +198,8 @@ pub struct Record {
     /// Prior standard deviation (RLSP only).
     pub prior_std: Option<f64>,
     /// "additive" or "bayesian" (RLSP only).
-    pub combination: Option<&'static str>,
+    #[serde(default, deserialize_with = "static_str_opt")]
+    pub combination: Option<Name>,
     /// Seed of the random start or of the chain.
     pub seed: Option<u64>,
     /// Penalty weight (deviation, reachability) or lambda (additive RLSP).
@@ -227,6 +239,33 @@ pub struct Record {
     pub score: f64,
     /// The robot's trajectory (state indices, s_0 first), if the cell asked.
     pub trajectory: Vec<usize>,
+}
+
+/// A name read back into a `&'static str`: the names a record holds come
+/// from small fixed sets (experiments, problems, methods, starts), so each
+/// distinct one is leaked once and reused.
+fn intern(name: String) -> &'static str {
+    use std::sync::Mutex;
+    static NAMES: Mutex<Vec<&'static str>> = Mutex::new(Vec::new());
+    let mut names = NAMES.lock().unwrap_or_else(|e| e.into_inner());
+    if let Some(&n) = names.iter().find(|&&n| n == name) {
+        return n;
+    }
+    let n: &'static str = Box::leak(name.into_boxed_str());
+    names.push(n);
+    n
+}
+
+fn static_str<'de, D: serde::Deserializer<'de>>(
+    d: D,
+) -> std::result::Result<&'static str, D::Error> {
+    <String as serde::Deserialize>::deserialize(d).map(intern)
+}
+
+fn static_str_opt<'de, D: serde::Deserializer<'de>>(
+    d: D,
+) -> std::result::Result<Option<&'static str>, D::Error> {
+    <Option<String> as serde::Deserialize>::deserialize(d).map(|o| o.map(intern))
 }
 
 /// Runs one cell: computes the method's reward once (RLSP infers once) and

@@ -143,7 +143,12 @@ impl GradientAscent {
         let mut theta = self.initial_theta(problem.mdp().n_features());
         let mut trace = Vec::new();
         let mut termination = Termination::MaxSteps;
+        let task = crate::progress::Task::start(
+            "gradient ascent (steps, at most)",
+            self.params.max_steps as u64,
+        );
         for step in 1..=self.params.max_steps {
+            task.advance(1);
             let lg = problem
                 .log_posterior_gradient(&theta)
                 .map_err(|e| self.diverged(step - 1, &theta, e))?;

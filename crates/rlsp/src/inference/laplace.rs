@@ -63,6 +63,7 @@ pub fn hessian(ip: &InferenceProblem<'_>, theta: &[f64]) -> Result<Vec<f64>> {
     let d = theta.len();
     let mut h = vec![0.0; d * d];
     let mut shifted = theta.to_vec();
+    let task = crate::progress::Task::start("hessian (gradients)", 2 * d as u64);
     for j in 0..d {
         let eps = 1e-4 * theta[j].abs().max(1.0);
         shifted[j] = theta[j] + eps;
@@ -70,6 +71,7 @@ pub fn hessian(ip: &InferenceProblem<'_>, theta: &[f64]) -> Result<Vec<f64>> {
         shifted[j] = theta[j] - eps;
         let down = ip.log_posterior_gradient(&shifted)?.gradient;
         shifted[j] = theta[j];
+        task.advance(2);
         for i in 0..d {
             h[i * d + j] = (up[i] - down[i]) / (2.0 * eps);
         }

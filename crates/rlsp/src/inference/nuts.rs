@@ -152,11 +152,15 @@ impl Nuts {
         let p = self.params;
         // Every chain runs to its end and the first error in chain order is
         // returned, so which error is reported does not depend on timing.
+        let task = crate::progress::Task::start(
+            "nuts draws (warm-up included)",
+            ((p.tune + p.draws) * p.chains) as u64,
+        );
         let runs: Vec<Result<ChainRun>> = (0..p.chains)
             .into_par_iter()
             .map(|c| {
                 let (target, start) = make(c);
-                run_chain(&p, c, target, &start)
+                run_chain(&p, c, target, &start, &task)
             })
             .collect();
         let runs: Vec<ChainRun> = runs.into_iter().collect::<Result<_>>()?;
@@ -321,6 +325,7 @@ fn run_chain<T: Target>(
     chain: usize,
     target: T,
     start: &[f64],
+    task: &crate::progress::Task,
 ) -> Result<ChainRun> {
     let dim = start.len();
     let state = Arc::new(Mutex::new(Counters::default()));
@@ -367,6 +372,7 @@ fn run_chain<T: Target>(
     };
     for i in 0..p.tune + p.draws {
         let (draw, progress) = sampler.draw().map_err(fatal)?;
+        task.advance(1);
         if i >= p.tune {
             run.values.extend_from_slice(&draw);
             run.divergences += usize::from(progress.diverging);

@@ -146,7 +146,9 @@ impl MetropolisHastings {
         let mut log_posteriors = Vec::with_capacity(kept);
         let mut proposal = vec![0.0; n_features];
         let mut accepted = 0usize;
+        let task = crate::progress::Task::start("metropolis-hastings samples", p.samples as u64);
         for i in 0..p.samples {
+            task.advance(1);
             for (x, t) in proposal.iter_mut().zip(&theta) {
                 let z: f64 = StandardNormal.sample(&mut rng);
                 *x = t + p.step_size * z;
