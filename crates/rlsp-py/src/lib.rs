@@ -9,6 +9,7 @@ mod options;
 mod pickle;
 mod posterior_results;
 mod problem;
+mod progress;
 mod results;
 
 use convert::OrRaise;

@@ -89,7 +89,7 @@ impl PyProblem {
     /// Returns:
     ///     InferenceResult with ``theta``, ``log_likelihood``, ``steps``,
     ///     ``converged``, ``termination`` and the trace arrays.
-    #[pyo3(signature = (start=None, horizon=None, temperature=None, prior="gaussian", prior_std=0.5, combine="additive", learning_rate=0.1, steps=50, tolerance=1e-3, init="random", seed=0))]
+    #[pyo3(signature = (start=None, horizon=None, temperature=None, prior="gaussian", prior_std=0.5, combine="additive", learning_rate=0.1, steps=50, tolerance=1e-3, init="random", seed=0, progress=false))]
     #[allow(clippy::too_many_arguments)]
     fn infer(
         &self,
@@ -105,6 +105,7 @@ impl PyProblem {
         tolerance: f64,
         init: &str,
         seed: i64,
+        progress: bool,
     ) -> PyResult<InferenceResult> {
         let horizon = count_opt("horizon", horizon)?;
         let steps = count("steps", steps)?;
@@ -122,7 +123,7 @@ impl PyProblem {
             &self.inner,
             options::ascent(learning_rate, steps, tolerance, init, seed)?,
         )?;
-        let outcome = self.run(py, &params)?;
+        let outcome = self.run(py, &params, progress)?;
         let ascent = outcome.ascent.as_ref().expect("gradient ascent ran");
         InferenceResult::new(py, ascent, tolerance)
     }
@@ -140,7 +141,7 @@ impl PyProblem {
     /// Returns:
     ///     PosteriorSamples with ``samples [n, F]``, ``mean``, ``std``,
     ///     ``ess``, ``acceptance_rate`` and ``log_posteriors``.
-    #[pyo3(signature = (samples=10000, burn_in=1000, step_size=0.01, seed=0, start=None, horizon=None, temperature=None, prior="gaussian", prior_std=0.5, combine="additive"))]
+    #[pyo3(signature = (samples=10000, burn_in=1000, step_size=0.01, seed=0, start=None, horizon=None, temperature=None, prior="gaussian", prior_std=0.5, combine="additive", progress=false))]
     #[allow(clippy::too_many_arguments)]
     fn sample(
         &self,
@@ -155,6 +156,7 @@ impl PyProblem {
         prior: &str,
         prior_std: f64,
         combine: &str,
+        progress: bool,
     ) -> PyResult<PosteriorSamples> {
         let horizon = count_opt("horizon", horizon)?;
         let (samples, burn_in) = (count("samples", samples)?, count("burn_in", burn_in)?);
@@ -172,7 +174,7 @@ impl PyProblem {
             &self.inner,
             options::sampling(samples, burn_in, step_size, seed),
         )?;
-        let outcome = self.run(py, &params)?;
+        let outcome = self.run(py, &params, progress)?;
         let samples = outcome.samples.as_ref().expect("sampling ran");
         PosteriorSamples::new(py, samples, self.inner.mdp().feature_names())
     }
@@ -213,7 +215,7 @@ impl PyProblem {
     /// Returns:
     ///     Evaluation with ``score``, ``achieved``, ``best``, ``theta``,
     ///     ``theta_alice``, the trajectory and the robot's policy.
-    #[pyo3(signature = (method=None, weight=None, inference="gradient", robot_temperature=0.0, robot_horizon=20, living_reward=1.0, rollout_seed=0, start=None, horizon=None, temperature=None, prior="gaussian", prior_std=0.5, combine="additive", learning_rate=0.1, steps=50, tolerance=1e-3, init="random", seed=0, samples=10000, burn_in=1000, step_size=0.01, baseline=None, auxiliary=None, auxiliary_count=None, auxiliary_seed=None, auxiliary_discount=None, theta=None, max_memory=None))]
+    #[pyo3(signature = (method=None, weight=None, inference="gradient", robot_temperature=0.0, robot_horizon=20, living_reward=1.0, rollout_seed=0, start=None, horizon=None, temperature=None, prior="gaussian", prior_std=0.5, combine="additive", learning_rate=0.1, steps=50, tolerance=1e-3, init="random", seed=0, samples=10000, burn_in=1000, step_size=0.01, baseline=None, auxiliary=None, auxiliary_count=None, auxiliary_seed=None, auxiliary_discount=None, theta=None, max_memory=None, progress=false))]
     #[allow(clippy::too_many_arguments)]
     fn evaluate(
         &self,
@@ -246,6 +248,7 @@ impl PyProblem {
         auxiliary_discount: Option<f64>,
         theta: Option<&Bound<'_, PyAny>>,
         max_memory: Option<&Bound<'_, PyAny>>,
+        progress: bool,
     ) -> PyResult<Evaluation> {
         let max_memory = crate::memory::size_arg("max_memory", max_memory)?;
         let method = match (method, theta) {
@@ -307,7 +310,8 @@ impl PyProblem {
             temperature: robot_temperature,
             max_memory,
         };
-        let (e, trajectory) = self.evaluate_and_roll_out(py, &method, &params, rollout_seed)?;
+        let (e, trajectory) =
+            self.evaluate_and_roll_out(py, &method, &params, rollout_seed, progress)?;
         Evaluation::new(py, &e, &trajectory)
     }
 
@@ -339,13 +343,14 @@ impl PyProblem {
         method: &Method,
         params: &EvaluationParams,
         rollout_seed: u64,
+        progress: bool,
     ) -> PyResult<(evaluation::Evaluation, Trajectory)> {
         let p = &self.inner;
-        py.detach(|| -> rlsp::Result<_> {
+        crate::progress::detach(py, progress, || -> rlsp::Result<_> {
             let e = evaluation::evaluate(p, method, params)?;
             let t = rollout_seeded(p.mdp(), &e.policy, p.observed_state, rollout_seed)?;
             Ok((e, t))
-        })
+        })?
         .or_raise()
     }
 }

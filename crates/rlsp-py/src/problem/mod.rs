@@ -410,10 +410,14 @@ impl PyProblem {
     }
 
     /// Runs RLSP's inference without the GIL.
-    fn run(&self, py: Python<'_>, params: &RlspParams) -> PyResult<evaluation::InferenceOutcome> {
+    fn run(
+        &self,
+        py: Python<'_>,
+        params: &RlspParams,
+        progress: bool,
+    ) -> PyResult<evaluation::InferenceOutcome> {
         let p = &self.inner;
-        py.detach(|| evaluation::infer(p, params))
-            .map_err(lib_error)
+        crate::progress::detach(py, progress, || evaluation::infer(p, params))?.map_err(lib_error)
     }
 }
 

@@ -56,7 +56,7 @@ impl PyProblem {
     ///     InvalidInputError: zero draws or chains, a bad prior.
     ///     InferenceError: s_0 unreachable at a start, a chain that never
     ///         leaves its start.
-    #[pyo3(signature = (draws=1000, tune=1000, chains=4, seed=0, prior="gaussian", prior_std=0.5))]
+    #[pyo3(signature = (draws=1000, tune=1000, chains=4, seed=0, prior="gaussian", prior_std=0.5, progress=false))]
     #[allow(clippy::too_many_arguments)]
     fn nuts(
         &self,
@@ -67,10 +67,11 @@ impl PyProblem {
         seed: i64,
         prior: &str,
         prior_std: f64,
+        progress: bool,
     ) -> PyResult<NutsSamples> {
         let inference = Inference::Nuts(nuts_params(draws, tune, chains, seed)?);
         let params = posterior(prior, prior_std).params(&self.inner, inference)?;
-        let outcome = self.run(py, &params)?;
+        let outcome = self.run(py, &params, progress)?;
         let chains = outcome.nuts.as_ref().expect("nuts ran");
         NutsSamples::new(py, chains, self.inner.mdp().feature_names(), params.prior)
     }
@@ -87,7 +88,7 @@ impl PyProblem {
     /// Raises:
     ///     InvalidInputError: bad settings, or a posterior that is not
     ///         concave at the mode found.
-    #[pyo3(signature = (learning_rate=0.1, steps=50, tolerance=1e-3, init="random", seed=0, prior="gaussian", prior_std=0.5))]
+    #[pyo3(signature = (learning_rate=0.1, steps=50, tolerance=1e-3, init="random", seed=0, prior="gaussian", prior_std=0.5, progress=false))]
     #[allow(clippy::too_many_arguments)]
     fn laplace(
         &self,
@@ -99,6 +100,7 @@ impl PyProblem {
         seed: i64,
         prior: &str,
         prior_std: f64,
+        progress: bool,
     ) -> PyResult<LaplaceApproximation> {
         let Inference::GradientAscent(ascent) = options::ascent(
             learning_rate,
@@ -111,7 +113,7 @@ impl PyProblem {
             unreachable!("options::ascent builds gradient ascent");
         };
         let params = posterior(prior, prior_std).params(&self.inner, Inference::Laplace(ascent))?;
-        let outcome = self.run(py, &params)?;
+        let outcome = self.run(py, &params, progress)?;
         LaplaceApproximation::new(py, outcome.laplace.as_ref().expect("laplace ran"))
     }
 
@@ -135,7 +137,7 @@ impl PyProblem {
     ///
     /// Raises:
     ///     InvalidInputError: a confidence outside (0.5, 1), bad settings.
-    #[pyo3(signature = (method="nuts", confidence=0.9, draws=1000, tune=1000, chains=4, seed=0, prior="gaussian", prior_std=0.5))]
+    #[pyo3(signature = (method="nuts", confidence=0.9, draws=1000, tune=1000, chains=4, seed=0, prior="gaussian", prior_std=0.5, progress=false))]
     #[allow(clippy::too_many_arguments)]
     fn conflicts<'py>(
         &self,
@@ -148,6 +150,7 @@ impl PyProblem {
         seed: i64,
         prior: &str,
         prior_std: f64,
+        progress: bool,
     ) -> PyResult<Bound<'py, PyDict>> {
         if !(confidence > 0.5 && confidence < 1.0) {
             return Err(invalid(format!(
@@ -169,21 +172,20 @@ impl PyProblem {
             }
         };
         let params: RlspParams = posterior(prior, prior_std).params(&self.inner, inference)?;
-        let outcome = self.run(py, &params)?;
+        let outcome = self.run(py, &params, progress)?;
         let p = &self.inner;
-        let report = py
-            .detach(|| {
-                let draws = evaluation::posterior_draws(&outcome, LAPLACE_DRAWS, seed_value)
-                    .ok_or_else(|| rlsp::RlspError::Unsupported {
-                        reason: "the inference returned no posterior draws".into(),
-                    })?;
-                let c = ConflictParams {
-                    confidence,
-                    ..ConflictParams::default()
-                };
-                evaluation::conflicts(p, &draws, &c)
-            })
-            .map_err(lib_error)?;
+        let report = crate::progress::detach(py, progress, || {
+            let draws = evaluation::posterior_draws(&outcome, LAPLACE_DRAWS, seed_value)
+                .ok_or_else(|| rlsp::RlspError::Unsupported {
+                    reason: "the inference returned no posterior draws".into(),
+                })?;
+            let c = ConflictParams {
+                confidence,
+                ..ConflictParams::default()
+            };
+            evaluation::conflicts(p, &draws, &c)
+        })?
+        .map_err(lib_error)?;
         conflicts_dict(py, &report, p.mdp().feature_names())
     }
 }

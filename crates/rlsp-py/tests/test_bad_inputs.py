@@ -1,0 +1,108 @@
+"""Inputs that once crashed the interpreter, raised PanicException or were
+taken silently: each now raises one exception of rlsp's hierarchy."""
+
+import pickle
+
+import numpy as np
+import pytest
+import rlsp
+
+
+@pytest.fixture(scope="module")
+def room():
+    return rlsp.Problem.by_name("room/default")
+
+
+def test_huge_robot_horizons_are_refused_before_allocating(room):
+    # Once: "memory allocation of 232000000000 bytes failed", exit 134.
+    with pytest.raises(rlsp.InvalidInputError, match=r"robot horizon \(states\) must be at most 100001"):
+        room.evaluate(method="spec", robot_horizon=10**9)
+
+
+def test_negative_penalty_weights_are_refused_as_the_cli_does(room):
+    for method in ("deviation", "reachability", "aup"):
+        with pytest.raises(rlsp.InvalidInputError, match="must be at least 0"):
+            room.evaluate(method=method, weight=-1)
+    # lambda of RLSP's additive combination may be negative.
+    assert room.evaluate(method="rlsp", weight=-1, steps=2).score <= 1.0
+
+
+def test_memory_budgets_must_be_sizes():
+    before = rlsp.max_memory()
+    for bad, match in ((0, "at least 1"), ("lots", "`lots` cannot be read"), ("0", "at least 1 byte"),
+                       (True, "not a bool"), (-5, "give bytes")):
+        with pytest.raises(rlsp.InvalidInputError, match=match):
+            rlsp.set_max_memory(bad)
+        with pytest.raises(rlsp.InvalidInputError):
+            rlsp.memory_budget(bad)
+    assert rlsp.max_memory() == before
+    p = rlsp.Problem.by_name("room/default")
+    with pytest.raises(rlsp.InvalidInputError, match="at least 1"):
+        p.evaluate(method="spec", max_memory=0)
+
+
+def test_theta_that_is_no_theta_says_so(room):
+    with pytest.raises(rlsp.InvalidInputError, match="theta must be an array of numbers, got None"):
+        room.log_likelihood(None)
+    with pytest.raises(rlsp.InvalidInputError, match="`hello` is not a number"):
+        room.log_likelihood("hello")
+
+
+def test_complex_and_string_arrays_are_refused():
+    p = np.zeros((3, 2, 3))
+    p[:, :, 0] = 1.0
+    with pytest.raises(rlsp.InvalidInputError, match="complex"):
+        rlsp.TabularMdp(p.astype(complex), np.eye(3))
+    with pytest.raises(rlsp.InvalidInputError, match="complex"):
+        rlsp.TabularMdp(p, np.eye(3).astype(complex))
+    with pytest.raises(rlsp.InvalidInputError, match="dtype"):
+        rlsp.TabularMdp(p, np.eye(3).astype(str))
+
+
+def test_duplicate_feature_names_are_refused():
+    p = np.zeros((3, 2, 3))
+    p[:, :, 0] = 1.0
+    with pytest.raises(rlsp.InvalidInputError, match="features 0 and 1 are both `a`"):
+        rlsp.TabularMdp(p, np.eye(3), feature_names=["a", "a", "b"])
+
+
+def test_one_draw_per_chain_is_no_panic(room):
+    s = room.nuts(draws=1, tune=20, chains=2)
+    assert np.isnan(s.rhat).all()
+    r = room.conflicts(draws=1, tune=20, chains=2)
+    assert r["plan"]["samples"] == 2
+
+
+def test_results_pickle(room):
+    results = [
+        room.infer(steps=3),
+        room.sample(samples=50, burn_in=5),
+        room.evaluate(method="spec"),
+        room.evaluate(method="rlsp", steps=3),
+        room.nuts(draws=20, tune=20, chains=2),
+        room.laplace(),
+    ]
+    for r in results:
+        back = pickle.loads(pickle.dumps(r))
+        assert type(back) is type(r)
+        assert repr(back) == repr(r)
+        for name in dir(r):
+            if name.startswith("_"):
+                continue
+            a, b = getattr(r, name), getattr(back, name)
+            if isinstance(a, np.ndarray):
+                np.testing.assert_array_equal(a, b)
+            else:
+                assert a == b, name
+
+
+def test_progress_is_shown_on_stderr_when_asked(room, capfd):
+    room.nuts(draws=50, tune=50, chains=2)
+    assert capfd.readouterr().err == ""
+    room.nuts(draws=50, tune=50, chains=2, progress=True)
+    err = capfd.readouterr().err
+    assert "nuts draws" in err and "200/200" in err, err
+    room.conflicts(draws=20, tune=20, chains=2, progress=True)
+    assert "plan check" in capfd.readouterr().err
+    room.evaluate(method="rlsp", steps=5, progress=True)
+    assert "gradient ascent" in capfd.readouterr().err
