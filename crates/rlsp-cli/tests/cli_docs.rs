@@ -60,3 +60,28 @@ fn every_command_the_readme_lists_has_help_and_json_where_it_says() {
         }
     }
 }
+
+#[test]
+fn the_plan_check_numbers_in_the_model_document_are_what_conflicts_prints() {
+    let model = doc("docs/model.md");
+    for (problem, quoted) in [
+        ("room/default", "26.0% (room)"),
+        ("train/default", "9.0% (train)"),
+    ] {
+        assert!(
+            model.contains(quoted),
+            "docs/model.md no longer quotes {quoted}"
+        );
+        let out = rlsp(&["conflicts", problem, "--json"]);
+        assert!(out.status.success());
+        let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+        let printed = format!(
+            "{:.1}%",
+            100.0 * v["plan"]["stays_optimal"].as_f64().unwrap()
+        );
+        assert!(
+            quoted.starts_with(&printed),
+            "{problem}: conflicts prints {printed}, docs say {quoted}"
+        );
+    }
+}

@@ -284,9 +284,10 @@ fn memory_budgets_that_are_no_size_say_so() {
     for (size, expected) in [
         ("0", "memory size must be at least 1 byte"),
         ("foo", "memory size `foo` cannot be read"),
-        ("-1G", "memory size `-1G` cannot be read"),
+        ("-1G", "memory size must be at least 1 byte"),
     ] {
-        let err = fails(&["--max-memory", size, "table1"]);
+        let flag = format!("--max-memory={size}");
+        let err = fails(&[&flag, "table1"]);
         assert!(err.contains(expected), "{size}: {err}");
         assert!(!err.contains("NaN"), "{size}: {err}");
     }

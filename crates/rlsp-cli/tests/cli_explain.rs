@@ -186,3 +186,17 @@ fn out_writes_the_figure() {
     assert!(svg.contains("where Alice probably was"));
     assert!(json(&["explain", "room/default", "--json"])["figure"].is_null());
 }
+
+#[test]
+fn explain_prints_no_negative_zero_and_names_blocked_moves() {
+    let out = rlsp(&["explain", "room/default"]);
+    assert!(out.status.success());
+    let text = String::from_utf8(out.stdout).unwrap();
+    assert!(!text.contains("-0.0000"), "{text}");
+    // The most likely past walks north into the top wall twice.
+    assert!(text.contains("t=-1 north (blocked: stays put)"), "{text}");
+    assert!(
+        text.contains("t=0 s_0: north (blocked: stays put)"),
+        "{text}"
+    );
+}

@@ -152,3 +152,21 @@ fn bad_input_gets_one_line() {
         "--tune applies to --inference nuts only",
     );
 }
+
+#[test]
+fn conflicts_text_says_verdicts_are_one_sided_and_intervals_central() {
+    // tree_apples is `learned` under Laplace while its 90% interval reaches
+    // past 0: the text must say why that is no contradiction.
+    let out = rlsp(&["conflicts", "apples/default", "--method", "laplace"]);
+    assert!(out.status.success());
+    let text = String::from_utf8(out.stdout).unwrap();
+    let row = text
+        .lines()
+        .find(|l| l.trim_start().starts_with("tree_apples"))
+        .unwrap();
+    assert!(row.ends_with("learned"), "{row}");
+    let upper: f64 = row.split_whitespace().nth(5).unwrap().parse().unwrap();
+    assert!(upper > 0.0, "{row}");
+    assert!(text.contains("verdicts are one-sided"), "{text}");
+    assert!(text.contains("from the 5% to the 95% quantile"), "{text}");
+}

@@ -94,13 +94,14 @@ fn positional(parts: &[&str], names: &[String]) -> Result<Vec<f64>> {
             ),
         });
     }
-    // Text that is no number at all ("hello") is reported as such, not as
-    // a count of values.
-    if let Some((i, p)) = parts
+    // With the wrong count, text that is no number at all ("hello") is
+    // reported as such, not as a count of values (with the right count,
+    // `number` names the feature).
+    let not_a_number = parts
         .iter()
         .enumerate()
-        .find(|(_, p)| p.trim().parse::<f64>().is_err())
-    {
+        .find(|(_, p)| p.trim().parse::<f64>().is_err());
+    if let (true, Some((i, p))) = (parts.len() != names.len(), not_a_number) {
         return Err(RlspError::BadTheta {
             reason: format!(
                 "entry {} `{p}` is not a number; give one comma-separated value per feature ({}), name=value pairs, `true` or `spec`",

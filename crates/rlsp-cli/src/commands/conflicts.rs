@@ -140,6 +140,15 @@ fn print_text(p: &Problem, r: &ConflictReport, names: &[String], method: Conflic
             f.verdict.name()
         );
     }
+    // The interval is two-sided, a verdict one-sided: a `learned` feature
+    // whose interval reaches past 0 is no contradiction, and says so.
+    let c = 100.0 * r.confidence;
+    println!(
+        "(verdicts are one-sided: conflict, agrees or learned when one sign has probability >= {c:.0}%; \
+         the intervals are central, from the {:.0}% to the {:.0}% quantile, so one may cross 0 under a verdict)",
+        (100.0 - c) / 2.0,
+        (100.0 + c) / 2.0
+    );
     let plan = &r.plan;
     println!(
         "plan for theta_spec + mean theta_Alice: optimal under {:.1}% of {} posterior draws, expected regret {:.4}",

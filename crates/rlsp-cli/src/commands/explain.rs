@@ -4,6 +4,7 @@
 //! for every horizon, all from the library's exact passes.
 
 use super::infer::{check_inference_flags, diverged, inference_warnings, rlsp_params, warn};
+use super::trajectory::action_label;
 use super::*;
 use crate::given::{Given, RLSP_ONLY};
 use crate::ExplainFlags;
@@ -204,16 +205,14 @@ impl Explained<'_> {
         for (i, n) in names.iter().enumerate() {
             println!(
                 "  {n:<16} {:>9.4} {:>9.4} {:>10.4} {:>9.4} {:>9.4}",
-                // + 0.0 prints -0 as 0.
-                self.counts.past[i] + 0.0,
-                self.counts.free[i] + 0.0,
-                self.counts.correction[i] + 0.0,
-                self.gradient[i] + 0.0,
-                self.theta[i] + 0.0
+                unsigned_zero(self.counts.past[i]),
+                unsigned_zero(self.counts.free[i]),
+                unsigned_zero(self.counts.correction[i]),
+                unsigned_zero(self.gradient[i]),
+                unsigned_zero(self.theta[i])
             );
         }
         println!("(gradient = (past - free + correction) / temperature)");
-        let actions = p.world.action_names();
         println!(
             "\nthe most likely past (joint log probability {:.4}, not conditioned on s_0):\n",
             self.past.log_probability
@@ -224,11 +223,15 @@ impl Explained<'_> {
             .iter()
             .enumerate()
             .map(|(t, &s)| {
+                let action = || {
+                    let states = &self.past.states;
+                    action_label(p, self.past.actions[t - 1], states[t - 1], states[t])
+                };
                 let label = match t {
                     0 if self.h == 0 => "t=0 s_0".to_string(),
                     0 => format!("t=-{} start", self.h),
-                    _ if t == self.h => format!("t=0 s_0 ({})", actions[self.past.actions[t - 1]]),
-                    _ => format!("t=-{} {}", self.h - t, actions[self.past.actions[t - 1]]),
+                    _ if t == self.h => format!("t=0 s_0: {}", action()),
+                    _ => format!("t=-{} {}", self.h - t, action()),
                 };
                 format!("{label}\n{}", draw(p, s))
             })
@@ -253,5 +256,15 @@ impl Explained<'_> {
                 println!("  H = {k:>4}  {:>12}{mark}", "unreachable");
             }
         }
+    }
+}
+
+/// `x` as printed to four decimals, with a value that rounds to zero
+/// printed as 0.0000 rather than -0.0000.
+fn unsigned_zero(x: f64) -> f64 {
+    if (x * 1e4).round() == 0.0 {
+        0.0
+    } else {
+        x
     }
 }

@@ -20,14 +20,25 @@ fn step_label(p: &Problem, trajectory: &Trajectory, t: usize) -> String {
     if t == 0 {
         return "t=0 s_0".to_string();
     }
-    let actions = p.world.action_names();
-    let action = &actions[trajectory.actions[t - 1]];
-    let stayed = agent_cell(p, trajectory.states[t - 1]) == agent_cell(p, trajectory.states[t])
-        && agent_cell(p, trajectory.states[t]).is_some();
+    let action = action_label(
+        p,
+        trajectory.actions[t - 1],
+        trajectory.states[t - 1],
+        trajectory.states[t],
+    );
+    format!("t={t} {action}")
+}
+
+/// Action `a` taken in state `from` that led to `to`, with "(blocked: stays
+/// put)" when it is a move that left the agent in its cell (a wall): the
+/// robot's trajectory and `explain`'s most likely past both say so.
+pub(super) fn action_label(p: &Problem, a: usize, from: usize, to: usize) -> String {
+    let action = &p.world.action_names()[a];
+    let stayed = agent_cell(p, from) == agent_cell(p, to) && agent_cell(p, to).is_some();
     if MOVES.contains(&action.as_str()) && stayed {
-        format!("t={t} {action} (blocked: stays put)")
+        format!("{action} (blocked: stays put)")
     } else {
-        format!("t={t} {action}")
+        action.to_string()
     }
 }
 

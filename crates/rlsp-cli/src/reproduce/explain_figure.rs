@@ -7,6 +7,7 @@ use super::plots::{register_fonts, save, Draw, Figure, FONT};
 use anyhow::{Context, Result};
 use plotters::coord::Shift;
 use plotters::prelude::*;
+use plotters::style::text_anchor::{HPos, Pos, VPos};
 use rlsp::envs::{Cell, Floor, Scene};
 use rlsp::Problem;
 use std::path::Path;
@@ -198,7 +199,9 @@ impl Picture {
                 (a.min(v), b.max(v))
             });
         let (lo, hi) = if lo.is_finite() {
-            (lo - 0.5, hi + 0.5)
+            // A band above the curve's highest point holds the label of
+            // the horizon used, so the label never crosses the curve.
+            (lo - 0.5, hi + 0.5 + 0.15 * (hi - lo + 1.0))
         } else {
             (-1.0, 0.0)
         };
@@ -224,10 +227,27 @@ impl Picture {
                 9,
                 RED.stroke_width(3),
             )))?;
+            // A dashed marker from the point to the band at the top, and the
+            // label there, on the side with more room.
+            chart.draw_series(DashedLineSeries::new(
+                [(k as f64, v), (k as f64, hi)],
+                6,
+                4,
+                RED.stroke_width(1),
+            ))?;
+            let side = if (k as f64) < max_h / 2.0 {
+                HPos::Left
+            } else {
+                HPos::Right
+            };
+            let style = (FONT, 14)
+                .into_font()
+                .color(&RED)
+                .pos(Pos::new(side, VPos::Top));
             chart.draw_series(std::iter::once(Text::new(
-                format!("H used = {k}"),
-                (k as f64, v),
-                (FONT, 14).into_font().color(&RED),
+                format!(" H used = {k} "),
+                (k as f64, hi),
+                style,
             )))?;
         }
         Ok(())

@@ -311,6 +311,7 @@ class Problem:
         tolerance: float = 1e-3,
         init: Literal["random", "zero"] = "random",
         seed: int = 0,
+        progress: bool = False,
     ) -> InferenceResult: ...
     def sample(
         self,
@@ -324,6 +325,7 @@ class Problem:
         prior: Prior = "gaussian",
         prior_std: float = 0.5,
         combine: Combine = "additive",
+        progress: bool = False,
     ) -> PosteriorSamples: ...
     def nuts(
         self,
@@ -333,6 +335,7 @@ class Problem:
         seed: int = 0,
         prior: Prior = "gaussian",
         prior_std: float = 0.5,
+        progress: bool = False,
     ) -> NutsSamples: ...
     def laplace(
         self,
@@ -343,6 +346,7 @@ class Problem:
         seed: int = 0,
         prior: Prior = "gaussian",
         prior_std: float = 0.5,
+        progress: bool = False,
     ) -> LaplaceApproximation: ...
     def conflicts(
         self,
@@ -354,6 +358,7 @@ class Problem:
         seed: int = 0,
         prior: Prior = "gaussian",
         prior_std: float = 0.5,
+        progress: bool = False,
     ) -> Dict[str, Any]: ...
     def evaluate(
         self,
@@ -385,6 +390,7 @@ class Problem:
         auxiliary_discount: Optional[float] = None,
         theta: Optional[Theta] = None,
         max_memory: Optional[Union[int, str]] = None,
+        progress: bool = False,
     ) -> Evaluation: ...
     def value_iteration(
         self, theta: ArrayLike, horizon: Optional[int] = None, temperature: Optional[float] = None

@@ -85,6 +85,8 @@ impl PyProblem {
     ///     tolerance: stop when the gradient norm is below it (1e-3).
     ///     init: "random" (0.01 N(0, I) from ``seed``, default) or "zero".
     ///     seed: seed of the random start (0).
+    ///     progress: show a progress bar on stderr while it runs (tqdm's
+    ///         when tqdm is installed; default False).
     ///
     /// Returns:
     ///     InferenceResult with ``theta``, ``log_likelihood``, ``steps``,
@@ -136,7 +138,8 @@ impl PyProblem {
     ///     burn_in: leading samples dropped (1000).
     ///     step_size: standard deviation of the move per coordinate (0.01).
     ///     seed: the chain's seed (0).
-    ///     start, horizon, temperature, prior, prior_std, combine: as ``infer``.
+    ///     start, horizon, temperature, prior, prior_std, combine, progress:
+    ///         as ``infer``.
     ///
     /// Returns:
     ///     PosteriorSamples with ``samples [n, F]``, ``mean``, ``std``,

@@ -154,6 +154,11 @@ impl PyProblem {
 impl PyProblem {
     #[new]
     #[pyo3(signature = (mdp, observed_state, horizon, theta_spec, theta_true=None, initial_state=None, temperature=1.0, name="custom".to_string()))]
+    // The default `name` is a String, which pyo3 cannot print: without
+    // this `help()` shows `name=Ellipsis`.
+    #[pyo3(
+        text_signature = "(mdp, observed_state, horizon, theta_spec, theta_true=None, initial_state=None, temperature=1.0, name='custom')"
+    )]
     #[allow(clippy::too_many_arguments)]
     fn new(
         mdp: &PyTabularMdp,
@@ -223,6 +228,7 @@ impl PyProblem {
     /// ``ProblemFileError`` with the line and column.
     #[staticmethod]
     #[pyo3(signature = (text, path="<toml>".to_string()))]
+    #[pyo3(text_signature = "(text, path='<toml>')")]
     fn from_toml(py: Python<'_>, text: String, path: String) -> PyResult<Self> {
         Self::from_text(py, path, text)
     }

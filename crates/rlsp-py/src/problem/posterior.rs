@@ -46,6 +46,7 @@ impl PyProblem {
     /// (``rlsp infer --method nuts``): ``chains`` chains in parallel, each
     /// ``tune`` warm-up draws (step size and diagonal mass matrix adapted)
     /// then ``draws`` kept draws; seeded, independent of the thread count.
+    /// ``progress=True`` shows a bar on stderr.
     ///
     /// Returns:
     ///     NutsSamples with ``draws [chains, draws, F]``, ``mean``, ``std``,
@@ -78,7 +79,8 @@ impl PyProblem {
 
     /// The Laplace approximation of the posterior (``rlsp infer --method
     /// laplace``): the mode by gradient ascent, the Hessian by central
-    /// differences of the exact gradient.
+    /// differences of the exact gradient. ``progress=True`` shows a bar on
+    /// stderr.
     ///
     /// Returns:
     ///     LaplaceApproximation with ``mean`` (the mode), ``std``,
@@ -127,6 +129,8 @@ impl PyProblem {
     ///     confidence: probability a verdict needs, in (0.5, 1) (0.9).
     ///     draws, tune, chains, seed: NUTS's settings (seed also seeds the
     ///         Laplace draws and the random walk).
+    ///     progress: show a progress bar on stderr while it runs (tqdm's
+    ///         when tqdm is installed; default False).
     ///
     /// Returns:
     ///     A dict shaped like ``rlsp conflicts --json``: ``confidence``,
