@@ -36,3 +36,17 @@ def rlsp_binary():
     if not path.is_file():
         pytest.fail(f"the rlsp binary is not at {path}: run `cargo build --release` first or set RLSP_BIN")
     return path
+
+
+def pytest_terminal_summary(terminalreporter):
+    """How many cases the boundary fuzz (test_fuzz.py) tried, for CI's log
+    and the README."""
+    fuzz = __import__("sys").modules.get("test_fuzz")
+    if fuzz is not None and fuzz.CASES["n"]:
+        terminalreporter.write_line(f"fuzz: {fuzz.CASES['n']} cases at the Python boundary, no panic or crash")
+
+
+def pytest_configure(config):
+    config.addinivalue_line(
+        "markers", "slow: takes seconds (worker processes, long runs); `./test.sh --quick` skips it"
+    )
