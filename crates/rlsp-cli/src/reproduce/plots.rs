@@ -83,11 +83,29 @@ pub fn save(
         figure.draw(&root)?;
         root.present().with_context(|| format!("writing {svg}"))
     })?;
-    super::atomic::write_with(&dir.join(&png), |path| {
-        let root = BitMapBackend::new(path, size).into_drawing_area();
+    // Drawn into memory and encoded by the `png` crate: plotters' own
+    // encoder would bring the whole `image` crate (JPEG decoder and all)
+    // into the build for one format.
+    let (w, h) = size;
+    let mut rgb = vec![0u8; 3 * w as usize * h as usize];
+    {
+        let root = BitMapBackend::with_buffer(&mut rgb, size).into_drawing_area();
         root.fill(&WHITE)?;
         figure.draw(&root)?;
-        root.present().with_context(|| format!("writing {png}"))
+        root.present().with_context(|| format!("drawing {png}"))?;
+    }
+    super::atomic::write_with(&dir.join(&png), |path| {
+        let file = std::fs::File::create(path).with_context(|| format!("creating {png}"))?;
+        let mut encoder = ::png::Encoder::new(std::io::BufWriter::new(file), w, h);
+        encoder.set_color(::png::ColorType::Rgb);
+        encoder.set_depth(::png::BitDepth::Eight);
+        let mut writer = encoder
+            .write_header()
+            .with_context(|| format!("writing {png}"))?;
+        writer
+            .write_image_data(&rgb)
+            .with_context(|| format!("writing {png}"))?;
+        writer.finish().with_context(|| format!("writing {png}"))
     })?;
     Ok(Figure {
         title: title.to_string(),
