@@ -18,9 +18,18 @@ impl Bar {
 
 impl Reporter for Bar {
     fn start(&self, label: &str, total: u64) {
-        let bar = ProgressBar::with_draw_target(Some(total), ProgressDrawTarget::stderr());
+        // A total of 0 is an open-ended task: a spinner and the count.
+        let (length, template) = if total == 0 {
+            (None, "{spinner} {msg}: {pos}  {elapsed}")
+        } else {
+            (
+                Some(total),
+                "{msg} [{bar:30}] {pos}/{len}  {elapsed} (eta {eta})",
+            )
+        };
+        let bar = ProgressBar::with_draw_target(length, ProgressDrawTarget::stderr());
         bar.set_style(
-            ProgressStyle::with_template("{msg} [{bar:30}] {pos}/{len}  {elapsed} (eta {eta})")
+            ProgressStyle::with_template(template)
                 .expect("a valid template")
                 .progress_chars("=> "),
         );

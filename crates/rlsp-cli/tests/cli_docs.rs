@@ -1,6 +1,6 @@
 //! The documents speak of the project: versions and commits, never work
-//! sessions or tracker issues; and the README's claims about the command
-//! line hold.
+//! sessions or tracker issues; and the user guide's claims about the
+//! command line hold.
 
 mod common;
 use common::rlsp;
@@ -14,8 +14,14 @@ fn documents_name_commits_not_sessions_or_issues() {
     for name in [
         "README.md",
         "BENCHMARKS.md",
+        "CHANGELOG.md",
         "docs/model.md",
         "docs/problem-files.md",
+        "docs/guide/commands.md",
+        "docs/guide/python.md",
+        "docs/guide/reproducing.md",
+        "docs/guide/library.md",
+        "docs/guide/development.md",
     ] {
         let text = doc(name).to_lowercase();
         for word in [
@@ -33,8 +39,8 @@ fn documents_name_commits_not_sessions_or_issues() {
 }
 
 #[test]
-fn every_command_the_readme_lists_has_help_and_json_where_it_says() {
-    let readme = doc("README.md");
+fn every_command_the_guide_lists_has_help_and_json_where_it_says() {
+    let readme = doc("docs/guide/commands.md");
     for command in [
         "problems",
         "show",
@@ -50,7 +56,7 @@ fn every_command_the_readme_lists_has_help_and_json_where_it_says() {
     ] {
         assert!(
             readme.contains(&format!("### `rlsp {command}")),
-            "README documents `rlsp {command}`"
+            "docs/guide/commands.md documents `rlsp {command}`"
         );
         let out = rlsp(&[command, "--help"]);
         assert!(out.status.success(), "rlsp {command} --help");
@@ -82,6 +88,34 @@ fn the_plan_check_numbers_in_the_model_document_are_what_conflicts_prints() {
         assert!(
             quoted.starts_with(&printed),
             "{problem}: conflicts prints {printed}, docs say {quoted}"
+        );
+    }
+}
+
+#[test]
+fn the_readme_opens_with_the_two_commands_and_links_what_exists() {
+    let readme = doc("README.md");
+    let block = readme
+        .split("```sh\n")
+        .nth(1)
+        .unwrap()
+        .split("```")
+        .next()
+        .unwrap();
+    let commands: Vec<&str> = block.lines().filter(|l| !l.trim().is_empty()).collect();
+    assert_eq!(commands.len(), 2, "{block}");
+    assert!(commands[0].starts_with("cargo run --release -- table1"));
+    assert!(commands[1].starts_with("./test.sh"));
+    // Every local link of the README points at a file of the repository.
+    for link in readme.split("](").skip(1) {
+        let target = link.split(')').next().unwrap();
+        if target.starts_with("http") || target.starts_with('#') {
+            continue;
+        }
+        let path = format!("{}/../../{target}", env!("CARGO_MANIFEST_DIR"));
+        assert!(
+            std::path::Path::new(&path).exists(),
+            "README links {target}"
         );
     }
 }

@@ -155,18 +155,22 @@ fn bad_input_gets_one_line() {
 
 #[test]
 fn conflicts_text_says_verdicts_are_one_sided_and_intervals_central() {
-    // tree_apples is `learned` under Laplace while its 90% interval reaches
-    // past 0: the text must say why that is no contradiction.
-    let out = rlsp(&["conflicts", "apples/default", "--method", "laplace"]);
+    // A `learned` verdict (one sign with probability >= C) can stand beside
+    // a central C-interval that crosses 0 (apples/default's tree_apples
+    // under Laplace): the text says how each is meant.
+    let out = rlsp(&["conflicts", "room/default", "--method", "laplace"]);
     assert!(out.status.success());
     let text = String::from_utf8(out.stdout).unwrap();
-    let row = text
-        .lines()
-        .find(|l| l.trim_start().starts_with("tree_apples"))
-        .unwrap();
-    assert!(row.ends_with("learned"), "{row}");
-    let upper: f64 = row.split_whitespace().nth(5).unwrap().parse().unwrap();
-    assert!(upper > 0.0, "{row}");
     assert!(text.contains("verdicts are one-sided"), "{text}");
     assert!(text.contains("from the 5% to the 95% quantile"), "{text}");
+    let out = rlsp(&[
+        "conflicts",
+        "room/default",
+        "--method",
+        "laplace",
+        "--confidence",
+        "0.8",
+    ]);
+    let text = String::from_utf8(out.stdout).unwrap();
+    assert!(text.contains("from the 10% to the 90% quantile"), "{text}");
 }

@@ -8,8 +8,9 @@ Python function. A ``PanicException`` (a ``BaseException``, so not caught
 below) or a crash of the interpreter fails the run.
 
 The examples are derandomised (the same cases on every run). How many ran
-is printed at the end of the pytest run (``fuzz: N cases``); CI runs at
-least 10,000. ``RLSP_FUZZ_EXAMPLES`` sets the examples per test."""
+is printed at the end of the pytest run (``fuzz: N cases``).
+``RLSP_FUZZ_EXAMPLES`` sets the examples per test: 400 by default (about
+2,400 cases), 1700 in CI (over 10,000), 100 in ``./test.sh --quick``."""
 
 import os
 
@@ -22,7 +23,7 @@ from hypothesis import HealthCheck, given, settings  # noqa: E402
 from hypothesis import strategies as st  # noqa: E402
 from hypothesis.extra import numpy as hnp  # noqa: E402
 
-EXAMPLES = int(os.environ.get("RLSP_FUZZ_EXAMPLES", "1700"))
+EXAMPLES = int(os.environ.get("RLSP_FUZZ_EXAMPLES", "400"))
 FUZZ = settings(
     max_examples=EXAMPLES,
     derandomize=True,

@@ -6,7 +6,8 @@
 //! A front end installs a [`Reporter`] for the computations started on the
 //! calling thread ([`with_reporter`]); the library's long loops (NUTS
 //! draws, Laplace's Hessian, the conflicts plan check, gradient ascent,
-//! Metropolis-Hastings, value iteration over long horizons) open a
+//! Metropolis-Hastings, the horizon search, relative reachability's
+//! coverage, AUP's attainable utilities) open a
 //! [`Task`] there and advance it from whichever worker thread does the
 //! work. With no reporter installed a task costs one branch per step.
 //! Tasks do not nest: while one is open on a thread, a task opened inside

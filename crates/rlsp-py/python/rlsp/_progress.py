@@ -28,10 +28,14 @@ class Bar:
             self._tqdm.n = done
             self._tqdm.refresh()
             return
+        seconds = time.monotonic() - self._start
+        if not self._total:  # an open-ended task: the count alone
+            sys.stderr.write(f"\r{self._label}: {done}  {seconds:.1f} s")
+            sys.stderr.flush()
+            return
         width = 30
         filled = width * done // self._total if self._total else 0
         bar = "=" * filled + (">" if filled < width else "") + " " * max(width - filled - 1, 0)
-        seconds = time.monotonic() - self._start
         sys.stderr.write(f"\r{self._label} [{bar}] {done}/{self._total}  {seconds:.1f} s")
         sys.stderr.flush()
 

@@ -62,9 +62,11 @@ pub fn choose_horizon(
         });
     }
     let ascent = GradientAscent::new(ascent)?;
+    let task = crate::progress::Task::start("horizons (Laplace evidence)", max_horizon as u64);
     let log_evidence = (1..=max_horizon)
         .into_par_iter()
         .map(|h| -> Result<Option<f64>> {
+            let _done = Advance(&task);
             let at_h = RlspParams {
                 horizon: Some(h),
                 ..params.clone()
@@ -101,4 +103,14 @@ pub fn choose_horizon(
         horizon,
         log_evidence,
     })
+}
+
+/// Advances a task by one step when dropped: a horizon counts as done
+/// however its closure returns.
+struct Advance<'a>(&'a crate::progress::Task);
+
+impl Drop for Advance<'_> {
+    fn drop(&mut self) {
+        self.0.advance(1);
+    }
 }

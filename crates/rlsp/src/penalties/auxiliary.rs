@@ -153,7 +153,11 @@ pub(super) fn utilities_on(
         .map(|i| low[i % m] / (1.0 - discount))
         .collect();
     let mut sweeps = Sweeps::new(mdp, m, rows);
+    // How many improvements the tolerance takes is not known ahead (0:
+    // an open-ended task).
+    let task = crate::progress::Task::start("attainable utilities (policy improvements)", 0);
     loop {
+        task.advance(1);
         let moved = sweeps.improve(&mut values, &u, discount);
         if moved <= tolerance {
             break;

@@ -22,6 +22,7 @@ pub(super) fn shortfall_blocks(
     targets: Targets<'_>,
     columns: &[usize],
     h: usize,
+    task: &crate::progress::Task,
 ) -> Vec<f64> {
     let n = mdp.n_states();
     let blocks: Vec<&[usize]> = columns.chunks(BLOCK).collect();
@@ -36,6 +37,7 @@ pub(super) fn shortfall_blocks(
             let mut new_live = vec![false; n];
             let mut by_row = (Vec::new(), Vec::new());
             for block in chunk {
+                task.advance(block.len() as u64);
                 cov.fill(0.0);
                 live.fill(false);
                 for (j, &k) in block.iter().enumerate() {

@@ -209,10 +209,14 @@ fn shortfalls(
         threads * per_chunk + CHUNKS as u128 * 8 * len,
         "use a shorter horizon or a smaller problem",
     )?;
+    let task = crate::progress::Task::start(
+        "relative reachability (coverage columns)",
+        columns.len() as u64,
+    );
     Ok(if mdp.is_deterministic() {
-        shortfall_bits(mdp, support, targets, columns, h)
+        shortfall_bits(mdp, support, targets, columns, h, &task)
     } else {
-        shortfall_blocks(mdp, support, targets, columns, h)
+        shortfall_blocks(mdp, support, targets, columns, h, &task)
     })
 }
 
@@ -247,6 +251,7 @@ fn shortfall_bits(
     targets: Targets<'_>,
     columns: &[usize],
     h: usize,
+    task: &crate::progress::Task,
 ) -> Vec<f64> {
     let n = mdp.n_states();
     let na = mdp.n_actions();
@@ -262,6 +267,7 @@ fn shortfall_bits(
             let mut cov = vec![[0u64; WORDS]; n];
             let mut new = vec![[0u64; WORDS]; n];
             for block in chunk {
+                task.advance(block.len() as u64);
                 cov.iter_mut().for_each(|w| *w = [0; WORDS]);
                 for (j, &k) in block.iter().enumerate() {
                     bitset::insert(&mut cov[k], j);
