@@ -1,8 +1,6 @@
 //! The `rlsp` binary: every command's output.
 
-mod common;
-
-use common::*;
+use crate::common::*;
 
 #[test]
 fn problems_lists_sizes() {

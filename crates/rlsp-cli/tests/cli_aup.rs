@@ -1,8 +1,7 @@
 //! The impact baselines on the command line: `evaluate --method aup`,
 //! `--baseline`, AUP's auxiliary rewards, and `table1 --methods`.
 
-mod common;
-use common::{fails, json, rlsp};
+use crate::common::{fails, json, rlsp};
 
 /// Runs `command` expecting exit code 2 and one line on stderr saying
 /// `expected`.

@@ -1,8 +1,7 @@
 //! Flags that do nothing for the chosen method are refused with one line
 //! naming the flag, exit code 2, instead of being silently ignored.
 
-mod common;
-use common::{fails, rlsp};
+use crate::common::{fails, rlsp};
 
 fn refused(command: &str, expected: &str) {
     let args: Vec<&str> = command.split_whitespace().collect();

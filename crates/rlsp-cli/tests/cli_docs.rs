@@ -2,8 +2,7 @@
 //! sessions or tracker issues; and the user guide's claims about the
 //! command line hold.
 
-mod common;
-use common::rlsp;
+use crate::common::rlsp;
 
 fn doc(name: &str) -> String {
     std::fs::read_to_string(format!("{}/../../{name}", env!("CARGO_MANIFEST_DIR"))).unwrap()
@@ -95,6 +94,9 @@ fn the_plan_check_numbers_in_the_model_document_are_what_conflicts_prints() {
 #[test]
 fn the_readme_opens_with_the_two_commands_and_links_what_exists() {
     let readme = doc("README.md");
+    // The declared licence has its text; changes are logged.
+    assert!(doc("LICENSE").starts_with("MIT License"));
+    assert!(doc("CHANGELOG.md").contains("## Unreleased"));
     let block = readme
         .split("```sh\n")
         .nth(1)

@@ -1,8 +1,6 @@
 //! The `rlsp` binary's bad-input paths: one line on stderr, a non-zero exit.
 
-mod common;
-
-use common::*;
+use crate::common::*;
 
 #[test]
 fn unknown_problem_lists_the_valid_names() {

@@ -1,8 +1,7 @@
 //! `rlsp explain`: the JSON contract, its numbers' consistency, and bad
 //! input.
 
-mod common;
-use common::{fails, json, rlsp};
+use crate::common::{fails, json, rlsp};
 
 fn floats(v: &serde_json::Value) -> Vec<f64> {
     v.as_array()

@@ -1,8 +1,6 @@
 //! The `rlsp` binary with problem files.
 
-mod common;
-
-use common::*;
+use crate::common::*;
 
 #[test]
 fn every_paper_file_infers_the_built_in_theta() {

@@ -1,8 +1,7 @@
 //! `--horizon auto`: the horizon with the largest Laplace evidence, for
 //! infer, evaluate and explain.
 
-mod common;
-use common::{fails, json, rlsp};
+use crate::common::{fails, json, rlsp};
 
 #[test]
 fn auto_picks_a_horizon_and_says_which() {

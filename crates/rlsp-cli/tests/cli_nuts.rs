@@ -1,9 +1,7 @@
 //! `rlsp infer --method nuts|laplace` and `rlsp conflicts`: the JSON
 //! contracts, seeds that do not depend on the thread count, and bad input.
 
-mod common;
-
-use common::*;
+use crate::common::*;
 use std::process::Command;
 
 #[test]

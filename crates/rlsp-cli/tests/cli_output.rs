@@ -1,8 +1,7 @@
 //! Output a person can read: decoded trajectories, blocked moves named,
 //! RLSP's reward written out, and the settings in every JSON.
 
-mod common;
-use common::{json, rlsp};
+use crate::common::{json, rlsp};
 
 #[test]
 fn trajectories_are_decoded_and_blocked_moves_named() {

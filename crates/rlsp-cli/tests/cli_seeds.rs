@@ -1,7 +1,6 @@
 //! `--seeds`: one run per seed, then the mean and spread.
 
-mod common;
-use common::{fails, json, rlsp};
+use crate::common::{fails, json, rlsp};
 
 #[test]
 fn infer_over_seeds_reports_each_and_the_spread() {

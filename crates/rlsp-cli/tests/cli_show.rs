@@ -1,9 +1,7 @@
 //! `rlsp show` in the problem-file legend, `show --toml` round trips,
 //! `check` on built-in names, and the flags shared by `infer` and `evaluate`.
 
-mod common;
-
-use common::*;
+use crate::common::*;
 
 fn stdout(args: &[&str]) -> String {
     let out = rlsp(args);

@@ -1,8 +1,7 @@
 //! Rewards as people write them: by name, `true`, `spec`, scored directly
 //! with `evaluate --theta`, and saved inferences scored with `--theta-file`.
 
-mod common;
-use common::{fails, json, rlsp, temp_file};
+use crate::common::{fails, json, rlsp, temp_file};
 
 fn refused(command: &[&str], expected: &str) {
     assert_eq!(rlsp(command).status.code(), Some(2), "{command:?}");

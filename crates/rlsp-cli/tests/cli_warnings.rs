@@ -1,7 +1,6 @@
 //! Unconverged answers come with a warning on stderr and in JSON.
 
-mod common;
-use common::rlsp;
+use crate::common::rlsp;
 
 fn run(command: &str) -> (serde_json::Value, String) {
     let args: Vec<&str> = command.split_whitespace().collect();

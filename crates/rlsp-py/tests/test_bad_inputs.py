@@ -106,3 +106,12 @@ def test_progress_is_shown_on_stderr_when_asked(room, capfd):
     assert "plan check" in capfd.readouterr().err
     room.evaluate(method="rlsp", steps=5, progress=True)
     assert "gradient ascent" in capfd.readouterr().err
+
+
+def test_signatures_show_their_defaults():
+    import inspect
+
+    sig = inspect.signature(rlsp.Problem)
+    assert sig.parameters["name"].default == "custom", sig
+    assert "Ellipsis" not in str(sig)
+    assert inspect.signature(rlsp.Problem.from_toml).parameters["path"].default == "<toml>"
