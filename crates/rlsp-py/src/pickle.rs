@@ -11,6 +11,8 @@ macro_rules! picklable {
         #[pyo3::pymethods]
         impl $ty {
             /// Rebuilds a result from its fields (what unpickling calls).
+            // One argument per field, in order: that is the pickle format.
+            #[allow(clippy::too_many_arguments)]
             #[new]
             #[pyo3(signature = ($($field),*))]
             fn __pickle_new($($field: $t),*) -> Self {
