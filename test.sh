@@ -28,20 +28,10 @@ else
     cargo test --release --locked -- --include-ignored
 fi
 
+# The Python environment and the package, built into the same target/
+# (crates/rlsp-py/install-dev.sh).
+crates/rlsp-py/install-dev.sh
 venv=target/py-venv
-python=${RLSP_PYTHON:-python3}
-if [ ! -x "$venv/bin/python" ]; then
-    "$python" -m venv "$venv"
-fi
-"$venv/bin/python" -m pip install --quiet --disable-pip-version-check -r crates/rlsp-py/requirements-test.txt
-
-# Build the wheel as `pip install ./crates/rlsp-py` would, and install it.
-# maturin builds into the same target/ directory with the same features of
-# the shared crates (crates/workspace-hack), so only pyo3, numpy and the
-# bindings themselves are compiled here.
-rm -rf target/wheels
-"$venv/bin/maturin" build --release --locked --quiet -m crates/rlsp-py/Cargo.toml -o target/wheels -i "$venv/bin/python"
-"$venv/bin/python" -m pip install --quiet --disable-pip-version-check --force-reinstall --no-deps target/wheels/rlsp-*.whl
 
 if $quick; then
     RLSP_FUZZ_EXAMPLES=100 "$venv/bin/python" -m pytest -q -m "not slow" crates/rlsp-py/tests
