@@ -224,8 +224,10 @@ def test_inference_and_evaluation(data):
     else:
         methods = data.draw(st.one_of(st.lists(st.sampled_from(["spec", "rlsp", "x", ""]), max_size=3),
                                       ANYTHING))
-        # A valid list runs the whole table (half a second): keep those rare.
-        if isinstance(methods, list) and methods and set(methods) <= {"spec"}:
+        # A valid list with RLSP runs the whole inference for six problems
+        # (half a second): those are left out; everything else is thrown.
+        valid_with_rlsp = isinstance(methods, list) and "rlsp" in methods and set(methods) <= {"spec", "rlsp"}
+        if not valid_with_rlsp:
             call(rlsp.table1, methods)
 
 

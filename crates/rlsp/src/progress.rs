@@ -11,7 +11,8 @@
 //! [`Task`] there and advance it from whichever worker thread does the
 //! work. With no reporter installed a task costs one branch per step.
 //! Tasks do not nest: while one is open on a thread, a task opened inside
-//! it (NUTS inside `evaluate`) reports to the open one's bar, silently.
+//! it (a gradient ascent inside the horizon search) reports nothing, so
+//! the open one's bar is the only one drawn.
 
 use std::cell::RefCell;
 use std::sync::atomic::{AtomicU64, Ordering};
@@ -39,15 +40,14 @@ thread_local! {
 /// panics.
 pub fn with_reporter<T>(reporter: Arc<dyn Reporter>, f: impl FnOnce() -> T) -> T {
     /// Puts the replaced reporter back when dropped.
-    struct Restore(Option<Option<Arc<dyn Reporter>>>);
+    struct Restore(Option<Arc<dyn Reporter>>);
     impl Drop for Restore {
         fn drop(&mut self) {
-            let old = self.0.take().flatten();
+            let old = self.0.take();
             CURRENT.with(|c| c.borrow_mut().0 = old);
         }
     }
-    let old = CURRENT.with(|c| c.borrow_mut().0.replace(reporter));
-    let _restore = Restore(Some(old));
+    let _restore = Restore(CURRENT.with(|c| c.borrow_mut().0.replace(reporter)));
     f()
 }
 
@@ -77,15 +77,6 @@ impl Task {
         }
         Self {
             reporter,
-            done: AtomicU64::new(0),
-        }
-    }
-
-    /// A task that reports nothing (for callers that run a reported loop
-    /// as a small part of something else).
-    pub fn silent() -> Self {
-        Self {
-            reporter: None,
             done: AtomicU64::new(0),
         }
     }

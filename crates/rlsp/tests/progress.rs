@@ -58,7 +58,7 @@ fn nuts_and_the_plan_check_report_every_step() {
 }
 
 #[test]
-fn nested_work_reports_to_the_outer_task_only_and_nothing_without_a_reporter() {
+fn an_rlsp_evaluation_reports_one_task_its_gradient_ascent() {
     let p = Problem::by_name("room/default").unwrap();
     let seen = Arc::new(Seen::default());
     let e = with_reporter(seen.clone(), || {

@@ -21,16 +21,11 @@ pub fn temporary(path: &Path) -> PathBuf {
     path.with_file_name(format!(".{stem}.{}.tmp{ext}", std::process::id()))
 }
 
-/// Moves the finished temporary file `temp` to `path`.
-pub fn commit(temp: &Path, path: &Path) -> Result<()> {
-    std::fs::rename(temp, path).with_context(|| format!("writing {}", path.display()))
-}
-
 /// Writes `bytes` to `path` atomically.
 pub fn write(path: &Path, bytes: impl AsRef<[u8]>) -> Result<()> {
-    let temp = temporary(path);
-    std::fs::write(&temp, bytes).with_context(|| format!("writing {}", temp.display()))?;
-    commit(&temp, path)
+    write_with(path, |temp| {
+        std::fs::write(temp, bytes).with_context(|| format!("writing {}", temp.display()))
+    })
 }
 
 /// Calls `make` to write the temporary file of `path`, then moves it into
@@ -38,7 +33,9 @@ pub fn write(path: &Path, bytes: impl AsRef<[u8]>) -> Result<()> {
 pub fn write_with(path: &Path, make: impl FnOnce(&Path) -> Result<()>) -> Result<()> {
     let temp = temporary(path);
     match make(&temp) {
-        Ok(()) => commit(&temp, path),
+        Ok(()) => {
+            std::fs::rename(&temp, path).with_context(|| format!("writing {}", path.display()))
+        }
         Err(e) => {
             let _ = std::fs::remove_file(&temp);
             Err(e)

@@ -12,11 +12,9 @@ mod report;
 mod resume;
 
 use anyhow::{bail, Context, Result};
-use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 use rlsp::experiments::{self, Cell, Experiment, Record, Scale};
 use rlsp::Problem;
 use std::collections::HashMap;
-use std::io::IsTerminal;
 use std::path::{Path, PathBuf};
 use std::sync::atomic::{AtomicUsize, Ordering};
 use std::sync::Mutex;
@@ -27,7 +25,8 @@ use std::time::Instant;
 pub struct Options {
     /// Output directory; each experiment writes into `out/<name>/`.
     pub out: PathBuf,
-    /// No progress bar.
+    /// No summary lines (`--quiet`, which also keeps the command line's
+    /// reporter, and so the progress bar, away).
     pub quiet: bool,
     /// Keep the cells a run cut short had finished (`--resume`).
     pub resume: bool,
@@ -153,14 +152,18 @@ fn run_cells(
     options: &Options,
     checkpoint: &resume::Checkpoint,
 ) -> Result<(Vec<Record>, usize)> {
-    let bar = progress(experiment, cells.len(), options.quiet);
+    // Drawn by the command line's reporter (a terminal, no --quiet), like
+    // every other long task; the cells' own tasks run on the pool's
+    // threads, where none is installed, and stay silent.
+    let task =
+        rlsp::progress::Task::start(&format!("{} cells", experiment.name()), cells.len() as u64);
     let kept: Vec<Option<Vec<Record>>> = cells
         .iter()
         .enumerate()
         .map(|(i, c)| checkpoint.load(i, c))
         .collect();
     let resumed = kept.iter().filter(|k| k.is_some()).count();
-    bar.inc(resumed as u64);
+    task.advance(resumed as u64);
     let mut order: Vec<usize> = (0..cells.len()).filter(|&i| kept[i].is_none()).collect();
     let cost = |i: usize| cells[i].cost(&problems[cells[i].problem]);
     // Stable sort: equal costs keep cell order.
@@ -182,7 +185,7 @@ fn run_cells(
                         Ok(records)
                     });
                 results.lock().expect("no worker panicked")[i] = Some(out);
-                bar.inc(1);
+                task.advance(1);
                 let n = computed.fetch_add(1, Ordering::SeqCst) + 1;
                 if options.stop_after == Some(n) {
                     // As if killed: no cleanup, no outputs.
@@ -191,7 +194,7 @@ fn run_cells(
             });
         }
     });
-    bar.finish_and_clear();
+    drop(task);
     let mut records = Vec::new();
     for (cell, result) in cells
         .iter()
@@ -208,21 +211,6 @@ fn run_cells(
         records.extend(rows);
     }
     Ok((records, resumed))
-}
-
-fn progress(experiment: Experiment, n: usize, quiet: bool) -> ProgressBar {
-    let bar = ProgressBar::new(n as u64);
-    if quiet || !std::io::stderr().is_terminal() {
-        bar.set_draw_target(ProgressDrawTarget::hidden());
-    } else {
-        bar.set_style(
-            ProgressStyle::with_template("{prefix:>14} [{bar:30}] {pos}/{len} cells  {elapsed}")
-                .expect("a valid template")
-                .progress_chars("=> "),
-        );
-        bar.set_prefix(experiment.name());
-    }
-    bar
 }
 
 /// Writes the CSV, the figures and the report of one experiment; returns the

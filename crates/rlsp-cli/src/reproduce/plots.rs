@@ -67,6 +67,18 @@ pub trait Draw {
         DB::ErrorType: 'static;
 }
 
+/// An 8-bit RGB image as PNG bytes.
+fn encode_png(rgb: &[u8], w: u32, h: u32) -> std::result::Result<Vec<u8>, ::png::EncodingError> {
+    let mut bytes = Vec::new();
+    let mut encoder = ::png::Encoder::new(&mut bytes, w, h);
+    encoder.set_color(::png::ColorType::Rgb);
+    encoder.set_depth(::png::BitDepth::Eight);
+    let mut writer = encoder.write_header()?;
+    writer.write_image_data(rgb)?;
+    writer.finish()?;
+    Ok(bytes)
+}
+
 /// Draws `figure` twice, to SVG and to PNG.
 pub fn save(
     dir: &Path,
@@ -94,19 +106,8 @@ pub fn save(
         figure.draw(&root)?;
         root.present().with_context(|| format!("drawing {png}"))?;
     }
-    super::atomic::write_with(&dir.join(&png), |path| {
-        let file = std::fs::File::create(path).with_context(|| format!("creating {png}"))?;
-        let mut encoder = ::png::Encoder::new(std::io::BufWriter::new(file), w, h);
-        encoder.set_color(::png::ColorType::Rgb);
-        encoder.set_depth(::png::BitDepth::Eight);
-        let mut writer = encoder
-            .write_header()
-            .with_context(|| format!("writing {png}"))?;
-        writer
-            .write_image_data(&rgb)
-            .with_context(|| format!("writing {png}"))?;
-        writer.finish().with_context(|| format!("writing {png}"))
-    })?;
+    let encoded = encode_png(&rgb, w, h).with_context(|| format!("encoding {png}"))?;
+    super::atomic::write(&dir.join(&png), encoded)?;
     Ok(Figure {
         title: title.to_string(),
         png,

@@ -12,11 +12,12 @@ use serde::{Deserialize, Serialize};
 use std::path::{Path, PathBuf};
 
 /// One kept cell: what it was, and its records (TOML keeps every f64 bit
-/// for bit, NaN and infinities included).
+/// for bit, NaN and infinities included). `R` is `&[Record]` when it is
+/// written, `Vec<Record>` when it is read back.
 #[derive(Serialize, Deserialize)]
-struct Kept {
+struct Kept<R> {
     key: String,
-    records: Vec<Record>,
+    records: R,
 }
 
 /// The kept cells of one experiment.
@@ -47,7 +48,7 @@ impl Checkpoint {
     /// Cell `i`'s records if a run kept them for these same settings.
     pub fn load(&self, i: usize, cell: &Cell) -> Option<Vec<Record>> {
         let text = std::fs::read_to_string(self.path(i)).ok()?;
-        let kept: Kept = toml::from_str(&text).ok()?;
+        let kept: Kept<Vec<Record>> = toml::from_str(&text).ok()?;
         (kept.key == key(cell)).then_some(kept.records)
     }
 
@@ -55,7 +56,7 @@ impl Checkpoint {
     pub fn save(&self, i: usize, cell: &Cell, records: &[Record]) -> Result<()> {
         let kept = Kept {
             key: key(cell),
-            records: records.to_vec(),
+            records,
         };
         let text = toml::to_string(&kept).context("keeping a finished cell")?;
         atomic::write(&self.path(i), text)

@@ -86,14 +86,13 @@ impl EvaluationParams {
     /// planner's own limit, checked here before the reward table of
     /// H x S numbers is built), and that table against the memory budget.
     fn check_size(&self, mdp: &TabularMdp) -> Result<()> {
-        let per_step = mdp.n_states() * mdp.n_actions().max(1);
-        let most = crate::planning::MAX_POLICY_ENTRIES / per_step;
-        if self.actions() > most.min(crate::planning::MAX_HORIZON) {
+        // In states, as the robot's horizon is given (actions + 1).
+        let most = crate::planning::max_policy_horizon(mdp).min(crate::planning::MAX_HORIZON) + 1;
+        if self.horizon_states > most {
             return Err(RlspError::OutOfRange {
                 what: "robot horizon (states)",
                 bound: format!(
-                    "at most {} on {} states x {} actions (the robot's policy keeps H x S x A numbers)",
-                    most.min(crate::planning::MAX_HORIZON) + 1,
+                    "at most {most} on {} states x {} actions (the robot's policy keeps H x S x A numbers)",
                     mdp.n_states(),
                     mdp.n_actions()
                 ),

@@ -113,13 +113,12 @@ pub const MAX_POLICY_ENTRIES: usize = 1 << 27;
 /// [`RlspError::OutOfRange`] naming the largest horizon that fits.
 pub fn check_policy_size(mdp: &TabularMdp, horizon: usize) -> Result<()> {
     check_horizon(horizon)?;
-    let per_step = mdp.n_states() * mdp.n_actions();
-    if horizon.saturating_mul(per_step) > MAX_POLICY_ENTRIES {
+    if horizon > max_policy_horizon(mdp) {
         return Err(RlspError::OutOfRange {
             what: "horizon",
             bound: format!(
                 "at most {} for {} states x {} actions (the policy keeps H x S x A = at most {MAX_POLICY_ENTRIES} numbers)",
-                MAX_POLICY_ENTRIES / per_step,
+                max_policy_horizon(mdp),
                 mdp.n_states(),
                 mdp.n_actions()
             ),
@@ -127,6 +126,12 @@ pub fn check_policy_size(mdp: &TabularMdp, horizon: usize) -> Result<()> {
         });
     }
     Ok(())
+}
+
+/// The longest horizon whose policy on `mdp` fits [`MAX_POLICY_ENTRIES`]
+/// (not capped by [`MAX_HORIZON`]).
+pub fn max_policy_horizon(mdp: &TabularMdp) -> usize {
+    MAX_POLICY_ENTRIES / (mdp.n_states() * mdp.n_actions())
 }
 
 /// Finite-horizon value iteration; soft (maximum causal entropy) for a
