@@ -36,26 +36,21 @@
 //! ```
 #![warn(missing_docs)]
 
-mod bitset;
 pub mod envs;
-mod error;
 pub mod evaluation;
 pub mod experiments;
 pub mod families;
-pub mod inference;
-pub mod mdp;
-pub mod memory;
-mod parallel;
-pub mod penalties;
-pub mod planning;
 pub mod problem;
 pub mod problem_file;
 pub mod problems;
-pub mod progress;
-mod simd_math;
 pub mod table1;
-pub mod testing;
 pub mod theta;
+
+// The numerical core, a crate of its own (`rlsp-core`) that knows nothing
+// of environments, problem files or experiments; re-exported under the
+// paths it always had.
+use rlsp_core::{bitset, error};
+pub use rlsp_core::{inference, mdp, memory, penalties, planning, progress, testing};
 
 pub use error::{Result, RlspError};
 pub use inference::{

@@ -3,7 +3,8 @@
 //! approximation of the evidence p(s_0 | H) = integral of p(s_0 | theta, H)
 //! p(theta) dtheta is largest.
 
-use super::method::{Inference, PriorFamily, RlspParams};
+use super::method::{Inference, RlspParams};
+use crate::inference::PriorFamily;
 use super::reward::posterior;
 use crate::error::{Result, RlspError};
 use crate::inference::{laplace_log_evidence, GradientAscent, Termination};

@@ -5,6 +5,7 @@ use crate::inference::{
     GradientAscentParams, InferenceResult, Initial, LaplaceApproximation, MetropolisHastingsParams,
     NutsParams, NutsSamples, PosteriorSamples,
 };
+use crate::inference::PriorFamily;
 use crate::penalties::{Auxiliary, Baseline, AUXILIARY_DISCOUNT};
 
 /// How RLSP's inferred reward is combined with the specified one.
@@ -43,19 +44,6 @@ impl Combination {
             Combination::Bayesian => alice.to_vec(),
         })
     }
-}
-
-/// The family of RLSP's prior on theta_Alice; its centre is 0 (additive) or
-/// theta_spec (Bayesian) and its width [`RlspParams::prior_std`].
-#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
-pub enum PriorFamily {
-    /// Gaussian with standard deviation `prior_std` (the paper's).
-    #[default]
-    Gaussian,
-    /// Laplace with scale `prior_std`.
-    Laplace,
-    /// No prior: maximum likelihood.
-    None,
 }
 
 /// How RLSP turns the posterior over theta_Alice into one theta.

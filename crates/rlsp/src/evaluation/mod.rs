@@ -11,14 +11,14 @@ mod horizon;
 mod method;
 mod reward;
 
-pub use crate::inference::laplace_log_evidence;
+pub use crate::inference::{laplace_log_evidence, PriorFamily};
 pub use conflicts::{
     conflicts, posterior_draws, ConflictParams, ConflictReport, FeatureConflict, PlanCheck, Verdict,
 };
 pub use horizon::{choose_horizon, horizon_search_limit, HorizonChoice};
 
 pub use method::{
-    AupParams, Combination, Inference, InferenceOutcome, Method, PriorFamily, RlspParams,
+    AupParams, Combination, Inference, InferenceOutcome, Method, RlspParams,
     AUP_WEIGHT, DEVIATION_WEIGHT, METHOD_NAMES, REACHABILITY_WEIGHT,
 };
 pub use reward::{infer, posterior, robot_reward, RobotReward};

@@ -1,6 +1,7 @@
 //! The reward each method hands the robot.
 
-use super::method::{Combination, Inference, InferenceOutcome, Method, PriorFamily, RlspParams};
+use super::method::{Combination, Inference, InferenceOutcome, Method, RlspParams};
+use crate::inference::PriorFamily;
 use super::EvaluationParams;
 use crate::error::{finite, Result, RlspError};
 use crate::inference::{

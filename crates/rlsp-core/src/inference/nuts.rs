@@ -75,7 +75,7 @@ impl Nuts {
     ///
     /// # Examples
     /// ```
-    /// use rlsp::inference::{Nuts, NutsParams};
+    /// use rlsp_core::inference::{Nuts, NutsParams};
     /// assert!(Nuts::new(NutsParams::default()).is_ok());
     /// assert!(Nuts::new(NutsParams { draws: 0, ..Default::default() }).is_err());
     /// ```

@@ -82,7 +82,7 @@ impl MetropolisHastings {
     ///
     /// # Examples
     /// ```
-    /// use rlsp::inference::{MetropolisHastings, MetropolisHastingsParams};
+    /// use rlsp_core::inference::{MetropolisHastings, MetropolisHastingsParams};
     /// assert!(MetropolisHastings::new(MetropolisHastingsParams::default()).is_ok());
     /// let bad = MetropolisHastingsParams { samples: 100, burn_in: 100, ..Default::default() };
     /// assert!(MetropolisHastings::new(bad).is_err());

@@ -36,22 +36,19 @@ fn a_subnormal_posterior_sum_takes_the_log_path() {
 }
 
 #[test]
-fn paper_problems_replay_every_step() {
+fn moderate_rewards_replay_every_step() {
     // At moderate rewards every step stays in linear scale, so pass 2
     // must replay all of them: a broken replay check would only show as
-    // lost speed.
-    for name in ["apples/default", "batteries/hard", "train/default"] {
-        let p = crate::Problem::by_name(name).unwrap();
-        let ip = InferenceProblem::new(
-            p.mdp(),
-            p.observed_state,
-            &Initial::Uniform,
-            30,
-            1.0,
-            Prior::None,
-        )
-        .unwrap();
-        let theta = vec![0.1; p.mdp().n_features()];
+    // lost speed. Shared rows (as apples), deterministic (as batteries),
+    // stochastic rows of their own (as train's nature).
+    let mdps = [
+        ("shared rows", random_shared_rows_mdp(21, 300, 5, 4, 40, 3)),
+        ("deterministic", random_mdp(22, 300, 5, 4, 1)),
+        ("stochastic", random_mdp(23, 300, 5, 4, 3)),
+    ];
+    for (name, mdp) in &mdps {
+        let ip = InferenceProblem::new(mdp, 9, &Initial::Uniform, 30, 1.0, Prior::None).unwrap();
+        let theta = vec![0.1; mdp.n_features()];
         let reward = ip.active_mdp().reward(&theta).unwrap();
         let setup = ip.setup(&reward).unwrap();
         let mut workspace = adjoint::Workspace::default();
@@ -99,32 +96,34 @@ fn replayed_and_recomputed_steps_agree() {
 /// and stochastic dynamics, known and uniform starts.
 #[test]
 fn the_past_on_the_restriction_equals_the_past_on_the_whole_mdp() {
-    for (name, uniform) in [
-        ("room/grid-32-3", false),
-        ("room/grid-32-3", true),
-        ("apples/grid-8-2", false),
-        ("apples/grid-8-2", true),
+    // Banded MDPs, as the large grids are: in a few steps Alice reaches
+    // only states near her start, so the inference restricts itself.
+    let deterministic = crate::testing::random_mdp_within(31, 2000, 5, 3, 1, 3);
+    let stochastic = crate::testing::random_mdp_within(32, 2000, 5, 3, 3, 3);
+    for (name, mdp, uniform) in [
+        ("deterministic, known start", &deterministic, false),
+        ("deterministic, uniform start", &deterministic, true),
+        ("stochastic, known start", &stochastic, false),
+        ("stochastic, uniform start", &stochastic, true),
     ] {
-        let p = crate::Problem::by_name(name).unwrap();
         let start = if uniform {
             Initial::Uniform
         } else {
-            p.start.clone()
+            Initial::Known(1000)
         };
-        let h = p.horizon;
-        let ip =
-            InferenceProblem::new(p.mdp(), p.observed_state, &start, h, 1.0, Prior::None).unwrap();
+        let (h, observed) = (6, crate::testing::reachable_state(mdp, 1000, 6));
+        let ip = InferenceProblem::new(mdp, observed, &start, h, 1.0, Prior::None).unwrap();
         assert!(
             matches!(ip.active, Active::Restricted(_)),
             "{name}: not restricted"
         );
-        let theta = p.true_theta().unwrap();
+        let theta = &[0.5, -0.3, 0.2][..];
         let restricted = ip.past(theta).unwrap();
         let full_view = past::View {
-            mdp: p.mdp(),
+            mdp,
             log_initial: &ip.log_initial,
-            observed: p.observed_state,
-            horizon: p.horizon,
+            observed,
+            horizon: h,
             temperature: 1.0,
             states: None,
         };
@@ -134,7 +133,7 @@ fn the_past_on_the_restriction_equals_the_past_on_the_whole_mdp() {
             close(restricted.log_likelihood(), full.log_likelihood()),
             "{name}"
         );
-        let n = p.mdp().n_states();
+        let n = mdp.n_states();
         let (a, b) = (restricted.marginals().dense(n), full.marginals().dense(n));
         assert!(
             a.iter().zip(&b).all(|(x, y)| (x - y).abs() < 1e-12),
@@ -169,3 +168,4 @@ fn the_past_on_the_restriction_equals_the_past_on_the_whole_mdp() {
         );
     }
 }
+

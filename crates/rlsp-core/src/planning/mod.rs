@@ -12,7 +12,8 @@ mod backup;
 mod planned;
 mod policy;
 mod rollout;
-pub(crate) use planned::planned_return;
+#[doc(hidden)]
+pub use planned::planned_return;
 pub use policy::Policy;
 use policy::{hard_table, record_choices, soft_table, HARD_MAX_ACTIONS};
 pub use rollout::{rollout, rollout_seeded, Trajectory};
@@ -151,12 +152,12 @@ pub fn max_policy_horizon(mdp: &TabularMdp) -> usize {
 ///
 /// # Examples
 /// ```
-/// let p = rlsp::Problem::by_name("room/default").unwrap();
-/// let r = p.mdp().reward(p.true_theta().unwrap()).unwrap();
-/// let pi = rlsp::planning::value_iteration(
-///     p.mdp(), rlsp::planning::Reward::Stationary(&r), 6, 1.0).unwrap();
+/// use rlsp_core::planning::{value_iteration, Reward};
+/// let mdp = rlsp_core::testing::random_mdp(1, 10, 3, 2, 2);
+/// let r = mdp.reward(&[1.0, -1.0]).unwrap();
+/// let pi = value_iteration(&mdp, Reward::Stationary(&r), 6, 1.0).unwrap();
 /// assert_eq!(pi.horizon(), 6);
-/// let row = pi.row(0, p.initial_state().unwrap());
+/// let row = pi.row(0, 4);
 /// assert!((row.iter().sum::<f64>() - 1.0).abs() < 1e-12);
 /// ```
 pub fn value_iteration(

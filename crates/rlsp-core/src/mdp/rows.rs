@@ -9,7 +9,7 @@ use crate::error::{Result, RlspError};
 /// Rows of P as they are assembled, one state-action pair at a time, in
 /// pair order: what [`TabularMdp::from_rows`] and the environments' compile
 /// step (`envs::World::new`) both build.
-pub(crate) struct RowsBuilder {
+pub struct RowsBuilder {
     offsets: Vec<u32>,
     successors: Vec<u32>,
     probs: Vec<f64>,
@@ -17,7 +17,7 @@ pub(crate) struct RowsBuilder {
 
 impl RowsBuilder {
     /// Room for `n_pairs` rows and about `entries` entries.
-    pub(crate) fn with_capacity(n_pairs: usize, entries: usize) -> Self {
+    pub fn with_capacity(n_pairs: usize, entries: usize) -> Self {
         let mut offsets = Vec::with_capacity(n_pairs + 1);
         offsets.push(0);
         Self {
@@ -29,7 +29,7 @@ impl RowsBuilder {
 
     /// Appends the next pair's row: entries that reach the same state are
     /// one transition (their probabilities summed), in successor order.
-    pub(crate) fn push(&mut self, row: &mut Vec<(u32, f64)>) {
+    pub fn push(&mut self, row: &mut Vec<(u32, f64)>) {
         row.sort_unstable_by_key(|&(j, _)| j);
         row.dedup_by(|later, kept| {
             let same = later.0 == kept.0;
@@ -46,7 +46,7 @@ impl RowsBuilder {
     }
 
     /// Number of rows pushed.
-    pub(crate) fn len(&self) -> usize {
+    pub fn len(&self) -> usize {
         self.offsets.len() - 1
     }
 
@@ -56,7 +56,7 @@ impl RowsBuilder {
     /// stochastic one's logarithms, transpose with logarithms and the
     /// groups of pairs by row, plus a copy of the distinct rows when the
     /// rows still have to be grouped).
-    pub(crate) fn bytes(&self, n_states: usize, n_pairs: usize) -> (usize, usize) {
+    pub fn bytes(&self, n_states: usize, n_pairs: usize) -> (usize, usize) {
         let entries = self.successors.len();
         let held =
             4 * (self.offsets.capacity() + self.successors.capacity()) + 8 * self.probs.capacity();
@@ -80,7 +80,7 @@ impl RowsBuilder {
     /// The rows in the layout the kernels run fastest on: a successor
     /// table when every row is one certain successor, compressed sparse
     /// rows otherwise.
-    pub(crate) fn finish(self) -> Transitions {
+    pub fn finish(self) -> Transitions {
         if self.is_deterministic() {
             Transitions::Deterministic {
                 next: self.successors,
@@ -96,7 +96,7 @@ impl RowsBuilder {
 
     /// The rows as rows shared by pairs, pair `sa` having row `moves[sa]`:
     /// a successor table when every row is one certain successor.
-    pub(crate) fn finish_factored(self, moves: Vec<u32>) -> Transitions {
+    pub fn finish_factored(self, moves: Vec<u32>) -> Transitions {
         if self.is_deterministic() {
             Transitions::Deterministic {
                 next: moves.iter().map(|&m| self.successors[m as usize]).collect(),

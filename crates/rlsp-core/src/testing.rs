@@ -171,3 +171,14 @@ pub fn relative_error(a: &[f64], b: &[f64], floor: f64) -> f64 {
         .fold(0.0, f64::max)
         / scale
 }
+
+/// A state `steps` moves from `from` (always taking the first successor of
+/// the last action): a state Alice can be in after exactly `steps`
+/// actions from `from`, an observed state the likelihood accepts.
+pub fn reachable_state(mdp: &TabularMdp, from: usize, steps: usize) -> usize {
+    let last = mdp.n_actions() - 1;
+    (0..steps).fold(from, |s, _| {
+        let (index, _, _) = mdp.successors_of_pair(s * mdp.n_actions() + last).parts();
+        index[0] as usize
+    })
+}

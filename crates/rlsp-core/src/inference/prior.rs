@@ -2,6 +2,20 @@
 
 use crate::error::{finite, Result, RlspError};
 
+/// The family of a prior on theta, as a user names it; [`Prior`] is the
+/// family with its centre and width (for RLSP: centred at 0 or at theta_spec,
+/// as its combination says, with width `RlspParams::prior_std`).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub enum PriorFamily {
+    /// Gaussian with standard deviation `prior_std` (the paper's).
+    #[default]
+    Gaussian,
+    /// Laplace with scale `prior_std`.
+    Laplace,
+    /// No prior: maximum likelihood.
+    None,
+}
+
 /// A prior over reward parameters, independent across features.
 #[derive(Clone, Debug, PartialEq)]
 pub enum Prior {

@@ -14,7 +14,7 @@ use crate::mdp::TabularMdp;
 /// # Errors
 /// As [`super::value_iteration`] and [`super::evaluate_policy`].
 ///
-pub(crate) fn planned_return(
+pub fn planned_return(
     mdp: &TabularMdp,
     reward: Reward<'_>,
     horizon: usize,

@@ -198,39 +198,3 @@ impl GradientAscent {
         }
     }
 }
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-    use crate::{InferenceProblem, Prior, Problem};
-
-    #[test]
-    fn a_learning_rate_that_overshoots_is_reported_as_divergence() {
-        let p = Problem::by_name("room/default").unwrap();
-        let prior = Prior::Gaussian {
-            mean: vec![0.0; 4],
-            std: 0.5,
-        };
-        let ip = InferenceProblem::new(p.mdp(), p.observed_state, &p.start, p.horizon, 1.0, prior)
-            .unwrap();
-        let params = GradientAscentParams {
-            learning_rate: 1e6,
-            ..GradientAscentParams::default()
-        };
-        let err = GradientAscent::new(params)
-            .unwrap()
-            .run(&ip, |_, _| {})
-            .unwrap_err();
-        assert!(
-            matches!(err, RlspError::Diverged { steps, .. } if steps >= 1),
-            "{err:?}"
-        );
-        let text = err.to_string();
-        assert!(text.contains("use a smaller learning rate"), "{text}");
-        // The paper's learning rate on the same problem converges.
-        let ok = GradientAscent::new(GradientAscentParams::default())
-            .unwrap()
-            .run(&ip, |_, _| {});
-        assert!(ok.is_ok());
-    }
-}

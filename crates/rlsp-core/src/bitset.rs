@@ -11,24 +11,24 @@ use crate::mdp::TabularMdp;
 
 /// Words for a set over `0..n`.
 #[inline]
-pub(crate) fn words_for(n: usize) -> usize {
+pub fn words_for(n: usize) -> usize {
     n.div_ceil(64)
 }
 
 /// The empty set over `0..n`.
-pub(crate) fn empty(n: usize) -> Vec<u64> {
+pub fn empty(n: usize) -> Vec<u64> {
     vec![0; words_for(n)]
 }
 
 /// Whether `i` is in `set`.
 #[inline]
-pub(crate) fn contains(set: &[u64], i: usize) -> bool {
+pub fn contains(set: &[u64], i: usize) -> bool {
     set[i / 64] >> (i % 64) & 1 == 1
 }
 
 /// Adds `i` to `set`.
 #[inline]
-pub(crate) fn insert(set: &mut [u64], i: usize) {
+pub fn insert(set: &mut [u64], i: usize) {
     set[i / 64] |= 1 << (i % 64);
 }
 
@@ -89,9 +89,9 @@ pub(crate) fn add_successors(mdp: &TabularMdp, from: &[u64], to: &mut [u64]) {
     }
 }
 
-/// The stored successors of the states of `from` ([`add_successors`] into
+/// The stored successors of the states of `from` (`add_successors` into
 /// an empty set).
-pub(crate) fn successors(mdp: &TabularMdp, from: &[u64]) -> Vec<u64> {
+pub fn successors(mdp: &TabularMdp, from: &[u64]) -> Vec<u64> {
     let mut next = vec![0; from.len()];
     add_successors(mdp, from, &mut next);
     next

@@ -3,7 +3,7 @@
 //! inference still returns its answer; these say why it may be wrong.
 
 use super::{InferenceResult, NutsSamples, PosteriorSamples, Termination};
-use crate::evaluation::PriorFamily;
+use super::PriorFamily;
 
 /// Largest rank-normalised split R-hat without a warning (Vehtari et al.
 /// 2021 recommend 1.01).
@@ -162,7 +162,7 @@ mod tests {
     #[test]
     fn a_chain_that_never_moves_is_flagged() {
         use crate::inference::{InferenceProblem, MetropolisHastings, MetropolisHastingsParams};
-        use crate::{Initial, Prior};
+        use crate::inference::{Initial, Prior};
         let mdp = crate::testing::random_mdp(3, 6, 2, 2, 1);
         let names = mdp.feature_names().to_vec();
         let prior = Prior::Gaussian {

@@ -140,7 +140,7 @@ pub enum RlspError {
         reason: String,
     },
 
-    /// A written theta that cannot be read (see [`crate::theta::parse_theta`]).
+    /// A written theta that cannot be read (see `rlsp::theta::parse_theta`).
     #[error("{reason}")]
     BadTheta {
         /// What is wrong, and how to fix it.
@@ -207,7 +207,7 @@ pub enum RlspError {
 pub type Result<T, E = RlspError> = std::result::Result<T, E>;
 
 /// Returns `value` if it is finite, otherwise a [`RlspError::NonFinite`].
-pub(crate) fn finite(what: &'static str, value: f64) -> Result<f64> {
+pub fn finite(what: &'static str, value: f64) -> Result<f64> {
     if value.is_finite() {
         Ok(value)
     } else {

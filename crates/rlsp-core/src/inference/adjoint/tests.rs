@@ -79,21 +79,20 @@ fn stale_workspace_contents_never_matter() {
 
 #[test]
 fn parallel_blocks_give_identical_numbers() {
-    // The paper's problems are below the size where kernels split work
-    // across threads; lower it so the parallel folds run, on 1 and 2
-    // threads, against the serial path.
-    let gradient = |name: &str| {
-        let p = crate::Problem::by_name(name).unwrap();
-        let ip = InferenceProblem::new(
-            p.mdp(),
-            p.observed_state,
-            &Initial::Uniform,
-            20,
-            1.0,
-            Prior::None,
-        )
-        .unwrap();
-        let theta = vec![0.2; p.mdp().n_features()];
+    // These MDPs are below the size where kernels split work across
+    // threads; lower it so the parallel folds run, on 1 and 2 threads,
+    // against the serial path.
+    // A stochastic MDP with shared rows (as the apples problems have) and
+    // a deterministic one (as the room and batteries problems).
+    let mdps = [
+        random_shared_rows_mdp(11, 400, 5, 3, 60, 3),
+        random_mdp(12, 400, 5, 3, 1),
+    ];
+    let gradient = |mdp: &crate::mdp::TabularMdp| {
+        let observed = crate::testing::reachable_state(mdp, 0, 20);
+        let ip =
+            InferenceProblem::new(mdp, observed, &Initial::Uniform, 20, 1.0, Prior::None).unwrap();
+        let theta = vec![0.2; mdp.n_features()];
         // The gradient keeps pass 1's replay columns; the likelihood alone
         // runs pass 1's other kernels.
         let gradient = ip
@@ -109,9 +108,9 @@ fn parallel_blocks_give_identical_numbers() {
             .install(f)
     };
     let all = || {
-        ["apples/default", "batteries/hard"]
-            .map(|name| format!("{:?}", gradient(name)))
-            .to_vec()
+        mdps.iter()
+            .map(|mdp| format!("{:?}", gradient(mdp)))
+            .collect::<Vec<_>>()
     };
     let serial = all();
     TEST_PARALLEL_MIN.store(1, Ordering::Relaxed);

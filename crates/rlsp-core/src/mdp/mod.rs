@@ -372,7 +372,8 @@ impl TabularMdp {
     }
 }
 
-pub(crate) mod rows;
+#[doc(hidden)]
+pub mod rows;
 mod store;
 use store::Stored;
 

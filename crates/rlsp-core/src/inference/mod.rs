@@ -32,7 +32,7 @@ pub use counts::{FeatureCounts, MAX_COUNT_ENTRIES};
 pub use laplace::{hessian, laplace, laplace_log_evidence, LaplaceApproximation};
 pub use nuts::{Nuts, NutsParams, NutsSamples, MAX_CHAINS, MAX_TREE_DEPTH};
 pub use past::{Marginals, MostLikelyPast, Past, MAX_PAST_ENTRIES};
-pub use prior::Prior;
+pub use prior::{Prior, PriorFamily};
 pub use sampling::{MetropolisHastings, MetropolisHastingsParams, PosteriorSamples, MAX_SAMPLES};
 
 use crate::error::{finite, Result, RlspError};
@@ -66,7 +66,8 @@ fn check_value_size(mdp: &TabularMdp, horizon: usize) -> Result<()> {
 ///
 /// # Errors
 /// [`RlspError::NonFinite`] or [`RlspError::OutOfRange`].
-pub(crate) fn check_temperature(temperature: f64) -> Result<()> {
+#[doc(hidden)]
+pub fn check_temperature(temperature: f64) -> Result<()> {
     finite("temperature", temperature)?;
     if temperature <= 0.0 || !(1.0 / temperature).is_finite() {
         return Err(RlspError::OutOfRange {
@@ -413,15 +414,15 @@ impl<'a> InferenceProblem<'a> {
     ///
     /// # Examples
     /// ```
-    /// use rlsp::{InferenceProblem, Initial, Prior, Problem};
-    /// let p = Problem::by_name("room/default")?;
+    /// use rlsp_core::inference::{InferenceProblem, Initial, Prior};
+    /// let mdp = rlsp_core::testing::random_mdp(3, 12, 3, 4, 2);
     /// let prior = Prior::Gaussian { mean: vec![0.0; 4], std: 0.5 };
-    /// let ip = InferenceProblem::new(
-    ///     p.mdp(), p.observed_state, &p.start, p.horizon, 1.0, prior.clone())?;
+    /// let observed = rlsp_core::testing::reachable_state(&mdp, 0, 5);
+    /// let ip = InferenceProblem::new(&mdp, observed, &Initial::Known(0), 5, 1.0, prior.clone())?;
     /// let theta = [-1.0, 0.0, 1.0, 0.0];
     /// let lp = ip.log_posterior(&theta)?;
     /// assert!((lp - ip.log_likelihood(&theta)? - prior.log_density(&theta)).abs() < 1e-12);
-    /// # Ok::<(), rlsp::RlspError>(())
+    /// # Ok::<(), rlsp_core::RlspError>(())
     /// ```
     pub fn log_posterior(&self, theta: &[f64]) -> Result<f64> {
         Ok(self.log_likelihood(theta)? + self.prior.log_density(theta))

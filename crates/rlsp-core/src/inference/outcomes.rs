@@ -38,7 +38,7 @@ impl Outcomes {
 
     /// m(s, a), `[s, a]`.
     #[inline(always)]
-    pub(crate) fn moves(&self) -> &[u32] {
+    pub fn moves(&self) -> &[u32] {
         &self.tables.moves
     }
 
@@ -82,13 +82,18 @@ impl Outcomes {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::problems::Problem;
+    use crate::testing::{random_mdp, random_shared_rows_mdp};
 
     #[test]
     fn outcomes_reproduce_every_transition() {
-        for name in ["apples/default", "batteries/hard", "room/default"] {
-            let p = Problem::by_name(name).unwrap();
-            let mdp = p.mdp();
+        // Deterministic, stochastic with rows of their own, and stochastic
+        // with shared rows (the apples problems' post-decision states).
+        let mdps = [
+            ("deterministic", random_mdp(1, 30, 4, 2, 1)),
+            ("stochastic", random_mdp(2, 30, 4, 2, 3)),
+            ("shared rows", random_shared_rows_mdp(3, 30, 4, 2, 7, 3)),
+        ];
+        for (name, mdp) in &mdps {
             let o = Outcomes::new(mdp);
             for (sa, &m) in o.moves().iter().enumerate() {
                 let (index, probs, _) = mdp.successors_of_pair(sa).parts();
@@ -102,7 +107,16 @@ mod tests {
                 assert!(o.pairs_into(m as usize).contains(&(sa as u32)));
             }
         }
-        let apples = Outcomes::new(Problem::by_name("apples/default").unwrap().mdp());
-        assert_eq!(apples.len(), 8008);
+        // One outcome per distinct row (two of the 7 random rows may
+        // coincide).
+        let mdp = &mdps[2].1;
+        let rows: std::collections::BTreeSet<(Vec<u32>, Vec<u64>)> = (0..mdp.n_states() * mdp.n_actions())
+            .map(|sa| {
+                let (index, probs, _) = mdp.successors_of_pair(sa).parts();
+                (index.to_vec(), probs.iter().map(|p| p.to_bits()).collect())
+            })
+            .collect();
+        assert!(rows.len() <= 7);
+        assert_eq!(Outcomes::new(mdp).len(), rows.len());
     }
 }

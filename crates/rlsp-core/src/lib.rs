@@ -1,0 +1,38 @@
+//! # rlsp-core: the numerical core of rlsp
+//!
+//! Tabular MDPs ([`mdp`]), soft and hard planning ([`planning`]), the
+//! likelihood p(s_0 | theta) of an observed state, its exact gradient and the
+//! posteriors built on it ([`inference`]), the impact penalties
+//! ([`penalties`]), and the memory budget and progress reporting every
+//! long computation shares ([`memory`], [`progress`]). It knows nothing of
+//! environments, problem files, theta text or experiments: the `rlsp` crate
+//! builds those on it and re-exports these modules under the same paths
+//! (`rlsp::mdp`, `rlsp::inference`, ...), which is how most users reach
+//! them. The model document `docs/model.md` derives what it computes.
+//!
+//! ```
+//! use rlsp_core::inference::{InferenceProblem, Initial, Prior};
+//! use rlsp_core::testing::random_mdp;
+//! let mdp = random_mdp(7, 12, 3, 2, 2);
+//! let ip = InferenceProblem::new(&mdp, 5, &Initial::Uniform, 4, 1.0, Prior::None)?;
+//! let lg = ip.log_likelihood_gradient(&[0.5, -0.5], Default::default())?;
+//! assert!(lg.log_likelihood < 0.0 && lg.gradient.len() == 2);
+//! # Ok::<(), rlsp_core::RlspError>(())
+//! ```
+#![warn(missing_docs)]
+
+#[doc(hidden)]
+pub mod bitset;
+pub mod error;
+pub mod inference;
+pub mod mdp;
+pub mod memory;
+mod parallel;
+pub mod penalties;
+pub mod planning;
+pub mod progress;
+mod simd_math;
+pub mod testing;
+
+pub use error::{Result, RlspError};
+pub use mdp::TabularMdp;
