@@ -1,36 +1,11 @@
 //! The flag types the subcommands share: value enums and flattened groups
 //! of options.
 
+use crate::options::choice;
 use clap::ValueEnum;
-
-/// Where Alice started.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
-pub enum Start {
-    /// The problem's known s_{-T}.
-    Known,
-    /// Uniform over every state.
-    Uniform,
-}
-
-/// Starting point of gradient ascent.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
-pub enum InitArg {
-    /// theta = 0.
-    Zero,
-    /// theta = 0.01 * N(0, I), seeded by --seed.
-    Random,
-}
-
-/// Prior on theta.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
-pub enum PriorArg {
-    /// Gaussian, mean 0 (or theta_spec with --combine bayesian), std --prior-std.
-    Gaussian,
-    /// Laplace, scale --prior-std, centred as the Gaussian is.
-    Laplace,
-    /// None: maximum likelihood.
-    None,
-}
+use rlsp::inference::PriorFamily;
+use rlsp::options::{AuxiliaryKind, InferenceKind, InitKind, StartKind};
+use rlsp::penalties::Baseline;
 
 /// Gradient algorithm.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
@@ -41,193 +16,95 @@ pub enum AlgorithmArg {
     Dp,
 }
 
-/// Baseline or RLSP.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
-pub enum MethodArg {
-    /// Plan with theta_spec alone.
-    Spec,
-    /// theta_spec minus W times the feature distance to s_0 (W = 0.5).
-    Deviation,
-    /// theta_spec minus W times relative reachability (W = 1).
-    Reachability,
-    /// theta_spec minus W times the attainable-utility (AUP) penalty (W = 1).
-    Aup,
-    /// Infer theta_Alice from s_0 and combine it with theta_spec.
-    Rlsp,
-}
-
-/// What an impact penalty compares the robot's state with.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
-pub enum BaselineArg {
-    /// s_0, at every step.
-    Start,
-    /// The state after t no-ops from s_0 (the paper's, for reachability).
-    Inaction,
-    /// The state one no-op after the robot's previous state (AUP's).
-    Stepwise,
-}
-
-/// AUP's auxiliary rewards.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
-pub enum AuxiliaryArg {
-    /// --auxiliary-count random state rewards, uniform in [0, 1).
-    Random,
-    /// One per feature of the problem.
-    Features,
-}
-
 /// Options of the impact penalties (reachability, AUP).
 #[derive(clap::Args, Debug, Clone)]
 pub struct ImpactArgs {
-    /// What reachability and AUP compare with [default: inaction for
-    /// reachability, stepwise for aup].
-    #[arg(long, value_enum)]
-    pub baseline: Option<BaselineArg>,
-    /// AUP's auxiliary rewards [default: random].
-    #[arg(long, value_enum)]
-    pub auxiliary: Option<AuxiliaryArg>,
-    /// AUP: number of random auxiliary rewards [default: 10].
+    /// What reachability and AUP compare with: s_0 (start), the state after
+    /// t no-ops (inaction, the paper's for reachability), or one no-op
+    /// after the robot's previous state (stepwise, AUP's).
+    #[arg(long, value_parser = choice::<Baseline>())]
+    pub baseline: Option<Baseline>,
+    /// AUP's auxiliary rewards: random state rewards, or one per feature.
+    #[arg(long, value_parser = choice::<AuxiliaryKind>())]
+    pub auxiliary: Option<AuxiliaryKind>,
+    /// AUP: number of random auxiliary rewards.
     #[arg(long, allow_hyphen_values = true, value_name = "N")]
     pub auxiliary_count: Option<String>,
-    /// AUP: seed of the random auxiliary rewards [default: 0].
+    /// AUP: seed of the random auxiliary rewards.
     #[arg(long, allow_hyphen_values = true, value_name = "S")]
     pub auxiliary_seed: Option<String>,
-    /// AUP: discount of the auxiliary rewards' values, in (0, 0.999]
-    /// [default: 0.99].
+    /// AUP: discount of the auxiliary rewards' values, in (0, 0.999].
     #[arg(long, allow_hyphen_values = true, value_name = "G")]
     pub auxiliary_discount: Option<String>,
 }
 
-/// How RLSP explores the posterior over theta_Alice.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
-pub enum InferenceArg {
-    /// The posterior mode by gradient ascent (the paper's Table 1).
-    GradientAscent,
-    /// The posterior mean of a Metropolis-Hastings chain (Appendix C).
-    Sampling,
-    /// The posterior mean of the No-U-Turn sampler's chains (exact
-    /// gradients; mean, sd, quantiles, ESS, R-hat per feature).
-    Nuts,
-    /// The mode by gradient ascent and the Laplace approximation around it
-    /// (sd, correlations, log evidence).
-    Laplace,
-}
-
-/// How RLSP's reward is combined with theta_spec.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
-pub enum CombineArg {
-    /// theta_spec + W * theta_Alice (W = 1), prior centred at 0.
-    Additive,
-    /// Posterior mode with the prior centred at theta_spec.
-    Bayesian,
-}
-
-/// Options shared by the commands that run inference.
+/// Options shared by the commands that run inference. None has a default
+/// here: the library's (`rlsp::options`) applies, and `--help` shows it.
 #[derive(clap::Args, Debug, Clone)]
 pub struct InferArgs {
-    /// Alice's start: the problem's known s_{-T}, or uniform over all states
-    /// [default: known, or the problem file's `start`].
-    #[arg(long, value_enum)]
-    pub start: Option<Start>,
+    /// Alice's start: the problem's known s_{-T}, or uniform over all
+    /// states.
+    #[arg(long, value_parser = choice::<StartKind>())]
+    pub start: Option<StartKind>,
     /// Alice's horizon H_A in actions, or `auto` (the horizon in
-    /// 1..=max(2 H, 20) with the largest Laplace evidence) [default: the
-    /// problem's own].
+    /// 1..=max(2 H, 20) with the largest Laplace evidence).
     #[arg(long, allow_hyphen_values = true, value_name = "N|auto")]
     pub horizon: Option<String>,
-    /// Starting theta of gradient ascent.
-    #[arg(long, value_enum, default_value = "random")]
-    pub init: InitArg,
-    /// Seed of the random start, and of the sampler's chain.
-    #[arg(
-        long,
-        default_value = "0",
-        allow_hyphen_values = true,
-        value_name = "S"
-    )]
-    pub seed: String,
+    /// Starting theta of gradient ascent: 0, or 0.01 N(0, I) seeded by
+    /// --seed.
+    #[arg(long, value_parser = choice::<InitKind>())]
+    pub init: Option<InitKind>,
+    /// Seed of the random start, and of the samplers' chains.
+    #[arg(long, allow_hyphen_values = true, value_name = "S")]
+    pub seed: Option<String>,
     /// Several seeds, `A-B` (inclusive) or `A,B,..`: one run per seed, then
     /// the mean and spread over them.
     #[arg(long, value_name = "A-B|A,B,..", conflicts_with = "seed")]
     pub seeds: Option<String>,
-    /// Most gradient steps.
+    /// Gradient ascent: most steps.
+    #[arg(long, allow_hyphen_values = true, value_name = "N")]
+    pub steps: Option<String>,
+    /// Gradient ascent: learning rate.
     #[arg(
         long,
-        default_value = "50",
-        allow_hyphen_values = true,
-        value_name = "N"
-    )]
-    pub steps: String,
-    /// Learning rate.
-    #[arg(
-        long,
-        default_value = "0.1",
+        visible_alias = "learning-rate",
         allow_hyphen_values = true,
         value_name = "LR"
     )]
-    pub lr: String,
-    /// Prior on theta.
-    #[arg(long, value_enum, default_value = "gaussian")]
-    pub prior: PriorArg,
+    pub lr: Option<String>,
+    /// Gradient ascent: stop once the gradient's norm is below this.
+    #[arg(long, allow_hyphen_values = true, value_name = "TOL")]
+    pub tolerance: Option<String>,
+    /// Prior on theta: Gaussian or Laplace (centred at 0, or at theta_spec
+    /// with --combine bayesian; width --prior-std), or none (maximum
+    /// likelihood).
+    #[arg(long, value_parser = choice::<PriorFamily>())]
+    pub prior: Option<PriorFamily>,
     /// Standard deviation (Gaussian) or scale (Laplace) of the prior.
-    #[arg(
-        long,
-        default_value = "0.5",
-        allow_hyphen_values = true,
-        value_name = "STD"
-    )]
-    pub prior_std: String,
-    /// Alice's temperature (1 / beta) [default: 1, or the problem file's].
+    #[arg(long, allow_hyphen_values = true, value_name = "STD")]
+    pub prior_std: Option<String>,
+    /// Alice's temperature (1 / beta).
     #[arg(long, allow_hyphen_values = true, value_name = "TAU")]
     pub temperature: Option<String>,
     /// Sampling: proposals, burn-in included (one sample per proposal).
-    #[arg(
-        long,
-        default_value = "10000",
-        allow_hyphen_values = true,
-        value_name = "N"
-    )]
-    pub samples: String,
+    #[arg(long, allow_hyphen_values = true, value_name = "N")]
+    pub samples: Option<String>,
     /// Sampling: leading samples discarded.
-    #[arg(
-        long,
-        default_value = "1000",
-        allow_hyphen_values = true,
-        value_name = "N"
-    )]
-    pub burn_in: String,
+    #[arg(long, allow_hyphen_values = true, value_name = "N")]
+    pub burn_in: Option<String>,
     /// Sampling: standard deviation of the random-walk move per coordinate.
-    #[arg(
-        long,
-        default_value = "0.01",
-        allow_hyphen_values = true,
-        value_name = "S"
-    )]
-    pub step_size: String,
+    #[arg(long, allow_hyphen_values = true, value_name = "S")]
+    pub step_size: Option<String>,
     /// NUTS: kept draws per chain.
-    #[arg(
-        long,
-        default_value = "1000",
-        allow_hyphen_values = true,
-        value_name = "N"
-    )]
-    pub draws: String,
+    #[arg(long, allow_hyphen_values = true, value_name = "N")]
+    pub draws: Option<String>,
     /// NUTS: warm-up draws per chain (step size and mass matrix adapted,
     /// then discarded).
-    #[arg(
-        long,
-        default_value = "1000",
-        allow_hyphen_values = true,
-        value_name = "N"
-    )]
-    pub tune: String,
+    #[arg(long, allow_hyphen_values = true, value_name = "N")]
+    pub tune: Option<String>,
     /// NUTS: number of chains, run in parallel.
-    #[arg(
-        long,
-        default_value = "4",
-        allow_hyphen_values = true,
-        value_name = "N"
-    )]
-    pub chains: String,
+    #[arg(long, allow_hyphen_values = true, value_name = "N")]
+    pub chains: Option<String>,
 }
 
 /// The problem a command works on: a built-in name or a problem file.
@@ -265,8 +142,8 @@ pub struct ExplainFlags {
     )]
     pub top: String,
     /// How theta_Alice is inferred when --theta is not given.
-    #[arg(long, value_enum, default_value = "gradient-ascent")]
-    pub inference: InferenceArg,
+    #[arg(long, value_parser = choice::<InferenceKind>())]
+    pub inference: Option<InferenceKind>,
     /// Write explain.svg and explain.png here: where Alice probably was, the
     /// most likely path over it, and the evidence curve.
     #[arg(long, value_name = "DIR")]
@@ -276,8 +153,7 @@ pub struct ExplainFlags {
 /// The memory budget, on every command.
 #[derive(clap::Args, Debug, Clone)]
 pub struct MemoryArg {
-    /// Refuse work estimated to need more memory than SIZE (100M, 8G)
-    /// [default: the memory the OS reports available]
+    /// Refuse work estimated to need more memory than SIZE (100M, 8G).
     #[arg(long, value_name = "SIZE", global = true, value_parser = parse_memory)]
     pub max_memory: Option<u64>,
 }

@@ -3,7 +3,7 @@
 //! machine's own streaming bandwidth.
 
 use crate::alloc;
-use crate::Start;
+use rlsp::options::StartKind as Start;
 use anyhow::Result;
 use rlsp::inference::{adjoint, GradientAlgorithm};
 use rlsp::planning::MAX_POLICY_ENTRIES;

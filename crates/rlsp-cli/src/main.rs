@@ -5,7 +5,7 @@ mod args;
 mod bench;
 mod bench_samplers;
 mod commands;
-mod given;
+mod options;
 mod parse;
 mod progress;
 mod reproduce;
@@ -16,6 +16,7 @@ static ALLOCATOR: alloc::Counting = alloc::Counting;
 
 pub use args::*;
 use clap::{CommandFactory, FromArgMatches, Parser, Subcommand};
+use rlsp::options::{CombineKind, ConflictInference, InferenceKind, MethodKind};
 use std::process::ExitCode;
 
 /// Reward Learning by Simulating the Past: infer what Alice wanted from the
@@ -66,8 +67,8 @@ enum Command {
         theta: String,
         /// Alice's start: the problem's known s_{-T}, or uniform over all
         /// states [default: known, or the problem file's `start`].
-        #[arg(long, value_enum)]
-        start: Option<Start>,
+        #[arg(long, value_parser = options::choice::<rlsp::options::StartKind>())]
+        start: Option<rlsp::options::StartKind>,
         /// Alice's horizon H_A in actions [default: the problem's own].
         #[arg(long, allow_hyphen_values = true, value_name = "N")]
         horizon: Option<String>,
@@ -92,17 +93,16 @@ enum Command {
             long = "inference",
             visible_alias = "method",
             value_name = "INFERENCE",
-            value_enum,
-            default_value = "gradient-ascent"
+            value_parser = options::choice::<InferenceKind>()
         )]
-        method: InferenceArg,
+        method: Option<InferenceKind>,
         #[command(flatten)]
         args: InferArgs,
         /// How theta_Alice meets theta_spec: additive (prior centred at 0;
         /// the robot would plan with theta_spec + theta_Alice) or bayesian
         /// (prior centred at theta_spec).
-        #[arg(long, value_enum, default_value = "additive")]
-        combine: CombineArg,
+        #[arg(long, value_parser = options::choice::<CombineKind>())]
+        combine: Option<CombineKind>,
         /// Print JSON.
         #[arg(long)]
         json: bool,
@@ -112,9 +112,10 @@ enum Command {
         #[command(flatten)]
         problem: ProblemArg,
         /// The method choosing the robot's reward (or give --theta or
-        /// --theta-file instead).
-        #[arg(long, value_enum)]
-        method: Option<MethodArg>,
+        /// --theta-file instead): theta_spec alone, minus a penalty
+        /// (deviation, reachability, aup), or with RLSP's inference.
+        #[arg(long, value_parser = options::choice::<MethodKind>())]
+        method: Option<MethodKind>,
         /// Score this reward directly: the robot plans with it. One value
         /// per feature, name=value pairs (unnamed features 0), `true` or
         /// `spec`.
@@ -132,38 +133,33 @@ enum Command {
         /// How RLSP's reward is combined with theta_spec: additive
         /// (theta_spec + W * theta_Alice, prior centred at 0) or bayesian
         /// (the posterior mode with the prior centred at theta_spec).
-        #[arg(long, value_enum, default_value = "additive")]
-        combine: CombineArg,
-        /// Penalty weight (deviation 0.5, reachability 1, aup 1) or RLSP's
-        /// lambda (1).
+        #[arg(long, value_parser = options::choice::<CombineKind>())]
+        combine: Option<CombineKind>,
+        /// Penalty weight, or RLSP's lambda.
         #[arg(long, allow_hyphen_values = true, value_name = "W")]
         weight: Option<String>,
-        /// RLSP's inference: posterior mode (gradient ascent) or posterior
-        /// mean (sampling); the same choice as `infer --inference`.
-        #[arg(long, value_enum, default_value = "gradient-ascent")]
-        inference: InferenceArg,
+        /// RLSP's inference: the posterior mode (gradient ascent, laplace)
+        /// or mean (sampling, nuts); the same choice as `infer --inference`.
+        #[arg(long, value_parser = options::choice::<InferenceKind>())]
+        inference: Option<InferenceKind>,
         /// The robot's planning temperature (0 = hard), a comma-separated
         /// list, or `sweep` for 0,0.1,0.5,1,5,10; the reference policy for
         /// theta_true plans at the same temperature.
-        #[arg(
-            long,
-            default_value = "0",
-            allow_hyphen_values = true,
-            value_name = "T|T1,T2,..|sweep"
-        )]
-        robot_temperature: String,
+        #[arg(long, allow_hyphen_values = true, value_name = "T|T1,T2,..|sweep")]
+        robot_temperature: Option<String>,
+        /// States the robot plans over, s_0 included.
+        #[arg(long, allow_hyphen_values = true, value_name = "N")]
+        robot_horizon: Option<String>,
+        /// Reward per state the robot is in.
+        #[arg(long, allow_hyphen_values = true, value_name = "R")]
+        living_reward: Option<String>,
         #[command(flatten)]
         impact: ImpactArgs,
         #[command(flatten)]
         args: InferArgs,
         /// Seed of the drawn rollout (stochastic problems).
-        #[arg(
-            long,
-            default_value = "0",
-            allow_hyphen_values = true,
-            value_name = "S"
-        )]
-        rollout_seed: String,
+        #[arg(long, allow_hyphen_values = true, value_name = "S")]
+        rollout_seed: Option<String>,
         /// Print JSON.
         #[arg(long)]
         json: bool,
@@ -190,16 +186,15 @@ enum Command {
         problem: ProblemArg,
         /// The posterior read: NUTS draws, the Laplace Gaussian, or the
         /// random-walk chain.
-        #[arg(long, value_enum, default_value = "nuts")]
-        method: commands::ConflictMethodArg,
-        /// Probability a verdict needs, and each interval's mass; in (0.5, 1).
         #[arg(
             long,
-            default_value = "0.9",
-            allow_hyphen_values = true,
-            value_name = "C"
+            visible_alias = "inference",
+            value_parser = options::choice::<ConflictInference>()
         )]
-        confidence: String,
+        method: Option<ConflictInference>,
+        /// Probability a verdict needs, and each interval's mass; in (0.5, 1).
+        #[arg(long, allow_hyphen_values = true, value_name = "C")]
+        confidence: Option<String>,
         #[command(flatten)]
         args: InferArgs,
         /// Write conflicts.svg and conflicts.png here: each feature's
@@ -290,17 +285,18 @@ fn main() -> ExitCode {
     unsafe {
         libc::signal(libc::SIGPIPE, libc::SIG_DFL);
     }
-    let parsed = Cli::command()
+    options::install_spelling();
+    let parsed = options::with_defaults(Cli::command())
         .try_get_matches()
-        .and_then(|m| Cli::from_arg_matches(&m).map(|cli| (cli, m)));
+        .and_then(|m| Cli::from_arg_matches(&m));
     match parsed {
-        Ok((cli, matches)) => {
+        Ok(cli) => {
             let budget = rlsp::memory::set_max_memory(cli.memory.max_memory)
                 .map_err(|e| anyhow::anyhow!("--max-memory: {e}"));
             let quiet = cli.quiet;
             exit_code(budget.and_then(|()| {
                 progress::with_bar(quiet, || {
-                    run(cli.command, quiet, &given::Given::from_matches(&matches))
+                    run(cli.command, quiet)
                 })
             }))
         }
@@ -308,9 +304,8 @@ fn main() -> ExitCode {
     }
 }
 
-/// Runs one subcommand with its parsed flags; `given` says which of them
-/// the user typed.
-fn run(command: Command, quiet: bool, given: &given::Given) -> anyhow::Result<()> {
+/// Runs one subcommand with its parsed flags.
+fn run(command: Command, quiet: bool) -> anyhow::Result<()> {
     match command {
         Command::Problems { json } => commands::problems(json),
         Command::Show {
@@ -348,13 +343,13 @@ fn run(command: Command, quiet: bool, given: &given::Given) -> anyhow::Result<()
         Command::Bench {
             quick, no_dp, json, ..
         } => bench::bench(quick, !no_dp, json),
-        inference => run_inference(inference, given),
+        inference => run_inference(inference),
     }
 }
 
 /// The commands that compute on Alice's posterior: gradient, infer,
 /// explain, evaluate and conflicts.
-fn run_inference(command: Command, given: &given::Given) -> anyhow::Result<()> {
+fn run_inference(command: Command) -> anyhow::Result<()> {
     match command {
         Command::Gradient {
             problem,
@@ -379,13 +374,13 @@ fn run_inference(command: Command, given: &given::Given) -> anyhow::Result<()> {
             args,
             combine,
             json,
-        } => commands::infer(&problem, method, &args, combine, given, json),
+        } => commands::infer(&problem, method, &args, combine, json),
         Command::Explain {
             problem,
             flags,
             args,
             json,
-        } => commands::explain(&problem, &flags, given, &args, json),
+        } => commands::explain(&problem, &flags, &args, json),
         Command::Evaluate {
             problem,
             method,
@@ -395,6 +390,8 @@ fn run_inference(command: Command, given: &given::Given) -> anyhow::Result<()> {
             weight,
             inference,
             robot_temperature,
+            robot_horizon,
+            living_reward,
             impact,
             args,
             rollout_seed,
@@ -408,10 +405,11 @@ fn run_inference(command: Command, given: &given::Given) -> anyhow::Result<()> {
                 combine,
                 weight: weight.as_deref(),
                 inference,
-                robot_temperature: &robot_temperature,
-                rollout_seed: &rollout_seed,
+                robot_temperature: robot_temperature.as_deref(),
+                rollout_seed: rollout_seed.as_deref(),
+                robot_horizon: robot_horizon.as_deref(),
+                living_reward: living_reward.as_deref(),
                 impact: &impact,
-                given,
             },
             &args,
             json,
@@ -426,9 +424,9 @@ fn run_inference(command: Command, given: &given::Given) -> anyhow::Result<()> {
         } => commands::conflicts(
             &problem,
             method,
-            &confidence,
+            confidence.as_deref(),
             &args,
-            (given, json, out.as_deref()),
+            (json, out.as_deref()),
         ),
         _ => unreachable!("run dispatches every other command"),
     }

@@ -1,5 +1,7 @@
 //! The library's one error type.
 
+use crate::option::Opt;
+use std::fmt;
 use thiserror::Error;
 
 /// Everything that can go wrong in `rlsp`, one variant per rule.
@@ -44,9 +46,19 @@ pub enum RlspError {
         value: f64,
     },
 
+    /// An option that does not fit the other settings, or a value it
+    /// cannot take; `option` says which, for a front end to point at.
+    #[error("{}", problem.message(*option))]
+    BadOption {
+        /// The option at fault.
+        option: Opt,
+        /// What is wrong with it.
+        problem: OptionProblem,
+    },
+
     /// A computation whose estimated memory exceeds the budget
     /// ([`crate::memory`]).
-    #[error("{what} would need about {estimate}, more than {budget}; {advice}, or raise the budget (--max-memory)")]
+    #[error("{what} would need about {estimate}, more than {budget}; {advice}, or raise the budget ({})", Opt::MaxMemory)]
     MemoryBudget {
         /// What would be allocated ("the MDP of room/grid-64-8").
         what: String,
@@ -186,7 +198,7 @@ pub enum RlspError {
     #[error(
         "nuts chain {chain} never left its start in {draws} draws (every trajectory diverged); \
          the posterior is too narrow or too rough for the adapted step size: use more warm-up \
-         draws (--tune) or a wider prior"
+         draws ({}) or a wider prior ({})", Opt::Tune, Opt::PriorStd
     )]
     StuckChain {
         /// The chain's index, from 0.
@@ -201,6 +213,83 @@ pub enum RlspError {
         /// Its message.
         message: String,
     },
+}
+
+/// What is wrong with an option ([`RlspError::BadOption`]).
+#[derive(Debug, Clone, PartialEq)]
+#[non_exhaustive]
+pub enum OptionProblem {
+    /// It does nothing with another option's setting: "applies to
+    /// `applies`, not with `other` set to `value`" (`value` empty: with
+    /// `other` given at all).
+    NotApplicable {
+        /// The setting it does not apply to.
+        other: Opt,
+        /// That setting's value (empty: any).
+        value: String,
+        /// What it applies to, in words ("gradient ascent").
+        applies: &'static str,
+    },
+    /// It and another option say the same thing two ways.
+    Exclusive {
+        /// The other option.
+        other: Opt,
+    },
+    /// A value outside what it accepts.
+    Invalid {
+        /// What is accepted, in words ("at least 1", "one of gaussian,
+        /// laplace, none").
+        expected: String,
+        /// The value given.
+        got: String,
+    },
+}
+
+impl OptionProblem {
+    /// The message about `option`, in the spelling of the front end in use.
+    pub fn message(&self, option: Opt) -> String {
+        match self {
+            OptionProblem::NotApplicable {
+                other,
+                value,
+                applies,
+            } => {
+                let with = match value.is_empty() {
+                    true => format!("{other}"),
+                    false => other.set_to(value),
+                };
+                format!("{option} applies to {applies}, not with {with}; drop it")
+            }
+            OptionProblem::Exclusive { other } => format!("give {option} or {other}, not both"),
+            OptionProblem::Invalid { expected, got } => {
+                format!("{option} must be {expected}, got {got}")
+            }
+        }
+    }
+}
+
+/// A [`RlspError::BadOption`] for a value `option` cannot take.
+pub fn invalid(option: Opt, expected: impl Into<String>, got: impl fmt::Display) -> RlspError {
+    RlspError::BadOption {
+        option,
+        problem: OptionProblem::Invalid {
+            expected: expected.into(),
+            got: got.to_string(),
+        },
+    }
+}
+
+/// A [`RlspError::BadOption`] for `option` given with `other` set to
+/// `value` (empty: given at all), where it does nothing.
+pub fn not_applicable(option: Opt, other: Opt, value: &str, applies: &'static str) -> RlspError {
+    RlspError::BadOption {
+        option,
+        problem: OptionProblem::NotApplicable {
+            other,
+            value: value.to_string(),
+            applies,
+        },
+    }
 }
 
 /// Shorthand for results of this crate.

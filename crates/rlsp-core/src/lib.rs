@@ -27,6 +27,7 @@ pub mod error;
 pub mod inference;
 pub mod mdp;
 pub mod memory;
+pub mod option;
 mod parallel;
 pub mod penalties;
 pub mod planning;
@@ -34,5 +35,6 @@ pub mod progress;
 mod simd_math;
 pub mod testing;
 
-pub use error::{Result, RlspError};
+pub use error::{OptionProblem, Result, RlspError};
+pub use option::Opt;
 pub use mdp::TabularMdp;

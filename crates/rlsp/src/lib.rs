@@ -40,6 +40,7 @@ pub mod envs;
 pub mod evaluation;
 pub mod experiments;
 pub mod families;
+pub mod options;
 pub mod problem;
 pub mod problem_file;
 pub mod problems;
@@ -52,7 +53,8 @@ pub mod theta;
 use rlsp_core::{bitset, error};
 pub use rlsp_core::{inference, mdp, memory, penalties, planning, progress, testing};
 
-pub use error::{Result, RlspError};
+pub use error::{OptionProblem, Result, RlspError};
+pub use rlsp_core::{option, Opt};
 pub use inference::{
     GradientAscent, GradientAscentParams, InferenceProblem, Initial, MetropolisHastings,
     MetropolisHastingsParams, PosteriorSamples, Prior,

@@ -2,61 +2,45 @@
 //! theta_spec, conflict with it, are learned where it says nothing, or are
 //! uncertain, and what that uncertainty does to the robot's plan.
 
-use super::infer::{check_inference_flags, diverged, inference_warnings, rlsp_params, warn};
+use super::infer::{diverged, inference_warnings, warn};
 use super::*;
-use crate::given::Given;
+use rlsp::options::{ConflictInference, ConflictOptions};
 use rlsp::evaluation::{
-    conflicts as find_conflicts, posterior_draws, ConflictParams, ConflictReport,
+    conflicts as find_conflicts, posterior_draws, ConflictReport,
 };
 
 /// Draws taken from the Laplace Gaussian.
 const LAPLACE_DRAWS: usize = 4000;
 
-/// The posterior `rlsp conflicts` reads.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum)]
-pub enum ConflictMethodArg {
-    /// The No-U-Turn sampler's draws.
-    Nuts,
-    /// Draws from the Laplace approximation at the mode.
-    Laplace,
-    /// The random-walk chain's kept samples (Appendix C).
-    Sampling,
-}
-
 /// `rlsp conflicts`
 pub fn conflicts(
     arg: &ProblemArg,
-    method: ConflictMethodArg,
-    confidence: &str,
+    method: Option<ConflictInference>,
+    confidence: Option<&str>,
     args: &InferArgs,
-    (given, json, out): (&Given, bool, Option<&std::path::Path>),
+    (json, out): (bool, Option<&std::path::Path>),
 ) -> Result<()> {
-    let confidence = parse::finite("--confidence", confidence)?;
-    if !(confidence > 0.5 && confidence < 1.0) {
-        bail!("--confidence must be strictly between 0.5 and 1, got {confidence}");
-    }
-    let inference = match method {
-        ConflictMethodArg::Nuts => InferenceArg::Nuts,
-        ConflictMethodArg::Laplace => InferenceArg::Laplace,
-        ConflictMethodArg::Sampling => InferenceArg::Sampling,
+    let opts = ConflictOptions {
+        confidence: confidence
+            .map(|c| parse::finite("--confidence", c))
+            .transpose()?,
+        rlsp: crate::options::rlsp_options(args, method.map(Into::into), None)?,
     };
-    check_inference_flags(given, inference, "--method", args, CombineArg::Additive)?;
     let p = &load(arg)?;
-    let params = rlsp_params(p, args, inference, CombineArg::Additive, 1.0)?;
+    let (params, report_params) = opts.resolve(p)?;
+    let (params, choice) = opts
+        .rlsp
+        .resolve_horizon(p, params)
+        .context("--horizon auto")?;
+    if let Some(choice) = choice {
+        super::infer::report_horizon(p, &choice);
+    }
     let outcome = evaluation::infer(p, &params).map_err(|e| diverged(e, args))?;
     let warnings = inference_warnings(p, &params, &outcome);
     warn(&warnings);
-    let seed = parse::count("--seed", &args.seed, u64::MAX as usize)? as u64;
-    let draws = posterior_draws(&outcome, LAPLACE_DRAWS, seed)
+    let draws = posterior_draws(&outcome, LAPLACE_DRAWS, opts.seed())
         .context("internal: the inference returned no posterior draws")?;
-    let report = find_conflicts(
-        p,
-        &draws,
-        &ConflictParams {
-            confidence,
-            ..ConflictParams::default()
-        },
-    )?;
+    let report = find_conflicts(p, &draws, &report_params)?;
     let figure = match out {
         Some(dir) => {
             let f = crate::reproduce::conflicts_figure::write(dir, &p.name, &report, &draws)?;
@@ -68,7 +52,7 @@ pub fn conflicts(
     if json {
         return print_json(&report_json(p, &report, names, (&warnings, figure)));
     }
-    print_text(p, &report, names, method);
+    print_text(p, &report, names, method.unwrap_or_default());
     if let Some(path) = figure {
         println!("figure: {path}");
     }
@@ -115,11 +99,11 @@ fn report_json(
     })
 }
 
-fn print_text(p: &Problem, r: &ConflictReport, names: &[String], method: ConflictMethodArg) {
+fn print_text(p: &Problem, r: &ConflictReport, names: &[String], method: ConflictInference) {
     println!(
         "{}: theta_Alice's posterior ({}) against theta_spec, {:.0}% central intervals",
         p.name,
-        format!("{method:?}").to_lowercase(),
+        rlsp::options::Choice::name(method),
         100.0 * r.confidence
     );
     println!(

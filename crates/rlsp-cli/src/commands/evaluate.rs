@@ -18,24 +18,35 @@ pub fn evaluate(
 ) -> Result<()> {
     let p = &load(arg)?;
     let (method, saved_alice) = robot_method(p, &e_args, args)?;
+    let eval = rlsp::options::EvaluationOptions {
+        robot_horizon: e_args
+            .robot_horizon
+            .map(|h| parse::count("--robot-horizon", h, usize::MAX))
+            .transpose()?,
+        living_reward: e_args
+            .living_reward
+            .map(|r| parse::finite("--living-reward", r))
+            .transpose()?,
+        ..Default::default()
+    }
+    .resolve();
     if let (Some(text), Method::Rlsp(params)) = (&args.seeds, &method) {
-        if e_args.robot_temperature.trim() != "0" {
+        if e_args.robot_temperature.is_some() {
             bail!("--seeds scores at one robot temperature; drop --robot-temperature or --seeds");
         }
         let seeds = super::seeds::parse_seeds(text)?;
-        let eval = EvaluationParams::default();
         return super::seeds::evaluate_seeds(p, params, &seeds, &eval, json)
             .map_err(|e| e.context("scoring the seeds"));
     }
-    let seed = parse::count("--rollout-seed", e_args.rollout_seed, u64::MAX as usize)? as u64;
-    let temperatures = parse::temperatures(
-        "--robot-temperature",
-        e_args.robot_temperature,
-        &SOFT_TEMPERATURES,
-    )?;
-    let evaluations =
-        evaluation::evaluate_temperatures(p, &method, &EvaluationParams::default(), &temperatures)
-            .map_err(|e| diverged(e, args))?;
+    let seed = e_args
+        .rollout_seed
+        .map_or(Ok(0), |s| parse::count("--rollout-seed", s, u64::MAX as usize))? as u64;
+    let temperatures = match e_args.robot_temperature {
+        Some(t) => parse::temperatures("--robot-temperature", t, &SOFT_TEMPERATURES)?,
+        None => vec![eval.temperature],
+    };
+    let evaluations = evaluation::evaluate_temperatures(p, &method, &eval, &temperatures)
+        .map_err(|e| diverged(e, args))?;
     let warnings = match (&method, &evaluations[0].reward.inference) {
         (Method::Rlsp(params), Some(outcome)) => inference_warnings(p, params, outcome),
         _ => Vec::new(),
@@ -59,7 +70,7 @@ pub fn evaluate(
     if json {
         let alice = theta_alice(e, saved_alice.as_deref());
         let extra = (alice, &warnings[..], seed);
-        return print_evaluation_json(p, e, &method, temperature, &trajectory, extra);
+        return print_evaluation_json(p, e, (&method, &eval), temperature, &trajectory, extra);
     }
     print_score_and_reward(p, e, &method, temperature);
     if let Some(inf) = e.reward.inference.as_ref() {
@@ -79,7 +90,7 @@ pub fn evaluate(
 fn print_evaluation_json(
     p: &Problem,
     e: &evaluation::Evaluation,
-    method: &Method,
+    (method, eval): (&Method, &EvaluationParams),
     temperature: f64,
     trajectory: &Trajectory,
     (alice, warnings, seed): (Option<&[f64]>, &[String], u64),
@@ -99,7 +110,7 @@ fn print_evaluation_json(
         "feature_names": mdp.feature_names(),
         "penalty": penalty_json(method),
         "settings": method_settings(p, method),
-        "robot": robot_json(temperature, seed),
+        "robot": robot_json(eval, temperature, seed),
         "warnings": warnings,
         "score_note": score_note(e.score, temperature),
         "trajectory": trajectory_json(p, trajectory),
@@ -116,8 +127,7 @@ fn method_settings(p: &Problem, method: &Method) -> serde_json::Value {
 
 /// The robot's side of the protocol: horizon, living reward, temperature
 /// and the drawn rollout's seed.
-fn robot_json(temperature: f64, rollout_seed: u64) -> serde_json::Value {
-    let e = EvaluationParams::default();
+fn robot_json(e: &EvaluationParams, temperature: f64, rollout_seed: u64) -> serde_json::Value {
     json!({
         "horizon_states": e.horizon_states,
         "living_reward": e.living_reward,

@@ -3,23 +3,24 @@
 //! single most likely past, the posterior over her start) and the evidence
 //! for every horizon, all from the library's exact passes.
 
-use super::infer::{check_inference_flags, diverged, inference_warnings, rlsp_params, warn};
+use super::infer::{diverged, inference_warnings, rlsp_params, warn};
 use super::trajectory::action_label;
 use super::*;
-use crate::given::{Given, RLSP_ONLY};
 use crate::ExplainFlags;
+use rlsp::options::RlspOptions;
+use rlsp::Opt;
 
 /// `rlsp explain`
 pub fn explain(
     arg: &ProblemArg,
     e: &ExplainFlags,
-    given: &Given,
     args: &InferArgs,
     json: bool,
 ) -> Result<()> {
-    check_explain_flags(e, given, args)?;
+    let opts = crate::options::rlsp_options(args, e.inference, None)?;
+    check_explain_flags(e, &opts)?;
     let p = &load(arg)?;
-    let params = rlsp_params(p, args, e.inference, CombineArg::Additive, 1.0)?;
+    let params = rlsp_params(p, &opts, 1.0)?;
     let h = params.horizon.unwrap_or(p.horizon);
     let top = parse::count("--top", &e.top, 1 << 20)?;
     if top == 0 {
@@ -108,27 +109,20 @@ fn figure(
     Ok(dir.join(&figure.png).display().to_string())
 }
 
-/// Refuses the inference flags with `--theta` (which is explained as
-/// given) and the flags the chosen inference does not use.
-fn check_explain_flags(e: &ExplainFlags, given: &Given, args: &InferArgs) -> Result<()> {
-    if e.theta.is_some() {
-        let inference_only: Vec<&str> = RLSP_ONLY
-            .iter()
-            .copied()
-            .filter(|f| !matches!(*f, "start" | "horizon" | "temperature" | "combine"))
-            .collect();
-        given.refuse(
-            &inference_only,
-            "does nothing with --theta: the given reward is explained",
+/// Refuses the inference's options with `--theta`, which is explained as
+/// given (Alice's start, horizon and temperature still apply); without it
+/// the library's rules apply when the options are resolved.
+fn check_explain_flags(e: &ExplainFlags, opts: &RlspOptions) -> Result<()> {
+    let keep = [Opt::Start, Opt::Horizon, Opt::Temperature];
+    match opts.given().into_iter().find(|o| !keep.contains(o)) {
+        Some(o) if e.theta.is_some() => Err(rlsp::options::not_applicable(
+            o,
+            Opt::Theta,
+            "",
+            "an inference (the given reward is explained)",
         )
-    } else {
-        check_inference_flags(
-            given,
-            e.inference,
-            "--inference",
-            args,
-            CombineArg::Additive,
-        )
+        .into()),
+        _ => Ok(()),
     }
 }
 

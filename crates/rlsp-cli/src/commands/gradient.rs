@@ -6,7 +6,7 @@ use super::*;
 pub fn gradient(
     arg: &ProblemArg,
     theta_text: &str,
-    start: Option<Start>,
+    start: Option<rlsp::options::StartKind>,
     horizon_text: Option<&str>,
     temperature_text: Option<&str>,
     algorithm: AlgorithmArg,
@@ -16,9 +16,18 @@ pub fn gradient(
     let name = &p.name;
     let mdp = p.mdp();
     let theta = parse::theta(theta_text, p)?;
-    let h = horizon(p, horizon_text)?;
-    let temperature = temperature(p, temperature_text)?;
-    let start = initial(p, start)?;
+    let opts = rlsp::options::RlspOptions {
+        start: start.map(rlsp::options::StartOption::Named),
+        horizon: horizon_text
+            .map(|t| parse::count("--horizon", t, MAX_HORIZON))
+            .transpose()?
+            .map(rlsp::options::HorizonOption::Actions),
+        temperature: temperature_text
+            .map(|t| parse::positive("--temperature", t))
+            .transpose()?,
+        ..Default::default()
+    };
+    let (start, h, temperature) = opts.likelihood_settings(p)?;
     let problem =
         InferenceProblem::new(mdp, p.observed_state, &start, h, temperature, Prior::None)?;
     let algorithm = match algorithm {

@@ -2,7 +2,7 @@
 //! flags every inference shares.
 
 use super::*;
-use crate::given::{Given, ASCENT_ONLY, NUTS_ONLY, SAMPLING_ONLY};
+use rlsp::options::{CombineKind, InferenceKind, RlspOptions};
 use rlsp::evaluation::InferenceOutcome;
 use rlsp::inference::{diagnostics, InferenceResult};
 use rlsp::PosteriorSamples;
@@ -103,7 +103,13 @@ pub(super) fn settings_json(p: &Problem, params: &RlspParams) -> serde_json::Val
 /// diverged.
 pub(super) fn diverged(e: rlsp::RlspError, args: &InferArgs) -> anyhow::Error {
     match e {
-        rlsp::RlspError::Diverged { .. } => anyhow::anyhow!("--lr {}: {e}", args.lr.trim()),
+        rlsp::RlspError::Diverged { .. } => {
+            let lr = args.lr.as_deref().map_or_else(
+                || rlsp::options::default_text(rlsp::Opt::LearningRate).unwrap_or_default(),
+                |t| t.trim().to_string(),
+            );
+            anyhow::anyhow!("--lr {lr}: {e}")
+        }
         other => other.into(),
     }
 }
@@ -115,75 +121,23 @@ pub(super) fn warn(warnings: &[String]) {
     }
 }
 
-pub(super) fn rlsp_params(
-    problem: &Problem,
-    args: &InferArgs,
-    inference: InferenceArg,
-    combine: CombineArg,
-    weight: f64,
-) -> Result<RlspParams> {
-    let seed = parse::count("--seed", &args.seed, u64::MAX as usize)? as u64;
-    let ascent = || -> Result<GradientAscentParams> {
-        Ok(GradientAscentParams {
-            learning_rate: parse::positive("--lr", &args.lr)?,
-            max_steps: parse::count("--steps", &args.steps, 1_000_000)?,
-            init: match args.init {
-                InitArg::Zero => Init::Zero,
-                InitArg::Random => Init::Random { seed },
-            },
-            ..GradientAscentParams::default()
-        })
-    };
-    let inference = match inference {
-        InferenceArg::GradientAscent => Inference::GradientAscent(ascent()?),
-        InferenceArg::Laplace => Inference::Laplace(ascent()?),
-        InferenceArg::Nuts => Inference::Nuts(super::posterior::nuts_params(args, seed)?),
-        InferenceArg::Sampling => {
-            let samples = parse::count("--samples", &args.samples, MAX_SAMPLES)?;
-            let burn_in = parse::count("--burn-in", &args.burn_in, MAX_SAMPLES)?;
-            if samples == 0 {
-                anyhow::bail!("--samples must be at least 1, got 0");
-            }
-            if burn_in >= samples {
-                anyhow::bail!(
-                    "--burn-in must be less than --samples ({samples}) so that some samples are kept, got {burn_in}"
-                );
-            }
-            let params = MetropolisHastingsParams {
-                samples,
-                burn_in,
-                step_size: parse::positive("--step-size", &args.step_size)?,
-                seed,
-            };
-            MetropolisHastings::new(params)?;
-            Inference::Sampling(params)
-        }
-    };
-    let auto = args.horizon.as_deref().map(str::trim) == Some("auto");
-    let params = RlspParams {
-        initial: Some(initial(problem, args.start)?),
-        horizon: Some(match auto {
-            true => problem.horizon,
-            false => horizon(problem, args.horizon.as_deref())?,
-        }),
-        temperature: Some(temperature(problem, args.temperature.as_deref())?),
-        prior: match args.prior {
-            PriorArg::Gaussian => PriorFamily::Gaussian,
-            PriorArg::Laplace => PriorFamily::Laplace,
-            PriorArg::None => PriorFamily::None,
-        },
-        prior_std: parse::positive("--prior-std", &args.prior_std)?,
-        combination: match combine {
-            CombineArg::Additive => Combination::Additive { weight },
-            CombineArg::Bayesian => Combination::Bayesian,
-        },
-        inference,
-    };
-    if !auto {
-        return Ok(params);
+/// RLSP's settings from its options, with `weight` as the additive
+/// combination's lambda; with `--horizon auto` the horizon the evidence
+/// chooses, reported on stderr.
+pub(super) fn rlsp_params(problem: &Problem, opts: &RlspOptions, weight: f64) -> Result<RlspParams> {
+    let params = opts.resolve(problem, weight)?;
+    let (params, choice) = opts
+        .resolve_horizon(problem, params)
+        .context("--horizon auto")?;
+    if let Some(choice) = choice {
+        report_horizon(problem, &choice);
     }
+    Ok(params)
+}
+
+/// What `--horizon auto` chose, on stderr.
+pub(super) fn report_horizon(problem: &Problem, choice: &evaluation::HorizonChoice) {
     let max = evaluation::horizon_search_limit(problem.horizon);
-    let choice = evaluation::choose_horizon(problem, &params, max).context("--horizon auto")?;
     let best = choice.log_evidence[choice.horizon - 1].unwrap_or(f64::NAN);
     let skipped = choice.log_evidence.iter().filter(|e| e.is_none()).count();
     eprintln!(
@@ -193,73 +147,19 @@ pub(super) fn rlsp_params(
     if choice.horizon == max {
         eprintln!("warning: --horizon auto chose the longest horizon searched ({max}): the evidence was still rising, so H_A may be longer");
     }
-    Ok(RlspParams {
-        horizon: Some(choice.horizon),
-        ..params
-    })
-}
-
-/// Refuses inference flags that do nothing with the chosen settings
-/// (`method_flag` names the flag that chose the inference, `--inference`).
-pub(super) fn check_inference_flags(
-    given: &Given,
-    method: InferenceArg,
-    method_flag: &str,
-    args: &InferArgs,
-    combine: CombineArg,
-) -> Result<()> {
-    let name = match method {
-        InferenceArg::GradientAscent => "gradient-ascent",
-        InferenceArg::Sampling => "sampling",
-        InferenceArg::Nuts => "nuts",
-        InferenceArg::Laplace => "laplace",
-    };
-    let ascent = matches!(method, InferenceArg::GradientAscent | InferenceArg::Laplace);
-    if !ascent {
-        given.refuse(
-            &ASCENT_ONLY,
-            &format!("applies to gradient ascent, not {method_flag} {name}"),
-        )?;
-    }
-    if method != InferenceArg::Sampling {
-        given.refuse(
-            &SAMPLING_ONLY,
-            &format!("applies to {method_flag} sampling only"),
-        )?;
-    }
-    if method != InferenceArg::Nuts {
-        given.refuse(&NUTS_ONLY, &format!("applies to {method_flag} nuts only"))?;
-    }
-    if ascent && args.init == InitArg::Zero {
-        given.refuse(
-            &["seed", "seeds"],
-            "seeds the random start (--init random) and the sampler; with --init zero it does nothing",
-        )?;
-    }
-    if args.prior == PriorArg::None {
-        given.refuse(
-            &["prior_std"],
-            "sets the prior's width, and --prior none has no prior",
-        )?;
-        if combine == CombineArg::Bayesian {
-            bail!("--combine bayesian centres the prior at theta_spec, and --prior none drops it (and theta_spec with it); use --prior gaussian or laplace, or --combine additive");
-        }
-    }
-    Ok(())
 }
 
 /// `rlsp infer`
 pub fn infer(
     arg: &ProblemArg,
-    method: InferenceArg,
+    method: Option<InferenceKind>,
     args: &InferArgs,
-    combine: CombineArg,
-    given: &Given,
+    combine: Option<CombineKind>,
     json: bool,
 ) -> Result<()> {
-    check_inference_flags(given, method, "--inference", args, combine)?;
+    let opts = crate::options::rlsp_options(args, method, combine)?;
     let p = &load(arg)?;
-    let params = rlsp_params(p, args, method, combine, 1.0)?;
+    let params = rlsp_params(p, &opts, 1.0)?;
     if let Some(text) = &args.seeds {
         let seeds = super::seeds::parse_seeds(text)?;
         return super::seeds::infer_seeds(p, &params, &seeds, json);

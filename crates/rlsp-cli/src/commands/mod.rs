@@ -3,21 +3,17 @@
 //! the start, horizon and temperature flags, and the text layout helpers.
 
 use crate::parse;
-use crate::{
-    AlgorithmArg, CombineArg, InferArgs, InferenceArg, InitArg, MethodArg, PriorArg, ProblemArg,
-    Start,
-};
+use crate::{AlgorithmArg, InferArgs, ProblemArg};
 use anyhow::{bail, Context, Result};
 use rlsp::evaluation::{
-    self, Combination, EvaluationParams, Inference, Method, PriorFamily, RlspParams,
-    DEVIATION_WEIGHT, REACHABILITY_WEIGHT, SOFT_TEMPERATURES,
+    self, Combination, EvaluationParams, Inference, Method, PriorFamily, RlspParams, SOFT_TEMPERATURES,
 };
-use rlsp::inference::{GradientAlgorithm, Init, MetropolisHastings, MAX_SAMPLES};
+use rlsp::inference::{GradientAlgorithm, Init};
 use rlsp::planning::{rollout_seeded, MAX_HORIZON};
 use rlsp::problem_file;
 use rlsp::FileProblem;
 use rlsp::{
-    GradientAscentParams, InferenceProblem, Initial, MetropolisHastingsParams, Prior, Problem,
+    InferenceProblem, Initial, Prior, Problem,
 };
 use serde_json::json;
 
@@ -84,34 +80,6 @@ fn load_named(arg: &ProblemArg) -> Result<FileProblem> {
 
 fn load(arg: &ProblemArg) -> Result<Problem> {
     Ok(load_named(arg)?.problem)
-}
-
-fn temperature(p: &Problem, text: Option<&str>) -> Result<f64> {
-    match text {
-        Some(t) => parse::positive("--temperature", t),
-        None => Ok(p.temperature),
-    }
-}
-
-fn horizon(problem: &Problem, text: Option<&str>) -> Result<usize> {
-    match text {
-        Some(t) => parse::count("--horizon", t, MAX_HORIZON),
-        None => Ok(problem.horizon),
-    }
-}
-
-fn initial(p: &Problem, start: Option<Start>) -> Result<Initial> {
-    match start {
-        None => Ok(p.start.clone()),
-        Some(Start::Known) => match p.initial_state() {
-            Some(s) => Ok(Initial::Known(s)),
-            None => bail!(
-                "--start known: {} has start = \"uniform\" and no known s_-T",
-                p.name
-            ),
-        },
-        Some(Start::Uniform) => Ok(Initial::Uniform),
-    }
 }
 
 /// A state drawn by its world, or named by index where the world has no
@@ -236,7 +204,7 @@ mod table1;
 mod trajectory;
 
 pub use check::check;
-pub use conflicts::{conflicts, ConflictMethodArg};
+pub use conflicts::conflicts;
 pub use evaluate::evaluate;
 pub use explain::explain;
 pub use gradient::gradient;

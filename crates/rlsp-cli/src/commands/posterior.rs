@@ -3,28 +3,7 @@
 
 use super::infer::settings_json;
 use super::*;
-use rlsp::inference::{InferenceResult, LaplaceApproximation, NutsParams, NutsSamples, MAX_CHAINS};
-
-/// The NUTS settings of `--draws`, `--tune`, `--chains` and `--seed`.
-pub(super) fn nuts_params(args: &InferArgs, seed: u64) -> Result<NutsParams> {
-    let draws = parse::count("--draws", &args.draws, MAX_SAMPLES)?;
-    if draws == 0 {
-        bail!("--draws must be at least 1, got 0");
-    }
-    let chains = parse::count("--chains", &args.chains, MAX_CHAINS)?;
-    if chains == 0 {
-        bail!("--chains must be at least 1, got 0");
-    }
-    let params = NutsParams {
-        draws,
-        tune: parse::count("--tune", &args.tune, MAX_SAMPLES)?,
-        chains,
-        seed,
-        ..NutsParams::default()
-    };
-    rlsp::inference::Nuts::new(params)?;
-    Ok(params)
-}
+use rlsp::inference::{InferenceResult, LaplaceApproximation, NutsSamples};
 
 /// `rlsp infer --method nuts`: per feature mean, sd, 5/50/95% quantiles,
 /// bulk and tail ESS and R-hat, and the sampler's statistics.

@@ -71,9 +71,9 @@ pub fn nuts_warnings(
     let divergences: usize = chains.divergences().iter().sum();
     if divergences > 0 {
         let kink = if prior == PriorFamily::Laplace {
-            " the Laplace prior's log density has a kink at theta_f = 0 (its gradient jumps by 2/b there), where the leapfrog integrator's energy error grows, so divergences there are expected; the draws near 0 may be biased: compare with --prior gaussian"
+            format!(" the Laplace prior's log density has a kink at theta_f = 0 (its gradient jumps by 2/b there), where the leapfrog integrator's energy error grows, so divergences there are expected; the draws near 0 may be biased: compare with {}", crate::Opt::Prior.set_to("gaussian"))
         } else {
-            " the posterior has regions of high curvature that the adapted step size cannot follow; the draws may be biased there"
+            " the posterior has regions of high curvature that the adapted step size cannot follow; the draws may be biased there".to_string()
         };
         out.push(format!(
             "{divergences} of {} kept draws ended in a divergent transition ({}):{kink}",
@@ -103,10 +103,12 @@ pub fn nuts_warnings(
         .collect();
     if !bad.is_empty() {
         out.push(format!(
-            "{} of {} features have R-hat above {MAX_RHAT} or bulk ESS below {MIN_ESS}: {}; the chains have not converged: use more --tune and --draws",
+            "{} of {} features have R-hat above {MAX_RHAT} or bulk ESS below {MIN_ESS}: {}; the chains have not converged: use more {} and {}",
             bad.len(),
             feature_names.len(),
-            bad.join(", ")
+            bad.join(", "),
+            crate::Opt::Tune,
+            crate::Opt::Draws
         ));
     }
     let hits = chains.max_depth_hits();

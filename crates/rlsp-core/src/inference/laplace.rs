@@ -116,7 +116,11 @@ pub fn laplace(ip: &InferenceProblem<'_>, mode: &[f64]) -> Result<LaplaceApproxi
 
 fn not_concave() -> RlspError {
     RlspError::Unsupported {
-        reason: "the log posterior is not concave at the mode found (minus its Hessian is not positive definite), so it has no Laplace approximation there; allow gradient ascent more steps or use --method nuts".into(),
+        reason: format!(
+            "the log posterior is not concave at the mode found (minus its Hessian is not positive definite), so it has no Laplace approximation there; allow gradient ascent more {} or use {}",
+            crate::Opt::Steps,
+            crate::Opt::Inference.set_to("nuts")
+        ),
     }
 }
 

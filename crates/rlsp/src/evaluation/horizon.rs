@@ -5,6 +5,7 @@
 
 use super::method::{Inference, RlspParams};
 use crate::inference::PriorFamily;
+use crate::Opt;
 use super::reward::posterior;
 use crate::error::{Result, RlspError};
 use crate::inference::{laplace_log_evidence, GradientAscent, Termination};
@@ -47,12 +48,19 @@ pub fn choose_horizon(
         // the kink, so the Gaussian approximation around the mode fails (it
         // gave log-evidences above 0).
         return Err(RlspError::Unsupported {
-            reason: "choosing the horizon needs the Gaussian prior (the Laplace evidence needs a proper, smooth prior: none is improper, and the Laplace prior's kink and flat tails break the approximation); use --prior gaussian".into(),
+            reason: format!(
+                "choosing the horizon needs the Gaussian prior (the Laplace evidence needs a proper, smooth prior: none is improper, and the Laplace prior's kink and flat tails break the approximation); use {}",
+                Opt::Prior.set_to("gaussian")
+            ),
         });
     }
     let (Inference::GradientAscent(ascent) | Inference::Laplace(ascent)) = params.inference else {
         return Err(RlspError::Unsupported {
-            reason: "choosing the horizon needs gradient ascent (the Laplace evidence expands around the posterior mode); drop --inference sampling".into(),
+            reason: format!(
+                "choosing the horizon needs gradient ascent (the Laplace evidence expands around the posterior mode); use {} or {}",
+                Opt::Inference.set_to("gradient-ascent"),
+                Opt::Inference.set_to("laplace")
+            ),
         });
     };
     if max_horizon == 0 {

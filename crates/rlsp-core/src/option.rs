@@ -1,0 +1,203 @@
+//! The options a user sets, named once for every front end.
+//!
+//! The library's errors and warnings say what to change as an [`Opt`], not
+//! as text: the command line spells [`Opt::PriorStd`] `--prior-std`, the
+//! Python package `prior_std=`. A front end installs its spelling once with
+//! [`set_spelling`]; until then (a Rust program using the library) an
+//! option is shown by its [`Opt::name`] in backticks.
+
+use std::fmt;
+use std::sync::OnceLock;
+
+/// One option a user can set, on any front end.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord)]
+#[non_exhaustive]
+pub enum Opt {
+    /// The method that chooses the robot's reward.
+    Method,
+    /// A reward the robot plans with as it is.
+    Theta,
+    /// A saved inference's theta_Alice, combined with theta_spec.
+    ThetaAlice,
+    /// A penalty's weight, or the additive combination's lambda.
+    Weight,
+    /// How RLSP's answer meets theta_spec.
+    Combine,
+    /// How RLSP explores the posterior.
+    Inference,
+    /// Alice's start.
+    Start,
+    /// Alice's horizon, in actions.
+    Horizon,
+    /// Alice's temperature.
+    Temperature,
+    /// The prior's family.
+    Prior,
+    /// The prior's standard deviation (Gaussian) or scale (Laplace).
+    PriorStd,
+    /// Gradient ascent's learning rate.
+    LearningRate,
+    /// Gradient ascent's most steps.
+    Steps,
+    /// Gradient ascent's stopping gradient norm.
+    Tolerance,
+    /// Gradient ascent's starting theta.
+    Init,
+    /// The seed of the random start and of the samplers' chains.
+    Seed,
+    /// The random walk's proposals, burn-in included.
+    Samples,
+    /// The random walk's leading samples dropped.
+    BurnIn,
+    /// The random walk's move per coordinate.
+    StepSize,
+    /// NUTS's kept draws per chain.
+    Draws,
+    /// NUTS's warm-up draws per chain.
+    Tune,
+    /// NUTS's number of chains.
+    Chains,
+    /// What an impact penalty compares with.
+    Baseline,
+    /// AUP's auxiliary rewards.
+    Auxiliary,
+    /// AUP's number of random auxiliary rewards.
+    AuxiliaryCount,
+    /// AUP's seed of the random auxiliary rewards.
+    AuxiliarySeed,
+    /// AUP's discount of the auxiliary values.
+    AuxiliaryDiscount,
+    /// The robot's planning temperature.
+    RobotTemperature,
+    /// The states the robot plans over, s_0 included.
+    RobotHorizon,
+    /// The reward per state of the evaluation.
+    LivingReward,
+    /// The seed of the robot's drawn trajectory.
+    RolloutSeed,
+    /// The memory budget.
+    MaxMemory,
+    /// The probability a conflict verdict needs.
+    Confidence,
+}
+
+impl Opt {
+    /// Every option, in the order of the enum.
+    pub const ALL: [Opt; 33] = [
+        Opt::Method,
+        Opt::Theta,
+        Opt::ThetaAlice,
+        Opt::Weight,
+        Opt::Combine,
+        Opt::Inference,
+        Opt::Start,
+        Opt::Horizon,
+        Opt::Temperature,
+        Opt::Prior,
+        Opt::PriorStd,
+        Opt::LearningRate,
+        Opt::Steps,
+        Opt::Tolerance,
+        Opt::Init,
+        Opt::Seed,
+        Opt::Samples,
+        Opt::BurnIn,
+        Opt::StepSize,
+        Opt::Draws,
+        Opt::Tune,
+        Opt::Chains,
+        Opt::Baseline,
+        Opt::Auxiliary,
+        Opt::AuxiliaryCount,
+        Opt::AuxiliarySeed,
+        Opt::AuxiliaryDiscount,
+        Opt::RobotTemperature,
+        Opt::RobotHorizon,
+        Opt::LivingReward,
+        Opt::RolloutSeed,
+        Opt::MaxMemory,
+        Opt::Confidence,
+    ];
+
+    /// The option's name in snake case (`prior_std`), the library's own
+    /// and the Python keyword's.
+    pub fn name(self) -> &'static str {
+        match self {
+            Opt::Method => "method",
+            Opt::Theta => "theta",
+            Opt::ThetaAlice => "theta_alice",
+            Opt::Weight => "weight",
+            Opt::Combine => "combine",
+            Opt::Inference => "inference",
+            Opt::Start => "start",
+            Opt::Horizon => "horizon",
+            Opt::Temperature => "temperature",
+            Opt::Prior => "prior",
+            Opt::PriorStd => "prior_std",
+            Opt::LearningRate => "learning_rate",
+            Opt::Steps => "steps",
+            Opt::Tolerance => "tolerance",
+            Opt::Init => "init",
+            Opt::Seed => "seed",
+            Opt::Samples => "samples",
+            Opt::BurnIn => "burn_in",
+            Opt::StepSize => "step_size",
+            Opt::Draws => "draws",
+            Opt::Tune => "tune",
+            Opt::Chains => "chains",
+            Opt::Baseline => "baseline",
+            Opt::Auxiliary => "auxiliary",
+            Opt::AuxiliaryCount => "auxiliary_count",
+            Opt::AuxiliarySeed => "auxiliary_seed",
+            Opt::AuxiliaryDiscount => "auxiliary_discount",
+            Opt::RobotTemperature => "robot_temperature",
+            Opt::RobotHorizon => "robot_horizon",
+            Opt::LivingReward => "living_reward",
+            Opt::RolloutSeed => "rollout_seed",
+            Opt::MaxMemory => "max_memory",
+            Opt::Confidence => "confidence",
+        }
+    }
+
+    /// The option named `name` ([`Opt::name`]).
+    pub fn from_name(name: &str) -> Option<Opt> {
+        Opt::ALL.into_iter().find(|o| o.name() == name)
+    }
+
+    /// The option set to `value`, as the front end in use writes it
+    /// (`--method spec`, `method="spec"`).
+    pub fn set_to(self, value: &str) -> String {
+        match SPELLING.get() {
+            Some(s) => (s.setting)(self, value),
+            None => format!("`{} = {value}`", self.name()),
+        }
+    }
+}
+
+/// The option as the front end in use spells it (`--prior-std`,
+/// `prior_std=`).
+impl fmt::Display for Opt {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match SPELLING.get() {
+            Some(s) => f.write_str(&(s.option)(*self)),
+            None => write!(f, "`{}`", self.name()),
+        }
+    }
+}
+
+/// How a front end writes options in the messages it shows.
+#[derive(Clone, Copy, Debug)]
+pub struct Spelling {
+    /// An option alone: `--prior-std`, `prior_std=`.
+    pub option: fn(Opt) -> String,
+    /// An option with a value: `--method spec`, `method="spec"`.
+    pub setting: fn(Opt, &str) -> String,
+}
+
+static SPELLING: OnceLock<Spelling> = OnceLock::new();
+
+/// Installs the spelling of the front end in use, once per process (a later
+/// call is ignored: one process hosts one front end).
+pub fn set_spelling(spelling: Spelling) {
+    let _ = SPELLING.set(spelling);
+}

@@ -1,0 +1,373 @@
+//! RLSP's options: the posterior over theta_Alice (start, horizon,
+//! temperature, prior, combination) and the inference that reads it.
+
+use super::choices::{Choice, CombineKind, InferenceKind, InitKind, StartKind};
+use crate::error::{invalid, not_applicable, Result};
+use crate::evaluation::{self, Combination, HorizonChoice, Inference, RlspParams};
+use crate::inference::{
+    GradientAscentParams, Init, Initial, MetropolisHastings, MetropolisHastingsParams, Nuts,
+    NutsParams, PriorFamily,
+};
+use crate::{Opt, Problem};
+
+/// Alice's start as given: a named one or a distribution over states.
+#[derive(Clone, Debug, PartialEq)]
+pub enum StartOption {
+    /// `known` or `uniform`.
+    Named(StartKind),
+    /// A distribution over the states.
+    Distribution(Vec<f64>),
+}
+
+/// Alice's horizon as given.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum HorizonOption {
+    /// This many actions.
+    Actions(usize),
+    /// The horizon with the largest Laplace evidence
+    /// ([`evaluation::choose_horizon`]).
+    Auto,
+}
+
+/// RLSP's options as a user gave them; `None` is the library's default
+/// (see [`super::default_text`]).
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct RlspOptions {
+    /// How the posterior is explored (gradient ascent).
+    pub inference: Option<InferenceKind>,
+    /// Alice's start (the problem's own).
+    pub start: Option<StartOption>,
+    /// Alice's horizon (the problem's own).
+    pub horizon: Option<HorizonOption>,
+    /// Alice's temperature (the problem's own).
+    pub temperature: Option<f64>,
+    /// The prior's family (Gaussian).
+    pub prior: Option<PriorFamily>,
+    /// The prior's width (0.5).
+    pub prior_std: Option<f64>,
+    /// How the answer meets theta_spec (additive).
+    pub combine: Option<CombineKind>,
+    /// Gradient ascent's learning rate (0.1).
+    pub learning_rate: Option<f64>,
+    /// Gradient ascent's most steps (50).
+    pub steps: Option<usize>,
+    /// Gradient ascent's stopping gradient norm (0.001).
+    pub tolerance: Option<f64>,
+    /// Gradient ascent's start (random).
+    pub init: Option<InitKind>,
+    /// Seed of the random start and of the samplers (0).
+    pub seed: Option<u64>,
+    /// The random walk's proposals (10000).
+    pub samples: Option<usize>,
+    /// The random walk's burn-in (1000).
+    pub burn_in: Option<usize>,
+    /// The random walk's step (0.01).
+    pub step_size: Option<f64>,
+    /// NUTS's kept draws per chain (1000).
+    pub draws: Option<usize>,
+    /// NUTS's warm-up draws per chain (1000).
+    pub tune: Option<usize>,
+    /// NUTS's chains (4).
+    pub chains: Option<usize>,
+}
+
+/// The most gradient-ascent steps accepted.
+pub const MAX_STEPS: usize = 1_000_000;
+
+/// The options only one inference uses, with what it is in words.
+const INFERENCE_ONLY: [(InferenceKind, &str, [Opt; 3]); 3] = [
+    (
+        InferenceKind::Sampling,
+        "the random walk (sampling)",
+        [Opt::Samples, Opt::BurnIn, Opt::StepSize],
+    ),
+    (
+        InferenceKind::Nuts,
+        "NUTS",
+        [Opt::Draws, Opt::Tune, Opt::Chains],
+    ),
+    (
+        InferenceKind::GradientAscent,
+        "gradient ascent (and laplace)",
+        [Opt::LearningRate, Opt::Steps, Opt::Tolerance],
+    ),
+];
+
+impl RlspOptions {
+    /// The options given, in [`Opt`] order.
+    pub fn given(&self) -> Vec<Opt> {
+        let set = [
+            (Opt::Inference, self.inference.is_some()),
+            (Opt::Start, self.start.is_some()),
+            (Opt::Horizon, self.horizon.is_some()),
+            (Opt::Temperature, self.temperature.is_some()),
+            (Opt::Prior, self.prior.is_some()),
+            (Opt::PriorStd, self.prior_std.is_some()),
+            (Opt::Combine, self.combine.is_some()),
+            (Opt::LearningRate, self.learning_rate.is_some()),
+            (Opt::Steps, self.steps.is_some()),
+            (Opt::Tolerance, self.tolerance.is_some()),
+            (Opt::Init, self.init.is_some()),
+            (Opt::Seed, self.seed.is_some()),
+            (Opt::Samples, self.samples.is_some()),
+            (Opt::BurnIn, self.burn_in.is_some()),
+            (Opt::StepSize, self.step_size.is_some()),
+            (Opt::Draws, self.draws.is_some()),
+            (Opt::Tune, self.tune.is_some()),
+            (Opt::Chains, self.chains.is_some()),
+        ];
+        set.iter().filter(|(_, s)| *s).map(|&(o, _)| o).collect()
+    }
+
+    /// The inference (gradient ascent unless given).
+    pub fn inference_kind(&self) -> InferenceKind {
+        self.inference.unwrap_or_default()
+    }
+
+    /// Whether the horizon is to be chosen by the evidence.
+    pub fn horizon_is_auto(&self) -> bool {
+        self.horizon == Some(HorizonOption::Auto)
+    }
+
+    /// Refuses the options the chosen inference does not use, a seed that
+    /// seeds nothing, and a prior width without a prior.
+    fn check(&self, seed_draws: bool) -> Result<()> {
+        let kind = self.inference_kind();
+        let given = self.given();
+        for (only, what, opts) in INFERENCE_ONLY {
+            let uses = match only {
+                InferenceKind::GradientAscent => kind.ascends(),
+                other => kind == other,
+            };
+            if let Some(&o) = opts.iter().find(|o| given.contains(o)).filter(|_| !uses) {
+                return Err(not_applicable(o, Opt::Inference, kind.name(), what));
+            }
+        }
+        let zero = self.init == Some(InitKind::Zero);
+        if self.init.is_some() && !kind.ascends() {
+            return Err(not_applicable(
+                Opt::Init,
+                Opt::Inference,
+                kind.name(),
+                "gradient ascent (and laplace)",
+            ));
+        }
+        if zero && self.seed.is_some() && !seed_draws {
+            return Err(not_applicable(
+                Opt::Seed,
+                Opt::Init,
+                "zero",
+                "the random start and the samplers",
+            ));
+        }
+        if self.prior == Some(PriorFamily::None) {
+            if self.prior_std.is_some() {
+                return Err(not_applicable(
+                    Opt::PriorStd,
+                    Opt::Prior,
+                    "none",
+                    "the Gaussian and Laplace priors",
+                ));
+            }
+            if self.combine == Some(CombineKind::Bayesian) {
+                return Err(not_applicable(
+                    Opt::Combine,
+                    Opt::Prior,
+                    "none",
+                    "a prior (bayesian centres it at theta_spec)",
+                ));
+            }
+        }
+        Ok(())
+    }
+
+    /// RLSP's settings on `problem`, the defaults filled in, with `weight`
+    /// as the additive combination's lambda. A horizon of `auto` is left
+    /// at the problem's own: [`RlspOptions::resolve_horizon`] chooses it.
+    ///
+    /// # Errors
+    /// [`crate::RlspError::BadOption`] for an option the chosen inference
+    /// does not use or a value out of range.
+    pub fn resolve(&self, problem: &Problem, weight: f64) -> Result<RlspParams> {
+        self.resolve_with(problem, weight, false)
+    }
+
+    pub(super) fn resolve_with(
+        &self,
+        problem: &Problem,
+        weight: f64,
+        seed_draws: bool,
+    ) -> Result<RlspParams> {
+        self.check(seed_draws)?;
+        let seed = self.seed.unwrap_or(0);
+        let inference = match self.inference_kind() {
+            InferenceKind::GradientAscent => Inference::GradientAscent(self.ascent(seed)?),
+            InferenceKind::Laplace => Inference::Laplace(self.ascent(seed)?),
+            InferenceKind::Sampling => Inference::Sampling(self.sampling(seed)?),
+            InferenceKind::Nuts => Inference::Nuts(self.nuts(seed)?),
+        };
+        let defaults = RlspParams::default();
+        let prior_std = match self.prior_std {
+            None => defaults.prior_std,
+            Some(w) if w > 0.0 && w.is_finite() => w,
+            Some(w) => return Err(invalid(Opt::PriorStd, "positive and finite", w)),
+        };
+        Ok(RlspParams {
+            initial: Some(self.initial(problem)?),
+            horizon: Some(match self.horizon {
+                None | Some(HorizonOption::Auto) => problem.horizon,
+                Some(HorizonOption::Actions(h)) => h,
+            }),
+            temperature: Some(self.temperature.unwrap_or(problem.temperature)),
+            prior: self.prior.unwrap_or(defaults.prior),
+            prior_std,
+            combination: match self.combine.unwrap_or_default() {
+                CombineKind::Additive => Combination::Additive { weight },
+                CombineKind::Bayesian => Combination::Bayesian,
+            },
+            inference,
+        })
+    }
+
+    /// `params` with the horizon the evidence chooses when the horizon is
+    /// `auto` (and the choice, to report), otherwise `params` as they are.
+    ///
+    /// # Errors
+    /// As [`evaluation::choose_horizon`].
+    pub fn resolve_horizon(
+        &self,
+        problem: &Problem,
+        params: RlspParams,
+    ) -> Result<(RlspParams, Option<HorizonChoice>)> {
+        if !self.horizon_is_auto() {
+            return Ok((params, None));
+        }
+        let max = evaluation::horizon_search_limit(problem.horizon);
+        let choice = evaluation::choose_horizon(problem, &params, max)?;
+        let params = RlspParams {
+            horizon: Some(choice.horizon),
+            ..params
+        };
+        Ok((params, Some(choice)))
+    }
+
+    /// Alice's start, horizon and temperature on `problem` (the likelihood's
+    /// settings), the problem's own where not given.
+    ///
+    /// # Errors
+    /// A horizon of `auto` (a choice among horizons needs an inference), or
+    /// a known start on a problem without one.
+    pub fn likelihood_settings(&self, problem: &Problem) -> Result<(Initial, usize, f64)> {
+        let horizon = match self.horizon {
+            None => problem.horizon,
+            Some(HorizonOption::Actions(h)) => h,
+            Some(HorizonOption::Auto) => {
+                return Err(invalid(
+                    Opt::Horizon,
+                    "a number of actions here (auto applies to an inference)",
+                    "auto",
+                ))
+            }
+        };
+        let temperature = self.temperature.unwrap_or(problem.temperature);
+        Ok((self.initial(problem)?, horizon, temperature))
+    }
+
+    fn initial(&self, problem: &Problem) -> Result<Initial> {
+        Ok(match &self.start {
+            None => problem.start.clone(),
+            Some(StartOption::Named(StartKind::Uniform)) => Initial::Uniform,
+            Some(StartOption::Named(StartKind::Known)) => match problem.initial_state() {
+                Some(s) => Initial::Known(s),
+                None => {
+                    return Err(invalid(
+                        Opt::Start,
+                        format!(
+                            "uniform or a distribution: problem `{}` has no known initial state s_-T",
+                            problem.name
+                        ),
+                        "known",
+                    ))
+                }
+            },
+            Some(StartOption::Distribution(d)) => Initial::Distribution(d.clone()),
+        })
+    }
+
+    fn ascent(&self, seed: u64) -> Result<GradientAscentParams> {
+        let d = GradientAscentParams::default();
+        let learning_rate = match self.learning_rate {
+            None => d.learning_rate,
+            Some(l) if l > 0.0 && l.is_finite() => l,
+            Some(l) => return Err(invalid(Opt::LearningRate, "positive and finite", l)),
+        };
+        let max_steps = match self.steps {
+            None => d.max_steps,
+            Some(s) if s <= MAX_STEPS => s,
+            Some(s) => return Err(invalid(Opt::Steps, format!("at most {MAX_STEPS}"), s)),
+        };
+        let tolerance = match self.tolerance {
+            None => d.tolerance,
+            Some(t) if t >= 0.0 && t.is_finite() => t,
+            Some(t) => return Err(invalid(Opt::Tolerance, "at least 0 and finite", t)),
+        };
+        let init = match self.init.unwrap_or_default() {
+            InitKind::Zero => Init::Zero,
+            InitKind::Random => Init::Random { seed },
+        };
+        Ok(GradientAscentParams {
+            learning_rate,
+            max_steps,
+            tolerance,
+            init,
+        })
+    }
+
+    fn sampling(&self, seed: u64) -> Result<MetropolisHastingsParams> {
+        let d = MetropolisHastingsParams::default();
+        let samples = match self.samples {
+            None => d.samples,
+            Some(0) => return Err(invalid(Opt::Samples, "at least 1", 0)),
+            Some(s) => s,
+        };
+        let burn_in = self.burn_in.unwrap_or(d.burn_in);
+        if burn_in >= samples {
+            return Err(invalid(
+                Opt::BurnIn,
+                format!("less than the samples ({samples}) so that some are kept"),
+                burn_in,
+            ));
+        }
+        let step_size = match self.step_size {
+            None => d.step_size,
+            Some(s) if s > 0.0 && s.is_finite() => s,
+            Some(s) => return Err(invalid(Opt::StepSize, "positive and finite", s)),
+        };
+        let params = MetropolisHastingsParams {
+            samples,
+            burn_in,
+            step_size,
+            seed,
+        };
+        MetropolisHastings::new(params)?;
+        Ok(params)
+    }
+
+    fn nuts(&self, seed: u64) -> Result<NutsParams> {
+        let d = NutsParams::default();
+        let params = NutsParams {
+            draws: self.draws.unwrap_or(d.draws),
+            tune: self.tune.unwrap_or(d.tune),
+            chains: self.chains.unwrap_or(d.chains),
+            seed,
+            ..d
+        };
+        for (o, v) in [(Opt::Draws, params.draws), (Opt::Chains, params.chains)] {
+            if v == 0 {
+                return Err(invalid(o, "at least 1", 0));
+            }
+        }
+        Nuts::new(params)?;
+        Ok(params)
+    }
+}
