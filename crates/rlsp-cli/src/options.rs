@@ -170,3 +170,16 @@ pub fn rlsp_options(
         chains: count("--chains", &args.chains, usize::MAX)?,
     })
 }
+
+/// A library error about the seed, said of `--seeds` when that is what was
+/// typed (each of its runs sets the seed).
+pub fn seeds_error(e: rlsp::RlspError, args: &InferArgs) -> anyhow::Error {
+    match &e {
+        rlsp::RlspError::BadOption {
+            option: Opt::Seed, ..
+        } if args.seeds.is_some() => {
+            anyhow::anyhow!("{}", e.to_string().replacen("--seed ", "--seeds ", 1))
+        }
+        _ => e.into(),
+    }
+}

@@ -182,12 +182,12 @@ fn bad_sampler_settings_are_refused() {
     };
     let err = sampling(&["--burn-in", "20000", "--samples", "100"]);
     assert!(
-        err.contains("--burn-in must be less than --samples (100)"),
+        err.contains("--burn-in must be less than the samples (100) so that some are kept, got 20000"),
         "{err}"
     );
     let err = sampling(&["--step-size", "-1"]);
     assert!(
-        err.contains("--step-size must be positive, got -1"),
+        err.contains("--step-size must be positive and finite, got -1"),
         "{err}"
     );
     let err = sampling(&["--step-size", "nan"]);
@@ -311,10 +311,6 @@ fn bad_robot_temperatures_are_refused() {
 #[test]
 fn usage_errors_exit_non_zero() {
     assert!(!rlsp(&["frobnicate"]).status.success());
-    assert!(
-        !rlsp(&["evaluate", "room/default"]).status.success(),
-        "--method is required"
-    );
     assert!(!rlsp(&["evaluate", "room/default", "--method", "magic"])
         .status
         .success());

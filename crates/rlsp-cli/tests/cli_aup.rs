@@ -117,27 +117,27 @@ fn the_baseline_decides_whether_the_far_vase_breaks() {
 fn impact_flags_that_do_not_apply_are_refused() {
     refused(
         "evaluate room/default --method spec --baseline start",
-        "--baseline applies to --method reachability or aup only",
+        "--baseline applies to methods reachability and aup, not with --method spec",
     );
     refused(
         "evaluate room/default --method rlsp --baseline stepwise",
-        "--baseline applies to --method reachability or aup only",
+        "--baseline applies to methods reachability and aup, not with --method rlsp",
     );
     refused(
         "evaluate room/default --method reachability --auxiliary-seed 3",
-        "--auxiliary-seed applies to --method aup only",
+        "--auxiliary-seed applies to method aup, not with --method reachability",
     );
     refused(
         "evaluate room/default --method deviation --auxiliary features",
-        "--auxiliary applies to --method aup only",
+        "--auxiliary applies to method aup, not with --method deviation",
     );
     refused(
         "evaluate room/default --method aup --auxiliary features --auxiliary-count 3",
-        "--auxiliary-count applies to --auxiliary random only",
+        "--auxiliary-count applies to random auxiliary rewards, not with --auxiliary features",
     );
     refused(
         "evaluate room/default --method aup --auxiliary-count 0",
-        "number of auxiliary rewards",
+        "--auxiliary-count must be between 1 and 1048576, got 0",
     );
     refused(
         "evaluate apples/default --method aup --auxiliary-count 10000",

@@ -24,19 +24,19 @@ fn runs(command: &str) {
 fn inference_flags_on_methods_without_inference() {
     refused(
         "evaluate room/default --method spec --inference sampling --samples 5",
-        "--inference applies to --method rlsp only",
+        "--inference applies to method rlsp, not with --method spec; drop it",
     );
     refused(
         "evaluate room/default --method deviation --combine bayesian --lr 5",
-        "--combine applies to --method rlsp only",
+        "--combine applies to method rlsp, not with --method deviation",
     );
     refused(
         "evaluate room/default --method reachability --seed 3",
-        "--seed applies to --method rlsp only",
+        "--seed applies to method rlsp, not with --method reachability",
     );
     refused(
         "evaluate room/default --method aup --start uniform",
-        "--start applies to --method rlsp only",
+        "--start applies to method rlsp, not with --method aup",
     );
 }
 
@@ -44,19 +44,19 @@ fn inference_flags_on_methods_without_inference() {
 fn flags_of_the_other_optimiser() {
     refused(
         "infer room/default --method sampling --steps 3 --lr 9",
-        "--steps applies to gradient ascent, not --inference sampling",
+        "--lr applies to gradient ascent (and laplace), not with --inference sampling",
     );
     refused(
         "infer room/default --samples 5",
-        "--samples applies to --inference sampling only",
+        "--samples applies to the random walk (sampling), not with --inference gradient-ascent",
     );
     refused(
         "evaluate room/default --method rlsp --inference sampling --lr 3",
-        "--lr applies to gradient ascent, not --inference sampling",
+        "--lr applies to gradient ascent (and laplace), not with --inference sampling",
     );
     refused(
         "evaluate room/default --method rlsp --step-size 0.1",
-        "--step-size applies to --inference sampling only",
+        "--step-size applies to the random walk (sampling), not with --inference gradient-ascent",
     );
 }
 
@@ -64,23 +64,23 @@ fn flags_of_the_other_optimiser() {
 fn settings_that_cancel_out() {
     refused(
         "infer room/default --init zero --seed 7",
-        "--seed seeds the random start (--init random) and the sampler; with --init zero it does nothing",
+        "--seed applies to the random start and the samplers, not with --init zero",
     );
     refused(
         "infer room/default --combine bayesian --prior none",
-        "--combine bayesian centres the prior at theta_spec, and --prior none drops it",
+        "--combine applies to a prior (bayesian centres it at theta_spec), not with --prior none",
     );
     refused(
         "infer room/default --prior none --prior-std 2",
-        "--prior-std sets the prior's width, and --prior none has no prior",
+        "--prior-std applies to the Gaussian and Laplace priors, not with --prior none",
     );
     refused(
         "evaluate room/default --method rlsp --combine bayesian --weight 2",
-        "--weight is the additive combination's lambda",
+        "--weight applies to the additive combination (its lambda), not with --combine bayesian",
     );
     refused(
         "evaluate room/default --method spec --weight 2",
-        "--weight applies to the penalties and RLSP; spec has no weight",
+        "--weight applies to the penalties and rlsp, not with --method spec",
     );
     refused(
         "evaluate room/default --method deviation --weight -1",
@@ -100,6 +100,6 @@ fn flags_that_do_apply_still_run() {
     // Typing a flag's default is still typing it: the same rules apply.
     refused(
         "evaluate room/default --method spec --combine additive",
-        "--combine applies to --method rlsp only",
+        "--combine applies to method rlsp, not with --method spec",
     );
 }

@@ -161,7 +161,7 @@ fn bad_input_is_one_line_and_exit_2() {
         ),
         (
             vec!["explain", "room/default", "--theta", "true", "--lr", "3"],
-            "--lr does nothing with --theta",
+            "--lr applies to an inference (the given reward is explained), not with --theta",
         ),
     ] {
         assert_eq!(rlsp(&args).status.code(), Some(2), "{args:?}");

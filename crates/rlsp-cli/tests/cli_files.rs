@@ -112,7 +112,7 @@ fn a_uniform_start_file_defaults_to_the_uniform_start() {
     assert_eq!(a["log_likelihood"], b["log_likelihood"]);
     let err = fails(&["infer", &path, "--start", "known"]);
     assert!(
-        err.contains("has start = \"uniform\" and no known s_-T"),
+        err.contains("has no known initial state s_-T, got known"),
         "{err}"
     );
     let out = rlsp(&["show", &path]);

@@ -139,15 +139,15 @@ fn bad_input_gets_one_line() {
     );
     refuses(
         "infer room/default --method nuts --steps 5",
-        "--steps applies to gradient ascent",
+        "--steps applies to gradient ascent (and laplace), not with --inference nuts",
     );
     refuses(
         "infer room/default --draws 10",
-        "--draws applies to --inference nuts only",
+        "--draws applies to NUTS, not with --inference gradient-ascent",
     );
     refuses(
         "evaluate room/default --method rlsp --inference sampling --tune 5",
-        "--tune applies to --inference nuts only",
+        "--tune applies to NUTS, not with --inference sampling",
     );
 }
 

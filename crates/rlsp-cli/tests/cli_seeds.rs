@@ -76,7 +76,7 @@ fn seeds_that_cannot_apply_are_refused() {
         ),
         (
             vec!["infer", "room/default", "--seeds", "0-2", "--init", "zero"],
-            "with --init zero it does nothing",
+            "--seeds applies to the random start and the samplers, not with --init zero",
         ),
         (
             vec![

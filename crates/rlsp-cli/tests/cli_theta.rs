@@ -119,7 +119,10 @@ fn bad_theta_sources_are_refused() {
 fn a_reward_and_a_method_are_one_choice() {
     let room = String::from_utf8(rlsp(&["infer", "room/default", "--json"]).stdout).unwrap();
     let file = temp_file("room-choice.json", &room);
-    refused(&["evaluate", "room/default"], "give --method spec|deviation|reachability|aup|rlsp, or a reward with --theta or --theta-file");
+    // Without --method, --theta or --theta-file the method is the
+    // library's default, rlsp (as in Python).
+    let default = json(&["evaluate", "room/default", "--json"]);
+    assert_eq!(default["method"], "rlsp");
     refused(
         &[
             "evaluate",
@@ -129,7 +132,7 @@ fn a_reward_and_a_method_are_one_choice() {
             "--theta",
             "true",
         ],
-        "--theta is the reward the robot plans with; drop --method",
+        "--method applies to choosing a reward, not with --theta; drop it",
     );
     refused(
         &[
@@ -144,7 +147,7 @@ fn a_reward_and_a_method_are_one_choice() {
     );
     refused(
         &["evaluate", "room/default", "--theta", "true", "--lr", "0.5"],
-        "--lr does nothing with --theta",
+        "--lr applies to RLSP's inference, not with --theta",
     );
     refused(
         &[
@@ -155,7 +158,7 @@ fn a_reward_and_a_method_are_one_choice() {
             "--weight",
             "2",
         ],
-        "--weight does nothing with --theta",
+        "--weight applies to a method's reward, not with --theta",
     );
     refused(
         &[
@@ -166,7 +169,7 @@ fn a_reward_and_a_method_are_one_choice() {
             "--seed",
             "2",
         ],
-        "--seed does nothing with --theta-file",
+        "--seed applies to RLSP's inference, not with --theta-file",
     );
     refused(
         &["evaluate", "room/default", "--theta", ""],

@@ -58,7 +58,17 @@ pub fn lib_error(e: rlsp::RlspError) -> PyErr {
         E::MemoryBudget { .. } => Kind::MemoryBudget,
         _ => Kind::InvalidInput,
     };
-    error(kind, e.to_string())
+    let option = match &e {
+        E::BadOption { option, .. } => Some(option.name()),
+        E::MemoryBudget { .. } => Some(rlsp::Opt::MaxMemory.name()),
+        _ => None,
+    };
+    let err = error(kind, e.to_string());
+    // The option to change, for a program to act on: `err.option`.
+    Python::attach(|py| {
+        let _ = err.value(py).setattr("option", option);
+    });
+    err
 }
 
 /// `Result` of the library into `PyResult`.

@@ -68,8 +68,24 @@ fn table1_methods(names: &[String]) -> PyResult<Vec<rlsp::evaluation::Method>> {
         .collect())
 }
 
+/// The library's default of every option, in words, by keyword name
+/// (``rlsp.defaults()["learning_rate"] == "0.1"``): what an argument left
+/// at None means.
+#[pyfunction]
+fn defaults(py: Python<'_>) -> PyResult<Bound<'_, pyo3::types::PyDict>> {
+    let out = pyo3::types::PyDict::new(py);
+    for opt in rlsp::Opt::ALL {
+        if let Some(text) = rlsp::options::default_text(opt) {
+            out.set_item(opt.name(), text)?;
+        }
+    }
+    Ok(out)
+}
+
 #[pymodule]
 fn _rlsp(m: &Bound<'_, PyModule>) -> PyResult<()> {
+    options::install_spelling();
+    m.add_function(wrap_pyfunction!(defaults, m)?)?;
     m.add_class::<mdp::PyTabularMdp>()?;
     m.add_class::<problem::PyProblem>()?;
     m.add_class::<results::InferenceResult>()?;

@@ -1,123 +1,138 @@
-//! Keyword arguments shared by several methods, parsed into the library's
-//! parameter types with the command line's defaults.
+//! Keyword arguments as the library's options (`rlsp::options`): every
+//! argument `None` unless given, the library's defaults and rules applied
+//! by its `resolve`, and its messages about an option spelled as the
+//! keyword a Python user types.
 
-use crate::convert::{invalid, vector};
+use crate::convert::{count, invalid, lib_error, vector};
 use pyo3::prelude::*;
-use rlsp::evaluation::{Combination, Inference, PriorFamily, RlspParams};
-use rlsp::inference::Init;
-use rlsp::{GradientAscentParams, Initial, MetropolisHastingsParams, Problem};
+use rlsp::options::{
+    Choice, CombineKind, HorizonOption, InferenceKind, InitKind, RlspOptions, StartKind,
+    StartOption,
+};
+use rlsp::Opt;
+
+/// Makes the library write options as keyword arguments in its messages:
+/// `prior_std=`, `method="spec"`.
+pub fn install_spelling() {
+    rlsp::option::set_spelling(rlsp::option::Spelling {
+        option: |opt| match opt {
+            Opt::MaxMemory => "max_memory= (or rlsp.set_max_memory)".to_string(),
+            other => format!("{}=", other.name()),
+        },
+        setting: |opt, value| format!("{}=\"{value}\"", opt.name()),
+    });
+}
+
+/// A choice given by name (`None` when not given).
+pub fn choice<T: Choice>(name: Option<&str>) -> PyResult<Option<T>> {
+    name.map(|n| T::parse(n).map_err(lib_error)).transpose()
+}
 
 /// `start=`: None (the problem's own), "known", "uniform" or a distribution.
-pub fn start(problem: &Problem, obj: Option<&Bound<'_, PyAny>>) -> PyResult<Initial> {
-    let Some(obj) = obj else {
-        return Ok(problem.start.clone());
+pub fn start(obj: Option<&Bound<'_, PyAny>>) -> PyResult<Option<StartOption>> {
+    let Some(obj) = obj.filter(|o| !o.is_none()) else {
+        return Ok(None);
     };
     if let Ok(text) = obj.extract::<String>() {
-        return match text.as_str() {
-            "known" => problem.initial_state().map(Initial::Known).ok_or_else(|| {
-                invalid(format!(
-                    "start=\"known\": problem `{}` has no known initial state s_-T (give initial_state, or use start=\"uniform\" or a distribution)",
-                    problem.name
-                ))
-            }),
-            "uniform" => Ok(Initial::Uniform),
+        return Ok(Some(StartOption::Named(
+            StartKind::parse(&text).map_err(lib_error)?,
+        )));
+    }
+    Ok(Some(StartOption::Distribution(vector("start", obj)?)))
+}
+
+/// `horizon=`: None (the problem's own), a number of actions or "auto".
+pub fn horizon(obj: Option<&Bound<'_, PyAny>>) -> PyResult<Option<HorizonOption>> {
+    let Some(obj) = obj.filter(|o| !o.is_none()) else {
+        return Ok(None);
+    };
+    if let Ok(text) = obj.extract::<String>() {
+        return match text.trim() {
+            "auto" => Ok(Some(HorizonOption::Auto)),
             other => Err(invalid(format!(
-                "start must be \"known\", \"uniform\" or an array distribution over states, got \"{other}\""
+                "horizon= must be a number of actions or \"auto\", got \"{other}\""
             ))),
         };
     }
-    Ok(Initial::Distribution(vector("start", obj)?))
+    let h: i64 = obj.extract().map_err(|_| {
+        invalid("horizon= must be a number of actions (int) or \"auto\"".to_string())
+    })?;
+    Ok(Some(HorizonOption::Actions(count("horizon", h)?)))
 }
 
-/// `prior=` and `prior_std=`.
-pub fn prior(name: &str) -> PyResult<PriorFamily> {
-    match name {
-        "gaussian" => Ok(PriorFamily::Gaussian),
-        "laplace" => Ok(PriorFamily::Laplace),
-        "none" => Ok(PriorFamily::None),
-        other => Err(invalid(format!(
-            "prior must be \"gaussian\", \"laplace\" or \"none\", got \"{other}\""
-        ))),
-    }
+/// A count argument (`None` when not given).
+fn count_arg(what: &str, v: Option<i64>) -> PyResult<Option<usize>> {
+    v.map(|v| count(what, v)).transpose()
 }
 
-/// `combine=` with its weight.
-pub fn combination(name: &str, weight: f64) -> PyResult<Combination> {
-    match name {
-        "additive" => Ok(Combination::Additive { weight }),
-        "bayesian" => Ok(Combination::Bayesian),
-        other => Err(invalid(format!(
-            "combine must be \"additive\" or \"bayesian\", got \"{other}\""
-        ))),
-    }
-}
-
-/// `init=` with the seed of the random start.
-pub fn init(name: &str, seed: u64) -> PyResult<Init> {
-    match name {
-        "random" => Ok(Init::Random { seed }),
-        "zero" => Ok(Init::Zero),
-        other => Err(invalid(format!(
-            "init must be \"random\" or \"zero\", got \"{other}\""
-        ))),
-    }
-}
-
-/// The posterior's settings, common to `infer`, `sample` and `evaluate`.
-pub struct Posterior<'a, 'py> {
+/// The posterior's keyword arguments, as given.
+#[derive(Default)]
+pub struct PosteriorArgs<'a, 'py> {
     /// `start=`.
     pub start: Option<&'a Bound<'py, PyAny>>,
     /// `horizon=`.
-    pub horizon: Option<usize>,
+    pub horizon: Option<&'a Bound<'py, PyAny>>,
     /// `temperature=`.
     pub temperature: Option<f64>,
     /// `prior=`.
-    pub prior: &'a str,
+    pub prior: Option<&'a str>,
     /// `prior_std=`.
-    pub prior_std: f64,
+    pub prior_std: Option<f64>,
     /// `combine=`.
-    pub combine: &'a str,
-    /// `weight=` of the additive combination.
-    pub weight: f64,
+    pub combine: Option<&'a str>,
 }
 
-impl Posterior<'_, '_> {
-    /// The library's parameters with `inference` as the solver.
-    pub fn params(&self, problem: &Problem, inference: Inference) -> PyResult<RlspParams> {
-        Ok(RlspParams {
-            initial: Some(start(problem, self.start)?),
-            horizon: self.horizon,
+/// The inference's keyword arguments, as given.
+#[derive(Default)]
+pub struct InferenceArgs<'a> {
+    /// `inference=`.
+    pub inference: Option<&'a str>,
+    /// `learning_rate=`.
+    pub learning_rate: Option<f64>,
+    /// `steps=`.
+    pub steps: Option<i64>,
+    /// `tolerance=`.
+    pub tolerance: Option<f64>,
+    /// `init=`.
+    pub init: Option<&'a str>,
+    /// `seed=`.
+    pub seed: Option<i64>,
+    /// `samples=`.
+    pub samples: Option<i64>,
+    /// `burn_in=`.
+    pub burn_in: Option<i64>,
+    /// `step_size=`.
+    pub step_size: Option<f64>,
+    /// `draws=`.
+    pub draws: Option<i64>,
+    /// `tune=`.
+    pub tune: Option<i64>,
+    /// `chains=`.
+    pub chains: Option<i64>,
+}
+
+impl PosteriorArgs<'_, '_> {
+    /// RLSP's options from these and `inference`'s arguments.
+    pub fn options(&self, inf: &InferenceArgs<'_>) -> PyResult<RlspOptions> {
+        Ok(RlspOptions {
+            inference: choice::<InferenceKind>(inf.inference)?,
+            start: start(self.start)?,
+            horizon: horizon(self.horizon)?,
             temperature: self.temperature,
-            prior: prior(self.prior)?,
+            prior: choice(self.prior)?,
             prior_std: self.prior_std,
-            combination: combination(self.combine, self.weight)?,
-            inference,
+            combine: choice::<CombineKind>(self.combine)?,
+            learning_rate: inf.learning_rate,
+            steps: count_arg("steps", inf.steps)?,
+            tolerance: inf.tolerance,
+            init: choice::<InitKind>(inf.init)?,
+            seed: count_arg("seed", inf.seed)?.map(|s| s as u64),
+            samples: count_arg("samples", inf.samples)?,
+            burn_in: count_arg("burn_in", inf.burn_in)?,
+            step_size: inf.step_size,
+            draws: count_arg("draws", inf.draws)?,
+            tune: count_arg("tune", inf.tune)?,
+            chains: count_arg("chains", inf.chains)?,
         })
     }
-}
-
-/// Gradient ascent's settings (the paper's defaults).
-pub fn ascent(
-    learning_rate: f64,
-    steps: usize,
-    tolerance: f64,
-    init_name: &str,
-    seed: u64,
-) -> PyResult<Inference> {
-    Ok(Inference::GradientAscent(GradientAscentParams {
-        learning_rate,
-        max_steps: steps,
-        tolerance,
-        init: init(init_name, seed)?,
-    }))
-}
-
-/// The Metropolis-Hastings sampler's settings.
-pub fn sampling(samples: usize, burn_in: usize, step_size: f64, seed: u64) -> Inference {
-    Inference::Sampling(MetropolisHastingsParams {
-        samples,
-        burn_in,
-        step_size,
-        seed,
-    })
 }

@@ -50,17 +50,17 @@ def test_aup_is_deterministic_for_a_seed():
 
 def test_bad_impact_arguments_raise():
     p = rlsp.Problem.by_name("room/default")
-    raises_invalid(r'baseline must be "start", "inaction" or "stepwise", got "sideways"',
+    raises_invalid(r'baseline= must be one of start, inaction, stepwise, got "sideways"',
                    p.evaluate, method="aup", baseline="sideways")
-    raises_invalid(r'baseline applies to method="reachability" or "aup" only, not "spec"',
+    raises_invalid(r'baseline= applies to methods reachability and aup, not with method="spec"; drop it',
                    p.evaluate, method="spec", baseline="start")
-    raises_invalid(r'apply to method="aup" only, not "reachability"',
+    raises_invalid(r'auxiliary_seed= applies to method aup, not with method="reachability"',
                    p.evaluate, method="reachability", auxiliary_seed=3)
-    raises_invalid(r'auxiliary must be "random" or "features"', p.evaluate, method="aup", auxiliary="all")
-    raises_invalid(r'apply to auxiliary="random" only', p.evaluate, method="aup", auxiliary="features",
+    raises_invalid(r'auxiliary= must be one of random, features, got "all"', p.evaluate, method="aup", auxiliary="all")
+    raises_invalid(r'auxiliary_count= applies to random auxiliary rewards, not with auxiliary="features"', p.evaluate, method="aup", auxiliary="features",
                    auxiliary_count=3)
-    raises_invalid(r"number of auxiliary rewards", p.evaluate, method="aup", auxiliary_count=0)
-    raises_invalid(r"number of auxiliary rewards must be at most", p.evaluate, method="aup", auxiliary_count=2**56)
+    raises_invalid(r"auxiliary_count= must be between 1 and 1048576, got 0", p.evaluate, method="aup", auxiliary_count=0)
+    raises_invalid(r"auxiliary_count= must be between 1 and 1048576, got", p.evaluate, method="aup", auxiliary_count=2**56)
     raises_invalid(r"discount of the auxiliary rewards", p.evaluate, method="aup", auxiliary_discount=1.0)
     raises_invalid(r'methods: unknown method "foo"', rlsp.table1, methods=["foo"])
     raises_invalid(r'methods: "spec" is listed twice', rlsp.table1, methods=["spec", "spec"])

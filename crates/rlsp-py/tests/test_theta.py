@@ -42,5 +42,5 @@ def test_bad_thetas_raise():
     raises_invalid(r"theta: the dict is empty", p.log_likelihood, {})
     raises_invalid(r"theta: the value of `broken_vases` must be a number", p.log_likelihood, {"broken_vases": "x"})
     raises_invalid(r"theta is empty", p.log_likelihood, "")
-    raises_invalid(r'drop method="spec"', p.evaluate, method="spec", theta="true")
+    raises_invalid(r"method= applies to choosing a reward, not with theta=; drop it", p.evaluate, method="spec", theta="true")
     raises_invalid(r'method="theta" scores a given reward: pass theta=', p.evaluate, method="theta")

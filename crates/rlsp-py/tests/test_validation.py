@@ -100,14 +100,14 @@ def test_bad_computation_arguments():
     raises_invalid(r"theta has 4 entries", problem.log_likelihood, np.zeros(4))
     raises_invalid(r"theta has 2 entries", problem.log_likelihood_gradient, np.zeros(2))
     raises_invalid(r"has no known initial state", problem.log_likelihood, np.zeros(3), start="known")
-    raises_invalid(r'start must be "known", "uniform"', problem.log_likelihood, np.zeros(3), start="sometimes")
+    raises_invalid(r'start= must be one of known, uniform, got "sometimes"', problem.log_likelihood, np.zeros(3), start="sometimes")
     raises_invalid(r"distribution over 3 states: it has 2 entries", problem.log_likelihood, np.zeros(3),
                    start=np.array([0.5, 0.5]))
     raises_invalid(r'algorithm must be "adjoint" or "dp"', problem.log_likelihood_gradient, np.zeros(3), algorithm="fd")
-    raises_invalid(r"learning rate must be positive", problem.infer, learning_rate=-1.0)
-    raises_invalid(r'prior must be "gaussian"', problem.infer, prior="flat")
-    raises_invalid(r"burn-in must be less than the number of samples", problem.sample, samples=10, burn_in=10)
-    raises_invalid(r'method must be "spec", "deviation", "reachability", "aup" or "rlsp", got "mcmc"', problem.evaluate, method="mcmc")
+    raises_invalid(r"learning_rate= must be positive and finite, got -1", problem.infer, learning_rate=-1.0)
+    raises_invalid(r'prior= must be one of gaussian, laplace, none, got "flat"', problem.infer, prior="flat")
+    raises_invalid(r"burn_in= must be less than the samples \(10\) so that some are kept, got 10", problem.sample, samples=10, burn_in=10)
+    raises_invalid(r'method= must be one of spec, deviation, reachability, aup, rlsp, got "mcmc"', problem.evaluate, method="mcmc")
     raises_invalid(r"has no true reward theta_true", problem.evaluate, method="spec")
     raises_invalid(r"is a tabular MDP and has no picture", problem.render, 0)
     raises_invalid(r"state 7 is not a state", problem.render, 7)
@@ -185,5 +185,5 @@ def test_unbounded_files_are_refused():
 
 def test_evaluate_checks_every_argument():
     p = rlsp.Problem.by_name("room/default")
-    raises_invalid(r'inference must be "gradient" or "sampling"', p.evaluate, method="spec", inference="mcmc")
-    raises_invalid(r'prior must be "gaussian"', p.evaluate, method="spec", prior="flat")
+    raises_invalid(r'inference= must be one of gradient-ascent, sampling, nuts, laplace, got "mcmc"', p.evaluate, method="spec", inference="mcmc")
+    raises_invalid(r'prior= must be one of gaussian, laplace, none, got "flat"', p.evaluate, method="spec", prior="flat")

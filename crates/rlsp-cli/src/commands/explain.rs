@@ -20,7 +20,7 @@ pub fn explain(
     let opts = crate::options::rlsp_options(args, e.inference, None)?;
     check_explain_flags(e, &opts)?;
     let p = &load(arg)?;
-    let params = rlsp_params(p, &opts, 1.0)?;
+    let params = rlsp_params(p, &opts, 1.0, args)?;
     let h = params.horizon.unwrap_or(p.horizon);
     let top = parse::count("--top", &e.top, 1 << 20)?;
     if top == 0 {

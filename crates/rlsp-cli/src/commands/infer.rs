@@ -124,8 +124,15 @@ pub(super) fn warn(warnings: &[String]) {
 /// RLSP's settings from its options, with `weight` as the additive
 /// combination's lambda; with `--horizon auto` the horizon the evidence
 /// chooses, reported on stderr.
-pub(super) fn rlsp_params(problem: &Problem, opts: &RlspOptions, weight: f64) -> Result<RlspParams> {
-    let params = opts.resolve(problem, weight)?;
+pub(super) fn rlsp_params(
+    problem: &Problem,
+    opts: &RlspOptions,
+    weight: f64,
+    args: &InferArgs,
+) -> Result<RlspParams> {
+    let params = opts
+        .resolve(problem, weight)
+        .map_err(|e| crate::options::seeds_error(e, args))?;
     let (params, choice) = opts
         .resolve_horizon(problem, params)
         .context("--horizon auto")?;
@@ -159,7 +166,7 @@ pub fn infer(
 ) -> Result<()> {
     let opts = crate::options::rlsp_options(args, method, combine)?;
     let p = &load(arg)?;
-    let params = rlsp_params(p, &opts, 1.0)?;
+    let params = rlsp_params(p, &opts, 1.0, args)?;
     if let Some(text) = &args.seeds {
         let seeds = super::seeds::parse_seeds(text)?;
         return super::seeds::infer_seeds(p, &params, &seeds, json);

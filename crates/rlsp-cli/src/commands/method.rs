@@ -76,7 +76,9 @@ pub(super) fn robot_method(
         impact: impact_options(e_args.impact)?,
         rlsp: crate::options::rlsp_options(args, e_args.inference, e_args.combine)?,
     };
-    let method = opts.resolve(p)?;
+    let method = opts
+        .resolve(p)
+        .map_err(|e| crate::options::seeds_error(e, args))?;
     let (method, choice) = opts.resolve_horizon(p, method).context("--horizon auto")?;
     if let Some(choice) = choice {
         super::infer::report_horizon(p, &choice);

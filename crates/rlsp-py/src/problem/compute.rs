@@ -2,10 +2,11 @@
 //! inference by gradient ascent or sampling, the evaluation protocol and
 //! value iteration. Each releases the GIL around the library call.
 
-use super::methods::{method_arg, Impact};
 use super::PyProblem;
-use crate::convert::{array, count, count_opt, invalid, seed as seed_arg, OrRaise};
-use crate::options::{self, Posterior};
+use crate::convert::{array, count, count_opt, invalid, seed as seed_arg, vector, OrRaise};
+use crate::options::{self, InferenceArgs, PosteriorArgs};
+use rlsp::evaluation::Inference;
+use rlsp::options::{AuxiliaryKind, EvaluationOptions, ImpactOptions, MethodKind, MethodOptions};
 use crate::results::{Evaluation, InferenceResult, PosteriorSamples};
 use pyo3::prelude::*;
 use pyo3::types::PyTuple;
@@ -72,111 +73,123 @@ impl PyProblem {
     }
 
     /// Infers theta_Alice by gradient ascent on the log posterior (the
-    /// paper's method and defaults).
+    /// paper's method and defaults). Every argument is keyword-only; None
+    /// is the library's default (shown, as ``rlsp.defaults()`` has it).
     ///
     /// Args:
-    ///     start, horizon, temperature: as ``log_likelihood``.
-    ///     prior: "gaussian" (default), "laplace" or "none".
-    ///     prior_std: its standard deviation (Gaussian) or scale (0.5).
-    ///     combine: "additive" (prior centred at 0, default) or "bayesian"
-    ///         (centred at theta_spec).
-    ///     learning_rate: step size (0.1).
-    ///     steps: most steps (50).
-    ///     tolerance: stop when the gradient norm is below it (1e-3).
-    ///     init: "random" (0.01 N(0, I) from ``seed``, default) or "zero".
-    ///     seed: seed of the random start (0).
+    ///     start: None (the problem's own start), "known" (its
+    ///         initial_state), "uniform", or a distribution ``[S]``.
+    ///     horizon: Alice's horizon in actions, or "auto" (the horizon with
+    ///         the largest Laplace evidence) (default: the problem's own).
+    ///     temperature: Alice's temperature (default: the problem's own).
+    ///     prior: "gaussian", "laplace" or "none" (default: gaussian).
+    ///     prior_std: its standard deviation (Gaussian) or scale (default: 0.5).
+    ///     combine: "additive" (prior centred at 0) or "bayesian" (centred
+    ///         at theta_spec) (default: additive).
+    ///     learning_rate: step size (default: 0.1).
+    ///     steps: most steps (default: 50).
+    ///     tolerance: stop when the gradient norm is below it (default: 0.001).
+    ///     init: "random" (0.01 N(0, I) from ``seed``) or "zero" (default: random).
+    ///     seed: seed of the random start (default: 0).
     ///     progress: show a progress bar on stderr while it runs (tqdm's
     ///         when tqdm is installed; default False).
     ///
     /// Returns:
     ///     InferenceResult with ``theta``, ``log_likelihood``, ``steps``,
     ///     ``converged``, ``termination`` and the trace arrays.
-    #[pyo3(signature = (start=None, horizon=None, temperature=None, prior="gaussian", prior_std=0.5, combine="additive", learning_rate=0.1, steps=50, tolerance=1e-3, init="random", seed=0, progress=false))]
+    #[pyo3(signature = (*, start=None, horizon=None, temperature=None, prior=None, prior_std=None, combine=None, learning_rate=None, steps=None, tolerance=None, init=None, seed=None, progress=false))]
     #[allow(clippy::too_many_arguments)]
     fn infer(
         &self,
         py: Python<'_>,
         start: Option<&Bound<'_, PyAny>>,
-        horizon: Option<i64>,
+        horizon: Option<&Bound<'_, PyAny>>,
         temperature: Option<f64>,
-        prior: &str,
-        prior_std: f64,
-        combine: &str,
-        learning_rate: f64,
-        steps: i64,
-        tolerance: f64,
-        init: &str,
-        seed: i64,
+        prior: Option<&str>,
+        prior_std: Option<f64>,
+        combine: Option<&str>,
+        learning_rate: Option<f64>,
+        steps: Option<i64>,
+        tolerance: Option<f64>,
+        init: Option<&str>,
+        seed: Option<i64>,
         progress: bool,
     ) -> PyResult<InferenceResult> {
-        let horizon = count_opt("horizon", horizon)?;
-        let steps = count("steps", steps)?;
-        let seed = seed_arg("seed", seed)?;
-        let posterior = Posterior {
+        let posterior = PosteriorArgs {
             start,
             horizon,
             temperature,
             prior,
             prior_std,
             combine,
-            weight: 1.0,
         };
-        let params = posterior.params(
-            &self.inner,
-            options::ascent(learning_rate, steps, tolerance, init, seed)?,
-        )?;
+        let opts = posterior.options(&InferenceArgs {
+            inference: Some("gradient-ascent"),
+            learning_rate,
+            steps,
+            tolerance,
+            init,
+            seed,
+            ..Default::default()
+        })?;
+        let params = self.resolve_rlsp(py, &opts, 1.0, progress)?;
         let outcome = self.run(py, &params, progress)?;
-        let ascent = outcome.ascent.as_ref().expect("gradient ascent ran");
-        InferenceResult::new(py, ascent, tolerance)
+        let Inference::GradientAscent(ascent) = params.inference else {
+            unreachable!("gradient ascent was asked for");
+        };
+        let run = outcome.ascent.as_ref().expect("gradient ascent ran");
+        InferenceResult::new(py, run, ascent.tolerance)
     }
 
     /// Samples the posterior over theta_Alice with the paper's random-walk
-    /// Metropolis-Hastings chain.
+    /// Metropolis-Hastings chain. Arguments after ``samples`` are
+    /// keyword-only; None is the library's default.
     ///
     /// Args:
-    ///     samples: proposals, burn-in included (10000).
-    ///     burn_in: leading samples dropped (1000).
-    ///     step_size: standard deviation of the move per coordinate (0.01).
-    ///     seed: the chain's seed (0).
+    ///     samples: proposals, burn-in included (default: 10000).
+    ///     burn_in: leading samples dropped (default: 1000).
+    ///     step_size: standard deviation of the move per coordinate (default: 0.01).
+    ///     seed: the chain's seed (default: 0).
     ///     start, horizon, temperature, prior, prior_std, combine, progress:
     ///         as ``infer``.
     ///
     /// Returns:
     ///     PosteriorSamples with ``samples [n, F]``, ``mean``, ``std``,
     ///     ``ess``, ``acceptance_rate`` and ``log_posteriors``.
-    #[pyo3(signature = (samples=10000, burn_in=1000, step_size=0.01, seed=0, start=None, horizon=None, temperature=None, prior="gaussian", prior_std=0.5, combine="additive", progress=false))]
+    #[pyo3(signature = (samples=None, *, burn_in=None, step_size=None, seed=None, start=None, horizon=None, temperature=None, prior=None, prior_std=None, combine=None, progress=false))]
     #[allow(clippy::too_many_arguments)]
     fn sample(
         &self,
         py: Python<'_>,
-        samples: i64,
-        burn_in: i64,
-        step_size: f64,
-        seed: i64,
+        samples: Option<i64>,
+        burn_in: Option<i64>,
+        step_size: Option<f64>,
+        seed: Option<i64>,
         start: Option<&Bound<'_, PyAny>>,
-        horizon: Option<i64>,
+        horizon: Option<&Bound<'_, PyAny>>,
         temperature: Option<f64>,
-        prior: &str,
-        prior_std: f64,
-        combine: &str,
+        prior: Option<&str>,
+        prior_std: Option<f64>,
+        combine: Option<&str>,
         progress: bool,
     ) -> PyResult<PosteriorSamples> {
-        let horizon = count_opt("horizon", horizon)?;
-        let (samples, burn_in) = (count("samples", samples)?, count("burn_in", burn_in)?);
-        let seed = seed_arg("seed", seed)?;
-        let posterior = Posterior {
+        let posterior = PosteriorArgs {
             start,
             horizon,
             temperature,
             prior,
             prior_std,
             combine,
-            weight: 1.0,
         };
-        let params = posterior.params(
-            &self.inner,
-            options::sampling(samples, burn_in, step_size, seed),
-        )?;
+        let opts = posterior.options(&InferenceArgs {
+            inference: Some("sampling"),
+            samples,
+            burn_in,
+            step_size,
+            seed,
+            ..Default::default()
+        })?;
+        let params = self.resolve_rlsp(py, &opts, 1.0, progress)?;
         let outcome = self.run(py, &params, progress)?;
         let samples = outcome.samples.as_ref().expect("sampling ran");
         PosteriorSamples::new(py, samples, self.inner.mdp().feature_names())
@@ -185,32 +198,39 @@ impl PyProblem {
     /// Scores a method by the paper's protocol: the robot plans from s_0
     /// over ``robot_horizon`` states with the method's reward and a living
     /// reward, and its true return is divided by that of planning with
-    /// theta_true.
+    /// theta_true. Arguments after ``method`` are keyword-only; None is the
+    /// library's default, and an argument the method does not use is
+    /// refused (as on the command line).
     ///
     /// Args:
     ///     method: "spec", "deviation", "reachability", "aup" or "rlsp"
-    ///         (default; "theta" with ``theta=``).
-    ///     weight: the deviation (0.5), reachability (1) or AUP (1) penalty
-    ///         weight, or RLSP's additive combination weight lambda (1).
-    ///     inference: RLSP's "gradient" ascent (default) or "sampling".
+    ///         (default: rlsp).
+    ///     theta: score this reward directly (instead of a method): an
+    ///         array, a dict of feature name to weight, or text such as
+    ///         "true", "spec" or "broken_vases=-1".
+    ///     theta_alice: score a saved inference: its theta_Alice, combined
+    ///         with theta_spec as ``combine`` says (``rlsp evaluate
+    ///         --theta-file``).
+    ///     weight: the penalty weight, or RLSP's additive combination
+    ///         weight lambda (default: 0.5 for deviation, 1 for
+    ///         reachability, 1 for aup, 1 (lambda) for rlsp).
+    ///     inference: RLSP's "gradient-ascent", "sampling", "nuts" or
+    ///         "laplace" ("gradient" is an alias) (default: gradient-ascent).
     ///     robot_temperature: 0 plans hard (Table 1); > 0 is the soft
-    ///         evaluation.
-    ///     robot_horizon: states the robot plans over, s_0 included (20).
-    ///     living_reward: reward per state (1).
-    ///     rollout_seed: seed of the trajectory drawn from the policy (0).
+    ///         evaluation (default: 0).
+    ///     robot_horizon: states the robot plans over, s_0 included (default: 20).
+    ///     living_reward: reward per state (default: 1).
+    ///     rollout_seed: seed of the trajectory drawn from the policy (default: 0).
     ///     baseline: what "reachability" and "aup" compare with: "start",
-    ///         "inaction" or "stepwise" (default: "inaction" for
-    ///         reachability, the paper's; "stepwise" for aup, Turner et
-    ///         al.'s).
-    ///     auxiliary: AUP's auxiliary rewards, "random" (default) or
-    ///         "features" (one per feature).
-    ///     auxiliary_count: AUP, number of random auxiliary rewards (10).
-    ///     auxiliary_seed: AUP, seed of the random auxiliary rewards (0).
+    ///         "inaction" or "stepwise" (default: inaction for
+    ///         reachability, stepwise for aup).
+    ///     auxiliary: AUP's auxiliary rewards, "random" or "features" (one
+    ///         per feature) (default: random).
+    ///     auxiliary_count: AUP, number of random auxiliary rewards (default: 10).
+    ///     auxiliary_seed: AUP, seed of the random auxiliary rewards (default: 0).
     ///     auxiliary_discount: AUP, discount of their values, in (0, 0.999]
-    ///         (0.99).
-    ///     theta: score this reward directly (method "theta"): an array, a
-    ///         dict of feature name to weight, or text such as "true",
-    ///         "spec" or "broken_vases=-1".
+    ///         (default: 0.99).
+    ///     draws, tune, chains: NUTS's settings (as ``nuts``).
     ///     max_memory: a memory budget for this evaluation (bytes or a
     ///         size such as "2G"; default: the one in force).
     ///     Other arguments: as ``infer`` and ``sample``.
@@ -218,101 +238,105 @@ impl PyProblem {
     /// Returns:
     ///     Evaluation with ``score``, ``achieved``, ``best``, ``theta``,
     ///     ``theta_alice``, the trajectory and the robot's policy.
-    #[pyo3(signature = (method=None, weight=None, inference="gradient", robot_temperature=0.0, robot_horizon=20, living_reward=1.0, rollout_seed=0, start=None, horizon=None, temperature=None, prior="gaussian", prior_std=0.5, combine="additive", learning_rate=0.1, steps=50, tolerance=1e-3, init="random", seed=0, samples=10000, burn_in=1000, step_size=0.01, baseline=None, auxiliary=None, auxiliary_count=None, auxiliary_seed=None, auxiliary_discount=None, theta=None, max_memory=None, progress=false))]
+    #[pyo3(signature = (method=None, *, theta=None, theta_alice=None, weight=None, inference=None, robot_temperature=None, robot_horizon=None, living_reward=None, rollout_seed=None, start=None, horizon=None, temperature=None, prior=None, prior_std=None, combine=None, learning_rate=None, steps=None, tolerance=None, init=None, seed=None, samples=None, burn_in=None, step_size=None, draws=None, tune=None, chains=None, baseline=None, auxiliary=None, auxiliary_count=None, auxiliary_seed=None, auxiliary_discount=None, max_memory=None, progress=false))]
     #[allow(clippy::too_many_arguments)]
     fn evaluate(
         &self,
         py: Python<'_>,
         method: Option<&str>,
+        theta: Option<&Bound<'_, PyAny>>,
+        theta_alice: Option<&Bound<'_, PyAny>>,
         weight: Option<f64>,
-        inference: &str,
-        robot_temperature: f64,
-        robot_horizon: i64,
-        living_reward: f64,
-        rollout_seed: i64,
+        inference: Option<&str>,
+        robot_temperature: Option<f64>,
+        robot_horizon: Option<i64>,
+        living_reward: Option<f64>,
+        rollout_seed: Option<i64>,
         start: Option<&Bound<'_, PyAny>>,
-        horizon: Option<i64>,
+        horizon: Option<&Bound<'_, PyAny>>,
         temperature: Option<f64>,
-        prior: &str,
-        prior_std: f64,
-        combine: &str,
-        learning_rate: f64,
-        steps: i64,
-        tolerance: f64,
-        init: &str,
-        seed: i64,
-        samples: i64,
-        burn_in: i64,
-        step_size: f64,
+        prior: Option<&str>,
+        prior_std: Option<f64>,
+        combine: Option<&str>,
+        learning_rate: Option<f64>,
+        steps: Option<i64>,
+        tolerance: Option<f64>,
+        init: Option<&str>,
+        seed: Option<i64>,
+        samples: Option<i64>,
+        burn_in: Option<i64>,
+        step_size: Option<f64>,
+        draws: Option<i64>,
+        tune: Option<i64>,
+        chains: Option<i64>,
         baseline: Option<&str>,
         auxiliary: Option<&str>,
         auxiliary_count: Option<i64>,
         auxiliary_seed: Option<i64>,
         auxiliary_discount: Option<f64>,
-        theta: Option<&Bound<'_, PyAny>>,
         max_memory: Option<&Bound<'_, PyAny>>,
         progress: bool,
     ) -> PyResult<Evaluation> {
         let max_memory = crate::memory::size_arg("max_memory", max_memory)?;
-        let method = match (method, theta) {
-            (None | Some("theta"), Some(_)) => "theta",
-            (Some("theta"), None) => {
-                return Err(invalid(
-                    "method=\"theta\" scores a given reward: pass theta=...",
-                ))
-            }
-            (Some(m), Some(_)) => {
-                return Err(invalid(format!(
-                    "theta= is the reward the robot plans with; drop method=\"{m}\" (or theta=)"
-                )))
-            }
-            (m, None) => m.unwrap_or("rlsp"),
-        };
-        let horizon = count_opt("horizon", horizon)?;
-        let (steps, seed) = (count("steps", steps)?, seed_arg("seed", seed)?);
-        let (samples, burn_in) = (count("samples", samples)?, count("burn_in", burn_in)?);
-        let robot_horizon = count("robot_horizon", robot_horizon)?;
-        let rollout_seed = seed_arg("rollout_seed", rollout_seed)?;
-        // Every argument is checked, also those only RLSP uses.
-        let solver = match inference {
-            "gradient" => options::ascent(learning_rate, steps, tolerance, init, seed)?,
-            "sampling" => options::sampling(samples, burn_in, step_size, seed),
-            other => {
-                return Err(invalid(format!(
-                    "inference must be \"gradient\" or \"sampling\", got \"{other}\""
-                )))
-            }
-        };
-        let posterior = Posterior {
+        let posterior = PosteriorArgs {
             start,
             horizon,
             temperature,
             prior,
             prior_std,
             combine,
-            weight: weight.unwrap_or(1.0),
         };
-        let rlsp_params = posterior.params(&self.inner, solver)?;
-        let impact = Impact {
-            baseline,
-            auxiliary,
-            count: auxiliary_count,
-            seed: auxiliary_seed,
-            discount: auxiliary_discount,
+        let rlsp_options = posterior.options(&InferenceArgs {
+            inference,
+            learning_rate,
+            steps,
+            tolerance,
+            init,
+            seed,
+            samples,
+            burn_in,
+            step_size,
+            draws,
+            tune,
+            chains,
+        })?;
+        let opts = MethodOptions {
+            // The old spelling `method="theta"` with `theta=` still works.
+            method: match (method, theta) {
+                (Some("theta"), Some(_)) => None,
+                (Some("theta"), None) => {
+                    return Err(invalid("method=\"theta\" scores a given reward: pass theta=..."))
+                }
+                (m, _) => options::choice::<MethodKind>(m)?,
+            },
+            theta: theta.map(|t| self.theta(t)).transpose()?,
+            theta_alice: theta_alice.map(|t| vector("theta_alice", t)).transpose()?,
+            weight,
+            impact: ImpactOptions {
+                baseline: options::choice(baseline)?,
+                auxiliary: options::choice::<AuxiliaryKind>(auxiliary)?,
+                auxiliary_count: auxiliary_count
+                    .map(|c| count("auxiliary_count", c))
+                    .transpose()?,
+                auxiliary_seed: auxiliary_seed
+                    .map(|s| seed_arg("auxiliary_seed", s))
+                    .transpose()?,
+                auxiliary_discount,
+            },
+            rlsp: rlsp_options,
         };
-        let method = match theta {
-            Some(t) => {
-                impact.check("theta")?;
-                Method::Theta(self.theta(t)?)
-            }
-            None => method_arg(method, weight, &impact, rlsp_params)?,
-        };
-        let params = EvaluationParams {
-            horizon_states: robot_horizon,
+        let params = EvaluationOptions {
+            robot_horizon: robot_horizon.map(|h| count("robot_horizon", h)).transpose()?,
+            robot_temperature,
             living_reward,
-            temperature: robot_temperature,
             max_memory,
-        };
+        }
+        .resolve();
+        let rollout_seed = rollout_seed.map_or(Ok(0), |s| seed_arg("rollout_seed", s))?;
+        let p = &self.inner;
+        let method = opts.resolve(p).or_raise()?;
+        let (method, _) = crate::progress::detach(py, progress, || opts.resolve_horizon(p, method))?
+            .or_raise()?;
         let (e, trajectory) =
             self.evaluate_and_roll_out(py, &method, &params, rollout_seed, progress)?;
         Evaluation::new(py, &e, &trajectory)

@@ -12,7 +12,6 @@ use rlsp::{problem_file, Initial, Prior, TabularWorld};
 use std::sync::{Arc, Mutex};
 
 mod compute;
-mod methods;
 mod past;
 mod posterior;
 
@@ -72,9 +71,13 @@ impl PyProblem {
         temperature: Option<f64>,
     ) -> PyResult<Arc<InferenceProblem<'static>>> {
         let p = &self.inner;
-        let start = options::start(p, start)?;
-        let horizon = count_opt("horizon", horizon)?.unwrap_or(p.horizon);
-        let temperature = temperature.unwrap_or(p.temperature);
+        let opts = rlsp::options::RlspOptions {
+            start: options::start(start)?,
+            horizon: count_opt("horizon", horizon)?.map(rlsp::options::HorizonOption::Actions),
+            temperature,
+            ..Default::default()
+        };
+        let (start, horizon, temperature) = opts.likelihood_settings(p).or_raise()?;
         let same = |c: &Cached| {
             c.start == start
                 && c.horizon == horizon
@@ -416,6 +419,22 @@ impl PyProblem {
     }
 
     /// Runs RLSP's inference without the GIL.
+    /// RLSP's settings from its options, the horizon chosen by the evidence
+    /// when it is "auto" (without the GIL).
+    fn resolve_rlsp(
+        &self,
+        py: Python<'_>,
+        opts: &rlsp::options::RlspOptions,
+        weight: f64,
+        progress: bool,
+    ) -> PyResult<RlspParams> {
+        let p = &self.inner;
+        let params = opts.resolve(p, weight).map_err(lib_error)?;
+        let (params, _) = crate::progress::detach(py, progress, || opts.resolve_horizon(p, params))?
+            .map_err(lib_error)?;
+        Ok(params)
+    }
+
     fn run(
         &self,
         py: Python<'_>,

@@ -153,27 +153,29 @@ impl PyProblem {
     /// where s_0 is unreachable or the posterior is not concave at the mode.
     /// Without ``max_horizon`` it searches as ``--horizon auto`` does, up to
     /// max(2 H, 20) for the problem's own H.
-    #[pyo3(signature = (max_horizon=None, start=None, temperature=None, prior="gaussian", prior_std=0.5))]
+    #[pyo3(signature = (max_horizon=None, *, start=None, temperature=None, prior=None, prior_std=None))]
     fn choose_horizon<'py>(
         &self,
         py: Python<'py>,
         max_horizon: Option<i64>,
         start: Option<&Bound<'_, PyAny>>,
         temperature: Option<f64>,
-        prior: &str,
-        prior_std: f64,
+        prior: Option<&str>,
+        prior_std: Option<f64>,
     ) -> PyResult<Bound<'py, PyTuple>> {
         let max_horizon = match max_horizon {
             Some(m) => count("max_horizon", m)?,
             None => rlsp::evaluation::horizon_search_limit(self.inner.horizon),
         };
-        let params = rlsp::evaluation::RlspParams {
-            initial: Some(crate::options::start(&self.inner, start)?),
+        let posterior = crate::options::PosteriorArgs {
+            start,
             temperature,
-            prior: crate::options::prior(prior)?,
+            prior,
             prior_std,
             ..Default::default()
         };
+        let opts = posterior.options(&Default::default())?;
+        let params = opts.resolve(&self.inner, 1.0).or_raise()?;
         let problem = &self.inner;
         let choice = py
             .detach(|| rlsp::evaluation::choose_horizon(problem, &params, max_horizon))

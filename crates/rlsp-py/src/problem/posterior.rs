@@ -3,41 +3,30 @@
 //! built on either. Each releases the GIL around the library call.
 
 use super::PyProblem;
-use crate::convert::{count, invalid, lib_error, seed as seed_arg};
-use crate::options::{self, Posterior};
+use crate::convert::lib_error;
+use crate::options::{InferenceArgs, PosteriorArgs};
 use crate::posterior_results::{conflicts_dict, LaplaceApproximation, NutsSamples};
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
-use rlsp::evaluation::{self, ConflictParams, Inference, RlspParams};
-use rlsp::inference::NutsParams;
+use rlsp::evaluation;
+use rlsp::options::ConflictOptions;
 
 /// Draws taken from the Laplace Gaussian for ``conflicts``.
 const LAPLACE_DRAWS: usize = 4000;
 
-/// The posterior settings every method here shares (no start, horizon or
-/// temperature override: the problem's own).
-fn posterior<'a, 'py>(prior: &'a str, prior_std: f64) -> Posterior<'a, 'py> {
-    Posterior {
-        start: None,
-        horizon: None,
-        temperature: None,
-        prior,
-        prior_std,
-        combine: "additive",
-        weight: 1.0,
-    }
-}
-
-fn nuts_params(draws: i64, tune: i64, chains: i64, seed: i64) -> PyResult<NutsParams> {
-    let params = NutsParams {
-        draws: count("draws", draws)?,
-        tune: count("tune", tune)?,
-        chains: count("chains", chains)?,
-        seed: seed_arg("seed", seed)?,
-        ..NutsParams::default()
+/// ``conflicts``' ``method=``: the posterior read (NUTS unless given).
+fn conflict_method(method: Option<&str>) -> PyResult<&'static str> {
+    use rlsp::options::{Choice, ConflictInference, InferenceKind};
+    let kind = match method {
+        None => ConflictInference::default(),
+        Some(m) => ConflictInference::parse(m).map_err(|_| {
+            crate::convert::invalid(format!(
+                "method= must be one of {}, got \"{m}\"",
+                ConflictInference::names()
+            ))
+        })?,
     };
-    rlsp::inference::Nuts::new(params).map_err(lib_error)?;
-    Ok(params)
+    Ok(InferenceKind::from(kind).name())
 }
 
 #[pymethods]
@@ -57,21 +46,40 @@ impl PyProblem {
     ///     InvalidInputError: zero draws or chains, a bad prior.
     ///     InferenceError: s_0 unreachable at a start, a chain that never
     ///         leaves its start.
-    #[pyo3(signature = (draws=1000, tune=1000, chains=4, seed=0, prior="gaussian", prior_std=0.5, progress=false))]
+    #[pyo3(signature = (draws=None, *, tune=None, chains=None, seed=None, start=None, horizon=None, temperature=None, prior=None, prior_std=None, combine=None, progress=false))]
     #[allow(clippy::too_many_arguments)]
     fn nuts(
         &self,
         py: Python<'_>,
-        draws: i64,
-        tune: i64,
-        chains: i64,
-        seed: i64,
-        prior: &str,
-        prior_std: f64,
+        draws: Option<i64>,
+        tune: Option<i64>,
+        chains: Option<i64>,
+        seed: Option<i64>,
+        start: Option<&Bound<'_, PyAny>>,
+        horizon: Option<&Bound<'_, PyAny>>,
+        temperature: Option<f64>,
+        prior: Option<&str>,
+        prior_std: Option<f64>,
+        combine: Option<&str>,
         progress: bool,
     ) -> PyResult<NutsSamples> {
-        let inference = Inference::Nuts(nuts_params(draws, tune, chains, seed)?);
-        let params = posterior(prior, prior_std).params(&self.inner, inference)?;
+        let posterior = PosteriorArgs {
+            start,
+            horizon,
+            temperature,
+            prior,
+            prior_std,
+            combine,
+        };
+        let opts = posterior.options(&InferenceArgs {
+            inference: Some("nuts"),
+            draws,
+            tune,
+            chains,
+            seed,
+            ..Default::default()
+        })?;
+        let params = self.resolve_rlsp(py, &opts, 1.0, progress)?;
         let outcome = self.run(py, &params, progress)?;
         let chains = outcome.nuts.as_ref().expect("nuts ran");
         NutsSamples::new(py, chains, self.inner.mdp().feature_names(), params.prior)
@@ -90,31 +98,42 @@ impl PyProblem {
     /// Raises:
     ///     InvalidInputError: bad settings, or a posterior that is not
     ///         concave at the mode found.
-    #[pyo3(signature = (learning_rate=0.1, steps=50, tolerance=1e-3, init="random", seed=0, prior="gaussian", prior_std=0.5, progress=false))]
+    #[pyo3(signature = (*, learning_rate=None, steps=None, tolerance=None, init=None, seed=None, start=None, horizon=None, temperature=None, prior=None, prior_std=None, combine=None, progress=false))]
     #[allow(clippy::too_many_arguments)]
     fn laplace(
         &self,
         py: Python<'_>,
-        learning_rate: f64,
-        steps: i64,
-        tolerance: f64,
-        init: &str,
-        seed: i64,
-        prior: &str,
-        prior_std: f64,
+        learning_rate: Option<f64>,
+        steps: Option<i64>,
+        tolerance: Option<f64>,
+        init: Option<&str>,
+        seed: Option<i64>,
+        start: Option<&Bound<'_, PyAny>>,
+        horizon: Option<&Bound<'_, PyAny>>,
+        temperature: Option<f64>,
+        prior: Option<&str>,
+        prior_std: Option<f64>,
+        combine: Option<&str>,
         progress: bool,
     ) -> PyResult<LaplaceApproximation> {
-        let Inference::GradientAscent(ascent) = options::ascent(
+        let posterior = PosteriorArgs {
+            start,
+            horizon,
+            temperature,
+            prior,
+            prior_std,
+            combine,
+        };
+        let opts = posterior.options(&InferenceArgs {
+            inference: Some("laplace"),
             learning_rate,
-            count("steps", steps)?,
+            steps,
             tolerance,
             init,
-            seed_arg("seed", seed)?,
-        )?
-        else {
-            unreachable!("options::ascent builds gradient ascent");
-        };
-        let params = posterior(prior, prior_std).params(&self.inner, Inference::Laplace(ascent))?;
+            seed,
+            ..Default::default()
+        })?;
+        let params = self.resolve_rlsp(py, &opts, 1.0, progress)?;
         let outcome = self.run(py, &params, progress)?;
         LaplaceApproximation::new(py, outcome.laplace.as_ref().expect("laplace ran"))
     }
@@ -141,41 +160,62 @@ impl PyProblem {
     ///
     /// Raises:
     ///     InvalidInputError: a confidence outside (0.5, 1), bad settings.
-    #[pyo3(signature = (method="nuts", confidence=0.9, draws=1000, tune=1000, chains=4, seed=0, prior="gaussian", prior_std=0.5, progress=false))]
+    #[pyo3(signature = (method=None, *, confidence=None, draws=None, tune=None, chains=None, seed=None, learning_rate=None, steps=None, tolerance=None, init=None, samples=None, burn_in=None, step_size=None, start=None, horizon=None, temperature=None, prior=None, prior_std=None, progress=false))]
     #[allow(clippy::too_many_arguments)]
     fn conflicts<'py>(
         &self,
         py: Python<'py>,
-        method: &str,
-        confidence: f64,
-        draws: i64,
-        tune: i64,
-        chains: i64,
-        seed: i64,
-        prior: &str,
-        prior_std: f64,
+        method: Option<&str>,
+        confidence: Option<f64>,
+        draws: Option<i64>,
+        tune: Option<i64>,
+        chains: Option<i64>,
+        seed: Option<i64>,
+        learning_rate: Option<f64>,
+        steps: Option<i64>,
+        tolerance: Option<f64>,
+        init: Option<&str>,
+        samples: Option<i64>,
+        burn_in: Option<i64>,
+        step_size: Option<f64>,
+        start: Option<&Bound<'_, PyAny>>,
+        horizon: Option<&Bound<'_, PyAny>>,
+        temperature: Option<f64>,
+        prior: Option<&str>,
+        prior_std: Option<f64>,
         progress: bool,
     ) -> PyResult<Bound<'py, PyDict>> {
-        if !(confidence > 0.5 && confidence < 1.0) {
-            return Err(invalid(format!(
-                "confidence must be strictly between 0.5 and 1, got {confidence}"
-            )));
-        }
-        let seed_value = seed_arg("seed", seed)?;
-        let inference = match method {
-            "nuts" => Inference::Nuts(nuts_params(draws, tune, chains, seed)?),
-            "laplace" => match options::ascent(0.1, 50, 1e-3, "random", seed_value)? {
-                Inference::GradientAscent(a) => Inference::Laplace(a),
-                other => other,
-            },
-            "sampling" => options::sampling(10_000, 1_000, 0.01, seed_value),
-            other => {
-                return Err(invalid(format!(
-                    "method must be \"nuts\", \"laplace\" or \"sampling\", got \"{other}\""
-                )))
-            }
+        let posterior = PosteriorArgs {
+            start,
+            horizon,
+            temperature,
+            prior,
+            prior_std,
+            combine: None,
         };
-        let params: RlspParams = posterior(prior, prior_std).params(&self.inner, inference)?;
+        let opts = ConflictOptions {
+            confidence,
+            rlsp: posterior.options(&InferenceArgs {
+                inference: Some(conflict_method(method)?),
+                learning_rate,
+                steps,
+                tolerance,
+                init,
+                seed,
+                samples,
+                burn_in,
+                step_size,
+                draws,
+                tune,
+                chains,
+            })?,
+        };
+        let p = &self.inner;
+        let (params, report_params) = opts.resolve(p).map_err(lib_error)?;
+        let (params, _) =
+            crate::progress::detach(py, progress, || opts.rlsp.resolve_horizon(p, params))?
+                .map_err(lib_error)?;
+        let seed_value = opts.seed();
         let outcome = self.run(py, &params, progress)?;
         let p = &self.inner;
         let report = crate::progress::detach(py, progress, || {
@@ -183,11 +223,7 @@ impl PyProblem {
                 .ok_or_else(|| rlsp::RlspError::Unsupported {
                     reason: "the inference returned no posterior draws".into(),
                 })?;
-            let c = ConflictParams {
-                confidence,
-                ..ConflictParams::default()
-            };
-            evaluation::conflicts(p, &draws, &c)
+            evaluation::conflicts(p, &draws, &report_params)
         })?
         .map_err(lib_error)?;
         conflicts_dict(py, &report, p.mdp().feature_names())
