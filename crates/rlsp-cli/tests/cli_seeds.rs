@@ -87,7 +87,7 @@ fn seeds_that_cannot_apply_are_refused() {
                 "--seeds",
                 "0-2",
             ],
-            "--seeds applies to --method rlsp only",
+            "--seeds applies to method rlsp, not with --method spec",
         ),
         (vec!["infer", "room/default", "--seeds", "4-0"], "write 0-4"),
         (
