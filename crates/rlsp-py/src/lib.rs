@@ -82,10 +82,36 @@ fn defaults(py: Python<'_>) -> PyResult<Bound<'_, pyo3::types::PyDict>> {
     Ok(out)
 }
 
+/// Every named choice's values, by keyword name (``rlsp.choices()["inference"]
+/// == ["gradient-ascent", "sampling", "nuts", "laplace"]``): the one
+/// vocabulary of the library, the command line and this package.
+#[pyfunction]
+fn choices(py: Python<'_>) -> PyResult<Bound<'_, pyo3::types::PyDict>> {
+    use rlsp::options::{
+        AuxiliaryKind, Choice, CombineKind, ConflictInference, InferenceKind, InitKind,
+        MethodKind, StartKind,
+    };
+    fn names<T: Choice>() -> Vec<&'static str> {
+        T::VALUES.iter().map(|(n, _)| *n).collect()
+    }
+    let out = pyo3::types::PyDict::new(py);
+    out.set_item("method", names::<MethodKind>())?;
+    out.set_item("inference", names::<InferenceKind>())?;
+    out.set_item("combine", names::<CombineKind>())?;
+    out.set_item("init", names::<InitKind>())?;
+    out.set_item("prior", names::<rlsp::inference::PriorFamily>())?;
+    out.set_item("start", names::<StartKind>())?;
+    out.set_item("baseline", names::<rlsp::penalties::Baseline>())?;
+    out.set_item("auxiliary", names::<AuxiliaryKind>())?;
+    out.set_item("conflict_method", names::<ConflictInference>())?;
+    Ok(out)
+}
+
 #[pymodule]
 fn _rlsp(m: &Bound<'_, PyModule>) -> PyResult<()> {
     options::install_spelling();
     m.add_function(wrap_pyfunction!(defaults, m)?)?;
+    m.add_function(wrap_pyfunction!(choices, m)?)?;
     m.add_class::<mdp::PyTabularMdp>()?;
     m.add_class::<problem::PyProblem>()?;
     m.add_class::<results::InferenceResult>()?;

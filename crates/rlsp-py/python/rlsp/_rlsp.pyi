@@ -14,6 +14,11 @@ Start = Union[None, Literal["known", "uniform"], ArrayLike]
 Prior = Literal["gaussian", "laplace", "none"]
 Combine = Literal["additive", "bayesian"]
 Method = Literal["spec", "deviation", "reachability", "aup", "rlsp"]
+#: RLSP's inference ("gradient" is an older spelling of "gradient-ascent").
+Inference = Literal["gradient-ascent", "sampling", "nuts", "laplace", "gradient"]
+Init = Literal["random", "zero"]
+#: None (the problem's own), a number of actions, or "auto" (the largest evidence).
+Horizon = Union[None, int, Literal["auto"]]
 #: A reward: an array [F], a dict of feature name to weight (the others 0),
 #: or the command line's text ("true", "spec", "broken_vases=-1", "-1,0,1,0").
 Theta = Union[ArrayLike, Dict[str, float], str]
@@ -21,6 +26,13 @@ Theta = Union[ArrayLike, Dict[str, float], str]
 PROBLEM_NAMES: List[str]
 FAMILY_PATTERNS: List[str]
 __version__: str
+
+def defaults() -> Dict[str, str]:
+    """The library's default of every option, in words, by keyword name: what
+    an argument left at None means."""
+
+def choices() -> Dict[str, List[str]]:
+    """Every named choice's values, by keyword name (the command line's too)."""
 
 def set_max_memory(size: Union[None, int, str]) -> None:
     """Sets the memory budget (bytes, "100M", "8G"; None: what the OS reports available)."""
@@ -273,10 +285,11 @@ class Problem:
     def choose_horizon(
         self,
         max_horizon: Optional[int] = None,
+        *,
         start: Start = None,
         temperature: Optional[float] = None,
-        prior: Prior = "gaussian",
-        prior_std: float = 0.5,
+        prior: Optional[Prior] = None,
+        prior_std: Optional[float] = None,
     ) -> Tuple[int, FloatArray]:
         """(H with the largest Laplace evidence, ln evidence [max_horizon] for
         H = 1..max_horizon, NaN where s_0 is unreachable); max_horizon
@@ -300,95 +313,123 @@ class Problem:
     ) -> Tuple[float, FloatArray]: ...
     def infer(
         self,
+        *,
         start: Start = None,
-        horizon: Optional[int] = None,
+        horizon: Horizon = None,
         temperature: Optional[float] = None,
-        prior: Prior = "gaussian",
-        prior_std: float = 0.5,
-        combine: Combine = "additive",
-        learning_rate: float = 0.1,
-        steps: int = 50,
-        tolerance: float = 1e-3,
-        init: Literal["random", "zero"] = "random",
-        seed: int = 0,
+        prior: Optional[Prior] = None,
+        prior_std: Optional[float] = None,
+        combine: Optional[Combine] = None,
+        learning_rate: Optional[float] = None,
+        steps: Optional[int] = None,
+        tolerance: Optional[float] = None,
+        init: Optional[Init] = None,
+        seed: Optional[int] = None,
         progress: bool = False,
     ) -> InferenceResult: ...
     def sample(
         self,
-        samples: int = 10000,
-        burn_in: int = 1000,
-        step_size: float = 0.01,
-        seed: int = 0,
+        samples: Optional[int] = None,
+        *,
+        burn_in: Optional[int] = None,
+        step_size: Optional[float] = None,
+        seed: Optional[int] = None,
         start: Start = None,
-        horizon: Optional[int] = None,
+        horizon: Horizon = None,
         temperature: Optional[float] = None,
-        prior: Prior = "gaussian",
-        prior_std: float = 0.5,
-        combine: Combine = "additive",
+        prior: Optional[Prior] = None,
+        prior_std: Optional[float] = None,
+        combine: Optional[Combine] = None,
         progress: bool = False,
     ) -> PosteriorSamples: ...
     def nuts(
         self,
-        draws: int = 1000,
-        tune: int = 1000,
-        chains: int = 4,
-        seed: int = 0,
-        prior: Prior = "gaussian",
-        prior_std: float = 0.5,
+        draws: Optional[int] = None,
+        *,
+        tune: Optional[int] = None,
+        chains: Optional[int] = None,
+        seed: Optional[int] = None,
+        start: Start = None,
+        horizon: Horizon = None,
+        temperature: Optional[float] = None,
+        prior: Optional[Prior] = None,
+        prior_std: Optional[float] = None,
+        combine: Optional[Combine] = None,
         progress: bool = False,
     ) -> NutsSamples: ...
     def laplace(
         self,
-        learning_rate: float = 0.1,
-        steps: int = 50,
-        tolerance: float = 1e-3,
-        init: Literal["zero", "random"] = "random",
-        seed: int = 0,
-        prior: Prior = "gaussian",
-        prior_std: float = 0.5,
+        *,
+        learning_rate: Optional[float] = None,
+        steps: Optional[int] = None,
+        tolerance: Optional[float] = None,
+        init: Optional[Init] = None,
+        seed: Optional[int] = None,
+        start: Start = None,
+        horizon: Horizon = None,
+        temperature: Optional[float] = None,
+        prior: Optional[Prior] = None,
+        prior_std: Optional[float] = None,
+        combine: Optional[Combine] = None,
         progress: bool = False,
     ) -> LaplaceApproximation: ...
     def conflicts(
         self,
-        method: Literal["nuts", "laplace", "sampling"] = "nuts",
-        confidence: float = 0.9,
-        draws: int = 1000,
-        tune: int = 1000,
-        chains: int = 4,
-        seed: int = 0,
-        prior: Prior = "gaussian",
-        prior_std: float = 0.5,
+        method: Optional[Literal["nuts", "laplace", "sampling"]] = None,
+        *,
+        confidence: Optional[float] = None,
+        draws: Optional[int] = None,
+        tune: Optional[int] = None,
+        chains: Optional[int] = None,
+        seed: Optional[int] = None,
+        learning_rate: Optional[float] = None,
+        steps: Optional[int] = None,
+        tolerance: Optional[float] = None,
+        init: Optional[Init] = None,
+        samples: Optional[int] = None,
+        burn_in: Optional[int] = None,
+        step_size: Optional[float] = None,
+        start: Start = None,
+        horizon: Horizon = None,
+        temperature: Optional[float] = None,
+        prior: Optional[Prior] = None,
+        prior_std: Optional[float] = None,
         progress: bool = False,
     ) -> Dict[str, Any]: ...
     def evaluate(
         self,
         method: Optional[Union[Method, Literal["theta"]]] = None,
+        *,
+        theta: Optional[Theta] = None,
+        theta_alice: Optional[ArrayLike] = None,
         weight: Optional[float] = None,
-        inference: Literal["gradient", "sampling"] = "gradient",
-        robot_temperature: float = 0.0,
-        robot_horizon: int = 20,
-        living_reward: float = 1.0,
-        rollout_seed: int = 0,
+        inference: Optional[Inference] = None,
+        robot_temperature: Optional[float] = None,
+        robot_horizon: Optional[int] = None,
+        living_reward: Optional[float] = None,
+        rollout_seed: Optional[int] = None,
         start: Start = None,
-        horizon: Optional[int] = None,
+        horizon: Horizon = None,
         temperature: Optional[float] = None,
-        prior: Prior = "gaussian",
-        prior_std: float = 0.5,
-        combine: Combine = "additive",
-        learning_rate: float = 0.1,
-        steps: int = 50,
-        tolerance: float = 1e-3,
-        init: Literal["random", "zero"] = "random",
-        seed: int = 0,
-        samples: int = 10000,
-        burn_in: int = 1000,
-        step_size: float = 0.01,
+        prior: Optional[Prior] = None,
+        prior_std: Optional[float] = None,
+        combine: Optional[Combine] = None,
+        learning_rate: Optional[float] = None,
+        steps: Optional[int] = None,
+        tolerance: Optional[float] = None,
+        init: Optional[Init] = None,
+        seed: Optional[int] = None,
+        samples: Optional[int] = None,
+        burn_in: Optional[int] = None,
+        step_size: Optional[float] = None,
+        draws: Optional[int] = None,
+        tune: Optional[int] = None,
+        chains: Optional[int] = None,
         baseline: Optional[Literal["start", "inaction", "stepwise"]] = None,
         auxiliary: Optional[Literal["random", "features"]] = None,
         auxiliary_count: Optional[int] = None,
         auxiliary_seed: Optional[int] = None,
         auxiliary_discount: Optional[float] = None,
-        theta: Optional[Theta] = None,
         max_memory: Optional[Union[int, str]] = None,
         progress: bool = False,
     ) -> Evaluation: ...

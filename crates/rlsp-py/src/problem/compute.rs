@@ -77,8 +77,8 @@ impl PyProblem {
     /// is the library's default (shown, as ``rlsp.defaults()`` has it).
     ///
     /// Args:
-    ///     start: None (the problem's own start), "known" (its
-    ///         initial_state), "uniform", or a distribution ``[S]``.
+    ///     start: "known" (the problem's initial_state), "uniform", or a
+    ///         distribution ``[S]`` (default: the problem's own).
     ///     horizon: Alice's horizon in actions, or "auto" (the horizon with
     ///         the largest Laplace evidence) (default: the problem's own).
     ///     temperature: Alice's temperature (default: the problem's own).
@@ -213,7 +213,7 @@ impl PyProblem {
     ///         --theta-file``).
     ///     weight: the penalty weight, or RLSP's additive combination
     ///         weight lambda (default: 0.5 for deviation, 1 for
-    ///         reachability, 1 for aup, 1 (lambda) for rlsp).
+    ///         reachability, 1 for aup, 1 for rlsp's lambda).
     ///     inference: RLSP's "gradient-ascent", "sampling", "nuts" or
     ///         "laplace" ("gradient" is an alias) (default: gradient-ascent).
     ///     robot_temperature: 0 plans hard (Table 1); > 0 is the soft
@@ -233,7 +233,9 @@ impl PyProblem {
     ///     draws, tune, chains: NUTS's settings (as ``nuts``).
     ///     max_memory: a memory budget for this evaluation (bytes or a
     ///         size such as "2G"; default: the one in force).
-    ///     Other arguments: as ``infer`` and ``sample``.
+    ///     start, horizon, temperature, prior, prior_std, combine: as ``infer``.
+    ///     learning_rate, steps, tolerance, init, seed: as ``infer``.
+    ///     samples, burn_in, step_size: as ``sample``.
     ///
     /// Returns:
     ///     Evaluation with ``score``, ``achieved``, ``best``, ``theta``,

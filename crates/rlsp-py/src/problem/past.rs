@@ -151,7 +151,7 @@ impl PyProblem {
     /// with ``infer``'s defaults) is largest. Returns ``(horizon,
     /// log_evidence [max_horizon])`` with entry H - 1 for horizon H, NaN
     /// where s_0 is unreachable or the posterior is not concave at the mode.
-    /// Without ``max_horizon`` it searches as ``--horizon auto`` does, up to
+    /// Without ``max_horizon`` it searches as ``horizon="auto"`` does, up to
     /// max(2 H, 20) for the problem's own H.
     #[pyo3(signature = (max_horizon=None, *, start=None, temperature=None, prior=None, prior_std=None))]
     fn choose_horizon<'py>(

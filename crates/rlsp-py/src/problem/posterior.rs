@@ -35,7 +35,16 @@ impl PyProblem {
     /// (``rlsp infer --method nuts``): ``chains`` chains in parallel, each
     /// ``tune`` warm-up draws (step size and diagonal mass matrix adapted)
     /// then ``draws`` kept draws; seeded, independent of the thread count.
-    /// ``progress=True`` shows a bar on stderr.
+    /// Arguments after ``draws`` are keyword-only; None is the library's
+    /// default.
+    ///
+    /// Args:
+    ///     draws: kept draws per chain (default: 1000).
+    ///     tune: warm-up draws per chain (default: 1000).
+    ///     chains: chains, run in parallel (default: 4).
+    ///     seed: the chains' seed (default: 0).
+    ///     start, horizon, temperature, prior, prior_std, combine, progress:
+    ///         as ``infer``.
     ///
     /// Returns:
     ///     NutsSamples with ``draws [chains, draws, F]``, ``mean``, ``std``,
@@ -87,8 +96,14 @@ impl PyProblem {
 
     /// The Laplace approximation of the posterior (``rlsp infer --method
     /// laplace``): the mode by gradient ascent, the Hessian by central
-    /// differences of the exact gradient. ``progress=True`` shows a bar on
-    /// stderr.
+    /// differences of the exact gradient. Every argument is keyword-only;
+    /// None is the library's default.
+    ///
+    /// Args:
+    ///     learning_rate, steps, tolerance, init, seed: gradient ascent's, as
+    ///         ``infer`` (default: 0.1, 50, 0.001, random, 0).
+    ///     start, horizon, temperature, prior, prior_std, combine, progress:
+    ///         as ``infer``.
     ///
     /// Returns:
     ///     LaplaceApproximation with ``mean`` (the mode), ``std``,
@@ -143,11 +158,16 @@ impl PyProblem {
     /// uncertainty does to the robot's plan (``rlsp conflicts``).
     ///
     /// Args:
-    ///     method: the posterior read, "nuts" (default), "laplace" or
-    ///         "sampling" (the paper's random walk at its settings).
-    ///     confidence: probability a verdict needs, in (0.5, 1) (0.9).
-    ///     draws, tune, chains, seed: NUTS's settings (seed also seeds the
-    ///         Laplace draws and the random walk).
+    ///     method: the posterior read, "nuts", "laplace" or "sampling" (the
+    ///         paper's random walk) (default: nuts).
+    ///     confidence: probability a verdict needs, in (0.5, 1) (default: 0.9).
+    ///     draws, tune, chains: NUTS's settings, as ``nuts``.
+    ///     learning_rate, steps, tolerance, init: the Laplace mode's, as
+    ///         ``laplace``.
+    ///     samples, burn_in, step_size: the random walk's, as ``sample``.
+    ///     seed: the inference's seed, which also seeds the Laplace draws
+    ///         (default: 0).
+    ///     start, horizon, temperature, prior, prior_std: as ``infer``.
     ///     progress: show a progress bar on stderr while it runs (tqdm's
     ///         when tqdm is installed; default False).
     ///

@@ -111,7 +111,7 @@ pub fn default_text(opt: Opt) -> Option<String> {
         Opt::Method => MethodKind::default().name().to_string(),
         Opt::Theta | Opt::ThetaAlice => return None,
         Opt::Weight => format!(
-            "{DEVIATION_WEIGHT} for deviation, {REACHABILITY_WEIGHT} for reachability, {AUP_WEIGHT} for aup, 1 (lambda) for rlsp"
+            "{DEVIATION_WEIGHT} for deviation, {REACHABILITY_WEIGHT} for reachability, {AUP_WEIGHT} for aup, 1 for rlsp's lambda"
         ),
         Opt::Combine => CombineKind::default().name().to_string(),
         Opt::Inference => InferenceKind::default().name().to_string(),
@@ -142,3 +142,6 @@ pub fn default_text(opt: Opt) -> Option<String> {
     };
     Some(text)
 }
+
+#[cfg(test)]
+mod tests;

@@ -1,0 +1,243 @@
+//! The options layer: defaults filled in as the library's own `Default`s
+//! say, the divergences the two front ends once had, and the wording.
+
+use super::*;
+use crate::evaluation::{Inference, Method};
+use crate::inference::{Initial, PriorFamily};
+use crate::penalties::Baseline;
+use crate::{Opt, RlspError};
+
+fn room() -> Problem {
+    Problem::by_name("room/default").unwrap()
+}
+
+fn refused_option(result: Result<impl std::fmt::Debug>) -> Opt {
+    match result {
+        Err(RlspError::BadOption { option, .. }) => option,
+        other => panic!("expected a refused option, got {other:?}"),
+    }
+}
+
+#[test]
+fn nothing_given_is_rlsp_at_the_library_defaults() {
+    let p = room();
+    let expected = RlspParams {
+        initial: Some(p.start.clone()),
+        horizon: Some(p.horizon),
+        temperature: Some(p.temperature),
+        ..RlspParams::default()
+    };
+    assert_eq!(RlspOptions::default().resolve(&p, 1.0).unwrap(), expected);
+    assert_eq!(
+        MethodOptions::default().resolve(&p).unwrap(),
+        Method::Rlsp(expected)
+    );
+}
+
+#[test]
+fn each_method_named_alone_is_its_default() {
+    let p = room();
+    for &(name, kind) in MethodKind::VALUES {
+        let opts = MethodOptions {
+            method: Some(kind),
+            ..Default::default()
+        };
+        let resolved = opts.resolve(&p).unwrap();
+        assert_eq!(resolved.name(), name);
+        if kind != MethodKind::Rlsp {
+            assert_eq!(Some(resolved), Method::by_name(name), "{name}");
+        }
+    }
+}
+
+#[test]
+fn every_inference_is_reached_with_its_defaults() {
+    let p = room();
+    for &(name, kind) in InferenceKind::VALUES {
+        let opts = RlspOptions {
+            inference: Some(kind),
+            ..Default::default()
+        };
+        let inference = opts.resolve(&p, 1.0).unwrap().inference;
+        let expected = match kind {
+            InferenceKind::GradientAscent => Inference::GradientAscent(Default::default()),
+            InferenceKind::Laplace => Inference::Laplace(Default::default()),
+            InferenceKind::Sampling => Inference::Sampling(Default::default()),
+            InferenceKind::Nuts => Inference::Nuts(Default::default()),
+        };
+        assert_eq!(inference, expected, "{name}");
+    }
+}
+
+#[test]
+fn options_the_method_does_not_use_are_refused() {
+    let p = room();
+    // Python once scored this and ignored both.
+    let spec = MethodOptions {
+        method: Some(MethodKind::Spec),
+        weight: Some(3.0),
+        rlsp: RlspOptions {
+            steps: Some(999),
+            ..Default::default()
+        },
+        ..Default::default()
+    };
+    assert_eq!(refused_option(spec.resolve(&p)), Opt::Weight);
+    let spec = MethodOptions {
+        weight: None,
+        ..spec
+    };
+    assert_eq!(refused_option(spec.resolve(&p)), Opt::Steps);
+    let nuts_with_lr = RlspOptions {
+        inference: Some(InferenceKind::Nuts),
+        learning_rate: Some(0.2),
+        ..Default::default()
+    };
+    assert_eq!(
+        refused_option(nuts_with_lr.resolve(&p, 1.0)),
+        Opt::LearningRate
+    );
+    let zero_seeded = RlspOptions {
+        init: Some(InitKind::Zero),
+        seed: Some(3),
+        ..Default::default()
+    };
+    assert_eq!(refused_option(zero_seeded.resolve(&p, 1.0)), Opt::Seed);
+    let baseline_on_deviation = MethodOptions {
+        method: Some(MethodKind::Deviation),
+        impact: ImpactOptions {
+            baseline: Some(Baseline::Start),
+            ..Default::default()
+        },
+        ..Default::default()
+    };
+    assert_eq!(
+        refused_option(baseline_on_deviation.resolve(&p)),
+        Opt::Baseline
+    );
+    let both = MethodOptions {
+        theta: Some(vec![0.0; 4]),
+        theta_alice: Some(vec![0.0; 4]),
+        ..Default::default()
+    };
+    assert_eq!(refused_option(both.resolve(&p)), Opt::Theta);
+    let gradient_for_conflicts = ConflictOptions {
+        rlsp: RlspOptions {
+            inference: Some(InferenceKind::GradientAscent),
+            ..Default::default()
+        },
+        ..Default::default()
+    };
+    assert_eq!(
+        refused_option(gradient_for_conflicts.resolve(&p)),
+        Opt::Inference
+    );
+}
+
+#[test]
+fn the_options_that_apply_are_used() {
+    let p = room();
+    let opts = MethodOptions {
+        method: Some(MethodKind::Reachability),
+        weight: Some(0.25),
+        impact: ImpactOptions {
+            baseline: Some(Baseline::Start),
+            ..Default::default()
+        },
+        ..Default::default()
+    };
+    assert_eq!(
+        opts.resolve(&p).unwrap(),
+        Method::Reachability {
+            weight: 0.25,
+            baseline: Baseline::Start
+        }
+    );
+    let rlsp = RlspOptions {
+        start: Some(StartOption::Named(StartKind::Uniform)),
+        prior: Some(PriorFamily::Laplace),
+        prior_std: Some(2.0),
+        init: Some(InitKind::Zero),
+        ..Default::default()
+    };
+    let params = rlsp.resolve(&p, 1.0).unwrap();
+    assert_eq!(params.initial, Some(Initial::Uniform));
+    assert_eq!((params.prior, params.prior_std), (PriorFamily::Laplace, 2.0));
+    match params.inference {
+        Inference::GradientAscent(a) => assert_eq!(a.init, crate::inference::Init::Zero),
+        other => panic!("{other:?}"),
+    }
+    // A saved theta_Alice is combined with theta_spec by lambda.
+    let saved = MethodOptions {
+        theta_alice: Some(vec![1.0, 0.0, 0.0, 0.0]),
+        weight: Some(2.0),
+        ..Default::default()
+    };
+    let Method::Theta(theta) = saved.resolve(&p).unwrap() else {
+        panic!("a saved theta_Alice is a given reward");
+    };
+    assert_eq!(theta[0], p.theta_spec[0] + 2.0);
+}
+
+#[test]
+fn names_and_aliases_parse_to_one_value() {
+    fn round_trip<T: Choice + std::fmt::Debug>() {
+        for &(name, value) in T::VALUES {
+            assert_eq!(T::parse(name).unwrap(), value);
+            assert_eq!(value.name(), name);
+        }
+        assert_eq!(refused_option(T::parse("no-such-value")), T::OPTION);
+    }
+    round_trip::<MethodKind>();
+    round_trip::<InferenceKind>();
+    round_trip::<CombineKind>();
+    round_trip::<InitKind>();
+    round_trip::<AuxiliaryKind>();
+    round_trip::<StartKind>();
+    round_trip::<ConflictInference>();
+    round_trip::<PriorFamily>();
+    round_trip::<Baseline>();
+    // The Python package's old spelling.
+    assert_eq!(
+        InferenceKind::parse("gradient").unwrap(),
+        InferenceKind::GradientAscent
+    );
+}
+
+#[test]
+fn the_default_texts_are_the_defaults() {
+    use crate::inference::{GradientAscentParams, NutsParams};
+    let text = |o| default_text(o).unwrap();
+    assert_eq!(
+        text(Opt::LearningRate),
+        GradientAscentParams::default().learning_rate.to_string()
+    );
+    assert_eq!(text(Opt::Tune), NutsParams::default().tune.to_string());
+    assert_eq!(text(Opt::Inference), "gradient-ascent");
+    assert_eq!(text(Opt::Method), "rlsp");
+    assert!(default_text(Opt::Theta).is_none());
+    for opt in Opt::ALL {
+        if !matches!(opt, Opt::Theta | Opt::ThetaAlice) {
+            assert!(default_text(opt).is_some(), "{opt:?} has no default text");
+        }
+    }
+}
+
+#[test]
+fn messages_name_the_option_neutrally_without_a_front_end() {
+    let p = room();
+    let spec = MethodOptions {
+        method: Some(MethodKind::Spec),
+        rlsp: RlspOptions {
+            steps: Some(9),
+            ..Default::default()
+        },
+        ..Default::default()
+    };
+    let text = spec.resolve(&p).unwrap_err().to_string();
+    assert_eq!(
+        text,
+        "`steps` applies to method rlsp, not with `method = spec`; drop it"
+    );
+    assert!(!text.contains("--"), "{text}");
+}
