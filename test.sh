@@ -4,7 +4,7 @@
 # crates/rlsp-py/requirements-test.txt. Needs a Rust toolchain and Python 3.
 #
 #   ./test.sh          everything (what CI runs)
-#   ./test.sh --quick  the fast loop: skips the slow tests (the Rust tests
+#   ./test.sh --quick  the fast loop (about 3 minutes less): skips the slow tests (the Rust tests
 #                      marked #[ignore]: the claims run, the H = 1000 checks,
 #                      the smoke reproductions; pytest's `slow` marker) and
 #                      fuzzes the Python boundary with 100 examples per test
@@ -19,13 +19,21 @@ case "${1:-}" in
 esac
 
 # The Rust suite, in the release profile the main command (`cargo run
-# --release`) builds: the dependencies it compiled are reused, none is
-# compiled again. (Also builds target/release/rlsp, which the Python tests
-# compare with.)
+# --release`) builds, with debug assertions on in the project's own crates:
+# the checks docs/model.md states (every q_t a distribution, every nu_t
+# summing to 0, the posterior ending on s_0) run on every gradient of the
+# suite. Only those crates are compiled again; the dependencies the main
+# command compiled are reused. (Also builds target/release/rlsp, which the
+# Python tests drive.) RLSP_SUITE makes a test check the assertions are on.
+checked=()
+for crate in rlsp-core rlsp rlsp-cli; do
+    checked+=(--config "profile.release.package.$crate.debug-assertions=true")
+done
+export RLSP_SUITE=1
 if $quick; then
-    cargo test --release --locked
+    cargo test --release --locked "${checked[@]}"
 else
-    cargo test --release --locked -- --include-ignored
+    cargo test --release --locked "${checked[@]}" -- --include-ignored
 fi
 
 # The Python environment and the package, built into the same target/

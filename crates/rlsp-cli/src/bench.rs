@@ -3,9 +3,9 @@
 //! machine's own streaming bandwidth.
 
 use crate::alloc;
-use rlsp::options::StartKind as Start;
 use anyhow::Result;
 use rlsp::inference::{adjoint, GradientAlgorithm};
+use rlsp::options::StartKind as Start;
 use rlsp::planning::MAX_POLICY_ENTRIES;
 use rlsp::{InferenceProblem, Initial, Prior, Problem};
 use serde_json::json;

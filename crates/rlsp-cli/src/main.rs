@@ -294,11 +294,7 @@ fn main() -> ExitCode {
             let budget = rlsp::memory::set_max_memory(cli.memory.max_memory)
                 .map_err(|e| anyhow::anyhow!("--max-memory: {e}"));
             let quiet = cli.quiet;
-            exit_code(budget.and_then(|()| {
-                progress::with_bar(quiet, || {
-                    run(cli.command, quiet)
-                })
-            }))
+            exit_code(budget.and_then(|()| progress::with_bar(quiet, || run(cli.command, quiet))))
         }
         Err(err) => usage::report(&err),
     }

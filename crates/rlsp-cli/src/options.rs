@@ -130,13 +130,16 @@ pub fn rlsp_options(
     let count = |flag: &str, v: &Option<String>, max: usize| {
         v.as_deref().map(|t| parse::count(flag, t, max)).transpose()
     };
-    let number = |flag: &str, v: &Option<String>| {
-        v.as_deref().map(|t| parse::finite(flag, t)).transpose()
-    };
+    let number =
+        |flag: &str, v: &Option<String>| v.as_deref().map(|t| parse::finite(flag, t)).transpose();
     let horizon = match args.horizon.as_deref().map(str::trim) {
         None => None,
         Some("auto") => Some(HorizonOption::Auto),
-        Some(t) => Some(HorizonOption::Actions(parse::count("--horizon", t, MAX_HORIZON)?)),
+        Some(t) => Some(HorizonOption::Actions(parse::count(
+            "--horizon",
+            t,
+            MAX_HORIZON,
+        )?)),
     };
     // --seeds runs once per seed: each run sets the seed, so the rules
     // for the seed apply to it.

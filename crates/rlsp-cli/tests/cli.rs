@@ -182,7 +182,9 @@ fn bad_sampler_settings_are_refused() {
     };
     let err = sampling(&["--burn-in", "20000", "--samples", "100"]);
     assert!(
-        err.contains("--burn-in must be less than the samples (100) so that some are kept, got 20000"),
+        err.contains(
+            "--burn-in must be less than the samples (100) so that some are kept, got 20000"
+        ),
         "{err}"
     );
     let err = sampling(&["--step-size", "-1"]);

@@ -198,7 +198,9 @@ pub enum RlspError {
     #[error(
         "nuts chain {chain} never left its start in {draws} draws (every trajectory diverged); \
          the posterior is too narrow or too rough for the adapted step size: use more warm-up \
-         draws ({}) or a wider prior ({})", Opt::Tune, Opt::PriorStd
+         draws ({}) or a wider prior ({})",
+        Opt::Tune,
+        Opt::PriorStd
     )]
     StuckChain {
         /// The chain's index, from 0.

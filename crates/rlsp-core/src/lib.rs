@@ -36,5 +36,21 @@ mod simd_math;
 pub mod testing;
 
 pub use error::{OptionProblem, Result, RlspError};
-pub use option::Opt;
 pub use mdp::TabularMdp;
+pub use option::Opt;
+
+#[cfg(test)]
+mod suite {
+    /// `./test.sh` (and CI) build this crate with debug assertions on, so
+    /// the invariants the model document states are checked on every
+    /// computation of the suite; this fails if that build setting is lost.
+    #[test]
+    fn the_suite_runs_with_debug_assertions() {
+        if std::env::var_os("RLSP_SUITE").is_some() {
+            assert!(
+                cfg!(debug_assertions),
+                "test.sh must build rlsp-core with profile.release.package.rlsp-core.debug-assertions = true"
+            );
+        }
+    }
+}

@@ -88,8 +88,8 @@ fn defaults(py: Python<'_>) -> PyResult<Bound<'_, pyo3::types::PyDict>> {
 #[pyfunction]
 fn choices(py: Python<'_>) -> PyResult<Bound<'_, pyo3::types::PyDict>> {
     use rlsp::options::{
-        AuxiliaryKind, Choice, CombineKind, ConflictInference, InferenceKind, InitKind,
-        MethodKind, StartKind,
+        AuxiliaryKind, Choice, CombineKind, ConflictInference, InferenceKind, InitKind, MethodKind,
+        StartKind,
     };
     fn names<T: Choice>() -> Vec<&'static str> {
         T::VALUES.iter().map(|(n, _)| *n).collect()

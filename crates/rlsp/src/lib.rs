@@ -54,7 +54,6 @@ use rlsp_core::{bitset, error};
 pub use rlsp_core::{inference, mdp, memory, penalties, planning, progress, testing};
 
 pub use error::{OptionProblem, Result, RlspError};
-pub use rlsp_core::{option, Opt};
 pub use inference::{
     GradientAscent, GradientAscentParams, InferenceProblem, Initial, MetropolisHastings,
     MetropolisHastingsParams, PosteriorSamples, Prior,
@@ -63,3 +62,20 @@ pub use mdp::TabularMdp;
 pub use problem::{Problem, ProblemWorld, TabularWorld};
 pub use problem_file::{FileProblem, ProblemFileError};
 pub use problems::{FAMILY_PATTERNS, PROBLEM_NAMES};
+pub use rlsp_core::{option, Opt};
+
+#[cfg(test)]
+mod suite {
+    /// `./test.sh` (and CI) build this crate with debug assertions on, so
+    /// the invariants the model document states are checked on every
+    /// computation of the suite; this fails if that build setting is lost.
+    #[test]
+    fn the_suite_runs_with_debug_assertions() {
+        if std::env::var_os("RLSP_SUITE").is_some() {
+            assert!(
+                cfg!(debug_assertions),
+                "test.sh must build rlsp with profile.release.package.rlsp.debug-assertions = true"
+            );
+        }
+    }
+}

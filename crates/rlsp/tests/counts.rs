@@ -33,7 +33,7 @@ fn check(
 }
 
 proptest! {
-    #![proptest_config(ProptestConfig::with_cases(64))]
+    #![proptest_config(crate::seeded::config(64))]
 
     #[test]
     fn past_minus_free_plus_correction_is_the_gradient(

@@ -26,7 +26,7 @@ fn agree(a: f64, b: f64) -> bool {
 }
 
 proptest! {
-    #![proptest_config(ProptestConfig::with_cases(48))]
+    #![proptest_config(crate::seeded::config(48))]
 
     #[test]
     fn one_pass_equals_a_run_per_horizon(

@@ -42,7 +42,7 @@ fn theta_for(seed: u64, n: usize) -> Vec<f64> {
 }
 
 proptest! {
-    #![proptest_config(ProptestConfig::with_cases(48))]
+    #![proptest_config(crate::seeded::config(48))]
 
     #[test]
     fn dense_and_sparse_features_give_the_same_gradients(

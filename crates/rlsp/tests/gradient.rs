@@ -226,8 +226,8 @@ fn a_learning_rate_that_overshoots_is_reported_as_divergence() {
         mean: vec![0.0; 4],
         std: 0.5,
     };
-    let ip = InferenceProblem::new(p.mdp(), p.observed_state, &p.start, p.horizon, 1.0, prior)
-        .unwrap();
+    let ip =
+        InferenceProblem::new(p.mdp(), p.observed_state, &p.start, p.horizon, 1.0, prior).unwrap();
     let params = rlsp::GradientAscentParams {
         learning_rate: 1e6,
         ..rlsp::GradientAscentParams::default()

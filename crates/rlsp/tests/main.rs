@@ -18,5 +18,6 @@ mod progress;
 mod properties;
 mod sampling;
 mod scale;
+mod seeded;
 mod soft_evaluation;
 mod table1;

@@ -43,7 +43,7 @@ fn trajectories(
 }
 
 proptest! {
-    #![proptest_config(ProptestConfig::with_cases(64))]
+    #![proptest_config(crate::seeded::config(64))]
 
     #[test]
     fn marginals_and_the_most_likely_past_match_enumeration(

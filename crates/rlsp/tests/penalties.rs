@@ -132,7 +132,7 @@ fn utilities(mdp: &TabularMdp, g: f64) -> (Vec<Vec<f64>>, Vec<Vec<f64>>) {
 }
 
 proptest! {
-    #![proptest_config(ProptestConfig::with_cases(48))]
+    #![proptest_config(crate::seeded::config(48))]
 
     #[test]
     fn stepwise_and_start_reachability_match_dense_coverage(

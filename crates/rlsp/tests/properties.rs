@@ -38,7 +38,7 @@ fn as_sparse(mdp: &TabularMdp) -> TabularMdp {
 }
 
 proptest! {
-    #![proptest_config(ProptestConfig::with_cases(32))]
+    #![proptest_config(crate::seeded::config(32))]
 
     /// A start spread over a window that contains s_0: only the starts that
     /// can end at s_0 in H steps may keep their mass in the restriction, or
@@ -73,7 +73,7 @@ proptest! {
 }
 
 proptest! {
-    #![proptest_config(ProptestConfig::with_cases(64))]
+    #![proptest_config(crate::seeded::config(64))]
 
     /// Pairs sharing successor rows are grouped into one outcome by the
     /// adjoint pass (one expectation per outcome); the DP sees every pair.
@@ -102,7 +102,7 @@ proptest! {
 }
 
 proptest! {
-    #![proptest_config(ProptestConfig::with_cases(48))]
+    #![proptest_config(crate::seeded::config(48))]
 
     #[test]
     fn policies_and_state_distributions_are_normalised(
@@ -245,7 +245,7 @@ proptest! {
 }
 
 proptest! {
-    #![proptest_config(ProptestConfig::with_cases(32))]
+    #![proptest_config(crate::seeded::config(32))]
 
     /// A known start on a large banded MDP reaches a small part of it, so the
     /// adjoint pass runs on the restricted MDP; the DP runs on the full one.
@@ -272,7 +272,7 @@ proptest! {
 }
 
 proptest! {
-    #![proptest_config(ProptestConfig::with_cases(48))]
+    #![proptest_config(crate::seeded::config(48))]
 
     /// Large rewards make pi underflow to 0 in f64 on the only paths to s_0;
     /// the likelihood must still equal the log-space forward pass over the

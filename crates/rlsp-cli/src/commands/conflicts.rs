@@ -4,10 +4,8 @@
 
 use super::infer::{diverged, inference_warnings, warn};
 use super::*;
+use rlsp::evaluation::{conflicts as find_conflicts, posterior_draws, ConflictReport};
 use rlsp::options::{ConflictInference, ConflictOptions};
-use rlsp::evaluation::{
-    conflicts as find_conflicts, posterior_draws, ConflictReport,
-};
 
 /// Draws taken from the Laplace Gaussian.
 const LAPLACE_DRAWS: usize = 4000;

@@ -38,9 +38,9 @@ pub fn evaluate(
         return super::seeds::evaluate_seeds(p, params, &seeds, &eval, json)
             .map_err(|e| e.context("scoring the seeds"));
     }
-    let seed = e_args
-        .rollout_seed
-        .map_or(Ok(0), |s| parse::count("--rollout-seed", s, u64::MAX as usize))? as u64;
+    let seed = e_args.rollout_seed.map_or(Ok(0), |s| {
+        parse::count("--rollout-seed", s, u64::MAX as usize)
+    })? as u64;
     let temperatures = match e_args.robot_temperature {
         Some(t) => parse::temperatures("--robot-temperature", t, &SOFT_TEMPERATURES)?,
         None => vec![eval.temperature],

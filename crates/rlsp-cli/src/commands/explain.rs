@@ -11,12 +11,7 @@ use rlsp::options::RlspOptions;
 use rlsp::Opt;
 
 /// `rlsp explain`
-pub fn explain(
-    arg: &ProblemArg,
-    e: &ExplainFlags,
-    args: &InferArgs,
-    json: bool,
-) -> Result<()> {
+pub fn explain(arg: &ProblemArg, e: &ExplainFlags, args: &InferArgs, json: bool) -> Result<()> {
     let opts = crate::options::rlsp_options(args, e.inference, None)?;
     check_explain_flags(e, &opts)?;
     let p = &load(arg)?;

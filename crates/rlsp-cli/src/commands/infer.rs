@@ -2,9 +2,9 @@
 //! flags every inference shares.
 
 use super::*;
-use rlsp::options::{CombineKind, InferenceKind, RlspOptions};
 use rlsp::evaluation::InferenceOutcome;
 use rlsp::inference::{diagnostics, InferenceResult};
+use rlsp::options::{CombineKind, InferenceKind, RlspOptions};
 use rlsp::PosteriorSamples;
 
 /// Why an inference's answer may not be trusted (docs: the thresholds of

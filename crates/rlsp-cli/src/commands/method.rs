@@ -64,7 +64,10 @@ pub(super) fn robot_method(
     e_args: &EvaluateArgs<'_>,
     args: &InferArgs,
 ) -> Result<(Method, Option<Vec<f64>>)> {
-    let theta_alice = e_args.theta_file.map(|path| saved_theta(path, p)).transpose()?;
+    let theta_alice = e_args
+        .theta_file
+        .map(|path| saved_theta(path, p))
+        .transpose()?;
     let opts = MethodOptions {
         method: e_args.method,
         theta: e_args.theta.map(|t| parse::theta(t, p)).transpose()?,

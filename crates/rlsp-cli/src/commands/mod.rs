@@ -6,15 +6,14 @@ use crate::parse;
 use crate::{AlgorithmArg, InferArgs, ProblemArg};
 use anyhow::{bail, Context, Result};
 use rlsp::evaluation::{
-    self, Combination, EvaluationParams, Inference, Method, PriorFamily, RlspParams, SOFT_TEMPERATURES,
+    self, Combination, EvaluationParams, Inference, Method, PriorFamily, RlspParams,
+    SOFT_TEMPERATURES,
 };
 use rlsp::inference::{GradientAlgorithm, Init};
 use rlsp::planning::{rollout_seeded, MAX_HORIZON};
 use rlsp::problem_file;
 use rlsp::FileProblem;
-use rlsp::{
-    InferenceProblem, Initial, Prior, Problem,
-};
+use rlsp::{InferenceProblem, Initial, Prior, Problem};
 use serde_json::json;
 
 /// Whether a PROBLEM argument names a file rather than a built-in problem.

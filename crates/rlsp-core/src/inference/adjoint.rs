@@ -116,6 +116,10 @@ pub(crate) fn log_likelihood_adjoint(
             pass.recomputed_step(t);
         }
         pass.advance();
+        // docs/model.md 3a.2: every q_t is a distribution and every nu_t
+        // sums to 0; checked in the suite's builds (debug assertions on).
+        #[cfg(debug_assertions)]
+        pass.check_conservation(t + 1);
     }
     let total = pass.finish(workspace);
     workspace.give_back(back);

@@ -2,8 +2,8 @@
 //! not mixed, gradient ascent stopped far from a stationary point. The
 //! inference still returns its answer; these say why it may be wrong.
 
-use super::{InferenceResult, NutsSamples, PosteriorSamples, Termination};
 use super::PriorFamily;
+use super::{InferenceResult, NutsSamples, PosteriorSamples, Termination};
 
 /// Largest rank-normalised split R-hat without a warning (Vehtari et al.
 /// 2021 recommend 1.01).

@@ -110,7 +110,8 @@ mod tests {
         // One outcome per distinct row (two of the 7 random rows may
         // coincide).
         let mdp = &mdps[2].1;
-        let rows: std::collections::BTreeSet<(Vec<u32>, Vec<u64>)> = (0..mdp.n_states() * mdp.n_actions())
+        let rows: std::collections::BTreeSet<(Vec<u32>, Vec<u64>)> = (0..mdp.n_states()
+            * mdp.n_actions())
             .map(|sa| {
                 let (index, probs, _) = mdp.successors_of_pair(sa).parts();
                 (index.to_vec(), probs.iter().map(|p| p.to_bits()).collect())

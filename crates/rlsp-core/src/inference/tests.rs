@@ -168,4 +168,3 @@ fn the_past_on_the_restriction_equals_the_past_on_the_whole_mdp() {
         );
     }
 }
-

@@ -78,7 +78,12 @@ mod tests {
     use proptest::prelude::*;
 
     proptest! {
-        #![proptest_config(ProptestConfig::with_cases(48))]
+        #![proptest_config(ProptestConfig {
+            cases: 48,
+            // Fixed cases: every run tests the same ones.
+            rng_seed: proptest::test_runner::RngSeed::Fixed(0x5eed_2019),
+            ..ProptestConfig::default()
+        })]
 
         #[test]
         fn planning_and_scoring_in_one_pass_matches_the_stored_policy(

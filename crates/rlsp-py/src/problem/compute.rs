@@ -5,13 +5,13 @@
 use super::PyProblem;
 use crate::convert::{array, count, count_opt, invalid, seed as seed_arg, vector, OrRaise};
 use crate::options::{self, InferenceArgs, PosteriorArgs};
-use rlsp::evaluation::Inference;
-use rlsp::options::{AuxiliaryKind, EvaluationOptions, ImpactOptions, MethodKind, MethodOptions};
 use crate::results::{Evaluation, InferenceResult, PosteriorSamples};
 use pyo3::prelude::*;
 use pyo3::types::PyTuple;
+use rlsp::evaluation::Inference;
 use rlsp::evaluation::{self, EvaluationParams, Method};
 use rlsp::inference::GradientAlgorithm;
+use rlsp::options::{AuxiliaryKind, EvaluationOptions, ImpactOptions, MethodKind, MethodOptions};
 use rlsp::planning::{rollout_seeded, Trajectory};
 
 #[pymethods]
@@ -307,7 +307,9 @@ impl PyProblem {
             method: match (method, theta) {
                 (Some("theta"), Some(_)) => None,
                 (Some("theta"), None) => {
-                    return Err(invalid("method=\"theta\" scores a given reward: pass theta=..."))
+                    return Err(invalid(
+                        "method=\"theta\" scores a given reward: pass theta=...",
+                    ))
                 }
                 (m, _) => options::choice::<MethodKind>(m)?,
             },
@@ -328,7 +330,9 @@ impl PyProblem {
             rlsp: rlsp_options,
         };
         let params = EvaluationOptions {
-            robot_horizon: robot_horizon.map(|h| count("robot_horizon", h)).transpose()?,
+            robot_horizon: robot_horizon
+                .map(|h| count("robot_horizon", h))
+                .transpose()?,
             robot_temperature,
             living_reward,
             max_memory,
@@ -337,8 +341,9 @@ impl PyProblem {
         let rollout_seed = rollout_seed.map_or(Ok(0), |s| seed_arg("rollout_seed", s))?;
         let p = &self.inner;
         let method = opts.resolve(p).or_raise()?;
-        let (method, _) = crate::progress::detach(py, progress, || opts.resolve_horizon(p, method))?
-            .or_raise()?;
+        let (method, _) =
+            crate::progress::detach(py, progress, || opts.resolve_horizon(p, method))?
+                .or_raise()?;
         let (e, trajectory) =
             self.evaluate_and_roll_out(py, &method, &params, rollout_seed, progress)?;
         Evaluation::new(py, &e, &trajectory)

@@ -430,8 +430,9 @@ impl PyProblem {
     ) -> PyResult<RlspParams> {
         let p = &self.inner;
         let params = opts.resolve(p, weight).map_err(lib_error)?;
-        let (params, _) = crate::progress::detach(py, progress, || opts.resolve_horizon(p, params))?
-            .map_err(lib_error)?;
+        let (params, _) =
+            crate::progress::detach(py, progress, || opts.resolve_horizon(p, params))?
+                .map_err(lib_error)?;
         Ok(params)
     }
 

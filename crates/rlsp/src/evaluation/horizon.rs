@@ -4,12 +4,12 @@
 //! p(theta) dtheta is largest.
 
 use super::method::{Inference, RlspParams};
-use crate::inference::PriorFamily;
-use crate::Opt;
 use super::reward::posterior;
 use crate::error::{Result, RlspError};
+use crate::inference::PriorFamily;
 use crate::inference::{laplace_log_evidence, GradientAscent, Termination};
 use crate::problems::Problem;
+use crate::Opt;
 use rayon::prelude::*;
 
 /// The evidence of each horizon and the one chosen.

@@ -1,11 +1,11 @@
 //! The methods that choose the robot's reward (docs/model.md section 5) and
 //! RLSP's settings.
 
+use crate::inference::PriorFamily;
 use crate::inference::{
     GradientAscentParams, InferenceResult, Initial, LaplaceApproximation, MetropolisHastingsParams,
     NutsParams, NutsSamples, PosteriorSamples,
 };
-use crate::inference::PriorFamily;
 use crate::penalties::{Auxiliary, Baseline, AUXILIARY_DISCOUNT};
 
 /// How RLSP's inferred reward is combined with the specified one.

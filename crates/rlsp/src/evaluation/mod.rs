@@ -18,8 +18,8 @@ pub use conflicts::{
 pub use horizon::{choose_horizon, horizon_search_limit, HorizonChoice};
 
 pub use method::{
-    AupParams, Combination, Inference, InferenceOutcome, Method, RlspParams,
-    AUP_WEIGHT, DEVIATION_WEIGHT, METHOD_NAMES, REACHABILITY_WEIGHT,
+    AupParams, Combination, Inference, InferenceOutcome, Method, RlspParams, AUP_WEIGHT,
+    DEVIATION_WEIGHT, METHOD_NAMES, REACHABILITY_WEIGHT,
 };
 pub use reward::{infer, posterior, robot_reward, RobotReward};
 

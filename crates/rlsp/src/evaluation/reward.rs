@@ -1,9 +1,9 @@
 //! The reward each method hands the robot.
 
 use super::method::{Combination, Inference, InferenceOutcome, Method, RlspParams};
-use crate::inference::PriorFamily;
 use super::EvaluationParams;
 use crate::error::{finite, Result, RlspError};
+use crate::inference::PriorFamily;
 use crate::inference::{
     laplace, GradientAscent, InferenceProblem, MetropolisHastings, Nuts, Prior,
 };

@@ -36,7 +36,13 @@ pub trait Choice: Sized + Copy + PartialEq + 'static {
             .chain(Self::ALIASES)
             .find(|(n, _)| *n == t)
             .map(|&(_, v)| v)
-            .ok_or_else(|| invalid(Self::OPTION, format!("one of {}", Self::names()), format!("\"{text}\"")))
+            .ok_or_else(|| {
+                invalid(
+                    Self::OPTION,
+                    format!("one of {}", Self::names()),
+                    format!("\"{text}\""),
+                )
+            })
     }
 
     /// The names, comma-separated.

@@ -239,7 +239,9 @@ impl MethodOptions {
         }
         let mut given = self.rlsp.given();
         given.extend(self.impact.given());
-        if self.method.is_some() && !(source == Opt::ThetaAlice && self.method == Some(MethodKind::Rlsp)) {
+        if self.method.is_some()
+            && !(source == Opt::ThetaAlice && self.method == Some(MethodKind::Rlsp))
+        {
             given.push(Opt::Method);
         }
         if self.weight.is_some() && source == Opt::Theta {

@@ -29,18 +29,17 @@ mod choices;
 mod method;
 mod posterior;
 
+pub use crate::error::{invalid, not_applicable};
 pub use choices::{
     AuxiliaryKind, Choice, CombineKind, ConflictInference, InferenceKind, InitKind, MethodKind,
     StartKind,
 };
 pub use method::{EvaluationOptions, ImpactOptions, MethodOptions, MAX_AUXILIARY_COUNT};
 pub use posterior::{HorizonOption, RlspOptions, StartOption, MAX_STEPS};
-pub use crate::error::{invalid, not_applicable};
 
 use crate::error::Result;
 use crate::evaluation::{
-    ConflictParams, EvaluationParams, RlspParams, AUP_WEIGHT, DEVIATION_WEIGHT,
-    REACHABILITY_WEIGHT,
+    ConflictParams, EvaluationParams, RlspParams, AUP_WEIGHT, DEVIATION_WEIGHT, REACHABILITY_WEIGHT,
 };
 use crate::inference::{GradientAscentParams, MetropolisHastingsParams, NutsParams};
 use crate::penalties::{AUXILIARY_COUNT, AUXILIARY_DISCOUNT};
@@ -65,8 +64,14 @@ impl ConflictOptions {
     /// the posterior's spread), the Bayesian combination, a confidence
     /// outside (0.5, 1), and as [`RlspOptions::resolve`].
     pub fn resolve(&self, problem: &Problem) -> Result<(RlspParams, ConflictParams)> {
-        let kind = self.rlsp.inference.unwrap_or(ConflictInference::default().into());
-        if ConflictInference::VALUES.iter().all(|&(_, c)| InferenceKind::from(c) != kind) {
+        let kind = self
+            .rlsp
+            .inference
+            .unwrap_or(ConflictInference::default().into());
+        if ConflictInference::VALUES
+            .iter()
+            .all(|&(_, c)| InferenceKind::from(c) != kind)
+        {
             return Err(invalid(
                 Opt::Inference,
                 format!(

@@ -279,16 +279,14 @@ impl RlspOptions {
             Some(StartOption::Named(StartKind::Uniform)) => Initial::Uniform,
             Some(StartOption::Named(StartKind::Known)) => match problem.initial_state() {
                 Some(s) => Initial::Known(s),
-                None => {
-                    return Err(invalid(
-                        Opt::Start,
-                        format!(
-                            "uniform or a distribution: problem `{}` has no known initial state s_-T",
-                            problem.name
-                        ),
-                        "known",
-                    ))
-                }
+                None => return Err(invalid(
+                    Opt::Start,
+                    format!(
+                        "uniform or a distribution: problem `{}` has no known initial state s_-T",
+                        problem.name
+                    ),
+                    "known",
+                )),
             },
             Some(StartOption::Distribution(d)) => Initial::Distribution(d.clone()),
         })

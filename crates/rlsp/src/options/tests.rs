@@ -162,7 +162,10 @@ fn the_options_that_apply_are_used() {
     };
     let params = rlsp.resolve(&p, 1.0).unwrap();
     assert_eq!(params.initial, Some(Initial::Uniform));
-    assert_eq!((params.prior, params.prior_std), (PriorFamily::Laplace, 2.0));
+    assert_eq!(
+        (params.prior, params.prior_std),
+        (PriorFamily::Laplace, 2.0)
+    );
     match params.inference {
         Inference::GradientAscent(a) => assert_eq!(a.init, crate::inference::Init::Zero),
         other => panic!("{other:?}"),

@@ -108,16 +108,23 @@ fn check(text: &str) -> bool {
     }
 }
 
-/// 256 cases per property, or `PROPTEST_CASES`.
+/// 256 cases per property, or `PROPTEST_CASES`, from a fixed seed (or
+/// `PROPTEST_RNG_SEED`) so that every run fuzzes the same files and a
+/// failure reproduces; failures persisted in `fuzz.proptest-regressions`.
 fn config() -> ProptestConfig {
+    use proptest::test_runner::RngSeed;
+    let default = ProptestConfig::default();
     let cases = std::env::var("PROPTEST_CASES")
         .ok()
         .and_then(|c| c.parse().ok())
         .unwrap_or(256);
     ProptestConfig {
         cases,
-        failure_persistence: None,
-        ..ProptestConfig::default()
+        rng_seed: match default.rng_seed {
+            RngSeed::Random => RngSeed::Fixed(0x5eed_2019),
+            given => given,
+        },
+        ..default
     }
 }
 

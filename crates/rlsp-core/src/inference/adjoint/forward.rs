@@ -233,6 +233,24 @@ impl<'a, 'b> Forward<'a, 'b> {
         std::mem::swap(&mut self.nu, &mut self.next_nu);
     }
 
+    /// Asserts sum_s q_t(s) = 1 and sum_s nu_t(s) = 0 over A_t, the
+    /// invariants docs/model.md 3a.2 states (up to rounding: 1e-9, and 1e-9
+    /// times the largest |nu_t(s)| for the sum of terms of both signs).
+    #[cfg(debug_assertions)]
+    pub(super) fn check_conservation(&self, t: usize) {
+        let (mut mass, mut flow, mut largest) = (0.0, 0.0, 0.0f64);
+        for s in bitset::ones(self.setup.layers.active_bits(t)) {
+            mass += self.post[s];
+            flow += self.nu[s];
+            largest = largest.max(self.nu[s].abs());
+        }
+        debug_assert!((mass - 1.0).abs() < 1e-9, "sum_s q_{t}(s) = {mass}, not 1");
+        debug_assert!(
+            flow.abs() <= 1e-9 * largest.max(1.0),
+            "sum_s nu_{t}(s) = {flow}, not 0 (largest term {largest})"
+        );
+    }
+
     /// sum_{k=1..H} nu_k, with the buffers handed back to `workspace`.
     pub(super) fn finish(self, workspace: &mut Workspace) -> Vec<f64> {
         let Self {
