@@ -2,7 +2,6 @@
 //! heap, and the adjoint pass's effective memory bandwidth next to the
 //! machine's own streaming bandwidth.
 
-use crate::alloc;
 use anyhow::Result;
 use rlsp::inference::{adjoint, GradientAlgorithm};
 use rlsp::options::StartKind as Start;
@@ -108,7 +107,7 @@ fn relative_difference(a: &[f64], b: &[f64]) -> f64 {
 
 /// Builds, sets up and times one case; its JSON row.
 fn measure(c: &Case, with_dp: bool, stream: f64) -> Result<serde_json::Value> {
-    let before = alloc::live();
+    let before = rlsp::heap::live();
     let t = Instant::now();
     let problem = Problem::by_name(c.problem)?;
     let build = t.elapsed().as_secs_f64();
@@ -129,11 +128,11 @@ fn measure(c: &Case, with_dp: bool, stream: f64) -> Result<serde_json::Value> {
     )?;
     let setup = t.elapsed().as_secs_f64();
     let theta = problem.true_theta()?;
-    alloc::reset_peak();
+    rlsp::heap::reset_peak();
     let (adjoint_s, adjoint) = time(1.0, || {
         Ok(ip.log_likelihood_gradient(theta, GradientAlgorithm::Adjoint)?)
     })?;
-    let peak = alloc::peak().saturating_sub(before);
+    let peak = rlsp::heap::peak().saturating_sub(before);
     let dp_fits = horizon * mdp.n_states() * mdp.n_actions() <= MAX_POLICY_ENTRIES;
     let dp = if with_dp && c.dp && dp_fits {
         let (s, g) = time(0.0, || {

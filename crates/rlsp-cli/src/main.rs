@@ -1,6 +1,5 @@
 //! `rlsp`: the command-line front end of the rlsp library.
 
-mod alloc;
 mod args;
 mod bench;
 mod bench_samplers;
@@ -12,7 +11,7 @@ mod reproduce;
 mod usage;
 
 #[global_allocator]
-static ALLOCATOR: alloc::Counting = alloc::Counting;
+static ALLOCATOR: rlsp::heap::Counting = rlsp::heap::Counting;
 
 pub use args::*;
 use clap::{CommandFactory, FromArgMatches, Parser, Subcommand};

@@ -24,6 +24,7 @@
 #[doc(hidden)]
 pub mod bitset;
 pub mod error;
+pub mod heap;
 pub mod inference;
 pub mod mdp;
 pub mod memory;

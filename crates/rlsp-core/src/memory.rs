@@ -4,14 +4,15 @@
 //! (which aborts the process) or the OOM killer.
 //!
 //! The budget is one number per process, [`set_max_memory`] (the command
-//! line's `--max-memory`), which a caller can replace for one computation
-//! on its thread: [`with_max_memory`], or the `max_memory` field of
-//! `evaluation::EvaluationParams`. The scope follows the calling thread
-//! because the checks run there, before the parallel kernels they guard
-//! are started (a check made on another thread sees the process's
-//! budget). Unset, the budget is what the OS reports as available
-//! (`MemAvailable` in `/proc/meminfo`), read when a check runs; where that
-//! cannot be read, nothing is refused.
+//! line's `--max-memory`), which a caller can replace for one computation:
+//! [`with_max_memory`], or the `max_memory` field of
+//! `evaluation::EvaluationParams`. That scope belongs to the computation,
+//! not only to the thread that started it: every parallel region of the
+//! library carries it into its workers ([`Scope`]), so a budget given to
+//! Table 1 holds in every cell it runs on the thread pool. Unset, the budget
+//! is the machine's memory (`MemTotal` in `/proc/meminfo`), read once per
+//! process, so whether a call passes does not depend on the machine's load
+//! at that moment; where it cannot be read, nothing is refused.
 
 use crate::error::{Result, RlspError};
 use std::cell::Cell;
@@ -23,7 +24,7 @@ thread_local! {
     static SCOPED: Cell<u64> = const { Cell::new(0) };
 }
 
-/// The explicit budget in bytes; 0 means "what the OS reports available".
+/// The explicit budget in bytes; 0 means "the machine's memory".
 static MAX_MEMORY: AtomicU64 = AtomicU64::new(0);
 
 /// Sets the budget in bytes, or with `None` goes back to the memory the OS
@@ -91,8 +92,43 @@ pub fn with_max_memory<T>(bytes: Option<u64>, f: impl FnOnce() -> T) -> T {
     f()
 }
 
+/// The budget scope of the computation running on this thread, to carry
+/// into the workers of a parallel region it starts:
+///
+/// ```
+/// use rayon::prelude::*;
+/// use rlsp_core::memory::{with_max_memory, Scope};
+/// let seen: Vec<Option<u64>> = with_max_memory(Some(1 << 20), || {
+///     let scope = Scope::current();
+///     (0..4).into_par_iter().map(|_| scope.run(Scope::budget)).collect()
+/// });
+/// assert!(seen.iter().all(|&b| b == Some(1 << 20)));
+/// ```
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct Scope(Option<u64>);
+
+impl Scope {
+    /// This thread's scope (none: the process's budget applies).
+    pub fn current() -> Self {
+        Scope(match SCOPED.with(Cell::get) {
+            0 => None,
+            b => Some(b),
+        })
+    }
+
+    /// The scoped budget of this thread, if any.
+    pub fn budget() -> Option<u64> {
+        Scope::current().0
+    }
+
+    /// Runs `f` on this thread (a worker) within the scope.
+    pub fn run<T>(self, f: impl FnOnce() -> T) -> T {
+        with_max_memory(self.0, f)
+    }
+}
+
 /// The budget in force and where it comes from; `None` when none is set and
-/// the OS does not say what is available.
+/// the machine's memory cannot be read.
 pub fn budget() -> Option<(u64, &'static str)> {
     match SCOPED.with(Cell::get) {
         0 => {}
@@ -100,16 +136,20 @@ pub fn budget() -> Option<(u64, &'static str)> {
     }
     match max_memory() {
         Some(b) => Some((b, "the memory budget")),
-        None => available().map(|b| (b, "the memory the OS reports available")),
+        None => machine().map(|b| (b, "the machine's memory")),
     }
 }
 
-/// `MemAvailable` of `/proc/meminfo`, in bytes.
-pub fn available() -> Option<u64> {
-    let text = std::fs::read_to_string("/proc/meminfo").ok()?;
-    let line = text.lines().find(|l| l.starts_with("MemAvailable:"))?;
-    let kb: u64 = line.split_whitespace().nth(1)?.parse().ok()?;
-    kb.checked_mul(1024)
+/// The machine's memory (`MemTotal` of `/proc/meminfo`), in bytes, read
+/// on first use and kept.
+pub fn machine() -> Option<u64> {
+    static MACHINE: std::sync::OnceLock<Option<u64>> = std::sync::OnceLock::new();
+    *MACHINE.get_or_init(|| {
+        let text = std::fs::read_to_string("/proc/meminfo").ok()?;
+        let line = text.lines().find(|l| l.starts_with("MemTotal:"))?;
+        let kb: u64 = line.split_whitespace().nth(1)?.parse().ok()?;
+        kb.checked_mul(1024)
+    })
 }
 
 /// Refuses `what` when its `estimate` (bytes) exceeds the budget; `advice`
@@ -256,10 +296,29 @@ mod tests {
     }
 
     #[test]
-    fn the_os_reports_some_memory_available() {
-        // Every Linux kernel since 3.14 has MemAvailable.
+    fn the_machine_has_memory_and_it_is_read_once() {
         if cfg!(target_os = "linux") {
-            assert!(available().is_some_and(|b| b > 0));
+            let first = machine();
+            assert!(first.is_some_and(|b| b > 0));
+            assert_eq!(machine(), first);
         }
+    }
+
+    #[test]
+    fn a_scope_holds_in_the_workers_of_a_parallel_region() {
+        use rayon::prelude::*;
+        let outside: Vec<Option<u64>> = (0..8).into_par_iter().map(|_| Scope::budget()).collect();
+        let inside: Vec<Result<()>> = with_max_memory(Some(1 << 20), || {
+            let scope = Scope::current();
+            (0..8)
+                .into_par_iter()
+                .map(|_| scope.run(|| check("a worker's table", 2 << 20, "use less")))
+                .collect()
+        });
+        assert!(outside.iter().all(Option::is_none));
+        assert!(inside.iter().all(Result::is_err), "{inside:?}");
+        // The workers are back to no scope afterwards.
+        let after: Vec<Option<u64>> = (0..8).into_par_iter().map(|_| Scope::budget()).collect();
+        assert!(after.iter().all(Option::is_none));
     }
 }

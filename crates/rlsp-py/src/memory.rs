@@ -28,8 +28,8 @@ pub(crate) fn size_arg(what: &str, size: Option<&Bound<'_, PyAny>>) -> PyResult<
 
 /// Sets the memory budget: work estimated to need more is refused with
 /// ``rlsp.MemoryBudgetError`` before it allocates. ``size``: bytes (int),
-/// a size such as ``"100M"`` or ``"8G"``, or None for the memory the OS
-/// reports available (the default). One budget per process, as
+/// a size such as ``"100M"`` or ``"8G"``, or None for the machine's memory
+/// (the default, read once). One budget per process, as
 /// ``rlsp --max-memory``; ``memory_budget`` narrows it for a block.
 #[pyfunction]
 #[pyo3(signature = (size))]
@@ -38,7 +38,7 @@ pub(crate) fn set_max_memory(size: Option<&Bound<'_, PyAny>>) -> PyResult<()> {
 }
 
 /// The memory budget set by ``set_max_memory`` in bytes, or None when it is
-/// the memory the OS reports available.
+/// the machine's memory.
 #[pyfunction]
 pub(crate) fn max_memory() -> Option<u64> {
     rlsp::memory::max_memory()

@@ -8,7 +8,7 @@ import rlsp
 
 @pytest.fixture
 def budget():
-    """Restores the default budget (what the OS reports available) after a test."""
+    """Restores the default budget (the machine's memory) after a test."""
     yield
     rlsp.set_max_memory(None)
 
@@ -47,6 +47,16 @@ def test_a_budget_too_small_refuses_with_one_line(budget):
     message = str(e.value)
     assert "\n" not in message
     assert "1.00 MB" in message and "the memory budget" in message
+
+
+def test_a_scoped_budget_holds_on_the_worker_threads():
+    # Table 1 runs its cells on the thread pool: the budget of the block
+    # must hold there, not only on the calling thread.
+    with rlsp.memory_budget("1M"):
+        with pytest.raises(rlsp.MemoryBudgetError):
+            rlsp.table1()
+    # And it ends with the block.
+    assert len(rlsp.table1(methods=["spec"])) == 6
 
 
 def test_dense_features_are_refused_over_the_budget(budget):

@@ -51,7 +51,7 @@ pub mod theta;
 // of environments, problem files or experiments; re-exported under the
 // paths it always had.
 use rlsp_core::{bitset, error};
-pub use rlsp_core::{inference, mdp, memory, penalties, planning, progress, testing};
+pub use rlsp_core::{heap, inference, mdp, memory, penalties, planning, progress, testing};
 
 pub use error::{OptionProblem, Result, RlspError};
 pub use inference::{

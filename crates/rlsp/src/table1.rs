@@ -38,26 +38,30 @@ pub fn table1() -> Result<Vec<Cell>> {
 /// # Errors
 /// Any evaluation error.
 pub fn table1_of(methods: &[Method]) -> Result<Vec<Cell>> {
+    // The caller's memory budget holds in every worker.
+    let scope = crate::memory::Scope::current();
     let problems = PROBLEM_NAMES
         .par_iter()
-        .map(|name| Problem::by_name(name))
+        .map(|name| scope.run(|| Problem::by_name(name)))
         .collect::<Result<Vec<_>>>()?;
     let cells = experiments::table1_cells(methods, Scale::Published);
     cells
         .par_iter()
         .map(|cell| {
-            let i = PROBLEM_NAMES
-                .iter()
-                .position(|&n| n == cell.problem)
-                .expect("table 1 cells are built-in problems");
-            let record = experiments::run_cell(cell, &problems[i])?
-                .into_iter()
-                .next()
-                .expect("one robot temperature per cell");
-            Ok(Cell {
-                problem: PROBLEM_NAMES[i],
-                method: cell.method.name(),
-                score: record.score,
+            scope.run(|| {
+                let i = PROBLEM_NAMES
+                    .iter()
+                    .position(|&n| n == cell.problem)
+                    .expect("table 1 cells are built-in problems");
+                let record = experiments::run_cell(cell, &problems[i])?
+                    .into_iter()
+                    .next()
+                    .expect("one robot temperature per cell");
+                Ok(Cell {
+                    problem: PROBLEM_NAMES[i],
+                    method: cell.method.name(),
+                    score: record.score,
+                })
             })
         })
         .collect()

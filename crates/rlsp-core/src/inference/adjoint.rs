@@ -73,6 +73,34 @@ pub use workspace::Workspace;
 /// recompute each step in pass 2.
 pub const STORED_ENTRIES: usize = 1 << 25;
 
+/// Bytes of the gradient's workspace on `mdp` with `outcomes` over
+/// `horizon` steps: every table the two passes fill (the list in this
+/// module's documentation), the replay columns only when they fit in
+/// [`STORED_ENTRIES`], as the pass decides; plus the reward and the result
+/// vector.
+pub(crate) fn workspace_bytes(mdp: &TabularMdp, outcomes: &Outcomes, horizon: usize) -> u128 {
+    let (n, m, h) = (
+        mdp.n_states() as u128,
+        outcomes.len() as u128,
+        horizon as u128,
+    );
+    let pairs = n * mdp.n_actions() as u128;
+    let stochastic = outcomes.nature().is_some();
+    let nature = if stochastic { 1 } else { 0 };
+    let values = 2 * (h + 1) * n;
+    let replay = 2 * h * m + 2 * h * n + nature * h * n;
+    let replay = if replay <= STORED_ENTRIES as u128 {
+        replay
+    } else {
+        0
+    };
+    // hot and cold [M, 2] each, linear [n], flows [pairs, 2], sums [M, 3],
+    // weights [n, 2], q, nu and their successors [n] each, the running sum
+    // of nu [n], the reward [n].
+    let step = 4 * m + n + 2 * pairs + nature * 3 * m + 2 * n + 4 * n + n + n;
+    8 * (values + replay + step)
+}
+
 /// ln p(s_0 | theta) = ln sum_s alpha_0(s) beta_0(s), by pass 1 alone,
 /// keeping two steps of values.
 ///

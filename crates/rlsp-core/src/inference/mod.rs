@@ -175,6 +175,8 @@ pub struct InferenceProblem<'a> {
     active: Active,
     /// Buffers reused from one evaluation to the next.
     workspace: WorkspaceCell,
+    /// Their size, estimated ([`InferenceProblem::gradient_bytes`]).
+    gradient_bytes: u128,
 }
 
 /// The MDP an [`InferenceProblem`] is defined on: borrowed for the life
@@ -287,15 +289,19 @@ impl<'a> InferenceProblem<'a> {
                     }))
                 }
             };
-        let n_active = match &active {
-            Active::Full(_) => mdp.n_states(),
-            Active::Restricted(r) => r.mdp.n_states(),
+        let (n_active, gradient_bytes) = match &active {
+            Active::Full(plan) => (
+                mdp.n_states(),
+                adjoint::workspace_bytes(&mdp, &plan.outcomes, horizon),
+            ),
+            Active::Restricted(r) => (
+                r.mdp.n_states(),
+                adjoint::workspace_bytes(&r.mdp, &r.outcomes, horizon),
+            ),
         };
-        // The adjoint pass keeps (V_t, beta_t) for every step on the active
-        // states (its replay columns are capped at 256 MiB on their own).
         crate::memory::check(
             &format!("the gradient's tables ({horizon} steps x {n_active} states)"),
-            16 * (horizon as u128 + 1) * n_active as u128,
+            gradient_bytes,
             "use a shorter horizon, a known start or a smaller problem",
         )?;
         Ok(Self {
@@ -307,7 +313,16 @@ impl<'a> InferenceProblem<'a> {
             horizon,
             temperature,
             prior,
+            gradient_bytes,
         })
+    }
+
+    /// The bytes the gradient's workspace takes (estimated before it is
+    /// allocated, and checked against the memory budget when the problem
+    /// is built): what one [`InferenceProblem::log_likelihood_gradient`]
+    /// allocates beyond the problem itself.
+    pub fn gradient_bytes(&self) -> u128 {
+        self.gradient_bytes
     }
 
     /// The MDP.

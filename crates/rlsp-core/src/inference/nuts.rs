@@ -156,11 +156,14 @@ impl Nuts {
             "nuts draws (warm-up included)",
             ((p.tune + p.draws) * p.chains) as u64,
         );
+        let scope = crate::memory::Scope::current();
         let runs: Vec<Result<ChainRun>> = (0..p.chains)
             .into_par_iter()
             .map(|c| {
-                let (target, start) = make(c);
-                run_chain(&p, c, target, &start, &task)
+                scope.run(|| {
+                    let (target, start) = make(c);
+                    run_chain(&p, c, target, &start, &task)
+                })
             })
             .collect();
         let runs: Vec<ChainRun> = runs.into_iter().collect::<Result<_>>()?;

@@ -35,14 +35,15 @@ def choices() -> Dict[str, List[str]]:
     """Every named choice's values, by keyword name (the command line's too)."""
 
 def set_max_memory(size: Union[None, int, str]) -> None:
-    """Sets the memory budget (bytes, "100M", "8G"; None: what the OS reports available)."""
+    """Sets the memory budget (bytes, "100M", "8G"; None: the machine's memory)."""
 
 def max_memory() -> Optional[int]:
     """The budget set by set_max_memory, or None."""
 
 class memory_budget:
-    """``with memory_budget("2G"):`` a budget for this thread's computations
-    inside the block; the previous one is back after it."""
+    """``with memory_budget("2G"):`` a budget for the computations started on
+    this thread inside the block (it holds on every worker thread they use);
+    the previous one is back after it."""
     def __init__(self, size: Union[int, str]) -> None: ...
     def __enter__(self) -> "memory_budget": ...
     def __exit__(self, *exc: Any) -> bool: ...

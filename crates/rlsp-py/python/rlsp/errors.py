@@ -26,7 +26,7 @@ class InferenceError(RlspError):
 
 class MemoryBudgetError(RlspError, MemoryError):
     """Work whose estimated memory exceeds the budget (``rlsp.set_max_memory``,
-    by default the memory the OS reports available); refused before it
+    by default the machine's memory); refused before it
     allocates."""
 
 

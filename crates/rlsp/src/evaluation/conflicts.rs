@@ -299,10 +299,11 @@ fn plan_check(
         "plan check (regrets over posterior draws)",
         ((mean.len() + 1) * draws.len()) as u64,
     );
+    let scope = crate::memory::Scope::current();
     let regrets: Vec<f64> = draws
         .par_iter()
         .map(|d| {
-            let r = regret(problem, &policy, d, params);
+            let r = scope.run(|| regret(problem, &policy, d, params));
             task.advance(1);
             r
         })
@@ -315,7 +316,7 @@ fn plan_check(
             .map(|d| {
                 let mut alice = mean.to_vec();
                 alice[f] = d[f];
-                let r = regret(problem, &policy, &alice, params);
+                let r = scope.run(|| regret(problem, &policy, &alice, params));
                 task.advance(1);
                 r
             })

@@ -72,28 +72,31 @@ pub fn choose_horizon(
     }
     let ascent = GradientAscent::new(ascent)?;
     let task = crate::progress::Task::start("horizons (Laplace evidence)", max_horizon as u64);
+    let scope = crate::memory::Scope::current();
     let log_evidence = (1..=max_horizon)
         .into_par_iter()
-        .map(|h| -> Result<Option<f64>> {
-            let _done = Advance(&task);
-            let at_h = RlspParams {
-                horizon: Some(h),
-                ..params.clone()
-            };
-            let ip = posterior(problem, &at_h)?;
-            let start = ascent.initial_theta(ip.mdp().n_features());
-            match ip.log_likelihood(&start) {
-                Err(RlspError::Unreachable { .. }) => return Ok(None),
-                Err(e) => return Err(e),
-                Ok(_) => {}
-            }
-            let run = ascent.run(&ip, |_, _| {})?;
-            // Laplace expands around the mode: an ascent stopped on its
-            // step limit is not there.
-            if run.termination != Termination::Converged {
-                return Ok(None);
-            }
-            laplace_log_evidence(&ip, &run.theta)
+        .map(|h| {
+            scope.run(|| -> Result<Option<f64>> {
+                let _done = Advance(&task);
+                let at_h = RlspParams {
+                    horizon: Some(h),
+                    ..params.clone()
+                };
+                let ip = posterior(problem, &at_h)?;
+                let start = ascent.initial_theta(ip.mdp().n_features());
+                match ip.log_likelihood(&start) {
+                    Err(RlspError::Unreachable { .. }) => return Ok(None),
+                    Err(e) => return Err(e),
+                    Ok(_) => {}
+                }
+                let run = ascent.run(&ip, |_, _| {})?;
+                // Laplace expands around the mode: an ascent stopped on its
+                // step limit is not there.
+                if run.termination != Termination::Converged {
+                    return Ok(None);
+                }
+                laplace_log_evidence(&ip, &run.theta)
+            })
         })
         .collect::<Result<Vec<_>>>()?;
     let horizon = (1..=max_horizon)

@@ -141,7 +141,7 @@ pub fn default_text(opt: Opt) -> Option<String> {
         Opt::RobotTemperature => eval.temperature.to_string(),
         Opt::RobotHorizon => eval.horizon_states.to_string(),
         Opt::LivingReward => eval.living_reward.to_string(),
-        Opt::MaxMemory => "the memory the machine reports available".to_string(),
+        Opt::MaxMemory => "the machine's memory".to_string(),
         Opt::Confidence => ConflictParams::default().confidence.to_string(),
         _ => return None,
     };

@@ -279,14 +279,16 @@ impl RlspOptions {
             Some(StartOption::Named(StartKind::Uniform)) => Initial::Uniform,
             Some(StartOption::Named(StartKind::Known)) => match problem.initial_state() {
                 Some(s) => Initial::Known(s),
-                None => return Err(invalid(
-                    Opt::Start,
-                    format!(
+                None => {
+                    return Err(invalid(
+                        Opt::Start,
+                        format!(
                         "uniform or a distribution: problem `{}` has no known initial state s_-T",
                         problem.name
                     ),
-                    "known",
-                )),
+                        "known",
+                    ))
+                }
             },
             Some(StartOption::Distribution(d)) => Initial::Distribution(d.clone()),
         })

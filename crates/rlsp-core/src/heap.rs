@@ -1,5 +1,8 @@
-//! A global allocator that counts live heap bytes and their peak, so that
-//! `rlsp bench` can report the peak memory of each measured call.
+//! A global allocator that counts live heap bytes and their peak: `rlsp
+//! bench` reports the peak memory of each measured call with it, and the
+//! test suite checks the memory estimates against it. A binary opts in with
+//! `#[global_allocator] static A: rlsp_core::heap::Counting = rlsp_core::heap::Counting;`;
+//! without that the counters stay at 0.
 
 use std::alloc::{GlobalAlloc, Layout, System};
 use std::sync::atomic::{AtomicUsize, Ordering};
