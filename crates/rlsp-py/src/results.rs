@@ -143,7 +143,7 @@ impl Evaluation {
             best: e.best,
             theta: vec1(py, e.reward.theta.clone())?,
             theta_alice: match &e.reward.inference {
-                Some(i) => Some(vec1(py, i.theta.clone())?),
+                Some(i) => Some(vec1(py, i.theta().to_vec())?),
                 None => None,
             },
             trajectory_states: index_array(py, &trajectory.states).into_any().unbind(),

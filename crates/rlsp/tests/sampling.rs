@@ -256,17 +256,17 @@ fn rlsp_can_use_the_posterior_mean() {
     };
     let e = evaluate(&p, &Method::Rlsp(params), &EvaluationParams::default()).unwrap();
     let inference = e.reward.inference.as_ref().unwrap();
-    let samples = inference.samples.as_ref().unwrap();
-    assert!(inference.ascent.is_none());
+    let samples = inference.samples().unwrap();
+    assert!(inference.ascent().is_none());
     assert_eq!(samples.n_samples(), 9_000);
-    assert_eq!(inference.theta, samples.mean());
+    assert_eq!(inference.theta(), samples.mean());
     // theta_final = theta_spec + theta_Alice (additive, lambda = 1).
     for ((f, s), a) in e
         .reward
         .theta
         .iter()
         .zip(&p.theta_spec)
-        .zip(&inference.theta)
+        .zip(inference.theta())
     {
         assert!((f - (s + a)).abs() < 1e-15);
     }

@@ -66,7 +66,7 @@ fn rlsp_keeps_the_vase_intact_and_spec_breaks_it() {
         "and still reaches the goal (0,1)"
     );
     // Alice walked around the vase: the inferred weight on broken vases is negative.
-    let theta = &rlsp.reward.inference.as_ref().unwrap().theta;
+    let theta = rlsp.reward.inference.as_ref().unwrap().theta();
     assert!(theta[0] < -0.1, "{theta:?}");
 }
 
@@ -85,7 +85,7 @@ fn rlsp_keeps_the_train_running() {
 fn rlsp_learns_to_harvest_apples() {
     // Alice put two apples in the basket: the inferred reward values them.
     let (_, rlsp) = run("apples/default", Method::Rlsp(RlspParams::default()));
-    let theta = &rlsp.reward.inference.as_ref().unwrap().theta;
+    let theta = rlsp.reward.inference.as_ref().unwrap().theta();
     assert!(theta[0] > 0.0, "{theta:?}");
     let (_, spec) = run("apples/default", Method::Spec);
     // Doing nothing scores 20 living reward + 20 * 2 apples already there.

@@ -106,7 +106,7 @@ fn print_evaluation_json(
         "best": e.best,
         "theta": e.reward.theta,
         "theta_alice": alice,
-        "acceptance_rate": inference.and_then(|r| r.samples.as_ref()).map(|s| s.acceptance_rate()),
+        "acceptance_rate": inference.and_then(|r| r.samples()).map(|s| s.acceptance_rate()),
         "feature_names": mdp.feature_names(),
         "penalty": penalty_json(method),
         "settings": method_settings(p, method),
@@ -138,11 +138,7 @@ fn robot_json(e: &EvaluationParams, temperature: f64, rollout_seed: u64) -> serd
 
 /// RLSP's theta_Alice: inferred, or read by `--theta-file`.
 fn theta_alice<'a>(e: &'a evaluation::Evaluation, saved: Option<&'a [f64]>) -> Option<&'a [f64]> {
-    e.reward
-        .inference
-        .as_ref()
-        .map(|r| r.theta.as_slice())
-        .or(saved)
+    e.reward.inference.as_ref().map(|r| r.theta()).or(saved)
 }
 
 /// The settings of a penalty method (null for spec and RLSP).
@@ -155,7 +151,7 @@ fn penalty_json(method: &Method) -> serde_json::Value {
         Method::Aup(a) => {
             let (auxiliary, count, seed) = match a.auxiliary {
                 Auxiliary::Random { count, seed } => ("random", Some(count), Some(seed)),
-                Auxiliary::Features => ("features", None, None),
+                _ => ("features", None, None),
             };
             json!({
                 "weight": a.weight,
@@ -166,7 +162,7 @@ fn penalty_json(method: &Method) -> serde_json::Value {
                 "auxiliary_discount": a.discount,
             })
         }
-        Method::Spec | Method::Rlsp(_) | Method::Theta(_) => serde_json::Value::Null,
+        _ => serde_json::Value::Null,
     }
 }
 
@@ -204,7 +200,7 @@ fn print_score_and_reward(
             match a.auxiliary {
                 Auxiliary::Random { count, seed } =>
                     format!("{count} random auxiliary rewards, seed {seed}"),
-                Auxiliary::Features => "the features as auxiliary rewards".into(),
+                _ => "the features as auxiliary rewards".into(),
             }
         ),
         Method::Rlsp(params) => match params.combination {
@@ -215,8 +211,8 @@ fn print_score_and_reward(
                 "theta_Alice . f(s) (the prior held theta_spec: --combine bayesian)".into()
             }
         },
-        Method::Spec => "theta_spec . f(s)".into(),
         Method::Theta(_) => "theta . f(s), the given theta".into(),
+        _ => "theta_spec . f(s)".into(),
     };
     println!(
         "reward: {reward}; theta =\n{}",
@@ -226,7 +222,7 @@ fn print_score_and_reward(
 
 /// RLSP's inferred theta_Alice, with how it was found (ascent or sampling).
 fn print_theta_alice(feature_names: &[String], inf: &InferenceOutcome) {
-    let how = match (&inf.ascent, &inf.samples) {
+    let how = match (inf.ascent(), inf.samples()) {
         (Some(a), _) => format!("{} steps", a.trace.len()),
         (None, Some(s)) => format!(
             "posterior mean of {} samples, acceptance rate {:.4}",
@@ -235,7 +231,10 @@ fn print_theta_alice(feature_names: &[String], inf: &InferenceOutcome) {
         ),
         (None, None) => String::new(),
     };
-    println!("theta_Alice ({how}):\n{}", named(feature_names, &inf.theta));
+    println!(
+        "theta_Alice ({how}):\n{}",
+        named(feature_names, inf.theta())
+    );
 }
 
 /// `rlsp evaluate` at several robot temperatures: one score per line.

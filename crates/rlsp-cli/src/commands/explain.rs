@@ -34,7 +34,7 @@ pub fn explain(arg: &ProblemArg, e: &ExplainFlags, args: &InferArgs, json: bool)
             let outcome = evaluation::infer(p, &params).map_err(|err| diverged(err, args))?;
             let w = inference_warnings(p, &params, &outcome);
             warn(&w);
-            (outcome.theta, w)
+            (outcome.theta().to_vec(), w)
         }
     };
     let ip = evaluation::posterior(p, &params)?;

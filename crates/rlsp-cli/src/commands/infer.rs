@@ -15,12 +15,12 @@ pub(super) fn inference_warnings(
     outcome: &InferenceOutcome,
 ) -> Vec<String> {
     let names = p.mdp().feature_names();
-    match (&params.inference, &outcome.ascent, &outcome.samples) {
+    match (&params.inference, outcome.ascent(), outcome.samples()) {
         (Inference::GradientAscent(a), Some(run), _) => {
             diagnostics::ascent_warnings(run, a.tolerance)
         }
         (_, _, Some(samples)) => diagnostics::sampling_warnings(samples, names),
-        _ => match &outcome.nuts {
+        _ => match outcome.nuts() {
             Some(chains) => diagnostics::nuts_warnings(chains, names, params.prior),
             None => Vec::new(),
         },
@@ -45,11 +45,7 @@ pub(super) fn settings_json(p: &Problem, params: &RlspParams) -> serde_json::Val
         "start": start_json(start),
         "horizon": params.horizon.unwrap_or(p.horizon),
         "temperature": params.temperature.unwrap_or(p.temperature),
-        "prior": match params.prior {
-            PriorFamily::Gaussian => "gaussian",
-            PriorFamily::Laplace => "laplace",
-            PriorFamily::None => "none",
-        },
+        "prior": rlsp::options::Choice::name(params.prior),
         "prior_std": params.prior_std,
         "combine": match params.combination {
             Combination::Additive { .. } => "additive",
@@ -92,6 +88,7 @@ pub(super) fn settings_json(p: &Problem, params: &RlspParams) -> serde_json::Val
             "init": match a.init { Init::Zero => "zero", Init::Random { .. } => "random" },
             "seed": match a.init { Init::Zero => None, Init::Random { seed } => Some(seed) },
         }),
+        other => json!({ "inference": format!("{other:?}") }),
     };
     if let (Some(all), Some(more)) = (settings.as_object_mut(), inference.as_object()) {
         all.extend(more.clone());
@@ -175,7 +172,7 @@ pub fn infer(
     let outcome = evaluation::infer(p, &params).map_err(|e| diverged(e, args))?;
     let warnings = inference_warnings(p, &params, &outcome);
     warn(&warnings);
-    if let (Some(result), Some(approximation)) = (&outcome.ascent, &outcome.laplace) {
+    if let (Some(result), Some(approximation)) = (outcome.ascent(), outcome.laplace()) {
         let settings = settings_json(p, &params);
         return super::posterior::print_laplace(
             p,
@@ -185,16 +182,15 @@ pub fn infer(
             json,
         );
     }
-    if let Some(result) = &outcome.ascent {
+    if let Some(result) = outcome.ascent() {
         let settings = settings_json(p, &params);
         return print_ascent(p, h, result, (&warnings, settings), json);
     }
-    if let Some(chains) = &outcome.nuts {
+    if let Some(chains) = outcome.nuts() {
         return super::posterior::print_nuts(p, h, &params, chains, &warnings, json);
     }
     let samples = outcome
-        .samples
-        .as_ref()
+        .samples()
         .context("the sampler returned no samples")?;
     print_sampling(p, h, &params, samples, &warnings, json)
 }

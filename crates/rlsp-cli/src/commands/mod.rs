@@ -6,8 +6,7 @@ use crate::parse;
 use crate::{AlgorithmArg, InferArgs, ProblemArg};
 use anyhow::{bail, Context, Result};
 use rlsp::evaluation::{
-    self, Combination, EvaluationParams, Inference, Method, PriorFamily, RlspParams,
-    SOFT_TEMPERATURES,
+    self, Combination, EvaluationParams, Inference, Method, RlspParams, SOFT_TEMPERATURES,
 };
 use rlsp::inference::{GradientAlgorithm, Init};
 use rlsp::planning::{rollout_seeded, MAX_HORIZON};

@@ -37,22 +37,10 @@ pub fn parse_seeds(text: &str) -> Result<Vec<u64>> {
 /// `params` with its random start (gradient ascent) or chain (sampling)
 /// seeded by `seed`.
 pub fn with_seed(params: &RlspParams, seed: u64) -> RlspParams {
-    let mut p = params.clone();
-    match &mut p.inference {
-        Inference::GradientAscent(a) => {
-            if let Init::Random { seed: s } = &mut a.init {
-                *s = seed;
-            }
-        }
-        Inference::Sampling(m) => m.seed = seed,
-        Inference::Nuts(n) => n.seed = seed,
-        Inference::Laplace(a) => {
-            if let Init::Random { seed: s } = &mut a.init {
-                *s = seed;
-            }
-        }
+    RlspParams {
+        inference: params.inference.with_seed(seed),
+        ..params.clone()
     }
-    p
 }
 
 /// Mean and sample standard deviation (0 for one value).
@@ -85,8 +73,8 @@ pub fn infer_seeds(p: &Problem, params: &RlspParams, seeds: &[u64], json: bool) 
         for w in &warnings {
             eprintln!("warning: seed {seed}: {w}");
         }
-        runs.push(json!({"seed": seed, "theta": outcome.theta, "warnings": warnings}));
-        thetas.push(outcome.theta);
+        runs.push(json!({"seed": seed, "theta": outcome.theta(), "warnings": warnings}));
+        thetas.push(outcome.theta().to_vec());
     }
     let (mean, std) = theta_spread(&thetas);
     let names = p.mdp().feature_names();
@@ -143,7 +131,7 @@ pub fn evaluate_seeds(
             "score": e.score,
             "achieved": e.achieved,
             "best": e.best,
-            "theta_alice": outcome.map(|o| &o.theta),
+            "theta_alice": outcome.map(|o| o.theta()),
             "warnings": warnings,
         }));
         scores.push(e.score);

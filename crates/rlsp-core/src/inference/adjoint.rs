@@ -15,7 +15,7 @@
 //!    message ln beta_t(s) = ln p(s_H = s_0 | s_t = s) (`inference::step`:
 //!    one `exp` per outcome, one `ln` per state, a gather per pair). It
 //!    keeps every step's values (V_t, beta_t) and, when they fit
-//!    ([`STORED_ENTRIES`]), each step's (E, [N b]) columns, two normalisers
+//!    (`STORED_ENTRIES`), each step's (E, [N b]) columns, two normalisers
 //!    per state and, for stochastic dynamics, b.
 //! 2. forward, t = 0..H-1: the posterior marginals q_t(s) (probabilities
 //!    that sum to 1, so they need no rescaling: one that rounds to zero is
@@ -31,24 +31,24 @@
 //!    gives bit-identical results).
 //!
 //! Arrays (n = |S|, m = |S| |A|, M outcomes, H = horizon), `f64`, all in a
-//! [`Workspace`] reused from call to call:
+//! `Workspace` reused from call to call:
 //! - `values`: V_t and beta_t (as a `scales::BetaCode`) interleaved,
 //!   `[H+1, n, 2]`;
 //! - the step's outcome table, two halves `[M, 2]`, and linear-scale beta
 //!   `[n]`;
 //! - the replay columns `[H, M, 2]`, `[H, n, 2]` (and `[H, n]` for
-//!   stochastic dynamics) when they fit in [`STORED_ENTRIES`];
+//!   stochastic dynamics) when they fit in `STORED_ENTRIES`;
 //! - the step's per-pair flows `[n, 2 |A|]`, per-state weights `[n, 2]` and,
 //!   for stochastic dynamics, their sums per outcome `[M, 3]`;
 //! - five vectors of length n: q_t, nu_t, their successors, the sum of nu;
-//! - [`Layers`]: two bits per state and step (and one per outcome and step
+//! - `Layers`: two bits per state and step (and one per outcome and step
 //!   for stochastic dynamics).
 //!
 //! Without the replay columns that is 2 (H+1) n + 2 m + 12 n numbers for
 //! deterministic dynamics (M = n): 0.51 GB for a million states with 5
 //! actions at H = 20, all of them active.
 //!
-//! Only the states of [`Layers`] at step t (reachable in exactly t steps
+//! Only the states of `Layers` at step t (reachable in exactly t steps
 //! from a start that can end at s_0) matter at step t; the others are
 //! skipped, which is exact and makes a known start cheap.
 
@@ -57,26 +57,30 @@ mod forward;
 mod traffic;
 mod workspace;
 
-pub use super::layers::Layers;
+pub(crate) use super::layers::Layers;
+// The environments' tests compare their outcome tables.
+#[doc(hidden)]
 pub use super::outcomes::Outcomes;
 use crate::mdp::TabularMdp;
 use crate::parallel::{in_parallel, BLOCK};
 use backward::{backward_pass, replay_sizes, Keep};
 use forward::Forward;
 use rayon::prelude::*;
+// The traffic model `rlsp bench` reports bandwidth with.
+#[doc(hidden)]
 pub use traffic::bytes_touched;
 pub(crate) use workspace::Setup;
-pub use workspace::Workspace;
+pub(crate) use workspace::Workspace;
 
 /// Most numbers the replay columns of pass 1 may hold, H (2 M + 2 n) plus
 /// H n for stochastic dynamics: 2^25 f64, 256 MiB. Larger problems
 /// recompute each step in pass 2.
-pub const STORED_ENTRIES: usize = 1 << 25;
+pub(crate) const STORED_ENTRIES: usize = 1 << 25;
 
 /// Bytes of the gradient's workspace on `mdp` with `outcomes` over
 /// `horizon` steps: every table the two passes fill (the list in this
 /// module's documentation), the replay columns only when they fit in
-/// [`STORED_ENTRIES`], as the pass decides; plus the reward and the result
+/// `STORED_ENTRIES`, as the pass decides; plus the reward and the result
 /// vector.
 pub(crate) fn workspace_bytes(mdp: &TabularMdp, outcomes: &Outcomes, horizon: usize) -> u128 {
     let (n, m, h) = (
@@ -117,7 +121,7 @@ pub(crate) fn log_likelihood(
 }
 
 /// ln p(s_0 | theta) and sum_{k=1..H} nu_k(s), the value adjoint summed over
-/// steps, whose contraction with the features ([`contract`]) is the
+/// steps, whose contraction with the features (`contract`) is the
 /// gradient.
 ///
 /// Returns `Err(value)` with a non-finite value of V if value iteration
@@ -156,7 +160,7 @@ pub(crate) fn log_likelihood_adjoint(
 
 /// sum_s weights(s) f(s) / temperature, the one O(|S| F) step, summed in
 /// fixed blocks of states so the result does not depend on the thread count.
-pub fn contract(mdp: &TabularMdp, weights: &[f64], temperature: f64) -> Vec<f64> {
+pub(crate) fn contract(mdp: &TabularMdp, weights: &[f64], temperature: f64) -> Vec<f64> {
     let nf = mdp.n_features();
     let partial = |(b, chunk): (usize, &[f64])| {
         let mut grad = vec![0.0; nf];

@@ -229,7 +229,7 @@ struct Plan {
     outcomes: adjoint::Outcomes,
 }
 
-/// A [`adjoint::Workspace`] behind a lock; a call that finds it taken (the
+/// A `adjoint::Workspace` behind a lock; a call that finds it taken (the
 /// same problem evaluated on two threads at once) allocates its own.
 #[derive(Default)]
 struct WorkspaceCell(std::sync::Mutex<adjoint::Workspace>);

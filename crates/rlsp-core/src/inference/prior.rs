@@ -6,6 +6,7 @@ use crate::error::{finite, Result, RlspError};
 /// family with its centre and width (for RLSP: centred at 0 or at theta_spec,
 /// as its combination says, with width `RlspParams::prior_std`).
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+#[non_exhaustive]
 pub enum PriorFamily {
     /// Gaussian with standard deviation `prior_std` (the paper's).
     #[default]
@@ -14,6 +15,18 @@ pub enum PriorFamily {
     Laplace,
     /// No prior: maximum likelihood.
     None,
+}
+
+impl PriorFamily {
+    /// The prior of this family centred at `mean` with width `width` (the
+    /// Gaussian's standard deviation, the Laplace scale; unused for none).
+    pub fn prior(self, mean: Vec<f64>, width: f64) -> Prior {
+        match self {
+            PriorFamily::Gaussian => Prior::Gaussian { mean, std: width },
+            PriorFamily::Laplace => Prior::Laplace { mean, scale: width },
+            PriorFamily::None => Prior::None,
+        }
+    }
 }
 
 /// A prior over reward parameters, independent across features.

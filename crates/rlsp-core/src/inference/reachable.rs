@@ -1,7 +1,7 @@
 //! The part of an MDP that matters within H steps, as an MDP of its own.
 //!
 //! Every quantity of the likelihood at step t lives on the states of
-//! [`Layers`] at t (reachable in exactly t steps from a start that can end
+//! `Layers` at t (reachable in exactly t steps from a start that can end
 //! at s_0), so restricting the MDP to their union R is exact. A state of R
 //! whose successors leave R can only be reached at the last step, where its
 //! transitions are never used; it gets a self-loop so that the restriction

@@ -14,6 +14,7 @@ pub const AUXILIARY_COUNT: usize = 10;
 
 /// The auxiliary rewards whose attainable utility AUP preserves.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
+#[non_exhaustive]
 pub enum Auxiliary {
     /// `count` state rewards u_i(s) drawn uniformly from [0, 1), i.i.d. over
     /// states and rewards, from a ChaCha8 generator with `seed` (state by

@@ -34,6 +34,7 @@ pub use utility::attainable_utility;
 
 /// What a penalty compares the robot's state with.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+#[non_exhaustive]
 pub enum Baseline {
     /// s_0 itself, at every step.
     Start,

@@ -137,7 +137,7 @@ impl PyProblem {
         let Inference::GradientAscent(ascent) = params.inference else {
             unreachable!("gradient ascent was asked for");
         };
-        let run = outcome.ascent.as_ref().expect("gradient ascent ran");
+        let run = outcome.ascent().expect("gradient ascent ran");
         InferenceResult::new(py, run, ascent.tolerance)
     }
 
@@ -191,7 +191,7 @@ impl PyProblem {
         })?;
         let params = self.resolve_rlsp(py, &opts, 1.0, progress)?;
         let outcome = self.run(py, &params, progress)?;
-        let samples = outcome.samples.as_ref().expect("sampling ran");
+        let samples = outcome.samples().expect("sampling ran");
         PosteriorSamples::new(py, samples, self.inner.mdp().feature_names())
     }
 

@@ -90,7 +90,7 @@ impl PyProblem {
         })?;
         let params = self.resolve_rlsp(py, &opts, 1.0, progress)?;
         let outcome = self.run(py, &params, progress)?;
-        let chains = outcome.nuts.as_ref().expect("nuts ran");
+        let chains = outcome.nuts().expect("nuts ran");
         NutsSamples::new(py, chains, self.inner.mdp().feature_names(), params.prior)
     }
 
@@ -150,7 +150,7 @@ impl PyProblem {
         })?;
         let params = self.resolve_rlsp(py, &opts, 1.0, progress)?;
         let outcome = self.run(py, &params, progress)?;
-        LaplaceApproximation::new(py, outcome.laplace.as_ref().expect("laplace ran"))
+        LaplaceApproximation::new(py, outcome.laplace().expect("laplace ran"))
     }
 
     /// Which of Alice's inferred preferences conflict with theta_spec,

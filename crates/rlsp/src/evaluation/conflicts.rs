@@ -123,16 +123,13 @@ pub fn posterior_draws(
     laplace_draws: usize,
     seed: u64,
 ) -> Option<Vec<f64>> {
-    if let Some(n) = &outcome.nuts {
+    if let Some(n) = outcome.nuts() {
         return Some(n.values().to_vec());
     }
-    if let Some(s) = &outcome.samples {
+    if let Some(s) = outcome.samples() {
         return Some(s.values().to_vec());
     }
-    outcome
-        .laplace
-        .as_ref()
-        .map(|a| a.draws(laplace_draws, seed))
+    outcome.laplace().map(|a| a.draws(laplace_draws, seed))
 }
 
 /// Verdicts per feature and the plan check, from posterior draws of

@@ -48,6 +48,7 @@ impl Combination {
 
 /// How RLSP turns the posterior over theta_Alice into one theta.
 #[derive(Clone, Copy, Debug, PartialEq)]
+#[non_exhaustive]
 pub enum Inference {
     /// The posterior mode, by gradient ascent (the paper's Table 1).
     GradientAscent(GradientAscentParams),
@@ -62,27 +63,108 @@ pub enum Inference {
     Laplace(GradientAscentParams),
 }
 
+impl Inference {
+    /// The same inference with its random start (gradient ascent,
+    /// Laplace's mode) or its chains (the samplers) seeded by `seed`; a
+    /// start at zero stays at zero.
+    pub fn with_seed(self, seed: u64) -> Inference {
+        use crate::inference::Init;
+        let reseed = |init: Init| match init {
+            Init::Random { .. } => Init::Random { seed },
+            Init::Zero => Init::Zero,
+        };
+        match self {
+            Inference::GradientAscent(a) => Inference::GradientAscent(GradientAscentParams {
+                init: reseed(a.init),
+                ..a
+            }),
+            Inference::Laplace(a) => Inference::Laplace(GradientAscentParams {
+                init: reseed(a.init),
+                ..a
+            }),
+            Inference::Sampling(m) => Inference::Sampling(MetropolisHastingsParams { seed, ..m }),
+            Inference::Nuts(n) => Inference::Nuts(NutsParams { seed, ..n }),
+        }
+    }
+}
+
 impl Default for Inference {
     fn default() -> Self {
         Inference::GradientAscent(GradientAscentParams::default())
     }
 }
 
-/// What RLSP's inference produced.
+/// What RLSP's inference produced: one variant per [`Inference`].
 #[derive(Clone, Debug, PartialEq)]
-pub struct InferenceOutcome {
-    /// theta_Alice: the final theta of gradient ascent, or the posterior mean
-    /// of the kept samples.
-    pub theta: Vec<f64>,
-    /// The gradient-ascent run, if that was the method.
-    pub ascent: Option<InferenceResult>,
-    /// The posterior samples, if sampling was the method.
-    pub samples: Option<PosteriorSamples>,
-    /// The No-U-Turn sampler's chains, if that was the method.
-    pub nuts: Option<NutsSamples>,
-    /// The Laplace approximation, if that was the method (`ascent` then
-    /// holds the run that found its mode).
-    pub laplace: Option<LaplaceApproximation>,
+#[non_exhaustive]
+pub enum InferenceOutcome {
+    /// The gradient-ascent run; theta_Alice is its final theta.
+    Ascent(InferenceResult),
+    /// The random walk's samples; theta_Alice is their mean.
+    Sampling {
+        /// The kept samples.
+        samples: PosteriorSamples,
+        /// Their mean.
+        mean: Vec<f64>,
+    },
+    /// The No-U-Turn sampler's chains; theta_Alice is their mean.
+    Nuts {
+        /// The chains' draws.
+        chains: NutsSamples,
+        /// Their mean.
+        mean: Vec<f64>,
+    },
+    /// The run that found the mode (theta_Alice) and the Laplace
+    /// approximation around it.
+    Laplace {
+        /// The gradient-ascent run.
+        run: InferenceResult,
+        /// The Gaussian at the mode.
+        approximation: LaplaceApproximation,
+    },
+}
+
+impl InferenceOutcome {
+    /// theta_Alice: the final theta of gradient ascent (the mode), or the
+    /// posterior mean of the samplers' draws.
+    pub fn theta(&self) -> &[f64] {
+        match self {
+            InferenceOutcome::Ascent(run) | InferenceOutcome::Laplace { run, .. } => &run.theta,
+            InferenceOutcome::Sampling { mean, .. } | InferenceOutcome::Nuts { mean, .. } => mean,
+        }
+    }
+
+    /// The gradient-ascent run (of gradient ascent or of Laplace's mode).
+    pub fn ascent(&self) -> Option<&InferenceResult> {
+        match self {
+            InferenceOutcome::Ascent(run) | InferenceOutcome::Laplace { run, .. } => Some(run),
+            _ => None,
+        }
+    }
+
+    /// The random walk's samples.
+    pub fn samples(&self) -> Option<&PosteriorSamples> {
+        match self {
+            InferenceOutcome::Sampling { samples, .. } => Some(samples),
+            _ => None,
+        }
+    }
+
+    /// The No-U-Turn sampler's chains.
+    pub fn nuts(&self) -> Option<&NutsSamples> {
+        match self {
+            InferenceOutcome::Nuts { chains, .. } => Some(chains),
+            _ => None,
+        }
+    }
+
+    /// The Laplace approximation.
+    pub fn laplace(&self) -> Option<&LaplaceApproximation> {
+        match self {
+            InferenceOutcome::Laplace { approximation, .. } => Some(approximation),
+            _ => None,
+        }
+    }
 }
 
 /// Settings of the RLSP method.
@@ -121,6 +203,7 @@ impl Default for RlspParams {
 
 /// A way to choose the robot's reward.
 #[derive(Clone, Debug, PartialEq)]
+#[non_exhaustive]
 pub enum Method {
     /// Plan with theta_spec alone.
     Spec,

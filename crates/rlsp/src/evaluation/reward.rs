@@ -3,10 +3,7 @@
 use super::method::{Combination, Inference, InferenceOutcome, Method, RlspParams};
 use super::EvaluationParams;
 use crate::error::{finite, Result, RlspError};
-use crate::inference::PriorFamily;
-use crate::inference::{
-    laplace, GradientAscent, InferenceProblem, MetropolisHastings, Nuts, Prior,
-};
+use crate::inference::{laplace, GradientAscent, InferenceProblem, MetropolisHastings, Nuts};
 use crate::penalties::{
     attainable_utility, feature_deviation, relative_reachability_with, Penalty,
 };
@@ -36,43 +33,25 @@ pub fn infer(problem: &Problem, params: &RlspParams) -> Result<InferenceOutcome>
     Ok(match params.inference {
         Inference::GradientAscent(a) => {
             let run = GradientAscent::new(a)?.run(&inference, |_, _| {})?;
-            InferenceOutcome {
-                theta: run.theta.clone(),
-                ascent: Some(run),
-                samples: None,
-                nuts: None,
-                laplace: None,
-            }
+            InferenceOutcome::Ascent(run)
         }
         Inference::Nuts(n) => {
             let chains = Nuts::new(n)?.run(&inference)?;
-            InferenceOutcome {
-                theta: chains.mean(),
-                ascent: None,
-                samples: None,
-                nuts: Some(chains),
-                laplace: None,
+            InferenceOutcome::Nuts {
+                mean: chains.mean(),
+                chains,
             }
         }
         Inference::Laplace(a) => {
             let run = GradientAscent::new(a)?.run(&inference, |_, _| {})?;
             let approximation = laplace(&inference, &run.theta)?;
-            InferenceOutcome {
-                theta: run.theta.clone(),
-                ascent: Some(run),
-                samples: None,
-                nuts: None,
-                laplace: Some(approximation),
-            }
+            InferenceOutcome::Laplace { run, approximation }
         }
         Inference::Sampling(m) => {
             let samples = MetropolisHastings::new(m)?.run(&inference, |_| {})?;
-            InferenceOutcome {
-                theta: samples.mean(),
-                ascent: None,
-                samples: Some(samples),
-                nuts: None,
-                laplace: None,
+            InferenceOutcome::Sampling {
+                mean: samples.mean(),
+                samples,
             }
         }
     })
@@ -97,17 +76,7 @@ pub fn posterior(problem: &Problem, params: &RlspParams) -> Result<InferenceProb
         initial,
         params.horizon.unwrap_or(problem.horizon),
         params.temperature.unwrap_or(problem.temperature),
-        match params.prior {
-            PriorFamily::Gaussian => Prior::Gaussian {
-                mean,
-                std: params.prior_std,
-            },
-            PriorFamily::Laplace => Prior::Laplace {
-                mean,
-                scale: params.prior_std,
-            },
-            PriorFamily::None => Prior::None,
-        },
+        params.prior.prior(mean, params.prior_std),
     )
 }
 
@@ -199,7 +168,7 @@ fn robot_reward_within(
         }
         Method::Rlsp(rp) => {
             let result = infer(problem, rp)?;
-            let theta = rp.combination.combine(&spec, &result.theta)?;
+            let theta = rp.combination.combine(&spec, result.theta())?;
             RobotReward {
                 inference: Some(result),
                 ..linear(theta, None)?

@@ -421,8 +421,8 @@ fn record_rlsp_settings(base: &mut Record, p: &RlspParams) {
 /// What RLSP's inference found into a record: theta_Alice and the ascent's
 /// or the chain's diagnostics.
 fn record_inference(base: &mut Record, outcome: &InferenceOutcome) {
-    base.theta_alice = outcome.theta.clone();
-    if let Some(run) = &outcome.ascent {
+    base.theta_alice = outcome.theta().to_vec();
+    if let Some(run) = outcome.ascent() {
         base.steps_taken = Some(run.trace.len());
         base.converged = Some(run.termination == Termination::Converged);
         base.log_likelihood = Some(run.log_likelihood);
@@ -433,7 +433,7 @@ fn record_inference(base: &mut Record, outcome: &InferenceOutcome) {
             s.rhat.iter().copied().fold(f64::NEG_INFINITY, f64::max),
         )
     };
-    if let Some(samples) = &outcome.samples {
+    if let Some(samples) = outcome.samples() {
         base.acceptance_rate = Some(samples.acceptance_rate());
         let s = crate::inference::PosteriorSummary::from_draws(
             samples.values(),
@@ -444,7 +444,7 @@ fn record_inference(base: &mut Record, outcome: &InferenceOutcome) {
         let (ess, rhat) = worst(&s);
         (base.ess_bulk_min, base.rhat_max) = (Some(ess), Some(rhat));
     }
-    if let Some(chains) = &outcome.nuts {
+    if let Some(chains) = outcome.nuts() {
         let (ess, rhat) = worst(&chains.summary());
         (base.ess_bulk_min, base.rhat_max) = (Some(ess), Some(rhat));
     }

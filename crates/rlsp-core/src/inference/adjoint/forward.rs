@@ -24,7 +24,7 @@ use crate::parallel::{for_each_set_row, for_each_set_state};
 
 /// Pass 2 in progress: q_t and nu_t, their next-step buffers, the step's
 /// scratch and the running sum of nu, all taken from (and, by
-/// [`Forward::finish`], given back to) the [`Workspace`].
+/// [`Forward::finish`], given back to) the `Workspace`.
 pub(super) struct Forward<'a, 'b> {
     setup: &'a Setup<'b>,
     back: &'a Backward,

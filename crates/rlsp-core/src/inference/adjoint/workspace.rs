@@ -1,5 +1,5 @@
 //! What one adjoint gradient works on: its inputs ([`Setup`]) and the
-//! buffers kept between gradients ([`Workspace`]), shared by both passes.
+//! buffers kept between gradients (`Workspace`), shared by both passes.
 
 use crate::inference::layers::Layers;
 use crate::inference::outcomes::Outcomes;
