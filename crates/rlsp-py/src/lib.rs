@@ -2,6 +2,7 @@
 //! that convert numpy and scipy values, release the GIL, and call the `rlsp`
 //! library. Every algorithm lives in the library.
 
+mod conflict_results;
 mod convert;
 mod mdp;
 mod memory;
@@ -119,6 +120,9 @@ fn _rlsp(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<results::Evaluation>()?;
     m.add_class::<posterior_results::NutsSamples>()?;
     m.add_class::<posterior_results::LaplaceApproximation>()?;
+    m.add_class::<conflict_results::ConflictReport>()?;
+    m.add_class::<conflict_results::FeatureConflict>()?;
+    m.add_class::<conflict_results::PlanCheck>()?;
     m.add_function(wrap_pyfunction!(table1, m)?)?;
     m.add_function(wrap_pyfunction!(memory::set_max_memory, m)?)?;
     m.add_function(wrap_pyfunction!(memory::max_memory, m)?)?;

@@ -4,8 +4,7 @@
 use crate::convert::array;
 use crate::pickle::picklable;
 use pyo3::prelude::*;
-use pyo3::types::PyDict;
-use rlsp::evaluation::{ConflictReport, PriorFamily};
+use rlsp::evaluation::PriorFamily;
 use rlsp::inference::{diagnostics, LaplaceApproximation as LibLaplace, NutsSamples as LibNuts};
 
 /// The No-U-Turn sampler's chains (``Problem.nuts``).
@@ -135,39 +134,3 @@ picklable!(LaplaceApproximation {
     hessian: Py<PyAny>,
     log_evidence: f64,
 });
-
-/// A conflict report as a dict shaped like ``rlsp conflicts --json``:
-/// ``features`` (a list of dicts) and ``plan``.
-pub fn conflicts_dict<'py>(
-    py: Python<'py>,
-    r: &ConflictReport,
-    names: &[String],
-) -> PyResult<Bound<'py, PyDict>> {
-    let features = pyo3::types::PyList::empty(py);
-    for f in &r.features {
-        let d = PyDict::new(py);
-        d.set_item("feature", &f.feature)?;
-        d.set_item("theta_spec", f.theta_spec)?;
-        d.set_item("mean", f.mean)?;
-        d.set_item("std", f.std)?;
-        d.set_item("lower", f.lower)?;
-        d.set_item("upper", f.upper)?;
-        d.set_item("p_opposite", f.p_opposite)?;
-        d.set_item("verdict", f.verdict.name())?;
-        features.append(d)?;
-    }
-    let plan = PyDict::new(py);
-    plan.set_item("samples", r.plan.samples)?;
-    plan.set_item("stays_optimal", r.plan.stays_optimal)?;
-    plan.set_item("expected_regret", r.plan.expected_regret)?;
-    plan.set_item("regret_by_feature", r.plan.regret_by_feature.clone())?;
-    plan.set_item(
-        "most_plan_changing",
-        r.plan.most_plan_changing.map(|f| names[f].clone()),
-    )?;
-    let out = PyDict::new(py);
-    out.set_item("confidence", r.confidence)?;
-    out.set_item("features", features)?;
-    out.set_item("plan", plan)?;
-    Ok(out)
-}

@@ -65,3 +65,22 @@ def test_bad_input_raises_typed_errors():
         raises_invalid(r"confidence= must be strictly between 0.5 and 1", p.conflicts, confidence=c)
     raises_invalid(r'method= must be one of nuts, laplace, sampling, got "mh"', p.conflicts, method="mh")
 
+
+
+def test_conflicts_is_a_typed_result_that_pickles():
+    import pickle
+
+    p = rlsp.Problem.by_name("room/default")
+    r = p.conflicts(method="laplace")
+    assert isinstance(r, rlsp.ConflictReport)
+    assert all(isinstance(f, rlsp.FeatureConflict) for f in r.features)
+    assert isinstance(r.plan, rlsp.PlanCheck)
+    assert [f.feature for f in r.features] == p.feature_names
+    # The typed fields and the dict of `rlsp conflicts --json` agree.
+    d = r.to_dict()
+    assert d["plan"]["stays_optimal"] == r.plan.stays_optimal
+    assert [f["verdict"] for f in d["features"]] == [f.verdict for f in r.features]
+    back = pickle.loads(pickle.dumps(r))
+    assert back.to_dict() == d
+    with pytest.raises(KeyError):
+        r["no such key"]

@@ -5,9 +5,9 @@
 use super::PyProblem;
 use crate::convert::lib_error;
 use crate::options::{InferenceArgs, PosteriorArgs};
-use crate::posterior_results::{conflicts_dict, LaplaceApproximation, NutsSamples};
+use crate::conflict_results::ConflictReport;
+use crate::posterior_results::{LaplaceApproximation, NutsSamples};
 use pyo3::prelude::*;
-use pyo3::types::PyDict;
 use rlsp::evaluation;
 use rlsp::options::ConflictOptions;
 
@@ -172,11 +172,13 @@ impl PyProblem {
     ///         when tqdm is installed; default False).
     ///
     /// Returns:
-    ///     A dict shaped like ``rlsp conflicts --json``: ``confidence``,
-    ///     ``features`` (dicts with ``feature``, ``theta_spec``, ``mean``,
-    ///     ``std``, ``lower``, ``upper``, ``p_opposite``, ``verdict``) and
-    ///     ``plan`` (``stays_optimal``, ``expected_regret``,
-    ///     ``most_plan_changing``, ...).
+    ///     ConflictReport with ``confidence``, ``features`` (a
+    ///     FeatureConflict per feature: ``feature``, ``theta_spec``,
+    ///     ``mean``, ``std``, ``lower``, ``upper``, ``p_opposite``,
+    ///     ``verdict``) and ``plan`` (a PlanCheck: ``stays_optimal``,
+    ///     ``expected_regret``, ``regret_by_feature``,
+    ///     ``most_plan_changing``, ``samples``); ``to_dict()`` and
+    ///     ``report["plan"]`` give the dicts of ``rlsp conflicts --json``.
     ///
     /// Raises:
     ///     InvalidInputError: a confidence outside (0.5, 1), bad settings.
@@ -204,7 +206,7 @@ impl PyProblem {
         prior: Option<&str>,
         prior_std: Option<f64>,
         progress: bool,
-    ) -> PyResult<Bound<'py, PyDict>> {
+    ) -> PyResult<ConflictReport> {
         let posterior = PosteriorArgs {
             start,
             horizon,
@@ -246,6 +248,6 @@ impl PyProblem {
             evaluation::conflicts(p, &draws, &report_params)
         })?
         .map_err(lib_error)?;
-        conflicts_dict(py, &report, p.mdp().feature_names())
+        ConflictReport::new(py, &report, p.mdp().feature_names())
     }
 }
