@@ -1,27 +1,55 @@
 """Type stubs of the native module ``rlsp._rlsp`` (re-exported by ``rlsp``)."""
 
 from os import PathLike
-from typing import Any, Dict, List, Literal, Optional, Tuple, Union
+from typing import Any, Dict, List, Literal, Optional, Tuple, Union, final
+
+from typing_extensions import Self
 
 import numpy as np
 import numpy.typing as npt
 
-ArrayLike = npt.ArrayLike
-FloatArray = npt.NDArray[np.float64]
-IntArray = npt.NDArray[np.int64]
+_ArrayLike = npt.ArrayLike
+_FloatArray = npt.NDArray[np.float64]
+_IntArray = npt.NDArray[np.int64]
 #: None (the problem's own start), "known", "uniform", or a distribution [S].
-Start = Union[None, Literal["known", "uniform"], ArrayLike]
-Prior = Literal["gaussian", "laplace", "none"]
-Combine = Literal["additive", "bayesian"]
-Method = Literal["spec", "deviation", "reachability", "aup", "rlsp"]
+_Start = Union[None, Literal["known", "uniform"], _ArrayLike]
+_Prior = Literal["gaussian", "laplace", "none"]
+_Combine = Literal["additive", "bayesian"]
+_Method = Literal["spec", "deviation", "reachability", "aup", "rlsp"]
 #: RLSP's inference ("gradient" is an older spelling of "gradient-ascent").
-Inference = Literal["gradient-ascent", "sampling", "nuts", "laplace", "gradient"]
-Init = Literal["random", "zero"]
+_Inference = Literal["gradient-ascent", "sampling", "nuts", "laplace", "gradient"]
+_Init = Literal["random", "zero"]
 #: None (the problem's own), a number of actions, or "auto" (the largest evidence).
-Horizon = Union[None, int, Literal["auto"]]
+_Horizon = Union[None, int, Literal["auto"]]
 #: A reward: an array [F], a dict of feature name to weight (the others 0),
 #: or the command line's text ("true", "spec", "broken_vases=-1", "-1,0,1,0").
-Theta = Union[ArrayLike, Dict[str, float], str]
+_Theta = Union[_ArrayLike, Dict[str, float], str]
+
+__all__ = [
+    "ConflictReport",
+    "Evaluation",
+    "FAMILY_PATTERNS",
+    "FeatureConflict",
+    "InferenceResult",
+    "LaplaceApproximation",
+    "NutsSamples",
+    "PROBLEM_NAMES",
+    "PlanCheck",
+    "PosteriorSamples",
+    "Problem",
+    "TabularMdp",
+    "__version__",
+    "_bench_gradient",
+    "_mdp_from_rows",
+    "_problem_by_name",
+    "_problem_from_text",
+    "choices",
+    "defaults",
+    "max_memory",
+    "memory_budget",
+    "set_max_memory",
+    "table1",
+]
 
 PROBLEM_NAMES: List[str]
 FAMILY_PATTERNS: List[str]
@@ -34,28 +62,43 @@ def defaults() -> Dict[str, str]:
 def choices() -> Dict[str, List[str]]:
     """Every named choice's values, by keyword name (the command line's too)."""
 
+def _mdp_from_rows(
+    n_states: int,
+    n_actions: int,
+    noop: Optional[int],
+    offsets: Any,
+    cols: Any,
+    probs: Any,
+    features: Any,
+    feature_names: Optional[List[str]],
+) -> "TabularMdp": ...
+def _problem_by_name(name: str) -> "Problem": ...
+def _problem_from_text(path: str, text: str) -> "Problem": ...
+def _bench_gradient(problem: "Problem", theta: Any, n: int) -> float: ...
 def set_max_memory(size: Union[None, int, str]) -> None:
     """Sets the memory budget (bytes, "100M", "8G"; None: the machine's memory)."""
 
 def max_memory() -> Optional[int]:
     """The budget set by set_max_memory, or None."""
 
+@final
 class memory_budget:
     """``with memory_budget("2G"):`` a budget for the computations started on
     this thread inside the block (it holds on every worker thread they use);
     the previous one is back after it."""
-    def __init__(self, size: Union[int, str]) -> None: ...
+    def __new__(cls, size: Union[int, str]) -> Self: ...
     def __enter__(self) -> "memory_budget": ...
     def __exit__(self, *exc: Any) -> bool: ...
     @property
     def bytes(self) -> int: ...
 
-def table1(methods: Optional[List[Method]] = None) -> List[Dict[str, Any]]:
+def table1(methods: Optional[List[_Method]] = None) -> List[Dict[str, Any]]:
     """Table 1 of the paper as the rows of ``rlsp table1 --json``: dicts with
     ``problem``, ``method`` and ``score``. ``methods``: any of "spec",
     "deviation", "reachability", "aup", "rlsp" (default: the paper's four);
     rows follow that order whatever the list's order."""
 
+@final
 class TabularMdp:
     """A finite MDP with linear state features.
 
@@ -64,13 +107,13 @@ class TabularMdp:
     [S, A] of successors. ``features``: dense or scipy.sparse [S, F].
     """
 
-    def __init__(
-        self,
+    def __new__(
+        cls,
         transitions: Any,
         features: Any,
         feature_names: Optional[List[str]] = None,
         noop: Optional[int] = None,
-    ) -> None: ...
+    ) -> Self: ...
     @staticmethod
     def from_seals(env: Any, feature_names: Optional[List[str]] = None, noop: Optional[int] = None) -> "TabularMdp":
         """A seals tabular environment: its transition_matrix and its
@@ -96,79 +139,94 @@ class TabularMdp:
     @property
     def feature_names(self) -> List[str]: ...
     @property
-    def features(self) -> FloatArray:
+    def features(self) -> _FloatArray:
         """[S, F], a copy."""
     @property
     def transitions(self) -> Any:
         """scipy.sparse.csr_matrix [S*A, S]."""
-    def reward(self, theta: ArrayLike) -> FloatArray:
+    def reward(self, theta: _ArrayLike) -> _FloatArray:
         """r = Phi theta, [S]."""
     def soft_value_iteration(
-        self, reward: ArrayLike, horizon: int, temperature: float = 1.0
-    ) -> Tuple[FloatArray, FloatArray]:
+        self, reward: _ArrayLike, horizon: int, temperature: float = 1.0
+    ) -> Tuple[_FloatArray, _FloatArray]:
         """(values [H + 1, S], policy [H, S, A]) for a reward [S] or [H + 1, S]."""
-    def hard_value_iteration(self, reward: ArrayLike, horizon: int) -> Tuple[FloatArray, FloatArray]:
+    def hard_value_iteration(self, reward: _ArrayLike, horizon: int) -> Tuple[_FloatArray, _FloatArray]:
         """As soft_value_iteration at temperature 0 (max over actions)."""
 
+@final
 class InferenceResult:
     """Gradient ascent's result (Problem.infer)."""
+    def __new__(cls, theta: Any, log_likelihood: float, steps: int, converged: bool, termination: str, trace_log_posterior: Any, trace_gradient_norm: Any, warnings: List[str]) -> Self:
+        """Rebuilds a result from its fields (what unpickling calls)."""
 
-    theta: FloatArray
+    theta: _FloatArray
     log_likelihood: float
     steps: int
     converged: bool
     termination: Literal["converged", "max_steps"]
-    trace_log_posterior: FloatArray
-    trace_gradient_norm: FloatArray
+    trace_log_posterior: _FloatArray
+    trace_gradient_norm: _FloatArray
     #: why theta may not be the posterior mode (empty if none)
     warnings: List[str]
 
+@final
 class PosteriorSamples:
     """A Metropolis-Hastings chain's kept samples (Problem.sample)."""
+    def __new__(cls, samples: Any, log_posteriors: Any, mean: Any, std: Any, ess: Any, acceptance_rate: float, warnings: List[str]) -> Self:
+        """Rebuilds a result from its fields (what unpickling calls)."""
 
-    samples: FloatArray
-    log_posteriors: FloatArray
-    mean: FloatArray
-    std: FloatArray
-    ess: FloatArray
+    samples: _FloatArray
+    log_posteriors: _FloatArray
+    mean: _FloatArray
+    std: _FloatArray
+    ess: _FloatArray
     acceptance_rate: float
     #: why the posterior mean may not be reliable (low ESS, acceptance outside [0.1, 0.7])
     warnings: List[str]
 
+@final
 class NutsSamples:
     """The No-U-Turn sampler's chains (Problem.nuts)."""
+    def __new__(cls, draws: Any, mean: Any, std: Any, quantiles: Any, ess_bulk: Any, ess_tail: Any, rhat: Any, divergences: List[int], tree_depths: Any, gradient_evaluations: int, warnings: List[str]) -> Self:
+        """Rebuilds a result from its fields (what unpickling calls)."""
 
     #: kept draws, [chains, draws, F]
-    draws: FloatArray
-    mean: FloatArray
-    std: FloatArray
+    draws: _FloatArray
+    mean: _FloatArray
+    std: _FloatArray
     #: 5%, 50% and 95% quantiles, [F, 3]
-    quantiles: FloatArray
-    ess_bulk: FloatArray
-    ess_tail: FloatArray
-    rhat: FloatArray
+    quantiles: _FloatArray
+    ess_bulk: _FloatArray
+    ess_tail: _FloatArray
+    rhat: _FloatArray
     #: divergent transitions per chain
     divergences: List[int]
     #: tree depth of each kept draw, [chains, draws]
-    tree_depths: FloatArray
+    tree_depths: _FloatArray
     gradient_evaluations: int
     warnings: List[str]
 
+@final
 class LaplaceApproximation:
     """The Laplace approximation at the posterior mode (Problem.laplace)."""
+    def __new__(cls, mean: Any, std: Any, covariance: Any, correlations: Any, hessian: Any, log_evidence: float) -> Self:
+        """Rebuilds a result from its fields (what unpickling calls)."""
 
-    mean: FloatArray
-    std: FloatArray
+    mean: _FloatArray
+    std: _FloatArray
     #: [F, F]
-    covariance: FloatArray
+    covariance: _FloatArray
     #: [F, F]
-    correlations: FloatArray
+    correlations: _FloatArray
     #: [F, F]
-    hessian: FloatArray
+    hessian: _FloatArray
     log_evidence: float
 
+@final
 class FeatureConflict:
     """One feature's verdict: theta_Alice's marginal posterior against theta_spec."""
+    def __new__(cls, feature: str, theta_spec: float, mean: float, std: float, lower: float, upper: float, p_opposite: Optional[float], verdict: str) -> Self:
+        """Rebuilds a result from its fields (what unpickling calls)."""
     @property
     def feature(self) -> str: ...
     @property
@@ -187,8 +245,11 @@ class FeatureConflict:
     def verdict(self) -> Literal["conflict", "agrees", "learned", "uncertain"]: ...
     def to_dict(self) -> Dict[str, Any]: ...
 
+@final
 class PlanCheck:
     """What the posterior's uncertainty does to the robot's plan."""
+    def __new__(cls, samples: int, stays_optimal: float, expected_regret: float, regret_by_feature: List[float], most_plan_changing: Optional[str]) -> Self:
+        """Rebuilds a result from its fields (what unpickling calls)."""
     @property
     def samples(self) -> int: ...
     @property
@@ -201,9 +262,12 @@ class PlanCheck:
     def most_plan_changing(self) -> Optional[str]: ...
     def to_dict(self) -> Dict[str, Any]: ...
 
+@final
 class ConflictReport:
     """``Problem.conflicts``: a verdict per feature and the plan check;
     ``report["plan"]`` reads the dict of ``rlsp conflicts --json``."""
+    def __new__(cls, confidence: float, features: List["FeatureConflict"], plan: "PlanCheck") -> Self:
+        """Rebuilds a result from its fields (what unpickling calls)."""
     @property
     def confidence(self) -> float: ...
     @property
@@ -211,37 +275,41 @@ class ConflictReport:
     @property
     def plan(self) -> PlanCheck: ...
     def to_dict(self) -> Dict[str, Any]: ...
-    def __getitem__(self, key: str) -> Any: ...
+    def __getitem__(self, key: str, /) -> Any: ...
 
+@final
 class Evaluation:
     """A method scored by the paper's protocol (Problem.evaluate)."""
+    def __new__(cls, method: str, score: float, achieved: float, best: float, theta: Any, theta_alice: Any, trajectory_states: Any, trajectory_actions: Any, policy: Any) -> Self:
+        """Rebuilds a result from its fields (what unpickling calls)."""
 
     method: str
     score: float
     achieved: float
     best: float
-    theta: FloatArray
-    theta_alice: Optional[FloatArray]
-    trajectory_states: IntArray
-    trajectory_actions: IntArray
-    policy: FloatArray
+    theta: _FloatArray
+    theta_alice: Optional[_FloatArray]
+    trajectory_states: _IntArray
+    trajectory_actions: _IntArray
+    policy: _FloatArray
 
+@final
 class Problem:
     """An RLSP problem: a world, Alice's start, horizon and temperature, the
     observed state, and the specified and true rewards. Without an
     initial_state Alice's start is uniform."""
 
-    def __init__(
-        self,
+    def __new__(
+        cls,
         mdp: TabularMdp,
         observed_state: int,
         horizon: int,
-        theta_spec: ArrayLike,
-        theta_true: Optional[ArrayLike] = None,
-        initial_state: Union[None, int, Literal["uniform"], ArrayLike] = None,
+        theta_spec: _ArrayLike,
+        theta_true: Optional[_ArrayLike] = None,
+        initial_state: Union[None, int, Literal["uniform"], _ArrayLike] = None,
         temperature: float = 1.0,
         name: str = "custom",
-    ) -> None: ...
+    ) -> Self: ...
     @staticmethod
     def by_name(name: str) -> "Problem":
         """A built-in problem or generated family by name."""
@@ -265,16 +333,16 @@ class Problem:
     @property
     def initial_state(self) -> Optional[int]: ...
     @property
-    def start(self) -> FloatArray:
+    def start(self) -> _FloatArray:
         """Alice's start distribution [S]."""
     @property
     def horizon(self) -> int: ...
     @property
     def temperature(self) -> float: ...
     @property
-    def theta_spec(self) -> FloatArray: ...
+    def theta_spec(self) -> _FloatArray: ...
     @property
-    def theta_true(self) -> Optional[FloatArray]: ...
+    def theta_true(self) -> Optional[_FloatArray]: ...
     @property
     def feature_names(self) -> List[str]: ...
     @property
@@ -282,95 +350,95 @@ class Problem:
     @property
     def transitions(self) -> Any: ...
     @property
-    def features(self) -> FloatArray: ...
+    def features(self) -> _FloatArray: ...
     def render(self, state: int) -> str:
         """The state drawn as text by its environment (built-in kinds);
         to_toml() has the problem-file maps that ``rlsp show`` draws."""
     def log_likelihood(
         self,
-        theta: Theta,
-        start: Start = None,
+        theta: _Theta,
+        start: _Start = None,
         horizon: Optional[int] = None,
         temperature: Optional[float] = None,
     ) -> float: ...
     def posterior_marginals(
         self,
-        theta: Theta,
-        start: Start = None,
+        theta: _Theta,
+        start: _Start = None,
         horizon: Optional[int] = None,
         temperature: Optional[float] = None,
-    ) -> FloatArray:
+    ) -> _FloatArray:
         """p(s_t = s | s_0, theta), [H + 1, S]; rows sum to 1."""
     def start_posterior(
         self,
-        theta: Theta,
+        theta: _Theta,
         top: int = 5,
-        start: Start = None,
+        start: _Start = None,
         horizon: Optional[int] = None,
         temperature: Optional[float] = None,
-    ) -> Tuple[IntArray, FloatArray]:
+    ) -> Tuple[_IntArray, _FloatArray]:
         """(states [k], probabilities [k]) of the top most probable starts
         p(s_{-H} | s_0, theta), most probable first."""
     def most_likely_past(
         self,
-        theta: Theta,
-        start: Start = None,
+        theta: _Theta,
+        start: _Start = None,
         horizon: Optional[int] = None,
         temperature: Optional[float] = None,
-    ) -> Tuple[IntArray, IntArray, float]:
+    ) -> Tuple[_IntArray, _IntArray, float]:
         """(states [H + 1], actions [H], joint log-probability) of the most
         probable past ending at s_0."""
     def feature_counts(
         self,
-        theta: Theta,
-        start: Start = None,
+        theta: _Theta,
+        start: _Start = None,
         horizon: Optional[int] = None,
         temperature: Optional[float] = None,
-    ) -> Dict[str, FloatArray]:
+    ) -> Dict[str, _FloatArray]:
         """{"past", "free", "correction"}: [F] each; (past - free +
         correction) / temperature is the gradient of log_likelihood."""
     def choose_horizon(
         self,
         max_horizon: Optional[int] = None,
         *,
-        start: Start = None,
+        start: _Start = None,
         temperature: Optional[float] = None,
-        prior: Optional[Prior] = None,
+        prior: Optional[_Prior] = None,
         prior_std: Optional[float] = None,
-    ) -> Tuple[int, FloatArray]:
+    ) -> Tuple[int, _FloatArray]:
         """(H with the largest Laplace evidence, ln evidence [max_horizon] for
         H = 1..max_horizon, NaN where s_0 is unreachable); max_horizon
         defaults to max(2 H, 20) as ``--horizon auto`` searches."""
     def horizon_evidence(
         self,
-        theta: Theta,
+        theta: _Theta,
         max_horizon: int,
-        start: Start = None,
+        start: _Start = None,
         temperature: Optional[float] = None,
-    ) -> FloatArray:
+    ) -> _FloatArray:
         """log p(s_0 | theta, H) for H = 0..max_horizon from one pass,
         ``[max_horizon + 1]``, -inf where s_0 is unreachable in H steps."""
     def log_likelihood_gradient(
         self,
-        theta: Theta,
-        start: Start = None,
+        theta: _Theta,
+        start: _Start = None,
         horizon: Optional[int] = None,
         temperature: Optional[float] = None,
         algorithm: Literal["adjoint", "dp"] = "adjoint",
-    ) -> Tuple[float, FloatArray]: ...
+    ) -> Tuple[float, _FloatArray]: ...
     def infer(
         self,
         *,
-        start: Start = None,
-        horizon: Horizon = None,
+        start: _Start = None,
+        horizon: _Horizon = None,
         temperature: Optional[float] = None,
-        prior: Optional[Prior] = None,
+        prior: Optional[_Prior] = None,
         prior_std: Optional[float] = None,
-        combine: Optional[Combine] = None,
+        combine: Optional[_Combine] = None,
         learning_rate: Optional[float] = None,
         steps: Optional[int] = None,
         tolerance: Optional[float] = None,
-        init: Optional[Init] = None,
+        init: Optional[_Init] = None,
         seed: Optional[int] = None,
         progress: bool = False,
     ) -> InferenceResult: ...
@@ -381,12 +449,12 @@ class Problem:
         burn_in: Optional[int] = None,
         step_size: Optional[float] = None,
         seed: Optional[int] = None,
-        start: Start = None,
-        horizon: Horizon = None,
+        start: _Start = None,
+        horizon: _Horizon = None,
         temperature: Optional[float] = None,
-        prior: Optional[Prior] = None,
+        prior: Optional[_Prior] = None,
         prior_std: Optional[float] = None,
-        combine: Optional[Combine] = None,
+        combine: Optional[_Combine] = None,
         progress: bool = False,
     ) -> PosteriorSamples: ...
     def nuts(
@@ -396,12 +464,12 @@ class Problem:
         tune: Optional[int] = None,
         chains: Optional[int] = None,
         seed: Optional[int] = None,
-        start: Start = None,
-        horizon: Horizon = None,
+        start: _Start = None,
+        horizon: _Horizon = None,
         temperature: Optional[float] = None,
-        prior: Optional[Prior] = None,
+        prior: Optional[_Prior] = None,
         prior_std: Optional[float] = None,
-        combine: Optional[Combine] = None,
+        combine: Optional[_Combine] = None,
         progress: bool = False,
     ) -> NutsSamples: ...
     def laplace(
@@ -410,14 +478,14 @@ class Problem:
         learning_rate: Optional[float] = None,
         steps: Optional[int] = None,
         tolerance: Optional[float] = None,
-        init: Optional[Init] = None,
+        init: Optional[_Init] = None,
         seed: Optional[int] = None,
-        start: Start = None,
-        horizon: Horizon = None,
+        start: _Start = None,
+        horizon: _Horizon = None,
         temperature: Optional[float] = None,
-        prior: Optional[Prior] = None,
+        prior: Optional[_Prior] = None,
         prior_std: Optional[float] = None,
-        combine: Optional[Combine] = None,
+        combine: Optional[_Combine] = None,
         progress: bool = False,
     ) -> LaplaceApproximation: ...
     def conflicts(
@@ -432,39 +500,39 @@ class Problem:
         learning_rate: Optional[float] = None,
         steps: Optional[int] = None,
         tolerance: Optional[float] = None,
-        init: Optional[Init] = None,
+        init: Optional[_Init] = None,
         samples: Optional[int] = None,
         burn_in: Optional[int] = None,
         step_size: Optional[float] = None,
-        start: Start = None,
-        horizon: Horizon = None,
+        start: _Start = None,
+        horizon: _Horizon = None,
         temperature: Optional[float] = None,
-        prior: Optional[Prior] = None,
+        prior: Optional[_Prior] = None,
         prior_std: Optional[float] = None,
         progress: bool = False,
     ) -> ConflictReport: ...
     def evaluate(
         self,
-        method: Optional[Union[Method, Literal["theta"]]] = None,
+        method: Optional[Union[_Method, Literal["theta"]]] = None,
         *,
-        theta: Optional[Theta] = None,
-        theta_alice: Optional[ArrayLike] = None,
+        theta: Optional[_Theta] = None,
+        theta_alice: Optional[_ArrayLike] = None,
         weight: Optional[float] = None,
-        inference: Optional[Inference] = None,
+        inference: Optional[_Inference] = None,
         robot_temperature: Optional[float] = None,
         robot_horizon: Optional[int] = None,
         living_reward: Optional[float] = None,
         rollout_seed: Optional[int] = None,
-        start: Start = None,
-        horizon: Horizon = None,
+        start: _Start = None,
+        horizon: _Horizon = None,
         temperature: Optional[float] = None,
-        prior: Optional[Prior] = None,
+        prior: Optional[_Prior] = None,
         prior_std: Optional[float] = None,
-        combine: Optional[Combine] = None,
+        combine: Optional[_Combine] = None,
         learning_rate: Optional[float] = None,
         steps: Optional[int] = None,
         tolerance: Optional[float] = None,
-        init: Optional[Init] = None,
+        init: Optional[_Init] = None,
         seed: Optional[int] = None,
         samples: Optional[int] = None,
         burn_in: Optional[int] = None,
@@ -481,6 +549,6 @@ class Problem:
         progress: bool = False,
     ) -> Evaluation: ...
     def value_iteration(
-        self, theta: ArrayLike, horizon: Optional[int] = None, temperature: Optional[float] = None
-    ) -> Tuple[FloatArray, FloatArray]:
+        self, theta: _ArrayLike, horizon: Optional[int] = None, temperature: Optional[float] = None
+    ) -> Tuple[_FloatArray, _FloatArray]:
         """(values [H + 1, S], policy [H, S, A]); hard at temperature 0."""
