@@ -46,6 +46,8 @@ mod suite {
     /// the invariants the model document states are checked on every
     /// computation of the suite; this fails if that build setting is lost.
     #[test]
+    // The constant is the point: whether this build has the assertions.
+    #[allow(clippy::assertions_on_constants)]
     fn the_suite_runs_with_debug_assertions() {
         if std::env::var_os("RLSP_SUITE").is_some() {
             assert!(

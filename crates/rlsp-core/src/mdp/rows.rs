@@ -50,6 +50,11 @@ impl RowsBuilder {
         self.offsets.len() - 1
     }
 
+    /// Whether no row was pushed yet.
+    pub fn is_empty(&self) -> bool {
+        self.len() == 0
+    }
+
     /// Bytes held now, and at most the bytes the finished MDP of
     /// `n_pairs` pairs will add to them (what [`TabularMdp::new`]
     /// allocates from these rows: a deterministic MDP's transpose; a

@@ -3,9 +3,9 @@
 //! built on either. Each releases the GIL around the library call.
 
 use super::PyProblem;
+use crate::conflict_results::ConflictReport;
 use crate::convert::lib_error;
 use crate::options::{InferenceArgs, PosteriorArgs};
-use crate::conflict_results::ConflictReport;
 use crate::posterior_results::{LaplaceApproximation, NutsSamples};
 use pyo3::prelude::*;
 use rlsp::evaluation;
