@@ -1,11 +1,12 @@
 //! Batteries (deterministic): a train runs while it has life; the agent can
 //! carry batteries to it.
 
+use super::codec::MixedRadix;
 use super::grid::{Cell, Direction, Grid};
 use super::room::{check_cells, check_grid, check_object_count, MOVE_ACTIONS};
 use super::scene::{Carried, Floor, Object, Scene};
 use super::train::check_track;
-use super::{raw_space, Environment};
+use super::Environment;
 use crate::error::{Result, RlspError};
 
 /// The layout of a batteries world.
@@ -44,7 +45,9 @@ pub struct BatteriesState {
 pub struct Batteries {
     spec: BatteriesSpec,
     battery_at: Vec<Option<usize>>,
-    raw_size: usize,
+    /// Numbers (agent cell, train position, life left, batteries present,
+    /// carrying).
+    codec: MixedRadix<5>,
 }
 
 impl Batteries {
@@ -74,9 +77,9 @@ impl Batteries {
             });
         }
         let g = spec.grid;
-        let raw_size = raw_space(
+        let codec = MixedRadix::new(
             kind,
-            &[
+            [
                 g.n_cells(),
                 spec.track.len(),
                 spec.life,
@@ -91,7 +94,7 @@ impl Batteries {
         Ok(Self {
             spec,
             battery_at,
-            raw_size,
+            codec,
         })
     }
 
@@ -132,42 +135,31 @@ impl Environment for Batteries {
     }
 
     fn raw_size(&self) -> usize {
-        self.raw_size
+        self.codec.size()
     }
 
     fn encode_raw(&self, s: &BatteriesState) -> Option<usize> {
         let g = self.spec.grid;
-        let (len, life) = (self.spec.track.len(), self.spec.life);
-        let n_masks = 1usize << self.spec.batteries.len();
-        (g.contains(s.agent) && s.train < len && s.life < life && (s.present as usize) < n_masks)
-            .then(|| {
-                g.index(s.agent)
-                    + g.n_cells()
-                        * (s.train
-                            + len
-                                * (s.life
-                                    + life
-                                        * (s.present as usize + n_masks * usize::from(s.carrying))))
-            })
+        if !g.contains(s.agent) {
+            return None;
+        }
+        self.codec.encode([
+            g.index(s.agent),
+            s.train,
+            s.life,
+            usize::try_from(s.present).ok()?,
+            usize::from(s.carrying),
+        ])
     }
 
     fn decode_raw(&self, raw: usize) -> BatteriesState {
-        let g = self.spec.grid;
-        let (len, life) = (self.spec.track.len(), self.spec.life);
-        let n_masks = 1usize << self.spec.batteries.len();
-        let mut rest = raw;
-        let agent = g.cell(rest % g.n_cells());
-        rest /= g.n_cells();
-        let train = rest % len;
-        rest /= len;
-        let life_left = rest % life;
-        rest /= life;
+        let [agent, train, life, present, carrying] = self.codec.decode(raw);
         BatteriesState {
-            agent,
+            agent: self.spec.grid.cell(agent),
             train,
-            life: life_left,
-            present: (rest % n_masks) as u64,
-            carrying: rest / n_masks == 1,
+            life,
+            present: present as u64,
+            carrying: carrying == 1,
         }
     }
 

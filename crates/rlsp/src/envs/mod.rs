@@ -10,6 +10,7 @@
 
 pub mod apples;
 pub mod batteries;
+mod codec;
 pub mod grid;
 pub mod room;
 pub mod scene;
@@ -120,23 +121,6 @@ pub(crate) fn push_nonzeros(row: &[f64], offset: usize, out: &mut Vec<(u32, f64)
             out.push(((offset + c) as u32, v));
         }
     }
-}
-
-/// Product of radices, or an error naming the environment if it is too big.
-pub(crate) fn raw_space(kind: &'static str, radices: &[usize]) -> Result<usize> {
-    let mut total: usize = 1;
-    for &r in radices {
-        total = total
-            .checked_mul(r)
-            .filter(|&t| t <= MAX_RAW_STATES)
-            .ok_or_else(|| RlspError::InvalidSpec {
-                env: kind,
-                reason: format!(
-                    "the state space has more than {MAX_RAW_STATES} combinations of state variables"
-                ),
-            })?;
-    }
-    Ok(total)
 }
 
 /// An environment compiled to a [`TabularMdp`], with the state numbering.

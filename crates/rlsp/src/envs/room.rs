@@ -1,8 +1,9 @@
 //! Room with vases and carpets (deterministic): stepping on a vase breaks it.
 
+use super::codec::MixedRadix;
 use super::grid::{Cell, Direction, Grid};
 use super::scene::{Floor, Scene};
-use super::{raw_space, Environment};
+use super::Environment;
 use crate::error::{Result, RlspError};
 
 /// The layout of a room.
@@ -44,7 +45,8 @@ pub struct Room {
     /// Per cell (row-major): the vase index there, if any.
     vase_at: Vec<Option<usize>>,
     carpet: Vec<bool>,
-    raw_size: usize,
+    /// Numbers (agent cell, intact-vase mask).
+    codec: MixedRadix<2>,
 }
 
 /// Checks that every cell lies in the grid and no cell is listed twice.
@@ -121,7 +123,7 @@ impl Room {
         check_cells(kind, spec.grid, "carpet", &spec.carpets)?;
         check_cells(kind, spec.grid, "goal", &spec.goals)?;
         check_object_count(kind, "vases", spec.vases.len())?;
-        let raw_size = raw_space(kind, &[spec.grid.n_cells(), 1 << spec.vases.len()])?;
+        let codec = MixedRadix::new(kind, [spec.grid.n_cells(), 1 << spec.vases.len()])?;
         let mut vase_at = vec![None; spec.grid.n_cells()];
         for (i, v) in spec.vases.iter().enumerate() {
             vase_at[spec.grid.index(*v)] = Some(i);
@@ -134,7 +136,7 @@ impl Room {
             spec,
             vase_at,
             carpet,
-            raw_size,
+            codec,
         })
     }
 
@@ -168,20 +170,23 @@ impl Environment for Room {
     }
 
     fn raw_size(&self) -> usize {
-        self.raw_size
+        self.codec.size()
     }
 
     fn encode_raw(&self, s: &RoomState) -> Option<usize> {
         let g = self.spec.grid;
-        (g.contains(s.agent) && s.intact >> self.spec.vases.len() == 0)
-            .then(|| g.index(s.agent) + g.n_cells() * s.intact as usize)
+        if !g.contains(s.agent) {
+            return None;
+        }
+        self.codec
+            .encode([g.index(s.agent), usize::try_from(s.intact).ok()?])
     }
 
     fn decode_raw(&self, raw: usize) -> RoomState {
-        let g = self.spec.grid;
+        let [agent, intact] = self.codec.decode(raw);
         RoomState {
-            agent: g.cell(raw % g.n_cells()),
-            intact: (raw / g.n_cells()) as u64,
+            agent: self.spec.grid.cell(agent),
+            intact: intact as u64,
         }
     }
 

@@ -1,10 +1,11 @@
 //! Toy train (deterministic): a train circles a track; the agent can break
 //! vases and the train.
 
+use super::codec::MixedRadix;
 use super::grid::{Cell, Direction, Grid};
 use super::room::{check_cells, check_grid, check_object_count, count_broken, MOVE_ACTIONS};
 use super::scene::{Floor, Object, Scene};
-use super::{raw_space, Environment};
+use super::Environment;
 use crate::error::{Result, RlspError};
 
 /// The layout of a toy-train world.
@@ -42,7 +43,8 @@ pub struct Train {
     spec: TrainSpec,
     vase_at: Vec<Option<usize>>,
     carpet: Vec<bool>,
-    raw_size: usize,
+    /// Numbers (agent cell, train position, train intact, intact-vase mask).
+    codec: MixedRadix<4>,
 }
 
 /// Checks that a track is a cycle of neighbouring cells.
@@ -91,9 +93,9 @@ impl Train {
             });
         }
         let g = spec.grid;
-        let raw_size = raw_space(
+        let codec = MixedRadix::new(
             kind,
-            &[g.n_cells(), spec.track.len(), 2, 1 << spec.vases.len()],
+            [g.n_cells(), spec.track.len(), 2, 1 << spec.vases.len()],
         )?;
         let mut vase_at = vec![None; g.n_cells()];
         for (i, v) in spec.vases.iter().enumerate() {
@@ -107,7 +109,7 @@ impl Train {
             spec,
             vase_at,
             carpet,
-            raw_size,
+            codec,
         })
     }
 
@@ -148,30 +150,29 @@ impl Environment for Train {
     }
 
     fn raw_size(&self) -> usize {
-        self.raw_size
+        self.codec.size()
     }
 
     fn encode_raw(&self, s: &TrainState) -> Option<usize> {
         let g = self.spec.grid;
-        let len = self.spec.track.len();
-        (g.contains(s.agent) && s.train < len && s.intact >> self.spec.vases.len() == 0).then(
-            || {
-                g.index(s.agent)
-                    + g.n_cells()
-                        * (s.train + len * (usize::from(s.train_intact) + 2 * s.intact as usize))
-            },
-        )
+        if !g.contains(s.agent) {
+            return None;
+        }
+        self.codec.encode([
+            g.index(s.agent),
+            s.train,
+            usize::from(s.train_intact),
+            usize::try_from(s.intact).ok()?,
+        ])
     }
 
     fn decode_raw(&self, raw: usize) -> TrainState {
-        let g = self.spec.grid;
-        let len = self.spec.track.len();
-        let rest = raw / g.n_cells();
+        let [agent, train, train_intact, intact] = self.codec.decode(raw);
         TrainState {
-            agent: g.cell(raw % g.n_cells()),
-            train: rest % len,
-            train_intact: (rest / len) % 2 == 1,
-            intact: (rest / len / 2) as u64,
+            agent: self.spec.grid.cell(agent),
+            train,
+            train_intact: train_intact == 1,
+            intact: intact as u64,
         }
     }
 

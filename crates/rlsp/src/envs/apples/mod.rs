@@ -1,10 +1,11 @@
 //! Apple collection (stochastic): pick apples from trees, drop them in a
 //! basket; empty trees regrow.
 
+use super::codec::MixedRadix;
 use super::grid::{Cell, Direction, Grid};
 use super::room::{check_cells, check_grid, check_object_count};
 use super::scene::{Carried, Object, Scene};
-use super::{raw_space, Environment};
+use super::Environment;
 use crate::error::{Result, RlspError};
 
 /// The layout of an orchard.
@@ -46,7 +47,8 @@ pub struct Apples {
     /// Per cell (row-major): index into `free`, or `None` for a tree/basket.
     free_index: Vec<Option<usize>>,
     tree_at: Vec<Option<usize>>,
-    raw_size: usize,
+    /// Numbers (facing, free cell, apples on the trees, basket, carrying).
+    codec: MixedRadix<5>,
 }
 
 /// Action names: the four moves, stay, interact.
@@ -96,16 +98,16 @@ impl Apples {
         if free.is_empty() {
             return invalid("no free cell for the agent".into());
         }
-        let raw_size = raw_space(
+        let codec = MixedRadix::new(
             kind,
-            &[4, free.len(), 1 << spec.trees.len(), spec.capacity + 1, 2],
+            [4, free.len(), 1 << spec.trees.len(), spec.capacity + 1, 2],
         )?;
         Ok(Self {
             spec,
             free,
             free_index,
             tree_at,
-            raw_size,
+            codec,
         })
     }
 
@@ -174,49 +176,32 @@ impl Environment for Apples {
     }
 
     fn raw_size(&self) -> usize {
-        self.raw_size
+        self.codec.size()
     }
 
     fn encode_raw(&self, s: &ApplesState) -> Option<usize> {
         let g = self.spec.grid;
-        if !g.contains(s.agent)
-            || s.facing == Direction::Stay
-            || s.apples >> self.spec.trees.len() != 0
-            || s.basket > self.spec.capacity
-        {
+        if !g.contains(s.agent) {
             return None;
         }
-        let cell = self.free_index[g.index(s.agent)]?;
-        let n_free = self.free.len();
-        let n_masks = 1usize << self.spec.trees.len();
-        Some(
-            s.facing as usize
-                + 4 * (cell
-                    + n_free
-                        * (s.apples as usize
-                            + n_masks
-                                * (s.basket + (self.spec.capacity + 1) * usize::from(s.carrying)))),
-        )
+        // Facing the no-op (4) is out of the facing's range.
+        self.codec.encode([
+            s.facing as usize,
+            self.free_index[g.index(s.agent)]?,
+            usize::try_from(s.apples).ok()?,
+            s.basket,
+            usize::from(s.carrying),
+        ])
     }
 
     fn decode_raw(&self, raw: usize) -> ApplesState {
-        let n_free = self.free.len();
-        let n_masks = 1usize << self.spec.trees.len();
-        let mut rest = raw;
-        let facing = Direction::ALL[rest % 4];
-        rest /= 4;
-        let agent = self.free[rest % n_free];
-        rest /= n_free;
-        let apples = (rest % n_masks) as u64;
-        rest /= n_masks;
-        let basket = rest % (self.spec.capacity + 1);
-        let carrying = rest / (self.spec.capacity + 1) == 1;
+        let [facing, cell, apples, basket, carrying] = self.codec.decode(raw);
         ApplesState {
-            facing,
-            agent,
-            apples,
+            facing: Direction::ALL[facing],
+            agent: self.free[cell],
+            apples: apples as u64,
             basket,
-            carrying,
+            carrying: carrying == 1,
         }
     }
 
@@ -257,7 +242,7 @@ impl Environment for Apples {
     /// before, so nature's outcomes depend on that state alone (a pick is
     /// the one pair of its post-decision state, and gets no key).
     fn post_decision_space(&self) -> usize {
-        self.raw_size
+        self.codec.size()
     }
 
     fn post_decision(&self, s: &ApplesState, action: usize) -> Option<usize> {
