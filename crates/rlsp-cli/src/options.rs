@@ -6,7 +6,8 @@ use crate::{parse, InferArgs};
 use anyhow::Result;
 use clap::builder::{PossibleValue, TypedValueParser};
 use rlsp::options::{
-    default_text, Choice, CombineKind, HorizonOption, InferenceKind, RlspOptions, StartOption,
+    default_text, Choice, CombineKind, ConflictInference, HorizonOption, InferenceKind,
+    RlspOptions, StartOption,
 };
 use rlsp::planning::MAX_HORIZON;
 use rlsp::Opt;
@@ -33,7 +34,9 @@ pub fn install_spelling() {
 /// the option's name.
 fn option_of(command: &str, id: &str) -> Option<Opt> {
     match (command, id) {
-        ("infer" | "conflicts", "method") => Some(Opt::Inference),
+        ("infer", "method") => Some(Opt::Inference),
+        // Its own choice, with its own default (below).
+        ("conflicts", "method") => None,
         ("evaluate", "theta_file") => Some(Opt::ThetaAlice),
         (_, "lr") => Some(Opt::LearningRate),
         (_, id) => Opt::from_name(id),
@@ -54,7 +57,13 @@ pub fn with_defaults(mut cmd: clap::Command) -> clap::Command {
                 .map(|a| a.get_id().to_string())
                 .collect();
             for id in ids {
-                let Some(text) = option_of(&name, &id).and_then(default_text) else {
+                let text = match (name.as_str(), id.as_str()) {
+                    ("conflicts", "method") => {
+                        Some(ConflictInference::default().name().to_string())
+                    }
+                    _ => option_of(&name, &id).and_then(default_text),
+                };
+                let Some(text) = text else {
                     continue;
                 };
                 sub = sub.mut_arg(&id, |arg| {

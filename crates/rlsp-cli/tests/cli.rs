@@ -195,7 +195,10 @@ fn bad_sampler_settings_are_refused() {
     let err = sampling(&["--step-size", "nan"]);
     assert!(err.contains("--step-size must be a finite number"), "{err}");
     let err = sampling(&["--samples", "0", "--burn-in", "0"]);
-    assert!(err.contains("--samples must be at least 1"), "{err}");
+    assert!(
+        err.contains("--samples must be between 1 and 10000000, got 0"),
+        "{err}"
+    );
     let err = sampling(&["--samples", "many"]);
     assert!(err.contains("--samples expects a whole number"), "{err}");
     let err = sampling(&["--burn-in", "-5"]);

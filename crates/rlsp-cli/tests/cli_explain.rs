@@ -160,6 +160,17 @@ fn bad_input_is_one_line_and_exit_2() {
             "s_0 is unreachable",
         ),
         (
+            vec![
+                "explain",
+                "room/default",
+                "--theta",
+                "true",
+                "--seeds",
+                "0-2",
+            ],
+            "--seeds applies to an inference (the given reward is explained), not with --theta",
+        ),
+        (
             vec!["explain", "room/default", "--theta", "true", "--lr", "3"],
             "--lr applies to an inference (the given reward is explained), not with --theta",
         ),

@@ -142,6 +142,10 @@ fn bad_input_gets_one_line() {
         "--steps applies to gradient ascent (and laplace), not with --inference nuts",
     );
     refuses(
+        "infer room/default --method nuts --chains 300",
+        "--chains must be at most 256, got 300",
+    );
+    refuses(
         "infer room/default --draws 10",
         "--draws applies to NUTS, not with --inference gradient-ascent",
     );
@@ -149,6 +153,14 @@ fn bad_input_gets_one_line() {
         "evaluate room/default --method rlsp --inference sampling --tune 5",
         "--tune applies to NUTS, not with --inference sampling",
     );
+}
+
+#[test]
+fn conflicts_help_shows_its_own_default() {
+    let out = rlsp(&["conflicts", "--help"]);
+    let help = String::from_utf8(out.stdout).unwrap();
+    assert!(help.contains("[default: nuts]"), "{help}");
+    assert!(!help.contains("[default: gradient-ascent]"), "{help}");
 }
 
 #[test]

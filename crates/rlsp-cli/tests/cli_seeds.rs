@@ -68,6 +68,21 @@ fn sampling_scores_vary_by_seed_and_the_mean_says_so() {
 }
 
 #[test]
+fn seeds_at_the_default_robot_temperature_typed_out_still_run() {
+    let a = json(&["evaluate", "room/default", "--seeds", "0-1", "--json"]);
+    let b = json(&[
+        "evaluate",
+        "room/default",
+        "--seeds",
+        "0-1",
+        "--robot-temperature",
+        "0",
+        "--json",
+    ]);
+    assert_eq!(a, b);
+}
+
+#[test]
 fn seeds_that_cannot_apply_are_refused() {
     for (args, expected) in [
         (

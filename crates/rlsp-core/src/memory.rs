@@ -27,8 +27,8 @@ thread_local! {
 /// The explicit budget in bytes; 0 means "the machine's memory".
 static MAX_MEMORY: AtomicU64 = AtomicU64::new(0);
 
-/// Sets the budget in bytes, or with `None` goes back to the memory the OS
-/// reports as available.
+/// Sets the budget in bytes, or with `None` goes back to the machine's
+/// memory.
 ///
 /// # Errors
 /// [`RlspError::OutOfRange`] for a budget of 0 bytes (every later
@@ -121,9 +121,20 @@ impl Scope {
         Scope::current().0
     }
 
-    /// Runs `f` on this thread (a worker) within the scope.
+    /// Runs `f` on this thread (a worker) within the scope, exactly: a
+    /// worker that was inside another computation's scope (rayon lets a
+    /// blocked worker steal jobs) runs `f` with this one, none included,
+    /// and gets its own back afterwards.
     pub fn run<T>(self, f: impl FnOnce() -> T) -> T {
-        with_max_memory(self.0, f)
+        /// Restores the worker's scope when dropped.
+        struct Restore(Option<u64>);
+        impl Drop for Restore {
+            fn drop(&mut self) {
+                set_thread_max_memory(self.0);
+            }
+        }
+        let _restore = Restore(set_thread_max_memory(self.0));
+        f()
     }
 }
 
@@ -320,5 +331,10 @@ mod tests {
         // The workers are back to no scope afterwards.
         let after: Vec<Option<u64>> = (0..8).into_par_iter().map(|_| Scope::budget()).collect();
         assert!(after.iter().all(Option::is_none));
+        // A job without a scope, run by a worker that is inside another
+        // computation's scope (a stolen job), runs without one.
+        let none = Scope::current();
+        let seen = with_max_memory(Some(5 << 20), || (none.run(Scope::budget), Scope::budget()));
+        assert_eq!(seen, (None, Some(5 << 20)));
     }
 }

@@ -10,7 +10,7 @@ use rlsp::inference::{
 };
 use rlsp::planning::Trajectory;
 
-fn vec1(py: Python<'_>, v: Vec<f64>) -> PyResult<Py<PyAny>> {
+pub(crate) fn vec1(py: Python<'_>, v: Vec<f64>) -> PyResult<Py<PyAny>> {
     let n = v.len();
     Ok(array(py, v, &[n])?.unbind())
 }

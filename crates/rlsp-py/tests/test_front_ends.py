@@ -148,6 +148,17 @@ def test_the_old_divergences_are_gone():
     for inference in ("nuts", "laplace"):
         e = p.evaluate(method="rlsp", inference=inference, **({"draws": 40, "tune": 40} if inference == "nuts" else {}))
         assert e.score > 0.9
+    # A saved theta_Alice is reported back, as `--theta-file` is.
+    alice = p.infer().theta
+    e = p.evaluate(theta_alice=alice)
+    assert list(e.theta_alice) == list(alice)
+    # conflicts takes the inference under the name the others use.
+    with pytest.raises(rlsp.InvalidInputError, match=r'draws= applies to NUTS, not with inference="laplace"'):
+        p.conflicts(inference="laplace", draws=100)
+    # Upper limits name their option too.
+    with pytest.raises(rlsp.InvalidInputError, match=r"chains= must be at most 256") as info:
+        p.nuts(chains=300)
+    assert info.value.option == "chains"
     # The old spelling still works.
     assert p.evaluate(inference="gradient").score == p.evaluate(inference="gradient-ascent").score
 
@@ -201,11 +212,13 @@ def test_the_docstrings_state_the_library_defaults():
         # Every option the method takes has its default stated, or is
         # described "as ``infer``" (which states it).
         for parameter in inspect.signature(method).parameters:
-            if parameter in defaults and parameter not in ("max_memory", "method"):
+            # conflicts' method (inference) is its own choice, default nuts.
+            own = ("method", "inference") if name == "conflicts" else ("method",)
+            if parameter in defaults and parameter not in ("max_memory", *own):
                 assert parameter in stated or parameter in delegated, f"{name}: {parameter}"
         for option, text in stated.items():
             # conflicts' `method` is its inference, not the evaluation's.
-            if option in defaults and (name, option) != ("conflicts", "method"):
+            if option in defaults and (name, option) not in (("conflicts", "method"), ("conflicts", "inference")):
                 assert text == defaults[option], (name, option, text, defaults[option])
                 checked += 1
     assert checked > 30, checked

@@ -145,3 +145,32 @@ fn laplace_mean_is_the_map_and_its_hessian_the_gradients_differences() {
     let g = ip.log_posterior_gradient(&map).unwrap().gradient;
     assert!(g.iter().all(|x| x.abs() < 1e-8), "{g:?}");
 }
+
+/// Each chain holds a gradient workspace while the chains run in parallel:
+/// a budget that fits one but not four refuses four chains on four threads.
+#[test]
+fn the_budget_counts_one_workspace_per_chain_in_flight() {
+    let ip = posterior_of("apples/default");
+    let one = ip.gradient_bytes() as u64;
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(4)
+        .build()
+        .unwrap();
+    let params = NutsParams {
+        draws: 5,
+        tune: 5,
+        ..NutsParams::default()
+    };
+    let run = |budget: u64| {
+        pool.install(|| {
+            rlsp::memory::with_max_memory(Some(budget), || Nuts::new(params).unwrap().run(&ip))
+        })
+    };
+    let err = run(one * 3).unwrap_err();
+    assert!(
+        matches!(err, rlsp::RlspError::MemoryBudget { .. })
+            && err.to_string().contains("4 NUTS chains"),
+        "{err}"
+    );
+    assert!(run(one * 5).is_ok());
+}

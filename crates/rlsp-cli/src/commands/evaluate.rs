@@ -31,8 +31,15 @@ pub fn evaluate(
     }
     .resolve();
     if let (Some(text), Method::Rlsp(params)) = (&args.seeds, &method) {
-        if e_args.robot_temperature.is_some() {
-            bail!("--seeds scores at one robot temperature; drop --robot-temperature or --seeds");
+        let one = match e_args.robot_temperature {
+            None => true,
+            Some(t) => {
+                parse::temperatures("--robot-temperature", t, &SOFT_TEMPERATURES)?
+                    == [eval.temperature]
+            }
+        };
+        if !one {
+            bail!("--seeds scores at one robot temperature (the default); drop --robot-temperature or --seeds");
         }
         let seeds = super::seeds::parse_seeds(text)?;
         return super::seeds::evaluate_seeds(p, params, &seeds, &eval, json)

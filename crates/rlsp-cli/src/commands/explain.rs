@@ -13,7 +13,10 @@ use rlsp::Opt;
 /// `rlsp explain`
 pub fn explain(arg: &ProblemArg, e: &ExplainFlags, args: &InferArgs, json: bool) -> Result<()> {
     let opts = crate::options::rlsp_options(args, e.inference, None)?;
-    check_explain_flags(e, &opts)?;
+    check_explain_flags(e, &opts).map_err(|err| match err.downcast::<rlsp::RlspError>() {
+        Ok(lib) => crate::options::seeds_error(lib, args),
+        Err(other) => other,
+    })?;
     let p = &load(arg)?;
     let params = rlsp_params(p, &opts, 1.0, args)?;
     let h = params.horizon.unwrap_or(p.horizon);

@@ -135,6 +135,14 @@ impl Nuts {
     /// which s_0 is unreachable inside a trajectory counts as a divergence,
     /// not an error.
     pub fn run(&self, problem: &InferenceProblem<'_>) -> Result<NutsSamples> {
+        // Each chain evaluates gradients on its own copy of the problem, so
+        // each holds a gradient workspace while they run in parallel.
+        let in_flight = self.params.chains.min(rayon::current_num_threads()) as u128;
+        crate::memory::check(
+            &format!("the gradient tables of {in_flight} NUTS chains at once"),
+            in_flight * problem.gradient_bytes(),
+            "use fewer chains (or threads), a shorter horizon or a smaller problem",
+        )?;
         let n_features = problem.mdp().n_features();
         self.run_target(n_features, |chain| {
             let start = start_theta(problem.prior(), n_features, self.params.seed, chain);

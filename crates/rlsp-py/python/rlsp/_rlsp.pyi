@@ -492,6 +492,7 @@ class Problem:
         self,
         method: Optional[Literal["nuts", "laplace", "sampling"]] = None,
         *,
+        inference: Optional[Literal["nuts", "laplace", "sampling"]] = None,
         confidence: Optional[float] = None,
         draws: Optional[int] = None,
         tune: Optional[int] = None,

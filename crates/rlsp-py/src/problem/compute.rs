@@ -341,12 +341,19 @@ impl PyProblem {
         let rollout_seed = rollout_seed.map_or(Ok(0), |s| seed_arg("rollout_seed", s))?;
         let p = &self.inner;
         let method = opts.resolve(p).or_raise()?;
-        let (method, _) =
-            crate::progress::detach(py, progress, || opts.resolve_horizon(p, method))?
-                .or_raise()?;
+        // The horizon search is part of this evaluation: within its budget.
+        let (method, _) = crate::progress::detach(py, progress, || {
+            rlsp::memory::with_max_memory(params.max_memory, || opts.resolve_horizon(p, method))
+        })?
+        .or_raise()?;
         let (e, trajectory) =
             self.evaluate_and_roll_out(py, &method, &params, rollout_seed, progress)?;
-        Evaluation::new(py, &e, &trajectory)
+        let mut result = Evaluation::new(py, &e, &trajectory)?;
+        // A saved theta_Alice is reported as the command line reports it.
+        if let (None, Some(alice)) = (&result.theta_alice, &opts.theta_alice) {
+            result.theta_alice = Some(crate::results::vec1(py, alice.clone())?);
+        }
+        Ok(result)
     }
 
     /// Value iteration for reward theta over ``horizon`` actions (default:

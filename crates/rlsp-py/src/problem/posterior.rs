@@ -14,14 +14,24 @@ use rlsp::options::ConflictOptions;
 /// Draws taken from the Laplace Gaussian for ``conflicts``.
 const LAPLACE_DRAWS: usize = 4000;
 
-/// ``conflicts``' ``method=``: the posterior read (NUTS unless given).
-fn conflict_method(method: Option<&str>) -> PyResult<&'static str> {
+/// ``conflicts``' ``inference=`` (or ``method=``, its first name): the
+/// posterior read (NUTS unless given).
+fn conflict_method(method: Option<&str>, inference: Option<&str>) -> PyResult<&'static str> {
     use rlsp::options::{Choice, ConflictInference, InferenceKind};
-    let kind = match method {
+    let (name, given) = match (method, inference) {
+        (Some(_), Some(_)) => {
+            return Err(crate::convert::invalid(
+                "give inference= or method= (its older name), not both",
+            ))
+        }
+        (Some(m), None) => ("method", Some(m)),
+        (None, i) => ("inference", i),
+    };
+    let kind = match given {
         None => ConflictInference::default(),
         Some(m) => ConflictInference::parse(m).map_err(|_| {
             crate::convert::invalid(format!(
-                "method= must be one of {}, got \"{m}\"",
+                "{name}= must be one of {}, got \"{m}\"",
                 ConflictInference::names()
             ))
         })?,
@@ -159,7 +169,8 @@ impl PyProblem {
     ///
     /// Args:
     ///     method: the posterior read, "nuts", "laplace" or "sampling" (the
-    ///         paper's random walk) (default: nuts).
+    ///         paper's random walk) (default: nuts); ``inference=`` is the
+    ///         same choice under the name the other methods use.
     ///     confidence: probability a verdict needs, in (0.5, 1) (default: 0.9).
     ///     draws, tune, chains: NUTS's settings, as ``nuts``.
     ///     learning_rate, steps, tolerance, init: the Laplace mode's, as
@@ -182,12 +193,13 @@ impl PyProblem {
     ///
     /// Raises:
     ///     InvalidInputError: a confidence outside (0.5, 1), bad settings.
-    #[pyo3(signature = (method=None, *, confidence=None, draws=None, tune=None, chains=None, seed=None, learning_rate=None, steps=None, tolerance=None, init=None, samples=None, burn_in=None, step_size=None, start=None, horizon=None, temperature=None, prior=None, prior_std=None, progress=false))]
+    #[pyo3(signature = (method=None, *, inference=None, confidence=None, draws=None, tune=None, chains=None, seed=None, learning_rate=None, steps=None, tolerance=None, init=None, samples=None, burn_in=None, step_size=None, start=None, horizon=None, temperature=None, prior=None, prior_std=None, progress=false))]
     #[allow(clippy::too_many_arguments)]
     fn conflicts<'py>(
         &self,
         py: Python<'py>,
         method: Option<&str>,
+        inference: Option<&str>,
         confidence: Option<f64>,
         draws: Option<i64>,
         tune: Option<i64>,
@@ -218,7 +230,7 @@ impl PyProblem {
         let opts = ConflictOptions {
             confidence,
             rlsp: posterior.options(&InferenceArgs {
-                inference: Some(conflict_method(method)?),
+                inference: Some(conflict_method(method, inference)?),
                 learning_rate,
                 steps,
                 tolerance,

@@ -70,7 +70,7 @@ mod tests {
     fn every_tuple_has_one_number_and_back() {
         let codec = MixedRadix::new("test", [3, 1, 4, 2]).unwrap();
         assert_eq!(codec.size(), 24);
-        let mut seen = vec![false; 24];
+        let mut seen = [false; 24];
         for a in 0..3 {
             for b in 0..1 {
                 for c in 0..4 {

@@ -116,6 +116,14 @@ impl MethodOptions {
         }
         if let Some(alice) = &self.theta_alice {
             self.refuse_with_given(Opt::ThetaAlice, &[Opt::Combine])?;
+            if self.weight.is_some() && self.rlsp.combine == Some(CombineKind::Bayesian) {
+                return Err(not_applicable(
+                    Opt::Weight,
+                    Opt::Combine,
+                    "bayesian",
+                    "the additive combination (its lambda)",
+                ));
+            }
             problem.mdp().check_theta(alice)?;
             let combination = match self.rlsp.combine.unwrap_or_default() {
                 CombineKind::Additive => Combination::Additive {

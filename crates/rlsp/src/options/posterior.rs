@@ -6,7 +6,7 @@ use crate::error::{invalid, not_applicable, Result};
 use crate::evaluation::{self, Combination, HorizonChoice, Inference, RlspParams};
 use crate::inference::{
     GradientAscentParams, Init, Initial, MetropolisHastings, MetropolisHastingsParams, Nuts,
-    NutsParams, PriorFamily,
+    NutsParams, PriorFamily, MAX_CHAINS, MAX_SAMPLES,
 };
 use crate::{Opt, Problem};
 
@@ -327,8 +327,14 @@ impl RlspOptions {
         let d = MetropolisHastingsParams::default();
         let samples = match self.samples {
             None => d.samples,
-            Some(0) => return Err(invalid(Opt::Samples, "at least 1", 0)),
-            Some(s) => s,
+            Some(s) if (1..=MAX_SAMPLES).contains(&s) => s,
+            Some(s) => {
+                return Err(invalid(
+                    Opt::Samples,
+                    format!("between 1 and {MAX_SAMPLES}"),
+                    s,
+                ))
+            }
         };
         let burn_in = self.burn_in.unwrap_or(d.burn_in);
         if burn_in >= samples {
@@ -366,6 +372,31 @@ impl RlspOptions {
             if v == 0 {
                 return Err(invalid(o, "at least 1", 0));
             }
+        }
+        if params.chains > MAX_CHAINS {
+            return Err(invalid(
+                Opt::Chains,
+                format!("at most {MAX_CHAINS}"),
+                params.chains,
+            ));
+        }
+        if params.draws.saturating_mul(params.chains) > MAX_SAMPLES {
+            return Err(invalid(
+                Opt::Draws,
+                format!(
+                    "at most {} with {} chains ({MAX_SAMPLES} draws in all)",
+                    MAX_SAMPLES / params.chains,
+                    params.chains
+                ),
+                params.draws,
+            ));
+        }
+        if params.tune > MAX_SAMPLES {
+            return Err(invalid(
+                Opt::Tune,
+                format!("at most {MAX_SAMPLES}"),
+                params.tune,
+            ));
         }
         Nuts::new(params)?;
         Ok(params)

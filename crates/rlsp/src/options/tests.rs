@@ -121,6 +121,22 @@ fn options_the_method_does_not_use_are_refused() {
         ..Default::default()
     };
     assert_eq!(refused_option(both.resolve(&p)), Opt::Theta);
+    let bayesian_saved = MethodOptions {
+        theta_alice: Some(vec![0.0; 4]),
+        weight: Some(2.0),
+        rlsp: RlspOptions {
+            combine: Some(CombineKind::Bayesian),
+            ..Default::default()
+        },
+        ..Default::default()
+    };
+    assert_eq!(refused_option(bayesian_saved.resolve(&p)), Opt::Weight);
+    let many_chains = RlspOptions {
+        inference: Some(InferenceKind::Nuts),
+        chains: Some(300),
+        ..Default::default()
+    };
+    assert_eq!(refused_option(many_chains.resolve(&p, 1.0)), Opt::Chains);
     let gradient_for_conflicts = ConflictOptions {
         rlsp: RlspOptions {
             inference: Some(InferenceKind::GradientAscent),
