@@ -18,18 +18,7 @@ pub fn evaluate(
 ) -> Result<()> {
     let p = &load(arg)?;
     let (method, saved_alice) = robot_method(p, &e_args, args)?;
-    let eval = rlsp::options::EvaluationOptions {
-        robot_horizon: e_args
-            .robot_horizon
-            .map(|h| parse::count("--robot-horizon", h, usize::MAX))
-            .transpose()?,
-        living_reward: e_args
-            .living_reward
-            .map(|r| parse::finite("--living-reward", r))
-            .transpose()?,
-        ..Default::default()
-    }
-    .resolve();
+    let eval = evaluation_params(&e_args)?;
     if let (Some(text), Method::Rlsp(params)) = (&args.seeds, &method) {
         let one = match e_args.robot_temperature {
             None => true,
@@ -91,6 +80,23 @@ pub fn evaluate(
     }
     print_trajectory(p, &trajectory);
     Ok(())
+}
+
+/// The protocol's settings from `--robot-horizon` and `--living-reward`
+/// (the robot temperatures are a list, run one by one).
+fn evaluation_params(e_args: &EvaluateArgs<'_>) -> Result<EvaluationParams> {
+    Ok(rlsp::options::EvaluationOptions {
+        robot_horizon: e_args
+            .robot_horizon
+            .map(|h| parse::count("--robot-horizon", h, usize::MAX))
+            .transpose()?,
+        living_reward: e_args
+            .living_reward
+            .map(|r| parse::finite("--living-reward", r))
+            .transpose()?,
+        ..Default::default()
+    }
+    .resolve())
 }
 
 /// `rlsp evaluate --json` at one robot temperature, with the drawn rollout.

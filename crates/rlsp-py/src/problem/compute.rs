@@ -302,33 +302,15 @@ impl PyProblem {
             tune,
             chains,
         })?;
-        let opts = MethodOptions {
-            // The old spelling `method="theta"` with `theta=` still works.
-            method: match (method, theta) {
-                (Some("theta"), Some(_)) => None,
-                (Some("theta"), None) => {
-                    return Err(invalid(
-                        "method=\"theta\" scores a given reward: pass theta=...",
-                    ))
-                }
-                (m, _) => options::choice::<MethodKind>(m)?,
-            },
-            theta: theta.map(|t| self.theta(t)).transpose()?,
-            theta_alice: theta_alice.map(|t| vector("theta_alice", t)).transpose()?,
-            weight,
-            impact: ImpactOptions {
-                baseline: options::choice(baseline)?,
-                auxiliary: options::choice::<AuxiliaryKind>(auxiliary)?,
-                auxiliary_count: auxiliary_count
-                    .map(|c| count("auxiliary_count", c))
-                    .transpose()?,
-                auxiliary_seed: auxiliary_seed
-                    .map(|s| seed_arg("auxiliary_seed", s))
-                    .transpose()?,
-                auxiliary_discount,
-            },
-            rlsp: rlsp_options,
+        let impact = ImpactArgs {
+            baseline,
+            auxiliary,
+            count: auxiliary_count,
+            seed: auxiliary_seed,
+            discount: auxiliary_discount,
         };
+        let opts =
+            self.method_options(method, theta, theta_alice, weight, &impact, rlsp_options)?;
         let params = EvaluationOptions {
             robot_horizon: robot_horizon
                 .map(|h| count("robot_horizon", h))
@@ -372,6 +354,58 @@ impl PyProblem {
         let horizon = count_opt("horizon", horizon)?.unwrap_or(self.inner.horizon);
         let t = temperature.unwrap_or(self.inner.temperature);
         crate::mdp::plan(py, mdp, &r, false, horizon, t)
+    }
+}
+
+/// The impact penalties' keyword arguments of ``evaluate``, as given.
+struct ImpactArgs<'a> {
+    baseline: Option<&'a str>,
+    auxiliary: Option<&'a str>,
+    count: Option<i64>,
+    seed: Option<i64>,
+    discount: Option<f64>,
+}
+
+impl PyProblem {
+    /// ``evaluate``'s method options from its keyword arguments.
+    fn method_options(
+        &self,
+        method: Option<&str>,
+        theta: Option<&Bound<'_, PyAny>>,
+        theta_alice: Option<&Bound<'_, PyAny>>,
+        weight: Option<f64>,
+        impact: &ImpactArgs<'_>,
+        rlsp_options: rlsp::options::RlspOptions,
+    ) -> PyResult<MethodOptions> {
+        Ok(MethodOptions {
+            // The old spelling `method="theta"` with `theta=` still works.
+            method: match (method, theta) {
+                (Some("theta"), Some(_)) => None,
+                (Some("theta"), None) => {
+                    return Err(invalid(
+                        "method=\"theta\" scores a given reward: pass theta=...",
+                    ))
+                }
+                (m, _) => options::choice::<MethodKind>(m)?,
+            },
+            theta: theta.map(|t| self.theta(t)).transpose()?,
+            theta_alice: theta_alice.map(|t| vector("theta_alice", t)).transpose()?,
+            weight,
+            impact: ImpactOptions {
+                baseline: options::choice(impact.baseline)?,
+                auxiliary: options::choice::<AuxiliaryKind>(impact.auxiliary)?,
+                auxiliary_count: impact
+                    .count
+                    .map(|c| count("auxiliary_count", c))
+                    .transpose()?,
+                auxiliary_seed: impact
+                    .seed
+                    .map(|s| seed_arg("auxiliary_seed", s))
+                    .transpose()?,
+                auxiliary_discount: impact.discount,
+            },
+            rlsp: rlsp_options,
+        })
     }
 }
 

@@ -71,22 +71,7 @@ pub fn choose_horizon(
         });
     }
     let ascent = GradientAscent::new(ascent)?;
-    // The horizons run in parallel, each holding its gradient tables: the
-    // budget must fit as many of the longest one's as run at once.
-    let longest = posterior(
-        problem,
-        &RlspParams {
-            horizon: Some(max_horizon),
-            ..params.clone()
-        },
-    )?;
-    let in_flight = rayon::current_num_threads().min(max_horizon) as u128;
-    crate::memory::check(
-        &format!("the gradient tables of {in_flight} horizons at once"),
-        in_flight * longest.gradient_bytes(),
-        "search fewer horizons, use fewer threads or a smaller problem",
-    )?;
-    drop(longest);
+    check_in_flight(problem, params, max_horizon)?;
     let task = crate::progress::Task::start("horizons (Laplace evidence)", max_horizon as u64);
     let scope = crate::memory::Scope::current();
     let log_evidence = (1..=max_horizon)
@@ -141,4 +126,23 @@ impl Drop for Advance<'_> {
     fn drop(&mut self) {
         self.0.advance(1);
     }
+}
+
+/// Refuses a search whose horizons, run in parallel and each holding its
+/// gradient tables, would not fit the budget together: as many of the
+/// longest one's as run at once.
+fn check_in_flight(problem: &Problem, params: &RlspParams, max_horizon: usize) -> Result<()> {
+    let longest = posterior(
+        problem,
+        &RlspParams {
+            horizon: Some(max_horizon),
+            ..params.clone()
+        },
+    )?;
+    let in_flight = rayon::current_num_threads().min(max_horizon) as u128;
+    crate::memory::check(
+        &format!("the gradient tables of {in_flight} horizons at once"),
+        in_flight * longest.gradient_bytes(),
+        "search fewer horizons, use fewer threads or a smaller problem",
+    )
 }
