@@ -6,9 +6,9 @@ use crate::experiments::{self, Scale};
 use crate::problems::{Problem, PROBLEM_NAMES};
 use rayon::prelude::*;
 
-/// One cell of Table 1.
+/// One score of Table 1: a problem scored by a method.
 #[derive(Clone, Debug, PartialEq)]
-pub struct Cell {
+pub struct Score {
     /// Problem name.
     pub problem: &'static str,
     /// Method name.
@@ -16,6 +16,11 @@ pub struct Cell {
     /// The score (1.0 = as good as knowing the true reward).
     pub score: f64,
 }
+
+/// The name this type had; [`experiments::Cell`] is the experiments'
+/// cell and `envs::grid::Cell` a grid's.
+#[deprecated(note = "renamed `Score`")]
+pub type Cell = Score;
 
 /// Scores every built-in problem with every method of Table 1, in table
 /// order (problems as [`PROBLEM_NAMES`], methods as [`crate::evaluation::Method::table1`]):
@@ -27,7 +32,7 @@ pub struct Cell {
 ///
 /// # Errors
 /// Any evaluation error (none are expected on the built-in problems).
-pub fn table1() -> Result<Vec<Cell>> {
+pub fn table1() -> Result<Vec<Score>> {
     table1_of(&Method::table1())
 }
 
@@ -37,7 +42,7 @@ pub fn table1() -> Result<Vec<Cell>> {
 ///
 /// # Errors
 /// Any evaluation error.
-pub fn table1_of(methods: &[Method]) -> Result<Vec<Cell>> {
+pub fn table1_of(methods: &[Method]) -> Result<Vec<Score>> {
     // The caller's memory budget holds in every worker.
     let scope = crate::memory::Scope::current();
     let problems = PROBLEM_NAMES
@@ -57,7 +62,7 @@ pub fn table1_of(methods: &[Method]) -> Result<Vec<Cell>> {
                     .into_iter()
                     .next()
                     .expect("one robot temperature per cell");
-                Ok(Cell {
+                Ok(Score {
                     problem: PROBLEM_NAMES[i],
                     method: cell.method.name(),
                     score: record.score,
