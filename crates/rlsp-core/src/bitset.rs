@@ -11,7 +11,7 @@ use crate::mdp::TabularMdp;
 
 /// Words for a set over `0..n`.
 #[inline]
-pub fn words_for(n: usize) -> usize {
+pub(crate) fn words_for(n: usize) -> usize {
     n.div_ceil(64)
 }
 

@@ -61,7 +61,7 @@ pub fn log_forward(
 /// loses precision silently; use the adjoint pass there.
 ///
 /// Features are processed in blocks so the `[H+1, S, block]` table of
-/// expected features stays under [`DP_BLOCK_ENTRIES`] numbers.
+/// expected features stays under `DP_BLOCK_ENTRIES` numbers.
 pub fn gradient_dp(
     mdp: &TabularMdp,
     policy: &Policy,
@@ -102,7 +102,7 @@ pub fn gradient_dp(
 }
 
 /// Largest `[H+1, S, block]` table [`gradient_dp`] allocates: 2^25 f64.
-pub const DP_BLOCK_ENTRIES: usize = 1 << 25;
+pub(crate) const DP_BLOCK_ENTRIES: usize = 1 << 25;
 
 /// G_H(s_0) for the features in `range`, given D_t.
 fn dp_block(

@@ -59,7 +59,7 @@ impl Outcomes {
     }
 
     /// Entries of nature's rows (0 for a deterministic MDP).
-    pub fn n_nature_entries(&self) -> usize {
+    pub(crate) fn n_nature_entries(&self) -> usize {
         self.nature().map_or(0, |n| n.forward.indices.len())
     }
 

@@ -50,25 +50,6 @@ impl<'a> Row<'a> {
             .enumerate()
             .map(move |(i, &j)| (j as usize, if probs.is_empty() { 1.0 } else { probs[i] }))
     }
-
-    /// Iterates `(index, ln probability)`, for log-space kernels (the
-    /// logarithm taken here for rows stored without it).
-    #[inline]
-    pub fn iter_log(&self) -> impl Iterator<Item = (usize, f64)> + 'a {
-        let (probs, log_probs) = (self.probs, self.log_probs);
-        self.indices.iter().enumerate().map(move |(i, &j)| {
-            (
-                j as usize,
-                if !log_probs.is_empty() {
-                    log_probs[i]
-                } else if probs.is_empty() {
-                    0.0
-                } else {
-                    probs[i].ln()
-                },
-            )
-        })
-    }
 }
 
 /// Compressed rows: row `i` holds `indices[offsets[i]..offsets[i + 1]]`, or

@@ -20,7 +20,7 @@ pub(crate) use csr::Csr;
 pub use csr::Row;
 pub use factor::Predecessors;
 pub(crate) use factor::{Factorisation, Nature};
-pub use features::{FeatureLayout, FeatureMatrix, FeatureRow, FeatureRows, SPARSE_MIN_FEATURES};
+pub use features::{FeatureLayout, FeatureMatrix, FeatureRow, FeatureRows};
 use std::sync::Arc;
 
 /// The transition function P(s' | s, a) in one of three layouts.
@@ -83,7 +83,7 @@ impl TabularMdp {
     ///
     /// `features` is row-major `[s, f]` with `feature_names.len()` columns;
     /// it is kept as compressed sparse rows when most entries are zero (see
-    /// [`FeatureMatrix::dense_auto`]).
+    /// `FeatureMatrix::dense_auto`).
     ///
     /// # Errors
     /// [`RlspError::MalformedMdp`] if a table has the wrong length, a
@@ -179,7 +179,7 @@ impl TabularMdp {
     ///
     /// # Errors
     /// [`RlspError::NoNoop`] if the MDP was built without a no-op action.
-    pub fn require_noop(&self, method: &'static str) -> Result<usize> {
+    pub(crate) fn require_noop(&self, method: &'static str) -> Result<usize> {
         self.noop.ok_or(RlspError::NoNoop { method })
     }
 
@@ -190,7 +190,7 @@ impl TabularMdp {
     }
 
     /// The successor table `[s, a] -> s'` of a deterministic MDP.
-    pub fn deterministic_successors(&self) -> Option<&[u32]> {
+    pub(crate) fn deterministic_successors(&self) -> Option<&[u32]> {
         self.is_deterministic().then_some(&self.forward.indices[..])
     }
 
@@ -256,7 +256,7 @@ impl TabularMdp {
 
     /// The smallest stored transition probability (1 for a deterministic
     /// MDP).
-    pub fn min_probability(&self) -> f64 {
+    pub(crate) fn min_probability(&self) -> f64 {
         self.min_probability
     }
 

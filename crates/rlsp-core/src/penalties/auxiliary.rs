@@ -95,7 +95,7 @@ pub const MAX_AUXILIARY_DISCOUNT: f64 = 0.999;
 /// by (1 - gamma) so that a reward in [0, 1] has a utility in [0, 1]. Found
 /// by modified policy iteration: a value-iteration sweep (V <- u + gamma
 /// max_a sum_s' P(s'|s,a) V(s')) that also picks each reward's greedy
-/// actions, then [`EVALUATION_SWEEPS`] Jacobi sweeps with those actions
+/// actions, then `EVALUATION_SWEEPS` Jacobi sweeps with those actions
 /// fixed (one action's work each, and a state's own term solved exactly),
 /// from V = min u / (1 - gamma) (below the fixed point, so the iterates rise
 /// to it), until a value-iteration sweep moves no value by more than 1e-10
@@ -120,7 +120,7 @@ pub(super) fn all_states(n: usize) -> Vec<u64> {
 }
 
 /// Policy-evaluation sweeps after each value-iteration sweep.
-pub const EVALUATION_SWEEPS: usize = 10;
+pub(crate) const EVALUATION_SWEEPS: usize = 10;
 
 /// [`attainable_utilities`] on the rows set in `rows` (0 elsewhere), a set
 /// closed under successors.

@@ -26,8 +26,8 @@ mod reachability;
 mod utility;
 
 pub use auxiliary::{
-    attainable_utilities, Auxiliary, AUXILIARY_COUNT, AUXILIARY_DISCOUNT, EVALUATION_SWEEPS,
-    MAX_AUXILIARY_DISCOUNT, MAX_AUXILIARY_VALUES,
+    attainable_utilities, Auxiliary, AUXILIARY_COUNT, AUXILIARY_DISCOUNT, MAX_AUXILIARY_DISCOUNT,
+    MAX_AUXILIARY_VALUES,
 };
 pub use reachability::{relative_reachability, relative_reachability_with};
 pub use utility::attainable_utility;

@@ -112,7 +112,7 @@ pub const MAX_POLICY_ENTRIES: usize = 1 << 27;
 ///
 /// # Errors
 /// [`RlspError::OutOfRange`] naming the largest horizon that fits.
-pub fn check_policy_size(mdp: &TabularMdp, horizon: usize) -> Result<()> {
+pub(crate) fn check_policy_size(mdp: &TabularMdp, horizon: usize) -> Result<()> {
     check_horizon(horizon)?;
     if horizon > max_policy_horizon(mdp) {
         return Err(RlspError::OutOfRange {

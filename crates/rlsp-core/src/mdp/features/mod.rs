@@ -26,7 +26,7 @@ pub enum FeatureLayout {
 /// Below this many features a dense row spans at most two cache lines and
 /// its loops vectorise, so the automatic choice keeps it dense (the paper's
 /// problems, F <= 14, keep their exact layout and numbers).
-pub const SPARSE_MIN_FEATURES: usize = 16;
+pub(crate) const SPARSE_MIN_FEATURES: usize = 16;
 
 /// The state features Phi, `[n_states, n_features]`, in either layout.
 #[derive(Clone, Debug, PartialEq)]
@@ -77,11 +77,11 @@ impl FeatureMatrix {
 
     /// A dense matrix, kept dense or turned into compressed sparse rows
     /// when those take under half the memory and there are at least
-    /// [`SPARSE_MIN_FEATURES`] columns ("most entries are zero").
+    /// `SPARSE_MIN_FEATURES` columns ("most entries are zero").
     ///
     /// # Errors
     /// As [`FeatureMatrix::dense`].
-    pub fn dense_auto(n_states: usize, n_features: usize, values: Vec<f64>) -> Result<Self> {
+    pub(crate) fn dense_auto(n_states: usize, n_features: usize, values: Vec<f64>) -> Result<Self> {
         let matrix = Self::dense(n_states, n_features, values)?;
         if !prefers_sparse(n_states, n_features, matrix.nnz()) {
             return Ok(matrix);
@@ -220,7 +220,7 @@ impl FeatureMatrix {
 
     /// ||f(s) - f(reference)||^2, summed in column order (columns where both
     /// rows are zero add nothing).
-    pub fn squared_distance(&self, s: usize, reference: usize) -> f64 {
+    pub(crate) fn squared_distance(&self, s: usize, reference: usize) -> f64 {
         match (self.row(s), self.row(reference)) {
             (FeatureRow::Sparse(ca, va), FeatureRow::Sparse(cb, vb)) => {
                 let (mut i, mut j, mut total) = (0, 0, 0.0);
@@ -253,7 +253,7 @@ impl FeatureMatrix {
 
     /// Writes f(s) into `out` (length F), zeros included.
     #[inline]
-    pub fn write_row(&self, s: usize, out: &mut [f64]) {
+    pub(crate) fn write_row(&self, s: usize, out: &mut [f64]) {
         self.row(s).write_range(0, out);
     }
 
@@ -290,7 +290,7 @@ impl FeatureMatrix {
     }
 
     /// The rows `states`, in that order, in the same layout.
-    pub fn select_rows(&self, states: &[u32]) -> Self {
+    pub(crate) fn select_rows(&self, states: &[u32]) -> Self {
         match self.layout() {
             FeatureLayout::Dense => Self {
                 n_states: states.len(),
@@ -314,7 +314,7 @@ impl FeatureMatrix {
 }
 
 /// Whether CSR takes under half the memory of the dense matrix, with at
-/// least [`SPARSE_MIN_FEATURES`] columns: "most entries are zero".
+/// least `SPARSE_MIN_FEATURES` columns: "most entries are zero".
 fn prefers_sparse(n_states: usize, n_features: usize, nnz: usize) -> bool {
     let dense = 8 * n_states as u128 * n_features as u128;
     let sparse = 8 * (n_states as u128 + 1) + 12 * nnz as u128;
@@ -392,7 +392,7 @@ impl FeatureRows {
         }
     }
 
-    /// The matrix in `layout`, or in the one [`FeatureMatrix::dense_auto`]
+    /// The matrix in `layout`, or in the one `FeatureMatrix::dense_auto`
     /// would pick for `None`.
     ///
     /// # Errors

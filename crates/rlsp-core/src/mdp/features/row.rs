@@ -49,7 +49,7 @@ impl FeatureRow<'_> {
 
     /// `out += w * f(s)`.
     #[inline]
-    pub fn add_scaled(&self, w: f64, out: &mut [f64]) {
+    pub(crate) fn add_scaled(&self, w: f64, out: &mut [f64]) {
         match *self {
             FeatureRow::Dense(x) => out.iter_mut().zip(x).for_each(|(o, f)| *o += w * f),
             FeatureRow::Sparse(cols, values) => {
@@ -63,7 +63,7 @@ impl FeatureRow<'_> {
     /// Writes columns `lo..lo + out.len()` of f(s) into `out` (zeros
     /// included).
     #[inline]
-    pub fn write_range(&self, lo: usize, out: &mut [f64]) {
+    pub(crate) fn write_range(&self, lo: usize, out: &mut [f64]) {
         match *self {
             FeatureRow::Dense(x) => out.copy_from_slice(&x[lo..lo + out.len()]),
             FeatureRow::Sparse(cols, values) => {
