@@ -70,7 +70,7 @@ use rayon::prelude::*;
 #[doc(hidden)]
 pub use traffic::bytes_touched;
 pub(crate) use workspace::Setup;
-pub(crate) use workspace::Workspace;
+pub(crate) use workspace::{Workspace, WorkspaceCell};
 
 /// Most numbers the replay columns of pass 1 may hold, H (2 M + 2 n) plus
 /// H n for stochastic dynamics: 2^25 f64, 256 MiB. Larger problems

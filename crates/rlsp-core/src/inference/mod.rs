@@ -174,7 +174,7 @@ pub struct InferenceProblem<'a> {
     /// Where the adjoint pass runs.
     active: Active,
     /// Buffers reused from one evaluation to the next.
-    workspace: WorkspaceCell,
+    workspace: adjoint::WorkspaceCell,
     /// Their size, estimated ([`InferenceProblem::gradient_bytes`]).
     gradient_bytes: u128,
 }
@@ -227,32 +227,6 @@ enum Active {
 struct Plan {
     layers: adjoint::Layers,
     outcomes: adjoint::Outcomes,
-}
-
-/// A `adjoint::Workspace` behind a lock; a call that finds it taken (the
-/// same problem evaluated on two threads at once) allocates its own.
-#[derive(Default)]
-struct WorkspaceCell(std::sync::Mutex<adjoint::Workspace>);
-
-impl WorkspaceCell {
-    fn with<T>(&self, f: impl FnOnce(&mut adjoint::Workspace) -> T) -> T {
-        match self.0.try_lock() {
-            Ok(mut ws) => f(&mut ws),
-            Err(_) => f(&mut adjoint::Workspace::default()),
-        }
-    }
-}
-
-impl Clone for WorkspaceCell {
-    fn clone(&self) -> Self {
-        Self::default()
-    }
-}
-
-impl std::fmt::Debug for WorkspaceCell {
-    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        f.write_str("WorkspaceCell")
-    }
 }
 
 impl<'a> InferenceProblem<'a> {
@@ -308,7 +282,7 @@ impl<'a> InferenceProblem<'a> {
             mdp,
             observed_state,
             active,
-            workspace: WorkspaceCell::default(),
+            workspace: adjoint::WorkspaceCell::default(),
             log_initial,
             horizon,
             temperature,

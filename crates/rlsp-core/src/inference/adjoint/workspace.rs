@@ -70,3 +70,29 @@ pub(super) fn reuse(v: &mut Vec<f64>, len: usize) -> Vec<f64> {
     v.truncate(len);
     v
 }
+
+/// A [`Workspace`] behind a lock, one per `InferenceProblem`; a call that finds it taken (the
+/// same problem evaluated on two threads at once) allocates its own.
+#[derive(Default)]
+pub(crate) struct WorkspaceCell(std::sync::Mutex<Workspace>);
+
+impl WorkspaceCell {
+    pub(crate) fn with<T>(&self, f: impl FnOnce(&mut Workspace) -> T) -> T {
+        match self.0.try_lock() {
+            Ok(mut ws) => f(&mut ws),
+            Err(_) => f(&mut Workspace::default()),
+        }
+    }
+}
+
+impl Clone for WorkspaceCell {
+    fn clone(&self) -> Self {
+        Self::default()
+    }
+}
+
+impl std::fmt::Debug for WorkspaceCell {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str("WorkspaceCell")
+    }
+}
