@@ -78,18 +78,10 @@ pub fn set_thread_max_memory(bytes: Option<u64>) -> Option<u64> {
 /// (`None`: the budget already in force), restoring the previous one
 /// afterwards, also when `f` panics.
 pub fn with_max_memory<T>(bytes: Option<u64>, f: impl FnOnce() -> T) -> T {
-    /// Restores the replaced budget when dropped.
-    struct Restore(Option<u64>);
-    impl Drop for Restore {
-        fn drop(&mut self) {
-            set_thread_max_memory(self.0);
-        }
+    match bytes {
+        None => f(),
+        Some(b) => Scope(Some(b)).run(f),
     }
-    let Some(bytes) = bytes else {
-        return f();
-    };
-    let _restore = Restore(set_thread_max_memory(Some(bytes)));
-    f()
 }
 
 /// The budget scope of the computation running on this thread, to carry

@@ -164,23 +164,29 @@ impl ConflictReport {
     /// The dict of ``rlsp conflicts --json`` (``confidence``, ``features``,
     /// ``plan``).
     fn to_dict<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
-        let features = PyList::empty(py);
-        for f in &self.features {
-            features.append(f.borrow(py).to_dict(py)?)?;
-        }
         let d = PyDict::new(py);
-        d.set_item("confidence", self.confidence)?;
-        d.set_item("features", features)?;
-        d.set_item("plan", self.plan.borrow(py).to_dict(py)?)?;
+        for key in ["confidence", "features", "plan"] {
+            d.set_item(key, self.__getitem__(py, key)?)?;
+        }
         Ok(d)
     }
 
     /// ``report["plan"]`` and the other keys of ``to_dict``, as when the
     /// report was that dict.
     fn __getitem__<'py>(&self, py: Python<'py>, key: &str) -> PyResult<Bound<'py, PyAny>> {
-        self.to_dict(py)?
-            .get_item(key)?
-            .ok_or_else(|| pyo3::exceptions::PyKeyError::new_err(key.to_string()))
+        use pyo3::IntoPyObjectExt as _;
+        match key {
+            "confidence" => self.confidence.into_bound_py_any(py),
+            "features" => {
+                let features = PyList::empty(py);
+                for f in &self.features {
+                    features.append(f.borrow(py).to_dict(py)?)?;
+                }
+                Ok(features.into_any())
+            }
+            "plan" => Ok(self.plan.borrow(py).to_dict(py)?.into_any()),
+            _ => Err(pyo3::exceptions::PyKeyError::new_err(key.to_string())),
+        }
     }
 }
 

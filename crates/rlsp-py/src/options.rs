@@ -3,7 +3,7 @@
 //! by its `resolve`, and its messages about an option spelled as the
 //! keyword a Python user types.
 
-use crate::convert::{count, invalid, lib_error, vector};
+use crate::convert::{count, count_opt, invalid, lib_error, vector};
 use pyo3::prelude::*;
 use rlsp::options::{
     Choice, CombineKind, HorizonOption, InferenceKind, InitKind, RlspOptions, StartKind,
@@ -58,11 +58,6 @@ pub fn horizon(obj: Option<&Bound<'_, PyAny>>) -> PyResult<Option<HorizonOption>
         invalid("horizon= must be a number of actions (int) or \"auto\"".to_string())
     })?;
     Ok(Some(HorizonOption::Actions(count("horizon", h)?)))
-}
-
-/// A count argument (`None` when not given).
-fn count_arg(what: &str, v: Option<i64>) -> PyResult<Option<usize>> {
-    v.map(|v| count(what, v)).transpose()
 }
 
 /// The posterior's keyword arguments, as given.
@@ -123,16 +118,16 @@ impl PosteriorArgs<'_, '_> {
             prior_std: self.prior_std,
             combine: choice::<CombineKind>(self.combine)?,
             learning_rate: inf.learning_rate,
-            steps: count_arg("steps", inf.steps)?,
+            steps: count_opt("steps", inf.steps)?,
             tolerance: inf.tolerance,
             init: choice::<InitKind>(inf.init)?,
-            seed: count_arg("seed", inf.seed)?.map(|s| s as u64),
-            samples: count_arg("samples", inf.samples)?,
-            burn_in: count_arg("burn_in", inf.burn_in)?,
+            seed: count_opt("seed", inf.seed)?.map(|s| s as u64),
+            samples: count_opt("samples", inf.samples)?,
+            burn_in: count_opt("burn_in", inf.burn_in)?,
             step_size: inf.step_size,
-            draws: count_arg("draws", inf.draws)?,
-            tune: count_arg("tune", inf.tune)?,
-            chains: count_arg("chains", inf.chains)?,
+            draws: count_opt("draws", inf.draws)?,
+            tune: count_opt("tune", inf.tune)?,
+            chains: count_opt("chains", inf.chains)?,
         })
     }
 }

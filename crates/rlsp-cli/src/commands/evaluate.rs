@@ -19,15 +19,12 @@ pub fn evaluate(
     let p = &load(arg)?;
     let (method, saved_alice) = robot_method(p, &e_args, args)?;
     let eval = evaluation_params(&e_args)?;
+    let temperatures = match e_args.robot_temperature {
+        Some(t) => parse::temperatures("--robot-temperature", t, &SOFT_TEMPERATURES)?,
+        None => vec![eval.temperature],
+    };
     if let (Some(text), Method::Rlsp(params)) = (&args.seeds, &method) {
-        let one = match e_args.robot_temperature {
-            None => true,
-            Some(t) => {
-                parse::temperatures("--robot-temperature", t, &SOFT_TEMPERATURES)?
-                    == [eval.temperature]
-            }
-        };
-        if !one {
+        if temperatures != [eval.temperature] {
             bail!("--seeds scores at one robot temperature (the default); drop --robot-temperature or --seeds");
         }
         let seeds = super::seeds::parse_seeds(text)?;
@@ -37,10 +34,6 @@ pub fn evaluate(
     let seed = e_args.rollout_seed.map_or(Ok(0), |s| {
         parse::count("--rollout-seed", s, u64::MAX as usize)
     })? as u64;
-    let temperatures = match e_args.robot_temperature {
-        Some(t) => parse::temperatures("--robot-temperature", t, &SOFT_TEMPERATURES)?,
-        None => vec![eval.temperature],
-    };
     let evaluations = evaluation::evaluate_temperatures(p, &method, &eval, &temperatures)
         .map_err(|e| diverged(e, args))?;
     let warnings = match (&method, &evaluations[0].reward.inference) {

@@ -13,10 +13,7 @@ use rlsp::Opt;
 /// `rlsp explain`
 pub fn explain(arg: &ProblemArg, e: &ExplainFlags, args: &InferArgs, json: bool) -> Result<()> {
     let opts = crate::options::rlsp_options(args, e.inference, None)?;
-    check_explain_flags(e, &opts).map_err(|err| match err.downcast::<rlsp::RlspError>() {
-        Ok(lib) => crate::options::seeds_error(lib, args),
-        Err(other) => other,
-    })?;
+    check_explain_flags(e, &opts).map_err(|err| crate::options::seeds_error(err, args))?;
     let p = &load(arg)?;
     let params = rlsp_params(p, &opts, 1.0, args)?;
     let h = params.horizon.unwrap_or(p.horizon);
@@ -110,7 +107,7 @@ fn figure(
 /// Refuses the inference's options with `--theta`, which is explained as
 /// given (Alice's start, horizon and temperature still apply); without it
 /// the library's rules apply when the options are resolved.
-fn check_explain_flags(e: &ExplainFlags, opts: &RlspOptions) -> Result<()> {
+fn check_explain_flags(e: &ExplainFlags, opts: &RlspOptions) -> rlsp::Result<()> {
     let keep = [Opt::Start, Opt::Horizon, Opt::Temperature];
     match opts.given().into_iter().find(|o| !keep.contains(o)) {
         Some(o) if e.theta.is_some() => Err(rlsp::options::not_applicable(
@@ -118,8 +115,7 @@ fn check_explain_flags(e: &ExplainFlags, opts: &RlspOptions) -> Result<()> {
             Opt::Theta,
             "",
             "an inference (the given reward is explained)",
-        )
-        .into()),
+        )),
         _ => Ok(()),
     }
 }

@@ -312,9 +312,7 @@ impl PyProblem {
         let opts =
             self.method_options(method, theta, theta_alice, weight, &impact, rlsp_options)?;
         let params = EvaluationOptions {
-            robot_horizon: robot_horizon
-                .map(|h| count("robot_horizon", h))
-                .transpose()?,
+            robot_horizon: count_opt("robot_horizon", robot_horizon)?,
             robot_temperature,
             living_reward,
             max_memory,

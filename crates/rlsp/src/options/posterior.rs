@@ -74,24 +74,41 @@ pub struct RlspOptions {
 /// The most gradient-ascent steps accepted.
 pub const MAX_STEPS: usize = 1_000_000;
 
-/// The options only one inference uses, with what it is in words.
-const INFERENCE_ONLY: [(InferenceKind, &str, [Opt; 3]); 3] = [
+/// The options only one inference uses, with what it is in words
+/// (gradient ascent's also serve laplace, which finds its mode by it).
+const INFERENCE_ONLY: [(InferenceKind, &str, &[Opt]); 3] = [
     (
         InferenceKind::Sampling,
         "the random walk (sampling)",
-        [Opt::Samples, Opt::BurnIn, Opt::StepSize],
+        &[Opt::Samples, Opt::BurnIn, Opt::StepSize],
     ),
     (
         InferenceKind::Nuts,
         "NUTS",
-        [Opt::Draws, Opt::Tune, Opt::Chains],
+        &[Opt::Draws, Opt::Tune, Opt::Chains],
     ),
     (
         InferenceKind::GradientAscent,
         "gradient ascent (and laplace)",
-        [Opt::LearningRate, Opt::Steps, Opt::Tolerance],
+        &[Opt::LearningRate, Opt::Steps, Opt::Tolerance, Opt::Init],
     ),
 ];
+
+/// `given`, or `default`; refused unless positive and finite (`zero_too`:
+/// or 0).
+fn positive(opt: Opt, given: Option<f64>, default: f64, zero_too: bool) -> Result<f64> {
+    match given {
+        None => Ok(default),
+        Some(v) if v.is_finite() && (v > 0.0 || (zero_too && v == 0.0)) => Ok(v),
+        Some(v) => {
+            let expected = match zero_too {
+                true => "at least 0 and finite",
+                false => "positive and finite",
+            };
+            Err(invalid(opt, expected, v))
+        }
+    }
+}
 
 impl RlspOptions {
     /// The options given, in [`Opt`] order.
@@ -143,16 +160,7 @@ impl RlspOptions {
                 return Err(not_applicable(o, Opt::Inference, kind.name(), what));
             }
         }
-        let zero = self.init == Some(InitKind::Zero);
-        if self.init.is_some() && !kind.ascends() {
-            return Err(not_applicable(
-                Opt::Init,
-                Opt::Inference,
-                kind.name(),
-                "gradient ascent (and laplace)",
-            ));
-        }
-        if zero && self.seed.is_some() && !seed_draws {
+        if self.init == Some(InitKind::Zero) && self.seed.is_some() && !seed_draws {
             return Err(not_applicable(
                 Opt::Seed,
                 Opt::Init,
@@ -207,11 +215,7 @@ impl RlspOptions {
             InferenceKind::Nuts => Inference::Nuts(self.nuts(seed)?),
         };
         let defaults = RlspParams::default();
-        let prior_std = match self.prior_std {
-            None => defaults.prior_std,
-            Some(w) if w > 0.0 && w.is_finite() => w,
-            Some(w) => return Err(invalid(Opt::PriorStd, "positive and finite", w)),
-        };
+        let prior_std = positive(Opt::PriorStd, self.prior_std, defaults.prior_std, false)?;
         Ok(RlspParams {
             initial: Some(self.initial(problem)?),
             horizon: Some(match self.horizon {
@@ -296,21 +300,18 @@ impl RlspOptions {
 
     fn ascent(&self, seed: u64) -> Result<GradientAscentParams> {
         let d = GradientAscentParams::default();
-        let learning_rate = match self.learning_rate {
-            None => d.learning_rate,
-            Some(l) if l > 0.0 && l.is_finite() => l,
-            Some(l) => return Err(invalid(Opt::LearningRate, "positive and finite", l)),
-        };
+        let learning_rate = positive(
+            Opt::LearningRate,
+            self.learning_rate,
+            d.learning_rate,
+            false,
+        )?;
         let max_steps = match self.steps {
             None => d.max_steps,
             Some(s) if s <= MAX_STEPS => s,
             Some(s) => return Err(invalid(Opt::Steps, format!("at most {MAX_STEPS}"), s)),
         };
-        let tolerance = match self.tolerance {
-            None => d.tolerance,
-            Some(t) if t >= 0.0 && t.is_finite() => t,
-            Some(t) => return Err(invalid(Opt::Tolerance, "at least 0 and finite", t)),
-        };
+        let tolerance = positive(Opt::Tolerance, self.tolerance, d.tolerance, true)?;
         let init = match self.init.unwrap_or_default() {
             InitKind::Zero => Init::Zero,
             InitKind::Random => Init::Random { seed },
@@ -344,11 +345,7 @@ impl RlspOptions {
                 burn_in,
             ));
         }
-        let step_size = match self.step_size {
-            None => d.step_size,
-            Some(s) if s > 0.0 && s.is_finite() => s,
-            Some(s) => return Err(invalid(Opt::StepSize, "positive and finite", s)),
-        };
+        let step_size = positive(Opt::StepSize, self.step_size, d.step_size, false)?;
         let params = MetropolisHastingsParams {
             samples,
             burn_in,
