@@ -62,8 +62,19 @@ enum Command {
         #[command(flatten)]
         problem: ProblemArg,
         /// theta, comma-separated, one value per feature.
-        #[arg(long, allow_hyphen_values = true, value_name = "V1,V2,..")]
-        theta: String,
+        #[arg(
+            long,
+            allow_hyphen_values = true,
+            value_name = "V1,V2,..",
+            required_unless_present = "reward_file",
+            conflicts_with = "reward_file"
+        )]
+        theta: Option<String>,
+        /// Instead of theta, a reward per state (a file of |S| numbers,
+        /// separated by commas, spaces or newlines, or a JSON array): prints
+        /// d log p / d r per state, for a reward model of any form.
+        #[arg(long, value_name = "FILE")]
+        reward_file: Option<std::path::PathBuf>,
         /// Alice's start: the problem's known s_{-T}, or uniform over all
         /// states [default: known, or the problem file's `start`].
         #[arg(long, value_parser = options::choice::<rlsp::options::StartKind>())]
@@ -349,6 +360,7 @@ fn run_inference(command: Command) -> anyhow::Result<()> {
         Command::Gradient {
             problem,
             theta,
+            reward_file,
             start,
             horizon,
             temperature,
@@ -356,7 +368,10 @@ fn run_inference(command: Command) -> anyhow::Result<()> {
             json,
         } => commands::gradient(
             &problem,
-            &theta,
+            commands::Given {
+                theta: theta.as_deref(),
+                reward_file: reward_file.as_deref(),
+            },
             start,
             horizon.as_deref(),
             temperature.as_deref(),

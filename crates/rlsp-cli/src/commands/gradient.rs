@@ -1,11 +1,21 @@
-//! `rlsp gradient`: log p(s_0 | theta) and its exact gradient.
+//! `rlsp gradient`: log p(s_0 | theta) and its exact gradient, in theta or
+//! in a reward given per state.
 
 use super::*;
+
+/// What `rlsp gradient` differentiates in: `--theta` or `--reward-file`
+/// (clap makes it exactly one).
+pub struct Given<'a> {
+    /// `--theta`.
+    pub theta: Option<&'a str>,
+    /// `--reward-file`.
+    pub reward_file: Option<&'a std::path::Path>,
+}
 
 /// `rlsp gradient`
 pub fn gradient(
     arg: &ProblemArg,
-    theta_text: &str,
+    given: Given<'_>,
     start: Option<rlsp::options::StartKind>,
     horizon_text: Option<&str>,
     temperature_text: Option<&str>,
@@ -15,7 +25,6 @@ pub fn gradient(
     let p = &load(arg)?;
     let name = &p.name;
     let mdp = p.mdp();
-    let theta = parse::theta(theta_text, p)?;
     let opts = rlsp::options::RlspOptions {
         start: start.map(rlsp::options::StartOption::Named),
         horizon: horizon_text
@@ -34,6 +43,19 @@ pub fn gradient(
         AlgorithmArg::Adjoint => GradientAlgorithm::Adjoint,
         AlgorithmArg::Dp => GradientAlgorithm::Dp,
     };
+    let theta_text = match (given.theta, given.reward_file) {
+        (Some(t), _) => t,
+        (None, Some(path)) => {
+            if algorithm != GradientAlgorithm::Adjoint {
+                bail!("--algorithm dp differentiates in theta only; drop it to use --reward-file");
+            }
+            let reward = reward_file(path, mdp.n_states())?;
+            let rg = problem.reward_gradient(&reward)?;
+            return print_reward_gradient(name, h, &rg, json);
+        }
+        (None, None) => bail!("give --theta or --reward-file"),
+    };
+    let theta = parse::theta(theta_text, p)?;
     let lg = problem.log_likelihood_gradient(&theta, algorithm)?;
     if json {
         return print_json(&json!({
@@ -56,5 +78,65 @@ pub fn gradient(
         lg.log_likelihood
     );
     println!("gradient:\n{}", named(mdp.feature_names(), &lg.gradient));
+    Ok(())
+}
+
+/// A reward per state from `path`: a JSON array, or numbers separated by
+/// commas, spaces or newlines; `n` of them.
+fn reward_file(path: &std::path::Path, n: usize) -> Result<Vec<f64>> {
+    let shown = path.display();
+    let text = std::fs::read_to_string(path)
+        .with_context(|| format!("--reward-file {shown}: cannot be read"))?;
+    let values: Vec<f64> = if text.trim_start().starts_with('[') {
+        serde_json::from_str(&text)
+            .with_context(|| format!("--reward-file {shown}: not a JSON array of numbers"))?
+    } else {
+        text.split(|c: char| c == ',' || c.is_whitespace())
+            .filter(|t| !t.is_empty())
+            .enumerate()
+            .map(|(i, t)| {
+                t.parse::<f64>().map_err(|_| {
+                    anyhow::anyhow!("--reward-file {shown}: entry {i} `{t}` is not a number")
+                })
+            })
+            .collect::<Result<_>>()?
+    };
+    if values.len() != n {
+        bail!(
+            "--reward-file {shown} has {} numbers; the problem has {n} states (one reward per state)",
+            values.len()
+        );
+    }
+    if let Some(i) = values.iter().position(|v| !v.is_finite()) {
+        bail!("--reward-file {shown}: entry {i} is {}; every reward must be finite", values[i]);
+    }
+    Ok(values)
+}
+
+/// Prints d log p / d r: all of it as JSON, or the states it is largest at.
+fn print_reward_gradient(
+    name: &str,
+    h: usize,
+    rg: &rlsp::inference::RewardGradient,
+    json: bool,
+) -> Result<()> {
+    if json {
+        return print_json(&json!({
+            "problem": name,
+            "horizon": h,
+            "log_likelihood": rg.log_likelihood,
+            "reward_gradient": rg.gradient,
+        }));
+    }
+    println!(
+        "{name}, H_A = {h}: log p(s_0 | r) = {:.10}",
+        rg.log_likelihood
+    );
+    let mut order: Vec<usize> = (0..rg.gradient.len()).collect();
+    order.sort_by(|&a, &b| rg.gradient[b].abs().total_cmp(&rg.gradient[a].abs()));
+    println!("d log p / d r, largest first (of {} states):", order.len());
+    for &s in order.iter().take(10) {
+        println!("  state {s:>8}  {:+.6}", rg.gradient[s]);
+    }
     Ok(())
 }

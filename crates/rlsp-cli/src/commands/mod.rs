@@ -205,7 +205,7 @@ pub use check::check;
 pub use conflicts::conflicts;
 pub use evaluate::evaluate;
 pub use explain::explain;
-pub use gradient::gradient;
+pub use gradient::{gradient, Given};
 pub use infer::infer;
 pub use method::EvaluateArgs;
 pub use show::show;

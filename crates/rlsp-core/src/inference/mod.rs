@@ -20,6 +20,7 @@ mod outcomes;
 mod past;
 mod prior;
 pub mod reachable;
+mod reward;
 mod sampling;
 mod scales;
 mod step;
@@ -33,6 +34,7 @@ pub use laplace::{hessian, laplace, laplace_log_evidence, LaplaceApproximation};
 pub use nuts::{Nuts, NutsParams, NutsSamples, MAX_CHAINS, MAX_TREE_DEPTH};
 pub use past::{Marginals, MostLikelyPast, Past, MAX_PAST_ENTRIES};
 pub use prior::{Prior, PriorFamily};
+pub use reward::RewardGradient;
 pub use sampling::{MetropolisHastings, MetropolisHastingsParams, PosteriorSamples, MAX_SAMPLES};
 
 use crate::error::{finite, Result, RlspError};

@@ -356,11 +356,14 @@ class Problem:
         to_toml() has the problem-file maps that ``rlsp show`` draws."""
     def log_likelihood(
         self,
-        theta: _Theta,
+        theta: Optional[_Theta] = None,
         start: _Start = None,
         horizon: Optional[int] = None,
         temperature: Optional[float] = None,
-    ) -> float: ...
+        *,
+        reward: Optional[_ArrayLike] = None,
+    ) -> float:
+        """log p(s_0 | theta), or log p(s_0 | r) for ``reward=`` r per state [S]."""
     def posterior_marginals(
         self,
         theta: _Theta,
@@ -420,12 +423,16 @@ class Problem:
         ``[max_horizon + 1]``, -inf where s_0 is unreachable in H steps."""
     def log_likelihood_gradient(
         self,
-        theta: _Theta,
+        theta: Optional[_Theta] = None,
         start: _Start = None,
         horizon: Optional[int] = None,
         temperature: Optional[float] = None,
         algorithm: Literal["adjoint", "dp"] = "adjoint",
-    ) -> Tuple[float, _FloatArray]: ...
+        *,
+        reward: Optional[_ArrayLike] = None,
+    ) -> Tuple[float, _FloatArray]:
+        """(log p, gradient [F]) in theta, or (log p, d log p / d r [S]) for
+        ``reward=`` r per state [S]."""
     def infer(
         self,
         *,

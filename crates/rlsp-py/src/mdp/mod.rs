@@ -32,9 +32,11 @@ mod input;
 /// entries; violations raise ``InvalidInputError`` naming the state and
 /// action.
 #[pyclass(name = "TabularMdp", module = "rlsp", frozen)]
-#[derive(Clone)]
 pub struct PyTabularMdp {
     pub(crate) inner: Arc<TabularMdp>,
+    /// How the MDP was made from a simulator (`rlsp.simulators.Enumeration`),
+    /// for `state_index` and `restore`; None for an MDP given as arrays.
+    pub(crate) simulator: Option<Py<PyAny>>,
 }
 
 /// A state reward `[S]` or per-step reward `[H + 1, S]` as a flat vector.
@@ -68,6 +70,7 @@ impl PyTabularMdp {
         let inner = Self::build(transitions, features, feature_names, noop)?;
         Ok(Self {
             inner: Arc::new(inner),
+            simulator: None,
         })
     }
 
@@ -240,6 +243,49 @@ impl PyTabularMdp {
         )
     }
 
+    /// A Gymnasium environment as an MDP: its published table
+    /// (``env.unwrapped.P``: FrozenLake, CliffWalking, Taxi) converted
+    /// exactly, or the states reachable from its reset state(s) enumerated
+    /// breadth-first through its own ``step`` (MiniGrid built in; any
+    /// environment through an ``adapter``, ``rlsp.simulators.Adapter``).
+    /// ``features(env)`` gives a state's features (MiniGrid has a default
+    /// set). The environment is left in the state it was in. Keywords as
+    /// ``rlsp.simulators.tabular_mdp``.
+    #[staticmethod]
+    #[pyo3(signature = (env, features=None, **options))]
+    fn from_gymnasium<'py>(
+        py: Python<'py>,
+        env: &Bound<'py, PyAny>,
+        features: Option<&Bound<'py, PyAny>>,
+        options: Option<&Bound<'py, pyo3::types::PyDict>>,
+    ) -> PyResult<Bound<'py, PyAny>> {
+        py.import("rlsp.simulators")?
+            .getattr("tabular_mdp")?
+            .call((env, features), options)
+    }
+
+    /// How the MDP was made from a simulator
+    /// (``rlsp.simulators.Enumeration``: the source, samples per pair, the
+    /// largest standard error of an estimated probability), or None.
+    #[getter]
+    fn simulator(&self, py: Python<'_>) -> Option<Py<PyAny>> {
+        self.simulator.as_ref().map(|s| s.clone_ref(py))
+    }
+
+    /// The MDP's index of the environment's current state
+    /// (``InvalidInputError`` if it is not one of the MDP's states).
+    fn state_index<'py>(&self, env: &Bound<'py, PyAny>) -> PyResult<Bound<'py, PyAny>> {
+        self.enumeration(env.py())?
+            .call_method1("state_index", (env,))
+    }
+
+    /// Puts the environment into the MDP's state ``i``.
+    fn restore<'py>(&self, env: &Bound<'py, PyAny>, i: &Bound<'py, PyAny>) -> PyResult<()> {
+        self.enumeration(env.py())?
+            .call_method1("restore", (env, i))?;
+        Ok(())
+    }
+
     /// Pickles as its transitions rows, features, names and no-op.
     fn __reduce__<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyTuple>> {
         let m = &self.inner;
@@ -254,12 +300,23 @@ impl PyTabularMdp {
             numpy::PyArray1::from_vec(py, probs),
             numpy::PyArray1::from_vec(py, m.features().to_dense_within_budget().or_raise()?),
             m.feature_names().to_vec(),
+            self.simulator.as_ref().map(|s| s.clone_ref(py)),
         );
         PyTuple::new(py, [rebuild, args.into_pyobject(py)?.into_any()])
     }
 }
 
 impl PyTabularMdp {
+    /// The simulator link, or an error saying there is none.
+    fn enumeration<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
+        self.simulator
+            .as_ref()
+            .map(|s| s.bind(py).clone())
+            .ok_or_else(|| {
+                invalid("this MDP was not made from a simulator (TabularMdp.from_gymnasium); it has no states to map")
+            })
+    }
+
     fn plan<'py>(
         &self,
         py: Python<'py>,
@@ -320,6 +377,7 @@ pub(crate) fn plan<'py>(
 
 /// Rebuilds a pickled `TabularMdp`.
 #[pyfunction]
+#[pyo3(signature = (n_states, n_actions, noop, offsets, cols, probs, features, feature_names, simulator=None))]
 #[allow(clippy::too_many_arguments)]
 pub fn _mdp_from_rows(
     n_states: usize,
@@ -330,6 +388,7 @@ pub fn _mdp_from_rows(
     probs: &Bound<'_, PyAny>,
     features: &Bound<'_, PyAny>,
     feature_names: Vec<String>,
+    simulator: Option<Py<PyAny>>,
 ) -> PyResult<PyTabularMdp> {
     let read = |what: &str, obj: &Bound<'_, PyAny>| -> PyResult<Vec<usize>> {
         let (v, _) = integers(obj)?.ok_or_else(|| invalid(format!("{what} must be integers")))?;
@@ -346,5 +405,8 @@ pub fn _mdp_from_rows(
         feature_names,
     )
     .or_raise()?;
-    Ok(PyTabularMdp { inner: Arc::new(m) })
+    Ok(PyTabularMdp {
+        inner: Arc::new(m),
+        simulator,
+    })
 }

@@ -3,75 +3,18 @@
 //! value iteration. Each releases the GIL around the library call.
 
 use super::PyProblem;
-use crate::convert::{array, count, count_opt, invalid, seed as seed_arg, vector, OrRaise};
+use crate::convert::{count, count_opt, invalid, seed as seed_arg, vector, OrRaise};
 use crate::options::{self, InferenceArgs, PosteriorArgs};
 use crate::results::{Evaluation, InferenceResult, PosteriorSamples};
 use pyo3::prelude::*;
 use pyo3::types::PyTuple;
 use rlsp::evaluation::Inference;
 use rlsp::evaluation::{self, EvaluationParams, Method};
-use rlsp::inference::GradientAlgorithm;
 use rlsp::options::{AuxiliaryKind, EvaluationOptions, ImpactOptions, MethodKind, MethodOptions};
 use rlsp::planning::{rollout_seeded, Trajectory};
 
 #[pymethods]
 impl PyProblem {
-    /// log p(s_0 | theta): the probability that Alice, Boltzmann-rational
-    /// for reward theta at ``temperature``, ends in s_0 after ``horizon``
-    /// actions from ``start``.
-    ///
-    /// Args:
-    ///     theta: reward weights, ``[F]``.
-    ///     start: None (the problem's own start), "known" (its
-    ///         initial_state), "uniform", or a distribution ``[S]``.
-    ///     horizon: Alice's horizon in actions (default: the problem's).
-    ///     temperature: Alice's temperature (default: the problem's, 1).
-    #[pyo3(signature = (theta, start=None, horizon=None, temperature=None))]
-    fn log_likelihood(
-        &self,
-        py: Python<'_>,
-        theta: &Bound<'_, PyAny>,
-        start: Option<&Bound<'_, PyAny>>,
-        horizon: Option<i64>,
-        temperature: Option<f64>,
-    ) -> PyResult<f64> {
-        let theta = self.theta(theta)?;
-        let ip = self.likelihood(py, start, horizon, temperature)?;
-        py.detach(|| ip.log_likelihood(&theta)).or_raise()
-    }
-
-    /// ``(log p(s_0 | theta), gradient [F])``, exact. Arguments as
-    /// ``log_likelihood``; ``algorithm`` is "adjoint" (default) or "dp",
-    /// the paper's dynamic program (a slower reference).
-    #[pyo3(signature = (theta, start=None, horizon=None, temperature=None, algorithm="adjoint"))]
-    fn log_likelihood_gradient<'py>(
-        &self,
-        py: Python<'py>,
-        theta: &Bound<'py, PyAny>,
-        start: Option<&Bound<'py, PyAny>>,
-        horizon: Option<i64>,
-        temperature: Option<f64>,
-        algorithm: &str,
-    ) -> PyResult<Bound<'py, PyTuple>> {
-        let algorithm = match algorithm {
-            "adjoint" => GradientAlgorithm::Adjoint,
-            "dp" => GradientAlgorithm::Dp,
-            other => {
-                return Err(invalid(format!(
-                    "algorithm must be \"adjoint\" or \"dp\", got \"{other}\""
-                )))
-            }
-        };
-        let theta = self.theta(theta)?;
-        let ip = self.likelihood(py, start, horizon, temperature)?;
-        let lg = py
-            .detach(|| ip.log_likelihood_gradient(&theta, algorithm))
-            .or_raise()?;
-        let n = lg.gradient.len();
-        let g = array(py, lg.gradient, &[n])?;
-        PyTuple::new(py, [lg.log_likelihood.into_pyobject(py)?.into_any(), g])
-    }
-
     /// Infers theta_Alice by gradient ascent on the log posterior (the
     /// paper's method and defaults). Every argument is keyword-only; None
     /// is the library's default (shown, as ``rlsp.defaults()`` has it).

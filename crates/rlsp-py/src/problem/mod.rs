@@ -12,6 +12,7 @@ use rlsp::{problem_file, Initial, Prior, TabularWorld};
 use std::sync::{Arc, Mutex};
 
 mod compute;
+mod likelihood;
 mod past;
 mod posterior;
 
@@ -50,6 +51,8 @@ pub struct PyProblem {
     /// The file's goal names (`goals = [..]`), so that `to_toml` keeps them.
     goal_names: Vec<String>,
     cache: Mutex<Option<Cached>>,
+    /// The simulator link of the MDP it was built on (`TabularMdp.simulator`).
+    simulator: Option<Py<PyAny>>,
 }
 
 impl PyProblem {
@@ -59,6 +62,7 @@ impl PyProblem {
             source,
             goal_names: Vec::new(),
             cache: Mutex::new(None),
+            simulator: None,
         }
     }
 
@@ -199,7 +203,28 @@ impl PyProblem {
             temperature,
         )
         .or_raise()?;
-        Ok(Self::wrap(inner, Source::Custom))
+        let mut problem = Self::wrap(inner, Source::Custom);
+        problem.simulator = mdp.simulator.as_ref().map(|s| s.clone_ref(theta_spec.py()));
+        Ok(problem)
+    }
+
+    /// A Gymnasium environment as an RLSP problem: s_0 is the
+    /// environment's current state (it is left there), the MDP is
+    /// ``TabularMdp.from_gymnasium``'s, Alice starts from its reset
+    /// state(s) (``start="reset"``) or uniformly. ``theta_spec`` and
+    /// ``theta_true`` may be dicts of feature name to weight. Keywords as
+    /// ``rlsp.simulators.problem``.
+    #[staticmethod]
+    #[pyo3(signature = (env, features=None, **options))]
+    fn from_gymnasium<'py>(
+        py: Python<'py>,
+        env: &Bound<'py, PyAny>,
+        features: Option<&Bound<'py, PyAny>>,
+        options: Option<&Bound<'py, pyo3::types::PyDict>>,
+    ) -> PyResult<Bound<'py, PyAny>> {
+        py.import("rlsp.simulators")?
+            .getattr("problem")?
+            .call((env, features), options)
     }
 
     /// A built-in problem: one of ``rlsp.PROBLEM_NAMES`` or a generated
@@ -261,9 +286,10 @@ impl PyProblem {
 
     /// The MDP (shared, not copied).
     #[getter]
-    fn mdp(&self) -> PyTabularMdp {
+    fn mdp(&self, py: Python<'_>) -> PyTabularMdp {
         PyTabularMdp {
             inner: self.inner.world.shared_mdp(),
+            simulator: self.simulator.as_ref().map(|s| s.clone_ref(py)),
         }
     }
 
@@ -391,7 +417,7 @@ impl PyProblem {
                     }
                 };
                 let args = (
-                    self.mdp(),
+                    self.mdp(py),
                     p.observed_state,
                     p.horizon,
                     self.theta_spec(py)?,

@@ -1,0 +1,315 @@
+"""RLSP on simulators: Gymnasium environments as tabular MDPs.
+
+``rlsp.TabularMdp.from_gymnasium(env, features)`` and
+``rlsp.Problem.from_gymnasium(env, features, horizon=..., theta_spec=...)``
+call :func:`tabular_mdp` and :func:`problem` here.
+
+- Environments that publish their transition table (Gymnasium's toy-text
+  FrozenLake, CliffWalking, Taxi: ``env.unwrapped.P``) convert exactly.
+- Any environment whose state can be saved and restored (MiniGrid built in,
+  :class:`MiniGridAdapter`; any other through an :class:`Adapter`) is
+  enumerated breadth-first from its reset state(s) through its own
+  ``step``, up to ``max_states``; states where an episode ends absorb.
+- Stochastic simulators: ``samples_per_pair`` steps per state and action
+  (seeded), the empirical distribution used, the largest standard error
+  reported (``mdp.simulator.max_standard_error``).
+
+``mdp.state_index(env)`` and ``mdp.restore(env, i)`` map between the
+simulator and the MDP; :func:`rollout_return` scores a robot's policy in the
+real simulator.
+"""
+
+from __future__ import annotations
+
+from typing import Any, Callable, Dict, List, Optional, Sequence, Union
+
+import numpy as np
+
+from rlsp.errors import InvalidInputError
+from rlsp.simulators._enumerate import Enumeration, breadth_first, counts_to_rows, feature_matrix
+from rlsp.simulators._protocol import Adapter
+from rlsp.simulators.minigrid import MiniGridAdapter, MiniGridFeatures
+from rlsp.simulators.rollout import rollout_return
+from rlsp.simulators.toy_text import ToyTextAdapter, published_table, table_rows
+
+__all__ = [
+    "Adapter",
+    "Enumeration",
+    "MiniGridAdapter",
+    "MiniGridFeatures",
+    "ToyTextAdapter",
+    "problem",
+    "rollout_return",
+    "tabular_mdp",
+]
+
+#: Default most states an enumeration may reach.
+MAX_STATES = 100_000
+
+Features = Union[None, Callable[[Any], Any], Any]
+
+
+def _is_minigrid(env: Any) -> bool:
+    try:
+        from minigrid.minigrid_env import MiniGridEnv
+    except ImportError:
+        return False
+    return isinstance(env.unwrapped, MiniGridEnv)
+
+
+def _check_count(name: str, value: Any, low: int) -> int:
+    if isinstance(value, bool) or not isinstance(value, (int, np.integer)) or int(value) < low:
+        raise InvalidInputError(f"{name} must be an integer >= {low}, got {value!r}")
+    return int(value)
+
+
+def _names(features: Any, feature_names: Optional[Sequence[str]], width: int) -> List[str]:
+    names = feature_names if feature_names is not None else getattr(features, "names", None)
+    if names is None:
+        return [f"f{i}" for i in range(width)]
+    names = [str(n) for n in names]
+    if len(names) != width:
+        raise InvalidInputError(f"{len(names)} feature names for {width} features; give one name per feature")
+    return names
+
+
+def tabular_mdp(
+    env: Any,
+    features: Features = None,
+    *,
+    feature_names: Optional[Sequence[str]] = None,
+    adapter: Optional[Adapter] = None,
+    actions: Optional[Sequence[Any]] = None,
+    noop: Optional[int] = None,
+    reset_seeds: Optional[Sequence[int]] = None,
+    max_states: int = MAX_STATES,
+    samples_per_pair: Optional[int] = None,
+    seed: int = 0,
+    workers: int = 1,
+    progress: bool = False,
+) -> Any:
+    """A Gymnasium environment as a ``rlsp.TabularMdp`` whose ``simulator``
+    is an :class:`Enumeration`; the environment is left in its state.
+
+    Args:
+        env: a Gymnasium environment (wrappers are looked through).
+        features: ``features(env) -> [F]`` in the environment's current
+            state (names from ``feature_names`` or the callable's ``names``);
+            for a published table also an array ``[S, F]``. Default for
+            MiniGrid: :class:`MiniGridFeatures` of the reset room.
+        adapter: how to save, restore and step the environment (default:
+            :class:`MiniGridAdapter` for MiniGrid, :class:`ToyTextAdapter`
+            for toy-text environments when sampling).
+        actions: MiniGrid actions to keep (names or values; default all).
+        noop: the do-nothing action (default: MiniGrid's "done" when kept).
+        reset_seeds: the seeds of the reset states enumeration starts from
+            (default ``[0]``).
+        max_states: most states to enumerate; past it, an error.
+        samples_per_pair: steps per state and action to estimate stochastic
+            dynamics from (default: the published table if there is one,
+            else 1, which takes the simulator as deterministic).
+        seed: seeds the sampling (per state and action).
+        workers: worker processes for the enumeration (each gets a copy of
+            the environment and adapter; they must pickle with cloudpickle).
+        progress: a progress bar when the enumeration runs past 2 s.
+    """
+    from rlsp._rlsp import _mdp_from_rows
+
+    max_states = _check_count("max_states", max_states, 1)
+    workers = _check_count("workers", workers, 1)
+    seed = _check_count("seed", seed, 0)
+    if samples_per_pair is not None:
+        samples_per_pair = _check_count("samples_per_pair", samples_per_pair, 1)
+    if not hasattr(env, "unwrapped"):
+        raise InvalidInputError(f"env must be a Gymnasium environment, got {type(env).__name__}")
+    table = published_table(env)
+    if table is not None and samples_per_pair is None and adapter is None:
+        return _from_table(env, table, features, feature_names, noop, max_states)
+    if adapter is None:
+        if _is_minigrid(env):
+            adapter = MiniGridAdapter(actions)
+        elif table is not None or hasattr(env.unwrapped, "s"):
+            adapter = ToyTextAdapter(None if actions is None else [int(a) for a in actions])
+        else:
+            raise InvalidInputError(
+                f"rlsp cannot save and restore a {type(env.unwrapped).__name__}; pass adapter= "
+                "(an object with save, restore, actions and step: rlsp.simulators.Adapter)"
+            )
+    elif actions is not None:
+        raise InvalidInputError("actions= chooses MiniGrid's actions for the built-in adapter; with adapter= let it choose")
+    for method in ("save", "restore", "actions", "step"):
+        if not callable(getattr(adapter, method, None)):
+            raise InvalidInputError(f"the adapter has no {method}(); see rlsp.simulators.Adapter")
+    try:
+        observed = adapter.save(env)
+    except InvalidInputError:
+        raise
+    except Exception as e:  # noqa: BLE001 - any simulator failure, reported once
+        raise InvalidInputError(f"the environment's state cannot be saved ({type(e).__name__}: {e}); call env.reset() first") from e
+    starts = []
+    for s in [0] if reset_seeds is None else list(reset_seeds):
+        env.reset(seed=_check_count("a reset seed", s, 0))
+        prepare = getattr(adapter, "prepare", None)
+        if prepare is not None:
+            prepare(env)
+        starts.append(adapter.save(env))
+    if not starts:
+        raise InvalidInputError("reset_seeds is empty; give at least one seed")
+    if features is None:
+        if not _is_minigrid(env):
+            raise InvalidInputError("give features: a callable features(env) -> [F] (MiniGrid alone has a default set)")
+        features = MiniGridFeatures(env)
+    if not callable(features):
+        raise InvalidInputError("features must be a callable features(env) -> [F] for an enumerated environment")
+    samples = 1 if samples_per_pair is None else samples_per_pair
+    try:
+        snapshots, counts, terminal = breadth_first(
+            env, adapter, starts, max_states=max_states, samples_per_pair=samples,
+            seed=seed, workers=workers, progress=progress,
+        )
+        index = {k: i for i, k in enumerate(snapshots)}
+        if observed not in index:
+            raise InvalidInputError(
+                f"the environment's current state (s_0) is not among the {len(snapshots)} states reachable "
+                "from its reset state(s); give the reset_seeds it came from, or act from a reset"
+            )
+        phi = feature_matrix(env, lambda i: adapter.restore(env, snapshots[i]), len(snapshots), features)
+    finally:
+        adapter.restore(env, observed)
+    offsets, cols, probs, worst = counts_to_rows(counts, samples)
+    if noop is None:
+        noop = getattr(adapter, "noop", None)
+    enumeration = Enumeration(
+        source="enumerated",
+        adapter=adapter,
+        snapshots=snapshots,
+        samples_per_pair=samples,
+        n_samples=sum(sum(sum(c.values()) for c in row) for row, t in zip(counts, terminal) if not t),
+        max_standard_error=worst if samples > 1 else None,
+        terminal=terminal,
+        action_values=list(adapter.actions(env)),
+    )
+    n, na = len(snapshots), len(enumeration.action_values)
+    names = _names(features, feature_names, phi.shape[1])
+    return _mdp_from_rows(n, na, noop, offsets, cols, probs, phi.ravel(), names, enumeration)
+
+
+def _from_table(env: Any, table: Any, features: Features, feature_names: Any, noop: Any, max_states: int) -> Any:
+    """A published table converted exactly."""
+    from rlsp._rlsp import _mdp_from_rows
+
+    u = env.unwrapped
+    n = len(table)
+    if n > max_states:
+        raise InvalidInputError(f"the table has {n} states, more than max_states = {max_states}; raise max_states")
+    na = int(u.action_space.n)
+    offsets, cols, probs = table_rows(table, na)
+    if features is None:
+        raise InvalidInputError("give features: a callable features(env) -> [F], or an array [S, F]")
+    if callable(features):
+        saved = getattr(u, "s", None)
+        try:
+            phi = feature_matrix(env, lambda i: setattr(u, "s", i), n, features)
+        finally:
+            if saved is not None:
+                u.s = saved
+    else:
+        phi = np.asarray(features, dtype=np.float64)
+        if phi.ndim != 2 or phi.shape[0] != n:
+            raise InvalidInputError(f"features must be [S, F] = [{n}, F], got shape {phi.shape}")
+    terminal = np.zeros(n, dtype=bool)
+    for s in range(n):
+        terminal[s] = all(e[3] and int(e[1]) == s for a in range(na) for e in table[s][a])
+    enumeration = Enumeration(
+        source="published table",
+        adapter=None,
+        snapshots=list(range(n)),
+        samples_per_pair=None,
+        n_samples=0,
+        max_standard_error=None,
+        terminal=terminal,
+        action_values=list(range(na)),
+    )
+    names = _names(features, feature_names, phi.shape[1])
+    return _mdp_from_rows(n, na, noop, offsets, cols, probs, phi.ravel(), names, enumeration)
+
+
+def _start(env: Any, mdp: Any, start: Any, reset_seeds: Optional[Sequence[int]]) -> Any:
+    """Alice's start: the reset state(s) (their distribution for a
+    published table), "uniform", a state index or a distribution."""
+    if isinstance(start, str) and start == "uniform":
+        return "uniform"
+    if not (isinstance(start, str) and start == "reset"):
+        return start
+    sim = mdp.simulator
+    if sim.source == "published table":
+        dist = getattr(env.unwrapped, "initial_state_distrib", None)
+        if dist is not None:
+            return np.asarray(dist, dtype=np.float64)
+    observed = sim.state_index(env)
+    states = []
+    try:
+        for s in [0] if reset_seeds is None else list(reset_seeds):
+            env.reset(seed=int(s))
+            states.append(sim.state_index(env))
+    finally:
+        sim.restore(env, observed)
+    distinct = sorted(set(states))
+    if len(distinct) == 1:
+        return distinct[0]
+    dist = np.zeros(mdp.n_states)
+    dist[distinct] = 1.0 / len(distinct)
+    return dist
+
+
+def _theta(value: Any, names: List[str], what: str) -> Any:
+    if isinstance(value, dict):
+        unknown = [k for k in value if k not in names]
+        if unknown:
+            raise InvalidInputError(f"{what} names {unknown[0]!r}, not a feature; the features are {', '.join(names)}")
+        return np.array([float(value.get(n, 0.0)) for n in names])
+    return value
+
+
+def problem(
+    env: Any,
+    features: Features = None,
+    *,
+    horizon: int,
+    theta_spec: Any,
+    theta_true: Any = None,
+    start: Any = "reset",
+    temperature: float = 1.0,
+    name: Optional[str] = None,
+    **options: Any,
+) -> Any:
+    """An RLSP problem whose observed state s_0 is the environment's current
+    state (the environment is left in it) and whose MDP is
+    :func:`tabular_mdp`'s (every keyword of it accepted).
+
+    Args:
+        horizon: Alice's horizon in actions.
+        theta_spec: the specified reward, ``[F]`` or a dict of feature name
+            to weight (the others 0).
+        theta_true: the true reward, to score methods against (optional).
+        start: Alice's start: "reset" (the reset state(s); for a published
+            table its initial distribution), "uniform", a state index or a
+            distribution ``[S]``.
+    """
+    from rlsp._rlsp import Problem
+
+    mdp = tabular_mdp(env, features, **options)
+    observed = mdp.state_index(env)
+    names = mdp.feature_names
+    initial = _start(env, mdp, start, options.get("reset_seeds"))
+    label = name if name is not None else getattr(getattr(env, "spec", None), "id", None) or type(env.unwrapped).__name__
+    return Problem(
+        mdp,
+        observed,
+        horizon,
+        _theta(theta_spec, names, "theta_spec"),
+        None if theta_true is None else _theta(theta_true, names, "theta_true"),
+        initial,
+        temperature,
+        label,
+    )
