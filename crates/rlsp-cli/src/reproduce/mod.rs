@@ -8,6 +8,7 @@ mod csv;
 pub mod explain_figure;
 mod figure2;
 mod plots;
+mod python;
 mod report;
 mod resume;
 
@@ -51,14 +52,22 @@ struct Outcome {
 
 /// Runs `name` (an experiment or `all`).
 pub fn run(name: &str, options: &Options) -> Result<()> {
+    if python::EXPERIMENTS.iter().any(|(n, _, _)| *n == name) {
+        if options.resume || options.methods.is_some() || options.scale != Scale::Published {
+            bail!("`{name}` runs in Python; it takes --out and --quiet only");
+        }
+        python::run(name, &options.out.join(name), options.quiet)?;
+        return Ok(());
+    }
     let chosen: Vec<Experiment> = if name == "all" {
         Experiment::ALL.to_vec()
     } else {
         match Experiment::by_name(name) {
             Some(e) => vec![e],
             None => bail!(
-                "unknown experiment `{name}`; valid: {}, all",
-                Experiment::ALL.map(|e| e.name()).join(", ")
+                "unknown experiment `{name}`; valid: {}, {}, all",
+                Experiment::ALL.map(|e| e.name()).join(", "),
+                python::EXPERIMENTS.map(|(n, _, _)| n).join(", ")
             ),
         }
     };
@@ -121,6 +130,13 @@ pub fn run(name: &str, options: &Options) -> Result<()> {
     }
     if outcomes.len() > 1 {
         report::index(&options.out, &outcomes_summary(&outcomes, &options.out))?;
+    }
+    // `all` also runs the simulator experiments (the smoke scale and
+    // --resume are the library's experiments' alone).
+    if name == "all" && options.scale == Scale::Published && options.stop_after.is_none() {
+        for (n, _, _) in python::EXPERIMENTS {
+            python::run(n, &options.out.join(n), options.quiet)?;
+        }
     }
     Ok(())
 }

@@ -215,7 +215,7 @@ def breadth_first(
     bar = _Progress(progress)
     try:
         if workers > 1:
-            import concurrent.futures
+            import concurrent.futures.process
             import multiprocessing
 
             import cloudpickle
@@ -238,7 +238,15 @@ def breadth_first(
                     part = [(i, snapshots[i]) for i in level[c : c + chunk]]
                     jobs.append((part, pool.submit(_worker_expand, (part, actions, samples_per_pair, seed))))
                 for part, job in jobs:
-                    for (i, _), r in zip(part, job.result()):
+                    try:
+                        done = job.result()
+                    except concurrent.futures.process.BrokenProcessPool as e:
+                        raise InvalidInputError(
+                            "a worker process of the enumeration stopped; a script that asks for workers must "
+                            "start them under `if __name__ == \"__main__\":` (they are spawned), and the "
+                            "environment and adapter must pickle with cloudpickle"
+                        ) from e
+                    for (i, _), r in zip(part, done):
                         results[i] = r
             for i in range(first, last):
                 expanded[0] = i + 1

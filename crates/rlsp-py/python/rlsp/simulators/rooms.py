@@ -4,7 +4,7 @@ side-effect problems. Needs ``pip install minigrid``.
 
 Map legend: ``#`` wall, ``.`` floor, ``G`` goal, ``B`` a red box (MiniGrid's
 box is destroyed when toggled: the vase), ``D`` a closed and ``d`` an open
-yellow door, ``L``
+yellow door, ``K`` a blue key, ``L``
 lava, and the agent's start facing ``>`` east, ``v`` south, ``<`` west or
 ``^`` north.
 """
@@ -24,7 +24,7 @@ def map_room(rows: Sequence[str], **kwargs: Any) -> Any:
     to its one layout (the seed does not change it)."""
     from minigrid.core.grid import Grid
     from minigrid.core.mission import MissionSpace
-    from minigrid.core.world_object import Box, Door, Goal, Lava, Wall
+    from minigrid.core.world_object import Box, Door, Goal, Key, Lava, Wall
     from minigrid.minigrid_env import MiniGridEnv
 
     rows = [r for r in rows]
@@ -41,6 +41,7 @@ def map_room(rows: Sequence[str], **kwargs: Any) -> Any:
         "B": lambda: Box("red"),
         "D": lambda: Door("yellow"),
         "d": lambda: Door("yellow", is_open=True),
+        "K": lambda: Key("blue"),
     }
 
     class MapRoom(MiniGridEnv):
@@ -64,7 +65,7 @@ def map_room(rows: Sequence[str], **kwargs: Any) -> Any:
                         self.agent_pos = (x, y)
                         self.agent_dir = _DIRECTIONS[c]
                     elif c != ".":
-                        raise InvalidInputError(f"a room's map has {c!r} at ({x}, {y}); the legend is # . G B D d L > v < ^")
+                        raise InvalidInputError(f"a room's map has {c!r} at ({x}, {y}); the legend is # . G B D d K L > v < ^")
             self.mission = "reach the goal"
 
     return MapRoom()

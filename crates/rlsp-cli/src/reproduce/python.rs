@@ -1,0 +1,73 @@
+//! The experiments that run on simulators through the Python package
+//! (`rlsp.simulators`): MiniGrid's rooms. `rlsp reproduce` starts them with
+//! a Python that has `rlsp` and the simulator installed, and skips them,
+//! saying why, where there is none.
+
+use anyhow::{bail, Context, Result};
+use std::path::{Path, PathBuf};
+use std::process::Command;
+
+/// The experiments of the Python package, by name, with the module that
+/// runs each and the package it needs.
+pub const EXPERIMENTS: [(&str, &str, &str); 1] =
+    [("minigrid", "rlsp.simulators.experiment", "minigrid")];
+
+/// The Python to run them with: `RLSP_PYTHON`, else the test environment
+/// beside this build (`target/py-venv`, which `./test.sh` makes), else
+/// `python3`.
+fn python() -> PathBuf {
+    if let Some(p) = std::env::var_os("RLSP_PYTHON") {
+        return PathBuf::from(p);
+    }
+    let beside = std::env::current_exe().ok().and_then(|exe| {
+        let venv = exe.parent()?.parent()?.join("py-venv/bin/python");
+        venv.exists().then_some(venv)
+    });
+    beside.unwrap_or_else(|| PathBuf::from("python3"))
+}
+
+/// Runs experiment `name` into `dir`; `Ok(false)` if it was skipped (the
+/// reason printed).
+pub fn run(name: &str, dir: &Path, quiet: bool) -> Result<bool> {
+    let Some(&(_, module, needs)) = EXPERIMENTS.iter().find(|(n, _, _)| *n == name) else {
+        bail!("`{name}` is not an experiment of the Python package");
+    };
+    let python = python();
+    let skip = |why: &str| {
+        eprintln!(
+            "{name:<14} skipped: {why} (pip install ./crates/rlsp-py {needs}, or set RLSP_PYTHON to a Python that has them)"
+        );
+        Ok(false)
+    };
+    let probe = Command::new(&python)
+        .args(["-c", &format!("import rlsp.simulators, {needs}")])
+        .output();
+    match probe {
+        Err(e) => return skip(&format!("{} cannot be started: {e}", python.display())),
+        Ok(out) if !out.status.success() => {
+            let err = String::from_utf8_lossy(&out.stderr);
+            let last = err.lines().last().unwrap_or("").trim();
+            let why = match last.split_once("No module named ") {
+                Some((_, module)) => format!("{} has no module {module}", python.display()),
+                None => format!("{} cannot import them: {last}", python.display()),
+            };
+            return skip(&why);
+        }
+        Ok(_) => {}
+    }
+    let mut cmd = Command::new(&python);
+    cmd.args(["-m", module, "--out"]).arg(dir);
+    if quiet {
+        cmd.arg("--quiet");
+    }
+    let status = cmd
+        .status()
+        .with_context(|| format!("starting {} -m {module}", python.display()))?;
+    if !status.success() {
+        bail!(
+            "the {name} experiment failed ({} -m {module} exited with {status})",
+            python.display()
+        );
+    }
+    Ok(true)
+}

@@ -1,0 +1,347 @@
+"""Gymnasium and MiniGrid environments as MDPs (rlsp.simulators): exact
+conversion of published tables, enumeration through the simulator's own
+step, empirical dynamics, the map back to the simulator, bad input."""
+
+import copy
+import pickle
+from collections import deque
+
+import gymnasium as gym
+import numpy as np
+import pytest
+
+import rlsp
+from rlsp.simulators import _enumerate
+
+minigrid = pytest.importorskip("minigrid")
+
+from minigrid.core.world_object import Box  # noqa: E402
+
+from rlsp.simulators.minigrid import ACTION_NAMES  # noqa: E402
+from rlsp.simulators.rooms import DOOR, map_room  # noqa: E402
+
+
+def toy_features(env):
+    u = env.unwrapped
+    s = int(u.s)
+    n = u.observation_space.n
+    # A position code and two fixed nonlinear functions of it: enough
+    # features to make the gradient check see every part of the state.
+    x = s / max(n - 1, 1)
+    return [x, np.sin(3.0 * x), 1.0 if s % 2 else 0.0]
+
+
+TOY = [
+    ("FrozenLake-v1", {"is_slippery": False}),
+    ("FrozenLake-v1", {"is_slippery": True}),
+    ("CliffWalking-v1", {}),
+    ("Taxi-v4", {}),
+]
+
+
+def published_dense(env):
+    u = env.unwrapped
+    n, na = u.observation_space.n, u.action_space.n
+    P = np.zeros((n, na, n))
+    for s in range(n):
+        for a in range(na):
+            for p, nxt, _, _ in u.P[s][a]:
+                P[s, a, nxt] += p
+    return P
+
+
+@pytest.mark.parametrize("name,kwargs", TOY)
+def test_toy_text_converts_to_the_published_table(name, kwargs):
+    env = gym.make(name, **kwargs)
+    env.reset(seed=3)
+    mdp = rlsp.TabularMdp.from_gymnasium(env, toy_features)
+    n, na = mdp.n_states, mdp.n_actions
+    ours = mdp.transitions.toarray().reshape(n, na, n)
+    np.testing.assert_array_equal(ours, published_dense(env))
+    assert mdp.simulator.source == "published table"
+    assert mdp.simulator.samples_per_pair is None
+
+
+@pytest.mark.parametrize("name,kwargs", TOY)
+def test_toy_text_gradient_equals_central_differences(name, kwargs):
+    env = gym.make(name, **kwargs)
+    env.reset(seed=0)
+    for _ in range(3):
+        env.unwrapped.step(1)
+    p = rlsp.Problem.from_gymnasium(env, toy_features, horizon=4, theta_spec=[0.0, 0.0, 0.0], start="uniform")
+    theta = np.array([0.4, -0.3, 0.2])
+    _, grad = p.log_likelihood_gradient(theta)
+    eps = 1e-6
+    for f in range(3):
+        e = np.zeros(3)
+        e[f] = eps
+        fd = (p.log_likelihood(theta + e) - p.log_likelihood(theta - e)) / (2 * eps)
+        assert abs(fd - grad[f]) < 1e-6 * (1 + abs(fd))
+    # s_0 is the environment's own state, and it is left there.
+    assert p.observed_state == int(env.unwrapped.s)
+    assert p.mdp.state_index(env) == p.observed_state
+
+
+def test_reset_start_of_a_published_table_is_its_initial_distribution():
+    env = gym.make("FrozenLake-v1", is_slippery=False)
+    env.reset(seed=0)
+    p = rlsp.Problem.from_gymnasium(env, toy_features, horizon=3, theta_spec={"f0": 1.0})
+    np.testing.assert_array_equal(p.start, env.unwrapped.initial_state_distrib)
+    np.testing.assert_array_equal(p.theta_spec, [1.0, 0.0, 0.0])
+
+
+# MiniGrid: enumeration through step.
+
+SMALL = [
+    "#####",
+    "#>BK#",
+    "#.dG#",
+    "#####",
+]
+
+
+def small_room():
+    # A key and a box the agent can pick up, carry and drop; a door.
+    env = map_room(SMALL)
+    env.reset(seed=0)
+    return env
+
+
+def independent_key(env):
+    u = env.unwrapped
+    carried = None if u.carrying is None else (u.carrying.type, u.carrying.color)
+    return (tuple(int(v) for v in u.agent_pos), int(u.agent_dir), carried, u.grid.encode().tobytes())
+
+
+def independent_count(env, actions):
+    """Breadth-first over deep copies of the environment, keyed by
+    MiniGrid's own encoding: no rlsp code involved."""
+    start = copy.deepcopy(env)
+    seen = {independent_key(start): start}
+    queue = deque([(start, False)])
+    while queue:
+        e, ended = queue.popleft()
+        if ended:
+            continue
+        for a in actions:
+            nxt = copy.deepcopy(e)
+            nxt.unwrapped.step_count = 0
+            _, _, terminated, _, _ = nxt.unwrapped.step(a)
+            k = independent_key(nxt)
+            if k not in seen:
+                seen[k] = nxt
+                queue.append((nxt, terminated))
+    return len(seen)
+
+
+def test_minigrid_count_equals_an_independent_breadth_first_count():
+    env = small_room()
+    adapter = rlsp.simulators.MiniGridAdapter()
+    start = adapter.save(env)
+    snapshots, counts, terminal = _enumerate.breadth_first(
+        env, adapter, [start], max_states=100_000, samples_per_pair=1, seed=0, workers=1, progress=False
+    )
+    adapter.restore(env, start)
+    assert len(snapshots) == independent_count(env, list(range(7)))
+    assert len(snapshots) > 600
+
+
+def test_minigrid_transitions_replay_the_real_environment():
+    room = DOOR
+    env, p = room.problem()
+    mdp = p.mdp
+    actions = mdp.simulator.action_values
+    P = mdp.transitions.tocsr()
+    rng = np.random.default_rng(7)
+    for episode in range(30):
+        real = room.env()
+        real.reset(seed=0)
+        s = mdp.state_index(real)
+        ended = False
+        for t in range(25):
+            a = int(rng.integers(len(actions)))
+            row = P[s * mdp.n_actions + a]
+            assert row.nnz == 1
+            nxt = int(row.indices[0])
+            if ended:
+                assert nxt == s  # absorbing
+                continue
+            real.unwrapped.step_count = 0
+            _, _, ended, _, _ = real.unwrapped.step(actions[a])
+            assert mdp.state_index(real) == nxt
+            # and the state the MDP restores is the real one, by MiniGrid's
+            # own encoding
+            mdp.restore(env, nxt)
+            assert independent_key(env) == independent_key(real)
+            s = nxt
+
+
+def test_minigrid_default_features_and_noop():
+    env, p = DOOR.problem()
+    assert p.feature_names == ["door_yellow_open", "door_yellow_locked", "on_goal", "on_lava"]
+    assert p.mdp.noop == DOOR.actions.index("done")
+    np.testing.assert_array_equal(p.features[p.observed_state], [0, 0, 0, 0])
+    # the environment is left in s_0
+    assert independent_key(env) == independent_key(DOOR.env())
+
+
+def test_carrying_and_boxes_restore_by_value():
+    env = small_room()
+    adapter = rlsp.simulators.MiniGridAdapter()
+    a = adapter.save(env)
+    # pick up nothing, turn to face south, walk to the key and pick it up
+    for act in ["right", "forward", "left", "pickup"]:
+        env.unwrapped.step(ACTION_NAMES.index(act))
+    held = adapter.save(env)
+    assert env.unwrapped.carrying is not None
+    adapter.restore(env, a)
+    assert env.unwrapped.carrying is None and env.unwrapped.grid.get(2, 2).type == "key"
+    adapter.restore(env, held)
+    assert env.unwrapped.carrying.type == "key" and env.unwrapped.grid.get(2, 2) is None
+    # Two fresh copies of one state save to equal snapshots.
+    assert adapter.save(copy.deepcopy(env)) == held
+
+
+def test_workers_give_the_same_mdp(monkeypatch):
+    monkeypatch.setattr(_enumerate, "_PARALLEL_LEVEL", 1)
+    env = DOOR.env()
+    one = rlsp.TabularMdp.from_gymnasium(env, actions=DOOR.actions)
+    two = rlsp.TabularMdp.from_gymnasium(env, actions=DOOR.actions, workers=2)
+    assert (one.transitions != two.transitions).nnz == 0
+    np.testing.assert_array_equal(one.features, two.features)
+
+
+def test_pickled_mdp_keeps_the_map_to_the_simulator():
+    env, p = DOOR.problem()
+    q = pickle.loads(pickle.dumps(p))
+    assert q.mdp.state_index(env) == p.observed_state
+    fresh = DOOR.env()
+    assert q.mdp.state_index(fresh) == p.observed_state
+    m = pickle.loads(pickle.dumps(p.mdp))
+    m.restore(fresh, 0)
+    assert m.state_index(fresh) == 0
+
+
+def test_rollouts_in_the_simulator_agree_with_the_evaluation():
+    env, p = DOOR.problem()
+    e = p.evaluate("rlsp", robot_horizon=DOOR.robot_horizon)
+    mean, se = rlsp.simulators.rollout_return(env, p, e.policy, episodes=20)
+    # The robot's plan is deterministic, and so is MiniGrid: every rollout
+    # is the evaluation's trajectory.
+    assert se == 0.0
+    assert abs(mean - e.achieved) < 1e-9
+
+
+# Stochastic simulators: empirical dynamics.
+
+
+def test_empirical_dynamics_approach_the_exact_table():
+    exact_env = gym.make("FrozenLake-v1", is_slippery=True)
+    exact_env.reset(seed=0)
+    for _ in range(2):
+        exact_env.unwrapped.step(2)
+    exact = rlsp.Problem.from_gymnasium(exact_env, toy_features, horizon=5, theta_spec=[0, 0, 0], start="uniform")
+    theta_exact = exact.infer().theta
+    errors, ses = [], []
+    for k in (10, 100, 1000):
+        env = gym.make("FrozenLake-v1", is_slippery=True)
+        env.reset(seed=0)
+        for _ in range(2):
+            env.unwrapped.step(2)
+        env.unwrapped.s = exact_env.unwrapped.s
+        p = rlsp.Problem.from_gymnasium(
+            env, toy_features, horizon=5, theta_spec=[0, 0, 0], start="uniform", samples_per_pair=k, seed=1
+        )
+        sim = p.mdp.simulator
+        assert sim.samples_per_pair == k
+        assert sim.n_samples == k * p.mdp.n_states * p.mdp.n_actions - k * int(sim.terminal.sum()) * p.mdp.n_actions
+        # toy-text states are the env's own integers: compare entry by entry
+        order = np.array(sim.snapshots)
+        dense = p.mdp.transitions.toarray().reshape(len(order), 4, len(order))
+        ours = np.zeros((16, 4, 16))
+        ours[np.ix_(order, range(4), order)] = dense
+        assert np.abs(ours - published_dense(env)).max() < 6 * sim.max_standard_error + 1e-12
+        errors.append(np.abs(p.infer().theta - theta_exact).max())
+        ses.append(sim.max_standard_error)
+    assert ses[0] > ses[1] > ses[2]
+    assert errors[2] < errors[0]
+    assert errors[2] < 0.05
+
+
+# Bad input.
+
+
+class NoState(gym.Env):
+    """An environment rlsp knows no way to save."""
+
+    observation_space = gym.spaces.Discrete(2)
+    action_space = gym.spaces.Discrete(2)
+
+    def reset(self, *, seed=None, options=None):
+        super().reset(seed=seed)
+        return 0, {}
+
+    def step(self, action):
+        return 0, 0.0, False, False, {}
+
+
+def test_an_environment_that_cannot_be_restored_is_refused():
+    with pytest.raises(rlsp.InvalidInputError, match="cannot save and restore a NoState; pass adapter="):
+        rlsp.TabularMdp.from_gymnasium(NoState(), lambda e: [0.0])
+
+
+def test_max_states_exceeded_is_one_error_and_nothing_partial():
+    env = DOOR.env()
+    with pytest.raises(rlsp.InvalidInputError, match="more than max_states = 20 states"):
+        rlsp.TabularMdp.from_gymnasium(env, actions=DOOR.actions, max_states=20)
+    # the environment is back in s_0
+    assert independent_key(env) == independent_key(DOOR.env())
+
+
+@pytest.mark.parametrize(
+    "features,message",
+    [
+        (lambda e: [1.0, 2.0] if e.unwrapped.agent_dir == 0 else [1.0], "every state needs the same features"),
+        (lambda e: [float("nan")], "must be finite"),
+        (lambda e: [[1.0]], "must return a vector"),
+        (lambda e: ["x"], "did not return numbers"),
+        (lambda e: [], "empty vector"),
+    ],
+)
+def test_bad_features_are_refused(features, message):
+    with pytest.raises(rlsp.InvalidInputError, match=message):
+        rlsp.TabularMdp.from_gymnasium(DOOR.env(), features, actions=DOOR.actions)
+
+
+def test_an_observed_state_outside_the_enumeration_is_refused():
+    env = DOOR.env()
+    # A box where the room has none: no state reachable from the reset.
+    env.unwrapped.grid.set(1, 3, Box("green"))
+    with pytest.raises(rlsp.InvalidInputError, match="not among the 144 states reachable"):
+        rlsp.TabularMdp.from_gymnasium(env, actions=DOOR.actions)
+    env, p = DOOR.problem()
+    env.unwrapped.grid.set(1, 3, Box("green"))
+    with pytest.raises(rlsp.InvalidInputError, match="not among the 144 states of the MDP"):
+        p.mdp.state_index(env)
+
+
+@pytest.mark.parametrize(
+    "options,message",
+    [
+        ({"max_states": 0}, "max_states must be an integer >= 1"),
+        ({"samples_per_pair": 0}, "samples_per_pair must be an integer >= 1"),
+        ({"workers": 0}, "workers must be an integer >= 1"),
+        ({"actions": ["jump"]}, "MiniGrid has no action 'jump'"),
+        ({"reset_seeds": []}, "reset_seeds is empty"),
+    ],
+)
+def test_bad_options_are_refused(options, message):
+    with pytest.raises(rlsp.InvalidInputError, match=message):
+        rlsp.TabularMdp.from_gymnasium(DOOR.env(), **options)
+
+
+def test_an_mdp_without_a_simulator_has_no_map():
+    mdp = rlsp.Problem.by_name("room/default").mdp
+    assert mdp.simulator is None
+    with pytest.raises(rlsp.InvalidInputError, match="not made from a simulator"):
+        mdp.state_index(DOOR.env())
