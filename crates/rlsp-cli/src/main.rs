@@ -140,6 +140,11 @@ enum Command {
         /// as --combine says.
         #[arg(long, value_name = "FILE")]
         theta_file: Option<std::path::PathBuf>,
+        /// Score a reward given per state (a reward model's output): a file
+        /// of |S| numbers separated by commas, spaces or newlines, or a
+        /// JSON array. The robot plans with it as it is.
+        #[arg(long, value_name = "FILE")]
+        reward_file: Option<std::path::PathBuf>,
         /// How RLSP's reward is combined with theta_spec: additive
         /// (theta_spec + W * theta_Alice, prior centred at 0) or bayesian
         /// (the posterior mode with the prior centred at theta_spec).
@@ -397,6 +402,7 @@ fn run_inference(command: Command) -> anyhow::Result<()> {
             method,
             theta,
             theta_file,
+            reward_file,
             combine,
             weight,
             inference,
@@ -413,6 +419,7 @@ fn run_inference(command: Command) -> anyhow::Result<()> {
                 method,
                 theta: theta.as_deref(),
                 theta_file: theta_file.as_deref(),
+                reward_file: reward_file.as_deref(),
                 combine,
                 weight: weight.as_deref(),
                 inference,

@@ -18,6 +18,7 @@ pub fn flag(opt: Opt) -> String {
     match opt {
         Opt::LearningRate => "--lr".into(),
         Opt::ThetaAlice => "--theta-file".into(),
+        Opt::Reward => "--reward-file".into(),
         other => format!("--{}", other.name().replace('_', "-")),
     }
 }
@@ -38,6 +39,7 @@ fn option_of(command: &str, id: &str) -> Option<Opt> {
         // Its own choice, with its own default (below).
         ("conflicts", "method") => None,
         ("evaluate", "theta_file") => Some(Opt::ThetaAlice),
+        (_, "reward_file") => Some(Opt::Reward),
         (_, "lr") => Some(Opt::LearningRate),
         (_, id) => Opt::from_name(id),
     }

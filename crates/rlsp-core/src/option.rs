@@ -19,6 +19,8 @@ pub enum Opt {
     Theta,
     /// A saved inference's theta_Alice, combined with theta_spec.
     ThetaAlice,
+    /// A reward per state the robot plans with as it is (a reward model's).
+    Reward,
     /// A penalty's weight, or the additive combination's lambda.
     Weight,
     /// How RLSP's answer meets theta_spec.
@@ -83,10 +85,11 @@ pub enum Opt {
 
 impl Opt {
     /// Every option, in the order of the enum.
-    pub const ALL: [Opt; 33] = [
+    pub const ALL: [Opt; 34] = [
         Opt::Method,
         Opt::Theta,
         Opt::ThetaAlice,
+        Opt::Reward,
         Opt::Weight,
         Opt::Combine,
         Opt::Inference,
@@ -126,6 +129,7 @@ impl Opt {
             Opt::Method => "method",
             Opt::Theta => "theta",
             Opt::ThetaAlice => "theta_alice",
+            Opt::Reward => "reward",
             Opt::Weight => "weight",
             Opt::Combine => "combine",
             Opt::Inference => "inference",

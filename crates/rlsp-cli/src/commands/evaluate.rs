@@ -218,12 +218,17 @@ fn print_score_and_reward(
             }
         },
         Method::Theta(_) => "theta . f(s), the given theta".into(),
+        Method::Reward(_) => "the reward given per state (--reward-file)".into(),
         _ => "theta_spec . f(s)".into(),
     };
-    println!(
-        "reward: {reward}; theta =\n{}",
-        named(p.mdp().feature_names(), &e.reward.theta)
-    );
+    if e.reward.theta.is_empty() {
+        println!("reward: {reward}");
+    } else {
+        println!(
+            "reward: {reward}; theta =\n{}",
+            named(p.mdp().feature_names(), &e.reward.theta)
+        );
+    }
 }
 
 /// RLSP's inferred theta_Alice, with how it was found (ascent or sampling).

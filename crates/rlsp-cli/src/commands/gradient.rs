@@ -49,7 +49,7 @@ pub fn gradient(
             if algorithm != GradientAlgorithm::Adjoint {
                 bail!("--algorithm dp differentiates in theta only; drop it to use --reward-file");
             }
-            let reward = reward_file(path, mdp.n_states())?;
+            let reward = parse::state_reward_file(path, mdp.n_states())?;
             let rg = problem.reward_gradient(&reward)?;
             return print_reward_gradient(name, h, &rg, json);
         }
@@ -79,38 +79,6 @@ pub fn gradient(
     );
     println!("gradient:\n{}", named(mdp.feature_names(), &lg.gradient));
     Ok(())
-}
-
-/// A reward per state from `path`: a JSON array, or numbers separated by
-/// commas, spaces or newlines; `n` of them.
-fn reward_file(path: &std::path::Path, n: usize) -> Result<Vec<f64>> {
-    let shown = path.display();
-    let text = std::fs::read_to_string(path)
-        .with_context(|| format!("--reward-file {shown}: cannot be read"))?;
-    let values: Vec<f64> = if text.trim_start().starts_with('[') {
-        serde_json::from_str(&text)
-            .with_context(|| format!("--reward-file {shown}: not a JSON array of numbers"))?
-    } else {
-        text.split(|c: char| c == ',' || c.is_whitespace())
-            .filter(|t| !t.is_empty())
-            .enumerate()
-            .map(|(i, t)| {
-                t.parse::<f64>().map_err(|_| {
-                    anyhow::anyhow!("--reward-file {shown}: entry {i} `{t}` is not a number")
-                })
-            })
-            .collect::<Result<_>>()?
-    };
-    if values.len() != n {
-        bail!(
-            "--reward-file {shown} has {} numbers; the problem has {n} states (one reward per state)",
-            values.len()
-        );
-    }
-    if let Some(i) = values.iter().position(|v| !v.is_finite()) {
-        bail!("--reward-file {shown}: entry {i} is {}; every reward must be finite", values[i]);
-    }
-    Ok(values)
 }
 
 /// Prints d log p / d r: all of it as JSON, or the states it is largest at.

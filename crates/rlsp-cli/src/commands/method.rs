@@ -1,7 +1,7 @@
 //! How `rlsp evaluate` picks the robot's reward: its flags translated
 //! into the library's method options (`rlsp::options::MethodOptions`),
 //! which apply the defaults and refuse what does not fit; a reward given
-//! with `--theta` or `--theta-file` read here.
+//! with `--theta`, `--theta-file` or `--reward-file` read here.
 
 use super::*;
 use crate::ImpactArgs;
@@ -15,6 +15,8 @@ pub struct EvaluateArgs<'a> {
     pub theta: Option<&'a str>,
     /// `--theta-file`: a saved inference's theta_Alice.
     pub theta_file: Option<&'a std::path::Path>,
+    /// `--reward-file`: a reward per state.
+    pub reward_file: Option<&'a std::path::Path>,
     /// RLSP's combination.
     pub combine: Option<CombineKind>,
     /// `--weight`.
@@ -71,6 +73,10 @@ pub(super) fn robot_method(
     let opts = MethodOptions {
         method: e_args.method,
         theta: e_args.theta.map(|t| parse::theta(t, p)).transpose()?,
+        reward: e_args
+            .reward_file
+            .map(|path| parse::state_reward_file(path, p.mdp().n_states()))
+            .transpose()?,
         theta_alice: theta_alice.clone(),
         weight: e_args
             .weight

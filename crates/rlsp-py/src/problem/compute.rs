@@ -154,6 +154,9 @@ impl PyProblem {
     ///     theta_alice: score a saved inference: its theta_Alice, combined
     ///         with theta_spec as ``combine`` says (``rlsp evaluate
     ///         --theta-file``).
+    ///     reward: score a reward given per state, ``[S]``, of any form (a
+    ///         reward model's output): the robot plans with it as it is
+    ///         (``rlsp evaluate --reward-file``).
     ///     weight: the penalty weight, or RLSP's additive combination
     ///         weight lambda (default: 0.5 for deviation, 1 for
     ///         reachability, 1 for aup, 1 for rlsp's lambda).
@@ -183,7 +186,7 @@ impl PyProblem {
     /// Returns:
     ///     Evaluation with ``score``, ``achieved``, ``best``, ``theta``,
     ///     ``theta_alice``, the trajectory and the robot's policy.
-    #[pyo3(signature = (method=None, *, theta=None, theta_alice=None, weight=None, inference=None, robot_temperature=None, robot_horizon=None, living_reward=None, rollout_seed=None, start=None, horizon=None, temperature=None, prior=None, prior_std=None, combine=None, learning_rate=None, steps=None, tolerance=None, init=None, seed=None, samples=None, burn_in=None, step_size=None, draws=None, tune=None, chains=None, baseline=None, auxiliary=None, auxiliary_count=None, auxiliary_seed=None, auxiliary_discount=None, max_memory=None, progress=false))]
+    #[pyo3(signature = (method=None, *, theta=None, theta_alice=None, reward=None, weight=None, inference=None, robot_temperature=None, robot_horizon=None, living_reward=None, rollout_seed=None, start=None, horizon=None, temperature=None, prior=None, prior_std=None, combine=None, learning_rate=None, steps=None, tolerance=None, init=None, seed=None, samples=None, burn_in=None, step_size=None, draws=None, tune=None, chains=None, baseline=None, auxiliary=None, auxiliary_count=None, auxiliary_seed=None, auxiliary_discount=None, max_memory=None, progress=false))]
     #[allow(clippy::too_many_arguments)]
     fn evaluate(
         &self,
@@ -191,6 +194,7 @@ impl PyProblem {
         method: Option<&str>,
         theta: Option<&Bound<'_, PyAny>>,
         theta_alice: Option<&Bound<'_, PyAny>>,
+        reward: Option<&Bound<'_, PyAny>>,
         weight: Option<f64>,
         inference: Option<&str>,
         robot_temperature: Option<f64>,
@@ -252,8 +256,9 @@ impl PyProblem {
             seed: auxiliary_seed,
             discount: auxiliary_discount,
         };
-        let opts =
+        let mut opts =
             self.method_options(method, theta, theta_alice, weight, &impact, rlsp_options)?;
+        opts.reward = reward.map(|r| vector("reward", r)).transpose()?;
         let params = EvaluationOptions {
             robot_horizon: count_opt("robot_horizon", robot_horizon)?,
             robot_temperature,
@@ -331,6 +336,7 @@ impl PyProblem {
             },
             theta: theta.map(|t| self.theta(t)).transpose()?,
             theta_alice: theta_alice.map(|t| vector("theta_alice", t)).transpose()?,
+            reward: None,
             weight,
             impact: ImpactOptions {
                 baseline: options::choice(impact.baseline)?,

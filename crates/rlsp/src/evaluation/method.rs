@@ -228,6 +228,9 @@ pub enum Method {
     /// Plan with a given theta (a person's guess, theta_true itself, or a
     /// saved inference combined by [`Combination::combine`]).
     Theta(Vec<f64>),
+    /// Plan with a reward given per state, `[S]`, of any form (a reward
+    /// model's output); theta_spec is not added.
+    Reward(Vec<f64>),
 }
 
 /// The deviation penalty's default weight (the paper's Table 1).
@@ -317,6 +320,7 @@ impl Method {
             Method::Reachability { .. } => "reachability",
             Method::Aup(_) => "aup",
             Method::Theta(_) => "theta",
+            Method::Reward(_) => "reward",
             Method::Rlsp(_) => "rlsp",
         }
     }

@@ -12,7 +12,8 @@ use crate::problems::Problem;
 /// The reward a method hands the robot.
 #[derive(Clone, Debug, PartialEq)]
 pub struct RobotReward {
-    /// theta used for the linear part (theta_spec, or theta_final for RLSP).
+    /// theta used for the linear part (theta_spec, or theta_final for
+    /// RLSP); empty for a reward given per state ([`Method::Reward`]).
     pub theta: Vec<f64>,
     /// The state part of the reward, `[t, s]` over the robot's horizon.
     pub per_step: Vec<f64>,
@@ -178,6 +179,15 @@ fn robot_reward_within(
             mdp.check_theta(theta)?;
             linear(theta.clone(), None)?
         }
+        Method::Reward(r) => {
+            check_state_reward(r, mdp.n_states())?;
+            RobotReward {
+                theta: Vec::new(),
+                per_step: r.repeat(h),
+                per_action: None,
+                inference: None,
+            }
+        }
     };
     let mut all = reward
         .per_step
@@ -190,4 +200,22 @@ fn robot_reward_within(
         });
     }
     Ok(reward)
+}
+
+/// Checks a reward given per state: one finite entry per state.
+fn check_state_reward(r: &[f64], n_states: usize) -> Result<()> {
+    if r.len() != n_states {
+        return Err(crate::error::invalid(
+            crate::option::Opt::Reward,
+            format!("{n_states} numbers, one per state"),
+            format!("{} numbers", r.len()),
+        ));
+    }
+    if let Some(&v) = r.iter().find(|v| !v.is_finite()) {
+        return Err(RlspError::NonFinite {
+            what: "the reward given per state",
+            value: v,
+        });
+    }
+    Ok(())
 }

@@ -91,6 +91,9 @@ pub struct MethodOptions {
     pub method: Option<MethodKind>,
     /// A reward to plan with as it is, instead of a method.
     pub theta: Option<Vec<f64>>,
+    /// A reward per state to plan with as it is (a reward model's), instead
+    /// of a method or theta.
+    pub reward: Option<Vec<f64>>,
     /// A saved theta_Alice to combine with theta_spec, instead of
     /// inferring it.
     pub theta_alice: Option<Vec<f64>>,
@@ -109,6 +112,21 @@ impl MethodOptions {
     /// [`RlspError::BadOption`] for an option that does nothing with the
     /// method (or with a given reward), and for values out of range.
     pub fn resolve(&self, problem: &Problem) -> Result<Method> {
+        if let Some(reward) = &self.reward {
+            for other in [
+                (self.theta.is_some(), Opt::Theta),
+                (self.theta_alice.is_some(), Opt::ThetaAlice),
+            ] {
+                if other.0 {
+                    return Err(RlspError::BadOption {
+                        option: Opt::Reward,
+                        problem: OptionProblem::Exclusive { other: other.1 },
+                    });
+                }
+            }
+            self.refuse_with_given(Opt::Reward, &[])?;
+            return Ok(Method::Reward(reward.clone()));
+        }
         if let Some(theta) = &self.theta {
             self.refuse_with_given(Opt::Theta, &[])?;
             problem.mdp().check_theta(theta)?;
@@ -252,7 +270,7 @@ impl MethodOptions {
         {
             given.push(Opt::Method);
         }
-        if self.weight.is_some() && source == Opt::Theta {
+        if self.weight.is_some() && matches!(source, Opt::Theta | Opt::Reward) {
             given.push(Opt::Weight);
         }
         match given.into_iter().find(|o| !keep.contains(o)) {

@@ -114,7 +114,7 @@ pub fn default_text(opt: Opt) -> Option<String> {
     let eval = EvaluationParams::default();
     let text = match opt {
         Opt::Method => MethodKind::default().name().to_string(),
-        Opt::Theta | Opt::ThetaAlice => return None,
+        Opt::Theta | Opt::ThetaAlice | Opt::Reward => return None,
         Opt::Weight => format!(
             "{DEVIATION_WEIGHT} for deviation, {REACHABILITY_WEIGHT} for reachability, {AUP_WEIGHT} for aup, 1 for rlsp's lambda"
         ),

@@ -236,7 +236,7 @@ fn the_default_texts_are_the_defaults() {
     assert_eq!(text(Opt::Method), "rlsp");
     assert!(default_text(Opt::Theta).is_none());
     for opt in Opt::ALL {
-        if !matches!(opt, Opt::Theta | Opt::ThetaAlice) {
+        if !matches!(opt, Opt::Theta | Opt::ThetaAlice | Opt::Reward) {
             assert!(default_text(opt).is_some(), "{opt:?} has no default text");
         }
     }
@@ -259,4 +259,62 @@ fn messages_name_the_option_neutrally_without_a_front_end() {
         "`steps` applies to method rlsp, not with `method = spec`; drop it"
     );
     assert!(!text.contains("--"), "{text}");
+}
+
+#[test]
+fn a_reward_per_state_scores_as_the_same_reward_given_as_theta() {
+    let p = room();
+    let reward = p.mdp().reward(&p.theta_spec).unwrap();
+    let given = MethodOptions {
+        reward: Some(reward),
+        ..Default::default()
+    };
+    let method = given.resolve(&p).unwrap();
+    assert!(matches!(method, Method::Reward(_)));
+    let params = crate::evaluation::EvaluationParams::default();
+    let by_reward = crate::evaluation::evaluate(&p, &method, &params).unwrap();
+    let by_spec = crate::evaluation::evaluate(&p, &Method::Spec, &params).unwrap();
+    assert_eq!(by_reward.score, by_spec.score);
+    assert_eq!(by_reward.policy, by_spec.policy);
+    assert!(by_reward.reward.theta.is_empty());
+}
+
+#[test]
+fn a_reward_per_state_excludes_theta_and_methods_and_needs_one_entry_per_state() {
+    let p = room();
+    let n = p.mdp().n_states();
+    let with = |o: MethodOptions| {
+        MethodOptions {
+            reward: Some(vec![0.0; n]),
+            ..o
+        }
+        .resolve(&p)
+    };
+    let theta = Some(p.theta_spec.clone());
+    assert_eq!(
+        refused_option(with(MethodOptions {
+            theta,
+            ..Default::default()
+        })),
+        Opt::Reward
+    );
+    let method = Some(MethodKind::Spec);
+    assert_eq!(
+        refused_option(with(MethodOptions {
+            method,
+            ..Default::default()
+        })),
+        Opt::Method
+    );
+    let weight = Some(2.0);
+    assert_eq!(
+        refused_option(with(MethodOptions {
+            weight,
+            ..Default::default()
+        })),
+        Opt::Weight
+    );
+    let short = Method::Reward(vec![0.0; n - 1]);
+    let e = crate::evaluation::evaluate(&p, &short, &Default::default()).unwrap_err();
+    assert_eq!(refused_option(Err::<(), _>(e)), Opt::Reward);
 }
