@@ -247,8 +247,8 @@ enum Command {
     /// and report under DIR/<experiment>/.
     Reproduce {
         /// table1, figure2, uniform-prior, horizon, sampling, combination,
-        /// horizon-choice, minigrid (through the Python package, skipped
-        /// without it) or all.
+        /// horizon-choice, minigrid or nonlinear (these two through the
+        /// Python package, skipped without it) or all.
         experiment: String,
         /// Output directory.
         #[arg(long, default_value = "results", value_name = "DIR")]

@@ -1,7 +1,8 @@
-//! The experiments that run on simulators through the Python package
-//! (`rlsp.simulators`): MiniGrid's rooms. `rlsp reproduce` starts them with
-//! a Python that has `rlsp` and the simulator installed, and skips them,
-//! saying why, where there is none.
+//! The experiments that run through the Python package
+//! (`rlsp.experiments`): MiniGrid's rooms (a simulator) and a reward model
+//! trained through JAX. `rlsp reproduce` starts them with a Python that has
+//! `rlsp` and the package each needs, and skips them, saying why, where
+//! there is none.
 
 use anyhow::{bail, Context, Result};
 use std::path::{Path, PathBuf};
@@ -9,8 +10,10 @@ use std::process::Command;
 
 /// The experiments of the Python package, by name, with the module that
 /// runs each and the package it needs.
-pub const EXPERIMENTS: [(&str, &str, &str); 1] =
-    [("minigrid", "rlsp.simulators.experiment", "minigrid")];
+pub const EXPERIMENTS: [(&str, &str, &str); 2] = [
+    ("minigrid", "rlsp.experiments.minigrid", "minigrid"),
+    ("nonlinear", "rlsp.experiments.nonlinear", "jax"),
+];
 
 /// The Python to run them with: `RLSP_PYTHON`, else the test environment
 /// beside this build (`target/py-venv`, which `./test.sh` makes), else
@@ -40,7 +43,7 @@ pub fn run(name: &str, dir: &Path, quiet: bool) -> Result<bool> {
         Ok(false)
     };
     let probe = Command::new(&python)
-        .args(["-c", &format!("import rlsp.simulators, {needs}")])
+        .args(["-c", &format!("import rlsp.experiments, {needs}")])
         .output();
     match probe {
         Err(e) => return skip(&format!("{} cannot be started: {e}", python.display())),

@@ -1,5 +1,5 @@
 """The MiniGrid experiment (``rlsp reproduce minigrid``, or ``python -m
-rlsp.simulators.experiment --out DIR``): the rooms of
+rlsp.experiments.minigrid --out DIR``): the rooms of
 :mod:`rlsp.simulators.rooms` scored by every method as Table 1 scores them,
 with figures drawn by MiniGrid's own renderer and a report.
 
