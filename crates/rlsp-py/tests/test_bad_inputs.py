@@ -42,7 +42,8 @@ def test_memory_budgets_must_be_sizes():
 
 
 def test_theta_that_is_no_theta_says_so(room):
-    with pytest.raises(rlsp.InvalidInputError, match="theta must be an array of numbers, got None"):
+    # theta is optional now that reward= may replace it: None is "neither".
+    with pytest.raises(rlsp.InvalidInputError, match=r"give theta \(reward weights \[F\]\) or reward="):
         room.log_likelihood(None)
     with pytest.raises(rlsp.InvalidInputError, match="`hello` is not a number"):
         room.log_likelihood("hello")

@@ -189,15 +189,22 @@ def test_carrying_and_boxes_restore_by_value():
     env = small_room()
     adapter = rlsp.simulators.MiniGridAdapter()
     a = adapter.save(env)
-    # pick up nothing, turn to face south, walk to the key and pick it up
-    for act in ["right", "forward", "left", "pickup"]:
-        env.unwrapped.step(ACTION_NAMES.index(act))
+    # pick up the box in front of the agent
+    env.unwrapped.step(ACTION_NAMES.index("pickup"))
     held = adapter.save(env)
-    assert env.unwrapped.carrying is not None
+    assert env.unwrapped.carrying is not None and env.unwrapped.carrying.type == "box"
     adapter.restore(env, a)
-    assert env.unwrapped.carrying is None and env.unwrapped.grid.get(2, 2).type == "key"
+    assert env.unwrapped.carrying is None and env.unwrapped.grid.get(2, 1).type == "box"
     adapter.restore(env, held)
-    assert env.unwrapped.carrying.type == "key" and env.unwrapped.grid.get(2, 2) is None
+    assert env.unwrapped.carrying.type == "box" and env.unwrapped.grid.get(2, 1) is None
+    # breaking the box (toggle) empties its cell; the snapshot before it
+    # brings it back
+    adapter.restore(env, a)
+    env.unwrapped.step(ACTION_NAMES.index("toggle"))
+    assert env.unwrapped.grid.get(2, 1) is None and env.unwrapped.carrying is None
+    adapter.restore(env, a)
+    assert env.unwrapped.grid.get(2, 1).type == "box"
+    adapter.restore(env, held)
     # Two fresh copies of one state save to equal snapshots.
     assert adapter.save(copy.deepcopy(env)) == held
 

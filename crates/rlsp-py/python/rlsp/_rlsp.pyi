@@ -71,6 +71,7 @@ def _mdp_from_rows(
     probs: Any,
     features: Any,
     feature_names: Optional[List[str]],
+    simulator: Any = None,
 ) -> "TabularMdp": ...
 def _problem_by_name(name: str) -> "Problem": ...
 def _problem_from_text(path: str, text: str) -> "Problem": ...
@@ -118,6 +119,18 @@ class TabularMdp:
     def from_seals(env: Any, feature_names: Optional[List[str]] = None, noop: Optional[int] = None) -> "TabularMdp":
         """A seals tabular environment: its transition_matrix and its
         observation_matrix as the features."""
+    @staticmethod
+    def from_gymnasium(env: Any, features: Any = None, **options: Any) -> "TabularMdp":
+        """A Gymnasium environment as an MDP: its published table
+        (env.unwrapped.P) exactly, or its states enumerated breadth-first
+        through its own step (rlsp.simulators.tabular_mdp)."""
+    @property
+    def simulator(self) -> Any:
+        """How the MDP was made from a simulator (rlsp.simulators.Enumeration), or None."""
+    def state_index(self, env: Any) -> int:
+        """The MDP's index of the environment's current state."""
+    def restore(self, env: Any, i: int) -> None:
+        """Puts the environment into the MDP's state i."""
     @property
     def n_states(self) -> int: ...
     @property
@@ -310,6 +323,10 @@ class Problem:
         temperature: float = 1.0,
         name: str = "custom",
     ) -> Self: ...
+    @staticmethod
+    def from_gymnasium(env: Any, features: Any = None, **options: Any) -> "Problem":
+        """A Gymnasium environment as a problem: s_0 its current state, Alice
+        from its reset state(s) (rlsp.simulators.problem)."""
     @staticmethod
     def by_name(name: str) -> "Problem":
         """A built-in problem or generated family by name."""
@@ -525,6 +542,7 @@ class Problem:
         *,
         theta: Optional[_Theta] = None,
         theta_alice: Optional[_ArrayLike] = None,
+        reward: Optional[_ArrayLike] = None,
         weight: Optional[float] = None,
         inference: Optional[_Inference] = None,
         robot_temperature: Optional[float] = None,
