@@ -128,20 +128,21 @@ pub fn run(name: &str, options: &Options) -> Result<()> {
             report,
         });
     }
-    if outcomes.len() > 1 {
-        report::index(&options.out, &outcomes_summary(&outcomes, &options.out))?;
-    }
-    // `all` also runs the simulator experiments (the smoke scale and
-    // --resume are the library's experiments' alone).
+    let mut rows = outcomes_summary(&outcomes, &options.out);
+    // `all` also runs the experiments of the Python package (the smoke
+    // scale and --resume are the library's experiments' alone).
     if name == "all" && options.scale == Scale::Published && options.stop_after.is_none() {
         for (n, _, _) in python::EXPERIMENTS {
-            python::run(n, &options.out.join(n), options.quiet)?;
+            rows.push(python::run(n, &options.out.join(n), options.quiet)?);
         }
+    }
+    if rows.len() > 1 {
+        report::index(&options.out, &rows)?;
     }
     Ok(())
 }
 
-fn outcomes_summary(outcomes: &[Outcome], root: &Path) -> Vec<(Experiment, usize, f64, String)> {
+fn outcomes_summary(outcomes: &[Outcome], root: &Path) -> Vec<report::IndexRow> {
     outcomes
         .iter()
         .map(|o| {
@@ -151,7 +152,13 @@ fn outcomes_summary(outcomes: &[Outcome], root: &Path) -> Vec<(Experiment, usize
                 .unwrap_or(&o.report)
                 .display()
                 .to_string();
-            (o.experiment, o.cells, o.seconds, rel)
+            report::IndexRow {
+                name: o.experiment.name().into(),
+                section: o.experiment.section().into(),
+                cells: o.cells,
+                seconds: o.seconds,
+                report: Some(rel),
+            }
         })
         .collect()
 }

@@ -8,12 +8,22 @@ use anyhow::{bail, Context, Result};
 use std::path::{Path, PathBuf};
 use std::process::Command;
 
+use super::report::IndexRow;
+
 /// The experiments of the Python package, by name, with the module that
 /// runs each and the package it needs.
 pub const EXPERIMENTS: [(&str, &str, &str); 2] = [
     ("minigrid", "rlsp.experiments.minigrid", "minigrid"),
     ("nonlinear", "rlsp.experiments.nonlinear", "jax"),
 ];
+
+/// What each goes beyond the paper with, for the index.
+fn section(name: &str) -> &'static str {
+    match name {
+        "minigrid" => "Beyond the paper: MiniGrid rooms, enumerated from the simulator",
+        _ => "Beyond the paper: a preference no linear reward expresses (a reward model)",
+    }
+}
 
 /// The Python to run them with: `RLSP_PYTHON`, else the test environment
 /// beside this build (`target/py-venv`, which `./test.sh` makes), else
@@ -29,9 +39,25 @@ fn python() -> PathBuf {
     beside.unwrap_or_else(|| PathBuf::from("python3"))
 }
 
-/// Runs experiment `name` into `dir`; `Ok(false)` if it was skipped (the
-/// reason printed).
-pub fn run(name: &str, dir: &Path, quiet: bool) -> Result<bool> {
+/// Runs experiment `name` into `dir`: its line of the index, with no
+/// report if it was skipped (the reason printed).
+pub fn run(name: &str, dir: &Path, quiet: bool) -> Result<IndexRow> {
+    let start = std::time::Instant::now();
+    let ran = run_module(name, dir, quiet)?;
+    let cells = std::fs::read_to_string(dir.join(format!("{name}.csv")))
+        .map(|t| t.lines().count().saturating_sub(1))
+        .unwrap_or(0);
+    Ok(IndexRow {
+        name: name.into(),
+        section: section(name).into(),
+        cells: if ran { cells } else { 0 },
+        seconds: start.elapsed().as_secs_f64(),
+        report: ran.then(|| format!("{name}/report.md")),
+    })
+}
+
+/// Runs the experiment's module; `Ok(false)` if it was skipped.
+fn run_module(name: &str, dir: &Path, quiet: bool) -> Result<bool> {
     let Some(&(_, module, needs)) = EXPERIMENTS.iter().find(|(n, _, _)| *n == name) else {
         bail!("`{name}` is not an experiment of the Python package");
     };

@@ -333,17 +333,34 @@ fn horizon_choice_numbers(md: &mut String, rec: &[Record]) -> Result<()> {
     Ok(())
 }
 
+/// One line of the index of `rlsp reproduce all`.
+pub struct IndexRow {
+    /// The experiment's name.
+    pub name: String,
+    /// Where it is in the paper, or what it goes beyond it with.
+    pub section: String,
+    /// Its cells (rows of its CSV).
+    pub cells: usize,
+    /// Its wall-clock time.
+    pub seconds: f64,
+    /// Its report, relative to the output directory; `None` if skipped.
+    pub report: Option<String>,
+}
+
 /// `DIR/README.md` after `reproduce all`: one line per experiment.
-pub fn index(root: &Path, outcomes: &[(Experiment, usize, f64, String)]) -> Result<()> {
+pub fn index(root: &Path, outcomes: &[IndexRow]) -> Result<()> {
     let mut md = String::from("# `rlsp reproduce all`\n\n| experiment | paper | cells | seconds | report |\n|---|---|---|---|---|\n");
     let mut total = 0.0;
-    for (e, cells, seconds, report) in outcomes {
-        total += seconds;
+    for row in outcomes {
+        total += row.seconds;
+        let report = match &row.report {
+            Some(r) => format!("[{r}]({r})"),
+            None => "skipped".into(),
+        };
         writeln!(
             md,
-            "| {} | {} | {cells} | {seconds:.2} | [{report}]({report}) |",
-            e.name(),
-            e.section()
+            "| {} | {} | {} | {:.2} | {report} |",
+            row.name, row.section, row.cells, row.seconds
         )?;
     }
     writeln!(md, "\nTotal: {total:.2} s.")?;

@@ -15,6 +15,7 @@ mod compute;
 mod likelihood;
 mod past;
 mod posterior;
+mod simulator;
 
 /// Where a problem came from, which is how it pickles: a built-in by name,
 /// a file by its text, a user's MDP by its parts.
@@ -206,25 +207,6 @@ impl PyProblem {
         let mut problem = Self::wrap(inner, Source::Custom);
         problem.simulator = mdp.simulator.as_ref().map(|s| s.clone_ref(theta_spec.py()));
         Ok(problem)
-    }
-
-    /// A Gymnasium environment as an RLSP problem: s_0 is the
-    /// environment's current state (it is left there), the MDP is
-    /// ``TabularMdp.from_gymnasium``'s, Alice starts from its reset
-    /// state(s) (``start="reset"``) or uniformly. ``theta_spec`` and
-    /// ``theta_true`` may be dicts of feature name to weight. Keywords as
-    /// ``rlsp.simulators.problem``.
-    #[staticmethod]
-    #[pyo3(signature = (env, features=None, **options))]
-    fn from_gymnasium<'py>(
-        py: Python<'py>,
-        env: &Bound<'py, PyAny>,
-        features: Option<&Bound<'py, PyAny>>,
-        options: Option<&Bound<'py, pyo3::types::PyDict>>,
-    ) -> PyResult<Bound<'py, PyAny>> {
-        py.import("rlsp.simulators")?
-            .getattr("problem")?
-            .call((env, features), options)
     }
 
     /// A built-in problem: one of ``rlsp.PROBLEM_NAMES`` or a generated
