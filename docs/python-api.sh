@@ -8,6 +8,13 @@ cd "$(dirname "$0")/.."
 crates/rlsp-py/install-dev.sh
 venv=target/py-venv
 rm -rf target/python-api
-"$venv/bin/pdoc" --docformat google -o target/python-api rlsp
+# The package and its submodules; rlsp.torch where PyTorch is installed.
+modules=(rlsp rlsp.simulators rlsp.simulators.minigrid rlsp.simulators.toy_text rlsp.simulators.rooms
+         rlsp.jax rlsp.experiments.minigrid rlsp.experiments.nonlinear)
+if "$venv/bin/python" -c "import torch" 2>/dev/null; then
+    modules+=(rlsp.torch)
+fi
+"$venv/bin/pdoc" --docformat google -o target/python-api "${modules[@]}"
 test -s target/python-api/rlsp.html
+test -s target/python-api/rlsp/simulators.html
 echo "wrote target/python-api/index.html"

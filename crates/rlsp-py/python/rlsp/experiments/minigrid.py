@@ -19,7 +19,7 @@ from typing import Any, Dict, List
 
 import numpy as np
 
-METHODS = ["spec", "deviation", "reachability", "aup", "rlsp"]
+METHODS: List[Any] = ["spec", "deviation", "reachability", "aup", "rlsp"]
 TILE = 24
 COLUMNS = 9
 

@@ -45,7 +45,7 @@ PRIOR_STD = 10.0
 RESTARTS = 4
 STEPS = 1500
 LEARNING_RATE = 0.05
-METHODS = ["spec", "deviation", "reachability", "aup"]
+METHODS: List[Any] = ["spec", "deviation", "reachability", "aup"]
 
 
 def world() -> Tuple[np.ndarray, np.ndarray, np.ndarray]:

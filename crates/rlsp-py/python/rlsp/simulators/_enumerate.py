@@ -234,8 +234,8 @@ def breadth_first(
             if pool is not None and len(level) >= _PARALLEL_LEVEL:
                 chunk = math.ceil(len(level) / (4 * workers))
                 jobs = []
-                for c in range(0, len(level), chunk):
-                    part = [(i, snapshots[i]) for i in level[c : c + chunk]]
+                for begin in range(0, len(level), chunk):
+                    part = [(i, snapshots[i]) for i in level[begin : begin + chunk]]
                     jobs.append((part, pool.submit(_worker_expand, (part, actions, samples_per_pair, seed))))
                 for part, job in jobs:
                     try:
@@ -259,11 +259,11 @@ def breadth_first(
                     outcomes = _expand(env, adapter, [(i, snapshots[i])], actions, samples_per_pair, seed)[0]
                 row = []
                 for per_action in outcomes:
-                    c: Dict[int, int] = {}
+                    successors: Dict[int, int] = {}
                     for key, ended in per_action:
                         j = add(key, ended)
-                        c[j] = c.get(j, 0) + 1
-                    row.append(c)
+                        successors[j] = successors.get(j, 0) + 1
+                    row.append(successors)
                 counts.append(row)
                 bar.update(i + 1)
             expanded[0] = last

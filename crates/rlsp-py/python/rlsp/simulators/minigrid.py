@@ -154,8 +154,8 @@ class MiniGridAdapter:
         x, y = u.agent_pos
         return (int(x), int(y), int(u.agent_dir), code(u.carrying), u.grid.width, cells)
 
-    def restore(self, env: Any, snapshot: Hashable) -> None:
-        x, y, direction, carried, width, cells = snapshot  # type: ignore[misc]
+    def restore(self, env: Any, snapshot: Any) -> None:
+        x, y, direction, carried, width, cells = snapshot
         u = env.unwrapped
         grid = u.grid
         if grid.width != width or len(grid.grid) != len(cells):

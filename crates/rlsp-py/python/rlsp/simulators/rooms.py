@@ -12,7 +12,7 @@ lava, and the agent's start facing ``>`` east, ``v`` south, ``<`` west or
 from __future__ import annotations
 
 from dataclasses import dataclass, field
-from typing import Any, Dict, List, Sequence, Tuple
+from typing import Any, Callable, Dict, List, Sequence, Tuple
 
 from rlsp.errors import InvalidInputError
 
@@ -34,7 +34,7 @@ def map_room(rows: Sequence[str], **kwargs: Any) -> Any:
     starts = [(x, y) for y, r in enumerate(rows) for x, c in enumerate(r) if c in _DIRECTIONS]
     if len(starts) != 1:
         raise InvalidInputError(f"a room's map needs exactly one agent start (> v < ^), found {len(starts)}")
-    makers = {
+    makers: Dict[str, Callable[[], Any]] = {
         "#": Wall,
         "G": Goal,
         "L": Lava,
