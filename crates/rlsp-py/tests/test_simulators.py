@@ -232,7 +232,7 @@ def test_pickled_mdp_keeps_the_map_to_the_simulator():
 def test_rollouts_in_the_simulator_agree_with_the_evaluation():
     env, p = DOOR.problem()
     e = p.evaluate("rlsp", robot_horizon=DOOR.robot_horizon)
-    mean, se = rlsp.simulators.rollout_return(env, p, e.policy, episodes=20)
+    mean, se = rlsp.simulators.rollout_return(env, p, e, episodes=20)
     # The robot's plan is deterministic, and so is MiniGrid: every rollout
     # is the evaluation's trajectory.
     assert se == 0.0
@@ -297,6 +297,31 @@ def test_an_environment_that_cannot_be_restored_is_refused():
         rlsp.TabularMdp.from_gymnasium(NoState(), lambda e: [0.0])
 
 
+class BrokenRestore:
+    """An adapter whose restore fails, as a simulator that cannot go back."""
+
+    def save(self, env):
+        return int(env.unwrapped.s)
+
+    def restore(self, env, snapshot):
+        raise RuntimeError("this simulator cannot go back")
+
+    def actions(self, env):
+        return [0, 1]
+
+    def step(self, env, action):
+        return False
+
+
+def test_a_failing_adapter_is_one_error_of_the_package():
+    env = gym.make("FrozenLake-v1")
+    env.reset(seed=0)
+    with pytest.raises(rlsp.InvalidInputError, match="the simulator failed in state 0, action 0 .RuntimeError: this simulator cannot go back"):
+        rlsp.TabularMdp.from_gymnasium(env, toy_features, adapter=BrokenRestore())
+    with pytest.raises(rlsp.InvalidInputError, match=r"features\(env\) failed in state 0 \(KeyError"):
+        rlsp.TabularMdp.from_gymnasium(env, lambda e: {}["x"])
+
+
 def test_max_states_exceeded_is_one_error_and_nothing_partial():
     env = DOOR.env()
     with pytest.raises(rlsp.InvalidInputError, match="more than max_states = 20 states"):
@@ -352,3 +377,14 @@ def test_an_mdp_without_a_simulator_has_no_map():
     assert mdp.simulator is None
     with pytest.raises(rlsp.InvalidInputError, match="not made from a simulator"):
         mdp.state_index(DOOR.env())
+
+
+def test_rollouts_of_a_stochastic_simulator_agree_within_their_error():
+    env = gym.make("FrozenLake-v1", is_slippery=True)
+    env.reset(seed=0)
+    features = lambda e: [e.unwrapped.s // 4 / 3, e.unwrapped.s % 4 / 3]  # noqa: E731
+    p = rlsp.Problem.from_gymnasium(env, features, horizon=4, theta_spec=[1, 1], theta_true=[1, 1])
+    e = p.evaluate("spec", robot_horizon=8)
+    mean, se = rlsp.simulators.rollout_return(env, p, e, episodes=3000, seed=5)
+    assert se > 0
+    assert abs(mean - e.achieved) < 4 * se

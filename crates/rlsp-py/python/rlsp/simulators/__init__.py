@@ -174,8 +174,15 @@ def tabular_mdp(
                 "from its reset state(s); give the reset_seeds it came from, or act from a reset"
             )
         phi = feature_matrix(env, lambda i: adapter.restore(env, snapshots[i]), len(snapshots), features)
-    finally:
-        adapter.restore(env, observed)
+    except BaseException:
+        # Back to s_0 if the simulator can; the first error is the one
+        # reported.
+        try:
+            adapter.restore(env, observed)
+        except Exception:  # noqa: BLE001
+            pass
+        raise
+    adapter.restore(env, observed)
     offsets, cols, probs, worst = counts_to_rows(counts, samples)
     if noop is None:
         noop = getattr(adapter, "noop", None)

@@ -10,7 +10,7 @@ from typing import Any, Callable, Dict, Hashable, List, Optional, Sequence, Tupl
 
 import numpy as np
 
-from rlsp.errors import InvalidInputError
+from rlsp.errors import InvalidInputError, RlspError
 from rlsp.simulators._protocol import Adapter
 
 #: Draw a progress bar when asked and the enumeration has run this long.
@@ -123,9 +123,17 @@ def _expand(
                 _reseed(env, (seed, i, a))
             outcomes = []
             for _ in range(samples):
-                adapter.restore(env, snap)
-                ended = adapter.step(env, value)
-                outcomes.append((adapter.save(env), ended))
+                try:
+                    adapter.restore(env, snap)
+                    ended = adapter.step(env, value)
+                    outcomes.append((adapter.save(env), ended))
+                except RlspError:
+                    raise
+                except Exception as e:  # noqa: BLE001 - the simulator's or adapter's failure, reported once
+                    raise InvalidInputError(
+                        f"the simulator failed in state {i}, action {value} ({type(e).__name__}: {e}); "
+                        "check the adapter's save, restore and step"
+                    ) from e
             per_action.append(outcomes)
         out.append(per_action)
     return out
@@ -306,6 +314,10 @@ def feature_matrix(
             phi = np.asarray(features(env), dtype=np.float64)
         except (TypeError, ValueError) as e:
             raise InvalidInputError(f"features(env) in state {i} did not return numbers: {e}") from e
+        except RlspError:
+            raise
+        except Exception as e:  # noqa: BLE001 - the user's callable failed
+            raise InvalidInputError(f"features(env) failed in state {i} ({type(e).__name__}: {e})") from e
         if phi.ndim != 1:
             raise InvalidInputError(f"features(env) must return a vector [F]; in state {i} it returned shape {phi.shape}")
         if width is None:

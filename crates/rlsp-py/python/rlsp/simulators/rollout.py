@@ -20,8 +20,8 @@ def rollout_return(
     seed: int = 0,
     living_reward: Optional[float] = None,
 ) -> Tuple[float, float]:
-    """The true return of ``policy`` (``[H, S, A]``, as ``Evaluation.policy``)
-    run in the simulator itself from s_0: ``(mean, standard error)`` over
+    """The true return of ``policy`` (``[H, S, A]``, or an ``Evaluation``,
+    whose ``policy`` is used) run in the simulator itself from s_0: ``(mean, standard error)`` over
     ``episodes`` rollouts, each state read back from the environment by
     ``mdp.state_index``. The return counts the reward of s_0 and of each of
     the H states after it, plus ``living_reward`` per state, as
@@ -39,7 +39,7 @@ def rollout_return(
     mdp = problem.mdp
     if mdp.simulator is None:
         raise InvalidInputError("the problem's MDP was not made from a simulator (Problem.from_gymnasium)")
-    pi = np.asarray(policy, dtype=np.float64)
+    pi = np.asarray(getattr(policy, "policy", policy), dtype=np.float64)
     if pi.ndim != 3 or pi.shape[1:] != (mdp.n_states, mdp.n_actions):
         raise InvalidInputError(f"policy must be [H, S, A] = [H, {mdp.n_states}, {mdp.n_actions}], got shape {pi.shape}")
     if isinstance(episodes, bool) or not isinstance(episodes, int) or episodes < 1:
