@@ -100,19 +100,22 @@ def test_a_reward_per_state_is_scored_as_table1_scores(tmp_path, rlsp_binary):
         p.evaluate(reward=np.zeros(3))
 
 
-# The JAX bridge.
-
-jax = pytest.importorskip("jax")
+# The JAX bridge (where JAX is installed: the test environment has it).
 
 
 @pytest.fixture(scope="module")
-def x64():
+def jax():
+    return pytest.importorskip("jax")
+
+
+@pytest.fixture(scope="module")
+def x64(jax):
     jax.config.update("jax_enable_x64", True)
     yield
     jax.config.update("jax_enable_x64", False)
 
 
-def test_jax_gradient_is_the_adjoint_gradient(x64, rng):
+def test_jax_gradient_is_the_adjoint_gradient(jax, x64, rng):
     import jax.numpy as jnp
 
     import rlsp.jax
@@ -126,7 +129,7 @@ def test_jax_gradient_is_the_adjoint_gradient(x64, rng):
         np.testing.assert_allclose(np.asarray(jax.jit(jax.grad(f))(r)), g, atol=1e-12)
 
 
-def test_jax_mlp_reward_trains_by_the_chain_rule(x64):
+def test_jax_mlp_reward_trains_by_the_chain_rule(jax, x64):
     import jax.numpy as jnp
 
     import rlsp.jax
@@ -152,7 +155,7 @@ def test_jax_mlp_reward_trains_by_the_chain_rule(x64):
         assert abs(fd - float(grad[name][i])) < 1e-6 * (1 + abs(fd))
 
 
-def test_jax_bridge_refuses_a_wrong_shape():
+def test_jax_bridge_refuses_a_wrong_shape(jax):
     import jax.numpy as jnp
 
     import rlsp.jax
@@ -160,6 +163,9 @@ def test_jax_bridge_refuses_a_wrong_shape():
     p = rlsp.Problem.by_name("room/default")
     with pytest.raises(rlsp.InvalidInputError, match="reward must be"):
         rlsp.jax.log_likelihood(p)(jnp.zeros(3))
+
+
+# The PyTorch bridge, where PyTorch is installed (optional).
 
 
 def test_torch_bridge_gradient_is_the_adjoint_gradient(rng):
@@ -171,5 +177,30 @@ def test_torch_bridge_gradient_is_the_adjoint_gradient(rng):
         out = rlsp.torch.log_likelihood(p, r)
         out.backward()
         lp, g = p.log_likelihood_gradient(reward=r.detach().numpy())
-        assert float(out) == pytest.approx(lp, abs=1e-12)
+        assert float(out.detach()) == pytest.approx(lp, abs=1e-12)
         np.testing.assert_allclose(r.grad.numpy(), g, atol=1e-12)
+
+
+def test_torch_bridge_trains_a_network_and_refuses_a_wrong_shape():
+    torch = pytest.importorskip("torch")
+    import rlsp.torch
+
+    p = rlsp.Problem.by_name("room/default")
+    torch.manual_seed(0)
+    net = torch.nn.Sequential(torch.nn.Linear(p.mdp.n_features, 6), torch.nn.Tanh(), torch.nn.Linear(6, 1)).double()
+    phi = torch.as_tensor(p.features)
+    loss = lambda: rlsp.torch.log_likelihood(p, net(phi).squeeze(-1))  # noqa: E731
+    loss().backward()
+    weight = net[0].weight
+    analytic = float(weight.grad[1, 2])
+    eps = 1e-6
+    with torch.no_grad():
+        weight[1, 2] += eps
+        up = float(loss())
+        weight[1, 2] -= 2 * eps
+        down = float(loss())
+        weight[1, 2] += eps
+    fd = (up - down) / (2 * eps)
+    assert abs(fd - analytic) < 1e-6 * (1 + abs(fd))
+    with pytest.raises(rlsp.InvalidInputError, match="reward must be"):
+        rlsp.torch.log_likelihood(p, torch.zeros(3, dtype=torch.float64))
