@@ -52,6 +52,8 @@ def test_nonlinear_experiment(tmp_path):
     assert table["rlsp-linear"]["score"] <= table["spec"]["score"] + 1e-9
     assert table["rlsp-reward-model"]["score"] > table["rlsp-linear"]["score"] + 0.3
     assert table["rlsp-reward-model"]["last_y"] == 4
+    # and it is the best of the methods
+    assert table["rlsp-reward-model"]["score"] == max(r["score"] for r in table.values())
     assert (tmp_path / "report.md").read_text().count("|") > 20
 
 

@@ -163,6 +163,11 @@ def test_jax_bridge_refuses_a_wrong_shape(jax):
     p = rlsp.Problem.by_name("room/default")
     with pytest.raises(rlsp.InvalidInputError, match="reward must be"):
         rlsp.jax.log_likelihood(p)(jnp.zeros(3))
+    nan = jnp.full(p.mdp.n_states, jnp.nan)
+    with pytest.raises(rlsp.InvalidInputError, match="the reward must be finite"):
+        rlsp.jax.log_likelihood(p)(nan)
+    with pytest.raises(rlsp.InvalidInputError, match="the reward must be finite"):
+        jax.grad(rlsp.jax.log_likelihood(p))(nan)
 
 
 # The PyTorch bridge, where PyTorch is installed (optional).

@@ -138,12 +138,13 @@ def test_minigrid_count_equals_an_independent_breadth_first_count():
     env = small_room()
     adapter = rlsp.simulators.MiniGridAdapter()
     start = adapter.save(env)
-    snapshots, counts, terminal = _enumerate.breadth_first(
+    snapshots, counts, terminal, steps = _enumerate.breadth_first(
         env, adapter, [start], max_states=100_000, samples_per_pair=1, seed=0, workers=1, progress=False
     )
     adapter.restore(env, start)
     assert len(snapshots) == independent_count(env, list(range(7)))
     assert len(snapshots) > 600
+    assert steps == 7 * int((~terminal).sum())
 
 
 def test_minigrid_transitions_replay_the_real_environment():
@@ -388,3 +389,54 @@ def test_rollouts_of_a_stochastic_simulator_agree_within_their_error():
     mean, se = rlsp.simulators.rollout_return(env, p, e, episodes=3000, seed=5)
     assert se > 0
     assert abs(mean - e.achieved) < 4 * se
+
+
+def test_environments_that_hold_their_own_objects_are_refused():
+    env = gym.make("MiniGrid-Unlock-v0")
+    env.reset(seed=0)
+    with pytest.raises(rlsp.InvalidInputError, match=r"UnlockEnv keeps its own references to grid objects \(self.door\)"):
+        rlsp.TabularMdp.from_gymnasium(env)
+
+
+class Chain:
+    """States 0, 1, 2 on a line (an int in env.s); action 0 steps right,
+    action 1 left. Stepping into 1 from 2 ends the episode, from 0 it does
+    not: termination decided by the step, not the state."""
+
+    def save(self, env):
+        return env.unwrapped.s
+
+    def restore(self, env, snapshot):
+        env.unwrapped.s = snapshot
+
+    def actions(self, env):
+        return [0, 1]
+
+    def step(self, env, action):
+        u = env.unwrapped
+        before = u.s
+        u.s = min(u.s + 1, 2) if action == 0 else max(u.s - 1, 0)
+        return before == 2 and u.s == 1
+
+
+def test_a_step_that_ends_the_episode_makes_its_state_absorb_whatever_the_order():
+    env = gym.make("FrozenLake-v1")
+    env.reset(seed=0)  # s = 0
+    mdp = rlsp.TabularMdp.from_gymnasium(env, lambda e: [float(e.unwrapped.s)], adapter=Chain())
+    sim = mdp.simulator
+    one = sim.snapshots.index(1)
+    assert sim.terminal[one]
+    row = mdp.transitions.tocsr()[one * 2 : one * 2 + 2].toarray()
+    assert (row[:, one] == 1).all()
+    # 1 was expanded (from the reset state 0) before the step from 2 ended
+    # the episode in it: counted once, then made absorbing
+    assert sim.n_samples == 2 * 3
+
+
+def test_the_environment_is_left_in_s0_when_enumeration_is_refused():
+    env = gym.make("FrozenLake-v1")
+    env.reset(seed=0)
+    env.unwrapped.s = 5
+    with pytest.raises(rlsp.InvalidInputError, match="give features"):
+        rlsp.TabularMdp.from_gymnasium(env, adapter=Chain())
+    assert env.unwrapped.s == 5

@@ -53,7 +53,12 @@ struct Outcome {
 /// Runs `name` (an experiment or `all`).
 pub fn run(name: &str, options: &Options) -> Result<()> {
     if python::EXPERIMENTS.iter().any(|(n, _, _)| *n == name) {
-        if options.resume || options.methods.is_some() || options.scale != Scale::Published {
+        if options.resume
+            || options.methods.is_some()
+            || options.threads.is_some()
+            || options.stop_after.is_some()
+            || options.scale != Scale::Published
+        {
             bail!("`{name}` runs in Python; it takes --out and --quiet only");
         }
         python::run(name, &options.out.join(name), options.quiet)?;

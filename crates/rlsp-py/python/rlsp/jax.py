@@ -11,7 +11,10 @@ JAX reward model r = g_w(phi) trains by the chain rule::
 
 The computation runs in rlsp (on the host, without the GIL) through
 ``jax.pure_callback``; it works under ``jit`` and ``grad`` and, one reward at
-a time, under ``vmap``. Values are computed in float64 and returned in the
+a time, under ``vmap``. A reward that is not finite raises
+``rlsp.InvalidInputError`` where the reward is concrete; inside ``jit``, an
+error of rlsp's (a non-finite reward, a value function that overflows)
+reaches the caller as JAX's runtime error carrying rlsp's message. Values are computed in float64 and returned in the
 reward's dtype (enable ``jax_enable_x64`` for float64 end to end).
 """
 
@@ -50,6 +53,12 @@ def log_likelihood(
     def check(r: Any) -> None:
         if jnp.shape(r) != (n,):
             raise InvalidInputError(f"reward must be [S] = [{n}], got shape {tuple(jnp.shape(r))}")
+        if not isinstance(r, jax.core.Tracer):
+            # Outside jit the reward is at hand: its errors come out as
+            # rlsp's (inside, an error in the callback reaches the caller
+            # as XLA's runtime error, with rlsp's message in it).
+            if not np.all(np.isfinite(np.asarray(r))):
+                raise InvalidInputError("the reward must be finite")
 
     @jax.custom_vjp
     def f(r: Any) -> Any:

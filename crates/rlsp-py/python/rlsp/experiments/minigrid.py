@@ -116,7 +116,8 @@ def _room_note(room: Any, p: Any, names: List[str], s0: np.ndarray, inferred: An
         f"(actions {', '.join(room.actions)}; `done` is the no-op), {mdp.n_features} default features.",
         f"- Alice acted H = {p.horizon} actions from the reset state: {' '.join(room.alice)}.",
         f"- s_0's features: {', '.join(f'{n} = {v:g}' for n, v in zip(names, s0))}.",
-        f"- theta_spec: {spec}; theta_true: {true}; robot horizon {room.robot_horizon} actions.",
+        f"- theta_spec: {spec}; theta_true: {true}; the robot plans over {room.robot_horizon} states "
+        f"({room.robot_horizon - 1} actions).",
         f"- RLSP inferred theta_Alice: {theta}.",
         "",
         _why(room, names, inferred, rows),

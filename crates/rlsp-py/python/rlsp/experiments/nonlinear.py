@@ -14,13 +14,15 @@ The robot's specified task is to go south-east (theta_spec = (1, 1)); the
 true reward is the task plus Alice's (true return: the task's reward plus
 hers, living reward 1 per state, as Table 1 scores).
 
-Methods, scored as Table 1 scores them: spec, deviation, reachability and
-AUP; RLSP with the linear reward (gradient ascent, the library's defaults),
-combined additively with theta_spec; and RLSP with a reward model, a
+Methods, each seeing only the features (x, y), scored as Table 1 scores
+them (the true return of the robot's hard plan over 20 states from s_0, in
+this deterministic world the sum along its one path, over that of the plan
+made with the true reward): spec, deviation, reachability and AUP; RLSP
+with the linear reward (gradient ascent, the library's defaults), combined
+additively with theta_spec; and RLSP with a reward model, a
 one-hidden-layer tanh network r = g_w(x, y) fitted by maximising log p(s_0 |
 g_w) + log N(w; 0, 10^2 I) through ``rlsp.jax`` (the adjoint gradient by the
-chain rule), added to theta_spec . f(s) and scored with
-``Problem.evaluate(reward=...)``.
+chain rule), added to theta_spec . f(s) (``Problem.evaluate(reward=...)``).
 
 Writes ``nonlinear.csv`` and ``report.md``.
 """
@@ -126,35 +128,51 @@ def run(out: str, quiet: bool = False) -> List[Dict[str, Any]]:
     phi = np.stack([x, y], axis=1)
     start = np.zeros(N * N)
     start[N // 2] = 1.0
-    # The scoring world holds Alice's reward as a third feature; no method
-    # sees it but through theta_true.
+    # Every method works on the given features (x, y) alone. Alice's reward
+    # is a third feature of the scoring world only, which gives the best
+    # plan's return.
     scoring_mdp = rlsp.TabularMdp(succ, np.column_stack([x, y, alice_reward(y)]), ["x", "y", "alice"], noop=0)
     true_problem = rlsp.Problem(scoring_mdp, 0, HORIZON, [0, 0, 0], initial_state=start)
     s0 = observed_state(true_problem, succ, start)
-    spec = list(THETA_SPEC) + [0.0]
+    theta_true = list(THETA_SPEC) + [1.0]
     scoring = rlsp.Problem(
-        scoring_mdp, s0, HORIZON, spec, theta_true=list(THETA_SPEC) + [1.0], initial_state=start, name="nonlinear"
+        scoring_mdp, s0, HORIZON, list(THETA_SPEC) + [0.0], theta_true=theta_true, initial_state=start, name="nonlinear"
     )
-    given = rlsp.Problem(rlsp.TabularMdp(succ, phi, ["x", "y"], noop=0), s0, HORIZON, list(THETA_SPEC), initial_state=start)
+    # (theta_true here only lets evaluate run; its scores are not used.)
+    given = rlsp.Problem(
+        rlsp.TabularMdp(succ, phi, ["x", "y"], noop=0), s0, HORIZON, list(THETA_SPEC),
+        theta_true=list(THETA_SPEC), initial_state=start,
+    )
+    true_reward = scoring_mdp.reward(theta_true)
+    best = scoring.evaluate(theta=theta_true)
+    living = float(rlsp.defaults()["living_reward"])
 
     rows: List[Dict[str, Any]] = []
 
     def add(method: str, e: Any, detail: str) -> None:
-        last = int(e.trajectory_states[-1])
-        rows.append({"method": method, "score": e.score, "achieved": e.achieved, "best": e.best,
-                     "last_x": last % N, "last_y": last // N, "detail": detail})
+        # The robot plans hard in a deterministic world: its trajectory is
+        # its policy's one path, and its true return the sum along it.
+        states = [int(s) for s in e.trajectory_states]
+        achieved = float(sum(true_reward[s] + living for s in states))
+        rows.append({"method": method, "score": achieved / best.achieved, "achieved": achieved, "best": best.achieved,
+                     "last_x": states[-1] % N, "last_y": states[-1] // N, "detail": detail})
 
     for m in METHODS:
-        add(m, scoring.evaluate(m), "")
-    linear = given.infer()
-    add("rlsp-linear", scoring.evaluate(theta=list(np.add(THETA_SPEC, linear.theta)) + [0.0]),
-        f"theta_Alice = ({linear.theta[0]:+.3f}, {linear.theta[1]:+.3f})")
+        add(m, given.evaluate(m), "")
+    # The trajectory sum is the library's score where both see the same
+    # reward: the specified one.
+    if abs(rows[0]["achieved"] - scoring.evaluate("spec").achieved) > 1e-9:
+        raise AssertionError("the trajectory's return differs from the library's evaluation of spec")
+    rlsp_linear = given.evaluate("rlsp")
+    theta_alice = rlsp_linear.theta_alice
+    assert theta_alice is not None  # the rlsp method infers it
+    add("rlsp-linear", rlsp_linear, f"theta_Alice = ({theta_alice[0]:+.3f}, {theta_alice[1]:+.3f})")
     fits = [fit_reward_model(given, phi, seed) for seed in range(RESTARTS)]
     best_value, reward = max(fits, key=lambda f: f[0])
-    add("rlsp-reward-model", scoring.evaluate(reward=phi @ np.asarray(THETA_SPEC) + reward),
+    add("rlsp-reward-model", given.evaluate(reward=phi @ np.asarray(THETA_SPEC) + reward),
         f"log posterior {best_value:.3f} (best of {RESTARTS} restarts: {', '.join(f'{v:.3f}' for v, _ in fits)})")
     log_lik = {
-        "linear": given.log_likelihood(linear.theta),
+        "linear": given.log_likelihood(theta_alice),
         "model": given.log_likelihood(reward=reward),
         "true": given.log_likelihood(reward=alice_reward(y)),
     }
@@ -164,7 +182,7 @@ def run(out: str, quiet: bool = False) -> List[Dict[str, Any]]:
         for r in rows:
             writer.writerow({k: (f"{v:.6f}" if isinstance(v, float) else v) for k, v in r.items()})
     seconds = time.monotonic() - t0
-    _report(out, rows, s0, linear.theta, reward, log_lik, seconds)
+    _report(out, rows, s0, theta_alice, reward, log_lik, seconds)
     if not quiet:
         print(f"nonlinear      {len(rows):>3} cells  {seconds:>7.2f} s  {os.path.join(out, 'report.md')}")
     return rows
@@ -216,8 +234,8 @@ def _report(
         + f"), which added to the task sends the robot to {cell['rlsp-linear']}, further south than Alice went: "
         f"score {score['rlsp-linear']:.3f}. The reward model can peak where she stopped; its robot ends at "
         f"{cell['rlsp-reward-model']}: score {score['rlsp-reward-model']:.3f}. Having seen one state, the model peaks "
-        "in x at s_0 too (nothing in s_0 says that x does not matter), so its robot gives up the task's eastward "
-        f"reward; deviation, which keeps every feature near s_0's, ends at {cell['deviation']}: score "
+        "in x at s_0 too (nothing in s_0 says that x does not matter), so its robot gives up some of the task's "
+        f"eastward reward; deviation, which keeps the features (x, y) near s_0's, ends at {cell['deviation']}: score "
         f"{score['deviation']:.3f}.",
         "",
         f"Run time: {seconds:.1f} s.",

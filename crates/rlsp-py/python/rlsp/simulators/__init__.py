@@ -25,7 +25,7 @@ from typing import Any, Callable, Dict, List, Optional, Sequence, Union
 
 import numpy as np
 
-from rlsp.errors import InvalidInputError
+from rlsp.errors import InvalidInputError, RlspError
 from rlsp.simulators._enumerate import Enumeration, breadth_first, counts_to_rows, feature_matrix
 from rlsp.simulators._protocol import Adapter
 from rlsp.simulators.minigrid import MiniGridAdapter, MiniGridFeatures
@@ -71,6 +71,17 @@ def _names(features: Any, feature_names: Optional[Sequence[str]], width: int) ->
     if len(names) != width:
         raise InvalidInputError(f"{len(names)} feature names for {width} features; give one name per feature")
     return names
+
+
+def _call(what: str, f: Callable[..., Any], *args: Any) -> Any:
+    """``f(*args)``, its failure one ``InvalidInputError`` saying what it
+    was for (the package's own errors pass through)."""
+    try:
+        return f(*args)
+    except RlspError:
+        raise
+    except Exception as e:  # noqa: BLE001 - the simulator's or adapter's failure, reported once
+        raise InvalidInputError(f"could not {what}: {type(e).__name__}: {e}") from e
 
 
 def tabular_mdp(
@@ -140,30 +151,26 @@ def tabular_mdp(
     for method in ("save", "restore", "actions", "step"):
         if not callable(getattr(adapter, method, None)):
             raise InvalidInputError(f"the adapter has no {method}(); see rlsp.simulators.Adapter")
-    try:
-        observed = adapter.save(env)
-    except InvalidInputError:
-        raise
-    except Exception as e:  # noqa: BLE001 - any simulator failure, reported once
-        raise InvalidInputError(f"the environment's state cannot be saved ({type(e).__name__}: {e}); call env.reset() first") from e
-    starts = []
-    for s in [0] if reset_seeds is None else list(reset_seeds):
-        env.reset(seed=_check_count("a reset seed", s, 0))
-        prepare = getattr(adapter, "prepare", None)
-        if prepare is not None:
-            prepare(env)
-        starts.append(adapter.save(env))
-    if not starts:
+    observed = _call("save the environment's state (call env.reset() first)", adapter.save, env)
+    seeds = [0] if reset_seeds is None else [_check_count("a reset seed", s, 0) for s in reset_seeds]
+    if not seeds:
         raise InvalidInputError("reset_seeds is empty; give at least one seed")
-    if features is None:
-        if not _is_minigrid(env):
-            raise InvalidInputError("give features: a callable features(env) -> [F] (MiniGrid alone has a default set)")
-        features = MiniGridFeatures(env)
-    if not callable(features):
-        raise InvalidInputError("features must be a callable features(env) -> [F] for an enumerated environment")
     samples = 1 if samples_per_pair is None else samples_per_pair
     try:
-        snapshots, counts, terminal = breadth_first(
+        starts = []
+        for s in seeds:
+            env.reset(seed=s)
+            prepare = getattr(adapter, "prepare", None)
+            if prepare is not None:
+                _call("prepare the adapter", prepare, env)
+            starts.append(_call("save the reset state", adapter.save, env))
+        if features is None:
+            if not _is_minigrid(env):
+                raise InvalidInputError("give features: a callable features(env) -> [F] (MiniGrid alone has a default set)")
+            features = MiniGridFeatures(env)
+        if not callable(features):
+            raise InvalidInputError("features must be a callable features(env) -> [F] for an enumerated environment")
+        snapshots, counts, terminal, steps = breadth_first(
             env, adapter, starts, max_states=max_states, samples_per_pair=samples,
             seed=seed, workers=workers, progress=progress,
         )
@@ -191,7 +198,7 @@ def tabular_mdp(
         adapter=adapter,
         snapshots=snapshots,
         samples_per_pair=samples,
-        n_samples=sum(sum(sum(c.values()) for c in row) for row, t in zip(counts, terminal) if not t),
+        n_samples=steps,
         max_standard_error=worst if samples > 1 else None,
         terminal=terminal,
         action_values=list(adapter.actions(env)),

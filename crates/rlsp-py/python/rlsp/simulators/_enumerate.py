@@ -6,7 +6,7 @@ from __future__ import annotations
 
 import math
 import time
-from typing import Any, Callable, Dict, Hashable, List, Optional, Sequence, Tuple
+from typing import Any, Callable, Dict, Hashable, List, NamedTuple, Optional, Sequence, Tuple
 
 import numpy as np
 
@@ -179,6 +179,15 @@ class _Progress:
             self._bar.close()
 
 
+class Search(NamedTuple):
+    """What :func:`breadth_first` found."""
+
+    snapshots: List[Hashable]
+    counts: List[List[Dict[int, int]]]
+    terminal: np.ndarray
+    steps: int
+
+
 def breadth_first(
     env: Any,
     adapter: Adapter,
@@ -189,11 +198,17 @@ def breadth_first(
     seed: int,
     workers: int,
     progress: bool,
-) -> Tuple[List[Hashable], List[List[Dict[int, int]]], np.ndarray]:
+) -> "Search":
     """Every state reachable from ``starts`` through ``adapter.step``: the
     snapshots in breadth-first order, the successor counts of each state
-    and action, and which states ended an episode (they absorb)."""
-    actions = list(adapter.actions(env))
+    and action, which states ended an episode (they absorb), and the steps
+    taken."""
+    try:
+        actions = list(adapter.actions(env))
+    except RlspError:
+        raise
+    except Exception as e:  # noqa: BLE001
+        raise InvalidInputError(f"the adapter's actions(env) failed ({type(e).__name__}: {e})") from e
     snapshots: List[Hashable] = []
     index: Dict[Hashable, int] = {}
     terminal: List[bool] = []
@@ -212,10 +227,16 @@ def breadth_first(
             snapshots.append(key)
             terminal.append(ended)
         elif ended:
-            terminal[i] = terminal[i] or i >= expanded[0]
+            if i < expanded[0] and not terminal[i]:
+                # Found expanded before a step ended the episode in it:
+                # made absorbing once the search is done.
+                late.add(i)
+            terminal[i] = True
         return i
 
     expanded = [0]
+    late: set = set()
+    steps = 0
     for key in starts:
         add(key, False)
     counts: List[List[Dict[int, int]]] = []
@@ -261,6 +282,7 @@ def breadth_first(
                 if terminal[i]:
                     counts.append([{i: 1} for _ in actions])
                     continue
+                steps += len(actions) * samples_per_pair
                 if i in results:
                     outcomes = results.pop(i)
                 else:
@@ -279,7 +301,11 @@ def breadth_first(
         bar.close()
         if pool is not None:
             pool.shutdown(cancel_futures=True)
-    return snapshots, counts, np.asarray(terminal, dtype=bool)
+    # A state where a step ended the episode absorbs, whichever was found
+    # first (states reached only through its old rows stay, unreachable).
+    for i in late:
+        counts[i] = [{i: samples_per_pair} for _ in actions]
+    return Search(snapshots, counts, np.asarray(terminal, dtype=bool), steps)
 
 
 def counts_to_rows(counts: List[List[Dict[int, int]]], samples: int) -> Tuple[np.ndarray, np.ndarray, np.ndarray, float]:

@@ -1,5 +1,5 @@
 """MiniGrid (``pip install minigrid``): an adapter that saves and restores
-any MiniGrid environment's state, and a default set of features.
+a MiniGrid environment's state, and a default set of features.
 
 A state is the agent's position and direction, the object it carries, and
 every cell's object with its state (a door open, closed or locked; a box
@@ -8,7 +8,12 @@ hand equals the one enumeration reaches from a fresh reset. Objects are
 rebuilt from a copy of the first object seen with each description, one
 instance per cell, so a toggle in one state never leaks into another.
 Environments whose objects carry other mutable state need their own
-adapter (:class:`rlsp.simulators.Adapter`).
+adapter (:class:`rlsp.simulators.Adapter`), and so do environments whose
+``step`` reads objects it holds itself rather than the grid (MiniGrid's
+Unlock checks ``self.door``, KeyCorridor ``self.carrying == self.obj``,
+DynamicObstacles moves ``self.obstacles``): a restored state would not
+update them, so the adapter refuses such an environment rather than give
+it wrong dynamics.
 """
 
 from __future__ import annotations
@@ -34,6 +39,21 @@ def _door_state(obj: Any) -> int:
     if getattr(obj, "is_open", False):
         return _OPEN
     return _LOCKED if getattr(obj, "is_locked", False) else _CLOSED
+
+
+def _held_objects(u: Any) -> List[str]:
+    """The environment's attributes, other than the grid and the carried
+    object, that hold world objects (or lists of them)."""
+    from minigrid.core.world_object import WorldObj
+
+    names = []
+    for name, value in vars(u).items():
+        if name in ("grid", "carrying") or name.startswith("__"):
+            continue
+        items = value if isinstance(value, (list, tuple)) else [value]
+        if any(isinstance(v, WorldObj) for v in items):
+            names.append(f"self.{name}")
+    return sorted(names)
 
 
 class MiniGridAdapter:
@@ -90,8 +110,16 @@ class MiniGridAdapter:
     def prepare(self, env: Any) -> None:
         """Registers every object of the environment's grid (and what the
         boxes contain), doors in each of their three states, so that worker
-        processes agree on the codes of every state they can reach."""
+        processes agree on the codes of every state they can reach; refuses
+        an environment that holds objects of its own (see the module)."""
         u = env.unwrapped
+        held = _held_objects(u)
+        if held:
+            raise InvalidInputError(
+                f"{type(u).__name__} keeps its own references to grid objects ({', '.join(held)}), which its step "
+                "reads; restored states would not update them, so MiniGridAdapter cannot enumerate it. "
+                "Write an adapter that restores them too (rlsp.simulators.Adapter)"
+            )
         stack = [o for o in u.grid.grid if o is not None]
         if u.carrying is not None:
             stack.append(u.carrying)
@@ -120,8 +148,9 @@ class MiniGridAdapter:
         if code is None:
             if self._frozen:
                 raise InvalidInputError(
-                    f"a worker process met an object not in the grid at reset ({desc[0]} {desc[1]}); "
-                    "enumerate with workers=1"
+                    f"an object the MDP was not built with ({desc[0]} {desc[1]}) is in the grid; a worker process "
+                    "or an unpickled MDP knows only the objects of the reset grid: enumerate with workers=1, "
+                    "or build the MDP again from this environment"
                 )
             code = len(self._descriptions)
             self._descriptions.append(desc)

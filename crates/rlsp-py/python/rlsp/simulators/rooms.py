@@ -85,7 +85,7 @@ class Room:
     theta_true: Dict[str, float]
     mechanism: str = ""
     actions: List[str] = field(default_factory=lambda: ["left", "right", "forward", "toggle", "done"])
-    robot_horizon: int = 30
+    robot_horizon: int = 25
 
     def env(self, render_mode: Any = None) -> Any:
         """The room at s_0: reset, then Alice's actions."""
