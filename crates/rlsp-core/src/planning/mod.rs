@@ -11,11 +11,13 @@ use backup::{backup_step, evaluation_step};
 mod backup;
 mod planned;
 mod policy;
+mod returns;
 mod rollout;
 #[doc(hidden)]
 pub use planned::planned_return;
 pub use policy::Policy;
 use policy::{hard_table, record_choices, soft_table, HARD_MAX_ACTIONS};
+pub use returns::{optimal_return, state_visits};
 pub use rollout::{rollout, rollout_seeded, Trajectory};
 
 /// A reward: r_t(s) for being in s at step t, constant in time or given per

@@ -7,7 +7,7 @@ use super::method::{Combination, InferenceOutcome};
 use super::EvaluationParams;
 use crate::error::{finite, Result, RlspError};
 use crate::inference::quantile;
-use crate::planning::{evaluate_policy, planned_return, value_iteration, Policy, Reward};
+use crate::planning::{optimal_return, state_visits, value_iteration, Policy, Reward};
 use crate::problems::Problem;
 use rayon::prelude::*;
 
@@ -251,28 +251,24 @@ fn plan(problem: &Problem, alice: &[f64], params: &ConflictParams) -> Result<Pol
     value_iteration(problem.mdp(), Reward::Stationary(&reward), horizon, 0.0)
 }
 
-/// Regret at s_0 of `policy` under theta_Alice = `alice`.
+/// Regret at s_0 of the plan whose expected state visits are `visits`
+/// (`planning::state_visits`) under theta_Alice = `alice`.
 fn regret(
     problem: &Problem,
-    policy: &Policy,
+    visits: &[f64],
+    horizon: usize,
     alice: &[f64],
     params: &ConflictParams,
 ) -> Result<f64> {
     let theta = params.combination.combine(&problem.theta_spec, alice)?;
     let reward = problem.mdp().reward(&theta)?;
     let (mdp, s0) = (problem.mdp(), problem.observed_state);
-    // The optimal plan is only evaluated, so it is planned and evaluated
-    // in one pass without storing it (the same number as planning it and
-    // then evaluating it).
-    let optimal = planned_return(
-        mdp,
-        Reward::Stationary(&reward),
-        policy.horizon(),
-        0.0,
-        &reward,
-        s0,
-    )?;
-    let achieved = evaluate_policy(mdp, policy, &reward, s0)?;
+    // Only V*(s_0) is needed: hard value iteration's value, without a
+    // policy or its evaluation. The plan's return is linear in the reward:
+    // its visits dotted with it (both within rounding of evaluating the
+    // plans, which the tie threshold below absorbs).
+    let optimal = optimal_return(mdp, &reward, horizon, s0)?;
+    let achieved: f64 = visits.iter().zip(&reward).map(|(v, r)| v * r).sum();
     // Ties between optimal plans leave rounding-level differences.
     let r = optimal - achieved;
     Ok(if r <= 1e-9 * optimal.abs().max(1.0) {
@@ -289,6 +285,8 @@ fn plan_check(
     params: &ConflictParams,
 ) -> Result<PlanCheck> {
     let policy = plan(problem, mean, params)?;
+    let horizon = policy.horizon();
+    let visits = state_visits(problem.mdp(), &policy, problem.observed_state)?;
     // In parallel over draws; collect keeps their order, and each sum runs
     // in that order, so the result does not depend on the thread count.
     // Every draw's regret, then each feature's alone: (F + 1) x draws.
@@ -300,7 +298,7 @@ fn plan_check(
     let regrets: Vec<f64> = draws
         .par_iter()
         .map(|d| {
-            let r = scope.run(|| regret(problem, &policy, d, params));
+            let r = scope.run(|| regret(problem, &visits, horizon, d, params));
             task.advance(1);
             r
         })
@@ -313,7 +311,7 @@ fn plan_check(
             .map(|d| {
                 let mut alice = mean.to_vec();
                 alice[f] = d[f];
-                let r = scope.run(|| regret(problem, &policy, &alice, params));
+                let r = scope.run(|| regret(problem, &visits, horizon, &alice, params));
                 task.advance(1);
                 r
             })
