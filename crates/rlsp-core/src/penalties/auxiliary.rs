@@ -120,7 +120,7 @@ pub(super) fn all_states(n: usize) -> Vec<u64> {
 }
 
 /// Policy-evaluation sweeps after each value-iteration sweep.
-pub(crate) const EVALUATION_SWEEPS: usize = 10;
+pub(crate) const EVALUATION_SWEEPS: usize = 5;
 
 /// [`attainable_utilities`] on the rows set in `rows` (0 elsewhere), a set
 /// closed under successors.
