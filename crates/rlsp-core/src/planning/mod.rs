@@ -17,7 +17,7 @@ mod rollout;
 pub use planned::planned_return;
 pub use policy::Policy;
 use policy::{hard_table, record_choices, soft_table, HARD_MAX_ACTIONS};
-pub use returns::{optimal_return, state_visits};
+pub use returns::{optimal_return, state_visits, StartLayers};
 pub use rollout::{rollout, rollout_seeded, Trajectory};
 
 /// A reward: r_t(s) for being in s at step t, constant in time or given per

@@ -1,47 +1,118 @@
 //! Returns at one start state when many rewards are scored against few
 //! plans (the conflict report's plan check): the optimal return by hard
-//! value iteration alone, and a plan's expected state visits, whose dot
-//! product with any reward is the plan's return under it.
+//! value iteration alone, on the states reachable from the start, and a
+//! plan's expected state visits, whose dot product with any reward is the
+//! plan's return under it.
 
-use super::{backup_step, check_inputs, Policy, Reward};
-use crate::error::Result;
+use super::{Policy, Reward};
+use crate::error::{Result, RlspError};
 use crate::mdp::TabularMdp;
 
+/// The states reachable from one start state in exactly t steps, t =
+/// 0..=H: the only ones whose step-t values a return from that start reads.
+#[derive(Clone, Debug)]
+pub struct StartLayers {
+    start: usize,
+    n_states: usize,
+    layers: Vec<Vec<u32>>,
+}
+
+impl StartLayers {
+    /// The layers of `start` over `horizon` steps, each in increasing
+    /// state order.
+    ///
+    /// # Errors
+    /// A start that is not a state, or a horizon above
+    /// [`super::MAX_HORIZON`].
+    pub fn new(mdp: &TabularMdp, start: usize, horizon: usize) -> Result<Self> {
+        mdp.check_state("start state", start)?;
+        super::check_horizon(horizon)?;
+        let (n, na) = (mdp.n_states(), mdp.n_actions());
+        let mut layers = vec![vec![start as u32]];
+        let mut seen = vec![u32::MAX; n];
+        for t in 0..horizon {
+            let mut next = Vec::new();
+            for &s in &layers[t] {
+                for sa in s as usize * na..(s as usize + 1) * na {
+                    for (s2, _) in mdp.successors_of_pair(sa).iter() {
+                        if seen[s2] != t as u32 {
+                            seen[s2] = t as u32;
+                            next.push(s2 as u32);
+                        }
+                    }
+                }
+            }
+            next.sort_unstable();
+            layers.push(next);
+        }
+        Ok(Self {
+            start,
+            n_states: n,
+            layers,
+        })
+    }
+
+    /// The horizon, in steps.
+    pub fn horizon(&self) -> usize {
+        self.layers.len() - 1
+    }
+
+    /// The states of layer `t`.
+    pub fn layer(&self, t: usize) -> &[u32] {
+        &self.layers[t]
+    }
+}
+
 /// max over policies of E[sum_{t=0..=H} reward(s_t) | s_0 = start]: V_0 of
-/// hard value iteration at `start`, one backward pass keeping two value
-/// vectors. Within rounding it is the return of the plan
+/// hard value iteration at the layers' start, computing V_t only on the
+/// states reachable from it in t steps (exact: no other value is read).
+/// Within rounding it is the return of the plan
 /// [`super::value_iteration`] makes at temperature 0, evaluated under the
-/// same reward ([`super::planned_return`]), at about a third of the work
-/// (no evaluation pass, no policy).
+/// same reward ([`super::planned_return`]), without a policy or its
+/// evaluation, and on far fewer states when few are reachable (1,785 of
+/// apples/default's 7,744 within 19 steps).
 ///
 /// # Errors
-/// As [`super::value_iteration`], and a start that is not a state.
-pub fn optimal_return(
-    mdp: &TabularMdp,
-    reward: &[f64],
-    horizon: usize,
-    start: usize,
-) -> Result<f64> {
-    let stationary = Reward::Stationary(reward);
-    check_inputs(mdp, &stationary, horizon, 0.0)?;
-    mdp.check_state("start state", start)?;
-    let mut log_step = vec![f64::NEG_INFINITY; mdp.n_states() * mdp.n_actions()];
-    let mut values = reward.to_vec();
-    let mut next = vec![0.0; mdp.n_states()];
-    let mut scratch = Vec::new();
-    for _ in 0..horizon {
-        backup_step(
-            mdp,
-            (&stationary, reward),
-            &values,
-            0.0,
-            &mut log_step,
-            &mut next,
-            &mut scratch,
-        )?;
-        std::mem::swap(&mut values, &mut next);
+/// A reward of the wrong length or not finite, a value that overflows.
+pub fn optimal_return(mdp: &TabularMdp, reward: &[f64], layers: &StartLayers) -> Result<f64> {
+    let (n, na) = (mdp.n_states(), mdp.n_actions());
+    if layers.n_states != n {
+        return Err(RlspError::MalformedMdp(format!(
+            "the layers are of an MDP with {} states, this one has {n}",
+            layers.n_states
+        )));
     }
-    Ok(values[start])
+    Reward::Stationary(reward).check(n, na, layers.horizon())?;
+    let h = layers.horizon();
+    let mut later = vec![0.0; n];
+    for &s in layers.layer(h) {
+        later[s as usize] = reward[s as usize];
+    }
+    let mut now = vec![0.0; n];
+    for t in (0..h).rev() {
+        for &s in layers.layer(t) {
+            let s = s as usize;
+            let mut best = f64::NEG_INFINITY;
+            for sa in s * na..(s + 1) * na {
+                let q: f64 = mdp
+                    .successors_of_pair(sa)
+                    .iter()
+                    .map(|(s2, p)| p * later[s2])
+                    .sum();
+                best = best.max(q);
+            }
+            now[s] = reward[s] + best;
+        }
+        std::mem::swap(&mut now, &mut later);
+    }
+    let v = later[layers.start];
+    if !v.is_finite() {
+        return Err(RlspError::NonFinite {
+            what: "the value function (the reward is too large for this horizon)",
+            value: v,
+        });
+    }
+    Ok(v)
 }
 
 /// sum_{t=0..=H} P(s_t = s | s_0 = start) under `policy`, `[S]`: the
@@ -55,7 +126,7 @@ pub fn state_visits(mdp: &TabularMdp, policy: &Policy, start: usize) -> Result<V
     mdp.check_state("start state", start)?;
     let (n, na) = (mdp.n_states(), mdp.n_actions());
     if policy.n_states() != n || policy.n_actions() != na {
-        return Err(crate::error::RlspError::MalformedMdp(format!(
+        return Err(RlspError::MalformedMdp(format!(
             "the policy is for {} states and {} actions, the MDP has {n} and {na}",
             policy.n_states(),
             policy.n_actions()
@@ -89,7 +160,7 @@ pub fn state_visits(mdp: &TabularMdp, policy: &Policy, start: usize) -> Result<V
 
 #[cfg(test)]
 mod tests {
-    use super::{optimal_return, state_visits};
+    use super::{optimal_return, state_visits, StartLayers};
     use crate::planning::{evaluate_policy, planned_return, value_iteration, Reward};
     use crate::testing::random_mdp;
     use proptest::prelude::*;
@@ -110,7 +181,8 @@ mod tests {
             let r = mdp.reward(&[0.7, -1.3, 0.4]).unwrap();
             let start = seed as usize % n;
             let planned = planned_return(&mdp, Reward::Stationary(&r), h, 0.0, &r, start).unwrap();
-            let optimal = optimal_return(&mdp, &r, h, start).unwrap();
+            let layers = StartLayers::new(&mdp, start, h).unwrap();
+            let optimal = optimal_return(&mdp, &r, &layers).unwrap();
             prop_assert!((planned - optimal).abs() <= 1e-9 * planned.abs().max(1.0), "{planned} vs {optimal}");
             // Any plan (hard or soft), scored against another reward.
             let policy = value_iteration(&mdp, Reward::Stationary(&r), h, temperature).unwrap();

@@ -7,7 +7,7 @@ use super::method::{Combination, InferenceOutcome};
 use super::EvaluationParams;
 use crate::error::{finite, Result, RlspError};
 use crate::inference::quantile;
-use crate::planning::{optimal_return, state_visits, value_iteration, Policy, Reward};
+use crate::planning::{optimal_return, state_visits, value_iteration, Policy, Reward, StartLayers};
 use crate::problems::Problem;
 use rayon::prelude::*;
 
@@ -256,18 +256,18 @@ fn plan(problem: &Problem, alice: &[f64], params: &ConflictParams) -> Result<Pol
 fn regret(
     problem: &Problem,
     visits: &[f64],
-    horizon: usize,
+    layers: &StartLayers,
     alice: &[f64],
     params: &ConflictParams,
 ) -> Result<f64> {
     let theta = params.combination.combine(&problem.theta_spec, alice)?;
     let reward = problem.mdp().reward(&theta)?;
-    let (mdp, s0) = (problem.mdp(), problem.observed_state);
-    // Only V*(s_0) is needed: hard value iteration's value, without a
-    // policy or its evaluation. The plan's return is linear in the reward:
+    let mdp = problem.mdp();
+    // Only V*(s_0) is needed: hard value iteration's value on the states
+    // reachable from s_0, without a policy or its evaluation. The plan's return is linear in the reward:
     // its visits dotted with it (both within rounding of evaluating the
     // plans, which the tie threshold below absorbs).
-    let optimal = optimal_return(mdp, &reward, horizon, s0)?;
+    let optimal = optimal_return(mdp, &reward, layers)?;
     let achieved: f64 = visits.iter().zip(&reward).map(|(v, r)| v * r).sum();
     // Ties between optimal plans leave rounding-level differences.
     let r = optimal - achieved;
@@ -285,7 +285,7 @@ fn plan_check(
     params: &ConflictParams,
 ) -> Result<PlanCheck> {
     let policy = plan(problem, mean, params)?;
-    let horizon = policy.horizon();
+    let layers = StartLayers::new(problem.mdp(), problem.observed_state, policy.horizon())?;
     let visits = state_visits(problem.mdp(), &policy, problem.observed_state)?;
     // In parallel over draws; collect keeps their order, and each sum runs
     // in that order, so the result does not depend on the thread count.
@@ -298,7 +298,7 @@ fn plan_check(
     let regrets: Vec<f64> = draws
         .par_iter()
         .map(|d| {
-            let r = scope.run(|| regret(problem, &visits, horizon, d, params));
+            let r = scope.run(|| regret(problem, &visits, &layers, d, params));
             task.advance(1);
             r
         })
@@ -311,7 +311,7 @@ fn plan_check(
             .map(|d| {
                 let mut alice = mean.to_vec();
                 alice[f] = d[f];
-                let r = scope.run(|| regret(problem, &visits, horizon, &alice, params));
+                let r = scope.run(|| regret(problem, &visits, &layers, &alice, params));
                 task.advance(1);
                 r
             })
