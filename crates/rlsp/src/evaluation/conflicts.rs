@@ -264,9 +264,10 @@ fn regret(
     let reward = problem.mdp().reward(&theta)?;
     let mdp = problem.mdp();
     // Only V*(s_0) is needed: hard value iteration's value on the states
-    // reachable from s_0, without a policy or its evaluation. The plan's return is linear in the reward:
-    // its visits dotted with it (both within rounding of evaluating the
-    // plans, which the tie threshold below absorbs).
+    // reachable from s_0, without a policy or its evaluation. The plan's
+    // return is linear in the reward: its visits dotted with it (both
+    // within rounding of evaluating the plans, which the tie threshold
+    // below absorbs).
     let optimal = optimal_return(mdp, &reward, layers)?;
     let achieved: f64 = visits.iter().zip(&reward).map(|(v, r)| v * r).sum();
     // Ties between optimal plans leave rounding-level differences.
