@@ -440,3 +440,16 @@ def test_the_environment_is_left_in_s0_when_enumeration_is_refused():
     with pytest.raises(rlsp.InvalidInputError, match="give features"):
         rlsp.TabularMdp.from_gymnasium(env, adapter=Chain())
     assert env.unwrapped.s == 5
+
+
+def test_an_environment_without_a_state_is_refused():
+    never_reset = gym.make("FrozenLake-v1")
+    mdp = rlsp.TabularMdp.from_gymnasium(never_reset, toy_features)
+    with pytest.raises(rlsp.InvalidInputError, match="no state yet; call env.reset"):
+        mdp.state_index(never_reset)
+    # so a problem needs an observed state: refused, not a state made up
+    with pytest.raises(rlsp.InvalidInputError, match="no state yet; call env.reset"):
+        rlsp.Problem.from_gymnasium(gym.make("FrozenLake-v1"), toy_features, horizon=2, theta_spec=[0, 0, 0])
+    fresh = map_room(SMALL)  # not reset: no grid
+    with pytest.raises(rlsp.InvalidInputError, match="call env.reset"):
+        rlsp.TabularMdp.from_gymnasium(fresh)

@@ -225,8 +225,12 @@ def _from_table(env: Any, table: Any, features: Features, feature_names: Any, no
         try:
             phi = feature_matrix(env, lambda i: setattr(u, "s", i), n, features)
         finally:
+            # Back to the state it was in, or to none (a table's features
+            # were read from an environment never reset).
             if saved is not None:
                 u.s = saved
+            elif hasattr(u, "s"):
+                del u.s
     else:
         phi = np.asarray(features, dtype=np.float64)
         if phi.ndim != 2 or phi.shape[0] != n:

@@ -67,8 +67,16 @@ class Enumeration:
 
     def save(self, env: Any) -> Hashable:
         if self.adapter is None:
-            return int(env.unwrapped.s)
-        return self.adapter.save(env)
+            s = getattr(env.unwrapped, "s", None)
+            if s is None:
+                raise InvalidInputError("the environment has no state yet; call env.reset() first")
+            return int(s)
+        try:
+            return self.adapter.save(env)
+        except RlspError:
+            raise
+        except Exception as e:  # noqa: BLE001 - the simulator's failure, reported once
+            raise InvalidInputError(f"could not save the environment's state ({type(e).__name__}: {e})") from e
 
     def state_index(self, env: Any) -> int:
         """The MDP's index of the environment's current state."""
