@@ -15,24 +15,13 @@ Prints two Markdown tables (recorded in BENCHMARKS.md):
   table, by samples per state and action.
 """
 
-import statistics
-import time
-
 import gymnasium as gym
 import numpy as np
 
 import rlsp
+from bench import median_time  # crates/rlsp-py/bench.py, beside this script
 from rlsp.simulators.minigrid import ACTION_NAMES
 from rlsp.simulators.rooms import BOX, DOOR, map_room
-
-
-def median_time(f, repeats):
-    times = []
-    for _ in range(repeats):
-        t = time.perf_counter()
-        f()
-        times.append(time.perf_counter() - t)
-    return statistics.median(times)
 
 
 def step_loop(make_env, actions, steps):

@@ -14,14 +14,14 @@ from conftest import random_dense
 def problems(rng):
     """A built-in problem (deterministic, known start) and a random
     stochastic MDP from a uniform start."""
-    yield rlsp.Problem.by_name("room/default"), None
+    yield rlsp.Problem.by_name("room/default")
     p, f = random_dense(rng, 15, 3, 4)
     mdp = rlsp.TabularMdp(p, f)
-    yield rlsp.Problem(mdp, 3, 4, np.zeros(4), initial_state="uniform", temperature=0.7), None
+    yield rlsp.Problem(mdp, 3, 4, np.zeros(4), initial_state="uniform", temperature=0.7)
 
 
 def test_reward_gradient_equals_central_differences(rng):
-    for p, _ in problems(rng):
+    for p in problems(rng):
         n = p.mdp.n_states
         r = np.sin(np.arange(n) * 1.3)
         lp, g = p.log_likelihood_gradient(reward=r)
@@ -36,7 +36,7 @@ def test_reward_gradient_equals_central_differences(rng):
 
 
 def test_contracted_with_the_features_it_is_the_theta_gradient(rng):
-    for p, _ in problems(rng):
+    for p in problems(rng):
         theta = np.linspace(-0.5, 0.5, p.mdp.n_features)
         lp, g_theta = p.log_likelihood_gradient(theta)
         lp_r, g_r = p.log_likelihood_gradient(reward=p.features @ theta)
@@ -94,7 +94,7 @@ def test_a_reward_per_state_is_scored_as_table1_scores(tmp_path, rlsp_binary):
         capture_output=True, text=True, check=True,
     )
     assert json.loads(out.stdout)["score"] == spec.score
-    with pytest.raises(rlsp.InvalidInputError, match="not both|instead|reward"):
+    with pytest.raises(rlsp.InvalidInputError, match="method= applies to choosing a reward, not with reward="):
         p.evaluate("spec", reward=np.zeros(p.mdp.n_states))
     with pytest.raises(rlsp.InvalidInputError, match="one per state"):
         p.evaluate(reward=np.zeros(3))
@@ -120,7 +120,7 @@ def test_jax_gradient_is_the_adjoint_gradient(jax, x64, rng):
 
     import rlsp.jax
 
-    for p, _ in problems(rng):
+    for p in problems(rng):
         f = rlsp.jax.log_likelihood(p)
         r = jnp.asarray(np.sin(np.arange(p.mdp.n_states)))
         lp, g = p.log_likelihood_gradient(reward=np.asarray(r))
@@ -177,7 +177,7 @@ def test_torch_bridge_gradient_is_the_adjoint_gradient(rng):
     torch = pytest.importorskip("torch")
     import rlsp.torch
 
-    for p, _ in problems(rng):
+    for p in problems(rng):
         r = torch.tensor(np.sin(np.arange(p.mdp.n_states)), dtype=torch.float64, requires_grad=True)
         out = rlsp.torch.log_likelihood(p, r)
         out.backward()

@@ -138,7 +138,7 @@ def test_minigrid_count_equals_an_independent_breadth_first_count():
     env = small_room()
     adapter = rlsp.simulators.MiniGridAdapter()
     start = adapter.save(env)
-    snapshots, counts, terminal, steps = _enumerate.breadth_first(
+    snapshots, counts, terminal, steps, _ = _enumerate.breadth_first(
         env, adapter, [start], max_states=100_000, samples_per_pair=1, seed=0, workers=1, progress=False
     )
     adapter.restore(env, start)
@@ -211,10 +211,21 @@ def test_carrying_and_boxes_restore_by_value():
 
 
 def test_workers_give_the_same_mdp(monkeypatch):
+    import concurrent.futures
+
     monkeypatch.setattr(_enumerate, "_PARALLEL_LEVEL", 1)
+    submitted = []
+
+    class Counting(concurrent.futures.ProcessPoolExecutor):
+        def submit(self, *args, **kwargs):
+            submitted.append(1)
+            return super().submit(*args, **kwargs)
+
+    monkeypatch.setattr(concurrent.futures, "ProcessPoolExecutor", Counting)
     env = DOOR.env()
     one = rlsp.TabularMdp.from_gymnasium(env, actions=DOOR.actions)
     two = rlsp.TabularMdp.from_gymnasium(env, actions=DOOR.actions, workers=2)
+    assert submitted  # the worker processes did the expanding
     assert (one.transitions != two.transitions).nnz == 0
     np.testing.assert_array_equal(one.features, two.features)
 

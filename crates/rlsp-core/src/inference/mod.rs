@@ -325,15 +325,7 @@ impl<'a> InferenceProblem<'a> {
     /// function that overflows, and [`RlspError::Unreachable`] if
     /// p(s_0 | theta) = 0.
     pub fn log_likelihood(&self, theta: &[f64]) -> Result<f64> {
-        let reward = self.active_mdp().reward(theta)?;
-        let Some(setup) = self.setup(&reward) else {
-            return self.reachable(f64::NEG_INFINITY);
-        };
-        let log_p = self
-            .workspace
-            .with(|ws| adjoint::log_likelihood(&setup, ws))
-            .map_err(overflow)?;
-        self.reachable(log_p)
+        self.log_likelihood_on(&self.active_mdp().reward(theta)?)
     }
 
     /// log p(s_0 | theta) and its exact gradient (no prior term).
@@ -350,18 +342,11 @@ impl<'a> InferenceProblem<'a> {
     ) -> Result<LikelihoodGradient> {
         match algorithm {
             GradientAlgorithm::Adjoint => {
-                let reward = self.active_mdp().reward(theta)?;
-                let Some(setup) = self.setup(&reward) else {
-                    return Err(self.reachable(f64::NEG_INFINITY).unwrap_err());
-                };
-                let (log_p, weights) = self
-                    .workspace
-                    .with(|ws| adjoint::log_likelihood_adjoint(&setup, ws))
-                    .map_err(overflow)?;
-                let log_likelihood = self.reachable(log_p)?;
+                let (log_likelihood, weights) =
+                    self.adjoint_on(&self.active_mdp().reward(theta)?)?;
                 Ok(LikelihoodGradient {
                     log_likelihood,
-                    gradient: adjoint::contract(setup.mdp, &weights, self.temperature),
+                    gradient: adjoint::contract(self.active_mdp(), &weights, self.temperature),
                 })
             }
             GradientAlgorithm::Dp => {
@@ -446,6 +431,31 @@ impl<'a> InferenceProblem<'a> {
             Active::Full(_) => self.mdp(),
             Active::Restricted(r) => &r.mdp,
         }
+    }
+
+    /// log p(s_0) for a reward on the active states (pass 1 alone).
+    fn log_likelihood_on(&self, reward: &[f64]) -> Result<f64> {
+        let Some(setup) = self.setup(reward) else {
+            return self.reachable(f64::NEG_INFINITY);
+        };
+        let log_p = self
+            .workspace
+            .with(|ws| adjoint::log_likelihood(&setup, ws))
+            .map_err(overflow)?;
+        self.reachable(log_p)
+    }
+
+    /// log p(s_0) and the value adjoint summed over steps, per active
+    /// state, for a reward on the active states (both passes).
+    fn adjoint_on(&self, reward: &[f64]) -> Result<(f64, Vec<f64>)> {
+        let Some(setup) = self.setup(reward) else {
+            return Err(self.reachable(f64::NEG_INFINITY).unwrap_err());
+        };
+        let (log_p, weights) = self
+            .workspace
+            .with(|ws| adjoint::log_likelihood_adjoint(&setup, ws))
+            .map_err(overflow)?;
+        Ok((self.reachable(log_p)?, weights))
     }
 
     /// The adjoint pass's inputs, or `None` if s_0 is not even reachable.

@@ -7,7 +7,7 @@
 //! A reward model r = g_w(phi(s)) (a neural network, a nonlinear function
 //! of the features) then trains by the chain rule: dL/dw = (dL/dr)^T dr/dw.
 
-use super::{adjoint, overflow, InferenceProblem};
+use super::InferenceProblem;
 use crate::error::{Result, RlspError};
 
 /// log p(s_0 | r) and its gradient with respect to the reward of every
@@ -28,15 +28,7 @@ impl InferenceProblem<'_> {
     /// A reward of the wrong length or with non-finite entries, and as
     /// [`InferenceProblem::log_likelihood`].
     pub fn log_likelihood_of_reward(&self, reward: &[f64]) -> Result<f64> {
-        let active = self.active_reward(reward)?;
-        let Some(setup) = self.setup(&active) else {
-            return self.reachable(f64::NEG_INFINITY);
-        };
-        let log_p = self
-            .workspace
-            .with(|ws| adjoint::log_likelihood(&setup, ws))
-            .map_err(overflow)?;
-        self.reachable(log_p)
+        self.log_likelihood_on(&self.active_reward(reward)?)
     }
 
     /// log p(s_0 | r) and d log p / d r, `[S]`, for a reward given per
@@ -60,15 +52,7 @@ impl InferenceProblem<'_> {
     /// # Ok::<(), rlsp_core::RlspError>(())
     /// ```
     pub fn reward_gradient(&self, reward: &[f64]) -> Result<RewardGradient> {
-        let active = self.active_reward(reward)?;
-        let Some(setup) = self.setup(&active) else {
-            return Err(self.reachable(f64::NEG_INFINITY).unwrap_err());
-        };
-        let (log_p, weights) = self
-            .workspace
-            .with(|ws| adjoint::log_likelihood_adjoint(&setup, ws))
-            .map_err(overflow)?;
-        let log_likelihood = self.reachable(log_p)?;
+        let (log_likelihood, weights) = self.adjoint_on(&self.active_reward(reward)?)?;
         let scale = 1.0 / self.temperature;
         let gradient = match &self.active {
             super::Active::Full(_) => weights.iter().map(|w| w * scale).collect(),

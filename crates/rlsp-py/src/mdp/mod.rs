@@ -259,9 +259,7 @@ impl PyTabularMdp {
         features: Option<&Bound<'py, PyAny>>,
         options: Option<&Bound<'py, pyo3::types::PyDict>>,
     ) -> PyResult<Bound<'py, PyAny>> {
-        py.import("rlsp.simulators")?
-            .getattr("tabular_mdp")?
-            .call((env, features), options)
+        from_simulator(py, "tabular_mdp", env, features, options)
     }
 
     /// How the MDP was made from a simulator
@@ -327,6 +325,21 @@ impl PyTabularMdp {
         let (r, per_step) = reward_arg(reward, self.inner.n_states(), horizon)?;
         plan(py, &self.inner, &r, per_step, horizon, temperature)
     }
+}
+
+/// `rlsp.simulators.<builder>(env, features, **options)`: what the
+/// `from_gymnasium` constructors call (the enumeration is Python's, as the
+/// environments are).
+pub(crate) fn from_simulator<'py>(
+    py: Python<'py>,
+    builder: &str,
+    env: &Bound<'py, PyAny>,
+    features: Option<&Bound<'py, PyAny>>,
+    options: Option<&Bound<'py, pyo3::types::PyDict>>,
+) -> PyResult<Bound<'py, PyAny>> {
+    py.import("rlsp.simulators")?
+        .getattr(builder)?
+        .call((env, features), options)
 }
 
 /// An MDP's features as a float64 array `[S, F]`.

@@ -21,8 +21,6 @@ impl PyProblem {
         features: Option<&Bound<'py, PyAny>>,
         options: Option<&Bound<'py, pyo3::types::PyDict>>,
     ) -> PyResult<Bound<'py, PyAny>> {
-        py.import("rlsp.simulators")?
-            .getattr("problem")?
-            .call((env, features), options)
+        crate::mdp::from_simulator(py, "problem", env, features, options)
     }
 }

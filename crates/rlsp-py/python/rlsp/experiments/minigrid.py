@@ -10,14 +10,14 @@ trajectory, one frame per state) and ``report.md``.
 
 from __future__ import annotations
 
-import argparse
-import csv
 import os
 import sys
 import time
 from typing import Any, Dict, List
 
 import numpy as np
+
+from rlsp import experiments
 
 METHODS: List[Any] = ["spec", "deviation", "reachability", "aup", "rlsp"]
 TILE = 24
@@ -87,11 +87,7 @@ def run(out: str, quiet: bool = False) -> List[Dict[str, Any]]:
             if method == "rlsp":
                 inferred = e.theta_alice
         notes.append(_room_note(room, p, names, s0_features, inferred, rows, enumerate_seconds))
-    with open(os.path.join(out, "minigrid.csv"), "w", newline="") as f:
-        writer = csv.DictWriter(f, fieldnames=list(rows[0]))
-        writer.writeheader()
-        for r in rows:
-            writer.writerow({k: (f"{v:.6f}" if isinstance(v, float) else v) for k, v in r.items()})
+    experiments.write_csv(os.path.join(out, "minigrid.csv"), rows)
     _report(out, rows, notes, time.monotonic() - t0)
     if not quiet:
         print(f"minigrid       {len(rows):>3} cells  {time.monotonic() - t0:>7.2f} s  {os.path.join(out, 'report.md')}")
@@ -177,17 +173,7 @@ def _report(out: str, rows: List[Dict[str, Any]], notes: List[str], seconds: flo
 
 
 def main(argv: Any = None) -> int:
-    parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
-    parser.add_argument("--out", default="results/minigrid")
-    parser.add_argument("--quiet", action="store_true")
-    args = parser.parse_args(argv)
-    try:
-        import minigrid  # noqa: F401
-    except ImportError:
-        print("minigrid is not installed: pip install minigrid (skipped)", file=sys.stderr)
-        return 4
-    run(args.out, args.quiet)
-    return 0
+    return experiments.main(argv, __doc__ or "", "minigrid", "minigrid", run)
 
 
 if __name__ == "__main__":

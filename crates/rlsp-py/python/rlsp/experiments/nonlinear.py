@@ -29,14 +29,14 @@ Writes ``nonlinear.csv`` and ``report.md``.
 
 from __future__ import annotations
 
-import argparse
-import csv
 import os
 import sys
 import time
 from typing import Any, Dict, List, Tuple
 
 import numpy as np
+
+from rlsp import experiments
 
 N = 9
 HORIZON = 8
@@ -176,11 +176,7 @@ def run(out: str, quiet: bool = False) -> List[Dict[str, Any]]:
         "model": given.log_likelihood(reward=reward),
         "true": given.log_likelihood(reward=alice_reward(y)),
     }
-    with open(os.path.join(out, "nonlinear.csv"), "w", newline="") as f:
-        writer = csv.DictWriter(f, fieldnames=list(rows[0]))
-        writer.writeheader()
-        for r in rows:
-            writer.writerow({k: (f"{v:.6f}" if isinstance(v, float) else v) for k, v in r.items()})
+    experiments.write_csv(os.path.join(out, "nonlinear.csv"), rows)
     seconds = time.monotonic() - t0
     _report(out, rows, s0, theta_alice, reward, log_lik, seconds)
     if not quiet:
@@ -245,17 +241,7 @@ def _report(
 
 
 def main(argv: Any = None) -> int:
-    parser = argparse.ArgumentParser(description=(__doc__ or "").split("\n\n")[0])
-    parser.add_argument("--out", default="results/nonlinear")
-    parser.add_argument("--quiet", action="store_true")
-    args = parser.parse_args(argv)
-    try:
-        import jax  # noqa: F401
-    except ImportError:
-        print("jax is not installed: pip install jax (skipped)", file=sys.stderr)
-        return 4
-    run(args.out, args.quiet)
-    return 0
+    return experiments.main(argv, __doc__ or "", "nonlinear", "jax", run)
 
 
 if __name__ == "__main__":

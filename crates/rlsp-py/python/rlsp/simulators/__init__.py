@@ -170,11 +170,10 @@ def tabular_mdp(
             features = MiniGridFeatures(env)
         if not callable(features):
             raise InvalidInputError("features must be a callable features(env) -> [F] for an enumerated environment")
-        snapshots, counts, terminal, steps = breadth_first(
+        snapshots, counts, terminal, steps, index = breadth_first(
             env, adapter, starts, max_states=max_states, samples_per_pair=samples,
             seed=seed, workers=workers, progress=progress,
         )
-        index = {k: i for i, k in enumerate(snapshots)}
         if observed not in index:
             raise InvalidInputError(
                 f"the environment's current state (s_0) is not among the {len(snapshots)} states reachable "
@@ -190,7 +189,7 @@ def tabular_mdp(
             pass
         raise
     adapter.restore(env, observed)
-    offsets, cols, probs, worst = counts_to_rows(counts, samples)
+    offsets, cols, probs, worst = counts_to_rows(counts)
     if noop is None:
         noop = getattr(adapter, "noop", None)
     enumeration = Enumeration(
@@ -202,6 +201,7 @@ def tabular_mdp(
         max_standard_error=worst if samples > 1 else None,
         terminal=terminal,
         action_values=list(adapter.actions(env)),
+        index=index,
     )
     n, na = len(snapshots), len(enumeration.action_values)
     names = _names(features, feature_names, phi.shape[1])

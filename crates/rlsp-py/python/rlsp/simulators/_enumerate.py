@@ -6,7 +6,7 @@ from __future__ import annotations
 
 import math
 import time
-from typing import Any, Callable, Dict, Hashable, List, NamedTuple, Optional, Sequence, Tuple
+from typing import Any, Callable, Dict, Hashable, Iterable, List, NamedTuple, Optional, Sequence, Tuple
 
 import numpy as np
 
@@ -50,6 +50,7 @@ class Enumeration:
         max_standard_error: Optional[float],
         terminal: np.ndarray,
         action_values: List[int],
+        index: Optional[Dict[Hashable, int]] = None,
     ) -> None:
         self.source = source
         self.adapter = adapter
@@ -59,7 +60,7 @@ class Enumeration:
         self.max_standard_error = max_standard_error
         self.terminal = terminal
         self.action_values = action_values
-        self._index = {k: i for i, k in enumerate(snapshots)}
+        self._index = index if index is not None else {k: i for i, k in enumerate(snapshots)}
 
     @property
     def n_states(self) -> int:
@@ -194,6 +195,8 @@ class Search(NamedTuple):
     counts: List[List[Dict[int, int]]]
     terminal: np.ndarray
     steps: int
+    #: each snapshot's state index
+    numbering: Dict[Hashable, int]
 
 
 def breadth_first(
@@ -313,26 +316,36 @@ def breadth_first(
     # first (states reached only through its old rows stay, unreachable).
     for i in late:
         counts[i] = [{i: samples_per_pair} for _ in actions]
-    return Search(snapshots, counts, np.asarray(terminal, dtype=bool), steps)
+    return Search(snapshots, counts, np.asarray(terminal, dtype=bool), steps, index)
 
 
-def counts_to_rows(counts: List[List[Dict[int, int]]], samples: int) -> Tuple[np.ndarray, np.ndarray, np.ndarray, float]:
-    """Compressed rows of the empirical dynamics and the largest standard
-    error of an estimated probability."""
+def compressed_rows(rows: Iterable[Dict[int, float]]) -> Tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """``(offsets, successors, probabilities)`` of rows given as dicts of
+    successor to probability, one per state and action in order, each
+    row's successors increasing (what ``_mdp_from_rows`` takes)."""
     offsets = [0]
     cols: List[int] = []
     probs: List[float] = []
+    for row in rows:
+        for j in sorted(row):
+            cols.append(j)
+            probs.append(row[j])
+        offsets.append(len(cols))
+    return np.asarray(offsets, dtype=np.int64), np.asarray(cols, dtype=np.int64), np.asarray(probs)
+
+
+def counts_to_rows(counts: List[List[Dict[int, int]]]) -> Tuple[np.ndarray, np.ndarray, np.ndarray, float]:
+    """Compressed rows of the empirical dynamics and the largest standard
+    error sqrt(p (1 - p) / n) of an estimated probability."""
+    rows = []
     worst = 0.0
-    for row in counts:
-        for c in row:
+    for per_state in counts:
+        for c in per_state:
             n = sum(c.values())
-            for j in sorted(c):
-                p = c[j] / n
-                cols.append(j)
-                probs.append(p)
-                worst = max(worst, math.sqrt(p * (1.0 - p) / n))
-            offsets.append(len(cols))
-    return np.asarray(offsets, dtype=np.int64), np.asarray(cols, dtype=np.int64), np.asarray(probs), worst
+            row = {j: k / n for j, k in c.items()}
+            worst = max([worst] + [math.sqrt(p * (1.0 - p) / n) for p in row.values()])
+            rows.append(row)
+    return (*compressed_rows(rows), worst)
 
 
 def feature_matrix(

@@ -16,7 +16,9 @@ class Adapter(Protocol):
     (``env.unwrapped.s``) and :class:`rlsp.simulators.MiniGridAdapter`.
 
     An adapter must pickle together with its environment when
-    ``workers > 1`` (the pair is sent to each worker process once).
+    ``workers > 1`` (the pair is sent to each worker process once). It may
+    also have ``prepare(env)``, called after each reset, before any state
+    is saved (the MiniGrid adapter registers the room's objects there).
     """
 
     def save(self, env: Any) -> Hashable:

@@ -10,6 +10,7 @@ from typing import Any, Dict, Hashable, List, Sequence, Tuple
 import numpy as np
 
 from rlsp.errors import InvalidInputError
+from rlsp.simulators._enumerate import compressed_rows
 
 
 def published_table(env: Any) -> Dict[int, Dict[int, List[Tuple[float, int, float, bool]]]] | None:
@@ -33,9 +34,7 @@ def table_rows(
         raise InvalidInputError(
             f"env.unwrapped.P must have the states 0..{n_states - 1} as keys; got {sorted(table)[:5]}..."
         )
-    offsets = [0]
-    cols: List[int] = []
-    probs: List[float] = []
+    rows = []
     for s in range(n_states):
         for a in range(n_actions):
             outcomes = table[s].get(a)
@@ -47,11 +46,8 @@ def table_rows(
                 if not 0 <= nxt < n_states:
                     raise InvalidInputError(f"env.unwrapped.P[{s}][{a}] goes to {nxt}, not a state (0..{n_states - 1})")
                 row[nxt] = row.get(nxt, 0.0) + p
-            for nxt in sorted(row):
-                cols.append(nxt)
-                probs.append(row[nxt])
-            offsets.append(len(cols))
-    return np.asarray(offsets, dtype=np.int64), np.asarray(cols, dtype=np.int64), np.asarray(probs)
+            rows.append(row)
+    return compressed_rows(rows)
 
 
 class ToyTextAdapter:
