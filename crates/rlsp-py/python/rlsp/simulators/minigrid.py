@@ -19,7 +19,7 @@ it wrong dynamics.
 from __future__ import annotations
 
 import copy
-from typing import Any, Dict, Hashable, List, Optional, Sequence, Tuple
+from typing import Any, Dict, Hashable, Iterator, List, Optional, Sequence, Tuple
 
 import numpy as np
 
@@ -39,6 +39,19 @@ def _door_state(obj: Any) -> int:
     if getattr(obj, "is_open", False):
         return _OPEN
     return _LOCKED if getattr(obj, "is_locked", False) else _CLOSED
+
+
+def _objects(u: Any) -> Iterator[Any]:
+    """Every object of the environment: the grid's, the carried one, and
+    what boxes contain."""
+    stack = [o for o in u.grid.grid if o is not None]
+    if u.carrying is not None:
+        stack.append(u.carrying)
+    while stack:
+        o = stack.pop()
+        yield o
+        if getattr(o, "contains", None) is not None:
+            stack.append(o.contains)
 
 
 def _held_objects(u: Any) -> List[str]:
@@ -120,11 +133,7 @@ class MiniGridAdapter:
                 "reads; restored states would not update them, so MiniGridAdapter cannot enumerate it. "
                 "Write an adapter that restores them too (rlsp.simulators.Adapter)"
             )
-        stack = [o for o in u.grid.grid if o is not None]
-        if u.carrying is not None:
-            stack.append(u.carrying)
-        while stack:
-            o = stack.pop()
+        for o in _objects(u):
             if o.type == "door":
                 for state in (_OPEN, _CLOSED, _LOCKED):
                     variant = copy.deepcopy(o)
@@ -132,8 +141,6 @@ class MiniGridAdapter:
                     self._code(variant)
             else:
                 self._code(o)
-            if getattr(o, "contains", None) is not None:
-                stack.append(o.contains)
 
     def _code(self, obj: Any) -> int:
         if obj is None:
@@ -229,15 +236,7 @@ class MiniGridFeatures:
 
     def __init__(self, env: Any) -> None:
         u = env.unwrapped
-        kinds: set = set()
-        stack = [o for o in u.grid.grid if o is not None]
-        if u.carrying is not None:
-            stack.append(u.carrying)
-        while stack:
-            o = stack.pop()
-            kinds.add((o.type, o.color))
-            if getattr(o, "contains", None) is not None:
-                stack.append(o.contains)
+        kinds = {(o.type, o.color) for o in _objects(u)}
         names: List[str] = []
         for t, c in sorted(kinds):
             if t == "box":
