@@ -7,6 +7,7 @@
 //! (posterior samples, docs/model.md section 4) only decide how to explore it.
 
 pub mod adjoint;
+mod answers;
 mod ascent;
 mod convergence;
 mod counts;
@@ -25,6 +26,9 @@ mod sampling;
 mod scales;
 mod step;
 
+pub use answers::{
+    AnswerModel, Answered, Answers, Question, COMPARE_REPLIES, FEATURE_REPLIES,
+};
 pub use ascent::{
     GradientAscent, GradientAscentParams, InferenceResult, Init, StepRecord, Termination,
 };
@@ -173,6 +177,9 @@ pub struct InferenceProblem<'a> {
     horizon: usize,
     temperature: f64,
     prior: Prior,
+    /// A person's answers to questions, a likelihood term beside s_0's
+    /// ([`InferenceProblem::with_answers`]).
+    answers: Option<Arc<Answers>>,
     /// Where the adjoint pass runs.
     active: Active,
     /// Buffers reused from one evaluation to the next.
@@ -289,8 +296,28 @@ impl<'a> InferenceProblem<'a> {
             horizon,
             temperature,
             prior,
+            answers: None,
             gradient_bytes,
         })
+    }
+
+    /// The same posterior with a person's answers as a further likelihood
+    /// term: [`InferenceProblem::log_posterior`] and its gradient (and so
+    /// gradient ascent, Laplace and both samplers) then read
+    /// log p(s_0 | theta) + log p(answers | theta) + log p(theta);
+    /// [`InferenceProblem::log_likelihood`] stays s_0's alone.
+    ///
+    /// # Errors
+    /// Answers that do not fit the features ([`Answers::check`]).
+    pub fn with_answers(mut self, answers: Answers) -> Result<Self> {
+        answers.check(self.mdp.n_features())?;
+        self.answers = (!answers.answered.is_empty()).then(|| Arc::new(answers));
+        Ok(self)
+    }
+
+    /// The answers added by [`InferenceProblem::with_answers`].
+    pub fn answers(&self) -> Option<&Answers> {
+        self.answers.as_deref()
     }
 
     /// The bytes the gradient's workspace takes (estimated before it is
@@ -379,7 +406,8 @@ impl<'a> InferenceProblem<'a> {
         }
     }
 
-    /// log p(s_0 | theta) + log p(theta), in log space throughout.
+    /// log p(s_0 | theta) + log p(theta) (+ log p(answers | theta) with
+    /// [`InferenceProblem::with_answers`]), in log space throughout.
     ///
     /// Costs pass 1 of the adjoint gradient alone (soft value iteration
     /// fused with the backward message; no second pass, no gradient): this
@@ -401,7 +429,8 @@ impl<'a> InferenceProblem<'a> {
     /// # Ok::<(), rlsp_core::RlspError>(())
     /// ```
     pub fn log_posterior(&self, theta: &[f64]) -> Result<f64> {
-        Ok(self.log_likelihood(theta)? + self.prior.log_density(theta))
+        let answers = self.answers.as_ref().map_or(0.0, |a| a.log_likelihood(theta));
+        Ok(self.log_likelihood(theta)? + answers + self.prior.log_density(theta))
     }
 
     /// log p(s_0 | theta) + log p(theta) and its gradient.
@@ -413,6 +442,9 @@ impl<'a> InferenceProblem<'a> {
         lg.log_likelihood += self.prior.log_density(theta);
         for (g, p) in lg.gradient.iter_mut().zip(self.prior.gradient(theta)) {
             *g += p;
+        }
+        if let Some(a) = &self.answers {
+            lg.log_likelihood += a.add_gradient(theta, &mut lg.gradient);
         }
         Ok(lg)
     }
