@@ -81,11 +81,23 @@ pub enum Opt {
     MaxMemory,
     /// The probability a conflict verdict needs.
     Confidence,
+    /// How the robot weighs its uncertainty (`mean`, `cvar:ALPHA`).
+    Risk,
+    /// The number of questions to ask.
+    Queries,
+    /// How the next question is chosen.
+    Acquisition,
+    /// Which kinds of question may be asked.
+    Questions,
+    /// The most candidate comparisons per round.
+    Candidates,
+    /// Who answers the questions.
+    Answers,
 }
 
 impl Opt {
     /// Every option, in the order of the enum.
-    pub const ALL: [Opt; 34] = [
+    pub const ALL: [Opt; 40] = [
         Opt::Method,
         Opt::Theta,
         Opt::ThetaAlice,
@@ -120,6 +132,12 @@ impl Opt {
         Opt::RolloutSeed,
         Opt::MaxMemory,
         Opt::Confidence,
+        Opt::Risk,
+        Opt::Queries,
+        Opt::Acquisition,
+        Opt::Questions,
+        Opt::Candidates,
+        Opt::Answers,
     ];
 
     /// The option's name in snake case (`prior_std`), the library's own
@@ -160,6 +178,12 @@ impl Opt {
             Opt::RolloutSeed => "rollout_seed",
             Opt::MaxMemory => "max_memory",
             Opt::Confidence => "confidence",
+            Opt::Risk => "risk",
+            Opt::Queries => "queries",
+            Opt::Acquisition => "acquisition",
+            Opt::Questions => "questions",
+            Opt::Candidates => "candidates",
+            Opt::Answers => "answers",
         }
     }
 

@@ -23,6 +23,7 @@
 //! | 8 the six problems | [`Problem::by_name`] |
 //! | 9 the experiments (cells, records, claims) | [`experiments`] |
 //! | 11 uncertain and conflicting preferences | [`evaluation::conflicts()`] |
+//! | 13 questions to Alice, the cautious robot | [`queries`], [`evaluation::Risk`] |
 //! | scalable families (not in the paper) | [`families`] |
 //!
 //! ```
@@ -44,6 +45,7 @@ pub mod options;
 pub mod problem;
 pub mod problem_file;
 pub mod problems;
+pub mod queries;
 pub mod table1;
 pub mod theta;
 

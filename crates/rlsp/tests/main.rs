@@ -17,6 +17,7 @@ mod penalties;
 mod planning_values;
 mod progress;
 mod properties;
+mod queries;
 mod sampling;
 mod scale;
 mod seeded;

@@ -4,11 +4,10 @@
 
 use super::infer::{diverged, inference_warnings, warn};
 use super::*;
-use rlsp::evaluation::{conflicts as find_conflicts, posterior_draws, ConflictReport};
+use rlsp::evaluation::{
+    conflicts as find_conflicts, posterior_draws, ConflictReport, LAPLACE_DRAWS,
+};
 use rlsp::options::{ConflictInference, ConflictOptions};
-
-/// Draws taken from the Laplace Gaussian.
-const LAPLACE_DRAWS: usize = 4000;
 
 /// `rlsp conflicts`
 pub fn conflicts(

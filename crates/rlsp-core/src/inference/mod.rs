@@ -26,9 +26,7 @@ mod sampling;
 mod scales;
 mod step;
 
-pub use answers::{
-    AnswerModel, Answered, Answers, Question, COMPARE_REPLIES, FEATURE_REPLIES,
-};
+pub use answers::{AnswerModel, Answered, Answers, Question, COMPARE_REPLIES, FEATURE_REPLIES};
 pub use ascent::{
     GradientAscent, GradientAscentParams, InferenceResult, Init, StepRecord, Termination,
 };
@@ -429,7 +427,10 @@ impl<'a> InferenceProblem<'a> {
     /// # Ok::<(), rlsp_core::RlspError>(())
     /// ```
     pub fn log_posterior(&self, theta: &[f64]) -> Result<f64> {
-        let answers = self.answers.as_ref().map_or(0.0, |a| a.log_likelihood(theta));
+        let answers = self
+            .answers
+            .as_ref()
+            .map_or(0.0, |a| a.log_likelihood(theta));
         Ok(self.log_likelihood(theta)? + answers + self.prior.log_density(theta))
     }
 

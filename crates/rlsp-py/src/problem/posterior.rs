@@ -11,9 +11,6 @@ use pyo3::prelude::*;
 use rlsp::evaluation;
 use rlsp::options::ConflictOptions;
 
-/// Draws taken from the Laplace Gaussian for ``conflicts``.
-const LAPLACE_DRAWS: usize = 4000;
-
 /// ``conflicts``' ``inference=`` (or ``method=``, its first name): the
 /// posterior read (NUTS unless given).
 fn conflict_method(method: Option<&str>, inference: Option<&str>) -> PyResult<&'static str> {
@@ -253,10 +250,11 @@ impl PyProblem {
         let outcome = self.run(py, &params, progress)?;
         let p = &self.inner;
         let report = crate::progress::detach(py, progress, || {
-            let draws = evaluation::posterior_draws(&outcome, LAPLACE_DRAWS, seed_value)
-                .ok_or_else(|| rlsp::RlspError::Unsupported {
-                    reason: "the inference returned no posterior draws".into(),
-                })?;
+            let draws =
+                evaluation::posterior_draws(&outcome, evaluation::LAPLACE_DRAWS, seed_value)
+                    .ok_or_else(|| rlsp::RlspError::Unsupported {
+                        reason: "the inference returned no posterior draws".into(),
+                    })?;
             evaluation::conflicts(p, &draws, &report_params)
         })?
         .map_err(lib_error)?;

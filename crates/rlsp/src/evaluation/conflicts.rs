@@ -115,6 +115,10 @@ pub struct ConflictReport {
     pub plan: PlanCheck,
 }
 
+/// Draws taken from a Laplace approximation where a posterior's draws are
+/// needed (as many as NUTS keeps by default: 4 chains of 1000).
+pub const LAPLACE_DRAWS: usize = 4000;
+
 /// Posterior draws of theta_Alice from an inference, row-major `[i, f]`:
 /// the NUTS chains' or the random walk's kept draws, or `laplace_draws`
 /// seeded draws from the Laplace Gaussian; `None` for gradient ascent.

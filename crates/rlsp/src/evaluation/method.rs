@@ -22,6 +22,15 @@ pub enum Combination {
 }
 
 impl Combination {
+    /// The affine map theta_Alice -> theta_final, as (offset, scale):
+    /// (theta_spec, lambda) additive, (0, 1) Bayesian.
+    pub fn as_affine(&self, spec: &[f64]) -> (Vec<f64>, f64) {
+        match *self {
+            Combination::Additive { weight } => (spec.to_vec(), weight),
+            Combination::Bayesian => (vec![0.0; spec.len()], 1.0),
+        }
+    }
+
     /// theta_final from theta_spec and RLSP's answer: theta_spec + lambda *
     /// theta_Alice (additive) or theta_Alice itself (Bayesian, where the
     /// prior already held theta_spec).
@@ -185,6 +194,10 @@ pub struct RlspParams {
     pub combination: Combination,
     /// Gradient ascent (the paper's defaults) or sampling.
     pub inference: Inference,
+    /// How the robot plans against the posterior: for its mean (the
+    /// paper's), or cautiously ([`super::Risk`]; needs an inference with
+    /// draws: NUTS, Laplace or the random walk).
+    pub risk: super::Risk,
 }
 
 impl Default for RlspParams {
@@ -197,6 +210,7 @@ impl Default for RlspParams {
             prior_std: 0.5,
             combination: Combination::Additive { weight: 1.0 },
             inference: Inference::default(),
+            risk: super::Risk::Mean,
         }
     }
 }

@@ -9,11 +9,14 @@ use crate::problems::Problem;
 mod conflicts;
 mod horizon;
 mod method;
+pub mod plans;
 mod reward;
+mod risk;
 
 pub use crate::inference::{laplace_log_evidence, PriorFamily};
 pub use conflicts::{
-    conflicts, posterior_draws, ConflictParams, ConflictReport, FeatureConflict, PlanCheck, Verdict,
+    conflicts, posterior_draws, ConflictParams, ConflictReport, FeatureConflict, PlanCheck,
+    Verdict, LAPLACE_DRAWS,
 };
 pub use horizon::{choose_horizon, horizon_search_limit, HorizonChoice};
 
@@ -21,7 +24,9 @@ pub use method::{
     AupParams, Combination, Inference, InferenceOutcome, Method, RlspParams, AUP_WEIGHT,
     DEVIATION_WEIGHT, METHOD_NAMES, REACHABILITY_WEIGHT,
 };
-pub use reward::{infer, posterior, robot_reward, RobotReward};
+pub use plans::{Outcome, Planner};
+pub use reward::{infer, infer_with_answers, posterior, robot_reward, RobotReward};
+pub use risk::{cautious_plan, risk_choice, CautiousChoice, Risk, RISK_PLAN_DRAWS};
 
 /// How the robot's evaluation is run; `Default` is the paper's.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -130,6 +135,8 @@ pub struct Evaluation {
     pub best: f64,
     /// achieved / best: 1.0 matches knowing the true reward.
     pub score: f64,
+    /// The cautious robot's choice (RLSP with a risk other than the mean).
+    pub cautious: Option<CautiousChoice>,
 }
 
 /// Plans with `reward` over the robot's horizon and returns the policy and
@@ -171,7 +178,7 @@ pub fn evaluate(
         params.check()?;
         problem.true_theta()?;
         let reward = robot_reward(problem, method, params)?;
-        score(problem, method.name(), reward, params)
+        score(problem, method, reward, params)
     })
 }
 
@@ -210,19 +217,21 @@ pub fn evaluate_temperatures(
         let reward = robot_reward(problem, method, params)?;
         temperatures
             .iter()
-            .map(|&t| score(problem, method.name(), reward.clone(), &with(t)))
+            .map(|&t| score(problem, method, reward.clone(), &with(t)))
             .collect()
     })
 }
 
-/// Plans with a chosen reward and scores the policy against the one planned
-/// with theta_true at the same temperature.
+/// Plans with a chosen reward (or, for a cautious RLSP robot, chooses its
+/// plan against the posterior draws) and scores the policy against the one
+/// planned with theta_true at the same temperature.
 fn score(
     problem: &Problem,
-    method: &'static str,
+    method: &Method,
     reward: RobotReward,
     params: &EvaluationParams,
 ) -> Result<Evaluation> {
+    let name = method.name();
     params.check()?;
     let mdp = problem.mdp();
     let true_reward = mdp.reward(problem.true_theta()?)?;
@@ -235,7 +244,18 @@ fn score(
             per_action,
         },
     };
-    let (policy, achieved) = plan_and_score(mdp, robot, &true_reward, start, params)?;
+    let (policy, achieved, cautious) = match cautious_choice(problem, method, &reward, params)? {
+        None => {
+            let (policy, achieved) = plan_and_score(mdp, robot, &true_reward, start, params)?;
+            (policy, achieved, None)
+        }
+        Some(choice) => {
+            let policy = choice.outcome.policy.clone();
+            let achieved = evaluate_policy(mdp, &policy, &true_reward, start)?
+                + params.living_reward * params.horizon_states as f64;
+            (policy, achieved, Some(choice))
+        }
+    };
     // The reference policy is only scored, so it is planned and evaluated
     // step by step and never stored.
     let best = planned_return(
@@ -254,13 +274,54 @@ fn score(
         });
     }
     Ok(Evaluation {
-        method,
+        method: name,
         reward,
         policy,
         achieved,
         best,
         score: achieved / best,
+        cautious,
     })
+}
+
+/// The cautious robot's choice when the method is RLSP with a risk other
+/// than the mean, from its inference's posterior draws.
+fn cautious_choice(
+    problem: &Problem,
+    method: &Method,
+    reward: &RobotReward,
+    params: &EvaluationParams,
+) -> Result<Option<CautiousChoice>> {
+    let Method::Rlsp(rp) = method else {
+        return Ok(None);
+    };
+    if rp.risk == Risk::Mean {
+        return Ok(None);
+    }
+    let outcome = reward
+        .inference
+        .as_ref()
+        .expect("RLSP's reward holds its inference");
+    let draws = posterior_draws(outcome, LAPLACE_DRAWS, 0).ok_or_else(|| {
+        crate::error::not_applicable(
+            crate::Opt::Risk,
+            crate::Opt::Inference,
+            "gradient",
+            "an inference with posterior draws (nuts, laplace or sampling)",
+        )
+    })?;
+    let (offset, scale) = rp.combination.as_affine(&problem.theta_spec);
+    let person: Vec<f64> = draws
+        .chunks_exact(offset.len())
+        .flat_map(|t| {
+            t.iter()
+                .zip(&offset)
+                .map(|(t, o)| o + scale * t)
+                .collect::<Vec<_>>()
+        })
+        .collect();
+    let planner = Planner::new(problem, params)?;
+    cautious_plan(&planner, &person, rp.risk).map(Some)
 }
 
 #[cfg(test)]

@@ -30,7 +30,23 @@ pub struct RobotReward {
 /// # Errors
 /// Any inference error (an unreachable observed state, bad parameters).
 pub fn infer(problem: &Problem, params: &RlspParams) -> Result<InferenceOutcome> {
-    let inference = posterior(problem, params)?;
+    infer_with_answers(problem, params, None)
+}
+
+/// [`infer`] on the posterior that also holds a person's answers to
+/// questions about her reward ([`InferenceProblem::with_answers`]).
+///
+/// # Errors
+/// As [`infer`], and answers that do not fit the problem's features.
+pub fn infer_with_answers(
+    problem: &Problem,
+    params: &RlspParams,
+    answers: Option<crate::inference::Answers>,
+) -> Result<InferenceOutcome> {
+    let mut inference = posterior(problem, params)?;
+    if let Some(a) = answers {
+        inference = inference.with_answers(a)?;
+    }
     Ok(match params.inference {
         Inference::GradientAscent(a) => {
             let run = GradientAscent::new(a)?.run(&inference, |_, _| {})?;

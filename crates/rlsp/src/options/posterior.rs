@@ -3,7 +3,7 @@
 
 use super::choices::{Choice, CombineKind, InferenceKind, InitKind, StartKind};
 use crate::error::{invalid, not_applicable, Result};
-use crate::evaluation::{self, Combination, HorizonChoice, Inference, RlspParams};
+use crate::evaluation::{self, Combination, HorizonChoice, Inference, Risk, RlspParams};
 use crate::inference::{
     GradientAscentParams, Init, Initial, MetropolisHastings, MetropolisHastingsParams, Nuts,
     NutsParams, PriorFamily, MAX_CHAINS, MAX_SAMPLES,
@@ -69,6 +69,9 @@ pub struct RlspOptions {
     pub tune: Option<usize>,
     /// NUTS's chains (4).
     pub chains: Option<usize>,
+    /// How the robot plans against the posterior (mean); anything but the
+    /// mean needs an inference with draws.
+    pub risk: Option<Risk>,
 }
 
 /// The most gradient-ascent steps accepted.
@@ -132,6 +135,7 @@ impl RlspOptions {
             (Opt::Draws, self.draws.is_some()),
             (Opt::Tune, self.tune.is_some()),
             (Opt::Chains, self.chains.is_some()),
+            (Opt::Risk, self.risk.is_some()),
         ];
         set.iter().filter(|(_, s)| *s).map(|&(o, _)| o).collect()
     }
@@ -159,6 +163,15 @@ impl RlspOptions {
             if let Some(&o) = opts.iter().find(|o| given.contains(o)).filter(|_| !uses) {
                 return Err(not_applicable(o, Opt::Inference, kind.name(), what));
             }
+        }
+        if matches!(self.risk, Some(r) if r != Risk::Mean) && kind == InferenceKind::GradientAscent
+        {
+            return Err(not_applicable(
+                Opt::Risk,
+                Opt::Inference,
+                kind.name(),
+                "an inference with posterior draws (nuts, laplace or sampling)",
+            ));
         }
         if self.init == Some(InitKind::Zero) && self.seed.is_some() && !seed_draws {
             return Err(not_applicable(
@@ -230,6 +243,7 @@ impl RlspOptions {
                 CombineKind::Bayesian => Combination::Bayesian,
             },
             inference,
+            risk: self.risk.unwrap_or_default(),
         })
     }
 

@@ -1,0 +1,545 @@
+//! When the state is silent: ask the person the question worth most
+//! (docs/model.md section 13).
+//!
+//! An [`Asking`] session holds the robot's belief (weighted posterior
+//! draws of theta_Alice), proposes questions, and takes replies:
+//!
+//! 1. Candidates come from the posterior itself: the outcomes of the
+//!    robot's plans for the posterior mean and for draws spread through it
+//!    (the choices it is torn between), compared in pairs, and, if asked
+//!    for, one question per feature about its sign.
+//! 2. An [`Acquisition`] rule values each candidate; the best is asked.
+//! 3. A reply is a likelihood term ([`crate::inference::Answers`]): the
+//!    draws are reweighted by it while their effective sample size stays
+//!    at least [`AskParams::min_ess`] of the draws, and the inference runs
+//!    again on the posterior with every reply so far when it does not.
+//! 4. After each reply the robot plans for the new posterior (or
+//!    cautiously, with the RLSP settings' [`crate::evaluation::Risk`]) and
+//!    its score is measured with theta_true.
+
+mod acquisition;
+mod belief;
+pub mod experiment;
+
+pub use acquisition::{values as acquisition_values, Acquisition};
+pub use belief::{Belief, FeatureSummary};
+
+use crate::error::{invalid, Result, RlspError};
+use crate::evaluation::{
+    evaluate, infer_with_answers, posterior_draws, EvaluationParams, Inference, Method, Outcome,
+    Planner, Risk, RlspParams, LAPLACE_DRAWS,
+};
+use crate::inference::{AnswerModel, Answered, Answers, Question};
+use crate::options::Choice;
+use crate::problems::Problem;
+use crate::Opt;
+use rand::SeedableRng;
+use rand_chacha::ChaCha8Rng;
+
+/// Which kinds of question may be asked.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub enum QuestionKinds {
+    /// Comparisons of two of the robot's plans' outcomes.
+    #[default]
+    Comparisons,
+    /// Questions about one feature's sign.
+    Features,
+    /// Both.
+    Both,
+}
+
+impl Choice for QuestionKinds {
+    const VALUES: &'static [(&'static str, Self)] = &[
+        ("comparisons", QuestionKinds::Comparisons),
+        ("features", QuestionKinds::Features),
+        ("both", QuestionKinds::Both),
+    ];
+    const OPTION: Opt = Opt::Questions;
+}
+
+/// Settings of an [`Asking`] session; `Default` is the documented one.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct AskParams {
+    /// How the next question is chosen (EVOI).
+    pub acquisition: Acquisition,
+    /// Which questions may be asked (comparisons).
+    pub questions: QuestionKinds,
+    /// The most candidate comparisons per round (50).
+    pub candidates: usize,
+    /// Posterior draws the robot plans for to find its candidate outcomes,
+    /// besides the mean (20).
+    pub plan_draws: usize,
+    /// How the person answers.
+    pub model: AnswerModel,
+    /// The least effective sample size, as a fraction of the draws, that
+    /// reweighting may leave before the inference runs again (0.25).
+    pub min_ess: f64,
+    /// Seed of the random acquisition (0).
+    pub seed: u64,
+}
+
+impl Default for AskParams {
+    fn default() -> Self {
+        Self {
+            acquisition: Acquisition::Evoi,
+            questions: QuestionKinds::Comparisons,
+            candidates: 50,
+            plan_draws: 20,
+            model: AnswerModel::default(),
+            min_ess: 0.25,
+            seed: 0,
+        }
+    }
+}
+
+/// A question put to the person, with what the robot knows of it.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Query {
+    /// The question as a likelihood sees it.
+    pub question: Question,
+    /// The question in words.
+    pub text: String,
+    /// The two outcomes compared (a comparison only).
+    pub outcomes: Option<Box<(Outcome, Outcome)>>,
+    /// Its value under the acquisition rule that chose it.
+    pub value: f64,
+}
+
+impl Query {
+    /// The replies it takes.
+    pub fn replies(&self) -> &'static [&'static str] {
+        self.question.replies()
+    }
+}
+
+/// One question, its reply and what followed.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Round {
+    /// The question.
+    pub query: Query,
+    /// The reply's index in [`Query::replies`].
+    pub reply: usize,
+    /// The reply's predictive probability before it was given.
+    pub probability: f64,
+    /// The robot's score after the reply (`None` without theta_true).
+    pub score: Option<f64>,
+    /// The posterior after it.
+    pub posterior: Vec<FeatureSummary>,
+    /// The draws' effective sample size after it.
+    pub ess: f64,
+    /// Whether the inference ran again (the reweighted draws had too
+    /// small an effective sample size).
+    pub resampled: bool,
+}
+
+impl Round {
+    /// The reply's name.
+    pub fn answer(&self) -> &'static str {
+        self.query.replies()[self.reply]
+    }
+}
+
+/// A session of questions to the person about her reward.
+#[derive(Clone, Debug)]
+pub struct Asking<'p> {
+    problem: &'p Problem,
+    rlsp: RlspParams,
+    params: AskParams,
+    planner: Planner<'p>,
+    belief: Belief,
+    /// The belief before any reply.
+    first: Belief,
+    offset: Vec<f64>,
+    scale: f64,
+    answered: Vec<Answered>,
+    rounds: Vec<Round>,
+    /// theta_true's best achieved return, if the problem has theta_true.
+    best: Option<f64>,
+    living: f64,
+    initial_score: Option<f64>,
+    rng: ChaCha8Rng,
+}
+
+impl<'p> Asking<'p> {
+    /// Runs RLSP's inference (which must give posterior draws: NUTS,
+    /// Laplace or the random walk) and starts a session on its posterior.
+    /// The robot plans hard (robot temperature 0).
+    ///
+    /// # Errors
+    /// Gradient ascent, a robot temperature other than 0, bad settings,
+    /// and the inference's errors.
+    pub fn new(
+        problem: &'p Problem,
+        rlsp: &RlspParams,
+        evaluation: &EvaluationParams,
+        params: AskParams,
+    ) -> Result<Self> {
+        check_params(&params)?;
+        if matches!(rlsp.inference, Inference::GradientAscent(_)) {
+            return Err(invalid(
+                Opt::Inference,
+                "nuts, laplace or sampling (questions need the posterior's draws)",
+                "gradient",
+            ));
+        }
+        if evaluation.temperature != 0.0 {
+            return Err(invalid(
+                Opt::RobotTemperature,
+                "0 (the robot plans hard when it asks)",
+                evaluation.temperature,
+            ));
+        }
+        let planner = Planner::new(problem, evaluation)?;
+        let (offset, scale) = rlsp.combination.as_affine(&problem.theta_spec);
+        let draws = draws_of(problem, rlsp, None)?;
+        let best = match problem.true_theta() {
+            Ok(t) => Some(evaluate(problem, &Method::Theta(t.to_vec()), evaluation)?.achieved),
+            Err(_) => None,
+        };
+        let belief = Belief::new(draws, &offset, scale)?;
+        let mut session = Self {
+            problem,
+            rlsp: rlsp.clone(),
+            params,
+            planner,
+            first: belief.clone(),
+            belief,
+            offset,
+            scale,
+            answered: Vec::new(),
+            rounds: Vec::new(),
+            best,
+            living: evaluation.living_reward * evaluation.horizon_states as f64,
+            initial_score: None,
+            rng: ChaCha8Rng::seed_from_u64(params.seed),
+        };
+        session.initial_score = session.score()?;
+        Ok(session)
+    }
+
+    /// A fresh session on the same first posterior (the inference is not
+    /// run again) with other settings: no rounds, the belief as
+    /// [`Asking::new`] left it.
+    pub fn restart(&self, params: AskParams) -> Self {
+        let mut s = self.clone();
+        s.params = params;
+        s.rng = ChaCha8Rng::seed_from_u64(params.seed);
+        s.answered.clear();
+        s.rounds.clear();
+        s.belief = self.first.clone();
+        s
+    }
+
+    /// The robot's score before any question.
+    pub fn initial_score(&self) -> Option<f64> {
+        self.initial_score
+    }
+
+    /// The rounds so far.
+    pub fn rounds(&self) -> &[Round] {
+        &self.rounds
+    }
+
+    /// The current belief.
+    pub fn belief(&self) -> &Belief {
+        &self.belief
+    }
+
+    /// The session's settings.
+    pub fn params(&self) -> &AskParams {
+        &self.params
+    }
+
+    /// The plan the robot would follow now: for the posterior mean, or
+    /// the cautious one when the RLSP settings' risk asks for it.
+    ///
+    /// # Errors
+    /// Planning errors.
+    pub fn plan(&self) -> Result<Outcome> {
+        match self.rlsp.risk {
+            Risk::Mean => self.planner.plan(&self.belief.mean_person()),
+            risk => Ok(crate::evaluation::risk_choice(
+                &self.planner,
+                self.belief.person(),
+                self.belief.weights(),
+                risk,
+            )?
+            .outcome),
+        }
+    }
+
+    /// The score of [`Asking::plan`] against theta_true (`None` without
+    /// one).
+    ///
+    /// # Errors
+    /// Planning errors.
+    pub fn score(&self) -> Result<Option<f64>> {
+        let Some(best) = self.best else {
+            return Ok(None);
+        };
+        let truth = self.problem.true_theta()?;
+        Ok(Some((self.plan()?.value(truth) + self.living) / best))
+    }
+
+    /// The score of the cautious robot's plan for `risk` across the
+    /// current draws (`None` without theta_true).
+    ///
+    /// # Errors
+    /// Planning errors.
+    pub fn cautious_score(&self, risk: Risk) -> Result<Option<f64>> {
+        let Some(best) = self.best else {
+            return Ok(None);
+        };
+        let truth = self.problem.true_theta()?;
+        let choice = crate::evaluation::risk_choice(
+            &self.planner,
+            self.belief.person(),
+            self.belief.weights(),
+            risk,
+        )?;
+        Ok(Some((choice.outcome.value(truth) + self.living) / best))
+    }
+
+    /// The candidate questions with their values, in the order they were
+    /// generated (a tie goes to the earlier).
+    ///
+    /// # Errors
+    /// Planning errors.
+    pub fn candidates(&mut self) -> Result<Vec<Query>> {
+        let mut queries = Vec::new();
+        let d = self.offset.len();
+        if self.params.questions != QuestionKinds::Features {
+            let mut thetas = vec![self.belief.mean_person()];
+            for i in
+                crate::evaluation::plans::systematic(self.belief.weights(), self.params.plan_draws)
+            {
+                thetas.push(self.belief.person_row(i).to_vec());
+            }
+            let plans = self.planner.distinct_plans(&thetas)?;
+            'pairs: for i in 0..plans.len() {
+                for j in i + 1..plans.len() {
+                    if queries.len() >= self.params.candidates {
+                        break 'pairs;
+                    }
+                    queries.push(self.comparison(&plans[i], &plans[j]));
+                }
+            }
+        }
+        if self.params.questions != QuestionKinds::Comparisons {
+            for f in 0..d {
+                let name = &self.problem.mdp().feature_names()[f];
+                queries.push(Query {
+                    question: Question::Feature { feature: f },
+                    text: format!("Is more of {name} good, bad or indifferent to you?"),
+                    outcomes: None,
+                    value: 0.0,
+                });
+            }
+        }
+        let questions: Vec<Question> = queries.iter().map(|q| q.question.clone()).collect();
+        let values = acquisition_values(
+            self.params.acquisition,
+            &self.belief,
+            &questions,
+            &self.planner,
+            &self.params.model,
+            &mut self.rng,
+        )?;
+        for (q, v) in queries.iter_mut().zip(values) {
+            q.value = v;
+        }
+        Ok(queries)
+    }
+
+    /// The question worth most now; `None` when there is no candidate (the
+    /// robot's plans agree under every draw it planned for, and no feature
+    /// questions are allowed).
+    ///
+    /// # Errors
+    /// Planning errors.
+    pub fn next_query(&mut self) -> Result<Option<Query>> {
+        let mut best: Option<Query> = None;
+        for q in self.candidates()? {
+            if best.as_ref().is_none_or(|b| q.value > b.value) {
+                best = Some(q);
+            }
+        }
+        Ok(best)
+    }
+
+    /// Takes the person's reply to `query`, updates the belief and
+    /// re-plans.
+    ///
+    /// # Errors
+    /// A reply index out of range, the inference's errors when it runs
+    /// again, planning errors.
+    pub fn answer(&mut self, query: Query, reply: usize) -> Result<&Round> {
+        let n = query.replies().len();
+        if reply >= n {
+            return Err(invalid(Opt::Answers, format!("a reply below {n}"), reply));
+        }
+        let model = self.params.model;
+        let before = self.belief.clone();
+        let probability = self.belief.reweight(&query.question, reply, &model);
+        self.answered.push(Answered {
+            question: query.question.clone(),
+            reply,
+        });
+        let threshold = self.params.min_ess * self.belief.len() as f64;
+        let resampled = probability == 0.0 || self.belief.ess() < threshold;
+        if resampled {
+            let answers = Answers {
+                offset: self.offset.clone(),
+                scale: self.scale,
+                model,
+                answered: self.answered.clone(),
+            };
+            match draws_of(self.problem, &self.rlsp, Some(answers))
+                .and_then(|d| Belief::new(d, &self.offset, self.scale))
+            {
+                Ok(b) => self.belief = b,
+                Err(e) => {
+                    // The session stays as it was before this reply.
+                    self.answered.pop();
+                    self.belief = before;
+                    return Err(e);
+                }
+            }
+        }
+        let round = Round {
+            query,
+            reply,
+            probability,
+            score: self.score()?,
+            posterior: self.belief.summary(self.problem.mdp().feature_names()),
+            ess: self.belief.ess(),
+            resampled,
+        };
+        self.rounds.push(round);
+        Ok(self.rounds.last().expect("just pushed"))
+    }
+
+    fn comparison(&self, a: &Outcome, b: &Outcome) -> Query {
+        let names = self.problem.mdp().feature_names();
+        let describe = |o: &Outcome| {
+            o.features
+                .iter()
+                .zip(names)
+                .zip(&b.features)
+                .zip(&a.features)
+                .filter(|(((_, _), y), x)| (**x - **y).abs() > 1e-9)
+                .map(|(((v, n), _), _)| format!("{n} {v:.2}"))
+                .collect::<Vec<_>>()
+                .join(", ")
+        };
+        let difference: Vec<f64> = a
+            .features
+            .iter()
+            .zip(&b.features)
+            .map(|(x, y)| x - y)
+            .collect();
+        Query {
+            question: Question::Compare { difference },
+            text: format!(
+                "Which do you prefer over the robot's next {} states: A ({}) or B ({})?",
+                a.trajectory.len(),
+                describe(a),
+                describe(b)
+            ),
+            outcomes: Some(Box::new((a.clone(), b.clone()))),
+            value: 0.0,
+        }
+    }
+}
+
+/// Refuses settings out of range.
+fn check_params(p: &AskParams) -> Result<()> {
+    p.model.check()?;
+    if p.candidates == 0 {
+        return Err(invalid(Opt::Candidates, "at least 1", 0));
+    }
+    if p.plan_draws == 0 {
+        return Err(RlspError::OutOfRange {
+            what: "posterior draws planned for",
+            bound: "at least 1".into(),
+            value: 0.0,
+        });
+    }
+    if !(p.min_ess > 0.0 && p.min_ess <= 1.0) {
+        return Err(RlspError::OutOfRange {
+            what: "least effective sample size (a fraction of the draws)",
+            bound: "in (0, 1]".into(),
+            value: p.min_ess,
+        });
+    }
+    Ok(())
+}
+
+/// The posterior draws of theta_Alice RLSP's inference gives, with the
+/// answers so far as a likelihood term.
+fn draws_of(problem: &Problem, rlsp: &RlspParams, answers: Option<Answers>) -> Result<Vec<f64>> {
+    let outcome = infer_with_answers(problem, rlsp, answers)?;
+    posterior_draws(&outcome, LAPLACE_DRAWS, 0).ok_or_else(|| {
+        invalid(
+            Opt::Inference,
+            "nuts, laplace or sampling (questions need the posterior's draws)",
+            "gradient",
+        )
+    })
+}
+
+/// A reply drawn from the answer model for a person answering with the
+/// reward parameters `theta` (theta_true, for simulated answers).
+pub fn simulated_reply(
+    question: &Question,
+    theta: &[f64],
+    model: &AnswerModel,
+    rng: &mut impl rand::Rng,
+) -> usize {
+    let mut p = [0.0; 3];
+    question.probabilities(theta, model, &mut p);
+    let n = question.replies().len();
+    let u: f64 = rng.random();
+    let mut cumulative = 0.0;
+    for (a, &pa) in p.iter().take(n).enumerate() {
+        cumulative += pa;
+        if u < cumulative {
+            return a;
+        }
+    }
+    n - 1
+}
+
+/// Reads a typed reply: `A`/`B` (or `1`/`2`) to a comparison, `good`,
+/// `bad` or `indifferent` (or `+`, `-`, `0`) to a feature question; case
+/// and surrounding space ignored.
+///
+/// # Errors
+/// [`RlspError::BadOption`] on [`Opt::Answers`] naming the replies.
+pub fn parse_reply(question: &Question, text: &str) -> Result<usize> {
+    let t = text.trim().to_ascii_lowercase();
+    let found = match question {
+        Question::Compare { .. } => match t.as_str() {
+            "a" | "1" => Some(0),
+            "b" | "2" => Some(1),
+            _ => None,
+        },
+        Question::Feature { .. } => match t.as_str() {
+            "good" | "+" => Some(0),
+            "bad" | "-" => Some(1),
+            "indifferent" | "0" => Some(2),
+            _ => None,
+        },
+    };
+    found.ok_or_else(|| {
+        let expected = match question {
+            Question::Compare { .. } => "A or B",
+            Question::Feature { .. } => "good, bad or indifferent",
+        };
+        invalid(
+            Opt::Answers,
+            format!("a reply: {expected}"),
+            format!("\"{text}\""),
+        )
+    })
+}
