@@ -162,3 +162,34 @@ pub struct MemoryArg {
 fn parse_memory(text: &str) -> Result<u64, String> {
     rlsp::memory::parse_size(text).map_err(|e| e.to_string())
 }
+
+/// The flags of `rlsp ask` beyond the inference ones.
+#[derive(clap::Args, Debug, Clone)]
+pub struct AskFlags {
+    /// Questions to ask.
+    #[arg(long, allow_hyphen_values = true, value_name = "K")]
+    pub queries: Option<String>,
+    /// How each question is chosen: expected value of information, expected
+    /// information gain, volume removal, or at random (seeded by --seed).
+    #[arg(long, value_parser = choice::<rlsp::queries::Acquisition>())]
+    pub acquisition: Option<rlsp::queries::Acquisition>,
+    /// Which questions may be asked: comparisons of two of the robot's
+    /// plans, questions about one feature's sign, or both.
+    #[arg(long, value_parser = choice::<rlsp::queries::QuestionKinds>())]
+    pub questions: Option<rlsp::queries::QuestionKinds>,
+    /// The most candidate comparisons per round.
+    #[arg(long, allow_hyphen_values = true, value_name = "N")]
+    pub candidates: Option<String>,
+    /// Who answers: theta_true by the answer model (seeded by --seed), or
+    /// the person at the terminal (one line per answer on standard input).
+    #[arg(long, value_enum, default_value = "simulated")]
+    pub answers: crate::commands::AnswersArg,
+    /// How the robot plans after the answers: for the posterior mean, or
+    /// cautiously (`cvar:ALPHA`, `quantile:ALPHA`).
+    #[arg(long, value_name = "mean|cvar:A|quantile:A")]
+    pub risk: Option<String>,
+    /// The posterior read: NUTS draws, the Laplace Gaussian's, or the
+    /// random walk's.
+    #[arg(long, visible_alias = "method", value_parser = choice::<InferenceKind>())]
+    pub inference: Option<InferenceKind>,
+}

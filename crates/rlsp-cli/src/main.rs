@@ -175,6 +175,12 @@ enum Command {
         /// Seed of the drawn rollout (stochastic problems).
         #[arg(long, allow_hyphen_values = true, value_name = "S")]
         rollout_seed: Option<String>,
+        /// RLSP: plan for the posterior mean, or cautiously among the plans
+        /// for posterior draws (`cvar:ALPHA`: the best mean of the worst
+        /// ALPHA of returns; `quantile:ALPHA`); needs --inference nuts,
+        /// laplace or sampling.
+        #[arg(long, value_name = "mean|cvar:A|quantile:A")]
+        risk: Option<String>,
         /// Print JSON.
         #[arg(long)]
         json: bool,
@@ -217,6 +223,21 @@ enum Command {
         #[arg(long, value_name = "DIR")]
         out: Option<std::path::PathBuf>,
         /// Print JSON.
+        #[arg(long)]
+        json: bool,
+    },
+    /// Ask Alice the questions worth most (comparisons of the robot's
+    /// plans, or a feature's sign), updating the posterior and the plan
+    /// after each answer.
+    Ask {
+        #[command(flatten)]
+        problem: ProblemArg,
+        #[command(flatten)]
+        flags: AskFlags,
+        #[command(flatten)]
+        args: InferArgs,
+        /// Print JSON (written even when an answer is refused: the rounds so
+        /// far and the error).
         #[arg(long)]
         json: bool,
     },
@@ -412,6 +433,7 @@ fn run_inference(command: Command) -> anyhow::Result<()> {
             impact,
             args,
             rollout_seed,
+            risk,
             json,
         } => commands::evaluate(
             &problem,
@@ -428,6 +450,26 @@ fn run_inference(command: Command) -> anyhow::Result<()> {
                 robot_horizon: robot_horizon.as_deref(),
                 living_reward: living_reward.as_deref(),
                 impact: &impact,
+                risk: risk.as_deref(),
+            },
+            &args,
+            json,
+        ),
+        Command::Ask {
+            problem,
+            flags,
+            args,
+            json,
+        } => commands::ask(
+            &problem,
+            commands::AskArgs {
+                queries: flags.queries.as_deref(),
+                acquisition: flags.acquisition,
+                questions: flags.questions,
+                candidates: flags.candidates.as_deref(),
+                answers: flags.answers,
+                risk: flags.risk.as_deref(),
+                inference: flags.inference,
             },
             &args,
             json,

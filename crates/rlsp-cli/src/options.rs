@@ -182,6 +182,7 @@ pub fn rlsp_options(
         draws: count("--draws", &args.draws, usize::MAX)?,
         tune: count("--tune", &args.tune, usize::MAX)?,
         chains: count("--chains", &args.chains, usize::MAX)?,
+        risk: None,
     })
 }
 

@@ -33,6 +33,8 @@ pub struct EvaluateArgs<'a> {
     pub living_reward: Option<&'a str>,
     /// `--baseline` and AUP's auxiliary rewards.
     pub impact: &'a ImpactArgs,
+    /// `--risk`.
+    pub risk: Option<&'a str>,
 }
 
 /// The impact penalties' options from their flags.
@@ -83,7 +85,10 @@ pub(super) fn robot_method(
             .map(|w| parse::finite("--weight", w))
             .transpose()?,
         impact: impact_options(e_args.impact)?,
-        rlsp: crate::options::rlsp_options(args, e_args.inference, e_args.combine)?,
+        rlsp: rlsp::options::RlspOptions {
+            risk: e_args.risk.map(rlsp::evaluation::Risk::parse).transpose()?,
+            ..crate::options::rlsp_options(args, e_args.inference, e_args.combine)?
+        },
     };
     let method = opts
         .resolve(p)

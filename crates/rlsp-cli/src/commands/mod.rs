@@ -188,6 +188,7 @@ fn named(names: &[String], values: &[f64]) -> String {
         .join("\n")
 }
 
+mod ask;
 mod check;
 mod conflicts;
 mod evaluate;
@@ -201,6 +202,7 @@ mod show;
 mod table1;
 mod trajectory;
 
+pub use ask::{ask, AnswersArg, AskArgs};
 pub use check::check;
 pub use conflicts::conflicts;
 pub use evaluate::evaluate;

@@ -25,11 +25,13 @@
 //! # Ok::<(), rlsp::RlspError>(())
 //! ```
 
+mod ask;
 mod choices;
 mod method;
 mod posterior;
 
 pub use crate::error::{invalid, not_applicable};
+pub use ask::{AskOptions, DEFAULT_QUERIES, MAX_QUERIES};
 pub use choices::{
     AuxiliaryKind, Choice, CombineKind, ConflictInference, InferenceKind, InitKind, MethodKind,
     StartKind,
@@ -112,6 +114,7 @@ pub fn default_text(opt: Opt) -> Option<String> {
     let nuts = NutsParams::default();
     let rlsp = RlspParams::default();
     let eval = EvaluationParams::default();
+    let ask_defaults = crate::queries::AskParams::default();
     let text = match opt {
         Opt::Method => MethodKind::default().name().to_string(),
         Opt::Theta | Opt::ThetaAlice | Opt::Reward => return None,
@@ -143,6 +146,12 @@ pub fn default_text(opt: Opt) -> Option<String> {
         Opt::LivingReward => eval.living_reward.to_string(),
         Opt::MaxMemory => "the machine's memory".to_string(),
         Opt::Confidence => ConflictParams::default().confidence.to_string(),
+        Opt::Risk => crate::evaluation::Risk::default().name(),
+        Opt::Queries => DEFAULT_QUERIES.to_string(),
+        Opt::Acquisition => ask_defaults.acquisition.name().to_string(),
+        Opt::Questions => ask_defaults.questions.name().to_string(),
+        Opt::Candidates => ask_defaults.candidates.to_string(),
+        Opt::Answers => "simulated".to_string(),
         _ => return None,
     };
     Some(text)

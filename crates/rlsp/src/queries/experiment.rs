@@ -3,14 +3,13 @@
 //! [`QUERY_ROUNDS`] simulated answers for each acquisition rule and answer
 //! seed, and the cautious robot's score without a question.
 
-use super::{simulated_reply, Acquisition, AskParams, Asking, QuestionKinds};
+use super::{Acquisition, AskParams, Asking, QuestionKinds, SimulatedPerson};
 use crate::error::Result;
 use crate::evaluation::{EvaluationParams, Inference, Risk, RlspParams};
 use crate::experiments::Scale;
 use crate::inference::NutsParams;
 use crate::options::Choice;
 use crate::problems::Problem;
-use rand::SeedableRng;
 use rayon::prelude::*;
 
 /// Questions per session.
@@ -108,7 +107,7 @@ pub fn run_problem(problem: &Problem, scale: Scale) -> Result<ProblemRecord> {
                     seed,
                     ..params
                 });
-                let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(seed.wrapping_add(1 << 32));
+                let mut person = SimulatedPerson::new(truth.clone(), params.model, seed);
                 let mut record = SessionRecord {
                     problem: problem.name.clone(),
                     acquisition,
@@ -129,7 +128,7 @@ pub fn run_problem(problem: &Problem, scale: Scale) -> Result<ProblemRecord> {
                         crate::inference::Question::Compare { .. } => "comparison",
                         crate::inference::Question::Feature { .. } => "feature",
                     });
-                    let reply = simulated_reply(&q.question, &truth, &params.model, &mut rng);
+                    let reply = person.reply(&q.question);
                     let round = session.answer(q, reply)?;
                     record.reruns += usize::from(round.resampled);
                     record.scores.push(round.score.unwrap_or(f64::NAN));

@@ -40,11 +40,11 @@ use rand_chacha::ChaCha8Rng;
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
 pub enum QuestionKinds {
     /// Comparisons of two of the robot's plans' outcomes.
-    #[default]
     Comparisons,
     /// Questions about one feature's sign.
     Features,
-    /// Both.
+    /// Both (the default).
+    #[default]
     Both,
 }
 
@@ -62,7 +62,7 @@ impl Choice for QuestionKinds {
 pub struct AskParams {
     /// How the next question is chosen (EVOI).
     pub acquisition: Acquisition,
-    /// Which questions may be asked (comparisons).
+    /// Which questions may be asked (both).
     pub questions: QuestionKinds,
     /// The most candidate comparisons per round (50).
     pub candidates: usize,
@@ -82,7 +82,7 @@ impl Default for AskParams {
     fn default() -> Self {
         Self {
             acquisition: Acquisition::Evoi,
-            questions: QuestionKinds::Comparisons,
+            questions: QuestionKinds::Both,
             candidates: 50,
             plan_draws: 20,
             model: AnswerModel::default(),
@@ -486,6 +486,30 @@ fn draws_of(problem: &Problem, rlsp: &RlspParams, answers: Option<Answers>) -> R
             "gradient",
         )
     })
+}
+
+/// A person who answers by the answer model with given reward parameters
+/// (theta_true, for simulated answers), her draws seeded: the same seed
+/// gives the same replies on every front end.
+#[derive(Clone, Debug)]
+pub struct SimulatedPerson {
+    theta: Vec<f64>,
+    model: AnswerModel,
+    rng: ChaCha8Rng,
+}
+
+impl SimulatedPerson {
+    /// Answers with `theta` by `model`, seeded by `seed`.
+    pub fn new(theta: Vec<f64>, model: AnswerModel, seed: u64) -> Self {
+        // Its own stream, apart from the random acquisition's (same seed).
+        let rng = ChaCha8Rng::seed_from_u64(seed ^ 0x5eed_0f_a115);
+        Self { theta, model, rng }
+    }
+
+    /// Her reply to `question`.
+    pub fn reply(&mut self, question: &Question) -> usize {
+        simulated_reply(question, &self.theta, &self.model, &mut self.rng)
+    }
 }
 
 /// A reply drawn from the answer model for a person answering with the
