@@ -98,6 +98,8 @@ fn choices(py: Python<'_>) -> PyResult<Bound<'_, pyo3::types::PyDict>> {
     let out = pyo3::types::PyDict::new(py);
     out.set_item("method", names::<MethodKind>())?;
     out.set_item("inference", names::<InferenceKind>())?;
+    out.set_item("acquisition", names::<rlsp::queries::Acquisition>())?;
+    out.set_item("questions", names::<rlsp::queries::QuestionKinds>())?;
     out.set_item("combine", names::<CombineKind>())?;
     out.set_item("init", names::<InitKind>())?;
     out.set_item("prior", names::<rlsp::inference::PriorFamily>())?;

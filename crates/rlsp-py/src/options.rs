@@ -128,6 +128,14 @@ impl PosteriorArgs<'_, '_> {
             draws: count_opt("draws", inf.draws)?,
             tune: count_opt("tune", inf.tune)?,
             chains: count_opt("chains", inf.chains)?,
+            risk: None,
         })
     }
+}
+
+/// `risk=`: None (the posterior mean), "mean", "cvar:ALPHA" or
+/// "quantile:ALPHA".
+pub fn risk(text: Option<&str>) -> PyResult<Option<rlsp::evaluation::Risk>> {
+    text.map(|t| rlsp::evaluation::Risk::parse(t).map_err(lib_error))
+        .transpose()
 }

@@ -1,7 +1,7 @@
 """Type stubs of the native module ``rlsp._rlsp`` (re-exported by ``rlsp``)."""
 
 from os import PathLike
-from typing import Any, Dict, List, Literal, Optional, Tuple, Union, final
+from typing import Any, Callable, Dict, List, Literal, Optional, Tuple, Union, final
 
 from typing_extensions import Self
 
@@ -536,6 +536,27 @@ class Problem:
         prior_std: Optional[float] = None,
         progress: bool = False,
     ) -> ConflictReport: ...
+    def ask(
+        self,
+        queries: Optional[int] = None,
+        *,
+        answer: Optional[Callable[[Dict[str, Any]], Union[str, int]]] = None,
+        acquisition: Optional[Literal["evoi", "information", "volume", "random"]] = None,
+        questions: Optional[Literal["comparisons", "features", "both"]] = None,
+        candidates: Optional[int] = None,
+        risk: Optional[str] = None,
+        inference: Optional[Literal["nuts", "laplace", "sampling"]] = None,
+        draws: Optional[int] = None,
+        tune: Optional[int] = None,
+        chains: Optional[int] = None,
+        seed: Optional[int] = None,
+        start: _Start = None,
+        horizon: _Horizon = None,
+        temperature: Optional[float] = None,
+        prior: Optional[_Prior] = None,
+        prior_std: Optional[float] = None,
+        progress: bool = False,
+    ) -> Dict[str, Any]: ...
     def evaluate(
         self,
         method: Optional[Union[_Method, Literal["theta"]]] = None,
@@ -571,6 +592,7 @@ class Problem:
         auxiliary_count: Optional[int] = None,
         auxiliary_seed: Optional[int] = None,
         auxiliary_discount: Optional[float] = None,
+        risk: Optional[str] = None,
         max_memory: Optional[Union[int, str]] = None,
         progress: bool = False,
     ) -> Evaluation: ...

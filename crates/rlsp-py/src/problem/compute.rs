@@ -177,6 +177,11 @@ impl PyProblem {
     ///     auxiliary_discount: AUP, discount of their values, in (0, 0.999]
     ///         (default: 0.99).
     ///     draws, tune, chains: NUTS's settings (as ``nuts``).
+    ///     risk: RLSP's planning against the posterior: "mean" (default),
+    ///         or cautiously among the plans for posterior draws,
+    ///         "cvar:ALPHA" (the best mean of the worst ALPHA of returns)
+    ///         or "quantile:ALPHA"; needs inference "nuts", "laplace" or
+    ///         "sampling" (``rlsp evaluate --risk``).
     ///     max_memory: a memory budget for this evaluation (bytes or a
     ///         size such as "2G"; default: the one in force).
     ///     start, horizon, temperature, prior, prior_std, combine: as ``infer``.
@@ -186,7 +191,7 @@ impl PyProblem {
     /// Returns:
     ///     Evaluation with ``score``, ``achieved``, ``best``, ``theta``,
     ///     ``theta_alice``, the trajectory and the robot's policy.
-    #[pyo3(signature = (method=None, *, theta=None, theta_alice=None, reward=None, weight=None, inference=None, robot_temperature=None, robot_horizon=None, living_reward=None, rollout_seed=None, start=None, horizon=None, temperature=None, prior=None, prior_std=None, combine=None, learning_rate=None, steps=None, tolerance=None, init=None, seed=None, samples=None, burn_in=None, step_size=None, draws=None, tune=None, chains=None, baseline=None, auxiliary=None, auxiliary_count=None, auxiliary_seed=None, auxiliary_discount=None, max_memory=None, progress=false))]
+    #[pyo3(signature = (method=None, *, theta=None, theta_alice=None, reward=None, weight=None, inference=None, robot_temperature=None, robot_horizon=None, living_reward=None, rollout_seed=None, start=None, horizon=None, temperature=None, prior=None, prior_std=None, combine=None, learning_rate=None, steps=None, tolerance=None, init=None, seed=None, samples=None, burn_in=None, step_size=None, draws=None, tune=None, chains=None, baseline=None, auxiliary=None, auxiliary_count=None, auxiliary_seed=None, auxiliary_discount=None, risk=None, max_memory=None, progress=false))]
     #[allow(clippy::too_many_arguments)]
     fn evaluate(
         &self,
@@ -223,6 +228,7 @@ impl PyProblem {
         auxiliary_count: Option<i64>,
         auxiliary_seed: Option<i64>,
         auxiliary_discount: Option<f64>,
+        risk: Option<&str>,
         max_memory: Option<&Bound<'_, PyAny>>,
         progress: bool,
     ) -> PyResult<Evaluation> {
@@ -235,7 +241,7 @@ impl PyProblem {
             prior_std,
             combine,
         };
-        let rlsp_options = posterior.options(&InferenceArgs {
+        let mut rlsp_options = posterior.options(&InferenceArgs {
             inference,
             learning_rate,
             steps,
@@ -249,6 +255,7 @@ impl PyProblem {
             tune,
             chains,
         })?;
+        rlsp_options.risk = crate::options::risk(risk)?;
         let impact = ImpactArgs {
             baseline,
             auxiliary,

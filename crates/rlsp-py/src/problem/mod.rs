@@ -11,6 +11,7 @@ use rlsp::inference::{GradientAlgorithm, InferenceProblem};
 use rlsp::{problem_file, Initial, Prior, TabularWorld};
 use std::sync::{Arc, Mutex};
 
+mod ask;
 mod compute;
 mod likelihood;
 mod past;

@@ -1,0 +1,212 @@
+//! `rlsp.Problem.ask`: a session of questions to the person, answered by a
+//! callback or simulated from theta_true.
+
+use super::PyProblem;
+use crate::convert::{count_opt, lib_error, OrRaise};
+use crate::options::{choice, risk, InferenceArgs, PosteriorArgs};
+use pyo3::prelude::*;
+use pyo3::types::{PyDict, PyList};
+use rlsp::evaluation::EvaluationParams;
+use rlsp::inference::Question;
+use rlsp::options::AskOptions;
+use rlsp::queries::{parse_reply, Asking, Query, Round, SimulatedPerson};
+
+#[pymethods]
+impl PyProblem {
+    /// Asks the person the questions worth most about her reward, each
+    /// reply updating the posterior and the robot's plan (``rlsp ask``).
+    ///
+    /// Args:
+    ///     queries: questions to ask (default: 3).
+    ///     answer: a callable given each question as a dict (``text``,
+    ///         ``kind`` "comparison" or "feature", ``replies``,
+    ///         ``trajectories`` of the two outcomes or ``feature``) and
+    ///         returning a reply: "A"/"B", or "good"/"bad"/"indifferent"
+    ///         (or its index). None answers with theta_true by the answer
+    ///         model, seeded by ``seed``.
+    ///     acquisition: "evoi", "information", "volume" or "random"
+    ///         (default: evoi).
+    ///     questions: "comparisons", "features" or "both" (default: both).
+    ///     candidates: the most candidate comparisons per round (default: 50).
+    ///     risk: how the robot plans after the replies, as ``evaluate``.
+    ///     inference: "nuts" (default), "laplace" or "sampling".
+    ///     draws, tune, chains, seed: NUTS's settings; the seed also seeds
+    ///         the random acquisition and the simulated answers.
+    ///     start, horizon, temperature, prior, prior_std: as ``infer``.
+    ///
+    /// Returns:
+    ///     dict with ``rounds`` (each ``question``, ``answer``, ``score``,
+    ///     ``kind``, ``value``, ``probability``, ``ess``, ``resampled``,
+    ///     ``posterior``), ``initial_score`` and ``score``.
+    ///
+    /// Raises:
+    ///     InvalidInputError: a bad option or a reply that is neither
+    ///         choice; the exception's ``partial`` attribute holds the
+    ///         result so far (no answer already given is lost).
+    #[pyo3(signature = (queries=None, *, answer=None, acquisition=None, questions=None, candidates=None, risk=None, inference=None, draws=None, tune=None, chains=None, seed=None, start=None, horizon=None, temperature=None, prior=None, prior_std=None, progress=false))]
+    #[allow(clippy::too_many_arguments)]
+    fn ask<'py>(
+        &self,
+        py: Python<'py>,
+        queries: Option<i64>,
+        answer: Option<Bound<'py, PyAny>>,
+        acquisition: Option<&str>,
+        questions: Option<&str>,
+        candidates: Option<i64>,
+        risk: Option<&str>,
+        inference: Option<&str>,
+        draws: Option<i64>,
+        tune: Option<i64>,
+        chains: Option<i64>,
+        seed: Option<i64>,
+        start: Option<&Bound<'py, PyAny>>,
+        horizon: Option<&Bound<'py, PyAny>>,
+        temperature: Option<f64>,
+        prior: Option<&str>,
+        prior_std: Option<f64>,
+        progress: bool,
+    ) -> PyResult<Bound<'py, PyDict>> {
+        let posterior = PosteriorArgs {
+            start,
+            horizon,
+            temperature,
+            prior,
+            prior_std,
+            combine: None,
+        };
+        let mut rlsp_options = posterior.options(&InferenceArgs {
+            inference,
+            seed,
+            draws,
+            tune,
+            chains,
+            ..Default::default()
+        })?;
+        rlsp_options.risk = self::risk(risk)?;
+        let opts = AskOptions {
+            queries: count_opt("queries", queries)?,
+            acquisition: choice(acquisition)?,
+            questions: choice(questions)?,
+            candidates: count_opt("candidates", candidates)?,
+            rlsp: rlsp_options,
+        };
+        let p = &self.inner;
+        let (params, ask_params, n) = opts.resolve(p).map_err(lib_error)?;
+        let mut person = match &answer {
+            Some(_) => None,
+            None => Some(SimulatedPerson::new(
+                p.true_theta().or_raise()?.to_vec(),
+                ask_params.model,
+                opts.seed(),
+            )),
+        };
+        let eval = EvaluationParams::default();
+        let mut session =
+            crate::progress::detach(py, progress, || Asking::new(p, &params, &eval, ask_params))?
+                .or_raise()?;
+        let names = p.mdp().feature_names();
+        for _ in 0..n {
+            let next = crate::progress::detach(py, progress, || session.next_query())?;
+            let Some(query) = next.or_raise()? else {
+                break;
+            };
+            let reply = match (&mut person, &answer) {
+                (Some(person), _) => Ok(person.reply(&query.question)),
+                (None, Some(callback)) => callback_reply(py, callback, &query, names),
+                (None, None) => unreachable!("one of the two answers"),
+            };
+            let reply = match reply {
+                Ok(r) => r,
+                Err(e) => return Err(with_partial(py, e, &session, names)),
+            };
+            let round =
+                crate::progress::detach(py, progress, || session.answer(query, reply).map(|_| ()))?;
+            if let Err(e) = round {
+                return Err(with_partial(py, lib_error(e), &session, names));
+            }
+        }
+        result(py, &session, names)
+    }
+}
+
+/// The callback's reply to `query`, as a reply index.
+fn callback_reply(
+    py: Python<'_>,
+    callback: &Bound<'_, PyAny>,
+    query: &Query,
+    names: &[String],
+) -> PyResult<usize> {
+    let q = PyDict::new(py);
+    q.set_item("text", &query.text)?;
+    q.set_item("replies", query.replies().to_vec())?;
+    match &query.question {
+        Question::Compare { difference } => {
+            q.set_item("kind", "comparison")?;
+            q.set_item("difference", difference.clone())?;
+            if let Some(o) = &query.outcomes {
+                q.set_item(
+                    "trajectories",
+                    (o.0.trajectory.clone(), o.1.trajectory.clone()),
+                )?;
+            }
+        }
+        Question::Feature { feature } => {
+            q.set_item("kind", "feature")?;
+            q.set_item("feature", &names[*feature])?;
+        }
+    }
+    let got = callback.call1((q,))?;
+    if let Ok(i) = got.extract::<i64>() {
+        let n = query.replies().len() as i64;
+        if (0..n).contains(&i) {
+            return Ok(i as usize);
+        }
+    }
+    let text: String = got.str()?.extract()?;
+    parse_reply(&query.question, &text).map_err(lib_error)
+}
+
+fn round_dict<'py>(py: Python<'py>, r: &Round) -> PyResult<Bound<'py, PyDict>> {
+    let d = PyDict::new(py);
+    d.set_item("question", &r.query.text)?;
+    d.set_item("answer", r.answer())?;
+    d.set_item("score", r.score)?;
+    d.set_item(
+        "kind",
+        match r.query.question {
+            Question::Compare { .. } => "comparison",
+            Question::Feature { .. } => "feature",
+        },
+    )?;
+    d.set_item("value", r.query.value)?;
+    d.set_item("probability", r.probability)?;
+    d.set_item("ess", r.ess)?;
+    d.set_item("resampled", r.resampled)?;
+    let posterior = PyDict::new(py);
+    for f in &r.posterior {
+        posterior.set_item(&f.feature, (f.mean, f.std))?;
+    }
+    d.set_item("posterior", posterior)?;
+    Ok(d)
+}
+
+fn result<'py>(py: Python<'py>, s: &Asking<'_>, names: &[String]) -> PyResult<Bound<'py, PyDict>> {
+    let d = PyDict::new(py);
+    let rounds = PyList::empty(py);
+    for r in s.rounds() {
+        rounds.append(round_dict(py, r)?)?;
+    }
+    d.set_item("rounds", rounds)?;
+    d.set_item("initial_score", s.initial_score())?;
+    d.set_item("score", py.detach(|| s.score()).or_raise()?)?;
+    d.set_item("feature_names", names.to_vec())?;
+    Ok(d)
+}
+
+/// `e` with the result so far as its `partial` attribute.
+fn with_partial(py: Python<'_>, e: PyErr, s: &Asking<'_>, names: &[String]) -> PyErr {
+    if let Ok(partial) = result(py, s, names) {
+        let _ = e.value(py).setattr("partial", partial);
+    }
+    e
+}
