@@ -2,6 +2,7 @@
 
 mod args;
 mod bench;
+mod bench_queries;
 mod bench_samplers;
 mod commands;
 mod options;
@@ -307,6 +308,11 @@ enum Command {
         /// apples/default.
         #[arg(long, conflicts_with_all = ["quick", "no_dp"])]
         samplers: bool,
+        /// Instead: choosing the next question to Alice on apples/default
+        /// (50 candidate comparisons, 1,000 posterior draws), each
+        /// acquisition rule side by side.
+        #[arg(long, conflicts_with_all = ["quick", "no_dp", "samplers"])]
+        queries: bool,
         /// Print JSON.
         #[arg(long)]
         json: bool,
@@ -373,6 +379,11 @@ fn run(command: Command, quiet: bool) -> anyhow::Result<()> {
             json,
             ..
         } => bench_samplers::bench_samplers(json),
+        Command::Bench {
+            queries: true,
+            json,
+            ..
+        } => bench_queries::bench_queries(json),
         Command::Bench {
             quick, no_dp, json, ..
         } => bench::bench(quick, !no_dp, json),

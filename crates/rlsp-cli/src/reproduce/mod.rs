@@ -9,6 +9,7 @@ pub mod explain_figure;
 mod figure2;
 mod plots;
 mod python;
+mod queries;
 mod report;
 mod resume;
 
@@ -64,26 +65,27 @@ pub fn run(name: &str, options: &Options) -> Result<()> {
         python::run(name, &options.out.join(name), options.quiet)?;
         return Ok(());
     }
+    if name == "queries" {
+        if options.resume || options.methods.is_some() || options.stop_after.is_some() {
+            bail!("`queries` takes --out, --quiet, --threads and --smoke only");
+        }
+        let pool = thread_pool(options)?;
+        pool.install(|| queries::run(&options.out.join(name), options.scale, options.quiet))?;
+        return Ok(());
+    }
     let chosen: Vec<Experiment> = if name == "all" {
         Experiment::ALL.to_vec()
     } else {
         match Experiment::by_name(name) {
             Some(e) => vec![e],
             None => bail!(
-                "unknown experiment `{name}`; valid: {}, {}, all",
+                "unknown experiment `{name}`; valid: {}, queries, {}, all",
                 Experiment::ALL.map(|e| e.name()).join(", "),
                 python::EXPERIMENTS.map(|(n, _, _)| n).join(", ")
             ),
         }
     };
-    let mut builder = rayon::ThreadPoolBuilder::new();
-    if let Some(n) = options.threads {
-        if n == 0 {
-            bail!("--threads must be at least 1, got 0");
-        }
-        builder = builder.num_threads(n);
-    }
-    let pool = builder.build().context("starting the worker threads")?;
+    let pool = thread_pool(options)?;
     plots::register_fonts()?;
     let problems: HashMap<&'static str, Problem> = pool.install(|| {
         use rayon::prelude::*;
@@ -134,6 +136,11 @@ pub fn run(name: &str, options: &Options) -> Result<()> {
         });
     }
     let mut rows = outcomes_summary(&outcomes, &options.out);
+    if name == "all" && options.stop_after.is_none() {
+        rows.push(pool.install(|| {
+            queries::run(&options.out.join("queries"), options.scale, options.quiet)
+        })?);
+    }
     // `all` also runs the experiments of the Python package (the smoke
     // scale and --resume are the library's experiments' alone).
     if name == "all" && options.scale == Scale::Published && options.stop_after.is_none() {
@@ -145,6 +152,18 @@ pub fn run(name: &str, options: &Options) -> Result<()> {
         report::index(&options.out, &rows)?;
     }
     Ok(())
+}
+
+/// The worker threads (`--threads`, else one per core).
+fn thread_pool(options: &Options) -> Result<rayon::ThreadPool> {
+    let mut builder = rayon::ThreadPoolBuilder::new();
+    if let Some(n) = options.threads {
+        if n == 0 {
+            bail!("--threads must be at least 1, got 0");
+        }
+        builder = builder.num_threads(n);
+    }
+    builder.build().context("starting the worker threads")
 }
 
 fn outcomes_summary(outcomes: &[Outcome], root: &Path) -> Vec<report::IndexRow> {

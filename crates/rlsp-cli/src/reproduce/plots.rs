@@ -309,7 +309,7 @@ fn scores(records: &[Record], keep: impl Fn(&Record) -> bool) -> Vec<f64> {
         .collect()
 }
 
-fn color(i: usize) -> RGBColor {
+pub(super) fn color(i: usize) -> RGBColor {
     // Colour-blind-safe (Okabe-Ito).
     const C: [RGBColor; 7] = [
         RGBColor(0, 114, 178),
@@ -323,7 +323,7 @@ fn color(i: usize) -> RGBColor {
     C[i % C.len()]
 }
 
-fn caption_font() -> TextStyle<'static> {
+pub(super) fn caption_font() -> TextStyle<'static> {
     (FONT, 26).into_font().style(FontStyle::Bold).into()
 }
 

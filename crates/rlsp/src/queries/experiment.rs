@@ -152,3 +152,96 @@ impl SessionRecord {
         self.scores[k.min(self.scores.len() - 1)]
     }
 }
+
+/// What the report states, computed from the records.
+#[derive(Clone, Debug, PartialEq)]
+pub struct QuerySummary {
+    /// The most questions any session asked.
+    pub rounds: usize,
+    /// Per acquisition rule (in [`Acquisition::VALUES`] order), the mean
+    /// regret (1 - score) over problems and seeds after 0..=rounds
+    /// questions.
+    pub mean_regret: Vec<(Acquisition, Vec<f64>)>,
+    /// The cautious robot's mean regret over the problems, no question.
+    pub cautious_regret: f64,
+    /// Per problem and rule, the mean score over seeds after 0..=rounds.
+    pub scores: Vec<(String, Acquisition, Vec<f64>)>,
+    /// Per rule, the mean over its questions of theta_true's probability
+    /// of the likeliest reply, and the share of feature questions.
+    pub ease: Vec<(Acquisition, f64, f64)>,
+    /// (problem, rule, questions) where RLSP succeeded without a question
+    /// (score at least 0.95) and the mean score after the questions is
+    /// below it.
+    pub lowered: Vec<(String, Acquisition, usize)>,
+}
+
+/// Summarises the experiment's records.
+pub fn summarize(records: &[ProblemRecord]) -> QuerySummary {
+    let rounds = records
+        .iter()
+        .flat_map(|r| &r.sessions)
+        .map(|s| s.scores.len() - 1)
+        .max()
+        .unwrap_or(0);
+    let mean = |xs: &[f64]| xs.iter().sum::<f64>() / xs.len().max(1) as f64;
+    let mut scores = Vec::new();
+    let mut lowered = Vec::new();
+    for r in records {
+        for &(_, a) in Acquisition::VALUES {
+            let sessions: Vec<&SessionRecord> =
+                r.sessions.iter().filter(|s| s.acquisition == a).collect();
+            let by_k: Vec<f64> = (0..=rounds)
+                .map(|k| mean(&sessions.iter().map(|s| s.score_after(k)).collect::<Vec<_>>()))
+                .collect();
+            if r.mean_score >= 0.95 {
+                for (k, &s) in by_k.iter().enumerate().skip(1) {
+                    if s < r.mean_score - 1e-9 {
+                        lowered.push((r.problem.clone(), a, k));
+                    }
+                }
+            }
+            scores.push((r.problem.clone(), a, by_k));
+        }
+    }
+    let mean_regret = Acquisition::VALUES
+        .iter()
+        .map(|&(_, a)| {
+            let rows: Vec<&Vec<f64>> = scores
+                .iter()
+                .filter(|(_, b, _)| *b == a)
+                .map(|(_, _, s)| s)
+                .collect();
+            let regret = (0..=rounds)
+                .map(|k| 1.0 - mean(&rows.iter().map(|s| s[k]).collect::<Vec<_>>()))
+                .collect();
+            (a, regret)
+        })
+        .collect();
+    let ease = Acquisition::VALUES
+        .iter()
+        .map(|&(_, a)| {
+            let sessions = records
+                .iter()
+                .flat_map(|r| &r.sessions)
+                .filter(|s| s.acquisition == a);
+            let (mut e, mut features, mut n) = (0.0, 0.0, 0.0);
+            for s in sessions {
+                for (x, kind) in s.ease.iter().zip(&s.kinds) {
+                    e += x;
+                    features += f64::from(u8::from(*kind == "feature"));
+                    n += 1.0;
+                }
+            }
+            (a, e / f64::max(n, 1.0), features / f64::max(n, 1.0))
+        })
+        .collect();
+    QuerySummary {
+        rounds,
+        mean_regret,
+        cautious_regret: 1.0
+            - mean(&records.iter().map(|r| r.cautious_score).collect::<Vec<_>>()),
+        scores,
+        ease,
+        lowered,
+    }
+}

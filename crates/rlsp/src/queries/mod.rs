@@ -337,18 +337,26 @@ impl<'p> Asking<'p> {
             }
         }
         let questions: Vec<Question> = queries.iter().map(|q| q.question.clone()).collect();
-        let values = acquisition_values(
-            self.params.acquisition,
-            &self.belief,
-            &questions,
-            &self.planner,
-            &self.params.model,
-            &mut self.rng,
-        )?;
-        for (q, v) in queries.iter_mut().zip(values) {
+        for (q, v) in queries.iter_mut().zip(self.values(&questions)?) {
             q.value = v;
         }
         Ok(queries)
+    }
+
+    /// The session's acquisition rule's value of each question under the
+    /// current belief.
+    ///
+    /// # Errors
+    /// Planning errors (EVOI).
+    pub fn values(&mut self, questions: &[Question]) -> Result<Vec<f64>> {
+        acquisition_values(
+            self.params.acquisition,
+            &self.belief,
+            questions,
+            &self.planner,
+            &self.params.model,
+            &mut self.rng,
+        )
     }
 
     /// The question worth most now; `None` when there is no candidate (the
