@@ -3,6 +3,7 @@
 //! executable instead of one per file (the suite builds in less time).
 
 mod cli;
+mod cli_ask;
 mod cli_aup;
 mod cli_combinations;
 mod cli_docs;

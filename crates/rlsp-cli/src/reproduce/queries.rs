@@ -107,7 +107,11 @@ fn write_csv(dir: &Path, records: &[ProblemRecord]) -> Result<usize> {
     }
     let mut cautious = String::from("problem,mean_score,cautious_score\n");
     for r in records {
-        writeln!(cautious, "{},{:.6},{:.6}", r.problem, r.mean_score, r.cautious_score)?;
+        writeln!(
+            cautious,
+            "{},{:.6},{:.6}",
+            r.problem, r.mean_score, r.cautious_score
+        )?;
     }
     std::fs::write(dir.join("queries.csv"), text).context("writing queries.csv")?;
     std::fs::write(dir.join("cautious.csv"), cautious).context("writing cautious.csv")?;
@@ -148,21 +152,32 @@ impl Draw for RegretChart<'_> {
             .draw()?;
         for (i, (a, regret)) in s.mean_regret.iter().enumerate() {
             let c = color(i);
-            let points: Vec<(f64, f64)> =
-                regret.iter().enumerate().map(|(k, &r)| (k as f64, r)).collect();
+            let points: Vec<(f64, f64)> = regret
+                .iter()
+                .enumerate()
+                .map(|(k, &r)| (k as f64, r))
+                .collect();
             chart
                 .draw_series(LineSeries::new(points.clone(), c.stroke_width(3)))?
                 .label(a.name())
-                .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 24, y)], c.stroke_width(3)));
+                .legend(move |(x, y)| {
+                    PathElement::new(vec![(x, y), (x + 24, y)], c.stroke_width(3))
+                });
             chart.draw_series(points.iter().map(|&p| Circle::new(p, 5, c.filled())))?;
         }
         let c = color(6);
         chart
             .draw_series(LineSeries::new(
-                vec![(0.0, s.cautious_regret), (s.rounds as f64, s.cautious_regret)],
+                vec![
+                    (0.0, s.cautious_regret),
+                    (s.rounds as f64, s.cautious_regret),
+                ],
                 c.stroke_width(2),
             ))?
-            .label(format!("cautious ({}), no question", EXPERIMENT_RISK.name()))
+            .label(format!(
+                "cautious ({}), no question",
+                EXPERIMENT_RISK.name()
+            ))
             .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 24, y)], c.stroke_width(2)));
         chart
             .configure_series_labels()
@@ -247,7 +262,12 @@ fn report(
     }
     md.push_str("\n## How easy the questions are\n\ntheta_true's probability of its likeliest reply, averaged over the questions each rule asked (1 is a question the person answers without hesitation; 0.5 a coin flip between two outcomes), and the share of feature questions.\n\n| rule | ease | feature questions |\n|---|---|---|\n");
     for (a, ease, features) in &s.ease {
-        let _ = writeln!(md, "| {} | {ease:.3} | {:.0}% |", a.name(), 100.0 * features);
+        let _ = writeln!(
+            md,
+            "| {} | {ease:.3} | {:.0}% |",
+            a.name(),
+            100.0 * features
+        );
     }
     md.push_str("\n## What the runs show\n\n");
     let regret = |a: Acquisition, k: usize| {

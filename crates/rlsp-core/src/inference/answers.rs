@@ -41,7 +41,7 @@ impl AnswerModel {
             ("answer temperature (beta)", self.beta),
             ("feature question margin", self.margin),
         ] {
-            if !(finite(what, v)? > 0.0) || !(1.0 / v).is_finite() {
+            if finite(what, v)? <= 0.0 || !(1.0 / v).is_finite() {
                 return Err(RlspError::OutOfRange {
                     what,
                     bound: "positive and finite".into(),

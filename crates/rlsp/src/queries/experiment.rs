@@ -191,7 +191,14 @@ pub fn summarize(records: &[ProblemRecord]) -> QuerySummary {
             let sessions: Vec<&SessionRecord> =
                 r.sessions.iter().filter(|s| s.acquisition == a).collect();
             let by_k: Vec<f64> = (0..=rounds)
-                .map(|k| mean(&sessions.iter().map(|s| s.score_after(k)).collect::<Vec<_>>()))
+                .map(|k| {
+                    mean(
+                        &sessions
+                            .iter()
+                            .map(|s| s.score_after(k))
+                            .collect::<Vec<_>>(),
+                    )
+                })
                 .collect();
             if r.mean_score >= 0.95 {
                 for (k, &s) in by_k.iter().enumerate().skip(1) {
@@ -238,8 +245,7 @@ pub fn summarize(records: &[ProblemRecord]) -> QuerySummary {
     QuerySummary {
         rounds,
         mean_regret,
-        cautious_regret: 1.0
-            - mean(&records.iter().map(|r| r.cautious_score).collect::<Vec<_>>()),
+        cautious_regret: 1.0 - mean(&records.iter().map(|r| r.cautious_score).collect::<Vec<_>>()),
         scores,
         ease,
         lowered,

@@ -510,7 +510,7 @@ impl SimulatedPerson {
     /// Answers with `theta` by `model`, seeded by `seed`.
     pub fn new(theta: Vec<f64>, model: AnswerModel, seed: u64) -> Self {
         // Its own stream, apart from the random acquisition's (same seed).
-        let rng = ChaCha8Rng::seed_from_u64(seed ^ 0x5eed_0f_a115);
+        let rng = ChaCha8Rng::seed_from_u64(seed ^ 0x005e_ed0f_a115);
         Self { theta, model, rng }
     }
 
