@@ -20,77 +20,25 @@
 mod acquisition;
 mod belief;
 pub mod experiment;
+mod params;
+mod replies;
 
 pub use acquisition::{values as acquisition_values, Acquisition};
 pub use belief::{Belief, FeatureSummary};
+use params::check_params;
+pub use params::{AskParams, QuestionKinds};
+pub use replies::{parse_reply, simulated_reply, SimulatedPerson};
 
-use crate::error::{invalid, Result, RlspError};
+use crate::error::{invalid, Result};
 use crate::evaluation::{
     evaluate, infer_with_answers, posterior_draws, EvaluationParams, Inference, Method, Outcome,
     Planner, Risk, RlspParams, LAPLACE_DRAWS,
 };
-use crate::inference::{AnswerModel, Answered, Answers, Question};
-use crate::options::Choice;
+use crate::inference::{Answered, Answers, Question};
 use crate::problems::Problem;
 use crate::Opt;
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
-
-/// Which kinds of question may be asked.
-#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
-pub enum QuestionKinds {
-    /// Comparisons of two of the robot's plans' outcomes.
-    Comparisons,
-    /// Questions about one feature's sign.
-    Features,
-    /// Both (the default).
-    #[default]
-    Both,
-}
-
-impl Choice for QuestionKinds {
-    const VALUES: &'static [(&'static str, Self)] = &[
-        ("comparisons", QuestionKinds::Comparisons),
-        ("features", QuestionKinds::Features),
-        ("both", QuestionKinds::Both),
-    ];
-    const OPTION: Opt = Opt::Questions;
-}
-
-/// Settings of an [`Asking`] session; `Default` is the documented one.
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub struct AskParams {
-    /// How the next question is chosen (EVOI).
-    pub acquisition: Acquisition,
-    /// Which questions may be asked (both).
-    pub questions: QuestionKinds,
-    /// The most candidate comparisons per round (50).
-    pub candidates: usize,
-    /// Posterior draws the robot plans for to find its candidate outcomes,
-    /// besides the mean (20).
-    pub plan_draws: usize,
-    /// How the person answers.
-    pub model: AnswerModel,
-    /// The least effective sample size, as a fraction of the draws, that
-    /// reweighting may leave before the inference runs again (0.25).
-    pub min_ess: f64,
-    /// Seed of the random acquisition (0).
-    pub seed: u64,
-}
-
-impl Default for AskParams {
-    fn default() -> Self {
-        Self {
-            acquisition: Acquisition::Evoi,
-            questions: QuestionKinds::Both,
-            candidates: 50,
-            plan_draws: 20,
-            model: AnswerModel::default(),
-            min_ess: 0.25,
-            seed: 0,
-        }
-    }
-}
 
 /// A question put to the person, with what the robot knows of it.
 #[derive(Clone, Debug, PartialEq)]
@@ -460,29 +408,6 @@ impl<'p> Asking<'p> {
     }
 }
 
-/// Refuses settings out of range.
-fn check_params(p: &AskParams) -> Result<()> {
-    p.model.check()?;
-    if p.candidates == 0 {
-        return Err(invalid(Opt::Candidates, "at least 1", 0));
-    }
-    if p.plan_draws == 0 {
-        return Err(RlspError::OutOfRange {
-            what: "posterior draws planned for",
-            bound: "at least 1".into(),
-            value: 0.0,
-        });
-    }
-    if !(p.min_ess > 0.0 && p.min_ess <= 1.0) {
-        return Err(RlspError::OutOfRange {
-            what: "least effective sample size (a fraction of the draws)",
-            bound: "in (0, 1]".into(),
-            value: p.min_ess,
-        });
-    }
-    Ok(())
-}
-
 /// The posterior draws of theta_Alice RLSP's inference gives, with the
 /// answers so far as a likelihood term.
 fn draws_of(problem: &Problem, rlsp: &RlspParams, answers: Option<Answers>) -> Result<Vec<f64>> {
@@ -492,86 +417,6 @@ fn draws_of(problem: &Problem, rlsp: &RlspParams, answers: Option<Answers>) -> R
             Opt::Inference,
             "nuts, laplace or sampling (questions need the posterior's draws)",
             "gradient",
-        )
-    })
-}
-
-/// A person who answers by the answer model with given reward parameters
-/// (theta_true, for simulated answers), her draws seeded: the same seed
-/// gives the same replies on every front end.
-#[derive(Clone, Debug)]
-pub struct SimulatedPerson {
-    theta: Vec<f64>,
-    model: AnswerModel,
-    rng: ChaCha8Rng,
-}
-
-impl SimulatedPerson {
-    /// Answers with `theta` by `model`, seeded by `seed`.
-    pub fn new(theta: Vec<f64>, model: AnswerModel, seed: u64) -> Self {
-        // Its own stream, apart from the random acquisition's (same seed).
-        let rng = ChaCha8Rng::seed_from_u64(seed ^ 0x005e_ed0f_a115);
-        Self { theta, model, rng }
-    }
-
-    /// Her reply to `question`.
-    pub fn reply(&mut self, question: &Question) -> usize {
-        simulated_reply(question, &self.theta, &self.model, &mut self.rng)
-    }
-}
-
-/// A reply drawn from the answer model for a person answering with the
-/// reward parameters `theta` (theta_true, for simulated answers).
-pub fn simulated_reply(
-    question: &Question,
-    theta: &[f64],
-    model: &AnswerModel,
-    rng: &mut impl rand::Rng,
-) -> usize {
-    let mut p = [0.0; 3];
-    question.probabilities(theta, model, &mut p);
-    let n = question.replies().len();
-    let u: f64 = rng.random();
-    let mut cumulative = 0.0;
-    for (a, &pa) in p.iter().take(n).enumerate() {
-        cumulative += pa;
-        if u < cumulative {
-            return a;
-        }
-    }
-    n - 1
-}
-
-/// Reads a typed reply: `A`/`B` (or `1`/`2`) to a comparison, `good`,
-/// `bad` or `indifferent` (or `+`, `-`, `0`) to a feature question; case
-/// and surrounding space ignored.
-///
-/// # Errors
-/// [`RlspError::BadOption`] on [`Opt::Answers`] naming the replies.
-pub fn parse_reply(question: &Question, text: &str) -> Result<usize> {
-    let t = text.trim().to_ascii_lowercase();
-    let found = match question {
-        Question::Compare { .. } => match t.as_str() {
-            "a" | "1" => Some(0),
-            "b" | "2" => Some(1),
-            _ => None,
-        },
-        Question::Feature { .. } => match t.as_str() {
-            "good" | "+" => Some(0),
-            "bad" | "-" => Some(1),
-            "indifferent" | "0" => Some(2),
-            _ => None,
-        },
-    };
-    found.ok_or_else(|| {
-        let expected = match question {
-            Question::Compare { .. } => "A or B",
-            Question::Feature { .. } => "good, bad or indifferent",
-        };
-        invalid(
-            Opt::Answers,
-            format!("a reply: {expected}"),
-            format!("\"{text}\""),
         )
     })
 }
