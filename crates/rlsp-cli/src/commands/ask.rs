@@ -151,7 +151,13 @@ fn read_reply(
     }
     let replies = query.replies().join("/");
     eprint!("your answer ({replies}): ");
-    let line = match lines.next() {
+    let next = lines.next();
+    // Piped input is not echoed: end the prompt's line, so that what
+    // follows (an error, the next question) starts its own.
+    if !std::io::IsTerminal::is_terminal(&std::io::stdin()) {
+        eprintln!();
+    }
+    let line = match next {
         Some(Ok(line)) => line,
         Some(Err(e)) => return Err(anyhow::Error::from(e).context("reading the answer")),
         None => bail!("the input ended before an answer ({replies})"),

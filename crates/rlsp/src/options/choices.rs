@@ -235,3 +235,22 @@ impl Choice for Baseline {
         ("stepwise", Baseline::Stepwise),
     ];
 }
+
+impl Choice for crate::queries::Acquisition {
+    const OPTION: Opt = Opt::Acquisition;
+    const VALUES: &'static [(&'static str, Self)] = &[
+        ("evoi", Self::Evoi),
+        ("information", Self::Information),
+        ("volume", Self::Volume),
+        ("random", Self::Random),
+    ];
+}
+
+impl Choice for crate::queries::QuestionKinds {
+    const OPTION: Opt = Opt::Questions;
+    const VALUES: &'static [(&'static str, Self)] = &[
+        ("comparisons", Self::Comparisons),
+        ("features", Self::Features),
+        ("both", Self::Both),
+    ];
+}

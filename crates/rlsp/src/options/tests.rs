@@ -318,3 +318,64 @@ fn a_reward_per_state_excludes_theta_and_methods_and_needs_one_entry_per_state()
     let e = crate::evaluation::evaluate(&p, &short, &Default::default()).unwrap_err();
     assert_eq!(refused_option(Err::<(), _>(e)), Opt::Reward);
 }
+
+#[test]
+fn the_acquisition_names_cover_every_rule_in_order() {
+    use crate::queries::Acquisition;
+    let named: Vec<Acquisition> = Acquisition::VALUES.iter().map(|&(_, a)| a).collect();
+    assert_eq!(named, Acquisition::ALL.to_vec());
+    assert_eq!(Acquisition::parse("volume").unwrap(), Acquisition::Volume);
+    let e = Acquisition::parse("best").unwrap_err();
+    assert!(matches!(
+        e,
+        crate::RlspError::BadOption {
+            option: Opt::Acquisition,
+            ..
+        }
+    ));
+}
+
+#[test]
+fn a_session_takes_the_library_defaults_and_refuses_what_it_cannot_use() {
+    use crate::options::{AskOptions, DEFAULT_QUERIES};
+    let p = room();
+    let (params, ask, n) = AskOptions::default().resolve(&p).unwrap();
+    assert_eq!(n, DEFAULT_QUERIES);
+    assert!(matches!(
+        params.inference,
+        crate::evaluation::Inference::Nuts(_)
+    ));
+    assert_eq!(ask, crate::queries::AskParams::default());
+    for (opts, opt) in [
+        (
+            AskOptions {
+                queries: Some(0),
+                ..Default::default()
+            },
+            Opt::Queries,
+        ),
+        (
+            AskOptions {
+                candidates: Some(0),
+                ..Default::default()
+            },
+            Opt::Candidates,
+        ),
+        (
+            AskOptions {
+                rlsp: RlspOptions {
+                    inference: Some(InferenceKind::GradientAscent),
+                    ..Default::default()
+                },
+                ..Default::default()
+            },
+            Opt::Inference,
+        ),
+    ] {
+        let e = opts.resolve(&p).unwrap_err();
+        assert!(
+            matches!(e, crate::RlspError::BadOption { option, .. } if option == opt),
+            "{e}"
+        );
+    }
+}

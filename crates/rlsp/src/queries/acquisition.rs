@@ -5,7 +5,6 @@ use super::belief::{weighted_mean, Belief};
 use crate::error::Result;
 use crate::evaluation::Planner;
 use crate::inference::{AnswerModel, Question};
-use crate::options::Choice;
 use rayon::prelude::*;
 
 /// A rule for the value of asking a question.
@@ -26,15 +25,14 @@ pub enum Acquisition {
     Random,
 }
 
-impl Choice for Acquisition {
-    const VALUES: &'static [(&'static str, Self)] = &[
-        ("evoi", Acquisition::Evoi),
-        ("information", Acquisition::Information),
-        ("volume", Acquisition::Volume),
-        ("random", Acquisition::Random),
+impl Acquisition {
+    /// Every rule, in the order help and reports list them.
+    pub const ALL: [Acquisition; 4] = [
+        Acquisition::Evoi,
+        Acquisition::Information,
+        Acquisition::Volume,
+        Acquisition::Random,
     ];
-    const ALIASES: &'static [(&'static str, Self)] = &[];
-    const OPTION: crate::Opt = crate::Opt::Acquisition;
 }
 
 /// Each candidate's value under `rule` (higher is asked first). `random`

@@ -8,7 +8,6 @@ use crate::error::Result;
 use crate::evaluation::{EvaluationParams, Inference, Risk, RlspParams};
 use crate::experiments::Scale;
 use crate::inference::NutsParams;
-use crate::options::Choice;
 use crate::problems::Problem;
 use rayon::prelude::*;
 
@@ -93,9 +92,9 @@ pub fn run_problem(problem: &Problem, scale: Scale) -> Result<ProblemRecord> {
     let start = Asking::new(problem, &rlsp, &eval, params)?;
     let cautious_score = start.cautious_score(EXPERIMENT_RISK)?.unwrap_or(f64::NAN);
     let truth = problem.true_theta()?.to_vec();
-    let jobs: Vec<(Acquisition, u64)> = Acquisition::VALUES
+    let jobs: Vec<(Acquisition, u64)> = Acquisition::ALL
         .iter()
-        .flat_map(|&(_, a)| seeds.iter().map(move |&s| (a, s)))
+        .flat_map(|&a| seeds.iter().map(move |&s| (a, s)))
         .collect();
     let scope = crate::memory::Scope::current();
     let sessions = jobs
@@ -158,7 +157,7 @@ impl SessionRecord {
 pub struct QuerySummary {
     /// The most questions any session asked.
     pub rounds: usize,
-    /// Per acquisition rule (in [`Acquisition::VALUES`] order), the mean
+    /// Per acquisition rule (in [`Acquisition::ALL`] order), the mean
     /// regret (1 - score) over problems and seeds after 0..=rounds
     /// questions.
     pub mean_regret: Vec<(Acquisition, Vec<f64>)>,
@@ -187,7 +186,7 @@ pub fn summarize(records: &[ProblemRecord]) -> QuerySummary {
     let mut scores = Vec::new();
     let mut lowered = Vec::new();
     for r in records {
-        for &(_, a) in Acquisition::VALUES {
+        for a in Acquisition::ALL {
             let sessions: Vec<&SessionRecord> =
                 r.sessions.iter().filter(|s| s.acquisition == a).collect();
             let by_k: Vec<f64> = (0..=rounds)
@@ -210,9 +209,9 @@ pub fn summarize(records: &[ProblemRecord]) -> QuerySummary {
             scores.push((r.problem.clone(), a, by_k));
         }
     }
-    let mean_regret = Acquisition::VALUES
+    let mean_regret = Acquisition::ALL
         .iter()
-        .map(|&(_, a)| {
+        .map(|&a| {
             let rows: Vec<&Vec<f64>> = scores
                 .iter()
                 .filter(|(_, b, _)| *b == a)
@@ -224,9 +223,9 @@ pub fn summarize(records: &[ProblemRecord]) -> QuerySummary {
             (a, regret)
         })
         .collect();
-    let ease = Acquisition::VALUES
+    let ease = Acquisition::ALL
         .iter()
-        .map(|&(_, a)| {
+        .map(|&a| {
             let sessions = records
                 .iter()
                 .flat_map(|r| &r.sessions)

@@ -3,7 +3,6 @@
 use super::Acquisition;
 use crate::error::{invalid, Result, RlspError};
 use crate::inference::AnswerModel;
-use crate::options::Choice;
 use crate::Opt;
 
 /// Which kinds of question may be asked.
@@ -16,15 +15,6 @@ pub enum QuestionKinds {
     /// Both (the default).
     #[default]
     Both,
-}
-
-impl Choice for QuestionKinds {
-    const VALUES: &'static [(&'static str, Self)] = &[
-        ("comparisons", QuestionKinds::Comparisons),
-        ("features", QuestionKinds::Features),
-        ("both", QuestionKinds::Both),
-    ];
-    const OPTION: Opt = Opt::Questions;
 }
 
 /// Settings of an [`Asking`] session; `Default` is the documented one.
