@@ -59,6 +59,7 @@ VALUES = {
     "draws": (30, "30"),
     "tune": (30, "30"),
     "chains": (2, "2"),
+    "risk": ("cvar:0.1", "cvar:0.1"),
     "baseline": ("start", "start"),
     "auxiliary": ("random", "random"),
     "auxiliary_count": (3, "3"),

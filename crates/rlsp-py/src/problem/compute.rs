@@ -177,11 +177,11 @@ impl PyProblem {
     ///     auxiliary_discount: AUP, discount of their values, in (0, 0.999]
     ///         (default: 0.99).
     ///     draws, tune, chains: NUTS's settings (as ``nuts``).
-    ///     risk: RLSP's planning against the posterior: "mean" (default),
-    ///         or cautiously among the plans for posterior draws,
+    ///     risk: RLSP's planning against the posterior: for its "mean", or
+    ///         cautiously among the plans for posterior draws,
     ///         "cvar:ALPHA" (the best mean of the worst ALPHA of returns)
     ///         or "quantile:ALPHA"; needs inference "nuts", "laplace" or
-    ///         "sampling" (``rlsp evaluate --risk``).
+    ///         "sampling" (``rlsp evaluate --risk``) (default: mean).
     ///     max_memory: a memory budget for this evaluation (bytes or a
     ///         size such as "2G"; default: the one in force).
     ///     start, horizon, temperature, prior, prior_std, combine: as ``infer``.
