@@ -54,7 +54,7 @@ pub fn bench_queries(json_out: bool) -> Result<()> {
         let mut session = start.restart(AskParams {
             acquisition: rule,
             ..params
-        });
+        })?;
         let queries = session.candidates()?;
         let questions: Vec<_> = queries.iter().map(|q| q.question.clone()).collect();
         let total = median(|| session.candidates().map(|_| ()).map_err(Into::into))?;

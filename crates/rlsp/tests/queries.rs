@@ -42,10 +42,12 @@ fn on_the_far_vase_one_question_or_caution_walks_around_it() {
     assert!(start.initial_score().unwrap() < 0.9);
     let truth = p.true_theta().unwrap().to_vec();
     let ask = |questions, n: usize| {
-        let mut session = start.restart(AskParams {
-            questions,
-            ..AskParams::default()
-        });
+        let mut session = start
+            .restart(AskParams {
+                questions,
+                ..AskParams::default()
+            })
+            .unwrap();
         let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(0);
         let mut texts = Vec::new();
         for _ in 0..n {
@@ -209,4 +211,98 @@ fn evoi_equals_brute_force_over_every_plan() {
         assert!((brute - v).abs() < 1e-9, "{q:?}: {brute} vs {v}");
     }
     assert!(values.iter().any(|&v| v > 1e-6), "{values:?}");
+}
+
+/// Every action sequence's feature counts over `steps` actions from
+/// `start` on a deterministic MDP.
+fn every_plan(mdp: &rlsp::TabularMdp, start: usize, steps: u32) -> Vec<Vec<f64>> {
+    let (na, d) = (mdp.n_actions(), mdp.n_features());
+    (0..na.pow(steps))
+        .map(|code| {
+            let mut s = start;
+            let mut phi = mdp.features().row(s).to_vec(d);
+            let mut c = code;
+            for _ in 0..steps {
+                let a = c % na;
+                c /= na;
+                s = mdp.successors_of_pair(s * na + a).iter().next().unwrap().0;
+                for (x, y) in phi.iter_mut().zip(mdp.features().row(s).to_vec(d)) {
+                    *x += y;
+                }
+            }
+            phi
+        })
+        .collect()
+}
+
+proptest::proptest! {
+    #![proptest_config(crate::seeded::config(24))]
+
+    /// On random deterministic MDPs: EVOI equals brute force over every
+    /// action sequence and is never negative; information gain lies in
+    /// [0, ln k] and volume removal in [0, 1 - 1/k]; CVaR rises with
+    /// alpha to the mean, and at alpha = 1 the cautious plan is worth the
+    /// mean's plan.
+    #[test]
+    fn acquisitions_and_risks_keep_their_bounds(
+        seed in 0u64..1000, n in 3usize..12, na in 2usize..4, steps in 1u32..4, spread in 0.2f64..3.0,
+    ) {
+        use rand::SeedableRng;
+        let d = 3;
+        let mdp = rlsp::testing::random_mdp(seed, n, na, d, 1);
+        let world = std::sync::Arc::new(rlsp::TabularWorld::new(mdp.clone()));
+        let p = Problem::new("random", world, rlsp::Initial::Known(0), 0, vec![0.5, 0.0, -0.5], Some(vec![1.0, -1.0, 0.0]), 1, 1.0).unwrap();
+        let eval = EvaluationParams { horizon_states: steps as usize + 1, ..EvaluationParams::default() };
+        let planner = Planner::new(&p, &eval).unwrap();
+        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(seed);
+        let draws: Vec<f64> = (0..60 * d)
+            .map(|_| spread * rand_distr::Distribution::<f64>::sample(&rand_distr::StandardNormal, &mut rng))
+            .collect();
+        let belief = Belief::new(draws.clone(), &p.theta_spec, 1.0).unwrap();
+        let model = AnswerModel::default();
+        let plans = every_plan(&mdp, 0, steps);
+        let best = |mean: &[f64]| plans.iter()
+            .map(|phi| phi.iter().zip(mean).map(|(a, b)| a * b).sum::<f64>())
+            .fold(f64::NEG_INFINITY, f64::max);
+        let questions = vec![
+            Question::Compare { difference: (0..d).map(|f| plans[seed as usize % plans.len()][f] - plans[0][f]).collect() },
+            Question::Compare { difference: vec![1.0, -2.0, 0.5] },
+            Question::Feature { feature: (seed % 3) as usize },
+        ];
+        let evoi = rlsp::queries::acquisition_values(Acquisition::Evoi, &belief, &questions, &planner, &model, &mut rng).unwrap();
+        let info = rlsp::queries::acquisition_values(Acquisition::Information, &belief, &questions, &planner, &model, &mut rng).unwrap();
+        let volume = rlsp::queries::acquisition_values(Acquisition::Volume, &belief, &questions, &planner, &model, &mut rng).unwrap();
+        let nd = belief.len();
+        let before = best(&belief.mean_person());
+        for (i, q) in questions.iter().enumerate() {
+            let k = q.replies().len();
+            let probs = belief.reply_probabilities(q, &model);
+            let mut expected = 0.0;
+            for a in 0..k {
+                let pa: f64 = (0..nd).map(|j| probs[j * k + a] / nd as f64).sum();
+                let mean: Vec<f64> = (0..d)
+                    .map(|f| (0..nd).map(|j| probs[j * k + a] / nd as f64 * belief.person_row(j)[f]).sum::<f64>() / pa)
+                    .collect();
+                expected += pa * best(&mean);
+            }
+            let scale = before.abs().max(1.0);
+            proptest::prop_assert!((expected - before - evoi[i]).abs() < 1e-9 * scale, "{}: {} vs {}", i, expected - before, evoi[i]);
+            proptest::prop_assert!(evoi[i] >= 0.0);
+            proptest::prop_assert!(info[i] >= 0.0 && info[i] <= (k as f64).ln() + 1e-12);
+            proptest::prop_assert!(volume[i] >= 0.0 && volume[i] <= 1.0 - 1.0 / k as f64 + 1e-12);
+        }
+        let person = belief.person();
+        let plan = planner.plan(&belief.mean_person()).unwrap();
+        let returns: Vec<f64> = person.chunks_exact(d).map(|t| plan.value(t)).collect();
+        let w = vec![1.0 / nd as f64; nd];
+        let mut last = f64::NEG_INFINITY;
+        for alpha in [0.05, 0.1, 0.3, 0.7, 1.0] {
+            let c = Risk::Cvar(alpha).measure(&returns, &w);
+            proptest::prop_assert!(c >= last - 1e-12);
+            last = c;
+        }
+        proptest::prop_assert!((last - Risk::Mean.measure(&returns, &w)).abs() < 1e-9 * last.abs().max(1.0));
+        let choice = rlsp::evaluation::cautious_plan(&planner, person, Risk::Cvar(1.0)).unwrap();
+        proptest::prop_assert!((choice.measure - choice.mean_plan_measure).abs() < 1e-9 * choice.measure.abs().max(1.0));
+    }
 }

@@ -12,8 +12,9 @@ pub struct AnswerModel {
     /// A comparison's rationality temperature beta (1): she prefers A with
     /// probability sigmoid((R(A) - R(B)) / beta).
     pub beta: f64,
-    /// A feature question's noise rate epsilon (0.1): with probability
-    /// epsilon she replies uniformly at random among the three replies.
+    /// A feature question's noise rate epsilon (0.1), in (0, 1]: with
+    /// probability epsilon she replies uniformly at random among the
+    /// three replies (positive, so that no reply has probability 0).
     pub noise: f64,
     /// A feature question's margin (0.1): a weight within it of zero is
     /// "indifferent".
@@ -32,7 +33,7 @@ impl Default for AnswerModel {
 
 impl AnswerModel {
     /// Checks the values: beta and the margin positive and finite, the
-    /// noise rate in [0, 1].
+    /// noise rate in (0, 1].
     ///
     /// # Errors
     /// [`RlspError::OutOfRange`] naming the value.
@@ -50,10 +51,10 @@ impl AnswerModel {
             }
         }
         let e = finite("answer noise rate", self.noise)?;
-        if !(0.0..=1.0).contains(&e) {
+        if !(e > 0.0 && e <= 1.0) {
             return Err(RlspError::OutOfRange {
                 what: "answer noise rate",
-                bound: "between 0 and 1".into(),
+                bound: "in (0, 1] (a reply of probability 0 would end the posterior)".into(),
                 value: e,
             });
         }
@@ -163,11 +164,11 @@ impl Question {
                 out[1] = sigmoid(-x);
             }
             Question::Feature { feature } => {
-                let (good, bad) = truthful(theta[*feature], model);
+                let (good, bad, indifferent) = truthful(theta[*feature], model);
                 let e = model.noise;
                 out[0] = (1.0 - e) * good + e / 3.0;
                 out[1] = (1.0 - e) * bad + e / 3.0;
-                out[2] = (1.0 - e) * (1.0 - good - bad).max(0.0) + e / 3.0;
+                out[2] = (1.0 - e) * indifferent + e / 3.0;
             }
         }
     }
@@ -196,13 +197,17 @@ impl Question {
             Question::Feature { feature } => {
                 let x = theta[*feature];
                 let s = model.softness();
-                let (good, bad) = truthful(x, model);
-                // d good / dx and d bad / dx; indifferent takes the rest.
-                let (dg, db) = (good * (1.0 - good) / s, -bad * (1.0 - bad) / s);
+                let (good, bad, indifferent) = truthful(x, model);
                 let (q, dq) = match reply {
-                    0 => (good, dg),
-                    1 => (bad, db),
-                    _ => ((1.0 - good - bad).max(0.0), -(dg + db)),
+                    0 => (good, good * (1.0 - good) / s),
+                    1 => (bad, -bad * (1.0 - bad) / s),
+                    _ => {
+                        // indifferent = K sigmoid(a) sigmoid(c) (see
+                        // `truthful`): d/dx = indifferent (sigmoid(a) -
+                        // sigmoid(c)) / s.
+                        let (a, c) = ((model.margin - x) / s, (x + model.margin) / s);
+                        (indifferent, indifferent * (sigmoid(a) - sigmoid(c)) / s)
+                    }
                 };
                 let e = model.noise;
                 let p = (1.0 - e) * q + e / 3.0;
@@ -215,14 +220,16 @@ impl Question {
     }
 }
 
-/// The truthful replies' probabilities (good, bad) at weight `x`: each a
-/// logistic step at the margin, of width [`AnswerModel::softness`].
-fn truthful(x: f64, model: &AnswerModel) -> (f64, f64) {
-    let s = model.softness();
-    (
-        sigmoid((x - model.margin) / s),
-        sigmoid((-x - model.margin) / s),
-    )
+/// The truthful replies' probabilities (good, bad, indifferent) at weight
+/// `x`: good and bad each a logistic step at the margin m, of width s =
+/// [`AnswerModel::softness`]; indifferent the rest, 1 - good - bad,
+/// written without the cancellation: with a = (m - x) / s and c = (x + m)
+/// / s, it is sigmoid(a) sigmoid(c) (1 - e^(-2m/s)).
+fn truthful(x: f64, model: &AnswerModel) -> (f64, f64, f64) {
+    let (m, s) = (model.margin, model.softness());
+    let (a, c) = ((m - x) / s, (x + m) / s);
+    let k = -(-2.0 * m / s).exp_m1();
+    (sigmoid(-a), sigmoid(-c), sigmoid(a) * sigmoid(c) * k)
 }
 
 fn dot(a: &[f64], b: &[f64]) -> f64 {
@@ -410,9 +417,11 @@ mod tests {
         let mut a = answers();
         a.answered[0].reply = 2;
         assert!(a.check(3).is_err());
-        let mut a = answers();
-        a.model.noise = 1.5;
-        assert!(a.check(3).is_err());
+        for noise in [1.5, 0.0, -0.1] {
+            let mut a = answers();
+            a.model.noise = noise;
+            assert!(a.check(3).is_err(), "{noise}");
+        }
         assert!(answers().check(4).is_err());
     }
 }

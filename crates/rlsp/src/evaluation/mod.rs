@@ -135,7 +135,8 @@ pub struct Evaluation {
     pub best: f64,
     /// achieved / best: 1.0 matches knowing the true reward.
     pub score: f64,
-    /// The cautious robot's choice (RLSP with a risk other than the mean).
+    /// The cautious robot's choice (RLSP with a risk other than the mean);
+    /// `reward` is then the reward of the draw whose plan it chose.
     pub cautious: Option<CautiousChoice>,
 }
 
@@ -273,6 +274,19 @@ fn score(
             value: best,
         });
     }
+    // The cautious robot follows the plan for one posterior draw's reward:
+    // that is the reward it is reported to plan with.
+    let reward = match &cautious {
+        None => reward,
+        Some(choice) => RobotReward {
+            theta: choice.outcome.theta.clone(),
+            per_step: mdp
+                .reward(&choice.outcome.theta)?
+                .repeat(params.horizon_states),
+            per_action: None,
+            inference: reward.inference,
+        },
+    };
     Ok(Evaluation {
         method: name,
         reward,

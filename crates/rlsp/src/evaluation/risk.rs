@@ -5,7 +5,6 @@
 
 use super::plans::{check_draws, systematic, Outcome, Planner};
 use crate::error::{Result, RlspError};
-use crate::inference::quantile;
 use crate::Opt;
 
 /// How the robot weighs its uncertainty about the reward.
@@ -73,31 +72,32 @@ impl Risk {
             Risk::Mean => returns.iter().zip(weights).map(|(r, w)| r * w).sum(),
             Risk::Cvar(alpha) => {
                 // The mean of the lowest alpha of the mass: whole draws,
-                // then the fraction of the one the boundary cuts.
+                // then the fraction of the one the boundary cuts (draws of
+                // weight 0 hold no mass and are passed over).
                 let (mut mass, mut sum) = (0.0, 0.0);
                 for &i in &order {
-                    let take = weights[i].min(alpha - mass);
-                    if take <= 0.0 {
+                    if mass >= alpha {
                         break;
                     }
-                    mass += take;
-                    sum += take * returns[i];
+                    let take = weights[i].min(alpha - mass);
+                    if take > 0.0 {
+                        mass += take;
+                        sum += take * returns[i];
+                    }
                 }
                 sum / mass
             }
             Risk::Quantile(alpha) => {
-                if weights.iter().all(|&w| w == weights[0]) {
-                    let sorted: Vec<f64> = order.iter().map(|&i| returns[i]).collect();
-                    return quantile(&sorted, alpha);
-                }
+                // The lower alpha-quantile of the weighted returns: the
+                // least return whose cumulative mass reaches alpha.
                 let mut mass = 0.0;
                 for &i in &order {
                     mass += weights[i];
-                    if mass >= alpha {
+                    if mass >= alpha * (1.0 - 1e-12) {
                         return returns[i];
                     }
                 }
-                returns[order[order.len() - 1]]
+                order.last().map_or(f64::NAN, |&i| returns[i])
             }
         }
     }
@@ -201,6 +201,10 @@ mod tests {
         let w = [0.1, 0.7, 0.1, 0.05, 0.05];
         assert_eq!(Risk::Quantile(0.5).measure(&r, &w), 1.0);
         assert!((Risk::Cvar(0.5).measure(&r, &w) - 1.0).abs() < 1e-12);
+        // A draw of weight 0 at the bottom holds no mass.
+        let w = [0.25, 0.0, 0.25, 0.25, 0.25];
+        assert!((Risk::Cvar(0.25).measure(&r, &w) - 2.0).abs() < 1e-12);
+        assert_eq!(Risk::Quantile(0.25).measure(&r, &w), 2.0);
     }
 
     #[test]

@@ -94,8 +94,15 @@ fn value(
                 after += pa * planner.best_value(&mean)?;
             }
             // Never below zero but for rounding (Jensen: the best return
-            // is convex in the reward).
-            (after - before).max(0.0)
+            // is convex in the reward); rounding alone is cut to 0, a
+            // larger negative value is returned as it is, for the suite
+            // to catch.
+            let v = after - before;
+            if v < 0.0 && v > -1e-9 * before.abs().max(1.0) {
+                0.0
+            } else {
+                v
+            }
         }
         Acquisition::Information => {
             let conditional: f64 = (0..belief.len())

@@ -105,7 +105,7 @@ pub fn run_problem(problem: &Problem, scale: Scale) -> Result<ProblemRecord> {
                     acquisition,
                     seed,
                     ..params
-                });
+                })?;
                 let mut person = SimulatedPerson::new(truth.clone(), params.model, seed);
                 let mut record = SessionRecord {
                     problem: problem.name.clone(),

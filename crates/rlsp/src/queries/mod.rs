@@ -34,7 +34,7 @@ use crate::evaluation::{
     evaluate, infer_with_answers, posterior_draws, EvaluationParams, Inference, Method, Outcome,
     Planner, Risk, RlspParams, LAPLACE_DRAWS,
 };
-use crate::inference::{Answered, Answers, Question};
+use crate::inference::{AnswerModel, Answered, Answers, Question};
 use crate::problems::Problem;
 use crate::Opt;
 use rand::SeedableRng;
@@ -168,14 +168,18 @@ impl<'p> Asking<'p> {
     /// A fresh session on the same first posterior (the inference is not
     /// run again) with other settings: no rounds, the belief as
     /// [`Asking::new`] left it.
-    pub fn restart(&self, params: AskParams) -> Self {
+    ///
+    /// # Errors
+    /// Settings out of range (as [`Asking::new`]).
+    pub fn restart(&self, params: AskParams) -> Result<Self> {
+        check_params(&params)?;
         let mut s = self.clone();
         s.params = params;
         s.rng = ChaCha8Rng::seed_from_u64(params.seed);
         s.answered.clear();
         s.rounds.clear();
         s.belief = self.first.clone();
-        s
+        Ok(s)
     }
 
     /// The robot's score before any question.
@@ -198,8 +202,10 @@ impl<'p> Asking<'p> {
         &self.params
     }
 
-    /// The plan the robot would follow now: for the posterior mean, or
-    /// the cautious one when the RLSP settings' risk asks for it.
+    /// The plan the robot would follow now: for the posterior mean of the
+    /// draws (for the Laplace approximation, the mean of its draws, within
+    /// Monte-Carlo error of the mode `evaluate` plans for), or the
+    /// cautious one when the RLSP settings' risk asks for it.
     ///
     /// # Errors
     /// Planning errors.
@@ -330,12 +336,27 @@ impl<'p> Asking<'p> {
     /// A reply index out of range, the inference's errors when it runs
     /// again, planning errors.
     pub fn answer(&mut self, query: Query, reply: usize) -> Result<&Round> {
+        query.question.check(self.offset.len())?;
         let n = query.replies().len();
         if reply >= n {
             return Err(invalid(Opt::Answers, format!("a reply below {n}"), reply));
         }
         let model = self.params.model;
         let before = self.belief.clone();
+        match self.take(query, reply, &model) {
+            Ok(()) => Ok(self.rounds.last().expect("just pushed")),
+            Err(e) => {
+                // The session stays as it was before this reply.
+                self.answered.truncate(self.rounds.len());
+                self.belief = before;
+                Err(e)
+            }
+        }
+    }
+
+    /// [`Asking::answer`]'s update, which its caller undoes on an error.
+    fn take(&mut self, query: Query, reply: usize, model: &AnswerModel) -> Result<()> {
+        let model = *model;
         let probability = self.belief.reweight(&query.question, reply, &model);
         self.answered.push(Answered {
             question: query.question.clone(),
@@ -350,17 +371,8 @@ impl<'p> Asking<'p> {
                 model,
                 answered: self.answered.clone(),
             };
-            match draws_of(self.problem, &self.rlsp, Some(answers))
-                .and_then(|d| Belief::new(d, &self.offset, self.scale))
-            {
-                Ok(b) => self.belief = b,
-                Err(e) => {
-                    // The session stays as it was before this reply.
-                    self.answered.pop();
-                    self.belief = before;
-                    return Err(e);
-                }
-            }
+            let draws = draws_of(self.problem, &self.rlsp, Some(answers))?;
+            self.belief = Belief::new(draws, &self.offset, self.scale)?;
         }
         let round = Round {
             query,
@@ -372,7 +384,7 @@ impl<'p> Asking<'p> {
             resampled,
         };
         self.rounds.push(round);
-        Ok(self.rounds.last().expect("just pushed"))
+        Ok(())
     }
 
     fn comparison(&self, a: &Outcome, b: &Outcome) -> Query {
