@@ -48,6 +48,7 @@ fn every_command_the_guide_lists_has_help_and_json_where_it_says() {
         "evaluate",
         "explain",
         "conflicts",
+        "ask",
         "table1",
         "bench",
         "check",
