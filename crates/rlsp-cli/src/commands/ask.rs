@@ -77,44 +77,31 @@ pub fn ask(arg: &ProblemArg, a: AskArgs<'_>, args: &InferArgs, json: bool) -> Re
     }
     let stdin = std::io::stdin();
     let mut lines = stdin.lock().lines();
-    let mut failure = None;
-    for k in 0..queries {
-        let query = match session.next_query() {
-            Ok(Some(q)) => q,
-            Ok(None) => {
-                if !json {
-                    println!("no question left worth asking: the robot's plans agree");
-                }
-                break;
+    let mut asked = 0;
+    let ran = session.run(
+        queries,
+        |query| {
+            asked += 1;
+            match &mut person {
+                Some(person) => Ok(person.reply(&query.question)),
+                None => read_reply(p, query, asked - 1, &mut lines)
+                    .map_err(|e| e.context(format!("question {asked}"))),
             }
-            Err(e) => {
-                failure = Some(anyhow::Error::from(e));
-                break;
+        },
+        |k, round| {
+            if !json {
+                print_round(k, round);
             }
-        };
-        let reply = match &mut person {
-            Some(person) => Ok(person.reply(&query.question)),
-            None => read_reply(p, &query, k, &mut lines),
-        };
-        let reply = match reply {
-            Ok(r) => r,
-            Err(e) => {
-                failure = Some(e.context(format!("question {}", k + 1)));
-                break;
-            }
-        };
-        match session.answer(query, reply) {
-            Ok(round) => {
-                if !json {
-                    print_round(k, round);
-                }
-            }
-            Err(e) => {
-                failure = Some(anyhow::Error::from(e));
-                break;
-            }
+        },
+    );
+    let failure = match ran {
+        Ok(false) if !json => {
+            println!("no question left worth asking: the robot's plans agree");
+            None
         }
-    }
+        Ok(_) => None,
+        Err(e) => Some(e),
+    };
     let score = session.score().unwrap_or(None);
     if json {
         print_json(&session_json(p, &session, score, failure.as_ref()))?;

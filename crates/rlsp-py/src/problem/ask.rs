@@ -105,27 +105,42 @@ impl PyProblem {
             crate::progress::detach(py, progress, || Asking::new(p, &params, &eval, ask_params))?
                 .or_raise()?;
         let names = p.mdp().feature_names();
-        for _ in 0..n {
-            let next = crate::progress::detach(py, progress, || session.next_query())?;
-            let Some(query) = next.or_raise()? else {
-                break;
+        // The session runs without the GIL; a Python callback takes it
+        // back for each reply.
+        let callback: Option<Py<PyAny>> = answer.map(Bound::unbind);
+        let ran = crate::progress::detach(py, progress, || {
+            session.run(
+                n,
+                |query| match (&mut person, &callback) {
+                    (Some(person), _) => Ok(person.reply(&query.question)),
+                    (None, Some(callback)) => Python::attach(|py| {
+                        callback_reply(py, callback.bind(py), query, names).map_err(AskError::Py)
+                    }),
+                    (None, None) => unreachable!("one of the two answers"),
+                },
+                |_, _| {},
+            )
+        })?;
+        if let Err(e) = ran {
+            let e = match e {
+                AskError::Lib(e) => lib_error(e),
+                AskError::Py(e) => e,
             };
-            let reply = match (&mut person, &answer) {
-                (Some(person), _) => Ok(person.reply(&query.question)),
-                (None, Some(callback)) => callback_reply(py, callback, &query, names),
-                (None, None) => unreachable!("one of the two answers"),
-            };
-            let reply = match reply {
-                Ok(r) => r,
-                Err(e) => return Err(with_partial(py, e, &session, names)),
-            };
-            let round =
-                crate::progress::detach(py, progress, || session.answer(query, reply).map(|_| ()))?;
-            if let Err(e) = round {
-                return Err(with_partial(py, lib_error(e), &session, names));
-            }
+            return Err(with_partial(py, e, &session, names));
         }
         result(py, &session, names)
+    }
+}
+
+/// What stops a session: the library's error, or the callback's.
+enum AskError {
+    Lib(rlsp::RlspError),
+    Py(PyErr),
+}
+
+impl From<rlsp::RlspError> for AskError {
+    fn from(e: rlsp::RlspError) -> Self {
+        AskError::Lib(e)
     }
 }
 

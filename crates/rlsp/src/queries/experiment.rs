@@ -116,19 +116,21 @@ pub fn run_problem(problem: &Problem, scale: Scale) -> Result<ProblemRecord> {
                     kinds: Vec::new(),
                     reruns: 0,
                 };
-                for _ in 0..rounds {
-                    let Some(q) = session.next_query()? else {
-                        break;
-                    };
-                    let mut p = [0.0; 3];
-                    q.question.probabilities(&truth, &params.model, &mut p);
-                    record.ease.push(p.iter().copied().fold(0.0, f64::max));
-                    record.kinds.push(match q.question {
-                        crate::inference::Question::Compare { .. } => "comparison",
-                        crate::inference::Question::Feature { .. } => "feature",
-                    });
-                    let reply = person.reply(&q.question);
-                    let round = session.answer(q, reply)?;
+                session.run(
+                    rounds,
+                    |q| {
+                        let mut p = [0.0; 3];
+                        q.question.probabilities(&truth, &params.model, &mut p);
+                        record.ease.push(p.iter().copied().fold(0.0, f64::max));
+                        record.kinds.push(match q.question {
+                            crate::inference::Question::Compare { .. } => "comparison",
+                            crate::inference::Question::Feature { .. } => "feature",
+                        });
+                        Ok::<_, crate::RlspError>(person.reply(&q.question))
+                    },
+                    |_, _| {},
+                )?;
+                for round in session.rounds() {
                     record.reruns += usize::from(round.resampled);
                     record.scores.push(round.score.unwrap_or(f64::NAN));
                 }

@@ -29,7 +29,7 @@ use params::check_params;
 pub use params::{AskParams, QuestionKinds};
 pub use replies::{parse_reply, simulated_reply, SimulatedPerson};
 
-use crate::error::{invalid, Result};
+use crate::error::{invalid, Result, RlspError};
 use crate::evaluation::{
     evaluate, infer_with_answers, posterior_draws, EvaluationParams, Inference, Method, Outcome,
     Planner, Risk, RlspParams, LAPLACE_DRAWS,
@@ -327,6 +327,32 @@ impl<'p> Asking<'p> {
             }
         }
         Ok(best)
+    }
+
+    /// Asks up to `n` questions: each time the question worth most, its
+    /// reply from `reply`, the update; `on_round` sees each round as it
+    /// ends. Returns `Ok(false)` when it stopped early with no question
+    /// left worth asking (the robot's plans agree), `Ok(true)` after `n`.
+    /// On an error (a reply refused, the inference failing when it runs
+    /// again) the rounds before it stay in the session.
+    ///
+    /// # Errors
+    /// The first error of `reply` or of the session's own steps.
+    pub fn run<E: From<RlspError>>(
+        &mut self,
+        n: usize,
+        mut reply: impl FnMut(&Query) -> std::result::Result<usize, E>,
+        mut on_round: impl FnMut(usize, &Round),
+    ) -> std::result::Result<bool, E> {
+        for k in 0..n {
+            let Some(query) = self.next_query()? else {
+                return Ok(false);
+            };
+            let r = reply(&query)?;
+            let round = self.answer(query, r)?;
+            on_round(k, round);
+        }
+        Ok(true)
     }
 
     /// Takes the person's reply to `query`, updates the belief and
