@@ -63,6 +63,7 @@ pub fn with_defaults(mut cmd: clap::Command) -> clap::Command {
                     ("conflicts", "method") => {
                         Some(ConflictInference::default().name().to_string())
                     }
+                    ("ask", "inference") => Some(rlsp::options::ASK_INFERENCE.name().to_string()),
                     _ => option_of(&name, &id).and_then(default_text),
                 };
                 let Some(text) = text else {

@@ -10,6 +10,9 @@ use crate::{Opt, Problem};
 /// The default number of questions.
 pub const DEFAULT_QUERIES: usize = 3;
 
+/// The inference a session reads the posterior with unless told: NUTS.
+pub const ASK_INFERENCE: InferenceKind = InferenceKind::Nuts;
+
 /// The most questions one session asks.
 pub const MAX_QUERIES: usize = 1000;
 
@@ -48,7 +51,7 @@ impl AskOptions {
                 ))
             }
         };
-        let kind = self.rlsp.inference.unwrap_or(InferenceKind::Nuts);
+        let kind = self.rlsp.inference.unwrap_or(ASK_INFERENCE);
         if kind == InferenceKind::GradientAscent {
             return Err(invalid(
                 Opt::Inference,

@@ -31,7 +31,7 @@ mod method;
 mod posterior;
 
 pub use crate::error::{invalid, not_applicable};
-pub use ask::{AskOptions, DEFAULT_QUERIES, MAX_QUERIES};
+pub use ask::{AskOptions, ASK_INFERENCE, DEFAULT_QUERIES, MAX_QUERIES};
 pub use choices::{
     AuxiliaryKind, Choice, CombineKind, ConflictInference, InferenceKind, InitKind, MethodKind,
     StartKind,
