@@ -86,3 +86,51 @@ pub fn parse_reply(question: &Question, text: &str) -> Result<usize> {
         )
     })
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn simulated_replies_follow_the_model_and_the_seed() {
+        // R(A) - R(B) = ln 3: P(A) = 0.75.
+        let q = Question::Compare {
+            difference: vec![3f64.ln()],
+        };
+        let model = AnswerModel::default();
+        let first: Vec<usize> = (0..400)
+            .map(|seed| SimulatedPerson::new(vec![1.0], model, seed).reply(&q))
+            .collect();
+        let a = first.iter().filter(|&&r| r == 0).count() as f64 / 400.0;
+        // Binomial(400, 0.75): sd 0.022.
+        assert!((a - 0.75).abs() < 0.09, "{a}");
+        let mut one = SimulatedPerson::new(vec![1.0], model, 7);
+        let again: Vec<usize> = (0..400).map(|_| one.reply(&q)).collect();
+        let a = again.iter().filter(|&&r| r == 0).count() as f64 / 400.0;
+        assert!((a - 0.75).abs() < 0.09, "{a}");
+        // The same seed, the same replies.
+        let mut twin = SimulatedPerson::new(vec![1.0], model, 7);
+        assert!(again.iter().all(|&r| r == twin.reply(&q)));
+    }
+
+    #[test]
+    fn typed_replies_are_read_or_refused() {
+        let c = Question::Compare {
+            difference: vec![1.0],
+        };
+        let f = Question::Feature { feature: 0 };
+        assert_eq!(parse_reply(&c, " b\n").unwrap(), 1);
+        assert_eq!(parse_reply(&c, "1").unwrap(), 0);
+        assert_eq!(parse_reply(&f, "Indifferent").unwrap(), 2);
+        assert_eq!(parse_reply(&f, "-").unwrap(), 1);
+        for (q, bad) in [(&c, "C"), (&c, ""), (&f, "yes")] {
+            assert!(matches!(
+                parse_reply(q, bad).unwrap_err(),
+                crate::RlspError::BadOption {
+                    option: Opt::Answers,
+                    ..
+                }
+            ));
+        }
+    }
+}
