@@ -299,6 +299,15 @@ pub enum Command {
         /// acquisition rule side by side.
         #[arg(long, conflicts_with_all = ["quick", "no_dp", "samplers"])]
         queries: bool,
+        /// Instead: the cost model measured: each kernel (gradient,
+        /// planning, the penalties, NUTS) timed while |S|, H, |A| or F
+        /// grows, with the fitted log-log slopes against the stated
+        /// complexity.
+        #[arg(long, conflicts_with_all = ["quick", "no_dp", "samplers", "queries"])]
+        scaling: bool,
+        /// With --scaling: write scaling.svg and scaling.png here.
+        #[arg(long, value_name = "DIR", requires = "scaling")]
+        out: Option<std::path::PathBuf>,
         /// Print JSON.
         #[arg(long)]
         json: bool,

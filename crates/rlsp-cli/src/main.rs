@@ -4,6 +4,7 @@ mod args;
 mod bench;
 mod bench_queries;
 mod bench_samplers;
+mod bench_scaling;
 mod cli;
 mod commands;
 mod options;
@@ -85,6 +86,12 @@ fn run(command: Command, quiet: bool) -> anyhow::Result<()> {
             json,
             ..
         } => bench_queries::bench_queries(json),
+        Command::Bench {
+            scaling: true,
+            json,
+            out,
+            ..
+        } => bench_scaling::bench_scaling(out.as_deref(), json),
         Command::Bench {
             quick, no_dp, json, ..
         } => bench::bench(quick, !no_dp, json),

@@ -7,7 +7,7 @@ pub mod conflicts_figure;
 mod csv;
 pub mod explain_figure;
 mod figure2;
-mod plots;
+pub(crate) mod plots;
 mod python;
 mod queries;
 mod report;

@@ -309,7 +309,7 @@ fn scores(records: &[Record], keep: impl Fn(&Record) -> bool) -> Vec<f64> {
         .collect()
 }
 
-pub(super) fn color(i: usize) -> RGBColor {
+pub(crate) fn color(i: usize) -> RGBColor {
     // Colour-blind-safe (Okabe-Ito).
     const C: [RGBColor; 7] = [
         RGBColor(0, 114, 178),

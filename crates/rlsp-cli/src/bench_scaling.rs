@@ -1,0 +1,302 @@
+//! `rlsp bench --scaling`: the cost model measured. Each kernel (the
+//! adjoint gradient, soft value iteration, the deviation, relative
+//! reachability and AUP penalties, a short NUTS run) is timed on random
+//! stochastic MDPs while one of |S|, H, |A| and F grows and the others stay
+//! at a base size; the slope of log time against log size, fitted by least
+//! squares, is the measured exponent, printed beside the one the
+//! algorithm's stated complexity predicts, and drawn as a log-log figure.
+
+use crate::reproduce::plots::{register_fonts, save, Draw, FONT};
+use anyhow::Result;
+use plotters::coord::Shift;
+use plotters::prelude::*;
+use rlsp::inference::{GradientAlgorithm, Nuts, NutsParams};
+use rlsp::penalties::{
+    attainable_utility, feature_deviation, relative_reachability, Auxiliary, Baseline,
+};
+use rlsp::planning::{value_iteration, Reward};
+use rlsp::{InferenceProblem, Initial, Prior, TabularMdp};
+use serde_json::json;
+use std::time::Instant;
+
+/// The base sizes: states, horizon, actions, features.
+const BASE: [usize; 4] = [4096, 20, 4, 8];
+/// The sizes each parameter takes in turn.
+const SWEEPS: [(&str, [usize; 4]); 4] = [
+    ("states", [1024, 2048, 4096, 8192]),
+    ("horizon", [5, 10, 20, 40]),
+    ("actions", [2, 4, 8, 16]),
+    ("features", [4, 16, 64, 256]),
+];
+/// Successors per state-action pair (at most), and how far they reach: a
+/// band keeps the states reachable in H steps a window of the chain, as in
+/// a grid world, whatever |S| is.
+const SUCCESSORS: usize = 3;
+const BAND: usize = 8;
+
+/// The kernels, with the exponent of each parameter in their stated cost
+/// (`None` where two terms of the cost compete, so no single exponent is
+/// stated). Alice's start is known, so the gradient (and NUTS) work on the
+/// states she can reach in H steps ([`rlsp::inference::reachable`]): with
+/// the band that window is about 2 x BAND x H states, whatever |S| is.
+const KERNELS: [(&str, [Option<f64>; 4]); 6] = [
+    // O(H nnz) on the reachable window (about H states wide: H^2), plus
+    // one O(window x F) contraction.
+    ("gradient", [Some(0.0), Some(2.0), Some(1.0), None]),
+    // O(H nnz(P)) on every state, after the O(|S| F) reward.
+    ("planning", [Some(1.0), Some(1.0), Some(1.0), None]),
+    // O(|S| F): one distance per state.
+    ("deviation", [Some(1.0), Some(0.0), Some(0.0), Some(1.0)]),
+    // O(H nnz(P) |columns| / 32); the band makes |columns| grow with H,
+    // not |S|.
+    ("reachability", [Some(1.0), Some(2.0), Some(1.0), Some(0.0)]),
+    // Discounted auxiliary values by sweeps over every state until they
+    // converge (a count set by the discount and the tolerance, not by H),
+    // then the penalty: O(sweeps nnz(P)); H sets only which states the
+    // robot can act in.
+    ("aup", [Some(1.0), Some(0.0), Some(1.0), Some(0.0)]),
+    // Draws x leapfrog steps x one gradient (as the gradient's), and more
+    // steps per draw as F grows.
+    ("nuts", [Some(0.0), Some(2.0), Some(1.0), None]),
+];
+
+fn mdp(size: [usize; 4]) -> TabularMdp {
+    let [n, _, na, f] = size;
+    rlsp::testing::random_mdp_within(n as u64 ^ 0x5ca1e, n, na, f, SUCCESSORS, BAND)
+}
+
+/// Seconds of one run of `kernel` at `size` (the median of three after one
+/// warm-up run).
+fn time_kernel(kernel: &str, size: [usize; 4]) -> Result<f64> {
+    let m = mdp(size);
+    let h = size[1];
+    let theta: Vec<f64> = (0..size[3]).map(|i| ((i % 5) as f64 - 2.0) / 4.0).collect();
+    let start = m.n_states() / 2;
+    let observed = rlsp::testing::reachable_state(&m, start, h);
+    let ip = InferenceProblem::new(
+        &m,
+        observed,
+        &Initial::Known(start),
+        h,
+        1.0,
+        Prior::Gaussian {
+            mean: vec![0.0; size[3]],
+            std: 0.5,
+        },
+    )?;
+    let run = || -> Result<()> {
+        match kernel {
+            "gradient" => {
+                ip.log_likelihood_gradient(&theta, GradientAlgorithm::Adjoint)?;
+            }
+            "planning" => {
+                value_iteration(&m, Reward::Stationary(&m.reward(&theta)?), h, 1.0)?;
+            }
+            "deviation" => {
+                std::hint::black_box(feature_deviation(&m, start));
+            }
+            "reachability" => {
+                relative_reachability(&m, start, h)?;
+            }
+            "aup" => {
+                attainable_utility(&m, start, h, Auxiliary::default(), 0.99, Baseline::Stepwise)?;
+            }
+            _ => {
+                Nuts::new(NutsParams {
+                    draws: 20,
+                    tune: 20,
+                    chains: 1,
+                    ..NutsParams::default()
+                })?
+                .run(&ip)?;
+            }
+        }
+        Ok(())
+    };
+    run()?;
+    let mut t = Vec::new();
+    for _ in 0..3 {
+        let s = Instant::now();
+        run()?;
+        t.push(s.elapsed().as_secs_f64());
+    }
+    t.sort_by(f64::total_cmp);
+    Ok(t[1])
+}
+
+/// Least-squares slope of log y against log x.
+fn slope(xs: &[f64], ys: &[f64]) -> f64 {
+    let lx: Vec<f64> = xs.iter().map(|x| x.ln()).collect();
+    let ly: Vec<f64> = ys.iter().map(|y| y.ln()).collect();
+    let n = lx.len() as f64;
+    let (mx, my) = (lx.iter().sum::<f64>() / n, ly.iter().sum::<f64>() / n);
+    let sxy: f64 = lx.iter().zip(&ly).map(|(x, y)| (x - mx) * (y - my)).sum();
+    let sxx: f64 = lx.iter().map(|x| (x - mx) * (x - mx)).sum();
+    sxy / sxx
+}
+
+/// One kernel's times along one sweep, and the fitted slope.
+struct Series {
+    kernel: &'static str,
+    parameter: usize,
+    sizes: Vec<f64>,
+    seconds: Vec<f64>,
+    slope: f64,
+    stated: Option<f64>,
+}
+
+/// `rlsp bench --scaling`
+pub fn bench_scaling(out: Option<&std::path::Path>, json_out: bool) -> Result<()> {
+    let mut series = Vec::new();
+    let task = rlsp::progress::Task::start(
+        "scaling (kernel x parameter x size)",
+        (KERNELS.len() * SWEEPS.len() * 4) as u64,
+    );
+    for (kernel, stated) in KERNELS {
+        for (p, (_, values)) in SWEEPS.iter().enumerate() {
+            let mut seconds = Vec::new();
+            for &v in values {
+                let mut size = BASE;
+                size[p] = v;
+                seconds.push(time_kernel(kernel, size)?);
+                task.advance(1);
+            }
+            let sizes: Vec<f64> = values.iter().map(|&v| v as f64).collect();
+            series.push(Series {
+                kernel,
+                parameter: p,
+                slope: slope(&sizes, &seconds),
+                sizes,
+                seconds,
+                stated: stated[p],
+            });
+        }
+    }
+    drop(task);
+    let figure = match out {
+        Some(dir) => {
+            register_fonts()?;
+            std::fs::create_dir_all(dir)?;
+            let f = save(
+                dir,
+                "scaling",
+                "Cost against size",
+                (1400, 1000),
+                &Chart { series: &series },
+            )?;
+            Some(dir.join(f.png).display().to_string())
+        }
+        None => None,
+    };
+    if json_out {
+        let rows: Vec<_> = series
+            .iter()
+            .map(|s| {
+                json!({
+                    "kernel": s.kernel,
+                    "parameter": SWEEPS[s.parameter].0,
+                    "sizes": s.sizes,
+                    "seconds": s.seconds,
+                    "slope": s.slope,
+                    "stated": s.stated,
+                    "agrees": s.stated.map(|e| (s.slope - e).abs() <= 0.15),
+                })
+            })
+            .collect();
+        return crate::commands::print_json(&json!({
+            "base": {"states": BASE[0], "horizon": BASE[1], "actions": BASE[2], "features": BASE[3],
+                     "successors": SUCCESSORS, "band": BAND},
+            "rows": rows,
+            "figure": figure,
+        }));
+    }
+    println!(
+        "random stochastic MDPs, up to {SUCCESSORS} successors within {BAND} states; base |S| {}, H {}, |A| {}, F {}",
+        BASE[0], BASE[1], BASE[2], BASE[3]
+    );
+    println!("measured slope of log time against log size (stated exponent in brackets; - where two terms compete; * more than 0.15 from it)");
+    print!("{:<13}", "kernel");
+    for (name, _) in SWEEPS {
+        print!(" {name:>14}");
+    }
+    println!();
+    for (kernel, _) in KERNELS {
+        print!("{kernel:<13}");
+        for s in series.iter().filter(|s| s.kernel == kernel) {
+            let (stated, mark) = match s.stated {
+                None => ("-".to_string(), ' '),
+                Some(e) if (s.slope - e).abs() <= 0.15 => (format!("{e:.0}"), ' '),
+                Some(e) => (format!("{e:.0}"), '*'),
+            };
+            print!(" {:>8.2}{mark}[{stated:>1}]", s.slope);
+        }
+        println!();
+    }
+    if let Some(f) = figure {
+        println!("figure: {f}");
+    }
+    Ok(())
+}
+
+struct Chart<'a> {
+    series: &'a [Series],
+}
+
+impl Draw for Chart<'_> {
+    fn draw<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>) -> Result<()>
+    where
+        DB::ErrorType: 'static,
+    {
+        let panels = root.split_evenly((2, 2));
+        for (p, area) in panels.iter().enumerate() {
+            let mine: Vec<&Series> = self.series.iter().filter(|s| s.parameter == p).collect();
+            let (lo, hi) = mine
+                .iter()
+                .flat_map(|s| s.seconds.iter().copied())
+                .fold((f64::INFINITY, 0.0f64), |(a, b), t| (a.min(t), b.max(t)));
+            let xs = &mine[0].sizes;
+            let mut chart = ChartBuilder::on(area)
+                .caption(
+                    format!("time against {} (log-log)", SWEEPS[p].0),
+                    (FONT, 22),
+                )
+                .margin(15)
+                .x_label_area_size(45)
+                .y_label_area_size(70)
+                .build_cartesian_2d(
+                    (xs[0] * 0.8..xs[xs.len() - 1] * 1.25).log_scale(),
+                    (lo * 0.5..hi * 2.0).log_scale(),
+                )?;
+            chart
+                .configure_mesh()
+                .x_desc(SWEEPS[p].0)
+                .y_desc("seconds")
+                .label_style((FONT, 15))
+                .draw()?;
+            for (i, s) in mine.iter().enumerate() {
+                let c = crate::reproduce::plots::color(i);
+                let pts: Vec<(f64, f64)> = s
+                    .sizes
+                    .iter()
+                    .copied()
+                    .zip(s.seconds.iter().copied())
+                    .collect();
+                chart
+                    .draw_series(LineSeries::new(pts.clone(), c.stroke_width(2)))?
+                    .label(format!("{} (slope {:.2})", s.kernel, s.slope))
+                    .legend(move |(x, y)| {
+                        PathElement::new(vec![(x, y), (x + 20, y)], c.stroke_width(2))
+                    });
+                chart.draw_series(pts.iter().map(|&q| Circle::new(q, 4, c.filled())))?;
+            }
+            chart
+                .configure_series_labels()
+                .position(SeriesLabelPosition::UpperLeft)
+                .background_style(WHITE.mix(0.9))
+                .border_style(BLACK)
+                .label_font((FONT, 13))
+                .draw()?;
+        }
+        Ok(())
+    }
+}
