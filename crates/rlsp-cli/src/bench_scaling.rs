@@ -300,3 +300,17 @@ impl Draw for Chart<'_> {
         Ok(())
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_slope_of_a_power_law_is_its_exponent() {
+        let xs = [1024.0, 2048.0, 4096.0, 8192.0];
+        for e in [0.0, 1.0, 2.0, 0.5] {
+            let ys: Vec<f64> = xs.iter().map(|x: &f64| 3e-4 * x.powf(e)).collect();
+            assert!((slope(&xs, &ys) - e).abs() < 1e-12, "{e}");
+        }
+    }
+}
