@@ -47,9 +47,10 @@ const KERNELS: [(&str, [Option<f64>; 4]); 6] = [
     ("planning", [Some(1.0), Some(1.0), Some(1.0), None]),
     // O(|S| F): one distance per state.
     ("deviation", [Some(1.0), Some(0.0), Some(0.0), Some(1.0)]),
-    // O(H nnz(P) |columns| / 32); the band makes |columns| grow with H,
-    // not |S|.
-    ("reachability", [Some(1.0), Some(2.0), Some(1.0), Some(0.0)]),
+    // O(H nnz(P) |columns|) for the coverage, plus shortfall sums and
+    // per-state work that do not grow with |A| (so no one exponent in |A|);
+    // the band makes |columns| grow with H, not |S|.
+    ("reachability", [Some(1.0), Some(2.0), None, Some(0.0)]),
     // Discounted auxiliary values by sweeps over every state until they
     // converge (a count set by the discount and the tolerance, not by H),
     // then the penalty: O(sweeps nnz(P)); H sets only which states the
@@ -65,8 +66,9 @@ fn mdp(size: [usize; 4]) -> TabularMdp {
     rlsp::testing::random_mdp_within(n as u64 ^ 0x5ca1e, n, na, f, SUCCESSORS, BAND)
 }
 
-/// Seconds of one run of `kernel` at `size` (the median of three after one
-/// warm-up run).
+/// Seconds of one run of `kernel` at `size`: the median of three samples
+/// after one warm-up run, each sample the mean of enough runs to take 10
+/// ms. The gradient and NUTS are timed after the problem's setup.
 fn time_kernel(kernel: &str, size: [usize; 4]) -> Result<f64> {
     let m = mdp(size);
     let h = size[1];
@@ -113,12 +115,20 @@ fn time_kernel(kernel: &str, size: [usize; 4]) -> Result<f64> {
         }
         Ok(())
     };
+    // Repetitions per sample: enough for 10 ms, so that a kernel of
+    // microseconds is not timed at the clock's resolution.
+    let s = Instant::now();
     run()?;
+    let reps = (0.01 / s.elapsed().as_secs_f64().max(1e-9))
+        .ceil()
+        .clamp(1.0, 10_000.0) as usize;
     let mut t = Vec::new();
     for _ in 0..3 {
         let s = Instant::now();
-        run()?;
-        t.push(s.elapsed().as_secs_f64());
+        for _ in 0..reps {
+            run()?;
+        }
+        t.push(s.elapsed().as_secs_f64() / reps as f64);
     }
     t.sort_by(f64::total_cmp);
     Ok(t[1])

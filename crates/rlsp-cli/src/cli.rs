@@ -255,8 +255,9 @@ pub enum Command {
     /// and report under DIR/<experiment>/.
     Reproduce {
         /// table1, figure2, uniform-prior, horizon, sampling, combination,
-        /// horizon-choice, minigrid or nonlinear (these two through the
-        /// Python package, skipped without it) or all.
+        /// horizon-choice, queries (asking Alice, and the cautious robot),
+        /// minigrid or nonlinear (these two through the Python package,
+        /// skipped without it) or all.
         experiment: String,
         /// Output directory.
         #[arg(long, default_value = "results", value_name = "DIR")]

@@ -90,3 +90,12 @@ def test_choices_name_the_acquisitions():
     assert c["acquisition"] == ["evoi", "information", "volume", "random"]
     assert c["questions"] == ["comparisons", "features", "both"]
     assert rlsp.defaults()["risk"] == "mean"
+
+
+def test_a_reply_index_is_taken_in_range_and_refused_out_of_it():
+    r = far_vase().ask(1, answer=lambda q: q["replies"].index("bad") if q["kind"] == "feature" else 1,
+                       questions="features")
+    assert r["rounds"][0]["answer"] == "bad"
+    with pytest.raises(rlsp.InvalidInputError, match="below 3") as e:
+        far_vase().ask(1, answer=lambda q: 5, questions="features")
+    assert e.value.partial["rounds"] == []

@@ -209,7 +209,8 @@ fn report(
          posterior draws, and one sign question per feature. theta_true answers by the answer model \
          (comparisons: P(A) = sigmoid((R(A) - R(B)) / 1), R summed over the robot's 20 states; feature \
          questions: the sign beyond a margin of 0.1, noise rate 0.1), seeds {:?} (the seeds vary the \
-         answers only: every session starts from the same draws, NUTS seed 0). After each answer the \
+         answers and the random rule's draws: every session starts from the same posterior draws, \
+         NUTS seed 0). After each answer the \
          draws are reweighted, or NUTS runs again on the posterior with every answer when their \
          effective sample size falls below a quarter of the draws. The score is the plan for the \
          posterior mean, measured with theta_true. The cautious robot chooses, with no question, among \

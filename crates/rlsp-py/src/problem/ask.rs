@@ -19,11 +19,13 @@ impl PyProblem {
     /// Args:
     ///     queries: questions to ask (default: 3).
     ///     answer: a callable given each question as a dict (``text``,
-    ///         ``kind`` "comparison" or "feature", ``replies``,
-    ///         ``trajectories`` of the two outcomes or ``feature``) and
-    ///         returning a reply: "A"/"B", or "good"/"bad"/"indifferent"
-    ///         (or its index). None answers with theta_true by the answer
-    ///         model, seeded by ``seed``.
+    ///         ``kind`` "comparison" or "feature", ``replies``; a
+    ///         comparison's ``difference`` phi(A) - phi(B) and
+    ///         ``trajectories`` of the two outcomes, a feature question's
+    ///         ``feature``) and returning a reply: "A"/"B", or
+    ///         "good"/"bad"/"indifferent" (text, case ignored), or the
+    ///         reply's index in ``replies`` (an int). None answers with
+    ///         theta_true by the answer model, seeded by ``seed``.
     ///     acquisition: "evoi", "information", "volume" or "random"
     ///         (default: evoi).
     ///     questions: "comparisons", "features" or "both" (default: both).
@@ -41,7 +43,8 @@ impl PyProblem {
     ///
     /// Raises:
     ///     InvalidInputError: a bad option or a reply that is neither
-    ///         choice; the exception's ``partial`` attribute holds the
+    ///         choice. That exception, the callback's own, and an error of
+    ///         the inference run again carry a ``partial`` attribute: the
     ///         result so far (no answer already given is lost).
     #[pyo3(signature = (queries=None, *, answer=None, acquisition=None, questions=None, candidates=None, risk=None, inference=None, draws=None, tune=None, chains=None, seed=None, start=None, horizon=None, temperature=None, prior=None, prior_std=None, progress=false))]
     #[allow(clippy::too_many_arguments)]
@@ -171,10 +174,16 @@ fn callback_reply(
         }
     }
     let got = callback.call1((q,))?;
-    if let Ok(i) = got.extract::<i64>() {
-        let n = query.replies().len() as i64;
-        if (0..n).contains(&i) {
-            return Ok(i as usize);
+    if !got.is_instance_of::<pyo3::types::PyString>() {
+        if let Ok(i) = got.extract::<i64>() {
+            let n = query.replies().len() as i64;
+            if (0..n).contains(&i) {
+                return Ok(i as usize);
+            }
+            return Err(crate::convert::invalid(format!(
+                "answer= returned {i}: a reply index must be below {n} ({})",
+                query.replies().join(", ")
+            )));
         }
     }
     let text: String = got.str()?.extract()?;

@@ -331,7 +331,9 @@ impl<'p> Asking<'p> {
 
     /// Asks up to `n` questions: each time the question worth most, its
     /// reply from `reply`, the update; `on_round` sees each round as it
-    /// ends. Returns `Ok(false)` when it stopped early with no question
+    /// ends, with its index among this call's rounds (from 0). A reply
+    /// closure that cannot fail names its error type:
+    /// `|q| Ok::<_, RlspError>(person.reply(&q.question))`. Returns `Ok(false)` when it stopped early with no question
     /// left worth asking (the robot's plans agree), `Ok(true)` after `n`.
     /// On an error (a reply refused, the inference failing when it runs
     /// again) the rounds before it stay in the session.
