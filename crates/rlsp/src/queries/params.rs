@@ -17,7 +17,7 @@ pub enum QuestionKinds {
     Both,
 }
 
-/// Settings of an [`Asking`] session; `Default` is the documented one.
+/// Settings of an [`super::Asking`] session; `Default` is the documented one.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct AskParams {
     /// How the next question is chosen (EVOI).

@@ -58,7 +58,7 @@ pub fn simulated_reply(
 /// and surrounding space ignored.
 ///
 /// # Errors
-/// [`RlspError::BadOption`] on [`Opt::Answers`] naming the replies.
+/// [`crate::RlspError::BadOption`] on [`Opt::Answers`] naming the replies.
 pub fn parse_reply(question: &Question, text: &str) -> Result<usize> {
     let t = text.trim().to_ascii_lowercase();
     let found = match question {
