@@ -65,7 +65,7 @@ const QUICK: &[Case] = &[
 
 /// Median wall time of `f` over enough repetitions to fill about
 /// `budget` seconds (at least one, at most nine).
-fn time<T>(budget: f64, mut f: impl FnMut() -> Result<T>) -> Result<(f64, T)> {
+pub(crate) fn time<T>(budget: f64, mut f: impl FnMut() -> Result<T>) -> Result<(f64, T)> {
     let mut times = Vec::new();
     let mut out;
     let started = Instant::now();

@@ -10,23 +10,16 @@ use rlsp::options::Choice;
 use rlsp::queries::{Acquisition, AskParams, Asking, QuestionKinds};
 use rlsp::Problem;
 use serde_json::json;
-use std::time::Instant;
 
 /// The problem, the number of candidates and of posterior draws.
 const PROBLEM: &str = "apples/default";
 const CANDIDATES: usize = 50;
 const DRAWS_PER_CHAIN: usize = 250;
 
-/// Median seconds of `f` over five runs.
-fn median(mut f: impl FnMut() -> Result<()>) -> Result<f64> {
-    let mut t = Vec::new();
-    for _ in 0..5 {
-        let s = Instant::now();
-        f()?;
-        t.push(s.elapsed().as_secs_f64());
-    }
-    t.sort_by(f64::total_cmp);
-    Ok(t[2])
+/// Median seconds of `f` over the runs that fill a second (one to nine),
+/// as `rlsp bench` times.
+fn median(f: impl FnMut() -> Result<()>) -> Result<f64> {
+    Ok(crate::bench::time(1.0, f)?.0)
 }
 
 /// `rlsp bench --queries`
@@ -71,7 +64,7 @@ pub fn bench_queries(json_out: bool) -> Result<()> {
     if json_out {
         return crate::commands::print_json(&json!({"problem": PROBLEM, "rows": rows}));
     }
-    println!("{PROBLEM}: choosing the next question ({draws} posterior draws; medians of 5)");
+    println!("{PROBLEM}: choosing the next question ({draws} posterior draws; medians over a second each)");
     println!(
         "{:<12} {:>10} {:>10} {:>10} {:>10}",
         "acquisition", "candidates", "plans s", "values s", "choose s"

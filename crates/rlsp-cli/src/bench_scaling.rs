@@ -299,13 +299,7 @@ impl Draw for Chart<'_> {
                     });
                 chart.draw_series(pts.iter().map(|&q| Circle::new(q, 4, c.filled())))?;
             }
-            chart
-                .configure_series_labels()
-                .position(SeriesLabelPosition::UpperLeft)
-                .background_style(WHITE.mix(0.9))
-                .border_style(BLACK)
-                .label_font((FONT, 13))
-                .draw()?;
+            crate::reproduce::plots::legend(&mut chart, SeriesLabelPosition::UpperLeft, 13)?;
         }
         Ok(())
     }

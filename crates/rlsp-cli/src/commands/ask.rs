@@ -127,8 +127,7 @@ fn read_reply(
     lines: &mut impl Iterator<Item = std::io::Result<String>>,
 ) -> Result<usize> {
     eprintln!("\nquestion {}: {}", k + 1, query.text);
-    if let Some(pair) = &query.outcomes {
-        let (a, b) = pair.as_ref();
+    if let Some([a, b]) = &query.outcomes {
         let end = |o: &rlsp::evaluation::Outcome| *o.trajectory.last().expect("s_0 at least");
         let blocks = [
             format!("A (where the robot ends)\n{}", draw(p, end(a))),
@@ -214,7 +213,7 @@ fn session_json(
                 "posterior": r.posterior.iter().map(|f| json!({
                     "feature": f.feature, "mean": f.mean, "std": f.std,
                 })).collect::<Vec<_>>(),
-                "trajectories": r.query.outcomes.as_ref().map(|o| json!([o.0.trajectory, o.1.trajectory])),
+                "trajectories": r.query.outcomes.as_ref().map(|o| json!([o[0].trajectory, o[1].trajectory])),
             })
         })
         .collect();

@@ -327,6 +327,26 @@ pub(super) fn caption_font() -> TextStyle<'static> {
     (FONT, 26).into_font().style(FontStyle::Bold).into()
 }
 
+/// The legend every chart draws: at `position`, on a light box with a
+/// black border, labels at `size` points.
+pub(crate) fn legend<'a, DB: DrawingBackend + 'a, CT: plotters::coord::CoordTranslate>(
+    chart: &mut ChartContext<'a, DB, CT>,
+    position: SeriesLabelPosition,
+    size: u32,
+) -> Result<()>
+where
+    DB::ErrorType: 'static,
+{
+    chart
+        .configure_series_labels()
+        .position(position)
+        .background_style(WHITE.mix(0.9))
+        .border_style(BLACK)
+        .label_font((FONT, size))
+        .draw()?;
+    Ok(())
+}
+
 /// Range of a set of scores, padded, always containing [0, 1].
 fn score_range(values: impl Iterator<Item = f64>) -> std::ops::Range<f64> {
     let (lo, hi) = values
@@ -442,13 +462,7 @@ impl Draw for Bars {
                     }),
             )?;
         }
-        chart
-            .configure_series_labels()
-            .position(SeriesLabelPosition::UpperRight)
-            .background_style(WHITE.mix(0.9))
-            .border_style(BLACK)
-            .label_font((FONT, 18))
-            .draw()?;
+        legend(&mut chart, SeriesLabelPosition::UpperRight, 18)?;
         Ok(())
     }
 }

@@ -179,13 +179,7 @@ impl Draw for RegretChart<'_> {
                 EXPERIMENT_RISK.name()
             ))
             .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 24, y)], c.stroke_width(2)));
-        chart
-            .configure_series_labels()
-            .position(SeriesLabelPosition::UpperRight)
-            .background_style(WHITE.mix(0.9))
-            .border_style(BLACK)
-            .label_font((FONT, 18))
-            .draw()?;
+        super::plots::legend(&mut chart, SeriesLabelPosition::UpperRight, 18)?;
         Ok(())
     }
 }

@@ -164,7 +164,7 @@ fn callback_reply(
             if let Some(o) = &query.outcomes {
                 q.set_item(
                     "trajectories",
-                    (o.0.trajectory.clone(), o.1.trajectory.clone()),
+                    (o[0].trajectory.clone(), o[1].trajectory.clone()),
                 )?;
             }
         }

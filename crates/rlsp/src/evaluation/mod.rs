@@ -325,15 +325,7 @@ fn cautious_choice(
         )
     })?;
     let (offset, scale) = rp.combination.as_affine(&problem.theta_spec);
-    let person: Vec<f64> = draws
-        .chunks_exact(offset.len())
-        .flat_map(|t| {
-            t.iter()
-                .zip(&offset)
-                .map(|(t, o)| o + scale * t)
-                .collect::<Vec<_>>()
-        })
-        .collect();
+    let person = plans::person_draws(&draws, &offset, scale);
     let planner = Planner::new(problem, params)?;
     cautious_plan(&planner, &person, rp.risk).map(Some)
 }

@@ -149,6 +149,16 @@ pub(crate) fn systematic(weights: &[f64], k: usize) -> Vec<usize> {
     out
 }
 
+/// offset + scale * theta for each row of `draws` (`[n, F]`, F = the
+/// offset's length): posterior draws of theta_Alice as the robot's reward
+/// parameters ([`super::Combination::as_affine`]).
+pub(crate) fn person_draws(draws: &[f64], offset: &[f64], scale: f64) -> Vec<f64> {
+    draws
+        .chunks_exact(offset.len())
+        .flat_map(|t| t.iter().zip(offset).map(move |(t, o)| o + scale * t))
+        .collect()
+}
+
 /// Checks a row-major `[n, F]` table of draws.
 pub(crate) fn check_draws(draws: &[f64], n_features: usize) -> Result<usize> {
     if draws.is_empty() || !draws.len().is_multiple_of(n_features) {

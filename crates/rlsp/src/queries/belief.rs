@@ -38,10 +38,7 @@ impl Belief {
     pub fn new(draws: Vec<f64>, offset: &[f64], scale: f64) -> Result<Self> {
         let d = offset.len();
         let n = check_draws(&draws, d)?;
-        let person = draws
-            .chunks_exact(d)
-            .flat_map(|t| t.iter().zip(offset).map(move |(t, o)| o + scale * t))
-            .collect();
+        let person = crate::evaluation::plans::person_draws(&draws, offset, scale);
         Ok(Self {
             n_features: d,
             alice: draws,

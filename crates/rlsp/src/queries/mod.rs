@@ -39,6 +39,7 @@ use crate::problems::Problem;
 use crate::Opt;
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
+use std::sync::Arc;
 
 /// A question put to the person, with what the robot knows of it.
 #[derive(Clone, Debug, PartialEq)]
@@ -47,8 +48,9 @@ pub struct Query {
     pub question: Question,
     /// The question in words.
     pub text: String,
-    /// The two outcomes compared (a comparison only).
-    pub outcomes: Option<Box<(Outcome, Outcome)>>,
+    /// The two outcomes compared (a comparison only), shared with the
+    /// round's other candidates that compare the same plans.
+    pub outcomes: Option<[Arc<Outcome>; 2]>,
     /// Its value under the acquisition rule that chose it.
     pub value: f64,
 }
@@ -210,7 +212,12 @@ impl<'p> Asking<'p> {
     /// # Errors
     /// Planning errors.
     pub fn plan(&self) -> Result<Outcome> {
-        match self.rlsp.risk {
+        self.plan_for(self.rlsp.risk)
+    }
+
+    /// The plan for the current draws under `risk`.
+    fn plan_for(&self, risk: Risk) -> Result<Outcome> {
+        match risk {
             Risk::Mean => self.planner.plan(&self.belief.mean_person()),
             risk => Ok(crate::evaluation::risk_choice(
                 &self.planner,
@@ -222,17 +229,25 @@ impl<'p> Asking<'p> {
         }
     }
 
+    /// The score of `risk`'s plan against theta_true, by the evaluation
+    /// protocol (`None` without theta_true).
+    fn score_for(&self, risk: Risk) -> Result<Option<f64>> {
+        let Some(best) = self.best else {
+            return Ok(None);
+        };
+        let truth = self.problem.true_theta()?;
+        Ok(Some(
+            (self.plan_for(risk)?.value(truth) + self.living) / best,
+        ))
+    }
+
     /// The score of [`Asking::plan`] against theta_true (`None` without
     /// one).
     ///
     /// # Errors
     /// Planning errors.
     pub fn score(&self) -> Result<Option<f64>> {
-        let Some(best) = self.best else {
-            return Ok(None);
-        };
-        let truth = self.problem.true_theta()?;
-        Ok(Some((self.plan()?.value(truth) + self.living) / best))
+        self.score_for(self.rlsp.risk)
     }
 
     /// The score of the cautious robot's plan for `risk` across the
@@ -241,17 +256,7 @@ impl<'p> Asking<'p> {
     /// # Errors
     /// Planning errors.
     pub fn cautious_score(&self, risk: Risk) -> Result<Option<f64>> {
-        let Some(best) = self.best else {
-            return Ok(None);
-        };
-        let truth = self.problem.true_theta()?;
-        let choice = crate::evaluation::risk_choice(
-            &self.planner,
-            self.belief.person(),
-            self.belief.weights(),
-            risk,
-        )?;
-        Ok(Some((choice.outcome.value(truth) + self.living) / best))
+        self.score_for(risk)
     }
 
     /// The candidate questions with their values, in the order they were
@@ -269,7 +274,12 @@ impl<'p> Asking<'p> {
             {
                 thetas.push(self.belief.person_row(i).to_vec());
             }
-            let plans = self.planner.distinct_plans(&thetas)?;
+            let plans: Vec<Arc<Outcome>> = self
+                .planner
+                .distinct_plans(&thetas)?
+                .into_iter()
+                .map(Arc::new)
+                .collect();
             'pairs: for i in 0..plans.len() {
                 for j in i + 1..plans.len() {
                     if queries.len() >= self.params.candidates {
@@ -415,34 +425,32 @@ impl<'p> Asking<'p> {
         Ok(())
     }
 
-    fn comparison(&self, a: &Outcome, b: &Outcome) -> Query {
+    fn comparison(&self, a: &Arc<Outcome>, b: &Arc<Outcome>) -> Query {
         let names = self.problem.mdp().feature_names();
-        let describe = |o: &Outcome| {
-            o.features
-                .iter()
-                .zip(names)
-                .zip(&b.features)
-                .zip(&a.features)
-                .filter(|(((_, _), y), x)| (**x - **y).abs() > 1e-9)
-                .map(|(((v, n), _), _)| format!("{n} {v:.2}"))
-                .collect::<Vec<_>>()
-                .join(", ")
-        };
         let difference: Vec<f64> = a
             .features
             .iter()
             .zip(&b.features)
             .map(|(x, y)| x - y)
             .collect();
+        // Each outcome's counts of the features on which the two differ.
+        let describe = |o: &Outcome| {
+            (0..names.len())
+                .filter(|&f| difference[f].abs() > 1e-9)
+                .map(|f| format!("{} {:.2}", names[f], o.features[f]))
+                .collect::<Vec<_>>()
+                .join(", ")
+        };
+        let text = format!(
+            "Which do you prefer over the robot's next {} states: A ({}) or B ({})?",
+            a.trajectory.len(),
+            describe(a),
+            describe(b)
+        );
         Query {
             question: Question::Compare { difference },
-            text: format!(
-                "Which do you prefer over the robot's next {} states: A ({}) or B ({})?",
-                a.trajectory.len(),
-                describe(a),
-                describe(b)
-            ),
-            outcomes: Some(Box::new((a.clone(), b.clone()))),
+            text,
+            outcomes: Some([Arc::clone(a), Arc::clone(b)]),
             value: 0.0,
         }
     }

@@ -52,13 +52,7 @@ impl Draw for HorizonChart<'_> {
                 });
             chart.draw_series(points.iter().map(|&pt| Circle::new(pt, 5, c.filled())))?;
         }
-        chart
-            .configure_series_labels()
-            .position(SeriesLabelPosition::LowerLeft)
-            .background_style(WHITE.mix(0.9))
-            .border_style(BLACK)
-            .label_font((FONT, 18))
-            .draw()?;
+        legend(&mut chart, SeriesLabelPosition::LowerLeft, 18)?;
         Ok(())
     }
 }
@@ -133,13 +127,7 @@ impl Draw for CombinationChart<'_> {
                     }
                 }
             }
-            chart
-                .configure_series_labels()
-                .position(SeriesLabelPosition::LowerRight)
-                .background_style(WHITE.mix(0.9))
-                .border_style(BLACK)
-                .label_font((FONT, 15))
-                .draw()?;
+            legend(&mut chart, SeriesLabelPosition::LowerRight, 15)?;
         }
         Ok(())
     }
@@ -206,13 +194,7 @@ impl Draw for SamplingChart<'_> {
                 .label(label)
                 .legend(move |(x, y)| Circle::new((x + 8, y), 6, c.filled()));
         }
-        chart
-            .configure_series_labels()
-            .position(SeriesLabelPosition::LowerRight)
-            .background_style(WHITE.mix(0.9))
-            .border_style(BLACK)
-            .label_font((FONT, 18))
-            .draw()?;
+        legend(&mut chart, SeriesLabelPosition::LowerRight, 18)?;
         Ok(())
     }
 }
