@@ -7,17 +7,22 @@ import subprocess
 import sys
 
 
-def test_the_stubs_match_the_module(tmp_path):
+def mypy(tmp_path, *args):
+    """Runs ``python -m <args>`` from the test's directory, mypy's cache
+    there too (not in the checkout); fails with mypy's output."""
     out = subprocess.run(
-        [sys.executable, "-m", "mypy.stubtest", "rlsp._rlsp"],
+        [sys.executable, "-m", *args],
         capture_output=True,
         text=True,
         timeout=600,
-        # mypy's cache goes to the test's directory, not the checkout.
         env={**os.environ, "MYPY_CACHE_DIR": str(tmp_path / "mypy-cache")},
         cwd=tmp_path,
     )
     assert out.returncode == 0, out.stdout + out.stderr
+
+
+def test_the_stubs_match_the_module(tmp_path):
+    mypy(tmp_path, "mypy.stubtest", "rlsp._rlsp")
 
 
 def test_the_python_modules_type_check(tmp_path):
@@ -30,12 +35,4 @@ def test_the_python_modules_type_check(tmp_path):
         modules += ["-m", "rlsp.torch"]
     except ImportError:
         pass
-    out = subprocess.run(
-        [sys.executable, "-m", "mypy", "--ignore-missing-imports", *modules],
-        capture_output=True,
-        text=True,
-        timeout=600,
-        env={**os.environ, "MYPY_CACHE_DIR": str(tmp_path / "mypy-cache")},
-        cwd=tmp_path,
-    )
-    assert out.returncode == 0, out.stdout + out.stderr
+    mypy(tmp_path, "mypy", "--ignore-missing-imports", *modules)
