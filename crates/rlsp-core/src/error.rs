@@ -93,6 +93,16 @@ pub enum RlspError {
         value: f64,
     },
 
+    /// A fault in one of several observations (a joint posterior's),
+    /// numbered from 0 in the order given.
+    #[error("observation {index}: {source}")]
+    Observation {
+        /// Which observation, from 0.
+        index: usize,
+        /// What is wrong with it.
+        source: Box<RlspError>,
+    },
+
     /// No trajectory of the given length can end in the observed state.
     #[error(
         "s_0 is unreachable from the start distribution in {horizon} steps \

@@ -1,6 +1,6 @@
 //! Gradient ascent on the log posterior (the paper's optimiser).
 
-use super::InferenceProblem;
+use super::Posterior;
 use crate::error::{finite, Result, RlspError};
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
@@ -128,19 +128,25 @@ impl GradientAscent {
         }
     }
 
-    /// Runs gradient ascent on the log posterior.
+    /// Runs gradient ascent on the log posterior (one observation's
+    /// [`super::InferenceProblem`] or any other [`Posterior`]). Where the
+    /// posterior takes part of its prior by a proximal step
+    /// ([`Posterior::proximal`]) each step is a proximal-gradient step and
+    /// the norm recorded and tested is that of the step divided by the
+    /// learning rate (the gradient mapping's); otherwise it is the
+    /// gradient's.
     ///
     /// `observer` sees every step as it is taken (for progress display).
     ///
     /// # Errors
-    /// Any error of [`InferenceProblem::log_posterior_gradient`], such as an
+    /// Any error of [`Posterior::log_posterior_gradient`], such as an
     /// unreachable observed state.
-    pub fn run(
+    pub fn run<P: Posterior>(
         &self,
-        problem: &InferenceProblem<'_>,
+        problem: &P,
         mut observer: impl FnMut(&StepRecord, &[f64]),
     ) -> Result<InferenceResult> {
-        let mut theta = self.initial_theta(problem.mdp().n_features());
+        let mut theta = self.initial_theta(problem.dim());
         let mut trace = Vec::new();
         let mut termination = Termination::MaxSteps;
         let task = crate::progress::Task::start(
@@ -150,12 +156,23 @@ impl GradientAscent {
         for step in 1..=self.params.max_steps {
             task.advance(1);
             let lg = problem
-                .log_posterior_gradient(&theta)
+                .ascent_gradient(&theta)
                 .map_err(|e| self.diverged(step - 1, &theta, e))?;
+            let before = theta.clone();
             for (t, g) in theta.iter_mut().zip(&lg.gradient) {
                 *t += self.params.learning_rate * g;
             }
-            let gradient_norm = lg.gradient.iter().map(|g| g * g).sum::<f64>().sqrt();
+            let gradient_norm = if problem.proximal(&mut theta, self.params.learning_rate) {
+                let lr = self.params.learning_rate;
+                theta
+                    .iter()
+                    .zip(&before)
+                    .map(|(a, b)| ((a - b) / lr).powi(2))
+                    .sum::<f64>()
+                    .sqrt()
+            } else {
+                lg.gradient.iter().map(|g| g * g).sum::<f64>().sqrt()
+            };
             let record = StepRecord {
                 step,
                 log_posterior: lg.log_likelihood,

@@ -3,7 +3,7 @@
 //! of the log posterior, the Hessian by central differences of the exact
 //! adjoint gradient.
 
-use super::InferenceProblem;
+use super::Posterior;
 use crate::error::{Result, RlspError};
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
@@ -57,9 +57,9 @@ impl LaplaceApproximation {
 /// |theta_j|), symmetrised ((H + H^T) / 2).
 ///
 /// # Errors
-/// Any error of [`InferenceProblem::log_posterior_gradient`] at the
+/// Any error of [`Posterior::log_posterior_gradient`] at the
 /// shifted points.
-pub fn hessian(ip: &InferenceProblem<'_>, theta: &[f64]) -> Result<Vec<f64>> {
+pub fn hessian<P: Posterior>(ip: &P, theta: &[f64]) -> Result<Vec<f64>> {
     let d = theta.len();
     let mut h = vec![0.0; d * d];
     let mut shifted = theta.to_vec();
@@ -93,7 +93,7 @@ pub fn hessian(ip: &InferenceProblem<'_>, theta: &[f64]) -> Result<Vec<f64>> {
 /// [`RlspError::Unsupported`] if -H is not positive definite there (not a
 /// mode, or a posterior without curvature, such as the Laplace prior's
 /// where the likelihood is flat), and any likelihood error.
-pub fn laplace(ip: &InferenceProblem<'_>, mode: &[f64]) -> Result<LaplaceApproximation> {
+pub fn laplace<P: Posterior>(ip: &P, mode: &[f64]) -> Result<LaplaceApproximation> {
     let d = mode.len();
     let h = hessian(ip, mode)?;
     let mut l: Vec<f64> = h.iter().map(|x| -x).collect();
@@ -130,7 +130,7 @@ fn not_concave() -> RlspError {
 ///
 /// # Errors
 /// Any likelihood error.
-pub fn laplace_log_evidence(ip: &InferenceProblem<'_>, theta: &[f64]) -> Result<Option<f64>> {
+pub fn laplace_log_evidence<P: Posterior>(ip: &P, theta: &[f64]) -> Result<Option<f64>> {
     match laplace(ip, theta) {
         Ok(a) => Ok(Some(a.log_evidence)),
         Err(RlspError::Unsupported { .. }) => Ok(None),

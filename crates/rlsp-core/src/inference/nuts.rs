@@ -12,7 +12,7 @@
 use super::convergence::PosteriorSummary;
 #[cfg(test)]
 use super::MAX_SAMPLES;
-use super::{InferenceProblem, Prior};
+use super::{Posterior, Prior};
 use crate::error::{Result, RlspError};
 use nuts_rs::rand::SeedableRng as _;
 use nuts_rs::{Chain, CpuLogpFunc, CpuMath, DiagNutsSettings, HasDims, LogpError, Settings};
@@ -134,7 +134,7 @@ impl Nuts {
     /// error of [`InferenceProblem::log_posterior_gradient`]. A theta under
     /// which s_0 is unreachable inside a trajectory counts as a divergence,
     /// not an error.
-    pub fn run(&self, problem: &InferenceProblem<'_>) -> Result<NutsSamples> {
+    pub fn run<P: Posterior>(&self, problem: &P) -> Result<NutsSamples> {
         // Each chain evaluates gradients on its own copy of the problem, so
         // each holds a gradient workspace while they run in parallel.
         let in_flight = self.params.chains.min(rayon::current_num_threads()) as u128;
@@ -143,10 +143,10 @@ impl Nuts {
             in_flight * problem.gradient_bytes(),
             "use fewer chains (or threads), a shorter horizon or a smaller problem",
         )?;
-        let n_features = problem.mdp().n_features();
-        self.run_target(n_features, |chain| {
-            let start = start_theta(problem.prior(), n_features, self.params.seed, chain);
-            (Posterior(problem.clone()), start)
+        let dim = problem.dim();
+        self.run_target(dim, |chain| {
+            let start = start_theta(&problem.prior_blocks(), self.params.seed, chain);
+            (Own(problem.clone()), start)
         })
     }
 
@@ -207,9 +207,9 @@ pub(crate) trait Target: Send {
 
 /// The log posterior of one chain's own copy of the problem (its own
 /// workspace, so chains never contend for one).
-struct Posterior<'p>(InferenceProblem<'p>);
+struct Own<P>(P);
 
-impl Target for Posterior<'_> {
+impl<P: Posterior> Target for Own<P> {
     fn log_density(&mut self, theta: &[f64], gradient: &mut [f64]) -> Result<f64> {
         let lg = self.0.log_posterior_gradient(theta)?;
         gradient.copy_from_slice(&lg.gradient);
@@ -402,25 +402,28 @@ fn run_chain<T: Target>(
     Ok(run)
 }
 
-/// Chain `chain`'s start: one draw from the prior (overdispersed against
-/// the posterior, so that R-hat can see chains that have not met); N(0, I)
-/// without a prior.
-fn start_theta(prior: &Prior, n_features: usize, seed: u64, chain: usize) -> Vec<f64> {
+/// Chain `chain`'s start: one draw from the prior of each block of
+/// coordinates (overdispersed against the posterior, so that R-hat can see
+/// chains that have not met); N(0, I) where a block has no prior.
+fn start_theta(blocks: &[(&Prior, usize)], seed: u64, chain: usize) -> Vec<f64> {
     let mut rng = ChaCha8Rng::from_seed(chain_seed(seed, chain, 0));
-    let mut normal = || -> f64 { StandardNormal.sample(&mut rng) };
-    match prior {
-        Prior::None => (0..n_features).map(|_| normal()).collect(),
-        Prior::Gaussian { mean, std } => mean.iter().map(|m| m + std * normal()).collect(),
-        Prior::Laplace { mean, scale } => {
-            let mut rng = ChaCha8Rng::from_seed(chain_seed(seed, chain, 0));
-            mean.iter()
-                .map(|m| {
-                    let v: f64 = rng.random::<f64>() - 0.5;
-                    m - scale * v.signum() * (1.0 - 2.0 * v.abs()).ln()
-                })
-                .collect()
+    let mut out = Vec::new();
+    for (prior, len) in blocks {
+        match prior {
+            Prior::None => {
+                out.extend((0..*len).map(|_| -> f64 { StandardNormal.sample(&mut rng) }))
+            }
+            Prior::Gaussian { mean, std } => out.extend(mean.iter().map(|m| {
+                let z: f64 = StandardNormal.sample(&mut rng);
+                m + std * z
+            })),
+            Prior::Laplace { mean, scale } => out.extend(mean.iter().map(|m| {
+                let v: f64 = rng.random::<f64>() - 0.5;
+                m - scale * v.signum() * (1.0 - 2.0 * v.abs()).ln()
+            })),
         }
     }
+    out
 }
 
 mod samples;

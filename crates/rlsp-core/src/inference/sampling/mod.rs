@@ -2,7 +2,7 @@
 //! section 4, the paper's Appendix C).
 //!
 //! The target is p(theta | s_0) ∝ p(s_0 | theta) p(theta), evaluated by
-//! [`InferenceProblem::log_posterior`]; the proposal is a Gaussian random walk.
+//! [`Posterior::log_posterior`]; the proposal is a Gaussian random walk.
 //! Each log-posterior costs pass 1 of the adjoint gradient alone (soft value
 //! iteration fused with the backward message): no second pass and no
 //! gradient.
@@ -11,7 +11,7 @@
 //! H-step backward recursion from V_H = r, not an iteration to a fixed point,
 //! so the previous sample's values cannot shorten it; nothing is warm-started.
 
-use super::{InferenceProblem, Prior};
+use super::{Posterior, Prior};
 use crate::error::{finite, Result, RlspError};
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
@@ -129,17 +129,20 @@ impl MetropolisHastings {
     ///
     /// # Errors
     /// [`RlspError::Unreachable`] if s_0 is unreachable at the starting theta,
-    /// and any other error of [`InferenceProblem::log_posterior`] (such as a
+    /// and any other error of [`Posterior::log_posterior`] (such as a
     /// value function that overflows for an enormous theta).
     pub fn run(
         &self,
-        problem: &InferenceProblem<'_>,
+        problem: &impl Posterior,
         mut observer: impl FnMut(usize),
     ) -> Result<PosteriorSamples> {
         let p = &self.params;
-        let n_features = problem.mdp().n_features();
+        let n_features = problem.dim();
         let mut rng = ChaCha8Rng::seed_from_u64(p.seed);
-        let mut theta = initial_theta(problem.prior(), n_features, &mut rng);
+        let mut theta = Vec::with_capacity(n_features);
+        for (prior, len) in problem.prior_blocks() {
+            theta.extend(initial_theta(prior, len, &mut rng));
+        }
         let mut current = problem.log_posterior(&theta)?;
         let kept = p.samples - p.burn_in;
         let mut values = Vec::with_capacity(kept * n_features);
