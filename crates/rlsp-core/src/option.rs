@@ -93,11 +93,15 @@ pub enum Opt {
     Candidates,
     /// Who answers the questions.
     Answers,
+    /// The prior on each person's task (several observations).
+    TaskPrior,
+    /// The task prior's scale.
+    TaskPriorStd,
 }
 
 impl Opt {
     /// Every option, in the order of the enum.
-    pub const ALL: [Opt; 40] = [
+    pub const ALL: [Opt; 42] = [
         Opt::Method,
         Opt::Theta,
         Opt::ThetaAlice,
@@ -138,6 +142,8 @@ impl Opt {
         Opt::Questions,
         Opt::Candidates,
         Opt::Answers,
+        Opt::TaskPrior,
+        Opt::TaskPriorStd,
     ];
 
     /// The option's name in snake case (`prior_std`), the library's own
@@ -184,6 +190,8 @@ impl Opt {
             Opt::Questions => "questions",
             Opt::Candidates => "candidates",
             Opt::Answers => "answers",
+            Opt::TaskPrior => "task_prior",
+            Opt::TaskPriorStd => "task_prior_std",
         }
     }
 

@@ -41,6 +41,7 @@ pub mod envs;
 pub mod evaluation;
 pub mod experiments;
 pub mod families;
+pub mod joint;
 pub mod options;
 pub mod problem;
 pub mod problem_file;
@@ -61,6 +62,7 @@ pub use inference::{
     MetropolisHastingsParams, PosteriorSamples, Prior,
 };
 pub use mdp::TabularMdp;
+pub use joint::JointProblem;
 pub use problem::{Problem, ProblemWorld, TabularWorld};
 pub use problem_file::{FileProblem, ProblemFileError};
 pub use problems::{FAMILY_PATTERNS, PROBLEM_NAMES};

@@ -19,7 +19,33 @@ pub enum Combination {
     /// RLSP's answer itself (the posterior mode or mean, as [`Inference`]
     /// chooses) with the prior centred at theta_spec.
     Bayesian,
+    /// theta_frame + lambda * theta_spec: what everyone who acted in the
+    /// world keeps (the frame of several observations' joint posterior,
+    /// docs/model.md section 14), not the task of the person the robot
+    /// followed; the frame's prior centred at zero.
+    Frame {
+        /// lambda, on theta_spec (1).
+        weight: f64,
+    },
 }
+
+/// The prior on each person's task in a joint posterior over several
+/// observations ([`crate::inference::TaskPrior`]).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub enum TaskPriorFamily {
+    /// Laplace with scale `task_prior_std`: most tasks need few features
+    /// (the default).
+    #[default]
+    Laplace,
+    /// Gaussian with standard deviation `task_prior_std`.
+    Gaussian,
+    /// No tasks: one reward shared by every observation (the observations
+    /// pooled).
+    Shared,
+}
+
+/// The default scale of the task prior ([`RlspParams::task_prior_std`]).
+pub const TASK_PRIOR_STD: f64 = 1.0;
 
 impl Combination {
     /// The affine map theta_Alice -> theta_final, as (offset, scale):
@@ -28,12 +54,24 @@ impl Combination {
         match *self {
             Combination::Additive { weight } => (spec.to_vec(), weight),
             Combination::Bayesian => (vec![0.0; spec.len()], 1.0),
+            Combination::Frame { weight } => (spec.iter().map(|s| weight * s).collect(), 1.0),
+        }
+    }
+
+    /// The combination's name ("additive", "bayesian", "frame") and its
+    /// lambda, if it has one.
+    pub fn name_and_weight(&self) -> (&'static str, Option<f64>) {
+        match *self {
+            Combination::Additive { weight } => ("additive", Some(weight)),
+            Combination::Bayesian => ("bayesian", None),
+            Combination::Frame { weight } => ("frame", Some(weight)),
         }
     }
 
     /// theta_final from theta_spec and RLSP's answer: theta_spec + lambda *
-    /// theta_Alice (additive) or theta_Alice itself (Bayesian, where the
-    /// prior already held theta_spec).
+    /// theta_Alice (additive), theta_Alice itself (Bayesian, where the
+    /// prior already held theta_spec), or theta_Alice + lambda * theta_spec
+    /// (frame, where theta_Alice is theta_frame).
     ///
     /// # Errors
     /// A non-finite lambda, or thetas of different lengths.
@@ -51,6 +89,10 @@ impl Combination {
                 spec.iter().zip(alice).map(|(s, a)| s + w * a).collect()
             }
             Combination::Bayesian => alice.to_vec(),
+            Combination::Frame { weight } => {
+                let w = crate::error::finite("combination weight", weight)?;
+                alice.iter().zip(spec).map(|(a, s)| a + w * s).collect()
+            }
         })
     }
 }
@@ -198,6 +240,12 @@ pub struct RlspParams {
     /// paper's), or cautiously ([`super::Risk`]; needs an inference with
     /// draws: NUTS, Laplace or the random walk).
     pub risk: super::Risk,
+    /// The prior on each person's task when several observations are
+    /// read jointly, or with the frame combination (Laplace).
+    pub task_prior: TaskPriorFamily,
+    /// Its scale ([`TASK_PRIOR_STD`]); the frame's prior is `prior` with
+    /// `prior_std`.
+    pub task_prior_std: f64,
 }
 
 impl Default for RlspParams {
@@ -211,6 +259,8 @@ impl Default for RlspParams {
             combination: Combination::Additive { weight: 1.0 },
             inference: Inference::default(),
             risk: super::Risk::Mean,
+            task_prior: TaskPriorFamily::default(),
+            task_prior_std: TASK_PRIOR_STD,
         }
     }
 }

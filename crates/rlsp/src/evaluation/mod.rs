@@ -8,6 +8,7 @@ use crate::problems::Problem;
 
 mod conflicts;
 mod horizon;
+mod joint;
 mod method;
 pub mod plans;
 mod reward;
@@ -19,10 +20,14 @@ pub use conflicts::{
     Verdict, LAPLACE_DRAWS,
 };
 pub use horizon::{choose_horizon, horizon_search_limit, HorizonChoice};
+pub use joint::{
+    evaluate_joint, infer_joint, is_joint, joint_posterior, joint_robot_theta, JointEvaluation,
+    JointOutcome,
+};
 
 pub use method::{
-    AupParams, Combination, Inference, InferenceOutcome, Method, RlspParams, AUP_WEIGHT,
-    DEVIATION_WEIGHT, METHOD_NAMES, REACHABILITY_WEIGHT,
+    AupParams, Combination, Inference, InferenceOutcome, Method, RlspParams, TaskPriorFamily,
+    AUP_WEIGHT, DEVIATION_WEIGHT, METHOD_NAMES, REACHABILITY_WEIGHT, TASK_PRIOR_STD,
 };
 pub use plans::{Outcome, Planner};
 pub use reward::{infer, infer_with_answers, posterior, robot_reward, RobotReward};
@@ -312,10 +317,14 @@ fn cautious_choice(
     if rp.risk == Risk::Mean {
         return Ok(None);
     }
-    let outcome = reward
-        .inference
-        .as_ref()
-        .expect("RLSP's reward holds its inference");
+    let Some(outcome) = reward.inference.as_ref() else {
+        // The frame combination's reward comes from the joint posterior.
+        return Err(crate::error::invalid(
+            crate::Opt::Risk,
+            "mean with the frame combination (the cautious robot reads one observation's posterior)",
+            rp.risk.name(),
+        ));
+    };
     let draws = posterior_draws(outcome, LAPLACE_DRAWS, 0).ok_or_else(|| {
         crate::error::not_applicable(
             crate::Opt::Risk,

@@ -1,9 +1,9 @@
 //! The reward each method hands the robot.
 
-use super::method::{Combination, Inference, InferenceOutcome, Method, RlspParams};
+use super::method::{Combination, InferenceOutcome, Method, RlspParams};
 use super::EvaluationParams;
 use crate::error::{finite, Result, RlspError};
-use crate::inference::{laplace, GradientAscent, InferenceProblem, MetropolisHastings, Nuts};
+use crate::inference::InferenceProblem;
 use crate::penalties::{
     attainable_utility, feature_deviation, relative_reachability_with, Penalty,
 };
@@ -47,31 +47,7 @@ pub fn infer_with_answers(
     if let Some(a) = answers {
         inference = inference.with_answers(a)?;
     }
-    Ok(match params.inference {
-        Inference::GradientAscent(a) => {
-            let run = GradientAscent::new(a)?.run(&inference, |_, _| {})?;
-            InferenceOutcome::Ascent(run)
-        }
-        Inference::Nuts(n) => {
-            let chains = Nuts::new(n)?.run(&inference)?;
-            InferenceOutcome::Nuts {
-                mean: chains.mean(),
-                chains,
-            }
-        }
-        Inference::Laplace(a) => {
-            let run = GradientAscent::new(a)?.run(&inference, |_, _| {})?;
-            let approximation = laplace(&inference, &run.theta)?;
-            InferenceOutcome::Laplace { run, approximation }
-        }
-        Inference::Sampling(m) => {
-            let samples = MetropolisHastings::new(m)?.run(&inference, |_| {})?;
-            InferenceOutcome::Sampling {
-                mean: samples.mean(),
-                samples,
-            }
-        }
-    })
+    super::joint::run(&inference, params.inference)
 }
 
 /// The posterior RLSP explores on a problem: start distribution, horizon,
@@ -83,7 +59,7 @@ pub fn posterior(problem: &Problem, params: &RlspParams) -> Result<InferenceProb
     let mdp = problem.world.shared_mdp();
     let n_features = mdp.n_features();
     let mean = match params.combination {
-        Combination::Additive { .. } => vec![0.0; n_features],
+        Combination::Additive { .. } | Combination::Frame { .. } => vec![0.0; n_features],
         Combination::Bayesian => problem.theta_spec.clone(),
     };
     let initial = params.initial.as_ref().unwrap_or(&problem.start);
@@ -182,6 +158,12 @@ fn robot_reward_within(
             let penalty =
                 attainable_utility(mdp, start, h, aup.auxiliary, aup.discount, aup.baseline)?;
             linear(spec, Some((w, penalty)))?
+        }
+        Method::Rlsp(rp) if matches!(rp.combination, Combination::Frame { .. }) => {
+            // The frame of one observation: its joint posterior with K = 1.
+            let jp = crate::JointProblem::single(problem.clone());
+            let outcome = super::infer_joint(&jp, rp)?;
+            linear(super::joint_robot_theta(&jp, &rp.combination, &outcome)?, None)?
         }
         Method::Rlsp(rp) => {
             let result = infer(problem, rp)?;

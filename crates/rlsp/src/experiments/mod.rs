@@ -24,7 +24,7 @@ pub use definitions::{
 
 use crate::error::Result;
 use crate::evaluation::{
-    choose_horizon, evaluate_temperatures, horizon_search_limit, Combination, EvaluationParams,
+    choose_horizon, evaluate_temperatures, horizon_search_limit, EvaluationParams,
     Inference, InferenceOutcome, Method, RlspParams,
 };
 use crate::inference::{Init, Initial, Termination};
@@ -381,10 +381,7 @@ fn record_rlsp_settings(base: &mut Record, p: &RlspParams) {
         Some(Initial::Distribution(_)) => "distribution",
     };
     base.prior_std = Some(p.prior_std);
-    let (name, weight) = match p.combination {
-        Combination::Additive { weight } => ("additive", Some(weight)),
-        Combination::Bayesian => ("bayesian", None),
-    };
+    let (name, weight) = p.combination.name_and_weight();
     base.combination = Some(name);
     base.weight = weight;
     match p.inference {

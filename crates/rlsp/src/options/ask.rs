@@ -1,6 +1,6 @@
 //! The options of a session of questions (`rlsp ask`, `Problem.ask`).
 
-use super::choices::InferenceKind;
+use super::choices::{Choice, InferenceKind};
 use super::posterior::RlspOptions;
 use crate::error::{invalid, Result};
 use crate::evaluation::RlspParams;
@@ -69,7 +69,14 @@ impl AskOptions {
             inference: Some(kind),
             ..self.rlsp.clone()
         };
-        let params = rlsp.resolve_with(problem, 1.0, true)?;
+        if let Some(c @ super::CombineKind::Frame) = self.rlsp.combine {
+            return Err(invalid(
+                Opt::Combine,
+                "additive or bayesian for questions (a session reads one observation's posterior)",
+                c.name(),
+            ));
+        }
+        let params = rlsp.resolve_with(problem, 1.0, true, 1)?;
         let ask = AskParams {
             acquisition: self.acquisition.unwrap_or(d.acquisition),
             questions: self.questions.unwrap_or(d.questions),

@@ -128,6 +128,9 @@ pub enum CombineKind {
     Additive,
     /// The posterior's answer itself, the prior centred at theta_spec.
     Bayesian,
+    /// theta_frame + lambda theta_spec: what everyone keeps, from the
+    /// joint posterior of the observations.
+    Frame,
 }
 
 impl Choice for CombineKind {
@@ -135,6 +138,16 @@ impl Choice for CombineKind {
     const VALUES: &'static [(&'static str, Self)] = &[
         ("additive", CombineKind::Additive),
         ("bayesian", CombineKind::Bayesian),
+        ("frame", CombineKind::Frame),
+    ];
+}
+
+impl Choice for crate::evaluation::TaskPriorFamily {
+    const OPTION: Opt = Opt::TaskPrior;
+    const VALUES: &'static [(&'static str, Self)] = &[
+        ("laplace", crate::evaluation::TaskPriorFamily::Laplace),
+        ("gaussian", crate::evaluation::TaskPriorFamily::Gaussian),
+        ("shared", crate::evaluation::TaskPriorFamily::Shared),
     ];
 }
 

@@ -112,6 +112,21 @@ impl MethodOptions {
     /// [`RlspError::BadOption`] for an option that does nothing with the
     /// method (or with a given reward), and for values out of range.
     pub fn resolve(&self, problem: &Problem) -> Result<Method> {
+        self.resolve_for(problem, 1)
+    }
+
+    /// The method to score on a joint problem: as [`MethodOptions::resolve`]
+    /// on its robot's observation, RLSP reading all of them.
+    ///
+    /// # Errors
+    /// As [`MethodOptions::resolve`]; with several observations also a
+    /// start, horizon or temperature given for all of them, and a risk
+    /// other than the mean.
+    pub fn resolve_joint(&self, jp: &crate::JointProblem) -> Result<Method> {
+        self.resolve_for(jp.robot(), jp.len())
+    }
+
+    fn resolve_for(&self, problem: &Problem, observations: usize) -> Result<Method> {
         if let Some(reward) = &self.reward {
             for other in [
                 (self.theta.is_some(), Opt::Theta),
@@ -148,6 +163,9 @@ impl MethodOptions {
                     weight: self.weight(MethodKind::Rlsp, 1.0)?,
                 },
                 CombineKind::Bayesian => Combination::Bayesian,
+                CombineKind::Frame => Combination::Frame {
+                    weight: self.weight(MethodKind::Rlsp, 1.0)?,
+                },
             };
             return Ok(Method::Theta(
                 combination.combine(&problem.theta_spec, alice)?,
@@ -167,7 +185,7 @@ impl MethodOptions {
             MethodKind::Aup => Method::Aup(self.impact.aup(self.weight(method, AUP_WEIGHT)?)?),
             MethodKind::Rlsp => {
                 let weight = self.weight(method, 1.0)?;
-                Method::Rlsp(self.rlsp.resolve(problem, weight)?)
+                Method::Rlsp(self.rlsp.resolve_with(problem, weight, false, observations)?)
             }
         })
     }

@@ -83,8 +83,8 @@ impl ConflictOptions {
                 kind.name(),
             ));
         }
-        if self.rlsp.combine == Some(CombineKind::Bayesian) {
-            return Err(invalid(Opt::Combine, "additive for the report", "bayesian"));
+        if let Some(c @ (CombineKind::Bayesian | CombineKind::Frame)) = self.rlsp.combine {
+            return Err(invalid(Opt::Combine, "additive for the report", c.name()));
         }
         let d = ConflictParams::default();
         let confidence = match self.confidence {
@@ -96,7 +96,7 @@ impl ConflictOptions {
             inference: Some(kind),
             ..self.rlsp.clone()
         };
-        let params = rlsp.resolve_with(problem, 1.0, true)?;
+        let params = rlsp.resolve_with(problem, 1.0, true, 1)?;
         Ok((params, ConflictParams { confidence, ..d }))
     }
 
@@ -152,6 +152,8 @@ pub fn default_text(opt: Opt) -> Option<String> {
         Opt::Questions => ask_defaults.questions.name().to_string(),
         Opt::Candidates => ask_defaults.candidates.to_string(),
         Opt::Answers => "simulated".to_string(),
+        Opt::TaskPrior => rlsp.task_prior.name().to_string(),
+        Opt::TaskPriorStd => rlsp.task_prior_std.to_string(),
         _ => return None,
     };
     Some(text)

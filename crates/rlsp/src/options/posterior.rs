@@ -3,7 +3,9 @@
 
 use super::choices::{Choice, CombineKind, InferenceKind, InitKind, StartKind};
 use crate::error::{invalid, not_applicable, Result};
-use crate::evaluation::{self, Combination, HorizonChoice, Inference, Risk, RlspParams};
+use crate::evaluation::{
+    self, Combination, HorizonChoice, Inference, Risk, RlspParams, TaskPriorFamily,
+};
 use crate::inference::{
     GradientAscentParams, Init, Initial, MetropolisHastings, MetropolisHastingsParams, Nuts,
     NutsParams, PriorFamily, MAX_CHAINS, MAX_SAMPLES,
@@ -72,6 +74,11 @@ pub struct RlspOptions {
     /// How the robot plans against the posterior (mean); anything but the
     /// mean needs an inference with draws.
     pub risk: Option<Risk>,
+    /// The prior on each person's task, with several observations or the
+    /// frame combination (laplace).
+    pub task_prior: Option<TaskPriorFamily>,
+    /// Its scale ([`evaluation::TASK_PRIOR_STD`]).
+    pub task_prior_std: Option<f64>,
 }
 
 /// The most gradient-ascent steps accepted.
@@ -136,6 +143,8 @@ impl RlspOptions {
             (Opt::Tune, self.tune.is_some()),
             (Opt::Chains, self.chains.is_some()),
             (Opt::Risk, self.risk.is_some()),
+            (Opt::TaskPrior, self.task_prior.is_some()),
+            (Opt::TaskPriorStd, self.task_prior_std.is_some()),
         ];
         set.iter().filter(|(_, s)| *s).map(|&(o, _)| o).collect()
     }
@@ -152,9 +161,50 @@ impl RlspOptions {
 
     /// Refuses the options the chosen inference does not use, a seed that
     /// seeds nothing, and a prior width without a prior.
-    fn check(&self, seed_draws: bool) -> Result<()> {
+    fn check(&self, seed_draws: bool, observations: usize) -> Result<()> {
         let kind = self.inference_kind();
         let given = self.given();
+        let joint = observations > 1 || self.combine == Some(CombineKind::Frame);
+        if !joint {
+            if let Some(&o) = given
+                .iter()
+                .find(|o| matches!(o, Opt::TaskPrior | Opt::TaskPriorStd))
+            {
+                return Err(not_applicable(
+                    o,
+                    Opt::Combine,
+                    self.combine.unwrap_or_default().name(),
+                    "several observations or the frame combination (each person's task)",
+                ));
+            }
+        }
+        if self.task_prior == Some(TaskPriorFamily::Shared) && self.task_prior_std.is_some() {
+            return Err(not_applicable(
+                Opt::TaskPriorStd,
+                Opt::TaskPrior,
+                "shared",
+                "the laplace and gaussian task priors",
+            ));
+        }
+        if observations > 1 {
+            if let Some(&o) = given
+                .iter()
+                .find(|o| matches!(o, Opt::Start | Opt::Horizon | Opt::Temperature))
+            {
+                return Err(invalid(
+                    o,
+                    "each observation's own with several observations (set it in that observation's block of the problem file)",
+                    "a value for all of them",
+                ));
+            }
+        }
+        if joint && matches!(self.risk, Some(r) if r != Risk::Mean) {
+            return Err(invalid(
+                Opt::Risk,
+                "mean with several observations or the frame combination (the cautious robot reads one observation's posterior)",
+                self.risk.unwrap_or_default().name(),
+            ));
+        }
         for (only, what, opts) in INFERENCE_ONLY {
             let uses = match only {
                 InferenceKind::GradientAscent => kind.ascends(),
@@ -210,16 +260,23 @@ impl RlspOptions {
     /// [`crate::RlspError::BadOption`] for an option the chosen inference
     /// does not use or a value out of range.
     pub fn resolve(&self, problem: &Problem, weight: f64) -> Result<RlspParams> {
-        self.resolve_with(problem, weight, false)
+        self.resolve_with(problem, weight, false, 1)
     }
 
+    /// RLSP's settings for `observations` observations of which `problem`
+    /// is the robot's (start, horizon and temperature are then each
+    /// observation's own, and may not be given when there are several).
+    ///
+    /// # Errors
+    /// As [`RlspOptions::resolve`].
     pub(super) fn resolve_with(
         &self,
         problem: &Problem,
         weight: f64,
         seed_draws: bool,
+        observations: usize,
     ) -> Result<RlspParams> {
-        self.check(seed_draws)?;
+        self.check(seed_draws, observations)?;
         let seed = self.seed.unwrap_or(0);
         let inference = match self.inference_kind() {
             InferenceKind::GradientAscent => Inference::GradientAscent(self.ascent(seed)?),
@@ -241,9 +298,17 @@ impl RlspOptions {
             combination: match self.combine.unwrap_or_default() {
                 CombineKind::Additive => Combination::Additive { weight },
                 CombineKind::Bayesian => Combination::Bayesian,
+                CombineKind::Frame => Combination::Frame { weight },
             },
             inference,
             risk: self.risk.unwrap_or_default(),
+            task_prior: self.task_prior.unwrap_or(defaults.task_prior),
+            task_prior_std: positive(
+                Opt::TaskPriorStd,
+                self.task_prior_std,
+                defaults.task_prior_std,
+                false,
+            )?,
         })
     }
 

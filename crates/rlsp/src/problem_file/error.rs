@@ -76,6 +76,14 @@ impl Located {
         }
     }
 
+    /// The same error with `prefix` before its reason ("observation 1: ").
+    pub fn prefixed(self, prefix: &str) -> Self {
+        Self {
+            reason: format!("{prefix}{}", self.reason),
+            ..self
+        }
+    }
+
     /// Attaches the file name; newlines in the reason become spaces so the
     /// error stays one line.
     pub fn in_file(self, file: &str) -> ProblemFileError {

@@ -10,19 +10,19 @@
 pub mod build;
 pub mod error;
 pub mod map;
+mod observations;
 mod reach;
 pub mod text;
 mod theta;
 pub mod write;
 
 use crate::envs::Cell;
-use crate::{Initial, Problem};
+use crate::Problem;
 use build::Scalars;
 pub use error::ProblemFileError;
 use error::{Located, Position};
 use map::Kind;
 use serde::Deserialize;
-use text::MapText;
 use theta::{aliases, theta_vector, Theta};
 use toml::Spanned;
 
@@ -39,6 +39,10 @@ pub struct FileProblem {
     pub problem: Problem,
     /// Goal names, in goal order (`goals = [..]`), if given.
     pub goal_names: Vec<String>,
+    /// Every observation of a file with `[[observation]]` blocks (then
+    /// `problem` is the last of them, the robot's); `None` for a file of
+    /// one observation written without blocks.
+    pub joint: Option<crate::JointProblem>,
 }
 
 #[derive(Deserialize)]
@@ -47,6 +51,8 @@ struct RawTheta {
     spec: Option<Theta>,
     #[serde(rename = "true")]
     truth: Option<Theta>,
+    /// The true frame of a file with `[[observation]]` blocks.
+    frame: Option<Theta>,
 }
 
 #[derive(Deserialize)]
@@ -56,11 +62,12 @@ struct RawFile {
     name: Option<String>,
     #[allow(dead_code)]
     description: Option<String>,
-    horizon: Spanned<i64>,
+    horizon: Option<Spanned<i64>>,
     temperature: Option<Spanned<f64>>,
     start: Option<Spanned<String>>,
     initial: Option<Spanned<String>>,
-    observed: Spanned<String>,
+    observed: Option<Spanned<String>>,
+    observation: Option<Vec<Spanned<observations::RawObservation>>>,
     goals: Option<Spanned<Vec<String>>>,
     track_start: Option<Spanned<Vec<i64>>>,
     capacity: Option<Spanned<i64>>,
@@ -125,7 +132,7 @@ pub(crate) fn at(text: &str, span: std::ops::Range<usize>) -> Position {
     Position::of_offset(text, span.start)
 }
 
-fn count(text: &str, what: &str, v: &Spanned<i64>, min: i64, max: usize) -> Result<usize, Located> {
+pub(crate) fn count(text: &str, what: &str, v: &Spanned<i64>, min: i64, max: usize) -> Result<usize, Located> {
     let value = *v.get_ref();
     if value < min {
         let bound = if min == 0 {
@@ -243,58 +250,61 @@ fn parse_located(file: &str, text: &str) -> Result<FileProblem, Located> {
         Located::new(pos, e.message().trim().to_string())
     })?;
     let kind = *raw.kind.get_ref();
-    let horizon = count(text, "horizon", &raw.horizon, 0, MAX_FILE_HORIZON)?;
-    let temperature = temperature(text, raw.temperature.as_ref())?;
     let scalars = scalars(text, &raw, kind)?;
-    let uniform_start = uniform_start(text, raw.start.as_ref())?;
-    let observed_text = MapText::new(text, raw.observed.span(), raw.observed.get_ref());
-    let observed = map::parse(kind, &observed_text, "s_0")?;
-    let initial = initial_map(text, &raw, kind, uniform_start)?;
-    let built = build::build(kind, initial.as_ref(), &observed, &scalars)?;
+    if raw.observation.is_some() {
+        return observations::parse_joint(file, text, raw, kind, &scalars);
+    }
+    let missing = |field: &str| Located::new(Position { line: 1, col: 1 }, format!("missing field `{field}`"));
+    let horizon = raw.horizon.as_ref().ok_or_else(|| missing("horizon"))?;
+    let observed = raw.observed.as_ref().ok_or_else(|| missing("observed"))?;
+    let one = observations::Fields {
+        horizon,
+        temperature: raw.temperature.as_ref(),
+        start: raw.start.as_ref(),
+        initial: raw.initial.as_ref(),
+        observed,
+    };
+    let (built, observed_map, obs) = observations::observation(text, kind, &scalars, &one, None)?;
     let names = built.world.mdp().feature_names().to_vec();
     let goal_names = goal_names(text, raw.goals.as_ref(), &names)?;
     let aliases = aliases(&names, &goal_names);
     let theta_at = raw
         .theta
         .as_ref()
-        .map_or(observed.start, |t| at(text, t.span()));
+        .map_or(observed_map.start, |t| at(text, t.span()));
     let theta = raw.theta.map(Spanned::into_inner);
+    if let Some(t) = theta.as_ref().and_then(|t| t.frame.as_ref()) {
+        let (key, _) = t.iter().next().map_or((None, ()), |(k, _)| (Some(k), ()));
+        let pos = key.map_or(theta_at, |k| at(text, k.span()));
+        return Err(Located::new(
+            pos,
+            "theta.frame applies to a file with [[observation]] blocks (several observations); here write theta.true",
+        ));
+    }
     let (spec, truth) = theta.map_or((None, None), |t| (t.spec, t.truth));
     let theta_spec = theta_vector(text, "theta.spec", spec.as_ref(), &aliases, names.len())?;
     let truth = truth.ok_or_else(|| {
         Located::new(theta_at, "missing theta.true: the true reward is needed to evaluate (write [theta] true = { .. })")
     })?;
     let theta_true = theta_vector(text, "theta.true", Some(&truth), &aliases, names.len())?;
-    let start = match built.initial_state {
-        Some(initial_state) if !uniform_start => {
-            reach::check_reachable(
-                built.world.mdp(),
-                initial_state,
-                built.observed_state,
-                horizon,
-            )
-            .map_err(|reason| Located::new(observed.start, reason))?;
-            Initial::Known(initial_state)
-        }
-        _ => Initial::Uniform,
-    };
     Ok(FileProblem {
         problem: Problem {
             name: raw.name.unwrap_or_else(|| file.to_string()),
             world: built.world,
-            start,
+            start: obs.start,
             observed_state: built.observed_state,
             theta_spec,
             theta_true: Some(theta_true),
-            horizon,
-            temperature: temperature.unwrap_or(1.0),
+            horizon: obs.horizon,
+            temperature: obs.temperature,
         },
         goal_names,
+        joint: None,
     })
 }
 
 /// `temperature`, if given: positive, finite, with a finite inverse.
-fn temperature(text: &str, value: Option<&Spanned<f64>>) -> Result<Option<f64>, Located> {
+pub(crate) fn temperature(text: &str, value: Option<&Spanned<f64>>) -> Result<Option<f64>, Located> {
     let Some(v) = value else { return Ok(None) };
     let t = *v.get_ref();
     if !(t.is_finite() && t > 0.0) {
@@ -312,46 +322,8 @@ fn temperature(text: &str, value: Option<&Spanned<f64>>) -> Result<Option<f64>, 
     Ok(Some(t))
 }
 
-/// Whether `start` asks for a uniform prior over s_-T (absent: known).
-fn uniform_start(text: &str, start: Option<&Spanned<String>>) -> Result<bool, Located> {
-    let Some(s) = start else { return Ok(false) };
-    match s.get_ref().as_str() {
-        "known" => Ok(false),
-        "uniform" => Ok(true),
-        other => Err(Located::new(
-            at(text, s.span()),
-            format!("start must be \"known\" or \"uniform\", got \"{other}\""),
-        )),
-    }
-}
-
-/// The `initial` map of s_-T: required with a known start, refused with a
-/// uniform one.
-fn initial_map(
-    text: &str,
-    raw: &RawFile,
-    kind: Kind,
-    uniform_start: bool,
-) -> Result<Option<map::Map>, Located> {
-    match (&raw.initial, uniform_start) {
-        (Some(m), false) => {
-            let t = MapText::new(text, m.span(), m.get_ref());
-            Ok(Some(map::parse(kind, &t, "s_-T")?))
-        }
-        (Some(m), true) => Err(Located::new(
-            at(text, m.span()),
-            "give either an `initial` map or start = \"uniform\", not both",
-        )),
-        (None, false) => Err(Located::new(
-            at(text, raw.observed.span()),
-            "missing the `initial` map of s_-T (or write start = \"uniform\")",
-        )),
-        (None, true) => Ok(None),
-    }
-}
-
 /// `goals`: one distinct, non-numeric name per goal the map numbers.
-fn goal_names(
+pub(crate) fn goal_names(
     text: &str,
     goals: Option<&Spanned<Vec<String>>>,
     names: &[String],
