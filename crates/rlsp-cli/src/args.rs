@@ -80,9 +80,18 @@ pub struct InferArgs {
     /// likelihood).
     #[arg(long, value_parser = choice::<PriorFamily>())]
     pub prior: Option<PriorFamily>,
-    /// Standard deviation (Gaussian) or scale (Laplace) of the prior.
+    /// Standard deviation (Gaussian) or scale (Laplace) of the prior (with
+    /// several observations: of theta_frame's prior).
     #[arg(long, allow_hyphen_values = true, value_name = "STD")]
     pub prior_std: Option<String>,
+    /// Several observations (or --combine frame): the prior on each
+    /// person's task, laplace or gaussian (width --task-prior-std), or
+    /// shared (no tasks: the observations pooled under one reward).
+    #[arg(long, value_parser = choice::<rlsp::evaluation::TaskPriorFamily>())]
+    pub task_prior: Option<rlsp::evaluation::TaskPriorFamily>,
+    /// Scale (Laplace) or standard deviation (Gaussian) of the task prior.
+    #[arg(long, allow_hyphen_values = true, value_name = "STD")]
+    pub task_prior_std: Option<String>,
     /// Alice's temperature (1 / beta).
     #[arg(long, allow_hyphen_values = true, value_name = "TAU")]
     pub temperature: Option<String>,

@@ -184,6 +184,8 @@ pub fn rlsp_options(
         tune: count("--tune", &args.tune, usize::MAX)?,
         chains: count("--chains", &args.chains, usize::MAX)?,
         risk: None,
+        task_prior: args.task_prior,
+        task_prior_std: number("--task-prior-std", &args.task_prior_std)?,
     })
 }
 

@@ -61,8 +61,8 @@ pub use inference::{
     GradientAscent, GradientAscentParams, InferenceProblem, Initial, MetropolisHastings,
     MetropolisHastingsParams, PosteriorSamples, Prior,
 };
-pub use mdp::TabularMdp;
 pub use joint::JointProblem;
+pub use mdp::TabularMdp;
 pub use problem::{Problem, ProblemWorld, TabularWorld};
 pub use problem_file::{FileProblem, ProblemFileError};
 pub use problems::{FAMILY_PATTERNS, PROBLEM_NAMES};

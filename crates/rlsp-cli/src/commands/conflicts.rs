@@ -23,21 +23,42 @@ pub fn conflicts(
             .transpose()?,
         rlsp: crate::options::rlsp_options(args, method.map(Into::into), None)?,
     };
-    let p = &load(arg)?;
-    let (params, report_params) = opts.resolve(p)?;
-    let (params, choice) = opts
-        .rlsp
-        .resolve_horizon(p, params)
-        .context("--horizon auto")?;
-    if let Some(choice) = choice {
-        super::infer::report_horizon(p, &choice);
-    }
-    let outcome = evaluation::infer(p, &params).map_err(|e| diverged(e, args))?;
-    let warnings = inference_warnings(p, &params, &outcome);
-    warn(&warnings);
-    let draws = posterior_draws(&outcome, LAPLACE_DRAWS, opts.seed())
-        .context("internal: the inference returned no posterior draws")?;
-    let report = find_conflicts(p, &draws, &report_params)?;
+    let fp = load_named(arg)?;
+    let p = &fp.problem;
+    let (draws, report, warnings, joint) = match &fp.joint {
+        Some(jp) => {
+            // What everyone keeps against what the robot is told: theta_frame's
+            // posterior read against theta_spec.
+            let (params, report_params) = opts.resolve_joint(jp)?;
+            let outcome = evaluation::infer_joint(jp, &params).map_err(|e| diverged(e, args))?;
+            let draws = evaluation::frame_draws(&outcome, LAPLACE_DRAWS, opts.seed())
+                .context("internal: the inference returned no posterior draws")?;
+            let report = find_conflicts(p, &draws, &report_params)?;
+            (
+                draws,
+                report,
+                Vec::new(),
+                Some((jp.len(), outcome.theta_frame)),
+            )
+        }
+        None => {
+            let (params, report_params) = opts.resolve(p)?;
+            let (params, choice) = opts
+                .rlsp
+                .resolve_horizon(p, params)
+                .context("--horizon auto")?;
+            if let Some(choice) = choice {
+                super::infer::report_horizon(p, &choice);
+            }
+            let outcome = evaluation::infer(p, &params).map_err(|e| diverged(e, args))?;
+            let warnings = inference_warnings(p, &params, &outcome);
+            warn(&warnings);
+            let draws = posterior_draws(&outcome, LAPLACE_DRAWS, opts.seed())
+                .context("internal: the inference returned no posterior draws")?;
+            let report = find_conflicts(p, &draws, &report_params)?;
+            (draws, report, warnings, None)
+        }
+    };
     let figure = match out {
         Some(dir) => {
             let f = crate::reproduce::conflicts_figure::write(dir, &p.name, &report, &draws)?;
@@ -47,7 +68,16 @@ pub fn conflicts(
     };
     let names = p.mdp().feature_names();
     if json {
-        return print_json(&report_json(p, &report, names, (&warnings, figure)));
+        let mut out = report_json(p, &report, names, (&warnings, figure));
+        if let (Some((k, frame)), Some(o)) = (&joint, out.as_object_mut()) {
+            o.insert("observations".into(), json!(k));
+            o.insert("theta_frame".into(), json!(frame));
+            o.insert("read".into(), json!("theta_frame"));
+        }
+        return print_json(&out);
+    }
+    if let Some((k, _)) = &joint {
+        println!("{k} observations: the report reads theta_frame, what everyone keeps, against theta_spec");
     }
     print_text(p, &report, names, method.unwrap_or_default());
     if let Some(path) = figure {

@@ -16,9 +16,22 @@ pub fn evaluate(
     args: &InferArgs,
     json: bool,
 ) -> Result<()> {
-    let p = &load(arg)?;
-    let (method, saved_alice) = robot_method(p, &e_args, args)?;
+    let fp = load_named(arg)?;
+    let jp = super::joint::joint_of(&fp);
+    let p = &fp.problem;
+    let (method, saved_alice) = robot_method(p, fp.joint.as_ref(), &e_args, args)?;
     let eval = evaluation_params(&e_args)?;
+    if let Method::Rlsp(params) = &method {
+        if evaluation::is_joint(jp.len(), params) {
+            if e_args.robot_temperature.is_some() || args.seeds.is_some() {
+                bail!("a joint evaluation (several observations or --combine frame) scores at one robot temperature and one seed; drop --robot-temperature and --seeds");
+            }
+            let seed = e_args.rollout_seed.map_or(Ok(0), |s| {
+                parse::count("--rollout-seed", s, u64::MAX as usize)
+            })? as u64;
+            return super::joint::evaluate(&jp, &method, &eval, (args, seed, json));
+        }
+    }
     let temperatures = match e_args.robot_temperature {
         Some(t) => parse::temperatures("--robot-temperature", t, &SOFT_TEMPERATURES)?,
         None => vec![eval.temperature],
@@ -215,6 +228,9 @@ fn print_score_and_reward(
             }
             Combination::Bayesian => {
                 "theta_Alice . f(s) (the prior held theta_spec: --combine bayesian)".into()
+            }
+            Combination::Frame { weight } => {
+                format!("(theta_frame + {weight} * theta_spec) . f(s)")
             }
         },
         Method::Theta(_) => "theta . f(s), the given theta".into(),

@@ -47,14 +47,8 @@ pub(super) fn settings_json(p: &Problem, params: &RlspParams) -> serde_json::Val
         "temperature": params.temperature.unwrap_or(p.temperature),
         "prior": rlsp::options::Choice::name(params.prior),
         "prior_std": params.prior_std,
-        "combine": match params.combination {
-            Combination::Additive { .. } => "additive",
-            Combination::Bayesian => "bayesian",
-        },
-        "combination_weight": match params.combination {
-            Combination::Additive { weight } => Some(weight),
-            Combination::Bayesian => None,
-        },
+        "combine": params.combination.name_and_weight().0,
+        "combination_weight": params.combination.name_and_weight().1,
     });
     let inference = match params.inference {
         Inference::GradientAscent(a) => json!({
@@ -162,7 +156,18 @@ pub fn infer(
     json: bool,
 ) -> Result<()> {
     let opts = crate::options::rlsp_options(args, method, combine)?;
-    let p = &load(arg)?;
+    let fp = load_named(arg)?;
+    let jp = super::joint::joint_of(&fp);
+    let p = &fp.problem;
+    if fp.joint.is_some() || combine == Some(CombineKind::Frame) {
+        if args.seeds.is_some() {
+            bail!("--seeds reads one observation; drop it for a joint inference (several observations or --combine frame)");
+        }
+        let params = opts
+            .resolve_joint(&jp, 1.0)
+            .map_err(|e| crate::options::seeds_error(e, args))?;
+        return super::joint::infer(&jp, &params, args, json);
+    }
     let params = rlsp_params(p, &opts, 1.0, args)?;
     if let Some(text) = &args.seeds {
         let seeds = super::seeds::parse_seeds(text)?;

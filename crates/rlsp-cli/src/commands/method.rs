@@ -65,6 +65,7 @@ fn impact_options(impact: &ImpactArgs) -> Result<ImpactOptions> {
 /// `--theta-file` too.
 pub(super) fn robot_method(
     p: &Problem,
+    joint: Option<&rlsp::JointProblem>,
     e_args: &EvaluateArgs<'_>,
     args: &InferArgs,
 ) -> Result<(Method, Option<Vec<f64>>)> {
@@ -90,9 +91,11 @@ pub(super) fn robot_method(
             ..crate::options::rlsp_options(args, e_args.inference, e_args.combine)?
         },
     };
-    let method = opts
-        .resolve(p)
-        .map_err(|e| crate::options::seeds_error(e, args))?;
+    let method = match joint {
+        Some(jp) => opts.resolve_joint(jp),
+        None => opts.resolve(p),
+    }
+    .map_err(|e| crate::options::seeds_error(e, args))?;
     let (method, choice) = opts.resolve_horizon(p, method).context("--horizon auto")?;
     if let Some(choice) = choice {
         super::infer::report_horizon(p, &choice);

@@ -70,6 +70,7 @@ fn load_named(arg: &ProblemArg) -> Result<FileProblem> {
             Ok(FileProblem {
                 problem,
                 goal_names: Vec::new(),
+                joint: None,
             })
         }
         (None, None) => bail!("give a problem name or --problem-file PATH"),
@@ -195,6 +196,7 @@ mod evaluate;
 mod explain;
 mod gradient;
 mod infer;
+mod joint;
 mod method;
 mod posterior;
 mod seeds;

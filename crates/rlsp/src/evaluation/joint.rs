@@ -2,7 +2,9 @@
 //! posterior over theta_frame and each person's task, and the robot's
 //! reward from it.
 
-use super::method::{Combination, Inference, InferenceOutcome, Method, RlspParams, TaskPriorFamily};
+use super::method::{
+    Combination, Inference, InferenceOutcome, Method, RlspParams, TaskPriorFamily,
+};
 use super::{evaluate, Evaluation, EvaluationParams};
 use crate::error::{Result, RlspError};
 use crate::inference::{
@@ -146,6 +148,16 @@ pub fn joint_robot_theta(
         _ => outcome.person(jp.robot_index()),
     };
     combination.combine(&jp.robot().theta_spec, &alice)
+}
+
+/// Posterior draws of theta_frame, row-major `[i, f]` (the frame's
+/// columns of [`super::posterior_draws`]'s), for the conflict report;
+/// `None` for gradient ascent.
+pub fn frame_draws(outcome: &JointOutcome, laplace_draws: usize, seed: u64) -> Option<Vec<f64>> {
+    let all = super::posterior_draws(&outcome.inference, laplace_draws, seed)?;
+    let f = outcome.theta_frame.len();
+    let dim = outcome.inference.theta().len();
+    Some(all.chunks(dim).flat_map(|row| row[..f].to_vec()).collect())
 }
 
 /// An evaluation on a joint problem, with the joint inference when the

@@ -21,8 +21,8 @@ pub use conflicts::{
 };
 pub use horizon::{choose_horizon, horizon_search_limit, HorizonChoice};
 pub use joint::{
-    evaluate_joint, infer_joint, is_joint, joint_posterior, joint_robot_theta, JointEvaluation,
-    JointOutcome,
+    evaluate_joint, frame_draws, infer_joint, is_joint, joint_posterior, joint_robot_theta,
+    JointEvaluation, JointOutcome,
 };
 
 pub use method::{

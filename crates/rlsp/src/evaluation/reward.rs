@@ -163,7 +163,10 @@ fn robot_reward_within(
             // The frame of one observation: its joint posterior with K = 1.
             let jp = crate::JointProblem::single(problem.clone());
             let outcome = super::infer_joint(&jp, rp)?;
-            linear(super::joint_robot_theta(&jp, &rp.combination, &outcome)?, None)?
+            linear(
+                super::joint_robot_theta(&jp, &rp.combination, &outcome)?,
+                None,
+            )?
         }
         Method::Rlsp(rp) => {
             let result = infer(problem, rp)?;

@@ -24,8 +24,8 @@ pub use definitions::{
 
 use crate::error::Result;
 use crate::evaluation::{
-    choose_horizon, evaluate_temperatures, horizon_search_limit, EvaluationParams,
-    Inference, InferenceOutcome, Method, RlspParams,
+    choose_horizon, evaluate_temperatures, horizon_search_limit, EvaluationParams, Inference,
+    InferenceOutcome, Method, RlspParams,
 };
 use crate::inference::{Init, Initial, Termination};
 use crate::planning::rollout_seeded;

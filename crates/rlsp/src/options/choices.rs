@@ -117,6 +117,17 @@ impl InferenceKind {
     pub fn ascends(self) -> bool {
         matches!(self, InferenceKind::GradientAscent | InferenceKind::Laplace)
     }
+
+    /// The kind of a resolved inference.
+    pub fn of(inference: &crate::evaluation::Inference) -> Self {
+        use crate::evaluation::Inference;
+        match inference {
+            Inference::GradientAscent(_) => InferenceKind::GradientAscent,
+            Inference::Sampling(_) => InferenceKind::Sampling,
+            Inference::Nuts(_) => InferenceKind::Nuts,
+            _ => InferenceKind::Laplace,
+        }
+    }
 }
 
 /// How RLSP's answer meets theta_spec.

@@ -185,7 +185,10 @@ impl MethodOptions {
             MethodKind::Aup => Method::Aup(self.impact.aup(self.weight(method, AUP_WEIGHT)?)?),
             MethodKind::Rlsp => {
                 let weight = self.weight(method, 1.0)?;
-                Method::Rlsp(self.rlsp.resolve_with(problem, weight, false, observations)?)
+                Method::Rlsp(
+                    self.rlsp
+                        .resolve_with(problem, weight, false, observations)?,
+                )
             }
         })
     }

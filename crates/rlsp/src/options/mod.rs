@@ -66,6 +66,23 @@ impl ConflictOptions {
     /// the posterior's spread), the Bayesian combination, a confidence
     /// outside (0.5, 1), and as [`RlspOptions::resolve`].
     pub fn resolve(&self, problem: &Problem) -> Result<(RlspParams, ConflictParams)> {
+        self.resolve_for(problem, 1)
+    }
+
+    /// The report's settings on a joint problem: it reads theta_frame's
+    /// posterior against the robot's theta_spec.
+    ///
+    /// # Errors
+    /// As [`ConflictOptions::resolve`] and [`RlspOptions::resolve_joint`].
+    pub fn resolve_joint(&self, jp: &crate::JointProblem) -> Result<(RlspParams, ConflictParams)> {
+        self.resolve_for(jp.robot(), jp.len())
+    }
+
+    fn resolve_for(
+        &self,
+        problem: &Problem,
+        observations: usize,
+    ) -> Result<(RlspParams, ConflictParams)> {
         let kind = self
             .rlsp
             .inference
@@ -96,7 +113,7 @@ impl ConflictOptions {
             inference: Some(kind),
             ..self.rlsp.clone()
         };
-        let params = rlsp.resolve_with(problem, 1.0, true, 1)?;
+        let params = rlsp.resolve_with(problem, 1.0, true, observations)?;
         Ok((params, ConflictParams { confidence, ..d }))
     }
 

@@ -263,6 +263,17 @@ impl RlspOptions {
         self.resolve_with(problem, weight, false, 1)
     }
 
+    /// RLSP's settings on a joint problem (several observations): start,
+    /// horizon and temperature are each observation's own.
+    ///
+    /// # Errors
+    /// As [`RlspOptions::resolve`]; with several observations also a
+    /// start, horizon or temperature given for all of them, and a risk
+    /// other than the mean.
+    pub fn resolve_joint(&self, jp: &crate::JointProblem, weight: f64) -> Result<RlspParams> {
+        self.resolve_with(jp.robot(), weight, false, jp.len())
+    }
+
     /// RLSP's settings for `observations` observations of which `problem`
     /// is the robot's (start, horizon and temperature are then each
     /// observation's own, and may not be given when there are several).

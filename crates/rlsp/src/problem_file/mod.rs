@@ -132,7 +132,13 @@ pub(crate) fn at(text: &str, span: std::ops::Range<usize>) -> Position {
     Position::of_offset(text, span.start)
 }
 
-pub(crate) fn count(text: &str, what: &str, v: &Spanned<i64>, min: i64, max: usize) -> Result<usize, Located> {
+pub(crate) fn count(
+    text: &str,
+    what: &str,
+    v: &Spanned<i64>,
+    min: i64,
+    max: usize,
+) -> Result<usize, Located> {
     let value = *v.get_ref();
     if value < min {
         let bound = if min == 0 {
@@ -254,7 +260,12 @@ fn parse_located(file: &str, text: &str) -> Result<FileProblem, Located> {
     if raw.observation.is_some() {
         return observations::parse_joint(file, text, raw, kind, &scalars);
     }
-    let missing = |field: &str| Located::new(Position { line: 1, col: 1 }, format!("missing field `{field}`"));
+    let missing = |field: &str| {
+        Located::new(
+            Position { line: 1, col: 1 },
+            format!("missing field `{field}`"),
+        )
+    };
     let horizon = raw.horizon.as_ref().ok_or_else(|| missing("horizon"))?;
     let observed = raw.observed.as_ref().ok_or_else(|| missing("observed"))?;
     let one = observations::Fields {
@@ -304,7 +315,10 @@ fn parse_located(file: &str, text: &str) -> Result<FileProblem, Located> {
 }
 
 /// `temperature`, if given: positive, finite, with a finite inverse.
-pub(crate) fn temperature(text: &str, value: Option<&Spanned<f64>>) -> Result<Option<f64>, Located> {
+pub(crate) fn temperature(
+    text: &str,
+    value: Option<&Spanned<f64>>,
+) -> Result<Option<f64>, Located> {
     let Some(v) = value else { return Ok(None) };
     let t = *v.get_ref();
     if !(t.is_finite() && t > 0.0) {

@@ -54,7 +54,11 @@ enum StartKind {
     Previous,
 }
 
-fn start_kind(text: &str, start: Option<&Spanned<String>>, blocks: bool) -> Result<StartKind, Located> {
+fn start_kind(
+    text: &str,
+    start: Option<&Spanned<String>>,
+    blocks: bool,
+) -> Result<StartKind, Located> {
     let Some(s) = start else {
         return Ok(StartKind::Known);
     };
@@ -97,7 +101,11 @@ pub(super) fn observation(
             Some(map::parse(kind, &t, "s_-T")?)
         }
         (Some(m), other) => {
-            let name = if other == StartKind::Uniform { "uniform" } else { "previous" };
+            let name = if other == StartKind::Uniform {
+                "uniform"
+            } else {
+                "previous"
+            };
             return Err(Located::new(
                 at(text, m.span()),
                 format!("give either an `initial` map or start = \"{name}\", not both"),
@@ -192,7 +200,10 @@ pub(super) fn parse_joint(
         let one = observation(text, kind, scalars, &fields, Some(previous))
             .map_err(|e| e.prefixed(&format!("observation {k}: ")))?;
         if let Some((first, _, _)) = built_all.first() {
-            let (want, got) = (first.world.mdp().feature_names(), one.0.world.mdp().feature_names());
+            let (want, got) = (
+                first.world.mdp().feature_names(),
+                one.0.world.mdp().feature_names(),
+            );
             if want != got {
                 return Err(Located::new(
                     at(text, block.span()),
@@ -238,7 +249,13 @@ pub(super) fn parse_joint(
     let mut tasks = Vec::with_capacity(blocks.len());
     for (k, block) in blocks.iter().enumerate() {
         let what = format!("observation {k}'s task");
-        tasks.push(theta_vector(text, &what, block.get_ref().task.as_ref(), &aliases, n)?);
+        tasks.push(theta_vector(
+            text,
+            &what,
+            block.get_ref().task.as_ref(),
+            &aliases,
+            n,
+        )?);
     }
     let any_task = blocks.iter().any(|b| b.get_ref().task.is_some());
     let name = raw.name.unwrap_or_else(|| file.to_string());
@@ -258,8 +275,8 @@ pub(super) fn parse_joint(
         .collect();
     let mut robot = observations.last().cloned().expect("at least one block");
     robot.name = name.clone();
-    let mut joint = JointProblem::new(name, observations)
-        .map_err(|e| Located::new(first_at, e.to_string()))?;
+    let mut joint =
+        JointProblem::new(name, observations).map_err(|e| Located::new(first_at, e.to_string()))?;
     joint.theta_frame_true = frame;
     joint.theta_task_true = any_task.then_some(tasks);
     Ok(FileProblem {

@@ -1,0 +1,198 @@
+//! `rlsp infer`, `evaluate` and `conflicts` on several observations (a
+//! problem file with `[[observation]]` blocks) or with `--combine frame`:
+//! the joint posterior over theta_frame and each person's task.
+
+use super::infer::{diverged, settings_json, warn};
+use super::*;
+use rlsp::evaluation::JointOutcome;
+use rlsp::inference::{diagnostics, Termination};
+use rlsp::JointProblem;
+
+/// The joint problem a loaded file poses: its observations, or its one
+/// problem as K = 1.
+pub(super) fn joint_of(fp: &FileProblem) -> JointProblem {
+    fp.joint
+        .clone()
+        .unwrap_or_else(|| JointProblem::single(fp.problem.clone()))
+}
+
+/// The joint inference's settings for the JSON outputs.
+fn joint_settings(jp: &JointProblem, params: &RlspParams) -> serde_json::Value {
+    let mut settings = settings_json(jp.robot(), params);
+    if let Some(all) = settings.as_object_mut() {
+        for key in ["start", "horizon", "temperature"] {
+            all.remove(key);
+        }
+        all.insert(
+            "task_prior".into(),
+            json!(rlsp::options::Choice::name(params.task_prior)),
+        );
+        all.insert("task_prior_std".into(), json!(params.task_prior_std));
+        let observations: Vec<_> = jp
+            .observations
+            .iter()
+            .map(|p| {
+                json!({
+                    "start": super::infer::start_json(&p.start),
+                    "horizon": p.horizon,
+                    "temperature": p.temperature,
+                    "observed_state": p.observed_state,
+                })
+            })
+            .collect();
+        all.insert("observations".into(), json!(observations));
+    }
+    settings
+}
+
+/// Gradient ascent's warnings on the joint run (the samplers' own
+/// diagnostics are those of one observation's and are not repeated here).
+fn joint_warnings(params: &RlspParams, outcome: &JointOutcome) -> Vec<String> {
+    match (&params.inference, outcome.inference.ascent()) {
+        (Inference::GradientAscent(a) | Inference::Laplace(a), Some(run)) => {
+            diagnostics::ascent_warnings(run, a.tolerance)
+        }
+        _ => Vec::new(),
+    }
+}
+
+/// The joint outcome as JSON fields: `theta_frame` [F], `theta_task`
+/// [K][F], each person's reward, and the truth where the file gives it.
+fn outcome_json(jp: &JointProblem, outcome: &JointOutcome) -> serde_json::Value {
+    let persons: Vec<Vec<f64>> = (0..jp.len()).map(|k| outcome.person(k)).collect();
+    let run = outcome.inference.ascent();
+    json!({
+        "observations": jp.len(),
+        "robot_observation": jp.robot_index(),
+        "theta_frame": outcome.theta_frame,
+        "theta_task": outcome.theta_task,
+        "theta_person": persons,
+        "theta_frame_true": jp.theta_frame_true,
+        "theta_task_true": jp.theta_task_true,
+        "steps": run.map(|r| r.trace.len()),
+        "converged": run.map(|r| r.termination == Termination::Converged),
+    })
+}
+
+/// theta_frame and the tasks as a text table.
+fn print_table(jp: &JointProblem, outcome: &JointOutcome) {
+    let names = jp.feature_names();
+    let mut head = format!("  {:<16} {:>9}", "feature", "frame");
+    for k in 0..jp.len() {
+        head += &format!(" {:>9}", format!("task {k}"));
+    }
+    println!("{head}");
+    for (i, n) in names.iter().enumerate() {
+        let mut row = format!("  {n:<16} {:>9.4}", outcome.theta_frame[i]);
+        for t in &outcome.theta_task {
+            row += &format!(" {:>9.4}", t[i]);
+        }
+        println!("{row}");
+    }
+}
+
+/// `rlsp infer` on a joint problem.
+pub(super) fn infer(
+    jp: &JointProblem,
+    params: &RlspParams,
+    args: &InferArgs,
+    json: bool,
+) -> Result<()> {
+    let outcome = evaluation::infer_joint(jp, params).map_err(|e| diverged(e, args))?;
+    let warnings = joint_warnings(params, &outcome);
+    warn(&warnings);
+    let method = rlsp::options::Choice::name(rlsp::options::InferenceKind::of(&params.inference));
+    if json {
+        let mut out = json!({
+            "problem": jp.name,
+            "method": method,
+            "theta": outcome.theta_frame,
+            "feature_names": jp.feature_names(),
+            "warnings": warnings,
+            "settings": joint_settings(jp, params),
+        });
+        merge(&mut out, outcome_json(jp, &outcome));
+        return print_json(&out);
+    }
+    println!(
+        "{}: {} observations read jointly ({method}); person k's reward is theta_frame + theta_task,k",
+        jp.name,
+        jp.len()
+    );
+    print_table(jp, &outcome);
+    Ok(())
+}
+
+fn merge(into: &mut serde_json::Value, more: serde_json::Value) {
+    if let (Some(a), serde_json::Value::Object(b)) = (into.as_object_mut(), more) {
+        a.extend(b);
+    }
+}
+
+/// `rlsp evaluate --method rlsp` on a joint problem, at one robot
+/// temperature.
+pub(super) fn evaluate(
+    jp: &JointProblem,
+    method: &Method,
+    eval: &EvaluationParams,
+    (args, seed, json): (&InferArgs, u64, bool),
+) -> Result<()> {
+    let Method::Rlsp(params) = method else {
+        bail!("internal: a joint evaluation of a method other than rlsp");
+    };
+    let e = evaluation::evaluate_joint(jp, method, eval).map_err(|e| diverged(e, args))?;
+    let outcome = e.joint.as_ref().context("internal: no joint outcome")?;
+    let warnings = joint_warnings(params, outcome);
+    warn(&warnings);
+    let p = jp.robot();
+    let ev = &e.evaluation;
+    let trajectory = rollout_seeded(p.mdp(), &ev.policy, p.observed_state, seed)
+        .context("rolling out the robot's policy")?;
+    let (combine, weight) = params.combination.name_and_weight();
+    if json {
+        let mut out = json!({
+            "problem": jp.name,
+            "method": ev.method,
+            "robot_temperature": eval.temperature,
+            "score": ev.score,
+            "achieved": ev.achieved,
+            "best": ev.best,
+            "theta": ev.reward.theta,
+            "combine": combine,
+            "combination_weight": weight,
+            "feature_names": jp.feature_names(),
+            "settings": joint_settings(jp, params),
+            "warnings": warnings,
+            "score_note": super::trajectory::score_note(ev.score, eval.temperature),
+            "trajectory": super::trajectory::trajectory_json(p, &trajectory),
+        });
+        merge(&mut out, outcome_json(jp, outcome));
+        return print_json(&out);
+    }
+    let reward = match params.combination {
+        Combination::Frame { weight } => format!("(theta_frame + {weight} * theta_spec) . f(s)"),
+        Combination::Additive { weight } => format!(
+            "(theta_spec + {weight} * (theta_frame + theta_task,{})) . f(s)",
+            jp.robot_index()
+        ),
+        _ => format!(
+            "(theta_frame + theta_task,{}) . f(s) (the frame's prior held theta_spec)",
+            jp.robot_index()
+        ),
+    };
+    println!(
+        "{}, method rlsp ({combine}, {} observations): score {:.3} (true return {:.3} of {:.3}, living reward included)",
+        jp.name,
+        jp.len(),
+        ev.score,
+        ev.achieved,
+        ev.best
+    );
+    println!(
+        "reward: {reward}; theta =\n{}",
+        named(jp.feature_names(), &ev.reward.theta)
+    );
+    print_table(jp, outcome);
+    super::trajectory::print_trajectory(p, &trajectory);
+    Ok(())
+}
