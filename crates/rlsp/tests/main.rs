@@ -9,6 +9,7 @@ mod evidence;
 mod features;
 mod gradient;
 mod horizon_choice;
+mod joint;
 mod layers;
 mod long_horizon;
 mod nuts;

@@ -147,6 +147,7 @@ impl GradientAscent {
         mut observer: impl FnMut(&StepRecord, &[f64]),
     ) -> Result<InferenceResult> {
         let mut theta = self.initial_theta(problem.dim());
+        let scales = problem.step_scales();
         let mut trace = Vec::new();
         let mut termination = Termination::MaxSteps;
         let task = crate::progress::Task::start(
@@ -159,15 +160,25 @@ impl GradientAscent {
                 .ascent_gradient(&theta)
                 .map_err(|e| self.diverged(step - 1, &theta, e))?;
             let before = theta.clone();
-            for (t, g) in theta.iter_mut().zip(&lg.gradient) {
-                *t += self.params.learning_rate * g;
+            let lr = self.params.learning_rate;
+            match &scales {
+                None => {
+                    for (t, g) in theta.iter_mut().zip(&lg.gradient) {
+                        *t += lr * g;
+                    }
+                }
+                Some(c) => {
+                    for ((t, g), c) in theta.iter_mut().zip(&lg.gradient).zip(c) {
+                        *t += lr * c * g;
+                    }
+                }
             }
-            let gradient_norm = if problem.proximal(&mut theta, self.params.learning_rate) {
-                let lr = self.params.learning_rate;
+            let gradient_norm = if problem.proximal(&mut theta, lr) {
                 theta
                     .iter()
                     .zip(&before)
-                    .map(|(a, b)| ((a - b) / lr).powi(2))
+                    .zip(scales.as_deref().unwrap_or(&vec![1.0; before.len()]))
+                    .map(|((a, b), c)| ((a - b) / (lr * c)).powi(2))
                     .sum::<f64>()
                     .sqrt()
             } else {

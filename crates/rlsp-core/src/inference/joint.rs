@@ -312,15 +312,26 @@ impl Posterior for JointPosterior<'_> {
         Ok(lg)
     }
 
+    fn step_scales(&self) -> Option<Vec<f64>> {
+        let k = self.n_observations();
+        (k > 1).then(|| {
+            let mut c = vec![1.0 / k as f64; self.n_features];
+            c.resize(self.dim(), 1.0);
+            c
+        })
+    }
+
     /// Soft thresholding towards the Laplace blocks' centres: the exact
     /// proximal map of step x |theta - mean| / scale, so that a task the
     /// data do not ask for is exactly zero (plain gradient steps would
     /// jump across the kink at every step).
     fn proximal(&self, x: &mut [f64], step: f64) -> bool {
         let mut any = false;
-        for (prior, range) in self.blocks() {
+        let k = self.n_observations() as f64;
+        for (i, (prior, range)) in self.blocks().into_iter().enumerate() {
             if let Prior::Laplace { mean, scale } = prior {
-                let t = step / scale;
+                // The frame's step is divided by K (`step_scales`).
+                let t = if i == 0 && k > 1.0 { step / k } else { step } / scale;
                 for (v, m) in x[range].iter_mut().zip(mean) {
                     let d = *v - m;
                     *v = m + d.signum() * (d.abs() - t).max(0.0);

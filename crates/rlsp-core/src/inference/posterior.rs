@@ -53,9 +53,19 @@ pub trait Posterior: Clone + Send + Sync {
         self.log_posterior_gradient(x)
     }
 
+    /// Per-coordinate multipliers of gradient ascent's learning rate (a
+    /// diagonal preconditioner: the mode it converges to is the same), or
+    /// `None` for the plain step. A joint posterior divides theta_frame's
+    /// step by K, whose gradient is the sum of K observations' and whose
+    /// curvature grows with K.
+    fn step_scales(&self) -> Option<Vec<f64>> {
+        None
+    }
+
     /// The proximal step of the prior terms [`Posterior::ascent_gradient`]
-    /// left out, applied after a gradient step of size `step`; returns
-    /// whether there were any (by default none).
+    /// left out, applied after a gradient step of size `step` (times
+    /// [`Posterior::step_scales`] per coordinate); returns whether there
+    /// were any (by default none).
     fn proximal(&self, _x: &mut [f64], _step: f64) -> bool {
         false
     }

@@ -16,6 +16,7 @@
 
 pub mod claims;
 mod definitions;
+pub mod frame_task;
 
 pub use definitions::{
     cells, table1_cells, COMBINATION_PROBLEMS, COMBINATION_STDS, HORIZON_PROBLEMS, HORIZON_VALUES,

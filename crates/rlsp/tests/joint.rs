@@ -1,0 +1,166 @@
+//! Several observations: the joint posterior through the library's front
+//! door (problem files, the frame combination, the consistency of
+//! theta_frame).
+
+use rlsp::evaluation::{
+    evaluate_joint, infer, infer_joint, Combination, EvaluationParams, Method, RlspParams,
+    TaskPriorFamily,
+};
+use rlsp::experiments::frame_task::{consistency, mean_errors, FRAME_TASK_FILES};
+use rlsp::experiments::Scale;
+use rlsp::{JointProblem, Problem};
+
+fn file(i: usize) -> rlsp::FileProblem {
+    let (path, text) = FRAME_TASK_FILES[i];
+    rlsp::problem_file::parse(path, text).unwrap()
+}
+
+#[test]
+fn one_observation_pooled_is_todays_rlsp() {
+    for name in ["room/default", "train/default", "batteries/easy"] {
+        let p = Problem::by_name(name).unwrap();
+        let params = RlspParams {
+            task_prior: TaskPriorFamily::Shared,
+            ..Default::default()
+        };
+        let today = infer(&p, &params).unwrap();
+        let joint = infer_joint(&JointProblem::single(p), &params).unwrap();
+        assert_eq!(today.theta(), joint.theta_frame.as_slice(), "{name}");
+        assert_eq!(today, joint.inference, "{name}");
+    }
+}
+
+#[test]
+fn the_shipped_files_pose_several_observations() {
+    for (i, want) in [(0, 2), (1, 2), (2, 2)] {
+        let f = file(i);
+        let jp = f.joint.as_ref().unwrap();
+        assert_eq!(jp.len(), want);
+        // The robot's problem is the last observation, scored with
+        // theta_spec + theta_frame.
+        let truth: Vec<f64> = f
+            .problem
+            .theta_spec
+            .iter()
+            .zip(jp.theta_frame_true.as_ref().unwrap())
+            .map(|(a, b)| a + b)
+            .collect();
+        assert_eq!(f.problem.theta_true.as_ref().unwrap(), &truth);
+        assert_eq!(f.problem.observed_state, jp.robot().observed_state);
+    }
+    // The second errand starts where the first left the world.
+    let errands = file(1);
+    let jp = errands.joint.unwrap();
+    assert_eq!(
+        jp.observations[1].start,
+        rlsp::Initial::Known(jp.observations[0].observed_state)
+    );
+}
+
+#[test]
+fn the_frame_removes_the_conflict_in_the_two_doors_room() {
+    let jp = file(0).joint.unwrap();
+    let ep = EvaluationParams::default();
+    let with = |combination, task_prior| {
+        let m = Method::Rlsp(RlspParams {
+            combination,
+            task_prior,
+            ..Default::default()
+        });
+        evaluate_joint(&jp, &m, &ep).unwrap()
+    };
+    let frame = with(Combination::Frame { weight: 1.0 }, TaskPriorFamily::Laplace);
+    let additive = with(
+        Combination::Additive { weight: 1.0 },
+        TaskPriorFamily::Laplace,
+    );
+    let one =
+        rlsp::evaluation::evaluate(jp.robot(), &Method::Rlsp(RlspParams::default()), &ep).unwrap();
+    assert!(frame.evaluation.score > 0.99, "{}", frame.evaluation.score);
+    assert!(one.score < 0.7, "{}", one.score);
+    assert!(
+        additive.evaluation.score < 0.7,
+        "{}",
+        additive.evaluation.score
+    );
+    // The frame's vase weight is negative; each door is its person's task.
+    let o = frame.joint.unwrap();
+    assert!(o.theta_frame[0] < -0.1, "{:?}", o.theta_frame);
+    assert!(
+        o.theta_task[0][2] > 0.5 && o.theta_task[1][3] > 0.5,
+        "{:?}",
+        o.theta_task
+    );
+    assert_eq!(o.theta_task[0][3], 0.0);
+    assert_eq!(o.theta_task[1][2], 0.0);
+}
+
+#[test]
+fn theta_frame_gets_closer_to_the_truth_as_people_are_added() {
+    let rows = consistency(&[1, 4, 16], Scale::Published).unwrap();
+    let means = mean_errors(&rows);
+    eprintln!(
+        "{means:?} {:?}",
+        rows.iter().map(|r| r.converged).collect::<Vec<_>>()
+    );
+    assert!(
+        means[1].1 < means[0].1 && means[2].1 < means[1].1,
+        "{means:?}"
+    );
+}
+
+fn bad(text: &str) -> String {
+    rlsp::problem_file::parse("x.toml", text)
+        .unwrap_err()
+        .to_string()
+}
+
+const ROOM: &str = "\n.  .  0\n.  V  .\nA  .  .\n";
+const ROOM_AT: &str = "\n.  .  A0\n.  V  .\n.  .  .\n";
+
+#[test]
+fn bad_sets_of_observations_name_the_observation() {
+    let head = "kind = \"room\"\n[theta]\nframe = { \"broken_vases\" = -1.0 }\n";
+    let block = |init: &str, obs: &str, h: usize| {
+        format!("[[observation]]\nhorizon = {h}\ninitial = \"\"\"{init}\"\"\"\nobserved = \"\"\"{obs}\"\"\"\n")
+    };
+    // Another room with a second goal: different features.
+    let other = "\n0  .  1\n.  V  .\nA  .  .\n";
+    let other_at = "\n0  .  A1\n.  V  .\n.  .  .\n";
+    let text = format!(
+        "{head}{}{}",
+        block(ROOM, ROOM_AT, 4),
+        block(other, other_at, 4)
+    );
+    let e = bad(&text);
+    assert!(e.contains("observation 1: its features"), "{e}");
+    // s_0 unreachable in 1 step.
+    let text = format!(
+        "{head}{}{}",
+        block(ROOM, ROOM_AT, 4),
+        block(ROOM, ROOM_AT, 1)
+    );
+    let e = bad(&text);
+    assert!(e.contains("observation 1: "), "{e}");
+    assert!(e.contains("reach"), "{e}");
+    // No observation at all.
+    let e = bad(&format!("observation = []\n{head}"));
+    assert!(e.contains("between 1 and"), "{e}");
+    // start = "previous" in the first block.
+    let text = format!(
+        "{head}[[observation]]\nhorizon = 2\nstart = \"previous\"\nobserved = \"\"\"{ROOM_AT}\"\"\"\n"
+    );
+    assert!(
+        bad(&text).contains("observation 0: start = \"previous\" needs"),
+        "{}",
+        bad(&text)
+    );
+    // Top-level keys of one observation beside blocks.
+    let text = format!("horizon = 3\n{head}{}", block(ROOM, ROOM_AT, 4));
+    assert!(bad(&text).contains("`horizon` goes in each [[observation]] block"));
+    // theta.frame in a file of one observation.
+    let text = format!("kind = \"room\"\nhorizon = 4\ninitial = \"\"\"{ROOM}\"\"\"\nobserved = \"\"\"{ROOM_AT}\"\"\"\n[theta]\nframe = {{ \"broken_vases\" = -1.0 }}\n");
+    assert!(bad(&text).contains("theta.frame applies to a file with [[observation]] blocks"));
+    // JointProblem::new refuses none.
+    assert!(JointProblem::new("x", Vec::new()).is_err());
+}
