@@ -11,6 +11,7 @@ mod cli_errors;
 mod cli_explain;
 mod cli_files;
 mod cli_horizon_auto;
+mod cli_joint;
 mod cli_nuts;
 mod cli_output;
 mod cli_seeds;

@@ -4,6 +4,7 @@
 
 mod conflict_results;
 mod convert;
+mod joint;
 mod mdp;
 mod memory;
 mod options;
@@ -103,6 +104,7 @@ fn choices(py: Python<'_>) -> PyResult<Bound<'_, pyo3::types::PyDict>> {
     out.set_item("combine", names::<CombineKind>())?;
     out.set_item("init", names::<InitKind>())?;
     out.set_item("prior", names::<rlsp::inference::PriorFamily>())?;
+    out.set_item("task_prior", names::<rlsp::evaluation::TaskPriorFamily>())?;
     out.set_item("start", names::<StartKind>())?;
     out.set_item("baseline", names::<rlsp::penalties::Baseline>())?;
     out.set_item("auxiliary", names::<AuxiliaryKind>())?;
@@ -117,6 +119,8 @@ fn _rlsp(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(choices, m)?)?;
     m.add_class::<mdp::PyTabularMdp>()?;
     m.add_class::<problem::PyProblem>()?;
+    m.add_class::<joint::PyJointProblem>()?;
+    m.add_class::<joint::JointInference>()?;
     m.add_class::<results::InferenceResult>()?;
     m.add_class::<results::PosteriorSamples>()?;
     m.add_class::<results::Evaluation>()?;

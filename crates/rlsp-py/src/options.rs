@@ -129,6 +129,8 @@ impl PosteriorArgs<'_, '_> {
             tune: count_opt("tune", inf.tune)?,
             chains: count_opt("chains", inf.chains)?,
             risk: None,
+            task_prior: None,
+            task_prior_std: None,
         })
     }
 }

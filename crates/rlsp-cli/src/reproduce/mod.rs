@@ -7,6 +7,7 @@ pub mod conflicts_figure;
 mod csv;
 pub mod explain_figure;
 mod figure2;
+mod frame_task;
 pub(crate) mod plots;
 mod python;
 mod queries;
@@ -65,6 +66,14 @@ pub fn run(name: &str, options: &Options) -> Result<()> {
         python::run(name, &options.out.join(name), options.quiet)?;
         return Ok(());
     }
+    if name == "frame-task" {
+        if options.resume || options.methods.is_some() || options.stop_after.is_some() {
+            bail!("`frame-task` takes --out, --quiet, --threads and --smoke only");
+        }
+        let pool = thread_pool(options)?;
+        pool.install(|| frame_task::run(&options.out.join(name), options.scale, options.quiet))?;
+        return Ok(());
+    }
     if name == "queries" {
         if options.resume || options.methods.is_some() || options.stop_after.is_some() {
             bail!("`queries` takes --out, --quiet, --threads and --smoke only");
@@ -79,7 +88,7 @@ pub fn run(name: &str, options: &Options) -> Result<()> {
         match Experiment::by_name(name) {
             Some(e) => vec![e],
             None => bail!(
-                "unknown experiment `{name}`; valid: {}, queries, {}, all",
+                "unknown experiment `{name}`; valid: {}, queries, frame-task, {}, all",
                 Experiment::ALL.map(|e| e.name()).join(", "),
                 python::EXPERIMENTS.map(|(n, _, _)| n).join(", ")
             ),
@@ -139,6 +148,13 @@ pub fn run(name: &str, options: &Options) -> Result<()> {
     if name == "all" && options.stop_after.is_none() {
         rows.push(pool.install(|| {
             queries::run(&options.out.join("queries"), options.scale, options.quiet)
+        })?);
+        rows.push(pool.install(|| {
+            frame_task::run(
+                &options.out.join("frame-task"),
+                options.scale,
+                options.quiet,
+            )
         })?);
     }
     // `all` also runs the experiments of the Python package (the smoke

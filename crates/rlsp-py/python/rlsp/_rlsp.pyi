@@ -1,7 +1,7 @@
 """Type stubs of the native module ``rlsp._rlsp`` (re-exported by ``rlsp``)."""
 
 from os import PathLike
-from typing import Any, Callable, Dict, List, Literal, Optional, Tuple, Union, final
+from typing import Any, Callable, Dict, List, Literal, Optional, Sequence, Tuple, Union, final
 
 from typing_extensions import Self
 
@@ -305,6 +305,54 @@ class Evaluation:
     trajectory_states: _IntArray
     trajectory_actions: _IntArray
     policy: _FloatArray
+
+@final
+class JointInference:
+    """The joint inference over several observations (JointProblem.infer)."""
+
+    theta_frame: _FloatArray
+    theta_task: _FloatArray
+    theta_person: _FloatArray
+    method: str
+    steps: Optional[int]
+    converged: Optional[bool]
+
+@final
+class JointProblem:
+    """Several observations of people who share a frame and each pursued a
+    task of her own: person k's reward is theta_frame + theta_task[k]."""
+
+    def __new__(
+        cls,
+        problems: Sequence[Problem],
+        frame_prior_std: Optional[float] = None,
+        task_prior: Optional[Literal["laplace", "gaussian", "shared"]] = None,
+        task_prior_std: Optional[float] = None,
+    ) -> Self: ...
+    def __len__(self) -> int: ...
+    @property
+    def feature_names(self) -> List[str]: ...
+    def log_likelihood_gradient(
+        self, theta_frame: _ArrayLike, theta_task: _ArrayLike
+    ) -> Tuple[float, Tuple[_FloatArray, _FloatArray]]: ...
+    def infer(
+        self,
+        *,
+        inference: Optional[str] = None,
+        steps: Optional[int] = None,
+        seed: Optional[int] = None,
+    ) -> JointInference: ...
+    def evaluate(
+        self,
+        method: Optional[str] = None,
+        *,
+        combine: Optional[str] = None,
+        theta_true: Optional[_ArrayLike] = None,
+        weight: Optional[float] = None,
+        inference: Optional[str] = None,
+        steps: Optional[int] = None,
+        seed: Optional[int] = None,
+    ) -> Evaluation: ...
 
 @final
 class Problem:

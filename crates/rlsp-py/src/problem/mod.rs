@@ -58,6 +58,11 @@ pub struct PyProblem {
 }
 
 impl PyProblem {
+    /// The library's problem.
+    pub(crate) fn inner(&self) -> &rlsp::Problem {
+        &self.inner
+    }
+
     fn wrap(inner: rlsp::Problem, source: Source) -> Self {
         Self {
             inner,

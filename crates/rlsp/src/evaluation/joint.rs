@@ -179,8 +179,9 @@ pub fn is_joint(k: usize, params: &RlspParams) -> bool {
 
 /// Scores a method on a joint problem: the robot acts in the last
 /// observation's world; RLSP reads every observation through the joint
-/// posterior and plans with [`joint_robot_theta`]; the other methods see
-/// the robot's observation alone.
+/// posterior (even one: see [`is_joint`] for when a front end reads a
+/// problem jointly) and plans with [`joint_robot_theta`]; the other
+/// methods see the robot's observation alone.
 ///
 /// # Errors
 /// As [`evaluate`] and [`infer_joint`]; a risk other than the mean (the
@@ -197,12 +198,6 @@ pub fn evaluate_joint(
             joint: None,
         });
     };
-    if !is_joint(jp.len(), rp) {
-        return Ok(JointEvaluation {
-            evaluation: evaluate(robot, method, params)?,
-            joint: None,
-        });
-    }
     if rp.risk != super::Risk::Mean {
         return Err(crate::error::not_applicable(
             crate::Opt::Risk,

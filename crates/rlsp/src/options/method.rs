@@ -126,6 +126,15 @@ impl MethodOptions {
         self.resolve_for(jp.robot(), jp.len())
     }
 
+    /// [`MethodOptions::resolve_joint`] with the observations read jointly
+    /// whatever their number (what `rlsp.JointProblem` asks for).
+    ///
+    /// # Errors
+    /// As [`MethodOptions::resolve_joint`].
+    pub fn resolve_jointly(&self, jp: &crate::JointProblem) -> Result<Method> {
+        self.resolve_for(jp.robot(), jp.len().max(2))
+    }
+
     fn resolve_for(&self, problem: &Problem, observations: usize) -> Result<Method> {
         if let Some(reward) = &self.reward {
             for other in [

@@ -161,10 +161,10 @@ impl RlspOptions {
 
     /// Refuses the options the chosen inference does not use, a seed that
     /// seeds nothing, and a prior width without a prior.
-    fn check(&self, seed_draws: bool, observations: usize) -> Result<()> {
+    fn check(&self, seed_draws: bool, observations: usize, read_jointly: bool) -> Result<()> {
         let kind = self.inference_kind();
         let given = self.given();
-        let joint = observations > 1 || self.combine == Some(CombineKind::Frame);
+        let joint = read_jointly || observations > 1 || self.combine == Some(CombineKind::Frame);
         if !joint {
             if let Some(&o) = given
                 .iter()
@@ -263,6 +263,16 @@ impl RlspOptions {
         self.resolve_with(problem, weight, false, 1)
     }
 
+    /// [`RlspOptions::resolve`] for the observations of `jp` read jointly
+    /// whatever their number (the task prior applies even to one).
+    ///
+    /// # Errors
+    /// As [`RlspOptions::resolve_joint`].
+    pub fn resolve_jointly(&self, jp: &crate::JointProblem, weight: f64) -> Result<RlspParams> {
+        self.check(false, jp.len(), true)?;
+        self.resolve_with(jp.robot(), weight, false, jp.len().max(2))
+    }
+
     /// RLSP's settings on a joint problem (several observations): start,
     /// horizon and temperature are each observation's own.
     ///
@@ -287,7 +297,7 @@ impl RlspOptions {
         seed_draws: bool,
         observations: usize,
     ) -> Result<RlspParams> {
-        self.check(seed_draws, observations)?;
+        self.check(seed_draws, observations, false)?;
         let seed = self.seed.unwrap_or(0);
         let inference = match self.inference_kind() {
             InferenceKind::GradientAscent => Inference::GradientAscent(self.ascent(seed)?),

@@ -1,0 +1,240 @@
+//! `rlsp.JointProblem`: several observations read jointly, theta_frame
+//! shared by everyone and a task per person (the library's
+//! `rlsp::evaluation::infer_joint`).
+
+use crate::convert::{array, invalid, vector, OrRaise};
+use crate::problem::PyProblem;
+use crate::results::vec1;
+use pyo3::prelude::*;
+use pyo3::types::PyTuple;
+use rlsp::evaluation::{self, Method, TaskPriorFamily};
+use rlsp::options::{Choice, CombineKind, InferenceKind, RlspOptions};
+use rlsp::JointProblem;
+
+/// K observations of people who share a frame (what everyone keeps) and
+/// each pursued a task of her own: person k's reward is
+/// theta_frame + theta_task[k].
+///
+/// ``JointProblem([p1, ..., pK], frame_prior_std=None, task_prior=None,
+/// task_prior_std=None)``: the problems must share their feature names; the
+/// robot acts in the last one's world. ``frame_prior_std`` is the frame's
+/// Gaussian prior (default: 0.5, the paper's prior_std); ``task_prior`` is
+/// "laplace" (the default), "gaussian" or "shared" (no tasks: the
+/// observations pooled), ``task_prior_std`` its scale (default: 1).
+#[pyclass(name = "JointProblem", module = "rlsp", frozen)]
+pub struct PyJointProblem {
+    inner: JointProblem,
+    base: RlspOptions,
+}
+
+/// The joint inference (``JointProblem.infer``).
+#[pyclass(name = "JointInference", module = "rlsp", frozen, get_all)]
+pub struct JointInference {
+    /// theta_frame, ``[F]``.
+    theta_frame: Py<PyAny>,
+    /// The tasks, ``[K, F]`` (zeros with task_prior="shared").
+    theta_task: Py<PyAny>,
+    /// Each person's reward theta_frame + theta_task[k], ``[K, F]``.
+    theta_person: Py<PyAny>,
+    /// "gradient-ascent", "laplace", "nuts" or "sampling".
+    method: String,
+    /// Gradient ascent's steps (None for the samplers).
+    steps: Option<usize>,
+    /// Whether gradient ascent converged (None for the samplers).
+    converged: Option<bool>,
+}
+
+impl PyJointProblem {
+    fn options(
+        &self,
+        inference: Option<&str>,
+        combine: Option<&str>,
+        steps: Option<usize>,
+        seed: Option<u64>,
+    ) -> PyResult<RlspOptions> {
+        Ok(RlspOptions {
+            inference: inference.map(InferenceKind::parse).transpose().or_raise()?,
+            combine: combine.map(CombineKind::parse).transpose().or_raise()?,
+            steps,
+            seed,
+            ..self.base.clone()
+        })
+    }
+}
+
+#[pymethods]
+impl PyJointProblem {
+    #[new]
+    #[pyo3(signature = (problems, frame_prior_std=None, task_prior=None, task_prior_std=None))]
+    fn new(
+        problems: Vec<PyRef<'_, PyProblem>>,
+        frame_prior_std: Option<f64>,
+        task_prior: Option<&str>,
+        task_prior_std: Option<f64>,
+    ) -> PyResult<Self> {
+        let observations = problems.iter().map(|p| p.inner().clone()).collect();
+        let inner = JointProblem::new("joint", observations).or_raise()?;
+        let base = RlspOptions {
+            prior_std: frame_prior_std,
+            task_prior: task_prior
+                .map(TaskPriorFamily::parse)
+                .transpose()
+                .or_raise()?,
+            task_prior_std,
+            ..Default::default()
+        };
+        let jp = Self { inner, base };
+        // The priors are checked now, not at the first call.
+        let opts = jp.options(None, Some("frame"), None, None)?;
+        opts.resolve_jointly(&jp.inner, 1.0).or_raise()?;
+        Ok(jp)
+    }
+
+    /// K, the number of observations.
+    fn __len__(&self) -> usize {
+        self.inner.len()
+    }
+
+    /// The feature names every observation shares.
+    #[getter]
+    fn feature_names(&self) -> Vec<String> {
+        self.inner.feature_names().to_vec()
+    }
+
+    /// The log likelihood of every observation, person k's reward being
+    /// theta_frame + theta_task[k], and its exact gradient (the sum of the
+    /// observations' adjoint gradients): ``(log_p, (grad_frame [F],
+    /// grad_task [K, F]))``.
+    fn log_likelihood_gradient<'py>(
+        &self,
+        py: Python<'py>,
+        theta_frame: &Bound<'py, PyAny>,
+        theta_task: &Bound<'py, PyAny>,
+    ) -> PyResult<Bound<'py, PyTuple>> {
+        let frame = vector("theta_frame", theta_frame)?;
+        let tasks: Vec<f64> = {
+            let np = py.import("numpy")?;
+            let flat = np.call_method1("ravel", (np.call_method1("asarray", (theta_task,))?,))?;
+            vector("theta_task", &flat)?
+        };
+        let (k, f) = (self.inner.len(), self.inner.feature_names().len());
+        if frame.len() != f || tasks.len() != k * f {
+            return Err(invalid(format!(
+                "theta_frame must have {f} entries and theta_task {k} x {f}; got {} and {}",
+                frame.len(),
+                tasks.len()
+            )));
+        }
+        let params = self
+            .options(None, Some("frame"), None, None)?
+            .resolve_jointly(&self.inner, 1.0)
+            .or_raise()?;
+        let jp = &self.inner;
+        let (log_p, g_frame, g_task) = py
+            .detach(|| {
+                evaluation::joint_posterior(jp, &params)?.log_likelihood_gradient(&frame, &tasks)
+            })
+            .or_raise()?;
+        let grads = PyTuple::new(
+            py,
+            [
+                vec1(py, g_frame)?.into_bound(py),
+                array(py, g_task, &[k, f])?,
+            ],
+        )?;
+        PyTuple::new(py, [log_p.into_pyobject(py)?.into_any(), grads.into_any()])
+    }
+
+    /// The joint posterior's mode (gradient ascent, the default; laplace
+    /// finds it the same way) or mean (nuts, sampling), as a
+    /// ``JointInference`` with ``theta_frame`` [F] and ``theta_task`` [K, F].
+    #[pyo3(signature = (*, inference=None, steps=None, seed=None))]
+    fn infer(
+        &self,
+        py: Python<'_>,
+        inference: Option<&str>,
+        steps: Option<usize>,
+        seed: Option<u64>,
+    ) -> PyResult<JointInference> {
+        let params = self
+            .options(inference, None, steps, seed)?
+            .resolve_jointly(&self.inner, 1.0)
+            .or_raise()?;
+        let jp = &self.inner;
+        let o = py
+            .detach(|| evaluation::infer_joint(jp, &params))
+            .or_raise()?;
+        let (k, f) = (jp.len(), jp.feature_names().len());
+        let persons: Vec<f64> = (0..k).flat_map(|i| o.person(i)).collect();
+        let run = o.inference.ascent();
+        Ok(JointInference {
+            theta_frame: vec1(py, o.theta_frame.clone())?,
+            theta_task: array(py, o.theta_task.concat(), &[k, f])?.unbind(),
+            theta_person: array(py, persons, &[k, f])?.unbind(),
+            method: InferenceKind::of(&params.inference).name().to_string(),
+            steps: run.map(|r| r.trace.len()),
+            converged: run.map(|r| r.termination == rlsp::inference::Termination::Converged),
+        })
+    }
+
+    /// Scores a method in the last observation's world: RLSP reads every
+    /// observation jointly and plans with theta_frame + weight * theta_spec
+    /// (``combine="frame"``), theta_spec + weight * that person's reward
+    /// ("additive", the default) or that reward itself ("bayesian"); the
+    /// other methods see the robot's observation alone. ``theta_true``
+    /// replaces that problem's true reward.
+    #[pyo3(signature = (method=None, *, combine=None, theta_true=None, weight=None, inference=None, steps=None, seed=None))]
+    #[allow(clippy::too_many_arguments)]
+    fn evaluate(
+        &self,
+        py: Python<'_>,
+        method: Option<&str>,
+        combine: Option<&str>,
+        theta_true: Option<&Bound<'_, PyAny>>,
+        weight: Option<f64>,
+        inference: Option<&str>,
+        steps: Option<usize>,
+        seed: Option<u64>,
+    ) -> PyResult<crate::results::Evaluation> {
+        let mut jp = self.inner.clone();
+        if let Some(t) = theta_true {
+            let t = vector("theta_true", t)?;
+            let robot = jp
+                .observations
+                .last_mut()
+                .expect("at least one observation");
+            robot.mdp().check_theta(&t).or_raise()?;
+            robot.theta_true = Some(t);
+        }
+        let opts = rlsp::options::MethodOptions {
+            method: method
+                .map(rlsp::options::MethodKind::parse)
+                .transpose()
+                .or_raise()?,
+            weight,
+            rlsp: self.options(inference, combine, steps, seed)?,
+            ..Default::default()
+        };
+        let m: Method = opts.resolve_jointly(&jp).or_raise()?;
+        let e = py
+            .detach(|| evaluation::evaluate_joint(&jp, &m, &Default::default()))
+            .or_raise()?;
+        let robot = jp.robot();
+        let trajectory = rlsp::planning::rollout_seeded(
+            robot.mdp(),
+            &e.evaluation.policy,
+            robot.observed_state,
+            0,
+        )
+        .or_raise()?;
+        crate::results::Evaluation::new(py, &e.evaluation, &trajectory)
+    }
+
+    fn __repr__(&self) -> String {
+        format!(
+            "JointProblem({} observations, {} features)",
+            self.inner.len(),
+            self.inner.feature_names().len()
+        )
+    }
+}

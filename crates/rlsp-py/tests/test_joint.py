@@ -1,0 +1,74 @@
+"""Several observations: rlsp.JointProblem (theta_frame shared, a task per
+person)."""
+
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+import rlsp
+
+PROBLEMS = Path(__file__).resolve().parents[3] / "problems"
+
+
+def test_the_joint_gradient_equals_central_differences():
+    p = rlsp.Problem.by_name("room/default")
+    q = rlsp.Problem.from_file(PROBLEMS / "room-default.toml")
+    jp = rlsp.JointProblem([p, q])
+    assert len(jp) == 2
+    f = len(jp.feature_names)
+    frame = np.array([-0.3, 0.1, 0.4, 0.2])[:f]
+    tasks = np.array([[0.2, 0.0, -0.1, 0.3], [0.0, 0.5, 0.0, -0.2]])[:, :f]
+    log_p, (g_frame, g_task) = jp.log_likelihood_gradient(frame, tasks)
+    assert g_frame.shape == (f,) and g_task.shape == (2, f)
+    eps = 1e-5
+    for i in range(f):
+        up, down = frame.copy(), frame.copy()
+        up[i] += eps
+        down[i] -= eps
+        fd = (jp.log_likelihood_gradient(up, tasks)[0] - jp.log_likelihood_gradient(down, tasks)[0]) / (2 * eps)
+        assert abs(fd - g_frame[i]) < 1e-6
+    # Each task's gradient is its own observation's at frame + task.
+    own = p.log_likelihood_gradient(frame + tasks[0])
+    np.testing.assert_allclose(g_task[0], own[1], rtol=1e-12, atol=1e-12)
+    assert log_p == pytest.approx(own[0] + q.log_likelihood(frame + tasks[1]), abs=1e-12)
+
+
+def test_one_problem_pooled_is_todays_rlsp():
+    p = rlsp.Problem.by_name("room/default")
+    r = rlsp.JointProblem([p], task_prior="shared").infer()
+    np.testing.assert_array_equal(r.theta_frame, p.infer().theta)
+    assert r.theta_task.shape == (1, len(p.feature_names))
+    assert not r.theta_task.any()
+
+
+def test_the_frame_combination_on_two_doors():
+    doors = rlsp.Problem.from_file(PROBLEMS / "room-two-doors.toml")
+    # The file's two observations, rebuilt from the shipped file's text.
+    text = (PROBLEMS / "room-two-doors.toml").read_text()
+    assert text.count("[[observation]]") == 2
+    jp_file = rlsp.JointProblem([doors])
+    assert len(jp_file) == 1
+    # A joint problem of the room/default observation twice: the frame
+    # learns the vase; a single copy's frame combination scores as well.
+    p = rlsp.Problem.by_name("room/default")
+    jp = rlsp.JointProblem([p, p])
+    r = jp.infer()
+    assert r.theta_frame[0] < 0
+    e = jp.evaluate(method="rlsp", combine="frame", theta_true=p.theta_true)
+    assert e.score > 0.99
+    assert jp.evaluate(method="spec").score < 0.5
+
+
+def test_bad_input_is_an_rlsp_error():
+    p = rlsp.Problem.by_name("room/default")
+    a = rlsp.Problem.by_name("apples/default")
+    with pytest.raises(rlsp.RlspError, match="observation 1"):
+        rlsp.JointProblem([p, a])
+    with pytest.raises(rlsp.RlspError, match="number of observations"):
+        rlsp.JointProblem([])
+    with pytest.raises(rlsp.RlspError, match="task_prior"):
+        rlsp.JointProblem([p], task_prior="sparse")
+    jp = rlsp.JointProblem([p])
+    with pytest.raises(rlsp.RlspError):
+        jp.log_likelihood_gradient(np.zeros(3), np.zeros((1, 4)))
