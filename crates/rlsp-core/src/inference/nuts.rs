@@ -1,6 +1,6 @@
 //! The No-U-Turn sampler (Hoffman and Gelman 2014) of the `nuts-rs` crate on
 //! the posterior over theta (docs/model.md section 4b), driven by
-//! [`InferenceProblem::log_posterior_gradient`], the exact adjoint gradient.
+//! [`super::InferenceProblem::log_posterior_gradient`], the exact adjoint gradient.
 //!
 //! Each chain warms up for `tune` draws, adapting the step size (dual
 //! averaging towards an acceptance statistic of 0.8) and a diagonal mass
@@ -59,7 +59,8 @@ impl Default for NutsParams {
     }
 }
 
-/// The No-U-Turn sampler over an [`InferenceProblem`].
+/// The No-U-Turn sampler over a [`Posterior`] (one observation's
+/// [`super::InferenceProblem`] or a joint one).
 #[derive(Clone, Debug)]
 pub struct Nuts {
     params: NutsParams,
@@ -131,7 +132,7 @@ impl Nuts {
     /// [`RlspError::Unreachable`] if s_0 is unreachable at a chain's start,
     /// [`RlspError::StuckChain`] if a chain kept its first draw throughout,
     /// [`RlspError::Sampler`] for a failure inside `nuts-rs`, and any other
-    /// error of [`InferenceProblem::log_posterior_gradient`]. A theta under
+    /// error of [`Posterior::log_posterior_gradient`]. A theta under
     /// which s_0 is unreachable inside a trajectory counts as a divergence,
     /// not an error.
     pub fn run<P: Posterior>(&self, problem: &P) -> Result<NutsSamples> {

@@ -131,10 +131,11 @@ pub(crate) fn run(posterior: &impl Posterior, inference: Inference) -> Result<In
     })
 }
 
-/// The robot's theta from a joint outcome: theta_spec + lambda (theta_frame
-/// + theta_task of the robot's observation) for the additive combination,
-/// that person's reward itself for the Bayesian one, theta_frame + lambda
-/// theta_spec for the frame combination.
+/// The robot's theta from a joint outcome: theta_spec plus lambda times
+/// the reward of the person in the robot's observation (theta_frame plus
+/// her task) for the additive combination, that reward itself for the
+/// Bayesian one, and theta_frame plus lambda theta_spec for the frame
+/// combination.
 ///
 /// # Errors
 /// A non-finite lambda.

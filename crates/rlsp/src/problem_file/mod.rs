@@ -34,7 +34,7 @@ pub const MAX_FILE_HORIZON: usize = 10_000;
 /// A problem read from a file.
 #[derive(Clone, Debug)]
 pub struct FileProblem {
-    /// The problem: its start is [`Initial::Uniform`] where the file says
+    /// The problem: its start is [`crate::Initial::Uniform`] where the file says
     /// `start = "uniform"`, and its temperature the file's (default 1).
     pub problem: Problem,
     /// Goal names, in goal order (`goals = [..]`), if given.
