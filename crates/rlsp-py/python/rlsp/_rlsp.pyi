@@ -31,6 +31,8 @@ __all__ = [
     "FAMILY_PATTERNS",
     "FeatureConflict",
     "InferenceResult",
+    "JointInference",
+    "JointProblem",
     "LaplaceApproximation",
     "NutsSamples",
     "PROBLEM_NAMES",
