@@ -300,11 +300,16 @@ pub enum Command {
         /// acquisition rule side by side.
         #[arg(long, conflicts_with_all = ["quick", "no_dp", "samplers"])]
         queries: bool,
+        /// Instead: one joint gradient over K = 1, 2, 4, 8, 16 observations
+        /// (copies of room/default and train/default) against K single
+        /// gradients, side by side.
+        #[arg(long, conflicts_with_all = ["quick", "no_dp", "samplers", "queries"])]
+        joint: bool,
         /// Instead: the cost model measured: each kernel (gradient,
         /// planning, the penalties, NUTS) timed while |S|, H, |A| or F
         /// grows, with the fitted log-log slopes against the stated
         /// complexity.
-        #[arg(long, conflicts_with_all = ["quick", "no_dp", "samplers", "queries"])]
+        #[arg(long, conflicts_with_all = ["quick", "no_dp", "samplers", "queries", "joint"])]
         scaling: bool,
         /// With --scaling: write scaling.svg and scaling.png here.
         #[arg(long, value_name = "DIR", requires = "scaling")]

@@ -2,6 +2,7 @@
 
 mod args;
 mod bench;
+mod bench_joint;
 mod bench_queries;
 mod bench_samplers;
 mod bench_scaling;
@@ -86,6 +87,9 @@ fn run(command: Command, quiet: bool) -> anyhow::Result<()> {
             json,
             ..
         } => bench_queries::bench_queries(json),
+        Command::Bench {
+            joint: true, json, ..
+        } => bench_joint::bench_joint(json),
         Command::Bench {
             scaling: true,
             json,

@@ -2,7 +2,7 @@
 //! shared by everyone and a task per person (the library's
 //! `rlsp::evaluation::infer_joint`).
 
-use crate::convert::{array, invalid, vector, OrRaise};
+use crate::convert::{array, error, invalid, vector, Kind, OrRaise};
 use crate::problem::PyProblem;
 use crate::results::vec1;
 use pyo3::prelude::*;
@@ -25,6 +25,19 @@ use rlsp::JointProblem;
 pub struct PyJointProblem {
     inner: JointProblem,
     base: RlspOptions,
+    /// How it was built, which is how it pickles.
+    source: Source,
+    /// The constructor's prior arguments as given.
+    priors: (Option<f64>, Option<String>, Option<f64>),
+    /// The joint posterior the gradient is taken on, built once (its
+    /// reachable layers cost about a gradient each).
+    posterior: rlsp::inference::JointPosterior<'static>,
+}
+
+/// Where a joint problem came from.
+enum Source {
+    Problems(Vec<Py<PyProblem>>),
+    File { path: String, text: String },
 }
 
 /// The joint inference (``JointProblem.infer``).
@@ -45,6 +58,39 @@ pub struct JointInference {
 }
 
 impl PyJointProblem {
+    /// Checks the priors and keeps what pickling needs.
+    fn build(
+        inner: JointProblem,
+        source: Source,
+        priors: (Option<f64>, Option<String>, Option<f64>),
+    ) -> PyResult<Self> {
+        let base = RlspOptions {
+            prior_std: priors.0,
+            task_prior: priors
+                .1
+                .as_deref()
+                .map(TaskPriorFamily::parse)
+                .transpose()
+                .or_raise()?,
+            task_prior_std: priors.2,
+            ..Default::default()
+        };
+        // The priors are checked now, not at the first call.
+        let check = RlspOptions {
+            combine: Some(CombineKind::Frame),
+            ..base.clone()
+        };
+        let params = check.resolve_jointly(&inner, 1.0).or_raise()?;
+        let posterior = evaluation::joint_posterior(&inner, &params).or_raise()?;
+        Ok(Self {
+            inner,
+            base,
+            source,
+            priors,
+            posterior,
+        })
+    }
+
     fn options(
         &self,
         inference: Option<&str>,
@@ -67,27 +113,82 @@ impl PyJointProblem {
     #[new]
     #[pyo3(signature = (problems, frame_prior_std=None, task_prior=None, task_prior_std=None))]
     fn new(
-        problems: Vec<PyRef<'_, PyProblem>>,
+        problems: Vec<Bound<'_, PyProblem>>,
         frame_prior_std: Option<f64>,
-        task_prior: Option<&str>,
+        task_prior: Option<String>,
         task_prior_std: Option<f64>,
     ) -> PyResult<Self> {
-        let observations = problems.iter().map(|p| p.inner().clone()).collect();
+        let observations = problems.iter().map(|p| p.get().inner().clone()).collect();
         let inner = JointProblem::new("joint", observations).or_raise()?;
-        let base = RlspOptions {
-            prior_std: frame_prior_std,
-            task_prior: task_prior
-                .map(TaskPriorFamily::parse)
-                .transpose()
-                .or_raise()?,
-            task_prior_std,
-            ..Default::default()
-        };
-        let jp = Self { inner, base };
-        // The priors are checked now, not at the first call.
-        let opts = jp.options(None, Some("frame"), None, None)?;
-        opts.resolve_jointly(&jp.inner, 1.0).or_raise()?;
-        Ok(jp)
+        let source = Source::Problems(problems.into_iter().map(Bound::unbind).collect());
+        Self::build(inner, source, (frame_prior_std, task_prior, task_prior_std))
+    }
+
+    /// Problem-file text; ``path`` names it in errors. Raises
+    /// ``ProblemFileError`` with the line and column.
+    #[staticmethod]
+    #[pyo3(signature = (text, path="<toml>".to_string(), frame_prior_std=None, task_prior=None, task_prior_std=None))]
+    fn from_toml(
+        py: Python<'_>,
+        text: String,
+        path: String,
+        frame_prior_std: Option<f64>,
+        task_prior: Option<String>,
+        task_prior_std: Option<f64>,
+    ) -> PyResult<Self> {
+        let file = py
+            .detach(|| rlsp::problem_file::parse(&path, &text))
+            .map_err(|e| error(Kind::ProblemFile, e.to_string()))?;
+        let inner = file
+            .joint
+            .unwrap_or_else(|| JointProblem::single(file.problem));
+        let source = Source::File { path, text };
+        Self::build(inner, source, (frame_prior_std, task_prior, task_prior_std))
+    }
+
+    fn __reduce__<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyTuple>> {
+        let class = py.import("rlsp")?.getattr("JointProblem")?;
+        let (f, t, ts) = self.priors.clone();
+        match &self.source {
+            Source::Problems(list) => {
+                let list: Vec<Py<PyProblem>> = list.iter().map(|p| p.clone_ref(py)).collect();
+                let args = (list, f, t, ts).into_pyobject(py)?;
+                PyTuple::new(py, [class, args.into_any()])
+            }
+            Source::File { path, text } => {
+                let args = (text.clone(), path.clone(), f, t, ts).into_pyobject(py)?;
+                PyTuple::new(py, [class.getattr("from_toml")?, args.into_any()])
+            }
+        }
+    }
+
+    /// The observations of a problem file (its ``[[observation]]`` blocks,
+    /// or its one problem), with the file's true frame and tasks. Raises
+    /// ``ProblemFileError`` with the file, line and column.
+    #[staticmethod]
+    #[pyo3(signature = (path, frame_prior_std=None, task_prior=None, task_prior_std=None))]
+    fn from_file(
+        py: Python<'_>,
+        path: std::path::PathBuf,
+        frame_prior_std: Option<f64>,
+        task_prior: Option<String>,
+        task_prior_std: Option<f64>,
+    ) -> PyResult<Self> {
+        let path = path.to_string_lossy().into_owned();
+        let text = py
+            .detach(|| rlsp::problem_file::read(&path))
+            .map_err(|e| error(Kind::ProblemFile, e.to_string()))?;
+        Self::from_toml(py, text, path, frame_prior_std, task_prior, task_prior_std)
+    }
+
+    /// The true frame a problem file gives (``[theta] frame``), or None.
+    #[getter]
+    fn theta_frame_true(&self, py: Python<'_>) -> PyResult<Option<Py<PyAny>>> {
+        self.inner
+            .theta_frame_true
+            .clone()
+            .map(|t| vec1(py, t))
+            .transpose()
     }
 
     /// K, the number of observations.
@@ -125,15 +226,9 @@ impl PyJointProblem {
                 tasks.len()
             )));
         }
-        let params = self
-            .options(None, Some("frame"), None, None)?
-            .resolve_jointly(&self.inner, 1.0)
-            .or_raise()?;
-        let jp = &self.inner;
+        let posterior = &self.posterior;
         let (log_p, g_frame, g_task) = py
-            .detach(|| {
-                evaluation::joint_posterior(jp, &params)?.log_likelihood_gradient(&frame, &tasks)
-            })
+            .detach(|| posterior.log_likelihood_gradient(&frame, &tasks))
             .or_raise()?;
         let grads = PyTuple::new(
             py,

@@ -42,13 +42,38 @@ def test_one_problem_pooled_is_todays_rlsp():
     assert not r.theta_task.any()
 
 
-def test_the_frame_combination_on_two_doors():
-    doors = rlsp.Problem.from_file(PROBLEMS / "room-two-doors.toml")
-    # The file's two observations, rebuilt from the shipped file's text.
-    text = (PROBLEMS / "room-two-doors.toml").read_text()
-    assert text.count("[[observation]]") == 2
-    jp_file = rlsp.JointProblem([doors])
-    assert len(jp_file) == 1
+def test_a_file_of_several_observations():
+    path = PROBLEMS / "room-two-doors.toml"
+    jp = rlsp.JointProblem.from_file(path)
+    assert len(jp) == 2
+    np.testing.assert_array_equal(jp.theta_frame_true, [-1.0, 0, 0, 0, 0])
+    r = jp.infer()
+    assert r.theta_task.shape == (2, 5) and r.converged
+    # Each door is its person's task; the vase is everyone's.
+    assert r.theta_frame[0] < -0.1
+    assert r.theta_task[0, 2] > 0.5 and r.theta_task[1, 3] > 0.5
+    frame = jp.evaluate(method="rlsp", combine="frame").score
+    additive = jp.evaluate(method="rlsp").score
+    assert frame > 0.99 and additive < 0.7
+    # The robot's problem alone is the file's last observation.
+    alone = rlsp.Problem.from_file(path)
+    assert alone.evaluate(method="rlsp").score < 0.7
+
+
+def test_a_joint_problem_pickles():
+    import pickle
+
+    p = rlsp.Problem.by_name("room/default")
+    for jp in (
+        rlsp.JointProblem([p, p], task_prior="gaussian", task_prior_std=0.7),
+        rlsp.JointProblem.from_file(PROBLEMS / "room-two-errands.toml"),
+    ):
+        back = pickle.loads(pickle.dumps(jp))
+        assert len(back) == len(jp)
+        np.testing.assert_array_equal(back.infer().theta_frame, jp.infer().theta_frame)
+
+
+def test_the_frame_combination_on_copies():
     # A joint problem of the room/default observation twice: the frame
     # learns the vase; a single copy's frame combination scores as well.
     p = rlsp.Problem.by_name("room/default")
@@ -72,3 +97,7 @@ def test_bad_input_is_an_rlsp_error():
     jp = rlsp.JointProblem([p])
     with pytest.raises(rlsp.RlspError):
         jp.log_likelihood_gradient(np.zeros(3), np.zeros((1, 4)))
+    with pytest.raises(rlsp.ProblemFileError, match="observation 1"):
+        text = (PROBLEMS / "room-two-doors.toml").read_text()
+        i = text.rindex("horizon = 12")
+        rlsp.JointProblem.from_toml(text[:i] + "horizon = 1" + text[i + 12 :], "x.toml")

@@ -76,10 +76,14 @@ pub fn conflicts(
         }
         return print_json(&out);
     }
-    if let Some((k, _)) = &joint {
-        println!("{k} observations: the report reads theta_frame, what everyone keeps, against theta_spec");
-    }
-    print_text(p, &report, names, method.unwrap_or_default());
+    let read = match &joint {
+        Some((k, _)) => {
+            println!("{k} observations read jointly: theta_frame is what everyone keeps");
+            "theta_frame"
+        }
+        None => "theta_Alice",
+    };
+    print_text(p, &report, names, (method.unwrap_or_default(), read));
     if let Some(path) = figure {
         println!("figure: {path}");
     }
@@ -126,9 +130,14 @@ fn report_json(
     })
 }
 
-fn print_text(p: &Problem, r: &ConflictReport, names: &[String], method: ConflictInference) {
+fn print_text(
+    p: &Problem,
+    r: &ConflictReport,
+    names: &[String],
+    (method, read): (ConflictInference, &str),
+) {
     println!(
-        "{}: theta_Alice's posterior ({}) against theta_spec, {:.0}% central intervals",
+        "{}: {read}'s posterior ({}) against theta_spec, {:.0}% central intervals",
         p.name,
         rlsp::options::Choice::name(method),
         100.0 * r.confidence

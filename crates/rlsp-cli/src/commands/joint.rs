@@ -45,13 +45,30 @@ fn joint_settings(jp: &JointProblem, params: &RlspParams) -> serde_json::Value {
     settings
 }
 
-/// Gradient ascent's warnings on the joint run (the samplers' own
-/// diagnostics are those of one observation's and are not repeated here).
-fn joint_warnings(params: &RlspParams, outcome: &JointOutcome) -> Vec<String> {
-    match (&params.inference, outcome.inference.ascent()) {
-        (Inference::GradientAscent(a) | Inference::Laplace(a), Some(run)) => {
+/// The names of the joint parameter vector's coordinates: the frame's
+/// features, then each task's ("task 1: broken_vases").
+fn stacked_names(jp: &JointProblem, outcome: &JointOutcome) -> Vec<String> {
+    let names = jp.feature_names();
+    let mut out = names.to_vec();
+    if outcome.inference.theta().len() > names.len() {
+        for k in 0..jp.len() {
+            out.extend(names.iter().map(|n| format!("task {k}: {n}")));
+        }
+    }
+    out
+}
+
+/// Why the joint inference's answer may not be trusted: gradient ascent's
+/// convergence, the samplers' R-hat and effective sizes.
+fn joint_warnings(jp: &JointProblem, params: &RlspParams, outcome: &JointOutcome) -> Vec<String> {
+    let names = stacked_names(jp, outcome);
+    let o = &outcome.inference;
+    match (&params.inference, o.ascent(), o.samples(), o.nuts()) {
+        (Inference::GradientAscent(a) | Inference::Laplace(a), Some(run), _, _) => {
             diagnostics::ascent_warnings(run, a.tolerance)
         }
+        (_, _, Some(samples), _) => diagnostics::sampling_warnings(samples, &names),
+        (_, _, _, Some(chains)) => diagnostics::nuts_warnings(chains, &names, params.prior),
         _ => Vec::new(),
     }
 }
@@ -99,7 +116,7 @@ pub(super) fn infer(
     json: bool,
 ) -> Result<()> {
     let outcome = evaluation::infer_joint(jp, params).map_err(|e| diverged(e, args))?;
-    let warnings = joint_warnings(params, &outcome);
+    let warnings = joint_warnings(jp, params, &outcome);
     warn(&warnings);
     let method = rlsp::options::Choice::name(rlsp::options::InferenceKind::of(&params.inference));
     if json {
@@ -142,7 +159,7 @@ pub(super) fn evaluate(
     };
     let e = evaluation::evaluate_joint(jp, method, eval).map_err(|e| diverged(e, args))?;
     let outcome = e.joint.as_ref().context("internal: no joint outcome")?;
-    let warnings = joint_warnings(params, outcome);
+    let warnings = joint_warnings(jp, params, outcome);
     warn(&warnings);
     let p = jp.robot();
     let ev = &e.evaluation;

@@ -17,6 +17,12 @@ use super::{GradientAlgorithm, InferenceProblem, LikelihoodGradient, Prior};
 use crate::error::{Result, RlspError};
 use rayon::prelude::*;
 
+/// Least work (steps x active states, summed over the observations) for
+/// which the observations' gradients run in parallel: below it rayon's
+/// hand-off to a second thread (microseconds) is more than the work saved
+/// (`rlsp bench --joint`).
+pub const JOINT_PARALLEL_MIN: usize = 1 << 13;
+
 /// The prior on each person's task.
 #[derive(Clone, Debug, PartialEq)]
 pub enum TaskPrior {
@@ -190,8 +196,21 @@ impl<'a> JointPosterior<'a> {
             let theta: Vec<f64> = frame.iter().zip(task(k)).map(|(a, b)| a + b).collect();
             ip.log_likelihood_gradient(&theta, GradientAlgorithm::Adjoint)
         };
-        if self.observations.len() == 1 {
-            return Ok(vec![one(0, &self.observations[0])?]);
+        // A gradient costs about (H + 1) x (active states) steps of work;
+        // below JOINT_PARALLEL_MIN of them in all, handing observations to a
+        // second thread costs more than it saves.
+        let work: usize = self
+            .observations
+            .iter()
+            .map(|o| (o.horizon() + 1) * o.n_active_states())
+            .sum();
+        if self.observations.len() == 1 || work < JOINT_PARALLEL_MIN {
+            return self
+                .observations
+                .iter()
+                .enumerate()
+                .map(|(k, ip)| one(k, ip))
+                .collect();
         }
         let scope = crate::memory::Scope::current();
         self.observations

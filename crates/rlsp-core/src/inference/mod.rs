@@ -36,7 +36,7 @@ pub use ascent::{
 pub use convergence::{ess, ess_bulk, ess_tail, normal_quantile, quantile, rhat, PosteriorSummary};
 pub use counts::{FeatureCounts, MAX_COUNT_ENTRIES};
 pub use initial::Initial;
-pub use joint::{JointPosterior, TaskPrior};
+pub use joint::{JointPosterior, TaskPrior, JOINT_PARALLEL_MIN};
 pub use laplace::{hessian, laplace, laplace_log_evidence, LaplaceApproximation};
 pub use nuts::{Nuts, NutsParams, NutsSamples, MAX_CHAINS, MAX_TREE_DEPTH};
 pub use past::{Marginals, MostLikelyPast, Past, MAX_PAST_ENTRIES};

@@ -331,9 +331,27 @@ class JointProblem:
         task_prior: Optional[Literal["laplace", "gaussian", "shared"]] = None,
         task_prior_std: Optional[float] = None,
     ) -> Self: ...
+    @staticmethod
+    def from_file(
+        path: Union[str, PathLike[str]],
+        frame_prior_std: Optional[float] = None,
+        task_prior: Optional[Literal["laplace", "gaussian", "shared"]] = None,
+        task_prior_std: Optional[float] = None,
+    ) -> JointProblem: ...
+    @staticmethod
+    def from_toml(
+        text: str,
+        path: str = "<toml>",
+        frame_prior_std: Optional[float] = None,
+        task_prior: Optional[Literal["laplace", "gaussian", "shared"]] = None,
+        task_prior_std: Optional[float] = None,
+    ) -> JointProblem: ...
     def __len__(self) -> int: ...
+    def __reduce__(self) -> Tuple[Any, Tuple[Any, ...]]: ...
     @property
     def feature_names(self) -> List[str]: ...
+    @property
+    def theta_frame_true(self) -> Optional[_FloatArray]: ...
     def log_likelihood_gradient(
         self, theta_frame: _ArrayLike, theta_task: _ArrayLike
     ) -> Tuple[float, Tuple[_FloatArray, _FloatArray]]: ...

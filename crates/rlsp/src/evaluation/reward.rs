@@ -28,7 +28,9 @@ pub struct RobotReward {
 /// sampling, NUTS or Laplace, as `params.inference` says.
 ///
 /// # Errors
-/// Any inference error (an unreachable observed state, bad parameters).
+/// Any inference error (an unreachable observed state, bad parameters);
+/// the frame combination, which reads the joint posterior
+/// ([`super::infer_joint`]).
 pub fn infer(problem: &Problem, params: &RlspParams) -> Result<InferenceOutcome> {
     infer_with_answers(problem, params, None)
 }
@@ -43,6 +45,13 @@ pub fn infer_with_answers(
     params: &RlspParams,
     answers: Option<crate::inference::Answers>,
 ) -> Result<InferenceOutcome> {
+    if let Combination::Frame { .. } = params.combination {
+        return Err(crate::error::invalid(
+            crate::Opt::Combine,
+            "additive or bayesian for one observation's posterior (the frame is read from the joint posterior: evaluation::infer_joint, rlsp.JointProblem)",
+            "frame",
+        ));
+    }
     let mut inference = posterior(problem, params)?;
     if let Some(a) = answers {
         inference = inference.with_answers(a)?;

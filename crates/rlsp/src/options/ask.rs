@@ -76,7 +76,7 @@ impl AskOptions {
                 c.name(),
             ));
         }
-        let params = rlsp.resolve_with(problem, 1.0, true, 1)?;
+        let params = rlsp.resolve_with(problem, 1.0, true, super::posterior::Reading::ONE)?;
         let ask = AskParams {
             acquisition: self.acquisition.unwrap_or(d.acquisition),
             questions: self.questions.unwrap_or(d.questions),

@@ -3,7 +3,7 @@
 //! own (robot horizon and temperature, living reward, rollout seed, memory).
 
 use super::choices::{AuxiliaryKind, Choice, CombineKind, MethodKind};
-use super::posterior::RlspOptions;
+use super::posterior::{Reading, RlspOptions};
 use crate::error::{invalid, not_applicable, Result, RlspError};
 use crate::evaluation::{
     AupParams, Combination, EvaluationParams, HorizonChoice, Method, AUP_WEIGHT, DEVIATION_WEIGHT,
@@ -112,7 +112,7 @@ impl MethodOptions {
     /// [`RlspError::BadOption`] for an option that does nothing with the
     /// method (or with a given reward), and for values out of range.
     pub fn resolve(&self, problem: &Problem) -> Result<Method> {
-        self.resolve_for(problem, 1)
+        self.resolve_for(problem, Reading::ONE)
     }
 
     /// The method to score on a joint problem: as [`MethodOptions::resolve`]
@@ -123,7 +123,7 @@ impl MethodOptions {
     /// start, horizon or temperature given for all of them, and a risk
     /// other than the mean.
     pub fn resolve_joint(&self, jp: &crate::JointProblem) -> Result<Method> {
-        self.resolve_for(jp.robot(), jp.len())
+        self.resolve_for(jp.robot(), Reading::of(jp, false))
     }
 
     /// [`MethodOptions::resolve_joint`] with the observations read jointly
@@ -132,10 +132,10 @@ impl MethodOptions {
     /// # Errors
     /// As [`MethodOptions::resolve_joint`].
     pub fn resolve_jointly(&self, jp: &crate::JointProblem) -> Result<Method> {
-        self.resolve_for(jp.robot(), jp.len().max(2))
+        self.resolve_for(jp.robot(), Reading::of(jp, true))
     }
 
-    fn resolve_for(&self, problem: &Problem, observations: usize) -> Result<Method> {
+    fn resolve_for(&self, problem: &Problem, reading: Reading) -> Result<Method> {
         if let Some(reward) = &self.reward {
             for other in [
                 (self.theta.is_some(), Opt::Theta),
@@ -194,10 +194,7 @@ impl MethodOptions {
             MethodKind::Aup => Method::Aup(self.impact.aup(self.weight(method, AUP_WEIGHT)?)?),
             MethodKind::Rlsp => {
                 let weight = self.weight(method, 1.0)?;
-                Method::Rlsp(
-                    self.rlsp
-                        .resolve_with(problem, weight, false, observations)?,
-                )
+                Method::Rlsp(self.rlsp.resolve_with(problem, weight, false, reading)?)
             }
         })
     }

@@ -66,7 +66,7 @@ impl ConflictOptions {
     /// the posterior's spread), the Bayesian combination, a confidence
     /// outside (0.5, 1), and as [`RlspOptions::resolve`].
     pub fn resolve(&self, problem: &Problem) -> Result<(RlspParams, ConflictParams)> {
-        self.resolve_for(problem, 1)
+        self.resolve_for(problem, posterior::Reading::ONE)
     }
 
     /// The report's settings on a joint problem: it reads theta_frame's
@@ -75,13 +75,13 @@ impl ConflictOptions {
     /// # Errors
     /// As [`ConflictOptions::resolve`] and [`RlspOptions::resolve_joint`].
     pub fn resolve_joint(&self, jp: &crate::JointProblem) -> Result<(RlspParams, ConflictParams)> {
-        self.resolve_for(jp.robot(), jp.len())
+        self.resolve_for(jp.robot(), posterior::Reading::of(jp, false))
     }
 
     fn resolve_for(
         &self,
         problem: &Problem,
-        observations: usize,
+        reading: posterior::Reading,
     ) -> Result<(RlspParams, ConflictParams)> {
         let kind = self
             .rlsp
@@ -113,7 +113,7 @@ impl ConflictOptions {
             inference: Some(kind),
             ..self.rlsp.clone()
         };
-        let params = rlsp.resolve_with(problem, 1.0, true, observations)?;
+        let params = rlsp.resolve_with(problem, 1.0, true, reading)?;
         Ok((params, ConflictParams { confidence, ..d }))
     }
 

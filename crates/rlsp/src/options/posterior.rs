@@ -81,6 +81,34 @@ pub struct RlspOptions {
     pub task_prior_std: Option<f64>,
 }
 
+/// How many observations the options are read for, and whether jointly
+/// (always with several; with one only where asked, as by
+/// `rlsp.JointProblem`, or by the frame combination).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub(super) struct Reading {
+    /// K.
+    pub observations: usize,
+    /// Whether the joint posterior reads them.
+    pub jointly: bool,
+}
+
+impl Reading {
+    /// One observation, read alone.
+    pub const ONE: Reading = Reading {
+        observations: 1,
+        jointly: false,
+    };
+
+    /// The observations of `jp`, jointly when there are several or
+    /// `always`.
+    pub fn of(jp: &crate::JointProblem, always: bool) -> Reading {
+        Reading {
+            observations: jp.len(),
+            jointly: always || jp.len() > 1,
+        }
+    }
+}
+
 /// The most gradient-ascent steps accepted.
 pub const MAX_STEPS: usize = 1_000_000;
 
@@ -161,10 +189,10 @@ impl RlspOptions {
 
     /// Refuses the options the chosen inference does not use, a seed that
     /// seeds nothing, and a prior width without a prior.
-    fn check(&self, seed_draws: bool, observations: usize, read_jointly: bool) -> Result<()> {
+    fn check(&self, seed_draws: bool, reading: Reading) -> Result<()> {
         let kind = self.inference_kind();
         let given = self.given();
-        let joint = read_jointly || observations > 1 || self.combine == Some(CombineKind::Frame);
+        let joint = reading.jointly || self.combine == Some(CombineKind::Frame);
         if !joint {
             if let Some(&o) = given
                 .iter()
@@ -186,7 +214,7 @@ impl RlspOptions {
                 "the laplace and gaussian task priors",
             ));
         }
-        if observations > 1 {
+        if reading.observations > 1 {
             if let Some(&o) = given
                 .iter()
                 .find(|o| matches!(o, Opt::Start | Opt::Horizon | Opt::Temperature))
@@ -260,7 +288,7 @@ impl RlspOptions {
     /// [`crate::RlspError::BadOption`] for an option the chosen inference
     /// does not use or a value out of range.
     pub fn resolve(&self, problem: &Problem, weight: f64) -> Result<RlspParams> {
-        self.resolve_with(problem, weight, false, 1)
+        self.resolve_with(problem, weight, false, Reading::ONE)
     }
 
     /// [`RlspOptions::resolve`] for the observations of `jp` read jointly
@@ -269,8 +297,7 @@ impl RlspOptions {
     /// # Errors
     /// As [`RlspOptions::resolve_joint`].
     pub fn resolve_jointly(&self, jp: &crate::JointProblem, weight: f64) -> Result<RlspParams> {
-        self.check(false, jp.len(), true)?;
-        self.resolve_with(jp.robot(), weight, false, jp.len().max(2))
+        self.resolve_with(jp.robot(), weight, false, Reading::of(jp, true))
     }
 
     /// RLSP's settings on a joint problem (several observations): start,
@@ -281,7 +308,7 @@ impl RlspOptions {
     /// start, horizon or temperature given for all of them, and a risk
     /// other than the mean.
     pub fn resolve_joint(&self, jp: &crate::JointProblem, weight: f64) -> Result<RlspParams> {
-        self.resolve_with(jp.robot(), weight, false, jp.len())
+        self.resolve_with(jp.robot(), weight, false, Reading::of(jp, false))
     }
 
     /// RLSP's settings for `observations` observations of which `problem`
@@ -295,9 +322,9 @@ impl RlspOptions {
         problem: &Problem,
         weight: f64,
         seed_draws: bool,
-        observations: usize,
+        reading: Reading,
     ) -> Result<RlspParams> {
-        self.check(seed_draws, observations, false)?;
+        self.check(seed_draws, reading)?;
         let seed = self.seed.unwrap_or(0);
         let inference = match self.inference_kind() {
             InferenceKind::GradientAscent => Inference::GradientAscent(self.ascent(seed)?),
