@@ -73,12 +73,38 @@ fn joint_warnings(jp: &JointProblem, params: &RlspParams, outcome: &JointOutcome
     }
 }
 
+/// The posterior standard deviation of theta_frame and of each task, from
+/// the inference's draws (NUTS, the random walk, Laplace's Gaussian); `None`
+/// for gradient ascent.
+fn spread(outcome: &JointOutcome) -> Option<(Vec<f64>, Vec<Vec<f64>>)> {
+    let draws = evaluation::posterior_draws(&outcome.inference, evaluation::LAPLACE_DRAWS, 0)?;
+    let dim = outcome.inference.theta().len();
+    let n = (draws.len() / dim) as f64;
+    let sd: Vec<f64> = (0..dim)
+        .map(|i| {
+            let column = draws.iter().skip(i).step_by(dim);
+            let mean = column.clone().sum::<f64>() / n;
+            (column.map(|x| (x - mean).powi(2)).sum::<f64>() / (n - 1.0).max(1.0)).sqrt()
+        })
+        .collect();
+    let f = outcome.theta_frame.len();
+    let tasks = match dim > f {
+        true => sd[f..].chunks(f).map(<[f64]>::to_vec).collect(),
+        false => vec![vec![0.0; f]; outcome.theta_task.len()],
+    };
+    Some((sd[..f].to_vec(), tasks))
+}
+
 /// The joint outcome as JSON fields: `theta_frame` [F], `theta_task`
-/// [K][F], each person's reward, and the truth where the file gives it.
+/// [K][F], each person's reward, their posterior standard deviations where
+/// the inference has draws, and the truth where the file gives it.
 fn outcome_json(jp: &JointProblem, outcome: &JointOutcome) -> serde_json::Value {
     let persons: Vec<Vec<f64>> = (0..jp.len()).map(|k| outcome.person(k)).collect();
     let run = outcome.inference.ascent();
+    let (frame_sd, task_sd) = spread(outcome).unzip();
     json!({
+        "theta_frame_std": frame_sd,
+        "theta_task_std": task_sd,
         "observations": jp.len(),
         "robot_observation": jp.robot_index(),
         "theta_frame": outcome.theta_frame,
@@ -91,16 +117,24 @@ fn outcome_json(jp: &JointProblem, outcome: &JointOutcome) -> serde_json::Value 
     })
 }
 
-/// theta_frame and the tasks as a text table.
+/// theta_frame and the tasks as a text table (with theta_frame's
+/// posterior standard deviation where the inference has draws).
 fn print_table(jp: &JointProblem, outcome: &JointOutcome) {
     let names = jp.feature_names();
+    let sd = spread(outcome).map(|(f, _)| f);
     let mut head = format!("  {:<16} {:>9}", "feature", "frame");
+    if sd.is_some() {
+        head += &format!(" {:>9}", "frame sd");
+    }
     for k in 0..jp.len() {
         head += &format!(" {:>9}", format!("task {k}"));
     }
     println!("{head}");
     for (i, n) in names.iter().enumerate() {
         let mut row = format!("  {n:<16} {:>9.4}", outcome.theta_frame[i]);
+        if let Some(sd) = &sd {
+            row += &format!(" {:>9.4}", sd[i]);
+        }
         for t in &outcome.theta_task {
             row += &format!(" {:>9.4}", t[i]);
         }
