@@ -17,10 +17,12 @@ use rlsp::JointProblem;
 ///
 /// ``JointProblem([p1, ..., pK], frame_prior_std=None, task_prior=None,
 /// task_prior_std=None)``: the problems must share their feature names; the
-/// robot acts in the last one's world. ``frame_prior_std`` is the frame's
-/// Gaussian prior (default: 0.5, the paper's prior_std); ``task_prior`` is
-/// "laplace" (the default), "gaussian" or "shared" (no tasks: the
-/// observations pooled), ``task_prior_std`` its scale (default: 1).
+/// robot acts in the last one's world. ``frame_prior_std`` is the width of
+/// the frame's Gaussian prior (default: ``rlsp.defaults()["prior_std"]``,
+/// the paper's); ``task_prior`` is "laplace", "gaussian" or "shared" (no
+/// tasks: the observations pooled), ``task_prior_std`` its scale (defaults:
+/// ``rlsp.defaults()["task_prior"]`` and ``["task_prior_std"]``). Gradient
+/// ascent takes up to ``rlsp.JOINT_STEPS`` steps unless ``steps`` says.
 #[pyclass(name = "JointProblem", module = "rlsp", frozen)]
 pub struct PyJointProblem {
     inner: JointProblem,
@@ -128,6 +130,9 @@ impl PyJointProblem {
     /// ``ProblemFileError`` with the line and column.
     #[staticmethod]
     #[pyo3(signature = (text, path="<toml>".to_string(), frame_prior_std=None, task_prior=None, task_prior_std=None))]
+    #[pyo3(
+        text_signature = "(text, path='<toml>', frame_prior_std=None, task_prior=None, task_prior_std=None)"
+    )]
     fn from_toml(
         py: Python<'_>,
         text: String,
@@ -213,19 +218,16 @@ impl PyJointProblem {
         theta_task: &Bound<'py, PyAny>,
     ) -> PyResult<Bound<'py, PyTuple>> {
         let frame = vector("theta_frame", theta_frame)?;
-        let tasks: Vec<f64> = {
-            let np = py.import("numpy")?;
-            let flat = np.call_method1("ravel", (np.call_method1("asarray", (theta_task,))?,))?;
-            vector("theta_task", &flat)?
-        };
         let (k, f) = (self.inner.len(), self.inner.feature_names().len());
-        if frame.len() != f || tasks.len() != k * f {
+        let np = py.import("numpy")?;
+        let task = np.call_method1("asarray", (theta_task,))?;
+        let shape: Vec<usize> = task.getattr("shape")?.extract()?;
+        if shape != [k, f] {
             return Err(invalid(format!(
-                "theta_frame must have {f} entries and theta_task {k} x {f}; got {} and {}",
-                frame.len(),
-                tasks.len()
+                "theta_task must have shape ({k}, {f}): one row of {f} features per observation; got shape {shape:?}"
             )));
         }
+        let tasks = vector("theta_task", &np.call_method1("ravel", (task,))?)?;
         let posterior = &self.posterior;
         let (log_p, g_frame, g_task) = py
             .detach(|| posterior.log_likelihood_gradient(&frame, &tasks))
@@ -291,16 +293,14 @@ impl PyJointProblem {
         steps: Option<usize>,
         seed: Option<u64>,
     ) -> PyResult<crate::results::Evaluation> {
-        let mut jp = self.inner.clone();
-        if let Some(t) = theta_true {
-            let t = vector("theta_true", t)?;
-            let robot = jp
-                .observations
-                .last_mut()
-                .expect("at least one observation");
-            robot.mdp().check_theta(&t).or_raise()?;
-            robot.theta_true = Some(t);
-        }
+        let jp = match theta_true {
+            Some(t) => self
+                .inner
+                .clone()
+                .with_robot_truth(vector("theta_true", t)?)
+                .or_raise()?,
+            None => self.inner.clone(),
+        };
         let opts = rlsp::options::MethodOptions {
             method: method
                 .map(rlsp::options::MethodKind::parse)

@@ -138,6 +138,7 @@ fn _rlsp(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(problem::_bench_gradient, m)?)?;
     m.add_function(wrap_pyfunction!(problem::_problem_from_text, m)?)?;
     m.add("PROBLEM_NAMES", rlsp::PROBLEM_NAMES.to_vec())?;
+    m.add("JOINT_STEPS", rlsp::evaluation::JOINT_STEPS)?;
     m.add("FAMILY_PATTERNS", rlsp::FAMILY_PATTERNS.to_vec())?;
     m.add("__version__", env!("CARGO_PKG_VERSION"))?;
     Ok(())

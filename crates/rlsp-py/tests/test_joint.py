@@ -97,6 +97,11 @@ def test_bad_input_is_an_rlsp_error():
     jp = rlsp.JointProblem([p])
     with pytest.raises(rlsp.RlspError):
         jp.log_likelihood_gradient(np.zeros(3), np.zeros((1, 4)))
+    with pytest.raises(rlsp.RlspError, match="shape"):
+        jp.log_likelihood_gradient(np.zeros(4), np.zeros(4))
+    with pytest.raises(rlsp.RlspError, match="laplace"):
+        jp.infer(inference="laplace")
+    assert rlsp.JointProblem([p], task_prior="gaussian").infer(inference="laplace").converged
     with pytest.raises(rlsp.ProblemFileError, match="observation 1"):
         text = (PROBLEMS / "room-two-doors.toml").read_text()
         i = text.rindex("horizon = 12")

@@ -16,8 +16,9 @@ use crate::Problem;
 pub struct JointProblem {
     /// The name in output.
     pub name: String,
-    /// The observations, in order; the robot acts in the last.
-    pub observations: Vec<Problem>,
+    /// The observations, in order (at least one); the robot acts in the
+    /// last.
+    observations: Vec<Problem>,
     /// The true frame, where known (a problem file's `[theta] frame`).
     pub theta_frame_true: Option<Vec<f64>>,
     /// Each person's true task, where known (an observation's `task`).
@@ -78,9 +79,29 @@ impl JointProblem {
         self.observations.len()
     }
 
-    /// Never true: a joint problem has at least one observation.
+    /// Never true: [`JointProblem::new`] refuses none.
     pub fn is_empty(&self) -> bool {
         self.observations.is_empty()
+    }
+
+    /// The observations, in order.
+    pub fn observations(&self) -> &[Problem] {
+        &self.observations
+    }
+
+    /// The same observations with `theta_true` as the robot's true reward
+    /// (its observation's).
+    ///
+    /// # Errors
+    /// A theta of the wrong length or not finite.
+    pub fn with_robot_truth(mut self, theta_true: Vec<f64>) -> Result<Self> {
+        let robot = self
+            .observations
+            .last_mut()
+            .expect("a joint problem has at least one observation");
+        robot.mdp().check_theta(&theta_true)?;
+        robot.theta_true = Some(theta_true);
+        Ok(self)
     }
 
     /// The problem the robot acts in: the last observation.

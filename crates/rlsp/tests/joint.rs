@@ -52,8 +52,8 @@ fn the_shipped_files_pose_several_observations() {
     let errands = file(1);
     let jp = errands.joint.unwrap();
     assert_eq!(
-        jp.observations[1].start,
-        rlsp::Initial::Known(jp.observations[0].observed_state)
+        jp.observations()[1].start,
+        rlsp::Initial::Known(jp.observations()[0].observed_state)
     );
 }
 

@@ -159,14 +159,16 @@ pub fn infer(
     let fp = load_named(arg)?;
     let jp = super::joint::joint_of(&fp);
     let p = &fp.problem;
-    if fp.joint.is_some() || combine == Some(CombineKind::Frame) {
+    // The library says whether the observations are read jointly (several
+    // of them, or the frame combination).
+    let joint = opts
+        .resolve_joint(&jp, 1.0)
+        .map_err(|e| crate::options::seeds_error(e, args))?;
+    if evaluation::is_joint(jp.len(), &joint) {
         if args.seeds.is_some() {
             bail!("--seeds reads one observation; drop it for a joint inference (several observations or --combine frame)");
         }
-        let params = opts
-            .resolve_joint(&jp, 1.0)
-            .map_err(|e| crate::options::seeds_error(e, args))?;
-        return super::joint::infer(&jp, &params, args, json);
+        return super::joint::infer(&jp, &joint, args, json);
     }
     let params = rlsp_params(p, &opts, 1.0, args)?;
     if let Some(text) = &args.seeds {

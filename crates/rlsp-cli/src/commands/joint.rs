@@ -29,7 +29,7 @@ fn joint_settings(jp: &JointProblem, params: &RlspParams) -> serde_json::Value {
         );
         all.insert("task_prior_std".into(), json!(params.task_prior_std));
         let observations: Vec<_> = jp
-            .observations
+            .observations()
             .iter()
             .map(|p| {
                 json!({
@@ -46,7 +46,7 @@ fn joint_settings(jp: &JointProblem, params: &RlspParams) -> serde_json::Value {
 }
 
 /// The names of the joint parameter vector's coordinates: the frame's
-/// features, then each task's ("task 1: broken_vases").
+/// features, then each task's ("task 0: broken_vases").
 fn stacked_names(jp: &JointProblem, outcome: &JointOutcome) -> Vec<String> {
     let names = jp.feature_names();
     let mut out = names.to_vec();
@@ -60,7 +60,11 @@ fn stacked_names(jp: &JointProblem, outcome: &JointOutcome) -> Vec<String> {
 
 /// Why the joint inference's answer may not be trusted: gradient ascent's
 /// convergence, the samplers' R-hat and effective sizes.
-fn joint_warnings(jp: &JointProblem, params: &RlspParams, outcome: &JointOutcome) -> Vec<String> {
+pub(super) fn joint_warnings(
+    jp: &JointProblem,
+    params: &RlspParams,
+    outcome: &JointOutcome,
+) -> Vec<String> {
     let names = stacked_names(jp, outcome);
     let o = &outcome.inference;
     match (&params.inference, o.ascent(), o.samples(), o.nuts()) {
@@ -68,7 +72,15 @@ fn joint_warnings(jp: &JointProblem, params: &RlspParams, outcome: &JointOutcome
             diagnostics::ascent_warnings(run, a.tolerance)
         }
         (_, _, Some(samples), _) => diagnostics::sampling_warnings(samples, &names),
-        (_, _, _, Some(chains)) => diagnostics::nuts_warnings(chains, &names, params.prior),
+        (_, _, _, Some(chains)) => {
+            // The divergences' likely cause is a Laplace prior's kink, the
+            // tasks' by default.
+            let prior = match params.task_prior {
+                rlsp::evaluation::TaskPriorFamily::Laplace => rlsp::inference::PriorFamily::Laplace,
+                _ => params.prior,
+            };
+            diagnostics::nuts_warnings(chains, &names, prior)
+        }
         _ => Vec::new(),
     }
 }
@@ -76,22 +88,29 @@ fn joint_warnings(jp: &JointProblem, params: &RlspParams, outcome: &JointOutcome
 /// The posterior standard deviation of theta_frame and of each task, from
 /// the inference's draws (NUTS, the random walk, Laplace's Gaussian); `None`
 /// for gradient ascent.
-fn spread(outcome: &JointOutcome) -> Option<(Vec<f64>, Vec<Vec<f64>>)> {
-    let draws = evaluation::posterior_draws(&outcome.inference, evaluation::LAPLACE_DRAWS, 0)?;
-    let dim = outcome.inference.theta().len();
-    let n = (draws.len() / dim) as f64;
-    let sd: Vec<f64> = (0..dim)
-        .map(|i| {
-            let column = draws.iter().skip(i).step_by(dim);
-            let mean = column.clone().sum::<f64>() / n;
-            (column.map(|x| (x - mean).powi(2)).sum::<f64>() / (n - 1.0).max(1.0)).sqrt()
-        })
-        .collect();
+/// theta_frame's standard deviations, and the tasks' (`None` when shared).
+type Spread = (Vec<f64>, Option<Vec<Vec<f64>>>);
+
+fn spread(outcome: &JointOutcome) -> Option<Spread> {
     let f = outcome.theta_frame.len();
-    let tasks = match dim > f {
-        true => sd[f..].chunks(f).map(<[f64]>::to_vec).collect(),
-        false => vec![vec![0.0; f]; outcome.theta_task.len()],
+    let sd: Vec<f64> = match outcome.inference.laplace() {
+        // The Gaussian's own marginal standard deviations, exactly.
+        Some(a) => a.std.clone(),
+        None => {
+            let draws = evaluation::posterior_draws(&outcome.inference, 0, 0)?;
+            let dim = outcome.inference.theta().len();
+            let n = (draws.len() / dim) as f64;
+            (0..dim)
+                .map(|i| {
+                    let column = draws.iter().skip(i).step_by(dim);
+                    let mean = column.clone().sum::<f64>() / n;
+                    (column.map(|x| (x - mean).powi(2)).sum::<f64>() / (n - 1.0).max(1.0)).sqrt()
+                })
+                .collect()
+        }
     };
+    // Shared tasks are no parameters: they have no spread.
+    let tasks = (sd.len() > f).then(|| sd[f..].chunks(f).map(<[f64]>::to_vec).collect());
     Some((sd[..f].to_vec(), tasks))
 }
 
@@ -104,7 +123,7 @@ fn outcome_json(jp: &JointProblem, outcome: &JointOutcome) -> serde_json::Value 
     let (frame_sd, task_sd) = spread(outcome).unzip();
     json!({
         "theta_frame_std": frame_sd,
-        "theta_task_std": task_sd,
+        "theta_task_std": task_sd.flatten(),
         "observations": jp.len(),
         "robot_observation": jp.robot_index(),
         "theta_frame": outcome.theta_frame,

@@ -127,10 +127,10 @@ impl<'a> JointPosterior<'a> {
     /// theta_frame and the K tasks (rows of F; zeros without tasks) of a
     /// parameter vector.
     ///
-    /// # Panics
-    /// If `x` is not [`Posterior::dim`] long.
-    pub fn split(&self, x: &[f64]) -> (Vec<f64>, Vec<Vec<f64>>) {
-        assert_eq!(x.len(), self.dim(), "joint parameter vector length");
+    /// # Errors
+    /// [`RlspError::OutOfRange`] if `x` is not [`Posterior::dim`] long.
+    pub fn split(&self, x: &[f64]) -> Result<(Vec<f64>, Vec<Vec<f64>>)> {
+        self.check_length(x)?;
         let f = self.n_features;
         let tasks = (0..self.n_observations())
             .map(|k| match self.has_tasks() {
@@ -138,7 +138,7 @@ impl<'a> JointPosterior<'a> {
                 false => vec![0.0; f],
             })
             .collect();
-        (x[..f].to_vec(), tasks)
+        Ok((x[..f].to_vec(), tasks))
     }
 
     /// The log likelihood of every observation and its gradient with
@@ -294,8 +294,25 @@ impl Posterior for JointPosterior<'_> {
         }
     }
 
+    /// Pass 1 of each observation's adjoint alone (no gradient), as one
+    /// observation's: what the random walk evaluates per proposal.
     fn log_likelihood(&self, x: &[f64]) -> Result<f64> {
-        Ok(self.likelihood_gradient(x)?.log_likelihood)
+        self.check_length(x)?;
+        let f = self.n_features;
+        let mut theta = vec![0.0; f];
+        let mut total = 0.0;
+        for (k, ip) in self.observations.iter().enumerate() {
+            for (i, t) in theta.iter_mut().enumerate() {
+                *t = x[i]
+                    + if self.has_tasks() {
+                        x[(k + 1) * f + i]
+                    } else {
+                        0.0
+                    };
+            }
+            total += ip.log_likelihood(&theta)?;
+        }
+        Ok(total)
     }
 
     fn log_posterior(&self, x: &[f64]) -> Result<f64> {

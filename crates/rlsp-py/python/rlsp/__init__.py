@@ -15,6 +15,7 @@ and Ray can ship them.
 
 from rlsp._rlsp import (
     FAMILY_PATTERNS,
+    JOINT_STEPS,
     PROBLEM_NAMES,
     ConflictReport,
     Evaluation,
@@ -46,6 +47,7 @@ from rlsp.errors import (
 
 __all__ = [
     "FAMILY_PATTERNS",
+    "JOINT_STEPS",
     "PROBLEM_NAMES",
     "ConflictReport",
     "Evaluation",

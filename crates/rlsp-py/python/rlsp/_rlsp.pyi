@@ -31,6 +31,7 @@ __all__ = [
     "FAMILY_PATTERNS",
     "FeatureConflict",
     "InferenceResult",
+    "JOINT_STEPS",
     "JointInference",
     "JointProblem",
     "LaplaceApproximation",
@@ -54,6 +55,7 @@ __all__ = [
 ]
 
 PROBLEM_NAMES: List[str]
+JOINT_STEPS: int
 FAMILY_PATTERNS: List[str]
 __version__: str
 

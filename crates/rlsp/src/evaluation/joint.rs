@@ -28,6 +28,9 @@ pub struct JointOutcome {
 
 impl JointOutcome {
     /// Person k's reward, theta_frame + theta_task,k.
+    ///
+    /// # Panics
+    /// If `k` is not an observation's index.
     pub fn person(&self, k: usize) -> Vec<f64> {
         self.theta_frame
             .iter()
@@ -46,9 +49,16 @@ impl JointOutcome {
 /// As [`JointPosterior::new`] and [`InferenceProblem::new`], naming the
 /// observation.
 pub fn joint_posterior(jp: &JointProblem, params: &RlspParams) -> Result<JointPosterior<'static>> {
+    if jp.is_empty() {
+        return Err(RlspError::OutOfRange {
+            what: "number of observations",
+            bound: "at least 1".into(),
+            value: 0.0,
+        });
+    }
     let f = jp.feature_names().len();
     let observations = jp
-        .observations
+        .observations()
         .iter()
         .enumerate()
         .map(|(k, p)| {
@@ -95,7 +105,7 @@ pub fn joint_posterior(jp: &JointProblem, params: &RlspParams) -> Result<JointPo
 pub fn infer_joint(jp: &JointProblem, params: &RlspParams) -> Result<JointOutcome> {
     let posterior = joint_posterior(jp, params)?;
     let inference = run(&posterior, params.inference)?;
-    let (theta_frame, theta_task) = posterior.split(inference.theta());
+    let (theta_frame, theta_task) = posterior.split(inference.theta())?;
     Ok(JointOutcome {
         theta_frame,
         theta_task,
@@ -200,12 +210,18 @@ pub fn evaluate_joint(
         });
     };
     if rp.risk != super::Risk::Mean {
-        return Err(crate::error::not_applicable(
+        return Err(crate::error::invalid(
             crate::Opt::Risk,
-            crate::Opt::Combine,
-            rp.combination.name_and_weight().0,
-            "one observation's posterior (not the joint one of several observations or the frame)",
+            "mean when observations are read jointly (the cautious robot reads one observation's posterior)",
+            rp.risk.name(),
         ));
+    }
+    if jp.is_empty() {
+        return Err(RlspError::OutOfRange {
+            what: "number of observations",
+            bound: "at least 1".into(),
+            value: 0.0,
+        });
     }
     crate::memory::with_max_memory(params.max_memory, || {
         robot.true_theta()?;

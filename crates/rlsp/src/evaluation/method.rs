@@ -44,6 +44,12 @@ pub enum TaskPriorFamily {
     Shared,
 }
 
+/// Gradient ascent's default most steps on a joint posterior (several
+/// observations, or the frame combination): the paper's 50 are for one
+/// observation; theta_frame's step is divided by K, and the joint mode
+/// over (K + 1) F numbers takes longer to reach.
+pub const JOINT_STEPS: usize = 1000;
+
 /// The default scale of the task prior ([`RlspParams::task_prior_std`]).
 pub const TASK_PRIOR_STD: f64 = 1.0;
 

@@ -27,7 +27,7 @@ pub use joint::{
 
 pub use method::{
     AupParams, Combination, Inference, InferenceOutcome, Method, RlspParams, TaskPriorFamily,
-    AUP_WEIGHT, DEVIATION_WEIGHT, METHOD_NAMES, REACHABILITY_WEIGHT, TASK_PRIOR_STD,
+    AUP_WEIGHT, DEVIATION_WEIGHT, JOINT_STEPS, METHOD_NAMES, REACHABILITY_WEIGHT, TASK_PRIOR_STD,
 };
 pub use plans::{Outcome, Planner};
 pub use reward::{infer, infer_with_answers, posterior, robot_reward, RobotReward};

@@ -35,10 +35,11 @@ pub const FRAME_TASK_FILES: [(&str, &str); 3] = [
 /// The numbers of people of the consistency table.
 pub const CONSISTENCY_PEOPLE: [usize; 5] = [1, 2, 4, 8, 16];
 
-/// Gradient-ascent steps of the experiment's joint inferences: more than
-/// the paper's 50, which a joint posterior over (K + 1) F numbers often
-/// needs to converge (each run reports whether it did).
-pub const FRAME_TASK_STEPS: usize = 1000;
+/// Gradient-ascent steps of the experiment's inferences, single and joint
+/// alike: the joint default ([`crate::evaluation::JOINT_STEPS`]), which a
+/// joint posterior over (K + 1) F numbers needs to converge (each run
+/// reports whether it did).
+pub const FRAME_TASK_STEPS: usize = crate::evaluation::JOINT_STEPS;
 
 /// The seeds of the consistency table at `scale`.
 pub fn consistency_seeds(scale: Scale) -> std::ops::Range<u64> {
@@ -60,7 +61,8 @@ pub struct FrameTaskRow {
     /// Score planning with theta_spec alone.
     pub spec: f64,
     /// Score of the paper's RLSP (additive) on the robot's observation
-    /// alone.
+    /// alone (with the experiment's [`FRAME_TASK_STEPS`] steps, as every
+    /// robot here).
     pub additive_one: f64,
     /// Score of the additive combination on every observation pooled under
     /// one reward (`--task-prior shared`).
@@ -172,7 +174,7 @@ fn consistency_world() -> Result<(Problem, Vec<f64>)> {
         })?;
     let jp = file.joint.expect("a file of observations");
     let frame = jp.theta_frame_true.clone().expect("a true frame");
-    Ok((jp.observations[0].clone(), frame))
+    Ok((jp.observations()[0].clone(), frame))
 }
 
 /// K people sharing the true frame, each with a random sparse task (one

@@ -214,22 +214,40 @@ impl RlspOptions {
                 "the laplace and gaussian task priors",
             ));
         }
-        if reading.observations > 1 {
+        if joint {
             if let Some(&o) = given
                 .iter()
                 .find(|o| matches!(o, Opt::Start | Opt::Horizon | Opt::Temperature))
             {
                 return Err(invalid(
                     o,
-                    "each observation's own with several observations (set it in that observation's block of the problem file)",
+                    "each observation's own when observations are read jointly (several, or --combine frame: set it in the observation's block of the problem file)",
                     "a value for all of them",
+                ));
+            }
+            // Central differences of the gradient straddle a Laplace
+            // prior's kink wherever the proximal ascent left a coordinate
+            // exactly at it: the Hessian there is meaningless.
+            let laplace_task = self.task_prior.unwrap_or_default() == TaskPriorFamily::Laplace;
+            let laplace_frame = self.prior == Some(PriorFamily::Laplace);
+            if kind == InferenceKind::Laplace && (laplace_task || laplace_frame) {
+                let which = match laplace_task {
+                    true => "task",
+                    false => "frame",
+                };
+                return Err(invalid(
+                    Opt::Inference,
+                    format!(
+                        "gradient-ascent, nuts or sampling with a Laplace {which} prior when observations are read jointly (the mode sits on the prior's kink, where the Hessian means nothing; or use a gaussian prior)"
+                    ),
+                    "laplace",
                 ));
             }
         }
         if joint && matches!(self.risk, Some(r) if r != Risk::Mean) {
             return Err(invalid(
                 Opt::Risk,
-                "mean with several observations or the frame combination (the cautious robot reads one observation's posterior)",
+                "mean when observations are read jointly (several, or the frame combination: the cautious robot reads one observation's posterior)",
                 self.risk.unwrap_or_default().name(),
             ));
         }
@@ -326,9 +344,10 @@ impl RlspOptions {
     ) -> Result<RlspParams> {
         self.check(seed_draws, reading)?;
         let seed = self.seed.unwrap_or(0);
+        let joint = reading.jointly || self.combine == Some(CombineKind::Frame);
         let inference = match self.inference_kind() {
-            InferenceKind::GradientAscent => Inference::GradientAscent(self.ascent(seed)?),
-            InferenceKind::Laplace => Inference::Laplace(self.ascent(seed)?),
+            InferenceKind::GradientAscent => Inference::GradientAscent(self.ascent(seed, joint)?),
+            InferenceKind::Laplace => Inference::Laplace(self.ascent(seed, joint)?),
             InferenceKind::Sampling => Inference::Sampling(self.sampling(seed)?),
             InferenceKind::Nuts => Inference::Nuts(self.nuts(seed)?),
         };
@@ -425,8 +444,13 @@ impl RlspOptions {
         })
     }
 
-    fn ascent(&self, seed: u64) -> Result<GradientAscentParams> {
-        let d = GradientAscentParams::default();
+    /// Gradient ascent's settings; `joint`: for a joint posterior, whose
+    /// default is [`evaluation::JOINT_STEPS`] steps.
+    fn ascent(&self, seed: u64, joint: bool) -> Result<GradientAscentParams> {
+        let mut d = GradientAscentParams::default();
+        if joint {
+            d.max_steps = evaluation::JOINT_STEPS;
+        }
         let learning_rate = positive(
             Opt::LearningRate,
             self.learning_rate,

@@ -107,7 +107,7 @@ fn a_task_the_data_do_not_ask_for_is_exactly_zero() {
         .unwrap()
         .run(&jp, |_, _| {})
         .unwrap();
-    let (frame, tasks) = jp.split(&run.theta);
+    let (frame, tasks) = jp.split(&run.theta).unwrap();
     assert!(tasks.iter().flatten().all(|&t| t == 0.0), "{tasks:?}");
     assert!(frame.iter().any(|&f| f.abs() > 0.01), "{frame:?}");
     assert_eq!(run.termination, crate::inference::Termination::Converged);
