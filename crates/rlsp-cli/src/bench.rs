@@ -83,7 +83,7 @@ pub(crate) fn time<T>(budget: f64, mut f: impl FnMut() -> Result<T>) -> Result<(
 
 /// Streaming copy bandwidth (bytes read plus written per second) over
 /// 256 MiB buffers, best of five.
-fn stream_bandwidth() -> f64 {
+pub(crate) fn stream_bandwidth() -> f64 {
     let len = (256 << 20) / 8;
     let src: Vec<f64> = (0..len).map(|i| i as f64).collect();
     let mut dst = vec![0.0; len];

@@ -134,6 +134,43 @@ fn time_kernel(kernel: &str, size: [usize; 4]) -> Result<f64> {
     Ok(t[1])
 }
 
+/// The kernels whose bytes moved are modelled (each table read or written
+/// once per step at least), with that model at `size`: the gradient's
+/// (`inference::adjoint::bytes_touched` on the states Alice can reach),
+/// soft value iteration's (`planning::traffic`), the deviation's (the
+/// feature table read, one distance written per state) and NUTS's (its
+/// gradient's times the gradients it evaluated). Relative reachability
+/// and AUP have no such model here: their passes over the coverage
+/// columns and the auxiliary sweeps run for counts set inside the kernel.
+fn bytes_moved(kernel: &str, size: [usize; 4]) -> Result<Option<f64>> {
+    let m = mdp(size);
+    let h = size[1];
+    let start = m.n_states() / 2;
+    let observed = rlsp::testing::reachable_state(&m, start, h);
+    let prior = Prior::Gaussian {
+        mean: vec![0.0; size[3]],
+        std: 0.5,
+    };
+    let ip = InferenceProblem::new(&m, observed, &Initial::Known(start), h, 1.0, prior)?;
+    let gradient = rlsp::inference::adjoint::bytes_touched(ip.active_mdp(), h);
+    Ok(match kernel {
+        "gradient" => Some(gradient),
+        "planning" => Some(rlsp::planning::traffic::bytes_touched(&m, h)),
+        "deviation" => Some((m.features().bytes() + 8 * m.n_states()) as f64),
+        "nuts" => {
+            let samples = Nuts::new(NutsParams {
+                draws: 20,
+                tune: 20,
+                chains: 1,
+                ..NutsParams::default()
+            })?
+            .run(&ip)?;
+            Some(gradient * samples.gradient_evaluations() as f64)
+        }
+        _ => None,
+    })
+}
+
 /// Least-squares slope of log y against log x.
 fn slope(xs: &[f64], ys: &[f64]) -> f64 {
     let lx: Vec<f64> = xs.iter().map(|x| x.ln()).collect();
@@ -183,6 +220,14 @@ pub fn bench_scaling(out: Option<&std::path::Path>, json_out: bool) -> Result<()
         }
     }
     drop(task);
+    let stream = crate::bench::stream_bandwidth();
+    let mut traffic = Vec::new();
+    for (kernel, _) in KERNELS {
+        if let Some(bytes) = bytes_moved(kernel, BASE)? {
+            let seconds = time_kernel(kernel, BASE)?;
+            traffic.push((kernel, bytes, seconds));
+        }
+    }
     let figure = match out {
         Some(dir) => {
             register_fonts()?;
@@ -213,10 +258,24 @@ pub fn bench_scaling(out: Option<&std::path::Path>, json_out: bool) -> Result<()
                 })
             })
             .collect();
+        let bandwidth: Vec<_> = traffic
+            .iter()
+            .map(|&(kernel, bytes, seconds)| {
+                json!({
+                    "kernel": kernel,
+                    "bytes": bytes,
+                    "seconds": seconds,
+                    "bytes_per_second": bytes / seconds,
+                    "stream_fraction": bytes / seconds / stream,
+                })
+            })
+            .collect();
         return crate::commands::print_json(&json!({
             "base": {"states": BASE[0], "horizon": BASE[1], "actions": BASE[2], "features": BASE[3],
                      "successors": SUCCESSORS, "band": BAND},
             "rows": rows,
+            "stream_bytes_per_second": stream,
+            "bandwidth": bandwidth,
             "figure": figure,
         }));
     }
@@ -242,6 +301,24 @@ pub fn bench_scaling(out: Option<&std::path::Path>, json_out: bool) -> Result<()
         }
         println!();
     }
+    println!(
+        "bytes moved at the base size (each table read or written once per step at least) against a streaming copy of {:.1} GB/s",
+        stream / 1e9
+    );
+    println!(
+        "{:<13} {:>12} {:>12} {:>9} {:>8}",
+        "kernel", "MB", "seconds", "GB/s", "stream"
+    );
+    for (kernel, bytes, seconds) in &traffic {
+        println!(
+            "{kernel:<13} {:>12.3} {:>12.6} {:>9.2} {:>7.1}%",
+            bytes / 1e6,
+            seconds,
+            bytes / seconds / 1e9,
+            100.0 * bytes / seconds / stream
+        );
+    }
+    println!("reachability, aup: no bytes model (their column passes and sweeps run for counts set inside the kernel)");
     if let Some(f) = figure {
         println!("figure: {f}");
     }

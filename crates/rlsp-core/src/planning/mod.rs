@@ -13,6 +13,7 @@ mod planned;
 mod policy;
 mod returns;
 mod rollout;
+pub mod traffic;
 #[doc(hidden)]
 pub use planned::planned_return;
 pub use policy::Policy;
