@@ -20,8 +20,24 @@ pub fn check(arg: &ProblemArg, json: bool) -> Result<()> {
     } else {
         "uniform"
     };
+    // A file of several observations: each one's size, start and horizon.
+    let observations: Option<Vec<serde_json::Value>> = f.joint.as_ref().map(|jp| {
+        jp.observations()
+            .iter()
+            .map(|o| {
+                json!({
+                    "states": o.mdp().n_states(),
+                    "horizon": o.horizon,
+                    "start": super::infer::start_json(&o.start),
+                    "observed_state": o.observed_state,
+                })
+            })
+            .collect()
+    });
     if json {
         return print_json(&json!({
+            "observations": observations,
+            "theta_frame_true": f.joint.as_ref().and_then(|j| j.theta_frame_true.clone()),
             "file": file,
             "name": p.name,
             "kind": p.world.kind(),
@@ -52,6 +68,20 @@ pub fn check(arg: &ProblemArg, json: bool) -> Result<()> {
             "stochastic"
         }
     );
+    if let Some(list) = &observations {
+        println!(
+            "{} observations (the robot acts in the last; theta_true = theta_spec + theta_frame):",
+            list.len()
+        );
+        for (k, o) in list.iter().enumerate() {
+            println!(
+                "  observation {k}: {} states, H_A = {}, start {}",
+                o["states"],
+                o["horizon"],
+                o["start"]["kind"].as_str().unwrap_or_default()
+            );
+        }
+    }
     println!(
         "{:<18} {:>10} {:>10}",
         "feature", "theta_spec", "theta_true"

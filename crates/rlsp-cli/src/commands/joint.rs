@@ -230,6 +230,12 @@ pub(super) fn evaluate(
             "theta": ev.reward.theta,
             "combine": combine,
             "combination_weight": weight,
+            // What the combination combined with theta_spec, as for one
+            // observation: theta_frame, or the robot's person's reward.
+            "theta_alice": match params.combination {
+                Combination::Frame { .. } => outcome.theta_frame.clone(),
+                _ => outcome.person(jp.robot_index()),
+            },
             "feature_names": jp.feature_names(),
             "settings": joint_settings(jp, params),
             "warnings": warnings,
