@@ -2,13 +2,60 @@
 //! door (problem files, the frame combination, the consistency of
 //! theta_frame).
 
+use proptest::prelude::*;
 use rlsp::evaluation::{
     evaluate_joint, infer, infer_joint, Combination, EvaluationParams, Method, RlspParams,
     TaskPriorFamily,
 };
 use rlsp::experiments::frame_task::{consistency, mean_errors, FRAME_TASK_FILES};
 use rlsp::experiments::Scale;
-use rlsp::{JointProblem, Problem};
+use rlsp::inference::{JointPosterior, Posterior, TaskPrior};
+use rlsp::testing::{finite_difference, random_mdp, reachable_state, relative_error};
+use rlsp::{InferenceProblem, Initial, JointProblem, Prior, Problem};
+
+proptest! {
+    #![proptest_config(crate::seeded::config(32))]
+
+    /// On random MDPs (K of them, each its own size and dynamics), the
+    /// joint posterior's gradient equals central differences of its value,
+    /// with and without tasks, and its value is the sum of the
+    /// observations' likelihoods and the priors.
+    #[test]
+    fn the_joint_gradient_is_exact_on_random_mdps(
+        seed in 0u64..1000, k in 1usize..4, h in 1usize..5, gaussian_tasks in any::<bool>(),
+    ) {
+        let worlds: Vec<_> = (0..k)
+            .map(|i| random_mdp(seed + 7 * i as u64, 5 + i, 2 + i % 2, 3, 2))
+            .collect();
+        let obs: Vec<_> = worlds
+            .iter()
+            .map(|m| {
+                let s0 = reachable_state(m, 0, h);
+                InferenceProblem::new(m, s0, &Initial::Known(0), h, 1.0, Prior::None).unwrap()
+            })
+            .collect();
+        let frame = Prior::Gaussian { mean: vec![0.0; 3], std: 0.5 };
+        let tasks = match gaussian_tasks {
+            true => TaskPrior::Prior(Prior::Gaussian { mean: vec![0.0; 3], std: 0.8 }),
+            false => TaskPrior::Shared,
+        };
+        let jp = JointPosterior::new(obs.clone(), frame.clone(), tasks).unwrap();
+        let x: Vec<f64> = (0..jp.dim()).map(|i| ((seed + i as u64) as f64).sin() * 0.7).collect();
+        let exact = jp.log_posterior_gradient(&x).unwrap();
+        let fd = finite_difference(&x, 1e-5, |y| jp.log_posterior(y).unwrap());
+        prop_assert!(relative_error(&exact.gradient, &fd, 1e-2) < 1e-5);
+        let (f, t) = jp.split(&x).unwrap();
+        let mut sum = frame.log_density(&f);
+        for (ip, task) in obs.iter().zip(&t) {
+            let theta: Vec<f64> = f.iter().zip(task).map(|(a, b)| a + b).collect();
+            sum += ip.log_likelihood(&theta).unwrap();
+            if let TaskPrior::Prior(p) = jp.task_prior() {
+                sum += p.log_density(task);
+            }
+        }
+        prop_assert!((sum - exact.log_likelihood).abs() < 1e-9 * sum.abs().max(1.0));
+    }
+}
 
 fn file(i: usize) -> rlsp::FileProblem {
     let (path, text) = FRAME_TASK_FILES[i];
