@@ -61,6 +61,16 @@ const KERNELS: [(&str, [Option<f64>; 4]); 6] = [
     ("nuts", [Some(0.0), Some(2.0), Some(1.0), None]),
 ];
 
+/// The NUTS kernel's run: one chain of 20 warm-up and 20 kept draws.
+fn short_nuts() -> Result<Nuts> {
+    Ok(Nuts::new(NutsParams {
+        draws: 20,
+        tune: 20,
+        chains: 1,
+        ..NutsParams::default()
+    })?)
+}
+
 fn mdp(size: [usize; 4]) -> TabularMdp {
     let [n, _, na, f] = size;
     rlsp::testing::random_mdp_within(n as u64 ^ 0x5ca1e, n, na, f, SUCCESSORS, BAND)
@@ -104,13 +114,7 @@ fn time_kernel(kernel: &str, size: [usize; 4]) -> Result<f64> {
                 attainable_utility(&m, start, h, Auxiliary::default(), 0.99, Baseline::Stepwise)?;
             }
             _ => {
-                Nuts::new(NutsParams {
-                    draws: 20,
-                    tune: 20,
-                    chains: 1,
-                    ..NutsParams::default()
-                })?
-                .run(&ip)?;
+                short_nuts()?.run(&ip)?;
             }
         }
         Ok(())
@@ -158,13 +162,7 @@ fn bytes_moved(kernel: &str, size: [usize; 4]) -> Result<Option<f64>> {
         "planning" => Some(rlsp::planning::traffic::bytes_touched(&m, h)),
         "deviation" => Some((m.features().bytes() + 8 * m.n_states()) as f64),
         "nuts" => {
-            let samples = Nuts::new(NutsParams {
-                draws: 20,
-                tune: 20,
-                chains: 1,
-                ..NutsParams::default()
-            })?
-            .run(&ip)?;
+            let samples = short_nuts()?.run(&ip)?;
             Some(gradient * samples.gradient_evaluations() as f64)
         }
         _ => None,
