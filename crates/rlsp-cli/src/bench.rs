@@ -81,6 +81,31 @@ pub(crate) fn time<T>(budget: f64, mut f: impl FnMut() -> Result<T>) -> Result<(
     Ok((times[times.len() / 2], out))
 }
 
+/// Seconds per call of `f`: the median of `batches` batches, each of as
+/// many calls as fill about `batch_seconds` (counted from one warm-up
+/// call), so that a microsecond kernel is not timed at the clock's
+/// resolution.
+pub(crate) fn per_call(
+    batch_seconds: f64,
+    batches: usize,
+    mut f: impl FnMut() -> Result<()>,
+) -> Result<f64> {
+    let t = Instant::now();
+    f()?;
+    let one = t.elapsed().as_secs_f64().max(1e-9);
+    let n = ((batch_seconds / one).ceil() as usize).clamp(1, 1_000_000);
+    let mut times = Vec::with_capacity(batches);
+    for _ in 0..batches {
+        let t = Instant::now();
+        for _ in 0..n {
+            f()?;
+        }
+        times.push(t.elapsed().as_secs_f64() / n as f64);
+    }
+    times.sort_by(f64::total_cmp);
+    Ok(times[times.len() / 2])
+}
+
 /// Streaming copy bandwidth (bytes read plus written per second) over
 /// 256 MiB buffers, best of five.
 pub(crate) fn stream_bandwidth() -> f64 {

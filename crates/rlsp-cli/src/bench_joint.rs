@@ -7,30 +7,15 @@ use rlsp::evaluation::{joint_posterior, RlspParams};
 use rlsp::inference::{GradientAlgorithm, Posterior};
 use rlsp::{JointProblem, Problem};
 use serde_json::json;
-use std::time::Instant;
 
 /// The problems and the numbers of observations.
 const PROBLEMS: [&str; 2] = ["room/default", "train/default"];
 const PEOPLE: [usize; 5] = [1, 2, 4, 8, 16];
 
-/// Seconds per call of `f`, the median of five batches of calls that each
-/// fill about 20 ms (a microsecond kernel timed one call at a time would
-/// measure the clock).
-fn per_call(mut f: impl FnMut() -> Result<()>) -> Result<f64> {
-    let t = Instant::now();
-    f()?;
-    let one = t.elapsed().as_secs_f64().max(1e-7);
-    let n = ((0.02 / one) as usize).clamp(1, 1_000_000);
-    let mut batches = Vec::with_capacity(5);
-    for _ in 0..5 {
-        let t = Instant::now();
-        for _ in 0..n {
-            f()?;
-        }
-        batches.push(t.elapsed().as_secs_f64() / n as f64);
-    }
-    batches.sort_by(f64::total_cmp);
-    Ok(batches[2])
+/// Seconds per call of `f`: the median of five batches of about 20 ms (a
+/// microsecond kernel timed one call at a time would measure the clock).
+fn per_call(f: impl FnMut() -> Result<()>) -> Result<f64> {
+    crate::bench::per_call(0.02, 5, f)
 }
 
 /// `rlsp bench --joint`

@@ -17,7 +17,6 @@ use rlsp::penalties::{
 use rlsp::planning::{value_iteration, Reward};
 use rlsp::{InferenceProblem, Initial, Prior, TabularMdp};
 use serde_json::json;
-use std::time::Instant;
 
 /// The base sizes: states, horizon, actions, features.
 const BASE: [usize; 4] = [4096, 20, 4, 8];
@@ -119,23 +118,8 @@ fn time_kernel(kernel: &str, size: [usize; 4]) -> Result<f64> {
         }
         Ok(())
     };
-    // Repetitions per sample: enough for 10 ms, so that a kernel of
-    // microseconds is not timed at the clock's resolution.
-    let s = Instant::now();
-    run()?;
-    let reps = (0.01 / s.elapsed().as_secs_f64().max(1e-9))
-        .ceil()
-        .clamp(1.0, 10_000.0) as usize;
-    let mut t = Vec::new();
-    for _ in 0..3 {
-        let s = Instant::now();
-        for _ in 0..reps {
-            run()?;
-        }
-        t.push(s.elapsed().as_secs_f64() / reps as f64);
-    }
-    t.sort_by(f64::total_cmp);
-    Ok(t[1])
+    // Three samples of enough runs for 10 ms each, after one warm-up run.
+    crate::bench::per_call(0.01, 3, run)
 }
 
 /// The kernels whose bytes moved are modelled (each table read or written

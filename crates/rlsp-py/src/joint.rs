@@ -263,14 +263,13 @@ impl PyJointProblem {
             .or_raise()?;
         let (k, f) = (jp.len(), jp.feature_names().len());
         let persons: Vec<f64> = (0..k).flat_map(|i| o.person(i)).collect();
-        let run = o.inference.ascent();
         Ok(JointInference {
             theta_frame: vec1(py, o.theta_frame.clone())?,
             theta_task: array(py, o.theta_task.concat(), &[k, f])?.unbind(),
             theta_person: array(py, persons, &[k, f])?.unbind(),
             method: InferenceKind::of(&params.inference).name().to_string(),
-            steps: run.map(|r| r.trace.len()),
-            converged: run.map(|r| r.termination == rlsp::inference::Termination::Converged),
+            steps: o.inference.ascent().map(|r| r.trace.len()),
+            converged: o.converged(),
         })
     }
 

@@ -5,7 +5,7 @@
 use super::infer::{diverged, settings_json, warn};
 use super::*;
 use rlsp::evaluation::JointOutcome;
-use rlsp::inference::{diagnostics, Termination};
+use rlsp::inference::diagnostics;
 use rlsp::JointProblem;
 
 /// The joint problem a loaded file poses: its observations, or its one
@@ -85,31 +85,20 @@ pub(super) fn joint_warnings(
     }
 }
 
-/// The posterior standard deviation of theta_frame and of each task, from
-/// the inference's draws (NUTS, the random walk, Laplace's Gaussian); `None`
-/// for gradient ascent.
-/// theta_frame's standard deviations, and the tasks' (`None` when shared).
+/// theta_frame's posterior standard deviations, and the tasks' (`None`
+/// when shared): the Laplace Gaussian's, or the draws' of NUTS and the
+/// random walk; `None` for gradient ascent.
 type Spread = (Vec<f64>, Option<Vec<Vec<f64>>>);
 
 fn spread(outcome: &JointOutcome) -> Option<Spread> {
-    let f = outcome.theta_frame.len();
-    let sd: Vec<f64> = match outcome.inference.laplace() {
-        // The Gaussian's own marginal standard deviations, exactly.
-        Some(a) => a.std.clone(),
-        None => {
-            let draws = evaluation::posterior_draws(&outcome.inference, 0, 0)?;
-            let dim = outcome.inference.theta().len();
-            let n = (draws.len() / dim) as f64;
-            (0..dim)
-                .map(|i| {
-                    let column = draws.iter().skip(i).step_by(dim);
-                    let mean = column.clone().sum::<f64>() / n;
-                    (column.map(|x| (x - mean).powi(2)).sum::<f64>() / (n - 1.0).max(1.0)).sqrt()
-                })
-                .collect()
-        }
+    let o = &outcome.inference;
+    let sd = match (o.laplace(), o.nuts(), o.samples()) {
+        (Some(a), _, _) => a.std.clone(),
+        (_, Some(chains), _) => chains.summary().std,
+        (_, _, Some(samples)) => samples.std(),
+        _ => return None,
     };
-    // Shared tasks are no parameters: they have no spread.
+    let f = outcome.theta_frame.len();
     let tasks = (sd.len() > f).then(|| sd[f..].chunks(f).map(<[f64]>::to_vec).collect());
     Some((sd[..f].to_vec(), tasks))
 }
@@ -132,7 +121,7 @@ fn outcome_json(jp: &JointProblem, outcome: &JointOutcome) -> serde_json::Value 
         "theta_frame_true": jp.theta_frame_true,
         "theta_task_true": jp.theta_task_true,
         "steps": run.map(|r| r.trace.len()),
-        "converged": run.map(|r| r.termination == Termination::Converged),
+        "converged": outcome.converged(),
     })
 }
 
@@ -232,10 +221,7 @@ pub(super) fn evaluate(
             "combination_weight": weight,
             // What the combination combined with theta_spec, as for one
             // observation: theta_frame, or the robot's person's reward.
-            "theta_alice": match params.combination {
-                Combination::Frame { .. } => outcome.theta_frame.clone(),
-                _ => outcome.person(jp.robot_index()),
-            },
+            "theta_alice": outcome.alice(jp, &params.combination),
             "feature_names": jp.feature_names(),
             "settings": joint_settings(jp, params),
             "warnings": warnings,

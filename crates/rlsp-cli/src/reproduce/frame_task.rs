@@ -43,7 +43,7 @@ pub fn run(dir: &Path, scale: Scale, quiet: bool) -> Result<IndexRow> {
             r.additive_one,
             r.additive_pooled,
             r.frame,
-            distance(&r.theta_frame, &r.theta_frame_true),
+            r.frame_error(),
             r.converged
         );
     }
@@ -87,14 +87,6 @@ pub fn run(dir: &Path, scale: Scale, quiet: bool) -> Result<IndexRow> {
         seconds,
         report: Some("frame-task/report.md".into()),
     })
-}
-
-fn distance(a: &[f64], b: &[f64]) -> f64 {
-    a.iter()
-        .zip(b)
-        .map(|(x, y)| (x - y).powi(2))
-        .sum::<f64>()
-        .sqrt()
 }
 
 struct ErrorChart<'a> {
@@ -167,7 +159,7 @@ fn report(
             r.additive_one,
             r.additive_pooled,
             r.frame,
-            distance(&r.theta_frame, &r.theta_frame_true),
+            r.frame_error(),
             r.converged
         );
     }

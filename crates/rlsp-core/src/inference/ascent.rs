@@ -147,7 +147,12 @@ impl GradientAscent {
         mut observer: impl FnMut(&StepRecord, &[f64]),
     ) -> Result<InferenceResult> {
         let mut theta = self.initial_theta(problem.dim());
-        let scales = problem.step_scales();
+        let lr = self.params.learning_rate;
+        // Each coordinate's step: lr, or lr times the posterior's scale.
+        let steps: Option<Vec<f64>> = problem
+            .step_scales()
+            .map(|c| c.iter().map(|c| lr * c).collect());
+        let mut before = vec![0.0; theta.len()];
         let mut trace = Vec::new();
         let mut termination = Termination::MaxSteps;
         let task = crate::progress::Task::start(
@@ -159,26 +164,26 @@ impl GradientAscent {
             let lg = problem
                 .ascent_gradient(&theta)
                 .map_err(|e| self.diverged(step - 1, &theta, e))?;
-            let before = theta.clone();
-            let lr = self.params.learning_rate;
-            match &scales {
+            before.copy_from_slice(&theta);
+            match &steps {
                 None => {
                     for (t, g) in theta.iter_mut().zip(&lg.gradient) {
                         *t += lr * g;
                     }
                 }
-                Some(c) => {
-                    for ((t, g), c) in theta.iter_mut().zip(&lg.gradient).zip(c) {
-                        *t += lr * c * g;
+                Some(steps) => {
+                    for ((t, g), h) in theta.iter_mut().zip(&lg.gradient).zip(steps) {
+                        *t += h * g;
                     }
                 }
             }
-            let gradient_norm = if problem.proximal(&mut theta, lr) {
+            let step_at = |i: usize| steps.as_ref().map_or(lr, |s| s[i]);
+            let gradient_norm = if problem.proximal(&mut theta, &step_at) {
                 theta
                     .iter()
                     .zip(&before)
-                    .zip(scales.as_deref().unwrap_or(&vec![1.0; before.len()]))
-                    .map(|((a, b), c)| ((a - b) / (lr * c)).powi(2))
+                    .enumerate()
+                    .map(|(i, (a, b))| ((a - b) / step_at(i)).powi(2))
                     .sum::<f64>()
                     .sqrt()
             } else {

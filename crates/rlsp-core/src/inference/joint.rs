@@ -41,6 +41,11 @@ pub struct JointPosterior<'a> {
     frame: Prior,
     tasks: TaskPrior,
     n_features: usize,
+    /// Whether the observations' passes run in parallel: with several, and
+    /// at least [`JOINT_PARALLEL_MIN`] steps x active states of work in
+    /// all (below it handing observations to a second thread costs more
+    /// than it saves).
+    parallel: bool,
 }
 
 impl<'a> JointPosterior<'a> {
@@ -85,7 +90,12 @@ impl<'a> JointPosterior<'a> {
         if let TaskPrior::Prior(p) = &tasks {
             p.check(n_features)?;
         }
+        let work: usize = observations
+            .iter()
+            .map(|o| (o.horizon() + 1) * o.n_active_states())
+            .sum();
         Ok(Self {
+            parallel: observations.len() > 1 && work >= JOINT_PARALLEL_MIN,
             observations,
             frame,
             tasks,
@@ -133,9 +143,9 @@ impl<'a> JointPosterior<'a> {
         self.check_length(x)?;
         let f = self.n_features;
         let tasks = (0..self.n_observations())
-            .map(|k| match self.has_tasks() {
-                true => x[(k + 1) * f..(k + 2) * f].to_vec(),
-                false => vec![0.0; f],
+            .map(|k| {
+                self.task(x, k)
+                    .map_or_else(|| vec![0.0; f], <[f64]>::to_vec)
             })
             .collect();
         Ok((x[..f].to_vec(), tasks))
@@ -172,17 +182,37 @@ impl<'a> JointPosterior<'a> {
             }
         }
         let per = self.per_observation(frame, |k| &tasks[k * f..(k + 1) * f])?;
-        let mut log_p = 0.0;
-        let mut grad_frame = vec![0.0; f];
-        let mut grad_tasks = Vec::with_capacity(k * f);
-        for lg in &per {
-            log_p += lg.log_likelihood;
-            for (g, x) in grad_frame.iter_mut().zip(&lg.gradient) {
+        let mut lg = Self::stack(&per, f, true);
+        let grad_tasks = lg.gradient.split_off(f);
+        Ok((lg.log_likelihood, lg.gradient, grad_tasks))
+    }
+
+    /// The observations' likelihoods summed, and their gradients stacked
+    /// as the parameter vector is: d/d theta_frame = sum_k g_k, then (with
+    /// `tasks`) d/d theta_task,k = g_k.
+    fn stack(per: &[LikelihoodGradient], f: usize, tasks: bool) -> LikelihoodGradient {
+        let mut out = LikelihoodGradient {
+            log_likelihood: 0.0,
+            gradient: vec![0.0; f],
+        };
+        for lg in per {
+            out.log_likelihood += lg.log_likelihood;
+            for (g, x) in out.gradient.iter_mut().zip(&lg.gradient) {
                 *g += x;
             }
-            grad_tasks.extend_from_slice(&lg.gradient);
         }
-        Ok((log_p, grad_frame, grad_tasks))
+        if tasks {
+            for lg in per {
+                out.gradient.extend_from_slice(&lg.gradient);
+            }
+        }
+        out
+    }
+
+    /// Person k's task in a parameter vector (`None` when tasks are shared).
+    fn task<'x>(&self, x: &'x [f64], k: usize) -> Option<&'x [f64]> {
+        let f = self.n_features;
+        self.has_tasks().then(|| &x[(k + 1) * f..(k + 2) * f])
     }
 
     /// Each observation's likelihood and gradient at frame + task(k), in
@@ -196,15 +226,7 @@ impl<'a> JointPosterior<'a> {
             let theta: Vec<f64> = frame.iter().zip(task(k)).map(|(a, b)| a + b).collect();
             ip.log_likelihood_gradient(&theta, GradientAlgorithm::Adjoint)
         };
-        // A gradient costs about (H + 1) x (active states) steps of work;
-        // below JOINT_PARALLEL_MIN of them in all, handing observations to a
-        // second thread costs more than it saves.
-        let work: usize = self
-            .observations
-            .iter()
-            .map(|o| (o.horizon() + 1) * o.n_active_states())
-            .sum();
-        if self.observations.len() == 1 || work < JOINT_PARALLEL_MIN {
+        if !self.parallel {
             return self
                 .observations
                 .iter()
@@ -225,24 +247,8 @@ impl<'a> JointPosterior<'a> {
         self.check_length(x)?;
         let f = self.n_features;
         let zeros = vec![0.0; f];
-        let per = self.per_observation(&x[..f], |k| match self.has_tasks() {
-            true => &x[(k + 1) * f..(k + 2) * f],
-            false => &zeros,
-        })?;
-        let mut out = LikelihoodGradient {
-            log_likelihood: 0.0,
-            gradient: vec![0.0; x.len()],
-        };
-        for (k, lg) in per.iter().enumerate() {
-            out.log_likelihood += lg.log_likelihood;
-            for (i, g) in lg.gradient.iter().enumerate() {
-                out.gradient[i] += g;
-                if self.has_tasks() {
-                    out.gradient[(k + 1) * f + i] += g;
-                }
-            }
-        }
-        Ok(out)
+        let per = self.per_observation(&x[..f], |k| self.task(x, k).unwrap_or(&zeros))?;
+        Ok(Self::stack(&per, f, self.has_tasks()))
     }
 
     fn check_length(&self, x: &[f64]) -> Result<()> {
@@ -299,16 +305,13 @@ impl Posterior for JointPosterior<'_> {
     fn log_likelihood(&self, x: &[f64]) -> Result<f64> {
         self.check_length(x)?;
         let f = self.n_features;
-        let mut theta = vec![0.0; f];
+        let mut theta = x[..f].to_vec();
         let mut total = 0.0;
         for (k, ip) in self.observations.iter().enumerate() {
-            for (i, t) in theta.iter_mut().enumerate() {
-                *t = x[i]
-                    + if self.has_tasks() {
-                        x[(k + 1) * f + i]
-                    } else {
-                        0.0
-                    };
+            if let Some(task) = self.task(x, k) {
+                for ((t, a), b) in theta.iter_mut().zip(&x[..f]).zip(task) {
+                    *t = a + b;
+                }
             }
             total += ip.log_likelihood(&theta)?;
         }
@@ -361,14 +364,13 @@ impl Posterior for JointPosterior<'_> {
     /// proximal map of step x |theta - mean| / scale, so that a task the
     /// data do not ask for is exactly zero (plain gradient steps would
     /// jump across the kink at every step).
-    fn proximal(&self, x: &mut [f64], step: f64) -> bool {
+    fn proximal(&self, x: &mut [f64], step: &dyn Fn(usize) -> f64) -> bool {
         let mut any = false;
-        let k = self.n_observations() as f64;
-        for (i, (prior, range)) in self.blocks().into_iter().enumerate() {
+        for (prior, range) in self.blocks() {
             if let Prior::Laplace { mean, scale } = prior {
-                // The frame's step is divided by K (`step_scales`).
-                let t = if i == 0 && k > 1.0 { step / k } else { step } / scale;
-                for (v, m) in x[range].iter_mut().zip(mean) {
+                let first = range.start;
+                for (j, (v, m)) in x[range].iter_mut().zip(mean).enumerate() {
+                    let t = step(first + j) / scale;
                     let d = *v - m;
                     *v = m + d.signum() * (d.abs() - t).max(0.0);
                 }

@@ -63,10 +63,10 @@ pub trait Posterior: Clone + Send + Sync {
     }
 
     /// The proximal step of the prior terms [`Posterior::ascent_gradient`]
-    /// left out, applied after a gradient step of size `step` (times
-    /// [`Posterior::step_scales`] per coordinate); returns whether there
-    /// were any (by default none).
-    fn proximal(&self, _x: &mut [f64], _step: f64) -> bool {
+    /// left out, applied after a gradient step whose size at coordinate i
+    /// was `step(i)` (the learning rate times [`Posterior::step_scales`]);
+    /// returns whether there were any (by default none).
+    fn proximal(&self, _x: &mut [f64], _step: &dyn Fn(usize) -> f64) -> bool {
         false
     }
 }

@@ -9,7 +9,7 @@ use super::{evaluate, Evaluation, EvaluationParams};
 use crate::error::{Result, RlspError};
 use crate::inference::{
     laplace, GradientAscent, InferenceProblem, JointPosterior, MetropolisHastings, Nuts, Posterior,
-    Prior, TaskPrior,
+    Prior, PriorFamily, TaskPrior,
 };
 use crate::JointProblem;
 
@@ -38,6 +38,23 @@ impl JointOutcome {
             .map(|(a, b)| a + b)
             .collect()
     }
+
+    /// What `combination` combines with theta_spec: theta_frame for the
+    /// frame combination, else the reward of the person in the robot's
+    /// observation of `jp`.
+    pub fn alice(&self, jp: &JointProblem, combination: &Combination) -> Vec<f64> {
+        match combination {
+            Combination::Frame { .. } => self.theta_frame.clone(),
+            _ => self.person(jp.robot_index()),
+        }
+    }
+
+    /// Whether gradient ascent converged (`None` for the samplers).
+    pub fn converged(&self) -> Option<bool> {
+        self.inference
+            .ascent()
+            .map(|r| r.termination == crate::inference::Termination::Converged)
+    }
 }
 
 /// The joint posterior RLSP explores: each observation's own start,
@@ -49,13 +66,6 @@ impl JointOutcome {
 /// As [`JointPosterior::new`] and [`InferenceProblem::new`], naming the
 /// observation.
 pub fn joint_posterior(jp: &JointProblem, params: &RlspParams) -> Result<JointPosterior<'static>> {
-    if jp.is_empty() {
-        return Err(RlspError::OutOfRange {
-            what: "number of observations",
-            bound: "at least 1".into(),
-            value: 0.0,
-        });
-    }
     let f = jp.feature_names().len();
     let observations = jp
         .observations()
@@ -81,18 +91,14 @@ pub fn joint_posterior(jp: &JointProblem, params: &RlspParams) -> Result<JointPo
         _ => vec![0.0; f],
     };
     let frame = params.prior.prior(centre, params.prior_std);
-    let zero = vec![0.0; f];
-    let tasks = match params.task_prior {
-        TaskPriorFamily::Shared => TaskPrior::Shared,
-        TaskPriorFamily::Laplace => TaskPrior::Prior(Prior::Laplace {
-            mean: zero,
-            scale: params.task_prior_std,
-        }),
-        TaskPriorFamily::Gaussian => TaskPrior::Prior(Prior::Gaussian {
-            mean: zero,
-            std: params.task_prior_std,
-        }),
+    let family = match params.task_prior {
+        TaskPriorFamily::Shared => None,
+        TaskPriorFamily::Laplace => Some(PriorFamily::Laplace),
+        TaskPriorFamily::Gaussian => Some(PriorFamily::Gaussian),
     };
+    let tasks = family.map_or(TaskPrior::Shared, |p| {
+        TaskPrior::Prior(p.prior(vec![0.0; f], params.task_prior_std))
+    });
     JointPosterior::new(observations, frame, tasks)
 }
 
@@ -154,11 +160,7 @@ pub fn joint_robot_theta(
     combination: &Combination,
     outcome: &JointOutcome,
 ) -> Result<Vec<f64>> {
-    let alice = match combination {
-        Combination::Frame { .. } => outcome.theta_frame.clone(),
-        _ => outcome.person(jp.robot_index()),
-    };
-    combination.combine(&jp.robot().theta_spec, &alice)
+    combination.combine(&jp.robot().theta_spec, &outcome.alice(jp, combination))
 }
 
 /// Posterior draws of theta_frame, row-major `[i, f]` (the frame's
@@ -168,7 +170,11 @@ pub fn frame_draws(outcome: &JointOutcome, laplace_draws: usize, seed: u64) -> O
     let all = super::posterior_draws(&outcome.inference, laplace_draws, seed)?;
     let f = outcome.theta_frame.len();
     let dim = outcome.inference.theta().len();
-    Some(all.chunks(dim).flat_map(|row| row[..f].to_vec()).collect())
+    Some(
+        all.chunks(dim)
+            .flat_map(|row| row[..f].iter().copied())
+            .collect(),
+    )
 }
 
 /// An evaluation on a joint problem, with the joint inference when the
@@ -215,13 +221,6 @@ pub fn evaluate_joint(
             "mean when observations are read jointly (the cautious robot reads one observation's posterior)",
             rp.risk.name(),
         ));
-    }
-    if jp.is_empty() {
-        return Err(RlspError::OutOfRange {
-            what: "number of observations",
-            bound: "at least 1".into(),
-            value: 0.0,
-        });
     }
     crate::memory::with_max_memory(params.max_memory, || {
         robot.true_theta()?;

@@ -71,8 +71,6 @@ pub struct FrameTaskRow {
     pub frame: f64,
     /// The recovered theta_frame.
     pub theta_frame: Vec<f64>,
-    /// The pooled reward (the one shared by every observation).
-    pub theta_pooled: Vec<f64>,
     /// The true frame.
     pub theta_frame_true: Vec<f64>,
     /// Whether the frame's gradient ascent converged.
@@ -100,6 +98,15 @@ fn params(scale: Scale, tasks: TaskPriorFamily, combination: Combination) -> Rls
     }
 }
 
+/// The frame robot's settings: Laplace tasks, theta_frame + theta_spec.
+fn frame_params(scale: Scale) -> RlspParams {
+    params(
+        scale,
+        TaskPriorFamily::Laplace,
+        Combination::Frame { weight: 1.0 },
+    )
+}
+
 /// Scores the four robots on `jp` and reads its theta_frame.
 ///
 /// # Errors
@@ -108,17 +115,12 @@ pub fn frame_task_row(jp: &JointProblem, scale: Scale) -> Result<FrameTaskRow> {
     let ep = EvaluationParams::default();
     let robot = jp.robot();
     let additive = Combination::Additive { weight: 1.0 };
-    let frame_params = params(
-        scale,
-        TaskPriorFamily::Laplace,
-        Combination::Frame { weight: 1.0 },
-    );
     let pooled = evaluate_joint(
         jp,
         &Method::Rlsp(params(scale, TaskPriorFamily::Shared, additive)),
         &ep,
     )?;
-    let framed = evaluate_joint(jp, &Method::Rlsp(frame_params), &ep)?;
+    let framed = evaluate_joint(jp, &Method::Rlsp(frame_params(scale)), &ep)?;
     let outcome = framed.joint.as_ref().expect("RLSP's joint evaluation");
     let one = evaluate(
         robot,
@@ -137,17 +139,29 @@ pub fn frame_task_row(jp: &JointProblem, scale: Scale) -> Result<FrameTaskRow> {
         additive_pooled: pooled.evaluation.score,
         frame: framed.evaluation.score,
         theta_frame: outcome.theta_frame.clone(),
-        theta_pooled: pooled.joint.as_ref().expect("joint").theta_frame.clone(),
         theta_frame_true: jp.theta_frame_true.clone().ok_or_else(|| {
             crate::RlspError::MissingTrueReward {
                 problem: jp.name.clone(),
             }
         })?,
-        converged: outcome
-            .inference
-            .ascent()
-            .is_some_and(|r| r.termination == crate::inference::Termination::Converged),
+        converged: outcome.converged() == Some(true),
     })
+}
+
+impl FrameTaskRow {
+    /// ||theta_frame - true frame||_2.
+    pub fn frame_error(&self) -> f64 {
+        distance(&self.theta_frame, &self.theta_frame_true)
+    }
+}
+
+/// The Euclidean distance between two thetas.
+fn distance(a: &[f64], b: &[f64]) -> f64 {
+    a.iter()
+        .zip(b)
+        .map(|(x, y)| (x - y).powi(2))
+        .sum::<f64>()
+        .sqrt()
 }
 
 /// One cell of the consistency table.
@@ -180,11 +194,11 @@ fn consistency_world() -> Result<(Problem, Vec<f64>)> {
 /// K people sharing the true frame, each with a random sparse task (one
 /// goal, weight +2 or -2, drawn by `seed`), each observed at the end of a
 /// trajectory drawn from Alice's own model (soft value iteration at her
-/// temperature) from the room's start.
+/// temperature) from the room's start, with the true frame and tasks.
 ///
 /// # Errors
 /// Planning errors.
-pub fn sampled_people(people: usize, seed: u64) -> Result<(JointProblem, Vec<f64>)> {
+pub fn sampled_people(people: usize, seed: u64) -> Result<JointProblem> {
     let (base, frame) = consistency_world()?;
     let mdp = base.world.shared_mdp();
     let goals: Vec<usize> = (0..mdp.n_features())
@@ -218,9 +232,9 @@ pub fn sampled_people(people: usize, seed: u64) -> Result<(JointProblem, Vec<f64
         tasks.push(task);
     }
     let mut jp = JointProblem::new(format!("{people} people, seed {seed}"), observations)?;
-    jp.theta_frame_true = Some(frame.clone());
+    jp.theta_frame_true = Some(frame);
     jp.theta_task_true = Some(tasks);
-    Ok((jp, frame))
+    Ok(jp)
 }
 
 /// The consistency table: for each K and seed, the error of theta_frame
@@ -236,30 +250,14 @@ pub fn consistency(people: &[usize], scale: Scale) -> Result<Vec<ConsistencyRow>
     );
     for &k in people {
         for seed in consistency_seeds(scale) {
-            let (jp, frame) = sampled_people(k, seed)?;
-            let outcome = infer_joint(
-                &jp,
-                &params(
-                    scale,
-                    TaskPriorFamily::Laplace,
-                    Combination::Frame { weight: 1.0 },
-                ),
-            )?;
-            let error = outcome
-                .theta_frame
-                .iter()
-                .zip(&frame)
-                .map(|(a, b)| (a - b).powi(2))
-                .sum::<f64>()
-                .sqrt();
+            let jp = sampled_people(k, seed)?;
+            let outcome = infer_joint(&jp, &frame_params(scale))?;
+            let frame = jp.theta_frame_true.as_deref().expect("a true frame");
             out.push(ConsistencyRow {
                 people: k,
                 seed,
-                error,
-                converged: outcome
-                    .inference
-                    .ascent()
-                    .is_some_and(|r| r.termination == crate::inference::Termination::Converged),
+                error: distance(&outcome.theta_frame, frame),
+                converged: outcome.converged() == Some(true),
             });
             task.advance(1);
         }

@@ -285,8 +285,7 @@ fn parse_located(file: &str, text: &str) -> Result<FileProblem, Located> {
         .map_or(observed_map.start, |t| at(text, t.span()));
     let theta = raw.theta.map(Spanned::into_inner);
     if let Some(t) = theta.as_ref().and_then(|t| t.frame.as_ref()) {
-        let (key, _) = t.iter().next().map_or((None, ()), |(k, _)| (Some(k), ()));
-        let pos = key.map_or(theta_at, |k| at(text, k.span()));
+        let pos = t.keys().next().map_or(theta_at, |k| at(text, k.span()));
         return Err(Located::new(
             pos,
             "theta.frame applies to a file with [[observation]] blocks (several observations); here write theta.true",
