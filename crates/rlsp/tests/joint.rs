@@ -93,7 +93,9 @@ fn the_shipped_files_pose_several_observations() {
             .map(|(a, b)| a + b)
             .collect();
         assert_eq!(f.problem.theta_true.as_ref().unwrap(), &truth);
-        assert_eq!(f.problem.observed_state, jp.robot().observed_state);
+        // Each person left the world in a state of her own.
+        let ends: Vec<usize> = jp.observations().iter().map(|o| o.observed_state).collect();
+        assert_ne!(ends[0], ends[1], "{}", jp.name);
     }
     // The second errand starts where the first left the world.
     let errands = file(1);

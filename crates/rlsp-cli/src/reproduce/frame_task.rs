@@ -66,27 +66,16 @@ pub fn run(dir: &Path, scale: Scale, quiet: bool) -> Result<IndexRow> {
         &ErrorChart { cells: &cells },
     )?;
     let seconds = start.elapsed().as_secs_f64();
-    std::fs::write(
-        dir.join("report.md"),
-        report(&rows, &cells, &figure.png, seconds, scale),
-    )
-    .context("writing the frame-task report")?;
-    if !quiet {
-        eprintln!(
-            "{:<14} {:>3} cells  {:>7.2} s  {}",
+    super::report::finish(
+        dir,
+        (
             "frame-task",
-            rows.len() + cells.len(),
-            seconds,
-            dir.join("report.md").display()
-        );
-    }
-    Ok(IndexRow {
-        name: "frame-task".into(),
-        section: "Beyond the paper: several observations, the frame apart from the tasks (Section 7's proposed remedy)".into(),
-        cells: rows.len() + cells.len(),
-        seconds,
-        report: Some("frame-task/report.md".into()),
-    })
+            "Beyond the paper: several observations, the frame apart from the tasks (Section 7's proposed remedy)",
+        ),
+        (rows.len() + cells.len(), seconds),
+        report(&rows, &cells, &figure.png, seconds, scale),
+        quiet,
+    )
 }
 
 struct ErrorChart<'a> {

@@ -58,27 +58,16 @@ pub fn run(dir: &Path, scale: Scale, quiet: bool) -> Result<IndexRow> {
         &RegretChart { summary: &summary },
     )?;
     let seconds = start.elapsed().as_secs_f64();
-    std::fs::write(
-        dir.join("report.md"),
-        report(&records, &summary, &figure.png, seconds, scale),
-    )
-    .context("writing the queries report")?;
-    if !quiet {
-        eprintln!(
-            "{:<14} {:>3} cells  {:>7.2} s  {}",
+    super::report::finish(
+        dir,
+        (
             "queries",
-            rows,
-            seconds,
-            dir.join("report.md").display()
-        );
-    }
-    Ok(IndexRow {
-        name: "queries".into(),
-        section: "Beyond the paper: asking Alice, and the cautious robot (Section 6 and Appendix C's remedies)".into(),
-        cells: rows,
-        seconds,
-        report: Some("queries/report.md".into()),
-    })
+            "Beyond the paper: asking Alice, and the cautious robot (Section 6 and Appendix C's remedies)",
+        ),
+        (rows, seconds),
+        report(&records, &summary, &figure.png, seconds, scale),
+        quiet,
+    )
 }
 
 /// One row per session and number of questions.

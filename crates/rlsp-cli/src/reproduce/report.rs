@@ -2,7 +2,7 @@
 //! claim of the paper, and the numbers.
 
 use super::plots::Figure;
-use anyhow::Result;
+use anyhow::{Context as _, Result};
 use rlsp::evaluation::SOFT_TEMPERATURES;
 use rlsp::experiments::claims::Claim;
 use rlsp::experiments::{
@@ -345,6 +345,33 @@ pub struct IndexRow {
     pub seconds: f64,
     /// Its report, relative to the output directory; `None` if skipped.
     pub report: Option<String>,
+}
+
+/// Writes a Rust-run experiment's `report.md` into `dir`, says so on
+/// stderr unless `quiet` (the line `reproduce` prints per experiment), and
+/// returns its line of the index.
+pub fn finish(
+    dir: &Path,
+    (name, section): (&str, &str),
+    (cells, seconds): (usize, f64),
+    markdown: String,
+    quiet: bool,
+) -> Result<IndexRow> {
+    let path = dir.join("report.md");
+    std::fs::write(&path, markdown).with_context(|| format!("writing the {name} report"))?;
+    if !quiet {
+        eprintln!(
+            "{name:<14} {cells:>3} cells  {seconds:>7.2} s  {}",
+            path.display()
+        );
+    }
+    Ok(IndexRow {
+        name: name.into(),
+        section: section.into(),
+        cells,
+        seconds,
+        report: Some(format!("{name}/report.md")),
+    })
 }
 
 /// `DIR/README.md` after `reproduce all`: one line per experiment.
