@@ -32,6 +32,12 @@ pub fn insert(set: &mut [u64], i: usize) {
     set[i / 64] |= 1 << (i % 64);
 }
 
+/// The number of members of `set`.
+#[inline]
+pub(crate) fn len(set: &[u64]) -> usize {
+    set.iter().map(|w| w.count_ones() as usize).sum()
+}
+
 /// Calls `f(base + k)` for every set bit k of `word`, in increasing order.
 /// A plain loop: an iterator chain here cost more than the work it fed in
 /// the per-state kernels.

@@ -1,7 +1,8 @@
 //! Relative reachability's stochastic kernel: coverage in f64, a block of
 //! columns at a time.
 
-use super::{sum_chunks, Targets, BLOCK, CHUNKS};
+use super::{sum_chunks, Needed, Targets, BLOCK, CHUNKS};
+use crate::bitset;
 use crate::mdp::TabularMdp;
 use rayon::prelude::*;
 
@@ -14,122 +15,284 @@ pub(super) fn by_rows(mdp: &TabularMdp) -> Option<&[u32]> {
 }
 
 /// The shortfalls of `targets` for a stochastic MDP, `BLOCK` columns at a
-/// time in f64; rows that are all zero are skipped (adding p * 0 changes
-/// nothing).
+/// time in f64.
+///
+/// A step visits only the states with a successor whose coverage is not all
+/// zero (the *live* states; the others' coverage stays zero), and of those
+/// only the ones `needed` keeps; rows that reach no live state are skipped
+/// (adding p * 0 changes nothing). The last step writes every state the
+/// shortfalls read, zeros included.
 pub(super) fn shortfall_blocks(
     mdp: &TabularMdp,
     support: &[usize],
-    targets: Targets<'_>,
+    (targets, needed): (Targets<'_>, Option<&Needed>),
     columns: &[usize],
     h: usize,
     task: &crate::progress::Task,
 ) -> Vec<f64> {
-    let n = mdp.n_states();
-    let blocks: Vec<&[usize]> = columns.chunks(BLOCK).collect();
-    let per_chunk = blocks.len().div_ceil(CHUNKS).max(1);
-    let parts: Vec<Vec<f64>> = blocks
-        .par_chunks(per_chunk)
-        .map(|chunk| {
-            let mut shortfall = vec![0.0; targets.len(support.len(), n)];
-            let mut cov = vec![0.0f64; n * BLOCK];
-            let mut new = vec![0.0f64; n * BLOCK];
-            let mut live = vec![false; n];
-            let mut new_live = vec![false; n];
-            let mut by_row = (Vec::new(), Vec::new());
-            for block in chunk {
-                task.advance(block.len() as u64);
-                cov.fill(0.0);
-                live.fill(false);
-                for (j, &k) in block.iter().enumerate() {
-                    cov[k * BLOCK + j] = 1.0;
-                    live[k] = true;
-                }
-                for _ in 0..h {
-                    coverage_step(mdp, (&cov, &live), (&mut new, &mut new_live), &mut by_row);
-                    std::mem::swap(&mut cov, &mut new);
-                    std::mem::swap(&mut live, &mut new_live);
-                }
-                add_block_shortfalls(&cov, support, targets, &mut shortfall);
+    let kernel = Kernel {
+        mdp,
+        support,
+        targets,
+        needed,
+        h,
+        task,
+        visiting: Visiting::Cheaper,
+    };
+    kernel.shortfalls(columns)
+}
+
+/// How a coverage step finds the states it visits (all give the same bits).
+#[derive(Clone, Copy, Debug, PartialEq)]
+enum Visiting {
+    /// Whichever of the two below costs less, step by step.
+    Cheaper,
+    /// Every state the step may need, checked (tests compare the paths).
+    #[cfg_attr(not(test), allow(dead_code))]
+    Checked,
+    /// The predecessors of the live states (the last step checks all).
+    #[cfg_attr(not(test), allow(dead_code))]
+    Predecessors,
+}
+
+/// What every chunk of column blocks shares.
+struct Kernel<'a> {
+    mdp: &'a TabularMdp,
+    support: &'a [usize],
+    targets: Targets<'a>,
+    needed: Option<&'a Needed>,
+    h: usize,
+    task: &'a crate::progress::Task,
+    visiting: Visiting,
+}
+
+impl Kernel<'_> {
+    /// The shortfalls over every column of `columns`, chunks in parallel.
+    fn shortfalls(&self, columns: &[usize]) -> Vec<f64> {
+        let blocks: Vec<&[usize]> = columns.chunks(BLOCK).collect();
+        let per_chunk = blocks.len().div_ceil(CHUNKS).max(1);
+        let parts: Vec<Vec<f64>> = blocks
+            .par_chunks(per_chunk)
+            .map(|chunk| self.run(chunk))
+            .collect();
+        sum_chunks(
+            parts,
+            self.targets.len(self.support.len(), self.mdp.n_states()),
+        )
+    }
+
+    /// One chunk's shortfalls, by the AVX2 build where the processor has
+    /// it (the lanes of a block are twice as wide; no fused multiply-adds,
+    /// so the numbers are the baseline build's, bit for bit).
+    fn run(&self, chunk: &[&[usize]]) -> Vec<f64> {
+        #[cfg(target_arch = "x86_64")]
+        if std::arch::is_x86_feature_detected!("avx2") {
+            // SAFETY: the processor supports AVX2, the only requirement of
+            // the `target_feature` function.
+            return unsafe { self.chunk_avx2(chunk) };
+        }
+        self.chunk(chunk)
+    }
+
+    /// [`Kernel::chunk`] compiled for AVX2.
+    ///
+    /// # Safety
+    /// The processor must support AVX2.
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "avx2")]
+    unsafe fn chunk_avx2(&self, chunk: &[&[usize]]) -> Vec<f64> {
+        self.chunk(chunk)
+    }
+
+    #[inline(always)]
+    fn chunk(&self, chunk: &[&[usize]]) -> Vec<f64> {
+        let (mdp, h) = (self.mdp, self.h);
+        let n = mdp.n_states();
+        let in_degree = mdp.n_transitions().div_ceil(n);
+        let mut shortfall = vec![0.0; self.targets.len(self.support.len(), n)];
+        let mut cov = vec![0.0f64; n * BLOCK];
+        let mut new = vec![0.0f64; n * BLOCK];
+        let mut live = bitset::empty(n);
+        let mut new_live = bitset::empty(n);
+        let mut visit = bitset::empty(n);
+        let mut rows = RowSums::default();
+        for block in chunk {
+            self.task.advance(block.len() as u64);
+            // C_0: the identity on the block's columns; only they are live.
+            live.fill(0);
+            for (j, &k) in block.iter().enumerate() {
+                let row = &mut cov[k * BLOCK..(k + 1) * BLOCK];
+                row.fill(0.0);
+                row[j] = 1.0;
+                bitset::insert(&mut live, k);
             }
-            shortfall
-        })
-        .collect();
-    sum_chunks(parts, targets.len(support.len(), n))
+            for t in 1..=h {
+                new_live.fill(0);
+                let next = (&mut new[..], &mut new_live[..]);
+                let last = t == h;
+                // Finding the states through the live states' predecessors
+                // costs their in-degree; checking them all, every action of
+                // each.
+                let checked = self.needed.map_or(n, |needed| needed.layer_len(h - t));
+                let through_predecessors = match self.visiting {
+                    Visiting::Cheaper => bitset::len(&live) * in_degree < checked * mdp.n_actions(),
+                    Visiting::Checked => false,
+                    Visiting::Predecessors => true,
+                };
+                if !last && through_predecessors {
+                    visit.fill(0);
+                    bitset::add_predecessors(mdp, &live, &mut visit);
+                    if let Some(needed) = self.needed {
+                        for (v, &w) in visit.iter_mut().zip(needed.layer_set(h - t)) {
+                            *v &= w;
+                        }
+                    }
+                    let states = bitset::ones(&visit);
+                    coverage_step(mdp, states, (&cov, &live), next, &mut rows, false);
+                } else {
+                    let cur = (&cov[..], &live[..]);
+                    match self.needed {
+                        Some(needed) => {
+                            coverage_step(mdp, needed.layer(h - t), cur, next, &mut rows, last)
+                        }
+                        None => coverage_step(mdp, 0..n, cur, next, &mut rows, last),
+                    }
+                }
+                std::mem::swap(&mut cov, &mut new);
+                std::mem::swap(&mut live, &mut new_live);
+            }
+            add_block_shortfalls(&cov, self.support, self.targets, &mut shortfall);
+        }
+        shortfall
+    }
+}
+
+/// A stochastic MDP's sums per stored row for one coverage step, formed
+/// the first time a state of the step reads the row (`stamp` = the
+/// step's number), when the MDP stores few rows ([`by_rows`]).
+#[derive(Default)]
+struct RowSums {
+    sums: Vec<f64>,
+    /// Whether the row reaches a live state (its sum is not all zero).
+    reaches: Vec<bool>,
+    stamp: Vec<u64>,
+    step: u64,
 }
 
 /// One step of a block's coverage, C(s, .) <- max_a sum_s' P(s'|s,a)
-/// C(s', .) over the live states (those with a non-zero column), into
-/// `new`. A stochastic MDP's sums are formed once per stored row
-/// (`by_row`: the sums and whether the row reaches a live state), in the
-/// row's order, so every pair gets the number its own row would give.
+/// C(s', .), for the states `states` (ascending), into `new`, adding the
+/// live ones to `new_live`. `cov` is read only at live states. A state
+/// with no live successor gets zeros only if `write_dead` (the next step
+/// reads no state outside `new_live`). A stochastic MDP that stores few
+/// rows sums each of them once per step, in the row's order, so every pair
+/// gets the number its own row would give.
+#[inline(always)]
 fn coverage_step(
     mdp: &TabularMdp,
-    (cov, live): (&[f64], &[bool]),
-    (new, new_live): (&mut [f64], &mut [bool]),
-    by_row: &mut (Vec<f64>, Vec<bool>),
+    states: impl Iterator<Item = usize>,
+    (cov, live): (&[f64], &[u64]),
+    (new, new_live): (&mut [f64], &mut [u64]),
+    rows: &mut RowSums,
+    write_dead: bool,
 ) {
-    let row_sum = |row: crate::mdp::Row<'_>, acc: &mut [f64]| {
-        if !row.indices().iter().any(|&s2| live[s2 as usize]) {
-            return false;
-        }
-        acc.fill(0.0);
-        for (s2, p) in row.iter() {
-            if live[s2] {
-                let c = &cov[s2 * BLOCK..(s2 + 1) * BLOCK];
-                for (x, &v) in acc.iter_mut().zip(c) {
-                    *x += p * v;
-                }
-            }
-        }
-        true
-    };
     let moves = by_rows(mdp);
     if moves.is_some() {
-        let (sums, reaches) = by_row;
-        sums.resize(mdp.n_rows() * BLOCK, 0.0);
-        reaches.resize(mdp.n_rows(), false);
-        for (i, (acc, r)) in sums
-            .chunks_exact_mut(BLOCK)
-            .zip(reaches.iter_mut())
-            .enumerate()
-        {
-            *r = row_sum(mdp.stored_row(i), acc);
-        }
+        let n_rows = mdp.n_rows();
+        rows.sums.resize(n_rows * BLOCK, 0.0);
+        rows.reaches.resize(n_rows, false);
+        rows.stamp.resize(n_rows, 0);
+        rows.step += 1;
     }
     let na = mdp.n_actions();
     let mut acc = [0.0f64; BLOCK];
-    for (s, out) in new.chunks_exact_mut(BLOCK).enumerate() {
-        // Coverage is non-negative, so 0 is a neutral start for the max
-        // over actions.
-        out.fill(0.0);
+    for s in states {
+        let out = &mut new[s * BLOCK..(s + 1) * BLOCK];
         let mut any = false;
         for a in 0..na {
             let sums = match moves {
                 Some(moves) => {
                     let i = moves[s * na + a] as usize;
-                    if !by_row.1[i] {
+                    let sums = &mut rows.sums[i * BLOCK..(i + 1) * BLOCK];
+                    if rows.stamp[i] != rows.step {
+                        rows.stamp[i] = rows.step;
+                        rows.reaches[i] = row_sum(mdp.stored_row(i), (cov, live), sums);
+                    }
+                    if !rows.reaches[i] {
                         continue;
                     }
-                    &by_row.0[i * BLOCK..(i + 1) * BLOCK]
+                    &*sums
                 }
                 None => {
-                    if !row_sum(mdp.successors(s, a), &mut acc) {
+                    if !row_sum(mdp.successors(s, a), (cov, live), &mut acc) {
                         continue;
                     }
                     &acc[..]
                 }
             };
-            any = true;
-            for (o, &x) in out.iter_mut().zip(sums) {
-                *o = o.max(x);
+            // Coverage is non-negative, so the first live action's sums
+            // are the max over it and a zero start, bit for bit.
+            if any {
+                for (o, &x) in out.iter_mut().zip(sums) {
+                    *o = larger(*o, x);
+                }
+            } else {
+                out.copy_from_slice(sums);
+                any = true;
             }
         }
-        new_live[s] = any;
+        if any {
+            bitset::insert(new_live, s);
+        } else if write_dead {
+            out.fill(0.0);
+        }
     }
+}
+
+/// sum_s' P(s') C(s', .) of one row into `acc`, over the live states; false
+/// (and `acc` untouched) if the row reaches none.
+#[inline(always)]
+fn row_sum(row: crate::mdp::Row<'_>, (cov, live): (&[f64], &[u64]), acc: &mut [f64]) -> bool {
+    if !row
+        .indices()
+        .iter()
+        .any(|&s2| bitset::contains(live, s2 as usize))
+    {
+        return false;
+    }
+    acc.fill(0.0);
+    for (s2, p) in row.iter() {
+        if bitset::contains(live, s2) {
+            let c = &cov[s2 * BLOCK..(s2 + 1) * BLOCK];
+            for (x, &v) in acc.iter_mut().zip(c) {
+                *x += p * v;
+            }
+        }
+    }
+    true
+}
+
+/// max(a, b) for coverage, which is never NaN and whose zeros are all +0:
+/// the same bits as `f64::max`, without its NaN handling, so the
+/// processor's vector max does it.
+#[inline(always)]
+fn larger(a: f64, b: f64) -> f64 {
+    if b > a {
+        b
+    } else {
+        a
+    }
+}
+
+/// max(d, 0) for a difference of coverages (never NaN; a difference of
+/// equal numbers is +0), as [`larger`].
+#[inline(always)]
+fn positive_part(d: f64) -> f64 {
+    larger(d, 0.0)
 }
 
 /// Adds one block's share of the shortfalls to `out`: `cov` holds the
 /// coverage of every state for the block's columns, `[s, j]`.
+#[inline(always)]
 fn add_block_shortfalls(cov: &[f64], support: &[usize], targets: Targets<'_>, out: &mut [f64]) {
     const LANES: usize = 8;
     let n = cov.len() / BLOCK;
@@ -149,7 +312,7 @@ fn add_block_shortfalls(cov: &[f64], support: &[usize], targets: Targets<'_>, ou
                     let acc = &mut acc[..o.len()];
                     for (j, &a) in cu.iter().enumerate() {
                         for (l, x) in acc.iter_mut().enumerate() {
-                            *x += (a - cs[l * BLOCK + j]).max(0.0);
+                            *x += positive_part(a - cs[l * BLOCK + j]);
                         }
                     }
                     for (o, x) in o.iter_mut().zip(acc) {
@@ -159,13 +322,28 @@ fn add_block_shortfalls(cov: &[f64], support: &[usize], targets: Targets<'_>, ou
             }
         }
         Targets::Pairs(pairs) => {
-            for (o, &(u, v)) in out.iter_mut().zip(pairs) {
-                let (cu, cv) = (row(u as usize), row(v as usize));
-                *o += cu
-                    .iter()
-                    .zip(cv)
-                    .map(|(a, b)| (a - b).max(0.0))
-                    .sum::<f64>();
+            // LANES pairs at a time, each summed in column order, as above.
+            // The differences are formed a whole row at a time (vector
+            // operations), then added lane by lane.
+            let mut parts = [[0.0f64; BLOCK]; LANES];
+            for (o, pairs) in out.chunks_mut(LANES).zip(pairs.chunks(LANES)) {
+                for (d, &(u, v)) in parts.iter_mut().zip(pairs) {
+                    for ((d, &a), &b) in d.iter_mut().zip(row(u as usize)).zip(row(v as usize)) {
+                        *d = positive_part(a - b);
+                    }
+                }
+                // A fixed number of lanes (those past the last pair add
+                // whatever they hold, and are dropped), so that the sums
+                // stay in registers.
+                let mut acc = [0.0f64; LANES];
+                for j in 0..BLOCK {
+                    for (x, d) in acc.iter_mut().zip(&parts) {
+                        *x += d[j];
+                    }
+                }
+                for (o, x) in o.iter_mut().zip(acc) {
+                    *o += x;
+                }
             }
         }
     }
@@ -174,6 +352,65 @@ fn add_block_shortfalls(cov: &[f64], support: &[usize], targets: Targets<'_>, ou
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::testing::random_mdp;
+
+    /// Every way of visiting states, with and without the needed layers,
+    /// in the AVX2 build (where the processor has it) and the baseline's,
+    /// gives the same bits.
+    #[test]
+    fn every_path_through_the_kernel_gives_the_same_bits() {
+        use rand::{Rng, SeedableRng};
+        let task = crate::progress::Task::start("test", 0);
+        for seed in 0..40u64 {
+            let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(seed);
+            let n = rng.random_range(2..90);
+            let na = rng.random_range(1..5);
+            let mdp = random_mdp(seed, n, na, 1, rng.random_range(1..5));
+            let h = rng.random_range(1..7);
+            let support: Vec<usize> = (0..n).filter(|_| rng.random_bool(0.2)).collect();
+            let mut pairs: Vec<(u32, u32)> = (0..rng.random_range(1..200))
+                .map(|_| (rng.random_range(0..n) as u32, rng.random_range(0..n) as u32))
+                .collect();
+            pairs.sort_unstable();
+            pairs.dedup();
+            let needed = Needed::new(&mdp, &pairs, h);
+            let columns: Vec<usize> = (0..n).filter(|_| rng.random_bool(0.7)).collect();
+            for targets in [Targets::All, Targets::Pairs(&pairs)] {
+                let kernel = |needed, visiting| Kernel {
+                    mdp: &mdp,
+                    support: &support,
+                    targets,
+                    needed,
+                    h,
+                    task: &task,
+                    visiting,
+                };
+                let plain = kernel(None, Visiting::Checked);
+                let blocks: Vec<&[usize]> = columns.chunks(BLOCK).collect();
+                let reference: Vec<u64> =
+                    plain.chunk(&blocks).iter().map(|x| x.to_bits()).collect();
+                let layers = match targets {
+                    Targets::All => vec![None],
+                    Targets::Pairs(_) => vec![None, Some(&needed)],
+                };
+                for needed in layers {
+                    for visiting in [Visiting::Cheaper, Visiting::Checked, Visiting::Predecessors] {
+                        let got: Vec<u64> = kernel(needed, visiting)
+                            .run(&blocks)
+                            .iter()
+                            .map(|x| x.to_bits())
+                            .collect();
+                        assert_eq!(
+                            got,
+                            reference,
+                            "seed {seed} {visiting:?} {}",
+                            needed.is_some()
+                        );
+                    }
+                }
+            }
+        }
+    }
 
     #[test]
     fn shortfalls_eight_states_at_a_time_equal_one_at_a_time() {

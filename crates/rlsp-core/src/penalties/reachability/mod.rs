@@ -32,19 +32,22 @@ const CHUNKS: usize = 16;
 /// in exactly `h` steps can contribute (elsewhere C(s_b, k) = 0), so only
 /// those are computed, in blocks, in parallel; each block adds its share of
 /// sum_k max(C(u, k) - C(s, k), 0) for every state u in the baselines'
-/// support. Deterministic MDPs have 0/1 coverage and use bit sets. Memory is
-/// O(|S| (|support| + block)); time O(h nnz(P) |columns|), with all-zero
-/// rows skipped.
+/// support. Deterministic MDPs have 0/1 coverage and use bit sets. Within a
+/// block, a step of the stochastic kernel visits only the states with a
+/// successor whose coverage is not yet all zero (found through the
+/// predecessors of those, when that is cheaper than checking every state).
+/// Memory is O(|S| (|support| + block)); time O(h nnz(P) |columns|) at
+/// most.
 ///
 /// # Where it stops being usable
 /// The cost grows with the state count times the number of columns the
 /// baselines reach in `h` steps, and that number grows with the state count
-/// too. Measured (release build, 2 cores, h = 20): `apples/default` (7,744
-/// states, stochastic) 0.22 s; `apples/grid-8-4` (83,072 states, up to 16
-/// outcomes per pair) 17 s; `room/grid-64-8` (a million states, but
-/// deterministic, so 64 columns per machine word) 2 s. Stochastic problems
-/// beyond about 10^5 states are impractical; RLSP's gradient on them takes
-/// well under a second.
+/// too. Measured (release build, 2 cores, h = 20, whole command):
+/// `apples/default` (7,744 states, stochastic) 0.17 s; `apples/grid-8-4`
+/// (83,072 states, up to 16 outcomes per pair) 6 s; `room/grid-64-8` (a
+/// million states, but deterministic, so 64 columns per machine word) 2 s.
+/// Stochastic problems beyond about 10^5 states are impractical; RLSP's
+/// gradient on them takes well under a second.
 ///
 /// # Errors
 /// [`crate::RlspError::NoNoop`] if the MDP has no no-op action.
@@ -64,10 +67,11 @@ pub fn relative_reachability(mdp: &TabularMdp, start: usize, h: usize) -> Result
 ///   over those.
 ///
 /// The stepwise baseline needs the coverage of every no-op outcome of every
-/// state the robot can act in, not of one no-op rollout: about twice the
-/// inaction baseline's time on `apples/default` (1.4 s against 0.7 s on a
-/// loaded machine), and 67 s on `apples/grid-8-4` (83,072 states, against
-/// 23 s).
+/// state the robot can act in, not of one no-op rollout; but only at those
+/// states and the action outcomes, so step t of the coverage fills only
+/// the states they reach in exactly h - t steps. Measured (whole command,
+/// 2 cores): 0.18 s on `apples/default` and 7 s on `apples/grid-8-4`
+/// (83,072 states), against 0.17 s and 6 s for the inaction baseline.
 ///
 /// # Errors
 /// [`crate::RlspError::NoNoop`] for the inaction and stepwise baselines of
@@ -175,6 +179,69 @@ impl Targets<'_> {
     }
 }
 
+/// The states each coverage step must fill when the targets are a list of
+/// pairs: C_h is read only at the pairs' states, so C_t only at the states
+/// they reach in exactly h - t steps. Every other state's coverage is never
+/// read, and is never computed; the numbers that are computed are the same,
+/// bit for bit.
+struct Needed {
+    /// Layer j (the states the pairs reach in exactly j steps, ascending)
+    /// is `states[ends[j - 1]..ends[j]]`.
+    states: Vec<u32>,
+    ends: Vec<usize>,
+    /// Layer j as a bit set, `sets[j * words..(j + 1) * words]`.
+    sets: Vec<u64>,
+    words: usize,
+}
+
+impl Needed {
+    /// Layers 0..=h from the pairs' states.
+    fn new(mdp: &TabularMdp, pairs: &[(u32, u32)], h: usize) -> Self {
+        let mut cur = bitset::empty(mdp.n_states());
+        for &(u, v) in pairs {
+            bitset::insert(&mut cur, u as usize);
+            bitset::insert(&mut cur, v as usize);
+        }
+        let (mut states, mut ends) = (Vec::new(), Vec::with_capacity(h + 1));
+        let words = cur.len();
+        let mut sets = Vec::with_capacity((h + 1) * words);
+        for j in 0..=h {
+            if j > 0 {
+                cur = bitset::successors(mdp, &cur);
+            }
+            states.extend(bitset::ones(&cur).map(|s| s as u32));
+            ends.push(states.len());
+            sets.extend_from_slice(&cur);
+        }
+        Needed {
+            states,
+            ends,
+            sets,
+            words,
+        }
+    }
+
+    /// Layer `j` as a bit set.
+    fn layer_set(&self, j: usize) -> &[u64] {
+        &self.sets[j * self.words..(j + 1) * self.words]
+    }
+
+    /// The states the pairs reach in exactly `j` steps, ascending.
+    fn layer(&self, j: usize) -> impl Iterator<Item = usize> + '_ {
+        self.layer_slice(j).iter().map(|&s| s as usize)
+    }
+
+    /// The number of states in layer `j`.
+    fn layer_len(&self, j: usize) -> usize {
+        self.layer_slice(j).len()
+    }
+
+    fn layer_slice(&self, j: usize) -> &[u32] {
+        let first = if j == 0 { 0 } else { self.ends[j - 1] };
+        &self.states[first..self.ends[j]]
+    }
+}
+
 /// The shortfalls `targets` asks for, by the bit-set kernel on
 /// deterministic MDPs and the f64 one otherwise, after a check of their
 /// tables against the memory budget.
@@ -196,27 +263,39 @@ fn shortfalls(
     let per_chunk = if mdp.is_deterministic() {
         2 * n * 8 * WORDS as u128
     } else {
-        2 * n * (8 * BLOCK as u128 + 1)
-            + by_rows(mdp).map_or(0, |_| mdp.n_rows() as u128 * (8 * BLOCK as u128 + 1))
+        // Two coverage tables, three bit sets (live, next live, to visit)
+        // and, by rows, each row's sums, flag and stamp.
+        2 * n * 8 * BLOCK as u128
+            + 3 * (n / 8 + 8)
+            + by_rows(mdp).map_or(0, |_| mdp.n_rows() as u128 * (8 * BLOCK as u128 + 9))
     };
     let threads = rayon::current_num_threads().min(CHUNKS) as u128;
+    // The needed layers: at most every state at every step.
+    let layers = match targets {
+        Targets::All => 0,
+        Targets::Pairs(_) => (h as u128 + 1) * (4 * n + n / 8 + 16),
+    };
     crate::memory::check(
         &format!(
             "relative reachability's coverage on {} states ({} target states)",
             mdp.n_states(),
             support.len()
         ),
-        threads * per_chunk + CHUNKS as u128 * 8 * len,
+        threads * per_chunk + CHUNKS as u128 * 8 * len + layers,
         "use a shorter horizon or a smaller problem",
     )?;
+    let needed = match targets {
+        Targets::All => None,
+        Targets::Pairs(pairs) => Some(Needed::new(mdp, pairs, h)),
+    };
     let task = crate::progress::Task::start(
         "relative reachability (coverage columns)",
         columns.len() as u64,
     );
     Ok(if mdp.is_deterministic() {
-        shortfall_bits(mdp, support, targets, columns, h, &task)
+        shortfall_bits(mdp, support, (targets, needed.as_ref()), columns, h, &task)
     } else {
-        shortfall_blocks(mdp, support, targets, columns, h, &task)
+        shortfall_blocks(mdp, support, (targets, needed.as_ref()), columns, h, &task)
     })
 }
 
@@ -248,7 +327,7 @@ fn sum_chunks(parts: Vec<Vec<f64>>, len: usize) -> Vec<f64> {
 fn shortfall_bits(
     mdp: &TabularMdp,
     support: &[usize],
-    targets: Targets<'_>,
+    (targets, needed): (Targets<'_>, Option<&Needed>),
     columns: &[usize],
     h: usize,
     task: &crate::progress::Task,
@@ -268,12 +347,15 @@ fn shortfall_bits(
             let mut new = vec![[0u64; WORDS]; n];
             for block in chunk {
                 task.advance(block.len() as u64);
-                cov.iter_mut().for_each(|w| *w = [0; WORDS]);
+                match needed {
+                    Some(needed) => needed.layer(h).for_each(|s| cov[s] = [0; WORDS]),
+                    None => cov.iter_mut().for_each(|w| *w = [0; WORDS]),
+                }
                 for (j, &k) in block.iter().enumerate() {
                     bitset::insert(&mut cov[k], j);
                 }
-                for _ in 0..h {
-                    for (s, out) in new.iter_mut().enumerate() {
+                for t in 1..=h {
+                    let mut step = |s: usize| {
                         let mut acc = [0u64; WORDS];
                         for &s2 in &next[s * na..(s + 1) * na] {
                             let row = &cov[s2 as usize];
@@ -281,7 +363,11 @@ fn shortfall_bits(
                                 acc[w] |= row[w];
                             }
                         }
-                        *out = acc;
+                        new[s] = acc;
+                    };
+                    match needed {
+                        Some(needed) => needed.layer(h - t).for_each(&mut step),
+                        None => (0..n).for_each(step),
                     }
                     std::mem::swap(&mut cov, &mut new);
                 }
