@@ -127,9 +127,10 @@ fn time_kernel(kernel: &str, size: [usize; 4]) -> Result<f64> {
 /// (`inference::adjoint::bytes_touched` on the states Alice can reach),
 /// soft value iteration's (`planning::traffic`), the deviation's (the
 /// feature table read, one distance written per state) and NUTS's (its
-/// gradient's times the gradients it evaluated). Relative reachability
-/// and AUP have no such model here: their passes over the coverage
-/// columns and the auxiliary sweeps run for counts set inside the kernel.
+/// gradient's times the gradients it evaluated) and relative
+/// reachability's (its coverage rows written and read once, its transition
+/// entries read once: the counts its kernel reports). AUP has no such
+/// model here: its auxiliary sweeps run for counts set inside the kernel.
 fn bytes_moved(kernel: &str, size: [usize; 4]) -> Result<Option<f64>> {
     let m = mdp(size);
     let h = size[1];
@@ -145,6 +146,11 @@ fn bytes_moved(kernel: &str, size: [usize; 4]) -> Result<Option<f64>> {
         "gradient" => Some(gradient),
         "planning" => Some(rlsp::planning::traffic::bytes_touched(&m, h)),
         "deviation" => Some((m.features().bytes() + 8 * m.n_states()) as f64),
+        "reachability" => Some(
+            rlsp::penalties::relative_reachability_work(&m, start, h)?
+                .1
+                .bytes(),
+        ),
         "nuts" => {
             let samples = short_nuts()?.run(&ip)?;
             Some(gradient * samples.gradient_evaluations() as f64)
@@ -300,7 +306,7 @@ pub fn bench_scaling(out: Option<&std::path::Path>, json_out: bool) -> Result<()
             100.0 * bytes / seconds / stream
         );
     }
-    println!("reachability, aup: no bytes model (their column passes and sweeps run for counts set inside the kernel)");
+    println!("aup: no bytes model (its sweeps run for counts set inside the kernel)");
     if let Some(f) = figure {
         println!("figure: {f}");
     }

@@ -29,7 +29,9 @@ pub use auxiliary::{
     attainable_utilities, Auxiliary, AUXILIARY_COUNT, AUXILIARY_DISCOUNT, MAX_AUXILIARY_DISCOUNT,
     MAX_AUXILIARY_VALUES,
 };
-pub use reachability::{relative_reachability, relative_reachability_with};
+pub use reachability::{
+    relative_reachability, relative_reachability_with, relative_reachability_work, CoverageWork,
+};
 pub use utility::attainable_utility;
 
 /// What a penalty compares the robot's state with.

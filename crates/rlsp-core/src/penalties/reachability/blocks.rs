@@ -1,7 +1,7 @@
 //! Relative reachability's stochastic kernel: coverage in f64, a block of
 //! columns at a time.
 
-use super::{sum_chunks, Needed, Targets, BLOCK, CHUNKS};
+use super::{sum_chunks, Needed, Targets, Work, BLOCK, CHUNKS};
 use crate::bitset;
 use crate::mdp::TabularMdp;
 use rayon::prelude::*;
@@ -28,7 +28,7 @@ pub(super) fn shortfall_blocks(
     (targets, needed): (Targets<'_>, Option<&Needed>),
     columns: &[usize],
     h: usize,
-    task: &crate::progress::Task,
+    (task, work): (&crate::progress::Task, &Work),
 ) -> Vec<f64> {
     let kernel = Kernel {
         mdp,
@@ -37,6 +37,7 @@ pub(super) fn shortfall_blocks(
         needed,
         h,
         task,
+        work,
         visiting: Visiting::Cheaper,
     };
     kernel.shortfalls(columns)
@@ -63,6 +64,7 @@ struct Kernel<'a> {
     needed: Option<&'a Needed>,
     h: usize,
     task: &'a crate::progress::Task,
+    work: &'a Work,
     visiting: Visiting,
 }
 
@@ -71,9 +73,12 @@ impl Kernel<'_> {
     fn shortfalls(&self, columns: &[usize]) -> Vec<f64> {
         let blocks: Vec<&[usize]> = columns.chunks(BLOCK).collect();
         let per_chunk = blocks.len().div_ceil(CHUNKS).max(1);
+        // One set of tables per worker, not per chunk: fresh pages cost a
+        // fault each, which on apples/default was a tenth of the time.
+        let n = self.mdp.n_states();
         let parts: Vec<Vec<f64>> = blocks
             .par_chunks(per_chunk)
-            .map(|chunk| self.run(chunk))
+            .map_init(|| Tables::new(n), |tables, chunk| self.run(tables, chunk))
             .collect();
         sum_chunks(
             parts,
@@ -82,16 +87,16 @@ impl Kernel<'_> {
     }
 
     /// One chunk's shortfalls, by the AVX2 build where the processor has
-    /// it (the lanes of a block are twice as wide; no fused multiply-adds,
-    /// so the numbers are the baseline build's, bit for bit).
-    fn run(&self, chunk: &[&[usize]]) -> Vec<f64> {
+    /// it (vectors twice as wide; no fused multiply-adds, so the numbers
+    /// are the baseline build's, bit for bit).
+    fn run(&self, tables: &mut Tables, chunk: &[&[usize]]) -> Vec<f64> {
         #[cfg(target_arch = "x86_64")]
         if std::arch::is_x86_feature_detected!("avx2") {
             // SAFETY: the processor supports AVX2, the only requirement of
             // the `target_feature` function.
-            return unsafe { self.chunk_avx2(chunk) };
+            return unsafe { self.chunk_avx2(tables, chunk) };
         }
-        self.chunk(chunk)
+        self.chunk(tables, chunk)
     }
 
     /// [`Kernel::chunk`] compiled for AVX2.
@@ -100,22 +105,27 @@ impl Kernel<'_> {
     /// The processor must support AVX2.
     #[cfg(target_arch = "x86_64")]
     #[target_feature(enable = "avx2")]
-    unsafe fn chunk_avx2(&self, chunk: &[&[usize]]) -> Vec<f64> {
-        self.chunk(chunk)
+    unsafe fn chunk_avx2(&self, tables: &mut Tables, chunk: &[&[usize]]) -> Vec<f64> {
+        self.chunk(tables, chunk)
     }
 
+    /// One chunk's shortfalls in `tables`, whatever an earlier chunk left
+    /// there: a block sets the coverage it reads before reading it.
     #[inline(always)]
-    fn chunk(&self, chunk: &[&[usize]]) -> Vec<f64> {
+    fn chunk(&self, tables: &mut Tables, chunk: &[&[usize]]) -> Vec<f64> {
         let (mdp, h) = (self.mdp, self.h);
         let n = mdp.n_states();
         let in_degree = mdp.n_transitions().div_ceil(n);
         let mut shortfall = vec![0.0; self.targets.len(self.support.len(), n)];
-        let mut cov = vec![0.0f64; n * BLOCK];
-        let mut new = vec![0.0f64; n * BLOCK];
-        let mut live = bitset::empty(n);
-        let mut new_live = bitset::empty(n);
-        let mut visit = bitset::empty(n);
-        let mut rows = RowSums::default();
+        let Tables {
+            cov,
+            new,
+            live,
+            new_live,
+            visit,
+            rows,
+        } = tables;
+        let (rows_before, entries_before) = (rows.rows_written, rows.entries_read);
         for block in chunk {
             self.task.advance(block.len() as u64);
             // C_0: the identity on the block's columns; only they are live.
@@ -124,7 +134,7 @@ impl Kernel<'_> {
                 let row = &mut cov[k * BLOCK..(k + 1) * BLOCK];
                 row.fill(0.0);
                 row[j] = 1.0;
-                bitset::insert(&mut live, k);
+                bitset::insert(live, k);
             }
             for t in 1..=h {
                 new_live.fill(0);
@@ -135,35 +145,63 @@ impl Kernel<'_> {
                 // each.
                 let checked = self.needed.map_or(n, |needed| needed.layer_len(h - t));
                 let through_predecessors = match self.visiting {
-                    Visiting::Cheaper => bitset::len(&live) * in_degree < checked * mdp.n_actions(),
+                    Visiting::Cheaper => bitset::len(live) * in_degree < checked * mdp.n_actions(),
                     Visiting::Checked => false,
                     Visiting::Predecessors => true,
                 };
                 if !last && through_predecessors {
                     visit.fill(0);
-                    bitset::add_predecessors(mdp, &live, &mut visit);
+                    bitset::add_predecessors(mdp, live, visit);
                     if let Some(needed) = self.needed {
                         for (v, &w) in visit.iter_mut().zip(needed.layer_set(h - t)) {
                             *v &= w;
                         }
                     }
-                    let states = bitset::ones(&visit);
-                    coverage_step(mdp, states, (&cov, &live), next, &mut rows, false);
+                    let states = bitset::ones(visit);
+                    coverage_step(mdp, states, (cov, live), next, rows, false);
                 } else {
                     let cur = (&cov[..], &live[..]);
                     match self.needed {
                         Some(needed) => {
-                            coverage_step(mdp, needed.layer(h - t), cur, next, &mut rows, last)
+                            coverage_step(mdp, needed.layer(h - t), cur, next, rows, last)
                         }
-                        None => coverage_step(mdp, 0..n, cur, next, &mut rows, last),
+                        None => coverage_step(mdp, 0..n, cur, next, rows, last),
                     }
                 }
-                std::mem::swap(&mut cov, &mut new);
-                std::mem::swap(&mut live, &mut new_live);
+                std::mem::swap(cov, new);
+                std::mem::swap(live, new_live);
             }
-            add_block_shortfalls(&cov, self.support, self.targets, &mut shortfall);
+            add_block_shortfalls(cov, self.support, self.targets, &mut shortfall);
         }
+        self.work.add(
+            rows.rows_written - rows_before,
+            rows.entries_read - entries_before,
+        );
         shortfall
+    }
+}
+
+/// A worker's tables: two coverage tables `[s, j]` (this step's and the
+/// next), their live states, the states a step visits, the row sums.
+struct Tables {
+    cov: Vec<f64>,
+    new: Vec<f64>,
+    live: Vec<u64>,
+    new_live: Vec<u64>,
+    visit: Vec<u64>,
+    rows: RowSums,
+}
+
+impl Tables {
+    fn new(n: usize) -> Self {
+        Tables {
+            cov: vec![0.0; n * BLOCK],
+            new: vec![0.0; n * BLOCK],
+            live: bitset::empty(n),
+            new_live: bitset::empty(n),
+            visit: bitset::empty(n),
+            rows: RowSums::default(),
+        }
     }
 }
 
@@ -177,6 +215,9 @@ struct RowSums {
     reaches: Vec<bool>,
     stamp: Vec<u64>,
     step: u64,
+    /// Coverage rows this chunk wrote, and transition entries it read.
+    rows_written: u64,
+    entries_read: u64,
 }
 
 /// One step of a block's coverage, C(s, .) <- max_a sum_s' P(s'|s,a)
@@ -215,7 +256,9 @@ fn coverage_step(
                     let sums = &mut rows.sums[i * BLOCK..(i + 1) * BLOCK];
                     if rows.stamp[i] != rows.step {
                         rows.stamp[i] = rows.step;
-                        rows.reaches[i] = row_sum(mdp.stored_row(i), (cov, live), sums);
+                        let row = mdp.stored_row(i);
+                        rows.entries_read += row.len() as u64;
+                        rows.reaches[i] = row_sum(row, (cov, live), sums);
                     }
                     if !rows.reaches[i] {
                         continue;
@@ -223,7 +266,9 @@ fn coverage_step(
                     &*sums
                 }
                 None => {
-                    if !row_sum(mdp.successors(s, a), (cov, live), &mut acc) {
+                    let row = mdp.successors(s, a);
+                    rows.entries_read += row.len() as u64;
+                    if !row_sum(row, (cov, live), &mut acc) {
                         continue;
                     }
                     &acc[..]
@@ -242,8 +287,10 @@ fn coverage_step(
         }
         if any {
             bitset::insert(new_live, s);
+            rows.rows_written += 1;
         } else if write_dead {
             out.fill(0.0);
+            rows.rows_written += 1;
         }
     }
 }
@@ -356,11 +403,13 @@ mod tests {
 
     /// Every way of visiting states, with and without the needed layers,
     /// in the AVX2 build (where the processor has it) and the baseline's,
-    /// gives the same bits.
+    /// in fresh tables and in tables earlier runs used, gives the same
+    /// bits.
     #[test]
     fn every_path_through_the_kernel_gives_the_same_bits() {
         use rand::{Rng, SeedableRng};
         let task = crate::progress::Task::start("test", 0);
+        let work = Work::default();
         for seed in 0..40u64 {
             let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(seed);
             let n = rng.random_range(2..90);
@@ -375,6 +424,9 @@ mod tests {
             pairs.dedup();
             let needed = Needed::new(&mdp, &pairs, h);
             let columns: Vec<usize> = (0..n).filter(|_| rng.random_bool(0.7)).collect();
+            // One worker's tables for every run below: what a run leaves
+            // there must not change the next.
+            let mut reused = Tables::new(n);
             for targets in [Targets::All, Targets::Pairs(&pairs)] {
                 let kernel = |needed, visiting| Kernel {
                     mdp: &mdp,
@@ -383,12 +435,16 @@ mod tests {
                     needed,
                     h,
                     task: &task,
+                    work: &work,
                     visiting,
                 };
                 let plain = kernel(None, Visiting::Checked);
                 let blocks: Vec<&[usize]> = columns.chunks(BLOCK).collect();
-                let reference: Vec<u64> =
-                    plain.chunk(&blocks).iter().map(|x| x.to_bits()).collect();
+                let reference: Vec<u64> = plain
+                    .chunk(&mut Tables::new(n), &blocks)
+                    .iter()
+                    .map(|x| x.to_bits())
+                    .collect();
                 let layers = match targets {
                     Targets::All => vec![None],
                     Targets::Pairs(_) => vec![None, Some(&needed)],
@@ -396,7 +452,7 @@ mod tests {
                 for needed in layers {
                     for visiting in [Visiting::Cheaper, Visiting::Checked, Visiting::Predecessors] {
                         let got: Vec<u64> = kernel(needed, visiting)
-                            .run(&blocks)
+                            .run(&mut reused, &blocks)
                             .iter()
                             .map(|x| x.to_bits())
                             .collect();

@@ -5,14 +5,21 @@ use super::{acting_states, baseline_distributions, normalize, Baseline, Penalty}
 use crate::bitset;
 use crate::error::Result;
 use crate::mdp::TabularMdp;
-use rayon::prelude::*;
+use std::sync::atomic::{AtomicU64, Ordering};
 
+mod bits;
 mod blocks;
+mod needed;
+use bits::shortfall_bits;
 use blocks::{by_rows, shortfall_blocks};
+use needed::Needed;
 
 /// Columns of the coverage matrix handled together in the stochastic kernel;
 /// the inner loops run over a block, contiguous in memory, so they vectorise.
-const BLOCK: usize = 32;
+/// 64 rather than 32 halves the per-state and per-row bookkeeping for each
+/// column (apples/default: 4.6 to 2.8 billion instructions); the tables
+/// are 512 bytes per state.
+const BLOCK: usize = 64;
 /// Bit words per row in the deterministic kernel (256 columns per block).
 const WORDS: usize = 4;
 /// Column blocks are split into this many chunks, whatever the thread count,
@@ -52,7 +59,69 @@ const CHUNKS: usize = 16;
 /// # Errors
 /// [`crate::RlspError::NoNoop`] if the MDP has no no-op action.
 pub fn relative_reachability(mdp: &TabularMdp, start: usize, h: usize) -> Result<Vec<f64>> {
+    Ok(per_step(mdp, Baseline::Inaction, start, h)?.0)
+}
+
+/// [`relative_reachability`] and what its kernel computed, for a bytes
+/// model (`rlsp bench --scaling`).
+///
+/// # Errors
+/// As [`relative_reachability`].
+pub fn relative_reachability_work(
+    mdp: &TabularMdp,
+    start: usize,
+    h: usize,
+) -> Result<(Vec<f64>, CoverageWork)> {
     per_step(mdp, Baseline::Inaction, start, h)
+}
+
+/// What a relative-reachability kernel computed: the coverage rows (one
+/// state's coverage for one block of columns) it wrote and the transition
+/// entries it read to form them.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub struct CoverageWork {
+    /// Coverage rows written.
+    pub rows_written: u64,
+    /// Transition entries read (every entry of every row a step checked).
+    pub entries_read: u64,
+    /// Bytes of one coverage row: a block of columns, in f64 (stochastic)
+    /// or bits (deterministic).
+    pub row_bytes: u64,
+    /// Bytes of one transition entry: a state index and a probability
+    /// (stochastic) or a state index (deterministic).
+    pub entry_bytes: u64,
+}
+
+impl CoverageWork {
+    /// The bytes moved if every table were read or written once per step:
+    /// each coverage row written once and read once by the next step, and
+    /// each transition entry read once.
+    pub fn bytes(&self) -> f64 {
+        (2 * self.rows_written * self.row_bytes + self.entries_read * self.entry_bytes) as f64
+    }
+}
+
+/// The counters the kernels' chunks add their work to, once per chunk.
+#[derive(Default)]
+struct Work {
+    rows_written: AtomicU64,
+    entries_read: AtomicU64,
+}
+
+impl Work {
+    fn add(&self, rows_written: u64, entries_read: u64) {
+        self.rows_written.fetch_add(rows_written, Ordering::Relaxed);
+        self.entries_read.fetch_add(entries_read, Ordering::Relaxed);
+    }
+
+    fn report(&self, row_bytes: u64, entry_bytes: u64) -> CoverageWork {
+        CoverageWork {
+            rows_written: self.rows_written.load(Ordering::Relaxed),
+            entries_read: self.entries_read.load(Ordering::Relaxed),
+            row_bytes,
+            entry_bytes,
+        }
+    }
 }
 
 /// Relative reachability over `h` steps against `baseline`, divided by its
@@ -84,14 +153,19 @@ pub fn relative_reachability_with(
 ) -> Result<Penalty> {
     Ok(match baseline {
         Baseline::Start | Baseline::Inaction => {
-            Penalty::PerStep(per_step(mdp, baseline, start, h)?)
+            Penalty::PerStep(per_step(mdp, baseline, start, h)?.0)
         }
         Baseline::Stepwise => Penalty::PerAction(per_action(mdp, start, h)?).normalized(),
     })
 }
 
 /// The per-step penalty against the start or inaction baseline.
-fn per_step(mdp: &TabularMdp, baseline: Baseline, start: usize, h: usize) -> Result<Vec<f64>> {
+fn per_step(
+    mdp: &TabularMdp,
+    baseline: Baseline,
+    start: usize,
+    h: usize,
+) -> Result<(Vec<f64>, CoverageWork)> {
     mdp.check_state("start state", start)?;
     let n = mdp.n_states();
     let baselines = baseline_distributions(mdp, baseline, start, h, "relative reachability")?;
@@ -99,7 +173,7 @@ fn per_step(mdp: &TabularMdp, baseline: Baseline, start: usize, h: usize) -> Res
         .filter(|&s| (0..h).any(|t| baselines[t * n + s] > 0.0))
         .collect();
     let columns = reachable_in_exactly(mdp, &support, h);
-    let shortfall = shortfalls(mdp, &support, Targets::All, &columns, h)?;
+    let (shortfall, work) = shortfalls(mdp, &support, Targets::All, &columns, h)?;
     let mut penalty = vec![0.0; h * n];
     for t in 0..h {
         let row = &mut penalty[t * n..(t + 1) * n];
@@ -113,7 +187,7 @@ fn per_step(mdp: &TabularMdp, baseline: Baseline, start: usize, h: usize) -> Res
         }
     }
     normalize(&mut penalty);
-    Ok(penalty)
+    Ok((penalty, work))
 }
 
 /// The stepwise penalty `[s, a]`, not yet normalised. Only the pairs
@@ -139,7 +213,7 @@ fn per_action(mdp: &TabularMdp, start: usize, h: usize) -> Result<Vec<f64>> {
     let mut support: Vec<usize> = pairs.iter().map(|&(b, _)| b as usize).collect();
     support.dedup();
     let columns = reachable_in_exactly(mdp, &support, h);
-    let shortfall = shortfalls(mdp, &support, Targets::Pairs(&pairs), &columns, h)?;
+    let (shortfall, _) = shortfalls(mdp, &support, Targets::Pairs(&pairs), &columns, h)?;
     let lookup = |b: usize, s2: usize| {
         let i = pairs
             .binary_search(&(b as u32, s2 as u32))
@@ -179,72 +253,9 @@ impl Targets<'_> {
     }
 }
 
-/// The states each coverage step must fill when the targets are a list of
-/// pairs: C_h is read only at the pairs' states, so C_t only at the states
-/// they reach in exactly h - t steps. Every other state's coverage is never
-/// read, and is never computed; the numbers that are computed are the same,
-/// bit for bit.
-struct Needed {
-    /// Layer j (the states the pairs reach in exactly j steps, ascending)
-    /// is `states[ends[j - 1]..ends[j]]`.
-    states: Vec<u32>,
-    ends: Vec<usize>,
-    /// Layer j as a bit set, `sets[j * words..(j + 1) * words]`.
-    sets: Vec<u64>,
-    words: usize,
-}
-
-impl Needed {
-    /// Layers 0..=h from the pairs' states.
-    fn new(mdp: &TabularMdp, pairs: &[(u32, u32)], h: usize) -> Self {
-        let mut cur = bitset::empty(mdp.n_states());
-        for &(u, v) in pairs {
-            bitset::insert(&mut cur, u as usize);
-            bitset::insert(&mut cur, v as usize);
-        }
-        let (mut states, mut ends) = (Vec::new(), Vec::with_capacity(h + 1));
-        let words = cur.len();
-        let mut sets = Vec::with_capacity((h + 1) * words);
-        for j in 0..=h {
-            if j > 0 {
-                cur = bitset::successors(mdp, &cur);
-            }
-            states.extend(bitset::ones(&cur).map(|s| s as u32));
-            ends.push(states.len());
-            sets.extend_from_slice(&cur);
-        }
-        Needed {
-            states,
-            ends,
-            sets,
-            words,
-        }
-    }
-
-    /// Layer `j` as a bit set.
-    fn layer_set(&self, j: usize) -> &[u64] {
-        &self.sets[j * self.words..(j + 1) * self.words]
-    }
-
-    /// The states the pairs reach in exactly `j` steps, ascending.
-    fn layer(&self, j: usize) -> impl Iterator<Item = usize> + '_ {
-        self.layer_slice(j).iter().map(|&s| s as usize)
-    }
-
-    /// The number of states in layer `j`.
-    fn layer_len(&self, j: usize) -> usize {
-        self.layer_slice(j).len()
-    }
-
-    fn layer_slice(&self, j: usize) -> &[u32] {
-        let first = if j == 0 { 0 } else { self.ends[j - 1] };
-        &self.states[first..self.ends[j]]
-    }
-}
-
 /// The shortfalls `targets` asks for, by the bit-set kernel on
 /// deterministic MDPs and the f64 one otherwise, after a check of their
-/// tables against the memory budget.
+/// tables against the memory budget; and what the kernel computed.
 ///
 /// # Errors
 /// [`crate::RlspError::MemoryBudget`] when the kernel's tables exceed it.
@@ -254,7 +265,7 @@ fn shortfalls(
     targets: Targets<'_>,
     columns: &[usize],
     h: usize,
-) -> Result<Vec<f64>> {
+) -> Result<(Vec<f64>, CoverageWork)> {
     let n = mdp.n_states() as u128;
     let len = targets.len(support.len(), mdp.n_states()) as u128;
     // Each chunk in flight holds its shortfalls and two coverage tables
@@ -292,10 +303,14 @@ fn shortfalls(
         "relative reachability (coverage columns)",
         columns.len() as u64,
     );
+    let work = Work::default();
+    let run = (&task, &work);
     Ok(if mdp.is_deterministic() {
-        shortfall_bits(mdp, support, (targets, needed.as_ref()), columns, h, &task)
+        let shortfall = shortfall_bits(mdp, support, (targets, needed.as_ref()), columns, h, run);
+        (shortfall, work.report(8 * WORDS as u64, 4))
     } else {
-        shortfall_blocks(mdp, support, (targets, needed.as_ref()), columns, h, &task)
+        let shortfall = shortfall_blocks(mdp, support, (targets, needed.as_ref()), columns, h, run);
+        (shortfall, work.report(8 * BLOCK as u64, 12))
     })
 }
 
@@ -320,82 +335,6 @@ fn sum_chunks(parts: Vec<Vec<f64>>, len: usize) -> Vec<f64> {
         }
     }
     total
-}
-
-/// The shortfalls sum_k max(C(u, k) - C(v, k), 0) of `targets` for a
-/// deterministic MDP: coverage rows are bit sets, C(s) = OR_a C(next(s, a)).
-fn shortfall_bits(
-    mdp: &TabularMdp,
-    support: &[usize],
-    (targets, needed): (Targets<'_>, Option<&Needed>),
-    columns: &[usize],
-    h: usize,
-    task: &crate::progress::Task,
-) -> Vec<f64> {
-    let n = mdp.n_states();
-    let na = mdp.n_actions();
-    let next = mdp
-        .deterministic_successors()
-        .expect("called for deterministic MDPs only");
-    let blocks: Vec<&[usize]> = columns.chunks(64 * WORDS).collect();
-    let per_chunk = blocks.len().div_ceil(CHUNKS).max(1);
-    let parts: Vec<Vec<f64>> = blocks
-        .par_chunks(per_chunk)
-        .map(|chunk| {
-            let mut counts = vec![0u32; targets.len(support.len(), n)];
-            let mut cov = vec![[0u64; WORDS]; n];
-            let mut new = vec![[0u64; WORDS]; n];
-            for block in chunk {
-                task.advance(block.len() as u64);
-                match needed {
-                    Some(needed) => needed.layer(h).for_each(|s| cov[s] = [0; WORDS]),
-                    None => cov.iter_mut().for_each(|w| *w = [0; WORDS]),
-                }
-                for (j, &k) in block.iter().enumerate() {
-                    bitset::insert(&mut cov[k], j);
-                }
-                for t in 1..=h {
-                    let mut step = |s: usize| {
-                        let mut acc = [0u64; WORDS];
-                        for &s2 in &next[s * na..(s + 1) * na] {
-                            let row = &cov[s2 as usize];
-                            for w in 0..WORDS {
-                                acc[w] |= row[w];
-                            }
-                        }
-                        new[s] = acc;
-                    };
-                    match needed {
-                        Some(needed) => needed.layer(h - t).for_each(&mut step),
-                        None => (0..n).for_each(step),
-                    }
-                    std::mem::swap(&mut cov, &mut new);
-                }
-                let missing = |cu: &[u64; WORDS], cs: &[u64; WORDS]| {
-                    (0..WORDS)
-                        .map(|w| (cu[w] & !cs[w]).count_ones())
-                        .sum::<u32>()
-                };
-                match targets {
-                    Targets::All => {
-                        for (i, &u) in support.iter().enumerate() {
-                            let cu = cov[u];
-                            for (c, cs) in counts[i * n..(i + 1) * n].iter_mut().zip(&cov) {
-                                *c += missing(&cu, cs);
-                            }
-                        }
-                    }
-                    Targets::Pairs(pairs) => {
-                        for (c, &(u, v)) in counts.iter_mut().zip(pairs) {
-                            *c += missing(&cov[u as usize], &cov[v as usize]);
-                        }
-                    }
-                }
-            }
-            counts.into_iter().map(f64::from).collect()
-        })
-        .collect();
-    sum_chunks(parts, targets.len(support.len(), n))
 }
 
 #[cfg(test)]
