@@ -46,8 +46,8 @@ pub fn planned_return(
             &mut next_values,
             &mut scratch,
         )?;
-        for (p, lp) in probs.iter_mut().zip(&log_step) {
-            *p = lp.exp();
+        for (p, &lp) in probs.iter_mut().zip(&log_step) {
+            *p = crate::simd_math::exp_of_log_probability(lp);
         }
         let row = |s: usize| &probs[s * n_actions..(s + 1) * n_actions];
         evaluation_step(

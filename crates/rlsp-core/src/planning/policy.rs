@@ -219,7 +219,7 @@ pub(super) fn soft_table(mut log_probs: Vec<f64>, n_actions: usize) -> Result<Ta
     }
     for_each_row(&mut log_probs, n_actions, 0, |_, row, _| {
         for x in row.iter_mut() {
-            *x = x.exp();
+            *x = crate::simd_math::exp_of_log_probability(*x);
         }
     });
     Ok(Table::Soft {
