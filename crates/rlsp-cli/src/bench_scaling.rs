@@ -46,9 +46,10 @@ const KERNELS: [(&str, [Option<f64>; 4]); 6] = [
     ("planning", [Some(1.0), Some(1.0), Some(1.0), None]),
     // O(|S| F): one distance per state.
     ("deviation", [Some(1.0), Some(0.0), Some(0.0), Some(1.0)]),
-    // O(H nnz(P) |columns|) for the coverage, plus shortfall sums and
-    // per-state work that do not grow with |A| (so no one exponent in |A|);
-    // the band makes |columns| grow with H, not |S|.
+    // The shortfall sums, O(|support| |S| |columns|), plus the coverage, at
+    // most O(H nnz(P) |columns|) (less where few states are live); the
+    // band makes |support| and |columns| grow with H, not |S|: H^2 |S|.
+    // Neither sum grows with |A| (so no one exponent in |A|).
     ("reachability", [Some(1.0), Some(2.0), None, Some(0.0)]),
     // Discounted auxiliary values by sweeps over every state until they
     // converge (a count set by the discount and the tolerance, not by H),
