@@ -127,11 +127,12 @@ fn time_kernel(kernel: &str, size: [usize; 4]) -> Result<f64> {
 /// once per step at least), with that model at `size`: the gradient's
 /// (`inference::adjoint::bytes_touched` on the states Alice can reach),
 /// soft value iteration's (`planning::traffic`), the deviation's (the
-/// feature table read, one distance written per state) and NUTS's (its
+/// feature table read, one distance written per state), NUTS's (its
 /// gradient's times the gradients it evaluated) and relative
 /// reachability's (its coverage rows written and read once, its transition
-/// entries read once: the counts its kernel reports). AUP has no such
-/// model here: its auxiliary sweeps run for counts set inside the kernel.
+/// entries and each block's shortfalls read once: the counts its kernel
+/// reports). AUP has no such model here: its auxiliary sweeps run for
+/// counts set inside the kernel.
 fn bytes_moved(kernel: &str, size: [usize; 4]) -> Result<Option<f64>> {
     let m = mdp(size);
     let h = size[1];

@@ -7,7 +7,9 @@ use crate::mdp::TabularMdp;
 use rayon::prelude::*;
 
 /// The shortfalls sum_k max(C(u, k) - C(v, k), 0) of `targets` for a
-/// deterministic MDP: coverage rows are bit sets, C(s) = OR_a C(next(s, a)).
+/// deterministic MDP: coverage rows are bit sets, C(s) = OR_a C(next(s, a)),
+/// filled at each step for every state or, with `needed`, for the states
+/// the target pairs reach in the remaining steps.
 pub(super) fn shortfall_bits(
     mdp: &TabularMdp,
     support: &[usize],

@@ -17,11 +17,13 @@ pub(super) fn by_rows(mdp: &TabularMdp) -> Option<&[u32]> {
 /// The shortfalls of `targets` for a stochastic MDP, `BLOCK` columns at a
 /// time in f64.
 ///
-/// A step visits only the states with a successor whose coverage is not all
-/// zero (the *live* states; the others' coverage stays zero), and of those
-/// only the ones `needed` keeps; rows that reach no live state are skipped
-/// (adding p * 0 changes nothing). The last step writes every state the
-/// shortfalls read, zeros included.
+/// A state is *live* at a step if its coverage may be non-zero there (it
+/// reaches a block column); the others' coverage is zero and is never
+/// read. A step computes the states with a live successor (found through
+/// the live states' predecessors where that is cheaper than checking every
+/// state), and of those only the ones `needed` keeps; rows that reach no
+/// live state are skipped (adding p * 0 changes nothing). The last step
+/// writes every state the shortfalls read, zeros included.
 pub(super) fn shortfall_blocks(
     mdp: &TabularMdp,
     support: &[usize],
@@ -73,8 +75,9 @@ impl Kernel<'_> {
     fn shortfalls(&self, columns: &[usize]) -> Vec<f64> {
         let blocks: Vec<&[usize]> = columns.chunks(BLOCK).collect();
         let per_chunk = blocks.len().div_ceil(CHUNKS).max(1);
-        // One set of tables per worker, not per chunk: fresh pages cost a
-        // fault each, which on apples/default was a tenth of the time.
+        // Tables per rayon job (a few per thread), not per chunk: fresh
+        // pages cost a fault each, which on apples/default was a tenth of
+        // the time.
         let n = self.mdp.n_states();
         let parts: Vec<Vec<f64>> = blocks
             .par_chunks(per_chunk)
@@ -129,6 +132,10 @@ impl Kernel<'_> {
         for block in chunk {
             self.task.advance(block.len() as u64);
             // C_0: the identity on the block's columns; only they are live.
+            if h == 0 {
+                // No step writes the coverage the shortfalls read.
+                cov.fill(0.0);
+            }
             live.fill(0);
             for (j, &k) in block.iter().enumerate() {
                 let row = &mut cov[k * BLOCK..(k + 1) * BLOCK];
@@ -206,16 +213,18 @@ impl Tables {
 }
 
 /// A stochastic MDP's sums per stored row for one coverage step, formed
-/// the first time a state of the step reads the row (`stamp` = the
-/// step's number), when the MDP stores few rows ([`by_rows`]).
+/// the first time a state of the step reads the row (`stamp` = `step`, a
+/// counter that grows with every step these tables serve), when the MDP
+/// stores few rows ([`by_rows`]).
 #[derive(Default)]
 struct RowSums {
     sums: Vec<f64>,
-    /// Whether the row reaches a live state (its sum is not all zero).
+    /// Whether the row has a live state among its outcomes.
     reaches: Vec<bool>,
     stamp: Vec<u64>,
     step: u64,
-    /// Coverage rows this chunk wrote, and transition entries it read.
+    /// Coverage rows written and transition entries read (by the row
+    /// sums), over every chunk these tables served.
     rows_written: u64,
     entries_read: u64,
 }
@@ -403,8 +412,8 @@ mod tests {
 
     /// Every way of visiting states, with and without the needed layers,
     /// in the AVX2 build (where the processor has it) and the baseline's,
-    /// in fresh tables and in tables earlier runs used, gives the same
-    /// bits.
+    /// in fresh tables and in tables whose earlier contents are poison,
+    /// gives the same bits.
     #[test]
     fn every_path_through_the_kernel_gives_the_same_bits() {
         use rand::{Rng, SeedableRng};
@@ -412,10 +421,11 @@ mod tests {
         let work = Work::default();
         for seed in 0..40u64 {
             let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(seed);
-            let n = rng.random_range(2..90);
+            // Up to four blocks, so one chunk runs several.
+            let n = rng.random_range(2..300);
             let na = rng.random_range(1..5);
             let mdp = random_mdp(seed, n, na, 1, rng.random_range(1..5));
-            let h = rng.random_range(1..7);
+            let h = rng.random_range(0..7);
             let support: Vec<usize> = (0..n).filter(|_| rng.random_bool(0.2)).collect();
             let mut pairs: Vec<(u32, u32)> = (0..rng.random_range(1..200))
                 .map(|_| (rng.random_range(0..n) as u32, rng.random_range(0..n) as u32))
@@ -451,6 +461,14 @@ mod tests {
                 };
                 for needed in layers {
                     for visiting in [Visiting::Cheaper, Visiting::Checked, Visiting::Predecessors] {
+                        // What an earlier run left, made poison: a read of
+                        // anything this run did not write shows as NaN.
+                        reused.cov.fill(f64::NAN);
+                        reused.new.fill(f64::NAN);
+                        reused.rows.sums.fill(f64::NAN);
+                        for set in [&mut reused.live, &mut reused.new_live, &mut reused.visit] {
+                            set.fill(u64::MAX);
+                        }
                         let got: Vec<u64> = kernel(needed, visiting)
                             .run(&mut reused, &blocks)
                             .iter()
@@ -465,6 +483,39 @@ mod tests {
                     }
                 }
             }
+        }
+    }
+
+    #[test]
+    fn pair_shortfalls_eight_at_a_time_equal_the_plain_sum() {
+        use rand::{Rng, SeedableRng};
+        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(4);
+        let n = 30;
+        let cov: Vec<f64> = (0..n * BLOCK)
+            .map(|_| {
+                if rng.random_bool(0.3) {
+                    0.0
+                } else {
+                    rng.random_range(0.0..1.0)
+                }
+            })
+            .collect();
+        // 21 pairs: two groups of eight and a remainder of five.
+        let pairs: Vec<(u32, u32)> = (0..21)
+            .map(|_| (rng.random_range(0..n) as u32, rng.random_range(0..n) as u32))
+            .collect();
+        let mut out = vec![0.5; pairs.len()];
+        add_block_shortfalls(&cov, &[], Targets::Pairs(&pairs), &mut out);
+        let row = |s: u32| &cov[s as usize * BLOCK..(s as usize + 1) * BLOCK];
+        for (o, &(u, v)) in out.iter().zip(&pairs) {
+            // The form before: f64::max, and the standard library's sum.
+            let plain = 0.5
+                + row(u)
+                    .iter()
+                    .zip(row(v))
+                    .map(|(a, b)| (a - b).max(0.0))
+                    .sum::<f64>();
+            assert_eq!(o.to_bits(), plain.to_bits(), "pair ({u}, {v})");
         }
     }
 

@@ -76,8 +76,10 @@ pub fn relative_reachability_work(
 }
 
 /// What a relative-reachability kernel computed: the coverage rows (one
-/// state's coverage for one block of columns) it wrote and the transition
-/// entries it read to form them.
+/// state's coverage for one block of columns) it wrote, the transition
+/// entries it read to form them (not counting the scans of predecessors
+/// that choose the states to visit), and the shortfalls each block added
+/// to.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
 pub struct CoverageWork {
     /// Coverage rows written.
@@ -90,14 +92,21 @@ pub struct CoverageWork {
     /// Bytes of one transition entry: a state index and a probability
     /// (stochastic) or a state index (deterministic).
     pub entry_bytes: u64,
+    /// Blocks of columns.
+    pub blocks: u64,
+    /// Shortfalls (target pairs of states) every block adds to.
+    pub shortfalls: u64,
 }
 
 impl CoverageWork {
     /// The bytes moved if every table were read or written once per step:
-    /// each coverage row written once and read once by the next step, and
-    /// each transition entry read once.
+    /// each coverage row written once and read once by the next step (or
+    /// the shortfalls), each transition entry read once, and each block's
+    /// shortfalls (f64) read and written once.
     pub fn bytes(&self) -> f64 {
-        (2 * self.rows_written * self.row_bytes + self.entries_read * self.entry_bytes) as f64
+        (2 * self.rows_written * self.row_bytes
+            + self.entries_read * self.entry_bytes
+            + 16 * self.blocks * self.shortfalls) as f64
     }
 }
 
@@ -114,12 +123,21 @@ impl Work {
         self.entries_read.fetch_add(entries_read, Ordering::Relaxed);
     }
 
-    fn report(&self, row_bytes: u64, entry_bytes: u64) -> CoverageWork {
+    /// The counts, with the sizes of a row, an entry, the blocks (of
+    /// `block` columns) over `columns` and the shortfalls.
+    fn report(
+        &self,
+        (row_bytes, entry_bytes): (u64, u64),
+        (columns, block): (usize, usize),
+        shortfalls: usize,
+    ) -> CoverageWork {
         CoverageWork {
             rows_written: self.rows_written.load(Ordering::Relaxed),
             entries_read: self.entries_read.load(Ordering::Relaxed),
             row_bytes,
             entry_bytes,
+            blocks: columns.div_ceil(block) as u64,
+            shortfalls: shortfalls as u64,
         }
     }
 }
@@ -307,10 +325,18 @@ fn shortfalls(
     let run = (&task, &work);
     Ok(if mdp.is_deterministic() {
         let shortfall = shortfall_bits(mdp, support, (targets, needed.as_ref()), columns, h, run);
-        (shortfall, work.report(8 * WORDS as u64, 4))
+        let sizes = (8 * WORDS as u64, 4);
+        (
+            shortfall,
+            work.report(sizes, (columns.len(), 64 * WORDS), len as usize),
+        )
     } else {
         let shortfall = shortfall_blocks(mdp, support, (targets, needed.as_ref()), columns, h, run);
-        (shortfall, work.report(8 * BLOCK as u64, 12))
+        let sizes = (8 * BLOCK as u64, 12);
+        (
+            shortfall,
+            work.report(sizes, (columns.len(), BLOCK), len as usize),
+        )
     })
 }
 
