@@ -50,7 +50,7 @@ const CHUNKS: usize = 16;
 /// The cost grows with the state count times the number of columns the
 /// baselines reach in `h` steps, and that number grows with the state count
 /// too. Measured (release build, 2 cores, h = 20, whole command):
-/// `apples/default` (7,744 states, stochastic) 0.17 s; `apples/grid-8-4`
+/// `apples/default` (7,744 states, stochastic) 0.12 s; `apples/grid-8-4`
 /// (83,072 states, up to 16 outcomes per pair) 6 s; `room/grid-64-8` (a
 /// million states, but deterministic, so 64 columns per machine word) 2 s.
 /// Stochastic problems beyond about 10^5 states are impractical; RLSP's
@@ -158,7 +158,7 @@ impl Work {
 /// states and the action outcomes, so step t of the coverage fills only
 /// the states they reach in exactly h - t steps. Measured (whole command,
 /// 2 cores): 0.18 s on `apples/default` and 7 s on `apples/grid-8-4`
-/// (83,072 states), against 0.17 s and 6 s for the inaction baseline.
+/// (83,072 states), against 0.12 s and 6 s for the inaction baseline.
 ///
 /// # Errors
 /// [`crate::RlspError::NoNoop`] for the inaction and stepwise baselines of
