@@ -81,12 +81,12 @@ impl Kernel<'_> {
         let n = self.mdp.n_states();
         let parts: Vec<Vec<f64>> = blocks
             .par_chunks(per_chunk)
-            .map_init(|| Tables::new(n), |tables, chunk| self.run(tables, chunk))
+            .map_init(
+                || Tables::new(self.mdp),
+                |tables, chunk| self.run(tables, chunk),
+            )
             .collect();
-        sum_chunks(
-            parts,
-            self.targets.len(self.support.len(), self.mdp.n_states()),
-        )
+        sum_chunks(parts, self.targets.len(self.support.len(), n))
     }
 
     /// One chunk's shortfalls, by the AVX2 build where the processor has
@@ -128,7 +128,7 @@ impl Kernel<'_> {
             visit,
             rows,
         } = tables;
-        let (rows_before, entries_before) = (rows.rows_written, rows.entries_read);
+        (rows.rows_written, rows.entries_read) = (0, 0);
         for block in chunk {
             self.task.advance(block.len() as u64);
             // C_0: the identity on the block's columns; only they are live.
@@ -180,10 +180,7 @@ impl Kernel<'_> {
             }
             add_block_shortfalls(cov, self.support, self.targets, &mut shortfall);
         }
-        self.work.add(
-            rows.rows_written - rows_before,
-            rows.entries_read - entries_before,
-        );
+        self.work.add(rows.rows_written, rows.entries_read);
         shortfall
     }
 }
@@ -200,14 +197,24 @@ struct Tables {
 }
 
 impl Tables {
-    fn new(n: usize) -> Self {
+    fn new(mdp: &TabularMdp) -> Self {
+        let n = mdp.n_states();
+        // Row sums only where the MDP stores few rows.
+        let rows = by_rows(mdp).map_or(0, |_| mdp.n_rows());
         Tables {
             cov: vec![0.0; n * BLOCK],
             new: vec![0.0; n * BLOCK],
             live: bitset::empty(n),
             new_live: bitset::empty(n),
             visit: bitset::empty(n),
-            rows: RowSums::default(),
+            rows: RowSums {
+                sums: vec![0.0; rows * BLOCK],
+                reaches: vec![false; rows],
+                stamp: vec![0; rows],
+                step: 0,
+                rows_written: 0,
+                entries_read: 0,
+            },
         }
     }
 }
@@ -216,7 +223,6 @@ impl Tables {
 /// the first time a state of the step reads the row (`stamp` = `step`, a
 /// counter that grows with every step these tables serve), when the MDP
 /// stores few rows ([`by_rows`]).
-#[derive(Default)]
 struct RowSums {
     sums: Vec<f64>,
     /// Whether the row has a live state among its outcomes.
@@ -224,7 +230,7 @@ struct RowSums {
     stamp: Vec<u64>,
     step: u64,
     /// Coverage rows written and transition entries read (by the row
-    /// sums), over every chunk these tables served.
+    /// sums) in the chunk these tables serve.
     rows_written: u64,
     entries_read: u64,
 }
@@ -246,13 +252,7 @@ fn coverage_step(
     write_dead: bool,
 ) {
     let moves = by_rows(mdp);
-    if moves.is_some() {
-        let n_rows = mdp.n_rows();
-        rows.sums.resize(n_rows * BLOCK, 0.0);
-        rows.reaches.resize(n_rows, false);
-        rows.stamp.resize(n_rows, 0);
-        rows.step += 1;
-    }
+    rows.step += 1;
     let na = mdp.n_actions();
     let mut acc = [0.0f64; BLOCK];
     for s in states {
@@ -436,7 +436,7 @@ mod tests {
             let columns: Vec<usize> = (0..n).filter(|_| rng.random_bool(0.7)).collect();
             // One worker's tables for every run below: what a run leaves
             // there must not change the next.
-            let mut reused = Tables::new(n);
+            let mut reused = Tables::new(&mdp);
             for targets in [Targets::All, Targets::Pairs(&pairs)] {
                 let kernel = |needed, visiting| Kernel {
                     mdp: &mdp,
@@ -451,7 +451,7 @@ mod tests {
                 let plain = kernel(None, Visiting::Checked);
                 let blocks: Vec<&[usize]> = columns.chunks(BLOCK).collect();
                 let reference: Vec<u64> = plain
-                    .chunk(&mut Tables::new(n), &blocks)
+                    .chunk(&mut Tables::new(&mdp), &blocks)
                     .iter()
                     .map(|x| x.to_bits())
                     .collect();

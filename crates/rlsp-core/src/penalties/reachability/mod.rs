@@ -123,12 +123,13 @@ impl Work {
         self.entries_read.fetch_add(entries_read, Ordering::Relaxed);
     }
 
-    /// The counts, with the sizes of a row, an entry, the blocks (of
-    /// `block` columns) over `columns` and the shortfalls.
+    /// The counts, with the sizes of a coverage row and of a transition
+    /// entry, the number of blocks and of shortfalls.
     fn report(
         &self,
-        (row_bytes, entry_bytes): (u64, u64),
-        (columns, block): (usize, usize),
+        row_bytes: u64,
+        entry_bytes: u64,
+        blocks: usize,
         shortfalls: usize,
     ) -> CoverageWork {
         CoverageWork {
@@ -136,7 +137,7 @@ impl Work {
             entries_read: self.entries_read.load(Ordering::Relaxed),
             row_bytes,
             entry_bytes,
-            blocks: columns.div_ceil(block) as u64,
+            blocks: blocks as u64,
             shortfalls: shortfalls as u64,
         }
     }
@@ -293,7 +294,7 @@ fn shortfalls(
         2 * n * 8 * WORDS as u128
     } else {
         // Two coverage tables, three bit sets (live, next live, to visit)
-        // and, by rows, each row's sums, flag and stamp.
+    // The needed layers: a bit set of the states per step.
         2 * n * 8 * BLOCK as u128
             + 3 * (n / 8 + 8)
             + by_rows(mdp).map_or(0, |_| mdp.n_rows() as u128 * (8 * BLOCK as u128 + 9))
@@ -302,7 +303,7 @@ fn shortfalls(
     // The needed layers: at most every state at every step.
     let layers = match targets {
         Targets::All => 0,
-        Targets::Pairs(_) => (h as u128 + 1) * (4 * n + n / 8 + 16),
+        Targets::Pairs(_) => (h as u128 + 1) * (n / 8 + 16),
     };
     crate::memory::check(
         &format!(
@@ -325,17 +326,17 @@ fn shortfalls(
     let run = (&task, &work);
     Ok(if mdp.is_deterministic() {
         let shortfall = shortfall_bits(mdp, support, (targets, needed.as_ref()), columns, h, run);
-        let sizes = (8 * WORDS as u64, 4);
+        let blocks = columns.len().div_ceil(64 * WORDS);
         (
             shortfall,
-            work.report(sizes, (columns.len(), 64 * WORDS), len as usize),
+            work.report(8 * WORDS as u64, 4, blocks, len as usize),
         )
     } else {
         let shortfall = shortfall_blocks(mdp, support, (targets, needed.as_ref()), columns, h, run);
-        let sizes = (8 * BLOCK as u64, 12);
+        let blocks = columns.len().div_ceil(BLOCK);
         (
             shortfall,
-            work.report(sizes, (columns.len(), BLOCK), len as usize),
+            work.report(8 * BLOCK as u64, 12, blocks, len as usize),
         )
     })
 }

@@ -9,13 +9,12 @@ use crate::mdp::TabularMdp;
 /// read, and is never computed; the numbers that are computed are the same,
 /// bit for bit.
 pub(super) struct Needed {
-    /// Layer j (the states the pairs reach in exactly j steps, ascending)
-    /// is `states[ends[j - 1]..ends[j]]`.
-    states: Vec<u32>,
-    ends: Vec<usize>,
-    /// Layer j as a bit set, `sets[j * words..(j + 1) * words]`.
+    /// Layer j (the states the pairs reach in exactly j steps) as a bit
+    /// set, `sets[j * words..(j + 1) * words]`.
     sets: Vec<u64>,
     words: usize,
+    /// The number of states in each layer.
+    lens: Vec<usize>,
 }
 
 impl Needed {
@@ -26,23 +25,17 @@ impl Needed {
             bitset::insert(&mut cur, u as usize);
             bitset::insert(&mut cur, v as usize);
         }
-        let (mut states, mut ends) = (Vec::new(), Vec::with_capacity(h + 1));
         let words = cur.len();
         let mut sets = Vec::with_capacity((h + 1) * words);
+        let mut lens = Vec::with_capacity(h + 1);
         for j in 0..=h {
             if j > 0 {
                 cur = bitset::successors(mdp, &cur);
             }
-            states.extend(bitset::ones(&cur).map(|s| s as u32));
-            ends.push(states.len());
             sets.extend_from_slice(&cur);
+            lens.push(bitset::len(&cur));
         }
-        Needed {
-            states,
-            ends,
-            sets,
-            words,
-        }
+        Needed { sets, words, lens }
     }
 
     /// Layer `j` as a bit set.
@@ -52,16 +45,11 @@ impl Needed {
 
     /// The states the pairs reach in exactly `j` steps, ascending.
     pub(super) fn layer(&self, j: usize) -> impl Iterator<Item = usize> + '_ {
-        self.layer_slice(j).iter().map(|&s| s as usize)
+        bitset::ones(self.layer_set(j))
     }
 
     /// The number of states in layer `j`.
     pub(super) fn layer_len(&self, j: usize) -> usize {
-        self.layer_slice(j).len()
-    }
-
-    fn layer_slice(&self, j: usize) -> &[u32] {
-        let first = if j == 0 { 0 } else { self.ends[j - 1] };
-        &self.states[first..self.ends[j]]
+        self.lens[j]
     }
 }
