@@ -74,6 +74,62 @@ fn on_the_far_vase_one_question_or_caution_walks_around_it() {
 }
 
 #[test]
+fn restarted_sessions_with_the_same_replies_reuse_the_reruns_and_change_nothing() {
+    // min_ess 1: the inference runs again after every reply, so each round
+    // is a rerun whose draws the second session may find kept.
+    let p = Problem::by_name("room/far-vase").unwrap();
+    let eval = EvaluationParams::default();
+    let params = AskParams {
+        min_ess: 1.0,
+        ..AskParams::default()
+    };
+    let truth = p.true_theta().unwrap().to_vec();
+    let session = |start: &Asking, seed: u64| {
+        let mut s = start.restart(AskParams { seed, ..params }).unwrap();
+        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(seed);
+        s.run(
+            3,
+            |q| {
+                Ok::<_, rlsp::RlspError>(simulated_reply(
+                    &q.question,
+                    &truth,
+                    &params.model,
+                    &mut rng,
+                ))
+            },
+            |_, _| {},
+        )
+        .unwrap();
+        s.rounds().to_vec()
+    };
+    let start = Asking::new(&p, &nuts(100), &eval, params).unwrap();
+    let first = session(&start, 0);
+    let reruns = first.iter().filter(|r| r.resampled).count();
+    assert_eq!(reruns, 3, "every reply reran the inference");
+    assert_eq!(start.reused_runs(), 0);
+    // The same replies again: every rerun is found, and the rounds are
+    // those of the first session, bit for bit.
+    let again = session(&start, 0);
+    assert_eq!(start.reused_runs(), 3);
+    assert_eq!(again, first);
+    // Against a start of its own (nothing kept): the same rounds too.
+    let fresh = Asking::new(&p, &nuts(100), &eval, params).unwrap();
+    assert_eq!(session(&fresh, 0), first);
+    assert_eq!(fresh.reused_runs(), 0);
+    // Other replies (another seed's) share at most the first ones' runs.
+    let other = session(&start, 1);
+    let shared = first
+        .iter()
+        .zip(&other)
+        .take_while(|(a, b)| a.query.question == b.query.question && a.reply == b.reply)
+        .count();
+    assert_eq!(start.reused_runs(), 3 + shared);
+    // And they are the rounds a start that kept only seed 0's runs gives.
+    assert_eq!(session(&fresh, 1), other);
+    assert_eq!(fresh.reused_runs(), shared);
+}
+
+#[test]
 fn reweighted_draws_agree_with_nuts_on_the_posterior_with_the_answer() {
     let p = Problem::by_name("room/far-vase").unwrap();
     let eval = EvaluationParams::default();

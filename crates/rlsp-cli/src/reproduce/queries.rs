@@ -202,6 +202,17 @@ fn report(
         &ANSWER_SEEDS[..records.first().map_or(0, |r| r.sessions.len() / Acquisition::VALUES.len())],
         EXPERIMENT_RISK.name()
     );
+    let reruns: usize = records
+        .iter()
+        .flat_map(|r| &r.sessions)
+        .map(|s| s.reruns)
+        .sum();
+    let reused: usize = records.iter().map(|r| r.reused_runs).sum();
+    let _ = writeln!(
+        md,
+        "NUTS ran again {reruns} times in all; {reused} of them had the same answers so far as an \
+         earlier session of the same problem and took its draws (the same draws a new run gives).\n"
+    );
     let _ = writeln!(md, "![regret]({png})\n");
     md.push_str("## Mean regret over the problems\n\n| rule |");
     for k in 0..=s.rounds {

@@ -53,6 +53,9 @@ pub struct ProblemRecord {
     pub cautious_score: f64,
     /// Every session.
     pub sessions: Vec<SessionRecord>,
+    /// Reruns of the inference (the sessions' `reruns`, summed) that found
+    /// the draws of an earlier session with the same replies so far.
+    pub reused_runs: usize,
 }
 
 /// The RLSP settings of the experiment: NUTS, 4 chains of 500 draws after
@@ -143,6 +146,7 @@ pub fn run_problem(problem: &Problem, scale: Scale) -> Result<ProblemRecord> {
         mean_score: start.initial_score().unwrap_or(f64::NAN),
         cautious_score,
         sessions,
+        reused_runs: start.reused_runs(),
     })
 }
 

@@ -22,6 +22,7 @@ mod belief;
 pub mod experiment;
 mod params;
 mod replies;
+mod reruns;
 
 pub use acquisition::{values as acquisition_values, Acquisition};
 pub use belief::{Belief, FeatureSummary};
@@ -39,6 +40,7 @@ use crate::problems::Problem;
 use crate::Opt;
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
+use reruns::Reruns;
 use std::sync::Arc;
 
 /// A question put to the person, with what the robot knows of it.
@@ -108,6 +110,9 @@ pub struct Asking<'p> {
     living: f64,
     initial_score: Option<f64>,
     rng: ChaCha8Rng,
+    /// The inference's draws for every set of replies run so far, shared
+    /// with the sessions restarted from this one.
+    reruns: Arc<Reruns>,
 }
 
 impl<'p> Asking<'p> {
@@ -162,6 +167,7 @@ impl<'p> Asking<'p> {
             living: evaluation.living_reward * evaluation.horizon_states as f64,
             initial_score: None,
             rng: ChaCha8Rng::seed_from_u64(params.seed),
+            reruns: Arc::default(),
         };
         session.initial_score = session.score()?;
         Ok(session)
@@ -187,6 +193,13 @@ impl<'p> Asking<'p> {
     /// The robot's score before any question.
     pub fn initial_score(&self) -> Option<f64> {
         self.initial_score
+    }
+
+    /// How many times a reply's rerun of the inference found its draws
+    /// already made, by this session or one restarted from the same start
+    /// with the same replies so far (the draws are the same either way).
+    pub fn reused_runs(&self) -> usize {
+        self.reruns.hits()
     }
 
     /// The rounds so far.
@@ -409,8 +422,10 @@ impl<'p> Asking<'p> {
                 model,
                 answered: self.answered.clone(),
             };
-            let draws = draws_of(self.problem, &self.rlsp, Some(answers))?;
-            self.belief = Belief::new(draws, &self.offset, self.scale)?;
+            let draws = self.reruns.draws(answers, |a| {
+                draws_of(self.problem, &self.rlsp, Some(a.clone()))
+            })?;
+            self.belief = Belief::new(draws.to_vec(), &self.offset, self.scale)?;
         }
         let round = Round {
             query,

@@ -294,7 +294,7 @@ fn shortfalls(
         2 * n * 8 * WORDS as u128
     } else {
         // Two coverage tables, three bit sets (live, next live, to visit)
-    // The needed layers: a bit set of the states per step.
+        // The needed layers: a bit set of the states per step.
         2 * n * 8 * BLOCK as u128
             + 3 * (n / 8 + 8)
             + by_rows(mdp).map_or(0, |_| mdp.n_rows() as u128 * (8 * BLOCK as u128 + 9))
