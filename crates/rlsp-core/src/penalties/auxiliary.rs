@@ -109,7 +109,62 @@ pub fn attainable_utilities(
     auxiliary: Auxiliary,
     discount: f64,
 ) -> Result<(Vec<f64>, usize)> {
-    utilities_on(mdp, auxiliary, discount, &all_states(mdp.n_states()))
+    let rows = all_states(mdp.n_states());
+    utilities_on(mdp, auxiliary, discount, &rows, &mut SweepWork::default())
+}
+
+/// The sweeps an attainable-utility penalty ran
+/// ([`super::attainable_utility_work`]): their number is set by the
+/// discount and the tolerance as the values converge, not by the problem's
+/// size, so a cost model counts them.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub struct SweepWork {
+    /// Value-iteration sweeps (every action of every swept state).
+    pub improvements: usize,
+    /// Jacobi sweeps with the recorded actions, the rollout values'
+    /// included (one action per state and reward).
+    pub evaluations: usize,
+    /// States each sweep visits.
+    pub rows: usize,
+    /// Transition entries of every action of those states.
+    pub entries: usize,
+    /// Auxiliary rewards (values per state).
+    pub rewards: usize,
+    /// Actions per state.
+    pub actions: usize,
+}
+
+impl SweepWork {
+    /// Every sweep.
+    pub fn sweeps(&self) -> usize {
+        self.improvements + self.evaluations
+    }
+
+    /// Bytes moved, each table read or written once per sweep at least:
+    /// an improvement reads every action's transition entries (12 bytes:
+    /// a `u32` state and an `f64` probability) and the values `[rows, m]`,
+    /// and writes the next values and the actions; an evaluation reads one
+    /// action's entries per state (at least), the values and the actions,
+    /// and writes the next values.
+    pub fn bytes(&self) -> f64 {
+        let table = (self.rows * self.rewards) as f64;
+        let improvement = 12.0 * self.entries as f64 + 8.0 * table + 12.0 * table;
+        let one_action = 12.0 * self.entries as f64 / self.actions.max(1) as f64;
+        let evaluation = one_action + 8.0 * table + 4.0 * table + 8.0 * table;
+        self.improvements as f64 * improvement + self.evaluations as f64 * evaluation
+    }
+
+    /// Multiply-adds and value writes: an improvement takes every action's
+    /// entries for each of the m rewards, an evaluation one action's (on
+    /// average `entries / actions` per state) for each; both write m values
+    /// per state.
+    pub fn operations(&self) -> f64 {
+        let (m, rows) = (self.rewards as f64, self.rows as f64);
+        let entries = self.entries as f64;
+        let improvement = m * (entries + rows);
+        let evaluation = m * (entries / self.actions.max(1) as f64 + rows);
+        self.improvements as f64 * improvement + self.evaluations as f64 * evaluation
+    }
 }
 
 /// The bit set of states 0..n.
@@ -129,6 +184,7 @@ pub(super) fn utilities_on(
     auxiliary: Auxiliary,
     discount: f64,
     rows: &[u64],
+    work: &mut SweepWork,
 ) -> Result<(Vec<f64>, usize)> {
     if !(discount > 0.0 && discount <= MAX_AUXILIARY_DISCOUNT) {
         return Err(RlspError::OutOfRange {
@@ -154,18 +210,21 @@ pub(super) fn utilities_on(
         .map(|i| low[i % m] / (1.0 - discount))
         .collect();
     let mut sweeps = Sweeps::new(mdp, m, rows);
+    *work = sweeps.work();
     // How many improvements the tolerance takes is not known ahead (0:
     // an open-ended task).
     let task = crate::progress::Task::start("attainable utilities (policy improvements)", 0);
     loop {
         task.advance(1);
         let moved = sweeps.improve(&mut values, &u, discount);
+        work.improvements += 1;
         if moved <= tolerance {
             break;
         }
         for _ in 0..EVALUATION_SWEEPS {
             sweeps.evaluate(&mut values, &u, discount);
         }
+        work.evaluations += EVALUATION_SWEEPS;
     }
     // Rows outside the set were never swept (their buffers hold the
     // start); nothing reads them, but they are documented as 0.
@@ -189,6 +248,7 @@ pub(super) fn rollout_values(
     (values, m): (&[f64], usize),
     rows: &[u64],
     discount: f64,
+    work: &mut SweepWork,
 ) -> Vec<f64> {
     let scale = values.iter().fold(0.0f64, |a, x| a.max(x.abs()));
     let tolerance = TOLERANCE * (1.0 - discount) * scale;
@@ -196,8 +256,12 @@ pub(super) fn rollout_values(
     let mut sweeps = Sweeps::new(mdp, m, rows);
     sweeps.actions.fill(noop as u32);
     let mut w = values.to_vec();
-    while sweeps.evaluate(&mut w, &reward, discount) > tolerance {}
-    w
+    loop {
+        work.evaluations += 1;
+        if sweeps.evaluate(&mut w, &reward, discount) <= tolerance {
+            break w;
+        }
+    }
 }
 
 /// Sweeps stop when no value moves by more than this times the largest
@@ -241,6 +305,26 @@ impl<'a> Sweeps<'a> {
             actions: vec![0; len],
             next: vec![0.0; len],
             scratch: vec![0.0; len.div_ceil(CHUNK_ROWS * m) * m],
+        }
+    }
+
+    /// One sweep's size: the states it visits and their transition
+    /// entries over every action (no sweep counted yet).
+    fn work(&self) -> SweepWork {
+        let na = self.mdp.n_actions();
+        let (mut rows, mut entries) = (0, 0);
+        for s in bitset::ones(self.rows) {
+            rows += 1;
+            entries += (0..na)
+                .map(|a| self.mdp.successors(s, a).iter().count())
+                .sum::<usize>();
+        }
+        SweepWork {
+            rows,
+            entries,
+            rewards: self.m,
+            actions: na,
+            ..SweepWork::default()
         }
     }
 

@@ -26,13 +26,13 @@ mod reachability;
 mod utility;
 
 pub use auxiliary::{
-    attainable_utilities, Auxiliary, AUXILIARY_COUNT, AUXILIARY_DISCOUNT, MAX_AUXILIARY_DISCOUNT,
-    MAX_AUXILIARY_VALUES,
+    attainable_utilities, Auxiliary, SweepWork, AUXILIARY_COUNT, AUXILIARY_DISCOUNT,
+    MAX_AUXILIARY_DISCOUNT, MAX_AUXILIARY_VALUES,
 };
 pub use reachability::{
     relative_reachability, relative_reachability_with, relative_reachability_work, CoverageWork,
 };
-pub use utility::attainable_utility;
+pub use utility::{attainable_utility, attainable_utility_work};
 
 /// What a penalty compares the robot's state with.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]

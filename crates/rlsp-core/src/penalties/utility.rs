@@ -3,7 +3,9 @@
 //! AIES 2020): penalise the robot for changing how much of a set of
 //! auxiliary rewards it could still attain.
 
-use super::auxiliary::{all_states, closure, expected_row, rollout_values, utilities_on};
+use super::auxiliary::{
+    all_states, closure, expected_row, rollout_values, utilities_on, SweepWork,
+};
 use super::{acting_states, baseline_distributions, Auxiliary, Baseline, Penalty};
 use crate::bitset;
 use crate::error::Result;
@@ -36,6 +38,22 @@ pub fn attainable_utility(
     discount: f64,
     baseline: Baseline,
 ) -> Result<Penalty> {
+    Ok(attainable_utility_work(mdp, start, h, auxiliary, discount, baseline)?.0)
+}
+
+/// [`attainable_utility`] and the sweeps its values took, for a cost
+/// model (`rlsp bench --scaling`).
+///
+/// # Errors
+/// As [`attainable_utility`].
+pub fn attainable_utility_work(
+    mdp: &TabularMdp,
+    start: usize,
+    h: usize,
+    auxiliary: Auxiliary,
+    discount: f64,
+    baseline: Baseline,
+) -> Result<(Penalty, SweepWork)> {
     mdp.check_state("start state", start)?;
     if baseline != Baseline::Start {
         mdp.require_noop("attainable utility preservation")?;
@@ -47,7 +65,8 @@ pub fn attainable_utility(
         Baseline::Stepwise => closure(mdp, start),
         Baseline::Start | Baseline::Inaction => all_states(mdp.n_states()),
     };
-    let (values, m) = utilities_on(mdp, auxiliary, discount, &rows)?;
+    let mut work = SweepWork::default();
+    let (values, m) = utilities_on(mdp, auxiliary, discount, &rows, &mut work)?;
     let distance = |s: usize, b: &[f64]| {
         values[s * m..(s + 1) * m]
             .iter()
@@ -79,11 +98,11 @@ pub fn attainable_utility(
         }
         Baseline::Stepwise => {
             let noop = mdp.require_noop("attainable utility preservation")?;
-            let rolled = rollout_values(mdp, noop, (&values, m), &rows, discount);
+            let rolled = rollout_values(mdp, noop, (&values, m), &rows, discount, &mut work);
             Penalty::PerAction(stepwise(mdp, noop, start, h, &rolled, m))
         }
     };
-    Ok(penalty.normalized())
+    Ok((penalty.normalized(), work))
 }
 
 /// (1/m) sum_i |E_{s'|s,a} W_i(s') - E_{s'|s,no-op} W_i(s')|, `[s, a]`, for
@@ -258,5 +277,37 @@ mod tests {
         .unwrap();
         assert!(attainable_utility(&no_noop, 0, 3, a, G, Baseline::Stepwise).is_err());
         assert!(attainable_utility(&no_noop, 0, 3, a, G, Baseline::Start).is_ok());
+    }
+
+    #[test]
+    fn the_work_counts_the_sweeps_the_states_and_their_entries() {
+        let mdp = crate::testing::random_mdp_within(7, 200, 3, 2, 3, 8);
+        for baseline in [Baseline::Stepwise, Baseline::Inaction, Baseline::Start] {
+            let (penalty, work) =
+                attainable_utility_work(&mdp, 50, 6, Auxiliary::default(), G, baseline).unwrap();
+            let plain = attainable_utility(&mdp, 50, 6, Auxiliary::default(), G, baseline).unwrap();
+            assert_eq!(penalty, plain);
+            let rows = match baseline {
+                Baseline::Stepwise => closure(&mdp, 50),
+                _ => all_states(mdp.n_states()),
+            };
+            let states: Vec<usize> = bitset::ones(&rows).collect();
+            let entries: usize = states
+                .iter()
+                .map(|&s| {
+                    (0..3)
+                        .map(|a| mdp.successors(s, a).iter().count())
+                        .sum::<usize>()
+                })
+                .sum();
+            assert_eq!((work.rows, work.entries), (states.len(), entries));
+            assert_eq!((work.rewards, work.actions), (10, 3));
+            // Value iteration stops on an improvement, after five
+            // evaluations per earlier one; the stepwise rollouts add theirs.
+            assert!(work.improvements >= 2, "{work:?}");
+            let rollouts = work.evaluations - 5 * (work.improvements - 1);
+            assert_eq!(rollouts > 0, baseline == Baseline::Stepwise, "{work:?}");
+            assert!(work.bytes() > 0.0 && work.operations() > 0.0);
+        }
     }
 }

@@ -108,6 +108,17 @@ impl CoverageWork {
             + self.entries_read * self.entry_bytes
             + 16 * self.blocks * self.shortfalls) as f64
     }
+
+    /// Word operations: a multiply-add (or, for bits, an OR) per word of a
+    /// row for each transition entry read, a write per word of each row
+    /// written, and, per block, a difference-and-sum for each of its
+    /// columns in each shortfall. The shortfalls dominate where the
+    /// support is wide.
+    pub fn operations(&self) -> f64 {
+        let words = (self.row_bytes / 8).max(1);
+        ((self.entries_read + self.rows_written) * words
+            + self.blocks * self.shortfalls * BLOCK as u64) as f64
+    }
 }
 
 /// The counters the kernels' chunks add their work to, once per chunk.

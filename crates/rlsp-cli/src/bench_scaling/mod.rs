@@ -6,10 +6,11 @@
 //! squares, is the measured exponent, printed beside the one the
 //! algorithm's stated complexity predicts, and drawn as a log-log figure.
 
-use crate::reproduce::plots::{register_fonts, save, Draw, FONT};
+mod chart;
+
+use crate::reproduce::plots::{register_fonts, save};
 use anyhow::Result;
-use plotters::coord::Shift;
-use plotters::prelude::*;
+use chart::Chart;
 use rlsp::inference::{GradientAlgorithm, Nuts, NutsParams};
 use rlsp::penalties::{
     attainable_utility, feature_deviation, relative_reachability, Auxiliary, Baseline,
@@ -20,12 +21,19 @@ use serde_json::json;
 
 /// The base sizes: states, horizon, actions, features.
 const BASE: [usize; 4] = [4096, 20, 4, 8];
-/// The sizes each parameter takes in turn.
+/// The sizes each parameter takes in turn. The stated costs count
+/// operations; time follows them only while the cost of one operation
+/// stays put, so the |S| sweep starts where the kernels' tables already
+/// overflow a core's L2 cache (1 MiB here; AUP's sweeps over 1,024 to
+/// 8,192 states measured |S|^1.19 per sweep, crossing it), and the |A|
+/// sweep where the per-pair work outweighs the per-state work (soft value
+/// iteration's `ln` per state is worth about two pairs: |A| in 4..32
+/// measured |A|^0.82).
 const SWEEPS: [(&str, [usize; 4]); 4] = [
-    ("states", [1024, 2048, 4096, 8192]),
+    ("states", [4096, 8192, 16384, 32768]),
     ("horizon", [5, 10, 20, 40]),
-    ("actions", [2, 4, 8, 16]),
-    ("features", [4, 16, 64, 256]),
+    ("actions", [8, 16, 32, 64]),
+    ("features", [8, 32, 128, 512]),
 ];
 /// Successors per state-action pair (at most), and how far they reach: a
 /// band keeps the states reachable in H steps a window of the chain, as in
@@ -33,32 +41,63 @@ const SWEEPS: [(&str, [usize; 4]); 4] = [
 const SUCCESSORS: usize = 3;
 const BAND: usize = 8;
 
-/// The kernels, with the exponent of each parameter in their stated cost
-/// (`None` where two terms of the cost compete, so no single exponent is
-/// stated). Alice's start is known, so the gradient (and NUTS) work on the
-/// states she can reach in H steps ([`rlsp::inference::reachable`]): with
-/// the band that window is about 2 x BAND x H states, whatever |S| is.
-const KERNELS: [(&str, [Option<f64>; 4]); 6] = [
+/// What a kernel's stated cost predicts for one parameter's slope.
+#[derive(Clone, Copy, Debug, PartialEq)]
+enum Stated {
+    /// A fixed exponent.
+    Exponent(f64),
+    /// The slope of the work the kernel counts as it runs
+    /// ([`counted_work`]): where the cost is a sum of terms that grow at
+    /// different rates, or with sizes the data set (the reachable
+    /// support, the live columns), the count says how far each term went.
+    Counted,
+    /// Two terms compete and nothing is counted: no prediction.
+    Competing,
+}
+
+use Stated::{Competing, Counted, Exponent};
+
+/// The kernels, with what their stated cost predicts for each parameter.
+/// Alice's start is known, so the gradient (and NUTS) work on the states
+/// she can reach in H steps ([`rlsp::inference::reachable`]): with the
+/// band that window is about 2 x BAND x H states, whatever |S| is. AUP is
+/// timed per sweep and NUTS per gradient evaluation ([`counts`]): how many
+/// of those a run takes is set by the values' convergence and the
+/// posterior's shape, not by a size.
+const KERNELS: [(&str, [Stated; 4]); 6] = [
     // O(H nnz) on the reachable window (about H states wide: H^2), plus
     // one O(window x F) contraction.
-    ("gradient", [Some(0.0), Some(2.0), Some(1.0), None]),
+    (
+        "gradient",
+        [Exponent(0.0), Exponent(2.0), Exponent(1.0), Competing],
+    ),
     // O(H nnz(P)) on every state, after the O(|S| F) reward.
-    ("planning", [Some(1.0), Some(1.0), Some(1.0), None]),
+    (
+        "planning",
+        [Exponent(1.0), Exponent(1.0), Exponent(1.0), Competing],
+    ),
     // O(|S| F): one distance per state.
-    ("deviation", [Some(1.0), Some(0.0), Some(0.0), Some(1.0)]),
-    // The shortfall sums, O(|support| |S| |columns|), plus the coverage, at
-    // most O(H nnz(P) |columns|) (less where few states are live); the
-    // band makes |support| and |columns| grow with H, not |S|: H^2 |S|.
-    // Neither sum grows with |A| (so no one exponent in |A|).
-    ("reachability", [Some(1.0), Some(2.0), None, Some(0.0)]),
-    // Discounted auxiliary values by sweeps over every state until they
-    // converge (a count set by the discount and the tolerance, not by H),
-    // then the penalty: O(sweeps nnz(P)); H sets only which states the
+    (
+        "deviation",
+        [Exponent(1.0), Exponent(0.0), Exponent(0.0), Exponent(1.0)],
+    ),
+    // The shortfall sums, O(|support| |S| |columns|), plus the coverage,
+    // at most O(H nnz(P) |columns|) but less where few states are live:
+    // the support, the columns and the live states grow with |S|, H and
+    // |A| by how each random MDP spreads, which the kernel counts
+    // (`CoverageWork`).
+    ("reachability", [Counted, Counted, Counted, Exponent(0.0)]),
+    // Per sweep, over every state the robot can reach (a closure the MDP
+    // sets): an improvement reads every action (O(nnz(P) m)), an
+    // evaluation one action per reward (O(nnz(P) m / |A|)); the states and
+    // the mix are counted (`SweepWork`). H sets only which states the
     // robot can act in.
-    ("aup", [Some(1.0), Some(0.0), Some(1.0), Some(0.0)]),
-    // Draws x leapfrog steps x one gradient (as the gradient's), and more
-    // steps per draw as F grows.
-    ("nuts", [Some(0.0), Some(2.0), Some(1.0), None]),
+    ("aup", [Counted, Counted, Counted, Exponent(0.0)]),
+    // Per gradient evaluation: the gradient's cost, plus O(F) per step.
+    (
+        "nuts",
+        [Exponent(0.0), Exponent(2.0), Exponent(1.0), Competing],
+    ),
 ];
 
 /// The NUTS kernel's run: one chain of 20 warm-up and 20 kept draws.
@@ -131,8 +170,8 @@ fn time_kernel(kernel: &str, size: [usize; 4]) -> Result<f64> {
 /// gradient's times the gradients it evaluated) and relative
 /// reachability's (its coverage rows written and read once, its transition
 /// entries and each block's shortfalls read once: the counts its kernel
-/// reports). AUP has no such model here: its auxiliary sweeps run for
-/// counts set inside the kernel.
+/// reports) and AUP's (per sweep counted, the transition entries of every
+/// action or of one, the values and the actions: `SweepWork::bytes`).
 fn bytes_moved(kernel: &str, size: [usize; 4]) -> Result<Option<f64>> {
     let m = mdp(size);
     let h = size[1];
@@ -157,7 +196,61 @@ fn bytes_moved(kernel: &str, size: [usize; 4]) -> Result<Option<f64>> {
             let samples = short_nuts()?.run(&ip)?;
             Some(gradient * samples.gradient_evaluations() as f64)
         }
+        "aup" => Some(
+            rlsp::penalties::attainable_utility_work(
+                &m,
+                start,
+                h,
+                Auxiliary::default(),
+                0.99,
+                Baseline::Stepwise,
+            )?
+            .1
+            .bytes(),
+        ),
         _ => None,
+    })
+}
+
+/// What one run of `kernel` at `size` counts: how many of the units its
+/// stated cost is per (AUP's sweeps and NUTS's gradient evaluations, whose
+/// numbers the values' convergence and the posterior's shape set; 1 for
+/// the other kernels), and, for the [`Counted`] predictions, the work per
+/// unit: relative reachability's word operations on its coverage rows,
+/// transition entries and shortfalls (`CoverageWork::operations`), AUP's
+/// multiply-adds and writes per sweep (`SweepWork::operations` per sweep).
+fn counts(kernel: &str, size: [usize; 4]) -> Result<(f64, Option<f64>)> {
+    let m = mdp(size);
+    let h = size[1];
+    let start = m.n_states() / 2;
+    Ok(match kernel {
+        "reachability" => {
+            let (_, work) = rlsp::penalties::relative_reachability_work(&m, start, h)?;
+            (1.0, Some(work.operations()))
+        }
+        "aup" => {
+            let (_, work) = rlsp::penalties::attainable_utility_work(
+                &m,
+                start,
+                h,
+                Auxiliary::default(),
+                0.99,
+                Baseline::Stepwise,
+            )?;
+            let sweeps = work.sweeps() as f64;
+            (sweeps, Some(work.operations() / sweeps))
+        }
+        "nuts" => {
+            let observed = rlsp::testing::reachable_state(&m, start, h);
+            let prior = Prior::Gaussian {
+                mean: vec![0.0; size[3]],
+                std: 0.5,
+            };
+            let ip = InferenceProblem::new(&m, observed, &Initial::Known(start), h, 1.0, prior)?;
+            let samples = short_nuts()?.run(&ip)?;
+            (samples.gradient_evaluations() as f64, None)
+        }
+        _ => (1.0, None),
     })
 }
 
@@ -179,7 +272,16 @@ struct Series {
     sizes: Vec<f64>,
     seconds: Vec<f64>,
     slope: f64,
-    stated: Option<f64>,
+    stated: Stated,
+    /// The predicted slope: the exponent, or the counted work's slope.
+    predicted: Option<f64>,
+}
+
+impl Series {
+    /// Whether the measured slope is within 0.15 of the prediction.
+    fn agrees(&self) -> Option<bool> {
+        self.predicted.map(|e| (self.slope - e).abs() <= 0.15)
+    }
 }
 
 /// `rlsp bench --scaling`
@@ -189,16 +291,31 @@ pub fn bench_scaling(out: Option<&std::path::Path>, json_out: bool) -> Result<()
         "scaling (kernel x parameter x size)",
         (KERNELS.len() * SWEEPS.len() * 4) as u64,
     );
+    // One worker thread: the slopes measure work, which a kernel that
+    // turns parallel above some size would hide (AUP's sweeps from 2^15
+    // values on, for instance); the bandwidth below uses every core.
+    let one = rayon::ThreadPoolBuilder::new().num_threads(1).build()?;
     for (kernel, stated) in KERNELS {
         for (p, (_, values)) in SWEEPS.iter().enumerate() {
             let mut seconds = Vec::new();
+            let mut work = Vec::new();
             for &v in values {
                 let mut size = BASE;
                 size[p] = v;
-                seconds.push(time_kernel(kernel, size)?);
+                one.install(|| -> Result<()> {
+                    let (units, counted) = counts(kernel, size)?;
+                    seconds.push(time_kernel(kernel, size)? / units);
+                    work.extend(counted);
+                    Ok(())
+                })?;
                 task.advance(1);
             }
             let sizes: Vec<f64> = values.iter().map(|&v| v as f64).collect();
+            let predicted = match stated[p] {
+                Exponent(e) => Some(e),
+                Counted => Some(slope(&sizes, &work)),
+                Competing => None,
+            };
             series.push(Series {
                 kernel,
                 parameter: p,
@@ -206,6 +323,7 @@ pub fn bench_scaling(out: Option<&std::path::Path>, json_out: bool) -> Result<()
                 sizes,
                 seconds,
                 stated: stated[p],
+                predicted,
             });
         }
     }
@@ -243,8 +361,13 @@ pub fn bench_scaling(out: Option<&std::path::Path>, json_out: bool) -> Result<()
                     "sizes": s.sizes,
                     "seconds": s.seconds,
                     "slope": s.slope,
-                    "stated": s.stated,
-                    "agrees": s.stated.map(|e| (s.slope - e).abs() <= 0.15),
+                    "stated": match s.stated {
+                        Exponent(_) => "exponent",
+                        Counted => "counted work",
+                        Competing => "competing terms",
+                    },
+                    "predicted": s.predicted,
+                    "agrees": s.agrees(),
                 })
             })
             .collect();
@@ -273,21 +396,23 @@ pub fn bench_scaling(out: Option<&std::path::Path>, json_out: bool) -> Result<()
         "random stochastic MDPs, up to {SUCCESSORS} successors within {BAND} states; base |S| {}, H {}, |A| {}, F {}",
         BASE[0], BASE[1], BASE[2], BASE[3]
     );
-    println!("measured slope of log time against log size (stated exponent in brackets; - where two terms compete; * more than 0.15 from it)");
+    println!("measured slope of log time against log size, one thread (aup per sweep, nuts per gradient evaluation)");
+    println!("in brackets the stated exponent, or with two decimals the slope of the work the kernel counted; - where two terms compete; * more than 0.15 from it");
     print!("{:<13}", "kernel");
     for (name, _) in SWEEPS {
-        print!(" {name:>14}");
+        print!(" {name:>13}");
     }
     println!();
     for (kernel, _) in KERNELS {
         print!("{kernel:<13}");
         for s in series.iter().filter(|s| s.kernel == kernel) {
-            let (stated, mark) = match s.stated {
-                None => ("-".to_string(), ' '),
-                Some(e) if (s.slope - e).abs() <= 0.15 => (format!("{e:.0}"), ' '),
-                Some(e) => (format!("{e:.0}"), '*'),
+            let stated = match (s.stated, s.predicted) {
+                (Exponent(e), _) => format!("{e:.0}"),
+                (Counted, Some(e)) => format!("{e:.2}"),
+                _ => "-".to_string(),
             };
-            print!(" {:>8.2}{mark}[{stated:>1}]", s.slope);
+            let mark = if s.agrees() == Some(false) { '*' } else { ' ' };
+            print!(" {:>6.2}{mark}[{stated:>4}]", s.slope);
         }
         println!();
     }
@@ -308,68 +433,10 @@ pub fn bench_scaling(out: Option<&std::path::Path>, json_out: bool) -> Result<()
             100.0 * bytes / seconds / stream
         );
     }
-    println!("aup: no bytes model (its sweeps run for counts set inside the kernel)");
     if let Some(f) = figure {
         println!("figure: {f}");
     }
     Ok(())
-}
-
-struct Chart<'a> {
-    series: &'a [Series],
-}
-
-impl Draw for Chart<'_> {
-    fn draw<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>) -> Result<()>
-    where
-        DB::ErrorType: 'static,
-    {
-        let panels = root.split_evenly((2, 2));
-        for (p, area) in panels.iter().enumerate() {
-            let mine: Vec<&Series> = self.series.iter().filter(|s| s.parameter == p).collect();
-            let (lo, hi) = mine
-                .iter()
-                .flat_map(|s| s.seconds.iter().copied())
-                .fold((f64::INFINITY, 0.0f64), |(a, b), t| (a.min(t), b.max(t)));
-            let xs = &mine[0].sizes;
-            let mut chart = ChartBuilder::on(area)
-                .caption(
-                    format!("time against {} (log-log)", SWEEPS[p].0),
-                    (FONT, 22),
-                )
-                .margin(15)
-                .x_label_area_size(45)
-                .y_label_area_size(70)
-                .build_cartesian_2d(
-                    (xs[0] * 0.8..xs[xs.len() - 1] * 1.25).log_scale(),
-                    (lo * 0.5..hi * 2.0).log_scale(),
-                )?;
-            chart
-                .configure_mesh()
-                .x_desc(SWEEPS[p].0)
-                .y_desc("seconds")
-                .label_style((FONT, 15))
-                .draw()?;
-            for (i, s) in mine.iter().enumerate() {
-                let c = crate::reproduce::plots::color(i);
-                let pts: Vec<(f64, f64)> = s
-                    .sizes
-                    .iter()
-                    .copied()
-                    .zip(s.seconds.iter().copied())
-                    .collect();
-                chart
-                    .draw_series(LineSeries::new(pts.clone(), c.stroke_width(2)))?
-                    .label(format!("{} (slope {:.2})", s.kernel, s.slope))
-                    .legend(move |(x, y)| {
-                        PathElement::new(vec![(x, y), (x + 20, y)], c.stroke_width(2))
-                    });
-                chart.draw_series(pts.iter().map(|&q| Circle::new(q, 4, c.filled())))?;
-            }
-            crate::reproduce::plots::legend(&mut chart, SeriesLabelPosition::UpperLeft, 13)?;
-        }
-        Ok(())
-    }
 }
 
 #[cfg(test)]
