@@ -61,10 +61,10 @@ use Stated::{Competing, Counted, Exponent};
 /// Alice's start is known, so the gradient (and NUTS) work on the states
 /// she can reach in H steps ([`rlsp::inference::reachable`]): with the
 /// band that window is about 2 x BAND x H states, whatever |S| is. AUP is
-/// timed per sweep and NUTS per gradient evaluation ([`counts`]): how many
+/// timed per sweep of each kind and NUTS per gradient evaluation ([`counts`]): how many
 /// of those a run takes is set by the values' convergence and the
 /// posterior's shape, not by a size.
-const KERNELS: [(&str, [Stated; 4]); 6] = [
+const KERNELS: [(&str, [Stated; 4]); 7] = [
     // O(H nnz) on the reachable window (about H states wide: H^2), plus
     // one O(window x F) contraction.
     (
@@ -88,11 +88,18 @@ const KERNELS: [(&str, [Stated; 4]); 6] = [
     // (`CoverageWork`).
     ("reachability", [Counted, Counted, Counted, Exponent(0.0)]),
     // Per sweep, over every state the robot can reach (a closure the MDP
-    // sets): an improvement reads every action (O(nnz(P) m)), an
-    // evaluation one action per reward (O(nnz(P) m / |A|)); the states and
-    // the mix are counted (`SweepWork`). H sets only which states the
-    // robot can act in.
-    ("aup", [Counted, Counted, Counted, Exponent(0.0)]),
+    // sets; counted, as `SweepWork::rows`): an improvement reads every
+    // action, O(nnz(P) m); an evaluation one action per state and reward,
+    // O(|S| m k), whatever |A| is. Timed apart (`SweepWork`'s seconds),
+    // each kind has one exponent; H sets only where the robot can act.
+    (
+        "aup improve",
+        [Counted, Exponent(0.0), Exponent(1.0), Exponent(0.0)],
+    ),
+    (
+        "aup evaluate",
+        [Counted, Exponent(0.0), Exponent(0.0), Exponent(0.0)],
+    ),
     // Per gradient evaluation: the gradient's cost, plus O(F) per step.
     (
         "nuts",
@@ -115,10 +122,68 @@ fn mdp(size: [usize; 4]) -> TabularMdp {
     rlsp::testing::random_mdp_within(n as u64 ^ 0x5ca1e, n, na, f, SUCCESSORS, BAND)
 }
 
+/// The kernels whose bytes moved are reported at the base size.
+const BANDWIDTH: [&str; 6] = [
+    "gradient",
+    "planning",
+    "deviation",
+    "reachability",
+    "aup",
+    "nuts",
+];
+
+/// The stepwise AUP penalty's seconds per improvement and per evaluation
+/// sweep at `size` (the medians over three runs after a warm-up, each
+/// run's seconds of a kind over its sweeps of that kind) and the states
+/// each sweep visits. Both kinds come from the same runs, kept per size.
+fn aup_sweeps(size: [usize; 4]) -> Result<([f64; 2], usize)> {
+    /// A size, its seconds per sweep of each kind, its states per sweep.
+    type Kept = ([usize; 4], [f64; 2], usize);
+    static KEPT: std::sync::Mutex<Vec<Kept>> = std::sync::Mutex::new(Vec::new());
+    let kept = |k: &Vec<Kept>| {
+        k.iter()
+            .find(|(s, _, _)| *s == size)
+            .map(|&(_, t, rows)| (t, rows))
+    };
+    if let Some(found) = kept(&KEPT.lock().expect("no panic while held")) {
+        return Ok(found);
+    }
+    let m = mdp(size);
+    let (h, start) = (size[1], m.n_states() / 2);
+    let run = || {
+        rlsp::penalties::attainable_utility_work(
+            &m,
+            start,
+            h,
+            Auxiliary::default(),
+            0.99,
+            Baseline::Stepwise,
+        )
+    };
+    let (_, first) = run()?;
+    let (mut improve, mut evaluate) = (Vec::new(), Vec::new());
+    for _ in 0..3 {
+        let (_, w) = run()?;
+        improve.push(w.improvement_seconds / w.improvements as f64);
+        evaluate.push(w.evaluation_seconds / w.evaluations as f64);
+    }
+    improve.sort_by(f64::total_cmp);
+    evaluate.sort_by(f64::total_cmp);
+    let found = ([improve[1], evaluate[1]], first.rows);
+    KEPT.lock()
+        .expect("no panic while held")
+        .push((size, found.0, found.1));
+    Ok(found)
+}
+
 /// Seconds of one run of `kernel` at `size`: the median of three samples
 /// after one warm-up run, each sample the mean of enough runs to take 10
 /// ms. The gradient and NUTS are timed after the problem's setup.
 fn time_kernel(kernel: &str, size: [usize; 4]) -> Result<f64> {
+    if let Some(kind) = kernel.strip_prefix("aup ") {
+        let ([improve, evaluate], _) = aup_sweeps(size)?;
+        return Ok(if kind == "improve" { improve } else { evaluate });
+    }
     let m = mdp(size);
     let h = size[1];
     let theta: Vec<f64> = (0..size[3]).map(|i| ((i % 5) as f64 - 2.0) / 4.0).collect();
@@ -217,8 +282,8 @@ fn bytes_moved(kernel: &str, size: [usize; 4]) -> Result<Option<f64>> {
 /// numbers the values' convergence and the posterior's shape set; 1 for
 /// the other kernels), and, for the [`Counted`] predictions, the work per
 /// unit: relative reachability's word operations on its coverage rows,
-/// transition entries and shortfalls (`CoverageWork::operations`), AUP's
-/// multiply-adds and writes per sweep (`SweepWork::operations` per sweep).
+/// transition entries and shortfalls (`CoverageWork::operations`), the
+/// states each AUP sweep visits (`SweepWork::rows`).
 fn counts(kernel: &str, size: [usize; 4]) -> Result<(f64, Option<f64>)> {
     let m = mdp(size);
     let h = size[1];
@@ -228,18 +293,7 @@ fn counts(kernel: &str, size: [usize; 4]) -> Result<(f64, Option<f64>)> {
             let (_, work) = rlsp::penalties::relative_reachability_work(&m, start, h)?;
             (1.0, Some(work.operations()))
         }
-        "aup" => {
-            let (_, work) = rlsp::penalties::attainable_utility_work(
-                &m,
-                start,
-                h,
-                Auxiliary::default(),
-                0.99,
-                Baseline::Stepwise,
-            )?;
-            let sweeps = work.sweeps() as f64;
-            (sweeps, Some(work.operations() / sweeps))
-        }
+        "aup improve" | "aup evaluate" => (1.0, Some(aup_sweeps(size)?.1 as f64)),
         "nuts" => {
             let observed = rlsp::testing::reachable_state(&m, start, h);
             let prior = Prior::Gaussian {
@@ -330,7 +384,7 @@ pub fn bench_scaling(out: Option<&std::path::Path>, json_out: bool) -> Result<()
     drop(task);
     let stream = crate::bench::stream_bandwidth();
     let mut traffic = Vec::new();
-    for (kernel, _) in KERNELS {
+    for kernel in BANDWIDTH {
         if let Some(bytes) = bytes_moved(kernel, BASE)? {
             let seconds = time_kernel(kernel, BASE)?;
             traffic.push((kernel, bytes, seconds));
@@ -396,7 +450,7 @@ pub fn bench_scaling(out: Option<&std::path::Path>, json_out: bool) -> Result<()
         "random stochastic MDPs, up to {SUCCESSORS} successors within {BAND} states; base |S| {}, H {}, |A| {}, F {}",
         BASE[0], BASE[1], BASE[2], BASE[3]
     );
-    println!("measured slope of log time against log size, one thread (aup per sweep, nuts per gradient evaluation)");
+    println!("measured slope of log time against log size, one thread (aup per sweep of each kind, nuts per gradient evaluation)");
     println!("in brackets the stated exponent, or with two decimals the slope of the work the kernel counted; - where two terms compete; * more than 0.15 from it");
     print!("{:<13}", "kernel");
     for (name, _) in SWEEPS {

@@ -7,6 +7,7 @@ use crate::mdp::TabularMdp;
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use rayon::prelude::*;
+use std::time::Instant;
 
 /// Default number of random auxiliary rewards (the default of DeepMind's
 /// side-effects-penalties code, which implements AUP's deviation measure).
@@ -116,8 +117,8 @@ pub fn attainable_utilities(
 /// The sweeps an attainable-utility penalty ran
 /// ([`super::attainable_utility_work`]): their number is set by the
 /// discount and the tolerance as the values converge, not by the problem's
-/// size, so a cost model counts them.
-#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+/// size, so a cost model counts them (and times the two kinds apart).
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub struct SweepWork {
     /// Value-iteration sweeps (every action of every swept state).
     pub improvements: usize,
@@ -132,6 +133,10 @@ pub struct SweepWork {
     pub rewards: usize,
     /// Actions per state.
     pub actions: usize,
+    /// Seconds the improvements took, in all.
+    pub improvement_seconds: f64,
+    /// Seconds the evaluations took, in all.
+    pub evaluation_seconds: f64,
 }
 
 impl SweepWork {
@@ -151,18 +156,6 @@ impl SweepWork {
         let improvement = 12.0 * self.entries as f64 + 8.0 * table + 12.0 * table;
         let one_action = 12.0 * self.entries as f64 / self.actions.max(1) as f64;
         let evaluation = one_action + 8.0 * table + 4.0 * table + 8.0 * table;
-        self.improvements as f64 * improvement + self.evaluations as f64 * evaluation
-    }
-
-    /// Multiply-adds and value writes: an improvement takes every action's
-    /// entries for each of the m rewards, an evaluation one action's (on
-    /// average `entries / actions` per state) for each; both write m values
-    /// per state.
-    pub fn operations(&self) -> f64 {
-        let (m, rows) = (self.rewards as f64, self.rows as f64);
-        let entries = self.entries as f64;
-        let improvement = m * (entries + rows);
-        let evaluation = m * (entries / self.actions.max(1) as f64 + rows);
         self.improvements as f64 * improvement + self.evaluations as f64 * evaluation
     }
 }
@@ -216,15 +209,19 @@ pub(super) fn utilities_on(
     let task = crate::progress::Task::start("attainable utilities (policy improvements)", 0);
     loop {
         task.advance(1);
+        let clock = Instant::now();
         let moved = sweeps.improve(&mut values, &u, discount);
         work.improvements += 1;
+        work.improvement_seconds += clock.elapsed().as_secs_f64();
         if moved <= tolerance {
             break;
         }
+        let clock = Instant::now();
         for _ in 0..EVALUATION_SWEEPS {
             sweeps.evaluate(&mut values, &u, discount);
         }
         work.evaluations += EVALUATION_SWEEPS;
+        work.evaluation_seconds += clock.elapsed().as_secs_f64();
     }
     // Rows outside the set were never swept (their buffers hold the
     // start); nothing reads them, but they are documented as 0.
@@ -256,9 +253,11 @@ pub(super) fn rollout_values(
     let mut sweeps = Sweeps::new(mdp, m, rows);
     sweeps.actions.fill(noop as u32);
     let mut w = values.to_vec();
+    let clock = Instant::now();
     loop {
         work.evaluations += 1;
         if sweeps.evaluate(&mut w, &reward, discount) <= tolerance {
+            work.evaluation_seconds += clock.elapsed().as_secs_f64();
             break w;
         }
     }

@@ -307,7 +307,8 @@ mod tests {
             assert!(work.improvements >= 2, "{work:?}");
             let rollouts = work.evaluations - 5 * (work.improvements - 1);
             assert_eq!(rollouts > 0, baseline == Baseline::Stepwise, "{work:?}");
-            assert!(work.bytes() > 0.0 && work.operations() > 0.0);
+            assert!(work.bytes() > 0.0);
+            assert!(work.improvement_seconds > 0.0 && work.evaluation_seconds > 0.0);
         }
     }
 }
