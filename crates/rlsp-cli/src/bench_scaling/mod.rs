@@ -415,12 +415,14 @@ pub fn bench_scaling(out: Option<&std::path::Path>, json_out: bool) -> Result<()
                     "sizes": s.sizes,
                     "seconds": s.seconds,
                     "slope": s.slope,
-                    "stated": match s.stated {
+                    // The predicted slope (null where terms compete),
+                    // and what it comes from.
+                    "stated": s.predicted,
+                    "prediction": match s.stated {
                         Exponent(_) => "exponent",
                         Counted => "counted work",
                         Competing => "competing terms",
                     },
-                    "predicted": s.predicted,
                     "agrees": s.agrees(),
                 })
             })
