@@ -15,7 +15,12 @@ static PEAK: AtomicUsize = AtomicUsize::new(0);
 
 fn grow(bytes: usize) {
     let live = LIVE.fetch_add(bytes, Ordering::Relaxed) + bytes;
-    PEAK.fetch_max(live, Ordering::Relaxed);
+    // A read first: most allocations do not raise the peak, and a read
+    // leaves the counter's cache line shared between the cores where the
+    // read-modify-write of `fetch_max` would take it from the other core.
+    if live > PEAK.load(Ordering::Relaxed) {
+        PEAK.fetch_max(live, Ordering::Relaxed);
+    }
 }
 
 // SAFETY: every call is forwarded unchanged to the system allocator; the

@@ -129,6 +129,24 @@ pub(crate) fn blocks_of_one(out: &mut [f64], width: usize, f: impl Fn(usize, &mu
     fold_blocks_of_one(out, width, f, ((), |(), ()| ()));
 }
 
+/// Numbers of scratch a block keeps on the stack: three per action for up
+/// to 32 actions. Longer scratch goes on the heap.
+const STACK_SCRATCH: usize = 96;
+
+/// Runs `f` on `len` zeros of scratch, on the stack when they fit: the
+/// per-block kernels run once per block and step, so a small MDP's
+/// gradient would otherwise allocate (and free) once per step, each time
+/// through the counting allocator's shared counters.
+#[inline(always)]
+pub(crate) fn with_scratch<R>(len: usize, f: impl FnOnce(&mut [f64]) -> R) -> R {
+    if len <= STACK_SCRATCH {
+        let mut stack = [0.0; STACK_SCRATCH];
+        f(&mut stack[..len])
+    } else {
+        f(&mut vec![0.0; len])
+    }
+}
+
 /// The two-output kernel behind [`for_each_state`] and
 /// [`for_each_set_state`].
 fn rows_of_two(
@@ -141,15 +159,16 @@ fn rows_of_two(
     f: impl Fn(usize, &mut [f64], &mut [f64], &mut [f64]) + Sync,
 ) {
     blocks_of_two(a, wa, b, wb, |first, ca, cb| {
-        let mut scratch = vec![0.0; scratch_len];
-        rows.visit(first, ca.len() / wa, |s| {
-            let i = s - first;
-            f(
-                s,
-                &mut ca[i * wa..(i + 1) * wa],
-                &mut cb[i * wb..(i + 1) * wb],
-                &mut scratch,
-            );
+        with_scratch(scratch_len, |scratch| {
+            rows.visit(first, ca.len() / wa, |s| {
+                let i = s - first;
+                f(
+                    s,
+                    &mut ca[i * wa..(i + 1) * wa],
+                    &mut cb[i * wb..(i + 1) * wb],
+                    scratch,
+                );
+            });
         });
     });
 }
@@ -163,10 +182,11 @@ fn rows_of_one(
     f: impl Fn(usize, &mut [f64], &mut [f64]) + Sync,
 ) {
     blocks_of_one(out, width, |first, chunk| {
-        let mut scratch = vec![0.0; scratch_len];
-        rows.visit(first, chunk.len() / width, |s| {
-            let i = s - first;
-            f(s, &mut chunk[i * width..(i + 1) * width], &mut scratch);
+        with_scratch(scratch_len, |scratch| {
+            rows.visit(first, chunk.len() / width, |s| {
+                let i = s - first;
+                f(s, &mut chunk[i * width..(i + 1) * width], scratch);
+            });
         });
     });
 }

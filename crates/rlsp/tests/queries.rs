@@ -76,26 +76,22 @@ fn on_the_far_vase_one_question_or_caution_walks_around_it() {
 #[test]
 fn restarted_sessions_with_the_same_replies_reuse_the_reruns_and_change_nothing() {
     // min_ess 1: the inference runs again after every reply, so each round
-    // is a rerun whose draws the second session may find kept.
+    // is a rerun whose draws a later session may find kept. Replies are
+    // chosen, so which sessions share how many is known.
     let p = Problem::by_name("room/far-vase").unwrap();
     let eval = EvaluationParams::default();
     let params = AskParams {
         min_ess: 1.0,
         ..AskParams::default()
     };
-    let truth = p.true_theta().unwrap().to_vec();
-    let session = |start: &Asking, seed: u64| {
-        let mut s = start.restart(AskParams { seed, ..params }).unwrap();
-        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(seed);
+    let session = |start: &Asking, model: AnswerModel, replies: [usize; 3]| {
+        let mut s = start.restart(AskParams { model, ..params }).unwrap();
+        let mut k = 0;
         s.run(
             3,
             |q| {
-                Ok::<_, rlsp::RlspError>(simulated_reply(
-                    &q.question,
-                    &truth,
-                    &params.model,
-                    &mut rng,
-                ))
+                k += 1;
+                Ok::<_, rlsp::RlspError>(replies[k - 1] % q.replies().len())
             },
             |_, _| {},
         )
@@ -103,30 +99,45 @@ fn restarted_sessions_with_the_same_replies_reuse_the_reruns_and_change_nothing(
         s.rounds().to_vec()
     };
     let start = Asking::new(&p, &nuts(100), &eval, params).unwrap();
-    let first = session(&start, 0);
-    let reruns = first.iter().filter(|r| r.resampled).count();
-    assert_eq!(reruns, 3, "every reply reran the inference");
+    let model = AnswerModel::default();
+    let first = session(&start, model, [0, 0, 0]);
+    assert_eq!(first.len(), 3);
+    assert!(
+        first.iter().all(|r| r.resampled),
+        "every reply reran the inference"
+    );
     assert_eq!(start.reused_runs(), 0);
     // The same replies again: every rerun is found, and the rounds are
     // those of the first session, bit for bit.
-    let again = session(&start, 0);
+    assert_eq!(session(&start, model, [0, 0, 0]), first);
     assert_eq!(start.reused_runs(), 3);
-    assert_eq!(again, first);
-    // Against a start of its own (nothing kept): the same rounds too.
-    let fresh = Asking::new(&p, &nuts(100), &eval, params).unwrap();
-    assert_eq!(session(&fresh, 0), first);
-    assert_eq!(fresh.reused_runs(), 0);
-    // Other replies (another seed's) share at most the first ones' runs.
-    let other = session(&start, 1);
-    let shared = first
-        .iter()
-        .zip(&other)
-        .take_while(|(a, b)| a.query.question == b.query.question && a.reply == b.reply)
-        .count();
-    assert_eq!(start.reused_runs(), 3 + shared);
-    // And they are the rounds a start that kept only seed 0's runs gives.
-    assert_eq!(session(&fresh, 1), other);
-    assert_eq!(fresh.reused_runs(), shared);
+    // The same first reply, then another: one run shared, and the rounds
+    // are those of a start that kept nothing.
+    let other = session(&start, model, [0, 1, 0]);
+    assert_eq!(start.reused_runs(), 4);
+    assert_eq!(other[0], first[0]);
+    assert_ne!(other[1].reply, first[1].reply);
+    let cold = Asking::new(&p, &nuts(100), &eval, params).unwrap();
+    assert_eq!(session(&cold, model, [0, 1, 0]), other);
+    assert_eq!(cold.reused_runs(), 0);
+    assert_eq!(session(&cold, model, [0, 0, 0]), first);
+    // Another answer model makes other likelihood terms: nothing shared.
+    let noisier = AnswerModel {
+        noise: 0.2,
+        ..model
+    };
+    let before = start.reused_runs();
+    let _ = session(&start, noisier, [0, 0, 0]);
+    assert_eq!(start.reused_runs(), before);
+    // A session that is never restarted keeps nothing (its replies only
+    // grow, so it could never find them again).
+    let mut lone = Asking::new(&p, &nuts(100), &eval, params).unwrap();
+    for _ in 0..2 {
+        let q = lone.next_query().unwrap().unwrap();
+        lone.answer(q, 0).unwrap();
+    }
+    assert_eq!(lone.rounds(), &first[..2]);
+    assert_eq!(lone.reused_runs(), 0);
 }
 
 #[test]

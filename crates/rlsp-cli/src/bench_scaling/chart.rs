@@ -39,7 +39,7 @@ impl Draw for Chart<'_> {
             chart
                 .configure_mesh()
                 .x_desc(SWEEPS[p].0)
-                .y_desc("seconds")
+                .y_desc("seconds (per call, AUP sweep, NUTS gradient)")
                 .label_style((FONT, 15))
                 .draw()?;
             for (i, s) in mine.iter().enumerate() {

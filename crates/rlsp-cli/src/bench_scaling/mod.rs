@@ -12,9 +12,7 @@ use crate::reproduce::plots::{register_fonts, save};
 use anyhow::Result;
 use chart::Chart;
 use rlsp::inference::{GradientAlgorithm, Nuts, NutsParams};
-use rlsp::penalties::{
-    attainable_utility, feature_deviation, relative_reachability, Auxiliary, Baseline,
-};
+use rlsp::penalties::{feature_deviation, relative_reachability, Auxiliary, Baseline};
 use rlsp::planning::{value_iteration, Reward};
 use rlsp::{InferenceProblem, Initial, Prior, TabularMdp};
 use serde_json::json;
@@ -132,14 +130,35 @@ const BANDWIDTH: [&str; 6] = [
     "nuts",
 ];
 
+/// The kernel's AUP penalty (stepwise, the default auxiliary rewards and
+/// discount) and its sweeps.
+fn stepwise_aup(
+    m: &TabularMdp,
+    start: usize,
+    h: usize,
+) -> Result<(rlsp::penalties::Penalty, rlsp::penalties::SweepWork)> {
+    Ok(rlsp::penalties::attainable_utility_work(
+        m,
+        start,
+        h,
+        Auxiliary::default(),
+        0.99,
+        Baseline::Stepwise,
+    )?)
+}
+
+/// A size, its AUP seconds per sweep of each kind, its states per sweep.
+type Kept = ([usize; 4], [f64; 2], usize);
+
+/// [`aup_sweeps`]'s measurements in this run (cleared when a run starts:
+/// all of them are taken on its one-thread pool).
+static KEPT: std::sync::Mutex<Vec<Kept>> = std::sync::Mutex::new(Vec::new());
+
 /// The stepwise AUP penalty's seconds per improvement and per evaluation
 /// sweep at `size` (the medians over three runs after a warm-up, each
 /// run's seconds of a kind over its sweeps of that kind) and the states
 /// each sweep visits. Both kinds come from the same runs, kept per size.
 fn aup_sweeps(size: [usize; 4]) -> Result<([f64; 2], usize)> {
-    /// A size, its seconds per sweep of each kind, its states per sweep.
-    type Kept = ([usize; 4], [f64; 2], usize);
-    static KEPT: std::sync::Mutex<Vec<Kept>> = std::sync::Mutex::new(Vec::new());
     let kept = |k: &Vec<Kept>| {
         k.iter()
             .find(|(s, _, _)| *s == size)
@@ -150,16 +169,7 @@ fn aup_sweeps(size: [usize; 4]) -> Result<([f64; 2], usize)> {
     }
     let m = mdp(size);
     let (h, start) = (size[1], m.n_states() / 2);
-    let run = || {
-        rlsp::penalties::attainable_utility_work(
-            &m,
-            start,
-            h,
-            Auxiliary::default(),
-            0.99,
-            Baseline::Stepwise,
-        )
-    };
+    let run = || stepwise_aup(&m, start, h);
     let (_, first) = run()?;
     let (mut improve, mut evaluate) = (Vec::new(), Vec::new());
     for _ in 0..3 {
@@ -215,7 +225,7 @@ fn time_kernel(kernel: &str, size: [usize; 4]) -> Result<f64> {
                 relative_reachability(&m, start, h)?;
             }
             "aup" => {
-                attainable_utility(&m, start, h, Auxiliary::default(), 0.99, Baseline::Stepwise)?;
+                stepwise_aup(&m, start, h)?;
             }
             _ => {
                 short_nuts()?.run(&ip)?;
@@ -261,18 +271,7 @@ fn bytes_moved(kernel: &str, size: [usize; 4]) -> Result<Option<f64>> {
             let samples = short_nuts()?.run(&ip)?;
             Some(gradient * samples.gradient_evaluations() as f64)
         }
-        "aup" => Some(
-            rlsp::penalties::attainable_utility_work(
-                &m,
-                start,
-                h,
-                Auxiliary::default(),
-                0.99,
-                Baseline::Stepwise,
-            )?
-            .1
-            .bytes(),
-        ),
+        "aup" => Some(stepwise_aup(&m, start, h)?.1.bytes()),
         _ => None,
     })
 }
@@ -341,6 +340,7 @@ impl Series {
 /// `rlsp bench --scaling`
 pub fn bench_scaling(out: Option<&std::path::Path>, json_out: bool) -> Result<()> {
     let mut series = Vec::new();
+    KEPT.lock().expect("no panic while held").clear();
     let task = rlsp::progress::Task::start(
         "scaling (kernel x parameter x size)",
         (KERNELS.len() * SWEEPS.len() * 4) as u64,
@@ -365,6 +365,7 @@ pub fn bench_scaling(out: Option<&std::path::Path>, json_out: bool) -> Result<()
                 task.advance(1);
             }
             let sizes: Vec<f64> = values.iter().map(|&v| v as f64).collect();
+            assert!(stated[p] != Counted || work.len() == sizes.len());
             let predicted = match stated[p] {
                 Exponent(e) => Some(e),
                 Counted => Some(slope(&sizes, &work)),

@@ -210,8 +210,11 @@ fn report(
     let reused: usize = records.iter().map(|r| r.reused_runs).sum();
     let _ = writeln!(
         md,
-        "NUTS ran again {reruns} times in all; {reused} of them had the same answers so far as an \
-         earlier session of the same problem and took its draws (the same draws a new run gives).\n"
+        "The sessions needed NUTS again {reruns} times in all; {reused} of those took the draws an \
+         earlier session of the same problem had run for the same answers so far (the same draws a \
+         new run gives), so NUTS ran again {} times. The split varies from run to run: two sessions that \
+         reach the same answers at the same moment both run it.\n",
+        reruns.saturating_sub(reused)
     );
     let _ = writeln!(md, "![regret]({png})\n");
     md.push_str("## Mean regret over the problems\n\n| rule |");

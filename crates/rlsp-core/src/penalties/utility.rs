@@ -131,6 +131,7 @@ fn stepwise(
 
 #[cfg(test)]
 mod tests {
+    use super::super::auxiliary::EVALUATION_SWEEPS;
     use super::super::{attainable_utilities, AUXILIARY_DISCOUNT};
     use super::*;
     use crate::mdp::Transitions;
@@ -283,10 +284,8 @@ mod tests {
     fn the_work_counts_the_sweeps_the_states_and_their_entries() {
         let mdp = crate::testing::random_mdp_within(7, 200, 3, 2, 3, 8);
         for baseline in [Baseline::Stepwise, Baseline::Inaction, Baseline::Start] {
-            let (penalty, work) =
+            let (_, work) =
                 attainable_utility_work(&mdp, 50, 6, Auxiliary::default(), G, baseline).unwrap();
-            let plain = attainable_utility(&mdp, 50, 6, Auxiliary::default(), G, baseline).unwrap();
-            assert_eq!(penalty, plain);
             let rows = match baseline {
                 Baseline::Stepwise => closure(&mdp, 50),
                 _ => all_states(mdp.n_states()),
@@ -305,7 +304,7 @@ mod tests {
             // Value iteration stops on an improvement, after five
             // evaluations per earlier one; the stepwise rollouts add theirs.
             assert!(work.improvements >= 2, "{work:?}");
-            let rollouts = work.evaluations - 5 * (work.improvements - 1);
+            let rollouts = work.evaluations - EVALUATION_SWEEPS * (work.improvements - 1);
             assert_eq!(rollouts > 0, baseline == Baseline::Stepwise, "{work:?}");
             assert!(work.bytes() > 0.0);
             assert!(work.improvement_seconds > 0.0 && work.evaluation_seconds > 0.0);

@@ -53,8 +53,10 @@ pub struct ProblemRecord {
     pub cautious_score: f64,
     /// Every session.
     pub sessions: Vec<SessionRecord>,
-    /// Reruns of the inference (the sessions' `reruns`, summed) that found
-    /// the draws of an earlier session with the same replies so far.
+    /// Reruns of the inference (of the sessions' `reruns`, summed) that
+    /// took the draws an earlier session had run for the same replies so
+    /// far ([`super::Asking::reused_runs`]: at least this many could be,
+    /// and the count depends on the threads' timing).
     pub reused_runs: usize,
 }
 

@@ -181,6 +181,7 @@ impl<'p> Asking<'p> {
     /// Settings out of range (as [`Asking::new`]).
     pub fn restart(&self, params: AskParams) -> Result<Self> {
         check_params(&params)?;
+        self.reruns.share();
         let mut s = self.clone();
         s.params = params;
         s.rng = ChaCha8Rng::seed_from_u64(params.seed);
@@ -195,9 +196,14 @@ impl<'p> Asking<'p> {
         self.initial_score
     }
 
-    /// How many times a reply's rerun of the inference found its draws
-    /// already made, by this session or one restarted from the same start
-    /// with the same replies so far (the draws are the same either way).
+    /// How many times, over this session, the start it was restarted from
+    /// and every session restarted from that start, a reply's rerun of the
+    /// inference found the draws another of them had run for the same
+    /// replies so far (the draws are the same either way), instead of
+    /// running it. A lower bound on what could be shared: two sessions
+    /// reaching the same replies at the same moment both run it, so the
+    /// count depends on the threads' timing. Only restarted families keep
+    /// draws.
     pub fn reused_runs(&self) -> usize {
         self.reruns.hits()
     }

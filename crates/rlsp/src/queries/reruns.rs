@@ -6,31 +6,42 @@
 //! so far are the same, which the experiment's sessions often are (the
 //! same first question, answered the same way), need it only once. A hit
 //! returns the very draws a new run would: the sessions' results do not
-//! change, only their time.
+//! change, only their time. A lone session's replies only grow, so it
+//! never finds its own runs: draws are kept only once a session has been
+//! restarted.
 
 use crate::error::Result;
 use crate::inference::Answers;
-use std::sync::atomic::{AtomicUsize, Ordering};
+use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
 use std::sync::{Arc, Mutex, PoisonError};
 
-/// Most sets of replies kept: the draws of one are `draws x features`
-/// numbers (2,000 x 14 for apples/default at the experiment's settings,
-/// 224 KB), so 64 stay below 16 MB.
-const KEPT: usize = 64;
+/// Most bytes of draws kept (64 sets of 2,000 draws x 14 features, the
+/// experiment's apples/default); the oldest sets go first.
+const KEPT_BYTES: usize = 16 << 20;
 
 /// Draws by the replies they were run on, oldest first.
 #[derive(Debug, Default)]
 pub(super) struct Reruns {
     done: Mutex<Vec<(Answers, Arc<Vec<f64>>)>>,
+    /// Whether a session was restarted from the start (only then can a
+    /// set of replies come again).
+    shared: AtomicBool,
     hits: AtomicUsize,
 }
 
 impl Reruns {
+    /// From now on, runs are kept for the sessions restarted from the
+    /// start.
+    pub(super) fn share(&self) {
+        self.shared.store(true, Ordering::Relaxed);
+    }
+
     /// The draws for `answers`: kept ones if these replies were run
-    /// before, else `run(answers)`'s, then kept. The lock is not held
-    /// while `run` runs (it runs in parallel itself), so two sessions that
-    /// reach the same replies at the same time may both run it; they get
-    /// the same draws.
+    /// before, else `run(answers)`'s, then kept (if shared). The lock is
+    /// not held while `run` runs (it runs in parallel itself, and a thread
+    /// waiting in it may take up a sibling session's work), so two
+    /// sessions that reach the same replies at the same time may both run
+    /// it; they get the same draws.
     pub(super) fn draws(
         &self,
         answers: Answers,
@@ -41,12 +52,17 @@ impl Reruns {
             return Ok(d);
         }
         let draws = Arc::new(run(&answers)?);
+        if !self.shared.load(Ordering::Relaxed) {
+            return Ok(draws);
+        }
         let mut done = self.done.lock().unwrap_or_else(PoisonError::into_inner);
         if !done.iter().any(|(a, _)| *a == answers) {
-            if done.len() == KEPT {
+            done.push((answers, Arc::clone(&draws)));
+            let bytes =
+                |d: &[(Answers, Arc<Vec<f64>>)]| d.iter().map(|(_, x)| 8 * x.len()).sum::<usize>();
+            while done.len() > 1 && bytes(&done) > KEPT_BYTES {
                 done.remove(0);
             }
-            done.push((answers, Arc::clone(&draws)));
         }
         Ok(draws)
     }

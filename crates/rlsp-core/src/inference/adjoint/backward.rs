@@ -5,7 +5,7 @@ use super::workspace::{reuse, Setup, Workspace};
 use crate::bitset;
 use crate::inference::scales::{BetaCode, Scales, Table};
 use crate::inference::step::{log_sum, Backup, StepInput};
-use crate::parallel::{fold_blocks_of_one, fold_blocks_of_two};
+use crate::parallel::{fold_blocks_of_one, fold_blocks_of_two, with_scratch};
 
 /// How much of pass 1 to keep.
 #[derive(Clone, Copy, PartialEq, Eq)]
@@ -306,8 +306,6 @@ impl BackupKernel<'_> {
     /// their normalisers into `norms`), gathering what closes the step.
     #[inline(always)]
     fn block(&self, first: usize, rows: &mut [f64], norms: Option<&mut [f64]>) -> Closing {
-        // pi, rho and the log path's terms per action (`StepInput::policy`).
-        let mut scratch = vec![0.0; 3 * self.step.mdp.n_actions()];
         let range = (self.bits, first, rows.len() / 2);
         let mut out = BlockOut {
             rows,
@@ -315,15 +313,13 @@ impl BackupKernel<'_> {
             closing: Closing::default(),
         };
         let (t, scales, table) = (self.t, self.scales, self.table);
-        self.step.backups(
-            t,
-            scales,
-            table,
-            range,
-            &mut out,
-            &mut scratch,
-            |out, s, b| out.take(s - first, &b),
-        );
+        // pi, rho and the log path's terms per action (`StepInput::policy`).
+        with_scratch(3 * self.step.mdp.n_actions(), |scratch| {
+            self.step
+                .backups(t, scales, table, range, &mut out, scratch, |out, s, b| {
+                    out.take(s - first, &b)
+                });
+        });
         out.closing
     }
 }

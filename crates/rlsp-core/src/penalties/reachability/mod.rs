@@ -111,13 +111,12 @@ impl CoverageWork {
 
     /// Word operations: a multiply-add (or, for bits, an OR) per word of a
     /// row for each transition entry read, a write per word of each row
-    /// written, and, per block, a difference-and-sum for each of its
-    /// columns in each shortfall. The shortfalls dominate where the
-    /// support is wide.
+    /// written, and, per block, a difference-and-sum per word (a column in
+    /// f64, or 64 columns of bits and a count) in each shortfall. The
+    /// shortfalls dominate where the support is wide.
     pub fn operations(&self) -> f64 {
         let words = (self.row_bytes / 8).max(1);
-        ((self.entries_read + self.rows_written) * words
-            + self.blocks * self.shortfalls * BLOCK as u64) as f64
+        ((self.entries_read + self.rows_written + self.blocks * self.shortfalls) * words) as f64
     }
 }
 
@@ -304,8 +303,7 @@ fn shortfalls(
     let per_chunk = if mdp.is_deterministic() {
         2 * n * 8 * WORDS as u128
     } else {
-        // Two coverage tables, three bit sets (live, next live, to visit)
-        // The needed layers: a bit set of the states per step.
+        // Two coverage tables, three bit sets (live, next live, to visit).
         2 * n * 8 * BLOCK as u128
             + 3 * (n / 8 + 8)
             + by_rows(mdp).map_or(0, |_| mdp.n_rows() as u128 * (8 * BLOCK as u128 + 9))
