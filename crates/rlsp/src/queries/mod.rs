@@ -293,12 +293,14 @@ impl<'p> Asking<'p> {
             {
                 thetas.push(self.belief.person_row(i).to_vec());
             }
-            let plans: Vec<Arc<Outcome>> = self
-                .planner
-                .distinct_plans(&thetas)?
-                .into_iter()
-                .map(Arc::new)
-                .collect();
+            let planner = &self.planner;
+            let plans = self.reruns.plans(&thetas, || {
+                Ok(planner
+                    .distinct_plans(&thetas)?
+                    .into_iter()
+                    .map(Arc::new)
+                    .collect())
+            })?;
             'pairs: for i in 0..plans.len() {
                 for j in i + 1..plans.len() {
                     if queries.len() >= self.params.candidates {
