@@ -110,8 +110,9 @@ pub struct Asking<'p> {
     living: f64,
     initial_score: Option<f64>,
     rng: ChaCha8Rng,
-    /// The inference's draws for every set of replies run so far, shared
-    /// with the sessions restarted from this one.
+    /// The inference's draws for every set of replies run so far, and the
+    /// candidate plans made, shared with the sessions restarted from this
+    /// one (kept only once one is).
     reruns: Arc<Reruns>,
 }
 
