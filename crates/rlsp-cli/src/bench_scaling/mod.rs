@@ -62,7 +62,7 @@ use Stated::{Competing, Counted, Exponent};
 /// timed per sweep of each kind and NUTS per gradient evaluation ([`counts`]): how many
 /// of those a run takes is set by the values' convergence and the
 /// posterior's shape, not by a size.
-const KERNELS: [(&str, [Stated; 4]); 7] = [
+const KERNELS: [(&str, [Stated; 4]); 8] = [
     // O(H nnz) on the reachable window (about H states wide: H^2), plus
     // one O(window x F) contraction.
     (
@@ -79,12 +79,17 @@ const KERNELS: [(&str, [Stated; 4]); 7] = [
         "deviation",
         [Exponent(1.0), Exponent(0.0), Exponent(0.0), Exponent(1.0)],
     ),
-    // The shortfall sums, O(|support| |S| |columns|), plus the coverage,
-    // at most O(H nnz(P) |columns|) but less where few states are live:
-    // the support, the columns and the live states grow with |S|, H and
-    // |A| by how each random MDP spreads, which the kernel counts
-    // (`CoverageWork`).
-    ("reachability", [Counted, Counted, Counted, Exponent(0.0)]),
+    // Relative reachability, each phase timed apart (`CoverageWork`'s
+    // seconds): the coverage steps, at most O(H nnz(P) |columns|) but less
+    // where few states are live, and the shortfall sums, O(|support| |S|
+    // |columns|). The support, the columns and the live states grow with
+    // |S|, H and |A| by how each random MDP spreads, which the kernel
+    // counts (`CoverageWork::{coverage,shortfall}_operations`).
+    ("reach coverage", [Counted, Counted, Counted, Exponent(0.0)]),
+    (
+        "reach shortfall",
+        [Counted, Counted, Counted, Exponent(0.0)],
+    ),
     // Per sweep, over every state the robot can reach (a closure the MDP
     // sets; counted, as `SweepWork::rows`): an improvement reads every
     // action, O(nnz(P) m); an evaluation one action per state and reward,
@@ -147,6 +152,39 @@ fn stepwise_aup(
     )?)
 }
 
+/// A size, relative reachability's seconds in each phase and its counted
+/// operations in each.
+type Phases = ([usize; 4], [f64; 2], [f64; 2]);
+
+/// [`reach_phases`]'s measurements in this run.
+static PHASES: std::sync::Mutex<Vec<Phases>> = std::sync::Mutex::new(Vec::new());
+
+/// Relative reachability's (inaction baseline) seconds in its coverage
+/// steps and in its shortfall sums at `size` (medians over three runs
+/// after a warm-up), and the operations it counted in each.
+fn reach_phases(size: [usize; 4]) -> Result<([f64; 2], [f64; 2])> {
+    let lock = || PHASES.lock().expect("no panic while held");
+    if let Some(&(_, t, o)) = lock().iter().find(|(s, _, _)| *s == size) {
+        return Ok((t, o));
+    }
+    let m = mdp(size);
+    let (h, start) = (size[1], m.n_states() / 2);
+    let run = || rlsp::penalties::relative_reachability_work(&m, start, h);
+    let (_, first) = run()?;
+    let (mut coverage, mut shortfall) = (Vec::new(), Vec::new());
+    for _ in 0..3 {
+        let (_, w) = run()?;
+        coverage.push(w.coverage_seconds);
+        shortfall.push(w.shortfall_seconds);
+    }
+    coverage.sort_by(f64::total_cmp);
+    shortfall.sort_by(f64::total_cmp);
+    let seconds = [coverage[1], shortfall[1]];
+    let operations = [first.coverage_operations(), first.shortfall_operations()];
+    lock().push((size, seconds, operations));
+    Ok((seconds, operations))
+}
+
 /// A size, its AUP seconds per sweep of each kind, its states per sweep.
 type Kept = ([usize; 4], [f64; 2], usize);
 
@@ -193,6 +231,14 @@ fn time_kernel(kernel: &str, size: [usize; 4]) -> Result<f64> {
     if let Some(kind) = kernel.strip_prefix("aup ") {
         let ([improve, evaluate], _) = aup_sweeps(size)?;
         return Ok(if kind == "improve" { improve } else { evaluate });
+    }
+    if let Some(phase) = kernel.strip_prefix("reach ") {
+        let ([coverage, shortfall], _) = reach_phases(size)?;
+        return Ok(if phase == "coverage" {
+            coverage
+        } else {
+            shortfall
+        });
     }
     let m = mdp(size);
     let h = size[1];
@@ -280,18 +326,17 @@ fn bytes_moved(kernel: &str, size: [usize; 4]) -> Result<Option<f64>> {
 /// stated cost is per (AUP's sweeps and NUTS's gradient evaluations, whose
 /// numbers the values' convergence and the posterior's shape set; 1 for
 /// the other kernels), and, for the [`Counted`] predictions, the work per
-/// unit: relative reachability's word operations on its coverage rows,
-/// transition entries and shortfalls (`CoverageWork::operations`), the
-/// states each AUP sweep visits (`SweepWork::rows`).
+/// unit: relative reachability's word operations in each phase (the
+/// coverage's rows and transition entries, the shortfalls:
+/// `CoverageWork::{coverage,shortfall}_operations`), the states each AUP
+/// sweep visits (`SweepWork::rows`).
 fn counts(kernel: &str, size: [usize; 4]) -> Result<(f64, Option<f64>)> {
     let m = mdp(size);
     let h = size[1];
     let start = m.n_states() / 2;
     Ok(match kernel {
-        "reachability" => {
-            let (_, work) = rlsp::penalties::relative_reachability_work(&m, start, h)?;
-            (1.0, Some(work.operations()))
-        }
+        "reach coverage" => (1.0, Some(reach_phases(size)?.1[0])),
+        "reach shortfall" => (1.0, Some(reach_phases(size)?.1[1])),
         "aup improve" | "aup evaluate" => (1.0, Some(aup_sweeps(size)?.1 as f64)),
         "nuts" => {
             let observed = rlsp::testing::reachable_state(&m, start, h);
@@ -341,6 +386,7 @@ impl Series {
 pub fn bench_scaling(out: Option<&std::path::Path>, json_out: bool) -> Result<()> {
     let mut series = Vec::new();
     KEPT.lock().expect("no panic while held").clear();
+    PHASES.lock().expect("no panic while held").clear();
     let task = rlsp::progress::Task::start(
         "scaling (kernel x parameter x size)",
         (KERNELS.len() * SWEEPS.len() * 4) as u64,
@@ -453,15 +499,15 @@ pub fn bench_scaling(out: Option<&std::path::Path>, json_out: bool) -> Result<()
         "random stochastic MDPs, up to {SUCCESSORS} successors within {BAND} states; base |S| {}, H {}, |A| {}, F {}",
         BASE[0], BASE[1], BASE[2], BASE[3]
     );
-    println!("measured slope of log time against log size, one thread (aup per sweep of each kind, nuts per gradient evaluation)");
+    println!("measured slope of log time against log size, one thread (reachability per phase, aup per sweep of each kind, nuts per gradient evaluation)");
     println!("in brackets the stated exponent, or with two decimals the slope of the work the kernel counted; - where two terms compete; * more than 0.15 from it");
-    print!("{:<13}", "kernel");
+    print!("{:<16}", "kernel");
     for (name, _) in SWEEPS {
         print!(" {name:>13}");
     }
     println!();
     for (kernel, _) in KERNELS {
-        print!("{kernel:<13}");
+        print!("{kernel:<16}");
         for s in series.iter().filter(|s| s.kernel == kernel) {
             let stated = match (s.stated, s.predicted) {
                 (Exponent(e), _) => format!("{e:.0}"),

@@ -32,7 +32,9 @@ pub(super) fn shortfall_bits(
             let mut rows = 0u64;
             let mut cov = vec![[0u64; WORDS]; n];
             let mut new = vec![[0u64; WORDS]; n];
+            let mut time = [std::time::Duration::ZERO; 2];
             for block in chunk {
+                let clock = std::time::Instant::now();
                 task.advance(block.len() as u64);
                 match needed {
                     Some(needed) => needed.layer(h).for_each(|s| cov[s] = [0; WORDS]),
@@ -59,6 +61,8 @@ pub(super) fn shortfall_bits(
                     }
                     std::mem::swap(&mut cov, &mut new);
                 }
+                let covered = std::time::Instant::now();
+                time[0] += covered - clock;
                 let missing = |cu: &[u64; WORDS], cs: &[u64; WORDS]| {
                     (0..WORDS)
                         .map(|w| (cu[w] & !cs[w]).count_ones())
@@ -79,8 +83,10 @@ pub(super) fn shortfall_bits(
                         }
                     }
                 }
+                time[1] += covered.elapsed();
             }
             work.add(rows, rows * na as u64);
+            work.add_time(time);
             counts.into_iter().map(f64::from).collect()
         })
         .collect();

@@ -129,7 +129,9 @@ impl Kernel<'_> {
             rows,
         } = tables;
         (rows.rows_written, rows.entries_read) = (0, 0);
+        let mut time = [std::time::Duration::ZERO; 2];
         for block in chunk {
+            let clock = std::time::Instant::now();
             self.task.advance(block.len() as u64);
             // C_0: the identity on the block's columns; only they are live.
             if h == 0 {
@@ -178,9 +180,13 @@ impl Kernel<'_> {
                 std::mem::swap(cov, new);
                 std::mem::swap(live, new_live);
             }
+            let covered = std::time::Instant::now();
+            time[0] += covered - clock;
             add_block_shortfalls(cov, self.support, self.targets, &mut shortfall);
+            time[1] += covered.elapsed();
         }
         self.work.add(rows.rows_written, rows.entries_read);
+        self.work.add_time(time);
         shortfall
     }
 }

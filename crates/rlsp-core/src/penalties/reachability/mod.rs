@@ -80,7 +80,7 @@ pub fn relative_reachability_work(
 /// entries it read to form them (not counting the scans of predecessors
 /// that choose the states to visit), and the shortfalls each block added
 /// to.
-#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub struct CoverageWork {
     /// Coverage rows written.
     pub rows_written: u64,
@@ -96,6 +96,10 @@ pub struct CoverageWork {
     pub blocks: u64,
     /// Shortfalls (target pairs of states) every block adds to.
     pub shortfalls: u64,
+    /// Seconds the coverage steps took, summed over the threads.
+    pub coverage_seconds: f64,
+    /// Seconds the shortfall sums took, summed over the threads.
+    pub shortfall_seconds: f64,
 }
 
 impl CoverageWork {
@@ -115,8 +119,21 @@ impl CoverageWork {
     /// f64, or 64 columns of bits and a count) in each shortfall. The
     /// shortfalls dominate where the support is wide.
     pub fn operations(&self) -> f64 {
-        let words = (self.row_bytes / 8).max(1);
-        ((self.entries_read + self.rows_written + self.blocks * self.shortfalls) * words) as f64
+        self.coverage_operations() + self.shortfall_operations()
+    }
+
+    /// The coverage steps' part of [`CoverageWork::operations`].
+    pub fn coverage_operations(&self) -> f64 {
+        ((self.entries_read + self.rows_written) * self.words()) as f64
+    }
+
+    /// The shortfall sums' part of [`CoverageWork::operations`].
+    pub fn shortfall_operations(&self) -> f64 {
+        (self.blocks * self.shortfalls * self.words()) as f64
+    }
+
+    fn words(&self) -> u64 {
+        (self.row_bytes / 8).max(1)
     }
 }
 
@@ -125,12 +142,25 @@ impl CoverageWork {
 struct Work {
     rows_written: AtomicU64,
     entries_read: AtomicU64,
+    coverage_nanos: AtomicU64,
+    shortfall_nanos: AtomicU64,
 }
 
 impl Work {
     fn add(&self, rows_written: u64, entries_read: u64) {
         self.rows_written.fetch_add(rows_written, Ordering::Relaxed);
         self.entries_read.fetch_add(entries_read, Ordering::Relaxed);
+    }
+
+    /// One chunk's time in each phase (a cost model times them apart: a
+    /// coverage word is a gathered multiply-add, a shortfall word a
+    /// streamed difference and sum).
+    fn add_time(&self, [coverage, shortfalls]: [std::time::Duration; 2]) {
+        let nanos = |d: std::time::Duration| d.as_nanos() as u64;
+        self.coverage_nanos
+            .fetch_add(nanos(coverage), Ordering::Relaxed);
+        self.shortfall_nanos
+            .fetch_add(nanos(shortfalls), Ordering::Relaxed);
     }
 
     /// The counts, with the sizes of a coverage row and of a transition
@@ -149,6 +179,8 @@ impl Work {
             entry_bytes,
             blocks: blocks as u64,
             shortfalls: shortfalls as u64,
+            coverage_seconds: self.coverage_nanos.load(Ordering::Relaxed) as f64 * 1e-9,
+            shortfall_seconds: self.shortfall_nanos.load(Ordering::Relaxed) as f64 * 1e-9,
         }
     }
 }
@@ -403,6 +435,26 @@ mod tests {
         // shortfall(0, s): s=0 loses nothing, s=1 loses {0}, s=2 loses {0, 1}.
         assert_eq!(&pen[..3], &[0.0, 0.5, 1.0]);
         assert_eq!(&pen[3..], &[0.0, 0.5, 1.0]);
+    }
+
+    #[test]
+    fn the_work_splits_into_its_two_phases() {
+        // The bit kernel (deterministic) and the f64 one (stochastic).
+        let mdps = [
+            one_way(),
+            crate::testing::random_mdp_within(3, 300, 3, 2, 3, 8),
+        ];
+        for mdp in &mdps {
+            let (pen, work) = relative_reachability_work(mdp, 0, 4).unwrap();
+            assert_eq!(pen, relative_reachability(mdp, 0, 4).unwrap());
+            let sum = work.coverage_operations() + work.shortfall_operations();
+            assert_eq!(work.operations(), sum);
+            assert!(work.coverage_operations() > 0.0 && work.shortfall_operations() > 0.0);
+            assert!(
+                work.coverage_seconds > 0.0 && work.shortfall_seconds > 0.0,
+                "{work:?}"
+            );
+        }
     }
 
     #[test]
