@@ -152,75 +152,80 @@ fn stepwise_aup(
     )?)
 }
 
-/// A size, relative reachability's seconds in each phase and its counted
-/// operations in each.
-type Phases = ([usize; 4], [f64; 2], [f64; 2]);
-
-/// [`reach_phases`]'s measurements in this run.
-static PHASES: std::sync::Mutex<Vec<Phases>> = std::sync::Mutex::new(Vec::new());
-
-/// Relative reachability's (inaction baseline) seconds in its coverage
-/// steps and in its shortfall sums at `size` (medians over three runs
-/// after a warm-up), and the operations it counted in each.
-fn reach_phases(size: [usize; 4]) -> Result<([f64; 2], [f64; 2])> {
-    let lock = || PHASES.lock().expect("no panic while held");
-    if let Some(&(_, t, o)) = lock().iter().find(|(s, _, _)| *s == size) {
-        return Ok((t, o));
-    }
-    let m = mdp(size);
-    let (h, start) = (size[1], m.n_states() / 2);
-    let run = || rlsp::penalties::relative_reachability_work(&m, start, h);
-    let (_, first) = run()?;
-    let (mut coverage, mut shortfall) = (Vec::new(), Vec::new());
-    for _ in 0..3 {
-        let (_, w) = run()?;
-        coverage.push(w.coverage_seconds);
-        shortfall.push(w.shortfall_seconds);
-    }
-    coverage.sort_by(f64::total_cmp);
-    shortfall.sort_by(f64::total_cmp);
-    let seconds = [coverage[1], shortfall[1]];
-    let operations = [first.coverage_operations(), first.shortfall_operations()];
-    lock().push((size, seconds, operations));
-    Ok((seconds, operations))
+/// A kernel timed in two phases by its own clock: relative reachability
+/// (coverage steps, shortfall sums) or AUP (improvement sweeps, evaluation
+/// sweeps, each per sweep).
+#[derive(Clone, Copy, Debug, PartialEq)]
+enum Phased {
+    Reach,
+    Aup,
 }
 
-/// A size, its AUP seconds per sweep of each kind, its states per sweep.
-type Kept = ([usize; 4], [f64; 2], usize);
+/// The phased kernel and phase of a kernel's name.
+fn phase_of(kernel: &str) -> Option<(Phased, usize)> {
+    match kernel {
+        "reach coverage" => Some((Phased::Reach, 0)),
+        "reach shortfall" => Some((Phased::Reach, 1)),
+        "aup improve" => Some((Phased::Aup, 0)),
+        "aup evaluate" => Some((Phased::Aup, 1)),
+        _ => None,
+    }
+}
 
-/// [`aup_sweeps`]'s measurements in this run (cleared when a run starts:
-/// all of them are taken on its one-thread pool).
-static KEPT: std::sync::Mutex<Vec<Kept>> = std::sync::Mutex::new(Vec::new());
+/// One run's seconds in each phase, and the work counted in each: word
+/// operations for reachability (`CoverageWork::{coverage,shortfall}_operations`),
+/// the states each sweep visits for AUP.
+fn phased_run(kernel: Phased, m: &TabularMdp, start: usize, h: usize) -> Result<[[f64; 2]; 2]> {
+    Ok(match kernel {
+        Phased::Reach => {
+            let (_, w) = rlsp::penalties::relative_reachability_work(m, start, h)?;
+            [
+                [w.coverage_seconds, w.shortfall_seconds],
+                [w.coverage_operations(), w.shortfall_operations()],
+            ]
+        }
+        Phased::Aup => {
+            let (_, w) = stepwise_aup(m, start, h)?;
+            [
+                [
+                    w.improvement_seconds / w.improvements as f64,
+                    w.evaluation_seconds / w.evaluations as f64,
+                ],
+                [w.rows as f64; 2],
+            ]
+        }
+    })
+}
 
-/// The stepwise AUP penalty's seconds per improvement and per evaluation
-/// sweep at `size` (the medians over three runs after a warm-up, each
-/// run's seconds of a kind over its sweeps of that kind) and the states
-/// each sweep visits. Both kinds come from the same runs, kept per size.
-fn aup_sweeps(size: [usize; 4]) -> Result<([f64; 2], usize)> {
-    let kept = |k: &Vec<Kept>| {
-        k.iter()
-            .find(|(s, _, _)| *s == size)
-            .map(|&(_, t, rows)| (t, rows))
-    };
-    if let Some(found) = kept(&KEPT.lock().expect("no panic while held")) {
+/// A phased kernel, a size, its seconds and its counted work per phase.
+type Measured = (Phased, [usize; 4], [[f64; 2]; 2]);
+
+/// [`phases`]' measurements in this run (cleared when a run starts: all of
+/// them are taken on its one-thread pool).
+static MEASURED: std::sync::Mutex<Vec<Measured>> = std::sync::Mutex::new(Vec::new());
+
+/// A phased kernel's seconds per phase at `size` (medians over three runs
+/// after a warm-up) and its counted work per phase; both phases come from
+/// the same runs, kept per kernel and size.
+fn phases(kernel: Phased, size: [usize; 4]) -> Result<[[f64; 2]; 2]> {
+    let lock = || MEASURED.lock().expect("no panic while held");
+    if let Some(&(_, _, found)) = lock().iter().find(|&&(k, s, _)| k == kernel && s == size) {
         return Ok(found);
     }
     let m = mdp(size);
     let (h, start) = (size[1], m.n_states() / 2);
-    let run = || stepwise_aup(&m, start, h);
-    let (_, first) = run()?;
-    let (mut improve, mut evaluate) = (Vec::new(), Vec::new());
+    let [_, counted] = phased_run(kernel, &m, start, h)?;
+    let mut runs = Vec::new();
     for _ in 0..3 {
-        let (_, w) = run()?;
-        improve.push(w.improvement_seconds / w.improvements as f64);
-        evaluate.push(w.evaluation_seconds / w.evaluations as f64);
+        runs.push(phased_run(kernel, &m, start, h)?[0]);
     }
-    improve.sort_by(f64::total_cmp);
-    evaluate.sort_by(f64::total_cmp);
-    let found = ([improve[1], evaluate[1]], first.rows);
-    KEPT.lock()
-        .expect("no panic while held")
-        .push((size, found.0, found.1));
+    let median = |i: usize| {
+        let mut x: Vec<f64> = runs.iter().map(|r| r[i]).collect();
+        x.sort_by(f64::total_cmp);
+        x[1]
+    };
+    let found = [[median(0), median(1)], counted];
+    lock().push((kernel, size, found));
     Ok(found)
 }
 
@@ -228,17 +233,8 @@ fn aup_sweeps(size: [usize; 4]) -> Result<([f64; 2], usize)> {
 /// after one warm-up run, each sample the mean of enough runs to take 10
 /// ms. The gradient and NUTS are timed after the problem's setup.
 fn time_kernel(kernel: &str, size: [usize; 4]) -> Result<f64> {
-    if let Some(kind) = kernel.strip_prefix("aup ") {
-        let ([improve, evaluate], _) = aup_sweeps(size)?;
-        return Ok(if kind == "improve" { improve } else { evaluate });
-    }
-    if let Some(phase) = kernel.strip_prefix("reach ") {
-        let ([coverage, shortfall], _) = reach_phases(size)?;
-        return Ok(if phase == "coverage" {
-            coverage
-        } else {
-            shortfall
-        });
+    if let Some((phased, phase)) = phase_of(kernel) {
+        return Ok(phases(phased, size)?[0][phase]);
     }
     let m = mdp(size);
     let h = size[1];
@@ -331,13 +327,13 @@ fn bytes_moved(kernel: &str, size: [usize; 4]) -> Result<Option<f64>> {
 /// `CoverageWork::{coverage,shortfall}_operations`), the states each AUP
 /// sweep visits (`SweepWork::rows`).
 fn counts(kernel: &str, size: [usize; 4]) -> Result<(f64, Option<f64>)> {
+    if let Some((phased, phase)) = phase_of(kernel) {
+        return Ok((1.0, Some(phases(phased, size)?[1][phase])));
+    }
     let m = mdp(size);
     let h = size[1];
     let start = m.n_states() / 2;
     Ok(match kernel {
-        "reach coverage" => (1.0, Some(reach_phases(size)?.1[0])),
-        "reach shortfall" => (1.0, Some(reach_phases(size)?.1[1])),
-        "aup improve" | "aup evaluate" => (1.0, Some(aup_sweeps(size)?.1 as f64)),
         "nuts" => {
             let observed = rlsp::testing::reachable_state(&m, start, h);
             let prior = Prior::Gaussian {
@@ -385,8 +381,7 @@ impl Series {
 /// `rlsp bench --scaling`
 pub fn bench_scaling(out: Option<&std::path::Path>, json_out: bool) -> Result<()> {
     let mut series = Vec::new();
-    KEPT.lock().expect("no panic while held").clear();
-    PHASES.lock().expect("no panic while held").clear();
+    MEASURED.lock().expect("no panic while held").clear();
     let task = rlsp::progress::Task::start(
         "scaling (kernel x parameter x size)",
         (KERNELS.len() * SWEEPS.len() * 4) as u64,

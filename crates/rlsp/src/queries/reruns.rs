@@ -26,15 +26,45 @@ const KEPT_BYTES: usize = 16 << 20;
 /// go first.
 const KEPT_PLANS: usize = 32;
 
-/// Reward parameters (as bits, so that equal means planned alike) and the
-/// distinct plans made for them.
-type Plans = (Vec<Vec<u64>>, Vec<Arc<Outcome>>);
+/// Values by key, oldest first, under a lock held only to look up or keep
+/// (never while a value is made: making one runs in parallel itself, and a
+/// thread waiting in it may take up a sibling session's work, so two
+/// sessions that need the same value at the same time may both make it;
+/// they make the same).
+#[derive(Debug)]
+struct Kept<K, V>(Mutex<Vec<(K, V)>>);
 
-/// Draws by the replies they were run on, oldest first.
+impl<K, V> Default for Kept<K, V> {
+    fn default() -> Self {
+        Self(Mutex::new(Vec::new()))
+    }
+}
+
+impl<K: PartialEq, V: Clone> Kept<K, V> {
+    fn find(&self, key: &K) -> Option<V> {
+        let kept = self.0.lock().unwrap_or_else(PoisonError::into_inner);
+        kept.iter().find(|(k, _)| k == key).map(|(_, v)| v.clone())
+    }
+
+    /// Keeps `value` under `key` unless a value is kept there already,
+    /// then drops the oldest while `over` says there are too many (the
+    /// newest always stays).
+    fn keep(&self, key: K, value: V, over: impl Fn(&[(K, V)]) -> bool) {
+        let mut kept = self.0.lock().unwrap_or_else(PoisonError::into_inner);
+        if !kept.iter().any(|(k, _)| *k == key) {
+            kept.push((key, value));
+            while kept.len() > 1 && over(&kept) {
+                kept.remove(0);
+            }
+        }
+    }
+}
+
+/// What the sessions of one start share.
 #[derive(Debug, Default)]
 pub(super) struct Reruns {
-    done: Mutex<Vec<(Answers, Arc<Vec<f64>>)>>,
-    plans: Mutex<Vec<Plans>>,
+    draws: Kept<Answers, Arc<Vec<f64>>>,
+    plans: Kept<Vec<Vec<u64>>, Vec<Arc<Outcome>>>,
     /// Whether a session was restarted from the start (only then can a
     /// set of replies come again).
     shared: AtomicBool,
@@ -48,73 +78,55 @@ impl Reruns {
         self.shared.store(true, Ordering::Relaxed);
     }
 
+    fn shared(&self) -> bool {
+        self.shared.load(Ordering::Relaxed)
+    }
+
     /// The draws for `answers`: kept ones if these replies were run
-    /// before, else `run(answers)`'s, then kept (if shared). The lock is
-    /// not held while `run` runs (it runs in parallel itself, and a thread
-    /// waiting in it may take up a sibling session's work), so two
-    /// sessions that reach the same replies at the same time may both run
-    /// it; they get the same draws.
+    /// before, else `run(answers)`'s, then kept (if shared).
     pub(super) fn draws(
         &self,
         answers: Answers,
         run: impl FnOnce(&Answers) -> Result<Vec<f64>>,
     ) -> Result<Arc<Vec<f64>>> {
-        if let Some(d) = self.find(&answers) {
+        if let Some(d) = self.draws.find(&answers) {
             self.hits.fetch_add(1, Ordering::Relaxed);
             return Ok(d);
         }
         let draws = Arc::new(run(&answers)?);
-        if !self.shared.load(Ordering::Relaxed) {
-            return Ok(draws);
-        }
-        let mut done = self.done.lock().unwrap_or_else(PoisonError::into_inner);
-        if !done.iter().any(|(a, _)| *a == answers) {
-            done.push((answers, Arc::clone(&draws)));
-            let bytes =
-                |d: &[(Answers, Arc<Vec<f64>>)]| d.iter().map(|(_, x)| 8 * x.len()).sum::<usize>();
-            while done.len() > 1 && bytes(&done) > KEPT_BYTES {
-                done.remove(0);
-            }
+        if self.shared() {
+            let bytes = |kept: &[(Answers, Arc<Vec<f64>>)]| {
+                kept.iter().map(|(_, d)| 8 * d.len()).sum::<usize>()
+            };
+            self.draws
+                .keep(answers, Arc::clone(&draws), |k| bytes(k) > KEPT_BYTES);
         }
         Ok(draws)
     }
 
     /// The distinct plans for `thetas`: kept ones if these very
     /// parameters were planned for before, else `plan()`'s, then kept (if
-    /// shared). As with [`Reruns::draws`], the lock is not held while
-    /// `plan` runs.
+    /// shared).
     pub(super) fn plans(
         &self,
         thetas: &[Vec<f64>],
         plan: impl FnOnce() -> Result<Vec<Arc<Outcome>>>,
     ) -> Result<Vec<Arc<Outcome>>> {
+        // As bits: parameters equal bit for bit are planned alike (0.0 and
+        // -0.0 compare equal but need not be).
         let key: Vec<Vec<u64>> = thetas
             .iter()
             .map(|t| t.iter().map(|x| x.to_bits()).collect())
             .collect();
-        let kept = self.plans.lock().unwrap_or_else(PoisonError::into_inner);
-        if let Some((_, p)) = kept.iter().find(|(k, _)| *k == key) {
-            return Ok(p.clone());
+        if let Some(p) = self.plans.find(&key) {
+            return Ok(p);
         }
-        drop(kept);
         let plans = plan()?;
-        if self.shared.load(Ordering::Relaxed) {
-            let mut kept = self.plans.lock().unwrap_or_else(PoisonError::into_inner);
-            if !kept.iter().any(|(k, _)| *k == key) {
-                if kept.len() == KEPT_PLANS {
-                    kept.remove(0);
-                }
-                kept.push((key, plans.clone()));
-            }
+        if self.shared() {
+            self.plans
+                .keep(key, plans.clone(), |k| k.len() > KEPT_PLANS);
         }
         Ok(plans)
-    }
-
-    fn find(&self, answers: &Answers) -> Option<Arc<Vec<f64>>> {
-        let done = self.done.lock().unwrap_or_else(PoisonError::into_inner);
-        done.iter()
-            .find(|(a, _)| a == answers)
-            .map(|(_, d)| Arc::clone(d))
     }
 
     /// How many calls found their draws kept.

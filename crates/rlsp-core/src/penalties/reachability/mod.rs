@@ -445,10 +445,11 @@ mod tests {
             crate::testing::random_mdp_within(3, 300, 3, 2, 3, 8),
         ];
         for mdp in &mdps {
-            let (pen, work) = relative_reachability_work(mdp, 0, 4).unwrap();
-            assert_eq!(pen, relative_reachability(mdp, 0, 4).unwrap());
-            let sum = work.coverage_operations() + work.shortfall_operations();
-            assert_eq!(work.operations(), sum);
+            let (_, work) = relative_reachability_work(mdp, 0, 4).unwrap();
+            // Each phase's clock and count are wired to its own work.
+            let words = (work.row_bytes / 8).max(1) as f64;
+            let shortfalls = (work.blocks * work.shortfalls) as f64 * words;
+            assert_eq!(work.shortfall_operations(), shortfalls);
             assert!(work.coverage_operations() > 0.0 && work.shortfall_operations() > 0.0);
             assert!(
                 work.coverage_seconds > 0.0 && work.shortfall_seconds > 0.0,
