@@ -81,9 +81,11 @@ const KERNELS: [(&str, [Stated; 4]); 8] = [
     ),
     // Relative reachability, each phase timed apart (`CoverageWork`'s
     // seconds): the coverage steps, at most O(H nnz(P) |columns|) but less
-    // where few states are live, and the shortfall sums, O(|support| |S|
-    // |columns|). The support, the columns and the live states grow with
-    // |S|, H and |A| by how each random MDP spreads, which the kernel
+    // where few states are live, and the shortfall sums, O(|support|
+    // (|live| |columns| + |S| |blocks|)) with the support and the states
+    // live at the last step (a dead state's shortfall is one sum per
+    // support state). The support, the columns and the live states grow
+    // with |S|, H and |A| by how each random MDP spreads, which the kernel
     // counts (`CoverageWork::{coverage,shortfall}_operations`).
     ("reach coverage", [Counted, Counted, Counted, Exponent(0.0)]),
     (

@@ -1,10 +1,14 @@
 //! Relative reachability's deterministic kernel: 0/1 coverage as bit sets,
 //! 64 columns per machine word.
 
-use super::{sum_chunks, Needed, Targets, Work, CHUNKS, WORDS};
+use super::{sum_chunks, Counts, Needed, Targets, Work, CHUNKS, WORDS};
 use crate::bitset;
 use crate::mdp::TabularMdp;
 use rayon::prelude::*;
+
+/// States per tile of the shortfall sums: 64 KiB of coverage rows, which
+/// stay in a core's L2 cache beside the support's.
+const TILE: usize = 2048;
 
 /// The shortfalls sum_k max(C(u, k) - C(v, k), 0) of `targets` for a
 /// deterministic MDP: coverage rows are bit sets, C(s) = OR_a C(next(s, a)),
@@ -70,10 +74,17 @@ pub(super) fn shortfall_bits(
                 };
                 match targets {
                     Targets::All => {
-                        for (i, &u) in support.iter().enumerate() {
-                            let cu = cov[u];
-                            for (c, cs) in counts[i * n..(i + 1) * n].iter_mut().zip(&cov) {
-                                *c += missing(&cu, cs);
+                        // A tile of states against every support state, as
+                        // in the f64 kernel: the tile's rows come from the
+                        // cache, not from memory once per support state.
+                        for tile in (0..n).step_by(TILE) {
+                            let states = tile..n.min(tile + TILE);
+                            for (i, &u) in support.iter().enumerate() {
+                                let cu = cov[u];
+                                let counts = &mut counts[i * n + states.start..i * n + states.end];
+                                for (c, cs) in counts.iter_mut().zip(&cov[states.clone()]) {
+                                    *c += missing(&cu, cs);
+                                }
                             }
                         }
                     }
@@ -85,7 +96,17 @@ pub(super) fn shortfall_bits(
                 }
                 time[1] += covered.elapsed();
             }
-            work.add(rows, rows * na as u64);
+            // Every entry is ORed in: read and summed alike; every
+            // shortfall of every block takes WORDS words.
+            let entries = rows * na as u64;
+            let shortfalls = (chunk.len() * targets.len(support.len(), n) * WORDS) as u64;
+            work.add(Counts {
+                rows_written: rows,
+                entries_read: entries,
+                entries_summed: entries,
+                shortfall_words: shortfalls,
+                ..Counts::default()
+            });
             work.add_time(time);
             counts.into_iter().map(f64::from).collect()
         })

@@ -1,7 +1,8 @@
 //! Relative reachability's stochastic kernel: coverage in f64, a block of
 //! columns at a time.
 
-use super::{sum_chunks, Needed, Targets, Work, BLOCK, CHUNKS};
+use super::sums::add_block_shortfalls;
+use super::{sum_chunks, Counts, Needed, Targets, Work, BLOCK, CHUNKS};
 use crate::bitset;
 use crate::mdp::TabularMdp;
 use rayon::prelude::*;
@@ -128,16 +129,13 @@ impl Kernel<'_> {
             visit,
             rows,
         } = tables;
-        (rows.rows_written, rows.entries_read) = (0, 0);
+        rows.counts = Counts::default();
         let mut time = [std::time::Duration::ZERO; 2];
         for block in chunk {
             let clock = std::time::Instant::now();
             self.task.advance(block.len() as u64);
             // C_0: the identity on the block's columns; only they are live.
-            if h == 0 {
-                // No step writes the coverage the shortfalls read.
-                cov.fill(0.0);
-            }
+            // Only live rows are ever read: a dead state's coverage is 0.
             live.fill(0);
             for (j, &k) in block.iter().enumerate() {
                 let row = &mut cov[k * BLOCK..(k + 1) * BLOCK];
@@ -148,7 +146,6 @@ impl Kernel<'_> {
             for t in 1..=h {
                 new_live.fill(0);
                 let next = (&mut new[..], &mut new_live[..]);
-                let last = t == h;
                 // Finding the states through the live states' predecessors
                 // costs their in-degree; checking them all, every action of
                 // each.
@@ -158,7 +155,7 @@ impl Kernel<'_> {
                     Visiting::Checked => false,
                     Visiting::Predecessors => true,
                 };
-                if !last && through_predecessors {
+                if through_predecessors {
                     visit.fill(0);
                     bitset::add_predecessors(mdp, live, visit);
                     if let Some(needed) = self.needed {
@@ -167,14 +164,12 @@ impl Kernel<'_> {
                         }
                     }
                     let states = bitset::ones(visit);
-                    coverage_step(mdp, states, (cov, live), next, rows, false);
+                    coverage_step(mdp, states, (cov, live), next, rows);
                 } else {
                     let cur = (&cov[..], &live[..]);
                     match self.needed {
-                        Some(needed) => {
-                            coverage_step(mdp, needed.layer(h - t), cur, next, rows, last)
-                        }
-                        None => coverage_step(mdp, 0..n, cur, next, rows, last),
+                        Some(needed) => coverage_step(mdp, needed.layer(h - t), cur, next, rows),
+                        None => coverage_step(mdp, 0..n, cur, next, rows),
                     }
                 }
                 std::mem::swap(cov, new);
@@ -182,12 +177,37 @@ impl Kernel<'_> {
             }
             let covered = std::time::Instant::now();
             time[0] += covered - clock;
-            add_block_shortfalls(cov, self.support, self.targets, &mut shortfall);
+            rows.counts.shortfall_words += self.shortfall_words(live);
+            add_block_shortfalls((cov, live), self.support, self.targets, &mut shortfall);
             time[1] += covered.elapsed();
         }
-        self.work.add(rows.rows_written, rows.entries_read);
+        self.work.add(rows.counts);
         self.work.add_time(time);
         shortfall
+    }
+}
+
+impl Kernel<'_> {
+    /// The word operations [`add_block_shortfalls`] does for a block whose
+    /// coverage is live at `live`: per live support state, a difference
+    /// and sum per word against each live state, its dead states' sum, and
+    /// an add per state of the tile; per pair, a difference and sum per
+    /// word.
+    fn shortfall_words(&self, live: &[u64]) -> u64 {
+        let words = BLOCK as u64;
+        match self.targets {
+            Targets::All => {
+                let n = self.mdp.n_states() as u64;
+                let states = bitset::len(live) as u64;
+                let support = self
+                    .support
+                    .iter()
+                    .filter(|&&u| bitset::contains(live, u))
+                    .count() as u64;
+                support * (states * words + words + n)
+            }
+            Targets::Pairs(pairs) => pairs.len() as u64 * words,
+        }
     }
 }
 
@@ -218,8 +238,7 @@ impl Tables {
                 reaches: vec![false; rows],
                 stamp: vec![0; rows],
                 step: 0,
-                rows_written: 0,
-                entries_read: 0,
+                counts: Counts::default(),
             },
         }
     }
@@ -235,17 +254,15 @@ struct RowSums {
     reaches: Vec<bool>,
     stamp: Vec<u64>,
     step: u64,
-    /// Coverage rows written and transition entries read (by the row
-    /// sums) in the chunk these tables serve.
-    rows_written: u64,
-    entries_read: u64,
+    /// What the chunk these tables serve computed.
+    counts: Counts,
 }
 
 /// One step of a block's coverage, C(s, .) <- max_a sum_s' P(s'|s,a)
 /// C(s', .), for the states `states` (ascending), into `new`, adding the
 /// live ones to `new_live`. `cov` is read only at live states. A state
-/// with no live successor gets zeros only if `write_dead` (the next step
-/// reads no state outside `new_live`). A stochastic MDP that stores few
+/// with no live successor is left as it is: its coverage is zero, and
+/// nothing reads a row outside `new_live`. A stochastic MDP that stores few
 /// rows sums each of them once per step, in the row's order, so every pair
 /// gets the number its own row would give.
 #[inline(always)]
@@ -255,7 +272,6 @@ fn coverage_step(
     (cov, live): (&[f64], &[u64]),
     (new, new_live): (&mut [f64], &mut [u64]),
     rows: &mut RowSums,
-    write_dead: bool,
 ) {
     let moves = by_rows(mdp);
     rows.step += 1;
@@ -272,8 +288,7 @@ fn coverage_step(
                     if rows.stamp[i] != rows.step {
                         rows.stamp[i] = rows.step;
                         let row = mdp.stored_row(i);
-                        rows.entries_read += row.len() as u64;
-                        rows.reaches[i] = row_sum(row, (cov, live), sums);
+                        rows.reaches[i] = row_sum(row, (cov, live), sums, &mut rows.counts);
                     }
                     if !rows.reaches[i] {
                         continue;
@@ -282,8 +297,7 @@ fn coverage_step(
                 }
                 None => {
                     let row = mdp.successors(s, a);
-                    rows.entries_read += row.len() as u64;
-                    if !row_sum(row, (cov, live), &mut acc) {
+                    if !row_sum(row, (cov, live), &mut acc, &mut rows.counts) {
                         continue;
                     }
                     &acc[..]
@@ -291,6 +305,7 @@ fn coverage_step(
             };
             // Coverage is non-negative, so the first live action's sums
             // are the max over it and a zero start, bit for bit.
+            rows.counts.sums_combined += 1;
             if any {
                 for (o, &x) in out.iter_mut().zip(sums) {
                     *o = larger(*o, x);
@@ -302,18 +317,21 @@ fn coverage_step(
         }
         if any {
             bitset::insert(new_live, s);
-            rows.rows_written += 1;
-        } else if write_dead {
-            out.fill(0.0);
-            rows.rows_written += 1;
+            rows.counts.rows_written += 1;
         }
     }
 }
 
 /// sum_s' P(s') C(s', .) of one row into `acc`, over the live states; false
-/// (and `acc` untouched) if the row reaches none.
+/// (and `acc` untouched) if the row reaches none. Counts what it did.
 #[inline(always)]
-fn row_sum(row: crate::mdp::Row<'_>, (cov, live): (&[f64], &[u64]), acc: &mut [f64]) -> bool {
+fn row_sum(
+    row: crate::mdp::Row<'_>,
+    (cov, live): (&[f64], &[u64]),
+    acc: &mut [f64],
+    counts: &mut Counts,
+) -> bool {
+    counts.entries_read += row.len() as u64;
     if !row
         .indices()
         .iter()
@@ -322,8 +340,10 @@ fn row_sum(row: crate::mdp::Row<'_>, (cov, live): (&[f64], &[u64]), acc: &mut [f
         return false;
     }
     acc.fill(0.0);
+    counts.sums_formed += 1;
     for (s2, p) in row.iter() {
         if bitset::contains(live, s2) {
+            counts.entries_summed += 1;
             let c = &cov[s2 * BLOCK..(s2 + 1) * BLOCK];
             for (x, &v) in acc.iter_mut().zip(c) {
                 *x += p * v;
@@ -337,77 +357,11 @@ fn row_sum(row: crate::mdp::Row<'_>, (cov, live): (&[f64], &[u64]), acc: &mut [f
 /// the same bits as `f64::max`, without its NaN handling, so the
 /// processor's vector max does it.
 #[inline(always)]
-fn larger(a: f64, b: f64) -> f64 {
+pub(super) fn larger(a: f64, b: f64) -> f64 {
     if b > a {
         b
     } else {
         a
-    }
-}
-
-/// max(d, 0) for a difference of coverages (never NaN; a difference of
-/// equal numbers is +0), as [`larger`].
-#[inline(always)]
-fn positive_part(d: f64) -> f64 {
-    larger(d, 0.0)
-}
-
-/// Adds one block's share of the shortfalls to `out`: `cov` holds the
-/// coverage of every state for the block's columns, `[s, j]`.
-#[inline(always)]
-fn add_block_shortfalls(cov: &[f64], support: &[usize], targets: Targets<'_>, out: &mut [f64]) {
-    const LANES: usize = 8;
-    let n = cov.len() / BLOCK;
-    let row = |s: usize| &cov[s * BLOCK..(s + 1) * BLOCK];
-    match targets {
-        Targets::All => {
-            for (i, &u) in support.iter().enumerate() {
-                let cu = row(u);
-                let out = &mut out[i * n..(i + 1) * n];
-                // LANES states at a time: independent sums, each still
-                // added in column order (the same bits as one at a time),
-                // which the processor overlaps instead of waiting on one
-                // chain of additions.
-                for (k, o) in out.chunks_mut(LANES).enumerate() {
-                    let cs = &cov[LANES * k * BLOCK..(LANES * k + o.len()) * BLOCK];
-                    let mut acc = [0.0f64; LANES];
-                    let acc = &mut acc[..o.len()];
-                    for (j, &a) in cu.iter().enumerate() {
-                        for (l, x) in acc.iter_mut().enumerate() {
-                            *x += positive_part(a - cs[l * BLOCK + j]);
-                        }
-                    }
-                    for (o, x) in o.iter_mut().zip(acc) {
-                        *o += *x;
-                    }
-                }
-            }
-        }
-        Targets::Pairs(pairs) => {
-            // LANES pairs at a time, each summed in column order, as above.
-            // The differences are formed a whole row at a time (vector
-            // operations), then added lane by lane.
-            let mut parts = [[0.0f64; BLOCK]; LANES];
-            for (o, pairs) in out.chunks_mut(LANES).zip(pairs.chunks(LANES)) {
-                for (d, &(u, v)) in parts.iter_mut().zip(pairs) {
-                    for ((d, &a), &b) in d.iter_mut().zip(row(u as usize)).zip(row(v as usize)) {
-                        *d = positive_part(a - b);
-                    }
-                }
-                // A fixed number of lanes (those past the last pair add
-                // whatever they hold, and are dropped), so that the sums
-                // stay in registers.
-                let mut acc = [0.0f64; LANES];
-                for j in 0..BLOCK {
-                    for (x, d) in acc.iter_mut().zip(&parts) {
-                        *x += d[j];
-                    }
-                }
-                for (o, x) in o.iter_mut().zip(acc) {
-                    *o += x;
-                }
-            }
-        }
     }
 }
 
@@ -488,61 +442,6 @@ mod tests {
                         );
                     }
                 }
-            }
-        }
-    }
-
-    #[test]
-    fn pair_shortfalls_eight_at_a_time_equal_the_plain_sum() {
-        use rand::{Rng, SeedableRng};
-        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(4);
-        let n = 30;
-        let cov: Vec<f64> = (0..n * BLOCK)
-            .map(|_| {
-                if rng.random_bool(0.3) {
-                    0.0
-                } else {
-                    rng.random_range(0.0..1.0)
-                }
-            })
-            .collect();
-        // 21 pairs: two groups of eight and a remainder of five.
-        let pairs: Vec<(u32, u32)> = (0..21)
-            .map(|_| (rng.random_range(0..n) as u32, rng.random_range(0..n) as u32))
-            .collect();
-        let mut out = vec![0.5; pairs.len()];
-        add_block_shortfalls(&cov, &[], Targets::Pairs(&pairs), &mut out);
-        let row = |s: u32| &cov[s as usize * BLOCK..(s as usize + 1) * BLOCK];
-        for (o, &(u, v)) in out.iter().zip(&pairs) {
-            // The form before: f64::max, and the standard library's sum.
-            let plain = 0.5
-                + row(u)
-                    .iter()
-                    .zip(row(v))
-                    .map(|(a, b)| (a - b).max(0.0))
-                    .sum::<f64>();
-            assert_eq!(o.to_bits(), plain.to_bits(), "pair ({u}, {v})");
-        }
-    }
-
-    #[test]
-    fn shortfalls_eight_states_at_a_time_equal_one_at_a_time() {
-        use rand::{Rng, SeedableRng};
-        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(3);
-        let n = 21; // two blocks of eight and a remainder of five
-        let cov: Vec<f64> = (0..n * BLOCK).map(|_| rng.random_range(0.0..1.0)).collect();
-        let support = [0, 7, 20];
-        let mut out = vec![0.0; support.len() * n];
-        add_block_shortfalls(&cov, &support, Targets::All, &mut out);
-        let row = |s: usize| &cov[s * BLOCK..(s + 1) * BLOCK];
-        for (i, &u) in support.iter().enumerate() {
-            for s in 0..n {
-                let one: f64 = row(u)
-                    .iter()
-                    .zip(row(s))
-                    .map(|(a, b)| (a - b).max(0.0))
-                    .sum();
-                assert_eq!(out[i * n + s].to_bits(), one.to_bits(), "u {u} s {s}");
             }
         }
     }

@@ -5,14 +5,17 @@ use super::{acting_states, baseline_distributions, normalize, Baseline, Penalty}
 use crate::bitset;
 use crate::error::Result;
 use crate::mdp::TabularMdp;
-use std::sync::atomic::{AtomicU64, Ordering};
 
 mod bits;
 mod blocks;
 mod needed;
+mod sums;
+mod work;
 use bits::shortfall_bits;
 use blocks::{by_rows, shortfall_blocks};
 use needed::Needed;
+pub use work::CoverageWork;
+use work::{Counts, Work};
 
 /// Columns of the coverage matrix handled together in the stochastic kernel;
 /// the inner loops run over a block, contiguous in memory, so they vectorise.
@@ -73,116 +76,6 @@ pub fn relative_reachability_work(
     h: usize,
 ) -> Result<(Vec<f64>, CoverageWork)> {
     per_step(mdp, Baseline::Inaction, start, h)
-}
-
-/// What a relative-reachability kernel computed: the coverage rows (one
-/// state's coverage for one block of columns) it wrote, the transition
-/// entries it read to form them (not counting the scans of predecessors
-/// that choose the states to visit), and the shortfalls each block added
-/// to.
-#[derive(Clone, Copy, Debug, Default, PartialEq)]
-pub struct CoverageWork {
-    /// Coverage rows written.
-    pub rows_written: u64,
-    /// Transition entries read (every entry of every row a step checked).
-    pub entries_read: u64,
-    /// Bytes of one coverage row: a block of columns, in f64 (stochastic)
-    /// or bits (deterministic).
-    pub row_bytes: u64,
-    /// Bytes of one transition entry: a state index and a probability
-    /// (stochastic) or a state index (deterministic).
-    pub entry_bytes: u64,
-    /// Blocks of columns.
-    pub blocks: u64,
-    /// Shortfalls (target pairs of states) every block adds to.
-    pub shortfalls: u64,
-    /// Seconds the coverage steps took, summed over the threads.
-    pub coverage_seconds: f64,
-    /// Seconds the shortfall sums took, summed over the threads.
-    pub shortfall_seconds: f64,
-}
-
-impl CoverageWork {
-    /// The bytes moved if every table were read or written once per step:
-    /// each coverage row written once and read once by the next step (or
-    /// the shortfalls), each transition entry read once, and each block's
-    /// shortfalls (f64) read and written once.
-    pub fn bytes(&self) -> f64 {
-        (2 * self.rows_written * self.row_bytes
-            + self.entries_read * self.entry_bytes
-            + 16 * self.blocks * self.shortfalls) as f64
-    }
-
-    /// Word operations: a multiply-add (or, for bits, an OR) per word of a
-    /// row for each transition entry read, a write per word of each row
-    /// written, and, per block, a difference-and-sum per word (a column in
-    /// f64, or 64 columns of bits and a count) in each shortfall. The
-    /// shortfalls dominate where the support is wide.
-    pub fn operations(&self) -> f64 {
-        self.coverage_operations() + self.shortfall_operations()
-    }
-
-    /// The coverage steps' part of [`CoverageWork::operations`].
-    pub fn coverage_operations(&self) -> f64 {
-        ((self.entries_read + self.rows_written) * self.words()) as f64
-    }
-
-    /// The shortfall sums' part of [`CoverageWork::operations`].
-    pub fn shortfall_operations(&self) -> f64 {
-        (self.blocks * self.shortfalls * self.words()) as f64
-    }
-
-    fn words(&self) -> u64 {
-        (self.row_bytes / 8).max(1)
-    }
-}
-
-/// The counters the kernels' chunks add their work to, once per chunk.
-#[derive(Default)]
-struct Work {
-    rows_written: AtomicU64,
-    entries_read: AtomicU64,
-    coverage_nanos: AtomicU64,
-    shortfall_nanos: AtomicU64,
-}
-
-impl Work {
-    fn add(&self, rows_written: u64, entries_read: u64) {
-        self.rows_written.fetch_add(rows_written, Ordering::Relaxed);
-        self.entries_read.fetch_add(entries_read, Ordering::Relaxed);
-    }
-
-    /// One chunk's time in each phase (a cost model times them apart: a
-    /// coverage word is a gathered multiply-add, a shortfall word a
-    /// streamed difference and sum).
-    fn add_time(&self, [coverage, shortfalls]: [std::time::Duration; 2]) {
-        let nanos = |d: std::time::Duration| d.as_nanos() as u64;
-        self.coverage_nanos
-            .fetch_add(nanos(coverage), Ordering::Relaxed);
-        self.shortfall_nanos
-            .fetch_add(nanos(shortfalls), Ordering::Relaxed);
-    }
-
-    /// The counts, with the sizes of a coverage row and of a transition
-    /// entry, the number of blocks and of shortfalls.
-    fn report(
-        &self,
-        row_bytes: u64,
-        entry_bytes: u64,
-        blocks: usize,
-        shortfalls: usize,
-    ) -> CoverageWork {
-        CoverageWork {
-            rows_written: self.rows_written.load(Ordering::Relaxed),
-            entries_read: self.entries_read.load(Ordering::Relaxed),
-            row_bytes,
-            entry_bytes,
-            blocks: blocks as u64,
-            shortfalls: shortfalls as u64,
-            coverage_seconds: self.coverage_nanos.load(Ordering::Relaxed) as f64 * 1e-9,
-            shortfall_seconds: self.shortfall_nanos.load(Ordering::Relaxed) as f64 * 1e-9,
-        }
-    }
 }
 
 /// Relative reachability over `h` steps against `baseline`, divided by its
@@ -444,12 +337,18 @@ mod tests {
             one_way(),
             crate::testing::random_mdp_within(3, 300, 3, 2, 3, 8),
         ];
-        for mdp in &mdps {
+        for (k, mdp) in mdps.iter().enumerate() {
             let (_, work) = relative_reachability_work(mdp, 0, 4).unwrap();
-            // Each phase's clock and count are wired to its own work.
+            // Each phase's clock and count are wired to its own work. The
+            // bit kernel takes every word of every shortfall; the f64 one
+            // takes a word only where both states are live.
             let words = (work.row_bytes / 8).max(1) as f64;
-            let shortfalls = (work.blocks * work.shortfalls) as f64 * words;
-            assert_eq!(work.shortfall_operations(), shortfalls);
+            let every = (work.blocks * work.shortfalls) as f64 * words;
+            if k == 0 {
+                assert_eq!(work.shortfall_operations(), every);
+            } else {
+                assert!(work.shortfall_operations() < every / 2.0, "{work:?}");
+            }
             assert!(work.coverage_operations() > 0.0 && work.shortfall_operations() > 0.0);
             assert!(
                 work.coverage_seconds > 0.0 && work.shortfall_seconds > 0.0,
@@ -459,9 +358,15 @@ mod tests {
     }
 
     #[test]
-    fn blocks_do_not_change_the_result() {
-        // A 70-state ring (more than two blocks) with a one-way exit.
-        let n = 70;
+    fn blocks_and_tiles_do_not_change_the_result() {
+        // A 70-state ring (more than two blocks) with a one-way exit, and
+        // one of more than a tile of the bit kernel's shortfall sums.
+        for n in [70, 2048 + 70] {
+            ring_against_dense_coverage(n);
+        }
+    }
+
+    fn ring_against_dense_coverage(n: usize) {
         let mut next = Vec::new();
         for s in 0..n {
             next.push(s as u32); // no-op
@@ -501,7 +406,10 @@ mod tests {
             .collect();
         let max = raw.iter().copied().fold(0.0, f64::max);
         for s in 0..n {
-            assert!((pen[s] - raw[s] / max).abs() < 1e-12, "state {s}");
+            assert!(
+                (pen[s] - raw[s] / max).abs() < 1e-12,
+                "{n} states: state {s}"
+            );
         }
     }
 }
