@@ -231,8 +231,8 @@ fn phases(kernel: Phased, size: [usize; 4]) -> Result<[[f64; 2]; 2]> {
     Ok(found)
 }
 
-/// Seconds of one run of `kernel` at `size`: the median of three samples
-/// after one warm-up run, each sample the mean of enough runs to take 10
+/// Seconds of one run of `kernel` at `size`: the median of five samples
+/// after one warm-up run, each sample the mean of enough runs to take 20
 /// ms. The gradient and NUTS are timed after the problem's setup.
 fn time_kernel(kernel: &str, size: [usize; 4]) -> Result<f64> {
     if let Some((phased, phase)) = phase_of(kernel) {
@@ -277,8 +277,10 @@ fn time_kernel(kernel: &str, size: [usize; 4]) -> Result<f64> {
         }
         Ok(())
     };
-    // Three samples of enough runs for 10 ms each, after one warm-up run.
-    crate::bench::per_call(0.01, 3, run)
+    // Five samples of enough runs for 20 ms each, after one warm-up run:
+    // with three of 10 ms, the gradient's flat |S| slope (0.2 ms a call)
+    // came out anywhere from -0.35 to +0.24 on this shared machine.
+    crate::bench::per_call(0.02, 5, run)
 }
 
 /// The kernels whose bytes moved are modelled (each table read or written
