@@ -23,8 +23,8 @@ pub(super) fn by_rows(mdp: &TabularMdp) -> Option<&[u32]> {
 /// read. A step computes the states with a live successor (found through
 /// the live states' predecessors where that is cheaper than checking every
 /// state), and of those only the ones `needed` keeps; rows that reach no
-/// live state are skipped (adding p * 0 changes nothing). The last step
-/// writes every state the shortfalls read, zeros included.
+/// live state are skipped (adding p * 0 changes nothing). No step writes
+/// a dead state's row: the shortfall sums read only the live ones.
 pub(super) fn shortfall_blocks(
     mdp: &TabularMdp,
     support: &[usize],
@@ -54,7 +54,7 @@ enum Visiting {
     /// Every state the step may need, checked (tests compare the paths).
     #[cfg_attr(not(test), allow(dead_code))]
     Checked,
-    /// The predecessors of the live states (the last step checks all).
+    /// The predecessors of the live states, at every step.
     #[cfg_attr(not(test), allow(dead_code))]
     Predecessors,
 }

@@ -52,6 +52,15 @@ pub(super) fn add_block_shortfalls(
             // then from the core's cache, where state by state every
             // support state streamed the whole table (16 MiB at 32,768
             // states) from memory again.
+            // Each live support state's shortfall against a dead state,
+            // summed once per block (a dead support state's is never used).
+            let dead: Vec<f64> = support
+                .iter()
+                .map(|&u| match bitset::contains(live, u) {
+                    true => row(u).iter().fold(0.0, |x, &a| x + positive_part(a - 0.0)),
+                    false => 0.0,
+                })
+                .collect();
             let mut alive = [0usize; TILE];
             for tile in (0..n).step_by(TILE) {
                 let states = tile..n.min(tile + TILE);
@@ -65,9 +74,8 @@ pub(super) fn add_block_shortfalls(
                     if !bitset::contains(live, u) {
                         continue;
                     }
-                    let cu = row(u);
+                    let (cu, dead) = (row(u), dead[i]);
                     let out = &mut out[i * n..(i + 1) * n];
-                    let dead = cu.iter().fold(0.0, |x, &a| x + positive_part(a - 0.0));
                     for s in states.clone() {
                         // + 0 where s is live: its own sum follows.
                         out[s] += if bitset::contains(live, s) { 0.0 } else { dead };
