@@ -394,6 +394,18 @@ pub fn bench_scaling(out: Option<&std::path::Path>, json_out: bool) -> Result<()
     // turns parallel above some size would hide (AUP's sweeps from 2^15
     // values on, for instance); the bandwidth below uses every core.
     let one = rayon::ThreadPoolBuilder::new().num_threads(1).build()?;
+    // One untimed pass over the first sweep before anything is kept: the
+    // first measurements of a fresh process (the gradient's, at the
+    // smallest |S|) came out slow, giving its flat |S| slope -0.28 to
+    // -0.35 in half the runs.
+    one.install(|| -> Result<()> {
+        for &v in &SWEEPS[0].1 {
+            let mut size = BASE;
+            size[0] = v;
+            time_kernel(KERNELS[0].0, size)?;
+        }
+        Ok(())
+    })?;
     for (kernel, stated) in KERNELS {
         for (p, (_, values)) in SWEEPS.iter().enumerate() {
             let mut seconds = Vec::new();
