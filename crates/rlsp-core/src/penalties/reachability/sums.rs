@@ -47,11 +47,6 @@ pub(super) fn add_block_shortfalls(
     };
     match targets {
         Targets::All => {
-            // A tile of states at a time, every support state against it:
-            // the tile's coverage is read from memory once per block and
-            // then from the core's cache, where state by state every
-            // support state streamed the whole table (16 MiB at 32,768
-            // states) from memory again.
             // Each live support state's shortfall against a dead state,
             // summed once per block (a dead support state's is never used).
             let dead: Vec<f64> = support
@@ -62,6 +57,11 @@ pub(super) fn add_block_shortfalls(
                 })
                 .collect();
             let mut alive = [0usize; TILE];
+            // A tile of states at a time, every support state against it:
+            // the tile's coverage is read from memory once per block and
+            // then from the core's cache, where state by state every
+            // support state streamed the whole table (16 MiB at 32,768
+            // states) from memory again.
             for tile in (0..n).step_by(TILE) {
                 let states = tile..n.min(tile + TILE);
                 let mut count = 0;
