@@ -122,6 +122,26 @@ fn short_nuts() -> Result<Nuts> {
     })?)
 }
 
+/// The gradient's and NUTS's problem on `m`: Alice starts at the middle
+/// state, H = size's horizon, a state she can reach observed, a Gaussian
+/// prior of std 0.5.
+fn known_start_problem(m: &TabularMdp, size: [usize; 4]) -> Result<InferenceProblem<'_>> {
+    let (h, start) = (size[1], m.n_states() / 2);
+    let observed = rlsp::testing::reachable_state(m, start, h);
+    let prior = Prior::Gaussian {
+        mean: vec![0.0; size[3]],
+        std: 0.5,
+    };
+    Ok(InferenceProblem::new(
+        m,
+        observed,
+        &Initial::Known(start),
+        h,
+        1.0,
+        prior,
+    )?)
+}
+
 fn mdp(size: [usize; 4]) -> TabularMdp {
     let [n, _, na, f] = size;
     rlsp::testing::random_mdp_within(n as u64 ^ 0x5ca1e, n, na, f, SUCCESSORS, BAND)
@@ -242,18 +262,7 @@ fn time_kernel(kernel: &str, size: [usize; 4]) -> Result<f64> {
     let h = size[1];
     let theta: Vec<f64> = (0..size[3]).map(|i| ((i % 5) as f64 - 2.0) / 4.0).collect();
     let start = m.n_states() / 2;
-    let observed = rlsp::testing::reachable_state(&m, start, h);
-    let ip = InferenceProblem::new(
-        &m,
-        observed,
-        &Initial::Known(start),
-        h,
-        1.0,
-        Prior::Gaussian {
-            mean: vec![0.0; size[3]],
-            std: 0.5,
-        },
-    )?;
+    let ip = known_start_problem(&m, size)?;
     let run = || -> Result<()> {
         match kernel {
             "gradient" => {
@@ -297,15 +306,11 @@ fn bytes_moved(kernel: &str, size: [usize; 4]) -> Result<Option<f64>> {
     let m = mdp(size);
     let h = size[1];
     let start = m.n_states() / 2;
-    let observed = rlsp::testing::reachable_state(&m, start, h);
-    let prior = Prior::Gaussian {
-        mean: vec![0.0; size[3]],
-        std: 0.5,
-    };
-    let ip = InferenceProblem::new(&m, observed, &Initial::Known(start), h, 1.0, prior)?;
-    let gradient = rlsp::inference::adjoint::bytes_touched(ip.active_mdp(), h);
+    let problem = || known_start_problem(&m, size);
+    let gradient =
+        |ip: &InferenceProblem<'_>| rlsp::inference::adjoint::bytes_touched(ip.active_mdp(), h);
     Ok(match kernel {
-        "gradient" => Some(gradient),
+        "gradient" => Some(gradient(&problem()?)),
         "planning" => Some(rlsp::planning::traffic::bytes_touched(&m, h)),
         "deviation" => Some((m.features().bytes() + 8 * m.n_states()) as f64),
         "reachability" => Some(
@@ -314,8 +319,9 @@ fn bytes_moved(kernel: &str, size: [usize; 4]) -> Result<Option<f64>> {
                 .bytes(),
         ),
         "nuts" => {
+            let ip = problem()?;
             let samples = short_nuts()?.run(&ip)?;
-            Some(gradient * samples.gradient_evaluations() as f64)
+            Some(gradient(&ip) * samples.gradient_evaluations() as f64)
         }
         "aup" => Some(stepwise_aup(&m, start, h)?.1.bytes()),
         _ => None,
@@ -334,17 +340,10 @@ fn counts(kernel: &str, size: [usize; 4]) -> Result<(f64, Option<f64>)> {
     if let Some((phased, phase)) = phase_of(kernel) {
         return Ok((1.0, Some(phases(phased, size)?[1][phase])));
     }
-    let m = mdp(size);
-    let h = size[1];
-    let start = m.n_states() / 2;
     Ok(match kernel {
         "nuts" => {
-            let observed = rlsp::testing::reachable_state(&m, start, h);
-            let prior = Prior::Gaussian {
-                mean: vec![0.0; size[3]],
-                std: 0.5,
-            };
-            let ip = InferenceProblem::new(&m, observed, &Initial::Known(start), h, 1.0, prior)?;
+            let m = mdp(size);
+            let ip = known_start_problem(&m, size)?;
             let samples = short_nuts()?.run(&ip)?;
             (samples.gradient_evaluations() as f64, None)
         }

@@ -335,13 +335,13 @@ impl<'a> Sweeps<'a> {
             out.fill(f64::NEG_INFINITY);
             for a in 0..mdp.n_actions() {
                 expected_row(mdp, s, a, current, m, acc);
-                // Selects, not a branch: whether an action beats the best
-                // so far is data, and the k-th action does with chance
-                // about 1/k, so a branch mispredicted about ln |A| times
-                // per value, which cost more than the sums themselves
-                // (|A|^0.71 per sweep in `rlsp bench --scaling`).
-                // (A plain `if` becomes a conditional store, and a branch
-                // again: the action is blended in through a mask.)
+                // No branch on whether a beats the best so far: that is
+                // data (the k-th action does with chance about 1/k), and
+                // its mispredictions, about ln |A| per value, cost more
+                // than the sums (|A|^0.71 per sweep in `rlsp bench
+                // --scaling`). An `if` select compiles to a conditional
+                // store behind a branch, so the action goes in through a
+                // mask; the value's select compiles to a vector max.
                 for ((o, &v), best) in out.iter_mut().zip(acc.iter()).zip(actions.iter_mut()) {
                     let mask = ((v > *o) as u32).wrapping_neg();
                     *best ^= (*best ^ a as u32) & mask;

@@ -105,9 +105,10 @@ pub(super) fn shortfall_bits(
                 entries_read: entries,
                 entries_summed: entries,
                 shortfall_words: shortfalls,
+                coverage_time: time[0],
+                shortfall_time: time[1],
                 ..Counts::default()
             });
-            work.add_time(time);
             counts.into_iter().map(f64::from).collect()
         })
         .collect();

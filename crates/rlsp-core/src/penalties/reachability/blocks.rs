@@ -130,7 +130,6 @@ impl Kernel<'_> {
             rows,
         } = tables;
         rows.counts = Counts::default();
-        let mut time = [std::time::Duration::ZERO; 2];
         for block in chunk {
             let clock = std::time::Instant::now();
             self.task.advance(block.len() as u64);
@@ -176,18 +175,15 @@ impl Kernel<'_> {
                 std::mem::swap(live, new_live);
             }
             let covered = std::time::Instant::now();
-            time[0] += covered - clock;
+            rows.counts.coverage_time += covered - clock;
             rows.counts.shortfall_words += self.shortfall_words(live);
             add_block_shortfalls((cov, live), self.support, self.targets, &mut shortfall);
-            time[1] += covered.elapsed();
+            rows.counts.shortfall_time += covered.elapsed();
         }
         self.work.add(rows.counts);
-        self.work.add_time(time);
         shortfall
     }
-}
 
-impl Kernel<'_> {
     /// The word operations [`add_block_shortfalls`] does for a block whose
     /// coverage is live at `live`: per live support state, a difference
     /// and sum per word against each live state, its dead states' sum, and

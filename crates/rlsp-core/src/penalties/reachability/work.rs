@@ -1,7 +1,8 @@
 //! What relative reachability's kernels computed: counts and phase times
 //! for a cost model (`rlsp bench --scaling`).
 
-use std::sync::atomic::{AtomicU64, Ordering};
+use std::sync::{Mutex, PoisonError};
+use std::time::Duration;
 
 /// What a relative-reachability kernel computed: the coverage rows (one
 /// state's coverage for one block of columns) it wrote, the transition
@@ -83,7 +84,8 @@ impl CoverageWork {
     }
 }
 
-/// What one chunk of a kernel computed (the counts of [`CoverageWork`]).
+/// What one chunk of a kernel computed (the counts of [`CoverageWork`])
+/// and how long each phase took.
 #[derive(Clone, Copy, Debug, Default)]
 pub(super) struct Counts {
     pub(super) rows_written: u64,
@@ -92,41 +94,28 @@ pub(super) struct Counts {
     pub(super) sums_formed: u64,
     pub(super) sums_combined: u64,
     pub(super) shortfall_words: u64,
+    /// The coverage steps' time (a cost model times the phases apart: a
+    /// coverage word is a gathered multiply-add, a shortfall word a
+    /// streamed difference and sum).
+    pub(super) coverage_time: Duration,
+    pub(super) shortfall_time: Duration,
 }
 
-/// The counters the kernels' chunks add their work to, once per chunk.
+/// The totals the kernels' chunks add their [`Counts`] to, once per chunk.
 #[derive(Default)]
-pub(super) struct Work {
-    /// In [`Counts`]' field order.
-    counts: [AtomicU64; 6],
-    coverage_nanos: AtomicU64,
-    shortfall_nanos: AtomicU64,
-}
+pub(super) struct Work(Mutex<Counts>);
 
 impl Work {
     pub(super) fn add(&self, c: Counts) {
-        let fields = [
-            c.rows_written,
-            c.entries_read,
-            c.entries_summed,
-            c.sums_formed,
-            c.sums_combined,
-            c.shortfall_words,
-        ];
-        for (total, x) in self.counts.iter().zip(fields) {
-            total.fetch_add(x, Ordering::Relaxed);
-        }
-    }
-
-    /// One chunk's time in each phase (a cost model times them apart: a
-    /// coverage word is a gathered multiply-add, a shortfall word a
-    /// streamed difference and sum).
-    pub(super) fn add_time(&self, [coverage, shortfalls]: [std::time::Duration; 2]) {
-        let nanos = |d: std::time::Duration| d.as_nanos() as u64;
-        self.coverage_nanos
-            .fetch_add(nanos(coverage), Ordering::Relaxed);
-        self.shortfall_nanos
-            .fetch_add(nanos(shortfalls), Ordering::Relaxed);
+        let mut t = self.0.lock().unwrap_or_else(PoisonError::into_inner);
+        t.rows_written += c.rows_written;
+        t.entries_read += c.entries_read;
+        t.entries_summed += c.entries_summed;
+        t.sums_formed += c.sums_formed;
+        t.sums_combined += c.sums_combined;
+        t.shortfall_words += c.shortfall_words;
+        t.coverage_time += c.coverage_time;
+        t.shortfall_time += c.shortfall_time;
     }
 
     /// The counts, with the sizes of a coverage row and of a transition
@@ -138,21 +127,20 @@ impl Work {
         blocks: usize,
         shortfalls: usize,
     ) -> CoverageWork {
-        let [rows_written, entries_read, entries_summed, sums_formed, sums_combined, shortfall_words] =
-            self.counts.each_ref().map(|c| c.load(Ordering::Relaxed));
+        let t = *self.0.lock().unwrap_or_else(PoisonError::into_inner);
         CoverageWork {
-            rows_written,
-            entries_read,
-            entries_summed,
-            sums_formed,
-            sums_combined,
-            shortfall_words,
+            rows_written: t.rows_written,
+            entries_read: t.entries_read,
+            entries_summed: t.entries_summed,
+            sums_formed: t.sums_formed,
+            sums_combined: t.sums_combined,
+            shortfall_words: t.shortfall_words,
             row_bytes,
             entry_bytes,
             blocks: blocks as u64,
             shortfalls: shortfalls as u64,
-            coverage_seconds: self.coverage_nanos.load(Ordering::Relaxed) as f64 * 1e-9,
-            shortfall_seconds: self.shortfall_nanos.load(Ordering::Relaxed) as f64 * 1e-9,
+            coverage_seconds: t.coverage_time.as_secs_f64(),
+            shortfall_seconds: t.shortfall_time.as_secs_f64(),
         }
     }
 }
