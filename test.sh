@@ -26,14 +26,17 @@ esac
 # command compiled are reused. (Also builds target/release/rlsp, which the
 # Python tests drive.) RLSP_SUITE makes a test check the assertions are on.
 checked=()
-for crate in rlsp-core rlsp rlsp-cli; do
+for crate in rlsp-core rlsp rlsp-figures rlsp-lab rlsp-cli; do
     checked+=(--config "profile.release.package.$crate.debug-assertions=true")
 done
+# The default members and the lab (not a default member: it has a binary
+# of its own, and `cargo run` must find one).
+packages=(-p rlsp-core -p rlsp -p rlsp-figures -p rlsp-cli -p rlsp-lab)
 export RLSP_SUITE=1
 if $quick; then
-    cargo test --release --locked "${checked[@]}"
+    cargo test --release --locked "${checked[@]}" "${packages[@]}"
 else
-    cargo test --release --locked "${checked[@]}" -- --include-ignored
+    cargo test --release --locked "${checked[@]}" "${packages[@]}" -- --include-ignored
 fi
 
 # The Python environment and the package, built into the same target/

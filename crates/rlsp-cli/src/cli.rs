@@ -253,69 +253,9 @@ pub enum Command {
     },
     /// Run one of the paper's experiments (or all) and write its CSV, figures
     /// and report under DIR/<experiment>/.
-    Reproduce {
-        /// table1, figure2, uniform-prior, horizon, sampling, combination,
-        /// horizon-choice, queries (asking Alice, and the cautious robot),
-        /// minigrid or nonlinear (these two through the Python package,
-        /// skipped without it) or all.
-        experiment: String,
-        /// Output directory.
-        #[arg(long, default_value = "results", value_name = "DIR")]
-        out: std::path::PathBuf,
-        /// The methods of the table1 experiment, comma-separated, any of
-        /// spec,deviation,reachability,aup,rlsp [default: the paper's four].
-        #[arg(long, value_name = "M1,M2,..")]
-        methods: Option<String>,
-        /// Keep the experiments' CSV files already written in --out (by a
-        /// run that was cut short) and run only the cells missing there.
-        #[arg(long)]
-        resume: bool,
-        /// Worker threads [default: one per core].
-        #[arg(long, value_name = "N")]
-        threads: Option<String>,
-        /// Test-only: every cell, but one gradient step each (not results).
-        #[arg(long, hide = true)]
-        smoke: bool,
-        /// Test-only: exit (code 3) once this many cells were computed and
-        /// kept, as a killed run would.
-        #[arg(long, hide = true, value_name = "N")]
-        stop_after: Option<usize>,
-    },
+    Reproduce(rlsp_lab::cli::ReproduceArgs),
     /// Time one gradient (adjoint and the paper's DP) on the paper's problems
-    /// and the scalable families; peak heap and memory bandwidth.
-    Bench {
-        /// Small cases only (seconds instead of about a minute).
-        #[arg(long)]
-        quick: bool,
-        /// Skip the paper's DP (slow on large F).
-        #[arg(long)]
-        no_dp: bool,
-        /// Instead: NUTS against the random-walk chain (steps 0.05, 0.1,
-        /// 0.2), smallest bulk ESS per second, on room/grid-8-2-onehot and
-        /// apples/default.
-        #[arg(long, conflicts_with_all = ["quick", "no_dp"])]
-        samplers: bool,
-        /// Instead: choosing the next question to Alice on apples/default
-        /// (50 candidate comparisons, 1,000 posterior draws), each
-        /// acquisition rule side by side.
-        #[arg(long, conflicts_with_all = ["quick", "no_dp", "samplers"])]
-        queries: bool,
-        /// Instead: one joint gradient over K = 1, 2, 4, 8, 16 observations
-        /// (copies of room/default and train/default) against K single
-        /// gradients, side by side.
-        #[arg(long, conflicts_with_all = ["quick", "no_dp", "samplers", "queries"])]
-        joint: bool,
-        /// Instead: the cost model measured: each kernel (gradient,
-        /// planning, the penalties, NUTS) timed while |S|, H, |A| or F
-        /// grows, with the fitted log-log slopes against the stated
-        /// complexity.
-        #[arg(long, conflicts_with_all = ["quick", "no_dp", "samplers", "queries", "joint"])]
-        scaling: bool,
-        /// With --scaling: write scaling.svg and scaling.png here.
-        #[arg(long, value_name = "DIR", requires = "scaling")]
-        out: Option<std::path::PathBuf>,
-        /// Print JSON.
-        #[arg(long)]
-        json: bool,
-    },
+    /// and the scalable families, or what a subcommand names (samplers,
+    /// queries, joint, scaling).
+    Bench(rlsp_lab::cli::BenchArgs),
 }

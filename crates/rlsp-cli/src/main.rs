@@ -1,17 +1,11 @@
 //! `rlsp`: the command-line front end of the rlsp library.
 
 mod args;
-mod bench;
-mod bench_joint;
-mod bench_queries;
-mod bench_samplers;
-mod bench_scaling;
 mod cli;
 mod commands;
 mod options;
 mod parse;
 mod progress;
-mod reproduce;
 mod usage;
 
 #[global_allocator]
@@ -57,48 +51,8 @@ fn run(command: Command, quiet: bool) -> anyhow::Result<()> {
         } => commands::show(&problem, toml, json),
         Command::Check { problem, json } => commands::check(&problem, json),
         Command::Table1 { methods, json } => commands::table1(&methods, json),
-        Command::Reproduce {
-            experiment,
-            out,
-            methods,
-            resume,
-            threads,
-            smoke,
-            stop_after,
-        } => run_reproduce(
-            &experiment,
-            out,
-            methods.as_deref(),
-            Flags {
-                quiet,
-                resume,
-                smoke,
-                stop_after,
-            },
-            threads.as_deref(),
-        ),
-        Command::Bench {
-            samplers: true,
-            json,
-            ..
-        } => bench_samplers::bench_samplers(json),
-        Command::Bench {
-            queries: true,
-            json,
-            ..
-        } => bench_queries::bench_queries(json),
-        Command::Bench {
-            joint: true, json, ..
-        } => bench_joint::bench_joint(json),
-        Command::Bench {
-            scaling: true,
-            json,
-            out,
-            ..
-        } => bench_scaling::bench_scaling(out.as_deref(), json),
-        Command::Bench {
-            quick, no_dp, json, ..
-        } => bench::bench(quick, !no_dp, json),
+        Command::Reproduce(args) => rlsp_lab::cli::run_reproduce(&args, quiet),
+        Command::Bench(args) => rlsp_lab::cli::run_bench(&args),
         inference => run_inference(inference),
     }
 }
@@ -213,61 +167,6 @@ fn run_inference(command: Command) -> anyhow::Result<()> {
         ),
         _ => unreachable!("run dispatches every other command"),
     }
-}
-
-/// `rlsp reproduce`'s switches.
-#[derive(Clone, Copy)]
-struct Flags {
-    /// `--quiet`.
-    quiet: bool,
-    /// `--resume`.
-    resume: bool,
-    /// `--smoke`.
-    smoke: bool,
-    /// `--stop-after`.
-    stop_after: Option<usize>,
-}
-
-/// `rlsp reproduce`: `--threads` and `--methods` checked before any
-/// experiment starts.
-fn run_reproduce(
-    experiment: &str,
-    out: std::path::PathBuf,
-    methods: Option<&str>,
-    flags: Flags,
-    threads: Option<&str>,
-) -> anyhow::Result<()> {
-    let Flags {
-        quiet,
-        resume,
-        smoke,
-        stop_after,
-    } = flags;
-    let threads = threads
-        .map(|t| parse::count("--threads", t, 1024))
-        .transpose()?;
-    if methods.is_some() && !matches!(experiment, "table1" | "all") {
-        anyhow::bail!("--methods applies to the table1 experiment (or all) only; drop it");
-    }
-    let methods = methods
-        .map(|m| commands::table1_methods("--methods", m))
-        .transpose()?;
-    reproduce::run(
-        experiment,
-        &reproduce::Options {
-            out,
-            quiet,
-            resume,
-            stop_after,
-            threads,
-            methods,
-            scale: if smoke {
-                rlsp::experiments::Scale::Smoke
-            } else {
-                rlsp::experiments::Scale::Published
-            },
-        },
-    )
 }
 
 /// Exit status 2 with the whole cause chain on one line, so scripts see

@@ -338,16 +338,3 @@ fn families_work_by_name_in_every_command() {
     refuses("show room/grid-4-2", "N must be in 5..=4096, got 4");
     refuses("show room/nope", "room/grid-<N>-<K>[-onehot]");
 }
-
-#[test]
-fn bench_prints_its_table() {
-    let v = json(&["bench", "--quick", "--json"]);
-    let rows = v["rows"].as_array().unwrap();
-    assert_eq!(rows.len(), 3);
-    for r in rows {
-        assert!(r["adjoint_seconds"].as_f64().unwrap() > 0.0);
-        assert!(r["dp_relative_difference"].as_f64().unwrap() < 1e-8, "{r}");
-        assert!(r["peak_heap_bytes"].as_u64().unwrap() > 0);
-    }
-    assert!(v["stream_bytes_per_second"].as_f64().unwrap() > 1e8);
-}

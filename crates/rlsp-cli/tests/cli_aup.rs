@@ -172,8 +172,4 @@ fn table1_takes_the_methods_in_their_order() {
         "unknown method `foo`; give a comma-separated subset of spec,deviation,reachability,aup,rlsp",
     );
     refused("table1 --methods spec,spec", "`spec` is listed twice");
-    refused(
-        "reproduce figure2 --methods aup --out /nonexistent",
-        "--methods applies to the table1 experiment",
-    );
 }

@@ -19,4 +19,3 @@ mod cli_show;
 mod cli_theta;
 mod cli_warnings;
 mod common;
-mod reproduce;

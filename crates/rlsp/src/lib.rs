@@ -21,7 +21,7 @@
 //! | 6 evaluation protocol, soft evaluation | [`evaluation::evaluate`], [`evaluation::EvaluationParams`] |
 //! | 7 environments | [`envs`] |
 //! | 8 the six problems | [`Problem::by_name`] |
-//! | 9 the experiments (cells, records, claims) | [`experiments`] |
+//! | 9 the experiments (cells, records, claims) | the `rlsp-lab` crate |
 //! | 11 uncertain and conflicting preferences | [`evaluation::conflicts()`] |
 //! | 13 questions to Alice, the cautious robot | [`queries`], [`evaluation::Risk`] |
 //! | scalable families (not in the paper) | [`families`] |
@@ -39,7 +39,6 @@
 
 pub mod envs;
 pub mod evaluation;
-pub mod experiments;
 pub mod families;
 pub mod joint;
 pub mod options;

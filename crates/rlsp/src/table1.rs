@@ -1,8 +1,7 @@
 //! Table 1: every problem scored by every method (docs/model.md section 8).
 
 use crate::error::Result;
-use crate::evaluation::Method;
-use crate::experiments::{self, Scale};
+use crate::evaluation::{evaluate_temperatures, EvaluationParams, Method};
 use crate::problems::{Problem, PROBLEM_NAMES};
 use rayon::prelude::*;
 
@@ -17,15 +16,9 @@ pub struct Score {
     pub score: f64,
 }
 
-/// The name this type had; [`experiments::Cell`] is the experiments'
-/// cell and `envs::grid::Cell` a grid's.
-#[deprecated(note = "renamed `Score`")]
-pub type Cell = Score;
-
 /// Scores every built-in problem with every method of Table 1, in table
-/// order (problems as [`PROBLEM_NAMES`], methods as [`crate::evaluation::Method::table1`]):
-/// the cells of the `table1` experiment ([`experiments::cells`]), so the
-/// command and `rlsp reproduce table1` compute the same thing one way.
+/// order (problems as [`PROBLEM_NAMES`], methods as [`crate::evaluation::Method::table1`]),
+/// each with the default evaluation, the robot planning hard.
 ///
 /// Cells run in parallel; each is deterministic (RLSP's random start is
 /// seeded), so the table does not depend on the thread count.
@@ -49,25 +42,53 @@ pub fn table1_of(methods: &[Method]) -> Result<Vec<Score>> {
         .par_iter()
         .map(|name| scope.run(|| Problem::by_name(name)))
         .collect::<Result<Vec<_>>>()?;
-    let cells = experiments::table1_cells(methods, Scale::Published);
+    let cells: Vec<(usize, &Method)> = (0..PROBLEM_NAMES.len())
+        .flat_map(|i| methods.iter().map(move |m| (i, m)))
+        .collect();
     cells
         .par_iter()
-        .map(|cell| {
+        .map(|&(i, method)| {
             scope.run(|| {
-                let i = PROBLEM_NAMES
-                    .iter()
-                    .position(|&n| n == cell.problem)
-                    .expect("table 1 cells are built-in problems");
-                let record = experiments::run_cell(cell, &problems[i])?
-                    .into_iter()
-                    .next()
-                    .expect("one robot temperature per cell");
+                let scored = evaluate_temperatures(
+                    &problems[i],
+                    method,
+                    &EvaluationParams::default(),
+                    &[0.0],
+                )?;
                 Ok(Score {
                     problem: PROBLEM_NAMES[i],
-                    method: cell.method.name(),
-                    score: record.score,
+                    method: method.name(),
+                    score: scored[0].score,
                 })
             })
         })
         .collect()
+}
+
+/// The methods a comma-separated `list` names (`spec,rlsp`), in table
+/// order, each at most once; `flag` names the option in the message.
+///
+/// # Errors
+/// An unknown or repeated method, as one line naming `flag`.
+pub fn methods_named(flag: &str, list: &str) -> std::result::Result<Vec<Method>, String> {
+    let names = crate::evaluation::METHOD_NAMES;
+    let mut chosen = [false; crate::evaluation::METHOD_NAMES.len()];
+    for name in list.split(',').map(str::trim) {
+        let Some(i) = names.iter().position(|&m| m == name) else {
+            return Err(format!(
+                "{flag}: unknown method `{name}`; give a comma-separated subset of {}",
+                names.join(",")
+            ));
+        };
+        if chosen[i] {
+            return Err(format!("{flag}: `{name}` is listed twice"));
+        }
+        chosen[i] = true;
+    }
+    Ok(names
+        .iter()
+        .zip(chosen)
+        .filter(|(_, c)| *c)
+        .filter_map(|(name, _)| Method::by_name(name))
+        .collect())
 }

@@ -7,8 +7,6 @@ use rlsp::evaluation::{
     evaluate_joint, infer, infer_joint, Combination, EvaluationParams, Method, RlspParams,
     TaskPriorFamily,
 };
-use rlsp::experiments::frame_task::{consistency, mean_errors, FRAME_TASK_FILES};
-use rlsp::experiments::Scale;
 use rlsp::inference::{JointPosterior, Posterior, TaskPrior};
 use rlsp::testing::{finite_difference, random_mdp, reachable_state, relative_error};
 use rlsp::{InferenceProblem, Initial, JointProblem, Prior, Problem};
@@ -57,9 +55,16 @@ proptest! {
     }
 }
 
+/// The shipped problem files of several observations.
+const FILES: [&str; 3] = [
+    "room-two-doors.toml",
+    "room-two-errands.toml",
+    "apples-two-people.toml",
+];
+
 fn file(i: usize) -> rlsp::FileProblem {
-    let (path, text) = FRAME_TASK_FILES[i];
-    rlsp::problem_file::parse(path, text).unwrap()
+    let path = format!("{}/../../problems/{}", env!("CARGO_MANIFEST_DIR"), FILES[i]);
+    rlsp::problem_file::load(&path).unwrap()
 }
 
 #[test]
@@ -142,20 +147,6 @@ fn the_frame_removes_the_conflict_in_the_two_doors_room() {
     );
     assert_eq!(o.theta_task[0][3], 0.0);
     assert_eq!(o.theta_task[1][2], 0.0);
-}
-
-#[test]
-fn theta_frame_gets_closer_to_the_truth_as_people_are_added() {
-    let rows = consistency(&[1, 4, 16], Scale::Published).unwrap();
-    let means = mean_errors(&rows);
-    eprintln!(
-        "{means:?} {:?}",
-        rows.iter().map(|r| r.converged).collect::<Vec<_>>()
-    );
-    assert!(
-        means[1].1 < means[0].1 && means[2].1 < means[1].1,
-        "{means:?}"
-    );
 }
 
 fn bad(text: &str) -> String {

@@ -3,7 +3,6 @@
 //! executable instead of one per file (the suite builds in less time).
 
 mod bad_input;
-mod claims;
 mod counts;
 mod evidence;
 mod features;

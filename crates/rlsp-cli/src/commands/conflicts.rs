@@ -61,7 +61,7 @@ pub fn conflicts(
     };
     let figure = match out {
         Some(dir) => {
-            let f = crate::reproduce::conflicts_figure::write(dir, &p.name, &report, &draws)?;
+            let f = rlsp_figures::conflicts::write(dir, &p.name, &report, &draws)?;
             Some(dir.join(&f.png).display().to_string())
         }
         None => None,

@@ -91,9 +91,9 @@ fn figure(
     evidence: &[f64],
     horizon: usize,
 ) -> Result<String> {
-    let figure = crate::reproduce::explain_figure::write(
+    let figure = rlsp_figures::explain::write(
         dir,
-        &crate::reproduce::explain_figure::Explanation {
+        &rlsp_figures::explain::Explanation {
             problem,
             marginals,
             past,

@@ -82,7 +82,6 @@ pub(super) fn settings_json(p: &Problem, params: &RlspParams) -> serde_json::Val
             "init": match a.init { Init::Zero => "zero", Init::Random { .. } => "random" },
             "seed": match a.init { Init::Zero => None, Init::Random { seed } => Some(seed) },
         }),
-        other => json!({ "inference": format!("{other:?}") }),
     };
     if let (Some(all), Some(more)) = (settings.as_object_mut(), inference.as_object()) {
         all.extend(more.clone());

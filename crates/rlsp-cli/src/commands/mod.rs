@@ -213,4 +213,4 @@ pub use gradient::{gradient, Given};
 pub use infer::infer;
 pub use method::EvaluateArgs;
 pub use show::show;
-pub use table1::{table1, table1_methods};
+pub use table1::table1;

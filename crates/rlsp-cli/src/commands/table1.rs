@@ -1,35 +1,10 @@
 //! `rlsp table1`: every problem scored by every method.
 
 use super::*;
-use rlsp::evaluation::METHOD_NAMES;
-
-/// The methods of `--methods`: known names, no repeats, put in the order of
-/// [`METHOD_NAMES`].
-pub fn table1_methods(flag: &str, list: &str) -> Result<Vec<Method>> {
-    let mut chosen = [false; METHOD_NAMES.len()];
-    for name in list.split(',').map(str::trim) {
-        let Some(i) = METHOD_NAMES.iter().position(|&m| m == name) else {
-            bail!(
-                "{flag}: unknown method `{name}`; give a comma-separated subset of {}",
-                METHOD_NAMES.join(",")
-            );
-        };
-        if chosen[i] {
-            bail!("{flag}: `{name}` is listed twice");
-        }
-        chosen[i] = true;
-    }
-    Ok(METHOD_NAMES
-        .iter()
-        .zip(chosen)
-        .filter(|(_, c)| *c)
-        .filter_map(|(name, _)| Method::by_name(name))
-        .collect())
-}
 
 /// `rlsp table1`
 pub fn table1(methods: &str, json: bool) -> Result<()> {
-    let methods = table1_methods("--methods", methods)?;
+    let methods = rlsp::table1::methods_named("--methods", methods).map_err(anyhow::Error::msg)?;
     let cells = rlsp::table1::table1_of(&methods)?;
     if json {
         let rows: Vec<_> = cells

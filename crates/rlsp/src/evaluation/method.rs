@@ -105,7 +105,6 @@ impl Combination {
 
 /// How RLSP turns the posterior over theta_Alice into one theta.
 #[derive(Clone, Copy, Debug, PartialEq)]
-#[non_exhaustive]
 pub enum Inference {
     /// The posterior mode, by gradient ascent (the paper's Table 1).
     GradientAscent(GradientAscentParams),

@@ -19,7 +19,6 @@
 
 mod acquisition;
 mod belief;
-pub mod experiment;
 mod params;
 mod replies;
 mod reruns;

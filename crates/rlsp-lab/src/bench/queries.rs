@@ -1,0 +1,83 @@
+//! `rlsp bench --queries`: choosing the next question on apples/default,
+//! each acquisition rule side by side in one run: the robot's candidate
+//! plans (planning), then the value of every candidate comparison over
+//! 1,000 posterior draws (the rule), and the two together.
+
+use anyhow::Result;
+use rlsp::evaluation::{EvaluationParams, Inference, RlspParams};
+use rlsp::inference::NutsParams;
+use rlsp::options::Choice;
+use rlsp::queries::{Acquisition, AskParams, Asking, QuestionKinds};
+use rlsp::Problem;
+use serde_json::json;
+
+/// The problem, the number of candidates and of posterior draws.
+const PROBLEM: &str = "apples/default";
+const CANDIDATES: usize = 50;
+const DRAWS_PER_CHAIN: usize = 250;
+
+/// Median seconds of `f` over the runs that fill a second (one to nine),
+/// as `rlsp bench` times.
+fn median(f: impl FnMut() -> Result<()>) -> Result<f64> {
+    Ok(crate::bench::time(1.0, f)?.0)
+}
+
+/// `rlsp bench --queries`
+pub fn bench_queries(json_out: bool) -> Result<()> {
+    let p = Problem::by_name(PROBLEM)?;
+    let rlsp = RlspParams {
+        inference: Inference::Nuts(NutsParams {
+            draws: DRAWS_PER_CHAIN,
+            tune: DRAWS_PER_CHAIN,
+            ..NutsParams::default()
+        }),
+        ..RlspParams::default()
+    };
+    // Enough plans for 50 distinct comparisons.
+    let params = AskParams {
+        candidates: CANDIDATES,
+        plan_draws: 50,
+        questions: QuestionKinds::Comparisons,
+        ..AskParams::default()
+    };
+    let start = Asking::new(&p, &rlsp, &EvaluationParams::default(), params)?;
+    let draws = start.belief().len();
+    let mut rows = Vec::new();
+    for &(name, rule) in Acquisition::VALUES {
+        let mut session = start.restart(AskParams {
+            acquisition: rule,
+            ..params
+        })?;
+        let queries = session.candidates()?;
+        let questions: Vec<_> = queries.iter().map(|q| q.question.clone()).collect();
+        let total = median(|| session.candidates().map(|_| ()).map_err(Into::into))?;
+        let valuing = median(|| session.values(&questions).map(|_| ()).map_err(Into::into))?;
+        rows.push(json!({
+            "acquisition": name,
+            "candidates": questions.len(),
+            "draws": draws,
+            "choose_seconds": total,
+            "value_seconds": valuing,
+            "planning_seconds": total - valuing,
+        }));
+    }
+    if json_out {
+        return crate::print_json(&json!({"problem": PROBLEM, "rows": rows}));
+    }
+    println!("{PROBLEM}: choosing the next question ({draws} posterior draws; medians over a second each)");
+    println!(
+        "{:<12} {:>10} {:>10} {:>10} {:>10}",
+        "acquisition", "candidates", "plans s", "values s", "choose s"
+    );
+    for r in rows {
+        println!(
+            "{:<12} {:>10} {:>10.3} {:>10.3} {:>10.3}",
+            r["acquisition"].as_str().unwrap_or_default(),
+            r["candidates"],
+            r["planning_seconds"].as_f64().unwrap_or_default(),
+            r["value_seconds"].as_f64().unwrap_or_default(),
+            r["choose_seconds"].as_f64().unwrap_or_default(),
+        );
+    }
+    Ok(())
+}
