@@ -9,8 +9,8 @@ crates/rlsp-py/install-dev.sh
 venv=target/py-venv
 rm -rf target/python-api
 # The package and its submodules; rlsp.torch where PyTorch is installed.
-modules=(rlsp rlsp.simulators rlsp.simulators.minigrid rlsp.simulators.toy_text rlsp.simulators.rooms
-         rlsp.jax rlsp.experiments.minigrid rlsp.experiments.nonlinear)
+modules=(rlsp rlsp.simulators rlsp.simulators.minigrid rlsp.simulators.toy_text
+         rlsp.jax rlsp.experiments.rooms rlsp.experiments.minigrid rlsp.experiments.nonlinear)
 if "$venv/bin/python" -c "import torch" 2>/dev/null; then
     modules+=(rlsp.torch)
 fi

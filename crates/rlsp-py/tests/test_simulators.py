@@ -18,7 +18,8 @@ minigrid = pytest.importorskip("minigrid")
 from minigrid.core.world_object import Box  # noqa: E402
 
 from rlsp.simulators.minigrid import ACTION_NAMES  # noqa: E402
-from rlsp.simulators.rooms import DOOR, map_room  # noqa: E402
+from rlsp.experiments.rooms import DOOR  # noqa: E402
+from rlsp.simulators.minigrid import map_room  # noqa: E402
 
 
 def toy_features(env):

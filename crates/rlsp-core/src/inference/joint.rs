@@ -20,7 +20,7 @@ use rayon::prelude::*;
 /// Least work (steps x active states, summed over the observations) for
 /// which the observations' gradients run in parallel: below it rayon's
 /// hand-off to a second thread (microseconds) is more than the work saved
-/// (`rlsp bench --joint`).
+/// (`rlsp bench joint`).
 pub const JOINT_PARALLEL_MIN: usize = 1 << 13;
 
 /// The prior on each person's task.

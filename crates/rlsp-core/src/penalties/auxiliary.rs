@@ -1,13 +1,13 @@
 //! The auxiliary rewards of attainable utility preservation and their
 //! values: optimal discounted values, and the values of no-op rollouts.
 
+use super::count::{Count, Counter, Phase, Uncounted};
 use crate::bitset;
 use crate::error::{Result, RlspError};
 use crate::mdp::TabularMdp;
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use rayon::prelude::*;
-use std::time::Instant;
 
 /// Default number of random auxiliary rewards (the default of DeepMind's
 /// side-effects-penalties code, which implements AUP's deviation measure).
@@ -111,53 +111,7 @@ pub fn attainable_utilities(
     discount: f64,
 ) -> Result<(Vec<f64>, usize)> {
     let rows = all_states(mdp.n_states());
-    utilities_on(mdp, auxiliary, discount, &rows, &mut SweepWork::default())
-}
-
-/// The sweeps an attainable-utility penalty ran
-/// ([`super::attainable_utility_work`]): their number is set by the
-/// discount and the tolerance as the values converge, not by the problem's
-/// size, so a cost model counts them (and times the two kinds apart).
-#[derive(Clone, Copy, Debug, Default, PartialEq)]
-pub struct SweepWork {
-    /// Value-iteration sweeps (every action of every swept state).
-    pub improvements: usize,
-    /// Jacobi sweeps with the recorded actions, the rollout values'
-    /// included (one action per state and reward).
-    pub evaluations: usize,
-    /// States each sweep visits.
-    pub rows: usize,
-    /// Transition entries of every action of those states.
-    pub entries: usize,
-    /// Auxiliary rewards (values per state).
-    pub rewards: usize,
-    /// Actions per state.
-    pub actions: usize,
-    /// Seconds the improvements took, in all.
-    pub improvement_seconds: f64,
-    /// Seconds the evaluations took, in all.
-    pub evaluation_seconds: f64,
-}
-
-impl SweepWork {
-    /// Every sweep.
-    pub fn sweeps(&self) -> usize {
-        self.improvements + self.evaluations
-    }
-
-    /// Bytes moved, each table read or written once per sweep at least:
-    /// an improvement reads every action's transition entries (12 bytes:
-    /// a `u32` state and an `f64` probability) and the values `[rows, m]`,
-    /// and writes the next values and the actions; an evaluation reads one
-    /// action's entries per state (at least), the values and the actions,
-    /// and writes the next values.
-    pub fn bytes(&self) -> f64 {
-        let table = (self.rows * self.rewards) as f64;
-        let improvement = 12.0 * self.entries as f64 + 8.0 * table + 12.0 * table;
-        let one_action = 12.0 * self.entries as f64 / self.actions.max(1) as f64;
-        let evaluation = one_action + 8.0 * table + 4.0 * table + 8.0 * table;
-        self.improvements as f64 * improvement + self.evaluations as f64 * evaluation
-    }
+    utilities_on(mdp, auxiliary, discount, &rows, &mut Uncounted)
 }
 
 /// The bit set of states 0..n.
@@ -172,12 +126,12 @@ pub(crate) const EVALUATION_SWEEPS: usize = 5;
 
 /// [`attainable_utilities`] on the rows set in `rows` (0 elsewhere), a set
 /// closed under successors.
-pub(super) fn utilities_on(
+pub(super) fn utilities_on<C: Counter>(
     mdp: &TabularMdp,
     auxiliary: Auxiliary,
     discount: f64,
     rows: &[u64],
-    work: &mut SweepWork,
+    work: &mut C,
 ) -> Result<(Vec<f64>, usize)> {
     if !(discount > 0.0 && discount <= MAX_AUXILIARY_DISCOUNT) {
         return Err(RlspError::OutOfRange {
@@ -203,25 +157,27 @@ pub(super) fn utilities_on(
         .map(|i| low[i % m] / (1.0 - discount))
         .collect();
     let mut sweeps = Sweeps::new(mdp, m, rows);
-    *work = sweeps.work();
+    if C::KEEPS {
+        sweeps.count_size(work);
+    }
     // How many improvements the tolerance takes is not known ahead (0:
     // an open-ended task).
     let task = crate::progress::Task::start("attainable utilities (policy improvements)", 0);
     loop {
         task.advance(1);
-        let clock = Instant::now();
+        work.enter(Phase::Improvement);
         let moved = sweeps.improve(&mut values, &u, discount);
-        work.improvements += 1;
-        work.improvement_seconds += clock.elapsed().as_secs_f64();
+        work.add(Count::Improvements, 1);
+        work.leave(Phase::Improvement);
         if moved <= tolerance {
             break;
         }
-        let clock = Instant::now();
+        work.enter(Phase::Evaluation);
         for _ in 0..EVALUATION_SWEEPS {
             sweeps.evaluate(&mut values, &u, discount);
         }
-        work.evaluations += EVALUATION_SWEEPS;
-        work.evaluation_seconds += clock.elapsed().as_secs_f64();
+        work.add(Count::Evaluations, EVALUATION_SWEEPS as u64);
+        work.leave(Phase::Evaluation);
     }
     // Rows outside the set were never swept (their buffers hold the
     // start); nothing reads them, but they are documented as 0.
@@ -245,7 +201,7 @@ pub(super) fn rollout_values(
     (values, m): (&[f64], usize),
     rows: &[u64],
     discount: f64,
-    work: &mut SweepWork,
+    work: &mut impl Counter,
 ) -> Vec<f64> {
     let scale = values.iter().fold(0.0f64, |a, x| a.max(x.abs()));
     let tolerance = TOLERANCE * (1.0 - discount) * scale;
@@ -253,11 +209,11 @@ pub(super) fn rollout_values(
     let mut sweeps = Sweeps::new(mdp, m, rows);
     sweeps.actions.fill(noop as u32);
     let mut w = values.to_vec();
-    let clock = Instant::now();
+    work.enter(Phase::Evaluation);
     loop {
-        work.evaluations += 1;
+        work.add(Count::Evaluations, 1);
         if sweeps.evaluate(&mut w, &reward, discount) <= tolerance {
-            work.evaluation_seconds += clock.elapsed().as_secs_f64();
+            work.leave(Phase::Evaluation);
             break w;
         }
     }
@@ -307,9 +263,9 @@ impl<'a> Sweeps<'a> {
         }
     }
 
-    /// One sweep's size: the states it visits and their transition
-    /// entries over every action (no sweep counted yet).
-    fn work(&self) -> SweepWork {
+    /// Tells `work` one sweep's size: the states it visits, their
+    /// transition entries over every action, the rewards and the actions.
+    fn count_size(&self, work: &mut impl Counter) {
         let na = self.mdp.n_actions();
         let (mut rows, mut entries) = (0, 0);
         for s in bitset::ones(self.rows) {
@@ -318,13 +274,10 @@ impl<'a> Sweeps<'a> {
                 .map(|a| self.mdp.successors(s, a).iter().count())
                 .sum::<usize>();
         }
-        SweepWork {
-            rows,
-            entries,
-            rewards: self.m,
-            actions: na,
-            ..SweepWork::default()
-        }
+        work.add(Count::Rows, rows);
+        work.add(Count::Entries, entries as u64);
+        work.add(Count::Rewards, self.m as u64);
+        work.add(Count::Actions, na as u64);
     }
 
     /// x <- r + gamma max_a P_a x, recording the best actions (the lowest

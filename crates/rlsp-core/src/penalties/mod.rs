@@ -22,17 +22,18 @@ use crate::error::Result;
 use crate::mdp::TabularMdp;
 
 mod auxiliary;
+pub mod count;
 mod reachability;
 mod utility;
 
 pub use auxiliary::{
-    attainable_utilities, Auxiliary, SweepWork, AUXILIARY_COUNT, AUXILIARY_DISCOUNT,
-    MAX_AUXILIARY_DISCOUNT, MAX_AUXILIARY_VALUES,
+    attainable_utilities, Auxiliary, AUXILIARY_COUNT, AUXILIARY_DISCOUNT, MAX_AUXILIARY_DISCOUNT,
+    MAX_AUXILIARY_VALUES,
 };
 pub use reachability::{
-    relative_reachability, relative_reachability_with, relative_reachability_work, CoverageWork,
+    relative_reachability, relative_reachability_counted, relative_reachability_with,
 };
-pub use utility::{attainable_utility, attainable_utility_work};
+pub use utility::{attainable_utility, attainable_utility_counted};
 
 /// What a penalty compares the robot's state with.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]

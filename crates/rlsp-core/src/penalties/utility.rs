@@ -3,9 +3,8 @@
 //! AIES 2020): penalise the robot for changing how much of a set of
 //! auxiliary rewards it could still attain.
 
-use super::auxiliary::{
-    all_states, closure, expected_row, rollout_values, utilities_on, SweepWork,
-};
+use super::auxiliary::{all_states, closure, expected_row, rollout_values, utilities_on};
+use super::count::{Counter, Uncounted};
 use super::{acting_states, baseline_distributions, Auxiliary, Baseline, Penalty};
 use crate::bitset;
 use crate::error::Result;
@@ -38,22 +37,25 @@ pub fn attainable_utility(
     discount: f64,
     baseline: Baseline,
 ) -> Result<Penalty> {
-    Ok(attainable_utility_work(mdp, start, h, auxiliary, discount, baseline)?.0)
+    Ok(attainable_utility_counted::<Uncounted>(mdp, start, h, auxiliary, discount, baseline)?.0)
 }
 
-/// [`attainable_utility`] and the sweeps its values took, for a cost
-/// model (`rlsp bench --scaling`).
+/// [`attainable_utility`], its sweeps telling `C` what they did (their
+/// size, how many of each kind, each phase entered and left), for a cost
+/// model: their number is set by the discount and the tolerance as the
+/// values converge, not by the problem's size. The same penalty, bit for
+/// bit.
 ///
 /// # Errors
 /// As [`attainable_utility`].
-pub fn attainable_utility_work(
+pub fn attainable_utility_counted<C: Counter>(
     mdp: &TabularMdp,
     start: usize,
     h: usize,
     auxiliary: Auxiliary,
     discount: f64,
     baseline: Baseline,
-) -> Result<(Penalty, SweepWork)> {
+) -> Result<(Penalty, C)> {
     mdp.check_state("start state", start)?;
     if baseline != Baseline::Start {
         mdp.require_noop("attainable utility preservation")?;
@@ -65,7 +67,7 @@ pub fn attainable_utility_work(
         Baseline::Stepwise => closure(mdp, start),
         Baseline::Start | Baseline::Inaction => all_states(mdp.n_states()),
     };
-    let mut work = SweepWork::default();
+    let mut work = C::default();
     let (values, m) = utilities_on(mdp, auxiliary, discount, &rows, &mut work)?;
     let distance = |s: usize, b: &[f64]| {
         values[s * m..(s + 1) * m]
@@ -132,6 +134,7 @@ fn stepwise(
 #[cfg(test)]
 mod tests {
     use super::super::auxiliary::EVALUATION_SWEEPS;
+    use super::super::count::{tests::Kept, Count, Phase};
     use super::super::{attainable_utilities, AUXILIARY_DISCOUNT};
     use super::*;
     use crate::mdp::Transitions;
@@ -281,11 +284,17 @@ mod tests {
     }
 
     #[test]
-    fn the_work_counts_the_sweeps_the_states_and_their_entries() {
+    fn the_counter_is_told_the_sweeps_the_states_and_their_entries() {
         let mdp = crate::testing::random_mdp_within(7, 200, 3, 2, 3, 8);
         for baseline in [Baseline::Stepwise, Baseline::Inaction, Baseline::Start] {
-            let (_, work) =
-                attainable_utility_work(&mdp, 50, 6, Auxiliary::default(), G, baseline).unwrap();
+            let a = Auxiliary::default();
+            let (penalty, work) =
+                attainable_utility_counted::<Kept>(&mdp, 50, 6, a, G, baseline).unwrap();
+            // Counting changes nothing.
+            assert_eq!(
+                penalty,
+                attainable_utility(&mdp, 50, 6, a, G, baseline).unwrap()
+            );
             let rows = match baseline {
                 Baseline::Stepwise => closure(&mdp, 50),
                 _ => all_states(mdp.n_states()),
@@ -299,15 +308,31 @@ mod tests {
                         .sum::<usize>()
                 })
                 .sum();
-            assert_eq!((work.rows, work.entries), (states.len(), entries));
-            assert_eq!((work.rewards, work.actions), (10, 3));
+            assert_eq!(work.total(Count::Rows), states.len() as u64);
+            assert_eq!(work.total(Count::Entries), entries as u64);
+            assert_eq!(
+                (work.total(Count::Rewards), work.total(Count::Actions)),
+                (10, 3)
+            );
             // Value iteration stops on an improvement, after five
             // evaluations per earlier one; the stepwise rollouts add theirs.
-            assert!(work.improvements >= 2, "{work:?}");
-            let rollouts = work.evaluations - EVALUATION_SWEEPS * (work.improvements - 1);
-            assert_eq!(rollouts > 0, baseline == Baseline::Stepwise, "{work:?}");
-            assert!(work.bytes() > 0.0);
-            assert!(work.improvement_seconds > 0.0 && work.evaluation_seconds > 0.0);
+            let improvements = work.total(Count::Improvements);
+            assert!(improvements >= 2);
+            let evaluations = work.total(Count::Evaluations);
+            let rollouts = evaluations - EVALUATION_SWEEPS as u64 * (improvements - 1);
+            assert_eq!(rollouts > 0, baseline == Baseline::Stepwise);
+            // Every phase entered is left before the next is entered.
+            for pair in work.phases.chunks(2) {
+                assert!(
+                    pair[0].0 && !pair[1].0 && pair[0].1 == pair[1].1,
+                    "{:?}",
+                    work.phases
+                );
+            }
+            let entered = |p| work.phases.iter().filter(|&&e| e == (true, p)).count() as u64;
+            assert_eq!(entered(Phase::Improvement), improvements);
+            let rolled = u64::from(baseline == Baseline::Stepwise);
+            assert_eq!(entered(Phase::Evaluation), improvements - 1 + rolled);
         }
     }
 }

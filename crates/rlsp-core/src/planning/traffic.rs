@@ -1,5 +1,5 @@
 //! The bytes soft value iteration must move, for the cost model's
-//! bandwidth (`rlsp bench --scaling`): each table read or written once per
+//! bandwidth (`rlsp bench scaling`): each table read or written once per
 //! step at least, caches aside.
 
 use crate::mdp::TabularMdp;

@@ -1,4 +1,4 @@
-//! `rlsp bench --joint`: one joint gradient over K observations (K copies
+//! `rlsp bench joint`: one joint gradient over K observations (K copies
 //! of a problem, each with its own task) against K single gradients, side
 //! by side in one run: what reading several observations costs.
 
@@ -18,7 +18,7 @@ fn per_call(f: impl FnMut() -> Result<()>) -> Result<f64> {
     crate::bench::per_call(0.02, 5, f)
 }
 
-/// `rlsp bench --joint`
+/// `rlsp bench joint`
 pub fn bench_joint(json_out: bool) -> Result<()> {
     let params = RlspParams::default();
     let mut rows = Vec::new();

@@ -1,4 +1,4 @@
-//! `rlsp bench --queries`: choosing the next question on apples/default,
+//! `rlsp bench queries`: choosing the next question on apples/default,
 //! each acquisition rule side by side in one run: the robot's candidate
 //! plans (planning), then the value of every candidate comparison over
 //! 1,000 posterior draws (the rule), and the two together.
@@ -22,7 +22,7 @@ fn median(f: impl FnMut() -> Result<()>) -> Result<f64> {
     Ok(crate::bench::time(1.0, f)?.0)
 }
 
-/// `rlsp bench --queries`
+/// `rlsp bench queries`
 pub fn bench_queries(json_out: bool) -> Result<()> {
     let p = Problem::by_name(PROBLEM)?;
     let rlsp = RlspParams {

@@ -1,4 +1,4 @@
-//! `rlsp bench --samplers`: NUTS against the random-walk chain, side by
+//! `rlsp bench samplers`: NUTS against the random-walk chain, side by
 //! side in one run: the smallest bulk ESS over the features per second of
 //! wall-clock time, on the paper's largest problem and a 68-feature family.
 

@@ -1,7 +1,7 @@
 //! Relative reachability's deterministic kernel: 0/1 coverage as bit sets,
 //! 64 columns per machine word.
 
-use super::{sum_chunks, Counts, Needed, Targets, Work, CHUNKS, WORDS};
+use super::{sum_chunks, Count, Counter, Needed, Phase, Targets, Work, CHUNKS, WORDS};
 use crate::bitset;
 use crate::mdp::TabularMdp;
 use rayon::prelude::*;
@@ -14,13 +14,13 @@ const TILE: usize = 2048;
 /// deterministic MDP: coverage rows are bit sets, C(s) = OR_a C(next(s, a)),
 /// filled at each step for every state or, with `needed`, for the states
 /// the target pairs reach in the remaining steps.
-pub(super) fn shortfall_bits(
+pub(super) fn shortfall_bits<C: Counter>(
     mdp: &TabularMdp,
     support: &[usize],
     (targets, needed): (Targets<'_>, Option<&Needed>),
     columns: &[usize],
     h: usize,
-    (task, work): (&crate::progress::Task, &Work),
+    (task, work): (&crate::progress::Task, &Work<C>),
 ) -> Vec<f64> {
     let n = mdp.n_states();
     let na = mdp.n_actions();
@@ -33,12 +33,11 @@ pub(super) fn shortfall_bits(
         .par_chunks(per_chunk)
         .map(|chunk| {
             let mut counts = vec![0u32; targets.len(support.len(), n)];
-            let mut rows = 0u64;
+            let mut counter = C::default();
             let mut cov = vec![[0u64; WORDS]; n];
             let mut new = vec![[0u64; WORDS]; n];
-            let mut time = [std::time::Duration::ZERO; 2];
             for block in chunk {
-                let clock = std::time::Instant::now();
+                counter.enter(Phase::Coverage);
                 task.advance(block.len() as u64);
                 match needed {
                     Some(needed) => needed.layer(h).for_each(|s| cov[s] = [0; WORDS]),
@@ -49,7 +48,10 @@ pub(super) fn shortfall_bits(
                 }
                 for t in 1..=h {
                     let mut step = |s: usize| {
-                        rows += 1;
+                        // Every entry is ORed in: read and summed alike.
+                        counter.add(Count::RowsWritten, 1);
+                        counter.add(Count::EntriesRead, na as u64);
+                        counter.add(Count::EntriesSummed, na as u64);
                         let mut acc = [0u64; WORDS];
                         for &s2 in &next[s * na..(s + 1) * na] {
                             let row = &cov[s2 as usize];
@@ -65,8 +67,8 @@ pub(super) fn shortfall_bits(
                     }
                     std::mem::swap(&mut cov, &mut new);
                 }
-                let covered = std::time::Instant::now();
-                time[0] += covered - clock;
+                counter.leave(Phase::Coverage);
+                counter.enter(Phase::Shortfalls);
                 let missing = |cu: &[u64; WORDS], cs: &[u64; WORDS]| {
                     (0..WORDS)
                         .map(|w| (cu[w] & !cs[w]).count_ones())
@@ -94,21 +96,12 @@ pub(super) fn shortfall_bits(
                         }
                     }
                 }
-                time[1] += covered.elapsed();
+                // Every shortfall of every block takes WORDS words.
+                let words = targets.len(support.len(), n) * WORDS;
+                counter.add(Count::ShortfallWords, words as u64);
+                counter.leave(Phase::Shortfalls);
             }
-            // Every entry is ORed in: read and summed alike; every
-            // shortfall of every block takes WORDS words.
-            let entries = rows * na as u64;
-            let shortfalls = (chunk.len() * targets.len(support.len(), n) * WORDS) as u64;
-            work.add(Counts {
-                rows_written: rows,
-                entries_read: entries,
-                entries_summed: entries,
-                shortfall_words: shortfalls,
-                coverage_time: time[0],
-                shortfall_time: time[1],
-                ..Counts::default()
-            });
+            work.add(counter);
             counts.into_iter().map(f64::from).collect()
         })
         .collect();

@@ -2,7 +2,7 @@
 //! columns at a time.
 
 use super::sums::add_block_shortfalls;
-use super::{sum_chunks, Counts, Needed, Targets, Work, BLOCK, CHUNKS};
+use super::{sum_chunks, Count, Counter, Needed, Phase, Targets, Work, BLOCK, CHUNKS};
 use crate::bitset;
 use crate::mdp::TabularMdp;
 use rayon::prelude::*;
@@ -25,13 +25,13 @@ pub(super) fn by_rows(mdp: &TabularMdp) -> Option<&[u32]> {
 /// state), and of those only the ones `needed` keeps; rows that reach no
 /// live state are skipped (adding p * 0 changes nothing). No step writes
 /// a dead state's row: the shortfall sums read only the live ones.
-pub(super) fn shortfall_blocks(
+pub(super) fn shortfall_blocks<C: Counter>(
     mdp: &TabularMdp,
     support: &[usize],
     (targets, needed): (Targets<'_>, Option<&Needed>),
     columns: &[usize],
     h: usize,
-    (task, work): (&crate::progress::Task, &Work),
+    (task, work): (&crate::progress::Task, &Work<C>),
 ) -> Vec<f64> {
     let kernel = Kernel {
         mdp,
@@ -60,18 +60,18 @@ enum Visiting {
 }
 
 /// What every chunk of column blocks shares.
-struct Kernel<'a> {
+struct Kernel<'a, C> {
     mdp: &'a TabularMdp,
     support: &'a [usize],
     targets: Targets<'a>,
     needed: Option<&'a Needed>,
     h: usize,
     task: &'a crate::progress::Task,
-    work: &'a Work,
+    work: &'a Work<C>,
     visiting: Visiting,
 }
 
-impl Kernel<'_> {
+impl<C: Counter> Kernel<'_, C> {
     /// The shortfalls over every column of `columns`, chunks in parallel.
     fn shortfalls(&self, columns: &[usize]) -> Vec<f64> {
         let blocks: Vec<&[usize]> = columns.chunks(BLOCK).collect();
@@ -83,7 +83,7 @@ impl Kernel<'_> {
         let parts: Vec<Vec<f64>> = blocks
             .par_chunks(per_chunk)
             .map_init(
-                || Tables::new(self.mdp),
+                || Tables::<C>::new(self.mdp),
                 |tables, chunk| self.run(tables, chunk),
             )
             .collect();
@@ -93,7 +93,7 @@ impl Kernel<'_> {
     /// One chunk's shortfalls, by the AVX2 build where the processor has
     /// it (vectors twice as wide; no fused multiply-adds, so the numbers
     /// are the baseline build's, bit for bit).
-    fn run(&self, tables: &mut Tables, chunk: &[&[usize]]) -> Vec<f64> {
+    fn run(&self, tables: &mut Tables<C>, chunk: &[&[usize]]) -> Vec<f64> {
         #[cfg(target_arch = "x86_64")]
         if std::arch::is_x86_feature_detected!("avx2") {
             // SAFETY: the processor supports AVX2, the only requirement of
@@ -109,14 +109,14 @@ impl Kernel<'_> {
     /// The processor must support AVX2.
     #[cfg(target_arch = "x86_64")]
     #[target_feature(enable = "avx2")]
-    unsafe fn chunk_avx2(&self, tables: &mut Tables, chunk: &[&[usize]]) -> Vec<f64> {
+    unsafe fn chunk_avx2(&self, tables: &mut Tables<C>, chunk: &[&[usize]]) -> Vec<f64> {
         self.chunk(tables, chunk)
     }
 
     /// One chunk's shortfalls in `tables`, whatever an earlier chunk left
     /// there: a block sets the coverage it reads before reading it.
     #[inline(always)]
-    fn chunk(&self, tables: &mut Tables, chunk: &[&[usize]]) -> Vec<f64> {
+    fn chunk(&self, tables: &mut Tables<C>, chunk: &[&[usize]]) -> Vec<f64> {
         let (mdp, h) = (self.mdp, self.h);
         let n = mdp.n_states();
         let in_degree = mdp.n_transitions().div_ceil(n);
@@ -129,9 +129,9 @@ impl Kernel<'_> {
             visit,
             rows,
         } = tables;
-        rows.counts = Counts::default();
+        rows.counter = C::default();
         for block in chunk {
-            let clock = std::time::Instant::now();
+            rows.counter.enter(Phase::Coverage);
             self.task.advance(block.len() as u64);
             // C_0: the identity on the block's columns; only they are live.
             // Only live rows are ever read: a dead state's coverage is 0.
@@ -174,13 +174,16 @@ impl Kernel<'_> {
                 std::mem::swap(cov, new);
                 std::mem::swap(live, new_live);
             }
-            let covered = std::time::Instant::now();
-            rows.counts.coverage_time += covered - clock;
-            rows.counts.shortfall_words += self.shortfall_words(live);
+            rows.counter.leave(Phase::Coverage);
+            rows.counter.enter(Phase::Shortfalls);
+            if C::KEEPS {
+                rows.counter
+                    .add(Count::ShortfallWords, self.shortfall_words(live));
+            }
             add_block_shortfalls((cov, live), self.support, self.targets, &mut shortfall);
-            rows.counts.shortfall_time += covered.elapsed();
+            rows.counter.leave(Phase::Shortfalls);
         }
-        self.work.add(rows.counts);
+        self.work.add(std::mem::take(&mut rows.counter));
         shortfall
     }
 
@@ -209,16 +212,16 @@ impl Kernel<'_> {
 
 /// A worker's tables: two coverage tables `[s, j]` (this step's and the
 /// next), their live states, the states a step visits, the row sums.
-struct Tables {
+struct Tables<C> {
     cov: Vec<f64>,
     new: Vec<f64>,
     live: Vec<u64>,
     new_live: Vec<u64>,
     visit: Vec<u64>,
-    rows: RowSums,
+    rows: RowSums<C>,
 }
 
-impl Tables {
+impl<C: Counter> Tables<C> {
     fn new(mdp: &TabularMdp) -> Self {
         let n = mdp.n_states();
         // Row sums only where the MDP stores few rows.
@@ -234,7 +237,7 @@ impl Tables {
                 reaches: vec![false; rows],
                 stamp: vec![0; rows],
                 step: 0,
-                counts: Counts::default(),
+                counter: C::default(),
             },
         }
     }
@@ -244,14 +247,14 @@ impl Tables {
 /// the first time a state of the step reads the row (`stamp` = `step`, a
 /// counter that grows with every step these tables serve), when the MDP
 /// stores few rows ([`by_rows`]).
-struct RowSums {
+struct RowSums<C> {
     sums: Vec<f64>,
     /// Whether the row has a live state among its outcomes.
     reaches: Vec<bool>,
     stamp: Vec<u64>,
     step: u64,
     /// What the chunk these tables serve computed.
-    counts: Counts,
+    counter: C,
 }
 
 /// One step of a block's coverage, C(s, .) <- max_a sum_s' P(s'|s,a)
@@ -262,12 +265,12 @@ struct RowSums {
 /// rows sums each of them once per step, in the row's order, so every pair
 /// gets the number its own row would give.
 #[inline(always)]
-fn coverage_step(
+fn coverage_step<C: Counter>(
     mdp: &TabularMdp,
     states: impl Iterator<Item = usize>,
     (cov, live): (&[f64], &[u64]),
     (new, new_live): (&mut [f64], &mut [u64]),
-    rows: &mut RowSums,
+    rows: &mut RowSums<C>,
 ) {
     let moves = by_rows(mdp);
     rows.step += 1;
@@ -284,7 +287,7 @@ fn coverage_step(
                     if rows.stamp[i] != rows.step {
                         rows.stamp[i] = rows.step;
                         let row = mdp.stored_row(i);
-                        rows.reaches[i] = row_sum(row, (cov, live), sums, &mut rows.counts);
+                        rows.reaches[i] = row_sum(row, (cov, live), sums, &mut rows.counter);
                     }
                     if !rows.reaches[i] {
                         continue;
@@ -293,7 +296,7 @@ fn coverage_step(
                 }
                 None => {
                     let row = mdp.successors(s, a);
-                    if !row_sum(row, (cov, live), &mut acc, &mut rows.counts) {
+                    if !row_sum(row, (cov, live), &mut acc, &mut rows.counter) {
                         continue;
                     }
                     &acc[..]
@@ -301,7 +304,7 @@ fn coverage_step(
             };
             // Coverage is non-negative, so the first live action's sums
             // are the max over it and a zero start, bit for bit.
-            rows.counts.sums_combined += 1;
+            rows.counter.add(Count::SumsCombined, 1);
             if any {
                 for (o, &x) in out.iter_mut().zip(sums) {
                     *o = larger(*o, x);
@@ -313,7 +316,7 @@ fn coverage_step(
         }
         if any {
             bitset::insert(new_live, s);
-            rows.counts.rows_written += 1;
+            rows.counter.add(Count::RowsWritten, 1);
         }
     }
 }
@@ -321,13 +324,13 @@ fn coverage_step(
 /// sum_s' P(s') C(s', .) of one row into `acc`, over the live states; false
 /// (and `acc` untouched) if the row reaches none. Counts what it did.
 #[inline(always)]
-fn row_sum(
+fn row_sum<C: Counter>(
     row: crate::mdp::Row<'_>,
     (cov, live): (&[f64], &[u64]),
     acc: &mut [f64],
-    counts: &mut Counts,
+    counter: &mut C,
 ) -> bool {
-    counts.entries_read += row.len() as u64;
+    counter.add(Count::EntriesRead, row.len() as u64);
     if !row
         .indices()
         .iter()
@@ -336,10 +339,10 @@ fn row_sum(
         return false;
     }
     acc.fill(0.0);
-    counts.sums_formed += 1;
+    counter.add(Count::SumsFormed, 1);
     for (s2, p) in row.iter() {
         if bitset::contains(live, s2) {
-            counts.entries_summed += 1;
+            counter.add(Count::EntriesSummed, 1);
             let c = &cov[s2 * BLOCK..(s2 + 1) * BLOCK];
             for (x, &v) in acc.iter_mut().zip(c) {
                 *x += p * v;
@@ -364,6 +367,7 @@ pub(super) fn larger(a: f64, b: f64) -> f64 {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::penalties::count::Uncounted;
     use crate::testing::random_mdp;
 
     /// Every way of visiting states, with and without the needed layers,
@@ -374,7 +378,7 @@ mod tests {
     fn every_path_through_the_kernel_gives_the_same_bits() {
         use rand::{Rng, SeedableRng};
         let task = crate::progress::Task::start("test", 0);
-        let work = Work::default();
+        let work = Work::<Uncounted>::default();
         for seed in 0..40u64 {
             let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(seed);
             // Up to four blocks, so one chunk runs several.

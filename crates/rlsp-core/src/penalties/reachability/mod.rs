@@ -1,6 +1,7 @@
 //! Relative reachability (Krakovna et al. 2018), undiscounted, against any
 //! [`Baseline`]; the paper's is the inaction baseline.
 
+use super::count::{Count, Counter, Phase, Uncounted};
 use super::{acting_states, baseline_distributions, normalize, Baseline, Penalty};
 use crate::bitset;
 use crate::error::Result;
@@ -10,12 +11,9 @@ mod bits;
 mod blocks;
 mod needed;
 mod sums;
-mod work;
 use bits::shortfall_bits;
 use blocks::{by_rows, shortfall_blocks};
 use needed::Needed;
-pub use work::CoverageWork;
-use work::{Counts, Work};
 
 /// Columns of the coverage matrix handled together in the stochastic kernel;
 /// the inner loops run over a block, contiguous in memory, so they vectorise.
@@ -62,19 +60,20 @@ const CHUNKS: usize = 16;
 /// # Errors
 /// [`crate::RlspError::NoNoop`] if the MDP has no no-op action.
 pub fn relative_reachability(mdp: &TabularMdp, start: usize, h: usize) -> Result<Vec<f64>> {
-    Ok(per_step(mdp, Baseline::Inaction, start, h)?.0)
+    Ok(per_step::<Uncounted>(mdp, Baseline::Inaction, start, h)?.0)
 }
 
-/// [`relative_reachability`] and what its kernel computed, for a bytes
-/// model (`rlsp bench --scaling`).
+/// [`relative_reachability`], its kernel telling `C` what it computed (the
+/// counts of [`Count`]'s reachability part, the two phases entered and
+/// left), for a cost model; the same numbers, bit for bit.
 ///
 /// # Errors
 /// As [`relative_reachability`].
-pub fn relative_reachability_work(
+pub fn relative_reachability_counted<C: Counter>(
     mdp: &TabularMdp,
     start: usize,
     h: usize,
-) -> Result<(Vec<f64>, CoverageWork)> {
+) -> Result<(Vec<f64>, C)> {
     per_step(mdp, Baseline::Inaction, start, h)
 }
 
@@ -107,19 +106,19 @@ pub fn relative_reachability_with(
 ) -> Result<Penalty> {
     Ok(match baseline {
         Baseline::Start | Baseline::Inaction => {
-            Penalty::PerStep(per_step(mdp, baseline, start, h)?.0)
+            Penalty::PerStep(per_step::<Uncounted>(mdp, baseline, start, h)?.0)
         }
         Baseline::Stepwise => Penalty::PerAction(per_action(mdp, start, h)?).normalized(),
     })
 }
 
 /// The per-step penalty against the start or inaction baseline.
-fn per_step(
+fn per_step<C: Counter>(
     mdp: &TabularMdp,
     baseline: Baseline,
     start: usize,
     h: usize,
-) -> Result<(Vec<f64>, CoverageWork)> {
+) -> Result<(Vec<f64>, C)> {
     mdp.check_state("start state", start)?;
     let n = mdp.n_states();
     let baselines = baseline_distributions(mdp, baseline, start, h, "relative reachability")?;
@@ -167,7 +166,7 @@ fn per_action(mdp: &TabularMdp, start: usize, h: usize) -> Result<Vec<f64>> {
     let mut support: Vec<usize> = pairs.iter().map(|&(b, _)| b as usize).collect();
     support.dedup();
     let columns = reachable_in_exactly(mdp, &support, h);
-    let (shortfall, _) = shortfalls(mdp, &support, Targets::Pairs(&pairs), &columns, h)?;
+    let (shortfall, Uncounted) = shortfalls(mdp, &support, Targets::Pairs(&pairs), &columns, h)?;
     let lookup = |b: usize, s2: usize| {
         let i = pairs
             .binary_search(&(b as u32, s2 as u32))
@@ -209,17 +208,17 @@ impl Targets<'_> {
 
 /// The shortfalls `targets` asks for, by the bit-set kernel on
 /// deterministic MDPs and the f64 one otherwise, after a check of their
-/// tables against the memory budget; and what the kernel computed.
+/// tables against the memory budget; and the counter the kernel told.
 ///
 /// # Errors
 /// [`crate::RlspError::MemoryBudget`] when the kernel's tables exceed it.
-fn shortfalls(
+fn shortfalls<C: Counter>(
     mdp: &TabularMdp,
     support: &[usize],
     targets: Targets<'_>,
     columns: &[usize],
     h: usize,
-) -> Result<(Vec<f64>, CoverageWork)> {
+) -> Result<(Vec<f64>, C)> {
     let n = mdp.n_states() as u128;
     let len = targets.len(support.len(), mdp.n_states()) as u128;
     // Each chunk in flight holds its shortfalls and two coverage tables
@@ -256,23 +255,49 @@ fn shortfalls(
         "relative reachability (coverage columns)",
         columns.len() as u64,
     );
-    let work = Work::default();
+    let work = Work::<C>::default();
     let run = (&task, &work);
-    Ok(if mdp.is_deterministic() {
+    let (shortfall, row_bytes, entry_bytes, blocks) = if mdp.is_deterministic() {
         let shortfall = shortfall_bits(mdp, support, (targets, needed.as_ref()), columns, h, run);
-        let blocks = columns.len().div_ceil(64 * WORDS);
-        (
-            shortfall,
-            work.report(8 * WORDS as u64, 4, blocks, len as usize),
-        )
+        (shortfall, 8 * WORDS, 4, columns.len().div_ceil(64 * WORDS))
     } else {
         let shortfall = shortfall_blocks(mdp, support, (targets, needed.as_ref()), columns, h, run);
-        let blocks = columns.len().div_ceil(BLOCK);
-        (
-            shortfall,
-            work.report(8 * BLOCK as u64, 12, blocks, len as usize),
-        )
-    })
+        (shortfall, 8 * BLOCK, 12, columns.len().div_ceil(BLOCK))
+    };
+    let mut counter = work.into_inner();
+    counter.add(Count::RowBytes, row_bytes as u64);
+    counter.add(Count::EntryBytes, entry_bytes);
+    counter.add(Count::Blocks, blocks as u64);
+    counter.add(Count::Shortfalls, len as u64);
+    Ok((shortfall, counter))
+}
+
+/// The counter the kernels' chunks join theirs into, once per chunk (no
+/// lock taken for a counter that keeps nothing).
+struct Work<C>(std::sync::Mutex<C>);
+
+impl<C: Counter> Default for Work<C> {
+    fn default() -> Self {
+        Self(std::sync::Mutex::new(C::default()))
+    }
+}
+
+impl<C: Counter> Work<C> {
+    fn add(&self, chunk: C) {
+        if C::KEEPS {
+            let mut all = self
+                .0
+                .lock()
+                .unwrap_or_else(std::sync::PoisonError::into_inner);
+            all.join(chunk);
+        }
+    }
+
+    fn into_inner(self) -> C {
+        self.0
+            .into_inner()
+            .unwrap_or_else(std::sync::PoisonError::into_inner)
+    }
 }
 
 /// States reachable from any of `from` in exactly `h` steps, ascending.
@@ -331,29 +356,43 @@ mod tests {
     }
 
     #[test]
-    fn the_work_splits_into_its_two_phases() {
+    fn the_counter_is_told_both_phases_and_counting_changes_nothing() {
+        use crate::penalties::count::tests::Kept;
         // The bit kernel (deterministic) and the f64 one (stochastic).
         let mdps = [
             one_way(),
             crate::testing::random_mdp_within(3, 300, 3, 2, 3, 8),
         ];
         for (k, mdp) in mdps.iter().enumerate() {
-            let (_, work) = relative_reachability_work(mdp, 0, 4).unwrap();
-            // Each phase's clock and count are wired to its own work. The
-            // bit kernel takes every word of every shortfall; the f64 one
-            // takes a word only where both states are live.
-            let words = (work.row_bytes / 8).max(1) as f64;
-            let every = (work.blocks * work.shortfalls) as f64 * words;
+            let (penalty, work) = relative_reachability_counted::<Kept>(mdp, 0, 4).unwrap();
+            assert_eq!(penalty, relative_reachability(mdp, 0, 4).unwrap());
+            // The bit kernel takes every word of every shortfall; the f64
+            // one a word only where both states are live.
+            let words = (work.total(Count::RowBytes) / 8).max(1);
+            let every = work.total(Count::Blocks) * work.total(Count::Shortfalls) * words;
+            let shortfall_words = work.total(Count::ShortfallWords);
             if k == 0 {
-                assert_eq!(work.shortfall_operations(), every);
+                assert_eq!(shortfall_words, every);
             } else {
-                assert!(work.shortfall_operations() < every / 2.0, "{work:?}");
+                assert!(shortfall_words < every / 2, "{shortfall_words} of {every}");
             }
-            assert!(work.coverage_operations() > 0.0 && work.shortfall_operations() > 0.0);
-            assert!(
-                work.coverage_seconds > 0.0 && work.shortfall_seconds > 0.0,
-                "{work:?}"
-            );
+            for count in [Count::RowsWritten, Count::EntriesRead, Count::EntriesSummed] {
+                assert!(work.total(count) > 0, "{count:?}");
+            }
+            assert_eq!(work.total(Count::SumsFormed) > 0, k == 1);
+            // Each block enters and leaves the coverage, then the shortfalls.
+            let blocks = work.total(Count::Blocks) as usize;
+            assert_eq!(work.phases.len(), 4 * blocks);
+            for step in work.phases.chunks(4) {
+                use Phase::{Coverage, Shortfalls};
+                let expected = [
+                    (true, Coverage),
+                    (false, Coverage),
+                    (true, Shortfalls),
+                    (false, Shortfalls),
+                ];
+                assert_eq!(step, expected);
+            }
         }
     }
 

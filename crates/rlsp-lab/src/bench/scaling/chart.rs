@@ -1,4 +1,4 @@
-//! The log-log figure of `rlsp bench --scaling`: one panel per parameter,
+//! The log-log figure of `rlsp bench scaling`: one panel per parameter,
 //! one line per kernel.
 
 use super::{Series, SWEEPS};

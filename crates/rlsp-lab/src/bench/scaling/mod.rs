@@ -1,4 +1,4 @@
-//! `rlsp bench --scaling`: the cost model measured. Each kernel (the
+//! `rlsp bench scaling`: the cost model measured. Each kernel (the
 //! adjoint gradient, soft value iteration, the deviation, relative
 //! reachability and AUP penalties, a short NUTS run) is timed on random
 //! stochastic MDPs while one of |S|, H, |A| and F grows and the others stay
@@ -7,6 +7,7 @@
 //! algorithm's stated complexity predicts, and drawn as a log-log figure.
 
 mod chart;
+mod work;
 
 use anyhow::Result;
 use chart::Chart;
@@ -16,6 +17,7 @@ use rlsp::planning::{value_iteration, Reward};
 use rlsp::{InferenceProblem, Initial, Prior, TabularMdp};
 use rlsp_figures::{register_fonts, save};
 use serde_json::json;
+pub use work::{CoverageWork, SweepWork};
 
 /// The base sizes: states, horizon, actions, features.
 const BASE: [usize; 4] = [4096, 20, 4, 8];
@@ -163,8 +165,8 @@ fn stepwise_aup(
     m: &TabularMdp,
     start: usize,
     h: usize,
-) -> Result<(rlsp::penalties::Penalty, rlsp::penalties::SweepWork)> {
-    Ok(rlsp::penalties::attainable_utility_work(
+) -> Result<(rlsp::penalties::Penalty, SweepWork)> {
+    Ok(rlsp::penalties::attainable_utility_counted(
         m,
         start,
         h,
@@ -200,7 +202,8 @@ fn phase_of(kernel: &str) -> Option<(Phased, usize)> {
 fn phased_run(kernel: Phased, m: &TabularMdp, start: usize, h: usize) -> Result<[[f64; 2]; 2]> {
     Ok(match kernel {
         Phased::Reach => {
-            let (_, w) = rlsp::penalties::relative_reachability_work(m, start, h)?;
+            let (_, w): (_, CoverageWork) =
+                rlsp::penalties::relative_reachability_counted(m, start, h)?;
             [
                 [w.coverage_seconds, w.shortfall_seconds],
                 [w.coverage_operations(), w.shortfall_operations()],
@@ -314,7 +317,7 @@ fn bytes_moved(kernel: &str, size: [usize; 4]) -> Result<Option<f64>> {
         "planning" => Some(rlsp::planning::traffic::bytes_touched(&m, h)),
         "deviation" => Some((m.features().bytes() + 8 * m.n_states()) as f64),
         "reachability" => Some(
-            rlsp::penalties::relative_reachability_work(&m, start, h)?
+            rlsp::penalties::relative_reachability_counted::<CoverageWork>(&m, start, h)?
                 .1
                 .bytes(),
         ),
@@ -381,7 +384,7 @@ impl Series {
     }
 }
 
-/// `rlsp bench --scaling`
+/// `rlsp bench scaling`
 pub fn bench_scaling(out: Option<&std::path::Path>, json_out: bool) -> Result<()> {
     let mut series = Vec::new();
     MEASURED.lock().expect("no panic while held").clear();
@@ -563,5 +566,30 @@ mod tests {
             let ys: Vec<f64> = xs.iter().map(|x: &f64| 3e-4 * x.powf(e)).collect();
             assert!((slope(&xs, &ys) - e).abs() < 1e-12, "{e}");
         }
+    }
+
+    #[test]
+    fn the_counters_time_each_phase_and_count_its_work() {
+        let m = mdp([300, 4, 3, 3]);
+        let (penalty, w): (_, CoverageWork) =
+            rlsp::penalties::relative_reachability_counted(&m, 0, 4).unwrap();
+        assert_eq!(penalty, relative_reachability(&m, 0, 4).unwrap());
+        assert!(
+            w.coverage_operations() > 0.0 && w.shortfall_operations() > 0.0,
+            "{w:?}"
+        );
+        assert!(
+            w.coverage_seconds > 0.0 && w.shortfall_seconds > 0.0,
+            "{w:?}"
+        );
+        assert!(w.bytes() > 0.0);
+        let (_, w) = stepwise_aup(&m, 0, 4).unwrap();
+        assert!(w.improvements >= 2 && w.evaluations > 0, "{w:?}");
+        assert!(w.rows > 0 && w.entries >= w.rows * w.actions, "{w:?}");
+        assert!(
+            w.improvement_seconds > 0.0 && w.evaluation_seconds > 0.0,
+            "{w:?}"
+        );
+        assert!(w.bytes() > 0.0);
     }
 }

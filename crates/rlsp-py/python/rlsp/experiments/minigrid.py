@@ -1,6 +1,6 @@
 """The MiniGrid experiment (``rlsp reproduce minigrid``, or ``python -m
 rlsp.experiments.minigrid --out DIR``): the rooms of
-:mod:`rlsp.simulators.rooms` scored by every method as Table 1 scores them,
+:mod:`rlsp.experiments.rooms` scored by every method as Table 1 scores them,
 with figures drawn by MiniGrid's own renderer and a report.
 
 Writes ``minigrid.csv`` (room, method, score, achieved, best, the robot's
@@ -51,7 +51,7 @@ def _filmstrip(frames: List[np.ndarray]) -> np.ndarray:
 
 def run(out: str, quiet: bool = False) -> List[Dict[str, Any]]:
     """Runs the experiment into ``out``; returns its rows."""
-    from rlsp.simulators.rooms import ROOMS
+    from rlsp.experiments.rooms import ROOMS
 
     os.makedirs(out, exist_ok=True)
     rows: List[Dict[str, Any]] = []

@@ -19,7 +19,7 @@ it wrong dynamics.
 from __future__ import annotations
 
 import copy
-from typing import Any, Dict, Hashable, Iterator, List, Optional, Sequence, Tuple
+from typing import Any, Callable, Dict, Hashable, Iterator, List, Optional, Sequence, Tuple
 
 import numpy as np
 
@@ -278,3 +278,62 @@ class MiniGridFeatures:
         if here is not None and here.type == "lava":
             add("on_lava")
         return phi
+
+
+_DIRECTIONS = {">": 0, "v": 1, "<": 2, "^": 3}
+
+
+def map_room(rows: Sequence[str], **kwargs: Any) -> Any:
+    """A MiniGrid environment whose grid is ``rows``, reset to its one layout
+    (the seed does not change it). Legend: ``#`` wall, ``.`` floor, ``G``
+    goal, ``B`` a red box (MiniGrid's box is destroyed when toggled), ``D``
+    a closed and ``d`` an open yellow door, ``K`` a blue key, ``L`` lava,
+    and the agent's start facing ``>`` east, ``v`` south, ``<`` west or
+    ``^`` north. Needs ``pip install minigrid``."""
+    from minigrid.core.grid import Grid
+    from minigrid.core.mission import MissionSpace
+    from minigrid.core.world_object import Box, Door, Goal, Key, Lava, Wall
+    from minigrid.minigrid_env import MiniGridEnv
+
+    rows = [r for r in rows]
+    width = len(rows[0])
+    if any(len(r) != width for r in rows):
+        raise InvalidInputError("every row of a room's map must have the same length")
+    starts = [(x, y) for y, r in enumerate(rows) for x, c in enumerate(r) if c in _DIRECTIONS]
+    if len(starts) != 1:
+        raise InvalidInputError(f"a room's map needs exactly one agent start (> v < ^), found {len(starts)}")
+    makers: Dict[str, Callable[[], Any]] = {
+        "#": Wall,
+        "G": Goal,
+        "L": Lava,
+        "B": lambda: Box("red"),
+        "D": lambda: Door("yellow"),
+        "d": lambda: Door("yellow", is_open=True),
+        "K": lambda: Key("blue"),
+    }
+
+    class MapRoom(MiniGridEnv):
+        def __init__(self) -> None:
+            super().__init__(
+                mission_space=MissionSpace(mission_func=lambda: "reach the goal"),
+                width=width,
+                height=len(rows),
+                see_through_walls=True,
+                max_steps=10_000,
+                **kwargs,
+            )
+
+        def _gen_grid(self, w: int, h: int) -> None:
+            self.grid = Grid(w, h)
+            for y, r in enumerate(rows):
+                for x, c in enumerate(r):
+                    if c in makers:
+                        self.put_obj(makers[c](), x, y)
+                    elif c in _DIRECTIONS:
+                        self.agent_pos = (x, y)
+                        self.agent_dir = _DIRECTIONS[c]
+                    elif c != ".":
+                        raise InvalidInputError(f"a room's map has {c!r} at ({x}, {y}); the legend is # . G B D d K L > v < ^")
+            self.mission = "reach the goal"
+
+    return MapRoom()
