@@ -145,7 +145,7 @@ fn impact_flags_that_do_not_apply_are_refused() {
     );
     refused(
         "evaluate room/default --method aup --auxiliary-discount 1",
-        "discount of the auxiliary rewards",
+        "--auxiliary-discount must be in (0, 0.999], got 1",
     );
     refused(
         "evaluate room/default --method aup --auxiliary-discount nan",

@@ -97,11 +97,15 @@ pub enum Opt {
     TaskPrior,
     /// The task prior's scale.
     TaskPriorStd,
+    /// How many of the most likely states to list.
+    Top,
+    /// The longest horizon an evidence curve or a horizon choice reaches.
+    MaxHorizon,
 }
 
 impl Opt {
     /// Every option, in the order of the enum.
-    pub const ALL: [Opt; 42] = [
+    pub const ALL: [Opt; 44] = [
         Opt::Method,
         Opt::Theta,
         Opt::ThetaAlice,
@@ -144,6 +148,8 @@ impl Opt {
         Opt::Answers,
         Opt::TaskPrior,
         Opt::TaskPriorStd,
+        Opt::Top,
+        Opt::MaxHorizon,
     ];
 
     /// The option's name in snake case (`prior_std`), the library's own
@@ -192,6 +198,8 @@ impl Opt {
             Opt::Answers => "answers",
             Opt::TaskPrior => "task_prior",
             Opt::TaskPriorStd => "task_prior_std",
+            Opt::Top => "top",
+            Opt::MaxHorizon => "max_horizon",
         }
     }
 

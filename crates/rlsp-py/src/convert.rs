@@ -188,24 +188,134 @@ pub fn indices(what: &str, values: &[i64]) -> PyResult<Vec<usize>> {
         .collect()
 }
 
+/// A whole-number argument as the caller gave it: any Python int, or
+/// anything with `__index__` (numpy's integers), however large, or what
+/// else was passed. [`count`] and [`seed`] range-check it against the
+/// option it sets, so a huge, negative or wrong value is the package's
+/// error naming the keyword, never an `OverflowError` or a `TypeError`.
+#[derive(Clone, Debug, PartialEq)]
+pub enum Whole {
+    /// A whole number within i128.
+    Int(i128),
+    /// A whole number beyond i128, as Python writes it.
+    Huge(String),
+    /// Not a whole number: its repr and type.
+    Other(String),
+}
+
+impl<'a, 'py> FromPyObject<'a, 'py> for Whole {
+    type Error = PyErr;
+
+    fn extract(obj: pyo3::Borrowed<'a, 'py, PyAny>) -> PyResult<Self> {
+        if let Ok(v) = obj.extract::<i64>() {
+            return Ok(Whole::Int(v.into()));
+        }
+        let py = obj.py();
+        let index = py.import("operator")?.getattr("index")?;
+        let Ok(int) = index.call1((obj,)) else {
+            let repr = obj.repr().map_or_else(|_| "?".into(), |r| r.to_string());
+            let kind = obj
+                .get_type()
+                .name()
+                .map_or_else(|_| "?".into(), |n| n.to_string());
+            return Ok(Whole::Other(format!("{repr} ({kind})")));
+        };
+        Ok(match int.extract::<i128>() {
+            Ok(v) => Whole::Int(v),
+            Err(_) => Whole::Huge(int.str()?.to_string()),
+        })
+    }
+}
+
+impl From<&Whole> for Whole {
+    fn from(v: &Whole) -> Self {
+        v.clone()
+    }
+}
+
+impl From<i64> for Whole {
+    fn from(v: i64) -> Self {
+        Whole::Int(v.into())
+    }
+}
+
+/// A keyword argument as the caller gave it: a `T`, or what else was
+/// passed (its repr and type), refused by [`Given::value`] with the
+/// package's error naming the keyword rather than pyo3's `TypeError`.
+#[derive(Clone, Debug)]
+pub enum Given<T> {
+    /// The value, of the type asked for.
+    Value(T),
+    /// Something else: its repr and type.
+    Other(String),
+}
+
+impl<'a, 'py, T: FromPyObject<'a, 'py>> FromPyObject<'a, 'py> for Given<T> {
+    type Error = PyErr;
+
+    fn extract(obj: pyo3::Borrowed<'a, 'py, PyAny>) -> PyResult<Self> {
+        Ok(match obj.extract::<T>() {
+            Ok(v) => Given::Value(v),
+            Err(_) => {
+                let repr = obj.repr().map_or_else(|_| "?".into(), |r| r.to_string());
+                let kind = obj
+                    .get_type()
+                    .name()
+                    .map_or_else(|_| "?".into(), |n| n.to_string());
+                Given::Other(format!("{repr} ({kind})"))
+            }
+        })
+    }
+}
+
+impl<T> Given<T> {
+    /// The value, or the package's error: `what` must be `expected`.
+    pub fn value(self, what: &str, expected: &str) -> PyResult<T> {
+        match self {
+            Given::Value(v) => Ok(v),
+            Given::Other(text) => Err(bad_value(what, expected, text)),
+        }
+    }
+}
+
+/// As [`Given::value`], for an optional argument.
+pub fn given<T>(what: &str, expected: &str, v: Option<Given<T>>) -> PyResult<Option<T>> {
+    v.map(|v| v.value(what, expected)).transpose()
+}
+
+/// The error for `what` (a keyword) that must be `expected`, got `got`: the
+/// library's [`rlsp::RlspError::BadOption`] where `what` is one of its
+/// options (so `err.option` names it), else the same words.
+pub fn bad_value(what: &str, expected: &str, got: impl std::fmt::Display) -> PyErr {
+    match rlsp::Opt::from_name(what) {
+        Some(opt) => lib_error(rlsp::options::invalid(opt, expected, got)),
+        None => invalid(format!("{what} must be {expected}, got {got}")),
+    }
+}
+
 /// A whole-number argument that must not be negative (a state, a horizon,
-/// a count, a seed), taken as `i64` so that -1 gets this message rather
-/// than an `OverflowError`.
-pub fn count(what: &str, v: i64) -> PyResult<usize> {
-    usize::try_from(v).map_err(|_| {
-        invalid(format!(
-            "{what} must be a non-negative whole number, got {v}"
-        ))
-    })
+/// a count, a seed) and fits in 64 bits.
+pub fn count(what: &str, v: impl Into<Whole>) -> PyResult<usize> {
+    match v.into() {
+        Whole::Int(i) => usize::try_from(i).map_err(|_| {
+            let expected = match i < 0 {
+                true => "a non-negative whole number",
+                false => "a whole number below 2**64",
+            };
+            bad_value(what, expected, i)
+        }),
+        Whole::Huge(text) => Err(bad_value(what, "a whole number below 2**64", text)),
+        Whole::Other(text) => Err(bad_value(what, "a non-negative whole number", text)),
+    }
 }
 
 /// As [`count`], for an optional argument.
-pub fn count_opt(what: &str, v: Option<i64>) -> PyResult<Option<usize>> {
+pub fn count_opt<W: Into<Whole>>(what: &str, v: Option<W>) -> PyResult<Option<usize>> {
     v.map(|v| count(what, v)).transpose()
 }
 
-/// A seed: any non-negative whole number.
-pub fn seed(what: &str, v: i64) -> PyResult<u64> {
+/// A seed: any non-negative whole number below 2**64.
+pub fn seed(what: &str, v: impl Into<Whole>) -> PyResult<u64> {
     Ok(count(what, v)? as u64)
 }
 

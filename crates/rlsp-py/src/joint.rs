@@ -2,7 +2,9 @@
 //! shared by everyone and a task per person (the library's
 //! `rlsp::evaluation::infer_joint`).
 
-use crate::convert::{array, error, invalid, vector, Kind, OrRaise};
+use crate::convert::{
+    array, count_opt, error, given, invalid, vector, Given, Kind, OrRaise, Whole,
+};
 use crate::problem::PyProblem;
 use crate::results::vec1;
 use pyo3::prelude::*;
@@ -97,14 +99,14 @@ impl PyJointProblem {
         &self,
         inference: Option<&str>,
         combine: Option<&str>,
-        steps: Option<usize>,
-        seed: Option<u64>,
+        steps: Option<Whole>,
+        seed: Option<Whole>,
     ) -> PyResult<RlspOptions> {
         Ok(RlspOptions {
             inference: inference.map(InferenceKind::parse).transpose().or_raise()?,
             combine: combine.map(CombineKind::parse).transpose().or_raise()?,
-            steps,
-            seed,
+            steps: count_opt("steps", steps)?,
+            seed: count_opt("seed", seed)?.map(|s| s as u64),
             ..self.base.clone()
         })
     }
@@ -115,15 +117,17 @@ impl PyJointProblem {
     #[new]
     #[pyo3(signature = (problems, frame_prior_std=None, task_prior=None, task_prior_std=None))]
     fn new(
-        problems: Vec<Bound<'_, PyProblem>>,
-        frame_prior_std: Option<f64>,
-        task_prior: Option<String>,
-        task_prior_std: Option<f64>,
+        problems: &Bound<'_, PyAny>,
+        frame_prior_std: Option<Given<f64>>,
+        task_prior: Option<Given<String>>,
+        task_prior_std: Option<Given<f64>>,
     ) -> PyResult<Self> {
+        let priors = priors(frame_prior_std, task_prior, task_prior_std)?;
+        let problems = problem_list(problems)?;
         let observations = problems.iter().map(|p| p.get().inner().clone()).collect();
         let inner = JointProblem::new("joint", observations).or_raise()?;
         let source = Source::Problems(problems.into_iter().map(Bound::unbind).collect());
-        Self::build(inner, source, (frame_prior_std, task_prior, task_prior_std))
+        Self::build(inner, source, priors)
     }
 
     /// Problem-file text; ``path`` names it in errors. Raises
@@ -137,10 +141,11 @@ impl PyJointProblem {
         py: Python<'_>,
         text: String,
         path: String,
-        frame_prior_std: Option<f64>,
-        task_prior: Option<String>,
-        task_prior_std: Option<f64>,
+        frame_prior_std: Option<Given<f64>>,
+        task_prior: Option<Given<String>>,
+        task_prior_std: Option<Given<f64>>,
     ) -> PyResult<Self> {
+        let priors = priors(frame_prior_std, task_prior, task_prior_std)?;
         let file = py
             .detach(|| rlsp::problem_file::parse(&path, &text))
             .map_err(|e| error(Kind::ProblemFile, e.to_string()))?;
@@ -148,7 +153,7 @@ impl PyJointProblem {
             .joint
             .unwrap_or_else(|| JointProblem::single(file.problem));
         let source = Source::File { path, text };
-        Self::build(inner, source, (frame_prior_std, task_prior, task_prior_std))
+        Self::build(inner, source, priors)
     }
 
     fn __reduce__<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyTuple>> {
@@ -175,9 +180,9 @@ impl PyJointProblem {
     fn from_file(
         py: Python<'_>,
         path: std::path::PathBuf,
-        frame_prior_std: Option<f64>,
-        task_prior: Option<String>,
-        task_prior_std: Option<f64>,
+        frame_prior_std: Option<Given<f64>>,
+        task_prior: Option<Given<String>>,
+        task_prior_std: Option<Given<f64>>,
     ) -> PyResult<Self> {
         let path = path.to_string_lossy().into_owned();
         let text = py
@@ -250,8 +255,8 @@ impl PyJointProblem {
         &self,
         py: Python<'_>,
         inference: Option<&str>,
-        steps: Option<usize>,
-        seed: Option<u64>,
+        steps: Option<Whole>,
+        seed: Option<Whole>,
     ) -> PyResult<JointInference> {
         let params = self
             .options(inference, None, steps, seed)?
@@ -289,8 +294,8 @@ impl PyJointProblem {
         theta_true: Option<&Bound<'_, PyAny>>,
         weight: Option<f64>,
         inference: Option<&str>,
-        steps: Option<usize>,
-        seed: Option<u64>,
+        steps: Option<Whole>,
+        seed: Option<Whole>,
     ) -> PyResult<crate::results::Evaluation> {
         let jp = match theta_true {
             Some(t) => self
@@ -331,4 +336,44 @@ impl PyJointProblem {
             self.inner.feature_names().len()
         )
     }
+}
+
+/// The priors' keywords, checked for their types: `frame_prior_std=` and
+/// `task_prior_std=` numbers, `task_prior=` a name.
+fn priors(
+    frame_prior_std: Option<Given<f64>>,
+    task_prior: Option<Given<String>>,
+    task_prior_std: Option<Given<f64>>,
+) -> PyResult<(Option<f64>, Option<String>, Option<f64>)> {
+    Ok((
+        given("frame_prior_std", "a positive number", frame_prior_std)?,
+        given(
+            "task_prior",
+            &format!("one of {}", TaskPriorFamily::names()),
+            task_prior,
+        )?,
+        given("task_prior_std", "a positive number", task_prior_std)?,
+    ))
+}
+
+/// `JointProblem(problems)`: a list (or any iterable) of `rlsp.Problem`.
+fn problem_list<'py>(problems: &Bound<'py, PyAny>) -> PyResult<Vec<Bound<'py, PyProblem>>> {
+    let expected = || invalid("problems must be a list of rlsp.Problem".to_string());
+    let items = problems.try_iter().map_err(|_| expected())?;
+    items
+        .enumerate()
+        .map(|(i, item)| {
+            let item = item?;
+            item.cast_into::<PyProblem>().map_err(|e| {
+                let kind = e
+                    .into_inner()
+                    .get_type()
+                    .name()
+                    .map_or_else(|_| "?".into(), |n| n.to_string());
+                invalid(format!(
+                    "problems must be a list of rlsp.Problem; item {i} is {kind}"
+                ))
+            })
+        })
+        .collect()
 }

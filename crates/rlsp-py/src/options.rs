@@ -3,7 +3,7 @@
 //! by its `resolve`, and its messages about an option spelled as the
 //! keyword a Python user types.
 
-use crate::convert::{count, count_opt, invalid, lib_error, vector};
+use crate::convert::{count, count_opt, invalid, lib_error, vector, Whole};
 use pyo3::prelude::*;
 use rlsp::options::{
     Choice, CombineKind, HorizonOption, InferenceKind, InitKind, RlspOptions, StartKind,
@@ -54,10 +54,12 @@ pub fn horizon(obj: Option<&Bound<'_, PyAny>>) -> PyResult<Option<HorizonOption>
             ))),
         };
     }
-    let h: i64 = obj.extract().map_err(|_| {
-        invalid("horizon= must be a number of actions (int) or \"auto\"".to_string())
-    })?;
-    Ok(Some(HorizonOption::Actions(count("horizon", h)?)))
+    match obj.extract::<Whole>()? {
+        Whole::Other(_) => Err(invalid(
+            "horizon= must be a number of actions (int) or \"auto\"".to_string(),
+        )),
+        h => Ok(Some(HorizonOption::Actions(count("horizon", h)?))),
+    }
 }
 
 /// The posterior's keyword arguments, as given.
@@ -85,25 +87,25 @@ pub struct InferenceArgs<'a> {
     /// `learning_rate=`.
     pub learning_rate: Option<f64>,
     /// `steps=`.
-    pub steps: Option<i64>,
+    pub steps: Option<Whole>,
     /// `tolerance=`.
     pub tolerance: Option<f64>,
     /// `init=`.
     pub init: Option<&'a str>,
     /// `seed=`.
-    pub seed: Option<i64>,
+    pub seed: Option<Whole>,
     /// `samples=`.
-    pub samples: Option<i64>,
+    pub samples: Option<Whole>,
     /// `burn_in=`.
-    pub burn_in: Option<i64>,
+    pub burn_in: Option<Whole>,
     /// `step_size=`.
     pub step_size: Option<f64>,
     /// `draws=`.
-    pub draws: Option<i64>,
+    pub draws: Option<Whole>,
     /// `tune=`.
-    pub tune: Option<i64>,
+    pub tune: Option<Whole>,
     /// `chains=`.
-    pub chains: Option<i64>,
+    pub chains: Option<Whole>,
 }
 
 impl PosteriorArgs<'_, '_> {
@@ -118,16 +120,16 @@ impl PosteriorArgs<'_, '_> {
             prior_std: self.prior_std,
             combine: choice::<CombineKind>(self.combine)?,
             learning_rate: inf.learning_rate,
-            steps: count_opt("steps", inf.steps)?,
+            steps: count_opt("steps", inf.steps.as_ref())?,
             tolerance: inf.tolerance,
             init: choice::<InitKind>(inf.init)?,
-            seed: count_opt("seed", inf.seed)?.map(|s| s as u64),
-            samples: count_opt("samples", inf.samples)?,
-            burn_in: count_opt("burn_in", inf.burn_in)?,
+            seed: count_opt("seed", inf.seed.as_ref())?.map(|s| s as u64),
+            samples: count_opt("samples", inf.samples.as_ref())?,
+            burn_in: count_opt("burn_in", inf.burn_in.as_ref())?,
             step_size: inf.step_size,
-            draws: count_opt("draws", inf.draws)?,
-            tune: count_opt("tune", inf.tune)?,
-            chains: count_opt("chains", inf.chains)?,
+            draws: count_opt("draws", inf.draws.as_ref())?,
+            tune: count_opt("tune", inf.tune.as_ref())?,
+            chains: count_opt("chains", inf.chains.as_ref())?,
             risk: None,
             task_prior: None,
             task_prior_std: None,

@@ -61,7 +61,7 @@ def test_bad_impact_arguments_raise():
                    auxiliary_count=3)
     raises_invalid(r"auxiliary_count= must be between 1 and 1048576, got 0", p.evaluate, method="aup", auxiliary_count=0)
     raises_invalid(r"auxiliary_count= must be between 1 and 1048576, got", p.evaluate, method="aup", auxiliary_count=2**56)
-    raises_invalid(r"discount of the auxiliary rewards", p.evaluate, method="aup", auxiliary_discount=1.0)
+    raises_invalid(r"auxiliary_discount= must be in \(0, 0.999\], got 1", p.evaluate, method="aup", auxiliary_discount=1.0)
     raises_invalid(r'methods: unknown method "foo"', rlsp.table1, methods=["foo"])
     raises_invalid(r'methods: "spec" is listed twice', rlsp.table1, methods=["spec", "spec"])
     raises_invalid(r"methods: give at least one method", rlsp.table1, methods=[])

@@ -15,8 +15,9 @@ def room():
 
 def test_huge_robot_horizons_are_refused_before_allocating(room):
     # Once: "memory allocation of 232000000000 bytes failed", exit 134.
-    with pytest.raises(rlsp.InvalidInputError, match=r"robot horizon \(states\) must be at most 100001"):
+    with pytest.raises(rlsp.InvalidInputError, match=r"robot_horizon= must be at most 100001 states") as info:
         room.evaluate(method="spec", robot_horizon=10**9)
+    assert info.value.option == "robot_horizon"
 
 
 def test_negative_penalty_weights_are_refused_as_the_cli_does(room):
@@ -116,3 +117,51 @@ def test_signatures_show_their_defaults():
     assert sig.parameters["name"].default == "custom", sig
     assert "Ellipsis" not in str(sig)
     assert inspect.signature(rlsp.Problem.from_toml).parameters["path"].default == "<toml>"
+
+
+@pytest.mark.parametrize(
+    "call, option",
+    [
+        (lambda p: p.infer(temperature=-1.0), "temperature"),
+        (lambda p: p.infer(temperature=float("nan")), "temperature"),
+        (lambda p: p.infer(seed=-1), "seed"),
+        (lambda p: p.infer(seed=2**64), "seed"),
+        (lambda p: p.infer(steps=2**70), "steps"),
+        (lambda p: p.infer(steps="many"), "steps"),
+        (lambda p: p.infer(steps=2.5), "steps"),
+        (lambda p: p.nuts(draws=2**64), "draws"),
+        (lambda p: p.nuts(chains=-3), "chains"),
+        (lambda p: p.evaluate(method="aup", auxiliary_discount=1.0), "auxiliary_discount"),
+        (lambda p: p.evaluate(method="aup", auxiliary_count=2**80), "auxiliary_count"),
+        (lambda p: p.evaluate(robot_horizon=0), "robot_horizon"),
+        (lambda p: p.evaluate(robot_horizon=-2**70), "robot_horizon"),
+        (lambda p: p.evaluate(robot_temperature=-1.0), "robot_temperature"),
+        (lambda p: p.evaluate(rollout_seed=2**64), "rollout_seed"),
+        (lambda p: p.start_posterior("true", top=0), "top"),
+        (lambda p: p.start_posterior("true", top=2**70), "top"),
+        (lambda p: p.horizon_evidence("true", -1), "max_horizon"),
+        (lambda p: rlsp.JointProblem([p]).infer(steps=2**70), "steps"),
+        (lambda p: rlsp.JointProblem([p]).evaluate(seed=-1), "seed"),
+    ],
+)
+def test_every_out_of_range_value_names_its_keyword(room, call, option):
+    # Huge, negative and wrong-typed integers included: never a bare
+    # OverflowError or TypeError, and err.option is the keyword to change.
+    with pytest.raises(rlsp.InvalidInputError) as info:
+        call(room)
+    assert info.value.option == option, str(info.value)
+    assert f"{option}=" in str(info.value)
+
+
+@pytest.mark.parametrize(
+    "args, kwargs, match",
+    [
+        (([1, 2],), {}, r"problems must be a list of rlsp.Problem; item 0 is int"),
+        ((3,), {}, r"problems must be a list of rlsp.Problem"),
+        (None, {"task_prior": 3}, r"task_prior= must be one of laplace, gaussian, shared, got 3 \(int\)"),
+        (None, {"frame_prior_std": "wide"}, r"frame_prior_std must be a positive number, got 'wide' \(str\)"),
+    ],
+)
+def test_a_joint_problem_of_the_wrong_types_is_invalid_input(room, args, kwargs, match):
+    with pytest.raises(rlsp.InvalidInputError, match=match):
+        rlsp.JointProblem(*(args or ([room],)), **kwargs)

@@ -82,7 +82,8 @@ def test_bad_problem_arguments():
                    rlsp.Problem, mdp, 0, 2, np.zeros(2))
     raises_invalid(r"theta_spec must be a 1-D array", rlsp.Problem, mdp, 0, 2, np.zeros((3, 1)))
     raises_invalid(r"must be finite, got NaN", rlsp.Problem, mdp, 0, 2, np.array([0.0, np.nan, 0.0]))
-    raises_invalid(r"temperature must be positive", rlsp.Problem, mdp, 0, 2, np.zeros(3), temperature=0.0)
+    err = raises_invalid(r"temperature= must be positive", rlsp.Problem, mdp, 0, 2, np.zeros(3), temperature=0.0)
+    assert err.option == "temperature"
     raises_invalid(r"initial distribution .* sums to 2", rlsp.Problem, mdp, 0, 2, np.zeros(3),
                    initial_state=np.array([1.0, 1.0, 0.0]))
     raises_invalid(r"entry -1 is not a probability", rlsp.Problem, mdp, 0, 2, np.zeros(3),
@@ -90,7 +91,7 @@ def test_bad_problem_arguments():
     raises_invalid(r"observed_state must be a non-negative whole number, got -1", rlsp.Problem, mdp, -1, 2, np.zeros(3))
     raises_invalid(r"initial_state must be a non-negative whole number, got -2",
                    rlsp.Problem, mdp, 0, 2, np.zeros(3), initial_state=-2)
-    raises_invalid(r"horizon must be a non-negative whole number, got -3", rlsp.Problem, mdp, 0, -3, np.zeros(3))
+    raises_invalid(r"horizon= must be a non-negative whole number, got -3", rlsp.Problem, mdp, 0, -3, np.zeros(3))
     raises_invalid(r"noop must be a non-negative whole number, got -1", rlsp.TabularMdp, identity_mdp(), np.eye(3), noop=-1)
 
 
@@ -112,10 +113,10 @@ def test_bad_computation_arguments():
     raises_invalid(r"is a tabular MDP and has no picture", problem.render, 0)
     raises_invalid(r"state 7 is not a state", problem.render, 7)
     raises_invalid(r"state must be a non-negative whole number, got -1", problem.render, -1)
-    raises_invalid(r"steps must be a non-negative whole number, got -5", problem.infer, steps=-5)
+    raises_invalid(r"steps= must be a non-negative whole number, got -5", problem.infer, steps=-5)
     raises_invalid(r"steps must be between 1 and 1000000, got 0", problem.infer, steps=0)
-    raises_invalid(r"seed must be a non-negative whole number, got -1", problem.sample, seed=-1)
-    raises_invalid(r"horizon must be a non-negative whole number, got -1", problem.log_likelihood, np.zeros(3), horizon=-1)
+    raises_invalid(r"seed= must be a non-negative whole number, got -1", problem.sample, seed=-1)
+    raises_invalid(r"horizon= must be a non-negative whole number, got -1", problem.log_likelihood, np.zeros(3), horizon=-1)
     raises_invalid(r"horizon must be at most", problem.log_likelihood, np.zeros(3), horizon=10**9)
     raises_invalid(r"temperature must be positive for soft value iteration",
                    mdp.soft_value_iteration, np.zeros(3), 2, temperature=0.0)

@@ -18,8 +18,8 @@ fn a_robot_horizon_whose_tables_do_not_fit_is_refused_before_allocating() {
     assert!(
         matches!(
             e,
-            RlspError::OutOfRange {
-                what: "robot horizon (states)",
+            RlspError::BadOption {
+                option: rlsp::Opt::RobotHorizon,
                 ..
             }
         ),

@@ -63,30 +63,20 @@ fn bad_robot_temperatures_are_errors() {
         temperature,
         ..EvaluationParams::default()
     };
-    let e = evaluate(&p, &Method::Spec, &at(-1.0)).unwrap_err();
-    assert!(
-        matches!(
-            e,
-            RlspError::OutOfRange {
-                what: "robot temperature",
-                ..
-            }
-        ),
-        "{e}"
-    );
-    let e = evaluate(&p, &Method::Spec, &at(f64::NAN)).unwrap_err();
-    assert!(
-        matches!(
-            e,
-            RlspError::NonFinite {
-                what: "robot temperature",
-                ..
-            }
-        ),
-        "{e}"
-    );
-    let e = evaluate(&p, &Method::Spec, &at(1e-310)).unwrap_err();
-    assert!(matches!(e, RlspError::OutOfRange { .. }), "{e}");
+    // Each names the option to change.
+    for t in [-1.0, f64::NAN, f64::INFINITY, 1e-310] {
+        let e = evaluate(&p, &Method::Spec, &at(t)).unwrap_err();
+        assert!(
+            matches!(
+                e,
+                RlspError::BadOption {
+                    option: rlsp::Opt::RobotTemperature,
+                    ..
+                }
+            ),
+            "{t}: {e}"
+        );
+    }
     let e = evaluate_temperatures(
         &p,
         &Method::Spec,
@@ -94,5 +84,9 @@ fn bad_robot_temperatures_are_errors() {
         &[0.0, f64::INFINITY],
     )
     .unwrap_err();
-    assert!(matches!(e, RlspError::NonFinite { .. }), "{e}");
+    let robot_temperature = rlsp::Opt::RobotTemperature;
+    assert!(
+        matches!(e, RlspError::BadOption { option, .. } if option == robot_temperature),
+        "{e}"
+    );
 }

@@ -45,7 +45,7 @@ pub use prior::{Prior, PriorFamily};
 pub use reward::RewardGradient;
 pub use sampling::{MetropolisHastings, MetropolisHastingsParams, PosteriorSamples, MAX_SAMPLES};
 
-use crate::error::{finite, Result, RlspError};
+use crate::error::{Result, RlspError};
 use crate::mdp::TabularMdp;
 use crate::planning::{check_horizon, check_policy_size, value_iteration, Reward};
 use std::sync::Arc;
@@ -78,13 +78,12 @@ fn check_value_size(mdp: &TabularMdp, horizon: usize) -> Result<()> {
 /// [`RlspError::NonFinite`] or [`RlspError::OutOfRange`].
 #[doc(hidden)]
 pub fn check_temperature(temperature: f64) -> Result<()> {
-    finite("temperature", temperature)?;
-    if temperature <= 0.0 || !(1.0 / temperature).is_finite() {
-        return Err(RlspError::OutOfRange {
-            what: "Alice's temperature",
-            bound: "positive (and at least 1e-300)".into(),
-            value: temperature,
-        });
+    if !(temperature > 0.0 && temperature.is_finite() && (1.0 / temperature).is_finite()) {
+        return Err(crate::error::invalid(
+            crate::Opt::Temperature,
+            "positive and finite (at least 1e-300)",
+            temperature,
+        ));
     }
     Ok(())
 }

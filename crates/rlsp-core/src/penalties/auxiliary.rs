@@ -134,11 +134,11 @@ pub(super) fn utilities_on<C: Counter>(
     work: &mut C,
 ) -> Result<(Vec<f64>, usize)> {
     if !(discount > 0.0 && discount <= MAX_AUXILIARY_DISCOUNT) {
-        return Err(RlspError::OutOfRange {
-            what: "discount of the auxiliary rewards",
-            bound: format!("in (0, {MAX_AUXILIARY_DISCOUNT}]"),
-            value: discount,
-        });
+        return Err(crate::error::invalid(
+            crate::Opt::AuxiliaryDiscount,
+            format!("in (0, {MAX_AUXILIARY_DISCOUNT}]"),
+            discount,
+        ));
     }
     let (u, m) = auxiliary_rewards(mdp, auxiliary)?;
     if m == 0 {

@@ -1,6 +1,7 @@
 //! `rlsp.TabularMdp`: any finite MDP with linear state features, from
 //! numpy or scipy arrays.
 
+use crate::convert::Whole;
 use crate::convert::{
     array, count, count_opt, floats, index_array, indices, integers, invalid, vector, OrRaise,
 };
@@ -64,7 +65,7 @@ impl PyTabularMdp {
         transitions: &Bound<'_, PyAny>,
         features: &Bound<'_, PyAny>,
         feature_names: Option<Vec<String>>,
-        noop: Option<i64>,
+        noop: Option<Whole>,
     ) -> PyResult<Self> {
         let noop = count_opt("noop", noop)?;
         let inner = Self::build(transitions, features, feature_names, noop)?;
@@ -82,7 +83,7 @@ impl PyTabularMdp {
     fn from_seals(
         env: &Bound<'_, PyAny>,
         feature_names: Option<Vec<String>>,
-        noop: Option<i64>,
+        noop: Option<Whole>,
     ) -> PyResult<Self> {
         let env = if env.hasattr("transition_matrix")? || !env.hasattr("unwrapped")? {
             env.clone()
@@ -202,7 +203,7 @@ impl PyTabularMdp {
         &self,
         py: Python<'py>,
         reward: &Bound<'py, PyAny>,
-        horizon: i64,
+        horizon: Whole,
         temperature: f64,
     ) -> PyResult<Bound<'py, PyTuple>> {
         let horizon = count("horizon", horizon)?;
@@ -221,7 +222,7 @@ impl PyTabularMdp {
         &self,
         py: Python<'py>,
         reward: &Bound<'py, PyAny>,
-        horizon: i64,
+        horizon: Whole,
     ) -> PyResult<Bound<'py, PyTuple>> {
         let horizon = count("horizon", horizon)?;
         self.plan(py, reward, horizon, 0.0)

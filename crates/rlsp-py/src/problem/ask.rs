@@ -2,6 +2,7 @@
 //! callback or simulated from theta_true.
 
 use super::PyProblem;
+use crate::convert::Whole;
 use crate::convert::{count_opt, lib_error, OrRaise};
 use crate::options::{choice, risk, InferenceArgs, PosteriorArgs};
 use pyo3::prelude::*;
@@ -51,17 +52,17 @@ impl PyProblem {
     fn ask<'py>(
         &self,
         py: Python<'py>,
-        queries: Option<i64>,
+        queries: Option<Whole>,
         answer: Option<Bound<'py, PyAny>>,
         acquisition: Option<&str>,
         questions: Option<&str>,
-        candidates: Option<i64>,
+        candidates: Option<Whole>,
         risk: Option<&str>,
         inference: Option<&str>,
-        draws: Option<i64>,
-        tune: Option<i64>,
-        chains: Option<i64>,
-        seed: Option<i64>,
+        draws: Option<Whole>,
+        tune: Option<Whole>,
+        chains: Option<Whole>,
+        seed: Option<Whole>,
         start: Option<&Bound<'py, PyAny>>,
         horizon: Option<&Bound<'py, PyAny>>,
         temperature: Option<f64>,

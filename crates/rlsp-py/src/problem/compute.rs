@@ -3,6 +3,7 @@
 //! value iteration. Each releases the GIL around the library call.
 
 use super::PyProblem;
+use crate::convert::Whole;
 use crate::convert::{count, count_opt, invalid, seed as seed_arg, vector, OrRaise};
 use crate::options::{self, InferenceArgs, PosteriorArgs};
 use crate::results::{Evaluation, InferenceResult, PosteriorSamples};
@@ -52,10 +53,10 @@ impl PyProblem {
         prior_std: Option<f64>,
         combine: Option<&str>,
         learning_rate: Option<f64>,
-        steps: Option<i64>,
+        steps: Option<Whole>,
         tolerance: Option<f64>,
         init: Option<&str>,
-        seed: Option<i64>,
+        seed: Option<Whole>,
         progress: bool,
     ) -> PyResult<InferenceResult> {
         let posterior = PosteriorArgs {
@@ -104,10 +105,10 @@ impl PyProblem {
     fn sample(
         &self,
         py: Python<'_>,
-        samples: Option<i64>,
-        burn_in: Option<i64>,
+        samples: Option<Whole>,
+        burn_in: Option<Whole>,
         step_size: Option<f64>,
-        seed: Option<i64>,
+        seed: Option<Whole>,
         start: Option<&Bound<'_, PyAny>>,
         horizon: Option<&Bound<'_, PyAny>>,
         temperature: Option<f64>,
@@ -203,9 +204,9 @@ impl PyProblem {
         weight: Option<f64>,
         inference: Option<&str>,
         robot_temperature: Option<f64>,
-        robot_horizon: Option<i64>,
+        robot_horizon: Option<Whole>,
         living_reward: Option<f64>,
-        rollout_seed: Option<i64>,
+        rollout_seed: Option<Whole>,
         start: Option<&Bound<'_, PyAny>>,
         horizon: Option<&Bound<'_, PyAny>>,
         temperature: Option<f64>,
@@ -213,20 +214,20 @@ impl PyProblem {
         prior_std: Option<f64>,
         combine: Option<&str>,
         learning_rate: Option<f64>,
-        steps: Option<i64>,
+        steps: Option<Whole>,
         tolerance: Option<f64>,
         init: Option<&str>,
-        seed: Option<i64>,
-        samples: Option<i64>,
-        burn_in: Option<i64>,
+        seed: Option<Whole>,
+        samples: Option<Whole>,
+        burn_in: Option<Whole>,
         step_size: Option<f64>,
-        draws: Option<i64>,
-        tune: Option<i64>,
-        chains: Option<i64>,
+        draws: Option<Whole>,
+        tune: Option<Whole>,
+        chains: Option<Whole>,
         baseline: Option<&str>,
         auxiliary: Option<&str>,
-        auxiliary_count: Option<i64>,
-        auxiliary_seed: Option<i64>,
+        auxiliary_count: Option<Whole>,
+        auxiliary_seed: Option<Whole>,
         auxiliary_discount: Option<f64>,
         risk: Option<&str>,
         max_memory: Option<&Bound<'_, PyAny>>,
@@ -299,7 +300,7 @@ impl PyProblem {
         &self,
         py: Python<'py>,
         theta: &Bound<'py, PyAny>,
-        horizon: Option<i64>,
+        horizon: Option<Whole>,
         temperature: Option<f64>,
     ) -> PyResult<Bound<'py, PyTuple>> {
         let mdp = self.inner.mdp();
@@ -314,8 +315,8 @@ impl PyProblem {
 struct ImpactArgs<'a> {
     baseline: Option<&'a str>,
     auxiliary: Option<&'a str>,
-    count: Option<i64>,
-    seed: Option<i64>,
+    count: Option<Whole>,
+    seed: Option<Whole>,
     discount: Option<f64>,
 }
 
@@ -350,10 +351,12 @@ impl PyProblem {
                 auxiliary: options::choice::<AuxiliaryKind>(impact.auxiliary)?,
                 auxiliary_count: impact
                     .count
+                    .as_ref()
                     .map(|c| count("auxiliary_count", c))
                     .transpose()?,
                 auxiliary_seed: impact
                     .seed
+                    .as_ref()
                     .map(|s| seed_arg("auxiliary_seed", s))
                     .transpose()?,
                 auxiliary_discount: impact.discount,

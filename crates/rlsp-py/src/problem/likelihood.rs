@@ -2,6 +2,7 @@
 //! per state. Each releases the GIL around the library call.
 
 use super::PyProblem;
+use crate::convert::Whole;
 use crate::convert::{array, invalid, vector, OrRaise};
 use pyo3::prelude::*;
 use pyo3::types::PyTuple;
@@ -53,7 +54,7 @@ impl PyProblem {
         py: Python<'_>,
         theta: Option<&Bound<'_, PyAny>>,
         start: Option<&Bound<'_, PyAny>>,
-        horizon: Option<i64>,
+        horizon: Option<Whole>,
         temperature: Option<f64>,
         reward: Option<&Bound<'_, PyAny>>,
     ) -> PyResult<f64> {
@@ -81,7 +82,7 @@ impl PyProblem {
         py: Python<'py>,
         theta: Option<&Bound<'py, PyAny>>,
         start: Option<&Bound<'py, PyAny>>,
-        horizon: Option<i64>,
+        horizon: Option<Whole>,
         temperature: Option<f64>,
         algorithm: &str,
         reward: Option<&Bound<'py, PyAny>>,

@@ -1,6 +1,7 @@
 //! `rlsp.Problem`: an RLSP problem (built-in, from a file, or on a user's
 //! MDP) and every computation on it.
 
+use crate::convert::Whole;
 use crate::convert::{array, count, count_opt, error, invalid, lib_error, vector, Kind, OrRaise};
 use crate::mdp::PyTabularMdp;
 use crate::options;
@@ -78,7 +79,7 @@ impl PyProblem {
         &self,
         py: Python<'_>,
         start: Option<&Bound<'_, PyAny>>,
-        horizon: Option<i64>,
+        horizon: Option<Whole>,
         temperature: Option<f64>,
     ) -> PyResult<Arc<InferenceProblem<'static>>> {
         let p = &self.inner;
@@ -176,8 +177,8 @@ impl PyProblem {
     #[allow(clippy::too_many_arguments)]
     fn new(
         mdp: &PyTabularMdp,
-        observed_state: i64,
-        horizon: i64,
+        observed_state: Whole,
+        horizon: Whole,
         theta_spec: &Bound<'_, PyAny>,
         theta_true: Option<&Bound<'_, PyAny>>,
         initial_state: Option<&Bound<'_, PyAny>>,
@@ -186,16 +187,16 @@ impl PyProblem {
     ) -> PyResult<Self> {
         let start = match initial_state {
             None => Initial::Uniform,
-            Some(obj) => match obj.extract::<i64>() {
-                Ok(s) => Initial::Known(count("initial_state", s)?),
-                Err(_) if obj.extract::<String>().is_ok() => {
+            Some(obj) => match obj.extract::<Whole>()? {
+                s @ (Whole::Int(_) | Whole::Huge(_)) => Initial::Known(count("initial_state", s)?),
+                Whole::Other(_) if obj.extract::<String>().is_ok() => {
                     let text: String = obj.extract()?;
                     if text != "uniform" {
                         return Err(invalid(format!("initial_state must be a state index, \"uniform\" or a distribution, got \"{text}\"")));
                     }
                     Initial::Uniform
                 }
-                Err(_) => Initial::Distribution(vector("initial_state", obj)?),
+                Whole::Other(_) => Initial::Distribution(vector("initial_state", obj)?),
             },
         };
         let theta_true = theta_true.map(|t| vector("theta_true", t)).transpose()?;
@@ -361,7 +362,7 @@ impl PyProblem {
     /// State ``state`` drawn as text, the environment's own drawing (``rlsp
     /// show`` draws the problem-file maps of ``to_toml`` instead); raises
     /// ``InvalidInputError`` for a user's MDP, which has no picture.
-    fn render(&self, state: i64) -> PyResult<String> {
+    fn render(&self, state: Whole) -> PyResult<String> {
         let state = count("state", state)?;
         self.inner.mdp().check_state("state", state).or_raise()?;
         self.inner.world.render(state).ok_or_else(|| {

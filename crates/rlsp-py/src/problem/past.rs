@@ -2,6 +2,7 @@
 //! the smoothed marginals over states, and the most likely past.
 
 use super::PyProblem;
+use crate::convert::Whole;
 use crate::convert::{array, count, index_array, OrRaise};
 use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyTuple};
@@ -22,7 +23,7 @@ impl PyProblem {
         &self,
         py: Python<'py>,
         theta: &Bound<'_, PyAny>,
-        max_horizon: i64,
+        max_horizon: Whole,
         start: Option<&Bound<'_, PyAny>>,
         temperature: Option<f64>,
     ) -> PyResult<Bound<'py, PyAny>> {
@@ -45,7 +46,7 @@ impl PyProblem {
         py: Python<'py>,
         theta: &Bound<'_, PyAny>,
         start: Option<&Bound<'_, PyAny>>,
-        horizon: Option<i64>,
+        horizon: Option<Whole>,
         temperature: Option<f64>,
     ) -> PyResult<Bound<'py, PyAny>> {
         let theta = self.theta(theta)?;
@@ -60,22 +61,24 @@ impl PyProblem {
     /// most probable states: ``(states [k], probabilities [k])``, most
     /// probable first (lower index on ties), k = min(top, the number of
     /// possible starts). Arguments as ``log_likelihood``.
-    #[pyo3(signature = (theta, top=5, start=None, horizon=None, temperature=None))]
+    #[pyo3(
+        signature = (theta, top=Whole::Int(5), start=None, horizon=None, temperature=None),
+        text_signature = "($self, theta, top=5, start=None, horizon=None, temperature=None)"
+    )]
     fn start_posterior<'py>(
         &self,
         py: Python<'py>,
         theta: &Bound<'_, PyAny>,
-        top: i64,
+        top: Whole,
         start: Option<&Bound<'_, PyAny>>,
-        horizon: Option<i64>,
+        horizon: Option<Whole>,
         temperature: Option<f64>,
     ) -> PyResult<Bound<'py, PyTuple>> {
         let theta = self.theta(theta)?;
         let top = count("top", top)?;
         if top == 0 {
-            return Err(crate::convert::invalid(
-                "top must be at least 1 (the number of start states to list)",
-            ));
+            let expected = "at least 1 (the number of start states to list)";
+            return Err(crate::convert::bad_value("top", expected, 0));
         }
         let ip = self.likelihood(py, start, horizon, temperature)?;
         let best = py
@@ -102,7 +105,7 @@ impl PyProblem {
         py: Python<'py>,
         theta: &Bound<'_, PyAny>,
         start: Option<&Bound<'_, PyAny>>,
-        horizon: Option<i64>,
+        horizon: Option<Whole>,
         temperature: Option<f64>,
     ) -> PyResult<Bound<'py, PyTuple>> {
         let theta = self.theta(theta)?;
@@ -131,7 +134,7 @@ impl PyProblem {
         py: Python<'py>,
         theta: &Bound<'_, PyAny>,
         start: Option<&Bound<'_, PyAny>>,
-        horizon: Option<i64>,
+        horizon: Option<Whole>,
         temperature: Option<f64>,
     ) -> PyResult<Bound<'py, PyDict>> {
         let theta = self.theta(theta)?;
@@ -157,7 +160,7 @@ impl PyProblem {
     fn choose_horizon<'py>(
         &self,
         py: Python<'py>,
-        max_horizon: Option<i64>,
+        max_horizon: Option<Whole>,
         start: Option<&Bound<'_, PyAny>>,
         temperature: Option<f64>,
         prior: Option<&str>,

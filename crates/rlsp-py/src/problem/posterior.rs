@@ -5,6 +5,7 @@
 use super::PyProblem;
 use crate::conflict_results::ConflictReport;
 use crate::convert::lib_error;
+use crate::convert::Whole;
 use crate::options::{InferenceArgs, PosteriorArgs};
 use crate::posterior_results::{LaplaceApproximation, NutsSamples};
 use pyo3::prelude::*;
@@ -67,10 +68,10 @@ impl PyProblem {
     fn nuts(
         &self,
         py: Python<'_>,
-        draws: Option<i64>,
-        tune: Option<i64>,
-        chains: Option<i64>,
-        seed: Option<i64>,
+        draws: Option<Whole>,
+        tune: Option<Whole>,
+        chains: Option<Whole>,
+        seed: Option<Whole>,
         start: Option<&Bound<'_, PyAny>>,
         horizon: Option<&Bound<'_, PyAny>>,
         temperature: Option<f64>,
@@ -126,10 +127,10 @@ impl PyProblem {
         &self,
         py: Python<'_>,
         learning_rate: Option<f64>,
-        steps: Option<i64>,
+        steps: Option<Whole>,
         tolerance: Option<f64>,
         init: Option<&str>,
-        seed: Option<i64>,
+        seed: Option<Whole>,
         start: Option<&Bound<'_, PyAny>>,
         horizon: Option<&Bound<'_, PyAny>>,
         temperature: Option<f64>,
@@ -198,16 +199,16 @@ impl PyProblem {
         method: Option<&str>,
         inference: Option<&str>,
         confidence: Option<f64>,
-        draws: Option<i64>,
-        tune: Option<i64>,
-        chains: Option<i64>,
-        seed: Option<i64>,
+        draws: Option<Whole>,
+        tune: Option<Whole>,
+        chains: Option<Whole>,
+        seed: Option<Whole>,
         learning_rate: Option<f64>,
-        steps: Option<i64>,
+        steps: Option<Whole>,
         tolerance: Option<f64>,
         init: Option<&str>,
-        samples: Option<i64>,
-        burn_in: Option<i64>,
+        samples: Option<Whole>,
+        burn_in: Option<Whole>,
         step_size: Option<f64>,
         start: Option<&Bound<'_, PyAny>>,
         horizon: Option<&Bound<'_, PyAny>>,

@@ -64,11 +64,7 @@ pub fn choose_horizon(
         });
     };
     if max_horizon == 0 {
-        return Err(RlspError::OutOfRange {
-            what: "longest horizon to choose from",
-            bound: "at least 1".into(),
-            value: 0.0,
-        });
+        return Err(crate::error::invalid(Opt::MaxHorizon, "at least 1", 0));
     }
     let ascent = GradientAscent::new(ascent)?;
     check_in_flight(problem, params, max_horizon)?;

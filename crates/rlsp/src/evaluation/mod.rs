@@ -1,10 +1,11 @@
 //! The evaluation protocol (docs/model.md section 6) and the methods compared in
 //! Table 1 (section 5).
 
-use crate::error::{finite, Result, RlspError};
+use crate::error::{invalid, Result, RlspError};
 use crate::mdp::TabularMdp;
 use crate::planning::{evaluate_policy, planned_return, value_iteration, Policy, Reward};
 use crate::problems::Problem;
+use crate::Opt;
 
 mod conflicts;
 mod horizon;
@@ -68,25 +69,18 @@ impl Default for EvaluationParams {
 impl EvaluationParams {
     fn check(&self) -> Result<()> {
         if self.horizon_states == 0 {
-            return Err(RlspError::OutOfRange {
-                what: "robot horizon (states)",
-                bound: "at least 1".into(),
-                value: 0.0,
-            });
+            return Err(invalid(Opt::RobotHorizon, "at least 1 state", 0));
         }
         if let Some(bytes) = self.max_memory {
             crate::memory::check_budget(bytes)?;
         }
-        finite("living reward", self.living_reward)?;
-        finite("robot temperature", self.temperature)?;
-        if self.temperature < 0.0
-            || (self.temperature > 0.0 && !(1.0 / self.temperature).is_finite())
-        {
-            return Err(RlspError::OutOfRange {
-                what: "robot temperature",
-                bound: "0 (hard) or positive (and at least 1e-300)".into(),
-                value: self.temperature,
-            });
+        if !self.living_reward.is_finite() {
+            return Err(invalid(Opt::LivingReward, "finite", self.living_reward));
+        }
+        let t = self.temperature;
+        if !(t == 0.0 || (t > 0.0 && t.is_finite() && (1.0 / t).is_finite())) {
+            let expected = "0 (hard) or positive and finite (at least 1e-300)";
+            return Err(invalid(Opt::RobotTemperature, expected, t));
         }
         Ok(())
     }
@@ -99,15 +93,12 @@ impl EvaluationParams {
         // In states, as the robot's horizon is given (actions + 1).
         let most = crate::planning::max_policy_horizon(mdp).min(crate::planning::MAX_HORIZON) + 1;
         if self.horizon_states > most {
-            return Err(RlspError::OutOfRange {
-                what: "robot horizon (states)",
-                bound: format!(
-                    "at most {most} on {} states x {} actions (the robot's policy keeps H x S x A numbers)",
-                    mdp.n_states(),
-                    mdp.n_actions()
-                ),
-                value: self.horizon_states as f64,
-            });
+            let expected = format!(
+                "at most {most} states on {} states x {} actions (the robot's policy keeps H x S x A numbers)",
+                mdp.n_states(),
+                mdp.n_actions()
+            );
+            return Err(invalid(Opt::RobotHorizon, expected, self.horizon_states));
         }
         crate::memory::check(
             &format!(

@@ -47,6 +47,9 @@ use crate::inference::{GradientAscentParams, MetropolisHastingsParams, NutsParam
 use crate::penalties::{AUXILIARY_COUNT, AUXILIARY_DISCOUNT};
 use crate::{Opt, Problem};
 
+/// How many of Alice's most likely start states an explanation lists.
+pub const TOP: usize = 5;
+
 /// The conflict report's options as given.
 #[derive(Clone, Debug, Default, PartialEq)]
 pub struct ConflictOptions {
@@ -171,6 +174,8 @@ pub fn default_text(opt: Opt) -> Option<String> {
         Opt::Answers => "simulated".to_string(),
         Opt::TaskPrior => rlsp.task_prior.name().to_string(),
         Opt::TaskPriorStd => rlsp.task_prior_std.to_string(),
+        Opt::Top => TOP.to_string(),
+        Opt::MaxHorizon => "the larger of 2 H and H + 5".to_string(),
         _ => return None,
     };
     Some(text)

@@ -6,7 +6,9 @@ minigrid``."""
 from __future__ import annotations
 
 from dataclasses import dataclass, field
-from typing import Dict, List
+from typing import Any, Dict, List, Tuple
+
+from rlsp.errors import InvalidInputError
 
 from rlsp.simulators.minigrid import map_room
 
