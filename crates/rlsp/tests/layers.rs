@@ -1,10 +1,13 @@
-//! The layers the architecture promises, checked on the sources: the
-//! numerical core (`rlsp-core`) depends on no environment, problem file,
-//! TOML or experiment crate or module, and no two modules of either crate
-//! import each other in a circle (comments and `#[cfg(test)]` code aside).
+//! The layers the architecture promises, checked on the sources as the
+//! compiler reads them (`syn` parses every file; `#[cfg(test)]` items
+//! aside): the numerical core (`rlsp-core`) uses no environment, problem
+//! file, TOML, serde or experiment crate, neither it nor the library
+//! depends on the lab or the figures, and no two modules of either crate
+//! import each other in a circle.
 
 use std::collections::{BTreeMap, BTreeSet};
 use std::path::{Path, PathBuf};
+use syn::visit::{self, Visit};
 
 /// Every `.rs` file under `dir`.
 fn sources(dir: &Path) -> Vec<PathBuf> {
@@ -20,16 +23,81 @@ fn sources(dir: &Path) -> Vec<PathBuf> {
     out
 }
 
-/// The code of a file without its comments and its `#[cfg(test)]` part.
-fn code(text: &str) -> String {
-    let text = text.split("#[cfg(test)]").next().unwrap_or("");
-    text.lines()
-        .filter(|l| !l.trim_start().starts_with("//"))
-        .collect::<Vec<_>>()
-        .join("\n")
+/// Whether `attrs` hold `#[cfg(test)]`.
+fn is_test(attrs: &[syn::Attribute]) -> bool {
+    attrs.iter().any(|a| {
+        a.path().is_ident("cfg") && a.parse_args::<syn::Ident>().is_ok_and(|i| i == "test")
+    })
 }
 
-/// Module -> the modules of the same crate it imports (`crate::x`).
+/// Every path a file names outside its tests: `use` trees flattened to
+/// each name they bring in, and the paths of expressions, types and
+/// macros, as lists of segments.
+#[derive(Default)]
+struct Paths(Vec<Vec<String>>);
+
+impl Paths {
+    fn of(file: &Path) -> Self {
+        let text = std::fs::read_to_string(file).unwrap();
+        Self::of_text(&text).unwrap_or_else(|e| panic!("{}: {e}", file.display()))
+    }
+
+    fn of_text(text: &str) -> syn::Result<Self> {
+        let ast = syn::parse_file(text)?;
+        let mut paths = Paths::default();
+        if !is_test(&ast.attrs) {
+            paths.visit_file(&ast);
+        }
+        Ok(paths)
+    }
+
+    fn use_tree(&mut self, prefix: &mut Vec<String>, tree: &syn::UseTree) {
+        match tree {
+            syn::UseTree::Path(p) => {
+                prefix.push(p.ident.to_string());
+                self.use_tree(prefix, &p.tree);
+                prefix.pop();
+            }
+            syn::UseTree::Name(n) => self.push_with(prefix, &n.ident),
+            syn::UseTree::Rename(r) => self.push_with(prefix, &r.ident),
+            syn::UseTree::Glob(_) => self.0.push(prefix.clone()),
+            syn::UseTree::Group(g) => g.items.iter().for_each(|t| self.use_tree(prefix, t)),
+        }
+    }
+
+    fn push_with(&mut self, prefix: &[String], last: &syn::Ident) {
+        let mut path = prefix.to_vec();
+        path.push(last.to_string());
+        self.0.push(path);
+    }
+}
+
+impl<'ast> Visit<'ast> for Paths {
+    fn visit_item(&mut self, item: &'ast syn::Item) {
+        let attrs = match item {
+            syn::Item::Mod(m) => &m.attrs,
+            syn::Item::Fn(f) => &f.attrs,
+            syn::Item::Impl(i) => &i.attrs,
+            syn::Item::Use(u) => &u.attrs,
+            _ => return visit::visit_item(self, item),
+        };
+        if !is_test(attrs) {
+            visit::visit_item(self, item);
+        }
+    }
+
+    fn visit_item_use(&mut self, item: &'ast syn::ItemUse) {
+        self.use_tree(&mut Vec::new(), &item.tree);
+    }
+
+    fn visit_path(&mut self, path: &'ast syn::Path) {
+        self.0
+            .push(path.segments.iter().map(|s| s.ident.to_string()).collect());
+        visit::visit_path(self, path);
+    }
+}
+
+/// Module -> the modules of the same crate it names (`crate::x`).
 fn imports(src: &Path) -> BTreeMap<String, BTreeSet<String>> {
     let mut graph: BTreeMap<String, BTreeSet<String>> = BTreeMap::new();
     for file in sources(src) {
@@ -44,15 +112,12 @@ fn imports(src: &Path) -> BTreeMap<String, BTreeSet<String>> {
         if module == "lib" || rel.ends_with("tests.rs") {
             continue;
         }
-        let text = code(&std::fs::read_to_string(&file).unwrap());
         let entry = graph.entry(module.clone()).or_default();
-        for (i, _) in text.match_indices("crate::") {
-            let name: String = text[i + 7..]
-                .chars()
-                .take_while(|c| c.is_ascii_lowercase() || *c == '_' || c.is_ascii_digit())
-                .collect();
-            if !name.is_empty() && name != module {
-                entry.insert(name);
+        for path in Paths::of(&file).0 {
+            if let [first, name, ..] = path.as_slice() {
+                if first == "crate" && *name != module {
+                    entry.insert(name.clone());
+                }
             }
         }
     }
@@ -94,11 +159,25 @@ fn crate_dir(name: &str) -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR")).join("..").join(name)
 }
 
+/// The names of a crate's `[dependencies]`, from its manifest.
+fn dependencies(name: &str) -> BTreeSet<String> {
+    let text = std::fs::read_to_string(crate_dir(name).join("Cargo.toml")).unwrap();
+    let manifest: toml::Table = text.parse().unwrap();
+    manifest["dependencies"]
+        .as_table()
+        .unwrap()
+        .keys()
+        .cloned()
+        .collect()
+}
+
 #[test]
 fn no_module_imports_another_in_a_circle() {
     for krate in ["rlsp-core", "rlsp"] {
         let graph = imports(&crate_dir(krate).join("src"));
         assert!(graph.len() > 5, "{krate}: read {} modules", graph.len());
+        let edges: usize = graph.values().map(BTreeSet::len).sum();
+        assert!(edges > 10, "{krate}: found {edges} imports");
         if let Some(c) = circle(&graph) {
             panic!("{krate}: {}", c.join(" -> "));
         }
@@ -107,31 +186,67 @@ fn no_module_imports_another_in_a_circle() {
 
 #[test]
 fn the_core_knows_nothing_of_environments_files_or_experiments() {
-    let manifest = std::fs::read_to_string(crate_dir("rlsp-core").join("Cargo.toml")).unwrap();
-    let dependencies = manifest
-        .split("[dependencies]")
-        .nth(1)
-        .unwrap()
-        .split("\n[")
-        .next()
-        .unwrap();
-    for banned in ["toml", "serde", "rlsp ="] {
-        assert!(
-            !dependencies.contains(banned),
-            "rlsp-core depends on {banned}"
-        );
+    let core = dependencies("rlsp-core");
+    assert!(core.contains("rayon"), "read the manifest: {core:?}");
+    let lab = ["rlsp-lab", "rlsp-figures", "plotters", "clap"];
+    for banned in ["toml", "serde", "rlsp"].iter().chain(&lab) {
+        assert!(!core.contains(*banned), "rlsp-core depends on {banned}");
     }
+    let library = dependencies("rlsp");
+    for banned in lab {
+        assert!(!library.contains(banned), "rlsp depends on {banned}");
+    }
+    let mut read = 0;
     for file in sources(&crate_dir("rlsp-core").join("src")) {
-        let text = code(&std::fs::read_to_string(&file).unwrap());
-        for banned in [
-            "envs::",
-            "problem_file",
-            "problems::",
-            "experiments::",
-            "theta::parse",
-            "toml::",
-        ] {
-            assert!(!text.contains(banned), "{} uses {banned}", file.display());
+        for path in Paths::of(&file).0 {
+            read += 1;
+            let banned = match path.as_slice() {
+                [c, ..]
+                    if ["toml", "serde", "rlsp", "rlsp_lab", "rlsp_figures"]
+                        .contains(&c.as_str()) =>
+                {
+                    true
+                }
+                [c, m, ..] if c == "crate" => {
+                    ["envs", "problem_file", "problems", "experiments", "theta"]
+                        .contains(&m.as_str())
+                }
+                _ => false,
+            };
+            assert!(!banned, "{} uses {}", file.display(), path.join("::"));
         }
     }
+    assert!(read > 1000, "read {read} paths");
+}
+
+#[test]
+fn the_reader_sees_uses_paths_and_macros_but_not_tests_or_comments() {
+    let text = r#"
+        // use toml::Value;
+        use crate::{mdp::{TabularMdp, rows}, planning as p};
+        fn f() -> serde::Value { toml::toml!(x) }
+        #[cfg(test)]
+        mod tests { use crate::envs::Room; }
+    "#;
+    let paths: Vec<String> = Paths::of_text(text)
+        .unwrap()
+        .0
+        .iter()
+        .map(|p| p.join("::"))
+        .collect();
+    for seen in [
+        "crate::mdp::TabularMdp",
+        "crate::mdp::rows",
+        "crate::planning",
+        "serde::Value",
+        "toml::toml",
+    ] {
+        assert!(paths.iter().any(|p| p == seen), "{seen} in {paths:?}");
+    }
+    assert!(!paths.iter().any(|p| p.contains("envs")), "{paths:?}");
+    let graph = BTreeMap::from([
+        ("a".to_string(), BTreeSet::from(["b".to_string()])),
+        ("b".to_string(), BTreeSet::from(["a".to_string()])),
+    ]);
+    assert_eq!(circle(&graph).unwrap(), ["a", "b", "a"]);
 }
