@@ -5,6 +5,7 @@
 use crate::convert::{
     array, count_opt, error, given, invalid, vector, Given, Kind, OrRaise, Whole,
 };
+use crate::options::InferenceArgs;
 use crate::problem::PyProblem;
 use crate::results::vec1;
 use pyo3::prelude::*;
@@ -95,18 +96,9 @@ impl PyJointProblem {
         })
     }
 
-    fn options(
-        &self,
-        inference: Option<&str>,
-        combine: Option<&str>,
-        steps: Option<Whole>,
-        seed: Option<Whole>,
-    ) -> PyResult<RlspOptions> {
-        Ok(RlspOptions {
-            inference: inference.map(InferenceKind::parse).transpose().or_raise()?,
+    fn options(&self, inf: &InferenceArgs<'_>, combine: Option<&str>) -> PyResult<RlspOptions> {
+        inf.apply(RlspOptions {
             combine: combine.map(CombineKind::parse).transpose().or_raise()?,
-            steps: count_opt("steps", steps)?,
-            seed: count_opt("seed", seed)?.map(|s| s as u64),
             ..self.base.clone()
         })
     }
@@ -250,16 +242,40 @@ impl PyJointProblem {
     /// The joint posterior's mode (gradient ascent, the default; laplace
     /// finds it the same way) or mean (nuts, sampling), as a
     /// ``JointInference`` with ``theta_frame`` [F] and ``theta_task`` [K, F].
-    #[pyo3(signature = (*, inference=None, steps=None, seed=None))]
+    #[pyo3(signature = (*, inference=None, learning_rate=None, steps=None, tolerance=None, init=None, seed=None, samples=None, burn_in=None, step_size=None, draws=None, tune=None, chains=None))]
+    #[allow(clippy::too_many_arguments)]
     fn infer(
         &self,
         py: Python<'_>,
         inference: Option<&str>,
+        learning_rate: Option<f64>,
         steps: Option<Whole>,
+        tolerance: Option<f64>,
+        init: Option<&str>,
         seed: Option<Whole>,
+        samples: Option<Whole>,
+        burn_in: Option<Whole>,
+        step_size: Option<f64>,
+        draws: Option<Whole>,
+        tune: Option<Whole>,
+        chains: Option<Whole>,
     ) -> PyResult<JointInference> {
+        let inf = InferenceArgs {
+            inference,
+            learning_rate,
+            steps,
+            tolerance,
+            init,
+            seed,
+            samples,
+            burn_in,
+            step_size,
+            draws,
+            tune,
+            chains,
+        };
         let params = self
-            .options(inference, None, steps, seed)?
+            .options(&inf, None)?
             .resolve_jointly(&self.inner, 1.0)
             .or_raise()?;
         let jp = &self.inner;
@@ -284,7 +300,7 @@ impl PyJointProblem {
     /// ("additive", the default) or that reward itself ("bayesian"); the
     /// other methods see the robot's observation alone. ``theta_true``
     /// replaces that problem's true reward.
-    #[pyo3(signature = (method=None, *, combine=None, theta_true=None, weight=None, inference=None, steps=None, seed=None))]
+    #[pyo3(signature = (method=None, *, combine=None, theta_true=None, weight=None, inference=None, robot_temperature=None, robot_horizon=None, living_reward=None, rollout_seed=None, learning_rate=None, steps=None, tolerance=None, init=None, seed=None, samples=None, burn_in=None, step_size=None, draws=None, tune=None, chains=None))]
     #[allow(clippy::too_many_arguments)]
     fn evaluate(
         &self,
@@ -294,9 +310,45 @@ impl PyJointProblem {
         theta_true: Option<&Bound<'_, PyAny>>,
         weight: Option<f64>,
         inference: Option<&str>,
+        robot_temperature: Option<f64>,
+        robot_horizon: Option<Whole>,
+        living_reward: Option<f64>,
+        rollout_seed: Option<Whole>,
+        learning_rate: Option<f64>,
         steps: Option<Whole>,
+        tolerance: Option<f64>,
+        init: Option<&str>,
         seed: Option<Whole>,
+        samples: Option<Whole>,
+        burn_in: Option<Whole>,
+        step_size: Option<f64>,
+        draws: Option<Whole>,
+        tune: Option<Whole>,
+        chains: Option<Whole>,
     ) -> PyResult<crate::results::Evaluation> {
+        let inf = InferenceArgs {
+            inference,
+            learning_rate,
+            steps,
+            tolerance,
+            init,
+            seed,
+            samples,
+            burn_in,
+            step_size,
+            draws,
+            tune,
+            chains,
+        };
+        let params = rlsp::options::EvaluationOptions {
+            robot_horizon: count_opt("robot_horizon", robot_horizon)?,
+            robot_temperature,
+            living_reward,
+            max_memory: None,
+        }
+        .resolve();
+        let rollout_seed =
+            rollout_seed.map_or(Ok(0), |s| crate::convert::seed("rollout_seed", s))?;
         let jp = match theta_true {
             Some(t) => self
                 .inner
@@ -311,19 +363,19 @@ impl PyJointProblem {
                 .transpose()
                 .or_raise()?,
             weight,
-            rlsp: self.options(inference, combine, steps, seed)?,
+            rlsp: self.options(&inf, combine)?,
             ..Default::default()
         };
         let m: Method = opts.resolve_jointly(&jp).or_raise()?;
         let e = py
-            .detach(|| evaluation::evaluate_joint(&jp, &m, &Default::default()))
+            .detach(|| evaluation::evaluate_joint(&jp, &m, &params))
             .or_raise()?;
         let robot = jp.robot();
         let trajectory = rlsp::planning::rollout_seeded(
             robot.mdp(),
             &e.evaluation.policy,
             robot.observed_state,
-            0,
+            rollout_seed,
         )
         .or_raise()?;
         crate::results::Evaluation::new(py, &e.evaluation, &trajectory)
@@ -377,3 +429,34 @@ fn problem_list<'py>(problems: &Bound<'py, PyAny>) -> PyResult<Vec<Bound<'py, Py
         })
         .collect()
 }
+
+#[pymethods]
+impl JointInference {
+    fn __repr__(&self, py: Python<'_>) -> String {
+        let frame = self
+            .theta_frame
+            .bind(py)
+            .repr()
+            .map_or_else(|_| "?".into(), |r| r.to_string());
+        // Python's spelling of None and the booleans.
+        let steps = self.steps.map_or("None".to_string(), |s| s.to_string());
+        let converged = match self.converged {
+            None => "None",
+            Some(true) => "True",
+            Some(false) => "False",
+        };
+        format!(
+            "JointInference(method={:?}, steps={steps}, converged={converged}, theta_frame={frame})",
+            self.method
+        )
+    }
+}
+
+crate::pickle::picklable!(JointInference {
+    theta_frame: Py<PyAny>,
+    theta_task: Py<PyAny>,
+    theta_person: Py<PyAny>,
+    method: String,
+    steps: Option<usize>,
+    converged: Option<bool>,
+});

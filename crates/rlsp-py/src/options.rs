@@ -111,14 +111,24 @@ pub struct InferenceArgs<'a> {
 impl PosteriorArgs<'_, '_> {
     /// RLSP's options from these and `inference`'s arguments.
     pub fn options(&self, inf: &InferenceArgs<'_>) -> PyResult<RlspOptions> {
-        Ok(RlspOptions {
-            inference: choice::<InferenceKind>(inf.inference)?,
+        inf.apply(RlspOptions {
             start: start(self.start)?,
             horizon: horizon(self.horizon)?,
             temperature: self.temperature,
             prior: choice(self.prior)?,
             prior_std: self.prior_std,
             combine: choice::<CombineKind>(self.combine)?,
+            ..RlspOptions::default()
+        })
+    }
+}
+
+impl InferenceArgs<'_> {
+    /// `base` with these arguments' inference settings.
+    pub fn apply(&self, base: RlspOptions) -> PyResult<RlspOptions> {
+        let inf = self;
+        Ok(RlspOptions {
+            inference: choice::<InferenceKind>(inf.inference)?,
             learning_rate: inf.learning_rate,
             steps: count_opt("steps", inf.steps.as_ref())?,
             tolerance: inf.tolerance,
@@ -130,9 +140,7 @@ impl PosteriorArgs<'_, '_> {
             draws: count_opt("draws", inf.draws.as_ref())?,
             tune: count_opt("tune", inf.tune.as_ref())?,
             chains: count_opt("chains", inf.chains.as_ref())?,
-            risk: None,
-            task_prior: None,
-            task_prior_std: None,
+            ..base
         })
     }
 }

@@ -106,3 +106,34 @@ def test_bad_input_is_an_rlsp_error():
         text = (PROBLEMS / "room-two-doors.toml").read_text()
         i = text.rindex("horizon = 12")
         rlsp.JointProblem.from_toml(text[:i] + "horizon = 1" + text[i + 12 :], "x.toml")
+
+
+def test_a_joint_inference_pickles_and_reads():
+    import pickle
+
+    jp = rlsp.JointProblem.from_file(PROBLEMS / "room-two-errands.toml")
+    result = jp.infer(steps=50, learning_rate=0.05, tolerance=1e-9)
+    assert result.steps == 50
+    back = pickle.loads(pickle.dumps(result))
+    np.testing.assert_array_equal(back.theta_frame, result.theta_frame)
+    np.testing.assert_array_equal(back.theta_task, result.theta_task)
+    assert (back.method, back.steps, back.converged) == (result.method, result.steps, result.converged)
+    assert repr(back).startswith('JointInference(method="gradient-ascent", steps=50, converged=False, theta_frame=array(['), repr(back)
+
+
+def test_a_joint_problem_takes_the_options_a_problem_takes():
+    jp = rlsp.JointProblem.from_file(PROBLEMS / "room-two-errands.toml")
+    # The samplers' settings reach NUTS: a short chain is reported as such.
+    nuts = jp.infer(inference="nuts", draws=20, tune=20, chains=1, seed=3)
+    assert nuts.method == "nuts" and nuts.steps is None
+    again = jp.infer(inference="nuts", draws=20, tune=20, chains=1, seed=3)
+    np.testing.assert_array_equal(nuts.theta_frame, again.theta_frame)
+    other = jp.infer(inference="nuts", draws=20, tune=20, chains=1, seed=4)
+    assert not np.array_equal(nuts.theta_frame, other.theta_frame)
+    # The robot's horizon is the evaluation's: its trajectory has that many states.
+    short = jp.evaluate(method="spec", robot_horizon=5)
+    assert len(short.trajectory_states) == 5
+    assert len(jp.evaluate(method="spec").trajectory_states) == 20
+    with pytest.raises(rlsp.InvalidInputError) as info:
+        jp.evaluate(method="spec", robot_temperature=-1.0)
+    assert info.value.option == "robot_temperature"

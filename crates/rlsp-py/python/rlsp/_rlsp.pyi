@@ -313,6 +313,8 @@ class Evaluation:
 @final
 class JointInference:
     """The joint inference over several observations (JointProblem.infer)."""
+    def __new__(cls, theta_frame: Any, theta_task: Any, theta_person: Any, method: str, steps: Optional[int], converged: Optional[bool]) -> Self:
+        """Rebuilds a result from its fields (what unpickling calls)."""
 
     theta_frame: _FloatArray
     theta_task: _FloatArray
@@ -361,8 +363,17 @@ class JointProblem:
         self,
         *,
         inference: Optional[str] = None,
+        learning_rate: Optional[float] = None,
         steps: Optional[int] = None,
+        tolerance: Optional[float] = None,
+        init: Optional[_Init] = None,
         seed: Optional[int] = None,
+        samples: Optional[int] = None,
+        burn_in: Optional[int] = None,
+        step_size: Optional[float] = None,
+        draws: Optional[int] = None,
+        tune: Optional[int] = None,
+        chains: Optional[int] = None,
     ) -> JointInference: ...
     def evaluate(
         self,
@@ -372,8 +383,21 @@ class JointProblem:
         theta_true: Optional[_ArrayLike] = None,
         weight: Optional[float] = None,
         inference: Optional[str] = None,
+        robot_temperature: Optional[float] = None,
+        robot_horizon: Optional[int] = None,
+        living_reward: Optional[float] = None,
+        rollout_seed: Optional[int] = None,
+        learning_rate: Optional[float] = None,
         steps: Optional[int] = None,
+        tolerance: Optional[float] = None,
+        init: Optional[_Init] = None,
         seed: Optional[int] = None,
+        samples: Optional[int] = None,
+        burn_in: Optional[int] = None,
+        step_size: Optional[float] = None,
+        draws: Optional[int] = None,
+        tune: Optional[int] = None,
+        chains: Optional[int] = None,
     ) -> Evaluation: ...
 
 @final
