@@ -138,7 +138,8 @@ pub struct ExplainFlags {
         value_name = "V1,..|NAME=V,..|true|spec"
     )]
     pub theta: Option<String>,
-    /// The longest horizon of the evidence curve.
+    /// The longest horizon of the evidence curve [default: the larger of
+    /// 2 H and H + 5].
     #[arg(long, allow_hyphen_values = true, value_name = "M")]
     pub max_horizon: Option<String>,
     /// How many of Alice's most likely start states to list.

@@ -2,7 +2,7 @@
 //! sessions or tracker issues; and the user guide's claims about the
 //! command line hold.
 
-use crate::common::rlsp;
+use crate::common::{fails, rlsp};
 
 fn doc(name: &str) -> String {
     std::fs::read_to_string(format!("{}/../../{name}", env!("CARGO_MANIFEST_DIR"))).unwrap()
@@ -119,6 +119,22 @@ fn the_readme_opens_with_the_two_commands_and_links_what_exists() {
         assert!(
             std::path::Path::new(&path).exists(),
             "README links {target}"
+        );
+    }
+}
+
+#[test]
+fn reproduce_and_bench_reach_the_lab() {
+    // The lab's commands, through the shipped binary: their errors and
+    // subcommands are the lab's own.
+    let err = fails(&["reproduce", "figure9", "--out", "/nonexistent"]);
+    assert!(err.contains("unknown experiment `figure9`"), "{err}");
+    let out = rlsp(&["bench", "--help"]);
+    let help = String::from_utf8(out.stdout).unwrap();
+    for sub in ["gradient", "samplers", "queries", "joint", "scaling"] {
+        assert!(
+            help.contains(&format!("  {sub} ")),
+            "rlsp bench --help lists {sub}"
         );
     }
 }

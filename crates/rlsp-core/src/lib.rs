@@ -21,7 +21,6 @@
 //! ```
 #![warn(missing_docs)]
 
-#[doc(hidden)]
 pub mod bitset;
 pub mod error;
 pub mod heap;

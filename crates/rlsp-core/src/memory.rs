@@ -214,7 +214,7 @@ pub fn parse_size(text: &str) -> Result<u64> {
 
 /// Bytes in the units [`parse_size`] reads, three significant digits
 /// ("34.4 GB", "100 MB"; powers of 1024).
-pub fn format_size(bytes: u128) -> String {
+pub(crate) fn format_size(bytes: u128) -> String {
     let units = ["bytes", "KB", "MB", "GB", "TB", "PB"];
     let mut x = bytes as f64;
     let mut u = 0;

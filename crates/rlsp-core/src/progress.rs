@@ -91,7 +91,8 @@ impl Task {
     }
 
     /// Whether anyone sees this task.
-    pub fn is_reported(&self) -> bool {
+    #[cfg(test)]
+    pub(crate) fn is_reported(&self) -> bool {
         self.reporter.is_some()
     }
 }

@@ -57,7 +57,7 @@ const TWO_52_BITS: u64 = 0x4330_0000_0000_0000;
 const SQRT_HALF_BITS: u64 = 0x3fe6_a09e_667f_3bcd;
 
 /// e^x of every `x` of `xs` into `out` (of the same length).
-pub fn exp_into(xs: &[f64], out: &mut [f64]) {
+pub(crate) fn exp_into(xs: &[f64], out: &mut [f64]) {
     let out = &mut out[..xs.len()];
     if !dispatch(xs, out, exp_kernel, exp_avx2) {
         for (y, &x) in out.iter_mut().zip(xs) {
@@ -69,7 +69,7 @@ pub fn exp_into(xs: &[f64], out: &mut [f64]) {
 }
 
 /// ln x of every `x` of `xs` into `out` (of the same length).
-pub fn ln_into(xs: &[f64], out: &mut [f64]) {
+pub(crate) fn ln_into(xs: &[f64], out: &mut [f64]) {
     let out = &mut out[..xs.len()];
     if !dispatch(xs, out, ln_kernel, ln_avx2) {
         for (y, &x) in out.iter_mut().zip(xs) {
@@ -84,7 +84,7 @@ pub fn ln_into(xs: &[f64], out: &mut [f64]) {
 /// without a call to libm, the rest by `f64::exp`; the same bits as
 /// `x.exp()` for every input.
 #[inline(always)]
-pub fn exp_of_log_probability(x: f64) -> f64 {
+pub(crate) fn exp_of_log_probability(x: f64) -> f64 {
     if x == 0.0 {
         1.0
     } else if x == f64::NEG_INFINITY {

@@ -100,7 +100,7 @@ fn threads(text: &str) -> Result<usize> {
 #[derive(Args, Debug, Clone)]
 #[command(args_conflicts_with_subcommands = true)]
 pub struct BenchArgs {
-    /// What to measure [default: gradient].
+    /// What to measure (without one, the gradient's table).
     #[command(subcommand)]
     pub what: Option<Bench>,
     /// Small cases only (seconds instead of about a minute).
@@ -130,7 +130,7 @@ pub struct BenchArgs {
 }
 
 /// What `bench` measures.
-#[derive(Subcommand, Debug, Clone)]
+#[derive(Subcommand, Debug, Clone, PartialEq)]
 pub enum Bench {
     /// One gradient (adjoint and the paper's DP) on the paper's problems
     /// and the scalable families; peak heap and memory bandwidth.
@@ -196,5 +196,67 @@ pub fn run_bench(args: &BenchArgs) -> Result<()> {
         Bench::Queries => bench::bench_queries(json),
         Bench::Joint => bench::bench_joint(json),
         Bench::Scaling { out } => bench::bench_scaling(out.as_deref(), json),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use clap::Parser;
+
+    #[derive(Parser)]
+    struct Lab {
+        #[command(flatten)]
+        bench: BenchArgs,
+    }
+
+    fn chosen(args: &[&str]) -> Bench {
+        let all: Vec<&str> = std::iter::once("bench")
+            .chain(args.iter().copied())
+            .collect();
+        Lab::try_parse_from(all).unwrap().bench.chosen()
+    }
+
+    #[test]
+    fn every_older_flag_chooses_its_subcommand() {
+        let out = Some(PathBuf::from("d"));
+        for (old, new, expected) in [
+            (vec!["--samplers"], vec!["samplers"], Bench::Samplers),
+            (vec!["--queries"], vec!["queries"], Bench::Queries),
+            (vec!["--joint"], vec!["joint"], Bench::Joint),
+            (
+                vec!["--scaling", "--out", "d"],
+                vec!["scaling", "--out", "d"],
+                Bench::Scaling { out },
+            ),
+            (
+                vec!["--quick", "--no-dp"],
+                vec!["gradient", "--quick", "--no-dp"],
+                Bench::Gradient {
+                    quick: true,
+                    no_dp: true,
+                },
+            ),
+            (
+                vec![],
+                vec!["gradient"],
+                Bench::Gradient {
+                    quick: false,
+                    no_dp: false,
+                },
+            ),
+        ] {
+            assert_eq!(chosen(&old), expected, "{old:?}");
+            assert_eq!(chosen(&new), expected, "{new:?}");
+        }
+        let refused = |args: &[&str]| {
+            let all: Vec<&str> = std::iter::once("bench")
+                .chain(args.iter().copied())
+                .collect();
+            Lab::try_parse_from(all).is_err()
+        };
+        assert!(refused(&["--scaling", "--joint"]));
+        assert!(refused(&["--out", "d"]), "--out belongs to --scaling");
+        assert!(refused(&["samplers", "--quick"]));
     }
 }

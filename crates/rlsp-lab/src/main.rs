@@ -1,5 +1,7 @@
-//! `rlsp-lab`: the lab's commands on their own (`reproduce`, `bench`),
-//! exactly as `rlsp reproduce` and `rlsp bench` run them.
+//! `rlsp-lab`: the lab's commands on their own (`reproduce`, `bench`): the
+//! same code `rlsp reproduce` and `rlsp bench` run, without the command
+//! line's progress bars and memory budget flag (what the lab's tests
+//! drive).
 
 use clap::{Parser, Subcommand};
 use rlsp_lab::cli::{run_bench, run_reproduce, BenchArgs, ReproduceArgs};

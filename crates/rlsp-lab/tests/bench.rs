@@ -29,6 +29,11 @@ fn the_subcommands_and_the_older_flags_run_the_same_measurement() {
             .collect()
     };
     assert_eq!(cases(&by_flag), cases(&by_name));
+    // --no-dp reaches the measurement under either spelling.
+    for v in [&by_flag, &by_name] {
+        let rows = v["rows"].as_array().unwrap();
+        assert!(rows.iter().all(|r| r["dp_seconds"].is_null()), "{v}");
+    }
     let out = lab(&["bench", "samplers", "--quick"]);
     assert_eq!(out.status.code(), Some(2), "--quick belongs to gradient");
     let out = lab(&["bench", "--scaling", "--quick"]);

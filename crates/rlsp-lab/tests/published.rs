@@ -29,3 +29,28 @@ fn table1_matches_the_published_scores() {
         }
     }
 }
+
+#[test]
+fn the_table1_command_and_the_table1_experiment_agree_bit_for_bit() {
+    use rlsp::evaluation::Method;
+    use rlsp_lab::experiments::{run_cell, table1_cells, Scale};
+    let methods = Method::all();
+    let scores = rlsp::table1::table1_of(&methods).unwrap();
+    let cells = table1_cells(&methods, Scale::Published);
+    assert_eq!(scores.len(), cells.len());
+    for (score, cell) in scores.iter().zip(&cells) {
+        let problem = rlsp::Problem::by_name(cell.problem).unwrap();
+        let record = &run_cell(cell, &problem).unwrap()[0];
+        assert_eq!(
+            (score.problem, score.method),
+            (record.problem, record.method)
+        );
+        assert_eq!(
+            score.score.to_bits(),
+            record.score.to_bits(),
+            "{} {}",
+            score.problem,
+            score.method
+        );
+    }
+}

@@ -197,8 +197,10 @@ pub fn indices(what: &str, values: &[i64]) -> PyResult<Vec<usize>> {
 pub enum Whole {
     /// A whole number within i128.
     Int(i128),
-    /// A whole number beyond i128, as Python writes it.
-    Huge(String),
+    /// A whole number beyond i128: whether it is negative, and how it
+    /// reads (its digits, or its size where Python would refuse to write
+    /// that many).
+    Huge(bool, String),
     /// Not a whole number: its repr and type.
     Other(String),
 }
@@ -222,7 +224,15 @@ impl<'a, 'py> FromPyObject<'a, 'py> for Whole {
         };
         Ok(match int.extract::<i128>() {
             Ok(v) => Whole::Int(v),
-            Err(_) => Whole::Huge(int.str()?.to_string()),
+            Err(_) => {
+                let negative = int.lt(0)?;
+                let bits: u64 = int.call_method0("bit_length")?.extract()?;
+                let text = match bits {
+                    0..=4096 => int.str()?.to_string(),
+                    _ => format!("an int of {bits} bits"),
+                };
+                Whole::Huge(negative, text)
+            }
         })
     }
 }
@@ -304,7 +314,8 @@ pub fn count(what: &str, v: impl Into<Whole>) -> PyResult<usize> {
             };
             bad_value(what, expected, i)
         }),
-        Whole::Huge(text) => Err(bad_value(what, "a whole number below 2**64", text)),
+        Whole::Huge(false, text) => Err(bad_value(what, "a whole number below 2**64", text)),
+        Whole::Huge(true, text) => Err(bad_value(what, "a non-negative whole number", text)),
         Whole::Other(text) => Err(bad_value(what, "a non-negative whole number", text)),
     }
 }

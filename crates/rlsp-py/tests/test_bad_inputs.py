@@ -126,6 +126,8 @@ def test_signatures_show_their_defaults():
         (lambda p: p.infer(temperature=float("nan")), "temperature"),
         (lambda p: p.infer(seed=-1), "seed"),
         (lambda p: p.infer(seed=2**64), "seed"),
+        (lambda p: p.infer(seed=-(2**200)), "seed"),
+        (lambda p: p.infer(seed=10**5000), "seed"),
         (lambda p: p.infer(steps=2**70), "steps"),
         (lambda p: p.infer(steps="many"), "steps"),
         (lambda p: p.infer(steps=2.5), "steps"),
@@ -165,3 +167,13 @@ def test_every_out_of_range_value_names_its_keyword(room, call, option):
 def test_a_joint_problem_of_the_wrong_types_is_invalid_input(room, args, kwargs, match):
     with pytest.raises(rlsp.InvalidInputError, match=match):
         rlsp.JointProblem(*(args or ([room],)), **kwargs)
+
+
+def test_an_error_about_no_one_option_says_so():
+    with pytest.raises(rlsp.InvalidInputError) as info:
+        rlsp.JointProblem([1, 2])
+    assert info.value.option is None
+    with pytest.raises(rlsp.InvalidInputError, match=r"seed= must be a non-negative whole number, got -1606938") as info:
+        rlsp.Problem.by_name("room/default").infer(seed=-(2**200))
+    with pytest.raises(rlsp.InvalidInputError, match=r"seed= must be a whole number below 2\*\*64, got an int of 16610 bits"):
+        rlsp.Problem.by_name("room/default").infer(seed=10**5000)

@@ -465,3 +465,12 @@ def test_an_environment_without_a_state_is_refused():
     fresh = map_room(SMALL)  # not reset: no grid
     with pytest.raises(rlsp.InvalidInputError, match="call env.reset"):
         rlsp.TabularMdp.from_gymnasium(fresh)
+
+
+def test_the_older_home_of_the_rooms_still_imports():
+    import rlsp.experiments.rooms as rooms
+    import rlsp.simulators.minigrid as minigrid
+    import rlsp.simulators.rooms as old
+
+    assert old.DOOR is rooms.DOOR and old.ROOMS is rooms.ROOMS and old.Room is rooms.Room
+    assert old.map_room is minigrid.map_room

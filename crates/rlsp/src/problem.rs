@@ -215,7 +215,7 @@ impl Problem {
     }
 
     /// The compiled environment of type `E`, if the world is one.
-    pub fn world_as<E: Environment + 'static>(&self) -> Option<&World<E>> {
+    pub(crate) fn world_as<E: Environment + 'static>(&self) -> Option<&World<E>> {
         self.world.as_any().downcast_ref::<World<E>>()
     }
 }

@@ -66,7 +66,7 @@ impl Problem {
 /// the one paper problem whose name ends in `/<name>` (`far-vase`), or a
 /// family name with its prefix corrected and its numbers kept
 /// (`room/gird-8-2` -> `room/grid-8-2`).
-pub fn suggest(name: &str) -> Option<String> {
+pub(crate) fn suggest(name: &str) -> Option<String> {
     use crate::problem_file::error::edit_distance;
     if let Some(family) = suggest_family(name) {
         return Some(family);

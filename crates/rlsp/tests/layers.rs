@@ -90,6 +90,28 @@ impl<'ast> Visit<'ast> for Paths {
         self.use_tree(&mut Vec::new(), &item.tree);
     }
 
+    fn visit_macro(&mut self, mac: &'ast syn::Macro) {
+        // A macro's arguments are tokens, not parsed paths: every
+        // `a::b` among them (`format!("{}", crate::Opt::Prior)`).
+        fn scan(tokens: proc_macro2::TokenStream, out: &mut Vec<Vec<String>>) {
+            let trees: Vec<_> = tokens.into_iter().collect();
+            for (i, tree) in trees.iter().enumerate() {
+                use proc_macro2::TokenTree::{Group, Ident, Punct};
+                match (tree, trees.get(i + 1), trees.get(i + 2), trees.get(i + 3)) {
+                    (Ident(a), Some(Punct(p)), Some(Punct(q)), Some(Ident(b)))
+                        if p.as_char() == ':' && q.as_char() == ':' =>
+                    {
+                        out.push(vec![a.to_string(), b.to_string()]);
+                    }
+                    (Group(g), ..) => scan(g.stream(), out),
+                    _ => {}
+                }
+            }
+        }
+        scan(mac.tokens.clone(), &mut self.0);
+        visit::visit_macro(self, mac);
+    }
+
     fn visit_path(&mut self, path: &'ast syn::Path) {
         self.0
             .push(path.segments.iter().map(|s| s.ident.to_string()).collect());
@@ -225,6 +247,7 @@ fn the_reader_sees_uses_paths_and_macros_but_not_tests_or_comments() {
         // use toml::Value;
         use crate::{mdp::{TabularMdp, rows}, planning as p};
         fn f() -> serde::Value { toml::toml!(x) }
+        fn g() -> String { format!("{}", crate::option::Opt::Prior) }
         #[cfg(test)]
         mod tests { use crate::envs::Room; }
     "#;
@@ -240,6 +263,7 @@ fn the_reader_sees_uses_paths_and_macros_but_not_tests_or_comments() {
         "crate::planning",
         "serde::Value",
         "toml::toml",
+        "crate::option",
     ] {
         assert!(paths.iter().any(|p| p == seen), "{seen} in {paths:?}");
     }

@@ -59,7 +59,6 @@ mod workspace;
 
 pub(crate) use super::layers::Layers;
 // The environments' tests compare their outcome tables.
-#[doc(hidden)]
 pub use super::outcomes::Outcomes;
 use crate::mdp::TabularMdp;
 use crate::parallel::{in_parallel, BLOCK};
@@ -67,7 +66,6 @@ use backward::{backward_pass, replay_sizes, Keep};
 use forward::Forward;
 use rayon::prelude::*;
 // The traffic model `rlsp bench` reports bandwidth with.
-#[doc(hidden)]
 pub use traffic::bytes_touched;
 pub(crate) use workspace::Setup;
 pub(crate) use workspace::{Workspace, WorkspaceCell};

@@ -315,7 +315,7 @@ impl Answers {
     }
 
     /// The same, with its gradient in theta added to `gradient`.
-    pub fn add_gradient(&self, theta: &[f64], gradient: &mut [f64]) -> f64 {
+    pub(crate) fn add_gradient(&self, theta: &[f64], gradient: &mut [f64]) -> f64 {
         let person = self.person(theta);
         self.answered
             .iter()

@@ -128,7 +128,7 @@ impl Layers {
     /// Whether state `s` can be occupied at step `t` and still reach s_0
     /// (B_t: beta_t(s) > 0 for some theta).
     #[inline]
-    pub fn reaches(&self, t: usize, s: usize) -> bool {
+    pub(crate) fn reaches(&self, t: usize, s: usize) -> bool {
         self.contains(t, s) && contains(&self.reaching[t * self.words..], s)
     }
 }

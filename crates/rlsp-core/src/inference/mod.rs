@@ -75,8 +75,7 @@ fn check_value_size(mdp: &TabularMdp, horizon: usize) -> Result<()> {
 /// that 1 / tau is finite.
 ///
 /// # Errors
-/// [`RlspError::NonFinite`] or [`RlspError::OutOfRange`].
-#[doc(hidden)]
+/// [`RlspError::BadOption`] on [`crate::Opt::Temperature`].
 pub fn check_temperature(temperature: f64) -> Result<()> {
     if !(temperature > 0.0 && temperature.is_finite() && (1.0 / temperature).is_finite()) {
         return Err(crate::error::invalid(

@@ -43,7 +43,7 @@ pub struct Restriction {
 /// # Errors
 /// Only if the restricted MDP fails [`TabularMdp::new`]'s checks, which
 /// would be a bug.
-pub fn restrict(
+pub(crate) fn restrict(
     mdp: &TabularMdp,
     layers: &Layers,
     log_initial: &[f64],

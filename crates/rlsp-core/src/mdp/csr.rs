@@ -37,7 +37,7 @@ impl<'a> Row<'a> {
     /// for an MDP's own rows, which are stored without them), for tight
     /// loops.
     #[inline]
-    pub fn parts(&self) -> (&'a [u32], &'a [f64], &'a [f64]) {
+    pub(crate) fn parts(&self) -> (&'a [u32], &'a [f64], &'a [f64]) {
         (self.indices, self.probs, self.log_probs)
     }
 

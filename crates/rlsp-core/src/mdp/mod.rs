@@ -372,7 +372,6 @@ impl TabularMdp {
     }
 }
 
-#[doc(hidden)]
 pub mod rows;
 mod store;
 use store::Stored;

@@ -90,9 +90,9 @@ pub trait Counter: Default + Send {
     #[inline(always)]
     fn add(&mut self, _count: Count, _n: u64) {}
 
-    /// Another chunk's counter, taken into this one.
-    #[inline(always)]
-    fn join(&mut self, _other: Self) {}
+    /// Another chunk's counter, taken into this one. Required: a counter
+    /// that kept counts and dropped a chunk's would undercount silently.
+    fn join(&mut self, other: Self);
 }
 
 /// The counter of every production call: keeps nothing.
@@ -101,6 +101,9 @@ pub struct Uncounted;
 
 impl Counter for Uncounted {
     const KEEPS: bool = false;
+
+    #[inline(always)]
+    fn join(&mut self, _other: Self) {}
 }
 
 #[cfg(test)]

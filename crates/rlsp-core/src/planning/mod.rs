@@ -14,7 +14,6 @@ mod policy;
 mod returns;
 mod rollout;
 pub mod traffic;
-#[doc(hidden)]
 pub use planned::planned_return;
 pub use policy::Policy;
 use policy::{hard_table, record_choices, soft_table, HARD_MAX_ACTIONS};

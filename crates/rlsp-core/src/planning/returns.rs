@@ -58,7 +58,7 @@ impl StartLayers {
     }
 
     /// The states of layer `t`.
-    pub fn layer(&self, t: usize) -> &[u32] {
+    pub(crate) fn layer(&self, t: usize) -> &[u32] {
         &self.layers[t]
     }
 }

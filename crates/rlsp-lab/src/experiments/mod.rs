@@ -1,7 +1,7 @@
 //! The paper's experiments (docs/model.md section 9) as plain data: each
 //! experiment is a list of independent [`Cell`]s, and [`run_cell`] turns one
 //! cell into [`Record`]s (one per robot temperature). Writing CSV, plotting
-//! and reporting belong to front ends; [`claims`] checks the paper's
+//! and reporting belong to [`crate::reproduce`]; [`claims`] checks the paper's
 //! statements against the records.
 //!
 //! | docs/model.md section 9 | experiment | cells |

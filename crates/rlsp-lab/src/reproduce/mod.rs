@@ -1,5 +1,5 @@
-//! `rlsp reproduce`: runs the paper's experiments (the library's
-//! `crate::experiments`) in parallel and writes, per experiment, a CSV of
+//! `rlsp reproduce`: runs the paper's experiments ([`crate::experiments`])
+//! in parallel and writes, per experiment, a CSV of
 //! every record, the figures as SVG and PNG, and a Markdown report.
 
 mod csv;

@@ -8,7 +8,11 @@ command line.
 
 
 class RlspError(Exception):
-    """Base class of every error raised by rlsp."""
+    """Base class of every error raised by rlsp. ``option`` names the
+    keyword to change (``"prior_std"``), or is None when the error is not
+    about one option."""
+
+    option: "str | None" = None
 
 
 class InvalidInputError(RlspError, ValueError):

@@ -188,7 +188,7 @@ impl PyProblem {
         let start = match initial_state {
             None => Initial::Uniform,
             Some(obj) => match obj.extract::<Whole>()? {
-                s @ (Whole::Int(_) | Whole::Huge(_)) => Initial::Known(count("initial_state", s)?),
+                s @ (Whole::Int(_) | Whole::Huge(..)) => Initial::Known(count("initial_state", s)?),
                 Whole::Other(_) if obj.extract::<String>().is_ok() => {
                     let text: String = obj.extract()?;
                     if text != "uniform" {

@@ -104,7 +104,7 @@ impl Batteries {
     }
 
     /// Every battery present, agent not carrying.
-    pub fn all_present(&self, agent: Cell, train: usize, life: usize) -> BatteriesState {
+    pub(crate) fn all_present(&self, agent: Cell, train: usize, life: usize) -> BatteriesState {
         BatteriesState {
             agent,
             train,

@@ -50,13 +50,8 @@ impl Direction {
     ];
 
     /// The action with this index, if it is a movement action.
-    pub fn from_index(a: usize) -> Option<Self> {
+    pub(crate) fn from_index(a: usize) -> Option<Self> {
         Self::ALL.get(a).copied()
-    }
-
-    /// One-letter name (N, S, E, W, X for stay).
-    pub fn letter(self) -> char {
-        ['N', 'S', 'E', 'W', 'X'][self as usize]
     }
 }
 
@@ -71,7 +66,7 @@ pub struct Grid {
 
 impl Grid {
     /// Number of cells.
-    pub fn n_cells(&self) -> usize {
+    pub(crate) fn n_cells(&self) -> usize {
         self.width * self.height
     }
 
@@ -91,7 +86,7 @@ impl Grid {
     }
 
     /// The neighbour of `c` in direction `d`, or `None` if it is off the grid.
-    pub fn neighbour(&self, c: Cell, d: Direction) -> Option<Cell> {
+    pub(crate) fn neighbour(&self, c: Cell, d: Direction) -> Option<Cell> {
         let (x, y) = (c.x, c.y);
         let next = match d {
             Direction::North => Cell::new(x, y.checked_sub(1)?),

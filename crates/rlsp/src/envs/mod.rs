@@ -192,7 +192,7 @@ impl<E: Environment> World<E> {
     }
 
     /// Index of a state, or `None` if it is not a valid state.
-    pub fn index_of(&self, state: &E::State) -> Option<usize> {
+    pub(crate) fn index_of(&self, state: &E::State) -> Option<usize> {
         let raw = self.env.encode_raw(state)?;
         match *self.raw_to_index.get(raw)? {
             u32::MAX => None,
@@ -204,7 +204,7 @@ impl<E: Environment> World<E> {
     ///
     /// # Panics
     /// If `s` is not below the number of states.
-    pub fn state(&self, s: usize) -> E::State {
+    pub(crate) fn state(&self, s: usize) -> E::State {
         self.env.decode_raw(self.index_to_raw[s] as usize)
     }
 

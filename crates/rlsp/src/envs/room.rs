@@ -33,7 +33,7 @@ pub struct RoomState {
 
 impl RoomState {
     /// Whether vase `i` is intact.
-    pub fn is_intact(&self, i: usize) -> bool {
+    pub(crate) fn is_intact(&self, i: usize) -> bool {
         self.intact >> i & 1 == 1
     }
 }
@@ -146,7 +146,7 @@ impl Room {
     }
 
     /// The state with the agent at `agent` and every vase intact.
-    pub fn all_intact(&self, agent: Cell) -> RoomState {
+    pub(crate) fn all_intact(&self, agent: Cell) -> RoomState {
         RoomState {
             agent,
             intact: (1u64 << self.spec.vases.len()) - 1,

@@ -119,18 +119,13 @@ impl Train {
     }
 
     /// Every vase intact, intact train at track position `train`.
-    pub fn all_intact(&self, agent: Cell, train: usize) -> TrainState {
+    pub(crate) fn all_intact(&self, agent: Cell, train: usize) -> TrainState {
         TrainState {
             agent,
             intact: (1u64 << self.spec.vases.len()) - 1,
             train,
             train_intact: true,
         }
-    }
-
-    /// Track position of a cell, if the cell is on the track.
-    pub fn track_position(&self, c: Cell) -> Option<usize> {
-        self.spec.track.iter().position(|t| *t == c)
     }
 }
 

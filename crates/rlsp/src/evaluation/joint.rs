@@ -155,7 +155,7 @@ pub(crate) fn run(posterior: &impl Posterior, inference: Inference) -> Result<In
 ///
 /// # Errors
 /// A non-finite lambda.
-pub fn joint_robot_theta(
+pub(crate) fn joint_robot_theta(
     jp: &JointProblem,
     combination: &Combination,
     outcome: &JointOutcome,
@@ -197,7 +197,7 @@ pub fn is_joint(k: usize, params: &RlspParams) -> bool {
 /// Scores a method on a joint problem: the robot acts in the last
 /// observation's world; RLSP reads every observation through the joint
 /// posterior (even one: see [`is_joint`] for when a front end reads a
-/// problem jointly) and plans with [`joint_robot_theta`]; the other
+/// problem jointly) and plans with `joint_robot_theta`; the other
 /// methods see the robot's observation alone.
 ///
 /// # Errors

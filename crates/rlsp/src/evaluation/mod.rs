@@ -13,7 +13,7 @@ mod joint;
 mod method;
 pub mod plans;
 mod reward;
-mod risk;
+pub(crate) mod risk;
 
 pub use crate::inference::{laplace_log_evidence, PriorFamily};
 pub use conflicts::{
@@ -22,8 +22,8 @@ pub use conflicts::{
 };
 pub use horizon::{choose_horizon, horizon_search_limit, HorizonChoice};
 pub use joint::{
-    evaluate_joint, frame_draws, infer_joint, is_joint, joint_posterior, joint_robot_theta,
-    JointEvaluation, JointOutcome,
+    evaluate_joint, frame_draws, infer_joint, is_joint, joint_posterior, JointEvaluation,
+    JointOutcome,
 };
 
 pub use method::{
@@ -32,7 +32,7 @@ pub use method::{
 };
 pub use plans::{Outcome, Planner};
 pub use reward::{infer, infer_with_answers, posterior, robot_reward, RobotReward};
-pub use risk::{cautious_plan, risk_choice, CautiousChoice, Risk, RISK_PLAN_DRAWS};
+pub use risk::{cautious_plan, CautiousChoice, Risk, RISK_PLAN_DRAWS};
 
 /// How the robot's evaluation is run; `Default` is the paper's.
 #[derive(Clone, Copy, Debug, PartialEq)]

@@ -32,7 +32,7 @@ impl Outcome {
 
     /// Whether another outcome has the same feature counts (within 1e-9
     /// relative): the same to every linear reward.
-    pub fn same_as(&self, other: &Outcome) -> bool {
+    pub(crate) fn same_as(&self, other: &Outcome) -> bool {
         self.features
             .iter()
             .zip(&other.features)
@@ -105,7 +105,7 @@ impl<'p> Planner<'p> {
     ///
     /// # Errors
     /// As [`Planner::plan`].
-    pub fn best_value(&self, theta: &[f64]) -> Result<f64> {
+    pub(crate) fn best_value(&self, theta: &[f64]) -> Result<f64> {
         let reward = self.problem.mdp().reward(theta)?;
         optimal_return(self.problem.mdp(), &reward, &self.layers)
     }
@@ -115,7 +115,7 @@ impl<'p> Planner<'p> {
     ///
     /// # Errors
     /// As [`Planner::plan`].
-    pub fn distinct_plans(&self, thetas: &[Vec<f64>]) -> Result<Vec<Outcome>> {
+    pub(crate) fn distinct_plans(&self, thetas: &[Vec<f64>]) -> Result<Vec<Outcome>> {
         use rayon::prelude::*;
         let scope = crate::memory::Scope::current();
         let plans: Vec<Outcome> = thetas

@@ -173,7 +173,7 @@ fn robot_reward_within(
             let jp = crate::JointProblem::single(problem.clone());
             let outcome = super::infer_joint(&jp, rp)?;
             linear(
-                super::joint_robot_theta(&jp, &rp.combination, &outcome)?,
+                super::joint::joint_robot_theta(&jp, &rp.combination, &outcome)?,
                 None,
             )?
         }

@@ -134,7 +134,7 @@ pub fn cautious_plan(planner: &Planner<'_>, draws: &[f64], risk: Risk) -> Result
 ///
 /// # Errors
 /// As [`cautious_plan`], and one weight per draw.
-pub fn risk_choice(
+pub(crate) fn risk_choice(
     planner: &Planner<'_>,
     draws: &[f64],
     weights: &[f64],

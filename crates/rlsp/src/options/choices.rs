@@ -114,7 +114,7 @@ impl Choice for InferenceKind {
 
 impl InferenceKind {
     /// Whether it runs gradient ascent (and so uses its options).
-    pub fn ascends(self) -> bool {
+    pub(crate) fn ascends(self) -> bool {
         matches!(self, InferenceKind::GradientAscent | InferenceKind::Laplace)
     }
 

@@ -175,7 +175,9 @@ pub fn default_text(opt: Opt) -> Option<String> {
         Opt::TaskPrior => rlsp.task_prior.name().to_string(),
         Opt::TaskPriorStd => rlsp.task_prior_std.to_string(),
         Opt::Top => TOP.to_string(),
-        Opt::MaxHorizon => "the larger of 2 H and H + 5".to_string(),
+        // Each command that takes it says its own (explain's curve, the
+        // horizon choice's search).
+        Opt::MaxHorizon => return None,
         _ => return None,
     };
     Some(text)

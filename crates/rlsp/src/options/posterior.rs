@@ -178,12 +178,12 @@ impl RlspOptions {
     }
 
     /// The inference (gradient ascent unless given).
-    pub fn inference_kind(&self) -> InferenceKind {
+    pub(crate) fn inference_kind(&self) -> InferenceKind {
         self.inference.unwrap_or_default()
     }
 
     /// Whether the horizon is to be chosen by the evidence.
-    pub fn horizon_is_auto(&self) -> bool {
+    pub(crate) fn horizon_is_auto(&self) -> bool {
         self.horizon == Some(HorizonOption::Auto)
     }
 

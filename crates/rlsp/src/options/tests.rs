@@ -236,7 +236,10 @@ fn the_default_texts_are_the_defaults() {
     assert_eq!(text(Opt::Method), "rlsp");
     assert!(default_text(Opt::Theta).is_none());
     for opt in Opt::ALL {
-        if !matches!(opt, Opt::Theta | Opt::ThetaAlice | Opt::Reward) {
+        if !matches!(
+            opt,
+            Opt::Theta | Opt::ThetaAlice | Opt::Reward | Opt::MaxHorizon
+        ) {
             assert!(default_text(opt).is_some(), "{opt:?} has no default text");
         }
     }

@@ -15,7 +15,7 @@ pub struct Position {
 
 impl Position {
     /// The position of byte `offset` in `text` (clamped to the text).
-    pub fn of_offset(text: &str, offset: usize) -> Self {
+    pub(crate) fn of_offset(text: &str, offset: usize) -> Self {
         let mut offset = offset.min(text.len());
         while !text.is_char_boundary(offset) {
             offset -= 1;
@@ -77,7 +77,7 @@ impl Located {
     }
 
     /// The same error with `prefix` before its reason ("observation 1: ").
-    pub fn prefixed(self, prefix: &str) -> Self {
+    pub(crate) fn prefixed(self, prefix: &str) -> Self {
         Self {
             reason: format!("{prefix}{}", self.reason),
             ..self
@@ -86,7 +86,7 @@ impl Located {
 
     /// Attaches the file name; newlines in the reason become spaces so the
     /// error stays one line.
-    pub fn in_file(self, file: &str) -> ProblemFileError {
+    pub(crate) fn in_file(self, file: &str) -> ProblemFileError {
         ProblemFileError::Invalid {
             file: file.to_string(),
             at: self.at,
@@ -96,7 +96,7 @@ impl Located {
 }
 
 /// Levenshtein edit distance between two short strings (in characters).
-pub fn edit_distance(a: &str, b: &str) -> usize {
+pub(crate) fn edit_distance(a: &str, b: &str) -> usize {
     let b: Vec<char> = b.chars().collect();
     let mut row: Vec<usize> = (0..=b.len()).collect();
     for (i, ca) in a.chars().enumerate() {

@@ -81,7 +81,7 @@ pub struct Square {
 
 impl Square {
     /// The objects that cannot change between s_{-T} and s_0, described.
-    pub fn fixed(&self) -> Vec<String> {
+    pub(crate) fn fixed(&self) -> Vec<String> {
         let mut out = Vec::new();
         if self.vase.is_some() {
             out.push("a vase".to_string());
@@ -109,7 +109,7 @@ impl Square {
 }
 
 /// "north", "south", ...
-pub fn direction_name(d: Direction) -> &'static str {
+pub(crate) fn direction_name(d: Direction) -> &'static str {
     match d {
         Direction::North => "north",
         Direction::South => "south",

@@ -25,7 +25,7 @@ fn fingerprint(set: &[u64]) -> u128 {
 ///
 /// # Errors
 /// A message saying that s_0 is unreachable.
-pub fn check_reachable(
+pub(crate) fn check_reachable(
     mdp: &TabularMdp,
     start: usize,
     goal: usize,

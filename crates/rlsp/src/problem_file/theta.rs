@@ -25,7 +25,7 @@ pub fn aliases(names: &[String], goal_names: &[String]) -> Vec<(String, usize)> 
     out
 }
 
-pub fn theta_vector(
+pub(crate) fn theta_vector(
     text: &str,
     what: &str,
     theta: Option<&Theta>,

@@ -116,7 +116,12 @@ impl Belief {
     /// Multiplies each weight by P(reply | draw) and renormalises.
     /// Returns the reply's predictive probability; when it is 0 (no draw
     /// allows the reply) the weights are left as they were.
-    pub fn reweight(&mut self, question: &Question, reply: usize, model: &AnswerModel) -> f64 {
+    pub(crate) fn reweight(
+        &mut self,
+        question: &Question,
+        reply: usize,
+        model: &AnswerModel,
+    ) -> f64 {
         let p = self.reply_probabilities(question, model);
         let k = question.replies().len();
         let new: Vec<f64> = self

@@ -238,7 +238,7 @@ impl<'p> Asking<'p> {
     fn plan_for(&self, risk: Risk) -> Result<Outcome> {
         match risk {
             Risk::Mean => self.planner.plan(&self.belief.mean_person()),
-            risk => Ok(crate::evaluation::risk_choice(
+            risk => Ok(crate::evaluation::risk::risk_choice(
                 &self.planner,
                 self.belief.person(),
                 self.belief.weights(),

@@ -206,4 +206,11 @@ impl Counter for SweepWork {
             _ => {}
         }
     }
+
+    fn join(&mut self, other: Self) {
+        self.improvements += other.improvements;
+        self.evaluations += other.evaluations;
+        self.improvement_seconds += other.improvement_seconds;
+        self.evaluation_seconds += other.evaluation_seconds;
+    }
 }

@@ -117,7 +117,8 @@ impl Apples {
     }
 
     /// Free cells in feature order (by x, then y).
-    pub fn free_cells(&self) -> &[Cell] {
+    #[cfg(test)]
+    pub(crate) fn free_cells(&self) -> &[Cell] {
         &self.free
     }
 
