@@ -21,7 +21,8 @@ import numpy as np
 import rlsp
 from bench import median_time  # crates/rlsp-py/bench.py, beside this script
 from rlsp.simulators.minigrid import ACTION_NAMES
-from rlsp.simulators.rooms import BOX, DOOR, map_room
+from rlsp.experiments.rooms import BOX, DOOR
+from rlsp.simulators.minigrid import map_room
 
 
 def step_loop(make_env, actions, steps):

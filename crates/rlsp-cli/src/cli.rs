@@ -63,13 +63,13 @@ pub enum Command {
         #[arg(long, value_name = "FILE")]
         reward_file: Option<std::path::PathBuf>,
         /// Alice's start: the problem's known s_{-T}, or uniform over all
-        /// states [default: known, or the problem file's `start`].
+        /// states.
         #[arg(long, value_parser = options::choice::<rlsp::options::StartKind>())]
         start: Option<rlsp::options::StartKind>,
-        /// Alice's horizon H_A in actions [default: the problem's own].
+        /// Alice's horizon H_A in actions.
         #[arg(long, allow_hyphen_values = true, value_name = "N")]
         horizon: Option<String>,
-        /// Alice's temperature (1 / beta) [default: 1, or the problem file's].
+        /// Alice's temperature (1 / beta).
         #[arg(long, allow_hyphen_values = true, value_name = "TAU")]
         temperature: Option<String>,
         /// Gradient algorithm.
