@@ -2,6 +2,7 @@
 //! that convert numpy and scipy values, release the GIL, and call the `rlsp`
 //! library. Every algorithm lives in the library.
 
+mod ask_results;
 mod conflict_results;
 mod convert;
 mod joint;
@@ -121,6 +122,8 @@ fn _rlsp(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<problem::PyProblem>()?;
     m.add_class::<joint::PyJointProblem>()?;
     m.add_class::<joint::JointInference>()?;
+    m.add_class::<ask_results::AskResult>()?;
+    m.add_class::<ask_results::AskRound>()?;
     m.add_class::<results::InferenceResult>()?;
     m.add_class::<results::PosteriorSamples>()?;
     m.add_class::<results::Evaluation>()?;

@@ -99,3 +99,20 @@ def test_a_reply_index_is_taken_in_range_and_refused_out_of_it():
     with pytest.raises(rlsp.InvalidInputError, match="below 3") as e:
         far_vase().ask(1, answer=lambda q: 5, questions="features")
     assert e.value.partial["rounds"] == []
+
+
+def test_the_result_is_typed_reads_by_name_and_pickles():
+    import pickle
+
+    r = far_vase().ask(2, seed=3)
+    assert isinstance(r, rlsp.AskResult) and isinstance(r.rounds[0], rlsp.AskRound)
+    assert r["rounds"][0]["answer"] == r.rounds[0].answer and r["score"] == r.score
+    assert list(r) == ["rounds", "initial_score", "score", "feature_names"]
+    assert set(r.rounds[0]) == set(r.rounds[0].keys()) and "posterior" in r.rounds[0].keys()
+    with pytest.raises(KeyError):
+        r["nope"]
+    back = pickle.loads(pickle.dumps(r))
+    assert [x.question for x in back.rounds] == [x.question for x in r.rounds]
+    assert [x.posterior for x in back.rounds] == [x.posterior for x in r.rounds]
+    assert (back.initial_score, back.score, back.feature_names) == (r.initial_score, r.score, r.feature_names)
+    assert repr(back).startswith("AskResult(2 rounds, initial_score=")

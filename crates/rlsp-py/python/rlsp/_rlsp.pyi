@@ -1,7 +1,7 @@
 """Type stubs of the native module ``rlsp._rlsp`` (re-exported by ``rlsp``)."""
 
 from os import PathLike
-from typing import Any, Callable, Dict, List, Literal, Optional, Sequence, Tuple, Union, final
+from typing import Any, Callable, Dict, Iterator, List, Literal, Optional, Sequence, Tuple, Union, final
 
 from typing_extensions import Self
 
@@ -32,6 +32,8 @@ __all__ = [
     "FeatureConflict",
     "InferenceResult",
     "JOINT_STEPS",
+    "AskResult",
+    "AskRound",
     "JointInference",
     "JointProblem",
     "LaplaceApproximation",
@@ -309,6 +311,41 @@ class Evaluation:
     trajectory_states: _IntArray
     trajectory_actions: _IntArray
     policy: _FloatArray
+
+@final
+class AskRound:
+    """One question and its answer (AskResult.rounds); its fields are also
+    read by name, ``round["answer"]``."""
+    def __new__(cls, question: str, answer: str, score: Optional[float], kind: str, value: float, probability: float, ess: float, resampled: bool, posterior: Any) -> Self:
+        """Rebuilds a result from its fields (what unpickling calls)."""
+
+    question: str
+    answer: str
+    score: Optional[float]
+    kind: str
+    value: float
+    probability: float
+    ess: float
+    resampled: bool
+    posterior: Dict[str, Tuple[float, float]]
+    def __getitem__(self, key: str, /) -> Any: ...
+    def __iter__(self) -> Iterator[str]: ...
+    def keys(self) -> List[str]: ...
+
+@final
+class AskResult:
+    """The questions asked and the robot's score before and after
+    (Problem.ask); its fields are also read by name, ``result["rounds"]``."""
+    def __new__(cls, rounds: List[AskRound], initial_score: Optional[float], score: Optional[float], feature_names: List[str]) -> Self:
+        """Rebuilds a result from its fields (what unpickling calls)."""
+
+    rounds: List[AskRound]
+    initial_score: Optional[float]
+    score: Optional[float]
+    feature_names: List[str]
+    def __getitem__(self, key: str, /) -> Any: ...
+    def __iter__(self) -> Iterator[str]: ...
+    def keys(self) -> List[str]: ...
 
 @final
 class JointInference:
@@ -650,7 +687,7 @@ class Problem:
         prior: Optional[_Prior] = None,
         prior_std: Optional[float] = None,
         progress: bool = False,
-    ) -> Dict[str, Any]: ...
+    ) -> AskResult: ...
     def evaluate(
         self,
         method: Optional[Union[_Method, Literal["theta"]]] = None,

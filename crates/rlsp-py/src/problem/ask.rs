@@ -2,11 +2,12 @@
 //! callback or simulated from theta_true.
 
 use super::PyProblem;
+use crate::ask_results::{AskResult, AskRound};
 use crate::convert::Whole;
 use crate::convert::{count_opt, lib_error, OrRaise};
 use crate::options::{choice, risk, InferenceArgs, PosteriorArgs};
 use pyo3::prelude::*;
-use pyo3::types::{PyDict, PyList};
+use pyo3::types::PyDict;
 use rlsp::evaluation::EvaluationParams;
 use rlsp::inference::Question;
 use rlsp::options::AskOptions;
@@ -69,7 +70,7 @@ impl PyProblem {
         prior: Option<&str>,
         prior_std: Option<f64>,
         progress: bool,
-    ) -> PyResult<Bound<'py, PyDict>> {
+    ) -> PyResult<AskResult> {
         let posterior = PosteriorArgs {
             start,
             horizon,
@@ -191,41 +192,43 @@ fn callback_reply(
     parse_reply(&query.question, &text).map_err(lib_error)
 }
 
-fn round_dict<'py>(py: Python<'py>, r: &Round) -> PyResult<Bound<'py, PyDict>> {
-    let d = PyDict::new(py);
-    d.set_item("question", &r.query.text)?;
-    d.set_item("answer", r.answer())?;
-    d.set_item("score", r.score)?;
-    d.set_item(
-        "kind",
-        match r.query.question {
-            Question::Compare { .. } => "comparison",
-            Question::Feature { .. } => "feature",
-        },
-    )?;
-    d.set_item("value", r.query.value)?;
-    d.set_item("probability", r.probability)?;
-    d.set_item("ess", r.ess)?;
-    d.set_item("resampled", r.resampled)?;
+fn round<'py>(py: Python<'py>, r: &Round) -> PyResult<Py<AskRound>> {
     let posterior = PyDict::new(py);
     for f in &r.posterior {
         posterior.set_item(&f.feature, (f.mean, f.std))?;
     }
-    d.set_item("posterior", posterior)?;
-    Ok(d)
+    let kind = match r.query.question {
+        Question::Compare { .. } => "comparison",
+        Question::Feature { .. } => "feature",
+    };
+    Py::new(
+        py,
+        AskRound {
+            question: r.query.text.clone(),
+            answer: r.answer().to_string(),
+            score: r.score,
+            kind: kind.to_string(),
+            value: r.query.value,
+            probability: r.probability,
+            ess: r.ess,
+            resampled: r.resampled,
+            posterior: posterior.into_any().unbind(),
+        },
+    )
 }
 
-fn result<'py>(py: Python<'py>, s: &Asking<'_>, names: &[String]) -> PyResult<Bound<'py, PyDict>> {
-    let d = PyDict::new(py);
-    let rounds = PyList::empty(py);
-    for r in s.rounds() {
-        rounds.append(round_dict(py, r)?)?;
-    }
-    d.set_item("rounds", rounds)?;
-    d.set_item("initial_score", s.initial_score())?;
-    d.set_item("score", py.detach(|| s.score()).or_raise()?)?;
-    d.set_item("feature_names", names.to_vec())?;
-    Ok(d)
+fn result(py: Python<'_>, s: &Asking<'_>, names: &[String]) -> PyResult<AskResult> {
+    let rounds = s
+        .rounds()
+        .iter()
+        .map(|r| round(py, r))
+        .collect::<PyResult<_>>()?;
+    Ok(AskResult {
+        rounds,
+        initial_score: s.initial_score(),
+        score: py.detach(|| s.score()).or_raise()?,
+        feature_names: names.to_vec(),
+    })
 }
 
 /// `e` with the result so far as its `partial` attribute.
