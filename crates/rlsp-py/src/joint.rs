@@ -18,9 +18,10 @@ use rlsp::JointProblem;
 /// each pursued a task of her own: person k's reward is
 /// theta_frame + theta_task[k].
 ///
-/// ``JointProblem([p1, ..., pK], frame_prior_std=None, task_prior=None,
-/// task_prior_std=None)``: the problems must share their feature names; the
-/// robot acts in the last one's world. ``frame_prior_std`` is the width of
+/// ``JointProblem([p1, ..., pK], task_prior=None, task_prior_std=None,
+/// prior_std=None)``: the problems must share their feature names; the
+/// robot acts in the last one's world. ``prior_std`` (or its older
+/// spelling ``frame_prior_std``, the second positional argument) is the width of
 /// the frame's Gaussian prior (default: ``rlsp.defaults()["prior_std"]``,
 /// the paper's); ``task_prior`` is "laplace", "gaussian" or "shared" (no
 /// tasks: the observations pooled), ``task_prior_std`` its scale (defaults:
@@ -107,14 +108,16 @@ impl PyJointProblem {
 #[pymethods]
 impl PyJointProblem {
     #[new]
-    #[pyo3(signature = (problems, frame_prior_std=None, task_prior=None, task_prior_std=None))]
+    #[pyo3(signature = (problems, frame_prior_std=None, task_prior=None, task_prior_std=None, *, prior_std=None))]
     fn new(
         problems: &Bound<'_, PyAny>,
         frame_prior_std: Option<Given<f64>>,
         task_prior: Option<Given<String>>,
         task_prior_std: Option<Given<f64>>,
+        prior_std: Option<Given<f64>>,
     ) -> PyResult<Self> {
-        let priors = priors(frame_prior_std, task_prior, task_prior_std)?;
+        let frame = frame_width(prior_std, frame_prior_std)?;
+        let priors = priors(frame, task_prior, task_prior_std)?;
         let problems = problem_list(problems)?;
         let observations = problems.iter().map(|p| p.get().inner().clone()).collect();
         let inner = JointProblem::new("joint", observations).or_raise()?;
@@ -125,9 +128,9 @@ impl PyJointProblem {
     /// Problem-file text; ``path`` names it in errors. Raises
     /// ``ProblemFileError`` with the line and column.
     #[staticmethod]
-    #[pyo3(signature = (text, path="<toml>".to_string(), frame_prior_std=None, task_prior=None, task_prior_std=None))]
+    #[pyo3(signature = (text, path="<toml>".to_string(), frame_prior_std=None, task_prior=None, task_prior_std=None, *, prior_std=None))]
     #[pyo3(
-        text_signature = "(text, path='<toml>', frame_prior_std=None, task_prior=None, task_prior_std=None)"
+        text_signature = "(text, path='<toml>', frame_prior_std=None, task_prior=None, task_prior_std=None, *, prior_std=None)"
     )]
     fn from_toml(
         py: Python<'_>,
@@ -136,8 +139,10 @@ impl PyJointProblem {
         frame_prior_std: Option<Given<f64>>,
         task_prior: Option<Given<String>>,
         task_prior_std: Option<Given<f64>>,
+        prior_std: Option<Given<f64>>,
     ) -> PyResult<Self> {
-        let priors = priors(frame_prior_std, task_prior, task_prior_std)?;
+        let frame = frame_width(prior_std, frame_prior_std)?;
+        let priors = priors(frame, task_prior, task_prior_std)?;
         let file = py
             .detach(|| rlsp::problem_file::parse(&path, &text))
             .map_err(|e| error(Kind::ProblemFile, e.to_string()))?;
@@ -168,19 +173,28 @@ impl PyJointProblem {
     /// or its one problem), with the file's true frame and tasks. Raises
     /// ``ProblemFileError`` with the file, line and column.
     #[staticmethod]
-    #[pyo3(signature = (path, frame_prior_std=None, task_prior=None, task_prior_std=None))]
+    #[pyo3(signature = (path, frame_prior_std=None, task_prior=None, task_prior_std=None, *, prior_std=None))]
     fn from_file(
         py: Python<'_>,
         path: std::path::PathBuf,
         frame_prior_std: Option<Given<f64>>,
         task_prior: Option<Given<String>>,
         task_prior_std: Option<Given<f64>>,
+        prior_std: Option<Given<f64>>,
     ) -> PyResult<Self> {
         let path = path.to_string_lossy().into_owned();
         let text = py
             .detach(|| rlsp::problem_file::read(&path))
             .map_err(|e| error(Kind::ProblemFile, e.to_string()))?;
-        Self::from_toml(py, text, path, frame_prior_std, task_prior, task_prior_std)
+        Self::from_toml(
+            py,
+            text,
+            path,
+            frame_prior_std,
+            task_prior,
+            task_prior_std,
+            prior_std,
+        )
     }
 
     /// The true frame a problem file gives (``[theta] frame``), or None.
@@ -390,15 +404,32 @@ impl PyJointProblem {
     }
 }
 
-/// The priors' keywords, checked for their types: `frame_prior_std=` and
-/// `task_prior_std=` numbers, `task_prior=` a name.
-fn priors(
+/// The frame prior's width: `prior_std=`, as every other front end names
+/// it, or its older spelling `frame_prior_std=`, not both.
+fn frame_width(
+    prior_std: Option<Given<f64>>,
     frame_prior_std: Option<Given<f64>>,
+) -> PyResult<Option<f64>> {
+    match (prior_std, frame_prior_std) {
+        (Some(_), Some(_)) => Err(crate::convert::lib_error(rlsp::options::invalid(
+            rlsp::Opt::PriorStd,
+            "given once (frame_prior_std= is its older spelling)",
+            "both",
+        ))),
+        (Some(p), None) => given("prior_std", "a positive number", Some(p)),
+        (None, f) => given("frame_prior_std", "a positive number", f),
+    }
+}
+
+/// The priors' keywords, checked for their types: `task_prior_std=` a
+/// number, `task_prior=` a name (the frame's width checked already).
+fn priors(
+    frame_prior_std: Option<f64>,
     task_prior: Option<Given<String>>,
     task_prior_std: Option<Given<f64>>,
 ) -> PyResult<(Option<f64>, Option<String>, Option<f64>)> {
     Ok((
-        given("frame_prior_std", "a positive number", frame_prior_std)?,
+        frame_prior_std,
         given(
             "task_prior",
             &format!("one of {}", TaskPriorFamily::names()),

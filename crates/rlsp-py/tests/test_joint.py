@@ -137,3 +137,22 @@ def test_a_joint_problem_takes_the_options_a_problem_takes():
     with pytest.raises(rlsp.InvalidInputError) as info:
         jp.evaluate(method="spec", robot_temperature=-1.0)
     assert info.value.option == "robot_temperature"
+
+
+def test_the_frame_prior_is_prior_std_as_everywhere_and_frame_prior_std_still_works():
+    p = rlsp.Problem.by_name("room/default")
+    new = rlsp.JointProblem([p, p], prior_std=0.3).infer().theta_frame
+    old = rlsp.JointProblem([p, p], frame_prior_std=0.3).infer().theta_frame
+    np.testing.assert_array_equal(new, old)
+    assert not np.array_equal(new, rlsp.JointProblem([p, p]).infer().theta_frame)
+    with pytest.raises(rlsp.InvalidInputError, match="prior_std= must be given once") as info:
+        rlsp.JointProblem([p], prior_std=0.3, frame_prior_std=0.3)
+    assert info.value.option == "prior_std"
+    with pytest.raises(rlsp.InvalidInputError) as info:
+        rlsp.JointProblem([p], prior_std="wide")
+    assert info.value.option == "prior_std"
+    loaded = rlsp.JointProblem.from_file(PROBLEMS / "room-two-errands.toml", prior_std=0.3)
+    np.testing.assert_array_equal(
+        loaded.infer().theta_frame,
+        rlsp.JointProblem.from_file(PROBLEMS / "room-two-errands.toml", frame_prior_std=0.3).infer().theta_frame,
+    )

@@ -371,6 +371,8 @@ class JointProblem:
         frame_prior_std: Optional[float] = None,
         task_prior: Optional[Literal["laplace", "gaussian", "shared"]] = None,
         task_prior_std: Optional[float] = None,
+        *,
+        prior_std: Optional[float] = None,
     ) -> Self: ...
     @staticmethod
     def from_file(
@@ -378,6 +380,8 @@ class JointProblem:
         frame_prior_std: Optional[float] = None,
         task_prior: Optional[Literal["laplace", "gaussian", "shared"]] = None,
         task_prior_std: Optional[float] = None,
+        *,
+        prior_std: Optional[float] = None,
     ) -> JointProblem: ...
     @staticmethod
     def from_toml(
@@ -386,6 +390,8 @@ class JointProblem:
         frame_prior_std: Optional[float] = None,
         task_prior: Optional[Literal["laplace", "gaussian", "shared"]] = None,
         task_prior_std: Optional[float] = None,
+        *,
+        prior_std: Optional[float] = None,
     ) -> JointProblem: ...
     def __len__(self) -> int: ...
     def __reduce__(self) -> Tuple[Any, Tuple[Any, ...]]: ...
