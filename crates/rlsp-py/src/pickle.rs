@@ -15,8 +15,12 @@ macro_rules! picklable {
             #[allow(clippy::too_many_arguments)]
             #[new]
             #[pyo3(signature = ($($field),*))]
-            fn __pickle_new($($field: $t),*) -> Self {
-                Self { $($field),* }
+            fn __pickle_new(
+                $($field: <$t as $crate::pickle::Field>::Given),*
+            ) -> pyo3::PyResult<Self> {
+                Ok(Self {
+                    $($field: <$t as $crate::pickle::Field>::take(stringify!($field), $field)?),*
+                })
             }
 
             fn __reduce__<'py>(
@@ -36,3 +40,81 @@ macro_rules! picklable {
 }
 
 pub(crate) use picklable;
+
+/// How a result's constructor takes one field back: as it is, or, for the
+/// unsigned counts, as any Python int range-checked here (so a bad value
+/// is `InvalidInputError` naming the field, never an `OverflowError`).
+pub(crate) trait Field: Sized {
+    /// What the constructor accepts.
+    type Given;
+    /// The field from what was given.
+    fn take(name: &str, given: Self::Given) -> pyo3::PyResult<Self>;
+}
+
+macro_rules! as_given {
+    ($($t:ty),*) => {$(
+        impl Field for $t {
+            type Given = $t;
+            fn take(_: &str, given: $t) -> pyo3::PyResult<Self> {
+                Ok(given)
+            }
+        }
+    )*};
+}
+
+as_given!(
+    f64,
+    bool,
+    String,
+    Option<f64>,
+    Option<bool>,
+    Option<String>,
+    Vec<f64>,
+    Vec<String>,
+    Option<pyo3::Py<pyo3::PyAny>>
+);
+
+impl<T> Field for pyo3::Py<T> {
+    type Given = pyo3::Py<T>;
+    fn take(_: &str, given: Self) -> pyo3::PyResult<Self> {
+        Ok(given)
+    }
+}
+
+impl<T> Field for Vec<pyo3::Py<T>> {
+    type Given = Vec<pyo3::Py<T>>;
+    fn take(_: &str, given: Self) -> pyo3::PyResult<Self> {
+        Ok(given)
+    }
+}
+
+impl Field for usize {
+    type Given = crate::convert::Whole;
+    fn take(name: &str, given: Self::Given) -> pyo3::PyResult<Self> {
+        crate::convert::count(name, given)
+    }
+}
+
+impl Field for u64 {
+    type Given = crate::convert::Whole;
+    fn take(name: &str, given: Self::Given) -> pyo3::PyResult<Self> {
+        crate::convert::seed(name, given)
+    }
+}
+
+impl Field for Option<usize> {
+    type Given = Option<crate::convert::Whole>;
+    fn take(name: &str, given: Self::Given) -> pyo3::PyResult<Self> {
+        crate::convert::count_opt(name, given)
+    }
+}
+
+impl Field for Vec<usize> {
+    type Given = Vec<crate::convert::Whole>;
+    fn take(name: &str, given: Self::Given) -> pyo3::PyResult<Self> {
+        given
+            .into_iter()
+            .map(|w| crate::convert::count(name, w))
+            .collect()
+    }
+}

@@ -156,3 +156,11 @@ def test_the_frame_prior_is_prior_std_as_everywhere_and_frame_prior_std_still_wo
         loaded.infer().theta_frame,
         rlsp.JointProblem.from_file(PROBLEMS / "room-two-errands.toml", frame_prior_std=0.3).infer().theta_frame,
     )
+
+
+@pytest.mark.parametrize("steps", [-1, 2**64, "many"])
+def test_a_result_rebuilt_with_a_bad_count_names_the_field(steps):
+    r = rlsp.JointProblem([rlsp.Problem.by_name("room/default")]).infer(steps=3)
+    with pytest.raises(rlsp.InvalidInputError, match="steps") as info:
+        rlsp.JointInference(r.theta_frame, r.theta_task, r.theta_person, r.method, steps, r.converged)
+    assert info.value.option == "steps"
