@@ -19,22 +19,15 @@ pub enum AlgorithmArg {
 /// Options of the impact penalties (reachability, AUP).
 #[derive(clap::Args, Debug, Clone)]
 pub struct ImpactArgs {
-    /// What reachability and AUP compare with: s_0 (start), the state after
-    /// t no-ops (inaction, the paper's for reachability), or one no-op
-    /// after the robot's previous state (stepwise, AUP's).
     #[arg(long, value_parser = choice::<Baseline>())]
     pub baseline: Option<Baseline>,
-    /// AUP's auxiliary rewards: random state rewards, or one per feature.
     #[arg(long, value_parser = choice::<AuxiliaryKind>())]
     pub auxiliary: Option<AuxiliaryKind>,
-    /// AUP: number of random auxiliary rewards.
-    #[arg(long, allow_hyphen_values = true, value_name = "N")]
+    #[arg(long, allow_hyphen_values = true)]
     pub auxiliary_count: Option<String>,
-    /// AUP: seed of the random auxiliary rewards.
-    #[arg(long, allow_hyphen_values = true, value_name = "S")]
+    #[arg(long, allow_hyphen_values = true)]
     pub auxiliary_seed: Option<String>,
-    /// AUP: discount of the auxiliary rewards' values, in (0, 0.999].
-    #[arg(long, allow_hyphen_values = true, value_name = "G")]
+    #[arg(long, allow_hyphen_values = true)]
     pub auxiliary_discount: Option<String>,
 }
 
@@ -42,77 +35,45 @@ pub struct ImpactArgs {
 /// here: the library's (`rlsp::options`) applies, and `--help` shows it.
 #[derive(clap::Args, Debug, Clone)]
 pub struct InferArgs {
-    /// Alice's start: the problem's known s_{-T}, or uniform over all
-    /// states.
     #[arg(long, value_parser = choice::<StartKind>())]
     pub start: Option<StartKind>,
-    /// Alice's horizon H_A in actions, or `auto` (the horizon in
-    /// 1..=max(2 H, 20) with the largest Laplace evidence).
-    #[arg(long, allow_hyphen_values = true, value_name = "N|auto")]
+    #[arg(long, allow_hyphen_values = true)]
     pub horizon: Option<String>,
-    /// Starting theta of gradient ascent: 0, or 0.01 N(0, I) seeded by
-    /// --seed.
     #[arg(long, value_parser = choice::<InitKind>())]
     pub init: Option<InitKind>,
-    /// Seed of the random start, and of the samplers' chains.
-    #[arg(long, allow_hyphen_values = true, value_name = "S")]
+    #[arg(long, allow_hyphen_values = true)]
     pub seed: Option<String>,
     /// Several seeds, `A-B` (inclusive) or `A,B,..`: one run per seed, then
     /// the mean and spread over them.
     #[arg(long, value_name = "A-B|A,B,..", conflicts_with = "seed")]
     pub seeds: Option<String>,
-    /// Gradient ascent: most steps.
-    #[arg(long, allow_hyphen_values = true, value_name = "N")]
+    #[arg(long, allow_hyphen_values = true)]
     pub steps: Option<String>,
-    /// Gradient ascent: learning rate.
-    #[arg(
-        long,
-        visible_alias = "learning-rate",
-        allow_hyphen_values = true,
-        value_name = "LR"
-    )]
+    #[arg(long, visible_alias = "learning-rate", allow_hyphen_values = true)]
     pub lr: Option<String>,
-    /// Gradient ascent: stop once the gradient's norm is below this.
-    #[arg(long, allow_hyphen_values = true, value_name = "TOL")]
+    #[arg(long, allow_hyphen_values = true)]
     pub tolerance: Option<String>,
-    /// Prior on theta: Gaussian or Laplace (centred at 0, or at theta_spec
-    /// with --combine bayesian; width --prior-std), or none (maximum
-    /// likelihood).
     #[arg(long, value_parser = choice::<PriorFamily>())]
     pub prior: Option<PriorFamily>,
-    /// Standard deviation (Gaussian) or scale (Laplace) of the prior (with
-    /// several observations: of theta_frame's prior).
-    #[arg(long, allow_hyphen_values = true, value_name = "STD")]
+    #[arg(long, allow_hyphen_values = true)]
     pub prior_std: Option<String>,
-    /// Several observations (or --combine frame): the prior on each
-    /// person's task, laplace or gaussian (width --task-prior-std), or
-    /// shared (no tasks: the observations pooled under one reward).
     #[arg(long, value_parser = choice::<rlsp::evaluation::TaskPriorFamily>())]
     pub task_prior: Option<rlsp::evaluation::TaskPriorFamily>,
-    /// Scale (Laplace) or standard deviation (Gaussian) of the task prior.
-    #[arg(long, allow_hyphen_values = true, value_name = "STD")]
+    #[arg(long, allow_hyphen_values = true)]
     pub task_prior_std: Option<String>,
-    /// Alice's temperature (1 / beta).
-    #[arg(long, allow_hyphen_values = true, value_name = "TAU")]
+    #[arg(long, allow_hyphen_values = true)]
     pub temperature: Option<String>,
-    /// Sampling: proposals, burn-in included (one sample per proposal).
-    #[arg(long, allow_hyphen_values = true, value_name = "N")]
+    #[arg(long, allow_hyphen_values = true)]
     pub samples: Option<String>,
-    /// Sampling: leading samples discarded.
-    #[arg(long, allow_hyphen_values = true, value_name = "N")]
+    #[arg(long, allow_hyphen_values = true)]
     pub burn_in: Option<String>,
-    /// Sampling: standard deviation of the random-walk move per coordinate.
-    #[arg(long, allow_hyphen_values = true, value_name = "S")]
+    #[arg(long, allow_hyphen_values = true)]
     pub step_size: Option<String>,
-    /// NUTS: kept draws per chain.
-    #[arg(long, allow_hyphen_values = true, value_name = "N")]
+    #[arg(long, allow_hyphen_values = true)]
     pub draws: Option<String>,
-    /// NUTS: warm-up draws per chain (step size and mass matrix adapted,
-    /// then discarded).
-    #[arg(long, allow_hyphen_values = true, value_name = "N")]
+    #[arg(long, allow_hyphen_values = true)]
     pub tune: Option<String>,
-    /// NUTS: number of chains, run in parallel.
-    #[arg(long, allow_hyphen_values = true, value_name = "N")]
+    #[arg(long, allow_hyphen_values = true)]
     pub chains: Option<String>,
 }
 
@@ -130,27 +91,12 @@ pub struct ProblemArg {
 /// The flags of `rlsp explain` beyond the inference ones.
 #[derive(clap::Args, Debug, Clone)]
 pub struct ExplainFlags {
-    /// Explain this reward (one value per feature, name=value pairs,
-    /// `true` or `spec`) instead of inferring theta_Alice.
-    #[arg(
-        long,
-        allow_hyphen_values = true,
-        value_name = "V1,..|NAME=V,..|true|spec"
-    )]
+    #[arg(long, allow_hyphen_values = true)]
     pub theta: Option<String>,
-    /// The longest horizon of the evidence curve [default: the larger of
-    /// 2 H and H + 5].
-    #[arg(long, allow_hyphen_values = true, value_name = "M")]
+    #[arg(long, allow_hyphen_values = true)]
     pub max_horizon: Option<String>,
-    /// How many of Alice's most likely start states to list.
-    #[arg(
-        long,
-        default_value = "5",
-        allow_hyphen_values = true,
-        value_name = "K"
-    )]
-    pub top: String,
-    /// How theta_Alice is inferred when --theta is not given.
+    #[arg(long, allow_hyphen_values = true)]
+    pub top: Option<String>,
     #[arg(long, value_parser = choice::<InferenceKind>())]
     pub inference: Option<InferenceKind>,
     /// Write explain.svg and explain.png here: where Alice probably was, the
@@ -162,8 +108,7 @@ pub struct ExplainFlags {
 /// The memory budget, on every command.
 #[derive(clap::Args, Debug, Clone)]
 pub struct MemoryArg {
-    /// Refuse work estimated to need more memory than SIZE (100M, 8G).
-    #[arg(long, value_name = "SIZE", global = true, value_parser = parse_memory)]
+    #[arg(long, global = true, value_parser = parse_memory)]
     pub max_memory: Option<u64>,
 }
 
@@ -175,30 +120,18 @@ fn parse_memory(text: &str) -> Result<u64, String> {
 /// The flags of `rlsp ask` beyond the inference ones.
 #[derive(clap::Args, Debug, Clone)]
 pub struct AskFlags {
-    /// Questions to ask.
-    #[arg(long, allow_hyphen_values = true, value_name = "K")]
+    #[arg(long, allow_hyphen_values = true)]
     pub queries: Option<String>,
-    /// How each question is chosen: expected value of information, expected
-    /// information gain, volume removal, or at random (seeded by --seed).
     #[arg(long, value_parser = choice::<rlsp::queries::Acquisition>())]
     pub acquisition: Option<rlsp::queries::Acquisition>,
-    /// Which questions may be asked: comparisons of two of the robot's
-    /// plans, questions about one feature's sign, or both.
     #[arg(long, value_parser = choice::<rlsp::queries::QuestionKinds>())]
     pub questions: Option<rlsp::queries::QuestionKinds>,
-    /// The most candidate comparisons per round.
-    #[arg(long, allow_hyphen_values = true, value_name = "N")]
+    #[arg(long, allow_hyphen_values = true)]
     pub candidates: Option<String>,
-    /// Who answers: theta_true by the answer model (seeded by --seed), or
-    /// the person at the terminal (one line per answer on standard input).
-    #[arg(long, value_enum, default_value = "simulated")]
-    pub answers: crate::commands::AnswersArg,
-    /// How the robot plans after the answers: for the posterior mean, or
-    /// cautiously (`cvar:ALPHA`, `quantile:ALPHA`).
-    #[arg(long, value_name = "mean|cvar:A|quantile:A")]
+    #[arg(long, value_enum)]
+    pub answers: Option<crate::commands::AnswersArg>,
+    #[arg(long)]
     pub risk: Option<String>,
-    /// The posterior read: NUTS draws, the Laplace Gaussian's, or the
-    /// random walk's.
     #[arg(long, visible_alias = "method", value_parser = choice::<InferenceKind>())]
     pub inference: Option<InferenceKind>,
 }

@@ -48,33 +48,23 @@ pub enum Command {
     Gradient {
         #[command(flatten)]
         problem: ProblemArg,
-        /// theta, comma-separated, one value per feature.
         #[arg(
             long,
             allow_hyphen_values = true,
-            value_name = "V1,V2,..",
             required_unless_present = "reward_file",
             conflicts_with = "reward_file"
         )]
         theta: Option<String>,
-        /// Instead of theta, a reward per state (a file of |S| numbers,
-        /// separated by commas, spaces or newlines, or a JSON array): prints
-        /// d log p / d r per state, for a reward model of any form.
-        #[arg(long, value_name = "FILE")]
+        #[arg(long)]
         reward_file: Option<std::path::PathBuf>,
-        /// Alice's start: the problem's known s_{-T}, or uniform over all
-        /// states.
         #[arg(long, value_parser = options::choice::<rlsp::options::StartKind>())]
         start: Option<rlsp::options::StartKind>,
-        /// Alice's horizon H_A in actions.
-        #[arg(long, allow_hyphen_values = true, value_name = "N")]
+        #[arg(long, allow_hyphen_values = true)]
         horizon: Option<String>,
-        /// Alice's temperature (1 / beta).
-        #[arg(long, allow_hyphen_values = true, value_name = "TAU")]
+        #[arg(long, allow_hyphen_values = true)]
         temperature: Option<String>,
-        /// Gradient algorithm.
-        #[arg(long, value_enum, default_value = "adjoint")]
-        algorithm: AlgorithmArg,
+        #[arg(long, value_enum)]
+        algorithm: Option<AlgorithmArg>,
         /// Print JSON.
         #[arg(long)]
         json: bool,
@@ -84,20 +74,14 @@ pub enum Command {
     Infer {
         #[command(flatten)]
         problem: ProblemArg,
-        /// How the posterior is explored: its mode (gradient ascent) or its
-        /// mean (sampling); the same choice as `evaluate --inference`.
         #[arg(
             long = "inference",
             visible_alias = "method",
-            value_name = "INFERENCE",
             value_parser = options::choice::<InferenceKind>()
         )]
         method: Option<InferenceKind>,
         #[command(flatten)]
         args: InferArgs,
-        /// How theta_Alice meets theta_spec: additive (prior centred at 0;
-        /// the robot would plan with theta_spec + theta_Alice) or bayesian
-        /// (prior centred at theta_spec).
         #[arg(long, value_parser = options::choice::<CombineKind>())]
         combine: Option<CombineKind>,
         /// Print JSON.
@@ -108,65 +92,33 @@ pub enum Command {
     Evaluate {
         #[command(flatten)]
         problem: ProblemArg,
-        /// The method choosing the robot's reward (or give --theta or
-        /// --theta-file instead): theta_spec alone, minus a penalty
-        /// (deviation, reachability, aup), or with RLSP's inference.
         #[arg(long, value_parser = options::choice::<MethodKind>())]
         method: Option<MethodKind>,
-        /// Score this reward directly: the robot plans with it. One value
-        /// per feature, name=value pairs (unnamed features 0), `true` or
-        /// `spec`.
-        #[arg(
-            long,
-            allow_hyphen_values = true,
-            value_name = "V1,..|NAME=V,..|true|spec"
-        )]
+        #[arg(long, allow_hyphen_values = true)]
         theta: Option<String>,
-        /// Score a saved inference: the theta_Alice of `rlsp infer --json`
-        /// (or of `evaluate --method rlsp --json`), combined with theta_spec
-        /// as --combine says.
-        #[arg(long, value_name = "FILE")]
+        #[arg(long)]
         theta_file: Option<std::path::PathBuf>,
-        /// Score a reward given per state (a reward model's output): a file
-        /// of |S| numbers separated by commas, spaces or newlines, or a
-        /// JSON array. The robot plans with it as it is.
-        #[arg(long, value_name = "FILE")]
+        #[arg(long)]
         reward_file: Option<std::path::PathBuf>,
-        /// How RLSP's reward is combined with theta_spec: additive
-        /// (theta_spec + W * theta_Alice, prior centred at 0) or bayesian
-        /// (the posterior mode with the prior centred at theta_spec).
         #[arg(long, value_parser = options::choice::<CombineKind>())]
         combine: Option<CombineKind>,
-        /// Penalty weight, or RLSP's lambda.
-        #[arg(long, allow_hyphen_values = true, value_name = "W")]
+        #[arg(long, allow_hyphen_values = true)]
         weight: Option<String>,
-        /// RLSP's inference: the posterior mode (gradient ascent, laplace)
-        /// or mean (sampling, nuts); the same choice as `infer --inference`.
         #[arg(long, value_parser = options::choice::<InferenceKind>())]
         inference: Option<InferenceKind>,
-        /// The robot's planning temperature (0 = hard), a comma-separated
-        /// list, or `sweep` for 0,0.1,0.5,1,5,10; the reference policy for
-        /// theta_true plans at the same temperature.
-        #[arg(long, allow_hyphen_values = true, value_name = "T|T1,T2,..|sweep")]
+        #[arg(long, allow_hyphen_values = true)]
         robot_temperature: Option<String>,
-        /// States the robot plans over, s_0 included.
-        #[arg(long, allow_hyphen_values = true, value_name = "N")]
+        #[arg(long, allow_hyphen_values = true)]
         robot_horizon: Option<String>,
-        /// Reward per state the robot is in.
-        #[arg(long, allow_hyphen_values = true, value_name = "R")]
+        #[arg(long, allow_hyphen_values = true)]
         living_reward: Option<String>,
         #[command(flatten)]
         impact: ImpactArgs,
         #[command(flatten)]
         args: InferArgs,
-        /// Seed of the drawn rollout (stochastic problems).
-        #[arg(long, allow_hyphen_values = true, value_name = "S")]
+        #[arg(long, allow_hyphen_values = true)]
         rollout_seed: Option<String>,
-        /// RLSP: plan for the posterior mean, or cautiously among the plans
-        /// for posterior draws (`cvar:ALPHA`: the best mean of the worst
-        /// ALPHA of returns; `quantile:ALPHA`); needs --inference nuts,
-        /// laplace or sampling.
-        #[arg(long, value_name = "mean|cvar:A|quantile:A")]
+        #[arg(long)]
         risk: Option<String>,
         /// Print JSON.
         #[arg(long)]
@@ -192,16 +144,13 @@ pub enum Command {
     Conflicts {
         #[command(flatten)]
         problem: ProblemArg,
-        /// The posterior read: NUTS draws, the Laplace Gaussian, or the
-        /// random-walk chain.
         #[arg(
-            long,
-            visible_alias = "inference",
+            long = "inference",
+            visible_alias = "method",
             value_parser = options::choice::<ConflictInference>()
         )]
         method: Option<ConflictInference>,
-        /// Probability a verdict needs, and each interval's mass; in (0.5, 1).
-        #[arg(long, allow_hyphen_values = true, value_name = "C")]
+        #[arg(long, allow_hyphen_values = true)]
         confidence: Option<String>,
         #[command(flatten)]
         args: InferArgs,
@@ -239,14 +188,8 @@ pub enum Command {
     },
     /// Every problem scored by every method, as the paper's Table 1 (docs/model.md section 8).
     Table1 {
-        /// The methods (columns), comma-separated, any of
-        /// spec,deviation,reachability,aup,rlsp; printed in that order.
-        #[arg(
-            long,
-            value_name = "M1,M2,..",
-            default_value = "spec,deviation,reachability,rlsp"
-        )]
-        methods: String,
+        #[arg(long)]
+        methods: Option<String>,
         /// Print JSON.
         #[arg(long)]
         json: bool,

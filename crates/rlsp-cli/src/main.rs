@@ -26,7 +26,7 @@ fn main() -> ExitCode {
         libc::signal(libc::SIGPIPE, libc::SIG_DFL);
     }
     options::install_spelling();
-    let parsed = options::with_defaults(Cli::command())
+    let parsed = options::from_schema(Cli::command())
         .try_get_matches()
         .and_then(|m| Cli::from_arg_matches(&m));
     match parsed {
@@ -50,7 +50,7 @@ fn run(command: Command, quiet: bool) -> anyhow::Result<()> {
             json,
         } => commands::show(&problem, toml, json),
         Command::Check { problem, json } => commands::check(&problem, json),
-        Command::Table1 { methods, json } => commands::table1(&methods, json),
+        Command::Table1 { methods, json } => commands::table1(methods.as_deref(), json),
         Command::Reproduce(args) => rlsp_lab::cli::run_reproduce(&args, quiet),
         Command::Bench(args) => rlsp_lab::cli::run_bench(&args),
         inference => run_inference(inference),
@@ -79,7 +79,7 @@ fn run_inference(command: Command) -> anyhow::Result<()> {
             start,
             horizon.as_deref(),
             temperature.as_deref(),
-            algorithm,
+            algorithm.unwrap_or(crate::AlgorithmArg::Adjoint),
             json,
         ),
         Command::Infer {
@@ -144,7 +144,7 @@ fn run_inference(command: Command) -> anyhow::Result<()> {
                 acquisition: flags.acquisition,
                 questions: flags.questions,
                 candidates: flags.candidates.as_deref(),
-                answers: flags.answers,
+                answers: flags.answers.unwrap_or(commands::AnswersArg::Simulated),
                 risk: flags.risk.as_deref(),
                 inference: flags.inference,
             },

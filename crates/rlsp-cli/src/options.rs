@@ -2,14 +2,11 @@
 //! choices, defaults shown from the library, and the library's messages
 //! about an option spelled as the flag a user types.
 
-use crate::{parse, InferArgs};
+use crate::InferArgs;
 use anyhow::Result;
 use clap::builder::{PossibleValue, TypedValueParser};
-use rlsp::options::{
-    default_text, Choice, CombineKind, ConflictInference, HorizonOption, InferenceKind,
-    RlspOptions, StartOption,
-};
-use rlsp::planning::MAX_HORIZON;
+use rlsp::options::schema::{self, Command};
+use rlsp::options::{Choice, CombineKind, HorizonOption, InferenceKind, RlspOptions, StartOption};
 use rlsp::Opt;
 
 /// The flag of an option: `--prior-std`; the few that are spelled
@@ -33,11 +30,9 @@ pub fn install_spelling() {
 
 /// The option a flag of `command` sets (its clap id), where the id is not
 /// the option's name.
-fn option_of(command: &str, id: &str) -> Option<Opt> {
+pub fn option_of(command: &str, id: &str) -> Option<Opt> {
     match (command, id) {
-        ("infer", "method") => Some(Opt::Inference),
-        // Its own choice, with its own default (below).
-        ("conflicts", "method") => None,
+        ("infer" | "conflicts", "method") => Some(Opt::Inference),
         ("evaluate", "theta_file") => Some(Opt::ThetaAlice),
         (_, "reward_file") => Some(Opt::Reward),
         (_, "lr") => Some(Opt::LearningRate),
@@ -45,36 +40,45 @@ fn option_of(command: &str, id: &str) -> Option<Opt> {
     }
 }
 
-/// The command line with the library's default appended to each flag's
-/// help (`[default: 0.1]`), so that no default is written twice.
-pub fn with_defaults(mut cmd: clap::Command) -> clap::Command {
-    let names: Vec<String> = cmd
-        .get_subcommands()
-        .map(|s| s.get_name().to_string())
-        .collect();
-    for name in names {
-        cmd = cmd.mut_subcommand(&name, |mut sub| {
+/// The flags of the computing commands that are the command line's own,
+/// not the library's options: where the problem comes from, how the
+/// result is shown, and `--seeds` (one run per seed, then the spread).
+#[cfg(test)]
+pub const OWN_FLAGS: [&str; 7] = [
+    "problem",
+    "problem_file",
+    "json",
+    "out",
+    "quiet",
+    "seeds",
+    "help",
+];
+
+/// The command line with each option flag's help and value name from the
+/// library's declaration ([`rlsp::options::schema`]) and its default
+/// appended once (`[default: 0.1]`).
+pub fn from_schema(mut cmd: clap::Command) -> clap::Command {
+    let global = Command::Infer;
+    cmd = cmd.mut_arg("max_memory", |arg| {
+        arg.help(global.help(Opt::MaxMemory))
+            .value_name(schema::declaration(Opt::MaxMemory).value_name)
+    });
+    for command in Command::ALL {
+        cmd = cmd.mut_subcommand(command.name(), |mut sub| {
             let ids: Vec<String> = sub
                 .get_arguments()
                 .map(|a| a.get_id().to_string())
                 .collect();
             for id in ids {
-                let text = match (name.as_str(), id.as_str()) {
-                    ("conflicts", "method") => {
-                        Some(ConflictInference::default().name().to_string())
-                    }
-                    ("ask", "inference") => Some(rlsp::options::ASK_INFERENCE.name().to_string()),
-                    _ => option_of(&name, &id).and_then(default_text),
-                };
-                let Some(text) = text else {
+                let Some(opt) = option_of(command.name(), &id) else {
                     continue;
                 };
                 sub = sub.mut_arg(&id, |arg| {
-                    if !arg.get_default_values().is_empty() {
-                        return arg;
+                    let arg = arg.help(command.help(opt));
+                    match arg.get_action().takes_values() {
+                        true => arg.value_name(schema::declaration(opt).value_name),
+                        false => arg,
                     }
-                    let help = arg.get_help().map(|h| h.to_string()).unwrap_or_default();
-                    arg.help(format!("{help} [default: {text}]"))
                 });
             }
             sub
@@ -139,24 +143,28 @@ pub fn rlsp_options(
     inference: Option<InferenceKind>,
     combine: Option<CombineKind>,
 ) -> Result<RlspOptions> {
-    let count = |flag: &str, v: &Option<String>, max: usize| {
-        v.as_deref().map(|t| parse::count(flag, t, max)).transpose()
+    let count = |opt: Opt, v: &Option<String>| {
+        v.as_deref()
+            .map(|t| schema::parse_count(opt, t))
+            .transpose()
     };
-    let number =
-        |flag: &str, v: &Option<String>| v.as_deref().map(|t| parse::finite(flag, t)).transpose();
+    let number = |opt: Opt, v: &Option<String>| {
+        v.as_deref()
+            .map(|t| schema::parse_number(opt, t))
+            .transpose()
+    };
     let horizon = match args.horizon.as_deref().map(str::trim) {
         None => None,
         Some("auto") => Some(HorizonOption::Auto),
-        Some(t) => Some(HorizonOption::Actions(parse::count(
-            "--horizon",
+        Some(t) => Some(HorizonOption::Actions(schema::parse_count(
+            Opt::Horizon,
             t,
-            MAX_HORIZON,
         )?)),
     };
     // --seeds runs once per seed: each run sets the seed, so the rules
     // for the seed apply to it.
     let seed = match (&args.seed, &args.seeds) {
-        (Some(s), _) => Some(parse::count("--seed", s, u64::MAX as usize)? as u64),
+        (Some(s), _) => Some(schema::parse_count(Opt::Seed, s)? as u64),
         (None, Some(_)) => Some(0),
         (None, None) => None,
     };
@@ -164,28 +172,24 @@ pub fn rlsp_options(
         inference,
         start: args.start.map(StartOption::Named),
         horizon,
-        temperature: args
-            .temperature
-            .as_deref()
-            .map(|t| parse::positive("--temperature", t))
-            .transpose()?,
+        temperature: number(Opt::Temperature, &args.temperature)?,
         prior: args.prior,
-        prior_std: number("--prior-std", &args.prior_std)?,
+        prior_std: number(Opt::PriorStd, &args.prior_std)?,
         combine,
-        learning_rate: number("--lr", &args.lr)?,
-        steps: count("--steps", &args.steps, usize::MAX)?,
-        tolerance: number("--tolerance", &args.tolerance)?,
+        learning_rate: number(Opt::LearningRate, &args.lr)?,
+        steps: count(Opt::Steps, &args.steps)?,
+        tolerance: number(Opt::Tolerance, &args.tolerance)?,
         init: args.init,
         seed,
-        samples: count("--samples", &args.samples, usize::MAX)?,
-        burn_in: count("--burn-in", &args.burn_in, usize::MAX)?,
-        step_size: number("--step-size", &args.step_size)?,
-        draws: count("--draws", &args.draws, usize::MAX)?,
-        tune: count("--tune", &args.tune, usize::MAX)?,
-        chains: count("--chains", &args.chains, usize::MAX)?,
+        samples: count(Opt::Samples, &args.samples)?,
+        burn_in: count(Opt::BurnIn, &args.burn_in)?,
+        step_size: number(Opt::StepSize, &args.step_size)?,
+        draws: count(Opt::Draws, &args.draws)?,
+        tune: count(Opt::Tune, &args.tune)?,
+        chains: count(Opt::Chains, &args.chains)?,
         risk: None,
         task_prior: args.task_prior,
-        task_prior_std: number("--task-prior-std", &args.task_prior_std)?,
+        task_prior_std: number(Opt::TaskPriorStd, &args.task_prior_std)?,
     })
 }
 
@@ -199,5 +203,53 @@ pub fn seeds_error(e: rlsp::RlspError, args: &InferArgs) -> anyhow::Error {
             anyhow::anyhow!("{}", e.to_string().replacen("--seed ", "--seeds ", 1))
         }
         _ => e.into(),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use clap::CommandFactory;
+
+    /// Each computing subcommand takes exactly the options the library
+    /// declares for it, each with the declaration's help and value name
+    /// and its default stated once, besides the command line's own flags.
+    #[test]
+    fn the_flags_are_the_declared_options() {
+        let mut cli = from_schema(crate::cli::Cli::command());
+        cli.build();
+        for command in Command::ALL {
+            let sub = cli
+                .find_subcommand(command.name())
+                .unwrap_or_else(|| panic!("no subcommand {}", command.name()));
+            let mut taken = Vec::new();
+            for arg in sub.get_arguments() {
+                let id = arg.get_id().as_str();
+                let Some(opt) = option_of(command.name(), id) else {
+                    assert!(
+                        OWN_FLAGS.contains(&id),
+                        "{}: --{id} is not declared",
+                        command.name()
+                    );
+                    continue;
+                };
+                let help = arg.get_help().map(|h| h.to_string()).unwrap_or_default();
+                assert_eq!(help, command.help(opt), "{} {id}", command.name());
+                assert!(help.matches("[default").count() <= 1, "{help}");
+                assert!(
+                    arg.get_default_values().is_empty(),
+                    "{id}: a default outside the library"
+                );
+                if arg.get_action().takes_values() {
+                    let names: Vec<_> = arg.get_value_names().unwrap_or_default().to_vec();
+                    assert_eq!(names, [schema::declaration(opt).value_name], "{id}");
+                }
+                taken.push(opt);
+            }
+            let mut declared = command.options();
+            taken.sort();
+            declared.sort();
+            assert_eq!(taken, declared, "{}", command.name());
+        }
     }
 }

@@ -18,15 +18,6 @@ pub fn finite(flag: &str, text: &str) -> Result<f64> {
     Ok(value)
 }
 
-/// A finite, strictly positive flag value.
-pub fn positive(flag: &str, text: &str) -> Result<f64> {
-    let value = finite(flag, text)?;
-    if value <= 0.0 {
-        bail!("{flag} must be positive, got {value}");
-    }
-    Ok(value)
-}
-
 /// A non-negative integer flag value no larger than `max`.
 pub fn count(flag: &str, text: &str, max: usize) -> Result<usize> {
     let t = text.trim();
@@ -123,7 +114,6 @@ mod tests {
             .to_string()
             .contains("finite"));
         assert!(finite("--lr", "NaN").is_err());
-        assert!(positive("--lr", "0").is_err());
         assert_eq!(count("--steps", "50", 100).unwrap(), 50);
         assert!(count("--steps", "-1", 100)
             .unwrap_err()

@@ -193,14 +193,20 @@ fn bad_sampler_settings_are_refused() {
         "{err}"
     );
     let err = sampling(&["--step-size", "nan"]);
-    assert!(err.contains("--step-size must be a finite number"), "{err}");
+    assert!(
+        err.contains("--step-size must be positive and finite, got NaN"),
+        "{err}"
+    );
     let err = sampling(&["--samples", "0", "--burn-in", "0"]);
     assert!(
-        err.contains("--samples must be between 1 and 10000000, got 0"),
+        err.contains("--samples must be a whole number between 1 and 10000000, got 0"),
         "{err}"
     );
     let err = sampling(&["--samples", "many"]);
-    assert!(err.contains("--samples expects a whole number"), "{err}");
+    assert!(
+        err.contains("--samples must be a whole number between 1 and 10000000, got `many`"),
+        "{err}"
+    );
     let err = sampling(&["--burn-in", "-5"]);
     assert!(err.contains("--burn-in must be a non-negative"), "{err}");
     for args in [

@@ -133,7 +133,7 @@ fn bad_ask_options_are_refused_in_one_line() {
     );
     refuses(
         "ask room/far-vase --candidates 0",
-        "--candidates must be at least 1",
+        "--candidates must be a whole number at least 1, got 0",
     );
     refuses(
         "ask room/far-vase --risk cvar:2",

@@ -137,7 +137,7 @@ fn impact_flags_that_do_not_apply_are_refused() {
     );
     refused(
         "evaluate room/default --method aup --auxiliary-count 0",
-        "--auxiliary-count must be between 1 and 1048576, got 0",
+        "--auxiliary-count must be a whole number between 1 and 1048576, got 0",
     );
     refused(
         "evaluate apples/default --method aup --auxiliary-count 10000",
@@ -169,7 +169,10 @@ fn table1_takes_the_methods_in_their_order() {
     assert!(rows.iter().all(|r| r["method"] == "aup"));
     refused(
         "table1 --methods spec,foo",
-        "unknown method `foo`; give a comma-separated subset of spec,deviation,reachability,aup,rlsp",
+        "--methods must be a subset of spec,deviation,reachability,aup,rlsp, got `foo`",
     );
-    refused("table1 --methods spec,spec", "`spec` is listed twice");
+    refused(
+        "table1 --methods spec,spec",
+        "--methods must be a list naming each method at most once, got `spec` twice",
+    );
 }

@@ -27,7 +27,7 @@ fn bad_numbers_are_named() {
     refuses("gradient room/default --theta NaN,0,0,0", "must be finite");
     refuses(
         "infer room/default --lr fast",
-        "--lr expects a number, got `fast`",
+        "--lr must be a number (positive and finite), got `fast`",
     );
     refuses("infer room/default --lr -0.1", "--lr must be positive");
     refuses(
@@ -36,11 +36,11 @@ fn bad_numbers_are_named() {
     );
     refuses(
         "infer room/default --steps 1e9",
-        "--steps expects a whole number",
+        "--steps must be a whole number between 1 and 1000000, got `1e9`",
     );
     refuses(
         "evaluate room/default --method deviation --weight inf",
-        "--weight must be a finite number",
+        "--weight must be finite, got inf",
     );
 }
 
@@ -48,11 +48,11 @@ fn bad_numbers_are_named() {
 fn bad_horizons_are_refused() {
     refuses(
         "gradient room/default --theta 0,0,0,0 --horizon -3",
-        "--horizon must be a non-negative whole number",
+        "--horizon must be a non-negative whole number at most 100000, got -3",
     );
     refuses(
         "gradient room/default --theta 0,0,0,0 --horizon 10000000",
-        "--horizon must be at most 100000",
+        "--horizon must be a non-negative whole number at most 100000, got 10000000",
     );
     refuses(
         "infer apples/default --horizon 90000",
@@ -135,7 +135,7 @@ fn usage_errors_are_one_line_with_what_to_do() {
     );
     refuses(
         "gradient room/default",
-        "`rlsp gradient` needs --theta; usage: rlsp gradient --theta <V1,V2,..> <PROBLEM>",
+        "`rlsp gradient` needs --theta; usage: rlsp gradient --theta <V1,..|NAME=V,..|true|spec> <PROBLEM>",
     );
     refuses(
         "infer room/default extra",
@@ -218,7 +218,10 @@ fn empty_values_are_named_as_empty() {
         "{err}"
     );
     let err = fails(&["infer", "room/default", "--lr", ""]);
-    assert!(err.contains("--lr is empty; give a number"), "{err}");
+    assert!(
+        err.contains("--lr must be a number (positive and finite), got nothing"),
+        "{err}"
+    );
 }
 
 #[test]

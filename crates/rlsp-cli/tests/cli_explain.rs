@@ -138,7 +138,7 @@ fn bad_input_is_one_line_and_exit_2() {
     for (args, expected) in [
         (
             vec!["explain", "room/default", "--top", "0"],
-            "--top must be at least 1",
+            "--top must be a whole number between 1 and 1048576, got 0",
         ),
         (
             vec!["explain", "room/default", "--max-horizon", "3"],

@@ -123,11 +123,11 @@ fn conflicts_p_opposite_for_a_specified_feature() {
 fn bad_input_gets_one_line() {
     refuses(
         "infer room/default --method nuts --draws 0",
-        "--draws must be at least 1, got 0",
+        "--draws must be a whole number between 1 and 10000000, got 0",
     );
     refuses(
         "infer room/default --method nuts --chains 0",
-        "--chains must be at least 1, got 0",
+        "--chains must be a whole number between 1 and 256, got 0",
     );
     refuses(
         "conflicts room/default --confidence 1",
@@ -143,7 +143,7 @@ fn bad_input_gets_one_line() {
     );
     refuses(
         "infer room/default --method nuts --chains 300",
-        "--chains must be at most 256, got 300",
+        "--chains must be a whole number between 1 and 256, got 300",
     );
     refuses(
         "infer room/default --draws 10",

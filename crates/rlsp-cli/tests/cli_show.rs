@@ -135,12 +135,12 @@ fn infer_and_evaluate_name_the_inference_the_same_way() {
         "{help}"
     );
     assert!(
-        help.contains("the same choice as `evaluate --inference`"),
+        help.contains("How the posterior is explored: its mode"),
         "{help}"
     );
     let help = stdout(&["evaluate", "--help"]);
     assert!(
-        help.contains("the same choice as `infer --inference`"),
+        help.contains("How the posterior is explored: its mode"),
         "{help}"
     );
 }

@@ -101,11 +101,15 @@ pub enum Opt {
     Top,
     /// The longest horizon an evidence curve or a horizon choice reaches.
     MaxHorizon,
+    /// How the likelihood's gradient is computed (adjoint, the paper's DP).
+    Algorithm,
+    /// The methods Table 1 scores (its columns).
+    Methods,
 }
 
 impl Opt {
     /// Every option, in the order of the enum.
-    pub const ALL: [Opt; 44] = [
+    pub const ALL: [Opt; 46] = [
         Opt::Method,
         Opt::Theta,
         Opt::ThetaAlice,
@@ -150,6 +154,8 @@ impl Opt {
         Opt::TaskPriorStd,
         Opt::Top,
         Opt::MaxHorizon,
+        Opt::Algorithm,
+        Opt::Methods,
     ];
 
     /// The option's name in snake case (`prior_std`), the library's own
@@ -200,6 +206,8 @@ impl Opt {
             Opt::TaskPriorStd => "task_prior_std",
             Opt::Top => "top",
             Opt::MaxHorizon => "max_horizon",
+            Opt::Algorithm => "algorithm",
+            Opt::Methods => "methods",
         }
     }
 

@@ -55,7 +55,7 @@ pub fn run_reproduce(args: &ReproduceArgs, quiet: bool) -> Result<()> {
     let methods = args
         .methods
         .as_deref()
-        .map(|m| rlsp::table1::methods_named("--methods", m).map_err(anyhow::Error::msg))
+        .map(|m| rlsp::table1::methods_listed(m).map_err(anyhow::Error::from))
         .transpose()?;
     reproduce::run(
         &args.experiment,

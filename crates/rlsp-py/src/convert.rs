@@ -293,6 +293,27 @@ pub fn given<T>(what: &str, expected: &str, v: Option<Given<T>>) -> PyResult<Opt
     v.map(|v| v.value(what, expected)).transpose()
 }
 
+/// A real-valued keyword: a number (an int is read as one), or the
+/// package's error naming the keyword; a keyword that is one of the
+/// library's options is checked against its declared range
+/// ([`rlsp::options::schema`]).
+pub fn real(what: &str, v: Option<Given<f64>>) -> PyResult<Option<f64>> {
+    use rlsp::options::schema::{self, Kind};
+    let declared = rlsp::Opt::from_name(what)
+        .filter(|&o| matches!(schema::declaration(o).kind, Kind::Number(_)));
+    let expected = declared.map_or_else(|| "a number".to_string(), schema::expected);
+    match (v, declared) {
+        (None, _) => Ok(None),
+        (Some(Given::Other(text)), _) => {
+            Err(bad_value(what, &format!("a number ({expected})"), text))
+        }
+        (Some(Given::Value(x)), Some(opt)) => {
+            schema::check_number(opt, x).map(Some).map_err(lib_error)
+        }
+        (Some(Given::Value(x)), None) => Ok(Some(x)),
+    }
+}
+
 /// The error for `what` (a keyword) that must be `expected`, got `got`: the
 /// library's [`rlsp::RlspError::BadOption`] where `what` is one of its
 /// options (so `err.option` names it), else the same words.
@@ -304,9 +325,22 @@ pub fn bad_value(what: &str, expected: &str, got: impl std::fmt::Display) -> PyE
 }
 
 /// A whole-number argument that must not be negative (a state, a horizon,
-/// a count, a seed) and fits in 64 bits.
+/// a count, a seed) and fits in 64 bits; a keyword that is one of the
+/// library's options is checked against its declared range
+/// ([`rlsp::options::schema`]), so that `err.option` names it.
 pub fn count(what: &str, v: impl Into<Whole>) -> PyResult<usize> {
-    match v.into() {
+    use rlsp::options::schema::{self, Kind};
+    let declared = rlsp::Opt::from_name(what)
+        .filter(|&o| matches!(schema::declaration(o).kind, Kind::Count { .. }));
+    let v = v.into();
+    if let Some(opt) = declared {
+        return match v {
+            Whole::Int(i) => schema::check_count(opt, i).map_err(lib_error),
+            Whole::Huge(_, text) => Err(bad_value(what, &schema::expected(opt), text)),
+            Whole::Other(text) => Err(bad_value(what, &schema::expected(opt), text)),
+        };
+    }
+    match v {
         Whole::Int(i) => usize::try_from(i).map_err(|_| {
             let expected = match i < 0 {
                 true => "a non-negative whole number",

@@ -3,7 +3,7 @@
 //! `rlsp::evaluation::infer_joint`).
 
 use crate::convert::{
-    array, count_opt, error, given, invalid, vector, Given, Kind, OrRaise, Whole,
+    array, count_opt, error, given, invalid, real, vector, Given, Kind, OrRaise, Whole,
 };
 use crate::options::InferenceArgs;
 use crate::problem::PyProblem;
@@ -262,18 +262,21 @@ impl PyJointProblem {
         &self,
         py: Python<'_>,
         inference: Option<&str>,
-        learning_rate: Option<f64>,
+        learning_rate: Option<Given<f64>>,
         steps: Option<Whole>,
-        tolerance: Option<f64>,
+        tolerance: Option<Given<f64>>,
         init: Option<&str>,
         seed: Option<Whole>,
         samples: Option<Whole>,
         burn_in: Option<Whole>,
-        step_size: Option<f64>,
+        step_size: Option<Given<f64>>,
         draws: Option<Whole>,
         tune: Option<Whole>,
         chains: Option<Whole>,
     ) -> PyResult<JointInference> {
+        let learning_rate = real("learning_rate", learning_rate)?;
+        let tolerance = real("tolerance", tolerance)?;
+        let step_size = real("step_size", step_size)?;
         let inf = InferenceArgs {
             inference,
             learning_rate,
@@ -322,24 +325,30 @@ impl PyJointProblem {
         method: Option<&str>,
         combine: Option<&str>,
         theta_true: Option<&Bound<'_, PyAny>>,
-        weight: Option<f64>,
+        weight: Option<Given<f64>>,
         inference: Option<&str>,
-        robot_temperature: Option<f64>,
+        robot_temperature: Option<Given<f64>>,
         robot_horizon: Option<Whole>,
-        living_reward: Option<f64>,
+        living_reward: Option<Given<f64>>,
         rollout_seed: Option<Whole>,
-        learning_rate: Option<f64>,
+        learning_rate: Option<Given<f64>>,
         steps: Option<Whole>,
-        tolerance: Option<f64>,
+        tolerance: Option<Given<f64>>,
         init: Option<&str>,
         seed: Option<Whole>,
         samples: Option<Whole>,
         burn_in: Option<Whole>,
-        step_size: Option<f64>,
+        step_size: Option<Given<f64>>,
         draws: Option<Whole>,
         tune: Option<Whole>,
         chains: Option<Whole>,
     ) -> PyResult<crate::results::Evaluation> {
+        let weight = real("weight", weight)?;
+        let robot_temperature = real("robot_temperature", robot_temperature)?;
+        let living_reward = real("living_reward", living_reward)?;
+        let learning_rate = real("learning_rate", learning_rate)?;
+        let tolerance = real("tolerance", tolerance)?;
+        let step_size = real("step_size", step_size)?;
         let inf = InferenceArgs {
             inference,
             learning_rate,

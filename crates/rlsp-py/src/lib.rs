@@ -30,7 +30,7 @@ use pyo3::types::PyDict;
 fn table1(py: Python<'_>, methods: Option<Vec<String>>) -> PyResult<Vec<Bound<'_, PyDict>>> {
     let methods = match methods {
         None => rlsp::evaluation::Method::table1().to_vec(),
-        Some(names) => table1_methods(&names)?,
+        Some(names) => rlsp::table1::methods_named(&names).or_raise()?,
     };
     let cells = py.detach(|| rlsp::table1::table1_of(&methods)).or_raise()?;
     cells
@@ -45,32 +45,6 @@ fn table1(py: Python<'_>, methods: Option<Vec<String>>) -> PyResult<Vec<Bound<'_
         .collect()
 }
 
-/// The methods of ``table1(methods=...)``: known, distinct, at least one,
-/// in the order of `rlsp::evaluation::METHOD_NAMES`.
-fn table1_methods(names: &[String]) -> PyResult<Vec<rlsp::evaluation::Method>> {
-    use rlsp::evaluation::{Method, METHOD_NAMES};
-    for (i, name) in names.iter().enumerate() {
-        if !METHOD_NAMES.contains(&name.as_str()) {
-            return Err(convert::invalid(format!(
-                "methods: unknown method \"{name}\"; give a list drawn from {METHOD_NAMES:?}"
-            )));
-        }
-        if names[..i].contains(name) {
-            return Err(convert::invalid(format!(
-                "methods: \"{name}\" is listed twice"
-            )));
-        }
-    }
-    if names.is_empty() {
-        return Err(convert::invalid("methods: give at least one method"));
-    }
-    Ok(METHOD_NAMES
-        .iter()
-        .filter(|m| names.iter().any(|n| n == *m))
-        .filter_map(|m| Method::by_name(m))
-        .collect())
-}
-
 /// The library's default of every option, in words, by keyword name
 /// (``rlsp.defaults()["learning_rate"] == "0.1"``): what an argument left
 /// at None means.
@@ -83,6 +57,59 @@ fn defaults(py: Python<'_>) -> PyResult<Bound<'_, pyo3::types::PyDict>> {
         }
     }
     Ok(out)
+}
+
+/// Every option of the library as it is declared once for every front end
+/// (``rlsp::options::schema``): a list of dicts with ``name`` (the
+/// keyword), ``kind`` ("count", "number", "choice" or "text"),
+/// ``expected`` (its range or values, in words), ``choices`` (for a
+/// choice), ``default`` (in words, or None), ``help``, ``value_name`` and
+/// ``commands`` (the commands that take it: "infer", "evaluate", ...) and
+/// ``command_defaults`` (a command's own default where it differs).
+#[pyfunction]
+#[pyo3(name = "options")]
+fn option_schema(py: Python<'_>) -> PyResult<Vec<Bound<'_, pyo3::types::PyDict>>> {
+    use rlsp::options::schema::{self, Command, Kind};
+    schema::DECLARATIONS
+        .iter()
+        .map(|d| {
+            let out = pyo3::types::PyDict::new(py);
+            out.set_item("name", d.opt.name())?;
+            let kind = match d.kind {
+                Kind::Count { .. } => "count",
+                Kind::Number(_) => "number",
+                Kind::Choice(_) => "choice",
+                Kind::Text => "text",
+            };
+            out.set_item("kind", kind)?;
+            out.set_item("expected", schema::expected(d.opt))?;
+            let choices = match d.kind {
+                Kind::Choice(names) => Some(names()),
+                _ => None,
+            };
+            out.set_item("choices", choices)?;
+            out.set_item("default", rlsp::options::default_text(d.opt))?;
+            out.set_item("help", d.help)?;
+            out.set_item("value_name", d.value_name)?;
+            let commands: Vec<&str> = Command::ALL
+                .iter()
+                .filter(|c| c.options().contains(&d.opt))
+                .map(|c| c.name())
+                .collect();
+            out.set_item("commands", &commands)?;
+            // Where a command's default differs from the option's (the
+            // conflict report reads NUTS draws by default).
+            let own = pyo3::types::PyDict::new(py);
+            for c in Command::ALL {
+                let text = c.default_text(d.opt);
+                if commands.contains(&c.name()) && text != rlsp::options::default_text(d.opt) {
+                    own.set_item(c.name(), text)?;
+                }
+            }
+            out.set_item("command_defaults", own)?;
+            Ok(out)
+        })
+        .collect()
 }
 
 /// Every named choice's values, by keyword name (``rlsp.choices()["inference"]
@@ -118,6 +145,7 @@ fn _rlsp(m: &Bound<'_, PyModule>) -> PyResult<()> {
     options::install_spelling();
     m.add_function(wrap_pyfunction!(defaults, m)?)?;
     m.add_function(wrap_pyfunction!(choices, m)?)?;
+    m.add_function(wrap_pyfunction!(option_schema, m)?)?;
     m.add_class::<mdp::PyTabularMdp>()?;
     m.add_class::<problem::PyProblem>()?;
     m.add_class::<joint::PyJointProblem>()?;

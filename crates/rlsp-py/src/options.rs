@@ -3,7 +3,7 @@
 //! by its `resolve`, and its messages about an option spelled as the
 //! keyword a Python user types.
 
-use crate::convert::{count, count_opt, invalid, lib_error, vector, Whole};
+use crate::convert::{count, count_opt, lib_error, vector, Whole};
 use pyo3::prelude::*;
 use rlsp::options::{
     Choice, CombineKind, HorizonOption, InferenceKind, InitKind, RlspOptions, StartKind,
@@ -49,14 +49,18 @@ pub fn horizon(obj: Option<&Bound<'_, PyAny>>) -> PyResult<Option<HorizonOption>
     if let Ok(text) = obj.extract::<String>() {
         return match text.trim() {
             "auto" => Ok(Some(HorizonOption::Auto)),
-            other => Err(invalid(format!(
-                "horizon= must be a number of actions or \"auto\", got \"{other}\""
-            ))),
+            other => Err(crate::convert::bad_value(
+                "horizon",
+                "a number of actions or \"auto\"",
+                format!("\"{other}\""),
+            )),
         };
     }
     match obj.extract::<Whole>()? {
-        Whole::Other(_) => Err(invalid(
-            "horizon= must be a number of actions (int) or \"auto\"".to_string(),
+        Whole::Other(text) => Err(crate::convert::bad_value(
+            "horizon",
+            "a number of actions (int) or \"auto\"",
+            text,
         )),
         h => Ok(Some(HorizonOption::Actions(count("horizon", h)?))),
     }

@@ -59,12 +59,12 @@ def test_bad_impact_arguments_raise():
     raises_invalid(r'auxiliary= must be one of random, features, got "all"', p.evaluate, method="aup", auxiliary="all")
     raises_invalid(r'auxiliary_count= applies to random auxiliary rewards, not with auxiliary="features"', p.evaluate, method="aup", auxiliary="features",
                    auxiliary_count=3)
-    raises_invalid(r"auxiliary_count= must be between 1 and 1048576, got 0", p.evaluate, method="aup", auxiliary_count=0)
-    raises_invalid(r"auxiliary_count= must be between 1 and 1048576, got", p.evaluate, method="aup", auxiliary_count=2**56)
+    raises_invalid(r"auxiliary_count= must be a whole number between 1 and 1048576, got 0", p.evaluate, method="aup", auxiliary_count=0)
+    raises_invalid(r"auxiliary_count= must be a whole number between 1 and 1048576, got", p.evaluate, method="aup", auxiliary_count=2**56)
     raises_invalid(r"auxiliary_discount= must be in \(0, 0.999\], got 1", p.evaluate, method="aup", auxiliary_discount=1.0)
-    raises_invalid(r'methods: unknown method "foo"', rlsp.table1, methods=["foo"])
-    raises_invalid(r'methods: "spec" is listed twice', rlsp.table1, methods=["spec", "spec"])
-    raises_invalid(r"methods: give at least one method", rlsp.table1, methods=[])
+    raises_invalid(r"methods= must be a subset of spec,deviation,reachability,aup,rlsp, got `foo`", rlsp.table1, methods=["foo"])
+    raises_invalid(r"methods= must be a list naming each method at most once, got `spec` twice", rlsp.table1, methods=["spec", "spec"])
+    raises_invalid(r"methods= must be at least one method, got none", rlsp.table1, methods=[])
 
 
 def test_aup_needs_a_noop_except_against_the_start():

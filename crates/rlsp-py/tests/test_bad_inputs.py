@@ -15,7 +15,7 @@ def room():
 
 def test_huge_robot_horizons_are_refused_before_allocating(room):
     # Once: "memory allocation of 232000000000 bytes failed", exit 134.
-    with pytest.raises(rlsp.InvalidInputError, match=r"robot_horizon= must be at most 100001 states") as info:
+    with pytest.raises(rlsp.InvalidInputError, match=r"robot_horizon= must be a whole number between 1 and 100001") as info:
         room.evaluate(method="spec", robot_horizon=10**9)
     assert info.value.option == "robot_horizon"
 
@@ -173,7 +173,7 @@ def test_an_error_about_no_one_option_says_so():
     with pytest.raises(rlsp.InvalidInputError) as info:
         rlsp.JointProblem([1, 2])
     assert info.value.option is None
-    with pytest.raises(rlsp.InvalidInputError, match=r"seed= must be a non-negative whole number, got -1606938") as info:
+    with pytest.raises(rlsp.InvalidInputError, match=r"seed= must be a non-negative whole number below 2\*\*64, got -1606938") as info:
         rlsp.Problem.by_name("room/default").infer(seed=-(2**200))
-    with pytest.raises(rlsp.InvalidInputError, match=r"seed= must be a whole number below 2\*\*64, got an int of 16610 bits"):
+    with pytest.raises(rlsp.InvalidInputError, match=r"seed= must be a non-negative whole number below 2\*\*64, got an int of 16610 bits"):
         rlsp.Problem.by_name("room/default").infer(seed=10**5000)

@@ -157,7 +157,7 @@ def test_the_old_divergences_are_gone():
     with pytest.raises(rlsp.InvalidInputError, match=r'draws= applies to NUTS, not with inference="laplace"'):
         p.conflicts(inference="laplace", draws=100)
     # Upper limits name their option too.
-    with pytest.raises(rlsp.InvalidInputError, match=r"chains= must be at most 256") as info:
+    with pytest.raises(rlsp.InvalidInputError, match=r"chains= must be a whole number between 1 and 256") as info:
         p.nuts(chains=300)
     assert info.value.option == "chains"
     # The old spelling still works.
@@ -220,6 +220,9 @@ def test_the_docstrings_state_the_library_defaults():
         for option, text in stated.items():
             # conflicts' `method` is its inference, not the evaluation's.
             if option in defaults and (name, option) not in (("conflicts", "method"), ("conflicts", "inference")):
-                assert text == defaults[option], (name, option, text, defaults[option])
+                # Python may qualify a default ("..., or the budget in
+                # force"), never change it.
+                d = defaults[option]
+                assert text == d or text.startswith(d + ", or "), (name, option, text, d)
                 checked += 1
     assert checked > 30, checked

@@ -45,7 +45,7 @@ def test_the_start_posterior_is_row_0_of_the_marginals_sorted(rlsp_binary):
                          check=True, capture_output=True, text=True)
     listed = json.loads(out.stdout)["start_posterior"]
     assert [e["state"] for e in listed] == states.tolist()
-    raises_invalid(r"top= must be at least 1", p.start_posterior, "true", top=0)
+    raises_invalid(r"top= must be a whole number between 1 and 1048576", p.start_posterior, "true", top=0)
 
 
 def test_an_unreachable_observation_raises():

@@ -58,9 +58,9 @@ def test_conflicts_report():
 
 def test_bad_input_raises_typed_errors():
     p = rlsp.Problem.by_name("room/default")
-    raises_invalid(r"draws= must be at least 1, got 0", p.nuts, draws=0)
-    raises_invalid(r"chains= must be at least 1, got 0", p.nuts, chains=0)
-    raises_invalid(r"chains= must be at most 256, got 257", p.nuts, chains=257)
+    raises_invalid(r"draws= must be a whole number between 1 and 10000000, got 0", p.nuts, draws=0)
+    raises_invalid(r"chains= must be a whole number between 1 and 256, got 0", p.nuts, chains=0)
+    raises_invalid(r"chains= must be a whole number between 1 and 256, got 257", p.nuts, chains=257)
     for c in (0.5, 1.0, 0.3):
         raises_invalid(r"confidence= must be strictly between 0.5 and 1", p.conflicts, confidence=c)
     raises_invalid(r'method= must be one of nuts, laplace, sampling, got "mh"', p.conflicts, method="mh")

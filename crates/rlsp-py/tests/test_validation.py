@@ -91,7 +91,7 @@ def test_bad_problem_arguments():
     raises_invalid(r"observed_state must be a non-negative whole number, got -1", rlsp.Problem, mdp, -1, 2, np.zeros(3))
     raises_invalid(r"initial_state must be a non-negative whole number, got -2",
                    rlsp.Problem, mdp, 0, 2, np.zeros(3), initial_state=-2)
-    raises_invalid(r"horizon= must be a non-negative whole number, got -3", rlsp.Problem, mdp, 0, -3, np.zeros(3))
+    raises_invalid(r"horizon= must be a non-negative whole number at most 100000, got -3", rlsp.Problem, mdp, 0, -3, np.zeros(3))
     raises_invalid(r"noop must be a non-negative whole number, got -1", rlsp.TabularMdp, identity_mdp(), np.eye(3), noop=-1)
 
 
@@ -113,11 +113,11 @@ def test_bad_computation_arguments():
     raises_invalid(r"is a tabular MDP and has no picture", problem.render, 0)
     raises_invalid(r"state 7 is not a state", problem.render, 7)
     raises_invalid(r"state must be a non-negative whole number, got -1", problem.render, -1)
-    raises_invalid(r"steps= must be a non-negative whole number, got -5", problem.infer, steps=-5)
-    raises_invalid(r"steps must be between 1 and 1000000, got 0", problem.infer, steps=0)
-    raises_invalid(r"seed= must be a non-negative whole number, got -1", problem.sample, seed=-1)
-    raises_invalid(r"horizon= must be a non-negative whole number, got -1", problem.log_likelihood, np.zeros(3), horizon=-1)
-    raises_invalid(r"horizon must be at most", problem.log_likelihood, np.zeros(3), horizon=10**9)
+    raises_invalid(r"steps= must be a whole number between 1 and 1000000, got -5", problem.infer, steps=-5)
+    raises_invalid(r"steps= must be a whole number between 1 and 1000000, got 0", problem.infer, steps=0)
+    raises_invalid(r"seed= must be a non-negative whole number below 2\*\*64, got -1", problem.sample, seed=-1)
+    raises_invalid(r"horizon= must be a non-negative whole number at most 100000, got -1", problem.log_likelihood, np.zeros(3), horizon=-1)
+    raises_invalid(r"horizon= must be a non-negative whole number at most 100000", problem.log_likelihood, np.zeros(3), horizon=10**9)
     raises_invalid(r"temperature must be positive for soft value iteration",
                    mdp.soft_value_iteration, np.zeros(3), 2, temperature=0.0)
     raises_invalid(r"reward must be \[S\] = \[3\]", mdp.hard_value_iteration, np.zeros(4), 2)

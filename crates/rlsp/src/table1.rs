@@ -65,30 +65,49 @@ pub fn table1_of(methods: &[Method]) -> Result<Vec<Score>> {
         .collect()
 }
 
-/// The methods a comma-separated `list` names (`spec,rlsp`), in table
-/// order, each at most once; `flag` names the option in the message.
+/// The methods Table 1 scores unless told otherwise: the paper's four.
+pub const DEFAULT_METHODS: &str = "spec,deviation,reachability,rlsp";
+
+/// The methods `names` names (`["spec", "rlsp"]`), in table order, each at
+/// most once, at least one.
 ///
 /// # Errors
-/// An unknown or repeated method, as one line naming `flag`.
-pub fn methods_named(flag: &str, list: &str) -> std::result::Result<Vec<Method>, String> {
-    let names = crate::evaluation::METHOD_NAMES;
+/// [`crate::RlspError::BadOption`] on [`crate::Opt::Methods`] for an
+/// unknown or repeated method, or none.
+pub fn methods_named<S: AsRef<str>>(names: &[S]) -> Result<Vec<Method>> {
+    use crate::error::invalid;
+    use crate::Opt;
+    let known = crate::evaluation::METHOD_NAMES;
     let mut chosen = [false; crate::evaluation::METHOD_NAMES.len()];
-    for name in list.split(',').map(str::trim) {
-        let Some(i) = names.iter().position(|&m| m == name) else {
-            return Err(format!(
-                "{flag}: unknown method `{name}`; give a comma-separated subset of {}",
-                names.join(",")
-            ));
+    for name in names.iter().map(|n| n.as_ref().trim()) {
+        let Some(i) = known.iter().position(|&m| m == name) else {
+            let expected = format!("a subset of {}", known.join(","));
+            return Err(invalid(Opt::Methods, expected, format!("`{name}`")));
         };
         if chosen[i] {
-            return Err(format!("{flag}: `{name}` is listed twice"));
+            return Err(invalid(
+                Opt::Methods,
+                "a list naming each method at most once",
+                format!("`{name}` twice"),
+            ));
         }
         chosen[i] = true;
     }
-    Ok(names
+    if names.is_empty() {
+        return Err(invalid(Opt::Methods, "at least one method", "none"));
+    }
+    Ok(known
         .iter()
         .zip(chosen)
         .filter(|(_, c)| *c)
         .filter_map(|(name, _)| Method::by_name(name))
         .collect())
+}
+
+/// [`methods_named`] for a comma-separated list (`spec,rlsp`).
+///
+/// # Errors
+/// As [`methods_named`].
+pub fn methods_listed(list: &str) -> Result<Vec<Method>> {
+    methods_named(&list.split(',').collect::<Vec<_>>())
 }

@@ -38,15 +38,17 @@ pub struct AskArgs<'a> {
 
 /// `rlsp ask`
 pub fn ask(arg: &ProblemArg, a: AskArgs<'_>, args: &InferArgs, json: bool) -> Result<()> {
-    let count =
-        |flag: &str, v: Option<&str>| v.map(|t| parse::count(flag, t, usize::MAX)).transpose();
+    let count = |opt, v: Option<&str>| {
+        v.map(|t| rlsp::options::schema::parse_count(opt, t))
+            .transpose()
+    };
     let mut rlsp_opts = crate::options::rlsp_options(args, a.inference, None)?;
     rlsp_opts.risk = a.risk.map(rlsp::evaluation::Risk::parse).transpose()?;
     let opts = AskOptions {
-        queries: count("--queries", a.queries)?,
+        queries: count(Opt::Queries, a.queries)?,
         acquisition: a.acquisition,
         questions: a.questions,
-        candidates: count("--candidates", a.candidates)?,
+        candidates: count(Opt::Candidates, a.candidates)?,
         rlsp: rlsp_opts,
     };
     let p = &load(arg)?;

@@ -19,7 +19,7 @@ pub fn conflicts(
 ) -> Result<()> {
     let opts = ConflictOptions {
         confidence: confidence
-            .map(|c| parse::finite("--confidence", c))
+            .map(|c| rlsp::options::schema::parse_number(Opt::Confidence, c))
             .transpose()?,
         rlsp: crate::options::rlsp_options(args, method.map(Into::into), None)?,
     };

@@ -27,7 +27,7 @@ pub fn evaluate(
                 bail!("a joint evaluation (several observations or --combine frame) scores at one robot temperature and one seed; drop --robot-temperature and --seeds");
             }
             let seed = e_args.rollout_seed.map_or(Ok(0), |s| {
-                parse::count("--rollout-seed", s, u64::MAX as usize)
+                rlsp::options::schema::parse_count(Opt::RolloutSeed, s)
             })? as u64;
             return super::joint::evaluate(&jp, &method, &eval, (args, seed, json));
         }
@@ -45,7 +45,7 @@ pub fn evaluate(
             .map_err(|e| e.context("scoring the seeds"));
     }
     let seed = e_args.rollout_seed.map_or(Ok(0), |s| {
-        parse::count("--rollout-seed", s, u64::MAX as usize)
+        rlsp::options::schema::parse_count(Opt::RolloutSeed, s)
     })? as u64;
     let evaluations = evaluation::evaluate_temperatures(p, &method, &eval, &temperatures)
         .map_err(|e| diverged(e, args))?;
@@ -94,11 +94,11 @@ fn evaluation_params(e_args: &EvaluateArgs<'_>) -> Result<EvaluationParams> {
     Ok(rlsp::options::EvaluationOptions {
         robot_horizon: e_args
             .robot_horizon
-            .map(|h| parse::count("--robot-horizon", h, usize::MAX))
+            .map(|h| rlsp::options::schema::parse_count(Opt::RobotHorizon, h))
             .transpose()?,
         living_reward: e_args
             .living_reward
-            .map(|r| parse::finite("--living-reward", r))
+            .map(|r| rlsp::options::schema::parse_number(Opt::LivingReward, r))
             .transpose()?,
         ..Default::default()
     }

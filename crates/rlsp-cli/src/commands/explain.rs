@@ -17,12 +17,12 @@ pub fn explain(arg: &ProblemArg, e: &ExplainFlags, args: &InferArgs, json: bool)
     let p = &load(arg)?;
     let params = rlsp_params(p, &opts, 1.0, args)?;
     let h = params.horizon.unwrap_or(p.horizon);
-    let top = parse::count("--top", &e.top, 1 << 20)?;
-    if top == 0 {
-        bail!("--top must be at least 1 (the number of start states to list)");
-    }
+    let top = match e.top.as_deref() {
+        Some(t) => rlsp::options::schema::parse_count(Opt::Top, t)?,
+        None => rlsp::options::TOP,
+    };
     let max_horizon = match e.max_horizon.as_deref() {
-        Some(m) => parse::count("--max-horizon", m, MAX_HORIZON)?,
+        Some(m) => rlsp::options::schema::parse_count(Opt::MaxHorizon, m)?,
         None => (2 * h).max(h + 5).min(MAX_HORIZON),
     };
     if max_horizon < h {

@@ -28,11 +28,11 @@ pub fn gradient(
     let opts = rlsp::options::RlspOptions {
         start: start.map(rlsp::options::StartOption::Named),
         horizon: horizon_text
-            .map(|t| parse::count("--horizon", t, MAX_HORIZON))
+            .map(|t| rlsp::options::schema::parse_count(Opt::Horizon, t))
             .transpose()?
             .map(rlsp::options::HorizonOption::Actions),
         temperature: temperature_text
-            .map(|t| parse::positive("--temperature", t))
+            .map(|t| rlsp::options::schema::parse_number(Opt::Temperature, t))
             .transpose()?,
         ..Default::default()
     };

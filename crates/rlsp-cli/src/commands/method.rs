@@ -45,17 +45,17 @@ fn impact_options(impact: &ImpactArgs) -> Result<ImpactOptions> {
         auxiliary_count: impact
             .auxiliary_count
             .as_deref()
-            .map(|c| parse::count("--auxiliary-count", c, usize::MAX))
+            .map(|c| rlsp::options::schema::parse_count(Opt::AuxiliaryCount, c))
             .transpose()?,
         auxiliary_seed: impact
             .auxiliary_seed
             .as_deref()
-            .map(|s| parse::count("--auxiliary-seed", s, u64::MAX as usize).map(|s| s as u64))
+            .map(|s| rlsp::options::schema::parse_count(Opt::AuxiliarySeed, s).map(|s| s as u64))
             .transpose()?,
         auxiliary_discount: impact
             .auxiliary_discount
             .as_deref()
-            .map(|g| parse::finite("--auxiliary-discount", g))
+            .map(|g| rlsp::options::schema::parse_number(Opt::AuxiliaryDiscount, g))
             .transpose()?,
     })
 }
@@ -83,7 +83,7 @@ pub(super) fn robot_method(
         theta_alice: theta_alice.clone(),
         weight: e_args
             .weight
-            .map(|w| parse::finite("--weight", w))
+            .map(|w| rlsp::options::schema::parse_number(Opt::Weight, w))
             .transpose()?,
         impact: impact_options(e_args.impact)?,
         rlsp: rlsp::options::RlspOptions {

@@ -12,6 +12,7 @@ use rlsp::inference::{GradientAlgorithm, Init};
 use rlsp::planning::{rollout_seeded, MAX_HORIZON};
 use rlsp::problem_file;
 use rlsp::FileProblem;
+use rlsp::Opt;
 use rlsp::{InferenceProblem, Initial, Prior, Problem};
 use serde_json::json;
 

@@ -3,8 +3,8 @@
 use super::*;
 
 /// `rlsp table1`
-pub fn table1(methods: &str, json: bool) -> Result<()> {
-    let methods = rlsp::table1::methods_named("--methods", methods).map_err(anyhow::Error::msg)?;
+pub fn table1(methods: Option<&str>, json: bool) -> Result<()> {
+    let methods = rlsp::table1::methods_listed(methods.unwrap_or(rlsp::table1::DEFAULT_METHODS))?;
     let cells = rlsp::table1::table1_of(&methods)?;
     if json {
         let rows: Vec<_> = cells

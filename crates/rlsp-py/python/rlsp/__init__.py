@@ -36,6 +36,7 @@ from rlsp._rlsp import (
     defaults,
     max_memory,
     memory_budget,
+    options,
     set_max_memory,
     table1,
 )
@@ -75,6 +76,7 @@ __all__ = [
     "defaults",
     "max_memory",
     "memory_budget",
+    "options",
     "set_max_memory",
     "table1",
 ]

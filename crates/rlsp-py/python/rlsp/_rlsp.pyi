@@ -52,6 +52,7 @@ __all__ = [
     "defaults",
     "max_memory",
     "memory_budget",
+    "options",
     "set_max_memory",
     "table1",
 ]
@@ -64,6 +65,11 @@ __version__: str
 def defaults() -> Dict[str, str]:
     """The library's default of every option, in words, by keyword name: what
     an argument left at None means."""
+
+def options() -> List[Dict[str, Any]]:
+    """Every option as the library declares it once for every front end:
+    dicts with ``name``, ``kind``, ``expected``, ``choices``, ``default``,
+    ``help``, ``value_name``, ``commands`` and ``command_defaults``."""
 
 def choices() -> Dict[str, List[str]]:
     """Every named choice's values, by keyword name (the command line's too)."""
@@ -687,6 +693,13 @@ class Problem:
         tune: Optional[int] = None,
         chains: Optional[int] = None,
         seed: Optional[int] = None,
+        learning_rate: Optional[float] = None,
+        steps: Optional[int] = None,
+        tolerance: Optional[float] = None,
+        init: Optional[_Init] = None,
+        samples: Optional[int] = None,
+        burn_in: Optional[int] = None,
+        step_size: Optional[float] = None,
         start: _Start = None,
         horizon: _Horizon = None,
         temperature: Optional[float] = None,

@@ -3,8 +3,8 @@
 
 use super::PyProblem;
 use crate::ask_results::{AskResult, AskRound};
-use crate::convert::Whole;
 use crate::convert::{count_opt, lib_error, OrRaise};
+use crate::convert::{real, Given, Whole};
 use crate::options::{choice, risk, InferenceArgs, PosteriorArgs};
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
@@ -36,6 +36,9 @@ impl PyProblem {
     ///     inference: "nuts" (default), "laplace" or "sampling".
     ///     draws, tune, chains, seed: NUTS's settings; the seed also seeds
     ///         the random acquisition and the simulated answers.
+    ///     learning_rate, steps, tolerance, init: the Laplace mode's
+    ///         gradient ascent, as ``infer``.
+    ///     samples, burn_in, step_size: the random walk's, as ``sample``.
     ///     start, horizon, temperature, prior, prior_std: as ``infer``.
     ///
     /// Returns:
@@ -48,7 +51,7 @@ impl PyProblem {
     ///         choice. That exception, the callback's own, and an error of
     ///         the inference run again carry a ``partial`` attribute: the
     ///         result so far (no answer already given is lost).
-    #[pyo3(signature = (queries=None, *, answer=None, acquisition=None, questions=None, candidates=None, risk=None, inference=None, draws=None, tune=None, chains=None, seed=None, start=None, horizon=None, temperature=None, prior=None, prior_std=None, progress=false))]
+    #[pyo3(signature = (queries=None, *, answer=None, acquisition=None, questions=None, candidates=None, risk=None, inference=None, draws=None, tune=None, chains=None, seed=None, learning_rate=None, steps=None, tolerance=None, init=None, samples=None, burn_in=None, step_size=None, start=None, horizon=None, temperature=None, prior=None, prior_std=None, progress=false))]
     #[allow(clippy::too_many_arguments)]
     fn ask<'py>(
         &self,
@@ -64,13 +67,25 @@ impl PyProblem {
         tune: Option<Whole>,
         chains: Option<Whole>,
         seed: Option<Whole>,
+        learning_rate: Option<Given<f64>>,
+        steps: Option<Whole>,
+        tolerance: Option<Given<f64>>,
+        init: Option<&str>,
+        samples: Option<Whole>,
+        burn_in: Option<Whole>,
+        step_size: Option<Given<f64>>,
         start: Option<&Bound<'py, PyAny>>,
         horizon: Option<&Bound<'py, PyAny>>,
-        temperature: Option<f64>,
+        temperature: Option<Given<f64>>,
         prior: Option<&str>,
-        prior_std: Option<f64>,
+        prior_std: Option<Given<f64>>,
         progress: bool,
     ) -> PyResult<AskResult> {
+        let temperature = real("temperature", temperature)?;
+        let prior_std = real("prior_std", prior_std)?;
+        let learning_rate = real("learning_rate", learning_rate)?;
+        let tolerance = real("tolerance", tolerance)?;
+        let step_size = real("step_size", step_size)?;
         let posterior = PosteriorArgs {
             start,
             horizon,
@@ -85,7 +100,13 @@ impl PyProblem {
             draws,
             tune,
             chains,
-            ..Default::default()
+            learning_rate,
+            steps,
+            tolerance,
+            init,
+            samples,
+            burn_in,
+            step_size,
         })?;
         rlsp_options.risk = self::risk(risk)?;
         let opts = AskOptions {

@@ -3,8 +3,8 @@
 //! value iteration. Each releases the GIL around the library call.
 
 use super::PyProblem;
-use crate::convert::Whole;
 use crate::convert::{count, count_opt, invalid, seed as seed_arg, vector, OrRaise};
+use crate::convert::{real, Given, Whole};
 use crate::options::{self, InferenceArgs, PosteriorArgs};
 use crate::results::{Evaluation, InferenceResult, PosteriorSamples};
 use pyo3::prelude::*;
@@ -48,17 +48,21 @@ impl PyProblem {
         py: Python<'_>,
         start: Option<&Bound<'_, PyAny>>,
         horizon: Option<&Bound<'_, PyAny>>,
-        temperature: Option<f64>,
+        temperature: Option<Given<f64>>,
         prior: Option<&str>,
-        prior_std: Option<f64>,
+        prior_std: Option<Given<f64>>,
         combine: Option<&str>,
-        learning_rate: Option<f64>,
+        learning_rate: Option<Given<f64>>,
         steps: Option<Whole>,
-        tolerance: Option<f64>,
+        tolerance: Option<Given<f64>>,
         init: Option<&str>,
         seed: Option<Whole>,
         progress: bool,
     ) -> PyResult<InferenceResult> {
+        let temperature = real("temperature", temperature)?;
+        let prior_std = real("prior_std", prior_std)?;
+        let learning_rate = real("learning_rate", learning_rate)?;
+        let tolerance = real("tolerance", tolerance)?;
         let posterior = PosteriorArgs {
             start,
             horizon,
@@ -107,16 +111,19 @@ impl PyProblem {
         py: Python<'_>,
         samples: Option<Whole>,
         burn_in: Option<Whole>,
-        step_size: Option<f64>,
+        step_size: Option<Given<f64>>,
         seed: Option<Whole>,
         start: Option<&Bound<'_, PyAny>>,
         horizon: Option<&Bound<'_, PyAny>>,
-        temperature: Option<f64>,
+        temperature: Option<Given<f64>>,
         prior: Option<&str>,
-        prior_std: Option<f64>,
+        prior_std: Option<Given<f64>>,
         combine: Option<&str>,
         progress: bool,
     ) -> PyResult<PosteriorSamples> {
+        let step_size = real("step_size", step_size)?;
+        let temperature = real("temperature", temperature)?;
+        let prior_std = real("prior_std", prior_std)?;
         let posterior = PosteriorArgs {
             start,
             horizon,
@@ -183,8 +190,9 @@ impl PyProblem {
     ///         "cvar:ALPHA" (the best mean of the worst ALPHA of returns)
     ///         or "quantile:ALPHA"; needs inference "nuts", "laplace" or
     ///         "sampling" (``rlsp evaluate --risk``) (default: mean).
-    ///     max_memory: a memory budget for this evaluation (bytes or a
-    ///         size such as "2G"; default: the one in force).
+    ///     max_memory: a memory budget for this evaluation, bytes or a
+    ///         size such as "2G" (default: the machine's memory, or the
+    ///         budget in force from ``set_max_memory`` or ``memory_budget``).
     ///     start, horizon, temperature, prior, prior_std, combine: as ``infer``.
     ///     learning_rate, steps, tolerance, init, seed: as ``infer``.
     ///     samples, burn_in, step_size: as ``sample``.
@@ -201,26 +209,26 @@ impl PyProblem {
         theta: Option<&Bound<'_, PyAny>>,
         theta_alice: Option<&Bound<'_, PyAny>>,
         reward: Option<&Bound<'_, PyAny>>,
-        weight: Option<f64>,
+        weight: Option<Given<f64>>,
         inference: Option<&str>,
-        robot_temperature: Option<f64>,
+        robot_temperature: Option<Given<f64>>,
         robot_horizon: Option<Whole>,
-        living_reward: Option<f64>,
+        living_reward: Option<Given<f64>>,
         rollout_seed: Option<Whole>,
         start: Option<&Bound<'_, PyAny>>,
         horizon: Option<&Bound<'_, PyAny>>,
-        temperature: Option<f64>,
+        temperature: Option<Given<f64>>,
         prior: Option<&str>,
-        prior_std: Option<f64>,
+        prior_std: Option<Given<f64>>,
         combine: Option<&str>,
-        learning_rate: Option<f64>,
+        learning_rate: Option<Given<f64>>,
         steps: Option<Whole>,
-        tolerance: Option<f64>,
+        tolerance: Option<Given<f64>>,
         init: Option<&str>,
         seed: Option<Whole>,
         samples: Option<Whole>,
         burn_in: Option<Whole>,
-        step_size: Option<f64>,
+        step_size: Option<Given<f64>>,
         draws: Option<Whole>,
         tune: Option<Whole>,
         chains: Option<Whole>,
@@ -228,11 +236,20 @@ impl PyProblem {
         auxiliary: Option<&str>,
         auxiliary_count: Option<Whole>,
         auxiliary_seed: Option<Whole>,
-        auxiliary_discount: Option<f64>,
+        auxiliary_discount: Option<Given<f64>>,
         risk: Option<&str>,
         max_memory: Option<&Bound<'_, PyAny>>,
         progress: bool,
     ) -> PyResult<Evaluation> {
+        let weight = real("weight", weight)?;
+        let robot_temperature = real("robot_temperature", robot_temperature)?;
+        let living_reward = real("living_reward", living_reward)?;
+        let temperature = real("temperature", temperature)?;
+        let prior_std = real("prior_std", prior_std)?;
+        let learning_rate = real("learning_rate", learning_rate)?;
+        let tolerance = real("tolerance", tolerance)?;
+        let step_size = real("step_size", step_size)?;
+        let auxiliary_discount = real("auxiliary_discount", auxiliary_discount)?;
         let max_memory = crate::memory::size_arg("max_memory", max_memory)?;
         let posterior = PosteriorArgs {
             start,
@@ -301,8 +318,9 @@ impl PyProblem {
         py: Python<'py>,
         theta: &Bound<'py, PyAny>,
         horizon: Option<Whole>,
-        temperature: Option<f64>,
+        temperature: Option<Given<f64>>,
     ) -> PyResult<Bound<'py, PyTuple>> {
+        let temperature = real("temperature", temperature)?;
         let mdp = self.inner.mdp();
         let r = mdp.reward(&self.theta(theta)?).or_raise()?;
         let horizon = count_opt("horizon", horizon)?.unwrap_or(self.inner.horizon);

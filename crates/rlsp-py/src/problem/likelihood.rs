@@ -2,8 +2,8 @@
 //! per state. Each releases the GIL around the library call.
 
 use super::PyProblem;
-use crate::convert::Whole;
 use crate::convert::{array, invalid, vector, OrRaise};
+use crate::convert::{real, Given as Keyword, Whole};
 use pyo3::prelude::*;
 use pyo3::types::PyTuple;
 use rlsp::inference::GradientAlgorithm;
@@ -55,9 +55,10 @@ impl PyProblem {
         theta: Option<&Bound<'_, PyAny>>,
         start: Option<&Bound<'_, PyAny>>,
         horizon: Option<Whole>,
-        temperature: Option<f64>,
+        temperature: Option<Keyword<f64>>,
         reward: Option<&Bound<'_, PyAny>>,
     ) -> PyResult<f64> {
+        let temperature = real("temperature", temperature)?;
         let given = self.theta_or_reward(theta, reward)?;
         let ip = self.likelihood(py, start, horizon, temperature)?;
         match given {
@@ -83,10 +84,11 @@ impl PyProblem {
         theta: Option<&Bound<'py, PyAny>>,
         start: Option<&Bound<'py, PyAny>>,
         horizon: Option<Whole>,
-        temperature: Option<f64>,
+        temperature: Option<Keyword<f64>>,
         algorithm: &str,
         reward: Option<&Bound<'py, PyAny>>,
     ) -> PyResult<Bound<'py, PyTuple>> {
+        let temperature = real("temperature", temperature)?;
         let algorithm = match algorithm {
             "adjoint" => GradientAlgorithm::Adjoint,
             "dp" => GradientAlgorithm::Dp,

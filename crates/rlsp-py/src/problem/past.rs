@@ -2,8 +2,8 @@
 //! the smoothed marginals over states, and the most likely past.
 
 use super::PyProblem;
-use crate::convert::Whole;
 use crate::convert::{array, count, index_array, OrRaise};
+use crate::convert::{real, Given, Whole};
 use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyTuple};
 
@@ -25,8 +25,9 @@ impl PyProblem {
         theta: &Bound<'_, PyAny>,
         max_horizon: Whole,
         start: Option<&Bound<'_, PyAny>>,
-        temperature: Option<f64>,
+        temperature: Option<Given<f64>>,
     ) -> PyResult<Bound<'py, PyAny>> {
+        let temperature = real("temperature", temperature)?;
         let theta = self.theta(theta)?;
         let max_horizon = count("max_horizon", max_horizon)?;
         let ip = self.likelihood(py, start, None, temperature)?;
@@ -47,8 +48,9 @@ impl PyProblem {
         theta: &Bound<'_, PyAny>,
         start: Option<&Bound<'_, PyAny>>,
         horizon: Option<Whole>,
-        temperature: Option<f64>,
+        temperature: Option<Given<f64>>,
     ) -> PyResult<Bound<'py, PyAny>> {
+        let temperature = real("temperature", temperature)?;
         let theta = self.theta(theta)?;
         let ip = self.likelihood(py, start, horizon, temperature)?;
         let m = py.detach(|| ip.posterior_marginals(&theta)).or_raise()?;
@@ -72,8 +74,9 @@ impl PyProblem {
         top: Whole,
         start: Option<&Bound<'_, PyAny>>,
         horizon: Option<Whole>,
-        temperature: Option<f64>,
+        temperature: Option<Given<f64>>,
     ) -> PyResult<Bound<'py, PyTuple>> {
+        let temperature = real("temperature", temperature)?;
         let theta = self.theta(theta)?;
         let top = count("top", top)?;
         if top == 0 {
@@ -106,8 +109,9 @@ impl PyProblem {
         theta: &Bound<'_, PyAny>,
         start: Option<&Bound<'_, PyAny>>,
         horizon: Option<Whole>,
-        temperature: Option<f64>,
+        temperature: Option<Given<f64>>,
     ) -> PyResult<Bound<'py, PyTuple>> {
+        let temperature = real("temperature", temperature)?;
         let theta = self.theta(theta)?;
         let ip = self.likelihood(py, start, horizon, temperature)?;
         let past = py.detach(|| ip.most_likely_past(&theta)).or_raise()?;
@@ -135,8 +139,9 @@ impl PyProblem {
         theta: &Bound<'_, PyAny>,
         start: Option<&Bound<'_, PyAny>>,
         horizon: Option<Whole>,
-        temperature: Option<f64>,
+        temperature: Option<Given<f64>>,
     ) -> PyResult<Bound<'py, PyDict>> {
+        let temperature = real("temperature", temperature)?;
         let theta = self.theta(theta)?;
         let ip = self.likelihood(py, start, horizon, temperature)?;
         let c = py.detach(|| ip.feature_counts(&theta)).or_raise()?;
@@ -162,10 +167,12 @@ impl PyProblem {
         py: Python<'py>,
         max_horizon: Option<Whole>,
         start: Option<&Bound<'_, PyAny>>,
-        temperature: Option<f64>,
+        temperature: Option<Given<f64>>,
         prior: Option<&str>,
-        prior_std: Option<f64>,
+        prior_std: Option<Given<f64>>,
     ) -> PyResult<Bound<'py, PyTuple>> {
+        let temperature = real("temperature", temperature)?;
+        let prior_std = real("prior_std", prior_std)?;
         let max_horizon = match max_horizon {
             Some(m) => count("max_horizon", m)?,
             None => rlsp::evaluation::horizon_search_limit(self.inner.horizon),

@@ -5,7 +5,7 @@
 use super::PyProblem;
 use crate::conflict_results::ConflictReport;
 use crate::convert::lib_error;
-use crate::convert::Whole;
+use crate::convert::{real, Given, Whole};
 use crate::options::{InferenceArgs, PosteriorArgs};
 use crate::posterior_results::{LaplaceApproximation, NutsSamples};
 use pyo3::prelude::*;
@@ -74,12 +74,14 @@ impl PyProblem {
         seed: Option<Whole>,
         start: Option<&Bound<'_, PyAny>>,
         horizon: Option<&Bound<'_, PyAny>>,
-        temperature: Option<f64>,
+        temperature: Option<Given<f64>>,
         prior: Option<&str>,
-        prior_std: Option<f64>,
+        prior_std: Option<Given<f64>>,
         combine: Option<&str>,
         progress: bool,
     ) -> PyResult<NutsSamples> {
+        let temperature = real("temperature", temperature)?;
+        let prior_std = real("prior_std", prior_std)?;
         let posterior = PosteriorArgs {
             start,
             horizon,
@@ -126,19 +128,23 @@ impl PyProblem {
     fn laplace(
         &self,
         py: Python<'_>,
-        learning_rate: Option<f64>,
+        learning_rate: Option<Given<f64>>,
         steps: Option<Whole>,
-        tolerance: Option<f64>,
+        tolerance: Option<Given<f64>>,
         init: Option<&str>,
         seed: Option<Whole>,
         start: Option<&Bound<'_, PyAny>>,
         horizon: Option<&Bound<'_, PyAny>>,
-        temperature: Option<f64>,
+        temperature: Option<Given<f64>>,
         prior: Option<&str>,
-        prior_std: Option<f64>,
+        prior_std: Option<Given<f64>>,
         combine: Option<&str>,
         progress: bool,
     ) -> PyResult<LaplaceApproximation> {
+        let learning_rate = real("learning_rate", learning_rate)?;
+        let tolerance = real("tolerance", tolerance)?;
+        let temperature = real("temperature", temperature)?;
+        let prior_std = real("prior_std", prior_std)?;
         let posterior = PosteriorArgs {
             start,
             horizon,
@@ -198,25 +204,31 @@ impl PyProblem {
         py: Python<'py>,
         method: Option<&str>,
         inference: Option<&str>,
-        confidence: Option<f64>,
+        confidence: Option<Given<f64>>,
         draws: Option<Whole>,
         tune: Option<Whole>,
         chains: Option<Whole>,
         seed: Option<Whole>,
-        learning_rate: Option<f64>,
+        learning_rate: Option<Given<f64>>,
         steps: Option<Whole>,
-        tolerance: Option<f64>,
+        tolerance: Option<Given<f64>>,
         init: Option<&str>,
         samples: Option<Whole>,
         burn_in: Option<Whole>,
-        step_size: Option<f64>,
+        step_size: Option<Given<f64>>,
         start: Option<&Bound<'_, PyAny>>,
         horizon: Option<&Bound<'_, PyAny>>,
-        temperature: Option<f64>,
+        temperature: Option<Given<f64>>,
         prior: Option<&str>,
-        prior_std: Option<f64>,
+        prior_std: Option<Given<f64>>,
         progress: bool,
     ) -> PyResult<ConflictReport> {
+        let confidence = real("confidence", confidence)?;
+        let learning_rate = real("learning_rate", learning_rate)?;
+        let tolerance = real("tolerance", tolerance)?;
+        let step_size = real("step_size", step_size)?;
+        let temperature = real("temperature", temperature)?;
+        let prior_std = real("prior_std", prior_std)?;
         let posterior = PosteriorArgs {
             start,
             horizon,

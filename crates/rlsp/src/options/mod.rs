@@ -29,6 +29,7 @@ mod ask;
 mod choices;
 mod method;
 mod posterior;
+pub mod schema;
 
 pub use crate::error::{invalid, not_applicable};
 pub use ask::{AskOptions, ASK_INFERENCE, DEFAULT_QUERIES, MAX_QUERIES};
@@ -178,6 +179,8 @@ pub fn default_text(opt: Opt) -> Option<String> {
         // Each command that takes it says its own (explain's curve, the
         // horizon choice's search).
         Opt::MaxHorizon => return None,
+        Opt::Algorithm => schema::ALGORITHMS[0].to_string(),
+        Opt::Methods => crate::table1::DEFAULT_METHODS.to_string(),
         _ => return None,
     };
     Some(text)
