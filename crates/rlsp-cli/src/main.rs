@@ -25,7 +25,6 @@ fn main() -> ExitCode {
     unsafe {
         libc::signal(libc::SIGPIPE, libc::SIG_DFL);
     }
-    options::install_spelling();
     let parsed = options::from_schema(Cli::command())
         .try_get_matches()
         .and_then(|m| Cli::from_arg_matches(&m));
@@ -175,7 +174,7 @@ fn exit_code(result: anyhow::Result<()>) -> ExitCode {
     match result {
         Ok(()) => ExitCode::SUCCESS,
         Err(err) => {
-            let causes: Vec<String> = err.chain().map(|c| c.to_string()).collect();
+            let causes: Vec<String> = err.chain().map(options::message).collect();
             eprintln!("error: {}", causes.join(": "));
             ExitCode::from(2)
         }

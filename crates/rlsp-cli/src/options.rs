@@ -20,12 +20,24 @@ pub fn flag(opt: Opt) -> String {
     }
 }
 
-/// Makes the library write options as flags in every message.
-pub fn install_spelling() {
-    rlsp::option::set_spelling(rlsp::option::Spelling {
-        option: flag,
-        setting: |opt, value| format!("{} {value}", flag(opt)),
-    });
+/// The command line's spelling of options: as the flags a user types.
+pub const FLAGS: rlsp::option::Spelling = rlsp::option::Spelling {
+    option: flag,
+    setting: |opt, value| format!("{} {value}", flag(opt)),
+};
+
+/// A library message (a warning) with its options written as flags.
+pub fn spell(text: &str) -> String {
+    FLAGS.respell(text)
+}
+
+/// An error's message as the command line shows it: a library error's
+/// options written as flags, any other error as it is.
+pub fn message(err: &(dyn std::error::Error + 'static)) -> String {
+    match err.downcast_ref::<rlsp::RlspError>() {
+        Some(e) => e.render(&FLAGS),
+        None => err.to_string(),
+    }
 }
 
 /// The option a flag of `command` sets (its clap id), where the id is not
@@ -200,7 +212,7 @@ pub fn seeds_error(e: rlsp::RlspError, args: &InferArgs) -> anyhow::Error {
         rlsp::RlspError::BadOption {
             option: Opt::Seed, ..
         } if args.seeds.is_some() => {
-            anyhow::anyhow!("{}", e.to_string().replacen("--seed ", "--seeds ", 1))
+            anyhow::anyhow!("{}", e.render(&FLAGS).replacen("--seed ", "--seeds ", 1))
         }
         _ => e.into(),
     }

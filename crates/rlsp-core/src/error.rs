@@ -1,6 +1,6 @@
 //! The library's one error type.
 
-use crate::option::Opt;
+use crate::option::{Opt, Spelling};
 use std::fmt;
 use thiserror::Error;
 
@@ -258,8 +258,14 @@ pub enum OptionProblem {
 }
 
 impl OptionProblem {
-    /// The message about `option`, in the spelling of the front end in use.
+    /// The message about `option`, in the library's own words.
     pub fn message(&self, option: Opt) -> String {
+        self.message_in(option, &Spelling::LIBRARY)
+    }
+
+    /// The message about `option`, its options written in `spelling`.
+    pub fn message_in(&self, option: Opt, spelling: &Spelling) -> String {
+        let name = spelling.option;
         match self {
             OptionProblem::NotApplicable {
                 other,
@@ -267,15 +273,36 @@ impl OptionProblem {
                 applies,
             } => {
                 let with = match value.is_empty() {
-                    true => format!("{other}"),
-                    false => other.set_to(value),
+                    true => name(*other),
+                    false => (spelling.setting)(*other, value),
                 };
-                format!("{option} applies to {applies}, not with {with}; drop it")
+                format!(
+                    "{} applies to {applies}, not with {with}; drop it",
+                    name(option)
+                )
             }
-            OptionProblem::Exclusive { other } => format!("give {option} or {other}, not both"),
+            OptionProblem::Exclusive { other } => {
+                format!("give {} or {}, not both", name(option), name(*other))
+            }
             OptionProblem::Invalid { expected, got } => {
-                format!("{option} must be {expected}, got {got}")
+                format!("{} must be {expected}, got {got}", name(option))
             }
+        }
+    }
+}
+
+impl RlspError {
+    /// The message with every option it names written in a front end's
+    /// `spelling` (`--prior-std`, `prior_std=`): a bad option's from its
+    /// fields, any other's by [`Spelling::respell`]. `Display` writes the
+    /// library's own words.
+    pub fn render(&self, spelling: &Spelling) -> String {
+        match self {
+            RlspError::BadOption { option, problem } => problem.message_in(*option, spelling),
+            RlspError::Observation { index, source } => {
+                format!("observation {index}: {}", source.render(spelling))
+            }
+            other => spelling.respell(&other.to_string()),
         }
     }
 }

@@ -1,13 +1,14 @@
 //! The options a user sets, named once for every front end.
 //!
 //! The library's errors and warnings say what to change as an [`Opt`], not
-//! as text: the command line spells [`Opt::PriorStd`] `--prior-std`, the
-//! Python package `prior_std=`. A front end installs its spelling once with
-//! [`set_spelling`]; until then (a Rust program using the library) an
-//! option is shown by its [`Opt::name`] in backticks.
+//! as a front end's text: they write an option as its [`Opt::name`] in
+//! backticks (`` `prior_std` ``, `` `method = spec` ``), and each front end
+//! renders them in its own [`Spelling`] (the command line's `--prior-std`,
+//! the Python package's `prior_std=`): [`crate::RlspError::render`] for an
+//! error, [`Spelling::respell`] for a warning. No process-wide setting
+//! decides the wording.
 
 use std::fmt;
-use std::sync::OnceLock;
 
 /// One option a user can set, on any front end.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord)]
@@ -216,24 +217,18 @@ impl Opt {
         Opt::ALL.into_iter().find(|o| o.name() == name)
     }
 
-    /// The option set to `value`, as the front end in use writes it
-    /// (`--method spec`, `method="spec"`).
+    /// The option set to `value`, in the library's own words (`` `method
+    /// = spec` ``), which a front end's [`Spelling::respell`] rewrites.
     pub fn set_to(self, value: &str) -> String {
-        match SPELLING.get() {
-            Some(s) => (s.setting)(self, value),
-            None => format!("`{} = {value}`", self.name()),
-        }
+        format!("`{} = {value}`", self.name())
     }
 }
 
-/// The option as the front end in use spells it (`--prior-std`,
-/// `prior_std=`).
+/// The option in the library's own words (`` `prior_std` ``), which a front
+/// end's [`Spelling::respell`] rewrites.
 impl fmt::Display for Opt {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        match SPELLING.get() {
-            Some(s) => f.write_str(&(s.option)(*self)),
-            None => write!(f, "`{}`", self.name()),
-        }
+        write!(f, "`{}`", self.name())
     }
 }
 
@@ -246,10 +241,76 @@ pub struct Spelling {
     pub setting: fn(Opt, &str) -> String,
 }
 
-static SPELLING: OnceLock<Spelling> = OnceLock::new();
+impl Spelling {
+    /// The library's own: an option's name in backticks, as [`Opt`]'s
+    /// `Display` writes it.
+    pub const LIBRARY: Spelling = Spelling {
+        option: |opt| format!("`{}`", opt.name()),
+        setting: |opt, value| format!("`{} = {value}`", opt.name()),
+    };
 
-/// Installs the spelling of the front end in use, once per process (a later
-/// call is ignored: one process hosts one front end).
-pub fn set_spelling(spelling: Spelling) {
-    let _ = SPELLING.set(spelling);
+    /// A library message (an error's, a warning's) with every option it
+    /// names, `` `name` `` or `` `name = value` ``, written in this
+    /// spelling; other quoted text stays as it is.
+    pub fn respell(&self, text: &str) -> String {
+        let mut out = String::with_capacity(text.len());
+        let mut rest = text;
+        while let Some(open) = rest.find('`') {
+            out.push_str(&rest[..open]);
+            let after = &rest[open + 1..];
+            let Some(close) = after.find('`') else {
+                out.push_str(&rest[open..]);
+                return out;
+            };
+            let quoted = &after[..close];
+            match self.spell(quoted) {
+                Some(spelled) => out.push_str(&spelled),
+                None => {
+                    out.push('`');
+                    out.push_str(quoted);
+                    out.push('`');
+                }
+            }
+            rest = &after[close + 1..];
+        }
+        out.push_str(rest);
+        out
+    }
+
+    /// `quoted` in this spelling if it names an option (`name`, or `name =
+    /// value`).
+    fn spell(&self, quoted: &str) -> Option<String> {
+        if let Some(opt) = Opt::from_name(quoted) {
+            return Some((self.option)(opt));
+        }
+        let (name, value) = quoted.split_once(" = ")?;
+        Opt::from_name(name).map(|opt| (self.setting)(opt, value))
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    const FLAGS: Spelling = Spelling {
+        option: |opt| format!("--{}", opt.name().replace('_', "-")),
+        setting: |opt, value| format!("--{} {value}", opt.name().replace('_', "-")),
+    };
+
+    #[test]
+    fn a_message_is_respelled_option_by_option() {
+        let text = format!(
+            "{} applies to NUTS, not with {}; the file's `horizon_states` stays, and `true`",
+            Opt::Draws,
+            Opt::Inference.set_to("gradient-ascent")
+        );
+        assert_eq!(
+            FLAGS.respell(&text),
+            "--draws applies to NUTS, not with --inference gradient-ascent; the file's `horizon_states` stays, and `true`"
+        );
+        assert_eq!(Spelling::LIBRARY.respell(&text), text);
+        // An unclosed quote is left as it is.
+        assert_eq!(FLAGS.respell("a ` b `seed"), "a ` b `seed");
+        assert_eq!(FLAGS.respell("`seed` `x"), "--seed `x");
+    }
 }

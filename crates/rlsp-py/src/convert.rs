@@ -63,7 +63,7 @@ pub fn lib_error(e: rlsp::RlspError) -> PyErr {
         E::MemoryBudget { .. } => Some(rlsp::Opt::MaxMemory.name()),
         _ => None,
     };
-    let err = error(kind, e.to_string());
+    let err = error(kind, e.render(&crate::options::KEYWORDS));
     // The option to change, for a program to act on: `err.option`.
     Python::attach(|py| {
         let _ = err.value(py).setattr("option", option);

@@ -142,7 +142,6 @@ fn choices(py: Python<'_>) -> PyResult<Bound<'_, pyo3::types::PyDict>> {
 
 #[pymodule]
 fn _rlsp(m: &Bound<'_, PyModule>) -> PyResult<()> {
-    options::install_spelling();
     m.add_function(wrap_pyfunction!(defaults, m)?)?;
     m.add_function(wrap_pyfunction!(choices, m)?)?;
     m.add_function(wrap_pyfunction!(option_schema, m)?)?;

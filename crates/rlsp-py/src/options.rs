@@ -11,16 +11,19 @@ use rlsp::options::{
 };
 use rlsp::Opt;
 
-/// Makes the library write options as keyword arguments in its messages:
-/// `prior_std=`, `method="spec"`.
-pub fn install_spelling() {
-    rlsp::option::set_spelling(rlsp::option::Spelling {
-        option: |opt| match opt {
-            Opt::MaxMemory => "max_memory= (or rlsp.set_max_memory)".to_string(),
-            other => format!("{}=", other.name()),
-        },
-        setting: |opt, value| format!("{}=\"{value}\"", opt.name()),
-    });
+/// The package's spelling of options in the library's messages, as the
+/// keyword arguments a Python user types: `prior_std=`, `method="spec"`.
+pub const KEYWORDS: rlsp::option::Spelling = rlsp::option::Spelling {
+    option: |opt| match opt {
+        Opt::MaxMemory => "max_memory= (or rlsp.set_max_memory)".to_string(),
+        other => format!("{}=", other.name()),
+    },
+    setting: |opt, value| format!("{}=\"{value}\"", opt.name()),
+};
+
+/// Library warnings with their options written as keywords.
+pub fn spelled(warnings: Vec<String>) -> Vec<String> {
+    warnings.iter().map(|w| KEYWORDS.respell(w)).collect()
 }
 
 /// A choice given by name (`None` when not given).

@@ -56,7 +56,7 @@ impl NutsSamples {
             divergences: s.divergences().to_vec(),
             tree_depths: array(py, depths, &[c, d])?.unbind(),
             gradient_evaluations: s.gradient_evaluations(),
-            warnings: diagnostics::nuts_warnings(s, feature_names, prior),
+            warnings: crate::options::spelled(diagnostics::nuts_warnings(s, feature_names, prior)),
         })
     }
 }

@@ -49,7 +49,7 @@ impl InferenceResult {
             termination: if converged { "converged" } else { "max_steps" }.into(),
             trace_log_posterior: vec1(py, r.trace.iter().map(|s| s.log_posterior).collect())?,
             trace_gradient_norm: vec1(py, r.trace.iter().map(|s| s.gradient_norm).collect())?,
-            warnings: diagnostics::ascent_warnings(r, tolerance),
+            warnings: crate::options::spelled(diagnostics::ascent_warnings(r, tolerance)),
         })
     }
 }
@@ -94,7 +94,7 @@ impl PosteriorSamples {
             std: vec1(py, s.std())?,
             ess: vec1(py, s.effective_sample_size())?,
             acceptance_rate: s.acceptance_rate(),
-            warnings: diagnostics::sampling_warnings(s, feature_names),
+            warnings: crate::options::spelled(diagnostics::sampling_warnings(s, feature_names)),
         })
     }
 }

@@ -227,6 +227,6 @@ fn session_json(
         "rounds": rounds,
         "score": score,
         "feature_names": names,
-        "error": failure.map(|e| e.chain().map(|c| c.to_string()).collect::<Vec<_>>().join(": ")),
+        "error": failure.map(|e| e.chain().map(crate::options::message).collect::<Vec<_>>().join(": ")),
     })
 }

@@ -15,7 +15,7 @@ pub(super) fn inference_warnings(
     outcome: &InferenceOutcome,
 ) -> Vec<String> {
     let names = p.mdp().feature_names();
-    match (&params.inference, outcome.ascent(), outcome.samples()) {
+    let warnings = match (&params.inference, outcome.ascent(), outcome.samples()) {
         (Inference::GradientAscent(a), Some(run), _) => {
             diagnostics::ascent_warnings(run, a.tolerance)
         }
@@ -24,7 +24,8 @@ pub(super) fn inference_warnings(
             Some(chains) => diagnostics::nuts_warnings(chains, names, params.prior),
             None => Vec::new(),
         },
-    }
+    };
+    warnings.iter().map(|w| crate::options::spell(w)).collect()
 }
 
 /// Alice's start as JSON: `"known"` with the state, `"uniform"`, or

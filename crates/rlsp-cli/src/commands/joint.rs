@@ -67,7 +67,7 @@ pub(super) fn joint_warnings(
 ) -> Vec<String> {
     let names = stacked_names(jp, outcome);
     let o = &outcome.inference;
-    match (&params.inference, o.ascent(), o.samples(), o.nuts()) {
+    let warnings = match (&params.inference, o.ascent(), o.samples(), o.nuts()) {
         (Inference::GradientAscent(a) | Inference::Laplace(a), Some(run), _, _) => {
             diagnostics::ascent_warnings(run, a.tolerance)
         }
@@ -82,7 +82,8 @@ pub(super) fn joint_warnings(
             diagnostics::nuts_warnings(chains, &names, prior)
         }
         _ => Vec::new(),
-    }
+    };
+    warnings.iter().map(|w| crate::options::spell(w)).collect()
 }
 
 /// theta_frame's posterior standard deviations, and the tasks' (`None`
