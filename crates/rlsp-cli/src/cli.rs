@@ -96,8 +96,8 @@ pub enum Command {
         method: Option<MethodKind>,
         #[arg(long, allow_hyphen_values = true)]
         theta: Option<String>,
-        #[arg(long)]
-        theta_file: Option<std::path::PathBuf>,
+        #[arg(long, allow_hyphen_values = true)]
+        theta_file: Option<String>,
         #[arg(long)]
         reward_file: Option<std::path::PathBuf>,
         #[arg(long, value_parser = options::choice::<CombineKind>())]

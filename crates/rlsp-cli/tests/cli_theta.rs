@@ -87,6 +87,35 @@ fn a_saved_inference_scores_as_rlsp_does() {
 }
 
 #[test]
+fn theta_file_takes_weights_by_name_as_python_does() {
+    // --theta-file takes what theta_alice= takes: a saved inference, or
+    // weights by feature name (the rest 0).
+    let named = json(&[
+        "evaluate",
+        "room/default",
+        "--theta-file",
+        "broken_vases=-2",
+        "--json",
+    ]);
+    assert_eq!(
+        named["theta_alice"],
+        serde_json::json!([-2.0, 0.0, 0.0, 0.0])
+    );
+    let listed = json(&[
+        "evaluate",
+        "room/default",
+        "--theta-file",
+        "-2,0,0,0",
+        "--json",
+    ]);
+    assert_eq!(listed["score"], named["score"]);
+    refused(
+        &["evaluate", "room/default", "--theta-file", "vases=-2"],
+        "--theta-file `vases` is not a feature",
+    );
+}
+
+#[test]
 fn bad_theta_sources_are_refused() {
     let room = String::from_utf8(rlsp(&["infer", "room/default", "--json"]).stdout).unwrap();
     let file = temp_file("room.json", &room);

@@ -27,8 +27,11 @@ use pyo3::types::PyDict;
 /// ``rlsp table1 --methods`` does.
 #[pyfunction]
 #[pyo3(signature = (methods=None))]
-fn table1(py: Python<'_>, methods: Option<Vec<String>>) -> PyResult<Vec<Bound<'_, PyDict>>> {
-    let methods = match methods {
+fn table1(
+    py: Python<'_>,
+    methods: Option<convert::Given<Vec<String>>>,
+) -> PyResult<Vec<Bound<'_, PyDict>>> {
+    let methods = match convert::given("methods", "a list of method names", methods)? {
         None => rlsp::evaluation::Method::table1().to_vec(),
         Some(names) => rlsp::table1::methods_named(&names).or_raise()?,
     };

@@ -65,6 +65,8 @@ def test_bad_impact_arguments_raise():
     raises_invalid(r"methods= must be a subset of spec,deviation,reachability,aup,rlsp, got `foo`", rlsp.table1, methods=["foo"])
     raises_invalid(r"methods= must be a list naming each method at most once, got `spec` twice", rlsp.table1, methods=["spec", "spec"])
     raises_invalid(r"methods= must be at least one method, got none", rlsp.table1, methods=[])
+    for wrong in ("spec", 3):
+        raises_invalid(r"methods= must be a list of method names, got", rlsp.table1, methods=wrong)
 
 
 def test_aup_needs_a_noop_except_against_the_start():

@@ -226,3 +226,25 @@ def test_the_docstrings_state_the_library_defaults():
                 assert text == d or text.startswith(d + ", or "), (name, option, text, d)
                 checked += 1
     assert checked > 30, checked
+
+
+def test_theta_alice_takes_what_theta_file_takes(tmp_path):
+    # A saved inference (the JSON of `rlsp infer --json`, as a path or a
+    # str), weights by feature name (a dict or text) or an array, as
+    # `rlsp evaluate --theta-file` takes them.
+    p = rlsp.Problem.by_name("room/default")
+    named = p.evaluate(theta_alice={"broken_vases": -2.0})
+    assert list(named.theta_alice) == [-2.0, 0.0, 0.0, 0.0]
+    assert p.evaluate(theta_alice="broken_vases=-2").score == named.score
+    assert p.evaluate(theta_alice=[-2.0, 0, 0, 0]).score == named.score
+    saved = {"problem": "room/default", "feature_names": p.feature_names, "theta": [-2.0, 0, 0, 0]}
+    path = tmp_path / "alice.json"
+    path.write_text(json.dumps(saved))
+    assert p.evaluate(theta_alice=path).score == named.score
+    assert p.evaluate(theta_alice=str(path)).score == named.score
+    with pytest.raises(rlsp.InvalidInputError, match=r"theta_alice= .*was written for room/default, not apples/default"):
+        rlsp.Problem.by_name("apples/default").evaluate(theta_alice=path)
+    with pytest.raises(rlsp.InvalidInputError, match=r"theta_alice= nowhere.json: no such file"):
+        p.evaluate(theta_alice="nowhere.json")
+    with pytest.raises(rlsp.InvalidInputError, match=r"theta has 2 entries"):
+        p.evaluate(theta_alice=[1.0, 2.0])

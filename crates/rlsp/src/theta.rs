@@ -7,6 +7,89 @@ use crate::error::{Result, RlspError};
 use crate::problem::Problem;
 use crate::problem_file::error::{edit_distance, nearest};
 
+/// theta_Alice as `--theta-file` and `theta_alice=` take it: the path of a
+/// saved inference (the JSON of `rlsp infer --json`, or of `rlsp evaluate
+/// --method rlsp --json`), or weights by feature name (`broken_vases=-1`,
+/// the rest 0) or one per feature, as [`parse_theta`] reads them.
+///
+/// # Errors
+/// [`RlspError::BadTheta`] naming [`crate::Opt::ThetaAlice`]: a file that
+/// cannot be read or is not such JSON, one written for another problem or
+/// other features, or text that is neither a file nor a theta.
+pub fn theta_alice(given: &str, problem: &Problem) -> Result<Vec<f64>> {
+    let opt = crate::Opt::ThetaAlice;
+    let path = std::path::Path::new(given.trim());
+    if path.is_file() {
+        return saved_theta(path, problem);
+    }
+    let looks_written =
+        given.contains('=') || given.contains(',') || given.trim().parse::<f64>().is_ok();
+    if !looks_written {
+        return Err(RlspError::BadTheta {
+            reason: format!(
+                "{opt} {given}: no such file; give the JSON of `rlsp infer --json`, or weights by feature name (name=value pairs)"
+            ),
+        });
+    }
+    parse_theta(given, problem).map_err(|e| RlspError::BadTheta {
+        reason: format!("{opt} {e}"),
+    })
+}
+
+/// theta_Alice from a saved inference at `path` (see [`theta_alice`]).
+fn saved_theta(path: &std::path::Path, p: &Problem) -> Result<Vec<f64>> {
+    let opt = crate::Opt::ThetaAlice;
+    let shown = path.display();
+    let bad = |reason: String| RlspError::BadTheta {
+        reason: format!("{opt} {shown}{reason}"),
+    };
+    let text = std::fs::read_to_string(path).map_err(|e| bad(format!(": {e}")))?;
+    let value: serde_json::Value = serde_json::from_str(&text)
+        .map_err(|_| bad(" is not JSON (write it with `rlsp infer ... --json`)".into()))?;
+    if let Some(written) = value["problem"].as_str() {
+        if written != p.name {
+            return Err(bad(format!(
+                " was written for {written}, not {}; score it on {written}",
+                p.name
+            )));
+        }
+    }
+    let names = p.mdp().feature_names();
+    let saved: Option<Vec<String>> = serde_json::from_value(value["feature_names"].clone()).ok();
+    match saved {
+        None => {
+            return Err(bad(
+                " has no `feature_names` list; write it with `rlsp infer ... --json`".into(),
+            ))
+        }
+        Some(saved) if saved != names => {
+            return Err(bad(format!(
+                " is for the features ({}) but {} has ({})",
+                saved.join(", "),
+                p.name,
+                names.join(", ")
+            )))
+        }
+        Some(_) => {}
+    }
+    // `evaluate` writes the robot's theta as `theta` and RLSP's answer as
+    // `theta_alice`; `infer` writes its answer as `theta`.
+    let field = match value.get("theta_alice") {
+        None => "theta",
+        Some(v) if v.is_array() => "theta_alice",
+        Some(_) => {
+            return Err(bad(format!(
+                " has no theta_Alice (it is the output of `evaluate --method {}`, not of RLSP); write it with `rlsp infer ... --json`",
+                value["method"].as_str().unwrap_or("?")
+            )))
+        }
+    };
+    let theta: Vec<f64> = serde_json::from_value(value[field].clone())
+        .map_err(|_| bad(" has no `theta` list of numbers".into()))?;
+    p.mdp().check_theta(&theta)?;
+    Ok(theta)
+}
+
 /// theta from its written form (see the module docs) for `problem`.
 ///
 /// Commas inside parentheses belong to a feature name (`at_goal(0,1)`), so

@@ -14,7 +14,7 @@ pub struct EvaluateArgs<'a> {
     /// `--theta`: a reward to plan with.
     pub theta: Option<&'a str>,
     /// `--theta-file`: a saved inference's theta_Alice.
-    pub theta_file: Option<&'a std::path::Path>,
+    pub theta_file: Option<&'a str>,
     /// `--reward-file`: a reward per state.
     pub reward_file: Option<&'a std::path::Path>,
     /// RLSP's combination.
@@ -71,7 +71,7 @@ pub(super) fn robot_method(
 ) -> Result<(Method, Option<Vec<f64>>)> {
     let theta_alice = e_args
         .theta_file
-        .map(|path| saved_theta(path, p))
+        .map(|given| rlsp::theta::theta_alice(given, p))
         .transpose()?;
     let opts = MethodOptions {
         method: e_args.method,
@@ -101,50 +101,4 @@ pub(super) fn robot_method(
         super::infer::report_horizon(p, &choice);
     }
     Ok((method, theta_alice))
-}
-
-/// theta_Alice from a JSON file that `rlsp infer --json` (its `theta`) or
-/// `rlsp evaluate --method rlsp --json` (its `theta_alice`) wrote, after
-/// checking that its `feature_names` are the problem's.
-fn saved_theta(path: &std::path::Path, p: &Problem) -> Result<Vec<f64>> {
-    let shown = path.display();
-    let text = std::fs::read_to_string(path).with_context(|| format!("--theta-file {shown}"))?;
-    let value: serde_json::Value = serde_json::from_str(&text).with_context(|| {
-        format!("--theta-file {shown} is not JSON (write it with `rlsp infer ... --json`)")
-    })?;
-    if let Some(written) = value["problem"].as_str() {
-        if written != p.name {
-            bail!(
-                "--theta-file {shown} was written for {written}, not {}; score it on {written}",
-                p.name
-            );
-        }
-    }
-    let names = p.mdp().feature_names();
-    let saved: Option<Vec<String>> = serde_json::from_value(value["feature_names"].clone()).ok();
-    match saved {
-        None => bail!("--theta-file {shown} has no `feature_names` list; write it with `rlsp infer ... --json`"),
-        Some(saved) if saved != names => bail!(
-            "--theta-file {shown} is for the features ({}) but {} has ({})",
-            saved.join(", "),
-            p.name,
-            names.join(", ")
-        ),
-        Some(_) => {}
-    }
-    // `evaluate` writes the robot's theta as `theta` and RLSP's answer as
-    // `theta_alice`; `infer` writes its answer as `theta`.
-    let field = match value.get("theta_alice") {
-        None => "theta",
-        Some(v) if v.is_array() => "theta_alice",
-        Some(_) => bail!(
-            "--theta-file {shown} has no theta_Alice (it is the output of `evaluate --method {}`, not of RLSP); write it with `rlsp infer ... --json`",
-            value["method"].as_str().unwrap_or("?")
-        ),
-    };
-    let theta: Vec<f64> = serde_json::from_value(value[field].clone())
-        .ok()
-        .with_context(|| format!("--theta-file {shown} has no `theta` list of numbers"))?;
-    p.mdp().check_theta(&theta)?;
-    Ok(theta)
 }

@@ -361,7 +361,7 @@ impl PyProblem {
                 (m, _) => options::choice::<MethodKind>(m)?,
             },
             theta: theta.map(|t| self.theta(t)).transpose()?,
-            theta_alice: theta_alice.map(|t| vector("theta_alice", t)).transpose()?,
+            theta_alice: theta_alice.map(|t| self.theta_alice(t)).transpose()?,
             reward: None,
             weight,
             impact: ImpactOptions {

@@ -130,6 +130,24 @@ impl PyProblem {
     /// A theta argument: an array with one value per feature, a dict of
     /// feature name to value (the others 0), or the command line's text
     /// (`"true"`, `"spec"`, `"broken_vases=-1"`, `"-1,0,1,0"`).
+    /// `theta_alice=` as `rlsp evaluate --theta-file` takes it: the path of
+    /// a saved inference (str or PathLike), weights by feature name (a dict
+    /// or "name=value" text), or an array.
+    fn theta_alice(&self, obj: &Bound<'_, PyAny>) -> PyResult<Vec<f64>> {
+        let py = obj.py();
+        let path_like = py.import("os")?.getattr("PathLike")?;
+        if obj.is_instance(&path_like)? || obj.extract::<String>().is_ok() {
+            let text: String = py.import("os")?.call_method1("fspath", (obj,))?.extract()?;
+            return rlsp::theta::theta_alice(&text, &self.inner).map_err(lib_error);
+        }
+        if obj.cast::<pyo3::types::PyDict>().is_ok() {
+            return self.theta(obj);
+        }
+        let theta = vector("theta_alice", obj)?;
+        self.inner.mdp().check_theta(&theta).map_err(lib_error)?;
+        Ok(theta)
+    }
+
     fn theta(&self, obj: &Bound<'_, PyAny>) -> PyResult<Vec<f64>> {
         let text = if let Ok(text) = obj.extract::<String>() {
             Some(text)

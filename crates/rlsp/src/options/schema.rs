@@ -118,8 +118,8 @@ declare! {
         "The method choosing the robot's reward: theta_spec alone, minus a penalty (deviation, reachability, aup), or with RLSP's inference.";
     Theta, Kind::Text, "V1,..|NAME=V,..|true|spec",
         "A reward given as it is, instead of one a method chooses or RLSP infers: one value per feature, name=value pairs (unnamed features 0), `true` or `spec`.";
-    ThetaAlice, Kind::Text, "FILE",
-        "A saved inference's theta_Alice (the JSON of `infer`, or of `evaluate --method rlsp`), combined with theta_spec as the combination says, instead of inferring it.";
+    ThetaAlice, Kind::Text, "FILE|NAME=V,..",
+        "A theta_Alice given instead of inferred, combined with theta_spec as the combination says: a saved inference (the JSON of `infer`, or of `evaluate --method rlsp`), or weights by feature name (the rest 0) or one per feature.";
     Reward, Kind::Text, "FILE",
         "A reward per state given as it is (a reward model's output): |S| numbers separated by commas, spaces or newlines, or a JSON array.";
     Weight, Kind::Number(Range::Finite), "W",
