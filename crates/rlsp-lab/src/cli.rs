@@ -14,7 +14,8 @@ pub struct ReproduceArgs {
     /// table1, figure2, uniform-prior, horizon, sampling, combination,
     /// horizon-choice, queries (asking Alice, and the cautious robot),
     /// minigrid or nonlinear (these two through the Python package,
-    /// skipped without it) or all.
+    /// skipped without it); paper (the paper's seven, table1 to
+    /// horizon-choice) or all.
     pub experiment: String,
     /// Output directory.
     #[arg(long, default_value = "results", value_name = "DIR")]
@@ -49,8 +50,8 @@ const MAX_THREADS: usize = 1024;
 /// A bad flag, or what the experiment reports.
 pub fn run_reproduce(args: &ReproduceArgs, quiet: bool) -> Result<()> {
     let threads = args.threads.as_deref().map(threads).transpose()?;
-    if args.methods.is_some() && !matches!(args.experiment.as_str(), "table1" | "all") {
-        bail!("--methods applies to the table1 experiment (or all) only; drop it");
+    if args.methods.is_some() && !matches!(args.experiment.as_str(), "table1" | "paper" | "all") {
+        bail!("--methods applies to the table1 experiment (or paper, or all) only; drop it");
     }
     let methods = args
         .methods
@@ -98,7 +99,6 @@ fn threads(text: &str) -> Result<usize> {
 /// The flags `--samplers`, `--queries`, `--joint` and `--scaling` are the
 /// older spellings of the subcommands, kept working.
 #[derive(Args, Debug, Clone)]
-#[command(args_conflicts_with_subcommands = true)]
 pub struct BenchArgs {
     /// What to measure (without one, the gradient's table).
     #[command(subcommand)]
@@ -165,11 +165,26 @@ pub enum Bench {
 
 impl BenchArgs {
     /// The measurement asked for, by subcommand or by an older flag.
-    pub fn chosen(&self) -> Bench {
+    ///
+    /// # Errors
+    /// An older flag given with a subcommand (`--json` goes anywhere).
+    pub fn chosen(&self) -> Result<Bench> {
         if let Some(what) = &self.what {
-            return what.clone();
+            let older = [
+                (self.quick, "--quick"),
+                (self.no_dp, "--no-dp"),
+                (self.samplers, "--samplers"),
+                (self.queries, "--queries"),
+                (self.joint, "--joint"),
+                (self.scaling, "--scaling"),
+                (self.out.is_some(), "--out"),
+            ];
+            if let Some((_, flag)) = older.iter().find(|(given, _)| *given) {
+                bail!("{flag} goes without a subcommand, or after the one it belongs to (`rlsp bench gradient --quick`, `rlsp bench scaling --out DIR`)");
+            }
+            return Ok(what.clone());
         }
-        match self {
+        Ok(match self {
             Self { samplers: true, .. } => Bench::Samplers,
             Self { queries: true, .. } => Bench::Queries,
             Self { joint: true, .. } => Bench::Joint,
@@ -180,7 +195,7 @@ impl BenchArgs {
                 quick: self.quick,
                 no_dp: self.no_dp,
             },
-        }
+        })
     }
 }
 
@@ -190,7 +205,7 @@ impl BenchArgs {
 /// What the measurement reports.
 pub fn run_bench(args: &BenchArgs) -> Result<()> {
     let json = args.json;
-    match args.chosen() {
+    match args.chosen()? {
         Bench::Gradient { quick, no_dp } => bench::bench(quick, !no_dp, json),
         Bench::Samplers => bench::bench_samplers(json),
         Bench::Queries => bench::bench_queries(json),
@@ -214,7 +229,7 @@ mod tests {
         let all: Vec<&str> = std::iter::once("bench")
             .chain(args.iter().copied())
             .collect();
-        Lab::try_parse_from(all).unwrap().bench.chosen()
+        Lab::try_parse_from(all).unwrap().bench.chosen().unwrap()
     }
 
     #[test]
@@ -253,10 +268,20 @@ mod tests {
             let all: Vec<&str> = std::iter::once("bench")
                 .chain(args.iter().copied())
                 .collect();
-            Lab::try_parse_from(all).is_err()
+            Lab::try_parse_from(all).map_or(true, |lab| lab.bench.chosen().is_err())
         };
         assert!(refused(&["--scaling", "--joint"]));
         assert!(refused(&["--out", "d"]), "--out belongs to --scaling");
         assert!(refused(&["samplers", "--quick"]));
+        assert!(refused(&["--quick", "samplers"]));
+        // --json goes before the subcommand or after it.
+        for args in [
+            &["--json", "scaling"][..],
+            &["scaling", "--json"],
+            &["--json"],
+        ] {
+            assert!(!refused(args), "{args:?}");
+        }
+        assert_eq!(chosen(&["--json", "joint"]), Bench::Joint);
     }
 }

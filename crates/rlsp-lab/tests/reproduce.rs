@@ -154,6 +154,29 @@ fn check_report(dir: &Path, figures: &[&str], phrases: &[&str]) {
 }
 
 #[test]
+#[ignore = "slow (smoke reproductions, about 10 s): ./test.sh runs it"]
+fn paper_runs_the_papers_seven_experiments_and_no_other() {
+    let out = scratch("paper");
+    run_ok(&[
+        "reproduce",
+        "paper",
+        "--smoke",
+        "--quiet",
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    let index = std::fs::read_to_string(out.join("README.md")).unwrap();
+    for name in rlsp_lab::experiments::Experiment::ALL.map(|e| e.name()) {
+        let csv = out.join(name).join(format!("{name}.csv"));
+        assert!(csv.is_file(), "{csv:?}");
+        assert!(index.contains(name), "{name} not in the index");
+    }
+    for other in ["queries", "frame-task", "minigrid", "nonlinear"] {
+        assert!(!out.join(other).exists(), "{other} is not the paper's");
+    }
+}
+
+#[test]
 #[ignore = "slow (smoke reproductions, about 20 s): ./test.sh runs it"]
 fn every_experiment_writes_csv_figures_and_report() {
     let out = scratch("all");

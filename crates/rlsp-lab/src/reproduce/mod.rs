@@ -79,13 +79,15 @@ pub fn run(name: &str, options: &Options) -> Result<()> {
         pool.install(|| queries::run(&options.out.join(name), options.scale, options.quiet))?;
         return Ok(());
     }
-    let chosen: Vec<Experiment> = if name == "all" {
+    // `paper` is the paper's seven experiments; `all` adds the questions,
+    // frame-task and the Python package's.
+    let chosen: Vec<Experiment> = if name == "all" || name == "paper" {
         Experiment::ALL.to_vec()
     } else {
         match Experiment::by_name(name) {
             Some(e) => vec![e],
             None => bail!(
-                "unknown experiment `{name}`; valid: {}, queries, frame-task, {}, all",
+                "unknown experiment `{name}`; valid: {}, queries, frame-task, {}, paper, all",
                 Experiment::ALL.map(|e| e.name()).join(", "),
                 python::EXPERIMENTS.map(|(n, _, _)| n).join(", ")
             ),
