@@ -306,7 +306,7 @@ class NoState(gym.Env):
 
 
 def test_an_environment_that_cannot_be_restored_is_refused():
-    with pytest.raises(rlsp.InvalidInputError, match="cannot save and restore a NoState; pass adapter="):
+    with pytest.raises(rlsp.InvalidInputError, match="NoState keeps no state in its attributes that rlsp can save and restore; pass adapter="):
         rlsp.TabularMdp.from_gymnasium(NoState(), lambda e: [0.0])
 
 
@@ -329,7 +329,7 @@ class BrokenRestore:
 def test_a_failing_adapter_is_one_error_of_the_package():
     env = gym.make("FrozenLake-v1")
     env.reset(seed=0)
-    with pytest.raises(rlsp.InvalidInputError, match="the simulator failed in state 0, action 0 .RuntimeError: this simulator cannot go back"):
+    with pytest.raises(rlsp.InvalidInputError, match="the simulator failed restoring state 0 .RuntimeError: this simulator cannot go back"):
         rlsp.TabularMdp.from_gymnasium(env, toy_features, adapter=BrokenRestore())
     with pytest.raises(rlsp.InvalidInputError, match=r"features\(env\) failed in state 0 \(KeyError"):
         rlsp.TabularMdp.from_gymnasium(env, lambda e: {}["x"])
@@ -374,8 +374,17 @@ def test_an_observed_state_outside_the_enumeration_is_refused():
     "options,message",
     [
         ({"max_states": 0}, "max_states must be an integer >= 1"),
-        ({"samples_per_pair": 0}, "samples_per_pair must be an integer >= 1"),
-        ({"workers": 0}, "workers must be an integer >= 1"),
+        ({"samples_per_pair": 0}, r"samples_per_pair must be an integer in 1\.\.1000000, got 0"),
+        ({"samples_per_pair": 2**70}, r"samples_per_pair must be an integer in 1\.\.1000000, got 1180591620717411303424"),
+        ({"workers": 0}, r"workers must be an integer in 1\.\.1024, got 0"),
+        ({"workers": 2**70}, r"workers must be an integer in 1\.\.1024"),
+        ({"noop": -1}, r"noop must be an integer >= 0, got -1"),
+        ({"noop": 2**70}, r"noop must be an integer in 0\.\.6, got 1180591620717411303424"),
+        ({"reset_seeds": 5}, "reset_seeds must be a list of seeds"),
+        ({"reset_seeds": [-1]}, "a reset seed must be an integer"),
+        ({"seed": -1}, "seed must be an integer"),
+        ({"deterministic": "yes"}, "deterministic must be True or False"),
+        ({"deterministic": True, "samples_per_pair": 3}, "deterministic=True and samples_per_pair=3 contradict"),
         ({"actions": ["jump"]}, "MiniGrid has no action 'jump'"),
         ({"reset_seeds": []}, "reset_seeds is empty"),
     ],

@@ -26,20 +26,31 @@ from typing import Any, Callable, Dict, List, Optional, Sequence, Union
 import numpy as np
 
 from rlsp.errors import InvalidInputError, RlspError
-from rlsp.simulators._enumerate import Enumeration, breadth_first, counts_to_rows, feature_matrix
+from rlsp.simulators._enumerate import (
+    Enumeration,
+    UnknownStateError,
+    breadth_first,
+    check_hashable,
+    counts_to_rows,
+    env_class,
+    feature_matrix,
+)
 from rlsp.simulators._protocol import Adapter
+from rlsp.simulators.attributes import AttributeAdapter
 from rlsp.simulators.minigrid import MiniGridAdapter, MiniGridFeatures
 from rlsp.simulators.rollout import rollout_return
 from rlsp.simulators.toy_text import ToyTextAdapter, published_table, table_rows
 
 __all__ = [
     "Adapter",
+    "AttributeAdapter",
     "Enumeration",
     "MiniGridAdapter",
     "MiniGridFeatures",
     "ToyTextAdapter",
     "problem",
     "rollout_return",
+    "UnknownStateError",
     "tabular_mdp",
 ]
 
@@ -57,10 +68,43 @@ def _is_minigrid(env: Any) -> bool:
     return isinstance(env.unwrapped, MiniGridEnv)
 
 
-def _check_count(name: str, value: Any, low: int) -> int:
+def _check_count(name: str, value: Any, low: int, high: Optional[int] = None) -> int:
     if isinstance(value, bool) or not isinstance(value, (int, np.integer)) or int(value) < low:
-        raise InvalidInputError(f"{name} must be an integer >= {low}, got {value!r}")
+        bound = f">= {low}" if high is None else f"in {low}..{high}"
+        raise InvalidInputError(f"{name} must be an integer {bound}, got {value!r:.40}")
+    if high is not None and int(value) > high:
+        raise InvalidInputError(f"{name} must be an integer in {low}..{high}, got {value!r:.40}")
     return int(value)
+
+
+#: Most worker processes and most samples per pair taken (past them a
+#: typo, refused before any work).
+MAX_WORKERS = 1024
+MAX_SAMPLES_PER_PAIR = 1_000_000
+
+
+def _check_seeds(reset_seeds: Any) -> List[int]:
+    if reset_seeds is None:
+        return [0]
+    if isinstance(reset_seeds, (str, bytes)) or not isinstance(reset_seeds, (list, tuple, range, np.ndarray)):
+        raise InvalidInputError(f"reset_seeds must be a list of seeds (integers >= 0), got {reset_seeds!r:.40}")
+    seeds = [_check_count("a reset seed", s, 0, 2**64 - 1) for s in reset_seeds]
+    if not seeds:
+        raise InvalidInputError("reset_seeds is empty; give at least one seed")
+    return seeds
+
+
+def _action_values(actions: Any) -> Optional[List[int]]:
+    """The action values of ``actions=`` for the toy-text and attribute
+    adapters (integers, distinct, not empty)."""
+    if actions is None:
+        return None
+    if isinstance(actions, (str, bytes)) or not isinstance(actions, (list, tuple, range, np.ndarray)):
+        raise InvalidInputError(f"actions must be a list of the environment's action values, got {actions!r:.40}")
+    values = [_check_count("an action", a, -(2**63), 2**63 - 1) for a in actions]
+    if not values or len(set(values)) != len(values):
+        raise InvalidInputError(f"actions must be distinct and not empty, got {actions!r:.40}")
+    return values
 
 
 def _names(features: Any, feature_names: Optional[Sequence[str]], width: int) -> List[str]:
@@ -95,6 +139,7 @@ def tabular_mdp(
     reset_seeds: Optional[Sequence[int]] = None,
     max_states: int = MAX_STATES,
     samples_per_pair: Optional[int] = None,
+    deterministic: bool = False,
     seed: int = 0,
     workers: int = 1,
     progress: bool = False,
@@ -110,7 +155,12 @@ def tabular_mdp(
             MiniGrid: :class:`MiniGridFeatures` of the reset room.
         adapter: how to save, restore and step the environment (default:
             :class:`MiniGridAdapter` for MiniGrid, :class:`ToyTextAdapter`
-            for toy-text environments when sampling).
+            for toy-text environments when sampling, else
+            :class:`AttributeAdapter`, the environment's instance
+            attributes). Every adapter is checked as it runs: ``save``
+            after ``restore`` must give the snapshot back, snapshots must
+            be hashable, ``step`` must return a bool, ``actions`` must not
+            be empty.
         actions: MiniGrid actions to keep (names or values; default all).
         noop: the do-nothing action (default: MiniGrid's "done" when kept).
         reset_seeds: the seeds of the reset states enumeration starts from
@@ -118,7 +168,11 @@ def tabular_mdp(
         max_states: most states to enumerate; past it, an error.
         samples_per_pair: steps per state and action to estimate stochastic
             dynamics from (default: the published table if there is one,
-            else 1, which takes the simulator as deterministic).
+            else 1: one step per pair, the simulator checked for
+            determinism by stepping each pair a second time, its random
+            state moved on, and refused where the two differ).
+        deterministic: the promise that the simulator is deterministic:
+            skips that check (half the steps).
         seed: seeds the sampling (per state and action).
         workers: worker processes for the enumeration (each gets a copy of
             the environment and adapter; they must pickle with cloudpickle).
@@ -127,12 +181,28 @@ def tabular_mdp(
     from rlsp._rlsp import _mdp_from_rows
 
     max_states = _check_count("max_states", max_states, 1)
-    workers = _check_count("workers", workers, 1)
-    seed = _check_count("seed", seed, 0)
+    workers = _check_count("workers", workers, 1, MAX_WORKERS)
+    seed = _check_count("seed", seed, 0, 2**64 - 1)
     if samples_per_pair is not None:
-        samples_per_pair = _check_count("samples_per_pair", samples_per_pair, 1)
+        samples_per_pair = _check_count("samples_per_pair", samples_per_pair, 1, MAX_SAMPLES_PER_PAIR)
+    if not isinstance(deterministic, (bool, np.bool_)):
+        raise InvalidInputError(f"deterministic must be True or False, got {deterministic!r:.40}")
+    if deterministic and samples_per_pair is not None and samples_per_pair > 1:
+        raise InvalidInputError(
+            f"deterministic=True and samples_per_pair={samples_per_pair} contradict; sample a stochastic "
+            "simulator, or promise a deterministic one"
+        )
+    if not isinstance(progress, (bool, np.bool_)):
+        raise InvalidInputError(f"progress must be True or False, got {progress!r:.40}")
     if not hasattr(env, "unwrapped"):
         raise InvalidInputError(f"env must be a Gymnasium environment, got {type(env).__name__}")
+    if adapter is not None and not isinstance(adapter, Adapter):
+        missing = [m for m in ("save", "restore", "actions", "step") if not callable(getattr(adapter, m, None))]
+        raise InvalidInputError(f"the adapter has no {missing[0]}(); see rlsp.simulators.Adapter")
+    seeds = _check_seeds(reset_seeds)
+    if noop is not None:
+        # Its upper bound, the number of actions, is checked once known.
+        _check_count("noop", noop, 0)
     table = published_table(env)
     if table is not None and samples_per_pair is None and adapter is None:
         return _from_table(env, table, features, feature_names, noop, max_states)
@@ -140,21 +210,16 @@ def tabular_mdp(
         if _is_minigrid(env):
             adapter = MiniGridAdapter(actions)
         elif table is not None or hasattr(env.unwrapped, "s"):
-            adapter = ToyTextAdapter(None if actions is None else [int(a) for a in actions])
+            adapter = ToyTextAdapter(_action_values(actions))
         else:
-            raise InvalidInputError(
-                f"rlsp cannot save and restore a {type(env.unwrapped).__name__}; pass adapter= "
-                "(an object with save, restore, actions and step: rlsp.simulators.Adapter)"
-            )
+            adapter = AttributeAdapter(actions=_action_values(actions))
     elif actions is not None:
         raise InvalidInputError("actions= chooses MiniGrid's actions for the built-in adapter; with adapter= let it choose")
     for method in ("save", "restore", "actions", "step"):
         if not callable(getattr(adapter, method, None)):
             raise InvalidInputError(f"the adapter has no {method}(); see rlsp.simulators.Adapter")
     observed = _call("save the environment's state (call env.reset() first)", adapter.save, env)
-    seeds = [0] if reset_seeds is None else [_check_count("a reset seed", s, 0) for s in reset_seeds]
-    if not seeds:
-        raise InvalidInputError("reset_seeds is empty; give at least one seed")
+    check_hashable(observed)
     samples = 1 if samples_per_pair is None else samples_per_pair
     try:
         starts = []
@@ -173,6 +238,7 @@ def tabular_mdp(
         snapshots, counts, terminal, steps, index = breadth_first(
             env, adapter, starts, max_states=max_states, samples_per_pair=samples,
             seed=seed, workers=workers, progress=progress,
+            check_determinism=samples == 1 and not deterministic,
         )
         if observed not in index:
             raise InvalidInputError(
@@ -202,9 +268,12 @@ def tabular_mdp(
         terminal=terminal,
         action_values=list(adapter.actions(env)),
         index=index,
+        env_class=env_class(env),
     )
     n, na = len(snapshots), len(enumeration.action_values)
     names = _names(features, feature_names, phi.shape[1])
+    if noop is not None:
+        noop = _check_count("noop", noop, 0, na - 1)
     return _mdp_from_rows(n, na, noop, offsets, cols, probs, phi.ravel(), names, enumeration)
 
 
@@ -247,8 +316,11 @@ def _from_table(env: Any, table: Any, features: Features, feature_names: Any, no
         max_standard_error=None,
         terminal=terminal,
         action_values=list(range(na)),
+        env_class=env_class(env),
     )
     names = _names(features, feature_names, phi.shape[1])
+    if noop is not None:
+        noop = _check_count("noop", noop, 0, na - 1)
     return _mdp_from_rows(n, na, noop, offsets, cols, probs, phi.ravel(), names, enumeration)
 
 

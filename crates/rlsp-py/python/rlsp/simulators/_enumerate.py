@@ -19,6 +19,21 @@ _PROGRESS_AFTER_SECONDS = 2.0
 _PARALLEL_LEVEL = 64
 
 
+class UnknownStateError(InvalidInputError):
+    """The environment is in a state the MDP does not hold (``state``: the
+    adapter's snapshot of it)."""
+
+    def __init__(self, message: str, state: Any = None) -> None:
+        super().__init__(message)
+        self.state = state
+
+
+def env_class(env: Any) -> str:
+    """The class of ``env.unwrapped``, as ``module.QualifiedName``."""
+    t = type(env.unwrapped)
+    return f"{t.__module__}.{t.__qualname__}"
+
+
 class Enumeration:
     """How an MDP was made from a simulator (``TabularMdp.simulator``):
     the snapshot of each state, and how its dynamics were found.
@@ -38,6 +53,9 @@ class Enumeration:
         terminal: ``[S]`` bool, the states where an episode ended (they
             absorb).
         action_values: the environment's action of each MDP action.
+        env_class: the class of the environment it was made from
+            (``module.QualifiedName``), which every environment mapped to
+            the MDP must be.
     """
 
     def __init__(
@@ -51,7 +69,9 @@ class Enumeration:
         terminal: np.ndarray,
         action_values: List[int],
         index: Optional[Dict[Hashable, int]] = None,
+        env_class: Optional[str] = None,
     ) -> None:
+        self.env_class = env_class
         self.source = source
         self.adapter = adapter
         self.snapshots = snapshots
@@ -66,7 +86,19 @@ class Enumeration:
     def n_states(self) -> int:
         return len(self.snapshots)
 
+    def check_env(self, env: Any) -> None:
+        """Refuses an environment of another class than the MDP's."""
+        if not hasattr(env, "unwrapped"):
+            raise InvalidInputError(f"env must be a Gymnasium environment, got {type(env).__name__}")
+        want = getattr(self, "env_class", None)
+        if want is not None and env_class(env) != want:
+            raise InvalidInputError(
+                f"the MDP was made from a {want.rsplit('.', 1)[-1]}, not a {type(env.unwrapped).__name__} "
+                f"({env_class(env)}); map an environment of the MDP's own kind"
+            )
+
     def save(self, env: Any) -> Hashable:
+        self.check_env(env)
         if self.adapter is None:
             s = getattr(env.unwrapped, "s", None)
             if s is None:
@@ -82,18 +114,30 @@ class Enumeration:
     def state_index(self, env: Any) -> int:
         """The MDP's index of the environment's current state."""
         key = self.save(env)
-        i = self._index.get(key)
+        try:
+            i = self._index.get(key)
+        except TypeError:
+            check_hashable(key)
+            raise
         if i is None:
-            raise InvalidInputError(
-                f"the environment's state is not among the {self.n_states} states of the MDP "
-                "(enumerated from its reset states); reset it, or enumerate with a larger max_states"
+            raise UnknownStateError(
+                f"the environment's state ({self.describe(key)}) is not among the {self.n_states} states of the MDP "
+                "(enumerated from its reset states); reset it, or enumerate with a larger max_states",
+                key,
             )
         return i
 
+    def describe(self, snapshot: Hashable) -> str:
+        """A snapshot in words, short enough for a message."""
+        describe = getattr(self.adapter, "describe", None)
+        text = describe(snapshot) if describe is not None else repr(snapshot)
+        return text if len(text) <= 160 else text[:157] + "..."
+
     def restore(self, env: Any, i: int) -> None:
         """Puts the environment into the MDP's state ``i``."""
-        if not isinstance(i, (int, np.integer)) or not 0 <= int(i) < self.n_states:
+        if isinstance(i, bool) or not isinstance(i, (int, np.integer)) or not 0 <= int(i) < self.n_states:
             raise InvalidInputError(f"state {i!r} is not one of the MDP's states 0..{self.n_states - 1}")
+        self.check_env(env)
         if self.adapter is None:
             env.unwrapped.s = int(i)
         else:
@@ -117,33 +161,146 @@ def _reseed(env: Any, seed: Sequence[int]) -> None:
     env.unwrapped.np_random = np.random.default_rng(list(seed))
 
 
+def _unhashable(value: Any) -> str:
+    """The type name of the first part of ``value`` that cannot be hashed."""
+    if isinstance(value, tuple):
+        for v in value:
+            try:
+                hash(v)
+            except TypeError:
+                return _unhashable(v)
+    return type(value).__name__
+
+
+def check_hashable(key: Any) -> None:
+    """Refuses a snapshot that cannot be a dictionary key."""
+    try:
+        hash(key)
+    except TypeError:
+        raise InvalidInputError(
+            f"the adapter's save returned a snapshot holding a {_unhashable(key)}, which cannot be hashed; "
+            "a snapshot must be hashable (tuples, numbers, strings, bytes: a numpy array as arr.tobytes() or "
+            "tuple(arr.tolist()), a list as a tuple)"
+        ) from None
+
+
+def _same(x: Any, y: Any) -> bool:
+    """Whether two snapshots (or outcomes) are equal; snapshots that cannot
+    be compared are refused as unhashable ones are."""
+    try:
+        return bool(x == y)
+    except Exception as e:  # noqa: BLE001 - numpy arrays in a snapshot, most often
+        for v in (x, y):
+            check_hashable(v)
+            if isinstance(v, tuple):
+                for part in v:
+                    check_hashable(part)
+        raise InvalidInputError(
+            f"the adapter's snapshots cannot be compared ({type(e).__name__}: {e}); a snapshot must be hashable "
+            "and compare with =="
+        ) from e
+
+
+def _stepped(adapter: Adapter, env: Any, value: Any) -> bool:
+    ended = adapter.step(env, value)
+    if not isinstance(ended, (bool, np.bool_)):
+        raise InvalidInputError(
+            f"the adapter's step must return a bool (did the episode end?), got a {type(ended).__name__}; "
+            "return terminated, not the 5-tuple of env.step"
+        )
+    return bool(ended)
+
+
+def _outcome(env: Any, adapter: Adapter, i: int, snap: Hashable, value: Any, restore: bool) -> Tuple[Hashable, bool]:
+    """(next snapshot, episode ended) of ``value`` stepped from ``snap``."""
+    try:
+        if restore:
+            adapter.restore(env, snap)
+        ended = _stepped(adapter, env, value)
+        return (adapter.save(env), ended)
+    except RlspError:
+        raise
+    except Exception as e:  # noqa: BLE001 - the simulator's or adapter's failure, reported once
+        raise InvalidInputError(
+            f"the simulator failed in state {i}, action {value} ({type(e).__name__}: {e}); "
+            "check the adapter's save, restore and step"
+        ) from e
+
+
+def _diagnose(
+    env: Any, adapter: Adapter, i: int, snap: Hashable, value: Any, outcomes: Sequence[Tuple[Hashable, bool]]
+) -> None:
+    """Raises the error of a pair whose two steps differed: a restore that
+    does not restore (tried on the state and both outcomes, which a restore
+    that does nothing cannot all pass), else a simulator stochastic or not
+    all in its snapshot."""
+    for target in [snap] + [o[0] for o in outcomes]:
+        adapter.restore(env, target)
+        again = adapter.save(env)
+        if not _same(again, target):
+            raise InvalidInputError(
+                "the adapter does not restore: save() after restore(snapshot) gave another snapshot "
+                f"({again!r:.60} for {target!r:.60}); restore must put back everything save records"
+            )
+    raise InvalidInputError(
+        f"stepping state {i} with action {value} twice gave two different outcomes: the environment is "
+        "stochastic, or the adapter's snapshot leaves out part of the state its step reads; for a "
+        "stochastic environment pass samples_per_pair=k (or, where it publishes env.unwrapped.P, leave "
+        "adapter= out to convert the table); for a deterministic one make save() hold everything step "
+        "reads, or pass deterministic=True to skip this check"
+    )
+
+
 def _expand(
-    env: Any, adapter: Adapter, states: Sequence[Tuple[int, Hashable]], actions: Sequence[int], samples: int, seed: int
+    env: Any,
+    adapter: Adapter,
+    states: Sequence[Tuple[int, Hashable]],
+    actions: Sequence[int],
+    samples: int,
+    seed: int,
+    check: bool = False,
 ) -> List[List[List[Tuple[Hashable, bool]]]]:
     """For each (MDP index, snapshot) and action, the outcome of each
-    sample: (next snapshot, episode ended)."""
+    sample: (next snapshot, episode ended). Checks on the way that
+    ``save`` after ``restore`` gives the snapshot back, that ``step``
+    returns a bool and, with ``check``, that stepping each pair a second
+    time (the simulator's random state moved on by the first steps) gives
+    the same outcome."""
     out = []
     for i, snap in states:
         per_action = []
+        try:
+            adapter.restore(env, snap)
+            again = adapter.save(env)
+        except RlspError:
+            raise
+        except Exception as e:  # noqa: BLE001 - the simulator's or adapter's failure, reported once
+            raise InvalidInputError(
+                f"the simulator failed restoring state {i} ({type(e).__name__}: {e}); check the adapter's save and restore"
+            ) from e
+        if not _same(again, snap):
+            raise InvalidInputError(
+                "the adapter does not restore: save() after restore(snapshot) gave another snapshot "
+                f"({again!r:.60} for {snap!r:.60}); restore must put back everything save records"
+            )
         for a, value in enumerate(actions):
             if samples > 1:
                 # Seeded by state and action: the same counts whatever the
                 # number of workers.
                 _reseed(env, (seed, i, a))
             outcomes = []
-            for _ in range(samples):
-                try:
-                    adapter.restore(env, snap)
-                    ended = adapter.step(env, value)
-                    outcomes.append((adapter.save(env), ended))
-                except RlspError:
-                    raise
-                except Exception as e:  # noqa: BLE001 - the simulator's or adapter's failure, reported once
-                    raise InvalidInputError(
-                        f"the simulator failed in state {i}, action {value} ({type(e).__name__}: {e}); "
-                        "check the adapter's save, restore and step"
-                    ) from e
+            for k in range(samples):
+                outcomes.append(_outcome(env, adapter, i, snap, value, restore=bool(k or a)))
             per_action.append(outcomes)
+        if check:
+            # Each pair again, in the same order: the simulator's random
+            # state has moved on, and so has any state the snapshot leaves
+            # out (a lamp toggled once per pass is the other way round in
+            # every pair).
+            for a in range(len(actions)):
+                second = _outcome(env, adapter, i, snap, actions[a], restore=True)
+                if not _same(second, per_action[a][0]):
+                    _diagnose(env, adapter, i, snap, actions[a], [per_action[a][0], second])
         out.append(per_action)
     return out
 
@@ -158,9 +315,9 @@ def _worker_init(payload: bytes) -> None:
     _WORKER["env"], _WORKER["adapter"] = cloudpickle.loads(payload)
 
 
-def _worker_expand(args: Tuple[Sequence[Tuple[int, Hashable]], Sequence[int], int, int]) -> Any:
-    states, actions, samples, seed = args
-    return _expand(_WORKER["env"], _WORKER["adapter"], states, actions, samples, seed)
+def _worker_expand(args: Tuple[Sequence[Tuple[int, Hashable]], Sequence[int], int, int, bool]) -> Any:
+    states, actions, samples, seed, check = args
+    return _expand(_WORKER["env"], _WORKER["adapter"], states, actions, samples, seed, check)
 
 
 class _Progress:
@@ -209,23 +366,31 @@ def breadth_first(
     seed: int,
     workers: int,
     progress: bool,
+    check_determinism: bool = False,
 ) -> "Search":
     """Every state reachable from ``starts`` through ``adapter.step``: the
     snapshots in breadth-first order, the successor counts of each state
     and action, which states ended an episode (they absorb), and the steps
-    taken."""
+    taken. With ``check_determinism`` each pair is stepped twice and a
+    difference refused (see :func:`_expand`)."""
     try:
         actions = list(adapter.actions(env))
     except RlspError:
         raise
     except Exception as e:  # noqa: BLE001
         raise InvalidInputError(f"the adapter's actions(env) failed ({type(e).__name__}: {e})") from e
+    if not actions:
+        raise InvalidInputError("the adapter's actions(env) is empty; the MDP needs at least one action")
     snapshots: List[Hashable] = []
     index: Dict[Hashable, int] = {}
     terminal: List[bool] = []
 
     def add(key: Hashable, ended: bool) -> int:
-        i = index.get(key)
+        try:
+            i = index.get(key)
+        except TypeError:
+            check_hashable(key)
+            raise
         if i is None:
             if len(snapshots) >= max_states:
                 raise InvalidInputError(
@@ -276,7 +441,7 @@ def breadth_first(
                 jobs = []
                 for begin in range(0, len(level), chunk):
                     part = [(i, snapshots[i]) for i in level[begin : begin + chunk]]
-                    jobs.append((part, pool.submit(_worker_expand, (part, actions, samples_per_pair, seed))))
+                    jobs.append((part, pool.submit(_worker_expand, (part, actions, samples_per_pair, seed, check_determinism))))
                 for part, job in jobs:
                     try:
                         done = job.result()
@@ -297,7 +462,7 @@ def breadth_first(
                 if i in results:
                     outcomes = results.pop(i)
                 else:
-                    outcomes = _expand(env, adapter, [(i, snapshots[i])], actions, samples_per_pair, seed)[0]
+                    outcomes = _expand(env, adapter, [(i, snapshots[i])], actions, samples_per_pair, seed, check_determinism)[0]
                 row = []
                 for per_action in outcomes:
                     successors: Dict[int, int] = {}

@@ -1,0 +1,348 @@
+"""Environments whose state is their instance attributes, enumerated with
+no adapter code (rlsp.simulators.AttributeAdapter), and the checks every
+adapter passes through (a restore that does nothing, an unhashable
+snapshot, a step returning Gymnasium's 5-tuple, a stochastic simulator
+taken as deterministic)."""
+
+import copy
+import enum
+import pickle
+from collections import deque
+
+import gymnasium as gym
+import numpy as np
+import pytest
+from gymnasium import spaces
+
+import rlsp
+from rlsp.simulators import AttributeAdapter
+
+
+class Light(enum.Enum):
+    OFF = 0
+    ON = 1
+
+
+class PlainGrid(gym.Env):
+    """A 4 x 3 room written as a third party would: the agent's position a
+    numpy array moved in place, a switch that, once stepped on in the light,
+    stays on (a bool), a lamp toggled by action 4 (an enum), the goal ending
+    the episode once the switch is on. Constants: a dict of directions, a set of walls,
+    a name, the spaces."""
+
+    metadata = {"render_modes": []}
+
+    def __init__(self):
+        self.observation_space = spaces.Box(0, 3, (4,), np.int64)
+        self.action_space = spaces.Discrete(5)
+        self.directions = {0: np.array([1, 0]), 1: np.array([-1, 0]), 2: np.array([0, 1]), 3: np.array([0, -1])}
+        self.walls = {(1, 1), (2, 1)}
+        self.size = (4, 3)
+        self.name = "plain"
+        self.switch, self.goal = (3, 0), (3, 2)
+        self.pos = None
+        self.switched = False
+        self.light = Light.OFF
+
+    def _obs(self):
+        return np.array([self.pos[0], self.pos[1], int(self.switched), self.light.value])
+
+    def reset(self, *, seed=None, options=None):
+        super().reset(seed=seed)
+        self.pos = np.array([0, 0])
+        self.switched = False
+        self.light = Light.OFF
+        return self._obs(), {}
+
+    def step(self, action):
+        if action == 4:
+            self.light = Light.ON if self.light is Light.OFF else Light.OFF
+        else:
+            nxt = self.pos + self.directions[int(action)]
+            inside = 0 <= nxt[0] < self.size[0] and 0 <= nxt[1] < self.size[1]
+            if inside and tuple(nxt) not in self.walls:
+                self.pos += self.directions[int(action)]  # in place
+        if tuple(self.pos) == self.switch and self.light is Light.ON:
+            self.switched = True
+        terminated = tuple(self.pos) == self.goal and self.switched
+        return self._obs(), float(terminated), terminated, False, {}
+
+
+def key(env):
+    u = env.unwrapped
+    return (tuple(int(v) for v in u.pos), bool(u.switched), u.light)
+
+
+def independent_count(env):
+    """Breadth-first over deep copies, keyed by hand: no rlsp code."""
+    start = copy.deepcopy(env)
+    seen = {key(start)}
+    queue = deque([(start, False)])
+    while queue:
+        e, ended = queue.popleft()
+        if ended:
+            continue
+        for a in range(5):
+            nxt = copy.deepcopy(e)
+            _, _, terminated, _, _ = nxt.unwrapped.step(a)
+            if key(nxt) not in seen:
+                seen.add(key(nxt))
+                queue.append((nxt, terminated))
+    return len(seen)
+
+
+def features(env):
+    u = env.unwrapped
+    return [float(tuple(u.pos) == u.goal), float(u.switched), float(u.light is Light.ON)]
+
+
+def reset_grid(seed=0):
+    env = PlainGrid()
+    env.reset(seed=seed)
+    return env
+
+
+def test_an_attribute_environment_enumerates_with_no_adapter_to_the_independent_count():
+    env = reset_grid()
+    mdp = rlsp.TabularMdp.from_gymnasium(env, features)
+    n = independent_count(reset_grid())
+    # By hand: 12 cells less 2 walls = 10; the switch off on the 9 cells
+    # other than the switch cell with the lamp either way, and on the switch
+    # cell in the dark: 19; on, on all 10 cells with the lamp either way:
+    # 20; 39 in all.
+    assert mdp.n_states == n == 39
+    assert isinstance(mdp.simulator.adapter, AttributeAdapter)
+    assert mdp.simulator.adapter.attributes == ["directions", "walls", "size", "name", "switch", "goal", "pos",
+                                               "switched", "light"]
+    # the environment is left where it was
+    assert key(env) == key(reset_grid())
+
+
+def test_the_mdp_replays_the_real_environment_step_for_step():
+    env = reset_grid()
+    mdp = rlsp.TabularMdp.from_gymnasium(env, features)
+    P = mdp.transitions.tocsr()
+    rng = np.random.default_rng(3)
+    probe = reset_grid()
+    for episode in range(40):
+        real = reset_grid()
+        s = mdp.state_index(real)
+        ended = False
+        for t in range(20):
+            a = int(rng.integers(5))
+            row = P[s * mdp.n_actions + a]
+            assert row.nnz == 1
+            nxt = int(row.indices[0])
+            if ended:
+                assert nxt == s  # absorbing
+                continue
+            _, _, ended, _, _ = real.step(a)
+            assert mdp.state_index(real) == nxt
+            mdp.restore(probe, nxt)
+            assert key(probe) == key(real)
+            np.testing.assert_array_equal(mdp.features[nxt], features(real))
+            s = nxt
+
+
+def test_snapshots_are_copies_never_aliases():
+    env = reset_grid()
+    adapter = AttributeAdapter()
+    before = adapter.save(env)
+    env.step(0)  # moves self.pos in place
+    assert adapter.save(env) != before
+    adapter.restore(env, before)
+    assert key(env) == ((0, 0), False, Light.OFF)
+    first = env.unwrapped.pos
+    env.step(0)
+    adapter.restore(env, before)
+    # a fresh array each time: stepping never wrote into the snapshot
+    assert env.unwrapped.pos is not first
+    assert key(env) == ((0, 0), False, Light.OFF)
+    # equal states give equal, hashable snapshots, from another instance too
+    assert adapter.save(copy.deepcopy(env)) == before
+    assert hash(adapter.save(reset_grid())) == hash(before)
+
+
+def test_constants_are_one_marker_and_left_alone():
+    env = reset_grid()
+    adapter = AttributeAdapter()
+    snap = adapter.save(env)
+    names = adapter.attributes
+    # np_random and the spaces are not attributes of the snapshot
+    assert "np_random" not in names and "_np_random" not in names and "action_space" not in names
+    # the constants are the shared marker
+    markers = {n for n, v in zip(names, snap) if v is rlsp.simulators.attributes.SAME}
+    assert {"directions", "walls", "size", "name", "switch", "goal"} <= markers
+    directions = env.unwrapped.directions
+    env.step(0)
+    adapter.restore(env, snap)
+    assert env.unwrapped.directions is directions  # not rebuilt
+
+
+def test_named_attributes_and_their_refusals():
+    env = reset_grid()
+    adapter = AttributeAdapter(attributes=["pos", "switched", "light"])
+    mdp = rlsp.TabularMdp.from_gymnasium(env, features, adapter=adapter)
+    assert mdp.n_states == 39
+    assert adapter.attributes == ["pos", "switched", "light"]
+    with pytest.raises(rlsp.InvalidInputError, match="PlainGrid has no attribute 'where' after reset"):
+        rlsp.TabularMdp.from_gymnasium(reset_grid(), features, adapter=AttributeAdapter(attributes=["where"]))
+    with pytest.raises(rlsp.InvalidInputError, match="attributes must be a list of attribute names"):
+        AttributeAdapter(attributes="pos")
+    with pytest.raises(rlsp.InvalidInputError, match="attributes is empty"):
+        AttributeAdapter(attributes=[])
+
+
+class Widget:
+    """An object AttributeAdapter has no way to compare."""
+
+
+def test_an_attribute_it_cannot_snapshot_is_named():
+    env = reset_grid()
+    env.unwrapped.helper = Widget()
+    with pytest.raises(
+        rlsp.InvalidInputError,
+        match=r"AttributeAdapter cannot snapshot PlainGrid.helper \(a Widget: .*name the state attributes without it, "
+        r"AttributeAdapter\(attributes=\[...\]\), or write an adapter",
+    ):
+        rlsp.TabularMdp.from_gymnasium(env, features)
+    # nested: the path inside the attribute is named
+    env = reset_grid()
+    env.unwrapped.extras = {"w": [1, Widget()]}
+    with pytest.raises(rlsp.InvalidInputError, match=r"PlainGrid.extras\['w'\]\[1\] \(a Widget"):
+        rlsp.TabularMdp.from_gymnasium(env, features)
+    # naming the state leaves it out
+    mdp = rlsp.TabularMdp.from_gymnasium(env, features, adapter=AttributeAdapter(attributes=["pos", "switched", "light"]))
+    assert mdp.n_states == 39
+
+
+def test_a_pickled_mdp_maps_a_fresh_environment():
+    env = reset_grid()
+    mdp = rlsp.TabularMdp.from_gymnasium(env, features)
+    m = pickle.loads(pickle.dumps(mdp))
+    fresh = reset_grid()
+    for _ in range(3):
+        fresh.step(0)
+    assert m.state_index(fresh) == mdp.state_index(fresh)
+    m.restore(fresh, 5)
+    assert m.state_index(fresh) == 5
+
+
+def test_a_state_outside_the_mdp_is_named():
+    env = reset_grid()
+    mdp = rlsp.TabularMdp.from_gymnasium(env, features)
+    env.unwrapped.pos = np.array([1, 1])  # a wall
+    with pytest.raises(rlsp.simulators.UnknownStateError, match=r"state \(.*pos=array\(\[1, 1\]\).*\) is not among the 39"):
+        mdp.state_index(env)
+
+
+def test_an_environment_of_another_class_is_refused():
+    env = reset_grid()
+    mdp = rlsp.TabularMdp.from_gymnasium(env, features)
+    lake = gym.make("FrozenLake-v1")
+    lake.reset(seed=0)
+    with pytest.raises(rlsp.InvalidInputError, match="the MDP was made from a PlainGrid, not a FrozenLakeEnv"):
+        mdp.state_index(lake)
+    with pytest.raises(rlsp.InvalidInputError, match="the MDP was made from a PlainGrid, not a FrozenLakeEnv"):
+        mdp.restore(lake, 0)
+
+
+# Checks of every adapter.
+
+
+class Forgetful:
+    """Saves the grid's state but its restore does nothing."""
+
+    def save(self, env):
+        return key(env)
+
+    def restore(self, env, snapshot):
+        pass
+
+    def actions(self, env):
+        return list(range(5))
+
+    def step(self, env, action):
+        _, _, terminated, _, _ = env.unwrapped.step(action)
+        return terminated
+
+
+class ArraySnapshot(Forgetful):
+    def save(self, env):
+        return (env.unwrapped.pos.copy(), env.unwrapped.switched)
+
+
+class FiveTuple(Forgetful):
+    def restore(self, env, snapshot):
+        u = env.unwrapped
+        u.pos, u.switched, u.light = np.array(snapshot[0]), snapshot[1], snapshot[2]
+
+    def step(self, env, action):
+        return env.unwrapped.step(action)
+
+
+class NoActions(FiveTuple):
+    def actions(self, env):
+        return []
+
+
+class LeavesOutTheLamp(FiveTuple):
+    """Saves where the agent is and the switch, not the lamp: whether
+    stepping onto the switch turns it on depends on how the last steps left
+    the lamp."""
+
+    def save(self, env):
+        return (tuple(int(v) for v in env.unwrapped.pos), env.unwrapped.switched)
+
+    def restore(self, env, snapshot):
+        env.unwrapped.pos = np.array(snapshot[0])
+        env.unwrapped.switched = snapshot[1]
+
+    def step(self, env, action):
+        _, _, terminated, _, _ = env.unwrapped.step(action)
+        return terminated
+
+
+@pytest.mark.parametrize(
+    "adapter,message",
+    [
+        (Forgetful(), r"the adapter does not restore: save\(\) after restore\(snapshot\) gave another snapshot"),
+        (ArraySnapshot(), "save returned a snapshot holding a ndarray, which cannot be hashed; a snapshot must be hashable"),
+        (FiveTuple(), "the adapter's step must return a bool .*, got a tuple; return terminated, not the 5-tuple"),
+        (NoActions(), r"the adapter's actions\(env\) is empty"),
+        (LeavesOutTheLamp(), "twice gave two different outcomes: the environment is stochastic, or the adapter's "
+                               "snapshot leaves out part of the state"),
+    ],
+)
+def test_an_adapter_that_lies_is_refused(adapter, message):
+    env = reset_grid()
+    with pytest.raises(rlsp.InvalidInputError, match=message):
+        rlsp.TabularMdp.from_gymnasium(env, features, adapter=adapter)
+
+
+def test_a_stochastic_simulator_is_not_taken_as_deterministic():
+    env = gym.make("FrozenLake-v1", is_slippery=True)
+    env.reset(seed=0)
+    feats = lambda e: [float(e.unwrapped.s)]  # noqa: E731
+    with pytest.raises(rlsp.InvalidInputError, match="pass samples_per_pair=k .or, where it publishes env.unwrapped.P"):
+        rlsp.TabularMdp.from_gymnasium(env, feats, adapter=rlsp.simulators.ToyTextAdapter())
+    # the user's promise skips the check (and gets one sample per pair)
+    mdp = rlsp.TabularMdp.from_gymnasium(env, feats, adapter=rlsp.simulators.ToyTextAdapter(), deterministic=True)
+    assert mdp.simulator.samples_per_pair == 1
+    # sampling, and the exact table, are as before
+    assert rlsp.TabularMdp.from_gymnasium(env, feats, adapter=rlsp.simulators.ToyTextAdapter(),
+                                          samples_per_pair=20).n_states == 16
+    assert rlsp.TabularMdp.from_gymnasium(env, feats).simulator.source == "published table"
+
+
+def test_deterministic_gives_the_same_mdp_with_half_the_steps():
+    checked = rlsp.TabularMdp.from_gymnasium(reset_grid(), features)
+    promised = rlsp.TabularMdp.from_gymnasium(reset_grid(), features, deterministic=True)
+    assert (checked.transitions != promised.transitions).nnz == 0
+    np.testing.assert_array_equal(checked.features, promised.features)
+
+
+def test_the_lamp_left_out_gives_a_wrong_mdp_only_when_promised_deterministic():
+    # What the check protects against: without it, one silent, wrong MDP.
+    wrong = rlsp.TabularMdp.from_gymnasium(reset_grid(), lambda e: [0.0], adapter=LeavesOutTheLamp(), deterministic=True)
+    assert wrong.n_states != 39
