@@ -457,10 +457,10 @@ def test_a_step_that_ends_the_episode_makes_its_state_absorb_whatever_the_order(
 def test_the_environment_is_left_in_s0_when_enumeration_is_refused():
     env = gym.make("FrozenLake-v1")
     env.reset(seed=0)
-    env.unwrapped.s = 5
-    with pytest.raises(rlsp.InvalidInputError, match="give features"):
-        rlsp.TabularMdp.from_gymnasium(env, adapter=Chain())
-    assert env.unwrapped.s == 5
+    env.unwrapped.s = 2
+    with pytest.raises(rlsp.InvalidInputError, match="must be finite"):
+        rlsp.TabularMdp.from_gymnasium(env, lambda e: [float("nan")], adapter=Chain())
+    assert env.unwrapped.s == 2
 
 
 def test_an_environment_without_a_state_is_refused():

@@ -137,6 +137,8 @@ class TabularMdp:
         """The MDP's index of the environment's current state."""
     def restore(self, env: Any, i: int) -> None:
         """Puts the environment into the MDP's state i."""
+    def to_seals(self, reward: Any, horizon: Any, initial_state_dist: Any = None) -> Any:
+        """This MDP as seals' TabularModelPOMDP (rlsp.simulators.to_seals)."""
     @property
     def n_states(self) -> int: ...
     @property

@@ -285,6 +285,25 @@ impl PyTabularMdp {
         Ok(())
     }
 
+    /// This MDP as seals' ``TabularModelPOMDP``: the same transitions
+    /// ``[S, A, S]``, the features as its observation matrix (so
+    /// ``from_seals`` gives the MDP back), the ``reward`` given (``[S]``,
+    /// ``[S, A]`` or ``[S, A, S]``), ``horizon`` (or None: no limit) and
+    /// ``initial_state_dist`` (default: state 0). As
+    /// ``rlsp.simulators.to_seals``.
+    #[pyo3(signature = (reward, horizon, initial_state_dist=None))]
+    fn to_seals<'py>(
+        slf: &Bound<'py, Self>,
+        reward: &Bound<'py, PyAny>,
+        horizon: &Bound<'py, PyAny>,
+        initial_state_dist: Option<&Bound<'py, PyAny>>,
+    ) -> PyResult<Bound<'py, PyAny>> {
+        slf.py()
+            .import("rlsp.simulators")?
+            .getattr("to_seals")?
+            .call1((slf, reward, horizon, initial_state_dist))
+    }
+
     /// Pickles as its transitions rows, features, names and no-op.
     fn __reduce__<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyTuple>> {
         let m = &self.inner;

@@ -7,20 +7,26 @@ call :func:`tabular_mdp` and :func:`problem` here.
 - Environments that publish their transition table (Gymnasium's toy-text
   FrozenLake, CliffWalking, Taxi: ``env.unwrapped.P``) convert exactly.
 - Any environment whose state can be saved and restored (MiniGrid built in,
-  :class:`MiniGridAdapter`; any other through an :class:`Adapter`) is
-  enumerated breadth-first from its reset state(s) through its own
-  ``step``, up to ``max_states``; states where an episode ends absorb.
+  :class:`MiniGridAdapter`; an environment whose state is its instance
+  attributes, :class:`AttributeAdapter`, chosen by itself; any other
+  through an :class:`Adapter`) is enumerated breadth-first from its reset
+  state(s) through its own ``step``, up to ``max_states``; states where an
+  episode ends absorb. Every adapter is checked as it runs.
 - Stochastic simulators: ``samples_per_pair`` steps per state and action
   (seeded), the empirical distribution used, the largest standard error
-  reported (``mdp.simulator.max_standard_error``).
+  reported (``mdp.simulator.max_standard_error``). Without it, each pair is
+  stepped twice and a difference refused (``deterministic=True`` skips
+  the check).
 
 ``mdp.state_index(env)`` and ``mdp.restore(env, i)`` map between the
 simulator and the MDP; :func:`rollout_return` scores a robot's policy in the
-real simulator.
+real simulator; :class:`RewardWrapper` gives the environment the reward
+RLSP inferred, for any RL library to train on.
 """
 
 from __future__ import annotations
 
+import copy
 from typing import Any, Callable, Dict, List, Optional, Sequence, Union
 
 import numpy as np
@@ -34,10 +40,14 @@ from rlsp.simulators._enumerate import (
     counts_to_rows,
     env_class,
     feature_matrix,
+    observations,
 )
 from rlsp.simulators._protocol import Adapter
 from rlsp.simulators.attributes import AttributeAdapter
+from rlsp.simulators.export import to_seals
 from rlsp.simulators.minigrid import MiniGridAdapter, MiniGridFeatures
+from rlsp.simulators.observation import OneHotObservation, discrete_size
+from rlsp.simulators.reward import RewardWrapper
 from rlsp.simulators.rollout import rollout_return
 from rlsp.simulators.toy_text import ToyTextAdapter, published_table, table_rows
 
@@ -47,11 +57,14 @@ __all__ = [
     "Enumeration",
     "MiniGridAdapter",
     "MiniGridFeatures",
+    "OneHotObservation",
+    "RewardWrapper",
     "ToyTextAdapter",
     "problem",
     "rollout_return",
     "UnknownStateError",
     "tabular_mdp",
+    "to_seals",
 ]
 
 #: Default most states an enumeration may reach.
@@ -132,6 +145,7 @@ def tabular_mdp(
     env: Any,
     features: Features = None,
     *,
+    obs_features: Optional[Callable[[Any], Any]] = None,
     feature_names: Optional[Sequence[str]] = None,
     adapter: Optional[Adapter] = None,
     actions: Optional[Sequence[Any]] = None,
@@ -152,7 +166,14 @@ def tabular_mdp(
         features: ``features(env) -> [F]`` in the environment's current
             state (names from ``feature_names`` or the callable's ``names``);
             for a published table also an array ``[S, F]``. Default for
-            MiniGrid: :class:`MiniGridFeatures` of the reset room.
+            MiniGrid: :class:`MiniGridFeatures` of the reset room; for a
+            ``Discrete`` observation space, the observation one-hot
+            (:class:`OneHotObservation`, features ``obs_<value>``).
+        obs_features: in place of ``features``, ``obs_features(obs) -> [F]``
+            of a state's observation: the one ``env.step`` returned
+            entering the state from the one it was first found from (the
+            reset's for a start; a published table's state is its
+            observation). Give one or the other.
         adapter: how to save, restore and step the environment (default:
             :class:`MiniGridAdapter` for MiniGrid, :class:`ToyTextAdapter`
             for toy-text environments when sampling, else
@@ -199,13 +220,19 @@ def tabular_mdp(
     if adapter is not None and not isinstance(adapter, Adapter):
         missing = [m for m in ("save", "restore", "actions", "step") if not callable(getattr(adapter, m, None))]
         raise InvalidInputError(f"the adapter has no {missing[0]}(); see rlsp.simulators.Adapter")
+    if features is not None and obs_features is not None:
+        raise InvalidInputError(
+            "give features= (a callable of the environment) or obs_features= (a callable of the observation), not both"
+        )
+    if obs_features is not None and not callable(obs_features):
+        raise InvalidInputError(f"obs_features must be a callable obs_features(obs) -> [F], got {type(obs_features).__name__}")
     seeds = _check_seeds(reset_seeds)
     if noop is not None:
         # Its upper bound, the number of actions, is checked once known.
         _check_count("noop", noop, 0)
     table = published_table(env)
     if table is not None and samples_per_pair is None and adapter is None:
-        return _from_table(env, table, features, feature_names, noop, max_states)
+        return _from_table(env, table, features, obs_features, feature_names, noop, max_states)
     if adapter is None:
         if _is_minigrid(env):
             adapter = MiniGridAdapter(actions)
@@ -223,29 +250,49 @@ def tabular_mdp(
     samples = 1 if samples_per_pair is None else samples_per_pair
     try:
         starts = []
+        reset_observations = []
         for s in seeds:
-            env.reset(seed=s)
+            obs, _ = env.reset(seed=s)
             prepare = getattr(adapter, "prepare", None)
             if prepare is not None:
                 _call("prepare the adapter", prepare, env)
             starts.append(_call("save the reset state", adapter.save, env))
-        if features is None:
-            if not _is_minigrid(env):
-                raise InvalidInputError("give features: a callable features(env) -> [F] (MiniGrid alone has a default set)")
-            features = MiniGridFeatures(env)
-        if not callable(features):
+            reset_observations.append(copy.deepcopy(obs))
+        if features is None and obs_features is None:
+            if _is_minigrid(env):
+                features = MiniGridFeatures(env)
+            elif discrete_size(env) is not None:
+                obs_features = OneHotObservation(env)
+            else:
+                raise InvalidInputError(
+                    "give features= (a callable features(env) -> [F]) or obs_features= (a callable obs_features(obs) "
+                    "-> [F]); MiniGrid and Discrete observation spaces alone have a default"
+                )
+        if features is not None and not callable(features):
             raise InvalidInputError("features must be a callable features(env) -> [F] for an enumerated environment")
+        parents: Optional[Dict[int, Any]] = {} if obs_features is not None else None
         snapshots, counts, terminal, steps, index = breadth_first(
             env, adapter, starts, max_states=max_states, samples_per_pair=samples,
             seed=seed, workers=workers, progress=progress,
-            check_determinism=samples == 1 and not deterministic,
+            check_determinism=samples == 1 and not deterministic, parents=parents,
         )
         if observed not in index:
             raise InvalidInputError(
                 f"the environment's current state (s_0) is not among the {len(snapshots)} states reachable "
                 "from its reset state(s); give the reset_seeds it came from, or act from a reset"
             )
-        phi = feature_matrix(env, lambda i: adapter.restore(env, snapshots[i]), len(snapshots), features)
+        if obs_features is not None:
+            assert parents is not None
+            first_reset: Dict[int, Any] = {}
+            for key, obs in zip(starts, reset_observations):
+                first_reset.setdefault(index[key], obs)
+            seen = observations(env, adapter, snapshots, parents, first_reset, list(adapter.actions(env)))
+            of_obs = obs_features
+            phi = _observation_matrix(env, seen, of_obs)
+            features = of_obs
+        else:
+            assert features is not None
+            phi = feature_matrix(env, lambda i: adapter.restore(env, snapshots[i]), len(snapshots), features)
     except BaseException:
         # Back to s_0 if the simulator can; the first error is the one
         # reported.
@@ -277,7 +324,19 @@ def tabular_mdp(
     return _mdp_from_rows(n, na, noop, offsets, cols, probs, phi.ravel(), names, enumeration)
 
 
-def _from_table(env: Any, table: Any, features: Features, feature_names: Any, noop: Any, max_states: int) -> Any:
+def _observation_matrix(env: Any, seen: Sequence[Any], obs_features: Callable[[Any], Any]) -> np.ndarray:
+    """``obs_features`` of each state's observation, ``[S, F]``."""
+    current = [0]
+
+    def point(i: int) -> None:
+        current[0] = i
+
+    return feature_matrix(env, point, len(seen), lambda _: obs_features(seen[current[0]]), label="obs_features(obs)")
+
+
+def _from_table(
+    env: Any, table: Any, features: Features, obs_features: Any, feature_names: Any, noop: Any, max_states: int
+) -> Any:
     """A published table converted exactly."""
     from rlsp._rlsp import _mdp_from_rows
 
@@ -287,9 +346,18 @@ def _from_table(env: Any, table: Any, features: Features, feature_names: Any, no
         raise InvalidInputError(f"the table has {n} states, more than max_states = {max_states}; raise max_states")
     na = int(u.action_space.n)
     offsets, cols, probs = table_rows(table, na)
-    if features is None:
-        raise InvalidInputError("give features: a callable features(env) -> [F], or an array [S, F]")
-    if callable(features):
+    if features is None and obs_features is None:
+        if discrete_size(env) != n:
+            raise InvalidInputError(
+                "give features= (a callable features(env) -> [F], or an array [S, F]) or obs_features= "
+                "(a callable obs_features(obs) -> [F])"
+            )
+        obs_features = OneHotObservation(env)
+    if obs_features is not None:
+        # A toy-text environment's observation is its state.
+        phi = _observation_matrix(env, list(range(n)), obs_features)
+        features = obs_features
+    elif callable(features):
         saved = getattr(u, "s", None)
         try:
             phi = feature_matrix(env, lambda i: setattr(u, "s", i), n, features)

@@ -367,12 +367,15 @@ def breadth_first(
     workers: int,
     progress: bool,
     check_determinism: bool = False,
+    parents: Optional[Dict[int, Optional[Tuple[int, int]]]] = None,
 ) -> "Search":
     """Every state reachable from ``starts`` through ``adapter.step``: the
     snapshots in breadth-first order, the successor counts of each state
     and action, which states ended an episode (they absorb), and the steps
     taken. With ``check_determinism`` each pair is stepped twice and a
-    difference refused (see :func:`_expand`)."""
+    difference refused (see :func:`_expand`). ``parents``, if given, is
+    filled with the (state, action index) each state was first reached
+    from (None for a start)."""
     try:
         actions = list(adapter.actions(env))
     except RlspError:
@@ -414,7 +417,9 @@ def breadth_first(
     late: set = set()
     steps = 0
     for key in starts:
-        add(key, False)
+        j = add(key, False)
+        if parents is not None:
+            parents[j] = None
     counts: List[List[Dict[int, int]]] = []
     pool = None
     bar = _Progress(progress)
@@ -464,11 +469,13 @@ def breadth_first(
                 else:
                     outcomes = _expand(env, adapter, [(i, snapshots[i])], actions, samples_per_pair, seed, check_determinism)[0]
                 row = []
-                for per_action in outcomes:
+                for a, per_action in enumerate(outcomes):
                     successors: Dict[int, int] = {}
                     for key, ended in per_action:
                         j = add(key, ended)
                         successors[j] = successors.get(j, 0) + 1
+                        if parents is not None and j not in parents:
+                            parents[j] = (i, a)
                     row.append(successors)
                 counts.append(row)
                 bar.update(i + 1)
@@ -513,11 +520,58 @@ def counts_to_rows(counts: List[List[Dict[int, int]]]) -> Tuple[np.ndarray, np.n
     return (*compressed_rows(rows), worst)
 
 
+def observations(
+    env: Any,
+    adapter: Adapter,
+    snapshots: Sequence[Hashable],
+    parents: Dict[int, Optional[Tuple[int, int]]],
+    start_observations: Dict[int, Any],
+    actions: Sequence[Any],
+    tries: int = 100,
+) -> List[Any]:
+    """The observation of each state: the one ``env.step`` returned
+    entering it from the state it was first reached from (replayed; for a
+    stochastic simulator up to ``tries`` times until the step reaches it
+    again), or the reset's for a start; copied."""
+    import copy
+
+    out: List[Any] = []
+    for i, snap in enumerate(snapshots):
+        parent = parents.get(i)
+        if parent is None:
+            out.append(start_observations[i])
+            continue
+        j, a = parent
+        for _ in range(tries):
+            try:
+                adapter.restore(env, snapshots[j])
+                obs = env.unwrapped.step(actions[a])[0]
+                reached = _same(adapter.save(env), snap)
+            except RlspError:
+                raise
+            except Exception as e:  # noqa: BLE001 - the simulator's failure, reported once
+                raise InvalidInputError(f"the simulator failed observing state {i} ({type(e).__name__}: {e})") from e
+            if reached:
+                out.append(copy.deepcopy(obs))
+                break
+        else:
+            raise InvalidInputError(
+                f"stepping state {j} with action {actions[a]} {tries} times never reached state {i} again, so its "
+                "observation is unknown; give features= (of the environment) in place of obs_features="
+            )
+    return out
+
+
 def feature_matrix(
-    env: Any, restore: Callable[[int], None], n_states: int, features: Callable[[Any], Any]
+    env: Any,
+    restore: Callable[[int], None],
+    n_states: int,
+    features: Callable[[Any], Any],
+    label: str = "features(env)",
 ) -> np.ndarray:
     """The features callable on the environment in each state, ``[S, F]``,
-    after checking each returns the same number of finite values."""
+    after checking each returns the same number of finite values
+    (``label`` names the callable in messages)."""
     rows: List[np.ndarray] = []
     width = None
     for i in range(n_states):
@@ -525,23 +579,23 @@ def feature_matrix(
         try:
             phi = np.asarray(features(env), dtype=np.float64)
         except (TypeError, ValueError) as e:
-            raise InvalidInputError(f"features(env) in state {i} did not return numbers: {e}") from e
+            raise InvalidInputError(f"{label} in state {i} did not return numbers: {e}") from e
         except RlspError:
             raise
         except Exception as e:  # noqa: BLE001 - the user's callable failed
-            raise InvalidInputError(f"features(env) failed in state {i} ({type(e).__name__}: {e})") from e
+            raise InvalidInputError(f"{label} failed in state {i} ({type(e).__name__}: {e})") from e
         if phi.ndim != 1:
-            raise InvalidInputError(f"features(env) must return a vector [F]; in state {i} it returned shape {phi.shape}")
+            raise InvalidInputError(f"{label} must return a vector [F]; in state {i} it returned shape {phi.shape}")
         if width is None:
             width = phi.shape[0]
             if width == 0:
-                raise InvalidInputError("features(env) returned an empty vector; give at least one feature")
+                raise InvalidInputError(f"{label} returned an empty vector; give at least one feature")
         elif phi.shape[0] != width:
             raise InvalidInputError(
-                f"features(env) returned {phi.shape[0]} values in state {i} but {width} in state 0; every state needs the same features"
+                f"{label} returned {phi.shape[0]} values in state {i} but {width} in state 0; every state needs the same features"
             )
         if not np.all(np.isfinite(phi)):
             bad = phi[~np.isfinite(phi)][0]
-            raise InvalidInputError(f"features(env) returned {bad} in state {i}; every feature must be finite")
+            raise InvalidInputError(f"{label} returned {bad} in state {i}; every feature must be finite")
         rows.append(phi)
     return np.vstack(rows)
