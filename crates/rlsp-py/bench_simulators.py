@@ -3,12 +3,18 @@ step in one run, and how empirical dynamics converge.
 
     target/py-venv/bin/python crates/rlsp-py/bench_simulators.py
 
-Prints two Markdown tables (recorded in BENCHMARKS.md):
+Prints three Markdown tables (recorded in BENCHMARKS.md):
 
 - per environment, the time of one ``env.step`` in a plain loop (random
   actions, reset when an episode ends; median of 5 runs) against the time
   per enumerated transition of ``TabularMdp.from_gymnasium`` (every restore,
-  step and save included; median of 3 runs), and their ratio;
+  step and save included; median of 3 runs), with ``deterministic=True``
+  and with the determinism check (each pair stepped twice), and their
+  ratios; among the environments one whose state is plain attributes,
+  enumerated by ``AttributeAdapter``;
+- per environment, the time of one ``env.step`` of the ``gym.make``
+  environment against the same step through ``RewardWrapper`` (the state
+  looked up and its reward read; median of 5 loops of 20,000 steps);
 - on slippery FrozenLake (4 x 4; features: row and column; Alice from the
   start cell, H = 8, s_0 the cell west of the goal), the largest error of
   theta inferred from empirical dynamics against theta from the exact
@@ -56,6 +62,81 @@ def enumeration(make_env, **options):
     return seconds / transitions, mdp.n_states, transitions
 
 
+class AttributeGrid(gym.Env):
+    """A 12 x 12 room whose state is plain attributes, as a third party
+    writes one: the position a numpy array moved in place, a switch (bool)
+    turned on where it stands in the light, a lamp (int) toggled by action
+    4; constants a dict of directions and a set of walls."""
+
+    metadata = {"render_modes": []}
+
+    def __init__(self, size=12):
+        self.observation_space = gym.spaces.Box(0, size, (4,), np.int64)
+        self.action_space = gym.spaces.Discrete(5)
+        self.directions = {0: np.array([1, 0]), 1: np.array([-1, 0]), 2: np.array([0, 1]), 3: np.array([0, -1])}
+        self.size = size
+        self.walls = {(x, size // 2) for x in range(1, size - 1)}
+        self.switch = (size - 1, 0)
+        self.pos = None
+        self.switched = False
+        self.lamp = 0
+
+    def _obs(self):
+        return np.array([self.pos[0], self.pos[1], int(self.switched), self.lamp])
+
+    def reset(self, *, seed=None, options=None):
+        super().reset(seed=seed)
+        self.pos = np.array([0, 0])
+        self.switched = False
+        self.lamp = 0
+        return self._obs(), {}
+
+    def step(self, action):
+        if action == 4:
+            self.lamp = 1 - self.lamp
+        else:
+            move = self.directions[int(action)]
+            x, y = int(self.pos[0] + move[0]), int(self.pos[1] + move[1])
+            if 0 <= x < self.size and 0 <= y < self.size and (x, y) not in self.walls:
+                self.pos += move
+        if self.lamp and tuple(self.pos) == self.switch:
+            self.switched = True
+        return self._obs(), 0.0, False, False, {}
+
+
+def attribute_grid():
+    env = AttributeGrid()
+    env.reset(seed=0)
+    return env
+
+
+def grid_features(env):
+    u = env.unwrapped
+    return [float(u.switched), float(u.lamp)]
+
+
+def wrapper_overhead(make_env, mdp, actions, steps):
+    """(seconds per env.step, seconds per RewardWrapper step)."""
+    from rlsp.simulators import RewardWrapper
+
+    rng = np.random.default_rng(0)
+    chosen = [int(a) for a in rng.choice(actions, size=steps)]
+
+    def loop(env):
+        def run():
+            env.reset(seed=0)
+            for a in chosen:
+                _, _, terminated, truncated, _ = env.step(a)
+                if terminated or truncated:
+                    env.reset(seed=0)
+
+        return median_time(run, 5) / steps
+
+    plain = loop(make_env())
+    wrapped = loop(RewardWrapper(make_env(), mdp, reward=np.zeros(mdp.n_states)))
+    return plain, wrapped
+
+
 def toy_features(env):
     """FrozenLake's row and column, scaled to [0, 1]."""
     row, col = divmod(int(env.unwrapped.s), 4)
@@ -79,14 +160,39 @@ def main():
         ("MiniGrid box corridor (rooms.BOX)", BOX.env, {"actions": BOX.actions}, [ACTION_NAMES.index(a) for a in BOX.actions]),
         ("MiniGrid door rooms (rooms.DOOR)", DOOR.env, {"actions": DOOR.actions}, [ACTION_NAMES.index(a) for a in DOOR.actions]),
         ("MiniGrid 4 x 2 room, box, key, door, all 7 actions", lambda: _reset(map_room(open_room)), {}, list(range(7))),
+        ("Attribute-state 12 x 12 room (AttributeAdapter, chosen by itself)", attribute_grid, {"features": grid_features}, list(range(5))),
         ("FrozenLake 4 x 4 slippery, 100 samples per pair", frozen, {"features": toy_features, "samples_per_pair": 100}, [0, 1, 2, 3]),
     ]
-    print("| environment | states | transitions stepped | env.step alone | per enumerated transition | ratio |")
-    print("|---|---|---|---|---|---|")
+    print("| environment | states | transitions | env.step alone | per transition, deterministic=True | ratio | per transition, checked | ratio |")
+    print("|---|---|---|---|---|---|---|---|")
     for name, make, options, actions in cases:
         step = step_loop(make, actions, 20_000)
-        per, states, transitions = enumeration(make, **options)
-        print(f"| {name} | {states:,} | {transitions:,} | {step * 1e6:.1f} us | {per * 1e6:.1f} us | {per / step:.2f}x |")
+        sampled = "samples_per_pair" in options
+        per, states, transitions = enumeration(make, **options, **({} if sampled else {"deterministic": True}))
+        if sampled:
+            checked = "(sampled: no check)"
+            ratio = ""
+        else:
+            per_checked, _, _ = enumeration(make, **options)
+            checked = f"{per_checked * 1e6:.1f} us"
+            ratio = f"{per_checked / step:.2f}x"
+        print(f"| {name} | {states:,} | {transitions:,} | {step * 1e6:.1f} us | {per * 1e6:.1f} us | {per / step:.2f}x "
+              f"| {checked} | {ratio} |")
+
+    print()
+    print("| environment | env.step (gym.make) | through RewardWrapper | added per step |")
+    print("|---|---|---|---|")
+    lake = lambda: gym.make("FrozenLake-v1", is_slippery=False)  # noqa: E731
+    lake_mdp = rlsp.TabularMdp.from_gymnasium(_reset(lake()), toy_features)
+    grid_mdp = rlsp.TabularMdp.from_gymnasium(attribute_grid(), grid_features, deterministic=True)
+    door_env, door = DOOR.problem()
+    for name, make, mdp, actions in [
+        ("FrozenLake 4 x 4 (published table)", lake, lake_mdp, [0, 1, 2, 3]),
+        ("Attribute-state 12 x 12 room (AttributeAdapter)", AttributeGrid, grid_mdp, list(range(5))),
+        ("MiniGrid door rooms (rooms.DOOR)", DOOR.env, door.mdp, door.mdp.simulator.action_values),
+    ]:
+        plain, wrapped = wrapper_overhead(make, mdp, actions, 20_000)
+        print(f"| {name} | {plain * 1e6:.1f} us | {wrapped * 1e6:.1f} us | {(wrapped - plain) * 1e6:.1f} us |")
 
     print()
     exact = rlsp.Problem.from_gymnasium(_walked(frozen()), toy_features, horizon=8, theta_spec=[0, 0])
