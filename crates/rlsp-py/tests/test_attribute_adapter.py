@@ -346,3 +346,57 @@ def test_the_lamp_left_out_gives_a_wrong_mdp_only_when_promised_deterministic():
     # What the check protects against: without it, one silent, wrong MDP.
     wrong = rlsp.TabularMdp.from_gymnasium(reset_grid(), lambda e: [0.0], adapter=LeavesOutTheLamp(), deterministic=True)
     assert wrong.n_states != 39
+
+
+hypothesis = pytest.importorskip("hypothesis")
+from hypothesis import given, settings  # noqa: E402
+from hypothesis import strategies as st  # noqa: E402
+from hypothesis.extra import numpy as hnp  # noqa: E402
+
+from rlsp.simulators.attributes import freeze, matches, thaw  # noqa: E402
+
+ATOMS = st.one_of(st.none(), st.booleans(), st.integers(-(2**70), 2**70), st.floats(allow_nan=True),
+                  st.text(max_size=3), st.binary(max_size=3), st.sampled_from(list(Light)))
+ARRAYS = hnp.arrays(st.sampled_from([np.int64, np.float64, np.bool_, np.uint8]), hnp.array_shapes(min_dims=0, max_dims=2, max_side=3))
+VALUES = st.recursive(
+    st.one_of(ATOMS, ARRAYS),
+    lambda inner: st.one_of(
+        st.lists(inner, max_size=3),
+        st.lists(inner, max_size=3).map(tuple),
+        st.dictionaries(st.one_of(st.text(max_size=2), st.integers(-3, 3)), inner, max_size=3),
+        st.sets(st.one_of(st.integers(-3, 3), st.tuples(st.integers(-3, 3), st.integers(-3, 3))), max_size=4),
+        st.frozensets(st.text(max_size=2), max_size=3),
+    ),
+    max_leaves=8,
+)
+
+
+def same_value(a, b):
+    """Equal by value and kind, NaN equal to NaN, arrays by dtype, shape and bytes."""
+    if type(a) is not type(b):
+        return False
+    if isinstance(a, np.ndarray):
+        return a.dtype == b.dtype and a.shape == b.shape and a.tobytes() == b.tobytes()
+    if isinstance(a, (list, tuple)):
+        return len(a) == len(b) and all(same_value(x, y) for x, y in zip(a, b))
+    if isinstance(a, dict):
+        return list(a) == list(b) and all(same_value(a[k], b[k]) for k in a)
+    if isinstance(a, float) and a != a:
+        return b != b
+    return a == b
+
+
+@settings(max_examples=300, derandomize=True, database=None, deadline=None)
+@given(VALUES, VALUES)
+def test_freeze_thaw_round_trip(value, other):
+    f = freeze(value)
+    hash(f)
+    copy_ = thaw(f)
+    assert same_value(copy_, value)
+    assert freeze(copy_) == f
+    assert matches(value, f)
+    # two values freeze equal exactly when they are the same value
+    assert (freeze(other) == f) == same_value(other, value) or isinstance(value, (set, frozenset))
+    # a thawed copy shares no mutable part with the snapshot's next thaw
+    if isinstance(copy_, (list, dict, set, np.ndarray)):
+        assert thaw(f) is not copy_

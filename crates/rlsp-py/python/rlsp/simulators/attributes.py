@@ -24,7 +24,7 @@ so constants neither enlarge a snapshot nor make equal states differ.
 from __future__ import annotations
 
 import enum
-from typing import Any, Dict, Hashable, List, Optional, Sequence, Tuple
+from typing import Any, Dict, FrozenSet, Hashable, List, Optional, Sequence, Tuple
 
 import numpy as np
 
@@ -51,6 +51,36 @@ _RENDERERS = frozenset({"window", "clock", "screen", "viewer", "renderer", "surf
 _RENDER_MODULES = ("pygame", "matplotlib", "pyglet")
 
 _ATOMS = (bool, int, float, complex, str, bytes, type(None), np.generic, enum.Enum)
+#: The exact types taken as they are without a closer look (their
+#: subclasses, enums among them, go through isinstance).
+_PLAIN = frozenset({bool, int, float, complex, str, bytes, type(None), np.int64, np.int32, np.float64, np.bool_})
+
+
+class _Tag:
+    """The first element of a frozen container: no value of the
+    environment's can be one, so a frozen list never equals a tuple."""
+
+    def __init__(self, name: str) -> None:
+        self.name = name
+
+    def __reduce__(self) -> Any:
+        # One instance per tag in every process (snapshots cross to worker
+        # processes and back, and pickle with the MDP).
+        return self.name
+
+    def __hash__(self) -> int:
+        return hash(self.name)
+
+    def __repr__(self) -> str:
+        return f"<{self.name}>"
+
+
+_ARRAY = _Tag("_ARRAY")
+_LIST = _Tag("_LIST")
+_DICT = _Tag("_DICT")
+_SET = _Tag("_SET")
+_TUPLE = _Tag("_TUPLE")
+_NAN = _Tag("_NAN")
 
 
 class _Same:
@@ -64,7 +94,7 @@ class _Same:
         return cls._instance
 
     def __reduce__(self) -> Any:
-        return (_Same, ())
+        return "SAME"
 
     def __repr__(self) -> str:
         return "<as at reset>"
@@ -74,59 +104,153 @@ SAME = _Same()
 
 
 class Unsnapshottable(Exception):
-    """A value :func:`freeze` cannot make hashable (``path`` says where)."""
+    """A value :func:`freeze` cannot make hashable; ``path`` says where in
+    the attribute (``[1]['w']``), built as the error unwinds."""
 
-    def __init__(self, path: str, value: Any) -> None:
-        super().__init__(path)
-        self.path = path
+    def __init__(self, value: Any) -> None:
+        super().__init__(type(value).__name__)
         self.value = value
+        self.parts: List[str] = []
+
+    @property
+    def path(self) -> str:
+        return "".join(reversed(self.parts))
 
 
-def freeze(value: Any, path: str = "") -> Hashable:
+def _plain(items: Any) -> bool:
+    """Whether every item is a plain atom (not NaN: it never equals itself)."""
+    for v in items:
+        if type(v) not in _PLAIN or v != v:
+            return False
+    return True
+
+
+def _items(values: Any) -> Tuple[Hashable, ...]:
+    """Each of a sequence's values frozen (its index named on a failure)."""
+    try:
+        return tuple([freeze(v) for v in values])
+    except Unsnapshottable as e:
+        for i, v in enumerate(values):
+            try:
+                freeze(v)
+            except Unsnapshottable:
+                e.parts.append(f"[{i}]")
+                break
+        raise
+
+
+def freeze(value: Any) -> Hashable:
     """``value`` as a hashable description that :func:`thaw` turns back
-    into an equal, independent copy."""
+    into an equal, independent copy: an atom as itself, a tuple or
+    frozenset of plain atoms as itself, a container tagged with its kind.
+
+    Raises:
+        Unsnapshottable: a value of another kind (``path`` says where).
+    """
+    t = type(value)
+    if t in _PLAIN:
+        return _NAN if value != value else value
+    if t is tuple:
+        if _plain(value):
+            return value
+        return (_TUPLE, _items(value))
+    if t is np.ndarray:
+        if value.dtype.hasobject:
+            raise Unsnapshottable(value)
+        return (_ARRAY, value.dtype.str, value.shape, value.tobytes())
+    if t is list:
+        return (_LIST, _items(value))
+    if t is dict:
+        try:
+            return (_DICT, tuple([(freeze(k), freeze(v)) for k, v in value.items()]))
+        except Unsnapshottable as e:
+            for k, v in value.items():
+                try:
+                    freeze(v)
+                except Unsnapshottable:
+                    e.parts.append(f"[{k!r}]")
+                    break
+            raise
+    if t is set or t is frozenset:
+        if all(type(v) is tuple and _plain(v) for v in value) or _plain(value):
+            items = frozenset(value)
+        else:
+            items = frozenset(_items(list(value)))
+        return (_SET, t is set, items)
     if isinstance(value, _ATOMS):
-        if isinstance(value, float) and value != value:
-            # NaN is not equal to itself: one NaN state would never be found
-            # again.
-            return ("nan",)
+        if isinstance(value, (float, np.floating)) and value != value:
+            return _NAN
         return value
     if isinstance(value, np.ndarray):
-        if value.dtype.hasobject:
-            raise Unsnapshottable(path, value)
-        return ("ndarray", value.dtype.str, value.shape, value.tobytes())
-    if isinstance(value, tuple):
-        return ("tuple", tuple(freeze(v, f"{path}[{i}]") for i, v in enumerate(value)))
-    if isinstance(value, list):
-        return ("list", tuple(freeze(v, f"{path}[{i}]") for i, v in enumerate(value)))
-    if isinstance(value, dict):
-        return ("dict", tuple((freeze(k, f"{path} key"), freeze(v, f"{path}[{k!r}]")) for k, v in value.items()))
-    if isinstance(value, (set, frozenset)):
-        items = frozenset(freeze(v, f"{path} item") for v in value)
-        return ("set" if isinstance(value, set) else "frozenset", items)
-    raise Unsnapshottable(path, value)
+        return freeze(np.asarray(value))
+    raise Unsnapshottable(value)
+
+
+def matches(value: Any, frozen: Any) -> bool:
+    """Whether ``freeze(value) == frozen``, found without building the
+    frozen value (the common case of a constant, checked on every save);
+    False where unsure."""
+    t = type(value)
+    if t in _PLAIN:
+        if value != value:
+            return frozen is _NAN
+        return type(frozen) is t and value == frozen
+    if isinstance(value, _ATOMS):
+        if isinstance(value, (float, np.floating)) and value != value:
+            return frozen is _NAN
+        return type(frozen) is t and bool(value == frozen)
+    if type(frozen) is not tuple:
+        return False
+    if t is tuple and _plain(value):
+        return value == frozen
+    if not frozen:
+        return False
+    kind = frozen[0]
+    if t is tuple:
+        if kind is not _TUPLE or len(value) != len(frozen[1]):
+            return False
+        return all(matches(v, fv) for v, fv in zip(value, frozen[1]))
+    if t is np.ndarray:
+        return (
+            kind is _ARRAY and value.shape == frozen[2] and value.dtype.str == frozen[1] and value.tobytes() == frozen[3]
+        )
+    if t is dict:
+        if kind is not _DICT or len(value) != len(frozen[1]):
+            return False
+        for (k, v), (fk, fv) in zip(value.items(), frozen[1]):
+            if not (matches(k, fk) and matches(v, fv)):
+                return False
+        return True
+    if t is list:
+        if kind is not _LIST or len(value) != len(frozen[1]):
+            return False
+        return all(matches(v, fv) for v, fv in zip(value, frozen[1]))
+    if t is set or t is frozenset:
+        # Raw items equal to frozen ones are plain (a frozen item of any
+        # other kind is tagged or NaN's marker, which no raw item equals).
+        return kind is _SET and frozen[1] == (t is set) and frozenset(value) == frozen[2]
+    return False
 
 
 def thaw(frozen: Any) -> Any:
     """A fresh copy of the value :func:`freeze` described."""
     if type(frozen) is not tuple:
-        return frozen
+        return float("nan") if frozen is _NAN else frozen
+    if not frozen or type(frozen[0]) is not _Tag:
+        return frozen  # a tuple of plain atoms: immutable, shared
     kind = frozen[0]
-    if kind == "ndarray":
+    if kind is _ARRAY:
         _, dtype, shape, data = frozen
         return np.frombuffer(data, dtype=np.dtype(dtype)).reshape(shape).copy()
-    if kind == "tuple":
-        return tuple(thaw(v) for v in frozen[1])
-    if kind == "list":
+    if kind is _TUPLE:
+        return tuple([thaw(v) for v in frozen[1]])
+    if kind is _LIST:
         return [thaw(v) for v in frozen[1]]
-    if kind == "dict":
+    if kind is _DICT:
         return {thaw(k): thaw(v) for k, v in frozen[1]}
-    if kind == "set":
-        return {thaw(v) for v in frozen[1]}
-    if kind == "frozenset":
-        return frozenset(thaw(v) for v in frozen[1])
-    if kind == "nan":
-        return float("nan")
+    if kind is _SET:
+        items = (thaw(v) for v in frozen[2])
+        return set(items) if frozen[1] else frozenset(items)
     raise AssertionError(f"not a frozen value: {frozen!r}")
 
 
@@ -185,6 +309,9 @@ class AttributeAdapter:
         # object, has nothing to do.
         self._objects: Dict[str, Any] = {}
         self._changed: set = set()
+        # Attributes holding a set (or frozenset) of plain values at the
+        # reset: (an empty one of its type, its items), compared fast.
+        self._reference_sets: Dict[str, Tuple[Any, FrozenSet[Any]]] = {}
         self._class: Optional[type] = None
 
     @property
@@ -230,14 +357,21 @@ class AttributeAdapter:
         self._reference = reference
         self._objects = {n: values[n] for n in names}
         self._changed = set()
+        self._reference_sets = {}
+        for n in names:
+            frozen = reference[n]
+            if type(frozen) is tuple and frozen and frozen[0] is _SET and type(values[n]) in (set, frozenset):
+                items = frozen[2]
+                if all(type(v) is tuple and _plain(v) for v in items) or _plain(items):
+                    self._reference_sets[n] = (type(values[n])(), items)
         self._class = type(u)
 
     def _freeze(self, u: Any, name: str, value: Any) -> Hashable:
         try:
-            return freeze(value, name)
+            return freeze(value)
         except Unsnapshottable as e:
             what = type(e.value).__name__
-            where = e.path if e.path != name else name
+            where = name + e.path
             raise InvalidInputError(
                 f"AttributeAdapter cannot snapshot {type(u).__name__}.{where} (a {what}: it can copy and compare "
                 "numbers, strings, enums, numpy arrays and tuples, lists, dicts and sets of these); name the state "
@@ -251,20 +385,40 @@ class AttributeAdapter:
         values = vars(u)
         out: List[Hashable] = []
         reference = self._reference
-        for n in self._names:
-            try:
+        sets = self._reference_sets
+        try:
+            for n in self._names:
                 value = values[n]
-            except KeyError:
-                raise InvalidInputError(
-                    f"{type(u).__name__} has no attribute {n!r} now (it had one at the reset); "
-                    "call env.reset() first, or name the state with attributes="
-                ) from None
-            frozen = self._freeze(u, n, value)
-            if frozen == reference[n]:
-                out.append(SAME)
-            else:
-                self._changed.add(n)
-                out.append(frozen)
+                ref_set = sets.get(n)
+                if ref_set is not None and type(value) is type(ref_set[0]):
+                    # A set of plain atoms or tuples of them, as at the
+                    # reset: equal items are the reference's own.
+                    try:
+                        if frozenset(value) == ref_set[1]:
+                            out.append(SAME)
+                            continue
+                    except TypeError:
+                        pass
+                ref = reference[n]
+                if matches(value, ref):
+                    out.append(SAME)
+                    continue
+                frozen = freeze(value)
+                if frozen == ref:
+                    out.append(SAME)
+                else:
+                    self._changed.add(n)
+                    out.append(frozen)
+        except KeyError as e:
+            raise InvalidInputError(
+                f"{type(u).__name__} has no attribute {e.args[0]!r} now (it had one at the reset); "
+                "call env.reset() first, or name the state with attributes="
+            ) from None
+        except Unsnapshottable:
+            # Named, with its path, by the slow way round.
+            for n in self._names:
+                self._freeze(u, n, values[n])
+            raise
         return tuple(out)
 
     def restore(self, env: Any, snapshot: Hashable) -> None:
