@@ -369,9 +369,17 @@ def _from_table(
             elif hasattr(u, "s"):
                 del u.s
     else:
-        phi = np.asarray(features, dtype=np.float64)
-        if phi.ndim != 2 or phi.shape[0] != n:
-            raise InvalidInputError(f"features must be [S, F] = [{n}, F], got shape {phi.shape}")
+        raw = np.asarray(features) if not isinstance(features, (str, bytes)) else np.asarray(None, dtype=object)
+        if raw.dtype.kind not in "biuf":
+            raise InvalidInputError(
+                f"features must be a callable features(env) -> [F] or real numbers [S, F] = [{n}, F], "
+                f"got {type(features).__name__} of {raw.dtype}"
+            )
+        phi = raw.astype(np.float64)
+        if phi.ndim != 2 or phi.shape[0] != n or phi.shape[1] == 0:
+            raise InvalidInputError(f"features must be [S, F] = [{n}, F] with F >= 1, got shape {phi.shape}")
+        if not np.all(np.isfinite(phi)):
+            raise InvalidInputError(f"features must be finite, got {phi[~np.isfinite(phi)][0]}")
     terminal = np.zeros(n, dtype=bool)
     for s in range(n):
         terminal[s] = all(e[3] and int(e[1]) == s for a in range(na) for e in table[s][a])

@@ -10,6 +10,7 @@ from typing import Any, Optional
 import numpy as np
 
 from rlsp.errors import InvalidInputError, MemoryBudgetError
+from rlsp.simulators._checks import real_array
 
 
 def _budget() -> Optional[int]:
@@ -53,12 +54,7 @@ def to_seals(mdp: Any, reward: Any, horizon: Any, initial_state_dist: Any = None
     except ImportError as e:
         raise InvalidInputError(f"to_seals needs seals (pip install seals): {e}") from e
     n, na = int(mdp.n_states), int(mdp.n_actions)
-    try:
-        r = np.asarray(reward, dtype=np.float64)
-    except (TypeError, ValueError, OverflowError):
-        raise InvalidInputError(
-            f"reward must be numbers [S], [S, A] or [S, A, S] = [{n}], [{n}, {na}] or [{n}, {na}, {n}], got {reward!r:.40}"
-        ) from None
+    r = real_array("reward", reward, f"numbers [S], [S, A] or [S, A, S] = [{n}], [{n}, {na}] or [{n}, {na}, {n}]")
     shapes = [(n,), (n, na), (n, na, n)]
     if r.shape not in shapes:
         raise InvalidInputError(
@@ -74,10 +70,7 @@ def to_seals(mdp: Any, reward: Any, horizon: Any, initial_state_dist: Any = None
         start = np.zeros(n)
         start[0] = 1.0
     else:
-        try:
-            start = np.asarray(initial_state_dist, dtype=np.float64)
-        except (TypeError, ValueError, OverflowError):
-            raise InvalidInputError(f"initial_state_dist must be {n} probabilities, got {initial_state_dist!r:.40}") from None
+        start = real_array("initial_state_dist", initial_state_dist, f"{n} probabilities")
         if start.shape != (n,):
             raise InvalidInputError(f"initial_state_dist must be [S] = [{n}], got shape {start.shape}")
         if not np.all(np.isfinite(start)) or np.any(start < 0) or abs(start.sum() - 1.0) > 1e-9:

@@ -9,15 +9,13 @@ import gymnasium as gym
 import numpy as np
 
 from rlsp.errors import InvalidInputError
+from rlsp.simulators._checks import real_array
 
 MODES = ("replace", "add")
 
 
 def _vector(name: str, value: Any, length: int, what: str) -> np.ndarray:
-    try:
-        v = np.asarray(value, dtype=np.float64)
-    except (TypeError, ValueError, OverflowError):
-        raise InvalidInputError(f"{name} must be {length} numbers ({what}), got {value!r:.40}") from None
+    v = real_array(name, value, f"{length} numbers ({what})")
     if v.ndim != 1 or v.shape[0] != length:
         raise InvalidInputError(f"{name} must be {length} numbers ({what}), got shape {v.shape}")
     if not np.all(np.isfinite(v)):
