@@ -76,9 +76,11 @@ def make_wrapped(mdp):
     return lambda: RewardWrapper(gym.make("FrozenLake-v1", is_slippery=False), mdp, reward=np.arange(16.0))
 
 
-@pytest.mark.parametrize("vector", [gym.vector.SyncVectorEnv, gym.vector.AsyncVectorEnv])
+@pytest.mark.parametrize("vector", ["sync", "async"])
 def test_in_a_vector_environment(lake_mdp, vector):
-    envs = vector([make_wrapped(lake_mdp) for _ in range(2)])
+    fns = [make_wrapped(lake_mdp) for _ in range(2)]
+    # Spawned, not forked: the test process runs threads (rayon's).
+    envs = gym.vector.SyncVectorEnv(fns) if vector == "sync" else gym.vector.AsyncVectorEnv(fns, context="spawn")
     try:
         envs.reset(seed=[0, 1])
         # env 0 right (state 1), env 1 down (state 4)
