@@ -51,6 +51,26 @@ def published_dense(env):
     return P
 
 
+def entered_only_by_ending(env):
+    """The states that, from those reachable from the start distribution,
+    only a "done" step enters (and no episode starts in): an independent
+    reading of the table, the states whose rows become self-loops."""
+    u = env.unwrapped
+    plain = set(np.flatnonzero(u.initial_state_distrib).tolist())
+    ended, queue = set(), deque(sorted(plain))
+    while queue:
+        s = queue.popleft()
+        for a in u.P[s]:
+            for p, nxt, _, done in u.P[s][a]:
+                if p > 0 and done:
+                    ended.add(nxt)
+                elif p > 0 and nxt not in plain:
+                    plain.add(nxt)
+                    queue.append(nxt)
+    assert not ended & plain  # none of these tables needs an absorbing copy
+    return sorted(ended)
+
+
 @pytest.mark.parametrize("name,kwargs", TOY)
 def test_toy_text_converts_to_the_published_table(name, kwargs):
     env = gym.make(name, **kwargs)
@@ -58,9 +78,22 @@ def test_toy_text_converts_to_the_published_table(name, kwargs):
     mdp = rlsp.TabularMdp.from_gymnasium(env, toy_features)
     n, na = mdp.n_states, mdp.n_actions
     ours = mdp.transitions.toarray().reshape(n, na, n)
-    np.testing.assert_array_equal(ours, published_dense(env))
+    expected = published_dense(env)
+    absorbing = entered_only_by_ending(env)
+    for s in absorbing:
+        # Termination is a property of the step: a state only a "done"
+        # step enters absorbs, whatever the table lets it do.
+        expected[s] = np.eye(n)[s]
+    np.testing.assert_array_equal(ours, expected)
+    np.testing.assert_array_equal(np.flatnonzero(mdp.simulator.terminal), absorbing)
     assert mdp.simulator.source == "published table"
     assert mdp.simulator.samples_per_pair is None
+    # Where this changed the MDP (it converted the table's rows as they
+    # were): CliffWalking's goal (47) could be left, Taxi's 4 states after
+    # a drop-off could be driven on from; FrozenLake's holes and goal
+    # already looped.
+    changed = [s for s in absorbing if not np.array_equal(published_dense(env)[s], np.eye(n)[[s] * na])]
+    assert len(changed) == {"FrozenLake-v1": 0, "CliffWalking-v1": 1, "Taxi-v4": 4}[name]
 
 
 @pytest.mark.parametrize("name,kwargs", TOY)
@@ -421,8 +454,12 @@ def test_environments_that_hold_their_own_objects_are_refused():
 
 class Chain:
     """States 0, 1, 2 on a line (an int in env.s); action 0 steps right,
-    action 1 left. Stepping into 1 from 2 ends the episode, from 0 it does
-    not: termination decided by the step, not the state."""
+    action 1 left, action 2 (when kept) jumps to 0. Stepping into 1 from 2
+    ends the episode, from 0 it does not: termination decided by the step,
+    not the state."""
+
+    def __init__(self, n_actions=2):
+        self.n_actions = n_actions
 
     def save(self, env):
         return env.unwrapped.s
@@ -431,27 +468,69 @@ class Chain:
         env.unwrapped.s = snapshot
 
     def actions(self, env):
-        return [0, 1]
+        return list(range(self.n_actions))
 
     def step(self, env, action):
         u = env.unwrapped
         before = u.s
-        u.s = min(u.s + 1, 2) if action == 0 else max(u.s - 1, 0)
+        u.s = min(u.s + 1, 2) if action == 0 else max(u.s - 1, 0) if action == 1 else 0
         return before == 2 and u.s == 1
 
 
-def test_a_step_that_ends_the_episode_makes_its_state_absorb_whatever_the_order():
+def keyed(mdp):
+    """The MDP with its states named by (snapshot, absorbing): comparable
+    whatever order the states were numbered in."""
+    sim = mdp.simulator
+    name = [(k, bool(t)) for k, t in zip(sim.snapshots, sim.terminal)]
+    P = mdp.transitions.tocsr()
+    out = {}
+    for i in range(mdp.n_states):
+        for a in range(mdp.n_actions):
+            row = P[i * mdp.n_actions + a]
+            out[(name[i], a)] = sorted((name[j], round(p, 12)) for j, p in zip(row.indices, row.data))
+    return out
+
+
+def test_a_step_that_ends_the_episode_leads_to_an_absorbing_copy_whatever_the_order():
     env = gym.make("FrozenLake-v1")
     env.reset(seed=0)  # s = 0
     mdp = rlsp.TabularMdp.from_gymnasium(env, lambda e: [float(e.unwrapped.s)], adapter=Chain())
     sim = mdp.simulator
-    one = sim.snapshots.index(1)
-    assert sim.terminal[one]
-    row = mdp.transitions.tocsr()[one * 2 : one * 2 + 2].toarray()
-    assert (row[:, one] == 1).all()
-    # 1 was expanded (from the reset state 0) before the step from 2 ended
-    # the episode in it: counted once, then made absorbing
+    # 0, 1, 2, and 1's absorbing copy: entered from 2, the episode ends;
+    # from 0 it goes on, so 1 keeps its own dynamics.
+    assert sim.snapshots == [0, 1, 2, 1] and sim.terminal.tolist() == [False, False, False, True]
+    P = mdp.transitions.toarray().reshape(4, 2, 4)
+    np.testing.assert_array_equal(P[1], [[0, 0, 1, 0], [1, 0, 0, 0]])  # 1 moves on
+    np.testing.assert_array_equal(P[2, 1], [0, 0, 0, 1])  # 2 -> the copy
+    np.testing.assert_array_equal(P[3], [[0, 0, 0, 1]] * 2)  # which absorbs
+    np.testing.assert_array_equal(mdp.features[3], mdp.features[1])  # with 1's features
     assert sim.n_samples == 2 * 3
+    # the map: the state itself, or after a step that ended the episode,
+    # its copy
+    env.unwrapped.s = 1
+    assert mdp.state_index(env) == 1 and sim.state_index(env, terminated=True) == 3
+    # Found in the other order (from 2, the ending step first; 0 by the
+    # jump): the same MDP.
+    first = rlsp.TabularMdp.from_gymnasium(env, lambda e: [float(e.unwrapped.s)], adapter=Chain(3),
+                                           reset_seeds=[0])
+    env.reset(seed=0)
+    env.unwrapped.s = 2
+    late = rlsp.simulators.tabular_mdp(env, lambda e: [float(e.unwrapped.s)], adapter=_StartAt(Chain(3), 2))
+    assert late.simulator.snapshots[:2] == [2, 1]  # the copy found before 1 itself
+    assert keyed(first) == keyed(late)
+
+
+class _StartAt:
+    """An adapter whose reset states are all ``start`` (prepare moves there)."""
+
+    def __init__(self, inner, start):
+        self.inner, self.start = inner, start
+
+    def prepare(self, env):
+        env.unwrapped.s = self.start
+
+    def __getattr__(self, name):
+        return getattr(self.inner, name)
 
 
 def test_the_environment_is_left_in_s0_when_enumeration_is_refused():

@@ -37,6 +37,7 @@ from rlsp.simulators._enumerate import (
     UnknownStateError,
     breadth_first,
     check_hashable,
+    compressed_rows,
     counts_to_rows,
     env_class,
     feature_matrix,
@@ -49,7 +50,7 @@ from rlsp.simulators.minigrid import MiniGridAdapter, MiniGridFeatures
 from rlsp.simulators.observation import OneHotObservation, discrete_size
 from rlsp.simulators.reward import RewardWrapper
 from rlsp.simulators.rollout import rollout_return
-from rlsp.simulators.toy_text import ToyTextAdapter, published_table, table_rows
+from rlsp.simulators.toy_text import ToyTextAdapter, published_table, table_dynamics
 
 __all__ = [
     "Adapter",
@@ -345,7 +346,10 @@ def _from_table(
     if n > max_states:
         raise InvalidInputError(f"the table has {n} states, more than max_states = {max_states}; raise max_states")
     na = int(u.action_space.n)
-    offsets, cols, probs = table_rows(table, na)
+    distribution = getattr(u, "initial_state_distrib", None)
+    starts = range(n) if distribution is None else [int(s) for s in np.flatnonzero(np.asarray(distribution) > 0)]
+    rows, snapshots, terminal = table_dynamics(table, na, starts)
+    offsets, cols, probs = compressed_rows(rows)
     if features is None and obs_features is None:
         if discrete_size(env) != n:
             raise InvalidInputError(
@@ -380,24 +384,23 @@ def _from_table(
             raise InvalidInputError(f"features must be [S, F] = [{n}, F] with F >= 1, got shape {phi.shape}")
         if not np.all(np.isfinite(phi)):
             raise InvalidInputError(f"features must be finite, got {phi[~np.isfinite(phi)][0]}")
-    terminal = np.zeros(n, dtype=bool)
-    for s in range(n):
-        terminal[s] = all(e[3] and int(e[1]) == s for a in range(na) for e in table[s][a])
+    # An absorbing copy has the features of the state it copies.
+    phi = phi[snapshots]
     enumeration = Enumeration(
         source="published table",
         adapter=None,
-        snapshots=list(range(n)),
+        snapshots=snapshots,
         samples_per_pair=None,
         n_samples=0,
         max_standard_error=None,
-        terminal=terminal,
+        terminal=np.asarray(terminal, dtype=bool),
         action_values=list(range(na)),
         env_class=env_class(env),
     )
     names = _names(features, feature_names, phi.shape[1])
     if noop is not None:
         noop = _check_count("noop", noop, 0, na - 1)
-    return _mdp_from_rows(n, na, noop, offsets, cols, probs, phi.ravel(), names, enumeration)
+    return _mdp_from_rows(len(snapshots), na, noop, offsets, cols, probs, phi.ravel(), names, enumeration)
 
 
 def _start(env: Any, mdp: Any, start: Any, reset_seeds: Optional[Sequence[int]]) -> Any:
@@ -411,7 +414,11 @@ def _start(env: Any, mdp: Any, start: Any, reset_seeds: Optional[Sequence[int]])
     if sim.source == "published table":
         dist = getattr(env.unwrapped, "initial_state_distrib", None)
         if dist is not None:
-            return np.asarray(dist, dtype=np.float64)
+            # The table's states first; absorbing copies after them, where
+            # no episode starts.
+            full = np.zeros(mdp.n_states)
+            full[: len(dist)] = np.asarray(dist, dtype=np.float64)
+            return full
     observed = sim.state_index(env)
     states = []
     try:

@@ -34,6 +34,20 @@ def env_class(env: Any) -> str:
     return f"{t.__module__}.{t.__qualname__}"
 
 
+def _numbering(snapshots: Sequence[Hashable], terminal: Any) -> Tuple[Dict[Hashable, int], Dict[Hashable, int]]:
+    """(each snapshot's state: its own where it also has an absorbing copy,
+    else the first; each snapshot's absorbing state)."""
+    own: Dict[Hashable, int] = {}
+    absorbing: Dict[Hashable, int] = {}
+    for i, k in enumerate(snapshots):
+        if terminal[i]:
+            absorbing.setdefault(k, i)
+            own.setdefault(k, i)
+        elif k not in own or terminal[own[k]]:
+            own[k] = i
+    return own, absorbing
+
+
 class Enumeration:
     """How an MDP was made from a simulator (``TabularMdp.simulator``):
     the snapshot of each state, and how its dynamics were found.
@@ -50,8 +64,9 @@ class Enumeration:
         max_standard_error: the largest standard error sqrt(p (1 - p) / n)
             of an estimated transition probability (0 where every sample of
             a pair agreed; None when exact or not sampled).
-        terminal: ``[S]`` bool, the states where an episode ended (they
-            absorb).
+        terminal: ``[S]`` bool, the absorbing states: those a step that
+            ended the episode entered (a copy beside a state also entered
+            without ending it, which keeps its own dynamics).
         action_values: the environment's action of each MDP action.
         env_class: the class of the environment it was made from
             (``module.QualifiedName``), which every environment mapped to
@@ -80,7 +95,7 @@ class Enumeration:
         self.max_standard_error = max_standard_error
         self.terminal = terminal
         self.action_values = action_values
-        self._index = index if index is not None else {k: i for i, k in enumerate(snapshots)}
+        self._index, self._absorbing = _numbering(snapshots, terminal)
 
     @property
     def n_states(self) -> int:
@@ -111,11 +126,15 @@ class Enumeration:
         except Exception as e:  # noqa: BLE001 - the simulator's failure, reported once
             raise InvalidInputError(f"could not save the environment's state ({type(e).__name__}: {e})") from e
 
-    def state_index(self, env: Any) -> int:
-        """The MDP's index of the environment's current state."""
+    def state_index(self, env: Any, terminated: bool = False) -> int:
+        """The MDP's index of the environment's current state; with
+        ``terminated`` (the step into it ended the episode), the absorbing
+        state of it where the MDP has one beside its own."""
         key = self.save(env)
         try:
-            i = self._index.get(key)
+            i = self._absorbing.get(key) if terminated else None
+            if i is None:
+                i = self._index.get(key)
         except TypeError:
             check_hashable(key)
             raise
@@ -146,11 +165,13 @@ class Enumeration:
     def __getstate__(self) -> Dict[str, Any]:
         state = self.__dict__.copy()
         del state["_index"]
+        del state["_absorbing"]
         return state
 
     def __setstate__(self, state: Dict[str, Any]) -> None:
+        state.pop("_absorbing", None)
         self.__dict__.update(state)
-        self._index = {k: i for i, k in enumerate(self.snapshots)}
+        self._index, self._absorbing = _numbering(self.snapshots, self.terminal)
 
     def __repr__(self) -> str:
         how = "exact" if self.samples_per_pair is None else f"{self.samples_per_pair} samples per pair"
@@ -352,7 +373,8 @@ class Search(NamedTuple):
     counts: List[List[Dict[int, int]]]
     terminal: np.ndarray
     steps: int
-    #: each snapshot's state index
+    #: each snapshot's state index (its own state where it has one as well
+    #: as an absorbing copy)
     numbering: Dict[Hashable, int]
 
 
@@ -371,8 +393,13 @@ def breadth_first(
 ) -> "Search":
     """Every state reachable from ``starts`` through ``adapter.step``: the
     snapshots in breadth-first order, the successor counts of each state
-    and action, which states ended an episode (they absorb), and the steps
-    taken. With ``check_determinism`` each pair is stepped twice and a
+    and action, which states absorb, and the steps taken.
+
+    A step that ends the episode leads to an absorbing state with the
+    snapshot it reached: the state itself where no step reaches it
+    without ending the episode (and it is not a start), else a copy beside
+    it (the same snapshot, ``terminal``), so that the result does not depend
+    on the order states are found in. With ``check_determinism`` each pair is stepped twice and a
     difference refused (see :func:`_expand`). ``parents``, if given, is
     filled with the (state, action index) each state was first reached
     from (None for a start)."""
@@ -385,12 +412,17 @@ def breadth_first(
     if not actions:
         raise InvalidInputError("the adapter's actions(env) is empty; the MDP needs at least one action")
     snapshots: List[Hashable] = []
+    # A snapshot's state, and its absorbing state where a step that ended
+    # the episode reached it: termination is a property of the step, so a
+    # state also reached without it keeps its own dynamics.
     index: Dict[Hashable, int] = {}
+    absorbing: Dict[Hashable, int] = {}
     terminal: List[bool] = []
 
     def add(key: Hashable, ended: bool) -> int:
+        table = absorbing if ended else index
         try:
-            i = index.get(key)
+            i = table.get(key)
         except TypeError:
             check_hashable(key)
             raise
@@ -402,19 +434,12 @@ def breadth_first(
                     "or make the environment smaller"
                 )
             i = len(snapshots)
-            index[key] = i
+            table[key] = i
             snapshots.append(key)
             terminal.append(ended)
-        elif ended:
-            if i < expanded[0] and not terminal[i]:
-                # Found expanded before a step ended the episode in it:
-                # made absorbing once the search is done.
-                late.add(i)
-            terminal[i] = True
         return i
 
     expanded = [0]
-    late: set = set()
     steps = 0
     for key in starts:
         j = add(key, False)
@@ -484,11 +509,9 @@ def breadth_first(
         bar.close()
         if pool is not None:
             pool.shutdown(cancel_futures=True)
-    # A state where a step ended the episode absorbs, whichever was found
-    # first (states reached only through its old rows stay, unreachable).
-    for i in late:
-        counts[i] = [{i: samples_per_pair} for _ in actions]
-    return Search(snapshots, counts, np.asarray(terminal, dtype=bool), steps, index)
+    numbering = dict(absorbing)
+    numbering.update(index)
+    return Search(snapshots, counts, np.asarray(terminal, dtype=bool), steps, numbering)
 
 
 def compressed_rows(rows: Iterable[Dict[int, float]]) -> Tuple[np.ndarray, np.ndarray, np.ndarray]:

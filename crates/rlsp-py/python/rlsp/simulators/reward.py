@@ -94,8 +94,8 @@ class RewardWrapper(gym.Wrapper):  # type: ignore[type-arg]
         self.state_reward = values
         self._simulator = simulator
 
-    def _state(self) -> int:
-        return int(self._simulator.state_index(self.env))
+    def _state(self, terminated: bool = False) -> int:
+        return int(self._simulator.state_index(self.env, terminated=terminated))
 
     def reset(self, *, seed: Optional[int] = None, options: Optional[Dict[str, Any]] = None) -> Tuple[Any, Dict[str, Any]]:
         obs, info = self.env.reset(seed=seed, options=options)
@@ -105,7 +105,9 @@ class RewardWrapper(gym.Wrapper):  # type: ignore[type-arg]
 
     def step(self, action: Any) -> Tuple[Any, SupportsFloat, bool, bool, Dict[str, Any]]:
         obs, env_reward, terminated, truncated, info = self.env.step(action)
-        s = self._state()
+        # A step that ended the episode enters the state's absorbing copy
+        # where the MDP has one (its features, so its reward, are the same).
+        s = self._state(bool(terminated))
         r = float(self.state_reward[s])
         if self.mode == "add":
             r += float(env_reward)

@@ -66,10 +66,12 @@ def rollout_return(
                     continue
                 a = int(rng.choice(len(values), p=pi[t, s] / pi[t, s].sum()))
                 if adapter is None:
-                    env.unwrapped.step(values[a])
+                    ended = bool(env.unwrapped.step(values[a])[2])
                 else:
-                    adapter.step(env, values[a])
-                s = sim.state_index(env)
+                    ended = bool(adapter.step(env, values[a]))
+                # A step that ended the episode enters the state's absorbing
+                # copy where the MDP has one.
+                s = sim.state_index(env, terminated=ended)
                 total += reward[s] + living_reward
             totals[e] = total
     finally:

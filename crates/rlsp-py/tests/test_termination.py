@@ -1,0 +1,84 @@
+"""One semantics of termination, whichever way an environment is read: the
+published table and stepping the same environment give the same MDP, and a
+TimeLimit's truncation is never termination."""
+
+import gymnasium as gym
+import numpy as np
+import pytest
+
+import rlsp
+from test_simulators import keyed, toy_features
+
+DETERMINISTIC = [
+    ("FrozenLake-v1", {"is_slippery": False}),
+    ("CliffWalking-v1", {}),
+    ("Taxi-v4", {}),
+]
+
+
+@pytest.mark.parametrize("name,kwargs", DETERMINISTIC)
+def test_the_table_and_stepping_give_the_same_mdp(name, kwargs):
+    env = gym.make(name, **kwargs)
+    env.reset(seed=0)
+    table = rlsp.TabularMdp.from_gymnasium(env, toy_features)
+    stepped = rlsp.TabularMdp.from_gymnasium(env, toy_features, adapter=rlsp.simulators.ToyTextAdapter())
+    assert table.simulator.source == "published table" and stepped.simulator.source == "enumerated"
+    by_table, by_step = keyed(table), keyed(stepped)
+    # Stepping reaches the states of one reset; the table holds them all:
+    # every state stepping found has the table's row, absorbing or not.
+    assert set(by_step) <= set(by_table)
+    for pair, row in by_step.items():
+        assert by_table[pair] == row, pair
+    # and the features of each state agree
+    index = {(k, bool(t)): i for i, (k, t) in enumerate(zip(table.simulator.snapshots, table.simulator.terminal))}
+    for i, (k, t) in enumerate(zip(stepped.simulator.snapshots, stepped.simulator.terminal)):
+        np.testing.assert_array_equal(stepped.features[i], table.features[index[(k, bool(t))]])
+
+
+@pytest.mark.parametrize("name,kwargs", DETERMINISTIC)
+def test_a_time_limit_is_never_termination(name, kwargs):
+    limited = gym.make(name, max_episode_steps=3, **kwargs)
+    free = gym.make(name, **kwargs)
+    for options in ({}, {"adapter": rlsp.simulators.ToyTextAdapter()}):
+        for env in (limited, free):
+            env.reset(seed=0)
+        a = rlsp.TabularMdp.from_gymnasium(limited, toy_features, **options)
+        b = rlsp.TabularMdp.from_gymnasium(free, toy_features, **options)
+        assert keyed(a) == keyed(b)
+        # the map works through the wrapper stack gym.make returns
+        limited.unwrapped.s = free.unwrapped.s = b.simulator.snapshots[b.n_states // 2]
+        assert a.state_index(limited) == b.state_index(free)
+        a.restore(limited, 0)
+        assert limited.unwrapped.s == a.simulator.snapshots[0]
+
+
+def test_a_minigrid_time_limit_is_never_termination():
+    pytest.importorskip("minigrid")
+    limited = gym.make("MiniGrid-Empty-5x5-v0", max_steps=2)
+    free = gym.make("MiniGrid-Empty-5x5-v0")
+    for env in (limited, free):
+        env.reset(seed=0)
+    a = rlsp.TabularMdp.from_gymnasium(limited)
+    b = rlsp.TabularMdp.from_gymnasium(free)
+    # By hand: 8 free cells x 4 directions, and the goal in the corner,
+    # entered facing east or south (those 2 absorb): 34.
+    assert a.n_states == b.n_states == 34
+    assert (a.transitions != b.transitions).nnz == 0
+
+
+def test_rollouts_enter_the_absorbing_copy():
+    from test_simulators import Chain
+
+    env = gym.make("FrozenLake-v1")
+    env.reset(seed=0)
+    env.unwrapped.s = 0
+    p = rlsp.Problem.from_gymnasium(env, lambda e: [float(e.unwrapped.s == 1)], adapter=Chain(), horizon=3,
+                                    theta_spec=[1.0], theta_true=[1.0])
+    # right, right, left: 0 -> 1 -> 2 -> the copy of 1 (the episode ended);
+    # from there it stays
+    policy = np.zeros((4, 4, 2))
+    policy[0, :, 0] = policy[1, :, 0] = 1.0
+    policy[2, :, 1] = policy[3, :, 1] = 1.0
+    mean, _ = rlsp.simulators.rollout_return(env, p, policy, episodes=2, living_reward=0.0)
+    # reward 1 in state 1 (t = 1), in the copy (t = 3) and at t = 4 where it absorbs
+    assert mean == pytest.approx(3.0)
