@@ -218,7 +218,27 @@ def matches(value: Any, frozen: Any) -> bool:
         if kind is not _DICT or len(value) != len(frozen[1]):
             return False
         for (k, v), (fk, fv) in zip(value.items(), frozen[1]):
-            if not (matches(k, fk) and matches(v, fv)):
+            # Inline for the common tables (plain keys, arrays or plain
+            # values): a constant is matched on every save.
+            if type(k) in _PLAIN and k == k:
+                if type(fk) is not type(k) or k != fk:
+                    return False
+            elif not matches(k, fk):
+                return False
+            tv = type(v)
+            if tv is np.ndarray:
+                if not (
+                    type(fv) is tuple
+                    and fv[0] is _ARRAY
+                    and v.shape == fv[2]
+                    and v.tobytes() == fv[3]
+                    and v.dtype.str == fv[1]
+                ):
+                    return False
+            elif tv in _PLAIN and v == v:
+                if type(fv) is not tv or v != fv:
+                    return False
+            elif not matches(v, fv):
                 return False
         return True
     if t is list:
