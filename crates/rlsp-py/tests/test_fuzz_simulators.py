@@ -123,3 +123,24 @@ def test_to_seals(data):
     horizon = data.draw(st.one_of(st.integers(-1, 9), st.none(), NASTY_INTS, ANYTHING))
     start = data.draw(st.one_of(st.none(), st.just(np.eye(n)[0]), ANYTHING))
     strict(mdp.to_seals, reward, horizon, start)
+
+
+LAKE_PROBLEM = rlsp.Problem.from_gymnasium(lake(), lambda e: [e.unwrapped.s / 15.0, 1.0], horizon=2,
+                                           theta_spec=[0.0, 0.0], theta_true=[1.0, 0.0])
+
+
+@FUZZ
+@given(st.data())
+def test_rollout_return(data):
+    policy = data.draw(st.one_of(st.just(np.full((2, 16, 4), 0.25)), ANYTHING))
+    kw = {}
+    for k, strategy in {
+        "theta": st.one_of(st.just([1.0, 0.0]), ANYTHING),
+        "episodes": st.one_of(st.integers(-1, 3), st.sampled_from([2**63, 2**70, 10**30]), ANYTHING),
+        "seed": st.one_of(NASTY_INTS, ANYTHING),
+        "living_reward": st.one_of(NASTY_FLOATS, NASTY_INTS, ANYTHING),
+    }.items():
+        if data.draw(st.booleans()):
+            kw[k] = data.draw(strategy)
+    env = data.draw(st.one_of(st.just(lake()), st.just(reset_grid()), ANYTHING))
+    strict(rlsp.simulators.rollout_return, env, LAKE_PROBLEM, policy, **kw)

@@ -82,3 +82,55 @@ def test_rollouts_enter_the_absorbing_copy():
     mean, _ = rlsp.simulators.rollout_return(env, p, policy, episodes=2, living_reward=0.0)
     # reward 1 in state 1 (t = 1), in the copy (t = 3) and at t = 4 where it absorbs
     assert mean == pytest.approx(3.0)
+
+
+@pytest.mark.parametrize(
+    "kwargs,message",
+    [
+        ({"policy": "nan"}, "policy must be probabilities"),
+        ({"policy": "half"}, r"policy\[0, 0\] sums to 0.5; each row of a policy must sum to 1"),
+        ({"policy": "shape"}, r"policy must be \[H, S, A\] = \[H, 16, 4\], got shape \(2, 16, 3\)"),
+        ({"policy": "text"}, "policy must be"),
+        ({"episodes": 0}, r"episodes must be an integer in 1\.\.10000000, got 0"),
+        ({"episodes": 2**70}, "episodes must be an integer in"),
+        ({"episodes": 2.0}, "episodes must be an integer in"),
+        ({"seed": -1}, r"seed must be an integer in 0\.\.2\*\*64-1, got -1"),
+        ({"seed": 2**70}, "seed must be an integer in"),
+        ({"living_reward": float("nan")}, "living_reward must be a finite number"),
+        ({"living_reward": 2**2000}, "living_reward must be a finite number"),
+        ({"theta": [1.0]}, "theta must be 2 finite weights"),
+    ],
+)
+def test_rollout_refusals(kwargs, message):
+    env = gym.make("FrozenLake-v1", is_slippery=True)
+    env.reset(seed=0)
+    p = rlsp.Problem.from_gymnasium(env, lambda e: [e.unwrapped.s / 15, 1.0],
+                                    horizon=2, theta_spec=[0.0, 0.0], theta_true=[1.0, 0.0])
+    policy = np.full((2, 16, 4), 0.25)
+    which = kwargs.pop("policy", None)
+    if which == "nan":
+        policy[0, 0, 0] = np.nan
+    elif which == "half":
+        policy[0, 0] = 0.125
+    elif which == "shape":
+        policy = np.full((2, 16, 3), 1 / 3)
+    elif which == "text":
+        policy = "uniform"
+    before = env.unwrapped.np_random.bit_generator.state
+    with pytest.raises(rlsp.InvalidInputError, match=message):
+        rlsp.simulators.rollout_return(env, p, policy, **kwargs)
+    assert env.unwrapped.np_random.bit_generator.state == before
+
+
+def test_rollouts_leave_the_environments_generator_as_they_found_it():
+    env = gym.make("FrozenLake-v1", is_slippery=True)
+    env.reset(seed=0)
+    p = rlsp.Problem.from_gymnasium(env, lambda e: [e.unwrapped.s / 15, 1.0], horizon=2, theta_spec=[0.0, 0.0],
+                                    theta_true=[1.0, 0.0])
+    generator = env.unwrapped.np_random
+    before = generator.bit_generator.state
+    rlsp.simulators.rollout_return(env, p, np.full((3, 16, 4), 0.25), episodes=20)
+    assert env.unwrapped.np_random is generator and generator.bit_generator.state == before
+    # and a wrong environment is refused
+    with pytest.raises(rlsp.InvalidInputError, match="the MDP was made from a FrozenLakeEnv, not a CliffWalkingEnv"):
+        rlsp.simulators.rollout_return(gym.make("CliffWalking-v1"), p, np.full((3, 16, 4), 0.25))

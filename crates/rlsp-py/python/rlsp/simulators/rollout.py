@@ -8,6 +8,10 @@ from typing import Any, Optional, Tuple
 import numpy as np
 
 from rlsp.errors import InvalidInputError
+from rlsp.simulators._checks import real_array
+
+#: Most rollouts one call runs (past it a typo, refused before any work).
+MAX_EPISODES = 10_000_000
 
 
 def rollout_return(
@@ -30,7 +34,17 @@ def rollout_return(
 
     Args:
         theta: the reward to count (default: the problem's theta_true).
+        episodes: rollouts to run, 1..10,000,000.
+        seed: seeds the policy's choices and the environment's generator
+            for the rollouts (the environment's own generator is put back
+            afterwards).
         living_reward: per state (default: the library's, as ``evaluate``).
+
+    Raises:
+        InvalidInputError: a policy that is not a distribution (NaN,
+            negative, rows not summing to 1, the wrong shape), an
+            out-of-range ``episodes`` or ``seed``, a wrong ``theta``, an
+            environment of another class than the MDP's.
     """
     if living_reward is None:
         from rlsp._rlsp import defaults
@@ -39,20 +53,49 @@ def rollout_return(
     mdp = problem.mdp
     if mdp.simulator is None:
         raise InvalidInputError("the problem's MDP was not made from a simulator (Problem.from_gymnasium)")
-    pi = np.asarray(getattr(policy, "policy", policy), dtype=np.float64)
-    if pi.ndim != 3 or pi.shape[1:] != (mdp.n_states, mdp.n_actions):
+    pi = real_array("policy", getattr(policy, "policy", policy), f"[H, S, A] = [H, {mdp.n_states}, {mdp.n_actions}]")
+    if pi.ndim != 3 or pi.shape[1:] != (mdp.n_states, mdp.n_actions) or pi.shape[0] == 0:
         raise InvalidInputError(f"policy must be [H, S, A] = [H, {mdp.n_states}, {mdp.n_actions}], got shape {pi.shape}")
-    if isinstance(episodes, bool) or not isinstance(episodes, int) or episodes < 1:
-        raise InvalidInputError(f"episodes must be an integer >= 1, got {episodes!r}")
-    weights = problem.theta_true if theta is None else np.asarray(theta, dtype=np.float64)
-    if weights is None:
-        raise InvalidInputError("the problem has no theta_true; give theta=")
+    if not np.all(np.isfinite(pi)) or np.any(pi < 0):
+        raise InvalidInputError("policy must be probabilities (finite, non-negative)")
+    sums = pi.sum(axis=2)
+    worst = np.unravel_index(np.argmax(np.abs(sums - 1.0)), sums.shape)
+    if abs(sums[worst] - 1.0) > 1e-6:
+        raise InvalidInputError(
+            f"policy[{worst[0]}, {worst[1]}] sums to {float(sums[worst])!r}; each row of a policy must sum to 1"
+        )
+    if isinstance(episodes, bool) or not isinstance(episodes, (int, np.integer)) or not 1 <= int(episodes) <= MAX_EPISODES:
+        raise InvalidInputError(f"episodes must be an integer in 1..{MAX_EPISODES}, got {episodes!r:.40}")
+    episodes = int(episodes)
+    if isinstance(seed, bool) or not isinstance(seed, (int, np.integer)) or not 0 <= int(seed) < 2**64:
+        raise InvalidInputError(f"seed must be an integer in 0..2**64-1, got {seed!r:.40}")
+    seed = int(seed)
+    try:
+        finite = not isinstance(living_reward, bool) and math.isfinite(float(living_reward))
+    except (TypeError, ValueError, OverflowError):
+        finite = False
+    if not finite:
+        raise InvalidInputError(f"living_reward must be a finite number, got {living_reward!r:.40}")
+    living_reward = float(living_reward)
+    if theta is None:
+        weights = problem.theta_true
+        if weights is None:
+            raise InvalidInputError("the problem has no theta_true; give theta=")
+    else:
+        weights = real_array("theta", theta, f"{mdp.n_features} weights")
+        if weights.shape != (mdp.n_features,) or not np.all(np.isfinite(weights)):
+            raise InvalidInputError(f"theta must be {mdp.n_features} finite weights, got shape {weights.shape}")
     reward = mdp.reward(weights)
     sim = mdp.simulator
     values = sim.action_values
     adapter = sim.adapter
+    sim.check_env(env)
     rng = np.random.default_rng(seed)
-    env.unwrapped.np_random = np.random.default_rng([seed, 1])
+    # The environment's own generator is put back afterwards: rollouts
+    # leave its random state as they found it.
+    u = env.unwrapped
+    saved_rng = getattr(u, "_np_random", None)
+    u.np_random = np.random.default_rng([seed, 1])
     s0 = problem.observed_state
     totals = np.empty(episodes)
     try:
@@ -76,5 +119,9 @@ def rollout_return(
             totals[e] = total
     finally:
         sim.restore(env, s0)
+        if saved_rng is None:
+            u._np_random = None
+        else:
+            u.np_random = saved_rng
     std = float(totals.std(ddof=1)) if episodes > 1 else math.nan
     return float(totals.mean()), std / math.sqrt(episodes)
