@@ -77,7 +77,7 @@ class Enumeration:
         self,
         source: str,
         adapter: Optional[Adapter],
-        snapshots: List[Hashable],
+        snapshots: Sequence[Hashable],
         samples_per_pair: Optional[int],
         n_samples: int,
         max_standard_error: Optional[float],
@@ -89,7 +89,7 @@ class Enumeration:
         self.env_class = env_class
         self.source = source
         self.adapter = adapter
-        self.snapshots = snapshots
+        self.snapshots: List[Hashable] = list(snapshots)
         self.samples_per_pair = samples_per_pair
         self.n_samples = n_samples
         self.max_standard_error = max_standard_error
