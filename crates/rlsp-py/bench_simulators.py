@@ -26,6 +26,7 @@ import numpy as np
 
 import rlsp
 from bench import median_time  # crates/rlsp-py/bench.py, beside this script
+from rlsp.simulators import AttributeAdapter
 from rlsp.simulators.minigrid import ACTION_NAMES
 from rlsp.experiments.rooms import BOX, DOOR
 from rlsp.simulators.minigrid import map_room
@@ -161,6 +162,8 @@ def main():
         ("MiniGrid door rooms (rooms.DOOR)", DOOR.env, {"actions": DOOR.actions}, [ACTION_NAMES.index(a) for a in DOOR.actions]),
         ("MiniGrid 4 x 2 room, box, key, door, all 7 actions", lambda: _reset(map_room(open_room)), {}, list(range(7))),
         ("Attribute-state 12 x 12 room (AttributeAdapter, chosen by itself)", attribute_grid, {"features": grid_features}, list(range(5))),
+        ("The same room, AttributeAdapter(attributes=[pos, switched, lamp])", attribute_grid,
+         {"features": grid_features, "adapter": AttributeAdapter(attributes=["pos", "switched", "lamp"])}, list(range(5))),
         ("FrozenLake 4 x 4 slippery, 100 samples per pair", frozen, {"features": toy_features, "samples_per_pair": 100}, [0, 1, 2, 3]),
     ]
     print("| environment | states | transitions | env.step alone | per transition, deterministic=True | ratio | per transition, checked | ratio |")

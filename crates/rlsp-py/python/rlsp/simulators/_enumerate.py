@@ -103,14 +103,20 @@ class Enumeration:
 
     def check_env(self, env: Any) -> None:
         """Refuses an environment of another class than the MDP's."""
-        if not hasattr(env, "unwrapped"):
-            raise InvalidInputError(f"env must be a Gymnasium environment, got {type(env).__name__}")
+        try:
+            t = type(env.unwrapped)
+        except AttributeError:
+            raise InvalidInputError(f"env must be a Gymnasium environment, got {type(env).__name__}") from None
+        checked = self.__dict__.setdefault("_checked", set())
+        if t in checked:
+            return  # once per class: state_index runs on every step of a RewardWrapper
         want = getattr(self, "env_class", None)
         if want is not None and env_class(env) != want:
             raise InvalidInputError(
                 f"the MDP was made from a {want.rsplit('.', 1)[-1]}, not a {type(env.unwrapped).__name__} "
                 f"({env_class(env)}); map an environment of the MDP's own kind"
             )
+        checked.add(t)
 
     def save(self, env: Any) -> Hashable:
         self.check_env(env)
@@ -166,6 +172,7 @@ class Enumeration:
         state = self.__dict__.copy()
         del state["_index"]
         del state["_absorbing"]
+        state.pop("_checked", None)
         return state
 
     def __setstate__(self, state: Dict[str, Any]) -> None:

@@ -58,7 +58,9 @@ _PLAIN = frozenset({bool, int, float, complex, str, bytes, type(None), np.int64,
 
 class _Tag:
     """The first element of a frozen container: no value of the
-    environment's can be one, so a frozen list never equals a tuple."""
+    environment's can be one, so a frozen list never equals a tuple.
+    Hashed by identity (in C: snapshots are hashed on every lookup), which
+    holds within a process; unpickling gives the process's own instance."""
 
     def __init__(self, name: str) -> None:
         self.name = name
@@ -67,9 +69,6 @@ class _Tag:
         # One instance per tag in every process (snapshots cross to worker
         # processes and back, and pickle with the MDP).
         return self.name
-
-    def __hash__(self) -> int:
-        return hash(self.name)
 
     def __repr__(self) -> str:
         return f"<{self.name}>"
