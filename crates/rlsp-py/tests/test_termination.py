@@ -134,3 +134,46 @@ def test_rollouts_leave_the_environments_generator_as_they_found_it():
     # and a wrong environment is refused
     with pytest.raises(rlsp.InvalidInputError, match="the MDP was made from a FrozenLakeEnv, not a CliffWalkingEnv"):
         rlsp.simulators.rollout_return(gym.make("CliffWalking-v1"), p, np.full((3, 16, 4), 0.25))
+
+
+# Messages that misled, and what the enumeration now tells.
+
+
+def test_a_minigrid_reset_with_another_seed_points_to_reset_seeds():
+    pytest.importorskip("minigrid")
+    env = gym.make("MiniGrid-DoorKey-5x5-v0")
+    env.reset(seed=0)
+    mdp = rlsp.TabularMdp.from_gymnasium(env)
+    assert mdp.simulator.reset_seeds == [0]
+    assert mdp.simulator.action_names == ["left", "right", "forward", "pickup", "drop", "toggle", "done"]
+    env.reset(seed=1)  # another layout
+    with pytest.raises(rlsp.simulators.UnknownStateError,
+                       match=r"reachable from the reset states of reset_seeds=\[0\]; if it came from a reset with another seed, "
+                             "build the MDP with that seed in reset_seeds"):
+        mdp.state_index(env)
+    # and with both seeds, both resets are states
+    both = rlsp.TabularMdp.from_gymnasium(env, reset_seeds=[0, 1])
+    assert both.state_index(env) >= 0
+    # a FrozenLake environment on a MiniGrid MDP is named as such (it said
+    # "no state yet; call env.reset()")
+    lake = gym.make("FrozenLake-v1")
+    lake.reset(seed=0)
+    with pytest.raises(rlsp.InvalidInputError, match="the MDP was made from a DoorKeyEnv, not a FrozenLakeEnv"):
+        mdp.state_index(lake)
+
+
+def test_the_progress_bar_shows_states_found_and_the_frontier(monkeypatch, capsys):
+    from rlsp.simulators import _enumerate
+
+    monkeypatch.setattr(_enumerate, "_PROGRESS_AFTER_SECONDS", 0.0)
+    monkeypatch.setitem(__import__("sys").modules, "tqdm", None)  # the text bar
+    env = gym.make("FrozenLake-v1", is_slippery=False)
+    env.reset(seed=0)
+    rlsp.TabularMdp.from_gymnasium(env, toy_features, adapter=rlsp.simulators.ToyTextAdapter(), progress=True)
+    err = capsys.readouterr().err
+    assert "states expanded: 16" in err and "16 found, frontier 0" in err
+    # by default, only on a terminal: not here
+    rlsp.TabularMdp.from_gymnasium(env, toy_features, adapter=rlsp.simulators.ToyTextAdapter())
+    assert capsys.readouterr().err == ""
+    with pytest.raises(rlsp.InvalidInputError, match="progress must be True, False or None"):
+        rlsp.TabularMdp.from_gymnasium(env, toy_features, progress="yes")

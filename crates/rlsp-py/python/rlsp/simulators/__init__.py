@@ -121,6 +121,11 @@ def _action_values(actions: Any) -> Optional[List[int]]:
     return values
 
 
+def _action_names(adapter: Any) -> Optional[List[str]]:
+    names = getattr(adapter, "action_names", None)
+    return None if names is None else [str(n) for n in names]
+
+
 def _names(features: Any, feature_names: Optional[Sequence[str]], width: int) -> List[str]:
     names = feature_names if feature_names is not None else getattr(features, "names", None)
     if names is None:
@@ -157,7 +162,7 @@ def tabular_mdp(
     deterministic: bool = False,
     seed: int = 0,
     workers: int = 1,
-    progress: bool = False,
+    progress: Optional[bool] = None,
 ) -> Any:
     """A Gymnasium environment as a ``rlsp.TabularMdp`` whose ``simulator``
     is an :class:`Enumeration`; the environment is left in its state.
@@ -198,7 +203,9 @@ def tabular_mdp(
         seed: seeds the sampling (per state and action).
         workers: worker processes for the enumeration (each gets a copy of
             the environment and adapter; they must pickle with cloudpickle).
-        progress: a progress bar when the enumeration runs past 2 s.
+        progress: a progress bar (states expanded, found, on the frontier)
+            once the enumeration runs past 2 s; default None: when stderr
+            is a terminal.
     """
     from rlsp._rlsp import _mdp_from_rows
 
@@ -214,8 +221,14 @@ def tabular_mdp(
             f"deterministic=True and samples_per_pair={samples_per_pair} contradict; sample a stochastic "
             "simulator, or promise a deterministic one"
         )
+    if progress is None:
+        import sys
+
+        # By itself where someone watches: a bar once enumeration runs
+        # past 2 s.
+        progress = bool(getattr(sys.stderr, "isatty", lambda: False)())
     if not isinstance(progress, (bool, np.bool_)):
-        raise InvalidInputError(f"progress must be True or False, got {progress!r:.40}")
+        raise InvalidInputError(f"progress must be True, False or None (a bar on a terminal), got {progress!r:.40}")
     if not hasattr(env, "unwrapped"):
         raise InvalidInputError(f"env must be a Gymnasium environment, got {type(env).__name__}")
     if adapter is not None and not isinstance(adapter, Adapter):
@@ -317,6 +330,8 @@ def tabular_mdp(
         action_values=list(adapter.actions(env)),
         index=index,
         env_class=env_class(env),
+        reset_seeds=seeds,
+        action_names=_action_names(adapter),
     )
     n, na = len(snapshots), len(enumeration.action_values)
     names = _names(features, feature_names, phi.shape[1])

@@ -71,6 +71,10 @@ class Enumeration:
         env_class: the class of the environment it was made from
             (``module.QualifiedName``), which every environment mapped to
             the MDP must be.
+        reset_seeds: the seeds of the reset states it was enumerated from
+            (None for a published table).
+        action_names: each MDP action's name where the adapter names them
+            (MiniGrid's "left", "right", ...), else None.
     """
 
     def __init__(
@@ -85,8 +89,12 @@ class Enumeration:
         action_values: List[int],
         index: Optional[Dict[Hashable, int]] = None,
         env_class: Optional[str] = None,
+        reset_seeds: Optional[List[int]] = None,
+        action_names: Optional[List[str]] = None,
     ) -> None:
         self.env_class = env_class
+        self.reset_seeds = reset_seeds
+        self.action_names = action_names
         self.source = source
         self.adapter = adapter
         self.snapshots: List[Hashable] = list(snapshots)
@@ -145,9 +153,11 @@ class Enumeration:
             check_hashable(key)
             raise
         if i is None:
+            seeds = getattr(self, "reset_seeds", None)
             raise UnknownStateError(
-                f"the environment's state ({self.describe(key)}) is not among the {self.n_states} states of the MDP "
-                "(enumerated from its reset states); reset it, or enumerate with a larger max_states",
+                f"the environment's state ({self.describe(key)}) is not among the {self.n_states} states of the MDP, "
+                f"every state reachable from the reset states of reset_seeds={seeds}; if it came from a reset with "
+                "another seed, build the MDP with that seed in reset_seeds, else reset the environment with one of them",
                 key,
             )
         return i
@@ -349,14 +359,17 @@ def _worker_expand(args: Tuple[Sequence[Tuple[int, Hashable]], Sequence[int], in
 
 
 class _Progress:
-    """A bar once the enumeration has run for two seconds, if asked."""
+    """A bar once the enumeration has run for two seconds, if asked: the
+    states expanded, found and on the frontier."""
 
     def __init__(self, enabled: bool) -> None:
         self._enabled = enabled
         self._bar: Any = None
         self._t0 = time.monotonic()
 
-    def update(self, done: int) -> None:
+    def update(self, done: int, found: int) -> None:
+        """``done`` states expanded of the ``found`` so far (the rest are
+        the frontier)."""
         if not self._enabled:
             return
         if self._bar is None:
@@ -367,6 +380,14 @@ class _Progress:
             self._bar = Bar()
             self._bar.start("states expanded", 0)
         self._bar.update(done)
+        postfix = getattr(getattr(self._bar, "_tqdm", None), "set_postfix", None)
+        if postfix is not None:
+            postfix(found=found, frontier=found - done, refresh=False)
+        else:
+            import sys
+
+            sys.stderr.write(f", {found} found, frontier {found - done}  ")
+            sys.stderr.flush()
 
     def close(self) -> None:
         if self._bar is not None:
@@ -510,8 +531,9 @@ def breadth_first(
                             parents[j] = (i, a)
                     row.append(successors)
                 counts.append(row)
-                bar.update(i + 1)
+                bar.update(i + 1, len(snapshots))
             expanded[0] = last
+        bar.update(len(snapshots), len(snapshots))
     finally:
         bar.close()
         if pool is not None:
