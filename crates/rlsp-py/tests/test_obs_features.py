@@ -63,3 +63,14 @@ def test_obs_features_refusals():
     with pytest.raises(rlsp.InvalidInputError, match="MiniGrid and Discrete observation spaces alone have a default"):
         rlsp.TabularMdp.from_gymnasium(reset_grid())
     assert isinstance(PlainGrid().observation_space, gym.spaces.Box) and callable(features)
+
+
+@pytest.mark.parametrize("stepped", [False, True])
+def test_observations_are_the_wrapped_environments(stepped):
+    inner = gym.make("FrozenLake-v1", is_slippery=False)
+    env = gym.wrappers.TransformObservation(inner, lambda o: (o // 4, o % 4), observation_space=gym.spaces.MultiDiscrete([4, 4]))
+    env.reset(seed=0)
+    options = {"adapter": rlsp.simulators.ToyTextAdapter()} if stepped else {}
+    mdp = rlsp.TabularMdp.from_gymnasium(env, obs_features=lambda o: [o[0], o[1]], **options)
+    for i, s in enumerate(mdp.simulator.snapshots):
+        np.testing.assert_array_equal(mdp.features[i], divmod(s, 4))

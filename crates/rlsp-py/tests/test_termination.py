@@ -177,3 +177,18 @@ def test_the_progress_bar_shows_states_found_and_the_frontier(monkeypatch, capsy
     assert capsys.readouterr().err == ""
     with pytest.raises(rlsp.InvalidInputError, match="progress must be True, False or None"):
         rlsp.TabularMdp.from_gymnasium(env, toy_features, progress="yes")
+
+
+def test_problem_from_gymnasium_with_the_horizon_chosen_by_evidence():
+    env = gym.make("FrozenLake-v1", is_slippery=False)
+    env.reset(seed=0)
+    env.unwrapped.s = 10
+    obs = lambda o: [o // 4 / 3, o % 4 / 3]  # noqa: E731
+    p = rlsp.Problem.from_gymnasium(env, obs_features=obs, horizon="auto", theta_spec=[0.0, 0.0])
+    # the same choice the problem's own search makes, from a horizon of 1
+    one = rlsp.Problem.from_gymnasium(env, obs_features=obs, horizon=1, theta_spec=[0.0, 0.0])
+    best, evidence = one.choose_horizon(20)
+    assert p.horizon == best and best >= 4  # s_0 = 10 is 4 steps from the start (NaN below)
+    assert np.isnan(evidence[:3]).all()
+    with pytest.raises(rlsp.InvalidInputError):
+        rlsp.Problem.from_gymnasium(env, obs_features=obs, horizon="automatic", theta_spec=[0.0, 0.0])

@@ -47,7 +47,7 @@ from rlsp.simulators._protocol import Adapter
 from rlsp.simulators.attributes import AttributeAdapter
 from rlsp.simulators.export import to_seals
 from rlsp.simulators.minigrid import MiniGridAdapter, MiniGridFeatures
-from rlsp.simulators.observation import OneHotObservation, discrete_size
+from rlsp.simulators.observation import OneHotObservation, discrete_size, wrapped_observation
 from rlsp.simulators.reward import RewardWrapper
 from rlsp.simulators.rollout import rollout_return
 from rlsp.simulators.toy_text import ToyTextAdapter, published_table, table_dynamics
@@ -70,6 +70,9 @@ __all__ = [
 
 #: Default most states an enumeration may reach.
 MAX_STATES = 100_000
+#: The longest horizon ``horizon="auto"`` tries (the methods' search from
+#: a horizon of 1: max(2 H, 20)).
+AUTO_MAX_HORIZON = 20
 
 Features = Union[None, Callable[[Any], Any], Any]
 
@@ -373,8 +376,10 @@ def _from_table(
             )
         obs_features = OneHotObservation(env)
     if obs_features is not None:
-        # A toy-text environment's observation is its state.
-        phi = _observation_matrix(env, list(range(n)), obs_features)
+        # A toy-text environment's observation is its state, shown through
+        # the user's observation wrappers.
+        seen = [_call("apply the observation wrappers", wrapped_observation, env, s) for s in range(n)]
+        phi = _observation_matrix(env, seen, obs_features)
         features = obs_features
     elif callable(features):
         saved = getattr(u, "s", None)
@@ -463,7 +468,7 @@ def problem(
     env: Any,
     features: Features = None,
     *,
-    horizon: int,
+    horizon: Union[int, str],
     theta_spec: Any,
     theta_true: Any = None,
     start: Any = "reset",
@@ -476,7 +481,10 @@ def problem(
     :func:`tabular_mdp`'s (every keyword of it accepted).
 
     Args:
-        horizon: Alice's horizon in actions.
+        horizon: Alice's horizon in actions, or "auto": the horizon in
+            1..20 with the largest Laplace evidence p(s_0 | H)
+            (``Problem.choose_horizon``, as the methods' ``horizon="auto"``
+            searches).
         theta_spec: the specified reward, ``[F]`` or a dict of feature name
             to weight (the others 0).
         theta_true: the true reward, to score methods against (optional).
@@ -491,13 +499,16 @@ def problem(
     names = mdp.feature_names
     initial = _start(env, mdp, start, options.get("reset_seeds"))
     label = name if name is not None else getattr(getattr(env, "spec", None), "id", None) or type(env.unwrapped).__name__
-    return Problem(
-        mdp,
-        observed,
-        horizon,
+    auto = isinstance(horizon, str) and horizon == "auto"
+    args = (
         _theta(theta_spec, names, "theta_spec"),
         None if theta_true is None else _theta(theta_true, names, "theta_true"),
         initial,
         temperature,
         label,
     )
+    chosen = Problem(mdp, observed, 1 if auto else horizon, *args)
+    if auto:
+        best, _ = chosen.choose_horizon(AUTO_MAX_HORIZON)
+        chosen = Problem(mdp, observed, int(best), *args)
+    return chosen

@@ -581,8 +581,8 @@ def observations(
     actions: Sequence[Any],
     tries: int = 100,
 ) -> List[Any]:
-    """The observation of each state: the one ``env.step`` returned
-    entering it from the state it was first reached from (replayed; for a
+    """The observation of each state: the one ``env.step`` (through the
+    wrappers) returned entering it from the state it was first reached from (replayed; for a
     stochastic simulator up to ``tries`` times until the step reaches it
     again), or the reset's for a start; copied."""
     import copy
@@ -597,7 +597,8 @@ def observations(
         for _ in range(tries):
             try:
                 adapter.restore(env, snapshots[j])
-                obs = env.unwrapped.step(actions[a])[0]
+                # Through the user's wrappers: the observation the agent sees.
+                obs = env.step(actions[a])[0]
                 reached = _same(adapter.save(env), snap)
             except RlspError:
                 raise

@@ -41,3 +41,19 @@ class OneHotObservation:
         phi = np.zeros(self.n)
         phi[k] = 1.0
         return phi
+
+
+def wrapped_observation(env: Any, obs: Any) -> Any:
+    """``obs`` of ``env.unwrapped`` as the wrapper stack shows it: each
+    ``gymnasium.ObservationWrapper``'s ``observation``, innermost first."""
+    import gymnasium as gym
+
+    stack = []
+    e = env
+    while isinstance(e, gym.Wrapper):
+        stack.append(e)
+        e = e.env
+    for w in reversed(stack):
+        if isinstance(w, gym.ObservationWrapper):
+            obs = w.observation(obs)
+    return obs
