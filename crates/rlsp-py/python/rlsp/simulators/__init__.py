@@ -507,7 +507,8 @@ def problem(
         temperature,
         label,
     )
-    chosen = Problem(mdp, observed, 1 if auto else horizon, *args)
+    # Any other value goes to Problem, which refuses what is not a horizon.
+    chosen = Problem(mdp, observed, 1 if auto else horizon, *args)  # type: ignore[arg-type]
     if auto:
         best, _ = chosen.choose_horizon(AUTO_MAX_HORIZON)
         chosen = Problem(mdp, observed, int(best), *args)
