@@ -331,7 +331,6 @@ def tabular_mdp(
         max_standard_error=worst if samples > 1 else None,
         terminal=terminal,
         action_values=list(adapter.actions(env)),
-        index=index,
         env_class=env_class(env),
         reset_seeds=seeds,
         action_names=_action_names(adapter),

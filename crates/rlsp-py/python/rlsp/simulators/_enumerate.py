@@ -87,7 +87,6 @@ class Enumeration:
         max_standard_error: Optional[float],
         terminal: np.ndarray,
         action_values: List[int],
-        index: Optional[Dict[Hashable, int]] = None,
         env_class: Optional[str] = None,
         reset_seeds: Optional[List[int]] = None,
         action_names: Optional[List[str]] = None,
@@ -187,6 +186,9 @@ class Enumeration:
 
     def __setstate__(self, state: Dict[str, Any]) -> None:
         state.pop("_absorbing", None)
+        # Pickled before these were recorded.
+        for name in ("env_class", "reset_seeds", "action_names"):
+            state.setdefault(name, None)
         self.__dict__.update(state)
         self._index, self._absorbing = _numbering(self.snapshots, self.terminal)
 
