@@ -400,3 +400,16 @@ def test_freeze_thaw_round_trip(value, other):
     # a thawed copy shares no mutable part with the snapshot's next thaw
     if isinstance(copy_, (list, dict, set, np.ndarray)):
         assert thaw(f) is not copy_
+
+
+def test_worker_processes_give_the_same_mdp(monkeypatch):
+    # Snapshots (their markers and tags) cross to spawned workers and back.
+    from rlsp.simulators import _enumerate
+
+    monkeypatch.setattr(_enumerate, "_PARALLEL_LEVEL", 1)
+    one = rlsp.TabularMdp.from_gymnasium(reset_grid(), features)
+    two = rlsp.TabularMdp.from_gymnasium(reset_grid(), features, workers=2)
+    assert two.n_states == one.n_states == 39
+    assert (one.transitions != two.transitions).nnz == 0
+    np.testing.assert_array_equal(one.features, two.features)
+    assert two.simulator.snapshots == one.simulator.snapshots
