@@ -9,7 +9,7 @@ crates/rlsp-py/install-dev.sh
 venv=target/py-venv
 rm -rf target/python-api
 # The package and its submodules; rlsp.torch where PyTorch is installed.
-modules=(rlsp rlsp.simulators rlsp.simulators.minigrid rlsp.simulators.toy_text
+modules=(rlsp rlsp.simulators rlsp.simulators.minigrid rlsp.simulators.toy_text rlsp.simulators.enumeration
          rlsp.simulators.attributes rlsp.simulators.reward rlsp.simulators.export
          rlsp.jax rlsp.experiments.rooms rlsp.experiments.minigrid rlsp.experiments.nonlinear)
 if "$venv/bin/python" -c "import torch" 2>/dev/null; then

@@ -7,7 +7,88 @@ import numpy as np
 import pytest
 
 import rlsp
-from test_simulators import keyed, toy_features
+from test_simulators import toy_features
+
+class Chain:
+    """States 0, 1, 2 on a line (an int in env.s); action 0 steps right,
+    action 1 left, action 2 (when kept) jumps to 0. Stepping into 1 from 2
+    ends the episode, from 0 it does not: termination decided by the step,
+    not the state."""
+
+    def __init__(self, n_actions=2):
+        self.n_actions = n_actions
+
+    def save(self, env):
+        return env.unwrapped.s
+
+    def restore(self, env, snapshot):
+        env.unwrapped.s = snapshot
+
+    def actions(self, env):
+        return list(range(self.n_actions))
+
+    def step(self, env, action):
+        u = env.unwrapped
+        before = u.s
+        u.s = min(u.s + 1, 2) if action == 0 else max(u.s - 1, 0) if action == 1 else 0
+        return before == 2 and u.s == 1
+
+
+def keyed(mdp):
+    """The MDP with its states named by (snapshot, absorbing): comparable
+    whatever order the states were numbered in."""
+    sim = mdp.simulator
+    name = [(k, bool(t)) for k, t in zip(sim.snapshots, sim.terminal)]
+    P = mdp.transitions.tocsr()
+    out = {}
+    for i in range(mdp.n_states):
+        for a in range(mdp.n_actions):
+            row = P[i * mdp.n_actions + a]
+            out[(name[i], a)] = sorted((name[j], round(p, 12)) for j, p in zip(row.indices, row.data))
+    return out
+
+
+def test_a_step_that_ends_the_episode_leads_to_an_absorbing_copy_whatever_the_order():
+    env = gym.make("FrozenLake-v1")
+    env.reset(seed=0)  # s = 0
+    mdp = rlsp.TabularMdp.from_gymnasium(env, lambda e: [float(e.unwrapped.s)], adapter=Chain())
+    sim = mdp.simulator
+    # 0, 1, 2, and 1's absorbing copy: entered from 2, the episode ends;
+    # from 0 it goes on, so 1 keeps its own dynamics.
+    assert sim.snapshots == [0, 1, 2, 1] and sim.terminal.tolist() == [False, False, False, True]
+    P = mdp.transitions.toarray().reshape(4, 2, 4)
+    np.testing.assert_array_equal(P[1], [[0, 0, 1, 0], [1, 0, 0, 0]])  # 1 moves on
+    np.testing.assert_array_equal(P[2, 1], [0, 0, 0, 1])  # 2 -> the copy
+    np.testing.assert_array_equal(P[3], [[0, 0, 0, 1]] * 2)  # which absorbs
+    np.testing.assert_array_equal(mdp.features[3], mdp.features[1])  # with 1's features
+    assert sim.n_samples == 2 * 3
+    # the map: the state itself, or after a step that ended the episode,
+    # its copy
+    env.unwrapped.s = 1
+    assert mdp.state_index(env) == 1 and sim.state_index(env, terminated=True) == 3
+    # Found in the other order (from 2, the ending step first; 0 by the
+    # jump): the same MDP.
+    first = rlsp.TabularMdp.from_gymnasium(env, lambda e: [float(e.unwrapped.s)], adapter=Chain(3),
+                                           reset_seeds=[0])
+    env.reset(seed=0)
+    env.unwrapped.s = 2
+    late = rlsp.simulators.tabular_mdp(env, lambda e: [float(e.unwrapped.s)], adapter=_StartAt(Chain(3), 2))
+    assert late.simulator.snapshots[:2] == [2, 1]  # the copy found before 1 itself
+    assert keyed(first) == keyed(late)
+
+
+class _StartAt:
+    """An adapter whose reset states are all ``start`` (prepare moves there)."""
+
+    def __init__(self, inner, start):
+        self.inner, self.start = inner, start
+
+    def prepare(self, env):
+        env.unwrapped.s = self.start
+
+    def __getattr__(self, name):
+        return getattr(self.inner, name)
+
 
 DETERMINISTIC = [
     ("FrozenLake-v1", {"is_slippery": False}),
@@ -67,8 +148,6 @@ def test_a_minigrid_time_limit_is_never_termination():
 
 
 def test_rollouts_enter_the_absorbing_copy():
-    from test_simulators import Chain
-
     env = gym.make("FrozenLake-v1")
     env.reset(seed=0)
     env.unwrapped.s = 0

@@ -32,19 +32,11 @@ from typing import Any, Callable, Dict, List, Optional, Sequence, Union
 import numpy as np
 
 from rlsp.errors import InvalidInputError, RlspError
-from rlsp.simulators._enumerate import (
-    Enumeration,
-    UnknownStateError,
-    breadth_first,
-    check_hashable,
-    compressed_rows,
-    counts_to_rows,
-    env_class,
-    feature_matrix,
-    observations,
-)
+from rlsp.simulators._checks import check_hashable
+from rlsp.simulators._enumerate import breadth_first, compressed_rows, counts_to_rows, feature_matrix, observations
 from rlsp.simulators._protocol import Adapter
 from rlsp.simulators.attributes import AttributeAdapter
+from rlsp.simulators.enumeration import Enumeration, UnknownStateError, env_class
 from rlsp.simulators.export import to_seals
 from rlsp.simulators.minigrid import MiniGridAdapter, MiniGridFeatures
 from rlsp.simulators.observation import OneHotObservation, discrete_size, wrapped_observation

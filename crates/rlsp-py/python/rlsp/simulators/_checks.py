@@ -22,3 +22,26 @@ def real_array(name: str, value: Any, expected: str) -> np.ndarray:
     if raw.dtype.kind not in "biuf":
         raise InvalidInputError(f"{name} must be {expected} (real numbers), got an array of {raw.dtype}")
     return raw.astype(np.float64)
+
+
+def _unhashable(value: Any) -> str:
+    """The type name of the first part of ``value`` that cannot be hashed."""
+    if isinstance(value, tuple):
+        for v in value:
+            try:
+                hash(v)
+            except TypeError:
+                return _unhashable(v)
+    return type(value).__name__
+
+
+def check_hashable(key: Any) -> None:
+    """Refuses a snapshot that cannot be a dictionary key."""
+    try:
+        hash(key)
+    except TypeError:
+        raise InvalidInputError(
+            f"the adapter's save returned a snapshot holding a {_unhashable(key)}, which cannot be hashed; "
+            "a snapshot must be hashable (tuples, numbers, strings, bytes: a numpy array as arr.tobytes() or "
+            "tuple(arr.tolist()), a list as a tuple)"
+        ) from None

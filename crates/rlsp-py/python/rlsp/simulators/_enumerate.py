@@ -1,6 +1,7 @@
 """States enumerated from a simulator: breadth-first through its own step,
-the dynamics counted where it is stochastic, and the map back from the
-simulator to the MDP's states (:class:`Enumeration`)."""
+every adapter checked on the way, the dynamics counted where it is
+stochastic (the map back from the simulator to the MDP's states is
+:mod:`rlsp.simulators.enumeration`)."""
 
 from __future__ import annotations
 
@@ -11,7 +12,11 @@ from typing import Any, Callable, Dict, Hashable, Iterable, List, NamedTuple, Op
 import numpy as np
 
 from rlsp.errors import InvalidInputError, RlspError
+from rlsp.simulators._checks import check_hashable
 from rlsp.simulators._protocol import Adapter
+# The map lives in its own module; its names stay importable from here
+# (MDPs pickled before the split name rlsp.simulators._enumerate.Enumeration).
+from rlsp.simulators.enumeration import Enumeration, UnknownStateError, env_class  # noqa: F401
 
 #: Draw a progress bar when asked and the enumeration has run this long.
 _PROGRESS_AFTER_SECONDS = 2.0
@@ -19,209 +24,8 @@ _PROGRESS_AFTER_SECONDS = 2.0
 _PARALLEL_LEVEL = 64
 
 
-class UnknownStateError(InvalidInputError):
-    """The environment is in a state the MDP does not hold (``state``: the
-    adapter's snapshot of it)."""
-
-    def __init__(self, message: str, state: Any = None) -> None:
-        super().__init__(message)
-        self.state = state
-
-
-def env_class(env: Any) -> str:
-    """The class of ``env.unwrapped``, as ``module.QualifiedName``."""
-    t = type(env.unwrapped)
-    return f"{t.__module__}.{t.__qualname__}"
-
-
-def _numbering(snapshots: Sequence[Hashable], terminal: Any) -> Tuple[Dict[Hashable, int], Dict[Hashable, int]]:
-    """(each snapshot's state: its own where it also has an absorbing copy,
-    else the first; each snapshot's absorbing state)."""
-    own: Dict[Hashable, int] = {}
-    absorbing: Dict[Hashable, int] = {}
-    for i, k in enumerate(snapshots):
-        if terminal[i]:
-            absorbing.setdefault(k, i)
-            own.setdefault(k, i)
-        elif k not in own or terminal[own[k]]:
-            own[k] = i
-    return own, absorbing
-
-
-class Enumeration:
-    """How an MDP was made from a simulator (``TabularMdp.simulator``):
-    the snapshot of each state, and how its dynamics were found.
-
-    Attributes:
-        source: "published table" (``env.unwrapped.P``, exact) or
-            "enumerated" (breadth-first through ``step``).
-        adapter: the :class:`rlsp.simulators.Adapter` that saves and
-            restores states (None for a published table, whose states are
-            the integers ``env.unwrapped.s``).
-        samples_per_pair: steps taken from each state and action (1: the
-            simulator was taken as deterministic; None: exact).
-        n_samples: steps taken in all.
-        max_standard_error: the largest standard error sqrt(p (1 - p) / n)
-            of an estimated transition probability (0 where every sample of
-            a pair agreed; None when exact or not sampled).
-        terminal: ``[S]`` bool, the absorbing states: those a step that
-            ended the episode entered (a copy beside a state also entered
-            without ending it, which keeps its own dynamics).
-        action_values: the environment's action of each MDP action.
-        env_class: the class of the environment it was made from
-            (``module.QualifiedName``), which every environment mapped to
-            the MDP must be.
-        reset_seeds: the seeds of the reset states it was enumerated from
-            (None for a published table).
-        action_names: each MDP action's name where the adapter names them
-            (MiniGrid's "left", "right", ...), else None.
-    """
-
-    def __init__(
-        self,
-        source: str,
-        adapter: Optional[Adapter],
-        snapshots: Sequence[Hashable],
-        samples_per_pair: Optional[int],
-        n_samples: int,
-        max_standard_error: Optional[float],
-        terminal: np.ndarray,
-        action_values: List[int],
-        env_class: Optional[str] = None,
-        reset_seeds: Optional[List[int]] = None,
-        action_names: Optional[List[str]] = None,
-    ) -> None:
-        self.env_class = env_class
-        self.reset_seeds = reset_seeds
-        self.action_names = action_names
-        self.source = source
-        self.adapter = adapter
-        self.snapshots: List[Hashable] = list(snapshots)
-        self.samples_per_pair = samples_per_pair
-        self.n_samples = n_samples
-        self.max_standard_error = max_standard_error
-        self.terminal = terminal
-        self.action_values = action_values
-        self._index, self._absorbing = _numbering(snapshots, terminal)
-
-    @property
-    def n_states(self) -> int:
-        return len(self.snapshots)
-
-    def check_env(self, env: Any) -> None:
-        """Refuses an environment of another class than the MDP's."""
-        try:
-            t = type(env.unwrapped)
-        except AttributeError:
-            raise InvalidInputError(f"env must be a Gymnasium environment, got {type(env).__name__}") from None
-        checked = self.__dict__.setdefault("_checked", set())
-        if t in checked:
-            return  # once per class: state_index runs on every step of a RewardWrapper
-        want = getattr(self, "env_class", None)
-        if want is not None and env_class(env) != want:
-            raise InvalidInputError(
-                f"the MDP was made from a {want.rsplit('.', 1)[-1]}, not a {type(env.unwrapped).__name__} "
-                f"({env_class(env)}); map an environment of the MDP's own kind"
-            )
-        checked.add(t)
-
-    def save(self, env: Any) -> Hashable:
-        self.check_env(env)
-        if self.adapter is None:
-            s = getattr(env.unwrapped, "s", None)
-            if s is None:
-                raise InvalidInputError("the environment has no state yet; call env.reset() first")
-            return int(s)
-        try:
-            return self.adapter.save(env)
-        except RlspError:
-            raise
-        except Exception as e:  # noqa: BLE001 - the simulator's failure, reported once
-            raise InvalidInputError(f"could not save the environment's state ({type(e).__name__}: {e})") from e
-
-    def state_index(self, env: Any, terminated: bool = False) -> int:
-        """The MDP's index of the environment's current state; with
-        ``terminated`` (the step into it ended the episode), the absorbing
-        state of it where the MDP has one beside its own."""
-        key = self.save(env)
-        try:
-            i = self._absorbing.get(key) if terminated else None
-            if i is None:
-                i = self._index.get(key)
-        except TypeError:
-            check_hashable(key)
-            raise
-        if i is None:
-            seeds = getattr(self, "reset_seeds", None)
-            raise UnknownStateError(
-                f"the environment's state ({self.describe(key)}) is not among the {self.n_states} states of the MDP, "
-                f"every state reachable from the reset states of reset_seeds={seeds}; if it came from a reset with "
-                "another seed, build the MDP with that seed in reset_seeds, else reset the environment with one of them",
-                key,
-            )
-        return i
-
-    def describe(self, snapshot: Hashable) -> str:
-        """A snapshot in words, short enough for a message."""
-        describe = getattr(self.adapter, "describe", None)
-        text = describe(snapshot) if describe is not None else repr(snapshot)
-        return text if len(text) <= 160 else text[:157] + "..."
-
-    def restore(self, env: Any, i: int) -> None:
-        """Puts the environment into the MDP's state ``i``."""
-        if isinstance(i, bool) or not isinstance(i, (int, np.integer)) or not 0 <= int(i) < self.n_states:
-            raise InvalidInputError(f"state {i!r} is not one of the MDP's states 0..{self.n_states - 1}")
-        self.check_env(env)
-        if self.adapter is None:
-            env.unwrapped.s = int(i)
-        else:
-            self.adapter.restore(env, self.snapshots[int(i)])
-
-    def __getstate__(self) -> Dict[str, Any]:
-        state = self.__dict__.copy()
-        del state["_index"]
-        del state["_absorbing"]
-        state.pop("_checked", None)
-        return state
-
-    def __setstate__(self, state: Dict[str, Any]) -> None:
-        state.pop("_absorbing", None)
-        # Pickled before these were recorded.
-        for name in ("env_class", "reset_seeds", "action_names"):
-            state.setdefault(name, None)
-        self.__dict__.update(state)
-        self._index, self._absorbing = _numbering(self.snapshots, self.terminal)
-
-    def __repr__(self) -> str:
-        how = "exact" if self.samples_per_pair is None else f"{self.samples_per_pair} samples per pair"
-        return f"Enumeration({self.source}, {self.n_states} states, {how})"
-
-
 def _reseed(env: Any, seed: Sequence[int]) -> None:
     env.unwrapped.np_random = np.random.default_rng(list(seed))
-
-
-def _unhashable(value: Any) -> str:
-    """The type name of the first part of ``value`` that cannot be hashed."""
-    if isinstance(value, tuple):
-        for v in value:
-            try:
-                hash(v)
-            except TypeError:
-                return _unhashable(v)
-    return type(value).__name__
-
-
-def check_hashable(key: Any) -> None:
-    """Refuses a snapshot that cannot be a dictionary key."""
-    try:
-        hash(key)
-    except TypeError:
-        raise InvalidInputError(
-            f"the adapter's save returned a snapshot holding a {_unhashable(key)}, which cannot be hashed; "
-            "a snapshot must be hashable (tuples, numbers, strings, bytes: a numpy array as arr.tobytes() or "
-            "tuple(arr.tolist()), a list as a tuple)"
-        ) from None
 
 
 def _same(x: Any, y: Any) -> bool:
