@@ -51,6 +51,26 @@ def published_dense(env):
     return P
 
 
+def entered_only_by_ending(env):
+    """The states that, from those reachable from the start distribution,
+    only a "done" step enters (and no episode starts in): an independent
+    reading of the table, the states whose rows become self-loops."""
+    u = env.unwrapped
+    plain = set(np.flatnonzero(u.initial_state_distrib).tolist())
+    ended, queue = set(), deque(sorted(plain))
+    while queue:
+        s = queue.popleft()
+        for a in u.P[s]:
+            for p, nxt, _, done in u.P[s][a]:
+                if p > 0 and done:
+                    ended.add(nxt)
+                elif p > 0 and nxt not in plain:
+                    plain.add(nxt)
+                    queue.append(nxt)
+    assert not ended & plain  # none of these tables needs an absorbing copy
+    return sorted(ended)
+
+
 @pytest.mark.parametrize("name,kwargs", TOY)
 def test_toy_text_converts_to_the_published_table(name, kwargs):
     env = gym.make(name, **kwargs)
@@ -58,9 +78,22 @@ def test_toy_text_converts_to_the_published_table(name, kwargs):
     mdp = rlsp.TabularMdp.from_gymnasium(env, toy_features)
     n, na = mdp.n_states, mdp.n_actions
     ours = mdp.transitions.toarray().reshape(n, na, n)
-    np.testing.assert_array_equal(ours, published_dense(env))
+    expected = published_dense(env)
+    absorbing = entered_only_by_ending(env)
+    for s in absorbing:
+        # Termination is a property of the step: a state only a "done"
+        # step enters absorbs, whatever the table lets it do.
+        expected[s] = np.eye(n)[s]
+    np.testing.assert_array_equal(ours, expected)
+    np.testing.assert_array_equal(np.flatnonzero(mdp.simulator.terminal), absorbing)
     assert mdp.simulator.source == "published table"
     assert mdp.simulator.samples_per_pair is None
+    # Where this changed the MDP (it converted the table's rows as they
+    # were): CliffWalking's goal (47) could be left, Taxi's 4 states after
+    # a drop-off could be driven on from; FrozenLake's holes and goal
+    # already looped.
+    changed = [s for s in absorbing if not np.array_equal(published_dense(env)[s], np.eye(n)[[s] * na])]
+    assert len(changed) == {"FrozenLake-v1": 0, "CliffWalking-v1": 1, "Taxi-v4": 4}[name]
 
 
 @pytest.mark.parametrize("name,kwargs", TOY)
@@ -306,7 +339,7 @@ class NoState(gym.Env):
 
 
 def test_an_environment_that_cannot_be_restored_is_refused():
-    with pytest.raises(rlsp.InvalidInputError, match="cannot save and restore a NoState; pass adapter="):
+    with pytest.raises(rlsp.InvalidInputError, match="NoState keeps no state in its attributes that rlsp can save and restore; pass adapter="):
         rlsp.TabularMdp.from_gymnasium(NoState(), lambda e: [0.0])
 
 
@@ -329,7 +362,7 @@ class BrokenRestore:
 def test_a_failing_adapter_is_one_error_of_the_package():
     env = gym.make("FrozenLake-v1")
     env.reset(seed=0)
-    with pytest.raises(rlsp.InvalidInputError, match="the simulator failed in state 0, action 0 .RuntimeError: this simulator cannot go back"):
+    with pytest.raises(rlsp.InvalidInputError, match="the simulator failed restoring state 0 .RuntimeError: this simulator cannot go back"):
         rlsp.TabularMdp.from_gymnasium(env, toy_features, adapter=BrokenRestore())
     with pytest.raises(rlsp.InvalidInputError, match=r"features\(env\) failed in state 0 \(KeyError"):
         rlsp.TabularMdp.from_gymnasium(env, lambda e: {}["x"])
@@ -374,8 +407,17 @@ def test_an_observed_state_outside_the_enumeration_is_refused():
     "options,message",
     [
         ({"max_states": 0}, "max_states must be an integer >= 1"),
-        ({"samples_per_pair": 0}, "samples_per_pair must be an integer >= 1"),
-        ({"workers": 0}, "workers must be an integer >= 1"),
+        ({"samples_per_pair": 0}, r"samples_per_pair must be an integer in 1\.\.1000000, got 0"),
+        ({"samples_per_pair": 2**70}, r"samples_per_pair must be an integer in 1\.\.1000000, got 1180591620717411303424"),
+        ({"workers": 0}, r"workers must be an integer in 1\.\.1024, got 0"),
+        ({"workers": 2**70}, r"workers must be an integer in 1\.\.1024"),
+        ({"noop": -1}, r"noop must be an integer >= 0, got -1"),
+        ({"noop": 2**70}, r"noop must be an integer in 0\.\.6, got 1180591620717411303424"),
+        ({"reset_seeds": 5}, "reset_seeds must be a list of seeds"),
+        ({"reset_seeds": [-1]}, "a reset seed must be an integer"),
+        ({"seed": -1}, "seed must be an integer"),
+        ({"deterministic": "yes"}, "deterministic must be True or False"),
+        ({"deterministic": True, "samples_per_pair": 3}, "deterministic=True and samples_per_pair=3 contradict"),
         ({"actions": ["jump"]}, "MiniGrid has no action 'jump'"),
         ({"reset_seeds": []}, "reset_seeds is empty"),
     ],
@@ -410,48 +452,15 @@ def test_environments_that_hold_their_own_objects_are_refused():
         rlsp.TabularMdp.from_gymnasium(env)
 
 
-class Chain:
-    """States 0, 1, 2 on a line (an int in env.s); action 0 steps right,
-    action 1 left. Stepping into 1 from 2 ends the episode, from 0 it does
-    not: termination decided by the step, not the state."""
-
-    def save(self, env):
-        return env.unwrapped.s
-
-    def restore(self, env, snapshot):
-        env.unwrapped.s = snapshot
-
-    def actions(self, env):
-        return [0, 1]
-
-    def step(self, env, action):
-        u = env.unwrapped
-        before = u.s
-        u.s = min(u.s + 1, 2) if action == 0 else max(u.s - 1, 0)
-        return before == 2 and u.s == 1
-
-
-def test_a_step_that_ends_the_episode_makes_its_state_absorb_whatever_the_order():
-    env = gym.make("FrozenLake-v1")
-    env.reset(seed=0)  # s = 0
-    mdp = rlsp.TabularMdp.from_gymnasium(env, lambda e: [float(e.unwrapped.s)], adapter=Chain())
-    sim = mdp.simulator
-    one = sim.snapshots.index(1)
-    assert sim.terminal[one]
-    row = mdp.transitions.tocsr()[one * 2 : one * 2 + 2].toarray()
-    assert (row[:, one] == 1).all()
-    # 1 was expanded (from the reset state 0) before the step from 2 ended
-    # the episode in it: counted once, then made absorbing
-    assert sim.n_samples == 2 * 3
-
-
 def test_the_environment_is_left_in_s0_when_enumeration_is_refused():
+    from test_termination import Chain
+
     env = gym.make("FrozenLake-v1")
     env.reset(seed=0)
-    env.unwrapped.s = 5
-    with pytest.raises(rlsp.InvalidInputError, match="give features"):
-        rlsp.TabularMdp.from_gymnasium(env, adapter=Chain())
-    assert env.unwrapped.s == 5
+    env.unwrapped.s = 2
+    with pytest.raises(rlsp.InvalidInputError, match="must be finite"):
+        rlsp.TabularMdp.from_gymnasium(env, lambda e: [float("nan")], adapter=Chain())
+    assert env.unwrapped.s == 2
 
 
 def test_an_environment_without_a_state_is_refused():

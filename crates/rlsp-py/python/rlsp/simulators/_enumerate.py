@@ -1,6 +1,7 @@
 """States enumerated from a simulator: breadth-first through its own step,
-the dynamics counted where it is stochastic, and the map back from the
-simulator to the MDP's states (:class:`Enumeration`)."""
+every adapter checked on the way, the dynamics counted where it is
+stochastic (the map back from the simulator to the MDP's states is
+:mod:`rlsp.simulators.enumeration`)."""
 
 from __future__ import annotations
 
@@ -11,7 +12,11 @@ from typing import Any, Callable, Dict, Hashable, Iterable, List, NamedTuple, Op
 import numpy as np
 
 from rlsp.errors import InvalidInputError, RlspError
+from rlsp.simulators._checks import check_hashable
 from rlsp.simulators._protocol import Adapter
+# The map lives in its own module; its names stay importable from here
+# (MDPs pickled before the split name rlsp.simulators._enumerate.Enumeration).
+from rlsp.simulators.enumeration import Enumeration, UnknownStateError, env_class  # noqa: F401
 
 #: Draw a progress bar when asked and the enumeration has run this long.
 _PROGRESS_AFTER_SECONDS = 2.0
@@ -19,131 +24,127 @@ _PROGRESS_AFTER_SECONDS = 2.0
 _PARALLEL_LEVEL = 64
 
 
-class Enumeration:
-    """How an MDP was made from a simulator (``TabularMdp.simulator``):
-    the snapshot of each state, and how its dynamics were found.
-
-    Attributes:
-        source: "published table" (``env.unwrapped.P``, exact) or
-            "enumerated" (breadth-first through ``step``).
-        adapter: the :class:`rlsp.simulators.Adapter` that saves and
-            restores states (None for a published table, whose states are
-            the integers ``env.unwrapped.s``).
-        samples_per_pair: steps taken from each state and action (1: the
-            simulator was taken as deterministic; None: exact).
-        n_samples: steps taken in all.
-        max_standard_error: the largest standard error sqrt(p (1 - p) / n)
-            of an estimated transition probability (0 where every sample of
-            a pair agreed; None when exact or not sampled).
-        terminal: ``[S]`` bool, the states where an episode ended (they
-            absorb).
-        action_values: the environment's action of each MDP action.
-    """
-
-    def __init__(
-        self,
-        source: str,
-        adapter: Optional[Adapter],
-        snapshots: List[Hashable],
-        samples_per_pair: Optional[int],
-        n_samples: int,
-        max_standard_error: Optional[float],
-        terminal: np.ndarray,
-        action_values: List[int],
-        index: Optional[Dict[Hashable, int]] = None,
-    ) -> None:
-        self.source = source
-        self.adapter = adapter
-        self.snapshots = snapshots
-        self.samples_per_pair = samples_per_pair
-        self.n_samples = n_samples
-        self.max_standard_error = max_standard_error
-        self.terminal = terminal
-        self.action_values = action_values
-        self._index = index if index is not None else {k: i for i, k in enumerate(snapshots)}
-
-    @property
-    def n_states(self) -> int:
-        return len(self.snapshots)
-
-    def save(self, env: Any) -> Hashable:
-        if self.adapter is None:
-            s = getattr(env.unwrapped, "s", None)
-            if s is None:
-                raise InvalidInputError("the environment has no state yet; call env.reset() first")
-            return int(s)
-        try:
-            return self.adapter.save(env)
-        except RlspError:
-            raise
-        except Exception as e:  # noqa: BLE001 - the simulator's failure, reported once
-            raise InvalidInputError(f"could not save the environment's state ({type(e).__name__}: {e})") from e
-
-    def state_index(self, env: Any) -> int:
-        """The MDP's index of the environment's current state."""
-        key = self.save(env)
-        i = self._index.get(key)
-        if i is None:
-            raise InvalidInputError(
-                f"the environment's state is not among the {self.n_states} states of the MDP "
-                "(enumerated from its reset states); reset it, or enumerate with a larger max_states"
-            )
-        return i
-
-    def restore(self, env: Any, i: int) -> None:
-        """Puts the environment into the MDP's state ``i``."""
-        if not isinstance(i, (int, np.integer)) or not 0 <= int(i) < self.n_states:
-            raise InvalidInputError(f"state {i!r} is not one of the MDP's states 0..{self.n_states - 1}")
-        if self.adapter is None:
-            env.unwrapped.s = int(i)
-        else:
-            self.adapter.restore(env, self.snapshots[int(i)])
-
-    def __getstate__(self) -> Dict[str, Any]:
-        state = self.__dict__.copy()
-        del state["_index"]
-        return state
-
-    def __setstate__(self, state: Dict[str, Any]) -> None:
-        self.__dict__.update(state)
-        self._index = {k: i for i, k in enumerate(self.snapshots)}
-
-    def __repr__(self) -> str:
-        how = "exact" if self.samples_per_pair is None else f"{self.samples_per_pair} samples per pair"
-        return f"Enumeration({self.source}, {self.n_states} states, {how})"
-
-
 def _reseed(env: Any, seed: Sequence[int]) -> None:
     env.unwrapped.np_random = np.random.default_rng(list(seed))
 
 
+def _same(x: Any, y: Any) -> bool:
+    """Whether two snapshots (or outcomes) are equal; snapshots that cannot
+    be compared are refused as unhashable ones are."""
+    try:
+        return bool(x == y)
+    except Exception as e:  # noqa: BLE001 - numpy arrays in a snapshot, most often
+        for v in (x, y):
+            check_hashable(v)
+            if isinstance(v, tuple):
+                for part in v:
+                    check_hashable(part)
+        raise InvalidInputError(
+            f"the adapter's snapshots cannot be compared ({type(e).__name__}: {e}); a snapshot must be hashable "
+            "and compare with =="
+        ) from e
+
+
+def _stepped(adapter: Adapter, env: Any, value: Any) -> bool:
+    ended = adapter.step(env, value)
+    if not isinstance(ended, (bool, np.bool_)):
+        raise InvalidInputError(
+            f"the adapter's step must return a bool (did the episode end?), got a {type(ended).__name__}; "
+            "return terminated, not the 5-tuple of env.step"
+        )
+    return bool(ended)
+
+
+def _outcome(env: Any, adapter: Adapter, i: int, snap: Hashable, value: Any, restore: bool) -> Tuple[Hashable, bool]:
+    """(next snapshot, episode ended) of ``value`` stepped from ``snap``."""
+    try:
+        if restore:
+            adapter.restore(env, snap)
+        ended = _stepped(adapter, env, value)
+        return (adapter.save(env), ended)
+    except RlspError:
+        raise
+    except Exception as e:  # noqa: BLE001 - the simulator's or adapter's failure, reported once
+        raise InvalidInputError(
+            f"the simulator failed in state {i}, action {value} ({type(e).__name__}: {e}); "
+            "check the adapter's save, restore and step"
+        ) from e
+
+
+def _diagnose(
+    env: Any, adapter: Adapter, i: int, snap: Hashable, value: Any, outcomes: Sequence[Tuple[Hashable, bool]]
+) -> None:
+    """Raises the error of a pair whose two steps differed: a restore that
+    does not restore (tried on the state and both outcomes, which a restore
+    that does nothing cannot all pass), else a simulator stochastic or not
+    all in its snapshot."""
+    for target in [snap] + [o[0] for o in outcomes]:
+        adapter.restore(env, target)
+        again = adapter.save(env)
+        if not _same(again, target):
+            raise InvalidInputError(
+                "the adapter does not restore: save() after restore(snapshot) gave another snapshot "
+                f"({again!r:.60} for {target!r:.60}); restore must put back everything save records"
+            )
+    raise InvalidInputError(
+        f"stepping state {i} with action {value} twice gave two different outcomes: the environment is "
+        "stochastic, or the adapter's snapshot leaves out part of the state its step reads; for a "
+        "stochastic environment pass samples_per_pair=k (or, where it publishes env.unwrapped.P, leave "
+        "adapter= out to convert the table); for a deterministic one make save() hold everything step "
+        "reads, or pass deterministic=True to skip this check"
+    )
+
+
 def _expand(
-    env: Any, adapter: Adapter, states: Sequence[Tuple[int, Hashable]], actions: Sequence[int], samples: int, seed: int
+    env: Any,
+    adapter: Adapter,
+    states: Sequence[Tuple[int, Hashable]],
+    actions: Sequence[int],
+    samples: int,
+    seed: int,
+    check: bool = False,
 ) -> List[List[List[Tuple[Hashable, bool]]]]:
     """For each (MDP index, snapshot) and action, the outcome of each
-    sample: (next snapshot, episode ended)."""
+    sample: (next snapshot, episode ended). Checks on the way that
+    ``save`` after ``restore`` gives the snapshot back, that ``step``
+    returns a bool and, with ``check``, that stepping each pair a second
+    time (the simulator's random state moved on by the first steps) gives
+    the same outcome."""
     out = []
     for i, snap in states:
         per_action = []
+        try:
+            adapter.restore(env, snap)
+            again = adapter.save(env)
+        except RlspError:
+            raise
+        except Exception as e:  # noqa: BLE001 - the simulator's or adapter's failure, reported once
+            raise InvalidInputError(
+                f"the simulator failed restoring state {i} ({type(e).__name__}: {e}); check the adapter's save and restore"
+            ) from e
+        if not _same(again, snap):
+            raise InvalidInputError(
+                "the adapter does not restore: save() after restore(snapshot) gave another snapshot "
+                f"({again!r:.60} for {snap!r:.60}); restore must put back everything save records"
+            )
         for a, value in enumerate(actions):
             if samples > 1:
                 # Seeded by state and action: the same counts whatever the
                 # number of workers.
                 _reseed(env, (seed, i, a))
             outcomes = []
-            for _ in range(samples):
-                try:
-                    adapter.restore(env, snap)
-                    ended = adapter.step(env, value)
-                    outcomes.append((adapter.save(env), ended))
-                except RlspError:
-                    raise
-                except Exception as e:  # noqa: BLE001 - the simulator's or adapter's failure, reported once
-                    raise InvalidInputError(
-                        f"the simulator failed in state {i}, action {value} ({type(e).__name__}: {e}); "
-                        "check the adapter's save, restore and step"
-                    ) from e
+            for k in range(samples):
+                outcomes.append(_outcome(env, adapter, i, snap, value, restore=bool(k or a)))
             per_action.append(outcomes)
+        if check:
+            # Each pair again, in the same order: the simulator's random
+            # state has moved on, and so has any state the snapshot leaves
+            # out (a lamp toggled once per pass is the other way round in
+            # every pair).
+            for a in range(len(actions)):
+                second = _outcome(env, adapter, i, snap, actions[a], restore=True)
+                if not _same(second, per_action[a][0]):
+                    _diagnose(env, adapter, i, snap, actions[a], [per_action[a][0], second])
         out.append(per_action)
     return out
 
@@ -158,20 +159,23 @@ def _worker_init(payload: bytes) -> None:
     _WORKER["env"], _WORKER["adapter"] = cloudpickle.loads(payload)
 
 
-def _worker_expand(args: Tuple[Sequence[Tuple[int, Hashable]], Sequence[int], int, int]) -> Any:
-    states, actions, samples, seed = args
-    return _expand(_WORKER["env"], _WORKER["adapter"], states, actions, samples, seed)
+def _worker_expand(args: Tuple[Sequence[Tuple[int, Hashable]], Sequence[int], int, int, bool]) -> Any:
+    states, actions, samples, seed, check = args
+    return _expand(_WORKER["env"], _WORKER["adapter"], states, actions, samples, seed, check)
 
 
 class _Progress:
-    """A bar once the enumeration has run for two seconds, if asked."""
+    """A bar once the enumeration has run for two seconds, if asked: the
+    states expanded, found and on the frontier."""
 
     def __init__(self, enabled: bool) -> None:
         self._enabled = enabled
         self._bar: Any = None
         self._t0 = time.monotonic()
 
-    def update(self, done: int) -> None:
+    def update(self, done: int, found: int) -> None:
+        """``done`` states expanded of the ``found`` so far (the rest are
+        the frontier)."""
         if not self._enabled:
             return
         if self._bar is None:
@@ -182,6 +186,14 @@ class _Progress:
             self._bar = Bar()
             self._bar.start("states expanded", 0)
         self._bar.update(done)
+        postfix = getattr(getattr(self._bar, "_tqdm", None), "set_postfix", None)
+        if postfix is not None:
+            postfix(found=found, frontier=found - done, refresh=False)
+        else:
+            import sys
+
+            sys.stderr.write(f", {found} found, frontier {found - done}  ")
+            sys.stderr.flush()
 
     def close(self) -> None:
         if self._bar is not None:
@@ -195,7 +207,8 @@ class Search(NamedTuple):
     counts: List[List[Dict[int, int]]]
     terminal: np.ndarray
     steps: int
-    #: each snapshot's state index
+    #: each snapshot's state index (its own state where it has one as well
+    #: as an absorbing copy)
     numbering: Dict[Hashable, int]
 
 
@@ -209,23 +222,44 @@ def breadth_first(
     seed: int,
     workers: int,
     progress: bool,
+    check_determinism: bool = False,
+    parents: Optional[Dict[int, Optional[Tuple[int, int]]]] = None,
 ) -> "Search":
     """Every state reachable from ``starts`` through ``adapter.step``: the
     snapshots in breadth-first order, the successor counts of each state
-    and action, which states ended an episode (they absorb), and the steps
-    taken."""
+    and action, which states absorb, and the steps taken.
+
+    A step that ends the episode leads to an absorbing state with the
+    snapshot it reached: the state itself where no step reaches it
+    without ending the episode (and it is not a start), else a copy beside
+    it (the same snapshot, ``terminal``), so that the result does not depend
+    on the order states are found in. With ``check_determinism`` each pair is stepped twice and a
+    difference refused (see :func:`_expand`). ``parents``, if given, is
+    filled with the (state, action index) each state was first reached
+    from (None for a start)."""
     try:
         actions = list(adapter.actions(env))
     except RlspError:
         raise
     except Exception as e:  # noqa: BLE001
         raise InvalidInputError(f"the adapter's actions(env) failed ({type(e).__name__}: {e})") from e
+    if not actions:
+        raise InvalidInputError("the adapter's actions(env) is empty; the MDP needs at least one action")
     snapshots: List[Hashable] = []
+    # A snapshot's state, and its absorbing state where a step that ended
+    # the episode reached it: termination is a property of the step, so a
+    # state also reached without it keeps its own dynamics.
     index: Dict[Hashable, int] = {}
+    absorbing: Dict[Hashable, int] = {}
     terminal: List[bool] = []
 
     def add(key: Hashable, ended: bool) -> int:
-        i = index.get(key)
+        table = absorbing if ended else index
+        try:
+            i = table.get(key)
+        except TypeError:
+            check_hashable(key)
+            raise
         if i is None:
             if len(snapshots) >= max_states:
                 raise InvalidInputError(
@@ -234,22 +268,17 @@ def breadth_first(
                     "or make the environment smaller"
                 )
             i = len(snapshots)
-            index[key] = i
+            table[key] = i
             snapshots.append(key)
             terminal.append(ended)
-        elif ended:
-            if i < expanded[0] and not terminal[i]:
-                # Found expanded before a step ended the episode in it:
-                # made absorbing once the search is done.
-                late.add(i)
-            terminal[i] = True
         return i
 
     expanded = [0]
-    late: set = set()
     steps = 0
     for key in starts:
-        add(key, False)
+        j = add(key, False)
+        if parents is not None:
+            parents[j] = None
     counts: List[List[Dict[int, int]]] = []
     pool = None
     bar = _Progress(progress)
@@ -276,7 +305,7 @@ def breadth_first(
                 jobs = []
                 for begin in range(0, len(level), chunk):
                     part = [(i, snapshots[i]) for i in level[begin : begin + chunk]]
-                    jobs.append((part, pool.submit(_worker_expand, (part, actions, samples_per_pair, seed))))
+                    jobs.append((part, pool.submit(_worker_expand, (part, actions, samples_per_pair, seed, check_determinism))))
                 for part, job in jobs:
                     try:
                         done = job.result()
@@ -297,26 +326,27 @@ def breadth_first(
                 if i in results:
                     outcomes = results.pop(i)
                 else:
-                    outcomes = _expand(env, adapter, [(i, snapshots[i])], actions, samples_per_pair, seed)[0]
+                    outcomes = _expand(env, adapter, [(i, snapshots[i])], actions, samples_per_pair, seed, check_determinism)[0]
                 row = []
-                for per_action in outcomes:
+                for a, per_action in enumerate(outcomes):
                     successors: Dict[int, int] = {}
                     for key, ended in per_action:
                         j = add(key, ended)
                         successors[j] = successors.get(j, 0) + 1
+                        if parents is not None and j not in parents:
+                            parents[j] = (i, a)
                     row.append(successors)
                 counts.append(row)
-                bar.update(i + 1)
+                bar.update(i + 1, len(snapshots))
             expanded[0] = last
+        bar.update(len(snapshots), len(snapshots))
     finally:
         bar.close()
         if pool is not None:
             pool.shutdown(cancel_futures=True)
-    # A state where a step ended the episode absorbs, whichever was found
-    # first (states reached only through its old rows stay, unreachable).
-    for i in late:
-        counts[i] = [{i: samples_per_pair} for _ in actions]
-    return Search(snapshots, counts, np.asarray(terminal, dtype=bool), steps, index)
+    numbering = dict(absorbing)
+    numbering.update(index)
+    return Search(snapshots, counts, np.asarray(terminal, dtype=bool), steps, numbering)
 
 
 def compressed_rows(rows: Iterable[Dict[int, float]]) -> Tuple[np.ndarray, np.ndarray, np.ndarray]:
@@ -348,11 +378,59 @@ def counts_to_rows(counts: List[List[Dict[int, int]]]) -> Tuple[np.ndarray, np.n
     return (*compressed_rows(rows), worst)
 
 
+def observations(
+    env: Any,
+    adapter: Adapter,
+    snapshots: Sequence[Hashable],
+    parents: Dict[int, Optional[Tuple[int, int]]],
+    start_observations: Dict[int, Any],
+    actions: Sequence[Any],
+    tries: int = 100,
+) -> List[Any]:
+    """The observation of each state: the one ``env.step`` (through the
+    wrappers) returned entering it from the state it was first reached from (replayed; for a
+    stochastic simulator up to ``tries`` times until the step reaches it
+    again), or the reset's for a start; copied."""
+    import copy
+
+    out: List[Any] = []
+    for i, snap in enumerate(snapshots):
+        parent = parents.get(i)
+        if parent is None:
+            out.append(start_observations[i])
+            continue
+        j, a = parent
+        for _ in range(tries):
+            try:
+                adapter.restore(env, snapshots[j])
+                # Through the user's wrappers: the observation the agent sees.
+                obs = env.step(actions[a])[0]
+                reached = _same(adapter.save(env), snap)
+            except RlspError:
+                raise
+            except Exception as e:  # noqa: BLE001 - the simulator's failure, reported once
+                raise InvalidInputError(f"the simulator failed observing state {i} ({type(e).__name__}: {e})") from e
+            if reached:
+                out.append(copy.deepcopy(obs))
+                break
+        else:
+            raise InvalidInputError(
+                f"stepping state {j} with action {actions[a]} {tries} times never reached state {i} again, so its "
+                "observation is unknown; give features= (of the environment) in place of obs_features="
+            )
+    return out
+
+
 def feature_matrix(
-    env: Any, restore: Callable[[int], None], n_states: int, features: Callable[[Any], Any]
+    env: Any,
+    restore: Callable[[int], None],
+    n_states: int,
+    features: Callable[[Any], Any],
+    label: str = "features(env)",
 ) -> np.ndarray:
     """The features callable on the environment in each state, ``[S, F]``,
-    after checking each returns the same number of finite values."""
+    after checking each returns the same number of finite values
+    (``label`` names the callable in messages)."""
     rows: List[np.ndarray] = []
     width = None
     for i in range(n_states):
@@ -360,23 +438,23 @@ def feature_matrix(
         try:
             phi = np.asarray(features(env), dtype=np.float64)
         except (TypeError, ValueError) as e:
-            raise InvalidInputError(f"features(env) in state {i} did not return numbers: {e}") from e
+            raise InvalidInputError(f"{label} in state {i} did not return numbers: {e}") from e
         except RlspError:
             raise
         except Exception as e:  # noqa: BLE001 - the user's callable failed
-            raise InvalidInputError(f"features(env) failed in state {i} ({type(e).__name__}: {e})") from e
+            raise InvalidInputError(f"{label} failed in state {i} ({type(e).__name__}: {e})") from e
         if phi.ndim != 1:
-            raise InvalidInputError(f"features(env) must return a vector [F]; in state {i} it returned shape {phi.shape}")
+            raise InvalidInputError(f"{label} must return a vector [F]; in state {i} it returned shape {phi.shape}")
         if width is None:
             width = phi.shape[0]
             if width == 0:
-                raise InvalidInputError("features(env) returned an empty vector; give at least one feature")
+                raise InvalidInputError(f"{label} returned an empty vector; give at least one feature")
         elif phi.shape[0] != width:
             raise InvalidInputError(
-                f"features(env) returned {phi.shape[0]} values in state {i} but {width} in state 0; every state needs the same features"
+                f"{label} returned {phi.shape[0]} values in state {i} but {width} in state 0; every state needs the same features"
             )
         if not np.all(np.isfinite(phi)):
             bad = phi[~np.isfinite(phi)][0]
-            raise InvalidInputError(f"features(env) returned {bad} in state {i}; every feature must be finite")
+            raise InvalidInputError(f"{label} returned {bad} in state {i}; every feature must be finite")
         rows.append(phi)
     return np.vstack(rows)
