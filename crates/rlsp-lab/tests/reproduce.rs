@@ -166,6 +166,7 @@ fn paper_runs_the_papers_seven_experiments_and_no_other() {
         out.to_str().unwrap(),
     ]);
     let index = std::fs::read_to_string(out.join("README.md")).unwrap();
+    assert!(index.starts_with("# `rlsp reproduce paper`"), "{index}");
     for name in rlsp_lab::experiments::Experiment::ALL.map(|e| e.name()) {
         let csv = out.join(name).join(format!("{name}.csv"));
         assert!(csv.is_file(), "{csv:?}");

@@ -164,7 +164,7 @@ pub fn run(name: &str, options: &Options) -> Result<()> {
         }
     }
     if rows.len() > 1 {
-        report::index(&options.out, &rows)?;
+        report::index(&options.out, name, &rows)?;
     }
     Ok(())
 }

@@ -374,9 +374,10 @@ pub fn finish(
     })
 }
 
-/// `DIR/README.md` after `reproduce all`: one line per experiment.
-pub fn index(root: &Path, outcomes: &[IndexRow]) -> Result<()> {
-    let mut md = String::from("# `rlsp reproduce all`\n\n| experiment | paper | cells | seconds | report |\n|---|---|---|---|---|\n");
+/// `DIR/README.md` after `reproduce paper` or `reproduce all` (`name`): one
+/// line per experiment.
+pub fn index(root: &Path, name: &str, outcomes: &[IndexRow]) -> Result<()> {
+    let mut md = format!("# `rlsp reproduce {name}`\n\n| experiment | paper | cells | seconds | report |\n|---|---|---|---|---|\n");
     let mut total = 0.0;
     for row in outcomes {
         total += row.seconds;
