@@ -9,22 +9,7 @@ use rlsp::options::schema::{self, Command};
 use rlsp::options::{Choice, CombineKind, HorizonOption, InferenceKind, RlspOptions, StartOption};
 use rlsp::Opt;
 
-/// The flag of an option: `--prior-std`; the few that are spelled
-/// otherwise on the command line by their own names.
-pub fn flag(opt: Opt) -> String {
-    match opt {
-        Opt::LearningRate => "--lr".into(),
-        Opt::ThetaAlice => "--theta-file".into(),
-        Opt::Reward => "--reward-file".into(),
-        other => format!("--{}", other.name().replace('_', "-")),
-    }
-}
-
-/// The command line's spelling of options: as the flags a user types.
-pub const FLAGS: rlsp::option::Spelling = rlsp::option::Spelling {
-    option: flag,
-    setting: |opt, value| format!("{} {value}", flag(opt)),
-};
+pub use rlsp::options::schema::{flag, FLAGS};
 
 /// A library message (a warning) with its options written as flags.
 pub fn spell(text: &str) -> String {
@@ -88,7 +73,7 @@ pub fn from_schema(mut cmd: clap::Command) -> clap::Command {
                 sub = sub.mut_arg(&id, |arg| {
                     let arg = arg.help(command.help(opt));
                     match arg.get_action().takes_values() {
-                        true => arg.value_name(schema::declaration(opt).value_name),
+                        true => arg.value_name(command.value_name(opt)),
                         false => arg,
                     }
                 });
@@ -254,7 +239,7 @@ mod tests {
                 );
                 if arg.get_action().takes_values() {
                     let names: Vec<_> = arg.get_value_names().unwrap_or_default().to_vec();
-                    assert_eq!(names, [schema::declaration(opt).value_name], "{id}");
+                    assert_eq!(names, [command.value_name(opt)], "{id}");
                 }
                 taken.push(opt);
             }

@@ -123,7 +123,7 @@ fn a_refused_answer_keeps_the_answers_given() {
 fn bad_ask_options_are_refused_in_one_line() {
     refuses(
         "ask room/far-vase --queries 0",
-        "--queries must be between 1 and 1000, got 0",
+        "--queries must be a whole number between 1 and 1000, got 0",
     );
     refuses("ask room/far-vase --acquisition best", "--acquisition");
     refuses("ask room/far-vase --questions any", "--questions");

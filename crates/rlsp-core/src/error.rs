@@ -247,6 +247,12 @@ pub enum OptionProblem {
         /// The other option.
         other: Opt,
     },
+    /// What is wrong with the value given, in words that follow the
+    /// option ("`theta_alice` runs/a.json: no such file; ...").
+    Said {
+        /// The words.
+        what: String,
+    },
     /// A value outside what it accepts.
     Invalid {
         /// What is accepted, in words ("at least 1", "one of gaussian,
@@ -284,6 +290,7 @@ impl OptionProblem {
             OptionProblem::Exclusive { other } => {
                 format!("give {} or {}, not both", name(option), name(*other))
             }
+            OptionProblem::Said { what } => format!("{} {what}", name(option)),
             OptionProblem::Invalid { expected, got } => {
                 format!("{} must be {expected}, got {got}", name(option))
             }
@@ -294,15 +301,20 @@ impl OptionProblem {
 impl RlspError {
     /// The message with every option it names written in a front end's
     /// `spelling` (`--prior-std`, `prior_std=`): a bad option's from its
-    /// fields, any other's by [`Spelling::respell`]. `Display` writes the
-    /// library's own words.
+    /// fields, the few whose advice names options by
+    /// [`Spelling::respell`], and every other as `Display` writes it (the
+    /// library's own words), so that a user's text quoted in a message (a
+    /// feature named `steps`, a file's field) stays as it was.
     pub fn render(&self, spelling: &Spelling) -> String {
         match self {
             RlspError::BadOption { option, problem } => problem.message_in(*option, spelling),
             RlspError::Observation { index, source } => {
                 format!("observation {index}: {}", source.render(spelling))
             }
-            other => spelling.respell(&other.to_string()),
+            RlspError::Unsupported { .. }
+            | RlspError::StuckChain { .. }
+            | RlspError::MemoryBudget { .. } => spelling.respell(&self.to_string()),
+            other => other.to_string(),
         }
     }
 }

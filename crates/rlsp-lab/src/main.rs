@@ -39,7 +39,14 @@ fn main() -> ExitCode {
     match result {
         Ok(()) => ExitCode::SUCCESS,
         Err(err) => {
-            let causes: Vec<String> = err.chain().map(|c| c.to_string()).collect();
+            // A library error's options as the flags a user types.
+            let causes: Vec<String> = err
+                .chain()
+                .map(|c| match c.downcast_ref::<rlsp::RlspError>() {
+                    Some(e) => e.render(&rlsp::options::schema::FLAGS),
+                    None => c.to_string(),
+                })
+                .collect();
             eprintln!("error: {}", causes.join(": "));
             ExitCode::from(2)
         }

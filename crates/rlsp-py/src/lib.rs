@@ -67,7 +67,9 @@ fn defaults(py: Python<'_>) -> PyResult<Bound<'_, pyo3::types::PyDict>> {
 /// keyword), ``kind`` ("count", "number", "choice" or "text"),
 /// ``expected`` (its range or values, in words), ``choices`` (for a
 /// choice), ``default`` (in words, or None), ``help``, ``value_name`` and
-/// ``commands`` (the commands that take it: "infer", "evaluate", ...) and
+/// ``low``, ``high`` and ``open`` (a count's least and greatest value, a
+/// real's bounds and whether each is open), ``commands`` (the commands
+/// that take it: "infer", "evaluate", ...) and
 /// ``command_defaults`` (a command's own default where it differs).
 #[pyfunction]
 #[pyo3(name = "options")]
@@ -91,6 +93,22 @@ fn option_schema(py: Python<'_>) -> PyResult<Vec<Bound<'_, pyo3::types::PyDict>>
                 _ => None,
             };
             out.set_item("choices", choices)?;
+            // The static range, for a program to probe: a count's least and
+            // greatest value; a real's bounds and whether each is open.
+            let (low, high, open) = match d.kind {
+                Kind::Count { min, max } => (Some(min as f64), Some(max as f64), None),
+                Kind::Number(r) => match r {
+                    schema::Range::Finite => (None, None, None),
+                    schema::Range::Positive => (Some(0.0), None, Some((true, true))),
+                    schema::Range::NonNegative => (Some(0.0), None, Some((false, true))),
+                    schema::Range::Open(lo, hi) => (Some(lo), Some(hi), Some((true, true))),
+                    schema::Range::LeftOpen(lo, hi) => (Some(lo), Some(hi), Some((true, false))),
+                },
+                _ => (None, None, None),
+            };
+            out.set_item("low", low)?;
+            out.set_item("high", high)?;
+            out.set_item("open", open)?;
             out.set_item("default", rlsp::options::default_text(d.opt))?;
             out.set_item("help", d.help)?;
             out.set_item("value_name", d.value_name)?;

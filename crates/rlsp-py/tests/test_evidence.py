@@ -24,5 +24,5 @@ def test_evidence_equals_one_run_per_horizon(name, start):
 
 def test_bad_horizons_raise():
     p = rlsp.Problem.by_name("room/default")
-    err = raises_invalid(r"max_horizon= must be a whole number between 1 and 100000, got -1", p.horizon_evidence, "true", -1)
+    err = raises_invalid(r"max_horizon= must be a non-negative whole number at most 100000, got -1", p.horizon_evidence, "true", -1)
     assert err.option == "max_horizon"

@@ -77,9 +77,6 @@ def test_each_method_takes_the_options_its_command_declares(command):
     taken = set().union(*(keywords(m) for m in METHODS[command]))
     missing = {o for o in declared - taken if (command, o) not in MISSING_IN_PYTHON}
     extra = taken - declared - PYTHON_ONLY
-    # Keywords that are no option (a method's own arguments: theta, the
-    # answer's reply) are allowed only where they are the method's input.
-    extra -= {"theta", "reward", "max_horizon", "samples", "queries", "methods"}
     extra -= {alias for c, alias in ALIASES if c == command}
     assert not missing, f"{command}: Python lacks {sorted(missing)}"
     assert not extra, f"{command}: undeclared keywords {sorted(extra)}"
@@ -89,15 +86,33 @@ def test_each_method_takes_the_options_its_command_declares(command):
 
 def bad_values(o):
     """Values out of the declared range (or of the wrong type) for option
-    ``o``: each must be refused naming it."""
+    ``o``, the ones just past each bound included: each must be refused
+    naming it."""
     if o["kind"] == "count":
-        return [-1, 2**70, "many", 1.5]
+        bad = [2**70, "many", 1.5, int(o["high"]) + 1]
+        bad.append(int(o["low"]) - 1)
+        return bad
     if o["kind"] == "number":
-        bad = [float("nan"), "wide"]
-        if o["expected"].startswith(("positive", "at least 0", "strictly", "in (")):
-            bad.append(-1.0)
+        bad = [float("nan"), float("inf"), "wide"]
+        if o["low"] is not None:
+            open_low, open_high = o["open"]
+            bad.append(o["low"] if open_low else o["low"] - 1e-9)
+            if o["high"] is not None:
+                bad.append(o["high"] + 1e-9 if not open_high else o["high"])
         return bad
     return []
+
+
+def test_the_least_value_of_each_count_is_taken():
+    # The declared minimum is the library's: a count at its least value
+    # passes the keyword check (whatever the method then makes of it).
+    problem = rlsp.Problem.by_name("room/default")
+    for keyword, o in [("steps", OPTIONS["steps"]), ("candidates", OPTIONS["candidates"])]:
+        fn = problem.infer if keyword == "steps" else problem.ask
+        args = {keyword: int(o["low"])}
+        if keyword == "candidates":
+            args.update(queries=1, inference="laplace")
+        fn(**args)
 
 
 def calls(problem):

@@ -13,36 +13,44 @@ use crate::problem_file::error::{edit_distance, nearest};
 /// the rest 0) or one per feature, as [`parse_theta`] reads them.
 ///
 /// # Errors
-/// [`RlspError::BadTheta`] naming [`crate::Opt::ThetaAlice`]: a file that
+/// [`RlspError::BadOption`] on [`crate::Opt::ThetaAlice`]: a file that
 /// cannot be read or is not such JSON, one written for another problem or
 /// other features, or text that is neither a file nor a theta.
 pub fn theta_alice(given: &str, problem: &Problem) -> Result<Vec<f64>> {
-    let opt = crate::Opt::ThetaAlice;
     let path = std::path::Path::new(given.trim());
     if path.is_file() {
         return saved_theta(path, problem);
     }
+    // A name that reads as a path (`runs/lr=0.1.json`) is a missing file,
+    // not weights.
+    let looks_a_path = given.contains(std::path::MAIN_SEPARATOR)
+        || given.contains('/')
+        || given.trim_end().ends_with(".json");
     let looks_written =
         given.contains('=') || given.contains(',') || given.trim().parse::<f64>().is_ok();
-    if !looks_written {
-        return Err(RlspError::BadTheta {
-            reason: format!(
-                "{opt} {given}: no such file; give the JSON of `rlsp infer --json`, or weights by feature name (name=value pairs)"
-            ),
-        });
+    if looks_a_path || !looks_written {
+        return Err(said(format!(
+            "{given}: no such file; give the JSON of `rlsp infer --json`, or weights by feature name (name=value pairs)"
+        )));
     }
-    parse_theta(given, problem).map_err(|e| RlspError::BadTheta {
-        reason: format!("{opt} {e}"),
+    parse_theta(given, problem).map_err(|e| match e {
+        RlspError::BadTheta { reason } => said(reason),
+        other => other,
     })
+}
+
+/// A [`RlspError::BadOption`] on theta_Alice, in `what`'s words.
+fn said(what: String) -> RlspError {
+    RlspError::BadOption {
+        option: crate::Opt::ThetaAlice,
+        problem: crate::OptionProblem::Said { what },
+    }
 }
 
 /// theta_Alice from a saved inference at `path` (see [`theta_alice`]).
 fn saved_theta(path: &std::path::Path, p: &Problem) -> Result<Vec<f64>> {
-    let opt = crate::Opt::ThetaAlice;
     let shown = path.display();
-    let bad = |reason: String| RlspError::BadTheta {
-        reason: format!("{opt} {shown}{reason}"),
-    };
+    let bad = |reason: String| said(format!("{shown}{reason}"));
     let text = std::fs::read_to_string(path).map_err(|e| bad(format!(": {e}")))?;
     let value: serde_json::Value = serde_json::from_str(&text)
         .map_err(|_| bad(" is not JSON (write it with `rlsp infer ... --json`)".into()))?;
@@ -85,7 +93,7 @@ fn saved_theta(path: &std::path::Path, p: &Problem) -> Result<Vec<f64>> {
         }
     };
     let theta: Vec<f64> = serde_json::from_value(value[field].clone())
-        .map_err(|_| bad(" has no `theta` list of numbers".into()))?;
+        .map_err(|_| bad(" has no theta (a list of numbers under \"theta\")".into()))?;
     p.mdp().check_theta(&theta)?;
     Ok(theta)
 }

@@ -69,7 +69,8 @@ def defaults() -> Dict[str, str]:
 def options() -> List[Dict[str, Any]]:
     """Every option as the library declares it once for every front end:
     dicts with ``name``, ``kind``, ``expected``, ``choices``, ``default``,
-    ``help``, ``value_name``, ``commands`` and ``command_defaults``."""
+    ``help``, ``value_name``, ``low``, ``high``, ``open``, ``commands`` and
+    ``command_defaults``."""
 
 def choices() -> Dict[str, List[str]]:
     """Every named choice's values, by keyword name (the command line's too)."""
@@ -714,7 +715,7 @@ class Problem:
         method: Optional[Union[_Method, Literal["theta"]]] = None,
         *,
         theta: Optional[_Theta] = None,
-        theta_alice: Optional[_ArrayLike] = None,
+        theta_alice: Optional[Union[_ArrayLike, Dict[str, float], str, PathLike[str]]] = None,
         reward: Optional[_ArrayLike] = None,
         weight: Optional[float] = None,
         inference: Optional[_Inference] = None,

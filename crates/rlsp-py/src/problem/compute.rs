@@ -159,9 +159,12 @@ impl PyProblem {
     ///     theta: score this reward directly (instead of a method): an
     ///         array, a dict of feature name to weight, or text such as
     ///         "true", "spec" or "broken_vases=-1".
-    ///     theta_alice: score a saved inference: its theta_Alice, combined
-    ///         with theta_spec as ``combine`` says (``rlsp evaluate
-    ///         --theta-file``).
+    ///     theta_alice: score a theta_Alice given instead of inferred,
+    ///         combined with theta_spec as ``combine`` says, as ``rlsp
+    ///         evaluate --theta-file`` takes it: the path of a saved
+    ///         inference (the JSON of ``rlsp infer --json``; str or
+    ///         PathLike), a dict of feature name to weight, "name=value"
+    ///         text, or an array.
     ///     reward: score a reward given per state, ``[S]``, of any form (a
     ///         reward model's output): the robot plans with it as it is
     ///         (``rlsp evaluate --reward-file``).
@@ -320,7 +323,15 @@ impl PyProblem {
         horizon: Option<Whole>,
         temperature: Option<Given<f64>>,
     ) -> PyResult<Bound<'py, PyTuple>> {
-        let temperature = real("temperature", temperature)?;
+        // The robot's planning temperature, 0 (hard) included: not Alice's.
+        let temperature = crate::convert::given("temperature", "a number", temperature)?;
+        if let Some(t) = temperature.filter(|t| !(t.is_finite() && *t >= 0.0)) {
+            return Err(crate::convert::bad_value(
+                "temperature",
+                "at least 0 and finite (0 plans hard)",
+                t,
+            ));
+        }
         let mdp = self.inner.mdp();
         let r = mdp.reward(&self.theta(theta)?).or_raise()?;
         let horizon = count_opt("horizon", horizon)?.unwrap_or(self.inner.horizon);

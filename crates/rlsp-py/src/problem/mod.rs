@@ -127,9 +127,6 @@ impl PyProblem {
         self.cache.lock().unwrap_or_else(|e| e.into_inner())
     }
 
-    /// A theta argument: an array with one value per feature, a dict of
-    /// feature name to value (the others 0), or the command line's text
-    /// (`"true"`, `"spec"`, `"broken_vases=-1"`, `"-1,0,1,0"`).
     /// `theta_alice=` as `rlsp evaluate --theta-file` takes it: the path of
     /// a saved inference (str or PathLike), weights by feature name (a dict
     /// or "name=value" text), or an array.
@@ -148,6 +145,9 @@ impl PyProblem {
         Ok(theta)
     }
 
+    /// A theta argument: an array with one value per feature, a dict of
+    /// feature name to value (the others 0), or the command line's text
+    /// (`"true"`, `"spec"`, `"broken_vases=-1"`, `"-1,0,1,0"`).
     fn theta(&self, obj: &Bound<'_, PyAny>) -> PyResult<Vec<f64>> {
         let text = if let Ok(text) = obj.extract::<String>() {
             Some(text)

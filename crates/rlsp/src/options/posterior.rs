@@ -459,8 +459,7 @@ impl RlspOptions {
         )?;
         let max_steps = match self.steps {
             None => d.max_steps,
-            Some(s) if s <= MAX_STEPS => s,
-            Some(s) => return Err(invalid(Opt::Steps, format!("at most {MAX_STEPS}"), s)),
+            Some(s) => super::schema::check_count(Opt::Steps, s as i128)?,
         };
         let tolerance = positive(Opt::Tolerance, self.tolerance, d.tolerance, true)?;
         let init = match self.init.unwrap_or_default() {

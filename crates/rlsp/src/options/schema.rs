@@ -168,7 +168,7 @@ declare! {
         "AUP: the number of random auxiliary rewards.";
     AuxiliarySeed, SEED, "S",
         "AUP: the seed of the random auxiliary rewards.";
-    AuxiliaryDiscount, Kind::Number(Range::LeftOpen(0.0, 0.999)), "G",
+    AuxiliaryDiscount, Kind::Number(Range::LeftOpen(0.0, crate::penalties::MAX_AUXILIARY_DISCOUNT)), "G",
         "AUP: the discount of the auxiliary rewards' values.";
     RobotTemperature, Kind::Number(Range::NonNegative), "T",
         "The robot's planning temperature (0 = hard); the reference policy for theta_true plans at the same temperature.";
@@ -184,7 +184,7 @@ declare! {
         "The probability a conflict verdict needs, and each interval's mass.";
     Risk, Kind::Text, "mean|cvar:A|quantile:A",
         "How the robot plans: for the posterior mean, or cautiously among the plans for posterior draws (`cvar:ALPHA`: the best mean of the worst ALPHA of returns; `quantile:ALPHA`); needs a posterior (nuts, laplace or sampling).";
-    Queries, count(0, super::MAX_QUERIES as u64), "K",
+    Queries, count(1, super::MAX_QUERIES as u64), "K",
         "The questions to ask.";
     Acquisition, Kind::Choice(names::<crate::queries::Acquisition>), "ACQUISITION",
         "How each question is chosen: expected value of information, expected information gain, volume removal, or at random (drawn from the seed).";
@@ -200,13 +200,31 @@ declare! {
         "The task prior's scale (Laplace) or standard deviation (Gaussian).";
     Top, count(1, 1 << 20), "K",
         "How many of Alice's most likely start states to list.";
-    MaxHorizon, count(1, MAX_HORIZON as u64), "M",
+    MaxHorizon, count(0, MAX_HORIZON as u64), "M",
         "The longest horizon of the evidence curve.";
     Algorithm, Kind::Choice(algorithm_names), "ALGORITHM",
         "How the gradient is computed: the adjoint (reverse-mode) pass, O(H nnz(P)) time and O(H |S|) memory, or the paper's DP, O(H nnz(P) F) in plain f64.";
     Methods, Kind::Text, "M1,M2,..",
         "The methods (columns), comma-separated, any of spec,deviation,reachability,aup,rlsp; shown in that order.";
 }
+
+/// The flag of an option on the command line: `--prior-std`; the few that
+/// are spelled otherwise there by their own names.
+pub fn flag(opt: Opt) -> String {
+    match opt {
+        Opt::LearningRate => "--lr".into(),
+        Opt::ThetaAlice => "--theta-file".into(),
+        Opt::Reward => "--reward-file".into(),
+        other => format!("--{}", other.name().replace('_', "-")),
+    }
+}
+
+/// The command line's spelling of options, as the flags a user types
+/// (`--prior-std`, `--method spec`), for the command-line front ends.
+pub const FLAGS: crate::option::Spelling = crate::option::Spelling {
+    option: flag,
+    setting: |opt, value| format!("{} {value}", flag(opt)),
+};
 
 /// Who may answer a question, by name.
 pub const ANSWERS: [&str; 2] = ["simulated", "interactive"];
@@ -416,11 +434,49 @@ impl Command {
         }
     }
 
+    /// Where a command takes an option in its own way: its own value name
+    /// and words (the gradient's theta is where the gradient is taken;
+    /// evaluate's robot temperature may be a list).
+    fn own(self, opt: Opt) -> Option<(&'static str, &'static str)> {
+        Some(match (self, opt) {
+            (Command::Gradient, Opt::Theta) => (
+                "V1,..|NAME=V,..|true|spec",
+                "The theta at which to take the likelihood and its gradient: one value per feature, name=value pairs (unnamed features 0), `true` or `spec`.",
+            ),
+            (Command::Gradient, Opt::Reward) => (
+                "FILE",
+                "Instead of theta, a reward per state (|S| numbers separated by commas, spaces or newlines, or a JSON array): prints d log p / d r per state, for a reward model of any form.",
+            ),
+            (Command::Gradient, Opt::Horizon) => ("N", "Alice's horizon H_A in actions."),
+            (Command::Evaluate, Opt::RobotTemperature) => (
+                "T|T1,T2,..|sweep",
+                "The robot's planning temperature (0 = hard), a comma-separated list, or `sweep` for 0,0.1,0.5,1,5,10; the reference policy for theta_true plans at the same temperature.",
+            ),
+            (Command::Conflicts | Command::Ask, Opt::Inference) => (
+                "INFERENCE",
+                "The posterior read: NUTS draws, the Laplace Gaussian's, or the random walk's (nuts, laplace or sampling).",
+            ),
+            (Command::Explain, Opt::Theta) => (
+                "V1,..|NAME=V,..|true|spec",
+                "Explain this reward instead of inferring theta_Alice: one value per feature, name=value pairs (unnamed features 0), `true` or `spec`.",
+            ),
+            _ => return None,
+        })
+    }
+
+    /// The name of `opt`'s value in this command's help.
+    pub fn value_name(self, opt: Opt) -> &'static str {
+        self.own(opt)
+            .map_or(declaration(opt).value_name, |(v, _)| v)
+    }
+
     /// The help the command line shows for `opt` in this command: the
-    /// declaration's words (without the closing full stop, as clap writes
-    /// help), then the default once (`[default: 0.1]`).
+    /// declaration's words, or the command's own (without the closing full
+    /// stop, as clap writes help), then the default once (`[default:
+    /// 0.1]`).
     pub fn help(self, opt: Opt) -> String {
-        let help = declaration(opt).help.trim_end_matches('.');
+        let words = self.own(opt).map_or(declaration(opt).help, |(_, h)| h);
+        let help = words.trim_end_matches('.');
         match self.default_text(opt) {
             Some(d) => format!("{help} [default: {d}]"),
             None => help.to_string(),
