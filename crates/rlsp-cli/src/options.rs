@@ -9,7 +9,7 @@ use rlsp::options::schema::{self, Command};
 use rlsp::options::{Choice, CombineKind, HorizonOption, InferenceKind, RlspOptions, StartOption};
 use rlsp::Opt;
 
-pub use rlsp::options::schema::{flag, FLAGS};
+pub use rlsp::options::schema::FLAGS;
 
 /// A library message (a warning) with its options written as flags.
 pub fn spell(text: &str) -> String {
