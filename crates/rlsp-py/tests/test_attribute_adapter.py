@@ -16,6 +16,7 @@ from gymnasium import spaces
 
 import rlsp
 from rlsp.simulators import AttributeAdapter
+from rlsp.simulators.attributes import freeze, matches, thaw
 
 
 class Light(enum.Enum):
@@ -335,9 +336,23 @@ def test_a_stochastic_simulator_is_not_taken_as_deterministic():
     assert rlsp.TabularMdp.from_gymnasium(env, feats).simulator.source == "published table"
 
 
+class CountingSteps(AttributeAdapter):
+    def __init__(self):
+        super().__init__()
+        self.steps = 0
+
+    def step(self, env, action):
+        self.steps += 1
+        return super().step(env, action)
+
+
 def test_deterministic_gives_the_same_mdp_with_half_the_steps():
-    checked = rlsp.TabularMdp.from_gymnasium(reset_grid(), features)
-    promised = rlsp.TabularMdp.from_gymnasium(reset_grid(), features, deterministic=True)
+    counted = [CountingSteps(), CountingSteps()]
+    checked = rlsp.TabularMdp.from_gymnasium(reset_grid(), features, adapter=counted[0])
+    promised = rlsp.TabularMdp.from_gymnasium(reset_grid(), features, adapter=counted[1], deterministic=True)
+    # each pair stepped once when promised, twice (the check) otherwise
+    assert counted[1].steps == promised.simulator.n_samples > 0
+    assert counted[0].steps == 2 * counted[1].steps
     assert (checked.transitions != promised.transitions).nnz == 0
     np.testing.assert_array_equal(checked.features, promised.features)
 
@@ -348,12 +363,195 @@ def test_the_lamp_left_out_gives_a_wrong_mdp_only_when_promised_deterministic():
     assert wrong.n_states != 39
 
 
+class Pantry(gym.Env):
+    """Two actions, each putting one item in a dict (in the order taken):
+    "a" then "b" and "b" then "a" fill the same dict in different orders."""
+
+    metadata = {"render_modes": []}
+
+    def __init__(self):
+        self.observation_space = spaces.Discrete(4)
+        self.action_space = spaces.Discrete(2)
+        self.items = {}
+
+    def reset(self, *, seed=None, options=None):
+        super().reset(seed=seed)
+        self.items = {}
+        return 0, {}
+
+    def step(self, action):
+        self.items.setdefault("ab"[int(action)], True)
+        return len(self.items), 0.0, False, False, {}
+
+
+def test_a_dict_filled_in_two_orders_is_one_state():
+    env = Pantry()
+    env.reset(seed=0)
+    mdp = rlsp.TabularMdp.from_gymnasium(env, lambda e: [float(len(e.unwrapped.items))])
+    # {}, {a}, {b}, {a, b}: not a fifth for {b, a}
+    assert mdp.n_states == 4
+    both = {i for i in range(4) if mdp.features[i, 0] == 2.0}
+    assert len(both) == 1
+    P = mdp.transitions.toarray().reshape(4, 2, 4)
+    after_a = int(np.argmax(P[int(np.argmax(P[0, 0])), 1]))
+    after_b = int(np.argmax(P[int(np.argmax(P[0, 1])), 0]))
+    assert after_a == after_b == next(iter(both))
+
+
+class Ticks(gym.Env):
+    """A counter under a renderer's name (``self.clock``, state), counting
+    up to 3, and a ``window`` that is None until rendered (not state)."""
+
+    metadata = {"render_modes": []}
+
+    def __init__(self):
+        self.observation_space = spaces.Discrete(4)
+        self.action_space = spaces.Discrete(1)
+        self.clock = 0
+        self.window = None
+
+    def reset(self, *, seed=None, options=None):
+        super().reset(seed=seed)
+        self.clock = 0
+        return 0, {}
+
+    def step(self, action):
+        self.clock = min(self.clock + 1, 3)
+        return self.clock, 0.0, False, False, {}
+
+
+def test_a_renderers_name_holding_state_is_state():
+    env = Ticks()
+    env.reset(seed=0)
+    mdp = rlsp.TabularMdp.from_gymnasium(env)
+    assert mdp.n_states == 4
+    assert mdp.simulator.adapter.attributes == ["clock"]
+
+
+class LateAttribute(Ticks):
+    """``last`` set by the first step, never by reset."""
+
+    def step(self, action):
+        self.last = self.clock
+        return super().step(action)
+
+
+def test_an_attribute_appearing_after_the_reset_is_refused_by_name():
+    env = LateAttribute()
+    env.reset(seed=0)
+    with pytest.raises(rlsp.InvalidInputError, match=r"LateAttribute\.last appeared after the reset.*set it in reset\(\)"):
+        rlsp.TabularMdp.from_gymnasium(env)
+    # named, the state is what was named
+    env = LateAttribute()
+    env.reset(seed=0)
+    assert rlsp.TabularMdp.from_gymnasium(env, adapter=AttributeAdapter(attributes=["clock"])).n_states == 4
+
+
+def test_the_attributes_and_their_reference_are_the_first_resets():
+    env = reset_grid()
+    env.step(4)  # the light on: s_0 is not the reset state
+    env.step(0)
+    mdp = rlsp.TabularMdp.from_gymnasium(env, features)
+    sim = mdp.simulator
+    (start,) = sim.reset_states
+    # the reset state is the one whose every attribute is as at the reset
+    assert sim.describe(sim.snapshots[start]) == "every attribute as at the first reset"
+    observed = mdp.state_index(env)
+    assert observed != start
+    assert "light=<Light.ON: 1>" in sim.describe(sim.snapshots[observed])
+    # and the environment is back in s_0
+    assert tuple(env.pos) == (1, 0) and env.light is Light.ON
+
+
+class Reversed(gym.ActionWrapper):
+    def action(self, action):
+        return 4 - int(action)
+
+
+def test_obs_features_replay_the_enumerations_step_and_leave_the_wrappers_as_they_were():
+    def of_obs(obs):
+        return np.asarray(obs, dtype=np.float64)
+
+    bare = rlsp.TabularMdp.from_gymnasium(reset_grid(), obs_features=of_obs)
+    env = gym.wrappers.TimeLimit(Reversed(PlainGrid()), max_episode_steps=4)
+    env.reset(seed=0)
+    env.step(3)  # through Reversed: action 1, a wall; one step of the four
+    mdp = rlsp.TabularMdp.from_gymnasium(env, obs_features=of_obs)
+    assert mdp.n_states == bare.n_states == 39
+    assert (mdp.transitions != bare.transitions).nnz == 0
+    np.testing.assert_array_equal(mdp.features, bare.features)
+    # TimeLimit counts on from its one step: three more before truncation
+    truncated = [env.step(3)[3] for _ in range(3)]
+    assert truncated == [False, False, True]
+
+
+class BadReset(PlainGrid):
+    def __init__(self, returns):
+        super().__init__()
+        self.returns = returns
+
+    def reset(self, *, seed=None, options=None):
+        out = super().reset(seed=seed)
+        if self.returns == "raise":
+            raise RuntimeError("no reset today")
+        return out[0] if self.returns == "obs" else out
+
+
+@pytest.mark.parametrize("returns,message", [
+    ("raise", r"could not reset the environment with seed 0: RuntimeError: no reset today"),
+    ("obs", r"env.reset\(seed=0\) returned ndarray .*not \(observation, info\)"),
+])
+def test_a_failing_or_odd_reset_is_one_invalid_input_error(returns, message):
+    env = BadReset("pair")
+    env.reset(seed=0)
+    env.returns = returns
+    with pytest.raises(rlsp.InvalidInputError, match=message):
+        rlsp.TabularMdp.from_gymnasium(env, features)
+
+
+@pytest.mark.parametrize("actions,message", [
+    ([0, 1.5], r"an action must be an integer .*got 1.5"),
+    ([0, "up"], r"an action must be an integer .*got 'up'"),
+    ([True], r"an action must be an integer .*got True"),
+    ([0, 0], r"actions must be distinct"),
+    ("01", r"actions must be a list"),
+])
+def test_attribute_adapter_actions_are_checked(actions, message):
+    with pytest.raises(rlsp.InvalidInputError, match=message):
+        AttributeAdapter(actions=actions)
+
+
+def test_attributes_given_as_a_generator_are_read_once():
+    adapter = AttributeAdapter(attributes=(n for n in ["pos", "switched", "light"]))
+    mdp = rlsp.TabularMdp.from_gymnasium(reset_grid(), features, adapter=adapter)
+    assert adapter.attributes == ["pos", "switched", "light"] and mdp.n_states == 39
+    with pytest.raises(rlsp.InvalidInputError, match="attributes must be a list of attribute names, got a int"):
+        AttributeAdapter(attributes=3)
+
+
+def test_structured_arrays_keep_their_field_names():
+    a = np.zeros(2, dtype=[("x", "i4"), ("y", "f8")])
+    b = a.astype([("u", "i4"), ("v", "f8")])
+    assert a.tobytes() == b.tobytes()
+    fa, fb = freeze(a), freeze(b)
+    assert fa != fb
+    assert thaw(fa).dtype.names == ("x", "y") and thaw(fb).dtype.names == ("u", "v")
+    assert matches(a, fa) and not matches(a, fb)
+
+
+def test_true_one_and_one_point_oh_are_three_states():
+    assert len({freeze(v) for v in (True, 1, 1.0, np.int64(1), np.float64(1.0), np.bool_(True))}) == 6
+    assert type(thaw(freeze(True))) is bool and type(thaw(freeze(1.0))) is float
+    assert freeze((1, 2)) != freeze((True, 2)) != freeze((1.0, 2.0))
+    assert freeze({1: 0}) != freeze({True: 0})
+    assert not matches(True, freeze(1)) and not matches(1, freeze(True)) and not matches(1.0, freeze(1))
+
+
 hypothesis = pytest.importorskip("hypothesis")
-from hypothesis import given, settings  # noqa: E402
+from hypothesis import example, given, settings  # noqa: E402
 from hypothesis import strategies as st  # noqa: E402
 from hypothesis.extra import numpy as hnp  # noqa: E402
 
-from rlsp.simulators.attributes import freeze, matches, thaw  # noqa: E402
 
 ATOMS = st.one_of(st.none(), st.booleans(), st.integers(-(2**70), 2**70), st.floats(allow_nan=True),
                   st.text(max_size=3), st.binary(max_size=3), st.sampled_from(list(Light)))
@@ -380,7 +578,10 @@ def same_value(a, b):
     if isinstance(a, (list, tuple)):
         return len(a) == len(b) and all(same_value(x, y) for x, y in zip(a, b))
     if isinstance(a, dict):
-        return list(a) == list(b) and all(same_value(a[k], b[k]) for k in a)
+        # In any order (a dict filled in another order is the same state),
+        # each key of its own type.
+        keys = {(type(k), k) for k in a}
+        return keys == {(type(k), k) for k in b} and all(same_value(a[k], b[k]) for k in a)
     if isinstance(a, float) and a != a:
         return b != b
     return a == b
@@ -388,6 +589,21 @@ def same_value(a, b):
 
 @settings(max_examples=300, derandomize=True, database=None, deadline=None)
 @given(VALUES, VALUES)
+# Values Python calls equal across types (True == 1 == 1.0 == np.int64(1)),
+# which must freeze apart, and dicts filled in different orders, which must
+# freeze equal: explicitly, as random values rarely meet them.
+@example(True, 1)
+@example(1, 1.0)
+@example(True, 1.0)
+@example(np.int64(1), 1)
+@example(np.float64(2.0), 2.0)
+@example((1, 2), (True, 2))
+@example((1.0, 2.0), (1, 2))
+@example([1.0], [1])
+@example({1: "a"}, {True: "a"})
+@example({"a": 1, "b": 2}, {"b": 2, "a": 1})
+@example({0: None, "": None}, {"": None, 0: None})
+@example(float("nan"), np.float64("nan"))
 def test_freeze_thaw_round_trip(value, other):
     f = freeze(value)
     hash(f)

@@ -3,7 +3,7 @@
 
 from __future__ import annotations
 
-from typing import Any
+from typing import Any, List, Optional
 
 import numpy as np
 
@@ -22,6 +22,23 @@ def real_array(name: str, value: Any, expected: str) -> np.ndarray:
     if raw.dtype.kind not in "biuf":
         raise InvalidInputError(f"{name} must be {expected} (real numbers), got an array of {raw.dtype}")
     return raw.astype(np.float64)
+
+
+def action_values(actions: Any) -> Optional[List[int]]:
+    """The action values of ``actions=`` for the toy-text and attribute
+    adapters: integers, distinct, not empty (None: every action)."""
+    if actions is None:
+        return None
+    if isinstance(actions, (str, bytes)) or not isinstance(actions, (list, tuple, range, np.ndarray)):
+        raise InvalidInputError(f"actions must be a list of the environment's action values, got {actions!r:.40}")
+    values = []
+    for a in actions:
+        if isinstance(a, (bool, np.bool_)) or not isinstance(a, (int, np.integer)) or not -(2**63) <= int(a) < 2**63:
+            raise InvalidInputError(f"an action must be an integer (the environment's action value), got {a!r:.40}")
+        values.append(int(a))
+    if not values or len(set(values)) != len(values):
+        raise InvalidInputError(f"actions must be distinct and not empty, got {actions!r:.40}")
+    return values
 
 
 def _unhashable(value: Any) -> str:

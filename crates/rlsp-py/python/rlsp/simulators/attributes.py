@@ -14,9 +14,10 @@ attributes (``action_space``, ``observation_space``, ``spec``,
 ``metadata``, ``render_mode``, ``reward_range``), every
 ``gymnasium.spaces.Space``, the random number generator (``np_random``:
 the enumeration seeds it itself when it samples or checks determinism),
-renderers (attributes named ``window``, ``clock``, ``screen``, ``viewer``,
-``renderer``, ``surface``, ``font`` or holding a pygame or matplotlib
-object), and callables. An attribute whose value equals the one it had at
+renderers (attributes holding a pygame, pyglet or matplotlib object, and
+those named ``window``, ``clock``, ``screen``, ``viewer``, ``renderer``,
+``surface`` or ``font`` while they hold None or anything else it cannot
+snapshot: a ``self.clock = 0`` counting ticks is state), and callables. An attribute whose value equals the one it had at
 the reset (a dict of action directions, a map) is kept as one shared marker,
 so constants neither enlarge a snapshot nor make equal states differ.
 """
@@ -29,6 +30,7 @@ from typing import Any, Dict, FrozenSet, Hashable, List, Optional, Sequence, Tup
 import numpy as np
 
 from rlsp.errors import InvalidInputError
+from rlsp.simulators._checks import action_values
 
 #: Gymnasium's attributes of an environment that are never its state.
 _GYMNASIUM = frozenset(
@@ -54,6 +56,10 @@ _ATOMS = (bool, int, float, complex, str, bytes, type(None), np.generic, enum.En
 #: The exact types taken as they are without a closer look (their
 #: subclasses, enums among them, go through isinstance).
 _PLAIN = frozenset({bool, int, float, complex, str, bytes, type(None), np.int64, np.int32, np.float64, np.bool_})
+#: The plain types kept bare in a frozen value: no value of one equals a
+#: value of another (True == 1 == 1.0 == np.int64(1), so bools, floats,
+#: complex numbers and numpy scalars are tagged with their type).
+_BARE = frozenset({int, str, bytes, type(None)})
 
 
 class _Tag:
@@ -80,6 +86,11 @@ _DICT = _Tag("_DICT")
 _SET = _Tag("_SET")
 _TUPLE = _Tag("_TUPLE")
 _NAN = _Tag("_NAN")
+#: An atom with its type: ``(_ATOM, type, value)`` (NaN's value ``_NAN``,
+#: a complex number's ``(real, imag)`` of floats or ``_NAN``).
+_ATOM = _Tag("_ATOM")
+#: A tuple of atoms of one plain type, none NaN: ``(_TUPLE_OF, type, tuple)``.
+_TUPLE_OF = _Tag("_TUPLE_OF")
 
 
 class _Same:
@@ -117,9 +128,20 @@ class Unsnapshottable(Exception):
 
 
 def _plain(items: Any) -> bool:
-    """Whether every item is a plain atom (not NaN: it never equals itself)."""
+    """Whether every item is a bare atom (an int, str, bytes or None: equal
+    only to values of its own type)."""
     for v in items:
-        if type(v) not in _PLAIN or v != v:
+        if type(v) not in _BARE:
+            return False
+    return True
+
+
+def _plain_set(items: Any) -> bool:
+    """Whether every item of a set is a bare atom or a tuple of them (kept
+    as they are in a frozen set)."""
+    for v in items:
+        t = type(v)
+        if t not in _BARE and not (t is tuple and _plain(v)):
             return False
     return True
 
@@ -138,30 +160,69 @@ def _items(values: Any) -> Tuple[Hashable, ...]:
         raise
 
 
+def _order(frozen_key: Hashable) -> Tuple[str, str]:
+    """The order of a frozen dict's entries: by their frozen key's type and
+    repr, so that equal dicts filled in different orders freeze equal."""
+    return (type(frozen_key).__name__, repr(frozen_key))
+
+
+def _atom(value: Any) -> Any:
+    """An atom that is not bare, tagged with its exact type."""
+    t = type(value)
+    if isinstance(value, enum.Enum):
+        return (_ATOM, t, value)
+    if isinstance(value, (complex, np.complexfloating)):
+        re, im = float(value.real), float(value.imag)
+        return (_ATOM, t, (_NAN if re != re else re, _NAN if im != im else im))
+    if value != value:
+        return (_ATOM, t, _NAN)
+    return (_ATOM, t, value)
+
+
+def _thaw_atom(t: type, payload: Any) -> Any:
+    if payload is _NAN:
+        return t(float("nan"))
+    if type(payload) is tuple:
+        re, im = (float("nan") if p is _NAN else p for p in payload)
+        return t(complex(re, im))
+    return payload
+
+
 def freeze(value: Any) -> Hashable:
     """``value`` as a hashable description that :func:`thaw` turns back
-    into an equal, independent copy: an atom as itself, a tuple or
-    frozenset of plain atoms as itself, a container tagged with its kind.
+    into an equal, independent copy of the same type: an int, string,
+    bytes or None as itself, a tuple or frozenset of these as itself, any
+    other atom tagged with its type (so True, 1 and 1.0 freeze apart), a
+    container tagged with its kind (a dict's entries in an order of their
+    own, so that the order it was filled in does not matter).
 
     Raises:
         Unsnapshottable: a value of another kind (``path`` says where).
     """
     t = type(value)
+    if t in _BARE:
+        return value
     if t in _PLAIN:
-        return _NAN if value != value else value
+        return _atom(value)
     if t is tuple:
         if _plain(value):
             return value
+        if value:
+            first = type(value[0])
+            if first in _PLAIN and all(type(v) is first and v == v for v in value):
+                tagged: Any = (_TUPLE_OF, first, value)
+                return tagged
         return (_TUPLE, _items(value))
     if t is np.ndarray:
         if value.dtype.hasobject:
             raise Unsnapshottable(value)
-        return (_ARRAY, value.dtype.str, value.shape, value.tobytes())
+        # The dtype itself: a structured array keeps its field names.
+        return (_ARRAY, value.dtype, value.shape, value.tobytes())
     if t is list:
         return (_LIST, _items(value))
     if t is dict:
         try:
-            return (_DICT, tuple([(freeze(k), freeze(v)) for k, v in value.items()]))
+            entries = [(freeze(k), freeze(v)) for k, v in value.items()]
         except Unsnapshottable as e:
             for k, v in value.items():
                 try:
@@ -170,19 +231,30 @@ def freeze(value: Any) -> Hashable:
                     e.parts.append(f"[{k!r}]")
                     break
             raise
+        entries.sort(key=lambda kv: _order(kv[0]))
+        return (_DICT, tuple(entries))
     if t is set or t is frozenset:
-        if all(type(v) is tuple and _plain(v) for v in value) or _plain(value):
+        if _plain_set(value):
             items = frozenset(value)
         else:
             items = frozenset(_items(list(value)))
         return (_SET, t is set, items)
     if isinstance(value, _ATOMS):
-        if isinstance(value, (float, np.floating)) and value != value:
-            return _NAN
-        return value
+        return _atom(value)
     if isinstance(value, np.ndarray):
         return freeze(np.asarray(value))
     raise Unsnapshottable(value)
+
+
+def _matches_array(value: np.ndarray, frozen: Any) -> bool:
+    return (
+        type(frozen) is tuple
+        and len(frozen) == 4
+        and frozen[0] is _ARRAY
+        and value.shape == frozen[2]
+        and value.dtype == frozen[1]
+        and value.tobytes() == frozen[3]
+    )
 
 
 def matches(value: Any, frozen: Any) -> bool:
@@ -190,14 +262,8 @@ def matches(value: Any, frozen: Any) -> bool:
     frozen value (the common case of a constant, checked on every save);
     False where unsure."""
     t = type(value)
-    if t in _PLAIN:
-        if value != value:
-            return frozen is _NAN
+    if t in _BARE:
         return type(frozen) is t and value == frozen
-    if isinstance(value, _ATOMS):
-        if isinstance(value, (float, np.floating)) and value != value:
-            return frozen is _NAN
-        return type(frozen) is t and bool(value == frozen)
     if type(frozen) is not tuple:
         return False
     if t is tuple and _plain(value):
@@ -205,36 +271,35 @@ def matches(value: Any, frozen: Any) -> bool:
     if not frozen:
         return False
     kind = frozen[0]
+    if kind is _ATOM:
+        return frozen[1] is t and _atom(value) == frozen
     if t is tuple:
+        if kind is _TUPLE_OF:
+            return frozen[1] is type(value[0]) and value == frozen[2] and all(type(v) is frozen[1] for v in value)
         if kind is not _TUPLE or len(value) != len(frozen[1]):
             return False
         return all(matches(v, fv) for v, fv in zip(value, frozen[1]))
     if t is np.ndarray:
-        return (
-            kind is _ARRAY and value.shape == frozen[2] and value.dtype.str == frozen[1] and value.tobytes() == frozen[3]
-        )
+        return _matches_array(value, frozen)
     if t is dict:
         if kind is not _DICT or len(value) != len(frozen[1]):
             return False
-        for (k, v), (fk, fv) in zip(value.items(), frozen[1]):
-            # Inline for the common tables (plain keys, arrays or plain
-            # values): a constant is matched on every save.
-            if type(k) in _PLAIN and k == k:
-                if type(fk) is not type(k) or k != fk:
-                    return False
-            elif not matches(k, fk):
+        keys = list(value)
+        if not _plain(keys):
+            return False  # unsure: the caller freezes it
+        # Bare keys freeze to themselves: in the frozen entries' order.
+        keys.sort(key=_order)
+        for k, (fk, fv) in zip(keys, frozen[1]):
+            if type(fk) is not type(k) or k != fk:
                 return False
+            v = value[k]
             tv = type(v)
+            # Inline for the common tables (arrays or bare values): a
+            # constant is matched on every save.
             if tv is np.ndarray:
-                if not (
-                    type(fv) is tuple
-                    and fv[0] is _ARRAY
-                    and v.shape == fv[2]
-                    and v.tobytes() == fv[3]
-                    and v.dtype.str == fv[1]
-                ):
+                if not _matches_array(v, fv):
                     return False
-            elif tv in _PLAIN and v == v:
+            elif tv in _BARE:
                 if type(fv) is not tv or v != fv:
                     return False
             elif not matches(v, fv):
@@ -245,9 +310,9 @@ def matches(value: Any, frozen: Any) -> bool:
             return False
         return all(matches(v, fv) for v, fv in zip(value, frozen[1]))
     if t is set or t is frozenset:
-        # Raw items equal to frozen ones are plain (a frozen item of any
-        # other kind is tagged or NaN's marker, which no raw item equals).
-        return kind is _SET and frozen[1] == (t is set) and frozenset(value) == frozen[2]
+        # Bare items (and tuples of them) freeze to themselves; no other
+        # frozen item equals a raw one.
+        return kind is _SET and frozen[1] == (t is set) and _plain_set(value) and frozenset(value) == frozen[2]
     return False
 
 
@@ -256,11 +321,15 @@ def thaw(frozen: Any) -> Any:
     if type(frozen) is not tuple:
         return float("nan") if frozen is _NAN else frozen
     if not frozen or type(frozen[0]) is not _Tag:
-        return frozen  # a tuple of plain atoms: immutable, shared
+        return frozen  # a tuple of bare atoms: immutable, shared
     kind = frozen[0]
+    if kind is _ATOM:
+        return _thaw_atom(frozen[1], frozen[2])
+    if kind is _TUPLE_OF:
+        return frozen[2]
     if kind is _ARRAY:
         _, dtype, shape, data = frozen
-        return np.frombuffer(data, dtype=np.dtype(dtype)).reshape(shape).copy()
+        return np.frombuffer(data, dtype=dtype).reshape(shape).copy()
     if kind is _TUPLE:
         return tuple([thaw(v) for v in frozen[1]])
     if kind is _LIST:
@@ -274,9 +343,18 @@ def thaw(frozen: Any) -> Any:
 
 
 def _is_constant_kind(name: str, value: Any) -> bool:
-    """Attributes that are never the world's state."""
-    if name in _GYMNASIUM or name in _RENDERERS or name.startswith("__"):
+    """Attributes that are never the world's state. A renderer's name
+    (``clock``, ``window``, ...) leaves out only None and what cannot be
+    snapshotted: ``self.clock = 0`` counting the world's ticks is state."""
+    if name in _GYMNASIUM or name.startswith("__"):
         return True
+    if name in _RENDERERS:
+        if value is None:
+            return True
+        try:
+            freeze(value)
+        except Unsnapshottable:
+            return True
     try:
         from gymnasium.spaces import Space
     except ImportError:  # pragma: no cover - gymnasium is how environments get here
@@ -312,12 +390,21 @@ class AttributeAdapter:
 
     def __init__(self, attributes: Optional[Sequence[str]] = None, actions: Optional[Sequence[int]] = None) -> None:
         if attributes is not None:
-            if isinstance(attributes, str) or not all(isinstance(a, str) for a in attributes):
-                raise InvalidInputError(f"attributes must be a list of attribute names, got {attributes!r}")
+            if isinstance(attributes, (str, bytes)):
+                raise InvalidInputError(f"attributes must be a list of attribute names, got the string {attributes!r:.40}")
+            try:
+                # Once: a generator read twice would be empty the second time.
+                attributes = list(attributes)
+            except TypeError:
+                raise InvalidInputError(
+                    f"attributes must be a list of attribute names, got a {type(attributes).__name__}"
+                ) from None
+            if not all(isinstance(a, str) for a in attributes):
+                raise InvalidInputError(f"attributes must be a list of attribute names, got {attributes!r:.80}")
             if not attributes:
                 raise InvalidInputError("attributes is empty; name at least one state attribute, or leave it None")
         self._named: Optional[Tuple[str, ...]] = None if attributes is None else tuple(attributes)
-        self._actions = None if actions is None else [int(a) for a in actions]
+        self._actions = action_values(actions)
         # Set by prepare: the state attributes in order and their frozen
         # values at the first reset (the markers' meaning).
         self._names: Tuple[str, ...] = ()
@@ -332,6 +419,14 @@ class AttributeAdapter:
         # reset: (an empty one of its type, its items), compared fast.
         self._reference_sets: Dict[str, Tuple[Any, FrozenSet[Any]]] = {}
         self._class: Optional[type] = None
+        # Prepared by a save before any reset (the current state, not a
+        # reset): the next prepare, at a reset, chooses again, and
+        # _rebase turns what was saved before into its terms.
+        self._provisional = False
+        self._before: Optional[Tuple[Tuple[str, ...], Dict[str, Hashable]]] = None
+        # With attributes=None, the instance attributes at the prepare: one
+        # that appears later is refused by name.
+        self._known: FrozenSet[str] = frozenset()
 
     @property
     def attributes(self) -> List[str]:
@@ -340,9 +435,15 @@ class AttributeAdapter:
 
     def prepare(self, env: Any) -> None:
         """Chooses the state attributes on the first reset and records what
-        they hold there; refuses an attribute it cannot snapshot."""
+        they hold there; refuses an attribute it cannot snapshot. (A save
+        before any reset prepares it from the current state until the next
+        prepare, which ``tabular_mdp`` calls after each reset.)"""
         u = env.unwrapped
         values = vars(u)
+        if self._provisional:
+            self._before = (self._names, self._reference)
+            self._class = None
+            self._provisional = False
         if self._class is not None:
             if type(u) is not self._class:
                 raise InvalidInputError(
@@ -381,9 +482,47 @@ class AttributeAdapter:
             frozen = reference[n]
             if type(frozen) is tuple and frozen and frozen[0] is _SET and type(values[n]) in (set, frozenset):
                 items = frozen[2]
-                if all(type(v) is tuple and _plain(v) for v in items) or _plain(items):
+                if _plain_set(items):
                     self._reference_sets[n] = (type(values[n])(), items)
         self._class = type(u)
+        self._known = frozenset(values)
+
+    def _rebase(self, snapshot: Hashable) -> Hashable:
+        """A snapshot saved before the first reset, in the attributes and
+        reference chosen at the reset."""
+        if self._before is None:
+            return snapshot
+        names, reference = self._before
+        assert isinstance(snapshot, tuple)
+        old = {n: reference[n] if f is SAME else f for n, f in zip(names, snapshot)}
+        cls = self._class.__name__ if self._class is not None else "the environment"
+        for n in names:
+            if n not in self._reference:
+                raise InvalidInputError(
+                    f"{cls}.{n} is an attribute of the current state but not of the state reset() leaves; "
+                    f"set it in reset(), or name the state with AttributeAdapter(attributes=[...])"
+                )
+        out: List[Hashable] = []
+        for n in self._names:
+            if n not in old:
+                raise InvalidInputError(
+                    f"{cls}.{n} is set by reset() but is not an attribute of the current state; "
+                    "call env.reset() before acting, or name the state with AttributeAdapter(attributes=[...])"
+                )
+            out.append(SAME if old[n] == self._reference[n] else old[n])
+        return tuple(out)
+
+    def _check_new(self, u: Any, values: Dict[str, Any]) -> None:
+        """Refuses a state attribute that appeared after the reset (it would
+        be in no snapshot, so states differing in it would be one)."""
+        new = [n for n in values if n not in self._known]
+        for n in new:
+            if not _is_constant_kind(n, values[n]):
+                raise InvalidInputError(
+                    f"{type(u).__name__}.{n} appeared after the reset, so the states reset() chose do not hold it; "
+                    f"set it in reset(), or name the state with AttributeAdapter(attributes=[...])"
+                )
+        self._known = frozenset(values)
 
     def _freeze(self, u: Any, name: str, value: Any) -> Hashable:
         try:
@@ -401,7 +540,10 @@ class AttributeAdapter:
         u = env.unwrapped
         if self._class is None:
             self.prepare(env)
+            self._provisional = True
         values = vars(u)
+        if self._named is None and len(values) != len(self._known):
+            self._check_new(u, values)
         out: List[Hashable] = []
         reference = self._reference
         sets = self._reference_sets
@@ -413,7 +555,7 @@ class AttributeAdapter:
                     # A set of plain atoms or tuples of them, as at the
                     # reset: equal items are the reference's own.
                     try:
-                        if frozenset(value) == ref_set[1]:
+                        if frozenset(value) == ref_set[1] and _plain_set(value):
                             out.append(SAME)
                             continue
                     except TypeError:
