@@ -120,17 +120,29 @@ def test_the_table_and_stepping_give_the_same_mdp(name, kwargs):
 def test_a_time_limit_is_never_termination(name, kwargs):
     limited = gym.make(name, max_episode_steps=3, **kwargs)
     free = gym.make(name, **kwargs)
-    for options in ({}, {"adapter": rlsp.simulators.ToyTextAdapter()}):
+    one_hot = dict(obs_features=lambda obs: np.eye(free.observation_space.n)[int(obs)])
+    for options in ({}, {"adapter": rlsp.simulators.ToyTextAdapter()},
+                    {"adapter": rlsp.simulators.ToyTextAdapter(), **one_hot}):
         for env in (limited, free):
             env.reset(seed=0)
-        a = rlsp.TabularMdp.from_gymnasium(limited, toy_features, **options)
-        b = rlsp.TabularMdp.from_gymnasium(free, toy_features, **options)
+            # one step of the three, through the wrappers (action 0 never
+            # ends an episode from the start of these three)
+            assert not any(env.step(0)[2:4])
+        features = {} if "obs_features" in options else {"features": toy_features}
+        a = rlsp.TabularMdp.from_gymnasium(limited, **features, **options)
+        b = rlsp.TabularMdp.from_gymnasium(free, **features, **options)
         assert keyed(a) == keyed(b)
         # the map works through the wrapper stack gym.make returns
+        s0 = limited.unwrapped.s
         limited.unwrapped.s = free.unwrapped.s = b.simulator.snapshots[b.n_states // 2]
         assert a.state_index(limited) == b.state_index(free)
         a.restore(limited, 0)
         assert limited.unwrapped.s == a.simulator.snapshots[0]
+        # The enumeration (its resets, the observations' replay) left the
+        # TimeLimit counting from s_0's one step: two more, the second
+        # truncated.
+        limited.unwrapped.s = s0
+        assert [limited.step(0)[3] for _ in range(2)] == [False, True]
 
 
 def test_a_minigrid_time_limit_is_never_termination():

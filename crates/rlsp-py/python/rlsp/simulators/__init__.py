@@ -32,7 +32,7 @@ from typing import Any, Callable, Dict, List, Optional, Sequence, Union
 import numpy as np
 
 from rlsp.errors import InvalidInputError, RlspError
-from rlsp.simulators._checks import check_hashable
+from rlsp.simulators._checks import action_values, check_hashable
 from rlsp.simulators._enumerate import breadth_first, compressed_rows, counts_to_rows, feature_matrix, observations
 from rlsp.simulators._protocol import Adapter
 from rlsp.simulators.attributes import AttributeAdapter
@@ -106,14 +106,7 @@ def _check_seeds(reset_seeds: Any) -> List[int]:
 def _action_values(actions: Any) -> Optional[List[int]]:
     """The action values of ``actions=`` for the toy-text and attribute
     adapters (integers, distinct, not empty)."""
-    if actions is None:
-        return None
-    if isinstance(actions, (str, bytes)) or not isinstance(actions, (list, tuple, range, np.ndarray)):
-        raise InvalidInputError(f"actions must be a list of the environment's action values, got {actions!r:.40}")
-    values = [_check_count("an action", a, -(2**63), 2**63 - 1) for a in actions]
-    if not values or len(set(values)) != len(values):
-        raise InvalidInputError(f"actions must be distinct and not empty, got {actions!r:.40}")
-    return values
+    return action_values(actions)
 
 
 def _action_names(adapter: Any) -> Optional[List[str]]:
@@ -129,6 +122,39 @@ def _names(features: Any, feature_names: Optional[Sequence[str]], width: int) ->
     if len(names) != width:
         raise InvalidInputError(f"{len(names)} feature names for {width} features; give one name per feature")
     return names
+
+
+def _reset(env: Any, seed: int) -> Any:
+    """``env.reset(seed=seed)``'s observation; a failure, or a return that
+    is not ``(obs, info)``, one ``InvalidInputError``."""
+    out = _call(f"reset the environment with seed {seed}", lambda: env.reset(seed=seed))
+    if not isinstance(out, tuple) or len(out) != 2:
+        raise InvalidInputError(
+            f"env.reset(seed={seed}) returned {type(out).__name__} {out!r:.60}, not (observation, info) as Gymnasium's reset does"
+        )
+    return out[0]
+
+
+def _wrapper_state(env: Any) -> List[Any]:
+    """Each wrapper's attributes (TimeLimit's elapsed steps, ...), to put
+    back after the enumeration's resets and steps."""
+    out = []
+    e = env
+    while hasattr(e, "env") and e is not getattr(e, "unwrapped", e):
+        try:
+            out.append((e, dict(vars(e))))
+        except TypeError:
+            pass
+        e = e.env
+    return out
+
+
+def _restore_wrappers(state: List[Any]) -> None:
+    for wrapper, values in state:
+        d = vars(wrapper)
+        for k in [k for k in d if k not in values]:
+            del d[k]
+        d.update(values)
 
 
 def _call(what: str, f: Callable[..., Any], *args: Any) -> Any:
@@ -254,17 +280,24 @@ def tabular_mdp(
     for method in ("save", "restore", "actions", "step"):
         if not callable(getattr(adapter, method, None)):
             raise InvalidInputError(f"the adapter has no {method}(); see rlsp.simulators.Adapter")
+    wrappers = _wrapper_state(env)
     observed = _call("save the environment's state (call env.reset() first)", adapter.save, env)
     check_hashable(observed)
     samples = 1 if samples_per_pair is None else samples_per_pair
     try:
         starts = []
         reset_observations = []
-        for s in seeds:
-            obs, _ = env.reset(seed=s)
+        for k, s in enumerate(seeds):
+            obs = _reset(env, s)
             prepare = getattr(adapter, "prepare", None)
             if prepare is not None:
                 _call("prepare the adapter", prepare, env)
+            if k == 0:
+                # An adapter that chose its state attributes at s_0 (no reset
+                # before its first save) chooses them at the first reset.
+                rebase = getattr(adapter, "_rebase", None)
+                if rebase is not None:
+                    observed = rebase(observed)
             starts.append(_call("save the reset state", adapter.save, env))
             reset_observations.append(copy.deepcopy(obs))
         if features is None and obs_features is None:
@@ -307,10 +340,14 @@ def tabular_mdp(
         # reported.
         try:
             adapter.restore(env, observed)
+            _restore_wrappers(wrappers)
         except Exception:  # noqa: BLE001
             pass
         raise
     adapter.restore(env, observed)
+    # The wrappers as they were at s_0: the resets and replayed steps left
+    # TimeLimit's count and the like at other values.
+    _restore_wrappers(wrappers)
     offsets, cols, probs, worst = counts_to_rows(counts)
     if noop is None:
         noop = getattr(adapter, "noop", None)
@@ -326,6 +363,7 @@ def tabular_mdp(
         env_class=env_class(env),
         reset_seeds=seeds,
         action_names=_action_names(adapter),
+        reset_states=sorted({index[key] for key in starts}),
     )
     n, na = len(snapshots), len(enumeration.action_values)
     names = _names(features, feature_names, phi.shape[1])
@@ -407,11 +445,22 @@ def _from_table(
         terminal=np.asarray(terminal, dtype=bool),
         action_values=list(range(na)),
         env_class=env_class(env),
+        reset_states=list(starts),
+        initial_distribution=None if distribution is None else _padded(distribution, len(snapshots)),
     )
     names = _names(features, feature_names, phi.shape[1])
     if noop is not None:
         noop = _check_count("noop", noop, 0, na - 1)
     return _mdp_from_rows(len(snapshots), na, noop, offsets, cols, probs, phi.ravel(), names, enumeration)
+
+
+def _padded(distribution: Any, n: int) -> List[float]:
+    """A table's initial distribution over its states, 0 on the absorbing
+    copies after them (where no episode starts)."""
+    full = np.zeros(n)
+    d = np.asarray(distribution, dtype=np.float64)
+    full[: len(d)] = d
+    return [float(p) for p in full / full.sum()]
 
 
 def _start(env: Any, mdp: Any, start: Any, reset_seeds: Optional[Sequence[int]]) -> Any:
@@ -431,13 +480,15 @@ def _start(env: Any, mdp: Any, start: Any, reset_seeds: Optional[Sequence[int]])
             full[: len(dist)] = np.asarray(dist, dtype=np.float64)
             return full
     observed = sim.state_index(env)
+    wrappers = _wrapper_state(env)
     states = []
     try:
         for s in [0] if reset_seeds is None else list(reset_seeds):
-            env.reset(seed=int(s))
+            _reset(env, int(s))
             states.append(sim.state_index(env))
     finally:
         sim.restore(env, observed)
+        _restore_wrappers(wrappers)
     distinct = sorted(set(states))
     if len(distinct) == 1:
         return distinct[0]

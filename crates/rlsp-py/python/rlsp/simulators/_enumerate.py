@@ -387,11 +387,14 @@ def observations(
     actions: Sequence[Any],
     tries: int = 100,
 ) -> List[Any]:
-    """The observation of each state: the one ``env.step`` (through the
-    wrappers) returned entering it from the state it was first reached from (replayed; for a
+    """The observation of each state: the one ``env.unwrapped.step``
+    returned entering it from the state it was first reached from, through
+    the ``ObservationWrapper``s (replayed; for a
     stochastic simulator up to ``tries`` times until the step reaches it
     again), or the reset's for a start; copied."""
     import copy
+
+    from rlsp.simulators.observation import wrapped_observation
 
     out: List[Any] = []
     for i, snap in enumerate(snapshots):
@@ -403,8 +406,11 @@ def observations(
         for _ in range(tries):
             try:
                 adapter.restore(env, snapshots[j])
-                # Through the user's wrappers: the observation the agent sees.
-                obs = env.step(actions[a])[0]
+                # The step the enumeration took (the environment's own, as
+                # the adapters step it: no ActionWrapper between, no
+                # TimeLimit counting), its observation shown through the
+                # user's ObservationWrappers: the one the agent sees.
+                obs = wrapped_observation(env, env.unwrapped.step(actions[a])[0])
                 reached = _same(adapter.save(env), snap)
             except RlspError:
                 raise

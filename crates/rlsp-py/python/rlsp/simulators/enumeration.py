@@ -69,6 +69,12 @@ class Enumeration:
             (None for a published table).
         action_names: each MDP action's name where the adapter names them
             (MiniGrid's "left", "right", ...), else None.
+        reset_states: the states the resets it was made from left the
+            environment in (a published table's: those its initial
+            distribution gives weight), increasing; None if pickled before
+            they were recorded.
+        initial_distribution: a published table's initial distribution
+            ``[S]`` (0 on the absorbing copies), else None.
     """
 
     def __init__(
@@ -84,7 +90,11 @@ class Enumeration:
         env_class: Optional[str] = None,
         reset_seeds: Optional[List[int]] = None,
         action_names: Optional[List[str]] = None,
+        reset_states: Optional[List[int]] = None,
+        initial_distribution: Optional[List[float]] = None,
     ) -> None:
+        self.reset_states = reset_states
+        self.initial_distribution = initial_distribution
         self.env_class = env_class
         self.reset_seeds = reset_seeds
         self.action_names = action_names
@@ -181,7 +191,7 @@ class Enumeration:
     def __setstate__(self, state: Dict[str, Any]) -> None:
         state.pop("_absorbing", None)
         # Pickled before these were recorded.
-        for name in ("env_class", "reset_seeds", "action_names"):
+        for name in ("env_class", "reset_seeds", "action_names", "reset_states", "initial_distribution"):
             state.setdefault(name, None)
         self.__dict__.update(state)
         self._index, self._absorbing = _numbering(self.snapshots, self.terminal)
