@@ -70,8 +70,29 @@ def test_to_seals_round_trips_through_from_seals():
     again = m.to_seals(cliff.reward_matrix, cliff.horizon, cliff.initial_state_dist)
     np.testing.assert_array_equal(again.transition_matrix, cliff.transition_matrix)
     np.testing.assert_array_equal(again.observation_matrix, cliff.observation_matrix)
-    # the default start is state 0, as seals'
-    np.testing.assert_array_equal(m.to_seals(np.zeros(m.n_states), None).initial_state_dist[:2], [1.0, 0.0])
+    # an MDP made from no simulator records no start: the default is uniform
+    np.testing.assert_allclose(m.to_seals(np.zeros(m.n_states), None).initial_state_dist, np.full(m.n_states, 1 / m.n_states))
+
+
+def test_to_seals_starts_where_the_environment_resets():
+    import gymnasium as gym
+
+    # A published table: its initial distribution (CliffWalking starts at
+    # 36, not state 0).
+    cliff = rlsp.TabularMdp.from_gymnasium(gym.make("CliffWalking-v1"))
+    start = cliff.to_seals(np.zeros(cliff.n_states), 10).initial_state_dist
+    assert start.shape == (cliff.n_states,)
+    assert start[36] == 1.0 and start.sum() == 1.0
+    # An enumerated MDP: uniform over the reset states it was made from,
+    # the state of a mid-episode s_0 not among them.
+    env = gym.make("FrozenLake-v1", is_slippery=False)
+    env.reset(seed=0)
+    env.step(2)
+    lake = rlsp.TabularMdp.from_gymnasium(env, adapter=rlsp.simulators.ToyTextAdapter())
+    start = lake.to_seals(np.zeros(lake.n_states), 10).initial_state_dist
+    reset = lake.simulator.reset_states
+    assert len(reset) == 1 and start[reset[0]] == 1.0
+    assert start[lake.state_index(env)] == 0.0
 
 
 @pytest.mark.parametrize(

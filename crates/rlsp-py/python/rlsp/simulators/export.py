@@ -27,6 +27,25 @@ def _budget() -> Optional[int]:
         return None
 
 
+def default_start(mdp: Any) -> np.ndarray:
+    """``to_seals``' start ``[S]`` when none is given: the published
+    table's initial distribution (CliffWalking's state 36), else uniform
+    over the reset states the MDP was enumerated from
+    (``mdp.simulator.reset_states``), else uniform over every state."""
+    n = int(mdp.n_states)
+    sim = getattr(mdp, "simulator", None)
+    dist = getattr(sim, "initial_distribution", None)
+    if dist is not None and len(dist) == n:
+        return np.asarray(dist, dtype=np.float64)
+    states = getattr(sim, "reset_states", None)
+    start = np.zeros(n)
+    if states:
+        start[list(states)] = 1.0 / len(states)
+    else:
+        start[:] = 1.0 / n
+    return start
+
+
 def to_seals(mdp: Any, reward: Any, horizon: Any, initial_state_dist: Any = None) -> Any:
     """``mdp`` as a ``seals.base_envs.TabularModelPOMDP``: the same
     transitions ``[S, A, S]``, the features as its observation matrix
@@ -40,8 +59,10 @@ def to_seals(mdp: Any, reward: Any, horizon: Any, initial_state_dist: Any = None
         horizon: episode length in actions, an integer >= 1, or None for
             no limit.
         initial_state_dist: ``[S]``, non-negative, summing to 1 (default:
-            state 0, seals' default; an enumerated MDP's state 0 is the
-            first reset state).
+            :func:`default_start`: a published table's initial
+            distribution, else uniform over the MDP's recorded reset
+            states, else, for an MDP made from no simulator, uniform over
+            every state).
 
     Raises:
         InvalidInputError: a reward, horizon or distribution of the wrong
@@ -67,8 +88,7 @@ def to_seals(mdp: Any, reward: Any, horizon: Any, initial_state_dist: Any = None
             raise InvalidInputError(f"horizon must be an integer >= 1 (or None: no limit), got {horizon!r:.40}")
         horizon = int(horizon)
     if initial_state_dist is None:
-        start = np.zeros(n)
-        start[0] = 1.0
+        start = default_start(mdp)
     else:
         start = real_array("initial_state_dist", initial_state_dist, f"{n} probabilities")
         if start.shape != (n,):
