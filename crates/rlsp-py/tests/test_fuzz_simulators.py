@@ -4,7 +4,10 @@ map between environment and MDP, thrown junk of every kind (wrong types,
 NaN, negative and huge integers). Stricter than test_fuzz.py: nothing may
 raise but the package's own errors, not even ``TypeError`` or
 ``OverflowError``. Derandomised; ``RLSP_FUZZ_EXAMPLES`` sets the examples
-per test, as for test_fuzz.py (its cases counted in the same summary)."""
+per test, as for test_fuzz.py (its cases counted in the same summary).
+Four tests, so at most 4 x RLSP_FUZZ_EXAMPLES generated examples (6,800 at
+CI's 1,700); the summary's "cases" counts calls into rlsp, about two per
+example."""
 
 import gymnasium as gym
 import numpy as np
