@@ -149,3 +149,25 @@ def test_the_wrong_environment_or_mdp_is_refused(lake_mdp):
         RewardWrapper(lake(), room, theta=np.zeros(room.n_features))
     with pytest.raises(rlsp.InvalidInputError, match="mdp must be a rlsp.TabularMdp .*, got int"):
         RewardWrapper(lake(), 3, theta=[1.0, 0.0])
+
+
+def test_an_mdp_of_some_actions_refuses_the_others_or_restricts_the_space():
+    # down and right only: the MDP's actions 0 and 1 are the lake's 1 and 2
+    mdp = rlsp.TabularMdp.from_gymnasium(lake(), lake_features, adapter=rlsp.simulators.ToyTextAdapter([1, 2]))
+    assert mdp.simulator.action_values == [1, 2]
+    env = RewardWrapper(lake(), mdp, theta=[1.0, 1.0])
+    assert env.action_space == gym.spaces.Discrete(4)
+    env.reset(seed=0)
+    with pytest.raises(rlsp.InvalidInputError, match=r"action 0 is not one of the MDP's actions \[1, 2\].*restrict_actions=True"):
+        env.step(0)
+    assert env.step(2)[4]["rlsp_state"] == mdp.state_index(env)
+    restricted = RewardWrapper(lake(), mdp, theta=[1.0, 1.0], restrict_actions=True)
+    assert restricted.action_space == gym.spaces.Discrete(2)
+    restricted.reset(seed=0)
+    _, r, _, _, info = restricted.step(1)  # the MDP's action 1: right
+    assert restricted.unwrapped.s == 1 and r == pytest.approx(1.0 / 3.0)
+    for bad in (2, -1, 0.5, "x"):
+        with pytest.raises(rlsp.InvalidInputError, match=r"the action must be an integer"):
+            restricted.step(bad)
+    with pytest.raises(rlsp.InvalidInputError, match="restrict_actions must be True or False"):
+        RewardWrapper(lake(), mdp, theta=[1.0, 1.0], restrict_actions="yes")

@@ -283,3 +283,14 @@ def test_problem_from_gymnasium_with_the_horizon_chosen_by_evidence():
     assert np.isnan(evidence[:3]).all()
     with pytest.raises(rlsp.InvalidInputError):
         rlsp.Problem.from_gymnasium(env, obs_features=obs, horizon="automatic", theta_spec=[0.0, 0.0])
+
+
+def test_enumerating_leaves_the_environments_generator_as_it_found_it():
+    # The resets reseed it and sampling reseeds it for each pair: the
+    # generator the environment had comes back, its state untouched.
+    env = gym.make("FrozenLake-v1", is_slippery=True)
+    env.reset(seed=3)
+    generator = env.unwrapped.np_random
+    before = generator.bit_generator.state
+    rlsp.TabularMdp.from_gymnasium(env, toy_features, adapter=rlsp.simulators.ToyTextAdapter(), samples_per_pair=5)
+    assert env.unwrapped.np_random is generator and generator.bit_generator.state == before

@@ -135,10 +135,24 @@ def _reset(env: Any, seed: int) -> Any:
     return out[0]
 
 
+class _Fields:
+    """Some attributes of an object, put back alone by
+    :func:`_restore_wrappers` (the others are the adapter's)."""
+
+    def __init__(self, obj: Any, fields: Dict[str, Any]) -> None:
+        self.obj, self.fields = obj, fields
+
+
 def _wrapper_state(env: Any) -> List[Any]:
     """Each wrapper's attributes (TimeLimit's elapsed steps, ...), to put
     back after the enumeration's resets and steps."""
     out = []
+    u = env.unwrapped
+    # The environment's own random generator too: the resets (and the
+    # samples, reseeded for each pair) replace it.
+    rng = {k: v for k, v in vars(u).items() if k in ("_np_random", "_np_random_seed")}
+    if rng:
+        out.append((_Fields(u, rng), rng))
     e = env
     while hasattr(e, "env") and e is not getattr(e, "unwrapped", e):
         try:
@@ -150,7 +164,11 @@ def _wrapper_state(env: Any) -> List[Any]:
 
 
 def _restore_wrappers(state: List[Any]) -> None:
+    """Puts back what :func:`_wrapper_state` took."""
     for wrapper, values in state:
+        if isinstance(wrapper, _Fields):
+            vars(wrapper.obj).update(values)
+            continue
         d = vars(wrapper)
         for k in [k for k in d if k not in values]:
             del d[k]

@@ -45,10 +45,18 @@ class RewardWrapper(gym.Wrapper):  # type: ignore[type-arg]
             feature name to weight (the others 0).
         reward: a reward per state ``[S]`` instead (give one of the two).
         mode: "replace" or "add".
+        restrict_actions: an MDP built with ``actions=`` holds only some of
+            the environment's actions. True: the wrapper's action space is
+            ``Discrete(mdp.n_actions)``, action ``a`` the MDP's action
+            ``a`` (``mdp.simulator.action_values[a]`` in the
+            environment). False (default): the environment's own action
+            space; a step with an action the MDP does not hold is refused
+            (where it holds only some), as its state would be unknown.
 
     Raises:
-        InvalidInputError: a wrong theta, reward, mode or environment; and
-            from ``step`` or ``reset``,
+        InvalidInputError: a wrong theta, reward, mode or environment; from
+            ``step`` an action outside the MDP's; and from ``step`` or
+            ``reset``,
             :class:`rlsp.simulators.UnknownStateError` (an
             ``InvalidInputError``) naming a state the MDP does not hold.
     """
@@ -60,6 +68,7 @@ class RewardWrapper(gym.Wrapper):  # type: ignore[type-arg]
         theta: Any = None,
         reward: Any = None,
         mode: str = "replace",
+        restrict_actions: bool = False,
     ) -> None:
         if not isinstance(env, gym.Env):
             raise InvalidInputError(f"env must be a Gymnasium environment, got {type(env).__name__}")
@@ -87,9 +96,24 @@ class RewardWrapper(gym.Wrapper):  # type: ignore[type-arg]
             values = np.asarray(mdp.reward(weights), dtype=np.float64)
         else:
             values = _vector("reward", reward, mdp.n_states, "one value per state of the MDP")
+        if not isinstance(restrict_actions, (bool, np.bool_)):
+            raise InvalidInputError(f"restrict_actions must be True or False, got {restrict_actions!r:.40}")
         super().__init__(env)
         self.mdp = mdp
         self.mode = mode
+        action_values = [int(v) for v in getattr(simulator, "action_values", None) or range(int(mdp.n_actions))]
+        self.restrict_actions = bool(restrict_actions)
+        self._action_values = action_values
+        # Where the MDP holds only some of a Discrete space's actions, the
+        # ones a step may take (None: every one).
+        self._allowed: Optional[frozenset] = None
+        space = env.action_space
+        if self.restrict_actions:
+            self.action_space = gym.spaces.Discrete(len(action_values))
+        elif isinstance(space, gym.spaces.Discrete):
+            start = int(space.start)
+            if set(action_values) != set(range(start, start + int(space.n))):
+                self._allowed = frozenset(action_values)
         #: the reward of each MDP state ``[S]``
         self.state_reward = values
         self._simulator = simulator
@@ -103,8 +127,30 @@ class RewardWrapper(gym.Wrapper):  # type: ignore[type-arg]
         info["rlsp_state"] = self._state()
         return obs, info
 
+    def _env_action(self, action: Any) -> Any:
+        """The environment's action of the agent's ``action``."""
+        if not self.restrict_actions and self._allowed is None:
+            return action
+        try:
+            a = int(action)
+        except (TypeError, ValueError, OverflowError):
+            raise InvalidInputError(f"the action must be an integer, got {action!r:.40}") from None
+        if self.restrict_actions:
+            if not 0 <= a < len(self._action_values) or a != action:
+                raise InvalidInputError(
+                    f"the action must be an integer in 0..{len(self._action_values) - 1} (one of the MDP's actions), got {action!r:.40}"
+                )
+            return self._action_values[a]
+        if a not in self._allowed or a != action:  # type: ignore[operator]
+            raise InvalidInputError(
+                f"action {action!r:.40} is not one of the MDP's actions {sorted(self._allowed)} (it was built with "  # type: ignore[arg-type]
+                "actions=), so the state it leads to may not be in the MDP; take one of them, or wrap with "
+                "restrict_actions=True for an action space of the MDP's actions alone"
+            )
+        return action
+
     def step(self, action: Any) -> Tuple[Any, SupportsFloat, bool, bool, Dict[str, Any]]:
-        obs, env_reward, terminated, truncated, info = self.env.step(action)
+        obs, env_reward, terminated, truncated, info = self.env.step(self._env_action(action))
         # A step that ended the episode enters the state's absorbing copy
         # where the MDP has one (its features, so its reward, are the same).
         s = self._state(bool(terminated))
