@@ -2,10 +2,14 @@
 attributes: :class:`AttributeAdapter`.
 
 A snapshot is the value of each state attribute of ``env.unwrapped``,
-frozen into something hashable and compared by value: numbers, bools,
-strings, bytes, enums and None as they are; numpy arrays as their dtype,
-shape and bytes; tuples, lists, dicts, sets and frozensets of these,
-element by element. Restoring builds fresh copies (an environment that
+frozen into something hashable and compared by value and type: ints,
+strings, bytes and None as they are, bools, floats, complex numbers, numpy
+scalars and enums with their type (True, 1 and 1.0 are three values);
+numpy arrays as their dtype (field names included), shape and bytes;
+tuples, lists, dicts, sets and frozensets of these, element by element (a
+dict's entries in an order of their own: the order it was filled in does
+not make two states). The attributes are chosen, and their values "as at
+the reset" recorded, at the first reset ``tabular_mdp`` makes. Restoring builds fresh copies (an environment that
 updates an array in place, ``self.pos += move``, never writes into a
 snapshot).
 
