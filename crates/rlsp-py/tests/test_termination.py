@@ -145,6 +145,17 @@ def test_a_time_limit_is_never_termination(name, kwargs):
         assert [limited.step(0)[3] for _ in range(2)] == [False, True]
 
 
+def test_a_minigrid_environment_keeps_its_step_count_through_the_enumeration():
+    pytest.importorskip("minigrid")
+    env = gym.make("MiniGrid-Empty-5x5-v0", max_steps=4)
+    env.reset(seed=0)
+    env.step(0)
+    env.step(0)  # two of its four steps
+    rlsp.TabularMdp.from_gymnasium(env, obs_features=lambda obs: [float(obs["direction"])])
+    assert env.unwrapped.step_count == 2
+    assert [env.step(0)[3] for _ in range(2)] == [False, True]
+
+
 def test_a_minigrid_time_limit_is_never_termination():
     pytest.importorskip("minigrid")
     limited = gym.make("MiniGrid-Empty-5x5-v0", max_steps=2)

@@ -149,8 +149,10 @@ def _wrapper_state(env: Any) -> List[Any]:
     out = []
     u = env.unwrapped
     # The environment's own random generator too: the resets (and the
-    # samples, reseeded for each pair) replace it.
-    rng = {k: v for k, v in vars(u).items() if k in ("_np_random", "_np_random_seed")}
+    # samples, reseeded for each pair) replace it; and MiniGrid's step
+    # count, which its adapter leaves out of the state and zeroes (s_0's
+    # value is the one consistent with s_0 whatever the adapter).
+    rng = {k: v for k, v in vars(u).items() if k in ("_np_random", "_np_random_seed", "step_count")}
     if rng:
         out.append((_Fields(u, rng), rng))
     e = env
