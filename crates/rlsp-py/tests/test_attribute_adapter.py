@@ -554,7 +554,10 @@ from hypothesis.extra import numpy as hnp  # noqa: E402
 
 
 ATOMS = st.one_of(st.none(), st.booleans(), st.integers(-(2**70), 2**70), st.floats(allow_nan=True),
-                  st.text(max_size=3), st.binary(max_size=3), st.sampled_from(list(Light)))
+                  st.text(max_size=3), st.binary(max_size=3), st.sampled_from(list(Light)),
+                  # numpy scalars, equal in Python to the ints and floats above
+                  st.integers(-3, 3).map(np.int64), st.floats(allow_nan=True).map(np.float64),
+                  st.sampled_from([0.0, 1.0, -1.0, 2.0]), st.sampled_from([0, 1, -1, 2]))
 ARRAYS = hnp.arrays(st.sampled_from([np.int64, np.float64, np.bool_, np.uint8]), hnp.array_shapes(min_dims=0, max_dims=2, max_side=3))
 VALUES = st.recursive(
     st.one_of(ATOMS, ARRAYS),
