@@ -289,8 +289,9 @@ impl PyTabularMdp {
     /// ``[S, A, S]``, the features as its observation matrix (so
     /// ``from_seals`` gives the MDP back), the ``reward`` given (``[S]``,
     /// ``[S, A]`` or ``[S, A, S]``), ``horizon`` (or None: no limit) and
-    /// ``initial_state_dist`` (default: state 0). As
-    /// ``rlsp.simulators.to_seals``.
+    /// ``initial_state_dist`` (default: a published table's initial
+    /// distribution, else uniform over the reset states, else uniform).
+    /// As ``rlsp.simulators.to_seals``.
     #[pyo3(signature = (reward, horizon, initial_state_dist=None))]
     fn to_seals<'py>(
         slf: &Bound<'py, Self>,
