@@ -35,6 +35,27 @@ import numpy as np
 
 from rlsp.errors import InvalidInputError
 from rlsp.simulators._checks import action_values
+# The snapshots' values live in their own module; their names stay
+# importable from here (pickled snapshots name rlsp.simulators.attributes's
+# tags and SAME).
+from rlsp.simulators._snapshot import (  # noqa: F401
+    _ARRAY,
+    _ATOM,
+    _DICT,
+    _LIST,
+    _NAN,
+    _SET,
+    _TUPLE,
+    _TUPLE_OF,
+    SAME,
+    Unsnapshottable,
+    _plain_set,
+    freeze,
+    matches,
+    thaw,
+)
+
+__all__ = ["AttributeAdapter", "SAME", "Unsnapshottable", "freeze", "matches", "thaw"]
 
 #: Gymnasium's attributes of an environment that are never its state.
 _GYMNASIUM = frozenset(
@@ -55,295 +76,6 @@ _GYMNASIUM = frozenset(
 _RENDERERS = frozenset({"window", "clock", "screen", "viewer", "renderer", "surface", "font", "window_surface"})
 #: Modules whose objects are drawing state, never the world's.
 _RENDER_MODULES = ("pygame", "matplotlib", "pyglet")
-
-_ATOMS = (bool, int, float, complex, str, bytes, type(None), np.generic, enum.Enum)
-#: The exact types taken as they are without a closer look (their
-#: subclasses, enums among them, go through isinstance).
-_PLAIN = frozenset({bool, int, float, complex, str, bytes, type(None), np.int64, np.int32, np.float64, np.bool_})
-#: The plain types kept bare in a frozen value: no value of one equals a
-#: value of another (True == 1 == 1.0 == np.int64(1), so bools, floats,
-#: complex numbers and numpy scalars are tagged with their type).
-_BARE = frozenset({int, str, bytes, type(None)})
-
-
-class _Tag:
-    """The first element of a frozen container: no value of the
-    environment's can be one, so a frozen list never equals a tuple.
-    Hashed by identity (in C: snapshots are hashed on every lookup), which
-    holds within a process; unpickling gives the process's own instance."""
-
-    def __init__(self, name: str) -> None:
-        self.name = name
-
-    def __reduce__(self) -> Any:
-        # One instance per tag in every process (snapshots cross to worker
-        # processes and back, and pickle with the MDP).
-        return self.name
-
-    def __repr__(self) -> str:
-        return f"<{self.name}>"
-
-
-_ARRAY = _Tag("_ARRAY")
-_LIST = _Tag("_LIST")
-_DICT = _Tag("_DICT")
-_SET = _Tag("_SET")
-_TUPLE = _Tag("_TUPLE")
-_NAN = _Tag("_NAN")
-#: An atom with its type: ``(_ATOM, type, value)`` (NaN's value ``_NAN``,
-#: a complex number's ``(real, imag)`` of floats or ``_NAN``).
-_ATOM = _Tag("_ATOM")
-#: A tuple of atoms of one plain type, none NaN: ``(_TUPLE_OF, type, tuple)``.
-_TUPLE_OF = _Tag("_TUPLE_OF")
-
-
-class _Same:
-    """The marker of an attribute equal to its value at the reset."""
-
-    _instance: "Optional[_Same]" = None
-
-    def __new__(cls) -> "_Same":
-        if cls._instance is None:
-            cls._instance = super().__new__(cls)
-        return cls._instance
-
-    def __reduce__(self) -> Any:
-        return "SAME"
-
-    def __repr__(self) -> str:
-        return "<as at reset>"
-
-
-SAME = _Same()
-
-
-class Unsnapshottable(Exception):
-    """A value :func:`freeze` cannot make hashable; ``path`` says where in
-    the attribute (``[1]['w']``), built as the error unwinds."""
-
-    def __init__(self, value: Any) -> None:
-        super().__init__(type(value).__name__)
-        self.value = value
-        self.parts: List[str] = []
-
-    @property
-    def path(self) -> str:
-        return "".join(reversed(self.parts))
-
-
-def _plain(items: Any) -> bool:
-    """Whether every item is a bare atom (an int, str, bytes or None: equal
-    only to values of its own type)."""
-    for v in items:
-        if type(v) not in _BARE:
-            return False
-    return True
-
-
-def _plain_set(items: Any) -> bool:
-    """Whether every item of a set is a bare atom or a tuple of them (kept
-    as they are in a frozen set)."""
-    for v in items:
-        t = type(v)
-        if t not in _BARE and not (t is tuple and _plain(v)):
-            return False
-    return True
-
-
-def _items(values: Any) -> Tuple[Hashable, ...]:
-    """Each of a sequence's values frozen (its index named on a failure)."""
-    try:
-        return tuple([freeze(v) for v in values])
-    except Unsnapshottable as e:
-        for i, v in enumerate(values):
-            try:
-                freeze(v)
-            except Unsnapshottable:
-                e.parts.append(f"[{i}]")
-                break
-        raise
-
-
-def _order(frozen_key: Hashable) -> Tuple[str, str]:
-    """The order of a frozen dict's entries: by their frozen key's type and
-    repr, so that equal dicts filled in different orders freeze equal."""
-    return (type(frozen_key).__name__, repr(frozen_key))
-
-
-def _atom(value: Any) -> Any:
-    """An atom that is not bare, tagged with its exact type."""
-    t = type(value)
-    if isinstance(value, enum.Enum):
-        return (_ATOM, t, value)
-    if isinstance(value, (complex, np.complexfloating)):
-        re, im = float(value.real), float(value.imag)
-        return (_ATOM, t, (_NAN if re != re else re, _NAN if im != im else im))
-    if value != value:
-        return (_ATOM, t, _NAN)
-    return (_ATOM, t, value)
-
-
-def _thaw_atom(t: type, payload: Any) -> Any:
-    if payload is _NAN:
-        return t(float("nan"))
-    if type(payload) is tuple:
-        re, im = (float("nan") if p is _NAN else p for p in payload)
-        return t(complex(re, im))
-    return payload
-
-
-def freeze(value: Any) -> Hashable:
-    """``value`` as a hashable description that :func:`thaw` turns back
-    into an equal, independent copy of the same type: an int, string,
-    bytes or None as itself, a tuple or frozenset of these as itself, any
-    other atom tagged with its type (so True, 1 and 1.0 freeze apart), a
-    container tagged with its kind (a dict's entries in an order of their
-    own, so that the order it was filled in does not matter).
-
-    Raises:
-        Unsnapshottable: a value of another kind (``path`` says where).
-    """
-    t = type(value)
-    if t in _BARE:
-        return value
-    if t in _PLAIN:
-        return _atom(value)
-    if t is tuple:
-        if _plain(value):
-            return value
-        if value:
-            first = type(value[0])
-            if first in _PLAIN and all(type(v) is first and v == v for v in value):
-                tagged: Any = (_TUPLE_OF, first, value)
-                return tagged
-        return (_TUPLE, _items(value))
-    if t is np.ndarray:
-        if value.dtype.hasobject:
-            raise Unsnapshottable(value)
-        # The dtype itself: a structured array keeps its field names.
-        return (_ARRAY, value.dtype, value.shape, value.tobytes())
-    if t is list:
-        return (_LIST, _items(value))
-    if t is dict:
-        try:
-            entries = [(freeze(k), freeze(v)) for k, v in value.items()]
-        except Unsnapshottable as e:
-            for k, v in value.items():
-                try:
-                    freeze(v)
-                except Unsnapshottable:
-                    e.parts.append(f"[{k!r}]")
-                    break
-            raise
-        entries.sort(key=lambda kv: _order(kv[0]))
-        return (_DICT, tuple(entries))
-    if t is set or t is frozenset:
-        if _plain_set(value):
-            items = frozenset(value)
-        else:
-            items = frozenset(_items(list(value)))
-        return (_SET, t is set, items)
-    if isinstance(value, _ATOMS):
-        return _atom(value)
-    if isinstance(value, np.ndarray):
-        return freeze(np.asarray(value))
-    raise Unsnapshottable(value)
-
-
-def _matches_array(value: np.ndarray, frozen: Any) -> bool:
-    return (
-        type(frozen) is tuple
-        and len(frozen) == 4
-        and frozen[0] is _ARRAY
-        and value.shape == frozen[2]
-        and value.dtype == frozen[1]
-        and value.tobytes() == frozen[3]
-    )
-
-
-def matches(value: Any, frozen: Any) -> bool:
-    """Whether ``freeze(value) == frozen``, found without building the
-    frozen value (the common case of a constant, checked on every save);
-    False where unsure."""
-    t = type(value)
-    if t in _BARE:
-        return type(frozen) is t and value == frozen
-    if type(frozen) is not tuple:
-        return False
-    if t is tuple and _plain(value):
-        return value == frozen
-    if not frozen:
-        return False
-    kind = frozen[0]
-    if kind is _ATOM:
-        return frozen[1] is t and _atom(value) == frozen
-    if t is tuple:
-        if kind is _TUPLE_OF:
-            return frozen[1] is type(value[0]) and value == frozen[2] and all(type(v) is frozen[1] for v in value)
-        if kind is not _TUPLE or len(value) != len(frozen[1]):
-            return False
-        return all(matches(v, fv) for v, fv in zip(value, frozen[1]))
-    if t is np.ndarray:
-        return _matches_array(value, frozen)
-    if t is dict:
-        if kind is not _DICT or len(value) != len(frozen[1]):
-            return False
-        keys = list(value)
-        if not _plain(keys):
-            return False  # unsure: the caller freezes it
-        # Bare keys freeze to themselves: in the frozen entries' order.
-        keys.sort(key=_order)
-        for k, (fk, fv) in zip(keys, frozen[1]):
-            if type(fk) is not type(k) or k != fk:
-                return False
-            v = value[k]
-            tv = type(v)
-            # Inline for the common tables (arrays or bare values): a
-            # constant is matched on every save.
-            if tv is np.ndarray:
-                if not _matches_array(v, fv):
-                    return False
-            elif tv in _BARE:
-                if type(fv) is not tv or v != fv:
-                    return False
-            elif not matches(v, fv):
-                return False
-        return True
-    if t is list:
-        if kind is not _LIST or len(value) != len(frozen[1]):
-            return False
-        return all(matches(v, fv) for v, fv in zip(value, frozen[1]))
-    if t is set or t is frozenset:
-        # Bare items (and tuples of them) freeze to themselves; no other
-        # frozen item equals a raw one.
-        return kind is _SET and frozen[1] == (t is set) and _plain_set(value) and frozenset(value) == frozen[2]
-    return False
-
-
-def thaw(frozen: Any) -> Any:
-    """A fresh copy of the value :func:`freeze` described."""
-    if type(frozen) is not tuple:
-        return float("nan") if frozen is _NAN else frozen
-    if not frozen or type(frozen[0]) is not _Tag:
-        return frozen  # a tuple of bare atoms: immutable, shared
-    kind = frozen[0]
-    if kind is _ATOM:
-        return _thaw_atom(frozen[1], frozen[2])
-    if kind is _TUPLE_OF:
-        return frozen[2]
-    if kind is _ARRAY:
-        _, dtype, shape, data = frozen
-        return np.frombuffer(data, dtype=dtype).reshape(shape).copy()
-    if kind is _TUPLE:
-        return tuple([thaw(v) for v in frozen[1]])
-    if kind is _LIST:
-        return [thaw(v) for v in frozen[1]]
-    if kind is _DICT:
-        return {thaw(k): thaw(v) for k, v in frozen[1]}
-    if kind is _SET:
-        items = (thaw(v) for v in frozen[2])
-        return set(items) if frozen[1] else frozenset(items)
-    raise AssertionError(f"not a frozen value: {frozen!r}")
 
 
 def _is_constant_kind(name: str, value: Any) -> bool:
