@@ -483,3 +483,26 @@ def test_the_older_home_of_the_rooms_still_imports():
 
     assert old.DOOR is rooms.DOOR and old.ROOMS is rooms.ROOMS and old.Room is rooms.Room
     assert old.map_room is minigrid.map_room
+
+
+def test_a_gymnasium_problem_renders_through_its_own_environment():
+    env = gym.make("FrozenLake-v1", is_slippery=False, render_mode="ansi")
+    env.reset(seed=0)
+    p = rlsp.Problem.from_gymnasium(
+        env, lambda e: [e.unwrapped.s // 4, e.unwrapped.s % 4], horizon=2, theta_spec=[0, 0]
+    )
+    here = p.mdp.state_index(env)
+    other = (here + 5) % p.mdp.n_states
+    picture = p.render(other, env=env)
+    # The same as restoring the state by hand and asking the environment.
+    p.mdp.restore(env, other)
+    expected = env.render()
+    p.mdp.restore(env, here)
+    assert picture == expected
+    assert picture != p.render(here, env=env)
+    # The environment is put back where it was.
+    assert p.mdp.state_index(env) == here
+    with pytest.raises(rlsp.InvalidInputError, match=r"pass env="):
+        p.render(other)
+    with pytest.raises(rlsp.InvalidInputError):
+        p.render(p.mdp.n_states, env=env)

@@ -514,9 +514,10 @@ class Problem:
     def transitions(self) -> Any: ...
     @property
     def features(self) -> _FloatArray: ...
-    def render(self, state: int) -> str:
-        """The state drawn as text by its environment (built-in kinds);
-        to_toml() has the problem-file maps that ``rlsp show`` draws."""
+    def render(self, state: int, env: Any = None) -> Any:
+        """The state drawn: a built-in world's as text (to_toml() has the
+        problem-file maps that ``rlsp show`` draws); a Gymnasium problem's by
+        ``env.render()`` at that state, the environment put back."""
     def log_likelihood(
         self,
         theta: Optional[_Theta] = None,

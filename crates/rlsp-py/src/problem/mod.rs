@@ -377,18 +377,47 @@ impl PyProblem {
         crate::mdp::features_array(py, self.inner.mdp())
     }
 
-    /// State ``state`` drawn as text, the environment's own drawing (``rlsp
-    /// show`` draws the problem-file maps of ``to_toml`` instead); raises
-    /// ``InvalidInputError`` for a user's MDP, which has no picture.
-    fn render(&self, state: Whole) -> PyResult<String> {
+    /// State ``state`` drawn: a built-in world's as text (``rlsp show``
+    /// draws the problem-file maps of ``to_toml`` instead); a problem made
+    /// by ``from_gymnasium``, given ``env`` (the environment it was made
+    /// from, any wrapper of it), by the environment's own ``render()`` at
+    /// that state (text, an RGB array: whatever its ``render_mode``
+    /// gives), the environment put back where it was. Raises
+    /// ``InvalidInputError`` for a user's MDP, which has no picture, and
+    /// for a simulator's problem without ``env`` or with an environment
+    /// that is not at one of its states.
+    #[pyo3(signature = (state, env=None))]
+    fn render<'py>(
+        &self,
+        py: Python<'py>,
+        state: Whole,
+        env: Option<Bound<'py, PyAny>>,
+    ) -> PyResult<Bound<'py, PyAny>> {
         let state = count("state", state)?;
         self.inner.mdp().check_state("state", state).or_raise()?;
-        self.inner.world.render(state).ok_or_else(|| {
-            invalid(format!(
-                "problem `{}` is a tabular MDP and has no picture to render",
-                self.inner.name
-            ))
-        })
+        if let Some(text) = self.inner.world.render(state) {
+            return Ok(pyo3::types::PyString::new(py, &text).into_any());
+        }
+        let (Some(simulator), Some(env)) = (&self.simulator, env) else {
+            return Err(invalid(match &self.simulator {
+                Some(_) => {
+                    "render(state, env): a Gymnasium problem is drawn by its environment; pass env="
+                        .to_string()
+                }
+                None => format!(
+                    "problem `{}` is a tabular MDP and has no picture to render",
+                    self.inner.name
+                ),
+            }));
+        };
+        let sim = simulator.bind(py);
+        // Where the environment is, to put it back (refused before any
+        // change if it is at no state of this MDP).
+        let here = sim.call_method1("state_index", (&env,))?;
+        sim.call_method1("restore", (&env, state))?;
+        let picture = env.call_method0("render");
+        sim.call_method1("restore", (&env, here))?;
+        picture
     }
 
     fn __repr__(&self) -> String {
