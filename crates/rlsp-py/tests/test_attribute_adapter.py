@@ -119,6 +119,19 @@ def test_an_attribute_environment_enumerates_with_no_adapter_to_the_independent_
     assert key(env) == key(reset_grid())
 
 
+def test_an_adapter_used_again_keeps_each_calls_own_s0():
+    adapter = AttributeAdapter()
+    moved = reset_grid()
+    moved.step(0)  # s_0 one cell east of the reset cell
+    first = rlsp.Problem.from_gymnasium(moved, features, adapter=adapter, horizon=1, theta_spec=[0, 0, 0])
+    again = rlsp.Problem.from_gymnasium(reset_grid(), features, adapter=adapter, horizon=1, theta_spec=[0, 0, 0])
+    probe = reset_grid()
+    first.mdp.restore(probe, first.observed_state)
+    assert tuple(probe.unwrapped.pos) == (1, 0)
+    again.mdp.restore(probe, again.observed_state)
+    assert key(probe) == key(reset_grid())
+
+
 def test_the_mdp_replays_the_real_environment_step_for_step():
     env = reset_grid()
     mdp = rlsp.TabularMdp.from_gymnasium(env, features)

@@ -229,6 +229,9 @@ class AttributeAdapter:
         if self._before is None:
             return snapshot
         names, reference = self._before
+        # Once: an adapter used again (another from_gymnasium) saves its s_0
+        # in the terms chosen at this reset, with nothing to rebase.
+        self._before = None
         assert isinstance(snapshot, tuple)
         old = {n: reference[n] if f is SAME else f for n, f in zip(names, snapshot)}
         cls = self._class.__name__ if self._class is not None else "the environment"
