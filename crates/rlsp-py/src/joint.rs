@@ -274,9 +274,6 @@ impl PyJointProblem {
         tune: Option<Whole>,
         chains: Option<Whole>,
     ) -> PyResult<JointInference> {
-        let learning_rate = real("learning_rate", learning_rate)?;
-        let tolerance = real("tolerance", tolerance)?;
-        let step_size = real("step_size", step_size)?;
         let inf = InferenceArgs {
             inference,
             learning_rate,
@@ -346,9 +343,6 @@ impl PyJointProblem {
         let weight = real("weight", weight)?;
         let robot_temperature = real("robot_temperature", robot_temperature)?;
         let living_reward = real("living_reward", living_reward)?;
-        let learning_rate = real("learning_rate", learning_rate)?;
-        let tolerance = real("tolerance", tolerance)?;
-        let step_size = real("step_size", step_size)?;
         let inf = InferenceArgs {
             inference,
             learning_rate,

@@ -3,7 +3,7 @@
 //! by its `resolve`, and its messages about an option spelled as the
 //! keyword a Python user types.
 
-use crate::convert::{count, count_opt, lib_error, vector, Whole};
+use crate::convert::{count, count_opt, lib_error, real, vector, Given, Whole};
 use pyo3::prelude::*;
 use rlsp::options::{
     Choice, CombineKind, HorizonOption, InferenceKind, InitKind, RlspOptions, StartKind,
@@ -77,11 +77,11 @@ pub struct PosteriorArgs<'a, 'py> {
     /// `horizon=`.
     pub horizon: Option<&'a Bound<'py, PyAny>>,
     /// `temperature=`.
-    pub temperature: Option<f64>,
+    pub temperature: Option<Given<f64>>,
     /// `prior=`.
     pub prior: Option<&'a str>,
     /// `prior_std=`.
-    pub prior_std: Option<f64>,
+    pub prior_std: Option<Given<f64>>,
     /// `combine=`.
     pub combine: Option<&'a str>,
 }
@@ -92,11 +92,11 @@ pub struct InferenceArgs<'a> {
     /// `inference=`.
     pub inference: Option<&'a str>,
     /// `learning_rate=`.
-    pub learning_rate: Option<f64>,
+    pub learning_rate: Option<Given<f64>>,
     /// `steps=`.
     pub steps: Option<Whole>,
     /// `tolerance=`.
-    pub tolerance: Option<f64>,
+    pub tolerance: Option<Given<f64>>,
     /// `init=`.
     pub init: Option<&'a str>,
     /// `seed=`.
@@ -106,7 +106,7 @@ pub struct InferenceArgs<'a> {
     /// `burn_in=`.
     pub burn_in: Option<Whole>,
     /// `step_size=`.
-    pub step_size: Option<f64>,
+    pub step_size: Option<Given<f64>>,
     /// `draws=`.
     pub draws: Option<Whole>,
     /// `tune=`.
@@ -121,9 +121,9 @@ impl PosteriorArgs<'_, '_> {
         inf.apply(RlspOptions {
             start: start(self.start)?,
             horizon: horizon(self.horizon)?,
-            temperature: self.temperature,
+            temperature: real("temperature", self.temperature.clone())?,
             prior: choice(self.prior)?,
-            prior_std: self.prior_std,
+            prior_std: real("prior_std", self.prior_std.clone())?,
             combine: choice::<CombineKind>(self.combine)?,
             ..RlspOptions::default()
         })
@@ -136,14 +136,14 @@ impl InferenceArgs<'_> {
         let inf = self;
         Ok(RlspOptions {
             inference: choice::<InferenceKind>(inf.inference)?,
-            learning_rate: inf.learning_rate,
+            learning_rate: real("learning_rate", inf.learning_rate.clone())?,
             steps: count_opt("steps", inf.steps.as_ref())?,
-            tolerance: inf.tolerance,
+            tolerance: real("tolerance", inf.tolerance.clone())?,
             init: choice::<InitKind>(inf.init)?,
             seed: count_opt("seed", inf.seed.as_ref())?.map(|s| s as u64),
             samples: count_opt("samples", inf.samples.as_ref())?,
             burn_in: count_opt("burn_in", inf.burn_in.as_ref())?,
-            step_size: inf.step_size,
+            step_size: real("step_size", inf.step_size.clone())?,
             draws: count_opt("draws", inf.draws.as_ref())?,
             tune: count_opt("tune", inf.tune.as_ref())?,
             chains: count_opt("chains", inf.chains.as_ref())?,

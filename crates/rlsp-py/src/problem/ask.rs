@@ -4,7 +4,7 @@
 use super::PyProblem;
 use crate::ask_results::{AskResult, AskRound};
 use crate::convert::{count_opt, lib_error, OrRaise};
-use crate::convert::{real, Given, Whole};
+use crate::convert::{Given, Whole};
 use crate::options::{choice, risk, InferenceArgs, PosteriorArgs};
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
@@ -81,11 +81,6 @@ impl PyProblem {
         prior_std: Option<Given<f64>>,
         progress: bool,
     ) -> PyResult<AskResult> {
-        let temperature = real("temperature", temperature)?;
-        let prior_std = real("prior_std", prior_std)?;
-        let learning_rate = real("learning_rate", learning_rate)?;
-        let tolerance = real("tolerance", tolerance)?;
-        let step_size = real("step_size", step_size)?;
         let posterior = PosteriorArgs {
             start,
             horizon,

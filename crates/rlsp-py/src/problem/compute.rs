@@ -59,10 +59,6 @@ impl PyProblem {
         seed: Option<Whole>,
         progress: bool,
     ) -> PyResult<InferenceResult> {
-        let temperature = real("temperature", temperature)?;
-        let prior_std = real("prior_std", prior_std)?;
-        let learning_rate = real("learning_rate", learning_rate)?;
-        let tolerance = real("tolerance", tolerance)?;
         let posterior = PosteriorArgs {
             start,
             horizon,
@@ -121,9 +117,6 @@ impl PyProblem {
         combine: Option<&str>,
         progress: bool,
     ) -> PyResult<PosteriorSamples> {
-        let step_size = real("step_size", step_size)?;
-        let temperature = real("temperature", temperature)?;
-        let prior_std = real("prior_std", prior_std)?;
         let posterior = PosteriorArgs {
             start,
             horizon,
@@ -247,11 +240,6 @@ impl PyProblem {
         let weight = real("weight", weight)?;
         let robot_temperature = real("robot_temperature", robot_temperature)?;
         let living_reward = real("living_reward", living_reward)?;
-        let temperature = real("temperature", temperature)?;
-        let prior_std = real("prior_std", prior_std)?;
-        let learning_rate = real("learning_rate", learning_rate)?;
-        let tolerance = real("tolerance", tolerance)?;
-        let step_size = real("step_size", step_size)?;
         let auxiliary_discount = real("auxiliary_discount", auxiliary_discount)?;
         let max_memory = crate::memory::size_arg("max_memory", max_memory)?;
         let posterior = PosteriorArgs {

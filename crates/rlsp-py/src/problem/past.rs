@@ -171,8 +171,6 @@ impl PyProblem {
         prior: Option<&str>,
         prior_std: Option<Given<f64>>,
     ) -> PyResult<Bound<'py, PyTuple>> {
-        let temperature = real("temperature", temperature)?;
-        let prior_std = real("prior_std", prior_std)?;
         let max_horizon = match max_horizon {
             Some(m) => count("max_horizon", m)?,
             None => rlsp::evaluation::horizon_search_limit(self.inner.horizon),

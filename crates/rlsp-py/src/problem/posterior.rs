@@ -80,8 +80,6 @@ impl PyProblem {
         combine: Option<&str>,
         progress: bool,
     ) -> PyResult<NutsSamples> {
-        let temperature = real("temperature", temperature)?;
-        let prior_std = real("prior_std", prior_std)?;
         let posterior = PosteriorArgs {
             start,
             horizon,
@@ -141,10 +139,6 @@ impl PyProblem {
         combine: Option<&str>,
         progress: bool,
     ) -> PyResult<LaplaceApproximation> {
-        let learning_rate = real("learning_rate", learning_rate)?;
-        let tolerance = real("tolerance", tolerance)?;
-        let temperature = real("temperature", temperature)?;
-        let prior_std = real("prior_std", prior_std)?;
         let posterior = PosteriorArgs {
             start,
             horizon,
@@ -224,11 +218,6 @@ impl PyProblem {
         progress: bool,
     ) -> PyResult<ConflictReport> {
         let confidence = real("confidence", confidence)?;
-        let learning_rate = real("learning_rate", learning_rate)?;
-        let tolerance = real("tolerance", tolerance)?;
-        let step_size = real("step_size", step_size)?;
-        let temperature = real("temperature", temperature)?;
-        let prior_std = real("prior_std", prior_std)?;
         let posterior = PosteriorArgs {
             start,
             horizon,
