@@ -340,7 +340,14 @@ pub fn count(what: &str, v: impl Into<Whole>) -> PyResult<usize> {
             Whole::Other(text) => Err(bad_value(what, &schema::expected(opt), text)),
         };
     }
-    match v {
+    whole(what, v)
+}
+
+/// A non-negative whole number below 2**64 that is not an option's value
+/// (a result's count rebuilt by unpickling, a state): no declared range
+/// applies, whatever the name.
+pub fn whole(what: &str, v: impl Into<Whole>) -> PyResult<usize> {
+    match v.into() {
         Whole::Int(i) => usize::try_from(i).map_err(|_| {
             let expected = match i < 0 {
                 true => "a non-negative whole number",

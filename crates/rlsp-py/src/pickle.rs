@@ -43,7 +43,10 @@ pub(crate) use picklable;
 
 /// How a result's constructor takes one field back: as it is, or, for the
 /// unsigned counts, as any Python int range-checked here (so a bad value
-/// is `InvalidInputError` naming the field, never an `OverflowError`).
+/// is `InvalidInputError` naming the field, never an `OverflowError`). A
+/// count is checked as a count only ([`crate::convert::whole`]), not
+/// against the range of an option that shares its name: a run's `steps`
+/// may be 0 where the `steps=` option may not.
 pub(crate) trait Field: Sized {
     /// What the constructor accepts.
     type Given;
@@ -91,21 +94,21 @@ impl<T> Field for Vec<pyo3::Py<T>> {
 impl Field for usize {
     type Given = crate::convert::Whole;
     fn take(name: &str, given: Self::Given) -> pyo3::PyResult<Self> {
-        crate::convert::count(name, given)
+        crate::convert::whole(name, given)
     }
 }
 
 impl Field for u64 {
     type Given = crate::convert::Whole;
     fn take(name: &str, given: Self::Given) -> pyo3::PyResult<Self> {
-        crate::convert::seed(name, given)
+        Ok(crate::convert::whole(name, given)? as u64)
     }
 }
 
 impl Field for Option<usize> {
     type Given = Option<crate::convert::Whole>;
     fn take(name: &str, given: Self::Given) -> pyo3::PyResult<Self> {
-        crate::convert::count_opt(name, given)
+        given.map(|w| crate::convert::whole(name, w)).transpose()
     }
 }
 
@@ -114,7 +117,7 @@ impl Field for Vec<usize> {
     fn take(name: &str, given: Self::Given) -> pyo3::PyResult<Self> {
         given
             .into_iter()
-            .map(|w| crate::convert::count(name, w))
+            .map(|w| crate::convert::whole(name, w))
             .collect()
     }
 }

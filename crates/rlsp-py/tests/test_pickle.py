@@ -53,3 +53,17 @@ def test_built_in_and_file_problems_round_trip(tmp_path):
     for a, b in ((named, pickle.loads(pickle.dumps(named))), (from_file, pickle.loads(data))):
         assert a.name == b.name
         same_numbers(a, b, a.theta_true)
+
+
+def test_a_results_count_is_a_count_not_the_option_of_its_name():
+    # A result's `steps` is how many steps ran (0 is a run), not the
+    # `steps=` option (at least 1): rebuilding takes any count and refuses
+    # only what is no count.
+    r = rlsp.Problem.by_name("room/default").infer()
+    cls, fields = r.__reduce__()
+    rebuilt = cls(fields[0], fields[1], 0, *fields[3:])
+    assert rebuilt.steps == 0
+    assert pickle.loads(pickle.dumps(rebuilt)).steps == 0
+    for bad in (-1, 2**64, "many"):
+        with pytest.raises(rlsp.InvalidInputError, match="steps"):
+            cls(fields[0], fields[1], bad, *fields[3:])
