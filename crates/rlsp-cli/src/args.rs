@@ -134,4 +134,14 @@ pub struct AskFlags {
     pub risk: Option<String>,
     #[arg(long, visible_alias = "method", value_parser = choice::<InferenceKind>())]
     pub inference: Option<InferenceKind>,
+    #[arg(long)]
+    pub host: Option<String>,
+    #[arg(long, allow_hyphen_values = true)]
+    pub port: Option<String>,
+    #[arg(long, allow_hyphen_values = true)]
+    pub log: Option<String>,
+    #[arg(long)]
+    pub resume: bool,
+    #[arg(long, allow_hyphen_values = true)]
+    pub sessions: Option<String>,
 }

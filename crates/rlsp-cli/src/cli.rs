@@ -84,6 +84,8 @@ pub enum Command {
         args: InferArgs,
         #[arg(long, value_parser = options::choice::<CombineKind>())]
         combine: Option<CombineKind>,
+        #[arg(long, allow_hyphen_values = true)]
+        answer_log: Option<String>,
         /// Print JSON.
         #[arg(long)]
         json: bool,
@@ -120,6 +122,8 @@ pub enum Command {
         rollout_seed: Option<String>,
         #[arg(long)]
         risk: Option<String>,
+        #[arg(long, allow_hyphen_values = true)]
+        answer_log: Option<String>,
         /// Print JSON.
         #[arg(long)]
         json: bool,

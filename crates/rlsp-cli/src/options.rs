@@ -187,6 +187,7 @@ pub fn rlsp_options(
         risk: None,
         task_prior: args.task_prior,
         task_prior_std: number(Opt::TaskPriorStd, &args.task_prior_std)?,
+        answer_log: None,
     })
 }
 
@@ -233,10 +234,13 @@ mod tests {
                 let help = arg.get_help().map(|h| h.to_string()).unwrap_or_default();
                 assert_eq!(help, command.help(opt), "{} {id}", command.name());
                 assert!(help.matches("[default").count() <= 1, "{help}");
-                assert!(
-                    arg.get_default_values().is_empty(),
-                    "{id}: a default outside the library"
-                );
+                // A switch's only default is clap's own "off".
+                if !matches!(schema::declaration(opt).kind, schema::Kind::Switch) {
+                    assert!(
+                        arg.get_default_values().is_empty(),
+                        "{id}: a default outside the library"
+                    );
+                }
                 if arg.get_action().takes_values() {
                     let names: Vec<_> = arg.get_value_names().unwrap_or_default().to_vec();
                     assert_eq!(names, [command.value_name(opt)], "{id}");

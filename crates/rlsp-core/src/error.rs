@@ -330,6 +330,15 @@ pub fn invalid(option: Opt, expected: impl Into<String>, got: impl fmt::Display)
     }
 }
 
+/// A [`RlspError::BadOption`] whose words, which follow the option's name,
+/// say what is wrong with its value.
+pub fn said(option: Opt, what: impl Into<String>) -> RlspError {
+    RlspError::BadOption {
+        option,
+        problem: OptionProblem::Said { what: what.into() },
+    }
+}
+
 /// A [`RlspError::BadOption`] for `option` given with `other` set to
 /// `value` (empty: given at all), where it does nothing.
 pub fn not_applicable(option: Opt, other: Opt, value: &str, applies: &'static str) -> RlspError {

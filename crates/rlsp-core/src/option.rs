@@ -106,11 +106,23 @@ pub enum Opt {
     Algorithm,
     /// The methods Table 1 scores (its columns).
     Methods,
+    /// The address a study's server listens on.
+    Host,
+    /// The port a study's server listens on (0: any free one).
+    Port,
+    /// The file a study appends each answer to.
+    Log,
+    /// Whether a study goes on from its log's answers.
+    Resume,
+    /// How many people a study serves at once.
+    Sessions,
+    /// A study's log whose answers an inference takes as likelihood terms.
+    AnswerLog,
 }
 
 impl Opt {
     /// Every option, in the order of the enum.
-    pub const ALL: [Opt; 46] = [
+    pub const ALL: [Opt; 52] = [
         Opt::Method,
         Opt::Theta,
         Opt::ThetaAlice,
@@ -157,6 +169,12 @@ impl Opt {
         Opt::MaxHorizon,
         Opt::Algorithm,
         Opt::Methods,
+        Opt::Host,
+        Opt::Port,
+        Opt::Log,
+        Opt::Resume,
+        Opt::Sessions,
+        Opt::AnswerLog,
     ];
 
     /// The option's name in snake case (`prior_std`), the library's own
@@ -209,6 +227,12 @@ impl Opt {
             Opt::MaxHorizon => "max_horizon",
             Opt::Algorithm => "algorithm",
             Opt::Methods => "methods",
+            Opt::Host => "host",
+            Opt::Port => "port",
+            Opt::Log => "log",
+            Opt::Resume => "resume",
+            Opt::Sessions => "sessions",
+            Opt::AnswerLog => "answer_log",
         }
     }
 

@@ -16,6 +16,8 @@ pub enum AnswersArg {
     Simulated,
     /// The person at the terminal (standard input).
     Interactive,
+    /// People in a web browser (the page's URL is printed first).
+    Browser,
 }
 
 /// The flags of `rlsp ask`, as typed.
@@ -34,6 +36,8 @@ pub struct AskArgs<'a> {
     pub risk: Option<&'a str>,
     /// `--inference`.
     pub inference: Option<rlsp::options::InferenceKind>,
+    /// `--host`, `--port`, `--log`, `--resume`, `--sessions`.
+    pub serve: super::ask_browser::ServeFlags<'a>,
 }
 
 /// `rlsp ask`
@@ -61,10 +65,14 @@ pub fn ask(arg: &ProblemArg, a: AskArgs<'_>, args: &InferArgs, json: bool) -> Re
             ask_params.model,
             opts.seed(),
         )),
-        AnswersArg::Interactive => None,
+        AnswersArg::Interactive | AnswersArg::Browser => None,
     };
     let eval = EvaluationParams::default();
+    let serve = a.serve.options(a.answers)?;
     let mut session = Asking::new(p, &params, &eval, ask_params).map_err(|e| diverged(e, args))?;
+    if let Some(serve) = serve {
+        return super::ask_browser::serve(p, &session, queries, &serve, json);
+    }
     if !json {
         println!(
             "{}: {queries} question(s), acquisition {}, answers {}; score before any: {}",
@@ -73,6 +81,7 @@ pub fn ask(arg: &ProblemArg, a: AskArgs<'_>, args: &InferArgs, json: bool) -> Re
             match a.answers {
                 AnswersArg::Simulated => "simulated from theta_true",
                 AnswersArg::Interactive => "typed",
+                AnswersArg::Browser => "in the browser",
             },
             score_text(session.initial_score())
         );
@@ -116,7 +125,7 @@ pub fn ask(arg: &ProblemArg, a: AskArgs<'_>, args: &InferArgs, json: bool) -> Re
     }
 }
 
-fn score_text(score: Option<f64>) -> String {
+pub(super) fn score_text(score: Option<f64>) -> String {
     score.map_or("- (no theta_true)".to_string(), |s| format!("{s:.3}"))
 }
 
@@ -153,7 +162,7 @@ fn read_reply(
     Ok(parse_reply(&query.question, &line)?)
 }
 
-fn print_round(k: usize, r: &Round) {
+pub(super) fn print_round(k: usize, r: &Round) {
     println!(
         "\nquestion {}: {}\n  answer: {} (its predicted probability {:.2})",
         k + 1,
@@ -192,7 +201,7 @@ fn question_json(q: &Question, names: &[String]) -> serde_json::Value {
     }
 }
 
-fn session_json(
+pub(super) fn session_json(
     p: &Problem,
     s: &Asking<'_>,
     score: Option<f64>,

@@ -152,10 +152,13 @@ pub fn infer(
     arg: &ProblemArg,
     method: Option<InferenceKind>,
     args: &InferArgs,
-    combine: Option<CombineKind>,
+    (combine, answer_log): (Option<CombineKind>, Option<&str>),
     json: bool,
 ) -> Result<()> {
-    let opts = crate::options::rlsp_options(args, method, combine)?;
+    let opts = rlsp::options::RlspOptions {
+        answer_log: answer_log.map(Into::into),
+        ..crate::options::rlsp_options(args, method, combine)?
+    };
     let fp = load_named(arg)?;
     let jp = super::joint::joint_of(&fp);
     let p = &fp.problem;

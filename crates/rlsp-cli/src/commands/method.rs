@@ -35,6 +35,8 @@ pub struct EvaluateArgs<'a> {
     pub impact: &'a ImpactArgs,
     /// `--risk`.
     pub risk: Option<&'a str>,
+    /// `--answer-log`.
+    pub answer_log: Option<&'a str>,
 }
 
 /// The impact penalties' options from their flags.
@@ -88,6 +90,7 @@ pub(super) fn robot_method(
         impact: impact_options(e_args.impact)?,
         rlsp: rlsp::options::RlspOptions {
             risk: e_args.risk.map(rlsp::evaluation::Risk::parse).transpose()?,
+            answer_log: e_args.answer_log.map(Into::into),
             ..crate::options::rlsp_options(args, e_args.inference, e_args.combine)?
         },
     };

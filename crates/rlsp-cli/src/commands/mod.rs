@@ -191,6 +191,7 @@ fn named(names: &[String], values: &[f64]) -> String {
 }
 
 mod ask;
+mod ask_browser;
 mod check;
 mod conflicts;
 mod evaluate;
@@ -206,6 +207,7 @@ mod table1;
 mod trajectory;
 
 pub use ask::{ask, AnswersArg, AskArgs};
+pub use ask_browser::ServeFlags;
 pub use check::check;
 pub use conflicts::conflicts;
 pub use evaluate::evaluate;

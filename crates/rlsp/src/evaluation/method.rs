@@ -251,6 +251,9 @@ pub struct RlspParams {
     /// Its scale ([`TASK_PRIOR_STD`]); the frame's prior is `prior` with
     /// `prior_std`.
     pub task_prior_std: f64,
+    /// A person's answers to questions about her reward (a study's log),
+    /// likelihood terms of the posterior besides the observed state.
+    pub answers: Option<crate::inference::Answers>,
 }
 
 impl Default for RlspParams {
@@ -266,6 +269,7 @@ impl Default for RlspParams {
             risk: super::Risk::Mean,
             task_prior: TaskPriorFamily::default(),
             task_prior_std: TASK_PRIOR_STD,
+            answers: None,
         }
     }
 }

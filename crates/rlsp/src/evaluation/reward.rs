@@ -53,6 +53,14 @@ pub fn infer_with_answers(
         ));
     }
     let mut inference = posterior(problem, params)?;
+    // The settings' answers (a study's log) first, then the session's.
+    let answers = match (params.answers.clone(), answers) {
+        (Some(mut logged), Some(more)) => {
+            logged.answered.extend(more.answered);
+            Some(logged)
+        }
+        (logged, more) => more.or(logged),
+    };
     if let Some(a) = answers {
         inference = inference.with_answers(a)?;
     }

@@ -181,6 +181,9 @@ pub fn default_text(opt: Opt) -> Option<String> {
         Opt::MaxHorizon => return None,
         Opt::Algorithm => schema::ALGORITHMS[0].to_string(),
         Opt::Methods => crate::table1::DEFAULT_METHODS.to_string(),
+        Opt::Host => crate::queries::study::DEFAULT_HOST.to_string(),
+        Opt::Port => crate::queries::study::DEFAULT_PORT.to_string(),
+        Opt::Sessions => crate::queries::study::DEFAULT_SESSIONS.to_string(),
         _ => return None,
     };
     Some(text)

@@ -79,6 +79,8 @@ pub struct RlspOptions {
     pub task_prior: Option<TaskPriorFamily>,
     /// Its scale ([`evaluation::TASK_PRIOR_STD`]).
     pub task_prior_std: Option<f64>,
+    /// A study's answer log, whose answers join the posterior.
+    pub answer_log: Option<std::path::PathBuf>,
 }
 
 /// How many observations the options are read for, and whether jointly
@@ -212,6 +214,14 @@ impl RlspOptions {
                 Opt::TaskPrior,
                 "shared",
                 "the laplace and gaussian task priors",
+            ));
+        }
+        if joint && self.answer_log.is_some() {
+            return Err(not_applicable(
+                Opt::AnswerLog,
+                Opt::Combine,
+                self.combine.unwrap_or_default().name(),
+                "one observation's posterior (additive or bayesian)",
             ));
         }
         if joint {
@@ -353,6 +363,20 @@ impl RlspOptions {
         };
         let defaults = RlspParams::default();
         let prior_std = positive(Opt::PriorStd, self.prior_std, defaults.prior_std, false)?;
+        let combination = match self.combine.unwrap_or_default() {
+            CombineKind::Additive => Combination::Additive { weight },
+            CombineKind::Bayesian => Combination::Bayesian,
+            CombineKind::Frame => Combination::Frame { weight },
+        };
+        let answers = match &self.answer_log {
+            None => None,
+            Some(path) => {
+                let log = crate::queries::log::AnswerLog::read(path, Opt::AnswerLog)?;
+                log.check_problem(problem, Opt::AnswerLog)?;
+                let (offset, scale) = combination.as_affine(&problem.theta_spec);
+                Some(log.answers(offset, scale, crate::inference::AnswerModel::default()))
+            }
+        };
         Ok(RlspParams {
             initial: Some(self.initial(problem)?),
             horizon: Some(match self.horizon {
@@ -362,11 +386,7 @@ impl RlspOptions {
             temperature: Some(self.temperature.unwrap_or(problem.temperature)),
             prior: self.prior.unwrap_or(defaults.prior),
             prior_std,
-            combination: match self.combine.unwrap_or_default() {
-                CombineKind::Additive => Combination::Additive { weight },
-                CombineKind::Bayesian => Combination::Bayesian,
-                CombineKind::Frame => Combination::Frame { weight },
-            },
+            combination,
             inference,
             risk: self.risk.unwrap_or_default(),
             task_prior: self.task_prior.unwrap_or(defaults.task_prior),
@@ -376,6 +396,7 @@ impl RlspOptions {
                 defaults.task_prior_std,
                 false,
             )?,
+            answers,
         })
     }
 

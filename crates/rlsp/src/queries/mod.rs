@@ -19,15 +19,19 @@
 
 mod acquisition;
 mod belief;
+pub mod log;
 mod params;
 mod replies;
 mod reruns;
+pub mod study;
+pub mod words;
 
 pub use acquisition::{values as acquisition_values, Acquisition};
 pub use belief::{Belief, FeatureSummary};
 use params::check_params;
 pub use params::{AskParams, QuestionKinds};
 pub use replies::{parse_reply, simulated_reply, SimulatedPerson};
+pub use study::{Study, CANNOT_TELL};
 
 use crate::error::{invalid, Result, RlspError};
 use crate::evaluation::{
@@ -189,6 +193,11 @@ impl<'p> Asking<'p> {
         s.rounds.clear();
         s.belief = self.first.clone();
         Ok(s)
+    }
+
+    /// The problem asked about.
+    pub fn problem(&self) -> &'p Problem {
+        self.problem
     }
 
     /// The robot's score before any question.

@@ -145,7 +145,7 @@ impl Command {
         use Opt::*;
         let own: &[Opt] = match self {
             Command::Gradient => &[Theta, Reward, Start, Horizon, Temperature, Algorithm],
-            Command::Infer => &[Inference, Combine],
+            Command::Infer => &[Inference, Combine, AnswerLog],
             Command::Evaluate => &[
                 Method,
                 Theta,
@@ -164,6 +164,7 @@ impl Command {
                 AuxiliaryDiscount,
                 RolloutSeed,
                 Risk,
+                AnswerLog,
             ],
             Command::Explain => &[Theta, MaxHorizon, Top, Inference],
             Command::Conflicts => &[Inference, Confidence],
@@ -175,6 +176,11 @@ impl Command {
                 Answers,
                 Risk,
                 Inference,
+                Host,
+                Port,
+                Log,
+                Resume,
+                Sessions,
             ],
             Command::Table1 => &[Methods],
         };

@@ -40,6 +40,8 @@ pub enum Kind {
     Choice(fn() -> Vec<&'static str>),
     /// Text in its own syntax (a theta, a risk, a memory size, a path).
     Text,
+    /// On or off: given or not (a flag without a value; `True` in Python).
+    Switch,
 }
 
 /// The static range of a real-valued option.
@@ -112,6 +114,7 @@ pub fn expected(opt: Opt) -> String {
         Kind::Number(r) => r.words(),
         Kind::Choice(names) => format!("one of {}", names().join(", ")),
         Kind::Text => declaration(opt).value_name.to_string(),
+        Kind::Switch => "given or not".to_string(),
     }
 }
 

@@ -109,7 +109,7 @@ declare! {
     Candidates, count(1, u64::MAX), "N",
         "The most candidate comparisons per round.";
     Answers, Kind::Choice(answer_names), "ANSWERS",
-        "Who answers: theta_true by the answer model (drawn from the seed), or the person at the terminal (interactive: one line per answer on standard input; in Python, a callback).";
+        "Who answers: theta_true by the answer model (drawn from the seed), the person at the terminal (interactive: one line per answer on standard input; in Python, a callback), or people in a web browser (browser: the page's URL is printed first).";
     TaskPrior, Kind::Choice(names::<crate::evaluation::TaskPriorFamily>), "TASK_PRIOR",
         "Several observations (or the frame combination): the prior on each person's task, laplace or gaussian, or shared (no tasks: the observations pooled under one reward).";
     TaskPriorStd, Kind::Number(Range::Positive), "STD",
@@ -122,6 +122,18 @@ declare! {
         "How the gradient is computed: the adjoint (reverse-mode) pass, O(H nnz(P)) time and O(H |S|) memory, or the paper's DP, O(H nnz(P) F) in plain f64.";
     Methods, Kind::Text, "M1,M2,..",
         "The methods (columns), comma-separated, any of spec,deviation,reachability,aup,rlsp; shown in that order.";
+    Host, Kind::Text, "ADDRESS",
+        "With browser answers: the address the study's page is served on (another than 127.0.0.1 lets other machines answer, with a warning).";
+    Port, count(0, 65535), "PORT",
+        "With browser answers: the port the page is served on (0: a free one, printed in the URL).";
+    Log, Kind::Text, "FILE",
+        "With browser answers: the JSON-lines file each answer is appended to (and flushed) before the next question is shown.";
+    Resume, Kind::Switch, "",
+        "With browser answers and a log: take the log's answers first (into each session's posterior) and ask the next question.";
+    Sessions, count(1, 1000), "N",
+        "With browser answers: how many people answer at once, each with their own page (URL and token), posterior and log lines.";
+    AnswerLog, Kind::Text, "FILE",
+        "A study's answer log (of `ask --answers browser --log`): its answers join the posterior as likelihood terms.";
 }
 
 /// The flag of an option on the command line: `--prior-std`; the few that
@@ -143,7 +155,7 @@ pub const FLAGS: crate::option::Spelling = crate::option::Spelling {
 };
 
 /// Who may answer a question, by name.
-pub const ANSWERS: [&str; 2] = ["simulated", "interactive"];
+pub const ANSWERS: [&str; 3] = ["simulated", "interactive", "browser"];
 
 /// The gradient's algorithms, by name.
 pub const ALGORITHMS: [&str; 2] = ["adjoint", "dp"];

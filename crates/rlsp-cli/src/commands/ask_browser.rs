@@ -1,0 +1,122 @@
+//! `rlsp ask --answers browser`: people answer on a page this process
+//! serves (rlsp-serve); the URLs are printed first, the sessions' results
+//! when every one is done.
+
+use super::ask::{print_round, score_text, session_json, AnswersArg};
+use super::*;
+use rlsp::queries::Asking;
+use rlsp_serve::ServeOptions;
+use std::io::Write;
+
+/// The study's flags, as typed.
+#[derive(Clone, Copy, Debug, Default)]
+pub struct ServeFlags<'a> {
+    /// `--host`.
+    pub host: Option<&'a str>,
+    /// `--port`.
+    pub port: Option<&'a str>,
+    /// `--log`.
+    pub log: Option<&'a str>,
+    /// `--resume`.
+    pub resume: bool,
+    /// `--sessions`.
+    pub sessions: Option<&'a str>,
+}
+
+impl ServeFlags<'_> {
+    /// The study's options with browser answers; `None` with others (where
+    /// giving any of these flags is an error).
+    pub fn options(&self, answers: AnswersArg) -> Result<Option<ServeOptions>> {
+        if answers != AnswersArg::Browser {
+            let given = [
+                (Opt::Host, self.host.is_some()),
+                (Opt::Port, self.port.is_some()),
+                (Opt::Log, self.log.is_some()),
+                (Opt::Resume, self.resume),
+                (Opt::Sessions, self.sessions.is_some()),
+            ];
+            if let Some((opt, _)) = given.iter().find(|(_, g)| *g) {
+                bail!(
+                    "{} applies with --answers browser only (a study in the browser)",
+                    rlsp::options::schema::flag(*opt)
+                );
+            }
+            return Ok(None);
+        }
+        let defaults = ServeOptions::default();
+        let count = |opt, v: Option<&str>| {
+            v.map(|t| rlsp::options::schema::parse_count(opt, t))
+                .transpose()
+        };
+        Ok(Some(ServeOptions {
+            host: self.host.map_or(defaults.host, str::to_string),
+            port: count(Opt::Port, self.port)?.map_or(defaults.port, |p| p as u16),
+            sessions: count(Opt::Sessions, self.sessions)?.unwrap_or(defaults.sessions),
+            log: self.log.map(std::path::PathBuf::from),
+            resume: self.resume,
+        }))
+    }
+}
+
+/// Serves `first` to the study's people and prints what each session
+/// ended with: with `json`, `ask --json`'s JSON (a list of them for more
+/// than one session).
+pub fn serve(
+    p: &Problem,
+    first: &Asking<'_>,
+    queries: usize,
+    options: &ServeOptions,
+    json: bool,
+) -> Result<()> {
+    for warning in options.warnings() {
+        eprintln!(
+            "warning: {}",
+            rlsp::options::schema::FLAGS.respell(&warning)
+        );
+    }
+    eprintln!(
+        "{}: {queries} question(s) to each of {} person(s) in the browser; open the URL{} below",
+        p.name,
+        options.sessions,
+        if options.sessions > 1 { "s" } else { "" }
+    );
+    let finished = rlsp_serve::serve(first, queries, options, |urls| {
+        let mut out = std::io::stdout().lock();
+        for url in urls {
+            let _ = writeln!(out, "{url}");
+        }
+        let _ = out.flush();
+    })?;
+    let mut values = Vec::new();
+    let mut failure = None;
+    for (i, f) in finished.iter().enumerate() {
+        let asking = f.study.asking();
+        let score = asking.score().unwrap_or(None);
+        let error = f.error.clone().map(anyhow::Error::from);
+        if json {
+            values.push(session_json(p, asking, score, error.as_ref()));
+        } else {
+            println!("\nsession {}:", i + 1);
+            for (k, round) in asking.rounds().iter().enumerate() {
+                print_round(k, round);
+            }
+            if f.study.stopped_early() {
+                println!("no question left worth asking: the robot's plans agree, or the rest were set aside");
+            }
+            println!("final score: {}", score_text(score));
+        }
+        if failure.is_none() {
+            failure = error;
+        }
+    }
+    if json {
+        match values.len() {
+            1 => print_json(&values[0])?,
+            _ => print_json(&serde_json::Value::Array(values))?,
+        }
+    }
+    match failure {
+        Some(e) => Err(e),
+        None => Ok(()),
+    }
+}

@@ -1,0 +1,288 @@
+//! A study in the browser: people answer the robot's questions on a page
+//! served from this process, each through their own URL and token, each
+//! with their own posterior; every answer is logged before the next
+//! question is shown, and a study resumes from its log.
+//!
+//! The questions, replies and log are the library's ([`rlsp::queries`]);
+//! this crate serves them over HTTP ([`serve`]): the page
+//! (`src/page.html`, one self-contained file) and the JSON API under it
+//! (`GET /api/state`, `POST /api/answer`), described in
+//! docs/guide/study.md. It binds the loopback unless told otherwise, and
+//! every request needs its session's token.
+
+mod http;
+pub mod state;
+mod token;
+
+use rlsp::queries::log::{AnswerLog, LogHeader, LogWriter};
+use rlsp::queries::study::DEFAULT_HOST;
+use rlsp::queries::{Asking, Study};
+use rlsp::{Opt, Problem, Result, RlspError};
+use std::path::PathBuf;
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::Mutex;
+use std::time::Duration;
+
+/// A [`RlspError::BadOption`] on `option`, saying what is wrong in words
+/// that follow its name.
+pub(crate) fn said(option: Opt, what: impl Into<String>) -> RlspError {
+    RlspError::BadOption {
+        option,
+        problem: rlsp::OptionProblem::Said { what: what.into() },
+    }
+}
+
+/// How a study is served.
+#[derive(Clone, Debug, PartialEq)]
+pub struct ServeOptions {
+    /// The address to listen on ([`DEFAULT_HOST`], the loopback).
+    pub host: String,
+    /// The port (0: a free one).
+    pub port: u16,
+    /// How many people answer, each in their own session.
+    pub sessions: usize,
+    /// The answer log, if any.
+    pub log: Option<PathBuf>,
+    /// Whether to go on from the log's answers.
+    pub resume: bool,
+}
+
+impl Default for ServeOptions {
+    fn default() -> Self {
+        Self {
+            host: DEFAULT_HOST.to_string(),
+            port: rlsp::queries::study::DEFAULT_PORT,
+            sessions: rlsp::queries::study::DEFAULT_SESSIONS,
+            log: None,
+            resume: false,
+        }
+    }
+}
+
+impl ServeOptions {
+    /// What the person starting the study should know before it starts,
+    /// in the library's words (options in backticks).
+    pub fn warnings(&self) -> Vec<String> {
+        let loopback = self
+            .host
+            .parse::<std::net::IpAddr>()
+            .is_ok_and(|ip| ip.is_loopback())
+            || self.host == "localhost";
+        let mut w = Vec::new();
+        if !loopback {
+            w.push(format!(
+                "`host` {}: the study's page can be reached from other machines (anyone with a session's URL can answer for it; the connection is not encrypted)",
+                self.host
+            ));
+        }
+        if self.log.is_none() {
+            w.push("no `log`: the answers are kept only in this process (give `log` to keep each one on disk as it is given)".into());
+        }
+        w
+    }
+
+    fn check(&self) -> Result<()> {
+        if !(1..=1000).contains(&self.sessions) {
+            return Err(RlspError::BadOption {
+                option: Opt::Sessions,
+                problem: rlsp::OptionProblem::Invalid {
+                    expected: "between 1 and 1000".into(),
+                    got: self.sessions.to_string(),
+                },
+            });
+        }
+        if self.resume && self.log.is_none() {
+            return Err(said(
+                Opt::Resume,
+                "needs `log`: the log whose answers the study goes on from",
+            ));
+        }
+        Ok(())
+    }
+}
+
+/// One session as the study ended it.
+#[derive(Debug)]
+pub struct Finished<'p> {
+    /// Its questions and replies.
+    pub study: Study<'p>,
+    /// The error that ended it early (the inference failing on a reply),
+    /// if any.
+    pub error: Option<RlspError>,
+}
+
+/// One session while the study runs.
+pub(crate) struct Slot<'p> {
+    pub(crate) token: String,
+    pub(crate) study: Study<'p>,
+    pub(crate) error: Option<RlspError>,
+    /// The state as last rendered (the plan in it costs a planning pass).
+    pub(crate) state: serde_json::Value,
+}
+
+/// What the request handlers share.
+pub(crate) struct Shared<'p, 's> {
+    pub(crate) problem: &'p Problem,
+    pub(crate) slots: Vec<Mutex<Slot<'s>>>,
+    pub(crate) log: Option<Mutex<LogWriter>>,
+    pub(crate) finished: AtomicBool,
+}
+
+/// Serves `first` (a fresh session of questions: its first posterior is
+/// every session's) to `options.sessions` people, up to `queries`
+/// questions each, and returns when every session is done. `ready` is
+/// given each session's URL (token included) once the server listens,
+/// before anyone can answer. With a log, each reply is written and flushed
+/// before the next question is shown; with `resume`, each session first
+/// replays its replies in the log (a session past its last question is
+/// done at once).
+///
+/// # Errors
+/// [`RlspError::BadOption`] naming the option: a bad host or port, or one
+/// that cannot be listened on; a log that cannot be read or written, is
+/// another problem's, or was made with other settings; and the session's
+/// errors before serving (planning the first questions, replaying).
+pub fn serve<'p>(
+    first: &Asking<'p>,
+    queries: usize,
+    options: &ServeOptions,
+    ready: impl FnOnce(&[String]),
+) -> Result<Vec<Finished<'p>>> {
+    options.check()?;
+    let problem = first.problem();
+    let header = LogHeader {
+        problem: problem.name.clone(),
+        features: problem.mdp().feature_names().to_vec(),
+        queries,
+        seed: first.params().seed,
+    };
+    let mut slots = Vec::with_capacity(options.sessions);
+    for _ in 0..options.sessions {
+        let study = Study::new(first.restart(*first.params())?, queries)?;
+        slots.push(Slot {
+            token: token::new_token()?,
+            study,
+            error: None,
+            state: serde_json::Value::Null,
+        });
+    }
+    let log = match &options.log {
+        None => None,
+        Some(path) if options.resume => {
+            let old = AnswerLog::read(path, Opt::Log)?;
+            old.check_problem(problem, Opt::Log)?;
+            if old.header.seed != header.seed {
+                return Err(said(
+                    Opt::Log,
+                    format!(
+                        "{}: the log's questions were drawn with `seed` {}, not {}; resume with its seed",
+                        path.display(),
+                        old.header.seed,
+                        header.seed
+                    ),
+                ));
+            }
+            if old.sessions() > options.sessions {
+                return Err(said(
+                    Opt::Sessions,
+                    format!(
+                        "{}: the log {} holds {} sessions; serve at least as many",
+                        options.sessions,
+                        path.display(),
+                        old.sessions()
+                    ),
+                ));
+            }
+            for (i, slot) in slots.iter_mut().enumerate() {
+                slot.study.replay(path, &old.session(i + 1))?;
+            }
+            Some(LogWriter::resume(path, &header)?)
+        }
+        Some(path) => Some(LogWriter::create(path, &header)?),
+    };
+    for (i, slot) in slots.iter_mut().enumerate() {
+        slot.state = state::state(problem, &slot.study, i + 1, None);
+    }
+    let shared = Shared {
+        problem,
+        slots: slots.into_iter().map(Mutex::new).collect(),
+        log: log.map(Mutex::new),
+        finished: AtomicBool::new(false),
+    };
+    if !shared.all_done() {
+        run(&shared, options, ready)?;
+    }
+    Ok(shared
+        .slots
+        .into_iter()
+        .map(|m| {
+            let slot = m
+                .into_inner()
+                .unwrap_or_else(std::sync::PoisonError::into_inner);
+            Finished {
+                study: slot.study,
+                error: slot.error,
+            }
+        })
+        .collect())
+}
+
+impl Shared<'_, '_> {
+    pub(crate) fn all_done(&self) -> bool {
+        self.slots.iter().all(|m| {
+            let slot = m.lock().unwrap_or_else(std::sync::PoisonError::into_inner);
+            slot.study.done() || slot.error.is_some()
+        })
+    }
+}
+
+/// Listens, tells `ready` the URLs, and answers requests on a few threads
+/// until every session is done.
+fn run(
+    shared: &Shared<'_, '_>,
+    options: &ServeOptions,
+    ready: impl FnOnce(&[String]),
+) -> Result<()> {
+    let address = (options.host.as_str(), options.port);
+    let server = tiny_http::Server::http(address).map_err(|e| {
+        said(
+            Opt::Port,
+            format!(
+                "{}: cannot listen on {}:{} ({e}); give another `port` (0 picks a free one) or `host`",
+                options.port, options.host, options.port
+            ),
+        )
+    })?;
+    let bound = server.server_addr().to_ip().ok_or_else(|| {
+        said(
+            Opt::Host,
+            format!("{}: not an IP address to listen on", options.host),
+        )
+    })?;
+    let urls: Vec<String> = shared
+        .slots
+        .iter()
+        .map(|m| {
+            let slot = m.lock().unwrap_or_else(std::sync::PoisonError::into_inner);
+            format!("http://{bound}/?token={}", slot.token)
+        })
+        .collect();
+    ready(&urls);
+    // Sessions wait on their own locks only: a rerun of one person's
+    // inference holds that person's session, not the others'.
+    let workers = shared.slots.len().clamp(2, 8);
+    std::thread::scope(|scope| {
+        for _ in 0..workers {
+            scope.spawn(|| {
+                while !shared.finished.load(Ordering::Acquire) {
+                    match server.recv_timeout(Duration::from_millis(50)) {
+                        Ok(Some(request)) => http::handle(shared, request),
+                        Ok(None) => {}
+                        Err(_) => break,
+                    }
+                }
+            });
+        }
+    });
+    Ok(())
+}
