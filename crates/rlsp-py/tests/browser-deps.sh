@@ -15,6 +15,11 @@ if ! "$venv/bin/python" -c "import playwright.sync_api" 2>/dev/null; then
 fi
 
 if [ ! -f target/axe/package/axe.min.js ] || ! grep -q "axe v$axe_version" target/axe/package/axe.min.js; then
+    if ! command -v npm >/dev/null; then
+        echo "browser-deps.sh: no npm, so no axe-core: the browser test will skip (apt-get install npm)" >&2
+        [ -z "${CI:-}" ] || exit 1
+        exit 0
+    fi
     rm -rf target/axe
     mkdir -p target/axe
     (cd target/axe && npm pack --silent "axe-core@$axe_version" >/dev/null && tar -xzf "axe-core-$axe_version.tgz")
