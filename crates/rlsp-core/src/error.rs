@@ -253,6 +253,13 @@ pub enum OptionProblem {
         /// The words.
         what: String,
     },
+    /// What is wrong, in the library's own words that follow the option
+    /// and name other options in backticks (`` `log` ``), which a front
+    /// end writes in its own spelling ([`Spelling::respell`]).
+    Advice {
+        /// The words.
+        what: String,
+    },
     /// A value outside what it accepts.
     Invalid {
         /// What is accepted, in words ("at least 1", "one of gaussian,
@@ -291,6 +298,9 @@ impl OptionProblem {
                 format!("give {} or {}, not both", name(option), name(*other))
             }
             OptionProblem::Said { what } => format!("{} {what}", name(option)),
+            OptionProblem::Advice { what } => {
+                format!("{} {}", name(option), spelling.respell(what))
+            }
             OptionProblem::Invalid { expected, got } => {
                 format!("{} must be {expected}, got {got}", name(option))
             }
@@ -331,11 +341,12 @@ pub fn invalid(option: Opt, expected: impl Into<String>, got: impl fmt::Display)
 }
 
 /// A [`RlspError::BadOption`] whose words, which follow the option's name,
-/// say what is wrong with its value.
+/// say what is wrong with its value, naming other options in backticks
+/// ([`OptionProblem::Advice`]).
 pub fn said(option: Opt, what: impl Into<String>) -> RlspError {
     RlspError::BadOption {
         option,
-        problem: OptionProblem::Said { what: what.into() },
+        problem: OptionProblem::Advice { what: what.into() },
     }
 }
 

@@ -28,7 +28,7 @@ use std::time::Duration;
 pub(crate) fn said(option: Opt, what: impl Into<String>) -> RlspError {
     RlspError::BadOption {
         option,
-        problem: rlsp::OptionProblem::Said { what: what.into() },
+        problem: rlsp::OptionProblem::Advice { what: what.into() },
     }
 }
 
@@ -101,6 +101,73 @@ impl ServeOptions {
     }
 }
 
+/// The study's options as given (each `None` or off where not), read
+/// into [`ServeOptions`] with the answers chosen.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct StudyOptions {
+    /// `host`.
+    pub host: Option<String>,
+    /// `port` (the front ends check it against its declared range).
+    pub port: Option<usize>,
+    /// `sessions`.
+    pub sessions: Option<usize>,
+    /// `log`.
+    pub log: Option<PathBuf>,
+    /// `resume`.
+    pub resume: bool,
+}
+
+impl StudyOptions {
+    /// The serving options when the answers are the browser's
+    /// (`browser`), `None` otherwise.
+    ///
+    /// # Errors
+    /// [`RlspError::BadOption`]: any of them given without browser
+    /// answers (`answers` names which were chosen), a port above 65535.
+    pub fn resolve(&self, browser: bool, answers: &str) -> Result<Option<ServeOptions>> {
+        if !browser {
+            let given = [
+                (Opt::Host, self.host.is_some()),
+                (Opt::Port, self.port.is_some()),
+                (Opt::Log, self.log.is_some()),
+                (Opt::Resume, self.resume),
+                (Opt::Sessions, self.sessions.is_some()),
+            ];
+            if let Some((opt, _)) = given.iter().find(|(_, g)| *g) {
+                return Err(RlspError::BadOption {
+                    option: *opt,
+                    problem: rlsp::OptionProblem::NotApplicable {
+                        other: Opt::Answers,
+                        value: answers.to_string(),
+                        applies: "browser answers (a study in the browser)",
+                    },
+                });
+            }
+            return Ok(None);
+        }
+        let defaults = ServeOptions::default();
+        let port = match self.port {
+            None => defaults.port,
+            Some(p) => u16::try_from(p).map_err(|_| RlspError::BadOption {
+                option: Opt::Port,
+                problem: rlsp::OptionProblem::Invalid {
+                    expected: "between 0 and 65535".into(),
+                    got: p.to_string(),
+                },
+            })?,
+        };
+        let options = ServeOptions {
+            host: self.host.clone().unwrap_or(defaults.host),
+            port,
+            sessions: self.sessions.unwrap_or(defaults.sessions),
+            log: self.log.clone(),
+            resume: self.resume,
+        };
+        options.check()?;
+        Ok(Some(options))
+    }
+}
+
 /// One session as the study ended it.
 #[derive(Debug)]
 pub struct Finished<'p> {
@@ -128,81 +195,66 @@ pub(crate) struct Shared<'p, 's> {
     pub(crate) finished: AtomicBool,
 }
 
-/// Serves `first` (a fresh session of questions: its first posterior is
-/// every session's) to `options.sessions` people, up to `queries`
-/// questions each, and returns when every session is done. `ready` is
-/// given each session's URL (token included) once the server listens,
-/// before anyone can answer. With a log, each reply is written and flushed
-/// before the next question is shown; with `resume`, each session first
-/// replays its replies in the log (a session past its last question is
-/// done at once).
+/// Serves a study of `problem` to `options.sessions` people, up to
+/// `queries` questions each, and returns when every session is done.
+/// `first` makes the fresh session of questions (its first posterior is
+/// every session's; `seed` is its seed, which the log records); it runs
+/// after the log is checked, so that a bad log is refused before the
+/// inference. `ready` is given each session's URL (token included) once
+/// the server listens, before anyone can answer. With a log, each reply is
+/// written and flushed before the next question is shown; with `resume`,
+/// each session first replays its replies in the log (a session past its
+/// last question is done at once, and with every session done nothing is
+/// served).
 ///
 /// # Errors
 /// [`RlspError::BadOption`] naming the option: a bad host or port, or one
 /// that cannot be listened on; a log that cannot be read or written, is
-/// another problem's, or was made with other settings; and the session's
-/// errors before serving (planning the first questions, replaying).
+/// another problem's, or was made with other settings; and `first`'s
+/// errors and the sessions' before serving (planning the first
+/// questions, replaying).
 pub fn serve<'p>(
-    first: &Asking<'p>,
+    problem: &'p Problem,
     queries: usize,
+    seed: u64,
     options: &ServeOptions,
+    first: impl FnOnce() -> Result<Asking<'p>>,
     ready: impl FnOnce(&[String]),
 ) -> Result<Vec<Finished<'p>>> {
     options.check()?;
-    let problem = first.problem();
     let header = LogHeader {
         problem: problem.name.clone(),
         features: problem.mdp().feature_names().to_vec(),
         queries,
-        seed: first.params().seed,
+        seed,
     };
+    let old = match &options.log {
+        Some(path) if options.resume => Some(resumable(path, problem, &header, options)?),
+        Some(path) => {
+            LogWriter::check_new(path)?;
+            None
+        }
+        None => None,
+    };
+    let first = first()?;
     let mut slots = Vec::with_capacity(options.sessions);
-    for _ in 0..options.sessions {
-        let study = Study::new(first.restart(*first.params())?, queries)?;
+    for i in 0..options.sessions {
+        let mut study = Study::new(first.restart(*first.params())?, queries)?;
+        if let (Some(old), Some(path)) = (&old, &options.log) {
+            study.replay(path, &old.session(i + 1))?;
+        }
         slots.push(Slot {
             token: token::new_token()?,
+            state: state::state(problem, &study, i + 1, None),
             study,
             error: None,
-            state: serde_json::Value::Null,
         });
     }
     let log = match &options.log {
         None => None,
-        Some(path) if options.resume => {
-            let old = AnswerLog::read(path, Opt::Log)?;
-            old.check_problem(problem, Opt::Log)?;
-            if old.header.seed != header.seed {
-                return Err(said(
-                    Opt::Log,
-                    format!(
-                        "{}: the log's questions were drawn with `seed` {}, not {}; resume with its seed",
-                        path.display(),
-                        old.header.seed,
-                        header.seed
-                    ),
-                ));
-            }
-            if old.sessions() > options.sessions {
-                return Err(said(
-                    Opt::Sessions,
-                    format!(
-                        "{}: the log {} holds {} sessions; serve at least as many",
-                        options.sessions,
-                        path.display(),
-                        old.sessions()
-                    ),
-                ));
-            }
-            for (i, slot) in slots.iter_mut().enumerate() {
-                slot.study.replay(path, &old.session(i + 1))?;
-            }
-            Some(LogWriter::resume(path, &header)?)
-        }
+        Some(path) if options.resume => Some(LogWriter::resume(path, &header)?),
         Some(path) => Some(LogWriter::create(path, &header)?),
     };
-    for (i, slot) in slots.iter_mut().enumerate() {
-        slot.state = state::state(problem, &slot.study, i + 1, None);
-    }
     let shared = Shared {
         problem,
         slots: slots.into_iter().map(Mutex::new).collect(),
@@ -225,6 +277,41 @@ pub fn serve<'p>(
             }
         })
         .collect())
+}
+
+/// The log at `path`, read and checked against the study's problem, seed
+/// and sessions.
+fn resumable(
+    path: &std::path::Path,
+    problem: &Problem,
+    header: &LogHeader,
+    options: &ServeOptions,
+) -> Result<AnswerLog> {
+    let old = AnswerLog::read(path, Opt::Log)?;
+    old.check_problem(problem, Opt::Log)?;
+    if old.header.seed != header.seed {
+        return Err(said(
+            Opt::Log,
+            format!(
+                "{}: the log's questions were drawn with `seed` {}, not {}; resume with its seed",
+                path.display(),
+                old.header.seed,
+                header.seed
+            ),
+        ));
+    }
+    if old.sessions() > options.sessions {
+        return Err(said(
+            Opt::Sessions,
+            format!(
+                "{}: the log {} holds {} sessions; serve at least as many",
+                options.sessions,
+                path.display(),
+                old.sessions()
+            ),
+        ));
+    }
+    Ok(old)
 }
 
 impl Shared<'_, '_> {

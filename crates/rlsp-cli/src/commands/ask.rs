@@ -68,11 +68,17 @@ pub fn ask(arg: &ProblemArg, a: AskArgs<'_>, args: &InferArgs, json: bool) -> Re
         AnswersArg::Interactive | AnswersArg::Browser => None,
     };
     let eval = EvaluationParams::default();
-    let serve = a.serve.options(a.answers)?;
-    let mut session = Asking::new(p, &params, &eval, ask_params).map_err(|e| diverged(e, args))?;
-    if let Some(serve) = serve {
-        return super::ask_browser::serve(p, &session, queries, &serve, json);
+    if let Some(serve) = a.serve.options(a.answers)? {
+        let first = || Asking::new(p, &params, &eval, ask_params);
+        return super::ask_browser::serve(
+            p,
+            (queries, ask_params.seed),
+            first,
+            &serve,
+            (json, args),
+        );
     }
+    let mut session = Asking::new(p, &params, &eval, ask_params).map_err(|e| diverged(e, args))?;
     if !json {
         println!(
             "{}: {queries} question(s), acquisition {}, answers {}; score before any: {}",

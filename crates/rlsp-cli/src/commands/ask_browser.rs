@@ -27,66 +27,50 @@ impl ServeFlags<'_> {
     /// The study's options with browser answers; `None` with others (where
     /// giving any of these flags is an error).
     pub fn options(&self, answers: AnswersArg) -> Result<Option<ServeOptions>> {
-        if answers != AnswersArg::Browser {
-            let given = [
-                (Opt::Host, self.host.is_some()),
-                (Opt::Port, self.port.is_some()),
-                (Opt::Log, self.log.is_some()),
-                (Opt::Resume, self.resume),
-                (Opt::Sessions, self.sessions.is_some()),
-            ];
-            if let Some((opt, _)) = given.iter().find(|(_, g)| *g) {
-                bail!(
-                    "{} applies with --answers browser only (a study in the browser)",
-                    rlsp::options::schema::flag(*opt)
-                );
-            }
-            return Ok(None);
-        }
-        let defaults = ServeOptions::default();
         let count = |opt, v: Option<&str>| {
             v.map(|t| rlsp::options::schema::parse_count(opt, t))
                 .transpose()
         };
-        Ok(Some(ServeOptions {
-            host: self.host.map_or(defaults.host, str::to_string),
-            port: count(Opt::Port, self.port)?.map_or(defaults.port, |p| p as u16),
-            sessions: count(Opt::Sessions, self.sessions)?.unwrap_or(defaults.sessions),
+        let given = rlsp_serve::StudyOptions {
+            host: self.host.map(str::to_string),
+            port: count(Opt::Port, self.port)?,
+            sessions: count(Opt::Sessions, self.sessions)?,
             log: self.log.map(std::path::PathBuf::from),
             resume: self.resume,
-        }))
+        };
+        let name = clap::ValueEnum::to_possible_value(&answers)
+            .map_or(String::new(), |v| v.get_name().to_string());
+        Ok(given.resolve(answers == AnswersArg::Browser, &name)?)
     }
 }
 
-/// Serves `first` to the study's people and prints what each session
-/// ended with: with `json`, `ask --json`'s JSON (a list of them for more
-/// than one session).
-pub fn serve(
-    p: &Problem,
-    first: &Asking<'_>,
-    queries: usize,
+/// Serves the study to its people and prints what each session ended
+/// with: with `json`, `ask --json`'s JSON (a list of them for more than
+/// one session).
+pub fn serve<'p>(
+    p: &'p Problem,
+    (queries, seed): (usize, u64),
+    first: impl FnOnce() -> rlsp::Result<Asking<'p>>,
     options: &ServeOptions,
-    json: bool,
+    (json, args): (bool, &InferArgs),
 ) -> Result<()> {
-    for warning in options.warnings() {
+    let finished = rlsp_serve::serve(p, queries, seed, options, first, |urls| {
+        for warning in options.warnings() {
+            eprintln!("warning: {}", rlsp::options::schema::FLAGS.respell(&warning));
+        }
         eprintln!(
-            "warning: {}",
-            rlsp::options::schema::FLAGS.respell(&warning)
+            "{}: {queries} question(s) to each of {} person(s) in the browser; open the URL{} below",
+            p.name,
+            options.sessions,
+            if options.sessions > 1 { "s" } else { "" }
         );
-    }
-    eprintln!(
-        "{}: {queries} question(s) to each of {} person(s) in the browser; open the URL{} below",
-        p.name,
-        options.sessions,
-        if options.sessions > 1 { "s" } else { "" }
-    );
-    let finished = rlsp_serve::serve(first, queries, options, |urls| {
         let mut out = std::io::stdout().lock();
         for url in urls {
             let _ = writeln!(out, "{url}");
         }
         let _ = out.flush();
-    })?;
+    })
+    .map_err(|e| super::infer::diverged(e, args))?;
     let mut values = Vec::new();
     let mut failure = None;
     for (i, f) in finished.iter().enumerate() {

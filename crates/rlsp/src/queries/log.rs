@@ -342,6 +342,25 @@ impl LogWriter {
         Ok(writer)
     }
 
+    /// Checks that a new log may be made at `path`: no file there, or an
+    /// empty one.
+    ///
+    /// # Errors
+    /// [`crate::RlspError::BadOption`] on [`Opt::Log`]: the file exists
+    /// with content.
+    pub fn check_new(path: &Path) -> Result<()> {
+        if std::fs::metadata(path).is_ok_and(|m| m.len() > 0) {
+            return Err(said(
+                Opt::Log,
+                format!(
+                    "{}: already holds a log; resume from it (`resume`), or give another file",
+                    path.display()
+                ),
+            ));
+        }
+        Ok(())
+    }
+
     /// Goes on appending to the log at `path` (read and checked first).
     ///
     /// # Errors
