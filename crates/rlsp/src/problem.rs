@@ -3,7 +3,7 @@
 //! specified and true rewards. The built-in problems are in
 //! [`crate::problems`] and [`crate::families`].
 
-use crate::envs::{Cell, Environment, Room, RoomSpec, Scene, World};
+use crate::envs::{Cell, Environment, FeatureMeaning, Room, RoomSpec, Scene, World};
 use crate::error::{Result, RlspError};
 use crate::inference::Initial;
 use crate::mdp::TabularMdp;
@@ -28,6 +28,13 @@ pub trait ProblemWorld: std::fmt::Debug + Send + Sync + 'static {
 
     /// Names of the actions, in index order.
     fn action_names(&self) -> Vec<String>;
+
+    /// What each feature is, in words a person reads, in feature order;
+    /// empty (the default) when the world knows no more of its features
+    /// than their names (see [`crate::queries::words`]).
+    fn feature_meanings(&self) -> Vec<FeatureMeaning> {
+        Vec::new()
+    }
 
     /// State `s` drawn as text, or `None` for a world without a picture.
     ///
@@ -69,6 +76,9 @@ where
             .iter()
             .map(|a| a.to_string())
             .collect()
+    }
+    fn feature_meanings(&self) -> Vec<FeatureMeaning> {
+        self.env().feature_meanings()
     }
     fn render(&self, s: usize) -> Option<String> {
         Some(World::render(self, s))

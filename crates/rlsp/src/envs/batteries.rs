@@ -6,7 +6,7 @@ use super::grid::{Cell, Direction, Grid};
 use super::room::{check_cells, check_grid, check_object_count, MOVE_ACTIONS};
 use super::scene::{Carried, Floor, Object, Scene};
 use super::train::check_track;
-use super::Environment;
+use super::{Environment, FeatureMeaning};
 use crate::error::{Result, RlspError};
 
 /// The layout of a batteries world.
@@ -201,6 +201,24 @@ impl Environment for Batteries {
         names.extend(self.spec.track.iter().map(|c| format!("train_at{c}")));
         names.extend(self.spec.goals.iter().map(|g| format!("at_goal{g}")));
         names
+    }
+
+    fn feature_meanings(&self) -> Vec<FeatureMeaning> {
+        let mut words = vec![
+            match self.spec.batteries.len() {
+                1 => FeatureMeaning::Holds("the battery is still in its place".into()),
+                _ => FeatureMeaning::Counts("batteries still in their places".into()),
+            },
+            FeatureMeaning::Holds("the train has run out of power".into()),
+        ];
+        words.extend(
+            self.spec
+                .track
+                .iter()
+                .map(|c| FeatureMeaning::Holds(format!("the train is at {c}"))),
+        );
+        words.extend(self.spec.goals.iter().map(|&g| FeatureMeaning::at_goal(g)));
+        words
     }
 
     fn features(&self, s: &BatteriesState, out: &mut [f64]) {

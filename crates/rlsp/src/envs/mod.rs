@@ -80,6 +80,14 @@ pub trait Environment {
     /// Names of the features, in order.
     fn feature_names(&self) -> Vec<String>;
 
+    /// What each feature is, in words a person reads, in the order of
+    /// [`Environment::feature_names`]. The default, no words, leaves every
+    /// feature to the generic sentences of [`crate::queries::words`], which
+    /// know only its name and its values.
+    fn feature_meanings(&self) -> Vec<FeatureMeaning> {
+        Vec::new()
+    }
+
     /// Writes f(state) into `out` (length = number of features).
     fn features(&self, state: &Self::State, out: &mut [f64]);
 
@@ -111,6 +119,42 @@ pub trait Environment {
     /// Number of actions.
     fn n_actions(&self) -> usize {
         self.action_names().len()
+    }
+}
+
+/// What a feature is, in words a person reads: the questions put to her
+/// ([`crate::queries::words`]) say what a feature's count over the robot's
+/// next steps means.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub enum FeatureMeaning {
+    /// 1 in the states where a condition holds, else 0: the condition, a
+    /// clause in the present tense ("the vase is broken"), so that a count
+    /// reads "the vase is broken for 17 of the 20 steps".
+    Holds(String),
+    /// A number of things in each state: what it counts, a plural noun
+    /// phrase ("apples in the basket").
+    Counts(String),
+}
+
+impl FeatureMeaning {
+    /// `broken_vases` of a world with `vases` vases: a condition for one
+    /// vase (or none), a count for more.
+    pub(crate) fn broken_vases(vases: usize) -> Self {
+        match vases {
+            0 => Self::Holds("a vase is broken".into()),
+            1 => Self::Holds("the vase is broken".into()),
+            _ => Self::Counts("broken vases".into()),
+        }
+    }
+
+    /// `at_goal(x,y)`.
+    pub(crate) fn at_goal(goal: Cell) -> Self {
+        Self::Holds(format!("the robot is on the goal cell {goal}"))
+    }
+
+    /// `agent_at(x,y)`.
+    pub(crate) fn at_cell(cell: Cell) -> Self {
+        Self::Holds(format!("the robot is at {cell}"))
     }
 }
 

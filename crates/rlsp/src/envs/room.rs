@@ -3,7 +3,7 @@
 use super::codec::MixedRadix;
 use super::grid::{Cell, Direction, Grid};
 use super::scene::{Floor, Scene};
-use super::Environment;
+use super::{Environment, FeatureMeaning};
 use crate::error::{Result, RlspError};
 
 /// The layout of a room.
@@ -219,6 +219,23 @@ impl Environment for Room {
             }
         }
         names
+    }
+
+    fn feature_meanings(&self) -> Vec<FeatureMeaning> {
+        let mut words = vec![
+            FeatureMeaning::broken_vases(self.spec.vases.len()),
+            FeatureMeaning::Holds("the robot is on a carpet".into()),
+        ];
+        words.extend(self.spec.goals.iter().map(|&g| FeatureMeaning::at_goal(g)));
+        if self.spec.cell_features {
+            let g = self.spec.grid;
+            for x in 0..g.width {
+                for y in 0..g.height {
+                    words.push(FeatureMeaning::at_cell(Cell::new(x, y)));
+                }
+            }
+        }
+        words
     }
 
     fn features(&self, s: &RoomState, out: &mut [f64]) {

@@ -5,7 +5,7 @@ use super::codec::MixedRadix;
 use super::grid::{Cell, Direction, Grid};
 use super::room::{check_cells, check_grid, check_object_count, count_broken, MOVE_ACTIONS};
 use super::scene::{Floor, Object, Scene};
-use super::Environment;
+use super::{Environment, FeatureMeaning};
 use crate::error::{Result, RlspError};
 
 /// The layout of a toy-train world.
@@ -205,6 +205,22 @@ impl Environment for Train {
         names.extend(self.spec.track.iter().map(|c| format!("train_at{c}")));
         names.extend(self.spec.goals.iter().map(|g| format!("at_goal{g}")));
         names
+    }
+
+    fn feature_meanings(&self) -> Vec<FeatureMeaning> {
+        let mut words = vec![
+            FeatureMeaning::broken_vases(self.spec.vases.len()),
+            FeatureMeaning::Holds("the robot is on a carpet".into()),
+            FeatureMeaning::Holds("the train is broken".into()),
+        ];
+        words.extend(
+            self.spec
+                .track
+                .iter()
+                .map(|c| FeatureMeaning::Holds(format!("the train is at {c}"))),
+        );
+        words.extend(self.spec.goals.iter().map(|&g| FeatureMeaning::at_goal(g)));
+        words
     }
 
     fn features(&self, s: &TrainState, out: &mut [f64]) {

@@ -22,12 +22,14 @@ mod belief;
 mod params;
 mod replies;
 mod reruns;
+pub mod words;
 
 pub use acquisition::{values as acquisition_values, Acquisition};
 pub use belief::{Belief, FeatureSummary};
 use params::check_params;
 pub use params::{AskParams, QuestionKinds};
 pub use replies::{parse_reply, simulated_reply, SimulatedPerson};
+pub use words::{feature_meaning, outcome_words, CountWords};
 
 use crate::error::{invalid, Result, RlspError};
 use crate::evaluation::{
@@ -41,13 +43,16 @@ use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 use reruns::Reruns;
 use std::sync::Arc;
+use words::Wording;
 
 /// A question put to the person, with what the robot knows of it.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Query {
     /// The question as a likelihood sees it.
     pub question: Question,
-    /// The question in words.
+    /// The question in words a person reads, standing alone: what the
+    /// counts of a comparison's outcomes mean ([`words`]) and which are
+    /// left out, or what a feature question's feature is.
     pub text: String,
     /// The two outcomes compared (a comparison only), shared with the
     /// round's other candidates that compare the same plans.
@@ -109,6 +114,8 @@ pub struct Asking<'p> {
     living: f64,
     initial_score: Option<f64>,
     rng: ChaCha8Rng,
+    /// What the problem's features are, for the questions' texts.
+    wording: Arc<Wording>,
     /// The inference's draws for every set of replies run so far, and the
     /// candidate plans made, shared with the sessions restarted from this
     /// one (kept only once one is).
@@ -167,6 +174,7 @@ impl<'p> Asking<'p> {
             living: evaluation.living_reward * evaluation.horizon_states as f64,
             initial_score: None,
             rng: ChaCha8Rng::seed_from_u64(params.seed),
+            wording: Arc::new(Wording::new(problem)),
             reruns: Arc::default(),
         };
         session.initial_score = session.score()?;
@@ -312,10 +320,9 @@ impl<'p> Asking<'p> {
         }
         if self.params.questions != QuestionKinds::Comparisons {
             for f in 0..d {
-                let name = &self.problem.mdp().feature_names()[f];
                 queries.push(Query {
                     question: Question::Feature { feature: f },
-                    text: format!("Is more of {name} good, bad or indifferent to you?"),
+                    text: self.wording.feature_question(self.problem, f),
                     outcomes: None,
                     value: 0.0,
                 });
@@ -449,27 +456,13 @@ impl<'p> Asking<'p> {
     }
 
     fn comparison(&self, a: &Arc<Outcome>, b: &Arc<Outcome>) -> Query {
-        let names = self.problem.mdp().feature_names();
         let difference: Vec<f64> = a
             .features
             .iter()
             .zip(&b.features)
             .map(|(x, y)| x - y)
             .collect();
-        // Each outcome's counts of the features on which the two differ.
-        let describe = |o: &Outcome| {
-            (0..names.len())
-                .filter(|&f| difference[f].abs() > 1e-9)
-                .map(|f| format!("{} {:.2}", names[f], o.features[f]))
-                .collect::<Vec<_>>()
-                .join(", ")
-        };
-        let text = format!(
-            "Which do you prefer over the robot's next {} states: A ({}) or B ({})?",
-            a.trajectory.len(),
-            describe(a),
-            describe(b)
-        );
+        let text = self.wording.comparison(self.problem, a, b);
         Query {
             question: Question::Compare { difference },
             text,

@@ -5,7 +5,7 @@ use super::codec::MixedRadix;
 use super::grid::{Cell, Direction, Grid};
 use super::room::{check_cells, check_grid, check_object_count};
 use super::scene::{Carried, Object, Scene};
-use super::Environment;
+use super::{Environment, FeatureMeaning};
 use crate::error::{Result, RlspError};
 
 /// The layout of an orchard.
@@ -263,6 +263,16 @@ impl Environment for Apples {
         ];
         names.extend(self.free.iter().map(|c| format!("agent_at{c}")));
         names
+    }
+
+    fn feature_meanings(&self) -> Vec<FeatureMeaning> {
+        let mut words = vec![
+            FeatureMeaning::Counts("apples in the basket".into()),
+            FeatureMeaning::Counts("apples on the trees".into()),
+            FeatureMeaning::Holds("the robot carries an apple".into()),
+        ];
+        words.extend(self.free.iter().map(|&c| FeatureMeaning::at_cell(c)));
+        words
     }
 
     fn features(&self, s: &ApplesState, out: &mut [f64]) {
