@@ -89,11 +89,50 @@ fn typed_answers_are_read_from_standard_input() {
 }
 
 #[test]
-fn a_refused_answer_keeps_the_answers_given() {
-    for (input, expected) in [
-        ("B\nmaybe\n", "got \"maybe\""),
-        ("B\n", "the input ended before an answer"),
-    ] {
+fn an_unreadable_reply_asks_again_and_the_session_goes_on() {
+    let args = [
+        "room/far-vase",
+        "--answers",
+        "interactive",
+        "--queries",
+        "3",
+        "--json",
+    ];
+    let out = ask_with_input(&args, "I prefer B\n\nB\nA\n  b \n");
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(out.status.success(), "{err}");
+    let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    let answers: Vec<&str> = v["rounds"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|r| r["answer"].as_str().unwrap())
+        .collect();
+    assert_eq!(answers, ["B", "A", "B"], "{v}");
+    assert!(v["error"].is_null(), "{v}");
+    // Each slip is named, with the replies allowed, and the question is
+    // asked again: three prompts for the first question.
+    assert!(
+        err.contains("\"I prefer B\" is not an answer: type A or B (or 1 or 2)")
+            && err.contains("an empty line is not an answer: type A or B"),
+        "{err}"
+    );
+    let first = &err[..err.find("question 2:").unwrap()];
+    assert_eq!(first.matches("your answer (A/B): ").count(), 3, "{err}");
+    assert!(!err.contains("--answers"), "{err}");
+    // Without --json, the round after a typed answer does not print the
+    // question again (the prompt showed it).
+    let out = ask_with_input(&args[..5], "B\nA\nB\n");
+    let text = String::from_utf8_lossy(&out.stdout);
+    assert!(out.status.success(), "{text}");
+    assert!(text.contains("question 1: answered B ("), "{text}");
+    assert!(!text.contains("Which do you prefer"), "{text}");
+    assert!(String::from_utf8_lossy(&out.stderr).contains("Which do you prefer"));
+}
+
+#[test]
+fn the_end_of_the_input_keeps_the_answers_given() {
+    for input in ["B\nmaybe\n", "B\n"] {
         let out = ask_with_input(
             &[
                 "room/far-vase",
@@ -108,10 +147,8 @@ fn a_refused_answer_keeps_the_answers_given() {
         assert_eq!(out.status.code(), Some(2));
         let err = String::from_utf8_lossy(&out.stderr);
         let last = err.trim_end().lines().last().unwrap();
-        assert!(
-            last.starts_with("error: question 2: ") && last.contains(expected),
-            "{err}"
-        );
+        let expected = "the input ended before an answer (A/B)";
+        assert_eq!(last, format!("error: question 2: {expected}"), "{err}");
         let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
         assert_eq!(v["rounds"].as_array().unwrap().len(), 1, "{v}");
         assert_eq!(v["rounds"][0]["answer"], "B");

@@ -6,7 +6,7 @@ use super::infer::diverged;
 use super::*;
 use rlsp::inference::Question;
 use rlsp::options::AskOptions;
-use rlsp::queries::{parse_reply, Asking, Query, Round, SimulatedPerson};
+use rlsp::queries::{parse_reply, reply_help, Asking, Query, Round, SimulatedPerson};
 use std::io::BufRead;
 
 /// Who answers.
@@ -92,7 +92,7 @@ pub fn ask(arg: &ProblemArg, a: AskArgs<'_>, args: &InferArgs, json: bool) -> Re
         },
         |k, round| {
             if !json {
-                print_round(k, round);
+                print_round(k, round, a.answers == AnswersArg::Interactive);
             }
         },
     );
@@ -120,8 +120,11 @@ fn score_text(score: Option<f64>) -> String {
     score.map_or("- (no theta_true)".to_string(), |s| format!("{s:.3}"))
 }
 
-/// Shows the question (both outcomes drawn, for a comparison) and reads one
-/// reply line from standard input.
+/// Shows the question (both outcomes drawn, for a comparison) and reads
+/// reply lines from standard input until one is a reply: a line that is
+/// not says which replies are allowed and asks again, so that a slip
+/// loses no answer given. Only the end of the input (or a read error)
+/// ends the session.
 fn read_reply(
     p: &Problem,
     query: &Query,
@@ -138,29 +141,54 @@ fn read_reply(
         eprint!("{}", side_by_side(&blocks, 2));
     }
     let replies = query.replies().join("/");
-    eprint!("your answer ({replies}): ");
-    let next = lines.next();
-    // Piped input is not echoed: end the prompt's line, so that what
-    // follows (an error, the next question) starts its own.
-    if !std::io::IsTerminal::is_terminal(&std::io::stdin()) {
-        eprintln!();
+    loop {
+        eprint!("your answer ({replies}): ");
+        let next = lines.next();
+        // Piped input is not echoed: end the prompt's line, so that what
+        // follows (an error, the next question) starts its own.
+        if !std::io::IsTerminal::is_terminal(&std::io::stdin()) {
+            eprintln!();
+        }
+        let line = match next {
+            Some(Ok(line)) => line,
+            Some(Err(e)) => return Err(anyhow::Error::from(e).context("reading the answer")),
+            None => bail!("the input ended before an answer ({replies})"),
+        };
+        match parse_reply(&query.question, &line) {
+            Ok(reply) => return Ok(reply),
+            Err(_) => {
+                let got = match line.trim() {
+                    "" => "an empty line".to_string(),
+                    t => format!("\"{t}\""),
+                };
+                eprintln!(
+                    "{got} is not an answer: type {}",
+                    reply_help(&query.question)
+                );
+            }
+        }
     }
-    let line = match next {
-        Some(Ok(line)) => line,
-        Some(Err(e)) => return Err(anyhow::Error::from(e).context("reading the answer")),
-        None => bail!("the input ended before an answer ({replies})"),
-    };
-    Ok(parse_reply(&query.question, &line)?)
 }
 
-fn print_round(k: usize, r: &Round) {
-    println!(
-        "\nquestion {}: {}\n  answer: {} (its predicted probability {:.2})",
-        k + 1,
-        r.query.text,
-        r.answer(),
-        r.probability
-    );
+/// Prints a round: the question (unless the person just read it at the
+/// prompt and typed the answer), the answer, and what followed.
+fn print_round(k: usize, r: &Round, typed: bool) {
+    if typed {
+        println!(
+            "\nquestion {}: answered {} (its predicted probability {:.2})",
+            k + 1,
+            r.answer(),
+            r.probability
+        );
+    } else {
+        println!(
+            "\nquestion {}: {}\n  answer: {} (its predicted probability {:.2})",
+            k + 1,
+            r.query.text,
+            r.answer(),
+            r.probability
+        );
+    }
     let posterior: Vec<String> = r
         .posterior
         .iter()

@@ -28,7 +28,7 @@ pub use acquisition::{values as acquisition_values, Acquisition};
 pub use belief::{Belief, FeatureSummary};
 use params::check_params;
 pub use params::{AskParams, QuestionKinds};
-pub use replies::{parse_reply, simulated_reply, SimulatedPerson};
+pub use replies::{parse_reply, reply_help, simulated_reply, SimulatedPerson};
 pub use words::{feature_meaning, outcome_words, CountWords};
 
 use crate::error::{invalid, Result, RlspError};

@@ -75,16 +75,21 @@ pub fn parse_reply(question: &Question, text: &str) -> Result<usize> {
         },
     };
     found.ok_or_else(|| {
-        let expected = match question {
-            Question::Compare { .. } => "A or B",
-            Question::Feature { .. } => "good, bad or indifferent",
-        };
         invalid(
             Opt::Answers,
-            format!("a reply: {expected}"),
+            format!("a reply: {}", reply_help(question)),
             format!("\"{text}\""),
         )
     })
+}
+
+/// The replies [`parse_reply`] reads for `question`, in words: "A or B
+/// (or 1 or 2)", for a person told her reply was not one of them.
+pub fn reply_help(question: &Question) -> &'static str {
+    match question {
+        Question::Compare { .. } => "A or B (or 1 or 2)",
+        Question::Feature { .. } => "good, bad or indifferent (or +, - or 0)",
+    }
 }
 
 #[cfg(test)]
