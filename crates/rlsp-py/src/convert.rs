@@ -10,6 +10,9 @@ use pyo3::types::PyType;
 /// `InvalidInputError` can derive from both `RlspError` and `ValueError`).
 #[derive(Clone, Copy)]
 pub enum Kind {
+    /// An error of no narrower kind (`rlsp.RlspError` itself): an answer
+    /// callback that raised.
+    Rlsp,
     /// A wrong value: shapes, ranges, lengths, names (a `ValueError`).
     InvalidInput,
     /// A problem file that does not parse or build (a `ValueError`).
@@ -24,6 +27,7 @@ pub enum Kind {
 /// A Python exception of `kind` with a one-line message.
 pub fn error(kind: Kind, message: impl Into<String>) -> PyErr {
     let name = match kind {
+        Kind::Rlsp => "RlspError",
         Kind::InvalidInput => "InvalidInputError",
         Kind::ProblemFile => "ProblemFileError",
         Kind::Inference => "InferenceError",

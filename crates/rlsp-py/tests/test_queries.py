@@ -116,3 +116,24 @@ def test_the_result_is_typed_reads_by_name_and_pickles():
     assert [x.posterior for x in back.rounds] == [x.posterior for x in r.rounds]
     assert (back.initial_score, back.score, back.feature_names) == (r.initial_score, r.score, r.feature_names)
     assert repr(back).startswith("AskResult(2 rounds, initial_score=")
+
+
+def test_a_callback_that_raises_ends_the_session_with_the_rounds_so_far():
+    replies = iter(["bad"])
+
+    def alice(question):
+        # The second question divides by zero.
+        return next(replies, None) or 1 / 0
+
+    with pytest.raises(rlsp.RlspError, match="answer= raised ZeroDivisionError at question 2") as e:
+        far_vase().ask(3, answer=alice, questions="features")
+    assert type(e.value) is rlsp.RlspError
+    assert isinstance(e.value.__cause__, ZeroDivisionError)
+    partial = e.value.partial
+    assert [r["answer"] for r in partial["rounds"]] == ["bad"]
+    # An interrupt is not a slip of the callback: it escapes as it is.
+    def interrupted(question):
+        raise KeyboardInterrupt
+
+    with pytest.raises(KeyboardInterrupt):
+        far_vase().ask(1, answer=interrupted, questions="features")

@@ -710,7 +710,12 @@ class Problem:
         prior: Optional[_Prior] = None,
         prior_std: Optional[float] = None,
         progress: bool = False,
-    ) -> AskResult: ...
+    ) -> AskResult:
+        """Asks the questions worth most, each reply updating the posterior.
+        ``answer`` is given each question as a dict and returns a reply; if it
+        raises an ``Exception``, the session ends with ``rlsp.RlspError`` (the
+        callback's exception its ``__cause__``), whose ``partial`` holds the
+        rounds so far, as a refused reply's ``InvalidInputError`` does."""
     def evaluate(
         self,
         method: Optional[Union[_Method, Literal["theta"]]] = None,

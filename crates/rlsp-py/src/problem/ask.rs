@@ -3,7 +3,7 @@
 
 use super::PyProblem;
 use crate::ask_results::{AskResult, AskRound};
-use crate::convert::{count_opt, lib_error, OrRaise};
+use crate::convert::{count_opt, lib_error, Kind, OrRaise};
 use crate::convert::{Given, Whole};
 use crate::options::{choice, risk, InferenceArgs, PosteriorArgs};
 use pyo3::prelude::*;
@@ -48,9 +48,14 @@ impl PyProblem {
     ///
     /// Raises:
     ///     InvalidInputError: a bad option or a reply that is neither
-    ///         choice. That exception, the callback's own, and an error of
-    ///         the inference run again carry a ``partial`` attribute: the
-    ///         result so far (no answer already given is lost).
+    ///         choice.
+    ///     RlspError: the callback raised an exception (an ``Exception``;
+    ///         it is the error's ``__cause__``). A ``KeyboardInterrupt``
+    ///         or ``SystemExit`` in it escapes as it is.
+    ///
+    ///     Each of them, and an error of the inference run again, carries
+    ///     a ``partial`` attribute: the result so far (no answer already
+    ///     given is lost).
     #[pyo3(signature = (queries=None, *, answer=None, acquisition=None, questions=None, candidates=None, risk=None, inference=None, draws=None, tune=None, chains=None, seed=None, learning_rate=None, steps=None, tolerance=None, init=None, samples=None, burn_in=None, step_size=None, start=None, horizon=None, temperature=None, prior=None, prior_std=None, progress=false))]
     #[allow(clippy::too_many_arguments)]
     fn ask<'py>(
@@ -129,13 +134,16 @@ impl PyProblem {
         // The session runs without the GIL; a Python callback takes it
         // back for each reply.
         let callback: Option<Py<PyAny>> = answer.map(Bound::unbind);
+        let mut asked = 0;
         let ran = crate::progress::detach(py, progress, || {
             session.run(
                 n,
                 |query| match (&mut person, &callback) {
                     (Some(person), _) => Ok(person.reply(&query.question)),
                     (None, Some(callback)) => Python::attach(|py| {
-                        callback_reply(py, callback.bind(py), query, names).map_err(AskError::Py)
+                        asked += 1;
+                        callback_reply(py, callback.bind(py), query, names, asked)
+                            .map_err(AskError::Py)
                     }),
                     (None, None) => unreachable!("one of the two answers"),
                 },
@@ -165,12 +173,18 @@ impl From<rlsp::RlspError> for AskError {
     }
 }
 
-/// The callback's reply to `query`, as a reply index.
+/// The callback's reply to `query`, question `k` (from 1), as a reply
+/// index.
+///
+/// # Errors
+/// The package's `RlspError` when the callback raises (its exception the
+/// cause), and `InvalidInputError` for a reply that is neither choice.
 fn callback_reply(
     py: Python<'_>,
     callback: &Bound<'_, PyAny>,
     query: &Query,
     names: &[String],
+    k: usize,
 ) -> PyResult<usize> {
     let q = PyDict::new(py);
     q.set_item("text", &query.text)?;
@@ -191,7 +205,9 @@ fn callback_reply(
             q.set_item("feature", &names[*feature])?;
         }
     }
-    let got = callback.call1((q,))?;
+    let got = callback
+        .call1((q,))
+        .map_err(|e| callback_raised(py, e, k))?;
     if !got.is_instance_of::<pyo3::types::PyString>() {
         if let Ok(i) = got.extract::<i64>() {
             let n = query.replies().len() as i64;
@@ -206,6 +222,31 @@ fn callback_reply(
     }
     let text: String = got.str()?.extract()?;
     parse_reply(&query.question, &text).map_err(lib_error)
+}
+
+/// The session's end when the callback raised `e` at question `k`: the
+/// package's error, `e` its cause, so that a slip in the callback reads as
+/// the session it ended (and carries the rounds so far, see
+/// [`with_partial`]). An interrupt or an exit is not a slip: it goes on as
+/// it is.
+fn callback_raised(py: Python<'_>, e: PyErr, k: usize) -> PyErr {
+    if !e.is_instance_of::<pyo3::exceptions::PyException>(py) {
+        return e;
+    }
+    let kind = e
+        .get_type(py)
+        .name()
+        .map_or_else(|_| "an exception".to_string(), |n| n.to_string());
+    let err = crate::convert::error(
+        Kind::Rlsp,
+        format!(
+            "answer= raised {kind} at question {k}: {}; the session ended, its rounds so far \
+             are in this error's partial",
+            e.value(py)
+        ),
+    );
+    err.set_cause(py, Some(e));
+    err
 }
 
 fn round<'py>(py: Python<'py>, r: &Round) -> PyResult<Py<AskRound>> {
