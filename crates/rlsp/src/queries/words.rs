@@ -157,6 +157,9 @@ impl Wording {
                 format!("{clause} for {expected}{} of {steps}", number(value))
             }
             Kind::Indicator => format!("`{name}` is 1 for {expected}{} of {steps}", number(value)),
+            Kind::World(FeatureMeaning::Counts(what)) if value.abs() <= SAME => {
+                format!("no {what} at any of {steps}")
+            }
             // An average over the steps, and in a random world over its
             // chances too: "on average" says both.
             Kind::World(FeatureMeaning::Counts(what)) => format!(
@@ -249,17 +252,27 @@ impl Wording {
 }
 
 /// Per feature, its lowest and highest value over the states and whether
-/// it is 0 or 1 in every state (features absent from a sparse row are 0).
+/// it is 0 or 1 in every state.
 fn value_ranges(problem: &Problem) -> Vec<(f64, f64, bool)> {
     let mdp = problem.mdp();
     let features = mdp.features();
-    let mut ranges = vec![(0.0f64, 0.0f64, true); mdp.n_features()];
+    let mut ranges = vec![(f64::INFINITY, f64::NEG_INFINITY, true); mdp.n_features()];
+    let mut seen = vec![0usize; mdp.n_features()];
     for s in 0..mdp.n_states() {
         for (f, v) in features.row(s).iter() {
             let r = &mut ranges[f];
             r.0 = r.0.min(v);
             r.1 = r.1.max(v);
             r.2 &= v == 0.0 || v == 1.0;
+            seen[f] += 1;
+        }
+    }
+    // A sparse row leaves its zeros out: a feature seen in fewer rows
+    // than there are states is 0 in the others.
+    for (r, &n) in ranges.iter_mut().zip(&seen) {
+        if n < mdp.n_states() {
+            r.0 = r.0.min(0.0);
+            r.1 = r.1.max(0.0);
         }
     }
     ranges
@@ -404,22 +417,33 @@ mod tests {
                 }
             }
         }
-        // A world of two vases counts them.
-        let two = crate::envs::Room::new(crate::envs::RoomSpec {
-            grid: crate::envs::Grid {
-                width: 3,
-                height: 1,
-            },
-            vases: vec![crate::envs::Cell::new(1, 0), crate::envs::Cell::new(2, 0)],
-            carpets: vec![],
-            goals: vec![],
-            cell_features: false,
-        })
-        .unwrap();
+        // A problem file's room of two vases counts them.
+        let p = crate::problem_file::load(&path_in_workspace("problems/two-vases.toml"))
+            .unwrap()
+            .problem;
         assert_eq!(
-            crate::envs::Environment::feature_meanings(&two)[0],
+            p.world.feature_meanings()[0],
             FeatureMeaning::Counts("broken vases".into())
         );
+        let planned = planned(&p, &p.theta_spec);
+        // Counts of none and of many, on the plan's 20 steps.
+        let counted = |broken: f64| Outcome {
+            features: vec![broken, 0.0, 0.0, 0.0],
+            ..planned.clone()
+        };
+        assert_eq!(
+            outcome_words(&p, &counted(0.0), None)[0].words,
+            "no broken vases at any of the 20 steps"
+        );
+        assert_eq!(
+            outcome_words(&p, &counted(30.0), None)[0].words,
+            "1.5 broken vases on average over the 20 steps (30 summed over them)"
+        );
+    }
+
+    /// `problems/<file>`'s path from the workspace root.
+    fn path_in_workspace(relative: &str) -> String {
+        format!("{}/../../{relative}", env!("CARGO_MANIFEST_DIR"))
     }
 
     #[test]
@@ -431,7 +455,7 @@ mod tests {
             1,
             None,
             crate::mdp::Transitions::Deterministic { next: vec![0, 1] },
-            vec![1.0, 3.5, 0.0, -1.0],
+            vec![1.0, 3.5, 0.0, 1.0],
             vec!["flag".into(), "height".into()],
         )
         .unwrap();
@@ -456,7 +480,7 @@ mod tests {
         );
         assert_eq!(
             feature_meaning(&p, 1),
-            "`height` is a feature of the MDP, from -1 to 3.5 at each step"
+            "`height` is a feature of the MDP, from 1 to 3.5 at each step"
         );
         assert_eq!(
             feature_meaning(&p, 0),
