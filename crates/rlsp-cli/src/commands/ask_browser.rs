@@ -82,7 +82,7 @@ pub fn serve<'p>(
         } else {
             println!("\nsession {}:", i + 1);
             for (k, round) in asking.rounds().iter().enumerate() {
-                print_round(k, round);
+                print_round(k, round, false);
             }
             if f.study.stopped_early() {
                 println!("no question left worth asking: the robot's plans agree, or the rest were set aside");
