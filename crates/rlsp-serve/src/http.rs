@@ -70,9 +70,8 @@ pub(crate) fn handle(shared: &Shared<'_, '_>, mut request: Request) {
     // so that timing tells nothing of which one came close.
     let given = token_of(&request).unwrap_or_default();
     let mut session = None;
-    for (i, m) in shared.slots.iter().enumerate() {
-        let slot = m.lock().unwrap_or_else(std::sync::PoisonError::into_inner);
-        if same(&given, &slot.token) {
+    for (i, token) in shared.tokens.iter().enumerate() {
+        if same(&given, token) {
             session = Some(i);
         }
     }
@@ -203,6 +202,9 @@ fn answer(shared: &Shared<'_, '_>, i: usize, body: &[u8]) -> (u16, Value) {
     let error = slot.error.as_ref().map(message);
     slot.state = state::state(shared.problem, &slot.study, i + 1, error.as_deref());
     let reply = slot.state.clone();
+    if slot.study.done() || slot.error.is_some() {
+        shared.done[i].store(true, Ordering::Release);
+    }
     drop(guard);
     if shared.all_done() {
         shared.finished.store(true, Ordering::Release);

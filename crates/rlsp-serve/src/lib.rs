@@ -180,7 +180,6 @@ pub struct Finished<'p> {
 
 /// One session while the study runs.
 pub(crate) struct Slot<'p> {
-    pub(crate) token: String,
     pub(crate) study: Study<'p>,
     pub(crate) error: Option<RlspError>,
     /// The state as last rendered (the plan in it costs a planning pass).
@@ -190,7 +189,12 @@ pub(crate) struct Slot<'p> {
 /// What the request handlers share.
 pub(crate) struct Shared<'p, 's> {
     pub(crate) problem: &'p Problem,
+    /// Each session's token, outside its lock: finding a request's session
+    /// waits for no one's update.
+    pub(crate) tokens: Vec<String>,
     pub(crate) slots: Vec<Mutex<Slot<'s>>>,
+    /// Whether each session is done, outside its lock.
+    pub(crate) done: Vec<AtomicBool>,
     pub(crate) log: Option<Mutex<LogWriter>>,
     pub(crate) finished: AtomicBool,
 }
@@ -244,7 +248,6 @@ pub fn serve<'p>(
             study.replay(path, &old.session(i + 1))?;
         }
         slots.push(Slot {
-            token: token::new_token()?,
             state: state::state(problem, &study, i + 1, None),
             study,
             error: None,
@@ -257,6 +260,13 @@ pub fn serve<'p>(
     };
     let shared = Shared {
         problem,
+        tokens: (0..slots.len())
+            .map(|_| token::new_token())
+            .collect::<Result<_>>()?,
+        done: slots
+            .iter()
+            .map(|s| AtomicBool::new(s.study.done()))
+            .collect(),
         slots: slots.into_iter().map(Mutex::new).collect(),
         log: log.map(Mutex::new),
         finished: AtomicBool::new(false),
@@ -289,6 +299,17 @@ fn resumable(
 ) -> Result<AnswerLog> {
     let old = AnswerLog::read(path, Opt::Log)?;
     old.check_problem(problem, Opt::Log)?;
+    if old.header.queries != header.queries {
+        return Err(said(
+            Opt::Log,
+            format!(
+                "{}: the log's study asks {} question(s) per session, not {}; resume with its `queries`",
+                path.display(),
+                old.header.queries,
+                header.queries
+            ),
+        ));
+    }
     if old.header.seed != header.seed {
         return Err(said(
             Opt::Log,
@@ -316,10 +337,7 @@ fn resumable(
 
 impl Shared<'_, '_> {
     pub(crate) fn all_done(&self) -> bool {
-        self.slots.iter().all(|m| {
-            let slot = m.lock().unwrap_or_else(std::sync::PoisonError::into_inner);
-            slot.study.done() || slot.error.is_some()
-        })
+        self.done.iter().all(|d| d.load(Ordering::Acquire))
     }
 }
 
@@ -347,12 +365,9 @@ fn run(
         )
     })?;
     let urls: Vec<String> = shared
-        .slots
+        .tokens
         .iter()
-        .map(|m| {
-            let slot = m.lock().unwrap_or_else(std::sync::PoisonError::into_inner);
-            format!("http://{bound}/?token={}", slot.token)
-        })
+        .map(|t| format!("http://{bound}/?token={t}"))
         .collect();
     ready(&urls);
     // Sessions wait on their own locks only: a rerun of one person's
@@ -367,6 +382,12 @@ fn run(
                         Ok(None) => {}
                         Err(_) => break,
                     }
+                }
+                // Requests that came in while the last answer was taken
+                // get their answer (the study is done) before the server
+                // goes.
+                while let Ok(Some(request)) = server.try_recv() {
+                    http::handle(shared, request);
                 }
             });
         }

@@ -227,8 +227,13 @@ impl<'p> Study<'p> {
             };
             match &self.pending {
                 None => return Err(mismatch("not asked (the session is done)")),
-                Some(q) if q.text != a.question || q.question != a.kind => {
+                Some(q) if q.text != a.question => {
                     return Err(mismatch(&format!("\"{}\"", q.text)))
+                }
+                Some(q) if q.question != a.kind => {
+                    return Err(mismatch(
+                        "the same words about other numbers (the log's `kind` differs)",
+                    ))
                 }
                 Some(_) => {}
             }
