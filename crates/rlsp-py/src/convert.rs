@@ -389,3 +389,26 @@ pub fn array<'py>(
 pub fn index_array<'py>(py: Python<'py>, values: &[usize]) -> Bound<'py, PyArray1<i64>> {
     PyArray1::from_vec(py, values.iter().map(|&v| v as i64).collect())
 }
+
+/// A path keyword (`log=`, `answer_log=`): a str or an `os.PathLike`.
+///
+/// # Errors
+/// `InvalidInputError` naming `what` for anything else.
+pub fn path_opt(what: &str, v: Option<&Bound<'_, PyAny>>) -> PyResult<Option<std::path::PathBuf>> {
+    let Some(v) = v else { return Ok(None) };
+    let py = v.py();
+    let path_like = py.import("os")?.getattr("PathLike")?;
+    if v.is_instance(&path_like)? || v.is_instance_of::<pyo3::types::PyString>() {
+        let text: std::path::PathBuf = py.import("os")?.call_method1("fspath", (v,))?.extract()?;
+        return Ok(Some(text));
+    }
+    let kind = v
+        .get_type()
+        .name()
+        .map_or_else(|_| "?".to_string(), |n| n.to_string());
+    Err(bad_value(
+        what,
+        "a path (str or os.PathLike)",
+        format!("a {kind}"),
+    ))
+}

@@ -85,6 +85,7 @@ fn option_schema(py: Python<'_>) -> PyResult<Vec<Bound<'_, pyo3::types::PyDict>>
                 Kind::Number(_) => "number",
                 Kind::Choice(_) => "choice",
                 Kind::Text => "text",
+                Kind::Switch => "switch",
             };
             out.set_item("kind", kind)?;
             out.set_item("expected", schema::expected(d.opt))?;

@@ -64,7 +64,7 @@ def test_every_option_is_declared_once_with_its_default():
     assert len(OPTIONS) == len(rlsp.options())
     defaults = rlsp.defaults()
     for name, o in OPTIONS.items():
-        assert o["kind"] in ("count", "number", "choice", "text")
+        assert o["kind"] in ("count", "number", "choice", "text", "switch")
         assert o["help"] and o["commands"], name
         assert defaults.get(name) == o["default"], name
         if o["kind"] == "choice":

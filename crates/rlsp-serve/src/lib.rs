@@ -209,7 +209,9 @@ pub(crate) struct Shared<'p, 's> {
 /// written and flushed before the next question is shown; with `resume`,
 /// each session first replays its replies in the log (a session past its
 /// last question is done at once, and with every session done nothing is
-/// served).
+/// served). `stop` is asked every few hundredths of a second whether to
+/// stop early (an interrupt from the caller: Python's Ctrl-C); the sessions
+/// are then returned as they stand.
 ///
 /// # Errors
 /// [`RlspError::BadOption`] naming the option: a bad host or port, or one
@@ -224,6 +226,7 @@ pub fn serve<'p>(
     options: &ServeOptions,
     first: impl FnOnce() -> Result<Asking<'p>>,
     ready: impl FnOnce(&[String]),
+    stop: impl Fn() -> bool + Sync,
 ) -> Result<Vec<Finished<'p>>> {
     options.check()?;
     let header = LogHeader {
@@ -272,7 +275,7 @@ pub fn serve<'p>(
         finished: AtomicBool::new(false),
     };
     if !shared.all_done() {
-        run(&shared, options, ready)?;
+        run(&shared, options, ready, &stop)?;
     }
     Ok(shared
         .slots
@@ -342,11 +345,12 @@ impl Shared<'_, '_> {
 }
 
 /// Listens, tells `ready` the URLs, and answers requests on a few threads
-/// until every session is done.
+/// until every session is done (or `stop` says so).
 fn run(
     shared: &Shared<'_, '_>,
     options: &ServeOptions,
     ready: impl FnOnce(&[String]),
+    stop: &(impl Fn() -> bool + Sync),
 ) -> Result<()> {
     let address = (options.host.as_str(), options.port);
     let server = tiny_http::Server::http(address).map_err(|e| {
@@ -373,14 +377,18 @@ fn run(
     // Sessions wait on their own locks only: a rerun of one person's
     // inference holds that person's session, not the others'.
     let workers = shared.slots.len().clamp(2, 8);
+    let server = &server;
     std::thread::scope(|scope| {
-        for _ in 0..workers {
-            scope.spawn(|| {
+        for worker in 0..workers {
+            scope.spawn(move || {
                 while !shared.finished.load(Ordering::Acquire) {
                     match server.recv_timeout(Duration::from_millis(50)) {
                         Ok(Some(request)) => http::handle(shared, request),
                         Ok(None) => {}
                         Err(_) => break,
+                    }
+                    if worker == 0 && stop() {
+                        shared.finished.store(true, Ordering::Release);
                     }
                 }
                 // Requests that came in while the last answer was taken

@@ -69,7 +69,7 @@ pub fn serve<'p>(
             let _ = writeln!(out, "{url}");
         }
         let _ = out.flush();
-    })
+    }, || false)
     .map_err(|e| super::infer::diverged(e, args))?;
     let mut values = Vec::new();
     let mut failure = None;

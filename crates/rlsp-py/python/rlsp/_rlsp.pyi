@@ -611,6 +611,7 @@ class Problem:
         tolerance: Optional[float] = None,
         init: Optional[_Init] = None,
         seed: Optional[int] = None,
+        answer_log: Optional[Union[str, PathLike[str]]] = None,
         progress: bool = False,
     ) -> InferenceResult: ...
     def sample(
@@ -626,6 +627,7 @@ class Problem:
         prior: Optional[_Prior] = None,
         prior_std: Optional[float] = None,
         combine: Optional[_Combine] = None,
+        answer_log: Optional[Union[str, PathLike[str]]] = None,
         progress: bool = False,
     ) -> PosteriorSamples: ...
     def nuts(
@@ -641,6 +643,7 @@ class Problem:
         prior: Optional[_Prior] = None,
         prior_std: Optional[float] = None,
         combine: Optional[_Combine] = None,
+        answer_log: Optional[Union[str, PathLike[str]]] = None,
         progress: bool = False,
     ) -> NutsSamples: ...
     def laplace(
@@ -657,6 +660,7 @@ class Problem:
         prior: Optional[_Prior] = None,
         prior_std: Optional[float] = None,
         combine: Optional[_Combine] = None,
+        answer_log: Optional[Union[str, PathLike[str]]] = None,
         progress: bool = False,
     ) -> LaplaceApproximation: ...
     def conflicts(
@@ -687,7 +691,7 @@ class Problem:
         self,
         queries: Optional[int] = None,
         *,
-        answer: Optional[Callable[[Dict[str, Any]], Union[str, int]]] = None,
+        answer: Union[Callable[[Dict[str, Any]], Union[str, int]], Literal["browser"], None] = None,
         acquisition: Optional[Literal["evoi", "information", "volume", "random"]] = None,
         questions: Optional[Literal["comparisons", "features", "both"]] = None,
         candidates: Optional[int] = None,
@@ -709,8 +713,13 @@ class Problem:
         temperature: Optional[float] = None,
         prior: Optional[_Prior] = None,
         prior_std: Optional[float] = None,
+        host: Optional[str] = None,
+        port: Optional[int] = None,
+        log: Optional[Union[str, PathLike[str]]] = None,
+        resume: bool = False,
+        sessions: Optional[int] = None,
         progress: bool = False,
-    ) -> AskResult:
+    ) -> Union[AskResult, List[AskResult]]:
         """Asks the questions worth most, each reply updating the posterior.
         ``answer`` is given each question as a dict and returns a reply; if it
         raises an ``Exception``, the session ends with ``rlsp.RlspError`` (the
@@ -753,6 +762,7 @@ class Problem:
         auxiliary_discount: Optional[float] = None,
         risk: Optional[str] = None,
         max_memory: Optional[Union[int, str]] = None,
+        answer_log: Optional[Union[str, PathLike[str]]] = None,
         progress: bool = False,
     ) -> Evaluation: ...
     def value_iteration(

@@ -28,6 +28,21 @@ impl PyProblem {
     ///         "good"/"bad"/"indifferent" (text, case ignored), or the
     ///         reply's index in ``replies`` (an int). None answers with
     ///         theta_true by the answer model, seeded by ``seed``.
+    ///         "browser" serves the questions on a web page (as ``rlsp ask
+    ///         --answers browser``): the page's URL (one per session) is
+    ///         printed first, and the call returns when every session is
+    ///         done (the GIL is released meanwhile; from a notebook, see
+    ///         ``rlsp.widgets.AskWidget``).
+    ///     host: with "browser", the address served on (default:
+    ///         127.0.0.1; another warns).
+    ///     port: with "browser", the port (default: 0, a free one).
+    ///     log: with "browser", the JSON-lines file each answer is
+    ///         appended to and flushed before the next question (str or
+    ///         PathLike).
+    ///     resume: with "browser" and ``log``, take the log's answers first
+    ///         and go on from there.
+    ///     sessions: with "browser", how many people answer at once, each
+    ///         with their own URL and posterior (default: 1).
     ///     acquisition: "evoi", "information", "volume" or "random"
     ///         (default: evoi).
     ///     questions: "comparisons", "features" or "both" (default: both).
@@ -44,7 +59,8 @@ impl PyProblem {
     /// Returns:
     ///     dict with ``rounds`` (each ``question``, ``answer``, ``score``,
     ///     ``kind``, ``value``, ``probability``, ``ess``, ``resampled``,
-    ///     ``posterior``), ``initial_score`` and ``score``.
+    ///     ``posterior``), ``initial_score`` and ``score``; with "browser"
+    ///     and ``sessions`` above 1, a list of them, one per session.
     ///
     /// Raises:
     ///     InvalidInputError: a bad option or a reply that is neither
@@ -56,7 +72,7 @@ impl PyProblem {
     ///     Each of them, and an error of the inference run again, carries
     ///     a ``partial`` attribute: the result so far (no answer already
     ///     given is lost).
-    #[pyo3(signature = (queries=None, *, answer=None, acquisition=None, questions=None, candidates=None, risk=None, inference=None, draws=None, tune=None, chains=None, seed=None, learning_rate=None, steps=None, tolerance=None, init=None, samples=None, burn_in=None, step_size=None, start=None, horizon=None, temperature=None, prior=None, prior_std=None, progress=false))]
+    #[pyo3(signature = (queries=None, *, answer=None, acquisition=None, questions=None, candidates=None, risk=None, inference=None, draws=None, tune=None, chains=None, seed=None, learning_rate=None, steps=None, tolerance=None, init=None, samples=None, burn_in=None, step_size=None, start=None, horizon=None, temperature=None, prior=None, prior_std=None, host=None, port=None, log=None, resume=false, sessions=None, progress=false))]
     #[allow(clippy::too_many_arguments)]
     fn ask<'py>(
         &self,
@@ -84,8 +100,13 @@ impl PyProblem {
         temperature: Option<Given<f64>>,
         prior: Option<&str>,
         prior_std: Option<Given<f64>>,
+        host: Option<String>,
+        port: Option<Whole>,
+        log: Option<&Bound<'py, PyAny>>,
+        resume: bool,
+        sessions: Option<Whole>,
         progress: bool,
-    ) -> PyResult<AskResult> {
+    ) -> PyResult<Py<PyAny>> {
         let posterior = PosteriorArgs {
             start,
             horizon,
@@ -118,6 +139,24 @@ impl PyProblem {
         };
         let p = &self.inner;
         let (params, ask_params, n) = opts.resolve(p).map_err(lib_error)?;
+        let browser = super::ask_browser::is_browser(answer.as_ref())?;
+        let study = rlsp_serve::StudyOptions {
+            host,
+            port: count_opt("port", port)?,
+            sessions: count_opt("sessions", sessions)?,
+            log: crate::convert::path_opt("log", log)?,
+            resume,
+        };
+        let answers = match (&answer, browser) {
+            (_, true) => "browser",
+            (Some(_), false) => "a callback",
+            (None, false) => "simulated",
+        };
+        if let Some(serve) = study.resolve(browser, answers).map_err(lib_error)? {
+            let eval = EvaluationParams::default();
+            let first = || Asking::new(p, &params, &eval, ask_params);
+            return super::ask_browser::serve(py, p, (n, ask_params.seed), first, &serve, progress);
+        }
         let mut person = match &answer {
             Some(_) => None,
             None => Some(SimulatedPerson::new(
@@ -157,7 +196,7 @@ impl PyProblem {
             };
             return Err(with_partial(py, e, &session, names));
         }
-        result(py, &session, names)
+        Ok(Py::new(py, result(py, &session, names)?)?.into_any())
     }
 }
 
@@ -274,7 +313,7 @@ fn round<'py>(py: Python<'py>, r: &Round) -> PyResult<Py<AskRound>> {
     )
 }
 
-fn result(py: Python<'_>, s: &Asking<'_>, names: &[String]) -> PyResult<AskResult> {
+pub(super) fn result(py: Python<'_>, s: &Asking<'_>, names: &[String]) -> PyResult<AskResult> {
     let rounds = s
         .rounds()
         .iter()

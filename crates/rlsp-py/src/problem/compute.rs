@@ -35,13 +35,17 @@ impl PyProblem {
     ///     tolerance: stop when the gradient norm is below it (default: 0.001).
     ///     init: "random" (0.01 N(0, I) from ``seed``) or "zero" (default: random).
     ///     seed: seed of the random start (default: 0).
+    ///     answer_log: a study's answer log (``rlsp ask --answers browser
+    ///         --log``, or ``ask(answer="browser", log=...)``; str or
+    ///         PathLike): its answers join the posterior as likelihood
+    ///         terms, besides the observed state.
     ///     progress: show a progress bar on stderr while it runs (tqdm's
     ///         when tqdm is installed; default False).
     ///
     /// Returns:
     ///     InferenceResult with ``theta``, ``log_likelihood``, ``steps``,
     ///     ``converged``, ``termination`` and the trace arrays.
-    #[pyo3(signature = (*, start=None, horizon=None, temperature=None, prior=None, prior_std=None, combine=None, learning_rate=None, steps=None, tolerance=None, init=None, seed=None, progress=false))]
+    #[pyo3(signature = (*, start=None, horizon=None, temperature=None, prior=None, prior_std=None, combine=None, learning_rate=None, steps=None, tolerance=None, init=None, seed=None, answer_log=None, progress=false))]
     #[allow(clippy::too_many_arguments)]
     fn infer(
         &self,
@@ -57,6 +61,7 @@ impl PyProblem {
         tolerance: Option<Given<f64>>,
         init: Option<&str>,
         seed: Option<Whole>,
+        answer_log: Option<&Bound<'_, PyAny>>,
         progress: bool,
     ) -> PyResult<InferenceResult> {
         let posterior = PosteriorArgs {
@@ -67,7 +72,7 @@ impl PyProblem {
             prior_std,
             combine,
         };
-        let opts = posterior.options(&InferenceArgs {
+        let mut opts = posterior.options(&InferenceArgs {
             inference: Some("gradient-ascent"),
             learning_rate,
             steps,
@@ -76,6 +81,7 @@ impl PyProblem {
             seed,
             ..Default::default()
         })?;
+        opts.answer_log = crate::convert::path_opt("answer_log", answer_log)?;
         let params = self.resolve_rlsp(py, &opts, 1.0, progress)?;
         let outcome = self.run(py, &params, progress)?;
         let Inference::GradientAscent(ascent) = params.inference else {
@@ -96,11 +102,12 @@ impl PyProblem {
     ///     seed: the chain's seed (default: 0).
     ///     start, horizon, temperature, prior, prior_std, combine, progress:
     ///         as ``infer``.
+    ///     answer_log: as ``infer``.
     ///
     /// Returns:
     ///     PosteriorSamples with ``samples [n, F]``, ``mean``, ``std``,
     ///     ``ess``, ``acceptance_rate`` and ``log_posteriors``.
-    #[pyo3(signature = (samples=None, *, burn_in=None, step_size=None, seed=None, start=None, horizon=None, temperature=None, prior=None, prior_std=None, combine=None, progress=false))]
+    #[pyo3(signature = (samples=None, *, burn_in=None, step_size=None, seed=None, start=None, horizon=None, temperature=None, prior=None, prior_std=None, combine=None, answer_log=None, progress=false))]
     #[allow(clippy::too_many_arguments)]
     fn sample(
         &self,
@@ -115,6 +122,7 @@ impl PyProblem {
         prior: Option<&str>,
         prior_std: Option<Given<f64>>,
         combine: Option<&str>,
+        answer_log: Option<&Bound<'_, PyAny>>,
         progress: bool,
     ) -> PyResult<PosteriorSamples> {
         let posterior = PosteriorArgs {
@@ -125,7 +133,7 @@ impl PyProblem {
             prior_std,
             combine,
         };
-        let opts = posterior.options(&InferenceArgs {
+        let mut opts = posterior.options(&InferenceArgs {
             inference: Some("sampling"),
             samples,
             burn_in,
@@ -133,6 +141,7 @@ impl PyProblem {
             seed,
             ..Default::default()
         })?;
+        opts.answer_log = crate::convert::path_opt("answer_log", answer_log)?;
         let params = self.resolve_rlsp(py, &opts, 1.0, progress)?;
         let outcome = self.run(py, &params, progress)?;
         let samples = outcome.samples().expect("sampling ran");
@@ -190,13 +199,14 @@ impl PyProblem {
     ///         size such as "2G" (default: the machine's memory, or the
     ///         budget in force from ``set_max_memory`` or ``memory_budget``).
     ///     start, horizon, temperature, prior, prior_std, combine: as ``infer``.
+    ///     answer_log: as ``infer``.
     ///     learning_rate, steps, tolerance, init, seed: as ``infer``.
     ///     samples, burn_in, step_size: as ``sample``.
     ///
     /// Returns:
     ///     Evaluation with ``score``, ``achieved``, ``best``, ``theta``,
     ///     ``theta_alice``, the trajectory and the robot's policy.
-    #[pyo3(signature = (method=None, *, theta=None, theta_alice=None, reward=None, weight=None, inference=None, robot_temperature=None, robot_horizon=None, living_reward=None, rollout_seed=None, start=None, horizon=None, temperature=None, prior=None, prior_std=None, combine=None, learning_rate=None, steps=None, tolerance=None, init=None, seed=None, samples=None, burn_in=None, step_size=None, draws=None, tune=None, chains=None, baseline=None, auxiliary=None, auxiliary_count=None, auxiliary_seed=None, auxiliary_discount=None, risk=None, max_memory=None, progress=false))]
+    #[pyo3(signature = (method=None, *, theta=None, theta_alice=None, reward=None, weight=None, inference=None, robot_temperature=None, robot_horizon=None, living_reward=None, rollout_seed=None, start=None, horizon=None, temperature=None, prior=None, prior_std=None, combine=None, learning_rate=None, steps=None, tolerance=None, init=None, seed=None, samples=None, burn_in=None, step_size=None, draws=None, tune=None, chains=None, baseline=None, auxiliary=None, auxiliary_count=None, auxiliary_seed=None, auxiliary_discount=None, risk=None, max_memory=None, answer_log=None, progress=false))]
     #[allow(clippy::too_many_arguments)]
     fn evaluate(
         &self,
@@ -235,6 +245,7 @@ impl PyProblem {
         auxiliary_discount: Option<Given<f64>>,
         risk: Option<&str>,
         max_memory: Option<&Bound<'_, PyAny>>,
+        answer_log: Option<&Bound<'_, PyAny>>,
         progress: bool,
     ) -> PyResult<Evaluation> {
         let weight = real("weight", weight)?;
@@ -264,6 +275,7 @@ impl PyProblem {
             tune,
             chains,
         })?;
+        rlsp_options.answer_log = crate::convert::path_opt("answer_log", answer_log)?;
         rlsp_options.risk = crate::options::risk(risk)?;
         let impact = ImpactArgs {
             baseline,

@@ -13,6 +13,7 @@ use rlsp::{problem_file, Initial, Prior, TabularWorld};
 use std::sync::{Arc, Mutex};
 
 mod ask;
+mod ask_browser;
 mod compute;
 mod likelihood;
 mod past;

@@ -53,6 +53,7 @@ impl PyProblem {
     ///     seed: the chains' seed (default: 0).
     ///     start, horizon, temperature, prior, prior_std, combine, progress:
     ///         as ``infer``.
+    ///     answer_log: as ``infer``.
     ///
     /// Returns:
     ///     NutsSamples with ``draws [chains, draws, F]``, ``mean``, ``std``,
@@ -63,7 +64,7 @@ impl PyProblem {
     ///     InvalidInputError: zero draws or chains, a bad prior.
     ///     InferenceError: s_0 unreachable at a start, a chain that never
     ///         leaves its start.
-    #[pyo3(signature = (draws=None, *, tune=None, chains=None, seed=None, start=None, horizon=None, temperature=None, prior=None, prior_std=None, combine=None, progress=false))]
+    #[pyo3(signature = (draws=None, *, tune=None, chains=None, seed=None, start=None, horizon=None, temperature=None, prior=None, prior_std=None, combine=None, answer_log=None, progress=false))]
     #[allow(clippy::too_many_arguments)]
     fn nuts(
         &self,
@@ -78,6 +79,7 @@ impl PyProblem {
         prior: Option<&str>,
         prior_std: Option<Given<f64>>,
         combine: Option<&str>,
+        answer_log: Option<&Bound<'_, PyAny>>,
         progress: bool,
     ) -> PyResult<NutsSamples> {
         let posterior = PosteriorArgs {
@@ -88,7 +90,7 @@ impl PyProblem {
             prior_std,
             combine,
         };
-        let opts = posterior.options(&InferenceArgs {
+        let mut opts = posterior.options(&InferenceArgs {
             inference: Some("nuts"),
             draws,
             tune,
@@ -96,6 +98,7 @@ impl PyProblem {
             seed,
             ..Default::default()
         })?;
+        opts.answer_log = crate::convert::path_opt("answer_log", answer_log)?;
         let params = self.resolve_rlsp(py, &opts, 1.0, progress)?;
         let outcome = self.run(py, &params, progress)?;
         let chains = outcome.nuts().expect("nuts ran");
@@ -112,6 +115,7 @@ impl PyProblem {
     ///         ``infer`` (default: 0.1, 50, 0.001, random, 0).
     ///     start, horizon, temperature, prior, prior_std, combine, progress:
     ///         as ``infer``.
+    ///     answer_log: as ``infer``.
     ///
     /// Returns:
     ///     LaplaceApproximation with ``mean`` (the mode), ``std``,
@@ -121,7 +125,7 @@ impl PyProblem {
     /// Raises:
     ///     InvalidInputError: bad settings, or a posterior that is not
     ///         concave at the mode found.
-    #[pyo3(signature = (*, learning_rate=None, steps=None, tolerance=None, init=None, seed=None, start=None, horizon=None, temperature=None, prior=None, prior_std=None, combine=None, progress=false))]
+    #[pyo3(signature = (*, learning_rate=None, steps=None, tolerance=None, init=None, seed=None, start=None, horizon=None, temperature=None, prior=None, prior_std=None, combine=None, answer_log=None, progress=false))]
     #[allow(clippy::too_many_arguments)]
     fn laplace(
         &self,
@@ -137,6 +141,7 @@ impl PyProblem {
         prior: Option<&str>,
         prior_std: Option<Given<f64>>,
         combine: Option<&str>,
+        answer_log: Option<&Bound<'_, PyAny>>,
         progress: bool,
     ) -> PyResult<LaplaceApproximation> {
         let posterior = PosteriorArgs {
@@ -147,7 +152,7 @@ impl PyProblem {
             prior_std,
             combine,
         };
-        let opts = posterior.options(&InferenceArgs {
+        let mut opts = posterior.options(&InferenceArgs {
             inference: Some("laplace"),
             learning_rate,
             steps,
@@ -156,6 +161,7 @@ impl PyProblem {
             seed,
             ..Default::default()
         })?;
+        opts.answer_log = crate::convert::path_opt("answer_log", answer_log)?;
         let params = self.resolve_rlsp(py, &opts, 1.0, progress)?;
         let outcome = self.run(py, &params, progress)?;
         LaplaceApproximation::new(py, outcome.laplace().expect("laplace ran"))
