@@ -31,7 +31,7 @@ for crate in rlsp-core rlsp rlsp-figures rlsp-lab rlsp-cli; do
 done
 # The default members and the lab (not a default member: it has a binary
 # of its own, and `cargo run` must find one).
-packages=(-p rlsp-core -p rlsp -p rlsp-figures -p rlsp-cli -p rlsp-lab)
+packages=(-p rlsp-core -p rlsp -p rlsp-figures -p rlsp-cli -p rlsp-lab -p rlsp-serve)
 export RLSP_SUITE=1
 if $quick; then
     cargo test --release --locked "${checked[@]}" "${packages[@]}"
@@ -43,6 +43,14 @@ fi
 # (crates/rlsp-py/install-dev.sh).
 crates/rlsp-py/install-dev.sh
 venv=target/py-venv
+
+# The browser test's Playwright and axe-core (quick when present); chromium
+# is the system's.
+if [ -x /usr/bin/chromium ]; then
+    crates/rlsp-py/tests/browser-deps.sh
+else
+    echo "test.sh: no /usr/bin/chromium, so the browser test (test_browser_page.py) is skipped (apt-get install chromium)"
+fi
 
 if $quick; then
     RLSP_FUZZ_EXAMPLES=100 "$venv/bin/python" -m pytest -q -m "not slow" crates/rlsp-py/tests

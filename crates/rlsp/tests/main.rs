@@ -22,4 +22,5 @@ mod sampling;
 mod scale;
 mod seeded;
 mod soft_evaluation;
+mod study;
 mod table1;

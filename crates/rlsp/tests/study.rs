@@ -1,0 +1,154 @@
+//! A study driven one reply at a time (queries::study) and its answer log
+//! (queries::log): the same questions as a session run from inside, "cannot
+//! tell" sets a question aside, a replayed log gives the same session, and
+//! a log's answers are the likelihood terms a session's are.
+
+use rlsp::evaluation::{infer_with_answers, EvaluationParams, Inference, RlspParams};
+use rlsp::inference::{AnswerModel, NutsParams};
+use rlsp::queries::log::{AnswerLog, LogHeader, LogWriter, LoggedAnswer};
+use rlsp::queries::{AskParams, Asking, SimulatedPerson, Study, CANNOT_TELL};
+use rlsp::{Opt, Problem, RlspError};
+
+fn nuts(draws: usize) -> RlspParams {
+    RlspParams {
+        inference: Inference::Nuts(NutsParams {
+            draws,
+            tune: draws,
+            ..NutsParams::default()
+        }),
+        ..RlspParams::default()
+    }
+}
+
+fn keep(_: &rlsp::queries::study::Reply<'_>) -> Result<(), RlspError> {
+    Ok(())
+}
+
+#[test]
+fn a_study_asks_what_the_session_asks_and_its_log_replays_it() {
+    let p = Problem::by_name("room/far-vase").unwrap();
+    let eval = EvaluationParams::default();
+    let params = AskParams {
+        seed: 4,
+        ..AskParams::default()
+    };
+    let first = Asking::new(&p, &nuts(100), &eval, params).unwrap();
+    let truth = p.true_theta().unwrap().to_vec();
+
+    // From inside, with the simulated person.
+    let mut inside = first.restart(params).unwrap();
+    let mut person = SimulatedPerson::new(truth.clone(), params.model, 4);
+    inside
+        .run(
+            3,
+            |q| Ok::<_, RlspError>(person.reply(&q.question)),
+            |_, _| {},
+        )
+        .unwrap();
+
+    // From outside, one reply word at a time, each logged.
+    let dir = std::env::temp_dir().join(format!("rlsp-study-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let path = dir.join("answers.jsonl");
+    let _ = std::fs::remove_file(&path);
+    let header = LogHeader {
+        problem: p.name.clone(),
+        features: p.mdp().feature_names().to_vec(),
+        queries: 3,
+        seed: 4,
+    };
+    let mut log = LogWriter::create(&path, &header).unwrap();
+    let mut study = Study::new(first.restart(params).unwrap(), 3).unwrap();
+    let mut person = SimulatedPerson::new(truth, params.model, 4);
+    while let Some(q) = study.pending() {
+        let reply = q.replies()[person.reply(&q.question)];
+        study
+            .reply(reply, |r| {
+                log.write(&LoggedAnswer {
+                    line: 0,
+                    session: 1,
+                    round: r.round,
+                    question: r.query.text.clone(),
+                    kind: r.query.question.clone(),
+                    choice: r.choice.to_string(),
+                    time: 0.0,
+                })
+            })
+            .unwrap();
+    }
+    assert!(study.done() && !study.stopped_early());
+    assert_eq!(study.asking().rounds(), inside.rounds());
+
+    // Refused replies change nothing.
+    let e = study.reply("A", keep).unwrap_err();
+    assert!(
+        matches!(
+            e,
+            RlspError::BadOption {
+                option: Opt::Answers,
+                ..
+            }
+        ),
+        "{e}"
+    );
+
+    // The log read back replays into the same session.
+    let read = AnswerLog::read(&path, Opt::Log).unwrap();
+    assert_eq!(read.header, header);
+    assert_eq!(read.answers.len(), 3);
+    read.check_problem(&p, Opt::Log).unwrap();
+    let mut again = Study::new(first.restart(params).unwrap(), 3).unwrap();
+    again.replay(&path, &read.session(1)).unwrap();
+    assert_eq!(again.asking().rounds(), inside.rounds());
+    assert!(again.done());
+    // One reply too many, or to another question, is refused.
+    let mut short = Study::new(first.restart(params).unwrap(), 1).unwrap();
+    let e = short.replay(&path, &read.session(1)).unwrap_err();
+    assert!(
+        matches!(
+            e,
+            RlspError::BadOption {
+                option: Opt::Log,
+                ..
+            }
+        ),
+        "{e}"
+    );
+    let other = Problem::by_name("room/default").unwrap();
+    assert!(read.check_problem(&other, Opt::Log).is_err());
+
+    // The log's answers are the likelihood terms the session's are: the
+    // inference with them equals the session's own rerun with its replies.
+    let (offset, scale) = nuts(100).combination.as_affine(&p.theta_spec);
+    let logged = read.answers(offset.clone(), scale, AnswerModel::default());
+    assert_eq!(logged.answered.len(), 3);
+    let with_log = RlspParams {
+        answers: Some(logged.clone()),
+        ..nuts(100)
+    };
+    let a = infer_with_answers(&p, &with_log, None).unwrap();
+    let b = infer_with_answers(&p, &nuts(100), Some(logged)).unwrap();
+    assert_eq!(a.theta(), b.theta());
+    let none = infer_with_answers(&p, &nuts(100), None).unwrap();
+    assert_ne!(a.theta(), none.theta());
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+#[test]
+fn cannot_tell_sets_the_question_aside_and_asks_another() {
+    let p = Problem::by_name("room/far-vase").unwrap();
+    let eval = EvaluationParams::default();
+    let params = AskParams::default();
+    let first = Asking::new(&p, &nuts(100), &eval, params).unwrap();
+    let mut study = Study::new(first.restart(params).unwrap(), 2).unwrap();
+    let asked = study.pending().unwrap().clone();
+    study.reply("Cannot-Tell", keep).unwrap();
+    assert_eq!(study.answered(), 0, "a skip is not an answer");
+    assert_eq!(study.skipped(), std::slice::from_ref(&asked));
+    let next = study.pending().unwrap();
+    assert_ne!(next.question, asked.question);
+    assert_eq!(study.asking().belief(), first.belief(), "nothing learnt");
+    // Unknown words are refused with the replies allowed.
+    let e = study.reply("maybe", keep).unwrap_err().to_string();
+    assert!(e.contains(CANNOT_TELL) && e.contains("maybe"), "{e}");
+}
