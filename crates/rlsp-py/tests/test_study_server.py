@@ -407,6 +407,28 @@ def test_400_answer_to_a_finished_session(study, tmp_path):
     assert [r["question"] for r in out[0]["rounds"]] == [r["question"] for r in done["rounds"]]
 
 
+def test_409_an_answer_to_another_round_answers_nothing(study, tmp_path):
+    """An answer naming its round (as the page sends it) is taken once: the
+    same request again, or one naming a later round, is a 409 with the
+    state, nothing logged."""
+    log = tmp_path / "answers.jsonl"
+    s = study(queries=2, log=log)
+    (x,) = s.sessions
+    first = x.state()
+    status, after = x.post({"choice": "A", "round": 1})
+    assert status == 200 and after["round"] == 2, after
+    lines = read_log(log)
+    for body in [{"choice": "A", "round": 1}, {"choice": "B", "round": 3}, {"choice": "B", "round": "2"}]:
+        status, value = x.post(body)
+        assert status == 409, (body, value)
+        assert value["state"] == after and "question" in value["error"]
+        assert read_log(log) == lines
+    assert x.state() == after != first
+    status, done = x.post({"choice": "B", "round": 2})
+    assert status == 200 and done["done"] is True
+    s.finish()
+
+
 # ------------------------------------------------------------------ 3. log
 
 

@@ -66,6 +66,14 @@ fn refuse(request: Request, status: u16, error: &str) {
 
 /// Answers one request.
 pub(crate) fn handle(shared: &Shared<'_, '_>, mut request: Request) {
+    // A body declared too large is refused before anything is read.
+    if request.body_length().is_some_and(|n| n > BODY_LIMIT) {
+        return refuse(
+            request,
+            413,
+            "the request is too large: send {\"choice\": ID}",
+        );
+    }
     // Compare the given token with every session's, all the way through,
     // so that timing tells nothing of which one came close.
     let given = token_of(&request).unwrap_or_default();
@@ -89,7 +97,7 @@ pub(crate) fn handle(shared: &Shared<'_, '_>, mut request: Request) {
             let _ = request.respond(with_headers(response, "text/html; charset=utf-8"));
         }
         (Method::Get, "/api/state") => {
-            let state = lock(shared, i).state.clone();
+            let state = state_of(shared, i);
             send_json(request, 200, &state);
         }
         (Method::Post, "/api/answer") => {
@@ -108,7 +116,10 @@ pub(crate) fn handle(shared: &Shared<'_, '_>, mut request: Request) {
                 .as_reader()
                 .take(BODY_LIMIT as u64 + 1)
                 .read_to_end(&mut body);
-            if read.is_err() || body.len() > BODY_LIMIT {
+            if read.is_err() {
+                return refuse(request, 400, "the request's body could not be read");
+            }
+            if body.len() > BODY_LIMIT {
                 return refuse(
                     request,
                     413,
@@ -129,6 +140,15 @@ pub(crate) fn handle(shared: &Shared<'_, '_>, mut request: Request) {
     }
 }
 
+/// Session `i`'s state as last rendered, behind its own lock: a request
+/// for it waits for no update.
+fn state_of(shared: &Shared<'_, '_>, i: usize) -> Value {
+    shared.states[i]
+        .lock()
+        .unwrap_or_else(std::sync::PoisonError::into_inner)
+        .clone()
+}
+
 fn lock<'a, 'p, 's>(
     shared: &'a Shared<'p, 's>,
     i: usize,
@@ -142,25 +162,42 @@ fn lock<'a, 'p, 's>(
 fn answer(shared: &Shared<'_, '_>, i: usize, body: &[u8]) -> (u16, Value) {
     let mut guard = lock(shared, i);
     let slot = &mut *guard;
-    let bad = |slot: &crate::Slot<'_>, status: u16, error: String| {
-        (status, json!({"error": error, "state": slot.state}))
+    let bad = |status: u16, error: String| {
+        (
+            status,
+            json!({"error": error, "state": state_of(shared, i)}),
+        )
     };
-    let choice = serde_json::from_slice::<Value>(body)
-        .ok()
+    let body = serde_json::from_slice::<Value>(body).ok();
+    let choice = body
+        .as_ref()
         .and_then(|v| v.get("choice").and_then(Value::as_str).map(str::to_string));
     let Some(choice) = choice else {
         return bad(
-            slot,
             400,
             "the body must be JSON {\"choice\": ID}, ID one of the question's choices".into(),
         );
     };
     if slot.error.is_some() {
         return bad(
-            slot,
             400,
             "the session ended with an error: no question is asked".into(),
         );
+    }
+    // An answer may say which question it answers (the page does): a
+    // second click, or a request sent again, then answers nothing else.
+    if let Some(r) = body.as_ref().and_then(|v| v.get("round")) {
+        let asked = slot.study.answered() + 1;
+        if slot.study.done() || r.as_u64() != Some(asked as u64) {
+            let now = match slot.study.done() {
+                true => "none (the study is done)".to_string(),
+                false => asked.to_string(),
+            };
+            return bad(
+                409,
+                format!("the answer is to question {r}, but the question asked is {now}"),
+            );
+        }
     }
     let log = shared.log.as_ref();
     let replied = slot.study.reply(&choice, |r| {
@@ -188,9 +225,9 @@ fn answer(shared: &Shared<'_, '_>, i: usize, body: &[u8]) -> (u16, Value) {
                 ..
             },
         )) => {
-            return bad(slot, 400, message(&e));
+            return bad(400, message(&e));
         }
-        Err(Kept::Log(e)) => return bad(slot, 500, message(&e)),
+        Err(Kept::Log(e)) => return bad(500, message(&e)),
         // The reply is logged but the update failed (the inference
         // running again): the session ends with the error, as a simulated
         // session would.
@@ -200,8 +237,10 @@ fn answer(shared: &Shared<'_, '_>, i: usize, body: &[u8]) -> (u16, Value) {
         }
     };
     let error = slot.error.as_ref().map(message);
-    slot.state = state::state(shared.problem, &slot.study, i + 1, error.as_deref());
-    let reply = slot.state.clone();
+    let reply = state::state(shared.problem, &slot.study, i + 1, error.as_deref());
+    *shared.states[i]
+        .lock()
+        .unwrap_or_else(std::sync::PoisonError::into_inner) = reply.clone();
     if slot.study.done() || slot.error.is_some() {
         shared.done[i].store(true, Ordering::Release);
     }

@@ -182,8 +182,6 @@ pub struct Finished<'p> {
 pub(crate) struct Slot<'p> {
     pub(crate) study: Study<'p>,
     pub(crate) error: Option<RlspError>,
-    /// The state as last rendered (the plan in it costs a planning pass).
-    pub(crate) state: serde_json::Value,
 }
 
 /// What the request handlers share.
@@ -195,6 +193,9 @@ pub(crate) struct Shared<'p, 's> {
     pub(crate) slots: Vec<Mutex<Slot<'s>>>,
     /// Whether each session is done, outside its lock.
     pub(crate) done: Vec<AtomicBool>,
+    /// Each session's state as last rendered (the plan in it costs a
+    /// planning pass), outside its lock.
+    pub(crate) states: Vec<Mutex<serde_json::Value>>,
     pub(crate) log: Option<Mutex<LogWriter>>,
     pub(crate) finished: AtomicBool,
 }
@@ -250,11 +251,7 @@ pub fn serve<'p>(
         if let (Some(old), Some(path)) = (&old, &options.log) {
             study.replay(path, &old.session(i + 1))?;
         }
-        slots.push(Slot {
-            state: state::state(problem, &study, i + 1, None),
-            study,
-            error: None,
-        });
+        slots.push(Slot { study, error: None });
     }
     let log = match &options.log {
         None => None,
@@ -269,6 +266,11 @@ pub fn serve<'p>(
         done: slots
             .iter()
             .map(|s| AtomicBool::new(s.study.done()))
+            .collect(),
+        states: slots
+            .iter()
+            .enumerate()
+            .map(|(i, s)| Mutex::new(state::state(problem, &s.study, i + 1, None)))
             .collect(),
         slots: slots.into_iter().map(Mutex::new).collect(),
         log: log.map(Mutex::new),
@@ -344,6 +346,14 @@ impl Shared<'_, '_> {
     }
 }
 
+/// Answers one request; a panic in it (a bug) costs that request its
+/// response, not the study.
+fn handle_caught(shared: &Shared<'_, '_>, request: tiny_http::Request) {
+    let _ = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| {
+        http::handle(shared, request);
+    }));
+}
+
 /// Listens, tells `ready` the URLs, and answers requests on a few threads
 /// until every session is done (or `stop` says so).
 fn run(
@@ -378,27 +388,50 @@ fn run(
     // inference holds that person's session, not the others'.
     let workers = shared.slots.len().clamp(2, 8);
     let server = &server;
+    let failed = Mutex::new(None);
     std::thread::scope(|scope| {
-        for worker in 0..workers {
-            scope.spawn(move || {
+        for _ in 0..workers {
+            scope.spawn(|| {
                 while !shared.finished.load(Ordering::Acquire) {
                     match server.recv_timeout(Duration::from_millis(50)) {
-                        Ok(Some(request)) => http::handle(shared, request),
+                        Ok(Some(request)) => handle_caught(shared, request),
                         Ok(None) => {}
-                        Err(_) => break,
-                    }
-                    if worker == 0 && stop() {
-                        shared.finished.store(true, Ordering::Release);
+                        Err(e) => {
+                            // The server accepts no more connections: stop,
+                            // and say why.
+                            *failed
+                                .lock()
+                                .unwrap_or_else(std::sync::PoisonError::into_inner) =
+                                Some(e.to_string());
+                            shared.finished.store(true, Ordering::Release);
+                        }
                     }
                 }
                 // Requests that came in while the last answer was taken
                 // get their answer (the study is done) before the server
                 // goes.
                 while let Ok(Some(request)) = server.try_recv() {
-                    http::handle(shared, request);
+                    handle_caught(shared, request);
                 }
             });
         }
+        // The calling thread asks `stop` (Python's signal check runs on
+        // the thread that called it, the interpreter's main one).
+        while !shared.finished.load(Ordering::Acquire) {
+            std::thread::sleep(Duration::from_millis(50));
+            if stop() {
+                shared.finished.store(true, Ordering::Release);
+            }
+        }
     });
+    if let Some(why) = failed
+        .into_inner()
+        .unwrap_or_else(std::sync::PoisonError::into_inner)
+    {
+        return Err(said(
+            Opt::Port,
+            format!("{}: the server stopped accepting connections ({why}); the answers given are in the log", options.port),
+        ));
+    }
     Ok(())
 }

@@ -69,6 +69,13 @@ pub fn serve<'p>(
             let _ = writeln!(out, "{url}");
         }
         let _ = out.flush();
+        // Standard output may be a file (`--json > result.json`): say the
+        // URLs where the person starting the study reads too.
+        if !std::io::IsTerminal::is_terminal(&std::io::stdout()) {
+            for url in urls {
+                eprintln!("{url}");
+            }
+        }
     }, || false)
     .map_err(|e| super::infer::diverged(e, args))?;
     let mut values = Vec::new();

@@ -31,8 +31,8 @@ impl PyProblem {
     ///         "browser" serves the questions on a web page (as ``rlsp ask
     ///         --answers browser``): the page's URL (one per session) is
     ///         printed first, and the call returns when every session is
-    ///         done (the GIL is released meanwhile; from a notebook, see
-    ///         ``rlsp.widgets.AskWidget``).
+    ///         done (the GIL is released meanwhile; Ctrl-C stops it with
+    ///         ``KeyboardInterrupt``, the answers given kept in the log).
     ///     host: with "browser", the address served on (default:
     ///         127.0.0.1; another warns).
     ///     port: with "browser", the port (default: 0, a free one).

@@ -238,7 +238,13 @@ fn the_default_texts_are_the_defaults() {
     for opt in Opt::ALL {
         if !matches!(
             opt,
-            Opt::Theta | Opt::ThetaAlice | Opt::Reward | Opt::MaxHorizon
+            Opt::Theta
+                | Opt::ThetaAlice
+                | Opt::Reward
+                | Opt::MaxHorizon
+                | Opt::Log
+                | Opt::Resume
+                | Opt::AnswerLog
         ) {
             assert!(default_text(opt).is_some(), "{opt:?} has no default text");
         }

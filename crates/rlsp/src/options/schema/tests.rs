@@ -5,7 +5,12 @@ use super::*;
 fn every_option_is_declared_in_order() {
     for (d, opt) in DECLARATIONS.iter().zip(Opt::ALL) {
         assert_eq!(d.opt, opt);
-        assert!(!d.help.is_empty() && !d.value_name.is_empty(), "{opt:?}");
+        // A switch takes no value, so it has no value name.
+        let switch = matches!(d.kind, Kind::Switch);
+        assert!(
+            !d.help.is_empty() && (switch || !d.value_name.is_empty()),
+            "{opt:?}"
+        );
         // A default is stated once: by default_text, not in the help.
         if crate::options::default_text(opt).is_some() {
             assert!(!d.help.contains("[default"), "{opt:?}");
