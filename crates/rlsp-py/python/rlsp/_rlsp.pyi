@@ -718,6 +718,7 @@ class Problem:
         log: Optional[Union[str, PathLike[str]]] = None,
         resume: bool = False,
         sessions: Optional[int] = None,
+        on_ready: Optional[Callable[[List[str]], Any]] = None,
         progress: bool = False,
     ) -> Union[AskResult, List[AskResult]]:
         """Asks the questions worth most, each reply updating the posterior.

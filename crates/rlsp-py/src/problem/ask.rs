@@ -43,6 +43,9 @@ impl PyProblem {
     ///         and go on from there.
     ///     sessions: with "browser", how many people answer at once, each
     ///         with their own URL and posterior (default: 1).
+    ///     on_ready: with "browser", a callable given the list of URLs
+    ///         once the page is served, instead of printing them (a
+    ///         notebook widget shows them in a frame).
     ///     acquisition: "evoi", "information", "volume" or "random"
     ///         (default: evoi).
     ///     questions: "comparisons", "features" or "both" (default: both).
@@ -72,7 +75,7 @@ impl PyProblem {
     ///     Each of them, and an error of the inference run again, carries
     ///     a ``partial`` attribute: the result so far (no answer already
     ///     given is lost).
-    #[pyo3(signature = (queries=None, *, answer=None, acquisition=None, questions=None, candidates=None, risk=None, inference=None, draws=None, tune=None, chains=None, seed=None, learning_rate=None, steps=None, tolerance=None, init=None, samples=None, burn_in=None, step_size=None, start=None, horizon=None, temperature=None, prior=None, prior_std=None, host=None, port=None, log=None, resume=false, sessions=None, progress=false))]
+    #[pyo3(signature = (queries=None, *, answer=None, acquisition=None, questions=None, candidates=None, risk=None, inference=None, draws=None, tune=None, chains=None, seed=None, learning_rate=None, steps=None, tolerance=None, init=None, samples=None, burn_in=None, step_size=None, start=None, horizon=None, temperature=None, prior=None, prior_std=None, host=None, port=None, log=None, resume=false, sessions=None, on_ready=None, progress=false))]
     #[allow(clippy::too_many_arguments)]
     fn ask<'py>(
         &self,
@@ -105,6 +108,7 @@ impl PyProblem {
         log: Option<&Bound<'py, PyAny>>,
         resume: bool,
         sessions: Option<Whole>,
+        on_ready: Option<Py<PyAny>>,
         progress: bool,
     ) -> PyResult<Py<PyAny>> {
         let posterior = PosteriorArgs {
@@ -140,6 +144,11 @@ impl PyProblem {
         let p = &self.inner;
         let (params, ask_params, n) = opts.resolve(p).map_err(lib_error)?;
         let browser = super::ask_browser::is_browser(answer.as_ref())?;
+        if on_ready.is_some() && !browser {
+            return Err(crate::convert::invalid(
+                "on_ready= applies with answer=\"browser\" only (it is given the page's URLs)",
+            ));
+        }
         let study = rlsp_serve::StudyOptions {
             host,
             port: count_opt("port", port)?,
@@ -155,7 +164,14 @@ impl PyProblem {
         if let Some(serve) = study.resolve(browser, answers).map_err(lib_error)? {
             let eval = EvaluationParams::default();
             let first = || Asking::new(p, &params, &eval, ask_params);
-            return super::ask_browser::serve(py, p, (n, ask_params.seed), first, &serve, progress);
+            return super::ask_browser::serve(
+                py,
+                p,
+                (n, ask_params.seed),
+                first,
+                (&serve, on_ready),
+                progress,
+            );
         }
         let mut person = match &answer {
             Some(_) => None,

@@ -36,7 +36,7 @@ pub(super) fn serve<'p>(
     p: &'p Problem,
     (queries, seed): (usize, u64),
     first: impl FnOnce() -> rlsp::Result<Asking<'p>> + Send,
-    options: &rlsp_serve::ServeOptions,
+    (options, on_ready): (&rlsp_serve::ServeOptions, Option<Py<PyAny>>),
     progress: bool,
 ) -> PyResult<Py<PyAny>> {
     // The interrupt, once Python has seen it (checking clears it).
@@ -50,14 +50,22 @@ pub(super) fn serve<'p>(
             first,
             |urls| {
                 Python::attach(|py| {
+                    for warning in options.warnings() {
+                        let text = crate::options::KEYWORDS.respell(&warning);
+                        let _ = py
+                            .import("warnings")
+                            .and_then(|w| w.call_method1("warn", (text,)));
+                    }
+                    if let Some(on_ready) = &on_ready {
+                        // Its error would stop nothing: the study is
+                        // served all the same; show it as Python would.
+                        if let Err(e) = on_ready.call1(py, (urls.to_vec(),)) {
+                            e.print(py);
+                        }
+                        return;
+                    }
                     let print = py.import("builtins").and_then(|b| b.getattr("print"));
                     if let Ok(print) = print {
-                        for warning in options.warnings() {
-                            let text = crate::options::KEYWORDS.respell(&warning);
-                            let _ = py
-                                .import("warnings")
-                                .and_then(|w| w.call_method1("warn", (text,)));
-                        }
                         for url in urls {
                             let kwargs = pyo3::types::PyDict::new(py);
                             let _ = kwargs.set_item("flush", true);
