@@ -11,7 +11,7 @@ rm -rf target/python-api
 # The package and its submodules; rlsp.torch where PyTorch is installed.
 modules=(rlsp rlsp.simulators rlsp.simulators.minigrid rlsp.simulators.toy_text rlsp.simulators.enumeration
          rlsp.simulators.attributes rlsp.simulators.reward rlsp.simulators.export
-         rlsp.jax rlsp.experiments.rooms rlsp.experiments.minigrid rlsp.experiments.nonlinear)
+         rlsp.jax rlsp.widgets rlsp.experiments.rooms rlsp.experiments.minigrid rlsp.experiments.nonlinear)
 if "$venv/bin/python" -c "import torch" 2>/dev/null; then
     modules+=(rlsp.torch)
 fi

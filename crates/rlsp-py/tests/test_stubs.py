@@ -28,7 +28,7 @@ def test_the_stubs_match_the_module(tmp_path):
 def test_the_python_modules_type_check(tmp_path):
     # rlsp.torch is checked only where PyTorch is installed (mypy follows
     # its imports).
-    modules = ["-p", "rlsp.simulators", "-p", "rlsp.experiments", "-m", "rlsp.jax"]
+    modules = ["-p", "rlsp.simulators", "-p", "rlsp.experiments", "-m", "rlsp.jax", "-m", "rlsp.widgets"]
     try:
         import torch  # noqa: F401
 

@@ -152,3 +152,83 @@ fn cannot_tell_sets_the_question_aside_and_asks_another() {
     let e = study.reply("maybe", keep).unwrap_err().to_string();
     assert!(e.contains(CANNOT_TELL) && e.contains("maybe"), "{e}");
 }
+
+/// NUTS rerun warm (from the earlier posterior's draws, a fifth of the
+/// warm-up) samples the same posterior as a cold run: the means agree
+/// within Monte Carlo error (each mean's standard error from its bulk
+/// effective sample size), the chains mix (R-hat), and the warm run needs
+/// fewer gradients.
+#[test]
+fn a_warm_rerun_samples_what_a_cold_one_does() {
+    use rlsp::evaluation::{infer_warm, InferenceOutcome};
+    use rlsp::inference::{Answered, Answers, Question, WarmStart};
+    let p = Problem::by_name("room/far-vase").unwrap();
+    let params = nuts(1000);
+    let InferenceOutcome::Nuts { chains: first, .. } = infer_warm(&p, &params, None, None).unwrap()
+    else {
+        panic!("nuts")
+    };
+    let (offset, scale) = params.combination.as_affine(&p.theta_spec);
+    // She prefers the path that leaves the vase alone, twice.
+    let answers = Answers {
+        offset,
+        scale,
+        model: AnswerModel::default(),
+        answered: vec![
+            Answered {
+                question: Question::Compare {
+                    difference: vec![17.0, 0.0, -19.0, 16.0],
+                },
+                reply: 1,
+            },
+            Answered {
+                question: Question::Feature { feature: 0 },
+                reply: 1,
+            },
+        ],
+    };
+    let s = first.summary();
+    let d = p.mdp().n_features();
+    let values = first.values();
+    let per_chain = first.n_draws() * d;
+    let warm = WarmStart {
+        centre: s.mean.clone(),
+        scale: s.std.clone(),
+        starts: (0..first.n_chains())
+            .map(|c| values[(c + 1) * per_chain - d..(c + 1) * per_chain].to_vec())
+            .collect(),
+        step_size: None,
+    };
+    let run = |warm: Option<&WarmStart>| match infer_warm(&p, &params, Some(answers.clone()), warm)
+        .unwrap()
+    {
+        InferenceOutcome::Nuts { chains, .. } => chains,
+        _ => panic!("nuts"),
+    };
+    let cold = run(None);
+    let hot = run(Some(&warm));
+    let (c, h) = (cold.summary(), hot.summary());
+    for j in 0..d {
+        let se = (c.std[j].powi(2) / c.ess_bulk[j] + h.std[j].powi(2) / h.ess_bulk[j]).sqrt();
+        assert!(
+            (c.mean[j] - h.mean[j]).abs() < 4.0 * se,
+            "feature {j}: cold {} warm {} (se {se})",
+            c.mean[j],
+            h.mean[j]
+        );
+        assert!(h.rhat[j] < 1.05, "feature {j}: R-hat {}", h.rhat[j]);
+        assert!(
+            (h.std[j] / c.std[j] - 1.0).abs() < 0.25,
+            "feature {j}: spread"
+        );
+    }
+    // The answers moved the posterior (the test could tell a warm run that
+    // ignored them).
+    assert!(
+        c.mean[0] < s.mean[0] - 0.05,
+        "{} vs {}",
+        c.mean[0],
+        s.mean[0]
+    );
+    assert!(hot.gradient_evaluations() < cold.gradient_evaluations());
+}

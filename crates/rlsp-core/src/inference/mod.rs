@@ -38,7 +38,7 @@ pub use counts::{FeatureCounts, MAX_COUNT_ENTRIES};
 pub use initial::Initial;
 pub use joint::{JointPosterior, TaskPrior, JOINT_PARALLEL_MIN};
 pub use laplace::{hessian, laplace, laplace_log_evidence, LaplaceApproximation};
-pub use nuts::{Nuts, NutsParams, NutsSamples, MAX_CHAINS, MAX_TREE_DEPTH};
+pub use nuts::{warm_tune, Nuts, NutsParams, NutsSamples, WarmStart, MAX_CHAINS, MAX_TREE_DEPTH};
 pub use past::{Marginals, MostLikelyPast, Past, MAX_PAST_ENTRIES};
 pub use posterior::Posterior;
 pub use prior::{Prior, PriorFamily};

@@ -151,11 +151,72 @@ impl Nuts {
         })
     }
 
+    /// [`Nuts::run`] from a warm start (its warm-up as these parameters
+    /// say: [`warm_tune`] of a cold one's is enough).
+    ///
+    /// # Errors
+    /// As [`Nuts::run`]; [`RlspError::OutOfRange`] for a warm start whose
+    /// lengths are not the posterior's or whose scale is not positive and
+    /// finite.
+    pub fn run_warm<P: Posterior>(&self, problem: &P, warm: &WarmStart) -> Result<NutsSamples> {
+        let dim = problem.dim();
+        let bad = |what: &'static str| RlspError::OutOfRange {
+            what,
+            bound: format!("{dim} finite values (the posterior's dimension)"),
+            value: f64::NAN,
+        };
+        if warm.centre.len() != dim || !warm.centre.iter().all(|c| c.is_finite()) {
+            return Err(bad("a warm start's centre"));
+        }
+        if warm.scale.len() != dim || !warm.scale.iter().all(|s| s.is_finite() && *s > 0.0) {
+            return Err(bad("a warm start's scale"));
+        }
+        if warm.starts.is_empty() || warm.starts.iter().any(|s| s.len() != dim) {
+            return Err(bad("a warm start's starting points"));
+        }
+        let in_flight = self.params.chains.min(rayon::current_num_threads()) as u128;
+        crate::memory::check(
+            &format!("the gradient tables of {in_flight} NUTS chains at once"),
+            in_flight * problem.gradient_bytes(),
+            "use fewer chains (or threads), a shorter horizon or a smaller problem",
+        )?;
+        let mut out = self.run_target_with(dim, warm.step_size, |chain| {
+            let theta = &warm.starts[chain % warm.starts.len()];
+            let z = theta
+                .iter()
+                .zip(warm.centre.iter().zip(&warm.scale))
+                .map(|(t, (c, s))| (t - c) / s)
+                .collect();
+            let target = Scaled {
+                inner: Own(problem.clone()),
+                centre: warm.centre.clone(),
+                scale: warm.scale.clone(),
+                theta: vec![0.0; dim],
+            };
+            (target, z)
+        })?;
+        for (k, v) in out.values.iter_mut().enumerate() {
+            let j = k % dim;
+            *v = warm.centre[j] + warm.scale[j] * *v;
+        }
+        Ok(out)
+    }
+
     /// Runs one chain per index on any target; `make` gives chain `c` its
     /// density and starting point.
     fn run_target<T: Target>(
         &self,
         n_features: usize,
+        make: impl Fn(usize) -> (T, Vec<f64>) + Sync,
+    ) -> Result<NutsSamples> {
+        self.run_target_with(n_features, None, make)
+    }
+
+    /// [`Nuts::run_target`] with a first step size to try.
+    fn run_target_with<T: Target>(
+        &self,
+        n_features: usize,
+        step_size: Option<f64>,
         make: impl Fn(usize) -> (T, Vec<f64>) + Sync,
     ) -> Result<NutsSamples> {
         let p = self.params;
@@ -171,7 +232,7 @@ impl Nuts {
             .map(|c| {
                 scope.run(|| {
                     let (target, start) = make(c);
-                    run_chain(&p, c, target, &start, &task)
+                    run_chain(&p, c, target, &start, step_size, &task)
                 })
             })
             .collect();
@@ -197,6 +258,57 @@ impl Nuts {
         }
         out.values = values;
         Ok(out)
+    }
+}
+
+/// Where a rerun of NUTS on a posterior close to one already sampled
+/// starts (a warm start): the sampler runs in coordinates `z` with theta =
+/// `centre + scale * z`, so the earlier posterior's spread preconditions it
+/// as an adapted diagonal mass matrix would; each chain starts at one of
+/// `starts` (theta values from the earlier posterior), with `step_size`
+/// as the step size adaptation's first guess where given. Draws are
+/// returned as theta: the map is linear with a constant Jacobian, so the
+/// target is the same posterior, exactly.
+#[derive(Clone, Debug, PartialEq)]
+pub struct WarmStart {
+    /// The earlier posterior's centre, one per coordinate.
+    pub centre: Vec<f64>,
+    /// Its spread, one positive value per coordinate.
+    pub scale: Vec<f64>,
+    /// Chain `c` starts at `starts[c % starts.len()]`.
+    pub starts: Vec<Vec<f64>>,
+    /// The first step size tried (in `z`), if known.
+    pub step_size: Option<f64>,
+}
+
+/// The warm-up a warm start needs: a fifth of a cold start's, at least 50
+/// draws (never more than the cold one).
+pub fn warm_tune(tune: usize) -> usize {
+    (tune / 5).max(50).min(tune)
+}
+
+/// A log density in a warm start's coordinates.
+struct Scaled<T> {
+    inner: T,
+    centre: Vec<f64>,
+    scale: Vec<f64>,
+    theta: Vec<f64>,
+}
+
+impl<T: Target> Target for Scaled<T> {
+    fn log_density(&mut self, z: &[f64], gradient: &mut [f64]) -> Result<f64> {
+        for (t, ((c, s), z)) in self
+            .theta
+            .iter_mut()
+            .zip(self.centre.iter().zip(&self.scale).zip(z))
+        {
+            *t = c + s * z;
+        }
+        let lp = self.inner.log_density(&self.theta, gradient)?;
+        for (g, s) in gradient.iter_mut().zip(&self.scale) {
+            *g *= s;
+        }
+        Ok(lp)
     }
 }
 
@@ -337,6 +449,7 @@ fn run_chain<T: Target>(
     chain: usize,
     target: T,
     start: &[f64],
+    step_size: Option<f64>,
     task: &crate::progress::Task,
 ) -> Result<ChainRun> {
     let dim = start.len();
@@ -346,7 +459,7 @@ fn run_chain<T: Target>(
         dim,
         counters: state.clone(),
     };
-    let settings = DiagNutsSettings {
+    let mut settings = DiagNutsSettings {
         num_tune: p.tune as u64,
         num_draws: p.draws as u64,
         maxdepth: p.max_depth,
@@ -354,6 +467,9 @@ fn run_chain<T: Target>(
         seed: p.seed,
         ..Default::default()
     };
+    if let Some(step) = step_size.filter(|s| s.is_finite() && *s > 0.0) {
+        settings.adapt_options.step_size_settings.initial_step = step;
+    }
     let fatal = |e| -> RlspError {
         let kept = state
             .lock()

@@ -31,7 +31,7 @@ pub use method::{
     AUP_WEIGHT, DEVIATION_WEIGHT, JOINT_STEPS, METHOD_NAMES, REACHABILITY_WEIGHT, TASK_PRIOR_STD,
 };
 pub use plans::{Outcome, Planner};
-pub use reward::{infer, infer_with_answers, posterior, robot_reward, RobotReward};
+pub use reward::{infer, infer_warm, infer_with_answers, posterior, robot_reward, RobotReward};
 pub use risk::{cautious_plan, CautiousChoice, Risk, RISK_PLAN_DRAWS};
 
 /// How the robot's evaluation is run; `Default` is the paper's.

@@ -4,6 +4,7 @@ use super::method::{Combination, InferenceOutcome, Method, RlspParams};
 use super::EvaluationParams;
 use crate::error::{finite, Result, RlspError};
 use crate::inference::InferenceProblem;
+use crate::inference::{warm_tune, Nuts, NutsParams, WarmStart};
 use crate::penalties::{
     attainable_utility, feature_deviation, relative_reachability_with, Penalty,
 };
@@ -45,6 +46,22 @@ pub fn infer_with_answers(
     params: &RlspParams,
     answers: Option<crate::inference::Answers>,
 ) -> Result<InferenceOutcome> {
+    infer_warm(problem, params, answers, None)
+}
+
+/// [`infer_with_answers`] with NUTS started warm ([`WarmStart`]: from the
+/// draws of a posterior close to this one, with [`warm_tune`] of the
+/// warm-up), where the inference is NUTS and `warm` is given; as
+/// [`infer_with_answers`] otherwise.
+///
+/// # Errors
+/// As [`infer_with_answers`], and a warm start that does not fit.
+pub fn infer_warm(
+    problem: &Problem,
+    params: &RlspParams,
+    answers: Option<crate::inference::Answers>,
+    warm: Option<&WarmStart>,
+) -> Result<InferenceOutcome> {
     if let Combination::Frame { .. } = params.combination {
         return Err(crate::error::invalid(
             crate::Opt::Combine,
@@ -63,6 +80,17 @@ pub fn infer_with_answers(
     };
     if let Some(a) = answers {
         inference = inference.with_answers(a)?;
+    }
+    if let (Some(warm), super::Inference::Nuts(n)) = (warm, params.inference) {
+        let short = NutsParams {
+            tune: warm_tune(n.tune),
+            ..n
+        };
+        let chains = Nuts::new(short)?.run_warm(&inference, warm)?;
+        return Ok(InferenceOutcome::Nuts {
+            mean: chains.mean(),
+            chains,
+        });
     }
     super::joint::run(&inference, params.inference)
 }

@@ -140,6 +140,42 @@ impl Belief {
     }
 }
 
+impl Belief {
+    /// Where NUTS may rerun from on a posterior near this belief (after a
+    /// reply reweighted it): the weighted centre and spread of theta's
+    /// draws, and `chains` draws picked by weight to start the chains at.
+    /// `None` when no draw keeps any weight.
+    pub(crate) fn warm_start(&self, chains: usize) -> Option<crate::inference::WarmStart> {
+        let d = self.n_features;
+        let total: f64 = self.weights.iter().sum();
+        if !(total > 0.0 && total.is_finite()) {
+            return None;
+        }
+        let w: Vec<f64> = self.weights.iter().map(|x| x / total).collect();
+        let centre = weighted_mean(&self.alice, &w, d);
+        let mut var = vec![0.0; d];
+        for (row, wi) in self.alice.chunks_exact(d).zip(&w) {
+            for ((v, x), c) in var.iter_mut().zip(row).zip(&centre) {
+                *v += wi * (x - c) * (x - c);
+            }
+        }
+        // A coordinate the draws hardly spread along keeps a floor: the
+        // preconditioner must not squeeze it to nothing (the sampler's own
+        // adaptation then finds its spread).
+        let scale = var.iter().map(|v| v.sqrt().max(1e-3)).collect();
+        let starts = crate::evaluation::plans::systematic(&w, chains.max(1))
+            .into_iter()
+            .map(|i| self.alice[i * d..(i + 1) * d].to_vec())
+            .collect();
+        Some(crate::inference::WarmStart {
+            centre,
+            scale,
+            starts,
+            step_size: None,
+        })
+    }
+}
+
 /// sum_i w_i rows_i over `[n, d]` rows.
 pub(crate) fn weighted_mean(rows: &[f64], weights: &[f64], d: usize) -> Vec<f64> {
     let mut mean = vec![0.0; d];

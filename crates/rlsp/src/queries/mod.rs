@@ -36,8 +36,8 @@ pub use words::{feature_meaning, outcome_words, CountWords};
 
 use crate::error::{invalid, Result, RlspError};
 use crate::evaluation::{
-    evaluate, infer_with_answers, posterior_draws, EvaluationParams, Inference, Method, Outcome,
-    Planner, Risk, RlspParams, LAPLACE_DRAWS,
+    evaluate, posterior_draws, EvaluationParams, Inference, Method, Outcome, Planner, Risk,
+    RlspParams, LAPLACE_DRAWS,
 };
 use crate::inference::{AnswerModel, Answered, Answers, Question};
 use crate::problems::Problem;
@@ -156,7 +156,7 @@ impl<'p> Asking<'p> {
         }
         let planner = Planner::new(problem, evaluation)?;
         let (offset, scale) = rlsp.combination.as_affine(&problem.theta_spec);
-        let draws = draws_of(problem, rlsp, None)?;
+        let draws = draws_of(problem, rlsp, None, None)?;
         let best = match problem.true_theta() {
             Ok(t) => Some(evaluate(problem, &Method::Theta(t.to_vec()), evaluation)?.achieved),
             Err(_) => None,
@@ -445,8 +445,15 @@ impl<'p> Asking<'p> {
                 model,
                 answered: self.answered.clone(),
             };
+            // NUTS reruns warm, from the reweighted draws: they already
+            // lie near the new posterior.
+            let chains = match self.rlsp.inference {
+                Inference::Nuts(n) => n.chains,
+                _ => 1,
+            };
+            let warm = self.belief.warm_start(chains);
             let draws = self.reruns.draws(answers, |a| {
-                draws_of(self.problem, &self.rlsp, Some(a.clone()))
+                draws_of(self.problem, &self.rlsp, Some(a.clone()), warm.as_ref())
             })?;
             self.belief = Belief::new(draws.to_vec(), &self.offset, self.scale)?;
         }
@@ -482,8 +489,13 @@ impl<'p> Asking<'p> {
 
 /// The posterior draws of theta_Alice RLSP's inference gives, with the
 /// answers so far as a likelihood term.
-fn draws_of(problem: &Problem, rlsp: &RlspParams, answers: Option<Answers>) -> Result<Vec<f64>> {
-    let outcome = infer_with_answers(problem, rlsp, answers)?;
+fn draws_of(
+    problem: &Problem,
+    rlsp: &RlspParams,
+    answers: Option<Answers>,
+    warm: Option<&crate::inference::WarmStart>,
+) -> Result<Vec<f64>> {
+    let outcome = crate::evaluation::infer_warm(problem, rlsp, answers, warm)?;
     posterior_draws(&outcome, LAPLACE_DRAWS, 0).ok_or_else(|| {
         invalid(
             Opt::Inference,
