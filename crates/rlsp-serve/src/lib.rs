@@ -409,8 +409,10 @@ fn run(
                 }
                 // Requests that came in while the last answer was taken
                 // get their answer (the study is done) before the server
-                // goes.
-                while let Ok(Some(request)) = server.try_recv() {
+                // goes: until none has come for a tenth of a second (a
+                // connection's request reaches the queue only once its
+                // thread has read it).
+                while let Ok(Some(request)) = server.recv_timeout(Duration::from_millis(100)) {
                     handle_caught(shared, request);
                 }
             });
