@@ -265,7 +265,7 @@ const API: rlsp::option::Spelling = rlsp::option::Spelling {
 };
 
 /// An error in the library's words, options in the API's spelling.
-fn message(e: &RlspError) -> String {
+pub(crate) fn message(e: &RlspError) -> String {
     e.render(&API)
 }
 

@@ -75,6 +75,12 @@ impl ServeOptions {
                 self.host
             ));
         }
+        if matches!(self.host.parse::<std::net::IpAddr>(), Ok(ip) if ip.is_unspecified()) {
+            w.push(format!(
+                "`host` {}: the printed URLs name {0}, which listens on every address; give participants this machine's own address in its place",
+                self.host
+            ));
+        }
         if self.log.is_none() {
             w.push("no `log`: the answers are kept only in this process (give `log` to keep each one on disk as it is given)".into());
         }
@@ -248,10 +254,23 @@ pub fn serve<'p>(
     let mut slots = Vec::with_capacity(options.sessions);
     for i in 0..options.sessions {
         let mut study = Study::new(first.restart(*first.params())?, queries)?;
+        let mut error = None;
         if let (Some(old), Some(path)) = (&old, &options.log) {
-            study.replay(path, &old.session(i + 1))?;
+            match study.replay(path, &old.session(i + 1)) {
+                Ok(()) => {}
+                // A log made with other settings is refused at start.
+                Err(
+                    e @ RlspError::BadOption {
+                        option: Opt::Log, ..
+                    },
+                ) => return Err(e),
+                // A session that ended with an error (the inference run
+                // again failing on a reply) ends so again: the others go
+                // on.
+                Err(e) => error = Some(e),
+            }
         }
-        slots.push(Slot { study, error: None });
+        slots.push(Slot { study, error });
     }
     let log = match &options.log {
         None => None,
@@ -265,12 +284,15 @@ pub fn serve<'p>(
             .collect::<Result<_>>()?,
         done: slots
             .iter()
-            .map(|s| AtomicBool::new(s.study.done()))
+            .map(|s| AtomicBool::new(s.study.done() || s.error.is_some()))
             .collect(),
         states: slots
             .iter()
             .enumerate()
-            .map(|(i, s)| Mutex::new(state::state(problem, &s.study, i + 1, None)))
+            .map(|(i, s)| {
+                let error = s.error.as_ref().map(http::message);
+                Mutex::new(state::state(problem, &s.study, i + 1, error.as_deref()))
+            })
             .collect(),
         slots: slots.into_iter().map(Mutex::new).collect(),
         log: log.map(Mutex::new),

@@ -367,7 +367,19 @@ impl LogWriter {
     /// [`crate::RlspError::BadOption`] on [`Opt::Log`]: it cannot be
     /// written.
     pub fn resume(path: &Path, header: &LogHeader) -> Result<Self> {
-        Self::open(path, header.features.clone())
+        let mut writer = Self::open(path, header.features.clone())?;
+        // A log whose last line lacks its newline (edited by hand) gets
+        // one, so that the next answer starts a line of its own.
+        let ends = std::fs::read(path).map_err(|e| {
+            said(
+                Opt::Log,
+                format!("{}: cannot be read ({e})", path.display()),
+            )
+        })?;
+        if ends.last().is_some_and(|&b| b != b'\n') {
+            writer.raw(b"\n")?;
+        }
+        Ok(writer)
     }
 
     fn open(path: &Path, names: Vec<String>) -> Result<Self> {
@@ -401,13 +413,23 @@ impl LogWriter {
     fn line(&mut self, value: &Value) -> Result<()> {
         let mut bytes = value.to_string().into_bytes();
         bytes.push(b'\n');
+        self.raw(&bytes)
+    }
+
+    /// Appends `bytes` and flushes them to disk; on a failure the file is
+    /// cut back to where it was, so that no part of a line stays.
+    fn raw(&mut self, bytes: &[u8]) -> Result<()> {
+        let before = self.file.metadata().map(|m| m.len()).ok();
         // One write of the whole line (the file is opened to append), then
         // to the disk itself: a process killed after this returns has kept
         // it.
         self.file
-            .write_all(&bytes)
+            .write_all(bytes)
             .and_then(|()| self.file.sync_data())
             .map_err(|e| {
+                if let Some(len) = before {
+                    let _ = self.file.set_len(len);
+                }
                 said(
                     Opt::Log,
                     format!("{}: cannot be written ({e})", self.path.display()),
