@@ -61,8 +61,9 @@ pub fn bench_queries(json_out: bool) -> Result<()> {
             "planning_seconds": total - valuing,
         }));
     }
+    let rerun = bench_rerun(&p)?;
     if json_out {
-        return crate::print_json(&json!({"problem": PROBLEM, "rows": rows}));
+        return crate::print_json(&json!({"problem": PROBLEM, "rows": rows, "rerun": rerun}));
     }
     println!("{PROBLEM}: choosing the next question ({draws} posterior draws; medians over a second each)");
     println!(
@@ -79,5 +80,72 @@ pub fn bench_queries(json_out: bool) -> Result<()> {
             r["choose_seconds"].as_f64().unwrap_or_default(),
         );
     }
+    println!(
+        "\nthe inference run again with one answer (NUTS, 4 chains x 1,000 draws; alternated, {} runs each):",
+        RERUNS
+    );
+    println!(
+        "{:<6} {:>10} {:>12} {:>10}",
+        "start", "seconds", "gradients", "warm-up"
+    );
+    for r in rerun.as_array().into_iter().flatten() {
+        println!(
+            "{:<6} {:>10.2} {:>12} {:>10}",
+            r["start"].as_str().unwrap_or_default(),
+            r["seconds"].as_f64().unwrap_or_default(),
+            r["gradients"].as_u64().unwrap_or_default(),
+            r["tune"].as_u64().unwrap_or_default(),
+        );
+    }
     Ok(())
+}
+
+/// Runs of each start the rerun comparison alternates.
+const RERUNS: usize = 2;
+
+/// The inference run again after one answer (the first candidate
+/// comparison, answered A) at the default NUTS settings, cold (from the
+/// prior, the full warm-up) and warm (from the posterior before the
+/// answer), alternated: the best seconds of each and its gradients.
+fn bench_rerun(p: &Problem) -> Result<serde_json::Value> {
+    use rlsp::evaluation::{infer_warm, InferenceOutcome};
+    use rlsp::inference::{warm_tune, AnswerModel, Answered, Answers};
+    let nuts = NutsParams::default();
+    let rlsp = RlspParams {
+        inference: Inference::Nuts(nuts),
+        ..RlspParams::default()
+    };
+    let mut start = Asking::new(p, &rlsp, &EvaluationParams::default(), AskParams::default())?;
+    let Some(query) = start.next_query()? else {
+        anyhow::bail!("{PROBLEM}: no question to answer");
+    };
+    let (offset, scale) = rlsp.combination.as_affine(&p.theta_spec);
+    let answers = Answers {
+        offset,
+        scale,
+        model: AnswerModel::default(),
+        answered: vec![Answered {
+            question: query.question,
+            reply: 0,
+        }],
+    };
+    let warm = start.belief().warm_start(nuts.chains);
+    let mut best = [(f64::INFINITY, 0u64); 2];
+    for _ in 0..RERUNS {
+        for (k, w) in [None, warm.as_ref()].into_iter().enumerate() {
+            let began = std::time::Instant::now();
+            let outcome = infer_warm(p, &rlsp, Some(answers.clone()), w)?;
+            let seconds = began.elapsed().as_secs_f64();
+            let InferenceOutcome::Nuts { chains, .. } = outcome else {
+                anyhow::bail!("NUTS gave no chains");
+            };
+            if seconds < best[k].0 {
+                best[k] = (seconds, chains.gradient_evaluations());
+            }
+        }
+    }
+    Ok(json!([
+        {"start": "cold", "seconds": best[0].0, "gradients": best[0].1, "tune": nuts.tune},
+        {"start": "warm", "seconds": best[1].0, "gradients": best[1].1, "tune": warm_tune(nuts.tune)},
+    ]))
 }

@@ -145,7 +145,7 @@ impl Belief {
     /// reply reweighted it): the weighted centre and spread of theta's
     /// draws, and `chains` draws picked by weight to start the chains at.
     /// `None` when no draw keeps any weight.
-    pub(crate) fn warm_start(&self, chains: usize) -> Option<crate::inference::WarmStart> {
+    pub fn warm_start(&self, chains: usize) -> Option<crate::inference::WarmStart> {
         let d = self.n_features;
         let total: f64 = self.weights.iter().sum();
         if !(total > 0.0 && total.is_finite()) {
