@@ -30,7 +30,10 @@ ALIASES = {("conflicts", "method"): "inference"}
 
 # What a front end has that the other has not, and why. Python's own
 # keywords: progress bars and an answer callback's reply.
-PYTHON_ONLY = {"progress"}
+# How Python hands things back rather than options of the computation: the
+# progress bar, and the callable given a browser study's URLs (the command
+# line prints them).
+PYTHON_ONLY = {"progress", "on_ready"}
 MISSING_IN_PYTHON = {
     # Python names the inference by the method (infer, sample, nuts,
     # laplace); the command line by --inference.
