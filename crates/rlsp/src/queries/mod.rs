@@ -23,6 +23,7 @@ pub mod log;
 mod params;
 mod replies;
 mod reruns;
+mod round;
 pub mod study;
 pub mod words;
 
@@ -31,6 +32,7 @@ pub use belief::{Belief, FeatureSummary};
 use params::check_params;
 pub use params::{AskParams, QuestionKinds};
 pub use replies::{parse_reply, reply_help, simulated_reply, SimulatedPerson};
+pub use round::{Query, Round};
 pub use study::{Study, CANNOT_TELL};
 pub use words::{feature_meaning, outcome_words, CountWords};
 
@@ -47,56 +49,6 @@ use rand_chacha::ChaCha8Rng;
 use reruns::Reruns;
 use std::sync::Arc;
 use words::Wording;
-
-/// A question put to the person, with what the robot knows of it.
-#[derive(Clone, Debug, PartialEq)]
-pub struct Query {
-    /// The question as a likelihood sees it.
-    pub question: Question,
-    /// The question in words a person reads, standing alone: what the
-    /// counts of a comparison's outcomes mean ([`words`]) and which are
-    /// left out, or what a feature question's feature is.
-    pub text: String,
-    /// The two outcomes compared (a comparison only), shared with the
-    /// round's other candidates that compare the same plans.
-    pub outcomes: Option<[Arc<Outcome>; 2]>,
-    /// Its value under the acquisition rule that chose it.
-    pub value: f64,
-}
-
-impl Query {
-    /// The replies it takes.
-    pub fn replies(&self) -> &'static [&'static str] {
-        self.question.replies()
-    }
-}
-
-/// One question, its reply and what followed.
-#[derive(Clone, Debug, PartialEq)]
-pub struct Round {
-    /// The question.
-    pub query: Query,
-    /// The reply's index in [`Query::replies`].
-    pub reply: usize,
-    /// The reply's predictive probability before it was given.
-    pub probability: f64,
-    /// The robot's score after the reply (`None` without theta_true).
-    pub score: Option<f64>,
-    /// The posterior after it.
-    pub posterior: Vec<FeatureSummary>,
-    /// The draws' effective sample size after it.
-    pub ess: f64,
-    /// Whether the inference ran again (the reweighted draws had too
-    /// small an effective sample size).
-    pub resampled: bool,
-}
-
-impl Round {
-    /// The reply's name.
-    pub fn answer(&self) -> &'static str {
-        self.query.replies()[self.reply]
-    }
-}
 
 /// A session of questions to the person about her reward.
 #[derive(Clone, Debug)]
