@@ -434,8 +434,14 @@ fn run(
                 // goes: until none has come for a tenth of a second (a
                 // connection's request reaches the queue only once its
                 // thread has read it).
-                while let Ok(Some(request)) = server.recv_timeout(Duration::from_millis(100)) {
-                    handle_caught(shared, request);
+                // Two seconds at most: a client that keeps sending cannot
+                // keep the study from ending.
+                let deadline = std::time::Instant::now() + Duration::from_secs(2);
+                while std::time::Instant::now() < deadline {
+                    match server.recv_timeout(Duration::from_millis(100)) {
+                        Ok(Some(request)) => handle_caught(shared, request),
+                        _ => break,
+                    }
                 }
             });
         }

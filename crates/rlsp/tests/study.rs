@@ -230,5 +230,72 @@ fn a_warm_rerun_samples_what_a_cold_one_does() {
         c.mean[0],
         s.mean[0]
     );
+    let se = (h.std[0].powi(2) / h.ess_bulk[0]).sqrt();
+    assert!(
+        (h.mean[0] - s.mean[0]).abs() > 8.0 * se,
+        "the warm run moved with the answers: {} vs {} (se {se})",
+        h.mean[0],
+        s.mean[0]
+    );
     assert!(hot.gradient_evaluations() < cold.gradient_evaluations());
+}
+
+/// A session that runs the inference again on every reply (least
+/// effective sample size 1) reruns warm, from its reweighted draws: the
+/// posterior after the reply is a cold run's with the same reply, within
+/// Monte Carlo error.
+#[test]
+fn a_session_reruns_warm_on_the_posterior_a_cold_run_samples() {
+    use rlsp::evaluation::{infer_with_answers, InferenceOutcome};
+    use rlsp::inference::{Answered, Answers};
+    let p = Problem::by_name("room/far-vase").unwrap();
+    let eval = EvaluationParams::default();
+    let rlsp = nuts(1000);
+    let params = AskParams {
+        min_ess: 1.0,
+        ..AskParams::default()
+    };
+    let mut session = Asking::new(&p, &rlsp, &eval, params).unwrap();
+    let before = session.belief().summary(p.mdp().feature_names());
+    let query = session.next_query().unwrap().unwrap();
+    let question = query.question.clone();
+    let round = session.answer(query, 1).unwrap().clone();
+    assert!(round.resampled, "min_ess 1 reruns on every reply");
+    let warm = session.belief().summary(p.mdp().feature_names());
+    let (offset, scale) = rlsp.combination.as_affine(&p.theta_spec);
+    let answers = Answers {
+        offset,
+        scale,
+        model: params.model,
+        answered: vec![Answered { question, reply: 1 }],
+    };
+    let InferenceOutcome::Nuts { chains, .. } =
+        infer_with_answers(&p, &rlsp, Some(answers)).unwrap()
+    else {
+        panic!("nuts")
+    };
+    let cold = chains.summary();
+    let mut moved = false;
+    for (j, w) in warm.iter().enumerate() {
+        // Each mean's standard error from the cold run's effective sample
+        // size (the warm run's draws are as many, as well mixed).
+        let se = (2.0 * cold.std[j].powi(2) / cold.ess_bulk[j]).sqrt();
+        assert!(
+            (w.mean - cold.mean[j]).abs() < 4.0 * se,
+            "{}: warm {} cold {} (se {se})",
+            w.feature,
+            w.mean,
+            cold.mean[j]
+        );
+        assert!(
+            (w.std / cold.std[j] - 1.0).abs() < 0.25,
+            "{}: spread",
+            w.feature
+        );
+        moved |= (w.mean - before[j].mean).abs() > 8.0 * se;
+    }
+    assert!(
+        moved,
+        "the reply moved the posterior (the check could tell)"
+    );
 }

@@ -262,11 +262,13 @@ impl Nuts {
 }
 
 /// Where a rerun of NUTS on a posterior close to one already sampled
-/// starts (a warm start): the sampler runs in coordinates `z` with theta =
-/// `centre + scale * z`, so the earlier posterior's spread preconditions it
-/// as an adapted diagonal mass matrix would; each chain starts at one of
-/// `starts` (theta values from the earlier posterior), with `step_size`
-/// as the step size adaptation's first guess where given. Draws are
+/// starts (a warm start): each chain starts at one of `starts` (theta
+/// values from the earlier posterior, so in its typical set already), with
+/// `step_size` as the step size adaptation's first guess where given, and
+/// the sampler runs in coordinates `z` with theta = `centre + scale * z`,
+/// on the earlier posterior's scale (nuts-rs still adapts its own diagonal
+/// mass matrix, from the first point's gradient on: the scale shapes where
+/// that adaptation starts, and the short warm-up is what the start saves). Draws are
 /// returned as theta: the map is linear with a constant Jacobian, so the
 /// target is the same posterior, exactly.
 #[derive(Clone, Debug, PartialEq)]

@@ -187,11 +187,13 @@ class AskWidget(anywidget.AnyWidget):
             self._result = result
             score = "" if result.score is None else f"; the robot's plan now scores {result.score:.3g}"
             self.status = f"Done: {len(result.rounds)} question(s) answered{score}."
-        self.done = True
-        self._started.set()
+        finally:
+            # Whatever happened above, nobody waits for ever.
+            self.done = True
+            self._started.set()
 
     def _ready(self, urls: List[str]) -> None:
-        """``on_ready``: the page is served (called on the server's thread)."""
+        """``on_ready``: the page is served (called on the study's thread)."""
         self.url = urls[0]
         self.status = "Answer the robot's questions in the frame below, or"
         self._started.set()

@@ -159,10 +159,22 @@ impl Belief {
                 *v += wi * (x - c) * (x - c);
             }
         }
-        // A coordinate the draws hardly spread along keeps a floor: the
-        // preconditioner must not squeeze it to nothing (the sampler's own
-        // adaptation then finds its spread).
-        let scale = var.iter().map(|v| v.sqrt().max(1e-3)).collect();
+        // A coordinate the weighted draws hardly spread along (a few
+        // draws keep most of the weight) keeps a tenth of the draws' own
+        // spread: the scale must not squeeze it to nothing.
+        let even = vec![1.0 / self.len() as f64; self.len()];
+        let plain = weighted_mean(&self.alice, &even, d);
+        let mut plain_var = vec![0.0; d];
+        for row in self.alice.chunks_exact(d) {
+            for ((v, x), c) in plain_var.iter_mut().zip(row).zip(&plain) {
+                *v += (x - c) * (x - c) / self.len() as f64;
+            }
+        }
+        let scale = var
+            .iter()
+            .zip(&plain_var)
+            .map(|(v, p)| v.sqrt().max(0.1 * p.sqrt()).max(1e-3))
+            .collect();
         let starts = crate::evaluation::plans::systematic(&w, chains.max(1))
             .into_iter()
             .map(|i| self.alice[i * d..(i + 1) * d].to_vec())

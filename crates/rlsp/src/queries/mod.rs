@@ -144,8 +144,15 @@ impl<'p> Asking<'p> {
     /// Settings out of range (as [`Asking::new`]).
     pub fn restart(&self, params: AskParams) -> Result<Self> {
         check_params(&params)?;
-        self.reruns.share();
         let mut s = self.clone();
+        // A rerun starts warm from the belief, which depends on when the
+        // earlier reruns happened (`min_ess`): sessions share draws only
+        // where that is the same.
+        if params.min_ess == self.params.min_ess {
+            self.reruns.share();
+        } else {
+            s.reruns = Arc::default();
+        }
         s.params = params;
         s.rng = ChaCha8Rng::seed_from_u64(params.seed);
         s.answered.clear();
@@ -403,7 +410,14 @@ impl<'p> Asking<'p> {
                 Inference::Nuts(n) => n.chains,
                 _ => 1,
             };
-            let warm = self.belief.warm_start(chains);
+            // Not where the reply ruled out every draw, nor where a handful
+            // keep the weight: then the draws are no guide to where the new
+            // posterior lies, and the chains start cold.
+            let warm = if probability > 0.0 && self.belief.ess() >= 2.0 * chains as f64 {
+                self.belief.warm_start(chains)
+            } else {
+                None
+            };
             let draws = self.reruns.draws(answers, |a| {
                 draws_of(self.problem, &self.rlsp, Some(a.clone()), warm.as_ref())
             })?;
