@@ -12,7 +12,7 @@ pub struct Query {
     /// The question as a likelihood sees it.
     pub question: Question,
     /// The question in words a person reads, standing alone: what the
-    /// counts of a comparison's outcomes mean ([`words`]) and which are
+    /// counts of a comparison's outcomes mean ([`super::words`]) and which are
     /// left out, or what a feature question's feature is.
     pub text: String,
     /// The two outcomes compared (a comparison only), shared with the
