@@ -89,3 +89,45 @@ def test_study_keywords_are_refused_where_they_do_nothing(tmp_path):
     with pytest.raises(rlsp.InvalidInputError, match="cannot be read") as e:
         p.infer(answer_log=tmp_path / "none.jsonl")
     assert e.value.option == "answer_log"
+
+
+INTERRUPTED = r"""
+import signal, rlsp
+# Python's own Ctrl-C handler, whatever this process inherited (a shell
+# starts background jobs with SIGINT ignored).
+signal.signal(signal.SIGINT, signal.default_int_handler)
+p = rlsp.Problem.by_name("room/far-vase")
+try:
+    p.ask(2, answer="browser", seed=3, log=LOG)
+except KeyboardInterrupt as e:
+    print("interrupted:", e, flush=True)
+"""
+
+
+def test_ctrl_c_stops_a_browser_study_with_its_answers_logged(tmp_path):
+    # SIGINT while the page is served (after one answer): the call ends
+    # with KeyboardInterrupt within a fraction of a second, the answer given
+    # kept in the log.
+    import signal
+    import time
+
+    log = tmp_path / "answers.jsonl"
+    proc = subprocess.Popen(
+        [sys.executable, "-c", INTERRUPTED.replace("LOG", repr(str(log)))],
+        stdout=subprocess.PIPE,
+        stderr=subprocess.PIPE,
+        text=True,
+    )
+    try:
+        url = proc.stdout.readline().strip()
+        assert "?token=" in url, url
+        post(url, "A")
+        began = time.monotonic()
+        proc.send_signal(signal.SIGINT)
+        out, err = proc.communicate(timeout=30)
+    finally:
+        proc.kill()
+    assert "interrupted: the study was interrupted; the answers given are in its log" in out, (out, err)
+    assert time.monotonic() - began < 10
+    lines = log.read_text().splitlines()
+    assert [json.loads(x)["choice"] for x in lines[1:]] == ["A"]

@@ -85,9 +85,13 @@ pub(super) fn serve<'p>(
     })?
     .map_err(lib_error)?;
     if interrupted.load(std::sync::atomic::Ordering::Acquire) {
-        return Err(pyo3::exceptions::PyKeyboardInterrupt::new_err(
-            "the study was interrupted; the answers given are in its log (resume=True goes on from them)",
-        ));
+        let kept = match options.log {
+            Some(_) => "the answers given are in its log (resume=True goes on from them)",
+            None => "the answers given are lost (give log= to keep them)",
+        };
+        return Err(pyo3::exceptions::PyKeyboardInterrupt::new_err(format!(
+            "the study was interrupted; {kept}"
+        )));
     }
     let names = p.mdp().feature_names();
     let mut results = Vec::with_capacity(finished.len());
