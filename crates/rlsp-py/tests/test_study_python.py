@@ -83,6 +83,10 @@ def test_study_keywords_are_refused_where_they_do_nothing(tmp_path):
     with pytest.raises(rlsp.InvalidInputError) as e:
         p.ask(1, answer="browser", resume=True)
     assert e.value.option == "resume"
+    for keyword, bad in [("host", 5), ("resume", 3), ("port", -1), ("port", 2**70), ("sessions", 2**70)]:
+        with pytest.raises(rlsp.InvalidInputError) as e:
+            p.ask(1, answer="browser", **{keyword: bad})
+        assert e.value.option == keyword
     with pytest.raises(rlsp.InvalidInputError) as e:
         p.infer(answer_log=12)
     assert e.value.option == "answer_log"

@@ -716,7 +716,7 @@ class Problem:
         host: Optional[str] = None,
         port: Optional[int] = None,
         log: Optional[Union[str, PathLike[str]]] = None,
-        resume: bool = False,
+        resume: Optional[bool] = None,
         sessions: Optional[int] = None,
         on_ready: Optional[Callable[[List[str]], Any]] = None,
         progress: bool = False,

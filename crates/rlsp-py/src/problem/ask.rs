@@ -75,7 +75,7 @@ impl PyProblem {
     ///     Each of them, and an error of the inference run again, carries
     ///     a ``partial`` attribute: the result so far (no answer already
     ///     given is lost).
-    #[pyo3(signature = (queries=None, *, answer=None, acquisition=None, questions=None, candidates=None, risk=None, inference=None, draws=None, tune=None, chains=None, seed=None, learning_rate=None, steps=None, tolerance=None, init=None, samples=None, burn_in=None, step_size=None, start=None, horizon=None, temperature=None, prior=None, prior_std=None, host=None, port=None, log=None, resume=false, sessions=None, on_ready=None, progress=false))]
+    #[pyo3(signature = (queries=None, *, answer=None, acquisition=None, questions=None, candidates=None, risk=None, inference=None, draws=None, tune=None, chains=None, seed=None, learning_rate=None, steps=None, tolerance=None, init=None, samples=None, burn_in=None, step_size=None, start=None, horizon=None, temperature=None, prior=None, prior_std=None, host=None, port=None, log=None, resume=None, sessions=None, on_ready=None, progress=false))]
     #[allow(clippy::too_many_arguments)]
     fn ask<'py>(
         &self,
@@ -103,10 +103,10 @@ impl PyProblem {
         temperature: Option<Given<f64>>,
         prior: Option<&str>,
         prior_std: Option<Given<f64>>,
-        host: Option<String>,
+        host: Option<Given<String>>,
         port: Option<Whole>,
         log: Option<&Bound<'py, PyAny>>,
-        resume: bool,
+        resume: Option<Given<bool>>,
         sessions: Option<Whole>,
         on_ready: Option<Py<PyAny>>,
         progress: bool,
@@ -150,11 +150,11 @@ impl PyProblem {
             ));
         }
         let study = rlsp_serve::StudyOptions {
-            host,
+            host: crate::convert::given("host", "an address (str)", host)?,
             port: count_opt("port", port)?,
             sessions: count_opt("sessions", sessions)?,
             log: crate::convert::path_opt("log", log)?,
-            resume,
+            resume: crate::convert::given("resume", "True or False", resume)?.unwrap_or(false),
         };
         let answers = match (&answer, browser) {
             (_, true) => "browser",
