@@ -4,7 +4,6 @@
 
 use super::infer::diverged;
 use super::*;
-use rlsp::inference::Question;
 use rlsp::options::AskOptions;
 use rlsp::queries::{parse_reply, reply_help, Asking, Query, Round, SimulatedPerson};
 use std::io::BufRead;
@@ -222,19 +221,6 @@ pub(super) fn print_round(k: usize, r: &Round, typed: bool) {
     );
 }
 
-fn question_json(q: &Question, names: &[String]) -> serde_json::Value {
-    match q {
-        Question::Compare { difference } => json!({
-            "kind": "comparison",
-            "difference": difference,
-        }),
-        Question::Feature { feature } => json!({
-            "kind": "feature",
-            "feature": names[*feature],
-        }),
-    }
-}
-
 pub(super) fn session_json(
     p: &Problem,
     s: &Asking<'_>,
@@ -250,7 +236,7 @@ pub(super) fn session_json(
                 "question": r.query.text,
                 "answer": r.answer(),
                 "score": r.score,
-                "kind": question_json(&r.query.question, names),
+                "kind": rlsp::queries::log::question_json(&r.query.question, names),
                 "value": r.query.value,
                 "probability": r.probability,
                 "ess": r.ess,

@@ -136,19 +136,24 @@ impl Nuts {
     /// which s_0 is unreachable inside a trajectory counts as a divergence,
     /// not an error.
     pub fn run<P: Posterior>(&self, problem: &P) -> Result<NutsSamples> {
-        // Each chain evaluates gradients on its own copy of the problem, so
-        // each holds a gradient workspace while they run in parallel.
-        let in_flight = self.params.chains.min(rayon::current_num_threads()) as u128;
-        crate::memory::check(
-            &format!("the gradient tables of {in_flight} NUTS chains at once"),
-            in_flight * problem.gradient_bytes(),
-            "use fewer chains (or threads), a shorter horizon or a smaller problem",
-        )?;
+        self.check_memory(problem)?;
         let dim = problem.dim();
         self.run_target(dim, |chain| {
             let start = start_theta(&problem.prior_blocks(), self.params.seed, chain);
             (Own(problem.clone()), start)
         })
+    }
+
+    /// Each chain evaluates gradients on its own copy of the problem, so
+    /// each running chain holds a gradient workspace: refuses what would
+    /// not fit the memory budget.
+    fn check_memory<P: Posterior>(&self, problem: &P) -> Result<()> {
+        let in_flight = self.params.chains.min(rayon::current_num_threads()) as u128;
+        crate::memory::check(
+            &format!("the gradient tables of {in_flight} NUTS chains at once"),
+            in_flight * problem.gradient_bytes(),
+            "use fewer chains (or threads), a shorter horizon or a smaller problem",
+        )
     }
 
     /// [`Nuts::run`] from a warm start (its warm-up as these parameters
@@ -174,12 +179,7 @@ impl Nuts {
         if warm.starts.is_empty() || warm.starts.iter().any(|s| s.len() != dim) {
             return Err(bad("a warm start's starting points"));
         }
-        let in_flight = self.params.chains.min(rayon::current_num_threads()) as u128;
-        crate::memory::check(
-            &format!("the gradient tables of {in_flight} NUTS chains at once"),
-            in_flight * problem.gradient_bytes(),
-            "use fewer chains (or threads), a shorter horizon or a smaller problem",
-        )?;
+        self.check_memory(problem)?;
         let mut out = self.run_target_with(dim, warm.step_size, |chain| {
             let theta = &warm.starts[chain % warm.starts.len()];
             let z = theta

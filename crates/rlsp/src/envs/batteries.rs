@@ -211,13 +211,10 @@ impl Environment for Batteries {
             },
             FeatureMeaning::Holds("the train has run out of power".into()),
         ];
-        words.extend(
-            self.spec
-                .track
-                .iter()
-                .map(|c| FeatureMeaning::Holds(format!("the train is at {c}"))),
-        );
-        words.extend(self.spec.goals.iter().map(|&g| FeatureMeaning::at_goal(g)));
+        words.extend(FeatureMeaning::track_and_goals(
+            &self.spec.track,
+            &self.spec.goals,
+        ));
         words
     }
 

@@ -156,6 +156,16 @@ impl FeatureMeaning {
     pub(crate) fn at_cell(cell: Cell) -> Self {
         Self::Holds(format!("the robot is at {cell}"))
     }
+
+    /// The features a train world ends with, in its order: `train_at` per
+    /// track cell, then `at_goal` per goal (train and batteries).
+    pub(crate) fn track_and_goals(track: &[Cell], goals: &[Cell]) -> Vec<Self> {
+        track
+            .iter()
+            .map(|c| Self::Holds(format!("the train is at {c}")))
+            .chain(goals.iter().map(|&g| Self::at_goal(g)))
+            .collect()
+    }
 }
 
 /// Appends the non-zeros of `row` as `(offset + column, value)`.

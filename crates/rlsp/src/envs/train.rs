@@ -213,13 +213,10 @@ impl Environment for Train {
             FeatureMeaning::Holds("the robot is on a carpet".into()),
             FeatureMeaning::Holds("the train is broken".into()),
         ];
-        words.extend(
-            self.spec
-                .track
-                .iter()
-                .map(|c| FeatureMeaning::Holds(format!("the train is at {c}"))),
-        );
-        words.extend(self.spec.goals.iter().map(|&g| FeatureMeaning::at_goal(g)));
+        words.extend(FeatureMeaning::track_and_goals(
+            &self.spec.track,
+            &self.spec.goals,
+        ));
         words
     }
 
