@@ -120,10 +120,81 @@ def _items(values: Any) -> Tuple[Hashable, ...]:
         raise
 
 
-def _order(frozen_key: Hashable) -> Tuple[str, str]:
-    """The order of a frozen dict's entries: by their frozen key's type and
-    repr, so that equal dicts filled in different orders freeze equal."""
-    return (type(frozen_key).__name__, repr(frozen_key))
+def _sort_key(frozen: Any) -> Any:
+    """A key ordering frozen values the same way in every process: a
+    frozenset's items sorted (its iteration order, so its repr, follows the
+    string hashes, which each process salts), containers element by
+    element, any other value by its type and repr."""
+    t = type(frozen)
+    if t is tuple:
+        return ("tuple", tuple([_sort_key(v) for v in frozen]))
+    if t is frozenset:
+        return ("frozenset", tuple(sorted([_sort_key(v) for v in frozen])))
+    if t is _Tag:
+        return ("tag", frozen.name)
+    if t is type:
+        return ("type", f"{frozen.__module__}.{frozen.__qualname__}")
+    if t is _Entries:
+        return ("tuple", tuple([_sort_key(v) for v in frozen]))
+    return (f"{t.__module__}.{t.__qualname__}", repr(frozen))
+
+
+def _order(frozen_key: Hashable) -> Any:
+    """The order of a frozen dict's entries, so that equal dicts filled in
+    different orders freeze equal: a bare key (int, str, bytes, None) by
+    its type and repr, any other by :func:`_sort_key`."""
+    t = type(frozen_key)
+    if t in _BARE:
+        return ("", t.__name__, repr(frozen_key))
+    return ("~", _sort_key(frozen_key))
+
+
+class _Entries(tuple):  # type: ignore[type-arg]
+    """A frozen dict's entries in their canonical order, carrying the order
+    the dict had (``order``: the canonical positions in the dict's order,
+    None where it was already canonical) for :func:`thaw`. Equal to, and
+    hashed as, the plain tuple of the entries: the order a dict was filled
+    in never makes two states (snapshots pickled before the order was kept
+    compare equal to new ones)."""
+
+    order: "Optional[Tuple[int, ...]]" = None
+
+    def __reduce__(self) -> Any:
+        return (_entries, (tuple(self), self.order))
+
+
+def _entries(items: Tuple[Any, ...], order: "Optional[Tuple[int, ...]]") -> "_Entries":
+    out = _Entries(items)
+    if order is not None:
+        out.order = order
+    return out
+
+
+def text(value: Any) -> str:
+    """``repr(value)`` with every set's items sorted, so that a message
+    names a state the same way in every process."""
+    t = type(value)
+    if t is set or t is frozenset:
+        if not value:
+            return "set()" if t is set else "frozenset()"
+        items = sorted(value, key=lambda v: _sort_key(freeze_or_self(v)))
+        inner = "{" + ", ".join(text(v) for v in items) + "}"
+        return inner if t is set else f"frozenset({inner})"
+    if t is tuple or t is _Entries:
+        return "(" + ", ".join(text(v) for v in value) + ("," if len(value) == 1 else "") + ")"
+    if t is list:
+        return "[" + ", ".join(text(v) for v in value) + "]"
+    if t is dict:
+        return "{" + ", ".join(f"{text(k)}: {text(v)}" for k, v in value.items()) + "}"
+    return repr(value)
+
+
+def freeze_or_self(value: Any) -> Any:
+    """``freeze(value)``, or the value itself where it cannot be frozen."""
+    try:
+        return freeze(value)
+    except Unsnapshottable:
+        return value
 
 
 def _atom(value: Any) -> Any:
@@ -188,11 +259,20 @@ def freeze(value: Any) -> Hashable:
                 try:
                     freeze(v)
                 except Unsnapshottable:
-                    e.parts.append(f"[{k!r}]")
+                    e.parts.append(f"[{text(k)}]")
                     break
             raise
-        entries.sort(key=lambda kv: _order(kv[0]))
-        return (_DICT, tuple(entries))
+        keys = [_order(k) for k, _ in entries]
+        canonical = sorted(range(len(entries)), key=keys.__getitem__)
+        frozen_entries = _Entries([entries[i] for i in canonical])
+        if canonical != list(range(len(canonical))):
+            # Where the dict's order is not the canonical one: the position
+            # of each of its entries among the canonical, for thaw.
+            position = [0] * len(canonical)
+            for rank, i in enumerate(canonical):
+                position[i] = rank
+            frozen_entries.order = tuple(position)
+        return (_DICT, frozen_entries)
     if t is set or t is frozenset:
         if _plain_set(value):
             items = frozenset(value)
@@ -295,7 +375,13 @@ def thaw(frozen: Any) -> Any:
     if kind is _LIST:
         return [thaw(v) for v in frozen[1]]
     if kind is _DICT:
-        return {thaw(k): thaw(v) for k, v in frozen[1]}
+        entries = frozen[1]
+        # In the order the dict had (a snapshot pickled before the order
+        # was kept is a plain tuple: the canonical order).
+        order = getattr(entries, "order", None)
+        if order is not None:
+            entries = [entries[rank] for rank in order]
+        return {thaw(k): thaw(v) for k, v in entries}
     if kind is _SET:
         items = (thaw(v) for v in frozen[2])
         return set(items) if frozen[1] else frozenset(items)

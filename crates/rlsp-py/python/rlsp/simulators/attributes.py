@@ -52,6 +52,7 @@ from rlsp.simulators._snapshot import (  # noqa: F401
     _plain_set,
     freeze,
     matches,
+    text,
     thaw,
 )
 
@@ -325,7 +326,7 @@ class AttributeAdapter:
         u = env.unwrapped
         if not isinstance(snapshot, tuple) or len(snapshot) != len(self._names):
             raise InvalidInputError(
-                f"not a snapshot of this AttributeAdapter (it has {len(self._names)} attributes): {snapshot!r:.80}"
+                f"not a snapshot of this AttributeAdapter (it has {len(self._names)} attributes): {text(snapshot):.80}"
             )
         values = vars(u)
         reference = self._reference
@@ -333,12 +334,30 @@ class AttributeAdapter:
         changed = self._changed
         for n, frozen in zip(self._names, snapshot):
             if frozen is SAME:
-                if n not in changed and values.get(n) is objects[n]:
+                if n not in changed and values.get(n) is objects.get(n):
                     continue
                 values[n] = thaw(reference[n])
             else:
                 changed.add(n)
                 values[n] = thaw(frozen)
+
+    def __setstate__(self, state: Dict[str, Any]) -> None:
+        # Pickled before these were recorded: no prepare pending, no
+        # snapshot awaiting its rebase, no fast path for sets, and the
+        # attributes known those of the snapshots (one that appears later
+        # is refused as at the reset; the known set is then refreshed).
+        state.setdefault("_named", None)
+        state.setdefault("_actions", None)
+        state.setdefault("_names", ())
+        state.setdefault("_reference", {})
+        state.setdefault("_objects", {})
+        state.setdefault("_changed", set())
+        state.setdefault("_reference_sets", {})
+        state.setdefault("_class", None)
+        state.setdefault("_provisional", False)
+        state.setdefault("_before", None)
+        state.setdefault("_known", frozenset(state["_names"]))
+        self.__dict__.update(state)
 
     def actions(self, env: Any) -> Sequence[int]:
         if self._actions is not None:
@@ -360,8 +379,8 @@ class AttributeAdapter:
         """A snapshot as ``name=value`` pairs of the attributes that differ
         from the first reset, to name a state in a message."""
         if not isinstance(snapshot, tuple) or len(snapshot) != len(self._names):
-            return repr(snapshot)
-        parts = [f"{n}={thaw(frozen)!r}" for n, frozen in zip(self._names, snapshot) if frozen is not SAME]
+            return text(snapshot)
+        parts = [f"{n}={text(thaw(frozen))}" for n, frozen in zip(self._names, snapshot) if frozen is not SAME]
         return ", ".join(parts) if parts else "every attribute as at the first reset"
 
     def __repr__(self) -> str:

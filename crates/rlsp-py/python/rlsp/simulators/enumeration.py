@@ -11,6 +11,7 @@ import numpy as np
 from rlsp.errors import InvalidInputError, RlspError
 from rlsp.simulators._checks import check_hashable
 from rlsp.simulators._protocol import Adapter
+from rlsp.simulators._snapshot import text
 
 
 class UnknownStateError(InvalidInputError):
@@ -168,8 +169,8 @@ class Enumeration:
     def describe(self, snapshot: Hashable) -> str:
         """A snapshot in words, short enough for a message."""
         describe = getattr(self.adapter, "describe", None)
-        text = describe(snapshot) if describe is not None else repr(snapshot)
-        return text if len(text) <= 160 else text[:157] + "..."
+        words = describe(snapshot) if describe is not None else text(snapshot)
+        return words if len(words) <= 160 else words[:157] + "..."
 
     def restore(self, env: Any, i: int) -> None:
         """Puts the environment into the MDP's state ``i``."""
