@@ -6,7 +6,8 @@ import numpy as np
 import pytest
 
 import rlsp
-from test_attribute_adapter import PlainGrid, features, reset_grid
+from rlsp.simulators import AttributeAdapter
+from test_attribute_adapter import PlainGrid, reset_grid
 
 
 def lake(**kwargs):
@@ -59,10 +60,9 @@ def test_obs_features_refusals():
         rlsp.TabularMdp.from_gymnasium(lake(), obs_features=lambda o: [0.0, 1.0] if o == 0 else [0.0])
     with pytest.raises(rlsp.InvalidInputError, match=r"obs_features\(obs\) failed in state 0 \(ZeroDivisionError"):
         rlsp.TabularMdp.from_gymnasium(reset_grid(), obs_features=lambda o: [1 / 0])
-    # a Box observation space has no default
+    # a Box observation space (PlainGrid's) has no default
     with pytest.raises(rlsp.InvalidInputError, match="MiniGrid and Discrete observation spaces alone have a default"):
         rlsp.TabularMdp.from_gymnasium(reset_grid())
-    assert isinstance(PlainGrid().observation_space, gym.spaces.Box) and callable(features)
 
 
 @pytest.mark.parametrize("stepped", [False, True])
@@ -74,3 +74,47 @@ def test_observations_are_the_wrapped_environments(stepped):
     mdp = rlsp.TabularMdp.from_gymnasium(env, obs_features=lambda o: [o[0], o[1]], **options)
     for i, s in enumerate(mdp.simulator.snapshots):
         np.testing.assert_array_equal(mdp.features[i], divmod(s, 4))
+
+
+class TwoSteps(AttributeAdapter):
+    """An adapter of its own whose step takes each action twice: the
+    enumeration's dynamics, which the observations must follow."""
+
+    def step(self, env, action):
+        env.unwrapped.step(action)
+        _, _, terminated, _, _ = env.unwrapped.step(action)
+        return bool(terminated)
+
+
+class NoStep(AttributeAdapter):
+    """Moves the agent itself, never calling the environment's step."""
+
+    def step(self, env, action):
+        u = env.unwrapped
+        if action < 4:
+            nxt = u.pos + u.directions[int(action)]
+            if 0 <= nxt[0] < 4 and 0 <= nxt[1] < 3 and tuple(nxt) not in u.walls:
+                u.pos = nxt
+        return False
+
+
+def test_obs_features_observe_through_the_adapters_own_step():
+    of_obs = lambda o: np.asarray(o, dtype=np.float64)  # noqa: E731
+    mdp = rlsp.TabularMdp.from_gymnasium(reset_grid(), obs_features=of_obs, adapter=TwoSteps())
+    # East from the start is two cells east: (2, 0), its observation
+    # (x, y, switch, lamp) = (2, 0, 0, 0).
+    probe = reset_grid()
+    start = mdp.state_index(probe)
+    east = int(mdp.transitions.tocsr()[start * mdp.n_actions + 0].indices[0])
+    np.testing.assert_array_equal(mdp.features[east], [2, 0, 0, 0])
+    for i in range(mdp.n_states):
+        mdp.restore(probe, i)
+        # the observation of each state is the one the environment gives in
+        # it (PlainGrid's observation is its state)
+        np.testing.assert_array_equal(mdp.features[i], probe._obs())
+    with pytest.raises(rlsp.InvalidInputError, match=r"the adapter's step of action 0 did not call env.unwrapped.step.*give features="):
+        rlsp.TabularMdp.from_gymnasium(reset_grid(), obs_features=of_obs, adapter=NoStep())
+    # the environment's own step is left as it was (no instance attribute)
+    env = reset_grid()
+    rlsp.TabularMdp.from_gymnasium(env, obs_features=of_obs, adapter=TwoSteps())
+    assert "step" not in vars(env) and type(env).step is PlainGrid.step

@@ -102,6 +102,22 @@ def test_it_pickles(lake_mdp):
     assert info["rlsp_state"] == 2 and r == pytest.approx(2 / 3)
 
 
+def test_a_wrapper_pickled_before_actions_were_checked_still_loads_and_checks_them():
+    # The MDP holds down and right (1, 2); the wrapper as pickled before
+    # restrict_actions existed: without it and the actions it checks.
+    some = rlsp.TabularMdp.from_gymnasium(lake(), lake_features, adapter=rlsp.simulators.ToyTextAdapter([1, 2]))
+    env = RewardWrapper(lake(), some, theta=[1.0, 1.0])
+    for name in ("restrict_actions", "_action_values", "_allowed"):
+        del env.__dict__[name]
+    old = pickle.loads(pickle.dumps(env))
+    assert old.restrict_actions is False and old._action_values == [1, 2]
+    old.reset(seed=0)
+    _, r, _, _, info = old.step(2)  # right: cell 1
+    assert info["rlsp_state"] == some.state_index(old) and r == pytest.approx(1.0 / 3.0)
+    with pytest.raises(rlsp.InvalidInputError, match=r"action 0 is not one of the MDP's actions \[1, 2\]"):
+        old.step(0)
+
+
 def test_a_state_outside_the_mdp_is_one_typed_error_naming_it():
     from test_attribute_adapter import PlainGrid, features  # noqa: PLC0415 - the attribute world of its tests
 
@@ -114,7 +130,8 @@ def test_a_state_outside_the_mdp_is_one_typed_error_naming_it():
     with pytest.raises(UnknownStateError, match=r"state \(pos=array\(\[1, 1\]\), light=<Light.ON: 1>\) is not among the 39 states") as e:
         wrapped.step(4)  # the lamp on
     assert isinstance(e.value, rlsp.InvalidInputError)
-    assert e.value.state is not None
+    # the state it names is the adapter's snapshot of the environment
+    assert e.value.state == mdp.simulator.adapter.save(env)
 
 
 @pytest.mark.parametrize(

@@ -14,6 +14,7 @@ import numpy as np
 from rlsp.errors import InvalidInputError, RlspError
 from rlsp.simulators._checks import check_hashable
 from rlsp.simulators._protocol import Adapter
+from rlsp.simulators._snapshot import text
 # The map lives in its own module; its names stay importable from here
 # (MDPs pickled before the split name rlsp.simulators._enumerate.Enumeration).
 from rlsp.simulators.enumeration import Enumeration, UnknownStateError, env_class  # noqa: F401
@@ -84,7 +85,7 @@ def _diagnose(
         if not _same(again, target):
             raise InvalidInputError(
                 "the adapter does not restore: save() after restore(snapshot) gave another snapshot "
-                f"({again!r:.60} for {target!r:.60}); restore must put back everything save records"
+                f"({text(again):.60} for {text(target):.60}); restore must put back everything save records"
             )
     raise InvalidInputError(
         f"stepping state {i} with action {value} twice gave two different outcomes: the environment is "
@@ -125,7 +126,7 @@ def _expand(
         if not _same(again, snap):
             raise InvalidInputError(
                 "the adapter does not restore: save() after restore(snapshot) gave another snapshot "
-                f"({again!r:.60} for {snap!r:.60}); restore must put back everything save records"
+                f"({text(again):.60} for {text(snap):.60}); restore must put back everything save records"
             )
         for a, value in enumerate(actions):
             if samples > 1:
@@ -378,6 +379,36 @@ def counts_to_rows(counts: List[List[Dict[int, int]]]) -> Tuple[np.ndarray, np.n
     return (*compressed_rows(rows), worst)
 
 
+def _observed_step(env: Any, adapter: Adapter, value: Any) -> Any:
+    """The observation of the adapter's step of ``value``: the last one
+    ``env.unwrapped.step`` returned while the adapter stepped (its own
+    ``step``, the one the enumeration took, whatever else it does)."""
+    u = env.unwrapped
+    seen: List[Any] = []
+    own = vars(u).get("step")
+    inner = u.step
+
+    def recording(*args: Any, **kwargs: Any) -> Any:
+        out = inner(*args, **kwargs)
+        seen.append(out)
+        return out
+
+    u.step = recording
+    try:
+        _stepped(adapter, env, value)
+    finally:
+        if own is None:
+            vars(u).pop("step", None)
+        else:
+            u.step = own
+    if not seen or not isinstance(seen[-1], tuple) or not seen[-1]:
+        raise InvalidInputError(
+            f"the adapter's step of action {value} did not call env.unwrapped.step (or it returned no observation), "
+            "so the observations obs_features= reads are unknown; give features= (of the environment) in place of obs_features="
+        )
+    return seen[-1][0]
+
+
 def observations(
     env: Any,
     adapter: Adapter,
@@ -387,11 +418,11 @@ def observations(
     actions: Sequence[Any],
     tries: int = 100,
 ) -> List[Any]:
-    """The observation of each state: the one ``env.unwrapped.step``
-    returned entering it from the state it was first reached from, through
-    the ``ObservationWrapper``s (replayed; for a
-    stochastic simulator up to ``tries`` times until the step reaches it
-    again), or the reset's for a start; copied."""
+    """The observation of each state: the one the adapter's step (the
+    enumeration's) got from ``env.unwrapped.step`` entering it from the
+    state it was first reached from, through the ``ObservationWrapper``s
+    (replayed; for a stochastic simulator up to ``tries`` times until the
+    step reaches it again), or the reset's for a start; copied."""
     import copy
 
     from rlsp.simulators.observation import wrapped_observation
@@ -406,11 +437,12 @@ def observations(
         for _ in range(tries):
             try:
                 adapter.restore(env, snapshots[j])
-                # The step the enumeration took (the environment's own, as
-                # the adapters step it: no ActionWrapper between, no
-                # TimeLimit counting), its observation shown through the
-                # user's ObservationWrappers: the one the agent sees.
-                obs = wrapped_observation(env, env.unwrapped.step(actions[a])[0])
+                # The step the enumeration took (the adapter's: for the
+                # built-in ones the environment's own, no ActionWrapper
+                # between, no TimeLimit counting), its observation shown
+                # through the user's ObservationWrappers: the one the agent
+                # sees.
+                obs = wrapped_observation(env, _observed_step(env, adapter, actions[a]))
                 reached = _same(adapter.save(env), snap)
             except RlspError:
                 raise

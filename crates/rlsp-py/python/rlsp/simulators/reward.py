@@ -3,7 +3,7 @@
 
 from __future__ import annotations
 
-from typing import Any, Dict, Optional, SupportsFloat, Tuple
+from typing import Any, Dict, List, Optional, SupportsFloat, Tuple
 
 import gymnasium as gym
 import numpy as np
@@ -21,6 +21,23 @@ def _vector(name: str, value: Any, length: int, what: str) -> np.ndarray:
     if not np.all(np.isfinite(v)):
         raise InvalidInputError(f"{name} must be finite, got {v[~np.isfinite(v)][0]}")
     return v
+
+
+def _action_wrappers(env: Any) -> List[str]:
+    """The class names of the ``gymnasium.ActionWrapper``s between ``env``
+    and ``env.unwrapped``, outermost first."""
+    out = []
+    e = env
+    while isinstance(e, gym.Wrapper):
+        if isinstance(e, gym.ActionWrapper):
+            out.append(type(e).__name__)
+        e = e.env
+    return out
+
+
+def _mdp_actions(mdp: Any) -> List[int]:
+    """The environment's action of each of the MDP's actions."""
+    return [int(v) for v in getattr(mdp.simulator, "action_values", None) or range(int(mdp.n_actions))]
 
 
 class RewardWrapper(gym.Wrapper):  # type: ignore[type-arg]
@@ -49,9 +66,16 @@ class RewardWrapper(gym.Wrapper):  # type: ignore[type-arg]
             the environment's actions. True: the wrapper's action space is
             ``Discrete(mdp.n_actions)``, action ``a`` the MDP's action
             ``a`` (``mdp.simulator.action_values[a]`` in the
-            environment). False (default): the environment's own action
-            space; a step with an action the MDP does not hold is refused
-            (where it holds only some), as its state would be unknown.
+            environment); refused with an ``ActionWrapper`` inside, which
+            would remap it (put the ActionWrapper around the RewardWrapper).
+            False (default): the environment's own action space; a step
+            with an action the MDP does not hold is refused (where it holds
+            only some), as its state would be unknown. With an
+            ``ActionWrapper`` inside, the agent's action is the wrapper's
+            to remap: the state the step enters is checked instead.
+
+    The wrapper stack may be in any order: ``mdp.state_index`` and the
+    reward read ``env.unwrapped``'s state wherever the RewardWrapper sits.
 
     Raises:
         InvalidInputError: a wrong theta, reward, mode or environment; from
@@ -98,25 +122,50 @@ class RewardWrapper(gym.Wrapper):  # type: ignore[type-arg]
             values = _vector("reward", reward, mdp.n_states, "one value per state of the MDP")
         if not isinstance(restrict_actions, (bool, np.bool_)):
             raise InvalidInputError(f"restrict_actions must be True or False, got {restrict_actions!r:.40}")
+        remapped = _action_wrappers(env)
+        if restrict_actions and remapped:
+            raise InvalidInputError(
+                f"restrict_actions=True passes the MDP's action a on as the environment's action "
+                f"mdp.simulator.action_values[a], which the {remapped[0]} inside this wrapper would change; "
+                "wrap the environment in the RewardWrapper first and the ActionWrapper around it"
+            )
         super().__init__(env)
         self.mdp = mdp
         self.mode = mode
-        action_values = [int(v) for v in getattr(simulator, "action_values", None) or range(int(mdp.n_actions))]
         self.restrict_actions = bool(restrict_actions)
-        self._action_values = action_values
-        # Where the MDP holds only some of a Discrete space's actions, the
-        # ones a step may take (None: every one).
-        self._allowed: Optional[frozenset] = None
-        space = env.action_space
+        self._action_values = _mdp_actions(mdp)
+        self._allowed = self._allowed_actions()
         if self.restrict_actions:
-            self.action_space = gym.spaces.Discrete(len(action_values))
-        elif isinstance(space, gym.spaces.Discrete):
-            start = int(space.start)
-            if set(action_values) != set(range(start, start + int(space.n))):
-                self._allowed = frozenset(action_values)
+            self.action_space = gym.spaces.Discrete(len(self._action_values))
         #: the reward of each MDP state ``[S]``
         self.state_reward = values
         self._simulator = simulator
+
+    def _allowed_actions(self) -> "Optional[frozenset]":
+        """Where the MDP holds only some of a Discrete space's actions, the
+        ones a step may take (None: every one, or not known here: an
+        ActionWrapper inside remaps the agent's action, so what reaches the
+        environment is checked by the state it enters)."""
+        if self.restrict_actions or _action_wrappers(self.env):
+            return None
+        space = self.env.unwrapped.action_space
+        if not isinstance(space, gym.spaces.Discrete):
+            return None
+        start = int(space.start)
+        if set(self._action_values) == set(range(start, start + int(space.n))):
+            return None
+        return frozenset(self._action_values)
+
+    def __setstate__(self, state: Dict[str, Any]) -> None:
+        self.__dict__.update(state)
+        # Pickled before actions were checked: the environment's own action
+        # space, an action the MDP lacks refused as a new wrapper does.
+        if "restrict_actions" not in state:
+            self.restrict_actions = False
+        if "_action_values" not in state:
+            self._action_values = _mdp_actions(self.mdp)
+        if "_allowed" not in state:
+            self._allowed = self._allowed_actions()
 
     def _state(self, terminated: bool = False) -> int:
         return int(self._simulator.state_index(self.env, terminated=terminated))

@@ -5,13 +5,47 @@ from __future__ import annotations
 import math
 from typing import Any, Optional, Tuple
 
+import gymnasium as gym
 import numpy as np
 
-from rlsp.errors import InvalidInputError
+from rlsp.errors import InvalidInputError, RlspError
 from rlsp.simulators._checks import real_array
+from rlsp.simulators._env import _Fields, _restore_wrappers, _wrapper_state
 
 #: Most rollouts one call runs (past it a typo, refused before any work).
 MAX_EPISODES = 10_000_000
+
+
+def _steps_unwrapped(adapter: Any) -> bool:
+    """Whether ``adapter`` steps ``env.unwrapped`` as a built-in adapter
+    does (None: a published table's)."""
+    from rlsp.simulators.attributes import AttributeAdapter
+    from rlsp.simulators.minigrid import MiniGridAdapter
+    from rlsp.simulators.toy_text import ToyTextAdapter
+
+    if adapter is None:
+        return True
+    return getattr(type(adapter), "step", None) in (AttributeAdapter.step, MiniGridAdapter.step, ToyTextAdapter.step)
+
+
+def _wrapped_step(env: Any, action: Any) -> bool:
+    """``env.step(action)`` through the wrapper stack: did the episode
+    end (terminated; a truncation is not an end)?"""
+    try:
+        out = env.step(action)
+    except RlspError:
+        raise
+    except Exception as e:  # noqa: BLE001 - the environment's or a wrapper's failure, reported once
+        raise InvalidInputError(
+            f"could not step the environment through its wrappers ({type(e).__name__}: {e}); "
+            "reset it (env.reset()) before the rollouts"
+        ) from e
+    if not isinstance(out, tuple) or len(out) != 5:
+        raise InvalidInputError(
+            f"env.step returned {type(out).__name__} {out!r:.60}, not Gymnasium's "
+            "(observation, reward, terminated, truncated, info)"
+        )
+    return bool(out[2])
 
 
 def rollout_return(
@@ -27,10 +61,18 @@ def rollout_return(
     """The true return of ``policy`` (``[H, S, A]``, or an ``Evaluation``,
     whose ``policy`` is used) run in the simulator itself from s_0: ``(mean, standard error)`` over
     ``episodes`` rollouts, each state read back from the environment by
-    ``mdp.state_index``. The return counts the reward of s_0 and of each of
+    ``mdp.state_index``, stepped through the environment's wrappers (an
+    ``ActionWrapper`` remaps the policy's actions, as it does the agent's;
+    the MDP's action ``a`` is passed to ``env.step`` as
+    ``mdp.simulator.action_values[a]``; a ``TimeLimit``'s truncation never
+    ends a rollout, and each starts from the wrappers' state as found;
+    a bare environment, or one whose adapter has a ``step`` of its own, is
+    stepped by the adapter, as the enumeration stepped it). The return
+    counts the reward of s_0 and of each of
     the H states after it, plus ``living_reward`` per state, as
     ``Evaluation.achieved`` does, so on exact dynamics the two agree within
-    the standard error. The environment is left in s_0.
+    the standard error. The environment, its wrappers and its generator
+    are left as they were, in s_0.
 
     Args:
         theta: the reward to count (default: the problem's theta_true).
@@ -90,6 +132,17 @@ def rollout_return(
     values = sim.action_values
     adapter = sim.adapter
     sim.check_env(env)
+    # Through the user's wrappers where there are any (an ActionWrapper
+    # remapping actions, a RewardWrapper, a TimeLimit): the environment
+    # the agent acts in. Each rollout starts from the wrappers' state as
+    # found (a TimeLimit's count), and its truncation never ends one: the
+    # policy's horizon does.
+    # An adapter's own step (not a built-in one's) is how the environment
+    # is stepped, as in the enumeration: it may go through the wrappers
+    # itself (env.step).
+    wrapped = isinstance(env, gym.Wrapper) and _steps_unwrapped(adapter)
+    wrappers = _wrapper_state(env)
+    per_rollout = [w for w in wrappers if not isinstance(w[0], _Fields)]
     rng = np.random.default_rng(seed)
     # The environment's own generator is put back afterwards: rollouts
     # leave its random state as they found it.
@@ -101,6 +154,7 @@ def rollout_return(
     try:
         for e in range(episodes):
             sim.restore(env, s0)
+            _restore_wrappers(per_rollout)
             s = s0
             total = reward[s] + living_reward
             for t in range(pi.shape[0]):
@@ -108,7 +162,9 @@ def rollout_return(
                     total += reward[s] + living_reward
                     continue
                 a = int(rng.choice(len(values), p=pi[t, s] / pi[t, s].sum()))
-                if adapter is None:
+                if wrapped:
+                    ended = _wrapped_step(env, values[a])
+                elif adapter is None:
                     ended = bool(env.unwrapped.step(values[a])[2])
                 else:
                     ended = bool(adapter.step(env, values[a]))
@@ -119,6 +175,7 @@ def rollout_return(
             totals[e] = total
     finally:
         sim.restore(env, s0)
+        _restore_wrappers(wrappers)
         if saved_rng is None:
             u._np_random = None
         else:
