@@ -373,7 +373,9 @@ def test_deterministic_gives_the_same_mdp_with_half_the_steps():
 def test_the_lamp_left_out_gives_a_wrong_mdp_only_when_promised_deterministic():
     # What the check protects against: without it, one silent, wrong MDP.
     wrong = rlsp.TabularMdp.from_gymnasium(reset_grid(), lambda e: [0.0], adapter=LeavesOutTheLamp(), deterministic=True)
-    assert wrong.n_states != 39
+    # Its snapshots tell apart at most the 10 cells with the switch on or
+    # off: 20 states at most, where the world has 39.
+    assert wrong.n_states <= 20
 
 
 class Pantry(gym.Env):
@@ -523,9 +525,9 @@ def test_a_failing_or_odd_reset_is_one_invalid_input_error(returns, message):
 
 
 @pytest.mark.parametrize("actions,message", [
-    ([0, 1.5], r"an action must be an integer .*got 1.5"),
-    ([0, "up"], r"an action must be an integer .*got 'up'"),
-    ([True], r"an action must be an integer .*got True"),
+    ([0, 1.5], r"each of actions must be an integer .*got 1.5"),
+    ([0, "up"], r"each of actions must be an integer .*got 'up'"),
+    ([True], r"each of actions must be an integer .*got True"),
     ([0, 0], r"actions must be distinct"),
     ("01", r"actions must be a list"),
 ])
@@ -628,7 +630,7 @@ def test_freeze_thaw_round_trip(value, other):
     assert freeze(copy_) == f
     assert matches(value, f)
     # two values freeze equal exactly when they are the same value
-    assert (freeze(other) == f) == same_value(other, value) or isinstance(value, (set, frozenset))
+    assert (freeze(other) == f) == same_value(other, value)
     # a thawed copy shares no mutable part with the snapshot's next thaw
     if isinstance(copy_, (list, dict, set, np.ndarray)):
         assert thaw(f) is not copy_

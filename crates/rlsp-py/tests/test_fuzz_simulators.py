@@ -22,6 +22,7 @@ from hypothesis import strategies as st  # noqa: E402
 
 from test_attribute_adapter import features as grid_features  # noqa: E402
 from test_attribute_adapter import reset_grid  # noqa: E402
+from test_wrapper_stacks import Reversed  # noqa: E402
 
 
 def strict(f, *args, **kwargs):
@@ -90,6 +91,13 @@ def test_from_gymnasium_keywords(data):
         kw["horizon"] = data.draw(st.one_of(st.integers(-1, 4), ANYTHING))
         kw["theta_spec"] = data.draw(st.one_of(st.just([0.0]), ANYTHING))
         kw["start"] = data.draw(st.one_of(st.sampled_from(["reset", "uniform", 0, 2**70, -1]), ANYTHING))
+        for k, strategy in {
+            "temperature": st.one_of(NASTY_FLOATS, NASTY_INTS, ANYTHING),
+            "theta_true": st.one_of(st.just([0.0]), ANYTHING),
+            "name": st.one_of(st.text(max_size=3), ANYTHING),
+        }.items():
+            if data.draw(st.booleans()):
+                kw[k] = data.draw(strategy)
         strict(rlsp.Problem.from_gymnasium, env, features, **kw)
     strict(rlsp.TabularMdp.from_gymnasium, data.draw(ANYTHING))
 
@@ -108,10 +116,15 @@ def test_reward_wrapper_and_the_map(data):
         theta=arg(np.ones(mdp.n_features)) if use_theta else None,
         reward=None if use_theta else arg(np.zeros(mdp.n_states)),
         mode=data.draw(st.one_of(st.sampled_from(["replace", "add"]), ANYTHING)),
+        restrict_actions=data.draw(st.one_of(st.booleans(), ANYTHING)),
     )
     if wrapped is not None:
         strict(wrapped.reset, seed=0)
         strict(mdp.state_index, wrapped)
+        if wrapped.restrict_actions:
+            # The wrapper checks the action itself only here (otherwise a
+            # junk action is the environment's to refuse, in its own way).
+            strict(wrapped.step, data.draw(st.one_of(st.integers(0, 4), NASTY_INTS, ANYTHING)))
     strict(mdp.state_index, data.draw(ANYTHING))
     strict(mdp.restore, env, data.draw(st.one_of(NASTY_INTS, ANYTHING)))
     strict(mdp.restore, data.draw(ANYTHING), 0)
@@ -145,5 +158,6 @@ def test_rollout_return(data):
     }.items():
         if data.draw(st.booleans()):
             kw[k] = data.draw(strategy)
-    env = data.draw(st.one_of(st.just(lake()), st.just(reset_grid()), ANYTHING))
+    # stepped through wrappers too (an ActionWrapper remapping actions)
+    env = data.draw(st.one_of(st.just(lake()), st.just(reset_grid()), st.builds(lambda: Reversed(lake())), ANYTHING))
     strict(rlsp.simulators.rollout_return, env, LAKE_PROBLEM, policy, **kw)

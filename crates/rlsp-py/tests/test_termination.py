@@ -255,7 +255,11 @@ def test_a_minigrid_reset_with_another_seed_points_to_reset_seeds():
         mdp.state_index(env)
     # and with both seeds, both resets are states
     both = rlsp.TabularMdp.from_gymnasium(env, reset_seeds=[0, 1])
-    assert both.state_index(env) >= 0
+    # two layouts, two reset states, each the state its reset leaves
+    second = both.state_index(env)
+    env.reset(seed=0)
+    first = both.state_index(env)
+    assert first != second and sorted([first, second]) == both.simulator.reset_states
     # a FrozenLake environment on a MiniGrid MDP is named as such (it said
     # "no state yet; call env.reset()")
     lake = gym.make("FrozenLake-v1")

@@ -44,6 +44,10 @@ def _check_count(name: str, value: Any, low: int, high: Optional[int] = None) ->
     return int(value)
 
 
+#: The largest max_states taken (an index of the MDP is a 64-bit
+#: integer; past it a typo).
+MAX_MAX_STATES = 2**63 - 1
+
 #: Most worker processes and most samples per pair taken (past them a
 #: typo, refused before any work).
 MAX_WORKERS = 1024
@@ -53,9 +57,14 @@ MAX_SAMPLES_PER_PAIR = 1_000_000
 def _check_seeds(reset_seeds: Any) -> List[int]:
     if reset_seeds is None:
         return [0]
-    if isinstance(reset_seeds, (str, bytes)) or not isinstance(reset_seeds, (list, tuple, range, np.ndarray)):
+    if (
+        isinstance(reset_seeds, (str, bytes))
+        or not isinstance(reset_seeds, (list, tuple, range, np.ndarray))
+        # a 0-d array cannot be iterated, a 2-d one is not a list of seeds
+        or (isinstance(reset_seeds, np.ndarray) and reset_seeds.ndim != 1)
+    ):
         raise InvalidInputError(f"reset_seeds must be a list of seeds (integers >= 0), got {reset_seeds!r:.40}")
-    seeds = [_check_count("a reset seed", s, 0, 2**64 - 1) for s in reset_seeds]
+    seeds = [_check_count("each of reset_seeds", s, 0, 2**64 - 1) for s in reset_seeds]
     if not seeds:
         raise InvalidInputError("reset_seeds is empty; give at least one seed")
     return seeds
@@ -70,6 +79,16 @@ def _action_values(actions: Any) -> Optional[List[int]]:
 def _action_names(adapter: Any) -> Optional[List[str]]:
     names = getattr(adapter, "action_names", None)
     return None if names is None else [str(n) for n in names]
+
+
+def _check_feature_names(feature_names: Any) -> None:
+    if feature_names is None:
+        return
+    if isinstance(feature_names, (str, bytes)) or not isinstance(feature_names, (list, tuple)):
+        raise InvalidInputError(f"feature_names must be a list of strings, one per feature, got {feature_names!r:.40}")
+    for n in feature_names:
+        if not isinstance(n, str):
+            raise InvalidInputError(f"feature_names must be a list of strings, one per feature, got {n!r:.40} in it")
 
 
 def _names(features: Any, feature_names: Optional[Sequence[str]], width: int) -> List[str]:
@@ -145,7 +164,7 @@ def tabular_mdp(
     """
     from rlsp._rlsp import _mdp_from_rows
 
-    max_states = _check_count("max_states", max_states, 1)
+    max_states = _check_count("max_states", max_states, 1, MAX_MAX_STATES)
     workers = _check_count("workers", workers, 1, MAX_WORKERS)
     seed = _check_count("seed", seed, 0, 2**64 - 1)
     if samples_per_pair is not None:
@@ -177,11 +196,21 @@ def tabular_mdp(
     if obs_features is not None and not callable(obs_features):
         raise InvalidInputError(f"obs_features must be a callable obs_features(obs) -> [F], got {type(obs_features).__name__}")
     seeds = _check_seeds(reset_seeds)
+    _check_feature_names(feature_names)
     if noop is not None:
         # Its upper bound, the number of actions, is checked once known.
         _check_count("noop", noop, 0)
     table = published_table(env)
+    if actions is not None and not _is_minigrid(env):
+        # Checked before any work, whichever path reads them.
+        _action_values(actions)
     if table is not None and samples_per_pair is None and adapter is None:
+        if actions is not None:
+            raise InvalidInputError(
+                "actions= keeps some actions of an enumerated environment; a published table (env.unwrapped.P) "
+                "converts with all of them: pass adapter=rlsp.simulators.ToyTextAdapter([...]) to enumerate "
+                "only those actions"
+            )
         return _from_table(env, table, features, obs_features, feature_names, noop, max_states)
     if adapter is None:
         if _is_minigrid(env):

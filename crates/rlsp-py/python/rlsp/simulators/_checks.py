@@ -29,12 +29,16 @@ def action_values(actions: Any) -> Optional[List[int]]:
     adapters: integers, distinct, not empty (None: every action)."""
     if actions is None:
         return None
-    if isinstance(actions, (str, bytes)) or not isinstance(actions, (list, tuple, range, np.ndarray)):
+    if (
+        isinstance(actions, (str, bytes))
+        or not isinstance(actions, (list, tuple, range, np.ndarray))
+        or (isinstance(actions, np.ndarray) and actions.ndim != 1)
+    ):
         raise InvalidInputError(f"actions must be a list of the environment's action values, got {actions!r:.40}")
     values = []
     for a in actions:
         if isinstance(a, (bool, np.bool_)) or not isinstance(a, (int, np.integer)) or not -(2**63) <= int(a) < 2**63:
-            raise InvalidInputError(f"an action must be an integer (the environment's action value), got {a!r:.40}")
+            raise InvalidInputError(f"each of actions must be an integer (the environment's action value), got {a!r:.40}")
         values.append(int(a))
     if not values or len(set(values)) != len(values):
         raise InvalidInputError(f"actions must be distinct and not empty, got {actions!r:.40}")

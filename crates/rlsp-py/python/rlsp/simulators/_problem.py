@@ -10,6 +10,7 @@ import numpy as np
 
 from rlsp.errors import InvalidInputError
 from rlsp.simulators._build import Features, tabular_mdp
+from rlsp.simulators._checks import real_array
 from rlsp.simulators._env import _reset, _restore_wrappers, _wrapper_state
 
 
@@ -53,12 +54,53 @@ def _start(env: Any, mdp: Any, start: Any, reset_seeds: Optional[Sequence[int]])
 
 
 def _theta(value: Any, names: List[str], what: str) -> Any:
+    """``theta_spec`` or ``theta_true`` as weights ``[F]``: a dict by
+    feature name, or an array, refused naming the keyword."""
     if isinstance(value, dict):
         unknown = [k for k in value if k not in names]
         if unknown:
-            raise InvalidInputError(f"{what} names {unknown[0]!r}, not a feature; the features are {', '.join(names)}")
-        return np.array([float(value.get(n, 0.0)) for n in names])
-    return value
+            raise InvalidInputError(f"{what} names {unknown[0]!r:.40}, not a feature; the features are {', '.join(names)}")
+        weights = [value.get(n, 0.0) for n in names]
+        for n, w in zip(names, weights):
+            if isinstance(w, bool) or not isinstance(w, (int, float, np.integer, np.floating)):
+                raise InvalidInputError(f"{what}[{n!r}] must be a number, got {w!r:.40}")
+        value = weights
+    array = real_array(what, value, f"{len(names)} weights, one per feature ({', '.join(names)})")
+    if array.shape != (len(names),):
+        raise InvalidInputError(
+            f"{what} must be {len(names)} weights, one per feature ({', '.join(names)}), got shape {array.shape}"
+        )
+    if not np.all(np.isfinite(array)):
+        raise InvalidInputError(f"{what} must be finite, got {array[~np.isfinite(array)][0]}")
+    return array
+
+
+def _temperature(value: Any) -> float:
+    """``temperature`` (1/beta) as a number; its range is Problem's to
+    check."""
+    if isinstance(value, bool) or not isinstance(value, (int, float, np.integer, np.floating)):
+        raise InvalidInputError(f"temperature must be a positive number (1/beta), got {value!r:.40}")
+    try:
+        return float(value)
+    except OverflowError:
+        raise InvalidInputError(f"temperature must be a positive number (1/beta), got {value!r:.40}") from None
+
+
+def _check_start(start: Any, n_states: int) -> None:
+    """Refuses a ``start`` that is not "reset", "uniform", a state index or
+    a distribution, naming the keyword (a distribution's values are
+    Problem's to check)."""
+    if isinstance(start, str):
+        if start not in ("reset", "uniform"):
+            raise InvalidInputError(f'start must be "reset", "uniform", a state index or a distribution [S], got {start!r:.40}')
+        return
+    if isinstance(start, (int, np.integer)) and not isinstance(start, (bool, np.bool_)):
+        if not 0 <= int(start) < n_states:
+            raise InvalidInputError(f"start must be a state index in 0..{n_states - 1}, got {start!r:.40}")
+        return
+    dist = real_array("start", start, f'"reset", "uniform", a state index or a distribution [S] = [{n_states}]')
+    if dist.shape != (n_states,):
+        raise InvalidInputError(f"start as a distribution must be [S] = [{n_states}], got shape {dist.shape}")
 
 
 def problem(
@@ -91,9 +133,13 @@ def problem(
     """
     from rlsp._rlsp import Problem
 
+    temperature = _temperature(temperature)
+    if name is not None and not isinstance(name, str):
+        raise InvalidInputError(f"name must be a string, got {name!r:.40}")
     mdp = tabular_mdp(env, features, **options)
     observed = mdp.state_index(env)
     names = mdp.feature_names
+    _check_start(start, mdp.n_states)
     initial = _start(env, mdp, start, options.get("reset_seeds"))
     label = name if name is not None else getattr(getattr(env, "spec", None), "id", None) or type(env.unwrapped).__name__
     auto = isinstance(horizon, str) and horizon == "auto"
