@@ -1,8 +1,8 @@
 """Calls into the environment for :func:`rlsp.simulators.tabular_mdp` and
 :func:`rlsp.simulators.problem`: a reset or a failure reported as one
-``InvalidInputError``, and the wrappers' state (TimeLimit's count, the
-random generator) taken and put back around the enumeration's resets and
-steps."""
+``InvalidInputError``, and the wrappers' state (TimeLimit's count, a
+running mean, the random generator) copied and put back around the
+enumeration's resets and steps and the rollouts."""
 
 from __future__ import annotations
 

@@ -2,7 +2,8 @@
 (:func:`freeze`, :func:`matches`, :func:`thaw`), for
 :class:`rlsp.simulators.attributes.AttributeAdapter`: compared by value and
 type, containers tagged with their kind, a dict's entries in an order of
-their own."""
+their own (the same in every process) that carries the dict's own order for
+:func:`thaw`."""
 
 from __future__ import annotations
 
@@ -225,7 +226,8 @@ def freeze(value: Any) -> Hashable:
     bytes or None as itself, a tuple or frozenset of these as itself, any
     other atom tagged with its type (so True, 1 and 1.0 freeze apart), a
     container tagged with its kind (a dict's entries in an order of their
-    own, so that the order it was filled in does not matter).
+    own, so that the order it was filled in does not matter; the thawed
+    copy has the dict's order).
 
     Raises:
         Unsnapshottable: a value of another kind (``path`` says where).

@@ -8,7 +8,8 @@ scalars and enums with their type (True, 1 and 1.0 are three values);
 numpy arrays as their dtype (field names included), shape and bytes;
 tuples, lists, dicts, sets and frozensets of these, element by element (a
 dict's entries in an order of their own: the order it was filled in does
-not make two states). The attributes are chosen, and their values "as at
+not make two states, and a restored dict has the order of its snapshot).
+The attributes are chosen, and their values "as at
 the reset" recorded, at the first reset ``tabular_mdp`` makes.
 Restoring builds fresh copies (an environment that updates an array in
 place, ``self.pos += move``, never writes into a snapshot).
