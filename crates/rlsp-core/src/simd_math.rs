@@ -146,24 +146,65 @@ unsafe fn ln_avx2(xs: &[f64], out: &mut [f64]) -> bool {
     ln_kernel(xs, out)
 }
 
+/// Numbers a kernel takes through its polynomial side by side: one
+/// element's Horner steps each wait on the last, so a loop over single
+/// elements (four to an AVX2 register) ran at the polynomial's latency;
+/// sixteen give four registers, four chains in flight. Each element's
+/// operations, and so its result, are the same.
+const LANES: usize = 16;
+
+/// Runs `$lanes` over `$xs` into `$out` in groups of [`LANES`] and one
+/// at a time for the rest; whether every call covered its inputs. A
+/// macro, not a function taking the kernel, so that the kernel is inlined
+/// into each `target_feature` build rather than called (and compiled)
+/// without it.
+macro_rules! in_lanes {
+    ($lanes:ident, $xs:expr, $out:expr) => {{
+        let (groups, rest) = $xs.as_chunks::<LANES>();
+        let (out_groups, out_rest) = $out.as_chunks_mut::<LANES>();
+        let mut covered = true;
+        for (x, y) in groups.iter().zip(out_groups) {
+            covered &= $lanes(x, y);
+        }
+        for (&x, y) in rest.iter().zip(out_rest) {
+            let mut one = [0.0];
+            covered &= $lanes(&[x], &mut one);
+            *y = one[0];
+        }
+        covered
+    }};
+}
+
 /// e^x = 2^k e^r with k = round(x / ln 2) and r = x - k ln 2, |r| <= ln 2 / 2.
 /// Valid for |x| <= 700 (others give unspecified numbers).
 #[inline(always)]
 fn exp_kernel(xs: &[f64], out: &mut [f64]) -> bool {
+    in_lanes!(exp_lanes, xs, out)
+}
+
+/// [`exp_kernel`] on `N` numbers, each step over all of them.
+#[inline(always)]
+fn exp_lanes<const N: usize>(xs: &[f64; N], out: &mut [f64; N]) -> bool {
     let mut covered = true;
-    for (y, &v) in out.iter_mut().zip(xs) {
+    let (mut shifted, mut r) = ([0.0; N], [0.0; N]);
+    for j in 0..N {
+        let v = xs[j];
         covered &= exp_covers(v);
-        let shifted = v * std::f64::consts::LOG2_E + SHIFTER;
-        let k = shifted - SHIFTER;
-        let r = (v - k * LN2_HI) - k * LN2_LO;
-        let mut p = EXP_TERMS[13];
-        for &c in EXP_TERMS[..13].iter().rev() {
-            p = p * r + c;
+        shifted[j] = v * std::f64::consts::LOG2_E + SHIFTER;
+        let k = shifted[j] - SHIFTER;
+        r[j] = (v - k * LN2_HI) - k * LN2_LO;
+    }
+    let mut p = [EXP_TERMS[13]; N];
+    for &c in EXP_TERMS[..13].iter().rev() {
+        for j in 0..N {
+            p[j] = p[j] * r[j] + c;
         }
+    }
+    for j in 0..N {
         // 2^k from k's bits in the low mantissa of `shifted`.
-        let k_int = shifted.to_bits().wrapping_sub(SHIFTER.to_bits());
+        let k_int = shifted[j].to_bits().wrapping_sub(SHIFTER.to_bits());
         let scale = f64::from_bits(k_int.wrapping_add(1023) << 52);
-        *y = p * scale;
+        out[j] = p[j] * scale;
     }
     covered
 }
@@ -172,25 +213,38 @@ fn exp_kernel(xs: &[f64], out: &mut [f64]) -> bool {
 /// positive normal x (others give unspecified numbers).
 #[inline(always)]
 fn ln_kernel(xs: &[f64], out: &mut [f64]) -> bool {
+    in_lanes!(ln_lanes, xs, out)
+}
+
+/// [`ln_kernel`] on `N` numbers, each step over all of them.
+#[inline(always)]
+fn ln_lanes<const N: usize>(xs: &[f64; N], out: &mut [f64; N]) -> bool {
     let mut covered = true;
-    for (y, x) in out.iter_mut().zip(xs) {
-        covered &= ln_covers(*x);
+    let (mut e, mut f, mut s, mut z) = ([0.0; N], [0.0; N], [0.0; N], [0.0; N]);
+    for j in 0..N {
+        let x = xs[j];
+        covered &= ln_covers(x);
         // e = floor(log2(x / sqrt(1/2))), biased by 1023 so that every
         // operation is unsigned and has a vector form without AVX-512.
         let bits = x.to_bits();
         let biased = bits.wrapping_sub(SQRT_HALF_BITS).wrapping_add(1023 << 52) >> 52;
         let m = f64::from_bits(bits.wrapping_sub(biased << 52).wrapping_add(1023 << 52));
         // e as a float through the mantissa of 2^52: no integer conversion.
-        let e = f64::from_bits(biased | TWO_52_BITS) - (TWO_52 + 1023.0);
-        let f = m - 1.0;
-        let s = f / (2.0 + f);
-        let z = s * s;
-        let mut p = LN_TERMS[9];
-        for &c in LN_TERMS[..9].iter().rev() {
-            p = p * z + c;
+        e[j] = f64::from_bits(biased | TWO_52_BITS) - (TWO_52 + 1023.0);
+        f[j] = m - 1.0;
+        s[j] = f[j] / (2.0 + f[j]);
+        z[j] = s[j] * s[j];
+    }
+    let mut p = [LN_TERMS[9]; N];
+    for &c in LN_TERMS[..9].iter().rev() {
+        for j in 0..N {
+            p[j] = p[j] * z[j] + c;
         }
-        let half_square = 0.5 * f * f;
-        *y = e * LN2_HI - ((half_square - (s * (half_square + z * p) + e * LN2_LO)) - f);
+    }
+    for j in 0..N {
+        let half_square = 0.5 * f[j] * f[j];
+        out[j] = e[j] * LN2_HI
+            - ((half_square - (s[j] * (half_square + z[j] * p[j]) + e[j] * LN2_LO)) - f[j]);
     }
     covered
 }

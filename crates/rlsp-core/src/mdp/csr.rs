@@ -110,6 +110,16 @@ impl Csr {
         )
     }
 
+    /// Row `i` of rows that all have offsets and probabilities, as
+    /// (indices, probabilities): [`Csr::full_row`] without the logarithms,
+    /// for the backward steps of planning.
+    #[inline(always)]
+    pub(crate) fn probability_row(&self, i: usize) -> (&[u32], &[f64]) {
+        debug_assert!(!self.offsets.is_empty() && self.probs.len() == self.indices.len());
+        let (lo, hi) = (self.offsets[i] as usize, self.offsets[i + 1] as usize);
+        (&self.indices[lo..hi], &self.probs[lo..hi])
+    }
+
     /// Bytes the rows take.
     pub(crate) fn bytes(&self) -> usize {
         4 * (self.offsets.len() + self.indices.len())

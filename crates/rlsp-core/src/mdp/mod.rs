@@ -217,6 +217,13 @@ impl TabularMdp {
         Some((f, f.nature.as_ref()?))
     }
 
+    /// Nature's rows of a stochastic MDP (outcome -> successors, each with
+    /// offsets and probabilities); `None` for a deterministic one.
+    #[inline(always)]
+    pub(crate) fn nature_rows(&self) -> Option<&csr::Csr> {
+        self.nature().map(|(_, nature)| &nature.forward)
+    }
+
     /// A stochastic MDP's rows, each distinct row once (the adjoint pass's
     /// outcomes share them).
     pub(crate) fn factorisation(&self) -> Option<&Arc<Factorisation>> {

@@ -6,7 +6,7 @@
 
 use crate::error::{finite, Result, RlspError};
 use crate::mdp::TabularMdp;
-use backup::{backup_step, evaluation_step};
+use backup::{backup_step, evaluation_step, soft_probability};
 
 mod backup;
 mod planned;
@@ -172,7 +172,7 @@ pub fn value_iteration(
     let (n_states, n_actions) = (mdp.n_states(), mdp.n_actions());
     let (steps, entries) = (horizon * n_states, horizon * n_states * n_actions);
     // A hard policy keeps one step's ln pi at a time and then only the
-    // chosen actions.
+    // chosen actions; a soft one every step's pi.
     let mut log_probs = vec![f64::NEG_INFINITY; if hard { n_states * n_actions } else { entries }];
     let mut actions = vec![0u8; if hard { steps } else { 0 }];
     let mut values = reward.at(horizon, n_states).to_vec();

@@ -2,7 +2,7 @@
 //! iteration and policy evaluation both run backward in time, so each step
 //! of the policy is evaluated as soon as it is planned and then dropped.
 
-use super::{backup_step, check_inputs, evaluation_step, Reward};
+use super::{backup_step, check_inputs, evaluation_step, soft_probability, Reward};
 use crate::error::Result;
 use crate::mdp::TabularMdp;
 
@@ -26,7 +26,7 @@ pub fn planned_return(
     mdp.check_state("start state", start)?;
     let (n_states, n_actions) = (mdp.n_states(), mdp.n_actions());
     Reward::Stationary(true_reward).check(n_states, n_actions, horizon)?;
-    let mut log_step = vec![f64::NEG_INFINITY; n_states * n_actions];
+    let mut step = vec![f64::NEG_INFINITY; n_states * n_actions];
     let mut probs = vec![0.0; n_states * n_actions];
     // Value iteration's V_{t+1} less its shift, exactly as it keeps them.
     let mut values = reward.at(horizon, n_states).to_vec();
@@ -36,18 +36,25 @@ pub fn planned_return(
     let mut scratch = Vec::new();
     for t in (0..horizon).rev() {
         let r = reward.at(t, n_states);
-        log_step.fill(f64::NEG_INFINITY);
+        step.fill(f64::NEG_INFINITY);
         backup_step(
             mdp,
             (&reward, r),
             &values,
             temperature,
-            &mut log_step,
+            &mut step,
             &mut next_values,
             &mut scratch,
         )?;
-        for (p, &lp) in probs.iter_mut().zip(&log_step) {
-            *p = crate::simd_math::exp_of_log_probability(lp);
+        // As `value_iteration` stores the step's policy.
+        if temperature == 0.0 {
+            for (p, &lp) in probs.iter_mut().zip(&step) {
+                *p = crate::simd_math::exp_of_log_probability(lp);
+            }
+        } else {
+            for (p, &entry) in probs.iter_mut().zip(&step) {
+                *p = soft_probability(entry);
+            }
         }
         let row = |s: usize| &probs[s * n_actions..(s + 1) * n_actions];
         evaluation_step(

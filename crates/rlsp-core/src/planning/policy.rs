@@ -190,18 +190,19 @@ impl Policy {
     }
 }
 
-/// pi = exp(ln pi), elementwise and in place, in the blocks of the
-/// backups; the finite ln pi whose pi is below the smallest normal f64
-/// (rounded to 0, or subnormal with too few bits to give ln pi back) are
-/// kept aside first, after a check of their memory.
+/// The soft policy from value iteration's steps (`entries`, `[t, s, a]`:
+/// pi, or ln pi where it is below [`super::backup::SOFT_LOG_BELOW`]), in place;
+/// the finite ln pi whose pi is below the smallest normal f64 (rounded to
+/// 0, or subnormal with too few bits to give ln pi back) are kept aside
+/// first, after a check of their memory.
 ///
 /// # Errors
 /// [`crate::RlspError::MemoryBudget`] if so many entries underflow (a low
 /// temperature) that keeping them exceeds the budget.
-pub(super) fn soft_table(mut log_probs: Vec<f64>, n_actions: usize) -> Result<Table> {
+pub(super) fn soft_table(mut entries: Vec<f64>, n_actions: usize) -> Result<Table> {
     // exp(x) is below f64::MIN_POSITIVE exactly for x below about -708.4.
     let tiny = |lp: f64| lp < -700.0 && lp > f64::NEG_INFINITY && lp.exp() < f64::MIN_POSITIVE;
-    let count = log_probs.iter().filter(|&&lp| tiny(lp)).count();
+    let count = entries.iter().filter(|&&x| x < 0.0 && tiny(x)).count();
     crate::memory::check(
         &format!("the {count} log-probabilities of a soft policy whose probabilities underflow"),
         12 * count as u128,
@@ -210,20 +211,21 @@ pub(super) fn soft_table(mut log_probs: Vec<f64>, n_actions: usize) -> Result<Ta
     // Positions fit u32: a policy has at most MAX_POLICY_ENTRIES (2^27).
     let mut underflow = (Vec::with_capacity(count), Vec::with_capacity(count));
     if count > 0 {
-        for (i, &lp) in log_probs.iter().enumerate() {
-            if tiny(lp) {
+        for (i, &lp) in entries.iter().enumerate() {
+            if lp < 0.0 && tiny(lp) {
                 underflow.0.push(i as u32);
                 underflow.1.push(lp);
             }
         }
     }
-    for_each_row(&mut log_probs, n_actions, 0, |_, row, _| {
-        for x in row.iter_mut() {
-            *x = crate::simd_math::exp_of_log_probability(*x);
+    // Only the few entries holding ln pi change.
+    for_each_row(&mut entries, n_actions, 0, |_, row, _| {
+        for x in row.iter_mut().filter(|x| **x < 0.0) {
+            *x = super::soft_probability(*x);
         }
     });
     Ok(Table::Soft {
-        probs: log_probs,
+        probs: entries,
         underflow,
     })
 }
