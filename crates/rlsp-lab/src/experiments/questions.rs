@@ -4,12 +4,13 @@
 //! seed, and the cautious robot's score without a question.
 
 use crate::experiments::Scale;
-use rayon::prelude::*;
 use rlsp::evaluation::{EvaluationParams, Inference, Risk, RlspParams};
 use rlsp::inference::NutsParams;
 use rlsp::problems::Problem;
 use rlsp::queries::{Acquisition, AskParams, Asking, QuestionKinds, SimulatedPerson};
 use rlsp::Result;
+use std::sync::atomic::{AtomicUsize, Ordering};
+use std::sync::{Mutex, PoisonError};
 
 /// Questions per session.
 pub const QUERY_ROUNDS: usize = 5;
@@ -102,47 +103,44 @@ pub fn run_problem(problem: &Problem, scale: Scale) -> Result<ProblemRecord> {
         .flat_map(|&a| seeds.iter().map(move |&s| (a, s)))
         .collect();
     let scope = rlsp::memory::Scope::current();
-    let sessions = jobs
-        .par_iter()
-        .map(|&(acquisition, seed)| {
-            scope.run(|| {
-                let mut session = start.restart(AskParams {
-                    acquisition,
-                    seed,
-                    ..params
-                })?;
-                let mut person = SimulatedPerson::new(truth.clone(), params.model, seed);
-                let mut record = SessionRecord {
-                    problem: problem.name.clone(),
-                    acquisition,
-                    seed,
-                    scores: vec![start.initial_score().unwrap_or(f64::NAN)],
-                    ease: Vec::new(),
-                    kinds: Vec::new(),
-                    reruns: 0,
-                };
-                session.run(
-                    rounds,
-                    |q| {
-                        let mut p = [0.0; 3];
-                        q.question.probabilities(&truth, &params.model, &mut p);
-                        record.ease.push(p.iter().copied().fold(0.0, f64::max));
-                        record.kinds.push(match q.question {
-                            rlsp::inference::Question::Compare { .. } => "comparison",
-                            rlsp::inference::Question::Feature { .. } => "feature",
-                        });
-                        Ok::<_, rlsp::RlspError>(person.reply(&q.question))
-                    },
-                    |_, _| {},
-                )?;
-                for round in session.rounds() {
-                    record.reruns += usize::from(round.resampled);
-                    record.scores.push(round.score.unwrap_or(f64::NAN));
-                }
-                Ok(record)
-            })
+    let sessions = on_session_threads(&jobs, |&(acquisition, seed)| {
+        scope.run(|| {
+            let mut session = start.restart(AskParams {
+                acquisition,
+                seed,
+                ..params
+            })?;
+            let mut person = SimulatedPerson::new(truth.clone(), params.model, seed);
+            let mut record = SessionRecord {
+                problem: problem.name.clone(),
+                acquisition,
+                seed,
+                scores: vec![start.initial_score().unwrap_or(f64::NAN)],
+                ease: Vec::new(),
+                kinds: Vec::new(),
+                reruns: 0,
+            };
+            session.run(
+                rounds,
+                |q| {
+                    let mut p = [0.0; 3];
+                    q.question.probabilities(&truth, &params.model, &mut p);
+                    record.ease.push(p.iter().copied().fold(0.0, f64::max));
+                    record.kinds.push(match q.question {
+                        rlsp::inference::Question::Compare { .. } => "comparison",
+                        rlsp::inference::Question::Feature { .. } => "feature",
+                    });
+                    Ok::<_, rlsp::RlspError>(person.reply(&q.question))
+                },
+                |_, _| {},
+            )?;
+            for round in session.rounds() {
+                record.reruns += usize::from(round.resampled);
+                record.scores.push(round.score.unwrap_or(f64::NAN));
+            }
+            Ok(record)
         })
-        .collect::<Result<Vec<_>>>()?;
+    })?;
     Ok(ProblemRecord {
         problem: problem.name.clone(),
         mean_score: start.initial_score().unwrap_or(f64::NAN),
@@ -150,6 +148,41 @@ pub fn run_problem(problem: &Problem, scale: Scale) -> Result<ProblemRecord> {
         sessions,
         reused_runs: start.reused_runs(),
     })
+}
+
+/// `f` of every job, in the jobs' order, run on threads of their own (as
+/// many as rayon's), whose parallel work goes to rayon's global pool.
+/// Not on rayon's workers: there two sessions that reach the same answers
+/// at once would both run NUTS (see `rlsp::queries`' reruns); from
+/// threads of their own the second waits for the first's draws, so each
+/// distinct run is made once.
+///
+/// # Errors
+/// The first job's error, in the jobs' order.
+fn on_session_threads<J: Sync, T: Send>(
+    jobs: &[J],
+    f: impl Fn(&J) -> Result<T> + Sync,
+) -> Result<Vec<T>> {
+    let next = AtomicUsize::new(0);
+    let results: Vec<Mutex<Option<Result<T>>>> = jobs.iter().map(|_| Mutex::new(None)).collect();
+    std::thread::scope(|s| {
+        for _ in 0..rayon::current_num_threads().min(jobs.len()) {
+            s.spawn(|| loop {
+                let i = next.fetch_add(1, Ordering::Relaxed);
+                let Some(job) = jobs.get(i) else { break };
+                let result = f(job);
+                *results[i].lock().unwrap_or_else(PoisonError::into_inner) = Some(result);
+            });
+        }
+    });
+    results
+        .into_iter()
+        .map(|r| {
+            r.into_inner()
+                .unwrap_or_else(PoisonError::into_inner)
+                .expect("every job ran")
+        })
+        .collect()
 }
 
 impl SessionRecord {

@@ -177,6 +177,13 @@ fn thread_pool(options: &Options) -> Result<rayon::ThreadPool> {
             bail!("--threads must be at least 1, got 0");
         }
         builder = builder.num_threads(n);
+        // The questions experiment runs its sessions from threads of their
+        // own, whose parallel work goes to the global pool: it gets the
+        // same count where nothing has started it yet (else it keeps its
+        // own, one per core).
+        let _ = rayon::ThreadPoolBuilder::new()
+            .num_threads(n)
+            .build_global();
     }
     builder.build().context("starting the worker threads")
 }
