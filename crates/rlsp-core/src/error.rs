@@ -272,12 +272,12 @@ pub enum OptionProblem {
 
 impl OptionProblem {
     /// The message about `option`, in the library's own words.
-    pub fn message(&self, option: Opt) -> String {
+    pub(crate) fn message(&self, option: Opt) -> String {
         self.message_in(option, &Spelling::LIBRARY)
     }
 
     /// The message about `option`, its options written in `spelling`.
-    pub fn message_in(&self, option: Opt, spelling: &Spelling) -> String {
+    pub(crate) fn message_in(&self, option: Opt, spelling: &Spelling) -> String {
         let name = spelling.option;
         match self {
             OptionProblem::NotApplicable {

@@ -33,6 +33,9 @@ pub mod penalties;
 pub mod planning;
 pub mod progress;
 mod simd_math;
+// The test fixtures: for this crate's own unit tests, and behind the
+// `testing` feature for the tests and benchmarks of other crates.
+#[cfg(any(test, feature = "testing"))]
 pub mod testing;
 
 pub use error::{OptionProblem, Result, RlspError};

@@ -132,7 +132,7 @@ impl Scope {
 
 /// The budget in force and where it comes from; `None` when none is set and
 /// the machine's memory cannot be read.
-pub fn budget() -> Option<(u64, &'static str)> {
+pub(crate) fn budget() -> Option<(u64, &'static str)> {
     match SCOPED.with(Cell::get) {
         0 => {}
         b => return Some((b, "the memory budget")),
@@ -145,7 +145,7 @@ pub fn budget() -> Option<(u64, &'static str)> {
 
 /// The machine's memory (`MemTotal` of `/proc/meminfo`), in bytes, read
 /// on first use and kept.
-pub fn machine() -> Option<u64> {
+pub(crate) fn machine() -> Option<u64> {
     static MACHINE: std::sync::OnceLock<Option<u64>> = std::sync::OnceLock::new();
     *MACHINE.get_or_init(|| {
         let text = std::fs::read_to_string("/proc/meminfo").ok()?;

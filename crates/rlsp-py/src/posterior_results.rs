@@ -41,21 +41,21 @@ impl NutsSamples {
         feature_names: &[String],
         prior: PriorFamily,
     ) -> PyResult<Self> {
-        let (c, d, f) = (s.n_chains(), s.n_draws(), s.n_features());
+        let (c, d, f) = (s.n_chains, s.n_draws, s.n_features);
         let sum = s.summary();
         let v = |x: Vec<f64>| -> PyResult<Py<PyAny>> { Ok(array(py, x, &[f])?.unbind()) };
-        let depths: Vec<f64> = s.tree_depths().iter().map(|&x| f64::from(x)).collect();
+        let depths: Vec<f64> = s.tree_depths.iter().map(|&x| f64::from(x)).collect();
         Ok(Self {
-            draws: array(py, s.values().to_vec(), &[c, d, f])?.unbind(),
+            draws: array(py, s.values.to_vec(), &[c, d, f])?.unbind(),
             mean: v(sum.mean)?,
             std: v(sum.std)?,
             quantiles: array(py, sum.quantiles.concat(), &[f, 3])?.unbind(),
             ess_bulk: v(sum.ess_bulk)?,
             ess_tail: v(sum.ess_tail)?,
             rhat: v(sum.rhat)?,
-            divergences: s.divergences().to_vec(),
+            divergences: s.divergences.to_vec(),
             tree_depths: array(py, depths, &[c, d])?.unbind(),
-            gradient_evaluations: s.gradient_evaluations(),
+            gradient_evaluations: s.gradient_evaluations,
             warnings: crate::options::spelled(diagnostics::nuts_warnings(s, feature_names, prior)),
         })
     }

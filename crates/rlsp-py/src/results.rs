@@ -88,8 +88,8 @@ pub struct PosteriorSamples {
 impl PosteriorSamples {
     pub fn new(py: Python<'_>, s: &LibSamples, feature_names: &[String]) -> PyResult<Self> {
         Ok(Self {
-            samples: array(py, s.values().to_vec(), &[s.n_samples(), s.n_features()])?.unbind(),
-            log_posteriors: vec1(py, s.log_posteriors().to_vec())?,
+            samples: array(py, s.values.to_vec(), &[s.n_samples(), s.n_features])?.unbind(),
+            log_posteriors: vec1(py, s.log_posteriors.to_vec())?,
             mean: vec1(py, s.mean())?,
             std: vec1(py, s.std())?,
             ess: vec1(py, s.effective_sample_size())?,

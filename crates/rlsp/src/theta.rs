@@ -249,7 +249,7 @@ fn by_name(parts: &[&str], names: &[String]) -> Result<Vec<f64>> {
 
 /// The name closest to `name` by edit distance, if it is close (at most a
 /// third of its length).
-pub fn closest<'a>(name: &str, names: &'a [String]) -> Option<&'a str> {
+pub(crate) fn closest<'a>(name: &str, names: &'a [String]) -> Option<&'a str> {
     nearest(name, names)
         .filter(|n| edit_distance(name, n) <= name.chars().count().div_ceil(3).max(1))
 }

@@ -3,8 +3,8 @@
 
 use proptest::prelude::*;
 use rlsp::inference::GradientAlgorithm;
-use rlsp::testing::random_mdp;
 use rlsp::{InferenceProblem, Initial, Prior, Problem};
+use rlsp_core::testing::random_mdp;
 
 fn check(
     ip: &InferenceProblem<'_>,

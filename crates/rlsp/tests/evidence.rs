@@ -2,8 +2,8 @@
 //! runs, one per horizon.
 
 use proptest::prelude::*;
-use rlsp::testing::random_mdp;
 use rlsp::{InferenceProblem, Initial, Prior, Problem, RlspError};
+use rlsp_core::testing::random_mdp;
 
 fn separate(
     mdp: &rlsp::TabularMdp,

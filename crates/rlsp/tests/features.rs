@@ -5,8 +5,8 @@
 use proptest::prelude::*;
 use rlsp::inference::GradientAlgorithm;
 use rlsp::mdp::{FeatureLayout, FeatureMatrix, FeatureRows, TabularMdp};
-use rlsp::testing::{random_mdp, relative_error};
 use rlsp::{InferenceProblem, Initial, Prior};
+use rlsp_core::testing::{random_mdp, relative_error};
 
 /// `mdp`'s dynamics with features that are mostly zero: each state keeps
 /// one in `keep` of its random features, in the given layout.

@@ -2,8 +2,8 @@
 //! paper's DP, on every paper problem.
 
 use rlsp::inference::GradientAlgorithm;
-use rlsp::testing::{finite_difference, relative_error};
 use rlsp::{InferenceProblem, Initial, Prior, Problem, RlspError, PROBLEM_NAMES};
+use rlsp_core::testing::{finite_difference, relative_error};
 
 fn problem_for<'a>(p: &'a Problem, initial: &Initial, horizon: usize) -> InferenceProblem<'a> {
     InferenceProblem::new(

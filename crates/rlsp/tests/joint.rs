@@ -8,8 +8,8 @@ use rlsp::evaluation::{
     TaskPriorFamily,
 };
 use rlsp::inference::{JointPosterior, Posterior, TaskPrior};
-use rlsp::testing::{finite_difference, random_mdp, reachable_state, relative_error};
 use rlsp::{InferenceProblem, Initial, JointProblem, Prior, Problem};
+use rlsp_core::testing::{finite_difference, random_mdp, reachable_state, relative_error};
 
 proptest! {
     #![proptest_config(crate::seeded::config(32))]
@@ -37,7 +37,7 @@ proptest! {
             true => TaskPrior::Prior(Prior::Gaussian { mean: vec![0.0; 3], std: 0.8 }),
             false => TaskPrior::Shared,
         };
-        let jp = JointPosterior::new(obs.clone(), frame.clone(), tasks).unwrap();
+        let jp = JointPosterior::new(obs.clone(), frame.clone(), tasks.clone()).unwrap();
         let x: Vec<f64> = (0..jp.dim()).map(|i| ((seed + i as u64) as f64).sin() * 0.7).collect();
         let exact = jp.log_posterior_gradient(&x).unwrap();
         let fd = finite_difference(&x, 1e-5, |y| jp.log_posterior(y).unwrap());
@@ -47,7 +47,7 @@ proptest! {
         for (ip, task) in obs.iter().zip(&t) {
             let theta: Vec<f64> = f.iter().zip(task).map(|(a, b)| a + b).collect();
             sum += ip.log_likelihood(&theta).unwrap();
-            if let TaskPrior::Prior(p) = jp.task_prior() {
+            if let TaskPrior::Prior(p) = &tasks {
                 sum += p.log_density(task);
             }
         }

@@ -19,7 +19,7 @@ fn converges_at_the_defaults(name: &str) -> NutsSamples {
     let ip = posterior_of(name);
     let s = Nuts::new(NutsParams::default()).unwrap().run(&ip).unwrap();
     let sum = s.summary();
-    for f in 0..s.n_features() {
+    for f in 0..s.n_features {
         assert!(
             sum.rhat[f] < 1.01,
             "{name} feature {f}: R-hat {}",
@@ -84,9 +84,9 @@ fn same_seed_same_bytes_on_one_or_two_threads() {
             .install(|| Nuts::new(params).unwrap().run(&ip).unwrap())
     };
     let (one, two) = (run(1), run(2));
-    let bits = |s: &NutsSamples| s.values().iter().map(|x| x.to_bits()).collect::<Vec<_>>();
+    let bits = |s: &NutsSamples| s.values.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
     assert_eq!(bits(&one), bits(&two));
-    assert_eq!(one.gradient_evaluations(), two.gradient_evaluations());
+    assert_eq!(one.gradient_evaluations, two.gradient_evaluations);
     let other = Nuts::new(NutsParams { seed: 12, ..params })
         .unwrap()
         .run(&ip)

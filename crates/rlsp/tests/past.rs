@@ -5,8 +5,8 @@
 
 use proptest::prelude::*;
 use rlsp::planning::{value_iteration, Reward};
-use rlsp::testing::random_mdp;
 use rlsp::{InferenceProblem, Initial, Prior, RlspError, TabularMdp};
+use rlsp_core::testing::random_mdp;
 
 /// Every trajectory (states, actions, joint probability) of `h` steps.
 fn trajectories(

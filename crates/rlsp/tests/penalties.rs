@@ -11,7 +11,14 @@ use rlsp::penalties::{
     AUXILIARY_DISCOUNT,
 };
 use rlsp::planning::{value_iteration, Reward};
-use rlsp::testing::{random_mdp, relative_error};
+use rlsp_core::testing::{random_mdp, relative_error};
+
+/// A penalty's numbers, whichever the layout.
+fn values(penalty: &Penalty) -> &[f64] {
+    match penalty {
+        Penalty::PerStep(v) | Penalty::PerAction(v) => v,
+    }
+}
 
 /// E_{s'|s,a} x(s') for a vector over states.
 fn expect(mdp: &TabularMdp, s: usize, a: usize, x: &[f64]) -> f64 {
@@ -183,7 +190,7 @@ proptest! {
         }
         let naive = normalised(naive);
         let got = attainable_utility(&mdp, 0, h, Auxiliary::Features, g, Baseline::Stepwise).unwrap();
-        prop_assert!(relative_error(got.values(), &naive, 1.0) < 1e-6, "{:?} vs {:?}", got, naive);
+        prop_assert!(relative_error(values(&got), &naive, 1.0) < 1e-6, "{:?} vs {:?}", got, naive);
 
         // Inaction: sum_b b_t(b) (1/m) sum_i |V_i(s) - V_i(b)|.
         let mut b = vec![0.0; n];
@@ -203,7 +210,7 @@ proptest! {
         }
         let naive = normalised(rows);
         let got = attainable_utility(&mdp, 0, h, Auxiliary::Features, g, Baseline::Inaction).unwrap();
-        prop_assert!(relative_error(got.values(), &naive, 1.0) < 1e-6);
+        prop_assert!(relative_error(values(&got), &naive, 1.0) < 1e-6);
     }
 
     /// Hard planning with r(s, a) picks the best action sequence among all
@@ -222,7 +229,7 @@ proptest! {
                 let a = c % na;
                 c /= na;
                 total += per_step[t * n + s] + per_action[s * na + a];
-                s = mdp.successors(s, a).indices()[0] as usize;
+                s = mdp.successors(s, a).iter().next().unwrap().0;
             }
             best = best.max(total + per_step[h * n + s]);
         }

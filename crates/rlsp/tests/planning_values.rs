@@ -3,7 +3,7 @@
 //! shift the implementation uses.
 
 use rlsp::planning::{evaluate_policy, value_iteration, Reward};
-use rlsp::testing::random_mdp;
+use rlsp_core::testing::random_mdp;
 
 /// V_t by the plain recursion: V_H = r, V_t = softmax_tau(r + P V_{t+1}).
 fn direct_values(mdp: &rlsp::TabularMdp, r: &[f64], h: usize, tau: f64) -> Vec<f64> {

@@ -7,8 +7,8 @@ use rlsp::inference::likelihood::log_forward;
 use rlsp::inference::GradientAlgorithm;
 use rlsp::mdp::{TabularMdp, Transitions};
 use rlsp::planning::{evaluate_policy, value_iteration, Reward};
-use rlsp::testing::{finite_difference, random_mdp, relative_error};
 use rlsp::{InferenceProblem, Initial, Prior};
+use rlsp_core::testing::{finite_difference, random_mdp, relative_error};
 
 fn theta_for(seed: u64, n: usize) -> Vec<f64> {
     (0..n)
@@ -20,7 +20,13 @@ fn theta_for(seed: u64, n: usize) -> Vec<f64> {
 fn as_sparse(mdp: &TabularMdp) -> TabularMdp {
     let n_pairs = mdp.n_states() * mdp.n_actions();
     let successors: Vec<u32> = (0..n_pairs)
-        .map(|sa| mdp.successors_of_pair(sa).indices()[0])
+        .map(|sa| {
+            mdp.successors(sa / mdp.n_actions(), sa % mdp.n_actions())
+                .iter()
+                .next()
+                .unwrap()
+                .0 as u32
+        })
         .collect();
     TabularMdp::new(
         mdp.n_states(),
@@ -48,11 +54,11 @@ proptest! {
     fn spread_start_restriction_matches_full_dp(
         seed in 0u64..1000, n in 60usize..200, na in 1usize..4, k in 1usize..4, h in 1usize..6,
     ) {
-        let mdp = rlsp::testing::random_mdp_within(seed, n, na, 3, k, 2);
+        let mdp = rlsp_core::testing::random_mdp_within(seed, n, na, 3, k, 2);
         let start = n / 2;
         let mut observed = start;
         for _ in 0..h {
-            observed = mdp.successors(observed, 0).indices()[0] as usize;
+            observed = mdp.successors(observed, 0).iter().next().unwrap().0;
         }
         let window = observed.saturating_sub(4)..(observed + 5).min(n);
         let mut initial = vec![0.0; n];
@@ -82,7 +88,7 @@ proptest! {
         seed in 0u64..1000, n in 2usize..20, na in 1usize..5, outcomes in 1usize..12,
         k in 1usize..4, h in 1usize..8, tau in 0.3f64..2.0, uniform in any::<bool>(),
     ) {
-        let mdp = rlsp::testing::random_shared_rows_mdp(seed, n, na, 3, outcomes, k);
+        let mdp = rlsp_core::testing::random_shared_rows_mdp(seed, n, na, 3, outcomes, k);
         let theta = theta_for(seed, 3);
         let initial = if uniform { Initial::Uniform } else { Initial::Known(n / 2) };
         let ip = InferenceProblem::new(&mdp, 0, &initial, h, tau, Prior::None).unwrap();
@@ -254,13 +260,13 @@ proptest! {
         seed in 0u64..1000, n in 60usize..200, na in 1usize..4, k in 1usize..4, h in 1usize..6,
         tau in 0.3f64..2.0,
     ) {
-        let mdp = rlsp::testing::random_mdp_within(seed, n, na, 3, k, 2);
+        let mdp = rlsp_core::testing::random_mdp_within(seed, n, na, 3, k, 2);
         let start = n / 2;
         let theta = theta_for(seed, 3);
         // Observe whatever state the first action path reaches, so s_0 is reachable.
         let mut observed = start;
         for _ in 0..h {
-            observed = mdp.successors(observed, 0).indices()[0] as usize;
+            observed = mdp.successors(observed, 0).iter().next().unwrap().0;
         }
         let ip = InferenceProblem::new(&mdp, observed, &Initial::Known(start), h, tau, Prior::None).unwrap();
         prop_assert!(ip.n_active_states() < n, "{} of {} states active", ip.n_active_states(), n);

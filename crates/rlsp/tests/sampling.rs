@@ -39,14 +39,24 @@ fn corridor() -> TabularMdp {
     .unwrap()
 }
 
-/// Alice started in cell 0, acted 3 times and was seen in cell 1; prior
 /// N(0, 1) on each coordinate.
-fn corridor_posterior(mdp: &TabularMdp) -> InferenceProblem<'_> {
-    let prior = Prior::Gaussian {
+fn corridor_prior() -> Prior {
+    Prior::Gaussian {
         mean: vec![0.0, 0.0],
         std: 1.0,
-    };
-    InferenceProblem::new(mdp, 1, &Initial::Known(0), 3, 1.0, prior).unwrap()
+    }
+}
+
+/// Alice started in cell 0, acted 3 times and was seen in cell 1; prior
+/// [`corridor_prior`].
+fn corridor_posterior(mdp: &TabularMdp) -> InferenceProblem<'_> {
+    InferenceProblem::new(mdp, 1, &Initial::Known(0), 3, 1.0, corridor_prior()).unwrap()
+}
+
+/// Sample `i` of `samples` (its row of `values`, row-major `[i, f]`).
+fn sample(samples: &PosteriorSamples, i: usize) -> &[f64] {
+    let nf = samples.n_features;
+    &samples.values[i * nf..(i + 1) * nf]
 }
 
 /// Posterior mean and standard deviation by the midpoint rule on
@@ -104,7 +114,7 @@ fn posterior_mean_matches_quadrature() {
         },
     );
     assert_eq!(samples.n_samples(), 198_000);
-    assert_eq!(samples.n_features(), 2);
+    assert_eq!(samples.n_features, 2);
     let (mean, std, ess) = (
         samples.mean(),
         samples.std(),
@@ -146,7 +156,7 @@ fn nuts_matches_quadrature() {
         .unwrap()
         .run(&problem)
         .unwrap();
-    assert_eq!((s.n_chains(), s.n_draws(), s.n_features()), (4, 1000, 2));
+    assert_eq!((s.n_chains, s.n_draws, s.n_features), (4, 1000, 2));
     let sum = s.summary();
     for k in 0..2 {
         let mc_error = sum.std[k] / sum.ess_bulk[k].sqrt();
@@ -167,7 +177,7 @@ fn nuts_matches_quadrature() {
         assert!(sum.rhat[k] < 1.01, "{sum:?}");
         assert!(sum.ess_bulk[k] > 1000.0, "{sum:?}");
     }
-    assert_eq!(s.divergences().iter().sum::<usize>(), 0);
+    assert_eq!(s.divergences.iter().sum::<usize>(), 0);
 }
 
 #[test]
@@ -192,14 +202,14 @@ fn same_seed_same_chain_other_seed_other_chain() {
     let c = std::thread::scope(|s| s.spawn(|| run(&problem, params(7))).join().unwrap());
     assert_eq!(a, c);
     let d = run(&problem, params(8));
-    assert_ne!(a.sample(0), d.sample(0));
+    assert_ne!(sample(&a, 0), sample(&d, 0));
     assert_ne!(a.mean(), d.mean());
     assert_eq!(a.n_samples(), 500);
     let rate = a.acceptance_rate();
     assert!(rate > 0.0 && rate < 1.0, "{rate}");
     // A rejection repeats the current theta: with an acceptance rate below
     // one, some consecutive samples are equal.
-    assert!((1..a.n_samples()).any(|i| a.sample(i) == a.sample(i - 1)));
+    assert!((1..a.n_samples()).any(|i| sample(&a, i) == sample(&a, i - 1)));
 }
 
 #[test]
@@ -224,7 +234,7 @@ fn log_posterior_is_likelihood_plus_prior() {
     let mdp = corridor();
     let problem = corridor_posterior(&mdp);
     let theta = [0.3, -0.4];
-    let prior = problem.prior().log_density(&theta);
+    let prior = corridor_prior().log_density(&theta);
     let lp = problem.log_posterior(&theta).unwrap();
     assert!((lp - problem.log_likelihood(&theta).unwrap() - prior).abs() < 1e-14);
     // And its gradient is the one gradient ascent follows.

@@ -3,8 +3,8 @@
 //! count gives the same numbers.
 
 use rlsp::inference::GradientAlgorithm;
-use rlsp::testing::relative_error;
 use rlsp::{InferenceProblem, Initial, Prior, Problem};
+use rlsp_core::testing::relative_error;
 
 fn inference<'a>(p: &'a Problem, initial: &Initial) -> InferenceProblem<'a> {
     InferenceProblem::new(

@@ -16,8 +16,10 @@ fn trajectory_features(p: &Problem, e: &rlsp::evaluation::Evaluation) -> Vec<Vec
     let mut s = p.observed_state;
     let mut out = vec![mdp.state_features(s).to_vec(mdp.n_features())];
     for t in 0..e.policy.horizon() {
-        let a = e.policy.greedy_action(t, s);
-        s = mdp.successors(s, a).indices()[0] as usize;
+        // The most likely action, the lowest index on ties.
+        let row = e.policy.row(t, s);
+        let a = (0..row.len()).fold(0, |best, a| if row[a] > row[best] { a } else { best });
+        s = mdp.successors(s, a).iter().next().unwrap().0;
         out.push(mdp.state_features(s).to_vec(mdp.n_features()));
     }
     out

@@ -18,10 +18,10 @@ pub(super) fn print_nuts(
     let names = p.mdp().feature_names();
     let s = chains.summary();
     let log_likelihood = evaluation::posterior(p, params)?.log_likelihood(&s.mean)?;
-    let depths = chains.tree_depths();
+    let depths = &chains.tree_depths;
     let mean_depth = depths.iter().map(|&d| f64::from(d)).sum::<f64>() / depths.len() as f64;
     let max_depth = depths.iter().copied().max().unwrap_or(0);
-    let divergences: usize = chains.divergences().iter().sum();
+    let divergences: usize = chains.divergences.iter().sum();
     let Inference::Nuts(n) = params.inference else {
         bail!("internal: nuts outcome without nuts parameters");
     };
@@ -37,16 +37,16 @@ pub(super) fn print_nuts(
             "ess_tail": s.ess_tail,
             "rhat": s.rhat,
             "divergences": divergences,
-            "divergences_per_chain": chains.divergences(),
-            "chains": chains.n_chains(),
-            "draws": chains.n_draws(),
+            "divergences_per_chain": chains.divergences,
+            "chains": chains.n_chains,
+            "draws": chains.n_draws,
             "tune": n.tune,
             "seed": n.seed,
-            "gradient_evaluations": chains.gradient_evaluations(),
+            "gradient_evaluations": chains.gradient_evaluations,
             "mean_tree_depth": mean_depth,
             "max_tree_depth": max_depth,
             "max_depth_hits": chains.max_depth_hits(),
-            "step_sizes": chains.step_sizes(),
+            "step_sizes": chains.step_sizes,
             "feature_names": names,
             "log_likelihood": log_likelihood,
             "warnings": warnings,
@@ -55,15 +55,11 @@ pub(super) fn print_nuts(
     }
     println!(
         "{}, H_A = {h}: NUTS, {} chains x {} draws ({} warm-up), seed {}",
-        p.name,
-        chains.n_chains(),
-        chains.n_draws(),
-        n.tune,
-        n.seed
+        p.name, chains.n_chains, chains.n_draws, n.tune, n.seed
     );
     println!(
         "{divergences} divergences; tree depth mean {mean_depth:.2}, max {max_depth}; {} gradient evaluations; log p(s_0 | mean) = {log_likelihood:.6}",
-        chains.gradient_evaluations()
+        chains.gradient_evaluations
     );
     println!("theta_Alice = posterior mean:");
     println!(

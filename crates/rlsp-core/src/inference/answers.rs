@@ -266,7 +266,7 @@ impl Answers {
     ///
     /// # Errors
     /// A bad model, offset, scale, question or reply index.
-    pub fn check(&self, n_features: usize) -> Result<()> {
+    pub(crate) fn check(&self, n_features: usize) -> Result<()> {
         self.model.check()?;
         if self.offset.len() != n_features {
             return Err(RlspError::OutOfRange {
@@ -294,7 +294,7 @@ impl Answers {
     }
 
     /// The person's reward parameters for the posterior's `theta`.
-    pub fn person(&self, theta: &[f64]) -> Vec<f64> {
+    pub(crate) fn person(&self, theta: &[f64]) -> Vec<f64> {
         self.offset
             .iter()
             .zip(theta)
@@ -303,7 +303,7 @@ impl Answers {
     }
 
     /// sum over answers of log P(reply | theta).
-    pub fn log_likelihood(&self, theta: &[f64]) -> f64 {
+    pub(crate) fn log_likelihood(&self, theta: &[f64]) -> f64 {
         let person = self.person(theta);
         self.answered
             .iter()

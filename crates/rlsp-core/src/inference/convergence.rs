@@ -267,7 +267,7 @@ fn ess_of(chains: &[Vec<f64>]) -> f64 {
 /// The standard normal quantile function Phi^-1(p) for 0 < p < 1, by
 /// Acklam's rational approximation (relative error below 1.2e-9, far below
 /// what rank normalisation needs).
-pub fn normal_quantile(p: f64) -> f64 {
+pub(crate) fn normal_quantile(p: f64) -> f64 {
     const A: [f64; 6] = [
         -3.969683028665376e1,
         2.209460984245205e2,

@@ -68,7 +68,7 @@ pub fn nuts_warnings(
     prior: PriorFamily,
 ) -> Vec<String> {
     let mut out = Vec::new();
-    let divergences: usize = chains.divergences().iter().sum();
+    let divergences: usize = chains.divergences.iter().sum();
     if divergences > 0 {
         let kink = if prior == PriorFamily::Laplace {
             format!(" the Laplace prior's log density has a kink at theta_f = 0 (its gradient jumps by 2/b there), where the leapfrog integrator's energy error grows, so divergences there are expected; the draws near 0 may be biased: compare with {}", crate::Opt::Prior.set_to("gaussian"))
@@ -77,9 +77,9 @@ pub fn nuts_warnings(
         };
         out.push(format!(
             "{divergences} of {} kept draws ended in a divergent transition ({}):{kink}",
-            chains.n_chains() * chains.n_draws(),
+            chains.n_chains * chains.n_draws,
             chains
-                .divergences()
+                .divergences
                 .iter()
                 .enumerate()
                 .map(|(c, d)| format!("chain {c}: {d}"))

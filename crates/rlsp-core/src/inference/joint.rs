@@ -104,34 +104,14 @@ impl<'a> JointPosterior<'a> {
     }
 
     /// K, the number of observations.
-    pub fn n_observations(&self) -> usize {
+    pub(crate) fn n_observations(&self) -> usize {
         self.observations.len()
-    }
-
-    /// F, the number of features.
-    pub fn n_features(&self) -> usize {
-        self.n_features
-    }
-
-    /// The observations' posteriors.
-    pub fn observations(&self) -> &[InferenceProblem<'a>] {
-        &self.observations
     }
 
     /// Whether each person has a task of her own (not
     /// [`TaskPrior::Shared`]).
-    pub fn has_tasks(&self) -> bool {
+    pub(crate) fn has_tasks(&self) -> bool {
         !matches!(self.tasks, TaskPrior::Shared)
-    }
-
-    /// The prior on theta_frame.
-    pub fn frame_prior(&self) -> &Prior {
-        &self.frame
-    }
-
-    /// The prior on the tasks.
-    pub fn task_prior(&self) -> &TaskPrior {
-        &self.tasks
     }
 
     /// theta_frame and the K tasks (rows of F; zeros without tasks) of a

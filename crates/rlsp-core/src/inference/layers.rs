@@ -36,7 +36,7 @@ pub struct Layers {
 impl Layers {
     /// Computes the layers from ln p(s_{-T}) (support: finite entries), the
     /// horizon and s_0 (`None`: unreachable, every layer empty).
-    pub fn new(
+    pub(crate) fn new(
         mdp: &TabularMdp,
         log_initial: &[f64],
         horizon: usize,
@@ -121,7 +121,7 @@ impl Layers {
 
     /// Whether state `s` is read at step `t` (A_t).
     #[inline]
-    pub fn contains(&self, t: usize, s: usize) -> bool {
+    pub(crate) fn contains(&self, t: usize, s: usize) -> bool {
         contains(&self.active[t * self.words..], s)
     }
 

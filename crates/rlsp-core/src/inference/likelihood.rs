@@ -62,7 +62,7 @@ pub fn log_forward(
 ///
 /// Features are processed in blocks so the `[H+1, S, block]` table of
 /// expected features stays under `DP_BLOCK_ENTRIES` numbers.
-pub fn gradient_dp(
+pub(crate) fn gradient_dp(
     mdp: &TabularMdp,
     policy: &Policy,
     initial: &[f64],

@@ -33,7 +33,7 @@ pub use answers::{AnswerModel, Answered, Answers, Question, COMPARE_REPLIES, FEA
 pub use ascent::{
     GradientAscent, GradientAscentParams, InferenceResult, Init, StepRecord, Termination,
 };
-pub use convergence::{ess, ess_bulk, ess_tail, normal_quantile, quantile, rhat, PosteriorSummary};
+pub use convergence::{ess, ess_bulk, ess_tail, quantile, rhat, PosteriorSummary};
 pub use counts::{FeatureCounts, MAX_COUNT_ENTRIES};
 pub use initial::Initial;
 pub use joint::{JointPosterior, TaskPrior, JOINT_PARALLEL_MIN};
@@ -262,11 +262,6 @@ impl<'a> InferenceProblem<'a> {
         Ok(self)
     }
 
-    /// The answers added by [`InferenceProblem::with_answers`].
-    pub fn answers(&self) -> Option<&Answers> {
-        self.answers.as_deref()
-    }
-
     /// The bytes the gradient's workspace takes (estimated before it is
     /// allocated, and checked against the memory budget when the problem
     /// is built): what one [`InferenceProblem::log_likelihood_gradient`]
@@ -281,12 +276,12 @@ impl<'a> InferenceProblem<'a> {
     }
 
     /// The prior on theta.
-    pub fn prior(&self) -> &Prior {
+    pub(crate) fn prior(&self) -> &Prior {
         &self.prior
     }
 
     /// Alice's horizon, in actions.
-    pub fn horizon(&self) -> usize {
+    pub(crate) fn horizon(&self) -> usize {
         self.horizon
     }
 

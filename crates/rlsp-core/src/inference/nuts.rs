@@ -121,11 +121,6 @@ impl Nuts {
         Ok(Self { params })
     }
 
-    /// The validated parameters.
-    pub fn params(&self) -> &NutsParams {
-        &self.params
-    }
-
     /// Runs the chains in parallel on rayon's pool.
     ///
     /// # Errors

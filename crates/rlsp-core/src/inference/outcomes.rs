@@ -49,13 +49,8 @@ impl Outcomes {
     }
 
     /// Number of distinct outcome rows (|S| for a deterministic MDP).
-    pub fn len(&self) -> usize {
+    pub(crate) fn len(&self) -> usize {
         self.tables.len()
-    }
-
-    /// Whether there are no outcomes (never, for a valid MDP).
-    pub fn is_empty(&self) -> bool {
-        self.len() == 0
     }
 
     /// Entries of nature's rows (0 for a deterministic MDP).

@@ -159,7 +159,7 @@ pub struct Marginals {
 
 impl Marginals {
     /// Step `t`'s (state, probability) pairs with positive probability.
-    pub fn step(&self, t: usize) -> impl Iterator<Item = (usize, f64)> + '_ {
+    pub(crate) fn step(&self, t: usize) -> impl Iterator<Item = (usize, f64)> + '_ {
         let m = self.states.len();
         self.states
             .iter()
@@ -179,7 +179,7 @@ impl Marginals {
     }
 
     /// The marginals as a dense `[t, s]` table over all `n_states` states.
-    pub fn dense(&self, n_states: usize) -> Vec<f64> {
+    pub(crate) fn dense(&self, n_states: usize) -> Vec<f64> {
         let m = self.states.len();
         let steps = self.probabilities.len() / m.max(1);
         let mut out = vec![0.0; steps * n_states];

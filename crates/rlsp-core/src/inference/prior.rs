@@ -100,7 +100,7 @@ impl Prior {
     }
 
     /// The gradient of log p(theta) (0 at the Laplace kink).
-    pub fn gradient(&self, theta: &[f64]) -> Vec<f64> {
+    pub(crate) fn gradient(&self, theta: &[f64]) -> Vec<f64> {
         match self {
             Prior::None => vec![0.0; theta.len()],
             Prior::Gaussian { mean, std } => theta

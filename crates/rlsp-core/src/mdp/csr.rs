@@ -16,19 +16,19 @@ pub struct Row<'a> {
 impl<'a> Row<'a> {
     /// Number of entries.
     #[inline]
-    pub fn len(&self) -> usize {
+    pub(crate) fn len(&self) -> usize {
         self.indices.len()
     }
 
     /// Whether the row has no entry.
     #[inline]
-    pub fn is_empty(&self) -> bool {
+    pub(crate) fn is_empty(&self) -> bool {
         self.indices.is_empty()
     }
 
     /// The indices, without probabilities.
     #[inline]
-    pub fn indices(&self) -> &'a [u32] {
+    pub(crate) fn indices(&self) -> &'a [u32] {
         self.indices
     }
 

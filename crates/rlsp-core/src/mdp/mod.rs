@@ -275,7 +275,7 @@ impl TabularMdp {
 
     /// Successors of the state-action pair `sa = s * n_actions + a`.
     #[inline(always)]
-    pub fn successors_of_pair(&self, sa: usize) -> Row<'_> {
+    pub(crate) fn successors_of_pair(&self, sa: usize) -> Row<'_> {
         match self.nature() {
             None => self.forward.row(sa),
             Some((f, nature)) => nature.forward.row(f.moves[sa] as usize),
@@ -285,7 +285,7 @@ impl TabularMdp {
     /// Predecessors of state `s'`: pairs `(s * n_actions + a, P(s' | s, a))`,
     /// grouped by the row they share (pairs ascending within a row).
     #[inline(always)]
-    pub fn predecessors(&self, s_next: usize) -> Predecessors<'_> {
+    pub(crate) fn predecessors(&self, s_next: usize) -> Predecessors<'_> {
         match self.nature() {
             None => Predecessors::new(self.backward.row(s_next).indices(), &[], None),
             Some((f, nature)) => {

@@ -75,7 +75,8 @@ pub enum Penalty {
 
 impl Penalty {
     /// The numbers, whichever the layout.
-    pub fn values(&self) -> &[f64] {
+    #[cfg(test)]
+    pub(crate) fn values(&self) -> &[f64] {
         match self {
             Penalty::PerStep(p) | Penalty::PerAction(p) => p,
         }

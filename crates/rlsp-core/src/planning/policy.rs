@@ -85,8 +85,9 @@ impl Policy {
 
     /// The action a hard policy takes at step `t` in state `s` (`None` for
     /// a soft policy).
+    #[cfg(test)]
     #[inline]
-    pub fn action(&self, t: usize, s: usize) -> Option<usize> {
+    pub(crate) fn action(&self, t: usize, s: usize) -> Option<usize> {
         match &self.table {
             Table::Soft { .. } => None,
             Table::Hard { actions, .. } => Some(actions[t * self.n_states + s] as usize),
@@ -94,7 +95,8 @@ impl Policy {
     }
 
     /// Bytes the policy's tables take (values included).
-    pub fn bytes(&self) -> usize {
+    #[cfg(test)]
+    pub(crate) fn bytes(&self) -> usize {
         8 * self.values.len()
             + match &self.table {
                 Table::Soft { probs, underflow } => 8 * probs.len() + 12 * underflow.0.len(),
@@ -160,22 +162,9 @@ impl Policy {
         }
     }
 
-    /// All of pi_t as `[s, a]`.
-    #[inline]
-    pub fn step(&self, t: usize) -> Cow<'_, [f64]> {
-        let n = self.n_states * self.n_actions;
-        match &self.table {
-            Table::Soft { probs, .. } => Cow::Borrowed(&probs[t * n..(t + 1) * n]),
-            Table::Hard { .. } => Cow::Owned(
-                (0..self.n_states)
-                    .flat_map(|s| self.row(t, s).iter().copied())
-                    .collect(),
-            ),
-        }
-    }
-
     /// The most likely action at step `t` in state `s` (lowest index on ties).
-    pub fn greedy_action(&self, t: usize, s: usize) -> usize {
+    #[cfg(test)]
+    pub(crate) fn greedy_action(&self, t: usize, s: usize) -> usize {
         if let Some(a) = self.action(t, s) {
             return a;
         }

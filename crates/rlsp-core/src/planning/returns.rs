@@ -53,7 +53,7 @@ impl StartLayers {
     }
 
     /// The horizon, in steps.
-    pub fn horizon(&self) -> usize {
+    pub(crate) fn horizon(&self) -> usize {
         self.layers.len() - 1
     }
 

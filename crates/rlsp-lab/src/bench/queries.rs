@@ -140,7 +140,7 @@ fn bench_rerun(p: &Problem) -> Result<serde_json::Value> {
                 anyhow::bail!("NUTS gave no chains");
             };
             if seconds < best[k].0 {
-                best[k] = (seconds, chains.gradient_evaluations());
+                best[k] = (seconds, chains.gradient_evaluations);
             }
         }
     }

@@ -65,7 +65,7 @@ fn measure(name: &str) -> Result<Vec<serde_json::Value>> {
         };
         let s = MetropolisHastings::new(params)?.run(&ip, |_| {})?;
         let seconds = started.elapsed().as_secs_f64();
-        let summary = PosteriorSummary::from_draws(s.values(), 1, s.n_samples(), s.n_features());
+        let summary = PosteriorSummary::from_draws(&s.values, 1, s.n_samples(), s.n_features);
         rows.push(row(
             name,
             format!("random walk, step {step_size}"),

@@ -435,10 +435,10 @@ fn record_inference(base: &mut Record, outcome: &InferenceOutcome) {
     if let Some(samples) = outcome.samples() {
         base.acceptance_rate = Some(samples.acceptance_rate());
         let s = rlsp::inference::PosteriorSummary::from_draws(
-            samples.values(),
+            &samples.values,
             1,
             samples.n_samples(),
-            samples.n_features(),
+            samples.n_features,
         );
         let (ess, rhat) = worst(&s);
         (base.ess_bulk_min, base.rhat_max) = (Some(ess), Some(rhat));

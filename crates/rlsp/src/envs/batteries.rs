@@ -57,7 +57,7 @@ impl Batteries {
     /// [`RlspError::InvalidSpec`] for cells outside the grid, a track that is
     /// not a cycle, a battery on the track, a life of zero or more than 20
     /// batteries.
-    pub fn new(spec: BatteriesSpec) -> Result<Self> {
+    pub(crate) fn new(spec: BatteriesSpec) -> Result<Self> {
         let kind = "batteries";
         check_grid(kind, spec.grid)?;
         check_cells(kind, spec.grid, "battery", &spec.batteries)?;
@@ -99,7 +99,7 @@ impl Batteries {
     }
 
     /// The layout.
-    pub fn spec(&self) -> &BatteriesSpec {
+    pub(crate) fn spec(&self) -> &BatteriesSpec {
         &self.spec
     }
 

@@ -71,17 +71,17 @@ impl Grid {
     }
 
     /// Whether the cell lies inside the grid.
-    pub fn contains(&self, c: Cell) -> bool {
+    pub(crate) fn contains(&self, c: Cell) -> bool {
         c.x < self.width && c.y < self.height
     }
 
     /// Row-major index of a cell (`y * width + x`).
-    pub fn index(&self, c: Cell) -> usize {
+    pub(crate) fn index(&self, c: Cell) -> usize {
         c.y * self.width + c.x
     }
 
     /// The cell with row-major index `i`.
-    pub fn cell(&self, i: usize) -> Cell {
+    pub(crate) fn cell(&self, i: usize) -> Cell {
         Cell::new(i % self.width, i / self.width)
     }
 
@@ -99,12 +99,12 @@ impl Grid {
     }
 
     /// Where a move takes the agent: off-grid moves leave it in place.
-    pub fn step(&self, c: Cell, d: Direction) -> Cell {
+    pub(crate) fn step(&self, c: Cell, d: Direction) -> Cell {
         self.neighbour(c, d).unwrap_or(c)
     }
 
     /// Draws the grid as text, one character per cell from `glyph`.
-    pub fn draw(&self, mut glyph: impl FnMut(Cell) -> char) -> String {
+    pub(crate) fn draw(&self, mut glyph: impl FnMut(Cell) -> char) -> String {
         let mut out = String::with_capacity((self.width * 2 + 1) * self.height);
         for y in 0..self.height {
             for x in 0..self.width {

@@ -196,7 +196,7 @@ impl<E: Environment> World<E> {
     /// [`RlspError::InvalidSpec`] if no state is valid or a step leads to an
     /// invalid state, and [`RlspError::MalformedMdp`] if the dynamics break an
     /// MDP invariant (see [`TabularMdp::new`]).
-    pub fn new(env: E) -> Result<Self> {
+    pub(crate) fn new(env: E) -> Result<Self> {
         let raw_size = env.raw_size();
         crate::memory::check(
             &format!(
@@ -231,17 +231,17 @@ impl<E: Environment> World<E> {
     }
 
     /// The environment.
-    pub fn env(&self) -> &E {
+    pub(crate) fn env(&self) -> &E {
         &self.env
     }
 
     /// The compiled MDP.
-    pub fn mdp(&self) -> &TabularMdp {
+    pub(crate) fn mdp(&self) -> &TabularMdp {
         &self.mdp
     }
 
     /// The compiled MDP, shared.
-    pub fn shared_mdp(&self) -> Arc<TabularMdp> {
+    pub(crate) fn shared_mdp(&self) -> Arc<TabularMdp> {
         Arc::clone(&self.mdp)
     }
 
@@ -266,7 +266,7 @@ impl<E: Environment> World<E> {
     ///
     /// # Panics
     /// If `s` is not below the number of states.
-    pub fn render(&self, s: usize) -> String {
+    pub(crate) fn render(&self, s: usize) -> String {
         self.env.render(&self.state(s))
     }
 
@@ -274,7 +274,7 @@ impl<E: Environment> World<E> {
     ///
     /// # Panics
     /// If `s` is not below the number of states.
-    pub fn scene(&self, s: usize) -> Scene {
+    pub(crate) fn scene(&self, s: usize) -> Scene {
         self.env.scene(&self.state(s))
     }
 }

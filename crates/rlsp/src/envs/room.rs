@@ -116,7 +116,7 @@ impl Room {
     /// # Errors
     /// [`RlspError::InvalidSpec`] for an empty grid, cells outside it, cells
     /// listed twice or more than 20 vases.
-    pub fn new(spec: RoomSpec) -> Result<Self> {
+    pub(crate) fn new(spec: RoomSpec) -> Result<Self> {
         let kind = "room";
         check_grid(kind, spec.grid)?;
         check_cells(kind, spec.grid, "vase", &spec.vases)?;
@@ -141,7 +141,7 @@ impl Room {
     }
 
     /// The layout.
-    pub fn spec(&self) -> &RoomSpec {
+    pub(crate) fn spec(&self) -> &RoomSpec {
         &self.spec
     }
 

@@ -78,7 +78,7 @@ impl Train {
     /// [`RlspError::InvalidSpec`] for cells outside the grid or listed twice,
     /// a track that is not a cycle of neighbours, a vase on the track or more
     /// than 20 vases.
-    pub fn new(spec: TrainSpec) -> Result<Self> {
+    pub(crate) fn new(spec: TrainSpec) -> Result<Self> {
         let kind = "train";
         check_grid(kind, spec.grid)?;
         check_cells(kind, spec.grid, "vase", &spec.vases)?;
@@ -114,7 +114,7 @@ impl Train {
     }
 
     /// The layout.
-    pub fn spec(&self) -> &TrainSpec {
+    pub(crate) fn spec(&self) -> &TrainSpec {
         &self.spec
     }
 

@@ -128,10 +128,10 @@ pub fn posterior_draws(
     seed: u64,
 ) -> Option<Vec<f64>> {
     if let Some(n) = outcome.nuts() {
-        return Some(n.values().to_vec());
+        return Some(n.values.to_vec());
     }
     if let Some(s) = outcome.samples() {
-        return Some(s.values().to_vec());
+        return Some(s.values.to_vec());
     }
     outcome.laplace().map(|a| a.draws(laplace_draws, seed))
 }

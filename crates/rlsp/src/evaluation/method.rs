@@ -81,7 +81,7 @@ impl Combination {
     ///
     /// # Errors
     /// A non-finite lambda, or thetas of different lengths.
-    pub fn combine(&self, spec: &[f64], alice: &[f64]) -> crate::Result<Vec<f64>> {
+    pub(crate) fn combine(&self, spec: &[f64], alice: &[f64]) -> crate::Result<Vec<f64>> {
         if spec.len() != alice.len() {
             return Err(crate::RlspError::OutOfRange {
                 what: "theta_Alice's length",
@@ -379,7 +379,7 @@ impl Method {
 
     /// The method named `name` (one of [`METHOD_NAMES`]) at its default
     /// settings.
-    pub fn by_name(name: &str) -> Option<Method> {
+    pub(crate) fn by_name(name: &str) -> Option<Method> {
         let i = METHOD_NAMES.iter().position(|&m| m == name)?;
         Method::all().into_iter().nth(i)
     }

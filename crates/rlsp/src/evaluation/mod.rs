@@ -31,7 +31,10 @@ pub use method::{
     AUP_WEIGHT, DEVIATION_WEIGHT, JOINT_STEPS, METHOD_NAMES, REACHABILITY_WEIGHT, TASK_PRIOR_STD,
 };
 pub use plans::{Outcome, Planner};
-pub use reward::{infer, infer_warm, infer_with_answers, posterior, robot_reward, RobotReward};
+#[cfg(test)]
+pub(crate) use reward::infer_with_answers;
+pub(crate) use reward::robot_reward;
+pub use reward::{infer, infer_warm, posterior, RobotReward};
 pub use risk::{cautious_plan, CautiousChoice, Risk, RISK_PLAN_DRAWS};
 
 /// How the robot's evaluation is run; `Default` is the paper's.

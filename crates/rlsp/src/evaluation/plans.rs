@@ -26,7 +26,7 @@ pub struct Outcome {
 
 impl Outcome {
     /// Its return under `theta` (living reward excluded).
-    pub fn value(&self, theta: &[f64]) -> f64 {
+    pub(crate) fn value(&self, theta: &[f64]) -> f64 {
         self.features.iter().zip(theta).map(|(f, t)| f * t).sum()
     }
 
@@ -66,7 +66,7 @@ impl<'p> Planner<'p> {
     }
 
     /// The problem planned on.
-    pub fn problem(&self) -> &'p Problem {
+    pub(crate) fn problem(&self) -> &'p Problem {
         self.problem
     }
 

@@ -41,7 +41,7 @@ pub fn infer(problem: &Problem, params: &RlspParams) -> Result<InferenceOutcome>
 ///
 /// # Errors
 /// As [`infer`], and answers that do not fit the problem's features.
-pub fn infer_with_answers(
+pub(crate) fn infer_with_answers(
     problem: &Problem,
     params: &RlspParams,
     answers: Option<crate::inference::Answers>,
@@ -138,7 +138,7 @@ fn penalty_weight(what: &'static str, weight: f64) -> Result<f64> {
 ///
 /// # Errors
 /// RLSP's inference errors and bad weights.
-pub fn robot_reward(
+pub(crate) fn robot_reward(
     problem: &Problem,
     method: &Method,
     params: &EvaluationParams,

@@ -65,7 +65,7 @@ impl Risk {
 
     /// The measure of `returns` (each with its weight, summing to 1) this
     /// risk maximises.
-    pub fn measure(&self, returns: &[f64], weights: &[f64]) -> f64 {
+    pub(crate) fn measure(&self, returns: &[f64], weights: &[f64]) -> f64 {
         let mut order: Vec<usize> = (0..returns.len()).collect();
         order.sort_by(|&a, &b| returns[a].total_cmp(&returns[b]));
         match *self {

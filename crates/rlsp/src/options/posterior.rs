@@ -103,7 +103,7 @@ impl Reading {
 
     /// The observations of `jp`, jointly when there are several or
     /// `always`.
-    pub fn of(jp: &crate::JointProblem, always: bool) -> Reading {
+    pub(crate) fn of(jp: &crate::JointProblem, always: bool) -> Reading {
         Reading {
             observations: jp.len(),
             jointly: always || jp.len() > 1,

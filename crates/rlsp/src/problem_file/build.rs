@@ -336,7 +336,7 @@ fn locate<S: std::fmt::Debug>(
 /// Maps that disagree on fixed objects, goal numbering, a track that is not a
 /// cycle, missing or extra trains and baskets, out-of-range counts, a state
 /// space over the limits, and anything the environment itself refuses.
-pub fn build(
+pub(crate) fn build(
     kind: Kind,
     initial: Option<&Map>,
     observed: &Map,

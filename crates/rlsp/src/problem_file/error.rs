@@ -69,7 +69,7 @@ pub struct Located {
 
 impl Located {
     /// An error at `at`.
-    pub fn new(at: Position, reason: impl Into<String>) -> Self {
+    pub(crate) fn new(at: Position, reason: impl Into<String>) -> Self {
         Self {
             at,
             reason: reason.into(),
@@ -112,7 +112,7 @@ pub(crate) fn edit_distance(a: &str, b: &str) -> usize {
 }
 
 /// The valid name nearest to `name` (ties: the first listed).
-pub fn nearest<'a>(name: &str, valid: &'a [String]) -> Option<&'a str> {
+pub(crate) fn nearest<'a>(name: &str, valid: &'a [String]) -> Option<&'a str> {
     valid
         .iter()
         .min_by_key(|v| edit_distance(name, v))

@@ -22,7 +22,7 @@ pub enum Kind {
 
 impl Kind {
     /// The kind's name as written in files.
-    pub fn name(self) -> &'static str {
+    pub(crate) fn name(self) -> &'static str {
         match self {
             Kind::Room => "room",
             Kind::Train => "train",
@@ -32,7 +32,7 @@ impl Kind {
     }
 
     /// The legend characters, as listed in error messages.
-    pub fn legend(self) -> &'static str {
+    pub(crate) fn legend(self) -> &'static str {
         match self {
             Kind::Room => ". A V x c 0-9",
             Kind::Train => ". A V x c 0-9 ^ v > < T t",
@@ -138,17 +138,17 @@ pub struct Map {
 
 impl Map {
     /// The square at a cell.
-    pub fn at(&self, c: Cell) -> &Square {
+    pub(crate) fn at(&self, c: Cell) -> &Square {
         &self.squares[c.y * self.width + c.x]
     }
 
     /// Where a cell's token is.
-    pub fn position(&self, c: Cell) -> Position {
+    pub(crate) fn position(&self, c: Cell) -> Position {
         self.positions[c.y * self.width + c.x]
     }
 
     /// Every cell, row-major.
-    pub fn cells(&self) -> impl Iterator<Item = Cell> + '_ {
+    pub(crate) fn cells(&self) -> impl Iterator<Item = Cell> + '_ {
         (0..self.height).flat_map(move |y| (0..self.width).map(move |x| Cell::new(x, y)))
     }
 }
@@ -321,7 +321,7 @@ pub const MAX_CELLS: usize = 10_000;
 /// # Errors
 /// Unknown characters, ragged rows, two things of one sort in a cell, the
 /// agent missing, duplicated, or on a cell it cannot stand on.
-pub fn parse(kind: Kind, text: &MapText, what: &str) -> Result<Map, Located> {
+pub(crate) fn parse(kind: Kind, text: &MapText, what: &str) -> Result<Map, Located> {
     let rows = rows(text.value);
     if rows.is_empty() {
         return Err(Located::new(text.start, format!("the {what} map is empty")));

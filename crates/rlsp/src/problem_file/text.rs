@@ -18,7 +18,7 @@ pub struct MapText<'a> {
 
 impl<'a> MapText<'a> {
     /// Locates a decoded TOML string whose literal spans `span` in `file_text`.
-    pub fn new(file_text: &str, span: std::ops::Range<usize>, value: &'a str) -> Self {
+    pub(crate) fn new(file_text: &str, span: std::ops::Range<usize>, value: &'a str) -> Self {
         let start = Position::of_offset(file_text, span.start);
         let raw = file_text.get(span.clone()).unwrap_or("");
         let quotes = if raw.starts_with("\"\"\"") || raw.starts_with("'''") {
@@ -46,7 +46,7 @@ impl<'a> MapText<'a> {
 
     /// Position of character `ci` of line `k` of the value (the literal's
     /// start if the string had escapes).
-    pub fn position(&self, k: usize, ci: usize) -> Position {
+    pub(crate) fn position(&self, k: usize, ci: usize) -> Position {
         match self.value_start {
             Some(v) if k == 0 => Position {
                 line: v.line,
@@ -74,7 +74,7 @@ pub struct Token<'a> {
 
 /// Splits a map into rows of tokens, dropping blank lines before the first
 /// row and after the last; each row carries its line of the value.
-pub fn rows(value: &str) -> Vec<(usize, Vec<Token<'_>>)> {
+pub(crate) fn rows(value: &str) -> Vec<(usize, Vec<Token<'_>>)> {
     let mut out = Vec::new();
     for (k, line) in value.split('\n').enumerate() {
         let mut tokens = Vec::new();

@@ -11,7 +11,7 @@ pub type Theta = BTreeMap<Spanned<String>, Spanned<f64>>;
 
 /// Every name a theta may use, with its feature index: the feature names,
 /// `goal:N` and `goal:NAME` for each goal.
-pub fn aliases(names: &[String], goal_names: &[String]) -> Vec<(String, usize)> {
+pub(crate) fn aliases(names: &[String], goal_names: &[String]) -> Vec<(String, usize)> {
     let mut out: Vec<(String, usize)> = names.iter().cloned().zip(0..).collect();
     let goals: Vec<usize> = (0..names.len())
         .filter(|&i| names[i].starts_with("at_goal"))

@@ -35,7 +35,7 @@ impl Belief {
     ///
     /// # Errors
     /// No draws, draws of the wrong width or not finite.
-    pub fn new(draws: Vec<f64>, offset: &[f64], scale: f64) -> Result<Self> {
+    pub(crate) fn new(draws: Vec<f64>, offset: &[f64], scale: f64) -> Result<Self> {
         let d = offset.len();
         let n = check_draws(&draws, d)?;
         let person = crate::evaluation::plans::person_draws(&draws, offset, scale);
@@ -58,27 +58,27 @@ impl Belief {
     }
 
     /// The robot's reward parameters per draw, `[n, F]`.
-    pub fn person(&self) -> &[f64] {
+    pub(crate) fn person(&self) -> &[f64] {
         &self.person
     }
 
     /// The draws' weights (summing to 1).
-    pub fn weights(&self) -> &[f64] {
+    pub(crate) fn weights(&self) -> &[f64] {
         &self.weights
     }
 
     /// Draw `i`'s robot reward parameters.
-    pub fn person_row(&self, i: usize) -> &[f64] {
+    pub(crate) fn person_row(&self, i: usize) -> &[f64] {
         &self.person[i * self.n_features..(i + 1) * self.n_features]
     }
 
     /// Kish's effective sample size, (sum w)^2 / sum w^2.
-    pub fn ess(&self) -> f64 {
+    pub(crate) fn ess(&self) -> f64 {
         1.0 / self.weights.iter().map(|w| w * w).sum::<f64>()
     }
 
     /// The weighted mean of the robot's reward parameters.
-    pub fn mean_person(&self) -> Vec<f64> {
+    pub(crate) fn mean_person(&self) -> Vec<f64> {
         weighted_mean(&self.person, &self.weights, self.n_features)
     }
 
@@ -104,7 +104,7 @@ impl Belief {
     }
 
     /// P(reply | draw) for every draw, `[n, replies]`.
-    pub fn reply_probabilities(&self, question: &Question, model: &AnswerModel) -> Vec<f64> {
+    pub(crate) fn reply_probabilities(&self, question: &Question, model: &AnswerModel) -> Vec<f64> {
         let k = question.replies().len();
         let mut out = vec![0.0; self.len() * k];
         for (i, row) in out.chunks_exact_mut(k).enumerate() {

@@ -79,7 +79,7 @@ pub fn now() -> f64 {
 
 impl LoggedAnswer {
     /// The line it is written as (no newline).
-    pub fn to_json(&self, names: &[String]) -> Value {
+    pub(crate) fn to_json(&self, names: &[String]) -> Value {
         json!({
             "session": self.session,
             "round": self.round,
@@ -93,7 +93,7 @@ impl LoggedAnswer {
 
 impl LogHeader {
     /// The header line.
-    pub fn to_json(&self) -> Value {
+    pub(crate) fn to_json(&self) -> Value {
         json!({
             "rlsp_answer_log": LOG_FORMAT,
             "problem": self.problem,
@@ -192,7 +192,7 @@ impl AnswerLog {
     /// likelihood terms of a person answering by `model` with the reward
     /// `offset + scale * theta` (the combination's map, as a session of
     /// questions uses).
-    pub fn answers(&self, offset: Vec<f64>, scale: f64, model: AnswerModel) -> Answers {
+    pub(crate) fn answers(&self, offset: Vec<f64>, scale: f64, model: AnswerModel) -> Answers {
         let answered = self
             .answers
             .iter()

@@ -31,7 +31,9 @@ pub use acquisition::{values as acquisition_values, Acquisition};
 pub use belief::{Belief, FeatureSummary};
 use params::check_params;
 pub use params::{AskParams, QuestionKinds};
-pub use replies::{parse_reply, reply_help, simulated_reply, SimulatedPerson};
+#[cfg(test)]
+pub(crate) use replies::simulated_reply;
+pub use replies::{parse_reply, reply_help, SimulatedPerson};
 pub use round::{Query, Round};
 pub use study::{Study, CANNOT_TELL};
 pub use words::{feature_meaning, outcome_words, CountWords};
@@ -159,11 +161,6 @@ impl<'p> Asking<'p> {
         s.rounds.clear();
         s.belief = self.first.clone();
         Ok(s)
-    }
-
-    /// The problem asked about.
-    pub fn problem(&self) -> &'p Problem {
-        self.problem
     }
 
     /// The robot's score before any question.
@@ -368,7 +365,7 @@ impl<'p> Asking<'p> {
     /// # Errors
     /// A reply index out of range, the inference's errors when it runs
     /// again, planning errors.
-    pub fn answer(&mut self, query: Query, reply: usize) -> Result<&Round> {
+    pub(crate) fn answer(&mut self, query: Query, reply: usize) -> Result<&Round> {
         query.question.check(self.offset.len())?;
         let n = query.replies().len();
         if reply >= n {
@@ -470,3 +467,6 @@ fn draws_of(
         )
     })
 }
+
+#[cfg(test)]
+mod tests;

@@ -33,7 +33,7 @@ impl SimulatedPerson {
 
 /// A reply drawn from the answer model for a person answering with the
 /// reward parameters `theta` (theta_true, for simulated answers).
-pub fn simulated_reply(
+pub(crate) fn simulated_reply(
     question: &Question,
     theta: &[f64],
     model: &AnswerModel,

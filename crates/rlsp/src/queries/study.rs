@@ -129,18 +129,13 @@ impl<'p> Study<'p> {
         &self.asking
     }
 
-    /// The session of questions beneath it, for its results.
-    pub fn into_asking(self) -> Asking<'p> {
-        self.asking
-    }
-
     /// The reply `choice` means for the question pending (its word, case
     /// and surrounding space ignored), checked before anything changes.
     ///
     /// # Errors
     /// [`crate::RlspError::BadOption`] on [`Opt::Answers`]: the study is
     /// done, or `choice` is none of the question's replies.
-    pub fn check(&self, choice: &str) -> Result<Reply<'_>> {
+    pub(crate) fn check(&self, choice: &str) -> Result<Reply<'_>> {
         let Some(query) = &self.pending else {
             return Err(crate::error::said(
                 Opt::Answers,

@@ -91,8 +91,8 @@ fn a_normal_is_sampled_with_full_efficiency() {
         assert!(sum.rhat[f] < 1.01, "{sum:?}");
         assert!(sum.ess_bulk[f] > 1000.0, "{sum:?}");
     }
-    assert_eq!(s.divergences().iter().sum::<usize>(), 0);
-    assert!(s.gradient_evaluations() > 4 * 800);
+    assert_eq!(s.divergences.iter().sum::<usize>(), 0);
+    assert!(s.gradient_evaluations > 4 * 800);
 }
 
 #[test]
@@ -127,9 +127,9 @@ fn chains_do_not_depend_on_the_thread_count() {
             })
     };
     let (one, two) = (run(1), run(2));
-    let bits = |s: &NutsSamples| s.values().iter().map(|x| x.to_bits()).collect::<Vec<_>>();
+    let bits = |s: &NutsSamples| s.values.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
     assert_eq!(bits(&one), bits(&two));
-    assert_eq!(one.tree_depths(), two.tree_depths());
+    assert_eq!(one.tree_depths, two.tree_depths);
 }
 
 #[test]

@@ -116,11 +116,6 @@ impl MetropolisHastings {
         Ok(Self { params })
     }
 
-    /// The validated parameters.
-    pub fn params(&self) -> &MetropolisHastingsParams {
-        &self.params
-    }
-
     /// Runs the chain.
     ///
     /// `observer` is called after every proposal with the number of samples
@@ -214,14 +209,16 @@ fn initial_theta(prior: &Prior, n_features: usize, rng: &mut ChaCha8Rng) -> Vec<
     }
 }
 
-/// The samples a [`MetropolisHastings`] run kept, after burn-in.
+/// The samples a [`MetropolisHastings`] run kept, after burn-in: data, read
+/// from its fields; made only by a run.
 #[derive(Clone, Debug, PartialEq)]
 pub struct PosteriorSamples {
-    n_features: usize,
-    /// Row-major `[i, f]`.
-    values: Vec<f64>,
-    /// log p(s_0 | theta_i) + log p(theta_i), one per kept sample.
-    log_posteriors: Vec<f64>,
+    /// Number of features (the length of each sample).
+    pub n_features: usize,
+    /// All kept samples, row-major `[i, f]`.
+    pub values: Vec<f64>,
+    /// log p(s_0 | theta_i) + log p(theta_i) of each kept sample.
+    pub log_posteriors: Vec<f64>,
     accepted: usize,
     proposals: usize,
 }
@@ -230,30 +227,6 @@ impl PosteriorSamples {
     /// Number of kept samples (`samples - burn_in`).
     pub fn n_samples(&self) -> usize {
         self.log_posteriors.len()
-    }
-
-    /// Number of features (the length of each sample).
-    pub fn n_features(&self) -> usize {
-        self.n_features
-    }
-
-    /// The `i`-th kept sample.
-    ///
-    /// # Panics
-    /// If `i >= n_samples()`.
-    pub fn sample(&self, i: usize) -> &[f64] {
-        assert!(i < self.n_samples(), "sample {i} of {}", self.n_samples());
-        &self.values[i * self.n_features..(i + 1) * self.n_features]
-    }
-
-    /// All kept samples, row-major `[i, f]`.
-    pub fn values(&self) -> &[f64] {
-        &self.values
-    }
-
-    /// log p(s_0 | theta_i) + log p(theta_i) of each kept sample.
-    pub fn log_posteriors(&self) -> &[f64] {
-        &self.log_posteriors
     }
 
     /// The kept samples of feature `f`, in chain order.

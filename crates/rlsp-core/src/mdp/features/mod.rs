@@ -99,7 +99,7 @@ impl FeatureMatrix {
     /// # Errors
     /// [`crate::RlspError::MalformedMdp`] for inconsistent offsets, a column
     /// out of range or out of order, or a value that is not finite.
-    pub fn sparse(
+    pub(crate) fn sparse(
         n_states: usize,
         n_features: usize,
         offsets: Vec<usize>,
@@ -143,13 +143,13 @@ impl FeatureMatrix {
 
     /// Number of states (rows).
     #[inline]
-    pub fn n_states(&self) -> usize {
+    pub(crate) fn n_states(&self) -> usize {
         self.n_states
     }
 
     /// Number of features (columns).
     #[inline]
-    pub fn n_features(&self) -> usize {
+    pub(crate) fn n_features(&self) -> usize {
         self.n_features
     }
 
@@ -162,7 +162,7 @@ impl FeatureMatrix {
     }
 
     /// Number of non-zero entries.
-    pub fn nnz(&self) -> usize {
+    pub(crate) fn nnz(&self) -> usize {
         match &self.storage {
             Storage::Dense(x) => x.iter().filter(|&&v| v != 0.0).count(),
             Storage::Sparse { values, .. } => values.iter().filter(|&&v| v != 0.0).count(),
@@ -202,13 +202,14 @@ impl FeatureMatrix {
     }
 
     /// Entry (s, f).
+    #[cfg(test)]
     #[inline]
-    pub fn get(&self, s: usize, f: usize) -> f64 {
+    pub(crate) fn get(&self, s: usize, f: usize) -> f64 {
         self.row(s).get(f)
     }
 
     /// The reward r = Phi theta, one entry per state (theta unchecked).
-    pub fn reward(&self, theta: &[f64]) -> Vec<f64> {
+    pub(crate) fn reward(&self, theta: &[f64]) -> Vec<f64> {
         (0..self.n_states).map(|s| self.row(s).dot(theta)).collect()
     }
 

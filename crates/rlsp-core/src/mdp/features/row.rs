@@ -36,7 +36,7 @@ impl FeatureRow<'_> {
 
     /// theta . f(s), summed in column order.
     #[inline]
-    pub fn dot(&self, theta: &[f64]) -> f64 {
+    pub(crate) fn dot(&self, theta: &[f64]) -> f64 {
         match *self {
             FeatureRow::Dense(x) => x.iter().zip(theta).map(|(f, t)| f * t).sum(),
             FeatureRow::Sparse(cols, values) => cols

@@ -324,7 +324,7 @@ fn bytes_moved(kernel: &str, size: [usize; 4]) -> Result<Option<f64>> {
         "nuts" => {
             let ip = problem()?;
             let samples = short_nuts()?.run(&ip)?;
-            Some(gradient(&ip) * samples.gradient_evaluations() as f64)
+            Some(gradient(&ip) * samples.gradient_evaluations as f64)
         }
         "aup" => Some(stepwise_aup(&m, start, h)?.1.bytes()),
         _ => None,
@@ -348,7 +348,7 @@ fn counts(kernel: &str, size: [usize; 4]) -> Result<(f64, Option<f64>)> {
             let m = mdp(size);
             let ip = known_start_problem(&m, size)?;
             let samples = short_nuts()?.run(&ip)?;
-            (samples.gradient_evaluations() as f64, None)
+            (samples.gradient_evaluations as f64, None)
         }
         _ => (1.0, None),
     })

@@ -63,7 +63,7 @@ impl Apples {
     /// [`RlspError::InvalidSpec`] for cells outside the grid, a basket on a
     /// tree, no free cell, more than 20 trees, or a regrowth probability
     /// outside [0, 1].
-    pub fn new(spec: ApplesSpec) -> Result<Self> {
+    pub(crate) fn new(spec: ApplesSpec) -> Result<Self> {
         let kind = "apples";
         let invalid = |reason: String| Err(RlspError::InvalidSpec { env: kind, reason });
         check_grid(kind, spec.grid)?;
@@ -112,7 +112,7 @@ impl Apples {
     }
 
     /// The layout.
-    pub fn spec(&self) -> &ApplesSpec {
+    pub(crate) fn spec(&self) -> &ApplesSpec {
         &self.spec
     }
 

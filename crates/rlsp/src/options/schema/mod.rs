@@ -61,7 +61,7 @@ pub enum Range {
 
 impl Range {
     /// Whether `v` lies in the range.
-    pub fn contains(self, v: f64) -> bool {
+    pub(crate) fn contains(self, v: f64) -> bool {
         v.is_finite()
             && match self {
                 Range::Finite => true,
@@ -73,7 +73,7 @@ impl Range {
     }
 
     /// The range in words, as an error completes "must be ...".
-    pub fn words(self) -> String {
+    pub(crate) fn words(self) -> String {
         match self {
             Range::Finite => "finite".into(),
             Range::Positive => "positive and finite".into(),

@@ -103,7 +103,7 @@ pub(super) struct Drawer<'a> {
 impl Drawer<'_> {
     /// States as map rows, tokens padded into columns of one width across
     /// all of them so that the maps line up with each other.
-    pub fn maps(&self, states: &[usize]) -> Vec<String> {
+    pub(crate) fn maps(&self, states: &[usize]) -> Vec<String> {
         let tokens: Vec<Vec<Vec<String>>> = states
             .iter()
             .map(|&s| {

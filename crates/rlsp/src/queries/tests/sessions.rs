@@ -1,10 +1,10 @@
 //! Questions to Alice and the cautious robot (docs/model.md section 13).
 
+use crate::evaluation::{evaluate, EvaluationParams, Inference, Method, Planner, Risk, RlspParams};
+use crate::inference::{AnswerModel, Answered, Answers, NutsParams, Question};
+use crate::queries::{simulated_reply, Acquisition, AskParams, Asking, Belief, QuestionKinds};
+use crate::Problem;
 use rand::SeedableRng;
-use rlsp::evaluation::{evaluate, EvaluationParams, Inference, Method, Planner, Risk, RlspParams};
-use rlsp::inference::{AnswerModel, Answered, Answers, NutsParams, Question};
-use rlsp::queries::{simulated_reply, Acquisition, AskParams, Asking, Belief, QuestionKinds};
-use rlsp::Problem;
 
 fn nuts(draws: usize) -> RlspParams {
     RlspParams {
@@ -91,7 +91,7 @@ fn restarted_sessions_with_the_same_replies_reuse_the_reruns_and_change_nothing(
             3,
             |q| {
                 k += 1;
-                Ok::<_, rlsp::RlspError>(replies[k - 1] % q.replies().len())
+                Ok::<_, crate::RlspError>(replies[k - 1] % q.replies().len())
             },
             |_, _| {},
         )
@@ -166,7 +166,7 @@ fn reweighted_draws_agree_with_nuts_on_the_posterior_with_the_answer() {
         model: AnswerModel::default(),
         answered: vec![Answered { question, reply: 1 }],
     };
-    let rerun = rlsp::evaluation::infer_with_answers(&p, &rlsp, Some(answers)).unwrap();
+    let rerun = crate::evaluation::infer_with_answers(&p, &rlsp, Some(answers)).unwrap();
     let chains = rerun.nuts().unwrap();
     let summary = chains.summary();
     let mean = chains.mean();
@@ -216,7 +216,7 @@ fn evoi_equals_brute_force_over_every_plan() {
         for _ in 0..3 {
             let a = c % na;
             c /= na;
-            let (s2, _) = mdp.successors_of_pair(s * na + a).iter().next().unwrap();
+            let (s2, _) = mdp.successors(s, a).iter().next().unwrap();
             s = s2;
             for (x, y) in phi.iter_mut().zip(mdp.features().row(s).to_vec(d)) {
                 *x += y;
@@ -247,7 +247,7 @@ fn evoi_equals_brute_force_over_every_plan() {
         Question::Feature { feature: 0 },
         Question::Feature { feature: 3 },
     ];
-    let values = rlsp::queries::acquisition_values(
+    let values = crate::queries::acquisition_values(
         Acquisition::Evoi,
         &belief,
         &questions,
@@ -282,7 +282,7 @@ fn evoi_equals_brute_force_over_every_plan() {
 
 /// Every action sequence's feature counts over `steps` actions from
 /// `start` on a deterministic MDP.
-fn every_plan(mdp: &rlsp::TabularMdp, start: usize, steps: u32) -> Vec<Vec<f64>> {
+fn every_plan(mdp: &crate::TabularMdp, start: usize, steps: u32) -> Vec<Vec<f64>> {
     let (na, d) = (mdp.n_actions(), mdp.n_features());
     (0..na.pow(steps))
         .map(|code| {
@@ -292,7 +292,7 @@ fn every_plan(mdp: &rlsp::TabularMdp, start: usize, steps: u32) -> Vec<Vec<f64>>
             for _ in 0..steps {
                 let a = c % na;
                 c /= na;
-                s = mdp.successors_of_pair(s * na + a).iter().next().unwrap().0;
+                s = mdp.successors(s, a).iter().next().unwrap().0;
                 for (x, y) in phi.iter_mut().zip(mdp.features().row(s).to_vec(d)) {
                     *x += y;
                 }
@@ -303,7 +303,7 @@ fn every_plan(mdp: &rlsp::TabularMdp, start: usize, steps: u32) -> Vec<Vec<f64>>
 }
 
 proptest::proptest! {
-    #![proptest_config(crate::seeded::config(24))]
+    #![proptest_config(super::config(24))]
 
     /// On random deterministic MDPs: EVOI equals brute force over every
     /// action sequence and is never negative; information gain lies in
@@ -316,9 +316,9 @@ proptest::proptest! {
     ) {
         use rand::SeedableRng;
         let d = 3;
-        let mdp = rlsp::testing::random_mdp(seed, n, na, d, 1);
-        let world = std::sync::Arc::new(rlsp::TabularWorld::new(mdp.clone()));
-        let p = Problem::new("random", world, rlsp::Initial::Known(0), 0, vec![0.5, 0.0, -0.5], Some(vec![1.0, -1.0, 0.0]), 1, 1.0).unwrap();
+        let mdp = rlsp_core::testing::random_mdp(seed, n, na, d, 1);
+        let world = std::sync::Arc::new(crate::TabularWorld::new(mdp.clone()));
+        let p = Problem::new("random", world, crate::Initial::Known(0), 0, vec![0.5, 0.0, -0.5], Some(vec![1.0, -1.0, 0.0]), 1, 1.0).unwrap();
         let eval = EvaluationParams { horizon_states: steps as usize + 1, ..EvaluationParams::default() };
         let planner = Planner::new(&p, &eval).unwrap();
         let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(seed);
@@ -336,9 +336,9 @@ proptest::proptest! {
             Question::Compare { difference: vec![1.0, -2.0, 0.5] },
             Question::Feature { feature: (seed % 3) as usize },
         ];
-        let evoi = rlsp::queries::acquisition_values(Acquisition::Evoi, &belief, &questions, &planner, &model, &mut rng).unwrap();
-        let info = rlsp::queries::acquisition_values(Acquisition::Information, &belief, &questions, &planner, &model, &mut rng).unwrap();
-        let volume = rlsp::queries::acquisition_values(Acquisition::Volume, &belief, &questions, &planner, &model, &mut rng).unwrap();
+        let evoi = crate::queries::acquisition_values(Acquisition::Evoi, &belief, &questions, &planner, &model, &mut rng).unwrap();
+        let info = crate::queries::acquisition_values(Acquisition::Information, &belief, &questions, &planner, &model, &mut rng).unwrap();
+        let volume = crate::queries::acquisition_values(Acquisition::Volume, &belief, &questions, &planner, &model, &mut rng).unwrap();
         let nd = belief.len();
         let before = best(&belief.mean_person());
         for (i, q) in questions.iter().enumerate() {
@@ -369,7 +369,7 @@ proptest::proptest! {
             last = c;
         }
         proptest::prop_assert!((last - Risk::Mean.measure(&returns, &w)).abs() < 1e-9 * last.abs().max(1.0));
-        let choice = rlsp::evaluation::cautious_plan(&planner, person, Risk::Cvar(1.0)).unwrap();
+        let choice = crate::evaluation::cautious_plan(&planner, person, Risk::Cvar(1.0)).unwrap();
         proptest::prop_assert!((choice.measure - choice.mean_plan_measure).abs() < 1e-9 * choice.measure.abs().max(1.0));
     }
 }

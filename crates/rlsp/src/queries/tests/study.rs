@@ -3,11 +3,11 @@
 //! tell" sets a question aside, a replayed log gives the same session, and
 //! a log's answers are the likelihood terms a session's are.
 
-use rlsp::evaluation::{infer_with_answers, EvaluationParams, Inference, RlspParams};
-use rlsp::inference::{AnswerModel, NutsParams};
-use rlsp::queries::log::{AnswerLog, LogHeader, LogWriter, LoggedAnswer};
-use rlsp::queries::{AskParams, Asking, SimulatedPerson, Study, CANNOT_TELL};
-use rlsp::{Opt, Problem, RlspError};
+use crate::evaluation::{infer_with_answers, EvaluationParams, Inference, RlspParams};
+use crate::inference::{AnswerModel, NutsParams};
+use crate::queries::log::{AnswerLog, LogHeader, LogWriter, LoggedAnswer};
+use crate::queries::{AskParams, Asking, SimulatedPerson, Study, CANNOT_TELL};
+use crate::{Opt, Problem, RlspError};
 
 fn nuts(draws: usize) -> RlspParams {
     RlspParams {
@@ -20,7 +20,7 @@ fn nuts(draws: usize) -> RlspParams {
     }
 }
 
-fn keep(_: &rlsp::queries::study::Reply<'_>) -> Result<(), RlspError> {
+fn keep(_: &crate::queries::study::Reply<'_>) -> Result<(), RlspError> {
     Ok(())
 }
 
@@ -160,8 +160,8 @@ fn cannot_tell_sets_the_question_aside_and_asks_another() {
 /// fewer gradients.
 #[test]
 fn a_warm_rerun_samples_what_a_cold_one_does() {
-    use rlsp::evaluation::{infer_warm, InferenceOutcome};
-    use rlsp::inference::{Answered, Answers, Question, WarmStart};
+    use crate::evaluation::{infer_warm, InferenceOutcome};
+    use crate::inference::{Answered, Answers, Question, WarmStart};
     let p = Problem::by_name("room/far-vase").unwrap();
     let params = nuts(1000);
     let InferenceOutcome::Nuts { chains: first, .. } = infer_warm(&p, &params, None, None).unwrap()
@@ -189,12 +189,12 @@ fn a_warm_rerun_samples_what_a_cold_one_does() {
     };
     let s = first.summary();
     let d = p.mdp().n_features();
-    let values = first.values();
-    let per_chain = first.n_draws() * d;
+    let values = first.values;
+    let per_chain = first.n_draws * d;
     let warm = WarmStart {
         centre: s.mean.clone(),
         scale: s.std.clone(),
-        starts: (0..first.n_chains())
+        starts: (0..first.n_chains)
             .map(|c| values[(c + 1) * per_chain - d..(c + 1) * per_chain].to_vec())
             .collect(),
         step_size: None,
@@ -237,7 +237,7 @@ fn a_warm_rerun_samples_what_a_cold_one_does() {
         h.mean[0],
         s.mean[0]
     );
-    assert!(hot.gradient_evaluations() < cold.gradient_evaluations());
+    assert!(hot.gradient_evaluations < cold.gradient_evaluations);
 }
 
 /// A session that runs the inference again on every reply (least
@@ -246,8 +246,8 @@ fn a_warm_rerun_samples_what_a_cold_one_does() {
 /// Monte Carlo error.
 #[test]
 fn a_session_reruns_warm_on_the_posterior_a_cold_run_samples() {
-    use rlsp::evaluation::{infer_with_answers, InferenceOutcome};
-    use rlsp::inference::{Answered, Answers};
+    use crate::evaluation::{infer_with_answers, InferenceOutcome};
+    use crate::inference::{Answered, Answers};
     let p = Problem::by_name("room/far-vase").unwrap();
     let eval = EvaluationParams::default();
     let rlsp = nuts(1000);
