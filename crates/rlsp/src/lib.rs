@@ -11,7 +11,7 @@
 //! | 2 model, soft value iteration | [`planning::value_iteration`] |
 //! | 2 forward state distributions D_t | [`inference::likelihood::log_forward`] |
 //! | 2 likelihood p(s_0 \| theta) | [`InferenceProblem::log_likelihood`] |
-//! | 3 gradient DP (Appendix B) | [`inference::likelihood::gradient_dp`] |
+//! | 3 gradient DP (Appendix B) | `inference::likelihood::gradient_dp` (in [`inference::likelihood`]) |
 //! | 3a adjoint (forward-backward) gradient | [`inference::adjoint`] |
 //! | 3 gradient ascent, priors | [`GradientAscent`], [`Prior`] |
 //! | 4 MCMC posterior (Appendix C) | [`MetropolisHastings`], [`PosteriorSamples`] |

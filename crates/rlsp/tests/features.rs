@@ -14,13 +14,15 @@ fn with_sparse_features(mdp: &TabularMdp, keep: usize, layout: FeatureLayout) ->
     let nf = mdp.n_features();
     let mut rows = FeatureRows::new(nf);
     for s in 0..mdp.n_states() {
-        let mut row = mdp.state_features(s).to_vec(nf);
-        for (f, x) in row.iter_mut().enumerate() {
-            if (s + f) % keep != 0 {
-                *x = 0.0;
-            }
-        }
-        rows.push_dense(&row);
+        let row: Vec<(u32, f64)> = mdp
+            .state_features(s)
+            .to_vec(nf)
+            .into_iter()
+            .enumerate()
+            .filter(|&(f, x)| (s + f) % keep == 0 && x != 0.0)
+            .map(|(f, x)| (f as u32, x))
+            .collect();
+        rows.push_sparse(&row);
     }
     let features: FeatureMatrix = rows.finish(layout).unwrap();
     assert_eq!(features.layout(), layout);
@@ -93,7 +95,12 @@ fn the_one_hot_room_is_sparse_and_matches_its_dense_copy() {
         mdp.n_actions(),
         mdp.noop(),
         mdp.transitions(),
-        FeatureMatrix::dense(mdp.n_states(), mdp.n_features(), mdp.features().to_dense()).unwrap(),
+        FeatureMatrix::dense(
+            mdp.n_states(),
+            mdp.n_features(),
+            mdp.features().to_dense_within_budget().unwrap(),
+        )
+        .unwrap(),
         mdp.feature_names().to_vec(),
     )
     .unwrap();

@@ -37,7 +37,7 @@ fn as_sparse(mdp: &TabularMdp) -> TabularMdp {
             successors,
             probs: vec![1.0; n_pairs],
         },
-        mdp.features().to_dense(),
+        mdp.features().to_dense_within_budget().unwrap(),
         mdp.feature_names().to_vec(),
     )
     .unwrap()

@@ -2,7 +2,7 @@
 //! stored policy.
 //!
 //! - [`log_forward`]: alpha_t = D_t in log space (docs/model.md section 2), `[t, s]`.
-//! - [`gradient_dp`]: the paper's dynamic program (section 3, Appendix B) in
+//! - `gradient_dp`: the paper's dynamic program (section 3, Appendix B) in
 //!   plain f64, O(H nnz(P) F); the reference the adjoint pass
 //!   ([`super::adjoint`]) is tested against.
 
@@ -28,7 +28,7 @@ pub(crate) fn log_sum_row(terms: impl Iterator<Item = f64> + Clone) -> f64 {
 ///
 /// Implements D_{t+1}(s') = sum_{s,a} D_t(s) pi_t(a|s) P(s'|s,a) as a
 /// log-sum-exp over the predecessors of s' (in the order
-/// [`TabularMdp::predecessors`] gives them: by shared row for stochastic
+/// `TabularMdp::predecessors` gives them: by shared row for stochastic
 /// dynamics). `log_pi` is [`Policy::log_probs`].
 pub fn log_forward(
     mdp: &TabularMdp,

@@ -255,7 +255,7 @@ impl<'a> InferenceProblem<'a> {
     /// [`InferenceProblem::log_likelihood`] stays s_0's alone.
     ///
     /// # Errors
-    /// Answers that do not fit the features ([`Answers::check`]).
+    /// Answers that do not fit the features (`Answers::check`).
     pub fn with_answers(mut self, answers: Answers) -> Result<Self> {
         answers.check(self.mdp.n_features())?;
         self.answers = (!answers.answered.is_empty()).then(|| Arc::new(answers));

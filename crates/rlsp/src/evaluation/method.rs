@@ -299,7 +299,7 @@ pub enum Method {
     /// Infer theta_Alice from s_0 and combine it with theta_spec.
     Rlsp(RlspParams),
     /// Plan with a given theta (a person's guess, theta_true itself, or a
-    /// saved inference combined by [`Combination::combine`]).
+    /// saved inference combined by `Combination::combine`).
     Theta(Vec<f64>),
     /// Plan with a reward given per state, `[S]`, of any form (a reward
     /// model's output); theta_spec is not added.

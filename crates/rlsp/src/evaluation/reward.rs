@@ -49,13 +49,13 @@ pub(crate) fn infer_with_answers(
     infer_warm(problem, params, answers, None)
 }
 
-/// [`infer_with_answers`] with NUTS started warm ([`WarmStart`]: from the
+/// `infer_with_answers` with NUTS started warm ([`WarmStart`]: from the
 /// draws of a posterior close to this one, with [`warm_tune`] of the
 /// warm-up), where the inference is NUTS and `warm` is given; as
-/// [`infer_with_answers`] otherwise.
+/// `infer_with_answers` otherwise.
 ///
 /// # Errors
-/// As [`infer_with_answers`], and a warm start that does not fit.
+/// As `infer_with_answers`, and a warm start that does not fit.
 pub fn infer_warm(
     problem: &Problem,
     params: &RlspParams,

@@ -3,7 +3,7 @@
 //! and flushed to disk before the next question is shown, so that a study
 //! killed at any moment loses no answer given. A study resumes from it
 //! ([`super::Study::replay`]), and an inference takes its replies as
-//! likelihood terms ([`AnswerLog::answers`]).
+//! likelihood terms (`AnswerLog::answers`).
 //!
 //! ```text
 //! {"rlsp_answer_log":1,"problem":"room/far-vase","features":[...],"queries":3,"seed":0}

@@ -172,7 +172,7 @@ impl<'p> Study<'p> {
     /// question chosen.
     ///
     /// # Errors
-    /// As [`Study::check`]; `keep`'s error; the update's (the inference
+    /// As `Study::check`; `keep`'s error; the update's (the inference
     /// running again), after which the session is as before the reply,
     /// and planning errors.
     pub fn reply<E: From<crate::RlspError>>(

@@ -259,7 +259,7 @@ impl FeatureMatrix {
     }
 
     /// The whole matrix, row-major `[s, f]` (S x F numbers).
-    pub fn to_dense(&self) -> Vec<f64> {
+    pub(crate) fn to_dense(&self) -> Vec<f64> {
         match &self.storage {
             Storage::Dense(x) => x.clone(),
             Storage::Sparse { .. } => {
@@ -272,7 +272,7 @@ impl FeatureMatrix {
         }
     }
 
-    /// [`FeatureMatrix::to_dense`], refused when the S x F numbers exceed
+    /// `FeatureMatrix::to_dense`, refused when the S x F numbers exceed
     /// the memory budget ([`crate::memory`]).
     ///
     /// # Errors
@@ -344,7 +344,7 @@ impl FeatureRows {
     }
 
     /// Appends the next state's dense row (length F), keeping its non-zeros.
-    pub fn push_dense(&mut self, row: &[f64]) {
+    pub(crate) fn push_dense(&mut self, row: &[f64]) {
         debug_assert_eq!(row.len(), self.n_features);
         for (c, &v) in row.iter().enumerate() {
             // Non-finite values are kept so that the checks can name them.
