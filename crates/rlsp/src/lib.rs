@@ -52,12 +52,13 @@ pub mod theta;
 // The numerical core, a crate of its own (`rlsp-core`) that knows nothing
 // of environments, problem files or experiments; re-exported under the
 // paths it always had.
+use rlsp_core::{bitset, error};
+pub use rlsp_core::{heap, inference, mdp, memory, penalties, planning, progress};
+
 /// rlsp-core's test fixtures (seeded random MDPs, a finite-difference
 /// checker), with the `testing` feature.
 #[cfg(feature = "testing")]
 pub use rlsp_core::testing;
-use rlsp_core::{bitset, error};
-pub use rlsp_core::{heap, inference, mdp, memory, penalties, planning, progress};
 
 pub use error::{OptionProblem, Result, RlspError};
 pub use inference::{
