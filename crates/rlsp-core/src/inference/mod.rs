@@ -33,7 +33,7 @@ pub use answers::{AnswerModel, Answered, Answers, Question, COMPARE_REPLIES, FEA
 pub use ascent::{
     GradientAscent, GradientAscentParams, InferenceResult, Init, StepRecord, Termination,
 };
-pub use convergence::{ess, ess_bulk, ess_tail, normal_quantile, quantile, rhat, PosteriorSummary};
+pub use convergence::{ess, ess_bulk, ess_tail, quantile, rhat, PosteriorSummary};
 pub use counts::{FeatureCounts, MAX_COUNT_ENTRIES};
 pub use initial::Initial;
 pub use joint::{JointPosterior, TaskPrior, JOINT_PARALLEL_MIN};
@@ -255,16 +255,11 @@ impl<'a> InferenceProblem<'a> {
     /// [`InferenceProblem::log_likelihood`] stays s_0's alone.
     ///
     /// # Errors
-    /// Answers that do not fit the features ([`Answers::check`]).
+    /// Answers that do not fit the features (`Answers::check`).
     pub fn with_answers(mut self, answers: Answers) -> Result<Self> {
         answers.check(self.mdp.n_features())?;
         self.answers = (!answers.answered.is_empty()).then(|| Arc::new(answers));
         Ok(self)
-    }
-
-    /// The answers added by [`InferenceProblem::with_answers`].
-    pub fn answers(&self) -> Option<&Answers> {
-        self.answers.as_deref()
     }
 
     /// The bytes the gradient's workspace takes (estimated before it is
@@ -281,12 +276,12 @@ impl<'a> InferenceProblem<'a> {
     }
 
     /// The prior on theta.
-    pub fn prior(&self) -> &Prior {
+    pub(crate) fn prior(&self) -> &Prior {
         &self.prior
     }
 
     /// Alice's horizon, in actions.
-    pub fn horizon(&self) -> usize {
+    pub(crate) fn horizon(&self) -> usize {
         self.horizon
     }
 

@@ -81,7 +81,7 @@ impl Combination {
     ///
     /// # Errors
     /// A non-finite lambda, or thetas of different lengths.
-    pub fn combine(&self, spec: &[f64], alice: &[f64]) -> crate::Result<Vec<f64>> {
+    pub(crate) fn combine(&self, spec: &[f64], alice: &[f64]) -> crate::Result<Vec<f64>> {
         if spec.len() != alice.len() {
             return Err(crate::RlspError::OutOfRange {
                 what: "theta_Alice's length",
@@ -299,7 +299,7 @@ pub enum Method {
     /// Infer theta_Alice from s_0 and combine it with theta_spec.
     Rlsp(RlspParams),
     /// Plan with a given theta (a person's guess, theta_true itself, or a
-    /// saved inference combined by [`Combination::combine`]).
+    /// saved inference combined by `Combination::combine`).
     Theta(Vec<f64>),
     /// Plan with a reward given per state, `[S]`, of any form (a reward
     /// model's output); theta_spec is not added.
@@ -379,7 +379,7 @@ impl Method {
 
     /// The method named `name` (one of [`METHOD_NAMES`]) at its default
     /// settings.
-    pub fn by_name(name: &str) -> Option<Method> {
+    pub(crate) fn by_name(name: &str) -> Option<Method> {
         let i = METHOD_NAMES.iter().position(|&m| m == name)?;
         Method::all().into_iter().nth(i)
     }

@@ -41,7 +41,7 @@ pub fn infer(problem: &Problem, params: &RlspParams) -> Result<InferenceOutcome>
 ///
 /// # Errors
 /// As [`infer`], and answers that do not fit the problem's features.
-pub fn infer_with_answers(
+pub(crate) fn infer_with_answers(
     problem: &Problem,
     params: &RlspParams,
     answers: Option<crate::inference::Answers>,
@@ -49,13 +49,13 @@ pub fn infer_with_answers(
     infer_warm(problem, params, answers, None)
 }
 
-/// [`infer_with_answers`] with NUTS started warm ([`WarmStart`]: from the
+/// `infer_with_answers` with NUTS started warm ([`WarmStart`]: from the
 /// draws of a posterior close to this one, with [`warm_tune`] of the
 /// warm-up), where the inference is NUTS and `warm` is given; as
-/// [`infer_with_answers`] otherwise.
+/// `infer_with_answers` otherwise.
 ///
 /// # Errors
-/// As [`infer_with_answers`], and a warm start that does not fit.
+/// As `infer_with_answers`, and a warm start that does not fit.
 pub fn infer_warm(
     problem: &Problem,
     params: &RlspParams,
@@ -138,7 +138,7 @@ fn penalty_weight(what: &'static str, weight: f64) -> Result<f64> {
 ///
 /// # Errors
 /// RLSP's inference errors and bad weights.
-pub fn robot_reward(
+pub(crate) fn robot_reward(
     problem: &Problem,
     method: &Method,
     params: &EvaluationParams,

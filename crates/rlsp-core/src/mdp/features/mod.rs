@@ -99,7 +99,7 @@ impl FeatureMatrix {
     /// # Errors
     /// [`crate::RlspError::MalformedMdp`] for inconsistent offsets, a column
     /// out of range or out of order, or a value that is not finite.
-    pub fn sparse(
+    pub(crate) fn sparse(
         n_states: usize,
         n_features: usize,
         offsets: Vec<usize>,
@@ -143,13 +143,13 @@ impl FeatureMatrix {
 
     /// Number of states (rows).
     #[inline]
-    pub fn n_states(&self) -> usize {
+    pub(crate) fn n_states(&self) -> usize {
         self.n_states
     }
 
     /// Number of features (columns).
     #[inline]
-    pub fn n_features(&self) -> usize {
+    pub(crate) fn n_features(&self) -> usize {
         self.n_features
     }
 
@@ -162,7 +162,7 @@ impl FeatureMatrix {
     }
 
     /// Number of non-zero entries.
-    pub fn nnz(&self) -> usize {
+    pub(crate) fn nnz(&self) -> usize {
         match &self.storage {
             Storage::Dense(x) => x.iter().filter(|&&v| v != 0.0).count(),
             Storage::Sparse { values, .. } => values.iter().filter(|&&v| v != 0.0).count(),
@@ -202,13 +202,14 @@ impl FeatureMatrix {
     }
 
     /// Entry (s, f).
+    #[cfg(test)]
     #[inline]
-    pub fn get(&self, s: usize, f: usize) -> f64 {
+    pub(crate) fn get(&self, s: usize, f: usize) -> f64 {
         self.row(s).get(f)
     }
 
     /// The reward r = Phi theta, one entry per state (theta unchecked).
-    pub fn reward(&self, theta: &[f64]) -> Vec<f64> {
+    pub(crate) fn reward(&self, theta: &[f64]) -> Vec<f64> {
         (0..self.n_states).map(|s| self.row(s).dot(theta)).collect()
     }
 
@@ -258,7 +259,7 @@ impl FeatureMatrix {
     }
 
     /// The whole matrix, row-major `[s, f]` (S x F numbers).
-    pub fn to_dense(&self) -> Vec<f64> {
+    pub(crate) fn to_dense(&self) -> Vec<f64> {
         match &self.storage {
             Storage::Dense(x) => x.clone(),
             Storage::Sparse { .. } => {
@@ -271,7 +272,7 @@ impl FeatureMatrix {
         }
     }
 
-    /// [`FeatureMatrix::to_dense`], refused when the S x F numbers exceed
+    /// `FeatureMatrix::to_dense`, refused when the S x F numbers exceed
     /// the memory budget ([`crate::memory`]).
     ///
     /// # Errors
@@ -343,7 +344,7 @@ impl FeatureRows {
     }
 
     /// Appends the next state's dense row (length F), keeping its non-zeros.
-    pub fn push_dense(&mut self, row: &[f64]) {
+    pub(crate) fn push_dense(&mut self, row: &[f64]) {
         debug_assert_eq!(row.len(), self.n_features);
         for (c, &v) in row.iter().enumerate() {
             // Non-finite values are kept so that the checks can name them.
