@@ -1,7 +1,8 @@
 //! `cargo bench -p rlsp-bench`: one gradient per paper problem (both algorithms),
 //! the scalable families (building the MDP and one adjoint gradient),
 //! relative reachability on the largest problems, the passes of `rlsp
-//! explain`, and the whole Table 1.
+//! explain`, the whole Table 1, and soft value iteration at the cost
+//! model's base size.
 
 use criterion::{criterion_group, criterion_main, BenchmarkId, Criterion};
 use rlsp::inference::GradientAlgorithm;
@@ -138,8 +139,29 @@ fn table1(c: &mut Criterion) {
     group.finish();
 }
 
+/// Soft (and hard) value iteration on `rlsp bench scaling`'s base size,
+/// its random MDP (|S| 4096, H 20, |A| 4, F 8, up to 3 successors within a
+/// band of 8 states): divide the time by |S| |A| H = 327,680 for the cost
+/// per pair and step.
+fn soft_planning(c: &mut Criterion) {
+    use rlsp::planning::{value_iteration, Reward};
+    let (n, h, na, f) = (4096, 20, 4, 8);
+    let mdp = rlsp::testing::random_mdp_within(n as u64 ^ 0x5ca1e, n, na, f, 3, 8);
+    let theta: Vec<f64> = (0..f).map(|i| ((i % 5) as f64 - 2.0) / 4.0).collect();
+    let r = mdp.reward(&theta).unwrap();
+    let mut group = c.benchmark_group("planning");
+    for tau in [1.0, 0.1, 0.0] {
+        group.bench_function(
+            format!("value_iteration/4096x4x20/temperature-{tau}"),
+            |b| b.iter(|| value_iteration(&mdp, Reward::Stationary(&r), h, tau).unwrap()),
+        );
+    }
+    group.finish();
+}
+
 criterion_group!(
     benches,
+    soft_planning,
     gradients,
     families,
     impact_penalties,

@@ -55,9 +55,9 @@ pub struct ProblemRecord {
     /// Every session.
     pub sessions: Vec<SessionRecord>,
     /// Reruns of the inference (of the sessions' `reruns`, summed) that
-    /// took the draws an earlier session had run for the same replies so
-    /// far ([`rlsp::queries::Asking::reused_runs`]: at least this many could be,
-    /// and the count depends on the threads' timing).
+    /// took the draws another session had run for the same replies so far
+    /// ([`rlsp::queries::Asking::reused_runs`]; the sessions run on threads
+    /// of their own, so every distinct set of replies is run once).
     pub reused_runs: usize,
 }
 

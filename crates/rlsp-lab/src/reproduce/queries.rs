@@ -210,10 +210,10 @@ fn report(
     let reused: usize = records.iter().map(|r| r.reused_runs).sum();
     let _ = writeln!(
         md,
-        "The sessions needed NUTS again {reruns} times in all; {reused} of those took the draws an \
-         earlier session of the same problem had run for the same answers so far (the same draws a \
-         new run gives), so NUTS ran again {} times. The split varies from run to run: two sessions that \
-         reach the same answers at the same moment both run it.\n",
+        "The sessions needed NUTS again {reruns} times in all; {reused} of those took the draws \
+         another session of the same problem had run (or was running) for the same answers so far \
+         (the same draws a new run gives), so NUTS ran again {} times, once for each distinct set of \
+         answers.\n",
         reruns.saturating_sub(reused)
     );
     let _ = writeln!(md, "![regret]({png})\n");

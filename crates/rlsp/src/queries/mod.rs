@@ -172,10 +172,11 @@ impl<'p> Asking<'p> {
     /// and every session restarted from that start, a reply's rerun of the
     /// inference found the draws another of them had run for the same
     /// replies so far (the draws are the same either way), instead of
-    /// running it. A lower bound on what could be shared: two sessions
-    /// reaching the same replies at the same moment both run it, so the
-    /// count depends on the threads' timing. Only restarted families keep
-    /// draws.
+    /// running it (or waited for another's run of them). Sessions on
+    /// threads of their own share every run; on rayon's workers two
+    /// sessions reaching the same replies at the same moment both run it,
+    /// and the count depends on the threads' timing. Only restarted
+    /// families keep draws.
     pub fn reused_runs(&self) -> usize {
         self.reruns.hits()
     }
