@@ -66,12 +66,12 @@ pub fn live() -> usize {
     LIVE.load(Ordering::Relaxed)
 }
 
-/// Restarts peak tracking from the current live size.
-pub fn reset_peak() {
+/// Runs `f` and returns its result with the highest live heap size while
+/// it ran (at least the live size when it started). Peak tracking is one
+/// counter per process: the peak covers every thread's allocations, and
+/// calls that overlap in time share it.
+pub fn peak_during<T>(f: impl FnOnce() -> T) -> (T, usize) {
     PEAK.store(live(), Ordering::Relaxed);
-}
-
-/// Highest live heap size since the last [`reset_peak`].
-pub fn peak() -> usize {
-    PEAK.load(Ordering::Relaxed)
+    let result = f();
+    (result, PEAK.load(Ordering::Relaxed))
 }

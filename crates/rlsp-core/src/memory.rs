@@ -89,12 +89,21 @@ pub fn with_max_memory<T>(bytes: Option<u64>, f: impl FnOnce() -> T) -> T {
 ///
 /// ```
 /// use rayon::prelude::*;
-/// use rlsp_core::memory::{with_max_memory, Scope};
-/// let seen: Vec<Option<u64>> = with_max_memory(Some(1 << 20), || {
+/// use rlsp_core::memory::{check, with_max_memory, Scope};
+/// // Each worker holds the computation's budget of exactly 1 MiB.
+/// let held: Vec<bool> = with_max_memory(Some(1 << 20), || {
 ///     let scope = Scope::current();
-///     (0..4).into_par_iter().map(|_| scope.run(Scope::budget)).collect()
+///     (0..4)
+///         .into_par_iter()
+///         .map(|_| {
+///             scope.run(|| {
+///                 check("a table", 1 << 20, "").is_ok()
+///                     && check("a table", (1 << 20) + 1, "").is_err()
+///             })
+///         })
+///         .collect()
 /// });
-/// assert!(seen.iter().all(|&b| b == Some(1 << 20)));
+/// assert!(held.iter().all(|&h| h));
 /// ```
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub struct Scope(Option<u64>);
@@ -109,7 +118,8 @@ impl Scope {
     }
 
     /// The scoped budget of this thread, if any.
-    pub fn budget() -> Option<u64> {
+    #[cfg(test)]
+    fn budget() -> Option<u64> {
         Scope::current().0
     }
 

@@ -11,7 +11,7 @@ use crate::results::vec1;
 use pyo3::prelude::*;
 use pyo3::types::PyTuple;
 use rlsp::evaluation::{self, Method, TaskPriorFamily};
-use rlsp::options::{Choice, CombineKind, InferenceKind, RlspOptions};
+use rlsp::options::{Choice, CombineKind, InferenceKind, Observed, RlspOptions};
 use rlsp::JointProblem;
 
 /// K observations of people who share a frame (what everyone keeps) and
@@ -86,7 +86,7 @@ impl PyJointProblem {
             combine: Some(CombineKind::Frame),
             ..base.clone()
         };
-        let params = check.resolve_jointly(&inner, 1.0).or_raise()?;
+        let params = check.resolve(Observed::Jointly(&inner), 1.0).or_raise()?;
         let posterior = evaluation::joint_posterior(&inner, &params).or_raise()?;
         Ok(Self {
             inner,
@@ -290,7 +290,7 @@ impl PyJointProblem {
         };
         let params = self
             .options(&inf, None)?
-            .resolve_jointly(&self.inner, 1.0)
+            .resolve(Observed::Jointly(&self.inner), 1.0)
             .or_raise()?;
         let jp = &self.inner;
         let o = py
@@ -383,7 +383,7 @@ impl PyJointProblem {
             rlsp: self.options(&inf, combine)?,
             ..Default::default()
         };
-        let m: Method = opts.resolve_jointly(&jp).or_raise()?;
+        let m: Method = opts.resolve(Observed::Jointly(&jp)).or_raise()?;
         let e = py
             .detach(|| evaluation::evaluate_joint(&jp, &m, &params))
             .or_raise()?;

@@ -184,8 +184,7 @@ impl Problem {
         if let Some(t) = &theta_true {
             mdp.check_theta(t)?;
         }
-        crate::planning::check_horizon(horizon)?;
-        crate::inference::check_temperature(temperature)?;
+        crate::inference::check_likelihood_settings(horizon, temperature)?;
         Ok(Self {
             name: name.into(),
             world,

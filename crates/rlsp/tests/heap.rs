@@ -34,12 +34,13 @@ fn the_gradient_estimate_is_within_a_factor_of_two_of_its_peak() {
                 .unwrap();
         let theta = vec![0.1; p.mdp().n_features()];
         let before = heap::live();
-        heap::reset_peak();
-        pool.install(|| {
-            ip.log_likelihood_gradient(&theta, GradientAlgorithm::Adjoint)
-                .unwrap();
+        let ((), peak) = heap::peak_during(|| {
+            pool.install(|| {
+                ip.log_likelihood_gradient(&theta, GradientAlgorithm::Adjoint)
+                    .unwrap();
+            })
         });
-        let peak = (heap::peak() - before) as f64;
+        let peak = (peak - before) as f64;
         let estimate = ip.gradient_bytes() as f64;
         let ratio = peak / estimate;
         assert!(

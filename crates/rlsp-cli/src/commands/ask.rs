@@ -62,7 +62,7 @@ pub fn ask(arg: &ProblemArg, a: AskArgs<'_>, args: &InferArgs, json: bool) -> Re
                 .context("--answers simulated answers with theta_true; use --answers interactive")?
                 .to_vec(),
             ask_params.model,
-            opts.seed(),
+            ask_params.seed,
         )),
         AnswersArg::Interactive | AnswersArg::Browser => None,
     };

@@ -7,7 +7,7 @@ use super::*;
 use rlsp::evaluation::{
     conflicts as find_conflicts, posterior_draws, ConflictReport, LAPLACE_DRAWS,
 };
-use rlsp::options::{ConflictInference, ConflictOptions};
+use rlsp::options::{ConflictInference, ConflictOptions, Observed};
 
 /// `rlsp conflicts`
 pub fn conflicts(
@@ -29,7 +29,7 @@ pub fn conflicts(
         Some(jp) => {
             // What everyone keeps against what the robot is told: theta_frame's
             // posterior read against theta_spec.
-            let (params, report_params) = opts.resolve_joint(jp)?;
+            let (params, report_params) = opts.resolve(Observed::Joint(jp))?;
             let outcome = evaluation::infer_joint(jp, &params).map_err(|e| diverged(e, args))?;
             let draws = evaluation::frame_draws(&outcome, LAPLACE_DRAWS, opts.seed())
                 .context("internal: the inference returned no posterior draws")?;

@@ -4,7 +4,7 @@
 use super::*;
 use rlsp::evaluation::InferenceOutcome;
 use rlsp::inference::{diagnostics, InferenceResult};
-use rlsp::options::{CombineKind, InferenceKind, RlspOptions};
+use rlsp::options::{CombineKind, InferenceKind, Observed, RlspOptions};
 use rlsp::PosteriorSamples;
 
 /// Why an inference's answer may not be trusted (docs: the thresholds of
@@ -165,7 +165,7 @@ pub fn infer(
     // The library says whether the observations are read jointly (several
     // of them, or the frame combination).
     let joint = opts
-        .resolve_joint(&jp, 1.0)
+        .resolve(Observed::Joint(&jp), 1.0)
         .map_err(|e| crate::options::seeds_error(e, args))?;
     if evaluation::is_joint(jp.len(), &joint) {
         if args.seeds.is_some() {

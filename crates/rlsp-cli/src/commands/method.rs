@@ -5,7 +5,9 @@
 
 use super::*;
 use crate::ImpactArgs;
-use rlsp::options::{CombineKind, ImpactOptions, InferenceKind, MethodKind, MethodOptions};
+use rlsp::options::{
+    CombineKind, ImpactOptions, InferenceKind, MethodKind, MethodOptions, Observed,
+};
 
 /// The flags of `rlsp evaluate` beyond the inference ones.
 pub struct EvaluateArgs<'a> {
@@ -95,7 +97,7 @@ pub(super) fn robot_method(
         },
     };
     let method = match joint {
-        Some(jp) => opts.resolve_joint(jp),
+        Some(jp) => opts.resolve(Observed::Joint(jp)),
         None => opts.resolve(p),
     }
     .map_err(|e| crate::options::seeds_error(e, args))?;

@@ -71,12 +71,26 @@ fn check_value_size(mdp: &TabularMdp, horizon: usize) -> Result<()> {
     Ok(())
 }
 
+/// Checks Alice's horizon and temperature as every likelihood needs them:
+/// a horizon of at most [`crate::planning::MAX_HORIZON`], a temperature
+/// that is finite, positive, and at least 1e-300 so that 1 / tau is
+/// finite. A front end checks a problem's settings with it before any
+/// table is built.
+///
+/// # Errors
+/// [`RlspError::OutOfRange`] for the horizon, [`RlspError::BadOption`] on
+/// [`crate::Opt::Temperature`] for the temperature.
+pub fn check_likelihood_settings(horizon: usize, temperature: f64) -> Result<()> {
+    check_horizon(horizon)?;
+    check_temperature(temperature)
+}
+
 /// Checks Alice's temperature: finite, positive, and at least 1e-300 so
 /// that 1 / tau is finite.
 ///
 /// # Errors
 /// [`RlspError::BadOption`] on [`crate::Opt::Temperature`].
-pub fn check_temperature(temperature: f64) -> Result<()> {
+fn check_temperature(temperature: f64) -> Result<()> {
     if !(temperature > 0.0 && temperature.is_finite() && (1.0 / temperature).is_finite()) {
         return Err(crate::error::invalid(
             crate::Opt::Temperature,

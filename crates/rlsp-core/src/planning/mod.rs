@@ -92,7 +92,7 @@ impl<'a> Reward<'a> {
 ///
 /// # Errors
 /// [`RlspError::OutOfRange`] above [`MAX_HORIZON`].
-pub fn check_horizon(horizon: usize) -> Result<()> {
+pub(crate) fn check_horizon(horizon: usize) -> Result<()> {
     if horizon > MAX_HORIZON {
         return Err(RlspError::OutOfRange {
             what: "horizon",
@@ -133,7 +133,7 @@ pub(crate) fn check_policy_size(mdp: &TabularMdp, horizon: usize) -> Result<()> 
 
 /// The longest horizon whose policy on `mdp` fits [`MAX_POLICY_ENTRIES`]
 /// (not capped by [`MAX_HORIZON`]).
-pub fn max_policy_horizon(mdp: &TabularMdp) -> usize {
+fn max_policy_horizon(mdp: &TabularMdp) -> usize {
     MAX_POLICY_ENTRIES / (mdp.n_states() * mdp.n_actions())
 }
 

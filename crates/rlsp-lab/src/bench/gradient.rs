@@ -153,11 +153,13 @@ fn measure(c: &Case, with_dp: bool, stream: f64) -> Result<serde_json::Value> {
     )?;
     let setup = t.elapsed().as_secs_f64();
     let theta = problem.true_theta()?;
-    rlsp::heap::reset_peak();
-    let (adjoint_s, adjoint) = time(1.0, || {
-        Ok(ip.log_likelihood_gradient(theta, GradientAlgorithm::Adjoint)?)
-    })?;
-    let peak = rlsp::heap::peak().saturating_sub(before);
+    let (timed, peak) = rlsp::heap::peak_during(|| {
+        time(1.0, || {
+            Ok(ip.log_likelihood_gradient(theta, GradientAlgorithm::Adjoint)?)
+        })
+    });
+    let (adjoint_s, adjoint) = timed?;
+    let peak = peak.saturating_sub(before);
     let dp_fits = horizon * mdp.n_states() * mdp.n_actions() <= MAX_POLICY_ENTRIES;
     let dp = if with_dp && c.dp && dp_fits {
         let (s, g) = time(0.0, || {

@@ -178,7 +178,7 @@ impl PyProblem {
             None => Some(SimulatedPerson::new(
                 p.true_theta().or_raise()?.to_vec(),
                 ask_params.model,
-                opts.seed(),
+                ask_params.seed,
             )),
         };
         let eval = EvaluationParams::default();

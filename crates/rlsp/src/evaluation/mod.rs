@@ -94,7 +94,9 @@ impl EvaluationParams {
     /// H x S numbers is built), and that table against the memory budget.
     fn check_size(&self, mdp: &TabularMdp) -> Result<()> {
         // In states, as the robot's horizon is given (actions + 1).
-        let most = crate::planning::max_policy_horizon(mdp).min(crate::planning::MAX_HORIZON) + 1;
+        // The planner's longest horizon: its policy within MAX_POLICY_ENTRIES.
+        let fits = crate::planning::MAX_POLICY_ENTRIES / (mdp.n_states() * mdp.n_actions());
+        let most = fits.min(crate::planning::MAX_HORIZON) + 1;
         if self.horizon_states > most {
             let expected = format!(
                 "at most {most} states on {} states x {} actions (the robot's policy keeps H x S x A numbers)",

@@ -34,7 +34,9 @@ pub struct AskOptions {
 }
 
 impl AskOptions {
-    /// RLSP's settings, the session's, and the number of questions.
+    /// RLSP's settings, the session's, and the number of questions. The
+    /// session's seed is the seed of the chains, the random acquisition and
+    /// the simulated answers (0 unless given).
     ///
     /// # Errors
     /// [`crate::RlspError::BadOption`] for zero or too many queries, zero
@@ -76,20 +78,14 @@ impl AskOptions {
                 c.name(),
             ));
         }
-        let params = rlsp.resolve_with(problem, 1.0, true, super::posterior::Reading::ONE)?;
+        let params = rlsp.resolve_with(problem.into(), 1.0, true)?;
         let ask = AskParams {
             acquisition: self.acquisition.unwrap_or(d.acquisition),
             questions: self.questions.unwrap_or(d.questions),
             candidates,
-            seed: self.seed(),
+            seed: self.rlsp.seed.unwrap_or(0),
             ..d
         };
         Ok((params, ask, queries))
-    }
-
-    /// The seed of the chains, the random acquisition and the simulated
-    /// answers (0).
-    pub fn seed(&self) -> u64 {
-        self.rlsp.seed.unwrap_or(0)
     }
 }

@@ -3,7 +3,7 @@
 //! own (robot horizon and temperature, living reward, rollout seed, memory).
 
 use super::choices::{AuxiliaryKind, Choice, CombineKind, MethodKind};
-use super::posterior::{Reading, RlspOptions};
+use super::posterior::{Observed, RlspOptions};
 use crate::error::{invalid, not_applicable, Result, RlspError};
 use crate::evaluation::{
     AupParams, Combination, EvaluationParams, HorizonChoice, Method, AUP_WEIGHT, DEVIATION_WEIGHT,
@@ -106,36 +106,18 @@ pub struct MethodOptions {
 }
 
 impl MethodOptions {
-    /// The method to score on `problem`, the defaults filled in.
-    ///
-    /// # Errors
-    /// [`RlspError::BadOption`] for an option that does nothing with the
-    /// method (or with a given reward), and for values out of range.
-    pub fn resolve(&self, problem: &Problem) -> Result<Method> {
-        self.resolve_for(problem, Reading::ONE)
-    }
-
-    /// The method to score on a joint problem: as [`MethodOptions::resolve`]
+    /// The method to score on the observations `on` (a `&Problem` for
+    /// one), the defaults filled in; on a joint problem the method is scored
     /// on its robot's observation, RLSP reading all of them.
     ///
     /// # Errors
-    /// As [`MethodOptions::resolve`]; with several observations also a
-    /// start, horizon or temperature given for all of them, and a risk
-    /// other than the mean.
-    pub fn resolve_joint(&self, jp: &crate::JointProblem) -> Result<Method> {
-        self.resolve_for(jp.robot(), Reading::of(jp, false))
-    }
-
-    /// [`MethodOptions::resolve_joint`] with the observations read jointly
-    /// whatever their number (what `rlsp.JointProblem` asks for).
-    ///
-    /// # Errors
-    /// As [`MethodOptions::resolve_joint`].
-    pub fn resolve_jointly(&self, jp: &crate::JointProblem) -> Result<Method> {
-        self.resolve_for(jp.robot(), Reading::of(jp, true))
-    }
-
-    fn resolve_for(&self, problem: &Problem, reading: Reading) -> Result<Method> {
+    /// [`RlspError::BadOption`] for an option that does nothing with the
+    /// method (or with a given reward), and for values out of range; with
+    /// several observations also a start, horizon or temperature given for
+    /// all of them, and a risk other than the mean.
+    pub fn resolve<'a>(&self, on: impl Into<Observed<'a>>) -> Result<Method> {
+        let on = on.into();
+        let problem = on.problem();
         if let Some(reward) = &self.reward {
             for other in [
                 (self.theta.is_some(), Opt::Theta),
@@ -194,7 +176,7 @@ impl MethodOptions {
             MethodKind::Aup => Method::Aup(self.impact.aup(self.weight(method, AUP_WEIGHT)?)?),
             MethodKind::Rlsp => {
                 let weight = self.weight(method, 1.0)?;
-                Method::Rlsp(self.rlsp.resolve_with(problem, weight, false, reading)?)
+                Method::Rlsp(self.rlsp.resolve_with(on, weight, false)?)
             }
         })
     }

@@ -38,7 +38,7 @@ pub use choices::{
     StartKind,
 };
 pub use method::{EvaluationOptions, ImpactOptions, MethodOptions, MAX_AUXILIARY_COUNT};
-pub use posterior::{HorizonOption, RlspOptions, StartOption, MAX_STEPS};
+pub use posterior::{HorizonOption, Observed, RlspOptions, StartOption, MAX_STEPS};
 
 use crate::error::Result;
 use crate::evaluation::{
@@ -46,7 +46,7 @@ use crate::evaluation::{
 };
 use crate::inference::{GradientAscentParams, MetropolisHastingsParams, NutsParams};
 use crate::penalties::{AUXILIARY_COUNT, AUXILIARY_DISCOUNT};
-use crate::{Opt, Problem};
+use crate::Opt;
 
 /// How many of Alice's most likely start states an explanation lists.
 pub const TOP: usize = 5;
@@ -62,31 +62,16 @@ pub struct ConflictOptions {
 }
 
 impl ConflictOptions {
-    /// RLSP's settings and the report's, the defaults filled in; the seed
-    /// also seeds the Laplace draws.
+    /// RLSP's settings and the report's on the observations `on` (a
+    /// `&Problem` for one), the defaults filled in; the seed also seeds the
+    /// Laplace draws. On a joint problem the report reads theta_frame's
+    /// posterior against the robot's theta_spec.
     ///
     /// # Errors
     /// [`crate::RlspError::BadOption`] for gradient ascent (the report needs
     /// the posterior's spread), the Bayesian combination, a confidence
     /// outside (0.5, 1), and as [`RlspOptions::resolve`].
-    pub fn resolve(&self, problem: &Problem) -> Result<(RlspParams, ConflictParams)> {
-        self.resolve_for(problem, posterior::Reading::ONE)
-    }
-
-    /// The report's settings on a joint problem: it reads theta_frame's
-    /// posterior against the robot's theta_spec.
-    ///
-    /// # Errors
-    /// As [`ConflictOptions::resolve`] and [`RlspOptions::resolve_joint`].
-    pub fn resolve_joint(&self, jp: &crate::JointProblem) -> Result<(RlspParams, ConflictParams)> {
-        self.resolve_for(jp.robot(), posterior::Reading::of(jp, false))
-    }
-
-    fn resolve_for(
-        &self,
-        problem: &Problem,
-        reading: posterior::Reading,
-    ) -> Result<(RlspParams, ConflictParams)> {
+    pub fn resolve<'a>(&self, on: impl Into<Observed<'a>>) -> Result<(RlspParams, ConflictParams)> {
         let kind = self
             .rlsp
             .inference
@@ -117,7 +102,7 @@ impl ConflictOptions {
             inference: Some(kind),
             ..self.rlsp.clone()
         };
-        let params = rlsp.resolve_with(problem, 1.0, true, reading)?;
+        let params = rlsp.resolve_with(on.into(), 1.0, true)?;
         Ok((params, ConflictParams { confidence, ..d }))
     }
 

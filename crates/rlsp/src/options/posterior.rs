@@ -87,26 +87,69 @@ pub struct RlspOptions {
 /// (always with several; with one only where asked, as by
 /// `rlsp.JointProblem`, or by the frame combination).
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub(super) struct Reading {
+struct Reading {
     /// K.
-    pub observations: usize,
+    observations: usize,
     /// Whether the joint posterior reads them.
-    pub jointly: bool,
+    jointly: bool,
 }
 
 impl Reading {
     /// One observation, read alone.
-    pub const ONE: Reading = Reading {
+    const ONE: Reading = Reading {
         observations: 1,
         jointly: false,
     };
 
     /// The observations of `jp`, jointly when there are several or
     /// `always`.
-    pub(crate) fn of(jp: &crate::JointProblem, always: bool) -> Reading {
+    fn of(jp: &crate::JointProblem, always: bool) -> Reading {
         Reading {
             observations: jp.len(),
             jointly: always || jp.len() > 1,
+        }
+    }
+}
+
+/// The observations an inference's options are resolved for: one
+/// problem's, or a joint problem's (start, horizon and temperature are
+/// then each observation's own, and may not be given when there are
+/// several). A `&Problem` converts into [`Observed::One`].
+#[derive(Clone, Copy, Debug)]
+pub enum Observed<'a> {
+    /// One problem's observed state, read alone.
+    One(&'a Problem),
+    /// The observations of a joint problem, read jointly when there are
+    /// several (what the command line asks for).
+    Joint(&'a crate::JointProblem),
+    /// The observations of a joint problem read jointly whatever their
+    /// number, the task prior applying even to one (what
+    /// `rlsp.JointProblem` asks for).
+    Jointly(&'a crate::JointProblem),
+}
+
+impl<'a> From<&'a Problem> for Observed<'a> {
+    fn from(problem: &'a Problem) -> Self {
+        Observed::One(problem)
+    }
+}
+
+impl<'a> Observed<'a> {
+    /// The problem whose settings the options are checked against: the
+    /// robot's observation of a joint problem.
+    pub(super) fn problem(self) -> &'a Problem {
+        match self {
+            Observed::One(p) => p,
+            Observed::Joint(jp) | Observed::Jointly(jp) => jp.robot(),
+        }
+    }
+
+    /// How many observations are read, and whether jointly.
+    fn reading(self) -> Reading {
+        match self {
+            Observed::One(_) => Reading::ONE,
+            Observed::Joint(jp) => Reading::of(jp, false),
+            Observed::Jointly(jp) => Reading::of(jp, true),
         }
     }
 }
@@ -308,50 +351,32 @@ impl RlspOptions {
         Ok(())
     }
 
-    /// RLSP's settings on `problem`, the defaults filled in, with `weight`
-    /// as the additive combination's lambda. A horizon of `auto` is left
-    /// at the problem's own: [`RlspOptions::resolve_horizon`] chooses it.
+    /// RLSP's settings on the observations `on` (a `&Problem` for one), the
+    /// defaults filled in, with `weight` as the additive combination's
+    /// lambda. A horizon of `auto` is left at the problem's own:
+    /// [`RlspOptions::resolve_horizon`] chooses it.
     ///
     /// # Errors
     /// [`crate::RlspError::BadOption`] for an option the chosen inference
-    /// does not use or a value out of range.
-    pub fn resolve(&self, problem: &Problem, weight: f64) -> Result<RlspParams> {
-        self.resolve_with(problem, weight, false, Reading::ONE)
-    }
-
-    /// [`RlspOptions::resolve`] for the observations of `jp` read jointly
-    /// whatever their number (the task prior applies even to one).
-    ///
-    /// # Errors
-    /// As [`RlspOptions::resolve_joint`].
-    pub fn resolve_jointly(&self, jp: &crate::JointProblem, weight: f64) -> Result<RlspParams> {
-        self.resolve_with(jp.robot(), weight, false, Reading::of(jp, true))
-    }
-
-    /// RLSP's settings on a joint problem (several observations): start,
-    /// horizon and temperature are each observation's own.
-    ///
-    /// # Errors
-    /// As [`RlspOptions::resolve`]; with several observations also a
-    /// start, horizon or temperature given for all of them, and a risk
+    /// does not use or a value out of range; with several observations also
+    /// a start, horizon or temperature given for all of them, and a risk
     /// other than the mean.
-    pub fn resolve_joint(&self, jp: &crate::JointProblem, weight: f64) -> Result<RlspParams> {
-        self.resolve_with(jp.robot(), weight, false, Reading::of(jp, false))
+    pub fn resolve<'a>(&self, on: impl Into<Observed<'a>>, weight: f64) -> Result<RlspParams> {
+        self.resolve_with(on.into(), weight, false)
     }
 
-    /// RLSP's settings for `observations` observations of which `problem`
-    /// is the robot's (start, horizon and temperature are then each
-    /// observation's own, and may not be given when there are several).
+    /// [`RlspOptions::resolve`], the seed also seeding draws made from the
+    /// posterior when `seed_draws` (so a zero start may be seeded).
     ///
     /// # Errors
     /// As [`RlspOptions::resolve`].
     pub(super) fn resolve_with(
         &self,
-        problem: &Problem,
+        on: Observed,
         weight: f64,
         seed_draws: bool,
-        reading: Reading,
     ) -> Result<RlspParams> {
+        let (problem, reading) = (on.problem(), on.reading());
         self.check(seed_draws, reading)?;
         let seed = self.seed.unwrap_or(0);
         let joint = reading.jointly || self.combine == Some(CombineKind::Frame);

@@ -5,7 +5,7 @@ use super::*;
 use crate::evaluation::{Inference, Method};
 use crate::inference::{Initial, PriorFamily};
 use crate::penalties::Baseline;
-use crate::{Opt, RlspError};
+use crate::{Opt, Problem, RlspError};
 
 fn room() -> Problem {
     Problem::by_name("room/default").unwrap()
