@@ -17,6 +17,7 @@ from gymnasium import spaces
 import rlsp
 from rlsp.simulators import AttributeAdapter
 from rlsp.simulators.attributes import freeze, matches, thaw
+from rlsp.simulators._snapshot import checker
 
 
 class Light(enum.Enum):
@@ -117,6 +118,56 @@ def test_an_attribute_environment_enumerates_with_no_adapter_to_the_independent_
                                                "switched", "light"]
     # the environment is left where it was
     assert key(env) == key(reset_grid())
+
+
+class ShiftingGrid(PlainGrid):
+    """PlainGrid whose constants change in place in one cell, and nothing
+    else with them: there the lamp's action also flips the east step
+    between one and two cells (an array inside the dict of directions,
+    written in place) and opens or closes the wall at (2, 1) (the set of
+    walls, changed in place)."""
+
+    def step(self, action):
+        if action == 4 and tuple(self.pos) == (0, 2):
+            self.directions[0][0] = 3 - self.directions[0][0]
+            if (2, 1) in self.walls:
+                self.walls.discard((2, 1))
+            else:
+                self.walls.add((2, 1))
+        return super().step(action)
+
+
+def test_constants_changed_in_place_are_state_to_the_independent_count():
+    # Save checks a constant against its reset value fast (arrays by their
+    # bytes, sets item by item): a change in place must still make a state.
+    def shifting_key(env):
+        u = env.unwrapped
+        return key(env) + (int(u.directions[0][0]), frozenset(u.walls))
+
+    start = ShiftingGrid()
+    start.reset(seed=0)
+    seen = {shifting_key(start)}
+    queue = deque([(start, False)])
+    while queue:
+        e, ended = queue.popleft()
+        if ended:
+            continue
+        for a in range(5):
+            nxt = copy.deepcopy(e)
+            _, _, terminated, _, _ = nxt.unwrapped.step(a)
+            if shifting_key(nxt) not in seen:
+                seen.add(shifting_key(nxt))
+                queue.append((nxt, terminated))
+    env = ShiftingGrid()
+    env.reset(seed=0)
+    mdp = rlsp.TabularMdp.from_gymnasium(env, features)
+    # More than PlainGrid's 39: the flipped step and the opened wall are
+    # states of their own.
+    assert mdp.n_states == len(seen) > 39
+    # and each state restores to its own constants
+    for i in range(mdp.n_states):
+        mdp.restore(env, i)
+        assert mdp.state_index(env) == i
 
 
 def test_an_adapter_used_again_keeps_each_calls_own_s0():
@@ -635,6 +686,53 @@ def test_freeze_thaw_round_trip(value, other):
     if isinstance(copy_, (list, dict, set, np.ndarray)):
         assert thaw(f) is not copy_
 
+
+
+def _candidates(value, other):
+    """Values to hold against ``value``'s fast check: ``other``, a shallow
+    copy (sharing ``value``'s items, as an environment's attribute does),
+    and that copy with one item replaced by ``other`` (a change in place)."""
+    out = [other, copy.copy(value)]
+    changed = copy.copy(value)
+    if isinstance(changed, list) and changed:
+        changed[0] = other
+        out.append(changed)
+    elif isinstance(changed, dict) and changed:
+        changed[next(iter(changed))] = other
+        out.append(changed)
+    elif isinstance(changed, set):
+        try:
+            changed.add(other)
+        except TypeError:
+            pass
+        out.append(changed)
+    return out
+
+
+@settings(max_examples=300, derandomize=True, database=None, deadline=None)
+@given(VALUES, VALUES)
+# Equal in Python, apart frozen: a fast check must not take one for the other.
+@example({1, 2}, {True, 2})
+@example({(1, 2), (3, 4)}, {(True, 2), (3, 4)})
+@example({0: np.zeros(2)}, {False: np.zeros(2)})
+@example({0: np.zeros(2)}, {0: np.zeros((2, 1))})
+@example([np.zeros(2, np.int64)], [np.zeros(2, np.float64)])
+@example((1, 2), (True, 2))
+@example(0.0, -0.0)
+@example(float("nan"), float("nan"))
+def test_a_fast_check_never_takes_another_value_for_the_reset_value(value, other):
+    check = checker(value)
+    if check is None:
+        return
+    f = freeze(value)
+    # The value itself, and a copy sharing its items, pass (a constant is
+    # settled fast on every save) ...
+    assert check(value)
+    assert check(copy.copy(value))
+    # ... and whatever passes freezes to the same snapshot.
+    for candidate in _candidates(value, other):
+        if check(candidate):
+            assert freeze(candidate) == f, (value, candidate)
 
 def test_worker_processes_give_the_same_mdp(monkeypatch):
     # Snapshots (their markers and tags) cross to spawned workers and back.

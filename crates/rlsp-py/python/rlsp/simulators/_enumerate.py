@@ -47,7 +47,11 @@ def _same(x: Any, y: Any) -> bool:
 
 
 def _stepped(adapter: Adapter, env: Any, value: Any) -> bool:
-    ended = adapter.step(env, value)
+    return _ended(adapter.step(env, value))
+
+
+def _ended(ended: Any) -> bool:
+    """An adapter step's answer as a bool, refused where it is none."""
     if not isinstance(ended, (bool, np.bool_)):
         raise InvalidInputError(
             f"the adapter's step must return a bool (did the episode end?), got a {type(ended).__name__}; "
@@ -61,7 +65,10 @@ def _outcome(env: Any, adapter: Adapter, i: int, snap: Hashable, value: Any, res
     try:
         if restore:
             adapter.restore(env, snap)
-        ended = _stepped(adapter, env, value)
+        ended = adapter.step(env, value)
+        if type(ended) is not bool:
+            # numpy's bool passes; anything else is refused by _stepped's rule.
+            ended = _ended(ended)
         return (adapter.save(env), ended)
     except RlspError:
         raise
@@ -332,7 +339,14 @@ def breadth_first(
                 for a, per_action in enumerate(outcomes):
                     successors: Dict[int, int] = {}
                     for key, ended in per_action:
-                        j = add(key, ended)
+                        # A state found before (most successors): looked up
+                        # here; a new one (or an unhashable key) through add.
+                        try:
+                            j = (absorbing if ended else index).get(key)
+                        except TypeError:
+                            j = None
+                        if j is None:
+                            j = add(key, ended)
                         successors[j] = successors.get(j, 0) + 1
                         if parents is not None and j not in parents:
                             parents[j] = (i, a)
@@ -368,15 +382,27 @@ def compressed_rows(rows: Iterable[Dict[int, float]]) -> Tuple[np.ndarray, np.nd
 def counts_to_rows(counts: List[List[Dict[int, int]]]) -> Tuple[np.ndarray, np.ndarray, np.ndarray, float]:
     """Compressed rows of the empirical dynamics and the largest standard
     error sqrt(p (1 - p) / n) of an estimated probability."""
-    rows = []
+    offsets = [0]
+    cols: List[int] = []
+    probs: List[float] = []
     worst = 0.0
     for per_state in counts:
         for c in per_state:
+            if len(c) == 1:
+                # One successor (every pair of a deterministic simulator):
+                # probability 1, standard error 0.
+                cols.extend(c)
+                probs.append(1.0)
+                offsets.append(len(cols))
+                continue
             n = sum(c.values())
-            row = {j: k / n for j, k in c.items()}
-            worst = max([worst] + [math.sqrt(p * (1.0 - p) / n) for p in row.values()])
-            rows.append(row)
-    return (*compressed_rows(rows), worst)
+            for j in sorted(c):
+                p = c[j] / n
+                worst = max(worst, math.sqrt(p * (1.0 - p) / n))
+                cols.append(j)
+                probs.append(p)
+            offsets.append(len(cols))
+    return np.asarray(offsets, dtype=np.int64), np.asarray(cols, dtype=np.int64), np.asarray(probs), worst
 
 
 def _observed_step(env: Any, adapter: Adapter, value: Any) -> Any:
@@ -471,28 +497,45 @@ def feature_matrix(
     (``label`` names the callable in messages)."""
     rows: List[np.ndarray] = []
     width = None
-    for i in range(n_states):
-        restore(i)
-        try:
-            phi = np.asarray(features(env), dtype=np.float64)
-        except (TypeError, ValueError) as e:
-            raise InvalidInputError(f"{label} in state {i} did not return numbers: {e}") from e
-        except RlspError:
-            raise
-        except Exception as e:  # noqa: BLE001 - the user's callable failed
-            raise InvalidInputError(f"{label} failed in state {i} ({type(e).__name__}: {e})") from e
-        if phi.ndim != 1:
-            raise InvalidInputError(f"{label} must return a vector [F]; in state {i} it returned shape {phi.shape}")
-        if width is None:
-            width = phi.shape[0]
-            if width == 0:
-                raise InvalidInputError(f"{label} returned an empty vector; give at least one feature")
-        elif phi.shape[0] != width:
-            raise InvalidInputError(
-                f"{label} returned {phi.shape[0]} values in state {i} but {width} in state 0; every state needs the same features"
-            )
-        if not np.all(np.isfinite(phi)):
-            bad = phi[~np.isfinite(phi)][0]
+
+    def checked() -> np.ndarray:
+        # The rows are checked for finiteness all at once (per row it costs
+        # more than most features callables); the first state with a
+        # non-finite value is named, as if each had been checked in turn:
+        # before any other failure of a later state.
+        if not rows:
+            return np.zeros((0, 0))
+        matrix = np.vstack(rows)
+        finite = np.isfinite(matrix)
+        if not finite.all():
+            i = int(np.argmin(finite.all(axis=1)))
+            bad = matrix[i][~finite[i]][0]
             raise InvalidInputError(f"{label} returned {bad} in state {i}; every feature must be finite")
-        rows.append(phi)
-    return np.vstack(rows)
+        return matrix
+
+    try:
+        for i in range(n_states):
+            restore(i)
+            try:
+                phi = np.asarray(features(env), dtype=np.float64)
+            except (TypeError, ValueError) as e:
+                raise InvalidInputError(f"{label} in state {i} did not return numbers: {e}") from e
+            except RlspError:
+                raise
+            except Exception as e:  # noqa: BLE001 - the user's callable failed
+                raise InvalidInputError(f"{label} failed in state {i} ({type(e).__name__}: {e})") from e
+            if phi.ndim != 1:
+                raise InvalidInputError(f"{label} must return a vector [F]; in state {i} it returned shape {phi.shape}")
+            if width is None:
+                width = phi.shape[0]
+                if width == 0:
+                    raise InvalidInputError(f"{label} returned an empty vector; give at least one feature")
+            elif phi.shape[0] != width:
+                raise InvalidInputError(
+                    f"{label} returned {phi.shape[0]} values in state {i} but {width} in state 0; every state needs the same features"
+                )
+            rows.append(phi)
+    except BaseException:
+        checked()
+        raise
+    return checked()

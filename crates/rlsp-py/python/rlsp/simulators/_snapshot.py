@@ -8,7 +8,8 @@ their own (the same in every process) that carries the dict's own order for
 from __future__ import annotations
 
 import enum
-from typing import Any, Hashable, List, Optional, Tuple
+from operator import is_
+from typing import Any, Callable, Dict, Hashable, List, Optional, Tuple
 
 import numpy as np
 
@@ -388,3 +389,161 @@ def thaw(frozen: Any) -> Any:
         items = (thaw(v) for v in frozen[2])
         return set(items) if frozen[1] else frozenset(items)
     raise AssertionError(f"not a frozen value: {frozen!r}")
+
+
+
+#: Atoms no step can change in place: holding the very object seen at the
+#: reset means holding its value (and type).
+_IMMUTABLE = frozenset({bool, int, float, complex, str, bytes, type(None), np.int64, np.int32, np.float64, np.bool_})
+_ndarray = np.ndarray
+
+
+def immutable(value: Any) -> bool:
+    """Whether ``value`` is of a kind no step can change in place (an atom,
+    or a tuple or frozenset of bare atoms): an attribute still holding it,
+    the very object, still freezes as it did."""
+    t = type(value)
+    if t in _IMMUTABLE or isinstance(value, enum.Enum):
+        return True
+    if t is tuple:
+        return _plain(value)
+    return t is frozenset and _plain_set(value)
+
+
+def checker(value: Any) -> "Optional[Callable[[Any], bool]]":
+    """A function of a later value telling fast whether it freezes equal to
+    ``value`` as it is now (``freeze(later) == freeze(value)``): True only
+    where that is certain, False where it is not (the caller then freezes
+    the later value). None for a value of a kind with no fast check.
+
+    Built once per state attribute at the reset and called on every save,
+    so each kind has its own check, specialised on what the value holds
+    now: an immutable atom by identity, then type and ``==``; an array by
+    its bytes, shape and dtype (arrays change in place, so never by
+    identity); a set of bare items by the identity of each item (equal
+    items of other types, 1 and True, fail it and go the slow way); a dict
+    or list element by element."""
+    t = type(value)
+    if t in _BARE:
+
+        def same_bare(v: Any, r: Any = value, t: type = t) -> bool:
+            return v is r or (type(v) is t and v == r)
+
+        return same_bare
+    if immutable(value) and t is not tuple and t is not frozenset:
+        # Tagged atoms (bools, floats, numpy scalars, enums): the object
+        # itself, else the slow way (NaN, -0.0 and the tags are freeze's).
+        return lambda v, r=value: v is r
+    if t is tuple and _plain(value):
+
+        def same_tuple(v: Any, r: Any = value) -> bool:
+            return v is r or (type(v) is tuple and v == r and _plain(v))
+
+        return same_tuple
+    if t is np.ndarray and not value.dtype.hasobject:
+        data, shape, dtype = value.tobytes(), value.shape, value.dtype
+
+        def same_array(v: Any) -> bool:
+            return type(v) is _ndarray and v.tobytes() == data and v.shape == shape and v.dtype == dtype
+
+        return same_array
+    if (t is set or t is frozenset) and _plain_set(value):
+        return _set_checker(value)
+    if t is dict and _plain(value):
+        return _dict_checker(value)
+    if t is list or t is tuple:
+        checks = []
+        for v in value:
+            check = checker(v)
+            if check is None:
+                return None
+            checks.append(check)
+        size = len(value)
+
+        def same_sequence(v: Any) -> bool:
+            if type(v) is not t or len(v) != size:
+                return False
+            for check, x in zip(checks, v):
+                if not check(x):
+                    return False
+            return True
+
+        return same_sequence
+    return None
+
+
+def _set_checker(value: Any) -> "Callable[[Any], bool]":
+    """A set (or frozenset) of bare items or tuples of them: immutable, so
+    an item that is the very object the reset's set held has its value and
+    type, and ``len(value)`` of them, distinct, are exactly its items. Most
+    sets of constants are the reset's own, unchanged, iterating in the same
+    order: checked item against item in C; else each item looked up."""
+    t = type(value)
+    order = list(value)
+    own = {x: x for x in order}
+    size = len(order)
+    get = own.get
+
+    def same_set(v: Any) -> bool:
+        if type(v) is not t or len(v) != size:
+            return False
+        return all(map(is_, v, order)) or all(map(is_, map(get, v), v))
+
+    return same_set
+
+
+def _dict_checker(value: Dict[Any, Any]) -> "Optional[Callable[[Any], bool]]":
+    """A dict of bare keys: a key found by == is the reset's where its type
+    is too (no two bare types have equal values). Keys in the reset's
+    order, the very objects, are checked in C, then each value (arrays
+    inline)."""
+    keys = list(value)
+    entries = {}
+    for k, v in value.items():
+        check = checker(v)
+        if check is None:
+            return None
+        entries[k] = (type(k), check)
+    size = len(keys)
+    lookup = entries.get
+    checks = [entries[k][1] for k in keys]
+    values = list(value.values())
+    if values and all(type(v) is _ndarray and not v.dtype.hasobject for v in values):
+        # Inline, one by one: mapping attribute getters over the values
+        # in C builds more than it saves.
+        specs = [(v.tobytes(), v.shape, v.dtype) for v in values]
+
+        def same_values(vs: List[Any]) -> bool:
+            for x, (data, shape, dtype) in zip(vs, specs):
+                if type(x) is not _ndarray or x.tobytes() != data or x.shape != shape or x.dtype != dtype:
+                    return False
+            return True
+
+    else:
+
+        def same_values(vs: List[Any]) -> bool:
+            for check, x in zip(checks, vs):
+                if not check(x):
+                    return False
+            return True
+
+    def same_dict(v: Any) -> bool:
+        if type(v) is not dict or len(v) != size:
+            return False
+        if all(map(is_, v, keys)):
+            return same_values(list(v.values()))
+        for k, x in v.items():
+            e = lookup(k)
+            if e is None or type(k) is not e[0] or not e[1](x):
+                return False
+        return True
+
+    return same_dict
+
+
+def freeze_array(value: np.ndarray) -> Hashable:
+    """``freeze`` of an ndarray (exactly ``np.ndarray``), for the fast path
+    of an attribute that held an array at the reset."""
+    if value.dtype.hasobject:
+        raise Unsnapshottable(value)
+    return (_ARRAY, value.dtype, value.shape, value.tobytes())

@@ -25,14 +25,32 @@ those named ``window``, ``clock``, ``screen``, ``viewer``, ``renderer``,
 snapshot: a ``self.clock = 0`` counting ticks is state), and callables. An attribute whose value equals the one it had at
 the reset (a dict of action directions, a map) is kept as one shared marker,
 so constants neither enlarge a snapshot nor make equal states differ.
+
+A save costs little more than the attributes it must look at: each
+attribute has a check specialised at the reset on what it held (an
+immutable value by identity, an array by its bytes, a set of constants item
+by item), the attributes never yet changed and of immutable kinds are
+settled together by one identity check, and a restore writes only the
+attributes that have changed or are no longer the object they were. Every
+attribute is still looked at on every save: a constant changed in place (a
+dict's array, a set's item) makes a state of its own. Naming the state
+attributes (``attributes=[...]``) leaves the constants out altogether.
 """
 
 from __future__ import annotations
 
 import enum
-from typing import Any, Dict, FrozenSet, Hashable, List, Optional, Sequence, Tuple
+from operator import is_, itemgetter
+from typing import Any, Callable, Dict, FrozenSet, Hashable, List, Optional, Sequence, Tuple
 
 import numpy as np
+
+_ndarray = np.ndarray
+#: Arrays up to this size keep a private copy per value for restore
+#: (copying one is 5x faster than rebuilding it from its bytes), and at
+#: most this many of them (then the copies start over).
+_TEMPLATE_BYTES = 4096
+_TEMPLATES = 1 << 16
 
 from rlsp.errors import InvalidInputError
 from rlsp.simulators._checks import action_values
@@ -51,7 +69,10 @@ from rlsp.simulators._snapshot import (  # noqa: F401
     SAME,
     Unsnapshottable,
     _plain_set,
+    checker,
     freeze,
+    freeze_array,
+    immutable,
     matches,
     text,
     thaw,
@@ -78,6 +99,54 @@ _GYMNASIUM = frozenset(
 _RENDERERS = frozenset({"window", "clock", "screen", "viewer", "renderer", "surface", "font", "window_surface"})
 #: Modules whose objects are drawing state, never the world's.
 _RENDER_MODULES = ("pygame", "matplotlib", "pyglet")
+
+
+def _getter(keys: Sequence[Any]) -> "Optional[Callable[[Any], Tuple[Any, ...]]]":
+    """A function of a dict (or tuple) giving its items at ``keys`` as a
+    tuple, in one call; None for no keys."""
+    if not keys:
+        return None
+    if len(keys) == 1:
+        key = keys[0]
+        return lambda d: (d[key],)
+    return itemgetter(*keys)
+
+
+class _Plan:
+    """How :meth:`AttributeAdapter.save` and ``restore`` go through the
+    attributes, given those changed so far. An attribute never changed is
+    most often still the very object it was: save settles all of those of
+    immutable kinds with one identity check (a step that changed one made
+    a new object), restore all of them with one (and their parts of the
+    snapshot with another); the attributes that change, or might in place,
+    are checked one by one."""
+
+    __slots__ = (
+        "size", "changed", "entries", "loud", "quiet_get", "quiet_objects",
+        "all_names", "loud_names", "still_parts", "sames", "still_get", "still_objects",
+    )
+
+    def __init__(self, names: Sequence[str], reference: Dict[str, Hashable], checks: Dict[str, Any], objects: Dict[str, Any], changed: set) -> None:
+        self.size = len(names)
+        self.changed = len(changed)
+        self.entries = tuple(
+            (i, n, checks[n], reference[n], type(reference[n]) is tuple and len(reference[n]) == 4 and reference[n][0] is _ARRAY)
+            for i, n in enumerate(names)
+        )
+        # save: never changed, immutable, still held (by identity) in bulk.
+        quiet = [e for e in self.entries if e[1] not in changed and e[1] in objects and immutable(objects[e[1]])]
+        self.loud = tuple(e for e in self.entries if e not in quiet)
+        self.quiet_get = _getter([e[1] for e in quiet])
+        self.quiet_objects = tuple(objects[e[1]] for e in quiet)
+        # restore: every attribute never changed (of any kind: one SAME in
+        # the snapshot and still the object it was is left as it is).
+        still = [(i, n) for i, n in enumerate(names) if n not in changed and n in objects]
+        self.all_names = tuple(enumerate(names))
+        self.loud_names = tuple(p for p in self.all_names if p not in still)
+        self.still_parts = _getter([i for i, _ in still])
+        self.sames = (SAME,) * len(still)
+        self.still_get = _getter([n for _, n in still])
+        self.still_objects = tuple(objects[n] for _, n in still)
 
 
 def _is_constant_kind(name: str, value: Any) -> bool:
@@ -157,6 +226,14 @@ class AttributeAdapter:
         # reset: (an empty one of its type, its items), compared fast.
         self._reference_sets: Dict[str, Tuple[Any, FrozenSet[Any]]] = {}
         self._class: Optional[type] = None
+        # Each state attribute's fast check that a value freezes to its
+        # reference (built at prepare; None after unpickling: rebuilt from
+        # the references), the plan save and restore follow (rebuilt as
+        # attributes change), and a private copy of each small array value
+        # restored, copied on each restore of it.
+        self._checks: Optional[Dict[str, Any]] = None
+        self._plan: Optional[_Plan] = None
+        self._templates: Dict[Hashable, Any] = {}
         # Prepared by a save before any reset (the current state, not a
         # reset): the next prepare, at a reset, chooses again, and
         # _rebase turns what was saved before into its terms.
@@ -187,11 +264,17 @@ class AttributeAdapter:
                 raise InvalidInputError(
                     f"this AttributeAdapter serves {self._class.__name__}, not {type(u).__name__}; use one adapter per environment"
                 )
+            rebuilt = {}
             for n in self._names:
                 # A reset that rebuilt a constant: its new object is the one
-                # to leave alone.
+                # to leave alone (and the one its check knows by identity).
                 if n in values and n not in self._changed and self._freeze(u, n, values[n]) == self._reference[n]:
+                    if values[n] is not self._objects.get(n):
+                        rebuilt[n] = values[n]
                     self._objects[n] = values[n]
+            if rebuilt:
+                self._checks = self._make_checks(rebuilt)
+                self._plan = None
             return
         if self._named is not None:
             missing = [n for n in self._named if n not in values]
@@ -224,6 +307,21 @@ class AttributeAdapter:
                     self._reference_sets[n] = (type(values[n])(), items)
         self._class = type(u)
         self._known = frozenset(values)
+        self._checks = self._make_checks({n: values[n] for n in names})
+        self._plan = None
+        self._templates = {}
+
+    def _make_checks(self, sources: Optional[Dict[str, Any]] = None) -> Dict[str, Any]:
+        """Each attribute's fast check of ``save`` (see ``checker``), built
+        from a value that freezes to its reference: the environment's own
+        where ``sources`` has it (its objects then settle it by identity),
+        else the reference thawed (after unpickling: the same checks, less
+        often settled by identity)."""
+        out = {}
+        for n in self._names:
+            value = sources[n] if sources is not None and n in sources else thaw(self._reference[n])
+            out[n] = checker(value)
+        return out
 
     def _rebase(self, snapshot: Hashable) -> Hashable:
         """A snapshot saved before the first reset, in the attributes and
@@ -285,32 +383,32 @@ class AttributeAdapter:
         values = vars(u)
         if self._named is None and len(values) != len(self._known):
             self._check_new(u, values)
-        out: List[Hashable] = []
-        reference = self._reference
-        sets = self._reference_sets
+        changed = self._changed
+        plan = self._plan
+        if plan is None or plan.changed != len(changed):
+            plan = self._replan()
+        out: List[Hashable] = [SAME] * plan.size
         try:
-            for n in self._names:
+            entries = plan.loud
+            if plan.quiet_get is not None and not all(map(is_, plan.quiet_get(values), plan.quiet_objects)):
+                entries = plan.entries
+            for i, n, same, ref, is_array in entries:
                 value = values[n]
-                ref_set = sets.get(n)
-                if ref_set is not None and type(value) is type(ref_set[0]):
-                    # A set of plain atoms or tuples of them, as at the
-                    # reset: equal items are the reference's own.
-                    try:
-                        if frozenset(value) == ref_set[1] and _plain_set(value):
-                            out.append(SAME)
-                            continue
-                    except TypeError:
-                        pass
-                ref = reference[n]
-                if matches(value, ref):
-                    out.append(SAME)
+                if is_array and type(value) is _ndarray:
+                    # An array that was one at the reset: frozen at once (it
+                    # changes in place, so identity says nothing) and
+                    # compared whole with the reference.
+                    frozen = freeze_array(value)
+                    if frozen != ref:
+                        changed.add(n)
+                        out[i] = frozen
                     continue
-                frozen = freeze(value)
-                if frozen == ref:
-                    out.append(SAME)
-                else:
-                    self._changed.add(n)
-                    out.append(frozen)
+                if same is not None and same(value):
+                    continue
+                part = self._slow_part(n, value, ref)
+                if part is not SAME:
+                    changed.add(n)
+                    out[i] = part
         except KeyError as e:
             raise InvalidInputError(
                 f"{type(u).__name__} has no attribute {e.args[0]!r} now (it had one at the reset); "
@@ -323,6 +421,32 @@ class AttributeAdapter:
             raise
         return tuple(out)
 
+    def _slow_part(self, n: str, value: Any, ref: Hashable) -> Hashable:
+        """An attribute's part of a snapshot where its fast check was unsure:
+        SAME where it freezes to its reference, else its frozen value."""
+        ref_set = self._reference_sets.get(n)
+        if ref_set is not None and type(value) is type(ref_set[0]):
+            # A set of plain atoms or tuples of them, as at the reset:
+            # equal items are the reference's own.
+            try:
+                if frozenset(value) == ref_set[1] and _plain_set(value):
+                    return SAME
+            except TypeError:
+                pass
+        if matches(value, ref):
+            return SAME
+        frozen = freeze(value)
+        return SAME if frozen == ref else frozen
+
+    def _replan(self) -> "_Plan":
+        """The plan of save and restore for the attributes changed so far
+        (rebuilt when one changes for the first time: at most once each)."""
+        checks = self._checks
+        if checks is None:
+            checks = self._checks = self._make_checks()
+        self._plan = _Plan(self._names, self._reference, checks, self._objects, self._changed)
+        return self._plan
+
     def restore(self, env: Any, snapshot: Hashable) -> None:
         u = env.unwrapped
         if not isinstance(snapshot, tuple) or len(snapshot) != len(self._names):
@@ -330,17 +454,62 @@ class AttributeAdapter:
                 f"not a snapshot of this AttributeAdapter (it has {len(self._names)} attributes): {text(snapshot):.80}"
             )
         values = vars(u)
+        changed = self._changed
+        plan = self._plan
+        if plan is None or plan.changed != len(changed):
+            plan = self._replan()
+        names = plan.loud_names
+        if plan.still_get is not None:
+            # The attributes never changed: each SAME in the snapshot and
+            # still the object it was (the common case) leaves nothing to do.
+            try:
+                if not (
+                    all(map(is_, plan.still_parts(snapshot), plan.sames))
+                    and all(map(is_, plan.still_get(values), plan.still_objects))
+                ):
+                    names = plan.all_names
+            except KeyError:
+                names = plan.all_names
         reference = self._reference
         objects = self._objects
-        changed = self._changed
-        for n, frozen in zip(self._names, snapshot):
+        for i, n in names:
+            frozen = snapshot[i]
             if frozen is SAME:
                 if n not in changed and values.get(n) is objects.get(n):
                     continue
-                values[n] = thaw(reference[n])
+                frozen = reference[n]
             else:
                 changed.add(n)
+            if type(frozen) is not tuple:
+                # A bare atom (int, str, bytes, None): thawed, it is itself.
+                values[n] = frozen
+            elif len(frozen) == 4 and frozen[0] is _ARRAY:
+                values[n] = self._thaw_array(frozen)
+            else:
                 values[n] = thaw(frozen)
+
+    def _thaw_array(self, frozen: Hashable) -> Any:
+        """A fresh array of a frozen one: a copy of this adapter's private
+        copy of the value, made at its first restore (never handed out, so
+        no step writes into it)."""
+        templates = self._templates
+        template = templates.get(frozen)
+        if template is None:
+            template = thaw(frozen)
+            if template.nbytes > _TEMPLATE_BYTES:
+                return template
+            if len(templates) >= _TEMPLATES:
+                templates.clear()
+            templates[frozen] = template
+        return template.copy()
+
+    def __getstate__(self) -> Dict[str, Any]:
+        # The checks are closures and the copies a cache: both rebuilt.
+        state = dict(self.__dict__)
+        state["_checks"] = None
+        state["_plan"] = None
+        state["_templates"] = {}
+        return state
 
     def __setstate__(self, state: Dict[str, Any]) -> None:
         # Pickled before these were recorded: no prepare pending, no
@@ -358,6 +527,9 @@ class AttributeAdapter:
         state.setdefault("_provisional", False)
         state.setdefault("_before", None)
         state.setdefault("_known", frozenset(state["_names"]))
+        state.setdefault("_checks", None)
+        state.setdefault("_plan", None)
+        state.setdefault("_templates", {})
         self.__dict__.update(state)
 
     def actions(self, env: Any) -> Sequence[int]:
