@@ -66,6 +66,9 @@ from rlsp.simulators._snapshot import (  # noqa: F401
     _SET,
     _TUPLE,
     _TUPLE_OF,
+    _BARE,
+    _PLAIN,
+    _atom,
     SAME,
     Unsnapshottable,
     _plain_set,
@@ -126,13 +129,10 @@ class _Plan:
         "all_names", "loud_names", "still_parts", "sames", "still_get", "still_objects",
     )
 
-    def __init__(self, names: Sequence[str], reference: Dict[str, Hashable], checks: Dict[str, Any], objects: Dict[str, Any], changed: set) -> None:
+    def __init__(self, names: Sequence[str], reference: Dict[str, Hashable], parts: Dict[str, Any], objects: Dict[str, Any], changed: set) -> None:
         self.size = len(names)
         self.changed = len(changed)
-        self.entries = tuple(
-            (i, n, checks[n], reference[n], type(reference[n]) is tuple and len(reference[n]) == 4 and reference[n][0] is _ARRAY)
-            for i, n in enumerate(names)
-        )
+        self.entries = tuple((i, n, parts[n]) for i, n in enumerate(names))
         # save: never changed, immutable, still held (by identity) in bulk.
         quiet = [e for e in self.entries if e[1] not in changed and e[1] in objects and immutable(objects[e[1]])]
         self.loud = tuple(e for e in self.entries if e not in quiet)
@@ -392,20 +392,8 @@ class AttributeAdapter:
             entries = plan.loud
             if plan.quiet_get is not None and not all(map(is_, plan.quiet_get(values), plan.quiet_objects)):
                 entries = plan.entries
-            for i, n, same, ref, is_array in entries:
-                value = values[n]
-                if is_array and type(value) is _ndarray:
-                    # An array that was one at the reset: frozen at once (it
-                    # changes in place, so identity says nothing) and
-                    # compared whole with the reference.
-                    frozen = freeze_array(value)
-                    if frozen != ref:
-                        changed.add(n)
-                        out[i] = frozen
-                    continue
-                if same is not None and same(value):
-                    continue
-                part = self._slow_part(n, value, ref)
+            for i, n, part_of in entries:
+                part = part_of(values[n])
                 if part is not SAME:
                     changed.add(n)
                     out[i] = part
@@ -438,13 +426,61 @@ class AttributeAdapter:
         frozen = freeze(value)
         return SAME if frozen == ref else frozen
 
+    def _part_function(self, n: str, same: Any, ref: Hashable) -> Callable[[Any], Hashable]:
+        """The function of an attribute's value giving its part of a
+        snapshot (SAME where it freezes to the reference), specialised on
+        the reference's kind: the common kinds frozen inline, the rest (and
+        values of another type than the reference's) the slow way."""
+        slow = self._slow_part
+        kind = type(ref)
+        if kind is tuple and len(ref) == 4 and ref[0] is _ARRAY:
+
+            def array_part(value: Any) -> Hashable:
+                if type(value) is not _ndarray:
+                    return slow(n, value, ref)
+                # Frozen at once (an array changes in place, so identity
+                # says nothing) and compared whole with the reference.
+                frozen = freeze_array(value)
+                return SAME if frozen == ref else frozen
+
+            return array_part
+        if kind in _BARE:
+            # A bare reference: a value of its type freezes to itself.
+            def bare_part(value: Any) -> Hashable:
+                if value is ref:
+                    return SAME
+                if type(value) is kind:
+                    return SAME if value == ref else value
+                return slow(n, value, ref)
+
+            return bare_part
+        if kind is tuple and len(ref) == 3 and ref[0] is _ATOM and ref[1] in _PLAIN:
+            # A plain atom with its tag (a bool, float, numpy scalar).
+            atom_type = ref[1]
+
+            def atom_part(value: Any) -> Hashable:
+                if type(value) is not atom_type:
+                    return slow(n, value, ref)
+                frozen = _atom(value)
+                return SAME if frozen == ref else frozen
+
+            return atom_part
+        if same is not None:
+
+            def checked_part(value: Any) -> Hashable:
+                return SAME if same(value) else slow(n, value, ref)
+
+            return checked_part
+        return lambda value: slow(n, value, ref)
+
     def _replan(self) -> "_Plan":
         """The plan of save and restore for the attributes changed so far
         (rebuilt when one changes for the first time: at most once each)."""
         checks = self._checks
         if checks is None:
             checks = self._checks = self._make_checks()
-        self._plan = _Plan(self._names, self._reference, checks, self._objects, self._changed)
+        parts = {n: self._part_function(n, checks[n], self._reference[n]) for n in self._names}
+        self._plan = _Plan(self._names, self._reference, parts, self._objects, self._changed)
         return self._plan
 
     def restore(self, env: Any, snapshot: Hashable) -> None:
@@ -485,6 +521,9 @@ class AttributeAdapter:
                 values[n] = frozen
             elif len(frozen) == 4 and frozen[0] is _ARRAY:
                 values[n] = self._thaw_array(frozen)
+            elif len(frozen) == 3 and frozen[0] is _ATOM and frozen[2] is not _NAN and type(frozen[2]) is not tuple:
+                # A tagged atom (a bool, a float, an enum): immutable, itself.
+                values[n] = frozen[2]
             else:
                 values[n] = thaw(frozen)
 
