@@ -14,7 +14,8 @@ Prints three Markdown tables (recorded in BENCHMARKS.md):
   enumerated by ``AttributeAdapter``;
 - per environment, the time of one ``env.step`` of the ``gym.make``
   environment against the same step through ``RewardWrapper`` (the state
-  looked up and its reward read; median of 5 loops of 20,000 steps);
+  looked up and its reward read; median of 5 loops of 20,000 steps), and
+  the time of one ``mdp.state_index`` alone, what the wrapper should add;
 - on slippery FrozenLake (4 x 4; features: row and column; Alice from the
   start cell, H = 8, s_0 the cell west of the goal), the largest error of
   theta inferred from empirical dynamics against theta from the exact
@@ -117,7 +118,9 @@ def grid_features(env):
 
 
 def wrapper_overhead(make_env, mdp, actions, steps):
-    """(seconds per env.step, seconds per RewardWrapper step)."""
+    """(seconds per env.step, seconds per RewardWrapper step, seconds per
+    ``mdp.state_index`` of the environment alone: what the wrapper should
+    add)."""
     from rlsp.simulators import RewardWrapper
 
     rng = np.random.default_rng(0)
@@ -135,7 +138,19 @@ def wrapper_overhead(make_env, mdp, actions, steps):
 
     plain = loop(make_env())
     wrapped = loop(RewardWrapper(make_env(), mdp, reward=np.zeros(mdp.n_states)))
-    return plain, wrapped
+    env = make_env()
+    env.reset(seed=0)
+    for a in chosen[:10]:
+        # Off the reset state: a state whose attributes are not all as at the reset.
+        _, _, terminated, truncated, _ = env.step(a)
+        if terminated or truncated:
+            env.reset(seed=0)
+
+    def lookups():
+        for _ in range(steps):
+            mdp.state_index(env)
+
+    return plain, wrapped, median_time(lookups, 5) / steps
 
 
 def toy_features(env):
@@ -183,8 +198,8 @@ def main():
               f"| {checked} | {ratio} |")
 
     print()
-    print("| environment | env.step (gym.make) | through RewardWrapper | added per step |")
-    print("|---|---|---|---|")
+    print("| environment | env.step (gym.make) | through RewardWrapper | added per step | one mdp.state_index |")
+    print("|---|---|---|---|---|")
     lake = lambda: gym.make("FrozenLake-v1", is_slippery=False)  # noqa: E731
     lake_mdp = rlsp.TabularMdp.from_gymnasium(_reset(lake()), toy_features)
     grid_mdp = rlsp.TabularMdp.from_gymnasium(attribute_grid(), grid_features, deterministic=True)
@@ -194,8 +209,8 @@ def main():
         ("Attribute-state 12 x 12 room (AttributeAdapter)", AttributeGrid, grid_mdp, list(range(5))),
         ("MiniGrid door rooms (rooms.DOOR)", DOOR.env, door.mdp, door.mdp.simulator.action_values),
     ]:
-        plain, wrapped = wrapper_overhead(make, mdp, actions, 20_000)
-        print(f"| {name} | {plain * 1e6:.1f} us | {wrapped * 1e6:.1f} us | {(wrapped - plain) * 1e6:.1f} us |")
+        plain, wrapped, lookup = wrapper_overhead(make, mdp, actions, 20_000)
+        print(f"| {name} | {plain * 1e6:.1f} us | {wrapped * 1e6:.1f} us | {(wrapped - plain) * 1e6:.1f} us | {lookup * 1e6:.1f} us |")
 
     print()
     exact = rlsp.Problem.from_gymnasium(_walked(frozen()), toy_features, horizon=8, theta_spec=[0, 0])

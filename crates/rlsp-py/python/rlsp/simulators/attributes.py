@@ -454,6 +454,18 @@ class AttributeAdapter:
                 return slow(n, value, ref)
 
             return bare_part
+        if kind is tuple and len(ref) == 3 and ref[0] is _ATOM and ref[1] is bool:
+            # A bool: two values, each frozen once.
+            other = (_ATOM, bool, not ref[2])
+
+            def bool_part(value: Any) -> Hashable:
+                if value is ref[2]:
+                    return SAME
+                if value is other[2]:
+                    return other
+                return slow(n, value, ref)
+
+            return bool_part
         if kind is tuple and len(ref) == 3 and ref[0] is _ATOM and ref[1] in _PLAIN:
             # A plain atom with its tag (a bool, float, numpy scalar).
             atom_type = ref[1]
