@@ -23,6 +23,8 @@ from rlsp.simulators.enumeration import Enumeration, UnknownStateError, env_clas
 _PROGRESS_AFTER_SECONDS = 2.0
 #: Below this many states per level, workers cost more than they save.
 _PARALLEL_LEVEL = 64
+#: Up to this many features a state's are checked for finiteness in Python.
+_FEW_FEATURES = 64
 
 
 def _reseed(env: Any, seed: Sequence[int]) -> None:
@@ -497,45 +499,30 @@ def feature_matrix(
     (``label`` names the callable in messages)."""
     rows: List[np.ndarray] = []
     width = None
-
-    def checked() -> np.ndarray:
-        # The rows are checked for finiteness all at once (per row it costs
-        # more than most features callables); the first state with a
-        # non-finite value is named, as if each had been checked in turn:
-        # before any other failure of a later state.
-        if not rows:
-            return np.zeros((0, 0))
-        matrix = np.vstack(rows)
-        finite = np.isfinite(matrix)
-        if not finite.all():
-            i = int(np.argmin(finite.all(axis=1)))
-            bad = matrix[i][~finite[i]][0]
+    for i in range(n_states):
+        restore(i)
+        try:
+            phi = np.asarray(features(env), dtype=np.float64)
+        except (TypeError, ValueError) as e:
+            raise InvalidInputError(f"{label} in state {i} did not return numbers: {e}") from e
+        except RlspError:
+            raise
+        except Exception as e:  # noqa: BLE001 - the user's callable failed
+            raise InvalidInputError(f"{label} failed in state {i} ({type(e).__name__}: {e})") from e
+        if phi.ndim != 1:
+            raise InvalidInputError(f"{label} must return a vector [F]; in state {i} it returned shape {phi.shape}")
+        if width is None:
+            width = phi.shape[0]
+            if width == 0:
+                raise InvalidInputError(f"{label} returned an empty vector; give at least one feature")
+        elif phi.shape[0] != width:
+            raise InvalidInputError(
+                f"{label} returned {phi.shape[0]} values in state {i} but {width} in state 0; every state needs the same features"
+            )
+        # A few features checked as Python floats: numpy's isfinite costs
+        # more than most features callables on so short a vector.
+        if not ((width <= _FEW_FEATURES and all(map(math.isfinite, phi.tolist()))) or np.isfinite(phi).all()):
+            bad = phi[~np.isfinite(phi)][0]
             raise InvalidInputError(f"{label} returned {bad} in state {i}; every feature must be finite")
-        return matrix
-
-    try:
-        for i in range(n_states):
-            restore(i)
-            try:
-                phi = np.asarray(features(env), dtype=np.float64)
-            except (TypeError, ValueError) as e:
-                raise InvalidInputError(f"{label} in state {i} did not return numbers: {e}") from e
-            except RlspError:
-                raise
-            except Exception as e:  # noqa: BLE001 - the user's callable failed
-                raise InvalidInputError(f"{label} failed in state {i} ({type(e).__name__}: {e})") from e
-            if phi.ndim != 1:
-                raise InvalidInputError(f"{label} must return a vector [F]; in state {i} it returned shape {phi.shape}")
-            if width is None:
-                width = phi.shape[0]
-                if width == 0:
-                    raise InvalidInputError(f"{label} returned an empty vector; give at least one feature")
-            elif phi.shape[0] != width:
-                raise InvalidInputError(
-                    f"{label} returned {phi.shape[0]} values in state {i} but {width} in state 0; every state needs the same features"
-                )
-            rows.append(phi)
-    except BaseException:
-        checked()
-        raise
-    return checked()
+        rows.append(phi)
+    return np.vstack(rows)
