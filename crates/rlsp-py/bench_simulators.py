@@ -5,35 +5,57 @@ step in one run, and how empirical dynamics converge.
 
 Prints three Markdown tables (recorded in BENCHMARKS.md):
 
-- per environment, the time of one ``env.step`` in a plain loop (random
-  actions, reset when an episode ends; median of 5 runs) against the time
-  per enumerated transition of ``TabularMdp.from_gymnasium`` (every restore,
-  step and save included; median of 3 runs), with ``deterministic=True``
-  and with the determinism check (each pair stepped twice), and their
-  ratios; among the environments one whose state is plain attributes,
-  enumerated by ``AttributeAdapter``;
+- per environment, the time of one ``env.step`` in a plain loop (20,000
+  random actions, reset when an episode ends) against the time per
+  enumerated transition of ``TabularMdp.from_gymnasium`` (every restore,
+  step and save included), with ``deterministic=True`` and with the
+  determinism check (each pair stepped twice), and their ratios; the three
+  run back to back in each of 5 rounds (3 where a round takes over 20 s),
+  the best of each kept; among the environments one whose state is plain
+  attributes, enumerated by ``AttributeAdapter``;
 - per environment, the time of one ``env.step`` of the ``gym.make``
   environment against the same step through ``RewardWrapper`` (the state
-  looked up and its reward read; median of 5 loops of 20,000 steps), and
-  the time of one ``mdp.state_index`` alone, what the wrapper should add;
+  looked up and its reward read; 20,000 steps), and the time of one
+  ``mdp.state_index`` alone, what the wrapper should add (best of 5
+  rounds, the three back to back);
 - on slippery FrozenLake (4 x 4; features: row and column; Alice from the
   start cell, H = 8, s_0 the cell west of the goal), the largest error of
   theta inferred from empirical dynamics against theta from the exact
   table, by samples per state and action.
 """
 
+import time
+
 import gymnasium as gym
 import numpy as np
 
 import rlsp
-from bench import median_time  # crates/rlsp-py/bench.py, beside this script
 from rlsp.simulators import AttributeAdapter
 from rlsp.simulators.minigrid import ACTION_NAMES
 from rlsp.experiments.rooms import BOX, DOOR
 from rlsp.simulators.minigrid import map_room
 
 
+def best_of_rounds(runs, rounds, budget=20.0):
+    """The best time of each of ``runs`` over ``rounds`` rounds, each round
+    running every one once, back to back: on a machine shared with other
+    work the best of a few interleaved runs is the least disturbed, and
+    every run of a row sees the same load. Fewer rounds (at least 3) where
+    one round takes more than ``budget`` seconds."""
+    best = [float("inf")] * len(runs)
+    for r in range(rounds):
+        t0 = time.perf_counter()
+        for k, run in enumerate(runs):
+            t = time.perf_counter()
+            run()
+            best[k] = min(best[k], time.perf_counter() - t)
+        if r >= 2 and time.perf_counter() - t0 > budget:
+            break
+    return best
+
+
 def step_loop(make_env, actions, steps):
+    """A function running ``steps`` random actions through ``env.unwrapped.step``."""
     env = make_env()
     rng = np.random.default_rng(0)
     chosen = rng.choice(actions, size=steps)
@@ -49,19 +71,12 @@ def step_loop(make_env, actions, steps):
             if terminated:
                 env.reset(seed=0)
 
-    return median_time(run, 5) / steps
+    return run
 
 
 def enumeration(make_env, **options):
-    mdp = None
-
-    def run():
-        nonlocal mdp
-        mdp = rlsp.TabularMdp.from_gymnasium(make_env(), **options)
-
-    seconds = median_time(run, 3)
-    transitions = mdp.simulator.n_samples
-    return seconds / transitions, mdp.n_states, transitions
+    """A function enumerating the environment; it returns the MDP."""
+    return lambda: rlsp.TabularMdp.from_gymnasium(make_env(), **options)
 
 
 class AttributeGrid(gym.Env):
@@ -134,10 +149,8 @@ def wrapper_overhead(make_env, mdp, actions, steps):
                 if terminated or truncated:
                     env.reset(seed=0)
 
-        return median_time(run, 5) / steps
+        return run
 
-    plain = loop(make_env())
-    wrapped = loop(RewardWrapper(make_env(), mdp, reward=np.zeros(mdp.n_states)))
     env = make_env()
     env.reset(seed=0)
     for a in chosen[:10]:
@@ -150,7 +163,8 @@ def wrapper_overhead(make_env, mdp, actions, steps):
         for _ in range(steps):
             mdp.state_index(env)
 
-    return plain, wrapped, median_time(lookups, 5) / steps
+    runs = [loop(make_env()), loop(RewardWrapper(make_env(), mdp, reward=np.zeros(mdp.n_states))), lookups]
+    return tuple(t / steps for t in best_of_rounds(runs, 5))
 
 
 def toy_features(env):
@@ -183,15 +197,21 @@ def main():
     ]
     print("| environment | states | transitions | env.step alone | per transition, deterministic=True | ratio | per transition, checked | ratio |")
     print("|---|---|---|---|---|---|---|---|")
+    steps = 20_000
     for name, make, options, actions in cases:
-        step = step_loop(make, actions, 20_000)
         sampled = "samples_per_pair" in options
-        per, states, transitions = enumeration(make, **options, **({} if sampled else {"deterministic": True}))
+        runs = [step_loop(make, actions, steps), enumeration(make, **options, **({} if sampled else {"deterministic": True}))]
+        if not sampled:
+            runs.append(enumeration(make, **options))
+        mdp = runs[1]()
+        states, transitions = mdp.n_states, mdp.simulator.n_samples
+        best = best_of_rounds(runs, 5)
+        step, per = best[0] / steps, best[1] / transitions
         if sampled:
             checked = "(sampled: no check)"
             ratio = ""
         else:
-            per_checked, _, _ = enumeration(make, **options)
+            per_checked = best[2] / transitions
             checked = f"{per_checked * 1e6:.1f} us"
             ratio = f"{per_checked / step:.2f}x"
         print(f"| {name} | {states:,} | {transitions:,} | {step * 1e6:.1f} us | {per * 1e6:.1f} us | {per / step:.2f}x "
