@@ -11,7 +11,7 @@ Prints three Markdown tables (recorded in BENCHMARKS.md):
   step and save included), with ``deterministic=True`` and with the
   determinism check (each pair stepped twice), and their ratios; the three
   run back to back in each of 5 rounds (3 where a round takes over 20 s),
-  the best of each kept; among the environments one whose state is plain
+  the best of each kept (CPU time of the process, see ``clock``); among the environments one whose state is plain
   attributes, enumerated by ``AttributeAdapter``;
 - per environment, the time of one ``env.step`` of the ``gym.make``
   environment against the same step through ``RewardWrapper`` (the state
@@ -36,20 +36,27 @@ from rlsp.experiments.rooms import BOX, DOOR
 from rlsp.simulators.minigrid import map_room
 
 
+#: The clock of every timing: the process's CPU time. On a machine shared
+#: with other work, wall time grows with the others' load (a step timed
+#: at 3.8 us alone took 20 us beside two compilers); what is compared here,
+#: single-threaded Python, uses only this process's CPU.
+clock = time.process_time
+
+
 def best_of_rounds(runs, rounds, budget=20.0):
     """The best time of each of ``runs`` over ``rounds`` rounds, each round
-    running every one once, back to back: on a machine shared with other
-    work the best of a few interleaved runs is the least disturbed, and
-    every run of a row sees the same load. Fewer rounds (at least 3) where
-    one round takes more than ``budget`` seconds."""
+    running every one once, back to back: the best of a few interleaved
+    runs is the least disturbed, and every run of a row sees the same load.
+    Fewer rounds (at least 3) where one round takes more than ``budget``
+    seconds."""
     best = [float("inf")] * len(runs)
     for r in range(rounds):
-        t0 = time.perf_counter()
+        t0 = clock()
         for k, run in enumerate(runs):
-            t = time.perf_counter()
+            t = clock()
             run()
-            best[k] = min(best[k], time.perf_counter() - t)
-        if r >= 2 and time.perf_counter() - t0 > budget:
+            best[k] = min(best[k], clock() - t)
+        if r >= 2 and clock() - t0 > budget:
             break
     return best
 
