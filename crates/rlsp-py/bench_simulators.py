@@ -5,34 +5,64 @@ step in one run, and how empirical dynamics converge.
 
 Prints three Markdown tables (recorded in BENCHMARKS.md):
 
-- per environment, the time of one ``env.step`` in a plain loop (random
-  actions, reset when an episode ends; median of 5 runs) against the time
-  per enumerated transition of ``TabularMdp.from_gymnasium`` (every restore,
-  step and save included; median of 3 runs), with ``deterministic=True``
-  and with the determinism check (each pair stepped twice), and their
-  ratios; among the environments one whose state is plain attributes,
-  enumerated by ``AttributeAdapter``;
+- per environment, the time of one ``env.step`` in a plain loop (20,000
+  random actions, reset when an episode ends) against the time per
+  enumerated transition of ``TabularMdp.from_gymnasium`` (every restore,
+  step and save included), with ``deterministic=True`` and with the
+  determinism check (each pair stepped twice), and their ratios; the three
+  run back to back in each of 5 rounds (3 where a round takes over 20 s),
+  the best of each kept (CPU time of the process, see ``clock``); among the environments one whose state is plain
+  attributes, enumerated by ``AttributeAdapter``;
 - per environment, the time of one ``env.step`` of the ``gym.make``
   environment against the same step through ``RewardWrapper`` (the state
-  looked up and its reward read; median of 5 loops of 20,000 steps);
+  looked up and its reward read; 20,000 steps), and the time of one
+  ``mdp.state_index`` alone, what the wrapper should add (best of 5
+  rounds, the three back to back);
 - on slippery FrozenLake (4 x 4; features: row and column; Alice from the
   start cell, H = 8, s_0 the cell west of the goal), the largest error of
   theta inferred from empirical dynamics against theta from the exact
   table, by samples per state and action.
 """
 
+import time
+
 import gymnasium as gym
 import numpy as np
 
 import rlsp
-from bench import median_time  # crates/rlsp-py/bench.py, beside this script
 from rlsp.simulators import AttributeAdapter
 from rlsp.simulators.minigrid import ACTION_NAMES
 from rlsp.experiments.rooms import BOX, DOOR
 from rlsp.simulators.minigrid import map_room
 
 
+#: The clock of every timing: the process's CPU time. On a machine shared
+#: with other work, wall time grows with the others' load (a step timed
+#: at 3.8 us alone took 20 us beside two compilers); what is compared here,
+#: single-threaded Python, uses only this process's CPU.
+clock = time.process_time
+
+
+def best_of_rounds(runs, rounds, budget=20.0):
+    """The best time of each of ``runs`` over ``rounds`` rounds, each round
+    running every one once, back to back: the best of a few interleaved
+    runs is the least disturbed, and every run of a row sees the same load.
+    Fewer rounds (at least 3) where one round takes more than ``budget``
+    seconds."""
+    best = [float("inf")] * len(runs)
+    for r in range(rounds):
+        t0 = clock()
+        for k, run in enumerate(runs):
+            t = clock()
+            run()
+            best[k] = min(best[k], clock() - t)
+        if r >= 2 and clock() - t0 > budget:
+            break
+    return best
+
+
 def step_loop(make_env, actions, steps):
+    """A function running ``steps`` random actions through ``env.unwrapped.step``."""
     env = make_env()
     rng = np.random.default_rng(0)
     chosen = rng.choice(actions, size=steps)
@@ -48,19 +78,12 @@ def step_loop(make_env, actions, steps):
             if terminated:
                 env.reset(seed=0)
 
-    return median_time(run, 5) / steps
+    return run
 
 
 def enumeration(make_env, **options):
-    mdp = None
-
-    def run():
-        nonlocal mdp
-        mdp = rlsp.TabularMdp.from_gymnasium(make_env(), **options)
-
-    seconds = median_time(run, 3)
-    transitions = mdp.simulator.n_samples
-    return seconds / transitions, mdp.n_states, transitions
+    """A function enumerating the environment; it returns the MDP."""
+    return lambda: rlsp.TabularMdp.from_gymnasium(make_env(), **options)
 
 
 class AttributeGrid(gym.Env):
@@ -117,7 +140,9 @@ def grid_features(env):
 
 
 def wrapper_overhead(make_env, mdp, actions, steps):
-    """(seconds per env.step, seconds per RewardWrapper step)."""
+    """(seconds per env.step, seconds per RewardWrapper step, seconds per
+    ``mdp.state_index`` of the environment alone: what the wrapper should
+    add)."""
     from rlsp.simulators import RewardWrapper
 
     rng = np.random.default_rng(0)
@@ -131,11 +156,22 @@ def wrapper_overhead(make_env, mdp, actions, steps):
                 if terminated or truncated:
                     env.reset(seed=0)
 
-        return median_time(run, 5) / steps
+        return run
 
-    plain = loop(make_env())
-    wrapped = loop(RewardWrapper(make_env(), mdp, reward=np.zeros(mdp.n_states)))
-    return plain, wrapped
+    env = make_env()
+    env.reset(seed=0)
+    for a in chosen[:10]:
+        # Off the reset state: a state whose attributes are not all as at the reset.
+        _, _, terminated, truncated, _ = env.step(a)
+        if terminated or truncated:
+            env.reset(seed=0)
+
+    def lookups():
+        for _ in range(steps):
+            mdp.state_index(env)
+
+    runs = [loop(make_env()), loop(RewardWrapper(make_env(), mdp, reward=np.zeros(mdp.n_states))), lookups]
+    return tuple(t / steps for t in best_of_rounds(runs, 5))
 
 
 def toy_features(env):
@@ -168,23 +204,29 @@ def main():
     ]
     print("| environment | states | transitions | env.step alone | per transition, deterministic=True | ratio | per transition, checked | ratio |")
     print("|---|---|---|---|---|---|---|---|")
+    steps = 20_000
     for name, make, options, actions in cases:
-        step = step_loop(make, actions, 20_000)
         sampled = "samples_per_pair" in options
-        per, states, transitions = enumeration(make, **options, **({} if sampled else {"deterministic": True}))
+        runs = [step_loop(make, actions, steps), enumeration(make, **options, **({} if sampled else {"deterministic": True}))]
+        if not sampled:
+            runs.append(enumeration(make, **options))
+        mdp = runs[1]()
+        states, transitions = mdp.n_states, mdp.simulator.n_samples
+        best = best_of_rounds(runs, 5)
+        step, per = best[0] / steps, best[1] / transitions
         if sampled:
             checked = "(sampled: no check)"
             ratio = ""
         else:
-            per_checked, _, _ = enumeration(make, **options)
+            per_checked = best[2] / transitions
             checked = f"{per_checked * 1e6:.1f} us"
             ratio = f"{per_checked / step:.2f}x"
         print(f"| {name} | {states:,} | {transitions:,} | {step * 1e6:.1f} us | {per * 1e6:.1f} us | {per / step:.2f}x "
               f"| {checked} | {ratio} |")
 
     print()
-    print("| environment | env.step (gym.make) | through RewardWrapper | added per step |")
-    print("|---|---|---|---|")
+    print("| environment | env.step (gym.make) | through RewardWrapper | added per step | one mdp.state_index |")
+    print("|---|---|---|---|---|")
     lake = lambda: gym.make("FrozenLake-v1", is_slippery=False)  # noqa: E731
     lake_mdp = rlsp.TabularMdp.from_gymnasium(_reset(lake()), toy_features)
     grid_mdp = rlsp.TabularMdp.from_gymnasium(attribute_grid(), grid_features, deterministic=True)
@@ -194,8 +236,8 @@ def main():
         ("Attribute-state 12 x 12 room (AttributeAdapter)", AttributeGrid, grid_mdp, list(range(5))),
         ("MiniGrid door rooms (rooms.DOOR)", DOOR.env, door.mdp, door.mdp.simulator.action_values),
     ]:
-        plain, wrapped = wrapper_overhead(make, mdp, actions, 20_000)
-        print(f"| {name} | {plain * 1e6:.1f} us | {wrapped * 1e6:.1f} us | {(wrapped - plain) * 1e6:.1f} us |")
+        plain, wrapped, lookup = wrapper_overhead(make, mdp, actions, 20_000)
+        print(f"| {name} | {plain * 1e6:.1f} us | {wrapped * 1e6:.1f} us | {(wrapped - plain) * 1e6:.1f} us | {lookup * 1e6:.1f} us |")
 
     print()
     exact = rlsp.Problem.from_gymnasium(_walked(frozen()), toy_features, horizon=8, theta_spec=[0, 0])

@@ -23,6 +23,8 @@ from rlsp.simulators.enumeration import Enumeration, UnknownStateError, env_clas
 _PROGRESS_AFTER_SECONDS = 2.0
 #: Below this many states per level, workers cost more than they save.
 _PARALLEL_LEVEL = 64
+#: Up to this many features a state's are checked for finiteness in Python.
+_FEW_FEATURES = 64
 
 
 def _reseed(env: Any, seed: Sequence[int]) -> None:
@@ -47,7 +49,11 @@ def _same(x: Any, y: Any) -> bool:
 
 
 def _stepped(adapter: Adapter, env: Any, value: Any) -> bool:
-    ended = adapter.step(env, value)
+    return _ended(adapter.step(env, value))
+
+
+def _ended(ended: Any) -> bool:
+    """An adapter step's answer as a bool, refused where it is none."""
     if not isinstance(ended, (bool, np.bool_)):
         raise InvalidInputError(
             f"the adapter's step must return a bool (did the episode end?), got a {type(ended).__name__}; "
@@ -61,7 +67,10 @@ def _outcome(env: Any, adapter: Adapter, i: int, snap: Hashable, value: Any, res
     try:
         if restore:
             adapter.restore(env, snap)
-        ended = _stepped(adapter, env, value)
+        ended = adapter.step(env, value)
+        if type(ended) is not bool:
+            # numpy's bool passes; anything else is refused by _stepped's rule.
+            ended = _ended(ended)
         return (adapter.save(env), ended)
     except RlspError:
         raise
@@ -332,7 +341,14 @@ def breadth_first(
                 for a, per_action in enumerate(outcomes):
                     successors: Dict[int, int] = {}
                     for key, ended in per_action:
-                        j = add(key, ended)
+                        # A state found before (most successors): looked up
+                        # here; a new one (or an unhashable key) through add.
+                        try:
+                            j = (absorbing if ended else index).get(key)
+                        except TypeError:
+                            j = None
+                        if j is None:
+                            j = add(key, ended)
                         successors[j] = successors.get(j, 0) + 1
                         if parents is not None and j not in parents:
                             parents[j] = (i, a)
@@ -368,15 +384,27 @@ def compressed_rows(rows: Iterable[Dict[int, float]]) -> Tuple[np.ndarray, np.nd
 def counts_to_rows(counts: List[List[Dict[int, int]]]) -> Tuple[np.ndarray, np.ndarray, np.ndarray, float]:
     """Compressed rows of the empirical dynamics and the largest standard
     error sqrt(p (1 - p) / n) of an estimated probability."""
-    rows = []
+    offsets = [0]
+    cols: List[int] = []
+    probs: List[float] = []
     worst = 0.0
     for per_state in counts:
         for c in per_state:
+            if len(c) == 1:
+                # One successor (every pair of a deterministic simulator):
+                # probability 1, standard error 0.
+                cols.extend(c)
+                probs.append(1.0)
+                offsets.append(len(cols))
+                continue
             n = sum(c.values())
-            row = {j: k / n for j, k in c.items()}
-            worst = max([worst] + [math.sqrt(p * (1.0 - p) / n) for p in row.values()])
-            rows.append(row)
-    return (*compressed_rows(rows), worst)
+            for j in sorted(c):
+                p = c[j] / n
+                worst = max(worst, math.sqrt(p * (1.0 - p) / n))
+                cols.append(j)
+                probs.append(p)
+            offsets.append(len(cols))
+    return np.asarray(offsets, dtype=np.int64), np.asarray(cols, dtype=np.int64), np.asarray(probs), worst
 
 
 def _observed_step(env: Any, adapter: Adapter, value: Any) -> Any:
@@ -491,7 +519,9 @@ def feature_matrix(
             raise InvalidInputError(
                 f"{label} returned {phi.shape[0]} values in state {i} but {width} in state 0; every state needs the same features"
             )
-        if not np.all(np.isfinite(phi)):
+        # A few features checked as Python floats: numpy's isfinite costs
+        # more than most features callables on so short a vector.
+        if not ((width <= _FEW_FEATURES and all(map(math.isfinite, phi.tolist()))) or np.isfinite(phi).all()):
             bad = phi[~np.isfinite(phi)][0]
             raise InvalidInputError(f"{label} returned {bad} in state {i}; every feature must be finite")
         rows.append(phi)
