@@ -344,11 +344,10 @@ def breadth_first(
                         # A state found before (most successors): looked up
                         # here; a new one (or an unhashable key) through add.
                         try:
-                            j = (absorbing if ended else index).get(key)
+                            known = (absorbing if ended else index).get(key)
                         except TypeError:
-                            j = None
-                        if j is None:
-                            j = add(key, ended)
+                            known = None
+                        j = add(key, ended) if known is None else known
                         successors[j] = successors.get(j, 0) + 1
                         if parents is not None and j not in parents:
                             parents[j] = (i, a)

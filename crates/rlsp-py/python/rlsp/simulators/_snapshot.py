@@ -433,7 +433,11 @@ def checker(value: Any) -> "Optional[Callable[[Any], bool]]":
     if immutable(value) and t is not tuple and t is not frozenset:
         # Tagged atoms (bools, floats, numpy scalars, enums): the object
         # itself, else the slow way (NaN, -0.0 and the tags are freeze's).
-        return lambda v, r=value: v is r
+
+        def same_object(v: Any, r: Any = value) -> bool:
+            return v is r
+
+        return same_object
     if t is tuple and _plain(value):
 
         def same_tuple(v: Any, r: Any = value) -> bool:

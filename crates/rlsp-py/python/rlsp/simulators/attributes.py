@@ -40,12 +40,12 @@ attributes (``attributes=[...]``) leaves the constants out altogether.
 from __future__ import annotations
 
 import enum
-from operator import is_, itemgetter
-from typing import Any, Callable, Dict, FrozenSet, Hashable, List, Optional, Sequence, Tuple
+from functools import partial
+from operator import is_
+from typing import Any, Dict, FrozenSet, Hashable, List, Optional, Sequence, Tuple
 
 import numpy as np
 
-_ndarray = np.ndarray
 #: Arrays up to this size keep a private copy per value for restore
 #: (copying one is 5x faster than rebuilding it from its bytes), and at
 #: most this many of them (then the copies start over).
@@ -54,6 +54,7 @@ _TEMPLATES = 1 << 16
 
 from rlsp.errors import InvalidInputError
 from rlsp.simulators._checks import action_values
+from rlsp.simulators._plan import Plan, part_function
 # The snapshots' values live in their own module; their names stay
 # importable from here (pickled snapshots name rlsp.simulators.attributes's
 # tags and SAME).
@@ -102,51 +103,6 @@ _GYMNASIUM = frozenset(
 _RENDERERS = frozenset({"window", "clock", "screen", "viewer", "renderer", "surface", "font", "window_surface"})
 #: Modules whose objects are drawing state, never the world's.
 _RENDER_MODULES = ("pygame", "matplotlib", "pyglet")
-
-
-def _getter(keys: Sequence[Any]) -> "Optional[Callable[[Any], Tuple[Any, ...]]]":
-    """A function of a dict (or tuple) giving its items at ``keys`` as a
-    tuple, in one call; None for no keys."""
-    if not keys:
-        return None
-    if len(keys) == 1:
-        key = keys[0]
-        return lambda d: (d[key],)
-    return itemgetter(*keys)
-
-
-class _Plan:
-    """How :meth:`AttributeAdapter.save` and ``restore`` go through the
-    attributes, given those changed so far. An attribute never changed is
-    most often still the very object it was: save settles all of those of
-    immutable kinds with one identity check (a step that changed one made
-    a new object), restore all of them with one (and their parts of the
-    snapshot with another); the attributes that change, or might in place,
-    are checked one by one."""
-
-    __slots__ = (
-        "size", "changed", "entries", "loud", "quiet_get", "quiet_objects",
-        "all_names", "loud_names", "still_parts", "sames", "still_get", "still_objects",
-    )
-
-    def __init__(self, names: Sequence[str], reference: Dict[str, Hashable], parts: Dict[str, Any], objects: Dict[str, Any], changed: set) -> None:
-        self.size = len(names)
-        self.changed = len(changed)
-        self.entries = tuple((i, n, parts[n]) for i, n in enumerate(names))
-        # save: never changed, immutable, still held (by identity) in bulk.
-        quiet = [e for e in self.entries if e[1] not in changed and e[1] in objects and immutable(objects[e[1]])]
-        self.loud = tuple(e for e in self.entries if e not in quiet)
-        self.quiet_get = _getter([e[1] for e in quiet])
-        self.quiet_objects = tuple(objects[e[1]] for e in quiet)
-        # restore: every attribute never changed (of any kind: one SAME in
-        # the snapshot and still the object it was is left as it is).
-        still = [(i, n) for i, n in enumerate(names) if n not in changed and n in objects]
-        self.all_names = tuple(enumerate(names))
-        self.loud_names = tuple(p for p in self.all_names if p not in still)
-        self.still_parts = _getter([i for i, _ in still])
-        self.sames = (SAME,) * len(still)
-        self.still_get = _getter([n for _, n in still])
-        self.still_objects = tuple(objects[n] for _, n in still)
 
 
 def _is_constant_kind(name: str, value: Any) -> bool:
@@ -232,7 +188,7 @@ class AttributeAdapter:
         # attributes change), and a private copy of each small array value
         # restored, copied on each restore of it.
         self._checks: Optional[Dict[str, Any]] = None
-        self._plan: Optional[_Plan] = None
+        self._plan: Optional[Plan] = None
         self._templates: Dict[Hashable, Any] = {}
         # Prepared by a save before any reset (the current state, not a
         # reset): the next prepare, at a reset, chooses again, and
@@ -426,73 +382,17 @@ class AttributeAdapter:
         frozen = freeze(value)
         return SAME if frozen == ref else frozen
 
-    def _part_function(self, n: str, same: Any, ref: Hashable) -> Callable[[Any], Hashable]:
-        """The function of an attribute's value giving its part of a
-        snapshot (SAME where it freezes to the reference), specialised on
-        the reference's kind: the common kinds frozen inline, the rest (and
-        values of another type than the reference's) the slow way."""
-        slow = self._slow_part
-        kind = type(ref)
-        if kind is tuple and len(ref) == 4 and ref[0] is _ARRAY:
-
-            def array_part(value: Any) -> Hashable:
-                if type(value) is not _ndarray:
-                    return slow(n, value, ref)
-                # Frozen at once (an array changes in place, so identity
-                # says nothing) and compared whole with the reference.
-                frozen = freeze_array(value)
-                return SAME if frozen == ref else frozen
-
-            return array_part
-        if kind in _BARE:
-            # A bare reference: a value of its type freezes to itself.
-            def bare_part(value: Any) -> Hashable:
-                if value is ref:
-                    return SAME
-                if type(value) is kind:
-                    return SAME if value == ref else value
-                return slow(n, value, ref)
-
-            return bare_part
-        if kind is tuple and len(ref) == 3 and ref[0] is _ATOM and ref[1] is bool:
-            # A bool: two values, each frozen once.
-            other = (_ATOM, bool, not ref[2])
-
-            def bool_part(value: Any) -> Hashable:
-                if value is ref[2]:
-                    return SAME
-                if value is other[2]:
-                    return other
-                return slow(n, value, ref)
-
-            return bool_part
-        if kind is tuple and len(ref) == 3 and ref[0] is _ATOM and ref[1] in _PLAIN:
-            # A plain atom with its tag (a bool, float, numpy scalar).
-            atom_type = ref[1]
-
-            def atom_part(value: Any) -> Hashable:
-                if type(value) is not atom_type:
-                    return slow(n, value, ref)
-                frozen = _atom(value)
-                return SAME if frozen == ref else frozen
-
-            return atom_part
-        if same is not None:
-
-            def checked_part(value: Any) -> Hashable:
-                return SAME if same(value) else slow(n, value, ref)
-
-            return checked_part
-        return lambda value: slow(n, value, ref)
-
-    def _replan(self) -> "_Plan":
+    def _replan(self) -> Plan:
         """The plan of save and restore for the attributes changed so far
         (rebuilt when one changes for the first time: at most once each)."""
         checks = self._checks
         if checks is None:
             checks = self._checks = self._make_checks()
-        parts = {n: self._part_function(n, checks[n], self._reference[n]) for n in self._names}
-        self._plan = _Plan(self._names, self._reference, parts, self._objects, self._changed)
+        parts = {}
+        for n in self._names:
+            ref = self._reference[n]
+            parts[n] = part_function(checks[n], ref, partial(self._slow_part, n, ref=ref))
+        self._plan = Plan(self._names, self._reference, parts, self._objects, self._changed)
         return self._plan
 
     def restore(self, env: Any, snapshot: Hashable) -> None:
@@ -507,7 +407,7 @@ class AttributeAdapter:
         if plan is None or plan.changed != len(changed):
             plan = self._replan()
         names = plan.loud_names
-        if plan.still_get is not None:
+        if plan.still_get is not None and plan.still_parts is not None:
             # The attributes never changed: each SAME in the snapshot and
             # still the object it was (the common case) leaves nothing to do.
             try:

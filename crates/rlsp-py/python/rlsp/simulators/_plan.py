@@ -1,0 +1,121 @@
+"""How :class:`~rlsp.simulators.attributes.AttributeAdapter` goes through
+an environment's attributes on save and restore: the plan of which
+attributes are settled in bulk and which one by one (:class:`Plan`), and
+each attribute's part of a snapshot specialised on the kind of value it
+held at the reset (:func:`part_function`)."""
+
+from __future__ import annotations
+
+from operator import itemgetter
+from typing import Any, Callable, Dict, Hashable, Optional, Sequence, Tuple
+
+import numpy as np
+
+from rlsp.simulators._snapshot import _ARRAY, _ATOM, _BARE, _PLAIN, SAME, _atom, freeze_array, immutable
+
+_ndarray = np.ndarray
+
+
+def getter(keys: Sequence[Any]) -> "Optional[Callable[[Any], Tuple[Any, ...]]]":
+    """A function of a dict (or tuple) giving its items at ``keys`` as a
+    tuple, in one call; None for no keys."""
+    if not keys:
+        return None
+    if len(keys) == 1:
+        key = keys[0]
+        return lambda d: (d[key],)
+    return itemgetter(*keys)
+
+
+class Plan:
+    """How :meth:`AttributeAdapter.save` and ``restore`` go through the
+    attributes, given those changed so far. An attribute never changed is
+    most often still the very object it was: save settles all of those of
+    immutable kinds with one identity check (a step that changed one made
+    a new object), restore all of them with one (and their parts of the
+    snapshot with another); the attributes that change, or might in place,
+    are checked one by one."""
+
+    __slots__ = (
+        "size", "changed", "entries", "loud", "quiet_get", "quiet_objects",
+        "all_names", "loud_names", "still_parts", "sames", "still_get", "still_objects",
+    )
+
+    def __init__(self, names: Sequence[str], reference: Dict[str, Hashable], parts: Dict[str, Any], objects: Dict[str, Any], changed: set) -> None:
+        self.size = len(names)
+        self.changed = len(changed)
+        self.entries = tuple((i, n, parts[n]) for i, n in enumerate(names))
+        # save: never changed, immutable, still held (by identity) in bulk.
+        quiet = [e for e in self.entries if e[1] not in changed and e[1] in objects and immutable(objects[e[1]])]
+        self.loud = tuple(e for e in self.entries if e not in quiet)
+        self.quiet_get = getter([e[1] for e in quiet])
+        self.quiet_objects = tuple(objects[e[1]] for e in quiet)
+        # restore: every attribute never changed (of any kind: one SAME in
+        # the snapshot and still the object it was is left as it is).
+        still = [(i, n) for i, n in enumerate(names) if n not in changed and n in objects]
+        self.all_names = tuple(enumerate(names))
+        self.loud_names = tuple(p for p in self.all_names if p not in still)
+        self.still_parts = getter([i for i, _ in still])
+        self.sames = (SAME,) * len(still)
+        self.still_get = getter([n for _, n in still])
+        self.still_objects = tuple(objects[n] for _, n in still)
+
+
+def part_function(same: Any, ref: Any, slow: Callable[[Any], Hashable]) -> Callable[[Any], Hashable]:
+    """The function of an attribute's value giving its part of a
+    snapshot (SAME where it freezes to the reference ``ref``), specialised
+    on the reference's kind: the common kinds frozen inline, the rest (and
+    values of another type than the reference's) through ``slow``; ``same``
+    is the attribute's fast check (``checker``'s) or None."""
+    kind = type(ref)
+    if kind is tuple and len(ref) == 4 and ref[0] is _ARRAY:
+
+        def array_part(value: Any) -> Hashable:
+            if type(value) is not _ndarray:
+                return slow(value)
+            # Frozen at once (an array changes in place, so identity
+            # says nothing) and compared whole with the reference.
+            frozen = freeze_array(value)
+            return SAME if frozen == ref else frozen
+
+        return array_part
+    if kind in _BARE:
+        # A bare reference: a value of its type freezes to itself.
+        def bare_part(value: Any) -> Hashable:
+            if value is ref:
+                return SAME
+            if type(value) is kind:
+                return SAME if value == ref else value
+            return slow(value)
+
+        return bare_part
+    if kind is tuple and len(ref) == 3 and ref[0] is _ATOM and ref[1] is bool:
+        # A bool: two values, each frozen once.
+        other = (_ATOM, bool, not ref[2])
+
+        def bool_part(value: Any) -> Hashable:
+            if value is ref[2]:
+                return SAME
+            if value is other[2]:
+                return other
+            return slow(value)
+
+        return bool_part
+    if kind is tuple and len(ref) == 3 and ref[0] is _ATOM and ref[1] in _PLAIN:
+        # A plain atom with its tag (a bool, float, numpy scalar).
+        atom_type = ref[1]
+
+        def atom_part(value: Any) -> Hashable:
+            if type(value) is not atom_type:
+                return slow(value)
+            frozen = _atom(value)
+            return SAME if frozen == ref else frozen
+
+        return atom_part
+    if same is not None:
+
+        def checked_part(value: Any) -> Hashable:
+            return SAME if same(value) else slow(value)
+
+        return checked_part
+    return slow
