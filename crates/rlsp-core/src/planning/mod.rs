@@ -172,8 +172,14 @@ pub fn value_iteration(
     let (n_states, n_actions) = (mdp.n_states(), mdp.n_actions());
     let (steps, entries) = (horizon * n_states, horizon * n_states * n_actions);
     // A hard policy keeps one step's ln pi at a time and then only the
-    // chosen actions; a soft one every step's pi.
-    let mut log_probs = vec![f64::NEG_INFINITY; if hard { n_states * n_actions } else { entries }];
+    // chosen actions; a soft one every step's pi. A soft step writes every
+    // entry of its step, so the soft table starts as zeroed pages the
+    // steps fault in (filling it first was a tenth of the time).
+    let mut log_probs = if hard {
+        vec![f64::NEG_INFINITY; n_states * n_actions]
+    } else {
+        vec![0.0; entries]
+    };
     let mut actions = vec![0u8; if hard { steps } else { 0 }];
     let mut values = reward.at(horizon, n_states).to_vec();
     let mut next_values = vec![0.0; n_states];

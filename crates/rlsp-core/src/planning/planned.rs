@@ -36,7 +36,11 @@ pub fn planned_return(
     let mut scratch = Vec::new();
     for t in (0..horizon).rev() {
         let r = reward.at(t, n_states);
-        step.fill(f64::NEG_INFINITY);
+        if temperature == 0.0 {
+            // A hard step marks only its chosen actions; a soft one writes
+            // every entry.
+            step.fill(f64::NEG_INFINITY);
+        }
         backup_step(
             mdp,
             (&reward, r),

@@ -191,7 +191,16 @@ impl Policy {
 pub(super) fn soft_table(mut entries: Vec<f64>, n_actions: usize) -> Result<Table> {
     // exp(x) is below f64::MIN_POSITIVE exactly for x below about -708.4.
     let tiny = |lp: f64| lp < -700.0 && lp > f64::NEG_INFINITY && lp.exp() < f64::MIN_POSITIVE;
-    let count = entries.iter().filter(|&&x| x < 0.0 && tiny(x)).count();
+    // One pass counts both the entries holding ln pi and those whose pi
+    // underflows; at usual temperatures there are none, and the table is
+    // read once.
+    let (negative, count) = entries.iter().fold((0usize, 0usize), |(n, c), &x| {
+        if x < 0.0 {
+            (n + 1, c + usize::from(tiny(x)))
+        } else {
+            (n, c)
+        }
+    });
     crate::memory::check(
         &format!("the {count} log-probabilities of a soft policy whose probabilities underflow"),
         12 * count as u128,
@@ -208,11 +217,13 @@ pub(super) fn soft_table(mut entries: Vec<f64>, n_actions: usize) -> Result<Tabl
         }
     }
     // Only the few entries holding ln pi change.
-    for_each_row(&mut entries, n_actions, 0, |_, row, _| {
-        for x in row.iter_mut().filter(|x| **x < 0.0) {
-            *x = super::soft_probability(*x);
-        }
-    });
+    if negative > 0 {
+        for_each_row(&mut entries, n_actions, 0, |_, row, _| {
+            for x in row.iter_mut().filter(|x| **x < 0.0) {
+                *x = super::soft_probability(*x);
+            }
+        });
+    }
     Ok(Table::Soft {
         probs: entries,
         underflow,
