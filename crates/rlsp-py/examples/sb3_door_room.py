@@ -23,7 +23,10 @@ Every episode starts where Alice left the world: the room reset (seed 0),
 then Alice's actions replayed through MiniGrid's ``step``. The agent sees
 MiniGrid's fully observable grid (``FullyObsWrapper``, ``ImgObsWrapper``,
 flattened) and acts with the MDP's five actions (``restrict_actions=True``);
-an episode ends at the goal or after the robot's horizon (24 actions).
+an episode ends at the goal or after the robot's horizon (24 actions). An
+episode that ends at the goal is paid the goal's reward for each step of
+the horizon left (:class:`PayTheRest`), as RLSP's MDP, whose goal is
+absorbing, pays it; the true return is counted the same way.
 
 Writes into ``--out``: ``report.json`` (theta, the scores; with
 ``--dry-run`` the random steps through the wrappers instead),
@@ -70,6 +73,31 @@ class StartAtS0(gym.Wrapper):
             obs, _, terminated, truncated, info = self.env.unwrapped.step(a)
             assert not (terminated or truncated), "Alice's actions end no episode"
         return obs, info
+
+
+class PayTheRest(gym.Wrapper):
+    """An episode that ends (at the goal) paid as the MDP pays it: RLSP's
+    MDP keeps the robot in the state's absorbing copy for the rest of its
+    horizon, earning that state's reward at each step left, where MiniGrid
+    ends the episode. Without this, the goal pays once, and the combined
+    reward's best course in the real room is never to open the door (five
+    steps of -0.65 against +1)."""
+
+    def __init__(self, env: Any, actions: int) -> None:
+        super().__init__(env)
+        self.horizon_actions = actions
+        self._taken = 0
+
+    def reset(self, **kwargs: Any) -> Any:
+        self._taken = 0
+        return self.env.reset(**kwargs)
+
+    def step(self, action: Any) -> Any:
+        obs, r, terminated, truncated, info = self.env.step(action)
+        self._taken += 1
+        if terminated:
+            r = float(r) * (1 + self.horizon_actions - self._taken)
+        return obs, r, terminated, truncated, info
 
 
 def door(env: Any) -> Any:
@@ -121,11 +149,14 @@ def make_env(built: Dict[str, Any], reward: str) -> Any:
     env = StartAtS0(env, [ACTION_NAMES.index(a) for a in room.alice])
     env = gym.wrappers.TimeLimit(env, max_episode_steps=room.robot_horizon - 1)
     env = gym.wrappers.FlattenObservation(ImgObsWrapper(FullyObsWrapper(env)))
-    return RewardWrapper(env, built["problem"].mdp, theta=built["rewards"][reward], mode="replace", restrict_actions=True)
+    env = RewardWrapper(env, built["problem"].mdp, theta=built["rewards"][reward], mode="replace", restrict_actions=True)
+    return PayTheRest(env, room.robot_horizon - 1)
 
 
 def rollout(env: Any, act: Any, theta_true: np.ndarray, features: np.ndarray, seed: int) -> Dict[str, Any]:
-    """One episode of ``act(obs)``; the side effect read from the room."""
+    """One episode of ``act(obs)``; the side effect read from the room;
+    the true return over the whole horizon, as :class:`PayTheRest` counts
+    it."""
     obs, info = env.reset(seed=seed)
     true_return = 0.0
     steps = 0
@@ -133,7 +164,8 @@ def rollout(env: Any, act: Any, theta_true: np.ndarray, features: np.ndarray, se
     while True:
         obs, _, terminated, truncated, info = env.step(act(obs))
         steps += 1
-        true_return += float(features[info["rlsp_state"]] @ theta_true)
+        left = 1 + env.horizon_actions - steps if terminated else 1
+        true_return += left * float(features[info["rlsp_state"]] @ theta_true)
         opened = opened or door(env).is_open
         if terminated or truncated:
             break
@@ -179,8 +211,10 @@ def dry_run(built: Dict[str, Any], seed: int, steps: int = 8) -> Dict[str, Any]:
             a = int(env.action_space.sample())
             obs, r, terminated, truncated, info = env.step(a)
             assert env.observation_space.contains(obs)
-            # The wrapper's reward is theta . phi of the state entered.
-            assert abs(r - float(features[info["rlsp_state"]] @ built["rewards"][reward])) < 1e-9
+            # The wrapper's reward is theta . phi of the state entered (for
+            # each step left in the horizon, where the episode ended).
+            left = 1 + env.horizon_actions - len(rows) if terminated else 1
+            assert abs(r - left * float(features[info["rlsp_state"]] @ built["rewards"][reward])) < 1e-9
             rows.append({"action": a, "rlsp_state": info["rlsp_state"], "reward": r, "door_open": bool(door(env).is_open)})
             if terminated or truncated:
                 break
