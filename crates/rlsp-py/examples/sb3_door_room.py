@@ -279,7 +279,8 @@ def write_curves(out: str, curves: List[Dict[str, Any]]) -> None:
         w.writeheader()
         for row in curves:
             w.writerow({k: row[k] for k in columns})
-    if importlib.util.find_spec("matplotlib") is None:
+    if not curves or importlib.util.find_spec("matplotlib") is None:
+        # (A dry run has no curve to draw.)
         return
     import matplotlib
 
