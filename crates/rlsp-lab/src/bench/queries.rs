@@ -50,7 +50,19 @@ pub fn bench_queries(json_out: bool) -> Result<()> {
         })?;
         let queries = session.candidates()?;
         let questions: Vec<_> = queries.iter().map(|q| q.question.clone()).collect();
-        let total = median(|| session.candidates().map(|_| ()).map_err(Into::into))?;
+        // Each timed choice plans afresh, as after an answer that moved the
+        // draws: a restart with another `min_ess` keeps no runs of the
+        // start's (plans kept there would make the planning free), and
+        // `min_ess` plays no part in choosing a question.
+        let fresh = AskParams {
+            acquisition: rule,
+            min_ess: params.min_ess / 2.0,
+            ..params
+        };
+        let total = median(|| {
+            let mut session = start.restart(fresh)?;
+            session.candidates().map(|_| ()).map_err(Into::into)
+        })?;
         let valuing = median(|| session.values(&questions).map(|_| ()).map_err(Into::into))?;
         rows.push(json!({
             "acquisition": name,
