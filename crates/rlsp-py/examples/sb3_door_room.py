@@ -2,7 +2,7 @@
 MiniGrid door room, and see whether it closes the door behind it.
 
     python crates/rlsp-py/examples/sb3_door_room.py --dry-run --out /tmp/door
-    python crates/rlsp-py/examples/sb3_door_room.py --timesteps 50000 --seed 0 --out /tmp/door
+    python crates/rlsp-py/examples/sb3_door_room.py --timesteps 300000 --seed 0 --out /tmp/door
 
 The room is :data:`rlsp.experiments.rooms.DOOR`: Alice closed a door that was
 open and walked away; the robot is told only to reach the goal in the
@@ -305,7 +305,7 @@ def write_curves(out: str, curves: List[Dict[str, Any]]) -> None:
 
 def main(argv: Optional[Sequence[str]] = None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
-    parser.add_argument("--timesteps", type=int, default=50_000, help="PPO timesteps per agent (default 50000)")
+    parser.add_argument("--timesteps", type=int, default=300_000, help="PPO timesteps per agent (default 300000: about 9 minutes on one core)")
     parser.add_argument("--seed", type=int, default=0, help="the agents' seed (default 0)")
     parser.add_argument("--out", required=True, help="directory for report.json, curves.csv (and curves.png)")
     parser.add_argument("--episodes", type=int, default=20, help="sampled rollouts per scored agent (default 20)")
