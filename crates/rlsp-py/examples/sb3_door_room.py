@@ -76,12 +76,14 @@ class StartAtS0(gym.Wrapper):
 
 
 class PayTheRest(gym.Wrapper):
-    """An episode that ends (at the goal) paid as the MDP pays it: RLSP's
-    MDP keeps the robot in the state's absorbing copy for the rest of its
-    horizon, earning that state's reward at each step left, where MiniGrid
-    ends the episode. Without this, the goal pays once, and the combined
-    reward's best course in the real room is never to open the door (five
-    steps of -0.65 against +1)."""
+    """An episode that ends (in this room only at the goal) paid as the MDP
+    pays it: RLSP's MDP keeps the robot in the state's absorbing copy for
+    the rest of its horizon, earning that state's reward at each step left,
+    where MiniGrid ends the episode. The steps left are paid at once and
+    undiscounted (PPO's gamma does not discount them), and the agent does
+    not see how many there are: its observation is the grid alone. Without
+    this, the goal pays once, and the combined reward's best course in the
+    real room is never to open the door (five steps of -0.65 against +1)."""
 
     def __init__(self, env: Any, actions: int) -> None:
         super().__init__(env)

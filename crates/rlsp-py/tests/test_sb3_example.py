@@ -72,6 +72,10 @@ def test_the_dry_run_builds_infers_wraps_and_steps_the_real_room(tmp_path):
     # and left the door closed.
     planned = dry_run["planned"]
     assert planned["reached_goal"] and planned["door_opened"] and planned["door_closed"]
+    # theta_true over the whole horizon: the goal from step 15 to 24 (10
+    # states, the rest paid by PayTheRest), the door open for 5.
+    assert planned["true_return"] == pytest.approx(5.0)
+    assert planned["steps"] == 15
     assert "reached goal True, door closed True" in done.stdout
     with open(tmp_path / "curves.csv") as f:
         assert next(csv.reader(f))[:3] == ["reward", "timesteps", "goal_rate"]

@@ -199,6 +199,13 @@ pub fn value_iteration(
             t * n_states * n_actions..(t + 1) * n_states * n_actions
         };
         let log_step = &mut log_probs[range];
+        // A hard step with more actions than a hard policy stores (u8) goes
+        // into the soft table: it marks its choice in ln pi (0 amid -inf),
+        // turned into pi below.
+        let hard_in_soft = !hard && temperature == 0.0;
+        if hard_in_soft {
+            log_step.fill(f64::NEG_INFINITY);
+        }
         backup_step(
             mdp,
             (&reward, r),
@@ -208,6 +215,12 @@ pub fn value_iteration(
             &mut next_values,
             &mut scratch,
         )?;
+        if hard_in_soft {
+            log_step
+                .iter_mut()
+                .filter(|x| **x == 0.0)
+                .for_each(|x| *x = 1.0);
+        }
         if hard {
             record_choices(
                 &log_probs,
@@ -355,6 +368,51 @@ mod tests {
         assert_eq!(pi.row(2, 2), &[1.0, 0.0]);
         // States 0,1,2,2: reward 0+0+1+1.
         assert_eq!(evaluate_policy(&mdp, &pi, &r, 0).unwrap(), 2.0);
+    }
+
+    /// At temperature 0 with more actions than a hard policy stores, the
+    /// choices go into the soft table: each row is the chosen action's unit
+    /// row, the one the hard policy picks on the same MDP with its actions
+    /// cut to 256 (actions 3 and up repeat action 0, so the best is among
+    /// the first three and ties go to the lowest index).
+    #[test]
+    fn a_hard_plan_with_more_than_256_actions_is_a_unit_row_per_state() {
+        let (n, h) = (7, 5);
+        let wide = |na: usize| {
+            let next = (0..n * na)
+                .map(|sa| {
+                    let (s, a) = (sa / na, sa % na);
+                    let a = if a < 3 { a } else { 0 };
+                    ((s * 5 + a * 3 + 1) % n) as u32
+                })
+                .collect();
+            let features = (0..n).map(|s| ((s * 3) % 5) as f64 - 2.0).collect();
+            TabularMdp::new(
+                n,
+                na,
+                None,
+                Transitions::Deterministic { next },
+                features,
+                vec!["f".into()],
+            )
+            .unwrap()
+        };
+        let (big, capped) = (wide(300), wide(256));
+        let plan = |m: &TabularMdp| {
+            let r = m.reward(&[1.0]).unwrap();
+            let pi = value_iteration(m, Reward::Stationary(&r), h, 0.0).unwrap();
+            let ret = evaluate_policy(m, &pi, &r, 0).unwrap();
+            (pi, ret)
+        };
+        let ((pi, big_return), (hard, hard_return)) = (plan(&big), plan(&capped));
+        for t in 0..h {
+            for s in 0..n {
+                let row = pi.row(t, s);
+                assert_eq!(row.iter().sum::<f64>(), 1.0, "t {t} s {s}");
+                assert_eq!(row[hard.greedy_action(t, s)], 1.0, "t {t} s {s}");
+            }
+        }
+        assert_eq!(big_return, hard_return);
     }
 
     #[test]
