@@ -80,20 +80,6 @@ pub(crate) fn ln_into(xs: &[f64], out: &mut [f64]) {
     }
 }
 
-/// e^x of a log-probability: 0 and -inf (every entry of a hard policy)
-/// without a call to libm, the rest by `f64::exp`; the same bits as
-/// `x.exp()` for every input.
-#[inline(always)]
-pub(crate) fn exp_of_log_probability(x: f64) -> f64 {
-    if x == 0.0 {
-        1.0
-    } else if x == f64::NEG_INFINITY {
-        0.0
-    } else {
-        x.exp()
-    }
-}
-
 /// The inputs [`exp_kernel`] is exact enough for.
 #[inline(always)]
 fn exp_covers(x: f64) -> bool {
@@ -267,30 +253,6 @@ mod tests {
         assert!(kernel(xs, &mut out), "inputs outside the kernel's range");
         let baseline = xs.iter().zip(&out).map(|(&x, &y)| ulps(y, std(x))).max();
         dispatched.unwrap().max(baseline.unwrap())
-    }
-
-    #[test]
-    fn exp_of_a_log_probability_is_libms_bit_for_bit() {
-        let special = [
-            0.0,
-            -0.0,
-            f64::NEG_INFINITY,
-            -1e-300,
-            -0.5,
-            -745.2,
-            -800.0,
-            f64::NAN,
-        ];
-        for x in special
-            .into_iter()
-            .chain((0..1000).map(|i| -(i as f64) / 7.0))
-        {
-            assert_eq!(
-                exp_of_log_probability(x).to_bits(),
-                x.exp().to_bits(),
-                "{x}"
-            );
-        }
     }
 
     #[test]

@@ -154,9 +154,10 @@ fn q_values(s: usize, r: f64, per_action: Option<&[f64]>, future: &Future<'_>, q
     }
 }
 
-/// One state's backup from its Q-values: writes ln pi(.|s) into `log_pi`
-/// (all -inf on entry) and returns V(s), the soft maximum at temperature
-/// `tau` or, at tau = 0, the maximum with the first best action chosen.
+/// One state's backup from its Q-values: writes ln pi(.|s) into every
+/// entry of `log_pi` and returns V(s), the soft maximum at temperature
+/// `tau` or, at tau = 0, the maximum with the first best action chosen
+/// (ln pi 0 for it, -inf for the others).
 #[inline]
 fn backup(q: &[f64], tau: f64, log_pi: &mut [f64]) -> f64 {
     if tau == 0.0 {
@@ -166,6 +167,7 @@ fn backup(q: &[f64], tau: f64, log_pi: &mut [f64]) -> f64 {
                 best = a;
             }
         }
+        log_pi.fill(f64::NEG_INFINITY);
         log_pi[best] = 0.0;
         q[best]
     } else {
@@ -355,11 +357,10 @@ pub(super) fn evaluation_step<'p>(
 /// One step of soft (or hard) value iteration: pi_t into `step` (`[s, a]`)
 /// and V_t into `next_values` from V_{t+1} (`future`), with the step's
 /// state rewards `r`; shared by [`super::value_iteration`] and the
-/// one-pass return of `planned.rs`. A hard step (tau = 0) writes ln pi (0
-/// for the chosen action, -inf elsewhere, which must be `step`'s entries
-/// on entry), a soft one pi with ln pi where it is below
-/// [`SOFT_LOG_BELOW`] ([`soft_probability`] reads it). `scratch` holds the
-/// expectations per stored row.
+/// one-pass return of `planned.rs`. Every entry of `step` is written: pi,
+/// or ln pi where it is below [`SOFT_LOG_BELOW`] ([`soft_probability`]
+/// reads it); a hard step (tau = 0) writes 1 for the chosen action and
+/// -inf (ln 0) elsewhere. `scratch` holds the expectations per stored row.
 ///
 /// # Errors
 /// [`RlspError::NonFinite`] if a value overflows.
@@ -384,10 +385,10 @@ pub(super) fn backup_step(
             |s, row, v, q| {
                 q_values(s, r[s], reward.actions(s, n_actions), &future, q);
                 v[0] = backup(q, temperature, row);
-                if temperature > 0.0 {
-                    for x in row.iter_mut().filter(|x| **x >= SOFT_LOG_BELOW) {
-                        *x = x.exp();
-                    }
+                // A hard step's 0 and -inf become 1 and -inf (ln 0): the
+                // soft steps' encoding.
+                for x in row.iter_mut().filter(|x| **x >= SOFT_LOG_BELOW) {
+                    *x = x.exp();
                 }
             },
         );

@@ -171,15 +171,11 @@ pub fn value_iteration(
     let hard = check_planning(mdp, &reward, horizon, temperature)?;
     let (n_states, n_actions) = (mdp.n_states(), mdp.n_actions());
     let (steps, entries) = (horizon * n_states, horizon * n_states * n_actions);
-    // A hard policy keeps one step's ln pi at a time and then only the
-    // chosen actions; a soft one every step's pi. A soft step writes every
-    // entry of its step, so the soft table starts as zeroed pages the
-    // steps fault in (filling it first was a tenth of the time).
-    let mut log_probs = if hard {
-        vec![f64::NEG_INFINITY; n_states * n_actions]
-    } else {
-        vec![0.0; entries]
-    };
+    // A hard policy keeps one step's pi at a time and then only the
+    // chosen actions; a soft one every step's pi. A step writes every entry
+    // of its step, so the table starts as zeroed pages the steps fault in
+    // (filling it first was a tenth of the time).
+    let mut policy_entries = vec![0.0; if hard { n_states * n_actions } else { entries }];
     let mut actions = vec![0u8; if hard { steps } else { 0 }];
     let mut values = reward.at(horizon, n_states).to_vec();
     let mut next_values = vec![0.0; n_states];
@@ -193,37 +189,22 @@ pub fn value_iteration(
     for t in (0..horizon).rev() {
         let r = reward.at(t, n_states);
         let range = if hard {
-            log_probs.fill(f64::NEG_INFINITY);
             0..n_states * n_actions
         } else {
             t * n_states * n_actions..(t + 1) * n_states * n_actions
         };
-        let log_step = &mut log_probs[range];
-        // A hard step with more actions than a hard policy stores (u8) goes
-        // into the soft table: it marks its choice in ln pi (0 amid -inf),
-        // turned into pi below.
-        let hard_in_soft = !hard && temperature == 0.0;
-        if hard_in_soft {
-            log_step.fill(f64::NEG_INFINITY);
-        }
         backup_step(
             mdp,
             (&reward, r),
             &values,
             temperature,
-            log_step,
+            &mut policy_entries[range],
             &mut next_values,
             &mut scratch,
         )?;
-        if hard_in_soft {
-            log_step
-                .iter_mut()
-                .filter(|x| **x == 0.0)
-                .for_each(|x| *x = 1.0);
-        }
         if hard {
             record_choices(
-                &log_probs,
+                &policy_entries,
                 n_actions,
                 &mut actions[t * n_states..(t + 1) * n_states],
             );
@@ -243,7 +224,7 @@ pub fn value_iteration(
     let table = if hard {
         hard_table(actions, n_actions)
     } else {
-        soft_table(log_probs, n_actions)?
+        soft_table(policy_entries, n_actions)?
     };
     Ok(Policy::new(
         horizon,

@@ -26,7 +26,7 @@ pub fn planned_return(
     mdp.check_state("start state", start)?;
     let (n_states, n_actions) = (mdp.n_states(), mdp.n_actions());
     Reward::Stationary(true_reward).check(n_states, n_actions, horizon)?;
-    let mut step = vec![f64::NEG_INFINITY; n_states * n_actions];
+    let mut step = vec![0.0; n_states * n_actions];
     let mut probs = vec![0.0; n_states * n_actions];
     // Value iteration's V_{t+1} less its shift, exactly as it keeps them.
     let mut values = reward.at(horizon, n_states).to_vec();
@@ -36,11 +36,6 @@ pub fn planned_return(
     let mut scratch = Vec::new();
     for t in (0..horizon).rev() {
         let r = reward.at(t, n_states);
-        if temperature == 0.0 {
-            // A hard step marks only its chosen actions; a soft one writes
-            // every entry.
-            step.fill(f64::NEG_INFINITY);
-        }
         backup_step(
             mdp,
             (&reward, r),
@@ -51,14 +46,8 @@ pub fn planned_return(
             &mut scratch,
         )?;
         // As `value_iteration` stores the step's policy.
-        if temperature == 0.0 {
-            for (p, &lp) in probs.iter_mut().zip(&step) {
-                *p = crate::simd_math::exp_of_log_probability(lp);
-            }
-        } else {
-            for (p, &entry) in probs.iter_mut().zip(&step) {
-                *p = soft_probability(entry);
-            }
+        for (p, &entry) in probs.iter_mut().zip(&step) {
+            *p = soft_probability(entry);
         }
         let row = |s: usize| &probs[s * n_actions..(s + 1) * n_actions];
         evaluation_step(

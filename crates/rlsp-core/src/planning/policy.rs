@@ -246,11 +246,11 @@ pub(super) fn hard_table(actions: Vec<u8>, n_actions: usize) -> Table {
     }
 }
 
-/// The action of each state's row of one step's ln pi `[s, a]` (the hard
-/// backup set ln pi = 0 on the one action it chose).
-pub(super) fn record_choices(log_step: &[f64], n_actions: usize, out: &mut [u8]) {
-    for (a, row) in out.iter_mut().zip(log_step.chunks_exact(n_actions)) {
-        *a = row.iter().position(|&lp| lp == 0.0).unwrap_or(0) as u8;
+/// The action of each state's row of one hard step's pi `[s, a]` (the hard
+/// backup set pi = 1 on the one action it chose, -inf elsewhere).
+pub(super) fn record_choices(step: &[f64], n_actions: usize, out: &mut [u8]) {
+    for (a, row) in out.iter_mut().zip(step.chunks_exact(n_actions)) {
+        *a = row.iter().position(|&p| p == 1.0).unwrap_or(0) as u8;
     }
 }
 
