@@ -75,10 +75,11 @@ def key(env):
     return (tuple(int(v) for v in u.pos), bool(u.switched), u.light)
 
 
-def independent_count(env):
-    """Breadth-first over deep copies, keyed by hand: no rlsp code."""
+def independent_count(env, key_of=key):
+    """Breadth-first over deep copies, keyed by hand (``key_of``): no rlsp
+    code."""
     start = copy.deepcopy(env)
-    seen = {key(start)}
+    seen = {key_of(start)}
     queue = deque([(start, False)])
     while queue:
         e, ended = queue.popleft()
@@ -87,8 +88,8 @@ def independent_count(env):
         for a in range(5):
             nxt = copy.deepcopy(e)
             _, _, terminated, _, _ = nxt.unwrapped.step(a)
-            if key(nxt) not in seen:
-                seen.add(key(nxt))
+            if key_of(nxt) not in seen:
+                seen.add(key_of(nxt))
                 queue.append((nxt, terminated))
     return len(seen)
 
@@ -146,24 +147,13 @@ def test_constants_changed_in_place_are_state_to_the_independent_count():
 
     start = ShiftingGrid()
     start.reset(seed=0)
-    seen = {shifting_key(start)}
-    queue = deque([(start, False)])
-    while queue:
-        e, ended = queue.popleft()
-        if ended:
-            continue
-        for a in range(5):
-            nxt = copy.deepcopy(e)
-            _, _, terminated, _, _ = nxt.unwrapped.step(a)
-            if shifting_key(nxt) not in seen:
-                seen.add(shifting_key(nxt))
-                queue.append((nxt, terminated))
+    independent = independent_count(start, shifting_key)
     env = ShiftingGrid()
     env.reset(seed=0)
     mdp = rlsp.TabularMdp.from_gymnasium(env, features)
     # More than PlainGrid's 39: the flipped step and the opened wall are
     # states of their own.
-    assert mdp.n_states == len(seen) > 39
+    assert mdp.n_states == independent > 39
     # and each state restores to its own constants
     for i in range(mdp.n_states):
         mdp.restore(env, i)
