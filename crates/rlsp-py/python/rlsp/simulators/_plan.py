@@ -68,17 +68,21 @@ def part_function(same: Any, ref: Any, slow: Callable[[Any], Hashable]) -> Calla
     values of another type than the reference's) through ``slow``; ``same``
     is the attribute's fast check (``checker``'s) or None."""
     kind = type(ref)
-    if kind is tuple and len(ref) == 4 and ref[0] is _ARRAY:
 
-        def array_part(value: Any) -> Hashable:
-            if type(value) is not _ndarray:
+    def frozen_part(of_type: type, freeze_value: Callable[[Any], Hashable]) -> Callable[[Any], Hashable]:
+        # A value of the reference's type frozen at once and compared whole
+        # with the reference; any other the slow way.
+        def part(value: Any) -> Hashable:
+            if type(value) is not of_type:
                 return slow(value)
-            # Frozen at once (an array changes in place, so identity
-            # says nothing) and compared whole with the reference.
-            frozen = freeze_array(value)
+            frozen = freeze_value(value)
             return SAME if frozen == ref else frozen
 
-        return array_part
+        return part
+
+    if kind is tuple and len(ref) == 4 and ref[0] is _ARRAY:
+        # (An array changes in place, so identity says nothing.)
+        return frozen_part(_ndarray, freeze_array)
     if kind in _BARE:
         # A bare reference: a value of its type freezes to itself.
         def bare_part(value: Any) -> Hashable:
@@ -102,16 +106,8 @@ def part_function(same: Any, ref: Any, slow: Callable[[Any], Hashable]) -> Calla
 
         return bool_part
     if kind is tuple and len(ref) == 3 and ref[0] is _ATOM and ref[1] in _PLAIN:
-        # A plain atom with its tag (a bool, float, numpy scalar).
-        atom_type = ref[1]
-
-        def atom_part(value: Any) -> Hashable:
-            if type(value) is not atom_type:
-                return slow(value)
-            frozen = _atom(value)
-            return SAME if frozen == ref else frozen
-
-        return atom_part
+        # A plain atom with its tag (a float, a numpy scalar).
+        return frozen_part(ref[1], _atom)
     if same is not None:
 
         def checked_part(value: Any) -> Hashable:
