@@ -223,9 +223,10 @@ struct Tables<C> {
 
 impl<C: Counter> Tables<C> {
     fn new(mdp: &TabularMdp) -> Self {
-        let n = mdp.n_states();
-        // Row sums only where the MDP stores few rows.
-        let rows = by_rows(mdp).map_or(0, |_| mdp.n_rows());
+        let (n, na) = (mdp.n_states(), mdp.n_actions());
+        // Sums per stored row where the MDP stores few rows, else per
+        // action of the state at hand.
+        let (rows, own) = by_rows(mdp).map_or((0, na), |_| (mdp.n_rows(), 0));
         Tables {
             cov: vec![0.0; n * BLOCK],
             new: vec![0.0; n * BLOCK],
@@ -237,6 +238,8 @@ impl<C: Counter> Tables<C> {
                 reaches: vec![false; rows],
                 stamp: vec![0; rows],
                 step: 0,
+                own: vec![0.0; own * BLOCK],
+                picked: Vec::with_capacity(na),
                 counter: C::default(),
             },
         }
@@ -246,16 +249,27 @@ impl<C: Counter> Tables<C> {
 /// A stochastic MDP's sums per stored row for one coverage step, formed
 /// the first time a state of the step reads the row (`stamp` = `step`, a
 /// counter that grows with every step these tables serve), when the MDP
-/// stores few rows ([`by_rows`]).
+/// stores few rows ([`by_rows`]); otherwise each action's sums of the
+/// state at hand, `own`.
 struct RowSums<C> {
     sums: Vec<f64>,
     /// Whether the row has a live state among its outcomes.
     reaches: Vec<bool>,
     stamp: Vec<u64>,
     step: u64,
+    /// The sums of the state at hand's actions, `[a, j]` (MDPs that store
+    /// many rows only).
+    own: Vec<f64>,
+    /// The sums (rows of `sums` or of `own`) that reach a live state, of
+    /// the state at hand.
+    picked: Vec<usize>,
     /// What the chunk these tables serve computed.
     counter: C,
 }
+
+/// Half a block: the columns whose sums (eight AVX2 registers) stay in
+/// registers while a row's entries, or a state's actions, go by.
+const HALF: usize = BLOCK / 2;
 
 /// One step of a block's coverage, C(s, .) <- max_a sum_s' P(s'|s,a)
 /// C(s', .), for the states `states` (ascending), into `new`, adding the
@@ -275,49 +289,57 @@ fn coverage_step<C: Counter>(
     let moves = by_rows(mdp);
     rows.step += 1;
     let na = mdp.n_actions();
-    let mut acc = [0.0f64; BLOCK];
     for s in states {
-        let out = &mut new[s * BLOCK..(s + 1) * BLOCK];
-        let mut any = false;
+        rows.picked.clear();
         for a in 0..na {
-            let sums = match moves {
+            match moves {
                 Some(moves) => {
                     let i = moves[s * na + a] as usize;
-                    let sums = &mut rows.sums[i * BLOCK..(i + 1) * BLOCK];
                     if rows.stamp[i] != rows.step {
                         rows.stamp[i] = rows.step;
+                        let sums = &mut rows.sums[i * BLOCK..(i + 1) * BLOCK];
                         let row = mdp.stored_row(i);
                         rows.reaches[i] = row_sum(row, (cov, live), sums, &mut rows.counter);
                     }
-                    if !rows.reaches[i] {
-                        continue;
+                    if rows.reaches[i] {
+                        rows.picked.push(i);
                     }
-                    &*sums
                 }
                 None => {
-                    let row = mdp.successors(s, a);
-                    if !row_sum(row, (cov, live), &mut acc, &mut rows.counter) {
-                        continue;
+                    let sums = &mut rows.own[a * BLOCK..(a + 1) * BLOCK];
+                    if row_sum(mdp.successors(s, a), (cov, live), sums, &mut rows.counter) {
+                        rows.picked.push(a);
                     }
-                    &acc[..]
                 }
-            };
-            // Coverage is non-negative, so the first live action's sums
-            // are the max over it and a zero start, bit for bit.
-            rows.counter.add(Count::SumsCombined, 1);
-            if any {
-                for (o, &x) in out.iter_mut().zip(sums) {
-                    *o = larger(*o, x);
-                }
-            } else {
-                out.copy_from_slice(sums);
-                any = true;
             }
         }
-        if any {
-            bitset::insert(new_live, s);
-            rows.counter.add(Count::RowsWritten, 1);
+        if rows.picked.is_empty() {
+            continue;
         }
+        rows.counter
+            .add(Count::SumsCombined, rows.picked.len() as u64);
+        let table = if moves.is_some() {
+            &rows.sums
+        } else {
+            &rows.own
+        };
+        let out = &mut new[s * BLOCK..(s + 1) * BLOCK];
+        // Half a block at a time, the maximum held in registers across
+        // the actions. Coverage is non-negative and its zeros are +0, so
+        // the maximum from a zero start is the first action's sums where
+        // there is one action, bit for bit.
+        for (part, out) in out.chunks_exact_mut(HALF).enumerate() {
+            let mut best = [0.0f64; HALF];
+            for &i in &rows.picked {
+                let sums = &table[i * BLOCK + part * HALF..][..HALF];
+                for (b, &x) in best.iter_mut().zip(sums) {
+                    *b = larger(*b, x);
+                }
+            }
+            out.copy_from_slice(&best);
+        }
+        bitset::insert(new_live, s);
+        rows.counter.add(Count::RowsWritten, 1);
     }
 }
 
@@ -338,16 +360,24 @@ fn row_sum<C: Counter>(
     {
         return false;
     }
-    acc.fill(0.0);
     counter.add(Count::SumsFormed, 1);
-    for (s2, p) in row.iter() {
-        if bitset::contains(live, s2) {
-            counter.add(Count::EntriesSummed, 1);
-            let c = &cov[s2 * BLOCK..(s2 + 1) * BLOCK];
-            for (x, &v) in acc.iter_mut().zip(c) {
-                *x += p * v;
+    // Half a block at a time: its sums stay in registers across the
+    // row's entries, where a whole block's went to memory and back at
+    // every entry. Each column still adds its entries in the row's order.
+    for (part, acc) in acc.chunks_exact_mut(HALF).enumerate() {
+        let mut sum = [0.0f64; HALF];
+        for (s2, p) in row.iter() {
+            if bitset::contains(live, s2) {
+                if part == 0 {
+                    counter.add(Count::EntriesSummed, 1);
+                }
+                let c = &cov[s2 * BLOCK + part * HALF..][..HALF];
+                for (x, &v) in sum.iter_mut().zip(c) {
+                    *x += p * v;
+                }
             }
         }
+        acc.copy_from_slice(&sum);
     }
     true
 }

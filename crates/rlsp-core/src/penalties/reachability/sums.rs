@@ -15,6 +15,9 @@ fn positive_part(d: f64) -> f64 {
 /// Coverage of a dead state: zero in every column.
 static ZEROS: [f64; BLOCK] = [0.0; BLOCK];
 
+/// Sums formed side by side, each in column order.
+const LANES: usize = 8;
+
 /// Adds one block's share of the shortfalls to `out`: `cov` holds the
 /// coverage of the block's columns, `[s, j]`, at the states of `live`;
 /// every other state's is zero and its row is not read.
@@ -32,7 +35,6 @@ pub(super) fn add_block_shortfalls(
     targets: Targets<'_>,
     out: &mut [f64],
 ) {
-    const LANES: usize = 8;
     // States per tile: at most 64 KiB of coverage, which stays in a core's
     // L2 cache beside the support's rows.
     const TILE: usize = 128;
@@ -100,31 +102,61 @@ pub(super) fn add_block_shortfalls(
             }
         }
         Targets::Pairs(pairs) => {
-            // LANES pairs at a time, each summed in column order, as above.
-            // The differences are formed a whole row at a time (vector
-            // operations), then added lane by lane.
+            // Only the pairs whose first state is live: against a dead u
+            // every column adds max(0 - C(v, j), 0) = +0, which leaves a
+            // sum's bits as they were. After a long enough horizon most
+            // pairs' u is dead in most blocks.
             let mut parts = [[0.0f64; BLOCK]; LANES];
-            for (o, pairs) in out.chunks_mut(LANES).zip(pairs.chunks(LANES)) {
-                for (d, &(u, v)) in parts.iter_mut().zip(pairs) {
-                    let (cu, cv) = (row_or_zeros(u as usize), row_or_zeros(v as usize));
-                    for ((d, &a), &b) in d.iter_mut().zip(cu).zip(cv) {
-                        *d = positive_part(a - b);
+            let mut group = [0usize; LANES];
+            let mut len = 0;
+            for (i, &(u, _)) in pairs.iter().enumerate() {
+                if bitset::contains(live, u as usize) {
+                    group[len] = i;
+                    len += 1;
+                    if len == LANES {
+                        add_pair_shortfalls(&group, pairs, (row, row_or_zeros), &mut parts, out);
+                        len = 0;
                     }
-                }
-                // A fixed number of lanes (those past the last pair add
-                // whatever they hold, and are dropped), so that the sums
-                // stay in registers.
-                let mut acc = [0.0f64; LANES];
-                for j in 0..BLOCK {
-                    for (x, d) in acc.iter_mut().zip(&parts) {
-                        *x += d[j];
-                    }
-                }
-                for (o, x) in o.iter_mut().zip(acc) {
-                    *o += x;
                 }
             }
+            if len > 0 {
+                add_pair_shortfalls(&group[..len], pairs, (row, row_or_zeros), &mut parts, out);
+            }
         }
+    }
+}
+
+/// Adds to `out[i]` the shortfall of pair `pairs[i]` for each `i` of
+/// `group` (at most `LANES`, each with a live first state), each summed
+/// in column order. The differences are formed a whole row at a time
+/// (vector operations), then added lane by lane, the lanes' sums
+/// independent, which the processor overlaps instead of waiting on one
+/// chain of additions; `parts` holds the differences.
+#[inline(always)]
+fn add_pair_shortfalls<'c>(
+    group: &[usize],
+    pairs: &[(u32, u32)],
+    (row, row_or_zeros): (impl Fn(usize) -> &'c [f64], impl Fn(usize) -> &'c [f64]),
+    parts: &mut [[f64; BLOCK]; LANES],
+    out: &mut [f64],
+) {
+    for (d, &i) in parts.iter_mut().zip(group) {
+        let (u, v) = pairs[i];
+        let (cu, cv) = (row(u as usize), row_or_zeros(v as usize));
+        for ((d, &a), &b) in d.iter_mut().zip(cu).zip(cv) {
+            *d = positive_part(a - b);
+        }
+    }
+    // A fixed number of lanes (those past the group add whatever they
+    // hold, and are dropped), so that the sums stay in registers.
+    let mut acc = [0.0f64; LANES];
+    for j in 0..BLOCK {
+        for (x, d) in acc.iter_mut().zip(parts.iter()) {
+            *x += d[j];
+        }
+    }
+    for (&i, x) in group.iter().zip(acc) {
+        out[i] += x;
     }
 }
 
