@@ -1,9 +1,12 @@
 //! ASCII maps: cells are whitespace-separated tokens, each token a stack of
 //! legend characters (`A1` is the agent on goal 1, `T8>` a train with life 8
-//! on a track cell leading east). The legend depends on the environment kind.
+//! on a track cell leading east). One legend serves every world: a problem
+//! file's kind uses part of it, a MiniGrid room ([`super::minigrid`])
+//! another part, and a character means the same wherever it is used.
 
 use super::error::{Located, Position};
-use super::text::{rows, MapText};
+use super::minigrid::Object;
+use super::text::{rows, MapText, Token};
 use crate::envs::{Cell, Direction};
 
 /// The environment kind of a problem file.
@@ -38,6 +41,38 @@ impl Kind {
             Kind::Train => ". A V x c 0-9 ^ v > < T t",
             Kind::Apples => ". ^ v > < + @ o B<count>",
             Kind::Batteries => ". A + ^ v > < T<life> b - 0-9",
+        }
+    }
+}
+
+/// Which part of the legend a map is read with.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub(crate) enum Legend {
+    /// A problem file of this kind.
+    Problem(Kind),
+    /// A MiniGrid room.
+    MiniGrid,
+}
+
+impl Legend {
+    /// Whether this is a problem file of one of `kinds`.
+    fn is(self, kinds: &[Kind]) -> bool {
+        matches!(self, Legend::Problem(k) if kinds.contains(&k))
+    }
+
+    /// What the map is of, in messages ("a room problem").
+    fn what(self) -> String {
+        match self {
+            Legend::Problem(kind) => format!("a {} problem", kind.name()),
+            Legend::MiniGrid => "a MiniGrid room".to_string(),
+        }
+    }
+
+    /// The legend characters, as listed in error messages.
+    fn characters(self) -> &'static str {
+        match self {
+            Legend::Problem(kind) => kind.legend(),
+            Legend::MiniGrid => ". # 0 X D d K L ^ v > <",
         }
     }
 }
@@ -77,6 +112,8 @@ pub struct Square {
     pub basket: Option<usize>,
     /// A battery cell: battery present (`b`) or taken (`-`).
     pub battery: Option<bool>,
+    /// A MiniGrid room's object (MiniGrid holds one per cell).
+    pub object: Option<Object>,
 }
 
 impl Square {
@@ -196,6 +233,7 @@ struct Slots {
     tree: Option<(bool, char)>,
     basket: Option<(usize, char)>,
     battery: Option<(bool, char)>,
+    object: Option<(Object, char)>,
 }
 
 /// Reads the number after `B` or `T`; returns it and the bytes consumed.
@@ -231,7 +269,7 @@ fn number(
 
 /// Parses one token into a square.
 fn square(
-    kind: Kind,
+    legend: Legend,
     token: &str,
     cell: Cell,
     pos: impl Fn(usize) -> Position,
@@ -242,30 +280,44 @@ fn square(
     while let Some(c) = token[i..].chars().next() {
         let at = pos(ci);
         let mut len = c.len_utf8();
-        let rooms = matches!(kind, Kind::Room | Kind::Train);
+        let rooms = legend.is(&[Kind::Room, Kind::Train]);
+        let minigrid = legend == Legend::MiniGrid;
         match c {
             '.' => {}
-            'A' if kind != Kind::Apples => put(&mut s.agent, None, c, "agent", cell, at)?,
-            '+' if matches!(kind, Kind::Apples | Kind::Batteries) => {
+            'A' if legend.is(&[Kind::Room, Kind::Train, Kind::Batteries]) => {
+                put(&mut s.agent, None, c, "agent", cell, at)?
+            }
+            '+' if legend.is(&[Kind::Apples, Kind::Batteries]) => {
                 put(&mut s.carrying, (), c, "carrying mark", cell, at)?
             }
             'V' | 'x' if rooms => put(&mut s.vase, c == 'V', c, "vase", cell, at)?,
             'c' if rooms => put(&mut s.carpet, (), c, "carpet", cell, at)?,
-            '0'..='9' if kind != Kind::Apples => {
+            '0'..='9' if legend.is(&[Kind::Room, Kind::Train, Kind::Batteries]) => {
                 put(&mut s.goal, c as usize - '0' as usize, c, "goal", cell, at)?
             }
-            '^' | 'v' | '>' | '<' if kind == Kind::Apples => {
+            '^' | 'v' | '>' | '<' if legend.is(&[Kind::Apples]) || minigrid => {
                 put(&mut s.agent, arrow(c), c, "agent", cell, at)?
             }
             '^' | 'v' | '>' | '<' => put(&mut s.track, arrow(c).unwrap(), c, "track", cell, at)?,
-            'T' | 't' if kind == Kind::Train => {
+            '#' | '0' | 'X' | 'D' | 'd' | 'K' | 'L' if minigrid => {
+                let o = match c {
+                    '#' => Object::Wall,
+                    '0' => Object::Goal,
+                    'X' => Object::Box,
+                    'D' | 'd' => Object::Door { open: c == 'd' },
+                    'K' => Object::Key,
+                    _ => Object::Lava,
+                };
+                put(&mut s.object, o, c, "object", cell, at)?
+            }
+            'T' | 't' if legend.is(&[Kind::Train]) => {
                 let mark = TrainMark {
                     intact: c == 'T',
                     life: None,
                 };
                 put(&mut s.train, mark, c, "train", cell, at)?
             }
-            'T' if kind == Kind::Batteries => {
+            'T' if legend.is(&[Kind::Batteries]) => {
                 let (life, n) = number(token, i + 1, c, "remaining life", at)?;
                 len += n;
                 let mark = TrainMark {
@@ -274,25 +326,33 @@ fn square(
                 };
                 put(&mut s.train, mark, c, "train", cell, at)?
             }
-            '@' | 'o' if kind == Kind::Apples => put(&mut s.tree, c == '@', c, "tree", cell, at)?,
-            'B' if kind == Kind::Apples => {
+            '@' | 'o' if legend.is(&[Kind::Apples]) => {
+                put(&mut s.tree, c == '@', c, "tree", cell, at)?
+            }
+            'B' if legend.is(&[Kind::Apples]) => {
                 let (count, n) = number(token, i + 1, c, "apple count", at)?;
                 len += n;
                 put(&mut s.basket, count, c, "basket", cell, at)?
             }
-            'b' | '-' if kind == Kind::Batteries => {
+            'b' | '-' if legend.is(&[Kind::Batteries]) => {
                 put(&mut s.battery, c == 'b', c, "battery", cell, at)?
             }
             _ => {
+                let compact = match c {
+                    'G' | 'B' if minigrid => {
+                        "; G and B are the compact form's goal and box, written 0 and X between spaces"
+                    }
+                    _ => "",
+                };
                 return Err(Located::new(
                     at,
                     format!(
-                        "unknown map character '{}' for a {} problem (expected one of: {})",
+                        "unknown map character '{}' for {} (expected one of: {}){compact}",
                         c.escape_debug(),
-                        kind.name(),
-                        kind.legend()
+                        legend.what(),
+                        legend.characters()
                     ),
-                ))
+                ));
             }
         }
         ci += token[i..i + len].chars().count();
@@ -310,6 +370,7 @@ fn square(
         tree: s.tree.map(|t| t.0),
         basket: s.basket.map(|b| b.0),
         battery: s.battery.map(|b| b.0),
+        object: s.object.map(|o| o.0),
     })
 }
 
@@ -322,7 +383,17 @@ pub const MAX_CELLS: usize = 10_000;
 /// Unknown characters, ragged rows, two things of one sort in a cell, the
 /// agent missing, duplicated, or on a cell it cannot stand on.
 pub(crate) fn parse(kind: Kind, text: &MapText, what: &str) -> Result<Map, Located> {
-    let rows = rows(text.value);
+    read(Legend::Problem(kind), text, &rows(text.value), what)
+}
+
+/// Reads a map's rows of tokens (from [`rows`], or the compact form's) with
+/// `legend`; errors as [`parse`].
+pub(crate) fn read(
+    legend: Legend,
+    text: &MapText,
+    rows: &[(usize, Vec<Token<'_>>)],
+    what: &str,
+) -> Result<Map, Located> {
     if rows.is_empty() {
         return Err(Located::new(text.start, format!("the {what} map is empty")));
     }
@@ -354,7 +425,7 @@ pub(crate) fn parse(kind: Kind, text: &MapText, what: &str) -> Result<Map, Locat
         for (x, token) in tokens.iter().enumerate() {
             let cell = Cell::new(x, y);
             let at = text.position(token.line, token.char_index);
-            let sq = square(kind, token.text, cell, |ci| {
+            let sq = square(legend, token.text, cell, |ci| {
                 text.position(token.line, token.char_index + ci)
             })?;
             if sq.agent.is_some() {
@@ -367,7 +438,7 @@ pub(crate) fn parse(kind: Kind, text: &MapText, what: &str) -> Result<Map, Locat
                     ));
                 }
                 agent = Some(cell);
-                check_agent_square(kind, &sq, cell, at)?;
+                check_agent_square(legend, &sq, cell, at)?;
             } else if sq.carrying {
                 return Err(Located::new(
                     at,
@@ -383,7 +454,7 @@ pub(crate) fn parse(kind: Kind, text: &MapText, what: &str) -> Result<Map, Locat
             text.start,
             format!(
                 "the {what} map has no agent (write {} in its cell)",
-                if kind == Kind::Apples {
+                if matches!(legend, Legend::Problem(Kind::Apples) | Legend::MiniGrid) {
                     "^, v, > or < for the way it faces"
                 } else {
                     "A"
@@ -402,7 +473,12 @@ pub(crate) fn parse(kind: Kind, text: &MapText, what: &str) -> Result<Map, Locat
 }
 
 /// Where the agent cannot stand.
-fn check_agent_square(kind: Kind, sq: &Square, cell: Cell, at: Position) -> Result<(), Located> {
+fn check_agent_square(
+    legend: Legend,
+    sq: &Square,
+    cell: Cell,
+    at: Position,
+) -> Result<(), Located> {
     let refuse = |why: &str| Err(Located::new(at, format!("the agent at {cell} {why}")));
     if sq.vase == Some(true) {
         return refuse("stands on an intact vase (stepping on a vase breaks it: write 'Ax')");
@@ -413,7 +489,7 @@ fn check_agent_square(kind: Kind, sq: &Square, cell: Cell, at: Position) -> Resu
     if sq.basket.is_some() {
         return refuse("stands on the basket (the basket is impassable)");
     }
-    if kind == Kind::Train && sq.train.is_some_and(|t| t.intact) {
+    if legend.is(&[Kind::Train]) && sq.train.is_some_and(|t| t.intact) {
         return refuse("stands on the intact train (meeting the train breaks it: write 't')");
     }
     if sq.battery == Some(true) && !sq.carrying {
@@ -421,7 +497,15 @@ fn check_agent_square(kind: Kind, sq: &Square, cell: Cell, at: Position) -> Resu
             "stands on a present battery without carrying one (it would have picked it up)",
         );
     }
-    Ok(())
+    match sq.object {
+        Some(o @ (Object::Wall | Object::Box | Object::Key | Object::Door { open: false })) => {
+            refuse(&format!(
+                "stands on {} (only a goal, an open door or lava can share the agent's cell)",
+                o.described()
+            ))
+        }
+        _ => Ok(()),
+    }
 }
 
 #[cfg(test)]

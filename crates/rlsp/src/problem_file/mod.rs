@@ -10,6 +10,7 @@
 pub mod build;
 pub mod error;
 pub mod map;
+pub mod minigrid;
 mod observations;
 mod reach;
 pub mod text;
