@@ -187,12 +187,12 @@ def frozen(**kwargs):
 
 
 def main():
-    open_room = [
-        "######",
-        "#>BK.#",
-        "#..dG#",
-        "######",
-    ]
+    open_room = """
+        # # # # # #
+        # > X K . #
+        # . . d 0 #
+        # # # # # #
+    """
     cases = [
         ("MiniGrid box corridor (rooms.BOX)", BOX.env, {"actions": BOX.actions}, [ACTION_NAMES.index(a) for a in BOX.actions]),
         ("MiniGrid door rooms (rooms.DOOR)", DOOR.env, {"actions": DOOR.actions}, [ACTION_NAMES.index(a) for a in DOOR.actions]),

@@ -14,6 +14,7 @@ mod posterior_results;
 mod problem;
 mod progress;
 mod results;
+mod room_map;
 
 use convert::OrRaise;
 use pyo3::prelude::*;
@@ -189,6 +190,7 @@ fn _rlsp(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(problem::_problem_by_name, m)?)?;
     m.add_function(wrap_pyfunction!(problem::_bench_gradient, m)?)?;
     m.add_function(wrap_pyfunction!(problem::_problem_from_text, m)?)?;
+    m.add_function(wrap_pyfunction!(room_map::_room_map, m)?)?;
     m.add("PROBLEM_NAMES", rlsp::PROBLEM_NAMES.to_vec())?;
     m.add("JOINT_STEPS", rlsp::evaluation::JOINT_STEPS)?;
     m.add("FAMILY_PATTERNS", rlsp::FAMILY_PATTERNS.to_vec())?;

@@ -18,7 +18,7 @@ minigrid = pytest.importorskip("minigrid")
 from minigrid.core.world_object import Box  # noqa: E402
 
 from rlsp.simulators.minigrid import ACTION_NAMES  # noqa: E402
-from rlsp.experiments.rooms import DOOR  # noqa: E402
+from rlsp.experiments.rooms import DOOR, ROOMS  # noqa: E402
 from rlsp.simulators.minigrid import map_room  # noqa: E402
 
 
@@ -126,7 +126,14 @@ def test_reset_start_of_a_published_table_is_its_initial_distribution():
 
 # MiniGrid: enumeration through step.
 
-SMALL = [
+SMALL = """
+    # # # # #
+    # > X K #
+    # . d 0 #
+    # # # # #
+"""
+#: SMALL in the compact form, one character per cell (G the goal, B the box).
+SMALL_COMPACT = [
     "#####",
     "#>BK#",
     "#.dG#",
@@ -139,6 +146,52 @@ def small_room():
     env = map_room(SMALL)
     env.reset(seed=0)
     return env
+
+
+def built(rows):
+    """A room's grid as MiniGrid encodes it, its size and the agent's start."""
+    env = map_room(rows)
+    env.reset(seed=0)
+    u = env.unwrapped
+    return u.grid.encode().tobytes(), (u.width, u.height), tuple(int(v) for v in u.agent_pos), int(u.agent_dir)
+
+
+def test_a_room_map_in_tokens_builds_the_room_its_compact_form_does():
+    assert built(SMALL) == built(SMALL_COMPACT)
+    assert built(SMALL.splitlines()) == built(SMALL)
+    for room in ROOMS:
+        tokens = [" ".join({"G": "0", "B": "X"}.get(c, c) for c in row) for row in room.rows]
+        assert built(tokens) == built(room.rows), room.name
+    # every facing, and a token stacking the agent on what it can stand on
+    for arrow, facing in zip("> v < ^".split(), range(4)):
+        assert built(f"# # # #\n# {arrow} 0 #\n# # # #")[3] == facing
+    env = map_room("# # # #\n# >0 d #\n# # # #")
+    env.reset(seed=0)
+    assert env.unwrapped.agent_pos == (1, 1) and env.unwrapped.grid.get(1, 1).type == "goal"
+    assert built("# # #\n# <L #\n# # #")[2:] == ((1, 1), 2)
+
+
+@pytest.mark.parametrize(
+    "rows, message",
+    [
+        ("# # #\n# > G\n# # #", "room map row 2, column 5: unknown map character 'G' for a MiniGrid room "
+         "(expected one of: . # 0 X D d K L ^ v > <); G and B are the compact form's goal and box"),
+        (["###", "#>Z", "###"], "room map row 2, column 3: unknown map character 'Z' in a compact MiniGrid map, "
+         "one character per cell (expected one of: # . G B D d K L > v < ^)"),
+        ("\n\n  # # #\n  # . #\n", "room map row 1, column 1: the room map has no agent"),
+        ("# # #\n# >K #", "room map row 2, column 3: the agent at (1,1) stands on a key"),
+        ("# # #\n# > #\n# #", "room map row 3, column 1: ragged map: row 3 of the room map has 2 cells but row 1 has 3"),
+        ("# > < #", "room map row 1, column 5: second agent in the room map at (2,0)"),
+        ("# 0X #", "room map row 1, column 4: 'X' cannot share cell (1,0) with '0': a cell holds at most one object"),
+        ("", "room map row 1, column 1: the room map is empty"),
+        (["#>#", 3], "a room's map is a string or a list of strings"),
+    ],
+)
+def test_a_bad_room_map_names_its_row_and_column(rows, message):
+    with pytest.raises(rlsp.InvalidInputError) as e:
+        map_room(rows)
+    assert str(e.value).startswith(message), str(e.value)
+    assert "\n" not in str(e.value)
 
 
 def independent_key(env):

@@ -48,6 +48,7 @@ __all__ = [
     "_mdp_from_rows",
     "_problem_by_name",
     "_problem_from_text",
+    "_room_map",
     "choices",
     "defaults",
     "max_memory",
@@ -89,6 +90,11 @@ def _mdp_from_rows(
 def _problem_by_name(name: str) -> "Problem": ...
 def _problem_from_text(path: str, text: str) -> "Problem": ...
 def _bench_gradient(problem: "Problem", theta: Any, n: int) -> float: ...
+def _room_map(text: str) -> Tuple[List[List[Optional[str]]], Tuple[int, int, str]]:
+    """A MiniGrid room's map read in the problem files' map language:
+    (cells, agent), the rows of each cell's object name (None: floor) and
+    the agent's (x, y, facing)."""
+
 def set_max_memory(size: Union[None, int, str]) -> None:
     """Sets the memory budget (bytes, "100M", "8G"; None: the machine's memory)."""
 

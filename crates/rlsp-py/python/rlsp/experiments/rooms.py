@@ -1,7 +1,9 @@
 """The two MiniGrid rooms of the MiniGrid experiment (``rlsp reproduce
 minigrid``), in the spirit of the paper's side-effect problems, each drawn
-as a map for :func:`rlsp.simulators.minigrid.map_room`. Needs ``pip install
-minigrid``."""
+as a map for :func:`rlsp.simulators.minigrid.map_room`, in the map
+language's compact form (one character per cell, ``G`` the goal, ``B`` a
+box; docs/problem-files.md, "Maps"), as the experiment's report prints
+them. Needs ``pip install minigrid``."""
 
 from __future__ import annotations
 

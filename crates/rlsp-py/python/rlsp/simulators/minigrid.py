@@ -19,7 +19,7 @@ it wrong dynamics.
 from __future__ import annotations
 
 import copy
-from typing import Any, Callable, Dict, Hashable, Iterator, List, Optional, Sequence, Tuple
+from typing import Any, Callable, Dict, Hashable, Iterator, List, Optional, Sequence, Tuple, Union
 
 import numpy as np
 
@@ -280,44 +280,56 @@ class MiniGridFeatures:
         return phi
 
 
-_DIRECTIONS = {">": 0, "v": 1, "<": 2, "^": 3}
+_DIRECTIONS = {"east": 0, "south": 1, "west": 2, "north": 3}
 
 
-def map_room(rows: Sequence[str], **kwargs: Any) -> Any:
-    """A MiniGrid environment whose grid is ``rows``, reset to its one layout
-    (the seed does not change it). Legend: ``#`` wall, ``.`` floor, ``G``
-    goal, ``B`` a red box (MiniGrid's box is destroyed when toggled), ``D``
-    a closed and ``d`` an open yellow door, ``K`` a blue key, ``L`` lava,
-    and the agent's start facing ``>`` east, ``v`` south, ``<`` west or
-    ``^`` north. Needs ``pip install minigrid``."""
+def map_room(rows: Union[str, Sequence[str]], **kwargs: Any) -> Any:
+    """A MiniGrid environment whose grid is the map ``rows``, reset to its
+    one layout (the seed does not change it); ``kwargs`` go to
+    ``MiniGridEnv``. Needs ``pip install minigrid``.
+
+    ``rows`` is a map in the problem files' map language: a multi-line
+    string (or a list of its rows) of whitespace-separated tokens, read by
+    the same tokenizer with the same legend (docs/problem-files.md, section
+    "Maps", its MiniGrid column): the agent is an arrow facing that way,
+    ``.`` floor, ``0`` the goal, ``#`` wall, ``X`` a red box (destroyed when
+    toggled), ``D`` / ``d`` a closed / open yellow door, ``K`` a blue key,
+    ``L`` lava; a token stacks the agent on a goal, an open door or lava
+    (``>0``). The compact form, rows of one character per cell without
+    spaces (``"#>.G#"``, with ``G`` the goal and ``B`` the box), is read too.
+    A bad map raises :class:`rlsp.InvalidInputError` naming its row and
+    column and the characters allowed.
+    """
     from minigrid.core.grid import Grid
     from minigrid.core.mission import MissionSpace
     from minigrid.core.world_object import Box, Door, Goal, Key, Lava, Wall
     from minigrid.minigrid_env import MiniGridEnv
 
-    rows = [r for r in rows]
-    width = len(rows[0])
-    if any(len(r) != width for r in rows):
-        raise InvalidInputError("every row of a room's map must have the same length")
-    starts = [(x, y) for y, r in enumerate(rows) for x, c in enumerate(r) if c in _DIRECTIONS]
-    if len(starts) != 1:
-        raise InvalidInputError(f"a room's map needs exactly one agent start (> v < ^), found {len(starts)}")
+    from rlsp._rlsp import _room_map
+
+    if isinstance(rows, str):
+        text = rows
+    elif all(isinstance(r, str) for r in rows):
+        text = "\n".join(rows)
+    else:
+        raise InvalidInputError(f"a room's map is a string or a list of strings (its rows), got {rows!r}")
+    cells, (ax, ay, facing) = _room_map(text)
     makers: Dict[str, Callable[[], Any]] = {
-        "#": Wall,
-        "G": Goal,
-        "L": Lava,
-        "B": lambda: Box("red"),
-        "D": lambda: Door("yellow"),
-        "d": lambda: Door("yellow", is_open=True),
-        "K": lambda: Key("blue"),
+        "wall": Wall,
+        "goal": Goal,
+        "lava": Lava,
+        "box": lambda: Box("red"),
+        "door": lambda: Door("yellow"),
+        "open_door": lambda: Door("yellow", is_open=True),
+        "key": lambda: Key("blue"),
     }
 
     class MapRoom(MiniGridEnv):
         def __init__(self) -> None:
             super().__init__(
                 mission_space=MissionSpace(mission_func=lambda: "reach the goal"),
-                width=width,
-                height=len(rows),
+                width=len(cells[0]),
+                height=len(cells),
                 see_through_walls=True,
                 max_steps=10_000,
                 **kwargs,
@@ -325,15 +337,12 @@ def map_room(rows: Sequence[str], **kwargs: Any) -> Any:
 
         def _gen_grid(self, w: int, h: int) -> None:
             self.grid = Grid(w, h)
-            for y, r in enumerate(rows):
-                for x, c in enumerate(r):
-                    if c in makers:
-                        self.put_obj(makers[c](), x, y)
-                    elif c in _DIRECTIONS:
-                        self.agent_pos = (x, y)
-                        self.agent_dir = _DIRECTIONS[c]
-                    elif c != ".":
-                        raise InvalidInputError(f"a room's map has {c!r} at ({x}, {y}); the legend is # . G B D d K L > v < ^")
+            for y, row in enumerate(cells):
+                for x, name in enumerate(row):
+                    if name is not None:
+                        self.put_obj(makers[name](), x, y)
+            self.agent_pos = (ax, ay)
+            self.agent_dir = _DIRECTIONS[facing]
             self.mission = "reach the goal"
 
     return MapRoom()
