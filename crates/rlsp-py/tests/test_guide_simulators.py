@@ -25,6 +25,8 @@ def _tables_and_minigrid(ns):
     assert ns["mdp"].n_features == 2
     assert "on_goal" in ns["p"].feature_names
     assert ns["p"].mdp.simulator.action_names == ["left", "right", "forward", "toggle", "done"]
+    ns["room"].reset(seed=0)
+    assert ns["room"].unwrapped.grid.get(3, 1).type == "box" and ns["room"].unwrapped.grid.get(4, 1).type == "goal"
 
 
 def _attribute_world(ns):
