@@ -1,4 +1,5 @@
-"""Arguments read as arrays of real numbers, refused as one
+"""Arguments read as arrays of real numbers, and an adapter's answers
+(snapshots hashable and comparable, a step's answer a bool), refused as one
 ``InvalidInputError`` otherwise."""
 
 from __future__ import annotations
@@ -8,6 +9,7 @@ from typing import Any, List, Optional
 import numpy as np
 
 from rlsp.errors import InvalidInputError
+from rlsp.simulators._protocol import Adapter
 
 
 def real_array(name: str, value: Any, expected: str) -> np.ndarray:
@@ -66,3 +68,34 @@ def check_hashable(key: Any) -> None:
             "a snapshot must be hashable (tuples, numbers, strings, bytes: a numpy array as arr.tobytes() or "
             "tuple(arr.tolist()), a list as a tuple)"
         ) from None
+
+
+def _same(x: Any, y: Any) -> bool:
+    """Whether two snapshots (or outcomes) are equal; snapshots that cannot
+    be compared are refused as unhashable ones are."""
+    try:
+        return bool(x == y)
+    except Exception as e:  # noqa: BLE001 - numpy arrays in a snapshot, most often
+        for v in (x, y):
+            check_hashable(v)
+            if isinstance(v, tuple):
+                for part in v:
+                    check_hashable(part)
+        raise InvalidInputError(
+            f"the adapter's snapshots cannot be compared ({type(e).__name__}: {e}); a snapshot must be hashable "
+            "and compare with =="
+        ) from e
+
+
+def _stepped(adapter: Adapter, env: Any, value: Any) -> bool:
+    return _ended(adapter.step(env, value))
+
+
+def _ended(ended: Any) -> bool:
+    """An adapter step's answer as a bool, refused where it is none."""
+    if not isinstance(ended, (bool, np.bool_)):
+        raise InvalidInputError(
+            f"the adapter's step must return a bool (did the episode end?), got a {type(ended).__name__}; "
+            "return terminated, not the 5-tuple of env.step"
+        )
+    return bool(ended)

@@ -7,59 +7,29 @@ from __future__ import annotations
 
 import math
 import time
-from typing import Any, Callable, Dict, Hashable, Iterable, List, NamedTuple, Optional, Sequence, Tuple
+from typing import Any, Dict, Hashable, Iterable, List, NamedTuple, Optional, Sequence, Tuple
 
 import numpy as np
 
 from rlsp.errors import InvalidInputError, RlspError
-from rlsp.simulators._checks import check_hashable
+from rlsp.simulators._checks import _ended, _same, _stepped, check_hashable  # noqa: F401
 from rlsp.simulators._protocol import Adapter
 from rlsp.simulators._snapshot import text
 # The map lives in its own module; its names stay importable from here
 # (MDPs pickled before the split name rlsp.simulators._enumerate.Enumeration).
 from rlsp.simulators.enumeration import Enumeration, UnknownStateError, env_class  # noqa: F401
+# What each state shows lives in its own module; its names stay importable
+# from here.
+from rlsp.simulators._readout import _observed_step, feature_matrix, observations  # noqa: F401
 
 #: Draw a progress bar when asked and the enumeration has run this long.
 _PROGRESS_AFTER_SECONDS = 2.0
 #: Below this many states per level, workers cost more than they save.
 _PARALLEL_LEVEL = 64
-#: Up to this many features a state's are checked for finiteness in Python.
-_FEW_FEATURES = 64
 
 
 def _reseed(env: Any, seed: Sequence[int]) -> None:
     env.unwrapped.np_random = np.random.default_rng(list(seed))
-
-
-def _same(x: Any, y: Any) -> bool:
-    """Whether two snapshots (or outcomes) are equal; snapshots that cannot
-    be compared are refused as unhashable ones are."""
-    try:
-        return bool(x == y)
-    except Exception as e:  # noqa: BLE001 - numpy arrays in a snapshot, most often
-        for v in (x, y):
-            check_hashable(v)
-            if isinstance(v, tuple):
-                for part in v:
-                    check_hashable(part)
-        raise InvalidInputError(
-            f"the adapter's snapshots cannot be compared ({type(e).__name__}: {e}); a snapshot must be hashable "
-            "and compare with =="
-        ) from e
-
-
-def _stepped(adapter: Adapter, env: Any, value: Any) -> bool:
-    return _ended(adapter.step(env, value))
-
-
-def _ended(ended: Any) -> bool:
-    """An adapter step's answer as a bool, refused where it is none."""
-    if not isinstance(ended, (bool, np.bool_)):
-        raise InvalidInputError(
-            f"the adapter's step must return a bool (did the episode end?), got a {type(ended).__name__}; "
-            "return terminated, not the 5-tuple of env.step"
-        )
-    return bool(ended)
 
 
 def _outcome(env: Any, adapter: Adapter, i: int, snap: Hashable, value: Any, restore: bool) -> Tuple[Hashable, bool]:
@@ -75,10 +45,15 @@ def _outcome(env: Any, adapter: Adapter, i: int, snap: Hashable, value: Any, res
     except RlspError:
         raise
     except Exception as e:  # noqa: BLE001 - the simulator's or adapter's failure, reported once
-        raise InvalidInputError(
-            f"the simulator failed in state {i}, action {value} ({type(e).__name__}: {e}); "
-            "check the adapter's save, restore and step"
-        ) from e
+        raise _failed(i, value, e) from e
+
+
+def _failed(i: int, value: Any, e: Exception) -> InvalidInputError:
+    """The error of a simulator or adapter that failed stepping a pair."""
+    return InvalidInputError(
+        f"the simulator failed in state {i}, action {value} ({type(e).__name__}: {e}); "
+        "check the adapter's save, restore and step"
+    )
 
 
 def _diagnose(
@@ -137,15 +112,31 @@ def _expand(
                 "the adapter does not restore: save() after restore(snapshot) gave another snapshot "
                 f"({text(again):.60} for {text(snap):.60}); restore must put back everything save records"
             )
-        for a, value in enumerate(actions):
-            if samples > 1:
+        if samples == 1:
+            # One step per pair: _outcome inline (a call and a frame per
+            # transition cost a tenth of a small simulator's step).
+            restore, step, save = adapter.restore, adapter.step, adapter.save
+            for a, value in enumerate(actions):
+                try:
+                    if a:
+                        restore(env, snap)
+                    ended = step(env, value)
+                    if type(ended) is not bool:
+                        ended = _ended(ended)
+                    per_action.append([(save(env), ended)])
+                except RlspError:
+                    raise
+                except Exception as e:  # noqa: BLE001 - the simulator's or adapter's failure, reported once
+                    raise _failed(i, value, e) from e
+        else:
+            for a, value in enumerate(actions):
                 # Seeded by state and action: the same counts whatever the
                 # number of workers.
                 _reseed(env, (seed, i, a))
-            outcomes = []
-            for k in range(samples):
-                outcomes.append(_outcome(env, adapter, i, snap, value, restore=bool(k or a)))
-            per_action.append(outcomes)
+                outcomes = []
+                for k in range(samples):
+                    outcomes.append(_outcome(env, adapter, i, snap, value, restore=bool(k or a)))
+                per_action.append(outcomes)
         if check:
             # Each pair again, in the same order: the simulator's random
             # state has moved on, and so has any state the snapshot leaves
@@ -339,6 +330,15 @@ def breadth_first(
                     outcomes = _expand(env, adapter, [(i, snapshots[i])], actions, samples_per_pair, seed, check_determinism)[0]
                 row = []
                 for a, per_action in enumerate(outcomes):
+                    if len(per_action) == 1 and parents is None:
+                        # One sample (the common case), its lookup inline.
+                        key, ended = per_action[0]
+                        try:
+                            known = (absorbing if ended else index).get(key)
+                        except TypeError:
+                            known = None
+                        row.append({add(key, ended) if known is None else known: 1})
+                        continue
                     successors: Dict[int, int] = {}
                     for key, ended in per_action:
                         # A state found before (most successors): looked up
@@ -383,6 +383,13 @@ def compressed_rows(rows: Iterable[Dict[int, float]]) -> Tuple[np.ndarray, np.nd
 def counts_to_rows(counts: List[List[Dict[int, int]]]) -> Tuple[np.ndarray, np.ndarray, np.ndarray, float]:
     """Compressed rows of the empirical dynamics and the largest standard
     error sqrt(p (1 - p) / n) of an estimated probability."""
+    rows = [c for per_state in counts for c in per_state]
+    if set(map(len, rows)) == {1}:
+        # One successor per pair (a deterministic simulator): probability
+        # 1, standard error 0.
+        single = [j for c in rows for j in c]
+        return (np.arange(len(rows) + 1, dtype=np.int64), np.asarray(single, dtype=np.int64),
+                np.ones(len(rows)), 0.0)
     offsets = [0]
     cols: List[int] = []
     probs: List[float] = []
@@ -404,124 +411,3 @@ def counts_to_rows(counts: List[List[Dict[int, int]]]) -> Tuple[np.ndarray, np.n
                 probs.append(p)
             offsets.append(len(cols))
     return np.asarray(offsets, dtype=np.int64), np.asarray(cols, dtype=np.int64), np.asarray(probs), worst
-
-
-def _observed_step(env: Any, adapter: Adapter, value: Any) -> Any:
-    """The observation of the adapter's step of ``value``: the last one
-    ``env.unwrapped.step`` returned while the adapter stepped (its own
-    ``step``, the one the enumeration took, whatever else it does)."""
-    u = env.unwrapped
-    seen: List[Any] = []
-    own = vars(u).get("step")
-    inner = u.step
-
-    def recording(*args: Any, **kwargs: Any) -> Any:
-        out = inner(*args, **kwargs)
-        seen.append(out)
-        return out
-
-    u.step = recording
-    try:
-        _stepped(adapter, env, value)
-    finally:
-        if own is None:
-            vars(u).pop("step", None)
-        else:
-            u.step = own
-    if not seen or not isinstance(seen[-1], tuple) or not seen[-1]:
-        raise InvalidInputError(
-            f"the adapter's step of action {value} did not call env.unwrapped.step (or it returned no observation), "
-            "so the observations obs_features= reads are unknown; give features= (of the environment) in place of obs_features="
-        )
-    return seen[-1][0]
-
-
-def observations(
-    env: Any,
-    adapter: Adapter,
-    snapshots: Sequence[Hashable],
-    parents: Dict[int, Optional[Tuple[int, int]]],
-    start_observations: Dict[int, Any],
-    actions: Sequence[Any],
-    tries: int = 100,
-) -> List[Any]:
-    """The observation of each state: the one the adapter's step (the
-    enumeration's) got from ``env.unwrapped.step`` entering it from the
-    state it was first reached from, through the ``ObservationWrapper``s
-    (replayed; for a stochastic simulator up to ``tries`` times until the
-    step reaches it again), or the reset's for a start; copied."""
-    import copy
-
-    from rlsp.simulators.observation import wrapped_observation
-
-    out: List[Any] = []
-    for i, snap in enumerate(snapshots):
-        parent = parents.get(i)
-        if parent is None:
-            out.append(start_observations[i])
-            continue
-        j, a = parent
-        for _ in range(tries):
-            try:
-                adapter.restore(env, snapshots[j])
-                # The step the enumeration took (the adapter's: for the
-                # built-in ones the environment's own, no ActionWrapper
-                # between, no TimeLimit counting), its observation shown
-                # through the user's ObservationWrappers: the one the agent
-                # sees.
-                obs = wrapped_observation(env, _observed_step(env, adapter, actions[a]))
-                reached = _same(adapter.save(env), snap)
-            except RlspError:
-                raise
-            except Exception as e:  # noqa: BLE001 - the simulator's failure, reported once
-                raise InvalidInputError(f"the simulator failed observing state {i} ({type(e).__name__}: {e})") from e
-            if reached:
-                out.append(copy.deepcopy(obs))
-                break
-        else:
-            raise InvalidInputError(
-                f"stepping state {j} with action {actions[a]} {tries} times never reached state {i} again, so its "
-                "observation is unknown; give features= (of the environment) in place of obs_features="
-            )
-    return out
-
-
-def feature_matrix(
-    env: Any,
-    restore: Callable[[int], None],
-    n_states: int,
-    features: Callable[[Any], Any],
-    label: str = "features(env)",
-) -> np.ndarray:
-    """The features callable on the environment in each state, ``[S, F]``,
-    after checking each returns the same number of finite values
-    (``label`` names the callable in messages)."""
-    rows: List[np.ndarray] = []
-    width = None
-    for i in range(n_states):
-        restore(i)
-        try:
-            phi = np.asarray(features(env), dtype=np.float64)
-        except (TypeError, ValueError) as e:
-            raise InvalidInputError(f"{label} in state {i} did not return numbers: {e}") from e
-        except RlspError:
-            raise
-        except Exception as e:  # noqa: BLE001 - the user's callable failed
-            raise InvalidInputError(f"{label} failed in state {i} ({type(e).__name__}: {e})") from e
-        if phi.ndim != 1:
-            raise InvalidInputError(f"{label} must return a vector [F]; in state {i} it returned shape {phi.shape}")
-        if width is None:
-            width = phi.shape[0]
-            if width == 0:
-                raise InvalidInputError(f"{label} returned an empty vector; give at least one feature")
-        elif phi.shape[0] != width:
-            raise InvalidInputError(
-                f"{label} returned {phi.shape[0]} values in state {i} but {width} in state 0; every state needs the same features"
-            )
-        # A few features checked as Python floats: numpy's isfinite costs
-        # more than most features callables on so short a vector.
-        if not ((width <= _FEW_FEATURES and all(map(math.isfinite, phi.tolist()))) or np.isfinite(phi).all()):
-            bad = phi[~np.isfinite(phi)][0]
-            raise InvalidInputError(f"{label} returned {bad} in state {i}; every feature must be finite")
-        rows.append(phi)
-    return np.vstack(rows)
