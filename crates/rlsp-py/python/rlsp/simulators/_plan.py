@@ -38,7 +38,7 @@ class Plan:
 
     __slots__ = (
         "size", "changed", "entries", "loud", "quiet_get", "quiet_objects",
-        "all_names", "loud_names", "still_parts", "sames", "still_get", "still_objects",
+        "all_names", "loud_names", "still_parts", "sames", "still_get", "still_objects", "save", "restore",
     )
 
     def __init__(self, names: Sequence[str], reference: Dict[str, Hashable], parts: Dict[str, Any], objects: Dict[str, Any], changed: set) -> None:
@@ -59,6 +59,9 @@ class Plan:
         self.sames = (SAME,) * len(still)
         self.still_get = getter([n for _, n in still])
         self.still_objects = tuple(objects[n] for _, n in still)
+        # The save and restore compiled for this plan (rlsp.simulators._compiled).
+        self.save: Any = None
+        self.restore: Any = None
 
 
 def part_function(same: Any, ref: Any, slow: Callable[[Any], Hashable]) -> Callable[[Any], Hashable]:

@@ -39,21 +39,18 @@ attributes (``attributes=[...]``) leaves the constants out altogether.
 
 from __future__ import annotations
 
-import enum
 from functools import partial
 from operator import is_
 from typing import Any, Dict, FrozenSet, Hashable, List, Optional, Sequence, Tuple
 
-import numpy as np
-
-#: Arrays up to this size keep a private copy per value for restore
-#: (copying one is 5x faster than rebuilding it from its bytes), and at
-#: most this many of them (then the copies start over).
-_TEMPLATE_BYTES = 4096
-_TEMPLATES = 1 << 16
-
 from rlsp.errors import InvalidInputError
 from rlsp.simulators._checks import action_values
+from rlsp.simulators._compiled import TEMPLATE_BYTES as _TEMPLATE_BYTES
+from rlsp.simulators._compiled import TEMPLATES as _TEMPLATES
+from rlsp.simulators._compiled import restore_function, save_function
+# Which attributes are never state lives in its own module; its names stay
+# importable from here.
+from rlsp.simulators._constant_kinds import _GYMNASIUM, _RENDER_MODULES, _RENDERERS, _is_constant_kind  # noqa: F401
 from rlsp.simulators._plan import Plan, part_function
 # The snapshots' values live in their own module; their names stay
 # importable from here (pickled snapshots name rlsp.simulators.attributes's
@@ -83,52 +80,6 @@ from rlsp.simulators._snapshot import (  # noqa: F401
 )
 
 __all__ = ["AttributeAdapter", "SAME", "Unsnapshottable", "freeze", "matches", "thaw"]
-
-#: Gymnasium's attributes of an environment that are never its state.
-_GYMNASIUM = frozenset(
-    {
-        "action_space",
-        "observation_space",
-        "spec",
-        "metadata",
-        "render_mode",
-        "reward_range",
-        "np_random",
-        "_np_random",
-        "_np_random_seed",
-        "closed",
-    }
-)
-#: Names under which environments keep their renderers.
-_RENDERERS = frozenset({"window", "clock", "screen", "viewer", "renderer", "surface", "font", "window_surface"})
-#: Modules whose objects are drawing state, never the world's.
-_RENDER_MODULES = ("pygame", "matplotlib", "pyglet")
-
-
-def _is_constant_kind(name: str, value: Any) -> bool:
-    """Attributes that are never the world's state. A renderer's name
-    (``clock``, ``window``, ...) leaves out only None and what cannot be
-    snapshotted: ``self.clock = 0`` counting the world's ticks is state."""
-    if name in _GYMNASIUM or name.startswith("__"):
-        return True
-    if name in _RENDERERS:
-        if value is None:
-            return True
-        try:
-            freeze(value)
-        except Unsnapshottable:
-            return True
-    try:
-        from gymnasium.spaces import Space
-    except ImportError:  # pragma: no cover - gymnasium is how environments get here
-        Space = ()  # type: ignore[assignment,misc]
-    if isinstance(value, (Space, np.random.Generator, np.random.RandomState)):
-        return True
-    if callable(value) and not isinstance(value, (np.ndarray, enum.Enum)):
-        return True
-    module = type(value).__module__ or ""
-    return module.split(".")[0] in _RENDER_MODULES
-
 
 class AttributeAdapter:
     """Saves, restores and steps an environment whose state is its instance
@@ -343,12 +294,14 @@ class AttributeAdapter:
         plan = self._plan
         if plan is None or plan.changed != len(changed):
             plan = self._replan()
-        out: List[Hashable] = [SAME] * plan.size
         try:
-            entries = plan.loud
-            if plan.quiet_get is not None and not all(map(is_, plan.quiet_get(values), plan.quiet_objects)):
-                entries = plan.entries
-            for i, n, part_of in entries:
+            fast = plan.save(values)
+            if fast is not None:
+                return fast
+            # An attribute settled by identity is no longer its object:
+            # every one through its part function.
+            out: List[Hashable] = [SAME] * plan.size
+            for i, n, part_of in plan.entries:
                 part = part_of(values[n])
                 if part is not SAME:
                     changed.add(n)
@@ -392,8 +345,11 @@ class AttributeAdapter:
         for n in self._names:
             ref = self._reference[n]
             parts[n] = part_function(checks[n], ref, partial(self._slow_part, n, ref=ref))
-        self._plan = Plan(self._names, self._reference, parts, self._objects, self._changed)
-        return self._plan
+        plan = Plan(self._names, self._reference, parts, self._objects, self._changed)
+        plan.save = save_function(plan, self._reference, self._objects, self._changed)
+        plan.restore = restore_function(plan, self._reference, self._objects, self._changed, self._thaw_part)
+        self._plan = plan
+        return plan
 
     def restore(self, env: Any, snapshot: Hashable) -> None:
         u = env.unwrapped
@@ -406,6 +362,8 @@ class AttributeAdapter:
         plan = self._plan
         if plan is None or plan.changed != len(changed):
             plan = self._replan()
+        if plan.restore is not None and plan.restore(values, snapshot):
+            return
         names = plan.loud_names
         if plan.still_get is not None and plan.still_parts is not None:
             # The attributes never changed: each SAME in the snapshot and
@@ -428,16 +386,19 @@ class AttributeAdapter:
                 frozen = reference[n]
             else:
                 changed.add(n)
-            if type(frozen) is not tuple:
-                # A bare atom (int, str, bytes, None): thawed, it is itself.
-                values[n] = frozen
-            elif len(frozen) == 4 and frozen[0] is _ARRAY:
-                values[n] = self._thaw_array(frozen)
-            elif len(frozen) == 3 and frozen[0] is _ATOM and frozen[2] is not _NAN and type(frozen[2]) is not tuple:
-                # A tagged atom (a bool, a float, an enum): immutable, itself.
-                values[n] = frozen[2]
-            else:
-                values[n] = thaw(frozen)
+            values[n] = self._thaw_part(frozen)
+
+    def _thaw_part(self, frozen: Hashable) -> Any:
+        """An attribute's value of its part of a snapshot (not SAME)."""
+        if type(frozen) is not tuple:
+            # A bare atom (int, str, bytes, None): thawed, it is itself.
+            return frozen
+        if len(frozen) == 4 and frozen[0] is _ARRAY:
+            return self._thaw_array(frozen)
+        if len(frozen) == 3 and frozen[0] is _ATOM and frozen[2] is not _NAN and type(frozen[2]) is not tuple:
+            # A tagged atom (a bool, a float, an enum): immutable, itself.
+            return frozen[2]
+        return thaw(frozen)
 
     def _thaw_array(self, frozen: Hashable) -> Any:
         """A fresh array of a frozen one: a copy of this adapter's private

@@ -1,0 +1,244 @@
+""":class:`~rlsp.simulators.attributes.AttributeAdapter`'s save and
+restore compiled for one :class:`~rlsp.simulators._plan.Plan`: the
+attributes and what each held at the reset are known once the plan is
+built, so each becomes a few inline lines of one function (its dict key,
+its reference and its checks as constants), with no loop, call or
+container per attribute. A value of another kind than expected goes
+through the attribute's part function (save) or the generic thaw
+(restore), so the compiled functions give exactly what the plan's loop
+gives; they only make the common case cheap.
+
+``save_function(plan)`` returns ``f(values)``, the snapshot of the
+instance dict ``values``, or None where an attribute settled by identity
+is no longer its object (the caller then goes through every attribute).
+``restore_function(plan, thaw_part)`` returns ``f(values, snapshot)``,
+True once it has restored, False where the attributes never changed are
+not as it expects (the caller then goes through every attribute)."""
+
+from __future__ import annotations
+
+from operator import is_
+from types import CodeType
+from typing import Any, Callable, Dict, Hashable, List, Optional
+
+import numpy as np
+
+from rlsp.simulators._snapshot import _ARRAY, _ATOM, _BARE, _NAN, _SET, SAME, _plain_set, thaw
+
+#: Arrays up to this size keep a private copy per value for restore
+#: (copying one is several times faster than rebuilding it from its
+#: bytes), and at most this many per attribute (then the copies start over).
+TEMPLATE_BYTES = 4096
+TEMPLATES = 1 << 16
+
+_ndarray = np.ndarray
+
+
+def _is_array(ref: Any) -> bool:
+    return type(ref) is tuple and len(ref) == 4 and ref[0] is _ARRAY
+
+
+def _is_bool(ref: Any) -> bool:
+    return type(ref) is tuple and len(ref) == 3 and ref[0] is _ATOM and ref[1] is bool
+
+
+def _array_dict(value: Any) -> bool:
+    """A dict of bare keys and arrays (a table of directions): checked inline."""
+    return (
+        type(value) is dict
+        and 0 < len(value) <= 16
+        and all(type(k) in _BARE for k in value)
+        and all(type(v) is _ndarray and not v.dtype.hasobject for v in value.values())
+    )
+
+
+#: The compiled code of each source built so far (the same environment's
+#: plans have the same source, their constants apart): compiling costs a
+#: millisecond, running the code (defining the function) a microsecond.
+_CODE: Dict[str, CodeType] = {}
+_MOST_CODE = 1024
+
+
+def _same_set(value: Any, ref: Any) -> bool:
+    """Whether a set of bare items freezes, as it is now, to ``ref``."""
+    return type(ref) is tuple and len(ref) == 3 and ref[0] is _SET and ref[1] == (type(value) is set) and frozenset(value) == ref[2]
+
+
+def _build(source: List[str], namespace: Dict[str, Any], name: str) -> Any:
+    text = "\n".join(source)
+    code = _CODE.get(text)
+    if code is None:
+        if len(_CODE) >= _MOST_CODE:
+            _CODE.clear()
+        code = _CODE[text] = compile(text, f"<AttributeAdapter.{name}>", "exec")
+    exec(code, namespace)  # noqa: S102 - our own source, its constants in namespace
+    return namespace[name]
+
+
+def save_function(plan: Any, reference: Dict[str, Hashable], objects: Dict[str, Any], changed: set) -> "Callable[[Any], Optional[tuple]]":
+    """The compiled save of ``plan`` (see the module's docs). ``changed``
+    is the adapter's own set: a part that is not SAME adds its name."""
+    ns: Dict[str, Any] = {"SAME": SAME, "_ARRAY": _ARRAY, "ndarray": _ndarray, "is_": is_, "mark": changed.add}
+    src = ["def save(values):"]
+    quiet = [e for e in plan.entries if e not in plan.loud]
+    if quiet:
+        tests = []
+        for i, n, _ in quiet:
+            ns[f"q{i}"] = objects[n]
+            tests.append(f"values[{n!r}] is q{i}")
+        src.append(f"    if not ({' and '.join(tests)}):")
+        src.append("        return None")
+    parts = ["SAME"] * plan.size
+    for i, n, part_of in plan.loud:
+        ref: Any = reference[n]
+        ns[f"part{i}"] = part_of
+        ns[f"ref{i}"] = ref
+        src.append(f"    v = values[{n!r}]")
+        if _is_array(ref):
+            # Frozen as freeze_array would, its dtype the reference's.
+            ns[f"dtype{i}"], ns[f"shape{i}"], ns[f"data{i}"] = ref[1], ref[2], ref[3]
+            src += [
+                f"    if type(v) is ndarray and v.dtype is dtype{i}:",
+                "        data = v.tobytes()",
+                "        shape = v.shape",
+                f"        p{i} = SAME if data == data{i} and shape == shape{i} else (_ARRAY, dtype{i}, shape, data)",
+                "    else:",
+                f"        p{i} = part{i}(v)",
+            ]
+        elif type(ref) in _BARE:
+            ns[f"kind{i}"] = type(ref)
+            src += [
+                f"    if v is ref{i}:",
+                f"        p{i} = SAME",
+                f"    elif type(v) is kind{i}:",
+                f"        p{i} = SAME if v == ref{i} else v",
+                "    else:",
+                f"        p{i} = part{i}(v)",
+            ]
+        elif _is_bool(ref):
+            ns[f"atom{i}"], ns[f"other{i}"], ns[f"frozen_other{i}"] = ref[2], not ref[2], (_ATOM, bool, not ref[2])
+            src += [
+                f"    if v is atom{i}:",
+                f"        p{i} = SAME",
+                f"    elif v is other{i}:",
+                f"        p{i} = frozen_other{i}",
+                "    else:",
+                f"        p{i} = part{i}(v)",
+            ]
+        elif n not in changed and _array_dict(thaw(ref)):
+            # A constant table of arrays, looked at on every save (a step may
+            # change one in place): its keys the very objects, in order, and
+            # each array's dtype, shape and bytes as at the reset (the
+            # reference's: the dict itself may have changed since); anything
+            # else the part function's way.
+            value = thaw(ref)
+            keys = list(value)
+            ns[f"keys{i}"] = tuple(keys)
+            tests = [f"type(v) is dict and len(v) == {len(keys)} and all(map(is_, v, keys{i}))"]
+            src.append(f"    if {tests[0]}:")
+            names = [f"x{i}_{k}" for k in range(len(keys))]
+            src.append(f"        {', '.join(names)}{',' if len(names) == 1 else ''} = v.values()")
+            checks = []
+            for k, x in enumerate(value.values()):
+                ns[f"d{i}_{k}"], ns[f"s{i}_{k}"], ns[f"b{i}_{k}"] = x.dtype, x.shape, x.tobytes()
+                checks.append(
+                    f"type({names[k]}) is ndarray and {names[k]}.dtype is d{i}_{k} and {names[k]}.shape == s{i}_{k} "
+                    f"and {names[k]}.tobytes() == b{i}_{k}"
+                )
+            src += [
+                f"        p{i} = SAME if ({' and '.join(checks)}) else part{i}(v)",
+                "    else:",
+                f"        p{i} = part{i}(v)",
+            ]
+        elif n not in changed and type(objects.get(n)) in (set, frozenset) and _plain_set(objects[n]) and _same_set(objects[n], ref):
+            # A constant set of bare items (or tuples of them), its items the
+            # very objects in the order they iterate in (immutable: the
+            # object is its value); anything else the part function's way.
+            ns[f"kind{i}"], ns[f"items{i}"] = type(objects[n]), tuple(objects[n])
+            src += [
+                f"    if type(v) is kind{i} and len(v) == {len(objects[n])} and all(map(is_, v, items{i})):",
+                f"        p{i} = SAME",
+                "    else:",
+                f"        p{i} = part{i}(v)",
+            ]
+        else:
+            src.append(f"    p{i} = part{i}(v)")
+        src += [f"    if p{i} is not SAME:", f"        mark({n!r})"]
+        parts[i] = f"p{i}"
+    src.append(f"    return ({', '.join(parts)}{',' if plan.size == 1 else ''})")
+    return _build(src, ns, "save")
+
+
+def template_cache() -> "Callable[[Hashable], Any]":
+    """A fresh array of a frozen one for one attribute: a copy of a
+    private copy of its value made at its first restore (never handed
+    out, so no step writes into it), looked up by its bytes alone (the
+    caller has matched its dtype and shape)."""
+    templates: Dict[bytes, Any] = {}
+    get = templates.get
+
+    def fresh(frozen: Any) -> Any:
+        template = get(frozen[3])
+        if template is not None:
+            return template.copy()
+        template = thaw(frozen)
+        if template.nbytes > TEMPLATE_BYTES:
+            return template
+        if len(templates) >= TEMPLATES:
+            templates.clear()
+        templates[frozen[3]] = template
+        return template.copy()
+
+    return fresh
+
+
+def restore_function(
+    plan: Any, reference: Dict[str, Hashable], objects: Dict[str, Any], changed: set, thaw_part: Callable[[Any], Any]
+) -> "Optional[Callable[[Any, tuple], bool]]":
+    """The compiled restore of ``plan`` (see the module's docs); None
+    where an attribute it would write is not among the ``changed`` (the
+    plan's loop handles that case). ``thaw_part`` is the generic thaw of
+    a snapshot's part."""
+    if any(n not in changed for _, n in plan.loud_names):
+        return None
+    ns: Dict[str, Any] = {"SAME": SAME, "_ARRAY": _ARRAY, "thaw_part": thaw_part, "thaw": thaw}
+    names = [f"s{i}" for i in range(plan.size)]
+    src = ["def restore(values, snapshot):", f"    {', '.join(names)}{',' if plan.size == 1 else ''} = snapshot"]
+    loud = {i for i, _ in plan.loud_names}
+    still = [(i, n) for i, n in plan.all_names if i not in loud]
+    if still:
+        tests = []
+        for i, n in still:
+            ns[f"o{i}"] = objects[n]
+            tests.append(f"s{i} is SAME and values[{n!r}] is o{i}")
+        src += [
+            "    try:",
+            f"        if not ({' and '.join(tests)}):",
+            "            return False",
+            "    except KeyError:",
+            "        return False",
+        ]
+    for i, n in plan.loud_names:
+        ref: Any = reference[n]
+        src.append(f"    if s{i} is SAME:")
+        if type(ref) is not tuple:
+            ns[f"ref{i}"] = ref
+            src.append(f"        values[{n!r}] = ref{i}")
+        elif _is_array(ref):
+            ns[f"template{i}"] = thaw(ref)
+            src.append(f"        values[{n!r}] = template{i}.copy()")
+        elif len(ref) == 3 and ref[0] is _ATOM and ref[2] is not _NAN and type(ref[2]) is not tuple:
+            ns[f"ref{i}"] = ref[2]
+            src.append(f"        values[{n!r}] = ref{i}")
+        else:
+            ns[f"ref{i}"] = ref
+            src.append(f"        values[{n!r}] = thaw(ref{i})")
+        if _is_array(ref):
+            ns[f"dtype{i}"], ns[f"shape{i}"], ns[f"fresh{i}"] = ref[1], ref[2], template_cache()
+            src += [
+                f"    elif type(s{i}) is tuple and len(s{i}) == 4 and s{i}[0] is _ARRAY and s{i}[1] is dtype{i} and s{i}[2] == shape{i}:",
+                f"        values[{n!r}] = fresh{i}(s{i})",
+            ]
+        src += ["    else:", f"        values[{n!r}] = thaw_part(s{i})"]
+    src.append("    return True")
+    return _build(src, ns, "restore")
