@@ -8,10 +8,9 @@ through the attribute's part function (save) or the generic thaw
 (restore), so the compiled functions give exactly what the plan's loop
 gives; they only make the common case cheap.
 
-``save_function(plan)`` returns ``f(values)``, the snapshot of the
-instance dict ``values``, or None where an attribute settled by identity
-is no longer its object (the caller then goes through every attribute).
-``restore_function(plan, thaw_part)`` returns ``f(values, snapshot)``,
+``save_function(plan, ...)`` returns ``f(values)``, the snapshot of the
+instance dict ``values``.
+``restore_function(plan, ...)`` returns ``f(values, snapshot)``,
 True once it has restored, False where the attributes never changed are
 not as it expects (the caller then goes through every attribute)."""
 
@@ -19,7 +18,7 @@ from __future__ import annotations
 
 from operator import is_
 from types import CodeType
-from typing import Any, Callable, Dict, Hashable, List, Optional
+from typing import Any, Callable, Dict, Hashable, List, Optional, Tuple
 
 import numpy as np
 
@@ -75,26 +74,22 @@ def _build(source: List[str], namespace: Dict[str, Any], name: str) -> Any:
     return namespace[name]
 
 
-def save_function(plan: Any, reference: Dict[str, Hashable], objects: Dict[str, Any], changed: set) -> "Callable[[Any], Optional[tuple]]":
+def save_function(plan: Any, reference: Dict[str, Hashable], objects: Dict[str, Any], changed: set) -> "Callable[[Any], tuple]":
     """The compiled save of ``plan`` (see the module's docs). ``changed``
     is the adapter's own set: a part that is not SAME adds its name."""
     ns: Dict[str, Any] = {"SAME": SAME, "_ARRAY": _ARRAY, "ndarray": _ndarray, "is_": is_, "mark": changed.add}
     src = ["def save(values):"]
-    quiet = [e for e in plan.entries if e not in plan.loud]
-    if quiet:
-        tests = []
-        for i, n, _ in quiet:
-            ns[f"q{i}"] = objects[n]
-            tests.append(f"values[{n!r}] is q{i}")
-        src.append(f"    if not ({' and '.join(tests)}):")
-        src.append("        return None")
-    parts = ["SAME"] * plan.size
-    for i, n, part_of in plan.loud:
+    loud = {e[0] for e in plan.loud}
+    for i, n, part_of in plan.entries:
         ref: Any = reference[n]
         ns[f"part{i}"] = part_of
         ns[f"ref{i}"] = ref
         src.append(f"    v = values[{n!r}]")
-        if _is_array(ref):
+        if i not in loud:
+            # Never changed, immutable: still the very object, its value.
+            ns[f"q{i}"] = objects[n]
+            src += [f"    if v is q{i}:", f"        p{i} = SAME", "    else:", f"        p{i} = part{i}(v)"]
+        elif _is_array(ref):
             # Frozen as freeze_array would, its dtype the reference's.
             ns[f"dtype{i}"], ns[f"shape{i}"], ns[f"data{i}"] = ref[1], ref[2], ref[3]
             src += [
@@ -132,12 +127,8 @@ def save_function(plan: Any, reference: Dict[str, Hashable], objects: Dict[str, 
             # reference's: the dict itself may have changed since); anything
             # else the part function's way.
             value = thaw(ref)
-            keys = list(value)
-            ns[f"keys{i}"] = tuple(keys)
-            tests = [f"type(v) is dict and len(v) == {len(keys)} and all(map(is_, v, keys{i}))"]
-            src.append(f"    if {tests[0]}:")
-            names = [f"x{i}_{k}" for k in range(len(keys))]
-            src.append(f"        {', '.join(names)}{',' if len(names) == 1 else ''} = v.values()")
+            ns[f"keys{i}"] = tuple(value)
+            names = [f"x{i}_{k}" for k in range(len(value))]
             checks = []
             for k, x in enumerate(value.values()):
                 ns[f"d{i}_{k}"], ns[f"s{i}_{k}"], ns[f"b{i}_{k}"] = x.dtype, x.shape, x.tobytes()
@@ -146,34 +137,58 @@ def save_function(plan: Any, reference: Dict[str, Hashable], objects: Dict[str, 
                     f"and {names[k]}.tobytes() == b{i}_{k}"
                 )
             src += [
+                f"    if type(v) is dict and len(v) == {len(value)} and all(map(is_, v, keys{i})):",
+                f"        {', '.join(names)}{',' if len(names) == 1 else ''} = v.values()",
                 f"        p{i} = SAME if ({' and '.join(checks)}) else part{i}(v)",
                 "    else:",
                 f"        p{i} = part{i}(v)",
             ]
         elif n not in changed and type(objects.get(n)) in (set, frozenset) and _plain_set(objects[n]) and _same_set(objects[n], ref):
-            # A constant set of bare items (or tuples of them), its items the
-            # very objects in the order they iterate in (immutable: the
-            # object is its value); anything else the part function's way.
+            # A constant set of bare items (or tuples of them): immutable
+            # items, so holding the very objects, as many, means holding
+            # its items. Checked against the order they iterate in at the
+            # reset, then against the order of a set found equal before
+            # (another environment's, by its id: the items' identity is what
+            # is checked, so an id reused is harmless); anything else the
+            # part function's way, and a set it finds equal remembered.
             ns[f"kind{i}"], ns[f"items{i}"] = type(objects[n]), tuple(objects[n])
+            ns[f"seen{i}"], ns[f"never{i}"] = {}, (object(),) * len(objects[n])
+            ns["learn"], ns["id"] = _learn, id
             src += [
-                f"    if type(v) is kind{i} and len(v) == {len(objects[n])} and all(map(is_, v, items{i})):",
+                f"    if type(v) is kind{i} and len(v) == {len(objects[n])} and (all(map(is_, v, items{i})) or all(map(is_, v, seen{i}.get(id(v), never{i})))):",
                 f"        p{i} = SAME",
                 "    else:",
                 f"        p{i} = part{i}(v)",
+                f"        if p{i} is SAME:",
+                f"            learn(seen{i}, v, kind{i})",
             ]
         else:
             src.append(f"    p{i} = part{i}(v)")
         src += [f"    if p{i} is not SAME:", f"        mark({n!r})"]
-        parts[i] = f"p{i}"
+    parts = [f"p{i}" for i in range(plan.size)]
     src.append(f"    return ({', '.join(parts)}{',' if plan.size == 1 else ''})")
     return _build(src, ns, "save")
 
 
-def template_cache() -> "Callable[[Hashable], Any]":
-    """A fresh array of a frozen one for one attribute: a copy of a
-    private copy of its value made at its first restore (never handed
-    out, so no step writes into it), looked up by its bytes alone (the
-    caller has matched its dtype and shape)."""
+#: Most orders of equal sets remembered per attribute (then they start over).
+_MOST_SEEN = 64
+
+
+def _learn(seen: Dict[int, tuple], value: Any, kind: type) -> None:
+    """Remembers the order of a set found to freeze to its reference (its
+    items bare atoms or tuples of them, so immutable)."""
+    if type(value) is kind and _plain_set(value):
+        if len(seen) >= _MOST_SEEN:
+            seen.clear()
+        seen[id(value)] = tuple(value)
+
+
+def template_cache() -> "Tuple[Callable[[bytes], Any], Callable[[Hashable], Any]]":
+    """For one attribute, (the private copy of a frozen array's value by
+    its bytes, or None; a fresh array of a frozen one). The private copy
+    is made at the value's first restore and never handed out (so no step
+    writes into it), looked up by the bytes alone (the caller has matched
+    the dtype and shape); restore hands out copies of it."""
     templates: Dict[bytes, Any] = {}
     get = templates.get
 
@@ -189,7 +204,7 @@ def template_cache() -> "Callable[[Hashable], Any]":
         templates[frozen[3]] = template
         return template.copy()
 
-    return fresh
+    return get, fresh
 
 
 def restore_function(
@@ -201,7 +216,7 @@ def restore_function(
     a snapshot's part."""
     if any(n not in changed for _, n in plan.loud_names):
         return None
-    ns: Dict[str, Any] = {"SAME": SAME, "_ARRAY": _ARRAY, "thaw_part": thaw_part, "thaw": thaw}
+    ns: Dict[str, Any] = {"SAME": SAME, "_ARRAY": _ARRAY, "_ATOM": _ATOM, "thaw_part": thaw_part, "thaw": thaw}
     names = [f"s{i}" for i in range(plan.size)]
     src = ["def restore(values, snapshot):", f"    {', '.join(names)}{',' if plan.size == 1 else ''} = snapshot"]
     loud = {i for i, _ in plan.loud_names}
@@ -234,11 +249,18 @@ def restore_function(
             ns[f"ref{i}"] = ref
             src.append(f"        values[{n!r}] = thaw(ref{i})")
         if _is_array(ref):
-            ns[f"dtype{i}"], ns[f"shape{i}"], ns[f"fresh{i}"] = ref[1], ref[2], template_cache()
+            ns[f"dtype{i}"], ns[f"shape{i}"] = ref[1], ref[2]
+            ns[f"copy{i}"], ns[f"fresh{i}"] = template_cache()
             src += [
                 f"    elif type(s{i}) is tuple and len(s{i}) == 4 and s{i}[0] is _ARRAY and s{i}[1] is dtype{i} and s{i}[2] == shape{i}:",
-                f"        values[{n!r}] = fresh{i}(s{i})",
+                f"        t = copy{i}(s{i}[3])",
+                f"        values[{n!r}] = t.copy() if t is not None else fresh{i}(s{i})",
             ]
+        elif type(ref) in _BARE:
+            # Another bare atom is itself.
+            src += [f"    elif type(s{i}) is not tuple:", f"        values[{n!r}] = s{i}"]
+        elif _is_bool(ref):
+            src += [f"    elif type(s{i}) is tuple and len(s{i}) == 3 and s{i}[0] is _ATOM and s{i}[1] is bool:", f"        values[{n!r}] = s{i}[2]"]
         src += ["    else:", f"        values[{n!r}] = thaw_part(s{i})"]
     src.append("    return True")
     return _build(src, ns, "restore")

@@ -29,15 +29,16 @@ def getter(keys: Sequence[Any]) -> "Optional[Callable[[Any], Tuple[Any, ...]]]":
 
 class Plan:
     """How :meth:`AttributeAdapter.save` and ``restore`` go through the
-    attributes, given those changed so far. An attribute never changed is
-    most often still the very object it was: save settles all of those of
-    immutable kinds with one identity check (a step that changed one made
-    a new object), restore all of them with one (and their parts of the
-    snapshot with another); the attributes that change, or might in place,
-    are checked one by one."""
+    attributes, given those changed so far, and the save and restore
+    compiled for it (:mod:`rlsp.simulators._compiled`). An attribute never
+    changed is most often still the very object it was: save settles each
+    of those of immutable kinds by identity (a step that changed one made
+    a new object), restore all of them together (and their parts of the
+    snapshot with them); the attributes that change, or might in place,
+    are checked by value."""
 
     __slots__ = (
-        "size", "changed", "entries", "loud", "quiet_get", "quiet_objects",
+        "size", "changed", "entries", "loud",
         "all_names", "loud_names", "still_parts", "sames", "still_get", "still_objects", "save", "restore",
     )
 
@@ -45,11 +46,10 @@ class Plan:
         self.size = len(names)
         self.changed = len(changed)
         self.entries = tuple((i, n, parts[n]) for i, n in enumerate(names))
-        # save: never changed, immutable, still held (by identity) in bulk.
+        # save: the attributes not settled by identity (the others never
+        # changed, immutable, and still the very object they were).
         quiet = [e for e in self.entries if e[1] not in changed and e[1] in objects and immutable(objects[e[1]])]
         self.loud = tuple(e for e in self.entries if e not in quiet)
-        self.quiet_get = getter([e[1] for e in quiet])
-        self.quiet_objects = tuple(objects[e[1]] for e in quiet)
         # restore: every attribute never changed (of any kind: one SAME in
         # the snapshot and still the object it was is left as it is).
         still = [(i, n) for i, n in enumerate(names) if n not in changed and n in objects]

@@ -295,17 +295,7 @@ class AttributeAdapter:
         if plan is None or plan.changed != len(changed):
             plan = self._replan()
         try:
-            fast = plan.save(values)
-            if fast is not None:
-                return fast
-            # An attribute settled by identity is no longer its object:
-            # every one through its part function.
-            out: List[Hashable] = [SAME] * plan.size
-            for i, n, part_of in plan.entries:
-                part = part_of(values[n])
-                if part is not SAME:
-                    changed.add(n)
-                    out[i] = part
+            return plan.save(values)
         except KeyError as e:
             raise InvalidInputError(
                 f"{type(u).__name__} has no attribute {e.args[0]!r} now (it had one at the reset); "
@@ -316,7 +306,6 @@ class AttributeAdapter:
             for n in self._names:
                 self._freeze(u, n, values[n])
             raise
-        return tuple(out)
 
     def _slow_part(self, n: str, value: Any, ref: Hashable) -> Hashable:
         """An attribute's part of a snapshot where its fast check was unsure:
