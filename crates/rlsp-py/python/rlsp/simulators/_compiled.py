@@ -180,7 +180,8 @@ def _learn(seen: Dict[int, tuple], value: Any, kind: type) -> None:
     if type(value) is kind and _plain_set(value):
         if len(seen) >= _MOST_SEEN:
             seen.clear()
-        seen[id(value)] = tuple(value)
+        items: Any = value
+        seen[id(value)] = tuple(items)
 
 
 def template_cache() -> "Tuple[Callable[[bytes], Any], Callable[[Hashable], Any]]":

@@ -119,8 +119,10 @@ class Enumeration:
             t = type(env.unwrapped)
         except AttributeError:
             raise InvalidInputError(f"env must be a Gymnasium environment, got {type(env).__name__}") from None
-        checked = self.__dict__.setdefault("_checked", set())
-        if t in checked:
+        checked = self.__dict__.get("_checked")
+        if checked is None:
+            checked = self.__dict__["_checked"] = set()
+        elif t in checked:
             return  # once per class: state_index runs on every step of a RewardWrapper
         want = getattr(self, "env_class", None)
         if want is not None and env_class(env) != want:
