@@ -26,12 +26,13 @@ snapshot: a ``self.clock = 0`` counting ticks is state), and callables. An attri
 the reset (a dict of action directions, a map) is kept as one shared marker,
 so constants neither enlarge a snapshot nor make equal states differ.
 
-A save costs little more than the attributes it must look at: each
-attribute has a check specialised at the reset on what it held (an
-immutable value by identity, an array by its bytes, a set of constants item
-by item), the attributes never yet changed and of immutable kinds are
-settled together by one identity check, and a restore writes only the
-attributes that have changed or are no longer the object they were. Every
+A save costs little more than the attributes it must look at: save and
+restore are compiled for the attributes and what each held at the reset
+(:mod:`rlsp.simulators._compiled`: an immutable value by identity, an
+array by its dtype, shape and bytes, a table of arrays and a set of
+constants item by item, each inline), the attributes never yet changed
+and of immutable kinds are settled by identity, and a restore writes only
+the attributes that have changed or are no longer the object they were. Every
 attribute is still looked at on every save: a constant changed in place (a
 dict's array, a set's item) makes a state of its own. Naming the state
 attributes (``attributes=[...]``) leaves the constants out altogether.
