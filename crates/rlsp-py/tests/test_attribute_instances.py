@@ -120,3 +120,108 @@ def test_a_restore_copies_the_arrays_it_writes():
         assert a.pos is not b.pos and np.array_equal(a.pos, b.pos)
         a.pos += 1  # in place: b and the MDP's snapshot keep their value
         assert mdp.state_index(b) == moved
+
+
+class Counter(gym.Env):
+    """A counter 0..3 under an attribute name given (any string of
+    ``__dict__``), and a constant under another."""
+
+    metadata = {"render_modes": []}
+
+    def __init__(self, name):
+        self.observation_space = spaces.Discrete(4)
+        self.action_space = spaces.Discrete(2)
+        self.name = name
+        self.other = 0
+
+    def reset(self, *, seed=None, options=None):
+        super().reset(seed=seed)
+        self.__dict__[self.name] = 0
+        return 0, {}
+
+    def step(self, action):
+        self.__dict__[self.name] = min(self.__dict__[self.name] + int(action), 3)
+        return self.__dict__[self.name], 0.0, False, False, {}
+
+
+def count(env):
+    u = env.unwrapped
+    return [float(u.__dict__[u.name])]
+
+
+@pytest.mark.parametrize("name", ["two words", "quote's \"and\"\nnewline \\", "x']; raise SystemExit #", "\ud800", "1"])
+def test_an_attribute_named_by_any_string_is_state(name):
+    env = Counter(name)
+    env.reset(seed=0)
+    mdp = rlsp.TabularMdp.from_gymnasium(env, count, deterministic=True)
+    assert mdp.n_states == 4
+    assert sorted(mdp.features[:, 0]) == [0.0, 1.0, 2.0, 3.0]
+    for i in range(4):
+        mdp.restore(env, i)
+        assert mdp.state_index(env) == i
+
+
+class Sly(str):
+    """A name whose repr is not its own literal (the save and restore
+    compiled for it must use the name itself, never its repr)."""
+
+    def __repr__(self):
+        return "'other'"
+
+
+def test_a_named_attribute_of_a_str_subclass_is_looked_up_as_itself():
+    env = Counter("pos")
+    env.reset(seed=0)
+    adapter = AttributeAdapter(attributes=[Sly("pos")])
+    mdp = rlsp.TabularMdp.from_gymnasium(env, count, deterministic=True, adapter=adapter)
+    assert mdp.n_states == 4
+    for i in range(4):
+        mdp.restore(env, i)
+        assert env.unwrapped.other == 0
+        assert mdp.state_index(env) == i
+
+
+class Stretch(gym.Env):
+    """An array moved in place and, by action 1, replaced with one of
+    another shape (its bytes those of the old one, repeated)."""
+
+    metadata = {"render_modes": []}
+
+    def __init__(self):
+        self.observation_space = spaces.Discrete(8)
+        self.action_space = spaces.Discrete(2)
+
+    def reset(self, *, seed=None, options=None):
+        super().reset(seed=seed)
+        self.pos = np.array([0])
+        return 0, {}
+
+    def step(self, action):
+        if action == 1 and self.pos.shape == (1,):
+            self.pos = np.array([self.pos[0], self.pos[0]])
+        elif self.pos[0] < 2:
+            self.pos += 1
+        return 0, 0.0, False, False, {}
+
+
+def test_an_array_replaced_by_one_of_another_shape_is_another_state():
+    env = Stretch()
+    env.reset(seed=0)
+    mdp = rlsp.TabularMdp.from_gymnasium(env, lambda e: [float(e.unwrapped.pos.sum())], deterministic=True)
+    assert mdp.n_states == 6  # [0], [1], [2], [0 0], [1 1], [2 2]
+    shapes = []
+    for i in range(mdp.n_states):
+        mdp.restore(env, i)
+        shapes.append(env.unwrapped.pos.shape)
+        assert mdp.state_index(env) == i
+    assert sorted(shapes) == [(1,)] * 3 + [(2,)] * 3
+
+
+def test_a_key_added_to_a_table_of_directions_is_another_state():
+    env = fresh_room()
+    mdp = rlsp.TabularMdp.from_gymnasium(env, features, deterministic=True)
+    env.directions[4] = np.array([0, 0])
+    with pytest.raises(UnknownStateError, match="directions="):
+        mdp.state_index(env)
+    del env.directions[4]
+    assert mdp.state_index(env) == 0

@@ -12,7 +12,14 @@ gives; they only make the common case cheap.
 instance dict ``values``.
 ``restore_function(plan, ...)`` returns ``f(values, snapshot)``,
 True once it has restored, False where the attributes never changed are
-not as it expects (the caller then goes through every attribute)."""
+not as it expects (the caller then goes through every attribute).
+
+The source holds no value of the environment's: every reference, object
+and check is a name of the function's namespace, and an attribute's name
+is the literal of it (its repr, for an exact str) or, for a str subclass,
+a name of the namespace too (its repr is its own code). So a source's
+compiled code serves every plan with that source, whatever their
+constants (``_CODE`` is keyed by the source alone)."""
 
 from __future__ import annotations
 
@@ -63,6 +70,17 @@ def _same_set(value: Any, ref: Any) -> bool:
     return type(ref) is tuple and len(ref) == 3 and ref[0] is _SET and ref[1] == (type(value) is set) and frozenset(value) == ref[2]
 
 
+def _key(ns: Dict[str, Any], i: int, n: str) -> str:
+    """The source of attribute ``i``'s key ``n``: a literal where it is
+    exactly a str (a str's repr is a literal of it, whatever it holds:
+    quotes, newlines, code), else a constant of the namespace (a str
+    subclass's repr is its own code, not its value's literal)."""
+    if type(n) is str:
+        return repr(n)
+    ns[f"name{i}"] = n
+    return f"name{i}"
+
+
 def _build(source: List[str], namespace: Dict[str, Any], name: str) -> Any:
     text = "\n".join(source)
     code = _CODE.get(text)
@@ -84,7 +102,8 @@ def save_function(plan: Any, reference: Dict[str, Hashable], objects: Dict[str, 
         ref: Any = reference[n]
         ns[f"part{i}"] = part_of
         ns[f"ref{i}"] = ref
-        src.append(f"    v = values[{n!r}]")
+        key = _key(ns, i, n)
+        src.append(f"    v = values[{key}]")
         if i not in loud:
             # Never changed, immutable: still the very object, its value.
             ns[f"q{i}"] = objects[n]
@@ -164,7 +183,7 @@ def save_function(plan: Any, reference: Dict[str, Hashable], objects: Dict[str, 
             ]
         else:
             src.append(f"    p{i} = part{i}(v)")
-        src += [f"    if p{i} is not SAME:", f"        mark({n!r})"]
+        src += [f"    if p{i} is not SAME:", f"        mark({key})"]
     parts = [f"p{i}" for i in range(plan.size)]
     src.append(f"    return ({', '.join(parts)}{',' if plan.size == 1 else ''})")
     return _build(src, ns, "save")
@@ -226,7 +245,7 @@ def restore_function(
         tests = []
         for i, n in still:
             ns[f"o{i}"] = objects[n]
-            tests.append(f"s{i} is SAME and values[{n!r}] is o{i}")
+            tests.append(f"s{i} is SAME and values[{_key(ns, i, n)}] is o{i}")
         src += [
             "    try:",
             f"        if not ({' and '.join(tests)}):",
@@ -236,32 +255,33 @@ def restore_function(
         ]
     for i, n in plan.loud_names:
         ref: Any = reference[n]
+        key = _key(ns, i, n)
         src.append(f"    if s{i} is SAME:")
         if type(ref) is not tuple:
             ns[f"ref{i}"] = ref
-            src.append(f"        values[{n!r}] = ref{i}")
+            src.append(f"        values[{key}] = ref{i}")
         elif _is_array(ref):
             ns[f"template{i}"] = thaw(ref)
-            src.append(f"        values[{n!r}] = template{i}.copy()")
+            src.append(f"        values[{key}] = template{i}.copy()")
         elif len(ref) == 3 and ref[0] is _ATOM and ref[2] is not _NAN and type(ref[2]) is not tuple:
             ns[f"ref{i}"] = ref[2]
-            src.append(f"        values[{n!r}] = ref{i}")
+            src.append(f"        values[{key}] = ref{i}")
         else:
             ns[f"ref{i}"] = ref
-            src.append(f"        values[{n!r}] = thaw(ref{i})")
+            src.append(f"        values[{key}] = thaw(ref{i})")
         if _is_array(ref):
             ns[f"dtype{i}"], ns[f"shape{i}"] = ref[1], ref[2]
             ns[f"copy{i}"], ns[f"fresh{i}"] = template_cache()
             src += [
                 f"    elif type(s{i}) is tuple and len(s{i}) == 4 and s{i}[0] is _ARRAY and s{i}[1] is dtype{i} and s{i}[2] == shape{i}:",
                 f"        t = copy{i}(s{i}[3])",
-                f"        values[{n!r}] = t.copy() if t is not None else fresh{i}(s{i})",
+                f"        values[{key}] = t.copy() if t is not None else fresh{i}(s{i})",
             ]
         elif type(ref) in _BARE:
             # Another bare atom is itself.
-            src += [f"    elif type(s{i}) is not tuple:", f"        values[{n!r}] = s{i}"]
+            src += [f"    elif type(s{i}) is not tuple:", f"        values[{key}] = s{i}"]
         elif _is_bool(ref):
-            src += [f"    elif type(s{i}) is tuple and len(s{i}) == 3 and s{i}[0] is _ATOM and s{i}[1] is bool:", f"        values[{n!r}] = s{i}[2]"]
-        src += ["    else:", f"        values[{n!r}] = thaw_part(s{i})"]
+            src += [f"    elif type(s{i}) is tuple and len(s{i}) == 3 and s{i}[0] is _ATOM and s{i}[1] is bool:", f"        values[{key}] = s{i}[2]"]
+        src += ["    else:", f"        values[{key}] = thaw_part(s{i})"]
     src.append("    return True")
     return _build(src, ns, "restore")
