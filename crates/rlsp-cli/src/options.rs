@@ -17,11 +17,15 @@ pub fn spell(text: &str) -> String {
 }
 
 /// An error's message as the command line shows it: a library error's
-/// options written as flags, any other error as it is.
+/// options written as flags (the core's too, where a cause is one), any
+/// other error as it is.
 pub fn message(err: &(dyn std::error::Error + 'static)) -> String {
-    match err.downcast_ref::<rlsp::RlspError>() {
-        Some(e) => e.render(&FLAGS),
-        None => err.to_string(),
+    if let Some(e) = err.downcast_ref::<rlsp::RlspError>() {
+        e.render(&FLAGS)
+    } else if let Some(e) = err.downcast_ref::<rlsp::CoreError>() {
+        e.render(&FLAGS)
+    } else {
+        err.to_string()
     }
 }
 
@@ -194,10 +198,8 @@ pub fn rlsp_options(
 /// A library error about the seed, said of `--seeds` when that is what was
 /// typed (each of its runs sets the seed).
 pub fn seeds_error(e: rlsp::RlspError, args: &InferArgs) -> anyhow::Error {
-    match &e {
-        rlsp::RlspError::BadOption {
-            option: Opt::Seed, ..
-        } if args.seeds.is_some() => {
+    match e.option() {
+        Some(Opt::Seed) if args.seeds.is_some() => {
             anyhow::anyhow!("{}", e.render(&FLAGS).replacen("--seed ", "--seeds ", 1))
         }
         _ => e.into(),

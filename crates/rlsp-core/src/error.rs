@@ -1,31 +1,24 @@
-//! The library's one error type.
+//! The core's one error type: numerical faults and bad inputs to its
+//! computations, nothing else.
+//!
+//! Errors about what the core never sees belong to the `rlsp` library's
+//! own error type, which holds a [`CoreError`] for everything here, its
+//! message unchanged.
 
 use crate::option::{Opt, Spelling};
 use std::fmt;
 use thiserror::Error;
 
-/// Everything that can go wrong in `rlsp`, one variant per rule.
+/// Everything that can go wrong in a computation of the core, one variant
+/// per rule: a number out of range or not finite, an option that does not
+/// fit, a state, distribution or MDP that is not one, a budget exceeded, a
+/// posterior that cannot be computed or sampled.
 ///
 /// Messages are lower case, name the offending parameter and say what was
 /// expected, so the binary can print them as they are.
 #[derive(Debug, Clone, PartialEq, Error)]
 #[non_exhaustive]
-pub enum RlspError {
-    /// A problem name that is not one of the built-in problems.
-    #[error(
-        "unknown problem `{name}`{}; valid names: {}",
-        suggestion.as_ref().map_or(String::new(), |s| format!(" (did you mean `{s}`?)")),
-        valid.join(", ")
-    )]
-    UnknownProblem {
-        /// The name that was asked for.
-        name: String,
-        /// The valid name nearest to it, if one is close.
-        suggestion: Option<String>,
-        /// Every valid name.
-        valid: Vec<String>,
-    },
-
+pub enum CoreError {
     /// A parameter vector whose length does not match the number of features.
     #[error("theta has {got} entries but the problem has {expected} features ({})", names.join(", "))]
     ThetaLength {
@@ -60,7 +53,7 @@ pub enum RlspError {
     /// ([`crate::memory`]).
     #[error("{what} would need about {estimate}, more than {budget}; {advice}, or raise the budget ({})", Opt::MaxMemory)]
     MemoryBudget {
-        /// What would be allocated ("the MDP of room/grid-64-8").
+        /// What would be allocated ("a 100-step policy on 4096 states").
         what: String,
         /// The estimate, in words ("1.50 GB").
         estimate: String,
@@ -100,7 +93,7 @@ pub enum RlspError {
         /// Which observation, from 0.
         index: usize,
         /// What is wrong with it.
-        source: Box<RlspError>,
+        source: Box<CoreError>,
     },
 
     /// No trajectory of the given length can end in the observed state.
@@ -146,26 +139,10 @@ pub enum RlspError {
         reason: String,
     },
 
-    /// An environment specification that cannot be built.
-    #[error("invalid {env} specification: {reason}")]
-    InvalidSpec {
-        /// Environment kind ("room", "apples").
-        env: &'static str,
-        /// What is wrong.
-        reason: String,
-    },
-
     /// A combination of settings a computation cannot work with.
     #[error("{reason}")]
     Unsupported {
         /// What does not go together, and what to use instead.
-        reason: String,
-    },
-
-    /// A written theta that cannot be read (see `rlsp::theta::parse_theta`).
-    #[error("{reason}")]
-    BadTheta {
-        /// What is wrong, and how to fix it.
         reason: String,
     },
 
@@ -196,13 +173,6 @@ pub enum RlspError {
         norm: f64,
     },
 
-    /// Evaluation needs theta_true and the problem has none.
-    #[error("problem `{problem}` has no true reward theta_true; evaluation scores against it, so give one")]
-    MissingTrueReward {
-        /// The problem's name.
-        problem: String,
-    },
-
     /// A sampler chain that kept its first draw throughout: every
     /// trajectory diverged or was rejected, so its draws say nothing.
     #[error(
@@ -227,7 +197,7 @@ pub enum RlspError {
     },
 }
 
-/// What is wrong with an option ([`RlspError::BadOption`]).
+/// What is wrong with an option ([`CoreError::BadOption`]).
 #[derive(Debug, Clone, PartialEq)]
 #[non_exhaustive]
 pub enum OptionProblem {
@@ -248,7 +218,7 @@ pub enum OptionProblem {
         other: Opt,
     },
     /// What is wrong with the value given, in words that follow the
-    /// option ("`theta_alice` runs/a.json: no such file; ...").
+    /// option (after `` `seed` ``, "1.5: not a whole number").
     Said {
         /// The words.
         what: String,
@@ -308,30 +278,30 @@ impl OptionProblem {
     }
 }
 
-impl RlspError {
+impl CoreError {
     /// The message with every option it names written in a front end's
     /// `spelling` (`--prior-std`, `prior_std=`): a bad option's from its
     /// fields, the few whose advice names options by
     /// [`Spelling::respell`], and every other as `Display` writes it (the
     /// library's own words), so that a user's text quoted in a message (a
-    /// feature named `steps`, a file's field) stays as it was.
+    /// feature named `steps`) stays as it was.
     pub fn render(&self, spelling: &Spelling) -> String {
         match self {
-            RlspError::BadOption { option, problem } => problem.message_in(*option, spelling),
-            RlspError::Observation { index, source } => {
+            CoreError::BadOption { option, problem } => problem.message_in(*option, spelling),
+            CoreError::Observation { index, source } => {
                 format!("observation {index}: {}", source.render(spelling))
             }
-            RlspError::Unsupported { .. }
-            | RlspError::StuckChain { .. }
-            | RlspError::MemoryBudget { .. } => spelling.respell(&self.to_string()),
+            CoreError::Unsupported { .. }
+            | CoreError::StuckChain { .. }
+            | CoreError::MemoryBudget { .. } => spelling.respell(&self.to_string()),
             other => other.to_string(),
         }
     }
 }
 
-/// A [`RlspError::BadOption`] for a value `option` cannot take.
-pub fn invalid(option: Opt, expected: impl Into<String>, got: impl fmt::Display) -> RlspError {
-    RlspError::BadOption {
+/// A [`CoreError::BadOption`] for a value `option` cannot take.
+pub fn invalid(option: Opt, expected: impl Into<String>, got: impl fmt::Display) -> CoreError {
+    CoreError::BadOption {
         option,
         problem: OptionProblem::Invalid {
             expected: expected.into(),
@@ -340,20 +310,10 @@ pub fn invalid(option: Opt, expected: impl Into<String>, got: impl fmt::Display)
     }
 }
 
-/// A [`RlspError::BadOption`] whose words, which follow the option's name,
-/// say what is wrong with its value, naming other options in backticks
-/// ([`OptionProblem::Advice`]).
-pub fn said(option: Opt, what: impl Into<String>) -> RlspError {
-    RlspError::BadOption {
-        option,
-        problem: OptionProblem::Advice { what: what.into() },
-    }
-}
-
-/// A [`RlspError::BadOption`] for `option` given with `other` set to
+/// A [`CoreError::BadOption`] for `option` given with `other` set to
 /// `value` (empty: given at all), where it does nothing.
-pub fn not_applicable(option: Opt, other: Opt, value: &str, applies: &'static str) -> RlspError {
-    RlspError::BadOption {
+pub fn not_applicable(option: Opt, other: Opt, value: &str, applies: &'static str) -> CoreError {
+    CoreError::BadOption {
         option,
         problem: OptionProblem::NotApplicable {
             other,
@@ -364,13 +324,13 @@ pub fn not_applicable(option: Opt, other: Opt, value: &str, applies: &'static st
 }
 
 /// Shorthand for results of this crate.
-pub type Result<T, E = RlspError> = std::result::Result<T, E>;
+pub type Result<T, E = CoreError> = std::result::Result<T, E>;
 
-/// Returns `value` if it is finite, otherwise a [`RlspError::NonFinite`].
+/// Returns `value` if it is finite, otherwise a [`CoreError::NonFinite`].
 pub fn finite(what: &'static str, value: f64) -> Result<f64> {
     if value.is_finite() {
         Ok(value)
     } else {
-        Err(RlspError::NonFinite { what, value })
+        Err(CoreError::NonFinite { what, value })
     }
 }

@@ -17,7 +17,7 @@
 //! let ip = InferenceProblem::new(&mdp, 5, &Initial::Uniform, 4, 1.0, Prior::None)?;
 //! let lg = ip.log_likelihood_gradient(&[0.5, -0.5], Default::default())?;
 //! assert!(lg.log_likelihood < 0.0 && lg.gradient.len() == 2);
-//! # Ok::<(), rlsp_core::RlspError>(())
+//! # Ok::<(), rlsp_core::CoreError>(())
 //! ```
 #![warn(missing_docs)]
 
@@ -38,7 +38,7 @@ mod simd_math;
 #[cfg(any(test, feature = "testing"))]
 pub mod testing;
 
-pub use error::{OptionProblem, Result, RlspError};
+pub use error::{CoreError, OptionProblem, Result};
 pub use mdp::TabularMdp;
 pub use option::Opt;
 

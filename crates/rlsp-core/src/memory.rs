@@ -1,6 +1,6 @@
 //! The memory budget: large tables are estimated before they are allocated,
 //! and a computation whose estimate exceeds the budget is refused with
-//! [`RlspError::MemoryBudget`] instead of reaching an allocation failure
+//! [`CoreError::MemoryBudget`] instead of reaching an allocation failure
 //! (which aborts the process) or the OOM killer.
 //!
 //! The budget is one number per process, [`set_max_memory`] (the command
@@ -14,7 +14,7 @@
 //! process, so whether a call passes does not depend on the machine's load
 //! at that moment; where it cannot be read, nothing is refused.
 
-use crate::error::{Result, RlspError};
+use crate::error::{CoreError, Result};
 use std::cell::Cell;
 use std::sync::atomic::{AtomicU64, Ordering};
 
@@ -31,7 +31,7 @@ static MAX_MEMORY: AtomicU64 = AtomicU64::new(0);
 /// memory.
 ///
 /// # Errors
-/// [`RlspError::OutOfRange`] for a budget of 0 bytes (every later
+/// [`CoreError::OutOfRange`] for a budget of 0 bytes (every later
 /// computation would be refused); the budget in force is kept.
 pub fn set_max_memory(bytes: Option<u64>) -> Result<()> {
     let stored = bytes.map_or(Ok(0), check_budget)?;
@@ -42,10 +42,10 @@ pub fn set_max_memory(bytes: Option<u64>) -> Result<()> {
 /// A budget of `bytes`, refused when 0.
 ///
 /// # Errors
-/// [`RlspError::OutOfRange`] for 0.
+/// [`CoreError::OutOfRange`] for 0.
 pub fn check_budget(bytes: u64) -> Result<u64> {
     if bytes == 0 {
-        return Err(RlspError::OutOfRange {
+        return Err(CoreError::OutOfRange {
             what: "memory budget (bytes)",
             bound: "at least 1 (a size such as 100M or 8G)".into(),
             value: 0.0,
@@ -169,11 +169,11 @@ pub(crate) fn machine() -> Option<u64> {
 /// says what to change ("use a shorter horizon").
 ///
 /// # Errors
-/// [`RlspError::MemoryBudget`] naming the estimate, the budget and the
+/// [`CoreError::MemoryBudget`] naming the estimate, the budget and the
 /// advice.
 pub fn check(what: &str, estimate: u128, advice: &str) -> Result<()> {
     match budget() {
-        Some((bytes, source)) if estimate > u128::from(bytes) => Err(RlspError::MemoryBudget {
+        Some((bytes, source)) if estimate > u128::from(bytes) => Err(CoreError::MemoryBudget {
             what: what.to_string(),
             estimate: format_size(estimate),
             budget: format!("{} ({source})", format_size(u128::from(bytes))),
@@ -187,7 +187,7 @@ pub fn check(what: &str, estimate: u128, advice: &str) -> Result<()> {
 /// suffixes are powers of 1024, an optional trailing `B` or `iB` allowed.
 ///
 /// # Errors
-/// [`RlspError::OutOfRange`] for text that is not a positive size.
+/// [`CoreError::OutOfRange`] for text that is not a positive size.
 pub fn parse_size(text: &str) -> Result<u64> {
     let t = text.trim();
     let upper = t.to_ascii_uppercase();
@@ -202,7 +202,7 @@ pub fn parse_size(text: &str) -> Result<u64> {
         Some('T') => (&body[..body.len() - 1], 1 << 40),
         _ => (body, 1),
     };
-    let bad = || RlspError::BadText {
+    let bad = || CoreError::BadText {
         what: "memory size",
         text: t.to_string(),
         expected: "a positive size such as 100M, 8G or 1000000 (bytes)",
@@ -213,7 +213,7 @@ pub fn parse_size(text: &str) -> Result<u64> {
     }
     let bytes = x * scale as f64;
     if !(bytes >= 1.0 && bytes < u64::MAX as f64) {
-        return Err(RlspError::OutOfRange {
+        return Err(CoreError::OutOfRange {
             what: "memory size",
             bound: "at least 1 byte and below 16 EB (a size such as 100M or 8G)".into(),
             value: bytes,

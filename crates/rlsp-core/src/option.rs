@@ -4,7 +4,7 @@
 //! as a front end's text: they write an option as its [`Opt::name`] in
 //! backticks (`` `prior_std` ``, `` `method = spec` ``), and each front end
 //! renders them in its own [`Spelling`] (the command line's `--prior-std`,
-//! the Python package's `prior_std=`): [`crate::RlspError::render`] for an
+//! the Python package's `prior_std=`): [`crate::CoreError::render`] for an
 //! error, [`Spelling::respell`] for a warning. No process-wide setting
 //! decides the wording.
 

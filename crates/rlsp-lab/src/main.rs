@@ -42,9 +42,15 @@ fn main() -> ExitCode {
             // A library error's options as the flags a user types.
             let causes: Vec<String> = err
                 .chain()
-                .map(|c| match c.downcast_ref::<rlsp::RlspError>() {
-                    Some(e) => e.render(&rlsp::options::schema::FLAGS),
-                    None => c.to_string(),
+                .map(|c| {
+                    let flags = &rlsp::options::schema::FLAGS;
+                    if let Some(e) = c.downcast_ref::<rlsp::RlspError>() {
+                        e.render(flags)
+                    } else if let Some(e) = c.downcast_ref::<rlsp::CoreError>() {
+                        e.render(flags)
+                    } else {
+                        c.to_string()
+                    }
                 })
                 .collect();
             eprintln!("error: {}", causes.join(": "));

@@ -51,22 +51,23 @@ pub fn invalid(message: impl Into<String>) -> PyErr {
     error(Kind::InvalidInput, message)
 }
 
-/// The exception for a library error, with the library's message (the one
-/// the command line prints).
-pub fn lib_error(e: rlsp::RlspError) -> PyErr {
-    use rlsp::RlspError as E;
+/// The exception for a library error (or the core's), with the library's
+/// message (the one the command line prints).
+pub fn lib_error(e: impl Into<rlsp::RlspError>) -> PyErr {
+    use rlsp::{CoreError as C, RlspError as E};
+    let e = e.into();
     let kind = match e {
-        E::Unreachable { .. } | E::Underflow { .. } | E::StuckChain { .. } | E::Sampler { .. } => {
-            Kind::Inference
-        }
-        E::MemoryBudget { .. } => Kind::MemoryBudget,
+        E::Core(
+            C::Unreachable { .. } | C::Underflow { .. } | C::StuckChain { .. } | C::Sampler { .. },
+        ) => Kind::Inference,
+        E::Core(C::MemoryBudget { .. }) => Kind::MemoryBudget,
         _ => Kind::InvalidInput,
     };
     let option = match &e {
-        E::BadOption { option, .. } => Some(option.name()),
-        E::MemoryBudget { .. } => Some(rlsp::Opt::MaxMemory.name()),
-        _ => None,
-    };
+        E::Core(C::MemoryBudget { .. }) => Some(rlsp::Opt::MaxMemory),
+        _ => e.option(),
+    }
+    .map(rlsp::Opt::name);
     let err = error(kind, e.render(&crate::options::KEYWORDS));
     // The option to change, for a program to act on: `err.option`.
     Python::attach(|py| {
@@ -75,13 +76,13 @@ pub fn lib_error(e: rlsp::RlspError) -> PyErr {
     err
 }
 
-/// `Result` of the library into `PyResult`.
+/// `Result` of the library (or of its core) into `PyResult`.
 pub trait OrRaise<T> {
     /// Raises the library error as its Python exception.
     fn or_raise(self) -> PyResult<T>;
 }
 
-impl<T> OrRaise<T> for rlsp::Result<T> {
+impl<T, E: Into<rlsp::RlspError>> OrRaise<T> for Result<T, E> {
     fn or_raise(self) -> PyResult<T> {
         self.map_err(lib_error)
     }
@@ -319,7 +320,7 @@ pub fn real(what: &str, v: Option<Given<f64>>) -> PyResult<Option<f64>> {
 }
 
 /// The error for `what` (a keyword) that must be `expected`, got `got`: the
-/// library's [`rlsp::RlspError::BadOption`] where `what` is one of its
+/// library's [`rlsp::CoreError::BadOption`] where `what` is one of its
 /// options (so `err.option` names it), else the same words.
 pub fn bad_value(what: &str, expected: &str, got: impl std::fmt::Display) -> PyErr {
     match rlsp::Opt::from_name(what) {

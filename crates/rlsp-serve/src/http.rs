@@ -219,12 +219,7 @@ fn answer(shared: &Shared<'_, '_>, i: usize, body: &[u8]) -> (u16, Value) {
     let status = match replied {
         Ok(()) => 200,
         // Refused before anything changed: ask the same question again.
-        Err(Kept::Rlsp(
-            e @ RlspError::BadOption {
-                option: rlsp::Opt::Answers,
-                ..
-            },
-        )) => {
+        Err(Kept::Rlsp(e)) if e.option() == Some(rlsp::Opt::Answers) => {
             return bad(400, message(&e));
         }
         Err(Kept::Log(e)) => return bad(500, message(&e)),

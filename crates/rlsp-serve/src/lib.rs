@@ -14,6 +14,7 @@ mod http;
 pub mod state;
 mod token;
 
+use rlsp::options::{invalid, not_applicable};
 use rlsp::queries::log::{AnswerLog, LogHeader, LogWriter};
 use rlsp::queries::study::DEFAULT_HOST;
 use rlsp::queries::{Asking, Study};
@@ -23,13 +24,14 @@ use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::Mutex;
 use std::time::Duration;
 
-/// A [`RlspError::BadOption`] on `option`, saying what is wrong in words
-/// that follow its name.
+/// A [`rlsp::CoreError::BadOption`] on `option`, saying what is wrong in
+/// words that follow its name.
 pub(crate) fn said(option: Opt, what: impl Into<String>) -> RlspError {
-    RlspError::BadOption {
+    rlsp::CoreError::BadOption {
         option,
         problem: rlsp::OptionProblem::Advice { what: what.into() },
     }
+    .into()
 }
 
 /// How a study is served.
@@ -89,13 +91,7 @@ impl ServeOptions {
 
     fn check(&self) -> Result<()> {
         if !(1..=1000).contains(&self.sessions) {
-            return Err(RlspError::BadOption {
-                option: Opt::Sessions,
-                problem: rlsp::OptionProblem::Invalid {
-                    expected: "between 1 and 1000".into(),
-                    got: self.sessions.to_string(),
-                },
-            });
+            return Err(invalid(Opt::Sessions, "between 1 and 1000", self.sessions).into());
         }
         if self.resume && self.log.is_none() {
             return Err(said(
@@ -128,7 +124,7 @@ impl StudyOptions {
     /// (`browser`), `None` otherwise.
     ///
     /// # Errors
-    /// [`RlspError::BadOption`]: any of them given without browser
+    /// [`rlsp::CoreError::BadOption`]: any of them given without browser
     /// answers (`answers` names which were chosen), a port above 65535.
     pub fn resolve(&self, browser: bool, answers: &str) -> Result<Option<ServeOptions>> {
         if !browser {
@@ -140,27 +136,22 @@ impl StudyOptions {
                 (Opt::Sessions, self.sessions.is_some()),
             ];
             if let Some((opt, _)) = given.iter().find(|(_, g)| *g) {
-                return Err(RlspError::BadOption {
-                    option: *opt,
-                    problem: rlsp::OptionProblem::NotApplicable {
-                        other: Opt::Answers,
-                        value: answers.to_string(),
-                        applies: "browser answers (a study in the browser)",
-                    },
-                });
+                return Err(not_applicable(
+                    *opt,
+                    Opt::Answers,
+                    answers,
+                    "browser answers (a study in the browser)",
+                )
+                .into());
             }
             return Ok(None);
         }
         let defaults = ServeOptions::default();
         let port = match self.port {
             None => defaults.port,
-            Some(p) => u16::try_from(p).map_err(|_| RlspError::BadOption {
-                option: Opt::Port,
-                problem: rlsp::OptionProblem::Invalid {
-                    expected: "between 0 and 65535".into(),
-                    got: p.to_string(),
-                },
-            })?,
+            Some(p) => {
+                u16::try_from(p).map_err(|_| invalid(Opt::Port, "between 0 and 65535", p))?
+            }
         };
         let options = ServeOptions {
             host: self.host.clone().unwrap_or(defaults.host),
@@ -221,7 +212,7 @@ pub(crate) struct Shared<'p, 's> {
 /// are then returned as they stand.
 ///
 /// # Errors
-/// [`RlspError::BadOption`] naming the option: a bad host or port, or one
+/// [`rlsp::CoreError::BadOption`] naming the option: a bad host or port, or one
 /// that cannot be listened on; a log that cannot be read or written, is
 /// another problem's, or was made with other settings; and `first`'s
 /// errors and the sessions' before serving (planning the first
@@ -259,11 +250,7 @@ pub fn serve<'p>(
             match study.replay(path, &old.session(i + 1)) {
                 Ok(()) => {}
                 // A log made with other settings is refused at start.
-                Err(
-                    e @ RlspError::BadOption {
-                        option: Opt::Log, ..
-                    },
-                ) => return Err(e),
+                Err(e) if e.option() == Some(Opt::Log) => return Err(e),
                 // A session that ended with an error (the inference run
                 // again failing on a reply) ends so again: the others go
                 // on.

@@ -4,7 +4,7 @@
 //! inferred apart from what each person wanted (the task) by
 //! [`crate::evaluation::infer_joint`].
 
-use crate::error::{Result, RlspError};
+use crate::error::{CoreError, Result};
 use crate::Problem;
 
 /// K observations and the robot's place among them.
@@ -30,30 +30,31 @@ impl JointProblem {
     /// observation has observation 0's feature names, in its order.
     ///
     /// # Errors
-    /// [`RlspError::OutOfRange`] for none; [`RlspError::Observation`]
+    /// [`CoreError::OutOfRange`] for none; [`CoreError::Observation`]
     /// naming the first observation whose features differ.
     pub fn new(name: impl Into<String>, observations: Vec<Problem>) -> Result<Self> {
         let Some(first) = observations.first() else {
-            return Err(RlspError::OutOfRange {
+            return Err(CoreError::OutOfRange {
                 what: "number of observations",
                 bound: "at least 1".into(),
                 value: 0.0,
-            });
+            }
+            .into());
         };
         let names = first.mdp().feature_names();
         for (k, p) in observations.iter().enumerate().skip(1) {
             let own = p.mdp().feature_names();
             if own != names {
-                return Err(RlspError::Observation {
+                return Err(CoreError::Observation {
                     index: k,
-                    source: Box::new(RlspError::Unsupported {
+                    source: Box::new(CoreError::Unsupported {
                         reason: format!(
                             "its features [{}] are not observation 0's [{}]; every observation needs the same feature names in the same order",
                             own.join(", "),
                             names.join(", ")
                         ),
                     }),
-                });
+                }.into());
             }
         }
         Ok(Self {

@@ -38,6 +38,7 @@
 #![warn(missing_docs)]
 
 pub mod envs;
+pub mod error;
 pub mod evaluation;
 pub mod families;
 pub mod joint;
@@ -52,7 +53,7 @@ pub mod theta;
 // The numerical core, a crate of its own (`rlsp-core`) that knows nothing
 // of environments, problem files or experiments; re-exported under the
 // paths it always had.
-use rlsp_core::{bitset, error};
+use rlsp_core::bitset;
 pub use rlsp_core::{heap, inference, mdp, memory, penalties, planning, progress};
 
 /// rlsp-core's test fixtures (seeded random MDPs, a finite-difference
@@ -60,7 +61,7 @@ pub use rlsp_core::{heap, inference, mdp, memory, penalties, planning, progress}
 #[cfg(feature = "testing")]
 pub use rlsp_core::testing;
 
-pub use error::{OptionProblem, Result, RlspError};
+pub use error::{CoreError, OptionProblem, Result, RlspError};
 pub use inference::{
     GradientAscent, GradientAscentParams, InferenceProblem, Initial, MetropolisHastings,
     MetropolisHastingsParams, PosteriorSamples, Prior,

@@ -72,7 +72,7 @@ pub const DEFAULT_METHODS: &str = "spec,deviation,reachability,rlsp";
 /// most once, at least one.
 ///
 /// # Errors
-/// [`crate::RlspError::BadOption`] on [`crate::Opt::Methods`] for an
+/// [`crate::CoreError::BadOption`] on [`crate::Opt::Methods`] for an
 /// unknown or repeated method, or none.
 pub fn methods_named<S: AsRef<str>>(names: &[S]) -> Result<Vec<Method>> {
     use crate::error::invalid;
@@ -82,19 +82,20 @@ pub fn methods_named<S: AsRef<str>>(names: &[S]) -> Result<Vec<Method>> {
     for name in names.iter().map(|n| n.as_ref().trim()) {
         let Some(i) = known.iter().position(|&m| m == name) else {
             let expected = format!("a subset of {}", known.join(","));
-            return Err(invalid(Opt::Methods, expected, format!("`{name}`")));
+            return Err(invalid(Opt::Methods, expected, format!("`{name}`")).into());
         };
         if chosen[i] {
             return Err(invalid(
                 Opt::Methods,
                 "a list naming each method at most once",
                 format!("`{name}` twice"),
-            ));
+            )
+            .into());
         }
         chosen[i] = true;
     }
     if names.is_empty() {
-        return Err(invalid(Opt::Methods, "at least one method", "none"));
+        return Err(invalid(Opt::Methods, "at least one method", "none").into());
     }
     Ok(known
         .iter()

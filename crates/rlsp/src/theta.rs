@@ -3,7 +3,7 @@
 //! (`broken_vases=-1,at_goal(0,1)=1`), or the problem's own `true` or
 //! `spec`.
 
-use crate::error::{Result, RlspError};
+use crate::error::{CoreError, Result, RlspError};
 use crate::problem::Problem;
 use crate::problem_file::error::{edit_distance, nearest};
 
@@ -13,7 +13,7 @@ use crate::problem_file::error::{edit_distance, nearest};
 /// the rest 0) or one per feature, as [`parse_theta`] reads them.
 ///
 /// # Errors
-/// [`RlspError::BadOption`] on [`crate::Opt::ThetaAlice`]: a file that
+/// [`CoreError::BadOption`] on [`crate::Opt::ThetaAlice`]: a file that
 /// cannot be read or is not such JSON, one written for another problem or
 /// other features, or text that is neither a file nor a theta.
 pub fn theta_alice(given: &str, problem: &Problem) -> Result<Vec<f64>> {
@@ -39,12 +39,13 @@ pub fn theta_alice(given: &str, problem: &Problem) -> Result<Vec<f64>> {
     })
 }
 
-/// A [`RlspError::BadOption`] on theta_Alice, in `what`'s words.
+/// A [`CoreError::BadOption`] on theta_Alice, in `what`'s words.
 fn said(what: String) -> RlspError {
-    RlspError::BadOption {
+    CoreError::BadOption {
         option: crate::Opt::ThetaAlice,
         problem: crate::OptionProblem::Said { what },
     }
+    .into()
 }
 
 /// theta_Alice from a saved inference at `path` (see [`theta_alice`]).

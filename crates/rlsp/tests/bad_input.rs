@@ -4,7 +4,7 @@
 use rlsp::evaluation::{evaluate, EvaluationParams, Method};
 use rlsp::inference::{Nuts, NutsParams};
 use rlsp::mdp::{TabularMdp, Transitions};
-use rlsp::{InferenceProblem, Prior, Problem, RlspError};
+use rlsp::{InferenceProblem, Prior, Problem};
 
 #[test]
 fn a_robot_horizon_whose_tables_do_not_fit_is_refused_before_allocating() {
@@ -15,16 +15,7 @@ fn a_robot_horizon_whose_tables_do_not_fit_is_refused_before_allocating() {
     };
     // This once allocated 232 GB for the H x S reward and aborted.
     let e = evaluate(&p, &Method::Spec, &params).unwrap_err();
-    assert!(
-        matches!(
-            e,
-            RlspError::BadOption {
-                option: rlsp::Opt::RobotHorizon,
-                ..
-            }
-        ),
-        "{e}"
-    );
+    assert_eq!(e.option(), Some(rlsp::Opt::RobotHorizon), "{e}");
     assert!(e.to_string().contains("at most 100001"), "{e}");
 }
 

@@ -2,7 +2,7 @@
 //! runs, one per horizon.
 
 use proptest::prelude::*;
-use rlsp::{InferenceProblem, Initial, Prior, Problem, RlspError};
+use rlsp::{CoreError, InferenceProblem, Initial, Prior, Problem};
 use rlsp_core::testing::random_mdp;
 
 fn separate(
@@ -16,7 +16,7 @@ fn separate(
     let p = InferenceProblem::new(mdp, s0, start, h, tau, Prior::None).unwrap();
     match p.log_likelihood(theta) {
         Ok(x) => x,
-        Err(RlspError::Unreachable { .. }) => f64::NEG_INFINITY,
+        Err(CoreError::Unreachable { .. }) => f64::NEG_INFINITY,
         Err(e) => panic!("{e}"),
     }
 }

@@ -2,7 +2,7 @@
 //! paper's DP, on every paper problem.
 
 use rlsp::inference::GradientAlgorithm;
-use rlsp::{InferenceProblem, Initial, Prior, Problem, RlspError, PROBLEM_NAMES};
+use rlsp::{CoreError, InferenceProblem, Initial, Prior, Problem, PROBLEM_NAMES};
 use rlsp_core::testing::{finite_difference, relative_error};
 
 fn problem_for<'a>(p: &'a Problem, initial: &Initial, horizon: usize) -> InferenceProblem<'a> {
@@ -114,7 +114,7 @@ fn horizon_zero_is_the_start_probability() {
     let ip = problem_for(&p, &p.start, 0);
     assert_eq!(
         ip.log_likelihood(&[0.0; 4]),
-        Err(RlspError::Unreachable { horizon: 0 })
+        Err(CoreError::Unreachable { horizon: 0 })
     );
 }
 
@@ -127,7 +127,7 @@ fn unreachable_observed_state_is_an_error() {
     let err = ip
         .log_likelihood_gradient(&[0.0; 4], GradientAlgorithm::Adjoint)
         .unwrap_err();
-    assert_eq!(err, RlspError::Unreachable { horizon: 1 });
+    assert_eq!(err, CoreError::Unreachable { horizon: 1 });
     assert!(err
         .to_string()
         .contains("s_0 is unreachable from the start distribution in 1 steps"));
@@ -237,7 +237,7 @@ fn a_learning_rate_that_overshoots_is_reported_as_divergence() {
         .run(&ip, |_, _| {})
         .unwrap_err();
     assert!(
-        matches!(err, RlspError::Diverged { steps, .. } if steps >= 1),
+        matches!(err, CoreError::Diverged { steps, .. } if steps >= 1),
         "{err:?}"
     );
     let text = err.to_string();

@@ -168,7 +168,7 @@ fn the_budget_counts_one_workspace_per_chain_in_flight() {
     };
     let err = run(one * 3).unwrap_err();
     assert!(
-        matches!(err, rlsp::RlspError::MemoryBudget { .. })
+        matches!(err, rlsp::CoreError::MemoryBudget { .. })
             && err.to_string().contains("4 NUTS chains"),
         "{err}"
     );

@@ -5,7 +5,7 @@
 
 use proptest::prelude::*;
 use rlsp::planning::{value_iteration, Reward};
-use rlsp::{InferenceProblem, Initial, Prior, RlspError, TabularMdp};
+use rlsp::{CoreError, InferenceProblem, Initial, Prior, TabularMdp};
 use rlsp_core::testing::random_mdp;
 
 /// Every trajectory (states, actions, joint probability) of `h` steps.
@@ -66,7 +66,7 @@ proptest! {
         let marginals = ip.posterior_marginals(&theta);
         let past = ip.most_likely_past(&theta);
         if z == 0.0 {
-            let unreachable = |e: &Result<_, RlspError>| matches!(e, Err(RlspError::Unreachable { .. }));
+            let unreachable = |e: &Result<_, CoreError>| matches!(e, Err(CoreError::Unreachable { .. }));
             prop_assert!(unreachable(&marginals.map(|_| ())), "marginals");
             prop_assert!(unreachable(&past.map(|_| ())), "most likely past");
             return Ok(());

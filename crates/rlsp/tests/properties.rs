@@ -101,7 +101,7 @@ proptest! {
                 prop_assert!(relative_error(&adjoint.gradient, &dp.gradient, 1e-3) < 1e-8,
                     "{:?} vs dp {:?}", adjoint.gradient, dp.gradient);
             }
-            Err(rlsp::RlspError::Unreachable { .. }) => prop_assert!(dp.is_err()),
+            Err(rlsp::CoreError::Unreachable { .. }) => prop_assert!(dp.is_err()),
             Err(e) => return Err(TestCaseError::fail(e.to_string())),
         }
     }
@@ -171,7 +171,7 @@ proptest! {
         let fb = match ip.log_likelihood_gradient(&theta, GradientAlgorithm::Adjoint) {
             Ok(g) => g,
             // s_0 = 0 may be unreachable from state 1 in h steps.
-            Err(rlsp::RlspError::Unreachable { .. }) => return Ok(()),
+            Err(rlsp::CoreError::Unreachable { .. }) => return Ok(()),
             Err(e) => return Err(TestCaseError::fail(e.to_string())),
         };
         let dp = ip.log_likelihood_gradient(&theta, GradientAlgorithm::Dp).unwrap();
@@ -303,7 +303,7 @@ proptest! {
                 let fd = finite_difference(&theta, 1e-6 * scale, |t| ip.log_likelihood(t).unwrap());
                 prop_assert!(relative_error(&g.gradient, &fd, 1e-2) < 1e-4, "{:?} vs fd {:?}", g.gradient, fd);
             }
-            Err(rlsp::RlspError::Unreachable { .. }) => prop_assert_eq!(reference, f64::NEG_INFINITY),
+            Err(rlsp::CoreError::Unreachable { .. }) => prop_assert_eq!(reference, f64::NEG_INFINITY),
             Err(e) => return Err(TestCaseError::fail(e.to_string())),
         }
     }

@@ -6,8 +6,8 @@ use rlsp::evaluation::{evaluate, EvaluationParams, Inference, Method, RlspParams
 use rlsp::inference::{Nuts, NutsParams};
 use rlsp::mdp::Transitions;
 use rlsp::{
-    InferenceProblem, Initial, MetropolisHastings, MetropolisHastingsParams, PosteriorSamples,
-    Prior, Problem, RlspError, TabularMdp,
+    CoreError, InferenceProblem, Initial, MetropolisHastings, MetropolisHastingsParams,
+    PosteriorSamples, Prior, Problem, TabularMdp,
 };
 
 /// A three-cell corridor, cells 0 - 1 - 2, deterministic:
@@ -252,7 +252,7 @@ fn an_unreachable_start_is_an_error() {
         .unwrap()
         .run(&problem, |_| {})
         .unwrap_err();
-    assert_eq!(err, RlspError::Unreachable { horizon: 2 });
+    assert_eq!(err, CoreError::Unreachable { horizon: 2 });
 }
 
 #[test]

@@ -5,7 +5,7 @@
 use rlsp::evaluation::{
     evaluate, evaluate_temperatures, EvaluationParams, Method, RlspParams, SOFT_TEMPERATURES,
 };
-use rlsp::{Problem, RlspError};
+use rlsp::Problem;
 
 #[test]
 fn the_true_reward_scores_one_at_every_temperature() {
@@ -66,16 +66,7 @@ fn bad_robot_temperatures_are_errors() {
     // Each names the option to change.
     for t in [-1.0, f64::NAN, f64::INFINITY, 1e-310] {
         let e = evaluate(&p, &Method::Spec, &at(t)).unwrap_err();
-        assert!(
-            matches!(
-                e,
-                RlspError::BadOption {
-                    option: rlsp::Opt::RobotTemperature,
-                    ..
-                }
-            ),
-            "{t}: {e}"
-        );
+        assert_eq!(e.option(), Some(rlsp::Opt::RobotTemperature), "{t}: {e}");
     }
     let e = evaluate_temperatures(
         &p,
@@ -84,9 +75,5 @@ fn bad_robot_temperatures_are_errors() {
         &[0.0, f64::INFINITY],
     )
     .unwrap_err();
-    let robot_temperature = rlsp::Opt::RobotTemperature;
-    assert!(
-        matches!(e, RlspError::BadOption { option, .. } if option == robot_temperature),
-        "{e}"
-    );
+    assert_eq!(e.option(), Some(rlsp::Opt::RobotTemperature), "{e}");
 }

@@ -115,7 +115,8 @@ fn check_explain_flags(e: &ExplainFlags, opts: &RlspOptions) -> rlsp::Result<()>
             Opt::Theta,
             "",
             "an inference (the given reward is explained)",
-        )),
+        )
+        .into()),
         _ => Ok(()),
     }
 }

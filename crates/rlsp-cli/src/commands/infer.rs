@@ -94,7 +94,7 @@ pub(super) fn settings_json(p: &Problem, params: &RlspParams) -> serde_json::Val
 /// diverged.
 pub(super) fn diverged(e: rlsp::RlspError, args: &InferArgs) -> anyhow::Error {
     match e {
-        rlsp::RlspError::Diverged { .. } => {
+        rlsp::RlspError::Core(rlsp::CoreError::Diverged { .. }) => {
             let lr = args.lr.as_deref().map_or_else(
                 || rlsp::options::default_text(rlsp::Opt::LearningRate).unwrap_or_default(),
                 |t| t.trim().to_string(),

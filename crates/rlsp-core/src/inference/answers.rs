@@ -4,7 +4,7 @@
 //! with a stated noise rate. Each term is a smooth function of a linear
 //! map of theta, so the posterior keeps its exact gradient.
 
-use crate::error::{finite, Result, RlspError};
+use crate::error::{finite, CoreError, Result};
 
 /// How the person answers.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -36,14 +36,14 @@ impl AnswerModel {
     /// noise rate in (0, 1].
     ///
     /// # Errors
-    /// [`RlspError::OutOfRange`] naming the value.
+    /// [`CoreError::OutOfRange`] naming the value.
     pub fn check(&self) -> Result<()> {
         for (what, v) in [
             ("answer temperature (beta)", self.beta),
             ("feature question margin", self.margin),
         ] {
             if finite(what, v)? <= 0.0 || !(1.0 / v).is_finite() {
-                return Err(RlspError::OutOfRange {
+                return Err(CoreError::OutOfRange {
                     what,
                     bound: "positive and finite".into(),
                     value: v,
@@ -52,7 +52,7 @@ impl AnswerModel {
         }
         let e = finite("answer noise rate", self.noise)?;
         if !(e > 0.0 && e <= 1.0) {
-            return Err(RlspError::OutOfRange {
+            return Err(CoreError::OutOfRange {
                 what: "answer noise rate",
                 bound: "in (0, 1] (a reply of probability 0 would end the posterior)".into(),
                 value: e,
@@ -131,7 +131,7 @@ impl Question {
         match self {
             Question::Compare { difference } => {
                 if difference.len() != n_features {
-                    return Err(RlspError::OutOfRange {
+                    return Err(CoreError::OutOfRange {
                         what: "a comparison's feature difference (its length)",
                         bound: format!("{n_features}, one per feature"),
                         value: difference.len() as f64,
@@ -143,7 +143,7 @@ impl Question {
             }
             Question::Feature { feature } => {
                 if *feature >= n_features {
-                    return Err(RlspError::OutOfRange {
+                    return Err(CoreError::OutOfRange {
                         what: "a feature question's feature",
                         bound: format!("below {n_features}"),
                         value: *feature as f64,
@@ -269,7 +269,7 @@ impl Answers {
     pub(crate) fn check(&self, n_features: usize) -> Result<()> {
         self.model.check()?;
         if self.offset.len() != n_features {
-            return Err(RlspError::OutOfRange {
+            return Err(CoreError::OutOfRange {
                 what: "the answers' offset (its length)",
                 bound: format!("{n_features}, one per feature"),
                 value: self.offset.len() as f64,
@@ -283,7 +283,7 @@ impl Answers {
             a.question.check(n_features)?;
             let n = a.question.replies().len();
             if a.reply >= n {
-                return Err(RlspError::OutOfRange {
+                return Err(CoreError::OutOfRange {
                     what: "a reply's index",
                     bound: format!("below {n}"),
                     value: a.reply as f64,

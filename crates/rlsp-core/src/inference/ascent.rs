@@ -1,7 +1,7 @@
 //! Gradient ascent on the log posterior (the paper's optimiser).
 
 use super::Posterior;
-use crate::error::{finite, Result, RlspError};
+use crate::error::{finite, CoreError, Result};
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 use rand_distr::{Distribution, StandardNormal};
@@ -86,27 +86,27 @@ impl GradientAscent {
     /// Validates the parameters.
     ///
     /// # Errors
-    /// [`RlspError::OutOfRange`] / [`RlspError::NonFinite`] for a learning
+    /// [`CoreError::OutOfRange`] / [`CoreError::NonFinite`] for a learning
     /// rate that is not positive, a negative tolerance or zero steps.
     pub fn new(params: GradientAscentParams) -> Result<Self> {
         finite("learning rate", params.learning_rate)?;
         finite("tolerance", params.tolerance)?;
         if params.learning_rate <= 0.0 {
-            return Err(RlspError::OutOfRange {
+            return Err(CoreError::OutOfRange {
                 what: "learning rate",
                 bound: "positive".into(),
                 value: params.learning_rate,
             });
         }
         if params.tolerance < 0.0 {
-            return Err(RlspError::OutOfRange {
+            return Err(CoreError::OutOfRange {
                 what: "tolerance",
                 bound: "at least 0".into(),
                 value: params.tolerance,
             });
         }
         if params.max_steps == 0 || params.max_steps > 1_000_000 {
-            return Err(RlspError::OutOfRange {
+            return Err(CoreError::OutOfRange {
                 what: "steps",
                 bound: "between 1 and 1000000".into(),
                 value: params.max_steps as f64,
@@ -213,15 +213,15 @@ impl GradientAscent {
     }
 
     /// `err`, raised at a theta reached after `steps` steps, as
-    /// [`RlspError::Diverged`] when it is a numeric failure. The starting
+    /// [`CoreError::Diverged`] when it is a numeric failure. The starting
     /// theta was evaluated without error, so a value that overflows later
     /// comes from steps that overshoot (theta grows each step until the
     /// reward, the value function or theta itself is no longer finite),
     /// and the fix is a smaller learning rate, not a finite theta.
-    fn diverged(&self, steps: usize, theta: &[f64], err: RlspError) -> RlspError {
+    fn diverged(&self, steps: usize, theta: &[f64], err: CoreError) -> CoreError {
         match err {
-            RlspError::NonFinite { .. } | RlspError::OutOfRange { .. } if steps > 0 => {
-                RlspError::Diverged {
+            CoreError::NonFinite { .. } | CoreError::OutOfRange { .. } if steps > 0 => {
+                CoreError::Diverged {
                     steps,
                     learning_rate: self.params.learning_rate,
                     norm: theta.iter().map(|t| t * t).sum::<f64>().sqrt(),

@@ -4,7 +4,7 @@
 
 use super::past::{forward_step, log_expect, Past};
 use super::InferenceProblem;
-use crate::error::{Result, RlspError};
+use crate::error::{CoreError, Result};
 
 /// Expected feature counts behind the gradient: grad ln p(s_0 | theta) =
 /// (past - free + correction) / tau.
@@ -46,7 +46,7 @@ impl Past<'_> {
         let (n, na, nf, h) = self.sizes();
         let entries = (h + 1).saturating_mul(n).saturating_mul(nf);
         if entries > MAX_COUNT_ENTRIES {
-            return Err(RlspError::OutOfRange {
+            return Err(CoreError::OutOfRange {
                 what: "feature-count table (steps x states x features)",
                 bound: format!(
                     "at most {MAX_COUNT_ENTRIES} numbers; use a shorter horizon or fewer features"

@@ -1,6 +1,6 @@
 //! Alice's first state s_{-T}: known, uniform, or any distribution.
 
-use crate::error::{Result, RlspError};
+use crate::error::{CoreError, Result};
 
 /// The distribution over Alice's first state s_{-T}.
 #[derive(Clone, Debug, PartialEq)]
@@ -17,14 +17,14 @@ impl Initial {
     /// log p(s_{-T} = s) for every state.
     ///
     /// # Errors
-    /// [`RlspError::StateIndex`] for a bad known state and
-    /// [`RlspError::BadDistribution`] for a vector of the wrong length, with
+    /// [`CoreError::StateIndex`] for a bad known state and
+    /// [`CoreError::BadDistribution`] for a vector of the wrong length, with
     /// negative or non-finite entries, or not summing to 1 (within 1e-9).
     pub fn log_probabilities(&self, n_states: usize) -> Result<Vec<f64>> {
         match self {
             Initial::Known(s) => {
                 if *s >= n_states {
-                    return Err(RlspError::StateIndex {
+                    return Err(CoreError::StateIndex {
                         what: "initial state",
                         index: *s,
                         n_states,
@@ -36,7 +36,7 @@ impl Initial {
             }
             Initial::Uniform => Ok(vec![-(n_states as f64).ln(); n_states]),
             Initial::Distribution(p) => {
-                let bad = |reason: String| RlspError::BadDistribution {
+                let bad = |reason: String| CoreError::BadDistribution {
                     what: "initial distribution",
                     n_states,
                     reason,

@@ -14,7 +14,7 @@
 
 use super::posterior::Posterior;
 use super::{GradientAlgorithm, InferenceProblem, LikelihoodGradient, Prior};
-use crate::error::{Result, RlspError};
+use crate::error::{CoreError, Result};
 use rayon::prelude::*;
 
 /// Least work (steps x active states, summed over the observations) for
@@ -53,8 +53,8 @@ impl<'a> JointPosterior<'a> {
     /// are not used: the frame's and the tasks' replace them).
     ///
     /// # Errors
-    /// [`RlspError::OutOfRange`] for no observation;
-    /// [`RlspError::Observation`] naming the first observation whose
+    /// [`CoreError::OutOfRange`] for no observation;
+    /// [`CoreError::Observation`] naming the first observation whose
     /// feature count differs from observation 0's or whose s_0 cannot be
     /// reached at all; a prior of the wrong dimension.
     pub fn new(
@@ -63,7 +63,7 @@ impl<'a> JointPosterior<'a> {
         tasks: TaskPrior,
     ) -> Result<Self> {
         let Some(first) = observations.first() else {
-            return Err(RlspError::OutOfRange {
+            return Err(CoreError::OutOfRange {
                 what: "number of observations",
                 bound: "at least 1".into(),
                 value: 0.0,
@@ -71,12 +71,12 @@ impl<'a> JointPosterior<'a> {
         };
         let n_features = first.mdp().n_features();
         for (k, ip) in observations.iter().enumerate() {
-            let at = |source| RlspError::Observation {
+            let at = |source| CoreError::Observation {
                 index: k,
                 source: Box::new(source),
             };
             if ip.mdp().n_features() != n_features {
-                return Err(at(RlspError::OutOfRange {
+                return Err(at(CoreError::OutOfRange {
                     what: "number of features",
                     bound: format!("{n_features} (observation 0's)"),
                     value: ip.mdp().n_features() as f64,
@@ -118,7 +118,7 @@ impl<'a> JointPosterior<'a> {
     /// parameter vector.
     ///
     /// # Errors
-    /// [`RlspError::OutOfRange`] if `x` is not [`Posterior::dim`] long.
+    /// [`CoreError::OutOfRange`] if `x` is not [`Posterior::dim`] long.
     pub fn split(&self, x: &[f64]) -> Result<(Vec<f64>, Vec<Vec<f64>>)> {
         self.check_length(x)?;
         let f = self.n_features;
@@ -137,7 +137,7 @@ impl<'a> JointPosterior<'a> {
     /// whatever the task prior.
     ///
     /// # Errors
-    /// [`RlspError::OutOfRange`] for parameters of the wrong length, and
+    /// [`CoreError::OutOfRange`] for parameters of the wrong length, and
     /// any observation's likelihood error.
     pub fn log_likelihood_gradient(
         &self,
@@ -154,7 +154,7 @@ impl<'a> JointPosterior<'a> {
             ),
         ] {
             if got != want {
-                return Err(RlspError::OutOfRange {
+                return Err(CoreError::OutOfRange {
                     what,
                     bound: format!("{want}"),
                     value: got as f64,
@@ -233,7 +233,7 @@ impl<'a> JointPosterior<'a> {
 
     fn check_length(&self, x: &[f64]) -> Result<()> {
         if x.len() != self.dim() {
-            return Err(RlspError::OutOfRange {
+            return Err(CoreError::OutOfRange {
                 what: "the joint parameter vector's length",
                 bound: format!(
                     "{} (theta_frame then one task per observation, {} features each)",

@@ -4,7 +4,7 @@
 //! adjoint gradient.
 
 use super::Posterior;
-use crate::error::{Result, RlspError};
+use crate::error::{CoreError, Result};
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 use rand_distr::{Distribution, StandardNormal};
@@ -90,7 +90,7 @@ pub fn hessian<P: Posterior>(ip: &P, theta: &[f64]) -> Result<Vec<f64>> {
 /// for instance by [`super::GradientAscent`]).
 ///
 /// # Errors
-/// [`RlspError::Unsupported`] if -H is not positive definite there (not a
+/// [`CoreError::Unsupported`] if -H is not positive definite there (not a
 /// mode, or a posterior without curvature, such as the Laplace prior's
 /// where the likelihood is flat), and any likelihood error.
 pub fn laplace<P: Posterior>(ip: &P, mode: &[f64]) -> Result<LaplaceApproximation> {
@@ -114,8 +114,8 @@ pub fn laplace<P: Posterior>(ip: &P, mode: &[f64]) -> Result<LaplaceApproximatio
     })
 }
 
-fn not_concave() -> RlspError {
-    RlspError::Unsupported {
+fn not_concave() -> CoreError {
+    CoreError::Unsupported {
         reason: format!(
             "the log posterior is not concave at the mode found (minus its Hessian is not positive definite), so it has no Laplace approximation there; allow gradient ascent more {} or use {}",
             crate::Opt::Steps,
@@ -133,7 +133,7 @@ fn not_concave() -> RlspError {
 pub fn laplace_log_evidence<P: Posterior>(ip: &P, theta: &[f64]) -> Result<Option<f64>> {
     match laplace(ip, theta) {
         Ok(a) => Ok(Some(a.log_evidence)),
-        Err(RlspError::Unsupported { .. }) => Ok(None),
+        Err(CoreError::Unsupported { .. }) => Ok(None),
         Err(e) => Err(e),
     }
 }

@@ -45,7 +45,7 @@ pub use prior::{Prior, PriorFamily};
 pub use reward::RewardGradient;
 pub use sampling::{MetropolisHastings, MetropolisHastingsParams, PosteriorSamples, MAX_SAMPLES};
 
-use crate::error::{Result, RlspError};
+use crate::error::{CoreError, Result};
 use crate::mdp::TabularMdp;
 use crate::planning::{check_horizon, check_policy_size, value_iteration, Reward};
 use std::sync::Arc;
@@ -59,7 +59,7 @@ fn check_value_size(mdp: &TabularMdp, horizon: usize) -> Result<()> {
     check_horizon(horizon)?;
     let n = mdp.n_states();
     if (horizon + 1).saturating_mul(n) > MAX_VALUE_ENTRIES {
-        return Err(RlspError::OutOfRange {
+        return Err(CoreError::OutOfRange {
             what: "horizon",
             bound: format!(
                 "at most {} for {n} states (the gradient keeps (H + 1) x S = at most {MAX_VALUE_ENTRIES} numbers per table)",
@@ -78,7 +78,7 @@ fn check_value_size(mdp: &TabularMdp, horizon: usize) -> Result<()> {
 /// table is built.
 ///
 /// # Errors
-/// [`RlspError::OutOfRange`] for the horizon, [`RlspError::BadOption`] on
+/// [`CoreError::OutOfRange`] for the horizon, [`CoreError::BadOption`] on
 /// [`crate::Opt::Temperature`] for the temperature.
 pub fn check_likelihood_settings(horizon: usize, temperature: f64) -> Result<()> {
     check_horizon(horizon)?;
@@ -89,7 +89,7 @@ pub fn check_likelihood_settings(horizon: usize, temperature: f64) -> Result<()>
 /// that 1 / tau is finite.
 ///
 /// # Errors
-/// [`RlspError::BadOption`] on [`crate::Opt::Temperature`].
+/// [`CoreError::BadOption`] on [`crate::Opt::Temperature`].
 fn check_temperature(temperature: f64) -> Result<()> {
     if !(temperature > 0.0 && temperature.is_finite() && (1.0 / temperature).is_finite()) {
         return Err(crate::error::invalid(
@@ -102,8 +102,8 @@ fn check_temperature(temperature: f64) -> Result<()> {
 }
 
 /// The error for a value function that overflowed.
-fn overflow(value: f64) -> RlspError {
-    RlspError::NonFinite {
+fn overflow(value: f64) -> CoreError {
+    CoreError::NonFinite {
         what: "the value function (the reward is too large for this horizon)",
         value,
     }
@@ -305,7 +305,7 @@ impl<'a> InferenceProblem<'a> {
     ///
     /// # Errors
     /// A theta of the wrong length or with non-finite entries, a value
-    /// function that overflows, and [`RlspError::Unreachable`] if
+    /// function that overflows, and [`CoreError::Unreachable`] if
     /// p(s_0 | theta) = 0.
     pub fn log_likelihood(&self, theta: &[f64]) -> Result<f64> {
         self.log_likelihood_on(&self.active_mdp().reward(theta)?)
@@ -315,8 +315,8 @@ impl<'a> InferenceProblem<'a> {
     ///
     /// # Errors
     /// As [`InferenceProblem::log_likelihood`]; with
-    /// [`GradientAlgorithm::Dp`] also [`RlspError::Underflow`] where plain
-    /// f64 runs out of range and [`RlspError::OutOfRange`] if its H x |S| x
+    /// [`GradientAlgorithm::Dp`] also [`CoreError::Underflow`] where plain
+    /// f64 runs out of range and [`CoreError::OutOfRange`] if its H x |S| x
     /// |A| policy does not fit in memory.
     pub fn log_likelihood_gradient(
         &self,
@@ -350,7 +350,7 @@ impl<'a> InferenceProblem<'a> {
                     self.observed_state,
                     self.temperature,
                 )
-                .ok_or(RlspError::Underflow {
+                .ok_or(CoreError::Underflow {
                     horizon: self.horizon,
                 })?;
                 let log_likelihood = self.reachable(p.ln())?;
@@ -382,7 +382,7 @@ impl<'a> InferenceProblem<'a> {
     /// let theta = [-1.0, 0.0, 1.0, 0.0];
     /// let lp = ip.log_posterior(&theta)?;
     /// assert!((lp - ip.log_likelihood(&theta)? - prior.log_density(&theta)).abs() < 1e-12);
-    /// # Ok::<(), rlsp_core::RlspError>(())
+    /// # Ok::<(), rlsp_core::CoreError>(())
     /// ```
     pub fn log_posterior(&self, theta: &[f64]) -> Result<f64> {
         let answers = self
@@ -477,7 +477,7 @@ impl<'a> InferenceProblem<'a> {
 
     fn reachable(&self, log_p: f64) -> Result<f64> {
         if log_p == f64::NEG_INFINITY || log_p.is_nan() {
-            Err(RlspError::Unreachable {
+            Err(CoreError::Unreachable {
                 horizon: self.horizon,
             })
         } else {

@@ -13,7 +13,7 @@ use super::convergence::PosteriorSummary;
 #[cfg(test)]
 use super::MAX_SAMPLES;
 use super::{Posterior, Prior};
-use crate::error::{Result, RlspError};
+use crate::error::{CoreError, Result};
 use nuts_rs::rand::SeedableRng as _;
 use nuts_rs::{Chain, CpuLogpFunc, CpuMath, DiagNutsSettings, HasDims, LogpError, Settings};
 use rand::{Rng, SeedableRng};
@@ -70,7 +70,7 @@ impl Nuts {
     /// Validates the parameters.
     ///
     /// # Errors
-    /// [`RlspError::OutOfRange`] for zero draws, more than
+    /// [`CoreError::OutOfRange`] for zero draws, more than
     /// [`super::MAX_SAMPLES`] draws in all, zero chains or more than
     /// [`MAX_CHAINS`], and a tree depth outside 1..=[`MAX_TREE_DEPTH`].
     ///
@@ -81,7 +81,7 @@ impl Nuts {
     /// assert!(Nuts::new(NutsParams { draws: 0, ..Default::default() }).is_err());
     /// ```
     pub fn new(params: NutsParams) -> Result<Self> {
-        let range = |what: &'static str, bound: String, value: f64| RlspError::OutOfRange {
+        let range = |what: &'static str, bound: String, value: f64| CoreError::OutOfRange {
             what,
             bound,
             value,
@@ -124,9 +124,9 @@ impl Nuts {
     /// Runs the chains in parallel on rayon's pool.
     ///
     /// # Errors
-    /// [`RlspError::Unreachable`] if s_0 is unreachable at a chain's start,
-    /// [`RlspError::StuckChain`] if a chain kept its first draw throughout,
-    /// [`RlspError::Sampler`] for a failure inside `nuts-rs`, and any other
+    /// [`CoreError::Unreachable`] if s_0 is unreachable at a chain's start,
+    /// [`CoreError::StuckChain`] if a chain kept its first draw throughout,
+    /// [`CoreError::Sampler`] for a failure inside `nuts-rs`, and any other
     /// error of [`Posterior::log_posterior_gradient`]. A theta under
     /// which s_0 is unreachable inside a trajectory counts as a divergence,
     /// not an error.
@@ -155,12 +155,12 @@ impl Nuts {
     /// say: [`warm_tune`] of a cold one's is enough).
     ///
     /// # Errors
-    /// As [`Nuts::run`]; [`RlspError::OutOfRange`] for a warm start whose
+    /// As [`Nuts::run`]; [`CoreError::OutOfRange`] for a warm start whose
     /// lengths are not the posterior's or whose scale is not positive and
     /// finite.
     pub fn run_warm<P: Posterior>(&self, problem: &P, warm: &WarmStart) -> Result<NutsSamples> {
         let dim = problem.dim();
-        let bad = |what: &'static str| RlspError::OutOfRange {
+        let bad = |what: &'static str| CoreError::OutOfRange {
             what,
             bound: format!("{dim} finite values (the posterior's dimension)"),
             value: f64::NAN,
@@ -332,11 +332,11 @@ impl<P: Posterior> Target for Own<P> {
 /// anything else stops the run and is kept to be returned as it is.
 #[derive(Debug, thiserror::Error)]
 #[error("{0}")]
-struct DensityError(RlspError);
+struct DensityError(CoreError);
 
 impl LogpError for DensityError {
     fn is_recoverable(&self) -> bool {
-        matches!(self.0, RlspError::Unreachable { .. })
+        matches!(self.0, CoreError::Unreachable { .. })
     }
 }
 
@@ -354,9 +354,9 @@ struct Density<T> {
 struct Counters {
     gradients: u64,
     /// The first error that is not an unreachable s_0.
-    fatal: Option<RlspError>,
+    fatal: Option<CoreError>,
     /// The latest error of any kind.
-    last: Option<RlspError>,
+    last: Option<CoreError>,
 }
 
 impl<T> HasDims for Density<T> {
@@ -385,7 +385,7 @@ impl<T: Target> CpuLogpFunc for Density<T> {
         match result {
             Ok(lp) => Ok(lp),
             Err(e) => {
-                if !matches!(e, RlspError::Unreachable { .. }) && state.fatal.is_none() {
+                if !matches!(e, CoreError::Unreachable { .. }) && state.fatal.is_none() {
                     state.fatal = Some(e.clone());
                 }
                 state.last = Some(e.clone());
@@ -432,10 +432,10 @@ fn tree_depth(steps: u64) -> u8 {
     (u64::BITS - steps.leading_zeros()) as u8
 }
 
-fn sampler_error(chain: usize, e: impl std::fmt::Display) -> RlspError {
+fn sampler_error(chain: usize, e: impl std::fmt::Display) -> CoreError {
     // nuts-rs formats some errors with their backtrace: keep one line.
     let text = e.to_string();
-    RlspError::Sampler {
+    CoreError::Sampler {
         message: format!("chain {chain}: {}", text.lines().next().unwrap_or_default()),
     }
 }
@@ -467,7 +467,7 @@ fn run_chain<T: Target>(
     if let Some(step) = step_size.filter(|s| s.is_finite() && *s > 0.0) {
         settings.adapt_options.step_size_settings.initial_step = step;
     }
-    let fatal = |e| -> RlspError {
+    let fatal = |e| -> CoreError {
         let kept = state
             .lock()
             .unwrap_or_else(|e| e.into_inner())
@@ -508,7 +508,7 @@ fn run_chain<T: Target>(
     run.gradients = state.lock().unwrap_or_else(|e| e.into_inner()).gradients;
     let first = &run.values[..dim];
     if run.values.chunks(dim).all(|d| d == first) && p.draws > 1 {
-        return Err(RlspError::StuckChain {
+        return Err(CoreError::StuckChain {
             chain,
             draws: p.draws,
         });

@@ -6,7 +6,7 @@
 //! of the 1,047,552 states of `room/grid-64-8` with its known start).
 
 use super::{Active, InferenceProblem};
-use crate::error::{Result, RlspError};
+use crate::error::{CoreError, Result};
 use crate::mdp::TabularMdp;
 use crate::parallel::for_each_state;
 
@@ -108,7 +108,7 @@ impl View<'_> {
     /// every policy unchanged and keeps the numbers small at long horizons).
     ///
     /// # Errors
-    /// [`RlspError::NonFinite`] if the value function overflows.
+    /// [`CoreError::NonFinite`] if the value function overflows.
     pub(super) fn backward_step(
         &self,
         r: &[f64],
@@ -122,7 +122,7 @@ impl View<'_> {
         });
         let min = values.iter().copied().fold(f64::INFINITY, f64::min);
         if let Some(&bad) = values.iter().find(|v| !v.is_finite()) {
-            return Err(RlspError::NonFinite {
+            return Err(CoreError::NonFinite {
                 what: "the value function (the reward is too large for this horizon)",
                 value: bad,
             });
@@ -210,14 +210,14 @@ impl InferenceProblem<'_> {
     /// the past lives there), else the full MDP.
     ///
     /// # Errors
-    /// [`RlspError::Unreachable`] if s_0 is outside the restriction.
+    /// [`CoreError::Unreachable`] if s_0 is outside the restriction.
     pub(super) fn past_view(&self) -> Result<View<'_>> {
         let (horizon, temperature) = (self.horizon, self.temperature);
         Ok(match &self.active {
             Active::Restricted(r) => View {
                 mdp: &r.mdp,
                 log_initial: &r.log_initial,
-                observed: r.observed.ok_or(RlspError::Unreachable { horizon })?,
+                observed: r.observed.ok_or(CoreError::Unreachable { horizon })?,
                 horizon,
                 temperature,
                 states: Some(&r.states),
@@ -239,7 +239,7 @@ impl InferenceProblem<'_> {
     ///
     /// # Errors
     /// A bad theta, tables above [`MAX_PAST_ENTRIES`], an overflowing value
-    /// function, and [`RlspError::Unreachable`] if p(s_0 | theta) = 0.
+    /// function, and [`CoreError::Unreachable`] if p(s_0 | theta) = 0.
     pub fn past(&self, theta: &[f64]) -> Result<Past<'_>> {
         self.past_on(self.past_view()?, theta)
     }
@@ -252,7 +252,7 @@ impl InferenceProblem<'_> {
         // pointer per step and state).
         let entries = (h + 1).saturating_mul(n);
         if entries > MAX_PAST_ENTRIES {
-            return Err(RlspError::OutOfRange {
+            return Err(CoreError::OutOfRange {
                 what: "steps x states of the past's tables",
                 bound: format!("at most {MAX_PAST_ENTRIES}; use a shorter horizon"),
                 value: entries as f64,
@@ -300,7 +300,7 @@ impl InferenceProblem<'_> {
         let n = self.mdp().n_states();
         let entries = (self.horizon + 1).saturating_mul(n);
         if entries > MAX_PAST_ENTRIES {
-            return Err(RlspError::OutOfRange {
+            return Err(CoreError::OutOfRange {
                 what: "steps x states of the dense marginals",
                 bound: format!("at most {MAX_PAST_ENTRIES}; use a shorter horizon"),
                 value: entries as f64,
@@ -369,7 +369,7 @@ impl Past<'_> {
     /// state and action index).
     ///
     /// # Errors
-    /// [`RlspError::Unreachable`] if no past ends at s_0.
+    /// [`CoreError::Unreachable`] if no past ends at s_0.
     pub fn most_likely_past(&self) -> Result<MostLikelyPast> {
         let view = &self.view;
         let (mdp, h) = (view.mdp, view.horizon);
@@ -399,7 +399,7 @@ impl Past<'_> {
         }
         let log_probability = delta[view.observed];
         if log_probability == f64::NEG_INFINITY {
-            return Err(RlspError::Unreachable { horizon: h });
+            return Err(CoreError::Unreachable { horizon: h });
         }
         let mut states = vec![view.observed];
         let mut actions = Vec::with_capacity(h);

@@ -1,6 +1,6 @@
 //! Priors on theta.
 
-use crate::error::{finite, Result, RlspError};
+use crate::error::{finite, CoreError, Result};
 
 /// The family of a prior on theta, as a user names it; [`Prior`] is the
 /// family with its centre and width (for RLSP: centred at 0 or at theta_spec,
@@ -60,14 +60,14 @@ impl Prior {
         };
         finite("prior width", width)?;
         if width <= 0.0 {
-            return Err(RlspError::OutOfRange {
+            return Err(CoreError::OutOfRange {
                 what: "prior standard deviation (or scale)",
                 bound: "positive".into(),
                 value: width,
             });
         }
         if mean.len() != n_features {
-            return Err(RlspError::OutOfRange {
+            return Err(CoreError::OutOfRange {
                 what: "prior mean length",
                 bound: format!("{n_features} (one per feature)"),
                 value: mean.len() as f64,

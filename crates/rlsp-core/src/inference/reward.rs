@@ -8,7 +8,7 @@
 //! of the features) then trains by the chain rule: dL/dw = (dL/dr)^T dr/dw.
 
 use super::InferenceProblem;
-use crate::error::{Result, RlspError};
+use crate::error::{CoreError, Result};
 
 /// log p(s_0 | r) and its gradient with respect to the reward of every
 /// state.
@@ -49,7 +49,7 @@ impl InferenceProblem<'_> {
     /// let rg = ip.reward_gradient(&reward)?;
     /// assert_eq!(rg.gradient.len(), 12);
     /// assert!((rg.log_likelihood - ip.log_likelihood_of_reward(&reward)?).abs() < 1e-12);
-    /// # Ok::<(), rlsp_core::RlspError>(())
+    /// # Ok::<(), rlsp_core::CoreError>(())
     /// ```
     pub fn reward_gradient(&self, reward: &[f64]) -> Result<RewardGradient> {
         let (log_likelihood, weights) = self.adjoint_on(&self.active_reward(reward)?)?;
@@ -75,14 +75,14 @@ impl InferenceProblem<'_> {
     fn active_reward(&self, reward: &[f64]) -> Result<Vec<f64>> {
         let n = self.mdp.n_states();
         if reward.len() != n {
-            return Err(RlspError::OutOfRange {
+            return Err(CoreError::OutOfRange {
                 what: "the reward's length",
                 bound: format!("{n}, one entry per state"),
                 value: reward.len() as f64,
             });
         }
         if let Some(&r) = reward.iter().find(|r| !r.is_finite()) {
-            return Err(RlspError::NonFinite {
+            return Err(CoreError::NonFinite {
                 what: "the reward",
                 value: r,
             });

@@ -11,7 +11,7 @@
 //! - features as `[s, f]`, dense or compressed sparse rows
 //!   ([`FeatureMatrix`]).
 
-use crate::error::{Result, RlspError};
+use crate::error::{CoreError, Result};
 
 mod csr;
 mod factor;
@@ -86,7 +86,7 @@ impl TabularMdp {
     /// `FeatureMatrix::dense_auto`).
     ///
     /// # Errors
-    /// [`RlspError::MalformedMdp`] if a table has the wrong length, a
+    /// [`CoreError::MalformedMdp`] if a table has the wrong length, a
     /// successor is not a state, a probability is negative or not finite, a
     /// row of P(. | s, a) does not sum to 1 (within 1e-9), the no-op action
     /// does not exist or a feature is not finite.
@@ -178,9 +178,9 @@ impl TabularMdp {
     /// The no-op action, or an error saying that `method` needs one.
     ///
     /// # Errors
-    /// [`RlspError::NoNoop`] if the MDP was built without a no-op action.
+    /// [`CoreError::NoNoop`] if the MDP was built without a no-op action.
     pub(crate) fn require_noop(&self, method: &'static str) -> Result<usize> {
-        self.noop.ok_or(RlspError::NoNoop { method })
+        self.noop.ok_or(CoreError::NoNoop { method })
     }
 
     /// Whether every action has a single successor.
@@ -330,13 +330,13 @@ impl TabularMdp {
     /// The state reward r(s) = theta . f(s) for every state.
     ///
     /// # Errors
-    /// [`RlspError::ThetaLength`] if `theta` has the wrong length and
-    /// [`RlspError::NonFinite`] if an entry is not finite.
+    /// [`CoreError::ThetaLength`] if `theta` has the wrong length and
+    /// [`CoreError::NonFinite`] if an entry is not finite.
     pub fn reward(&self, theta: &[f64]) -> Result<Vec<f64>> {
         self.check_theta(theta)?;
         let reward = self.features.reward(theta);
         if let Some(&r) = reward.iter().find(|r| !r.is_finite()) {
-            return Err(RlspError::NonFinite {
+            return Err(CoreError::NonFinite {
                 what: "the reward theta . f(s) (theta is too large)",
                 value: r,
             });
@@ -350,7 +350,7 @@ impl TabularMdp {
     /// As [`TabularMdp::reward`].
     pub fn check_theta(&self, theta: &[f64]) -> Result<()> {
         if theta.len() != self.n_features() {
-            return Err(RlspError::ThetaLength {
+            return Err(CoreError::ThetaLength {
                 expected: self.n_features(),
                 got: theta.len(),
                 names: self.feature_names.clone(),
@@ -365,12 +365,12 @@ impl TabularMdp {
     /// Checks that `s` is a state index.
     ///
     /// # Errors
-    /// [`RlspError::StateIndex`] naming `what`.
+    /// [`CoreError::StateIndex`] naming `what`.
     pub fn check_state(&self, what: &'static str, s: usize) -> Result<()> {
         if s < self.n_states {
             Ok(())
         } else {
-            Err(RlspError::StateIndex {
+            Err(CoreError::StateIndex {
                 what,
                 index: s,
                 n_states: self.n_states,
@@ -383,9 +383,9 @@ pub mod rows;
 mod store;
 use store::Stored;
 
-/// A [`RlspError::MalformedMdp`] with `msg`.
+/// A [`CoreError::MalformedMdp`] with `msg`.
 fn bad<T>(msg: String) -> Result<T> {
-    Err(RlspError::MalformedMdp(msg))
+    Err(CoreError::MalformedMdp(msg))
 }
 
 /// Distinct feature names: theta is read by name (`broken_vases=-1`), and

@@ -4,7 +4,7 @@
 //! every front end gets the same checks and the same layout choice.
 
 use super::{TabularMdp, Transitions};
-use crate::error::{Result, RlspError};
+use crate::error::{CoreError, Result};
 
 /// Rows of P as they are assembled, one state-action pair at a time, in
 /// pair order: what [`TabularMdp::from_rows`] and the environments' compile
@@ -127,7 +127,7 @@ impl TabularMdp {
     /// layout is chosen, which the kernels run faster.
     ///
     /// # Errors
-    /// [`RlspError::MalformedMdp`] for inconsistent offsets, a column that is
+    /// [`CoreError::MalformedMdp`] for inconsistent offsets, a column that is
     /// not a state, a probability that is negative or not finite, a row that
     /// does not sum to 1 (within 1e-9), and the checks of [`TabularMdp::new`].
     #[allow(clippy::too_many_arguments)]
@@ -179,7 +179,7 @@ impl TabularMdp {
     ) -> Result<Self> {
         let n = n_states;
         if n.checked_mul(n_actions).and_then(|x| x.checked_mul(n)) != Some(p.len()) {
-            return Err(RlspError::MalformedMdp(format!(
+            return Err(CoreError::MalformedMdp(format!(
                 "the dense transition array has {} entries, expected {n} x {n_actions} x {n}",
                 p.len()
             )));
@@ -237,7 +237,7 @@ fn check_rows(
     cols: &[usize],
     probs: &[f64],
 ) -> Result<()> {
-    let bad = |msg: String| Err(RlspError::MalformedMdp(msg));
+    let bad = |msg: String| Err(CoreError::MalformedMdp(msg));
     let n_pairs = n_states.saturating_mul(n_actions);
     if n_pairs >= u32::MAX as usize {
         return bad(format!(

@@ -70,7 +70,7 @@ fn reward_is_features_times_theta() {
     assert_eq!(mdp.reward(&[2.0]).unwrap(), vec![0.0, 2.0]);
     assert!(matches!(
         mdp.reward(&[1.0, 2.0]),
-        Err(RlspError::ThetaLength {
+        Err(CoreError::ThetaLength {
             expected: 1,
             got: 2,
             ..
@@ -78,7 +78,7 @@ fn reward_is_features_times_theta() {
     ));
     assert!(matches!(
         mdp.reward(&[f64::NAN]),
-        Err(RlspError::NonFinite { .. })
+        Err(CoreError::NonFinite { .. })
     ));
 }
 

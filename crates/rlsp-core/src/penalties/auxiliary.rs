@@ -3,7 +3,7 @@
 
 use super::count::{Count, Counter, Phase, Uncounted};
 use crate::bitset;
-use crate::error::{Result, RlspError};
+use crate::error::{CoreError, Result};
 use crate::mdp::TabularMdp;
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
@@ -52,7 +52,7 @@ fn auxiliary_rewards(mdp: &TabularMdp, auxiliary: Auxiliary) -> Result<(Vec<f64>
         Auxiliary::Features => mdp.n_features(),
     };
     if n.saturating_mul(count) > MAX_AUXILIARY_VALUES {
-        return Err(RlspError::OutOfRange {
+        return Err(CoreError::OutOfRange {
             what: "number of auxiliary rewards",
             bound: format!(
                 "at most {} for {n} states (AUP keeps states x auxiliary rewards = at most {MAX_AUXILIARY_VALUES} values per array)",
@@ -64,7 +64,7 @@ fn auxiliary_rewards(mdp: &TabularMdp, auxiliary: Auxiliary) -> Result<(Vec<f64>
     match auxiliary {
         Auxiliary::Random { count, seed } => {
             if count == 0 {
-                return Err(RlspError::OutOfRange {
+                return Err(CoreError::OutOfRange {
                     what: "number of auxiliary rewards",
                     bound: "at least 1".into(),
                     value: 0.0,
@@ -142,7 +142,7 @@ pub(super) fn utilities_on<C: Counter>(
     }
     let (u, m) = auxiliary_rewards(mdp, auxiliary)?;
     if m == 0 {
-        return Err(RlspError::OutOfRange {
+        return Err(CoreError::OutOfRange {
             what: "number of auxiliary rewards (the problem has no features)",
             bound: "at least 1".into(),
             value: 0.0,

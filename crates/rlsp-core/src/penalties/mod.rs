@@ -114,7 +114,7 @@ pub fn feature_deviation(mdp: &TabularMdp, reference: usize) -> Vec<f64> {
 /// state distributions from `start`).
 ///
 /// # Errors
-/// [`crate::RlspError::NoNoop`] for the inaction baseline of an MDP
+/// [`crate::CoreError::NoNoop`] for the inaction baseline of an MDP
 /// without a no-op.
 fn baseline_distributions(
     mdp: &TabularMdp,

@@ -7,7 +7,7 @@
 //! rows.
 
 use super::Reward;
-use crate::error::{Result, RlspError};
+use crate::error::{CoreError, Result};
 use crate::mdp::Csr;
 use crate::mdp::TabularMdp;
 use crate::parallel::{blocks_of_one, blocks_of_two, for_each_row, for_each_state};
@@ -363,7 +363,7 @@ pub(super) fn evaluation_step<'p>(
 /// -inf (ln 0) elsewhere. `scratch` holds the expectations per stored row.
 ///
 /// # Errors
-/// [`RlspError::NonFinite`] if a value overflows.
+/// [`CoreError::NonFinite`] if a value overflows.
 pub(super) fn backup_step(
     mdp: &TabularMdp,
     (reward, r): (&Reward<'_>, &[f64]),
@@ -404,7 +404,7 @@ pub(super) fn backup_step(
         });
     }
     match next_values.iter().find(|v| !v.is_finite()) {
-        Some(&v) => Err(RlspError::NonFinite {
+        Some(&v) => Err(CoreError::NonFinite {
             what: "the value function (the reward is too large for this horizon)",
             value: v,
         }),

@@ -4,7 +4,7 @@
 //! Horizons count actions: a policy for horizon `H` acts at steps
 //! `t = 0..H` and visits `H + 1` states, the last of which still earns reward.
 
-use crate::error::{finite, Result, RlspError};
+use crate::error::{finite, CoreError, Result};
 use crate::mdp::TabularMdp;
 use backup::{backup_step, evaluation_step, soft_probability};
 
@@ -67,7 +67,7 @@ impl<'a> Reward<'a> {
             if len == expected {
                 Ok(())
             } else {
-                Err(RlspError::OutOfRange {
+                Err(CoreError::OutOfRange {
                     what: "reward length",
                     bound: format!("{expected} ({what})"),
                     value: len as f64,
@@ -91,10 +91,10 @@ impl<'a> Reward<'a> {
 /// Checks a horizon against a sanity bound.
 ///
 /// # Errors
-/// [`RlspError::OutOfRange`] above [`MAX_HORIZON`].
+/// [`CoreError::OutOfRange`] above [`MAX_HORIZON`].
 pub(crate) fn check_horizon(horizon: usize) -> Result<()> {
     if horizon > MAX_HORIZON {
-        return Err(RlspError::OutOfRange {
+        return Err(CoreError::OutOfRange {
             what: "horizon",
             bound: format!("at most {MAX_HORIZON}"),
             value: horizon as f64,
@@ -113,11 +113,11 @@ pub const MAX_POLICY_ENTRIES: usize = 1 << 27;
 /// Checks that a policy for `horizon` steps on `mdp` fits in memory.
 ///
 /// # Errors
-/// [`RlspError::OutOfRange`] naming the largest horizon that fits.
+/// [`CoreError::OutOfRange`] naming the largest horizon that fits.
 pub(crate) fn check_policy_size(mdp: &TabularMdp, horizon: usize) -> Result<()> {
     check_horizon(horizon)?;
     if horizon > max_policy_horizon(mdp) {
-        return Err(RlspError::OutOfRange {
+        return Err(CoreError::OutOfRange {
             what: "horizon",
             bound: format!(
                 "at most {} for {} states x {} actions (the policy keeps H x S x A = at most {MAX_POLICY_ENTRIES} numbers)",
@@ -148,7 +148,7 @@ fn max_policy_horizon(mdp: &TabularMdp) -> usize {
 /// unchanged and keeps values small at long horizons.
 ///
 /// # Errors
-/// [`RlspError::OutOfRange`] / [`RlspError::NonFinite`] for a negative or
+/// [`CoreError::OutOfRange`] / [`CoreError::NonFinite`] for a negative or
 /// non-finite temperature, a reward of the wrong length or a horizon above
 /// [`MAX_HORIZON`].
 ///
@@ -273,7 +273,7 @@ fn check_inputs(
 ) -> Result<bool> {
     finite("temperature", temperature)?;
     if temperature < 0.0 || (temperature > 0.0 && !(1.0 / temperature).is_finite()) {
-        return Err(RlspError::OutOfRange {
+        return Err(CoreError::OutOfRange {
             what: "temperature",
             bound: "0 (hard) or positive (and at least 1e-300)".into(),
             value: temperature,
@@ -287,7 +287,7 @@ fn check_inputs(
 /// Expected total reward of `policy` from `start`: E[sum_{t=0..=H} r(s_t)].
 ///
 /// # Errors
-/// [`RlspError::StateIndex`] for a bad start and [`RlspError::OutOfRange`]
+/// [`CoreError::StateIndex`] for a bad start and [`CoreError::OutOfRange`]
 /// for a reward of the wrong length.
 pub fn evaluate_policy(
     mdp: &TabularMdp,

@@ -186,7 +186,7 @@ impl Policy {
 /// first, after a check of their memory.
 ///
 /// # Errors
-/// [`crate::RlspError::MemoryBudget`] if so many entries underflow (a low
+/// [`crate::CoreError::MemoryBudget`] if so many entries underflow (a low
 /// temperature) that keeping them exceeds the budget.
 pub(super) fn soft_table(mut entries: Vec<f64>, n_actions: usize) -> Result<Table> {
     // exp(x) is below f64::MIN_POSITIVE exactly for x below about -708.4.

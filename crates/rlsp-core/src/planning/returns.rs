@@ -5,7 +5,7 @@
 //! plan's return under it.
 
 use super::{Policy, Reward};
-use crate::error::{Result, RlspError};
+use crate::error::{CoreError, Result};
 use crate::mdp::TabularMdp;
 
 /// The states reachable from one start state in exactly t steps, t =
@@ -77,7 +77,7 @@ impl StartLayers {
 pub fn optimal_return(mdp: &TabularMdp, reward: &[f64], layers: &StartLayers) -> Result<f64> {
     let (n, na) = (mdp.n_states(), mdp.n_actions());
     if layers.n_states != n {
-        return Err(RlspError::MalformedMdp(format!(
+        return Err(CoreError::MalformedMdp(format!(
             "the layers are of an MDP with {} states, this one has {n}",
             layers.n_states
         )));
@@ -107,7 +107,7 @@ pub fn optimal_return(mdp: &TabularMdp, reward: &[f64], layers: &StartLayers) ->
     }
     let v = later[layers.start];
     if !v.is_finite() {
-        return Err(RlspError::NonFinite {
+        return Err(CoreError::NonFinite {
             what: "the value function (the reward is too large for this horizon)",
             value: v,
         });
@@ -126,7 +126,7 @@ pub fn state_visits(mdp: &TabularMdp, policy: &Policy, start: usize) -> Result<V
     mdp.check_state("start state", start)?;
     let (n, na) = (mdp.n_states(), mdp.n_actions());
     if policy.n_states() != n || policy.n_actions() != na {
-        return Err(RlspError::MalformedMdp(format!(
+        return Err(CoreError::MalformedMdp(format!(
             "the policy is for {} states and {} actions, the MDP has {n} and {na}",
             policy.n_states(),
             policy.n_actions()

@@ -20,7 +20,7 @@ pub struct Trajectory {
 /// command line and in Python.
 ///
 /// # Errors
-/// [`crate::RlspError::StateIndex`] for a bad start.
+/// [`crate::CoreError::StateIndex`] for a bad start.
 pub fn rollout_seeded(
     mdp: &TabularMdp,
     policy: &Policy,
@@ -39,7 +39,7 @@ pub fn rollout_seeded(
 /// Samples a trajectory of `policy` from `start` with the given generator.
 ///
 /// # Errors
-/// [`crate::RlspError::StateIndex`] for a bad start.
+/// [`crate::CoreError::StateIndex`] for a bad start.
 pub fn rollout<R: Rng + ?Sized>(
     mdp: &TabularMdp,
     policy: &Policy,

@@ -182,7 +182,7 @@ pub struct ConsistencyRow {
 /// frame (vases are bad).
 fn consistency_world() -> Result<(Problem, Vec<f64>)> {
     let (path, text) = FRAME_TASK_FILES[0];
-    let file = rlsp::problem_file::parse(path, text).map_err(|e| rlsp::RlspError::Unsupported {
+    let file = rlsp::problem_file::parse(path, text).map_err(|e| rlsp::CoreError::Unsupported {
         reason: e.to_string(),
     })?;
     let jp = file.joint.expect("a file of observations");

@@ -522,7 +522,7 @@ pub fn _bench_gradient(
 ) -> PyResult<f64> {
     let theta = problem.theta(theta)?;
     let ip = problem.likelihood(py, None, None, None)?;
-    py.detach(|| {
+    py.detach(|| -> rlsp::Result<f64> {
         let t = std::time::Instant::now();
         for _ in 0..n {
             std::hint::black_box(ip.log_likelihood_gradient(&theta, GradientAlgorithm::Adjoint)?);

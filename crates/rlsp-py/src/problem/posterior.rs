@@ -260,7 +260,7 @@ impl PyProblem {
         let report = crate::progress::detach(py, progress, || {
             let draws =
                 evaluation::posterior_draws(&outcome, evaluation::LAPLACE_DRAWS, seed_value)
-                    .ok_or_else(|| rlsp::RlspError::Unsupported {
+                    .ok_or_else(|| rlsp::CoreError::Unsupported {
                         reason: "the inference returned no posterior draws".into(),
                     })?;
             evaluation::conflicts(p, &draws, &report_params)

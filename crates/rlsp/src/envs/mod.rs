@@ -194,7 +194,7 @@ impl<E: Environment> World<E> {
     ///
     /// # Errors
     /// [`RlspError::InvalidSpec`] if no state is valid or a step leads to an
-    /// invalid state, and [`RlspError::MalformedMdp`] if the dynamics break an
+    /// invalid state, and [`CoreError::MalformedMdp`] if the dynamics break an
     /// MDP invariant (see [`TabularMdp::new`]).
     pub(crate) fn new(env: E) -> Result<Self> {
         let raw_size = env.raw_size();
@@ -291,7 +291,8 @@ fn check_mdp_size<E: Environment>(env: &E, raw_size: usize, n_states: usize) -> 
         &format!("the MDP of {} ({n_states} states)", env.kind()),
         estimate,
         "build a smaller problem",
-    )
+    )?;
+    Ok(())
 }
 
 /// The MDP of `env` over its valid states: rows of P pair by pair (once
@@ -368,14 +369,14 @@ fn compile<E: Environment>(
         rows.finish()
     };
     let features = features.finish(None)?;
-    TabularMdp::with_features(
+    Ok(TabularMdp::with_features(
         n_states,
         n_actions,
         env.noop(),
         transitions,
         features,
         names,
-    )
+    )?)
 }
 
 /// Steps one pair and appends its row, the successors numbered.

@@ -5,7 +5,7 @@
 
 use super::method::{Combination, InferenceOutcome};
 use super::EvaluationParams;
-use crate::error::{finite, Result, RlspError};
+use crate::error::{finite, CoreError, Result};
 use crate::inference::quantile;
 use crate::planning::{optimal_return, state_visits, value_iteration, Policy, Reward, StartLayers};
 use crate::problems::Problem;
@@ -140,7 +140,7 @@ pub fn posterior_draws(
 /// theta_Alice (row-major `[i, f]`).
 ///
 /// # Errors
-/// [`RlspError::OutOfRange`] for a confidence outside (0.5, 1), no draws,
+/// [`CoreError::OutOfRange`] for a confidence outside (0.5, 1), no draws,
 /// draws whose length is not a multiple of the number of features, or a
 /// zero `plan_samples`; planning errors.
 pub fn conflicts(
@@ -150,27 +150,30 @@ pub fn conflicts(
 ) -> Result<ConflictReport> {
     let c = finite("confidence", params.confidence)?;
     if !(c > 0.5 && c < 1.0) {
-        return Err(RlspError::OutOfRange {
+        return Err(CoreError::OutOfRange {
             what: "confidence",
             bound: "strictly between 0.5 and 1".into(),
             value: c,
-        });
+        }
+        .into());
     }
     let mdp = problem.mdp();
     let d = mdp.n_features();
     if draws.is_empty() || !draws.len().is_multiple_of(d) {
-        return Err(RlspError::OutOfRange {
+        return Err(CoreError::OutOfRange {
             what: "number of posterior draws' entries",
             bound: format!("a positive multiple of the {d} features"),
             value: draws.len() as f64,
-        });
+        }
+        .into());
     }
     if params.plan_samples == 0 {
-        return Err(RlspError::OutOfRange {
+        return Err(CoreError::OutOfRange {
             what: "plan samples",
             bound: "at least 1".into(),
             value: 0.0,
-        });
+        }
+        .into());
     }
     let n = draws.len() / d;
     let features = (0..d)
@@ -252,7 +255,12 @@ fn plan(problem: &Problem, alice: &[f64], params: &ConflictParams) -> Result<Pol
     let theta = params.combination.combine(&problem.theta_spec, alice)?;
     let reward = problem.mdp().reward(&theta)?;
     let horizon = params.evaluation.horizon_states.saturating_sub(1);
-    value_iteration(problem.mdp(), Reward::Stationary(&reward), horizon, 0.0)
+    Ok(value_iteration(
+        problem.mdp(),
+        Reward::Stationary(&reward),
+        horizon,
+        0.0,
+    )?)
 }
 
 /// Regret at s_0 of the plan whose expected state visits are `visits`

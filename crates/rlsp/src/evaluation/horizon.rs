@@ -5,7 +5,7 @@
 
 use super::method::{Inference, RlspParams};
 use super::reward::posterior;
-use crate::error::{Result, RlspError};
+use crate::error::{CoreError, Result};
 use crate::inference::PriorFamily;
 use crate::inference::{laplace_log_evidence, GradientAscent, Termination};
 use crate::problems::Problem;
@@ -47,24 +47,24 @@ pub fn choose_horizon(
         // No prior: the evidence is improper. Laplace: no curvature away from
         // the kink, so the Gaussian approximation around the mode fails (it
         // gave log-evidences above 0).
-        return Err(RlspError::Unsupported {
+        return Err(CoreError::Unsupported {
             reason: format!(
                 "choosing the horizon needs the Gaussian prior (the Laplace evidence needs a proper, smooth prior: none is improper, and the Laplace prior's kink and flat tails break the approximation); use {}",
                 Opt::Prior.set_to("gaussian")
             ),
-        });
+        }.into());
     }
     let (Inference::GradientAscent(ascent) | Inference::Laplace(ascent)) = params.inference else {
-        return Err(RlspError::Unsupported {
+        return Err(CoreError::Unsupported {
             reason: format!(
                 "choosing the horizon needs gradient ascent (the Laplace evidence expands around the posterior mode); use {} or {}",
                 Opt::Inference.set_to("gradient-ascent"),
                 Opt::Inference.set_to("laplace")
             ),
-        });
+        }.into());
     };
     if max_horizon == 0 {
-        return Err(crate::error::invalid(Opt::MaxHorizon, "at least 1", 0));
+        return Err(crate::error::invalid(Opt::MaxHorizon, "at least 1", 0).into());
     }
     let ascent = GradientAscent::new(ascent)?;
     check_in_flight(problem, params, max_horizon)?;
@@ -82,8 +82,8 @@ pub fn choose_horizon(
                 let ip = posterior(problem, &at_h)?;
                 let start = ascent.initial_theta(ip.mdp().n_features());
                 match ip.log_likelihood(&start) {
-                    Err(RlspError::Unreachable { .. }) => return Ok(None),
-                    Err(e) => return Err(e),
+                    Err(CoreError::Unreachable { .. }) => return Ok(None),
+                    Err(e) => return Err(e.into()),
                     Ok(_) => {}
                 }
                 let run = ascent.run(&ip, |_, _| {})?;
@@ -92,7 +92,7 @@ pub fn choose_horizon(
                 if run.termination != Termination::Converged {
                     return Ok(None);
                 }
-                laplace_log_evidence(&ip, &run.theta)
+                Ok(laplace_log_evidence(&ip, &run.theta)?)
             })
         })
         .collect::<Result<Vec<_>>>()?;
@@ -103,7 +103,7 @@ pub fn choose_horizon(
             _ => Some((h, e)),
         })
         .map(|(h, _)| h)
-        .ok_or(RlspError::OutOfRange {
+        .ok_or(CoreError::OutOfRange {
             what: "number of horizons with a Laplace evidence (at every horizon up to the longest searched, s_0 is unreachable, gradient ascent did not converge, or the posterior is not concave at its end; allow more steps)",
             bound: "at least 1".into(),
             value: 0.0,
@@ -140,5 +140,6 @@ fn check_in_flight(problem: &Problem, params: &RlspParams, max_horizon: usize) -
         &format!("the gradient tables of {in_flight} horizons at once"),
         in_flight * longest.gradient_bytes(),
         "search fewer horizons, use fewer threads or a smaller problem",
-    )
+    )?;
+    Ok(())
 }

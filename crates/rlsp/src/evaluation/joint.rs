@@ -6,7 +6,7 @@ use super::method::{
     Combination, Inference, InferenceOutcome, Method, RlspParams, TaskPriorFamily,
 };
 use super::{evaluate, Evaluation, EvaluationParams};
-use crate::error::{Result, RlspError};
+use crate::error::{CoreError, Result};
 use crate::inference::{
     laplace, GradientAscent, InferenceProblem, JointPosterior, MetropolisHastings, Nuts, Posterior,
     Prior, PriorFamily, TaskPrior,
@@ -80,12 +80,12 @@ pub fn joint_posterior(jp: &JointProblem, params: &RlspParams) -> Result<JointPo
                 p.temperature,
                 Prior::None,
             )
-            .map_err(|e| RlspError::Observation {
+            .map_err(|e| CoreError::Observation {
                 index: k,
                 source: Box::new(e),
             })
         })
-        .collect::<Result<Vec<_>>>()?;
+        .collect::<Result<Vec<_>, CoreError>>()?;
     let centre = match params.combination {
         Combination::Bayesian => jp.robot().theta_spec.clone(),
         _ => vec![0.0; f],
@@ -99,7 +99,7 @@ pub fn joint_posterior(jp: &JointProblem, params: &RlspParams) -> Result<JointPo
     let tasks = family.map_or(TaskPrior::Shared, |p| {
         TaskPrior::Prior(p.prior(vec![0.0; f], params.task_prior_std))
     });
-    JointPosterior::new(observations, frame, tasks)
+    Ok(JointPosterior::new(observations, frame, tasks)?)
 }
 
 /// Runs the joint inference: the mode by gradient ascent (proximal steps
@@ -220,7 +220,7 @@ pub fn evaluate_joint(
             crate::Opt::Risk,
             "mean when observations are read jointly (the cautious robot reads one observation's posterior)",
             rp.risk.name(),
-        ));
+        ).into());
     }
     crate::memory::with_max_memory(params.max_memory, || {
         robot.true_theta()?;

@@ -83,11 +83,12 @@ impl Combination {
     /// A non-finite lambda, or thetas of different lengths.
     pub(crate) fn combine(&self, spec: &[f64], alice: &[f64]) -> crate::Result<Vec<f64>> {
         if spec.len() != alice.len() {
-            return Err(crate::RlspError::OutOfRange {
+            return Err(crate::CoreError::OutOfRange {
                 what: "theta_Alice's length",
                 bound: format!("{} (theta_spec's)", spec.len()),
                 value: alice.len() as f64,
-            });
+            }
+            .into());
         }
         Ok(match *self {
             Combination::Additive { weight } => {

@@ -1,7 +1,7 @@
 //! The evaluation protocol (docs/model.md section 6) and the methods compared in
 //! Table 1 (section 5).
 
-use crate::error::{invalid, Result, RlspError};
+use crate::error::{invalid, CoreError, Result};
 use crate::mdp::TabularMdp;
 use crate::planning::{evaluate_policy, planned_return, value_iteration, Policy, Reward};
 use crate::problems::Problem;
@@ -72,18 +72,18 @@ impl Default for EvaluationParams {
 impl EvaluationParams {
     fn check(&self) -> Result<()> {
         if self.horizon_states == 0 {
-            return Err(invalid(Opt::RobotHorizon, "at least 1 state", 0));
+            return Err(invalid(Opt::RobotHorizon, "at least 1 state", 0).into());
         }
         if let Some(bytes) = self.max_memory {
             crate::memory::check_budget(bytes)?;
         }
         if !self.living_reward.is_finite() {
-            return Err(invalid(Opt::LivingReward, "finite", self.living_reward));
+            return Err(invalid(Opt::LivingReward, "finite", self.living_reward).into());
         }
         let t = self.temperature;
         if !(t == 0.0 || (t > 0.0 && t.is_finite() && (1.0 / t).is_finite())) {
             let expected = "0 (hard) or positive and finite (at least 1e-300)";
-            return Err(invalid(Opt::RobotTemperature, expected, t));
+            return Err(invalid(Opt::RobotTemperature, expected, t).into());
         }
         Ok(())
     }
@@ -103,7 +103,7 @@ impl EvaluationParams {
                 mdp.n_states(),
                 mdp.n_actions()
             );
-            return Err(invalid(Opt::RobotHorizon, expected, self.horizon_states));
+            return Err(invalid(Opt::RobotHorizon, expected, self.horizon_states).into());
         }
         crate::memory::check(
             &format!(
@@ -113,7 +113,8 @@ impl EvaluationParams {
             ),
             8 * self.horizon_states as u128 * mdp.n_states() as u128,
             "use a shorter robot horizon",
-        )
+        )?;
+        Ok(())
     }
 
     fn actions(&self) -> usize {
@@ -269,11 +270,11 @@ fn score(
         start,
     )? + params.living_reward * params.horizon_states as f64;
     if best.is_nan() || best <= 0.0 {
-        return Err(RlspError::OutOfRange {
+        return Err(CoreError::OutOfRange {
             what: "the true return of the policy planned with theta_true (the score is achieved / best, meaningful only when best > 0; raise the living reward)",
             bound: "positive".into(),
             value: best,
-        });
+        }.into());
     }
     // The cautious robot follows the plan for one posterior draw's reward:
     // that is the reward it is reported to plan with.
@@ -319,7 +320,7 @@ fn cautious_choice(
             crate::Opt::Risk,
             "mean with the frame combination (the cautious robot reads one observation's posterior)",
             rp.risk.name(),
-        ));
+        ).into());
     };
     let draws = posterior_draws(outcome, LAPLACE_DRAWS, 0).ok_or_else(|| {
         crate::error::not_applicable(
@@ -348,13 +349,19 @@ mod tests {
         };
         for method in [Method::Spec, Method::table1()[3].clone()] {
             let err = evaluate(&p, &method, &small).unwrap_err();
-            assert!(matches!(err, RlspError::MemoryBudget { .. }), "{err}");
+            assert!(
+                matches!(err, crate::RlspError::Core(CoreError::MemoryBudget { .. })),
+                "{err}"
+            );
             assert!(
                 err.to_string().contains("1.00 KB (the memory budget)"),
                 "{err}"
             );
             let err = evaluate_temperatures(&p, &method, &small, &[0.0, 1.0]).unwrap_err();
-            assert!(matches!(err, RlspError::MemoryBudget { .. }), "{err}");
+            assert!(
+                matches!(err, crate::RlspError::Core(CoreError::MemoryBudget { .. })),
+                "{err}"
+            );
         }
         // The budget ends with the call, and a large one changes nothing.
         let large = EvaluationParams {

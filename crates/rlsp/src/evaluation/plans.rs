@@ -5,7 +5,7 @@
 //! a few plans under many posterior draws this way.
 
 use super::EvaluationParams;
-use crate::error::{Result, RlspError};
+use crate::error::{CoreError, Result};
 use crate::planning::{
     optimal_return, rollout_seeded, state_visits, value_iteration, Policy, Reward, StartLayers,
 };
@@ -107,7 +107,7 @@ impl<'p> Planner<'p> {
     /// As [`Planner::plan`].
     pub(crate) fn best_value(&self, theta: &[f64]) -> Result<f64> {
         let reward = self.problem.mdp().reward(theta)?;
-        optimal_return(self.problem.mdp(), &reward, &self.layers)
+        Ok(optimal_return(self.problem.mdp(), &reward, &self.layers)?)
     }
 
     /// The distinct plans for `thetas` (row-major `[k, F]`), in order: a
@@ -162,17 +162,19 @@ pub(crate) fn person_draws(draws: &[f64], offset: &[f64], scale: f64) -> Vec<f64
 /// Checks a row-major `[n, F]` table of draws.
 pub(crate) fn check_draws(draws: &[f64], n_features: usize) -> Result<usize> {
     if draws.is_empty() || !draws.len().is_multiple_of(n_features) {
-        return Err(RlspError::OutOfRange {
+        return Err(CoreError::OutOfRange {
             what: "number of posterior draws' entries",
             bound: format!("a positive multiple of the {n_features} features"),
             value: draws.len() as f64,
-        });
+        }
+        .into());
     }
     if let Some(&v) = draws.iter().find(|v| !v.is_finite()) {
-        return Err(RlspError::NonFinite {
+        return Err(CoreError::NonFinite {
             what: "a posterior draw",
             value: v,
-        });
+        }
+        .into());
     }
     Ok(draws.len() / n_features)
 }

@@ -2,7 +2,7 @@
 
 use super::method::{Combination, InferenceOutcome, Method, RlspParams};
 use super::EvaluationParams;
-use crate::error::{finite, Result, RlspError};
+use crate::error::{finite, CoreError, Result};
 use crate::inference::InferenceProblem;
 use crate::inference::{warm_tune, Nuts, NutsParams, WarmStart};
 use crate::penalties::{
@@ -67,7 +67,7 @@ pub fn infer_warm(
             crate::Opt::Combine,
             "additive or bayesian for one observation's posterior (the frame is read from the joint posterior: evaluation::infer_joint, rlsp.JointProblem)",
             "frame",
-        ));
+        ).into());
     }
     let mut inference = posterior(problem, params)?;
     // The settings' answers (a study's log) first, then the session's.
@@ -108,14 +108,14 @@ pub fn posterior(problem: &Problem, params: &RlspParams) -> Result<InferenceProb
         Combination::Bayesian => problem.theta_spec.clone(),
     };
     let initial = params.initial.as_ref().unwrap_or(&problem.start);
-    InferenceProblem::new(
+    Ok(InferenceProblem::new(
         mdp,
         problem.observed_state,
         initial,
         params.horizon.unwrap_or(problem.horizon),
         params.temperature.unwrap_or(problem.temperature),
         params.prior.prior(mean, params.prior_std),
-    )
+    )?)
 }
 
 /// A penalty's weight: finite and at least 0. (RLSP's combination weight
@@ -124,12 +124,13 @@ pub fn posterior(problem: &Problem, params: &RlspParams) -> Result<InferenceProb
 fn penalty_weight(what: &'static str, weight: f64) -> Result<f64> {
     let w = finite(what, weight)?;
     if w < 0.0 {
-        return Err(RlspError::OutOfRange {
+        return Err(CoreError::OutOfRange {
             what,
             bound: "at least 0 (a negative penalty weight rewards the side effect it measures)"
                 .into(),
             value: w,
-        });
+        }
+        .into());
     }
     Ok(w)
 }
@@ -240,10 +241,11 @@ fn robot_reward_within(
         .iter()
         .chain(reward.per_action.iter().flatten());
     if let Some(&r) = all.find(|r| !r.is_finite()) {
-        return Err(RlspError::NonFinite {
+        return Err(CoreError::NonFinite {
             what: "the robot's reward (a weight is too large)",
             value: r,
-        });
+        }
+        .into());
     }
     Ok(reward)
 }
@@ -255,13 +257,15 @@ fn check_state_reward(r: &[f64], n_states: usize) -> Result<()> {
             crate::option::Opt::Reward,
             format!("{n_states} numbers, one per state"),
             format!("{} numbers", r.len()),
-        ));
+        )
+        .into());
     }
     if let Some(&v) = r.iter().find(|v| !v.is_finite()) {
-        return Err(RlspError::NonFinite {
+        return Err(CoreError::NonFinite {
             what: "the reward given per state",
             value: v,
-        });
+        }
+        .into());
     }
     Ok(())
 }

@@ -4,7 +4,7 @@
 //! the draws has the largest CVaR_alpha, or lower alpha-quantile.
 
 use super::plans::{check_draws, systematic, Outcome, Planner};
-use crate::error::{Result, RlspError};
+use crate::error::{CoreError, Result};
 use crate::Opt;
 
 /// How the robot weighs its uncertainty about the reward.
@@ -28,7 +28,7 @@ impl Risk {
     /// Reads `mean`, `cvar:ALPHA` or `quantile:ALPHA`, alpha in (0, 1].
     ///
     /// # Errors
-    /// [`RlspError::BadOption`] on [`Opt::Risk`] for anything else.
+    /// [`CoreError::BadOption`] on [`Opt::Risk`] for anything else.
     ///
     /// # Examples
     /// ```
@@ -45,12 +45,12 @@ impl Risk {
         let (kind, alpha) = text.split_once(':').ok_or_else(bad)?;
         let alpha: f64 = alpha.trim().parse().map_err(|_| bad())?;
         if !(alpha > 0.0 && alpha <= 1.0) {
-            return Err(bad());
+            return Err(bad().into());
         }
         match kind {
             "cvar" => Ok(Risk::Cvar(alpha)),
             "quantile" => Ok(Risk::Quantile(alpha)),
-            _ => Err(bad()),
+            _ => Err(bad().into()),
         }
     }
 
@@ -143,11 +143,12 @@ pub(crate) fn risk_choice(
     let d = planner.problem().mdp().n_features();
     let n = check_draws(draws, d)?;
     if weights.len() != n {
-        return Err(RlspError::OutOfRange {
+        return Err(CoreError::OutOfRange {
             what: "number of draws' weights",
             bound: format!("{n}, one per draw"),
             value: weights.len() as f64,
-        });
+        }
+        .into());
     }
     let mean: Vec<f64> = (0..d)
         .map(|f| (0..n).map(|i| weights[i] * draws[i * d + f]).sum())
@@ -220,16 +221,7 @@ mod tests {
             "cvar:nan",
         ] {
             let e = Risk::parse(bad).unwrap_err();
-            assert!(
-                matches!(
-                    e,
-                    RlspError::BadOption {
-                        option: Opt::Risk,
-                        ..
-                    }
-                ),
-                "{bad}"
-            );
+            assert_eq!(e.option(), Some(Opt::Risk), "{bad}");
         }
         for r in [Risk::Mean, Risk::Cvar(0.1), Risk::Quantile(0.5)] {
             assert_eq!(Risk::parse(&r.name()).unwrap(), r);

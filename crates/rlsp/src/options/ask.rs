@@ -39,18 +39,14 @@ impl AskOptions {
     /// the simulated answers (0 unless given).
     ///
     /// # Errors
-    /// [`crate::RlspError::BadOption`] for zero or too many queries, zero
+    /// [`crate::CoreError::BadOption`] for zero or too many queries, zero
     /// candidates, gradient ascent, and as [`RlspOptions::resolve`].
     pub fn resolve(&self, problem: &Problem) -> Result<(RlspParams, AskParams, usize)> {
         let queries = match self.queries {
             None => DEFAULT_QUERIES,
             Some(q) if (1..=MAX_QUERIES).contains(&q) => q,
             Some(q) => {
-                return Err(invalid(
-                    Opt::Queries,
-                    format!("between 1 and {MAX_QUERIES}"),
-                    q,
-                ))
+                return Err(invalid(Opt::Queries, format!("between 1 and {MAX_QUERIES}"), q).into())
             }
         };
         let kind = self.rlsp.inference.unwrap_or(ASK_INFERENCE);
@@ -59,13 +55,14 @@ impl AskOptions {
                 Opt::Inference,
                 "nuts, laplace or sampling (questions need the posterior's draws)",
                 "gradient-ascent",
-            ));
+            )
+            .into());
         }
         let d = AskParams::default();
         let candidates = match self.candidates {
             None => d.candidates,
             Some(c) if c >= 1 => c,
-            Some(c) => return Err(invalid(Opt::Candidates, "at least 1", c)),
+            Some(c) => return Err(invalid(Opt::Candidates, "at least 1", c).into()),
         };
         let rlsp = RlspOptions {
             inference: Some(kind),
@@ -76,7 +73,8 @@ impl AskOptions {
                 Opt::Combine,
                 "additive or bayesian for questions (a session reads one observation's posterior)",
                 c.name(),
-            ));
+            )
+            .into());
         }
         let params = rlsp.resolve_with(problem.into(), 1.0, true)?;
         let ask = AskParams {

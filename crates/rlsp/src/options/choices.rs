@@ -28,7 +28,7 @@ pub trait Choice: Sized + Copy + PartialEq + 'static {
     /// The value named `text` (a name or an alias).
     ///
     /// # Errors
-    /// [`crate::RlspError::BadOption`] listing the names.
+    /// [`crate::CoreError::BadOption`] listing the names.
     fn parse(text: &str) -> Result<Self> {
         let t = text.trim();
         Self::VALUES
@@ -42,6 +42,7 @@ pub trait Choice: Sized + Copy + PartialEq + 'static {
                     format!("one of {}", Self::names()),
                     format!("\"{text}\""),
                 )
+                .into()
             })
     }
 

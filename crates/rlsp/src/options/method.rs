@@ -4,7 +4,7 @@
 
 use super::choices::{AuxiliaryKind, Choice, CombineKind, MethodKind};
 use super::posterior::{Observed, RlspOptions};
-use crate::error::{invalid, not_applicable, Result, RlspError};
+use crate::error::{invalid, not_applicable, CoreError, Result};
 use crate::evaluation::{
     AupParams, Combination, EvaluationParams, HorizonChoice, Method, AUP_WEIGHT, DEVIATION_WEIGHT,
     REACHABILITY_WEIGHT,
@@ -55,7 +55,8 @@ impl ImpactOptions {
                         Opt::Auxiliary,
                         "features",
                         "random auxiliary rewards",
-                    ));
+                    )
+                    .into());
                 }
                 Auxiliary::Features
             }
@@ -68,7 +69,8 @@ impl ImpactOptions {
                             Opt::AuxiliaryCount,
                             format!("between 1 and {MAX_AUXILIARY_COUNT}"),
                             c,
-                        ))
+                        )
+                        .into())
                     }
                 },
                 seed: self.auxiliary_seed.unwrap_or(0),
@@ -111,7 +113,7 @@ impl MethodOptions {
     /// on its robot's observation, RLSP reading all of them.
     ///
     /// # Errors
-    /// [`RlspError::BadOption`] for an option that does nothing with the
+    /// [`CoreError::BadOption`] for an option that does nothing with the
     /// method (or with a given reward), and for values out of range; with
     /// several observations also a start, horizon or temperature given for
     /// all of them, and a risk other than the mean.
@@ -124,10 +126,11 @@ impl MethodOptions {
                 (self.theta_alice.is_some(), Opt::ThetaAlice),
             ] {
                 if other.0 {
-                    return Err(RlspError::BadOption {
+                    return Err(CoreError::BadOption {
                         option: Opt::Reward,
                         problem: OptionProblem::Exclusive { other: other.1 },
-                    });
+                    }
+                    .into());
                 }
             }
             self.refuse_with_given(Opt::Reward, &[])?;
@@ -146,7 +149,8 @@ impl MethodOptions {
                     Opt::Combine,
                     "bayesian",
                     "the additive combination (its lambda)",
-                ));
+                )
+                .into());
             }
             problem.mdp().check_theta(alice)?;
             let combination = match self.rlsp.combine.unwrap_or_default() {
@@ -214,7 +218,7 @@ impl MethodOptions {
                 true => "at least 0 for a penalty (a negative weight rewards the side effect)",
                 false => "finite",
             };
-            return Err(invalid(Opt::Weight, expected, w));
+            return Err(invalid(Opt::Weight, expected, w).into());
         }
         Ok(w)
     }
@@ -231,7 +235,7 @@ impl MethodOptions {
                 Opt::Baseline => "methods reachability and aup",
                 _ => "method aup",
             };
-            return Err(not_applicable(o, Opt::Method, method.name(), applies));
+            return Err(not_applicable(o, Opt::Method, method.name(), applies).into());
         }
         match method {
             MethodKind::Rlsp => {
@@ -241,7 +245,8 @@ impl MethodOptions {
                         Opt::Combine,
                         "bayesian",
                         "the additive combination (its lambda)",
-                    ));
+                    )
+                    .into());
                 }
             }
             MethodKind::Spec if self.weight.is_some() => {
@@ -250,11 +255,12 @@ impl MethodOptions {
                     Opt::Method,
                     "spec",
                     "the penalties and rlsp",
-                ))
+                )
+                .into())
             }
             _ => {
                 if let Some(&o) = self.rlsp.given().first() {
-                    return Err(not_applicable(o, Opt::Method, method.name(), "method rlsp"));
+                    return Err(not_applicable(o, Opt::Method, method.name(), "method rlsp").into());
                 }
             }
         }
@@ -265,12 +271,13 @@ impl MethodOptions {
     /// (`source`: theta or theta_alice).
     fn refuse_with_given(&self, source: Opt, keep: &[Opt]) -> Result<()> {
         if self.theta.is_some() && self.theta_alice.is_some() {
-            return Err(RlspError::BadOption {
+            return Err(CoreError::BadOption {
                 option: Opt::Theta,
                 problem: OptionProblem::Exclusive {
                     other: Opt::ThetaAlice,
                 },
-            });
+            }
+            .into());
         }
         let mut given = self.rlsp.given();
         given.extend(self.impact.given());
@@ -294,7 +301,7 @@ impl MethodOptions {
                     | Opt::AuxiliaryDiscount => "the impact penalties",
                     _ => "RLSP's inference",
                 };
-                Err(not_applicable(o, source, "", applies))
+                Err(not_applicable(o, source, "", applies).into())
             }
             None => Ok(()),
         }

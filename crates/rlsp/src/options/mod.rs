@@ -5,7 +5,7 @@
 //! arguments (`prior_std=0.3`) into these structs, every field `None`
 //! unless the user gave it, and calls `resolve`: the library fills in its
 //! defaults and refuses an option that does nothing for the chosen method
-//! or inference, with a [`crate::RlspError::BadOption`] that names the
+//! or inference, with a [`crate::CoreError::BadOption`] that names the
 //! option as an [`Opt`] (each front end spells it its own way, see
 //! [`crate::option`]). Values are named once too ([`Choice`]): the
 //! command line's names, with older Python spellings as aliases.
@@ -20,7 +20,7 @@
 //!     ..Default::default()
 //! };
 //! let err = asked.resolve(&problem).unwrap_err();
-//! assert!(matches!(err, rlsp::RlspError::BadOption { option: rlsp::Opt::Steps, .. }));
+//! assert_eq!(err.option(), Some(rlsp::Opt::Steps));
 //! assert_eq!(InferenceKind::parse("gradient")?, InferenceKind::GradientAscent);
 //! # Ok::<(), rlsp::RlspError>(())
 //! ```
@@ -68,7 +68,7 @@ impl ConflictOptions {
     /// posterior against the robot's theta_spec.
     ///
     /// # Errors
-    /// [`crate::RlspError::BadOption`] for gradient ascent (the report needs
+    /// [`crate::CoreError::BadOption`] for gradient ascent (the report needs
     /// the posterior's spread), the Bayesian combination, a confidence
     /// outside (0.5, 1), and as [`RlspOptions::resolve`].
     pub fn resolve<'a>(&self, on: impl Into<Observed<'a>>) -> Result<(RlspParams, ConflictParams)> {
@@ -87,16 +87,17 @@ impl ConflictOptions {
                     ConflictInference::names()
                 ),
                 kind.name(),
-            ));
+            )
+            .into());
         }
         if let Some(c @ (CombineKind::Bayesian | CombineKind::Frame)) = self.rlsp.combine {
-            return Err(invalid(Opt::Combine, "additive for the report", c.name()));
+            return Err(invalid(Opt::Combine, "additive for the report", c.name()).into());
         }
         let d = ConflictParams::default();
         let confidence = match self.confidence {
             None => d.confidence,
             Some(c) if c > 0.5 && c < 1.0 => c,
-            Some(c) => return Err(invalid(Opt::Confidence, "strictly between 0.5 and 1", c)),
+            Some(c) => return Err(invalid(Opt::Confidence, "strictly between 0.5 and 1", c).into()),
         };
         let rlsp = RlspOptions {
             inference: Some(kind),

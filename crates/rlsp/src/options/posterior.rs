@@ -188,7 +188,7 @@ fn positive(opt: Opt, given: Option<f64>, default: f64, zero_too: bool) -> Resul
                 true => "at least 0 and finite",
                 false => "positive and finite",
             };
-            Err(invalid(opt, expected, v))
+            Err(invalid(opt, expected, v).into())
         }
     }
 }
@@ -248,7 +248,8 @@ impl RlspOptions {
                     Opt::Combine,
                     self.combine.unwrap_or_default().name(),
                     "several observations or the frame combination (each person's task)",
-                ));
+                )
+                .into());
             }
         }
         if self.task_prior == Some(TaskPriorFamily::Shared) && self.task_prior_std.is_some() {
@@ -257,7 +258,8 @@ impl RlspOptions {
                 Opt::TaskPrior,
                 "shared",
                 "the laplace and gaussian task priors",
-            ));
+            )
+            .into());
         }
         if joint && self.answer_log.is_some() {
             return Err(not_applicable(
@@ -265,7 +267,8 @@ impl RlspOptions {
                 Opt::Combine,
                 self.combine.unwrap_or_default().name(),
                 "one observation's posterior (additive or bayesian)",
-            ));
+            )
+            .into());
         }
         if joint {
             if let Some(&o) = given
@@ -276,7 +279,7 @@ impl RlspOptions {
                     o,
                     "each observation's own when observations are read jointly (several, or --combine frame: set it in the observation's block of the problem file)",
                     "a value for all of them",
-                ));
+                ).into());
             }
             // Central differences of the gradient straddle a Laplace
             // prior's kink wherever the proximal ascent left a coordinate
@@ -294,7 +297,7 @@ impl RlspOptions {
                         "gradient-ascent, nuts or sampling with a Laplace {which} prior when observations are read jointly (the mode sits on the prior's kink, where the Hessian means nothing; or use a gaussian prior)"
                     ),
                     "laplace",
-                ));
+                ).into());
             }
         }
         if joint && matches!(self.risk, Some(r) if r != Risk::Mean) {
@@ -302,7 +305,7 @@ impl RlspOptions {
                 Opt::Risk,
                 "mean when observations are read jointly (several, or the frame combination: the cautious robot reads one observation's posterior)",
                 self.risk.unwrap_or_default().name(),
-            ));
+            ).into());
         }
         for (only, what, opts) in INFERENCE_ONLY {
             let uses = match only {
@@ -310,7 +313,7 @@ impl RlspOptions {
                 other => kind == other,
             };
             if let Some(&o) = opts.iter().find(|o| given.contains(o)).filter(|_| !uses) {
-                return Err(not_applicable(o, Opt::Inference, kind.name(), what));
+                return Err(not_applicable(o, Opt::Inference, kind.name(), what).into());
             }
         }
         if matches!(self.risk, Some(r) if r != Risk::Mean) && kind == InferenceKind::GradientAscent
@@ -320,7 +323,8 @@ impl RlspOptions {
                 Opt::Inference,
                 kind.name(),
                 "an inference with posterior draws (nuts, laplace or sampling)",
-            ));
+            )
+            .into());
         }
         if self.init == Some(InitKind::Zero) && self.seed.is_some() && !seed_draws {
             return Err(not_applicable(
@@ -328,7 +332,8 @@ impl RlspOptions {
                 Opt::Init,
                 "zero",
                 "the random start and the samplers",
-            ));
+            )
+            .into());
         }
         if self.prior == Some(PriorFamily::None) {
             if self.prior_std.is_some() {
@@ -337,7 +342,8 @@ impl RlspOptions {
                     Opt::Prior,
                     "none",
                     "the Gaussian and Laplace priors",
-                ));
+                )
+                .into());
             }
             if self.combine == Some(CombineKind::Bayesian) {
                 return Err(not_applicable(
@@ -345,7 +351,8 @@ impl RlspOptions {
                     Opt::Prior,
                     "none",
                     "a prior (bayesian centres it at theta_spec)",
-                ));
+                )
+                .into());
             }
         }
         Ok(())
@@ -357,7 +364,7 @@ impl RlspOptions {
     /// [`RlspOptions::resolve_horizon`] chooses it.
     ///
     /// # Errors
-    /// [`crate::RlspError::BadOption`] for an option the chosen inference
+    /// [`crate::CoreError::BadOption`] for an option the chosen inference
     /// does not use or a value out of range; with several observations also
     /// a start, horizon or temperature given for all of them, and a risk
     /// other than the mean.
@@ -462,7 +469,8 @@ impl RlspOptions {
                     Opt::Horizon,
                     "a number of actions here (auto applies to an inference)",
                     "auto",
-                ))
+                )
+                .into())
             }
         };
         let temperature = self.temperature.unwrap_or(problem.temperature);
@@ -483,7 +491,8 @@ impl RlspOptions {
                         problem.name
                     ),
                         "known",
-                    ))
+                    )
+                    .into())
                 }
             },
             Some(StartOption::Distribution(d)) => Initial::Distribution(d.clone()),
@@ -526,11 +535,7 @@ impl RlspOptions {
             None => d.samples,
             Some(s) if (1..=MAX_SAMPLES).contains(&s) => s,
             Some(s) => {
-                return Err(invalid(
-                    Opt::Samples,
-                    format!("between 1 and {MAX_SAMPLES}"),
-                    s,
-                ))
+                return Err(invalid(Opt::Samples, format!("between 1 and {MAX_SAMPLES}"), s).into())
             }
         };
         let burn_in = self.burn_in.unwrap_or(d.burn_in);
@@ -539,7 +544,8 @@ impl RlspOptions {
                 Opt::BurnIn,
                 format!("less than the samples ({samples}) so that some are kept"),
                 burn_in,
-            ));
+            )
+            .into());
         }
         let step_size = positive(Opt::StepSize, self.step_size, d.step_size, false)?;
         let params = MetropolisHastingsParams {
@@ -563,15 +569,13 @@ impl RlspOptions {
         };
         for (o, v) in [(Opt::Draws, params.draws), (Opt::Chains, params.chains)] {
             if v == 0 {
-                return Err(invalid(o, "at least 1", 0));
+                return Err(invalid(o, "at least 1", 0).into());
             }
         }
         if params.chains > MAX_CHAINS {
-            return Err(invalid(
-                Opt::Chains,
-                format!("at most {MAX_CHAINS}"),
-                params.chains,
-            ));
+            return Err(
+                invalid(Opt::Chains, format!("at most {MAX_CHAINS}"), params.chains).into(),
+            );
         }
         if params.draws.saturating_mul(params.chains) > MAX_SAMPLES {
             return Err(invalid(
@@ -582,14 +586,11 @@ impl RlspOptions {
                     params.chains
                 ),
                 params.draws,
-            ));
+            )
+            .into());
         }
         if params.tune > MAX_SAMPLES {
-            return Err(invalid(
-                Opt::Tune,
-                format!("at most {MAX_SAMPLES}"),
-                params.tune,
-            ));
+            return Err(invalid(Opt::Tune, format!("at most {MAX_SAMPLES}"), params.tune).into());
         }
         Nuts::new(params)?;
         Ok(params)

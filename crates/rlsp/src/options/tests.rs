@@ -12,9 +12,9 @@ fn room() -> Problem {
 }
 
 fn refused_option(result: Result<impl std::fmt::Debug>) -> Opt {
-    match result {
-        Err(RlspError::BadOption { option, .. }) => option,
-        other => panic!("expected a refused option, got {other:?}"),
+    match result.as_ref().map_err(RlspError::option) {
+        Err(Some(option)) => option,
+        _ => panic!("expected a refused option, got {result:?}"),
     }
 }
 
@@ -335,13 +335,7 @@ fn the_acquisition_names_cover_every_rule_in_order() {
     assert_eq!(named, Acquisition::ALL.to_vec());
     assert_eq!(Acquisition::parse("volume").unwrap(), Acquisition::Volume);
     let e = Acquisition::parse("best").unwrap_err();
-    assert!(matches!(
-        e,
-        crate::RlspError::BadOption {
-            option: Opt::Acquisition,
-            ..
-        }
-    ));
+    assert_eq!(e.option(), Some(Opt::Acquisition));
 }
 
 #[test]
@@ -382,9 +376,6 @@ fn a_session_takes_the_library_defaults_and_refuses_what_it_cannot_use() {
         ),
     ] {
         let e = opts.resolve(&p).unwrap_err();
-        assert!(
-            matches!(e, crate::RlspError::BadOption { option, .. } if option == opt),
-            "{e}"
-        );
+        assert_eq!(e.option(), Some(opt), "{e}");
     }
 }

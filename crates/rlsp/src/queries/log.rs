@@ -120,7 +120,7 @@ impl AnswerLog {
     /// [`Opt::Log`], or an inference's [`Opt::AnswerLog`]).
     ///
     /// # Errors
-    /// [`crate::RlspError::BadOption`] on `opt`: the file cannot be read,
+    /// [`crate::CoreError::BadOption`] on `opt`: the file cannot be read,
     /// has no header, or a line is not a reply (naming the line).
     pub fn read(path: &Path, opt: Opt) -> Result<Self> {
         let shown = path.display();
@@ -131,7 +131,7 @@ impl AnswerLog {
             .enumerate()
             .filter(|(_, l)| !l.trim().is_empty());
         let Some((_, first)) = lines.next() else {
-            return Err(said(opt, format!("{shown}: is empty (no header line)")));
+            return Err(said(opt, format!("{shown}: is empty (no header line)")).into());
         };
         let header = read_header(first).map_err(|why| {
             said(
@@ -155,7 +155,7 @@ impl AnswerLog {
     /// Checks that the log is `problem`'s: the same name and features.
     ///
     /// # Errors
-    /// [`crate::RlspError::BadOption`] on `opt` saying whose log it is.
+    /// [`crate::CoreError::BadOption`] on `opt` saying whose log it is.
     pub fn check_problem(&self, problem: &Problem, opt: Opt) -> Result<()> {
         let names = problem.mdp().feature_names();
         if self.header.problem != problem.name || self.header.features != names {
@@ -169,7 +169,8 @@ impl AnswerLog {
                     problem.name,
                     names.join(",")
                 ),
-            ));
+            )
+            .into());
         }
         Ok(())
     }
@@ -325,7 +326,7 @@ impl LogWriter {
     /// file that is not empty is refused (resume from it instead).
     ///
     /// # Errors
-    /// [`crate::RlspError::BadOption`] on [`Opt::Log`]: the file exists
+    /// [`crate::CoreError::BadOption`] on [`Opt::Log`]: the file exists
     /// with content, or cannot be written.
     pub fn create(path: &Path, header: &LogHeader) -> Result<Self> {
         let shown = path.display();
@@ -335,7 +336,8 @@ impl LogWriter {
                 format!(
                     "{shown}: already holds a log; resume from it (`resume`), or give another file"
                 ),
-            ));
+            )
+            .into());
         }
         let mut writer = Self::open(path, header.features.clone())?;
         writer.line(&header.to_json())?;
@@ -346,7 +348,7 @@ impl LogWriter {
     /// empty one.
     ///
     /// # Errors
-    /// [`crate::RlspError::BadOption`] on [`Opt::Log`]: the file exists
+    /// [`crate::CoreError::BadOption`] on [`Opt::Log`]: the file exists
     /// with content.
     pub fn check_new(path: &Path) -> Result<()> {
         if std::fs::metadata(path).is_ok_and(|m| m.len() > 0) {
@@ -356,7 +358,8 @@ impl LogWriter {
                     "{}: already holds a log; resume from it (`resume`), or give another file",
                     path.display()
                 ),
-            ));
+            )
+            .into());
         }
         Ok(())
     }
@@ -364,7 +367,7 @@ impl LogWriter {
     /// Goes on appending to the log at `path` (read and checked first).
     ///
     /// # Errors
-    /// [`crate::RlspError::BadOption`] on [`Opt::Log`]: it cannot be
+    /// [`crate::CoreError::BadOption`] on [`Opt::Log`]: it cannot be
     /// written.
     pub fn resume(path: &Path, header: &LogHeader) -> Result<Self> {
         let mut writer = Self::open(path, header.features.clone())?;
@@ -403,7 +406,7 @@ impl LogWriter {
     /// Appends `answer` and flushes it to disk.
     ///
     /// # Errors
-    /// [`crate::RlspError::BadOption`] on [`Opt::Log`] if it cannot be
+    /// [`crate::CoreError::BadOption`] on [`Opt::Log`] if it cannot be
     /// written.
     pub fn write(&mut self, answer: &LoggedAnswer) -> Result<()> {
         let line = answer.to_json(&self.names);
@@ -434,6 +437,7 @@ impl LogWriter {
                     Opt::Log,
                     format!("{}: cannot be written ({e})", self.path.display()),
                 )
+                .into()
             })
     }
 }

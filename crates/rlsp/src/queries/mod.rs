@@ -99,14 +99,16 @@ impl<'p> Asking<'p> {
                 Opt::Inference,
                 "nuts, laplace or sampling (questions need the posterior's draws)",
                 "gradient",
-            ));
+            )
+            .into());
         }
         if evaluation.temperature != 0.0 {
             return Err(invalid(
                 Opt::RobotTemperature,
                 "0 (the robot plans hard when it asks)",
                 evaluation.temperature,
-            ));
+            )
+            .into());
         }
         let planner = Planner::new(problem, evaluation)?;
         let (offset, scale) = rlsp.combination.as_affine(&problem.theta_spec);
@@ -370,7 +372,7 @@ impl<'p> Asking<'p> {
         query.question.check(self.offset.len())?;
         let n = query.replies().len();
         if reply >= n {
-            return Err(invalid(Opt::Answers, format!("a reply below {n}"), reply));
+            return Err(invalid(Opt::Answers, format!("a reply below {n}"), reply).into());
         }
         let model = self.params.model;
         let before = self.belief.clone();
@@ -466,6 +468,7 @@ fn draws_of(
             "nuts, laplace or sampling (questions need the posterior's draws)",
             "gradient",
         )
+        .into()
     })
 }
 

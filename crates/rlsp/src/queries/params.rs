@@ -1,7 +1,7 @@
 //! The settings of a session of questions.
 
 use super::Acquisition;
-use crate::error::{invalid, Result, RlspError};
+use crate::error::{invalid, CoreError, Result};
 use crate::inference::AnswerModel;
 use crate::Opt;
 
@@ -56,21 +56,23 @@ impl Default for AskParams {
 pub(super) fn check_params(p: &AskParams) -> Result<()> {
     p.model.check()?;
     if p.candidates == 0 {
-        return Err(invalid(Opt::Candidates, "at least 1", 0));
+        return Err(invalid(Opt::Candidates, "at least 1", 0).into());
     }
     if p.plan_draws == 0 {
-        return Err(RlspError::OutOfRange {
+        return Err(CoreError::OutOfRange {
             what: "posterior draws planned for",
             bound: "at least 1".into(),
             value: 0.0,
-        });
+        }
+        .into());
     }
     if !(p.min_ess > 0.0 && p.min_ess <= 1.0) {
-        return Err(RlspError::OutOfRange {
+        return Err(CoreError::OutOfRange {
             what: "least effective sample size (a fraction of the draws)",
             bound: "in (0, 1]".into(),
             value: p.min_ess,
-        });
+        }
+        .into());
     }
     Ok(())
 }

@@ -58,7 +58,7 @@ pub(crate) fn simulated_reply(
 /// and surrounding space ignored.
 ///
 /// # Errors
-/// [`crate::RlspError::BadOption`] on [`Opt::Answers`] naming the replies.
+/// [`crate::CoreError::BadOption`] on [`Opt::Answers`] naming the replies.
 pub fn parse_reply(question: &Question, text: &str) -> Result<usize> {
     let t = text.trim().to_ascii_lowercase();
     let found = match question {
@@ -80,6 +80,7 @@ pub fn parse_reply(question: &Question, text: &str) -> Result<usize> {
             format!("a reply: {}", reply_help(question)),
             format!("\"{text}\""),
         )
+        .into()
     })
 }
 
@@ -129,13 +130,10 @@ mod tests {
         assert_eq!(parse_reply(&f, "Indifferent").unwrap(), 2);
         assert_eq!(parse_reply(&f, "-").unwrap(), 1);
         for (q, bad) in [(&c, "C"), (&c, ""), (&f, "yes")] {
-            assert!(matches!(
-                parse_reply(q, bad).unwrap_err(),
-                crate::RlspError::BadOption {
-                    option: Opt::Answers,
-                    ..
-                }
-            ));
+            assert_eq!(
+                parse_reply(q, bad).unwrap_err().option(),
+                Some(Opt::Answers)
+            );
         }
     }
 }

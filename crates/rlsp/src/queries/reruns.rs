@@ -207,7 +207,7 @@ impl Reruns {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::error::RlspError;
+    use crate::error::CoreError;
     use std::time::Duration;
 
     /// Threads of their own that need one value at once make it once; a
@@ -243,7 +243,7 @@ mod tests {
         let failed = kept.get_or_make(
             &8,
             true,
-            || Err(RlspError::MalformedMdp("no".into())),
+            || Err(CoreError::MalformedMdp("no".into()).into()),
             |_| false,
         );
         assert!(failed.is_err());

@@ -133,7 +133,7 @@ impl<'p> Study<'p> {
     /// and surrounding space ignored), checked before anything changes.
     ///
     /// # Errors
-    /// [`crate::RlspError::BadOption`] on [`Opt::Answers`]: the study is
+    /// [`crate::CoreError::BadOption`] on [`Opt::Answers`]: the study is
     /// done, or `choice` is none of the question's replies.
     pub(crate) fn check(&self, choice: &str) -> Result<Reply<'_>> {
         let Some(query) = &self.pending else {
@@ -143,7 +143,8 @@ impl<'p> Study<'p> {
                     "the study is done ({} question(s) answered): no question takes `{choice}`",
                     self.answered()
                 ),
-            ));
+            )
+            .into());
         };
         let word = choice.trim();
         let found = query
@@ -162,7 +163,8 @@ impl<'p> Study<'p> {
                 Opt::Answers,
                 format!("one of {}, {CANNOT_TELL}", query.replies().join(", ")),
                 format!("\"{choice}\""),
-            )),
+            )
+            .into()),
         }
     }
 
@@ -205,13 +207,13 @@ impl<'p> Study<'p> {
     /// to the question the study asks at that point.
     ///
     /// # Errors
-    /// [`crate::RlspError::BadOption`] on [`Opt::Log`] naming the first
+    /// [`crate::CoreError::BadOption`] on [`Opt::Log`] naming the first
     /// reply to another question than the study asks (the log was made
     /// with other settings, or for another problem), or one past the
     /// end; and as [`Study::reply`].
     pub fn replay(&mut self, path: &std::path::Path, answers: &[LoggedAnswer]) -> Result<()> {
         for a in answers {
-            let mismatch = |asked: &str| {
+            let mismatch = |asked: &str| -> crate::RlspError {
                 crate::error::said(
                     Opt::Log,
                     format!(
@@ -219,6 +221,7 @@ impl<'p> Study<'p> {
                         path.display(), a.line, a.session, a.round, a.question
                     ),
                 )
+                .into()
             };
             match &self.pending {
                 None => return Err(mismatch("not asked (the session is done)")),

@@ -127,7 +127,7 @@ fn bad_sets_of_observations_name_the_observation() {
     )
     .unwrap_err();
     assert!(
-        matches!(err, RlspError::Observation { index: 1, .. }),
+        matches!(err, CoreError::Observation { index: 1, .. }),
         "{err}"
     );
     assert!(err.to_string().starts_with("observation 1: "), "{err}");

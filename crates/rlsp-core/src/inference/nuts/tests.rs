@@ -27,7 +27,7 @@ impl Target for OnlyTheStart {
         if theta.iter().all(|&x| x == 0.5) {
             Ok(0.0)
         } else {
-            Err(RlspError::Unreachable { horizon: 1 })
+            Err(CoreError::Unreachable { horizon: 1 })
         }
     }
 }
@@ -72,7 +72,7 @@ fn bad_parameters_are_rejected() {
     ] {
         let e = Nuts::new(bad).unwrap_err();
         assert!(
-            matches!(e, RlspError::OutOfRange { what: w, .. } if w == what),
+            matches!(e, CoreError::OutOfRange { what: w, .. } if w == what),
             "{e}"
         );
     }
@@ -103,7 +103,7 @@ fn a_chain_that_never_leaves_its_start_is_an_error() {
     assert!(
         matches!(
             e,
-            RlspError::StuckChain {
+            CoreError::StuckChain {
                 chain: 0,
                 draws: 500
             }

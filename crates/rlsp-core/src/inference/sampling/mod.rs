@@ -12,7 +12,7 @@
 //! so the previous sample's values cannot shorten it; nothing is warm-started.
 
 use super::{Posterior, Prior};
-use crate::error::{finite, Result, RlspError};
+use crate::error::{finite, CoreError, Result};
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use rand_distr::{Distribution, StandardNormal};
@@ -58,7 +58,7 @@ impl Default for MetropolisHastingsParams {
 /// - A sample is recorded after every proposal; a rejection repeats the
 ///   current theta. The first `burn_in` samples are dropped.
 /// - A proposal under which s_0 is unreachable (p(s_0 | theta') = 0,
-///   [`RlspError::Unreachable`]) has log posterior -inf and is rejected; it
+///   [`CoreError::Unreachable`]) has log posterior -inf and is rejected; it
 ///   is not an error. If s_0 is unreachable at the *start*, the run fails
 ///   with that error, since no theta can then be compared with it.
 ///
@@ -75,10 +75,10 @@ impl MetropolisHastings {
     /// Validates the parameters.
     ///
     /// # Errors
-    /// - [`RlspError::OutOfRange`] for `samples` of 0 or above
+    /// - [`CoreError::OutOfRange`] for `samples` of 0 or above
     ///   [`MAX_SAMPLES`], for `burn_in >= samples` (nothing would be kept)
     ///   and for a step size that is not positive;
-    /// - [`RlspError::NonFinite`] for a NaN or infinite step size.
+    /// - [`CoreError::NonFinite`] for a NaN or infinite step size.
     ///
     /// # Examples
     /// ```
@@ -89,14 +89,14 @@ impl MetropolisHastings {
     /// ```
     pub fn new(params: MetropolisHastingsParams) -> Result<Self> {
         if params.samples == 0 || params.samples > MAX_SAMPLES {
-            return Err(RlspError::OutOfRange {
+            return Err(CoreError::OutOfRange {
                 what: "number of samples",
                 bound: format!("between 1 and {MAX_SAMPLES}"),
                 value: params.samples as f64,
             });
         }
         if params.burn_in >= params.samples {
-            return Err(RlspError::OutOfRange {
+            return Err(CoreError::OutOfRange {
                 what: "burn-in",
                 bound: format!(
                     "less than the number of samples ({}), so that some are kept",
@@ -107,7 +107,7 @@ impl MetropolisHastings {
         }
         finite("step size", params.step_size)?;
         if params.step_size <= 0.0 {
-            return Err(RlspError::OutOfRange {
+            return Err(CoreError::OutOfRange {
                 what: "step size",
                 bound: "positive".into(),
                 value: params.step_size,
@@ -123,7 +123,7 @@ impl MetropolisHastings {
     /// display.
     ///
     /// # Errors
-    /// [`RlspError::Unreachable`] if s_0 is unreachable at the starting theta,
+    /// [`CoreError::Unreachable`] if s_0 is unreachable at the starting theta,
     /// and any other error of [`Posterior::log_posterior`] (such as a
     /// value function that overflows for an enormous theta).
     pub fn run(
@@ -154,7 +154,7 @@ impl MetropolisHastings {
             let u: f64 = rng.random();
             let candidate = match problem.log_posterior(&proposal) {
                 Ok(lp) => lp,
-                Err(RlspError::Unreachable { .. }) => f64::NEG_INFINITY,
+                Err(CoreError::Unreachable { .. }) => f64::NEG_INFINITY,
                 Err(e) => return Err(e),
             };
             // ln u < delta: the Metropolis rule for a symmetric proposal, in

@@ -28,7 +28,7 @@ fn zero_samples_are_rejected() {
     assert!(
         matches!(
             e,
-            RlspError::OutOfRange {
+            CoreError::OutOfRange {
                 what: "number of samples",
                 ..
             }
@@ -39,7 +39,7 @@ fn zero_samples_are_rejected() {
     assert!(
         matches!(
             e,
-            RlspError::OutOfRange {
+            CoreError::OutOfRange {
                 what: "number of samples",
                 ..
             }
@@ -54,7 +54,7 @@ fn burn_in_must_leave_samples() {
     assert!(
         matches!(
             e,
-            RlspError::OutOfRange {
+            CoreError::OutOfRange {
                 what: "burn-in",
                 ..
             }
@@ -77,7 +77,7 @@ fn step_size_must_be_positive() {
         assert!(
             matches!(
                 e,
-                RlspError::OutOfRange {
+                CoreError::OutOfRange {
                     what: "step size",
                     ..
                 }
@@ -94,7 +94,7 @@ fn step_size_must_be_finite() {
         assert!(
             matches!(
                 e,
-                RlspError::NonFinite {
+                CoreError::NonFinite {
                     what: "step size",
                     ..
                 }

@@ -51,7 +51,7 @@ impl FeatureMatrix {
     /// A dense row-major `[n_states, n_features]` matrix.
     ///
     /// # Errors
-    /// [`crate::RlspError::MalformedMdp`] if `values` has the wrong length or
+    /// [`crate::CoreError::MalformedMdp`] if `values` has the wrong length or
     /// an entry is not finite.
     pub fn dense(n_states: usize, n_features: usize, values: Vec<f64>) -> Result<Self> {
         if Some(values.len()) != n_states.checked_mul(n_features) {
@@ -97,7 +97,7 @@ impl FeatureMatrix {
     /// `values`, columns strictly ascending within a row.
     ///
     /// # Errors
-    /// [`crate::RlspError::MalformedMdp`] for inconsistent offsets, a column
+    /// [`crate::CoreError::MalformedMdp`] for inconsistent offsets, a column
     /// out of range or out of order, or a value that is not finite.
     pub(crate) fn sparse(
         n_states: usize,
@@ -276,7 +276,7 @@ impl FeatureMatrix {
     /// the memory budget ([`crate::memory`]).
     ///
     /// # Errors
-    /// [`crate::RlspError::MemoryBudget`].
+    /// [`crate::CoreError::MemoryBudget`].
     pub fn to_dense_within_budget(&self) -> Result<Vec<f64>> {
         let bytes = 8 * self.n_states as u128 * self.n_features as u128;
         crate::memory::check(
@@ -397,7 +397,7 @@ impl FeatureRows {
     /// would pick for `None`.
     ///
     /// # Errors
-    /// [`crate::RlspError::MalformedMdp`] if a value is not finite.
+    /// [`crate::CoreError::MalformedMdp`] if a value is not finite.
     pub fn finish(self, layout: impl Into<Option<FeatureLayout>>) -> Result<FeatureMatrix> {
         let (n, nf) = (self.offsets.len() - 1, self.n_features);
         let layout = layout

@@ -58,7 +58,7 @@ const CHUNKS: usize = 16;
 /// gradient on them takes well under a second.
 ///
 /// # Errors
-/// [`crate::RlspError::NoNoop`] if the MDP has no no-op action.
+/// [`crate::CoreError::NoNoop`] if the MDP has no no-op action.
 pub fn relative_reachability(mdp: &TabularMdp, start: usize, h: usize) -> Result<Vec<f64>> {
     Ok(per_step::<Uncounted>(mdp, Baseline::Inaction, start, h)?.0)
 }
@@ -96,7 +96,7 @@ pub fn relative_reachability_counted<C: Counter>(
 /// (83,072 states), against 0.12 s and 6 s for the inaction baseline.
 ///
 /// # Errors
-/// [`crate::RlspError::NoNoop`] for the inaction and stepwise baselines of
+/// [`crate::CoreError::NoNoop`] for the inaction and stepwise baselines of
 /// an MDP without a no-op.
 pub fn relative_reachability_with(
     mdp: &TabularMdp,
@@ -211,7 +211,7 @@ impl Targets<'_> {
 /// tables against the memory budget; and the counter the kernel told.
 ///
 /// # Errors
-/// [`crate::RlspError::MemoryBudget`] when the kernel's tables exceed it.
+/// [`crate::CoreError::MemoryBudget`] when the kernel's tables exceed it.
 fn shortfalls<C: Counter>(
     mdp: &TabularMdp,
     support: &[usize],

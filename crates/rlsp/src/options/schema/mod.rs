@@ -122,14 +122,14 @@ pub fn expected(opt: Opt) -> String {
 /// bits included), checked against its declared range.
 ///
 /// # Errors
-/// [`crate::RlspError::BadOption`] naming `opt` outside the range.
+/// [`crate::CoreError::BadOption`] naming `opt` outside the range.
 pub fn check_count(opt: Opt, value: i128) -> Result<usize> {
     let Kind::Count { min, max } = declaration(opt).kind else {
-        return Err(invalid(opt, "not a whole number", value));
+        return Err(invalid(opt, "not a whole number", value).into());
     };
     let max = max.min(usize::MAX as u64);
     if value < i128::from(min) || value > i128::from(max) {
-        return Err(invalid(opt, count_words(min, max), value));
+        return Err(invalid(opt, count_words(min, max), value).into());
     }
     Ok(value as usize)
 }
@@ -137,26 +137,26 @@ pub fn check_count(opt: Opt, value: i128) -> Result<usize> {
 /// A real number given for `opt`, checked against its declared range.
 ///
 /// # Errors
-/// [`crate::RlspError::BadOption`] naming `opt` outside the range.
+/// [`crate::CoreError::BadOption`] naming `opt` outside the range.
 pub fn check_number(opt: Opt, value: f64) -> Result<f64> {
     let Kind::Number(range) = declaration(opt).kind else {
-        return Err(invalid(opt, "not a number", value));
+        return Err(invalid(opt, "not a number", value).into());
     };
     match range.contains(value) {
         true => Ok(value),
-        false => Err(invalid(opt, range.words(), value)),
+        false => Err(invalid(opt, range.words(), value).into()),
     }
 }
 
 /// As [`check_count`], for the written number (a flag's value).
 ///
 /// # Errors
-/// [`crate::RlspError::BadOption`] naming `opt` for text that is not a
+/// [`crate::CoreError::BadOption`] naming `opt` for text that is not a
 /// whole number or one outside the range.
 pub fn parse_count(opt: Opt, text: &str) -> Result<usize> {
     let t = text.trim();
     let Kind::Count { min, max } = declaration(opt).kind else {
-        return Err(invalid(opt, "not a whole number", format!("`{text}`")));
+        return Err(invalid(opt, "not a whole number", format!("`{text}`")).into());
     };
     let words = count_words(min, max.min(usize::MAX as u64));
     match t.parse::<i128>() {
@@ -169,16 +169,16 @@ pub fn parse_count(opt: Opt, text: &str) -> Result<usize> {
                     .bytes()
                     .all(|b| b.is_ascii_digit()) =>
         {
-            Err(invalid(opt, words, t))
+            Err(invalid(opt, words, t).into())
         }
-        Err(_) => Err(invalid(opt, words, shown(text))),
+        Err(_) => Err(invalid(opt, words, shown(text)).into()),
     }
 }
 
 /// As [`check_number`], for the written number (a flag's value).
 ///
 /// # Errors
-/// [`crate::RlspError::BadOption`] naming `opt` for text that is not a
+/// [`crate::CoreError::BadOption`] naming `opt` for text that is not a
 /// number or one outside the range.
 pub fn parse_number(opt: Opt, text: &str) -> Result<f64> {
     match text.trim().parse::<f64>() {
@@ -188,7 +188,7 @@ pub fn parse_number(opt: Opt, text: &str) -> Result<f64> {
                 Kind::Number(r) => r.words(),
                 _ => "a number".into(),
             };
-            Err(invalid(opt, format!("a number ({words})"), shown(text)))
+            Err(invalid(opt, format!("a number ({words})"), shown(text)).into())
         }
     }
 }

@@ -23,13 +23,7 @@ fn counts_are_range_checked_as_declared() {
     assert_eq!(check_count(Opt::Steps, 7).unwrap(), 7);
     for bad in [-1, crate::options::MAX_STEPS as i128 + 1, i128::MAX] {
         let err = check_count(Opt::Steps, bad).unwrap_err();
-        assert!(matches!(
-            err,
-            crate::RlspError::BadOption {
-                option: Opt::Steps,
-                ..
-            }
-        ));
+        assert_eq!(err.option(), Some(Opt::Steps));
     }
     assert!(check_count(Opt::Draws, 0).is_err());
     assert_eq!(

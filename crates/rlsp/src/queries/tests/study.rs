@@ -81,16 +81,7 @@ fn a_study_asks_what_the_session_asks_and_its_log_replays_it() {
 
     // Refused replies change nothing.
     let e = study.reply("A", keep).unwrap_err();
-    assert!(
-        matches!(
-            e,
-            RlspError::BadOption {
-                option: Opt::Answers,
-                ..
-            }
-        ),
-        "{e}"
-    );
+    assert_eq!(e.option(), Some(Opt::Answers), "{e}");
 
     // The log read back replays into the same session.
     let read = AnswerLog::read(&path, Opt::Log).unwrap();
@@ -104,16 +95,7 @@ fn a_study_asks_what_the_session_asks_and_its_log_replays_it() {
     // One reply too many, or to another question, is refused.
     let mut short = Study::new(first.restart(params).unwrap(), 1).unwrap();
     let e = short.replay(&path, &read.session(1)).unwrap_err();
-    assert!(
-        matches!(
-            e,
-            RlspError::BadOption {
-                option: Opt::Log,
-                ..
-            }
-        ),
-        "{e}"
-    );
+    assert_eq!(e.option(), Some(Opt::Log), "{e}");
     let other = Problem::by_name("room/default").unwrap();
     assert!(read.check_problem(&other, Opt::Log).is_err());
 
