@@ -274,3 +274,83 @@ fn the_reader_sees_uses_paths_and_macros_but_not_tests_or_comments() {
     ]);
     assert_eq!(circle(&graph).unwrap(), ["a", "b", "a"]);
 }
+
+/// The text of a `///` line.
+fn doc(attr: &syn::Attribute) -> Option<String> {
+    match &attr.meta {
+        syn::Meta::NameValue(nv) if nv.path.is_ident("doc") => match &nv.value {
+            syn::Expr::Lit(syn::ExprLit {
+                lit: syn::Lit::Str(s),
+                ..
+            }) => Some(s.value()),
+            _ => None,
+        },
+        _ => None,
+    }
+}
+
+/// The variants of enum `name` in `file`, each with its docs and its
+/// fields' docs.
+fn variants(file: &Path, name: &str) -> Vec<(String, String)> {
+    let ast = syn::parse_file(&std::fs::read_to_string(file).unwrap()).unwrap();
+    let found = ast.items.iter().find_map(|item| match item {
+        syn::Item::Enum(e) if e.ident == name => Some(e),
+        _ => None,
+    });
+    let Some(found) = found else {
+        panic!("no enum {name} in {}", file.display())
+    };
+    found
+        .variants
+        .iter()
+        .map(|v| {
+            let docs: Vec<String> = v
+                .attrs
+                .iter()
+                .chain(v.fields.iter().flat_map(|f| &f.attrs))
+                .filter_map(doc)
+                .collect();
+            (v.ident.to_string(), docs.join(" "))
+        })
+        .collect()
+}
+
+/// The word of the library's world (problem names, environments, files,
+/// written theta) that a variant's name or docs use, if any.
+fn library_word(name: &str, docs: &str) -> Option<&'static str> {
+    let in_name = ["Problem", "Spec", "Env", "File", "TrueReward"];
+    let in_docs = [
+        "problem",
+        "specification",
+        "environment",
+        "file",
+        "written theta",
+        "true reward",
+    ];
+    let docs = docs.to_lowercase();
+    in_name
+        .into_iter()
+        .find(|w| name.contains(w))
+        .or_else(|| in_docs.into_iter().find(|w| docs.contains(w)))
+}
+
+#[test]
+fn the_core_error_holds_only_numerical_and_input_errors() {
+    let core = variants(&crate_dir("rlsp-core").join("src/error.rs"), "CoreError");
+    assert!(core.len() > 10, "read {} variants", core.len());
+    for (name, docs) in &core {
+        if let Some(word) = library_word(name, docs) {
+            panic!("CoreError::{name} is about the library's world ({word:?}): {docs}");
+        }
+    }
+    // Each of the library's own variants would be caught there.
+    let library = variants(&crate_dir("rlsp").join("src/error.rs"), "RlspError");
+    assert!(library.len() > 3, "read {} variants", library.len());
+    for (name, docs) in library.iter().filter(|(n, _)| n != "Core") {
+        assert!(
+            library_word(name, docs).is_some(),
+            "RlspError::{name}: {docs}"
+        );
+        assert!(!core.iter().any(|(n, _)| n == name), "{name} in both");
+    }
+}
