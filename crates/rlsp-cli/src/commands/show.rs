@@ -43,7 +43,7 @@ pub fn show(arg: &ProblemArg, toml: bool, json: bool) -> Result<()> {
     }
     let mdp = p.mdp();
     let legend = write::legend(p.world.kind())
-        .filter(|_| write::map(p, p.observed_state).is_some())
+        .filter(|_| write::maps(p, &[p.observed_state]).is_some())
         .or_else(|| p.world.legend())
         .unwrap_or("states are numbered, not drawn");
     let (start, observed) = file_maps(p);

@@ -2,7 +2,7 @@
 //! [`to_toml`] gives the text of a file that builds exactly the same
 //! problem (states and their numbering, transitions, features, s_{-T}, s_0,
 //! thetas, horizon, temperature), so a user can start a new problem from a
-//! paper one. [`map`] draws one state with the same legend.
+//! paper one. [`maps`] draws states with the same legend.
 //!
 //! Not every problem has a file. The format numbers vases, trees and
 //! batteries in reading order, draws tracks as arrows between neighbouring
@@ -40,7 +40,7 @@ impl Unwritable {
     }
 }
 
-/// The legend of [`map`]'s characters for an environment kind, one line,
+/// The legend of [`maps`]' characters for an environment kind, one line,
 /// or `None` for a kind without maps.
 pub fn legend(kind: &str) -> Option<&'static str> {
     Some(match kind {
@@ -62,20 +62,12 @@ pub fn legend(kind: &str) -> Option<&'static str> {
     })
 }
 
-/// State `s` of `problem` drawn as a problem-file map (one row per line,
-/// the legend of [`legend`]), or `None` where the world has no map (a
+/// States of `problem` drawn as problem-file maps (one row per line, the
+/// legend of [`legend`]), in columns of one width across all of them, so
+/// that they line up side by side; or `None` where the world has no map (a
 /// user's MDP) or the legend cannot draw its layout (more than ten goals,
 /// a track whose consecutive cells are not neighbours). Objects numbered
 /// out of reading order are drawn, though [`to_toml`] refuses them.
-///
-/// # Panics
-/// If `s` is not a state index.
-pub fn map(problem: &Problem, s: usize) -> Option<String> {
-    maps(problem, &[s]).map(|mut m| m.remove(0))
-}
-
-/// States of `problem` drawn as [`map`] does, in columns of one width
-/// across all of them, so that they line up side by side.
 ///
 /// # Panics
 /// If a state is not a state index.

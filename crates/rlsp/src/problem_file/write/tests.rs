@@ -53,7 +53,7 @@ fn written_maps_match_the_shipped_files() {
         };
         assert_eq!(observed(&text), observed(&shipped), "{file}");
         assert_eq!(
-            squash(&map(&p, p.observed_state).unwrap()),
+            squash(&maps(&p, &[p.observed_state]).unwrap()[0]),
             observed(&shipped),
             "{file}"
         );
@@ -140,7 +140,7 @@ fn objects_out_of_reading_order_are_refused() {
         "shuffled cannot be written as a problem file: its vases are numbered (2,0) before (0,0), not in reading order (row by row, west to east) as a problem file numbers them"
     );
     // Its maps are still drawn, for `rlsp show`.
-    assert_eq!(map(&p, s).unwrap(), "V  A  V\n");
+    assert_eq!(maps(&p, &[s]).unwrap(), ["V  A  V\n"]);
 }
 
 #[test]
