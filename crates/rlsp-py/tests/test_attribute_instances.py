@@ -225,3 +225,16 @@ def test_a_key_added_to_a_table_of_directions_is_another_state():
         mdp.state_index(env)
     del env.directions[4]
     assert mdp.state_index(env) == 0
+
+
+def test_an_attribute_named_by_a_number_is_refused_by_name_or_left_out_when_the_state_is_named():
+    env = fresh_room()
+    env.unwrapped.__dict__[7] = "set through __dict__"
+    with pytest.raises(rlsp.InvalidInputError, match=r"name is not a string \(7\).*attributes="):
+        rlsp.TabularMdp.from_gymnasium(env, features, deterministic=True)
+    mdp = rlsp.TabularMdp.from_gymnasium(
+        env, features, deterministic=True, adapter=AttributeAdapter(attributes=["pos", "lamp"])
+    )
+    assert mdp.n_states == 2 * 9
+    with pytest.raises(rlsp.InvalidInputError, match=r"no attribute 'gone'.*7"):
+        rlsp.TabularMdp.from_gymnasium(env, features, deterministic=True, adapter=AttributeAdapter(attributes=["gone"]))

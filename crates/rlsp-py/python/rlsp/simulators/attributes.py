@@ -189,10 +189,16 @@ class AttributeAdapter:
             if missing:
                 raise InvalidInputError(
                     f"{type(u).__name__} has no attribute {missing[0]!r} after reset; "
-                    f"its attributes are {', '.join(sorted(values))}"
+                    f"its attributes are {', '.join(sorted(map(str, values)))}"
                 )
             names = list(self._named)
         else:
+            odd = [n for n in values if type(n) is not str]
+            if odd:
+                raise InvalidInputError(
+                    f"{type(u).__name__} has an instance attribute whose name is not a string ({odd[0]!r}); "
+                    "name the state attributes (AttributeAdapter(attributes=[...])) or pass adapter="
+                )
             names = [n for n, v in values.items() if not _is_constant_kind(n, v)]
             if not names:
                 raise InvalidInputError(
