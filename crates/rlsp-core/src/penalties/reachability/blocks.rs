@@ -325,9 +325,9 @@ fn coverage_step<C: Counter>(
         };
         let out = &mut new[s * BLOCK..(s + 1) * BLOCK];
         // Half a block at a time, the maximum held in registers across
-        // the actions. Coverage is non-negative and its zeros are +0, so
-        // the maximum from a zero start is the first action's sums where
-        // there is one action, bit for bit.
+        // the actions (a whole block does not fit). Coverage is
+        // non-negative and its zeros are +0, so the maximum started from
+        // zeros has the bits of one started from the first action's sums.
         for (part, out) in out.chunks_exact_mut(HALF).enumerate() {
             let mut best = [0.0f64; HALF];
             for &i in &rows.picked {
